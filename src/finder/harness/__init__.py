@@ -1,0 +1,1 @@
+"""Finder harness stage."""

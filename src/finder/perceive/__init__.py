@@ -1,0 +1,1 @@
+"""Finder perceive stage."""

@@ -1,0 +1,85 @@
+"""Registries: a config string picks a stage or backend implementation.
+
+Each stage kind (planner, router, detector, selection_planner, selector, judge,
+...) has a registry. Implementations register with a decorator::
+
+    @register("detector", "annotation")
+    class AnnotationDetector(Detector): ...
+
+Users plug in their own without touching Finder: either call ``register`` from
+their code, or expose an entry point in the ``finder.plugins`` group named
+``<kind>.<name>`` (e.g. ``detector.mydet = mypkg.det:MyDetector``).
+"""
+
+from __future__ import annotations
+
+import importlib
+from importlib import metadata
+from typing import Any, Callable, TypeVar
+
+from finder.errors import ConfigError
+
+T = TypeVar("T")
+
+_REGISTRY: dict[str, dict[str, Any]] = {}
+# Built-in implementations live in modules imported on first lookup, so that
+# heavy optional dependencies load only when chosen.
+_BUILTIN_MODULES: dict[str, list[str]] = {}
+
+
+def register(kind: str, name: str) -> Callable[[T], T]:
+    def deco(obj: T) -> T:
+        _REGISTRY.setdefault(kind, {})[name] = obj
+        return obj
+
+    return deco
+
+
+def register_builtin_modules(kind: str, modules: list[str]) -> None:
+    """Declare modules that register built-ins of ``kind`` (imported lazily)."""
+    _BUILTIN_MODULES.setdefault(kind, []).extend(m for m in modules if m not in _BUILTIN_MODULES.get(kind, []))
+
+
+def _load(kind: str) -> None:
+    for mod in _BUILTIN_MODULES.get(kind, []):
+        importlib.import_module(mod)
+    try:
+        eps = metadata.entry_points(group="finder.plugins")
+    except Exception:  # pragma: no cover - broken metadata should not stop Finder
+        eps = []
+    for ep in eps:
+        k, _, n = ep.name.partition(".")
+        if k == kind and n and n not in _REGISTRY.get(kind, {}):
+            _REGISTRY.setdefault(kind, {})[n] = ep  # resolved on lookup
+
+
+def lookup(kind: str, name: str) -> Any:
+    """Return the implementation registered as ``name`` for ``kind``.
+
+    ``name`` may also be ``"package.module:Attr"`` to import a user class directly.
+    """
+    if ":" in name:
+        mod, _, attr = name.partition(":")
+        try:
+            return getattr(importlib.import_module(mod), attr)
+        except (ImportError, AttributeError) as e:
+            raise ConfigError(f"cannot import {kind} {name!r}: {e}", "check the module path and attribute name") from e
+    _load(kind)
+    table = _REGISTRY.get(kind, {})
+    if name not in table:
+        known = ", ".join(sorted(table)) or "none"
+        raise ConfigError(f"unknown {kind} {name!r}", f"known {kind}s: {known}")
+    obj = table[name]
+    if isinstance(obj, metadata.EntryPoint):
+        obj = table[name] = obj.load()
+    return obj
+
+
+def available(kind: str) -> list[str]:
+    _load(kind)
+    return sorted(_REGISTRY.get(kind, {}))
+
+
+def create(kind: str, name: str, **kwargs: Any) -> Any:
+    """Instantiate the implementation ``name`` of ``kind`` with ``kwargs``."""
+    return lookup(kind, name)(**kwargs)

@@ -1,0 +1,1 @@
+"""Loaders for external RGB-D layouts (ScanNet, posed_images, Replica, TUM)."""

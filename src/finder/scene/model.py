@@ -1,0 +1,252 @@
+"""The scene model: a stream of posed RGB-D frames, rooms and (optional) ground truth.
+
+Conventions (all loaders convert to these):
+- world frame z-up, metres;
+- ``Frame.pose`` is camera-to-world, 4x4, OpenCV camera axes (x right, y down, z forward);
+- depth images are stored raw; ``depth_m = raw / scene.depth_scale`` and 0 means no reading;
+- colour and depth may have different resolutions, each with its own intrinsics;
+- instance masks (optional) are integer images in colour resolution, 0 = background,
+  with a scene-wide id -> label table.
+
+Images load lazily through a bounded LRU cache, so building the frame index of a
+scene of thousands of frames reads no image at all.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from finder.errors import SceneError
+
+
+class Intrinsics(BaseModel):
+    """Pinhole intrinsics for an image of ``width`` x ``height`` pixels."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    fx: float = Field(gt=0)
+    fy: float = Field(gt=0)
+    cx: float
+    cy: float
+    width: int = Field(gt=0)
+    height: int = Field(gt=0)
+
+    @property
+    def K(self) -> np.ndarray:
+        return np.array([[self.fx, 0, self.cx], [0, self.fy, self.cy], [0, 0, 1]], dtype=np.float64)
+
+    @classmethod
+    def from_matrix(cls, K: np.ndarray, width: int, height: int) -> "Intrinsics":
+        K = np.asarray(K, dtype=np.float64)
+        return cls(fx=K[0, 0], fy=K[1, 1], cx=K[0, 2], cy=K[1, 2], width=int(width), height=int(height))
+
+    @classmethod
+    def from_fov(cls, width: int, height: int, hfov_deg: float) -> "Intrinsics":
+        fx = (width / 2) / math.tan(math.radians(hfov_deg) / 2)
+        return cls(fx=fx, fy=fx, cx=(width - 1) / 2, cy=(height - 1) / 2, width=width, height=height)
+
+    def scaled(self, width: int, height: int) -> "Intrinsics":
+        sx, sy = width / self.width, height / self.height
+        return Intrinsics(fx=self.fx * sx, fy=self.fy * sy, cx=(self.cx + 0.5) * sx - 0.5,
+                          cy=(self.cy + 0.5) * sy - 0.5, width=width, height=height)
+
+    @property
+    def hfov_deg(self) -> float:
+        return math.degrees(2 * math.atan(self.width / (2 * self.fx)))
+
+
+class Room(BaseModel):
+    """A room: name, floor and footprint (polygon in the x-y plane, or an axis box)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str
+    floor: int = 0
+    category: str | None = None  # e.g. "kitchen" when name is "kitchen_1"
+    polygon: list[tuple[float, float]] | None = None
+    box: tuple[float, float, float, float] | None = None  # xmin, ymin, xmax, ymax
+    z_range: tuple[float, float] | None = None  # floor height, ceiling height
+
+    def footprint(self) -> np.ndarray:
+        """Footprint polygon as an (N, 2) array (a box becomes its 4 corners)."""
+        if self.polygon:
+            return np.asarray(self.polygon, dtype=np.float64)
+        if self.box:
+            x0, y0, x1, y1 = self.box
+            return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
+        raise SceneError(f"room {self.name!r} has neither a polygon nor a box")
+
+
+class GTObject(BaseModel):
+    """A ground-truth object (known for synthetic and annotated scenes)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    id: int
+    category: str
+    attributes: dict[str, str] = Field(default_factory=dict)  # color, material, size ...
+    room: str | None = None
+    support: int | None = None  # id of the object it stands on / in
+    support_relation: str | None = None  # "on", "under", "inside", "against_wall" ...
+    centroid: tuple[float, float, float]
+    bbox_min: tuple[float, float, float]
+    bbox_max: tuple[float, float, float]
+    kind: str = "object"  # "furniture" | "object" | "structure"
+
+
+@dataclass
+class Frame:
+    """One posed RGB-D frame of the index. Paths are absolute; images are not read here."""
+
+    index: int
+    color_path: Path
+    depth_path: Path
+    pose: np.ndarray  # (4, 4) camera-to-world
+    timestamp: float | None = None
+    instance_path: Path | None = None
+    room: str | None = None
+    floor: int | None = None
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.pose[:3, 3]
+
+    @property
+    def forward(self) -> np.ndarray:
+        return self.pose[:3, 2]
+
+
+@dataclass
+class SkippedFrame:
+    index: int
+    reason: str  # short category, e.g. "non-finite pose", "missing depth file"
+    detail: str = ""
+
+
+class ImageCache:
+    """Thread-safe LRU of decoded images bounded by total bytes."""
+
+    def __init__(self, max_bytes: int = 512 * 2**20):
+        self.max_bytes = max_bytes
+        self._items: OrderedDict[Any, np.ndarray] = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, key: Any, load: Callable[[], np.ndarray]) -> np.ndarray:
+        with self._lock:
+            if key in self._items:
+                self._items.move_to_end(key)
+                self.hits += 1
+                return self._items[key]
+        value = load()
+        value.setflags(write=False)
+        with self._lock:
+            self.misses += 1
+            if key not in self._items:
+                self._items[key] = value
+                self._bytes += value.nbytes
+            while self._bytes > self.max_bytes and len(self._items) > 1:
+                _, old = self._items.popitem(last=False)
+                self._bytes -= old.nbytes
+        return value
+
+    @property
+    def nbytes(self) -> int:
+        return self._bytes
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+
+@dataclass
+class Scene:
+    """A posed RGB-D stream with rooms and optional ground truth."""
+
+    name: str
+    root: Path
+    frames: list[Frame]
+    color_intrinsics: Intrinsics
+    depth_intrinsics: Intrinsics
+    depth_scale: float  # raw depth units per metre (1000 for mm)
+    source_format: str = "native"
+    rooms: list[Room] = field(default_factory=list)
+    objects: list[GTObject] = field(default_factory=list)
+    instance_labels: dict[int, str] = field(default_factory=dict)
+    skipped: list[SkippedFrame] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    metadata: dict[str, Any] = field(default_factory=dict)
+    cache: ImageCache = field(default_factory=ImageCache, repr=False)
+
+    def __post_init__(self) -> None:
+        self._by_index = {f.index: f for f in self.frames}
+
+    # ------------------------------------------------------------ index
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def frame(self, index: int) -> Frame:
+        try:
+            return self._by_index[index]
+        except KeyError:
+            raise SceneError(f"scene {self.name!r} has no usable frame {index}") from None
+
+    @property
+    def frame_indices(self) -> list[int]:
+        return [f.index for f in self.frames]
+
+    def poses(self) -> np.ndarray:
+        """(N, 4, 4) camera-to-world poses of the usable frames."""
+        if not self.frames:
+            return np.zeros((0, 4, 4))
+        return np.stack([f.pose for f in self.frames])
+
+    @property
+    def has_instances(self) -> bool:
+        return bool(self.frames) and all(f.instance_path is not None for f in self.frames)
+
+    def room(self, name: str) -> Room:
+        for r in self.rooms:
+            if r.name == name:
+                return r
+        known = ", ".join(r.name for r in self.rooms) or "none"
+        raise SceneError(f"unknown room {name!r} in scene {self.name!r}", f"rooms in this scene: {known}")
+
+    def object(self, obj_id: int) -> GTObject:
+        for o in self.objects:
+            if o.id == obj_id:
+                return o
+        raise SceneError(f"scene {self.name!r} has no ground-truth object {obj_id}")
+
+    # ------------------------------------------------------------ images
+    def color(self, index: int) -> np.ndarray:
+        """(H, W, 3) uint8 RGB colour image of frame ``index``."""
+        from finder.scene import imageio
+
+        f = self.frame(index)
+        return self.cache.get(("color", index), lambda: imageio.read_color(f.color_path))
+
+    def depth(self, index: int) -> np.ndarray:
+        """(H, W) float32 depth in metres (0 = no reading) in depth resolution."""
+        from finder.scene import imageio
+
+        f = self.frame(index)
+        return self.cache.get(("depth", index), lambda: imageio.read_depth(f.depth_path, self.depth_scale))
+
+    def instance(self, index: int) -> np.ndarray | None:
+        """(H, W) int32 instance ids in colour resolution, or None when the scene has none."""
+        from finder.scene import imageio
+
+        f = self.frame(index)
+        if f.instance_path is None:
+            return None
+        return self.cache.get(("instance", index), lambda: imageio.read_instance(f.instance_path))

@@ -1,0 +1,435 @@
+"""The typed protocol state of the Finder loop (paper Sec. 3, Appendix A).
+
+Every object that crosses a stage boundary is defined here, as a validated
+pydantic model with JSON round trip and JSON Schema export. Stages read and
+write these objects only; they never reach into each other's internals.
+
+Conventions: world frame is z-up, metres; camera poses are camera-to-world
+4x4 matrices in the OpenCV camera convention (x right, y down, z forward).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+
+class StateModel(BaseModel):
+    """Base of all state objects: unknown fields are errors, assignments validated."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+    def to_json(self, **kw: Any) -> str:
+        return self.model_dump_json(**kw)
+
+    @classmethod
+    def from_json(cls, text: str | bytes):
+        return cls.model_validate_json(text)
+
+
+def _finite(v: tuple[float, ...]) -> tuple[float, ...]:
+    if not all(math.isfinite(x) for x in v):
+        raise ValueError(f"coordinates must be finite, got {v}")
+    return v
+
+
+Vec3 = Annotated[tuple[float, float, float], AfterValidator(_finite)]
+Unit = Annotated[float, Field(ge=0.0, le=1.0)]
+PhrasePair = Annotated[list[Annotated[str, Field(min_length=1)]], Field(min_length=2, max_length=2)]
+
+# ---------------------------------------------------------------- vocabularies
+TargetRole = Literal["primary", "support"]
+TargetUsage = Literal["memory_anchor", "disambiguate", "detect", "context_only"]
+SemanticType = Literal["anchor", "verifier", "memory"]
+ExecutionMode = Literal["global", "local_after_primary", "conditional", "none", "rescue_only"]
+RelationType = Literal[
+    "on", "above", "under", "near", "beside", "next_to", "against_wall",
+    "inside", "left_of", "right_of", "between", "facing",
+]
+MatchLevel = Literal["strong", "partial", "weak", "mismatch", "unclear"]
+YesNoUnclear = Literal["yes", "no", "unclear"]
+WallContact = Literal["direct", "partial", "not_visible"]
+ImageContext = Literal["full_room", "partial_room", "object_focused", "unclear"]
+Completeness = Literal["complete", "partial", "unclear"]
+JudgeAction = Literal["accept", "continue", "abort"]
+HintPreference = Literal["routing", "phrase", "both", "none"]
+ScopeKind = Literal["room", "floor"]
+
+
+# ---------------------------------------------------------------- request
+class ResolvedObject(StateModel):
+    """An object resolved earlier in the session (sequential grounding, QA)."""
+
+    name: str
+    position: Vec3 | None = None
+    room: str | None = None
+    step: int | None = None
+    candidate_key: str | None = None
+
+
+class MemoryHint(StateModel):
+    """Optional session memory: where something was seen before. A hint, not truth."""
+
+    label: str
+    position: Vec3 | None = None
+    room: str | None = None
+    frame_indices: list[int] = Field(default_factory=list)
+    source: str = "memory"
+    confidence: Unit = 0.5
+
+
+class FinderRequest(StateModel):
+    """The query plus context injected by the outer harness (paper Sec. 3.5)."""
+
+    query: Annotated[str, Field(min_length=1)]
+    task_context: str = ""
+    session_context: list[str] = Field(default_factory=list)
+    step_label: str | None = None
+    future_steps: list[str] = Field(default_factory=list)
+    mentioned_entities: list[str] = Field(default_factory=list)
+    resolved_objects: list[ResolvedObject] = Field(default_factory=list)
+    room: str | None = None
+    floor: int | None = None
+    memory_hints: list[MemoryHint] = Field(default_factory=list)
+
+
+# ---------------------------------------------------------------- plan
+class SupportPolicy(StateModel):
+    semantic_type: SemanticType
+    execution_mode: ExecutionMode
+    expected_value: Unit
+
+
+class TargetAttributes(StateModel):
+    color: str | None = None
+    size: str | None = None
+    material: str | None = None
+    other: list[str] = Field(default_factory=list)
+
+
+class RelationSpec(StateModel):
+    """How the primary relates to this support target ("primary is <type> support").
+
+    On the primary itself only ``against_wall`` (reference "wall") is meaningful.
+    """
+
+    type: RelationType
+    reference: str | None = None
+
+
+class TargetSpec(StateModel):
+    name: Annotated[str, Field(min_length=1)]
+    role: TargetRole
+    phrases: PhrasePair
+    usage: TargetUsage = "detect"
+    attributes: TargetAttributes = Field(default_factory=TargetAttributes)
+    relation: RelationSpec | None = None
+    support_policy: SupportPolicy | None = None
+
+    @model_validator(mode="after")
+    def _support_needs_policy(self) -> "TargetSpec":
+        if self.role == "support" and self.support_policy is None:
+            raise ValueError(f"support target {self.name!r}: support_policy is required")
+        return self
+
+
+class Scope(StateModel):
+    kind: ScopeKind
+    name: str
+    weight: Unit = 1.0
+    reason: str = ""
+
+    @property
+    def key(self) -> str:
+        return f"{self.kind}:{self.name}"
+
+
+class ExploredConstraint(StateModel):
+    """A region, point or frame set that later loops should deprioritise."""
+
+    kind: Literal["point", "region", "frames", "room"]
+    center: Vec3 | None = None
+    radius: Annotated[float, Field(ge=0.0)] = 0.0
+    frame_indices: list[int] = Field(default_factory=list)
+    room: str | None = None
+    reason: str = ""
+
+
+class ScopePlan(StateModel):
+    hard_scopes: list[Scope] = Field(default_factory=list)
+    soft_scopes: list[Scope] = Field(default_factory=list)
+    frame_budgets: dict[str, Annotated[int, Field(ge=0)]] = Field(default_factory=dict)
+    global_reserve: Annotated[int, Field(ge=0)] = 0
+    explored_constraints: list[ExploredConstraint] = Field(default_factory=list)
+
+    @property
+    def total_budget(self) -> int:
+        return sum(self.frame_budgets.values()) + self.global_reserve
+
+
+class SearchPlan(StateModel):
+    primary: TargetSpec
+    supports: list[TargetSpec] = Field(default_factory=list)
+    evidence_goals: list[str] = Field(default_factory=list)
+    scope_plan: ScopePlan = Field(default_factory=ScopePlan)
+    planner: str = ""
+    notes: str = ""
+
+    @model_validator(mode="after")
+    def _exactly_one_primary(self) -> "SearchPlan":
+        if self.primary.role != "primary":
+            raise ValueError("primary: the primary target must have role 'primary'")
+        for i, s in enumerate(self.supports):
+            if s.role == "primary":
+                raise ValueError(
+                    f"supports[{i}] ({s.name!r}) has role 'primary': a plan has exactly one primary"
+                )
+        return self
+
+    @property
+    def targets(self) -> list[TargetSpec]:
+        return [self.primary, *self.supports]
+
+
+# ---------------------------------------------------------------- detection / candidates
+class MaskRLE(StateModel):
+    """Row-major run-length encoding of a boolean mask; runs alternate 0,1,0,..."""
+
+    size: tuple[int, int]  # (height, width)
+    counts: list[int]
+
+    @classmethod
+    def encode(cls, mask: np.ndarray) -> "MaskRLE":
+        flat = np.asarray(mask, dtype=bool).ravel()
+        change = np.flatnonzero(flat[1:] != flat[:-1]) + 1
+        bounds = np.concatenate([[0], change, [flat.size]])
+        counts = np.diff(bounds).tolist()
+        if flat.size and flat[0]:
+            counts = [0, *counts]
+        return cls(size=(int(mask.shape[0]), int(mask.shape[1])), counts=[int(c) for c in counts])
+
+    def decode(self) -> np.ndarray:
+        h, w = self.size
+        values = np.zeros(len(self.counts), dtype=bool)
+        values[1::2] = True
+        flat = np.repeat(values, self.counts)
+        if flat.size != h * w:
+            raise ValueError(f"RLE counts sum to {flat.size}, expected {h}*{w}")
+        return flat.reshape(h, w)
+
+    @property
+    def area(self) -> int:
+        return int(sum(self.counts[1::2]))
+
+
+class Detection(StateModel):
+    frame_index: int
+    target: str
+    role: TargetRole
+    phrase: str
+    label: str
+    score: Unit
+    box: tuple[int, int, int, int]  # x0, y0, x1, y1 in color-image pixels, exclusive max
+    mask: MaskRLE | None = None
+    detector: str = ""
+    instance_id: int | None = None  # provenance when the detector is annotation-backed
+
+
+class DetectionRef(StateModel):
+    frame_index: int
+    phrase: str
+    score: Unit
+    instance_id: int | None = None
+
+
+class Candidate(StateModel):
+    key: str
+    target: str
+    role: TargetRole
+    label: str
+    centroid: Vec3
+    bbox_min: Vec3
+    bbox_max: Vec3
+    n_points: int
+    n_views: int
+    score: Unit
+    frame_indices: list[int] = Field(default_factory=list)
+    representative_views: list[int] = Field(default_factory=list)
+    phrases: list[str] = Field(default_factory=list)
+    provenance: list[DetectionRef] = Field(default_factory=list)
+    loop_index: int = 0
+
+    @property
+    def extent(self) -> tuple[float, float, float]:
+        return tuple(b - a for a, b in zip(self.bbox_min, self.bbox_max))  # type: ignore[return-value]
+
+
+# ---------------------------------------------------------------- evidence
+class SupportRelationEvidence(StateModel):
+    support_target: str
+    relation: RelationType
+    satisfied: bool | None  # None: support evidence unavailable
+    distance: float | None = None
+    support_candidate_key: str | None = None
+    source: Literal["detected", "memory", "unavailable", "geometry"] = "detected"
+    metrics: dict[str, float] = Field(default_factory=dict)
+
+
+class RoomBinding(StateModel):
+    room: str | None = None
+    floor: int | None = None
+    in_hard_scope: bool | None = None
+    in_soft_scope: bool | None = None
+
+
+class EvidenceCard(StateModel):
+    candidate_key: str
+    label: str
+    centroid: Vec3
+    size: tuple[float, float, float]
+    height: float  # bottom of the candidate above the floor, metres
+    wall_distance: float | None = None
+    color_name: str | None = None
+    color_rgb: tuple[int, int, int] | None = None
+    detection_score: Unit
+    label_similarity: Unit = 0.0
+    n_views: int = 0
+    support_relations: list[SupportRelationEvidence] = Field(default_factory=list)
+    room_binding: RoomBinding = Field(default_factory=RoomBinding)
+    views: list[int] = Field(default_factory=list)
+    rank_score: float = 0.0
+
+
+class LoopContext(StateModel):
+    loop_index: int
+    query: str
+    primary: str
+    cards: list[EvidenceCard] = Field(default_factory=list)
+    support_detection_summary: dict[str, int] = Field(default_factory=dict)
+    relation_summaries: list[str] = Field(default_factory=list)
+    room_info: list[str] = Field(default_factory=list)
+
+
+class SelectionPlan(StateModel):
+    shortlist: list[str] = Field(default_factory=list)
+    view_allocation: dict[str, list[int]] = Field(default_factory=dict)
+    rationale: str = ""
+    planner: str = ""
+
+
+class Verification(StateModel):
+    """Factual verifier output for one candidate (paper's visual-verification prompt)."""
+
+    candidate_key: str
+    object_type_match: MatchLevel = "unclear"
+    color_match: MatchLevel = "unclear"
+    appears_against_wall: YesNoUnclear = "unclear"
+    wall_contact_visibility: WallContact = "not_visible"
+    image_context: ImageContext = "unclear"
+    object_completeness: Completeness = "unclear"
+    cited_images: list[int] = Field(default_factory=list)
+    rationale: str = ""
+    notes: str = ""
+
+
+class SelectionResult(StateModel):
+    selected: str | None = None
+    verifications: list[Verification] = Field(default_factory=list)
+    selector: str = ""
+
+
+# ---------------------------------------------------------------- judge
+class PhrasePolicy(StateModel):
+    locked: bool = False
+    primary_phrases: list[str] = Field(default_factory=list)
+    support_phrases: dict[str, list[str]] = Field(default_factory=dict)
+
+
+class NextLoopHints(StateModel):
+    follow_up_candidates: list[str] = Field(default_factory=list)
+    deprioritized_candidates: list[str] = Field(default_factory=list)
+    explored_constraints: list[ExploredConstraint] = Field(default_factory=list)
+    phrase_policy: PhrasePolicy = Field(default_factory=PhrasePolicy)
+    preference: HintPreference = "none"
+    suggested_rooms: list[str] = Field(default_factory=list)
+    notes: list[str] = Field(default_factory=list)
+
+
+class JudgeDecision(StateModel):
+    action: JudgeAction
+    reason: Annotated[str, Field(min_length=1)]
+    selected: str | None = None
+    confidence: Unit = 0.0
+    hints: NextLoopHints | None = None
+    judge: str = ""
+
+    @model_validator(mode="after")
+    def _accept_needs_selection(self) -> "JudgeDecision":
+        if self.action == "accept" and not self.selected:
+            raise ValueError("selected: an accept decision must name the selected candidate")
+        return self
+
+
+# ---------------------------------------------------------------- loop bookkeeping
+class LoopSnapshot(StateModel):
+    """Everything one loop produced, JSON-serialisable, for stage-by-stage inspection."""
+
+    loop_index: int
+    plan: SearchPlan
+    routed_frames: list[int] = Field(default_factory=list)
+    support_frames: dict[str, list[int]] = Field(default_factory=dict)
+    detection_counts: dict[str, int] = Field(default_factory=dict)
+    candidates: list[Candidate] = Field(default_factory=list)
+    context: LoopContext | None = None
+    selection_plan: SelectionPlan | None = None
+    selection: SelectionResult | None = None
+    decision: JudgeDecision | None = None
+    timings: dict[str, float] = Field(default_factory=dict)
+    fallbacks: list[str] = Field(default_factory=list)
+    stages: dict[str, str] = Field(default_factory=dict)
+
+
+class LoopState(StateModel):
+    """What carries across loops: seen candidates, judge notes, next-loop hints."""
+
+    request: FinderRequest
+    loop_index: int = 0
+    seen_candidates: dict[str, Candidate] = Field(default_factory=dict)
+    judge_notes: list[str] = Field(default_factory=list)
+    hints: NextLoopHints | None = None
+    explored_frames: list[int] = Field(default_factory=list)
+    best_history: list[str | None] = Field(default_factory=list)
+    previous_plan: SearchPlan | None = None
+
+
+class FinderResult(StateModel):
+    status: Literal["found", "not_found", "error"]
+    query: str
+    reason: str
+    centroid: Vec3 | None = None
+    bbox_min: Vec3 | None = None
+    bbox_max: Vec3 | None = None
+    label: str | None = None
+    candidate_key: str | None = None
+    confidence: Unit = 0.0
+    loops_used: int = 0
+    views: list[int] = Field(default_factory=list)
+    evidence: EvidenceCard | None = None
+    trace: list[LoopSnapshot] = Field(default_factory=list)
+    timings: dict[str, float] = Field(default_factory=dict)
+    errors: list[str] = Field(default_factory=list)
+
+
+ALL_MODELS: tuple[type[StateModel], ...] = (
+    FinderRequest, TargetSpec, SupportPolicy, SearchPlan, ScopePlan, Detection, Candidate,
+    EvidenceCard, LoopContext, SelectionPlan, Verification, SelectionResult, JudgeDecision,
+    NextLoopHints, LoopState, LoopSnapshot, FinderResult,
+)
+
+
+def json_schemas() -> dict[str, dict]:
+    """JSON Schema of every state model, keyed by class name (for constrained LLM output)."""
+    return {m.__name__: m.model_json_schema() for m in ALL_MODELS}
