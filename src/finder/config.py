@@ -1,0 +1,82 @@
+"""FinderConfig: every budget and stage choice in one validated, read-only object, and the presets.
+
+The defaults are the paper's Table (Appendix A.1): 3 loops, 200-frame cap, stride 10,
+2 primary phrases, 2 support phrases, adaptive support execution.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from finder.errors import ConfigError
+
+SupportExecution = Literal["adaptive", "global", "local", "none"]
+
+
+class FinderConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    # budgets (paper defaults)
+    max_loops: int = Field(3, ge=1)
+    frame_cap: int = Field(200, ge=1)
+    frame_stride: int = Field(10, ge=1)
+    primary_phrases: int = Field(2, ge=1)
+    support_phrases: int = Field(2, ge=1)
+    support_execution: SupportExecution = "adaptive"
+    feedback: bool = True  # False: "No Feedback" - clear notes and hints between loops
+    global_reserve_fraction: float = Field(0.3, ge=0.0, le=1.0)
+    local_support_radius: float = Field(2.0, gt=0)  # metres around primary candidates
+    # selection
+    shortlist_size: int = Field(4, ge=1)
+    views_per_candidate: int = Field(3, ge=1)
+    # candidate formation (defaults in the range of ConceptGraphs / HOV-SG / DualMap)
+    voxel_size: float = Field(0.025, gt=0)
+    cluster_eps: float = Field(0.08, gt=0)
+    cluster_min_points: int = Field(10, ge=1)
+    min_mask_pixels: int = Field(25, ge=1)
+    merge_distance: float = Field(0.3, gt=0)
+    merge_overlap: float = Field(0.2, ge=0, le=1)
+    depth_max: float = Field(8.0, gt=0)
+    # stage choices (registry names) and their options
+    planner: str = "rule"
+    router: str = "scope"
+    detector: str = "annotation"
+    candidates: str = "geometric"
+    evidence: str = "geometric"
+    selection_planner: str = "typed"
+    selector: str = "evidence"
+    judge: str = "evidence"
+    planner_options: dict[str, Any] = Field(default_factory=dict)
+    router_options: dict[str, Any] = Field(default_factory=dict)
+    detector_options: dict[str, Any] = Field(default_factory=dict)
+    candidates_options: dict[str, Any] = Field(default_factory=dict)
+    evidence_options: dict[str, Any] = Field(default_factory=dict)
+    selection_planner_options: dict[str, Any] = Field(default_factory=dict)
+    selector_options: dict[str, Any] = Field(default_factory=dict)
+    judge_options: dict[str, Any] = Field(default_factory=dict)
+    seed: int = 0
+
+    def with_(self, **changes: Any) -> "FinderConfig":
+        """A copy with ``changes`` applied and validated."""
+        return FinderConfig.model_validate({**self.model_dump(), **changes})
+
+
+# The paper's ablation variants (Appendix Table 10) as named presets.
+PRESETS: dict[str, dict[str, Any]] = {
+    "adaptive": {},
+    "single-shot": {"max_loops": 1},
+    "no-feedback": {"feedback": False},
+    "no-support": {"support_execution": "none"},
+    "rule-selector": {"selector": "heuristic"},
+    "rule-judge": {"judge": "heuristic"},
+    "global": {"support_execution": "global"},
+    "local": {"support_execution": "local"},
+}
+
+
+def preset(name: str, **overrides: Any) -> FinderConfig:
+    if name not in PRESETS:
+        raise ConfigError(f"unknown preset {name!r}", f"presets: {', '.join(sorted(PRESETS))}")
+    return FinderConfig.model_validate({**PRESETS[name], **overrides})

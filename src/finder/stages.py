@@ -1,0 +1,139 @@
+"""Stage interfaces of the Finder loop. Each has a registry kind and several implementations.
+
+    plan -> detect -> selection plan -> select -> judge      (paper Sec. 3.1)
+
+| kind               | interface         | built-ins (registry names)                       |
+|--------------------|-------------------|--------------------------------------------------|
+| planner            | Planner           | rule, (llm)                                      |
+| router             | FrameRouter       | scope                                            |
+| detector           | Detector          | annotation, (sam3, owlv2, grounding_dino)        |
+| candidates         | CandidateBuilder  | geometric                                        |
+| evidence           | EvidenceBuilder   | geometric                                        |
+| selection_planner  | SelectionPlanner  | typed, (llm)                                     |
+| selector           | Selector          | evidence, heuristic, (vlm)                       |
+| judge              | Judge             | evidence, heuristic, (llm)                       |
+
+A stage reads and writes the typed state of ``finder.state`` only. Implementations
+take their options as keyword arguments in ``__init__`` (from ``FinderConfig``'s
+``<kind>_options``), so a config string plus a dict builds any of them.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from finder.registry import register_builtin_modules
+from finder.state import (
+    Candidate, Detection, FinderRequest, JudgeDecision, LoopContext, LoopState, SearchPlan,
+    SelectionPlan, SelectionResult, TargetRole,
+)
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+    from finder.scene import Scene
+
+register_builtin_modules("planner", ["finder.plan.rule_planner"])
+register_builtin_modules("router", ["finder.plan.router"])
+register_builtin_modules("detector", ["finder.perceive.annotation"])
+register_builtin_modules("candidates", ["finder.perceive.candidates"])
+register_builtin_modules("evidence", ["finder.evidence.cards"])
+register_builtin_modules("selection_planner", ["finder.verify.selection_planner"])
+register_builtin_modules("selector", ["finder.verify.rule_selector"])
+register_builtin_modules("judge", ["finder.verify.rule_judge"])
+
+
+@dataclass(frozen=True)
+class PhraseQuery:
+    """One phrase to detect, tagged with the target it serves."""
+
+    target: str
+    role: TargetRole
+    phrase: str
+
+
+class Planner(ABC):
+    """Request understanding: primary/support targets, phrases, evidence goals, ScopePlan."""
+
+    name = "planner"
+
+    @abstractmethod
+    def plan(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> SearchPlan:
+        """Return the SearchPlan for loop ``state.loop_index`` (reads ``state.hints``)."""
+
+
+class FrameRouter(ABC):
+    """Executes a ScopePlan: which frames the detector sees this loop."""
+
+    name = "router"
+
+    @abstractmethod
+    def route(self, plan: SearchPlan, scene: "Scene", state: LoopState, config: "FinderConfig") -> list[int]:
+        """Frame indices (at most ``config.frame_cap``), in a deterministic order."""
+
+
+class Detector(ABC):
+    """Phrase-conditioned instance segmentation on a set of frames."""
+
+    name = "detector"
+
+    @abstractmethod
+    def detect(self, scene: "Scene", frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
+        """Detections (with masks in colour resolution) for every frame x phrase."""
+
+    def cache_key(self) -> str:
+        """A string identifying this detector and its thresholds (for the detection cache)."""
+        return self.name
+
+
+class CandidateBuilder(ABC):
+    """Lifts masks to 3D, denoises, merges per-frame proposals into canonical candidates."""
+
+    name = "candidates"
+
+    @abstractmethod
+    def build(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
+              loop_index: int) -> list[Candidate]:
+        """Candidates of every target in ``detections`` (keys unique within the episode)."""
+
+
+class EvidenceBuilder(ABC):
+    """One evidence card per primary candidate: geometry, colour, support relations, room binding."""
+
+    name = "evidence"
+
+    @abstractmethod
+    def build(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, primaries: list[Candidate],
+              supports: dict[str, list[Candidate]], loop_index: int, config: "FinderConfig") -> LoopContext:
+        """``supports`` maps support-target name to its candidates (empty list: not detected)."""
+
+
+class SelectionPlanner(ABC):
+    """Ranks evidence cards, shortlists candidates, allocates views for verification."""
+
+    name = "selection_planner"
+
+    @abstractmethod
+    def plan(self, context: LoopContext, state: LoopState, config: "FinderConfig") -> SelectionPlan: ...
+
+
+class Selector(ABC):
+    """Factual verification of shortlisted candidates; never decides loop control."""
+
+    name = "selector"
+
+    @abstractmethod
+    def select(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, context: LoopContext,
+               selection_plan: SelectionPlan, candidates: dict[str, Candidate]) -> SelectionResult: ...
+
+
+class Judge(ABC):
+    """Loop control: accept / continue / abort, with next-loop hints. Only the judge ends an episode."""
+
+    name = "judge"
+
+    @abstractmethod
+    def judge(self, request: FinderRequest, plan: SearchPlan, context: LoopContext,
+              selection: SelectionResult, state: LoopState, config: "FinderConfig") -> JudgeDecision:
+        """``state.loop_index`` is 0-based; the budget is exhausted when it equals ``config.max_loops - 1``."""
