@@ -18,12 +18,9 @@ def _register_subcommands() -> None:
 
     app.add_typer(scene_app, name="scene", help="Inspect and validate RGB-D scenes.")
     app.add_typer(world_app, name="world", help="Generate synthetic household scenes with ground truth.")
-    try:  # the loop's commands (find, demo) and benchmarks, once present
-        from finder.find_cli import register as register_find
+    from finder.find_cli import register as register_find
 
-        register_find(app)
-    except ImportError:
-        pass
+    register_find(app)
 
 
 def main(argv: list[str] | None = None) -> int:

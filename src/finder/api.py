@@ -1,0 +1,39 @@
+"""The public API: ``Finder(config).find(scene, request) -> FinderResult``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from finder.config import FinderConfig, preset
+from finder.loop import FinderLoop, Stages
+from finder.scene import Scene, load_scene
+from finder.state import FinderRequest, FinderResult
+
+
+class Finder:
+    """Finds the object a request means in a posed RGB-D scene.
+
+    ``config`` is a FinderConfig, a preset name ("adaptive", "single-shot", ...), or None
+    for the defaults. ``stages`` may pass ready stage objects by kind (e.g. ``detector=MyDet()``),
+    which take precedence over the config's registry names.
+    """
+
+    def __init__(self, config: FinderConfig | str | None = None, **stages: Any):
+        if config is None:
+            config = FinderConfig()
+        elif isinstance(config, str):
+            config = preset(config)
+        self.config = config
+        self.stages = Stages.from_config(config, **stages)
+        self.loop = FinderLoop(config, self.stages)
+
+    def find(self, scene: Scene | str | Path, request: FinderRequest | str, **request_fields: Any) -> FinderResult:
+        """Run one grounding episode. ``request`` may be a query string plus FinderRequest fields."""
+        if not isinstance(scene, Scene):
+            scene = load_scene(scene)
+        if isinstance(request, str):
+            request = FinderRequest(query=request, **request_fields)
+        elif request_fields:
+            request = request.model_copy(update=request_fields)
+        return self.loop.run(scene, request)

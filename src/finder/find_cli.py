@@ -1,0 +1,155 @@
+"""``finder find`` and ``finder demo``: run the loop and show what each loop did."""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+from rich.console import Console
+
+from finder.config import PRESETS, FinderConfig, preset
+from finder.errors import ConfigError, SceneError
+from finder.state import FinderRequest, FinderResult
+
+console = Console(highlight=False)
+
+
+def demo_scene_path() -> Path:
+    """The small demo scene shipped inside the package."""
+    return Path(str(resources.files("finder") / "data" / "demo"))
+
+
+def build_config(preset_name: str, config_file: Optional[Path], overrides: dict) -> FinderConfig:
+    base = preset(preset_name).model_dump()
+    if config_file is not None:
+        try:
+            base.update(json.loads(Path(config_file).read_text()))
+        except FileNotFoundError:
+            raise ConfigError(f"config file {config_file} not found") from None
+        except json.JSONDecodeError as e:
+            raise ConfigError(f"config file {config_file} is not valid JSON: {e}") from None
+    base.update({k: v for k, v in overrides.items() if v is not None})
+    try:
+        return FinderConfig.model_validate(base)
+    except Exception as e:
+        raise ConfigError(f"invalid configuration: {e}") from None
+
+
+def describe_loop(snap) -> list[str]:
+    """Human-readable lines for one LoopSnapshot."""
+    p = snap.plan
+    sup = ", ".join(
+        f"{s.name} [{s.relation.type if s.relation else '?'}; {s.support_policy.execution_mode}]" for s in p.supports
+    ) or "none"
+    scopes = ", ".join(s.key for s in p.scope_plan.hard_scopes) or "none"
+    soft = ", ".join(s.key for s in p.scope_plan.soft_scopes) or "none"
+    n_prim = sum(1 for c in snap.candidates if c.role == "primary")
+    lines = [
+        f"[bold]loop {snap.loop_index + 1}[/bold]: looked for [cyan]{p.primary.name}[/cyan] "
+        f"(phrases: {', '.join(p.primary.phrases)}), supports: {sup}",
+        f"  scope: hard {scopes}; soft {soft}; {len(snap.routed_frames)} frames routed",
+        f"  found {n_prim} primary candidate(s); detections {snap.detection_counts}",
+    ]
+    if snap.selection_plan and snap.selection_plan.shortlist:
+        lines.append(f"  shortlist: {', '.join(snap.selection_plan.shortlist)}; selected: {snap.selection.selected}")
+    d = snap.decision
+    colour = {"accept": "green", "continue": "yellow", "abort": "red"}[d.action]
+    lines.append(f"  judge: [{colour}]{d.action}[/{colour}] - {d.reason}")
+    return lines
+
+
+def print_result(res: FinderResult) -> None:
+    for snap in res.trace:
+        for line in describe_loop(snap):
+            console.print(line)
+    if res.status == "found":
+        c = ", ".join(f"{x:.2f}" for x in res.centroid)
+        console.print(f"[green]found[/green] {res.label} at ({c}) m, confidence {res.confidence:.2f}, "
+                      f"views {res.views}, after {res.loops_used} loop(s)")
+    else:
+        console.print(f"[red]{res.status}[/red]: {res.reason}")
+
+
+def find(
+    scene: Path = typer.Option(..., "--scene", help="Scene folder (any supported format)."),
+    query: str = typer.Option(..., "--query", "-q", help="What to find, in words."),
+    room: Optional[str] = typer.Option(None, help="Explicit room constraint."),
+    floor: Optional[int] = typer.Option(None, help="Explicit floor constraint."),
+    preset_name: str = typer.Option("adaptive", "--preset", help=f"One of: {', '.join(PRESETS)}."),
+    config_file: Optional[Path] = typer.Option(None, "--config", help="JSON file of FinderConfig fields."),
+    detector: Optional[str] = typer.Option(None, help="Detector registry name (default: annotation)."),
+    model_path: Optional[Path] = typer.Option(None, help="Local folder of detector weights."),
+    max_loops: Optional[int] = typer.Option(None, help="Override the loop budget."),
+    as_json: bool = typer.Option(False, "--json", help="Print the full FinderResult as JSON."),
+    trace: Optional[Path] = typer.Option(None, help="Write the full FinderResult (with trace) to this file."),
+) -> None:
+    """Find one object in a scene and show each loop's decision."""
+    from finder.api import Finder
+    from finder.scene import load_scene
+
+    overrides: dict = {"detector": detector, "max_loops": max_loops}
+    cfg = build_config(preset_name, config_file, overrides)
+    if model_path is not None:
+        cfg = cfg.with_(detector_options={**cfg.detector_options, "model_path": str(model_path)})
+    sc = load_scene(scene)
+    res = Finder(cfg).find(sc, FinderRequest(query=query, room=room, floor=floor))
+    if trace is not None:
+        Path(trace).write_text(res.model_dump_json(indent=1))
+    if as_json:
+        typer.echo(res.model_dump_json(indent=1))
+    else:
+        print_result(res)
+    if res.status == "error":
+        raise typer.Exit(1)
+
+
+def demo(
+    scene: Optional[Path] = typer.Option(None, "--scene", help="Scene with a queries.jsonl (default: the shipped demo)."),
+    preset_name: str = typer.Option("adaptive", "--preset", help=f"One of: {', '.join(PRESETS)}."),
+    limit: Optional[int] = typer.Option(None, help="Run only the first N queries."),
+) -> None:
+    """Run the demo scene's queries: what each loop looked for, what it found, why the judge stopped."""
+    from finder.api import Finder
+    from finder.scene import load_scene
+    from finder.world.queries import read_queries
+
+    path = scene or demo_scene_path()
+    qfile = Path(path) / "queries.jsonl"
+    if not qfile.exists():
+        raise SceneError(f"no queries.jsonl in {path}", "run `finder world queries --scene DIR` first")
+    sc = load_scene(path)
+    queries = read_queries(qfile)[:limit]
+    finder = Finder(preset(preset_name))
+    hits = 0
+    for q in queries:
+        req = FinderRequest(query=q.query, room=q.room if q.split == "simple" else None,
+                            floor=q.floor if q.split == "simple" else None)
+        console.rule(f"{q.id} [{q.split}] {q.query!r}")
+        res = finder.find(sc, req)
+        print_result(res)
+        ok = _correct(sc, q, res)
+        hits += ok
+        truth = sc.object(q.target_id)
+        console.print(f"  ground truth: {truth.category} #{truth.id} in {truth.room} -> "
+                      + ("[green]correct (S@1)[/green]" if ok else "[red]wrong[/red]"))
+    console.rule()
+    console.print(f"demo: {hits}/{len(queries)} queries correct within 1 m (S@1), preset {preset_name}")
+
+
+def _correct(scene, q, res: FinderResult, radius: float = 1.0) -> bool:
+    if res.status != "found" or res.centroid is None:
+        return False
+    for oid in q.valid_ids:
+        o = scene.object(oid)
+        if res.label == o.category and np.linalg.norm(np.subtract(o.centroid, res.centroid)) < radius:
+            return True
+    return False
+
+
+def register(app: typer.Typer) -> None:
+    app.command("find")(find)
+    app.command("demo")(demo)

@@ -1,0 +1,287 @@
+"""The closed loop: plan -> detect -> selection plan -> select -> judge (paper Sec. 3.1).
+
+Nothing but the loop lives here. Stages are built from the registry by name
+(``FinderConfig``), read and write the typed state, and only the judge ends an
+episode. A stage failure ends the episode with status "error" and keeps the
+trace of every loop already run.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from finder.config import FinderConfig
+from finder.errors import FinderError
+from finder.registry import create
+from finder.scene import Scene
+from finder.stages import (
+    CandidateBuilder, Detector, EvidenceBuilder, FrameRouter, Judge, PhraseQuery, Planner, Selector,
+    SelectionPlanner,
+)
+from finder.state import (
+    Candidate, Detection, FinderRequest, FinderResult, JudgeDecision, LoopSnapshot, LoopState,
+    SearchPlan, TargetSpec,
+)
+
+STAGE_KINDS = ("planner", "router", "detector", "candidates", "evidence", "selection_planner", "selector", "judge")
+
+
+@dataclass
+class Stages:
+    """The eight stage implementations one episode runs with."""
+
+    planner: Planner
+    router: FrameRouter
+    detector: Detector
+    candidates: CandidateBuilder
+    evidence: EvidenceBuilder
+    selection_planner: SelectionPlanner
+    selector: Selector
+    judge: Judge
+
+    @classmethod
+    def from_config(cls, config: FinderConfig, **overrides: Any) -> "Stages":
+        """Build each stage from its registry name and options; ``overrides`` pass ready objects."""
+        built = {}
+        for kind in STAGE_KINDS:
+            if kind in overrides:
+                built[kind] = overrides[kind]
+            else:
+                built[kind] = create(kind, getattr(config, kind), **getattr(config, f"{kind}_options"))
+        return cls(**built)
+
+    def names(self) -> dict[str, str]:
+        return {k: getattr(getattr(self, k), "name", type(getattr(self, k)).__name__) for k in STAGE_KINDS}
+
+
+def support_mode(target: TargetSpec) -> str:
+    """Execution mode of a support target (context-only usage is never detected)."""
+    if target.usage == "context_only" or target.support_policy is None:
+        return "none"
+    return target.support_policy.execution_mode
+
+
+@dataclass
+class _Episode:
+    """Per-episode working memory that is not part of the JSON state (arrays, detections)."""
+
+    detections: dict[str, list[Detection]] = field(default_factory=dict)  # target -> all detections so far
+    detected_frames: dict[str, set[int]] = field(default_factory=dict)
+    timers: dict[str, float] = field(default_factory=dict)
+
+    def add(self, dets: list[Detection], queried: dict[str, list[int]]) -> None:
+        for target, frames in queried.items():
+            self.detected_frames.setdefault(target, set()).update(frames)
+            self.detections.setdefault(target, [])
+        for d in dets:
+            self.detections.setdefault(d.target, []).append(d)
+
+
+class FinderLoop:
+    """Runs one grounding episode over a scene with a fixed set of stages."""
+
+    def __init__(self, config: FinderConfig, stages: Stages):
+        self.config = config
+        self.stages = stages
+
+    # ------------------------------------------------------------ detection helpers
+    def _detect(self, ep: _Episode, scene: Scene, frames: list[int], targets: list[TargetSpec],
+                timings: dict[str, float]) -> None:
+        """Detect ``targets`` on ``frames`` not yet processed for them; accumulate in the episode."""
+        queries: list[PhraseQuery] = []
+        queried: dict[str, list[int]] = {}
+        todo_frames: set[int] = set()
+        for t in targets:
+            done = ep.detected_frames.get(t.name, set())
+            new = [f for f in frames if f not in done]
+            queried[t.name] = new
+            todo_frames.update(new)
+        if not todo_frames:
+            return
+        for t in targets:
+            queries.extend(PhraseQuery(t.name, t.role, p) for p in t.phrases)
+        t0 = time.perf_counter()
+        # one call per target keeps "frames already processed" exact per target
+        dets: list[Detection] = []
+        for t in targets:
+            if queried[t.name]:
+                dets.extend(self.stages.detector.detect(
+                    scene, queried[t.name], [q for q in queries if q.target == t.name]))
+        timings["detect"] = timings.get("detect", 0.0) + time.perf_counter() - t0
+        ep.add(dets, queried)
+
+    def _build(self, ep: _Episode, scene: Scene, target: TargetSpec, loop_index: int,
+               state: LoopState, timings: dict[str, float]) -> list[Candidate]:
+        t0 = time.perf_counter()
+        cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
+        cands = [self._inherit_key(c, state) for c in cands]
+        timings["candidates"] = timings.get("candidates", 0.0) + time.perf_counter() - t0
+        return cands
+
+    def _inherit_key(self, cand: Candidate, state: LoopState) -> Candidate:
+        """Keep a candidate's key stable across loops so hints and history refer to the same object."""
+        best, best_d = None, self.config.merge_distance
+        for old in state.seen_candidates.values():
+            if old.target != cand.target:
+                continue
+            d = float(np.linalg.norm(np.subtract(old.centroid, cand.centroid)))
+            if d < best_d:
+                best, best_d = old, d
+        if best is None or best.key == cand.key:
+            return cand
+        old_key = cand.key
+        renamed = cand.model_copy(update={"key": best.key, "loop_index": best.loop_index})
+        rekey = getattr(self.stages.candidates, "rekey", None)
+        if callable(rekey):  # builders that keep per-candidate points follow the rename
+            rekey(old_key, best.key)
+        return renamed
+
+    def _support_frames(self, scene: Scene, primaries: list[Candidate], routed: list[int],
+                        state: LoopState) -> list[int]:
+        from finder.plan.router import local_frames
+
+        if not primaries:
+            return []
+        pts = np.array([c.centroid for c in primaries], dtype=float)
+        return local_frames(scene, pts, self.config.local_support_radius, self.config.frame_cap, exclude=())
+
+    # ------------------------------------------------------------ one loop
+    def _run_loop(self, ep: _Episode, scene: Scene, request: FinderRequest, state: LoopState) -> LoopSnapshot:
+        cfg, st = self.config, self.stages
+        timings: dict[str, float] = {}
+        li = state.loop_index
+
+        t0 = time.perf_counter()
+        plan = st.planner.plan(request, state, scene, cfg)
+        timings["plan"] = time.perf_counter() - t0
+        if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
+            plan = plan.model_copy(update={"supports": []})
+
+        t0 = time.perf_counter()
+        routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
+        timings["route"] = time.perf_counter() - t0
+
+        supports = [s for s in plan.supports if support_mode(s) != "none"]
+        glob = [s for s in supports if support_mode(s) == "global"]
+        self._detect(ep, scene, routed, [plan.primary, *glob], timings)
+        primaries = self._build(ep, scene, plan.primary, li, state, timings)
+
+        support_frames: dict[str, list[int]] = {s.name: routed for s in glob}
+        for s in supports:
+            mode = support_mode(s)
+            run_on: list[int] | None = None
+            if mode == "local_after_primary":
+                run_on = self._support_frames(scene, primaries, routed, state)
+            elif mode == "conditional":  # only when the primary alone is ambiguous
+                run_on = routed if len(primaries) > 1 else None
+            elif mode == "rescue_only":  # only when the primary search is failing
+                run_on = routed if (not primaries or li > 0) else None
+            if run_on:
+                self._detect(ep, scene, run_on, [s], timings)
+                support_frames[s.name] = run_on
+        support_cands = {s.name: (self._build(ep, scene, s, li, state, timings) if s.name in support_frames else [])
+                         for s in plan.supports}
+
+        t0 = time.perf_counter()
+        context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg)
+        timings["evidence"] = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        sel_plan = st.selection_planner.plan(context, state, cfg)
+        timings["selection_plan"] = time.perf_counter() - t0
+
+        by_key = {c.key: c for c in primaries}
+        t0 = time.perf_counter()
+        selection = st.selector.select(scene, request, plan, context, sel_plan, by_key)
+        timings["select"] = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        decision = st.judge.judge(request, plan, context, selection, state, cfg)
+        timings["judge"] = time.perf_counter() - t0
+        if decision.action == "continue" and li >= cfg.max_loops - 1:
+            # the judge must never continue past the budget; enforce it here too
+            decision = self._budget_decision(decision, selection.selected)
+
+        counts: dict[str, int] = {}
+        for tgt, dets in ep.detections.items():
+            counts[tgt] = len(dets)
+        return LoopSnapshot(
+            loop_index=li, plan=plan, routed_frames=routed, support_frames=support_frames,
+            detection_counts=counts, candidates=[*primaries, *(c for cs in support_cands.values() for c in cs)],
+            context=context, selection_plan=sel_plan, selection=selection, decision=decision,
+            timings=timings, stages=st.names(),
+        )
+
+    @staticmethod
+    def _budget_decision(decision: JudgeDecision, selected: str | None) -> JudgeDecision:
+        reason = f"loop budget exhausted ({decision.reason})"
+        if selected:
+            return JudgeDecision(action="accept", reason=reason, selected=selected,
+                                 confidence=min(decision.confidence, 0.5), judge=decision.judge)
+        return JudgeDecision(action="abort", reason=reason, judge=decision.judge)
+
+    # ------------------------------------------------------------ episode
+    def run(self, scene: Scene, request: FinderRequest) -> FinderResult:
+        cfg = self.config
+        state = LoopState(request=request)
+        ep = _Episode()
+        trace: list[LoopSnapshot] = []
+        t_start = time.perf_counter()
+        for li in range(cfg.max_loops):
+            state.loop_index = li
+            try:
+                snap = self._run_loop(ep, scene, request, state)
+            except FinderError as e:
+                return self._result(request, trace, state, error=e, t_start=t_start)
+            trace.append(snap)
+            self._carry(state, snap)
+            if snap.decision.action in ("accept", "abort"):
+                break
+        return self._result(request, trace, state, t_start=t_start)
+
+    def _carry(self, state: LoopState, snap: LoopSnapshot) -> None:
+        """Carry seen candidates always; notes and hints only with feedback (No Feedback ablation)."""
+        for c in snap.candidates:
+            state.seen_candidates.setdefault(c.key, c)
+        state.explored_frames = sorted(set(state.explored_frames) | set(snap.routed_frames))
+        state.best_history.append(snap.selection.selected if snap.selection else None)
+        state.previous_plan = snap.plan
+        if self.config.feedback:
+            state.hints = snap.decision.hints
+            state.judge_notes.append(f"loop {snap.loop_index}: {snap.decision.action}: {snap.decision.reason}")
+        else:
+            state.hints = None
+            state.judge_notes = []
+
+    def _result(self, request: FinderRequest, trace: list[LoopSnapshot], state: LoopState, *,
+                t_start: float, error: FinderError | None = None) -> FinderResult:
+        timings: dict[str, float] = {}
+        for s in trace:
+            for k, v in s.timings.items():
+                timings[k] = timings.get(k, 0.0) + v
+        timings["total"] = time.perf_counter() - t_start
+        if error is not None:
+            return FinderResult(status="error", query=request.query, reason=str(error), loops_used=len(trace),
+                                trace=trace, timings=timings, errors=[str(error)])
+        last = trace[-1]
+        d = last.decision
+        if d.action != "accept":
+            return FinderResult(status="not_found", query=request.query, reason=d.reason, loops_used=len(trace),
+                                trace=trace, timings=timings)
+        cand = next((c for c in last.candidates if c.key == d.selected), None) or state.seen_candidates.get(d.selected)
+        card = next((c for c in last.context.cards if c.candidate_key == d.selected), None) if last.context else None
+        if cand is None:
+            return FinderResult(status="error", query=request.query, loops_used=len(trace), trace=trace,
+                                timings=timings, reason=f"judge accepted unknown candidate {d.selected!r}",
+                                errors=[f"judge accepted unknown candidate {d.selected!r}"])
+        views = (last.selection_plan.view_allocation.get(cand.key) if last.selection_plan else None) \
+            or cand.representative_views
+        return FinderResult(
+            status="found", query=request.query, reason=d.reason, centroid=cand.centroid, bbox_min=cand.bbox_min,
+            bbox_max=cand.bbox_max, label=cand.label, candidate_key=cand.key, confidence=d.confidence,
+            loops_used=len(trace), views=list(views), evidence=card, trace=trace, timings=timings,
+        )
