@@ -40,9 +40,17 @@ def register_builtin_modules(kind: str, modules: list[str]) -> None:
     _BUILTIN_MODULES.setdefault(kind, []).extend(m for m in modules if m not in _BUILTIN_MODULES.get(kind, []))
 
 
+_IMPORT_ERRORS: dict[str, list[str]] = {}
+
+
 def _load(kind: str) -> None:
     for mod in _BUILTIN_MODULES.get(kind, []):
-        importlib.import_module(mod)
+        try:
+            importlib.import_module(mod)
+        except ImportError as e:  # an optional dependency is missing: report it only if asked for
+            msgs = _IMPORT_ERRORS.setdefault(kind, [])
+            if f"{mod}: {e}" not in msgs:
+                msgs.append(f"{mod}: {e}")
     try:
         eps = metadata.entry_points(group="finder.plugins")
     except Exception:  # pragma: no cover - broken metadata should not stop Finder
@@ -68,7 +76,9 @@ def lookup(kind: str, name: str) -> Any:
     table = _REGISTRY.get(kind, {})
     if name not in table:
         known = ", ".join(sorted(table)) or "none"
-        raise ConfigError(f"unknown {kind} {name!r}", f"known {kind}s: {known}")
+        failed = "; ".join(_IMPORT_ERRORS.get(kind, []))
+        raise ConfigError(f"unknown {kind} {name!r}",
+                          f"known {kind}s: {known}" + (f" (could not import: {failed})" if failed else ""))
     obj = table[name]
     if isinstance(obj, metadata.EntryPoint):
         obj = table[name] = obj.load()

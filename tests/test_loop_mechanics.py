@@ -1,0 +1,176 @@
+"""The loop's own mechanics with scripted stages: only the judge ends an episode,
+hints carry across loops (not with No Feedback), the budget is enforced, a stage
+failure keeps the trace, and user stages plug in by registry name."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from finder import state as S
+from finder.api import Finder
+from finder.config import FinderConfig, preset
+from finder.errors import StageError
+from finder.registry import register
+from finder.scene.model import Frame, Intrinsics, Scene
+from finder.stages import (
+    CandidateBuilder, Detector, EvidenceBuilder, FrameRouter, Judge, Planner, Selector, SelectionPlanner,
+)
+
+
+def _scene(n=30):
+    frames = [Frame(index=i, color_path=Path(f"c{i}.png"), depth_path=Path(f"d{i}.png"), pose=np.eye(4))
+              for i in range(n)]
+    k = Intrinsics.from_fov(32, 24, 80)
+    return Scene(name="fake", root=Path("."), frames=frames, color_intrinsics=k, depth_intrinsics=k,
+                 depth_scale=1000.0)
+
+
+class ScriptPlanner(Planner):
+    def __init__(self):
+        self.seen_hints = []
+
+    def plan(self, request, state, scene, config):
+        self.seen_hints.append(state.hints)
+        return S.SearchPlan(primary=S.TargetSpec(name="mug", role="primary", phrases=["mug", "cup"]))
+
+
+class FirstFrames(FrameRouter):
+    def route(self, plan, scene, state, config):
+        return [f for f in scene.frame_indices if f not in state.explored_frames][:5]
+
+
+class MugOnFrame(Detector):
+    """Sees the mug only on frames >= ``from_frame`` (so loop 1 finds nothing)."""
+
+    def __init__(self, from_frame=5):
+        self.from_frame = from_frame
+        self.calls = []
+
+    def detect(self, scene, frame_indices, queries):
+        self.calls.append(list(frame_indices))
+        return [S.Detection(frame_index=f, target=q.target, role=q.role, phrase=q.phrase, label="mug",
+                            score=0.9, box=(0, 0, 2, 2))
+                for f in frame_indices if f >= self.from_frame for q in queries[:1]]
+
+
+class OnePerTarget(CandidateBuilder):
+    def build(self, scene, detections, config, loop_index):
+        if not detections:
+            return []
+        d = detections[0]
+        return [S.Candidate(key=f"L{loop_index}-{d.target}-0", target=d.target, role=d.role, label=d.label,
+                            centroid=(1.0, 2.0, 0.5), bbox_min=(0.9, 1.9, 0.4), bbox_max=(1.1, 2.1, 0.6),
+                            n_points=50, n_views=len(detections), score=d.score,
+                            frame_indices=sorted({x.frame_index for x in detections}),
+                            representative_views=[d.frame_index])]
+
+
+class Cards(EvidenceBuilder):
+    def build(self, scene, request, plan, primaries, supports, loop_index, config):
+        cards = [S.EvidenceCard(candidate_key=c.key, label=c.label, centroid=c.centroid, size=c.extent,
+                                height=0.4, detection_score=c.score, views=c.representative_views)
+                 for c in primaries]
+        return S.LoopContext(loop_index=loop_index, query=request.query, primary=plan.primary.name, cards=cards)
+
+
+class Shortlist(SelectionPlanner):
+    def plan(self, context, state, config):
+        return S.SelectionPlan(shortlist=[c.candidate_key for c in context.cards])
+
+
+class TakeFirst(Selector):
+    def select(self, scene, request, plan, context, selection_plan, candidates):
+        return S.SelectionResult(selected=selection_plan.shortlist[0] if selection_plan.shortlist else None)
+
+
+class AcceptOrContinue(Judge):
+    def judge(self, request, plan, context, selection, state, config):
+        if selection.selected:
+            return S.JudgeDecision(action="accept", reason="one candidate", selected=selection.selected,
+                                   confidence=0.8)
+        return S.JudgeDecision(action="continue", reason="no mug yet",
+                               hints=S.NextLoopHints(preference="both", notes=["look elsewhere"]))
+
+
+def _finder(config=None, **over):
+    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
+                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst(), judge=AcceptOrContinue())
+    stages.update(over)
+    return Finder(config or FinderConfig(), **stages)
+
+
+def test_zero_detections_in_loop1_recovered_in_loop2_via_hints():
+    f = _finder()
+    res = f.find(_scene(), "the mug")
+    assert res.status == "found" and res.loops_used == 2
+    assert res.trace[0].decision.action == "continue" and res.trace[1].decision.action == "accept"
+    assert res.centroid == (1.0, 2.0, 0.5) and res.views == [5]
+    # loop 2's planner saw loop 1's hints; the router skipped explored frames
+    assert f.stages.planner.seen_hints[1].notes == ["look elsewhere"]
+    assert res.trace[1].routed_frames == [5, 6, 7, 8, 9]
+    assert S.FinderResult.from_json(res.to_json()) == res
+
+
+def test_no_feedback_clears_hints_between_loops():
+    f = _finder(preset("no-feedback"))
+    f.find(_scene(), "the mug")
+    assert f.stages.planner.seen_hints[1] is None
+
+
+def test_budget_is_enforced_even_if_judge_says_continue():
+    f = _finder(FinderConfig(max_loops=2), detector=MugOnFrame(from_frame=999))
+    res = f.find(_scene(), "the mug")
+    assert res.loops_used == 2 and res.status == "not_found"
+    assert res.trace[-1].decision.action == "abort" and "budget" in res.reason
+
+
+def test_single_shot_runs_one_loop():
+    res = _finder(preset("single-shot"), detector=MugOnFrame(from_frame=999)).find(_scene(), "the mug")
+    assert res.loops_used == 1 and res.status == "not_found"
+
+
+class Exploding(Detector):
+    def detect(self, scene, frame_indices, queries):
+        if 5 in frame_indices:
+            raise StageError("detector server is down", "start it or pick another detector")
+        return []
+
+
+def test_stage_failure_keeps_trace_of_earlier_loops():
+    res = _finder(detector=Exploding()).find(_scene(), "the mug")
+    assert res.status == "error" and "server is down" in res.reason
+    assert len(res.trace) == 1 and res.trace[0].decision.action == "continue"
+
+
+def test_detection_not_repeated_for_processed_frames():
+    det = MugOnFrame(from_frame=999)
+    _finder(FinderConfig(max_loops=3), detector=det, router=type("All", (FrameRouter,), {
+        "route": lambda self, plan, scene, state, config: scene.frame_indices[:5]})()).find(_scene(), "mug")
+    assert det.calls == [[0, 1, 2, 3, 4]]  # later loops route the same frames: nothing new to detect
+
+
+@register("judge", "always-abort-test")
+class AlwaysAbort(Judge):
+    def __init__(self, why="user judge"):
+        self.why = why
+
+    def judge(self, request, plan, context, selection, state, config):
+        return S.JudgeDecision(action="abort", reason=self.why)
+
+
+def test_user_stage_plugs_in_by_registry_name_and_by_import_path():
+    cfg = FinderConfig(judge="always-abort-test", judge_options={"why": "plugged in"})
+    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
+                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
+    res = Finder(cfg, **stages).find(_scene(), "mug")
+    assert res.status == "not_found" and res.reason == "plugged in"
+    cfg2 = FinderConfig(judge=f"{__name__}:AlwaysAbort")
+    assert Finder(cfg2, **stages).find(_scene(), "mug").reason == "user judge"
+
+
+def test_unknown_stage_name_lists_known_ones():
+    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
+                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
+    with pytest.raises(Exception, match="unknown judge 'nope'.*always-abort-test"):
+        Finder(FinderConfig(judge="nope"), **stages)
