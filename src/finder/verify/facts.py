@@ -1,0 +1,196 @@
+"""Shared, model-free evidence arithmetic of the selection-plan, select and judge stages.
+
+The offline selector stands in for the paper's VLM verifier and the offline judge for
+its LLM loop judge; both need the same reading of an ``EvidenceCard``: how strongly a
+candidate matches (a score), and which facts *explicitly contradict* the query (the
+only facts allowed to block acceptance, Appendix D "Loop-Judgment Prompt"). Keeping
+that reading in one place makes the selector's choice and the judge's decision agree.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from finder.state import (
+    EvidenceCard, LoopContext, MatchLevel, SearchPlan, SupportRelationEvidence, Verification, YesNoUnclear,
+    WallContact,
+)
+
+# ---------------------------------------------------------------- object type
+# Thresholds on the card's label similarity (the detector label vs the primary's name,
+# in [0, 1]). A verbatim label or phrase match is "strong" whatever the similarity says.
+TYPE_STRONG, TYPE_PARTIAL, TYPE_WEAK = 0.8, 0.55, 0.3
+
+
+def object_type_level(card: EvidenceCard, plan: SearchPlan) -> MatchLevel:
+    names = {plan.primary.name.lower(), *(p.lower() for p in plan.primary.phrases)}
+    label = card.label.strip().lower()
+    if label in names:
+        return "strong"
+    s = card.label_similarity
+    if s >= TYPE_STRONG:
+        return "strong"
+    # label "blue coffee mug" for target "mug": the label names the target word for word,
+    # so it is never a mismatch (the reverse, "table" for "table lamp", proves nothing)
+    words = set(label.split())
+    if s >= TYPE_PARTIAL or any(set(n.split()) <= words for n in names):
+        return "partial"
+    if s >= TYPE_WEAK:
+        return "weak"
+    return "mismatch"
+
+
+# ---------------------------------------------------------------- colour
+_MODIFIERS = {"light", "dark", "pale", "bright", "deep", "navy", "off", "dull", "pastel", "matte", "shiny"}
+_ALIASES = {"grey": "gray", "golden": "gold", "violet": "purple", "cream": "beige", "tan": "beige",
+            "maroon": "red", "crimson": "red", "turquoise": "teal", "aqua": "cyan", "ivory": "white",
+            "wooden": "brown", "wood": "brown", "navy": "blue", "magenta": "pink", "olive": "green",
+            "silvery": "silver", "khaki": "beige", "burgundy": "red"}
+# Colour names a detector-side colour estimate plausibly confuses (lighting, white
+# balance): these count as a "partial" match, never as a mismatch.
+_NEAR: dict[str, set[str]] = {
+    "red": {"orange", "pink", "brown"}, "orange": {"red", "yellow", "brown"},
+    "yellow": {"orange", "gold", "beige"}, "gold": {"yellow", "orange", "brown", "beige"},
+    "green": {"teal", "cyan"}, "teal": {"green", "blue", "cyan"}, "cyan": {"blue", "teal", "green"},
+    "blue": {"teal", "cyan", "purple"}, "purple": {"blue", "pink"}, "pink": {"red", "purple"},
+    "brown": {"orange", "beige", "red", "gold"}, "beige": {"brown", "white", "yellow", "gold"},
+    "white": {"beige", "silver", "gray"}, "silver": {"gray", "white"},
+    "gray": {"silver", "white", "black"}, "black": {"gray"},
+}
+
+
+def colour_tokens(name: str | None) -> set[str]:
+    """Base colour words of a colour phrase: "dark grey/white" -> {"gray", "white"}."""
+    if not name:
+        return set()
+    words = re.findall(r"[a-z]+", name.lower())
+    return {_ALIASES.get(w, w) for w in words if w not in _MODIFIERS or w in _ALIASES} - {"and", "or", "ish"}
+
+
+def colour_level(card_colour: str | None, target_colour: str | None) -> MatchLevel:
+    """strong: a shared base colour; partial: a near colour; mismatch: neither; unclear: unknown."""
+    want, have = colour_tokens(target_colour), colour_tokens(card_colour)
+    if not want or not have:
+        return "unclear"
+    if want & have:
+        return "strong"
+    if any(_NEAR.get(w, set()) & have for w in want):
+        return "partial"
+    return "mismatch"
+
+
+# ---------------------------------------------------------------- wall
+WALL_DIRECT, WALL_PARTIAL = 0.10, 0.30  # metres from the candidate's box to the nearest wall
+
+
+def wall_facts(wall_distance: float | None) -> tuple[YesNoUnclear, WallContact]:
+    if wall_distance is None or not math.isfinite(wall_distance):
+        return "unclear", "not_visible"
+    if wall_distance <= WALL_DIRECT:
+        return "yes", "direct"
+    if wall_distance <= WALL_PARTIAL:
+        return "yes", "partial"
+    return "no", "not_visible"
+
+
+def requires_wall(plan: SearchPlan) -> bool:
+    rel = plan.primary.relation
+    return rel is not None and rel.type == "against_wall"
+
+
+# ---------------------------------------------------------------- relations / room
+def support_detected(context: LoopContext, target: str) -> bool:
+    """False only when the loop's support summary says the target was detected nowhere."""
+    return context.support_detection_summary.get(target, 1) > 0
+
+
+def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> bool:
+    """A *measured* violation: the support was detected and the geometry says no.
+
+    Memory-sourced or unavailable evidence never counts: it is a hint, not a measurement.
+    """
+    return (rel.satisfied is False and rel.source in ("detected", "geometry")
+            and support_detected(context, rel.support_target))
+
+
+def relation_term(card: EvidenceCard, context: LoopContext) -> float:
+    """Mean over the card's relations: +1 satisfied, -1 measured violated, 0 unavailable."""
+    vals = []
+    for rel in card.support_relations:
+        if relation_violated(rel, context):
+            vals.append(-1.0)
+        elif rel.satisfied is True and support_detected(context, rel.support_target):
+            vals.append(1.0)
+        else:
+            vals.append(0.0)
+    return sum(vals) / len(vals) if vals else 0.0
+
+
+def room_term(card: EvidenceCard) -> float:
+    rb = card.room_binding
+    if rb.in_hard_scope is False:
+        return -1.0
+    if rb.in_hard_scope is True:
+        return 1.0
+    return 0.5 if rb.in_soft_scope else 0.0
+
+
+def core_constraints_ok(card: EvidenceCard, context: LoopContext) -> bool:
+    """Room and relation constraints hold (globally unavailable support evidence is not negative)."""
+    if card.room_binding.in_hard_scope is False:
+        return False
+    for rel in card.support_relations:
+        if rel.satisfied is True and support_detected(context, rel.support_target):
+            continue
+        if not support_detected(context, rel.support_target) or rel.source == "unavailable":
+            continue
+        return False
+    return True
+
+
+# ---------------------------------------------------------------- strength / contradictions
+_TYPE_W = {"strong": 1.0, "partial": 0.6, "weak": 0.3, "unclear": 0.3, "mismatch": -1.0}
+_COLOUR_W = {"strong": 1.0, "partial": 0.5, "weak": 0.2, "unclear": 0.2, "mismatch": -1.0}
+_WALL_W = {"yes": 1.0, "unclear": 0.0, "no": -1.0}
+_COMPLETE_W = {"complete": 1.0, "partial": 0.5, "unclear": 0.5}
+
+
+def strength(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: LoopContext) -> float:
+    """The selector's and judge's score of one verified candidate (higher is better).
+
+        0.30 type + 0.20 colour (only when the query names a colour) + 0.25 relations
+        + 0.10 room + 0.15 detection score + 0.10 wall (only for "against the wall")
+        + 0.05 completeness
+
+    with type/colour strong 1, partial .6/.5, weak and unclear .3/.2, mismatch -1;
+    relations as ``relation_term``; room as ``room_term``; wall yes 1 / unclear 0 / no -1.
+    "unclear" scores low but positive: missing confirmation is weak, not negative.
+    """
+    s = 0.30 * _TYPE_W[ver.object_type_match] + 0.15 * card.detection_score
+    if plan.primary.attributes.color:
+        s += 0.20 * _COLOUR_W[ver.color_match]
+    s += 0.25 * relation_term(card, context) + 0.10 * room_term(card)
+    if requires_wall(plan):
+        s += 0.10 * _WALL_W[ver.appears_against_wall]
+    s += 0.05 * _COMPLETE_W[ver.object_completeness]
+    return s
+
+
+def contradictions(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: LoopContext) -> list[str]:
+    """Explicit mismatches that block acceptance, each a short factual phrase."""
+    out = []
+    if ver.object_type_match == "mismatch":
+        out.append(f"label '{card.label}' does not match '{plan.primary.name}'")
+    if ver.color_match == "mismatch" and plan.primary.attributes.color:
+        out.append(f"colour {card.color_name} is not {plan.primary.attributes.color}")
+    for rel in card.support_relations:
+        if relation_violated(rel, context):
+            d = f" ({rel.distance:.2f} m)" if rel.distance is not None else ""
+            out.append(f"not {rel.relation} {rel.support_target}{d}")
+    if requires_wall(plan) and ver.appears_against_wall == "no":
+        d = f"{card.wall_distance:.2f} m" if card.wall_distance is not None else "away"
+        out.append(f"not against the wall ({d} from the nearest wall)")
+    if card.room_binding.in_hard_scope is False:
+        out.append(f"in room {card.room_binding.room or 'unknown'}, outside the requested scope")
+    return out

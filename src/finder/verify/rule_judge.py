@@ -1,0 +1,256 @@
+"""Model-free loop judges: accept / continue / abort with next-loop hints (paper Sec. 3.4).
+
+``evidence`` (default offline judge) follows the rules of the paper's Loop-Judgment
+Prompt (Appendix D) over the same four signal families as the LLM judge: the selector's
+visual facts, support-relation metrics, room binding and loop-history stability.
+Decision order, first match wins:
+
+1. zero primary candidates -> continue (recovery split between scope/frame and phrase,
+   preference "both") while budget remains, else abort naming the missing target;
+2. every candidate explicitly contradicted (type/colour mismatch, a relation measured as
+   violated with its support detected, wall distance against "against the wall", room
+   outside a hard scope) -> continue with routing changes and locked phrases, else abort;
+3. several viable candidates while a support target was detected nowhere -> the relation
+   evidence is unavailable (never negative); continue once to retarget that support if
+   budget remains, otherwise go on to 4;
+4. one viable candidate clearly strongest (margin, halved when it was also last loop's
+   best) -> accept; several indistinguishable ones all satisfying room and relation
+   constraints -> query ambiguity, accept the highest-scoring; else continue with routing
+   follow-ups while budget remains, else accept the best non-contradicted candidate.
+
+It never returns continue at the last loop (``state.loop_index == config.max_loops - 1``).
+``heuristic`` is the paper's "Rule Judge" ablation: accept whatever was selected.
+
+PhrasePolicy convention: ``locked`` asks the planner to keep the listed phrases; a target
+left out of the policy (a support to retarget) is free for the planner to rephrase.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, NamedTuple
+
+from finder.registry import register
+from finder.stages import Judge
+from finder.state import (
+    EvidenceCard, ExploredConstraint, FinderRequest, HintPreference, JudgeDecision, LoopContext, LoopState,
+    NextLoopHints, PhrasePolicy, SearchPlan, SelectionResult, TargetSpec, Verification,
+)
+from finder.verify.facts import contradictions, core_constraints_ok, strength
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+
+_REL_STATE = {True: "satisfied", False: "violated", None: "unavailable"}
+RETARGET_MARK = "retarget support"  # in hints.notes: lets a later loop see a retarget was tried
+
+
+class Assessed(NamedTuple):
+    key: str
+    card: EvidenceCard
+    ver: Verification
+    score: float
+    contra: list[str]
+
+
+def _last_loop(state: LoopState, config: "FinderConfig") -> bool:
+    return state.loop_index >= config.max_loops - 1
+
+
+def _clip(x: float) -> float:
+    return min(1.0, max(0.0, x))
+
+
+@register("judge", "evidence")
+class EvidenceJudge(Judge):
+    """Rule judge over verifier facts, relations, room binding and history (see module doc).
+
+    Options: ``margin`` - strength lead that makes a clear winner; ``selector_bonus`` -
+    added to the selector's own pick (it saw the images); ``min_radius`` - metres around a
+    rejected candidate marked explored.
+    """
+
+    name = "evidence"
+
+    def __init__(self, margin: float = 0.10, selector_bonus: float = 0.05, min_radius: float = 0.30):
+        self.margin, self.selector_bonus, self.min_radius = float(margin), float(selector_bonus), float(min_radius)
+
+    # ------------------------------------------------------------ evidence
+    def assess(self, plan: SearchPlan, context: LoopContext, selection: SelectionResult) -> list[Assessed]:
+        """Strength and contradictions of the verified candidates, strongest first (ties by key).
+
+        Only verified candidates can be accepted; without any verification (no shortlist)
+        every card is assessed from its own facts, with the visual fields "unclear".
+        """
+        cards = {c.candidate_key: c for c in context.cards}
+        vers = [v for v in selection.verifications if v.candidate_key in cards]
+        if not vers:
+            vers = [Verification(candidate_key=k) for k in sorted(cards)]
+        out, seen = [], set()
+        for v in vers:
+            if v.candidate_key in seen:  # a verifier may repeat a key: the first verdict counts
+                continue
+            seen.add(v.candidate_key)
+            card = cards[v.candidate_key]
+            s = strength(card, v, plan, context) + (self.selector_bonus if v.candidate_key == selection.selected else 0)
+            out.append(Assessed(v.candidate_key, card, v, s, contradictions(card, v, plan, context)))
+        return sorted(out, key=lambda a: (-a.score, a.key))
+
+    @staticmethod
+    def missing_supports(plan: SearchPlan, context: LoopContext) -> list[TargetSpec]:
+        """Supports meant to be detected that the loop detected nowhere."""
+        return [s for s in plan.supports
+                if s.usage in ("detect", "disambiguate") and s.support_policy is not None
+                and s.support_policy.execution_mode != "none" and context.support_detection_summary.get(s.name) == 0]
+
+    @staticmethod
+    def retarget_tried(support: TargetSpec, state: LoopState) -> bool:
+        """A retarget of ``support`` was already asked for, or its phrases already changed."""
+        mark = f"{RETARGET_MARK} '{support.name}'"
+        notes = list(state.judge_notes) + (list(state.hints.notes) if state.hints else [])
+        if any(mark in n for n in notes):
+            return True
+        prev = state.previous_plan
+        if prev is not None:
+            for s in prev.supports:
+                if s.name == support.name and s.phrases != support.phrases:
+                    return True
+        return False
+
+    # ------------------------------------------------------------ hints
+    def _explored(self, context: LoopContext, state: LoopState, rejected: list[Assessed]) -> list[ExploredConstraint]:
+        out = [ExploredConstraint(kind="point", center=a.card.centroid,
+                                  radius=max(self.min_radius, 0.5 * math.hypot(*a.card.size)),
+                                  reason="; ".join(a.contra)) for a in rejected]
+        frames = sorted(set(state.explored_frames).union(*(c.views for c in context.cards)))
+        if frames:
+            out.append(ExploredConstraint(kind="frames", frame_indices=frames,
+                                          reason=f"searched up to loop {state.loop_index}"))
+        return out
+
+    @staticmethod
+    def _rooms(plan: SearchPlan, follow: list[Assessed]) -> list[str]:
+        """Hard-scope rooms bind every loop; otherwise the rooms of the followed-up candidates."""
+        hard = [s.name for s in plan.scope_plan.hard_scopes if s.kind == "room"]
+        if hard:
+            return hard
+        return list(dict.fromkeys(a.card.room_binding.room for a in follow if a.card.room_binding.room))
+
+    def _hints(self, plan: SearchPlan, context: LoopContext, state: LoopState, ev: list[Assessed],
+               follow: list[Assessed], preference: HintPreference, policy: PhrasePolicy,
+               notes: list[str]) -> NextLoopHints:
+        rejected = [a for a in ev if a.contra]
+        return NextLoopHints(follow_up_candidates=[a.key for a in follow],
+                             deprioritized_candidates=[a.key for a in rejected],
+                             explored_constraints=self._explored(context, state, rejected),
+                             phrase_policy=policy, preference=preference,
+                             suggested_rooms=self._rooms(plan, follow), notes=notes)
+
+    @staticmethod
+    def _locked(plan: SearchPlan, free: set[str] = frozenset()) -> PhrasePolicy:
+        return PhrasePolicy(locked=True, primary_phrases=list(plan.primary.phrases),
+                            support_phrases={s.name: list(s.phrases) for s in plan.supports if s.name not in free})
+
+    def _decide(self, action: str, reason: str, selected: str | None = None, confidence: float = 0.0,
+                hints: NextLoopHints | None = None) -> JudgeDecision:
+        return JudgeDecision(action=action, reason=reason, selected=selected, confidence=_clip(confidence),
+                             hints=hints, judge=self.name)
+
+    # ------------------------------------------------------------ stage
+    def judge(self, request: FinderRequest, plan: SearchPlan, context: LoopContext, selection: SelectionResult,
+              state: LoopState, config: "FinderConfig") -> JudgeDecision:
+        last = _last_loop(state, config)
+        primary, loops = plan.primary.name, state.loop_index + 1
+        if not context.cards:  # rule: zero primaries -> split recovery between scope/frame and phrases
+            tried = ", ".join(plan.primary.phrases)
+            if last:
+                return self._decide("abort", f"no '{primary}' candidates detected in loop {state.loop_index} "
+                                    f"(phrases: {tried}); loop budget of {loops} loop(s) exhausted")
+            hints = self._hints(plan, context, state, [], [], "both", PhrasePolicy(locked=False),
+                                [f"primary '{primary}' not detected with phrases: {tried}"])
+            return self._decide("continue", f"no '{primary}' candidates detected in loop {state.loop_index}; "
+                                "retrying with new frames and phrases", hints=hints)
+
+        ev = self.assess(plan, context, selection)
+        viable = [a for a in ev if not a.contra]
+        if not viable:  # primaries exist but all contradicted: keep phrases, change where we look
+            why = "; ".join(f"{a.key}: {', '.join(a.contra)}" for a in ev)
+            if last:
+                return self._decide("abort", f"loop budget exhausted; every '{primary}' candidate is "
+                                    f"contradicted ({why})", confidence=0.0)
+            hints = self._hints(plan, context, state, ev, [], "routing", self._locked(plan),
+                                [f"{len(ev)} '{primary}' candidate(s) contradicted"])
+            return self._decide("continue", f"all {len(ev)} verified '{primary}' candidate(s) contradicted "
+                                f"({why}); searching other frames", hints=hints)
+
+        best = viable[0]
+        # entries of earlier loops only, in case the loop already recorded this one
+        history = [h for h in state.best_history[: state.loop_index] if h]
+        stable = bool(history) and history[-1] == best.key
+        margin = self.margin / 2 if stable else self.margin
+        group = [a for a in viable if best.score - a.score < margin]
+        base = 0.25 + 0.5 * _clip(best.score)
+        stable_note = "; also best in the previous loop" if stable else ""
+
+        missing = [s for s in self.missing_supports(plan, context) if not self.retarget_tried(s, state)]
+        if len(viable) > 1 and missing and not last:  # relation evidence unavailable, not negative
+            names = ", ".join(f"'{s.name}'" for s in missing)
+            pref: HintPreference = ("phrase" if any(s.support_policy.execution_mode == "global" for s in missing)
+                                    else "routing")
+            notes = [f"{RETARGET_MARK} '{s.name}': not detected with phrases {', '.join(s.phrases)}" for s in missing]
+            hints = self._hints(plan, context, state, ev, viable[: config.shortlist_size], pref,
+                                self._locked(plan, {s.name for s in missing}), notes)
+            return self._decide("continue", f"support {names} not detected anywhere, so relations are "
+                                f"unavailable for {len(viable)} viable candidates; retargeting support detection",
+                                selected=best.key, confidence=0.5 * base, hints=hints)
+
+        if len(group) == 1:
+            lead = (f"lead {best.score - viable[1].score:.2f} over {viable[1].key}" if len(viable) > 1
+                    else "the only viable candidate")
+            return self._decide("accept", f"{best.key} is strongest (score {best.score:.2f}, {lead}; "
+                                f"{self._summary(best)}){stable_note}", best.key,
+                                base + 0.15 + (0.1 if stable else 0))
+        keys = ", ".join(a.key for a in group)
+        if all(core_constraints_ok(a.card, context) for a in group):
+            return self._decide("accept", f"{len(group)} candidates ({keys}) are indistinguishable and all satisfy "
+                                f"the room/relation constraints: query ambiguity, accepting the highest-scoring "
+                                f"{best.key}", best.key, base + (0.1 if stable else 0) - 0.05 * (len(group) - 1))
+        if not last:
+            hints = self._hints(plan, context, state, ev, group, "routing", self._locked(plan),
+                                [f"follow up {keys}: scores within {margin:.2f}"])
+            return self._decide("continue", f"candidates {keys} are within {margin:.2f} and not all satisfy "
+                                "the room/relation constraints; gathering more views", best.key, 0.5 * base, hints)
+        return self._decide("accept", f"loop budget exhausted; accepting the best non-contradicted candidate "
+                            f"{best.key} ({self._summary(best)})", best.key,
+                            base - (0 if core_constraints_ok(best.card, context) else 0.1))
+
+    @staticmethod
+    def _summary(a: Assessed) -> str:
+        parts = [f"type {a.ver.object_type_match}"]
+        if a.ver.color_match != "unclear":
+            parts.append(f"colour {a.ver.color_match}")
+        for r in a.card.support_relations:
+            parts.append(f"{r.relation} {r.support_target} {_REL_STATE[r.satisfied]}")
+        if a.card.room_binding.room:
+            parts.append(f"room {a.card.room_binding.room}")
+        return ", ".join(parts)
+
+
+@register("judge", "heuristic")
+class HeuristicJudge(Judge):
+    """The "Rule Judge" ablation: accept any selection; else continue while budget remains, else abort."""
+
+    name = "heuristic"
+
+    def judge(self, request: FinderRequest, plan: SearchPlan, context: LoopContext, selection: SelectionResult,
+              state: LoopState, config: "FinderConfig") -> JudgeDecision:
+        if selection.selected:
+            card = next((c for c in context.cards if c.candidate_key == selection.selected), None)
+            return JudgeDecision(action="accept", reason=f"selector chose {selection.selected}",
+                                 selected=selection.selected, confidence=card.detection_score if card else 0.5,
+                                 judge=self.name)
+        if not _last_loop(state, config):
+            return JudgeDecision(action="continue", reason="no candidate selected; budget remains",
+                                 hints=NextLoopHints(notes=["no candidate selected"]), judge=self.name)
+        return JudgeDecision(action="abort", reason=f"no '{plan.primary.name}' candidate selected; "
+                             "loop budget exhausted", judge=self.name)
