@@ -1,10 +1,24 @@
-"""Frame validation: flag and skip unusable frames with a reason per frame."""
+"""Frame validation: flag and skip unusable frames with a reason per frame.
+
+Two levels: ``validate_index`` runs at load time and reads no image (pose sanity, file
+existence); ``check_frames`` is the deep check behind ``finder scene check``: it decodes the
+images and reports problems per reason, depth percentiles and a depth-scale plausibility warning.
+"""
 
 from __future__ import annotations
 
+import os
+from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
 import numpy as np
 
-from finder.scene.model import Frame, Scene, SkippedFrame
+from finder.errors import SceneError
+from finder.scene import imageio
+from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
 
 
 def pose_problem(pose: np.ndarray, tol: float = 1e-3) -> str | None:
@@ -48,3 +62,167 @@ def validate_index(scene: Scene) -> Scene:
     scene.frames = keep
     scene.__post_init__()
     return scene
+
+
+# ---------------------------------------------------------------- deep check
+PLAUSIBLE_DEPTH_M = (0.1, 20.0)  # median valid depth of an indoor RGB-D frame set
+COMMON_DEPTH_SCALES = (1000.0, 5000.0, 6553.5, 4000.0, 1.0)  # mm, TUM, Replica, some RealSense, metres
+_SAMPLES_PER_FRAME = 4096  # valid depth values kept per frame for the percentiles
+
+
+@dataclass
+class CheckReport:
+    """What ``check_frames`` found. ``skipped`` holds both the frames skipped while loading and
+    those failing the deep check; ``depth_percentiles`` are metres over the checked frames."""
+
+    total: int
+    checked: int
+    skipped: list[SkippedFrame] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    depth_percentiles: dict[str, float] = field(default_factory=dict)
+    color_sizes: dict[str, int] = field(default_factory=dict)
+    depth_sizes: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def usable(self) -> int:
+        return self.total - len(self.skipped)
+
+    @property
+    def reason_counts(self) -> dict[str, int]:
+        """Number of skipped frames per reason, most frequent first."""
+        return dict(Counter(s.reason for s in self.skipped).most_common())
+
+    @property
+    def ok(self) -> bool:
+        return self.usable > 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "total": self.total, "checked": self.checked, "usable": self.usable,
+            "skipped": self.reason_counts,
+            "skipped_frames": [{"index": s.index, "reason": s.reason, "detail": s.detail} for s in self.skipped],
+            "warnings": list(self.warnings), "depth_percentiles": dict(self.depth_percentiles),
+            "color_sizes": dict(self.color_sizes), "depth_sizes": dict(self.depth_sizes),
+        }
+
+
+@dataclass
+class _FrameResult:
+    problem: tuple[str, str] | None = None
+    depth_values: np.ndarray | None = None
+    color_size: str | None = None
+    depth_size: str | None = None
+
+
+def _size_problem(what: str, shape: tuple[int, ...], k: Intrinsics, path: Path) -> tuple[str, str] | None:
+    h, w = shape[:2]
+    if (w, h) != (k.width, k.height):
+        return f"wrong {what} size", f"{path} is {w}x{h}, intrinsics say {k.width}x{k.height}"
+    return None
+
+
+def _check_one(scene: Scene, f: Frame) -> _FrameResult:
+    """Read one frame's images (bypassing the scene's cache, which a full pass would flush)."""
+    res = _FrameResult()
+    try:
+        rgb = imageio.read_color(f.color_path)
+    except SceneError as e:
+        res.problem = ("unreadable color file", e.message)
+        return res
+    res.color_size = f"{rgb.shape[1]}x{rgb.shape[0]}"
+    try:
+        depth = imageio.read_depth(f.depth_path, scene.depth_scale)
+    except SceneError as e:
+        res.problem = ("unreadable depth file", e.message)
+        return res
+    res.depth_size = f"{depth.shape[1]}x{depth.shape[0]}"
+    valid = depth[depth > 0]
+    res.problem = (_size_problem("color", rgb.shape, scene.color_intrinsics, f.color_path)
+                   or _size_problem("depth", depth.shape, scene.depth_intrinsics, f.depth_path))
+    if res.problem:
+        return res
+    if valid.size == 0:
+        res.problem = ("empty depth", f"{f.depth_path} has no pixel with a depth reading")
+        return res
+    step = max(1, valid.size // _SAMPLES_PER_FRAME)
+    res.depth_values = valid[::step]
+    if f.instance_path is not None:
+        try:
+            inst = imageio.read_instance(f.instance_path)
+        except SceneError as e:
+            res.problem = ("unreadable instance file", e.message)
+            return res
+        res.problem = _size_problem("instance", inst.shape, scene.color_intrinsics, f.instance_path)
+    return res
+
+
+def depth_scale_warning(median_m: float, depth_scale: float) -> str | None:
+    """A warning when the median valid depth is implausible for indoor RGB-D, naming a common
+    depth scale that would make it plausible."""
+    lo, hi = PLAUSIBLE_DEPTH_M
+    if lo <= median_m <= hi:
+        return None
+    raw = median_m * depth_scale
+    fits = [s for s in COMMON_DEPTH_SCALES if lo <= raw / s <= hi]
+    msg = (f"median valid depth is {median_m:.3g} m with depth_scale {depth_scale:g}, outside the plausible "
+           f"{lo:g}-{hi:g} m: the depth scale is probably wrong")
+    if fits:
+        best = min(fits, key=lambda s: abs(np.log(raw / s / 2.0)))  # indoor scenes sit around 2 m
+        return msg + f"; depth_scale {best:g} would give {raw / best:.3g} m"
+    return msg + "; no common scale (1000, 5000, 6553.5, 4000, 1) fits, check the depth images' units"
+
+
+def _sample(frames: list[Frame], sample: int | None) -> list[Frame]:
+    if sample is None or sample >= len(frames):
+        return list(frames)
+    if sample <= 0:
+        return []
+    idx = np.unique(np.linspace(0, len(frames) - 1, sample).round().astype(int))
+    return [frames[i] for i in idx]
+
+
+def check_frames(scene: Scene, sample: int | None = None, *, drop: bool = False,
+                 workers: int | None = None) -> CheckReport:
+    """Deep check: read the images of every frame (or of ``sample`` evenly spaced frames).
+
+    Flags missing/unreadable files, colour/depth/instance sizes that do not match the
+    intrinsics, depth images without any valid pixel, plus the cheap pose/file checks of
+    ``frame_index_problem`` (run on every frame). Warns when the median valid depth suggests
+    a wrong depth scale. With ``drop=True`` failing frames move to ``scene.skipped``.
+    """
+    report = CheckReport(total=len(scene.frames) + len(scene.skipped), checked=0,
+                         skipped=list(scene.skipped), warnings=list(scene.warnings))
+    bad: dict[int, SkippedFrame] = {}
+    for f in scene.frames:
+        prob = frame_index_problem(f)
+        if prob:
+            bad[f.index] = SkippedFrame(f.index, prob[0], prob[1])
+    todo = [f for f in _sample(scene.frames, sample) if f.index not in bad]
+    n_workers = workers or min(4, os.cpu_count() or 1)
+    # Decoding releases the GIL in PIL, so threads overlap file reads and decodes.
+    with ThreadPoolExecutor(max_workers=n_workers) as pool:
+        results = list(pool.map(lambda fr: _check_one(scene, fr), todo))
+    report.checked = len(todo)
+    depth_values = []
+    for f, res in zip(todo, results):
+        if res.color_size:
+            report.color_sizes[res.color_size] = report.color_sizes.get(res.color_size, 0) + 1
+        if res.depth_size:
+            report.depth_sizes[res.depth_size] = report.depth_sizes.get(res.depth_size, 0) + 1
+        if res.problem:
+            bad[f.index] = SkippedFrame(f.index, *res.problem)
+        if res.depth_values is not None:
+            depth_values.append(res.depth_values)
+    report.skipped.extend(sorted(bad.values(), key=lambda s: s.index))
+    if depth_values:
+        d = np.concatenate(depth_values)
+        report.depth_percentiles = {f"p{q}": round(float(v), 4)
+                                    for q, v in zip((1, 5, 50, 95, 99), np.percentile(d, [1, 5, 50, 95, 99]))}
+        w = depth_scale_warning(float(np.median(d)), scene.depth_scale)
+        if w:
+            report.warnings.append(w)
+    if drop and bad:
+        scene.skipped.extend(sorted(bad.values(), key=lambda s: s.index))
+        scene.frames = [f for f in scene.frames if f.index not in bad]
+        scene.__post_init__()
+    return report
