@@ -1,7 +1,9 @@
 """The scene model: a stream of posed RGB-D frames, rooms and (optional) ground truth.
 
 Conventions (all loaders convert to these):
-- world frame z-up, metres;
+- metres; the native format and the world generator use a z-up world, while the ScanNet,
+  Replica and TUM loaders keep the dataset's own world frame and record their guess of
+  the up axis in ``scene.metadata["up_axis"]``;
 - ``Frame.pose`` is camera-to-world, 4x4, OpenCV camera axes (x right, y down, z forward);
 - depth images are stored raw; ``depth_m = raw / scene.depth_scale`` and 0 means no reading;
 - colour and depth may have different resolutions, each with its own intrinsics;

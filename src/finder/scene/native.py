@@ -97,14 +97,15 @@ def write_scene_index(
 
 def _parse_frame(rec: dict[str, Any], root: Path, line_no: int) -> Frame:
     try:
-        pose = np.asarray(rec["pose"], dtype=np.float64)
-        if pose.size != 16:
-            raise ValueError(f"pose has {pose.size} values, expected 16")
+        from finder.scene.formats._common import pose_from_values
+
+        # 16 values (4x4) documented; 12 (3x4) and 7 (tx ty tz qx qy qz qw) accepted too
+        pose = pose_from_values(rec["pose"], f"frames.jsonl line {line_no}")
         return Frame(
             index=int(rec["index"]),
             color_path=root / rec["color"],
             depth_path=root / rec["depth"],
-            pose=pose.reshape(4, 4),
+            pose=pose,
             timestamp=None if rec.get("timestamp") is None else float(rec["timestamp"]),
             instance_path=(root / rec["instance"]) if rec.get("instance") else None,
             room=rec.get("room"),
@@ -112,7 +113,7 @@ def _parse_frame(rec: dict[str, Any], root: Path, line_no: int) -> Frame:
         )
     except (KeyError, TypeError, ValueError) as e:
         raise SceneError(f"{root / 'frames.jsonl'} line {line_no}: bad frame record ({e})",
-                         "each line needs index, color, depth and a 16-value pose") from e
+                         "each line needs index, color, depth and a pose (16 values row-major camera-to-world)") from e
 
 
 @register("scene_format", "native")
