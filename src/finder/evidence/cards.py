@@ -1,0 +1,287 @@
+"""Evidence cards: one per primary candidate, plus the loop context the selector and judge read.
+
+A card summarises candidate-local measurements (size, height above the floor, distance to
+the nearest wall), visual cues (colour of its pixels in representative views), support
+relations measured in 3D against each support target's candidates, with the source of that
+evidence (detected / memory / unavailable / geometry), and the room binding (paper Sec. 3.3,
+Appendix A "Candidate formation and evidence cards").
+
+Candidate points: the cards need only boxes, except the colour cue, which is most precise
+from the candidate's own points. Pass them as ``build(..., points=builder.points)`` or set
+``GeometricEvidenceBuilder.points``; without them colour is sampled from the view's depth
+pixels inside the candidate's (shrunk) box.
+
+``rank_score`` in [0, 1] (used by the typed selection planner)::
+
+    0.25 detection score + 0.20 label similarity + 0.25 relation term + 0.15 room term
+    + 0.10 colour term + 0.05 views term
+
+relation term: mean over the card's relations of 1 satisfied, 0 measured as not satisfied,
+0.5 unknown (support undetected, memory-only or unmeasurable); 0.5 without relations.
+room term: with hard scopes 1 inside / 0 outside / 0.5 unknown; else with soft scopes 1
+inside, 0.5 otherwise; else 0.5. colour term: 1 strong / 0.5 partial or unclear / 0
+mismatch against the requested colour; 0.5 when none is requested. views term:
+min(n_views, 5) / 5 - an object seen repeatedly is less likely a one-frame false positive.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+from typing import TYPE_CHECKING, Callable, Mapping
+
+import numpy as np
+
+from finder.evidence import relations as rel
+from finder.evidence.color import candidate_color
+from finder.evidence.rooms import FloorEstimator, bind_room, room_info, wall_distance, walls
+from finder.registry import register
+from finder.stages import EvidenceBuilder
+from finder.state import (
+    Candidate, EvidenceCard, FinderRequest, LoopContext, RoomBinding, SearchPlan, SupportRelationEvidence,
+    TargetSpec,
+)
+from finder.verify.facts import colour_level
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+    from finder.scene import Scene
+
+RANK_WEIGHTS = {"detection": 0.25, "label": 0.20, "relation": 0.25, "room": 0.15, "color": 0.10, "views": 0.05}
+_COLOR_TERM = {"strong": 1.0, "partial": 0.5, "weak": 0.25, "unclear": 0.5, "mismatch": 0.0}
+PROXIMITY = ("near", "beside", "next_to")
+
+
+def _tokens(s: str) -> list[str]:
+    return [w[:-1] if len(w) > 3 and w.endswith("s") and not w.endswith("ss") else w
+            for w in re.findall(r"[a-z0-9]+", s.lower())]
+
+
+def default_label_similarity(label: str, name: str) -> float:
+    """1 for equal names; 0.8 when the head nouns (last words) agree ("coffee mug" / "mug");
+    else the word overlap (Jaccard). Plurals fold to singular."""
+    a, b = _tokens(label), _tokens(name)
+    if not a or not b:
+        return 0.0
+    if a == b:
+        return 1.0
+    jac = len(set(a) & set(b)) / len(set(a) | set(b))
+    return max(jac, 0.8 if a[-1] == b[-1] else 0.0)
+
+
+def _resolve(fn: Callable[[str, str], float] | str | None) -> Callable[[str, str], float]:
+    if fn is None:
+        return default_label_similarity
+    if isinstance(fn, str):  # "package.module:function", so a config file can name one
+        mod, _, attr = fn.partition(":")
+        return getattr(importlib.import_module(mod), attr)
+    return fn
+
+
+def label_similarity(fn: Callable[[str, str], float], label: str, target: TargetSpec) -> float:
+    """Best similarity of a detector label to the target's name or phrases, in [0, 1]."""
+    names = [target.name, *target.phrases]
+    if label.strip().lower() in {n.strip().lower() for n in names}:
+        return 1.0
+    return float(min(1.0, max(0.0, max(fn(label, n) for n in names))))
+
+
+@register("evidence", "geometric")
+class GeometricEvidenceBuilder(EvidenceBuilder):
+    """Evidence cards from candidate geometry, colour, 3D support relations and room geometry.
+
+    Options: relation thresholds (metres; see ``finder.evidence.relations.RelationThresholds``)
+    ``contact_gap``, ``near_gap``, ``beside_gap``, ``wall_gap``; ``color_views`` - views
+    sampled for colour; ``room_margin`` - a centroid this close outside a room footprint
+    still binds to it; ``label_similarity`` - a callable ``(label, name) -> [0, 1]`` or a
+    ``"module:function"`` string (default: word overlap); ``rank_weights`` - overrides of
+    ``RANK_WEIGHTS``.
+    """
+
+    name = "geometric"
+
+    def __init__(self, contact_gap: float = 0.10, near_gap: float = 0.75, beside_gap: float = 0.4,
+                 wall_gap: float = 0.25, color_views: int = 3, room_margin: float = 0.3,
+                 label_similarity: Callable[[str, str], float] | str | None = None,
+                 rank_weights: Mapping[str, float] | None = None):
+        self.thresholds = rel.RelationThresholds(contact_gap=contact_gap, near_gap=near_gap,
+                                                 beside_gap=beside_gap, wall_gap=wall_gap)
+        self.color_views = int(color_views)
+        self.room_margin = float(room_margin)
+        self.similarity = _resolve(label_similarity)
+        unknown = set(rank_weights or {}) - set(RANK_WEIGHTS)
+        if unknown:
+            raise ValueError(f"rank_weights: unknown terms {sorted(unknown)}; known: {sorted(RANK_WEIGHTS)}")
+        self.weights = {**RANK_WEIGHTS, **(rank_weights or {})}
+        self.points: Mapping[str, np.ndarray] | None = None  # candidate key -> (N, 3), optional
+        self._floors: tuple[tuple, FloorEstimator] | None = None  # per-scene cache
+
+    # ------------------------------------------------------------ stage
+    def build(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, primaries: list[Candidate],
+              supports: dict[str, list[Candidate]], loop_index: int, config: "FinderConfig",
+              points: Mapping[str, np.ndarray] | None = None) -> LoopContext:
+        """Cards for ``primaries`` (best ``rank_score`` first) and the loop's support summaries."""
+        pts = points if points is not None else self.points
+        summary = {s.name: len(supports.get(s.name, [])) for s in plan.supports}
+        cards, notes = [], []
+        for s in plan.supports:
+            if s.relation is not None and not supports.get(s.name) and not self._memory(request, s):
+                notes.append(f"support '{s.name}' not detected: {s.relation.type} evidence unavailable")
+        all_bottoms = [c.bbox_min[2] for c in primaries] + [c.bbox_min[2] for cs in supports.values() for c in cs]
+        for cand in primaries:
+            card = self.card(scene, request, plan, cand, supports, pts, min(all_bottoms, default=None))
+            cards.append(card)
+            for r in card.support_relations:
+                notes.append(self._summary(card.candidate_key, r))
+        cards.sort(key=lambda c: (-c.rank_score, c.candidate_key))
+        return LoopContext(loop_index=loop_index, query=request.query, primary=plan.primary.name, cards=cards,
+                           support_detection_summary=summary, relation_summaries=notes, room_info=room_info(scene))
+
+    # ------------------------------------------------------------ one card
+    def card(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, cand: Candidate,
+             supports: dict[str, list[Candidate]], points: Mapping[str, np.ndarray] | None = None,
+             lowest: float | None = None) -> EvidenceCard:
+        binding = bind_room(scene, cand, plan.scope_plan, self.room_margin)
+        floor_z = self.floor_z(scene, cand, binding, cand.bbox_min[2] if lowest is None else lowest)
+        wd = wall_distance(cand, walls(scene, binding.floor))
+        views = list(cand.representative_views)
+        color, rgb = candidate_color(scene, cand, views[: self.color_views], points)
+        relations = self.relations(scene, request, plan, cand, supports, wd)
+        card = EvidenceCard(
+            candidate_key=cand.key, label=cand.label, centroid=cand.centroid,
+            size=tuple(max(0.0, float(x)) for x in cand.extent), height=max(0.0, cand.bbox_min[2] - floor_z),
+            wall_distance=wd, color_name=color, color_rgb=rgb, detection_score=cand.score,
+            label_similarity=label_similarity(self.similarity, cand.label, plan.primary), n_views=cand.n_views,
+            support_relations=relations, room_binding=binding, views=views,
+        )
+        return card.model_copy(update={"rank_score": self.rank_score(card, plan)})
+
+    def floor_z(self, scene: "Scene", cand: Candidate, binding: RoomBinding, lowest: float) -> float:
+        """Floor height under the candidate: the room's ``z_range`` floor when known, else
+        estimated from depth (``FloorEstimator``), else the lowest candidate bottom of the loop."""
+        room = next((r for r in scene.rooms if r.name == binding.room), None)
+        if room is not None and room.z_range is not None:
+            return float(room.z_range[0])
+        key = (id(scene), scene.name, len(scene))
+        if self._floors is None or self._floors[0] != key:
+            self._floors = (key, FloorEstimator(scene))
+        return self._floors[1].floor_under(cand, lowest)
+
+    def relations(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, cand: Candidate,
+                  supports: dict[str, list[Candidate]], wd: float | None) -> list[SupportRelationEvidence]:
+        """One measurement per support target with a relation (and the primary's own against_wall)."""
+        t = self.thresholds
+        out: list[SupportRelationEvidence] = []
+        if plan.primary.relation is not None and plan.primary.relation.type == "against_wall":
+            out.append(self._wall(plan.primary.relation.reference or "wall", wd))
+        pose = None  # left_of / right_of are read in the candidate's best view
+        if cand.representative_views and cand.representative_views[0] in set(scene.frame_indices):
+            pose = scene.frame(cand.representative_views[0]).pose
+        done_pairs: set[frozenset[str]] = set()
+        for s in plan.supports:
+            if s.relation is None:
+                continue
+            kind = s.relation.type
+            if kind == "against_wall":
+                out.append(self._wall(s.name, wd))
+                continue
+            cands = supports.get(s.name, [])
+            source = "detected"
+            if not cands:
+                cands, source = self._memory(request, s), "memory"
+            if kind == "between":
+                partner = self._partner(plan, s)
+                pair = frozenset((s.name, partner.name))
+                if pair in done_pairs and partner.name != s.name:
+                    continue
+                done_pairs.add(pair)
+                other = cands if partner.name == s.name else (supports.get(partner.name) or
+                                                              self._memory(request, partner))
+                found = rel.best_between(cand, cands, other, t) if cands and other else None
+                if found is None:
+                    out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=None,
+                                                       source="unavailable"))
+                    continue
+                (a, b), (ok, dist, metrics) = found
+                out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=ok,
+                                                   distance=dist, support_candidate_key=f"{a.key}|{b.key}",
+                                                   source=source, metrics=metrics))
+                continue
+            found = rel.best_pairwise(kind, cand, cands, t, pose) if cands else None
+            if found is None:
+                out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=None,
+                                                   source="unavailable"))
+                continue
+            sup, (ok, dist, metrics) = found
+            if source == "memory" and kind not in PROXIMITY:
+                ok = None  # a remembered point has no extent: contact relations cannot be measured
+            out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=ok, distance=dist,
+                                               support_candidate_key=sup.key, source=source, metrics=metrics))
+        return out
+
+    def _wall(self, name: str, wd: float | None) -> SupportRelationEvidence:
+        if wd is None:
+            return SupportRelationEvidence(support_target=name, relation="against_wall", satisfied=None,
+                                           source="unavailable")
+        return SupportRelationEvidence(support_target=name, relation="against_wall",
+                                       satisfied=wd < self.thresholds.wall_gap, distance=wd, source="geometry",
+                                       metrics={"wall_distance": wd})
+
+    @staticmethod
+    def _partner(plan: SearchPlan, s: TargetSpec) -> TargetSpec:
+        """The other end of "between": the named reference, another "between" support, or the
+        same target (between two chairs)."""
+        by_name = {t.name: t for t in plan.supports}
+        if s.relation.reference in by_name and s.relation.reference != s.name:
+            return by_name[s.relation.reference]
+        for t in plan.supports:
+            if t.name != s.name and t.relation is not None and t.relation.type == "between":
+                return t
+        return s
+
+    @staticmethod
+    def _memory(request: FinderRequest, s: TargetSpec) -> list[Candidate]:
+        """Remembered positions of a support target (memory hints, resolved objects) as point
+        candidates, so relation evidence can fall back to session memory."""
+        names = {s.name.lower(), *(p.lower() for p in s.phrases)}
+        found = [(h.label, h.position, h.confidence) for h in request.memory_hints]
+        found += [(o.name, o.position, 1.0) for o in request.resolved_objects]
+        out = []
+        for i, (label, pos, conf) in enumerate(found):
+            if pos is not None and label.lower() in names:
+                out.append(Candidate(key=f"memory:{s.name}:{i}", target=s.name, role="support", label=label,
+                                     centroid=pos, bbox_min=pos, bbox_max=pos, n_points=0, n_views=0,
+                                     score=conf))
+        return out
+
+    # ------------------------------------------------------------ ranking
+    def rank_score(self, card: EvidenceCard, plan: SearchPlan) -> float:
+        """The documented combination of the module docstring, in [0, 1]."""
+        vals = []
+        for r in card.support_relations:
+            measured = r.source in ("detected", "geometry") and r.satisfied is not None
+            vals.append(1.0 if r.satisfied is True else (0.0 if measured else 0.5))
+        relation = sum(vals) / len(vals) if vals else 0.5
+        rb, sp = card.room_binding, plan.scope_plan
+        if sp.hard_scopes:
+            room = {True: 1.0, False: 0.0, None: 0.5}[rb.in_hard_scope]
+        elif sp.soft_scopes:
+            room = 1.0 if rb.in_soft_scope else 0.5
+        else:
+            room = 0.5
+        want = plan.primary.attributes.color
+        color = _COLOR_TERM[colour_level(card.color_name, want)] if want else 0.5
+        terms = {"detection": card.detection_score, "label": card.label_similarity, "relation": relation,
+                 "room": room, "color": color, "views": min(card.n_views, 5) / 5}
+        total = sum(self.weights.values()) or 1.0
+        return float(sum(self.weights[k] * v for k, v in terms.items()) / total)
+
+    @staticmethod
+    def _summary(key: str, r: SupportRelationEvidence) -> str:
+        verdict = {True: "satisfied", False: "not satisfied", None: "unknown"}[r.satisfied]
+        bits = [f"{key}: {r.relation} {r.support_target} {verdict}", f"source {r.source}"]
+        if r.support_candidate_key:
+            bits.append(f"vs {r.support_candidate_key}")
+        if r.distance is not None:
+            bits.append(f"distance {r.distance:.2f} m")
+        return ", ".join(bits)

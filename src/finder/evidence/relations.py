@@ -1,0 +1,186 @@
+"""Support relations measured in 3D between a primary candidate and support candidates.
+
+Each measurement returns ``(satisfied, distance, metrics)`` from axis boxes (and centroids),
+so it works on any ``Candidate``. The thresholds mirror the synthetic world's definitions
+(``finder.world.qc``: near < 0.6 m box gap, beside < 0.3 m with height overlap, against a
+wall < 0.2 m) with slack, because boxes of partially observed objects are smaller than
+the objects, which makes measured gaps larger than true ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from finder import geometry as geo
+from finder.state import Candidate, RelationType
+
+Measurement = tuple[bool | None, float | None, dict[str, float]]
+
+
+@dataclass(frozen=True)
+class RelationThresholds:
+    """Metres (and ratios) that decide each relation."""
+
+    contact_gap: float = 0.10  # on: primary bottom within this of the support top
+    penetration: float = 0.05  # on/above: how far the bottom may sink into the support (noise)
+    xy_support: float = 0.5  # on/above/under: primary footprint fraction over the support
+    near_gap: float = 0.75
+    beside_gap: float = 0.4
+    wall_gap: float = 0.25
+    inside_fraction: float = 0.7
+    lateral_margin: float = 0.05  # left_of/right_of: camera-x separation of the centroids
+    between_offset: float = 0.6
+    between_range: tuple[float, float] = (0.1, 0.9)
+
+
+def _box(c: Candidate) -> tuple[np.ndarray, np.ndarray]:
+    return np.asarray(c.bbox_min, float), np.asarray(c.bbox_max, float)
+
+
+def _xy_support(plo, phi, slo, shi) -> tuple[float, bool]:
+    """Footprint overlap fraction, and whether the primary's centre lies over the support."""
+    frac = geo.xy_overlap(plo, phi, slo, shi)
+    c = (plo[:2] + phi[:2]) / 2
+    return frac, bool(np.all(c >= slo[:2]) and np.all(c <= shi[:2]))
+
+
+def on(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    """Primary rests on the support: its bottom meets the support's top, footprint over it.
+
+    Shelves and cabinets hold objects inside their box, below its top; a primary whose
+    bottom lies inside the support's height range (not at its foot) and over its footprint
+    also counts ("book on the shelf").
+    """
+    plo, phi = _box(p)
+    slo, shi = _box(s)
+    gap = float(plo[2] - shi[2])
+    frac, centred = _xy_support(plo, phi, slo, shi)
+    over = frac >= t.xy_support or centred
+    contact = -t.penetration <= gap <= t.contact_gap
+    shelf = slo[2] + 0.15 <= plo[2] < shi[2] - t.penetration
+    ok = bool(over and (contact or shelf))
+    dist = abs(gap) if over else geo.box_distance(plo, phi, slo, shi)
+    return ok, dist, {"vertical_gap": gap, "xy_overlap": frac, "centre_over_support": float(centred),
+                      "on_shelf_level": float(shelf and over)}
+
+
+def above(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    plo, phi = _box(p)
+    slo, shi = _box(s)
+    gap = float(plo[2] - shi[2])
+    frac, centred = _xy_support(plo, phi, slo, shi)
+    ok = bool((frac > 0 or centred) and gap >= -t.penetration)
+    return ok, max(gap, 0.0), {"vertical_gap": gap, "xy_overlap": frac}
+
+
+def under(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    """Primary below the support's top surface and within its footprint.
+
+    A table's box reaches the floor through its legs, so "below the support's bottom"
+    would never hold; "below its top" is what under means for furniture.
+    """
+    plo, phi = _box(p)
+    slo, shi = _box(s)
+    clearance = float(shi[2] - phi[2])  # positive: primary top below support top
+    frac, centred = _xy_support(plo, phi, slo, shi)
+    ok = bool((frac >= 0.3 or centred) and clearance >= 0.02)
+    return ok, max(0.0, -clearance), {"clearance": clearance, "xy_overlap": frac,
+                                      "below_bottom": float(phi[2] <= slo[2])}
+
+
+def _proximity(limit: Callable[[RelationThresholds], float], need_z: bool):
+    def measure(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+        plo, phi = _box(p)
+        slo, shi = _box(s)
+        d = geo.box_distance(plo, phi, slo, shi)
+        z_overlap = float(min(phi[2], shi[2]) - max(plo[2], slo[2]))
+        ok = bool(d < limit(t) and (z_overlap > 0 or not need_z))
+        return ok, d, {"box_gap": d, "z_overlap": z_overlap,
+                       "centroid_distance": float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))}
+    return measure
+
+
+def inside(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    plo, phi = _box(p)
+    slo, shi = _box(s)
+    inter = np.prod(np.maximum(0.0, np.minimum(phi, shi) - np.maximum(plo, slo)))
+    vol = np.prod(np.maximum(phi - plo, 1e-6))
+    frac = float(min(1.0, inter / vol))
+    return bool(frac >= t.inside_fraction), geo.box_distance(plo, phi, slo, shi), {"contained_fraction": frac}
+
+
+def lateral(side: str, camera_pose: np.ndarray | None):
+    """left_of / right_of in the image of ``camera_pose`` (the primary's best view)."""
+    def measure(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+        d = float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))
+        if camera_pose is None:
+            return None, d, {"centroid_distance": d}
+        cam = geo.world_to_camera(np.array([p.centroid, s.centroid]), camera_pose)
+        dx = float(cam[0, 0] - cam[1, 0])  # camera x points right
+        ok = bool(dx < -t.lateral_margin if side == "left_of" else dx > t.lateral_margin)
+        return ok, d, {"camera_dx": dx, "centroid_distance": d}
+    return measure
+
+
+def facing(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    """Orientation is not measured from boxes: distance only, satisfaction unknown."""
+    d = float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))
+    return None, d, {"centroid_distance": d}
+
+
+def between(p: Candidate, a: Candidate, b: Candidate, t: RelationThresholds) -> Measurement:
+    """Primary centre in the corridor between two supports (x-y plane)."""
+    c = np.asarray(p.centroid, float)[:2]
+    ca, cb = np.asarray(a.centroid, float)[:2], np.asarray(b.centroid, float)[:2]
+    ab = cb - ca
+    span = float(np.linalg.norm(ab))
+    if span < 1e-6:
+        return False, float(np.linalg.norm(c - ca)), {"span": span}
+    s = float(np.dot(c - ca, ab) / span**2)
+    off = abs(float(ab[0] * (c - ca)[1] - ab[1] * (c - ca)[0])) / span
+    lo, hi = t.between_range
+    return bool(lo < s < hi and off < t.between_offset), off, {"position": s, "offset": off, "span": span}
+
+
+PAIRWISE: dict[str, Callable[..., Callable[[Candidate, Candidate, RelationThresholds], Measurement]]] = {
+    "on": lambda pose: on, "above": lambda pose: above, "under": lambda pose: under,
+    "near": lambda pose: _proximity(lambda t: t.near_gap, False),
+    "beside": lambda pose: _proximity(lambda t: t.beside_gap, True),
+    "next_to": lambda pose: _proximity(lambda t: t.beside_gap, True),
+    "inside": lambda pose: inside, "facing": lambda pose: facing,
+    "left_of": lambda pose: lateral("left_of", pose), "right_of": lambda pose: lateral("right_of", pose),
+}
+
+
+def best_pairwise(relation: RelationType, primary: Candidate, supports: list[Candidate],
+                  t: RelationThresholds, camera_pose: np.ndarray | None = None
+                  ) -> tuple[Candidate, Measurement] | None:
+    """The support candidate that best bears out ``relation``: satisfied first, then nearest."""
+    measure = PAIRWISE[relation](camera_pose)
+    best = None
+    for s in supports:
+        if s.key == primary.key:
+            continue
+        m = measure(primary, s, t)
+        rank = (m[0] is not True, m[1] if m[1] is not None else np.inf, s.key)
+        if best is None or rank < best[0]:
+            best = (rank, s, m)
+    return None if best is None else (best[1], best[2])
+
+
+def best_between(primary: Candidate, first: list[Candidate], second: list[Candidate],
+                 t: RelationThresholds) -> tuple[tuple[Candidate, Candidate], Measurement] | None:
+    """The pair of distinct supports (one from each list) that best frames the primary."""
+    best = None
+    for a in first:
+        for b in second:
+            if a.key == b.key or primary.key in (a.key, b.key):
+                continue
+            m = between(primary, a, b, t)
+            rank = (m[0] is not True, m[1], a.key, b.key)
+            if best is None or rank < best[0]:
+                best = (rank, (a, b), m)
+    return None if best is None else (best[1], best[2])

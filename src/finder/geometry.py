@@ -1,0 +1,467 @@
+"""Geometry of posed RGB-D frames: (back)projection, visibility, point-cloud cleanup, rooms.
+
+Conventions (shared with ``finder.scene.model``):
+
+- ``pose`` is camera-to-world, 4x4, OpenCV camera axes (x right, y down, z forward);
+- world frame z-up, metres;
+- pixel ``(u, v)`` = (column, row); integer coordinates are pixel centres, so
+  ``x_cam = (u - cx) * z / fx`` and a projected point rounds to its pixel;
+- depth images are float metres with 0 meaning "no reading".
+
+Everything is vectorised over points; shapes are given in the docstrings.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+if TYPE_CHECKING:
+    from finder.scene.model import Intrinsics, Room
+
+_EMPTY3 = np.zeros((0, 3), dtype=np.float64)
+
+
+# ---------------------------------------------------------------- projection
+def _ray_grid(K: "Intrinsics", stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised ray coordinates of the strided pixel grid: x (W',), y (H',)."""
+    us = np.arange(0, K.width, stride, dtype=np.float64)
+    vs = np.arange(0, K.height, stride, dtype=np.float64)
+    return (us - K.cx) / K.fx, (vs - K.cy) / K.fy
+
+
+def _backproject(depth, K, pose, mask, stride, depth_max, want_uv):
+    depth = np.asarray(depth)
+    if depth.shape != (K.height, K.width):
+        raise ValueError(f"depth has shape {depth.shape}, intrinsics expect {(K.height, K.width)}")
+    d = depth[::stride, ::stride].astype(np.float32, copy=False)
+    with np.errstate(invalid="ignore"):
+        valid = d > 0  # also False for nan
+        if depth_max is not None:
+            valid &= d <= depth_max
+    if mask is not None:
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != depth.shape:
+            raise ValueError(f"mask has shape {mask.shape}, depth has {depth.shape}: resample_mask first")
+        valid &= mask[::stride, ::stride]
+    idx = np.flatnonzero(valid)
+    h, w = d.shape
+    xr, yr = _ray_grid(K, stride)
+    pose = np.asarray(pose, dtype=np.float64)
+    R, t = pose[:3, :3], pose[:3, 3]
+    # world point = t + z * (R @ ray); the ray's world direction splits into a column
+    # term R[:,0]*x(u) and a row term R[:,1]*y(v) + R[:,2], so per axis two small tables
+    # replace a per-pixel 3x3 product. float32 keeps it fast (error ~1e-6 m at 10 m,
+    # far below depth noise); the result is float64.
+    dense = len(idx) * 4 > d.size  # most pixels valid: full-image arithmetic beats gathers
+    rows = cols = None
+    if not dense or want_uv:
+        rows, cols = np.divmod(idx, w)
+    z = d.ravel()[idx] if not dense else None
+    out = np.empty((len(idx), 3), dtype=np.float64)
+    for k in range(3):
+        col_t = (R[k, 0] * xr).astype(np.float32)
+        row_t = (R[k, 1] * yr + R[k, 2]).astype(np.float32)
+        if dense:
+            grid = col_t[None, :] + row_t[:, None]
+            grid *= d
+            out[:, k] = grid.ravel()[idx]
+        else:
+            out[:, k] = z * (col_t[cols] + row_t[rows])
+    out += t
+    uv = np.stack([cols * stride, rows * stride], axis=1).astype(np.int64) if want_uv else None
+    return out, uv
+
+
+def backproject_pixels(depth: np.ndarray, K: "Intrinsics", pose: np.ndarray, mask: np.ndarray | None = None,
+                       stride: int = 1, depth_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Lift valid depth pixels to world points, keeping their pixel coordinates.
+
+    depth: (H, W) metres, 0 (or nan) = invalid; K: intrinsics of the depth image; pose: (4, 4)
+    camera-to-world; mask: optional (H, W) bool selecting pixels; stride: sample every
+    ``stride``-th row and column; depth_max: drop readings farther than this (metres).
+    Returns points (N, 3) float64 world coordinates and uv (N, 2) int64 (column, row),
+    in row-major pixel order.
+    """
+    return _backproject(depth, K, pose, mask, stride, depth_max, True)
+
+
+def backproject(depth: np.ndarray, K: "Intrinsics", pose: np.ndarray, mask: np.ndarray | None = None,
+                stride: int = 1, depth_max: float | None = None) -> np.ndarray:
+    """World points (N, 3) of the valid (and masked) depth pixels; see ``backproject_pixels``."""
+    return _backproject(depth, K, pose, mask, stride, depth_max, False)[0]
+
+
+def world_to_camera(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Camera-frame coordinates (N, 3) of world points (N, 3) for a camera-to-world pose."""
+    pose = np.asarray(pose, dtype=np.float64)
+    R, t = pose[:3, :3], pose[:3, 3]
+    return (np.asarray(points, dtype=np.float64).reshape(-1, 3) - t) @ R  # R^T (p - t), row-wise
+
+
+def project(points: np.ndarray, K: "Intrinsics", pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Project world points (N, 3) into the image: uv (N, 2) float (column, row), z (N,) depth.
+
+    Points behind the camera (z <= 0) get uv = nan.
+    """
+    cam = world_to_camera(points, pose)
+    z = cam[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = K.fx * cam[:, 0] / z + K.cx
+        v = K.fy * cam[:, 1] / z + K.cy
+    uv = np.stack([u, v], axis=1)
+    uv[z <= 0] = np.nan
+    return uv, z
+
+
+def in_image(uv: np.ndarray, K: "Intrinsics") -> np.ndarray:
+    """(N,) bool: projected coordinates (N, 2) round to a pixel inside the image."""
+    with np.errstate(invalid="ignore"):
+        r = np.rint(uv)
+        return (r[:, 0] >= 0) & (r[:, 0] < K.width) & (r[:, 1] >= 0) & (r[:, 1] < K.height)
+
+
+def visible(points: np.ndarray, K: "Intrinsics", pose: np.ndarray, depth_map: np.ndarray | None = None,
+            tol: float = 0.05, missing_ok: bool = False) -> np.ndarray:
+    """(N,) bool: world points (N, 3) seen by the camera.
+
+    A point is visible when it is in front of the camera (z > 0), its projection rounds to
+    a pixel inside the image, and - when ``depth_map`` (H, W metres, depth intrinsics ``K``)
+    is given - the measured depth there agrees: ``|z - d| < tol * max(1, z)``. The tolerance
+    grows with range because depth noise does. A point behind the measured surface is
+    occluded; one well in front of it lies in observed free space, so it is not "seen" either.
+    Pixels without a reading (d = 0) count as visible only if ``missing_ok``.
+    """
+    uv, z = project(points, K, pose)
+    ok = (z > 0) & in_image(uv, K)
+    if depth_map is None or not ok.any():
+        return ok
+    idx = np.flatnonzero(ok)
+    cols = np.rint(uv[idx, 0]).astype(np.int64)
+    rows = np.rint(uv[idx, 1]).astype(np.int64)
+    d = np.asarray(depth_map)[rows, cols].astype(np.float64)
+    zi = z[idx]
+    has = np.isfinite(d) & (d > 0)
+    agree = np.abs(zi - d) < tol * np.maximum(1.0, zi)
+    ok[idx] = np.where(has, agree, missing_ok)
+    return ok
+
+
+def resample_mask(mask: np.ndarray, src: "Intrinsics", dst: "Intrinsics") -> np.ndarray:
+    """Map a bool mask (src.height, src.width) onto another image grid (dst.height, dst.width).
+
+    Each destination pixel takes the source pixel its ray hits (nearest neighbour). Both
+    cameras share the optical centre and orientation, as ScanNet's colour/depth exports
+    assume, so only the intrinsics differ. Rays falling outside the source image are False.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if mask.shape != (src.height, src.width):
+        raise ValueError(f"mask has shape {mask.shape}, source intrinsics expect {(src.height, src.width)}")
+    if src == dst:
+        return mask.copy()
+    xr, yr = _ray_grid(dst, 1)
+    # separable: the source column depends on the destination column only, rows likewise
+    us = np.rint(src.fx * xr + src.cx).astype(np.int64)
+    vs = np.rint(src.fy * yr + src.cy).astype(np.int64)
+    u_ok = (us >= 0) & (us < src.width)
+    v_ok = (vs >= 0) & (vs < src.height)
+    out = mask[np.ix_(np.clip(vs, 0, src.height - 1), np.clip(us, 0, src.width - 1))]
+    out &= v_ok[:, None] & u_ok[None, :]
+    return out
+
+
+def camera_pose_look_at(eye: Sequence[float], target: Sequence[float],
+                        up: Sequence[float] = (0.0, 0.0, 1.0)) -> np.ndarray:
+    """(4, 4) camera-to-world pose (OpenCV axes) at ``eye`` looking at ``target``.
+
+    The camera's y axis points "down" relative to ``up``; when the view direction is
+    parallel to ``up`` another up vector is used so the pose stays well defined.
+    """
+    eye = np.asarray(eye, dtype=np.float64)
+    f = np.asarray(target, dtype=np.float64) - eye
+    n = np.linalg.norm(f)
+    if n < 1e-12:
+        raise ValueError("camera_pose_look_at: eye and target coincide")
+    f /= n
+    upv = np.asarray(up, dtype=np.float64)
+    x = np.cross(f, upv)
+    if np.linalg.norm(x) < 1e-9:
+        x = np.cross(f, np.array([0.0, 1.0, 0.0]) if abs(f[1]) < 0.9 else np.array([1.0, 0.0, 0.0]))
+    x /= np.linalg.norm(x)
+    y = np.cross(f, x)
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = x, y, f, eye
+    return pose
+
+
+# ---------------------------------------------------------------- point clouds
+def _voxel_codes(points: np.ndarray, voxel: float) -> np.ndarray:
+    """(N,) int64 code of each point's voxel: 21 bits per axis, or a row id when out of range."""
+    keys = np.floor(points / voxel).astype(np.int64)
+    lo = keys.min(axis=0)
+    keys -= lo  # codes relative to the cloud's corner, so only the cloud's extent matters
+    if keys.max(initial=0) < (1 << 21):
+        return (keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2]
+    # a cloud over 2 million voxels across: fall back to row-wise unique (slower)
+    return np.unique(keys, axis=0, return_inverse=True)[1].ravel().astype(np.int64)
+
+
+def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
+    """One point per occupied voxel of edge ``voxel``: the mean of its points. (N, 3) -> (M, 3).
+
+    Output order is deterministic (sorted by voxel index).
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        return _EMPTY3.copy()
+    _, inv, counts = np.unique(_voxel_codes(points, voxel), return_inverse=True, return_counts=True)
+    out = np.empty((len(counts), 3))
+    for d in range(3):
+        out[:, d] = np.bincount(inv, weights=points[:, d], minlength=len(counts)) / counts
+    return out
+
+
+def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
+    """(M,) sorted unique int64 codes of the voxels occupied by points (N, 3).
+
+    Codes are absolute (comparable between clouds, for overlap ratios via ``np.intersect1d``);
+    coordinates must lie within about +-1e6 voxels of the origin (+-26 km at 2.5 cm).
+    """
+    keys = np.floor(np.asarray(points, dtype=np.float64).reshape(-1, 3) / voxel).astype(np.int64)
+    keys += 1 << 20
+    return np.unique((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2])
+
+
+def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
+    """DBSCAN labels (N,) int64 of points (N, 3); -1 is noise.
+
+    A core point has at least ``min_points`` points (itself included) within ``eps``;
+    core points within ``eps`` of each other share a cluster, and a border point joins
+    the cluster of its lowest-indexed core neighbour. Labels are numbered by cluster
+    size, largest first (ties: smallest first point index), so label 0 is the largest.
+    Memory grows with the number of neighbour pairs: run it on voxel-downsampled clouds.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    n = len(points)
+    labels = np.full(n, -1, dtype=np.int64)
+    if n == 0:
+        return labels
+    pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
+    i, j = (pairs[:, 0], pairs[:, 1]) if len(pairs) else (np.zeros(0, int), np.zeros(0, int))
+    degree = np.bincount(i, minlength=n) + np.bincount(j, minlength=n) + 1
+    core = degree >= min_points
+    if not core.any():
+        return labels
+    cc = core[i] & core[j]
+    graph = coo_matrix((np.ones(cc.sum()), (i[cc], j[cc])), shape=(n, n))
+    _, comp = connected_components(graph, directed=False)
+    raw = np.where(core, comp, -1)
+    # border points: non-core with a core neighbour; take the lowest-indexed such neighbour
+    src = np.concatenate([i, j])
+    dst = np.concatenate([j, i])
+    sel = ~core[src] & core[dst]
+    if sel.any():
+        s, t = src[sel], dst[sel]
+        order = np.lexsort((t, s))
+        s, t = s[order], t[order]
+        first = np.r_[True, s[1:] != s[:-1]]
+        raw[s[first]] = comp[t[first]]
+    # renumber by size (desc), then by first occurrence, for deterministic output
+    member = raw >= 0
+    uniq, first_idx, counts = np.unique(raw[member], return_index=True, return_counts=True)
+    first_pt = np.flatnonzero(member)[first_idx]
+    rank = np.lexsort((first_pt, -counts))
+    new_id = np.empty(len(uniq), dtype=np.int64)
+    new_id[rank] = np.arange(len(uniq))
+    labels[member] = new_id[np.searchsorted(uniq, raw[member])]
+    return labels
+
+
+def largest_cluster(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
+    """Points (M, 3) of the largest DBSCAN cluster of points (N, 3); empty if all are noise."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    labels = cluster_labels(points, eps, min_points)
+    return points[labels == 0]
+
+
+def outlier_mask(points: np.ndarray, k: int = 16, std_ratio: float = 2.0) -> np.ndarray:
+    """(N,) bool inliers of a statistical outlier test (as Open3D's ``remove_statistical_outlier``).
+
+    A point is an outlier when its mean distance to its ``k`` nearest neighbours exceeds the
+    cloud's mean of that quantity by more than ``std_ratio`` standard deviations.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    n = len(points)
+    if n <= 2:
+        return np.ones(n, dtype=bool)
+    kk = min(k, n - 1)
+    dist, _ = cKDTree(points).query(points, k=kk + 1)
+    mean_d = dist[:, 1:].mean(axis=1)  # column 0 is the point itself
+    return mean_d <= mean_d.mean() + std_ratio * mean_d.std()
+
+
+def remove_outliers(points: np.ndarray, k: int = 16, std_ratio: float = 2.0) -> np.ndarray:
+    """Points (M, 3) that pass ``outlier_mask``."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    return points[outlier_mask(points, k, std_ratio)]
+
+
+# ---------------------------------------------------------------- boxes
+def centroid(points: np.ndarray) -> np.ndarray:
+    """(3,) mean of points (N, 3)."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        raise ValueError("centroid of an empty point set")
+    return points.mean(axis=0)
+
+
+def aabb(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned box (min (3,), max (3,)) of points (N, 3)."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        raise ValueError("bounding box of an empty point set")
+    return points.min(axis=0), points.max(axis=0)
+
+
+def obb(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gravity-aligned oriented box of points (N, 3): center (3,), axes (3, 3), extents (3,).
+
+    PCA in the x-y plane gives the two horizontal axes; the third stays world z, since
+    furniture and objects stand upright. ``axes[:, k]`` is axis k; extents are full sizes.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        raise ValueError("bounding box of an empty point set")
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    if len(points) >= 2 and np.ptp(xy, axis=0).max() > 0:
+        _, vecs = np.linalg.eigh(xy.T @ xy)
+        major = vecs[:, 1]
+    else:
+        major = np.array([1.0, 0.0])
+    axes = np.array([[major[0], -major[1], 0.0], [major[1], major[0], 0.0], [0.0, 0.0, 1.0]])
+    local = points @ axes  # coordinates along each axis
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    return axes @ ((lo + hi) / 2), axes, hi - lo
+
+
+def box_gap(min_a: np.ndarray, max_a: np.ndarray, min_b: np.ndarray, max_b: np.ndarray) -> np.ndarray:
+    """Per-axis gap (..., 3) between axis boxes; 0 where they overlap along that axis."""
+    return np.maximum(0.0, np.maximum(np.asarray(min_a) - max_b, np.asarray(min_b) - max_a))
+
+
+def box_distance(min_a, max_a, min_b, max_b) -> float:
+    """Euclidean distance between two axis-aligned boxes (0 when they touch or overlap)."""
+    return float(np.linalg.norm(box_gap(min_a, max_a, min_b, max_b)))
+
+
+def xy_overlap(min_a, max_a, min_b, max_b) -> float:
+    """Fraction of box a's x-y footprint area covered by box b's footprint, in [0, 1]."""
+    lo = np.maximum(np.asarray(min_a)[:2], np.asarray(min_b)[:2])
+    hi = np.minimum(np.asarray(max_a)[:2], np.asarray(max_b)[:2])
+    inter = float(np.prod(np.maximum(0.0, hi - lo)))
+    area = float(np.prod(np.maximum(np.asarray(max_a)[:2] - np.asarray(min_a)[:2], 1e-9)))
+    return min(1.0, inter / area)
+
+
+# ---------------------------------------------------------------- rooms and walls
+def point_in_polygon(xy: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """(N,) bool: points xy (N, 2) inside polygon (M, 2) by the even-odd rule (concave is fine).
+
+    Points exactly on an edge may fall either way. Work is O(N*M), chunked over points.
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    poly = np.asarray(polygon, dtype=np.float64).reshape(-1, 2)
+    out = np.zeros(len(xy), dtype=bool)
+    if len(poly) < 3 or len(xy) == 0:
+        return out
+    a, b = poly, np.roll(poly, -1, axis=0)
+    step = max(1, 2_000_000 // len(poly))
+    for s in range(0, len(xy), step):
+        x = xy[s:s + step, 0:1]
+        y = xy[s:s + step, 1:2]
+        straddle = (a[:, 1] > y) != (b[:, 1] > y)  # edge crosses the horizontal line through y
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+        out[s:s + step] = (np.count_nonzero(straddle & (x < x_cross), axis=1) % 2) == 1
+    return out
+
+
+def polygon_edges(polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Edges of a closed polygon (M, 2) as segment ends a (M, 2), b (M, 2)."""
+    poly = np.asarray(polygon, dtype=np.float64).reshape(-1, 2)
+    return poly, np.roll(poly, -1, axis=0)
+
+
+def point_segment_distance(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N, M) distances from points xy (N, 2) to segments a-b, a and b (M, 2)."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 1, 2)
+    a = np.asarray(a, dtype=np.float64).reshape(1, -1, 2)
+    ab = np.asarray(b, dtype=np.float64).reshape(1, -1, 2) - a
+    denom = np.maximum((ab ** 2).sum(-1), 1e-18)
+    t = np.clip(((xy - a) * ab).sum(-1) / denom, 0.0, 1.0)
+    return np.linalg.norm(xy - (a + t[..., None] * ab), axis=-1)
+
+
+def room_of(points: np.ndarray, rooms: "Sequence[Room]", z_margin: float = 0.3,
+            max_distance: float = 0.0) -> list[str | None]:
+    """Room name (or None) for each world point (N, 3).
+
+    A point belongs to a room when its x-y lies in the room's footprint and, if the room has
+    a ``z_range`` (floor, ceiling), its z lies within it widened by ``z_margin`` (objects on
+    the floor and sensor noise sit at the edges). Rooms stacked on different floors share
+    footprints, so the z test picks the storey. With several matches the first room listed
+    wins; rooms without a footprint are skipped. Points outside every footprint but within
+    ``max_distance`` of one (e.g. a centroid in a doorway) get the nearest such room.
+    """
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    n = len(pts)
+    best = np.full(n, -1, dtype=np.int64)
+    near_d = np.full(n, np.inf)
+    near_i = np.full(n, -1, dtype=np.int64)
+    for r_i, room in enumerate(rooms):
+        if not (room.polygon or room.box):
+            continue  # no footprint: this room cannot claim points
+        fp = room.footprint()
+        z_ok = np.ones(n, dtype=bool)
+        if room.z_range is not None:
+            z0, z1 = room.z_range
+            z_ok = (pts[:, 2] >= z0 - z_margin) & (pts[:, 2] <= z1 + z_margin)
+        inside = point_in_polygon(pts[:, :2], fp) & z_ok
+        best[(best < 0) & inside] = r_i
+        if max_distance > 0:
+            d = point_segment_distance(pts[:, :2], *polygon_edges(fp)).min(axis=1)
+            closer = z_ok & ~inside & (d <= max_distance) & (d < near_d)
+            near_d[closer], near_i[closer] = d[closer], r_i
+    best = np.where(best < 0, near_i, best)
+    return [rooms[b].name if b >= 0 else None for b in best]
+
+
+def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def rect_segment_distance(lo: np.ndarray, hi: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(M,) distances from the axis rectangle [lo, hi] (2,) to segments a-b (M, 2); 0 where they meet."""
+    lo, hi = np.asarray(lo, dtype=np.float64)[:2], np.asarray(hi, dtype=np.float64)[:2]
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
+    corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+    d_corner = point_segment_distance(corners, a, b).min(axis=0)  # rectangle corners to segments
+
+    def to_rect(p: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(np.maximum(0.0, np.maximum(lo - p, p - hi)), axis=1)
+
+    d = np.minimum(d_corner, np.minimum(to_rect(a), to_rect(b)))
+    # a segment crossing the rectangle without an end inside: it crosses a diagonal
+    for c0, c1 in ((corners[0], corners[2]), (corners[1], corners[3])):
+        r, s = c1 - c0, b - a
+        den = _cross2(r[None], s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = _cross2(a - c0, s) / den
+            u = _cross2(a - c0, r[None]) / den
+        d[(den != 0) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)] = 0.0
+    return d

@@ -1,0 +1,304 @@
+"""Candidate formation: lift detection masks to 3D, denoise, merge across frames (Appendix A).
+
+Per detection (a per-frame *proposal*): decode the colour-resolution mask, map it onto the
+depth grid, backproject its depth pixels (up to ``depth_max``), voxel-downsample
+(``voxel_size``) and keep the largest density cluster (``cluster_eps``,
+``cluster_min_points``) - the ConceptGraphs recipe. Proposals of one target are then merged
+by geometry-aware deduplication: only pairs whose boxes overlap are compared (as HOV-SG),
+a pair merges when its voxel-overlap ratio exceeds ``merge_overlap`` or its centroids lie
+within ``merge_distance``, and merged sets are the connected components of those pairs.
+
+Candidate points (arrays) stay out of the pydantic ``Candidate``: the builder keeps them in
+``GeometricCandidateBuilder.points`` (key -> (N, 3) world points), and
+``build_with_points`` returns them alongside the candidates.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from finder import geometry as geo
+from finder.errors import FinderError
+from finder.registry import register
+from finder.stages import CandidateBuilder
+from finder.state import Candidate, Detection, DetectionRef
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+    from finder.scene import Scene
+
+
+@dataclass
+class Proposal:
+    """One detection lifted to 3D: its cleaned, voxelised points and what it came from."""
+
+    detection: Detection
+    points: np.ndarray  # (N, 3) world, one per occupied voxel
+    mask_area: int  # colour-resolution mask pixels
+    touches_border: bool  # mask reaches the image edge: the object may be cut off
+    bbox_min: np.ndarray
+    bbox_max: np.ndarray
+    centroid: np.ndarray
+
+
+def target_slug(target: str) -> str:
+    """A key-safe form of a target name: "coffee mug" -> "coffee_mug"."""
+    return re.sub(r"[^A-Za-z0-9]+", "_", target).strip("_") or "target"
+
+
+def robust_box(points: np.ndarray, trim: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Axis box (min, max) of points (N, 3) between the ``trim`` and ``100 - trim`` percentiles.
+
+    Clouds of fewer than 100 points use the plain min/max (a percentile of a few points
+    would just cut the object).
+    """
+    if len(points) < 100 or trim <= 0:
+        return geo.aabb(points)
+    lo, hi = np.percentile(points, [trim, 100 - trim], axis=0)
+    return lo, hi
+
+
+class _UnionFind:
+    def __init__(self, n: int):
+        self.parent = np.arange(n)
+
+    def find(self, i: int) -> int:
+        p = self.parent
+        while p[i] != i:
+            p[i] = p[p[i]]
+            i = p[i]
+        return int(i)
+
+    def union(self, i: int, j: int) -> bool:
+        a, b = self.find(i), self.find(j)
+        if a == b:
+            return False
+        self.parent[max(a, b)] = min(a, b)
+        return True
+
+
+@register("candidates", "geometric")
+class GeometricCandidateBuilder(CandidateBuilder):
+    """Mask -> 3D proposals -> merged canonical candidates.
+
+    Options:
+      ``max_views``: representative views kept per candidate (best first, diverse poses).
+      ``view_spacing``: metres between the cameras of two representative views; closer
+      views are only used when too few distinct ones exist (neighbouring frames look alike).
+      ``overlap_voxel_factor``: the voxel-overlap ratio is measured on a grid this many times
+      coarser than ``voxel_size``, so a registration error of about one voxel between frames
+      does not hide that two proposals share surface.
+      ``box_trim``: percentile trimmed from each side of a candidate's box (stray points).
+
+    ``score`` of a candidate is the **maximum** of its detections' scores: the detector's
+    best evidence that this object is the target. How often it was seen is ``n_views``.
+    """
+
+    name = "geometric"
+
+    def __init__(self, max_views: int = 5, view_spacing: float = 0.3, overlap_voxel_factor: float = 2.0,
+                 box_trim: float = 1.0):
+        self.max_views = int(max_views)
+        self.view_spacing = float(view_spacing)
+        self.overlap_voxel_factor = float(overlap_voxel_factor)
+        self.box_trim = float(box_trim)
+        self.points: dict[str, np.ndarray] = {}  # candidate key -> (N, 3) merged world points
+        self.skipped: list[tuple[int, str, str]] = []  # (frame, target, reason) of the last build
+
+    # ------------------------------------------------------------ public
+    def build(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
+              loop_index: int) -> list[Candidate]:
+        """Candidates of every target in ``detections``; their points land in ``self.points``.
+
+        ``self.points`` keeps every candidate this builder made in the episode (the loop calls
+        ``build`` once per target and per loop), so a later stage can look any key up; a
+        rebuild of a target in the same loop replaces that target's entries.
+        """
+        cands, pts = self.build_with_points(scene, detections, config, loop_index)
+        for target in {d.target for d in detections}:  # replace this loop's earlier build of a target
+            prefix = f"L{loop_index}-{target_slug(target)}-"
+            for k in [k for k in self.points if k.startswith(prefix)]:
+                del self.points[k]
+        self.points.update(pts)
+        return cands
+
+    def build_with_points(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
+                          loop_index: int) -> tuple[list[Candidate], dict[str, np.ndarray]]:
+        """Like ``build`` but stateless: returns (candidates, key -> (N, 3) points)."""
+        self.skipped = []
+        by_target: dict[str, list[Proposal]] = {}
+        for det in detections:
+            prop = self.lift(scene, det, config)
+            if prop is not None:
+                by_target.setdefault(det.target, []).append(prop)
+        out: list[Candidate] = []
+        points: dict[str, np.ndarray] = {}
+        slugs: dict[str, str] = {}
+        for target in sorted(by_target):
+            slug = target_slug(target)
+            if slug in slugs.values():  # two names with one slug: keep keys unique
+                slug = f"{slug}_{len(slugs)}"
+            slugs[target] = slug
+            cands = self._merge(scene, by_target[target], config)
+            for n, (cand, pts) in enumerate(cands):
+                key = f"L{loop_index}-{slug}-{n}"
+                out.append(cand.model_copy(update={"key": key, "loop_index": loop_index}))
+                points[key] = pts
+        return out, points
+
+    def rekey(self, old_key: str, new_key: str) -> None:
+        """Follow a key renamed by the loop (candidates keep their key across loops)."""
+        if old_key in self.points:
+            self.points[new_key] = self.points.pop(old_key)
+
+    # ------------------------------------------------------------ per-frame proposals
+    def lift(self, scene: "Scene", det: Detection, config: "FinderConfig") -> Proposal | None:
+        """One detection as a 3D proposal, or None (with a reason in ``self.skipped``)."""
+        def skip(reason: str) -> None:
+            self.skipped.append((det.frame_index, det.target, reason))
+            return None
+
+        mask = self._colour_mask(scene, det)
+        if mask is None:
+            return skip("mask does not decode")
+        area = int(mask.sum())
+        if area < config.min_mask_pixels:
+            return skip(f"mask of {area} px < min_mask_pixels")
+        try:
+            depth = scene.depth(det.frame_index)
+            frame = scene.frame(det.frame_index)
+        except (FinderError, OSError, ValueError) as e:
+            return skip(f"no depth ({e})")
+        dk = scene.depth_intrinsics
+        src = scene.color_intrinsics
+        if mask.shape != (src.height, src.width):  # detector ran on a resized image
+            src = src.scaled(mask.shape[1], mask.shape[0])
+        dmask = mask if mask.shape == depth.shape else geo.resample_mask(mask, src, dk)
+        if not np.isfinite(frame.pose).all():
+            return skip("non-finite pose")
+        pts = geo.backproject(depth, dk, frame.pose, mask=dmask, depth_max=config.depth_max)
+        if len(pts) == 0:
+            return skip("no valid depth under the mask")
+        pts = geo.largest_cluster(geo.voxel_downsample(pts, config.voxel_size),
+                                  config.cluster_eps, config.cluster_min_points)
+        if len(pts) == 0:
+            return skip("no dense cluster")
+        border = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+        lo, hi = geo.aabb(pts)
+        return Proposal(det, pts, area, border, lo, hi, pts.mean(axis=0))
+
+    @staticmethod
+    def _colour_mask(scene: "Scene", det: Detection) -> np.ndarray | None:
+        """Bool mask in colour resolution; a box-only detection uses the box's central half.
+
+        The central half of a box is mostly object, its rim mostly background, and the
+        largest-cluster step removes what background remains.
+        """
+        if det.mask is not None:
+            try:
+                return det.mask.decode()
+            except ValueError:
+                return None
+        k = scene.color_intrinsics
+        x0, y0, x1, y1 = det.box
+        w, h = x1 - x0, y1 - y0
+        m = np.zeros((k.height, k.width), dtype=bool)
+        m[max(0, y0 + h // 4):max(0, y1 - h // 4), max(0, x0 + w // 4):max(0, x1 - w // 4)] = True
+        return m
+
+    # ------------------------------------------------------------ merging
+    def _merge(self, scene: "Scene", props: list[Proposal], config: "FinderConfig"
+               ) -> list[tuple[Candidate, np.ndarray]]:
+        """Connected components of mergeable proposal pairs -> candidates, best first."""
+        n = len(props)
+        lo = np.stack([p.bbox_min for p in props])
+        hi = np.stack([p.bbox_max for p in props])
+        cen = np.stack([p.centroid for p in props])
+        # pairs to compare: boxes overlap or touch (within one voxel) on every axis
+        gap = geo.box_gap(lo[:, None], hi[:, None], lo[None], hi[None])
+        close = np.all(gap <= config.voxel_size, axis=-1)
+        ii, jj = np.nonzero(np.triu(close, k=1))
+        uf = _UnionFind(n)
+        coarse = config.voxel_size * self.overlap_voxel_factor
+        keys: dict[int, np.ndarray] = {}
+
+        def vkeys(i: int) -> np.ndarray:
+            if i not in keys:
+                keys[i] = geo.voxel_keys(props[i].points, coarse)
+            return keys[i]
+
+        near = np.linalg.norm(cen[ii] - cen[jj], axis=1) < config.merge_distance
+        for i, j, is_near in zip(ii.tolist(), jj.tolist(), near.tolist()):
+            if uf.find(i) == uf.find(j):
+                continue
+            if is_near:
+                uf.union(i, j)
+                continue
+            a, b = vkeys(i), vkeys(j)
+            shared = np.intersect1d(a, b, assume_unique=True).size
+            if shared / max(1, min(a.size, b.size)) > config.merge_overlap:
+                uf.union(i, j)
+        groups: dict[int, list[int]] = {}
+        for i in range(n):
+            groups.setdefault(uf.find(i), []).append(i)
+        merged = [self._candidate(scene, [props[i] for i in g], config) for g in groups.values()]
+        # best first; the centroid breaks exact ties so keys never depend on input order
+        merged.sort(key=lambda cp: (-cp[0].score, -cp[0].n_views, -cp[0].n_points, cp[0].centroid))
+        return merged
+
+    def _candidate(self, scene: "Scene", group: list[Proposal], config: "FinderConfig"
+                   ) -> tuple[Candidate, np.ndarray]:
+        pts = geo.voxel_downsample(np.concatenate([p.points for p in group]), config.voxel_size)
+        lo, hi = robust_box(pts, self.box_trim)
+        # the box centre, not the point mean: surfaces face the cameras, so the mean of
+        # the seen points is pulled toward them, while the box spans the object's extent
+        centre = (lo + hi) / 2
+        dets = [p.detection for p in group]
+        labels = Counter(d.label for d in dets)
+        label_score: dict[str, float] = {}
+        for d in dets:
+            label_score[d.label] = label_score.get(d.label, 0.0) + d.score
+        label = min(labels, key=lambda s: (-labels[s], -label_score[s], s))
+        phrases = Counter(d.phrase for d in dets)
+        first = dets[0]
+        cand = Candidate(
+            key="pending", target=first.target, role=first.role, label=label,
+            centroid=tuple(float(x) for x in centre), bbox_min=tuple(float(x) for x in lo),
+            bbox_max=tuple(float(x) for x in hi), n_points=int(len(pts)),
+            n_views=len({d.frame_index for d in dets}), score=float(max(d.score for d in dets)),
+            frame_indices=sorted({d.frame_index for d in dets}),
+            representative_views=self._views(scene, group),
+            phrases=sorted(phrases, key=lambda s: (-phrases[s], s)),
+            provenance=[DetectionRef(frame_index=d.frame_index, phrase=d.phrase, score=d.score,
+                                     instance_id=d.instance_id)
+                        for d in sorted(dets, key=lambda d: (d.frame_index, d.phrase))],
+        )
+        return cand, pts
+
+    def _views(self, scene: "Scene", group: list[Proposal]) -> list[int]:
+        """Best views first: quality = score * sqrt(mask area), halved when the mask is cut off
+        by the image border; then greedily keep views whose cameras are ``view_spacing`` apart."""
+        best: dict[int, float] = {}
+        for p in group:
+            q = p.detection.score * np.sqrt(p.mask_area) * (0.5 if p.touches_border else 1.0)
+            f = p.detection.frame_index
+            best[f] = max(best.get(f, 0.0), float(q))
+        order = sorted(best, key=lambda f: (-best[f], f))
+        chosen: list[int] = []
+        for f in order:
+            if len(chosen) >= self.max_views:
+                break
+            pos = scene.frame(f).position
+            if all(np.linalg.norm(pos - scene.frame(c).position) >= self.view_spacing for c in chosen):
+                chosen.append(f)
+        for f in order:  # too few distinct cameras: fill with the best remaining views
+            if len(chosen) >= self.max_views:
+                break
+            if f not in chosen:
+                chosen.append(f)
+        return chosen

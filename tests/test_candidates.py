@@ -1,0 +1,188 @@
+"""Candidate formation on small ray-cast scenes written in the native format."""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+import pytest
+
+from finder import geometry as g
+from finder.config import FinderConfig
+from finder.perceive.candidates import GeometricCandidateBuilder
+from finder.registry import create
+from finder.scene import load_scene
+from finder.scene.imageio import write_color, write_depth, write_instance
+from finder.scene.model import Frame, Intrinsics
+from finder.scene.native import write_scene_index
+from finder.state import Detection, MaskRLE
+
+COLOR_K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
+DEPTH_K = COLOR_K.scaled(160, 120)  # colour and depth differ in resolution, as in ScanNet
+STRUCTURE = [  # (lo, hi, instance id, rgb): floor and a wall, id 0 = background
+    ((-10, -10, -0.1), (10, 10, 0.0), 0, (120, 120, 120)),
+    ((4.0, -10, 0.0), (4.1, 10, 3.0), 0, (230, 230, 220)),
+]
+
+
+def render(boxes, K: Intrinsics, pose: np.ndarray):
+    """Ray-cast axis boxes: depth (H, W) metres, instance ids (H, W), rgb (H, W, 3)."""
+    xr = (np.arange(K.width) - K.cx) / K.fx
+    yr = (np.arange(K.height) - K.cy) / K.fy
+    cam = np.stack(np.broadcast_arrays(xr[None, :], yr[:, None], 1.0), axis=-1).reshape(-1, 3)
+    d = cam @ pose[:3, :3].T  # world ray per pixel, scaled so that t is camera depth
+    o = pose[:3, 3]
+    depth = np.full(len(d), np.inf)
+    ids = np.zeros(len(d), np.int32)
+    rgb = np.zeros((len(d), 3), np.uint8)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for lo, hi, inst, col in boxes:
+            t0 = (np.asarray(lo) - o) / d
+            t1 = (np.asarray(hi) - o) / d
+            tmin = np.nanmax(np.minimum(t0, t1), axis=1)
+            tmax = np.nanmin(np.maximum(t0, t1), axis=1)
+            hit = (tmax >= tmin) & (tmin > 0) & (tmin < depth)
+            depth[hit], ids[hit], rgb[hit] = tmin[hit], inst, col
+    depth[~np.isfinite(depth)] = 0
+    return depth.reshape(K.height, K.width), ids.reshape(K.height, K.width), rgb.reshape(K.height, K.width, 3)
+
+
+def write_test_scene(root, objects, eyes, target=(2.0, 0.0, 0.3), labels=None, blank_depth=()):
+    """A native scene: ``objects`` [(lo, hi, id, rgb)] on the floor before a wall, one frame per eye."""
+    boxes = STRUCTURE + list(objects)
+    for sub in ("color", "depth", "instance"):
+        (root / sub).mkdir(parents=True, exist_ok=True)
+    frames = []
+    for i, eye in enumerate(eyes):
+        pose = g.camera_pose_look_at(eye, target)
+        depth, _, _ = render(boxes, DEPTH_K, pose)
+        _, ids, rgb = render(boxes, COLOR_K, pose)
+        if i in blank_depth:
+            depth[:] = 0
+        name = f"{i:06d}"
+        write_depth(root / "depth" / f"{name}.png", depth, 1000.0)
+        write_color(root / "color" / f"{name}.png", rgb)
+        write_instance(root / "instance" / f"{name}.png", ids)
+        frames.append(Frame(index=i, color_path=root / "color" / f"{name}.png",
+                            depth_path=root / "depth" / f"{name}.png", pose=pose,
+                            instance_path=root / "instance" / f"{name}.png"))
+    write_scene_index(root, name="test", frames=frames, color_intrinsics=COLOR_K, depth_intrinsics=DEPTH_K,
+                      instance_labels=labels or {o[2]: "mug" for o in objects})
+    return load_scene(root)
+
+
+def detections_from_instances(scene, target="mug", score=0.9):
+    """Annotation-style detections: one per visible instance per frame."""
+    out = []
+    for f in scene.frame_indices:
+        ids = scene.instance(f)
+        for inst in np.unique(ids[ids > 0]):
+            m = ids == inst
+            rows, cols = np.nonzero(m)
+            out.append(Detection(frame_index=f, target=target, role="primary", phrase=target,
+                                 label=scene.instance_labels.get(int(inst), target), score=score,
+                                 box=(int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1),
+                                 mask=MaskRLE.encode(m), instance_id=int(inst)))
+    return out
+
+
+EYES = [(0.0, 0.0, 1.2), (0.3, -1.2, 1.2), (0.3, 1.2, 1.2)]
+CFG = FinderConfig()
+
+
+def _box(center, size, inst, rgb=(200, 30, 30)):
+    c, s = np.asarray(center, float), np.asarray(size, float) / 2
+    return (tuple(c - s), tuple(c + s), inst, rgb)
+
+
+def test_one_object_three_views_merges(tmp_path):
+    mug = _box((2.0, 0.0, 0.1), (0.2, 0.2, 0.2), 1)
+    scene = write_test_scene(tmp_path, [mug], EYES)
+    dets = detections_from_instances(scene)
+    assert len(dets) == 3
+    b = GeometricCandidateBuilder()
+    cands = b.build(scene, dets, CFG, loop_index=0)
+    assert len(cands) == 1
+    c = cands[0]
+    assert c.key == "L0-mug-0" and c.n_views == 3 and c.frame_indices == [0, 1, 2]
+    assert np.linalg.norm(np.subtract(c.centroid, (2.0, 0.0, 0.1))) < 0.04
+    np.testing.assert_allclose(c.extent, (0.2, 0.2, 0.2), atol=0.05)
+    assert c.label == "mug" and c.score == pytest.approx(0.9) and len(c.provenance) == 3
+    assert set(c.representative_views) == {0, 1, 2}
+    pts = b.points[c.key]
+    assert pts.shape == (c.n_points, 3)
+    assert np.all(pts >= np.subtract(c.bbox_min, 0.03)) and np.all(pts <= np.add(c.bbox_max, 0.03))
+
+
+def test_two_same_category_objects_stay_apart(tmp_path):
+    a = _box((2.0, -1.0, 0.1), (0.2, 0.2, 0.2), 1)
+    b = _box((2.0, 1.0, 0.1), (0.2, 0.2, 0.2), 2)
+    scene = write_test_scene(tmp_path, [a, b], EYES)
+    dets = detections_from_instances(scene)
+    cands = GeometricCandidateBuilder().build(scene, dets, CFG, loop_index=1)
+    assert len(cands) == 2
+    assert sorted(c.key for c in cands) == ["L1-mug-0", "L1-mug-1"]
+    cy = sorted(c.centroid[1] for c in cands)
+    assert cy[0] == pytest.approx(-1.0, abs=0.05) and cy[1] == pytest.approx(1.0, abs=0.05)
+    for c in cands:  # each candidate holds one instance only
+        assert len({r.instance_id for r in c.provenance}) == 1
+
+
+def test_keys_deterministic_and_input_order_free(tmp_path):
+    objs = [_box((2.0, -1.0, 0.1), (0.2, 0.2, 0.2), 1), _box((2.0, 1.0, 0.1), (0.3, 0.3, 0.3), 2)]
+    scene = write_test_scene(tmp_path, objs, EYES)
+    dets = detections_from_instances(scene)
+    # detection scores differ: the more confident object gets index 0
+    dets = [d.model_copy(update={"score": 0.95 if d.instance_id == 2 else 0.6}) for d in dets]
+    ref = GeometricCandidateBuilder().build(scene, dets, CFG, 0)
+    shuffled = dets[:]
+    random.Random(3).shuffle(shuffled)
+    again = GeometricCandidateBuilder().build(scene, shuffled, CFG, 0)
+    assert [c.model_dump() for c in ref] == [c.model_dump() for c in again]
+    assert ref[0].provenance[0].instance_id == 2 and ref[0].score == pytest.approx(0.95)
+
+
+def test_bad_detections_are_skipped(tmp_path):
+    mug = _box((2.0, 0.0, 0.1), (0.2, 0.2, 0.2), 1)
+    scene = write_test_scene(tmp_path, [mug], EYES, blank_depth=(2,))
+    good = detections_from_instances(scene)
+    empty = good[0].model_copy(update={"mask": MaskRLE.encode(np.zeros((240, 320), bool))})
+    tiny = np.zeros((240, 320), bool)
+    tiny[10:12, 10:12] = True
+    small = good[0].model_copy(update={"mask": MaskRLE.encode(tiny)})
+    broken = good[0].model_copy(update={"mask": MaskRLE(size=(240, 320), counts=[5, 5])})
+    b = GeometricCandidateBuilder()
+    elsewhere = good[0].model_copy(update={"frame_index": 99})  # not a frame of this scene
+    cands = b.build(scene, [empty, small, broken, elsewhere, *good], CFG, 0)
+    assert len(cands) == 1 and cands[0].n_views == 2  # frame 2 has no depth at all
+    reasons = " ".join(r for _, _, r in b.skipped)
+    assert "min_mask_pixels" in reasons and "does not decode" in reasons and "no valid depth" in reasons
+    assert "no depth" in reasons  # the unknown frame
+    assert b.build(scene, [], CFG, 0) == []
+
+
+def test_mask_at_depth_resolution_and_box_only(tmp_path):
+    mug = _box((2.0, 0.0, 0.1), (0.3, 0.3, 0.3), 1)
+    scene = write_test_scene(tmp_path, [mug], EYES[:1])
+    det = detections_from_instances(scene)[0]
+    ids = scene.instance(0)
+    half = ids[::2, ::2] == 1  # a detector that ran on a half-size image
+    d_half = det.model_copy(update={"mask": MaskRLE.encode(half)})
+    d_box = det.model_copy(update={"mask": None})
+    for d in (d_half, d_box):
+        cands = GeometricCandidateBuilder().build(scene, [d], CFG, 0)
+        assert len(cands) == 1
+        assert np.linalg.norm(np.subtract(cands[0].centroid, (2.0, 0.0, 0.15))) < 0.12
+
+
+def test_registry_and_rekey(tmp_path):
+    b = create("candidates", "geometric", max_views=2)
+    assert isinstance(b, GeometricCandidateBuilder) and b.max_views == 2
+    with pytest.raises(TypeError):
+        create("candidates", "geometric", no_such_option=1)
+    mug = _box((2.0, 0.0, 0.1), (0.2, 0.2, 0.2), 1)
+    scene = write_test_scene(tmp_path, [mug], EYES)
+    cands = b.build(scene, detections_from_instances(scene, target="coffee mug"), CFG, 2)
+    assert cands[0].key == "L2-coffee_mug-0" and len(cands[0].representative_views) == 2
+    b.rekey("L2-coffee_mug-0", "L0-coffee_mug-3")
+    assert "L0-coffee_mug-3" in b.points and "L2-coffee_mug-0" not in b.points

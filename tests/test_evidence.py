@@ -1,0 +1,235 @@
+"""Evidence cards: 3D support relations, walls, colour, room binding, ranking."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from finder import geometry as g
+from finder.config import FinderConfig
+from finder.evidence import relations as rel
+from finder.evidence.cards import GeometricEvidenceBuilder, default_label_similarity
+from finder.evidence.color import color_name, describe
+from finder.evidence.rooms import parse_floor
+from finder.perceive.candidates import GeometricCandidateBuilder
+from finder.registry import create
+from finder.scene import load_scene
+from finder.scene.imageio import write_color, write_depth
+from finder.scene.model import Frame, Intrinsics, Room, Scene
+from finder.scene.native import write_scene_index
+from finder.state import (
+    Candidate, Detection, FinderRequest, MaskRLE, MemoryHint, RelationSpec, Scope, ScopePlan, SearchPlan,
+    SupportPolicy, TargetAttributes, TargetSpec,
+)
+
+K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
+CFG = FinderConfig()
+ROOMS = [Room(name="kitchen_1", category="kitchen", box=(0, 0, 5, 4), z_range=(0.0, 2.6)),
+         Room(name="bedroom_1", category="bedroom", box=(5, 0, 10, 4), z_range=(0.0, 2.6))]
+
+
+def cand(key, lo, hi, target="mug", label=None, score=0.9, role="primary", views=()):
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return Candidate(key=key, target=target, role=role, label=label or target, centroid=tuple((lo + hi) / 2),
+                     bbox_min=tuple(lo), bbox_max=tuple(hi), n_points=100, n_views=2, score=score,
+                     representative_views=list(views))
+
+
+def support(name, relation, reference=None):
+    return TargetSpec(name=name, role="support", phrases=[name, name], relation=RelationSpec(type=relation,
+                      reference=reference), support_policy=SupportPolicy(semantic_type="anchor",
+                      execution_mode="global", expected_value=0.7))
+
+
+def plan(*supports, primary_relation=None, color=None, scope_plan=None):
+    primary = TargetSpec(name="mug", role="primary", phrases=["mug", "cup"], relation=primary_relation,
+                         attributes=TargetAttributes(color=color))
+    return SearchPlan(primary=primary, supports=list(supports), scope_plan=scope_plan or ScopePlan())
+
+
+def empty_scene(rooms=ROOMS, metadata=None):
+    return Scene(name="t", root=Path("."), frames=[], color_intrinsics=K, depth_intrinsics=K, depth_scale=1000.0,
+                 rooms=list(rooms), metadata=metadata or {})
+
+
+DESK = cand("L0-desk-0", (1.0, 1.0, 0.0), (2.2, 1.8, 0.75), target="desk", role="support")
+MUG_ON_DESK = cand("L0-mug-0", (1.5, 1.3, 0.76), (1.6, 1.4, 0.86))
+MUG_ON_FLOOR = cand("L0-mug-1", (3.0, 2.0, 0.0), (3.1, 2.1, 0.1))
+REQ = FinderRequest(query="the mug on the desk")
+
+
+def build(p, primaries, supports, scene=None, request=REQ, **kw):
+    b = GeometricEvidenceBuilder(**kw)
+    return b.build(scene if scene is not None else empty_scene(), request, p, primaries, supports, 0, CFG)
+
+
+def test_on_relation_separates_same_category_instances():
+    ctx = build(plan(support("desk", "on")), [MUG_ON_FLOOR, MUG_ON_DESK], {"desk": [DESK]})
+    by = {c.candidate_key: c for c in ctx.cards}
+    on_desk, on_floor = by["L0-mug-0"].support_relations[0], by["L0-mug-1"].support_relations[0]
+    assert on_desk.satisfied is True and on_desk.source == "detected" and on_desk.support_candidate_key == DESK.key
+    assert on_desk.distance == pytest.approx(0.01, abs=1e-6) and on_desk.metrics["xy_overlap"] == 1.0
+    assert on_floor.satisfied is False and on_floor.source == "detected"
+    assert ctx.cards[0].candidate_key == "L0-mug-0"  # the relation decides the ranking
+    assert by["L0-mug-0"].height == pytest.approx(0.76) and by["L0-mug-1"].height == pytest.approx(0.0)
+    assert ctx.support_detection_summary == {"desk": 1}
+    assert any("L0-mug-0: on desk satisfied" in s for s in ctx.relation_summaries)
+    assert ctx.room_info[0] == "kitchen_1 (kitchen, floor 0, z 0.00-2.60 m)"
+
+
+def test_undetected_support_is_unavailable_not_negative():
+    ctx = build(plan(support("desk", "on")), [MUG_ON_FLOOR, MUG_ON_DESK], {"desk": []})
+    for c in ctx.cards:
+        r = c.support_relations[0]
+        assert r.satisfied is None and r.source == "unavailable" and r.support_candidate_key is None
+    assert ctx.support_detection_summary == {"desk": 0}
+    assert any("not detected" in s for s in ctx.relation_summaries)
+    assert len({c.rank_score for c in ctx.cards}) == 1  # identical apart from the missing evidence
+
+
+def test_memory_fallback_for_undetected_support():
+    req = FinderRequest(query="mug near the lamp", memory_hints=[MemoryHint(label="lamp", position=(3.5, 2.0, 0.0))])
+    ctx = build(plan(support("lamp", "near")), [MUG_ON_FLOOR, MUG_ON_DESK], {"lamp": []}, request=req)
+    by = {c.candidate_key: c.support_relations[0] for c in ctx.cards}
+    assert by["L0-mug-1"].source == "memory" and by["L0-mug-1"].satisfied is True
+    assert by["L0-mug-0"].satisfied is False
+
+
+def test_wall_distance_and_against_wall():
+    p = plan(primary_relation=RelationSpec(type="against_wall", reference="wall"))
+    at_wall = cand("L0-mug-0", (0.05, 1.0, 0.0), (0.5, 1.4, 0.9))
+    middle = cand("L0-mug-1", (2.0, 1.5, 0.0), (2.5, 2.0, 0.9))
+    ctx = build(p, [at_wall, middle], {})
+    by = {c.candidate_key: c for c in ctx.cards}
+    assert by["L0-mug-0"].wall_distance == pytest.approx(0.05)
+    assert by["L0-mug-1"].wall_distance == pytest.approx(1.5)  # to the kitchen's y = 0 edge
+    r0, r1 = by["L0-mug-0"].support_relations[0], by["L0-mug-1"].support_relations[0]
+    assert (r0.relation, r0.satisfied, r0.source) == ("against_wall", True, "geometry")
+    assert r1.satisfied is False
+    # explicit wall segments take precedence over room outlines
+    scene = empty_scene(metadata={"walls": [{"a": [2.0, 0.0], "b": [2.0, 1.2], "floor": 0}]})
+    ctx = build(p, [middle], {}, scene=scene)
+    assert ctx.cards[0].wall_distance == pytest.approx(0.3)  # corner (2.0, 1.5) to the segment end (2.0, 1.2)
+    assert build(p, [middle], {}, scene=empty_scene(rooms=[])).cards[0].support_relations[0].satisfied is None
+
+
+def test_room_binding_and_scopes():
+    hard = ScopePlan(hard_scopes=[Scope(kind="room", name="bedroom")])
+    inside = cand("L0-mug-0", (7, 2, 0.4), (7.1, 2.1, 0.5))
+    outside = cand("L0-mug-1", (2, 2, 0.4), (2.1, 2.1, 0.5))
+    lost = cand("L0-mug-2", (20, 20, 0.4), (20.1, 20.1, 0.5))
+    ctx = build(plan(scope_plan=hard), [inside, outside, lost], {})
+    by = {c.candidate_key: c.room_binding for c in ctx.cards}
+    assert (by["L0-mug-0"].room, by["L0-mug-0"].floor, by["L0-mug-0"].in_hard_scope) == ("bedroom_1", 0, True)
+    assert by["L0-mug-1"].room == "kitchen_1" and by["L0-mug-1"].in_hard_scope is False
+    assert by["L0-mug-2"].room is None and by["L0-mug-2"].in_hard_scope is None
+    assert [c.candidate_key for c in ctx.cards][0] == "L0-mug-0"
+    soft = ScopePlan(soft_scopes=[Scope(kind="room", name="kitchen"), Scope(kind="floor", name="floor_0")])
+    by = {c.candidate_key: c.room_binding for c in build(plan(scope_plan=soft), [inside, outside], {}).cards}
+    assert by["L0-mug-0"].in_soft_scope is True and by["L0-mug-0"].in_hard_scope is None  # floor 0 matches
+    floor1 = ScopePlan(hard_scopes=[Scope(kind="room", name="kitchen"), Scope(kind="floor", name="1")])
+    assert build(plan(scope_plan=floor1), [outside], {}).cards[0].room_binding.in_hard_scope is False
+    assert [parse_floor(s) for s in ("2", "floor_1", "ground floor", "attic")] == [2, 1, 0, None]
+
+
+def test_pairwise_relations():
+    t = rel.RelationThresholds()
+    table = cand("T", (0, 0, 0), (1, 1, 0.7), target="table", role="support")
+    under = cand("U", (0.3, 0.3, 0), (0.5, 0.5, 0.3))
+    beside = cand("B", (1.2, 0.2, 0), (1.5, 0.5, 0.6))
+    far = cand("F", (4, 4, 0), (4.2, 4.2, 0.3))
+    assert rel.under(under, table, t)[0] is True and rel.under(beside, table, t)[0] is False
+    assert rel.on(under, table, t)[0] is False
+    assert rel.PAIRWISE["beside"](None)(beside, table, t)[0] is True
+    assert rel.PAIRWISE["near"](None)(far, table, t)[0] is False
+    shelf = cand("S", (0, 0, 0), (0.4, 1, 1.8), target="shelf", role="support")
+    book = cand("K", (0.1, 0.3, 0.9), (0.3, 0.5, 1.1))
+    assert rel.on(book, shelf, t)[0] is True and rel.inside(book, shelf, t)[0] is True
+    # left/right in the camera's image: camera at the origin looking +x, so +y is image left
+    pose = g.camera_pose_look_at([0, 0, 1], [5, 0, 1])
+    a, b = cand("A", (3, 0.9, 0), (3.2, 1.1, 0.2)), cand("C", (3, -0.1, 0), (3.2, 0.1, 0.2))
+    assert rel.PAIRWISE["left_of"](pose)(a, b, t)[0] is True
+    assert rel.PAIRWISE["right_of"](pose)(a, b, t)[0] is False
+    mid = cand("M", (1.9, -0.1, 0), (2.1, 0.1, 0.5))
+    ends = [cand("E1", (0, -0.1, 0), (0.2, 0.1, 0.5)), cand("E2", (3.8, -0.1, 0), (4.0, 0.1, 0.5))]
+    (pair, (ok, off, m)) = rel.best_between(mid, ends, ends, t)
+    assert ok is True and off == pytest.approx(0.0) and m["position"] == pytest.approx(0.5)
+
+
+def test_between_card_uses_two_supports():
+    p = plan(support("chair", "between"))
+    mid = cand("L0-mug-0", (1.9, 1.9, 0), (2.1, 2.1, 0.5))
+    chairs = [cand(f"L0-chair-{i}", (x, 1.9, 0), (x + 0.2, 2.1, 0.8), target="chair", role="support")
+              for i, x in enumerate((0.5, 3.3))]
+    r = build(p, [mid], {"chair": chairs}).cards[0].support_relations[0]
+    assert r.relation == "between" and r.satisfied is True and r.support_candidate_key == "L0-chair-0|L0-chair-1"
+
+
+def test_color_names():
+    assert color_name((0, 0, 255)) == "blue"
+    assert [color_name(c) for c in [(255, 0, 0), (250, 250, 250), (10, 10, 10), (40, 160, 60)]] == \
+        ["red", "white", "black", "green"]
+    assert color_name((30, 60, 120)) == "blue"  # a shaded blue stays blue
+    name, rgb = describe(np.array([[0, 0, 250]] * 20 + [[255, 255, 255]] * 3))
+    assert name == "blue" and rgb == (0, 0, 250)
+    assert describe(np.zeros((2, 3))) == (None, None)
+
+
+def _patch_scene(root: Path) -> tuple:
+    """One frame facing a white wall 2 m away with a pure blue object (0.5 m in front) in the middle."""
+    for sub in ("color", "depth"):
+        (root / sub).mkdir(parents=True, exist_ok=True)
+    rgb = np.full((240, 320, 3), 255, np.uint8)
+    mask = np.zeros((240, 320), bool)
+    mask[90:150, 130:190] = True
+    rgb[mask] = (0, 0, 255)
+    depth = np.where(mask, 1.5, 2.0) + 0.02 * np.random.default_rng(0).random((240, 320))
+    write_color(root / "color/000000.png", rgb)
+    write_depth(root / "depth/000000.png", depth, 1000.0)
+    pose = g.camera_pose_look_at([0.0, 2.0, 1.0], [3.0, 2.0, 1.0])
+    frames = [Frame(index=0, color_path=root / "color/000000.png", depth_path=root / "depth/000000.png", pose=pose)]
+    write_scene_index(root, name="patch", frames=frames, color_intrinsics=K, rooms=ROOMS)
+    det = Detection(frame_index=0, target="mug", role="primary", phrase="mug", label="mug", score=0.8,
+                    box=(130, 90, 190, 150), mask=MaskRLE.encode(mask))
+    return load_scene(root), det
+
+
+def test_color_of_blue_patch_with_and_without_points(tmp_path):
+    scene, det = _patch_scene(tmp_path)
+    cb = GeometricCandidateBuilder()
+    cands = cb.build(scene, [det], CFG, 0)
+    assert len(cands) == 1
+    eb = create("evidence", "geometric")
+    for pts in (cb.points, None):  # the builder's points, or depth pixels inside the box
+        ctx = eb.build(scene, REQ, plan(color="blue"), cands, {}, 0, CFG, points=pts)
+        card = ctx.cards[0]
+        assert card.color_name == "blue" and card.color_rgb == (0, 0, 255)
+        assert card.views == [0] and card.label_similarity == 1.0
+        assert card.room_binding.room == "kitchen_1"
+    # the requested colour enters the rank score
+    red = eb.build(scene, REQ, plan(color="red"), cands, {}, 0, CFG, points=cb.points).cards[0]
+    assert red.rank_score < card.rank_score
+
+
+def test_floor_estimated_from_depth_without_room_heights(tmp_path):
+    scene, det = _patch_scene(tmp_path)
+    scene.rooms = []  # no z_range anywhere: the floor comes from the depth of sampled frames
+    c = cand("L0-mug-0", (2.4, 1.9, 0.7), (2.5, 2.0, 0.8))
+    card = GeometricEvidenceBuilder().build(scene, REQ, plan(), [c], {}, 0, CFG).cards[0]
+    lowest_wall_point = float(np.percentile(g.backproject(scene.depth(0), K, scene.frame(0).pose)[:, 2], 2))
+    assert card.height == pytest.approx(0.7 - lowest_wall_point, abs=0.05)
+
+
+def test_label_similarity_and_options():
+    assert default_label_similarity("coffee mug", "mug") == pytest.approx(0.8)
+    assert default_label_similarity("mugs", "mug") == 1.0
+    assert default_label_similarity("chair", "mug") == 0.0
+    ctx = build(plan(), [cand("L0-mug-0", (1, 1, 0), (1.1, 1.1, 0.1), label="beaker")], {},
+                label_similarity=lambda a, b: 0.42)
+    assert ctx.cards[0].label_similarity == pytest.approx(0.42)
+    with pytest.raises(ValueError, match="rank_weights"):
+        GeometricEvidenceBuilder(rank_weights={"bogus": 1.0})
+    with pytest.raises(TypeError):
+        create("evidence", "geometric", unknown_option=1)
