@@ -8,6 +8,7 @@ trace of every loop already run.
 
 from __future__ import annotations
 
+import inspect
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -164,6 +165,8 @@ class FinderLoop:
         t0 = time.perf_counter()
         routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
         timings["route"] = time.perf_counter() - t0
+        # the judge's hints name every frame searched so far, this loop's included
+        state.explored_frames = sorted(set(state.explored_frames) | set(routed))
 
         supports = [s for s in plan.supports if support_mode(s) != "none"]
         glob = [s for s in supports if support_mode(s) == "global"]
@@ -187,7 +190,11 @@ class FinderLoop:
                          for s in plan.supports}
 
         t0 = time.perf_counter()
-        context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg)
+        extra = {}
+        points = getattr(st.candidates, "points", None)
+        if points is not None and "points" in inspect.signature(st.evidence.build).parameters:
+            extra["points"] = points  # builders that keep candidate points hand them to the cards
+        context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg, **extra)
         timings["evidence"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
@@ -229,6 +236,10 @@ class FinderLoop:
         cfg = self.config
         state = LoopState(request=request)
         ep = _Episode()
+        for kind in STAGE_KINDS:  # stages with per-episode memory start clean
+            reset = getattr(getattr(self.stages, kind), "reset", None)
+            if callable(reset):
+                reset()
         trace: list[LoopSnapshot] = []
         t_start = time.perf_counter()
         for li in range(cfg.max_loops):

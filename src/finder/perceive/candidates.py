@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import re
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -109,6 +109,14 @@ class GeometricCandidateBuilder(CandidateBuilder):
         self.box_trim = float(box_trim)
         self.points: dict[str, np.ndarray] = {}  # candidate key -> (N, 3) merged world points
         self.skipped: list[tuple[int, str, str]] = []  # (frame, target, reason) of the last build
+        # Lifting is the costly part and the loop rebuilds a target from all its detections every
+        # loop; the same mask on the same frame (another phrase, a later loop) is lifted once.
+        self._lifted: dict[tuple, Proposal | None] = {}
+
+    def reset(self) -> None:
+        """Forget the previous episode's points and lifted proposals (called by the loop)."""
+        self.points.clear()
+        self._lifted.clear()
 
     # ------------------------------------------------------------ public
     def build(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
@@ -133,7 +141,14 @@ class GeometricCandidateBuilder(CandidateBuilder):
         self.skipped = []
         by_target: dict[str, list[Proposal]] = {}
         for det in detections:
-            prop = self.lift(scene, det, config)
+            key = (det.frame_index, det.target, det.box, hash(tuple(det.mask.counts)) if det.mask else None,
+                   config.voxel_size, config.cluster_eps, config.cluster_min_points, config.depth_max,
+                   config.min_mask_pixels)
+            if key not in self._lifted:
+                self._lifted[key] = self.lift(scene, det, config)
+            prop = self._lifted[key]
+            if prop is not None and prop.detection is not det:
+                prop = replace(prop, detection=det)
             if prop is not None:
                 by_target.setdefault(det.target, []).append(prop)
         out: list[Candidate] = []
