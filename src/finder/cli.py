@@ -18,7 +18,10 @@ def _register_subcommands() -> None:
 
     app.add_typer(scene_app, name="scene", help="Inspect and validate RGB-D scenes.")
     app.add_typer(world_app, name="world", help="Generate synthetic household scenes with ground truth.")
+    from finder.bench.cli import app as bench_app
     from finder.find_cli import register as register_find
+
+    app.add_typer(bench_app, name="bench", help="Object Retrieval benchmark, ablations, noise sweep.")
 
     register_find(app)
 

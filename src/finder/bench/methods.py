@@ -1,0 +1,62 @@
+"""Method strings of the benchmarks: a preset or a baseline, plus detector options.
+
+    adaptive                      Finder with the default preset
+    single-shot                   any preset name of finder.config.PRESETS
+    static-map                    the one-shot static-map baseline (ConceptGraphs / HOV-SG style)
+    adaptive+miss_rate=0.3        detector options after '+', comma-separated key=value
+    static-map+miss_rate=0.3,false_positive_rate=0.1
+
+Every method under one benchmark runs with identical perception: the same detector and
+options, unless a method string overrides them.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+from finder.config import PRESETS, FinderConfig, preset
+from finder.errors import ConfigError
+
+BASELINES = ("static-map",)
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    name: str  # the method string as given
+    kind: str  # "finder" | "static-map"
+    base: str  # preset or baseline name
+    detector_options: dict[str, Any] = field(default_factory=dict)
+
+    def config(self, perception: dict[str, Any] | None = None, **overrides: Any) -> FinderConfig:
+        """FinderConfig of this method; ``perception`` is the shared detector options."""
+        opts = {**(perception or {}), **self.detector_options}
+        base = "adaptive" if self.kind != "finder" else self.base
+        cfg = preset(base, **overrides)
+        return cfg.with_(detector_options={**cfg.detector_options, **opts})
+
+
+def _value(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def parse_method(text: str) -> MethodSpec:
+    base, _, opts = text.strip().partition("+")
+    if base in BASELINES:
+        kind = base
+    elif base in PRESETS:
+        kind = "finder"
+    else:
+        raise ConfigError(f"unknown method {base!r}",
+                          f"methods: {', '.join([*BASELINES, *PRESETS])}, optionally +key=value detector options")
+    det: dict[str, Any] = {}
+    for item in filter(None, opts.split(",")):
+        k, eq, v = item.partition("=")
+        if not eq:
+            raise ConfigError(f"method {text!r}: option {item!r} is not key=value")
+        det[k.strip()] = _value(v.strip())
+    return MethodSpec(name=text.strip(), kind=kind, base=base, detector_options=det)

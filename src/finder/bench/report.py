@@ -1,0 +1,139 @@
+"""Benchmark reports: the paper's table layouts as markdown, CSV and JSON, and an SVG plot.
+
+- ``main_table``: methods x (hard / simple / overall) x (S@0.5, S@1, LocErr) - Tables 2 and 4;
+- ``scene_table``: per scene and split, query-weighted - Table 9;
+- ``type_table``: object-type groups with S@0.5, S@1, S@3 and mean T_q - Table 8.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+from typing import Sequence
+
+from finder.bench.metrics import Outcome, Summary, group, split_table, summarize
+
+SPLITS = ("simple", "hard", "overall")
+TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")
+
+
+def _f(x: float | None, digits: int = 2) -> str:
+    return "--" if x is None or x != x else f"{x:.{digits}f}"
+
+
+def main_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
+    header = ["Method"] + [f"{m} {s}" for m in ("S@0.5", "S@1", "LocErr") for s in SPLITS]
+    rows = [header]
+    for method, outs in results.items():
+        t = split_table(outs)
+        row = [method]
+        row += [_f(t[s].s["S@0.5"]) for s in SPLITS]
+        row += [_f(t[s].s["S@1"]) for s in SPLITS]
+        row += [_f(t[s].loc_err, 3) for s in SPLITS]
+        rows.append(row)
+    return rows
+
+
+def scene_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
+    rows = [["Scene", "Split", "Num"] + [f"{m} {k}" for m in results for k in ("S@0.5", "S@1", "Err")]]
+    scenes = sorted({o.scene for outs in results.values() for o in outs})
+    for scene in [*scenes, "Query Weighted"]:
+        for split in ("hard", "simple", "overall"):
+            cells: list[str] = []
+            num = 0
+            for outs in results.values():
+                sel = [o for o in outs if (scene == "Query Weighted" or o.scene == scene)
+                       and (split == "overall" or o.split == split)]
+                s = summarize(sel)
+                num = s.n
+                cells += [_f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.loc_err, 3)]
+            rows.append([scene, split.capitalize(), str(num), *cells])
+    return rows
+
+
+def type_rows(outcomes: Sequence[Outcome]) -> list[list[str]]:
+    rows = [["Type", "Queries", "S@0.5", "S@1", "S@3", "T_q (s)"]]
+    by = group(outcomes, "object_type")
+    for t in [*TYPES, *sorted(k[0] for k in by if k[0] not in TYPES)]:
+        outs = by.get((t,), [])
+        if not outs:
+            continue
+        s = summarize(outs)
+        rows.append([t, str(s.n), _f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.s["S@3"]), _f(s.mean_time_s, 3)])
+    return rows
+
+
+def markdown(rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
+    out += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    return "\n".join(out)
+
+
+def to_csv(rows: list[list[str]]) -> str:
+    buf = io.StringIO()
+    csv.writer(buf).writerows(rows)
+    return buf.getvalue()
+
+
+def summaries_json(results: dict[str, Sequence[Outcome]]) -> dict:
+    def dump(s: Summary) -> dict:
+        return s.model_dump()
+
+    return {m: {"splits": {k: dump(v) for k, v in split_table(o).items()},
+                "types": {k[0]: dump(summarize(v)) for k, v in group(o, "object_type").items()},
+                "scenes": {k[0]: {sk: dump(sv) for sk, sv in split_table(v).items()}
+                           for k, v in group(o, "scene").items()}}
+            for m, o in results.items()}
+
+
+def svg_bars(results: dict[str, Sequence[Outcome]], metric: str = "S@1", width: int = 640) -> str:
+    """Grouped bars of ``metric`` per split and method (no plotting dependency needed)."""
+    methods = list(results)
+    vals = {m: split_table(o) for m, o in results.items()}
+    colours = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3", "#8c8c8c", "#ccb974"]
+    h, top, left, bottom = 320, 30, 40, 60
+    gw = (width - left - 10) / len(SPLITS)
+    bw = gw * 0.8 / max(1, len(methods))
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" font-family="sans-serif" '
+             f'font-size="11"><text x="{left}" y="18" font-size="13">{metric} (%) by split</text>']
+    for gi, split in enumerate(SPLITS):
+        x0 = left + gi * gw + gw * 0.1
+        parts.append(f'<text x="{x0 + gw * 0.4:.0f}" y="{h - bottom + 15}" text-anchor="middle">{split}</text>')
+        for mi, m in enumerate(methods):
+            v = vals[m][split].s.get(metric, 0.0)
+            v = 0.0 if v != v else v
+            bh = (h - top - bottom) * v / 100.0
+            x = x0 + mi * bw
+            parts.append(f'<rect x="{x:.1f}" y="{h - bottom - bh:.1f}" width="{bw * 0.9:.1f}" height="{bh:.1f}" '
+                         f'fill="{colours[mi % len(colours)]}"><title>{m}: {v:.1f}</title></rect>')
+            parts.append(f'<text x="{x + bw * 0.45:.1f}" y="{h - bottom - bh - 3:.1f}" text-anchor="middle" '
+                         f'font-size="9">{v:.0f}</text>')
+    for mi, m in enumerate(methods):
+        y = h - 30 + 12 * (mi // 4)
+        x = left + (mi % 4) * 150
+        parts.append(f'<rect x="{x}" y="{y - 8}" width="9" height="9" fill="{colours[mi % len(colours)]}"/>'
+                     f'<text x="{x + 13}" y="{y}">{m}</text>')
+    parts.append("</svg>")
+    return "\n".join(parts)
+
+
+def write_reports(results: dict[str, Sequence[Outcome]], out: Path, title: str = "Object Retrieval",
+                  extra_md: str = "") -> str:
+    """Write report.md, CSVs, summary.json and plot.svg into ``out``; return the markdown."""
+    out = Path(out)
+    main, scenes = main_rows(results), scene_rows(results)
+    types = {m: type_rows(o) for m, o in results.items()}
+    md = [f"# {title}", "", "## Methods (S@r in %, LocErr in m)", "", markdown(main), ""]
+    for m, rows in types.items():
+        md += [f"## Object types: {m}", "", markdown(rows), ""]
+    md += ["## Per scene", "", markdown(scenes), "", extra_md]
+    text = "\n".join(md)
+    (out / "report.md").write_text(text)
+    (out / "main.csv").write_text(to_csv(main))
+    (out / "scenes.csv").write_text(to_csv(scenes))
+    (out / "types.csv").write_text("".join(to_csv([[m, *r] for r in rows]) for m, rows in types.items()))
+    (out / "summary.json").write_text(json.dumps(summaries_json(results), indent=1))
+    (out / "plot.svg").write_text(svg_bars(results))
+    return text

@@ -1,0 +1,179 @@
+"""Object Retrieval benchmark runner: every query of a suite, every method, resumable.
+
+Each method writes ``<out>/<method>.jsonl``, one Outcome per line, appended and flushed
+as each query finishes; a rerun skips the queries already logged, so an interrupted run
+loses at most the queries in flight. Static maps are built once per scene and cached in
+``<out>/maps/``. Results do not depend on the worker count: every episode is seeded by
+the config alone and outcomes are sorted by query id before reporting.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import time
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from finder.bench.metrics import Outcome, nearest_valid_distance
+from finder.bench.methods import MethodSpec, parse_method
+from finder.errors import FinderError
+from finder.state import FinderRequest
+
+Progress = Callable[[str], None]
+
+
+def slug(method: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_.=" else "_" for ch in method)
+
+
+def read_outcomes(path: Path) -> list[Outcome]:
+    """Outcomes logged so far; a torn last line (killed mid-write) is ignored."""
+    out: list[Outcome] = []
+    if not path.exists():
+        return out
+    for line in path.read_text().splitlines():
+        try:
+            out.append(Outcome.model_validate_json(line))
+        except ValueError:
+            continue
+    return out
+
+
+def request_for(q) -> FinderRequest:
+    """Simple queries carry their room/floor prior; hard queries are text only."""
+    simple = q.split == "simple"
+    return FinderRequest(query=q.query, room=q.room if simple else None, floor=q.floor if simple else None)
+
+
+def score(scene, q, method: str, status: str, label: str | None, centroid, time_s: float, loops: int = 0,
+          reason: str = "", extra: dict | None = None) -> Outcome:
+    from finder.plan.lexicon import canonical
+
+    valid = [scene.object(i).centroid for i in q.valid_ids]
+    pred_cat = (canonical(label) or label) if label else None
+    return Outcome(
+        query_id=q.id, scene=q.scene, method=method, split=q.split, object_type=q.object_type,
+        category=q.category, status=status, pred_label=label, pred_centroid=centroid,
+        distance=nearest_valid_distance(centroid, valid), category_correct=pred_cat == q.category,
+        time_s=time_s, loops=loops, reason=reason[:300], extra=extra or {},
+    )
+
+
+# ---------------------------------------------------------------- worker side
+_WORKER: dict[str, Any] = {}
+
+
+def _scene(path: str):
+    """One loaded scene per worker at a time (its image cache is the big memory cost)."""
+    from finder.scene import load_scene
+
+    if _WORKER.get("scene_path") != path:
+        _WORKER.clear()
+        _WORKER["scene_path"], _WORKER["scene"] = path, load_scene(path)
+    return _WORKER["scene"]
+
+
+def _finder(spec: MethodSpec, perception: dict):
+    from finder.api import Finder
+
+    key = ("finder", spec.name)
+    if key not in _WORKER:
+        _WORKER[key] = Finder(spec.config(perception))
+    return _WORKER[key]
+
+
+def _run_query(task: tuple) -> Outcome:
+    spec, perception, scene_path, q, map_path = task
+    scene = _scene(scene_path)
+    t0 = time.perf_counter()
+    try:
+        if spec.kind == "static-map":
+            from finder.bench.baselines import load_map, retrieve
+
+            key = ("map", map_path)
+            if key not in _WORKER:
+                _WORKER[key] = load_map(Path(map_path))
+            obj = retrieve(scene, _WORKER[key], request_for(q))
+            dt = time.perf_counter() - t0
+            if obj is None:
+                return score(scene, q, spec.name, "not_found", None, None, dt, reason="no map object in scope")
+            return score(scene, q, spec.name, "found", obj.label, obj.centroid, dt, extra={"object": obj.key})
+        res = _finder(spec, perception).find(scene, request_for(q))
+        dt = time.perf_counter() - t0
+        return score(scene, q, spec.name, res.status, res.label, res.centroid, dt, res.loops_used, res.reason,
+                     extra={"timings": {k: round(v, 4) for k, v in res.timings.items()}})
+    except FinderError as e:  # a bad query or scene is an outcome, not a crashed benchmark
+        return score(scene, q, spec.name, "error", None, None, time.perf_counter() - t0, reason=str(e))
+
+
+def _build_map(task: tuple) -> tuple[str, float]:
+    from finder.bench.baselines import build_map, save_map
+
+    spec, perception, scene_path, map_path = task
+    smap = build_map(_scene(scene_path), spec.config(perception))
+    save_map(smap, Path(map_path))
+    return map_path, smap.build_time_s
+
+
+# ---------------------------------------------------------------- driver
+def _pool(workers: int):
+    return mp.get_context("spawn" if os.name == "nt" else "fork").Pool(workers) if workers > 1 else None
+
+
+def _imap(pool, fn, tasks: list) -> Iterable:
+    return pool.imap_unordered(fn, tasks, chunksize=1) if pool is not None else map(fn, tasks)
+
+
+def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, perception: dict | None = None,
+                  limit: int | None = None, progress: Progress | None = None) -> dict[str, list[Outcome]]:
+    """Run ``methods`` on every query of ``suite`` (a finder.world.suites.Suite); returns outcomes by method."""
+    out = Path(out)
+    (out / "maps").mkdir(parents=True, exist_ok=True)
+    perception = perception or {}
+    specs = [parse_method(m) for m in methods]
+    say = progress or (lambda s: None)
+    queries = [(str(s.path), q) for s in suite.scenes for q in (s.queries[:limit] if limit else s.queries)]
+    meta = {"suite": suite.name, "version": suite.version, "perception": perception, "limit": limit}
+    (out / "run.json").write_text(json.dumps(meta, indent=1, sort_keys=True))
+    results: dict[str, list[Outcome]] = {}
+    pool = _pool(workers)
+    try:
+        for spec in specs:
+            map_paths = {}
+            if spec.kind == "static-map":
+                map_tasks = []
+                for s in suite.scenes:
+                    mp_ = out / "maps" / f"{s.name}-{slug(spec.name)}.json"
+                    map_paths[str(s.path)] = str(mp_)
+                    if not mp_.exists():
+                        map_tasks.append((spec, perception, str(s.path), str(mp_)))
+                for path, secs in _imap(pool, _build_map, map_tasks):
+                    say(f"[{spec.name}] map {Path(path).name} built in {secs:.1f}s")
+            log = out / f"{slug(spec.name)}.jsonl"
+            done = {o.query_id: o for o in read_outcomes(log)}
+            todo = [(spec, perception, sp, q, map_paths.get(sp)) for sp, q in queries if q.id not in done]
+            say(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run")
+            t0 = time.perf_counter()
+            with open(log, "a") as fh:
+                for n, o in enumerate(_imap(pool, _run_query, todo), 1):
+                    fh.write(o.model_dump_json() + "\n")
+                    fh.flush()
+                    done[o.query_id] = o
+                    if n % 25 == 0 or n == len(todo):
+                        say(f"[{spec.name}] {n}/{len(todo)} queries, {time.perf_counter() - t0:.0f}s")
+            wanted = {q.id for _, q in queries}
+            results[spec.name] = sorted((o for o in done.values() if o.query_id in wanted), key=lambda o: o.query_id)
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+    return results
+
+
+def map_build_times(out: Path) -> dict[str, float]:
+    """Seconds per static map built (reported apart from per-query cost)."""
+    from finder.bench.baselines import load_map
+
+    return {p.stem: load_map(p).build_time_s for p in sorted((Path(out) / "maps").glob("*.json"))}
