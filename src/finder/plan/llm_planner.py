@@ -1,0 +1,339 @@
+"""The LLM request planner (registry "planner"/"llm"): the paper's request-planning prompt.
+
+The model answers a small ``PlannerResponse`` (targets, phrases, support policies,
+evidence goals, optional scope plan); code then applies what it knows for certain,
+after the model has answered, so no model can break these rules:
+
+- exactly one primary, supports are supports (roles are structural, not asked for);
+- exactly 2 distinct short object phrases per target, none naming a room ("mug in the
+  kitchen" is a scope, not a phrase) - otherwise the answer is sent back for repair;
+- every support carries a support policy; ``config.support_execution`` overrides its
+  execution mode exactly as for the rule planner; at most ``max_supports`` supports;
+- locked phrases: when the judge's ``phrase_policy.locked`` is set, the previous primary
+  (and listed support) phrases are restored whatever the model wrote;
+- upstream hard constraints (``FinderRequest.room``/``floor``) are always hard scopes;
+  scopes naming rooms the scene does not have are dropped (with a note), budgets are
+  scaled to ``frame_cap``, explored constraints are carried from the judge's hints;
+- no scope plan from the model: the rule planner's scope plan is used.
+
+Failure of any kind falls back to the rule planner for that loop (see ``ModelStage``).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import TYPE_CHECKING, Annotated, Any
+
+from pydantic import Field
+
+from finder.errors import StageError
+from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
+from finder.models.schemas import ResponseModel, Short
+from finder.models.stage import CheckError, ModelStage, system_user
+from finder.plan import lexicon as L
+from finder.plan.rule_planner import resolve_room, scene_floors, scene_rooms
+from finder.registry import register
+from finder.stages import Planner
+from finder.state import (
+    ExploredConstraint, FinderRequest, LoopState, RelationSpec, RelationType, Scope, ScopeKind, ScopePlan, SearchPlan,
+    SupportPolicy, TargetAttributes, TargetSpec, TargetUsage, Unit,
+)
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+    from finder.scene import Scene
+
+Phrases = Annotated[list[Short(40, 1)], Field(min_length=2, max_length=2)]
+
+
+class AttributesOut(ResponseModel):
+    color: Short(30) | None = None
+    size: Short(30) | None = None
+    material: Short(30) | None = None
+    other: Annotated[list[Short(30)], Field(max_length=3)] = []
+
+
+class RelationOut(ResponseModel):
+    type: RelationType
+    reference: Short(60) | None = None
+
+
+class PrimaryOut(ResponseModel):
+    name: Short(60, 1)
+    phrases: Phrases
+    attributes: AttributesOut = Field(default_factory=AttributesOut)
+    relation: RelationOut | None = None
+
+
+class SupportOut(ResponseModel):
+    name: Short(60, 1)
+    phrases: Phrases
+    usage: TargetUsage = "detect"
+    relation: RelationOut | None = None
+    support_policy: SupportPolicy
+
+
+class ScopeOut(ResponseModel):
+    kind: ScopeKind
+    name: Short(60, 1)
+    weight: Unit = 1.0
+    reason: Short(80) = ""
+
+
+class BudgetOut(ResponseModel):
+    scope: Short(70, 1)
+    frames: Annotated[int, Field(ge=0)]
+
+
+class ScopePlanOut(ResponseModel):
+    hard_scopes: Annotated[list[ScopeOut], Field(max_length=3)] = []
+    soft_scopes: Annotated[list[ScopeOut], Field(max_length=3)] = []
+    frame_budgets: Annotated[list[BudgetOut], Field(max_length=6)] = []
+    global_reserve: Annotated[int, Field(ge=0)] = 0
+
+
+class PlannerResponse(ResponseModel):
+    primary: PrimaryOut
+    supports: Annotated[list[SupportOut], Field(max_length=3)] = []
+    evidence_goals: Annotated[list[Short(80)], Field(max_length=4)] = []
+    scope_plan: ScopePlanOut | None = None
+    notes: Short(200) = ""
+
+
+_ROOM_PREP = r"\b(?:in|inside|at|of|from|near)\s+(?:the\s+|a\s+|an\s+)?"
+
+
+def distinct(phrases: list[str]) -> list[str]:
+    out: list[str] = []
+    for p in phrases:
+        p = " ".join(str(p).split()).strip(" .,;")
+        if p and p.lower() not in {o.lower() for o in out}:
+            out.append(p)
+    return out
+
+
+@register("planner", "llm")
+class LLMPlanner(ModelStage, Planner):
+    """Options: ``model``/``model_options``/``backend``/``fallback`` (default "rule")/``fallback_options``/
+    ``repair`` (see ``ModelStage``), ``max_supports``, ``reserve_fraction`` (None: the config's)."""
+
+    kind = "planner"
+    name = "llm"
+
+    def __init__(self, model: str = "openai", model_options: dict | None = None, backend: Any = None,
+                 fallback: str | None = "rule", fallback_options: dict | None = None, repair: bool = True,
+                 max_supports: int = 3):
+        self._init_model(model, model_options, backend, fallback, fallback_options, repair)
+        self.max_supports = int(max_supports)
+
+    # ------------------------------------------------------------ stage
+    def plan(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> SearchPlan:
+        return self.run(state.loop_index, lambda: self._plan(request, state, scene, config),
+                        lambda rule: rule.plan(request, state, scene, config))
+
+    def messages(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> list[dict]:
+        rooms = [{"name": n, "type": t, "floor": f} for n, t, f in scene_rooms(scene)]
+        payload = planning_payload(request, state, config, rooms)
+        return system_user(REQUEST_PLANNING_PROMPT + PLANNING_OUTPUT, dumps(payload))
+
+    def _plan(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> SearchPlan:
+        msgs = self.messages(request, state, scene, config)
+        return self.ask(msgs, PlannerResponse, lambda out: self.to_plan(out, request, state, scene, config))
+
+    # ------------------------------------------------------------ answer -> SearchPlan
+    def to_plan(self, out: PlannerResponse, request: FinderRequest, state: LoopState, scene: "Scene",
+                config: "FinderConfig") -> SearchPlan:
+        notes: list[str] = [out.notes] if out.notes else []
+        rooms = scene_rooms(scene)
+        room_words = sorted({*L.room_aliases(), *(L.normalize(n) for n, _, _ in rooms)}, key=len, reverse=True)
+        p = out.primary
+        primary = TargetSpec(
+            name=p.name.strip(), role="primary", phrases=self._phrases(p.phrases, p.name, room_words),
+            attributes=TargetAttributes(**p.attributes.model_dump()),
+            relation=RelationSpec(type="against_wall", reference="wall")
+            if p.relation is not None and p.relation.type == "against_wall" else None)
+        supports: list[TargetSpec] = []
+        for s in out.supports:
+            if L.normalize(s.name) == L.normalize(primary.name) or any(
+                    L.normalize(s.name) == L.normalize(o.name) for o in supports):
+                continue
+            policy = s.support_policy
+            if s.usage == "context_only":
+                policy = policy.model_copy(update={"execution_mode": "none"})
+            elif config.support_execution in ("global", "local"):
+                mode = "global" if config.support_execution == "global" else "local_after_primary"
+                policy = policy.model_copy(update={"execution_mode": mode})
+            rel = RelationSpec(type=s.relation.type, reference=s.relation.reference or s.name) if s.relation \
+                else RelationSpec(type="near", reference=s.name)
+            supports.append(TargetSpec(name=s.name.strip(), role="support", usage=s.usage,
+                                       phrases=self._phrases(s.phrases, s.name, room_words), relation=rel,
+                                       support_policy=policy))
+        if len(supports) > self.max_supports:
+            notes.append(f"kept {self.max_supports} of {len(supports)} supports")
+            supports = supports[: self.max_supports]
+        if config.support_execution == "none" and supports:
+            notes.append("support targets removed (support_execution=none)")
+            supports = []
+        primary, supports = self._lock(primary, supports, state, config, notes)
+        scope_plan = self._scope_plan(out.scope_plan, request, state, scene, config, rooms, notes)
+        goals = [g for g in out.evidence_goals if g.strip()] or [f"primary: {primary.name}"]
+        return SearchPlan(primary=primary, supports=supports, evidence_goals=goals, scope_plan=scope_plan,
+                          planner=self.name, notes="; ".join(n for n in notes if n))
+
+    @staticmethod
+    def _phrases(phrases: list[str], name: str, room_words: list[str]) -> list[str]:
+        got = distinct(phrases)
+        if len(got) < 2:
+            raise CheckError(f"target {name!r}: phrases must be 2 different short object phrases, got {phrases}")
+        for ph in got:
+            low = L.normalize(ph)
+            for w in room_words:
+                if re.search(_ROOM_PREP + re.escape(w) + r"\b", low):
+                    raise CheckError(f"target {name!r}: phrase {ph!r} names a room ({w!r}); phrases describe the "
+                                     "object only, rooms belong in scope_plan")
+        return got[:2]
+
+    @staticmethod
+    def _lock(primary: TargetSpec, supports: list[TargetSpec], state: LoopState, config: "FinderConfig",
+              notes: list[str]) -> tuple[TargetSpec, list[TargetSpec]]:
+        """Restore phrases the judge locked (the model is asked to, this makes sure)."""
+        hints = state.hints if config.feedback else None
+        if hints is None:
+            return primary, supports
+        pol, prev = hints.phrase_policy, state.previous_plan
+        if pol.locked:
+            keep = distinct(pol.primary_phrases)
+            if len(keep) < 2 and prev is not None:
+                keep = list(prev.primary.phrases)
+            if len(keep) >= 2 and [k.lower() for k in keep[:2]] != [q.lower() for q in primary.phrases]:
+                notes.append(f"primary phrases locked by the judge: kept {keep[:2]} (model said {primary.phrases})")
+                primary = primary.model_copy(update={"phrases": keep[:2]})
+        out = []
+        for s in supports:
+            listed = distinct(pol.support_phrases.get(s.name, []))
+            if len(listed) < 2 and pol.locked and prev is not None:
+                listed = next((list(o.phrases) for o in prev.supports if o.name == s.name), [])
+            if pol.locked and len(listed) >= 2:
+                s = s.model_copy(update={"phrases": listed[:2]})
+            out.append(s)
+        return primary, out
+
+    # ------------------------------------------------------------ scope plan
+    def _scope_plan(self, sp: ScopePlanOut | None, request: FinderRequest, state: LoopState, scene: "Scene",
+                    config: "FinderConfig", rooms: list, notes: list[str]) -> ScopePlan:
+        floors = scene_floors(scene)
+        hard: list[Scope] = []
+
+        def add(into: list[Scope], kind: str, name: str, weight: float, reason: str) -> None:
+            if kind == "floor":
+                try:
+                    f = int(str(name).strip())
+                except ValueError:
+                    notes.append(f"dropped floor scope {name!r}: not a floor number")
+                    return
+                if floors and f not in floors:
+                    notes.append(f"dropped floor scope {f}: scene floors are {sorted(floors)}")
+                    return
+                names = [str(f)]
+            else:
+                names = resolve_room(name, rooms)
+                if not names:
+                    notes.append(f"dropped room scope {name!r}: not a room of this scene")
+                    return
+            for n in names:
+                if all(s.key != f"{kind}:{n}" for s in [*hard, *into]):
+                    into.append(Scope(kind=kind, name=n, weight=weight, reason=reason[:80]))
+
+        if request.room:  # upstream hard constraints are preserved whatever the model said
+            add(hard, "room", request.room, 1.0, "upstream room constraint")
+        if request.floor is not None:
+            add(hard, "floor", str(request.floor), 1.0, "upstream floor constraint")
+        if sp is None:
+            base = self._rule_scope_plan(request, state, scene, config)
+            if base is not None:
+                keys = {s.key for s in base.hard_scopes}
+                extra = [s for s in hard if s.key not in keys]
+                plan = base.model_copy(update={"hard_scopes": [*base.hard_scopes, *extra]}) if extra else base
+                notes.append("scope plan from the rule planner (model gave none)")
+                return plan.model_copy(update={"explored_constraints": self._explored(state, config)})
+            plan = _budgets(hard, [], config)
+        else:
+            for s in sp.hard_scopes:
+                add(hard, s.kind, s.name, 1.0, s.reason or "model hard scope")
+            soft: list[Scope] = []
+            if not any(s.kind == "room" for s in hard):
+                for s in sp.soft_scopes:
+                    add(soft, s.kind, s.name, s.weight, s.reason or "model soft scope")
+            plan = self._model_budgets(sp, hard, soft, config, notes) or _budgets(hard, soft, config)
+        return plan.model_copy(update={"explored_constraints": self._explored(state, config)})
+
+    def _rule_scope_plan(self, request, state, scene, config) -> ScopePlan | None:
+        if self.fallback_name is None:
+            return None
+        try:
+            return self.fallback_stage().plan(request, state, scene, config).scope_plan
+        except StageError:
+            return None
+
+    @staticmethod
+    def _model_budgets(sp: ScopePlanOut, hard: list[Scope], soft: list[Scope], config: "FinderConfig",
+                       notes: list[str]) -> ScopePlan | None:
+        """The model's own budgets when they name the kept scopes; scaled down to ``frame_cap``."""
+        scopes = [*([s for s in hard if s.kind == "room"] or hard), *soft]
+        by_key = {s.key: s for s in scopes} | {s.name.lower(): s for s in scopes}
+        budgets: dict[str, int] = {}
+        for b in sp.frame_budgets:
+            s = by_key.get(b.scope.strip().lower()) or by_key.get(b.scope.split(":")[-1].strip().lower())
+            if s is not None:
+                budgets[s.key] = budgets.get(s.key, 0) + b.frames
+        total = sum(budgets.values()) + sp.global_reserve
+        if not budgets or total <= 0:
+            return None
+        reserve = sp.global_reserve
+        if total > config.frame_cap:
+            scale = config.frame_cap / total
+            budgets = {k: int(v * scale) for k, v in budgets.items()}
+            reserve = config.frame_cap - sum(budgets.values())
+            notes.append(f"scaled the model's frame budgets ({total} frames) to frame_cap={config.frame_cap}")
+        return ScopePlan(hard_scopes=hard, soft_scopes=soft, frame_budgets=budgets, global_reserve=reserve)
+
+    @staticmethod
+    def _explored(state: LoopState, config: "FinderConfig") -> list[ExploredConstraint]:
+        out: list[ExploredConstraint] = []
+        if config.feedback and state.loop_index > 0 and state.previous_plan is not None:
+            out += state.previous_plan.scope_plan.explored_constraints
+        if config.feedback and state.hints is not None:
+            out += [c for c in state.hints.explored_constraints if c not in out]
+        return out
+
+
+def _budgets(hard: list[Scope], soft: list[Scope], config: "FinderConfig") -> ScopePlan:
+    """The rule planner's budget policy: the whole cap inside hard rooms, else soft scopes plus a reserve."""
+    cap = config.frame_cap
+    rooms_hard = [s for s in hard if s.kind == "room"]
+    if rooms_hard or (hard and not soft):
+        targets = rooms_hard or hard
+        return ScopePlan(hard_scopes=hard, frame_budgets=dict(zip((s.key for s in targets),
+                                                                   _split(cap, [1.0] * len(targets)))))
+    if not soft:
+        return ScopePlan(hard_scopes=hard, global_reserve=cap)
+    reserve = int(round(cap * config.global_reserve_fraction))
+    budgets = dict(zip((s.key for s in soft), _split(cap - reserve, [s.weight for s in soft])))
+    if hard:  # a floor constraint: spend the reserve on that floor
+        budgets[hard[0].key], reserve = reserve, 0
+    return ScopePlan(hard_scopes=hard, soft_scopes=soft, frame_budgets=budgets, global_reserve=reserve)
+
+
+def _split(total: int, weights: list[float]) -> list[int]:
+    """Integer shares of ``total`` proportional to ``weights`` (largest remainder, ties by position)."""
+    w = [max(0.0, float(x)) for x in weights]
+    if not w:
+        return []
+    if sum(w) <= 0:
+        w = [1.0] * len(w)
+    raw = [total * x / sum(w) for x in w]
+    base = [int(r) for r in raw]
+    order = sorted(range(len(raw)), key=lambda i: (-(raw[i] - base[i]), i))
+    for i in order[: total - sum(base)]:
+        base[i] += 1
+    return base

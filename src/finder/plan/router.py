@@ -1,0 +1,238 @@
+"""ScopeRouter: executes a ScopePlan, choosing the frames the detector sees this loop (paper App. A).
+
+Order of work, per loop:
+
+1. inventory: every usable frame; with hard scopes only frames whose room/floor match
+   (``Frame.room``/``Frame.floor``, or the room whose footprint holds the camera);
+2. stride: every ``config.frame_stride``-th frame of each scope's inventory, starting at an
+   offset that changes with the loop index (van der Corput order), so loops see new frames;
+3. exclusion: frames already explored (``LoopState.explored_frames``, "frames"/"room"
+   constraints) and frames looking at explored points/regions are deprioritised: used only
+   when nothing fresh is left;
+4. budgets: each soft scope gets its frame budget, the global reserve (plus whatever soft
+   scopes could not use) covers the rest of the inventory;
+5. coverage: an inventory larger than its budget is pose-sampled by farthest-point
+   sampling over camera position and viewing direction (seeded by config.seed and the loop).
+
+Never more than ``config.frame_cap`` frames; the result is sorted by frame index.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Iterable, Sequence
+
+import numpy as np
+
+from finder.errors import StageError
+from finder.geometry import project
+from finder.plan import lexicon as L
+from finder.plan.rooms import frame_places
+from finder.registry import register
+from finder.stages import FrameRouter
+from finder.state import ExploredConstraint, LoopState, Scope, SearchPlan
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+    from finder.scene import Scene
+
+
+def van_der_corput(n: int, base: int = 2) -> float:
+    """n-th element of the base-2 van der Corput sequence: 0, .5, .25, .75, .125 ..."""
+    q, denom = 0.0, 1.0
+    while n:
+        n, r = divmod(n, base)
+        denom *= base
+        q += r / denom
+    return q
+
+
+def _matches(scope: Scope, name: str | None, rtype: str | None, floor: int | None) -> bool:
+    if scope.kind == "floor":
+        try:
+            return floor is not None and int(scope.name) == floor
+        except ValueError:
+            return False
+    want = L.normalize(scope.name)
+    return (name is not None and L.normalize(name) == want) or (rtype is not None and rtype == want)
+
+
+def _looks_at(scene: "Scene", frames: Sequence[int], centers: np.ndarray, radii: np.ndarray,
+              max_range: float) -> set[int]:
+    """Frames whose view cone contains any centre (widened by its radius), within ``max_range``."""
+    out: set[int] = set()
+    if len(centers) == 0:
+        return out
+    K = scene.color_intrinsics
+    for fi in frames:
+        uv, z = project(centers, K, scene.frame(fi).pose)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            margin = np.minimum(K.fx * radii / np.maximum(z, 1e-6), K.width / 2)
+            ok = (z > 0) & (z <= max_range + radii) & (uv[:, 0] >= -margin) & (uv[:, 0] < K.width + margin) \
+                & (uv[:, 1] >= -margin) & (uv[:, 1] < K.height + margin)
+        if ok.any():
+            out.add(fi)
+    return out
+
+
+def coverage_sample(features: np.ndarray, k: int, seeds: np.ndarray | None = None,
+                    rng: np.random.Generator | None = None) -> list[int]:
+    """Farthest-point sampling: ``k`` row indices of ``features`` (N, D), spread away from ``seeds`` (M, D)."""
+    n = len(features)
+    if k >= n:
+        return list(range(n))
+    if k <= 0:
+        return []
+    d = np.full(n, np.inf)
+    if seeds is not None and len(seeds):
+        for s in seeds:  # one seed at a time: O(N) memory however many frames are already chosen
+            d = np.minimum(d, np.linalg.norm(features - s, axis=1))
+        first = int(np.argmax(d))
+    else:
+        first = int((rng or np.random.default_rng(0)).integers(n))
+    chosen = [first]
+    d = np.minimum(d, np.linalg.norm(features - features[first], axis=1))
+    while len(chosen) < k:
+        nxt = int(np.argmax(d))
+        chosen.append(nxt)
+        d = np.minimum(d, np.linalg.norm(features - features[nxt], axis=1))
+    return chosen
+
+
+@register("router", "scope")
+class ScopeRouter(FrameRouter):
+    """The default frame router (see module docstring).
+
+    Options: ``direction_weight`` (metres that one unit of viewing-direction difference is
+    worth in coverage sampling), ``explored_range`` (how far a camera counts as looking at an
+    explored point, metres). After ``route`` the attribute ``last_allocation`` maps each scope
+    key (and "global") to the number of frames it contributed, for the loop trace.
+    """
+
+    name = "scope"
+
+    def __init__(self, direction_weight: float = 1.0, explored_range: float = 6.0):
+        self.direction_weight = direction_weight
+        self.explored_range = explored_range
+        self.last_allocation: dict[str, int] = {}
+
+    def _features(self, scene: "Scene", frames: Sequence[int]) -> np.ndarray:
+        poses = np.stack([scene.frame(i).pose for i in frames]) if frames else np.zeros((0, 4, 4))
+        return np.concatenate([poses[:, :3, 3], self.direction_weight * poses[:, :3, 2]], axis=1)
+
+    def _tiers(self, scene: "Scene", pool: list[int], constraints: list[ExploredConstraint], explored: set[int],
+               names: dict[int, str | None]) -> tuple[list[int], list[int], list[int]]:
+        """(fresh, deprioritised, explored) parts of ``pool``, each in pool order."""
+        hard_out = set(explored)
+        rooms_out = {L.normalize(c.room) for c in constraints if c.kind == "room" and c.room}
+        for c in constraints:
+            if c.kind == "frames":
+                hard_out.update(c.frame_indices)
+        pts = [c for c in constraints if c.kind in ("point", "region") and c.center is not None]
+        centers = np.array([c.center for c in pts], dtype=float).reshape(-1, 3)
+        radii = np.array([c.radius for c in pts], dtype=float)
+        rest = [i for i in pool if i not in hard_out]
+        looked = _looks_at(scene, rest, centers, radii, self.explored_range)
+        soft_out = {i for i in rest if i in looked or (names.get(i) and L.normalize(names[i]) in rooms_out)}
+        return ([i for i in rest if i not in soft_out], [i for i in rest if i in soft_out],
+                [i for i in pool if i in hard_out])
+
+    def route(self, plan: SearchPlan, scene: "Scene", state: LoopState, config: "FinderConfig") -> list[int]:
+        sp = plan.scope_plan
+        indices = scene.frame_indices
+        names, types, floors = frame_places(scene)
+        place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
+        inventory = indices
+        if sp.hard_scopes:
+            kinds = {s.kind for s in sp.hard_scopes}
+            inventory = [i for i in indices if all(any(_matches(s, *place[i]) for s in sp.hard_scopes if s.kind == k)
+                                                   for k in kinds)]
+            if not inventory:
+                have = sorted({str(n) for n in names if n}) or ["none"]
+                raise StageError(f"no frame of scene {scene.name!r} lies in the hard scope "
+                                 f"{', '.join(s.key for s in sp.hard_scopes)}",
+                                 f"frame rooms in this scene: {', '.join(have)}")
+        total = min(config.frame_cap, sp.total_budget or config.frame_cap)
+        hard_keys = {s.key for s in sp.hard_scopes}
+        room_names = {i: place[i][0] for i in indices}
+        explored = set(state.explored_frames)
+        offset_v = van_der_corput(state.loop_index)
+        rng = np.random.default_rng([config.seed, state.loop_index])
+        chosen: list[int] = []
+        chosen_set: set[int] = set()
+        alloc: dict[str, int] = {}
+
+        def strided(pool: list[int]) -> list[int]:
+            step = config.frame_stride
+            off = int(offset_v * step) % max(1, min(step, len(pool)))
+            return pool[off::step]
+
+        def pick(pool: list[int], budget: int, fallback: bool) -> list[int]:
+            pool = [i for i in pool if i not in chosen_set]
+            if budget <= 0 or not pool:
+                return []
+            s = strided(pool)
+            fresh_s, dep_s, exp_s = self._tiers(scene, s, sp.explored_constraints, explored, room_names)
+            fresh_a, dep_a, exp_a = self._tiers(scene, pool, sp.explored_constraints, explored, room_names)
+            # strided fresh frames first; explored ones only when nothing fresh is left anywhere
+            sets = [fresh_s, fresh_a] + ([dep_s, dep_a, exp_s, exp_a] if fallback else [])
+            cand = next((c for c in sets if c), [])
+            seeds = self._features(scene, chosen) if chosen else None
+            sel = coverage_sample(self._features(scene, cand), min(budget, len(cand)), seeds, rng)
+            return [cand[j] for j in sel]
+
+        for scope in sp.soft_scopes:
+            budget = min(sp.frame_budgets.get(scope.key, 0), total - len(chosen))
+            pool = [i for i in inventory if _matches(scope, *place[i])]
+            got = pick(pool, budget, fallback=False)
+            chosen += got
+            chosen_set.update(got)
+            alloc[scope.key] = len(got)
+        # the reserve, unspent soft budget and the hard scopes' budgets all cover the remaining inventory
+        got = pick(inventory, total - len(chosen), fallback=not chosen)
+        chosen += got
+        alloc["global" if not hard_keys else "hard"] = len(got)
+        self.last_allocation = alloc
+        return sorted(chosen[: config.frame_cap])
+
+
+def local_frames(scene: "Scene", points: np.ndarray, radius: float, budget: int,
+                 exclude: Iterable[int] | None = None, max_range: float = 6.0) -> list[int]:
+    """Frames that see the neighbourhood (``radius`` metres) of any of ``points`` (N, 3), nearest first.
+
+    Used for local_after_primary supports: the support is looked for only in views of the
+    primary candidates. A frame qualifies when a point projects into the image widened by the
+    radius's pixel footprint and lies in front of the camera within ``max_range``. Frames are
+    taken round-robin over the points (closest camera first), so every candidate gets views.
+    Depth occlusion is not tested (no image is read). Returns at most ``budget`` indices, sorted.
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if budget <= 0 or len(pts) == 0:
+        return []
+    skip = set(exclude or ())
+    K = scene.color_intrinsics
+    per_point: list[list[tuple[float, int]]] = [[] for _ in pts]
+    for f in scene.frames:
+        if f.index in skip:
+            continue
+        uv, z = project(pts, K, f.pose)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            margin = np.minimum(K.fx * radius / np.maximum(z, 1e-6), K.width / 2)
+            ok = (z > 0) & (z <= max_range) & (uv[:, 0] >= -margin) & (uv[:, 0] < K.width + margin) \
+                & (uv[:, 1] >= -margin) & (uv[:, 1] < K.height + margin)
+        dist = np.linalg.norm(pts - f.position, axis=1)
+        for p in np.flatnonzero(ok):
+            per_point[p].append((float(dist[p]), f.index))
+    for lst in per_point:
+        lst.sort()
+    out: list[int] = []
+    taken: set[int] = set()
+    cursors = [0] * len(pts)
+    while len(out) < budget and any(c < len(lst) for c, lst in zip(cursors, per_point)):
+        for p, lst in enumerate(per_point):
+            while cursors[p] < len(lst) and lst[cursors[p]][1] in taken:
+                cursors[p] += 1
+            if cursors[p] < len(lst) and len(out) < budget:
+                fi = lst[cursors[p]][1]
+                out.append(fi)
+                taken.add(fi)
+    return sorted(out)

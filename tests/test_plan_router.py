@@ -1,0 +1,145 @@
+"""ScopeRouter: hard scope, soft budgets with reserve, stride with per-loop offset, exclusion, cap."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from finder.config import FinderConfig
+from finder.errors import StageError
+from finder.geometry import camera_pose_look_at
+from finder.plan.rooms import frame_places
+from finder.plan.router import ScopeRouter, coverage_sample, local_frames, van_der_corput
+from finder.registry import create
+from finder.scene.model import Frame, Intrinsics, Room, Scene
+from finder.state import ExploredConstraint, FinderRequest, LoopState, Scope, ScopePlan, SearchPlan, TargetSpec
+
+ROOMS = [Room(name="kitchen", box=(0, 0, 5, 5)), Room(name="office", box=(5, 0, 10, 5)),
+         Room(name="attic", floor=1, box=(0, 5, 10, 10))]
+
+
+def _scene(n=200):
+    """``n`` frames walking along y=2.5 through kitchen (x<5) then office, looking +y; the last 20 in the attic.
+
+    Even frames carry a room label, odd ones must be placed by the camera's footprint.
+    """
+    K = Intrinsics.from_fov(32, 24, 90)
+    frames = []
+    for i in range(n):
+        if i >= n - 20:
+            eye, room, floor = (0.5 * (i - n + 20) + 0.2, 7.5, 1.5), "attic", 1
+        else:
+            eye, room, floor = (0.05 + 9.9 * i / (n - 21), 2.5, 1.5), None, None
+        pose = camera_pose_look_at(eye, (eye[0], eye[1] + 1.0, 1.5))
+        if i % 2 == 0 and room is None:
+            room = "kitchen" if eye[0] < 5 else "office"
+        frames.append(Frame(index=i, color_path=Path("c"), depth_path=Path("d"), pose=pose, room=room, floor=floor))
+    return Scene(name="walk", root=Path("."), frames=frames, color_intrinsics=K, depth_intrinsics=K,
+                 depth_scale=1000.0, rooms=ROOMS)
+
+
+SCENE = _scene()
+ROOM_OF = dict(zip(SCENE.frame_indices, frame_places(SCENE)[0]))
+
+
+def _plan(**scope):
+    primary = TargetSpec(name="mug", role="primary", phrases=["mug", "coffee mug"])
+    return SearchPlan(primary=primary, scope_plan=ScopePlan(**scope))
+
+
+def route(plan, config=FinderConfig(), loop=0, explored=(), scene=SCENE):
+    state = LoopState(request=FinderRequest(query="the mug"), loop_index=loop, explored_frames=list(explored))
+    return ScopeRouter().route(plan, scene, state, config)
+
+
+def test_registered_and_frame_places_use_labels_then_footprints():
+    assert isinstance(create("router", "scope"), ScopeRouter)
+    names, types, floors = frame_places(SCENE)
+    assert names[0] == "kitchen" and names[1] == "kitchen" and names[179] == "office"
+    assert names[-1] == "attic" and floors[-1] == 1 and floors[1] == 0
+
+
+def test_hard_scope_only_frames_of_that_room():
+    cfg = FinderConfig(frame_stride=1)
+    frames = route(_plan(hard_scopes=[Scope(kind="room", name="kitchen")], frame_budgets={"room:kitchen": 200}), cfg)
+    assert frames and all(ROOM_OF[i] == "kitchen" for i in frames)
+    assert len(frames) == sum(1 for r in ROOM_OF.values() if r == "kitchen")
+    floor = route(_plan(hard_scopes=[Scope(kind="floor", name="1")], frame_budgets={"floor:1": 200}), cfg)
+    assert floor == list(range(180, 200))
+    with pytest.raises(StageError, match="hard scope"):
+        route(_plan(hard_scopes=[Scope(kind="room", name="garage")]), cfg)
+
+
+def test_stride_and_per_loop_offset():
+    cfg = FinderConfig(frame_stride=10)
+    f0 = route(_plan(global_reserve=200), cfg, loop=0)
+    f1 = route(_plan(global_reserve=200), cfg, loop=1)
+    assert f0 == list(range(0, 200, 10))
+    assert f1 == list(range(5, 200, 10))  # van der Corput offset 0.5 * stride
+    assert [van_der_corput(i) for i in range(4)] == [0.0, 0.5, 0.25, 0.75]
+
+
+def test_budget_soft_scopes_and_reserve():
+    cfg = FinderConfig(frame_stride=1, frame_cap=200)
+    plan = _plan(soft_scopes=[Scope(kind="room", name="office")], frame_budgets={"room:office": 30}, global_reserve=10)
+    router = ScopeRouter()
+    state = LoopState(request=FinderRequest(query="the mug"))
+    frames = router.route(plan, SCENE, state, cfg)
+    assert len(frames) == 40
+    assert sum(ROOM_OF[i] == "office" for i in frames) >= 30
+    assert router.last_allocation == {"room:office": 30, "global": 10}
+    # unused soft budget rolls over into the reserve
+    plan2 = _plan(soft_scopes=[Scope(kind="room", name="attic")], frame_budgets={"room:attic": 50}, global_reserve=10)
+    frames2 = router.route(plan2, SCENE, state, cfg)
+    assert len(frames2) == 60 and router.last_allocation["room:attic"] == 20
+
+
+def test_frame_cap_and_coverage_sampling_spread():
+    cfg = FinderConfig(frame_stride=1, frame_cap=8)
+    frames = route(_plan(global_reserve=500), cfg)
+    assert len(frames) == 8
+    xs = sorted(SCENE.frame(i).position[0] for i in frames)
+    assert max(np.diff(xs)) < 4.0  # spread over the walk, not bunched together
+    assert frames == route(_plan(global_reserve=500), cfg)  # deterministic for a seed
+    assert len(route(_plan(), FinderConfig(frame_stride=1, frame_cap=5))) == 5  # empty plan: cap as reserve
+
+
+def test_explored_frames_are_excluded_then_reused_when_nothing_else():
+    cfg = FinderConfig(frame_stride=1)
+    plan = _plan(hard_scopes=[Scope(kind="floor", name="1")], frame_budgets={"floor:1": 200})
+    frames = route(plan, cfg, explored=range(180, 190))
+    assert frames == list(range(190, 200))
+    assert route(plan, cfg, explored=range(180, 200)) == list(range(180, 200))  # fall back, not empty
+
+
+def test_explored_points_and_frame_constraints_are_deprioritised():
+    cfg = FinderConfig(frame_stride=1)
+    target = (2.0, 4.0, 1.5)  # in front of the kitchen cameras near x=2
+    c = ExploredConstraint(kind="point", center=target, radius=0.2)
+    plan = _plan(hard_scopes=[Scope(kind="room", name="kitchen")], explored_constraints=[c])
+    frames = route(plan, cfg)
+    assert frames
+    assert all(abs(SCENE.frame(i).position[0] - 2.0) > 1.0 for i in frames)
+    listed = ExploredConstraint(kind="frames", frame_indices=list(range(180, 195)))
+    p2 = _plan(hard_scopes=[Scope(kind="floor", name="1")], explored_constraints=[listed])
+    assert route(p2, cfg) == list(range(195, 200))
+
+
+def test_coverage_sample_is_farthest_point():
+    feats = np.array([[0.0], [0.1], [5.0], [10.0]])
+    sel = coverage_sample(feats, 2, seeds=np.array([[0.0]]))
+    assert sel == [3, 2]
+
+
+def test_local_frames_see_the_points():
+    target = np.array([[2.0, 4.0, 1.5]])
+    frames = local_frames(SCENE, target, radius=0.3, budget=5)
+    assert 0 < len(frames) <= 5
+    assert all(abs(SCENE.frame(i).position[0] - 2.0) < 2.0 for i in frames)
+    excl = local_frames(SCENE, target, radius=0.3, budget=5, exclude=frames)
+    assert not set(excl) & set(frames)
+    assert local_frames(SCENE, np.array([[50.0, 50.0, 0.0]]), radius=0.3, budget=5) == []
+    # two points: both get views (round robin)
+    two = local_frames(SCENE, np.array([[2.0, 4.0, 1.5], [8.0, 4.0, 1.5]]), radius=0.3, budget=4)
+    xs = [SCENE.frame(i).position[0] for i in two]
+    assert any(x < 5 for x in xs) and any(x > 5 for x in xs)
