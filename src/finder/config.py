@@ -56,6 +56,10 @@ class FinderConfig(BaseModel):
     selection_planner_options: dict[str, Any] = Field(default_factory=dict)
     selector_options: dict[str, Any] = Field(default_factory=dict)
     judge_options: dict[str, Any] = Field(default_factory=dict)
+    # detections cached per (scene, frame, phrase, detector config): a later loop or query over the
+    # same frames costs nothing; a folder makes the cache persist across runs
+    detection_cache: bool = True
+    detection_cache_dir: str | None = None
     seed: int = 0
 
     def with_(self, **changes: Any) -> "FinderConfig":

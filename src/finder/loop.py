@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from finder.config import FinderConfig
-from finder.errors import FinderError
-from finder.registry import create
+from finder.errors import ConfigError, FinderError
+from finder.registry import lookup
 from finder.scene import Scene
 from finder.stages import (
     CandidateBuilder, Detector, EvidenceBuilder, FrameRouter, Judge, PhraseQuery, Planner, Selector,
@@ -51,12 +51,31 @@ class Stages:
         for kind in STAGE_KINDS:
             if kind in overrides:
                 built[kind] = overrides[kind]
-            else:
-                built[kind] = create(kind, getattr(config, kind), **getattr(config, f"{kind}_options"))
+                continue
+            cls_ = lookup(kind, getattr(config, kind))
+            options = dict(getattr(config, f"{kind}_options"))
+            if "seed" not in options and _accepts(cls_, "seed"):
+                options["seed"] = config.seed  # one seed in the config drives every stochastic stage
+            try:
+                built[kind] = cls_(**options)
+            except (TypeError, ValueError) as e:
+                raise ConfigError(f"bad {kind}_options for {kind} {getattr(config, kind)!r}: {e}",
+                                  "check the option names in the stage's documentation") from e
+        if config.detection_cache and "detector" not in overrides:
+            from finder.perceive.cache import CachedDetector
+
+            built["detector"] = CachedDetector(built["detector"], cache_dir=config.detection_cache_dir)
         return cls(**built)
 
     def names(self) -> dict[str, str]:
         return {k: getattr(getattr(self, k), "name", type(getattr(self, k)).__name__) for k in STAGE_KINDS}
+
+
+def _accepts(cls_: Any, name: str) -> bool:
+    try:
+        return name in inspect.signature(cls_).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 def support_mode(target: TargetSpec) -> str:
