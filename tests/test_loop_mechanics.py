@@ -174,3 +174,25 @@ def test_unknown_stage_name_lists_known_ones():
                   evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
     with pytest.raises(Exception, match="unknown judge 'nope'.*always-abort-test"):
         Finder(FinderConfig(judge="nope"), **stages)
+
+
+def test_user_stage_plugs_in_through_an_entry_point(tmp_path, monkeypatch):
+    from finder import registry
+
+    (tmp_path / "myplug.py").write_text(
+        "from finder.stages import Judge\n"
+        "from finder.state import JudgeDecision\n"
+        "class Stop(Judge):\n"
+        "    def judge(self, request, plan, context, selection, state, config):\n"
+        "        return JudgeDecision(action='abort', reason='entry point judge')\n")
+    dist = tmp_path / "myplug-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: myplug\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[finder.plugins]\njudge.stopper = myplug:Stop\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    registry.refresh()
+    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
+                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
+    res = Finder(FinderConfig(judge="stopper"), **stages).find(_scene(), "mug")
+    assert res.reason == "entry point judge"
+    assert "stopper" in registry.available("judge")

@@ -41,9 +41,18 @@ def register_builtin_modules(kind: str, modules: list[str]) -> None:
 
 
 _IMPORT_ERRORS: dict[str, list[str]] = {}
+_SCANNED: set[str] = set()  # kinds whose built-ins and entry points were loaded
+
+
+def refresh() -> None:
+    """Scan entry points again (after installing a plugin in a running process)."""
+    _SCANNED.clear()
 
 
 def _load(kind: str) -> None:
+    if kind in _SCANNED:
+        return
+    _SCANNED.add(kind)
     for mod in _BUILTIN_MODULES.get(kind, []):
         try:
             importlib.import_module(mod)
