@@ -36,7 +36,7 @@ if TYPE_CHECKING:
 
 register_builtin_modules("planner", ["finder.plan.rule_planner"])
 register_builtin_modules("router", ["finder.plan.router"])
-register_builtin_modules("detector", ["finder.perceive.annotation"])
+register_builtin_modules("detector", ["finder.perceive.annotation", "finder.perceive.hf"])
 register_builtin_modules("candidates", ["finder.perceive.candidates"])
 register_builtin_modules("evidence", ["finder.evidence.cards"])
 register_builtin_modules("selection_planner", ["finder.verify.selection_planner"])

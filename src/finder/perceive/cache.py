@@ -90,12 +90,16 @@ class CachedDetector(Detector):
                 else:
                     self.hits += 1
                     found[(fi, phrase)] = got
-        for phrase, (q, frames) in missing.items():  # one call per phrase over all its uncached frames
-            dets = self.detector.detect(scene, frames, [q])
-            per: dict[int, list[Detection]] = {fi: [] for fi in frames}
+        # phrases missing on the same frames go in one call, so image models encode each frame once
+        groups: dict[tuple[int, ...], list[PhraseQuery]] = {}
+        for phrase, (q, frames) in missing.items():
+            groups.setdefault(tuple(frames), []).append(q)
+        for frames, qs in groups.items():
+            dets = self.detector.detect(scene, list(frames), qs)
+            per: dict[tuple[int, str], list[Detection]] = {(fi, q.phrase): [] for fi in frames for q in qs}
             for d in dets:
-                per.setdefault(d.frame_index, []).append(d)
-            for fi, lst in per.items():
+                per.setdefault((d.frame_index, d.phrase), []).append(d)
+            for (fi, phrase), lst in per.items():
                 self._put((sid, fi, phrase, dkey), lst)
                 found[(fi, phrase)] = lst
         out: list[Detection] = []

@@ -1,0 +1,241 @@
+"""Shared machinery of the Hugging Face detector backends.
+
+A backend implements ``_load`` (build model and processor from ``self.weights``) and
+``_infer`` (raw per-phrase hits for a batch of frames). This base class does the
+rest, identically for every backend:
+
+- options: weights (``model_path`` / ``model_id``), ``device``, ``dtype``,
+  ``batch_size`` (frames per forward), ``score_threshold``, ``mask_threshold``,
+  ``nms_iou``, ``max_detections_per_phrase``; unknown options are a ConfigError;
+- lazy loading: weights are *located* in ``__init__`` (so a missing download fails
+  at configuration time), but loaded only on the first ``detect``;
+- post-processing: score threshold, per-phrase NMS, top-k, boxes clipped to
+  integer pixels, masks (from the model, or from boxes via ``_masks_for_boxes``),
+  empty masks dropped, ``Detection`` objects with target/role/phrase attached;
+- a detection cache keyed by (scene, frame, phrase): the model settings are fixed
+  per instance (and named by ``cache_key()``), so a second loop over the same
+  frames and phrases runs no model at all. It is an LRU bounded by ``cache_size``
+  (frame, phrase) entries; masks are stored run-length encoded.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from finder.errors import ConfigError, StageError
+from finder.perceive.hf.box_to_mask import clip_box, nms
+from finder.perceive.hf.loading import check_model_type, require_hf, resolve_weights
+from finder.stages import Detector, PhraseQuery
+from finder.state import Detection, MaskRLE
+
+if TYPE_CHECKING:
+    from finder.scene import Scene
+
+
+@dataclass
+class Hit:
+    """One raw model proposal for one phrase in one frame (colour-image pixels)."""
+
+    score: float
+    box: Any  # (4,) float x0, y0, x1, y1
+    mask: np.ndarray | None = None  # (H, W) bool, or None for box-only detectors
+
+
+@dataclass(frozen=True)
+class CachedHit:
+    score: float
+    box: tuple[int, int, int, int]
+    mask: MaskRLE
+
+
+def unit(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} must be a number in [0, 1], got {value!r}") from None
+    if not 0.0 <= v <= 1.0:
+        raise ConfigError(f"{name} must be in [0, 1], got {value!r}")
+    return v
+
+
+def positive_int(name: str, value: Any) -> int:
+    try:
+        v = int(value)
+        ok = not isinstance(value, bool) and float(value) == v and v >= 1
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ConfigError(f"{name} must be a positive integer, got {value!r}")
+    return v
+
+
+class HFDetector(Detector):
+    """Base of the transformers-backed detectors (see module docstring)."""
+
+    name = "hf"
+    what = "model"  # human name used in messages
+    default_model_id = ""
+    gated = False
+    model_types: tuple[str, ...] = ()
+    default_score_threshold = 0.3
+
+    def __init__(self, model_path: str | Path | None = None, model_id: str | None = None, device: str = "auto",
+                 dtype: str = "auto", batch_size: int = 1, score_threshold: float | None = None,
+                 mask_threshold: float = 0.5, nms_iou: float = 0.5, max_detections_per_phrase: int = 10,
+                 cache_size: int = 100_000, **unknown: Any):
+        if unknown:
+            raise ConfigError(f"unknown option(s) for detector {self.name!r}: {', '.join(sorted(unknown))}",
+                              f"known options: {', '.join(self.option_names())}")
+        require_hf()
+        self.weights, self.model_ref = resolve_weights(self.what, model_path, model_id, self.default_model_id,
+                                                       self.gated)
+        self.model_type = check_model_type(self.weights, self.what, self.model_types)
+        self.device_choice, self.dtype_choice = str(device), str(dtype)
+        self.batch_size = positive_int("batch_size", batch_size)
+        self.score_threshold = unit("score_threshold", self.default_score_threshold if score_threshold is None
+                                     else score_threshold)
+        self.mask_threshold = unit("mask_threshold", mask_threshold)
+        self.nms_iou = unit("nms_iou", nms_iou)
+        self.max_detections = positive_int("max_detections_per_phrase", max_detections_per_phrase)
+        self.cache_size = positive_int("cache_size", cache_size)
+        self._cache: OrderedDict[tuple[str, int, str], list[CachedHit]] = OrderedDict()
+        self._loaded = False
+        self.device = "cpu"
+        self.dtype: Any = None
+        self.stats = {"frames_inferred": 0, "forward_batches": 0, "cache_hits": 0, "cache_misses": 0}
+
+    @classmethod
+    def option_names(cls) -> list[str]:
+        import inspect
+
+        names: set[str] = set()
+        for klass in cls.__mro__[: cls.__mro__.index(HFDetector) + 1]:
+            init = klass.__dict__.get("__init__")
+            if init is not None:
+                names |= {n for n, p in inspect.signature(init).parameters.items()
+                          if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+        return sorted(names)
+
+    # ------------------------------------------------------------ backend hooks
+    def _load(self) -> None:
+        """Build model(s) and processor(s) from ``self.weights`` on ``self.device``/``self.dtype``."""
+        raise NotImplementedError
+
+    def _infer(self, images: list[np.ndarray], phrases: list[str]) -> list[dict[str, list[Hit]]]:
+        """Per image, per phrase: raw hits (any score; the base class thresholds them)."""
+        raise NotImplementedError
+
+    def _masks_for_boxes(self, scene: "Scene", frame_index: int, image: np.ndarray,
+                         boxes: list[tuple[int, int, int, int]]) -> list[np.ndarray]:
+        raise StageError(f"{self.name}: the model returned boxes without masks and no box->mask method is set")
+
+    def _extra_key(self) -> str:
+        return ""
+
+    # ------------------------------------------------------------ public
+    def cache_key(self) -> str:
+        return (f"{self.name}|{self.model_ref}|dtype={self.dtype_choice}|score>={self.score_threshold}"
+                f"|mask>{self.mask_threshold}|nms={self.nms_iou}|top={self.max_detections}{self._extra_key()}")
+
+    def load(self) -> None:
+        """Load the weights now (``detect`` does it on first use)."""
+        if self._loaded:
+            return
+        from finder.perceive.hf.device import resolve_device, resolve_dtype
+
+        self.device = resolve_device(self.device_choice)
+        self.dtype = resolve_dtype(self.dtype_choice, self.device)
+        self._load()
+        self._loaded = True
+
+    def clear_cache(self) -> None:
+        self._cache.clear()
+
+    def detect(self, scene: "Scene", frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
+        frames = list(dict.fromkeys(int(f) for f in frame_indices))
+        phrases = list(dict.fromkeys(q.phrase for q in queries))
+        if not frames or not phrases:
+            return []
+        skey = f"{scene.name}@{scene.root}"
+        results: dict[tuple[str, int, str], list[CachedHit]] = {}
+        need: dict[int, list[str]] = {}
+        for f in frames:
+            for p in phrases:
+                hit = self._cache.get((skey, f, p))
+                if hit is None:
+                    need.setdefault(f, []).append(p)
+                else:
+                    self._cache.move_to_end((skey, f, p))
+                    results[(skey, f, p)] = hit
+        self.stats["cache_hits"] += len(results)
+        self.stats["cache_misses"] += sum(len(v) for v in need.values())
+        if need:
+            self.load()
+            todo = list(need)
+            for start in range(0, len(todo), self.batch_size):
+                chunk = todo[start:start + self.batch_size]
+                batch_phrases = list(dict.fromkeys(p for f in chunk for p in need[f]))
+                images = [np.asarray(scene.color(f)) for f in chunk]
+                try:
+                    raw = self._infer(images, batch_phrases)
+                except RuntimeError as e:  # CUDA out of memory, a dtype the device lacks, ...
+                    raise StageError(f"{self.name} failed on frames {chunk}: {e}",
+                                     "lower batch_size, or use dtype='float16'/'bfloat16' on a GPU") from e
+                self.stats["frames_inferred"] += len(chunk)
+                self.stats["forward_batches"] += 1
+                for f, img, per_phrase in zip(chunk, images, raw, strict=True):
+                    final = self._finalise(scene, f, img, per_phrase)
+                    for p in batch_phrases:
+                        results[(skey, f, p)] = final.get(p, [])
+                        self._put((skey, f, p), results[(skey, f, p)])
+        out: list[Detection] = []
+        for f in frames:
+            for q in queries:
+                for h in results[(skey, f, q.phrase)]:
+                    out.append(Detection(frame_index=f, target=q.target, role=q.role, phrase=q.phrase,
+                                         label=q.target or q.phrase, score=h.score, box=h.box, mask=h.mask,
+                                         detector=self.name))
+        return out
+
+    # ------------------------------------------------------------ internals
+    def _put(self, key: tuple[str, int, str], value: list[CachedHit]) -> None:
+        self._cache[key] = value
+        self._cache.move_to_end(key)
+        while len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+
+    def _finalise(self, scene: "Scene", frame_index: int, image: np.ndarray,
+                  per_phrase: dict[str, list[Hit]]) -> dict[str, list[CachedHit]]:
+        """Threshold, NMS and top-k per phrase; masks for the survivors; RLE."""
+        h, w = image.shape[:2]
+        kept: list[tuple[str, float, tuple[int, int, int, int], np.ndarray | None]] = []
+        for phrase, hits in per_phrase.items():
+            cands = []
+            for hit in hits:
+                s = float(hit.score)
+                box = clip_box(hit.box, w, h) if np.isfinite(s) and s >= self.score_threshold else None
+                if box is not None:
+                    cands.append((min(max(s, 0.0), 1.0), box, hit.mask))
+            if not cands:
+                continue
+            order = nms(np.array([c[1] for c in cands], dtype=np.float64), np.array([c[0] for c in cands]),
+                        self.nms_iou)[: self.max_detections]
+            kept += [(phrase, *cands[i]) for i in order]
+        missing = [i for i, k in enumerate(kept) if k[3] is None]
+        if missing:
+            made = self._masks_for_boxes(scene, frame_index, image, [kept[i][2] for i in missing])
+            for i, m in zip(missing, made, strict=True):
+                kept[i] = (*kept[i][:3], m)
+        out: dict[str, list[CachedHit]] = {}
+        for phrase, score, box, mask in kept:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (h, w):
+                raise StageError(f"{self.name}: mask of shape {mask.shape} for a {h}x{w} frame {frame_index}")
+            if mask.any():
+                out.setdefault(phrase, []).append(CachedHit(score=score, box=box, mask=MaskRLE.encode(mask)))
+        return out
