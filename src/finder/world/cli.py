@@ -1,8 +1,55 @@
 """``finder world ...`` commands."""
 
+from pathlib import Path
+
 import typer
 
 app = typer.Typer(no_args_is_help=True)
+
+
+@app.command("generate")
+def generate(
+    seed: int = typer.Option(..., help="random seed; the same seed and options give byte-identical files"),
+    out: Path = typer.Option(..., help="scene folder to write (native format)"),
+    rooms: int = typer.Option(6, help="rooms in the apartment (over all floors)"),
+    frames: int = typer.Option(300, help="camera frames along the tour"),
+    width: int = typer.Option(640, help="colour image width"),
+    height: int = typer.Option(480, help="colour image height"),
+    floors: int = typer.Option(1, help="1 or 2 floors (the second 3 m above the first)"),
+    color_format: str = typer.Option("jpg", help="jpg or png"),
+    objects_per_room: float = typer.Option(10.0, help="mean small objects in a 12 m^2 room"),
+    depth_noise: bool = typer.Option(False, "--depth-noise", help="consumer-sensor depth noise and holes"),
+    pose_jitter: bool = typer.Option(False, "--pose-jitter", help="recorded poses differ slightly from the true ones"),
+    motion_blur: bool = typer.Option(False, "--motion-blur", help="colour averaged over the exposure"),
+    workers: int = typer.Option(0, help="render processes (0 = all cores); never changes the output"),
+) -> None:
+    """Generate a synthetic household RGB-D recording with full ground truth."""
+    import time
+
+    from pydantic import ValidationError
+
+    from finder.errors import ConfigError
+
+    try:
+        from finder.world.generate import WorldSpec, generate_scene
+
+        spec = WorldSpec(rooms=rooms, frames=frames, width=width, height=height, floors=floors,
+                         color_format=color_format, objects_per_room=objects_per_room, depth_noise=depth_noise,
+                         pose_jitter=pose_jitter, motion_blur=motion_blur)
+    except ValidationError as e:
+        err = e.errors()[0]
+        raise ConfigError(f"bad option --{str(err['loc'][0]).replace('_', '-')}: {err['msg']}",
+                          "see `finder world generate --help`") from None
+    try:
+        import embreex  # noqa: F401
+        import trimesh  # noqa: F401
+    except ImportError:
+        raise ConfigError("the world generator needs trimesh and embreex",
+                          "pip install 'finder-grounding[world]'") from None
+    t0 = time.perf_counter()
+    path = generate_scene(seed, out, spec, workers=workers or None)
+    dt = time.perf_counter() - t0
+    typer.echo(f"wrote {frames} frames to {path} in {dt:.1f} s ({frames / dt:.1f} frames/s)")
 
 
 def _register_suite_commands() -> None:

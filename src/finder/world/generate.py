@@ -1,0 +1,239 @@
+"""``generate_scene``: a synthetic household recording in Finder's native scene format.
+
+Pipeline: layout (rooms, doors, walls) -> furniture -> small objects -> camera tour ->
+Embree rendering of every frame (a process pool; each frame draws its own RNG from the
+seed, so output does not depend on the number of workers) -> ``scene.json`` +
+``frames.jsonl``. Each stage has its own RNG stream derived from the seed, so changing,
+say, the frame count leaves the apartment and its objects unchanged. The same seed and
+spec give byte-identical files.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from finder.scene.imageio import write_color, write_depth, write_instance
+from finder.scene.model import Frame, GTObject, Intrinsics, Room
+from finder.scene.native import write_scene_index
+
+if TYPE_CHECKING:  # the mesh side needs trimesh/embreex (the "world" extra); import it only when used
+    from finder.world.furniture import Placed
+    from finder.world.layout import Apartment
+    from finder.world.render import SceneMesh
+    from finder.world.trajectory import CameraFrame
+
+GENERATOR_VERSION = 1
+DEPTH_SCALE = 1000.0
+
+
+class WorldSpec(BaseModel):
+    """The knobs of a generated scene (everything that changes its content)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    rooms: int = Field(6, ge=2, le=12, description="rooms in the apartment (over all floors)")
+    floors: Literal[1, 2] = 1
+    frames: int = Field(300, ge=1, le=20000)
+    width: int = Field(640, ge=16, le=4096)
+    height: int = Field(480, ge=16, le=4096)
+    hfov_deg: float = Field(80.0, gt=20.0, lt=150.0)
+    depth_width: int | None = Field(None, ge=16, le=4096, description="depth resolution (default: colour's)")
+    depth_height: int | None = Field(None, ge=16, le=4096)
+    color_format: Literal["jpg", "png"] = "jpg"
+    jpeg_quality: int = Field(90, ge=30, le=100)
+    objects_per_room: float = Field(10.0, ge=0.0, le=40.0, description="mean small objects in a 12 m^2 room")
+    camera_height: tuple[float, float] = (1.25, 1.55)
+    depth_noise: bool = False
+    pose_jitter: bool = False
+    motion_blur: bool = False
+
+
+# ---------------------------------------------------------------- frame rendering in workers
+_R = None  # per-process renderer (Embree scenes cannot be pickled)
+
+
+def _init_worker(mesh) -> None:
+    global _R
+    from finder.world.render import Renderer
+
+    _R = Renderer(mesh)
+
+
+def _render_job(job: dict) -> None:
+    from finder.world.render import sensor_depth
+
+    K, Kd = job["K"], job["Kd"]
+    rgb, depth, inst, cos = _R.render(job["pose"], K, job["subposes"])
+    if Kd != K:  # depth in its own resolution: cast its own rays, so it stays exact
+        g = _R.geometry(job["pose"], Kd)
+        depth, cos = g["depth"].astype(np.float32), g["cos"]
+    if job["depth_noise"]:
+        depth = sensor_depth(depth, cos, np.random.default_rng(job["seed"]))
+    write_color(job["color"], rgb, quality=job["quality"])
+    write_depth(job["depth"], depth, DEPTH_SCALE)
+    write_instance(job["instance"], inst)
+
+
+def _run_jobs(mesh, jobs: list[dict], workers: int) -> None:
+    if workers <= 1 or len(jobs) < 4:
+        _init_worker(mesh)
+        for j in jobs:
+            _render_job(j)
+        return
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    with ctx.Pool(workers, initializer=_init_worker, initargs=(mesh,)) as pool:
+        for _ in pool.imap_unordered(_render_job, jobs, chunksize=2):
+            pass
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+# ---------------------------------------------------------------- ground truth
+def _mesh_stats(parts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(centroid, bbox_min, bbox_max): area-weighted surface centroid - what a depth camera samples."""
+    v = np.concatenate([p.mesh.vertices for p in parts])
+    areas = np.concatenate([p.mesh.area_faces for p in parts])
+    centers = np.concatenate([p.mesh.triangles_center for p in parts])
+    c = (centers * areas[:, None]).sum(0) / max(areas.sum(), 1e-12)
+    return c, v.min(0), v.max(0)
+
+
+def _r(a) -> tuple[float, ...]:
+    return tuple(round(float(x), 4) for x in a)
+
+
+def _clean(out: Path) -> None:
+    """Remove frame images a previous run left (ours only: NNNNNN.jpg/png), keep anything else."""
+    pat = re.compile(r"^\d{6}\.(jpg|png)$")
+    for sub in ("color", "depth", "instance"):
+        d = out / sub
+        if d.is_dir():
+            for f in sorted(d.iterdir()):
+                if pat.match(f.name):
+                    f.unlink()
+
+
+def _pose_jitter(pose: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A pose perturbed by ~0.4 degrees and ~1 cm, as a tracker's estimate would be."""
+    w = rng.normal(0, np.radians(0.4), 3)
+    th = np.linalg.norm(w)
+    Kx = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / max(th, 1e-12)
+    R = np.eye(3) + np.sin(th) * Kx + (1 - np.cos(th)) * Kx @ Kx
+    out = pose.copy()
+    out[:3, :3] = pose[:3, :3] @ R
+    out[:3, 3] = pose[:3, 3] + rng.normal(0, 0.01, 3)
+    return out
+
+
+@dataclass
+class World:
+    """Everything generated for a seed before images are rendered (see ``build_world``)."""
+
+    seed: int
+    spec: WorldSpec
+    apartment: Apartment
+    furniture: list[Placed]
+    objects: list[Placed]
+    cameras: list[CameraFrame]
+    mesh: SceneMesh
+    color_K: Intrinsics
+    depth_K: Intrinsics
+    camera_height: float
+
+
+def build_world(seed: int, spec: WorldSpec | None = None) -> World:
+    """Layout, furniture, objects, camera tour and the render mesh for ``seed`` (no files)."""
+    from finder.world.furniture import furnish
+    from finder.world.layout import CEILING, generate_apartment, structure_parts
+    from finder.world.objects import populate
+    from finder.world.render import build_scene_mesh
+    from finder.world.trajectory import plan_frames
+
+    spec = spec or WorldSpec()
+    streams = [np.random.default_rng([int(seed), k]) for k in range(5)]
+    apt = generate_apartment(spec.rooms, spec.floors, streams[0])
+    furniture = furnish(apt, streams[1])
+    objects = populate(apt, furniture, spec.objects_per_room, streams[2])
+    for i, p in enumerate(furniture + objects, start=1):
+        p.id = i
+    height = float(streams[3].uniform(*spec.camera_height))
+    exposure = 1.0 / 30.0 if spec.motion_blur else 0.0
+    cams = plan_frames(apt, furniture, spec.frames, height, streams[3], exposure=exposure)
+    lights = [((r.rect[0] + r.rect[2]) / 2, (r.rect[1] + r.rect[3]) / 2, r.z0 + CEILING - 0.35) for r in apt.rooms]
+    room_index = {r.name: i for i, r in enumerate(apt.rooms)}
+    items = [(parts, 0, i) for i, parts in enumerate(structure_parts(apt))]
+    items += [(p.parts, p.id, room_index[p.room]) for p in furniture + objects]
+    mesh = build_scene_mesh(items, lights)
+    K = Intrinsics.from_fov(spec.width, spec.height, spec.hfov_deg)
+    Kd = K
+    if spec.depth_width is not None:
+        dh = spec.depth_height or round(spec.depth_width * spec.height / spec.width)
+        Kd = Intrinsics.from_fov(spec.depth_width, dh, spec.hfov_deg)
+    return World(int(seed), spec, apt, furniture, objects, cams, mesh, K, Kd, height)
+
+
+def generate_scene(seed: int, out_dir: Path | str, spec: WorldSpec | None = None, *,
+                   workers: int | None = None, name: str | None = None) -> Path:
+    """Generate a scene for ``seed`` into ``out_dir`` (created) and return its path.
+
+    ``workers`` (default: all usable cores) only changes speed, never the files.
+    """
+    from finder.world.layout import CEILING, FLOOR_HEIGHT, wall_segments
+
+    spec = spec or WorldSpec()
+    w = build_world(seed, spec)
+    out = Path(out_dir).resolve()
+    for sub in ("color", "depth", "instance"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    _clean(out)
+    ext = spec.color_format
+    jobs, frames = [], []
+    for c in w.cameras:
+        stem = f"{c.index:06d}"
+        paths = {"color": out / "color" / f"{stem}.{ext}", "depth": out / "depth" / f"{stem}.png",
+                 "instance": out / "instance" / f"{stem}.png"}
+        jobs.append({"pose": c.pose, "subposes": c.subposes, "K": w.color_K, "Kd": w.depth_K,
+                     "depth_noise": spec.depth_noise, "seed": [int(seed), 7, c.index], "quality": spec.jpeg_quality,
+                     **paths})
+        recorded = _pose_jitter(c.pose, np.random.default_rng([int(seed), 8, c.index])) if spec.pose_jitter else c.pose
+        frames.append(Frame(index=c.index, color_path=paths["color"], depth_path=paths["depth"], pose=recorded,
+                            timestamp=c.t, instance_path=paths["instance"], room=c.room, floor=c.floor))
+    _run_jobs(w.mesh, jobs, workers or default_workers())
+
+    placed = w.furniture + w.objects
+    gt = []
+    for p in placed:
+        c, lo, hi = _mesh_stats(p.parts)
+        gt.append(GTObject(id=p.id, category=p.category, attributes=p.attributes, room=p.room,
+                           support=p.support.id if p.support is not None else None, support_relation=p.relation,
+                           centroid=_r(c), bbox_min=_r(lo), bbox_max=_r(hi), kind=p.kind))
+    apt = w.apartment
+    rooms = [Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(),
+                  z_range=(r.z0, r.z0 + CEILING)) for r in apt.rooms]
+    metadata = {
+        "generator": {"seed": int(seed), "spec": spec.model_dump(mode="json"), "version": GENERATOR_VERSION},
+        "walls": wall_segments(apt),
+        "floors": apt.floors(),
+        "doors": [{"rooms": list(d.rooms), "floor": d.floor, "center": [round(float(v), 3) for v in d.center],
+                   "width": round(d.hi - d.lo, 3)} for d in apt.doors],
+        "camera_height": round(w.camera_height, 3),
+        "floor_height": FLOOR_HEIGHT,
+        "pose_jitter": spec.pose_jitter,
+    }
+    write_scene_index(out, name=name or f"world_{int(seed)}", frames=frames, color_intrinsics=w.color_K,
+                      depth_intrinsics=w.depth_K, depth_scale=DEPTH_SCALE, rooms=rooms, objects=gt,
+                      instance_labels={p.id: p.category for p in placed}, metadata=metadata)
+    return out
