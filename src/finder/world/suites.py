@@ -1,0 +1,331 @@
+"""Named, versioned benchmark suites of synthetic scenes and their queries.
+
+A suite is pure data (:class:`SuiteSpec`): scene seeds, per-scene world
+overrides, query counts and QC thresholds. :func:`build_suite` regenerates it
+identically on any machine into a cache folder outside git, one folder per
+scene (the native scene + ``queries.jsonl`` + ``tasks.jsonl`` + ``build.json``)
+plus a ``suite.json`` manifest. A scene whose ``build.json`` carries the same
+spec hash is kept, so an interrupted build resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from finder.errors import ConfigError, FinderError
+from finder.world.qc import QCConfig
+from finder.world.queries import Query, TaskChain, read_queries, read_tasks
+
+# Bump when query generation changes what it writes for the same scene and seed.
+QUERY_GENERATOR_VERSION = 1
+
+
+class SuiteScene(BaseModel):
+    """One scene of a suite: its seed and what differs from the suite's defaults."""
+
+    model_config = ConfigDict(extra="forbid")
+    seed: int
+    world: dict[str, Any] = Field(default_factory=dict)  # WorldSpec field overrides
+    n_simple: int | None = None
+    n_hard: int | None = None
+    n_tasks: int | None = None
+
+
+class SuiteSpec(BaseModel):
+    """A benchmark suite, reproducible from this spec alone."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str
+    version: int
+    description: str = ""
+    world: dict[str, Any] = Field(default_factory=dict)  # WorldSpec defaults for every scene
+    n_simple: int = 85
+    n_hard: int = 85
+    n_tasks: int = 12
+    qc: QCConfig = Field(default_factory=QCConfig)
+    scenes: list[SuiteScene]
+
+    @property
+    def folder_name(self) -> str:
+        return f"{self.name}-v{self.version}"
+
+    def scene_name(self, entry: SuiteScene) -> str:
+        return f"{self.name}-s{entry.seed:03d}"
+
+    def resolved(self, entry: SuiteScene) -> dict[str, Any]:
+        """Everything that determines one scene's files (the input of its hashes)."""
+        return {"seed": entry.seed, "world": {**self.world, **entry.world},
+                "n_simple": self.n_simple if entry.n_simple is None else entry.n_simple,
+                "n_hard": self.n_hard if entry.n_hard is None else entry.n_hard,
+                "n_tasks": self.n_tasks if entry.n_tasks is None else entry.n_tasks,
+                "qc": self.qc.model_dump(mode="json"), "query_generator": QUERY_GENERATOR_VERSION,
+                "world_generator": _world_generator_version()}
+
+    def world_hash(self, entry: SuiteScene) -> str:
+        """Hash of what the rendered scene depends on (a change re-renders it)."""
+        r = self.resolved(entry)
+        return _hash({"name": self.scene_name(entry), **{k: r[k] for k in ("seed", "world", "world_generator")}})
+
+    def scene_hash(self, entry: SuiteScene) -> str:
+        """Hash of the scene and its queries (a change of queries alone keeps the rendering)."""
+        return _hash({**self.resolved(entry), "world_hash": self.world_hash(entry)})
+
+    def spec_hash(self) -> str:
+        return _hash({"name": self.name, "version": self.version,
+                      "scenes": [self.scene_hash(e) for e in self.scenes]})
+
+
+def _hash(obj: Any) -> str:
+    # canonical JSON: sorted keys, no whitespace, so the hash is the same on every machine
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
+
+
+def _world_generator_version() -> Any:
+    try:
+        from finder.world import generate
+    except ImportError:
+        return None
+    return getattr(generate, "GENERATOR_VERSION", getattr(generate, "VERSION", None))
+
+
+# ---------------------------------------------------------------- the named suites
+
+def _household_v1() -> SuiteSpec:
+    # Nine apartments of 5 to 12 rooms, three on two floors; views and queries scale with the
+    # rooms (36 views and 10 + 10 queries per room), ~2,800 views and ~1,520 queries in all.
+    # Sized so the whole suite builds in well under an hour on 2 cores (benchmarks/bench_suite.py).
+    layouts = [(6, 1), (8, 1), (10, 2), (7, 1), (12, 2), (9, 1), (5, 1), (11, 2), (8, 1)]
+    return SuiteSpec(
+        name="household-v1", version=1,
+        description="9 synthetic apartments, ~1,500 single-object queries (half simple, half hard), task chains",
+        world={"width": 640, "height": 480},
+        n_tasks=12,
+        scenes=[SuiteScene(seed=100 + k, world={"rooms": r, "floors": f, "frames": max(220, 36 * r)},
+                           n_simple=10 * r, n_hard=10 * r) for k, (r, f) in enumerate(layouts)])
+
+
+def _smoke_v1() -> SuiteSpec:
+    # Two tiny scenes for tests and CI: seconds to build, still exercising every code path.
+    return SuiteSpec(
+        name="smoke-v1", version=1, description="2 tiny scenes for tests and CI",
+        world={"width": 160, "height": 120, "frames": 40},
+        n_simple=10, n_hard=10, n_tasks=2,
+        scenes=[SuiteScene(seed=1, world={"rooms": 2, "floors": 1}), SuiteScene(seed=2, world={"rooms": 3, "floors": 1})])
+
+
+SUITES: dict[str, Callable[[], SuiteSpec]] = {"household-v1": _household_v1, "smoke-v1": _smoke_v1}
+
+
+def get_suite_spec(name: str) -> SuiteSpec:
+    """The named suite spec, or one read from a JSON file path."""
+    if name in SUITES:
+        return SUITES[name]()
+    p = Path(name)
+    if p.is_file():
+        try:
+            return SuiteSpec.model_validate_json(p.read_text())
+        except ValueError as e:
+            raise ConfigError(f"{p}: not a valid suite spec ({e})") from e
+    raise ConfigError(f"unknown suite {name!r}", f"known suites: {', '.join(SUITES)}; or pass a spec JSON file")
+
+
+def default_cache_dir(spec: SuiteSpec) -> Path:
+    base = os.environ.get("FINDER_CACHE")
+    root = Path(base).expanduser() if base else Path.home() / ".cache" / "finder"
+    return root / "suites" / spec.folder_name
+
+
+# ---------------------------------------------------------------- building
+
+def _load_generator() -> tuple[Callable[..., Path], Callable[[dict[str, Any]], Any]]:
+    """``(generate_scene, make_world_spec)``; one seam, so tests can stand in a tiny generator."""
+    try:
+        from finder.world.generate import WorldSpec, generate_scene
+    except ImportError as e:
+        raise FinderError(f"the scene generator is not available ({e})",
+                          "install the world extra: pip install 'finder-grounding[world]'") from e
+
+    def make_spec(overrides: dict[str, Any]):
+        try:
+            return WorldSpec(**overrides)
+        except (TypeError, ValueError) as e:
+            raise ConfigError(f"suite world overrides {overrides} do not fit WorldSpec ({e})") from e
+    return generate_scene, make_spec
+
+
+def build_scene(spec: SuiteSpec, entry: SuiteScene, out: Path, render_workers: int | None = None,
+                reuse_world: bool = False) -> dict[str, Any]:
+    """Generate one scene and its queries into ``out`` (atomically, via a .partial folder).
+
+    With ``reuse_world`` the rendered scene already in ``out`` is kept and only the queries are
+    rewritten. ``render_workers`` only changes speed (the generator's output does not depend on it).
+    """
+    res = spec.resolved(entry)
+    t0 = time.perf_counter()
+    if reuse_world:
+        old = json.loads((out / "build.json").read_text())
+        work, scene_dir, t_world = out, out / old.get("scene_dir", "."), old["seconds"]["world"]
+    else:
+        work = out.with_name(out.name + ".partial")
+        shutil.rmtree(work, ignore_errors=True)
+        generate_scene, make_spec = _load_generator()
+        scene_dir = Path(generate_scene(entry.seed, work, make_spec(res["world"]), workers=render_workers,
+                                        name=spec.scene_name(entry)))
+        t_world = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    info = _write_queries(spec, entry, scene_dir, res)
+    info.update(scene_dir=str(scene_dir.relative_to(work)) if scene_dir != work else ".",
+                seconds={"world": round(t_world, 2), "queries": round(time.perf_counter() - t1, 2)})
+    (work / "build.json").write_text(json.dumps(info, indent=1, sort_keys=True) + "\n")
+    if work != out:
+        shutil.rmtree(out, ignore_errors=True)
+        work.rename(out)
+    return info
+
+
+def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dict[str, Any]) -> dict[str, Any]:
+    from finder.scene import load_scene
+    from finder.world.qc import visibility_stats
+    from finder.world.queries import generate_query_set, write_jsonl
+
+    scene = load_scene(scene_dir)
+    qs = generate_query_set(scene, entry.seed, res["n_simple"], res["n_hard"], res["n_tasks"], spec.qc)
+    write_jsonl(scene_dir / "queries.jsonl", qs.queries)
+    write_jsonl(scene_dir / "tasks.jsonl", qs.tasks)
+    vis = visibility_stats(scene, spec.qc)
+    return {
+        "name": spec.scene_name(entry), "seed": entry.seed, "hash": spec.scene_hash(entry),
+        "world_hash": spec.world_hash(entry),
+        "rooms": len(scene.rooms), "floors": len({r.floor for r in scene.rooms}), "views": len(scene.frames),
+        "objects": len(scene.objects),
+        "retrievable": sum(1 for o in scene.objects if o.kind != "structure"
+                           and o.id in vis and vis[o.id].n_views >= spec.qc.min_views),
+        "simple": sum(q.split == "simple" for q in qs.queries), "hard": sum(q.split == "hard" for q in qs.queries),
+        "tasks": len(qs.tasks), "drops": qs.drops,
+    }
+
+
+def _built(out: Path, spec: SuiteSpec, entry: SuiteScene) -> tuple[str, dict[str, Any] | None]:
+    """``("ok", info)`` when up to date, ``("queries", info)`` when only queries are stale, else ``("world", None)``."""
+    try:
+        info = json.loads((out / "build.json").read_text())
+    except (OSError, ValueError):
+        return "world", None
+    if info.get("world_hash") != spec.world_hash(entry) or not (out / info.get("scene_dir", ".") / "scene.json").is_file():
+        return "world", None
+    if info.get("hash") == spec.scene_hash(entry) and (out / info.get("scene_dir", ".") / "queries.jsonl").is_file():
+        return "ok", info
+    return "queries", info
+
+
+def _build_one(args: tuple[dict, dict, str, int | None, bool]) -> dict[str, Any]:
+    spec, entry, out, render_workers, reuse = args  # plain dicts: cheap to send to a worker process
+    return build_scene(SuiteSpec.model_validate(spec), SuiteScene.model_validate(entry), Path(out),
+                       render_workers, reuse)
+
+
+def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1,
+                progress: Callable[[str], None] | None = print) -> Path:
+    """Build (or finish building) suite ``name``; returns the folder holding ``suite.json``."""
+    spec = get_suite_spec(name)
+    root = Path(cache_dir).expanduser() if cache_dir else default_cache_dir(spec)
+    root.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda _m: None)
+    # one scene at a time renders its frames on all cores; parallel scenes share them out
+    render_workers = None if workers <= 1 else max(1, (os.cpu_count() or 1) // workers)
+    infos: dict[str, dict] = {}
+    todo = []
+    for e in spec.scenes:
+        out = root / spec.scene_name(e)
+        state, got = _built(out, spec, e)
+        if state == "ok":
+            infos[got["name"]] = got
+            say(f"{got['name']}: up to date")
+        else:
+            todo.append((spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers,
+                         state == "queries"))
+    t0 = time.perf_counter()
+    if workers > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for info in pool.map(_build_one, todo):
+                infos[info["name"]] = info
+                say(_progress_line(info, len(infos), len(spec.scenes), t0))
+    else:
+        for job in todo:
+            info = _build_one(job)
+            infos[info["name"]] = info
+            say(_progress_line(info, len(infos), len(spec.scenes), t0))
+    manifest = {"format": "finder-suite", "name": spec.name, "version": spec.version, "hash": spec.spec_hash(),
+                "spec": spec.model_dump(mode="json"),
+                "scenes": [infos[spec.scene_name(e)] for e in spec.scenes]}
+    (root / "suite.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    return root
+
+
+def _progress_line(info: dict, done: int, total: int, t0: float) -> str:
+    s = info["seconds"]
+    return (f"[{done}/{total}] {info['name']}: {info['rooms']} rooms, {info['views']} views, "
+            f"{info['simple']}+{info['hard']} queries, {info['tasks']} tasks "
+            f"(world {s['world']:.0f}s, queries {s['queries']:.0f}s; {time.perf_counter() - t0:.0f}s so far)")
+
+
+# ---------------------------------------------------------------- loading
+
+@dataclass
+class SuiteSceneData:
+    name: str
+    path: Path  # the native scene folder (pass to finder.scene.load_scene)
+    queries: list[Query]
+    tasks: list[TaskChain]
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class Suite:
+    """A built suite: per scene, its folder, queries and task chains."""
+
+    name: str
+    version: int
+    root: Path
+    scenes: list[SuiteSceneData]
+    manifest: dict[str, Any] = field(default_factory=dict)
+
+    def __iter__(self) -> Iterator[tuple[Path, list[Query]]]:
+        return ((s.path, s.queries) for s in self.scenes)
+
+    def __len__(self) -> int:
+        return len(self.scenes)
+
+    @property
+    def queries(self) -> list[Query]:
+        return [q for s in self.scenes for q in s.queries]
+
+
+def load_suite(name_or_path: str | Path) -> Suite:
+    """A built suite from its folder (with ``suite.json``) or its name (default cache folder)."""
+    p = Path(name_or_path).expanduser()
+    if not (p / "suite.json").is_file():
+        if str(name_or_path) in SUITES:
+            p = default_cache_dir(get_suite_spec(str(name_or_path)))
+        if not (p / "suite.json").is_file():
+            raise FinderError(f"no built suite at {p}", f"build it first: finder world suite --name {name_or_path}")
+    try:
+        manifest = json.loads((p / "suite.json").read_text())
+    except ValueError as e:
+        raise FinderError(f"{p / 'suite.json'} is not valid JSON ({e})", "rebuild the suite") from e
+    scenes = []
+    for info in manifest["scenes"]:
+        d = p / info["name"] / info.get("scene_dir", ".")
+        tasks = read_tasks(d / "tasks.jsonl") if (d / "tasks.jsonl").is_file() else []
+        scenes.append(SuiteSceneData(info["name"], d, read_queries(d / "queries.jsonl"), tasks, info))
+    return Suite(manifest["name"], int(manifest["version"]), p, scenes, manifest)
