@@ -10,6 +10,7 @@ from typing import Optional
 import numpy as np
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from finder.config import PRESETS, FinderConfig, preset
 from finder.errors import ConfigError, SceneError
@@ -48,17 +49,19 @@ def describe_loop(snap) -> list[str]:
     scopes = ", ".join(s.key for s in p.scope_plan.hard_scopes) or "none"
     soft = ", ".join(s.key for s in p.scope_plan.soft_scopes) or "none"
     n_prim = sum(1 for c in snap.candidates if c.role == "primary")
+    e = escape  # stage output is text, not rich markup
     lines = [
-        f"[bold]loop {snap.loop_index + 1}[/bold]: looked for [cyan]{p.primary.name}[/cyan] "
-        f"(phrases: {', '.join(p.primary.phrases)}), supports: {sup}",
-        f"  scope: hard {scopes}; soft {soft}; {len(snap.routed_frames)} frames routed",
-        f"  found {n_prim} primary candidate(s); detections {snap.detection_counts}",
+        f"[bold]loop {snap.loop_index + 1}[/bold]: looked for [cyan]{e(p.primary.name)}[/cyan] "
+        f"(phrases: {e(', '.join(p.primary.phrases))}), supports: {e(sup)}",
+        f"  scope: hard {e(scopes)}; soft {e(soft)}; {len(snap.routed_frames)} frames routed",
+        f"  found {n_prim} primary candidate(s); detections {e(str(snap.detection_counts))}",
     ]
     if snap.selection_plan and snap.selection_plan.shortlist:
-        lines.append(f"  shortlist: {', '.join(snap.selection_plan.shortlist)}; selected: {snap.selection.selected}")
+        lines.append(f"  shortlist: {e(', '.join(snap.selection_plan.shortlist))}; "
+                     f"selected: {e(str(snap.selection.selected))}")
     d = snap.decision
     colour = {"accept": "green", "continue": "yellow", "abort": "red"}[d.action]
-    lines.append(f"  judge: [{colour}]{d.action}[/{colour}] - {d.reason}")
+    lines.append(f"  judge: [{colour}]{d.action}[/{colour}] - {e(d.reason)}")
     return lines
 
 
@@ -68,10 +71,10 @@ def print_result(res: FinderResult) -> None:
             console.print(line)
     if res.status == "found":
         c = ", ".join(f"{x:.2f}" for x in res.centroid)
-        console.print(f"[green]found[/green] {res.label} at ({c}) m, confidence {res.confidence:.2f}, "
+        console.print(f"[green]found[/green] {escape(str(res.label))} at ({c}) m, confidence {res.confidence:.2f}, "
                       f"views {res.views}, after {res.loops_used} loop(s)")
     else:
-        console.print(f"[red]{res.status}[/red]: {res.reason}")
+        console.print(f"[red]{res.status}[/red]: {escape(res.reason)}")
 
 
 def find(
@@ -128,7 +131,7 @@ def demo(
     for q in queries:
         req = FinderRequest(query=q.query, room=q.room if q.split == "simple" else None,
                             floor=q.floor if q.split == "simple" else None)
-        console.rule(f"{q.id} [{q.split}] {q.query!r}")
+        console.rule(escape(f"{q.id} [{q.split}] {q.query!r}"))
         res = finder.find(sc, req)
         print_result(res)
         ok = _correct(sc, q, res)
