@@ -40,7 +40,7 @@ def _run(suite_name: str, methods: list[str], out: Optional[Path], workers: int,
             f"- {k}: {v:.1f}" for k, v in maps.items())
     extra += f"\n\nWall time of this run: {wall:.0f} s with {workers} worker(s); perception: {perception or 'exact'}\n"
     text = write_reports(results, out, title=title, extra_md=extra)
-    console.print(text)
+    typer.echo(text)
     console.print(f"reports in {out}/ (report.md, main.csv, scenes.csv, types.csv, summary.json, plot.svg)")
     return out
 

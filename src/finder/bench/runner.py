@@ -61,6 +61,17 @@ def score(scene, q, method: str, status: str, label: str | None, centroid, time_
     )
 
 
+def subset(queries: list, limit: int | None) -> list:
+    """At most ``limit`` queries, split evenly between simple and hard (deterministic)."""
+    if not limit or limit >= len(queries):
+        return list(queries)
+    by = {sp: [q for q in queries if q.split == sp] for sp in ("simple", "hard")}
+    half = -(-limit // 2)
+    take = by["hard"][: limit - min(half, len(by["simple"]))]
+    take = by["simple"][: limit - len(take)] + take
+    return sorted(take, key=lambda q: q.id)
+
+
 # ---------------------------------------------------------------- worker side
 _WORKER: dict[str, Any] = {}
 
@@ -134,7 +145,7 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
     perception = perception or {}
     specs = [parse_method(m) for m in methods]
     say = progress or (lambda s: None)
-    queries = [(str(s.path), q) for s in suite.scenes for q in (s.queries[:limit] if limit else s.queries)]
+    queries = [(str(s.path), q) for s in suite.scenes for q in subset(s.queries, limit)]
     meta = {"suite": suite.name, "version": suite.version, "perception": perception, "limit": limit}
     (out / "run.json").write_text(json.dumps(meta, indent=1, sort_keys=True))
     results: dict[str, list[Outcome]] = {}
@@ -156,6 +167,12 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
             todo = [(spec, perception, sp, q, map_paths.get(sp)) for sp, q in queries if q.id not in done]
             say(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run")
             t0 = time.perf_counter()
+            with open(log, "a+b") as fh:  # a torn last line must not swallow the next outcome
+                fh.seek(0, os.SEEK_END)
+                if fh.tell():
+                    fh.seek(-1, os.SEEK_END)
+                    if fh.read(1) != b"\n":
+                        fh.write(b"\n")
             with open(log, "a") as fh:
                 for n, o in enumerate(_imap(pool, _run_query, todo), 1):
                     fh.write(o.model_dump_json() + "\n")

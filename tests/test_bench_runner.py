@@ -1,0 +1,76 @@
+"""The retrieval benchmark runner on the demo scene: resumable logs, worker-independent results,
+the static-map baseline, method strings and reports."""
+
+import json
+
+import pytest
+
+from finder.bench.methods import parse_method
+from finder.bench.report import write_reports
+from finder.bench.runner import read_outcomes, run_retrieval, subset
+from finder.errors import ConfigError
+from finder.find_cli import demo_scene_path
+from finder.world.queries import read_queries
+from finder.world.suites import Suite, SuiteSceneData
+
+
+@pytest.fixture(scope="module")
+def suite():
+    root = demo_scene_path()
+    data = SuiteSceneData("demo", root, read_queries(root / "queries.jsonl"), [])
+    return Suite("demo-suite", 1, root, [data])
+
+
+def _strip(outs):
+    return [o.model_dump(exclude={"time_s", "extra"}) for o in outs]
+
+
+def test_results_identical_whatever_the_worker_count(suite, tmp_path):
+    methods = ["static-map", "single-shot", "adaptive+miss_rate=0.2"]
+    one = run_retrieval(suite, methods, tmp_path / "w1", workers=1)
+    two = run_retrieval(suite, methods, tmp_path / "w2", workers=2)
+    for m in methods:
+        assert len(one[m]) == len(suite.queries)
+        assert _strip(one[m]) == _strip(two[m])
+
+
+def test_interrupted_run_resumes_without_rerunning(suite, tmp_path):
+    out = tmp_path / "run"
+    first = run_retrieval(suite, ["adaptive"], out, limit=4)["adaptive"]
+    assert len(first) == 4
+    log = out / "adaptive.jsonl"
+    with open(log, "a") as fh:  # a query killed mid-write leaves a torn line
+        fh.write('{"query_id": "demo-q00')
+    lines_before = len(read_outcomes(log))
+    full = run_retrieval(suite, ["adaptive"], out)["adaptive"]
+    assert len(full) == len(suite.queries)
+    assert len(read_outcomes(log)) == lines_before + len(suite.queries) - 4  # only the missing ones ran
+    assert _strip([o for o in full if o.query_id in {f.query_id for f in first}]) == _strip(first)
+
+
+def test_reports_have_the_paper_layouts(suite, tmp_path):
+    res = run_retrieval(suite, ["static-map", "adaptive"], tmp_path)
+    md = write_reports(res, tmp_path)
+    assert "| Method | S@0.5 simple |" in md and "| static-map |" in md and "| adaptive |" in md
+    assert "Query Weighted" in md and "## Object types: adaptive" in md
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary) == {"static-map", "adaptive"}
+    assert (tmp_path / "plot.svg").read_text().startswith("<svg")
+    assert (tmp_path / "maps").is_dir() and list((tmp_path / "maps").glob("*.json"))
+
+
+def test_method_strings():
+    m = parse_method("adaptive+miss_rate=0.3,false_positive_rate=0.1")
+    assert m.kind == "finder" and m.detector_options == {"miss_rate": 0.3, "false_positive_rate": 0.1}
+    assert m.config().detector_options["miss_rate"] == 0.3
+    assert parse_method("static-map").kind == "static-map"
+    with pytest.raises(ConfigError, match="unknown method 'best'"):
+        parse_method("best")
+    with pytest.raises(ConfigError, match="key=value"):
+        parse_method("adaptive+fast")
+
+
+def test_subset_balances_splits(suite):
+    sub = subset(suite.queries, 4)
+    assert len(sub) == 4 and {q.split for q in sub} == {"simple", "hard"}
+    assert subset(suite.queries, None) == suite.queries
