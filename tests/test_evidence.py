@@ -233,3 +233,24 @@ def test_label_similarity_and_options():
         GeometricEvidenceBuilder(rank_weights={"bogus": 1.0})
     with pytest.raises(TypeError):
         create("evidence", "geometric", unknown_option=1)
+
+
+def test_distance_relation_near_threshold_is_inconclusive_not_violated():
+    from finder.evidence.relations import PAIRWISE, RelationThresholds
+    from finder.state import Candidate
+
+    def box(x0, x1, z1=0.8):
+        return Candidate(key=f"c{x0}", target="t", role="primary", label="t", centroid=((x0 + x1) / 2, 0.5, z1 / 2),
+                         bbox_min=(x0, 0, 0), bbox_max=(x1, 1, z1), n_points=10, n_views=1, score=0.9)
+
+    beside = PAIRWISE["beside"](None)
+    t = RelationThresholds()
+    desk = box(0.0, 1.0)
+    assert beside(box(1.2, 1.5), desk, t)[0] is True       # 0.2 m gap < 0.4
+    assert beside(box(1.5, 1.8), desk, t)[0] is None       # 0.5 m: too close to call
+    assert beside(box(2.0, 2.3), desk, t)[0] is False      # 1.0 m: violated
+    rug = Candidate(key="rug", target="rug", role="primary", label="rug", centroid=(1.5, 0.5, 0.005),
+                    bbox_min=(1.1, 0, 0.0), bbox_max=(1.9, 1, 0.01), n_points=10, n_views=1, score=0.9)
+    lifted_desk = Candidate(key="d", target="desk", role="support", label="desk", centroid=(0.5, 0.5, 0.4),
+                            bbox_min=(0, 0, 0.05), bbox_max=(1, 1, 0.8), n_points=10, n_views=1, score=0.9)
+    assert beside(rug, lifted_desk, t)[0] is True  # a flat rug beside a desk whose legs were not seen

@@ -103,8 +103,17 @@ def test_all_contradicted_with_budget_continues_routing_with_locked_phrases():
 
 
 def test_all_contradicted_at_last_loop_aborts_with_reasons():
-    d = _run([_card("red", color="red")], loop=2)
-    assert d.action == "abort" and "red" in d.reason and "not blue" in d.reason
+    d = _run([_card("far", sat=False, source="detected"), _card("red", color="red", sat=False, source="detected")],
+             loop=2)
+    assert d.action == "abort" and "not blue" in d.reason and "not on desk" in d.reason
+
+
+def test_colour_only_contradiction_at_last_loop_accepts_with_low_confidence():
+    # colour is a pixel estimate; when it is the only thing against every candidate, the
+    # budget is spent, the best candidate is returned, flagged by a low confidence
+    d = _run([_card("red", color="red"), _card("green", color="green", det=0.5)], loop=2)
+    assert (d.action, d.selected) == ("accept", "red") and d.confidence <= 0.2 and "colour" in d.reason
+    assert _run([_card("red", color="red")], loop=0).action == "continue"
 
 
 def test_room_outside_hard_scope_blocks_and_suggests_the_scope():

@@ -4,9 +4,11 @@ The map is built once per scene: every object class of the lexicon is detected o
 frames (at the same stride as Finder), with the same detector and perception noise;
 detections are merged into map objects by the same geometric candidate builder, and
 each object gets a colour named from its pixels. A query is answered by top-1 text
-retrieval over object descriptions ("blue mug"): the query text is compared with each
-description, with no parsing of relations and no verification loop. Room filtering is
-applied only for simple queries, as in the paper's HOV-SG protocol.
+retrieval over object descriptions ("blue mug"). As HOV-SG decomposes a query into
+object / room / floor before retrieval, the query's target noun phrase with its
+attributes ("blue mug") is extracted with Finder's own parser and compared with each
+description; support objects and relations are not used and nothing is verified.
+Room filtering is applied only for simple queries, as in the paper's HOV-SG protocol.
 """
 
 from __future__ import annotations
@@ -91,6 +93,16 @@ def _room_ok(obj: MapObject, request: FinderRequest) -> bool:
     return True
 
 
+def target_text(query: str) -> str:
+    """The query's target noun phrase with its colour ("blue mug"); the whole query if unparsed."""
+    from finder.plan.parse import parse_query
+
+    p = parse_query(query).primary
+    if p is None:
+        return query
+    return f"{p.attributes.color} {p.name}" if p.attributes.color else p.name
+
+
 def retrieve(scene: Scene, smap: SceneMap, request: FinderRequest, similarity=None) -> MapObject | None:
     """Top-1 text retrieval: the object whose description best matches the whole query."""
     from finder.perceive.textsim import get_text_similarity
@@ -100,7 +112,7 @@ def retrieve(scene: Scene, smap: SceneMap, request: FinderRequest, similarity=No
     if not pool:
         return None
     descs = [f"{o.color} {o.label}" if o.color else o.label for o in pool]
-    scores = np.asarray(sim.matrix([request.query], descs))[0]
+    scores = np.asarray(sim.matrix([target_text(request.query)], descs))[0]
     # ties (same description) go to the object seen most and most confidently
     order = sorted(range(len(pool)), key=lambda i: (-round(float(scores[i]), 6), -pool[i].n_views,
                                                     -pool[i].score, pool[i].key))

@@ -34,6 +34,17 @@ class RelationThresholds:
     lateral_margin: float = 0.05  # left_of/right_of: camera-x separation of the centroids
     between_offset: float = 0.6
     between_range: tuple[float, float] = (0.1, 0.9)
+    # Candidate boxes come from partial views, so a measurement just past a threshold is
+    # "too close to call" (None), not a violation: only beyond limit * factor + margin
+    # does a distance relation count as contradicted.
+    inconclusive_factor: float = 1.5
+    inconclusive_margin: float = 0.1
+    z_tolerance: float = 0.1  # beside/next_to: vertical ranges may miss each other by this (rugs)
+
+    def verdict(self, within: bool, distance: float, limit: float) -> bool | None:
+        if within:
+            return True
+        return None if distance < limit * self.inconclusive_factor + self.inconclusive_margin else False
 
 
 def _box(c: Candidate) -> tuple[np.ndarray, np.ndarray]:
@@ -61,8 +72,10 @@ def on(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     over = frac >= t.xy_support or centred
     contact = -t.penetration <= gap <= t.contact_gap
     shelf = slo[2] + 0.15 <= plo[2] < shi[2] - t.penetration
-    ok = bool(over and (contact or shelf))
     dist = abs(gap) if over else geo.box_distance(plo, phi, slo, shi)
+    ok: bool | None = bool(over and (contact or shelf))
+    if not ok and over:
+        ok = t.verdict(False, max(gap - t.contact_gap, -t.penetration - gap, 0.0), t.contact_gap)
     return ok, dist, {"vertical_gap": gap, "xy_overlap": frac, "centre_over_support": float(centred),
                       "on_shelf_level": float(shelf and over)}
 
@@ -97,7 +110,8 @@ def _proximity(limit: Callable[[RelationThresholds], float], need_z: bool):
         slo, shi = _box(s)
         d = geo.box_distance(plo, phi, slo, shi)
         z_overlap = float(min(phi[2], shi[2]) - max(plo[2], slo[2]))
-        ok = bool(d < limit(t) and (z_overlap > 0 or not need_z))
+        z_ok = z_overlap > -t.z_tolerance or not need_z
+        ok = t.verdict(bool(d < limit(t) and z_ok), d if z_ok else max(d, -z_overlap), limit(t))
         return ok, d, {"box_gap": d, "z_overlap": z_overlap,
                        "centroid_distance": float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))}
     return measure

@@ -176,6 +176,12 @@ class EvidenceJudge(Judge):
         if not viable:  # primaries exist but all contradicted: keep phrases, change where we look
             why = "; ".join(f"{a.key}: {', '.join(a.contra)}" for a in ev)
             if last:
+                colour_only = [a for a in ev if all(c.startswith("colour ") for c in a.contra)]
+                if colour_only:  # colour is a pixel estimate under shading: weak, not decisive, at the end
+                    best = max(colour_only, key=lambda a: (a.score, a.key))
+                    return self._decide("accept", f"loop budget exhausted; no candidate matched the colour, "
+                                        f"accepting {best.key} whose only contradiction is colour "
+                                        f"({', '.join(best.contra)}; {self._summary(best)})", best.key, 0.2)
                 return self._decide("abort", f"loop budget exhausted; every '{primary}' candidate is "
                                     f"contradicted ({why})", confidence=0.0)
             hints = self._hints(plan, context, state, ev, [], "routing", self._locked(plan),
