@@ -35,3 +35,9 @@ test: install-test
 
 clean:
 	rm -rf $(VENV) .pytest_cache
+
+# speed figures the issues ask for (each script prints its own)
+bench: install
+	$(BIN)/python benchmarks/bench_scene_index.py
+	$(BIN)/python benchmarks/bench_geometry.py
+	$(BIN)/python benchmarks/bench_loop.py
