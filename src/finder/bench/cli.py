@@ -8,6 +8,7 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 app = typer.Typer(no_args_is_help=True)
 console = Console(highlight=False)
@@ -31,7 +32,7 @@ def _run(suite_name: str, methods: list[str], out: Optional[Path], workers: int,
     out = out or Path("runs") / tag / suite.name
     t0 = time.perf_counter()
     results = run_retrieval(suite, methods, out, workers=workers, perception=perception, limit=limit,
-                            progress=lambda s: console.print(s))
+                            progress=lambda s: console.print(escape(s)))
     wall = time.perf_counter() - t0
     maps = map_build_times(out)
     extra = ""
@@ -41,7 +42,7 @@ def _run(suite_name: str, methods: list[str], out: Optional[Path], workers: int,
     extra += f"\n\nWall time of this run: {wall:.0f} s with {workers} worker(s); perception: {perception or 'exact'}\n"
     text = write_reports(results, out, title=title, extra_md=extra)
     typer.echo(text)
-    console.print(f"reports in {out}/ (report.md, main.csv, scenes.csv, types.csv, summary.json, plot.svg)")
+    console.print(f"reports in {escape(str(out))}/ (report.md, main.csv, scenes.csv, types.csv, summary.json, plot.svg)")
     return out
 
 
