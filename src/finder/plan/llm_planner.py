@@ -1,6 +1,6 @@
 """The LLM request planner (registry "planner"/"llm"): the paper's request-planning prompt.
 
-The model answers a small ``PlannerResponse`` (targets, phrases, support policies,
+The model answers a small ``PlannerResponse`` (``finder.models.responses``: targets, phrases, support policies,
 evidence goals, optional scope plan); code then applies what it knows for certain,
 after the model has answered, so no model can break these rules:
 
@@ -22,85 +22,32 @@ Failure of any kind falls back to the rule planner for that loop (see ``ModelSta
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING, Annotated, Any
-
-from pydantic import Field
+from typing import TYPE_CHECKING, Any
 
 from finder.errors import StageError
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
-from finder.models.schemas import ResponseModel, Short
+from finder.models.responses import PlannerResponse, ScopePlanOut
 from finder.models.stage import CheckError, ModelStage, system_user
 from finder.plan import lexicon as L
 from finder.plan.rule_planner import resolve_room, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
 from finder.state import (
-    ExploredConstraint, FinderRequest, LoopState, RelationSpec, RelationType, Scope, ScopeKind, ScopePlan, SearchPlan,
-    SupportPolicy, TargetAttributes, TargetSpec, TargetUsage, Unit,
+    ExploredConstraint, FinderRequest, LoopState, RelationSpec, Scope, ScopePlan, SearchPlan, SupportPolicy,
+    TargetAttributes, TargetSpec,
 )
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
 
-Phrases = Annotated[list[Short(40, 1)], Field(min_length=2, max_length=2)]
-
-
-class AttributesOut(ResponseModel):
-    color: Short(30) | None = None
-    size: Short(30) | None = None
-    material: Short(30) | None = None
-    other: Annotated[list[Short(30)], Field(max_length=3)] = []
-
-
-class RelationOut(ResponseModel):
-    type: RelationType
-    reference: Short(60) | None = None
-
-
-class PrimaryOut(ResponseModel):
-    name: Short(60, 1)
-    phrases: Phrases
-    attributes: AttributesOut = Field(default_factory=AttributesOut)
-    relation: RelationOut | None = None
-
-
-class SupportOut(ResponseModel):
-    name: Short(60, 1)
-    phrases: Phrases
-    usage: TargetUsage = "detect"
-    relation: RelationOut | None = None
-    support_policy: SupportPolicy
-
-
-class ScopeOut(ResponseModel):
-    kind: ScopeKind
-    name: Short(60, 1)
-    weight: Unit = 1.0
-    reason: Short(80) = ""
-
-
-class BudgetOut(ResponseModel):
-    scope: Short(70, 1)
-    frames: Annotated[int, Field(ge=0)]
-
-
-class ScopePlanOut(ResponseModel):
-    hard_scopes: Annotated[list[ScopeOut], Field(max_length=3)] = []
-    soft_scopes: Annotated[list[ScopeOut], Field(max_length=3)] = []
-    frame_budgets: Annotated[list[BudgetOut], Field(max_length=6)] = []
-    global_reserve: Annotated[int, Field(ge=0)] = 0
-
-
-class PlannerResponse(ResponseModel):
-    primary: PrimaryOut
-    supports: Annotated[list[SupportOut], Field(max_length=3)] = []
-    evidence_goals: Annotated[list[Short(80)], Field(max_length=4)] = []
-    scope_plan: ScopePlanOut | None = None
-    notes: Short(200) = ""
 
 
 _ROOM_PREP = r"\b(?:in|inside|at|of|from|near)\s+(?:the\s+|a\s+|an\s+)?"
+# "short object phrases" (the paper's rule): a phrase with a relation word describes a scene
+_RELATION_WORDS = {"on", "under", "beside", "near", "above", "below", "against", "behind", "inside", "next", "between",
+                   "atop", "underneath", "beneath", "is", "are"}
+MAX_PHRASE_WORDS = 6
 
 
 def distinct(phrases: list[str]) -> list[str]:
@@ -157,7 +104,7 @@ class LLMPlanner(ModelStage, Planner):
             if L.normalize(s.name) == L.normalize(primary.name) or any(
                     L.normalize(s.name) == L.normalize(o.name) for o in supports):
                 continue
-            policy = s.support_policy
+            policy = SupportPolicy(**s.support_policy.model_dump())
             if s.usage == "context_only":
                 policy = policy.model_copy(update={"execution_mode": "none"})
             elif config.support_execution in ("global", "local"):
@@ -185,12 +132,21 @@ class LLMPlanner(ModelStage, Planner):
         got = distinct(phrases)
         if len(got) < 2:
             raise CheckError(f"target {name!r}: phrases must be 2 different short object phrases, got {phrases}")
-        for ph in got:
+        for ph in got[:2]:
             low = L.normalize(ph)
+            words = low.split()
+            if low in room_words or L.room_type(low):
+                raise CheckError(f"target {name!r}: phrase {ph!r} is a room, not an object; rooms belong in "
+                                 "scope_plan")
             for w in room_words:
                 if re.search(_ROOM_PREP + re.escape(w) + r"\b", low):
                     raise CheckError(f"target {name!r}: phrase {ph!r} names a room ({w!r}); phrases describe the "
                                      "object only, rooms belong in scope_plan")
+            rel = [w for w in words if w in _RELATION_WORDS]
+            if rel or len(words) > MAX_PHRASE_WORDS:
+                raise CheckError(f"target {name!r}: phrase {ph!r} is a spatial description, not a short object "
+                                 f"phrase (at most {MAX_PHRASE_WORDS} words, no relation words like {rel or 'on'}); "
+                                 "put related objects in supports")
         return got[:2]
 
     @staticmethod
@@ -245,6 +201,10 @@ class LLMPlanner(ModelStage, Planner):
                     into.append(Scope(kind=kind, name=n, weight=weight, reason=reason[:80]))
 
         if request.room:  # upstream hard constraints are preserved whatever the model said
+            if rooms and not resolve_room(request.room, rooms):
+                # as the rule planner does: a hard constraint silently dropped would search the wrong place
+                raise StageError(f"room {request.room!r} is not in scene {scene.name!r}",
+                                 f"rooms in this scene: {', '.join(sorted(n for n, _, _ in rooms))}")
             add(hard, "room", request.room, 1.0, "upstream room constraint")
         if request.floor is not None:
             add(hard, "floor", str(request.floor), 1.0, "upstream floor constraint")
@@ -264,7 +224,7 @@ class LLMPlanner(ModelStage, Planner):
             if not any(s.kind == "room" for s in hard):
                 for s in sp.soft_scopes:
                     add(soft, s.kind, s.name, s.weight, s.reason or "model soft scope")
-            plan = self._model_budgets(sp, hard, soft, config, notes) or _budgets(hard, soft, config)
+            plan = self._model_budgets(sp, hard, soft, config, notes, rooms) or _budgets(hard, soft, config)
         return plan.model_copy(update={"explored_constraints": self._explored(state, config)})
 
     def _rule_scope_plan(self, request, state, scene, config) -> ScopePlan | None:
@@ -277,15 +237,26 @@ class LLMPlanner(ModelStage, Planner):
 
     @staticmethod
     def _model_budgets(sp: ScopePlanOut, hard: list[Scope], soft: list[Scope], config: "FinderConfig",
-                       notes: list[str]) -> ScopePlan | None:
-        """The model's own budgets when they name the kept scopes; scaled down to ``frame_cap``."""
+                       notes: list[str], rooms: list) -> ScopePlan | None:
+        """The model's own budgets when they name the kept scopes; scaled down to ``frame_cap``.
+
+        A budget may name a scope as the model wrote it ("room:kitchen"): it is resolved to the
+        scene's rooms like the scopes were, and split evenly when it means several rooms.
+        """
         scopes = [*([s for s in hard if s.kind == "room"] or hard), *soft]
-        by_key = {s.key: s for s in scopes} | {s.name.lower(): s for s in scopes}
+        keys = {s.key for s in scopes}
         budgets: dict[str, int] = {}
         for b in sp.frame_budgets:
-            s = by_key.get(b.scope.strip().lower()) or by_key.get(b.scope.split(":")[-1].strip().lower())
-            if s is not None:
-                budgets[s.key] = budgets.get(s.key, 0) + b.frames
+            kind, _, name = b.scope.strip().rpartition(":")
+            kind = kind.strip().lower() or "room"
+            if f"{kind}:{name.strip()}" in keys:
+                hit = [f"{kind}:{name.strip()}"]
+            elif kind == "room":
+                hit = [f"room:{n}" for n in resolve_room(name, rooms) if f"room:{n}" in keys]
+            else:
+                hit = []
+            for k, share in zip(hit, _split(b.frames, [1.0] * len(hit))):
+                budgets[k] = budgets.get(k, 0) + share
         total = sum(budgets.values()) + sp.global_reserve
         if not budgets or total <= 0:
             return None

@@ -1,0 +1,140 @@
+"""What every model-backed stage shares: backend, validated calls with one repair, fallback, events.
+
+The robustness contract (one place, so the four stages behave alike):
+
+1. the model's answer is validated against the stage's pydantic response model and
+   then against the stage's own semantic checks (``check``: keys that exist, images
+   in the manifest, ...);
+2. an invalid or off-schema answer gets ONE repair turn: the answer and the
+   validation errors go back to the model, which answers again;
+3. if that fails too - or the call failed outright (timeout, server down, refusal,
+   rate limit after retries, image too large) - the stage runs its rule fallback for
+   this loop and records one line in ``fallbacks``;
+4. without a fallback (``fallback=None``) the failure is a ``StageError`` naming the
+   stage, the backend and the fix; the loop then ends the episode with status "error".
+
+Hand-off to the loop: ``drain_events()`` returns (and clears) the fallback lines since
+the last call; the loop copies them into ``LoopSnapshot.fallbacks`` after each loop.
+``usage`` holds this stage's cumulative ``StageUsage``; ``finder.models.accounting.track``
+collects the same figures per query.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Callable, TypeVar
+
+from pydantic import BaseModel, ValidationError
+
+from finder.errors import ConfigError, FinderError, StageError
+from finder.models.accounting import StageUsage, record_event, record_usage
+from finder.models.base import ChatModel, ModelError
+from finder.models.prompts import REPAIR_MESSAGE
+from finder.models.schemas import response_schema, validation_message
+from finder.registry import create
+
+R = TypeVar("R", bound=BaseModel)
+T = TypeVar("T")
+
+
+class CheckError(ValueError):
+    """A schema-valid answer that breaks a stage rule (unknown key, duplicate phrases ...)."""
+
+
+class ModelStage:
+    """Mixin of the model-backed stages. ``kind`` is the registry kind ("planner", ...).
+
+    Options: ``model`` (registry name of the backend, kind "model"), ``model_options``
+    (its keyword arguments), ``backend`` (a ready ``ChatModel``, e.g. to share one),
+    ``fallback`` (rule stage name of the same kind, or None), ``fallback_options``,
+    ``repair`` (allow the one repair turn).
+    """
+
+    kind = "stage"
+    name = "model"
+
+    def _init_model(self, model: str = "openai", model_options: dict | None = None, backend: ChatModel | None = None,
+                    fallback: str | None = None, fallback_options: dict | None = None, repair: bool = True) -> None:
+        if backend is None:
+            # built now so that a wrong backend name or option is a ConfigError at start-up;
+            # backends open no connection and load no weights until their first call
+            backend = create("model", model, **dict(model_options or {}))
+        self.backend: ChatModel = backend
+        self.fallback_name = fallback
+        self.fallback_options = dict(fallback_options or {})
+        self.repair = bool(repair)
+        self._fallback: Any = None
+        self.fallbacks: list[str] = []
+        self.usage = StageUsage()
+        self.last_error: str | None = None
+
+    # ------------------------------------------------------------ hand-off
+    def drain_events(self) -> list[str]:
+        """Fallback lines recorded since the last drain (the loop puts them in LoopSnapshot.fallbacks)."""
+        out, self.fallbacks = self.fallbacks, []
+        return out
+
+    def fallback_stage(self) -> Any:
+        if self._fallback is None:
+            self._fallback = create(self.kind, self.fallback_name, **self.fallback_options)
+        return self._fallback
+
+    # ------------------------------------------------------------ calls
+    def ask(self, messages: list[dict], response: type[R], check: Callable[[R], T] | None = None) -> T | R:
+        """Validated answer of the backend (``check`` may convert it); one repair turn on invalid output."""
+        schema = response_schema(response)
+        name = response.__name__
+        turn = list(messages)
+        for attempt in (0, 1):
+            raw: str | None = None
+            try:
+                data, usage = self.backend.complete_json(turn, schema, name)
+                record_usage(self.kind, usage, self.usage)
+                raw = json.dumps(data, ensure_ascii=False)
+                obj = response.model_validate(data)
+                return check(obj) if check is not None else obj
+            except ModelError as e:
+                if e.usage is not None:
+                    record_usage(self.kind, e.usage, self.usage)
+                if e.reason != "invalid_output" or e.raw is None:
+                    raise
+                errors, raw = f"- {e.detail}", e.raw
+            except ValidationError as e:
+                errors = validation_message(e)
+            except CheckError as e:
+                errors = f"- {e}"
+            if attempt == 1 or not self.repair:
+                raise ModelError("invalid_output", f"answer failed validation{' after one repair' if attempt else ''}:"
+                                 f" {errors.strip()[:400]}")
+            record_event(self.kind, "repairs", self.usage)
+            turn = [*messages, {"role": "assistant", "content": raw[:4000]},
+                    {"role": "user", "content": REPAIR_MESSAGE.format(errors=errors[:1500])}]
+        raise AssertionError("unreachable")
+
+    def run(self, loop_index: int, with_model: Callable[[], T], with_fallback: Callable[[Any], T]) -> T:
+        """``with_model()``; on failure ``with_fallback(rule_stage)`` and one recorded fallback line."""
+        try:
+            return with_model()
+        except ConfigError:
+            raise  # a wrong setting is the user's to fix, not something to paper over each loop
+        except Exception as e:  # noqa: BLE001 - a model stage must never crash the episode
+            if isinstance(e, ModelError):
+                why = e.message
+            elif isinstance(e, FinderError):
+                why = f"{type(e).__name__}: {e.message}"
+            else:
+                why = f"internal error {type(e).__name__}: {e}"
+            self.last_error = why
+            record_event(self.kind, "errors", self.usage)
+            if self.fallback_name is None:
+                raise StageError(f"{self.kind} {self.name!r} ({self.backend.describe()}) failed in loop {loop_index}: "
+                                 f"{why}", "fix the model server or set a rule fallback (fallback=...)") from e
+            record_event(self.kind, "fallbacks", self.usage)
+            self.fallbacks.append(f"{self.kind} {self.name} -> {self.fallback_name} (loop {loop_index}): {why}"[:500])
+            return with_fallback(self.fallback_stage())
+
+
+def system_user(system: str, payload_text: str, images: list | None = None) -> list[dict]:
+    """The two-message layout every stage sends: the prompt, then the JSON payload (+ images)."""
+    user: Any = payload_text if not images else [payload_text, *images]
+    return [{"role": "system", "content": system}, {"role": "user", "content": user}]
