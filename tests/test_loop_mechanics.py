@@ -196,3 +196,13 @@ def test_user_stage_plugs_in_through_an_entry_point(tmp_path, monkeypatch):
     res = Finder(FinderConfig(judge="stopper"), **stages).find(_scene(), "mug")
     assert res.reason == "entry point judge"
     assert "stopper" in registry.available("judge")
+
+
+def test_every_preset_builds_its_stages():
+    from finder.config import PRESETS
+
+    for name in PRESETS:
+        f = Finder(name)
+        assert f.config == preset(name)
+    assert Finder("llm").stages.names()["selector"] == "vlm"
+    assert Finder("llm-selection-planner").stages.names()["selection_planner"] == "llm"

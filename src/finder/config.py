@@ -67,7 +67,18 @@ class FinderConfig(BaseModel):
         return FinderConfig.model_validate({**self.model_dump(), **changes})
 
 
-# The paper's ablation variants (Appendix Table 10) as named presets.
+# Model stages read their server from the environment, so presets name no machine and no key:
+# FINDER_LLM_BASE_URL / FINDER_LLM_MODEL for the planner, selection planner and judge,
+# FINDER_VLM_BASE_URL / FINDER_VLM_MODEL for the visual verifier, OPENAI_API_KEY (or a dummy
+# key for local servers). A stage whose model fails falls back to its rule stage and the
+# trace says so.
+LLM = {"model": "openai", "model_options": {"base_url_env": "FINDER_LLM_BASE_URL", "model_env": "FINDER_LLM_MODEL",
+                                            "cache_dir": "auto"}}
+VLM = {"model": "openai", "model_options": {"base_url_env": "FINDER_VLM_BASE_URL", "model_env": "FINDER_VLM_MODEL",
+                                            "cache_dir": "auto"}}
+
+# The paper's ablation variants (Appendix Table 10) as named presets, and the model-backed
+# configuration of the paper (LLM planner and judge, VLM verifier).
 PRESETS: dict[str, dict[str, Any]] = {
     "adaptive": {},
     "single-shot": {"max_loops": 1},
@@ -77,6 +88,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     "rule-judge": {"judge": "heuristic"},
     "global": {"support_execution": "global"},
     "local": {"support_execution": "local"},
+    "llm-selection-planner": {"selection_planner": "llm", "selection_planner_options": LLM},
+    "llm": {"planner": "llm", "planner_options": LLM, "selector": "vlm", "selector_options": VLM,
+            "judge": "llm", "judge_options": LLM},
+    "llm-local": {"planner": "llm", "planner_options": {"model": "llama_cpp", "model_options": {}},
+                  "judge": "llm", "judge_options": {"model": "llama_cpp", "model_options": {}}},
 }
 
 

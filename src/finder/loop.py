@@ -232,6 +232,7 @@ class FinderLoop:
             # the judge must never continue past the budget; enforce it here too
             decision = self._budget_decision(decision, selection.selected)
 
+        fallbacks = self._drain_events()
         counts: dict[str, int] = {}
         for tgt, dets in ep.detections.items():
             counts[tgt] = len(dets)
@@ -239,8 +240,17 @@ class FinderLoop:
             loop_index=li, plan=plan, routed_frames=routed, support_frames=support_frames,
             detection_counts=counts, candidates=[*primaries, *(c for cs in support_cands.values() for c in cs)],
             context=context, selection_plan=sel_plan, selection=selection, decision=decision,
-            timings=timings, stages=st.names(),
+            timings=timings, fallbacks=fallbacks, stages=st.names(),
         )
+
+    def _drain_events(self) -> list[str]:
+        """Model-backed stages report fallbacks to their rule stage; the trace records them."""
+        out: list[str] = []
+        for kind in STAGE_KINDS:
+            drain = getattr(getattr(self.stages, kind), "drain_events", None)
+            if callable(drain):
+                out.extend(drain())
+        return out
 
     @staticmethod
     def _budget_decision(decision: JudgeDecision, selected: str | None) -> JudgeDecision:
@@ -259,6 +269,7 @@ class FinderLoop:
             reset = getattr(getattr(self.stages, kind), "reset", None)
             if callable(reset):
                 reset()
+        self._drain_events()  # nothing left over from an earlier, aborted episode
         trace: list[LoopSnapshot] = []
         t_start = time.perf_counter()
         for li in range(cfg.max_loops):

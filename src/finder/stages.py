@@ -4,14 +4,15 @@
 
 | kind               | interface         | built-ins (registry names)                       |
 |--------------------|-------------------|--------------------------------------------------|
-| planner            | Planner           | rule, (llm)                                      |
+| planner            | Planner           | rule, llm                                        |
 | router             | FrameRouter       | scope                                            |
-| detector           | Detector          | annotation, (sam3, owlv2, grounding_dino)        |
+| detector           | Detector          | annotation, sam3, owlv2, grounding_dino          |
 | candidates         | CandidateBuilder  | geometric                                        |
 | evidence           | EvidenceBuilder   | geometric                                        |
-| selection_planner  | SelectionPlanner  | typed, (llm)                                     |
-| selector           | Selector          | evidence, heuristic, (vlm)                       |
-| judge              | Judge             | evidence, heuristic, (llm)                       |
+| selection_planner  | SelectionPlanner  | typed, llm                                       |
+| selector           | Selector          | evidence, heuristic, vlm                         |
+| judge              | Judge             | evidence, heuristic, llm                         |
+| model              | ChatModel         | openai, llama_cpp                                |
 
 A stage reads and writes the typed state of ``finder.state`` only. Implementations
 take their options as keyword arguments in ``__init__`` (from ``FinderConfig``'s
@@ -34,14 +35,15 @@ if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
 
-register_builtin_modules("planner", ["finder.plan.rule_planner"])
+register_builtin_modules("planner", ["finder.plan.rule_planner", "finder.plan.llm_planner"])
 register_builtin_modules("router", ["finder.plan.router"])
 register_builtin_modules("detector", ["finder.perceive.annotation", "finder.perceive.hf"])
 register_builtin_modules("candidates", ["finder.perceive.candidates"])
 register_builtin_modules("evidence", ["finder.evidence.cards"])
-register_builtin_modules("selection_planner", ["finder.verify.selection_planner"])
-register_builtin_modules("selector", ["finder.verify.rule_selector"])
-register_builtin_modules("judge", ["finder.verify.rule_judge"])
+register_builtin_modules("selection_planner", ["finder.verify.selection_planner", "finder.verify.llm_selection_planner"])
+register_builtin_modules("selector", ["finder.verify.rule_selector", "finder.verify.vlm_selector"])
+register_builtin_modules("judge", ["finder.verify.rule_judge", "finder.verify.llm_judge"])
+register_builtin_modules("model", ["finder.models.openai_backend", "finder.models.llama_cpp_backend"])
 
 
 @dataclass(frozen=True)
