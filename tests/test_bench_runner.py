@@ -74,3 +74,19 @@ def test_subset_balances_splits(suite):
     sub = subset(suite.queries, 4)
     assert len(sub) == 4 and {q.split for q in sub} == {"simple", "hard"}
     assert subset(suite.queries, None) == suite.queries
+
+
+def test_model_usage_rows_sum_per_query():
+    from finder.bench.metrics import Outcome
+    from finder.bench.report import model_rows
+
+    def o(qid, calls, hits, fb):
+        tot = {"calls": calls, "cache_hits": hits, "prompt_tokens": 100 * calls, "completion_tokens": 10 * calls,
+               "latency_s": 0.5 * (calls - hits)}
+        return Outcome(query_id=qid, scene="s", method="llm", split="hard", category="mug", status="found",
+                       extra={"models": {"total": tot}, "fallbacks": ["x"] * fb})
+
+    rows = model_rows({"llm": [o("a", 2, 0, 1), o("b", 2, 2, 0)], "adaptive": [
+        Outcome(query_id="a", scene="s", method="adaptive", split="hard", category="mug", status="found")]})
+    assert rows[0][0] == "Method" and len(rows) == 2  # the rule-only method has no row
+    assert rows[1] == ["llm", "2", "2.00", "220", "0.500", "50.0", "0.50"]

@@ -119,6 +119,24 @@ def svg_bars(results: dict[str, Sequence[Outcome]], metric: str = "S@1", width: 
     return "\n".join(parts)
 
 
+def model_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]] | None:
+    """Per-method model usage per query (only for methods with model-backed stages)."""
+    rows = [["Method", "Queries", "Calls/q", "Tokens/q", "Model s/q", "Cache hit %", "Fallbacks/q"]]
+    for m, outs in results.items():
+        tot = [o.extra.get("models", {}).get("total") for o in outs]
+        if not any(tot) or not outs:
+            continue
+        n = len(outs)
+        calls = sum(t["calls"] for t in tot if t)
+        hits = sum(t["cache_hits"] for t in tot if t)
+        toks = sum(t["prompt_tokens"] + t["completion_tokens"] for t in tot if t)
+        lat = sum(t["latency_s"] for t in tot if t)
+        fb = sum(len(o.extra.get("fallbacks", [])) for o in outs)
+        rows.append([m, str(n), _f(calls / n), _f(toks / n, 0), _f(lat / n, 3),
+                     _f(100.0 * hits / calls if calls else 0.0, 1), _f(fb / n)])
+    return rows if len(rows) > 1 else None
+
+
 def write_reports(results: dict[str, Sequence[Outcome]], out: Path, title: str = "Object Retrieval",
                   extra_md: str = "") -> str:
     """Write report.md, CSVs, summary.json and plot.svg into ``out``; return the markdown."""
@@ -128,6 +146,9 @@ def write_reports(results: dict[str, Sequence[Outcome]], out: Path, title: str =
     md = [f"# {title}", "", "## Methods (S@r in %, LocErr in m)", "", markdown(main), ""]
     for m, rows in types.items():
         md += [f"## Object types: {m}", "", markdown(rows), ""]
+    usage = model_rows(results)
+    if usage:
+        md += ["## Model usage", "", markdown(usage), ""]
     md += ["## Per scene", "", markdown(scenes), "", extra_md]
     text = "\n".join(md)
     (out / "report.md").write_text(text)

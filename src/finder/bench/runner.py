@@ -111,10 +111,19 @@ def _run_query(task: tuple) -> Outcome:
             if obj is None:
                 return score(scene, q, spec.name, "not_found", None, None, dt, reason="no map object in scope")
             return score(scene, q, spec.name, "found", obj.label, obj.centroid, dt, extra={"object": obj.key})
-        res = _finder(spec, perception).find(scene, request_for(q))
+        from finder.models.accounting import track
+
+        with track() as acct:
+            res = _finder(spec, perception).find(scene, request_for(q))
         dt = time.perf_counter() - t0
+        extra: dict = {"timings": {k: round(v, 4) for k, v in res.timings.items()}}
+        if acct.stages:  # model-backed stages: calls, tokens, latency, cache hits per stage
+            extra["models"] = acct.to_dict()
+        fallbacks = [f for s in res.trace for f in s.fallbacks]
+        if fallbacks:
+            extra["fallbacks"] = fallbacks
         return score(scene, q, spec.name, res.status, res.label, res.centroid, dt, res.loops_used, res.reason,
-                     extra={"timings": {k: round(v, 4) for k, v in res.timings.items()}})
+                     extra=extra)
     except FinderError as e:  # a bad query or scene is an outcome, not a crashed benchmark
         return score(scene, q, spec.name, "error", None, None, time.perf_counter() - t0, reason=str(e))
 
