@@ -280,3 +280,17 @@ def test_grounding_dino_depth_and_sam2_masks(tiny, scene):
     seg = create("detector", "grounding_dino", model_path=str(tiny("grounding_dino")), score_threshold=0.0,
                  max_detections_per_phrase=2, segmenter="sam2", segmenter_path=str(tiny("sam2")))
     check_valid(seg.detect(scene, [1], QUERIES), {1})
+
+
+def test_cli_find_with_a_local_weights_folder(tiny, scene, capsys):
+    """`finder find --detector sam3 --model-path DIR` loads the user's folder and runs the loop."""
+    from finder.cli import main
+    from finder.state import FinderResult
+
+    rc = main(["find", "--scene", str(scene.root), "--query", "the mug", "--detector", "sam3",
+               "--model-path", str(tiny("sam3")), "--max-loops", "1", "--json"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    res = FinderResult.model_validate_json(out)
+    assert res.status in ("found", "not_found") and res.trace[0].stages["detector"] == "sam3"
+    assert len(res.trace[0].routed_frames) >= 1
