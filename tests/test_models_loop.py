@@ -69,9 +69,11 @@ def test_model_stages_run_the_demo_loop_with_recorded_fallbacks():
     last = res.trace[-1]
     assert (last.plan.planner, last.selection_plan.planner, last.selection.selector, last.decision.judge) == \
         ("rule", "llm", "vlm", "llm")
-    events = stages["planner"].drain_events()
+    # the loop copies each stage's fallback events into that loop's snapshot
+    events = [e for s in res.trace for e in s.fallbacks]
     assert len(events) == res.loops_used and all(e.startswith("planner llm -> rule") for e in events)
-    assert all(s.drain_events() == [] for k, s in stages.items() if k != "planner")
+    assert all(len(s.fallbacks) == 1 for s in res.trace)
+    assert all(s.drain_events() == [] for s in stages.values())
     # the selector really sent full frames with boxes, one per manifest entry
     vreq = next(b for b in f.requests if b["messages"][0]["content"].startswith(CANDIDATE_VERIFICATION_PROMPT))
     parts = vreq["messages"][1]["content"]
