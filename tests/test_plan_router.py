@@ -117,9 +117,16 @@ def test_explored_points_and_frame_constraints_are_deprioritised():
     target = (2.0, 4.0, 1.5)  # in front of the kitchen cameras near x=2
     c = ExploredConstraint(kind="point", center=target, radius=0.2)
     plan = _plan(hard_scopes=[Scope(kind="room", name="kitchen")], explored_constraints=[c])
-    frames = route(plan, cfg)
-    assert frames
-    assert all(abs(SCENE.frame(i).position[0] - 2.0) > 1.0 for i in frames)
+    everything = route(_plan(hard_scopes=[Scope(kind="room", name="kitchen")]), cfg)
+    away, seeing, _ = ScopeRouter()._tiers(SCENE, everything, [c], set(), {})
+    assert away and seeing and all(abs(SCENE.frame(i).position[0] - 2.0) > 1.0 for i in away)
+    # a budget the frames away from the point can fill: only those are routed
+    small = plan.model_copy(update={"scope_plan": plan.scope_plan.model_copy(
+        update={"frame_budgets": {"room:kitchen": len(away)}})})
+    assert sorted(route(small, cfg)) == sorted(away)
+    # a larger budget: they come first, then frames seeing the point fill what is left
+    # (the target may stand right beside a rejected candidate)
+    assert sorted(route(plan, cfg)) == sorted(everything)
     listed = ExploredConstraint(kind="frames", frame_indices=list(range(180, 195)))
     p2 = _plan(hard_scopes=[Scope(kind="floor", name="1")], explored_constraints=[listed])
     assert route(p2, cfg) == list(range(195, 200))

@@ -173,12 +173,24 @@ class ScopeRouter(FrameRouter):
             s = strided(pool)
             fresh_s, dep_s, exp_s = self._tiers(scene, s, sp.explored_constraints, explored, room_names)
             fresh_a, dep_a, exp_a = self._tiers(scene, pool, sp.explored_constraints, explored, room_names)
-            # strided fresh frames first; explored ones only when nothing fresh is left anywhere
-            sets = [fresh_s, fresh_a] + ([dep_s, dep_a, exp_s, exp_a] if fallback else [])
-            cand = next((c for c in sets if c), [])
-            seeds = self._features(scene, chosen) if chosen else None
-            sel = coverage_sample(self._features(scene, cand), min(budget, len(cand)), seeds, rng)
-            return [cand[j] for j in sel]
+            # Unexplored strided frames, those away from explored points first; frames that see an
+            # explored point still fill what budget is left (the target may stand right beside a
+            # rejected candidate). Explored frames only when nothing unexplored is left anywhere.
+            tiers = [fresh_s, dep_s] if (fresh_s or dep_s) else [fresh_a, dep_a]
+            if fallback and not any(tiers):
+                tiers = [exp_s, exp_a]
+            out: list[int] = []
+            for cand in tiers:
+                room = budget - len(out)
+                if room <= 0:
+                    break
+                cand = [c for c in cand if c not in out]
+                if not cand:
+                    continue
+                seeds = self._features(scene, chosen + out) if (chosen or out) else None
+                sel = coverage_sample(self._features(scene, cand), min(room, len(cand)), seeds, rng)
+                out += [cand[j] for j in sel]
+            return out
 
         for scope in sp.soft_scopes:
             budget = min(sp.frame_budgets.get(scope.key, 0), total - len(chosen))
