@@ -5,7 +5,8 @@ Generates (once, cached) a 640x480 household scene, routes 200 frames per loop
 generated queries, and prints per-query medians of: total time, detector time, and
 overhead = total - detector time (planning, routing, depth reading and lifting masks
 to 3D, merging, evidence cards, selection, judging). Run twice over the queries: the
-first pass with a cold image cache, the second warm.
+first pass with a cold image cache, the second warm. Hard queries only (no room prior),
+so each loop routes the full 200-frame budget.
 
     .venv/bin/python benchmarks/bench_loop.py [--frames 250] [--queries 20]
 
@@ -40,7 +41,8 @@ def main() -> None:
         generate_scene(7, scene_dir, WorldSpec(rooms=5, frames=args.frames, width=640, height=480))
         print(f"generated {args.frames}-frame 640x480 scene in {time.perf_counter() - t0:.1f}s -> {scene_dir}")
     scene = load_scene(scene_dir)
-    queries = generate_queries(scene, seed=1, n_simple=args.queries // 2, n_hard=args.queries - args.queries // 2)
+    # hard queries carry no room prior, so every loop routes the full 200-frame budget
+    queries = generate_queries(scene, seed=1, n_simple=0, n_hard=args.queries)
     cfg = FinderConfig(frame_stride=1, frame_cap=200, detection_cache=False)
     finder = Finder(cfg)
     for label in ("cold image cache", "warm image cache"):
