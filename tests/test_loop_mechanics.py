@@ -206,3 +206,20 @@ def test_every_preset_builds_its_stages():
         assert f.config == preset(name)
     assert Finder("llm").stages.names()["selector"] == "vlm"
     assert Finder("llm-selection-planner").stages.names()["selection_planner"] == "llm"
+
+
+class RetargetPlanner(ScriptPlanner):
+    """Loop 2 switches the primary's phrases, as after zero detections."""
+
+    def plan(self, request, state, scene, config):
+        self.seen_hints.append(state.hints)
+        phrases = ["mug", "cup"] if state.loop_index == 0 else ["beaker", "tumbler"]
+        return S.SearchPlan(primary=S.TargetSpec(name="mug", role="primary", phrases=phrases))
+
+
+def test_retargeted_phrases_are_tried_on_frames_already_covered():
+    det = MugOnFrame(from_frame=999)
+    same_frames = type("Same", (FrameRouter,), {"route": lambda self, plan, scene, state, config: [0, 1, 2]})()
+    _finder(FinderConfig(max_loops=2), planner=RetargetPlanner(), detector=det, router=same_frames).find(
+        _scene(), "mug")
+    assert det.calls == [[0, 1, 2], [0, 1, 2]]  # new phrases, same frames: detected again

@@ -90,12 +90,12 @@ class _Episode:
     """Per-episode working memory that is not part of the JSON state (arrays, detections)."""
 
     detections: dict[str, list[Detection]] = field(default_factory=dict)  # target -> all detections so far
-    detected_frames: dict[str, set[int]] = field(default_factory=dict)
+    detected_frames: dict[tuple[str, str], set[int]] = field(default_factory=dict)  # (target, phrase)
     timers: dict[str, float] = field(default_factory=dict)
 
-    def add(self, dets: list[Detection], queried: dict[str, list[int]]) -> None:
-        for target, frames in queried.items():
-            self.detected_frames.setdefault(target, set()).update(frames)
+    def add(self, dets: list[Detection], queried: dict[tuple[str, str], tuple[int, ...]]) -> None:
+        for (target, phrase), frames in queried.items():
+            self.detected_frames.setdefault((target, phrase), set()).update(frames)
             self.detections.setdefault(target, [])
         for d in dets:
             self.detections.setdefault(d.target, []).append(d)
@@ -111,28 +111,25 @@ class FinderLoop:
     # ------------------------------------------------------------ detection helpers
     def _detect(self, ep: _Episode, scene: Scene, frames: list[int], targets: list[TargetSpec],
                 timings: dict[str, float]) -> None:
-        """Detect ``targets`` on ``frames`` not yet processed for them; accumulate in the episode."""
-        queries: list[PhraseQuery] = []
-        queried: dict[str, list[int]] = {}
-        todo_frames: set[int] = set()
+        """Detect each target phrase on the frames not yet processed for that phrase.
+
+        Keyed by (target, phrase): a phrase retargeted in a later loop is also tried on the
+        frames earlier phrases already covered. Phrases missing on the same frames share a call.
+        """
+        groups: dict[tuple[int, ...], list[PhraseQuery]] = {}
         for t in targets:
-            done = ep.detected_frames.get(t.name, set())
-            new = [f for f in frames if f not in done]
-            queried[t.name] = new
-            todo_frames.update(new)
-        if not todo_frames:
+            for p in t.phrases:
+                done = ep.detected_frames.get((t.name, p), set())
+                new = tuple(f for f in frames if f not in done)
+                if new:
+                    groups.setdefault(new, []).append(PhraseQuery(t.name, t.role, p))
+        if not groups:
             return
-        for t in targets:
-            queries.extend(PhraseQuery(t.name, t.role, p) for p in t.phrases)
         t0 = time.perf_counter()
-        # one call per target keeps "frames already processed" exact per target
-        dets: list[Detection] = []
-        for t in targets:
-            if queried[t.name]:
-                dets.extend(self.stages.detector.detect(
-                    scene, queried[t.name], [q for q in queries if q.target == t.name]))
+        for new, qs in groups.items():
+            dets = self.stages.detector.detect(scene, list(new), qs)
+            ep.add(dets, {(q.target, q.phrase): new for q in qs})
         timings["detect"] = timings.get("detect", 0.0) + time.perf_counter() - t0
-        ep.add(dets, queried)
 
     def _build(self, ep: _Episode, scene: Scene, target: TargetSpec, loop_index: int,
                state: LoopState, timings: dict[str, float]) -> list[Candidate]:
