@@ -161,7 +161,7 @@ def test_errors_are_model_errors_with_a_reason():
             backend(f.url, timeout=0.3).complete_json(MSG, SCHEMA, "A")
         assert e.value.reason == "timeout"
     with pytest.raises(ModelError) as e:
-        backend(f"http://127.0.0.1:{closed_port()}/v1").complete_json(MSG, SCHEMA, "A")
+        backend(f"http://127.0.0.1:{closed_port()}/v1", down_cooldown=0).complete_json(MSG, SCHEMA, "A")
     assert e.value.reason == "unavailable" and "Connection refused" in str(e.value)
     for beh, reason in (({"raw": b"<html>bad gateway</html>"}, "bad_response"),
                         ({"status": 413}, "too_large"), ({"status": 404}, "config"),
@@ -273,3 +273,21 @@ def test_base_url_and_model_from_the_environment(monkeypatch):
     assert (b.base_url, b.model) == ("http://127.0.0.1:9/v1", "qwen-vl")
     monkeypatch.delenv("FINDER_TEST_URL")
     assert create("model", "openai", base_url="http://x/v1", base_url_env="FINDER_TEST_URL").base_url == "http://x/v1"
+
+
+def test_unreachable_server_fails_fast_for_every_stage_after_the_first_failure():
+    import time as _time
+
+    url = f"http://127.0.0.1:{closed_port()}/v1"
+    first = backend(url, max_retries=2, backoff=0.2)
+    t0 = _time.perf_counter()
+    with pytest.raises(ModelError, match="Connection refused"):
+        first.complete_json(MSG, SCHEMA, "A")
+    slow = _time.perf_counter() - t0
+    other = backend(url, max_retries=2, backoff=0.2)  # e.g. the judge, after the planner failed
+    t0 = _time.perf_counter()
+    with pytest.raises(ModelError, match="unreachable .* ago") as e:
+        other.complete_json(MSG, SCHEMA, "A")
+    assert e.value.reason == "unavailable" and _time.perf_counter() - t0 < slow / 2
+    with pytest.raises(ModelError, match="Connection refused"):  # cooldown 0: tries again
+        backend(url, max_retries=0, down_cooldown=0).complete_json(MSG, SCHEMA, "A")

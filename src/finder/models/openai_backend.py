@@ -40,12 +40,19 @@ def schema_instruction(schema: dict, name: str) -> str:
             f"else:\n{json.dumps(schema, separators=(',', ':'))}")
 
 
+# Endpoints found unreachable (base URL -> time.monotonic() of the failure), shared by every
+# backend object in the process: the planner, selector and judge of one server fail fast together.
+_DOWN: dict[str, float] = {}
+
+
 @register("model", "openai")
 class OpenAIChatModel(ChatModel):
     """Options (beside ``ChatModel``'s): ``base_url`` (None: api.openai.com), ``base_url_env``/``model_env``
     (environment variables that, when set, override ``base_url``/``model``), ``api_key_env``
     (name of the environment variable holding the key; local servers get a dummy key when
     it is unset), ``timeout`` (s per attempt), ``max_retries``, ``backoff``/``backoff_max`` (s),
+    ``down_cooldown`` (s: after an endpoint is found unreachable, calls to it fail at once for
+    this long instead of retrying; 0 disables),
     ``response_format`` (a mode above or "auto"), ``strict``, ``max_tokens_param``
     ("max_completion_tokens" for OpenAI reasoning models), ``extra_body`` (server-specific
     request fields, e.g. ``{"chat_template_kwargs": {"enable_thinking": false}}`` for Qwen3 on vLLM).
@@ -57,7 +64,8 @@ class OpenAIChatModel(ChatModel):
                  base_url_env: str | None = None, model_env: str | None = None,
                  timeout: float = 60.0, max_retries: int = 3, backoff: float = 1.0, backoff_max: float = 30.0,
                  jitter: float = 0.1, response_format: str = "auto", strict: bool = True,
-                 max_tokens_param: str = "max_tokens", extra_body: dict | None = None, **common: Any):
+                 max_tokens_param: str = "max_tokens", extra_body: dict | None = None,
+                 down_cooldown: float = 30.0, **common: Any):
         # presets can name environment variables instead of machine-specific addresses
         if model_env and os.environ.get(model_env):
             model = os.environ[model_env]
@@ -77,6 +85,7 @@ class OpenAIChatModel(ChatModel):
         self.extra_body = dict(extra_body or {})
         self._client = None
         self._sleep = time.sleep  # tests replace it to keep backoff instant
+        self.down_cooldown = float(down_cooldown)
 
     # ------------------------------------------------------------ client
     def _api_key(self) -> str:
@@ -141,10 +150,17 @@ class OpenAIChatModel(ChatModel):
 
         client = self.client()
         where = self.base_url or "api.openai.com"
+        down_at = _DOWN.get(where)
+        if down_at is not None and time.monotonic() - down_at < self.down_cooldown:
+            # every stage of every loop would otherwise retry a dead server with backoff
+            raise ModelError("unavailable", f"{where} was unreachable {time.monotonic() - down_at:.0f} s ago; "
+                             f"not retrying for {self.down_cooldown:g} s", "start the server or fix base_url")
         for attempt in range(self.max_retries + 1):
             retry_after = None
             try:
-                return client.chat.completions.create(**kw), attempt + 1
+                out = client.chat.completions.create(**kw), attempt + 1
+                _DOWN.pop(where, None)
+                return out
             except openai.APITimeoutError:
                 err = ModelError("timeout", f"{where} did not answer within {self.timeout:g} s",
                                  "raise timeout or check the server load")
@@ -178,6 +194,8 @@ class OpenAIChatModel(ChatModel):
             except openai.APIError as e:  # e.g. a 200 whose body is not a chat completion
                 raise ModelError("bad_response", f"{where} sent an unreadable answer: {e}") from None
             if attempt == self.max_retries:
+                if err.reason == "unavailable":
+                    _DOWN[where] = time.monotonic()
                 raise err
             self._sleep(self._delay(attempt, retry_after))
         raise AssertionError("unreachable")
