@@ -7,7 +7,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -144,13 +143,11 @@ def demo(
 
 
 def _correct(scene, q, res: FinderResult, radius: float = 1.0) -> bool:
-    if res.status != "found" or res.centroid is None:
-        return False
-    for oid in q.valid_ids:
-        o = scene.object(oid)
-        if res.label == o.category and np.linalg.norm(np.subtract(o.centroid, res.centroid)) < radius:
-            return True
-    return False
+    """Success@radius as the benchmark scores it (category-correct, near any valid instance)."""
+    from finder.bench.metrics import success
+    from finder.bench.runner import score
+
+    return success(score(scene, q, "demo", res.status, res.label, res.centroid, 0.0), radius)
 
 
 def register(app: typer.Typer) -> None:
