@@ -157,8 +157,8 @@ class FinderLoop:
             rekey(old_key, best.key)
         return renamed
 
-    def _support_frames(self, scene: Scene, primaries: list[Candidate], routed: list[int],
-                        state: LoopState) -> list[int]:
+    def _support_frames(self, scene: Scene, primaries: list[Candidate]) -> list[int]:
+        """Frames that view the primary candidates (local_after_primary support detection)."""
         from finder.plan.router import local_frames
 
         if not primaries:
@@ -194,7 +194,7 @@ class FinderLoop:
             mode = support_mode(s)
             run_on: list[int] | None = None
             if mode == "local_after_primary":
-                run_on = self._support_frames(scene, primaries, routed, state)
+                run_on = self._support_frames(scene, primaries)
             elif mode == "conditional":  # only when the primary alone is ambiguous
                 run_on = routed if len(primaries) > 1 else None
             elif mode == "rescue_only":  # only when the primary search is failing
