@@ -30,6 +30,8 @@ DEPTH_K = COLOR_K.scaled(40, 30)  # depth at half resolution, as in ScanNet expo
 OBJECT = (20, 16, 50, 40)  # x0, y0, x1, y1 in colour pixels of a box standing at 1.5 m before a 3 m wall
 QUERIES = [PhraseQuery("mug", "primary", "a red mug"), PhraseQuery("mug", "primary", "cup"),
            PhraseQuery("table", "support", "wooden table")]
+# torch models are native code: every test that uses the `hf` or `tiny` fixture runs in a child
+# process (tests/conftest.py), so a crash in one is one failed test, not a dead suite
 CLASSES = {"sam3": "Sam3Model", "owlv2": "Owlv2ForObjectDetection",
            "grounding_dino": "GroundingDinoForObjectDetection", "sam": "SamModel", "sam2": "Sam2Model"}
 
@@ -290,7 +292,7 @@ def test_cli_find_with_a_local_weights_folder(tiny, scene, capsys):
     rc = main(["find", "--scene", str(scene.root), "--query", "the mug", "--detector", "sam3",
                "--model-path", str(tiny("sam3")), "--max-loops", "1", "--json"])
     out = capsys.readouterr().out
-    assert rc == 0, out
     res = FinderResult.model_validate_json(out)
     assert res.status in ("found", "not_found") and res.trace[0].stages["detector"] == "sam3"
+    assert rc == {"found": 0, "not_found": 1}[res.status], out  # the CLI's exit-code contract
     assert len(res.trace[0].routed_frames) >= 1

@@ -291,3 +291,43 @@ def test_unreachable_server_fails_fast_for_every_stage_after_the_first_failure()
     assert e.value.reason == "unavailable" and _time.perf_counter() - t0 < slow / 2
     with pytest.raises(ModelError, match="Connection refused"):  # cooldown 0: tries again
         backend(url, max_retries=0, down_cooldown=0).complete_json(MSG, SCHEMA, "A")
+
+
+def test_a_grammar_the_server_cannot_build_moves_to_plain_json_mode():
+    """llama.cpp servers that fail to parse the grammar of a schema answer with an error that
+    names the grammar: the next response_format is tried, not the same one again."""
+    script = [{"status": 400, "body": {"error": {"message": "unsupported"}}},
+              {"status": 500, "body": {"error": {"message": "failed to parse grammar"}}}, {"json": {"a": 3}}]
+    with FakeOpenAI(script) as f:
+        assert backend(f.url, max_retries=2).complete_json(MSG, SCHEMA, "A")[0] == {"a": 3}
+    assert len(f.requests) == 3 and f.requests[2]["response_format"] == {"type": "json_object"}
+
+
+def test_schemas_sent_to_a_model_keep_repetition_bounds_a_grammar_can_nest():
+    from finder.models.responses import JudgeResponse, PlannerResponse, SelectionPlanResponse, VerifierResponse
+    from finder.models.schemas import GRAMMAR_MAX_REPEAT, grammar_safe, response_schema
+
+    def bounds(node, out):
+        if isinstance(node, dict):
+            out += [v for k, v in node.items() if k in ("maxLength", "maxItems", "minLength", "minItems")
+                    and isinstance(v, int)]
+            for k, v in node.items():
+                bounds(v, out)
+        elif isinstance(node, list):
+            for v in node:
+                bounds(v, out)
+        return out
+
+    for m in (PlannerResponse, VerifierResponse, JudgeResponse, SelectionPlanResponse):
+        full = response_schema(m)
+        safe = grammar_safe(full)
+        assert max(bounds(full, [])) > GRAMMAR_MAX_REPEAT  # the real models have longer fields ...
+        assert max(bounds(safe, [])) <= GRAMMAR_MAX_REPEAT  # ... which the sent schema caps
+        assert full == response_schema(m)  # the caller's schema is not modified
+    weird = {"type": "string", "minLength": 500, "maxLength": 900}
+    assert grammar_safe(weird) == {"type": "string", "minLength": GRAMMAR_MAX_REPEAT, "maxLength": GRAMMAR_MAX_REPEAT}
+    # what reaches the server: the capped schema
+    with FakeOpenAI([{"json": {"a": 1}}]) as f:
+        backend(f.url, response_format="json_object_schema").complete_json(
+            MSG, {"type": "object", "properties": {"s": {"type": "string", "maxLength": 300}}}, "S")
+    assert f.requests[0]["response_format"]["schema"]["properties"]["s"]["maxLength"] == GRAMMAR_MAX_REPEAT

@@ -46,41 +46,71 @@ def server_threads() -> int:
     return max(1, min(2, cores - int(busy + 0.5)))
 
 
-@pytest.fixture(scope="session")
-def smol_url(tmp_path_factory):
-    """``python -m llama_cpp.server`` on a free port; stopped after the session."""
-    port = closed_port()
-    log = tmp_path_factory.mktemp("llama") / "server.log"
-    cmd = [sys.executable, "-m", "llama_cpp.server", "--model", str(GGUF), "--host", "127.0.0.1", "--port", str(port),
-           "--n_ctx", "4096", "--n_threads", str(server_threads())]
-    with open(log, "wb") as out:
-        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}/v1"
-    deadline = time.monotonic() + READY_TIMEOUT
-    try:
+class SmolServer:
+    """``python -m llama_cpp.server`` on a free port, restarted if an earlier test killed it.
+
+    A server that dies (a grammar it cannot parse, a crash) fails the test that was running,
+    with the server's exit code and log tail; the next test gets a fresh server instead of a
+    confusing "Connection refused"."""
+
+    def __init__(self, log_dir):
+        self.log_dir, self.proc, self.url, self.log, self.starts = log_dir, None, None, None, 0
+
+    def alive(self) -> bool:
+        return self.proc is not None and self.proc.poll() is None
+
+    def tail(self, n: int = 1500) -> str:
+        return self.log.read_text(errors="replace")[-n:] if self.log and self.log.exists() else ""
+
+    def start(self) -> str:
+        port = closed_port()
+        self.starts += 1
+        self.log = self.log_dir / f"server-{self.starts}.log"
+        cmd = [sys.executable, "-m", "llama_cpp.server", "--model", str(GGUF), "--host", "127.0.0.1",
+               "--port", str(port), "--n_ctx", "4096", "--n_threads", str(server_threads())]
+        with open(self.log, "wb") as out:
+            self.proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        self.url = f"http://127.0.0.1:{port}/v1"
+        deadline = time.monotonic() + READY_TIMEOUT
         while True:
-            if proc.poll() is not None:
-                tail = log.read_text(errors="replace")[-1500:]
-                pytest.fail(f"llama_cpp.server exited with {proc.returncode} before it was ready (a segfault here "
-                            "usually means a CPU-specific build: reinstall with CMAKE_ARGS=-DGGML_NATIVE=OFF):\n"
-                            + tail)
+            if self.proc.poll() is not None:
+                pytest.fail(f"llama_cpp.server exited with {self.proc.returncode} before it was ready (run "
+                            "`python -m finder.models.llama_build verify` to check the build):\n" + self.tail())
             try:
-                with urllib.request.urlopen(f"{url}/models", timeout=2) as r:
+                with urllib.request.urlopen(f"{self.url}/models", timeout=2) as r:
                     if r.status == 200:
-                        break
+                        return self.url
             except OSError:
                 pass
             if time.monotonic() > deadline:
-                pytest.fail(f"llama_cpp.server not ready after {READY_TIMEOUT:.0f} s")
+                pytest.fail(f"llama_cpp.server not ready after {READY_TIMEOUT:.0f} s:\n" + self.tail())
             time.sleep(0.3)
-        yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(5)
+
+    def stop(self) -> None:
+        if self.alive():
+            self.proc.terminate()
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+
+
+@pytest.fixture(scope="session")
+def smol_server(tmp_path_factory):
+    server = SmolServer(tmp_path_factory.mktemp("llama"))
+    yield server
+    server.stop()
+
+
+@pytest.fixture
+def smol_url(smol_server):
+    """The server's URL; the test fails with the server's log tail if the server died during it."""
+    url = smol_server.url if smol_server.alive() else smol_server.start()
+    yield url
+    if not smol_server.alive():
+        pytest.fail(f"llama_cpp.server died during this test (exit {smol_server.proc.returncode}); log tail:\n"
+                    + smol_server.tail())
 
 
 def smol(url, **kw):
@@ -159,8 +189,9 @@ def test_llm_selection_planner_through_llama_server(smol_url):
     assert all(set(v) <= {0, 1, 2} for v in sp.view_allocation.values())
 
 
-def test_in_process_llama_cpp_backend(smol_url):
-    """The "llama_cpp" backend (no server) on the same GGUF; the fixture proved the build runs."""
+@pytest.mark.native
+def test_in_process_llama_cpp_backend():
+    """The "llama_cpp" backend (no server) on the same GGUF, in a child process (native code)."""
     from finder.registry import create
 
     b = create("model", "llama_cpp", n_ctx=1024, max_tokens=40, n_threads=server_threads())
@@ -171,3 +202,50 @@ def test_in_process_llama_cpp_backend(smol_url):
     missing = create("model", "llama_cpp", model_path=str(GGUF) + ".missing")
     with pytest.raises(Exception, match="does not exist"):
         missing.complete_json([{"role": "user", "content": "x"}], schema, "O")
+
+
+def test_every_stage_schema_compiles_to_a_grammar_llama_cpp_accepts():
+    """The grammar llama-cpp-python builds for each response schema, as sent, nests within
+    llama.cpp's parser limit (256): 300-character fields once made the server exit."""
+    from finder.models.llama_cpp_backend import MAX_GRAMMAR_DEPTH, gbnf_depth, grammar_depth
+    from finder.models.responses import JudgeResponse, PlannerResponse, SelectionPlanResponse, VerifierResponse
+    from finder.models.schemas import grammar_safe, response_schema
+
+    assert gbnf_depth('root ::= ("a" ("(" [()] )?)?') == 2  # parentheses in literals and classes do not count
+    raw = {m.__name__: grammar_depth(response_schema(m))
+           for m in (PlannerResponse, VerifierResponse, JudgeResponse, SelectionPlanResponse)}
+    assert raw["VerifierResponse"] > 256 and raw["JudgeResponse"] > 256  # unsent, too deep for llama.cpp
+    for m in (PlannerResponse, VerifierResponse, JudgeResponse, SelectionPlanResponse):
+        assert grammar_depth(grammar_safe(response_schema(m))) <= MAX_GRAMMAR_DEPTH
+
+
+def test_server_survives_a_schema_with_long_strings(smol_url, smol_server):
+    """A 300-character string field, through the OpenAI backend's llama.cpp mode: the server
+    answers and stays up (it exited on this grammar before schemas were made grammar-safe)."""
+    from finder.registry import create
+
+    from finder.models.base import ModelError
+
+    b = create("model", "openai", **smol(smol_url, response_format="json_object_schema", max_tokens=120))
+    schema = {"type": "object", "properties": {"why": {"type": "string", "maxLength": 300}}, "required": ["why"]}
+    try:
+        data, usage = b.complete_json([{"role": "user", "content": "Why is a mug on a table? Answer as JSON."}],
+                                      schema, "Why")
+        assert isinstance(data.get("why"), str)
+    except ModelError as e:  # SmolLM2 may talk past max_tokens: a cut answer, but an answer
+        assert e.reason == "invalid_output" and e.usage is not None
+        usage = e.usage
+    assert usage.prompt_tokens > 0 and usage.completion_tokens > 0
+    assert smol_server.alive()
+
+
+@pytest.mark.native
+def test_in_process_backend_uses_plain_json_mode_when_the_grammar_is_too_deep(monkeypatch):
+    import finder.models.llama_cpp_backend as lb
+    from finder.registry import create
+
+    monkeypatch.setattr(lb, "MAX_GRAMMAR_DEPTH", 1)  # every schema grammar counts as too deep now
+    b = create("model", "llama_cpp", n_ctx=1024, max_tokens=40, n_threads=server_threads())
+    schema = {"type": "object", "properties": {"object": {"type": "string", "maxLength": 20}}, "required": ["object"]}
+    data, usage = b.complete_json([{"role": "user", "content": "Name one kitchen object as JSON."}], schema, "O")
+    assert isinstance(data, dict) and usage.completion_tokens > 0

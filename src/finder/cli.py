@@ -1,52 +1,99 @@
-"""The ``finder`` command line. Sub-commands live beside the code they drive."""
+"""The ``finder`` command line. Sub-commands live beside the code they drive.
+
+Exit codes (the contract every sub-command keeps, tested through a real subprocess):
+
+- 0: done (``finder find``: the object was found);
+- 1: not found (as ``grep`` exits 1 when nothing matched);
+- 2: bad input or usage (a missing file, an unknown option, a wrong value);
+- 3: an internal or stage error (a model server down, a bug);
+- 130: interrupted (Ctrl-C).
+
+Errors go to stderr as one ``error:`` line and a ``fix:`` line, never a traceback (set
+``FINDER_DEBUG=1`` for one). With ``--json`` stdout stays one valid JSON document in
+every case: on an error it is ``{"status": "error", "error": {...}}``.
+"""
 
 from __future__ import annotations
 
+import json
+import os
 import sys
+import traceback
 
 import typer
 
-from finder.errors import FinderError
+from finder.errors import FinderError, StageError
+
+EXIT_OK, EXIT_NOT_FOUND, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 app = typer.Typer(help="Finder: find the object a person means in posed RGB-D recordings.",
                   no_args_is_help=True, pretty_exceptions_enable=False, add_completion=False)
 
 
 def _register_subcommands() -> None:
+    from finder.bench.cli import app as bench_app
+    from finder.find_cli import register as register_find
     from finder.scene.cli import app as scene_app
     from finder.world.cli import app as world_app
 
     app.add_typer(scene_app, name="scene", help="Inspect and validate RGB-D scenes.")
     app.add_typer(world_app, name="world", help="Generate synthetic household scenes with ground truth.")
-    from finder.bench.cli import app as bench_app
-    from finder.find_cli import register as register_find
-
     app.add_typer(bench_app, name="bench", help="Object Retrieval benchmark, ablations, noise sweep.")
-
     register_find(app)
 
 
+def _is_click_exception(e: BaseException) -> bool:
+    """A usage error of click, or of the click that typer >= 0.29 bundles as ``typer._click``
+    (duck-typed: the two are different classes, and plain ``click`` may not be installed)."""
+    return any(c.__name__ == "ClickException" for c in type(e).__mro__) and hasattr(e, "show")
+
+
+def _is_abort(e: BaseException) -> bool:
+    return type(e).__name__ == "Abort"
+
+
+def _error(message: str, fix: str | None, code: int, as_json: bool) -> int:
+    typer.secho(f"error: {message}", fg="red", err=True)
+    if fix:
+        typer.echo(f"  fix: {fix}", err=True)
+    if as_json:
+        typer.echo(json.dumps({"status": "error", "error": {"message": message, "fix": fix, "exit_code": code}}))
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    as_json = "--json" in args
     _register_subcommands()
     try:
-        app(args=argv, standalone_mode=False)
+        rv = app(args=args, standalone_mode=False)
     except FinderError as e:
-        typer.secho(f"error: {e.message}", fg="red", err=True)
-        if e.fix:
-            typer.echo(f"  fix: {e.fix}", err=True)
-        return 2
-    except typer.Exit as e:
-        return e.exit_code
-    except typer.Abort:
-        return 130
-    except Exception as e:  # click usage errors
-        import click
-
-        if isinstance(e, click.ClickException):
-            e.show()
-            return e.exit_code
-        raise
-    return 0
+        return _error(e.message, e.fix, EXIT_INTERNAL if isinstance(e, StageError) else EXIT_USAGE, as_json)
+    except typer.Exit as e:  # raised, not returned, by typer versions before 0.29
+        return int(e.exit_code)
+    except KeyboardInterrupt:
+        typer.echo("interrupted", err=True)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `finder ... | head`: the reader left; not an error of ours
+        return EXIT_OK
+    except Exception as e:
+        if _is_click_exception(e):
+            e.show()  # typer's own usage message, on stderr
+            code = int(getattr(e, "exit_code", EXIT_USAGE))
+            if as_json:
+                typer.echo(json.dumps({"status": "error", "error": {
+                    "message": e.format_message(), "fix": "see --help", "exit_code": code}}))
+            return code
+        if _is_abort(e):  # Ctrl-C in click-based typer versions
+            typer.echo("interrupted", err=True)
+            return EXIT_INTERRUPTED
+        if os.environ.get("FINDER_DEBUG"):
+            traceback.print_exc()
+        return _error(f"internal error: {type(e).__name__}: {e}",
+                      "rerun with FINDER_DEBUG=1 for the traceback and report it", EXIT_INTERNAL, as_json)
+    if rv == EXIT_INTERRUPTED:  # typer >= 0.29 turns Ctrl-C into Exit(130), returned here
+        typer.echo("interrupted", err=True)
+    return int(rv) if isinstance(rv, int) else EXIT_OK
 
 
 if __name__ == "__main__":

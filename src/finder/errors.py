@@ -22,3 +22,25 @@ class ConfigError(FinderError):
 
 class StageError(FinderError):
     """A stage could not do its work (model down, malformed output, missing data)."""
+
+
+class RequestError(StageError):
+    """The request does not fit the scene (an unknown room or floor): the user's input is wrong,
+    not a stage. A stage error for the loop (the episode ends with status "error"), but
+    ``FinderResult.error_kind`` is "input" and the CLI exits 2, not 3."""
+
+
+def check_output_path(path, what: str = "output file") -> None:
+    """Fail before a run, not after it, when ``path`` cannot be written: a missing or
+    read-only folder, or a folder where a file is wanted."""
+    import os
+    from pathlib import Path
+
+    p = Path(path).expanduser()
+    if p.is_dir():
+        raise ConfigError(f"{what} {p} is a folder", "give a file name")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ConfigError(f"the folder of {what} {p} does not exist", f"create it first: mkdir -p {parent}")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ConfigError(f"{what} {p} is not writable", "choose another path or fix the permissions")

@@ -12,10 +12,11 @@ from rich.console import Console
 from rich.markup import escape
 
 from finder.config import PRESETS, FinderConfig, preset
-from finder.errors import ConfigError, SceneError
+from finder.errors import ConfigError, SceneError, check_output_path
 from finder.state import FinderRequest, FinderResult
 
 console = Console(highlight=False)
+err_console = Console(highlight=False, stderr=True)
 
 
 def demo_scene_path() -> Path:
@@ -72,6 +73,8 @@ def print_result(res: FinderResult) -> None:
         c = ", ".join(f"{x:.2f}" for x in res.centroid)
         console.print(f"[green]found[/green] {escape(str(res.label))} at ({c}) m, confidence {res.confidence:.2f}, "
                       f"views {res.views}, after {res.loops_used} loop(s)")
+    elif res.status == "error":  # errors go to stderr, whatever printed the loops
+        err_console.print(f"[red]error[/red]: {escape(res.reason)}")
     else:
         console.print(f"[red]{res.status}[/red]: {escape(res.reason)}")
 
@@ -93,6 +96,10 @@ def find(
     from finder.api import Finder
     from finder.scene import load_scene
 
+    if not query.strip():
+        raise ConfigError("the query is empty", "say what to find, e.g. --query 'the towel in the bathroom'")
+    if trace is not None:
+        check_output_path(trace, "--trace file")  # before the run: a bad path must not lose its result
     overrides: dict = {"detector": detector, "max_loops": max_loops}
     cfg = build_config(preset_name, config_file, overrides)
     if model_path is not None:
@@ -103,10 +110,20 @@ def find(
         Path(trace).write_text(res.model_dump_json(indent=1))
     if as_json:
         typer.echo(res.model_dump_json(indent=1))
+        if res.status == "error":
+            err_console.print(f"[red]error[/red]: {escape(res.reason)}")
     else:
         print_result(res)
-    if res.status == "error":
-        raise typer.Exit(1)
+    raise typer.Exit(exit_code(res))
+
+
+def exit_code(res: FinderResult) -> int:
+    """0 found, 1 not found, 2 a request that does not fit the scene, 3 a stage error (see finder.cli)."""
+    if res.status == "found":
+        return 0
+    if res.status == "not_found":
+        return 1
+    return 2 if res.error_kind == "input" else 3
 
 
 def demo(

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from finder.config import FinderConfig
-from finder.errors import ConfigError, FinderError
+from finder.errors import ConfigError, FinderError, RequestError
 from finder.registry import lookup
 from finder.scene import Scene
 from finder.stages import (
@@ -303,8 +303,9 @@ class FinderLoop:
                 timings[k] = timings.get(k, 0.0) + v
         timings["total"] = time.perf_counter() - t_start
         if error is not None:
+            kind = "input" if isinstance(error, RequestError) else "stage"
             return FinderResult(status="error", query=request.query, reason=str(error), loops_used=len(trace),
-                                trace=trace, timings=timings, errors=[str(error)])
+                                trace=trace, timings=timings, errors=[str(error)], error_kind=kind)
         last = trace[-1]
         d = last.decision
         if d.action != "accept":
@@ -315,6 +316,7 @@ class FinderLoop:
         if cand is None:
             return FinderResult(status="error", query=request.query, loops_used=len(trace), trace=trace,
                                 timings=timings, reason=f"judge accepted unknown candidate {d.selected!r}",
+                                error_kind="stage",
                                 errors=[f"judge accepted unknown candidate {d.selected!r}"])
         views = (last.selection_plan.view_allocation.get(cand.key) if last.selection_plan else None) \
             or cand.representative_views

@@ -421,6 +421,8 @@ class FinderResult(StateModel):
     trace: list[LoopSnapshot] = Field(default_factory=list)
     timings: dict[str, float] = Field(default_factory=dict)
     errors: list[str] = Field(default_factory=list)
+    # for status "error": "input" when the request does not fit the scene, "stage" when a stage failed
+    error_kind: Literal["input", "stage"] | None = None
 
 
 ALL_MODELS: tuple[type[StateModel], ...] = (

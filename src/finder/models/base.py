@@ -33,6 +33,7 @@ import numpy as np
 
 from finder.errors import StageError
 from finder.models.cache import ResponseCache, cache_key
+from finder.models.schemas import grammar_safe
 
 ModelErrorReason = Literal["timeout", "unavailable", "rate_limited", "refused", "bad_request", "too_large",
                            "invalid_output", "server_error", "bad_response", "config"]
@@ -212,7 +213,10 @@ class ChatModel(ABC):
         """One JSON object answering ``messages`` under ``schema``, and what it cost.
 
         Raises ``ModelError`` (reason ``invalid_output`` carries the raw text for a repair).
+        The schema sent is ``grammar_safe``: bounds that grammar converters cannot nest are lowered
+        (the caller validates the answer against its own, full model).
         """
+        schema = grammar_safe(schema)
         key = None
         if self.cache is not None:
             key = cache_key({"backend": self.backend_name, "model": self.model,

@@ -22,6 +22,9 @@ from finder.models.base import ChatModel, Completion, ModelError
 from finder.registry import register
 
 _MODELS: dict[tuple, Any] = {}
+# llama.cpp's grammar parser stops at a nesting depth of 256 (and the process then crashes in
+# llama-cpp-python 0.3.x); stay well under it
+MAX_GRAMMAR_DEPTH = 160
 _LOCKS: dict[tuple, threading.Lock] = {}
 _GLOBAL = threading.Lock()
 
@@ -40,6 +43,44 @@ def smollm2_path() -> Path | None:
         if p.is_file():
             return p
     return None
+
+
+def gbnf_depth(grammar: str) -> int:
+    """Deepest parenthesis nesting of a GBNF grammar (string literals and [...] classes skipped)."""
+    best = 0
+    for line in grammar.splitlines():
+        d, i, close = 0, 0, None
+        while i < len(line):
+            c = line[i]
+            if close:
+                if c == "\\":
+                    i += 2
+                    continue
+                if c == close:
+                    close = None
+            elif c == '"':
+                close = '"'
+            elif c == "[":
+                close = "]"
+            elif c == "(":
+                d += 1
+                best = max(best, d)
+            elif c == ")":
+                d -= 1
+            i += 1
+    return best
+
+
+def grammar_depth(schema: dict) -> int | None:
+    """Nesting depth of the grammar llama-cpp-python builds for ``schema``; None if it cannot convert it."""
+    import json
+
+    try:
+        from llama_cpp.llama_grammar import json_schema_to_gbnf
+
+        return gbnf_depth(json_schema_to_gbnf(json.dumps(schema)))
+    except Exception:  # noqa: BLE001 - an unconvertible schema is sent as plain JSON mode
+        return None
 
 
 @register("model", "llama_cpp")
@@ -98,10 +139,20 @@ class LlamaCppChatModel(ChatModel):
         if n_prompt + self.max_tokens > self.n_ctx * 1.5:
             raise ModelError("too_large", f"prompt of ~{n_prompt} tokens does not fit n_ctx={self.n_ctx}",
                              "raise n_ctx or send fewer candidates")
+        fmt: dict[str, Any] = {"type": "json_object", "schema": schema}
+        depth = grammar_depth(schema)
+        if depth is None or depth > MAX_GRAMMAR_DEPTH:
+            # llama.cpp would refuse the grammar and then crash the process: generic JSON mode
+            # instead, with the schema in the prompt (the stage validates the answer)
+            from finder.models.openai_backend import schema_instruction
+
+            fmt = {"type": "json_object"}
+            wire = [*wire[:-1], {**wire[-1], "content": wire[-1]["content"] + schema_instruction(schema, name)}] \
+                if wire else wire
         with lock:
             try:
                 resp = llm.create_chat_completion(
-                    messages=wire, response_format={"type": "json_object", "schema": schema},
+                    messages=wire, response_format=fmt,
                     temperature=self.temperature, max_tokens=self.max_tokens,
                     seed=self.seed if self.seed is not None else None)
             except ValueError as e:  # llama.cpp: "Requested tokens exceed context window"

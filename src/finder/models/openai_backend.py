@@ -173,9 +173,10 @@ class OpenAIChatModel(ChatModel):
             except openai.APIStatusError as e:
                 code = e.status_code
                 detail = _detail(e)
-                if code != 429 and ("response_format" in detail or "json_schema" in detail):
-                    # a server that does not take this response_format (llama-cpp-python answers 500
-                    # for it, others 400/422): not worth retrying, the caller tries the next mode
+                if code != 429 and any(w in detail.lower() for w in ("response_format", "json_schema", "grammar")):
+                    # a server that does not take this response_format or cannot build its grammar
+                    # (llama-cpp-python answers 500 for it, others 400/422): not worth retrying, the
+                    # caller tries the next mode
                     raise ModelError("bad_request",
                                      f"{where} rejected the response_format ({code}): {detail}") from None
                 if code >= 500:

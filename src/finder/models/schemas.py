@@ -76,6 +76,41 @@ def _walk(schema: dict, drop: set[str], strict: bool) -> dict:
     return s
 
 
+# Grammar converters (llama.cpp's JSON-Schema-to-GBNF, in llama-cpp-python's server and in
+# process) turn ``maxLength: n`` / ``maxItems: n`` into n nested optional groups, and llama.cpp's
+# grammar parser refuses nesting deeper than 256 (its server then exits; in process it crashed).
+# Schemas sent to a model keep every bound at or under this; validation still clips to the real one.
+GRAMMAR_MAX_REPEAT = 100
+
+
+def grammar_safe(schema: dict, max_repeat: int = GRAMMAR_MAX_REPEAT) -> dict:
+    """A copy of ``schema`` whose ``maxLength``/``maxItems``/``minLength``/``minItems`` are at most
+    ``max_repeat`` (and the minimums never above the maximums)."""
+    s = copy.deepcopy(schema)
+
+    def walk(node: Any) -> None:
+        if isinstance(node, list):
+            for v in node:
+                walk(v)
+            return
+        if not isinstance(node, dict):
+            return
+        for lo, hi in (("minLength", "maxLength"), ("minItems", "maxItems")):
+            if isinstance(node.get(hi), int) and node[hi] > max_repeat:
+                node[hi] = max_repeat
+            if isinstance(node.get(lo), int):
+                node[lo] = min(node[lo], node.get(hi, max_repeat), max_repeat)
+        for k, v in node.items():
+            if k in ("properties", "$defs", "definitions") and isinstance(v, dict):
+                for sub in v.values():
+                    walk(sub)
+            elif isinstance(v, (dict, list)):
+                walk(v)
+
+    walk(s)
+    return s
+
+
 def strict_schema(schema: dict) -> dict:
     """A copy usable with ``json_schema`` + ``strict: true`` (OpenAI structured outputs).
 

@@ -26,7 +26,7 @@ from typing import Any, Callable, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from finder.errors import ConfigError, FinderError, StageError
+from finder.errors import ConfigError, FinderError, RequestError, StageError
 from finder.models.accounting import StageUsage, record_event, record_usage
 from finder.models.base import ChatModel, ModelError
 from finder.models.prompts import REPAIR_MESSAGE
@@ -115,8 +115,8 @@ class ModelStage:
         """``with_model()``; on failure ``with_fallback(rule_stage)`` and one recorded fallback line."""
         try:
             return with_model()
-        except ConfigError:
-            raise  # a wrong setting is the user's to fix, not something to paper over each loop
+        except (ConfigError, RequestError):
+            raise  # a wrong setting or request is the user's to fix, not something to paper over each loop
         except Exception as e:  # noqa: BLE001 - a model stage must never crash the episode
             if isinstance(e, ModelError):
                 why = e.message

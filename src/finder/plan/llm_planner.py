@@ -24,7 +24,7 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING, Any
 
-from finder.errors import StageError
+from finder.errors import RequestError, StageError
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
 from finder.models.responses import PlannerResponse, ScopePlanOut
 from finder.models.stage import CheckError, ModelStage, system_user
@@ -203,7 +203,7 @@ class LLMPlanner(ModelStage, Planner):
         if request.room:  # upstream hard constraints are preserved whatever the model said
             if rooms and not resolve_room(request.room, rooms):
                 # as the rule planner does: a hard constraint silently dropped would search the wrong place
-                raise StageError(f"room {request.room!r} is not in scene {scene.name!r}",
+                raise RequestError(f"room {request.room!r} is not in scene {scene.name!r}",
                                  f"rooms in this scene: {', '.join(sorted(n for n, _, _ in rooms))}")
             add(hard, "room", request.room, 1.0, "upstream room constraint")
         if request.floor is not None:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from finder.errors import StageError
+from finder.errors import RequestError, StageError
 from finder.plan import lexicon as L
 from finder.plan.parse import ParsedTarget, parse_query
 from finder.plan.rooms import resolve_room, room_at, scene_floors, scene_rooms
@@ -99,7 +99,7 @@ class RulePlanner(Planner):
             notes.append(f"primary refers to the mentioned entity {ent!r}")
             return ParsedTarget(name=L.canonical(ent) or L.singular_phrase(ent), known=bool(L.canonical(ent)),
                                 attributes=attrs), None
-        raise StageError(f"cannot find the object to look for in query {request.query!r}",
+        raise RequestError(f"cannot find the object to look for in query {request.query!r}",
                          "name the object (e.g. 'the blue mug on the desk'), or pass resolved_objects / "
                          "mentioned_entities for pronouns")
 
@@ -208,7 +208,7 @@ class RulePlanner(Planner):
                     continue
                 floor_set |= {max(fl_known)} if spec == "top" else {f for f in fl_known if f > min(fl_known)}
             elif fl_known and spec not in fl_known:
-                raise StageError(f"floor {spec} is not in scene {scene.name!r}",
+                raise RequestError(f"floor {spec} is not in scene {scene.name!r}",
                                  f"floors in this scene: {', '.join(map(str, sorted(fl_known)))}")
             elif not fl_known:
                 notes.append(f"floor {spec} requested but the scene has no floor information")
@@ -225,7 +225,7 @@ class RulePlanner(Planner):
             elif not rooms:
                 notes.append(f"room {w!r} requested but the scene has no room information: searching everywhere")
             elif self.unknown_room == "error":
-                raise StageError(f"room {w!r} is not in scene {scene.name!r}"
+                raise RequestError(f"room {w!r} is not in scene {scene.name!r}"
                                  + (f" on floor(s) {sorted(floor_set)}" if floor_set else ""),
                                  f"rooms in this scene: {', '.join(known)}")
             else:
