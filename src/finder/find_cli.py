@@ -27,17 +27,25 @@ def demo_scene_path() -> Path:
 def build_config(preset_name: str, config_file: Optional[Path], overrides: dict) -> FinderConfig:
     base = preset(preset_name).model_dump()
     if config_file is not None:
+        fix = "pass a JSON file holding an object of FinderConfig fields, e.g. {\"max_loops\": 2}"
         try:
-            base.update(json.loads(Path(config_file).read_text()))
+            loaded = json.loads(Path(config_file).read_text())
         except FileNotFoundError:
-            raise ConfigError(f"config file {config_file} not found") from None
+            raise ConfigError(f"config file {config_file} not found", fix) from None
+        except IsADirectoryError:
+            raise ConfigError(f"config file {config_file} is a folder", fix) from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise ConfigError(f"config file {config_file} cannot be read: {e}", fix) from None
         except json.JSONDecodeError as e:
-            raise ConfigError(f"config file {config_file} is not valid JSON: {e}") from None
+            raise ConfigError(f"config file {config_file} is not valid JSON: {e}", fix) from None
+        if not isinstance(loaded, dict):
+            raise ConfigError(f"config file {config_file} holds a JSON {type(loaded).__name__}, not an object", fix)
+        base.update(loaded)
     base.update({k: v for k, v in overrides.items() if v is not None})
     try:
         return FinderConfig.model_validate(base)
     except Exception as e:
-        raise ConfigError(f"invalid configuration: {e}") from None
+        raise ConfigError(f"invalid configuration: {e}", "see FinderConfig's fields in finder/config.py") from None
 
 
 def describe_loop(snap) -> list[str]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
+import signal
 import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -138,8 +139,29 @@ def _build_map(task: tuple) -> tuple[str, float]:
 
 
 # ---------------------------------------------------------------- driver
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the driver (a SIGINT to the process group reaches them too): the
+    driver stops the pool at once instead of waiting on workers that each raise mid-query."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _pool(workers: int):
-    return mp.get_context("spawn" if os.name == "nt" else "fork").Pool(workers) if workers > 1 else None
+    if workers <= 1:
+        return None
+    return mp.get_context("spawn" if os.name == "nt" else "fork").Pool(workers, initializer=_ignore_sigint)
+
+
+def _append_line(fh, line: str) -> None:
+    """One whole JSONL line, written and flushed with Ctrl-C held back (a resume never sees it torn)."""
+    block = hasattr(signal, "pthread_sigmask")
+    if block:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        fh.write(line + "\n")
+        fh.flush()
+    finally:
+        if block:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def _imap(pool, fn, tasks: list) -> Iterable:
@@ -159,6 +181,7 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
     (out / "run.json").write_text(json.dumps(meta, indent=1, sort_keys=True))
     results: dict[str, list[Outcome]] = {}
     pool = _pool(workers)
+    finished = False
     try:
         for spec in specs:
             map_paths = {}
@@ -184,16 +207,22 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
                         fh.write(b"\n")
             with open(log, "a") as fh:
                 for n, o in enumerate(_imap(pool, _run_query, todo), 1):
-                    fh.write(o.model_dump_json() + "\n")
-                    fh.flush()
+                    _append_line(fh, o.model_dump_json())
                     done[o.query_id] = o
                     if n % 25 == 0 or n == len(todo):
                         say(f"[{spec.name}] {n}/{len(todo)} queries, {time.perf_counter() - t0:.0f}s")
             wanted = {q.id for _, q in queries}
             results[spec.name] = sorted((o for o in done.values() if o.query_id in wanted), key=lambda o: o.query_id)
+        finished = True
+    except KeyboardInterrupt:
+        say("interrupted: every finished query is logged; rerun the same command to resume")
+        raise
     finally:
         if pool is not None:
-            pool.close()
+            if finished:
+                pool.close()
+            else:  # Ctrl-C or an error: stop the workers now, do not wait for their queries
+                pool.terminate()
             pool.join()
     return results
 

@@ -17,6 +17,7 @@ So this module never lets pip choose the build:
 
 ``python -m finder.models.llama_build ensure [--constraint FILE]`` (what ``make test`` runs)
 or ``... verify``. Exit 0: a verified build; 1: none could be had (the message says why).
+``FINDER_LLAMA_BUILD=skip`` leaves llama-cpp-python alone (machines without a compiler).
 """
 
 from __future__ import annotations
@@ -180,6 +181,9 @@ def install_wheel(python: str, wheel: Path, constraint: str | None) -> None:
 
 
 def ensure(python: str = sys.executable, constraint: str | None = None, say=print) -> int:
+    if os.environ.get("FINDER_LLAMA_BUILD") == "skip":
+        say("FINDER_LLAMA_BUILD=skip: llama-cpp-python left as it is (tests that need it skip without it)")
+        return 0
     flags = cmake_args()
     first = verify(python, flags=flags)
     if first.ok:
