@@ -11,7 +11,7 @@ from finder import geometry as g
 from finder.config import FinderConfig
 from finder.perceive.candidates import GeometricCandidateBuilder
 from finder.registry import create
-from finder.scene import load_scene
+from finder.scene import FrameReadError, load_scene
 from finder.scene.imageio import write_color, write_depth, write_instance
 from finder.scene.model import Frame, Intrinsics
 from finder.scene.native import write_scene_index
@@ -75,7 +75,10 @@ def detections_from_instances(scene, target="mug", score=0.9):
     """Annotation-style detections: one per visible instance per frame."""
     out = []
     for f in scene.frame_indices:
-        ids = scene.instance(f)
+        try:
+            ids = scene.instance(f)
+        except FrameReadError:  # a frame failing the deep check (e.g. no depth at all) is skipped
+            continue
         for inst in np.unique(ids[ids > 0]):
             m = ids == inst
             rows, cols = np.nonzero(m)
@@ -156,8 +159,13 @@ def test_bad_detections_are_skipped(tmp_path):
     cands = b.build(scene, [empty, small, broken, elsewhere, *good], CFG, 0)
     assert len(cands) == 1 and cands[0].n_views == 2  # frame 2 has no depth at all
     reasons = " ".join(r for _, _, r in b.skipped)
-    assert "min_mask_pixels" in reasons and "does not decode" in reasons and "no valid depth" in reasons
+    assert "min_mask_pixels" in reasons and "does not decode" in reasons
     assert "no depth" in reasons  # the unknown frame
+    blank = good[0].model_copy(update={"frame_index": 2})  # frame 2 fails the deep check when read
+    b.build(scene, [blank], CFG, 0)
+    assert "frame 2 skipped: empty depth" in b.skipped[0][2]
+    b.build(scene, [good[0]], CFG.model_copy(update={"depth_max": 0.01}), 0)
+    assert "no valid depth" in b.skipped[0][2]
     assert b.build(scene, [], CFG, 0) == []
 
 

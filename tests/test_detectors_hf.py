@@ -296,3 +296,16 @@ def test_cli_find_with_a_local_weights_folder(tiny, scene, capsys):
     assert res.status in ("found", "not_found") and res.trace[0].stages["detector"] == "sam3"
     assert rc == {"found": 0, "not_found": 1}[res.status], out  # the CLI's exit-code contract
     assert len(res.trace[0].routed_frames) >= 1
+
+
+def test_an_unreadable_frame_is_skipped_not_fatal(tiny, scene, tmp_path):
+    import shutil
+
+    root = tmp_path / "scene"
+    shutil.copytree(scene.root, root)
+    (root / "color" / "000001.png").write_bytes(b"\x89PNG\r\n\x1a\n truncated")
+    bad = load_scene(root)
+    det = create("detector", "sam3", model_path=str(tiny("sam3")), score_threshold=0.0)
+    dets = det.detect(bad, [0, 1, 2], QUERIES)
+    assert 1 in bad.unreadable and {d.frame_index for d in dets} <= {0, 2}
+    check_valid(dets, [0, 2])

@@ -78,7 +78,7 @@ def test_annotation_detector_without_masks_names_working_detectors(demo, tmp_pat
             rec.pop("instance", None)
             rec["color"], rec["depth"] = str(root / rec["color"]), str(root / rec["depth"])
             dst.write(json.dumps(rec) + "\n")
-    res = Finder(FinderConfig()).find(load_scene(tmp_path), "the toilet")
+    res = Finder(FinderConfig()).find(load_scene(tmp_path, allow_outside_paths=True), "the toilet")
     assert res.status == "error" and "instance masks" in res.reason
     assert "sam3" in res.reason and "owlv2" in res.reason
 

@@ -198,9 +198,12 @@ def test_user_stage_plugs_in_through_an_entry_point(tmp_path, monkeypatch):
     assert "stopper" in registry.available("judge")
 
 
-def test_every_preset_builds_its_stages():
+def test_every_preset_builds_its_stages(monkeypatch):
     from finder.config import PRESETS
 
+    # model presets send nothing until a server is named (a local, unused address here)
+    monkeypatch.setenv("FINDER_LLM_BASE_URL", "http://127.0.0.1:9/v1")
+    monkeypatch.setenv("FINDER_VLM_BASE_URL", "http://127.0.0.1:9/v1")
     for name in PRESETS:
         f = Finder(name)
         assert f.config == preset(name)
@@ -223,3 +226,17 @@ def test_retargeted_phrases_are_tried_on_frames_already_covered():
     _finder(FinderConfig(max_loops=2), planner=RetargetPlanner(), detector=det, router=same_frames).find(
         _scene(), "mug")
     assert det.calls == [[0, 1, 2], [0, 1, 2]]  # new phrases, same frames: detected again
+
+
+def test_the_loop_stops_when_nothing_new_is_left_to_look_at():
+    """An absent object in a small hard scope: the judge keeps asking for more, but once every
+    routable frame has been explored with every phrase tried, the loop stops before max_loops."""
+    from finder.find_cli import demo_scene_path
+    from finder.scene import load_scene
+
+    scene = load_scene(demo_scene_path())
+    res = Finder(preset("adaptive", max_loops=20)).find(scene, "the piano in the bathroom")
+    assert res.status == "not_found" and res.loops_used < 20
+    assert res.reason.startswith("every routable frame is explored")
+    bathroom = set(Finder("adaptive").stages.router.routable(res.trace[0].plan, scene))
+    assert bathroom <= {f for s in res.trace for f in s.routed_frames}

@@ -174,7 +174,7 @@ def test_errors_are_model_errors_with_a_reason():
 
 def test_missing_key_for_the_official_api_is_a_clear_error(monkeypatch):
     monkeypatch.delenv("FINDER_TEST_KEY", raising=False)
-    b = create("model", "openai", model="gpt-4o-mini", api_key_env="FINDER_TEST_KEY")
+    b = create("model", "openai", model="gpt-4o-mini", api_key_env="FINDER_TEST_KEY", provider="openai")
     with pytest.raises(ModelError, match="FINDER_TEST_KEY is not set"):
         b.complete_json(MSG, SCHEMA, "A")
     with pytest.raises(ConfigError, match="response_format"):
@@ -286,7 +286,7 @@ def test_unreachable_server_fails_fast_for_every_stage_after_the_first_failure()
     slow = _time.perf_counter() - t0
     other = backend(url, max_retries=2, backoff=0.2)  # e.g. the judge, after the planner failed
     t0 = _time.perf_counter()
-    with pytest.raises(ModelError, match="unreachable .* ago") as e:
+    with pytest.raises(ModelError, match="skipping .* failed 0 s ago: unavailable") as e:
         other.complete_json(MSG, SCHEMA, "A")
     assert e.value.reason == "unavailable" and _time.perf_counter() - t0 < slow / 2
     with pytest.raises(ModelError, match="Connection refused"):  # cooldown 0: tries again

@@ -149,7 +149,9 @@ def test_llm_planner_through_llama_server_and_cache_replay(smol_url, tmp_path):
         replay = again.plan(req, st, scene, CFG)
     assert replay == plan and outcome(again, replay.planner) == how
     r = second.stage("planner")
-    assert r.cache_hits == r.calls == u.calls and r.prompt_tokens == 0
+    # only validated answers are cached: a model answer replays, a fallback asks the server again
+    assert r.calls == u.calls and r.cache_hits == (1 if how == "model" else 0)
+    assert (r.prompt_tokens == 0) == (r.cache_hits == r.calls)
 
 
 def test_vlm_selector_request_through_llama_server(smol_url, tmp_path):

@@ -3,16 +3,18 @@
 The endpoint is a scripted OpenAI-compatible server that answers each stage from the
 payload it receives (verify what was shortlisted, accept what the verifier picked) and
 answers the planner with garbage, so one episode exercises the model path of three
-stages with real boxed frames as images, and the recorded rule fallback of the fourth.
+stages with real boxed frames as images, and the recorded rule fallback of the fourth
+(one line per loop in ``finder find``'s output).
 """
 
 import json
 
 import pytest
+from rich.markup import escape
 
 from finder.api import Finder
 from finder.config import FinderConfig
-from finder.find_cli import demo_scene_path
+from finder.find_cli import demo_scene_path, describe_loop
 from finder.models.accounting import track
 from finder.models.images import decode_data_url
 from finder.models.prompts import CANDIDATE_VERIFICATION_PROMPT, LOOP_JUDGMENT_PROMPT, SELECTION_PLANNING_PROMPT
@@ -74,6 +76,10 @@ def test_model_stages_run_the_demo_loop_with_recorded_fallbacks():
     assert len(events) == res.loops_used and all(e.startswith("planner llm -> rule") for e in events)
     assert all(len(s.fallbacks) == 1 for s in res.trace)
     assert all(s.drain_events() == [] for s in stages.values())
+    # `finder find` shows each fallback on a line of its own
+    for snap in res.trace:
+        shown = [line for line in describe_loop(snap) if "fallback" in line]
+        assert shown == [f"  [yellow]fallback[/yellow]: {escape(snap.fallbacks[0])}"]
     # the selector really sent full frames with boxes, one per manifest entry
     vreq = next(b for b in f.requests if b["messages"][0]["content"].startswith(CANDIDATE_VERIFICATION_PROMPT))
     parts = vreq["messages"][1]["content"]

@@ -3,6 +3,7 @@
 - ``FakeOpenAI``: a real HTTP server on 127.0.0.1 (a thread) that speaks just enough of
   the OpenAI chat-completions protocol; each request consumes one scripted behaviour
   (a JSON answer, garbage, an HTTP error, a hang), and every request body is recorded;
+- ``SilentServer``: a port that accepts connections and never answers;
 - ``tiny_scene``: a scene of real PNG frames looking at a known box;
 - small evidence objects (plan, cards, context) for the selector and judge.
 """
@@ -22,6 +23,7 @@ from PIL import Image
 
 from finder import state as S
 from finder.geometry import camera_pose_look_at
+from finder.models.openai_backend import _DOWN
 from finder.scene.model import Frame, Intrinsics, Room, Scene
 
 BOX_MIN, BOX_MAX = (-0.2, -0.2, 0.6), (0.2, 0.2, 1.0)  # the object every tiny_scene frame looks at
@@ -38,7 +40,9 @@ class FakeOpenAI:
     """Scripted OpenAI-compatible endpoint. Behaviours (one per request, the last repeats):
 
     ``{"json": obj}`` | ``{"text": str}`` | ``{"status": code, "body": obj, "headers": {...}}``
-    | ``{"raw": bytes}`` (200, not JSON) | ``{"hang": seconds}`` | a callable(body) -> behaviour.
+    | ``{"raw": bytes, "ctype": "text/html"}`` (a 200 with that body, not a chat completion)
+    | ``{"hang": seconds}`` | a callable(body) -> behaviour.
+    A new server forgets that an earlier one at its address was marked down (``_DOWN``).
     """
 
     def __init__(self, script: list[Any]):
@@ -60,7 +64,7 @@ class FakeOpenAI:
                     time.sleep(b["hang"])
                     b = {"json": {}}
                 if "raw" in b:
-                    return self._send(200, b["raw"], "text/html")
+                    return self._send(200, b["raw"], b.get("ctype", "text/html"))
                 if "status" in b:
                     return self._send(b["status"], json.dumps(b.get("body", {"error": {"message": "boom"}})).encode(),
                                       headers=b.get("headers", {}))
@@ -83,6 +87,7 @@ class FakeOpenAI:
         self.server.daemon_threads = True
         self.thread = threading.Thread(target=self.server.serve_forever, args=(0.02,), daemon=True)
         self.thread.start()
+        _DOWN.pop(self.url, None)
 
     @property
     def url(self) -> str:
@@ -97,6 +102,23 @@ class FakeOpenAI:
 
     def __exit__(self, *a):
         self.close()
+
+
+class SilentServer:
+    """A port that accepts connections (the kernel's backlog) and never answers: a stuck server."""
+
+    def __init__(self):
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(16)
+        self.url = f"http://127.0.0.1:{self.sock.getsockname()[1]}/v1"
+        _DOWN.pop(self.url, None)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        self.sock.close()
 
 
 def closed_port() -> int:

@@ -104,12 +104,19 @@ def test_scannet_missing_intrinsics_message(tmp_path):
         load_scene(root)
 
 
-def test_scannet_corrupt_first_header_falls_back_with_warning(tmp_path):
+def test_scannet_corrupt_first_header_uses_the_next_one(tmp_path):
     root = write_scannet(tmp_path / "s", n=2)
     (root / "color" / "0.jpg").write_bytes(b"not a jpeg")
-    s = load_scene(root)
+    s = load_scene(root)  # the size comes from 1.jpg; frame 0 fails the deep check when read
+    assert (s.color_intrinsics.width, s.color_intrinsics.height) == (16, 12)
+    assert s.unreadable[0].reason == "unreadable color file"
+    for i in range(2):
+        (root / "color" / f"{i}.jpg").write_bytes(b"not a jpeg")
+    with pytest.raises(SceneError, match="no usable frames"):  # no header reads: 1296x968 assumed
+        load_scene(root)
+    s = load_scene(root, validate=False)
     assert (s.color_intrinsics.width, s.color_intrinsics.height) == (1296, 968)
-    assert any("0.jpg" in w and "1296x968" in w for w in s.warnings)
+    assert any("1.jpg" not in w and "0.jpg" in w and "1296x968" in w for w in s.warnings)
 
 
 def write_posed_images(scene: Path, n: int = 3) -> Path:

@@ -18,27 +18,28 @@ SupportExecution = Literal["adaptive", "global", "local", "none"]
 class FinderConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    # budgets (paper defaults)
-    max_loops: int = Field(3, ge=1)
-    frame_cap: int = Field(200, ge=1)
-    frame_stride: int = Field(10, ge=1)
-    primary_phrases: int = Field(2, ge=1)
-    support_phrases: int = Field(2, ge=1)
+    # budgets (paper defaults). Every budget has an upper bound, so no setting runs without end:
+    # at most 20 loops, 10,000 frames per loop, 8 phrases per target, 32 shortlisted candidates.
+    max_loops: int = Field(3, ge=1, le=20)
+    frame_cap: int = Field(200, ge=1, le=10_000)
+    frame_stride: int = Field(10, ge=1, le=100_000)
+    primary_phrases: int = Field(2, ge=1, le=8)
+    support_phrases: int = Field(2, ge=1, le=8)
     support_execution: SupportExecution = "adaptive"
     feedback: bool = True  # False: "No Feedback" - clear notes and hints between loops
     global_reserve_fraction: float = Field(0.3, ge=0.0, le=1.0)
-    local_support_radius: float = Field(2.0, gt=0)  # metres around primary candidates
+    local_support_radius: float = Field(2.0, gt=0, le=50.0)  # metres around primary candidates
     # selection
-    shortlist_size: int = Field(4, ge=1)
-    views_per_candidate: int = Field(3, ge=1)
+    shortlist_size: int = Field(4, ge=1, le=32)
+    views_per_candidate: int = Field(3, ge=1, le=24)
     # candidate formation (defaults in the range of ConceptGraphs / HOV-SG / DualMap)
-    voxel_size: float = Field(0.025, gt=0)
-    cluster_eps: float = Field(0.08, gt=0)
-    cluster_min_points: int = Field(10, ge=1)
-    min_mask_pixels: int = Field(25, ge=1)
-    merge_distance: float = Field(0.3, gt=0)
+    voxel_size: float = Field(0.025, gt=0, le=1.0)
+    cluster_eps: float = Field(0.08, gt=0, le=2.0)
+    cluster_min_points: int = Field(10, ge=1, le=100_000)
+    min_mask_pixels: int = Field(25, ge=1, le=1_000_000)
+    merge_distance: float = Field(0.3, gt=0, le=10.0)
     merge_overlap: float = Field(0.2, ge=0, le=1)
-    depth_max: float = Field(8.0, gt=0)
+    depth_max: float = Field(8.0, gt=0, le=100.0)
     # stage choices (registry names) and their options
     planner: str = "rule"
     router: str = "scope"
@@ -70,7 +71,9 @@ class FinderConfig(BaseModel):
 # Model stages read their server from the environment, so presets name no machine and no key:
 # FINDER_LLM_BASE_URL / FINDER_LLM_MODEL for the planner, selection planner and judge,
 # FINDER_VLM_BASE_URL / FINDER_VLM_MODEL for the visual verifier, OPENAI_API_KEY (or a dummy
-# key for local servers). A stage whose model fails falls back to its rule stage and the
+# key for local servers). With a BASE_URL variable unset the stage refuses to start (a
+# ConfigError) instead of sending anything to api.openai.com: add "provider": "openai" to
+# model_options for that. A stage whose model fails falls back to its rule stage and the
 # trace says so.
 LLM = {"model": "openai", "model_options": {"base_url_env": "FINDER_LLM_BASE_URL", "model_env": "FINDER_LLM_MODEL",
                                             "cache_dir": "auto"}}

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Optional
 
 import typer
+from pydantic import ValidationError
 from rich.console import Console
 from rich.markup import escape
 
@@ -44,8 +45,10 @@ def build_config(preset_name: str, config_file: Optional[Path], overrides: dict)
     base.update({k: v for k, v in overrides.items() if v is not None})
     try:
         return FinderConfig.model_validate(base)
-    except Exception as e:
-        raise ConfigError(f"invalid configuration: {e}", "see FinderConfig's fields in finder/config.py") from None
+    except ValidationError as e:
+        what = "; ".join(f"{'.'.join(map(str, x['loc'])) or 'config'}: {x['msg']} (got {x.get('input')!r:.60})"
+                         for x in e.errors())
+        raise ConfigError(f"invalid configuration: {what}", "see FinderConfig's fields in finder/config.py") from None
 
 
 def describe_loop(snap) -> list[str]:
@@ -70,6 +73,8 @@ def describe_loop(snap) -> list[str]:
     d = snap.decision
     colour = {"accept": "green", "continue": "yellow", "abort": "red"}[d.action]
     lines.append(f"  judge: [{colour}]{d.action}[/{colour}] - {e(d.reason)}")
+    lines += [f"  [yellow]fallback[/yellow]: {e(f)}" for f in snap.fallbacks]  # a model stage gave way
+    lines += [f"  [yellow]warning[/yellow]: {e(w)}" for w in snap.warnings]  # e.g. an unreadable frame skipped
     return lines
 
 
@@ -99,6 +104,8 @@ def find(
     max_loops: Optional[int] = typer.Option(None, help="Override the loop budget."),
     as_json: bool = typer.Option(False, "--json", help="Print the full FinderResult as JSON."),
     trace: Optional[Path] = typer.Option(None, help="Write the full FinderResult (with trace) to this file."),
+    allow_outside_paths: bool = typer.Option(False, "--allow-outside-paths",
+                                             help="Accept frame files that resolve outside the scene folder."),
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
     from finder.api import Finder
@@ -112,7 +119,7 @@ def find(
     cfg = build_config(preset_name, config_file, overrides)
     if model_path is not None:
         cfg = cfg.with_(detector_options={**cfg.detector_options, "model_path": str(model_path)})
-    sc = load_scene(scene)
+    sc = load_scene(scene, allow_outside_paths=allow_outside_paths)
     res = Finder(cfg).find(sc, FinderRequest(query=query, room=room, floor=floor))
     if trace is not None:
         Path(trace).write_text(res.model_dump_json(indent=1))

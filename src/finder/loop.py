@@ -92,6 +92,8 @@ class _Episode:
     detections: dict[str, list[Detection]] = field(default_factory=dict)  # target -> all detections so far
     detected_frames: dict[tuple[str, str], set[int]] = field(default_factory=dict)  # (target, phrase)
     timers: dict[str, float] = field(default_factory=dict)
+    warned: set[str] = field(default_factory=set)  # warnings already in an earlier loop's snapshot
+    new_pairs: int = 0  # (phrase, frame) pairs detected for the first time in the current loop
 
     def add(self, dets: list[Detection], queried: dict[tuple[str, str], tuple[int, ...]]) -> None:
         for (target, phrase), frames in queried.items():
@@ -121,6 +123,7 @@ class FinderLoop:
             for p in t.phrases:
                 done = ep.detected_frames.get((t.name, p), set())
                 new = tuple(f for f in frames if f not in done)
+                ep.new_pairs += len(new)
                 if new:
                     groups.setdefault(new, []).append(PhraseQuery(t.name, t.role, p))
         if not groups:
@@ -171,6 +174,8 @@ class FinderLoop:
         cfg, st = self.config, self.stages
         timings: dict[str, float] = {}
         li = state.loop_index
+        known_unreadable = set(scene.unreadable)
+        ep.new_pairs = 0
 
         t0 = time.perf_counter()
         plan = st.planner.plan(request, state, scene, cfg)
@@ -228,8 +233,11 @@ class FinderLoop:
         if decision.action == "continue" and li >= cfg.max_loops - 1:
             # the judge must never continue past the budget; enforce it here too
             decision = self._budget_decision(decision, selection.selected)
+        elif decision.action == "continue" and self._nothing_left(ep, plan, scene, state, routed, decision):
+            decision = self._budget_decision(decision, selection.selected, "every routable frame is explored")
 
         fallbacks = self._drain_events()
+        looked_at = {*routed, *(f for frames in support_frames.values() for f in frames)}
         counts: dict[str, int] = {}
         for tgt, dets in ep.detections.items():
             counts[tgt] = len(dets)
@@ -238,7 +246,17 @@ class FinderLoop:
             detection_counts=counts, candidates=[*primaries, *(c for cs in support_cands.values() for c in cs)],
             context=context, selection_plan=sel_plan, selection=selection, decision=decision,
             timings=timings, fallbacks=fallbacks, stages=st.names(),
+            warnings=self._skip_warnings(ep, scene, known_unreadable, looked_at),
         )
+
+    @staticmethod
+    def _skip_warnings(ep: _Episode, scene: Scene, known_unreadable: set[int], looked_at: set[int]) -> list[str]:
+        """Frames skipped as unreadable that this loop met: frames it looked at that the scene knew
+        were bad, and frames that failed while it ran; each reported once per episode."""
+        new = [s.warning for f, s in scene.unreadable.items()
+               if (f in looked_at or f not in known_unreadable) and s.warning not in ep.warned]
+        ep.warned.update(new)
+        return new
 
     def _drain_events(self) -> list[str]:
         """Model-backed stages report fallbacks to their rule stage; the trace records them."""
@@ -249,9 +267,22 @@ class FinderLoop:
                 out.extend(drain())
         return out
 
+    def _nothing_left(self, ep: _Episode, plan: SearchPlan, scene: Scene, state: LoopState, routed: list[int],
+                      decision: JudgeDecision) -> bool:
+        """Another loop could only look again at what was already looked at: every frame the router
+        may pick for this plan is explored, and either the judge asks for no new phrases or this
+        loop's phrases were not new either (new phrases on the same frames can still find what the
+        old ones missed, so one retargeting loop is allowed, not an endless series)."""
+        if not set(self.stages.router.routable(plan, scene)) <= {*state.explored_frames, *routed}:
+            return False
+        hints = decision.hints
+        retarget = hints is not None and hints.preference in ("phrase", "both") and not hints.phrase_policy.locked
+        return not retarget or ep.new_pairs == 0
+
     @staticmethod
-    def _budget_decision(decision: JudgeDecision, selected: str | None) -> JudgeDecision:
-        reason = f"loop budget exhausted ({decision.reason})"
+    def _budget_decision(decision: JudgeDecision, selected: str | None,
+                         why: str = "loop budget exhausted") -> JudgeDecision:
+        reason = f"{why} ({decision.reason})"
         if selected:
             return JudgeDecision(action="accept", reason=reason, selected=selected,
                                  confidence=min(decision.confidence, 0.5), judge=decision.judge)
@@ -302,21 +333,23 @@ class FinderLoop:
             for k, v in s.timings.items():
                 timings[k] = timings.get(k, 0.0) + v
         timings["total"] = time.perf_counter() - t_start
+        warnings = [w for s in trace for w in s.warnings]
         if error is not None:
             kind = "input" if isinstance(error, RequestError) else "stage"
             return FinderResult(status="error", query=request.query, reason=str(error), loops_used=len(trace),
-                                trace=trace, timings=timings, errors=[str(error)], error_kind=kind)
+                                trace=trace, timings=timings, errors=[str(error)], error_kind=kind,
+                                warnings=warnings)
         last = trace[-1]
         d = last.decision
         if d.action != "accept":
             return FinderResult(status="not_found", query=request.query, reason=d.reason, loops_used=len(trace),
-                                trace=trace, timings=timings)
+                                trace=trace, timings=timings, warnings=warnings)
         cand = next((c for c in last.candidates if c.key == d.selected), None) or state.seen_candidates.get(d.selected)
         card = next((c for c in last.context.cards if c.candidate_key == d.selected), None) if last.context else None
         if cand is None:
             return FinderResult(status="error", query=request.query, loops_used=len(trace), trace=trace,
                                 timings=timings, reason=f"judge accepted unknown candidate {d.selected!r}",
-                                error_kind="stage",
+                                error_kind="stage", warnings=warnings,
                                 errors=[f"judge accepted unknown candidate {d.selected!r}"])
         views = (last.selection_plan.view_allocation.get(cand.key) if last.selection_plan else None) \
             or cand.representative_views
@@ -324,4 +357,5 @@ class FinderLoop:
             status="found", query=request.query, reason=d.reason, centroid=cand.centroid, bbox_min=cand.bbox_min,
             bbox_max=cand.bbox_max, label=cand.label, candidate_key=cand.key, confidence=d.confidence,
             loops_used=len(trace), views=list(views), evidence=card, trace=trace, timings=timings,
+            warnings=warnings,
         )

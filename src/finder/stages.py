@@ -74,6 +74,11 @@ class FrameRouter(ABC):
     def route(self, plan: SearchPlan, scene: "Scene", state: LoopState, config: "FinderConfig") -> list[int]:
         """Frame indices (at most ``config.frame_cap``), in a deterministic order."""
 
+    def routable(self, plan: SearchPlan, scene: "Scene") -> list[int]:
+        """Every frame ``route`` may ever pick for ``plan`` (its inventory): once all of them are
+        explored, another loop cannot see anything new and the loop stops. Default: all frames."""
+        return list(scene.frame_indices)
+
 
 class Detector(ABC):
     """Phrase-conditioned instance segmentation on a set of frames."""

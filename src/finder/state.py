@@ -390,6 +390,7 @@ class LoopSnapshot(StateModel):
     timings: dict[str, float] = Field(default_factory=dict)
     fallbacks: list[str] = Field(default_factory=list)
     stages: dict[str, str] = Field(default_factory=dict)
+    warnings: list[str] = Field(default_factory=list)  # e.g. "frame 12 skipped: unreadable color file (...)"
 
 
 class LoopState(StateModel):
@@ -421,6 +422,7 @@ class FinderResult(StateModel):
     trace: list[LoopSnapshot] = Field(default_factory=list)
     timings: dict[str, float] = Field(default_factory=dict)
     errors: list[str] = Field(default_factory=list)
+    warnings: list[str] = Field(default_factory=list)  # every loop's warnings, in order
     # for status "error": "input" when the request does not fit the scene, "stage" when a stage failed
     error_kind: Literal["input", "stage"] | None = None
 

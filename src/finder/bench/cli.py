@@ -22,8 +22,11 @@ def _perception(miss_rate: float, fp_rate: float, score_noise: float) -> dict:
                               ("score_noise", score_noise)) if v}
 
 
+RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
+
+
 def _run(suite_name: str, methods: list[str], out: Optional[Path], workers: int, limit: Optional[int],
-         perception: dict, title: str, tag: str) -> Path:
+         perception: dict, title: str, tag: str, retry_errors: bool) -> Path:
     from finder.bench.report import write_reports
     from finder.bench.runner import map_build_times, run_retrieval
     from finder.world.suites import load_suite
@@ -32,7 +35,7 @@ def _run(suite_name: str, methods: list[str], out: Optional[Path], workers: int,
     out = out or Path("runs") / tag / suite.name
     t0 = time.perf_counter()
     results = run_retrieval(suite, methods, out, workers=workers, perception=perception, limit=limit,
-                            progress=lambda s: console.print(escape(s)))
+                            retry_errors=retry_errors, progress=lambda s: console.print(escape(s)))
     wall = time.perf_counter() - t0
     maps = map_build_times(out)
     extra = ""
@@ -52,24 +55,28 @@ def retrieval(
     method: list[str] = typer.Option(["static-map", "single-shot", "adaptive"], "--method", "--preset",
                                      help="Methods: presets, static-map, with optional +key=value detector options."),
     workers: int = typer.Option(1, help="Worker processes (results do not depend on it)."),
-    out: Optional[Path] = typer.Option(None, help="Output folder (default runs/retrieval/<suite>); reruns resume."),
-    limit: Optional[int] = typer.Option(None, help="At most N queries per scene."),
+    out: Optional[Path] = typer.Option(None, help="Output folder (default runs/retrieval/<suite>); reruns with "
+                                       "the same settings resume, others are refused."),
+    limit: Optional[int] = typer.Option(None, help="At most N queries per scene (N >= 1; default all)."),
     miss_rate: float = typer.Option(0.0, help="Perception noise for every method: missed detections."),
     fp_rate: float = typer.Option(0.0, help="Perception noise: false positives from confusable categories."),
     score_noise: float = typer.Option(0.0, help="Perception noise: std of detection-score noise."),
+    retry_errors: bool = RETRY_ERRORS,
 ) -> None:
     """Run every query of a suite with each method; report Table 2/8/9-style tables."""
     _run(suite, method, out, workers, limit, _perception(miss_rate, fp_rate, score_noise),
-         "Object Retrieval", "retrieval")
+         "Object Retrieval", "retrieval", retry_errors)
 
 
 @app.command("ablations")
 def ablations(
     suite: str = typer.Option("household-v1"), workers: int = typer.Option(1), out: Optional[Path] = None,
     limit: Optional[int] = typer.Option(None), miss_rate: float = 0.0, fp_rate: float = 0.0,
+    retry_errors: bool = RETRY_ERRORS,
 ) -> None:
     """The paper's ablation variants (Table 4 layout)."""
-    _run(suite, ABLATIONS, out, workers, limit, _perception(miss_rate, fp_rate, 0.0), "Ablations", "ablations")
+    _run(suite, ABLATIONS, out, workers, limit, _perception(miss_rate, fp_rate, 0.0), "Ablations", "ablations",
+         retry_errors)
 
 
 @app.command("noise")
@@ -78,10 +85,11 @@ def noise(
     limit: Optional[int] = typer.Option(None),
     levels: str = typer.Option("0,0.2,0.4", help="Comma-separated miss rates; false positives at half of each."),
     method: list[str] = typer.Option(["static-map", "single-shot", "adaptive"], "--method"),
+    retry_errors: bool = RETRY_ERRORS,
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     methods = []
     for lv in [float(x) for x in levels.split(",")]:
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
-    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise")
+    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise", retry_errors)

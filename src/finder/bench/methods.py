@@ -7,7 +7,8 @@
     static-map+miss_rate=0.3,false_positive_rate=0.1
 
 Every method under one benchmark runs with identical perception: the same detector and
-options, unless a method string overrides them.
+options, unless a method string overrides them. :meth:`MethodSpec.check` builds a method's
+stages once, so a bad name or option is refused before a benchmark runs any query.
 """
 
 from __future__ import annotations
@@ -35,6 +36,20 @@ class MethodSpec:
         base = "adaptive" if self.kind != "finder" else self.base
         cfg = preset(base, **overrides)
         return cfg.with_(detector_options={**cfg.detector_options, **opts})
+
+    def check(self, perception: dict[str, Any] | None = None) -> FinderConfig:
+        """The config of :meth:`config`, its stages built once: a ConfigError names a bad option."""
+        from finder.loop import Stages
+
+        cfg = self.config(perception)
+        noise = cfg.detector_options.get("score_noise", 0.0)  # the annotation detector checks its rates only
+        if not isinstance(noise, (int, float)) or noise < 0:
+            raise ConfigError(f"method {self.name!r}: score_noise must be a number >= 0, got {noise!r}")
+        try:
+            Stages.from_config(cfg)
+        except ConfigError as e:
+            raise ConfigError(f"method {self.name!r}: {e.message}", e.fix) from e
+        return cfg
 
 
 def _value(text: str) -> Any:

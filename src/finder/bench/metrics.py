@@ -59,6 +59,7 @@ class Summary(BaseModel):
     s: dict[str, float]  # "S@0.5" -> percent
     loc_err: float | None  # metres, over S@1 successes; None when there are none
     mean_time_s: float
+    errors: int = 0  # outcomes with status "error" (counted in n as failures)
 
 
 def summarize(outcomes: Sequence[Outcome], radii: Sequence[float] = RADII) -> Summary:
@@ -68,6 +69,7 @@ def summarize(outcomes: Sequence[Outcome], radii: Sequence[float] = RADII) -> Su
     return Summary(
         n=n, s=s, loc_err=(float(np.mean(hits)) if hits else None),
         mean_time_s=(float(np.mean([o.time_s for o in outcomes])) if n else math.nan),
+        errors=sum(o.status == "error" for o in outcomes),
     )
 
 

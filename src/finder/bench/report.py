@@ -3,6 +3,9 @@
 - ``main_table``: methods x (hard / simple / overall) x (S@0.5, S@1, LocErr) - Tables 2 and 4;
 - ``scene_table``: per scene and split, query-weighted - Table 9;
 - ``type_table``: object-type groups with S@0.5, S@1, S@3 and mean T_q - Table 8.
+
+The main and type tables also count the queries that ended in an error ("Errors"): they
+score as failures, so a non-zero count means the numbers beside it are not the method's.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ def _f(x: float | None, digits: int = 2) -> str:
 
 
 def main_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
-    header = ["Method"] + [f"{m} {s}" for m in ("S@0.5", "S@1", "LocErr") for s in SPLITS]
+    header = ["Method"] + [f"{m} {s}" for m in ("S@0.5", "S@1", "LocErr") for s in SPLITS] + ["Errors"]
     rows = [header]
     for method, outs in results.items():
         t = split_table(outs)
@@ -32,6 +35,7 @@ def main_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
         row += [_f(t[s].s["S@0.5"]) for s in SPLITS]
         row += [_f(t[s].s["S@1"]) for s in SPLITS]
         row += [_f(t[s].loc_err, 3) for s in SPLITS]
+        row.append(str(t["overall"].errors))
         rows.append(row)
     return rows
 
@@ -54,14 +58,15 @@ def scene_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
 
 
 def type_rows(outcomes: Sequence[Outcome]) -> list[list[str]]:
-    rows = [["Type", "Queries", "S@0.5", "S@1", "S@3", "T_q (s)"]]
+    rows = [["Type", "Queries", "S@0.5", "S@1", "S@3", "T_q (s)", "Errors"]]
     by = group(outcomes, "object_type")
     for t in [*TYPES, *sorted(k[0] for k in by if k[0] not in TYPES)]:
         outs = by.get((t,), [])
         if not outs:
             continue
         s = summarize(outs)
-        rows.append([t, str(s.n), _f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.s["S@3"]), _f(s.mean_time_s, 3)])
+        rows.append([t, str(s.n), _f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.s["S@3"]), _f(s.mean_time_s, 3),
+                     str(s.errors)])
     return rows
 
 

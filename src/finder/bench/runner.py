@@ -1,15 +1,16 @@
 """Object Retrieval benchmark runner: every query of a suite, every method, resumable.
 
 Each method writes ``<out>/<method>.jsonl``, one Outcome per line, appended and flushed
-as each query finishes; a rerun skips the queries already logged, so an interrupted run
-loses at most the queries in flight. Static maps are built once per scene and cached in
-``<out>/maps/``. Results do not depend on the worker count: every episode is seeded by
-the config alone and outcomes are sorted by query id before reporting.
+as each query finishes; a rerun skips the queries already logged (and, unless told not to,
+runs the ones that ended in an error again), so an interrupted run loses at most the queries
+in flight. A rerun with other settings is refused (finder.bench.runs). Every method string
+is checked, its stages built, before any query runs. Static maps are built once per scene
+and cached in ``<out>/maps/``. Results do not depend on the worker count: every episode is
+seeded by the config alone and outcomes are sorted by query id before reporting.
 """
 
 from __future__ import annotations
 
-import json
 import multiprocessing as mp
 import os
 import signal
@@ -19,7 +20,8 @@ from typing import Any, Callable, Iterable
 
 from finder.bench.metrics import Outcome, nearest_valid_distance
 from finder.bench.methods import MethodSpec, parse_method
-from finder.errors import FinderError
+from finder.bench.runs import claim, method_identity, suite_identity
+from finder.errors import ConfigError, FinderError
 from finder.state import FinderRequest
 
 Progress = Callable[[str], None]
@@ -63,8 +65,10 @@ def score(scene, q, method: str, status: str, label: str | None, centroid, time_
 
 
 def subset(queries: list, limit: int | None) -> list:
-    """At most ``limit`` queries, split evenly between simple and hard (deterministic)."""
-    if not limit or limit >= len(queries):
+    """At most ``limit`` queries (None: all), split evenly between simple and hard (deterministic)."""
+    if limit is not None and limit < 1:
+        raise ConfigError(f"limit must be at least 1, got {limit}", "leave it out to run every query")
+    if limit is None or limit >= len(queries):
         return list(queries)
     by = {sp: [q for q in queries if q.split == sp] for sp in ("simple", "hard")}
     half = -(-limit // 2)
@@ -168,17 +172,35 @@ def _imap(pool, fn, tasks: list) -> Iterable:
     return pool.imap_unordered(fn, tasks, chunksize=1) if pool is not None else map(fn, tasks)
 
 
+def _resume(log: Path, retry_errors: bool) -> tuple[dict[str, Outcome], int]:
+    """The logged outcomes to keep, by query id, and how many errors were dropped to run again.
+    ``log`` is rewritten to hold exactly the kept ones: no torn last line, no superseded line."""
+    logged = {o.query_id: o for o in read_outcomes(log)}
+    done = {k: o for k, o in logged.items() if not (retry_errors and o.status == "error")}
+    if log.exists():
+        tmp = log.with_suffix(".tmp")
+        tmp.write_text("".join(o.model_dump_json() + "\n" for o in done.values()))
+        tmp.replace(log)
+    return done, len(logged) - len(done)
+
+
 def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, perception: dict | None = None,
-                  limit: int | None = None, progress: Progress | None = None) -> dict[str, list[Outcome]]:
-    """Run ``methods`` on every query of ``suite`` (a finder.world.suites.Suite); returns outcomes by method."""
+                  limit: int | None = None, retry_errors: bool = True,
+                  progress: Progress | None = None) -> dict[str, list[Outcome]]:
+    """Run ``methods`` on every query of ``suite`` (a finder.world.suites.Suite); returns outcomes by method.
+
+    Raises ConfigError before any query runs for a bad method, option or limit, or when ``out``
+    holds outcomes of a method run with other settings."""
     out = Path(out)
-    (out / "maps").mkdir(parents=True, exist_ok=True)
     perception = perception or {}
     specs = [parse_method(m) for m in methods]
+    configs = {spec.name: spec.check(perception) for spec in specs}
     say = progress or (lambda s: None)
     queries = [(str(s.path), q) for s in suite.scenes for q in subset(s.queries, limit)]
-    meta = {"suite": suite.name, "version": suite.version, "perception": perception, "limit": limit}
-    (out / "run.json").write_text(json.dumps(meta, indent=1, sort_keys=True))
+    suite_id = suite_identity(suite)
+    claim(out, {name: method_identity(cfg, perception, suite_id) for name, cfg in configs.items()},
+          logged=[spec.name for spec in specs if (out / f"{slug(spec.name)}.jsonl").exists()])
+    (out / "maps").mkdir(exist_ok=True)
     results: dict[str, list[Outcome]] = {}
     pool = _pool(workers)
     finished = False
@@ -195,16 +217,11 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
                 for path, secs in _imap(pool, _build_map, map_tasks):
                     say(f"[{spec.name}] map {Path(path).name} built in {secs:.1f}s")
             log = out / f"{slug(spec.name)}.jsonl"
-            done = {o.query_id: o for o in read_outcomes(log)}
+            done, retried = _resume(log, retry_errors)
             todo = [(spec, perception, sp, q, map_paths.get(sp)) for sp, q in queries if q.id not in done]
-            say(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run")
+            say(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run"
+                + (f" ({retried} retried after an error)" if retried else ""))
             t0 = time.perf_counter()
-            with open(log, "a+b") as fh:  # a torn last line must not swallow the next outcome
-                fh.seek(0, os.SEEK_END)
-                if fh.tell():
-                    fh.seek(-1, os.SEEK_END)
-                    if fh.read(1) != b"\n":
-                        fh.write(b"\n")
             with open(log, "a") as fh:
                 for n, o in enumerate(_imap(pool, _run_query, todo), 1):
                     _append_line(fh, o.model_dump_json())

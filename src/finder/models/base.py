@@ -11,10 +11,10 @@ where ``content`` is a string or a list of parts: strings (text) and ``ImageInpu
 its ``max_image_side``, as JPEG or PNG data URLs - because the size a model accepts is a
 property of the model, not of the stage.
 
-Template method: ``complete_json`` handles the response cache and timing; a backend
-implements ``_complete`` (one uncached request, returning the raw text). Every failure
-is a ``ModelError`` whose ``reason`` is one word a trace can count (timeout,
-unavailable, rate_limited, refused, bad_request, too_large, invalid_output, server_error).
+Template method: ``complete_json`` handles the response cache (validated answers only) and
+timing; a backend implements ``_complete`` (one uncached request, returning the raw text). Every failure
+is a ``ModelError`` whose ``reason`` is one word a trace can count (timeout, unavailable,
+rate_limited, refused, bad_request, too_large, invalid_output, server_error, bad_response, config).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ import time
 import warnings
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass, field
-from typing import Any, Iterable, Literal
+from typing import Any, Callable, Iterable, Literal
 
 import numpy as np
 
@@ -209,9 +209,13 @@ class ChatModel(ABC):
         return {"temperature": self.temperature, "max_tokens": self.max_tokens, "seed": self.seed}
 
     # ------------------------------------------------------------ the call
-    def complete_json(self, messages: list[dict], schema: dict, name: str) -> tuple[dict, Usage]:
-        """One JSON object answering ``messages`` under ``schema``, and what it cost.
+    def complete_json(self, messages: list[dict], schema: dict, name: str,
+                      validate: Callable[[dict], Any] | None = None) -> tuple[Any, Usage]:
+        """One JSON object answering ``messages`` under ``schema`` (or what ``validate`` makes of it), and its cost.
 
+        ``validate(data)`` is the caller's check: it returns the value to hand back or raises
+        ``ModelError("invalid_output", ..., raw=...)``. Only answers it accepts are cached, so a
+        fixed server is asked again instead of an invalid answer being replayed.
         Raises ``ModelError`` (reason ``invalid_output`` carries the raw text for a repair).
         The schema sent is ``grammar_safe``: bounds that grammar converters cannot nest are lowered
         (the caller validates the answer against its own, full model).
@@ -219,13 +223,13 @@ class ChatModel(ABC):
         schema = grammar_safe(schema)
         key = None
         if self.cache is not None:
-            key = cache_key({"backend": self.backend_name, "model": self.model,
+            key = cache_key({"backend": self.backend_name, "endpoint": self.endpoint(), "model": self.model,
                              "messages": self._key_messages(messages), "schema": schema, "name": name,
                              "sampling": self.sampling(), "vision": self.vision})
             hit = self.cache.get(key)
             if hit is not None:
                 usage = Usage(self.backend_name, self.model, cached=True, attempts=0)
-                return self._parse(hit["text"], hit.get("finish_reason"), usage), usage
+                return self._accept(hit["text"], hit.get("finish_reason"), usage, validate), usage
         self.prepare()  # client creation / model loading is not the call's latency
         t0 = time.perf_counter()
         comp = self._complete(messages, schema, name)
@@ -233,25 +237,30 @@ class ChatModel(ABC):
                       time.perf_counter() - t0, False,
                       (comp.prompt_tokens * self.price_in + comp.completion_tokens * self.price_out) / 1e6,
                       comp.attempts)
+        out = self._accept(comp.text, comp.finish_reason, usage, validate)
         if key is not None:
-            # every answer the server completed is cached, unparseable ones too: at a fixed
-            # seed and temperature a rerun then replays the same repair/fallback path for free
             try:
                 self.cache.put(key, {"text": comp.text, "finish_reason": comp.finish_reason,
                                      "prompt_tokens": comp.prompt_tokens,
                                      "completion_tokens": comp.completion_tokens, "model": self.model})
             except OSError as e:  # a full or read-only disk loses the replay, not the answer
                 warnings.warn(f"response cache {self.cache.root} not written: {e}", RuntimeWarning, stacklevel=2)
-        return self._parse(comp.text, comp.finish_reason, usage), usage
+        return out, usage
 
-    def _parse(self, text: str, finish_reason: str | None, usage: Usage) -> dict:
+    def _accept(self, text: str, finish_reason: str | None, usage: Usage,
+                validate: Callable[[dict], Any] | None) -> Any:
         try:
             if finish_reason == "length":
                 raise ModelError("invalid_output", f"answer cut at max_tokens={self.max_tokens}", raw=text)
-            return parse_json_object(text)
+            data = parse_json_object(text)
+            return validate(data) if validate is not None else data
         except ModelError as e:
             e.usage = usage  # the tokens were spent even though the answer is unusable
             raise
+
+    def endpoint(self) -> str:
+        """Where answers come from (a server's base URL, a model file); part of the cache key."""
+        return ""
 
     def prepare(self) -> None:
         """Make the backend ready (create a client, load weights); called before each timed call."""

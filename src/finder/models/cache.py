@@ -1,9 +1,10 @@
 """Content-addressed on-disk cache of model answers.
 
-Key: sha256 of the canonical JSON of (backend, model, messages with images replaced by
-the hash of their encoded bytes, response schema, schema name, sampling parameters).
-The server address is deliberately not part of the key: the same model served from
-another host answers the same, and a benchmark moved between machines still replays.
+Key: sha256 of the canonical JSON of (backend, endpoint - the server's base URL or the
+model file -, model, messages with images replaced by the hash of their encoded bytes,
+response schema, schema name, sampling parameters): two servers never share answers,
+whatever model name they report. Only answers the asking stage validated are stored
+(``ChatModel.complete_json``), so an invalid answer is never replayed.
 
 Storage: one JSON file per key under ``<dir>/<key[:2]>/<key>.json``. A writer puts the
 value in a temporary file in the same folder and ``os.replace``s it into place, which

@@ -129,6 +129,9 @@ class LlamaCppChatModel(ChatModel):
                 _LOCKS[key] = threading.Lock()
             return _MODELS[key], _LOCKS[key]
 
+    def endpoint(self) -> str:
+        return str(self.model_path)
+
     def prepare(self) -> None:
         self._llama()
 

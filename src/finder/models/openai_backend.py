@@ -1,8 +1,11 @@
 """OpenAI-compatible chat backend (registry "model"/"openai") on the official ``openai`` client.
 
 One backend serves every OpenAI-compatible server: OpenAI itself, vLLM, SGLang, Ollama's
-``/v1``, llama.cpp's servers, LM Studio, and cloud gateways. Servers differ in how they
-take a JSON Schema, so ``response_format`` is negotiated:
+``/v1``, llama.cpp's servers, LM Studio, and cloud gateways. Nothing leaves the machine
+unless the user named the server: a ``base_url`` (directly or through ``base_url_env``)
+or ``provider="openai"`` for api.openai.com; otherwise building the backend is a
+``ConfigError``. Servers differ in how they take a JSON Schema, so ``response_format``
+is negotiated:
 
 - ``json_schema``: ``{"type": "json_schema", "json_schema": {name, schema, strict}}``
   (OpenAI, vLLM, SGLang, Ollama >= 0.5); with ``strict`` the schema is made strict-valid;
@@ -15,7 +18,9 @@ take a JSON Schema, so ``response_format`` is negotiated:
 first that works is remembered for the life of the backend. Rate limits (429), server
 errors (5xx), timeouts and connection errors are retried with exponential backoff
 (``Retry-After`` honoured); other errors fail at once. The client's own retries are off
-so that every attempt is counted here.
+so that every attempt is counted here. One answer - retries and negotiation included -
+has one ``deadline``; a server that timed out, stayed unreachable or kept answering 5xx
+is then skipped by every backend of the process for ``down_cooldown`` seconds.
 """
 
 from __future__ import annotations
@@ -33,6 +38,9 @@ from finder.registry import register
 
 MODES = ("json_schema", "json_object_schema", "json_object", "none")
 SCHEMA_IN_PROMPT = ("json_object", "none")
+OPENAI_URL = "https://api.openai.com/v1"
+DEFAULT_DEADLINE = 30.0
+UNUSABLE = ("timeout", "unavailable", "server_error")  # failures that mean the server cannot answer now
 
 
 def schema_instruction(schema: dict, name: str) -> str:
@@ -40,19 +48,22 @@ def schema_instruction(schema: dict, name: str) -> str:
             f"else:\n{json.dumps(schema, separators=(',', ':'))}")
 
 
-# Endpoints found unreachable (base URL -> time.monotonic() of the failure), shared by every
-# backend object in the process: the planner, selector and judge of one server fail fast together.
-_DOWN: dict[str, float] = {}
+# Endpoints found unusable (base URL -> (time.monotonic() of the failure, what failed)), shared by
+# every backend object in the process: the planner, selector and judge of one server fail fast together.
+_DOWN: dict[str, tuple[float, str]] = {}
 
 
 @register("model", "openai")
 class OpenAIChatModel(ChatModel):
-    """Options (beside ``ChatModel``'s): ``base_url`` (None: api.openai.com), ``base_url_env``/``model_env``
-    (environment variables that, when set, override ``base_url``/``model``), ``api_key_env``
-    (name of the environment variable holding the key; local servers get a dummy key when
-    it is unset), ``timeout`` (s per attempt), ``max_retries``, ``backoff``/``backoff_max`` (s),
-    ``down_cooldown`` (s: after an endpoint is found unreachable, calls to it fail at once for
-    this long instead of retrying; 0 disables),
+    """Options (beside ``ChatModel``'s): ``base_url``, ``base_url_env``/``model_env`` (environment
+    variables that, when set, override ``base_url``/``model``), ``provider`` ("openai": use
+    api.openai.com when no base_url is named), ``api_key_env`` (name of the environment variable
+    holding the key; local servers get a dummy key when it is unset), ``deadline`` (s for one
+    answer, retries and response-format negotiation included; default 30, or ``timeout`` when
+    that is longer), ``timeout`` (s per attempt, cut to what is left of the deadline),
+    ``max_retries``, ``backoff``/``backoff_max`` (s), ``down_cooldown`` (s: after an endpoint
+    timed out, was unreachable or answered 5xx to the last retry, calls to it fail at once for
+    this long; 0 disables),
     ``response_format`` (a mode above or "auto"), ``strict``, ``max_tokens_param``
     ("max_completion_tokens" for OpenAI reasoning models), ``extra_body`` (server-specific
     request fields, e.g. ``{"chat_template_kwargs": {"enable_thinking": false}}`` for Qwen3 on vLLM).
@@ -61,8 +72,9 @@ class OpenAIChatModel(ChatModel):
     backend_name = "openai"
 
     def __init__(self, model: str = "gpt-4o-mini", base_url: str | None = None, api_key_env: str = "OPENAI_API_KEY",
-                 base_url_env: str | None = None, model_env: str | None = None,
-                 timeout: float = 60.0, max_retries: int = 3, backoff: float = 1.0, backoff_max: float = 30.0,
+                 base_url_env: str | None = None, model_env: str | None = None, provider: str | None = None,
+                 timeout: float = 30.0, deadline: float | None = None, max_retries: int = 3,
+                 backoff: float = 1.0, backoff_max: float = 30.0,
                  jitter: float = 0.1, response_format: str = "auto", strict: bool = True,
                  max_tokens_param: str = "max_tokens", extra_body: dict | None = None,
                  down_cooldown: float = 30.0, **common: Any):
@@ -74,9 +86,18 @@ class OpenAIChatModel(ChatModel):
         super().__init__(model=model, **common)
         if response_format != "auto" and response_format not in MODES:
             raise ConfigError(f"response_format {response_format!r} is not one of auto, {', '.join(MODES)}")
-        self.base_url = base_url
+        if provider not in (None, "openai"):
+            raise ConfigError(f"provider {provider!r} is unknown", "pass provider='openai' or a base_url")
+        if base_url is None and provider is None:
+            unset = f"{base_url_env} is not set and " if base_url_env else ""
+            raise ConfigError(f"no model server named ({unset}no base_url given); nothing is sent anywhere "
+                              "unless you name the server",
+                              f"set {base_url_env or 'base_url'} to your server, e.g. http://127.0.0.1:8000/v1, "
+                              "or pass provider='openai' in model_options to use api.openai.com")
+        self.base_url = base_url or OPENAI_URL
         self.api_key_env = api_key_env
         self.timeout = float(timeout)
+        self.deadline = float(deadline) if deadline is not None else max(DEFAULT_DEADLINE, self.timeout)
         self.max_retries = int(max_retries)
         self.backoff, self.backoff_max, self.jitter = float(backoff), float(backoff_max), float(jitter)
         self.modes = list(MODES) if response_format == "auto" else [response_format]
@@ -87,12 +108,15 @@ class OpenAIChatModel(ChatModel):
         self._sleep = time.sleep  # tests replace it to keep backoff instant
         self.down_cooldown = float(down_cooldown)
 
+    def endpoint(self) -> str:
+        return self.base_url
+
     # ------------------------------------------------------------ client
     def _api_key(self) -> str:
         key = os.environ.get(self.api_key_env, "") if self.api_key_env else ""
         if key:
             return key
-        if self.base_url is None or "api.openai.com" in self.base_url:
+        if "api.openai.com" in self.base_url:
             raise ModelError("config", f"environment variable {self.api_key_env} is not set",
                              f"export {self.api_key_env}=... or point base_url at a local server")
         return "not-needed"  # vLLM / llama.cpp / Ollama accept any key unless started with one
@@ -144,25 +168,27 @@ class OpenAIChatModel(ChatModel):
         d = min(self.backoff_max, self.backoff * 2 ** attempt)
         return d * (1 + random.uniform(-self.jitter, self.jitter))
 
-    def _send(self, kw: dict[str, Any]) -> tuple[Any, int]:
-        """One logical request with retries; returns (response, attempts)."""
+    def _send(self, kw: dict[str, Any], end: float) -> tuple[bytes, int]:
+        """One logical request with retries until ``end`` (``time.monotonic()``); returns (body, attempts)."""
         import openai
 
         client = self.client()
-        where = self.base_url or "api.openai.com"
-        down_at = _DOWN.get(where)
-        if down_at is not None and time.monotonic() - down_at < self.down_cooldown:
-            # every stage of every loop would otherwise retry a dead server with backoff
-            raise ModelError("unavailable", f"{where} was unreachable {time.monotonic() - down_at:.0f} s ago; "
-                             f"not retrying for {self.down_cooldown:g} s", "start the server or fix base_url")
+        where = self.base_url
+        failed = _DOWN.get(where)
+        if failed is not None and time.monotonic() - failed[0] < self.down_cooldown:
+            # every stage of every loop would otherwise wait on an unusable server again
+            age = time.monotonic() - failed[0]
+            raise ModelError("unavailable", f"skipping {where} for {self.down_cooldown - age:.0f} s more, it failed "
+                             f"{age:.0f} s ago: {failed[1]}", "start or fix the server, or set down_cooldown=0")
         for attempt in range(self.max_retries + 1):
             retry_after = None
+            timeout = min(self.timeout, max(0.01, end - time.monotonic()))
             try:
-                out = client.chat.completions.create(**kw), attempt + 1
+                raw = client.chat.completions.with_raw_response.create(**kw, timeout=timeout)
                 _DOWN.pop(where, None)
-                return out
+                return raw.content, attempt + 1
             except openai.APITimeoutError:
-                err = ModelError("timeout", f"{where} did not answer within {self.timeout:g} s",
+                err = ModelError("timeout", f"{where} did not answer within {timeout:.1f} s",
                                  "raise timeout or check the server load")
             except openai.APIConnectionError as e:
                 err = ModelError("unavailable", f"cannot reach {where}: {e.__cause__ or e}",
@@ -192,22 +218,30 @@ class OpenAIChatModel(ChatModel):
                                      "check base_url (usually ends in /v1) and the model name") from None
                 else:
                     raise ModelError("bad_request", f"{where} answered {code}: {detail}") from None
-            except openai.APIError as e:  # e.g. a 200 whose body is not a chat completion
-                raise ModelError("bad_response", f"{where} sent an unreadable answer: {e}") from None
+            delay = self._delay(attempt, retry_after) if attempt < self.max_retries else 0.0
+            if time.monotonic() + delay >= end:  # no time left for (another) attempt
+                raise self._failed(ModelError("timeout", f"{where} gave no answer within the {self.deadline:g} s "
+                                              f"deadline ({attempt + 1} attempt(s); last: {err.message})",
+                                              "raise deadline or check the server"))
             if attempt == self.max_retries:
-                if err.reason == "unavailable":
-                    _DOWN[where] = time.monotonic()
-                raise err
-            self._sleep(self._delay(attempt, retry_after))
+                raise self._failed(err)
+            self._sleep(delay)
         raise AssertionError("unreachable")
 
+    def _failed(self, err: ModelError) -> ModelError:
+        """``err``, after marking the endpoint down when the failure means it cannot answer now."""
+        if err.reason in UNUSABLE:
+            _DOWN[self.base_url] = (time.monotonic(), err.message)
+        return err
+
     def _complete(self, messages: list[dict], schema: dict, name: str) -> Completion:
+        end = time.monotonic() + self.deadline
         attempts = 0
         last: ModelError | None = None
         for i, mode in enumerate(list(self.modes)):
             kw = self._request(messages, schema, name, mode)
             try:
-                resp, n = self._send(kw)
+                body, n = self._send(kw, end)
             except ModelError as e:
                 attempts += 1
                 if e.reason == "bad_request" and i < len(self.modes) - 1:
@@ -217,7 +251,7 @@ class OpenAIChatModel(ChatModel):
             attempts += n
             if i:  # remember the mode that worked
                 self.modes = self.modes[i:]
-            return _completion(resp, attempts, self.base_url or "api.openai.com")
+            return _completion(body, attempts, self.base_url)
         raise last or ModelError("bad_request", "no response_format accepted")
 
 
@@ -235,20 +269,25 @@ def _detail(e: Any) -> str:
             return str(e)[:300]
 
 
-def _completion(resp: Any, attempts: int, where: str) -> Completion:
-    """Read the answer; a refusal or a malformed envelope is a ModelError, not a crash."""
+def _completion(body: bytes, attempts: int, where: str) -> Completion:
+    """Read the answer; a refusal or a body that is not a chat completion is a ModelError, not a crash."""
     try:
-        choice = resp.choices[0]
-        msg = choice.message
-        text, finish = msg.content, choice.finish_reason
-        refusal = getattr(msg, "refusal", None)
-        usage = getattr(resp, "usage", None)
-    except (AttributeError, IndexError, TypeError, KeyError):
-        raise ModelError("bad_response", f"{where} returned no chat completion: {str(resp)[:200]!r}") from None
+        resp = json.loads(body)
+        choice = resp["choices"][0]
+        msg = choice["message"]
+        text, finish, refusal = msg.get("content"), choice.get("finish_reason"), msg.get("refusal")
+        usage = resp.get("usage") or {}
+        prompt_tokens = int(usage.get("prompt_tokens") or 0)
+        completion_tokens = int(usage.get("completion_tokens") or 0)
+    except (ValueError, LookupError, TypeError, AttributeError):
+        start = body[:100].decode("utf-8", "replace")
+        raise ModelError("bad_response", f"{where} answered 200 but not with a chat completion; it sent "
+                         f"{start!r}{' ...' if len(body) > 100 else ''}",
+                         "check that base_url is the server's OpenAI-compatible address (usually ending in /v1)") \
+            from None
     if refusal or finish == "content_filter":
         raise ModelError("refused", f"the model refused: {refusal or finish}")
     if not isinstance(text, str):
         raise ModelError("bad_response", f"{where} returned a completion without text content")
-    return Completion(text=text, prompt_tokens=int(getattr(usage, "prompt_tokens", 0) or 0),
-                      completion_tokens=int(getattr(usage, "completion_tokens", 0) or 0),
+    return Completion(text=text, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens,
                       attempts=attempts, finish_reason=finish)

@@ -4,12 +4,13 @@ The robustness contract (one place, so the four stages behave alike):
 
 1. the model's answer is validated against the stage's pydantic response model and
    then against the stage's own semantic checks (``check``: keys that exist, images
-   in the manifest, ...);
+   in the manifest, ...), inside the backend call: only answers that pass are cached;
 2. an invalid or off-schema answer gets ONE repair turn: the answer and the
    validation errors go back to the model, which answers again;
-3. if that fails too - or the call failed outright (timeout, server down, refusal,
-   rate limit after retries, image too large) - the stage runs its rule fallback for
-   this loop and records one line in ``fallbacks``;
+3. if that fails too - or the call failed outright (deadline passed, server down, refusal,
+   rate limit after retries, image too large, a body that is not a chat completion) - the
+   stage runs its rule fallback for this loop and records one line in ``fallbacks``
+   (``finder find`` prints each); a ``ConfigError`` (e.g. no server named) is raised instead;
 4. without a fallback (``fallback=None``) the failure is a ``StageError`` naming the
    stage, the backend and the fix; the loop then ends the episode with status "error".
 
@@ -56,9 +57,12 @@ class ModelStage:
     def _init_model(self, model: str = "openai", model_options: dict | None = None, backend: ChatModel | None = None,
                     fallback: str | None = None, fallback_options: dict | None = None, repair: bool = True) -> None:
         if backend is None:
-            # built now so that a wrong backend name or option is a ConfigError at start-up;
-            # backends open no connection and load no weights until their first call
-            backend = create("model", model, **dict(model_options or {}))
+            # built now so that a wrong backend name or option (or no server named) is a ConfigError
+            # at start-up; backends open no connection and load no weights until their first call
+            try:
+                backend = create("model", model, **dict(model_options or {}))
+            except ConfigError as e:
+                raise ConfigError(f"{self.kind} {self.name!r}: {e.message}", e.fix) from None
         self.backend: ChatModel = backend
         self.fallback_name = fallback
         self.fallback_options = dict(fallback_options or {})
@@ -81,28 +85,34 @@ class ModelStage:
 
     # ------------------------------------------------------------ calls
     def ask(self, messages: list[dict], response: type[R], check: Callable[[R], T] | None = None) -> T | R:
-        """Validated answer of the backend (``check`` may convert it); one repair turn on invalid output."""
+        """Validated answer of the backend (``check`` may convert it); one repair turn on invalid output.
+
+        Validation runs inside the backend call, so only answers that pass it are cached."""
         schema = response_schema(response)
         name = response.__name__
-        turn = list(messages)
-        for attempt in (0, 1):
-            raw: str | None = None
+
+        def accept(data: dict) -> T | R:
             try:
-                data, usage = self.backend.complete_json(turn, schema, name)
-                record_usage(self.kind, usage, self.usage)
-                raw = json.dumps(data, ensure_ascii=False)
                 obj = response.model_validate(data)
                 return check(obj) if check is not None else obj
+            except ValidationError as e:
+                errors = validation_message(e)
+            except CheckError as e:
+                errors = f"- {e}"
+            raise ModelError("invalid_output", errors, raw=json.dumps(data, ensure_ascii=False))
+
+        turn = list(messages)
+        for attempt in (0, 1):
+            try:
+                out, usage = self.backend.complete_json(turn, schema, name, accept)
+                record_usage(self.kind, usage, self.usage)
+                return out
             except ModelError as e:
                 if e.usage is not None:
                     record_usage(self.kind, e.usage, self.usage)
                 if e.reason != "invalid_output" or e.raw is None:
                     raise
-                errors, raw = f"- {e.detail}", e.raw
-            except ValidationError as e:
-                errors = validation_message(e)
-            except CheckError as e:
-                errors = f"- {e}"
+                errors, raw = e.detail, e.raw
             if attempt == 1 or not self.repair:
                 raise ModelError("invalid_output", f"answer failed validation{' after one repair' if attempt else ''}:"
                                  f" {errors.strip()[:400]}")

@@ -34,6 +34,7 @@ from finder.errors import StageError
 from finder.perceive.textsim import TextSimilarity, get_text_similarity
 from finder.plan import lexicon as L
 from finder.registry import register
+from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection, MaskRLE
 
@@ -102,7 +103,10 @@ class AnnotationDetector(Detector):
                              f"use a model detector instead: {MODEL_DETECTORS}")
         out: list[Detection] = []
         for fi in frame_indices:
-            ids = scene.instance(fi)
+            try:
+                ids = scene.instance(fi)
+            except FrameReadError:
+                continue  # the scene records the skipped frame; the loop reports it
             if ids is None:  # has_instances guarantees masks; a frame added later may still lack one
                 raise StageError(f"frame {fi} of scene {scene.name!r} has no instance mask",
                                  f"use a model detector instead: {MODEL_DETECTORS}")

@@ -3,7 +3,8 @@
 Later loops and repeated queries often ask the same frame x phrase again (locked phrases,
 follow-up views); detection is the expensive stage, so its results are kept in memory and,
 when ``cache_dir`` is given, on disk as one small JSON file per entry (safe to delete). An
-empty result is cached too: "nothing found here" is also an answer. The target/role of a
+empty result is cached too: "nothing found here" is also an answer (but not for a frame the
+scene could not read: that frame was skipped, not searched). The target/role of a
 cached detection is rewritten to the asking query, since the same phrase may serve another
 target in another request.
 """
@@ -100,8 +101,9 @@ class CachedDetector(Detector):
             for d in dets:
                 per.setdefault((d.frame_index, d.phrase), []).append(d)
             for (fi, phrase), lst in per.items():
-                self._put((sid, fi, phrase, dkey), lst)
                 found[(fi, phrase)] = lst
+                if fi not in scene.unreadable:  # a skipped frame found nothing: no answer to keep
+                    self._put((sid, fi, phrase, dkey), lst)
         out: list[Detection] = []
         for fi in frame_indices:  # the wrapped detector's order: frame-major, then query
             for q in queries:

@@ -136,21 +136,30 @@ class ScopeRouter(FrameRouter):
         return ([i for i in rest if i not in soft_out], [i for i in rest if i in soft_out],
                 [i for i in pool if i in hard_out])
 
+    def routable(self, plan: SearchPlan, scene: "Scene") -> list[int]:
+        """The frames inside every hard scope (all frames without one)."""
+        sp = plan.scope_plan
+        indices = scene.frame_indices
+        if not sp.hard_scopes:
+            return list(indices)
+        names, types, floors = frame_places(scene)
+        place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
+        kinds = {s.kind for s in sp.hard_scopes}
+        inventory = [i for i in indices if all(any(_matches(s, *place[i]) for s in sp.hard_scopes if s.kind == k)
+                                               for k in kinds)]
+        if not inventory:
+            have = sorted({str(n) for n in names if n}) or ["none"]
+            raise StageError(f"no frame of scene {scene.name!r} lies in the hard scope "
+                             f"{', '.join(s.key for s in sp.hard_scopes)}",
+                             f"frame rooms in this scene: {', '.join(have)}")
+        return inventory
+
     def route(self, plan: SearchPlan, scene: "Scene", state: LoopState, config: "FinderConfig") -> list[int]:
         sp = plan.scope_plan
         indices = scene.frame_indices
         names, types, floors = frame_places(scene)
         place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
-        inventory = indices
-        if sp.hard_scopes:
-            kinds = {s.kind for s in sp.hard_scopes}
-            inventory = [i for i in indices if all(any(_matches(s, *place[i]) for s in sp.hard_scopes if s.kind == k)
-                                                   for k in kinds)]
-            if not inventory:
-                have = sorted({str(n) for n in names if n}) or ["none"]
-                raise StageError(f"no frame of scene {scene.name!r} lies in the hard scope "
-                                 f"{', '.join(s.key for s in sp.hard_scopes)}",
-                                 f"frame rooms in this scene: {', '.join(have)}")
+        inventory = self.routable(plan, scene)
         total = min(config.frame_cap, sp.total_budget or config.frame_cap)
         hard_keys = {s.key for s in sp.hard_scopes}
         room_names = {i: place[i][0] for i in indices}

@@ -6,12 +6,12 @@ from pathlib import Path
 
 from finder.errors import SceneError
 from finder.registry import available, lookup, register_builtin_modules
-from finder.scene.model import Frame, GTObject, ImageCache, Intrinsics, Room, Scene, SkippedFrame
+from finder.scene.model import Frame, FrameReadError, GTObject, ImageCache, Intrinsics, Room, Scene, SkippedFrame
 
 register_builtin_modules("scene_format", ["finder.scene.native", "finder.scene.formats"])
 
-__all__ = ["Frame", "GTObject", "ImageCache", "Intrinsics", "Room", "Scene", "SkippedFrame",
-           "load_scene", "detect_format"]
+__all__ = ["Frame", "FrameReadError", "GTObject", "ImageCache", "Intrinsics", "Room", "Scene", "SkippedFrame",
+           "load_scene", "open_scene", "detect_format"]
 
 
 def detect_format(path: Path) -> str:
@@ -30,15 +30,55 @@ def detect_format(path: Path) -> str:
     )
 
 
-def load_scene(path: Path | str, fmt: str = "auto", *, validate: bool = True) -> Scene:
-    """Load a scene, auto-detecting its format; unusable frames are moved to ``scene.skipped``."""
-    path = Path(path)
-    name = detect_format(path) if fmt == "auto" else fmt
-    scene = lookup("scene_format", name).load_raw(path)
-    if validate:
-        from finder.scene.validate import validate_index
+def open_scene(path: Path | str, fmt: str = "auto", *, allow_outside_paths: bool = False) -> Scene:
+    """Load a scene's index and run the cheap checks of ``finder.scene.validate.validate_index``
+    (no image is read). Scene-level problems raise SceneError; frames failing the checks move to
+    ``scene.skipped``, which may leave none (``finder scene check`` reports that itself)."""
+    from finder.scene.formats._common import guess_up_axis
+    from finder.scene.validate import validate_index
 
-        validate_index(scene)
-    if not scene.frames:
-        raise SceneError(f"scene at {path} has no usable frames", "run `finder scene check` for the reasons")
+    path = Path(path)
+    if not path.exists():
+        raise SceneError(f"scene path {path} does not exist", "pass a scene folder")
+    known = available("scene_format")
+    if fmt != "auto" and fmt not in known:
+        raise SceneError(f"unknown scene format {fmt!r}", f"use auto or one of: {', '.join(known)}")
+    name = detect_format(path) if fmt == "auto" else fmt
+    try:
+        scene = lookup("scene_format", name).load_raw(path)
+    except OSError as e:  # a loader hit a missing or unreadable file it did not expect
+        raise SceneError(f"cannot load {path} as {name}: {e.strerror or e}: {e.filename}",
+                         f"check the folder layout (auto-detection says: {_guess(path)})") from e
+    scene.allow_outside_paths = allow_outside_paths
+    validate_index(scene)
+    if "up_axis" not in scene.metadata:  # native scenes promise z-up: the guess checks that promise
+        guess_up_axis(scene)
     return scene
+
+
+def _guess(path: Path) -> str:
+    try:
+        return detect_format(path)
+    except SceneError:
+        return "no known layout"
+
+
+def load_scene(path: Path | str, fmt: str = "auto", *, validate: bool = True,
+               allow_outside_paths: bool = False) -> Scene:
+    """Load a scene to search (format auto-detected): ``open_scene``, then the deep check of frames
+    in order until one passes, so a scene without a usable frame fails here, as ``finder scene
+    check`` says. Frames failing the deep check later, when first read, are skipped
+    (``Scene.check_frame``). ``validate=False`` only parses the index."""
+    from finder.scene.validate import no_usable_frames
+
+    if not validate:
+        return lookup("scene_format", detect_format(Path(path)) if fmt == "auto" else fmt).load_raw(Path(path))
+    scene = open_scene(path, fmt, allow_outside_paths=allow_outside_paths)
+    for f in scene.frames:
+        try:
+            scene.check_frame(f.index)
+            return scene
+        except FrameReadError:
+            continue
+    raise no_usable_frames(Path(path), [*scene.skipped, *scene.unreadable.values()],
+                           "run `finder scene check` for the reasons")

@@ -10,7 +10,6 @@ import numpy as np
 import typer
 
 from finder.errors import SceneError
-from finder.registry import available, lookup
 
 app = typer.Typer(no_args_is_help=True)
 
@@ -27,44 +26,6 @@ def trajectory_length(poses: np.ndarray) -> float:
 def _intrinsics_dict(k: Any) -> dict[str, Any]:
     return {"width": k.width, "height": k.height, "fx": round(k.fx, 3), "fy": round(k.fy, 3),
             "cx": round(k.cx, 3), "cy": round(k.cy, 3), "hfov_deg": round(k.hfov_deg, 2)}
-
-
-def _load(path: Path, fmt: str):
-    """Load the index (cheap checks only) and fail with one line when nothing is usable."""
-    from finder.scene import detect_format
-    from finder.scene.validate import validate_index
-
-    if not path.exists():
-        raise SceneError(f"scene path {path} does not exist", "pass a scene folder")
-    known = available("scene_format")
-    if fmt != "auto" and fmt not in known:
-        raise SceneError(f"unknown scene format {fmt!r}", f"use auto or one of: {', '.join(known)}")
-    name = detect_format(path) if fmt == "auto" else fmt
-    try:
-        scene = lookup("scene_format", name).load_raw(path)
-    except OSError as e:  # a loader hit a missing or unreadable file it did not expect
-        raise SceneError(f"cannot load {path} as {name}: {e.strerror or e}: {e.filename}",
-                         f"check the folder layout (auto-detection says: {_guess(path)})") from e
-    validate_index(scene)
-    if "up_axis" not in scene.metadata:  # native scenes promise z-up: the guess checks that promise
-        from finder.scene.formats._common import guess_up_axis
-
-        guess_up_axis(scene)
-    return scene
-
-
-def _guess(path: Path) -> str:
-    from finder.scene import detect_format
-
-    try:
-        return detect_format(path)
-    except SceneError:
-        return "no known layout"
-
-
-def _no_usable(path: Path, counts: dict[str, int]) -> SceneError:
-    why = ", ".join(f"{n} {r}" for r, n in counts.items()) or "the index lists no frames"
-    return SceneError(f"scene at {path} has no usable frames ({why})", "run with --json to list each frame's problem")
 
 
 def summarize(scene: Any, report: Any) -> dict[str, Any]:
@@ -116,6 +77,16 @@ def _print_table(s: dict[str, Any]) -> None:
         console.print(f"[yellow]warning:[/yellow] {w}", markup=True, highlight=False)
 
 
+def _fail_with_report(summary: dict[str, Any], err: SceneError) -> None:
+    """``--json`` on an unusable scene: one JSON document, the full report plus the error; the
+    error line on stderr as ``finder.cli`` writes it; exit 2."""
+    typer.echo(json.dumps({**summary, "status": "error",
+                           "error": {"message": err.message, "fix": err.fix, "exit_code": 2}}, indent=1))
+    typer.secho(f"error: {err.message}", fg="red", err=True)
+    typer.echo(f"  fix: {err.fix}", err=True)
+    raise typer.Exit(2)
+
+
 @app.command("check")
 def check(
     path: Path = typer.Argument(..., help="Scene folder."),
@@ -124,21 +95,23 @@ def check(
     quick: bool = typer.Option(False, "--quick", help=f"Read the images of {QUICK_SAMPLE} evenly spaced frames "
                                "instead of all (index checks still cover every frame)."),
     as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+    allow_outside_paths: bool = typer.Option(False, "--allow-outside-paths",
+                                             help="Accept frame files that resolve outside the scene folder."),
 ) -> None:
     """Load a scene, read its frames and report what is usable, skipped and suspicious."""
-    from finder.scene.validate import check_frames
+    from finder.scene import open_scene
+    from finder.scene.validate import check_frames, no_usable_frames
 
-    scene = _load(path, fmt)
-    if not scene.frames:
-        counts: dict[str, int] = {}
-        for s in scene.skipped:
-            counts[s.reason] = counts.get(s.reason, 0) + 1
-        raise _no_usable(path, counts)
+    scene = open_scene(path, fmt, allow_outside_paths=allow_outside_paths)
     report = check_frames(scene, sample=QUICK_SAMPLE if quick else None)
     summary = summarize(scene, report)
-    if as_json:  # JSON consumers get the per-frame reasons even when the scene is unusable
-        typer.echo(json.dumps(summary, indent=1))
     if not report.ok:
-        raise _no_usable(path, report.reason_counts)
-    if not as_json:
+        err = no_usable_frames(path, report.skipped, "the report's skipped_frames list each frame's problem"
+                               if as_json else "run with --json to list each frame's problem")
+        if as_json:  # JSON consumers get the per-frame reasons even when the scene is unusable
+            _fail_with_report(summary, err)
+        raise err
+    if as_json:
+        typer.echo(json.dumps({**summary, "status": "ok"}, indent=1))
+    else:
         _print_table(summary)

@@ -10,9 +10,24 @@ from PIL import Image
 from finder.errors import SceneError
 
 
-def _open(path: Path) -> Image.Image:
+def _require_file(path: Path, what: str) -> None:
+    """SceneError unless ``path`` is a regular file: a FIFO or a device is never opened."""
     if not path.exists():
-        raise SceneError(f"missing image file {path}", "check the scene folder is complete")
+        raise SceneError(f"missing {what} file {path}", "check the scene folder is complete")
+    if not path.is_file():
+        raise SceneError(f"{what} file {path} is not a regular file", "point the frame at an image file")
+
+
+def _load_npy(path: Path, what: str) -> np.ndarray:
+    _require_file(path, what)
+    try:
+        return np.load(path)
+    except (OSError, ValueError, EOFError) as e:
+        raise SceneError(f"unreadable {what} file {path}: {e}", "re-export or remove this frame") from e
+
+
+def _open(path: Path) -> Image.Image:
+    _require_file(path, "image")
     try:
         img = Image.open(path)
         img.load()
@@ -30,9 +45,7 @@ def read_depth(path: Path, depth_scale: float) -> np.ndarray:
     """(H, W) float32 metres from a 16-bit PNG, a float TIFF or a .npy; 0 = invalid."""
     path = Path(path)
     if path.suffix == ".npy":
-        if not path.exists():
-            raise SceneError(f"missing depth file {path}", "check the scene folder is complete")
-        raw = np.load(path)
+        raw = _load_npy(path, "depth")
     else:
         img = _open(path)
         raw = np.asarray(img)
@@ -49,9 +62,7 @@ def read_instance(path: Path) -> np.ndarray:
     """(H, W) int32 instance ids from a 16-bit PNG or a .npy."""
     path = Path(path)
     if path.suffix == ".npy":
-        if not path.exists():
-            raise SceneError(f"missing instance file {path}", "check the scene folder is complete")
-        return np.load(path).astype(np.int32)
+        return _load_npy(path, "instance").astype(np.int32)
     return np.asarray(_open(path)).astype(np.int32)
 
 

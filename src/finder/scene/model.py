@@ -11,7 +11,9 @@ Conventions (all loaders convert to these):
   with a scene-wide id -> label table.
 
 Images load lazily through a bounded LRU cache, so building the frame index of a
-scene of thousands of frames reads no image at all.
+scene of thousands of frames reads no image at all. The first read of a frame runs the
+deep per-frame check of ``finder scene check`` (``Scene.check_frame``); a frame failing it
+is recorded in ``Scene.unreadable`` and its image accessors raise ``FrameReadError``.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from finder.errors import SceneError
 
@@ -34,12 +36,23 @@ class Intrinsics(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    fx: float = Field(gt=0)
-    fy: float = Field(gt=0)
-    cx: float
-    cy: float
+    fx: float = Field(gt=0, allow_inf_nan=False)
+    fy: float = Field(gt=0, allow_inf_nan=False)
+    cx: float = Field(allow_inf_nan=False)
+    cy: float = Field(allow_inf_nan=False)
     width: int = Field(gt=0)
     height: int = Field(gt=0)
+
+    @classmethod
+    def checked(cls, source: str, **values: Any) -> "Intrinsics":
+        """``Intrinsics(**values)``, or a SceneError naming ``source`` and the bad field."""
+        try:
+            return cls(**values)
+        except ValidationError as e:
+            err = e.errors()[0]
+            got = "" if err["type"] == "missing" else f" (got {err['input']!r})"
+            raise SceneError(f"{source}: invalid intrinsics, {'.'.join(map(str, err['loc']))}: {err['msg']}{got}",
+                             "fx and fy must be finite and > 0, cx and cy finite, width and height > 0") from None
 
     @property
     def K(self) -> np.ndarray:
@@ -132,6 +145,19 @@ class SkippedFrame:
     reason: str  # short category, e.g. "non-finite pose", "missing depth file"
     detail: str = ""
 
+    @property
+    def warning(self) -> str:
+        """One line for a result's warnings, e.g. "frame 12 skipped: unreadable color file (...)"."""
+        return f"frame {self.index} skipped: {self.reason}" + (f" ({self.detail})" if self.detail else "")
+
+
+class FrameReadError(SceneError):
+    """A frame failed the deep check when first read (``Scene.check_frame``): skip that frame."""
+
+    def __init__(self, skip: SkippedFrame):
+        self.skip = skip
+        super().__init__(skip.warning, "run `finder scene check` for every frame's problem")
+
 
 class ImageCache:
     """Thread-safe LRU of decoded images bounded by total bytes."""
@@ -187,7 +213,10 @@ class Scene:
     skipped: list[SkippedFrame] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     metadata: dict[str, Any] = field(default_factory=dict)
+    allow_outside_paths: bool = False  # frame files may resolve outside ``root``
+    unreadable: dict[int, SkippedFrame] = field(default_factory=dict)  # frames that failed the deep check
     cache: ImageCache = field(default_factory=ImageCache, repr=False)
+    _checked: set[int] = field(default_factory=set, init=False, repr=False)  # frames that passed it
 
     def __post_init__(self) -> None:
         self._by_index = {f.index: f for f in self.frames}
@@ -230,25 +259,47 @@ class Scene:
         raise SceneError(f"scene {self.name!r} has no ground-truth object {obj_id}")
 
     # ------------------------------------------------------------ images
-    def color(self, index: int) -> np.ndarray:
-        """(H, W, 3) uint8 RGB colour image of frame ``index``."""
+    def read_image(self, kind: str, frame: Frame) -> np.ndarray:
+        """Decode one image of ``frame`` ("color", "depth" or "instance"), bypassing the cache."""
         from finder.scene import imageio
 
-        f = self.frame(index)
-        return self.cache.get(("color", index), lambda: imageio.read_color(f.color_path))
+        if kind == "color":
+            return imageio.read_color(frame.color_path)
+        if kind == "depth":
+            return imageio.read_depth(frame.depth_path, self.depth_scale)
+        return imageio.read_instance(frame.instance_path)
+
+    def _cached(self, kind: str, frame: Frame) -> np.ndarray:
+        return self.cache.get((kind, frame.index), lambda: self.read_image(kind, frame))
+
+    def check_frame(self, index: int) -> None:
+        """Run the deep check of ``finder scene check`` on frame ``index`` once, through the cache;
+        raise FrameReadError (and record the frame in ``unreadable``) when it fails."""
+        if index in self.unreadable:
+            raise FrameReadError(self.unreadable[index])
+        if index in self._checked:
+            return
+        from finder.scene.validate import frame_problem
+
+        problem = frame_problem(self, self.frame(index), self._cached)
+        if problem:
+            self.unreadable[index] = SkippedFrame(index, *problem)
+            raise FrameReadError(self.unreadable[index])
+        self._checked.add(index)
+
+    def color(self, index: int) -> np.ndarray:
+        """(H, W, 3) uint8 RGB colour image of frame ``index``."""
+        self.check_frame(index)
+        return self._cached("color", self.frame(index))
 
     def depth(self, index: int) -> np.ndarray:
         """(H, W) float32 depth in metres (0 = no reading) in depth resolution."""
-        from finder.scene import imageio
-
-        f = self.frame(index)
-        return self.cache.get(("depth", index), lambda: imageio.read_depth(f.depth_path, self.depth_scale))
+        self.check_frame(index)
+        return self._cached("depth", self.frame(index))
 
     def instance(self, index: int) -> np.ndarray | None:
         """(H, W) int32 instance ids in colour resolution, or None when the scene has none."""
-        from finder.scene import imageio
-
-        f = self.frame(index)
-        if f.instance_path is None:
+        if self.frame(index).instance_path is None:
             return None
-        return self.cache.get(("instance", index), lambda: imageio.read_instance(f.instance_path))
+        self.check_frame(index)
+        return self._cached("instance", self.frame(index))

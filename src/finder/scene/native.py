@@ -129,34 +129,48 @@ class NativeFormat:
     @staticmethod
     def load_raw(path: Path) -> Scene:
         """Parse the index; frames are not validated here (see ``finder.scene.validate``)."""
+        from finder.scene.formats._common import read_json_object
+
         root = Path(path).resolve()
-        try:
-            meta = json.loads((root / "scene.json").read_text())
-        except json.JSONDecodeError as e:
-            raise SceneError(f"{root / 'scene.json'} is not valid JSON: {e}") from e
+        meta_file = root / "scene.json"
+        meta = read_json_object(meta_file)
         if meta.get("format") != FORMAT_TAG:
-            raise SceneError(f"{root / 'scene.json'}: 'format' is {meta.get('format')!r}, expected {FORMAT_TAG!r}")
+            raise SceneError(f"{meta_file}: 'format' is {meta.get('format')!r}, expected {FORMAT_TAG!r}")
         try:
-            color_k = Intrinsics(**meta["intrinsics"]["color"])
-            depth_k = Intrinsics(**meta["intrinsics"].get("depth", meta["intrinsics"]["color"]))
+            color_k = _intrinsics(meta, "color", meta_file)
+            depth_k = _intrinsics(meta, "depth", meta_file) if "depth" in meta["intrinsics"] else color_k
             rooms = [Room(**r) for r in meta.get("rooms", [])]
             objects = [GTObject(**o) for o in meta.get("objects", [])]
             labels = {int(k): str(v) for k, v in meta.get("instance_labels", {}).items()}
             depth_scale = float(meta.get("depth_scale", 1000.0))
-        except (KeyError, TypeError, ValueError) as e:
-            raise SceneError(f"{root / 'scene.json'}: invalid metadata ({e})") from e
+            metadata = dict(meta.get("metadata", {}))
+        except (AttributeError, KeyError, TypeError, ValueError) as e:
+            raise SceneError(f"{meta_file}: invalid metadata ({e})") from e
         frames = []
-        with open(root / "frames.jsonl") as fh:
-            for i, line in enumerate(fh, 1):
-                if line.strip():
-                    try:
-                        rec = json.loads(line)
-                    except json.JSONDecodeError as e:
-                        raise SceneError(f"{root / 'frames.jsonl'} line {i} is not valid JSON: {e}") from e
-                    frames.append(_parse_frame(rec, root, i))
+        try:
+            with open(root / "frames.jsonl") as fh:
+                for i, line in enumerate(fh, 1):
+                    if line.strip():
+                        frames.append(_parse_frame(_json_line(line, root, i), root, i))
+        except UnicodeDecodeError as e:
+            raise SceneError(f"{root / 'frames.jsonl'} is not UTF-8 text: {e}") from e
         return Scene(
             name=meta.get("name", root.name), root=root, frames=frames,
             color_intrinsics=color_k, depth_intrinsics=depth_k, depth_scale=depth_scale,
             source_format="native", rooms=rooms, objects=objects, instance_labels=labels,
-            metadata=meta.get("metadata", {}),
+            metadata=metadata,
         )
+
+
+def _intrinsics(meta: dict[str, Any], which: str, meta_file: Path) -> Intrinsics:
+    values = meta["intrinsics"][which]
+    if not isinstance(values, dict):
+        raise SceneError(f"{meta_file}: intrinsics.{which} must be an object of fx, fy, cx, cy, width, height")
+    return Intrinsics.checked(f"{meta_file} intrinsics.{which}", **values)
+
+
+def _json_line(line: str, root: Path, line_no: int) -> Any:
+    try:
+        return json.loads(line)
+    except json.JSONDecodeError as e:
+        raise SceneError(f"{root / 'frames.jsonl'} line {line_no} is not valid JSON: {e}") from e

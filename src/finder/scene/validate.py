@@ -1,23 +1,25 @@
-"""Frame validation: flag and skip unusable frames with a reason per frame.
+"""Scene and frame validation, shared by ``finder find`` and ``finder scene check``.
 
-Two levels: ``validate_index`` runs at load time and reads no image (pose sanity, file
-existence); ``check_frames`` is the deep check behind ``finder scene check``: it decodes the
-images and reports problems per reason, depth percentiles and a depth-scale plausibility warning.
+Two levels: ``validate_index`` runs at load time and reads no image (depth scale, unique frame
+indices, pose sanity, files that exist, are regular files and lie inside the scene folder);
+``frame_problem`` is the deep per-frame check: it decodes the images. ``check_frames`` runs it on
+every frame for ``finder scene check`` (with depth percentiles and a depth-scale plausibility
+warning); ``Scene.check_frame`` runs it when a frame is first read during a search.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from finder.errors import SceneError
-from finder.scene import imageio
 from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
 
 
@@ -36,25 +38,73 @@ def pose_problem(pose: np.ndarray, tol: float = 1e-3) -> str | None:
     return None
 
 
-def frame_index_problem(frame: Frame) -> tuple[str, str] | None:
-    """Cheap checks that read no image: pose and file existence."""
-    p = pose_problem(frame.pose)
-    if p:
-        return p, ""
-    if not frame.color_path.exists():
-        return "missing color file", str(frame.color_path)
-    if not frame.depth_path.exists():
-        return "missing depth file", str(frame.depth_path)
-    if frame.instance_path is not None and not frame.instance_path.exists():
-        return "missing instance file", str(frame.instance_path)
+OUTSIDE = "path outside the scene folder"
+
+
+def path_problem(what: str, path: Path, root: Path | None) -> tuple[str, str] | None:
+    """Why a frame file must not be opened: it resolves (symlinks too) outside ``root`` (None:
+    anywhere is allowed), is missing, or is not a regular file (a FIFO or a device)."""
+    try:
+        real = path.resolve()
+    except (OSError, RuntimeError) as e:  # a symlink loop
+        return "unresolvable path", f"{path}: {e}"
+    if root is not None and not real.is_relative_to(root):
+        return OUTSIDE, f"{path} resolves to {real}, outside {root}"
+    if not real.exists():
+        return f"missing {what} file", str(path)
+    if not real.is_file():
+        return "not a regular file", str(path)
     return None
 
 
+def frame_index_problem(frame: Frame, root: Path | None) -> tuple[str, str] | None:
+    """Cheap checks that read no image: the pose, and each file (see ``path_problem``)."""
+    p = pose_problem(frame.pose)
+    if p:
+        return p, ""
+    for what, path in (("color", frame.color_path), ("depth", frame.depth_path), ("instance", frame.instance_path)):
+        prob = path_problem(what, Path(path), root) if path is not None else None
+        if prob:
+            return prob
+    return None
+
+
+def containment_root(scene: Scene) -> Path | None:
+    """The folder frame files must resolve into, or None when the user allowed any path."""
+    return None if scene.allow_outside_paths else Path(scene.root).resolve()
+
+
+def check_scene_index(scene: Scene) -> None:
+    """SceneError for what no frame skip can fix: a depth scale that is not a positive number,
+    frame indices listed twice."""
+    if not (math.isfinite(scene.depth_scale) and scene.depth_scale > 0):
+        raise SceneError(f"scene {scene.root}: depth_scale is {scene.depth_scale:g}, not a positive number",
+                         "set depth_scale to the raw depth units per metre, e.g. 1000 for millimetres")
+    counts = Counter(f.index for f in scene.frames)
+    dups = sorted(i for i, n in counts.items() if n > 1)
+    if dups:
+        more = f" ({len(dups) - 1} more indices are duplicated too)" if len(dups) > 1 else ""
+        raise SceneError(f"scene {scene.root}: frame index {dups[0]} is listed {counts[dups[0]]} times{more}",
+                         "give every frame its own index")
+
+
+def no_usable_frames(path: Path, skipped: list[SkippedFrame], fix: str) -> SceneError:
+    """The one error both commands give for a scene without a usable frame, counting reasons."""
+    counts = Counter(s.reason for s in skipped).most_common()
+    why = ", ".join(f"{n} {r}" for r, n in counts) or "the index lists no frames"
+    if any(s.reason == OUTSIDE for s in skipped):
+        fix += "; pass --allow-outside-paths if the files are meant to live elsewhere"
+    return SceneError(f"scene at {path} has no usable frames ({why})", fix)
+
+
 def validate_index(scene: Scene) -> Scene:
-    """Move frames failing the cheap checks to ``scene.skipped`` (in place)."""
+    """Cheap load-time checks: ``check_scene_index``, then frames failing ``frame_index_problem``
+    move to ``scene.skipped`` (in place)."""
+    check_scene_index(scene)
+    root = containment_root(scene)
     keep = []
     for f in scene.frames:
-        prob = frame_index_problem(f)
+        prob = frame_index_problem(f, root)
         if prob:
             scene.skipped.append(SkippedFrame(f.index, prob[0], prob[1]))
         else:
@@ -121,17 +171,20 @@ def _size_problem(what: str, shape: tuple[int, ...], k: Intrinsics, path: Path) 
     return None
 
 
-def _check_one(scene: Scene, f: Frame) -> _FrameResult:
-    """Read one frame's images (bypassing the scene's cache, which a full pass would flush)."""
+ImageReader = Callable[[str, Frame], np.ndarray]  # ("color" | "depth" | "instance", frame) -> image
+
+
+def _check_one(scene: Scene, f: Frame, read: ImageReader) -> _FrameResult:
+    """Read one frame's images with ``read`` and check them against the intrinsics."""
     res = _FrameResult()
     try:
-        rgb = imageio.read_color(f.color_path)
+        rgb = read("color", f)
     except SceneError as e:
         res.problem = ("unreadable color file", e.message)
         return res
     res.color_size = f"{rgb.shape[1]}x{rgb.shape[0]}"
     try:
-        depth = imageio.read_depth(f.depth_path, scene.depth_scale)
+        depth = read("depth", f)
     except SceneError as e:
         res.problem = ("unreadable depth file", e.message)
         return res
@@ -148,12 +201,17 @@ def _check_one(scene: Scene, f: Frame) -> _FrameResult:
     res.depth_values = valid[::step]
     if f.instance_path is not None:
         try:
-            inst = imageio.read_instance(f.instance_path)
+            inst = read("instance", f)
         except SceneError as e:
             res.problem = ("unreadable instance file", e.message)
             return res
         res.problem = _size_problem("instance", inst.shape, scene.color_intrinsics, f.instance_path)
     return res
+
+
+def frame_problem(scene: Scene, f: Frame, read: ImageReader) -> tuple[str, str] | None:
+    """The deep per-frame check: (reason, detail) when frame ``f`` is unusable, else None."""
+    return _check_one(scene, f, read).problem
 
 
 def depth_scale_warning(median_m: float, depth_scale: float) -> str | None:
@@ -193,15 +251,17 @@ def check_frames(scene: Scene, sample: int | None = None, *, drop: bool = False,
     report = CheckReport(total=len(scene.frames) + len(scene.skipped), checked=0,
                          skipped=list(scene.skipped), warnings=list(scene.warnings))
     bad: dict[int, SkippedFrame] = {}
+    root = containment_root(scene)
     for f in scene.frames:
-        prob = frame_index_problem(f)
+        prob = frame_index_problem(f, root)
         if prob:
             bad[f.index] = SkippedFrame(f.index, prob[0], prob[1])
     todo = [f for f in _sample(scene.frames, sample) if f.index not in bad]
     n_workers = workers or min(4, os.cpu_count() or 1)
-    # Decoding releases the GIL in PIL, so threads overlap file reads and decodes.
+    # Decoding releases the GIL in PIL, so threads overlap file reads and decodes; images bypass
+    # the scene's cache, which a full pass would flush.
     with ThreadPoolExecutor(max_workers=n_workers) as pool:
-        results = list(pool.map(lambda fr: _check_one(scene, fr), todo))
+        results = list(pool.map(lambda fr: _check_one(scene, fr, scene.read_image), todo))
     report.checked = len(todo)
     depth_values = []
     for f, res in zip(todo, results):

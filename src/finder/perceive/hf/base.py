@@ -30,6 +30,7 @@ import numpy as np
 from finder.errors import ConfigError, StageError
 from finder.perceive.hf.box_to_mask import clip_box, nms
 from finder.perceive.hf.loading import check_model_type, require_hf, resolve_weights
+from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection, MaskRLE
 
@@ -178,9 +179,16 @@ class HFDetector(Detector):
             self.load()
             todo = list(need)
             for start in range(0, len(todo), self.batch_size):
-                chunk = todo[start:start + self.batch_size]
+                chunk, images = [], []
+                for f in todo[start:start + self.batch_size]:
+                    try:
+                        images.append(np.asarray(scene.color(f)))
+                        chunk.append(f)
+                    except FrameReadError:  # the scene records the skipped frame; the loop reports it
+                        continue
+                if not chunk:
+                    continue
                 batch_phrases = list(dict.fromkeys(p for f in chunk for p in need[f]))
-                images = [np.asarray(scene.color(f)) for f in chunk]
                 try:
                     raw = self._infer(images, batch_phrases)
                 except RuntimeError as e:  # CUDA out of memory, a dtype the device lacks, ...
@@ -196,7 +204,7 @@ class HFDetector(Detector):
         out: list[Detection] = []
         for f in frames:
             for q in queries:
-                for h in results[(skey, f, q.phrase)]:
+                for h in results.get((skey, f, q.phrase), []):
                     out.append(Detection(frame_index=f, target=q.target, role=q.role, phrase=q.phrase,
                                          label=q.target or q.phrase, score=h.score, box=h.box, mask=h.mask,
                                          detector=self.name))

@@ -9,12 +9,12 @@ from __future__ import annotations
 import json
 import os
 import re
+from itertools import islice
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 from PIL import Image
-from pydantic import ValidationError
 
 from finder.errors import SceneError
 from finder.scene.model import Intrinsics, Scene
@@ -66,10 +66,13 @@ def read_pose_file(path: Path) -> np.ndarray:
 
     ``inf``/``nan`` tokens parse (ScanNet writes ``-inf`` for lost tracking); validation flags them.
     """
+    if Path(path).exists() and not Path(path).is_file():  # a FIFO would block the read
+        raise SceneError(f"pose file {path} is not a regular file", "point the frame at a text file")
     try:
         text = Path(path).read_text()
-    except OSError as e:
-        raise SceneError(f"cannot read pose file {path}: {e.strerror or e}", "check the scene folder is complete") from e
+    except (OSError, UnicodeDecodeError) as e:
+        raise SceneError(f"cannot read pose file {path}: {getattr(e, 'strerror', None) or e}",
+                         "check the scene folder is complete") from e
     try:
         values = [float(t) for t in text.replace(",", " ").split()]
     except ValueError as e:
@@ -96,6 +99,8 @@ def read_matrix_file(path: Path, what: str) -> np.ndarray:
 def image_size(path: Path, what: str) -> tuple[int, int]:
     """(width, height) of an image from its header only (PIL decodes lazily)."""
     path = Path(path)
+    if path.exists() and not path.is_file():  # a FIFO would block the read
+        raise SceneError(f"{what} image {path} is not a regular file", "point the frame at an image file")
     try:
         with Image.open(path) as img:
             return int(img.size[0]), int(img.size[1])
@@ -108,12 +113,9 @@ def image_size(path: Path, what: str) -> tuple[int, int]:
 
 def make_intrinsics(K: np.ndarray, width: int, height: int, source: str) -> Intrinsics:
     """``Intrinsics`` from a 3x3 matrix, with a SceneError naming ``source`` when values are invalid."""
-    try:
-        return Intrinsics.from_matrix(K, width, height)
-    except ValidationError as e:
-        err = e.errors()[0]
-        raise SceneError(f"{source}: invalid intrinsics, {err['loc'][0]}: {err['msg']}",
-                         "fx and fy must be positive numbers") from e
+    K = np.asarray(K, dtype=np.float64)
+    return Intrinsics.checked(source, fx=K[0, 0], fy=K[1, 1], cx=K[0, 2], cy=K[1, 2], width=int(width),
+                              height=int(height))
 
 
 def principal_point_warning(k: Intrinsics, source: str) -> str | None:
@@ -181,18 +183,23 @@ def guess_up_axis(scene: Scene) -> None:
             "not +z as Finder assumes; the data is kept in the dataset's own world frame")
 
 
-def header_size_or_default(path: Path | None, what: str, default: tuple[int, int],
+HEADER_TRIES = 5  # images whose header a loader tries before assuming a default size
+
+
+def header_size_or_default(paths: Iterable[Path], what: str, default: tuple[int, int],
                            warnings: list[str]) -> tuple[int, int]:
-    """Image size from one header, or ``default`` (with a warning) when that header is unreadable,
-    so one corrupt first image does not make a whole scene unloadable (the deep check flags it)."""
-    if path is None:
-        warnings.append(f"no {what} image found; assuming {default[0]}x{default[1]}")
-        return default
-    try:
-        return image_size(path, what)
-    except SceneError as e:
-        warnings.append(f"{e.message}; assuming {default[0]}x{default[1]}")
-        return default
+    """Image size from the first readable header among the first ``HEADER_TRIES`` of ``paths``, or
+    ``default`` (with a warning) when none reads, so one corrupt first image does not make a whole
+    scene unloadable (the deep check flags that frame)."""
+    problems = []
+    for path in islice(paths, HEADER_TRIES):
+        try:
+            return image_size(path, what)
+        except SceneError as e:
+            problems.append(e.message)
+    why = problems[0] if problems else f"no {what} image found"
+    warnings.append(f"{why}; assuming {default[0]}x{default[1]}")
+    return default
 
 
 def load_poses(paths: list[tuple[int, Path]]) -> tuple[dict[int, np.ndarray], list[tuple[int, str, str]]]:
@@ -212,10 +219,11 @@ def read_json_object(path: Path) -> dict[str, Any]:
     """A JSON object from ``path``, with a SceneError naming the file otherwise."""
     try:
         data = json.loads(Path(path).read_text())
-    except (OSError, json.JSONDecodeError) as e:
+    except (OSError, ValueError) as e:  # ValueError: invalid JSON or not UTF-8
         raise SceneError(f"cannot read {path}: {e}", "fix or remove the file") from e
     if not isinstance(data, dict):
-        raise SceneError(f"{path} must hold a JSON object")
+        raise SceneError(f"{path} must hold a JSON object, not a JSON {type(data).__name__}",
+                         "write the file as one JSON object {...}")
     return data
 
 

@@ -73,9 +73,8 @@ class PosedImagesFormat:
         colors = numbered_files(root, _COLOR_RX)
         depths = numbered_files(root, r"(\d+)\.png")
         warnings: list[str] = []
-        cw, ch = header_size_or_default(root / colors[0][1], "color", DEFAULT_COLOR_SIZE, warnings)
-        dw, dh = header_size_or_default(root / depths[0][1] if depths else None, "depth", DEFAULT_DEPTH_SIZE,
-                                        warnings)
+        cw, ch = header_size_or_default((root / name for _, name in colors), "color", DEFAULT_COLOR_SIZE, warnings)
+        dw, dh = header_size_or_default((root / name for _, name in depths), "depth", DEFAULT_DEPTH_SIZE, warnings)
         k_file = root / "intrinsic.txt"
         color_k = make_intrinsics(read_matrix_file(k_file, "colour intrinsics"), cw, ch, str(k_file))
         w = principal_point_warning(color_k, str(k_file))

@@ -50,7 +50,10 @@ def camera_override(root: Path) -> tuple[dict[str, float], float, str]:
                 raise SceneError(f"{cp}: no 'camera' object", 'expected {"camera": {"w", "h", "fx", "fy", "cx", "cy", "scale"}}')
             names = {"w": "width", "h": "height", "fx": "fx", "fy": "fy", "cx": "cx", "cy": "cy"}
             cam = {**DEFAULT_CAMERA, **{names[k]: c[k] for k in names if k in c}}
-            return cam, float(c.get("scale", DEPTH_SCALE)), str(cp)
+            try:
+                return cam, float(c.get("scale", DEPTH_SCALE)), str(cp)
+            except (TypeError, ValueError) as e:
+                raise SceneError(f"{cp}: camera.scale must be a number") from e
     return dict(DEFAULT_CAMERA), DEPTH_SCALE, "NICE-SLAM default Replica camera"
 
 
@@ -73,10 +76,7 @@ class ReplicaFormat:
         if not traj.is_file() or not results.is_dir():
             raise SceneError(f"Replica scene {root} needs traj.txt and results/", "pass a NICE-SLAM Replica scene folder")
         cam, depth_scale, source = camera_override(root)
-        try:
-            base = Intrinsics(**cam)
-        except (TypeError, ValueError) as e:
-            raise SceneError(f"{source}: invalid intrinsics ({e})", "fx, fy, width and height must be positive") from e
+        base = Intrinsics.checked(source, **cam)
         if depth_scale <= 0:
             raise SceneError(f"{source}: depth scale {depth_scale} must be positive")
 
@@ -98,10 +98,10 @@ class ReplicaFormat:
         if extra:
             warnings.append(f"{extra} colour images in results/ have no pose row in traj.txt and are ignored")
 
-        first_c = next((results / colors[f.index] for f in frames if f.index in colors), None)
-        first_d = next((results / f"depth{f.index:06d}.png" for f in frames if f.index in depths), None)
-        cw, ch = header_size_or_default(first_c, "color", (base.width, base.height), warnings)
-        dw, dh = header_size_or_default(first_d, "depth", (base.width, base.height), warnings)
+        cw, ch = header_size_or_default((results / colors[f.index] for f in frames if f.index in colors), "color",
+                                        (base.width, base.height), warnings)
+        dw, dh = header_size_or_default((results / depths[f.index] for f in frames if f.index in depths), "depth",
+                                        (base.width, base.height), warnings)
         color_k = base if (cw, ch) == (base.width, base.height) else base.scaled(cw, ch)
         depth_k = base if (dw, dh) == (base.width, base.height) else base.scaled(dw, dh)
         for what, (w, h) in (("colour", (cw, ch)), ("depth", (dw, dh))):

@@ -55,8 +55,9 @@ class ScanNetFormat:
             raise SceneError(f"ScanNet scene {root}: color/ holds no N.jpg images", "export the colour frames")
         depths = numbered_files(root / "depth", _DEPTH_RX)
         warnings: list[str] = []
-        cw, ch = header_size_or_default(root / "color" / colors[0][1], "color", DEFAULT_COLOR_SIZE, warnings)
-        dw, dh = header_size_or_default(root / "depth" / depths[0][1] if depths else None, "depth",
+        cw, ch = header_size_or_default((root / "color" / name for _, name in colors), "color",
+                                        DEFAULT_COLOR_SIZE, warnings)
+        dw, dh = header_size_or_default((root / "depth" / name for _, name in depths), "depth",
                                         DEFAULT_DEPTH_SIZE, warnings)
 
         kc_file, kd_file = root / "intrinsic" / "intrinsic_color.txt", root / "intrinsic" / "intrinsic_depth.txt"

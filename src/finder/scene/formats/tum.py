@@ -188,14 +188,10 @@ class TUMFormat:
         cam_name = camera_for(root.name)
         cam, depth_scale, source = finder_intrinsics_override(root, CAMERAS[cam_name], DEPTH_SCALE) or (
             CAMERAS[cam_name], DEPTH_SCALE, f"TUM {cam_name} calibration")
-        try:
-            base = Intrinsics(**cam)
-        except (TypeError, ValueError) as e:
-            raise SceneError(f"{source}: invalid intrinsics ({e})", "fx, fy, width and height must be positive") from e
+        base = Intrinsics.checked(source, **cam)
         warnings: list[str] = []
-        first = frames[0] if frames else None
-        cw, ch = header_size_or_default(first and first.color_path, "color", (base.width, base.height), warnings)
-        dw, dh = header_size_or_default(first and first.depth_path, "depth", (base.width, base.height), warnings)
+        cw, ch = header_size_or_default((f.color_path for f in frames), "color", (base.width, base.height), warnings)
+        dw, dh = header_size_or_default((f.depth_path for f in frames), "depth", (base.width, base.height), warnings)
         scene = Scene(name=root.name, root=root, frames=frames,
                       color_intrinsics=base if (cw, ch) == (base.width, base.height) else base.scaled(cw, ch),
                       depth_intrinsics=base if (dw, dh) == (base.width, base.height) else base.scaled(dw, dh),

@@ -1,0 +1,68 @@
+"""A benchmark run folder belongs to one configuration per method.
+
+``<out>/run.json`` records, for each method, what its log was written with: the resolved
+FinderConfig, the shared perception options, the suite (name, version, a hash of its manifest
+and queries) and the finder version, with a hash of them all. A rerun into the same folder
+resumes a method only when that record is unchanged; anything else is refused, so a log never
+mixes outcomes of two configurations (a report would label noisy numbers as exact).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Iterable
+
+import finder
+from finder.config import FinderConfig
+from finder.errors import ConfigError
+
+
+def _hash(obj: Any) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
+
+
+def suite_identity(suite) -> dict[str, Any]:
+    """Name, version and a hash of the manifest's spec hash and every query (a finder.world.suites.Suite)."""
+    queries = [q.model_dump(mode="json") for q in suite.queries]
+    return {"name": suite.name, "version": suite.version,
+            "hash": _hash({"manifest": suite.manifest.get("hash"), "queries": queries})}
+
+
+def method_identity(config: FinderConfig, perception: dict[str, Any], suite: dict[str, Any]) -> dict[str, Any]:
+    """What one method's outcomes depend on, and its hash."""
+    ident = {"config": config.model_dump(mode="json"), "perception": perception, "suite": suite,
+             "finder_version": finder.__version__}
+    return {"hash": _hash(ident), **ident}
+
+
+def _differences(old: dict[str, Any], new: dict[str, Any]) -> str:
+    diffs = [f"{k} {old.get(k)!r} -> {new[k]!r}" for k in ("finder_version", "suite", "perception")
+             if old.get(k) != new[k]]
+    oc, nc = old.get("config", {}), new["config"]
+    diffs += [f"{k} {oc.get(k)!r} -> {nc.get(k)!r}" for k in sorted(set(oc) | set(nc)) if oc.get(k) != nc.get(k)]
+    return "; ".join(diffs)
+
+
+def claim(out: Path, identities: dict[str, dict[str, Any]], logged: Iterable[str]) -> None:
+    """Record ``identities`` (method -> :func:`method_identity`) in ``<out>/run.json``.
+
+    Raises ConfigError, writing nothing, when a method is recorded there with another identity,
+    or has a log in ``out`` (``logged``) but no record (a folder of an older finder)."""
+    path = Path(out) / "run.json"
+    try:
+        recorded = json.loads(path.read_text()).get("methods", {}) if path.exists() else {}
+    except ValueError as e:
+        raise ConfigError(f"{path} is not valid JSON ({e})", f"use another --out or delete {out}") from e
+    logged = set(logged)
+    for name, ident in identities.items():
+        old = recorded.get(name)
+        if old is None and name in logged:
+            raise ConfigError(f"{out} holds outcomes of method {name!r} with no recorded configuration",
+                              f"use another --out or delete {out}")
+        if old is not None and old.get("hash") != ident["hash"]:
+            raise ConfigError(f"{out} holds outcomes of method {name!r} run with other settings: "
+                              f"{_differences(old, ident)}", f"use another --out or delete {out}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"methods": {**recorded, **identities}}, indent=1, sort_keys=True) + "\n")
