@@ -40,7 +40,7 @@ def main() -> None:
         spec_file = Path(td) / "spec.json"
         spec_file.write_text(spec.model_dump_json())
         t0 = time.perf_counter()
-        root = build_suite(str(spec_file), out, workers=args.workers)
+        root = build_suite(str(spec_file), out, workers=args.workers, progress=print)
         wall = time.perf_counter() - t0
 
     manifest = json.loads((root / "suite.json").read_text())

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from finder.config import FinderConfig, preset
 from finder.loop import FinderLoop, Stages
 from finder.scene import Scene, load_scene
-from finder.state import FinderRequest, FinderResult
+from finder.state import FinderRequest, FinderResult, LoopSnapshot
 
 
 class Finder:
@@ -28,12 +28,14 @@ class Finder:
         self.stages = Stages.from_config(config, **stages)
         self.loop = FinderLoop(config, self.stages)
 
-    def find(self, scene: Scene | str | Path, request: FinderRequest | str, **request_fields: Any) -> FinderResult:
-        """Run one grounding episode. ``request`` may be a query string plus FinderRequest fields."""
+    def find(self, scene: Scene | str | Path, request: FinderRequest | str, *,
+             on_loop: Callable[[LoopSnapshot], None] | None = None, **request_fields: Any) -> FinderResult:
+        """Run one grounding episode. ``request`` may be a query string plus FinderRequest fields.
+        ``on_loop`` is called with each loop's LoopSnapshot after the loop (progress; raising stops)."""
         if not isinstance(scene, Scene):
             scene = load_scene(scene)
         if isinstance(request, str):
             request = FinderRequest(query=request, **request_fields)
         elif request_fields:
             request = request.model_copy(update=request_fields)
-        return self.loop.run(scene, request)
+        return self.loop.run(scene, request, on_loop=on_loop)

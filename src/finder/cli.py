@@ -33,13 +33,17 @@ app = typer.Typer(help="Finder: find the object a person means in posed RGB-D re
 def _register_subcommands() -> None:
     from finder.bench.cli import app as bench_app
     from finder.find_cli import register as register_find
+    from finder.report.cli import register as register_report
     from finder.scene.cli import app as scene_app
+    from finder.service.cli import register as register_serve
     from finder.world.cli import app as world_app
 
     app.add_typer(scene_app, name="scene", help="Inspect and validate RGB-D scenes.")
     app.add_typer(world_app, name="world", help="Generate synthetic household scenes with ground truth.")
     app.add_typer(bench_app, name="bench", help="Object Retrieval benchmark, ablations, noise sweep.")
     register_find(app)
+    register_report(app)
+    register_serve(app)
 
 
 def _is_click_exception(e: BaseException) -> bool:

@@ -106,29 +106,41 @@ def find(
     trace: Optional[Path] = typer.Option(None, help="Write the full FinderResult (with trace) to this file."),
     allow_outside_paths: bool = typer.Option(False, "--allow-outside-paths",
                                              help="Accept frame files that resolve outside the scene folder."),
+    report: Optional[Path] = typer.Option(None, "--report", help="Write a self-contained HTML report to this file."),
+    rerun: Optional[Path] = typer.Option(None, "--rerun", help="Write a Rerun recording (.rrd) to this file."),
+    rerun_spawn: bool = typer.Option(False, "--rerun-spawn", help="Stream the episode to a spawned Rerun viewer."),
+    truth: Optional[int] = typer.Option(None, "--truth", help="Ground-truth object id to mark in the report and "
+                                        "recording (default: the scene's queries.jsonl entry for this query)."),
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
     from finder.api import Finder
+    from finder.report.cli import check_outputs, resolve_truth, write_outputs
     from finder.scene import load_scene
 
     if not query.strip():
         raise ConfigError("the query is empty", "say what to find, e.g. --query 'the towel in the bathroom'")
     if trace is not None:
         check_output_path(trace, "--trace file")  # before the run: a bad path must not lose its result
+    check_outputs(report, rerun, rerun_spawn)
     overrides: dict = {"detector": detector, "max_loops": max_loops}
     cfg = build_config(preset_name, config_file, overrides)
     if model_path is not None:
         cfg = cfg.with_(detector_options={**cfg.detector_options, "model_path": str(model_path)})
     sc = load_scene(scene, allow_outside_paths=allow_outside_paths)
+    wants_outputs = report is not None or rerun is not None or rerun_spawn
+    truth = resolve_truth(sc, query, truth) if wants_outputs else None
     res = Finder(cfg).find(sc, FinderRequest(query=query, room=room, floor=floor))
     if trace is not None:
         Path(trace).write_text(res.model_dump_json(indent=1))
+    written = write_outputs(res, sc, report, rerun, rerun_spawn, truth) if wants_outputs else []
     if as_json:
         typer.echo(res.model_dump_json(indent=1))
         if res.status == "error":
             err_console.print(f"[red]error[/red]: {escape(res.reason)}")
     else:
         print_result(res)
+        for line in written:
+            console.print(escape(line))
     raise typer.Exit(exit_code(res))
 
 

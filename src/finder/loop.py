@@ -11,7 +11,7 @@ from __future__ import annotations
 import inspect
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -289,7 +289,10 @@ class FinderLoop:
         return JudgeDecision(action="abort", reason=reason, judge=decision.judge)
 
     # ------------------------------------------------------------ episode
-    def run(self, scene: Scene, request: FinderRequest) -> FinderResult:
+    def run(self, scene: Scene, request: FinderRequest, *,
+            on_loop: Callable[[LoopSnapshot], None] | None = None) -> FinderResult:
+        """Run one episode. ``on_loop``, when given, is called with each loop's snapshot right after
+        the loop; an exception it raises propagates out of ``run`` (a caller's cooperative stop)."""
         cfg = self.config
         state = LoopState(request=request)
         ep = _Episode()
@@ -308,6 +311,8 @@ class FinderLoop:
                 return self._result(request, trace, state, error=e, t_start=t_start)
             trace.append(snap)
             self._carry(state, snap)
+            if on_loop is not None:
+                on_loop(snap)
             if snap.decision.action in ("accept", "abort"):
                 break
         return self._result(request, trace, state, t_start=t_start)

@@ -14,6 +14,7 @@ their code, or expose an entry point in the ``finder.plugins`` group named
 from __future__ import annotations
 
 import importlib
+import threading
 from importlib import metadata
 from typing import Any, Callable, TypeVar
 
@@ -22,9 +23,25 @@ from finder.errors import ConfigError
 T = TypeVar("T")
 
 _REGISTRY: dict[str, dict[str, Any]] = {}
-# Built-in implementations live in modules imported on first lookup, so that
-# heavy optional dependencies load only when chosen.
-_BUILTIN_MODULES: dict[str, list[str]] = {}
+# The registry owns the table of built-in implementations: modules imported on the first
+# lookup of their kind (so heavy optional dependencies load only when chosen), whatever
+# else was imported before.
+_BUILTIN_MODULES: dict[str, list[str]] = {
+    "planner": ["finder.plan.rule_planner", "finder.plan.llm_planner"],
+    "router": ["finder.plan.router"],
+    "detector": ["finder.perceive.annotation", "finder.perceive.hf"],
+    "candidates": ["finder.perceive.candidates"],
+    "evidence": ["finder.evidence.cards"],
+    "selection_planner": ["finder.verify.selection_planner", "finder.verify.llm_selection_planner"],
+    "selector": ["finder.verify.rule_selector", "finder.verify.vlm_selector"],
+    "judge": ["finder.verify.rule_judge", "finder.verify.llm_judge"],
+    "model": ["finder.models.openai_backend", "finder.models.llama_cpp_backend"],
+    "scene_format": ["finder.scene.native", "finder.scene.formats"],
+}
+# First lookups may race (the HTTP service's worker threads): one thread loads a kind while
+# the others wait, and a kind counts as loaded only once its imports are done. Re-entrant,
+# because a module being imported may itself look something up.
+_LOCK = threading.RLock()
 
 
 def register(kind: str, name: str) -> Callable[[T], T]:
@@ -36,12 +53,16 @@ def register(kind: str, name: str) -> Callable[[T], T]:
 
 
 def register_builtin_modules(kind: str, modules: list[str]) -> None:
-    """Declare modules that register built-ins of ``kind`` (imported lazily)."""
-    _BUILTIN_MODULES.setdefault(kind, []).extend(m for m in modules if m not in _BUILTIN_MODULES.get(kind, []))
+    """Declare more modules that register implementations of ``kind`` (imported lazily)."""
+    with _LOCK:
+        known = _BUILTIN_MODULES.setdefault(kind, [])
+        known.extend(m for m in modules if m not in known)
+        _SCANNED.discard(kind)  # a kind already scanned imports the new modules on its next lookup
 
 
 _IMPORT_ERRORS: dict[str, list[str]] = {}
 _SCANNED: set[str] = set()  # kinds whose built-ins and entry points were loaded
+_LOADING: set[str] = set()  # kinds being loaded right now (under _LOCK)
 
 
 def refresh() -> None:
@@ -52,7 +73,18 @@ def refresh() -> None:
 def _load(kind: str) -> None:
     if kind in _SCANNED:
         return
-    _SCANNED.add(kind)
+    with _LOCK:
+        if kind in _SCANNED or kind in _LOADING:
+            return  # loaded meanwhile by another thread, or being loaded by this one (a nested lookup)
+        _LOADING.add(kind)
+        try:
+            _import_builtins(kind)
+            _SCANNED.add(kind)
+        finally:
+            _LOADING.discard(kind)
+
+
+def _import_builtins(kind: str) -> None:
     for mod in _BUILTIN_MODULES.get(kind, []):
         try:
             importlib.import_module(mod)

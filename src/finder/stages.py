@@ -25,7 +25,6 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from finder.registry import register_builtin_modules
 from finder.state import (
     Candidate, Detection, FinderRequest, JudgeDecision, LoopContext, LoopState, SearchPlan,
     SelectionPlan, SelectionResult, TargetRole,
@@ -34,16 +33,6 @@ from finder.state import (
 if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
-
-register_builtin_modules("planner", ["finder.plan.rule_planner", "finder.plan.llm_planner"])
-register_builtin_modules("router", ["finder.plan.router"])
-register_builtin_modules("detector", ["finder.perceive.annotation", "finder.perceive.hf"])
-register_builtin_modules("candidates", ["finder.perceive.candidates"])
-register_builtin_modules("evidence", ["finder.evidence.cards"])
-register_builtin_modules("selection_planner", ["finder.verify.selection_planner", "finder.verify.llm_selection_planner"])
-register_builtin_modules("selector", ["finder.verify.rule_selector", "finder.verify.vlm_selector"])
-register_builtin_modules("judge", ["finder.verify.rule_judge", "finder.verify.llm_judge"])
-register_builtin_modules("model", ["finder.models.openai_backend", "finder.models.llama_cpp_backend"])
 
 
 @dataclass(frozen=True)

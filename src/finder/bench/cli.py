@@ -23,19 +23,26 @@ def _perception(miss_rate: float, fp_rate: float, score_noise: float) -> dict:
 
 
 RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
+QUIET = typer.Option(False, "--quiet", "-q", help="No progress: print only the final report.")
 
 
 def _run(suite_name: str, methods: list[str], out: Optional[Path], workers: int, limit: Optional[int],
-         perception: dict, title: str, tag: str, retry_errors: bool) -> Path:
+         perception: dict, title: str, tag: str, retry_errors: bool, quiet: bool) -> Path:
     from finder.bench.report import write_reports
     from finder.bench.runner import map_build_times, run_retrieval
+    from finder.progress import progress_reporter
     from finder.world.suites import load_suite
 
     suite = load_suite(suite_name)
     out = out or Path("runs") / tag / suite.name
     t0 = time.perf_counter()
-    results = run_retrieval(suite, methods, out, workers=workers, perception=perception, limit=limit,
-                            retry_errors=retry_errors, progress=lambda s: console.print(escape(s)))
+    try:
+        with progress_reporter(console, quiet) as rep:
+            results = run_retrieval(suite, methods, out, workers=workers, perception=perception, limit=limit,
+                                    retry_errors=retry_errors, progress=rep)
+    except KeyboardInterrupt:
+        typer.echo("interrupted: every finished query is logged; rerun the same command to resume", err=True)
+        raise
     wall = time.perf_counter() - t0
     maps = map_build_times(out)
     extra = ""
@@ -61,22 +68,22 @@ def retrieval(
     miss_rate: float = typer.Option(0.0, help="Perception noise for every method: missed detections."),
     fp_rate: float = typer.Option(0.0, help="Perception noise: false positives from confusable categories."),
     score_noise: float = typer.Option(0.0, help="Perception noise: std of detection-score noise."),
-    retry_errors: bool = RETRY_ERRORS,
+    retry_errors: bool = RETRY_ERRORS, quiet: bool = QUIET,
 ) -> None:
     """Run every query of a suite with each method; report Table 2/8/9-style tables."""
     _run(suite, method, out, workers, limit, _perception(miss_rate, fp_rate, score_noise),
-         "Object Retrieval", "retrieval", retry_errors)
+         "Object Retrieval", "retrieval", retry_errors, quiet)
 
 
 @app.command("ablations")
 def ablations(
     suite: str = typer.Option("household-v1"), workers: int = typer.Option(1), out: Optional[Path] = None,
     limit: Optional[int] = typer.Option(None), miss_rate: float = 0.0, fp_rate: float = 0.0,
-    retry_errors: bool = RETRY_ERRORS,
+    retry_errors: bool = RETRY_ERRORS, quiet: bool = QUIET,
 ) -> None:
     """The paper's ablation variants (Table 4 layout)."""
     _run(suite, ABLATIONS, out, workers, limit, _perception(miss_rate, fp_rate, 0.0), "Ablations", "ablations",
-         retry_errors)
+         retry_errors, quiet)
 
 
 @app.command("noise")
@@ -85,11 +92,11 @@ def noise(
     limit: Optional[int] = typer.Option(None),
     levels: str = typer.Option("0,0.2,0.4", help="Comma-separated miss rates; false positives at half of each."),
     method: list[str] = typer.Option(["static-map", "single-shot", "adaptive"], "--method"),
-    retry_errors: bool = RETRY_ERRORS,
+    retry_errors: bool = RETRY_ERRORS, quiet: bool = QUIET,
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     methods = []
     for lv in [float(x) for x in levels.split(",")]:
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
-    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise", retry_errors)
+    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise", retry_errors, quiet)

@@ -16,15 +16,14 @@ import os
 import signal
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Iterable
 
-from finder.bench.metrics import Outcome, nearest_valid_distance
+from finder.bench.metrics import Outcome, nearest_valid_distance, success
 from finder.bench.methods import MethodSpec, parse_method
 from finder.bench.runs import claim, method_identity, suite_identity
 from finder.errors import ConfigError, FinderError
+from finder.progress import ProgressArg, as_reporter
 from finder.state import FinderRequest
-
-Progress = Callable[[str], None]
 
 
 def slug(method: str) -> str:
@@ -186,8 +185,9 @@ def _resume(log: Path, retry_errors: bool) -> tuple[dict[str, Outcome], int]:
 
 def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, perception: dict | None = None,
                   limit: int | None = None, retry_errors: bool = True,
-                  progress: Progress | None = None) -> dict[str, list[Outcome]]:
+                  progress: ProgressArg = None) -> dict[str, list[Outcome]]:
     """Run ``methods`` on every query of ``suite`` (a finder.world.suites.Suite); returns outcomes by method.
+    ``progress`` (a finder.progress.Reporter or a line callable) hears of maps built and queries done.
 
     Raises ConfigError before any query runs for a bad method, option or limit, or when ``out``
     holds outcomes of a method run with other settings."""
@@ -195,7 +195,7 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
     perception = perception or {}
     specs = [parse_method(m) for m in methods]
     configs = {spec.name: spec.check(perception) for spec in specs}
-    say = progress or (lambda s: None)
+    rep = as_reporter(progress)
     queries = [(str(s.path), q) for s in suite.scenes for q in subset(s.queries, limit)]
     suite_id = suite_identity(suite)
     claim(out, {name: method_identity(cfg, perception, suite_id) for name, cfg in configs.items()},
@@ -214,26 +214,27 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
                     map_paths[str(s.path)] = str(mp_)
                     if not mp_.exists():
                         map_tasks.append((spec, perception, str(s.path), str(mp_)))
+                maps = rep.task(f"[{spec.name}] static maps", len(map_tasks), "maps") if map_tasks else None
                 for path, secs in _imap(pool, _build_map, map_tasks):
-                    say(f"[{spec.name}] map {Path(path).name} built in {secs:.1f}s")
+                    maps.advance()
+                    rep.note(f"[{spec.name}] map {Path(path).name} built in {secs:.1f}s")
             log = out / f"{slug(spec.name)}.jsonl"
             done, retried = _resume(log, retry_errors)
             todo = [(spec, perception, sp, q, map_paths.get(sp)) for sp, q in queries if q.id not in done]
-            say(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run"
-                + (f" ({retried} retried after an error)" if retried else ""))
-            t0 = time.perf_counter()
+            rep.note(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run"
+                     + (f" ({retried} retried after an error)" if retried else ""))
+            wanted = {q.id for _, q in queries}
+            scored = [o for o in done.values() if o.query_id in wanted]
+            hits, n_scored = sum(success(o, 1.0) for o in scored), len(scored)
+            task = rep.task(f"[{spec.name}]", len(todo), "queries", every=25)
             with open(log, "a") as fh:
-                for n, o in enumerate(_imap(pool, _run_query, todo), 1):
+                for o in _imap(pool, _run_query, todo):
                     _append_line(fh, o.model_dump_json())
                     done[o.query_id] = o
-                    if n % 25 == 0 or n == len(todo):
-                        say(f"[{spec.name}] {n}/{len(todo)} queries, {time.perf_counter() - t0:.0f}s")
-            wanted = {q.id for _, q in queries}
+                    hits, n_scored = hits + success(o, 1.0), n_scored + 1
+                    task.advance(info=f"S@1 {100 * hits / n_scored:.1f}")
             results[spec.name] = sorted((o for o in done.values() if o.query_id in wanted), key=lambda o: o.query_id)
         finished = True
-    except KeyboardInterrupt:
-        say("interrupted: every finished query is logged; rerun the same command to resume")
-        raise
     finally:
         if pool is not None:
             if finished:

@@ -14,6 +14,4 @@
 Nothing here imports ``openai`` or ``llama_cpp`` until a backend makes its first call.
 """
 
-from finder.registry import register_builtin_modules
 
-register_builtin_modules("model", ["finder.models.openai_backend", "finder.models.llama_cpp_backend"])

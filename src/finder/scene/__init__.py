@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from finder.errors import SceneError
-from finder.registry import available, lookup, register_builtin_modules
+from finder.registry import available, lookup
 from finder.scene.model import Frame, FrameReadError, GTObject, ImageCache, Intrinsics, Room, Scene, SkippedFrame
 
-register_builtin_modules("scene_format", ["finder.scene.native", "finder.scene.formats"])
 
 __all__ = ["Frame", "FrameReadError", "GTObject", "ImageCache", "Intrinsics", "Room", "Scene", "SkippedFrame",
            "load_scene", "open_scene", "detect_format"]

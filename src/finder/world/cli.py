@@ -22,6 +22,7 @@ def generate(
     pose_jitter: bool = typer.Option(False, "--pose-jitter", help="recorded poses differ slightly from the true ones"),
     motion_blur: bool = typer.Option(False, "--motion-blur", help="colour averaged over the exposure"),
     workers: int = typer.Option(0, help="render processes (0 = all cores); never changes the output"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar: print only the final line"),
 ) -> None:
     """Generate a synthetic household RGB-D recording with full ground truth."""
     import time
@@ -46,8 +47,11 @@ def generate(
     except ImportError:
         raise ConfigError("the world generator needs trimesh and embreex",
                           "pip install 'finder-grounding[world]'") from None
+    from finder.progress import progress_reporter
+
     t0 = time.perf_counter()
-    path = generate_scene(seed, out, spec, workers=workers or None)
+    with progress_reporter(quiet=quiet) as rep:
+        path = generate_scene(seed, out, spec, workers=workers or None, progress=rep)
     dt = time.perf_counter() - t0
     typer.echo(f"wrote {frames} frames to {path} in {dt:.1f} s ({frames / dt:.1f} frames/s)")
 

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from finder.progress import ProgressArg, Task, as_reporter
 from finder.scene.imageio import write_color, write_depth, write_instance
 from finder.scene.model import Frame, GTObject, Intrinsics, Room
 from finder.scene.native import write_scene_index
@@ -82,16 +83,17 @@ def _render_job(job: dict) -> None:
     write_instance(job["instance"], inst)
 
 
-def _run_jobs(mesh, jobs: list[dict], workers: int) -> None:
+def _run_jobs(mesh, jobs: list[dict], workers: int, task: Task) -> None:
     if workers <= 1 or len(jobs) < 4:
         _init_worker(mesh)
         for j in jobs:
             _render_job(j)
+            task.advance()
         return
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     with ctx.Pool(workers, initializer=_init_worker, initargs=(mesh,)) as pool:
         for _ in pool.imap_unordered(_render_job, jobs, chunksize=2):
-            pass
+            task.advance()
 
 
 def default_workers() -> int:
@@ -186,10 +188,11 @@ def build_world(seed: int, spec: WorldSpec | None = None) -> World:
 
 
 def generate_scene(seed: int, out_dir: Path | str, spec: WorldSpec | None = None, *,
-                   workers: int | None = None, name: str | None = None) -> Path:
+                   workers: int | None = None, name: str | None = None, progress: ProgressArg = None) -> Path:
     """Generate a scene for ``seed`` into ``out_dir`` (created) and return its path.
 
-    ``workers`` (default: all usable cores) only changes speed, never the files.
+    ``workers`` (default: all usable cores) only changes speed, never the files. ``progress``
+    (a finder.progress.Reporter) counts the frames rendered.
     """
     from finder.world.layout import CEILING, FLOOR_HEIGHT, wall_segments
 
@@ -211,7 +214,8 @@ def generate_scene(seed: int, out_dir: Path | str, spec: WorldSpec | None = None
         recorded = _pose_jitter(c.pose, np.random.default_rng([int(seed), 8, c.index])) if spec.pose_jitter else c.pose
         frames.append(Frame(index=c.index, color_path=paths["color"], depth_path=paths["depth"], pose=recorded,
                             timestamp=c.t, instance_path=paths["instance"], room=c.room, floor=c.floor))
-    _run_jobs(w.mesh, jobs, workers or default_workers())
+    task = as_reporter(progress).task("rendering frames", len(jobs), "frames")
+    _run_jobs(w.mesh, jobs, workers or default_workers(), task)
 
     placed = w.furniture + w.objects
     gt = []

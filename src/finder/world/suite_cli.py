@@ -45,13 +45,17 @@ def register(app: typer.Typer) -> None:
         out: Optional[Path] = typer.Option(None, "--out", help="cache folder (default $FINDER_CACHE/suites/...)"),
         workers: int = typer.Option(1, "--workers", min=1, help="scenes built in parallel"),
         markdown: bool = typer.Option(False, "--markdown", help="print the statistics as markdown"),
+        quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress, only the statistics"),
     ) -> None:
         """Build a benchmark suite (skipping scenes already built) and print its Table 6 statistics."""
+        from finder.progress import progress_reporter
         from finder.world.stats import collect_stats, print_stats
         from finder.world.suites import build_suite
 
-        root = build_suite(name, out, workers=workers, progress=typer.echo)
-        typer.echo(f"suite ready at {root}")
+        with progress_reporter(quiet=quiet) as rep:
+            root = build_suite(name, out, workers=workers, progress=rep)
+        if not quiet:
+            typer.echo(f"suite ready at {root}")
         print_stats(collect_stats(root), markdown=markdown)
 
     @app.command("stats")

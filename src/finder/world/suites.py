@@ -23,6 +23,7 @@ from typing import Any, Callable, Iterator
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.errors import ConfigError, FinderError
+from finder.progress import ProgressArg, as_reporter
 from finder.world.qc import QCConfig
 from finder.world.queries import Query, TaskChain, read_queries, read_tasks
 
@@ -235,12 +236,13 @@ def _build_one(args: tuple[dict, dict, str, int | None, bool]) -> dict[str, Any]
 
 
 def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1,
-                progress: Callable[[str], None] | None = print) -> Path:
-    """Build (or finish building) suite ``name``; returns the folder holding ``suite.json``."""
+                progress: ProgressArg = None) -> Path:
+    """Build (or finish building) suite ``name``; returns the folder holding ``suite.json``.
+    ``progress`` (a finder.progress.Reporter or a line callable such as ``print``) hears of each scene."""
     spec = get_suite_spec(name)
     root = Path(cache_dir).expanduser() if cache_dir else default_cache_dir(spec)
     root.mkdir(parents=True, exist_ok=True)
-    say = progress or (lambda _m: None)
+    rep = as_reporter(progress)
     # one scene at a time renders its frames on all cores; parallel scenes share them out
     render_workers = None if workers <= 1 else max(1, (os.cpu_count() or 1) // workers)
     infos: dict[str, dict] = {}
@@ -250,21 +252,24 @@ def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1
         state, got = _built(out, spec, e)
         if state == "ok":
             infos[got["name"]] = got
-            say(f"{got['name']}: up to date")
+            rep.note(f"{got['name']}: up to date")
         else:
             todo.append((spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers,
                          state == "queries"))
     t0 = time.perf_counter()
+    task = rep.task("building scenes", len(todo), "scenes")
     if workers > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             for info in pool.map(_build_one, todo):
                 infos[info["name"]] = info
-                say(_progress_line(info, len(infos), len(spec.scenes), t0))
+                task.advance()
+                rep.note(_progress_line(info, len(infos), len(spec.scenes), t0))
     else:
         for job in todo:
             info = _build_one(job)
             infos[info["name"]] = info
-            say(_progress_line(info, len(infos), len(spec.scenes), t0))
+            task.advance()
+            rep.note(_progress_line(info, len(infos), len(spec.scenes), t0))
     manifest = {"format": "finder-suite", "name": spec.name, "version": spec.version, "hash": spec.spec_hash(),
                 "spec": spec.model_dump(mode="json"),
                 "scenes": [infos[spec.scene_name(e)] for e in spec.scenes]}
