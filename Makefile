@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 PIP := $(BIN)/pip install -q --disable-pip-version-check -c constraints.txt
 LLAMA := $(BIN)/python -m finder.models.llama_build ensure --constraint constraints.txt
 
-.PHONY: demo test install install-test bench clean
+.PHONY: demo test lint install install-test bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -45,6 +45,13 @@ demo: install
 test: install-test
 	$(LLAMA)
 	$(BIN)/python -m pytest
+	$(MAKE) --no-print-directory lint
+
+# the gates: lint, formatting and types (configuration in pyproject.toml)
+lint: install-test
+	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff format --check src tests benchmarks scripts
+	$(BIN)/mypy src/finder
 
 clean:
 	rm -rf $(VENV) .pytest_cache

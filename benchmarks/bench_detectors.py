@@ -44,7 +44,7 @@ def write_scene(root: Path, frames: int, width: int, height: int):
     (root / "depth").mkdir()
     rng = np.random.default_rng(0)
     depth = np.full((height, width), 3.0, np.float32)
-    depth[height // 3: 2 * height // 3, width // 3: 2 * width // 3] = 1.5
+    depth[height // 3 : 2 * height // 3, width // 3 : 2 * width // 3] = 1.5
     recs = []
     for i in range(frames):
         c, d = root / f"color/{i:06d}.jpg", root / f"depth/{i:06d}.png"
@@ -71,8 +71,15 @@ def bench(name: str, opts: dict, scene, queries, repeats: int) -> dict:
     t0 = time.perf_counter()
     det.detect(scene, frames, queries)
     cached = (time.perf_counter() - t0) * 1e3 / len(frames)
-    return {"backend": name, "load_s": load_s, "cold_ms": statistics.median(cold), "cached_ms": cached,
-            "dets": len(dets) / len(frames), "device": det.device, "dtype": str(det.dtype).replace("torch.", "")}
+    return {
+        "backend": name,
+        "load_s": load_s,
+        "cold_ms": statistics.median(cold),
+        "cached_ms": cached,
+        "dets": len(dets) / len(frames),
+        "device": det.device,
+        "dtype": str(det.dtype).replace("torch.", ""),
+    }
 
 
 def main() -> None:
@@ -87,8 +94,12 @@ def main() -> None:
     ap.add_argument("--phrases", type=int, default=3)
     ap.add_argument("--size", default="640x480", help="frame WIDTHxHEIGHT")
     ap.add_argument("--batch-size", type=int, default=1)
-    ap.add_argument("--score-threshold", type=float, default=None,
-                    help="default: the backend's own (0.0 with tiny models, so that post-processing is exercised)")
+    ap.add_argument(
+        "--score-threshold",
+        type=float,
+        default=None,
+        help="default: the backend's own (0.0 with tiny models, so that post-processing is exercised)",
+    )
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     if args.model_path and args.backend == "all":
@@ -104,8 +115,12 @@ def main() -> None:
         scene = write_scene(tmp / "scene", args.frames, width, height)
         rows = []
         for name in names:
-            opts = {"device": args.device, "dtype": args.dtype, "batch_size": args.batch_size,
-                    "model_path": args.model_path or str(build_tiny(name, tmp / name))}
+            opts = {
+                "device": args.device,
+                "dtype": args.dtype,
+                "batch_size": args.batch_size,
+                "model_path": args.model_path or str(build_tiny(name, tmp / name)),
+            }
             thr = args.score_threshold if args.score_threshold is not None else (None if args.model_path else 0.0)
             if thr is not None:
                 opts["score_threshold"] = thr
@@ -114,13 +129,17 @@ def main() -> None:
                 opts["segmenter_path"] = args.segmenter_path or str(build_tiny(args.segmenter, tmp / args.segmenter))
             rows.append(bench(name, opts, scene, queries, args.repeats))
     weights = args.model_path or "tiny random models"
-    print(f"torch {torch.__version__}, transformers {transformers.__version__}; {weights}; "
-          f"{args.frames} frames {width}x{height}, {args.phrases} phrases, batch {args.batch_size}, "
-          f"segmenter {args.segmenter or 'depth'}")
+    print(
+        f"torch {torch.__version__}, transformers {transformers.__version__}; {weights}; "
+        f"{args.frames} frames {width}x{height}, {args.phrases} phrases, batch {args.batch_size}, "
+        f"segmenter {args.segmenter or 'depth'}"
+    )
     print(f"{'backend':<16}{'device':<8}{'dtype':<10}{'load s':>8}{'ms/frame':>10}{'cached':>10}{'dets/frame':>12}")
     for r in rows:
-        print(f"{r['backend']:<16}{r['device']:<8}{r['dtype']:<10}{r['load_s']:>8.2f}{r['cold_ms']:>10.1f}"
-              f"{r['cached_ms']:>10.3f}{r['dets']:>12.1f}")
+        print(
+            f"{r['backend']:<16}{r['device']:<8}{r['dtype']:<10}{r['load_s']:>8.2f}{r['cold_ms']:>10.1f}"
+            f"{r['cached_ms']:>10.3f}{r['dets']:>12.1f}"
+        )
 
 
 if __name__ == "__main__":

@@ -45,7 +45,8 @@ def main() -> None:
         "backproject masked (14%)": lambda: g.backproject(depth, K, pose, mask=mask, depth_max=8.0),
         "resample_mask 1296x968 -> 640x480": lambda: g.resample_mask(color_mask, color_K, K),
         "masked + voxel 2.5cm + largest cluster": lambda: g.largest_cluster(
-            g.voxel_downsample(g.backproject(depth, K, pose, mask=mask), 0.025), 0.08, 10),
+            g.voxel_downsample(g.backproject(depth, K, pose, mask=mask), 0.025), 0.08, 10
+        ),
     }
     for name, fn in cases.items():
         print(f"{name:42s} median {_median_ms(fn, args.repeats):8.2f} ms  ({args.repeats} repeats)")

@@ -22,11 +22,11 @@ import time
 from pathlib import Path
 
 from finder.api import Finder
+from finder.bench.runner import request_for
 from finder.config import FinderConfig
 from finder.scene import load_scene
 from finder.world.generate import WorldSpec, generate_scene
 from finder.world.queries import generate_queries
-from finder.bench.runner import request_for
 
 
 def main() -> None:
@@ -57,12 +57,16 @@ def main() -> None:
             over.append(total - d)
             routed.append(max((len(s.routed_frames) for s in res.trace), default=0))
             loops.append(res.loops_used)
-        print(f"{label}: {len(queries)} queries, routed frames per loop max {max(routed)} "
-              f"(median {statistics.median(routed):.0f}), loops mean {statistics.mean(loops):.2f}")
+        print(
+            f"{label}: {len(queries)} queries, routed frames per loop max {max(routed)} "
+            f"(median {statistics.median(routed):.0f}), loops mean {statistics.mean(loops):.2f}"
+        )
         print(f"  total    median {statistics.median(tot):.3f}s  max {max(tot):.3f}s")
         print(f"  detector median {statistics.median(det):.3f}s")
-        print(f"  overhead median {statistics.median(over):.3f}s  p90 {sorted(over)[int(0.9 * len(over))]:.3f}s "
-              f"(target < 0.5 s)")
+        print(
+            f"  overhead median {statistics.median(over):.3f}s  p90 {sorted(over)[int(0.9 * len(over))]:.3f}s "
+            f"(target < 0.5 s)"
+        )
 
 
 if __name__ == "__main__":

@@ -37,10 +37,14 @@ def main() -> None:
     own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     t = split_table(outs)["overall"]
-    print(f"suite {suite.name}: {len(outs)} queries over {len(suite)} scenes, method {args.method}, "
-          f"{args.workers} worker(s)")
-    print(f"  wall time {wall:.1f} s ({wall / 60:.1f} min; target < 20 min), {len(outs) / wall:.2f} queries/s, "
-          f"mean T_q {t.mean_time_s:.3f} s")
+    print(
+        f"suite {suite.name}: {len(outs)} queries over {len(suite)} scenes, method {args.method}, "
+        f"{args.workers} worker(s)"
+    )
+    print(
+        f"  wall time {wall:.1f} s ({wall / 60:.1f} min; target < 20 min), {len(outs) / wall:.2f} queries/s, "
+        f"mean T_q {t.mean_time_s:.3f} s"
+    )
     print(f"  peak RSS: main process {own:.0f} MiB, largest worker {kids:.0f} MiB")
     print(f"  S@0.5 {t.s['S@0.5']:.2f}  S@1 {t.s['S@1']:.2f}  LocErr {t.loc_err}")
 

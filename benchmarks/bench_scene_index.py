@@ -78,8 +78,7 @@ def write_replica(root: Path, n: int) -> None:
     (root / "results").mkdir(parents=True)
     for i in range(n):
         _images(root / f"results/frame{i:06d}.jpg", root / f"results/depth{i:06d}.png", i == 0)
-    (root / "traj.txt").write_text("".join(" ".join(f"{v:.6e}" for v in _pose(i).reshape(-1)) + "\n"
-                                           for i in range(n)))
+    (root / "traj.txt").write_text("".join(" ".join(f"{v:.6e}" for v in _pose(i).reshape(-1)) + "\n" for i in range(n)))
 
 
 def write_tum(root: Path, n: int) -> None:
@@ -99,8 +98,13 @@ def write_tum(root: Path, n: int) -> None:
     (root / "groundtruth.txt").write_text("".join(gt))
 
 
-LAYOUTS = {"native": write_native, "scannet": write_scannet, "posed_images": write_posed_images,
-           "replica": write_replica, "tum": write_tum}
+LAYOUTS = {
+    "native": write_native,
+    "scannet": write_scannet,
+    "posed_images": write_posed_images,
+    "replica": write_replica,
+    "tum": write_tum,
+}
 
 
 def main() -> None:

@@ -94,9 +94,15 @@ def main() -> None:
                             break
                         time.sleep(0.02)
                     with lock:
-                        results.append({"status": view["status"], "query": q,
-                                        "reason": view["error"] or (view["result"] or {}).get("reason"), "client_s": time.perf_counter() - t0,
-                                        "server_s": (view["finished_at"] or 0) - view["submitted_at"]})
+                        results.append(
+                            {
+                                "status": view["status"],
+                                "query": q,
+                                "reason": view["error"] or (view["result"] or {}).get("reason"),
+                                "client_s": time.perf_counter() - t0,
+                                "server_s": (view["finished_at"] or 0) - view["submitted_at"],
+                            }
+                        )
 
         t_start = time.perf_counter()
         clients = [threading.Thread(target=client) for _ in range(args.clients)]
@@ -112,15 +118,21 @@ def main() -> None:
     counts = collections.Counter(r["status"] for r in results)
     lat = [r["client_s"] * 1000 for r in results]
     srv = [r["server_s"] * 1000 for r in results]
-    print(f"{len(results)} jobs, {args.clients} clients, {args.workers} workers, max queue {args.max_queue}: "
-          f"{wall:.2f} s, {len(results) / wall:.1f} jobs/s")
-    print(f"latency submit->done (client): p50 {statistics.median(lat):.1f} ms, p95 {pct(lat, 0.95):.1f} ms, "
-          f"max {max(lat):.1f} ms")
+    print(
+        f"{len(results)} jobs, {args.clients} clients, {args.workers} workers, max queue {args.max_queue}: "
+        f"{wall:.2f} s, {len(results) / wall:.1f} jobs/s"
+    )
+    print(
+        f"latency submit->done (client): p50 {statistics.median(lat):.1f} ms, p95 {pct(lat, 0.95):.1f} ms, "
+        f"max {max(lat):.1f} ms"
+    )
     print(f"latency submit->done (server): p50 {statistics.median(srv):.1f} ms, p95 {pct(srv, 0.95):.1f} ms")
-    print("final status: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) +
-          f"; 429 retries: {retries['429']}")
-    for (q, why), n in collections.Counter((r["query"], r["reason"]) for r in results
-                                          if r["status"] == "error").most_common(3):
+    print(
+        "final status: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) + f"; 429 retries: {retries['429']}"
+    )
+    for (q, why), n in collections.Counter(
+        (r["query"], r["reason"]) for r in results if r["status"] == "error"
+    ).most_common(3):
         print(f"  error x{n}: {q!r}: {why}")
     assert len(results) == args.requests, f"lost jobs: {args.requests - len(results)}"
     assert set(counts) <= FINAL, f"jobs not finished: {counts}"

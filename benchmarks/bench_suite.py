@@ -32,7 +32,7 @@ def main() -> None:
     spec = get_suite_spec(args.suite)
     n_all = len(spec.scenes)
     if args.scenes:
-        spec = spec.model_copy(update={"scenes": spec.scenes[:args.scenes]})
+        spec = spec.model_copy(update={"scenes": spec.scenes[: args.scenes]})
     out = args.out or default_cache_dir(spec)
     if args.fresh:
         shutil.rmtree(out, ignore_errors=True)
@@ -51,15 +51,21 @@ def main() -> None:
     for s in manifest["scenes"]:
         sec = s["seconds"]
         per_scene.append(sec["world"] + sec["queries"])
-        print(f"| {s['name']} | {s['rooms']} | {s['views']} | {s['objects']} | {s['retrievable']} | {s['simple']} "
-              f"| {s['hard']} | {s['tasks']} | {sec['world']:.1f} | {sec['queries']:.1f} |")
+        print(
+            f"| {s['name']} | {s['rooms']} | {s['views']} | {s['objects']} | {s['retrievable']} | {s['simple']} "
+            f"| {s['hard']} | {s['tasks']} | {sec['world']:.1f} | {sec['queries']:.1f} |"
+        )
     total = sum(per_scene)
     print(f"\nwall time of this run: {wall:.1f} s (scenes reused from the cache cost ~0 here)")
-    print(f"recorded build time: {total:.1f} s over {len(per_scene)} scenes ({total / max(1, len(per_scene)):.1f} s/scene)")
+    print(
+        f"recorded build time: {total:.1f} s over {len(per_scene)} scenes ({total / max(1, len(per_scene)):.1f} s/scene)"
+    )
     if len(per_scene) < n_all:
         est = total / len(per_scene) * n_all / max(1, args.workers)
-        print(f"extrapolated full suite ({n_all} scenes, {args.workers} worker(s)): ~{est / 60:.1f} min "
-              "(scenes differ in size; a rough figure)")
+        print(
+            f"extrapolated full suite ({n_all} scenes, {args.workers} worker(s)): ~{est / 60:.1f} min "
+            "(scenes differ in size; a rough figure)"
+        )
     print()
     print(stats_markdown(collect_stats(root)))
 

@@ -52,8 +52,7 @@ def main() -> None:
     cats = {k: {o["category"] for o in objs if o["kind"] == k} for k in ("furniture", "object")}
     size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
     print(f"scene: seed {a.seed}, {a.frames} frames {a.width}x{a.height}, {workers} worker(s)")
-    print(f"planning (layout, furniture, objects, tour, mesh): {t_plan:.2f} s, "
-          f"{len(world.mesh.faces)} triangles")
+    print(f"planning (layout, furniture, objects, tour, mesh): {t_plan:.2f} s, {len(world.mesh.faces)} triangles")
     print(f"total generation: {total:.1f} s  ->  {a.frames / total:.2f} frames/s")
     print(f"rooms: {len(meta['rooms'])} ({', '.join(r['name'] for r in meta['rooms'])})")
     print(f"furniture: {kinds['furniture']} pieces in {len(cats['furniture'])} categories")

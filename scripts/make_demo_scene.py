@@ -18,8 +18,9 @@ from pathlib import Path
 from finder.world.generate import WorldSpec, generate_scene
 
 DEMO_SEED = 7
-DEMO_SPEC = WorldSpec(rooms=4, frames=144, width=320, height=240, color_format="jpg", jpeg_quality=90,
-                      objects_per_room=10.0)
+DEMO_SPEC = WorldSpec(
+    rooms=4, frames=144, width=320, height=240, color_format="jpg", jpeg_quality=90, objects_per_room=10.0
+)
 
 
 def main() -> None:
@@ -32,8 +33,10 @@ def main() -> None:
     kinds = Counter(o["kind"] for o in meta["objects"])
     size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
     rooms = ", ".join(r["name"] for r in meta["rooms"])
-    print(f"demo scene: {DEMO_SPEC.frames} frames, rooms: {rooms}; {kinds['furniture']} furniture, "
-          f"{kinds['object']} objects; {size / 2**20:.2f} MiB at {out}")
+    print(
+        f"demo scene: {DEMO_SPEC.frames} frames, rooms: {rooms}; {kinds['furniture']} furniture, "
+        f"{kinds['object']} objects; {size / 2**20:.2f} MiB at {out}"
+    )
 
 
 if __name__ == "__main__":

@@ -19,16 +19,19 @@ def config_file(tmp_path, content) -> str:
     return str(p)
 
 
-@pytest.mark.parametrize("make_args, says", [
-    (lambda t: ["--max-loops", "1000000"], "max_loops: Input should be less than or equal to 20"),
-    (lambda t: ["--max-loops", "0"], "max_loops: Input should be greater than or equal to 1"),
-    (lambda t: ["--config", config_file(t, [1, 2])], "holds a JSON list, not an object"),
-    (lambda t: ["--config", config_file(t, "{not json")], "is not valid JSON"),
-    (lambda t: ["--config", str(t)], "is a folder"),
-    (lambda t: ["--config", config_file(t, {"frame_cap": 10 ** 9})], "frame_cap: Input should be less than"),
-    (lambda t: ["--config", config_file(t, {"no_such_field": 1})], "no_such_field: Extra inputs"),
-    (lambda t: ["--query", ""], "the query is empty"),
-])
+@pytest.mark.parametrize(
+    "make_args, says",
+    [
+        (lambda t: ["--max-loops", "1000000"], "max_loops: Input should be less than or equal to 20"),
+        (lambda t: ["--max-loops", "0"], "max_loops: Input should be greater than or equal to 1"),
+        (lambda t: ["--config", config_file(t, [1, 2])], "holds a JSON list, not an object"),
+        (lambda t: ["--config", config_file(t, "{not json")], "is not valid JSON"),
+        (lambda t: ["--config", str(t)], "is a folder"),
+        (lambda t: ["--config", config_file(t, {"frame_cap": 10**9})], "frame_cap: Input should be less than"),
+        (lambda t: ["--config", config_file(t, {"no_such_field": 1})], "no_such_field: Extra inputs"),
+        (lambda t: ["--query", ""], "the query is empty"),
+    ],
+)
 def test_bad_options_exit_2_with_a_message(tmp_path, capsys, make_args, says):
     args = ["find", "--scene", DEMO, "--query", "the towel in the bathroom", *make_args(tmp_path)]
     assert main(args) == 2
@@ -37,6 +40,11 @@ def test_bad_options_exit_2_with_a_message(tmp_path, capsys, make_args, says):
 
 
 def test_every_budget_has_an_upper_bound():
-    unbounded = [name for name, f in FinderConfig.model_fields.items() if name != "seed"
-                 and f.annotation in (int, float) and not any(hasattr(m, "le") or hasattr(m, "lt") for m in f.metadata)]
+    unbounded = [
+        name
+        for name, f in FinderConfig.model_fields.items()
+        if name != "seed"
+        and f.annotation in (int, float)
+        and not any(hasattr(m, "le") or hasattr(m, "lt") for m in f.metadata)
+    ]
     assert unbounded == []

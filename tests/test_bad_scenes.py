@@ -7,8 +7,8 @@ import math
 import os
 import re
 import shutil
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import pytest
@@ -20,9 +20,9 @@ from finder.errors import SceneError
 from finder.find_cli import demo_scene_path
 from finder.loop import FinderLoop, Stages
 from finder.scene import FrameReadError, imageio, load_scene
-from finder.scene.model import Frame, Intrinsics
-from finder.scene.native import write_scene_index
+from finder.scene.model import Intrinsics
 from finder.state import FinderRequest
+from support.scenes import View, matrix_text, upright_pose, write_native_scene
 
 K = Intrinsics(fx=4.0, fy=4.0, cx=3.5, cy=2.5, width=8, height=6)
 N = 3
@@ -30,20 +30,16 @@ N = 3
 
 def native(root: Path) -> Path:
     """A clean native scene: 3 upright cameras, 8x6 colour, depth and instance masks."""
-    for sub in ("color", "depth", "instance"):
-        (root / sub).mkdir(parents=True)
-    frames = []
-    for i in range(N):
-        c, d, m = root / f"color/{i}.png", root / f"depth/{i}.png", root / f"instance/{i}.png"
-        imageio.write_color(c, np.full((6, 8, 3), 90, np.uint8))
-        imageio.write_depth(d, np.full((6, 8), 2.0), 1000.0)
-        imageio.write_instance(m, np.ones((6, 8), np.int32))
-        P = np.eye(4)
-        P[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
-        P[:3, 3] = [i, 0, 1.2]
-        frames.append(Frame(i, c, d, P, instance_path=m))
-    write_scene_index(root, name="bad", frames=frames, color_intrinsics=K, instance_labels={1: "mug"})
-    return root
+    views = [
+        View(
+            upright_pose(t=(i, 0, 1.2)),
+            color=np.full((6, 8, 3), 90, np.uint8),
+            depth=np.full((6, 8), 2.0),
+            instance=np.ones((6, 8), np.int32),
+        )
+        for i in range(N)
+    ]
+    return write_native_scene(root, views, color_intrinsics=K, name="bad", stem="{i}", instance_labels={1: "mug"})
 
 
 def edit_meta(root: Path, change: Callable[[dict], object]) -> None:
@@ -63,7 +59,9 @@ def intrinsic(which: str, name: str, value: float) -> Callable[[Path], None]:
     def mutate(root: Path) -> None:
         def change(meta: dict) -> None:
             meta["intrinsics"][which][name] = value
+
         edit_meta(root, change)
+
     return mutate
 
 
@@ -75,7 +73,9 @@ def frame_paths(kind: str, path_for: Callable[[Path, int], str]) -> Callable[[Pa
     def mutate(root: Path) -> None:
         def change(i: int, rec: dict) -> None:
             rec[kind] = path_for(root, i)
+
         edit_frames(root, change)
+
     return mutate
 
 
@@ -99,6 +99,7 @@ def fifo(root: Path, i: int) -> str:
 def duplicate_index(root: Path) -> None:
     def change(i: int, rec: dict) -> None:
         rec["index"] = min(i, 1)
+
     edit_frames(root, change)
 
 
@@ -114,21 +115,38 @@ BAD_SCENES = [
     ("depth fx negative", intrinsic("depth", "fx", -4.0), "intrinsics.depth: invalid intrinsics, fx"),
     ("depth height negative", intrinsic("depth", "height", -6), "intrinsics.depth: invalid intrinsics, height"),
     ("duplicate frame index", duplicate_index, "frame index 1 is listed 2 times"),
-    ("all colour zero-byte", every_frame(lambda r, i: (r / f"color/{i}.png").write_bytes(b"")),
-     "no usable frames (3 unreadable color file)"),
-    ("all depth 8-bit", every_frame(lambda r, i: Image.new("L", (8, 6), 2).save(r / f"depth/{i}.png")),
-     "no usable frames (3 unreadable depth file)"),
-    ("all depth of the wrong size", every_frame(lambda r, i: imageio.write_depth(r / f"depth/{i}.png",
-                                                                                 np.ones((3, 4)), 1000.0)),
-     "no usable frames (3 wrong depth size)"),
+    (
+        "all colour zero-byte",
+        every_frame(lambda r, i: (r / f"color/{i}.png").write_bytes(b"")),
+        "no usable frames (3 unreadable color file)",
+    ),
+    (
+        "all depth 8-bit",
+        every_frame(lambda r, i: Image.new("L", (8, 6), 2).save(r / f"depth/{i}.png")),
+        "no usable frames (3 unreadable depth file)",
+    ),
+    (
+        "all depth of the wrong size",
+        every_frame(lambda r, i: imageio.write_depth(r / f"depth/{i}.png", np.ones((3, 4)), 1000.0)),
+        "no usable frames (3 wrong depth size)",
+    ),
     ("scene.json a list", lambda r: edit_meta(r, lambda m: [m]), "must hold a JSON object, not a JSON list"),
     ("scene.json a number", lambda r: (r / "scene.json").write_text("3"), "must hold a JSON object, not a JSON int"),
-    ("frames outside via ..", frame_paths("color", lambda r, i: "../../etc/passwd"),
-     "no usable frames (3 path outside the scene folder)"),
-    ("frames at absolute paths outside", frame_paths("color", outside_file),
-     "no usable frames (3 path outside the scene folder)"),
-    ("frames symlinked outside", frame_paths("color", symlink_out),
-     "no usable frames (3 path outside the scene folder)"),
+    (
+        "frames outside via ..",
+        frame_paths("color", lambda r, i: "../../etc/passwd"),
+        "no usable frames (3 path outside the scene folder)",
+    ),
+    (
+        "frames at absolute paths outside",
+        frame_paths("color", outside_file),
+        "no usable frames (3 path outside the scene folder)",
+    ),
+    (
+        "frames symlinked outside",
+        frame_paths("color", symlink_out),
+        "no usable frames (3 path outside the scene folder)",
+    ),
     ("frames that are FIFOs", frame_paths("color", fifo), "no usable frames (3 not a regular file)"),
 ]
 
@@ -198,10 +216,6 @@ def test_frame_failing_the_deep_check_is_skipped_when_read(tmp_path):
     assert s.instance(0) is not None and s.depth(1).shape == (6, 8)
 
 
-def matrix_text(M: np.ndarray) -> str:
-    return "\n".join(" ".join(str(v) for v in row) for row in M) + "\n"
-
-
 def scannet(root: Path, K: np.ndarray) -> Path:
     """Two ScanNet frames, 8x6 colour and depth."""
     for sub in ("color", "depth", "pose", "intrinsic"):
@@ -209,9 +223,9 @@ def scannet(root: Path, K: np.ndarray) -> Path:
     for i in range(2):
         imageio.write_color(root / f"color/{i}.jpg", np.full((6, 8, 3), 90, np.uint8))
         imageio.write_depth(root / f"depth/{i}.png", np.full((6, 8), 2.0), 1000.0)
-        (root / f"pose/{i}.txt").write_text(matrix_text(np.eye(4)))
+        (root / f"pose/{i}.txt").write_text(matrix_text(np.eye(4), "{}"))
     for name in ("intrinsic_color.txt", "intrinsic_depth.txt"):
-        (root / "intrinsic" / name).write_text(matrix_text(K))
+        (root / "intrinsic" / name).write_text(matrix_text(K, "{}"))
     return root
 
 
@@ -236,7 +250,7 @@ def test_other_formats_validate_intrinsics_and_paths(tmp_path):
         load_scene(root)
     K[0, 2] = 3.5
     for name in ("intrinsic_color.txt", "intrinsic_depth.txt"):
-        (root / "intrinsic" / name).write_text(matrix_text(K))
+        (root / "intrinsic" / name).write_text(matrix_text(K, "{}"))
     assert len(load_scene(root)) == 2
     shutil.move(root / "color/1.jpg", tmp_path / "elsewhere.jpg")
     (root / "color/1.jpg").symlink_to(tmp_path / "elsewhere.jpg")

@@ -8,8 +8,17 @@ from finder.bench.metrics import Outcome, nearest_valid_distance, split_table, s
 
 
 def _o(qid, dist, correct=True, split="hard", t=1.0):
-    return Outcome(query_id=qid, scene="s", method="m", split=split, category="mug", status="found",
-                   distance=dist, category_correct=correct, time_s=t)
+    return Outcome(
+        query_id=qid,
+        scene="s",
+        method="m",
+        split=split,
+        category="mug",
+        status="found",
+        distance=dist,
+        category_correct=correct,
+        time_s=t,
+    )
 
 
 def test_prediction_near_any_valid_instance_succeeds():
@@ -29,9 +38,9 @@ def test_summary_hand_computed():
     outs = [_o("a", 0.2), _o("b", 0.8), _o("c", 2.5), _o("d", None), _o("e", 0.4, correct=False)]
     s = summarize(outs)
     assert s.n == 5
-    assert s.s["S@0.5"] == pytest.approx(20.0)   # a
-    assert s.s["S@1"] == pytest.approx(40.0)     # a, b
-    assert s.s["S@3"] == pytest.approx(60.0)     # a, b, c
+    assert s.s["S@0.5"] == pytest.approx(20.0)  # a
+    assert s.s["S@1"] == pytest.approx(40.0)  # a, b
+    assert s.s["S@3"] == pytest.approx(60.0)  # a, b, c
     # LocErr over S@1 successes only: (0.2 + 0.8) / 2, not including c or the wrong-category e
     assert s.loc_err == pytest.approx(0.5)
 

@@ -9,47 +9,38 @@ from finder.bench.methods import parse_method
 from finder.bench.report import write_reports
 from finder.bench.runner import read_outcomes, run_retrieval, subset
 from finder.errors import ConfigError
-from finder.find_cli import demo_scene_path
-from finder.world.queries import read_queries
-from finder.world.suites import Suite, SuiteSceneData
-
-
-@pytest.fixture(scope="module")
-def suite():
-    root = demo_scene_path()
-    data = SuiteSceneData("demo", root, read_queries(root / "queries.jsonl"), [])
-    return Suite("demo-suite", 1, root, [data])
 
 
 def _strip(outs):
     return [o.model_dump(exclude={"time_s", "extra"}) for o in outs]
 
 
-def test_results_identical_whatever_the_worker_count(suite, tmp_path):
+@pytest.mark.slow
+def test_results_identical_whatever_the_worker_count(demo_suite, tmp_path):
     methods = ["static-map", "single-shot", "adaptive+miss_rate=0.2"]
-    one = run_retrieval(suite, methods, tmp_path / "w1", workers=1)
-    two = run_retrieval(suite, methods, tmp_path / "w2", workers=2)
+    one = run_retrieval(demo_suite, methods, tmp_path / "w1", workers=1)
+    two = run_retrieval(demo_suite, methods, tmp_path / "w2", workers=2)
     for m in methods:
-        assert len(one[m]) == len(suite.queries)
+        assert len(one[m]) == len(demo_suite.queries)
         assert _strip(one[m]) == _strip(two[m])
 
 
-def test_interrupted_run_resumes_without_rerunning(suite, tmp_path):
+def test_interrupted_run_resumes_without_rerunning(demo_suite, tmp_path):
     out = tmp_path / "run"
-    first = run_retrieval(suite, ["adaptive"], out, limit=4)["adaptive"]
+    first = run_retrieval(demo_suite, ["adaptive"], out, limit=4)["adaptive"]
     assert len(first) == 4
     log = out / "adaptive.jsonl"
     with open(log, "a") as fh:  # a query killed mid-write leaves a torn line
         fh.write('{"query_id": "demo-q00')
     lines_before = len(read_outcomes(log))
-    full = run_retrieval(suite, ["adaptive"], out)["adaptive"]
-    assert len(full) == len(suite.queries)
-    assert len(read_outcomes(log)) == lines_before + len(suite.queries) - 4  # only the missing ones ran
+    full = run_retrieval(demo_suite, ["adaptive"], out)["adaptive"]
+    assert len(full) == len(demo_suite.queries)
+    assert len(read_outcomes(log)) == lines_before + len(demo_suite.queries) - 4  # only the missing ones ran
     assert _strip([o for o in full if o.query_id in {f.query_id for f in first}]) == _strip(first)
 
 
-def test_reports_have_the_paper_layouts(suite, tmp_path):
-    res = run_retrieval(suite, ["static-map", "adaptive"], tmp_path)
+def test_reports_have_the_paper_layouts(demo_suite, tmp_path):
+    res = run_retrieval(demo_suite, ["static-map", "adaptive"], tmp_path)
     md = write_reports(res, tmp_path)
     assert "| Method | S@0.5 simple |" in md and "| static-map |" in md and "| adaptive |" in md
     assert "Query Weighted" in md and "## Object types: adaptive" in md
@@ -70,10 +61,10 @@ def test_method_strings():
         parse_method("adaptive+fast")
 
 
-def test_subset_balances_splits(suite):
-    sub = subset(suite.queries, 4)
+def test_subset_balances_splits(demo_suite):
+    sub = subset(demo_suite.queries, 4)
     assert len(sub) == 4 and {q.split for q in sub} == {"simple", "hard"}
-    assert subset(suite.queries, None) == suite.queries
+    assert subset(demo_suite.queries, None) == demo_suite.queries
 
 
 def test_model_usage_rows_sum_per_query():
@@ -81,12 +72,30 @@ def test_model_usage_rows_sum_per_query():
     from finder.bench.report import model_rows
 
     def o(qid, calls, hits, fb):
-        tot = {"calls": calls, "cache_hits": hits, "prompt_tokens": 100 * calls, "completion_tokens": 10 * calls,
-               "latency_s": 0.5 * (calls - hits)}
-        return Outcome(query_id=qid, scene="s", method="llm", split="hard", category="mug", status="found",
-                       extra={"models": {"total": tot}, "fallbacks": ["x"] * fb})
+        tot = {
+            "calls": calls,
+            "cache_hits": hits,
+            "prompt_tokens": 100 * calls,
+            "completion_tokens": 10 * calls,
+            "latency_s": 0.5 * (calls - hits),
+        }
+        return Outcome(
+            query_id=qid,
+            scene="s",
+            method="llm",
+            split="hard",
+            category="mug",
+            status="found",
+            extra={"models": {"total": tot}, "fallbacks": ["x"] * fb},
+        )
 
-    rows = model_rows({"llm": [o("a", 2, 0, 1), o("b", 2, 2, 0)], "adaptive": [
-        Outcome(query_id="a", scene="s", method="adaptive", split="hard", category="mug", status="found")]})
+    rows = model_rows(
+        {
+            "llm": [o("a", 2, 0, 1), o("b", 2, 2, 0)],
+            "adaptive": [
+                Outcome(query_id="a", scene="s", method="adaptive", split="hard", category="mug", status="found")
+            ],
+        }
+    )
     assert rows[0][0] == "Method" and len(rows) == 2  # the rule-only method has no row
     assert rows[1] == ["llm", "2", "2.00", "220", "0.500", "50.0", "0.50"]

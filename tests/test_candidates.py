@@ -12,10 +12,9 @@ from finder.config import FinderConfig
 from finder.perceive.candidates import GeometricCandidateBuilder
 from finder.registry import create
 from finder.scene import FrameReadError, load_scene
-from finder.scene.imageio import write_color, write_depth, write_instance
-from finder.scene.model import Frame, Intrinsics
-from finder.scene.native import write_scene_index
+from finder.scene.model import Intrinsics
 from finder.state import Detection, MaskRLE
+from support.scenes import View, write_native_scene
 
 COLOR_K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
 DEPTH_K = COLOR_K.scaled(160, 120)  # colour and depth differ in resolution, as in ScanNet
@@ -50,24 +49,22 @@ def render(boxes, K: Intrinsics, pose: np.ndarray):
 def write_test_scene(root, objects, eyes, target=(2.0, 0.0, 0.3), labels=None, blank_depth=()):
     """A native scene: ``objects`` [(lo, hi, id, rgb)] on the floor before a wall, one frame per eye."""
     boxes = STRUCTURE + list(objects)
-    for sub in ("color", "depth", "instance"):
-        (root / sub).mkdir(parents=True, exist_ok=True)
-    frames = []
+    views = []
     for i, eye in enumerate(eyes):
         pose = g.camera_pose_look_at(eye, target)
         depth, _, _ = render(boxes, DEPTH_K, pose)
         _, ids, rgb = render(boxes, COLOR_K, pose)
         if i in blank_depth:
             depth[:] = 0
-        name = f"{i:06d}"
-        write_depth(root / "depth" / f"{name}.png", depth, 1000.0)
-        write_color(root / "color" / f"{name}.png", rgb)
-        write_instance(root / "instance" / f"{name}.png", ids)
-        frames.append(Frame(index=i, color_path=root / "color" / f"{name}.png",
-                            depth_path=root / "depth" / f"{name}.png", pose=pose,
-                            instance_path=root / "instance" / f"{name}.png"))
-    write_scene_index(root, name="test", frames=frames, color_intrinsics=COLOR_K, depth_intrinsics=DEPTH_K,
-                      instance_labels=labels or {o[2]: "mug" for o in objects})
+        views.append(View(pose, color=rgb, depth=depth, instance=ids))
+    write_native_scene(
+        root,
+        views,
+        color_intrinsics=COLOR_K,
+        name="test",
+        depth_intrinsics=DEPTH_K,
+        instance_labels=labels or {o[2]: "mug" for o in objects},
+    )
     return load_scene(root)
 
 
@@ -82,10 +79,19 @@ def detections_from_instances(scene, target="mug", score=0.9):
         for inst in np.unique(ids[ids > 0]):
             m = ids == inst
             rows, cols = np.nonzero(m)
-            out.append(Detection(frame_index=f, target=target, role="primary", phrase=target,
-                                 label=scene.instance_labels.get(int(inst), target), score=score,
-                                 box=(int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1),
-                                 mask=MaskRLE.encode(m), instance_id=int(inst)))
+            out.append(
+                Detection(
+                    frame_index=f,
+                    target=target,
+                    role="primary",
+                    phrase=target,
+                    label=scene.instance_labels.get(int(inst), target),
+                    score=score,
+                    box=(int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1),
+                    mask=MaskRLE.encode(m),
+                    instance_id=int(inst),
+                )
+            )
     return out
 
 

@@ -18,7 +18,7 @@ import pytest
 
 from finder.bench.runner import read_outcomes
 from finder.find_cli import demo_scene_path
-from test_models_support import closed_port
+from support.fake_openai import closed_port
 
 FINDER = str(Path(sys.executable).with_name("finder"))
 DEMO = str(demo_scene_path())
@@ -30,23 +30,27 @@ if not Path(FINDER).exists():
 
 
 def run(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([FINDER, *args], capture_output=True, text=True, timeout=timeout, env=ENV,
-                          stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        [FINDER, *args], capture_output=True, text=True, timeout=timeout, env=ENV, stdin=subprocess.DEVNULL
+    )
 
 
 def no_traceback(cp: subprocess.CompletedProcess) -> None:
     assert "Traceback" not in cp.stderr + cp.stdout, cp.stderr
 
 
-@pytest.mark.parametrize("args, says", [
-    ((), "Usage"),
-    (("find",), "Missing option"),
-    (("find", "--scene", DEMO), "Missing option '--query'"),
-    (("find", "--scene", DEMO, "--query", "x", "--bogus"), "No such option: --bogus"),
-    (("world", "generate", "--seed", "abc", "--out", "/tmp/x"), "Invalid value for '--seed'"),
-    (("bench", "retrieval", "--workers", "two"), "Invalid value for '--workers'"),
-    (("nonsense",), "No such command"),
-])
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        ((), "Usage"),
+        (("find",), "Missing option"),
+        (("find", "--scene", DEMO), "Missing option '--query'"),
+        (("find", "--scene", DEMO, "--query", "x", "--bogus"), "No such option: --bogus"),
+        (("world", "generate", "--seed", "abc", "--out", "/tmp/x"), "Invalid value for '--seed'"),
+        (("bench", "retrieval", "--workers", "two"), "Invalid value for '--workers'"),
+        (("nonsense",), "No such command"),
+    ],
+)
 def test_usage_errors_exit_2_with_typers_usage_message(args, says):
     cp = run(*args)
     assert cp.returncode == 2, (cp.stdout, cp.stderr)
@@ -72,10 +76,12 @@ def test_bad_input_exits_2_on_stderr_and_json_stays_valid(tmp_path):
     assert as_json.returncode == 2
     res = json.loads(as_json.stdout)
     assert res["status"] == "error" and res["error_kind"] == "input" and "garage" in as_json.stderr
-    for args in (("--scene", str(tmp_path / "nowhere"), "--query", "x"),
-                 ("--scene", DEMO, "--query", "   "),
-                 ("--scene", DEMO, "--query", "x", "--preset", "nope"),
-                 ("--scene", DEMO, "--query", "x", "--config", str(tmp_path / "missing.json"))):
+    for args in (
+        ("--scene", str(tmp_path / "nowhere"), "--query", "x"),
+        ("--scene", DEMO, "--query", "   "),
+        ("--scene", DEMO, "--query", "x", "--preset", "nope"),
+        ("--scene", DEMO, "--query", "x", "--config", str(tmp_path / "missing.json")),
+    ):
         cp = run("find", *args, "--json")
         no_traceback(cp)
         assert cp.returncode == 2 and cp.stderr.startswith("error: ") and "fix: " in cp.stderr, (args, cp.stderr)
@@ -85,8 +91,15 @@ def test_bad_input_exits_2_on_stderr_and_json_stays_valid(tmp_path):
 
 def test_output_paths_are_checked_before_the_run(tmp_path):
     t0 = time.monotonic()
-    cp = run("find", "--scene", DEMO, "--query", "the towel in the bathroom", "--trace",
-             str(tmp_path / "no" / "such" / "folder" / "t.json"))
+    cp = run(
+        "find",
+        "--scene",
+        DEMO,
+        "--query",
+        "the towel in the bathroom",
+        "--trace",
+        str(tmp_path / "no" / "such" / "folder" / "t.json"),
+    )
     assert cp.returncode == 2 and "does not exist" in cp.stderr and "mkdir -p" in cp.stderr
     no_traceback(cp)
     assert "loop 1" not in cp.stdout and time.monotonic() - t0 < 30  # refused before any loop ran
@@ -100,9 +113,18 @@ def test_output_paths_are_checked_before_the_run(tmp_path):
 def test_a_stage_error_exits_3(tmp_path):
     """The LLM planner with no rule fallback and its server down: a stage error, not bad input."""
     cfg = tmp_path / "cfg.json"
-    cfg.write_text(json.dumps({"planner": "llm", "planner_options": {
-        "fallback": None, "model": "openai",
-        "model_options": {"base_url": f"http://127.0.0.1:{closed_port()}/v1", "max_retries": 0}}}))
+    cfg.write_text(
+        json.dumps(
+            {
+                "planner": "llm",
+                "planner_options": {
+                    "fallback": None,
+                    "model": "openai",
+                    "model_options": {"base_url": f"http://127.0.0.1:{closed_port()}/v1", "max_retries": 0},
+                },
+            }
+        )
+    )
     cp = run("find", "--scene", DEMO, "--query", "the towel", "--config", str(cfg), "--json")
     assert cp.returncode == 3, cp.stderr
     res = json.loads(cp.stdout)
@@ -119,25 +141,22 @@ def _wait_for(pred, timeout: float, what: str) -> None:
         time.sleep(0.1)
 
 
-def demo_suite(root: Path) -> Path:
-    """A one-scene suite folder over the shipped demo scene (what `finder world suite` writes)."""
-    root.mkdir()
-    (root / "demo").symlink_to(DEMO, target_is_directory=True)
-    (root / "suite.json").write_text(json.dumps({"name": "demo-suite", "version": 1,
-                                                  "scenes": [{"name": "demo"}]}))
-    return root
-
-
-def test_ctrl_c_exits_130_without_a_traceback(tmp_path):
+def test_ctrl_c_exits_130_without_a_traceback(demo_suite_folder, tmp_path):
     """A one-process benchmark (the query runs in the CLI's own process) interrupted mid-run."""
-    suite, out = demo_suite(tmp_path / "suite"), tmp_path / "out"
+    suite, out = demo_suite_folder, tmp_path / "out"
     log = out / "adaptive.jsonl"
-    p = subprocess.Popen([FINDER, "bench", "retrieval", "--suite", str(suite), "--method", "adaptive",
-                          "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
-                         stdin=subprocess.DEVNULL)
+    p = subprocess.Popen(
+        [FINDER, "bench", "retrieval", "--suite", str(suite), "--method", "adaptive", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+        stdin=subprocess.DEVNULL,
+    )
     try:
-        _wait_for(lambda: log.exists() and log.read_text().count("\n") >= 1 or p.poll() is not None, 120,
-                  "a logged query")
+        _wait_for(
+            lambda: log.exists() and log.read_text().count("\n") >= 1 or p.poll() is not None, 120, "a logged query"
+        )
         assert p.poll() is None, "the benchmark finished before it could be interrupted"
         p.send_signal(signal.SIGINT)
         out_text, err = p.communicate(timeout=30)
@@ -149,16 +168,36 @@ def test_ctrl_c_exits_130_without_a_traceback(tmp_path):
     assert log.read_text().endswith("\n") and read_outcomes(log)
 
 
-def test_bench_with_two_workers_stops_within_5_s_of_ctrl_c_and_resumes(tmp_path):
-    suite, out = demo_suite(tmp_path / "suite"), tmp_path / "out"
+@pytest.mark.slow
+def test_bench_with_two_workers_stops_within_5_s_of_ctrl_c_and_resumes(demo_suite_folder, tmp_path):
+    suite, out = demo_suite_folder, tmp_path / "out"
     log = out / "adaptive.jsonl"
-    args = [FINDER, "bench", "retrieval", "--suite", str(suite), "--method", "adaptive", "--workers", "2",
-            "--out", str(out)]
-    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
-                         stdin=subprocess.DEVNULL, start_new_session=True)
+    args = [
+        FINDER,
+        "bench",
+        "retrieval",
+        "--suite",
+        str(suite),
+        "--method",
+        "adaptive",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
+    p = subprocess.Popen(
+        args,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
-        _wait_for(lambda: log.exists() and log.read_text().count("\n") >= 2 or p.poll() is not None, 120,
-                  "two logged queries")
+        _wait_for(
+            lambda: log.exists() and log.read_text().count("\n") >= 2 or p.poll() is not None, 120, "two logged queries"
+        )
         assert p.poll() is None, "the benchmark finished before it could be interrupted"
         t0 = time.monotonic()
         os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C does: the whole process group

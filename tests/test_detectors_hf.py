@@ -20,20 +20,27 @@ from finder.errors import ConfigError
 from finder.perceive.hf.box_to_mask import DepthBoxMasker, clip_box, nms, resample_nearest
 from finder.registry import create
 from finder.scene import load_scene
-from finder.scene.imageio import write_color, write_depth
-from finder.scene.model import Frame, Intrinsics
-from finder.scene.native import write_scene_index
+from finder.scene.model import Intrinsics
 from finder.stages import PhraseQuery
+from support.scenes import View, write_native_scene
 
 COLOR_K = Intrinsics(fx=60.0, fy=60.0, cx=39.5, cy=29.5, width=80, height=60)
 DEPTH_K = COLOR_K.scaled(40, 30)  # depth at half resolution, as in ScanNet exports
 OBJECT = (20, 16, 50, 40)  # x0, y0, x1, y1 in colour pixels of a box standing at 1.5 m before a 3 m wall
-QUERIES = [PhraseQuery("mug", "primary", "a red mug"), PhraseQuery("mug", "primary", "cup"),
-           PhraseQuery("table", "support", "wooden table")]
+QUERIES = [
+    PhraseQuery("mug", "primary", "a red mug"),
+    PhraseQuery("mug", "primary", "cup"),
+    PhraseQuery("table", "support", "wooden table"),
+]
 # torch models are native code: every test that uses the `hf` or `tiny` fixture runs in a child
-# process (tests/conftest.py), so a crash in one is one failed test, not a dead suite
-CLASSES = {"sam3": "Sam3Model", "owlv2": "Owlv2ForObjectDetection",
-           "grounding_dino": "GroundingDinoForObjectDetection", "sam": "SamModel", "sam2": "Sam2Model"}
+# process (tests/support/isolation.py), so a crash in one is one failed test, not a dead suite
+CLASSES = {
+    "sam3": "Sam3Model",
+    "owlv2": "Owlv2ForObjectDetection",
+    "grounding_dino": "GroundingDinoForObjectDetection",
+    "sam": "SamModel",
+    "sam2": "Sam2Model",
+}
 
 
 def scene_depth_color() -> np.ndarray:
@@ -76,13 +83,15 @@ def test_depth_is_resampled_to_colour_resolution():
 
 
 def test_import_registers_without_torch():
-    code = ("import sys; sys.modules['torch'] = None; sys.modules['transformers'] = None\n"
-            "import finder.perceive.hf\n"
-            "from finder.registry import create, lookup\n"
-            "from finder.errors import ConfigError\n"
-            "assert {lookup('detector', n).name for n in ('sam3', 'owlv2', 'grounding_dino')} == "
-            "{'sam3', 'owlv2', 'grounding_dino'}\n"
-            "try:\n    create('detector', 'owlv2')\nexcept ConfigError as e:\n    print(e)\n")
+    code = (
+        "import sys; sys.modules['torch'] = None; sys.modules['transformers'] = None\n"
+        "import finder.perceive.hf\n"
+        "from finder.registry import create, lookup\n"
+        "from finder.errors import ConfigError\n"
+        "assert {lookup('detector', n).name for n in ('sam3', 'owlv2', 'grounding_dino')} == "
+        "{'sam3', 'owlv2', 'grounding_dino'}\n"
+        "try:\n    create('detector', 'owlv2')\nexcept ConfigError as e:\n    print(e)\n"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     assert "torch" in out.stdout and 'pip install -e ".[detectors]"' in out.stdout
@@ -104,7 +113,9 @@ def tiny(hf, tmp_path_factory):
 
     def get(arch: str) -> Path:
         if not hasattr(hf, CLASSES[arch]):
-            pytest.skip(f"transformers {hf.__version__} has no {CLASSES[arch]}")
+            pytest.skip(
+                f"transformers {hf.__version__} has no {CLASSES[arch]} (extra 'detectors' pins a version that has it)"
+            )
         if arch not in built:
             built[arch] = build_tiny(arch, root / arch)
         return built[arch]
@@ -114,18 +125,15 @@ def tiny(hf, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
-    root = tmp_path_factory.mktemp("scene")
-    (root / "color").mkdir()
-    (root / "depth").mkdir()
     rng = np.random.default_rng(0)
     depth = resample_nearest(scene_depth_color(), COLOR_K, DEPTH_K)
-    frames = []
-    for i in range(3):
-        c, d = root / f"color/{i:06d}.png", root / f"depth/{i:06d}.png"
-        write_color(c, rng.integers(0, 256, (COLOR_K.height, COLOR_K.width, 3), dtype=np.uint8))
-        write_depth(d, depth, 1000.0)
-        frames.append(Frame(index=i, color_path=c, depth_path=d, pose=np.eye(4)))
-    write_scene_index(root, name="tiny", frames=frames, color_intrinsics=COLOR_K, depth_intrinsics=DEPTH_K)
+    views = [
+        View(np.eye(4), color=rng.integers(0, 256, (COLOR_K.height, COLOR_K.width, 3), dtype=np.uint8), depth=depth)
+        for _ in range(3)
+    ]
+    root = write_native_scene(
+        tmp_path_factory.mktemp("scene"), views, color_intrinsics=COLOR_K, name="tiny", depth_intrinsics=DEPTH_K
+    )
     return load_scene(root)
 
 
@@ -155,6 +163,7 @@ def test_missing_weights_say_what_and_how(hf, tmp_path):
         create("detector", "grounding_dino", model_path=str(tmp_path / "empty"))
 
 
+@pytest.mark.slow
 def test_bad_options_and_wrong_architecture(tiny):
     with pytest.raises(ConfigError, match="holds a 'owlv2' model"):
         create("detector", "sam3", model_path=str(tiny("owlv2")))
@@ -166,16 +175,24 @@ def test_bad_options_and_wrong_architecture(tiny):
         create("detector", "owlv2", model_path=str(tiny("owlv2")), segmenter="mobile-sam")
 
 
+@pytest.mark.slow
 def test_cache_key_names_model_and_thresholds(tiny):
     a = create("detector", "owlv2", model_path=str(tiny("owlv2")), score_threshold=0.2)
     b = create("detector", "owlv2", model_path=str(tiny("owlv2")), score_threshold=0.3)
-    c = create("detector", "owlv2", model_path=str(tiny("owlv2")), score_threshold=0.2, segmenter="sam",
-               segmenter_path=str(tiny("sam")))
+    c = create(
+        "detector",
+        "owlv2",
+        model_path=str(tiny("owlv2")),
+        score_threshold=0.2,
+        segmenter="sam",
+        segmenter_path=str(tiny("sam")),
+    )
     assert len({a.cache_key(), b.cache_key(), c.cache_key()}) == 3
     assert str(tiny("owlv2")) in a.cache_key() and "score>=0.2" in a.cache_key() and "seg=sam(" in c.cache_key()
 
 
 # ---------------------------------------------------------------- SAM3
+@pytest.mark.slow
 def test_sam3_masks_vision_once_per_frame_and_cache(tiny, scene):
     det = create("detector", "sam3", model_path=str(tiny("sam3")), score_threshold=0.0, max_detections_per_phrase=4)
     det.load()
@@ -190,14 +207,21 @@ def test_sam3_masks_vision_once_per_frame_and_cache(tiny, scene):
     again = det.detect(scene, [0, 1], QUERIES)
     assert again == dets and sum(seen) == 2 and det.stats["frames_inferred"] == 2
     # one phrase at a time through the decoder gives the same detections as all phrases together
-    single = create("detector", "sam3", model_path=str(tiny("sam3")), score_threshold=0.0,
-                    max_detections_per_phrase=4, phrase_batch_size=1)
+    single = create(
+        "detector",
+        "sam3",
+        model_path=str(tiny("sam3")),
+        score_threshold=0.0,
+        max_detections_per_phrase=4,
+        phrase_batch_size=1,
+    )
     other = single.detect(scene, [0, 1], QUERIES)
     assert [(d.phrase, d.box) for d in other] == [(d.phrase, d.box) for d in dets]
     assert np.allclose([d.score for d in other], [d.score for d in dets], atol=1e-5)
 
 
 # ---------------------------------------------------------------- OWLv2
+@pytest.mark.slow
 def test_owlv2_parts_equal_the_full_forward(tiny, scene):
     import torch
 
@@ -211,9 +235,16 @@ def test_owlv2_parts_equal_the_full_forward(tiny, scene):
     assert torch.allclose(logits, full.logits, atol=1e-4) and torch.allclose(boxes, full.pred_boxes, atol=1e-5)
 
 
+@pytest.mark.slow
 def test_owlv2_depth_masks_batches_and_cache(tiny, scene):
-    det = create("detector", "owlv2", model_path=str(tiny("owlv2")), score_threshold=0.0,
-                 max_detections_per_phrase=3, batch_size=2)
+    det = create(
+        "detector",
+        "owlv2",
+        model_path=str(tiny("owlv2")),
+        score_threshold=0.0,
+        max_detections_per_phrase=3,
+        batch_size=2,
+    )
     dets = det.detect(scene, [0, 1, 2], QUERIES)
     check_valid(dets, {0, 1, 2})
     assert det.stats["forward_batches"] == 2 and det.stats["frames_inferred"] == 3
@@ -222,15 +253,24 @@ def test_owlv2_depth_masks_batches_and_cache(tiny, scene):
         x0, y0, x1, y1 = d.box
         assert m[y0:y1, x0:x1].sum() == m.sum()
     # frame batching does not change results; a repeated call is served from the cache
-    one = create("detector", "owlv2", model_path=str(tiny("owlv2")), score_threshold=0.0,
-                 max_detections_per_phrase=3, batch_size=1)
-    assert [(d.frame_index, d.phrase, d.box) for d in one.detect(scene, [0, 1, 2], QUERIES)] == \
-        [(d.frame_index, d.phrase, d.box) for d in dets]
-    assert det.detect(scene, [2, 0], QUERIES[:1]) == [d for f in (2, 0) for d in dets
-                                                      if d.frame_index == f and d.phrase == "a red mug"]
+    one = create(
+        "detector",
+        "owlv2",
+        model_path=str(tiny("owlv2")),
+        score_threshold=0.0,
+        max_detections_per_phrase=3,
+        batch_size=1,
+    )
+    assert [(d.frame_index, d.phrase, d.box) for d in one.detect(scene, [0, 1, 2], QUERIES)] == [
+        (d.frame_index, d.phrase, d.box) for d in dets
+    ]
+    assert det.detect(scene, [2, 0], QUERIES[:1]) == [
+        d for f in (2, 0) for d in dets if d.frame_index == f and d.phrase == "a red mug"
+    ]
     assert det.stats["frames_inferred"] == 3
 
 
+@pytest.mark.slow
 def test_box_detections_lift_to_candidates(tiny, scene):
     """A box around the object (margin of wall included) becomes a depth-band mask that the
     candidate builder lifts to the object itself, at 1.5 m, not to the wall at 3 m."""
@@ -239,8 +279,9 @@ def test_box_detections_lift_to_candidates(tiny, scene):
 
     det = create("detector", "owlv2", model_path=str(tiny("owlv2")))
     x0, y0, x1, y1 = OBJECT
-    det._infer = lambda images, phrases: [{p: [Hit(0.8, np.array([x0 - 5.5, y0 - 4.2, x1 + 6.1, y1 + 3.7]))]
-                                           for p in phrases} for _ in images]
+    det._infer = lambda images, phrases: [
+        {p: [Hit(0.8, np.array([x0 - 5.5, y0 - 4.2, x1 + 6.1, y1 + 3.7]))] for p in phrases} for _ in images
+    ]
     dets = det.detect(scene, [0, 1], QUERIES[:1])
     assert [d.box for d in dets] == [(x0 - 6, y0 - 5, x1 + 7, y1 + 4)] * 2
     # this scene's depth pixels lie 5 cm apart at 1.5 m: widen the density radius to match
@@ -250,9 +291,17 @@ def test_box_detections_lift_to_candidates(tiny, scene):
     assert abs(cands[0].extent[0] - (x1 - x0) * 1.5 / COLOR_K.fx) < 0.1
 
 
+@pytest.mark.slow
 def test_owlv2_with_sam_segmenter(tiny, scene):
-    det = create("detector", "owlv2", model_path=str(tiny("owlv2")), score_threshold=0.0,
-                 max_detections_per_phrase=2, segmenter="sam", segmenter_path=str(tiny("sam")))
+    det = create(
+        "detector",
+        "owlv2",
+        model_path=str(tiny("owlv2")),
+        score_threshold=0.0,
+        max_detections_per_phrase=2,
+        segmenter="sam",
+        segmenter_path=str(tiny("sam")),
+    )
     check_valid(det.detect(scene, [0], QUERIES), {0})
 
 
@@ -265,11 +314,18 @@ def test_grounding_dino_caption_spans():
     assert [text[s:e] for s, e in spans] == ["a red mug", "cup"]
 
 
+@pytest.mark.slow
 def test_grounding_dino_depth_and_sam2_masks(tiny, scene):
     import torch
 
-    det = create("detector", "grounding_dino", model_path=str(tiny("grounding_dino")), score_threshold=0.0,
-                 max_detections_per_phrase=3, batch_size=2)
+    det = create(
+        "detector",
+        "grounding_dino",
+        model_path=str(tiny("grounding_dino")),
+        score_threshold=0.0,
+        max_detections_per_phrase=3,
+        batch_size=2,
+    )
     dets = det.detect(scene, [0, 1], QUERIES)
     check_valid(dets, {0, 1})
     assert {d.phrase for d in dets} == {q.phrase for q in QUERIES}
@@ -279,18 +335,40 @@ def test_grounding_dino_depth_and_sam2_masks(tiny, scene):
     det._groups = lambda phrases: [[p] for p in phrases]  # one caption per phrase still works
     det.clear_cache()
     check_valid(det.detect(scene, [0], QUERIES), {0})
-    seg = create("detector", "grounding_dino", model_path=str(tiny("grounding_dino")), score_threshold=0.0,
-                 max_detections_per_phrase=2, segmenter="sam2", segmenter_path=str(tiny("sam2")))
+    seg = create(
+        "detector",
+        "grounding_dino",
+        model_path=str(tiny("grounding_dino")),
+        score_threshold=0.0,
+        max_detections_per_phrase=2,
+        segmenter="sam2",
+        segmenter_path=str(tiny("sam2")),
+    )
     check_valid(seg.detect(scene, [1], QUERIES), {1})
 
 
+@pytest.mark.slow
 def test_cli_find_with_a_local_weights_folder(tiny, scene, capsys):
     """`finder find --detector sam3 --model-path DIR` loads the user's folder and runs the loop."""
     from finder.cli import main
     from finder.state import FinderResult
 
-    rc = main(["find", "--scene", str(scene.root), "--query", "the mug", "--detector", "sam3",
-               "--model-path", str(tiny("sam3")), "--max-loops", "1", "--json"])
+    rc = main(
+        [
+            "find",
+            "--scene",
+            str(scene.root),
+            "--query",
+            "the mug",
+            "--detector",
+            "sam3",
+            "--model-path",
+            str(tiny("sam3")),
+            "--max-loops",
+            "1",
+            "--json",
+        ]
+    )
     out = capsys.readouterr().out
     res = FinderResult.model_validate_json(out)
     assert res.status in ("found", "not_found") and res.trace[0].stages["detector"] == "sam3"
@@ -298,6 +376,7 @@ def test_cli_find_with_a_local_weights_folder(tiny, scene, capsys):
     assert len(res.trace[0].routed_frames) >= 1
 
 
+@pytest.mark.slow
 def test_an_unreadable_frame_is_skipped_not_fatal(tiny, scene, tmp_path):
     import shutil
 

@@ -16,42 +16,71 @@ from finder.evidence.rooms import parse_floor
 from finder.perceive.candidates import GeometricCandidateBuilder
 from finder.registry import create
 from finder.scene import load_scene
-from finder.scene.imageio import write_color, write_depth
-from finder.scene.model import Frame, Intrinsics, Room, Scene
-from finder.scene.native import write_scene_index
+from finder.scene.model import Intrinsics, Room
 from finder.state import (
-    Candidate, Detection, FinderRequest, MaskRLE, MemoryHint, RelationSpec, Scope, ScopePlan, SearchPlan,
-    SupportPolicy, TargetAttributes, TargetSpec,
+    Candidate,
+    Detection,
+    FinderRequest,
+    MaskRLE,
+    MemoryHint,
+    RelationSpec,
+    Scope,
+    ScopePlan,
+    SearchPlan,
+    SupportPolicy,
+    TargetAttributes,
+    TargetSpec,
 )
+from support.scenes import View, fake_scene, write_native_scene
 
 K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
 CFG = FinderConfig()
-ROOMS = [Room(name="kitchen_1", category="kitchen", box=(0, 0, 5, 4), z_range=(0.0, 2.6)),
-         Room(name="bedroom_1", category="bedroom", box=(5, 0, 10, 4), z_range=(0.0, 2.6))]
+ROOMS = [
+    Room(name="kitchen_1", category="kitchen", box=(0, 0, 5, 4), z_range=(0.0, 2.6)),
+    Room(name="bedroom_1", category="bedroom", box=(5, 0, 10, 4), z_range=(0.0, 2.6)),
+]
 
 
 def cand(key, lo, hi, target="mug", label=None, score=0.9, role="primary", views=()):
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return Candidate(key=key, target=target, role=role, label=label or target, centroid=tuple((lo + hi) / 2),
-                     bbox_min=tuple(lo), bbox_max=tuple(hi), n_points=100, n_views=2, score=score,
-                     representative_views=list(views))
+    return Candidate(
+        key=key,
+        target=target,
+        role=role,
+        label=label or target,
+        centroid=tuple((lo + hi) / 2),
+        bbox_min=tuple(lo),
+        bbox_max=tuple(hi),
+        n_points=100,
+        n_views=2,
+        score=score,
+        representative_views=list(views),
+    )
 
 
 def support(name, relation, reference=None):
-    return TargetSpec(name=name, role="support", phrases=[name, name], relation=RelationSpec(type=relation,
-                      reference=reference), support_policy=SupportPolicy(semantic_type="anchor",
-                      execution_mode="global", expected_value=0.7))
+    return TargetSpec(
+        name=name,
+        role="support",
+        phrases=[name, name],
+        relation=RelationSpec(type=relation, reference=reference),
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+    )
 
 
 def plan(*supports, primary_relation=None, color=None, scope_plan=None):
-    primary = TargetSpec(name="mug", role="primary", phrases=["mug", "cup"], relation=primary_relation,
-                         attributes=TargetAttributes(color=color))
+    primary = TargetSpec(
+        name="mug",
+        role="primary",
+        phrases=["mug", "cup"],
+        relation=primary_relation,
+        attributes=TargetAttributes(color=color),
+    )
     return SearchPlan(primary=primary, supports=list(supports), scope_plan=scope_plan or ScopePlan())
 
 
 def empty_scene(rooms=ROOMS, metadata=None):
-    return Scene(name="t", root=Path("."), frames=[], color_intrinsics=K, depth_intrinsics=K, depth_scale=1000.0,
-                 rooms=list(rooms), metadata=metadata or {})
+    return fake_scene([], K, name="t", rooms=list(rooms), metadata=metadata or {})
 
 
 DESK = cand("L0-desk-0", (1.0, 1.0, 0.0), (2.2, 1.8, 0.75), target="desk", role="support")
@@ -161,16 +190,22 @@ def test_pairwise_relations():
 def test_between_card_uses_two_supports():
     p = plan(support("chair", "between"))
     mid = cand("L0-mug-0", (1.9, 1.9, 0), (2.1, 2.1, 0.5))
-    chairs = [cand(f"L0-chair-{i}", (x, 1.9, 0), (x + 0.2, 2.1, 0.8), target="chair", role="support")
-              for i, x in enumerate((0.5, 3.3))]
+    chairs = [
+        cand(f"L0-chair-{i}", (x, 1.9, 0), (x + 0.2, 2.1, 0.8), target="chair", role="support")
+        for i, x in enumerate((0.5, 3.3))
+    ]
     r = build(p, [mid], {"chair": chairs}).cards[0].support_relations[0]
     assert r.relation == "between" and r.satisfied is True and r.support_candidate_key == "L0-chair-0|L0-chair-1"
 
 
 def test_color_names():
     assert color_name((0, 0, 255)) == "blue"
-    assert [color_name(c) for c in [(255, 0, 0), (250, 250, 250), (10, 10, 10), (40, 160, 60)]] == \
-        ["red", "white", "black", "green"]
+    assert [color_name(c) for c in [(255, 0, 0), (250, 250, 250), (10, 10, 10), (40, 160, 60)]] == [
+        "red",
+        "white",
+        "black",
+        "green",
+    ]
     assert color_name((30, 60, 120)) == "blue"  # a shaded blue stays blue
     name, rgb = describe(np.array([[0, 0, 250]] * 20 + [[255, 255, 255]] * 3))
     assert name == "blue" and rgb == (0, 0, 250)
@@ -179,20 +214,23 @@ def test_color_names():
 
 def _patch_scene(root: Path) -> tuple:
     """One frame facing a white wall 2 m away with a pure blue object (0.5 m in front) in the middle."""
-    for sub in ("color", "depth"):
-        (root / sub).mkdir(parents=True, exist_ok=True)
     rgb = np.full((240, 320, 3), 255, np.uint8)
     mask = np.zeros((240, 320), bool)
     mask[90:150, 130:190] = True
     rgb[mask] = (0, 0, 255)
     depth = np.where(mask, 1.5, 2.0) + 0.02 * np.random.default_rng(0).random((240, 320))
-    write_color(root / "color/000000.png", rgb)
-    write_depth(root / "depth/000000.png", depth, 1000.0)
     pose = g.camera_pose_look_at([0.0, 2.0, 1.0], [3.0, 2.0, 1.0])
-    frames = [Frame(index=0, color_path=root / "color/000000.png", depth_path=root / "depth/000000.png", pose=pose)]
-    write_scene_index(root, name="patch", frames=frames, color_intrinsics=K, rooms=ROOMS)
-    det = Detection(frame_index=0, target="mug", role="primary", phrase="mug", label="mug", score=0.8,
-                    box=(130, 90, 190, 150), mask=MaskRLE.encode(mask))
+    write_native_scene(root, [View(pose, color=rgb, depth=depth)], color_intrinsics=K, name="patch", rooms=ROOMS)
+    det = Detection(
+        frame_index=0,
+        target="mug",
+        role="primary",
+        phrase="mug",
+        label="mug",
+        score=0.8,
+        box=(130, 90, 190, 150),
+        mask=MaskRLE.encode(mask),
+    )
     return load_scene(root), det
 
 
@@ -226,8 +264,9 @@ def test_label_similarity_and_options():
     assert default_label_similarity("coffee mug", "mug") == pytest.approx(0.8)
     assert default_label_similarity("mugs", "mug") == 1.0
     assert default_label_similarity("chair", "mug") == 0.0
-    ctx = build(plan(), [cand("L0-mug-0", (1, 1, 0), (1.1, 1.1, 0.1), label="beaker")], {},
-                label_similarity=lambda a, b: 0.42)
+    ctx = build(
+        plan(), [cand("L0-mug-0", (1, 1, 0), (1.1, 1.1, 0.1), label="beaker")], {}, label_similarity=lambda a, b: 0.42
+    )
     assert ctx.cards[0].label_similarity == pytest.approx(0.42)
     with pytest.raises(ValueError, match="rank_weights"):
         GeometricEvidenceBuilder(rank_weights={"bogus": 1.0})
@@ -240,17 +279,47 @@ def test_distance_relation_near_threshold_is_inconclusive_not_violated():
     from finder.state import Candidate
 
     def box(x0, x1, z1=0.8):
-        return Candidate(key=f"c{x0}", target="t", role="primary", label="t", centroid=((x0 + x1) / 2, 0.5, z1 / 2),
-                         bbox_min=(x0, 0, 0), bbox_max=(x1, 1, z1), n_points=10, n_views=1, score=0.9)
+        return Candidate(
+            key=f"c{x0}",
+            target="t",
+            role="primary",
+            label="t",
+            centroid=((x0 + x1) / 2, 0.5, z1 / 2),
+            bbox_min=(x0, 0, 0),
+            bbox_max=(x1, 1, z1),
+            n_points=10,
+            n_views=1,
+            score=0.9,
+        )
 
     beside = PAIRWISE["beside"](None)
     t = RelationThresholds()
     desk = box(0.0, 1.0)
-    assert beside(box(1.2, 1.5), desk, t)[0] is True       # 0.2 m gap < 0.4
-    assert beside(box(1.5, 1.8), desk, t)[0] is None       # 0.5 m: too close to call
-    assert beside(box(2.0, 2.3), desk, t)[0] is False      # 1.0 m: violated
-    rug = Candidate(key="rug", target="rug", role="primary", label="rug", centroid=(1.5, 0.5, 0.005),
-                    bbox_min=(1.1, 0, 0.0), bbox_max=(1.9, 1, 0.01), n_points=10, n_views=1, score=0.9)
-    lifted_desk = Candidate(key="d", target="desk", role="support", label="desk", centroid=(0.5, 0.5, 0.4),
-                            bbox_min=(0, 0, 0.05), bbox_max=(1, 1, 0.8), n_points=10, n_views=1, score=0.9)
+    assert beside(box(1.2, 1.5), desk, t)[0] is True  # 0.2 m gap < 0.4
+    assert beside(box(1.5, 1.8), desk, t)[0] is None  # 0.5 m: too close to call
+    assert beside(box(2.0, 2.3), desk, t)[0] is False  # 1.0 m: violated
+    rug = Candidate(
+        key="rug",
+        target="rug",
+        role="primary",
+        label="rug",
+        centroid=(1.5, 0.5, 0.005),
+        bbox_min=(1.1, 0, 0.0),
+        bbox_max=(1.9, 1, 0.01),
+        n_points=10,
+        n_views=1,
+        score=0.9,
+    )
+    lifted_desk = Candidate(
+        key="d",
+        target="desk",
+        role="support",
+        label="desk",
+        centroid=(0.5, 0.5, 0.4),
+        bbox_min=(0, 0, 0.05),
+        bbox_max=(1, 1, 0.8),
+        n_points=10,
+        n_views=1,
+        score=0.9,
+    )
     assert beside(rug, lifted_desk, t)[0] is True  # a flat rug beside a desk whose legs were not seen

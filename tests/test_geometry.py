@@ -22,8 +22,7 @@ def _pose(eye, target):
 
 
 @settings(max_examples=40, deadline=None)
-@given(ex=coord, ey=coord, ez=st.floats(0.2, 3), tx=coord, ty=coord, tz=st.floats(0, 2),
-       seed=st.integers(0, 2**31 - 1))
+@given(ex=coord, ey=coord, ez=st.floats(0.2, 3), tx=coord, ty=coord, tz=st.floats(0, 2), seed=st.integers(0, 2**31 - 1))
 def test_backproject_project_round_trip(ex, ey, ez, tx, ty, tz, seed):
     if np.linalg.norm([ex - tx, ey - ty, ez - tz]) < 0.1:
         return  # eye and target must differ (straight-down views are included)
@@ -76,7 +75,7 @@ def test_visibility_with_occluder():
     depth = np.full((K.height, K.width), 5.0, np.float32)
     uv, _ = g.project(target, K, pose)
     u0, v0 = np.rint(uv[0]).astype(int)
-    depth[v0 - 5:v0 + 5, u0 - 5:u0 + 5] = 2.0
+    depth[v0 - 5 : v0 + 5, u0 - 5 : u0 + 5] = 2.0
     u1, v1 = np.rint(uv[1]).astype(int)
     depth[v1, u1] = 4.02  # the second target is itself the measured surface
     vis = g.visible(target, K, pose, depth)
@@ -222,7 +221,7 @@ def test_masked_round_trip(seed, stride):
     depth = rng.uniform(0.3, 7.0, size=(K.height, K.width)).astype(np.float32)
     mask = np.zeros(depth.shape, bool)
     r, c = rng.integers(0, 100, 2)
-    mask[r:r + 15, c:c + 25] = True  # a small mask takes the sparse (gather) path
+    mask[r : r + 15, c : c + 25] = True  # a small mask takes the sparse (gather) path
     pts, uv = g.backproject_pixels(depth, K, pose, mask=mask, stride=stride)
     assert mask[uv[:, 1], uv[:, 0]].all() and (uv % stride == 0).all()
     uv2, z = g.project(pts, K, pose)

@@ -43,9 +43,14 @@ def test_a_native_build_is_refused_with_the_default_flags_but_not_with_the_users
 
 
 def test_a_crash_in_decode_is_a_problem_naming_the_signal_and_stage(tmp_path):
-    py = fake_python(tmp_path, [{"stage": "load", "version": lb.LLAMA_VERSION, "system_info": PORTABLE},
-                                {"stage": "decode", "version": lb.LLAMA_VERSION, "system_info": PORTABLE}],
-                     then="kill -SEGV $$")
+    py = fake_python(
+        tmp_path,
+        [
+            {"stage": "load", "version": lb.LLAMA_VERSION, "system_info": PORTABLE},
+            {"stage": "decode", "version": lb.LLAMA_VERSION, "system_info": PORTABLE},
+        ],
+        then="kill -SEGV $$",
+    )
     pr = lb.verify(py, model_path="m.gguf", flags=lb.DEFAULT_CMAKE_ARGS)
     assert not pr.ok and pr.returncode < 0
     assert pr.problems == ["the probe was killed by SIGSEGV at stage 'decode'"]
@@ -91,16 +96,22 @@ def test_ensure_replaces_a_bad_kept_wheel_by_a_fresh_build(monkeypatch, tmp_path
     monkeypatch.setattr(lb, "build_wheel", fake_build)
     monkeypatch.setattr(lb, "install_wheel", lambda py, w, c: events.append(("install", w.read_text())))
     assert lb.ensure(constraint=None, say=lambda s: events.append(("say", s))) == 0
-    assert [e for e in events if e[0] != "say"] == [("install", "stale"), ("build", lb.DEFAULT_CMAKE_ARGS),
-                                                     ("install", "fresh")]
+    assert [e for e in events if e[0] != "say"] == [
+        ("install", "stale"),
+        ("build", lb.DEFAULT_CMAKE_ARGS),
+        ("install", "fresh"),
+    ]
     assert any("not a portable build" in e[1] for e in events if e[0] == "say")
 
 
 def test_ensure_refuses_with_a_fix_when_no_build_works(monkeypatch, tmp_path, capsys):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.delenv("FINDER_LLAMA_BUILD", raising=False)
-    monkeypatch.setattr(lb, "verify", lambda *a, **k: REAL_VERIFY(fake_python(tmp_path, [done(NATIVE)]),
-                                                                 model_path="m", flags=lb.DEFAULT_CMAKE_ARGS))
+    monkeypatch.setattr(
+        lb,
+        "verify",
+        lambda *a, **k: REAL_VERIFY(fake_python(tmp_path, [done(NATIVE)]), model_path="m", flags=lb.DEFAULT_CMAKE_ARGS),
+    )
 
     def no_compiler(python, flags, say):
         raise RuntimeError("`pip wheel ...` exited with 1")

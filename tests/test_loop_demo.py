@@ -85,8 +85,9 @@ def test_annotation_detector_without_masks_names_working_detectors(demo, tmp_pat
 
 def test_cli_find_prints_loops_and_writes_trace(tmp_path, capsys):
     trace = tmp_path / "trace.json"
-    rc = main(["find", "--scene", str(demo_scene_path()), "--query", "the toilet in the bathroom",
-               "--trace", str(trace)])
+    rc = main(
+        ["find", "--scene", str(demo_scene_path()), "--query", "the toilet in the bathroom", "--trace", str(trace)]
+    )
     out = capsys.readouterr().out
     assert rc == 0 and "loop 1" in out and "judge: accept" in out and "found toilet" in out
     assert FinderResult.model_validate_json(trace.read_text()).status == "found"

@@ -2,8 +2,6 @@
 hints carry across loops (not with No Feedback), the budget is enforced, a stage
 failure keeps the trace, and user stages plug in by registry name."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -12,18 +10,22 @@ from finder.api import Finder
 from finder.config import FinderConfig, preset
 from finder.errors import StageError
 from finder.registry import register
-from finder.scene.model import Frame, Intrinsics, Scene
+from finder.scene.model import Intrinsics
 from finder.stages import (
-    CandidateBuilder, Detector, EvidenceBuilder, FrameRouter, Judge, Planner, Selector, SelectionPlanner,
+    CandidateBuilder,
+    Detector,
+    EvidenceBuilder,
+    FrameRouter,
+    Judge,
+    Planner,
+    SelectionPlanner,
+    Selector,
 )
+from support.scenes import fake_scene
 
 
 def _scene(n=30):
-    frames = [Frame(index=i, color_path=Path(f"c{i}.png"), depth_path=Path(f"d{i}.png"), pose=np.eye(4))
-              for i in range(n)]
-    k = Intrinsics.from_fov(32, 24, 80)
-    return Scene(name="fake", root=Path("."), frames=frames, color_intrinsics=k, depth_intrinsics=k,
-                 depth_scale=1000.0)
+    return fake_scene([np.eye(4) for _ in range(n)], Intrinsics.from_fov(32, 24, 80))
 
 
 class ScriptPlanner(Planner):
@@ -49,9 +51,14 @@ class MugOnFrame(Detector):
 
     def detect(self, scene, frame_indices, queries):
         self.calls.append(list(frame_indices))
-        return [S.Detection(frame_index=f, target=q.target, role=q.role, phrase=q.phrase, label="mug",
-                            score=0.9, box=(0, 0, 2, 2))
-                for f in frame_indices if f >= self.from_frame for q in queries[:1]]
+        return [
+            S.Detection(
+                frame_index=f, target=q.target, role=q.role, phrase=q.phrase, label="mug", score=0.9, box=(0, 0, 2, 2)
+            )
+            for f in frame_indices
+            if f >= self.from_frame
+            for q in queries[:1]
+        ]
 
 
 class OnePerTarget(CandidateBuilder):
@@ -59,18 +66,38 @@ class OnePerTarget(CandidateBuilder):
         if not detections:
             return []
         d = detections[0]
-        return [S.Candidate(key=f"L{loop_index}-{d.target}-0", target=d.target, role=d.role, label=d.label,
-                            centroid=(1.0, 2.0, 0.5), bbox_min=(0.9, 1.9, 0.4), bbox_max=(1.1, 2.1, 0.6),
-                            n_points=50, n_views=len(detections), score=d.score,
-                            frame_indices=sorted({x.frame_index for x in detections}),
-                            representative_views=[d.frame_index])]
+        return [
+            S.Candidate(
+                key=f"L{loop_index}-{d.target}-0",
+                target=d.target,
+                role=d.role,
+                label=d.label,
+                centroid=(1.0, 2.0, 0.5),
+                bbox_min=(0.9, 1.9, 0.4),
+                bbox_max=(1.1, 2.1, 0.6),
+                n_points=50,
+                n_views=len(detections),
+                score=d.score,
+                frame_indices=sorted({x.frame_index for x in detections}),
+                representative_views=[d.frame_index],
+            )
+        ]
 
 
 class Cards(EvidenceBuilder):
     def build(self, scene, request, plan, primaries, supports, loop_index, config):
-        cards = [S.EvidenceCard(candidate_key=c.key, label=c.label, centroid=c.centroid, size=c.extent,
-                                height=0.4, detection_score=c.score, views=c.representative_views)
-                 for c in primaries]
+        cards = [
+            S.EvidenceCard(
+                candidate_key=c.key,
+                label=c.label,
+                centroid=c.centroid,
+                size=c.extent,
+                height=0.4,
+                detection_score=c.score,
+                views=c.representative_views,
+            )
+            for c in primaries
+        ]
         return S.LoopContext(loop_index=loop_index, query=request.query, primary=plan.primary.name, cards=cards)
 
 
@@ -87,15 +114,23 @@ class TakeFirst(Selector):
 class AcceptOrContinue(Judge):
     def judge(self, request, plan, context, selection, state, config):
         if selection.selected:
-            return S.JudgeDecision(action="accept", reason="one candidate", selected=selection.selected,
-                                   confidence=0.8)
-        return S.JudgeDecision(action="continue", reason="no mug yet",
-                               hints=S.NextLoopHints(preference="both", notes=["look elsewhere"]))
+            return S.JudgeDecision(action="accept", reason="one candidate", selected=selection.selected, confidence=0.8)
+        return S.JudgeDecision(
+            action="continue", reason="no mug yet", hints=S.NextLoopHints(preference="both", notes=["look elsewhere"])
+        )
 
 
 def _finder(config=None, **over):
-    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
-                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst(), judge=AcceptOrContinue())
+    stages = dict(
+        planner=ScriptPlanner(),
+        router=FirstFrames(),
+        detector=MugOnFrame(),
+        candidates=OnePerTarget(),
+        evidence=Cards(),
+        selection_planner=Shortlist(),
+        selector=TakeFirst(),
+        judge=AcceptOrContinue(),
+    )
     stages.update(over)
     return Finder(config or FinderConfig(), **stages)
 
@@ -145,8 +180,13 @@ def test_stage_failure_keeps_trace_of_earlier_loops():
 
 def test_detection_not_repeated_for_processed_frames():
     det = MugOnFrame(from_frame=999)
-    _finder(FinderConfig(max_loops=3), detector=det, router=type("All", (FrameRouter,), {
-        "route": lambda self, plan, scene, state, config: scene.frame_indices[:5]})()).find(_scene(), "mug")
+    _finder(
+        FinderConfig(max_loops=3),
+        detector=det,
+        router=type(
+            "All", (FrameRouter,), {"route": lambda self, plan, scene, state, config: scene.frame_indices[:5]}
+        )(),
+    ).find(_scene(), "mug")
     assert det.calls == [[0, 1, 2, 3, 4]]  # later loops route the same frames: nothing new to detect
 
 
@@ -161,8 +201,15 @@ class AlwaysAbort(Judge):
 
 def test_user_stage_plugs_in_by_registry_name_and_by_import_path():
     cfg = FinderConfig(judge="always-abort-test", judge_options={"why": "plugged in"})
-    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
-                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
+    stages = dict(
+        planner=ScriptPlanner(),
+        router=FirstFrames(),
+        detector=MugOnFrame(),
+        candidates=OnePerTarget(),
+        evidence=Cards(),
+        selection_planner=Shortlist(),
+        selector=TakeFirst(),
+    )
     res = Finder(cfg, **stages).find(_scene(), "mug")
     assert res.status == "not_found" and res.reason == "plugged in"
     cfg2 = FinderConfig(judge=f"{__name__}:AlwaysAbort")
@@ -170,8 +217,15 @@ def test_user_stage_plugs_in_by_registry_name_and_by_import_path():
 
 
 def test_unknown_stage_name_lists_known_ones():
-    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
-                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
+    stages = dict(
+        planner=ScriptPlanner(),
+        router=FirstFrames(),
+        detector=MugOnFrame(),
+        candidates=OnePerTarget(),
+        evidence=Cards(),
+        selection_planner=Shortlist(),
+        selector=TakeFirst(),
+    )
     with pytest.raises(Exception, match="unknown judge 'nope'.*always-abort-test"):
         Finder(FinderConfig(judge="nope"), **stages)
 
@@ -184,15 +238,23 @@ def test_user_stage_plugs_in_through_an_entry_point(tmp_path, monkeypatch):
         "from finder.state import JudgeDecision\n"
         "class Stop(Judge):\n"
         "    def judge(self, request, plan, context, selection, state, config):\n"
-        "        return JudgeDecision(action='abort', reason='entry point judge')\n")
+        "        return JudgeDecision(action='abort', reason='entry point judge')\n"
+    )
     dist = tmp_path / "myplug-0.1.dist-info"
     dist.mkdir()
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: myplug\nVersion: 0.1\n")
     (dist / "entry_points.txt").write_text("[finder.plugins]\njudge.stopper = myplug:Stop\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     registry.refresh()
-    stages = dict(planner=ScriptPlanner(), router=FirstFrames(), detector=MugOnFrame(), candidates=OnePerTarget(),
-                  evidence=Cards(), selection_planner=Shortlist(), selector=TakeFirst())
+    stages = dict(
+        planner=ScriptPlanner(),
+        router=FirstFrames(),
+        detector=MugOnFrame(),
+        candidates=OnePerTarget(),
+        evidence=Cards(),
+        selection_planner=Shortlist(),
+        selector=TakeFirst(),
+    )
     res = Finder(FinderConfig(judge="stopper"), **stages).find(_scene(), "mug")
     assert res.reason == "entry point judge"
     assert "stopper" in registry.available("judge")
@@ -224,7 +286,8 @@ def test_retargeted_phrases_are_tried_on_frames_already_covered():
     det = MugOnFrame(from_frame=999)
     same_frames = type("Same", (FrameRouter,), {"route": lambda self, plan, scene, state, config: [0, 1, 2]})()
     _finder(FinderConfig(max_loops=2), planner=RetargetPlanner(), detector=det, router=same_frames).find(
-        _scene(), "mug")
+        _scene(), "mug"
+    )
     assert det.calls == [[0, 1, 2], [0, 1, 2]]  # new phrases, same frames: detected again
 
 

@@ -1,6 +1,6 @@
 """Backends, images, schemas, cache and accounting of finder.models, over real local HTTP.
 
-Every HTTP test talks to a server this file starts on 127.0.0.1 (tests/test_models_support.py);
+Every HTTP test talks to a server this file starts on 127.0.0.1 (tests/support/fake_openai.py);
 nothing leaves the machine.
 """
 
@@ -18,7 +18,9 @@ from finder.models.images import decode_data_url, draw_box, encode_data_url, pro
 from finder.models.schemas import strict_schema
 from finder.registry import create
 from finder.verify.vlm_selector import build_views
-from test_models_support import BOX_MAX, BOX_MIN, FakeOpenAI, card, closed_port, opts, tiny_scene
+from support.fake_openai import FakeOpenAI, closed_port, opts
+from support.scenes import BOX_MAX, BOX_MIN
+from support.stage_inputs import card
 
 openai = pytest.importorskip("openai", reason="the openai package is not installed (extra 'llm')")
 
@@ -45,8 +47,8 @@ def test_encode_downscales_to_max_side_and_round_trips():
         encode_data_url(rgb, fmt="gif")
 
 
-def test_project_aabb_box_is_centered_and_drawn(tmp_path):
-    scene = tiny_scene(tmp_path, size=(64, 48))
+def test_project_aabb_box_is_centered_and_drawn(tiny_scene):
+    scene = tiny_scene
     f = scene.frame(0)
     box = project_aabb(BOX_MIN, BOX_MAX, scene.color_intrinsics, f.pose)
     assert box is not None
@@ -62,14 +64,17 @@ def test_project_aabb_box_is_centered_and_drawn(tmp_path):
     assert tuple(drawn[(y0 + y1) // 2, (x0 + x1) // 2]) == tuple(scene.color(0)[0, 0])  # not a filled crop
 
 
-def test_build_views_manifest_maps_images_to_candidates(tmp_path):
-    scene = tiny_scene(tmp_path)
+def test_build_views_manifest_maps_images_to_candidates(tiny_scene):
+    scene = tiny_scene
     cards = [card("mug-0"), card("mug-1")]
     alloc = {"mug-0": [0, 1], "mug-1": [2, 99]}  # frame 99 does not exist: skipped, not fatal
     images, manifest = build_views(scene, cards, alloc, {}, max_images=12)
     assert [m["image"] for m in manifest] == [0, 1, 2] == list(range(len(images)))
-    assert [(m["candidate"], m["frame"], m["view_position"]) for m in manifest] == \
-        [("mug-0", 0, 0), ("mug-0", 1, 1), ("mug-1", 2, 0)]
+    assert [(m["candidate"], m["frame"], m["view_position"]) for m in manifest] == [
+        ("mug-0", 0, 0),
+        ("mug-0", 1, 1),
+        ("mug-1", 2, 0),
+    ]
     assert all(m["view"] == "bbox" and 0 <= m["box"][0] < m["box"][2] <= 1 for m in manifest)
     assert images[0].rgb.shape == (48, 64, 3) and "candidate mug-0" in images[0].label
     capped, man = build_views(scene, cards, {"mug-0": [0, 1, 2], "mug-1": [0, 1, 2]}, {}, max_images=2)
@@ -93,9 +98,14 @@ def test_wire_messages_encode_images_or_labels():
 
 # ---------------------------------------------------------------- schemas / parsing
 def test_strict_schema_requires_everything_and_keeps_field_names():
-    s = {"type": "object", "title": "T", "properties": {
-        "title": {"type": "string", "maxLength": 5, "default": "x"},
-        "default": {"type": "object", "properties": {"k": {"type": "integer"}}}}}
+    s = {
+        "type": "object",
+        "title": "T",
+        "properties": {
+            "title": {"type": "string", "maxLength": 5, "default": "x"},
+            "default": {"type": "object", "properties": {"k": {"type": "integer"}}},
+        },
+    }
     out = strict_schema(s)
     assert out["required"] == ["title", "default"] and out["additionalProperties"] is False
     assert "title" not in out and out["properties"]["title"] == {"type": "string"}
@@ -127,8 +137,12 @@ def test_json_schema_request_is_strict_and_answer_parsed():
 def test_response_format_falls_back_and_remembers_the_mode():
     reject = {"status": 400, "body": {"error": {"message": "unknown response_format"}}}
     # json_schema rejected, json_object+schema rejected (llama.cpp answers 500 for it), plain JSON mode works
-    script = [reject, {"status": 500, "body": {"error": {"message": "response_format.schema invalid"}}},
-              {"json": {"a": 1}}, {"json": {"a": 2}}]
+    script = [
+        reject,
+        {"status": 500, "body": {"error": {"message": "response_format.schema invalid"}}},
+        {"json": {"a": 1}},
+        {"json": {"a": 2}},
+    ]
     with FakeOpenAI(script) as f:
         b = backend(f.url)
         assert b.complete_json(MSG, SCHEMA, "A")[0] == {"a": 1}
@@ -163,9 +177,12 @@ def test_errors_are_model_errors_with_a_reason():
     with pytest.raises(ModelError) as e:
         backend(f"http://127.0.0.1:{closed_port()}/v1", down_cooldown=0).complete_json(MSG, SCHEMA, "A")
     assert e.value.reason == "unavailable" and "Connection refused" in str(e.value)
-    for beh, reason in (({"raw": b"<html>bad gateway</html>"}, "bad_response"),
-                        ({"status": 413}, "too_large"), ({"status": 404}, "config"),
-                        ({"text": "I cannot help with that."}, "invalid_output")):
+    for beh, reason in (
+        ({"raw": b"<html>bad gateway</html>"}, "bad_response"),
+        ({"status": 413}, "too_large"),
+        ({"status": 404}, "config"),
+        ({"text": "I cannot help with that."}, "invalid_output"),
+    ):
         with FakeOpenAI([beh]) as f:
             with pytest.raises(ModelError) as e:
                 backend(f.url).complete_json(MSG, SCHEMA, "A")
@@ -189,11 +206,12 @@ def test_cache_hit_costs_no_http_request(tmp_path):
         b = backend(f.url, cache_dir=str(tmp_path))
         first, u1 = b.complete_json(msgs, SCHEMA, "A")
         again, u2 = backend(f.url, cache_dir=str(tmp_path)).complete_json(
-            [{"role": "user", "content": ["look", ImageInput(np.full((32, 32, 3), 7, np.uint8))]}], SCHEMA, "A")
+            [{"role": "user", "content": ["look", ImageInput(np.full((32, 32, 3), 7, np.uint8))]}], SCHEMA, "A"
+        )
         assert len(f.requests) == 1  # the identical second call never reached the server
-        other, _ = b.complete_json([{"role": "user", "content": ["look", ImageInput(np.zeros((32, 32, 3),
-                                                                                             np.uint8))]}],
-                                   SCHEMA, "A")
+        other, _ = b.complete_json(
+            [{"role": "user", "content": ["look", ImageInput(np.zeros((32, 32, 3), np.uint8))]}], SCHEMA, "A"
+        )
         assert len(f.requests) == 2  # another image is another key
         hotter = backend(f.url, cache_dir=str(tmp_path), temperature=0.7)
         hotter.complete_json(msgs, SCHEMA, "A")
@@ -257,19 +275,27 @@ def test_importing_the_model_stages_loads_no_model_library():
     import subprocess
     import sys
 
-    code = ("import sys, finder.models, finder.models.openai_backend, finder.models.llama_cpp_backend, "
-            "finder.plan.llm_planner, finder.verify.vlm_selector, finder.verify.llm_judge, "
-            "finder.verify.llm_selection_planner\n"
-            "heavy = [m for m in ('openai', 'llama_cpp', 'httpx') if m in sys.modules]\n"
-            "assert not heavy, heavy")
+    code = (
+        "import sys, finder.models, finder.models.openai_backend, finder.models.llama_cpp_backend, "
+        "finder.plan.llm_planner, finder.verify.vlm_selector, finder.verify.llm_judge, "
+        "finder.verify.llm_selection_planner\n"
+        "heavy = [m for m in ('openai', 'llama_cpp', 'httpx') if m in sys.modules]\n"
+        "assert not heavy, heavy"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
 def test_base_url_and_model_from_the_environment(monkeypatch):
     monkeypatch.setenv("FINDER_TEST_URL", "http://127.0.0.1:9/v1")
     monkeypatch.setenv("FINDER_TEST_MODEL", "qwen-vl")
-    b = create("model", "openai", model="m", base_url="http://elsewhere/v1", base_url_env="FINDER_TEST_URL",
-               model_env="FINDER_TEST_MODEL")
+    b = create(
+        "model",
+        "openai",
+        model="m",
+        base_url="http://elsewhere/v1",
+        base_url_env="FINDER_TEST_URL",
+        model_env="FINDER_TEST_MODEL",
+    )
     assert (b.base_url, b.model) == ("http://127.0.0.1:9/v1", "qwen-vl")
     monkeypatch.delenv("FINDER_TEST_URL")
     assert create("model", "openai", base_url="http://x/v1", base_url_env="FINDER_TEST_URL").base_url == "http://x/v1"
@@ -296,8 +322,11 @@ def test_unreachable_server_fails_fast_for_every_stage_after_the_first_failure()
 def test_a_grammar_the_server_cannot_build_moves_to_plain_json_mode():
     """llama.cpp servers that fail to parse the grammar of a schema answer with an error that
     names the grammar: the next response_format is tried, not the same one again."""
-    script = [{"status": 400, "body": {"error": {"message": "unsupported"}}},
-              {"status": 500, "body": {"error": {"message": "failed to parse grammar"}}}, {"json": {"a": 3}}]
+    script = [
+        {"status": 400, "body": {"error": {"message": "unsupported"}}},
+        {"status": 500, "body": {"error": {"message": "failed to parse grammar"}}},
+        {"json": {"a": 3}},
+    ]
     with FakeOpenAI(script) as f:
         assert backend(f.url, max_retries=2).complete_json(MSG, SCHEMA, "A")[0] == {"a": 3}
     assert len(f.requests) == 3 and f.requests[2]["response_format"] == {"type": "json_object"}
@@ -309,9 +338,12 @@ def test_schemas_sent_to_a_model_keep_repetition_bounds_a_grammar_can_nest():
 
     def bounds(node, out):
         if isinstance(node, dict):
-            out += [v for k, v in node.items() if k in ("maxLength", "maxItems", "minLength", "minItems")
-                    and isinstance(v, int)]
-            for k, v in node.items():
+            out += [
+                v
+                for k, v in node.items()
+                if k in ("maxLength", "maxItems", "minLength", "minItems") and isinstance(v, int)
+            ]
+            for _k, v in node.items():
                 bounds(v, out)
         elif isinstance(node, list):
             for v in node:
@@ -329,5 +361,6 @@ def test_schemas_sent_to_a_model_keep_repetition_bounds_a_grammar_can_nest():
     # what reaches the server: the capped schema
     with FakeOpenAI([{"json": {"a": 1}}]) as f:
         backend(f.url, response_format="json_object_schema").complete_json(
-            MSG, {"type": "object", "properties": {"s": {"type": "string", "maxLength": 300}}}, "S")
+            MSG, {"type": "object", "properties": {"s": {"type": "string", "maxLength": 300}}}, "S"
+        )
     assert f.requests[0]["response_format"]["schema"]["properties"]["s"]["maxLength"] == GRAMMAR_MAX_REPEAT

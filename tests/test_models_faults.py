@@ -2,7 +2,6 @@
 validated answers cached (per server), nothing sent to a server nobody named, and garbage
 answers reported as what the server sent. All servers run on 127.0.0.1."""
 
-import json
 import os
 import subprocess
 import sys
@@ -20,7 +19,8 @@ from finder.models.openai_backend import OPENAI_URL
 from finder.registry import create
 from finder.state import FinderRequest, LoopState
 from finder.verify.llm_selection_planner import LLMSelectionPlanner
-from test_models_support import FakeOpenAI, SilentServer, context, opts
+from support.fake_openai import FakeOpenAI, SilentServer, opts
+from support.stage_inputs import context
 
 pytest.importorskip("openai", reason="the openai package is not installed (extra 'llm')")
 
@@ -48,7 +48,7 @@ def _cfg():
 # ---------------------------------------------------------------- 1. one deadline, then the cooldown
 @pytest.mark.parametrize("server", ["silent", "503"])
 def test_a_stuck_server_costs_one_deadline_then_fails_fast(server):
-    with (SilentServer() if server == "silent" else FakeOpenAI([{"status": 503}])) as s:
+    with SilentServer() if server == "silent" else FakeOpenAI([{"status": 503}]) as s:
         slow = dict(deadline=DEADLINE, timeout=10.0, max_retries=50, backoff=0.1, backoff_max=0.2)
         plan, events, took = plan_selection(s.url, **slow)
         assert plan.planner == "typed" and took < DEADLINE + SLACK, took  # fell back within the deadline
@@ -130,12 +130,18 @@ def test_find_with_the_llm_preset_and_no_server_exits_2_before_any_loop():
     finder = Path(sys.executable).with_name("finder")
     if not finder.exists():
         pytest.skip("no installed `finder` script: pip install -e .")
-    env = {k: v for k, v in os.environ.items() if k not in ("FINDER_LLM_BASE_URL", "FINDER_VLM_BASE_URL",
-                                                            "FINDER_DEBUG")}
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("FINDER_LLM_BASE_URL", "FINDER_VLM_BASE_URL", "FINDER_DEBUG")
+    }
     env["OPENAI_API_KEY"] = "sk-would-be-sent"
-    cp = subprocess.run([str(finder), "find", "--scene", str(demo_scene_path()), "--query", "the towel",
-                         "--preset", "llm"], capture_output=True, text=True, timeout=120, env=env,
-                        stdin=subprocess.DEVNULL)
+    cp = subprocess.run(
+        [str(finder), "find", "--scene", str(demo_scene_path()), "--query", "the towel", "--preset", "llm"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        stdin=subprocess.DEVNULL,
+    )
     assert cp.returncode == 2, cp.stderr
     err = " ".join(cp.stderr.split())
     assert "FINDER_LLM_BASE_URL" in err and "provider='openai'" in err and "Traceback" not in err
@@ -143,12 +149,15 @@ def test_find_with_the_llm_preset_and_no_server_exits_2_before_any_loop():
 
 
 # ---------------------------------------------------------------- 5. garbage bodies say what was sent
-@pytest.mark.parametrize("body,ctype,shown", [
-    (b"<html>oops</html>", "text/html", "<html>oops"),
-    (b"<html>oops</html>", "application/json", "<html>oops"),
-    (b'{"hello": "world"}', "application/json", '{"hello": "world"}'),
-    (b"x" * 500, "text/plain", "x" * 100 + "' ..."),
-])
+@pytest.mark.parametrize(
+    "body,ctype,shown",
+    [
+        (b"<html>oops</html>", "text/html", "<html>oops"),
+        (b"<html>oops</html>", "application/json", "<html>oops"),
+        (b'{"hello": "world"}', "application/json", '{"hello": "world"}'),
+        (b"x" * 500, "text/plain", "x" * 100 + "' ..."),
+    ],
+)
 def test_a_200_that_is_not_a_chat_completion_names_what_was_sent_and_the_stage(body, ctype, shown):
     with FakeOpenAI([{"raw": body, "ctype": ctype}]) as f:
         with pytest.raises(ModelError, match="not with a chat completion") as e:

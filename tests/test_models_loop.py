@@ -24,7 +24,7 @@ from finder.state import FinderResult
 from finder.verify.llm_judge import LLMJudge
 from finder.verify.llm_selection_planner import LLMSelectionPlanner
 from finder.verify.vlm_selector import VLMSelector
-from test_models_support import FakeOpenAI, opts
+from support.fake_openai import FakeOpenAI, opts
 
 pytest.importorskip("openai", reason="the openai package is not installed (extra 'llm')")
 
@@ -40,19 +40,39 @@ def responder(body: dict) -> dict:
     system, p = payload(body)
     if system.startswith(SELECTION_PLANNING_PROMPT):
         best = sorted(p["cards"], key=lambda c: -c["rank_score"])[: p["shortlist_size"]]
-        return {"json": {"shortlist": [c["key"] for c in best], "rationale": "by rank score",
-                         "views": [{"candidate": c["key"], "frames": c["views"][:2]} for c in best]}}
+        return {
+            "json": {
+                "shortlist": [c["key"] for c in best],
+                "rationale": "by rank score",
+                "views": [{"candidate": c["key"], "frames": c["views"][:2]} for c in best],
+            }
+        }
     if system.startswith(CANDIDATE_VERIFICATION_PROMPT):
         keys = p["answer_for"]
-        return {"json": {"selected": keys[0], "verifications": [
-            {"candidate_key": k, "object_type_match": "strong" if i == 0 else "weak",
-             "cited_images": [m["image"] for m in p["manifest"] if m["candidate"] == k]}
-            for i, k in enumerate(keys)]}}
+        return {
+            "json": {
+                "selected": keys[0],
+                "verifications": [
+                    {
+                        "candidate_key": k,
+                        "object_type_match": "strong" if i == 0 else "weak",
+                        "cited_images": [m["image"] for m in p["manifest"] if m["candidate"] == k],
+                    }
+                    for i, k in enumerate(keys)
+                ],
+            }
+        }
     if system.startswith(LOOP_JUDGMENT_PROMPT):
         sel = p["verifier_selected"]
         if sel:
-            return {"json": {"action": "accept", "reason": "verifier pick, no contradiction", "selected": sel,
-                             "confidence": 0.7}}
+            return {
+                "json": {
+                    "action": "accept",
+                    "reason": "verifier pick, no contradiction",
+                    "selected": sel,
+                    "confidence": 0.7,
+                }
+            }
         return {"json": {"action": "continue", "reason": "no candidate", "hints": {"preference": "both"}}}
     return {"text": "I am not sure what you mean."}  # the planner: unusable, twice
 
@@ -61,16 +81,24 @@ def test_model_stages_run_the_demo_loop_with_recorded_fallbacks():
     scene = load_scene(demo_scene_path())
     with FakeOpenAI([responder]) as f:
         o = opts(f.url, max_image_side=160)
-        stages = {"planner": LLMPlanner(model_options=o), "selection_planner": LLMSelectionPlanner(model_options=o),
-                  "selector": VLMSelector(model_options=o), "judge": LLMJudge(model_options=o)}
+        stages = {
+            "planner": LLMPlanner(model_options=o),
+            "selection_planner": LLMSelectionPlanner(model_options=o),
+            "selector": VLMSelector(model_options=o),
+            "judge": LLMJudge(model_options=o),
+        }
         finder = Finder(FinderConfig(), **stages)
         with track() as acct:
             res = finder.find(scene, "I'm looking for the white toilet in the bathroom", room="bathroom")
     assert FinderResult.from_json(res.to_json()) == res
     assert res.status == "found" and res.label and "toilet" in res.label
     last = res.trace[-1]
-    assert (last.plan.planner, last.selection_plan.planner, last.selection.selector, last.decision.judge) == \
-        ("rule", "llm", "vlm", "llm")
+    assert (last.plan.planner, last.selection_plan.planner, last.selection.selector, last.decision.judge) == (
+        "rule",
+        "llm",
+        "vlm",
+        "llm",
+    )
     # the loop copies each stage's fallback events into that loop's snapshot
     events = [e for s in res.trace for e in s.fallbacks]
     assert len(events) == res.loops_used and all(e.startswith("planner llm -> rule") for e in events)

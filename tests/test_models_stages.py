@@ -14,25 +14,41 @@ from finder.plan.llm_planner import LLMPlanner
 from finder.verify.llm_judge import LLMJudge
 from finder.verify.llm_selection_planner import LLMSelectionPlanner
 from finder.verify.vlm_selector import VLMSelector
-from test_models_support import FakeOpenAI, candidate, closed_port, context, mug_plan, opts, tiny_scene
+from support.fake_openai import FakeOpenAI, closed_port, opts
+from support.stage_inputs import candidate, context, mug_plan
 
 pytest.importorskip("openai", reason="the openai package is not installed (extra 'llm')")
 
 CFG = FinderConfig()
-PLAN = {"primary": {"name": "mug", "phrases": ["red mug", "coffee cup"], "attributes": {"color": "red"}},
-        "supports": [{"name": "table", "phrases": ["table", "dining table"], "usage": "detect",
-                      "relation": {"type": "on", "reference": "table"},
-                      "support_policy": {"semantic_type": "anchor", "execution_mode": "global",
-                                         "expected_value": 0.8}}],
-        "evidence_goals": ["primary: red mug"],
-        "scope_plan": {"soft_scopes": [{"kind": "room", "name": "kitchen", "weight": 0.9},
-                                       {"kind": "room", "name": "garage", "weight": 0.5}],
-                       "frame_budgets": [{"scope": "room:kitchen", "frames": 400}], "global_reserve": 100}}
+PLAN = {
+    "primary": {"name": "mug", "phrases": ["red mug", "coffee cup"], "attributes": {"color": "red"}},
+    "supports": [
+        {
+            "name": "table",
+            "phrases": ["table", "dining table"],
+            "usage": "detect",
+            "relation": {"type": "on", "reference": "table"},
+            "support_policy": {"semantic_type": "anchor", "execution_mode": "global", "expected_value": 0.8},
+        }
+    ],
+    "evidence_goals": ["primary: red mug"],
+    "scope_plan": {
+        "soft_scopes": [
+            {"kind": "room", "name": "kitchen", "weight": 0.9},
+            {"kind": "room", "name": "garage", "weight": 0.5},
+        ],
+        "frame_budgets": [{"scope": "room:kitchen", "frames": 400}],
+        "global_reserve": 100,
+    },
+}
 
 
 def user_payload(req: dict) -> dict:
-    return json.loads(req["messages"][1]["content"] if isinstance(req["messages"][1]["content"], str)
-                      else req["messages"][1]["content"][0]["text"])
+    return json.loads(
+        req["messages"][1]["content"]
+        if isinstance(req["messages"][1]["content"], str)
+        else req["messages"][1]["content"][0]["text"]
+    )
 
 
 def state(query="the red mug on the table", **kw) -> S.LoopState:
@@ -40,16 +56,17 @@ def state(query="the red mug on the table", **kw) -> S.LoopState:
 
 
 # ---------------------------------------------------------------- planner
-def test_llm_planner_builds_a_valid_plan_and_enforces_rules(tmp_path):
-    scene = tiny_scene(tmp_path)
+def test_llm_planner_builds_a_valid_plan_and_enforces_rules(tiny_scene):
+    scene = tiny_scene
     req = S.FinderRequest(query="the red mug on the table", room="kitchen_1")
     with FakeOpenAI([{"json": PLAN}]) as f:
         planner = LLMPlanner(model="openai", model_options=opts(f.url))
         plan = planner.plan(req, S.LoopState(request=req), scene, CFG)
     assert plan.planner == "llm" and plan.primary.role == "primary"
     assert plan.primary.phrases == ["red mug", "coffee cup"]
-    assert [(s.name, s.role, s.support_policy.execution_mode) for s in plan.supports] == \
-        [("table", "support", "global")]
+    assert [(s.name, s.role, s.support_policy.execution_mode) for s in plan.supports] == [
+        ("table", "support", "global")
+    ]
     sp = plan.scope_plan
     assert [s.key for s in sp.hard_scopes] == ["room:kitchen_1"]  # the upstream room, whatever the model said
     assert sp.total_budget <= CFG.frame_cap
@@ -62,8 +79,8 @@ def test_llm_planner_builds_a_valid_plan_and_enforces_rules(tmp_path):
     assert {r["name"] for r in payload["known_rooms"]} == {"kitchen_1", "bedroom_1"}
 
 
-def test_llm_planner_scales_budgets_and_drops_unknown_rooms(tmp_path):
-    scene = tiny_scene(tmp_path)
+def test_llm_planner_scales_budgets_and_drops_unknown_rooms(tiny_scene):
+    scene = tiny_scene
     with FakeOpenAI([{"json": PLAN}]) as f:
         plan = LLMPlanner(model_options=opts(f.url)).plan(state().request, state(), scene, CFG)
     sp = plan.scope_plan
@@ -72,11 +89,13 @@ def test_llm_planner_scales_budgets_and_drops_unknown_rooms(tmp_path):
     assert sp.total_budget == CFG.frame_cap and sp.frame_budgets["room:kitchen_1"] == 160
 
 
-def test_llm_planner_keeps_locked_phrases(tmp_path):
-    scene = tiny_scene(tmp_path)
+def test_llm_planner_keeps_locked_phrases(tiny_scene):
+    scene = tiny_scene
     prev = S.SearchPlan(primary=S.TargetSpec(name="mug", role="primary", phrases=["mug", "cup"]))
-    hints = S.NextLoopHints(phrase_policy=S.PhrasePolicy(locked=True, primary_phrases=["mug", "cup"]),
-                            explored_constraints=[S.ExploredConstraint(kind="point", center=(1, 1, 1), radius=0.5)])
+    hints = S.NextLoopHints(
+        phrase_policy=S.PhrasePolicy(locked=True, primary_phrases=["mug", "cup"]),
+        explored_constraints=[S.ExploredConstraint(kind="point", center=(1, 1, 1), radius=0.5)],
+    )
     st = state(loop_index=1, previous_plan=prev, hints=hints)
     with FakeOpenAI([{"json": PLAN}]) as f:
         plan = LLMPlanner(model_options=opts(f.url)).plan(st.request, st, scene, CFG)
@@ -85,42 +104,48 @@ def test_llm_planner_keeps_locked_phrases(tmp_path):
     assert user_payload(f.requests[0])["previous_loop_hints"]["phrase_policy"]["locked"] is True
 
 
-@pytest.mark.parametrize("phrases,error", [
-    (["mug", "Mug "], "2 different"),
-    (["mug in the kitchen", "cup"], "names a room"),
-    (["kitchen_1", "mug"], "is a room"),
-    (["the kettle beside the stove", "kettle"], "spatial description"),
-    (["a large white ceramic coffee mug handle", "mug"], "spatial description"),
-])
-def test_llm_planner_repairs_once_then_succeeds(tmp_path, phrases, error):
+@pytest.mark.parametrize(
+    "phrases,error",
+    [
+        (["mug", "Mug "], "2 different"),
+        (["mug in the kitchen", "cup"], "names a room"),
+        (["kitchen_1", "mug"], "is a room"),
+        (["the kettle beside the stove", "kettle"], "spatial description"),
+        (["a large white ceramic coffee mug handle", "mug"], "spatial description"),
+    ],
+)
+def test_llm_planner_repairs_once_then_succeeds(tiny_scene, phrases, error):
     bad = json.loads(json.dumps(PLAN))
     bad["primary"]["phrases"] = phrases
     with FakeOpenAI([{"json": bad}, {"json": PLAN}]) as f:
         planner = LLMPlanner(model_options=opts(f.url))
-        plan = planner.plan(state().request, state(), tiny_scene(tmp_path), CFG)
+        plan = planner.plan(state().request, state(), tiny_scene, CFG)
     assert plan.planner == "llm" and plan.primary.phrases == ["red mug", "coffee cup"]
     assert len(f.requests) == 2 and planner.usage.repairs == 1 and planner.drain_events() == []
     repair = f.requests[1]["messages"]
     assert repair[2]["role"] == "assistant" and error in repair[3]["content"]
 
 
-@pytest.mark.parametrize("behaviour,why", [
-    ({"json": {"primary": {"name": "mug", "phrases": ["mug"]}}}, "invalid_output"),  # off-schema, twice
-    ({"raw": b"<html>502 bad gateway</html>"}, "bad_response"),
-    ({"text": "no json here"}, "invalid_output"),
-])
-def test_llm_planner_falls_back_to_rule_and_records_it(tmp_path, behaviour, why):
+@pytest.mark.parametrize(
+    "behaviour,why",
+    [
+        ({"json": {"primary": {"name": "mug", "phrases": ["mug"]}}}, "invalid_output"),  # off-schema, twice
+        ({"raw": b"<html>502 bad gateway</html>"}, "bad_response"),
+        ({"text": "no json here"}, "invalid_output"),
+    ],
+)
+def test_llm_planner_falls_back_to_rule_and_records_it(tiny_scene, behaviour, why):
     with FakeOpenAI([behaviour]) as f:
         planner = LLMPlanner(model_options=opts(f.url))
-        plan = planner.plan(state().request, state(), tiny_scene(tmp_path), CFG)
+        plan = planner.plan(state().request, state(), tiny_scene, CFG)
     assert plan.planner == "rule" and plan.primary.name == "mug"
     events = planner.drain_events()
     assert len(events) == 1 and events[0].startswith("planner llm -> rule (loop 0)") and why in events[0]
     assert planner.drain_events() == [] and planner.usage.fallbacks == 1
 
 
-def test_llm_planner_survives_hanging_and_dead_servers(tmp_path):
-    scene = tiny_scene(tmp_path)
+def test_llm_planner_survives_hanging_and_dead_servers(tiny_scene):
+    scene = tiny_scene
     with FakeOpenAI([{"hang": 3}]) as f:
         hung = LLMPlanner(model_options=opts(f.url, timeout=0.3))
         assert hung.plan(state().request, state(), scene, CFG).planner == "rule"
@@ -134,21 +159,24 @@ def test_llm_planner_survives_hanging_and_dead_servers(tmp_path):
 
 
 # ---------------------------------------------------------------- VLM selector
-def selection_inputs(tmp_path):
-    scene = tiny_scene(tmp_path)
+def selection_inputs(scene):
     ctx = context()
     sel_plan = S.SelectionPlan(shortlist=["mug-0", "mug-1"], view_allocation={"mug-0": [0, 1], "mug-1": [2]})
     cands = {"mug-0": candidate("mug-0"), "mug-1": candidate("mug-1")}
     return scene, ctx, sel_plan, cands
 
 
-VER = {"verifications": [
-    {"candidate_key": "mug-0", "object_type_match": "strong", "color_match": "strong", "cited_images": [1]},
-    {"candidate_key": "mug-1", "object_type_match": "weak", "cited_images": [2, 0]}], "selected": "mug-0"}
+VER = {
+    "verifications": [
+        {"candidate_key": "mug-0", "object_type_match": "strong", "color_match": "strong", "cited_images": [1]},
+        {"candidate_key": "mug-1", "object_type_match": "weak", "cited_images": [2, 0]},
+    ],
+    "selected": "mug-0",
+}
 
 
-def test_vlm_selector_sends_boxed_frames_and_maps_citations(tmp_path):
-    scene, ctx, sel_plan, cands = selection_inputs(tmp_path)
+def test_vlm_selector_sends_boxed_frames_and_maps_citations(tiny_scene):
+    scene, ctx, sel_plan, cands = selection_inputs(tiny_scene)
     with FakeOpenAI([{"json": VER}]) as f:
         sel = VLMSelector(model_options=opts(f.url, max_image_side=32))
         res = sel.select(scene, S.FinderRequest(query=ctx.query), mug_plan(), ctx, sel_plan, cands)
@@ -162,13 +190,16 @@ def test_vlm_selector_sends_boxed_frames_and_maps_citations(tmp_path):
     assert [p["type"] for p in parts] == ["text", "image_url", "image_url", "image_url"]
     assert parts[1]["image_url"]["url"].startswith("data:image/jpeg;base64,")
     manifest = json.loads(parts[0]["text"])["manifest"]
-    assert [(m["image"], m["candidate"], m["frame"]) for m in manifest] == [(0, "mug-0", 0), (1, "mug-0", 1),
-                                                                             (2, "mug-1", 2)]
+    assert [(m["image"], m["candidate"], m["frame"]) for m in manifest] == [
+        (0, "mug-0", 0),
+        (1, "mug-0", 1),
+        (2, "mug-1", 2),
+    ]
     assert "room_binding" not in parts[0]["text"]  # the verifier must not reason about rooms
 
 
-def test_vlm_selector_repairs_bad_citation_then_falls_back_on_unknown_keys(tmp_path):
-    scene, ctx, sel_plan, cands = selection_inputs(tmp_path)
+def test_vlm_selector_repairs_bad_citation_then_falls_back_on_unknown_keys(tiny_scene):
+    scene, ctx, sel_plan, cands = selection_inputs(tiny_scene)
     bad = json.loads(json.dumps(VER))
     bad["verifications"][0]["cited_images"] = [7]
     with FakeOpenAI([{"json": bad}, {"json": VER}]) as f:
@@ -191,15 +222,23 @@ def test_vlm_selector_repairs_bad_citation_then_falls_back_on_unknown_keys(tmp_p
 
 # ---------------------------------------------------------------- judge
 def verified(selected="mug-0"):
-    return S.SelectionResult(selected=selected, selector="vlm", verifications=[
-        S.Verification(candidate_key="mug-0", object_type_match="strong"),
-        S.Verification(candidate_key="mug-1", object_type_match="weak")])
+    return S.SelectionResult(
+        selected=selected,
+        selector="vlm",
+        verifications=[
+            S.Verification(candidate_key="mug-0", object_type_match="strong"),
+            S.Verification(candidate_key="mug-1", object_type_match="weak"),
+        ],
+    )
 
 
 def judge_with(answer, loop_index=0, ctx=None, selection=None):
     ctx = ctx or context(loop_index=loop_index)
-    st = state(loop_index=loop_index, best_history=["mug-0"] * loop_index,
-               judge_notes=[f"loop {i}: continue: x" for i in range(loop_index)])
+    st = state(
+        loop_index=loop_index,
+        best_history=["mug-0"] * loop_index,
+        judge_notes=[f"loop {i}: continue: x" for i in range(loop_index)],
+    )
     with FakeOpenAI([{"json": answer}]) as f:
         j = LLMJudge(model_options=opts(f.url))
         d = j.judge(st.request, mug_plan(), ctx, selection or verified(), st, CFG)
@@ -213,22 +252,38 @@ def test_llm_judge_never_continues_when_the_budget_is_exhausted():
     payload = user_payload(f.requests[0])
     assert payload["loop"] == {"index": 2, "max_loops": 3, "budget_exhausted": True, "loops_left": 0}
     assert f.requests[0]["messages"][0]["content"].startswith(LOOP_JUDGMENT_PROMPT)
-    for k in ("verifier_facts", "room_binding", "support_relation_metrics", "support_detection_summary",
-              "loop_history", "shortlist"):
+    for k in (
+        "verifier_facts",
+        "room_binding",
+        "support_relation_metrics",
+        "support_detection_summary",
+        "loop_history",
+        "shortlist",
+    ):
         assert k in payload
     assert payload["loop_history"]["best_per_loop"] == ["mug-0", "mug-0"]
     none = S.LoopContext(loop_index=2, query="q", primary="mug")
-    d, _, _ = judge_with({"action": "continue", "reason": "nothing found"}, loop_index=2, ctx=none,
-                         selection=S.SelectionResult())
+    d, _, _ = judge_with(
+        {"action": "continue", "reason": "nothing found"}, loop_index=2, ctx=none, selection=S.SelectionResult()
+    )
     assert d.action == "abort" and "budget exhausted" in d.reason
     d, _, _ = judge_with(cont, loop_index=0)
     assert d.action == "continue"  # budget left: the model's continue stands
 
 
 def test_llm_judge_hints_and_accept_without_a_key():
-    ans = {"action": "continue", "reason": "two similar mugs", "confidence": 0.4,
-           "hints": {"follow_up_candidates": ["mug-0", "ghost"], "deprioritized_candidates": ["mug-1"],
-                     "explored_candidates": ["mug-1"], "lock_phrases": True, "preference": "routing"}}
+    ans = {
+        "action": "continue",
+        "reason": "two similar mugs",
+        "confidence": 0.4,
+        "hints": {
+            "follow_up_candidates": ["mug-0", "ghost"],
+            "deprioritized_candidates": ["mug-1"],
+            "explored_candidates": ["mug-1"],
+            "lock_phrases": True,
+            "preference": "routing",
+        },
+    }
     d, j, _ = judge_with(ans)
     h = d.hints
     assert h.follow_up_candidates == ["mug-0"] and h.deprioritized_candidates == ["mug-1"]
@@ -248,8 +303,11 @@ def test_llm_judge_falls_back_to_the_rule_judge():
 # ---------------------------------------------------------------- LLM selection planner
 def test_llm_selection_planner_checks_keys_and_views():
     ctx = context(keys=("mug-0", "mug-1", "mug-2"))
-    ans = {"shortlist": ["mug-1", "mug-0", "mug-1"], "rationale": "mug-1 first",
-           "views": [{"candidate": "mug-1", "frames": [2, 77, 0]}, {"candidate": "mug-0", "frames": [55]}]}
+    ans = {
+        "shortlist": ["mug-1", "mug-0", "mug-1"],
+        "rationale": "mug-1 first",
+        "views": [{"candidate": "mug-1", "frames": [2, 77, 0]}, {"candidate": "mug-0", "frames": [55]}],
+    }
     cfg = CFG.with_(shortlist_size=2, views_per_candidate=2)
     with FakeOpenAI([{"json": ans}]) as f:
         sp = LLMSelectionPlanner(model_options=opts(f.url)).plan(ctx, state(), cfg)
@@ -263,16 +321,16 @@ def test_llm_selection_planner_checks_keys_and_views():
     assert "selection_planner llm -> typed (loop 0)" in lsp.drain_events()[0]
 
 
-def test_llm_planner_unknown_upstream_room_is_an_error_like_the_rule_planner(tmp_path):
+def test_llm_planner_unknown_upstream_room_is_an_error_like_the_rule_planner(tiny_scene):
     req = S.FinderRequest(query="the red mug", room="garage")
     with FakeOpenAI([{"json": PLAN}]) as f:
         planner = LLMPlanner(model_options=opts(f.url))
         with pytest.raises(StageError, match="room 'garage' is not in scene"):
-            planner.plan(req, S.LoopState(request=req), tiny_scene(tmp_path), CFG)
+            planner.plan(req, S.LoopState(request=req), tiny_scene, CFG)
 
 
-def test_vlm_selector_falls_back_when_images_are_too_large(tmp_path):
-    scene, ctx, sel_plan, cands = selection_inputs(tmp_path)
+def test_vlm_selector_falls_back_when_images_are_too_large(tiny_scene):
+    scene, ctx, sel_plan, cands = selection_inputs(tiny_scene)
     with FakeOpenAI([{"json": VER}]) as f:
         sel = VLMSelector(model_options=opts(f.url, max_image_bytes=50, image_format="png"))
         res = sel.select(scene, S.FinderRequest(query=ctx.query), mug_plan(), ctx, sel_plan, cands)
@@ -280,11 +338,11 @@ def test_vlm_selector_falls_back_when_images_are_too_large(tmp_path):
     assert "too_large" in sel.drain_events()[0]
 
 
-def test_out_of_range_unit_values_are_clamped_not_rejected(tmp_path):
+def test_out_of_range_unit_values_are_clamped_not_rejected(tiny_scene):
     loud = json.loads(json.dumps(PLAN))
     loud["supports"][0]["support_policy"]["expected_value"] = 2  # grammars cannot bound numbers
     with FakeOpenAI([{"json": loud}]) as f:
         planner = LLMPlanner(model_options=opts(f.url))
-        plan = planner.plan(state().request, state(), tiny_scene(tmp_path), CFG)
+        plan = planner.plan(state().request, state(), tiny_scene, CFG)
     assert plan.planner == "llm" and plan.supports[0].support_policy.expected_value == 1.0
     assert len(f.requests) == 1

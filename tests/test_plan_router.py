@@ -1,7 +1,5 @@
 """ScopeRouter: hard scope, soft budgets with reserve, stride with per-loop offset, exclusion, cap."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -11,11 +9,15 @@ from finder.geometry import camera_pose_look_at
 from finder.plan.rooms import frame_places
 from finder.plan.router import ScopeRouter, coverage_sample, local_frames, van_der_corput
 from finder.registry import create
-from finder.scene.model import Frame, Intrinsics, Room, Scene
+from finder.scene.model import Intrinsics, Room
 from finder.state import ExploredConstraint, FinderRequest, LoopState, Scope, ScopePlan, SearchPlan, TargetSpec
+from support.scenes import fake_scene
 
-ROOMS = [Room(name="kitchen", box=(0, 0, 5, 5)), Room(name="office", box=(5, 0, 10, 5)),
-         Room(name="attic", floor=1, box=(0, 5, 10, 10))]
+ROOMS = [
+    Room(name="kitchen", box=(0, 0, 5, 5)),
+    Room(name="office", box=(5, 0, 10, 5)),
+    Room(name="attic", floor=1, box=(0, 5, 10, 10)),
+]
 
 
 def _scene(n=200):
@@ -23,19 +25,17 @@ def _scene(n=200):
 
     Even frames carry a room label, odd ones must be placed by the camera's footprint.
     """
-    K = Intrinsics.from_fov(32, 24, 90)
-    frames = []
+    poses, places = [], []
     for i in range(n):
         if i >= n - 20:
             eye, room, floor = (0.5 * (i - n + 20) + 0.2, 7.5, 1.5), "attic", 1
         else:
             eye, room, floor = (0.05 + 9.9 * i / (n - 21), 2.5, 1.5), None, None
-        pose = camera_pose_look_at(eye, (eye[0], eye[1] + 1.0, 1.5))
+        poses.append(camera_pose_look_at(eye, (eye[0], eye[1] + 1.0, 1.5)))
         if i % 2 == 0 and room is None:
             room = "kitchen" if eye[0] < 5 else "office"
-        frames.append(Frame(index=i, color_path=Path("c"), depth_path=Path("d"), pose=pose, room=room, floor=floor))
-    return Scene(name="walk", root=Path("."), frames=frames, color_intrinsics=K, depth_intrinsics=K,
-                 depth_scale=1000.0, rooms=ROOMS)
+        places.append({"room": room, "floor": floor})
+    return fake_scene(poses, Intrinsics.from_fov(32, 24, 90), name="walk", frame_fields=places, rooms=ROOMS)
 
 
 SCENE = _scene()
@@ -121,8 +121,9 @@ def test_explored_points_and_frame_constraints_are_deprioritised():
     away, seeing, _ = ScopeRouter()._tiers(SCENE, everything, [c], set(), {})
     assert away and seeing and all(abs(SCENE.frame(i).position[0] - 2.0) > 1.0 for i in away)
     # a budget the frames away from the point can fill: only those are routed
-    small = plan.model_copy(update={"scope_plan": plan.scope_plan.model_copy(
-        update={"frame_budgets": {"room:kitchen": len(away)}})})
+    small = plan.model_copy(
+        update={"scope_plan": plan.scope_plan.model_copy(update={"frame_budgets": {"room:kitchen": len(away)}})}
+    )
     assert sorted(route(small, cfg)) == sorted(away)
     # a larger budget: they come first, then frames seeing the point fill what is left
     # (the target may stand right beside a rejected candidate)

@@ -1,35 +1,41 @@
 """RulePlanner: query forms, phrases, scopes and budgets, cross-loop hints, support execution."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from finder import vocab as V
 from finder.config import FinderConfig
 from finder.errors import StageError
 from finder.plan import lexicon as L
 from finder.plan.parse import parse_query
 from finder.plan.rule_planner import RulePlanner
 from finder.registry import create
-from finder.scene.model import Frame, Intrinsics, Room, Scene
+from finder.scene.model import Intrinsics, Room
 from finder.state import (
-    Candidate, ExploredConstraint, FinderRequest, LoopState, MemoryHint, NextLoopHints, PhrasePolicy,
+    Candidate,
+    ExploredConstraint,
+    FinderRequest,
+    LoopState,
+    MemoryHint,
+    NextLoopHints,
+    PhrasePolicy,
     ResolvedObject,
 )
+from support.scenes import fake_scene
 
-ROOMS = [Room(name="kitchen_1", category="kitchen", box=(0, 0, 5, 5)),
-         Room(name="bathroom", box=(5, 0, 8, 5)),
-         Room(name="office", box=(0, 5, 5, 10)),
-         Room(name="living_room", box=(5, 5, 10, 10)),
-         Room(name="bedroom_2", floor=1, box=(0, 0, 5, 5), z_range=(3, 6))]
+ROOMS = [
+    Room(name="kitchen_1", category="kitchen", box=(0, 0, 5, 5)),
+    Room(name="bathroom", box=(5, 0, 8, 5)),
+    Room(name="office", box=(0, 5, 5, 10)),
+    Room(name="living_room", box=(5, 5, 10, 10)),
+    Room(name="bedroom_2", floor=1, box=(0, 0, 5, 5), z_range=(3, 6)),
+]
 
 
 def _scene(rooms=ROOMS):
-    K = Intrinsics.from_fov(32, 24, 90)
-    frames = [Frame(index=i, color_path=Path("c"), depth_path=Path("d"), pose=np.eye(4)) for i in range(4)]
-    return Scene(name="flat", root=Path("."), frames=frames, color_intrinsics=K, depth_intrinsics=K,
-                 depth_scale=1000.0, rooms=list(rooms))
+    return fake_scene([np.eye(4) for _ in range(4)], Intrinsics.from_fov(32, 24, 90), name="flat", rooms=list(rooms))
 
 
 SCENE = _scene()
@@ -56,8 +62,9 @@ def test_registered_and_relational_query():
     assert desk.support_policy.semantic_type == "anchor" and desk.support_policy.execution_mode == "global"
     assert laptop.support_policy.semantic_type == "verifier"
     assert laptop.support_policy.execution_mode == "local_after_primary"
-    assert {"primary: blue mug", "attribute: color blue", "relation: on desk", "relation: next_to laptop"} \
-        <= set(p.evidence_goals)
+    assert {"primary: blue mug", "attribute: color blue", "relation: on desk", "relation: next_to laptop"} <= set(
+        p.evidence_goals
+    )
     assert p.planner == "rule"
     _all_phrase_pairs_ok(p)
 
@@ -79,16 +86,19 @@ def test_against_the_wall_is_a_primary_relation():
     assert "relation: against_wall" in p.evidence_goals
 
 
-@pytest.mark.parametrize("query,primary,supports", [
-    ("the book under the coffee table", "book", [("coffee table", "under")]),
-    ("the lamp between the sofa and the armchair", "lamp", [("sofa", "between"), ("armchair", "between")]),
-    ("Where is the light blue pillow lying on the couch?", "pillow", [("sofa", "on")]),
-    ("find the mug to the left of the laptop", "mug", [("laptop", "left_of")]),
-    ("the picture frame on the wall above the dresser", "picture frame", [("dresser", "above")]),
-    ("the cup in the sink", "cup", [("sink", "inside")]),
-    ("a pair of slippers by the door", "shoe", [("door", "beside")]),
-    ("the espresso machine on the kitchen counter", "espresso machine", [("counter", "on")]),
-])
+@pytest.mark.parametrize(
+    "query,primary,supports",
+    [
+        ("the book under the coffee table", "book", [("coffee table", "under")]),
+        ("the lamp between the sofa and the armchair", "lamp", [("sofa", "between"), ("armchair", "between")]),
+        ("Where is the light blue pillow lying on the couch?", "pillow", [("sofa", "on")]),
+        ("find the mug to the left of the laptop", "mug", [("laptop", "left_of")]),
+        ("the picture frame on the wall above the dresser", "picture frame", [("dresser", "above")]),
+        ("the cup in the sink", "cup", [("sink", "inside")]),
+        ("a pair of slippers by the door", "shoe", [("door", "beside")]),
+        ("the espresso machine on the kitchen counter", "espresso machine", [("counter", "on")]),
+    ],
+)
 def test_query_forms(query, primary, supports):
     p = plan(query)
     assert p.primary.name == primary
@@ -140,9 +150,18 @@ def test_soft_scopes_from_room_prior_with_global_reserve():
 def _later(request, prev, hints, seen_primary=True, loop=1):
     seen = {}
     if seen_primary:
-        seen["c0"] = Candidate(key="c0", target=prev.primary.name, role="primary", label="mug",
-                               centroid=(0, 0, 0), bbox_min=(0, 0, 0), bbox_max=(0, 0, 0), n_points=10,
-                               n_views=1, score=0.5)
+        seen["c0"] = Candidate(
+            key="c0",
+            target=prev.primary.name,
+            role="primary",
+            label="mug",
+            centroid=(0, 0, 0),
+            bbox_min=(0, 0, 0),
+            bbox_max=(0, 0, 0),
+            n_points=10,
+            n_views=1,
+            score=0.5,
+        )
     return LoopState(request=request, loop_index=loop, hints=hints, previous_plan=prev, seen_candidates=seen)
 
 
@@ -230,19 +249,51 @@ def test_context_resolved_objects_memory_and_mentions():
 
 
 def test_lexicon_phrase_sets_are_exact_pairs():
-    for cat in L.CATEGORIES.values():
+    for cat in V.CATEGORIES.values():
         assert len(cat.phrases) == 2 and len(cat.alternatives) == 2, cat.name
         assert set(cat.phrases).isdisjoint(cat.alternatives), cat.name
-        assert L.canonical(cat.phrases[1]) == cat.name, cat.name
+        assert V.canonical(cat.phrases[1]) == cat.name, cat.name
     for name in ("mug", "sofa", "office chair", "tv stand", "toothbrush", "unknown thing"):
         assert len(L.phrases_for(name)) == 2 and len(L.alternative_phrases(name)) == 2
-    assert L.phrases_for("sofa") == ["sofa", "couch"] and L.canonical("Couches") == "sofa"
-    assert L.room_type("Living_Room") == "living room" and L.room_type("kitchen_2") == "kitchen"
+    assert L.phrases_for("sofa") == ["sofa", "couch"] and V.canonical("Couches") == "sofa"
+    assert V.room_type("Living_Room") == "living room" and V.room_type("kitchen_2") == "kitchen"
 
 
-_WORDS = ["the", "a", "blue", "small", "wooden", "mug", "sofa", "coffee", "table", "on", "next", "to", "in",
-          "kitchen", "bathroom", "between", "and", "against", "wall", "under", "gizmo", "it", "second", "floor",
-          "upstairs", "left", "of", "lamp", ",", "with", "handle", "same", "another"]
+_WORDS = [
+    "the",
+    "a",
+    "blue",
+    "small",
+    "wooden",
+    "mug",
+    "sofa",
+    "coffee",
+    "table",
+    "on",
+    "next",
+    "to",
+    "in",
+    "kitchen",
+    "bathroom",
+    "between",
+    "and",
+    "against",
+    "wall",
+    "under",
+    "gizmo",
+    "it",
+    "second",
+    "floor",
+    "upstairs",
+    "left",
+    "of",
+    "lamp",
+    ",",
+    "with",
+    "handle",
+    "same",
+    "another",
+]
 
 
 @settings(max_examples=200, deadline=None)
@@ -261,8 +312,10 @@ def test_any_word_salad_gives_a_valid_plan_or_a_clear_error(words):
 
 def test_numbered_rooms_resolve_by_name_then_floor_plan_order():
     assert [s.name for s in plan("the lamp in bedroom 2").scope_plan.hard_scopes] == ["bedroom_2"]
-    rooms = [Room(name="br_west", category="bedroom", box=(0, 0, 1, 1)),
-             Room(name="br_east", category="bedroom", box=(1, 0, 2, 1))]
+    rooms = [
+        Room(name="br_west", category="bedroom", box=(0, 0, 1, 1)),
+        Room(name="br_east", category="bedroom", box=(1, 0, 2, 1)),
+    ]
     p = plan("the lamp in bedroom 2", scene=_scene(rooms))
     assert [s.name for s in p.scope_plan.hard_scopes] == ["br_west"]  # natural order: br_east, br_west
     both = plan("the lamp in the bedroom", scene=_scene(rooms))

@@ -13,7 +13,6 @@ import pytest
 from rich.console import Console
 
 from finder.progress import Reporter, as_reporter, progress_reporter
-from test_cli_contract import demo_suite
 
 FINDER = str(Path(sys.executable).with_name("finder"))
 ENV = {**os.environ, "COLUMNS": "200"}
@@ -28,8 +27,7 @@ def console(terminal: bool) -> tuple[Console, io.StringIO]:
 
 
 def finder(*args: str, env: dict) -> subprocess.CompletedProcess:
-    cp = subprocess.run([FINDER, *args], capture_output=True, text=True, timeout=300, env=env,
-                        stdin=subprocess.DEVNULL)
+    cp = subprocess.run([FINDER, *args], capture_output=True, text=True, timeout=300, env=env, stdin=subprocess.DEVNULL)
     assert cp.returncode == 0, cp.stderr[-1500:]
     return cp
 
@@ -54,8 +52,11 @@ def test_plain_lines_off_a_terminal_and_nothing_when_quiet():
             task.advance(info="S@1 50.0")
         rep.note("done")
     assert BAR not in buf.getvalue()
-    assert buf.getvalue().splitlines() == ["[adaptive] 2/4 queries, 0s, S@1 50.0",
-                                           "[adaptive] 4/4 queries, 0s, S@1 50.0", "done"]
+    assert buf.getvalue().splitlines() == [
+        "[adaptive] 2/4 queries, 0s, S@1 50.0",
+        "[adaptive] 4/4 queries, 0s, S@1 50.0",
+        "done",
+    ]
     for terminal in (True, False):
         con, buf = console(terminal)
         with progress_reporter(con, quiet=True) as rep:
@@ -72,21 +73,35 @@ def test_library_functions_take_a_line_callable_or_none():
     assert isinstance(silent, Reporter) and silent.write is None and silent.bar is None
 
 
-def test_bench_retrieval_shows_a_bar_on_a_terminal_and_only_the_report_with_quiet(tmp_path):
-    suite, out = demo_suite(tmp_path / "suite"), tmp_path / "out"
+def test_bench_retrieval_shows_a_bar_on_a_terminal_and_only_the_report_with_quiet(demo_suite_folder, tmp_path):
+    suite, out = demo_suite_folder, tmp_path / "out"
     args = ("bench", "retrieval", "--suite", str(suite), "--method", "adaptive", "--limit", "2", "--out", str(out))
     live = finder(*args, env=TERMINAL).stdout
     assert BAR in live and "2/2" in live and "S@1" in live
     quiet = finder(*args, "--quiet", env=TERMINAL).stdout  # resumes: same report, no progress at all
     report = (out / "report.md").read_text()
     assert quiet.startswith(report) and BAR not in quiet and "already logged" not in quiet
-    assert quiet[len(report):].strip().startswith("reports in")
+    assert quiet[len(report) :].strip().startswith("reports in")
 
 
 def test_world_generate_shows_rendering_progress_unless_quiet(tmp_path):
     pytest.importorskip("embreex")
-    args = ("world", "generate", "--seed", "3", "--rooms", "2", "--frames", "12", "--width", "32",
-            "--height", "24", "--workers", "1")
+    args = (
+        "world",
+        "generate",
+        "--seed",
+        "3",
+        "--rooms",
+        "2",
+        "--frames",
+        "12",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--workers",
+        "1",
+    )
     live = finder(*args, "--out", str(tmp_path / "a"), env=TERMINAL).stdout
     assert "rendering frames" in live and BAR in live and "12/12" in live
     quiet = finder(*args, "--out", str(tmp_path / "b"), "--quiet", env=TERMINAL).stdout

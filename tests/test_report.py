@@ -104,15 +104,17 @@ def test_truth_comes_from_the_scenes_queries_file(episode):
 
 
 def test_importing_the_package_imports_no_jinja2_matplotlib_or_rerun():
-    code = ("import sys, finder.report, finder.report.cli; "
-            "print(sorted(m for m in ('jinja2', 'matplotlib', 'rerun') if m in sys.modules))")
+    code = (
+        "import sys, finder.report, finder.report.cli; "
+        "print(sorted(m for m in ('jinja2', 'matplotlib', 'rerun') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
 
 
 def test_missing_jinja2_is_a_config_error_naming_the_extra(monkeypatch, tmp_path, capsys):
     monkeypatch.setitem(sys.modules, "jinja2", None)  # import jinja2 now fails
-    with pytest.raises(ConfigError, match=r'finder-grounding\[report\]'):
+    with pytest.raises(ConfigError, match=r"finder-grounding\[report\]"):
         require_jinja2()
     assert main(["find", "--scene", DEMO, "-q", QUERY, "--report", str(tmp_path / "r.html")]) == 2
     assert 'pip install "finder-grounding[report]"' in capsys.readouterr().err
@@ -164,9 +166,19 @@ def test_a_real_browser_loads_the_report(report_html, tmp_path):
     shot = tmp_path / "report-screenshot.png"
     errors: list[str] = []
     with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=exe, args=[
-            "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-            "--disable-background-networking", "--disable-component-update", "--disable-sync"])
+        browser = pw.chromium.launch(
+            executable_path=exe,
+            args=[
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+            ],
+        )
         try:
             page = browser.new_page(viewport={"width": 1200, "height": 900})
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)

@@ -12,36 +12,54 @@ import numpy as np
 
 from finder.cli import main
 from finder.scene import imageio
-from finder.scene.model import Frame, Intrinsics, Room
-from finder.scene.native import write_scene_index
+from finder.scene.model import Intrinsics, Room
+from support.scenes import View, upright_pose, write_native_scene
 
 K = Intrinsics(fx=4.0, fy=4.0, cx=3.5, cy=2.5, width=8, height=6)
 
 
 def scene(root: Path, n: int = 3, scale: float = 1000.0) -> Path:
     """Native scene: cameras at x = 0, 1, 3, 6 ... (trajectory 1 + 2 + 3 ... m), upright, z-up world."""
-    (root / "color").mkdir(parents=True)
-    (root / "depth").mkdir()
-    frames, x = [], 0.0
+    views, x = [], 0.0
     for i in range(n):
         x += i
-        imageio.write_color(root / f"color/{i}.jpg", np.zeros((6, 8, 3), np.uint8))
-        imageio.write_depth(root / f"depth/{i}.png", np.linspace(1.0, 3.0, 48).reshape(6, 8), 1000.0)
-        P = np.eye(4)
-        P[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
-        P[:3, 3] = [x, 0, 1.2]
-        frames.append(Frame(i, root / f"color/{i}.jpg", root / f"depth/{i}.png", P, room="kitchen", floor=0))
-    write_scene_index(root, name="demo", frames=frames, color_intrinsics=K, depth_scale=scale,
-                      rooms=[Room(name="kitchen", floor=0, box=(0, 0, 4, 4)), Room(name="attic", floor=1, box=(0, 0, 2, 2))])
-    return root
+        views.append(
+            View(
+                upright_pose(t=(x, 0, 1.2)),
+                color=np.zeros((6, 8, 3), np.uint8),
+                depth=np.linspace(1.0, 3.0, 48).reshape(6, 8),
+                room="kitchen",
+                floor=0,
+            )
+        )
+    return write_native_scene(
+        root,
+        views,
+        color_intrinsics=K,
+        name="demo",
+        stem="{i}",
+        color_ext="jpg",
+        depth_scale=scale,
+        rooms=[Room(name="kitchen", floor=0, box=(0, 0, 4, 4)), Room(name="attic", floor=1, box=(0, 0, 2, 2))],
+    )
 
 
 def test_check_table(tmp_path, capsys):
     root = scene(tmp_path / "s")
     assert main(["scene", "check", str(root)]) == 0
     out = capsys.readouterr().out
-    for text in ("scene demo (native)", "3 usable of 3", "8x6", "fx 4 fy 4 cx 3.5 cy 2.5", "hfov 90.0 deg",
-                 "median 2.00 m", "3.00 m", "kitchen (floor 0), attic (floor 1)", "+z", "none"):
+    for text in (
+        "scene demo (native)",
+        "3 usable of 3",
+        "8x6",
+        "fx 4 fy 4 cx 3.5 cy 2.5",
+        "hfov 90.0 deg",
+        "median 2.00 m",
+        "3.00 m",
+        "kitchen (floor 0), attic (floor 1)",
+        "+z",
+        "none",
+    ):
         assert text in out, text
 
 
@@ -110,8 +128,13 @@ def test_missing_folder(tmp_path, capsys):
 
 def test_missing_folder_from_a_real_process(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
-    p = subprocess.run([sys.executable, "-m", "finder.cli", "scene", "check", str(tmp_path / "nonexistent")],
-                       capture_output=True, text=True, env=env, timeout=60)
+    p = subprocess.run(
+        [sys.executable, "-m", "finder.cli", "scene", "check", str(tmp_path / "nonexistent")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
     assert p.returncode == 2 and p.stdout == ""
     lines = p.stderr.splitlines()
     assert lines[0] == f"error: scene path {tmp_path / 'nonexistent'} does not exist"

@@ -12,16 +12,7 @@ from PIL import Image
 from finder.errors import SceneError
 from finder.scene import detect_format, load_scene
 from finder.scene.formats._common import pose_from_values, quat_to_matrix
-
-
-def upright_pose(yaw: float, t=(0.0, 0.0, 1.5)) -> np.ndarray:
-    """Camera-to-world of an OpenCV camera looking horizontally in a z-up world."""
-    fwd = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-    down = np.array([0.0, 0.0, -1.0])
-    P = np.eye(4)
-    P[:3, :3] = np.column_stack([np.cross(down, fwd), down, fwd])
-    P[:3, 3] = t
-    return P
+from support.scenes import matrix_text, upright_pose
 
 
 def jpg(path: Path, w: int, h: int) -> None:
@@ -31,10 +22,6 @@ def jpg(path: Path, w: int, h: int) -> None:
 def png16(path: Path, raw: np.ndarray | int, w: int = 8, h: int = 6) -> None:
     arr = np.full((h, w), raw, np.uint16) if np.isscalar(raw) else np.asarray(raw, np.uint16)
     Image.fromarray(arr).save(path)
-
-
-def matrix_text(M: np.ndarray) -> str:
-    return "\n".join(" ".join(f"{v:.6f}" for v in row) for row in M) + "\n"
 
 
 K_COLOR = np.array([[14.0, 0, 7.5, 0], [0, 14.0, 5.5, 0], [0, 0, 1, 0], [0, 0, 0, 1]])

@@ -64,7 +64,10 @@ def test_tum_association_and_skips(tum_root):
     assert s.frame(0).depth_path.name == "0.995000.png"  # greedy nearest, not first found
     assert s.frame(1).depth_path.name == "1.045000.png"
     assert {k.index: k.reason for k in s.skipped} == {
-        2: "no depth partner", 4: "groundtruth gap", 6: "outside groundtruth span"}
+        2: "no depth partner",
+        4: "groundtruth gap",
+        6: "outside groundtruth span",
+    }
 
 
 def test_tum_pose_interpolation_matches_known_motion(tum_root):

@@ -8,31 +8,26 @@ import numpy as np
 import pytest
 
 from finder.scene import imageio, load_scene
-from finder.scene.model import Frame, Intrinsics
-from finder.scene.native import write_scene_index
+from finder.scene.model import Intrinsics
 from finder.scene.validate import check_frames, depth_scale_warning, pose_problem
+from support.scenes import View, upright_pose, write_native_scene
 
 K = Intrinsics.from_fov(8, 6, 60.0)
 
 
-def native_scene(root: Path, n: int = 4, depth_m: float = 1.5, scale: float = 1000.0,
-                 instances: bool = False) -> Path:
+def native_scene(root: Path, n: int = 4, depth_m: float = 1.5, scale: float = 1000.0, instances: bool = False) -> Path:
     """A tiny native scene: 8x6 colour and depth, cameras 1 m apart along x."""
-    for sub in ("color", "depth", "instance"):
-        (root / sub).mkdir(parents=True, exist_ok=True)
-    frames = []
-    for i in range(n):
-        c, d, m = root / f"color/{i:06d}.jpg", root / f"depth/{i:06d}.png", root / f"instance/{i:06d}.png"
-        imageio.write_color(c, np.full((6, 8, 3), (30 * i) % 256, np.uint8))
-        imageio.write_depth(d, np.full((6, 8), depth_m) * np.r_[1, 1, 1, 1, 1, 1, 1, 0][None, :], 1000.0)
-        if instances:
-            imageio.write_instance(m, np.ones((6, 8), np.int32))
-        P = np.eye(4)
-        P[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]  # upright camera looking along +x
-        P[:3, 3] = [i, 0, 1.5]
-        frames.append(Frame(i, c, d, P, timestamp=float(i), instance_path=m if instances else None))
-    write_scene_index(root, name=root.name, frames=frames, color_intrinsics=K, depth_scale=scale)
-    return root
+    views = [
+        View(
+            upright_pose(t=(i, 0, 1.5)),  # upright camera looking along +x
+            color=np.full((6, 8, 3), (30 * i) % 256, np.uint8),
+            depth=np.full((6, 8), depth_m) * np.r_[1, 1, 1, 1, 1, 1, 1, 0][None, :],
+            instance=np.ones((6, 8), np.int32) if instances else None,
+            timestamp=float(i),
+        )
+        for i in range(n)
+    ]
+    return write_native_scene(root, views, color_intrinsics=K, name=root.name, color_ext="jpg", depth_scale=scale)
 
 
 def test_pose_problem_reasons():
@@ -62,8 +57,11 @@ def test_index_problems_are_skipped_at_load(tmp_path):
     (root / "depth/000003.png").unlink()
     s = load_scene(root)
     assert s.frame_indices == [0, 4]
-    assert {k.index: k.reason for k in s.skipped} == {1: "non-finite pose", 2: "non-rigid pose",
-                                                      3: "missing depth file"}
+    assert {k.index: k.reason for k in s.skipped} == {
+        1: "non-finite pose",
+        2: "non-rigid pose",
+        3: "missing depth file",
+    }
     assert "000003.png" in next(k.detail for k in s.skipped if k.index == 3)
     r = check_frames(s)
     assert r.total == 5 and r.usable == 2
@@ -82,8 +80,13 @@ def test_deep_problems_each_flagged(tmp_path):
     assert len(s) == 6  # the index check reads no image, so all pass it
     r = check_frames(s)
     got = {k.index: k.reason for k in r.skipped}
-    assert got == {1: "empty depth", 2: "wrong depth size", 3: "unreadable color file",
-                   4: "unreadable depth file", 5: "wrong instance size"}
+    assert got == {
+        1: "empty depth",
+        2: "wrong depth size",
+        3: "unreadable color file",
+        4: "unreadable depth file",
+        5: "wrong instance size",
+    }
     detail = {k.index: k.detail for k in r.skipped}
     assert "4x3, intrinsics say 8x6" in detail[2] and "000003.jpg" in detail[3]
     assert r.usable == 1 and r.depth_sizes == {"8x6": 3, "4x3": 1}  # frames 3 and 4 give no size

@@ -26,6 +26,7 @@ httpx = pytest.importorskip("httpx")
 from finder.find_cli import demo_scene_path  # noqa: E402
 from finder.service.app import create_app  # noqa: E402
 from finder.service.models import ServiceSettings  # noqa: E402
+from support.fake_openai import closed_port  # noqa: E402
 
 DEMO = demo_scene_path()
 TOWEL = {"scene": "demo", "query": "the towel in the bathroom"}
@@ -112,6 +113,7 @@ def slow_factory(delay: float):
         f = Finder(config)
         f.stages.planner = SlowPlanner(f.stages.planner, delay)
         return f
+
     return make
 
 
@@ -162,19 +164,22 @@ def test_report_is_html_or_501_until_the_module_exists(srv):
 
 
 # ---------------------------------------------------------------- bad input
-@pytest.mark.parametrize("body, status, field", [
-    ({"scene": "demo"}, 422, "query"),
-    ({**TOWEL, "query": "   "}, 422, "query"),
-    ({**TOWEL, "bogus": 1}, 422, "bogus"),
-    ({**TOWEL, "config": {"max_loops": 99}}, 422, "config.max_loops"),
-    ({**TOWEL, "config": {"detector": "hf"}}, 422, "config.detector"),  # stage names are not overridable
-    ({**TOWEL, "preset": "llm"}, 422, "preset"),  # model-backed presets are not served by default
-    ({**TOWEL, "floor": "two"}, 422, "floor"),
-    ({**TOWEL, "resolved_objects": [{"name": "x", "position": [1, 2]}]}, 422, "resolved_objects.0.position.2"),
-    ({**TOWEL, "scene": "nowhere"}, 404, "scene"),
-    ({**TOWEL, "scene": "empty"}, 422, "scene"),  # a folder, but no scene in it
-    ({**TOWEL, "session_id": "nosuchsession"}, 404, "session_id"),
-])
+@pytest.mark.parametrize(
+    "body, status, field",
+    [
+        ({"scene": "demo"}, 422, "query"),
+        ({**TOWEL, "query": "   "}, 422, "query"),
+        ({**TOWEL, "bogus": 1}, 422, "bogus"),
+        ({**TOWEL, "config": {"max_loops": 99}}, 422, "config.max_loops"),
+        ({**TOWEL, "config": {"detector": "hf"}}, 422, "config.detector"),  # stage names are not overridable
+        ({**TOWEL, "preset": "llm"}, 422, "preset"),  # model-backed presets are not served by default
+        ({**TOWEL, "floor": "two"}, 422, "floor"),
+        ({**TOWEL, "resolved_objects": [{"name": "x", "position": [1, 2]}]}, 422, "resolved_objects.0.position.2"),
+        ({**TOWEL, "scene": "nowhere"}, 404, "scene"),
+        ({**TOWEL, "scene": "empty"}, 422, "scene"),  # a folder, but no scene in it
+        ({**TOWEL, "session_id": "nosuchsession"}, 404, "session_id"),
+    ],
+)
 def test_bad_find_bodies_get_4xx_naming_the_field(srv, body, status, field):
     err(srv.client.post("/v1/find", json=body), status, field)
 
@@ -196,10 +201,18 @@ def test_malformed_requests_get_structured_4xx(srv):
     err(c.post("/v1/find", content=chunks, headers={"content-type": "application/json"}), 413, "body")
 
 
-@pytest.mark.parametrize("name, status", [
-    ("../root/demo", 400), ("..", 400), ("/etc", 400), ("demo/../demo", 400), ("a\\b", 400), (".hidden", 400),
-    ("outside_link", 403),  # a symlinked folder that resolves outside the data root
-])
+@pytest.mark.parametrize(
+    "name, status",
+    [
+        ("../root/demo", 400),
+        ("..", 400),
+        ("/etc", 400),
+        ("demo/../demo", 400),
+        ("a\\b", 400),
+        (".hidden", 400),
+        ("outside_link", 403),  # a symlinked folder that resolves outside the data root
+    ],
+)
 def test_path_traversal_names_are_refused(srv, name, status):
     err(srv.client.post("/v1/find", json={**TOWEL, "scene": name}), status, "scene")
     if "/" not in name:
@@ -273,20 +286,18 @@ def test_concurrent_jobs_all_finish_and_finished_jobs_and_sessions_are_bounded(t
 
 
 # ---------------------------------------------------------------- auth and the CLI
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.mark.skipif(not Path(FINDER).exists(), reason="no installed `finder` script")
 def test_finder_serve_with_a_token_file_needs_the_bearer_token(tree):
     token = tree / "token"
     token.write_text("s3cret-token\n")
-    port = _free_port()
+    port = closed_port()
     env = {k: v for k, v in os.environ.items() if k != "FINDER_DEBUG"}
-    proc = subprocess.Popen([FINDER, "serve", "--data-root", str(tree / "root"), "--port", str(port),
-                             "--token-file", str(token)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [FINDER, "serve", "--data-root", str(tree / "root"), "--port", str(port), "--token-file", str(token)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     try:
         url = f"http://127.0.0.1:{port}"
         end = time.monotonic() + 30
@@ -309,17 +320,25 @@ def test_finder_serve_with_a_token_file_needs_the_bearer_token(tree):
 
 
 @pytest.mark.skipif(not Path(FINDER).exists(), reason="no installed `finder` script")
-@pytest.mark.parametrize("args, says", [
-    (["--host", "0.0.0.0"], "without authentication"),
-    (["--data-root", "/nonexistent/scenes"], "does not exist"),
-    (["--token-file", "/nonexistent/token"], "token file"),
-    (["--workers", "0"], "--workers"),
-])
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--host", "0.0.0.0"], "without authentication"),
+        (["--data-root", "/nonexistent/scenes"], "does not exist"),
+        (["--token-file", "/nonexistent/token"], "token file"),
+        (["--workers", "0"], "--workers"),
+    ],
+)
 def test_finder_serve_bad_options_exit_2(tree, args, says):
     if "--data-root" not in args:
         args = ["--data-root", str(tree / "root"), *args]
-    cp = subprocess.run([FINDER, "serve", "--port", str(_free_port()), *args], capture_output=True, text=True,
-                        timeout=60, stdin=subprocess.DEVNULL)
+    cp = subprocess.run(
+        [FINDER, "serve", "--port", str(closed_port()), *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        stdin=subprocess.DEVNULL,
+    )
     assert cp.returncode == 2 and says in cp.stderr and "Traceback" not in cp.stderr, cp.stderr
 
 
@@ -328,7 +347,9 @@ schemathesis = pytest.importorskip("schemathesis")
 from hypothesis import HealthCheck, settings  # noqa: E402
 from schemathesis.checks import not_a_server_error  # noqa: E402
 from schemathesis.specs.openapi.checks import (  # noqa: E402
-    content_type_conformance, response_schema_conformance, status_code_conformance,
+    content_type_conformance,
+    response_schema_conformance,
+    status_code_conformance,
 )
 
 CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance, response_schema_conformance]
@@ -340,8 +361,13 @@ _guard = threading.local()
 def _audit(event: str, args: tuple) -> None:
     """Records every file the server opens while the fuzz runs (any thread but the test's own: the
     uvicorn thread, its request threads, the job workers)."""
-    if not FUZZ["active"] or event != "open" or getattr(_guard, "busy", False) or not args \
-            or threading.current_thread() is threading.main_thread():  # the server's threads, not the client's
+    if (
+        not FUZZ["active"]
+        or event != "open"
+        or getattr(_guard, "busy", False)
+        or not args
+        or threading.current_thread() is threading.main_thread()
+    ):  # the server's threads, not the client's
         return
     if not isinstance(args[0], (str, bytes, os.PathLike)):
         return
@@ -387,7 +413,8 @@ def test_the_audit_sees_the_server_load_a_scene_inside_the_root(tree):
 # (positive and negative examples, at most 30 per operation)
 fuzz_schema = schemathesis.openapi.from_dict(
     create_app(ServiceSettings(data_root=DEMO.parent)).openapi(),
-    config=schemathesis.Config.from_dict({"phases": {"coverage": {"enabled": False}}}))
+    config=schemathesis.Config.from_dict({"phases": {"coverage": {"enabled": False}}}),
+)
 
 
 @fuzz_schema.parametrize()
@@ -410,10 +437,19 @@ def _outside(tree: Path) -> list[str]:
     package sources), or inside the places a traversal would reach (the symlink's target, tmp/outside)."""
     root = str((tree / "root").resolve())
     forbidden = (str(DEMO.resolve()), str((tree / "outside").resolve()))
-    code = (sys.prefix, sys.base_prefix, sys.exec_prefix, str(Path(__file__).resolve().parents[1] / "src"),
-            "/dev/", "/proc/")
-    return [p for p in FUZZ["opened"]
-            if not p.startswith(root + os.sep) and (p.startswith(forbidden) or not p.startswith(code))]
+    code = (
+        sys.prefix,
+        sys.base_prefix,
+        sys.exec_prefix,
+        str(Path(__file__).resolve().parents[1] / "src"),
+        "/dev/",
+        "/proc/",
+    )
+    return [
+        p
+        for p in FUZZ["opened"]
+        if not p.startswith(root + os.sep) and (p.startswith(forbidden) or not p.startswith(code))
+    ]
 
 
 def test_the_fuzz_stayed_bounded_and_audited(fuzz_srv, tree):

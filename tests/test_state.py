@@ -2,7 +2,8 @@ import json
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from finder import state as S
@@ -13,15 +14,24 @@ def _target(name="mug", role="primary", **kw):
 
 
 def _support(name="desk", mode="global"):
-    return _target(name, "support", usage="disambiguate",
-                   relation=S.RelationSpec(type="on"),
-                   support_policy=S.SupportPolicy(semantic_type="anchor", execution_mode=mode, expected_value=0.7))
+    return _target(
+        name,
+        "support",
+        usage="disambiguate",
+        relation=S.RelationSpec(type="on"),
+        support_policy=S.SupportPolicy(semantic_type="anchor", execution_mode=mode, expected_value=0.7),
+    )
 
 
 def test_search_plan_round_trip_and_schema():
-    plan = S.SearchPlan(primary=_target(), supports=[_support()], evidence_goals=["mug on desk"],
-                        scope_plan=S.ScopePlan(soft_scopes=[S.Scope(kind="room", name="office")],
-                                               frame_budgets={"room:office": 120}, global_reserve=80))
+    plan = S.SearchPlan(
+        primary=_target(),
+        supports=[_support()],
+        evidence_goals=["mug on desk"],
+        scope_plan=S.ScopePlan(
+            soft_scopes=[S.Scope(kind="room", name="office")], frame_budgets={"room:office": 120}, global_reserve=80
+        ),
+    )
     again = S.SearchPlan.from_json(plan.to_json())
     assert again == plan
     assert again.scope_plan.total_budget == 200
@@ -70,8 +80,13 @@ def test_accept_requires_selected_and_nan_rejected():
 
 
 def test_judge_decision_json_from_model_output():
-    raw = json.dumps({"action": "continue", "reason": "support not seen",
-                      "hints": {"phrase_policy": {"locked": True}, "preference": "routing"}})
+    raw = json.dumps(
+        {
+            "action": "continue",
+            "reason": "support not seen",
+            "hints": {"phrase_policy": {"locked": True}, "preference": "routing"},
+        }
+    )
     d = S.JudgeDecision.from_json(raw)
     assert d.hints.phrase_policy.locked and d.hints.preference == "routing"
 

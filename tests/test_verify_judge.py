@@ -1,13 +1,29 @@
 """EvidenceJudge (Loop-Judgment Prompt rules) and HeuristicJudge (the "Rule Judge" ablation)."""
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from finder.config import FinderConfig
 from finder.registry import lookup
 from finder.state import (
-    EvidenceCard, FinderRequest, JudgeDecision, LoopContext, LoopState, NextLoopHints, RelationSpec, RoomBinding,
-    Scope, ScopePlan, SearchPlan, SelectionPlan, SelectionResult, SupportPolicy, SupportRelationEvidence,
-    TargetAttributes, TargetSpec, Verification,
+    EvidenceCard,
+    FinderRequest,
+    JudgeDecision,
+    LoopContext,
+    LoopState,
+    NextLoopHints,
+    RelationSpec,
+    RoomBinding,
+    Scope,
+    ScopePlan,
+    SearchPlan,
+    SelectionPlan,
+    SelectionResult,
+    SupportPolicy,
+    SupportRelationEvidence,
+    TargetAttributes,
+    TargetSpec,
+    Verification,
 )
 from finder.verify.rule_judge import EvidenceJudge, HeuristicJudge
 from finder.verify.rule_selector import EvidenceSelector
@@ -17,28 +33,61 @@ CFG = FinderConfig(max_loops=3)
 
 
 def _plan(hard_room=None, mode="global"):
-    primary = TargetSpec(name="mug", role="primary", phrases=["mug", "coffee mug"],
-                         attributes=TargetAttributes(color="blue"))
-    desk = TargetSpec(name="desk", role="support", phrases=["desk", "work table"], usage="disambiguate",
-                      relation=RelationSpec(type="on"),
-                      support_policy=SupportPolicy(semantic_type="anchor", execution_mode=mode, expected_value=0.7))
+    primary = TargetSpec(
+        name="mug", role="primary", phrases=["mug", "coffee mug"], attributes=TargetAttributes(color="blue")
+    )
+    desk = TargetSpec(
+        name="desk",
+        role="support",
+        phrases=["desk", "work table"],
+        usage="disambiguate",
+        relation=RelationSpec(type="on"),
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode=mode, expected_value=0.7),
+    )
     scopes = ScopePlan(hard_scopes=[Scope(kind="room", name=hard_room)] if hard_room else [])
     return SearchPlan(primary=primary, supports=[desk], scope_plan=scopes)
 
 
-def _card(key, color="blue", det=0.8, sim=0.9, sat=True, source="detected", room=None, in_hard=None,
-          centroid=(0.0, 2.0, 0.8), views=(3, 9), label="mug"):
-    rel = SupportRelationEvidence(support_target="desk", relation="on", satisfied=sat, source=source,
-                                  distance=0.01 if sat else (0.9 if sat is False else None))
-    return EvidenceCard(candidate_key=key, label=label, centroid=centroid, size=(0.1, 0.1, 0.12), height=0.74,
-                        color_name=color, detection_score=det, label_similarity=sim, support_relations=[rel],
-                        room_binding=RoomBinding(room=room, in_hard_scope=in_hard), views=list(views))
+def _card(
+    key,
+    color="blue",
+    det=0.8,
+    sim=0.9,
+    sat=True,
+    source="detected",
+    room=None,
+    in_hard=None,
+    centroid=(0.0, 2.0, 0.8),
+    views=(3, 9),
+    label="mug",
+):
+    rel = SupportRelationEvidence(
+        support_target="desk",
+        relation="on",
+        satisfied=sat,
+        source=source,
+        distance=0.01 if sat else (0.9 if sat is False else None),
+    )
+    return EvidenceCard(
+        candidate_key=key,
+        label=label,
+        centroid=centroid,
+        size=(0.1, 0.1, 0.12),
+        height=0.74,
+        color_name=color,
+        detection_score=det,
+        label_similarity=sim,
+        support_relations=[rel],
+        room_binding=RoomBinding(room=room, in_hard_scope=in_hard),
+        views=list(views),
+    )
 
 
 def _run(cards, loop=0, desk_found=1, plan=None, judge=None, state=None, verifications=None, selected="auto"):
     plan = plan or _plan()
-    ctx = LoopContext(loop_index=loop, query=REQ.query, primary="mug", cards=cards,
-                      support_detection_summary={"desk": desk_found})
+    ctx = LoopContext(
+        loop_index=loop, query=REQ.query, primary="mug", cards=cards, support_detection_summary={"desk": desk_found}
+    )
     sp = SelectionPlan(shortlist=[c.candidate_key for c in cards], view_allocation={c.candidate_key: [] for c in cards})
     sel = EvidenceSelector().select(None, REQ, plan, ctx, sp, {})
     if verifications is not None:
@@ -103,8 +152,9 @@ def test_all_contradicted_with_budget_continues_routing_with_locked_phrases():
 
 
 def test_all_contradicted_at_last_loop_aborts_with_reasons():
-    d = _run([_card("far", sat=False, source="detected"), _card("red", color="red", sat=False, source="detected")],
-             loop=2)
+    d = _run(
+        [_card("far", sat=False, source="detected"), _card("red", color="red", sat=False, source="detected")], loop=2
+    )
     assert d.action == "abort" and "not blue" in d.reason and "not on desk" in d.reason
 
 
@@ -158,8 +208,10 @@ def test_close_candidates_not_all_satisfying_constraints_continue_for_follow_up(
 
 
 def test_history_stability_halves_the_winning_margin():
-    v = [Verification(candidate_key="a", object_type_match="strong", color_match="strong"),
-         Verification(candidate_key="b", object_type_match="strong", color_match="strong")]
+    v = [
+        Verification(candidate_key="a", object_type_match="strong", color_match="strong"),
+        Verification(candidate_key="b", object_type_match="strong", color_match="strong"),
+    ]
     cards = [_card("a", det=1.0, sat=None), _card("b", det=0.55, sat=None)]  # lead 0.0675, below 0.10
     unstable = _run(cards, verifications=v, loop=1, state=LoopState(request=REQ, best_history=["b", "a"]))
     assert unstable.action == "continue"  # "a" is this loop's entry, "b" was last loop's best
@@ -167,9 +219,12 @@ def test_history_stability_halves_the_winning_margin():
     assert (stable.action, stable.selected) == ("accept", "a") and "previous loop" in stable.reason
 
 
-verif = st.builds(Verification, candidate_key=st.sampled_from(["a", "b", "c"]),
-                  object_type_match=st.sampled_from(["strong", "partial", "weak", "mismatch", "unclear"]),
-                  color_match=st.sampled_from(["strong", "partial", "weak", "mismatch", "unclear"]))
+verif = st.builds(
+    Verification,
+    candidate_key=st.sampled_from(["a", "b", "c"]),
+    object_type_match=st.sampled_from(["strong", "partial", "weak", "mismatch", "unclear"]),
+    color_match=st.sampled_from(["strong", "partial", "weak", "mismatch", "unclear"]),
+)
 card_args = st.tuples(st.sampled_from([True, False, None]), st.floats(0, 1), st.sampled_from([True, False, None]))
 
 

@@ -1,53 +1,83 @@
 """EvidenceSelector and HeuristicSelector: factual Verification fields and the choice they make."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from finder import vocab
 from finder.registry import lookup
-from finder.scene.model import Frame, Intrinsics, Scene
+from finder.scene.model import Intrinsics
 from finder.state import (
-    Candidate, EvidenceCard, FinderRequest, LoopContext, RelationSpec, SearchPlan, SelectionPlan,
-    SelectionResult, SupportPolicy, SupportRelationEvidence, TargetAttributes, TargetSpec,
+    Candidate,
+    EvidenceCard,
+    FinderRequest,
+    LoopContext,
+    RelationSpec,
+    SearchPlan,
+    SelectionPlan,
+    SelectionResult,
+    SupportPolicy,
+    SupportRelationEvidence,
+    TargetAttributes,
+    TargetSpec,
 )
 from finder.verify import facts
 from finder.verify.rule_selector import EvidenceSelector, HeuristicSelector
+from support.scenes import fake_scene
 
 REQ = FinderRequest(query="the blue mug on the desk")
 
 
 def _plan(color="blue", wall=False):
-    primary = TargetSpec(name="mug", role="primary", phrases=["mug", "coffee mug"],
-                         attributes=TargetAttributes(color=color),
-                         relation=RelationSpec(type="against_wall", reference="wall") if wall else None)
-    desk = TargetSpec(name="desk", role="support", phrases=["desk", "table"], relation=RelationSpec(type="on"),
-                      support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7))
+    primary = TargetSpec(
+        name="mug",
+        role="primary",
+        phrases=["mug", "coffee mug"],
+        attributes=TargetAttributes(color=color),
+        relation=RelationSpec(type="against_wall", reference="wall") if wall else None,
+    )
+    desk = TargetSpec(
+        name="desk",
+        role="support",
+        phrases=["desk", "table"],
+        relation=RelationSpec(type="on"),
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+    )
     return SearchPlan(primary=primary, supports=[desk])
 
 
 def _card(key, color="blue", det=0.8, sim=0.9, sat=True, centroid=(0.0, 2.0, 0.8), size=(0.1, 0.1, 0.12), **kw):
     rel = SupportRelationEvidence(support_target="desk", relation="on", satisfied=sat, distance=0.01)
-    return EvidenceCard(candidate_key=key, label="mug", centroid=centroid, size=size, height=0.74,
-                        color_name=color, detection_score=det, label_similarity=sim, support_relations=[rel], **kw)
+    return EvidenceCard(
+        candidate_key=key,
+        label="mug",
+        centroid=centroid,
+        size=size,
+        height=0.74,
+        color_name=color,
+        detection_score=det,
+        label_similarity=sim,
+        support_relations=[rel],
+        **kw,
+    )
 
 
 def _scene(eyes):
     """Frames at ``eyes`` looking along world +y (OpenCV axes: x right, y down = -z, z forward = +y)."""
     K = Intrinsics(fx=300, fy=300, cx=159.5, cy=119.5, width=320, height=240)
     R = np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], dtype=float)  # columns: cam x, y, z in world
-    frames = []
-    for i, eye in enumerate(eyes):
+    poses = []
+    for eye in eyes:
         pose = np.eye(4)
         pose[:3, :3], pose[:3, 3] = R, eye
-        frames.append(Frame(index=i, color_path=Path(f"c{i}.png"), depth_path=Path(f"d{i}.png"), pose=pose))
-    return Scene(name="t", root=Path("."), frames=frames, color_intrinsics=K, depth_intrinsics=K, depth_scale=1000)
+        poses.append(pose)
+    return fake_scene(poses, K, name="t")
 
 
 def _select(sel, cards, scene=None, plan=None, views=None, candidates=None):
     ctx = LoopContext(loop_index=0, query=REQ.query, primary="mug", cards=cards, support_detection_summary={"desk": 1})
-    sp = SelectionPlan(shortlist=[c.candidate_key for c in cards],
-                       view_allocation=views or {c.candidate_key: [] for c in cards})
+    sp = SelectionPlan(
+        shortlist=[c.candidate_key for c in cards], view_allocation=views or {c.candidate_key: [] for c in cards}
+    )
     res = sel.select(scene, REQ, plan or _plan(), ctx, sp, candidates or {})
     assert SelectionResult.from_json(res.to_json()) == res
     return res
@@ -67,12 +97,19 @@ def test_prefers_colour_matching_mug_over_mismatching_one():
     assert v["blue_mug"].object_type_match == "strong"
 
 
-@pytest.mark.parametrize("have,want,level", [
-    ("navy blue", "blue", "strong"), ("grey", "gray", "strong"), ("teal", "blue", "partial"),
-    ("red", "blue", "mismatch"), (None, "blue", "unclear"), ("black and white", "white", "strong"),
-])
+@pytest.mark.parametrize(
+    "have,want,level",
+    [
+        ("navy blue", "blue", "strong"),
+        ("grey", "gray", "strong"),
+        ("teal", "blue", "partial"),
+        ("red", "blue", "mismatch"),
+        (None, "blue", "unclear"),
+        ("black and white", "white", "strong"),
+    ],
+)
 def test_colour_levels(have, want, level):
-    assert facts.colour_level(have, want) == level
+    assert vocab.colour_level(have, want) == level
 
 
 @pytest.mark.parametrize("sim,level", [(0.95, "strong"), (0.6, "partial"), (0.35, "weak"), (0.1, "mismatch")])
@@ -87,11 +124,18 @@ def test_label_naming_the_target_word_for_word_is_never_a_mismatch():
 
 
 def test_wall_facts_from_wall_distance():
-    res = _select(EvidenceSelector(), [_card("a", wall_distance=0.05), _card("b", wall_distance=0.2),
-                                       _card("c", wall_distance=1.0), _card("d")], plan=_plan(wall=True))
+    res = _select(
+        EvidenceSelector(),
+        [_card("a", wall_distance=0.05), _card("b", wall_distance=0.2), _card("c", wall_distance=1.0), _card("d")],
+        plan=_plan(wall=True),
+    )
     v = {x.candidate_key: (x.appears_against_wall, x.wall_contact_visibility) for x in res.verifications}
-    assert v == {"a": ("yes", "direct"), "b": ("yes", "partial"), "c": ("no", "not_visible"),
-                 "d": ("unclear", "not_visible")}
+    assert v == {
+        "a": ("yes", "direct"),
+        "b": ("yes", "partial"),
+        "c": ("no", "not_visible"),
+        "d": ("unclear", "not_visible"),
+    }
     assert res.selected == "a"
 
 
@@ -120,8 +164,18 @@ def test_projection_facts_completeness_context_and_citations():
 def test_candidate_box_preferred_over_card_size_and_unknown_frames_unclear():
     scene = _scene([(0.0, 0.0, 0.8)])
     card = _card("m", centroid=(0.0, 2.0, 0.8))
-    big = Candidate(key="m", target="mug", role="primary", label="mug", centroid=(0, 2, 0.8), bbox_min=(-3, 1.5, -1),
-                    bbox_max=(3, 2.5, 3), n_points=100, n_views=1, score=0.8)
+    big = Candidate(
+        key="m",
+        target="mug",
+        role="primary",
+        label="mug",
+        centroid=(0, 2, 0.8),
+        bbox_min=(-3, 1.5, -1),
+        bbox_max=(3, 2.5, 3),
+        n_points=100,
+        n_views=1,
+        score=0.8,
+    )
     v = _select(EvidenceSelector(), [card], scene=scene, views={"m": [0]}, candidates={"m": big}).verifications[0]
     assert v.object_completeness == "partial"
     v = _select(EvidenceSelector(), [card], scene=scene, views={"m": [7, 8]}).verifications[0]
@@ -135,8 +189,11 @@ def test_violated_relation_loses_to_satisfied():
 
 
 def test_heuristic_selector_takes_highest_detection_score_and_leaves_facts_unclear():
-    res = _select(HeuristicSelector(), [_card("red_mug", color="red", det=0.95), _card("blue_mug", det=0.7)],
-                  views={"red_mug": [3, 4], "blue_mug": [5]})
+    res = _select(
+        HeuristicSelector(),
+        [_card("red_mug", color="red", det=0.95), _card("blue_mug", det=0.7)],
+        views={"red_mug": [3, 4], "blue_mug": [5]},
+    )
     assert res.selected == "red_mug" and res.selector == "heuristic"
     for v in res.verifications:
         assert v.object_type_match == "strong"

@@ -6,66 +6,36 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from finder.scene.imageio import write_instance
-from finder.scene.model import Frame, GTObject, Intrinsics, Room, Scene
-from finder.world.qc import (Clause, Predicate, QCConfig, Ref, SceneGraph, _rect_segment_distance, check_query,
-                             ground, instance_pixel_counts, visibility_stats)
-from finder.world.queries import (Query, TaskChain, generate_query_set, generate_tasks, read_queries,
-                                  read_tasks, write_jsonl)
-
-
-def _obj(i, cat, lo, hi, room, kind="object", support=None, rel=None, **attrs):
-    c = tuple((a + b) / 2 for a, b in zip(lo, hi))
-    return GTObject(id=i, category=cat, attributes=attrs, room=room, support=support, support_relation=rel,
-                    centroid=c, bbox_min=lo, bbox_max=hi, kind=kind)
-
-
-OBJECTS = [
-    # office_1 (x 0..4): a desk against the south wall with two blue mugs, a laptop and a book under a table
-    _obj(1, "desk", (1.0, 0.05, 0.0), (2.2, 0.8, 0.75), "office_1", "furniture", color="white"),
-    _obj(2, "mug", (1.1, 0.2, 0.75), (1.2, 0.3, 0.85), "office_1", support=1, rel="on", color="blue"),
-    _obj(3, "mug", (1.9, 0.5, 0.75), (2.0, 0.6, 0.85), "office_1", support=1, rel="on", color="blue"),
-    _obj(4, "laptop", (1.25, 0.2, 0.75), (1.6, 0.45, 0.78), "office_1", support=1, rel="on", color="gray"),
-    _obj(5, "chair", (1.8, 1.8, 0.0), (2.3, 2.3, 0.9), "office_1", "furniture", color="black"),
-    _obj(6, "coffee table", (2.8, 2.5, 0.0), (3.6, 3.3, 0.45), "office_1", "furniture", color="brown"),
-    _obj(7, "book", (3.0, 2.7, 0.0), (3.2, 2.9, 0.05), "office_1", support=6, rel="under", color="green"),
-    # kitchen (x 4..8): a counter with a red mug, a chair against the east wall, an unseen towel
-    _obj(8, "counter", (4.1, 3.3, 0.0), (6.0, 3.95, 0.9), "kitchen", "furniture", color="gray"),
-    _obj(9, "mug", (5.0, 3.5, 0.9), (5.1, 3.6, 1.0), "kitchen", support=8, rel="on", color="red"),
-    _obj(10, "chair", (7.4, 1.0, 0.0), (7.95, 1.5, 0.9), "kitchen", "furniture", color="black"),
-    _obj(11, "towel", (6.5, 0.1, 0.8), (6.7, 0.2, 1.2), "kitchen", color="white"),
-    _obj(12, "sofa", (4.5, 0.5, 0.0), (6.0, 1.3, 0.8), "kitchen", "furniture", color="blue"),
-    _obj(13, "pillow", (4.8, 0.7, 0.4), (5.1, 1.0, 0.6), "kitchen", support=12, rel="on", color="yellow"),
-]
-INVISIBLE = {11}
-ROOMS = [Room(name="office_1", category="office", box=(0, 0, 4, 4)), Room(name="kitchen", box=(4, 0, 8, 4))]
-WALLS = [{"a": a, "b": b, "floor": 0} for a, b in (
-    ([0, 0], [8, 0]), ([8, 0], [8, 4]), ([8, 4], [0, 4]), ([0, 4], [0, 0]), ([4, 0], [4, 4]))]
-
-
-def make_scene(root: Path, objects=OBJECTS, invisible=INVISIBLE, n_frames=3) -> Scene:
-    """A scene whose instance masks show every object except ``invisible`` in each frame."""
-    (root / "instance").mkdir(parents=True)
-    frames = []
-    for f in range(n_frames):
-        ids = np.zeros((48, 64), np.uint16)
-        for k, o in enumerate(objects):
-            if o.id not in invisible:
-                r, c = divmod(k, 8)
-                ids[r * 8:(r * 8) + 6, c * 8:(c * 8) + 6] = o.id  # 36 px each (threshold 2 px here)
-        write_instance(root / "instance" / f"{f:06d}.png", ids)
-        frames.append(Frame(index=f, color_path=root / "c.jpg", depth_path=root / "d.png", pose=np.eye(4),
-                            instance_path=root / "instance" / f"{f:06d}.png"))
-    k = Intrinsics.from_fov(64, 48, 60)
-    return Scene(name="toy", root=root, frames=frames, color_intrinsics=k, depth_intrinsics=k, depth_scale=1000.0,
-                 rooms=ROOMS, objects=list(objects), metadata={"walls": WALLS})
+from finder.world.qc import (
+    Clause,
+    Predicate,
+    QCConfig,
+    Ref,
+    SceneGraph,
+    _rect_segment_distance,
+    check_query,
+    ground,
+    instance_pixel_counts,
+    visibility_stats,
+)
+from finder.world.queries import (
+    Query,
+    TaskChain,
+    generate_query_set,
+    generate_tasks,
+    read_queries,
+    read_tasks,
+    write_jsonl,
+)
+from support.toy_world import INVISIBLE, toy_scene
 
 
 @pytest.fixture()
 def scene(tmp_path):
-    return make_scene(tmp_path / "toy")
+    return toy_scene(tmp_path / "toy")
 
 
 def test_visibility_counts_pixels_once_and_caches(scene):
@@ -80,17 +50,23 @@ def test_visibility_counts_pixels_once_and_caches(scene):
 
 def test_valid_set_is_everything_the_wording_describes(scene):
     g = SceneGraph(scene)
-    blue_on_desk = Predicate(target=Ref(category="mug", attributes={"color": "blue"}),
-                             clauses=[Clause(relation="on", anchors=[Ref(category="desk")])])
+    blue_on_desk = Predicate(
+        target=Ref(category="mug", attributes={"color": "blue"}),
+        clauses=[Clause(relation="on", anchors=[Ref(category="desk")])],
+    )
     assert ground(blue_on_desk, g) == [2, 3]
     assert ground(Predicate(target=Ref(category="mug", attributes={"color": "red"})), g) == [9]
     assert ground(Predicate(target=Ref(category="mug")), g) == [2, 3, 9]
     assert ground(Predicate(target=Ref(category="mug"), room="kitchen"), g) == [9]
-    under = Predicate(target=Ref(category="book"), clauses=[Clause(relation="under", anchors=[Ref(category="coffee table")])])
+    under = Predicate(
+        target=Ref(category="book"), clauses=[Clause(relation="under", anchors=[Ref(category="coffee table")])]
+    )
     assert ground(under, g) == [7]
     wall = Predicate(target=Ref(category="chair"), clauses=[Clause(relation="against_wall")])
     assert ground(wall, g) == [10]  # chair 5 stands in the middle of the office
-    next_to = Predicate(target=Ref(category="mug"), clauses=[Clause(relation="next_to", anchors=[Ref(category="laptop")])])
+    next_to = Predicate(
+        target=Ref(category="mug"), clauses=[Clause(relation="next_to", anchors=[Ref(category="laptop")])]
+    )
     assert ground(next_to, g) == [2]  # mug 3 is 0.3 m+ away from the laptop
 
 
@@ -102,11 +78,14 @@ def test_qc_drops_invisible_ungroundable_and_ambiguous(scene):
     wrong = Predicate(target=Ref(category="mug"), clauses=[Clause(relation="on", anchors=[Ref(category="counter")])])
     assert check_query(wrong, 2, "hard", g, vis)[0] == "ungroundable"  # mug 2 is on the desk
     assert check_query(Predicate(target=Ref(category="mug")), 2, "hard", g, vis)[0] == "ambiguous"
-    reason, valid, support = check_query(Predicate(target=Ref(category="chair", attributes={"color": "black"})),
-                                         5, "hard", g, vis)
+    reason, valid, support = check_query(
+        Predicate(target=Ref(category="chair", attributes={"color": "black"})), 5, "hard", g, vis
+    )
     assert reason == "ambiguous_across_rooms" and valid == [5, 10]
-    ok = Predicate(target=Ref(category="mug", attributes={"color": "blue"}),
-                   clauses=[Clause(relation="on", anchors=[Ref(category="desk")])])
+    ok = Predicate(
+        target=Ref(category="mug", attributes={"color": "blue"}),
+        clauses=[Clause(relation="on", anchors=[Ref(category="desk")])],
+    )
     assert check_query(ok, 3, "hard", g, vis) == (None, [2, 3], [1])
 
 

@@ -34,8 +34,11 @@ def scene(scene_dir):
 
 
 def _digest(root: Path) -> dict[str, str]:
-    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(root.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
 
 
 # ---------------------------------------------------------------- catalog
@@ -218,8 +221,14 @@ def test_same_seed_is_byte_identical_and_other_seed_differs(scene_dir, tmp_path)
 def test_realism_knobs_change_what_they_should(tmp_path):
     base = WorldSpec(rooms=2, frames=4, width=80, height=60)
     clean = load_scene(generate_scene(5, tmp_path / "clean", base, workers=1))
-    noisy = load_scene(generate_scene(5, tmp_path / "noisy", base.model_copy(
-        update={"depth_noise": True, "pose_jitter": True, "motion_blur": True}), workers=1))
+    noisy = load_scene(
+        generate_scene(
+            5,
+            tmp_path / "noisy",
+            base.model_copy(update={"depth_noise": True, "pose_jitter": True, "motion_blur": True}),
+            workers=1,
+        )
+    )
     assert clean.objects == noisy.objects  # the world itself is unchanged
     for a, b in zip(clean.frames, noisy.frames):
         da, db = clean.depth(a.index), noisy.depth(b.index)
@@ -236,8 +245,31 @@ def test_two_floors_and_cli(tmp_path):
     from finder.cli import main
 
     out = tmp_path / "two"
-    assert main(["world", "generate", "--seed", "2", "--out", str(out), "--rooms", "4", "--floors", "2",
-                 "--frames", "8", "--width", "64", "--height", "48", "--workers", "1"]) == 0
+    assert (
+        main(
+            [
+                "world",
+                "generate",
+                "--seed",
+                "2",
+                "--out",
+                str(out),
+                "--rooms",
+                "4",
+                "--floors",
+                "2",
+                "--frames",
+                "8",
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
     s = load_scene(out)
     assert s.metadata["floors"] == {"0": 0.0, "1": 3.0}
     assert {r.floor for r in s.rooms} == {0, 1} and {f.floor for f in s.frames} == {0, 1}

@@ -13,14 +13,13 @@ import numpy as np
 import pytest
 
 from finder.scene import load_scene
-from finder.scene.imageio import write_color, write_depth, write_instance
-from finder.scene.model import Frame, Intrinsics
+from finder.scene.imageio import write_color, write_depth
 from finder.scene.native import write_scene_index
 from finder.world import suites
 from finder.world.stats import collect_stats, stats_markdown
 from finder.world.suites import SuiteScene, SuiteSpec, build_suite, get_suite_spec, load_suite
-
-from test_world_queries import OBJECTS, ROOMS, WALLS
+from support.toy_world import OBJECTS, ROOMS, WALLS, toy_frames
+from support.toy_world import K as TOY_K
 
 
 def test_default_suites_have_the_promised_shape():
@@ -43,41 +42,52 @@ def test_spec_hash_is_stable_and_sensitive():
     assert d.scene_hash(d.scenes[0]) != a.scene_hash(a.scenes[0])
     # and is independent of the interpreter's string-hash randomisation
     code = "from finder.world.suites import get_suite_spec as g; print(g('smoke-v1').spec_hash())"
-    outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                           env={**os.environ, "PYTHONHASHSEED": s}).stdout.strip() for s in ("1", "2")}
+    outs = {
+        subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ, "PYTHONHASHSEED": s},
+        ).stdout.strip()
+        for s in ("1", "2")
+    }
     assert outs == {a.spec_hash()}
 
 
 def _toy_generator(calls: list[int]):
-    """A stand-in for finder.world.generate: writes the toy scene of test_world_queries."""
+    """A stand-in for finder.world.generate: writes the toy scene of tests/support/toy_world.py."""
 
     def generate_scene(seed, out_dir, spec, **_speed_and_name):
         calls.append(seed)
         root = Path(out_dir)
-        (root / "instance").mkdir(parents=True)
+        frames = toy_frames(root, n_frames=spec["frames"])
         write_color(root / "c.jpg", np.zeros((48, 64, 3), np.uint8))
         write_depth(root / "d.png", np.ones((48, 64)), 1000.0)
-        frames = []
-        for f in range(spec["frames"]):
-            ids = np.zeros((48, 64), np.uint16)
-            for k, o in enumerate(OBJECTS):
-                if o.id != 11:
-                    r, c = divmod(k, 8)
-                    ids[r * 8:r * 8 + 6, c * 8:c * 8 + 6] = o.id
-            write_instance(root / "instance" / f"{f:06d}.png", ids)
-            frames.append(Frame(index=f, color_path=root / "c.jpg", depth_path=root / "d.png", pose=np.eye(4),
-                                instance_path=root / "instance" / f"{f:06d}.png"))
-        k = Intrinsics.from_fov(64, 48, 60)
-        write_scene_index(root, name=f"toy-{seed}", frames=frames, color_intrinsics=k, rooms=ROOMS,
-                          objects=OBJECTS, metadata={"walls": WALLS})
+        write_scene_index(
+            root,
+            name=f"toy-{seed}",
+            frames=frames,
+            color_intrinsics=TOY_K,
+            rooms=ROOMS,
+            objects=OBJECTS,
+            metadata={"walls": WALLS},
+        )
         return root
 
     return lambda: (generate_scene, lambda overrides: dict(overrides))
 
 
 def test_build_skip_load_and_stats_with_a_stand_in_generator(tmp_path, monkeypatch):
-    spec = SuiteSpec(name="toy", version=3, world={"frames": 3}, n_simple=5, n_hard=5, n_tasks=2,
-                     scenes=[SuiteScene(seed=7), SuiteScene(seed=8, world={"frames": 4}, n_hard=3)])
+    spec = SuiteSpec(
+        name="toy",
+        version=3,
+        world={"frames": 3},
+        n_simple=5,
+        n_hard=5,
+        n_tasks=2,
+        scenes=[SuiteScene(seed=7), SuiteScene(seed=8, world={"frames": 4}, n_hard=3)],
+    )
     monkeypatch.setitem(suites.SUITES, "toy", lambda: spec)
     calls: list[int] = []
     monkeypatch.setattr(suites, "_load_generator", _toy_generator(calls))
@@ -160,8 +170,18 @@ def test_smoke_suite_builds_with_the_real_generator(tmp_path):
 
 def test_queries_do_not_depend_on_string_hash_randomisation(tmp_path):
     _toy_generator([])()[0](0, tmp_path / "s", {"frames": 3})
-    code = ("import sys; from finder.scene import load_scene; from finder.world.queries import generate_query_set; "
-            "print(generate_query_set(load_scene(sys.argv[1]), 5, 6, 6, 2).model_dump_json())")
-    outs = {subprocess.run([sys.executable, "-c", code, str(tmp_path / "s")], capture_output=True, text=True,
-                           check=True, env={**os.environ, "PYTHONHASHSEED": s}).stdout for s in ("3", "4")}
+    code = (
+        "import sys; from finder.scene import load_scene; from finder.world.queries import generate_query_set; "
+        "print(generate_query_set(load_scene(sys.argv[1]), 5, 6, 6, 2).model_dump_json())"
+    )
+    outs = {
+        subprocess.run(
+            [sys.executable, "-c", code, str(tmp_path / "s")],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ, "PYTHONHASHSEED": s},
+        ).stdout
+        for s in ("3", "4")
+    }
     assert len(outs) == 1 and json.loads(outs.pop())["queries"]

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from finder.config import FinderConfig, preset
 from finder.loop import FinderLoop, Stages
@@ -28,8 +29,14 @@ class Finder:
         self.stages = Stages.from_config(config, **stages)
         self.loop = FinderLoop(config, self.stages)
 
-    def find(self, scene: Scene | str | Path, request: FinderRequest | str, *,
-             on_loop: Callable[[LoopSnapshot], None] | None = None, **request_fields: Any) -> FinderResult:
+    def find(
+        self,
+        scene: Scene | str | Path,
+        request: FinderRequest | str,
+        *,
+        on_loop: Callable[[LoopSnapshot], None] | None = None,
+        **request_fields: Any,
+    ) -> FinderResult:
         """Run one grounding episode. ``request`` may be a query string plus FinderRequest fields.
         ``on_loop`` is called with each loop's LoopSnapshot after the loop (progress; raising stops)."""
         if not isinstance(scene, Scene):

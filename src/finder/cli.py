@@ -19,6 +19,7 @@ import json
 import os
 import sys
 import traceback
+from typing import Protocol, TypeGuard
 
 import typer
 
@@ -26,8 +27,12 @@ from finder.errors import FinderError, StageError
 
 EXIT_OK, EXIT_NOT_FOUND, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
-app = typer.Typer(help="Finder: find the object a person means in posed RGB-D recordings.",
-                  no_args_is_help=True, pretty_exceptions_enable=False, add_completion=False)
+app = typer.Typer(
+    help="Finder: find the object a person means in posed RGB-D recordings.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
 
 
 def _register_subcommands() -> None:
@@ -46,7 +51,14 @@ def _register_subcommands() -> None:
     register_serve(app)
 
 
-def _is_click_exception(e: BaseException) -> bool:
+class _ClickException(Protocol):
+    """What Finder uses of click's ``ClickException`` (typer's bundled copy has the same)."""
+
+    def show(self) -> None: ...
+    def format_message(self) -> str: ...
+
+
+def _is_click_exception(e: BaseException) -> TypeGuard[_ClickException]:
     """A usage error of click, or of the click that typer >= 0.29 bundles as ``typer._click``
     (duck-typed: the two are different classes, and plain ``click`` may not be installed)."""
     return any(c.__name__ == "ClickException" for c in type(e).__mro__) and hasattr(e, "show")
@@ -85,16 +97,26 @@ def main(argv: list[str] | None = None) -> int:
             e.show()  # typer's own usage message, on stderr
             code = int(getattr(e, "exit_code", EXIT_USAGE))
             if as_json:
-                typer.echo(json.dumps({"status": "error", "error": {
-                    "message": e.format_message(), "fix": "see --help", "exit_code": code}}))
+                typer.echo(
+                    json.dumps(
+                        {
+                            "status": "error",
+                            "error": {"message": e.format_message(), "fix": "see --help", "exit_code": code},
+                        }
+                    )
+                )
             return code
         if _is_abort(e):  # Ctrl-C in click-based typer versions
             typer.echo("interrupted", err=True)
             return EXIT_INTERRUPTED
         if os.environ.get("FINDER_DEBUG"):
             traceback.print_exc()
-        return _error(f"internal error: {type(e).__name__}: {e}",
-                      "rerun with FINDER_DEBUG=1 for the traceback and report it", EXIT_INTERNAL, as_json)
+        return _error(
+            f"internal error: {type(e).__name__}: {e}",
+            "rerun with FINDER_DEBUG=1 for the traceback and report it",
+            EXIT_INTERNAL,
+            as_json,
+        )
     if rv == EXIT_INTERRUPTED:  # typer >= 0.29 turns Ctrl-C into Exit(130), returned here
         typer.echo("interrupted", err=True)
     return int(rv) if isinstance(rv, int) else EXIT_OK

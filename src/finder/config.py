@@ -6,13 +6,151 @@ The defaults are the paper's Table (Appendix A.1): 3 loops, 200-frame cap, strid
 
 from __future__ import annotations
 
+import inspect
+import threading
+import typing
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    create_model,
+    field_validator,
+    model_validator,
+)
 
 from finder.errors import ConfigError
 
 SupportExecution = Literal["adaptive", "global", "local", "none"]
+# the stage kinds whose ``<kind>`` / ``<kind>_options`` fields FinderConfig holds (same order as
+# ``finder.loop.STAGE_KINDS``; not imported from there, which imports this module)
+STAGE_OPTION_KINDS = (
+    "planner",
+    "router",
+    "detector",
+    "candidates",
+    "evidence",
+    "selection_planner",
+    "selector",
+    "judge",
+)
+
+
+# ---------------------------------------------------------------- stage options
+class StageOptions(BaseModel):
+    """Base of a stage's options model: its constructor's keyword options, defaults and bounds.
+
+    A stage class declares ``Options`` (a subclass of this) next to its constructor; FinderConfig
+    checks ``<kind>_options`` against it, and the constructor still receives the plain dict."""
+
+    model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+
+
+_DERIVED: dict[Any, type[BaseModel] | None] = {}
+_DERIVED_LOCK = threading.Lock()
+
+
+def declared_options(cls: Any) -> type[BaseModel] | None:
+    """The ``Options`` model ``cls`` declares (or inherits together with its constructor), else None.
+
+    An ``Options`` inherited from a class above the one that defines ``__init__`` does not
+    describe that constructor (a subclass with new options), so it does not count."""
+    mro = getattr(cls, "__mro__", None)
+    if mro is None:
+        return None
+    owner = next((k for k in mro if "Options" in vars(k)), None)
+    if owner is None:
+        return None
+    init_owner = next((k for k in mro if "__init__" in vars(k)), object)
+    opts = vars(owner)["Options"]
+    if issubclass(owner, init_owner) and isinstance(opts, type) and issubclass(opts, BaseModel):
+        return opts
+    return None
+
+
+def stage_options(cls: Any) -> type[BaseModel] | None:
+    """The options model of stage class (or factory) ``cls``: its declared ``Options``, else one
+    derived from its constructor's signature; None when the options cannot be known (the
+    constructor takes ``**kwargs`` or has no signature), so nothing is checked."""
+    opts = declared_options(cls)
+    if opts is not None:
+        return opts
+    try:
+        if cls in _DERIVED:
+            return _DERIVED[cls]
+    except TypeError:  # unhashable factory
+        return _derive_options(cls)
+    with _DERIVED_LOCK:
+        if cls not in _DERIVED:
+            _DERIVED[cls] = _derive_options(cls)
+        return _DERIVED[cls]
+
+
+def _derive_options(cls: Any) -> type[BaseModel] | None:
+    try:
+        sig = inspect.signature(cls)
+    except (TypeError, ValueError):
+        return None
+    target: Any = cls  # a class (its __init__ is annotated) or a factory function
+    try:
+        hints = typing.get_type_hints(target.__init__ if isinstance(cls, type) else cls)
+    except Exception:  # noqa: BLE001 - an annotation that does not resolve (TYPE_CHECKING name) checks nothing
+        hints = {}
+    fields: dict[str, Any] = {}
+    for name, p in sig.parameters.items():
+        if p.kind is p.VAR_KEYWORD:
+            return None  # takes any option: nothing to check against
+        if p.kind in (p.VAR_POSITIONAL, p.POSITIONAL_ONLY):
+            continue
+        fields[name] = (hints.get(name, Any), ... if p.default is p.empty else p.default)
+    title = f"{getattr(cls, '__name__', 'Stage')}Options"
+    try:
+        return create_model(title, __base__=StageOptions, **fields)
+    except Exception:  # noqa: BLE001 - a type pydantic cannot check: check the names only
+        untyped: dict[str, Any] = {n: (Any, d) for n, (_, d) in fields.items()}
+        return create_model(title, __base__=StageOptions, **untyped)
+
+
+def stage_option_errors(kind: str, name: str, options: Mapping[str, Any]) -> list[str]:
+    """What is wrong with ``options`` for stage ``name`` of ``kind``, one line each (empty: they fit).
+
+    Only the options given are checked; an unknown or unimportable stage name, and a
+    ``module:Attr`` class without an ``Options`` model, check nothing here (the stage's
+    construction reports them, as before)."""
+    from finder.registry import (
+        lookup,  # lazy: the registry imports the stage modules, which import this one
+    )
+
+    try:
+        cls = lookup(kind, name)
+    except Exception:  # noqa: BLE001 - an unknown or broken name is reported where the stage is built
+        return []
+    model = declared_options(cls) if ":" in name else stage_options(cls)  # user classes: declared only
+    if model is None:
+        return []
+    fields = model.model_fields
+    errors = [
+        f"{kind} {name!r} has no option {key!r} (options: {', '.join(fields) or 'none'})"
+        for key in options
+        if key not in fields
+    ]
+    try:
+        model.model_validate({k: v for k, v in options.items() if k in fields})
+    except ValidationError as e:
+        for x in e.errors():
+            if x["type"] == "missing":  # a required option the config leaves out is the constructor's to report
+                continue
+            if x["type"] == "value_error" and "error" in x.get("ctx", {}):
+                errors.append(f"{kind} {name!r}: {x['ctx']['error']}")
+            else:
+                errors.append(
+                    f"{kind} {name!r} option {'.'.join(map(str, x['loc']))!r}: {x['msg']} (got {x.get('input')!r:.60})"
+                )
+    return errors
 
 
 class FinderConfig(BaseModel):
@@ -63,7 +201,28 @@ class FinderConfig(BaseModel):
     detection_cache_dir: str | None = None
     seed: int = 0
 
-    def with_(self, **changes: Any) -> "FinderConfig":
+    @field_validator(*(f"{k}_options" for k in STAGE_OPTION_KINDS), mode="before")
+    @classmethod
+    def _plain_options(cls, v: Any) -> Any:
+        """Read-only preset parts (``LLM``, ``PRESETS[...]`` values) given as options become plain dicts."""
+        return _unfrozen(v)
+
+    @model_validator(mode="after")
+    def _check_stage_options(self) -> FinderConfig:
+        """Each ``<kind>_options`` must fit the chosen stage's options model: a typo fails here (a
+        ConfigError naming the allowed options), not when the stages are built. The dicts are kept
+        as given and passed to the constructors unchanged."""
+        errors = [
+            err
+            for kind in STAGE_OPTION_KINDS
+            if getattr(self, f"{kind}_options")
+            for err in stage_option_errors(kind, getattr(self, kind), getattr(self, f"{kind}_options"))
+        ]
+        if errors:
+            raise ConfigError("; ".join(errors), "fix or remove the option; each stage's options are its Options model")
+        return self
+
+    def with_(self, **changes: Any) -> FinderConfig:
         """A copy with ``changes`` applied and validated."""
         return FinderConfig.model_validate({**self.model_dump(), **changes})
 
@@ -75,31 +234,84 @@ class FinderConfig(BaseModel):
 # ConfigError) instead of sending anything to api.openai.com: add "provider": "openai" to
 # model_options for that. A stage whose model fails falls back to its rule stage and the
 # trace says so.
-LLM = {"model": "openai", "model_options": {"base_url_env": "FINDER_LLM_BASE_URL", "model_env": "FINDER_LLM_MODEL",
-                                            "cache_dir": "auto"}}
-VLM = {"model": "openai", "model_options": {"base_url_env": "FINDER_VLM_BASE_URL", "model_env": "FINDER_VLM_MODEL",
-                                            "cache_dir": "auto"}}
+def freeze(value: Any) -> Any:
+    """A read-only deep view of ``value``: mappings become ``MappingProxyType``, lists tuples."""
+    if isinstance(value, Mapping):
+        return MappingProxyType({k: freeze(v) for k, v in value.items()})
+    if isinstance(value, (list, tuple)):
+        return tuple(freeze(v) for v in value)
+    return value
+
+
+def _has_frozen(value: Any) -> bool:
+    if isinstance(value, MappingProxyType):
+        return True
+    return isinstance(value, dict) and any(_has_frozen(v) for v in value.values())
+
+
+def _unfrozen(value: Any) -> Any:
+    """``value`` with every ``MappingProxyType`` in it (through dicts) a plain dict; the same object
+    when it holds none."""
+    if not _has_frozen(value):
+        return value
+    return {k: _unfrozen(v) for k, v in value.items()}
+
+
+def thaw(value: Any) -> Any:
+    """A fresh, mutable deep copy of a ``freeze``d value (dicts and lists; nothing shared)."""
+    if isinstance(value, Mapping):
+        return {k: thaw(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [thaw(v) for v in value]
+    return value
+
+
+LLM = freeze(
+    {
+        "model": "openai",
+        "model_options": {"base_url_env": "FINDER_LLM_BASE_URL", "model_env": "FINDER_LLM_MODEL", "cache_dir": "auto"},
+    }
+)
+VLM = freeze(
+    {
+        "model": "openai",
+        "model_options": {"base_url_env": "FINDER_VLM_BASE_URL", "model_env": "FINDER_VLM_MODEL", "cache_dir": "auto"},
+    }
+)
 
 # The paper's ablation variants (Appendix Table 10) as named presets, and the model-backed
-# configuration of the paper (LLM planner and judge, VLM verifier).
-PRESETS: dict[str, dict[str, Any]] = {
-    "adaptive": {},
-    "single-shot": {"max_loops": 1},
-    "no-feedback": {"feedback": False},
-    "no-support": {"support_execution": "none"},
-    "rule-selector": {"selector": "heuristic"},
-    "rule-judge": {"judge": "heuristic"},
-    "global": {"support_execution": "global"},
-    "local": {"support_execution": "local"},
-    "llm-selection-planner": {"selection_planner": "llm", "selection_planner_options": LLM},
-    "llm": {"planner": "llm", "planner_options": LLM, "selector": "vlm", "selector_options": VLM,
-            "judge": "llm", "judge_options": LLM},
-    "llm-local": {"planner": "llm", "planner_options": {"model": "llama_cpp", "model_options": {}},
-                  "judge": "llm", "judge_options": {"model": "llama_cpp", "model_options": {}}},
-}
+# configuration of the paper (LLM planner and judge, VLM verifier). Read-only (deep): ``preset``
+# hands out independent copies, so changing one config's options changes no other.
+PRESETS: Mapping[str, Mapping[str, Any]] = freeze(
+    {
+        "adaptive": {},
+        "single-shot": {"max_loops": 1},
+        "no-feedback": {"feedback": False},
+        "no-support": {"support_execution": "none"},
+        "rule-selector": {"selector": "heuristic"},
+        "rule-judge": {"judge": "heuristic"},
+        "global": {"support_execution": "global"},
+        "local": {"support_execution": "local"},
+        "llm-selection-planner": {"selection_planner": "llm", "selection_planner_options": LLM},
+        "llm": {
+            "planner": "llm",
+            "planner_options": LLM,
+            "selector": "vlm",
+            "selector_options": VLM,
+            "judge": "llm",
+            "judge_options": LLM,
+        },
+        "llm-local": {
+            "planner": "llm",
+            "planner_options": {"model": "llama_cpp", "model_options": {}},
+            "judge": "llm",
+            "judge_options": {"model": "llama_cpp", "model_options": {}},
+        },
+    }
+)
 
 
 def preset(name: str, **overrides: Any) -> FinderConfig:
     if name not in PRESETS:
         raise ConfigError(f"unknown preset {name!r}", f"presets: {', '.join(sorted(PRESETS))}")
-    return FinderConfig.model_validate({**PRESETS[name], **overrides})
+    return FinderConfig.model_validate({**thaw(PRESETS[name]), **overrides})

@@ -28,7 +28,7 @@ def demo_scene_path() -> Path:
 def build_config(preset_name: str, config_file: Optional[Path], overrides: dict) -> FinderConfig:
     base = preset(preset_name).model_dump()
     if config_file is not None:
-        fix = "pass a JSON file holding an object of FinderConfig fields, e.g. {\"max_loops\": 2}"
+        fix = 'pass a JSON file holding an object of FinderConfig fields, e.g. {"max_loops": 2}'
         try:
             loaded = json.loads(Path(config_file).read_text())
         except FileNotFoundError:
@@ -46,17 +46,22 @@ def build_config(preset_name: str, config_file: Optional[Path], overrides: dict)
     try:
         return FinderConfig.model_validate(base)
     except ValidationError as e:
-        what = "; ".join(f"{'.'.join(map(str, x['loc'])) or 'config'}: {x['msg']} (got {x.get('input')!r:.60})"
-                         for x in e.errors())
+        what = "; ".join(
+            f"{'.'.join(map(str, x['loc'])) or 'config'}: {x['msg']} (got {x.get('input')!r:.60})" for x in e.errors()
+        )
         raise ConfigError(f"invalid configuration: {what}", "see FinderConfig's fields in finder/config.py") from None
 
 
 def describe_loop(snap) -> list[str]:
     """Human-readable lines for one LoopSnapshot."""
     p = snap.plan
-    sup = ", ".join(
-        f"{s.name} [{s.relation.type if s.relation else '?'}; {s.support_policy.execution_mode}]" for s in p.supports
-    ) or "none"
+    sup = (
+        ", ".join(
+            f"{s.name} [{s.relation.type if s.relation else '?'}; {s.support_policy.execution_mode}]"
+            for s in p.supports
+        )
+        or "none"
+    )
     scopes = ", ".join(s.key for s in p.scope_plan.hard_scopes) or "none"
     soft = ", ".join(s.key for s in p.scope_plan.soft_scopes) or "none"
     n_prim = sum(1 for c in snap.candidates if c.role == "primary")
@@ -68,8 +73,9 @@ def describe_loop(snap) -> list[str]:
         f"  found {n_prim} primary candidate(s); detections {e(str(snap.detection_counts))}",
     ]
     if snap.selection_plan and snap.selection_plan.shortlist:
-        lines.append(f"  shortlist: {e(', '.join(snap.selection_plan.shortlist))}; "
-                     f"selected: {e(str(snap.selection.selected))}")
+        lines.append(
+            f"  shortlist: {e(', '.join(snap.selection_plan.shortlist))}; selected: {e(str(snap.selection.selected))}"
+        )
     d = snap.decision
     colour = {"accept": "green", "continue": "yellow", "abort": "red"}[d.action]
     lines.append(f"  judge: [{colour}]{d.action}[/{colour}] - {e(d.reason)}")
@@ -83,9 +89,12 @@ def print_result(res: FinderResult) -> None:
         for line in describe_loop(snap):
             console.print(line)
     if res.status == "found":
+        assert res.centroid is not None  # a found result has a position
         c = ", ".join(f"{x:.2f}" for x in res.centroid)
-        console.print(f"[green]found[/green] {escape(str(res.label))} at ({c}) m, confidence {res.confidence:.2f}, "
-                      f"views {res.views}, after {res.loops_used} loop(s)")
+        console.print(
+            f"[green]found[/green] {escape(str(res.label))} at ({c}) m, confidence {res.confidence:.2f}, "
+            f"views {res.views}, after {res.loops_used} loop(s)"
+        )
     elif res.status == "error":  # errors go to stderr, whatever printed the loops
         err_console.print(f"[red]error[/red]: {escape(res.reason)}")
     else:
@@ -104,13 +113,18 @@ def find(
     max_loops: Optional[int] = typer.Option(None, help="Override the loop budget."),
     as_json: bool = typer.Option(False, "--json", help="Print the full FinderResult as JSON."),
     trace: Optional[Path] = typer.Option(None, help="Write the full FinderResult (with trace) to this file."),
-    allow_outside_paths: bool = typer.Option(False, "--allow-outside-paths",
-                                             help="Accept frame files that resolve outside the scene folder."),
+    allow_outside_paths: bool = typer.Option(
+        False, "--allow-outside-paths", help="Accept frame files that resolve outside the scene folder."
+    ),
     report: Optional[Path] = typer.Option(None, "--report", help="Write a self-contained HTML report to this file."),
     rerun: Optional[Path] = typer.Option(None, "--rerun", help="Write a Rerun recording (.rrd) to this file."),
     rerun_spawn: bool = typer.Option(False, "--rerun-spawn", help="Stream the episode to a spawned Rerun viewer."),
-    truth: Optional[int] = typer.Option(None, "--truth", help="Ground-truth object id to mark in the report and "
-                                        "recording (default: the scene's queries.jsonl entry for this query)."),
+    truth: Optional[int] = typer.Option(
+        None,
+        "--truth",
+        help="Ground-truth object id to mark in the report and "
+        "recording (default: the scene's queries.jsonl entry for this query).",
+    ),
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
     from finder.api import Finder
@@ -154,7 +168,9 @@ def exit_code(res: FinderResult) -> int:
 
 
 def demo(
-    scene: Optional[Path] = typer.Option(None, "--scene", help="Scene with a queries.jsonl (default: the shipped demo)."),
+    scene: Optional[Path] = typer.Option(
+        None, "--scene", help="Scene with a queries.jsonl (default: the shipped demo)."
+    ),
     preset_name: str = typer.Option("adaptive", "--preset", help=f"One of: {', '.join(PRESETS)}."),
     limit: Optional[int] = typer.Option(None, help="Run only the first N queries."),
 ) -> None:
@@ -172,16 +188,19 @@ def demo(
     finder = Finder(preset(preset_name))
     hits = 0
     for q in queries:
-        req = FinderRequest(query=q.query, room=q.room if q.split == "simple" else None,
-                            floor=q.floor if q.split == "simple" else None)
+        req = FinderRequest(
+            query=q.query, room=q.room if q.split == "simple" else None, floor=q.floor if q.split == "simple" else None
+        )
         console.rule(escape(f"{q.id} [{q.split}] {q.query!r}"))
         res = finder.find(sc, req)
         print_result(res)
         ok = _correct(sc, q, res)
         hits += ok
         truth = sc.object(q.target_id)
-        console.print(f"  ground truth: {truth.category} #{truth.id} in {truth.room} -> "
-                      + ("[green]correct (S@1)[/green]" if ok else "[red]wrong[/red]"))
+        console.print(
+            f"  ground truth: {truth.category} #{truth.id} in {truth.room} -> "
+            + ("[green]correct (S@1)[/green]" if ok else "[red]wrong[/red]")
+        )
     console.rule()
     console.print(f"demo: {hits}/{len(queries)} queries correct within 1 m (S@1), preset {preset_name}")
 

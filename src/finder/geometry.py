@@ -13,7 +13,8 @@ Everything is vectorised over points; shapes are given in the docstrings.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -27,7 +28,7 @@ _EMPTY3 = np.zeros((0, 3), dtype=np.float64)
 
 
 # ---------------------------------------------------------------- projection
-def _ray_grid(K: "Intrinsics", stride: int) -> tuple[np.ndarray, np.ndarray]:
+def _ray_grid(K: Intrinsics, stride: int) -> tuple[np.ndarray, np.ndarray]:
     """Normalised ray coordinates of the strided pixel grid: x (W',), y (H',)."""
     us = np.arange(0, K.width, stride, dtype=np.float64)
     vs = np.arange(0, K.height, stride, dtype=np.float64)
@@ -77,8 +78,14 @@ def _backproject(depth, K, pose, mask, stride, depth_max, want_uv):
     return out, uv
 
 
-def backproject_pixels(depth: np.ndarray, K: "Intrinsics", pose: np.ndarray, mask: np.ndarray | None = None,
-                       stride: int = 1, depth_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def backproject_pixels(
+    depth: np.ndarray,
+    K: Intrinsics,
+    pose: np.ndarray,
+    mask: np.ndarray | None = None,
+    stride: int = 1,
+    depth_max: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Lift valid depth pixels to world points, keeping their pixel coordinates.
 
     depth: (H, W) metres, 0 (or nan) = invalid; K: intrinsics of the depth image; pose: (4, 4)
@@ -90,8 +97,14 @@ def backproject_pixels(depth: np.ndarray, K: "Intrinsics", pose: np.ndarray, mas
     return _backproject(depth, K, pose, mask, stride, depth_max, True)
 
 
-def backproject(depth: np.ndarray, K: "Intrinsics", pose: np.ndarray, mask: np.ndarray | None = None,
-                stride: int = 1, depth_max: float | None = None) -> np.ndarray:
+def backproject(
+    depth: np.ndarray,
+    K: Intrinsics,
+    pose: np.ndarray,
+    mask: np.ndarray | None = None,
+    stride: int = 1,
+    depth_max: float | None = None,
+) -> np.ndarray:
     """World points (N, 3) of the valid (and masked) depth pixels; see ``backproject_pixels``."""
     return _backproject(depth, K, pose, mask, stride, depth_max, False)[0]
 
@@ -103,7 +116,7 @@ def world_to_camera(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
     return (np.asarray(points, dtype=np.float64).reshape(-1, 3) - t) @ R  # R^T (p - t), row-wise
 
 
-def project(points: np.ndarray, K: "Intrinsics", pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def project(points: np.ndarray, K: Intrinsics, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Project world points (N, 3) into the image: uv (N, 2) float (column, row), z (N,) depth.
 
     Points behind the camera (z <= 0) get uv = nan.
@@ -118,15 +131,21 @@ def project(points: np.ndarray, K: "Intrinsics", pose: np.ndarray) -> tuple[np.n
     return uv, z
 
 
-def in_image(uv: np.ndarray, K: "Intrinsics") -> np.ndarray:
+def in_image(uv: np.ndarray, K: Intrinsics) -> np.ndarray:
     """(N,) bool: projected coordinates (N, 2) round to a pixel inside the image."""
     with np.errstate(invalid="ignore"):
         r = np.rint(uv)
         return (r[:, 0] >= 0) & (r[:, 0] < K.width) & (r[:, 1] >= 0) & (r[:, 1] < K.height)
 
 
-def visible(points: np.ndarray, K: "Intrinsics", pose: np.ndarray, depth_map: np.ndarray | None = None,
-            tol: float = 0.05, missing_ok: bool = False) -> np.ndarray:
+def visible(
+    points: np.ndarray,
+    K: Intrinsics,
+    pose: np.ndarray,
+    depth_map: np.ndarray | None = None,
+    tol: float = 0.05,
+    missing_ok: bool = False,
+) -> np.ndarray:
     """(N,) bool: world points (N, 3) seen by the camera.
 
     A point is visible when it is in front of the camera (z > 0), its projection rounds to
@@ -151,7 +170,7 @@ def visible(points: np.ndarray, K: "Intrinsics", pose: np.ndarray, depth_map: np
     return ok
 
 
-def resample_mask(mask: np.ndarray, src: "Intrinsics", dst: "Intrinsics") -> np.ndarray:
+def resample_mask(mask: np.ndarray, src: Intrinsics, dst: Intrinsics) -> np.ndarray:
     """Map a bool mask (src.height, src.width) onto another image grid (dst.height, dst.width).
 
     Each destination pixel takes the source pixel its ray hits (nearest neighbour). Both
@@ -174,15 +193,16 @@ def resample_mask(mask: np.ndarray, src: "Intrinsics", dst: "Intrinsics") -> np.
     return out
 
 
-def camera_pose_look_at(eye: Sequence[float], target: Sequence[float],
-                        up: Sequence[float] = (0.0, 0.0, 1.0)) -> np.ndarray:
+def camera_pose_look_at(
+    eye: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray, up: Sequence[float] = (0.0, 0.0, 1.0)
+) -> np.ndarray:
     """(4, 4) camera-to-world pose (OpenCV axes) at ``eye`` looking at ``target``.
 
     The camera's y axis points "down" relative to ``up``; when the view direction is
     parallel to ``up`` another up vector is used so the pose stays well defined.
     """
-    eye = np.asarray(eye, dtype=np.float64)
-    f = np.asarray(target, dtype=np.float64) - eye
+    e = np.asarray(eye, dtype=np.float64)
+    f = np.asarray(target, dtype=np.float64) - e
     n = np.linalg.norm(f)
     if n < 1e-12:
         raise ValueError("camera_pose_look_at: eye and target coincide")
@@ -194,7 +214,7 @@ def camera_pose_look_at(eye: Sequence[float], target: Sequence[float],
     x /= np.linalg.norm(x)
     y = np.cross(f, x)
     pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = x, y, f, eye
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = x, y, f, e
     return pose
 
 
@@ -381,12 +401,12 @@ def point_in_polygon(xy: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     a, b = poly, np.roll(poly, -1, axis=0)
     step = max(1, 2_000_000 // len(poly))
     for s in range(0, len(xy), step):
-        x = xy[s:s + step, 0:1]
-        y = xy[s:s + step, 1:2]
+        x = xy[s : s + step, 0:1]
+        y = xy[s : s + step, 1:2]
         straddle = (a[:, 1] > y) != (b[:, 1] > y)  # edge crosses the horizontal line through y
         with np.errstate(divide="ignore", invalid="ignore"):
             x_cross = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-        out[s:s + step] = (np.count_nonzero(straddle & (x < x_cross), axis=1) % 2) == 1
+        out[s : s + step] = (np.count_nonzero(straddle & (x < x_cross), axis=1) % 2) == 1
     return out
 
 
@@ -401,13 +421,14 @@ def point_segment_distance(xy: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 1, 2)
     a = np.asarray(a, dtype=np.float64).reshape(1, -1, 2)
     ab = np.asarray(b, dtype=np.float64).reshape(1, -1, 2) - a
-    denom = np.maximum((ab ** 2).sum(-1), 1e-18)
+    denom = np.maximum((ab**2).sum(-1), 1e-18)
     t = np.clip(((xy - a) * ab).sum(-1) / denom, 0.0, 1.0)
     return np.linalg.norm(xy - (a + t[..., None] * ab), axis=-1)
 
 
-def room_of(points: np.ndarray, rooms: "Sequence[Room]", z_margin: float = 0.3,
-            max_distance: float = 0.0) -> list[str | None]:
+def room_of(
+    points: np.ndarray, rooms: Sequence[Room], z_margin: float = 0.3, max_distance: float = 0.0
+) -> list[str | None]:
     """Room name (or None) for each world point (N, 3).
 
     A point belongs to a room when its x-y lies in the room's footprint and, if the room has
@@ -437,14 +458,16 @@ def room_of(points: np.ndarray, rooms: "Sequence[Room]", z_margin: float = 0.3,
             closer = z_ok & ~inside & (d <= max_distance) & (d < near_d)
             near_d[closer], near_i[closer] = d[closer], r_i
     best = np.where(best < 0, near_i, best)
-    return [rooms[b].name if b >= 0 else None for b in best]
+    return [rooms[b].name if b >= 0 else None for b in best.tolist()]
 
 
 def _cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def rect_segment_distance(lo: np.ndarray, hi: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def rect_segment_distance(
+    lo: np.ndarray | Sequence[float], hi: np.ndarray | Sequence[float], a: np.ndarray, b: np.ndarray
+) -> np.ndarray:
     """(M,) distances from the axis rectangle [lo, hi] (2,) to segments a-b (M, 2); 0 where they meet."""
     lo, hi = np.asarray(lo, dtype=np.float64)[:2], np.asarray(hi, dtype=np.float64)[:2]
     a = np.asarray(a, dtype=np.float64).reshape(-1, 2)

@@ -10,25 +10,43 @@ from __future__ import annotations
 
 import inspect
 import time
-from dataclasses import dataclass, field
-from typing import Any, Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
 from finder.config import FinderConfig
 from finder.errors import ConfigError, FinderError, RequestError
+from finder.plan.support import SupportContext, support_mode, support_rule
 from finder.registry import lookup
 from finder.scene import Scene
 from finder.stages import (
-    CandidateBuilder, Detector, EvidenceBuilder, FrameRouter, Judge, PhraseQuery, Planner, Selector,
+    STAGE_KINDS,
+    CandidateBuilder,
+    Detector,
+    EvidenceBuilder,
+    FrameRouter,
+    Judge,
+    PhraseQuery,
+    Planner,
     SelectionPlanner,
+    Selector,
 )
 from finder.state import (
-    Candidate, Detection, FinderRequest, FinderResult, JudgeDecision, LoopSnapshot, LoopState,
-    SearchPlan, TargetSpec,
+    Candidate,
+    Detection,
+    FinderRequest,
+    FinderResult,
+    JudgeDecision,
+    LoopSnapshot,
+    LoopState,
+    SearchPlan,
+    TargetSpec,
 )
 
-STAGE_KINDS = ("planner", "router", "detector", "candidates", "evidence", "selection_planner", "selector", "judge")
+__all__ = ["STAGE_KINDS", "FinderLoop", "Stages", "support_mode", "timed"]
 
 
 @dataclass
@@ -45,7 +63,7 @@ class Stages:
     judge: Judge
 
     @classmethod
-    def from_config(cls, config: FinderConfig, **overrides: Any) -> "Stages":
+    def from_config(cls, config: FinderConfig, **overrides: Any) -> Stages:
         """Build each stage from its registry name and options; ``overrides`` pass ready objects."""
         built = {}
         for kind in STAGE_KINDS:
@@ -59,30 +77,38 @@ class Stages:
             try:
                 built[kind] = cls_(**options)
             except (TypeError, ValueError) as e:
-                raise ConfigError(f"bad {kind}_options for {kind} {getattr(config, kind)!r}: {e}",
-                                  "check the option names in the stage's documentation") from e
+                raise ConfigError(
+                    f"bad {kind}_options for {kind} {getattr(config, kind)!r}: {e}",
+                    "check the option names in the stage's documentation",
+                ) from e
         if config.detection_cache and "detector" not in overrides:
             from finder.perceive.cache import CachedDetector
 
             built["detector"] = CachedDetector(built["detector"], cache_dir=config.detection_cache_dir)
         return cls(**built)
 
+    def all(self) -> list[Any]:
+        """The stages in ``STAGE_KINDS`` order."""
+        return [getattr(self, k) for k in STAGE_KINDS]
+
     def names(self) -> dict[str, str]:
         return {k: getattr(getattr(self, k), "name", type(getattr(self, k)).__name__) for k in STAGE_KINDS}
 
 
 def _accepts(cls_: Any, name: str) -> bool:
+    """Whether a stage class's constructor takes ``name`` (only ``seed``: stochastic stages)."""
     try:
         return name in inspect.signature(cls_).parameters
     except (TypeError, ValueError):
         return False
 
 
-def support_mode(target: TargetSpec) -> str:
-    """Execution mode of a support target (context-only usage is never detected)."""
-    if target.usage == "context_only" or target.support_policy is None:
-        return "none"
-    return target.support_policy.execution_mode
+@contextmanager
+def timed(timings: dict[str, float], key: str) -> Iterator[None]:
+    """Add the block's wall time to ``timings[key]`` (not recorded if the block raises)."""
+    t0 = time.perf_counter()
+    yield
+    timings[key] = timings.get(key, 0.0) + time.perf_counter() - t0
 
 
 @dataclass
@@ -91,7 +117,6 @@ class _Episode:
 
     detections: dict[str, list[Detection]] = field(default_factory=dict)  # target -> all detections so far
     detected_frames: dict[tuple[str, str], set[int]] = field(default_factory=dict)  # (target, phrase)
-    timers: dict[str, float] = field(default_factory=dict)
     warned: set[str] = field(default_factory=set)  # warnings already in an earlier loop's snapshot
     new_pairs: int = 0  # (phrase, frame) pairs detected for the first time in the current loop
 
@@ -111,8 +136,9 @@ class FinderLoop:
         self.stages = stages
 
     # ------------------------------------------------------------ detection helpers
-    def _detect(self, ep: _Episode, scene: Scene, frames: list[int], targets: list[TargetSpec],
-                timings: dict[str, float]) -> None:
+    def _detect(
+        self, ep: _Episode, scene: Scene, frames: list[int], targets: list[TargetSpec], timings: dict[str, float]
+    ) -> None:
         """Detect each target phrase on the frames not yet processed for that phrase.
 
         Keyed by (target, phrase): a phrase retargeted in a later loop is also tried on the
@@ -128,19 +154,23 @@ class FinderLoop:
                     groups.setdefault(new, []).append(PhraseQuery(t.name, t.role, p))
         if not groups:
             return
-        t0 = time.perf_counter()
-        for new, qs in groups.items():
-            dets = self.stages.detector.detect(scene, list(new), qs)
-            ep.add(dets, {(q.target, q.phrase): new for q in qs})
-        timings["detect"] = timings.get("detect", 0.0) + time.perf_counter() - t0
+        with timed(timings, "detect"):
+            for new, qs in groups.items():
+                dets = self.stages.detector.detect(scene, list(new), qs)
+                ep.add(dets, {(q.target, q.phrase): new for q in qs})
 
-    def _build(self, ep: _Episode, scene: Scene, target: TargetSpec, loop_index: int,
-               state: LoopState, timings: dict[str, float]) -> list[Candidate]:
-        t0 = time.perf_counter()
-        cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
-        cands = [self._inherit_key(c, state) for c in cands]
-        timings["candidates"] = timings.get("candidates", 0.0) + time.perf_counter() - t0
-        return cands
+    def _build(
+        self,
+        ep: _Episode,
+        scene: Scene,
+        target: TargetSpec,
+        loop_index: int,
+        state: LoopState,
+        timings: dict[str, float],
+    ) -> list[Candidate]:
+        with timed(timings, "candidates"):
+            cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
+            return [self._inherit_key(c, state) for c in cands]
 
     def _inherit_key(self, cand: Candidate, state: LoopState) -> Candidate:
         """Keep a candidate's key stable across loops so hints and history refer to the same object."""
@@ -155,19 +185,8 @@ class FinderLoop:
             return cand
         old_key = cand.key
         renamed = cand.model_copy(update={"key": best.key, "loop_index": best.loop_index})
-        rekey = getattr(self.stages.candidates, "rekey", None)
-        if callable(rekey):  # builders that keep per-candidate points follow the rename
-            rekey(old_key, best.key)
+        self.stages.candidates.rekey(old_key, best.key)  # builders that keep points follow the rename
         return renamed
-
-    def _support_frames(self, scene: Scene, primaries: list[Candidate]) -> list[int]:
-        """Frames that view the primary candidates (local_after_primary support detection)."""
-        from finder.plan.router import local_frames
-
-        if not primaries:
-            return []
-        pts = np.array([c.centroid for c in primaries], dtype=float)
-        return local_frames(scene, pts, self.config.local_support_radius, self.config.frame_cap, exclude=())
 
     # ------------------------------------------------------------ one loop
     def _run_loop(self, ep: _Episode, scene: Scene, request: FinderRequest, state: LoopState) -> LoopSnapshot:
@@ -177,59 +196,50 @@ class FinderLoop:
         known_unreadable = set(scene.unreadable)
         ep.new_pairs = 0
 
-        t0 = time.perf_counter()
-        plan = st.planner.plan(request, state, scene, cfg)
-        timings["plan"] = time.perf_counter() - t0
+        with timed(timings, "plan"):
+            plan = st.planner.plan(request, state, scene, cfg)
         if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
             plan = plan.model_copy(update={"supports": []})
 
-        t0 = time.perf_counter()
-        routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
-        timings["route"] = time.perf_counter() - t0
+        with timed(timings, "route"):
+            routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
         # the judge's hints name every frame searched so far, this loop's included
         state.explored_frames = sorted(set(state.explored_frames) | set(routed))
 
-        supports = [s for s in plan.supports if support_mode(s) != "none"]
-        glob = [s for s in supports if support_mode(s) == "global"]
-        self._detect(ep, scene, routed, [plan.primary, *glob], timings)
+        # supports by execution mode (finder.plan.support): some share the primary's detection pass,
+        # the others are detected once the primary's candidates are known
+        ctx = SupportContext(st.router, plan, scene, state, cfg, routed, primaries=[])
+        early = [s for s in plan.supports if support_rule(s).with_primary]
+        support_frames: dict[str, list[int]] = {s.name: support_rule(s).frames(ctx) for s in early}
+        self._detect(ep, scene, routed, [plan.primary, *early], timings)
         primaries = self._build(ep, scene, plan.primary, li, state, timings)
 
-        support_frames: dict[str, list[int]] = {s.name: routed for s in glob}
-        for s in supports:
-            mode = support_mode(s)
-            run_on: list[int] | None = None
-            if mode == "local_after_primary":
-                run_on = self._support_frames(scene, primaries)
-            elif mode == "conditional":  # only when the primary alone is ambiguous
-                run_on = routed if len(primaries) > 1 else None
-            elif mode == "rescue_only":  # only when the primary search is failing
-                run_on = routed if (not primaries or li > 0) else None
+        ctx = replace(ctx, primaries=primaries)
+        for s in plan.supports:
+            rule = support_rule(s)
+            run_on = [] if rule.with_primary else rule.frames(ctx)
             if run_on:
                 self._detect(ep, scene, run_on, [s], timings)
                 support_frames[s.name] = run_on
-        support_cands = {s.name: (self._build(ep, scene, s, li, state, timings) if s.name in support_frames else [])
-                         for s in plan.supports}
+        support_cands = {
+            s.name: (self._build(ep, scene, s, li, state, timings) if s.name in support_frames else [])
+            for s in plan.supports
+        }
 
-        t0 = time.perf_counter()
-        extra = {}
-        points = getattr(st.candidates, "points", None)
-        if points is not None and "points" in inspect.signature(st.evidence.build).parameters:
-            extra["points"] = points  # builders that keep candidate points hand them to the cards
-        context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg, **extra)
-        timings["evidence"] = time.perf_counter() - t0
+        with timed(timings, "evidence"):
+            if st.candidates.points is not None:  # builders that keep candidate points hand them to the cards
+                st.evidence.points = st.candidates.points
+            context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg)
 
-        t0 = time.perf_counter()
-        sel_plan = st.selection_planner.plan(context, state, cfg)
-        timings["selection_plan"] = time.perf_counter() - t0
+        with timed(timings, "selection_plan"):
+            sel_plan = st.selection_planner.plan(context, state, cfg)
 
         by_key = {c.key: c for c in primaries}
-        t0 = time.perf_counter()
-        selection = st.selector.select(scene, request, plan, context, sel_plan, by_key)
-        timings["select"] = time.perf_counter() - t0
+        with timed(timings, "select"):
+            selection = st.selector.select(scene, request, plan, context, sel_plan, by_key)
 
-        t0 = time.perf_counter()
-        decision = st.judge.judge(request, plan, context, selection, state, cfg)
-        timings["judge"] = time.perf_counter() - t0
+        with timed(timings, "judge"):
+            decision = st.judge.judge(request, plan, context, selection, state, cfg)
         if decision.action == "continue" and li >= cfg.max_loops - 1:
             # the judge must never continue past the budget; enforce it here too
             decision = self._budget_decision(decision, selection.selected)
@@ -242,10 +252,19 @@ class FinderLoop:
         for tgt, dets in ep.detections.items():
             counts[tgt] = len(dets)
         return LoopSnapshot(
-            loop_index=li, plan=plan, routed_frames=routed, support_frames=support_frames,
-            detection_counts=counts, candidates=[*primaries, *(c for cs in support_cands.values() for c in cs)],
-            context=context, selection_plan=sel_plan, selection=selection, decision=decision,
-            timings=timings, fallbacks=fallbacks, stages=st.names(),
+            loop_index=li,
+            plan=plan,
+            routed_frames=routed,
+            support_frames=support_frames,
+            detection_counts=counts,
+            candidates=[*primaries, *(c for cs in support_cands.values() for c in cs)],
+            context=context,
+            selection_plan=sel_plan,
+            selection=selection,
+            decision=decision,
+            timings=timings,
+            fallbacks=fallbacks,
+            stages=st.names(),
             warnings=self._skip_warnings(ep, scene, known_unreadable, looked_at),
         )
 
@@ -253,22 +272,21 @@ class FinderLoop:
     def _skip_warnings(ep: _Episode, scene: Scene, known_unreadable: set[int], looked_at: set[int]) -> list[str]:
         """Frames skipped as unreadable that this loop met: frames it looked at that the scene knew
         were bad, and frames that failed while it ran; each reported once per episode."""
-        new = [s.warning for f, s in scene.unreadable.items()
-               if (f in looked_at or f not in known_unreadable) and s.warning not in ep.warned]
+        new = [
+            s.warning
+            for f, s in scene.unreadable.items()
+            if (f in looked_at or f not in known_unreadable) and s.warning not in ep.warned
+        ]
         ep.warned.update(new)
         return new
 
     def _drain_events(self) -> list[str]:
         """Model-backed stages report fallbacks to their rule stage; the trace records them."""
-        out: list[str] = []
-        for kind in STAGE_KINDS:
-            drain = getattr(getattr(self.stages, kind), "drain_events", None)
-            if callable(drain):
-                out.extend(drain())
-        return out
+        return [e for stage in self.stages.all() for e in stage.drain_events()]
 
-    def _nothing_left(self, ep: _Episode, plan: SearchPlan, scene: Scene, state: LoopState, routed: list[int],
-                      decision: JudgeDecision) -> bool:
+    def _nothing_left(
+        self, ep: _Episode, plan: SearchPlan, scene: Scene, state: LoopState, routed: list[int], decision: JudgeDecision
+    ) -> bool:
         """Another loop could only look again at what was already looked at: every frame the router
         may pick for this plan is explored, and either the judge asks for no new phrases or this
         loop's phrases were not new either (new phrases on the same frames can still find what the
@@ -280,26 +298,31 @@ class FinderLoop:
         return not retarget or ep.new_pairs == 0
 
     @staticmethod
-    def _budget_decision(decision: JudgeDecision, selected: str | None,
-                         why: str = "loop budget exhausted") -> JudgeDecision:
+    def _budget_decision(
+        decision: JudgeDecision, selected: str | None, why: str = "loop budget exhausted"
+    ) -> JudgeDecision:
         reason = f"{why} ({decision.reason})"
         if selected:
-            return JudgeDecision(action="accept", reason=reason, selected=selected,
-                                 confidence=min(decision.confidence, 0.5), judge=decision.judge)
+            return JudgeDecision(
+                action="accept",
+                reason=reason,
+                selected=selected,
+                confidence=min(decision.confidence, 0.5),
+                judge=decision.judge,
+            )
         return JudgeDecision(action="abort", reason=reason, judge=decision.judge)
 
     # ------------------------------------------------------------ episode
-    def run(self, scene: Scene, request: FinderRequest, *,
-            on_loop: Callable[[LoopSnapshot], None] | None = None) -> FinderResult:
+    def run(
+        self, scene: Scene, request: FinderRequest, *, on_loop: Callable[[LoopSnapshot], None] | None = None
+    ) -> FinderResult:
         """Run one episode. ``on_loop``, when given, is called with each loop's snapshot right after
         the loop; an exception it raises propagates out of ``run`` (a caller's cooperative stop)."""
         cfg = self.config
         state = LoopState(request=request)
         ep = _Episode()
-        for kind in STAGE_KINDS:  # stages with per-episode memory start clean
-            reset = getattr(getattr(self.stages, kind), "reset", None)
-            if callable(reset):
-                reset()
+        for stage in self.stages.all():  # stages with per-episode memory start clean
+            stage.reset()
         self._drain_events()  # nothing left over from an earlier, aborted episode
         trace: list[LoopSnapshot] = []
         t_start = time.perf_counter()
@@ -313,6 +336,7 @@ class FinderLoop:
             self._carry(state, snap)
             if on_loop is not None:
                 on_loop(snap)
+            assert snap.decision is not None  # _run_loop always judges
             if snap.decision.action in ("accept", "abort"):
                 break
         return self._result(request, trace, state, t_start=t_start)
@@ -325,14 +349,22 @@ class FinderLoop:
         state.best_history.append(snap.selection.selected if snap.selection else None)
         state.previous_plan = snap.plan
         if self.config.feedback:
+            assert snap.decision is not None  # _run_loop always judges
             state.hints = snap.decision.hints
             state.judge_notes.append(f"loop {snap.loop_index}: {snap.decision.action}: {snap.decision.reason}")
         else:
             state.hints = None
             state.judge_notes = []
 
-    def _result(self, request: FinderRequest, trace: list[LoopSnapshot], state: LoopState, *,
-                t_start: float, error: FinderError | None = None) -> FinderResult:
+    def _result(
+        self,
+        request: FinderRequest,
+        trace: list[LoopSnapshot],
+        state: LoopState,
+        *,
+        t_start: float,
+        error: FinderError | None = None,
+    ) -> FinderResult:
         timings: dict[str, float] = {}
         for s in trace:
             for k, v in s.timings.items():
@@ -341,26 +373,63 @@ class FinderLoop:
         warnings = [w for s in trace for w in s.warnings]
         if error is not None:
             kind = "input" if isinstance(error, RequestError) else "stage"
-            return FinderResult(status="error", query=request.query, reason=str(error), loops_used=len(trace),
-                                trace=trace, timings=timings, errors=[str(error)], error_kind=kind,
-                                warnings=warnings)
+            return FinderResult(
+                status="error",
+                query=request.query,
+                reason=str(error),
+                loops_used=len(trace),
+                trace=trace,
+                timings=timings,
+                errors=[str(error)],
+                error_kind=kind,
+                warnings=warnings,
+            )
         last = trace[-1]
         d = last.decision
+        assert d is not None  # _run_loop always judges
         if d.action != "accept":
-            return FinderResult(status="not_found", query=request.query, reason=d.reason, loops_used=len(trace),
-                                trace=trace, timings=timings, warnings=warnings)
-        cand = next((c for c in last.candidates if c.key == d.selected), None) or state.seen_candidates.get(d.selected)
+            return FinderResult(
+                status="not_found",
+                query=request.query,
+                reason=d.reason,
+                loops_used=len(trace),
+                trace=trace,
+                timings=timings,
+                warnings=warnings,
+            )
+        cand = next((c for c in last.candidates if c.key == d.selected), None) or (
+            state.seen_candidates.get(d.selected) if d.selected is not None else None
+        )
         card = next((c for c in last.context.cards if c.candidate_key == d.selected), None) if last.context else None
         if cand is None:
-            return FinderResult(status="error", query=request.query, loops_used=len(trace), trace=trace,
-                                timings=timings, reason=f"judge accepted unknown candidate {d.selected!r}",
-                                error_kind="stage", warnings=warnings,
-                                errors=[f"judge accepted unknown candidate {d.selected!r}"])
-        views = (last.selection_plan.view_allocation.get(cand.key) if last.selection_plan else None) \
-            or cand.representative_views
+            return FinderResult(
+                status="error",
+                query=request.query,
+                loops_used=len(trace),
+                trace=trace,
+                timings=timings,
+                reason=f"judge accepted unknown candidate {d.selected!r}",
+                error_kind="stage",
+                warnings=warnings,
+                errors=[f"judge accepted unknown candidate {d.selected!r}"],
+            )
+        views = (
+            last.selection_plan.view_allocation.get(cand.key) if last.selection_plan else None
+        ) or cand.representative_views
         return FinderResult(
-            status="found", query=request.query, reason=d.reason, centroid=cand.centroid, bbox_min=cand.bbox_min,
-            bbox_max=cand.bbox_max, label=cand.label, candidate_key=cand.key, confidence=d.confidence,
-            loops_used=len(trace), views=list(views), evidence=card, trace=trace, timings=timings,
+            status="found",
+            query=request.query,
+            reason=d.reason,
+            centroid=cand.centroid,
+            bbox_min=cand.bbox_min,
+            bbox_max=cand.bbox_max,
+            label=cand.label,
+            candidate_key=cand.key,
+            confidence=d.confidence,
+            loops_used=len(trace),
+            views=list(views),
+            evidence=card,
+            trace=trace,
+            timings=timings,
             warnings=warnings,
         )

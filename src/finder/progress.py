@@ -10,13 +10,21 @@ silence) and report through it; only the command line decides where it goes::
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Callable, Iterator, Union
+from typing import Union
 
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn, TimeElapsedColumn,
-                           TimeRemainingColumn)
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 
 class Task:
@@ -32,7 +40,7 @@ class Task:
     def advance(self, n: int = 1, info: str = "") -> None:
         """``n`` more done; ``info`` is a short text shown after the bar (e.g. ``"S@1 81.2"``)."""
         self._done += n
-        if self._id is not None:
+        if self._id is not None and self._rep.bar is not None:
             self._rep.bar.update(self._id, advance=n, info=escape(info))
         elif self._every and (self._done % self._every == 0 or self._done == self._total):
             line = f"{self._description} {self._done}/{self._total} {self._unit}".rstrip()
@@ -68,9 +76,16 @@ def as_reporter(progress: ProgressArg) -> Reporter:
 
 
 def _bar(console: Console) -> Progress:
-    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                    TextColumn("{task.fields[unit]}"), TimeElapsedColumn(), TimeRemainingColumn(),
-                    TextColumn("{task.fields[info]}"), console=console)
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[unit]}"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        TextColumn("{task.fields[info]}"),
+        console=console,
+    )
 
 
 @contextmanager

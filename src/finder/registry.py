@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import importlib
 import threading
+from collections.abc import Callable, Iterable
 from importlib import metadata
-from typing import Any, Callable, TypeVar
+from typing import Any, TypeVar
 
 from finder.errors import ConfigError
 
@@ -92,6 +93,7 @@ def _import_builtins(kind: str) -> None:
             msgs = _IMPORT_ERRORS.setdefault(kind, [])
             if f"{mod}: {e}" not in msgs:
                 msgs.append(f"{mod}: {e}")
+    eps: Iterable[metadata.EntryPoint]
     try:
         eps = metadata.entry_points(group="finder.plugins")
     except Exception:  # pragma: no cover - broken metadata should not stop Finder
@@ -118,8 +120,9 @@ def lookup(kind: str, name: str) -> Any:
     if name not in table:
         known = ", ".join(sorted(table)) or "none"
         failed = "; ".join(_IMPORT_ERRORS.get(kind, []))
-        raise ConfigError(f"unknown {kind} {name!r}",
-                          f"known {kind}s: {known}" + (f" (could not import: {failed})" if failed else ""))
+        raise ConfigError(
+            f"unknown {kind} {name!r}", f"known {kind}s: {known}" + (f" (could not import: {failed})" if failed else "")
+        )
     obj = table[name]
     if isinstance(obj, metadata.EntryPoint):
         obj = table[name] = obj.load()

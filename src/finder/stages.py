@@ -17,17 +17,33 @@
 A stage reads and writes the typed state of ``finder.state`` only. Implementations
 take their options as keyword arguments in ``__init__`` (from ``FinderConfig``'s
 ``<kind>_options``), so a config string plus a dict builds any of them.
+
+Every interface derives from ``Stage``, whose lifecycle hooks the loop calls directly:
+``reset()`` before each episode, ``drain_events()`` after each loop. Both default to
+no-ops, so a stage implements only its abstract method. ``STAGE_INTERFACES`` is the one
+list of the loop's stage kinds (``STAGE_KINDS``); ``model`` is no loop stage.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from finder.state import (
-    Candidate, Detection, FinderRequest, JudgeDecision, LoopContext, LoopState, SearchPlan,
-    SelectionPlan, SelectionResult, TargetRole,
+    Candidate,
+    Detection,
+    FinderRequest,
+    JudgeDecision,
+    LoopContext,
+    LoopState,
+    SearchPlan,
+    SelectionPlan,
+    SelectionResult,
+    TargetRole,
 )
 
 if TYPE_CHECKING:
@@ -44,38 +60,64 @@ class PhraseQuery:
     phrase: str
 
 
-class Planner(ABC):
+class Stage(ABC):
+    """What every stage shares: a registry ``name`` and the loop's lifecycle hooks."""
+
+    name = "stage"
+
+    def reset(self) -> None:
+        """Forget per-episode memory; the loop calls it before each episode. Default: nothing kept."""
+
+    def drain_events(self) -> list[str]:
+        """Events since the last call, then cleared (e.g. model fallbacks); the loop calls it after
+        each loop and records them in ``LoopSnapshot.fallbacks``. Default: none."""
+        return []
+
+
+class Planner(Stage):
     """Request understanding: primary/support targets, phrases, evidence goals, ScopePlan."""
 
     name = "planner"
 
     @abstractmethod
-    def plan(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> SearchPlan:
+    def plan(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> SearchPlan:
         """Return the SearchPlan for loop ``state.loop_index`` (reads ``state.hints``)."""
 
 
-class FrameRouter(ABC):
+class FrameRouter(Stage):
     """Executes a ScopePlan: which frames the detector sees this loop."""
 
     name = "router"
 
     @abstractmethod
-    def route(self, plan: SearchPlan, scene: "Scene", state: LoopState, config: "FinderConfig") -> list[int]:
+    def route(self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig) -> list[int]:
         """Frame indices (at most ``config.frame_cap``), in a deterministic order."""
 
-    def routable(self, plan: SearchPlan, scene: "Scene") -> list[int]:
+    def routable(self, plan: SearchPlan, scene: Scene) -> list[int]:
         """Every frame ``route`` may ever pick for ``plan`` (its inventory): once all of them are
         explored, another loop cannot see anything new and the loop stops. Default: all frames."""
         return list(scene.frame_indices)
 
+    def support_frames(
+        self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig, primaries: list[Candidate]
+    ) -> list[int]:
+        """Frames for a local_after_primary support: those that view the primary candidates.
+        Default: ``finder.plan.router.local_frames`` around their centroids."""
+        from finder.plan.router import local_frames
 
-class Detector(ABC):
+        if not primaries:
+            return []
+        pts = np.array([c.centroid for c in primaries], dtype=float)
+        return local_frames(scene, pts, config.local_support_radius, config.frame_cap, exclude=())
+
+
+class Detector(Stage):
     """Phrase-conditioned instance segmentation on a set of frames."""
 
     name = "detector"
 
     @abstractmethod
-    def detect(self, scene: "Scene", frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
+    def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
         """Detections (with masks in colour resolution) for every frame x phrase."""
 
     def cache_key(self) -> str:
@@ -83,53 +125,98 @@ class Detector(ABC):
         return self.name
 
 
-class CandidateBuilder(ABC):
+class CandidateBuilder(Stage):
     """Lifts masks to 3D, denoises, merges per-frame proposals into canonical candidates."""
 
     name = "candidates"
+    points: Mapping[str, np.ndarray] | None = None
+    """Candidate key -> (N, 3) world points of this episode's candidates, handed to the evidence
+    builder (``EvidenceBuilder.points``); None: this builder keeps no points."""
 
     @abstractmethod
-    def build(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
-              loop_index: int) -> list[Candidate]:
+    def build(
+        self, scene: Scene, detections: list[Detection], config: FinderConfig, loop_index: int
+    ) -> list[Candidate]:
         """Candidates of every target in ``detections`` (keys unique within the episode)."""
 
+    def rekey(self, old_key: str, new_key: str) -> None:
+        """The loop renamed a candidate (keys stay stable across loops): follow it in ``points``."""
 
-class EvidenceBuilder(ABC):
+
+class EvidenceBuilder(Stage):
     """One evidence card per primary candidate: geometry, colour, support relations, room binding."""
 
     name = "evidence"
+    points: Mapping[str, np.ndarray] | None = None
+    """Candidate points the loop sets from ``CandidateBuilder.points`` before ``build`` (when the
+    candidate builder keeps any); builders that need no points ignore it."""
 
     @abstractmethod
-    def build(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, primaries: list[Candidate],
-              supports: dict[str, list[Candidate]], loop_index: int, config: "FinderConfig") -> LoopContext:
+    def build(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        primaries: list[Candidate],
+        supports: dict[str, list[Candidate]],
+        loop_index: int,
+        config: FinderConfig,
+    ) -> LoopContext:
         """``supports`` maps support-target name to its candidates (empty list: not detected)."""
 
 
-class SelectionPlanner(ABC):
+class SelectionPlanner(Stage):
     """Ranks evidence cards, shortlists candidates, allocates views for verification."""
 
     name = "selection_planner"
 
     @abstractmethod
-    def plan(self, context: LoopContext, state: LoopState, config: "FinderConfig") -> SelectionPlan: ...
+    def plan(self, context: LoopContext, state: LoopState, config: FinderConfig) -> SelectionPlan: ...
 
 
-class Selector(ABC):
+class Selector(Stage):
     """Factual verification of shortlisted candidates; never decides loop control."""
 
     name = "selector"
 
     @abstractmethod
-    def select(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, context: LoopContext,
-               selection_plan: SelectionPlan, candidates: dict[str, Candidate]) -> SelectionResult: ...
+    def select(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection_plan: SelectionPlan,
+        candidates: dict[str, Candidate],
+    ) -> SelectionResult: ...
 
 
-class Judge(ABC):
+class Judge(Stage):
     """Loop control: accept / continue / abort, with next-loop hints. Only the judge ends an episode."""
 
     name = "judge"
 
     @abstractmethod
-    def judge(self, request: FinderRequest, plan: SearchPlan, context: LoopContext,
-              selection: SelectionResult, state: LoopState, config: "FinderConfig") -> JudgeDecision:
+    def judge(
+        self,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection: SelectionResult,
+        state: LoopState,
+        config: FinderConfig,
+    ) -> JudgeDecision:
         """``state.loop_index`` is 0-based; the budget is exhausted when it equals ``config.max_loops - 1``."""
+
+
+STAGE_INTERFACES: dict[str, type[Stage]] = {
+    "planner": Planner,
+    "router": FrameRouter,
+    "detector": Detector,
+    "candidates": CandidateBuilder,
+    "evidence": EvidenceBuilder,
+    "selection_planner": SelectionPlanner,
+    "selector": Selector,
+    "judge": Judge,
+}
+STAGE_KINDS: tuple[str, ...] = tuple(STAGE_INTERFACES)  # loop order; FinderConfig has <kind> and <kind>_options

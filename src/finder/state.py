@@ -46,8 +46,18 @@ TargetUsage = Literal["memory_anchor", "disambiguate", "detect", "context_only"]
 SemanticType = Literal["anchor", "verifier", "memory"]
 ExecutionMode = Literal["global", "local_after_primary", "conditional", "none", "rescue_only"]
 RelationType = Literal[
-    "on", "above", "under", "near", "beside", "next_to", "against_wall",
-    "inside", "left_of", "right_of", "between", "facing",
+    "on",
+    "above",
+    "under",
+    "near",
+    "beside",
+    "next_to",
+    "against_wall",
+    "inside",
+    "left_of",
+    "right_of",
+    "between",
+    "facing",
 ]
 MatchLevel = Literal["strong", "partial", "weak", "mismatch", "unclear"]
 YesNoUnclear = Literal["yes", "no", "unclear"]
@@ -130,7 +140,7 @@ class TargetSpec(StateModel):
     support_policy: SupportPolicy | None = None
 
     @model_validator(mode="after")
-    def _support_needs_policy(self) -> "TargetSpec":
+    def _support_needs_policy(self) -> TargetSpec:
         if self.role == "support" and self.support_policy is None:
             raise ValueError(f"support target {self.name!r}: support_policy is required")
         return self
@@ -179,14 +189,12 @@ class SearchPlan(StateModel):
     notes: str = ""
 
     @model_validator(mode="after")
-    def _exactly_one_primary(self) -> "SearchPlan":
+    def _exactly_one_primary(self) -> SearchPlan:
         if self.primary.role != "primary":
             raise ValueError("primary: the primary target must have role 'primary'")
         for i, s in enumerate(self.supports):
             if s.role == "primary":
-                raise ValueError(
-                    f"supports[{i}] ({s.name!r}) has role 'primary': a plan has exactly one primary"
-                )
+                raise ValueError(f"supports[{i}] ({s.name!r}) has role 'primary': a plan has exactly one primary")
         return self
 
     @property
@@ -202,7 +210,7 @@ class MaskRLE(StateModel):
     counts: list[int]
 
     @classmethod
-    def encode(cls, mask: np.ndarray) -> "MaskRLE":
+    def encode(cls, mask: np.ndarray) -> MaskRLE:
         flat = np.asarray(mask, dtype=bool).ravel()
         change = np.flatnonzero(flat[1:] != flat[:-1]) + 1
         bounds = np.concatenate([[0], change, [flat.size]])
@@ -320,6 +328,7 @@ class SelectionPlan(StateModel):
     planner: str = ""
 
 
+# ``finder.models.responses.VerificationOut`` derives from this: the same fields, bounded for a model.
 class Verification(StateModel):
     """Factual verifier output for one candidate (paper's visual-verification prompt)."""
 
@@ -367,7 +376,7 @@ class JudgeDecision(StateModel):
     judge: str = ""
 
     @model_validator(mode="after")
-    def _accept_needs_selection(self) -> "JudgeDecision":
+    def _accept_needs_selection(self) -> JudgeDecision:
         if self.action == "accept" and not self.selected:
             raise ValueError("selected: an accept decision must name the selected candidate")
         return self
@@ -428,9 +437,23 @@ class FinderResult(StateModel):
 
 
 ALL_MODELS: tuple[type[StateModel], ...] = (
-    FinderRequest, TargetSpec, SupportPolicy, SearchPlan, ScopePlan, Detection, Candidate,
-    EvidenceCard, LoopContext, SelectionPlan, Verification, SelectionResult, JudgeDecision,
-    NextLoopHints, LoopState, LoopSnapshot, FinderResult,
+    FinderRequest,
+    TargetSpec,
+    SupportPolicy,
+    SearchPlan,
+    ScopePlan,
+    Detection,
+    Candidate,
+    EvidenceCard,
+    LoopContext,
+    SelectionPlan,
+    Verification,
+    SelectionResult,
+    JudgeDecision,
+    NextLoopHints,
+    LoopState,
+    LoopSnapshot,
+    FinderResult,
 )
 
 

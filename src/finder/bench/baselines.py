@@ -54,7 +54,7 @@ class SceneMap(BaseModel):
 
 def map_classes() -> list[str]:
     """The closed class list the map builder detects: every category the lexicon knows."""
-    from finder.plan.lexicon import CATEGORIES
+    from finder.vocab import CATEGORIES
 
     return sorted(CATEGORIES)
 
@@ -76,19 +76,34 @@ def build_map(scene: Scene, config: FinderConfig) -> SceneMap:
     for c in cands:
         colour, _ = candidate_color(scene, c, c.representative_views[:3], points)
         rb = bind_room(scene, c, ScopePlan())
-        objs.append(MapObject(key=c.key, label=c.label, color=colour, centroid=c.centroid, bbox_min=c.bbox_min,
-                              bbox_max=c.bbox_max, n_views=c.n_views, score=c.score, room=rb.room,
-                              room_category=categories.get(rb.room), floor=rb.floor))
-    return SceneMap(scene=scene.name, objects=objs, build_time_s=time.perf_counter() - t0,
-                    frames=len(frames), detections=len(dets))
+        objs.append(
+            MapObject(
+                key=c.key,
+                label=c.label,
+                color=colour,
+                centroid=c.centroid,
+                bbox_min=c.bbox_min,
+                bbox_max=c.bbox_max,
+                n_views=c.n_views,
+                score=c.score,
+                room=rb.room,
+                room_category=categories.get(rb.room) if rb.room is not None else None,
+                floor=rb.floor,
+            )
+        )
+    return SceneMap(
+        scene=scene.name, objects=objs, build_time_s=time.perf_counter() - t0, frames=len(frames), detections=len(dets)
+    )
 
 
 def _room_ok(obj: MapObject, request: FinderRequest) -> bool:
     from finder.evidence.rooms import scope_matches  # the same room-name matching as Finder's cards
 
     for kind, name in (("room", request.room), ("floor", request.floor)):
-        if name is not None and scope_matches(Scope(kind=kind, name=str(name)), obj.room, obj.room_category,
-                                              obj.floor) is not True:
+        if (
+            name is not None
+            and scope_matches(Scope(kind=kind, name=str(name)), obj.room, obj.room_category, obj.floor) is not True
+        ):
             return False
     return True
 
@@ -114,8 +129,9 @@ def retrieve(scene: Scene, smap: SceneMap, request: FinderRequest, similarity=No
     descs = [f"{o.color} {o.label}" if o.color else o.label for o in pool]
     scores = np.asarray(sim.matrix([target_text(request.query)], descs))[0]
     # ties (same description) go to the object seen most and most confidently
-    order = sorted(range(len(pool)), key=lambda i: (-round(float(scores[i]), 6), -pool[i].n_views,
-                                                    -pool[i].score, pool[i].key))
+    order = sorted(
+        range(len(pool)), key=lambda i: (-round(float(scores[i]), 6), -pool[i].n_views, -pool[i].score, pool[i].key)
+    )
     return pool[order[0]]
 
 

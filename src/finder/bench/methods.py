@@ -41,7 +41,10 @@ class MethodSpec:
         """The config of :meth:`config`, its stages built once: a ConfigError names a bad option."""
         from finder.loop import Stages
 
-        cfg = self.config(perception)
+        try:
+            cfg = self.config(perception)  # FinderConfig checks the options against the stages' Options
+        except ConfigError as e:
+            raise ConfigError(f"method {self.name!r}: {e.message}", e.fix) from e
         noise = cfg.detector_options.get("score_noise", 0.0)  # the annotation detector checks its rates only
         if not isinstance(noise, (int, float)) or noise < 0:
             raise ConfigError(f"method {self.name!r}: score_noise must be a number >= 0, got {noise!r}")
@@ -66,8 +69,10 @@ def parse_method(text: str) -> MethodSpec:
     elif base in PRESETS:
         kind = "finder"
     else:
-        raise ConfigError(f"unknown method {base!r}",
-                          f"methods: {', '.join([*BASELINES, *PRESETS])}, optionally +key=value detector options")
+        raise ConfigError(
+            f"unknown method {base!r}",
+            f"methods: {', '.join([*BASELINES, *PRESETS])}, optionally +key=value detector options",
+        )
     det: dict[str, Any] = {}
     for item in filter(None, opts.split(",")):
         k, eq, v = item.partition("=")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -65,9 +65,11 @@ class Summary(BaseModel):
 def summarize(outcomes: Sequence[Outcome], radii: Sequence[float] = RADII) -> Summary:
     n = len(outcomes)
     s = {f"S@{r:g}": (100.0 * sum(success(o, r) for o in outcomes) / n if n else math.nan) for r in radii}
-    hits = [o.distance for o in outcomes if success(o, 1.0)]
+    hits = [o.distance for o in outcomes if o.distance is not None and success(o, 1.0)]
     return Summary(
-        n=n, s=s, loc_err=(float(np.mean(hits)) if hits else None),
+        n=n,
+        s=s,
+        loc_err=(float(np.mean(hits)) if hits else None),
         mean_time_s=(float(np.mean([o.time_s for o in outcomes])) if n else math.nan),
         errors=sum(o.status == "error" for o in outcomes),
     )

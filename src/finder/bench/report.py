@@ -13,8 +13,8 @@ from __future__ import annotations
 import csv
 import io
 import json
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Sequence
 
 from finder.bench.metrics import Outcome, Summary, group, split_table, summarize
 
@@ -26,7 +26,7 @@ def _f(x: float | None, digits: int = 2) -> str:
     return "--" if x is None or x != x else f"{x:.{digits}f}"
 
 
-def main_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
+def main_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
     header = ["Method"] + [f"{m} {s}" for m in ("S@0.5", "S@1", "LocErr") for s in SPLITS] + ["Errors"]
     rows = [header]
     for method, outs in results.items():
@@ -40,7 +40,7 @@ def main_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
     return rows
 
 
-def scene_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
+def scene_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
     rows = [["Scene", "Split", "Num"] + [f"{m} {k}" for m in results for k in ("S@0.5", "S@1", "Err")]]
     scenes = sorted({o.scene for outs in results.values() for o in outs})
     for scene in [*scenes, "Query Weighted"]:
@@ -48,8 +48,11 @@ def scene_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]]:
             cells: list[str] = []
             num = 0
             for outs in results.values():
-                sel = [o for o in outs if (scene == "Query Weighted" or o.scene == scene)
-                       and (split == "overall" or o.split == split)]
+                sel = [
+                    o
+                    for o in outs
+                    if (scene == "Query Weighted" or o.scene == scene) and (split == "overall" or o.split == split)
+                ]
                 s = summarize(sel)
                 num = s.n
                 cells += [_f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.loc_err, 3)]
@@ -65,8 +68,9 @@ def type_rows(outcomes: Sequence[Outcome]) -> list[list[str]]:
         if not outs:
             continue
         s = summarize(outs)
-        rows.append([t, str(s.n), _f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.s["S@3"]), _f(s.mean_time_s, 3),
-                     str(s.errors)])
+        rows.append(
+            [t, str(s.n), _f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.s["S@3"]), _f(s.mean_time_s, 3), str(s.errors)]
+        )
     return rows
 
 
@@ -82,18 +86,21 @@ def to_csv(rows: list[list[str]]) -> str:
     return buf.getvalue()
 
 
-def summaries_json(results: dict[str, Sequence[Outcome]]) -> dict:
+def summaries_json(results: Mapping[str, Sequence[Outcome]]) -> dict:
     def dump(s: Summary) -> dict:
         return s.model_dump()
 
-    return {m: {"splits": {k: dump(v) for k, v in split_table(o).items()},
-                "types": {k[0]: dump(summarize(v)) for k, v in group(o, "object_type").items()},
-                "scenes": {k[0]: {sk: dump(sv) for sk, sv in split_table(v).items()}
-                           for k, v in group(o, "scene").items()}}
-            for m, o in results.items()}
+    return {
+        m: {
+            "splits": {k: dump(v) for k, v in split_table(o).items()},
+            "types": {k[0]: dump(summarize(v)) for k, v in group(o, "object_type").items()},
+            "scenes": {k[0]: {sk: dump(sv) for sk, sv in split_table(v).items()} for k, v in group(o, "scene").items()},
+        }
+        for m, o in results.items()
+    }
 
 
-def svg_bars(results: dict[str, Sequence[Outcome]], metric: str = "S@1", width: int = 640) -> str:
+def svg_bars(results: Mapping[str, Sequence[Outcome]], metric: str = "S@1", width: int = 640) -> str:
     """Grouped bars of ``metric`` per split and method (no plotting dependency needed)."""
     methods = list(results)
     vals = {m: split_table(o) for m, o in results.items()}
@@ -101,8 +108,10 @@ def svg_bars(results: dict[str, Sequence[Outcome]], metric: str = "S@1", width: 
     h, top, left, bottom = 320, 30, 40, 60
     gw = (width - left - 10) / len(SPLITS)
     bw = gw * 0.8 / max(1, len(methods))
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" font-family="sans-serif" '
-             f'font-size="11"><text x="{left}" y="18" font-size="13">{metric} (%) by split</text>']
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{h}" font-family="sans-serif" '
+        f'font-size="11"><text x="{left}" y="18" font-size="13">{metric} (%) by split</text>'
+    ]
     for gi, split in enumerate(SPLITS):
         x0 = left + gi * gw + gw * 0.1
         parts.append(f'<text x="{x0 + gw * 0.4:.0f}" y="{h - bottom + 15}" text-anchor="middle">{split}</text>')
@@ -111,20 +120,26 @@ def svg_bars(results: dict[str, Sequence[Outcome]], metric: str = "S@1", width: 
             v = 0.0 if v != v else v
             bh = (h - top - bottom) * v / 100.0
             x = x0 + mi * bw
-            parts.append(f'<rect x="{x:.1f}" y="{h - bottom - bh:.1f}" width="{bw * 0.9:.1f}" height="{bh:.1f}" '
-                         f'fill="{colours[mi % len(colours)]}"><title>{m}: {v:.1f}</title></rect>')
-            parts.append(f'<text x="{x + bw * 0.45:.1f}" y="{h - bottom - bh - 3:.1f}" text-anchor="middle" '
-                         f'font-size="9">{v:.0f}</text>')
+            parts.append(
+                f'<rect x="{x:.1f}" y="{h - bottom - bh:.1f}" width="{bw * 0.9:.1f}" height="{bh:.1f}" '
+                f'fill="{colours[mi % len(colours)]}"><title>{m}: {v:.1f}</title></rect>'
+            )
+            parts.append(
+                f'<text x="{x + bw * 0.45:.1f}" y="{h - bottom - bh - 3:.1f}" text-anchor="middle" '
+                f'font-size="9">{v:.0f}</text>'
+            )
     for mi, m in enumerate(methods):
         y = h - 30 + 12 * (mi // 4)
         x = left + (mi % 4) * 150
-        parts.append(f'<rect x="{x}" y="{y - 8}" width="9" height="9" fill="{colours[mi % len(colours)]}"/>'
-                     f'<text x="{x + 13}" y="{y}">{m}</text>')
+        parts.append(
+            f'<rect x="{x}" y="{y - 8}" width="9" height="9" fill="{colours[mi % len(colours)]}"/>'
+            f'<text x="{x + 13}" y="{y}">{m}</text>'
+        )
     parts.append("</svg>")
     return "\n".join(parts)
 
 
-def model_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]] | None:
+def model_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | None:
     """Per-method model usage per query (only for methods with model-backed stages)."""
     rows = [["Method", "Queries", "Calls/q", "Tokens/q", "Model s/q", "Cache hit %", "Fallbacks/q"]]
     for m, outs in results.items():
@@ -137,13 +152,23 @@ def model_rows(results: dict[str, Sequence[Outcome]]) -> list[list[str]] | None:
         toks = sum(t["prompt_tokens"] + t["completion_tokens"] for t in tot if t)
         lat = sum(t["latency_s"] for t in tot if t)
         fb = sum(len(o.extra.get("fallbacks", [])) for o in outs)
-        rows.append([m, str(n), _f(calls / n), _f(toks / n, 0), _f(lat / n, 3),
-                     _f(100.0 * hits / calls if calls else 0.0, 1), _f(fb / n)])
+        rows.append(
+            [
+                m,
+                str(n),
+                _f(calls / n),
+                _f(toks / n, 0),
+                _f(lat / n, 3),
+                _f(100.0 * hits / calls if calls else 0.0, 1),
+                _f(fb / n),
+            ]
+        )
     return rows if len(rows) > 1 else None
 
 
-def write_reports(results: dict[str, Sequence[Outcome]], out: Path, title: str = "Object Retrieval",
-                  extra_md: str = "") -> str:
+def write_reports(
+    results: Mapping[str, Sequence[Outcome]], out: Path, title: str = "Object Retrieval", extra_md: str = ""
+) -> str:
     """Write report.md, CSVs, summary.json and plot.svg into ``out``; return the markdown."""
     out = Path(out)
     main, scenes = main_rows(results), scene_rows(results)

@@ -15,11 +15,12 @@ import multiprocessing as mp
 import os
 import signal
 import time
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
-from finder.bench.metrics import Outcome, nearest_valid_distance, success
 from finder.bench.methods import MethodSpec, parse_method
+from finder.bench.metrics import Outcome, nearest_valid_distance, success
 from finder.bench.runs import claim, method_identity, suite_identity
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
@@ -49,17 +50,38 @@ def request_for(q) -> FinderRequest:
     return FinderRequest(query=q.query, room=q.room if simple else None, floor=q.floor if simple else None)
 
 
-def score(scene, q, method: str, status: str, label: str | None, centroid, time_s: float, loops: int = 0,
-          reason: str = "", extra: dict | None = None) -> Outcome:
-    from finder.plan.lexicon import canonical
+def score(
+    scene,
+    q,
+    method: str,
+    status: str,
+    label: str | None,
+    centroid,
+    time_s: float,
+    loops: int = 0,
+    reason: str = "",
+    extra: dict | None = None,
+) -> Outcome:
+    from finder.vocab import canonical
 
     valid = [scene.object(i).centroid for i in q.valid_ids]
     pred_cat = (canonical(label) or label) if label else None
     return Outcome(
-        query_id=q.id, scene=q.scene, method=method, split=q.split, object_type=q.object_type,
-        category=q.category, status=status, pred_label=label, pred_centroid=centroid,
-        distance=nearest_valid_distance(centroid, valid), category_correct=pred_cat == q.category,
-        time_s=time_s, loops=loops, reason=reason[:300], extra=extra or {},
+        query_id=q.id,
+        scene=q.scene,
+        method=method,
+        split=q.split,
+        object_type=q.object_type,
+        category=q.category,
+        status=status,
+        pred_label=label,
+        pred_centroid=centroid,
+        distance=nearest_valid_distance(centroid, valid),
+        category_correct=pred_cat == q.category,
+        time_s=time_s,
+        loops=loops,
+        reason=reason[:300],
+        extra=extra or {},
     )
 
 
@@ -77,7 +99,7 @@ def subset(queries: list, limit: int | None) -> list:
 
 
 # ---------------------------------------------------------------- worker side
-_WORKER: dict[str, Any] = {}
+_WORKER: dict[str | tuple[str, str], Any] = {}
 
 
 def _scene(path: str):
@@ -126,8 +148,9 @@ def _run_query(task: tuple) -> Outcome:
         fallbacks = [f for s in res.trace for f in s.fallbacks]
         if fallbacks:
             extra["fallbacks"] = fallbacks
-        return score(scene, q, spec.name, res.status, res.label, res.centroid, dt, res.loops_used, res.reason,
-                     extra=extra)
+        return score(
+            scene, q, spec.name, res.status, res.label, res.centroid, dt, res.loops_used, res.reason, extra=extra
+        )
     except FinderError as e:  # a bad query or scene is an outcome, not a crashed benchmark
         return score(scene, q, spec.name, "error", None, None, time.perf_counter() - t0, reason=str(e))
 
@@ -183,9 +206,17 @@ def _resume(log: Path, retry_errors: bool) -> tuple[dict[str, Outcome], int]:
     return done, len(logged) - len(done)
 
 
-def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, perception: dict | None = None,
-                  limit: int | None = None, retry_errors: bool = True,
-                  progress: ProgressArg = None) -> dict[str, list[Outcome]]:
+def run_retrieval(
+    suite,
+    methods: list[str],
+    out: Path,
+    *,
+    workers: int = 1,
+    perception: dict | None = None,
+    limit: int | None = None,
+    retry_errors: bool = True,
+    progress: ProgressArg = None,
+) -> dict[str, list[Outcome]]:
     """Run ``methods`` on every query of ``suite`` (a finder.world.suites.Suite); returns outcomes by method.
     ``progress`` (a finder.progress.Reporter or a line callable) hears of maps built and queries done.
 
@@ -198,8 +229,11 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
     rep = as_reporter(progress)
     queries = [(str(s.path), q) for s in suite.scenes for q in subset(s.queries, limit)]
     suite_id = suite_identity(suite)
-    claim(out, {name: method_identity(cfg, perception, suite_id) for name, cfg in configs.items()},
-          logged=[spec.name for spec in specs if (out / f"{slug(spec.name)}.jsonl").exists()])
+    claim(
+        out,
+        {name: method_identity(cfg, perception, suite_id) for name, cfg in configs.items()},
+        logged=[spec.name for spec in specs if (out / f"{slug(spec.name)}.jsonl").exists()],
+    )
     (out / "maps").mkdir(exist_ok=True)
     results: dict[str, list[Outcome]] = {}
     pool = _pool(workers)
@@ -216,13 +250,16 @@ def run_retrieval(suite, methods: list[str], out: Path, *, workers: int = 1, per
                         map_tasks.append((spec, perception, str(s.path), str(mp_)))
                 maps = rep.task(f"[{spec.name}] static maps", len(map_tasks), "maps") if map_tasks else None
                 for path, secs in _imap(pool, _build_map, map_tasks):
+                    assert maps is not None  # there are map tasks
                     maps.advance()
                     rep.note(f"[{spec.name}] map {Path(path).name} built in {secs:.1f}s")
             log = out / f"{slug(spec.name)}.jsonl"
             done, retried = _resume(log, retry_errors)
             todo = [(spec, perception, sp, q, map_paths.get(sp)) for sp, q in queries if q.id not in done]
-            rep.note(f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run"
-                     + (f" ({retried} retried after an error)" if retried else ""))
+            rep.note(
+                f"[{spec.name}] {len(done)} queries already logged, {len(todo)} to run"
+                + (f" ({retried} retried after an error)" if retried else "")
+            )
             wanted = {q.id for _, q in queries}
             scored = [o for o in done.values() if o.query_id in wanted]
             hits, n_scored = sum(success(o, 1.0) for o in scored), len(scored)

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import finder
 from finder.config import FinderConfig
@@ -26,20 +27,28 @@ def _hash(obj: Any) -> str:
 def suite_identity(suite) -> dict[str, Any]:
     """Name, version and a hash of the manifest's spec hash and every query (a finder.world.suites.Suite)."""
     queries = [q.model_dump(mode="json") for q in suite.queries]
-    return {"name": suite.name, "version": suite.version,
-            "hash": _hash({"manifest": suite.manifest.get("hash"), "queries": queries})}
+    return {
+        "name": suite.name,
+        "version": suite.version,
+        "hash": _hash({"manifest": suite.manifest.get("hash"), "queries": queries}),
+    }
 
 
 def method_identity(config: FinderConfig, perception: dict[str, Any], suite: dict[str, Any]) -> dict[str, Any]:
     """What one method's outcomes depend on, and its hash."""
-    ident = {"config": config.model_dump(mode="json"), "perception": perception, "suite": suite,
-             "finder_version": finder.__version__}
+    ident = {
+        "config": config.model_dump(mode="json"),
+        "perception": perception,
+        "suite": suite,
+        "finder_version": finder.__version__,
+    }
     return {"hash": _hash(ident), **ident}
 
 
 def _differences(old: dict[str, Any], new: dict[str, Any]) -> str:
-    diffs = [f"{k} {old.get(k)!r} -> {new[k]!r}" for k in ("finder_version", "suite", "perception")
-             if old.get(k) != new[k]]
+    diffs = [
+        f"{k} {old.get(k)!r} -> {new[k]!r}" for k in ("finder_version", "suite", "perception") if old.get(k) != new[k]
+    ]
     oc, nc = old.get("config", {}), new["config"]
     diffs += [f"{k} {oc.get(k)!r} -> {nc.get(k)!r}" for k in sorted(set(oc) | set(nc)) if oc.get(k) != nc.get(k)]
     return "; ".join(diffs)
@@ -59,10 +68,14 @@ def claim(out: Path, identities: dict[str, dict[str, Any]], logged: Iterable[str
     for name, ident in identities.items():
         old = recorded.get(name)
         if old is None and name in logged:
-            raise ConfigError(f"{out} holds outcomes of method {name!r} with no recorded configuration",
-                              f"use another --out or delete {out}")
+            raise ConfigError(
+                f"{out} holds outcomes of method {name!r} with no recorded configuration",
+                f"use another --out or delete {out}",
+            )
         if old is not None and old.get("hash") != ident["hash"]:
-            raise ConfigError(f"{out} holds outcomes of method {name!r} run with other settings: "
-                              f"{_differences(old, ident)}", f"use another --out or delete {out}")
+            raise ConfigError(
+                f"{out} holds outcomes of method {name!r} run with other settings: {_differences(old, ident)}",
+                f"use another --out or delete {out}",
+            )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"methods": {**recorded, **identities}}, indent=1, sort_keys=True) + "\n")

@@ -28,20 +28,29 @@ from __future__ import annotations
 
 import importlib
 import re
-from typing import TYPE_CHECKING, Callable, Mapping
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
+from pydantic import field_validator
 
+from finder.config import StageOptions
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
 from finder.evidence.rooms import FloorEstimator, bind_room, room_info, wall_distance, walls
 from finder.registry import register
 from finder.stages import EvidenceBuilder
 from finder.state import (
-    Candidate, EvidenceCard, FinderRequest, LoopContext, RoomBinding, SearchPlan, SupportRelationEvidence,
+    Candidate,
+    EvidenceCard,
+    FinderRequest,
+    LoopContext,
+    RoomBinding,
+    SearchPlan,
+    SupportRelationEvidence,
     TargetSpec,
 )
-from finder.verify.facts import colour_level
+from finder.vocab import colour_level
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -53,8 +62,10 @@ PROXIMITY = ("near", "beside", "next_to")
 
 
 def _tokens(s: str) -> list[str]:
-    return [w[:-1] if len(w) > 3 and w.endswith("s") and not w.endswith("ss") else w
-            for w in re.findall(r"[a-z0-9]+", s.lower())]
+    return [
+        w[:-1] if len(w) > 3 and w.endswith("s") and not w.endswith("ss") else w
+        for w in re.findall(r"[a-z0-9]+", s.lower())
+    ]
 
 
 def default_label_similarity(label: str, name: str) -> float:
@@ -100,12 +111,38 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
 
     name = "geometric"
 
-    def __init__(self, contact_gap: float = 0.10, near_gap: float = 0.75, beside_gap: float = 0.4,
-                 wall_gap: float = 0.25, color_views: int = 3, room_margin: float = 0.3,
-                 label_similarity: Callable[[str, str], float] | str | None = None,
-                 rank_weights: Mapping[str, float] | None = None):
-        self.thresholds = rel.RelationThresholds(contact_gap=contact_gap, near_gap=near_gap,
-                                                 beside_gap=beside_gap, wall_gap=wall_gap)
+    class Options(StageOptions):
+        contact_gap: float = 0.10
+        near_gap: float = 0.75
+        beside_gap: float = 0.4
+        wall_gap: float = 0.25
+        color_views: int = 3
+        room_margin: float = 0.3
+        label_similarity: Callable[[str, str], float] | str | None = None
+        rank_weights: dict[str, float] | None = None
+
+        @field_validator("rank_weights")
+        @classmethod
+        def _known_terms(cls, v: dict[str, float] | None) -> dict[str, float] | None:
+            unknown = set(v or {}) - set(RANK_WEIGHTS)
+            if unknown:
+                raise ValueError(f"unknown terms {sorted(unknown)}; known: {sorted(RANK_WEIGHTS)}")
+            return v
+
+    def __init__(
+        self,
+        contact_gap: float = 0.10,
+        near_gap: float = 0.75,
+        beside_gap: float = 0.4,
+        wall_gap: float = 0.25,
+        color_views: int = 3,
+        room_margin: float = 0.3,
+        label_similarity: Callable[[str, str], float] | str | None = None,
+        rank_weights: Mapping[str, float] | None = None,
+    ):
+        self.thresholds = rel.RelationThresholds(
+            contact_gap=contact_gap, near_gap=near_gap, beside_gap=beside_gap, wall_gap=wall_gap
+        )
         self.color_views = int(color_views)
         self.room_margin = float(room_margin)
         self.similarity = _resolve(label_similarity)
@@ -117,9 +154,17 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         self._floors: tuple[tuple, FloorEstimator] | None = None  # per-scene cache
 
     # ------------------------------------------------------------ stage
-    def build(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, primaries: list[Candidate],
-              supports: dict[str, list[Candidate]], loop_index: int, config: "FinderConfig",
-              points: Mapping[str, np.ndarray] | None = None) -> LoopContext:
+    def build(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        primaries: list[Candidate],
+        supports: dict[str, list[Candidate]],
+        loop_index: int,
+        config: FinderConfig,
+        points: Mapping[str, np.ndarray] | None = None,
+    ) -> LoopContext:
         """Cards for ``primaries`` (best ``rank_score`` first) and the loop's support summaries."""
         pts = points if points is not None else self.points
         summary = {s.name: len(supports.get(s.name, [])) for s in plan.supports}
@@ -134,13 +179,27 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             for r in card.support_relations:
                 notes.append(self._summary(card.candidate_key, r))
         cards.sort(key=lambda c: (-c.rank_score, c.candidate_key))
-        return LoopContext(loop_index=loop_index, query=request.query, primary=plan.primary.name, cards=cards,
-                           support_detection_summary=summary, relation_summaries=notes, room_info=room_info(scene))
+        return LoopContext(
+            loop_index=loop_index,
+            query=request.query,
+            primary=plan.primary.name,
+            cards=cards,
+            support_detection_summary=summary,
+            relation_summaries=notes,
+            room_info=room_info(scene),
+        )
 
     # ------------------------------------------------------------ one card
-    def card(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, cand: Candidate,
-             supports: dict[str, list[Candidate]], points: Mapping[str, np.ndarray] | None = None,
-             lowest: float | None = None) -> EvidenceCard:
+    def card(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        cand: Candidate,
+        supports: dict[str, list[Candidate]],
+        points: Mapping[str, np.ndarray] | None = None,
+        lowest: float | None = None,
+    ) -> EvidenceCard:
         binding = bind_room(scene, cand, plan.scope_plan, self.room_margin)
         floor_z = self.floor_z(scene, cand, binding, cand.bbox_min[2] if lowest is None else lowest)
         wd = wall_distance(cand, walls(scene, binding.floor))
@@ -148,15 +207,24 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         color, rgb = candidate_color(scene, cand, views[: self.color_views], points)
         relations = self.relations(scene, request, plan, cand, supports, wd)
         card = EvidenceCard(
-            candidate_key=cand.key, label=cand.label, centroid=cand.centroid,
-            size=tuple(max(0.0, float(x)) for x in cand.extent), height=max(0.0, cand.bbox_min[2] - floor_z),
-            wall_distance=wd, color_name=color, color_rgb=rgb, detection_score=cand.score,
-            label_similarity=label_similarity(self.similarity, cand.label, plan.primary), n_views=cand.n_views,
-            support_relations=relations, room_binding=binding, views=views,
+            candidate_key=cand.key,
+            label=cand.label,
+            centroid=cand.centroid,
+            size=tuple(max(0.0, float(x)) for x in cand.extent),
+            height=max(0.0, cand.bbox_min[2] - floor_z),
+            wall_distance=wd,
+            color_name=color,
+            color_rgb=rgb,
+            detection_score=cand.score,
+            label_similarity=label_similarity(self.similarity, cand.label, plan.primary),
+            n_views=cand.n_views,
+            support_relations=relations,
+            room_binding=binding,
+            views=views,
         )
         return card.model_copy(update={"rank_score": self.rank_score(card, plan)})
 
-    def floor_z(self, scene: "Scene", cand: Candidate, binding: RoomBinding, lowest: float) -> float:
+    def floor_z(self, scene: Scene, cand: Candidate, binding: RoomBinding, lowest: float) -> float:
         """Floor height under the candidate: the room's ``z_range`` floor when known, else
         estimated from depth (``FloorEstimator``), else the lowest candidate bottom of the loop."""
         room = next((r for r in scene.rooms if r.name == binding.room), None)
@@ -167,8 +235,15 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             self._floors = (key, FloorEstimator(scene))
         return self._floors[1].floor_under(cand, lowest)
 
-    def relations(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, cand: Candidate,
-                  supports: dict[str, list[Candidate]], wd: float | None) -> list[SupportRelationEvidence]:
+    def relations(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        cand: Candidate,
+        supports: dict[str, list[Candidate]],
+        wd: float | None,
+    ) -> list[SupportRelationEvidence]:
         """One measurement per support target with a relation (and the primary's own against_wall)."""
         t = self.thresholds
         out: list[SupportRelationEvidence] = []
@@ -195,45 +270,74 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 if pair in done_pairs and partner.name != s.name:
                     continue
                 done_pairs.add(pair)
-                other = cands if partner.name == s.name else (supports.get(partner.name) or
-                                                              self._memory(request, partner))
-                found = rel.best_between(cand, cands, other, t) if cands and other else None
-                if found is None:
-                    out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=None,
-                                                       source="unavailable"))
+                other = (
+                    cands if partner.name == s.name else (supports.get(partner.name) or self._memory(request, partner))
+                )
+                between = rel.best_between(cand, cands, other, t) if cands and other else None
+                if between is None:
+                    out.append(
+                        SupportRelationEvidence(
+                            support_target=s.name, relation=kind, satisfied=None, source="unavailable"
+                        )
+                    )
                     continue
-                (a, b), (ok, dist, metrics) = found
-                out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=ok,
-                                                   distance=dist, support_candidate_key=f"{a.key}|{b.key}",
-                                                   source=source, metrics=metrics))
+                (a, b), (ok, dist, metrics) = between
+                out.append(
+                    SupportRelationEvidence(
+                        support_target=s.name,
+                        relation=kind,
+                        satisfied=ok,
+                        distance=dist,
+                        support_candidate_key=f"{a.key}|{b.key}",
+                        source=source,
+                        metrics=metrics,
+                    )
+                )
                 continue
             found = rel.best_pairwise(kind, cand, cands, t, pose) if cands else None
             if found is None:
-                out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=None,
-                                                   source="unavailable"))
+                out.append(
+                    SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=None, source="unavailable")
+                )
                 continue
             sup, (ok, dist, metrics) = found
             if source == "memory" and kind not in PROXIMITY:
                 ok = None  # a remembered point has no extent: contact relations cannot be measured
-            out.append(SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=ok, distance=dist,
-                                               support_candidate_key=sup.key, source=source, metrics=metrics))
+            out.append(
+                SupportRelationEvidence(
+                    support_target=s.name,
+                    relation=kind,
+                    satisfied=ok,
+                    distance=dist,
+                    support_candidate_key=sup.key,
+                    source=source,
+                    metrics=metrics,
+                )
+            )
         return out
 
     def _wall(self, name: str, wd: float | None) -> SupportRelationEvidence:
         if wd is None:
-            return SupportRelationEvidence(support_target=name, relation="against_wall", satisfied=None,
-                                           source="unavailable")
-        return SupportRelationEvidence(support_target=name, relation="against_wall",
-                                       satisfied=wd < self.thresholds.wall_gap, distance=wd, source="geometry",
-                                       metrics={"wall_distance": wd})
+            return SupportRelationEvidence(
+                support_target=name, relation="against_wall", satisfied=None, source="unavailable"
+            )
+        return SupportRelationEvidence(
+            support_target=name,
+            relation="against_wall",
+            satisfied=wd < self.thresholds.wall_gap,
+            distance=wd,
+            source="geometry",
+            metrics={"wall_distance": wd},
+        )
 
     @staticmethod
     def _partner(plan: SearchPlan, s: TargetSpec) -> TargetSpec:
         """The other end of "between": the named reference, another "between" support, or the
         same target (between two chairs)."""
         by_name = {t.name: t for t in plan.supports}
-        if s.relation.reference in by_name and s.relation.reference != s.name:
-            return by_name[s.relation.reference]
+        ref = s.relation.reference if s.relation is not None else None
+        if ref is not None and ref in by_name and ref != s.name:
+            return by_name[ref]
         for t in plan.supports:
             if t.name != s.name and t.relation is not None and t.relation.type == "between":
                 return t
@@ -249,9 +353,20 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         out = []
         for i, (label, pos, conf) in enumerate(found):
             if pos is not None and label.lower() in names:
-                out.append(Candidate(key=f"memory:{s.name}:{i}", target=s.name, role="support", label=label,
-                                     centroid=pos, bbox_min=pos, bbox_max=pos, n_points=0, n_views=0,
-                                     score=conf))
+                out.append(
+                    Candidate(
+                        key=f"memory:{s.name}:{i}",
+                        target=s.name,
+                        role="support",
+                        label=label,
+                        centroid=pos,
+                        bbox_min=pos,
+                        bbox_max=pos,
+                        n_points=0,
+                        n_views=0,
+                        score=conf,
+                    )
+                )
         return out
 
     # ------------------------------------------------------------ ranking
@@ -271,8 +386,14 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             room = 0.5
         want = plan.primary.attributes.color
         color = _COLOR_TERM[colour_level(card.color_name, want)] if want else 0.5
-        terms = {"detection": card.detection_score, "label": card.label_similarity, "relation": relation,
-                 "room": room, "color": color, "views": min(card.n_views, 5) / 5}
+        terms = {
+            "detection": card.detection_score,
+            "label": card.label_similarity,
+            "relation": relation,
+            "room": room,
+            "color": color,
+            "views": min(card.n_views, 5) / 5,
+        }
         total = sum(self.weights.values()) or 1.0
         return float(sum(self.weights[k] * v for k, v in terms.items()) / total)
 

@@ -3,12 +3,13 @@
 Naming is nearest-prototype in CIELAB (perceptually uniform, so "nearest" means "looks
 closest"): each basic colour name has a few prototypes spanning its light, dark and
 muted shades, because shading and white balance move an object's pixels far from one
-saturated swatch. The names are the base vocabulary of ``finder.verify.facts``.
+saturated swatch. The names are the base colour words of ``finder.vocab``.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,21 +22,54 @@ if TYPE_CHECKING:
 
 # (name, sRGB) prototypes; several per name
 PROTOTYPES: list[tuple[str, tuple[int, int, int]]] = [
-    ("red", (200, 30, 30)), ("red", (140, 20, 25)), ("red", (230, 70, 60)), ("red", (255, 0, 0)), ("red", (100, 20, 20)),
-    ("orange", (240, 130, 30)), ("orange", (200, 100, 40)), ("orange", (250, 165, 90)), ("orange", (150, 80, 15)),
-    ("yellow", (240, 220, 40)), ("yellow", (200, 180, 50)), ("yellow", (250, 240, 130)), ("yellow", (150, 130, 25)),
-    ("green", (40, 160, 60)), ("green", (30, 90, 40)), ("green", (130, 200, 110)), ("green", (110, 130, 50)),
+    ("red", (200, 30, 30)),
+    ("red", (140, 20, 25)),
+    ("red", (230, 70, 60)),
+    ("red", (255, 0, 0)),
+    ("red", (100, 20, 20)),
+    ("orange", (240, 130, 30)),
+    ("orange", (200, 100, 40)),
+    ("orange", (250, 165, 90)),
+    ("orange", (150, 80, 15)),
+    ("yellow", (240, 220, 40)),
+    ("yellow", (200, 180, 50)),
+    ("yellow", (250, 240, 130)),
+    ("yellow", (150, 130, 25)),
+    ("green", (40, 160, 60)),
+    ("green", (30, 90, 40)),
+    ("green", (130, 200, 110)),
+    ("green", (110, 130, 50)),
     ("green", (0, 255, 0)),
-    ("blue", (30, 60, 200)), ("blue", (20, 30, 110)), ("blue", (100, 150, 220)), ("blue", (0, 0, 255)),
-    ("blue", (60, 110, 170)), ("blue", (20, 25, 70)), ("blue", (170, 210, 235)),
-    ("teal", (0, 128, 128)), ("teal", (40, 160, 160)), ("teal", (20, 80, 80)),
-    ("purple", (120, 50, 160)), ("purple", (80, 30, 100)), ("purple", (170, 120, 200)), ("purple", (60, 25, 80)),
-    ("pink", (240, 150, 180)), ("pink", (220, 80, 150)), ("pink", (250, 200, 210)), ("pink", (150, 80, 110)),
-    ("brown", (120, 70, 30)), ("brown", (80, 50, 30)), ("brown", (160, 110, 70)),
-    ("beige", (220, 200, 160)), ("beige", (235, 225, 195)),
-    ("white", (250, 250, 250)), ("white", (225, 225, 228)),
-    ("gray", (128, 128, 128)), ("gray", (90, 90, 95)), ("gray", (180, 180, 182)),
-    ("black", (15, 15, 15)), ("black", (45, 45, 50)),
+    ("blue", (30, 60, 200)),
+    ("blue", (20, 30, 110)),
+    ("blue", (100, 150, 220)),
+    ("blue", (0, 0, 255)),
+    ("blue", (60, 110, 170)),
+    ("blue", (20, 25, 70)),
+    ("blue", (170, 210, 235)),
+    ("teal", (0, 128, 128)),
+    ("teal", (40, 160, 160)),
+    ("teal", (20, 80, 80)),
+    ("purple", (120, 50, 160)),
+    ("purple", (80, 30, 100)),
+    ("purple", (170, 120, 200)),
+    ("purple", (60, 25, 80)),
+    ("pink", (240, 150, 180)),
+    ("pink", (220, 80, 150)),
+    ("pink", (250, 200, 210)),
+    ("pink", (150, 80, 110)),
+    ("brown", (120, 70, 30)),
+    ("brown", (80, 50, 30)),
+    ("brown", (160, 110, 70)),
+    ("beige", (220, 200, 160)),
+    ("beige", (235, 225, 195)),
+    ("white", (250, 250, 250)),
+    ("white", (225, 225, 228)),
+    ("gray", (128, 128, 128)),
+    ("gray", (90, 90, 95)),
+    ("gray", (180, 180, 182)),
+    ("black", (15, 15, 15)),
+    ("black", (45, 45, 50)),
 ]
 COLOR_NAMES = sorted({n for n, _ in PROTOTYPES})
 
@@ -44,9 +78,9 @@ def rgb_to_lab(rgb: np.ndarray) -> np.ndarray:
     """CIELAB (D65) of sRGB colours (N, 3) in 0..255 -> (N, 3)."""
     c = np.asarray(rgb, dtype=np.float64).reshape(-1, 3) / 255.0
     lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    m = np.array([[0.4124564, 0.3575761, 0.1804375],
-                  [0.2126729, 0.7151522, 0.0721750],
-                  [0.0193339, 0.1191920, 0.9503041]])
+    m = np.array(
+        [[0.4124564, 0.3575761, 0.1804375], [0.2126729, 0.7151522, 0.0721750], [0.0193339, 0.1191920, 0.9503041]]
+    )
     xyz = lin @ m.T / np.array([0.95047, 1.0, 1.08883])
     f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
     return np.stack([116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])], axis=1)
@@ -81,8 +115,15 @@ def describe(samples: np.ndarray, min_samples: int = 5) -> tuple[str | None, tup
     return color_name(rgb), rgb  # type: ignore[return-value]
 
 
-def sample_pixels(scene: "Scene", cand: "Candidate", views: list[int], points: np.ndarray | None = None,
-                  stride: int = 2, shrink: float = 0.8, tol: float = 0.05) -> np.ndarray:
+def sample_pixels(
+    scene: Scene,
+    cand: Candidate,
+    views: list[int],
+    points: np.ndarray | None = None,
+    stride: int = 2,
+    shrink: float = 0.8,
+    tol: float = 0.05,
+) -> np.ndarray:
     """RGB samples (N, 3) uint8 of the candidate's surface in colour images of ``views``.
 
     With the candidate's ``points`` (N, 3): project them into each view and keep those the
@@ -123,9 +164,9 @@ def sample_pixels(scene: "Scene", cand: "Candidate", views: list[int], points: n
     return np.concatenate(out) if out else np.zeros((0, 3), np.uint8)
 
 
-def candidate_color(scene: "Scene", cand: "Candidate", views: list[int],
-                    points: Mapping[str, np.ndarray] | None = None
-                    ) -> tuple[str | None, tuple[int, int, int] | None]:
+def candidate_color(
+    scene: Scene, cand: Candidate, views: list[int], points: Mapping[str, np.ndarray] | None = None
+) -> tuple[str | None, tuple[int, int, int] | None]:
     """(colour name, median RGB) of a candidate over ``views``; (None, None) when unseen."""
     pts = points.get(cand.key) if points is not None else None
     return describe(sample_pixels(scene, cand, views, pts))

@@ -9,8 +9,8 @@ the objects, which makes measured gaps larger than true ones.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -76,8 +76,16 @@ def on(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     ok: bool | None = bool(over and (contact or shelf))
     if not ok and over:
         ok = t.verdict(False, max(gap - t.contact_gap, -t.penetration - gap, 0.0), t.contact_gap)
-    return ok, dist, {"vertical_gap": gap, "xy_overlap": frac, "centre_over_support": float(centred),
-                      "on_shelf_level": float(shelf and over)}
+    return (
+        ok,
+        dist,
+        {
+            "vertical_gap": gap,
+            "xy_overlap": frac,
+            "centre_over_support": float(centred),
+            "on_shelf_level": float(shelf and over),
+        },
+    )
 
 
 def above(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
@@ -100,8 +108,11 @@ def under(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     clearance = float(shi[2] - phi[2])  # positive: primary top below support top
     frac, centred = _xy_support(plo, phi, slo, shi)
     ok = bool((frac >= 0.3 or centred) and clearance >= 0.02)
-    return ok, max(0.0, -clearance), {"clearance": clearance, "xy_overlap": frac,
-                                      "below_bottom": float(phi[2] <= slo[2])}
+    return (
+        ok,
+        max(0.0, -clearance),
+        {"clearance": clearance, "xy_overlap": frac, "below_bottom": float(phi[2] <= slo[2])},
+    )
 
 
 def _proximity(limit: Callable[[RelationThresholds], float], need_z: bool):
@@ -112,8 +123,16 @@ def _proximity(limit: Callable[[RelationThresholds], float], need_z: bool):
         z_overlap = float(min(phi[2], shi[2]) - max(plo[2], slo[2]))
         z_ok = z_overlap > -t.z_tolerance or not need_z
         ok = t.verdict(bool(d < limit(t) and z_ok), d if z_ok else max(d, -z_overlap), limit(t))
-        return ok, d, {"box_gap": d, "z_overlap": z_overlap,
-                       "centroid_distance": float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))}
+        return (
+            ok,
+            d,
+            {
+                "box_gap": d,
+                "z_overlap": z_overlap,
+                "centroid_distance": float(np.linalg.norm(np.subtract(p.centroid, s.centroid))),
+            },
+        )
+
     return measure
 
 
@@ -128,6 +147,7 @@ def inside(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
 
 def lateral(side: str, camera_pose: np.ndarray | None):
     """left_of / right_of in the image of ``camera_pose`` (the primary's best view)."""
+
     def measure(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
         d = float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))
         if camera_pose is None:
@@ -136,6 +156,7 @@ def lateral(side: str, camera_pose: np.ndarray | None):
         dx = float(cam[0, 0] - cam[1, 0])  # camera x points right
         ok = bool(dx < -t.lateral_margin if side == "left_of" else dx > t.lateral_margin)
         return ok, d, {"camera_dx": dx, "centroid_distance": d}
+
     return measure
 
 
@@ -160,18 +181,26 @@ def between(p: Candidate, a: Candidate, b: Candidate, t: RelationThresholds) -> 
 
 
 PAIRWISE: dict[str, Callable[..., Callable[[Candidate, Candidate, RelationThresholds], Measurement]]] = {
-    "on": lambda pose: on, "above": lambda pose: above, "under": lambda pose: under,
+    "on": lambda pose: on,
+    "above": lambda pose: above,
+    "under": lambda pose: under,
     "near": lambda pose: _proximity(lambda t: t.near_gap, False),
     "beside": lambda pose: _proximity(lambda t: t.beside_gap, True),
     "next_to": lambda pose: _proximity(lambda t: t.beside_gap, True),
-    "inside": lambda pose: inside, "facing": lambda pose: facing,
-    "left_of": lambda pose: lateral("left_of", pose), "right_of": lambda pose: lateral("right_of", pose),
+    "inside": lambda pose: inside,
+    "facing": lambda pose: facing,
+    "left_of": lambda pose: lateral("left_of", pose),
+    "right_of": lambda pose: lateral("right_of", pose),
 }
 
 
-def best_pairwise(relation: RelationType, primary: Candidate, supports: list[Candidate],
-                  t: RelationThresholds, camera_pose: np.ndarray | None = None
-                  ) -> tuple[Candidate, Measurement] | None:
+def best_pairwise(
+    relation: RelationType,
+    primary: Candidate,
+    supports: list[Candidate],
+    t: RelationThresholds,
+    camera_pose: np.ndarray | None = None,
+) -> tuple[Candidate, Measurement] | None:
     """The support candidate that best bears out ``relation``: satisfied first, then nearest."""
     measure = PAIRWISE[relation](camera_pose)
     best = None
@@ -185,8 +214,9 @@ def best_pairwise(relation: RelationType, primary: Candidate, supports: list[Can
     return None if best is None else (best[1], best[2])
 
 
-def best_between(primary: Candidate, first: list[Candidate], second: list[Candidate],
-                 t: RelationThresholds) -> tuple[tuple[Candidate, Candidate], Measurement] | None:
+def best_between(
+    primary: Candidate, first: list[Candidate], second: list[Candidate], t: RelationThresholds
+) -> tuple[tuple[Candidate, Candidate], Measurement] | None:
     """The pair of distinct supports (one from each list) that best frames the primary."""
     best = None
     for a in first:

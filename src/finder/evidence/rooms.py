@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from finder.scene import Room, Scene
 
 
-def usable_rooms(scene: "Scene") -> list["Room"]:
+def usable_rooms(scene: Scene) -> list[Room]:
     """Rooms with a footprint (a polygon or a box); others cannot bind candidates."""
     out = []
     for r in scene.rooms:
@@ -28,7 +28,7 @@ def usable_rooms(scene: "Scene") -> list["Room"]:
     return out
 
 
-def walls(scene: "Scene", floor: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def walls(scene: Scene, floor: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Wall segments a (M, 2), b (M, 2) of a storey (all storeys when ``floor`` is None).
 
     ``scene.metadata["walls"]`` (``[{"a": [x, y], "b": [x, y], "floor": 0}, ...]``) is used
@@ -72,11 +72,14 @@ class FloorEstimator:
     never above the candidate's own bottom.
     """
 
-    def __init__(self, scene: "Scene", n_frames: int = 24, stride: int = 8, storey: float = 2.5):
+    def __init__(self, scene: Scene, n_frames: int = 24, stride: int = 8, storey: float = 2.5):
         self.storey = storey
         idx = scene.frame_indices
-        pick = [idx[int(i)] for i in np.unique(np.linspace(0, len(idx) - 1, min(n_frames, len(idx))).astype(int))] \
-            if idx else []
+        pick = (
+            [idx[int(i)] for i in np.unique(np.linspace(0, len(idx) - 1, min(n_frames, len(idx))).astype(int))]
+            if idx
+            else []
+        )
         cam_z, low_z = [], []
         for f in pick:
             try:
@@ -99,8 +102,17 @@ def _norm(s: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", s.lower()).strip("_")
 
 
-_ORDINALS = {"ground": 0, "basement": -1, "first": 1, "second": 2, "third": 3, "upper": 1, "upstairs": 1,
-             "downstairs": 0, "lower": 0}
+_ORDINALS = {
+    "ground": 0,
+    "basement": -1,
+    "first": 1,
+    "second": 2,
+    "third": 3,
+    "upper": 1,
+    "upstairs": 1,
+    "downstairs": 0,
+    "lower": 0,
+}
 
 
 def parse_floor(name: str) -> int | None:
@@ -146,7 +158,7 @@ def _in_scopes(scopes: list[Scope], room, category, floor, all_kinds: bool) -> b
     return None if None in per_kind else True
 
 
-def bind_room(scene: "Scene", cand: Candidate, scope_plan: ScopePlan, margin: float = 0.3) -> RoomBinding:
+def bind_room(scene: Scene, cand: Candidate, scope_plan: ScopePlan, margin: float = 0.3) -> RoomBinding:
     """Room of the candidate's centroid (room geometry), or the majority room label of its frames
     when the scene has no room footprints; scope membership from the plan's ScopePlan."""
     rooms = usable_rooms(scene)
@@ -166,12 +178,15 @@ def bind_room(scene: "Scene", cand: Candidate, scope_plan: ScopePlan, margin: fl
         floor = min(floors, key=lambda k: (-floors[k], k)) if floors else None
     if floor is None and room_name is not None:
         floor = next((r.floor for r in scene.rooms if r.name == room_name), None)
-    return RoomBinding(room=room_name, floor=floor,
-                       in_hard_scope=_in_scopes(scope_plan.hard_scopes, room_name, category, floor, True),
-                       in_soft_scope=_in_scopes(scope_plan.soft_scopes, room_name, category, floor, False))
+    return RoomBinding(
+        room=room_name,
+        floor=floor,
+        in_hard_scope=_in_scopes(scope_plan.hard_scopes, room_name, category, floor, True),
+        in_soft_scope=_in_scopes(scope_plan.soft_scopes, room_name, category, floor, False),
+    )
 
 
-def room_info(scene: "Scene") -> list[str]:
+def room_info(scene: Scene) -> list[str]:
     """One line per room: name, category, floor and height range (the judge's room_info)."""
     out = []
     for r in scene.rooms:

@@ -13,5 +13,3 @@
 
 Nothing here imports ``openai`` or ``llama_cpp`` until a backend makes its first call.
 """
-
-

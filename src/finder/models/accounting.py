@@ -16,9 +16,10 @@ each see their own figures.
 from __future__ import annotations
 
 import contextvars
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, fields
-from typing import TYPE_CHECKING, Iterator
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from finder.models.base import Usage
@@ -40,7 +41,7 @@ class StageUsage:
     repairs: int = 0
     fallbacks: int = 0
 
-    def add_usage(self, u: "Usage") -> None:
+    def add_usage(self, u: Usage) -> None:
         self.calls += 1
         self.http_attempts += u.attempts
         if u.cached:
@@ -51,7 +52,7 @@ class StageUsage:
             self.latency_s += u.latency_s
             self.cost_usd += u.cost_usd
 
-    def __add__(self, other: "StageUsage") -> "StageUsage":
+    def __add__(self, other: StageUsage) -> StageUsage:
         return StageUsage(**{f.name: getattr(self, f.name) + getattr(other, f.name) for f in fields(self)})
 
     @property
@@ -78,7 +79,7 @@ class Accounting:
     def stage(self, name: str) -> StageUsage:
         return self.stages.setdefault(name, StageUsage())
 
-    def __add__(self, other: "Accounting") -> "Accounting":
+    def __add__(self, other: Accounting) -> Accounting:
         out = Accounting({k: v + StageUsage() for k, v in self.stages.items()})
         for k, v in other.stages.items():
             out.stages[k] = out.stage(k) + v
@@ -116,7 +117,7 @@ def _each(stage: str, own: StageUsage | None) -> Iterator[StageUsage]:
         yield a.stage(stage)
 
 
-def record_usage(stage: str, usage: "Usage", own: StageUsage | None = None) -> None:
+def record_usage(stage: str, usage: Usage, own: StageUsage | None = None) -> None:
     for s in _each(stage, own):
         s.add_usage(usage)
 

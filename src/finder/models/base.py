@@ -26,8 +26,9 @@ import re
 import time
 import warnings
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Iterable, Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -35,8 +36,18 @@ from finder.errors import StageError
 from finder.models.cache import ResponseCache, cache_key
 from finder.models.schemas import grammar_safe
 
-ModelErrorReason = Literal["timeout", "unavailable", "rate_limited", "refused", "bad_request", "too_large",
-                           "invalid_output", "server_error", "bad_response", "config"]
+ModelErrorReason = Literal[
+    "timeout",
+    "unavailable",
+    "rate_limited",
+    "refused",
+    "bad_request",
+    "too_large",
+    "invalid_output",
+    "server_error",
+    "bad_response",
+    "config",
+]
 
 
 class ModelError(StageError):
@@ -87,15 +98,6 @@ class Completion:
     finish_reason: str | None = None
 
 
-def image_parts(content: Any) -> Iterable[ImageInput]:
-    if isinstance(content, list):
-        for p in content:
-            if isinstance(p, ImageInput):
-                yield p
-            elif isinstance(p, np.ndarray):
-                yield ImageInput(p)
-
-
 def parse_json_object(text: str) -> dict:
     """The JSON object in a model answer: plain, fenced in ```json, or embedded in prose."""
     s = text.strip()
@@ -109,7 +111,7 @@ def parse_json_object(text: str) -> dict:
         if start < 0 or end <= start:
             raise ModelError("invalid_output", f"answer is not JSON: {text[:200]!r}", raw=text) from None
         try:
-            obj = json.loads(s[start:end + 1])
+            obj = json.loads(s[start : end + 1])
         except json.JSONDecodeError as e:
             raise ModelError("invalid_output", f"answer is not valid JSON ({e}): {text[:200]!r}", raw=text) from None
     if not isinstance(obj, dict):
@@ -130,10 +132,22 @@ class ChatModel(ABC):
 
     backend_name = "model"
 
-    def __init__(self, *, model: str = "", cache_dir: str | None = None, temperature: float = 0.0,
-                 max_tokens: int = 1024, seed: int | None = 0, vision: bool = True, max_image_side: int = 1024,
-                 image_format: str = "jpeg", jpeg_quality: int = 85, max_image_bytes: int = 4 * 2**20,
-                 price_prompt_per_mtok: float = 0.0, price_completion_per_mtok: float = 0.0):
+    def __init__(
+        self,
+        *,
+        model: str = "",
+        cache_dir: str | None = None,
+        temperature: float = 0.0,
+        max_tokens: int = 1024,
+        seed: int | None = 0,
+        vision: bool = True,
+        max_image_side: int = 1024,
+        image_format: str = "jpeg",
+        jpeg_quality: int = 85,
+        max_image_bytes: int = 4 * 2**20,
+        price_prompt_per_mtok: float = 0.0,
+        price_completion_per_mtok: float = 0.0,
+    ):
         self.model = model
         if cache_dir == "auto":  # beside the suites: $FINDER_CACHE/llm, else ~/.cache/finder/llm
             cache_dir = os.path.join(os.environ.get("FINDER_CACHE", "~/.cache/finder"), "llm")
@@ -161,8 +175,11 @@ class ChatModel(ABC):
                 # one more try at half the side before giving up on this image
                 url = encode_data_url(image.rgb, max(64, self.max_image_side // 2), "jpeg", 70)
                 if len(url) > self.max_image_bytes * 4 // 3 + 64:
-                    raise ModelError("too_large", f"image of {image.rgb.shape} exceeds {self.max_image_bytes} bytes "
-                                     "after downscaling", "lower max_image_side or max_image_bytes")
+                    raise ModelError(
+                        "too_large",
+                        f"image of {image.rgb.shape} exceeds {self.max_image_bytes} bytes after downscaling",
+                        "lower max_image_side or max_image_bytes",
+                    )
             image._encoded[k] = (url, hashlib.sha256(url.encode()).hexdigest())
         return image._encoded[k]
 
@@ -198,10 +215,16 @@ class ChatModel(ABC):
         for m in messages:
             c = m["content"]
             if isinstance(c, list):
-                c = [p if isinstance(p, str) else
-                     {"image": self.encode(p if isinstance(p, ImageInput) else ImageInput(np.asarray(p)))[1]
-                      if self.vision else (p.label if isinstance(p, ImageInput) else "image")}
-                     for p in c]
+                c = [
+                    p
+                    if isinstance(p, str)
+                    else {
+                        "image": self.encode(p if isinstance(p, ImageInput) else ImageInput(np.asarray(p)))[1]
+                        if self.vision
+                        else (p.label if isinstance(p, ImageInput) else "image")
+                    }
+                    for p in c
+                ]
             out.append({"role": m["role"], "content": c})
         return out
 
@@ -209,8 +232,9 @@ class ChatModel(ABC):
         return {"temperature": self.temperature, "max_tokens": self.max_tokens, "seed": self.seed}
 
     # ------------------------------------------------------------ the call
-    def complete_json(self, messages: list[dict], schema: dict, name: str,
-                      validate: Callable[[dict], Any] | None = None) -> tuple[Any, Usage]:
+    def complete_json(
+        self, messages: list[dict], schema: dict, name: str, validate: Callable[[dict], Any] | None = None
+    ) -> tuple[Any, Usage]:
         """One JSON object answering ``messages`` under ``schema`` (or what ``validate`` makes of it), and its cost.
 
         ``validate(data)`` is the caller's check: it returns the value to hand back or raises
@@ -223,9 +247,18 @@ class ChatModel(ABC):
         schema = grammar_safe(schema)
         key = None
         if self.cache is not None:
-            key = cache_key({"backend": self.backend_name, "endpoint": self.endpoint(), "model": self.model,
-                             "messages": self._key_messages(messages), "schema": schema, "name": name,
-                             "sampling": self.sampling(), "vision": self.vision})
+            key = cache_key(
+                {
+                    "backend": self.backend_name,
+                    "endpoint": self.endpoint(),
+                    "model": self.model,
+                    "messages": self._key_messages(messages),
+                    "schema": schema,
+                    "name": name,
+                    "sampling": self.sampling(),
+                    "vision": self.vision,
+                }
+            )
             hit = self.cache.get(key)
             if hit is not None:
                 usage = Usage(self.backend_name, self.model, cached=True, attempts=0)
@@ -233,22 +266,36 @@ class ChatModel(ABC):
         self.prepare()  # client creation / model loading is not the call's latency
         t0 = time.perf_counter()
         comp = self._complete(messages, schema, name)
-        usage = Usage(self.backend_name, self.model, comp.prompt_tokens, comp.completion_tokens,
-                      time.perf_counter() - t0, False,
-                      (comp.prompt_tokens * self.price_in + comp.completion_tokens * self.price_out) / 1e6,
-                      comp.attempts)
+        usage = Usage(
+            self.backend_name,
+            self.model,
+            comp.prompt_tokens,
+            comp.completion_tokens,
+            time.perf_counter() - t0,
+            False,
+            (comp.prompt_tokens * self.price_in + comp.completion_tokens * self.price_out) / 1e6,
+            comp.attempts,
+        )
         out = self._accept(comp.text, comp.finish_reason, usage, validate)
-        if key is not None:
+        if key is not None and self.cache is not None:
             try:
-                self.cache.put(key, {"text": comp.text, "finish_reason": comp.finish_reason,
-                                     "prompt_tokens": comp.prompt_tokens,
-                                     "completion_tokens": comp.completion_tokens, "model": self.model})
+                self.cache.put(
+                    key,
+                    {
+                        "text": comp.text,
+                        "finish_reason": comp.finish_reason,
+                        "prompt_tokens": comp.prompt_tokens,
+                        "completion_tokens": comp.completion_tokens,
+                        "model": self.model,
+                    },
+                )
             except OSError as e:  # a full or read-only disk loses the replay, not the answer
                 warnings.warn(f"response cache {self.cache.root} not written: {e}", RuntimeWarning, stacklevel=2)
         return out, usage
 
-    def _accept(self, text: str, finish_reason: str | None, usage: Usage,
-                validate: Callable[[dict], Any] | None) -> Any:
+    def _accept(
+        self, text: str, finish_reason: str | None, usage: Usage, validate: Callable[[dict], Any] | None
+    ) -> Any:
         try:
             if finish_reason == "length":
                 raise ModelError("invalid_output", f"answer cut at max_tokens={self.max_tokens}", raw=text)

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import base64
 import io
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -41,7 +42,7 @@ def downscale(rgb: np.ndarray, max_side: int) -> Image.Image:
     w, h = img.size
     s = max(w, h)
     if max_side > 0 and s > max_side:
-        img = img.resize((max(1, round(w * max_side / s)), max(1, round(h * max_side / s))), Image.BILINEAR)
+        img = img.resize((max(1, round(w * max_side / s)), max(1, round(h * max_side / s))), Image.Resampling.BILINEAR)
     return img
 
 
@@ -69,13 +70,16 @@ def decode_data_url(url: str) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(base64.b64decode(data))).convert("RGB"))
 
 
-def aabb_corners(bmin: Sequence[float], bmax: Sequence[float]) -> np.ndarray:
-    return np.array([[x, y, z] for x in (bmin[0], bmax[0]) for y in (bmin[1], bmax[1]) for z in (bmin[2], bmax[2])],
-                    dtype=np.float64)
+def aabb_corners(bmin: Sequence[float] | np.ndarray, bmax: Sequence[float] | np.ndarray) -> np.ndarray:
+    return np.array(
+        [[x, y, z] for x in (bmin[0], bmax[0]) for y in (bmin[1], bmax[1]) for z in (bmin[2], bmax[2])],
+        dtype=np.float64,
+    )
 
 
-def project_aabb(bmin: Sequence[float], bmax: Sequence[float], K: "Intrinsics",
-                 pose: np.ndarray) -> tuple[int, int, int, int] | None:
+def project_aabb(
+    bmin: Sequence[float] | np.ndarray, bmax: Sequence[float] | np.ndarray, K: Intrinsics, pose: np.ndarray
+) -> tuple[int, int, int, int] | None:
     """Pixel box (x0, y0, x1, y1), exclusive max, of a world AABB in a view; None if not in view.
 
     Corners behind the camera are left out (the box is then the visible part's hull,
@@ -93,8 +97,9 @@ def project_aabb(bmin: Sequence[float], bmax: Sequence[float], K: "Intrinsics",
     return int(x0), int(y0), int(x1), int(y1)
 
 
-def draw_box(rgb: np.ndarray, box: tuple[int, int, int, int] | None, label: str = "",
-             colour: tuple[int, int, int] = BOX_COLOUR) -> np.ndarray:
+def draw_box(
+    rgb: np.ndarray, box: tuple[int, int, int, int] | None, label: str = "", colour: tuple[int, int, int] = BOX_COLOUR
+) -> np.ndarray:
     """A copy of the full frame with ``box`` outlined (line width ~0.5% of the image) and labelled."""
     img = Image.fromarray(_as_rgb(rgb).copy())
     if box is not None:

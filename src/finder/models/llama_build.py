@@ -97,8 +97,12 @@ def _signal_name(rc: int) -> str:
         return f"signal {-rc}"
 
 
-def verify(python: str = sys.executable, model_path: str | None = None, flags: str | None = None,
-           timeout: float = PROBE_TIMEOUT) -> Probe:
+def verify(
+    python: str = sys.executable,
+    model_path: str | None = None,
+    flags: str | None = None,
+    timeout: float = PROBE_TIMEOUT,
+) -> Probe:
     """Probe the llama-cpp-python installed for ``python`` in a child process."""
     if model_path is None:
         from finder.models.llama_cpp_backend import smollm2_path
@@ -107,8 +111,13 @@ def verify(python: str = sys.executable, model_path: str | None = None, flags: s
         model_path = str(p) if p else ""
     flags = cmake_args() if flags is None else flags
     try:
-        cp = subprocess.run([python, "-c", _PROBE, model_path], capture_output=True, text=True, timeout=timeout,
-                            stdin=subprocess.DEVNULL)
+        cp = subprocess.run(
+            [python, "-c", _PROBE, model_path],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            stdin=subprocess.DEVNULL,
+        )
         rc, text = cp.returncode, cp.stdout + cp.stderr
     except subprocess.TimeoutExpired as e:
         rc, text = None, (e.stdout or b"").decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or "")
@@ -116,18 +125,26 @@ def verify(python: str = sys.executable, model_path: str | None = None, flags: s
     for line in text.splitlines():
         if line.startswith("FINDER_PROBE "):
             try:
-                last = json.loads(line[len("FINDER_PROBE "):])
+                last = json.loads(line[len("FINDER_PROBE ") :])
             except json.JSONDecodeError:
                 pass
-    pr = Probe(rc, last.get("version", ""), last.get("system_info", ""), last.get("stage", "start"),
-               last.get("generated"), last.get("error", ""), text[-1500:])
+    pr = Probe(
+        rc,
+        last.get("version", ""),
+        last.get("system_info", ""),
+        last.get("stage", "start"),
+        last.get("generated"),
+        last.get("error", ""),
+        text[-1500:],
+    )
     if rc is None:
         pr.problems.append(f"the probe hung for {timeout:.0f} s at stage {pr.stage!r}")
     elif rc < 0:
         pr.problems.append(f"the probe was killed by {_signal_name(rc)} at stage {pr.stage!r}")
     elif pr.error:
-        pr.problems.append(f"{pr.error} (stage {pr.stage!r})" if pr.stage != "import"
-                           else f"llama_cpp does not import: {pr.error}")
+        pr.problems.append(
+            f"{pr.error} (stage {pr.stage!r})" if pr.stage != "import" else f"llama_cpp does not import: {pr.error}"
+        )
     elif pr.stage != "done":
         pr.problems.append(f"the probe exited with {rc} at stage {pr.stage!r}")
     if pr.version and pr.version != LLAMA_VERSION:
@@ -135,8 +152,10 @@ def verify(python: str = sys.executable, model_path: str | None = None, flags: s
     if flags == DEFAULT_CMAKE_ARGS:
         native = [k.split(" =")[0] for k in NATIVE_ONLY if k in pr.system_info]
         if native:
-            pr.problems.append(f"not a portable build: its CPU kernels include {', '.join(native)} "
-                               f"(built without {DEFAULT_CMAKE_ARGS}, e.g. a wheel pip reused from its cache)")
+            pr.problems.append(
+                f"not a portable build: its CPU kernels include {', '.join(native)} "
+                f"(built without {DEFAULT_CMAKE_ARGS}, e.g. a wheel pip reused from its cache)"
+            )
     return pr
 
 
@@ -158,12 +177,25 @@ def _pip(python: str, *args: str, env: dict | None = None) -> None:
 def build_wheel(python: str, flags: str, say=print) -> Path:
     """Build the pinned llama-cpp-python from source (no pip cache) with ``flags``; returns the wheel."""
     dest = wheel_dir(flags)
-    say(f"building llama-cpp-python {LLAMA_VERSION} from source with CMAKE_ARGS={flags!r} "
-        "(about 6 minutes on 2 cores) ...")
+    say(
+        f"building llama-cpp-python {LLAMA_VERSION} from source with CMAKE_ARGS={flags!r} "
+        "(about 6 minutes on 2 cores) ..."
+    )
     env = {**os.environ, "CMAKE_ARGS": flags, "FORCE_CMAKE": "1"}
     with tempfile.TemporaryDirectory(prefix="finder-llama-") as tmp:
-        _pip(python, "wheel", "-q", "--no-deps", "--no-cache-dir", "--no-binary", "llama-cpp-python",
-             "-w", tmp, f"llama-cpp-python=={LLAMA_VERSION}", env=env)
+        _pip(
+            python,
+            "wheel",
+            "-q",
+            "--no-deps",
+            "--no-cache-dir",
+            "--no-binary",
+            "llama-cpp-python",
+            "-w",
+            tmp,
+            f"llama-cpp-python=={LLAMA_VERSION}",
+            env=env,
+        )
         built = sorted(Path(tmp).glob("llama_cpp_python-*.whl"))
         if not built:
             raise RuntimeError("pip wheel produced no llama_cpp_python wheel")
@@ -176,8 +208,13 @@ def build_wheel(python: str, flags: str, say=print) -> Path:
 def install_wheel(python: str, wheel: Path, constraint: str | None) -> None:
     _pip(python, "install", "-q", "--no-deps", "--force-reinstall", "--no-cache-dir", str(wheel))
     # the server extra's dependencies (fastapi, uvicorn, ...); llama-cpp-python itself is satisfied now
-    _pip(python, "install", "-q", *(["-c", constraint] if constraint else []),
-         f"llama-cpp-python[server]=={LLAMA_VERSION}")
+    _pip(
+        python,
+        "install",
+        "-q",
+        *(["-c", constraint] if constraint else []),
+        f"llama-cpp-python[server]=={LLAMA_VERSION}",
+    )
 
 
 def ensure(python: str = sys.executable, constraint: str | None = None, say=print) -> int:
@@ -190,7 +227,7 @@ def ensure(python: str = sys.executable, constraint: str | None = None, say=prin
         say(f"llama-cpp-python {first.version} verified ({_cpu(first)})")
         return 0
     say("llama-cpp-python needs a (re)build: " + "; ".join(first.problems))
-    for attempt in (1, 2):
+    for _attempt in (1, 2):
         kept = sorted(wheel_dir(flags).glob("llama_cpp_python-*.whl"))
         try:
             wheel = kept[-1] if kept else build_wheel(python, flags, say)
@@ -213,12 +250,14 @@ def _cpu(pr: Probe) -> str:
 
 
 def _refuse(why: str, flags: str, say) -> int:
-    print(f"error: no working llama-cpp-python {LLAMA_VERSION} build: {why}\n"
-          f"  fix: check that gcc, g++ and cmake are installed, then rerun `make test`; to build by hand:\n"
-          f"       CMAKE_ARGS={flags!r} pip install --no-cache-dir --force-reinstall --no-deps "
-          f"llama-cpp-python=={LLAMA_VERSION}\n"
-          "       (GPU builds: set FINDER_LLAMA_CMAKE_ARGS, e.g. -DGGML_CUDA=on, before `make test`)",
-          file=sys.stderr)
+    print(
+        f"error: no working llama-cpp-python {LLAMA_VERSION} build: {why}\n"
+        f"  fix: check that gcc, g++ and cmake are installed, then rerun `make test`; to build by hand:\n"
+        f"       CMAKE_ARGS={flags!r} pip install --no-cache-dir --force-reinstall --no-deps "
+        f"llama-cpp-python=={LLAMA_VERSION}\n"
+        "       (GPU builds: set FINDER_LLAMA_CMAKE_ARGS, e.g. -DGGML_CUDA=on, before `make test`)",
+        file=sys.stderr,
+    )
     return 1
 
 

@@ -44,8 +44,10 @@ UNUSABLE = ("timeout", "unavailable", "server_error")  # failures that mean the 
 
 
 def schema_instruction(schema: dict, name: str) -> str:
-    return (f"\n\nAnswer with ONE JSON object named {name} that validates against this JSON Schema, and nothing "
-            f"else:\n{json.dumps(schema, separators=(',', ':'))}")
+    return (
+        f"\n\nAnswer with ONE JSON object named {name} that validates against this JSON Schema, and nothing "
+        f"else:\n{json.dumps(schema, separators=(',', ':'))}"
+    )
 
 
 # Endpoints found unusable (base URL -> (time.monotonic() of the failure, what failed)), shared by
@@ -71,13 +73,27 @@ class OpenAIChatModel(ChatModel):
 
     backend_name = "openai"
 
-    def __init__(self, model: str = "gpt-4o-mini", base_url: str | None = None, api_key_env: str = "OPENAI_API_KEY",
-                 base_url_env: str | None = None, model_env: str | None = None, provider: str | None = None,
-                 timeout: float = 30.0, deadline: float | None = None, max_retries: int = 3,
-                 backoff: float = 1.0, backoff_max: float = 30.0,
-                 jitter: float = 0.1, response_format: str = "auto", strict: bool = True,
-                 max_tokens_param: str = "max_tokens", extra_body: dict | None = None,
-                 down_cooldown: float = 30.0, **common: Any):
+    def __init__(
+        self,
+        model: str = "gpt-4o-mini",
+        base_url: str | None = None,
+        api_key_env: str = "OPENAI_API_KEY",
+        base_url_env: str | None = None,
+        model_env: str | None = None,
+        provider: str | None = None,
+        timeout: float = 30.0,
+        deadline: float | None = None,
+        max_retries: int = 3,
+        backoff: float = 1.0,
+        backoff_max: float = 30.0,
+        jitter: float = 0.1,
+        response_format: str = "auto",
+        strict: bool = True,
+        max_tokens_param: str = "max_tokens",
+        extra_body: dict | None = None,
+        down_cooldown: float = 30.0,
+        **common: Any,
+    ):
         # presets can name environment variables instead of machine-specific addresses
         if model_env and os.environ.get(model_env):
             model = os.environ[model_env]
@@ -90,10 +106,12 @@ class OpenAIChatModel(ChatModel):
             raise ConfigError(f"provider {provider!r} is unknown", "pass provider='openai' or a base_url")
         if base_url is None and provider is None:
             unset = f"{base_url_env} is not set and " if base_url_env else ""
-            raise ConfigError(f"no model server named ({unset}no base_url given); nothing is sent anywhere "
-                              "unless you name the server",
-                              f"set {base_url_env or 'base_url'} to your server, e.g. http://127.0.0.1:8000/v1, "
-                              "or pass provider='openai' in model_options to use api.openai.com")
+            raise ConfigError(
+                f"no model server named ({unset}no base_url given); nothing is sent anywhere "
+                "unless you name the server",
+                f"set {base_url_env or 'base_url'} to your server, e.g. http://127.0.0.1:8000/v1, "
+                "or pass provider='openai' in model_options to use api.openai.com",
+            )
         self.base_url = base_url or OPENAI_URL
         self.api_key_env = api_key_env
         self.timeout = float(timeout)
@@ -117,8 +135,11 @@ class OpenAIChatModel(ChatModel):
         if key:
             return key
         if "api.openai.com" in self.base_url:
-            raise ModelError("config", f"environment variable {self.api_key_env} is not set",
-                             f"export {self.api_key_env}=... or point base_url at a local server")
+            raise ModelError(
+                "config",
+                f"environment variable {self.api_key_env} is not set",
+                f"export {self.api_key_env}=... or point base_url at a local server",
+            )
         return "not-needed"  # vLLM / llama.cpp / Ollama accept any key unless started with one
 
     def client(self):
@@ -126,10 +147,12 @@ class OpenAIChatModel(ChatModel):
             try:
                 import openai
             except ImportError as e:
-                raise ModelError("config", f"the openai package is not installed ({e})",
-                                 'pip install "finder-grounding[llm]"') from e
-            self._client = openai.OpenAI(base_url=self.base_url, api_key=self._api_key(), timeout=self.timeout,
-                                         max_retries=0)
+                raise ModelError(
+                    "config", f"the openai package is not installed ({e})", 'pip install "finder-grounding[llm]"'
+                ) from e
+            self._client = openai.OpenAI(
+                base_url=self.base_url, api_key=self._api_key(), timeout=self.timeout, max_retries=0
+            )
         return self._client
 
     def prepare(self) -> None:
@@ -144,13 +167,23 @@ class OpenAIChatModel(ChatModel):
                 wire[0] = {"role": "system", "content": wire[0]["content"] + instr}
             else:
                 wire.insert(0, {"role": "system", "content": instr.strip()})
-        kw: dict[str, Any] = {"model": self.model, "messages": wire, "temperature": self.temperature,
-                              self.max_tokens_param: self.max_tokens}
+        kw: dict[str, Any] = {
+            "model": self.model,
+            "messages": wire,
+            "temperature": self.temperature,
+            self.max_tokens_param: self.max_tokens,
+        }
         if self.seed is not None:
             kw["seed"] = self.seed
         if mode == "json_schema":
-            kw["response_format"] = {"type": "json_schema", "json_schema": {
-                "name": name, "schema": strict_schema(schema) if self.strict else schema, "strict": self.strict}}
+            kw["response_format"] = {
+                "type": "json_schema",
+                "json_schema": {
+                    "name": name,
+                    "schema": strict_schema(schema) if self.strict else schema,
+                    "strict": self.strict,
+                },
+            }
         elif mode == "json_object_schema":
             kw["response_format"] = {"type": "json_object", "schema": schema}
         elif mode == "json_object":
@@ -165,7 +198,7 @@ class OpenAIChatModel(ChatModel):
                 return min(self.backoff_max, max(0.0, float(retry_after)))
             except ValueError:
                 pass
-        d = min(self.backoff_max, self.backoff * 2 ** attempt)
+        d = min(self.backoff_max, self.backoff * 2**attempt)
         return d * (1 + random.uniform(-self.jitter, self.jitter))
 
     def _send(self, kw: dict[str, Any], end: float) -> tuple[bytes, int]:
@@ -178,8 +211,11 @@ class OpenAIChatModel(ChatModel):
         if failed is not None and time.monotonic() - failed[0] < self.down_cooldown:
             # every stage of every loop would otherwise wait on an unusable server again
             age = time.monotonic() - failed[0]
-            raise ModelError("unavailable", f"skipping {where} for {self.down_cooldown - age:.0f} s more, it failed "
-                             f"{age:.0f} s ago: {failed[1]}", "start or fix the server, or set down_cooldown=0")
+            raise ModelError(
+                "unavailable",
+                f"skipping {where} for {self.down_cooldown - age:.0f} s more, it failed {age:.0f} s ago: {failed[1]}",
+                "start or fix the server, or set down_cooldown=0",
+            )
         for attempt in range(self.max_retries + 1):
             retry_after = None
             timeout = min(self.timeout, max(0.01, end - time.monotonic()))
@@ -188,11 +224,15 @@ class OpenAIChatModel(ChatModel):
                 _DOWN.pop(where, None)
                 return raw.content, attempt + 1
             except openai.APITimeoutError:
-                err = ModelError("timeout", f"{where} did not answer within {timeout:.1f} s",
-                                 "raise timeout or check the server load")
+                err = ModelError(
+                    "timeout",
+                    f"{where} did not answer within {timeout:.1f} s",
+                    "raise timeout or check the server load",
+                )
             except openai.APIConnectionError as e:
-                err = ModelError("unavailable", f"cannot reach {where}: {e.__cause__ or e}",
-                                 "start the server or fix base_url")
+                err = ModelError(
+                    "unavailable", f"cannot reach {where}: {e.__cause__ or e}", "start the server or fix base_url"
+                )
             except openai.RateLimitError as e:
                 retry_after = e.response.headers.get("retry-after")
                 err = ModelError("rate_limited", f"{where} rate-limited the request (429)", "lower concurrency")
@@ -203,26 +243,39 @@ class OpenAIChatModel(ChatModel):
                     # a server that does not take this response_format or cannot build its grammar
                     # (llama-cpp-python answers 500 for it, others 400/422): not worth retrying, the
                     # caller tries the next mode
-                    raise ModelError("bad_request",
-                                     f"{where} rejected the response_format ({code}): {detail}") from None
+                    raise ModelError(
+                        "bad_request", f"{where} rejected the response_format ({code}): {detail}"
+                    ) from None
                 if code >= 500:
                     err = ModelError("server_error", f"{where} answered {code}: {detail}")
                 elif code == 413:
-                    raise ModelError("too_large", f"{where} rejected the request as too large (413): {detail}",
-                                     "lower max_image_side or the number of views") from None
+                    raise ModelError(
+                        "too_large",
+                        f"{where} rejected the request as too large (413): {detail}",
+                        "lower max_image_side or the number of views",
+                    ) from None
                 elif code in (401, 403):
-                    raise ModelError("config", f"{where} refused the credentials ({code}): {detail}",
-                                     f"check {self.api_key_env}") from None
+                    raise ModelError(
+                        "config", f"{where} refused the credentials ({code}): {detail}", f"check {self.api_key_env}"
+                    ) from None
                 elif code == 404:
-                    raise ModelError("config", f"{where} has no model {self.model!r} or endpoint (404): {detail}",
-                                     "check base_url (usually ends in /v1) and the model name") from None
+                    raise ModelError(
+                        "config",
+                        f"{where} has no model {self.model!r} or endpoint (404): {detail}",
+                        "check base_url (usually ends in /v1) and the model name",
+                    ) from None
                 else:
                     raise ModelError("bad_request", f"{where} answered {code}: {detail}") from None
             delay = self._delay(attempt, retry_after) if attempt < self.max_retries else 0.0
             if time.monotonic() + delay >= end:  # no time left for (another) attempt
-                raise self._failed(ModelError("timeout", f"{where} gave no answer within the {self.deadline:g} s "
-                                              f"deadline ({attempt + 1} attempt(s); last: {err.message})",
-                                              "raise deadline or check the server"))
+                raise self._failed(
+                    ModelError(
+                        "timeout",
+                        f"{where} gave no answer within the {self.deadline:g} s "
+                        f"deadline ({attempt + 1} attempt(s); last: {err.message})",
+                        "raise deadline or check the server",
+                    )
+                )
             if attempt == self.max_retries:
                 raise self._failed(err)
             self._sleep(delay)
@@ -281,13 +334,20 @@ def _completion(body: bytes, attempts: int, where: str) -> Completion:
         completion_tokens = int(usage.get("completion_tokens") or 0)
     except (ValueError, LookupError, TypeError, AttributeError):
         start = body[:100].decode("utf-8", "replace")
-        raise ModelError("bad_response", f"{where} answered 200 but not with a chat completion; it sent "
-                         f"{start!r}{' ...' if len(body) > 100 else ''}",
-                         "check that base_url is the server's OpenAI-compatible address (usually ending in /v1)") \
-            from None
+        raise ModelError(
+            "bad_response",
+            f"{where} answered 200 but not with a chat completion; it sent "
+            f"{start!r}{' ...' if len(body) > 100 else ''}",
+            "check that base_url is the server's OpenAI-compatible address (usually ending in /v1)",
+        ) from None
     if refusal or finish == "content_filter":
         raise ModelError("refused", f"the model refused: {refusal or finish}")
     if not isinstance(text, str):
         raise ModelError("bad_response", f"{where} returned a completion without text content")
-    return Completion(text=text, prompt_tokens=prompt_tokens, completion_tokens=completion_tokens,
-                      attempts=attempts, finish_reason=finish)
+    return Completion(
+        text=text,
+        prompt_tokens=prompt_tokens,
+        completion_tokens=completion_tokens,
+        attempts=attempts,
+        finish_reason=finish,
+    )

@@ -25,7 +25,13 @@ import json
 from typing import TYPE_CHECKING, Any
 
 from finder.state import (
-    EvidenceCard, FinderRequest, LoopContext, LoopState, SearchPlan, SelectionResult, TargetSpec,
+    EvidenceCard,
+    FinderRequest,
+    LoopContext,
+    LoopState,
+    SearchPlan,
+    SelectionResult,
+    TargetSpec,
 )
 
 if TYPE_CHECKING:
@@ -229,10 +235,14 @@ def _target(t: TargetSpec) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------- planner
-def planning_payload(request: FinderRequest, state: LoopState, config: "FinderConfig",
-                     rooms: list[dict[str, Any]]) -> dict[str, Any]:
-    p: dict[str, Any] = {"query": request.query, "loop": {"index": state.loop_index, "max_loops": config.max_loops},
-                         "budget": {"frame_cap": config.frame_cap, "phrases_per_target": 2}}
+def planning_payload(
+    request: FinderRequest, state: LoopState, config: FinderConfig, rooms: list[dict[str, Any]]
+) -> dict[str, Any]:
+    p: dict[str, Any] = {
+        "query": request.query,
+        "loop": {"index": state.loop_index, "max_loops": config.max_loops},
+        "budget": {"frame_cap": config.frame_cap, "phrases_per_target": 2},
+    }
     for f in ("task_context", "session_context", "step_label", "future_steps", "mentioned_entities"):
         v = getattr(request, f)
         if v:
@@ -262,17 +272,29 @@ def planning_payload(request: FinderRequest, state: LoopState, config: "FinderCo
 
 # ---------------------------------------------------------------- verifier
 def relation_facts(card: EvidenceCard) -> list[dict[str, Any]]:
-    return [{"support_target": r.support_target, "relation": r.relation, "satisfied": r.satisfied,
-             "distance_m": _r(r.distance), "source": r.source,
-             **({"metrics": {k: _r(v) for k, v in sorted(r.metrics.items())}} if r.metrics else {})}
-            for r in card.support_relations]
+    return [
+        {
+            "support_target": r.support_target,
+            "relation": r.relation,
+            "satisfied": r.satisfied,
+            "distance_m": _r(r.distance),
+            "source": r.source,
+            **({"metrics": {k: _r(v) for k, v in sorted(r.metrics.items())}} if r.metrics else {}),
+        }
+        for r in card.support_relations
+    ]
 
 
 def card_facts(card: EvidenceCard) -> dict[str, Any]:
-    d: dict[str, Any] = {"key": card.candidate_key, "label": card.label,
-                         "detection_score": _r(card.detection_score), "label_similarity": _r(card.label_similarity),
-                         "size_m": [_r(x, 2) for x in card.size], "height_m": _r(card.height, 2),
-                         "n_views": card.n_views}
+    d: dict[str, Any] = {
+        "key": card.candidate_key,
+        "label": card.label,
+        "detection_score": _r(card.detection_score),
+        "label_similarity": _r(card.label_similarity),
+        "size_m": [_r(x, 2) for x in card.size],
+        "height_m": _r(card.height, 2),
+        "n_views": card.n_views,
+    }
     if card.color_name:
         d["colour"] = card.color_name
     if card.wall_distance is not None:
@@ -283,39 +305,69 @@ def card_facts(card: EvidenceCard) -> dict[str, Any]:
     return d
 
 
-def verification_payload(request: FinderRequest, plan: SearchPlan, cards: list[EvidenceCard],
-                         manifest: list[dict[str, Any]]) -> dict[str, Any]:
+def verification_payload(
+    request: FinderRequest, plan: SearchPlan, cards: list[EvidenceCard], manifest: list[dict[str, Any]]
+) -> dict[str, Any]:
     """No room binding here on purpose: the verifier must not reason about rooms from context."""
-    return {"query": request.query, "primary_target": _target(plan.primary),
-            "supporting_targets": [_target(s) for s in plan.supports],
-            "candidates": [card_facts(c) for c in cards], "manifest": manifest,
-            "answer_for": [c.candidate_key for c in cards]}
+    return {
+        "query": request.query,
+        "primary_target": _target(plan.primary),
+        "supporting_targets": [_target(s) for s in plan.supports],
+        "candidates": [card_facts(c) for c in cards],
+        "manifest": manifest,
+        "answer_for": [c.candidate_key for c in cards],
+    }
 
 
 # ---------------------------------------------------------------- judge
-def judgment_payload(request: FinderRequest, plan: SearchPlan, context: LoopContext, selection: SelectionResult,
-                     state: LoopState, config: "FinderConfig", max_cards: int = 8) -> dict[str, Any]:
+def judgment_payload(
+    request: FinderRequest,
+    plan: SearchPlan,
+    context: LoopContext,
+    selection: SelectionResult,
+    state: LoopState,
+    config: FinderConfig,
+    max_cards: int = 8,
+) -> dict[str, Any]:
     shortlist = [v.candidate_key for v in selection.verifications]
     by_key = {c.candidate_key: c for c in context.cards}
-    others = sorted((c for c in context.cards if c.candidate_key not in shortlist),
-                    key=lambda c: (-c.rank_score, c.candidate_key))
+    others = sorted(
+        (c for c in context.cards if c.candidate_key not in shortlist), key=lambda c: (-c.rank_score, c.candidate_key)
+    )
     cards = [by_key[k] for k in shortlist if k in by_key] + others
-    cards = cards[:max(max_cards, len(shortlist))]
+    cards = cards[: max(max_cards, len(shortlist))]
     exhausted = state.loop_index >= config.max_loops - 1
     return {
-        "query": request.query, "primary": plan.primary.name,
-        "loop": {"index": state.loop_index, "max_loops": config.max_loops, "budget_exhausted": exhausted,
-                 "loops_left": max(0, config.max_loops - 1 - state.loop_index)},
+        "query": request.query,
+        "primary": plan.primary.name,
+        "loop": {
+            "index": state.loop_index,
+            "max_loops": config.max_loops,
+            "budget_exhausted": exhausted,
+            "loops_left": max(0, config.max_loops - 1 - state.loop_index),
+        },
         "primary_candidates_detected": len(context.cards),
-        "shortlist": shortlist, "verifier_selected": selection.selected,
-        "verifier_facts": [v.model_dump(exclude_defaults=True) | {"candidate_key": v.candidate_key}
-                           for v in selection.verifications],
-        "candidates": [{"key": c.candidate_key, "label": c.label, "detection_score": _r(c.detection_score),
-                        "label_similarity": _r(c.label_similarity), "rank_score": _r(c.rank_score),
-                        "n_views": c.n_views} for c in cards],
+        "shortlist": shortlist,
+        "verifier_selected": selection.selected,
+        "verifier_facts": [
+            v.model_dump(exclude_defaults=True) | {"candidate_key": v.candidate_key} for v in selection.verifications
+        ],
+        "candidates": [
+            {
+                "key": c.candidate_key,
+                "label": c.label,
+                "detection_score": _r(c.detection_score),
+                "label_similarity": _r(c.label_similarity),
+                "rank_score": _r(c.rank_score),
+                "n_views": c.n_views,
+            }
+            for c in cards
+        ],
         "room_binding": [{"key": c.candidate_key, **c.room_binding.model_dump()} for c in cards],
-        "scopes": {"hard": [s.key for s in plan.scope_plan.hard_scopes],
-                   "soft": [s.key for s in plan.scope_plan.soft_scopes]},
+        "scopes": {
+            "hard": [s.key for s in plan.scope_plan.hard_scopes],
+            "soft": [s.key for s in plan.scope_plan.soft_scopes],
+        },
         "room_info": context.room_info,
         "support_relation_metrics": [{"key": c.candidate_key, **r} for c in cards for r in relation_facts(c)],
         "support_detection_summary": context.support_detection_summary,
@@ -325,8 +377,9 @@ def judgment_payload(request: FinderRequest, plan: SearchPlan, context: LoopCont
 
 
 # ---------------------------------------------------------------- LLM selection planner
-def selection_planning_payload(context: LoopContext, state: LoopState, config: "FinderConfig",
-                               views: dict[str, list[int]]) -> dict[str, Any]:
+def selection_planning_payload(
+    context: LoopContext, state: LoopState, config: FinderConfig, views: dict[str, list[int]]
+) -> dict[str, Any]:
     cards = []
     for c in context.cards:
         d = card_facts(c)
@@ -334,10 +387,17 @@ def selection_planning_payload(context: LoopContext, state: LoopState, config: "
         d["room_binding"] = c.room_binding.model_dump(exclude_none=True)
         d["views"] = views.get(c.candidate_key, [])
         cards.append(d)
-    p: dict[str, Any] = {"query": context.query, "primary": context.primary, "shortlist_size": config.shortlist_size,
-                         "views_per_candidate": config.views_per_candidate, "cards": cards,
-                         "support_detection_summary": context.support_detection_summary}
+    p: dict[str, Any] = {
+        "query": context.query,
+        "primary": context.primary,
+        "shortlist_size": config.shortlist_size,
+        "views_per_candidate": config.views_per_candidate,
+        "cards": cards,
+        "support_detection_summary": context.support_detection_summary,
+    }
     if state.hints is not None:
-        p["hints"] = {"follow_up_candidates": state.hints.follow_up_candidates,
-                      "deprioritized_candidates": state.hints.deprioritized_candidates}
+        p["hints"] = {
+            "follow_up_candidates": state.hints.follow_up_candidates,
+            "deprioritized_candidates": state.hints.deprioritized_candidates,
+        }
     return p

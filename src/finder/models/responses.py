@@ -12,33 +12,39 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
-from finder.models.schemas import ResponseModel, Short, Unit01
+from finder.models.schemas import Clip, ResponseModel, Unit01
 from finder.state import (
-    Completeness, ExecutionMode, HintPreference, ImageContext, JudgeAction, MatchLevel, RelationType, ScopeKind,
-    SemanticType, TargetUsage, WallContact, YesNoUnclear,
+    ExecutionMode,
+    HintPreference,
+    JudgeAction,
+    RelationType,
+    ScopeKind,
+    SemanticType,
+    TargetUsage,
+    Verification,
 )
 
-Phrases = Annotated[list[Short(40, 1)], Field(min_length=2, max_length=2)]
-Keys = Annotated[list[Short(60)], Field(max_length=8)]
+Phrases = Annotated[list[Annotated[str, Clip(40, 1)]], Field(min_length=2, max_length=2)]
+Keys = Annotated[list[Annotated[str, Clip(60)]], Field(max_length=8)]
 
 
 # ---------------------------------------------------------------- request planner ("planner"/"llm")
 class AttributesOut(ResponseModel):
-    color: Short(30) | None = None
-    size: Short(30) | None = None
-    material: Short(30) | None = None
-    other: Annotated[list[Short(30)], Field(max_length=3)] = []
+    color: Annotated[str, Clip(30)] | None = None
+    size: Annotated[str, Clip(30)] | None = None
+    material: Annotated[str, Clip(30)] | None = None
+    other: Annotated[list[Annotated[str, Clip(30)]], Field(max_length=3)] = []
 
 
 class RelationOut(ResponseModel):
     type: RelationType
-    reference: Short(60) | None = None
+    reference: Annotated[str, Clip(60)] | None = None
 
 
 class PrimaryOut(ResponseModel):
-    name: Short(60, 1)
+    name: Annotated[str, Clip(60, 1)]
     phrases: Phrases
     attributes: AttributesOut = Field(default_factory=AttributesOut)
     relation: RelationOut | None = None
@@ -51,7 +57,7 @@ class PolicyOut(ResponseModel):
 
 
 class SupportOut(ResponseModel):
-    name: Short(60, 1)
+    name: Annotated[str, Clip(60, 1)]
     phrases: Phrases
     usage: TargetUsage = "detect"
     relation: RelationOut | None = None
@@ -60,13 +66,13 @@ class SupportOut(ResponseModel):
 
 class ScopeOut(ResponseModel):
     kind: ScopeKind
-    name: Short(60, 1)
+    name: Annotated[str, Clip(60, 1)]
     weight: Unit01 = 1.0
-    reason: Short(80) = ""
+    reason: Annotated[str, Clip(80)] = ""
 
 
 class BudgetOut(ResponseModel):
-    scope: Short(70, 1)
+    scope: Annotated[str, Clip(70, 1)]
     frames: Annotated[int, Field(ge=0)]
 
 
@@ -80,28 +86,28 @@ class ScopePlanOut(ResponseModel):
 class PlannerResponse(ResponseModel):
     primary: PrimaryOut
     supports: Annotated[list[SupportOut], Field(max_length=3)] = []
-    evidence_goals: Annotated[list[Short(80)], Field(max_length=4)] = []
+    evidence_goals: Annotated[list[Annotated[str, Clip(80)]], Field(max_length=4)] = []
     scope_plan: ScopePlanOut | None = None
-    notes: Short(200) = ""
+    notes: Annotated[str, Clip(200)] = ""
 
 
 # ---------------------------------------------------------------- visual verifier ("selector"/"vlm")
-class VerificationOut(ResponseModel):
-    candidate_key: Short(60, 1)
-    object_type_match: MatchLevel = "unclear"
-    color_match: MatchLevel = "unclear"
-    appears_against_wall: YesNoUnclear = "unclear"
-    wall_contact_visibility: WallContact = "not_visible"
-    image_context: ImageContext = "unclear"
-    object_completeness: Completeness = "unclear"
+class VerificationOut(ResponseModel, Verification):
+    # The state's Verification (its ten fields, their order, the verdict literals and their
+    # defaults) with bounds on what a model writes: key and texts clipped, cited images capped.
+    # No docstring: it would become the schema's description. Configuration as every response
+    # model (unknown fields forbidden, no assignment validation).
+    model_config = ConfigDict(extra="forbid", validate_assignment=False)
+
+    candidate_key: Annotated[str, Clip(60, 1)]
     cited_images: Annotated[list[int], Field(max_length=24)] = []
-    rationale: Short(300) = ""
-    notes: Short(200) = ""
+    rationale: Annotated[str, Clip(300)] = ""
+    notes: Annotated[str, Clip(200)] = ""
 
 
 class VerifierResponse(ResponseModel):
     verifications: Annotated[list[VerificationOut], Field(max_length=8)]
-    selected: Short(60) | None = None
+    selected: Annotated[str, Clip(60)] | None = None
 
 
 # ---------------------------------------------------------------- loop judge ("judge"/"llm")
@@ -111,25 +117,25 @@ class HintsOut(ResponseModel):
     explored_candidates: Keys = []
     lock_phrases: bool = False
     preference: HintPreference = "none"
-    suggested_rooms: Annotated[list[Short(60)], Field(max_length=3)] = []
-    notes: Annotated[list[Short(120)], Field(max_length=3)] = []
+    suggested_rooms: Annotated[list[Annotated[str, Clip(60)]], Field(max_length=3)] = []
+    notes: Annotated[list[Annotated[str, Clip(120)]], Field(max_length=3)] = []
 
 
 class JudgeResponse(ResponseModel):
     action: JudgeAction
-    reason: Short(300, 1)
-    selected: Short(60) | None = None
+    reason: Annotated[str, Clip(300, 1)]
+    selected: Annotated[str, Clip(60)] | None = None
     confidence: Unit01 = 0.5
     hints: HintsOut | None = None
 
 
 # ---------------------------------------------------------------- LLM selection planner ("selection_planner"/"llm")
 class ViewsOut(ResponseModel):
-    candidate: Short(60, 1)
+    candidate: Annotated[str, Clip(60, 1)]
     frames: Annotated[list[int], Field(max_length=8)] = []
 
 
 class SelectionPlanResponse(ResponseModel):
-    shortlist: Annotated[list[Short(60)], Field(max_length=8)]
+    shortlist: Annotated[list[Annotated[str, Clip(60)]], Field(max_length=8)]
     views: Annotated[list[ViewsOut], Field(max_length=8)] = []
-    rationale: Short(300) = ""
+    rationale: Annotated[str, Clip(300)] = ""

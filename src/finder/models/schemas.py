@@ -10,20 +10,39 @@ strings are clipped rather than rejected, so a verbose big model is not punished
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Annotated, Any
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, GetCoreSchemaHandler, ValidationError
+from pydantic_core import CoreSchema
 
 
-def _clip(n: int):
+def _clip(n: int) -> Callable[[Any], Any]:
     def f(v: Any) -> Any:
         return v[:n] if isinstance(v, str) else v
+
     return f
 
 
-def Short(n: int, min_length: int = 0):  # noqa: N802 - reads like a type
-    """A string of at most ``n`` characters (longer answers are clipped, not rejected)."""
-    return Annotated[str, BeforeValidator(_clip(n)), Field(max_length=n, min_length=min_length)]
+@dataclass(frozen=True)
+class Clip:
+    """``Annotated[str, Clip(n)]``: a string of at most ``n`` characters (longer answers are
+    clipped, not rejected), and of at least ``min_length``; the schema carries both bounds."""
+
+    max_length: int
+    min_length: int = 0
+
+    def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> CoreSchema:
+        if source is not str:
+            raise TypeError(f"Clip applies to str, not {source!r}")
+        return handler(
+            Annotated[
+                str,
+                BeforeValidator(_clip(self.max_length)),
+                Field(max_length=self.max_length, min_length=self.min_length),
+            ]
+        )
 
 
 def _clamp01(v: Any) -> Any:

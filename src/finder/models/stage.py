@@ -23,10 +23,12 @@ collects the same figures per query.
 from __future__ import annotations
 
 import json
-from typing import Any, Callable, TypeVar
+from collections.abc import Callable
+from typing import Any, TypeVar, overload
 
 from pydantic import BaseModel, ValidationError
 
+from finder.config import StageOptions
 from finder.errors import ConfigError, FinderError, RequestError, StageError
 from finder.models.accounting import StageUsage, record_event, record_usage
 from finder.models.base import ChatModel, ModelError
@@ -42,6 +44,18 @@ class CheckError(ValueError):
     """A schema-valid answer that breaks a stage rule (unknown key, duplicate phrases ...)."""
 
 
+class ModelStageOptions(StageOptions):
+    """The options every model-backed stage shares (``ModelStage._init_model``); a stage's own
+    ``Options`` subclasses this, sets its ``fallback`` default and adds its own options."""
+
+    model: str = "openai"  # registry name of the backend (kind "model")
+    model_options: dict[str, Any] | None = None  # the backend's keyword arguments
+    backend: Any = None  # a ready ChatModel (e.g. to share one)
+    fallback: str | None = None  # rule stage of the same kind run when the model fails
+    fallback_options: dict[str, Any] | None = None
+    repair: bool = True  # allow the one repair turn
+
+
 class ModelStage:
     """Mixin of the model-backed stages. ``kind`` is the registry kind ("planner", ...).
 
@@ -54,8 +68,15 @@ class ModelStage:
     kind = "stage"
     name = "model"
 
-    def _init_model(self, model: str = "openai", model_options: dict | None = None, backend: ChatModel | None = None,
-                    fallback: str | None = None, fallback_options: dict | None = None, repair: bool = True) -> None:
+    def _init_model(
+        self,
+        model: str = "openai",
+        model_options: dict | None = None,
+        backend: ChatModel | None = None,
+        fallback: str | None = None,
+        fallback_options: dict | None = None,
+        repair: bool = True,
+    ) -> None:
         if backend is None:
             # built now so that a wrong backend name or option (or no server named) is a ConfigError
             # at start-up; backends open no connection and load no weights until their first call
@@ -80,10 +101,16 @@ class ModelStage:
 
     def fallback_stage(self) -> Any:
         if self._fallback is None:
+            if self.fallback_name is None:
+                raise ConfigError(f"{self.kind} {self.name!r} has no fallback stage")
             self._fallback = create(self.kind, self.fallback_name, **self.fallback_options)
         return self._fallback
 
     # ------------------------------------------------------------ calls
+    @overload
+    def ask(self, messages: list[dict], response: type[R], check: Callable[[R], T]) -> T: ...
+    @overload
+    def ask(self, messages: list[dict], response: type[R], check: None = None) -> R: ...
     def ask(self, messages: list[dict], response: type[R], check: Callable[[R], T] | None = None) -> T | R:
         """Validated answer of the backend (``check`` may convert it); one repair turn on invalid output.
 
@@ -114,11 +141,16 @@ class ModelStage:
                     raise
                 errors, raw = e.detail, e.raw
             if attempt == 1 or not self.repair:
-                raise ModelError("invalid_output", f"answer failed validation{' after one repair' if attempt else ''}:"
-                                 f" {errors.strip()[:400]}")
+                raise ModelError(
+                    "invalid_output",
+                    f"answer failed validation{' after one repair' if attempt else ''}: {errors.strip()[:400]}",
+                )
             record_event(self.kind, "repairs", self.usage)
-            turn = [*messages, {"role": "assistant", "content": raw[:4000]},
-                    {"role": "user", "content": REPAIR_MESSAGE.format(errors=errors[:1500])}]
+            turn = [
+                *messages,
+                {"role": "assistant", "content": raw[:4000]},
+                {"role": "user", "content": REPAIR_MESSAGE.format(errors=errors[:1500])},
+            ]
         raise AssertionError("unreachable")
 
     def run(self, loop_index: int, with_model: Callable[[], T], with_fallback: Callable[[Any], T]) -> T:
@@ -137,8 +169,10 @@ class ModelStage:
             self.last_error = why
             record_event(self.kind, "errors", self.usage)
             if self.fallback_name is None:
-                raise StageError(f"{self.kind} {self.name!r} ({self.backend.describe()}) failed in loop {loop_index}: "
-                                 f"{why}", "fix the model server or set a rule fallback (fallback=...)") from e
+                raise StageError(
+                    f"{self.kind} {self.name!r} ({self.backend.describe()}) failed in loop {loop_index}: {why}",
+                    "fix the model server or set a rule fallback (fallback=...)",
+                ) from e
             record_event(self.kind, "fallbacks", self.usage)
             self.fallbacks.append(f"{self.kind} {self.name} -> {self.fallback_name} (loop {loop_index}): {why}"[:500])
             return with_fallback(self.fallback_stage())

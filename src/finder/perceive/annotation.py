@@ -25,14 +25,16 @@ an object score lower, as with a real detector.
 from __future__ import annotations
 
 import hashlib
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from pydantic import ValidationInfo, field_validator
 from scipy import ndimage
 
+from finder import vocab as V
+from finder.config import StageOptions
 from finder.errors import StageError
 from finder.perceive.textsim import TextSimilarity, get_text_similarity
-from finder.plan import lexicon as L
 from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
@@ -63,10 +65,40 @@ class AnnotationDetector(Detector):
 
     name = "annotation"
 
-    def __init__(self, threshold: float | None = None, similarity: str | TextSimilarity = "auto",
-                 miss_rate: float = 0.0, false_positive_rate: float = 0.0, score_noise: float = 0.0,
-                 mask_dilation: int = 0, mask_jitter: int = 0, min_pixels: int = 25,
-                 visibility_ref: float = 0.01, label_source: str = "instance", seed: int = 0):
+    class Options(StageOptions):
+        threshold: float | None = None
+        similarity: str | TextSimilarity = "auto"
+        miss_rate: float = 0.0
+        false_positive_rate: float = 0.0
+        score_noise: float = 0.0
+        mask_dilation: int = 0
+        mask_jitter: int = 0
+        min_pixels: int = 25
+        visibility_ref: float = 0.01
+        label_source: Literal["instance", "phrase"] = "instance"
+        seed: int = 0
+
+        @field_validator("miss_rate", "false_positive_rate")
+        @classmethod
+        def _rate(cls, v: float, info: ValidationInfo) -> float:
+            if not 0.0 <= v <= 1.0:
+                raise ValueError(f"{info.field_name} must be in [0, 1], got {v:g}")
+            return v
+
+    def __init__(
+        self,
+        threshold: float | None = None,
+        similarity: str | TextSimilarity = "auto",
+        miss_rate: float = 0.0,
+        false_positive_rate: float = 0.0,
+        score_noise: float = 0.0,
+        mask_dilation: int = 0,
+        mask_jitter: int = 0,
+        min_pixels: int = 25,
+        visibility_ref: float = 0.01,
+        label_source: str = "instance",
+        seed: int = 0,
+    ):
         for nm, v in (("miss_rate", miss_rate), ("false_positive_rate", false_positive_rate)):
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"{nm} must be in [0, 1], got {v}")
@@ -86,10 +118,12 @@ class AnnotationDetector(Detector):
         self._sim_cache: dict[tuple[str, str], float] = {}
 
     def cache_key(self) -> str:
-        return (f"annotation(sim={self.sim.name},thr={self.threshold:g},miss={self.miss_rate:g},"
-                f"fp={self.false_positive_rate:g},noise={self.score_noise:g},dil={self.mask_dilation},"
-                f"jit={self.mask_jitter},min={self.min_pixels},vis={self.visibility_ref:g},"
-                f"label={self.label_source},seed={self.seed})")
+        return (
+            f"annotation(sim={self.sim.name},thr={self.threshold:g},miss={self.miss_rate:g},"
+            f"fp={self.false_positive_rate:g},noise={self.score_noise:g},dil={self.mask_dilation},"
+            f"jit={self.mask_jitter},min={self.min_pixels},vis={self.visibility_ref:g},"
+            f"label={self.label_source},seed={self.seed})"
+        )
 
     def label_similarity(self, phrase: str, label: str) -> float:
         key = (phrase, label)
@@ -97,10 +131,12 @@ class AnnotationDetector(Detector):
             self._sim_cache[key] = float(self.sim.similarity(phrase, label))
         return self._sim_cache[key]
 
-    def detect(self, scene: "Scene", frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
+    def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
         if not scene.has_instances:
-            raise StageError(f"scene {scene.name!r} has no instance masks, which the annotation detector reads",
-                             f"use a model detector instead: {MODEL_DETECTORS}")
+            raise StageError(
+                f"scene {scene.name!r} has no instance masks, which the annotation detector reads",
+                f"use a model detector instead: {MODEL_DETECTORS}",
+            )
         out: list[Detection] = []
         for fi in frame_indices:
             try:
@@ -108,16 +144,19 @@ class AnnotationDetector(Detector):
             except FrameReadError:
                 continue  # the scene records the skipped frame; the loop reports it
             if ids is None:  # has_instances guarantees masks; a frame added later may still lack one
-                raise StageError(f"frame {fi} of scene {scene.name!r} has no instance mask",
-                                 f"use a model detector instead: {MODEL_DETECTORS}")
+                raise StageError(
+                    f"frame {fi} of scene {scene.name!r} has no instance mask",
+                    f"use a model detector instead: {MODEL_DETECTORS}",
+                )
             present, counts = np.unique(ids[ids > 0], return_counts=True)
             visible = {int(i): int(c) for i, c in zip(present, counts) if int(i) in scene.instance_labels}
             for q in queries:
                 out += self._detect_one(scene, fi, ids, visible, q)
         return out
 
-    def _detect_one(self, scene: "Scene", fi: int, ids: np.ndarray, visible: dict[int, int],
-                    q: PhraseQuery) -> list[Detection]:
+    def _detect_one(
+        self, scene: Scene, fi: int, ids: np.ndarray, visible: dict[int, int], q: PhraseQuery
+    ) -> list[Detection]:
         labels = scene.instance_labels
         found: list[Detection] = []
         matched: set[int] = set()
@@ -135,8 +174,8 @@ class AnnotationDetector(Detector):
         if self.false_positive_rate > 0:
             rng = stable_rng(self.seed, scene.name, fi, q.phrase, "fp")
             if rng.random() < self.false_positive_rate:
-                conf = set(L.confusable(q.phrase))
-                pool = [i for i in sorted(visible) if i not in matched and L.canonical(labels[i]) in conf]
+                conf = set(V.confusable(q.phrase))
+                pool = [i for i in sorted(visible) if i not in matched and V.canonical(labels[i]) in conf]
                 if pool:
                     iid = pool[int(rng.integers(len(pool)))]
                     # a confusion is reported with middling confidence, as real detectors do
@@ -145,10 +184,12 @@ class AnnotationDetector(Detector):
                         found.append(det)
         return found
 
-    def _make(self, fi: int, mask: np.ndarray, iid: int, label: str, sim: float, q: PhraseQuery,
-              rng: np.random.Generator) -> Detection | None:
-        grow = self.mask_dilation + (int(rng.integers(-self.mask_jitter, self.mask_jitter + 1))
-                                     if self.mask_jitter else 0)
+    def _make(
+        self, fi: int, mask: np.ndarray, iid: int, label: str, sim: float, q: PhraseQuery, rng: np.random.Generator
+    ) -> Detection | None:
+        grow = self.mask_dilation + (
+            int(rng.integers(-self.mask_jitter, self.mask_jitter + 1)) if self.mask_jitter else 0
+        )
         if grow > 0:
             mask = ndimage.binary_dilation(mask, iterations=grow)
         elif grow < 0:
@@ -163,6 +204,15 @@ class AnnotationDetector(Detector):
         if self.score_noise > 0:
             score += float(rng.normal(0.0, self.score_noise))
         score = float(np.clip(score, 0.0, 1.0))
-        return Detection(frame_index=fi, target=q.target, role=q.role, phrase=q.phrase,
-                         label=label if self.label_source == "instance" else q.phrase, score=score,
-                         box=mask_box(mask), mask=MaskRLE.encode(mask), detector=self.name, instance_id=iid)
+        return Detection(
+            frame_index=fi,
+            target=q.target,
+            role=q.role,
+            phrase=q.phrase,
+            label=label if self.label_source == "instance" else q.phrase,
+            score=score,
+            box=mask_box(mask),
+            mask=MaskRLE.encode(mask),
+            detector=self.name,
+            instance_id=iid,
+        )

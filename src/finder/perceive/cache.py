@@ -41,11 +41,17 @@ class CachedDetector(Detector):
     def cache_key(self) -> str:
         return self.detector.cache_key()
 
+    def reset(self) -> None:  # the cache itself outlives episodes; the wrapped detector's memory does not
+        self.detector.reset()
+
+    def drain_events(self) -> list[str]:
+        return self.detector.drain_events()
+
     @property
     def stats(self) -> dict[str, int]:
         return {"hits": self.hits, "misses": self.misses, "entries": len(self._mem)}
 
-    def _scene_id(self, scene: "Scene") -> str:
+    def _scene_id(self, scene: Scene) -> str:
         return f"{scene.name}@{scene.root}"
 
     def _path(self, key: tuple[str, int, str, str]) -> Path | None:
@@ -77,7 +83,7 @@ class CachedDetector(Detector):
             tmp.write_text(json.dumps({"key": list(key), "detections": [d.model_dump(mode="json") for d in dets]}))
             tmp.replace(path)  # atomic: a reader never sees half a file
 
-    def detect(self, scene: "Scene", frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
+    def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
         sid, dkey = self._scene_id(scene), self.detector.cache_key()
         found: dict[tuple[int, str], list[Detection]] = {}
         missing: dict[str, tuple[PhraseQuery, list[int]]] = {}
@@ -93,11 +99,11 @@ class CachedDetector(Detector):
                     found[(fi, phrase)] = got
         # phrases missing on the same frames go in one call, so image models encode each frame once
         groups: dict[tuple[int, ...], list[PhraseQuery]] = {}
-        for phrase, (q, frames) in missing.items():
+        for q, frames in missing.values():
             groups.setdefault(tuple(frames), []).append(q)
-        for frames, qs in groups.items():
-            dets = self.detector.detect(scene, list(frames), qs)
-            per: dict[tuple[int, str], list[Detection]] = {(fi, q.phrase): [] for fi in frames for q in qs}
+        for group, qs in groups.items():
+            dets = self.detector.detect(scene, list(group), qs)
+            per: dict[tuple[int, str], list[Detection]] = {(fi, q.phrase): [] for fi in group for q in qs}
             for d in dets:
                 per.setdefault((d.frame_index, d.phrase), []).append(d)
             for (fi, phrase), lst in per.items():
@@ -107,6 +113,7 @@ class CachedDetector(Detector):
         out: list[Detection] = []
         for fi in frame_indices:  # the wrapped detector's order: frame-major, then query
             for q in queries:
-                out += [d.model_copy(update={"target": q.target, "role": q.role})
-                        for d in found.get((fi, q.phrase), [])]
+                out += [
+                    d.model_copy(update={"target": q.target, "role": q.role}) for d in found.get((fi, q.phrase), [])
+                ]
         return out

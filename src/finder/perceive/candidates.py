@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from finder import geometry as geo
+from finder.config import StageOptions
 from finder.errors import FinderError
 from finder.registry import register
 from finder.stages import CandidateBuilder
@@ -101,8 +102,15 @@ class GeometricCandidateBuilder(CandidateBuilder):
 
     name = "geometric"
 
-    def __init__(self, max_views: int = 5, view_spacing: float = 0.3, overlap_voxel_factor: float = 2.0,
-                 box_trim: float = 1.0):
+    class Options(StageOptions):
+        max_views: int = 5
+        view_spacing: float = 0.3
+        overlap_voxel_factor: float = 2.0
+        box_trim: float = 1.0
+
+    def __init__(
+        self, max_views: int = 5, view_spacing: float = 0.3, overlap_voxel_factor: float = 2.0, box_trim: float = 1.0
+    ):
         self.max_views = int(max_views)
         self.view_spacing = float(view_spacing)
         self.overlap_voxel_factor = float(overlap_voxel_factor)
@@ -119,8 +127,9 @@ class GeometricCandidateBuilder(CandidateBuilder):
         self._lifted.clear()
 
     # ------------------------------------------------------------ public
-    def build(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
-              loop_index: int) -> list[Candidate]:
+    def build(
+        self, scene: Scene, detections: list[Detection], config: FinderConfig, loop_index: int
+    ) -> list[Candidate]:
         """Candidates of every target in ``detections``; their points land in ``self.points``.
 
         ``self.points`` keeps every candidate this builder made in the episode (the loop calls
@@ -135,15 +144,24 @@ class GeometricCandidateBuilder(CandidateBuilder):
         self.points.update(pts)
         return cands
 
-    def build_with_points(self, scene: "Scene", detections: list[Detection], config: "FinderConfig",
-                          loop_index: int) -> tuple[list[Candidate], dict[str, np.ndarray]]:
+    def build_with_points(
+        self, scene: Scene, detections: list[Detection], config: FinderConfig, loop_index: int
+    ) -> tuple[list[Candidate], dict[str, np.ndarray]]:
         """Like ``build`` but stateless: returns (candidates, key -> (N, 3) points)."""
         self.skipped = []
         by_target: dict[str, list[Proposal]] = {}
         for det in detections:
-            key = (det.frame_index, det.target, det.box, hash(tuple(det.mask.counts)) if det.mask else None,
-                   config.voxel_size, config.cluster_eps, config.cluster_min_points, config.depth_max,
-                   config.min_mask_pixels)
+            key = (
+                det.frame_index,
+                det.target,
+                det.box,
+                hash(tuple(det.mask.counts)) if det.mask else None,
+                config.voxel_size,
+                config.cluster_eps,
+                config.cluster_min_points,
+                config.depth_max,
+                config.min_mask_pixels,
+            )
             if key not in self._lifted:
                 self._lifted[key] = self.lift(scene, det, config)
             prop = self._lifted[key]
@@ -161,9 +179,9 @@ class GeometricCandidateBuilder(CandidateBuilder):
             slugs[target] = slug
             cands = self._merge(scene, by_target[target], config)
             for n, (cand, pts) in enumerate(cands):
-                key = f"L{loop_index}-{slug}-{n}"
-                out.append(cand.model_copy(update={"key": key, "loop_index": loop_index}))
-                points[key] = pts
+                ckey = f"L{loop_index}-{slug}-{n}"
+                out.append(cand.model_copy(update={"key": ckey, "loop_index": loop_index}))
+                points[ckey] = pts
         return out, points
 
     def rekey(self, old_key: str, new_key: str) -> None:
@@ -172,43 +190,50 @@ class GeometricCandidateBuilder(CandidateBuilder):
             self.points[new_key] = self.points.pop(old_key)
 
     # ------------------------------------------------------------ per-frame proposals
-    def lift(self, scene: "Scene", det: Detection, config: "FinderConfig") -> Proposal | None:
+    def lift(self, scene: Scene, det: Detection, config: FinderConfig) -> Proposal | None:
         """One detection as a 3D proposal, or None (with a reason in ``self.skipped``)."""
+
         def skip(reason: str) -> None:
             self.skipped.append((det.frame_index, det.target, reason))
-            return None
 
         mask = self._colour_mask(scene, det)
         if mask is None:
-            return skip("mask does not decode")
+            skip("mask does not decode")
+            return None
         area = int(mask.sum())
         if area < config.min_mask_pixels:
-            return skip(f"mask of {area} px < min_mask_pixels")
+            skip(f"mask of {area} px < min_mask_pixels")
+            return None
         try:
             depth = scene.depth(det.frame_index)
             frame = scene.frame(det.frame_index)
         except (FinderError, OSError, ValueError) as e:
-            return skip(f"no depth ({e})")
+            skip(f"no depth ({e})")
+            return None
         dk = scene.depth_intrinsics
         src = scene.color_intrinsics
         if mask.shape != (src.height, src.width):  # detector ran on a resized image
             src = src.scaled(mask.shape[1], mask.shape[0])
         dmask = mask if mask.shape == depth.shape else geo.resample_mask(mask, src, dk)
         if not np.isfinite(frame.pose).all():
-            return skip("non-finite pose")
+            skip("non-finite pose")
+            return None
         pts = geo.backproject(depth, dk, frame.pose, mask=dmask, depth_max=config.depth_max)
         if len(pts) == 0:
-            return skip("no valid depth under the mask")
-        pts = geo.largest_cluster(geo.voxel_downsample(pts, config.voxel_size),
-                                  config.cluster_eps, config.cluster_min_points)
+            skip("no valid depth under the mask")
+            return None
+        pts = geo.largest_cluster(
+            geo.voxel_downsample(pts, config.voxel_size), config.cluster_eps, config.cluster_min_points
+        )
         if len(pts) == 0:
-            return skip("no dense cluster")
+            skip("no dense cluster")
+            return None
         border = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
         lo, hi = geo.aabb(pts)
         return Proposal(det, pts, area, border, lo, hi, pts.mean(axis=0))
 
     @staticmethod
-    def _colour_mask(scene: "Scene", det: Detection) -> np.ndarray | None:
+    def _colour_mask(scene: Scene, det: Detection) -> np.ndarray | None:
         """Bool mask in colour resolution; a box-only detection uses the box's central half.
 
         The central half of a box is mostly object, its rim mostly background, and the
@@ -223,12 +248,11 @@ class GeometricCandidateBuilder(CandidateBuilder):
         x0, y0, x1, y1 = det.box
         w, h = x1 - x0, y1 - y0
         m = np.zeros((k.height, k.width), dtype=bool)
-        m[max(0, y0 + h // 4):max(0, y1 - h // 4), max(0, x0 + w // 4):max(0, x1 - w // 4)] = True
+        m[max(0, y0 + h // 4) : max(0, y1 - h // 4), max(0, x0 + w // 4) : max(0, x1 - w // 4)] = True
         return m
 
     # ------------------------------------------------------------ merging
-    def _merge(self, scene: "Scene", props: list[Proposal], config: "FinderConfig"
-               ) -> list[tuple[Candidate, np.ndarray]]:
+    def _merge(self, scene: Scene, props: list[Proposal], config: FinderConfig) -> list[tuple[Candidate, np.ndarray]]:
         """Connected components of mergeable proposal pairs -> candidates, best first."""
         n = len(props)
         lo = np.stack([p.bbox_min for p in props])
@@ -266,8 +290,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         merged.sort(key=lambda cp: (-cp[0].score, -cp[0].n_views, -cp[0].n_points, cp[0].centroid))
         return merged
 
-    def _candidate(self, scene: "Scene", group: list[Proposal], config: "FinderConfig"
-                   ) -> tuple[Candidate, np.ndarray]:
+    def _candidate(self, scene: Scene, group: list[Proposal], config: FinderConfig) -> tuple[Candidate, np.ndarray]:
         pts = geo.voxel_downsample(np.concatenate([p.points for p in group]), config.voxel_size)
         lo, hi = robust_box(pts, self.box_trim)
         # the box centre, not the point mean: surfaces face the cameras, so the mean of
@@ -282,20 +305,27 @@ class GeometricCandidateBuilder(CandidateBuilder):
         phrases = Counter(d.phrase for d in dets)
         first = dets[0]
         cand = Candidate(
-            key="pending", target=first.target, role=first.role, label=label,
-            centroid=tuple(float(x) for x in centre), bbox_min=tuple(float(x) for x in lo),
-            bbox_max=tuple(float(x) for x in hi), n_points=int(len(pts)),
-            n_views=len({d.frame_index for d in dets}), score=float(max(d.score for d in dets)),
+            key="pending",
+            target=first.target,
+            role=first.role,
+            label=label,
+            centroid=tuple(float(x) for x in centre),
+            bbox_min=tuple(float(x) for x in lo),
+            bbox_max=tuple(float(x) for x in hi),
+            n_points=int(len(pts)),
+            n_views=len({d.frame_index for d in dets}),
+            score=float(max(d.score for d in dets)),
             frame_indices=sorted({d.frame_index for d in dets}),
             representative_views=self._views(scene, group),
             phrases=sorted(phrases, key=lambda s: (-phrases[s], s)),
-            provenance=[DetectionRef(frame_index=d.frame_index, phrase=d.phrase, score=d.score,
-                                     instance_id=d.instance_id)
-                        for d in sorted(dets, key=lambda d: (d.frame_index, d.phrase))],
+            provenance=[
+                DetectionRef(frame_index=d.frame_index, phrase=d.phrase, score=d.score, instance_id=d.instance_id)
+                for d in sorted(dets, key=lambda d: (d.frame_index, d.phrase))
+            ],
         )
         return cand, pts
 
-    def _views(self, scene: "Scene", group: list[Proposal]) -> list[int]:
+    def _views(self, scene: Scene, group: list[Proposal]) -> list[int]:
         """Best views first: quality = score * sqrt(mask area), halved when the mask is cut off
         by the image border; then greedily keep views whose cameras are ``view_spacing`` apart."""
         best: dict[int, float] = {}

@@ -24,17 +24,25 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING, Any
 
+from finder import vocab as V
 from finder.errors import RequestError, StageError
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
 from finder.models.responses import PlannerResponse, ScopePlanOut
-from finder.models.stage import CheckError, ModelStage, system_user
-from finder.plan import lexicon as L
+from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
 from finder.plan.rule_planner import resolve_room, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
 from finder.state import (
-    ExploredConstraint, FinderRequest, LoopState, RelationSpec, Scope, ScopePlan, SearchPlan, SupportPolicy,
-    TargetAttributes, TargetSpec,
+    ExploredConstraint,
+    FinderRequest,
+    LoopState,
+    RelationSpec,
+    Scope,
+    ScopePlan,
+    SearchPlan,
+    SupportPolicy,
+    TargetAttributes,
+    TargetSpec,
 )
 
 if TYPE_CHECKING:
@@ -42,11 +50,26 @@ if TYPE_CHECKING:
     from finder.scene import Scene
 
 
-
 _ROOM_PREP = r"\b(?:in|inside|at|of|from|near)\s+(?:the\s+|a\s+|an\s+)?"
 # "short object phrases" (the paper's rule): a phrase with a relation word describes a scene
-_RELATION_WORDS = {"on", "under", "beside", "near", "above", "below", "against", "behind", "inside", "next", "between",
-                   "atop", "underneath", "beneath", "is", "are"}
+_RELATION_WORDS = {
+    "on",
+    "under",
+    "beside",
+    "near",
+    "above",
+    "below",
+    "against",
+    "behind",
+    "inside",
+    "next",
+    "between",
+    "atop",
+    "underneath",
+    "beneath",
+    "is",
+    "are",
+}
 MAX_PHRASE_WORDS = 6
 
 
@@ -67,42 +90,62 @@ class LLMPlanner(ModelStage, Planner):
     kind = "planner"
     name = "llm"
 
-    def __init__(self, model: str = "openai", model_options: dict | None = None, backend: Any = None,
-                 fallback: str | None = "rule", fallback_options: dict | None = None, repair: bool = True,
-                 max_supports: int = 3):
+    class Options(ModelStageOptions):
+        fallback: str | None = "rule"
+        max_supports: int = 3
+
+    def __init__(
+        self,
+        model: str = "openai",
+        model_options: dict | None = None,
+        backend: Any = None,
+        fallback: str | None = "rule",
+        fallback_options: dict | None = None,
+        repair: bool = True,
+        max_supports: int = 3,
+    ):
         self._init_model(model, model_options, backend, fallback, fallback_options, repair)
         self.max_supports = int(max_supports)
 
     # ------------------------------------------------------------ stage
-    def plan(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> SearchPlan:
-        return self.run(state.loop_index, lambda: self._plan(request, state, scene, config),
-                        lambda rule: rule.plan(request, state, scene, config))
+    def plan(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> SearchPlan:
+        return self.run(
+            state.loop_index,
+            lambda: self._plan(request, state, scene, config),
+            lambda rule: rule.plan(request, state, scene, config),
+        )
 
-    def messages(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> list[dict]:
+    def messages(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> list[dict]:
         rooms = [{"name": n, "type": t, "floor": f} for n, t, f in scene_rooms(scene)]
         payload = planning_payload(request, state, config, rooms)
         return system_user(REQUEST_PLANNING_PROMPT + PLANNING_OUTPUT, dumps(payload))
 
-    def _plan(self, request: FinderRequest, state: LoopState, scene: "Scene", config: "FinderConfig") -> SearchPlan:
+    def _plan(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> SearchPlan:
         msgs = self.messages(request, state, scene, config)
         return self.ask(msgs, PlannerResponse, lambda out: self.to_plan(out, request, state, scene, config))
 
     # ------------------------------------------------------------ answer -> SearchPlan
-    def to_plan(self, out: PlannerResponse, request: FinderRequest, state: LoopState, scene: "Scene",
-                config: "FinderConfig") -> SearchPlan:
+    def to_plan(
+        self, out: PlannerResponse, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig
+    ) -> SearchPlan:
         notes: list[str] = [out.notes] if out.notes else []
         rooms = scene_rooms(scene)
-        room_words = sorted({*L.room_aliases(), *(L.normalize(n) for n, _, _ in rooms)}, key=len, reverse=True)
+        room_words = sorted({*V.room_aliases(), *(V.normalize(n) for n, _, _ in rooms)}, key=len, reverse=True)
         p = out.primary
         primary = TargetSpec(
-            name=p.name.strip(), role="primary", phrases=self._phrases(p.phrases, p.name, room_words),
+            name=p.name.strip(),
+            role="primary",
+            phrases=self._phrases(p.phrases, p.name, room_words),
             attributes=TargetAttributes(**p.attributes.model_dump()),
             relation=RelationSpec(type="against_wall", reference="wall")
-            if p.relation is not None and p.relation.type == "against_wall" else None)
+            if p.relation is not None and p.relation.type == "against_wall"
+            else None,
+        )
         supports: list[TargetSpec] = []
         for s in out.supports:
-            if L.normalize(s.name) == L.normalize(primary.name) or any(
-                    L.normalize(s.name) == L.normalize(o.name) for o in supports):
+            if V.normalize(s.name) == V.normalize(primary.name) or any(
+                V.normalize(s.name) == V.normalize(o.name) for o in supports
+            ):
                 continue
             policy = SupportPolicy(**s.support_policy.model_dump())
             if s.usage == "context_only":
@@ -110,11 +153,21 @@ class LLMPlanner(ModelStage, Planner):
             elif config.support_execution in ("global", "local"):
                 mode = "global" if config.support_execution == "global" else "local_after_primary"
                 policy = policy.model_copy(update={"execution_mode": mode})
-            rel = RelationSpec(type=s.relation.type, reference=s.relation.reference or s.name) if s.relation \
+            rel = (
+                RelationSpec(type=s.relation.type, reference=s.relation.reference or s.name)
+                if s.relation
                 else RelationSpec(type="near", reference=s.name)
-            supports.append(TargetSpec(name=s.name.strip(), role="support", usage=s.usage,
-                                       phrases=self._phrases(s.phrases, s.name, room_words), relation=rel,
-                                       support_policy=policy))
+            )
+            supports.append(
+                TargetSpec(
+                    name=s.name.strip(),
+                    role="support",
+                    usage=s.usage,
+                    phrases=self._phrases(s.phrases, s.name, room_words),
+                    relation=rel,
+                    support_policy=policy,
+                )
+            )
         if len(supports) > self.max_supports:
             notes.append(f"kept {self.max_supports} of {len(supports)} supports")
             supports = supports[: self.max_supports]
@@ -124,8 +177,14 @@ class LLMPlanner(ModelStage, Planner):
         primary, supports = self._lock(primary, supports, state, config, notes)
         scope_plan = self._scope_plan(out.scope_plan, request, state, scene, config, rooms, notes)
         goals = [g for g in out.evidence_goals if g.strip()] or [f"primary: {primary.name}"]
-        return SearchPlan(primary=primary, supports=supports, evidence_goals=goals, scope_plan=scope_plan,
-                          planner=self.name, notes="; ".join(n for n in notes if n))
+        return SearchPlan(
+            primary=primary,
+            supports=supports,
+            evidence_goals=goals,
+            scope_plan=scope_plan,
+            planner=self.name,
+            notes="; ".join(n for n in notes if n),
+        )
 
     @staticmethod
     def _phrases(phrases: list[str], name: str, room_words: list[str]) -> list[str]:
@@ -133,25 +192,29 @@ class LLMPlanner(ModelStage, Planner):
         if len(got) < 2:
             raise CheckError(f"target {name!r}: phrases must be 2 different short object phrases, got {phrases}")
         for ph in got[:2]:
-            low = L.normalize(ph)
+            low = V.normalize(ph)
             words = low.split()
-            if low in room_words or L.room_type(low):
-                raise CheckError(f"target {name!r}: phrase {ph!r} is a room, not an object; rooms belong in "
-                                 "scope_plan")
+            if low in room_words or V.room_type(low):
+                raise CheckError(f"target {name!r}: phrase {ph!r} is a room, not an object; rooms belong in scope_plan")
             for w in room_words:
                 if re.search(_ROOM_PREP + re.escape(w) + r"\b", low):
-                    raise CheckError(f"target {name!r}: phrase {ph!r} names a room ({w!r}); phrases describe the "
-                                     "object only, rooms belong in scope_plan")
+                    raise CheckError(
+                        f"target {name!r}: phrase {ph!r} names a room ({w!r}); phrases describe the "
+                        "object only, rooms belong in scope_plan"
+                    )
             rel = [w for w in words if w in _RELATION_WORDS]
             if rel or len(words) > MAX_PHRASE_WORDS:
-                raise CheckError(f"target {name!r}: phrase {ph!r} is a spatial description, not a short object "
-                                 f"phrase (at most {MAX_PHRASE_WORDS} words, no relation words like {rel or 'on'}); "
-                                 "put related objects in supports")
+                raise CheckError(
+                    f"target {name!r}: phrase {ph!r} is a spatial description, not a short object "
+                    f"phrase (at most {MAX_PHRASE_WORDS} words, no relation words like {rel or 'on'}); "
+                    "put related objects in supports"
+                )
         return got[:2]
 
     @staticmethod
-    def _lock(primary: TargetSpec, supports: list[TargetSpec], state: LoopState, config: "FinderConfig",
-              notes: list[str]) -> tuple[TargetSpec, list[TargetSpec]]:
+    def _lock(
+        primary: TargetSpec, supports: list[TargetSpec], state: LoopState, config: FinderConfig, notes: list[str]
+    ) -> tuple[TargetSpec, list[TargetSpec]]:
         """Restore phrases the judge locked (the model is asked to, this makes sure)."""
         hints = state.hints if config.feedback else None
         if hints is None:
@@ -175,8 +238,16 @@ class LLMPlanner(ModelStage, Planner):
         return primary, out
 
     # ------------------------------------------------------------ scope plan
-    def _scope_plan(self, sp: ScopePlanOut | None, request: FinderRequest, state: LoopState, scene: "Scene",
-                    config: "FinderConfig", rooms: list, notes: list[str]) -> ScopePlan:
+    def _scope_plan(
+        self,
+        sp: ScopePlanOut | None,
+        request: FinderRequest,
+        state: LoopState,
+        scene: Scene,
+        config: FinderConfig,
+        rooms: list,
+        notes: list[str],
+    ) -> ScopePlan:
         floors = scene_floors(scene)
         hard: list[Scope] = []
 
@@ -203,8 +274,10 @@ class LLMPlanner(ModelStage, Planner):
         if request.room:  # upstream hard constraints are preserved whatever the model said
             if rooms and not resolve_room(request.room, rooms):
                 # as the rule planner does: a hard constraint silently dropped would search the wrong place
-                raise RequestError(f"room {request.room!r} is not in scene {scene.name!r}",
-                                 f"rooms in this scene: {', '.join(sorted(n for n, _, _ in rooms))}")
+                raise RequestError(
+                    f"room {request.room!r} is not in scene {scene.name!r}",
+                    f"rooms in this scene: {', '.join(sorted(n for n, _, _ in rooms))}",
+                )
             add(hard, "room", request.room, 1.0, "upstream room constraint")
         if request.floor is not None:
             add(hard, "floor", str(request.floor), 1.0, "upstream floor constraint")
@@ -236,8 +309,9 @@ class LLMPlanner(ModelStage, Planner):
             return None
 
     @staticmethod
-    def _model_budgets(sp: ScopePlanOut, hard: list[Scope], soft: list[Scope], config: "FinderConfig",
-                       notes: list[str], rooms: list) -> ScopePlan | None:
+    def _model_budgets(
+        sp: ScopePlanOut, hard: list[Scope], soft: list[Scope], config: FinderConfig, notes: list[str], rooms: list
+    ) -> ScopePlan | None:
         """The model's own budgets when they name the kept scopes; scaled down to ``frame_cap``.
 
         A budget may name a scope as the model wrote it ("room:kitchen"): it is resolved to the
@@ -269,7 +343,7 @@ class LLMPlanner(ModelStage, Planner):
         return ScopePlan(hard_scopes=hard, soft_scopes=soft, frame_budgets=budgets, global_reserve=reserve)
 
     @staticmethod
-    def _explored(state: LoopState, config: "FinderConfig") -> list[ExploredConstraint]:
+    def _explored(state: LoopState, config: FinderConfig) -> list[ExploredConstraint]:
         out: list[ExploredConstraint] = []
         if config.feedback and state.loop_index > 0 and state.previous_plan is not None:
             out += state.previous_plan.scope_plan.explored_constraints
@@ -278,14 +352,15 @@ class LLMPlanner(ModelStage, Planner):
         return out
 
 
-def _budgets(hard: list[Scope], soft: list[Scope], config: "FinderConfig") -> ScopePlan:
+def _budgets(hard: list[Scope], soft: list[Scope], config: FinderConfig) -> ScopePlan:
     """The rule planner's budget policy: the whole cap inside hard rooms, else soft scopes plus a reserve."""
     cap = config.frame_cap
     rooms_hard = [s for s in hard if s.kind == "room"]
     if rooms_hard or (hard and not soft):
         targets = rooms_hard or hard
-        return ScopePlan(hard_scopes=hard, frame_budgets=dict(zip((s.key for s in targets),
-                                                                   _split(cap, [1.0] * len(targets)))))
+        return ScopePlan(
+            hard_scopes=hard, frame_budgets=dict(zip((s.key for s in targets), _split(cap, [1.0] * len(targets))))
+        )
     if not soft:
         return ScopePlan(hard_scopes=hard, global_reserve=cap)
     reserve = int(round(cap * config.global_reserve_fraction))

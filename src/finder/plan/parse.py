@@ -19,22 +19,149 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from finder import vocab as V
 from finder.plan import lexicon as L
 from finder.state import RelationType, TargetAttributes
 
-DETERMINERS = {"the", "a", "an", "some", "my", "your", "his", "her", "our", "their", "its", "this", "these",
-               "those", "any", "two", "three", "both"}
-FILLERS = {"that", "which", "who", "is", "are", "was", "were", "be", "being", "sits", "sit", "sitting", "lies",
-           "lying", "placed", "located", "standing", "stands", "hanging", "hangs", "kept", "stored", "found",
-           "seen", "positioned", "resting", "rests", "put", "set", "just", "directly", "somewhere", "there",
-           "here", "please", "colored", "coloured", "s", "thing", "item", "object", "right", "exactly",
-           "immediately", "currently", "usually", "now", "again", "also", "too", "back", "pushed", "leaning",
-           "tucked", "sat"}
-LEAD = {"find", "locate", "show", "me", "where", "is", "are", "can", "could", "would", "you", "please", "i", "im",
-        "am", "looking", "look", "for", "at", "get", "bring", "point", "to", "identify", "search", "spot", "see",
-        "what", "which", "color", "colour", "there", "do", "does", "we", "let", "us", "lets", "go", "grab",
-        "fetch", "pick", "up", "want", "need", "help", "tell", "how", "many", "navigate", "walk", "the", "a",
-        "an", "now", "then", "and", "hey", "ok", "okay"}
+DETERMINERS = {
+    "the",
+    "a",
+    "an",
+    "some",
+    "my",
+    "your",
+    "his",
+    "her",
+    "our",
+    "their",
+    "its",
+    "this",
+    "these",
+    "those",
+    "any",
+    "two",
+    "three",
+    "both",
+}
+FILLERS = {
+    "that",
+    "which",
+    "who",
+    "is",
+    "are",
+    "was",
+    "were",
+    "be",
+    "being",
+    "sits",
+    "sit",
+    "sitting",
+    "lies",
+    "lying",
+    "placed",
+    "located",
+    "standing",
+    "stands",
+    "hanging",
+    "hangs",
+    "kept",
+    "stored",
+    "found",
+    "seen",
+    "positioned",
+    "resting",
+    "rests",
+    "put",
+    "set",
+    "just",
+    "directly",
+    "somewhere",
+    "there",
+    "here",
+    "please",
+    "colored",
+    "coloured",
+    "s",
+    "thing",
+    "item",
+    "object",
+    "right",
+    "exactly",
+    "immediately",
+    "currently",
+    "usually",
+    "now",
+    "again",
+    "also",
+    "too",
+    "back",
+    "pushed",
+    "leaning",
+    "tucked",
+    "sat",
+}
+LEAD = {
+    "find",
+    "locate",
+    "show",
+    "me",
+    "where",
+    "is",
+    "are",
+    "can",
+    "could",
+    "would",
+    "you",
+    "please",
+    "i",
+    "im",
+    "am",
+    "looking",
+    "look",
+    "for",
+    "at",
+    "get",
+    "bring",
+    "point",
+    "to",
+    "identify",
+    "search",
+    "spot",
+    "see",
+    "what",
+    "which",
+    "color",
+    "colour",
+    "there",
+    "do",
+    "does",
+    "we",
+    "let",
+    "us",
+    "lets",
+    "go",
+    "grab",
+    "fetch",
+    "pick",
+    "up",
+    "want",
+    "need",
+    "help",
+    "tell",
+    "how",
+    "many",
+    "navigate",
+    "walk",
+    "the",
+    "a",
+    "an",
+    "now",
+    "then",
+    "and",
+    "hey",
+    "ok",
+    "okay",
+}
 PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
 SAME = {"same"}
 OTHER = {"another", "other", "different", "second"}
@@ -94,9 +221,9 @@ def _match_floor(tok: list[str], i: int) -> tuple[int, int | str] | None:
 
 def _match_room(tok: list[str], i: int) -> int:
     """Length of the longest room word at ``i`` (a following number is part of it: "bedroom 2")."""
-    aliases = L.room_aliases()
+    aliases = V.room_aliases()
     for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - i), 0, -1):
-        if " ".join(tok[i:i + n]) in aliases:
+        if " ".join(tok[i : i + n]) in aliases:
             return n + (1 if i + n < len(tok) and tok[i + n].isdigit() else 0)
     return 0
 
@@ -120,7 +247,7 @@ def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
                     break
             n = _match_room(tok, j) if j < len(tok) else 0
             if n and (j + n == len(tok) or tok[j + n] in BOUNDARY):
-                out.hard_rooms.append(" ".join(tok[j:j + n]))
+                out.hard_rooms.append(" ".join(tok[j : j + n]))
                 out.floors.extend(floors)
                 i = j + n
                 continue
@@ -145,7 +272,7 @@ def _segments(tok: list[str]) -> list[tuple[RelationType | None, tuple[str, ...]
     while i < len(tok):
         hit = None
         if tok[i] in _REL_FIRST:
-            hit = next(((k, r) for k, r in _REL_KEYS if tuple(tok[i:i + len(k)]) == k), None)
+            hit = next(((k, r) for k, r in _REL_KEYS if tuple(tok[i : i + len(k)]) == k), None)
         if hit:
             segs.append((hit[1], hit[0], []))
             i += len(hit[0])
@@ -156,7 +283,8 @@ def _segments(tok: list[str]) -> list[tuple[RelationType | None, tuple[str, ...]
 
 
 def _split_np(tokens: list[str]) -> list[list[str]]:
-    parts, cur = [], []
+    parts: list[list[str]] = []
+    cur: list[str] = []
     for t in tokens:
         if t in {"and", "or", ","}:
             if cur:
@@ -173,16 +301,16 @@ _MODIFIERS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS) | PRONOUNS
 
 
 def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
-    """"cup of coffee" -> head side ["cup"], rest ["of coffee"]; "pair of shoes" -> ["shoes"].
+    """ "cup of coffee" -> head side ["cup"], rest ["of coffee"]; "pair of shoes" -> ["shoes"].
 
     An alias that contains "of" ("chest of drawers") stays whole.
     """
     if "of" not in tok:
         return tok, []
     k = tok.index("of")
-    if 0 < k < len(tok) - 1 and L.canonical(" ".join(tok[k - 1:k + 2])):
+    if 0 < k < len(tok) - 1 and V.canonical(" ".join(tok[k - 1 : k + 2])):
         return tok, []
-    left, right = tok[:k], tok[k + 1:]
+    left, right = tok[:k], tok[k + 1 :]
     if not left or all(t in QUANTITY for t in left):
         return right, []
     return left, (["of " + " ".join(right)] if right else [])
@@ -202,22 +330,22 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     best = None
     for i in range(len(tok)):
         for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - i), 0, -1):
-            c = L.canonical(" ".join(tok[i:i + n]))
+            c = V.canonical(" ".join(tok[i : i + n]))
             if c and (best is None or (i + n, n) > (best[0] + best[1], best[1])):
                 best = (i, n, c)
     i = 0
     while i < len(tok):  # room words as modifiers, unless they are the head itself
         n = _match_room(tok, i)
         if n and not (best and best[0] <= i < best[0] + best[1]):
-            rooms.append(" ".join(tok[i:i + n]))
-            used[i:i + n] = [True] * n
+            rooms.append(" ".join(tok[i : i + n]))
+            used[i : i + n] = [True] * n
             i += n
         else:
             i += 1
     if best and any(not used[k] and t not in _MODIFIERS for k, t in enumerate(tok) if k >= best[0] + best[1]):
         best = None  # "towel rack": an unknown noun follows the category, so it is the head
     if best:
-        used[best[0]:best[0] + best[1]] = [True] * best[1]
+        used[best[0] : best[0] + best[1]] = [True] * best[1]
     attrs = TargetAttributes()
     rest: list[int] = []
     for k, t in enumerate(tok):
@@ -251,10 +379,11 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         if words[0] in QUANTITY and len(words) > 1:  # "pair of slippers"
             words = words[1:]
         words = words[-2:]
-        name, known = L.singular_phrase(" ".join(words)), False
+        name, known = V.singular_phrase(" ".join(words)), False
         attrs.other = attrs.other + of_rest
-    return ParsedTarget(name=name, known=known, attributes=attrs, rooms=rooms, same=same, other=other,
-                        text=" ".join(tokens))
+    return ParsedTarget(
+        name=name, known=known, attributes=attrs, rooms=rooms, same=same, other=other, text=" ".join(tokens)
+    )
 
 
 def parse_query(query: str) -> ParsedQuery:

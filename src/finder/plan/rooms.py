@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from finder import vocab as V
 from finder.geometry import room_of
-from finder.plan import lexicon as L
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -23,19 +23,18 @@ if TYPE_CHECKING:
 RoomRow = tuple[str, "str | None", "int | None"]  # (name, room type, floor)
 
 
-def scene_rooms(scene: "Scene") -> list[RoomRow]:
+def scene_rooms(scene: Scene) -> list[RoomRow]:
     """(name, room type, floor) of every room the scene knows: its footprints plus frame labels."""
     out: dict[str, RoomRow] = {}
     for r in scene.rooms:
-        out[r.name] = (r.name, L.room_type(r.category or r.name) or (r.category and L.normalize(r.category)),
-                       r.floor)
+        out[r.name] = (r.name, V.room_type(r.category or r.name) or (r.category and V.normalize(r.category)), r.floor)
     for f in scene.frames:
         if f.room and f.room not in out:
-            out[f.room] = (f.room, L.room_type(f.room), f.floor)
+            out[f.room] = (f.room, V.room_type(f.room), f.floor)
     return list(out.values())
 
 
-def scene_floors(scene: "Scene") -> set[int]:
+def scene_floors(scene: Scene) -> set[int]:
     """Storeys the scene knows about (empty: no floor information)."""
     floors = {r.floor for r in scene.rooms} | {f.floor for f in scene.frames if f.floor is not None}
     return {int(x) for x in floors if x is not None}
@@ -43,11 +42,11 @@ def scene_floors(scene: "Scene") -> set[int]:
 
 def resolve_room(word: str, rooms: list[RoomRow]) -> list[str]:
     """Scene room names meant by ``word`` (see module docstring for the order of tries)."""
-    w = L.normalize(word)
-    exact = [n for n, _, _ in rooms if L.normalize(n) == w]
+    w = V.normalize(word)
+    exact = [n for n, _, _ in rooms if V.normalize(n) == w]
     if exact:
         return exact
-    rt = L.room_type(word) or w
+    rt = V.room_type(word) or w
     same_type = [n for n, t, _ in rooms if t == rt]
     num = re.search(r"(\d+)$", w)
     if num and same_type:  # "kitchen 2": the second kitchen in floor-plan (natural) order
@@ -57,14 +56,14 @@ def resolve_room(word: str, rooms: list[RoomRow]) -> list[str]:
     return same_type
 
 
-def room_at(position, scene: "Scene") -> str | None:
+def room_at(position, scene: Scene) -> str | None:
     """Room whose footprint holds a remembered position (None without footprints)."""
     if position is None or not scene.rooms:
         return None
     return room_of(np.asarray([position], dtype=float), scene.rooms, max_distance=0.5)[0]
 
 
-def frame_places(scene: "Scene") -> tuple[list[str | None], list[str | None], list[int | None]]:
+def frame_places(scene: Scene) -> tuple[list[str | None], list[str | None], list[int | None]]:
     """Room name, room type and floor of every frame (labels first, else the camera's room footprint)."""
     names: list[str | None] = [f.room for f in scene.frames]
     missing = [i for i, n in enumerate(names) if n is None]
@@ -76,6 +75,6 @@ def frame_places(scene: "Scene") -> tuple[list[str | None], list[str | None], li
     types, floors = [], []
     for f, n in zip(scene.frames, names):
         room = by_name.get(n) if n else None
-        types.append(L.room_type(room.category or room.name) if room else (L.room_type(n) if n else None))
+        types.append(V.room_type(room.category or room.name) if room else (V.room_type(n) if n else None))
         floors.append(f.floor if f.floor is not None else (room.floor if room else None))
     return names, types, floors

@@ -19,13 +19,15 @@ Never more than ``config.frame_cap`` frames; the result is sorted by frame index
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from finder import vocab as V
+from finder.config import StageOptions
 from finder.errors import StageError
 from finder.geometry import project
-from finder.plan import lexicon as L
 from finder.plan.rooms import frame_places
 from finder.registry import register
 from finder.stages import FrameRouter
@@ -52,12 +54,13 @@ def _matches(scope: Scope, name: str | None, rtype: str | None, floor: int | Non
             return floor is not None and int(scope.name) == floor
         except ValueError:
             return False
-    want = L.normalize(scope.name)
-    return (name is not None and L.normalize(name) == want) or (rtype is not None and rtype == want)
+    want = V.normalize(scope.name)
+    return (name is not None and V.normalize(name) == want) or (rtype is not None and rtype == want)
 
 
-def _looks_at(scene: "Scene", frames: Sequence[int], centers: np.ndarray, radii: np.ndarray,
-              max_range: float) -> set[int]:
+def _looks_at(
+    scene: Scene, frames: Sequence[int], centers: np.ndarray, radii: np.ndarray, max_range: float
+) -> set[int]:
     """Frames whose view cone contains any centre (widened by its radius), within ``max_range``."""
     out: set[int] = set()
     if len(centers) == 0:
@@ -67,15 +70,22 @@ def _looks_at(scene: "Scene", frames: Sequence[int], centers: np.ndarray, radii:
         uv, z = project(centers, K, scene.frame(fi).pose)
         with np.errstate(invalid="ignore", divide="ignore"):
             margin = np.minimum(K.fx * radii / np.maximum(z, 1e-6), K.width / 2)
-            ok = (z > 0) & (z <= max_range + radii) & (uv[:, 0] >= -margin) & (uv[:, 0] < K.width + margin) \
-                & (uv[:, 1] >= -margin) & (uv[:, 1] < K.height + margin)
+            ok = (
+                (z > 0)
+                & (z <= max_range + radii)
+                & (uv[:, 0] >= -margin)
+                & (uv[:, 0] < K.width + margin)
+                & (uv[:, 1] >= -margin)
+                & (uv[:, 1] < K.height + margin)
+            )
         if ok.any():
             out.add(fi)
     return out
 
 
-def coverage_sample(features: np.ndarray, k: int, seeds: np.ndarray | None = None,
-                    rng: np.random.Generator | None = None) -> list[int]:
+def coverage_sample(
+    features: np.ndarray, k: int, seeds: np.ndarray | None = None, rng: np.random.Generator | None = None
+) -> list[int]:
     """Farthest-point sampling: ``k`` row indices of ``features`` (N, D), spread away from ``seeds`` (M, D)."""
     n = len(features)
     if k >= n:
@@ -110,20 +120,30 @@ class ScopeRouter(FrameRouter):
 
     name = "scope"
 
+    class Options(StageOptions):
+        direction_weight: float = 1.0
+        explored_range: float = 6.0
+
     def __init__(self, direction_weight: float = 1.0, explored_range: float = 6.0):
         self.direction_weight = direction_weight
         self.explored_range = explored_range
         self.last_allocation: dict[str, int] = {}
 
-    def _features(self, scene: "Scene", frames: Sequence[int]) -> np.ndarray:
+    def _features(self, scene: Scene, frames: Sequence[int]) -> np.ndarray:
         poses = np.stack([scene.frame(i).pose for i in frames]) if frames else np.zeros((0, 4, 4))
         return np.concatenate([poses[:, :3, 3], self.direction_weight * poses[:, :3, 2]], axis=1)
 
-    def _tiers(self, scene: "Scene", pool: list[int], constraints: list[ExploredConstraint], explored: set[int],
-               names: dict[int, str | None]) -> tuple[list[int], list[int], list[int]]:
+    def _tiers(
+        self,
+        scene: Scene,
+        pool: list[int],
+        constraints: list[ExploredConstraint],
+        explored: set[int],
+        names: dict[int, str | None],
+    ) -> tuple[list[int], list[int], list[int]]:
         """(fresh, deprioritised, explored) parts of ``pool``, each in pool order."""
         hard_out = set(explored)
-        rooms_out = {L.normalize(c.room) for c in constraints if c.kind == "room" and c.room}
+        rooms_out = {V.normalize(c.room) for c in constraints if c.kind == "room" and c.room}
         for c in constraints:
             if c.kind == "frames":
                 hard_out.update(c.frame_indices)
@@ -132,11 +152,14 @@ class ScopeRouter(FrameRouter):
         radii = np.array([c.radius for c in pts], dtype=float)
         rest = [i for i in pool if i not in hard_out]
         looked = _looks_at(scene, rest, centers, radii, self.explored_range)
-        soft_out = {i for i in rest if i in looked or (names.get(i) and L.normalize(names[i]) in rooms_out)}
-        return ([i for i in rest if i not in soft_out], [i for i in rest if i in soft_out],
-                [i for i in pool if i in hard_out])
+        soft_out = {i for i in rest if i in looked or ((n := names.get(i)) and V.normalize(n) in rooms_out)}
+        return (
+            [i for i in rest if i not in soft_out],
+            [i for i in rest if i in soft_out],
+            [i for i in pool if i in hard_out],
+        )
 
-    def routable(self, plan: SearchPlan, scene: "Scene") -> list[int]:
+    def routable(self, plan: SearchPlan, scene: Scene) -> list[int]:
         """The frames inside every hard scope (all frames without one)."""
         sp = plan.scope_plan
         indices = scene.frame_indices
@@ -145,16 +168,18 @@ class ScopeRouter(FrameRouter):
         names, types, floors = frame_places(scene)
         place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
         kinds = {s.kind for s in sp.hard_scopes}
-        inventory = [i for i in indices if all(any(_matches(s, *place[i]) for s in sp.hard_scopes if s.kind == k)
-                                               for k in kinds)]
+        inventory = [
+            i for i in indices if all(any(_matches(s, *place[i]) for s in sp.hard_scopes if s.kind == k) for k in kinds)
+        ]
         if not inventory:
             have = sorted({str(n) for n in names if n}) or ["none"]
-            raise StageError(f"no frame of scene {scene.name!r} lies in the hard scope "
-                             f"{', '.join(s.key for s in sp.hard_scopes)}",
-                             f"frame rooms in this scene: {', '.join(have)}")
+            raise StageError(
+                f"no frame of scene {scene.name!r} lies in the hard scope {', '.join(s.key for s in sp.hard_scopes)}",
+                f"frame rooms in this scene: {', '.join(have)}",
+            )
         return inventory
 
-    def route(self, plan: SearchPlan, scene: "Scene", state: LoopState, config: "FinderConfig") -> list[int]:
+    def route(self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig) -> list[int]:
         sp = plan.scope_plan
         indices = scene.frame_indices
         names, types, floors = frame_places(scene)
@@ -216,8 +241,14 @@ class ScopeRouter(FrameRouter):
         return sorted(chosen[: config.frame_cap])
 
 
-def local_frames(scene: "Scene", points: np.ndarray, radius: float, budget: int,
-                 exclude: Iterable[int] | None = None, max_range: float = 6.0) -> list[int]:
+def local_frames(
+    scene: Scene,
+    points: np.ndarray,
+    radius: float,
+    budget: int,
+    exclude: Iterable[int] | None = None,
+    max_range: float = 6.0,
+) -> list[int]:
     """Frames that see the neighbourhood (``radius`` metres) of any of ``points`` (N, 3), nearest first.
 
     Used for local_after_primary supports: the support is looked for only in views of the
@@ -238,10 +269,16 @@ def local_frames(scene: "Scene", points: np.ndarray, radius: float, budget: int,
         uv, z = project(pts, K, f.pose)
         with np.errstate(invalid="ignore", divide="ignore"):
             margin = np.minimum(K.fx * radius / np.maximum(z, 1e-6), K.width / 2)
-            ok = (z > 0) & (z <= max_range) & (uv[:, 0] >= -margin) & (uv[:, 0] < K.width + margin) \
-                & (uv[:, 1] >= -margin) & (uv[:, 1] < K.height + margin)
+            ok = (
+                (z > 0)
+                & (z <= max_range)
+                & (uv[:, 0] >= -margin)
+                & (uv[:, 0] < K.width + margin)
+                & (uv[:, 1] >= -margin)
+                & (uv[:, 1] < K.height + margin)
+            )
         dist = np.linalg.norm(pts - f.position, axis=1)
-        for p in np.flatnonzero(ok):
+        for p in np.flatnonzero(ok).tolist():
             per_point[p].append((float(dist[p]), f.index))
     for lst in per_point:
         lst.sort()

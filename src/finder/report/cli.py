@@ -32,7 +32,7 @@ def check_outputs(report: Path | None, rerun: Path | None, rerun_spawn: bool) ->
             require_viewer()
 
 
-def resolve_truth(scene: "Scene", query: str, truth_id: int | None) -> int | None:
+def resolve_truth(scene: Scene, query: str, truth_id: int | None) -> int | None:
     """``truth_id`` checked against the scene (SceneError if unknown), else the queries.jsonl entry's."""
     from finder.report.truth import truth_from_queries
 
@@ -42,8 +42,9 @@ def resolve_truth(scene: "Scene", query: str, truth_id: int | None) -> int | Non
     return truth_from_queries(scene, query)
 
 
-def write_outputs(result: "FinderResult", scene: "Scene", report: Path | None, rerun: Path | None,
-                  rerun_spawn: bool, truth_id: int | None) -> list[str]:
+def write_outputs(
+    result: FinderResult, scene: Scene, report: Path | None, rerun: Path | None, rerun_spawn: bool, truth_id: int | None
+) -> list[str]:
     """Write the requested outputs of a finished run; one line per output, for the user."""
     done = []
     if report is not None:
@@ -60,7 +61,7 @@ def write_outputs(result: "FinderResult", scene: "Scene", report: Path | None, r
     return done
 
 
-def read_trace(path: Path) -> "FinderResult":
+def read_trace(path: Path) -> FinderResult:
     from pydantic import ValidationError
 
     from finder.state import FinderResult

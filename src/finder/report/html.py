@@ -29,27 +29,33 @@ def require_jinja2():
 def _template():
     jinja2 = require_jinja2()
     folder = resources.files("finder.report") / "templates"
-    env = jinja2.Environment(loader=jinja2.FunctionLoader(lambda name: (folder / name).read_text("utf-8")),
-                             autoescape=True, trim_blocks=True, lstrip_blocks=True,
-                             undefined=jinja2.StrictUndefined)
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(lambda name: (folder / name).read_text("utf-8")),
+        autoescape=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        undefined=jinja2.StrictUndefined,
+    )
     env.filters["vec"] = lambda v, nd=2: "(" + ", ".join(f"{x:.{nd}f}" for x in v) + ")" if v else "-"
     env.filters["num"] = lambda x, nd=2: "-" if x is None else f"{x:.{nd}f}"
     return env.get_template(TEMPLATE)
 
 
-def _check_scene(result: "FinderResult", scene: "Scene") -> None:
+def _check_scene(result: FinderResult, scene: Scene) -> None:
     known = set(scene.frame_indices)
     missing = sorted({f for s in result.trace for f in s.routed_frames} - known)
     if missing:
-        raise ConfigError(f"the trace routed frames the scene {scene.name!r} does not have "
-                          f"(e.g. {missing[:5]})", "pass the --scene the trace was made on")
+        raise ConfigError(
+            f"the trace routed frames the scene {scene.name!r} does not have (e.g. {missing[:5]})",
+            "pass the --scene the trace was made on",
+        )
 
 
 def _distance(a, b) -> float:
     return sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5
 
 
-def render_report(result: "FinderResult", scene: "Scene | None" = None, truth_id: int | None = None) -> str:
+def render_report(result: FinderResult, scene: Scene | None = None, truth_id: int | None = None) -> str:
     """The HTML report of ``result``: summary, then per loop the plan, routed frames with candidates
     drawn, a top-down map, evidence cards, verifications and the judge's decision.
 
@@ -69,14 +75,20 @@ def render_report(result: "FinderResult", scene: "Scene | None" = None, truth_id
         thumbs, hidden = loop_thumbnails(scene, snap) if scene is not None else ([], 0)
         loops.append({"snap": snap, "thumbs": thumbs, "hidden": hidden, "map": build_map(snap, scene, truth)})
     return template.render(
-        result=result, loops=loops, scene=scene, truth=truth, truth_id=truth_id, max_thumbs=MAX_THUMBS,
+        result=result,
+        loops=loops,
+        scene=scene,
+        truth=truth,
+        truth_id=truth_id,
+        max_thumbs=MAX_THUMBS,
         truth_distance=_distance(result.centroid, truth.centroid) if truth and result.centroid else None,
         fallbacks=[(s.loop_index, f) for s in result.trace for f in s.fallbacks],
     )
 
 
-def write_report(path: str | Path, result: "FinderResult", scene: "Scene | None" = None,
-                 truth_id: int | None = None) -> Path:
+def write_report(
+    path: str | Path, result: FinderResult, scene: Scene | None = None, truth_id: int | None = None
+) -> Path:
     """Render the report of ``result`` and write it to ``path``."""
     out = Path(path).expanduser()
     out.write_text(render_report(result, scene, truth_id), encoding="utf-8")

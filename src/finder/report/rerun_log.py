@@ -56,17 +56,21 @@ def require_viewer() -> str:
     """The viewer executable, or a ConfigError when there is none or no display to show it on."""
     exe = viewer_binary()
     if exe is None:
-        raise ConfigError("--rerun-spawn needs the Rerun viewer, and no `rerun` executable was found",
-                          f"{INSTALL_FIX}, or write a file with --rerun out.rrd and open it elsewhere")
+        raise ConfigError(
+            "--rerun-spawn needs the Rerun viewer, and no `rerun` executable was found",
+            f"{INSTALL_FIX}, or write a file with --rerun out.rrd and open it elsewhere",
+        )
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise ConfigError("--rerun-spawn needs a display for the Rerun viewer; neither DISPLAY nor "
-                          "WAYLAND_DISPLAY is set", "write a file with --rerun out.rrd and open it with "
-                          "`rerun out.rrd` where there is a display")
+        raise ConfigError(
+            "--rerun-spawn needs a display for the Rerun viewer; neither DISPLAY nor WAYLAND_DISPLAY is set",
+            "write a file with --rerun out.rrd and open it with `rerun out.rrd` where there is a display",
+        )
     return exe
 
 
-def log_episode(result: "FinderResult", scene: "Scene", path: str | Path | None = None, spawn: bool = False,
-                truth_id: int | None = None) -> None:
+def log_episode(
+    result: FinderResult, scene: Scene, path: str | Path | None = None, spawn: bool = False, truth_id: int | None = None
+) -> None:
     """Log ``result`` on ``scene`` to the file ``path`` and/or a spawned viewer."""
     rr = require_rerun()
     rec = rr.RecordingStream("finder")
@@ -76,8 +80,9 @@ def log_episode(result: "FinderResult", scene: "Scene", path: str | Path | None 
         sinks.append(rr.GrpcSink())
     rec.set_sinks(*sinks)
     up = str(scene.metadata.get("up_axis", "z")).lstrip("+-").lower()
-    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Y_UP if up == "y" else rr.ViewCoordinates.RIGHT_HAND_Z_UP,
-            static=True)
+    rec.log(
+        "world", rr.ViewCoordinates.RIGHT_HAND_Y_UP if up == "y" else rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True
+    )
     rec.log("summary", rr.TextDocument(f"{result.query!r}: {result.status} ({result.reason})"), static=True)
     for f in sorted({f for s in result.trace for f in s.routed_frames}):
         _log_frame(rr, rec, scene, f)
@@ -87,24 +92,44 @@ def log_episode(result: "FinderResult", scene: "Scene", path: str | Path | None 
         rec.log("world/routed", rr.Points3D(pos, radii=0.05, labels=[str(f) for f in snap.routed_frames]))
         selected = snap.selection.selected if snap.selection else None
         cands = snap.candidates
-        rec.log("world/candidates", _boxes(rr, [(c.bbox_min, c.bbox_max) for c in cands], [c.key for c in cands],
-                                           ["selected" if c.key == selected else c.role for c in cands]))
+        rec.log(
+            "world/candidates",
+            _boxes(
+                rr,
+                [(c.bbox_min, c.bbox_max) for c in cands],
+                [c.key for c in cands],
+                ["selected" if c.key == selected else c.role for c in cands],
+            ),
+        )
         if snap.decision:
-            rec.log("log/judge", rr.TextLog(f"loop {snap.loop_index + 1}: {snap.decision.action}: "
-                                            f"{snap.decision.reason}"))
+            rec.log(
+                "log/judge", rr.TextLog(f"loop {snap.loop_index + 1}: {snap.decision.action}: {snap.decision.reason}")
+            )
     if result.bbox_min is not None and result.bbox_max is not None:
-        rec.log("world/answer", _boxes(rr, [(result.bbox_min, result.bbox_max)],
-                                       [f"answer: {result.label} ({result.candidate_key})"], ["selected"]))
+        rec.log(
+            "world/answer",
+            _boxes(
+                rr,
+                [(result.bbox_min, result.bbox_max)],
+                [f"answer: {result.label} ({result.candidate_key})"],
+                ["selected"],
+            ),
+        )
         rec.log("world/answer/centroid", rr.Points3D([result.centroid], radii=0.08, colors=[COLOURS["selected"]]))
     if truth_id is not None:
         t = scene.object(truth_id)
-        rec.log("world/truth", _boxes(rr, [(t.bbox_min, t.bbox_max)], [f"truth #{t.id} {t.category}"], ["truth"]),
-                static=True)
+        rec.log(
+            "world/truth",
+            _boxes(rr, [(t.bbox_min, t.bbox_max)], [f"truth #{t.id} {t.category}"], ["truth"]),
+            static=True,
+        )
     try:
         rec.flush()
     except RuntimeError as e:  # the spawned viewer never came up
-        raise ConfigError(f"could not stream to the Rerun viewer: {e}",
-                          "write a file with --rerun out.rrd and open it with `rerun out.rrd`") from None
+        raise ConfigError(
+            f"could not stream to the Rerun viewer: {e}",
+            "write a file with --rerun out.rrd and open it with `rerun out.rrd`",
+        ) from None
     finally:
         rec.disconnect()
 
@@ -112,11 +137,16 @@ def log_episode(result: "FinderResult", scene: "Scene", path: str | Path | None 
 def _boxes(rr, boxes, labels, kinds):
     lo = np.array([b[0] for b in boxes], dtype=np.float64).reshape(-1, 3)
     hi = np.array([b[1] for b in boxes], dtype=np.float64).reshape(-1, 3)
-    return rr.Boxes3D(centers=(lo + hi) / 2, half_sizes=(hi - lo) / 2, labels=labels,
-                      colors=[COLOURS[k] for k in kinds], show_labels=True)
+    return rr.Boxes3D(
+        centers=(lo + hi) / 2,
+        half_sizes=(hi - lo) / 2,
+        labels=labels,
+        colors=[COLOURS[k] for k in kinds],
+        show_labels=True,
+    )
 
 
-def _log_frame(rr, rec, scene: "Scene", f: int) -> None:
+def _log_frame(rr, rec, scene: Scene, f: int) -> None:
     try:
         rgb, depth = np.asarray(scene.color(f)), scene.depth(f)
     except FrameReadError:  # an unreadable frame: the loop skipped it too
@@ -128,6 +158,14 @@ def _log_frame(rr, rec, scene: "Scene", f: int) -> None:
     rec.log(f"world/points/frame_{f}", rr.Points3D(pts, colors=rgb[cv, cu, :3], radii=0.01), static=True)
     cam = f"world/cameras/frame_{f}"
     rec.log(cam, rr.Transform3D(translation=pose[:3, 3], mat3x3=pose[:3, :3]), static=True)
-    rec.log(cam, rr.Pinhole(image_from_camera=K.K, resolution=[K.width, K.height],
-                            camera_xyz=rr.ViewCoordinates.RDF, image_plane_distance=0.3), static=True)
+    rec.log(
+        cam,
+        rr.Pinhole(
+            image_from_camera=K.K,
+            resolution=[K.width, K.height],
+            camera_xyz=rr.ViewCoordinates.RDF,
+            image_plane_distance=0.3,
+        ),
+        static=True,
+    )
     rec.log(f"{cam}/image", rr.Image(rgb[..., :3]).compress(jpeg_quality=75), static=True)

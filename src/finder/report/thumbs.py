@@ -35,14 +35,14 @@ class Thumb:
     note: str = ""
 
 
-def loop_thumbnails(scene: "Scene", snap: "LoopSnapshot", limit: int = MAX_THUMBS) -> tuple[list[Thumb], int]:
+def loop_thumbnails(scene: Scene, snap: LoopSnapshot, limit: int = MAX_THUMBS) -> tuple[list[Thumb], int]:
     """Thumbnails of the first ``limit`` routed frames, and how many routed frames were left out."""
     selected = snap.selection.selected if snap.selection else None
     frames = snap.routed_frames[:limit]
     return [_thumb(scene, snap.candidates, f, selected) for f in frames], len(snap.routed_frames) - len(frames)
 
 
-def _thumb(scene: "Scene", candidates: list["Candidate"], frame: int, selected: str | None) -> Thumb:
+def _thumb(scene: Scene, candidates: list[Candidate], frame: int, selected: str | None) -> Thumb:
     try:
         rgb = scene.color(frame)
         inst = scene.instance(frame)
@@ -51,7 +51,8 @@ def _thumb(scene: "Scene", candidates: list["Candidate"], frame: int, selected: 
     seen = [c for c in candidates if frame in c.frame_indices]
     scale = THUMB_WIDTH / rgb.shape[1]
     img = Image.fromarray(np.asarray(rgb)[..., :3]).resize(
-        (THUMB_WIDTH, max(1, round(rgb.shape[0] * scale))), Image.BILINEAR)
+        (THUMB_WIDTH, max(1, round(rgb.shape[0] * scale))), Image.Resampling.BILINEAR
+    )
     for c in sorted(seen, key=lambda c: c.key == selected):  # the selected one drawn last, on top
         colour = COLOURS["selected" if c.key == selected else c.role]
         mask = _mask(c, frame, inst)
@@ -63,7 +64,7 @@ def _thumb(scene: "Scene", candidates: list["Candidate"], frame: int, selected: 
     return Thumb(frame, encode_data_url(np.asarray(img), max_side=THUMB_WIDTH, quality=80), [c.key for c in seen])
 
 
-def _mask(c: "Candidate", frame: int, inst: np.ndarray | None) -> np.ndarray | None:
+def _mask(c: Candidate, frame: int, inst: np.ndarray | None) -> np.ndarray | None:
     if inst is None:
         return None
     ids = {r.instance_id for r in c.provenance if r.frame_index == frame and r.instance_id is not None}
@@ -71,7 +72,7 @@ def _mask(c: "Candidate", frame: int, inst: np.ndarray | None) -> np.ndarray | N
 
 
 def _tint(img: Image.Image, mask: np.ndarray, colour: tuple[int, int, int]) -> Image.Image:
-    small = Image.fromarray(mask.astype(np.uint8) * 110).resize(img.size, Image.BILINEAR)
+    small = Image.fromarray(mask.astype(np.uint8) * 110).resize(img.size, Image.Resampling.BILINEAR)
     return Image.composite(Image.new("RGB", img.size, colour), img, small)
 
 

@@ -45,12 +45,12 @@ class MapModel:
     boxes: list[MapBox] = field(default_factory=list)
 
 
-def _axes(scene: "Scene | None") -> tuple[int, int]:
+def _axes(scene: Scene | None) -> tuple[int, int]:
     up = str(scene.metadata.get("up_axis", "z") if scene is not None else "z").lstrip("+-").lower()
     return {"x": (1, 2), "y": (0, 2)}.get(up, (0, 1))
 
 
-def build_map(snap: "LoopSnapshot", scene: "Scene | None", truth: "GTObject | None") -> MapModel | None:
+def build_map(snap: LoopSnapshot, scene: Scene | None, truth: GTObject | None) -> MapModel | None:
     """The loop's map, or None when there is nothing to place (no scene and no candidate)."""
     a, b = _axes(scene)
     rooms = []
@@ -60,8 +60,9 @@ def build_map(snap: "LoopSnapshot", scene: "Scene | None", truth: "GTObject | No
         except SceneError:  # a room without geometry: no outline to draw
             continue
     cams = scene.poses()[:, :3, 3][:, [a, b]] if scene is not None else np.zeros((0, 2))
-    boxes = [(c, np.array([c.bbox_min[a], c.bbox_min[b]]), np.array([c.bbox_max[a], c.bbox_max[b]]))
-             for c in snap.candidates]
+    boxes = [
+        (c, np.array([c.bbox_min[a], c.bbox_min[b]]), np.array([c.bbox_max[a], c.bbox_max[b]])) for c in snap.candidates
+    ]
     pts = [cams, *(fp for _, fp in rooms), *(p for _, lo, hi in boxes for p in (lo[None], hi[None]))]
     if truth is not None:
         pts.append(np.array([[truth.bbox_min[a], truth.bbox_min[b]], [truth.bbox_max[a], truth.bbox_max[b]]]))
@@ -82,8 +83,10 @@ def build_map(snap: "LoopSnapshot", scene: "Scene | None", truth: "GTObject | No
     m = MapModel(MAP_WIDTH, height, s)
     for name, fp in rooms:
         lx, ly = xy((fp[:, 0].min(), fp[:, 1].max()))  # label in the room's top-left corner
-        m.rooms.append({"name": name, "points": " ".join("%s,%s" % xy(p) for p in fp), "lx": lx + 4, "ly": ly + 13})
-    m.trajectory = " ".join("%s,%s" % xy(p) for p in cams)
+        m.rooms.append(
+            {"name": name, "points": " ".join("{},{}".format(*xy(p)) for p in fp), "lx": lx + 4, "ly": ly + 13}
+        )
+    m.trajectory = " ".join("{},{}".format(*xy(p)) for p in cams)
     if scene is not None:
         for f in snap.routed_frames:
             x, y = xy(scene.frame(f).position[[a, b]])
@@ -93,7 +96,13 @@ def build_map(snap: "LoopSnapshot", scene: "Scene | None", truth: "GTObject | No
         cls = "selected" if c.key == selected else c.role
         m.boxes.append(rect(c.key, bmin, bmax, cls, f"{c.key}: {c.label}, score {c.score:.2f}"))
     if truth is not None:
-        m.boxes.append(rect(f"truth #{truth.id}", (truth.bbox_min[a], truth.bbox_min[b]),
-                            (truth.bbox_max[a], truth.bbox_max[b]), "truth",
-                            f"ground truth #{truth.id}: {truth.category}"))
+        m.boxes.append(
+            rect(
+                f"truth #{truth.id}",
+                (truth.bbox_min[a], truth.bbox_min[b]),
+                (truth.bbox_max[a], truth.bbox_max[b]),
+                "truth",
+                f"ground truth #{truth.id}: {truth.category}",
+            )
+        )
     return m

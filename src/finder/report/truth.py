@@ -9,7 +9,7 @@ if TYPE_CHECKING:
     from finder.scene.model import GTObject, Scene
 
 
-def truth_from_queries(scene: "Scene", query: str) -> int | None:
+def truth_from_queries(scene: Scene, query: str) -> int | None:
     """The target id of the scene's queries.jsonl entry with this exact query (case and spaces aside)."""
     from finder.world.queries import read_queries
 
@@ -23,7 +23,7 @@ def truth_from_queries(scene: "Scene", query: str) -> int | None:
     return None
 
 
-def truth_object(scene: "Scene | None", truth_id: int | None) -> "GTObject | None":
+def truth_object(scene: Scene | None, truth_id: int | None) -> GTObject | None:
     """The ground-truth object ``truth_id`` of ``scene`` (SceneError when the scene has none such)."""
     if scene is None or truth_id is None:
         return None

@@ -8,9 +8,19 @@ from finder.errors import SceneError
 from finder.registry import available, lookup
 from finder.scene.model import Frame, FrameReadError, GTObject, ImageCache, Intrinsics, Room, Scene, SkippedFrame
 
-
-__all__ = ["Frame", "FrameReadError", "GTObject", "ImageCache", "Intrinsics", "Room", "Scene", "SkippedFrame",
-           "load_scene", "open_scene", "detect_format"]
+__all__ = [
+    "Frame",
+    "FrameReadError",
+    "GTObject",
+    "ImageCache",
+    "Intrinsics",
+    "Room",
+    "Scene",
+    "SkippedFrame",
+    "load_scene",
+    "open_scene",
+    "detect_format",
+]
 
 
 def detect_format(path: Path) -> str:
@@ -46,8 +56,10 @@ def open_scene(path: Path | str, fmt: str = "auto", *, allow_outside_paths: bool
     try:
         scene = lookup("scene_format", name).load_raw(path)
     except OSError as e:  # a loader hit a missing or unreadable file it did not expect
-        raise SceneError(f"cannot load {path} as {name}: {e.strerror or e}: {e.filename}",
-                         f"check the folder layout (auto-detection says: {_guess(path)})") from e
+        raise SceneError(
+            f"cannot load {path} as {name}: {e.strerror or e}: {e.filename}",
+            f"check the folder layout (auto-detection says: {_guess(path)})",
+        ) from e
     scene.allow_outside_paths = allow_outside_paths
     validate_index(scene)
     if "up_axis" not in scene.metadata:  # native scenes promise z-up: the guess checks that promise
@@ -62,8 +74,9 @@ def _guess(path: Path) -> str:
         return "no known layout"
 
 
-def load_scene(path: Path | str, fmt: str = "auto", *, validate: bool = True,
-               allow_outside_paths: bool = False) -> Scene:
+def load_scene(
+    path: Path | str, fmt: str = "auto", *, validate: bool = True, allow_outside_paths: bool = False
+) -> Scene:
     """Load a scene to search (format auto-detected): ``open_scene``, then the deep check of frames
     in order until one passes, so a scene without a usable frame fails here, as ``finder scene
     check`` says. Frames failing the deep check later, when first read, are skipped
@@ -79,5 +92,6 @@ def load_scene(path: Path | str, fmt: str = "auto", *, validate: bool = True,
             return scene
         except FrameReadError:
             continue
-    raise no_usable_frames(Path(path), [*scene.skipped, *scene.unreadable.values()],
-                           "run `finder scene check` for the reasons")
+    raise no_usable_frames(
+        Path(path), [*scene.skipped, *scene.unreadable.values()], "run `finder scene check` for the reasons"
+    )

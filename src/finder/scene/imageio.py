@@ -50,8 +50,9 @@ def read_depth(path: Path, depth_scale: float) -> np.ndarray:
         img = _open(path)
         raw = np.asarray(img)
         if raw.dtype == np.uint8 and img.mode not in ("I", "I;16", "F"):
-            raise SceneError(f"depth file {path} is 8-bit ({img.mode}); expected 16-bit or float depth",
-                             "export depth as 16-bit PNG")
+            raise SceneError(
+                f"depth file {path} is 8-bit ({img.mode}); expected 16-bit or float depth", "export depth as 16-bit PNG"
+            )
     depth = raw.astype(np.float32) / np.float32(depth_scale)
     depth[~np.isfinite(depth)] = 0.0
     depth[depth < 0] = 0.0

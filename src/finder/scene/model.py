@@ -21,9 +21,10 @@ from __future__ import annotations
 import math
 import threading
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -44,34 +45,42 @@ class Intrinsics(BaseModel):
     height: int = Field(gt=0)
 
     @classmethod
-    def checked(cls, source: str, **values: Any) -> "Intrinsics":
+    def checked(cls, source: str, **values: Any) -> Intrinsics:
         """``Intrinsics(**values)``, or a SceneError naming ``source`` and the bad field."""
         try:
             return cls(**values)
         except ValidationError as e:
             err = e.errors()[0]
             got = "" if err["type"] == "missing" else f" (got {err['input']!r})"
-            raise SceneError(f"{source}: invalid intrinsics, {'.'.join(map(str, err['loc']))}: {err['msg']}{got}",
-                             "fx and fy must be finite and > 0, cx and cy finite, width and height > 0") from None
+            raise SceneError(
+                f"{source}: invalid intrinsics, {'.'.join(map(str, err['loc']))}: {err['msg']}{got}",
+                "fx and fy must be finite and > 0, cx and cy finite, width and height > 0",
+            ) from None
 
     @property
     def K(self) -> np.ndarray:
         return np.array([[self.fx, 0, self.cx], [0, self.fy, self.cy], [0, 0, 1]], dtype=np.float64)
 
     @classmethod
-    def from_matrix(cls, K: np.ndarray, width: int, height: int) -> "Intrinsics":
+    def from_matrix(cls, K: np.ndarray, width: int, height: int) -> Intrinsics:
         K = np.asarray(K, dtype=np.float64)
         return cls(fx=K[0, 0], fy=K[1, 1], cx=K[0, 2], cy=K[1, 2], width=int(width), height=int(height))
 
     @classmethod
-    def from_fov(cls, width: int, height: int, hfov_deg: float) -> "Intrinsics":
+    def from_fov(cls, width: int, height: int, hfov_deg: float) -> Intrinsics:
         fx = (width / 2) / math.tan(math.radians(hfov_deg) / 2)
         return cls(fx=fx, fy=fx, cx=(width - 1) / 2, cy=(height - 1) / 2, width=width, height=height)
 
-    def scaled(self, width: int, height: int) -> "Intrinsics":
+    def scaled(self, width: int, height: int) -> Intrinsics:
         sx, sy = width / self.width, height / self.height
-        return Intrinsics(fx=self.fx * sx, fy=self.fy * sy, cx=(self.cx + 0.5) * sx - 0.5,
-                          cy=(self.cy + 0.5) * sy - 0.5, width=width, height=height)
+        return Intrinsics(
+            fx=self.fx * sx,
+            fy=self.fy * sy,
+            cx=(self.cx + 0.5) * sx - 0.5,
+            cy=(self.cy + 0.5) * sy - 0.5,
+            width=width,
+            height=height,
+        )
 
     @property
     def hfov_deg(self) -> float:
@@ -267,6 +276,8 @@ class Scene:
             return imageio.read_color(frame.color_path)
         if kind == "depth":
             return imageio.read_depth(frame.depth_path, self.depth_scale)
+        if frame.instance_path is None:
+            raise ValueError(f"frame {frame.index} has no instance image")
         return imageio.read_instance(frame.instance_path)
 
     def _cached(self, kind: str, frame: Frame) -> np.ndarray:

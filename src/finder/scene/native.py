@@ -28,8 +28,9 @@ Poses are camera-to-world in the OpenCV camera convention, world z-up, metres.
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
@@ -112,8 +113,10 @@ def _parse_frame(rec: dict[str, Any], root: Path, line_no: int) -> Frame:
             floor=rec.get("floor"),
         )
     except (KeyError, TypeError, ValueError) as e:
-        raise SceneError(f"{root / 'frames.jsonl'} line {line_no}: bad frame record ({e})",
-                         "each line needs index, color, depth and a pose (16 values row-major camera-to-world)") from e
+        raise SceneError(
+            f"{root / 'frames.jsonl'} line {line_no}: bad frame record ({e})",
+            "each line needs index, color, depth and a pose (16 values row-major camera-to-world)",
+        ) from e
 
 
 @register("scene_format", "native")
@@ -155,9 +158,16 @@ class NativeFormat:
         except UnicodeDecodeError as e:
             raise SceneError(f"{root / 'frames.jsonl'} is not UTF-8 text: {e}") from e
         return Scene(
-            name=meta.get("name", root.name), root=root, frames=frames,
-            color_intrinsics=color_k, depth_intrinsics=depth_k, depth_scale=depth_scale,
-            source_format="native", rooms=rooms, objects=objects, instance_labels=labels,
+            name=meta.get("name", root.name),
+            root=root,
+            frames=frames,
+            color_intrinsics=color_k,
+            depth_intrinsics=depth_k,
+            depth_scale=depth_scale,
+            source_format="native",
+            rooms=rooms,
+            objects=objects,
+            instance_labels=labels,
             metadata=metadata,
         )
 

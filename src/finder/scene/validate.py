@@ -12,10 +12,11 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -78,14 +79,18 @@ def check_scene_index(scene: Scene) -> None:
     """SceneError for what no frame skip can fix: a depth scale that is not a positive number,
     frame indices listed twice."""
     if not (math.isfinite(scene.depth_scale) and scene.depth_scale > 0):
-        raise SceneError(f"scene {scene.root}: depth_scale is {scene.depth_scale:g}, not a positive number",
-                         "set depth_scale to the raw depth units per metre, e.g. 1000 for millimetres")
+        raise SceneError(
+            f"scene {scene.root}: depth_scale is {scene.depth_scale:g}, not a positive number",
+            "set depth_scale to the raw depth units per metre, e.g. 1000 for millimetres",
+        )
     counts = Counter(f.index for f in scene.frames)
     dups = sorted(i for i, n in counts.items() if n > 1)
     if dups:
         more = f" ({len(dups) - 1} more indices are duplicated too)" if len(dups) > 1 else ""
-        raise SceneError(f"scene {scene.root}: frame index {dups[0]} is listed {counts[dups[0]]} times{more}",
-                         "give every frame its own index")
+        raise SceneError(
+            f"scene {scene.root}: frame index {dups[0]} is listed {counts[dups[0]]} times{more}",
+            "give every frame its own index",
+        )
 
 
 def no_usable_frames(path: Path, skipped: list[SkippedFrame], fix: str) -> SceneError:
@@ -148,11 +153,15 @@ class CheckReport:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "total": self.total, "checked": self.checked, "usable": self.usable,
+            "total": self.total,
+            "checked": self.checked,
+            "usable": self.usable,
             "skipped": self.reason_counts,
             "skipped_frames": [{"index": s.index, "reason": s.reason, "detail": s.detail} for s in self.skipped],
-            "warnings": list(self.warnings), "depth_percentiles": dict(self.depth_percentiles),
-            "color_sizes": dict(self.color_sizes), "depth_sizes": dict(self.depth_sizes),
+            "warnings": list(self.warnings),
+            "depth_percentiles": dict(self.depth_percentiles),
+            "color_sizes": dict(self.color_sizes),
+            "depth_sizes": dict(self.depth_sizes),
         }
 
 
@@ -190,8 +199,9 @@ def _check_one(scene: Scene, f: Frame, read: ImageReader) -> _FrameResult:
         return res
     res.depth_size = f"{depth.shape[1]}x{depth.shape[0]}"
     valid = depth[depth > 0]
-    res.problem = (_size_problem("color", rgb.shape, scene.color_intrinsics, f.color_path)
-                   or _size_problem("depth", depth.shape, scene.depth_intrinsics, f.depth_path))
+    res.problem = _size_problem("color", rgb.shape, scene.color_intrinsics, f.color_path) or _size_problem(
+        "depth", depth.shape, scene.depth_intrinsics, f.depth_path
+    )
     if res.problem:
         return res
     if valid.size == 0:
@@ -222,8 +232,10 @@ def depth_scale_warning(median_m: float, depth_scale: float) -> str | None:
         return None
     raw = median_m * depth_scale
     fits = [s for s in COMMON_DEPTH_SCALES if lo <= raw / s <= hi]
-    msg = (f"median valid depth is {median_m:.3g} m with depth_scale {depth_scale:g}, outside the plausible "
-           f"{lo:g}-{hi:g} m: the depth scale is probably wrong")
+    msg = (
+        f"median valid depth is {median_m:.3g} m with depth_scale {depth_scale:g}, outside the plausible "
+        f"{lo:g}-{hi:g} m: the depth scale is probably wrong"
+    )
     if fits:
         best = min(fits, key=lambda s: abs(np.log(raw / s / 2.0)))  # indoor scenes sit around 2 m
         return msg + f"; depth_scale {best:g} would give {raw / best:.3g} m"
@@ -239,8 +251,9 @@ def _sample(frames: list[Frame], sample: int | None) -> list[Frame]:
     return [frames[i] for i in idx]
 
 
-def check_frames(scene: Scene, sample: int | None = None, *, drop: bool = False,
-                 workers: int | None = None) -> CheckReport:
+def check_frames(
+    scene: Scene, sample: int | None = None, *, drop: bool = False, workers: int | None = None
+) -> CheckReport:
     """Deep check: read the images of every frame (or of ``sample`` evenly spaced frames).
 
     Flags missing/unreadable files, colour/depth/instance sizes that do not match the
@@ -248,8 +261,12 @@ def check_frames(scene: Scene, sample: int | None = None, *, drop: bool = False,
     ``frame_index_problem`` (run on every frame). Warns when the median valid depth suggests
     a wrong depth scale. With ``drop=True`` failing frames move to ``scene.skipped``.
     """
-    report = CheckReport(total=len(scene.frames) + len(scene.skipped), checked=0,
-                         skipped=list(scene.skipped), warnings=list(scene.warnings))
+    report = CheckReport(
+        total=len(scene.frames) + len(scene.skipped),
+        checked=0,
+        skipped=list(scene.skipped),
+        warnings=list(scene.warnings),
+    )
     bad: dict[int, SkippedFrame] = {}
     root = containment_root(scene)
     for f in scene.frames:
@@ -276,8 +293,9 @@ def check_frames(scene: Scene, sample: int | None = None, *, drop: bool = False,
     report.skipped.extend(sorted(bad.values(), key=lambda s: s.index))
     if depth_values:
         d = np.concatenate(depth_values)
-        report.depth_percentiles = {f"p{q}": round(float(v), 4)
-                                    for q, v in zip((1, 5, 50, 95, 99), np.percentile(d, [1, 5, 50, 95, 99]))}
+        report.depth_percentiles = {
+            f"p{q}": round(float(v), 4) for q, v in zip((1, 5, 50, 95, 99), np.percentile(d, [1, 5, 50, 95, 99]))
+        }
         w = depth_scale_warning(float(np.median(d)), scene.depth_scale)
         if w:
             report.warnings.append(w)

@@ -10,8 +10,9 @@ unless ``?trace=true``.
 from __future__ import annotations
 
 import hmac
+from collections.abc import Callable
 from contextlib import asynccontextmanager
-from typing import Callable
+from typing import Any
 
 from fastapi import APIRouter, Depends, FastAPI, Path, Query, Request
 from fastapi.exceptions import RequestValidationError
@@ -24,13 +25,23 @@ from finder.config import FinderConfig, preset
 from finder.errors import ConfigError
 from finder.service.jobs import Job, JobManager
 from finder.service.models import (
-    ErrorBody, FindBody, JobAccepted, JobProgress, JobView, SceneInfo, SceneList, ServiceError,
-    ServiceSettings, SessionMemory,
+    ErrorBody,
+    FindBody,
+    JobAccepted,
+    JobProgress,
+    JobView,
+    SceneInfo,
+    SceneList,
+    ServiceError,
+    ServiceSettings,
+    SessionMemory,
 )
 from finder.service.scenes import SceneRegistry
 from finder.service.sessions import SessionStore
 
-ERRORS = {code: {"model": ErrorBody} for code in (400, 401, 403, 404, 409, 413, 422, 429, 501, 503)}
+ERRORS: dict[int | str, dict[str, Any]] = {
+    code: {"model": ErrorBody} for code in (400, 401, 403, 404, 409, 413, 422, 429, 501, 503)
+}
 JobId = Path(..., min_length=1, max_length=64, description="a job id from POST /v1/find")
 
 
@@ -59,8 +70,10 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, e: StarletteHTTPException):
-        message = {404: f"no route {request.method} {request.url.path}",
-                   405: f"method {request.method} not allowed on {request.url.path}"}.get(e.status_code, str(e.detail))
+        message = {
+            404: f"no route {request.method} {request.url.path}",
+            405: f"method {request.method} not allowed on {request.url.path}",
+        }.get(e.status_code, str(e.detail))
         return _error(e.status_code, message, None, getattr(e, "headers", None))
 
     @app.exception_handler(Exception)
@@ -111,8 +124,12 @@ def _auth(token: str | None) -> list:
 
     def check(creds: HTTPAuthorizationCredentials | None = Depends(bearer)) -> None:
         if creds is None or not hmac.compare_digest(creds.credentials.encode(), expected):
-            raise ServiceError(401, "missing or wrong bearer token: send 'Authorization: Bearer <token>'",
-                               "Authorization", headers={"WWW-Authenticate": "Bearer"})
+            raise ServiceError(
+                401,
+                "missing or wrong bearer token: send 'Authorization: Bearer <token>'",
+                "Authorization",
+                headers={"WWW-Authenticate": "Bearer"},
+            )
 
     return [Depends(check)]
 
@@ -122,17 +139,28 @@ def _view(job: Job, trace: bool) -> JobView:
     if result is not None and not trace:
         result = result.model_copy(update={"trace": []})
     return JobView(
-        id=job.id, status=job.status, scene=job.scene, preset=job.preset, session_id=job.session_id,
+        id=job.id,
+        status=job.status,
+        scene=job.scene,
+        preset=job.preset,
+        session_id=job.session_id,
         progress=JobProgress(loops_done=job.loops_done, max_loops=job.config.max_loops),
-        submitted_at=job.submitted_at, started_at=job.started_at, finished_at=job.finished_at,
-        cancel_requested=job.cancel_requested, error=job.error, request=job.request, result=result,
-        trace_included=trace and result is not None)
+        submitted_at=job.submitted_at,
+        started_at=job.started_at,
+        finished_at=job.finished_at,
+        cancel_requested=job.cancel_requested,
+        error=job.error,
+        request=job.request,
+        result=result,
+        trace_included=trace and result is not None,
+    )
 
 
 def _config(body: FindBody, settings: ServiceSettings) -> FinderConfig:
     if body.preset not in settings.presets:
-        raise ServiceError(422, f"preset {body.preset!r:.80} is not served here; "
-                                f"presets: {', '.join(settings.presets)}", "preset")
+        raise ServiceError(
+            422, f"preset {body.preset!r:.80} is not served here; presets: {', '.join(settings.presets)}", "preset"
+        )
     overrides = body.config.model_dump(exclude_none=True) if body.config else {}
     try:
         return preset(body.preset, **overrides)
@@ -165,8 +193,12 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
         finally:
             jobs.stop()
 
-    app = FastAPI(title="Finder service", version="1", lifespan=lifespan,
-                  description="Find objects in posed RGB-D scenes registered under the server's data root.")
+    app = FastAPI(
+        title="Finder service",
+        version="1",
+        lifespan=lifespan,
+        description="Find objects in posed RGB-D scenes registered under the server's data root.",
+    )
     app.state.scenes, app.state.sessions, app.state.jobs = scenes, sessions, jobs
     install_error_handlers(app)
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
@@ -179,8 +211,9 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
     @v1.get("/scenes/{name}", response_model=SceneInfo)
     def scene_info(name: str = Path(..., min_length=1, max_length=128)):
         scene = scenes.get(name)
-        return SceneInfo(name=name, frames=len(scene.frames), rooms=[r.name for r in scene.rooms],
-                         format=scene.source_format)
+        return SceneInfo(
+            name=name, frames=len(scene.frames), rooms=[r.name for r in scene.rooms], format=scene.source_format
+        )
 
     @v1.post("/find", status_code=202, response_model=JobAccepted)
     def find(body: FindBody):
@@ -202,8 +235,16 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
     def cancel_job(job_id: str = JobId):
         return _view(jobs.cancel(job_id), False)
 
-    @v1.get("/jobs/{job_id}/report", response_model=None, responses={200: {
-        "description": "the HTML report of the job's result", "content": {"text/html": {"schema": {"type": "string"}}}}})
+    @v1.get(
+        "/jobs/{job_id}/report",
+        response_model=None,
+        responses={
+            200: {
+                "description": "the HTML report of the job's result",
+                "content": {"text/html": {"schema": {"type": "string"}}},
+            }
+        },
+    )
     def job_report(job_id: str = JobId):
         job = jobs.get(job_id)
         if job.result is None:

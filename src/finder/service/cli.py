@@ -65,22 +65,35 @@ def serve(
         raise ConfigError(f"data root {root} is not a folder", "pass --data-root DIR, a folder of scene folders")
     token = read_token(token_file) if token_file is not None else None
     if token is None and not is_loopback(host):
-        raise ConfigError(f"refusing to serve on {host} without authentication",
-                          "bind to 127.0.0.1 (the default), or pass --token-file FILE")
+        raise ConfigError(
+            f"refusing to serve on {host} without authentication",
+            "bind to 127.0.0.1 (the default), or pass --token-file FILE",
+        )
     try:
-        settings = ServiceSettings(data_root=root, host=host, port=port, workers=workers, max_queue=max_queue,
-                                   job_timeout=job_timeout, token=token)
+        settings = ServiceSettings(
+            data_root=root,
+            host=host,
+            port=port,
+            workers=workers,
+            max_queue=max_queue,
+            job_timeout=job_timeout,
+            token=token,
+        )
     except ValidationError as e:
         what = "; ".join(f"--{'-'.join(map(str, x['loc'])).replace('_', '-')}: {x['msg']}" for x in e.errors())
         raise ConfigError(f"invalid option: {what}", "see finder serve --help") from None
-    server = uvicorn.Server(uvicorn.Config(create_app(settings), host=host, port=port, log_level="info",
-                                           access_log=False, server_header=False))
+    server = uvicorn.Server(
+        uvicorn.Config(
+            create_app(settings), host=host, port=port, log_level="info", access_log=False, server_header=False
+        )
+    )
     try:
         server.run()
     except SystemExit as e:  # uvicorn exits 1 when it cannot bind
         if e.code not in (0, None):
-            raise ConfigError(f"cannot serve on {host}:{port} (address in use or not available)",
-                              "choose another --port or --host") from None
+            raise ConfigError(
+                f"cannot serve on {host}:{port} (address in use or not available)", "choose another --port or --host"
+            ) from None
 
 
 def register(app: typer.Typer) -> None:

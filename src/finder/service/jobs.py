@@ -18,8 +18,8 @@ import threading
 import time
 import uuid
 from collections import OrderedDict, deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 from finder.config import FinderConfig
 from finder.errors import FinderError
@@ -68,8 +68,13 @@ def default_finder_factory(config: FinderConfig):
 
 
 class JobManager:
-    def __init__(self, settings: ServiceSettings, scenes: SceneRegistry, sessions: SessionStore,
-                 finder_factory: Callable[[FinderConfig], object] | None = None):
+    def __init__(
+        self,
+        settings: ServiceSettings,
+        scenes: SceneRegistry,
+        sessions: SessionStore,
+        finder_factory: Callable[[FinderConfig], object] | None = None,
+    ):
         self.settings = settings
         self.scenes = scenes
         self.sessions = sessions
@@ -109,16 +114,21 @@ class JobManager:
             t.join(max(0.0, end - time.monotonic()))
 
     # ------------------------------------------------------------ API
-    def submit(self, scene: str, preset: str, config: FinderConfig, request: FinderRequest,
-               session_id: str | None = None) -> Job:
-        job = Job(id=uuid.uuid4().hex, scene=scene, preset=preset, config=config, request=request,
-                  session_id=session_id)
+    def submit(
+        self, scene: str, preset: str, config: FinderConfig, request: FinderRequest, session_id: str | None = None
+    ) -> Job:
+        job = Job(
+            id=uuid.uuid4().hex, scene=scene, preset=preset, config=config, request=request, session_id=session_id
+        )
         with self._cv:
             if self._stopping:
                 raise ServiceError(503, "the server is shutting down")
             if len(self._queue) >= self.settings.max_queue:
-                raise ServiceError(429, f"the job queue is full ({self.settings.max_queue} jobs waiting); "
-                                        "retry later", headers={"Retry-After": "1"})
+                raise ServiceError(
+                    429,
+                    f"the job queue is full ({self.settings.max_queue} jobs waiting); retry later",
+                    headers={"Retry-After": "1"},
+                )
             self._jobs[job.id] = job
             self._queue.append(job)
             self._cv.notify()
@@ -181,10 +191,10 @@ class JobManager:
             if job.cancel_requested:
                 raise _Stop("cancelled", f"cancelled after loop {job.loops_done}")
             if job.deadline is not None and time.monotonic() > job.deadline:
-                raise _Stop("error", f"deadline exceeded ({self.settings.job_timeout:g} s) "
-                                     f"after loop {job.loops_done}")
+                raise _Stop("error", f"deadline exceeded ({self.settings.job_timeout:g} s) after loop {job.loops_done}")
 
     def _run(self, job: Job) -> None:
+        error: str | None
         try:
             scene = self.scenes.get(job.scene)
             finder = self._finder(job.config)

@@ -65,11 +65,20 @@ class ConfigOverrides(Strict):
 class FindBody(FinderRequest):
     """POST /v1/find: the FinderRequest fields plus the scene (a name), a preset and overrides."""
 
-    model_config = ConfigDict(json_schema_extra={"examples": [
-        {"scene": "demo", "query": "the towel in the bathroom"},
-        {"scene": "demo", "query": "find it again", "session_id": "<id from POST /v1/sessions>",
-         "preset": "single-shot", "config": {"max_loops": 2}},
-    ]})
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {"scene": "demo", "query": "the towel in the bathroom"},
+                {
+                    "scene": "demo",
+                    "query": "find it again",
+                    "session_id": "<id from POST /v1/sessions>",
+                    "preset": "single-shot",
+                    "config": {"max_loops": 2},
+                },
+            ]
+        }
+    )
 
     scene: str = Field(..., min_length=1, max_length=128, description="a scene name from GET /v1/scenes")
     session_id: Id | None = Field(None, description="a session from POST /v1/sessions")

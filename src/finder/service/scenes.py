@@ -41,8 +41,12 @@ class SceneRegistry:
     def path(self, name: str) -> Path:
         """The folder of scene ``name``, checked to lie directly under the data root."""
         if not isinstance(name, str) or not NAME_RE.fullmatch(name):
-            raise ServiceError(400, f"invalid scene name {name!r:.80}: a scene is named by its folder under the "
-                                    "data root (letters, digits, '.', '_', '-'; no '/', no '..', no path)", "scene")
+            raise ServiceError(
+                400,
+                f"invalid scene name {name!r:.80}: a scene is named by its folder under the "
+                "data root (letters, digits, '.', '_', '-'; no '/', no '..', no path)",
+                "scene",
+            )
         real = _resolve(self.root / name)
         if real is None or not self._inside(real):
             raise ServiceError(403, f"scene {name!r} resolves outside the data root and is refused", "scene")

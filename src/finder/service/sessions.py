@@ -36,8 +36,11 @@ class SessionStore:
     def _get(self, session_id: str) -> SessionMemory:
         mem = self._items.get(session_id)
         if mem is None:
-            raise ServiceError(404, f"unknown session {session_id!r:.80} (expired or never created); "
-                                    "POST /v1/sessions creates one", "session_id")
+            raise ServiceError(
+                404,
+                f"unknown session {session_id!r:.80} (expired or never created); POST /v1/sessions creates one",
+                "session_id",
+            )
         self._items.move_to_end(session_id)
         return mem
 
@@ -51,10 +54,12 @@ class SessionStore:
             mem = self._get(session_id)
             resolved = [o.resolved() for o in mem.history]
             context = [m for m in mem.mentioned if m not in request.session_context]
-        return request.model_copy(update={
-            "resolved_objects": [*resolved, *request.resolved_objects],
-            "session_context": [*context, *request.session_context],
-        })
+        return request.model_copy(
+            update={
+                "resolved_objects": [*resolved, *request.resolved_objects],
+                "session_context": [*context, *request.session_context],
+            }
+        )
 
     def mention(self, session_id: str, entities: list[str]) -> None:
         """Remember a submitted request's mentioned entities (oldest dropped beyond the bound)."""
@@ -74,8 +79,17 @@ class SessionStore:
             mem = self._items.get(session_id)
             if mem is None:
                 return
-            mem.history.append(SessionObject(
-                name=result.label or request.query, position=result.centroid, room=room or request.room,
-                step=(mem.history[-1].step or 0) + 1 if mem.history else 0, candidate_key=result.candidate_key, query=request.query,
-                views=list(result.views), time=time.time(), job_id=job_id))
+            mem.history.append(
+                SessionObject(
+                    name=result.label or request.query,
+                    position=result.centroid,
+                    room=room or request.room,
+                    step=(mem.history[-1].step or 0) + 1 if mem.history else 0,
+                    candidate_key=result.candidate_key,
+                    query=request.query,
+                    views=list(result.views),
+                    time=time.time(),
+                    job_id=job_id,
+                )
+            )
             del mem.history[: max(0, len(mem.history) - self.max_history)]

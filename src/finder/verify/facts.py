@@ -5,16 +5,23 @@ its LLM loop judge; both need the same reading of an ``EvidenceCard``: how stron
 candidate matches (a score), and which facts *explicitly contradict* the query (the
 only facts allowed to block acceptance, Appendix D "Loop-Judgment Prompt"). Keeping
 that reading in one place makes the selector's choice and the judge's decision agree.
+Colour matching (``colour_level``) is shared with evidence ranking and lives in
+``finder.vocab``.
 """
 
 from __future__ import annotations
 
 import math
-import re
 
 from finder.state import (
-    EvidenceCard, LoopContext, MatchLevel, SearchPlan, SupportRelationEvidence, Verification, YesNoUnclear,
+    EvidenceCard,
+    LoopContext,
+    MatchLevel,
+    SearchPlan,
+    SupportRelationEvidence,
+    Verification,
     WallContact,
+    YesNoUnclear,
 )
 
 # ---------------------------------------------------------------- object type
@@ -38,45 +45,6 @@ def object_type_level(card: EvidenceCard, plan: SearchPlan) -> MatchLevel:
         return "partial"
     if s >= TYPE_WEAK:
         return "weak"
-    return "mismatch"
-
-
-# ---------------------------------------------------------------- colour
-_MODIFIERS = {"light", "dark", "pale", "bright", "deep", "navy", "off", "dull", "pastel", "matte", "shiny"}
-_ALIASES = {"grey": "gray", "golden": "gold", "violet": "purple", "cream": "beige", "tan": "beige",
-            "maroon": "red", "crimson": "red", "turquoise": "teal", "aqua": "cyan", "ivory": "white",
-            "wooden": "brown", "wood": "brown", "navy": "blue", "magenta": "pink", "olive": "green",
-            "silvery": "silver", "khaki": "beige", "burgundy": "red"}
-# Colour names a detector-side colour estimate plausibly confuses (lighting, white
-# balance): these count as a "partial" match, never as a mismatch.
-_NEAR: dict[str, set[str]] = {
-    "red": {"orange", "pink", "brown"}, "orange": {"red", "yellow", "brown"},
-    "yellow": {"orange", "gold", "beige"}, "gold": {"yellow", "orange", "brown", "beige"},
-    "green": {"teal", "cyan"}, "teal": {"green", "blue", "cyan"}, "cyan": {"blue", "teal", "green"},
-    "blue": {"teal", "cyan", "purple"}, "purple": {"blue", "pink"}, "pink": {"red", "purple"},
-    "brown": {"orange", "beige", "red", "gold"}, "beige": {"brown", "white", "yellow", "gold"},
-    "white": {"beige", "silver", "gray"}, "silver": {"gray", "white"},
-    "gray": {"silver", "white", "black"}, "black": {"gray"},
-}
-
-
-def colour_tokens(name: str | None) -> set[str]:
-    """Base colour words of a colour phrase: "dark grey/white" -> {"gray", "white"}."""
-    if not name:
-        return set()
-    words = re.findall(r"[a-z]+", name.lower())
-    return {_ALIASES.get(w, w) for w in words if w not in _MODIFIERS or w in _ALIASES} - {"and", "or", "ish"}
-
-
-def colour_level(card_colour: str | None, target_colour: str | None) -> MatchLevel:
-    """strong: a shared base colour; partial: a near colour; mismatch: neither; unclear: unknown."""
-    want, have = colour_tokens(target_colour), colour_tokens(card_colour)
-    if not want or not have:
-        return "unclear"
-    if want & have:
-        return "strong"
-    if any(_NEAR.get(w, set()) & have for w in want):
-        return "partial"
     return "mismatch"
 
 
@@ -110,8 +78,11 @@ def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> boo
 
     Memory-sourced or unavailable evidence never counts: it is a hint, not a measurement.
     """
-    return (rel.satisfied is False and rel.source in ("detected", "geometry")
-            and support_detected(context, rel.support_target))
+    return (
+        rel.satisfied is False
+        and rel.source in ("detected", "geometry")
+        and support_detected(context, rel.support_target)
+    )
 
 
 def relation_term(card: EvidenceCard, context: LoopContext) -> float:

@@ -16,10 +16,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from finder.models.prompts import (
-    SELECTION_PLANNING_OUTPUT, SELECTION_PLANNING_PROMPT, dumps, selection_planning_payload,
+    SELECTION_PLANNING_OUTPUT,
+    SELECTION_PLANNING_PROMPT,
+    dumps,
+    selection_planning_payload,
 )
 from finder.models.responses import SelectionPlanResponse
-from finder.models.stage import CheckError, ModelStage, system_user
+from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
 from finder.registry import register
 from finder.stages import SelectionPlanner
 from finder.state import LoopContext, LoopState, SelectionPlan
@@ -36,9 +39,20 @@ class LLMSelectionPlanner(ModelStage, SelectionPlanner):
     kind = "selection_planner"
     name = "llm"
 
-    def __init__(self, model: str = "openai", model_options: dict | None = None, backend: Any = None,
-                 fallback: str | None = "typed", fallback_options: dict | None = None, repair: bool = True,
-                 max_offered_views: int = 12):
+    class Options(ModelStageOptions):
+        fallback: str | None = "typed"
+        max_offered_views: int = 12
+
+    def __init__(
+        self,
+        model: str = "openai",
+        model_options: dict | None = None,
+        backend: Any = None,
+        fallback: str | None = "typed",
+        fallback_options: dict | None = None,
+        repair: bool = True,
+        max_offered_views: int = 12,
+    ):
         self._init_model(model, model_options, backend, fallback, fallback_options, repair)
         self.max_offered_views = int(max_offered_views)
 
@@ -53,24 +67,27 @@ class LLMSelectionPlanner(ModelStage, SelectionPlanner):
             out[c.candidate_key] = list(dict.fromkeys(int(f) for f in pool))[: self.max_offered_views]
         return out
 
-    def plan(self, context: LoopContext, state: LoopState, config: "FinderConfig") -> SelectionPlan:
+    def plan(self, context: LoopContext, state: LoopState, config: FinderConfig) -> SelectionPlan:
         if not context.cards:  # nothing to rank: no call, no cost
             return SelectionPlan(rationale=f"no candidates of '{context.primary}' to rank", planner=self.name)
-        return self.run(context.loop_index, lambda: self._plan(context, state, config),
-                        lambda rule: rule.plan(context, state, config))
+        return self.run(
+            context.loop_index,
+            lambda: self._plan(context, state, config),
+            lambda rule: rule.plan(context, state, config),
+        )
 
-    def messages(self, context: LoopContext, state: LoopState, config: "FinderConfig",
-                 offered: dict[str, list[int]]) -> list[dict]:
+    def messages(
+        self, context: LoopContext, state: LoopState, config: FinderConfig, offered: dict[str, list[int]]
+    ) -> list[dict]:
         payload = selection_planning_payload(context, state, config, offered)
         return system_user(SELECTION_PLANNING_PROMPT + SELECTION_PLANNING_OUTPUT, dumps(payload))
 
-    def _plan(self, context: LoopContext, state: LoopState, config: "FinderConfig") -> SelectionPlan:
+    def _plan(self, context: LoopContext, state: LoopState, config: FinderConfig) -> SelectionPlan:
         offered = self.offered_views(context, state)
         msgs = self.messages(context, state, config, offered)
         return self.ask(msgs, SelectionPlanResponse, lambda out: self.to_plan(out, offered, config))
 
-    def to_plan(self, out: SelectionPlanResponse, offered: dict[str, list[int]],
-                config: "FinderConfig") -> SelectionPlan:
+    def to_plan(self, out: SelectionPlanResponse, offered: dict[str, list[int]], config: FinderConfig) -> SelectionPlan:
         unknown = [k for k in out.shortlist if k not in offered]
         if unknown:
             raise CheckError(f"shortlist keys {unknown} are not candidates; use keys from {sorted(offered)}")
@@ -95,5 +112,4 @@ class LLMSelectionPlanner(ModelStage, SelectionPlanner):
                     notes.append(f"{key}: no offered view chosen, used its first {len(ok)}")
             allocation[key] = ok
         rationale = "; ".join([out.rationale.strip(), *notes]).strip("; ")
-        return SelectionPlan(shortlist=shortlist, view_allocation=allocation, rationale=rationale,
-                             planner=self.name)
+        return SelectionPlan(shortlist=shortlist, view_allocation=allocation, rationale=rationale, planner=self.name)

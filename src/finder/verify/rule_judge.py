@@ -28,13 +28,26 @@ left out of the policy (a support to retarget) is free for the planner to rephra
 from __future__ import annotations
 
 import math
+from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING, NamedTuple
 
+from finder.config import StageOptions
 from finder.registry import register
 from finder.stages import Judge
 from finder.state import (
-    EvidenceCard, ExploredConstraint, FinderRequest, HintPreference, JudgeDecision, LoopContext, LoopState,
-    NextLoopHints, PhrasePolicy, SearchPlan, SelectionResult, TargetSpec, Verification,
+    EvidenceCard,
+    ExploredConstraint,
+    FinderRequest,
+    HintPreference,
+    JudgeDecision,
+    LoopContext,
+    LoopState,
+    NextLoopHints,
+    PhrasePolicy,
+    SearchPlan,
+    SelectionResult,
+    TargetSpec,
+    Verification,
 )
 from finder.verify.facts import contradictions, core_constraints_ok, strength
 
@@ -53,7 +66,7 @@ class Assessed(NamedTuple):
     contra: list[str]
 
 
-def _last_loop(state: LoopState, config: "FinderConfig") -> bool:
+def _last_loop(state: LoopState, config: FinderConfig) -> bool:
     return state.loop_index >= config.max_loops - 1
 
 
@@ -71,6 +84,11 @@ class EvidenceJudge(Judge):
     """
 
     name = "evidence"
+
+    class Options(StageOptions):
+        margin: float = 0.10
+        selector_bonus: float = 0.05
+        min_radius: float = 0.30
 
     def __init__(self, margin: float = 0.10, selector_bonus: float = 0.05, min_radius: float = 0.30):
         self.margin, self.selector_bonus, self.min_radius = float(margin), float(selector_bonus), float(min_radius)
@@ -99,9 +117,14 @@ class EvidenceJudge(Judge):
     @staticmethod
     def missing_supports(plan: SearchPlan, context: LoopContext) -> list[TargetSpec]:
         """Supports meant to be detected that the loop detected nowhere."""
-        return [s for s in plan.supports
-                if s.usage in ("detect", "disambiguate") and s.support_policy is not None
-                and s.support_policy.execution_mode != "none" and context.support_detection_summary.get(s.name) == 0]
+        return [
+            s
+            for s in plan.supports
+            if s.usage in ("detect", "disambiguate")
+            and s.support_policy is not None
+            and s.support_policy.execution_mode != "none"
+            and context.support_detection_summary.get(s.name) == 0
+        ]
 
     @staticmethod
     def retarget_tried(support: TargetSpec, state: LoopState) -> bool:
@@ -119,13 +142,22 @@ class EvidenceJudge(Judge):
 
     # ------------------------------------------------------------ hints
     def _explored(self, context: LoopContext, state: LoopState, rejected: list[Assessed]) -> list[ExploredConstraint]:
-        out = [ExploredConstraint(kind="point", center=a.card.centroid,
-                                  radius=max(self.min_radius, 0.5 * math.hypot(*a.card.size)),
-                                  reason="; ".join(a.contra)) for a in rejected]
+        out = [
+            ExploredConstraint(
+                kind="point",
+                center=a.card.centroid,
+                radius=max(self.min_radius, 0.5 * math.hypot(*a.card.size)),
+                reason="; ".join(a.contra),
+            )
+            for a in rejected
+        ]
         frames = sorted(set(state.explored_frames).union(*(c.views for c in context.cards)))
         if frames:
-            out.append(ExploredConstraint(kind="frames", frame_indices=frames,
-                                          reason=f"searched up to loop {state.loop_index}"))
+            out.append(
+                ExploredConstraint(
+                    kind="frames", frame_indices=frames, reason=f"searched up to loop {state.loop_index}"
+                )
+            )
         return out
 
     @staticmethod
@@ -136,40 +168,83 @@ class EvidenceJudge(Judge):
             return hard
         return list(dict.fromkeys(a.card.room_binding.room for a in follow if a.card.room_binding.room))
 
-    def _hints(self, plan: SearchPlan, context: LoopContext, state: LoopState, ev: list[Assessed],
-               follow: list[Assessed], preference: HintPreference, policy: PhrasePolicy,
-               notes: list[str]) -> NextLoopHints:
+    def _hints(
+        self,
+        plan: SearchPlan,
+        context: LoopContext,
+        state: LoopState,
+        ev: list[Assessed],
+        follow: list[Assessed],
+        preference: HintPreference,
+        policy: PhrasePolicy,
+        notes: list[str],
+    ) -> NextLoopHints:
         rejected = [a for a in ev if a.contra]
-        return NextLoopHints(follow_up_candidates=[a.key for a in follow],
-                             deprioritized_candidates=[a.key for a in rejected],
-                             explored_constraints=self._explored(context, state, rejected),
-                             phrase_policy=policy, preference=preference,
-                             suggested_rooms=self._rooms(plan, follow), notes=notes)
+        return NextLoopHints(
+            follow_up_candidates=[a.key for a in follow],
+            deprioritized_candidates=[a.key for a in rejected],
+            explored_constraints=self._explored(context, state, rejected),
+            phrase_policy=policy,
+            preference=preference,
+            suggested_rooms=self._rooms(plan, follow),
+            notes=notes,
+        )
 
     @staticmethod
-    def _locked(plan: SearchPlan, free: set[str] = frozenset()) -> PhrasePolicy:
-        return PhrasePolicy(locked=True, primary_phrases=list(plan.primary.phrases),
-                            support_phrases={s.name: list(s.phrases) for s in plan.supports if s.name not in free})
+    def _locked(plan: SearchPlan, free: AbstractSet[str] = frozenset()) -> PhrasePolicy:
+        return PhrasePolicy(
+            locked=True,
+            primary_phrases=list(plan.primary.phrases),
+            support_phrases={s.name: list(s.phrases) for s in plan.supports if s.name not in free},
+        )
 
-    def _decide(self, action: str, reason: str, selected: str | None = None, confidence: float = 0.0,
-                hints: NextLoopHints | None = None) -> JudgeDecision:
-        return JudgeDecision(action=action, reason=reason, selected=selected, confidence=_clip(confidence),
-                             hints=hints, judge=self.name)
+    def _decide(
+        self,
+        action: str,
+        reason: str,
+        selected: str | None = None,
+        confidence: float = 0.0,
+        hints: NextLoopHints | None = None,
+    ) -> JudgeDecision:
+        return JudgeDecision(
+            action=action, reason=reason, selected=selected, confidence=_clip(confidence), hints=hints, judge=self.name
+        )
 
     # ------------------------------------------------------------ stage
-    def judge(self, request: FinderRequest, plan: SearchPlan, context: LoopContext, selection: SelectionResult,
-              state: LoopState, config: "FinderConfig") -> JudgeDecision:
+    def judge(
+        self,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection: SelectionResult,
+        state: LoopState,
+        config: FinderConfig,
+    ) -> JudgeDecision:
         last = _last_loop(state, config)
         primary, loops = plan.primary.name, state.loop_index + 1
         if not context.cards:  # rule: zero primaries -> split recovery between scope/frame and phrases
             tried = ", ".join(plan.primary.phrases)
             if last:
-                return self._decide("abort", f"no '{primary}' candidates detected in loop {state.loop_index} "
-                                    f"(phrases: {tried}); loop budget of {loops} loop(s) exhausted")
-            hints = self._hints(plan, context, state, [], [], "both", PhrasePolicy(locked=False),
-                                [f"primary '{primary}' not detected with phrases: {tried}"])
-            return self._decide("continue", f"no '{primary}' candidates detected in loop {state.loop_index}; "
-                                "retrying with new frames and phrases", hints=hints)
+                return self._decide(
+                    "abort",
+                    f"no '{primary}' candidates detected in loop {state.loop_index} "
+                    f"(phrases: {tried}); loop budget of {loops} loop(s) exhausted",
+                )
+            hints = self._hints(
+                plan,
+                context,
+                state,
+                [],
+                [],
+                "both",
+                PhrasePolicy(locked=False),
+                [f"primary '{primary}' not detected with phrases: {tried}"],
+            )
+            return self._decide(
+                "continue",
+                f"no '{primary}' candidates detected in loop {state.loop_index}; retrying with new frames and phrases",
+                hints=hints,
+            )
 
         ev = self.assess(plan, context, selection)
         viable = [a for a in ev if not a.contra]
@@ -179,15 +254,34 @@ class EvidenceJudge(Judge):
                 colour_only = [a for a in ev if all(c.startswith("colour ") for c in a.contra)]
                 if colour_only:  # colour is a pixel estimate under shading: weak, not decisive, at the end
                     best = max(colour_only, key=lambda a: (a.score, a.key))
-                    return self._decide("accept", f"loop budget exhausted; no candidate matched the colour, "
-                                        f"accepting {best.key} whose only contradiction is colour "
-                                        f"({', '.join(best.contra)}; {self._summary(best)})", best.key, 0.2)
-                return self._decide("abort", f"loop budget exhausted; every '{primary}' candidate is "
-                                    f"contradicted ({why})", confidence=0.0)
-            hints = self._hints(plan, context, state, ev, [], "routing", self._locked(plan),
-                                [f"{len(ev)} '{primary}' candidate(s) contradicted"])
-            return self._decide("continue", f"all {len(ev)} verified '{primary}' candidate(s) contradicted "
-                                f"({why}); searching other frames", hints=hints)
+                    return self._decide(
+                        "accept",
+                        f"loop budget exhausted; no candidate matched the colour, "
+                        f"accepting {best.key} whose only contradiction is colour "
+                        f"({', '.join(best.contra)}; {self._summary(best)})",
+                        best.key,
+                        0.2,
+                    )
+                return self._decide(
+                    "abort",
+                    f"loop budget exhausted; every '{primary}' candidate is contradicted ({why})",
+                    confidence=0.0,
+                )
+            hints = self._hints(
+                plan,
+                context,
+                state,
+                ev,
+                [],
+                "routing",
+                self._locked(plan),
+                [f"{len(ev)} '{primary}' candidate(s) contradicted"],
+            )
+            return self._decide(
+                "continue",
+                f"all {len(ev)} verified '{primary}' candidate(s) contradicted ({why}); searching other frames",
+                hints=hints,
+            )
 
         best = viable[0]
         # entries of earlier loops only, in case the loop already recorded this one
@@ -201,34 +295,78 @@ class EvidenceJudge(Judge):
         missing = [s for s in self.missing_supports(plan, context) if not self.retarget_tried(s, state)]
         if len(viable) > 1 and missing and not last:  # relation evidence unavailable, not negative
             names = ", ".join(f"'{s.name}'" for s in missing)
-            pref: HintPreference = ("phrase" if any(s.support_policy.execution_mode == "global" for s in missing)
-                                    else "routing")
+            pref: HintPreference = (
+                "phrase"
+                if any(s.support_policy is not None and s.support_policy.execution_mode == "global" for s in missing)
+                else "routing"
+            )
             notes = [f"{RETARGET_MARK} '{s.name}': not detected with phrases {', '.join(s.phrases)}" for s in missing]
-            hints = self._hints(plan, context, state, ev, viable[: config.shortlist_size], pref,
-                                self._locked(plan, {s.name for s in missing}), notes)
-            return self._decide("continue", f"support {names} not detected anywhere, so relations are "
-                                f"unavailable for {len(viable)} viable candidates; retargeting support detection",
-                                selected=best.key, confidence=0.5 * base, hints=hints)
+            hints = self._hints(
+                plan,
+                context,
+                state,
+                ev,
+                viable[: config.shortlist_size],
+                pref,
+                self._locked(plan, {s.name for s in missing}),
+                notes,
+            )
+            return self._decide(
+                "continue",
+                f"support {names} not detected anywhere, so relations are "
+                f"unavailable for {len(viable)} viable candidates; retargeting support detection",
+                selected=best.key,
+                confidence=0.5 * base,
+                hints=hints,
+            )
 
         if len(group) == 1:
-            lead = (f"lead {best.score - viable[1].score:.2f} over {viable[1].key}" if len(viable) > 1
-                    else "the only viable candidate")
-            return self._decide("accept", f"{best.key} is strongest (score {best.score:.2f}, {lead}; "
-                                f"{self._summary(best)}){stable_note}", best.key,
-                                base + 0.15 + (0.1 if stable else 0))
+            lead = (
+                f"lead {best.score - viable[1].score:.2f} over {viable[1].key}"
+                if len(viable) > 1
+                else "the only viable candidate"
+            )
+            return self._decide(
+                "accept",
+                f"{best.key} is strongest (score {best.score:.2f}, {lead}; {self._summary(best)}){stable_note}",
+                best.key,
+                base + 0.15 + (0.1 if stable else 0),
+            )
         keys = ", ".join(a.key for a in group)
         if all(core_constraints_ok(a.card, context) for a in group):
-            return self._decide("accept", f"{len(group)} candidates ({keys}) are indistinguishable and all satisfy "
-                                f"the room/relation constraints: query ambiguity, accepting the highest-scoring "
-                                f"{best.key}", best.key, base + (0.1 if stable else 0) - 0.05 * (len(group) - 1))
+            return self._decide(
+                "accept",
+                f"{len(group)} candidates ({keys}) are indistinguishable and all satisfy "
+                f"the room/relation constraints: query ambiguity, accepting the highest-scoring "
+                f"{best.key}",
+                best.key,
+                base + (0.1 if stable else 0) - 0.05 * (len(group) - 1),
+            )
         if not last:
-            hints = self._hints(plan, context, state, ev, group, "routing", self._locked(plan),
-                                [f"follow up {keys}: scores within {margin:.2f}"])
-            return self._decide("continue", f"candidates {keys} are within {margin:.2f} and not all satisfy "
-                                "the room/relation constraints; gathering more views", best.key, 0.5 * base, hints)
-        return self._decide("accept", f"loop budget exhausted; accepting the best non-contradicted candidate "
-                            f"{best.key} ({self._summary(best)})", best.key,
-                            base - (0 if core_constraints_ok(best.card, context) else 0.1))
+            hints = self._hints(
+                plan,
+                context,
+                state,
+                ev,
+                group,
+                "routing",
+                self._locked(plan),
+                [f"follow up {keys}: scores within {margin:.2f}"],
+            )
+            return self._decide(
+                "continue",
+                f"candidates {keys} are within {margin:.2f} and not all satisfy "
+                "the room/relation constraints; gathering more views",
+                best.key,
+                0.5 * base,
+                hints,
+            )
+        return self._decide(
+            "accept",
+            f"loop budget exhausted; accepting the best non-contradicted candidate {best.key} ({self._summary(best)})",
+            best.key,
+            base - (0 if core_constraints_ok(best.card, context) else 0.1),
+        )
 
     @staticmethod
     def _summary(a: Assessed) -> str:
@@ -248,15 +386,36 @@ class HeuristicJudge(Judge):
 
     name = "heuristic"
 
-    def judge(self, request: FinderRequest, plan: SearchPlan, context: LoopContext, selection: SelectionResult,
-              state: LoopState, config: "FinderConfig") -> JudgeDecision:
+    class Options(StageOptions):
+        """No options."""
+
+    def judge(
+        self,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection: SelectionResult,
+        state: LoopState,
+        config: FinderConfig,
+    ) -> JudgeDecision:
         if selection.selected:
             card = next((c for c in context.cards if c.candidate_key == selection.selected), None)
-            return JudgeDecision(action="accept", reason=f"selector chose {selection.selected}",
-                                 selected=selection.selected, confidence=card.detection_score if card else 0.5,
-                                 judge=self.name)
+            return JudgeDecision(
+                action="accept",
+                reason=f"selector chose {selection.selected}",
+                selected=selection.selected,
+                confidence=card.detection_score if card else 0.5,
+                judge=self.name,
+            )
         if not _last_loop(state, config):
-            return JudgeDecision(action="continue", reason="no candidate selected; budget remains",
-                                 hints=NextLoopHints(notes=["no candidate selected"]), judge=self.name)
-        return JudgeDecision(action="abort", reason=f"no '{plan.primary.name}' candidate selected; "
-                             "loop budget exhausted", judge=self.name)
+            return JudgeDecision(
+                action="continue",
+                reason="no candidate selected; budget remains",
+                hints=NextLoopHints(notes=["no candidate selected"]),
+                judge=self.name,
+            )
+        return JudgeDecision(
+            action="abort",
+            reason=f"no '{plan.primary.name}' candidate selected; loop budget exhausted",
+            judge=self.name,
+        )

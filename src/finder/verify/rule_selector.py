@@ -17,14 +17,23 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from finder.config import StageOptions
 from finder.errors import SceneError
 from finder.registry import register
 from finder.stages import Selector
 from finder.state import (
-    Candidate, EvidenceCard, FinderRequest, ImageContext, LoopContext, SearchPlan, SelectionPlan,
-    SelectionResult, Verification,
+    Candidate,
+    EvidenceCard,
+    FinderRequest,
+    ImageContext,
+    LoopContext,
+    SearchPlan,
+    SelectionPlan,
+    SelectionResult,
+    Verification,
 )
-from finder.verify.facts import colour_level, object_type_level, strength, wall_facts
+from finder.verify.facts import object_type_level, strength, wall_facts
+from finder.vocab import colour_level
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -48,7 +57,7 @@ def _box(card: EvidenceCard, cand: Candidate | None) -> tuple[np.ndarray, np.nda
     return c - h, c + h
 
 
-def project_box(scene: "Scene", frame: int, bmin: np.ndarray, bmax: np.ndarray) -> tuple[float, bool] | None:
+def project_box(scene: Scene, frame: int, bmin: np.ndarray, bmax: np.ndarray) -> tuple[float, bool] | None:
     """(area fraction, complete) of an axis-aligned world box seen from ``frame``; None if unseen.
 
     The 8 corners go through the camera-to-world pose (OpenCV axes) and the colour
@@ -58,8 +67,7 @@ def project_box(scene: "Scene", frame: int, bmin: np.ndarray, bmax: np.ndarray) 
     """
     K = scene.color_intrinsics
     pose = np.asarray(scene.frame(frame).pose, dtype=float)
-    corners = np.array([[x, y, z] for x in (bmin[0], bmax[0]) for y in (bmin[1], bmax[1])
-                        for z in (bmin[2], bmax[2])])
+    corners = np.array([[x, y, z] for x in (bmin[0], bmax[0]) for y in (bmin[1], bmax[1]) for z in (bmin[2], bmax[2])])
     cam = (corners - pose[:3, 3]) @ pose[:3, :3]  # R^T (p - t), row-wise
     front = cam[:, 2] > 1e-6
     if not front.any():
@@ -77,7 +85,7 @@ def project_box(scene: "Scene", frame: int, bmin: np.ndarray, bmax: np.ndarray) 
     return float(area), complete
 
 
-def view_facts(scene: "Scene | None", views: list[int], bmin: np.ndarray, bmax: np.ndarray) -> list[ViewFacts] | None:
+def view_facts(scene: Scene | None, views: list[int], bmin: np.ndarray, bmax: np.ndarray) -> list[ViewFacts] | None:
     """Facts of the views in which the box is seen; None when the scene cannot tell."""
     if scene is None:
         return None
@@ -113,8 +121,12 @@ class EvidenceSelector(Selector):
 
     name = "evidence"
 
-    def verify(self, scene: "Scene | None", plan: SearchPlan, card: EvidenceCard, views: list[int],
-               cand: Candidate | None) -> Verification:
+    class Options(StageOptions):
+        """No options."""
+
+    def verify(
+        self, scene: Scene | None, plan: SearchPlan, card: EvidenceCard, views: list[int], cand: Candidate | None
+    ) -> Verification:
         otm = object_type_level(card, plan)
         want = plan.primary.attributes.color
         cm = colour_level(card.color_name, want) if want else "unclear"
@@ -132,8 +144,10 @@ class EvidenceSelector(Selector):
             best = max(vf, key=lambda x: (x.complete, x.area_fraction, -x.position))
             cited = [x.position for x in vf]
             ctx, comp = _context(best.area_fraction), ("complete" if best.complete else "partial")
-            seen = (f"seen in {len(vf)}/{len(views)} view(s); best frame {best.frame} covers "
-                    f"{100 * best.area_fraction:.1f}% of the image")
+            seen = (
+                f"seen in {len(vf)}/{len(views)} view(s); best frame {best.frame} covers "
+                f"{100 * best.area_fraction:.1f}% of the image"
+            )
         facts = [f"label '{card.label}' (similarity {card.label_similarity:.2f} to '{plan.primary.name}')"]
         if want:
             facts.append(f"colour {card.color_name or 'unknown'} vs requested {want}")
@@ -143,13 +157,28 @@ class EvidenceSelector(Selector):
         notes = _relation_text(card)
         if rb.room is not None:
             notes.append(f"room {rb.room}" + (f", floor {rb.floor}" if rb.floor is not None else ""))
-        return Verification(candidate_key=card.candidate_key, object_type_match=otm, color_match=cm,
-                            appears_against_wall=wall, wall_contact_visibility=contact, image_context=ctx,
-                            object_completeness=comp, cited_images=cited,
-                            rationale="; ".join(facts + [seen]), notes="; ".join(notes))
+        return Verification(
+            candidate_key=card.candidate_key,
+            object_type_match=otm,
+            color_match=cm,
+            appears_against_wall=wall,
+            wall_contact_visibility=contact,
+            image_context=ctx,
+            object_completeness=comp,
+            cited_images=cited,
+            rationale="; ".join(facts + [seen]),
+            notes="; ".join(notes),
+        )
 
-    def select(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, context: LoopContext,
-               selection_plan: SelectionPlan, candidates: dict[str, Candidate]) -> SelectionResult:
+    def select(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection_plan: SelectionPlan,
+        candidates: dict[str, Candidate],
+    ) -> SelectionResult:
         cards = {c.candidate_key: c for c in context.cards}
         vers, best, best_s = [], None, -float("inf")
         for key in selection_plan.shortlist:
@@ -170,14 +199,28 @@ class HeuristicSelector(Selector):
 
     name = "heuristic"
 
-    def select(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, context: LoopContext,
-               selection_plan: SelectionPlan, candidates: dict[str, Candidate]) -> SelectionResult:
+    class Options(StageOptions):
+        """No options."""
+
+    def select(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection_plan: SelectionPlan,
+        candidates: dict[str, Candidate],
+    ) -> SelectionResult:
         cards = {c.candidate_key: c for c in context.cards}
         short = [cards[k] for k in selection_plan.shortlist if k in cards]
-        vers = [Verification(candidate_key=c.candidate_key, object_type_match=object_type_level(c, plan),
-                             cited_images=list(range(len(selection_plan.view_allocation.get(c.candidate_key, [])))),
-                             rationale=f"label '{c.label}', detection score {c.detection_score:.2f}")
-                for c in short]
+        vers = [
+            Verification(
+                candidate_key=c.candidate_key,
+                object_type_match=object_type_level(c, plan),
+                cited_images=list(range(len(selection_plan.view_allocation.get(c.candidate_key, [])))),
+                rationale=f"label '{c.label}', detection score {c.detection_score:.2f}",
+            )
+            for c in short
+        ]
         best = min(short, key=lambda c: (-c.detection_score, c.candidate_key), default=None)
-        return SelectionResult(selected=best.candidate_key if best else None, verifications=vers,
-                               selector=self.name)
+        return SelectionResult(selected=best.candidate_key if best else None, verifications=vers, selector=self.name)

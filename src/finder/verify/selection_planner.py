@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from finder.config import StageOptions
 from finder.registry import register
 from finder.stages import SelectionPlanner
 from finder.state import EvidenceCard, ExploredConstraint, LoopContext, LoopState, SelectionPlan
@@ -53,15 +54,22 @@ class TypedSelectionPlanner(SelectionPlanner):
 
     name = "typed"
 
+    class Options(StageOptions):
+        min_frame_gap: int = 5
+
     def __init__(self, min_frame_gap: int = 5):
         self.min_frame_gap = int(min_frame_gap)
 
     # ------------------------------------------------------------ scoring
     def score(self, card: EvidenceCard, context: LoopContext, state: LoopState) -> tuple[float, list[str]]:
         """The ranking score of ``card`` and the hint adjustments that applied (for the rationale)."""
-        s = (W_RANK * min(1.0, max(0.0, card.rank_score)) + W_DET * card.detection_score
-             + W_LABEL * card.label_similarity + W_REL * relation_term(card, context)
-             + W_ROOM * room_term(card))
+        s = (
+            W_RANK * min(1.0, max(0.0, card.rank_score))
+            + W_DET * card.detection_score
+            + W_LABEL * card.label_similarity
+            + W_REL * relation_term(card, context)
+            + W_ROOM * room_term(card)
+        )
         notes: list[str] = []
         hints = state.hints
         if hints is not None:
@@ -102,7 +110,7 @@ class TypedSelectionPlanner(SelectionPlanner):
         return chosen
 
     # ------------------------------------------------------------ stage
-    def plan(self, context: LoopContext, state: LoopState, config: "FinderConfig") -> SelectionPlan:
+    def plan(self, context: LoopContext, state: LoopState, config: FinderConfig) -> SelectionPlan:
         if not context.cards:
             return SelectionPlan(rationale=f"no candidates of '{context.primary}' to rank", planner=self.name)
         scored = []
@@ -116,8 +124,12 @@ class TypedSelectionPlanner(SelectionPlanner):
         for s, c, notes in top:
             extra = f", {', '.join(notes)}" if notes else ""
             parts.append(f"{c.candidate_key} {s:.2f} ({len(allocation[c.candidate_key])} views{extra})")
-        rationale = (f"ranked {len(scored)} card(s) of '{context.primary}'; shortlist: " + "; ".join(parts))
+        rationale = f"ranked {len(scored)} card(s) of '{context.primary}'; shortlist: " + "; ".join(parts)
         if len(scored) > len(top):
             rationale += f"; {len(scored) - len(top)} below the shortlist"
-        return SelectionPlan(shortlist=[c.candidate_key for _, c, _ in top], view_allocation=allocation,
-                             rationale=rationale, planner=self.name)
+        return SelectionPlan(
+            shortlist=[c.candidate_key for _, c, _ in top],
+            view_allocation=allocation,
+            rationale=rationale,
+            planner=self.name,
+        )

@@ -20,16 +20,24 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
 from finder.errors import SceneError
 from finder.models.base import ImageInput
 from finder.models.images import draw_box, project_aabb
 from finder.models.prompts import CANDIDATE_VERIFICATION_PROMPT, VERIFICATION_OUTPUT, dumps, verification_payload
 from finder.models.responses import VerifierResponse
-from finder.models.stage import CheckError, ModelStage, system_user
+from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
 from finder.registry import register
 from finder.stages import Selector
 from finder.state import (
-    Candidate, EvidenceCard, FinderRequest, LoopContext, SearchPlan, SelectionPlan, SelectionResult, Verification,
+    Candidate,
+    EvidenceCard,
+    FinderRequest,
+    LoopContext,
+    SearchPlan,
+    SelectionPlan,
+    SelectionResult,
+    Verification,
 )
 
 if TYPE_CHECKING:
@@ -45,8 +53,13 @@ def candidate_box(card: EvidenceCard, cand: Candidate | None) -> tuple[np.ndarra
     return c - h, c + h
 
 
-def build_views(scene: "Scene", cards: list[EvidenceCard], allocation: dict[str, list[int]],
-                candidates: dict[str, Candidate], max_images: int) -> tuple[list[ImageInput], list[dict]]:
+def build_views(
+    scene: Scene,
+    cards: list[EvidenceCard],
+    allocation: dict[str, list[int]],
+    candidates: dict[str, Candidate],
+    max_images: int,
+) -> tuple[list[ImageInput], list[dict]]:
     """Full frames with each candidate's projected box drawn, and the manifest describing them.
 
     Manifest entry: ``image`` (index among attached images), ``candidate``, ``frame``,
@@ -72,10 +85,16 @@ def build_views(scene: "Scene", cards: list[EvidenceCard], allocation: dict[str,
             sx, sy = w / K.width, h / K.height  # colour image may differ from the intrinsics' size
             if box is not None:
                 box = (int(box[0] * sx), int(box[1] * sy), int(math.ceil(box[2] * sx)), int(math.ceil(box[3] * sy)))
-            entry = {"image": len(images), "candidate": card.candidate_key, "frame": int(f), "view_position": pos,
-                     "view": "bbox" if box else "full_frame",
-                     "box": [round(box[0] / w, 3), round(box[1] / h, 3), round(box[2] / w, 3), round(box[3] / h, 3)]
-                     if box else None}
+            entry = {
+                "image": len(images),
+                "candidate": card.candidate_key,
+                "frame": int(f),
+                "view_position": pos,
+                "view": "bbox" if box else "full_frame",
+                "box": [round(box[0] / w, 3), round(box[1] / h, 3), round(box[2] / w, 3), round(box[3] / h, 3)]
+                if box
+                else None,
+            }
             manifest.append(entry)
             label = f"image {entry['image']}: full frame {f} with {entry['view']} of candidate {card.candidate_key}"
             images.append(ImageInput(draw_box(rgb, box, card.candidate_key), label=label))
@@ -90,24 +109,51 @@ class VLMSelector(ModelStage, Selector):
     kind = "selector"
     name = "vlm"
 
-    def __init__(self, model: str = "openai", model_options: dict | None = None, backend: Any = None,
-                 fallback: str | None = "evidence", fallback_options: dict | None = None, repair: bool = True,
-                 max_images: int = 12):
+    class Options(ModelStageOptions):
+        fallback: str | None = "evidence"
+        max_images: int = 12
+
+    def __init__(
+        self,
+        model: str = "openai",
+        model_options: dict | None = None,
+        backend: Any = None,
+        fallback: str | None = "evidence",
+        fallback_options: dict | None = None,
+        repair: bool = True,
+        max_images: int = 12,
+    ):
         self._init_model(model, model_options, backend, fallback, fallback_options, repair)
         self.max_images = int(max_images)
 
-    def select(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, context: LoopContext,
-               selection_plan: SelectionPlan, candidates: dict[str, Candidate]) -> SelectionResult:
+    def select(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        context: LoopContext,
+        selection_plan: SelectionPlan,
+        candidates: dict[str, Candidate],
+    ) -> SelectionResult:
         cards = {c.candidate_key: c for c in context.cards}
         short = [cards[k] for k in selection_plan.shortlist if k in cards]
         if not short:  # nothing to verify: no call, no cost
             return SelectionResult(selected=None, verifications=[], selector=self.name)
-        return self.run(context.loop_index,
-                        lambda: self._select(scene, request, plan, short, selection_plan, candidates),
-                        lambda rule: rule.select(scene, request, plan, context, selection_plan, candidates))
+        return self.run(
+            context.loop_index,
+            lambda: self._select(scene, request, plan, short, selection_plan, candidates),
+            lambda rule: rule.select(scene, request, plan, context, selection_plan, candidates),
+        )
 
-    def messages(self, scene: "Scene", request: FinderRequest, plan: SearchPlan, cards: list[EvidenceCard],
-                 selection_plan: SelectionPlan, candidates: dict[str, Candidate]) -> tuple[list[dict], list[dict]]:
+    def messages(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        cards: list[EvidenceCard],
+        selection_plan: SelectionPlan,
+        candidates: dict[str, Candidate],
+    ) -> tuple[list[dict], list[dict]]:
         images, manifest = build_views(scene, cards, selection_plan.view_allocation, candidates, self.max_images)
         payload = verification_payload(request, plan, cards, manifest)
         return system_user(CANDIDATE_VERIFICATION_PROMPT + VERIFICATION_OUTPUT, dumps(payload), images), manifest
@@ -126,21 +172,30 @@ class VLMSelector(ModelStage, Selector):
                 raise CheckError(f"candidate_key {v.candidate_key!r} is not shortlisted; use one of {keys}")
             bad = [i for i in v.cited_images if i not in images]
             if bad:
-                raise CheckError(f"{v.candidate_key}: cited_images {bad} are not in the manifest "
-                                 f"(valid: {sorted(images)})")
+                raise CheckError(
+                    f"{v.candidate_key}: cited_images {bad} are not in the manifest (valid: {sorted(images)})"
+                )
             if v.candidate_key in got:
                 continue
-            cited = sorted({images[i]["view_position"] for i in v.cited_images
-                            if images[i]["candidate"] == v.candidate_key})
+            cited = sorted(
+                {images[i]["view_position"] for i in v.cited_images if images[i]["candidate"] == v.candidate_key}
+            )
             got[v.candidate_key] = Verification(**v.model_dump(exclude={"cited_images"}), cited_images=cited)
         if out.selected is not None and out.selected not in keys:
             raise CheckError(f"selected {out.selected!r} is not shortlisted; use one of {keys} or null")
-        vers = [got.get(k) or Verification(candidate_key=k, notes="verifier gave no facts for this candidate")
-                for k in keys]
+        vers = [
+            got.get(k) or Verification(candidate_key=k, notes="verifier gave no facts for this candidate") for k in keys
+        ]
         selected = out.selected
         if selected is None:  # the model named none: the best factual match, shortlist order breaking ties
-            selected = max(keys, key=lambda k: (_LEVEL[got[k].object_type_match], _LEVEL[got[k].color_match],
-                                                -keys.index(k)) if k in got else (-1, -1, -keys.index(k)))
+            selected = max(
+                keys,
+                key=lambda k: (
+                    (_LEVEL[got[k].object_type_match], _LEVEL[got[k].color_match], -keys.index(k))
+                    if k in got
+                    else (-1, -1, -keys.index(k))
+                ),
+            )
             if selected not in got or got[selected].object_type_match == "mismatch":
                 selected = None
         return SelectionResult(selected=selected, verifications=vers, selector=self.name)

@@ -34,19 +34,30 @@ def generate(
     try:
         from finder.world.generate import WorldSpec, generate_scene
 
-        spec = WorldSpec(rooms=rooms, frames=frames, width=width, height=height, floors=floors,
-                         color_format=color_format, objects_per_room=objects_per_room, depth_noise=depth_noise,
-                         pose_jitter=pose_jitter, motion_blur=motion_blur)
+        spec = WorldSpec(
+            rooms=rooms,
+            frames=frames,
+            width=width,
+            height=height,
+            floors=floors,
+            color_format=color_format,
+            objects_per_room=objects_per_room,
+            depth_noise=depth_noise,
+            pose_jitter=pose_jitter,
+            motion_blur=motion_blur,
+        )
     except ValidationError as e:
         err = e.errors()[0]
-        raise ConfigError(f"bad option --{str(err['loc'][0]).replace('_', '-')}: {err['msg']}",
-                          "see `finder world generate --help`") from None
+        raise ConfigError(
+            f"bad option --{str(err['loc'][0]).replace('_', '-')}: {err['msg']}", "see `finder world generate --help`"
+        ) from None
     try:
         import embreex  # noqa: F401
         import trimesh  # noqa: F401
     except ImportError:
-        raise ConfigError("the world generator needs trimesh and embreex",
-                          "pip install 'finder-grounding[world]'") from None
+        raise ConfigError(
+            "the world generator needs trimesh and embreex", "pip install 'finder-grounding[world]'"
+        ) from None
     from finder.progress import progress_reporter
 
     t0 = time.perf_counter()

@@ -4,7 +4,8 @@ Pieces stand axis-aligned, turned by a multiple of 90 degrees (``k``: 0 faces +y
 2 faces -y, 3 faces +x). A placement is accepted when its 3-D box stays inside the room,
 overlaps no other piece (rugs excepted), keeps doorways and the space in front of pieces
 clear, and - for tall pieces - does not cover a window. Recipes per room type call a few
-helpers: ``against_wall``, ``beside``, ``facing``, ``corner``, ``center``, ``around``.
+helpers: ``against_wall``, ``beside``, ``facing``, ``corner``, ``center``, ``around``;
+the recipes and ``furnish``, which applies them, live in ``finder.world.recipes``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from finder.world.catalog import FURNITURE, color_rgb
-from finder.world.layout import Apartment, RoomPlan
+from finder.world.layout import RoomPlan
 from finder.world.meshes import Part, Surface, build_furniture, surface_mat
 
 SIDES = {"south": 0, "north": 2, "west": 3, "east": 1}
@@ -38,7 +39,7 @@ class Placed:
     hi: np.ndarray
     yaw: float
     attributes: dict[str, str]
-    support: "Placed | None" = None
+    support: Placed | None = None
     relation: str | None = None
     clear: tuple[float, float, float, float] | None = None  # keep-free zone in front (x0, y0, x1, y1)
     k: int = 0
@@ -85,7 +86,8 @@ class RoomFurnisher:
     """Places furniture in one room; ``items`` collects the accepted pieces."""
 
     def __init__(self, room: RoomPlan, rng: np.random.Generator):
-        self.room, self.rng, self.items = room, rng, []
+        self.room, self.rng = room, rng
+        self.items: list[Placed] = []
         x0, y0, x1, y1 = room.interior
         self.inner = np.array([x0, y0]), np.array([x1, y1])
         self.blocks = []  # (lo, hi) 3-D keep-outs: doorways (full height) and windows (tall pieces)
@@ -117,8 +119,7 @@ class RoomFurnisher:
             w, d, h = (o if o is not None else v for o, v in zip(override, (w, d, h)))
         return round(w, 3), round(d, 3), round(h, 3)
 
-    def try_place(self, cat, xy, k, dims, z=0.0, front_clear=0.3, anchor=None, support=None, relation=None,
-                  color=None):
+    def try_place(self, cat, xy, k, dims, z=0.0, front_clear=0.3, anchor=None, support=None, relation=None, color=None):
         """Place ``cat`` with footprint centre ``xy`` facing ``k`` if the spot is free; else None."""
         w, d, h = dims
         half = np.array([w / 2, d / 2]) if k % 2 == 0 else np.array([d / 2, w / 2])
@@ -155,19 +156,38 @@ class RoomFurnisher:
             a, b = c0 - span, c0 + span + f * front_clear
             clear = tuple(np.minimum(a, b)) + tuple(np.maximum(a, b))
         attrs = {"color": color, "material": spec.material, "size": spec.size}
-        p = Placed(cat, "furniture", self.room.name, color, wparts, wsurf, lo, hi, yaw, attrs,
-                   support=support, relation=relation, clear=clear, k=k)
+        p = Placed(
+            cat,
+            "furniture",
+            self.room.name,
+            color,
+            wparts,
+            wsurf,
+            lo,
+            hi,
+            yaw,
+            attrs,
+            support=support,
+            relation=relation,
+            clear=clear,
+            k=k,
+        )
         self.items.append(p)
         return p
 
     # ------------------------------------------------------------ helpers used by recipes
     def wall_pos(self, k, along, d, gap=0.005):
         (x0, y0), (x1, y1) = self.inner
-        return {0: (along, y0 + d / 2 + gap), 2: (along, y1 - d / 2 - gap), 3: (x0 + d / 2 + gap, along),
-                1: (x1 - d / 2 - gap, along)}[k]
+        return {
+            0: (along, y0 + d / 2 + gap),
+            2: (along, y1 - d / 2 - gap),
+            3: (x0 + d / 2 + gap, along),
+            1: (x1 - d / 2 - gap, along),
+        }[k]
 
-    def against_wall(self, cat, ks=None, dims=None, z=0.0, front_clear=0.4, tries=40, along=None,
-                     relation="against_wall", color=None):
+    def against_wall(
+        self, cat, ks=None, dims=None, z=0.0, front_clear=0.4, tries=40, along=None, relation="against_wall", color=None
+    ):
         (x0, y0), (x1, y1) = self.inner
         dims = dims or self.dims(cat)
         w, d, _ = dims
@@ -192,7 +212,7 @@ class RoomFurnisher:
         r = np.array([f[1], -f[0]])  # the piece's right-hand side direction
         aw = (anchor.hi[:2] - anchor.lo[:2]) @ np.abs(r)
         back = (anchor.lo[:2] + anchor.hi[:2]) / 2 - f * ((anchor.hi[:2] - anchor.lo[:2]) @ np.abs(f)) / 2
-        for s in ([which] if which else list(self.rng.permutation([-1, 1]))):
+        for s in [which] if which else list(self.rng.permutation([-1, 1])):
             xy = back + f * d / 2 + r * s * (aw / 2 + gap + w / 2)
             p = self.try_place(cat, xy, anchor.k, dims, front_clear=0.3, relation="against_wall", color=color)
             if p:
@@ -208,8 +228,9 @@ class RoomFurnisher:
         r = np.array([f[1], -f[0]])
         front = (anchor.lo[:2] + anchor.hi[:2]) / 2 + f * ((anchor.hi[:2] - anchor.lo[:2]) @ np.abs(f)) / 2
         k = (anchor.k + 2) % 4 if turn else anchor.k
-        return self.try_place(cat, front + f * (gap + dims[1] / 2) + r * offset, k, dims, front_clear=front_clear,
-                              anchor=anchor)
+        return self.try_place(
+            cat, front + f * (gap + dims[1] / 2) + r * offset, k, dims, front_clear=front_clear, anchor=anchor
+        )
 
     def corner(self, cat, dims=None):
         (x0, y0), (x1, y1) = self.inner
@@ -270,16 +291,4 @@ class RoomFurnisher:
         return out
 
 
-def furnish(apt: Apartment, rng: np.random.Generator) -> list[Placed]:
-    """Furniture for every room of ``apt`` (recipes in ``finder.world.recipes``)."""
-    from finder.world.recipes import RECIPES
-
-    out: list[Placed] = []
-    for room in apt.rooms:
-        f = RoomFurnisher(room, rng)
-        RECIPES[room.category](f, rng)
-        out.extend(f.items)
-    return out
-
-
-__all__ = ["Placed", "RoomFurnisher", "furnish", "instantiate", "transform", "facing"]
+__all__ = ["Placed", "RoomFurnisher", "instantiate", "transform", "facing"]

@@ -71,6 +71,7 @@ def _init_worker(mesh) -> None:
 def _render_job(job: dict) -> None:
     from finder.world.render import sensor_depth
 
+    assert _R is not None, "render worker not initialised"
     K, Kd = job["K"], job["Kd"]
     rgb, depth, inst, cos = _R.render(job["pose"], K, job["subposes"])
     if Kd != K:  # depth in its own resolution: cast its own rays, so it stays exact
@@ -158,9 +159,9 @@ class World:
 
 def build_world(seed: int, spec: WorldSpec | None = None) -> World:
     """Layout, furniture, objects, camera tour and the render mesh for ``seed`` (no files)."""
-    from finder.world.furniture import furnish
     from finder.world.layout import CEILING, generate_apartment, structure_parts
     from finder.world.objects import populate
+    from finder.world.recipes import furnish
     from finder.world.render import build_scene_mesh
     from finder.world.trajectory import plan_frames
 
@@ -187,8 +188,15 @@ def build_world(seed: int, spec: WorldSpec | None = None) -> World:
     return World(int(seed), spec, apt, furniture, objects, cams, mesh, K, Kd, height)
 
 
-def generate_scene(seed: int, out_dir: Path | str, spec: WorldSpec | None = None, *,
-                   workers: int | None = None, name: str | None = None, progress: ProgressArg = None) -> Path:
+def generate_scene(
+    seed: int,
+    out_dir: Path | str,
+    spec: WorldSpec | None = None,
+    *,
+    workers: int | None = None,
+    name: str | None = None,
+    progress: ProgressArg = None,
+) -> Path:
     """Generate a scene for ``seed`` into ``out_dir`` (created) and return its path.
 
     ``workers`` (default: all usable cores) only changes speed, never the files. ``progress``
@@ -206,38 +214,89 @@ def generate_scene(seed: int, out_dir: Path | str, spec: WorldSpec | None = None
     jobs, frames = [], []
     for c in w.cameras:
         stem = f"{c.index:06d}"
-        paths = {"color": out / "color" / f"{stem}.{ext}", "depth": out / "depth" / f"{stem}.png",
-                 "instance": out / "instance" / f"{stem}.png"}
-        jobs.append({"pose": c.pose, "subposes": c.subposes, "K": w.color_K, "Kd": w.depth_K,
-                     "depth_noise": spec.depth_noise, "seed": [int(seed), 7, c.index], "quality": spec.jpeg_quality,
-                     **paths})
+        paths = {
+            "color": out / "color" / f"{stem}.{ext}",
+            "depth": out / "depth" / f"{stem}.png",
+            "instance": out / "instance" / f"{stem}.png",
+        }
+        jobs.append(
+            {
+                "pose": c.pose,
+                "subposes": c.subposes,
+                "K": w.color_K,
+                "Kd": w.depth_K,
+                "depth_noise": spec.depth_noise,
+                "seed": [int(seed), 7, c.index],
+                "quality": spec.jpeg_quality,
+                **paths,
+            }
+        )
         recorded = _pose_jitter(c.pose, np.random.default_rng([int(seed), 8, c.index])) if spec.pose_jitter else c.pose
-        frames.append(Frame(index=c.index, color_path=paths["color"], depth_path=paths["depth"], pose=recorded,
-                            timestamp=c.t, instance_path=paths["instance"], room=c.room, floor=c.floor))
+        frames.append(
+            Frame(
+                index=c.index,
+                color_path=paths["color"],
+                depth_path=paths["depth"],
+                pose=recorded,
+                timestamp=c.t,
+                instance_path=paths["instance"],
+                room=c.room,
+                floor=c.floor,
+            )
+        )
     task = as_reporter(progress).task("rendering frames", len(jobs), "frames")
     _run_jobs(w.mesh, jobs, workers or default_workers(), task)
 
     placed = w.furniture + w.objects
     gt = []
     for p in placed:
-        c, lo, hi = _mesh_stats(p.parts)
-        gt.append(GTObject(id=p.id, category=p.category, attributes=p.attributes, room=p.room,
-                           support=p.support.id if p.support is not None else None, support_relation=p.relation,
-                           centroid=_r(c), bbox_min=_r(lo), bbox_max=_r(hi), kind=p.kind))
+        cen, lo, hi = _mesh_stats(p.parts)
+        gt.append(
+            GTObject(
+                id=p.id,
+                category=p.category,
+                attributes=p.attributes,
+                room=p.room,
+                support=p.support.id if p.support is not None else None,
+                support_relation=p.relation,
+                centroid=_r(cen),
+                bbox_min=_r(lo),
+                bbox_max=_r(hi),
+                kind=p.kind,
+            )
+        )
     apt = w.apartment
-    rooms = [Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(),
-                  z_range=(r.z0, r.z0 + CEILING)) for r in apt.rooms]
+    rooms = [
+        Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(), z_range=(r.z0, r.z0 + CEILING))
+        for r in apt.rooms
+    ]
     metadata = {
         "generator": {"seed": int(seed), "spec": spec.model_dump(mode="json"), "version": GENERATOR_VERSION},
         "walls": wall_segments(apt),
         "floors": apt.floors(),
-        "doors": [{"rooms": list(d.rooms), "floor": d.floor, "center": [round(float(v), 3) for v in d.center],
-                   "width": round(d.hi - d.lo, 3)} for d in apt.doors],
+        "doors": [
+            {
+                "rooms": list(d.rooms),
+                "floor": d.floor,
+                "center": [round(float(v), 3) for v in d.center],
+                "width": round(d.hi - d.lo, 3),
+            }
+            for d in apt.doors
+        ],
         "camera_height": round(w.camera_height, 3),
         "floor_height": FLOOR_HEIGHT,
         "pose_jitter": spec.pose_jitter,
     }
-    write_scene_index(out, name=name or f"world_{int(seed)}", frames=frames, color_intrinsics=w.color_K,
-                      depth_intrinsics=w.depth_K, depth_scale=DEPTH_SCALE, rooms=rooms, objects=gt,
-                      instance_labels={p.id: p.category for p in placed}, metadata=metadata)
+    write_scene_index(
+        out,
+        name=name or f"world_{int(seed)}",
+        frames=frames,
+        color_intrinsics=w.color_K,
+        depth_intrinsics=w.depth_K,
+        depth_scale=DEPTH_SCALE,
+        rooms=rooms,
+        objects=gt,
+        instance_labels={p.id: p.category for p in placed},
+        metadata=metadata,
+    )
     return out

@@ -139,7 +139,7 @@ def _shared(a, b):
 def _floor_plan(types: list[str], floor: int, rng: np.random.Generator):
     """Rects and door edges for one floor; retries orders until rooms are usable and connected."""
     best = None
-    for attempt in range(60):
+    for _attempt in range(60):
         order = [types[i] for i in rng.permutation(len(types))]
         items = [(t, ROOM_TYPES[t].area * rng.uniform(0.85, 1.2)) for t in order]
         total = sum(a for _, a in items)
@@ -163,6 +163,7 @@ def _floor_plan(types: list[str], floor: int, rng: np.random.Generator):
             while comp[i] != i:
                 i = comp[i]
             return i
+
         for i, j, _ in edges:
             comp[find(i)] = find(j)
         bad += 100.0 * (len({find(i) for i in range(len(cells))}) - 1)
@@ -170,6 +171,7 @@ def _floor_plan(types: list[str], floor: int, rng: np.random.Generator):
             best = (bad, cells, edges, (0.0, 0.0, W, H))
         if bad == 0.0:
             break
+    assert best is not None  # the loop runs at least once
     return best[1], best[2], best[3]
 
 
@@ -190,8 +192,18 @@ def generate_apartment(n_rooms: int, floors: int, rng: np.random.Generator) -> A
             name = slug if names[t] == 1 else f"{slug}_{seen[t]}"
             rt = ROOM_TYPES[t]
             wall = rt.walls[int(rng.integers(len(rt.walls)))]
-            rooms.append(RoomPlan(name, t, floor, tuple(round(v, 3) for v in rect), floor * FLOOR_HEIGHT, wall,
-                                  rt.floor_rgb, rt.floor_mat))
+            rooms.append(
+                RoomPlan(
+                    name,
+                    t,
+                    floor,
+                    tuple(round(v, 3) for v in rect),
+                    floor * FLOOR_HEIGHT,
+                    wall,
+                    rt.floor_rgb,
+                    rt.floor_mat,
+                )
+            )
         # random spanning tree (Kruskal on random weights); bathrooms stay leaves when possible
         comp = list(range(len(cells)))
 
@@ -199,18 +211,27 @@ def generate_apartment(n_rooms: int, floors: int, rng: np.random.Generator) -> A
             while comp[i] != i:
                 i = comp[i]
             return i
+
         # doors prefer to open onto a hallway or the living room, as in real flats
         hub = ("hallway", "living room")
-        weights = [rng.uniform() + 2.0 * (cells[i][1] == "bathroom") + 2.0 * (cells[j][1] == "bathroom")
-                   + 1.0 * (cells[i][1] not in hub and cells[j][1] not in hub) for i, j, _ in edges]
+        weights = [
+            rng.uniform()
+            + 2.0 * (cells[i][1] == "bathroom")
+            + 2.0 * (cells[j][1] == "bathroom")
+            + 1.0 * (cells[i][1] not in hub and cells[j][1] not in hub)
+            for i, j, _ in edges
+        ]
         chosen = []
         for e in np.argsort(weights, kind="stable"):
             i, j, s = edges[e]
             if find(i) != find(j):
                 comp[find(i)] = find(j)
                 chosen.append(e)
-        extra = [e for e in range(len(edges)) if e not in chosen and "bathroom" not in (cells[edges[e][0]][1],
-                                                                                      cells[edges[e][1]][1])]
+        extra = [
+            e
+            for e in range(len(edges))
+            if e not in chosen and "bathroom" not in (cells[edges[e][0]][1], cells[edges[e][1]][1])
+        ]
         if extra and len(cells) >= 4 and rng.uniform() < 0.5:
             chosen.append(extra[int(rng.integers(len(extra)))])
         for e in sorted(chosen):
@@ -218,8 +239,14 @@ def generate_apartment(n_rooms: int, floors: int, rng: np.random.Generator) -> A
             width = min(rng.uniform(0.85, 0.95), hi - lo - 2 * DOOR_MARGIN)
             a0 = lo + DOOR_MARGIN + width / 2
             c = rng.uniform(a0, max(a0, hi - DOOR_MARGIN - width / 2))
-            d = Door((rooms[base + i].name, rooms[base + j].name), floor, axis, line,
-                     round(c - width / 2, 3), round(c + width / 2, 3))
+            d = Door(
+                (rooms[base + i].name, rooms[base + j].name),
+                floor,
+                axis,
+                line,
+                round(c - width / 2, 3),
+                round(c + width / 2, 3),
+            )
             doors.append(d)
             rooms[base + i].doors.append(d)
             rooms[base + j].doors.append(d)
@@ -231,15 +258,20 @@ def generate_apartment(n_rooms: int, floors: int, rng: np.random.Generator) -> A
 def _sides(rect):
     """The four walls of a rect as (side, axis, line, lo, hi)."""
     x0, y0, x1, y1 = rect
-    return [("south", "x", y0, x0, x1), ("north", "x", y1, x0, x1), ("west", "y", x0, y0, y1),
-            ("east", "y", x1, y0, y1)]
+    return [
+        ("south", "x", y0, x0, x1),
+        ("north", "x", y1, x0, x1),
+        ("west", "y", x0, y0, y1),
+        ("east", "y", x1, y0, y1),
+    ]
 
 
 def _add_windows(room: RoomPlan, outer, rng) -> None:
     ox0, oy0, ox1, oy1 = outer
-    for side, axis, line, lo, hi in _sides(room.rect):
-        exterior = abs(line - (oy0 if side == "south" else oy1 if side == "north" else ox0 if side == "west"
-                               else ox1)) < 1e-6
+    for side, _axis, line, lo, hi in _sides(room.rect):
+        exterior = (
+            abs(line - (oy0 if side == "south" else oy1 if side == "north" else ox0 if side == "west" else ox1)) < 1e-6
+        )
         if exterior and hi - lo >= 1.8 and (room.category != "bathroom" or rng.uniform() < 0.5):
             w = min(1.4, hi - lo - 1.0) if room.category != "bathroom" else 0.6
             c = rng.uniform(lo + 0.5 + w / 2, max(lo + 0.5 + w / 2, hi - 0.5 - w / 2))
@@ -291,19 +323,24 @@ def structure_parts(apt: Apartment) -> list[list[Part]]:
                     continue
                 f0, f1 = sorted((line + inward * WALL_T, line + inward * (WALL_T + 0.004)))
                 g0, g1 = sorted((line + inward * WALL_T, line + inward * (WALL_T + 0.03)))
-                for p in ((w0, f0, z0 + 0.9, w1, f1, z0 + 2.1, (180, 210, 235), MAT_WINDOW),
-                          (w0 - 0.05, g0, z0 + 0.85, w1 + 0.05, g1, z0 + 0.9, trim, MAT_PLAIN),
-                          (w0 - 0.05, g0, z0 + 2.1, w1 + 0.05, g1, z0 + 2.15, trim, MAT_PLAIN),
-                          (w0 - 0.05, g0, z0 + 0.9, w0, g1, z0 + 2.1, trim, MAT_PLAIN),
-                          (w1, g0, z0 + 0.9, w1 + 0.05, g1, z0 + 2.1, trim, MAT_PLAIN),
-                          ((w0 + w1) / 2 - 0.02, g0, z0 + 0.9, (w0 + w1) / 2 + 0.02, g1, z0 + 2.1, trim, MAT_PLAIN)):
+                for p in (
+                    (w0, f0, z0 + 0.9, w1, f1, z0 + 2.1, (180, 210, 235), MAT_WINDOW),
+                    (w0 - 0.05, g0, z0 + 0.85, w1 + 0.05, g1, z0 + 0.9, trim, MAT_PLAIN),
+                    (w0 - 0.05, g0, z0 + 2.1, w1 + 0.05, g1, z0 + 2.15, trim, MAT_PLAIN),
+                    (w0 - 0.05, g0, z0 + 0.9, w0, g1, z0 + 2.1, trim, MAT_PLAIN),
+                    (w1, g0, z0 + 0.9, w1 + 0.05, g1, z0 + 2.1, trim, MAT_PLAIN),
+                    ((w0 + w1) / 2 - 0.02, g0, z0 + 0.9, (w0 + w1) / 2 + 0.02, g1, z0 + 2.1, trim, MAT_PLAIN),
+                ):
                     parts.append(_wall_slab(axis, *p))
     for d in apt.doors:  # door frames: two posts and a header through the whole wall
         parts = per_room[index[d.rooms[0]]]
         z0 = d.floor * FLOOR_HEIGHT
         a, b = d.line - WALL_T - 0.01, d.line + WALL_T + 0.01
-        for u0, u1, za, zb in ((d.lo, d.lo + 0.05, z0, z0 + DOOR_H), (d.hi - 0.05, d.hi, z0, z0 + DOOR_H),
-                               (d.lo, d.hi, z0 + DOOR_H - 0.05, z0 + DOOR_H)):
+        for u0, u1, za, zb in (
+            (d.lo, d.lo + 0.05, z0, z0 + DOOR_H),
+            (d.hi - 0.05, d.hi, z0, z0 + DOOR_H),
+            (d.lo, d.hi, z0 + DOOR_H - 0.05, z0 + DOOR_H),
+        ):
             parts.append(_wall_slab(d.axis, u0, a, za, u1, b, zb, trim))
     return per_room
 
@@ -319,19 +356,30 @@ def wall_segments(apt: Apartment) -> list[dict]:
                 for _, axis, line, lo, hi in _sides(r.rect):
                     lines.setdefault((axis, round(line, 3)), []).append((lo, hi))
         for (axis, line), ivs in sorted(lines.items()):
-            merged = []
+            merged: list[tuple[float, float]] = []
             for lo, hi in sorted(ivs):
                 if merged and lo <= merged[-1][1] + 1e-6:
                     merged[-1] = (merged[-1][0], max(merged[-1][1], hi))
                 else:
                     merged.append((lo, hi))
-            cuts = [(d.lo, d.hi) for d in apt.doors
-                    if d.floor == floor and d.axis == axis and abs(d.line - line) < 1e-6]
-            pieces = [(s, za, zb) for lo, hi in merged for s, za, zb in
-                      [((a, b), z0, z1) for a, b in _gaps(lo, hi, cuts)] + [((a, b), z0 + DOOR_H, z1) for a, b in cuts
-                                                                            if lo <= a and b <= hi]]
+            cuts = [
+                (d.lo, d.hi) for d in apt.doors if d.floor == floor and d.axis == axis and abs(d.line - line) < 1e-6
+            ]
+            pieces = [
+                (s, za, zb)
+                for lo, hi in merged
+                for s, za, zb in [((a, b), z0, z1) for a, b in _gaps(lo, hi, cuts)]
+                + [((a, b), z0 + DOOR_H, z1) for a, b in cuts if lo <= a and b <= hi]
+            ]
             for (a, b), za, zb in pieces:
                 pa, pb = ([a, line], [b, line]) if axis == "x" else ([line, a], [line, b])
-                out.append({"a": [round(v, 3) for v in pa], "b": [round(v, 3) for v in pb], "floor": floor,
-                            "z0": round(za, 3), "z1": round(zb, 3)})
+                out.append(
+                    {
+                        "a": [round(v, 3) for v in pa],
+                        "b": [round(v, 3) for v in pb],
+                        "floor": floor,
+                        "z0": round(za, 3),
+                        "z1": round(zb, 3),
+                    }
+                )
     return out

@@ -60,8 +60,9 @@ class RoomObjects:
                 return False
         return not any(_overlap(lo, hi, o.lo - 0.01, o.hi + 0.01) for o in self.objects if o is not holder)
 
-    def place(self, cat: str, color: str, tries: int = 14, dims=None, tags=None, fronted: bool = False
-              ) -> Placed | None:
+    def place(
+        self, cat: str, color: str, tries: int = 14, dims=None, tags=None, fronted: bool = False
+    ) -> Placed | None:
         """Place one ``cat`` of ``color`` somewhere valid in the room, or return None.
 
         ``dims`` overrides the drawn size, ``tags`` restricts the supports, ``fronted`` turns the
@@ -88,18 +89,32 @@ class RoomObjects:
                 yaw, pos = pose
                 wparts, wsurf, lo, hi = instantiate(parts, surfaces, yaw, pos)
                 floor_level = (isinstance(where, str) and where != "wall") or (
-                    isinstance(where, Surface) and where.relation == "under")
+                    isinstance(where, Surface) and where.relation == "under"
+                )
                 if isinstance(where, Surface) and hi[2] > where.z + where.clear:
                     break
                 if not self._free(lo, hi, holder, floor_level):
                     continue
+                rel: str | None
                 if isinstance(where, Surface):
                     rel = RELATION[where.relation]
                 else:
                     rel = {"wallband": "against_wall", "wall": "against_wall", "floor": None}[where]
                 attrs = {"color": color, "material": spec.material, "size": spec.size}
-                p = Placed(cat, "object", self.room.name, color, wparts, wsurf, lo, hi, yaw, attrs,
-                           support=holder, relation=rel)
+                p = Placed(
+                    cat,
+                    "object",
+                    self.room.name,
+                    color,
+                    wparts,
+                    wsurf,
+                    lo,
+                    hi,
+                    yaw,
+                    attrs,
+                    support=holder,
+                    relation=rel,
+                )
                 self.objects.append(p)
                 self.holders += [(sf, p) for sf in wsurf]
                 return p
@@ -109,8 +124,11 @@ class RoomObjects:
         rng = self.rng
         fronted = fronted or cat in FRONTED
         if isinstance(where, Surface):
-            yaw = (holder.yaw if holder is not None else 0.0) + rng.normal(0, 0.15) if fronted \
+            yaw = (
+                (holder.yaw if holder is not None else 0.0) + rng.normal(0, 0.15)
+                if fronted
                 else rng.uniform(0, 2 * np.pi)
+            )
             x0, y0, x1, y1 = where.rect
             z = where.z
         else:
@@ -171,10 +189,13 @@ def populate(apt: Apartment, furniture: list[Placed], per_room: float, rng: np.r
                 if p is not None:
                     placed.append(p)
                     break
-        for shelf in [p for p in ro.furniture if p.category == "bookshelf"]:  # shelves hold rows of books
+        for _shelf in [p for p in ro.furniture if p.category == "bookshelf"]:  # shelves hold rows of books
             for _ in range(int(rng.integers(1, 5))):
-                dims = (round(rng.uniform(0.03, 0.05), 4), round(rng.uniform(0.15, 0.2), 4),
-                        round(rng.uniform(0.2, 0.26), 4))
+                dims = (
+                    round(rng.uniform(0.03, 0.05), 4),
+                    round(rng.uniform(0.15, 0.2), 4),
+                    round(rng.uniform(0.2, 0.26), 4),
+                )
                 color = _color_for("book", placed, rng)
                 p = ro.place("book", color, dims=dims, tags=("shelf",), fronted=True)
                 if p is not None:
@@ -183,8 +204,7 @@ def populate(apt: Apartment, furniture: list[Placed], per_room: float, rng: np.r
     return placed
 
 
-def _ensure_distractors(rooms: list[RoomObjects], placed: list[Placed], rng, n_diff: int = 3,
-                        n_same: int = 2) -> None:
+def _ensure_distractors(rooms: list[RoomObjects], placed: list[Placed], rng, n_diff: int = 3, n_same: int = 2) -> None:
     """At least ``n_diff`` categories with two colours and ``n_same`` with a repeated colour."""
     for _ in range(20):
         by_cat: dict[str, list[Placed]] = {}

@@ -18,31 +18,154 @@ from finder.scene.model import GTObject, Scene
 from finder.world.qc import Clause, Predicate, Ref, SceneGraph
 
 SYNONYMS: dict[str, list[str]] = {
-    "sofa": ["couch"], "couch": ["sofa"], "tv": ["television"], "television": ["tv"],
-    "refrigerator": ["fridge"], "fridge": ["refrigerator"], "trash can": ["bin", "wastebasket"],
-    "rug": ["carpet"], "nightstand": ["bedside table"], "bookshelf": ["bookcase"],
-    "bookcase": ["bookshelf"], "potted plant": ["plant", "houseplant"], "plant": ["houseplant"],
-    "mug": ["cup"], "cup": ["mug"], "pillow": ["cushion"], "cushion": ["pillow"],
-    "picture": ["framed picture"], "painting": ["picture"], "wall art": ["picture", "painting"],
-    "armchair": ["easy chair"], "wardrobe": ["closet"], "remote": ["remote control"],
-    "remote control": ["remote"], "laptop": ["notebook computer"], "sink": ["basin"],
-    "bathtub": ["tub", "bath"], "stove": ["cooker"], "backpack": ["rucksack"], "blanket": ["throw"],
-    "office chair": ["desk chair"], "desk chair": ["office chair"], "dresser": ["chest of drawers"],
-    "side table": ["end table"], "stool": ["bar stool"], "book": ["paperback"], "bottle": ["flask"],
+    "sofa": ["couch"],
+    "couch": ["sofa"],
+    "tv": ["television"],
+    "television": ["tv"],
+    "refrigerator": ["fridge"],
+    "fridge": ["refrigerator"],
+    "trash can": ["bin", "wastebasket"],
+    "rug": ["carpet"],
+    "nightstand": ["bedside table"],
+    "bookshelf": ["bookcase"],
+    "bookcase": ["bookshelf"],
+    "potted plant": ["plant", "houseplant"],
+    "plant": ["houseplant"],
+    "mug": ["cup"],
+    "cup": ["mug"],
+    "pillow": ["cushion"],
+    "cushion": ["pillow"],
+    "picture": ["framed picture"],
+    "painting": ["picture"],
+    "wall art": ["picture", "painting"],
+    "armchair": ["easy chair"],
+    "wardrobe": ["closet"],
+    "remote": ["remote control"],
+    "remote control": ["remote"],
+    "laptop": ["notebook computer"],
+    "sink": ["basin"],
+    "bathtub": ["tub", "bath"],
+    "stove": ["cooker"],
+    "backpack": ["rucksack"],
+    "blanket": ["throw"],
+    "office chair": ["desk chair"],
+    "desk chair": ["office chair"],
+    "dresser": ["chest of drawers"],
+    "side table": ["end table"],
+    "stool": ["bar stool"],
+    "book": ["paperback"],
+    "bottle": ["flask"],
 }
 
 # Paper Table 8: coarse target profiles, matched on the category's words
-_THIN = {"book", "books", "plate", "tray", "picture", "painting", "poster", "frame", "art", "mirror", "rug",
-         "mat", "magazine", "notebook", "laptop", "tablet", "board", "cutting", "paper", "folder", "envelope",
-         "placemat", "carpet", "doormat", "photo", "calendar", "map", "menu", "keyboard"}
-_SOFT = {"pillow", "cushion", "towel", "bag", "backpack", "blanket", "shirt", "jacket", "coat", "clothes",
-         "clothing", "sweater", "hat", "scarf", "curtain", "duvet", "quilt", "throw", "handbag", "purse",
-         "sock", "socks", "dress", "teddy", "plush", "robe", "sheet", "apron", "glove", "gloves"}
-_LARGE = {"bed", "sofa", "couch", "cabinet", "table", "desk", "wardrobe", "closet", "dresser", "shelf",
-          "bookshelf", "bookcase", "armchair", "chair", "stool", "bench", "refrigerator", "fridge", "stove",
-          "oven", "sink", "toilet", "bathtub", "shower", "counter", "nightstand", "sideboard", "tv", "television",
-          "piano", "washing", "washer", "dryer", "dishwasher", "radiator", "fireplace", "door", "window",
-          "ottoman", "cupboard", "island", "stand", "rack"}
+_THIN = {
+    "book",
+    "books",
+    "plate",
+    "tray",
+    "picture",
+    "painting",
+    "poster",
+    "frame",
+    "art",
+    "mirror",
+    "rug",
+    "mat",
+    "magazine",
+    "notebook",
+    "laptop",
+    "tablet",
+    "board",
+    "cutting",
+    "paper",
+    "folder",
+    "envelope",
+    "placemat",
+    "carpet",
+    "doormat",
+    "photo",
+    "calendar",
+    "map",
+    "menu",
+    "keyboard",
+}
+_SOFT = {
+    "pillow",
+    "cushion",
+    "towel",
+    "bag",
+    "backpack",
+    "blanket",
+    "shirt",
+    "jacket",
+    "coat",
+    "clothes",
+    "clothing",
+    "sweater",
+    "hat",
+    "scarf",
+    "curtain",
+    "duvet",
+    "quilt",
+    "throw",
+    "handbag",
+    "purse",
+    "sock",
+    "socks",
+    "dress",
+    "teddy",
+    "plush",
+    "robe",
+    "sheet",
+    "apron",
+    "glove",
+    "gloves",
+}
+_LARGE = {
+    "bed",
+    "sofa",
+    "couch",
+    "cabinet",
+    "table",
+    "desk",
+    "wardrobe",
+    "closet",
+    "dresser",
+    "shelf",
+    "bookshelf",
+    "bookcase",
+    "armchair",
+    "chair",
+    "stool",
+    "bench",
+    "refrigerator",
+    "fridge",
+    "stove",
+    "oven",
+    "sink",
+    "toilet",
+    "bathtub",
+    "shower",
+    "counter",
+    "nightstand",
+    "sideboard",
+    "tv",
+    "television",
+    "piano",
+    "washing",
+    "washer",
+    "dryer",
+    "dishwasher",
+    "radiator",
+    "fireplace",
+    "door",
+    "window",
+    "ottoman",
+    "cupboard",
+    "island",
+    "stand",
+    "rack",
+}
 
 
 def object_type(o: GTObject) -> str:
@@ -68,8 +191,9 @@ class Lexicon:
         words = {graph.room_cat[r.name] for r in scene.rooms} | {r.name.replace("_", " ") for r in scene.rooms}
         words |= {re.sub(r"\s*\d+$", "", w) for w in words}
         self.room_words = sorted(w for w in words if w)
-        self._room_re = re.compile(r"\b(" + "|".join(map(re.escape, self.room_words)) + r")\b") \
-            if self.room_words else None
+        self._room_re = (
+            re.compile(r"\b(" + "|".join(map(re.escape, self.room_words)) + r")\b") if self.room_words else None
+        )
         floors = sorted({r.floor for r in scene.rooms} or {0})
         self.multi_floor = len(floors) > 1
         self.floor_phrase = {f: f"on the {_ORDINALS[min(k, 5)]} floor" for k, f in enumerate(floors)}
@@ -107,8 +231,9 @@ class Lexicon:
     def noun(self, cat: str, rng: random.Random, hard: bool) -> str | None:
         """A word for ``cat`` that denotes only it here; None if none exists (hard: room-free)."""
         options = [cat] + SYNONYMS.get(cat, []) + [self._strip_room(cat)]
-        ok = [n for n in dict.fromkeys(options) if n and self.denotes(n) == {cat}
-              and not (hard and self.mentions_room(n))]
+        ok = [
+            n for n in dict.fromkeys(options) if n and self.denotes(n) == {cat} and not (hard and self.mentions_room(n))
+        ]
         if not ok:
             return None
         return ok[0] if rng.random() < 0.65 else rng.choice(ok)
@@ -142,16 +267,33 @@ def simple_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -
     if noun is None or o.room not in lex.room_phrase:
         return []
     out = []
-    for attrs, label, rel, parts in (((), "room", "room", 1.0), (("color",), "room+attribute", ["room", "attribute"], 2.0)):
+    for attrs, label, rel, parts in (
+        ((), "room", "room", 1.0),
+        (("color",), "room+attribute", ["room", "attribute"], 2.0),
+    ):
         phrase, stated = _np(o, noun, set(attrs))
         if attrs and not stated:
             continue
-        out.append(Candidate(Predicate(target=Ref(category=o.category, attributes=stated), room=o.room),
-                             f"the {phrase} {lex.room_phrase[o.room]}", label, rel, parts))
+        out.append(
+            Candidate(
+                Predicate(target=Ref(category=o.category, attributes=stated), room=o.room),
+                f"the {phrase} {lex.room_phrase[o.room]}",
+                label,
+                rel,
+                parts,
+            )
+        )
     if lex.multi_floor:
         f = g.floor_of(o)
-        out.append(Candidate(Predicate(target=Ref(category=o.category), floor=f),
-                             f"the {noun} {lex.floor_phrase[f]}", "floor", "room", 1.5))
+        out.append(
+            Candidate(
+                Predicate(target=Ref(category=o.category), floor=f),
+                f"the {noun} {lex.floor_phrase[f]}",
+                "floor",
+                "room",
+                1.5,
+            )
+        )
     return out
 
 
@@ -185,8 +327,11 @@ def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> 
             an = lex.noun(ao.category, rng, hard=True)
             # a furniture target is placed by furniture ("the fridge next to the mug" is not said)
             unfit = an is None or ao.category == o.category or (o.kind == "furniture" and ao.kind != "furniture")
-            anchor_np[a] = [] if unfit else \
-                list({p: (p, s) for p, s in (_np(ao, an, set()), _np(ao, an, {"color"}))}.values())
+            anchor_np[a] = (
+                []
+                if unfit or an is None
+                else list({p: (p, s) for p, s in (_np(ao, an, set()), _np(ao, an, {"color"}))}.values())
+            )
         return anchor_np[a]
 
     # clause options: (relation, [anchor ids]) that hold for t in the scene graph
@@ -200,8 +345,12 @@ def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> 
         options.append((rel, [a]))
     if g.against_wall(t):
         options.append(("against_wall", []))
-    pairs = [(a, b) for i, a in enumerate(prox[:4]) for b in prox[i + 1:4]
-             if g.objects[a].category != g.objects[b].category and g.between(t, a, b)]
+    pairs = [
+        (a, b)
+        for i, a in enumerate(prox[:4])
+        for b in prox[i + 1 : 4]
+        if g.objects[a].category != g.objects[b].category and g.between(t, a, b)
+    ]
     options += [("between", list(p)) for p in pairs[:1]]
 
     def clause_texts(rel: str, ids: list[int]) -> list[tuple[str, Clause, float]]:
@@ -215,9 +364,14 @@ def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> 
             (pa, sa), (pb, sb) = per[0][0], per[1][0]
             refs = [Ref(category=g.objects[i].category, attributes=s) for i, s in zip(ids, (sa, sb))]
             return [(tmpl.format(a=pa, b=pb), Clause(relation=rel, anchors=refs), 2.0)]
-        return [(tmpl.format(a=p), Clause(relation=rel, anchors=[Ref(category=g.objects[ids[0]].category,
-                                                                     attributes=s)]), 1.0 + 0.5 * bool(s))
-                for p, s in per[0]]
+        return [
+            (
+                tmpl.format(a=p),
+                Clause(relation=rel, anchors=[Ref(category=g.objects[ids[0]].category, attributes=s)]),
+                1.0 + 0.5 * bool(s),
+            )
+            for p, s in per[0]
+        ]
 
     out: list[Candidate] = []
 
@@ -229,10 +383,15 @@ def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> 
         if not rels:
             return
         text = " ".join([f"the {phrase}"] + [c for _, c, *_ in clauses])
-        out.append(Candidate(Predicate(target=Ref(category=o.category, attributes=stated),
-                                       clauses=[c for *_, c, _ in clauses]),
-                             text, "+".join(sorted(set(rels), key=rels.index)),
-                             rels[0] if len(rels) == 1 else rels, tparts + sum(p for *_, p in clauses)))
+        out.append(
+            Candidate(
+                Predicate(target=Ref(category=o.category, attributes=stated), clauses=[c for *_, c, _ in clauses]),
+                text,
+                "+".join(sorted(set(rels), key=rels.index)),
+                rels[0] if len(rels) == 1 else rels,
+                tparts + sum(p for *_, p in clauses),
+            )
+        )
 
     for attrs, tparts in targets:
         add(attrs, tparts, [])
@@ -250,8 +409,15 @@ def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> 
     return out
 
 
-_PREFIX = [("{}", ""), ("find {}", ""), ("where is {}", "?"), ("show me {}", ""), ("I'm looking for {}", ""),
-           ("locate {}", ""), ("can you find {}", "?")]
+_PREFIX = [
+    ("{}", ""),
+    ("find {}", ""),
+    ("where is {}", "?"),
+    ("show me {}", ""),
+    ("I'm looking for {}", ""),
+    ("locate {}", ""),
+    ("can you find {}", "?"),
+]
 
 
 def wrap(core: str, rng: random.Random) -> str:

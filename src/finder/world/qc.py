@@ -22,6 +22,7 @@ import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
+
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -57,6 +58,7 @@ class QCConfig(BaseModel):
 
 
 # ---------------------------------------------------------------- visibility
+
 
 @dataclass(frozen=True)
 class Visibility:
@@ -108,8 +110,9 @@ def instance_pixel_counts(scene: Scene, *, cache: bool = True) -> dict[int, list
     return counts
 
 
-def visibility_stats(scene: Scene, qc: QCConfig | None = None, *, cache: bool = True,
-                     base_pixels: int | None = None, top: int = 5) -> dict[int, Visibility]:
+def visibility_stats(
+    scene: Scene, qc: QCConfig | None = None, *, cache: bool = True, base_pixels: int | None = None, top: int = 5
+) -> dict[int, Visibility]:
     """``{obj_id: Visibility}`` with views counted at ``qc``'s pixel threshold for this resolution."""
     qc = qc or QCConfig()
     k = scene.color_intrinsics
@@ -117,13 +120,16 @@ def visibility_stats(scene: Scene, qc: QCConfig | None = None, *, cache: bool = 
     out = {}
     for obj_id, seen in instance_pixel_counts(scene, cache=cache).items():
         ranked = sorted(seen, key=lambda p: (-p[1], p[0]))
-        out[obj_id] = Visibility(n_views=sum(1 for _, px in seen if px >= thr),
-                                 max_pixels=ranked[0][1] if ranked else 0,
-                                 best_frames=tuple(i for i, _ in ranked[:top]))
+        out[obj_id] = Visibility(
+            n_views=sum(1 for _, px in seen if px >= thr),
+            max_pixels=ranked[0][1] if ranked else 0,
+            best_frames=tuple(i for i, _ in ranked[:top]),
+        )
     return out
 
 
 # ---------------------------------------------------------------- the wording as a predicate
+
 
 class Ref(BaseModel):
     """A noun phrase: canonical category plus attributes it states (colour, size)."""
@@ -203,7 +209,7 @@ class SceneGraph:
             by_room.setdefault(o.room, []).append(o.id)
         for ids in by_room.values():
             for i, a in enumerate(ids):
-                for b in ids[i + 1:]:
+                for b in ids[i + 1 :]:
                     oa, ob = self.objects[a], self.objects[b]
                     if oa.support == b or ob.support == a:
                         continue  # a mug on a desk is "on" it, not "next to" it
@@ -225,8 +231,10 @@ class SceneGraph:
             ok = o.support_relation == "against_wall"
             if not ok and o.support is None:
                 lo, hi = self._lo[obj_id][:2], self._hi[obj_id][:2]
-                ok = any(_rect_segment_distance(lo, hi, a, b) < self.qc.wall_gap
-                         for a, b in self.walls.get(self.floor_of(o), []))
+                ok = any(
+                    _rect_segment_distance(lo, hi, a, b) < self.qc.wall_gap
+                    for a, b in self.walls.get(self.floor_of(o), [])
+                )
             self._wall_cache[obj_id] = ok
         return self._wall_cache[obj_id]
 
@@ -262,9 +270,14 @@ class SceneGraph:
         if rel == "between":
             if len(clause.anchors) != 2:
                 return []
-            near = sorted(self.adj["near"].get(t, set()) | {
-                i for i in self.objects if i != t and self.objects[i].room == self.objects[t].room
-                and self.gap(t, i) < 1.5})
+            near = sorted(
+                self.adj["near"].get(t, set())
+                | {
+                    i
+                    for i in self.objects
+                    if i != t and self.objects[i].room == self.objects[t].room and self.gap(t, i) < 1.5
+                }
+            )
             A = [i for i in near if self.matches(i, clause.anchors[0])]
             B = [i for i in near if self.matches(i, clause.anchors[1])]
             return [(a, b) for a in A for b in B if self.between(t, a, b)]
@@ -277,15 +290,23 @@ def ground(pred: Predicate, graph: SceneGraph) -> list[int]:
     """Ids of every object the wording describes (within its scope), sorted."""
     out = []
     for i, o in graph.objects.items():
-        if graph.matches(i, pred.target) and graph.in_scope(o, pred) and all(
-                graph.witnesses(i, c) for c in pred.clauses):
+        if (
+            graph.matches(i, pred.target)
+            and graph.in_scope(o, pred)
+            and all(graph.witnesses(i, c) for c in pred.clauses)
+        ):
             out.append(i)
     return sorted(out)
 
 
-def check_query(pred: Predicate, target_id: int, split: str, graph: SceneGraph,
-                vis: dict[int, Visibility], anchor_vis: dict[int, Visibility] | None = None
-                ) -> tuple[str | None, list[int], list[int]]:
+def check_query(
+    pred: Predicate,
+    target_id: int,
+    split: str,
+    graph: SceneGraph,
+    vis: dict[int, Visibility],
+    anchor_vis: dict[int, Visibility] | None = None,
+) -> tuple[str | None, list[int], list[int]]:
     """Run all checks; returns ``(drop reason or None, valid_ids, support_ids)``."""
     qc = graph.qc
     v = vis.get(target_id)
@@ -297,8 +318,11 @@ def check_query(pred: Predicate, target_id: int, split: str, graph: SceneGraph,
     support: list[int] = []
     av = anchor_vis if anchor_vis is not None else vis
     for c in pred.clauses:
-        seen = [w for w in graph.witnesses(target_id, c)
-                if all(av.get(a) and av[a].n_views >= qc.anchor_min_views for a in w)]
+        seen = [
+            w
+            for w in graph.witnesses(target_id, c)
+            if all(av.get(a) and av[a].n_views >= qc.anchor_min_views for a in w)
+        ]
         if not seen:
             return "anchor_not_visible", valid, []
         support.extend(a for a in seen[0] if a not in support)
@@ -326,6 +350,7 @@ def _rect_segment_distance(lo: np.ndarray, hi: np.ndarray, a: np.ndarray, b: np.
     else:
         if t0 <= t1:
             return 0.0
+
     # otherwise the closest pair involves an endpoint or a corner (both shapes are convex)
     def pt_rect(p: np.ndarray) -> float:
         return float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - p, p - hi))))

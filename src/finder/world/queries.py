@@ -12,15 +12,16 @@ ambiguous (see :mod:`finder.world.qc`).
 from __future__ import annotations
 
 import random
+from collections.abc import Iterable
+from collections.abc import Set as AbstractSet
 from pathlib import Path
-from typing import Iterable, Literal, TypeVar
+from typing import Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.scene.model import GTObject, Scene
-from finder.world.qc import QCConfig, Predicate, SceneGraph, Visibility, check_query, visibility_stats
-from finder.world.phrasing import (Candidate, Lexicon, hard_candidates, object_type,
-                                   simple_candidates, wrap)
+from finder.world.phrasing import Candidate, Lexicon, hard_candidates, object_type, simple_candidates, wrap
+from finder.world.qc import Predicate, QCConfig, SceneGraph, Visibility, check_query, visibility_stats
 
 ObjectType = Literal["large_fixed", "small_clutter", "thin_flat", "soft"]
 
@@ -105,8 +106,10 @@ def read_jsonl(path: Path | str, model: type[M]) -> list[M]:
                 try:
                     out.append(model.model_validate_json(line))
                 except ValueError as e:
-                    raise FinderError(f"{path} line {n}: not a valid {model.__name__} ({e.__class__.__name__})",
-                                      "regenerate it with `finder world queries`") from e
+                    raise FinderError(
+                        f"{path} line {n}: not a valid {model.__name__} ({e.__class__.__name__})",
+                        "regenerate it with `finder world queries`",
+                    ) from e
     return out
 
 
@@ -119,6 +122,7 @@ def read_tasks(path: Path | str) -> list[TaskChain]:
 
 
 # ---------------------------------------------------------------- generation
+
 
 class _Writer:
     """Holds the scene graph, visibility and lexicon while writing one scene's queries."""
@@ -136,7 +140,7 @@ class _Writer:
         fn = simple_candidates if split == "simple" else hard_candidates
         return fn(t, self.graph, self.lex, self.rng)
 
-    def best(self, t: int, split: str, avoid: set[str] = frozenset()):
+    def best(self, t: int, split: str, avoid: AbstractSet[str] = frozenset()):
         """The chosen passing wording for ``t``, or the reason every wording failed."""
         passing, reasons = [], []
         for cand in self.candidates(t, split):
@@ -151,6 +155,7 @@ class _Writer:
         def score(p):  # balance relation kinds, prefer specific and short wordings
             c, valid, _ = p
             return self.usage.get(c.label, 0) + 0.6 * (len(valid) - 1) + 0.25 * c.parts + 0.5 * self.rng.random()
+
         return min(passing, key=score), None
 
 
@@ -171,8 +176,9 @@ def _round_robin(ids: list[int], graph: SceneGraph, rng: random.Random) -> list[
     return out
 
 
-def generate_query_set(scene: Scene, seed: int = 0, n_simple: int = 85, n_hard: int = 85,
-                       n_tasks: int = 12, qc: QCConfig | None = None) -> QuerySet:
+def generate_query_set(
+    scene: Scene, seed: int = 0, n_simple: int = 85, n_hard: int = 85, n_tasks: int = 12, qc: QCConfig | None = None
+) -> QuerySet:
     """Queries (simple first, then hard), task chains and per-split drop counts for ``scene``."""
     w = _Writer(scene, seed, qc or QCConfig())
     g = w.graph
@@ -208,21 +214,45 @@ def generate_query_set(scene: Scene, seed: int = 0, n_simple: int = 85, n_hard: 
     return QuerySet(queries=queries, tasks=tasks, drops=drops)
 
 
-def _make_query(scene: Scene, n: int, split: str, t: int, cand: Candidate, valid: list[int],
-                support: list[int], vis: Visibility, g: SceneGraph, rng: random.Random) -> Query:
+def _make_query(
+    scene: Scene,
+    n: int,
+    split: str,
+    t: int,
+    cand: Candidate,
+    valid: list[int],
+    support: list[int],
+    vis: Visibility,
+    g: SceneGraph,
+    rng: random.Random,
+) -> Query:
     o = g.objects[t]
     pred = cand.pred
     multi_floor = len(set(g.room_floor.values())) > 1
     floor = pred.floor if pred.floor is not None else (g.floor_of(o) if split == "simple" and multi_floor else None)
     return Query(
-        id=f"{scene.name}-q{n:04d}", scene=scene.name, query=wrap(cand.text, rng), split=split,
-        target_id=t, valid_ids=valid, category=o.category, relation=cand.relation,
-        support_ids=support, room=pred.room, floor=floor, object_type=object_type(o),
-        n_views=vis.n_views, max_pixels=vis.max_pixels, best_frames=list(vis.best_frames), predicate=pred)
+        id=f"{scene.name}-q{n:04d}",
+        scene=scene.name,
+        query=wrap(cand.text, rng),
+        split=split,
+        target_id=t,
+        valid_ids=valid,
+        category=o.category,
+        relation=cand.relation,
+        support_ids=support,
+        room=pred.room,
+        floor=floor,
+        object_type=object_type(o),
+        n_views=vis.n_views,
+        max_pixels=vis.max_pixels,
+        best_frames=list(vis.best_frames),
+        predicate=pred,
+    )
 
 
-def generate_queries(scene: Scene, seed: int = 0, n_simple: int = 85, n_hard: int = 85,
-                     qc: QCConfig | None = None) -> list[Query]:
+def generate_queries(
+    scene: Scene, seed: int = 0, n_simple: int = 85, n_hard: int = 85, qc: QCConfig | None = None
+) -> list[Query]:
     """Quality-controlled queries for ``scene`` (see :func:`generate_query_set` for drop counts)."""
     return generate_query_set(scene, seed, n_simple, n_hard, n_tasks=0, qc=qc).queries
 
@@ -231,25 +261,79 @@ def generate_queries(scene: Scene, seed: int = 0, n_simple: int = 85, n_hard: in
 
 # (task, [(verb, categories the step may ground on), ...]); "it" is the object carried so far.
 # Categories are matched exactly (a coffee table is not where one sets the table).
-SURFACES = {"bookshelf", "dining table", "coffee table", "desk", "kitchen counter", "counter", "cabinet", "dresser",
-            "console table", "side table", "tv stand", "nightstand", "shelf", "table"}
+SURFACES = {
+    "bookshelf",
+    "dining table",
+    "coffee table",
+    "desk",
+    "kitchen counter",
+    "counter",
+    "cabinet",
+    "dresser",
+    "console table",
+    "side table",
+    "tv stand",
+    "nightstand",
+    "shelf",
+    "table",
+}
 THEMES: list[tuple[str, list[tuple[str, set[str]]]]] = [
-    ("make tea", [("pick up the {}", {"mug", "cup", "teacup"}), ("fill it at the {}", {"kettle", "sink"}),
-                  ("put it on the {}", {"dining table", "coffee table", "table"})]),
-    ("read a book", [("take the {}", {"book", "magazine"}), ("sit down on the {}", {"sofa", "armchair", "bed"}),
-                     ("turn on the {}", {"lamp", "floor lamp", "table lamp", "desk lamp"})]),
-    ("watch tv", [("grab the {}", {"remote", "remote control"}), ("sit on the {}", {"sofa", "armchair"}),
-                  ("switch on the {}", {"tv", "television"})]),
-    ("set the table", [("take the {}", {"plate", "bowl"}), ("put it on the {}", {"dining table", "table"}),
-                       ("pull out the {}", {"chair", "dining chair"})]),
-    ("tidy the cushions", [("pick up the {}", {"pillow", "cushion"}),
-                           ("put it back on the {}", {"sofa", "bed", "armchair"})]),
-    ("freshen up", [("take the {}", {"towel"}), ("go to the {}", {"sink", "bathtub", "shower"}),
-                    ("look in the {}", {"mirror"})]),
-    ("water the plants", [("pick up the {}", {"bottle", "watering can", "jug", "mug", "cup"}),
-                          ("fill it at the {}", {"sink"}), ("water the {}", {"plant", "potted plant"})]),
-    ("work at the desk", [("take the {}", {"laptop", "notebook", "book"}), ("put it on the {}", {"desk"}),
-                          ("sit on the {}", {"office chair", "desk chair", "chair"})]),
+    (
+        "make tea",
+        [
+            ("pick up the {}", {"mug", "cup", "teacup"}),
+            ("fill it at the {}", {"kettle", "sink"}),
+            ("put it on the {}", {"dining table", "coffee table", "table"}),
+        ],
+    ),
+    (
+        "read a book",
+        [
+            ("take the {}", {"book", "magazine"}),
+            ("sit down on the {}", {"sofa", "armchair", "bed"}),
+            ("turn on the {}", {"lamp", "floor lamp", "table lamp", "desk lamp"}),
+        ],
+    ),
+    (
+        "watch tv",
+        [
+            ("grab the {}", {"remote", "remote control"}),
+            ("sit on the {}", {"sofa", "armchair"}),
+            ("switch on the {}", {"tv", "television"}),
+        ],
+    ),
+    (
+        "set the table",
+        [
+            ("take the {}", {"plate", "bowl"}),
+            ("put it on the {}", {"dining table", "table"}),
+            ("pull out the {}", {"chair", "dining chair"}),
+        ],
+    ),
+    (
+        "tidy the cushions",
+        [("pick up the {}", {"pillow", "cushion"}), ("put it back on the {}", {"sofa", "bed", "armchair"})],
+    ),
+    (
+        "freshen up",
+        [("take the {}", {"towel"}), ("go to the {}", {"sink", "bathtub", "shower"}), ("look in the {}", {"mirror"})],
+    ),
+    (
+        "water the plants",
+        [
+            ("pick up the {}", {"bottle", "watering can", "jug", "mug", "cup"}),
+            ("fill it at the {}", {"sink"}),
+            ("water the {}", {"plant", "potted plant"}),
+        ],
+    ),
+    (
+        "work at the desk",
+        [
+            ("take the {}", {"laptop", "notebook", "book"}),
+            ("put it on the {}", {"desk"}),
+            ("sit on the {}", {"office chair", "desk chair", "chair"}),
+        ],
+    ),
     ("put the shoes away", [("pick up the {}", {"shoe"}), ("put it on the {}", {"shoe rack"})]),
     ("tidy up", [("pick up the {}", set()), ("put it on the {}", SURFACES)]),
 ]
@@ -259,12 +343,15 @@ def _fits(o: GTObject, cats: set[str]) -> bool:
     return o.kind == "object" if not cats else o.category in cats  # empty set: any small object
 
 
-def generate_tasks(scene: Scene, seed: int = 0, n_tasks: int = 12, qc: QCConfig | None = None,
-                   writer: _Writer | None = None) -> list[TaskChain]:
+def generate_tasks(
+    scene: Scene, seed: int = 0, n_tasks: int = 12, qc: QCConfig | None = None, writer: _Writer | None = None
+) -> list[TaskChain]:
     """Up to ``n_tasks`` chains from :data:`THEMES` over the objects ``scene`` has."""
     w = writer or _Writer(scene, seed, qc or QCConfig())
     rng = random.Random(f"tasks:{seed}:{scene.name}")
-    g, chains, used_sets = w.graph, [], set()
+    g = w.graph
+    chains: list[TaskChain] = []
+    used_sets: set[tuple[int, ...]] = set()
     visible = [i for i in sorted(g.objects) if w.vis.get(i) and w.vis[i].n_views >= w.qc.min_views]
     for _ in range(3):  # themes may repeat with other objects
         for task, steps in rng.sample(THEMES, len(THEMES)):
@@ -280,12 +367,17 @@ def generate_tasks(scene: Scene, seed: int = 0, n_tasks: int = 12, qc: QCConfig 
                 step = None
                 for t in pool[:8]:
                     # the first step names the room, later ones use relations (as a person would)
-                    for split in (("simple", "hard") if k == 0 else ("hard", "simple")):
+                    for split in ("simple", "hard") if k == 0 else ("hard", "simple"):
                         chosen, _ = w.best(t, split)
                         if chosen:
                             cand, valid, _sup = chosen
-                            step = TaskStep(step=k + 1, instruction=verb.format(cand.text.removeprefix("the ")),
-                                            query=cand.text, target_id=t, valid_ids=valid)
+                            step = TaskStep(
+                                step=k + 1,
+                                instruction=verb.format(cand.text.removeprefix("the ")),
+                                query=cand.text,
+                                target_id=t,
+                                valid_ids=valid,
+                            )
                             break
                     if step:
                         break
@@ -295,7 +387,7 @@ def generate_tasks(scene: Scene, seed: int = 0, n_tasks: int = 12, qc: QCConfig 
             key = tuple(s.target_id for s in picked)
             if len(picked) == len(steps) and key not in used_sets:
                 used_sets.add(key)
-                chains.append(TaskChain(id=f"{scene.name}-t{len(chains):03d}", scene=scene.name,
-                                        task=task, steps=picked))
+                chains.append(
+                    TaskChain(id=f"{scene.name}-t{len(chains):03d}", scene=scene.name, task=task, steps=picked)
+                )
     return chains
-

@@ -3,13 +3,15 @@
 Each recipe takes a ``RoomFurnisher`` and an RNG. Optional pieces appear with a probability,
 so two bedrooms differ; any helper may fail quietly (returns None) when the room is too
 small, which simply leaves that piece out.
+``furnish`` applies them to every room of an apartment.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from finder.world.furniture import RoomFurnisher
+from finder.world.furniture import Placed, RoomFurnisher
+from finder.world.layout import Apartment
 
 
 def _p(rng, prob: float) -> bool:
@@ -40,9 +42,13 @@ def bedroom(f: RoomFurnisher, rng) -> None:
         f.facing_piece(desk, "chair", gap=0.02, turn=True)
     if _p(rng, 0.5) and bed is not None:
         c = (bed.lo[:2] + bed.hi[:2]) / 2
-        f.try_place("rug", c + (bed.hi[:2] - bed.lo[:2]) * 0.25 * np.array([-np.sin(bed.k * np.pi / 2),
-                                                                             np.cos(bed.k * np.pi / 2)]),
-                    bed.k, f.dims("rug"), front_clear=0.0)
+        f.try_place(
+            "rug",
+            c + (bed.hi[:2] - bed.lo[:2]) * 0.25 * np.array([-np.sin(bed.k * np.pi / 2), np.cos(bed.k * np.pi / 2)]),
+            bed.k,
+            f.dims("rug"),
+            front_clear=0.0,
+        )
     for cat, prob in (("floor lamp", 0.3), ("potted plant", 0.3), ("armchair", 0.2), ("ottoman", 0.15)):
         if _p(rng, prob):
             (f.corner if cat in ("floor lamp", "potted plant") else f.against_wall)(cat)
@@ -57,21 +63,34 @@ def living_room(f: RoomFurnisher, rng) -> None:
         stand = f.against_wall("tv stand", ks=[across], along=float(c[sofa.k % 2]), front_clear=0.5)
         if stand is not None:
             dims = f.dims("tv")
-            f.try_place("tv", (stand.lo[:2] + stand.hi[:2]) / 2, stand.k, dims, z=float(stand.hi[2] - f.room.z0),
-                        front_clear=0.0, support=stand, relation="on")
+            f.try_place(
+                "tv",
+                (stand.lo[:2] + stand.hi[:2]) / 2,
+                stand.k,
+                dims,
+                z=float(stand.hi[2] - f.room.z0),
+                front_clear=0.0,
+                support=stand,
+                relation="on",
+            )
         if table is not None and _p(rng, 0.6):
             w, d, h = f.dims("rug")
             tw = float((table.hi[:2] - table.lo[:2]).max())
-            f.try_place("rug", (table.lo[:2] + table.hi[:2]) / 2, table.k,
-                        (max(w, tw + 0.6), d, h), front_clear=0.0)
+            f.try_place("rug", (table.lo[:2] + table.hi[:2]) / 2, table.k, (max(w, tw + 0.6), d, h), front_clear=0.0)
         if _p(rng, 0.7):
             f.beside(sofa, "side table", gap=0.05)
         if _p(rng, 0.5):
             f.against_wall("armchair", front_clear=0.3)
     else:
         f.against_wall("armchair")
-    for cat, prob in (("bookshelf", 0.7), ("floor lamp", 0.6), ("potted plant", 0.6), ("cabinet", 0.3),
-                      ("ottoman", 0.25), ("bookshelf", 0.25)):
+    for cat, prob in (
+        ("bookshelf", 0.7),
+        ("floor lamp", 0.6),
+        ("potted plant", 0.6),
+        ("cabinet", 0.3),
+        ("ottoman", 0.25),
+        ("bookshelf", 0.25),
+    ):
         if _p(rng, prob):
             (f.corner if cat in ("floor lamp", "potted plant") else f.against_wall)(cat)
 
@@ -83,8 +102,9 @@ def _counter_run(f: RoomFurnisher, k: int, modules: list[str]) -> int:
     for cat in modules:
         dims = f.dims(cat)
         while cursor + dims[0] <= hi + 1e-6:
-            p = f.try_place(cat, f.wall_pos(k, cursor + dims[0] / 2, dims[1]), k, dims, front_clear=0.5,
-                            relation="against_wall")
+            p = f.try_place(
+                cat, f.wall_pos(k, cursor + dims[0] / 2, dims[1]), k, dims, front_clear=0.5, relation="against_wall"
+            )
             if p is not None:
                 cursor += dims[0]
                 placed += 1
@@ -114,8 +134,7 @@ def kitchen(f: RoomFurnisher, rng) -> None:
     if _p(rng, 0.6):
         _counter_run(f, (k_main + 1) % 4 if _p(rng, 0.5) else (k_main + 3) % 4, ["kitchen counter"] * 3)
     if f.room.area >= 9.0 and _p(rng, 0.7):
-        table = f.center("dining table", dims=f.dims("dining table", (rng.uniform(0.9, 1.2), 0.75, None)),
-                         jitter=0.4)
+        table = f.center("dining table", dims=f.dims("dining table", (rng.uniform(0.9, 1.2), 0.75, None)), jitter=0.4)
         f.around(table, "chair", int(rng.integers(2, 5)))
     if _p(rng, 0.3):
         f.against_wall("cabinet", front_clear=0.5)
@@ -140,8 +159,14 @@ def office(f: RoomFurnisher, rng) -> None:
     desk = f.against_wall("desk", front_clear=0.0)
     f.facing_piece(desk, "office chair", gap=0.02, turn=True)
     f.against_wall("bookshelf", front_clear=0.5)
-    for cat, prob in (("bookshelf", 0.5), ("cabinet", 0.5), ("floor lamp", 0.4), ("potted plant", 0.5),
-                      ("armchair", 0.25), ("rug", 0.3)):
+    for cat, prob in (
+        ("bookshelf", 0.5),
+        ("cabinet", 0.5),
+        ("floor lamp", 0.4),
+        ("potted plant", 0.5),
+        ("armchair", 0.25),
+        ("rug", 0.3),
+    ):
         if _p(rng, prob):
             if cat == "rug":
                 f.center("rug")
@@ -165,8 +190,13 @@ def dining_room(f: RoomFurnisher, rng) -> None:
 
 def hallway(f: RoomFurnisher, rng) -> None:
     f.against_wall("shoe rack", front_clear=0.5)
-    for cat, prob in (("coat rack", 0.7), ("console table", 0.6), ("bench", 0.5), ("potted plant", 0.4),
-                      ("cabinet", 0.3)):
+    for cat, prob in (
+        ("coat rack", 0.7),
+        ("console table", 0.6),
+        ("bench", 0.5),
+        ("potted plant", 0.4),
+        ("cabinet", 0.3),
+    ):
         if _p(rng, prob):
             if cat in ("coat rack", "potted plant"):
                 f.corner(cat)
@@ -176,5 +206,22 @@ def hallway(f: RoomFurnisher, rng) -> None:
         f.against_wall("mirror", z=1.0, front_clear=0.0)
 
 
-RECIPES = {"bedroom": bedroom, "living room": living_room, "kitchen": kitchen, "bathroom": bathroom,
-           "office": office, "dining room": dining_room, "hallway": hallway}
+RECIPES = {
+    "bedroom": bedroom,
+    "living room": living_room,
+    "kitchen": kitchen,
+    "bathroom": bathroom,
+    "office": office,
+    "dining room": dining_room,
+    "hallway": hallway,
+}
+
+
+def furnish(apt: Apartment, rng: np.random.Generator) -> list[Placed]:
+    """Furniture for every room of ``apt``, each room by the recipe of its type."""
+    out: list[Placed] = []
+    for room in apt.rooms:
+        f = RoomFurnisher(room, rng)
+        RECIPES[room.category](f, rng)
+        out.extend(f.items)
+    return out

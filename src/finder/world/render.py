@@ -21,8 +21,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finder.world.catalog import (MAT_FABRIC, MAT_METAL, MAT_RUG, MAT_SCREEN, MAT_TILE, MAT_WINDOW, MAT_WOOD,
-                                  MAT_WOOD_FLOOR)
+from finder.world.catalog import (
+    MAT_FABRIC,
+    MAT_METAL,
+    MAT_RUG,
+    MAT_SCREEN,
+    MAT_TILE,
+    MAT_WINDOW,
+    MAT_WOOD,
+    MAT_WOOD_FLOOR,
+)
 from finder.world.meshes import Part
 
 AMBIENT, KEY, FILL = 0.34, 0.95, 0.16
@@ -63,8 +71,16 @@ def build_scene_mesh(items: list[tuple[list[Part], int, int]], lights) -> SceneM
     e1, e2 = V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]
     nrm = np.cross(e1, e2)
     nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
-    return SceneMesh(V, F, np.concatenate(ids), np.concatenate(rgbs), np.concatenate(mats), np.concatenate(lidx),
-                     nrm.astype(np.float32), np.asarray(lights, dtype=np.float64).reshape(-1, 3))
+    return SceneMesh(
+        V,
+        F,
+        np.concatenate(ids),
+        np.concatenate(rgbs),
+        np.concatenate(mats),
+        np.concatenate(lidx),
+        nrm.astype(np.float32),
+        np.asarray(lights, dtype=np.float64).reshape(-1, 3),
+    )
 
 
 def _hash(*cells: np.ndarray) -> np.ndarray:
@@ -85,8 +101,11 @@ def texture(mat: np.ndarray, P: np.ndarray) -> np.ndarray:
         plank = np.floor(y[m] / 0.16)
         seg = np.floor((x[m] + _hash(plank) * 1.7) / 1.3)
         seam = ((y[m] / 0.16) % 1.0 < 0.04) | (((x[m] + _hash(plank) * 1.7) / 1.3) % 1.0 < 0.006)
-        f[m] = (0.8 + 0.28 * _hash(plank, seg)) * (1 + 0.05 * np.sin(x[m] * 41 + 3 * np.sin(y[m] * 13))) \
+        f[m] = (
+            (0.8 + 0.28 * _hash(plank, seg))
+            * (1 + 0.05 * np.sin(x[m] * 41 + 3 * np.sin(y[m] * 13)))
             * np.where(seam, 0.68, 1.0)
+        )
     m = mat == MAT_TILE
     if m.any():
         u, v = x[m] / 0.3, y[m] / 0.3
@@ -101,8 +120,9 @@ def texture(mat: np.ndarray, P: np.ndarray) -> np.ndarray:
     m = mat == MAT_RUG
     if m.any():
         band = np.floor((x[m] + y[m]) / 0.14) % 3
-        f[m] = np.choose(band.astype(np.int64), [1.0, 0.72, 1.22]).astype(np.float32) \
-            * (0.95 + 0.08 * _hash(np.floor(x[m] / 0.01), np.floor(y[m] / 0.01)))
+        f[m] = np.choose(band.astype(np.int64), [1.0, 0.72, 1.22]).astype(np.float32) * (
+            0.95 + 0.08 * _hash(np.floor(x[m] / 0.01), np.floor(y[m] / 0.01))
+        )
     return f
 
 
@@ -117,8 +137,11 @@ class Renderer:
         # Embree works in float32: cast relative to the scene's corner to keep precision.
         self.origin = mesh.vertices.min(axis=0)
         self.scene = rtcore_scene.EmbreeScene()
-        TriangleMesh(scene=self.scene, vertices=(mesh.vertices - self.origin).astype(np.float32),
-                     indices=mesh.faces.astype(np.int32))
+        TriangleMesh(
+            scene=self.scene,
+            vertices=(mesh.vertices - self.origin).astype(np.float32),
+            indices=mesh.faces.astype(np.int32),
+        )
         self._grids: dict = {}
 
     def cast(self, origins: np.ndarray, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -130,9 +153,12 @@ class Renderer:
         return t, prim
 
     def occluded(self, origins: np.ndarray, dirs: np.ndarray, dist: np.ndarray) -> np.ndarray:
-        hit = self.scene.run(np.ascontiguousarray(origins, dtype=np.float32),
-                             np.ascontiguousarray(dirs, dtype=np.float32), dists=dist.astype(np.float32),
-                             query="OCCLUDED")
+        hit = self.scene.run(
+            np.ascontiguousarray(origins, dtype=np.float32),
+            np.ascontiguousarray(dirs, dtype=np.float32),
+            dists=dist.astype(np.float32),
+            query="OCCLUDED",
+        )
         return np.asarray(hit) >= 0
 
     def _grid(self, K):
@@ -168,8 +194,19 @@ class Renderer:
         cos = np.zeros(len(t), dtype=np.float32)
         cos[hit] = np.abs(ndot)
         shp = (K.height, K.width)
-        return {"depth": depth.reshape(shp), "instance": inst.reshape(shp), "cos": cos.reshape(shp), "hit": hit,
-                "prim": pf, "t": t[hit], "dn": dn, "ndot": ndot, "eye": eye, "d": d[hit], "n_pix": len(t)}
+        return {
+            "depth": depth.reshape(shp),
+            "instance": inst.reshape(shp),
+            "cos": cos.reshape(shp),
+            "hit": hit,
+            "prim": pf,
+            "t": t[hit],
+            "dn": dn,
+            "ndot": ndot,
+            "eye": eye,
+            "d": d[hit],
+            "n_pix": len(t),
+        }
 
     def shade(self, g: dict[str, np.ndarray], K) -> np.ndarray:
         """(H, W, 3) uint8 colour for the hits in ``g`` (from ``geometry``)."""
@@ -189,9 +226,13 @@ class Renderer:
         if len(lit):  # hard shadows: is the ceiling light visible from the hit point?
             blocked = self.occluded(Pl[lit] + n[lit] * 2e-3, Ld[lit], np.full(len(lit), 0.995))
             lam[lit[blocked]] = 0.0
-        fall = 1.0 / (1.0 + 0.09 * dist ** 2)
-        inten = AMBIENT + KEY * lam * fall + FILL * np.clip(n[:, 0] * FILL_DIR[0] + n[:, 1] * FILL_DIR[1] + n[:, 2] * FILL_DIR[2], 0, None) \
+        fall = 1.0 / (1.0 + 0.09 * dist**2)
+        inten = (
+            AMBIENT
+            + KEY * lam * fall
+            + FILL * np.clip(n[:, 0] * FILL_DIR[0] + n[:, 1] * FILL_DIR[1] + n[:, 2] * FILL_DIR[2], 0, None)
             + 0.08 * np.abs(g["ndot"])
+        )
         col = base * inten[:, None]
         m = mat == MAT_METAL
         if m.any():  # a highlight from the ceiling light

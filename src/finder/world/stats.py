@@ -15,14 +15,25 @@ from finder.errors import FinderError
 from finder.world.queries import Query, read_queries, read_tasks
 
 TABLE6_ROWS = [
-    ("scenes", "Number of scenes"), ("rooms", "Total rooms"), ("rooms_per_scene", "Avg. rooms per scene"),
-    ("targets", "Total target objects"), ("targets_per_scene", "Avg. target objects per scene"),
-    ("views", "Indexed RGB-D views"), ("views_per_scene", "Avg. indexed RGB-D views per scene"),
-    ("simple", "Simple queries"), ("hard", "Hard queries"), ("single", "Single-object queries"),
-    ("tasks", "Sequential tasks"), ("categories", "Query-target categories"),
+    ("scenes", "Number of scenes"),
+    ("rooms", "Total rooms"),
+    ("rooms_per_scene", "Avg. rooms per scene"),
+    ("targets", "Total target objects"),
+    ("targets_per_scene", "Avg. target objects per scene"),
+    ("views", "Indexed RGB-D views"),
+    ("views_per_scene", "Avg. indexed RGB-D views per scene"),
+    ("simple", "Simple queries"),
+    ("hard", "Hard queries"),
+    ("single", "Single-object queries"),
+    ("tasks", "Sequential tasks"),
+    ("categories", "Query-target categories"),
 ]
-TYPE_ROWS = [("large_fixed", "Large fixed"), ("small_clutter", "Small clutter"), ("thin_flat", "Thin / flat"),
-             ("soft", "Soft items")]
+TYPE_ROWS = [
+    ("large_fixed", "Large fixed"),
+    ("small_clutter", "Small clutter"),
+    ("thin_flat", "Thin / flat"),
+    ("soft", "Soft items"),
+]
 
 
 def _scene_facts(scene_dir: Path) -> dict[str, Any]:
@@ -33,9 +44,14 @@ def _scene_facts(scene_dir: Path) -> dict[str, Any]:
     scene = load_scene(scene_dir)
     qc = QCConfig()
     vis = visibility_stats(scene, qc) if scene.has_instances else {}
-    facts = {"name": scene.name, "rooms": len(scene.rooms), "views": len(scene.frames),
-             "retrievable": sum(1 for o in scene.objects if o.kind != "structure"
-                                and o.id in vis and vis[o.id].n_views >= qc.min_views)}
+    facts = {
+        "name": scene.name,
+        "rooms": len(scene.rooms),
+        "views": len(scene.frames),
+        "retrievable": sum(
+            1 for o in scene.objects if o.kind != "structure" and o.id in vis and vis[o.id].n_views >= qc.min_views
+        ),
+    }
     try:  # a scene built by a suite records its QC drop counts
         facts["drops"] = json.loads((scene_dir / "build.json").read_text()).get("drops", {})
     except (OSError, ValueError):
@@ -59,17 +75,22 @@ def collect_stats(path: Path | str) -> dict[str, Any]:
         entries.append((_scene_facts(p), read_queries(p / "queries.jsonl"), len(tasks)))
         title = entries[0][0]["name"]
     else:
-        raise FinderError(f"{p} holds neither suite.json nor queries.jsonl",
-                          "pass a suite folder (finder world suite) or a scene with queries (finder world queries)")
+        raise FinderError(
+            f"{p} holds neither suite.json nor queries.jsonl",
+            "pass a suite folder (finder world suite) or a scene with queries (finder world queries)",
+        )
     n = len(entries)
     queries = [q for _, qs, _ in entries for q in qs]
     st: dict[str, Any] = {
-        "title": title, "scenes": n,
+        "title": title,
+        "scenes": n,
         "rooms": sum(e["rooms"] for e, _, _ in entries),
         "targets": sum(e.get("retrievable", 0) for e, _, _ in entries),
         "views": sum(e["views"] for e, _, _ in entries),
-        "simple": sum(q.split == "simple" for q in queries), "hard": sum(q.split == "hard" for q in queries),
-        "single": len(queries), "tasks": sum(t for _, _, t in entries),
+        "simple": sum(q.split == "simple" for q in queries),
+        "hard": sum(q.split == "hard" for q in queries),
+        "single": len(queries),
+        "tasks": sum(t for _, _, t in entries),
         "categories": len({q.category for q in queries}),
         "queried_targets": len({(q.scene, q.target_id) for q in queries}),
     }

@@ -27,14 +27,17 @@ def register(app: typer.Typer) -> None:
         if not sc.objects or not sc.has_instances:
             from finder.errors import SceneError
 
-            raise SceneError(f"scene {scene} has no ground-truth objects or instance masks",
-                             "queries are generated for synthetic scenes (finder world generate)")
+            raise SceneError(
+                f"scene {scene} has no ground-truth objects or instance masks",
+                "queries are generated for synthetic scenes (finder world generate)",
+            )
         qs = generate_query_set(sc, seed, simple, hard, tasks)
         write_jsonl(Path(scene) / "queries.jsonl", qs.queries)
         write_jsonl(Path(scene) / "tasks.jsonl", qs.tasks)
         n_s = sum(q.split == "simple" for q in qs.queries)
-        typer.echo(f"wrote {n_s} simple + {len(qs.queries) - n_s} hard queries and {len(qs.tasks)} task chains "
-                   f"to {scene}")
+        typer.echo(
+            f"wrote {n_s} simple + {len(qs.queries) - n_s} hard queries and {len(qs.tasks)} task chains to {scene}"
+        )
         for split, reasons in qs.drops.items():
             if reasons:
                 typer.echo(f"  dropped ({split}): " + ", ".join(f"{r} {c}" for r, c in reasons.items()))

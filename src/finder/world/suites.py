@@ -15,10 +15,11 @@ import json
 import os
 import shutil
 import time
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -65,12 +66,16 @@ class SuiteSpec(BaseModel):
 
     def resolved(self, entry: SuiteScene) -> dict[str, Any]:
         """Everything that determines one scene's files (the input of its hashes)."""
-        return {"seed": entry.seed, "world": {**self.world, **entry.world},
-                "n_simple": self.n_simple if entry.n_simple is None else entry.n_simple,
-                "n_hard": self.n_hard if entry.n_hard is None else entry.n_hard,
-                "n_tasks": self.n_tasks if entry.n_tasks is None else entry.n_tasks,
-                "qc": self.qc.model_dump(mode="json"), "query_generator": QUERY_GENERATOR_VERSION,
-                "world_generator": _world_generator_version()}
+        return {
+            "seed": entry.seed,
+            "world": {**self.world, **entry.world},
+            "n_simple": self.n_simple if entry.n_simple is None else entry.n_simple,
+            "n_hard": self.n_hard if entry.n_hard is None else entry.n_hard,
+            "n_tasks": self.n_tasks if entry.n_tasks is None else entry.n_tasks,
+            "qc": self.qc.model_dump(mode="json"),
+            "query_generator": QUERY_GENERATOR_VERSION,
+            "world_generator": _world_generator_version(),
+        }
 
     def world_hash(self, entry: SuiteScene) -> str:
         """Hash of what the rendered scene depends on (a change re-renders it)."""
@@ -82,8 +87,7 @@ class SuiteSpec(BaseModel):
         return _hash({**self.resolved(entry), "world_hash": self.world_hash(entry)})
 
     def spec_hash(self) -> str:
-        return _hash({"name": self.name, "version": self.version,
-                      "scenes": [self.scene_hash(e) for e in self.scenes]})
+        return _hash({"name": self.name, "version": self.version, "scenes": [self.scene_hash(e) for e in self.scenes]})
 
 
 def _hash(obj: Any) -> str:
@@ -101,27 +105,45 @@ def _world_generator_version() -> Any:
 
 # ---------------------------------------------------------------- the named suites
 
+
 def _household_v1() -> SuiteSpec:
     # Nine apartments of 5 to 12 rooms, three on two floors; views and queries scale with the
     # rooms (36 views and 10 + 10 queries per room), ~2,800 views and ~1,520 queries in all.
     # Sized so the whole suite builds in well under an hour on 2 cores (benchmarks/bench_suite.py).
     layouts = [(6, 1), (8, 1), (10, 2), (7, 1), (12, 2), (9, 1), (5, 1), (11, 2), (8, 1)]
     return SuiteSpec(
-        name="household-v1", version=1,
+        name="household-v1",
+        version=1,
         description="9 synthetic apartments, ~1,500 single-object queries (half simple, half hard), task chains",
         world={"width": 640, "height": 480},
         n_tasks=12,
-        scenes=[SuiteScene(seed=100 + k, world={"rooms": r, "floors": f, "frames": max(220, 36 * r)},
-                           n_simple=10 * r, n_hard=10 * r) for k, (r, f) in enumerate(layouts)])
+        scenes=[
+            SuiteScene(
+                seed=100 + k,
+                world={"rooms": r, "floors": f, "frames": max(220, 36 * r)},
+                n_simple=10 * r,
+                n_hard=10 * r,
+            )
+            for k, (r, f) in enumerate(layouts)
+        ],
+    )
 
 
 def _smoke_v1() -> SuiteSpec:
     # Two tiny scenes for tests and CI: seconds to build, still exercising every code path.
     return SuiteSpec(
-        name="smoke-v1", version=1, description="2 tiny scenes for tests and CI",
+        name="smoke-v1",
+        version=1,
+        description="2 tiny scenes for tests and CI",
         world={"width": 160, "height": 120, "frames": 40},
-        n_simple=10, n_hard=10, n_tasks=2,
-        scenes=[SuiteScene(seed=1, world={"rooms": 2, "floors": 1}), SuiteScene(seed=2, world={"rooms": 3, "floors": 1})])
+        n_simple=10,
+        n_hard=10,
+        n_tasks=2,
+        scenes=[
+            SuiteScene(seed=1, world={"rooms": 2, "floors": 1}),
+            SuiteScene(seed=2, world={"rooms": 3, "floors": 1}),
+        ],
+    )
 
 
 SUITES: dict[str, Callable[[], SuiteSpec]] = {"household-v1": _household_v1, "smoke-v1": _smoke_v1}
@@ -148,24 +170,29 @@ def default_cache_dir(spec: SuiteSpec) -> Path:
 
 # ---------------------------------------------------------------- building
 
+
 def _load_generator() -> tuple[Callable[..., Path], Callable[[dict[str, Any]], Any]]:
     """``(generate_scene, make_world_spec)``; one seam, so tests can stand in a tiny generator."""
     try:
         from finder.world.generate import WorldSpec, generate_scene
     except ImportError as e:
-        raise FinderError(f"the scene generator is not available ({e})",
-                          "install the world extra: pip install 'finder-grounding[world]'") from e
+        raise FinderError(
+            f"the scene generator is not available ({e})",
+            "install the world extra: pip install 'finder-grounding[world]'",
+        ) from e
 
     def make_spec(overrides: dict[str, Any]):
         try:
             return WorldSpec(**overrides)
         except (TypeError, ValueError) as e:
             raise ConfigError(f"suite world overrides {overrides} do not fit WorldSpec ({e})") from e
+
     return generate_scene, make_spec
 
 
-def build_scene(spec: SuiteSpec, entry: SuiteScene, out: Path, render_workers: int | None = None,
-                reuse_world: bool = False) -> dict[str, Any]:
+def build_scene(
+    spec: SuiteSpec, entry: SuiteScene, out: Path, render_workers: int | None = None, reuse_world: bool = False
+) -> dict[str, Any]:
     """Generate one scene and its queries into ``out`` (atomically, via a .partial folder).
 
     With ``reuse_world`` the rendered scene already in ``out`` is kept and only the queries are
@@ -180,13 +207,18 @@ def build_scene(spec: SuiteSpec, entry: SuiteScene, out: Path, render_workers: i
         work = out.with_name(out.name + ".partial")
         shutil.rmtree(work, ignore_errors=True)
         generate_scene, make_spec = _load_generator()
-        scene_dir = Path(generate_scene(entry.seed, work, make_spec(res["world"]), workers=render_workers,
-                                        name=spec.scene_name(entry)))
+        scene_dir = Path(
+            generate_scene(
+                entry.seed, work, make_spec(res["world"]), workers=render_workers, name=spec.scene_name(entry)
+            )
+        )
         t_world = time.perf_counter() - t0
     t1 = time.perf_counter()
     info = _write_queries(spec, entry, scene_dir, res)
-    info.update(scene_dir=str(scene_dir.relative_to(work)) if scene_dir != work else ".",
-                seconds={"world": round(t_world, 2), "queries": round(time.perf_counter() - t1, 2)})
+    info.update(
+        scene_dir=str(scene_dir.relative_to(work)) if scene_dir != work else ".",
+        seconds={"world": round(t_world, 2), "queries": round(time.perf_counter() - t1, 2)},
+    )
     (work / "build.json").write_text(json.dumps(info, indent=1, sort_keys=True) + "\n")
     if work != out:
         shutil.rmtree(out, ignore_errors=True)
@@ -205,14 +237,21 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
     write_jsonl(scene_dir / "tasks.jsonl", qs.tasks)
     vis = visibility_stats(scene, spec.qc)
     return {
-        "name": spec.scene_name(entry), "seed": entry.seed, "hash": spec.scene_hash(entry),
+        "name": spec.scene_name(entry),
+        "seed": entry.seed,
+        "hash": spec.scene_hash(entry),
         "world_hash": spec.world_hash(entry),
-        "rooms": len(scene.rooms), "floors": len({r.floor for r in scene.rooms}), "views": len(scene.frames),
+        "rooms": len(scene.rooms),
+        "floors": len({r.floor for r in scene.rooms}),
+        "views": len(scene.frames),
         "objects": len(scene.objects),
-        "retrievable": sum(1 for o in scene.objects if o.kind != "structure"
-                           and o.id in vis and vis[o.id].n_views >= spec.qc.min_views),
-        "simple": sum(q.split == "simple" for q in qs.queries), "hard": sum(q.split == "hard" for q in qs.queries),
-        "tasks": len(qs.tasks), "drops": qs.drops,
+        "retrievable": sum(
+            1 for o in scene.objects if o.kind != "structure" and o.id in vis and vis[o.id].n_views >= spec.qc.min_views
+        ),
+        "simple": sum(q.split == "simple" for q in qs.queries),
+        "hard": sum(q.split == "hard" for q in qs.queries),
+        "tasks": len(qs.tasks),
+        "drops": qs.drops,
     }
 
 
@@ -222,7 +261,10 @@ def _built(out: Path, spec: SuiteSpec, entry: SuiteScene) -> tuple[str, dict[str
         info = json.loads((out / "build.json").read_text())
     except (OSError, ValueError):
         return "world", None
-    if info.get("world_hash") != spec.world_hash(entry) or not (out / info.get("scene_dir", ".") / "scene.json").is_file():
+    if (
+        info.get("world_hash") != spec.world_hash(entry)
+        or not (out / info.get("scene_dir", ".") / "scene.json").is_file()
+    ):
         return "world", None
     if info.get("hash") == spec.scene_hash(entry) and (out / info.get("scene_dir", ".") / "queries.jsonl").is_file():
         return "ok", info
@@ -231,12 +273,12 @@ def _built(out: Path, spec: SuiteSpec, entry: SuiteScene) -> tuple[str, dict[str
 
 def _build_one(args: tuple[dict, dict, str, int | None, bool]) -> dict[str, Any]:
     spec, entry, out, render_workers, reuse = args  # plain dicts: cheap to send to a worker process
-    return build_scene(SuiteSpec.model_validate(spec), SuiteScene.model_validate(entry), Path(out),
-                       render_workers, reuse)
+    return build_scene(
+        SuiteSpec.model_validate(spec), SuiteScene.model_validate(entry), Path(out), render_workers, reuse
+    )
 
 
-def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1,
-                progress: ProgressArg = None) -> Path:
+def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1, progress: ProgressArg = None) -> Path:
     """Build (or finish building) suite ``name``; returns the folder holding ``suite.json``.
     ``progress`` (a finder.progress.Reporter or a line callable such as ``print``) hears of each scene."""
     spec = get_suite_spec(name)
@@ -251,11 +293,13 @@ def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1
         out = root / spec.scene_name(e)
         state, got = _built(out, spec, e)
         if state == "ok":
+            assert got is not None  # an up-to-date scene has its info
             infos[got["name"]] = got
             rep.note(f"{got['name']}: up to date")
         else:
-            todo.append((spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers,
-                         state == "queries"))
+            todo.append(
+                (spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers, state == "queries")
+            )
     t0 = time.perf_counter()
     task = rep.task("building scenes", len(todo), "scenes")
     if workers > 1 and len(todo) > 1:
@@ -270,21 +314,29 @@ def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1
             infos[info["name"]] = info
             task.advance()
             rep.note(_progress_line(info, len(infos), len(spec.scenes), t0))
-    manifest = {"format": "finder-suite", "name": spec.name, "version": spec.version, "hash": spec.spec_hash(),
-                "spec": spec.model_dump(mode="json"),
-                "scenes": [infos[spec.scene_name(e)] for e in spec.scenes]}
+    manifest = {
+        "format": "finder-suite",
+        "name": spec.name,
+        "version": spec.version,
+        "hash": spec.spec_hash(),
+        "spec": spec.model_dump(mode="json"),
+        "scenes": [infos[spec.scene_name(e)] for e in spec.scenes],
+    }
     (root / "suite.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
     return root
 
 
 def _progress_line(info: dict, done: int, total: int, t0: float) -> str:
     s = info["seconds"]
-    return (f"[{done}/{total}] {info['name']}: {info['rooms']} rooms, {info['views']} views, "
-            f"{info['simple']}+{info['hard']} queries, {info['tasks']} tasks "
-            f"(world {s['world']:.0f}s, queries {s['queries']:.0f}s; {time.perf_counter() - t0:.0f}s so far)")
+    return (
+        f"[{done}/{total}] {info['name']}: {info['rooms']} rooms, {info['views']} views, "
+        f"{info['simple']}+{info['hard']} queries, {info['tasks']} tasks "
+        f"(world {s['world']:.0f}s, queries {s['queries']:.0f}s; {time.perf_counter() - t0:.0f}s so far)"
+    )
 
 
 # ---------------------------------------------------------------- loading
+
 
 @dataclass
 class SuiteSceneData:

@@ -17,7 +17,7 @@ import numpy as np
 
 from finder.geometry import camera_pose_look_at
 from finder.world.furniture import Placed
-from finder.world.layout import FLOOR_HEIGHT, Apartment, RoomPlan
+from finder.world.layout import FLOOR_HEIGHT, Apartment, Door, RoomPlan
 
 WALK = 0.6  # m/s
 TURN = np.radians(70.0)  # rad/s while turning towards a waypoint
@@ -64,14 +64,16 @@ def best_stop(room: RoomPlan, furniture: list[Placed], margin: float = 0.8) -> n
     return pts[int(np.argmax(score))]
 
 
-def _tour(apt: Apartment, floor: int, rng) -> list[tuple[str, object]]:
+def _tour(apt: Apartment, floor: int, rng) -> list[tuple[str, Door | None]]:
     """Depth-first walk over the door graph: [(room, door used to get there or None), ...]."""
     rooms = [r for r in apt.rooms if r.floor == floor]
-    start = next((r for r in rooms if r.category == "hallway"),
-                 next((r for r in rooms if r.category == "living room"), rooms[0]))
-    seen, out = set(), []
+    start = next(
+        (r for r in rooms if r.category == "hallway"), next((r for r in rooms if r.category == "living room"), rooms[0])
+    )
+    seen: set[str] = set()
+    out: list[tuple[str, Door | None]] = []
 
-    def visit(room: RoomPlan, via):
+    def visit(room: RoomPlan, via: Door | None):
         seen.add(room.name)
         out.append((room.name, via))
         doors = sorted(room.doors, key=lambda d: d.rooms)
@@ -81,6 +83,7 @@ def _tour(apt: Apartment, floor: int, rng) -> list[tuple[str, object]]:
             if other not in seen:
                 visit(apt.room(other), d)
                 out.append((room.name, d))  # walk back through the same door
+
     visit(start, None)
     return out
 
@@ -114,6 +117,7 @@ def plan_segments(apt: Apartment, furniture: list[Placed], rng: np.random.Genera
             if pos is None:
                 pos = stops[name]
             else:
+                assert door is not None  # only the tour's first stop is reached without a door
                 prev = apt.room(door.rooms[0] if door.rooms[1] == name else door.rooms[1])
                 for wp in (prev.door_front(door), door.center, room.door_front(door)):
                     pos, yaw = go(wp, pos, yaw)
@@ -142,7 +146,7 @@ def _state(seg: Segment, s: float, height: float) -> tuple[np.ndarray, float, fl
 
 
 def pose_at(segs: list[Segment], ends: np.ndarray, t: float, height: float) -> tuple[np.ndarray, int]:
-    i = int(min(np.searchsorted(ends, t, side="right"), len(segs) - 1))
+    i = min(int(np.searchsorted(ends, t, side="right")), len(segs) - 1)
     seg = segs[i]
     start = ends[i] - seg.duration
     s = 0.0 if seg.duration <= 0 else float(np.clip((t - start) / seg.duration, 0.0, 1.0))
@@ -158,14 +162,22 @@ def room_at(apt: Apartment, xy: np.ndarray, floor: int) -> str:
         if r.floor != floor:
             continue
         x0, y0, x1, y1 = r.rect
-        d = np.linalg.norm(np.maximum(np.maximum([x0 - xy[0], y0 - xy[1]], [xy[0] - x1, xy[1] - y1]), 0))
+        d = float(np.linalg.norm(np.maximum(np.maximum([x0 - xy[0], y0 - xy[1]], [xy[0] - x1, xy[1] - y1]), 0)))
         if d < best_d - 1e-9:
             best, best_d = r.name, d
+    assert best is not None, f"no room on floor {floor}"
     return best
 
 
-def plan_frames(apt: Apartment, furniture: list[Placed], n_frames: int, height: float,
-                rng: np.random.Generator, exposure: float = 0.0, n_sub: int = 4) -> list[CameraFrame]:
+def plan_frames(
+    apt: Apartment,
+    furniture: list[Placed],
+    n_frames: int,
+    height: float,
+    rng: np.random.Generator,
+    exposure: float = 0.0,
+    n_sub: int = 4,
+) -> list[CameraFrame]:
     """``n_frames`` camera frames at equal time steps along the tour (see module docstring)."""
     segs = plan_segments(apt, furniture, rng)
     ends = np.cumsum([s.duration for s in segs])
@@ -176,7 +188,9 @@ def plan_frames(apt: Apartment, furniture: list[Placed], n_frames: int, height: 
         pose, floor = pose_at(segs, ends, t, height)
         subs = None
         if exposure > 0:
-            subs = [pose_at(segs, ends, float(np.clip(t + o, 0, total)), height)[0]
-                    for o in np.linspace(-exposure / 2, exposure / 2, n_sub)]
+            subs = [
+                pose_at(segs, ends, float(np.clip(t + o, 0, total)), height)[0]
+                for o in np.linspace(-exposure / 2, exposure / 2, n_sub)
+            ]
         frames.append(CameraFrame(i, round(t, 4), pose, room_at(apt, pose[:2, 3], floor), floor, subs))
     return frames

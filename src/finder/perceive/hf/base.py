@@ -26,7 +26,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from pydantic import Field
 
+from finder.config import StageOptions
 from finder.errors import ConfigError, StageError
 from finder.perceive.hf.box_to_mask import clip_box, nms
 from finder.perceive.hf.loading import check_model_type, require_hf, resolve_weights
@@ -85,21 +87,47 @@ class HFDetector(Detector):
     model_types: tuple[str, ...] = ()
     default_score_threshold = 0.3
 
-    def __init__(self, model_path: str | Path | None = None, model_id: str | None = None, device: str = "auto",
-                 dtype: str = "auto", batch_size: int = 1, score_threshold: float | None = None,
-                 mask_threshold: float = 0.5, nms_iou: float = 0.5, max_detections_per_phrase: int = 10,
-                 cache_size: int = 100_000, **unknown: Any):
+    class Options(StageOptions):
+        model_path: str | Path | None = None
+        model_id: str | None = None
+        device: str = "auto"
+        dtype: str = "auto"
+        batch_size: int = Field(1, ge=1)
+        score_threshold: float | None = Field(None, ge=0.0, le=1.0)  # None: the detector's default
+        mask_threshold: float = Field(0.5, ge=0.0, le=1.0)
+        nms_iou: float = Field(0.5, ge=0.0, le=1.0)
+        max_detections_per_phrase: int = Field(10, ge=1)
+        cache_size: int = Field(100_000, ge=1)
+
+    def __init__(
+        self,
+        model_path: str | Path | None = None,
+        model_id: str | None = None,
+        device: str = "auto",
+        dtype: str = "auto",
+        batch_size: int = 1,
+        score_threshold: float | None = None,
+        mask_threshold: float = 0.5,
+        nms_iou: float = 0.5,
+        max_detections_per_phrase: int = 10,
+        cache_size: int = 100_000,
+        **unknown: Any,
+    ):
         if unknown:
-            raise ConfigError(f"unknown option(s) for detector {self.name!r}: {', '.join(sorted(unknown))}",
-                              f"known options: {', '.join(self.option_names())}")
+            raise ConfigError(
+                f"unknown option(s) for detector {self.name!r}: {', '.join(sorted(unknown))}",
+                f"known options: {', '.join(self.option_names())}",
+            )
         require_hf()
-        self.weights, self.model_ref = resolve_weights(self.what, model_path, model_id, self.default_model_id,
-                                                       self.gated)
+        self.weights, self.model_ref = resolve_weights(
+            self.what, model_path, model_id, self.default_model_id, self.gated
+        )
         self.model_type = check_model_type(self.weights, self.what, self.model_types)
         self.device_choice, self.dtype_choice = str(device), str(dtype)
         self.batch_size = positive_int("batch_size", batch_size)
-        self.score_threshold = unit("score_threshold", self.default_score_threshold if score_threshold is None
-                                     else score_threshold)
+        self.score_threshold = unit(
+            "score_threshold", self.default_score_threshold if score_threshold is None else score_threshold
+        )
         self.mask_threshold = unit("mask_threshold", mask_threshold)
         self.nms_iou = unit("nms_iou", nms_iou)
         self.max_detections = positive_int("max_detections_per_phrase", max_detections_per_phrase)
@@ -118,8 +146,11 @@ class HFDetector(Detector):
         for klass in cls.__mro__[: cls.__mro__.index(HFDetector) + 1]:
             init = klass.__dict__.get("__init__")
             if init is not None:
-                names |= {n for n, p in inspect.signature(init).parameters.items()
-                          if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+                names |= {
+                    n
+                    for n, p in inspect.signature(init).parameters.items()
+                    if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+                }
         return sorted(names)
 
     # ------------------------------------------------------------ backend hooks
@@ -131,8 +162,9 @@ class HFDetector(Detector):
         """Per image, per phrase: raw hits (any score; the base class thresholds them)."""
         raise NotImplementedError
 
-    def _masks_for_boxes(self, scene: "Scene", frame_index: int, image: np.ndarray,
-                         boxes: list[tuple[int, int, int, int]]) -> list[np.ndarray]:
+    def _masks_for_boxes(
+        self, scene: Scene, frame_index: int, image: np.ndarray, boxes: list[tuple[int, int, int, int]]
+    ) -> list[np.ndarray]:
         raise StageError(f"{self.name}: the model returned boxes without masks and no box->mask method is set")
 
     def _extra_key(self) -> str:
@@ -140,8 +172,10 @@ class HFDetector(Detector):
 
     # ------------------------------------------------------------ public
     def cache_key(self) -> str:
-        return (f"{self.name}|{self.model_ref}|dtype={self.dtype_choice}|score>={self.score_threshold}"
-                f"|mask>{self.mask_threshold}|nms={self.nms_iou}|top={self.max_detections}{self._extra_key()}")
+        return (
+            f"{self.name}|{self.model_ref}|dtype={self.dtype_choice}|score>={self.score_threshold}"
+            f"|mask>{self.mask_threshold}|nms={self.nms_iou}|top={self.max_detections}{self._extra_key()}"
+        )
 
     def load(self) -> None:
         """Load the weights now (``detect`` does it on first use)."""
@@ -157,7 +191,7 @@ class HFDetector(Detector):
     def clear_cache(self) -> None:
         self._cache.clear()
 
-    def detect(self, scene: "Scene", frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
+    def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
         frames = list(dict.fromkeys(int(f) for f in frame_indices))
         phrases = list(dict.fromkeys(q.phrase for q in queries))
         if not frames or not phrases:
@@ -180,7 +214,7 @@ class HFDetector(Detector):
             todo = list(need)
             for start in range(0, len(todo), self.batch_size):
                 chunk, images = [], []
-                for f in todo[start:start + self.batch_size]:
+                for f in todo[start : start + self.batch_size]:
                     try:
                         images.append(np.asarray(scene.color(f)))
                         chunk.append(f)
@@ -192,8 +226,10 @@ class HFDetector(Detector):
                 try:
                     raw = self._infer(images, batch_phrases)
                 except RuntimeError as e:  # CUDA out of memory, a dtype the device lacks, ...
-                    raise StageError(f"{self.name} failed on frames {chunk}: {e}",
-                                     "lower batch_size, or use dtype='float16'/'bfloat16' on a GPU") from e
+                    raise StageError(
+                        f"{self.name} failed on frames {chunk}: {e}",
+                        "lower batch_size, or use dtype='float16'/'bfloat16' on a GPU",
+                    ) from e
                 self.stats["frames_inferred"] += len(chunk)
                 self.stats["forward_batches"] += 1
                 for f, img, per_phrase in zip(chunk, images, raw, strict=True):
@@ -205,9 +241,19 @@ class HFDetector(Detector):
         for f in frames:
             for q in queries:
                 for h in results.get((skey, f, q.phrase), []):
-                    out.append(Detection(frame_index=f, target=q.target, role=q.role, phrase=q.phrase,
-                                         label=q.target or q.phrase, score=h.score, box=h.box, mask=h.mask,
-                                         detector=self.name))
+                    out.append(
+                        Detection(
+                            frame_index=f,
+                            target=q.target,
+                            role=q.role,
+                            phrase=q.phrase,
+                            label=q.target or q.phrase,
+                            score=h.score,
+                            box=h.box,
+                            mask=h.mask,
+                            detector=self.name,
+                        )
+                    )
         return out
 
     # ------------------------------------------------------------ internals
@@ -217,8 +263,9 @@ class HFDetector(Detector):
         while len(self._cache) > self.cache_size:
             self._cache.popitem(last=False)
 
-    def _finalise(self, scene: "Scene", frame_index: int, image: np.ndarray,
-                  per_phrase: dict[str, list[Hit]]) -> dict[str, list[CachedHit]]:
+    def _finalise(
+        self, scene: Scene, frame_index: int, image: np.ndarray, per_phrase: dict[str, list[Hit]]
+    ) -> dict[str, list[CachedHit]]:
         """Threshold, NMS and top-k per phrase; masks for the survivors; RLE."""
         h, w = image.shape[:2]
         kept: list[tuple[str, float, tuple[int, int, int, int], np.ndarray | None]] = []
@@ -231,8 +278,9 @@ class HFDetector(Detector):
                     cands.append((min(max(s, 0.0), 1.0), box, hit.mask))
             if not cands:
                 continue
-            order = nms(np.array([c[1] for c in cands], dtype=np.float64), np.array([c[0] for c in cands]),
-                        self.nms_iou)[: self.max_detections]
+            order = nms(
+                np.array([c[1] for c in cands], dtype=np.float64), np.array([c[0] for c in cands]), self.nms_iou
+            )[: self.max_detections]
             kept += [(phrase, *cands[i]) for i in order]
         missing = [i for i, k in enumerate(kept) if k[3] is None]
         if missing:

@@ -73,7 +73,7 @@ def nms(boxes: np.ndarray, scores: np.ndarray, iou: float) -> np.ndarray:
     return np.asarray(keep, dtype=np.int64)
 
 
-def resample_nearest(image: np.ndarray, src: "Intrinsics", dst: "Intrinsics") -> np.ndarray:
+def resample_nearest(image: np.ndarray, src: Intrinsics, dst: Intrinsics) -> np.ndarray:
     """Map a (src.height, src.width) image onto dst's pixel grid along shared rays; outside -> 0."""
     if src == dst:
         return image
@@ -85,11 +85,10 @@ def resample_nearest(image: np.ndarray, src: "Intrinsics", dst: "Intrinsics") ->
     return out
 
 
-def depth_in_color(scene: "Scene", frame_index: int) -> np.ndarray:
+def depth_in_color(scene: Scene, frame_index: int) -> np.ndarray:
     """Frame depth in metres on the colour grid (0 = no reading)."""
     depth = np.asarray(scene.depth(frame_index), dtype=np.float32)
-    return resample_nearest(np.nan_to_num(depth, nan=0.0, posinf=0.0), scene.depth_intrinsics,
-                            scene.color_intrinsics)
+    return resample_nearest(np.nan_to_num(depth, nan=0.0, posinf=0.0), scene.depth_intrinsics, scene.color_intrinsics)
 
 
 class DepthBoxMasker:
@@ -105,8 +104,9 @@ class DepthBoxMasker:
     def key(self) -> str:
         return f"depth(band={self.depth_band},rel={self.depth_band_rel},bin={self.bin_size})"
 
-    def masks(self, scene: "Scene", frame_index: int, image: np.ndarray,
-              boxes: list[tuple[int, int, int, int]]) -> list[np.ndarray]:
+    def masks(
+        self, scene: Scene, frame_index: int, image: np.ndarray, boxes: list[tuple[int, int, int, int]]
+    ) -> list[np.ndarray]:
         if not boxes:
             return []
         depth = depth_in_color(scene, frame_index)
@@ -116,7 +116,7 @@ class DepthBoxMasker:
     def foreground_depth(self, d: np.ndarray) -> float | None:
         """Mode of the central half's depth histogram (whole box when the centre is empty)."""
         h, w = d.shape
-        centre = d[h // 4: h - h // 4, w // 4: w - w // 4]  # never empty for h, w >= 1
+        centre = d[h // 4 : h - h // 4, w // 4 : w - w // 4]  # never empty for h, w >= 1
         vals = centre[centre > 0]
         if vals.size < MIN_DEPTH_PIXELS:
             vals = d[d > 0]

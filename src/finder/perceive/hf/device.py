@@ -22,8 +22,10 @@ def resolve_device(choice: str = "auto") -> str:
     if base == "auto":
         return "cuda" if torch.cuda.is_available() else "mps" if has_mps else "cpu"
     if base == "cuda" and not torch.cuda.is_available():
-        raise ConfigError(f"device {choice!r} asked for, but torch {torch.__version__} sees no CUDA GPU",
-                          'use device="auto" or "cpu", or install a CUDA build of torch')
+        raise ConfigError(
+            f"device {choice!r} asked for, but torch {torch.__version__} sees no CUDA GPU",
+            'use device="auto" or "cpu", or install a CUDA build of torch',
+        )
     if base == "mps" and not has_mps:
         raise ConfigError("device 'mps' asked for, but this torch has no MPS backend", 'use device="auto" or "cpu"')
     return choice

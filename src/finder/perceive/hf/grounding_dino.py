@@ -15,8 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from finder.perceive.hf.base import Hit
-from finder.perceive.hf.loading import load_auto, load_pretrained
-from finder.perceive.hf.segmenters import BoxDetector
+from finder.perceive.hf.segmenters import BoxDetector, box_corners, phrase_hits
 from finder.registry import register
 
 
@@ -41,10 +40,10 @@ class GroundingDinoDetector(BoxDetector):
     default_model_id = "IDEA-Research/grounding-dino-tiny"
     model_types = ("grounding-dino",)
     default_score_threshold = 0.25  # the processor's box_threshold default
+    model_class = "GroundingDinoForObjectDetection"
 
     def _load(self) -> None:
-        self.model = load_pretrained("GroundingDinoForObjectDetection", self.weights, self.device, self.dtype)
-        self.processor = load_auto("AutoProcessor", self.weights)
+        super()._load()
         self.max_text_len = int(getattr(self.model.config, "max_text_len", 256))
 
     def _groups(self, phrases: list[str]) -> list[list[str]]:
@@ -63,8 +62,13 @@ class GroundingDinoDetector(BoxDetector):
         import torch
 
         text, spans = caption(phrases)
-        tok = self.processor.tokenizer([text] * len(images), return_offsets_mapping=True, return_tensors="pt",
-                                       truncation=True, max_length=self.max_text_len)
+        tok = self.processor.tokenizer(
+            [text] * len(images),
+            return_offsets_mapping=True,
+            return_tensors="pt",
+            truncation=True,
+            max_length=self.max_text_len,
+        )
         offsets = tok.pop("offset_mapping")[0].tolist()
         img = self.processor.image_processor(images=images, return_tensors="pt")
         inputs = {k: v.to(self.device) for k, v in tok.items()}
@@ -87,13 +91,10 @@ class GroundingDinoDetector(BoxDetector):
             with torch.inference_mode():
                 scores, boxes = self.raw_outputs(images, group)
             scores = scores.cpu().numpy()
-            cx, cy, bw, bh = boxes.cpu().unbind(-1)
-            corners = torch.stack([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2], dim=-1).numpy()
+            corners = box_corners(boxes)
             for i, img in enumerate(images):
                 h, w = img.shape[:2]
                 scale = np.array([w, h, w, h], dtype=np.float64)
                 for j, p in enumerate(group):
-                    s = scores[i, :, j]
-                    idx = np.flatnonzero(s >= self.score_threshold)
-                    out[i][p] = [Hit(score=float(s[k]), box=corners[i, k] * scale) for k in idx]
+                    out[i][p] = phrase_hits(scores[i, :, j], corners[i], scale, self.score_threshold)
         return out

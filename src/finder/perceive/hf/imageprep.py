@@ -43,8 +43,7 @@ class SquareImagePrep:
         out = []
         for img in images:
             t = torch.from_numpy(np.array(img, dtype=np.uint8)).to(device).permute(2, 0, 1)[None].float()
-            t = F.interpolate(t, size=(self.height, self.width), mode="bilinear", align_corners=False,
-                              antialias=True)
+            t = F.interpolate(t, size=(self.height, self.width), mode="bilinear", align_corners=False, antialias=True)
             out.append(t.clamp_(0, 255))
         px = torch.cat(out) * self.rescale
         if self.normalize:

@@ -30,15 +30,19 @@ def require_hf(extra: tuple[str, ...] = ()) -> None:
 
 def download_hint(model_id: str, gated: bool = False) -> str:
     """How a user gets ``model_id`` onto this machine (shown in errors and docs)."""
-    licence = (f"accept the licence on https://huggingface.co/{model_id}, log in with `hf auth login`, then "
-               if gated else "")
-    return (f"{licence}run `hf download {model_id} --local-dir DIR` (older huggingface_hub: "
-            f"`huggingface-cli download {model_id} --local-dir DIR`) on a machine with internet, "
-            f"and pass model_path=DIR (CLI: --model-path DIR)")
+    licence = (
+        f"accept the licence on https://huggingface.co/{model_id}, log in with `hf auth login`, then " if gated else ""
+    )
+    return (
+        f"{licence}run `hf download {model_id} --local-dir DIR` (older huggingface_hub: "
+        f"`huggingface-cli download {model_id} --local-dir DIR`) on a machine with internet, "
+        f"and pass model_path=DIR (CLI: --model-path DIR)"
+    )
 
 
-def resolve_weights(what: str, model_path: str | Path | None, model_id: str | None, default_id: str,
-                    gated: bool = False) -> tuple[Path, str]:
+def resolve_weights(
+    what: str, model_path: str | Path | None, model_id: str | None, default_id: str, gated: bool = False
+) -> tuple[Path, str]:
     """The local folder holding ``what``'s weights and a stable reference for cache keys.
 
     ``model_path`` wins over ``model_id``; without either, ``default_id`` is looked up
@@ -47,11 +51,14 @@ def resolve_weights(what: str, model_path: str | Path | None, model_id: str | No
     if model_path is not None:
         p = Path(model_path).expanduser()
         if not p.is_dir():
-            raise ConfigError(f"{what} weights not found: {p} is not a folder",
-                              download_hint(model_id or default_id, gated))
+            raise ConfigError(
+                f"{what} weights not found: {p} is not a folder", download_hint(model_id or default_id, gated)
+            )
         if not (p / "config.json").is_file():
-            raise ConfigError(f"{what} weights not found: {p} has no config.json (not a Hugging Face model folder)",
-                              download_hint(model_id or default_id, gated))
+            raise ConfigError(
+                f"{what} weights not found: {p} has no config.json (not a Hugging Face model folder)",
+                download_hint(model_id or default_id, gated),
+            )
         return p.resolve(), f"path:{p.resolve()}"
     mid = model_id or default_id
     from huggingface_hub import constants, snapshot_download
@@ -59,12 +66,15 @@ def resolve_weights(what: str, model_path: str | Path | None, model_id: str | No
     try:
         folder = Path(snapshot_download(mid, local_files_only=True))
     except Exception as e:  # LocalEntryNotFoundError, a bad id, a broken cache: all mean "not here"
-        raise ConfigError(f"{what} weights {mid!r} are not in the Hugging Face cache ({constants.HF_HUB_CACHE}) "
-                          f"and Finder never downloads at run time ({type(e).__name__})",
-                          download_hint(mid, gated)) from e
+        raise ConfigError(
+            f"{what} weights {mid!r} are not in the Hugging Face cache ({constants.HF_HUB_CACHE}) "
+            f"and Finder never downloads at run time ({type(e).__name__})",
+            download_hint(mid, gated),
+        ) from e
     if not (folder / "config.json").is_file():
-        raise ConfigError(f"{what} weights {mid!r}: the cached snapshot {folder} has no config.json",
-                          download_hint(mid, gated))
+        raise ConfigError(
+            f"{what} weights {mid!r}: the cached snapshot {folder} has no config.json", download_hint(mid, gated)
+        )
     return folder, f"id:{mid}"
 
 
@@ -82,8 +92,11 @@ def check_model_type(folder: Path, what: str, expected: tuple[str, ...]) -> str:
     """Refuse a folder holding another architecture before any heavy loading."""
     model_type = read_json(folder, "config.json").get("model_type", "")
     if model_type not in expected:
-        raise ConfigError(f"{folder} holds a {model_type or 'unknown'!r} model; the {what} backend needs "
-                          f"{' or '.join(repr(e) for e in expected)}", "point model_path at the right weights folder")
+        raise ConfigError(
+            f"{folder} holds a {model_type or 'unknown'!r} model; the {what} backend needs "
+            f"{' or '.join(repr(e) for e in expected)}",
+            "point model_path at the right weights folder",
+        )
     return model_type
 
 
@@ -99,8 +112,10 @@ def transformers_class(name: str) -> Any:
 
     cls = getattr(transformers, name, None)
     if cls is None:
-        raise ConfigError(f"transformers {transformers.__version__} has no {name}",
-                          "install a newer transformers (pip install -U transformers; tested with 5.27)")
+        raise ConfigError(
+            f"transformers {transformers.__version__} has no {name}",
+            "install a newer transformers (pip install -U transformers; tested with 5.27)",
+        )
     return cls
 
 
@@ -110,8 +125,9 @@ def load_pretrained(cls_name: str, folder: Path, device: str, dtype: Any) -> Any
     try:
         model = cls.from_pretrained(str(folder), local_files_only=True, dtype=dtype)
     except (OSError, ValueError, KeyError, RuntimeError) as e:
-        raise ConfigError(f"could not load {cls_name} from {folder}: {e}",
-                          "check that the folder is a complete download of the model") from e
+        raise ConfigError(
+            f"could not load {cls_name} from {folder}: {e}", "check that the folder is a complete download of the model"
+        ) from e
     return model.to(device).eval()
 
 
@@ -121,5 +137,7 @@ def load_auto(kind: str, folder: Path) -> Any:
     try:
         return cls.from_pretrained(str(folder), local_files_only=True)
     except (OSError, ValueError, KeyError, TypeError, ImportError) as e:
-        raise ConfigError(f"could not load the {kind[4:].lower()} from {folder}: {e}",
-                          "the folder must hold the tokenizer/processor files saved with the model") from e
+        raise ConfigError(
+            f"could not load the {kind[4:].lower()} from {folder}: {e}",
+            "the folder must hold the tokenizer/processor files saved with the model",
+        ) from e

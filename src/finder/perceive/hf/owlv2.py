@@ -20,8 +20,7 @@ from typing import Any
 import numpy as np
 
 from finder.perceive.hf.base import Hit
-from finder.perceive.hf.loading import load_auto, load_pretrained
-from finder.perceive.hf.segmenters import BoxDetector
+from finder.perceive.hf.segmenters import BoxDetector, box_corners, phrase_hits
 from finder.registry import register
 
 
@@ -34,10 +33,10 @@ class Owlv2Detector(BoxDetector):
     default_model_id = "google/owlv2-base-patch16-ensemble"
     model_types = ("owlv2",)
     default_score_threshold = 0.1  # OWLv2's own post-processing default
+    model_class = "Owlv2ForObjectDetection"
 
     def _load(self) -> None:
-        self.model = load_pretrained("Owlv2ForObjectDetection", self.weights, self.device, self.dtype)
-        self.processor = load_auto("AutoProcessor", self.weights)
+        super()._load()
         self._text: dict[str, Any] = {}
 
     def text_embeds(self, phrases: list[str]):
@@ -47,8 +46,9 @@ class Owlv2Detector(BoxDetector):
         new = [p for p in phrases if p not in self._text]
         if new:
             tok = self.processor.tokenizer(new, padding="max_length", truncation=True, return_tensors="pt")
-            out = self.model.owlv2.get_text_features(input_ids=tok["input_ids"].to(self.device),
-                                                      attention_mask=tok["attention_mask"].to(self.device))
+            out = self.model.owlv2.get_text_features(
+                input_ids=tok["input_ids"].to(self.device), attention_mask=tok["attention_mask"].to(self.device)
+            )
             emb = out.pooler_output if hasattr(out, "pooler_output") else out
             emb = emb / torch.linalg.norm(emb, ord=2, dim=-1, keepdim=True)
             for i, p in enumerate(new):
@@ -74,18 +74,16 @@ class Owlv2Detector(BoxDetector):
 
         with torch.inference_mode():
             logits, boxes = self.raw_outputs(images, phrases)
-        scores = logits.float().sigmoid().cpu()
-        cx, cy, bw, bh = boxes.float().cpu().unbind(-1)
-        corners = torch.stack([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2], dim=-1).numpy()
+        scores = logits.float().sigmoid().cpu().numpy()
+        corners = box_corners(boxes)
         pre_nms = max(50, 5 * self.max_detections)
         out = []
         for i, img in enumerate(images):
             side = float(max(img.shape[:2]))  # boxes are relative to the padded square
-            per: dict[str, list[Hit]] = {}
-            for j, p in enumerate(phrases):
-                s = scores[i, :, j].numpy()
-                idx = np.flatnonzero(s >= self.score_threshold)
-                idx = idx[np.argsort(-s[idx], kind="stable")][:pre_nms]
-                per[p] = [Hit(score=float(s[k]), box=corners[i, k] * side) for k in idx]
-            out.append(per)
+            out.append(
+                {
+                    p: phrase_hits(scores[i, :, j], corners[i], side, self.score_threshold, pre_nms)
+                    for j, p in enumerate(phrases)
+                }
+            )
         return out

@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from pydantic import Field
 
 from finder.perceive.hf.base import HFDetector, Hit, positive_int
 from finder.perceive.hf.imageprep import SquareImagePrep
@@ -41,6 +42,9 @@ class Sam3Detector(HFDetector):
     model_types = ("sam3", "sam3_video")
     default_score_threshold = 0.3
 
+    class Options(HFDetector.Options):
+        phrase_batch_size: int = Field(16, ge=1)
+
     def __init__(self, *, phrase_batch_size: int = 16, **kw: Any):
         super().__init__(**kw)
         self.phrase_batch_size = positive_int("phrase_batch_size", phrase_batch_size)
@@ -58,14 +62,14 @@ class Sam3Detector(HFDetector):
 
         new = [p for p in phrases if p not in self._text]
         if new:
-            tok = self.tokenizer(new, padding="max_length", max_length=self.text_len, truncation=True,
-                                 return_tensors="pt")
+            tok = self.tokenizer(
+                new, padding="max_length", max_length=self.text_len, truncation=True, return_tensors="pt"
+            )
             ids, am = tok["input_ids"].to(self.device), tok["attention_mask"].to(self.device)
             feats = self.model.get_text_features(input_ids=ids, attention_mask=am).pooler_output
             for i, p in enumerate(new):
                 self._text[p] = (feats[i], am[i])
-        return (torch.stack([self._text[p][0] for p in phrases]),
-                torch.stack([self._text[p][1] for p in phrases]))
+        return (torch.stack([self._text[p][0] for p in phrases]), torch.stack([self._text[p][1] for p in phrases]))
 
     def _infer(self, images: list[np.ndarray], phrases: list[str]) -> list[dict[str, list[Hit]]]:
         import torch
@@ -77,8 +81,8 @@ class Sam3Detector(HFDetector):
             for b, img in enumerate(images):
                 per: dict[str, list[Hit]] = {}
                 for s in range(0, len(phrases), self.phrase_batch_size):
-                    chunk = phrases[s:s + self.phrase_batch_size]
-                    res = self._forward(vision, b, text[s:s + len(chunk)], text_mask[s:s + len(chunk)])
+                    chunk = phrases[s : s + self.phrase_batch_size]
+                    res = self._forward(vision, b, text[s : s + len(chunk)], text_mask[s : s + len(chunk)])
                     for j, p in enumerate(chunk):
                         per[p] = self._hits(res, j, img.shape[:2])
                 out.append(per)
@@ -91,13 +95,16 @@ class Sam3Detector(HFDetector):
         cls = type(vision)
 
         def rep(x):
-            return x[b:b + 1].expand(n, *x.shape[1:])
+            return x[b : b + 1].expand(n, *x.shape[1:])
 
-        frame = cls(last_hidden_state=rep(vision.last_hidden_state),
-                    fpn_hidden_states=tuple(rep(x) for x in vision.fpn_hidden_states),
-                    fpn_position_encoding=tuple(rep(x) for x in vision.fpn_position_encoding))
-        return self.model(vision_embeds=frame, text_embeds=BaseModelOutputWithPooling(pooler_output=text),
-                          attention_mask=text_mask)
+        frame = cls(
+            last_hidden_state=rep(vision.last_hidden_state),
+            fpn_hidden_states=tuple(rep(x) for x in vision.fpn_hidden_states),
+            fpn_position_encoding=tuple(rep(x) for x in vision.fpn_position_encoding),
+        )
+        return self.model(
+            vision_embeds=frame, text_embeds=BaseModelOutputWithPooling(pooler_output=text), attention_mask=text_mask
+        )
 
     def _hits(self, res: Any, j: int, hw: tuple[int, int]) -> list[Hit]:
         """Hits of phrase ``j``: only the best few above threshold get their masks upsampled."""
@@ -115,5 +122,7 @@ class Sam3Detector(HFDetector):
         boxes = res.pred_boxes[j, keep].float() * torch.tensor([w, h, w, h], device=scores.device)
         prob = res.pred_masks[j, keep].float().sigmoid()[None]  # sigmoid, resize, threshold: as the processor
         masks = F.interpolate(prob, size=(h, w), mode="bilinear", align_corners=False)[0] > self.mask_threshold
-        return [Hit(score=float(s), box=bx.cpu().numpy(), mask=m.cpu().numpy())
-                for s, bx, m in zip(scores[keep].tolist(), boxes, masks, strict=True)]
+        return [
+            Hit(score=float(s), box=bx.cpu().numpy(), mask=m.cpu().numpy())
+            for s, bx, m in zip(scores[keep].tolist(), boxes, masks, strict=True)
+        ]

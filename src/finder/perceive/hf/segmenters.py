@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from finder.errors import ConfigError
-from finder.perceive.hf.base import HFDetector
+from finder.perceive.hf.base import HFDetector, Hit
 from finder.perceive.hf.box_to_mask import DepthBoxMasker
 from finder.perceive.hf.imageprep import SquareImagePrep
 from finder.perceive.hf.loading import check_model_type, load_auto, load_pretrained, resolve_weights
@@ -47,8 +47,15 @@ class BoxSegmenter:
     def key(self) -> str:
         return f"{self.kind}({self.ref})"
 
-    def masks(self, scene: "Scene", frame_index: int, image: np.ndarray,
-              boxes: list[tuple[int, int, int, int]], device: str, dtype: Any) -> list[np.ndarray]:
+    def masks(
+        self,
+        scene: Scene,
+        frame_index: int,
+        image: np.ndarray,
+        boxes: list[tuple[int, int, int, int]],
+        device: str,
+        dtype: Any,
+    ) -> list[np.ndarray]:
         import torch
 
         if not boxes:
@@ -59,7 +66,7 @@ class BoxSegmenter:
         with torch.inference_mode():
             emb = self._embed(image)
             for s in range(0, len(boxes), BOX_CHUNK):
-                out += self._decode(emb, image.shape[:2], boxes[s:s + BOX_CHUNK])
+                out += self._decode(emb, image.shape[:2], boxes[s : s + BOX_CHUNK])
         return out
 
     def _load(self, device: str, dtype: Any) -> None:
@@ -92,7 +99,8 @@ class SamSegmenter(BoxSegmenter):
         # as SamProcessor does: boxes go from original to resized-input (longest side) coordinates
         sy, sx = float(reshaped[0][0]) / hw[0], float(reshaped[0][1]) / hw[1]
         b = torch.tensor(boxes, dtype=torch.float32, device=self.device)[None] * torch.tensor(
-            [sx, sy, sx, sy], device=self.device)
+            [sx, sy, sx, sy], device=self.device
+        )
         res = self.model(image_embeddings=image_emb, input_boxes=b.to(self.dtype), multimask_output=False)
         masks = self.processor.post_process_masks(res.pred_masks.float().cpu(), orig, reshaped, binarize=True)[0]
         return [m[0].numpy().astype(bool) for m in masks]
@@ -116,11 +124,31 @@ class Sam2Segmenter(BoxSegmenter):
         h, w = hw
         sx, sy = self.prep.width / w, self.prep.height / h
         b = torch.tensor(boxes, dtype=torch.float32, device=self.device)[None] * torch.tensor(
-            [sx, sy, sx, sy], device=self.device)
+            [sx, sy, sx, sy], device=self.device
+        )
         res = self.model(image_embeddings=emb, input_boxes=b.to(self.dtype), multimask_output=False)
         low = res.pred_masks[0, :, 0].float()  # (N, h', w') logits over the square input
         up = F.interpolate(low[None], size=(h, w), mode="bilinear", align_corners=False)[0]
         return [m.cpu().numpy() for m in (up > 0)]
+
+
+def box_corners(boxes: Any) -> np.ndarray:
+    """(..., 4) normalised cxcywh boxes (a torch tensor) as x0, y0, x1, y1 corners (numpy)."""
+    import torch
+
+    cx, cy, bw, bh = boxes.float().cpu().unbind(-1)
+    return torch.stack([cx - bw / 2, cy - bh / 2, cx + bw / 2, cy + bh / 2], dim=-1).numpy()
+
+
+def phrase_hits(
+    scores: np.ndarray, corners: np.ndarray, scale: Any, threshold: float, limit: int | None = None
+) -> list[Hit]:
+    """Hits of one phrase in one image: the boxes scoring at least ``threshold`` (the best
+    ``limit`` of them, best first, when a limit is given), corners scaled to pixels."""
+    idx = np.flatnonzero(scores >= threshold)
+    if limit is not None:
+        idx = idx[np.argsort(-scores[idx], kind="stable")][:limit]
+    return [Hit(score=float(scores[k]), box=corners[k] * scale) for k in idx]
 
 
 class BoxDetector(HFDetector):
@@ -129,10 +157,30 @@ class BoxDetector(HFDetector):
     Extra options: ``segmenter`` ("sam", "sam2" or None for the depth-band mask),
     ``segmenter_path`` / ``segmenter_id`` (its weights, found like ``model_path`` /
     ``model_id``), ``depth_band`` and ``depth_band_rel`` (see ``box_to_mask``).
+
+    Subclasses name their transformers class in ``model_class``; ``_load`` builds it with
+    its ``AutoProcessor``.
     """
 
-    def __init__(self, *, segmenter: str | None = None, segmenter_path: str | Path | None = None,
-                 segmenter_id: str | None = None, depth_band: float = 0.1, depth_band_rel: float = 0.5, **kw: Any):
+    model_class = ""  # transformers class of the detector, e.g. "Owlv2ForObjectDetection"
+
+    class Options(HFDetector.Options):
+        segmenter: str | None = None
+        segmenter_path: str | Path | None = None
+        segmenter_id: str | None = None
+        depth_band: float = 0.1
+        depth_band_rel: float = 0.5
+
+    def __init__(
+        self,
+        *,
+        segmenter: str | None = None,
+        segmenter_path: str | Path | None = None,
+        segmenter_id: str | None = None,
+        depth_band: float = 0.1,
+        depth_band_rel: float = 0.5,
+        **kw: Any,
+    ):
         super().__init__(**kw)
         self.depth_masker = DepthBoxMasker(depth_band=depth_band, depth_band_rel=depth_band_rel)
         seg = None if segmenter in (None, "", "none", "depth") else str(segmenter)
@@ -145,12 +193,17 @@ class BoxDetector(HFDetector):
             cls = SamSegmenter if seg == "sam" else Sam2Segmenter
             self.segmenter = cls(seg, segmenter_path, segmenter_id)
 
+    def _load(self) -> None:
+        self.model = load_pretrained(self.model_class, self.weights, self.device, self.dtype)
+        self.processor = load_auto("AutoProcessor", self.weights)
+
     def _extra_key(self) -> str:
         seg = self.segmenter.key() if self.segmenter else "none"
         return f"|seg={seg}|{self.depth_masker.key()}"
 
-    def _masks_for_boxes(self, scene: "Scene", frame_index: int, image: np.ndarray,
-                         boxes: list[tuple[int, int, int, int]]) -> list[np.ndarray]:
+    def _masks_for_boxes(
+        self, scene: Scene, frame_index: int, image: np.ndarray, boxes: list[tuple[int, int, int, int]]
+    ) -> list[np.ndarray]:
         if self.segmenter is None:
             return self.depth_masker.masks(scene, frame_index, image, boxes)
         masks = self.segmenter.masks(scene, frame_index, image, boxes, self.device, self.dtype)

@@ -64,19 +64,39 @@ def _sam3(folder: Path) -> None:
 
     tok = clip_tokenizer(32)
     n = len(tok)
-    vit = Sam3ViTConfig(hidden_size=32, intermediate_size=64, num_hidden_layers=2, num_attention_heads=2,
-                        image_size=112, patch_size=14, window_size=4, global_attn_indexes=[1],
-                        pretrain_image_size=112)
+    vit = Sam3ViTConfig(
+        hidden_size=32,
+        intermediate_size=64,
+        num_hidden_layers=2,
+        num_attention_heads=2,
+        image_size=112,
+        patch_size=14,
+        window_size=4,
+        global_attn_indexes=[1],
+        pretrain_image_size=112,
+    )
     small = dict(hidden_size=32, num_attention_heads=2, intermediate_size=64)
     cfg = Sam3Config(
-        vision_config=Sam3VisionConfig(backbone_config=vit, fpn_hidden_size=32,
-                                       backbone_feature_sizes=[[32, 32], [16, 16], [8, 8]]),
-        text_config=CLIPTextConfig(vocab_size=n, hidden_size=32, intermediate_size=64, projection_dim=32,
-                                   num_hidden_layers=1, num_attention_heads=2, max_position_embeddings=32,
-                                   bos_token_id=n - 2, eos_token_id=n - 1, pad_token_id=n - 1),
-        geometry_encoder_config=dict(num_layers=1, **small), detr_encoder_config=dict(num_layers=1, **small),
+        vision_config=Sam3VisionConfig(
+            backbone_config=vit, fpn_hidden_size=32, backbone_feature_sizes=[[32, 32], [16, 16], [8, 8]]
+        ),
+        text_config=CLIPTextConfig(
+            vocab_size=n,
+            hidden_size=32,
+            intermediate_size=64,
+            projection_dim=32,
+            num_hidden_layers=1,
+            num_attention_heads=2,
+            max_position_embeddings=32,
+            bos_token_id=n - 2,
+            eos_token_id=n - 1,
+            pad_token_id=n - 1,
+        ),
+        geometry_encoder_config=dict(num_layers=1, **small),
+        detr_encoder_config=dict(num_layers=1, **small),
         detr_decoder_config=dict(num_layers=1, num_queries=12, **small),
-        mask_decoder_config=dict(hidden_size=32, num_attention_heads=2))
+        mask_decoder_config=dict(hidden_size=32, num_attention_heads=2),
+    )
     Sam3Model(cfg).save_pretrained(folder)
     tok.save_pretrained(folder)
     _write_image_config(folder, "Sam3ImageProcessor", "Sam3Processor", 112, (0.5,) * 3, (0.5,) * 3)
@@ -89,82 +109,172 @@ def _owlv2(folder: Path) -> None:
     tok = clip_tokenizer()
     n = len(tok)
     cfg = Owlv2Config(
-        text_config=dict(vocab_size=n, hidden_size=32, intermediate_size=64, num_hidden_layers=1,
-                         num_attention_heads=2, max_position_embeddings=CLIP_TEXT_LEN,
-                         bos_token_id=n - 2, eos_token_id=n - 1, pad_token_id=n - 1),
-        vision_config=dict(hidden_size=32, intermediate_size=64, num_hidden_layers=1, num_attention_heads=2,
-                           image_size=64, patch_size=8),
-        projection_dim=32)
+        text_config=dict(
+            vocab_size=n,
+            hidden_size=32,
+            intermediate_size=64,
+            num_hidden_layers=1,
+            num_attention_heads=2,
+            max_position_embeddings=CLIP_TEXT_LEN,
+            bos_token_id=n - 2,
+            eos_token_id=n - 1,
+            pad_token_id=n - 1,
+        ),
+        vision_config=dict(
+            hidden_size=32,
+            intermediate_size=64,
+            num_hidden_layers=1,
+            num_attention_heads=2,
+            image_size=64,
+            patch_size=8,
+        ),
+        projection_dim=32,
+    )
     Owlv2ForObjectDetection(cfg).save_pretrained(folder)
-    Owlv2Processor(image_processor=Owlv2ImageProcessorPil(size={"height": 64, "width": 64}),
-                   tokenizer=tok).save_pretrained(folder)
+    Owlv2Processor(
+        image_processor=Owlv2ImageProcessorPil(size={"height": 64, "width": 64}), tokenizer=tok
+    ).save_pretrained(folder)
 
 
 def _grounding_dino(folder: Path) -> None:
-    from transformers import BertConfig, GroundingDinoConfig, GroundingDinoForObjectDetection, SwinConfig
-    from transformers import GroundingDinoProcessor
-    from transformers.models.grounding_dino.image_processing_pil_grounding_dino import (
-        GroundingDinoImageProcessorPil)
+    from transformers import (
+        BertConfig,
+        GroundingDinoConfig,
+        GroundingDinoForObjectDetection,
+        GroundingDinoProcessor,
+        SwinConfig,
+    )
+    from transformers.models.grounding_dino.image_processing_pil_grounding_dino import GroundingDinoImageProcessorPil
 
     cfg = GroundingDinoConfig(
-        backbone_config=SwinConfig(image_size=64, patch_size=4, embed_dim=8, depths=[1, 1, 1, 1],
-                                   num_heads=[1, 1, 1, 1], window_size=2, out_indices=[2, 3, 4]),
-        text_config=BertConfig(vocab_size=1100, hidden_size=32, num_hidden_layers=1, num_attention_heads=2,
-                               intermediate_size=32, max_position_embeddings=64),
-        num_queries=20, encoder_layers=1, decoder_layers=2, encoder_ffn_dim=32, decoder_ffn_dim=32, d_model=32,
-        encoder_attention_heads=2, decoder_attention_heads=2, max_text_len=48, encoder_n_points=2,
-        decoder_n_points=2)
+        backbone_config=SwinConfig(
+            image_size=64,
+            patch_size=4,
+            embed_dim=8,
+            depths=[1, 1, 1, 1],
+            num_heads=[1, 1, 1, 1],
+            window_size=2,
+            out_indices=[2, 3, 4],  # type: ignore[call-arg]  # set via BackboneConfigMixin; transformers 5 types only _out_indices
+        ),
+        text_config=BertConfig(
+            vocab_size=1100,
+            hidden_size=32,
+            num_hidden_layers=1,
+            num_attention_heads=2,
+            intermediate_size=32,
+            max_position_embeddings=64,
+        ),
+        num_queries=20,
+        encoder_layers=1,
+        decoder_layers=2,
+        encoder_ffn_dim=32,
+        decoder_ffn_dim=32,
+        d_model=32,
+        encoder_attention_heads=2,
+        decoder_attention_heads=2,
+        max_text_len=48,
+        encoder_n_points=2,
+        decoder_n_points=2,
+    )
     GroundingDinoForObjectDetection(cfg).save_pretrained(folder)
     ip = GroundingDinoImageProcessorPil(size={"shortest_edge": 64, "longest_edge": 96})
     GroundingDinoProcessor(image_processor=ip, tokenizer=bert_tokenizer()).save_pretrained(folder)
 
 
 def _sam(folder: Path) -> None:
-    from transformers import SamConfig, SamMaskDecoderConfig, SamModel, SamProcessor, SamPromptEncoderConfig
-    from transformers import SamVisionConfig
+    from transformers import (
+        SamConfig,
+        SamMaskDecoderConfig,
+        SamModel,
+        SamProcessor,
+        SamPromptEncoderConfig,
+        SamVisionConfig,
+    )
     from transformers.models.sam.image_processing_pil_sam import SamImageProcessorPil
 
     cfg = SamConfig(
-        vision_config=SamVisionConfig(hidden_size=32, output_channels=32, num_hidden_layers=2, num_attention_heads=2,
-                                      image_size=64, patch_size=8, window_size=4, global_attn_indexes=[1],
-                                      num_pos_feats=16, mlp_dim=64),
-        prompt_encoder_config=SamPromptEncoderConfig(hidden_size=32, image_size=64, patch_size=8,
-                                                     mask_input_channels=4),
-        mask_decoder_config=SamMaskDecoderConfig(hidden_size=32, mlp_dim=64, num_hidden_layers=1,
-                                                 num_attention_heads=2, iou_head_hidden_dim=32))
+        vision_config=SamVisionConfig(
+            hidden_size=32,
+            output_channels=32,
+            num_hidden_layers=2,
+            num_attention_heads=2,
+            image_size=64,
+            patch_size=8,
+            window_size=4,
+            global_attn_indexes=[1],
+            num_pos_feats=16,
+            mlp_dim=64,
+        ),
+        prompt_encoder_config=SamPromptEncoderConfig(
+            hidden_size=32, image_size=64, patch_size=8, mask_input_channels=4
+        ),
+        mask_decoder_config=SamMaskDecoderConfig(
+            hidden_size=32, mlp_dim=64, num_hidden_layers=1, num_attention_heads=2, iou_head_hidden_dim=32
+        ),
+    )
     SamModel(cfg).save_pretrained(folder)
-    ip = SamImageProcessorPil(size={"longest_edge": 64}, pad_size={"height": 64, "width": 64},
-                              mask_size={"longest_edge": 16}, mask_pad_size={"height": 16, "width": 16})
+    ip = SamImageProcessorPil(
+        size={"longest_edge": 64},
+        pad_size={"height": 64, "width": 64},
+        mask_size={"longest_edge": 16},
+        mask_pad_size={"height": 16, "width": 16},
+    )
     SamProcessor(image_processor=ip).save_pretrained(folder)
 
 
 def _sam2(folder: Path) -> None:
-    from transformers import Sam2Config, Sam2HieraDetConfig, Sam2MaskDecoderConfig, Sam2Model
-    from transformers import Sam2PromptEncoderConfig, Sam2VisionConfig
+    from transformers import (
+        Sam2Config,
+        Sam2HieraDetConfig,
+        Sam2MaskDecoderConfig,
+        Sam2Model,
+        Sam2PromptEncoderConfig,
+        Sam2VisionConfig,
+    )
 
-    hiera = Sam2HieraDetConfig(hidden_size=8, image_size=[64, 64], blocks_per_stage=[1, 1, 2, 1],
-                               embed_dim_per_stage=[8, 16, 32, 64], num_attention_heads_per_stage=[1, 1, 1, 1],
-                               window_size_per_stage=[2, 2, 2, 2], global_attention_blocks=[3],
-                               window_positional_embedding_background_size=[2, 2])
+    hiera = Sam2HieraDetConfig(
+        hidden_size=8,
+        image_size=[64, 64],
+        blocks_per_stage=[1, 1, 2, 1],
+        embed_dim_per_stage=[8, 16, 32, 64],
+        num_attention_heads_per_stage=[1, 1, 1, 1],
+        window_size_per_stage=[2, 2, 2, 2],
+        global_attention_blocks=[3],
+        window_positional_embedding_background_size=[2, 2],
+    )
     cfg = Sam2Config(
-        vision_config=Sam2VisionConfig(backbone_config=hiera, backbone_channel_list=[64, 32, 16, 8],
-                                       backbone_feature_sizes=[[16, 16], [8, 8], [4, 4]], fpn_hidden_size=32),
-        prompt_encoder_config=Sam2PromptEncoderConfig(hidden_size=32, image_size=64, patch_size=16,
-                                                      mask_input_channels=4),
-        mask_decoder_config=Sam2MaskDecoderConfig(hidden_size=32, mlp_dim=64, num_hidden_layers=1,
-                                                  num_attention_heads=2, iou_head_hidden_dim=32))
+        vision_config=Sam2VisionConfig(
+            backbone_config=hiera,
+            backbone_channel_list=[64, 32, 16, 8],
+            backbone_feature_sizes=[[16, 16], [8, 8], [4, 4]],
+            fpn_hidden_size=32,
+        ),
+        prompt_encoder_config=Sam2PromptEncoderConfig(
+            hidden_size=32, image_size=64, patch_size=16, mask_input_channels=4
+        ),
+        mask_decoder_config=Sam2MaskDecoderConfig(
+            hidden_size=32, mlp_dim=64, num_hidden_layers=1, num_attention_heads=2, iou_head_hidden_dim=32
+        ),
+    )
     Sam2Model(cfg).save_pretrained(folder)
-    _write_image_config(folder, "Sam2ImageProcessor", "Sam2Processor", 64, (0.485, 0.456, 0.406),
-                        (0.229, 0.224, 0.225))
+    _write_image_config(folder, "Sam2ImageProcessor", "Sam2Processor", 64, (0.485, 0.456, 0.406), (0.229, 0.224, 0.225))
 
 
 def _write_image_config(folder: Path, image_cls: str, proc_cls: str, size: int, mean, std) -> None:
     """The processor config transformers would save (its processor class needs torchvision)."""
-    ip = {"image_processor_type": image_cls, "size": {"height": size, "width": size}, "image_mean": list(mean),
-          "image_std": list(std), "do_rescale": True, "rescale_factor": 1 / 255, "do_normalize": True,
-          "do_resize": True}
-    (folder / "processor_config.json").write_text(json.dumps({"image_processor": ip, "processor_class": proc_cls},
-                                                             indent=1))
+    ip = {
+        "image_processor_type": image_cls,
+        "size": {"height": size, "width": size},
+        "image_mean": list(mean),
+        "image_std": list(std),
+        "do_rescale": True,
+        "rescale_factor": 1 / 255,
+        "do_normalize": True,
+        "do_resize": True,
+    }
+    (folder / "processor_config.json").write_text(
+        json.dumps({"image_processor": ip, "processor_class": proc_cls}, indent=1)
+    )
 
 
 def build_tiny(arch: str, folder: str | Path, seed: int = 0) -> Path:

@@ -9,9 +9,10 @@ from __future__ import annotations
 import json
 import os
 import re
+from collections.abc import Iterable
 from itertools import islice
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 from PIL import Image
@@ -30,11 +31,20 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         q = np.where(n > 1e-12, q / n, np.nan)
     x, y, z, w = np.moveaxis(q, -1, 0)
-    R = np.stack([
-        1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-        2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-        2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y),
-    ], axis=-1)
+    R = np.stack(
+        [
+            1 - 2 * (y * y + z * z),
+            2 * (x * y - z * w),
+            2 * (x * z + y * w),
+            2 * (x * y + z * w),
+            1 - 2 * (x * x + z * z),
+            2 * (y * z - x * w),
+            2 * (x * z - y * w),
+            2 * (y * z + x * w),
+            1 - 2 * (x * x + y * y),
+        ],
+        axis=-1,
+    )
     return R.reshape(q.shape[:-1] + (3, 3))
 
 
@@ -57,8 +67,10 @@ def pose_from_values(values: Iterable[float], source: str) -> np.ndarray:
         T[:3, :3] = quat_to_matrix(v[3:])
         T[:3, 3] = v[:3]
         return T
-    raise SceneError(f"{source}: pose has {v.size} numbers",
-                     "expected a 4x4 matrix (16 numbers), 3x4 (12) or 'tx ty tz qx qy qz qw' (7)")
+    raise SceneError(
+        f"{source}: pose has {v.size} numbers",
+        "expected a 4x4 matrix (16 numbers), 3x4 (12) or 'tx ty tz qx qy qz qw' (7)",
+    )
 
 
 def read_pose_file(path: Path) -> np.ndarray:
@@ -71,8 +83,9 @@ def read_pose_file(path: Path) -> np.ndarray:
     try:
         text = Path(path).read_text()
     except (OSError, UnicodeDecodeError) as e:
-        raise SceneError(f"cannot read pose file {path}: {getattr(e, 'strerror', None) or e}",
-                         "check the scene folder is complete") from e
+        raise SceneError(
+            f"cannot read pose file {path}: {getattr(e, 'strerror', None) or e}", "check the scene folder is complete"
+        ) from e
     try:
         values = [float(t) for t in text.replace(",", " ").split()]
     except ValueError as e:
@@ -107,23 +120,27 @@ def image_size(path: Path, what: str) -> tuple[int, int]:
     except FileNotFoundError:
         raise SceneError(f"missing {what} image {path}", "check the scene folder is complete") from None
     except Exception as e:  # PIL raises many kinds for a bad header
-        raise SceneError(f"cannot read the header of {what} image {path}: {e}",
-                         "re-export this image or remove the frame") from e
+        raise SceneError(
+            f"cannot read the header of {what} image {path}: {e}", "re-export this image or remove the frame"
+        ) from e
 
 
 def make_intrinsics(K: np.ndarray, width: int, height: int, source: str) -> Intrinsics:
     """``Intrinsics`` from a 3x3 matrix, with a SceneError naming ``source`` when values are invalid."""
     K = np.asarray(K, dtype=np.float64)
-    return Intrinsics.checked(source, fx=K[0, 0], fy=K[1, 1], cx=K[0, 2], cy=K[1, 2], width=int(width),
-                              height=int(height))
+    return Intrinsics.checked(
+        source, fx=K[0, 0], fy=K[1, 1], cx=K[0, 2], cy=K[1, 2], width=int(width), height=int(height)
+    )
 
 
 def principal_point_warning(k: Intrinsics, source: str) -> str | None:
     """Warn when the principal point lies far from the image centre: the intrinsics likely belong
     to another resolution than the images (e.g. colour intrinsics used for resized frames)."""
     if not (0.3 * k.width < k.cx < 0.7 * k.width and 0.3 * k.height < k.cy < 0.7 * k.height):
-        return (f"{source}: principal point ({k.cx:.1f}, {k.cy:.1f}) is far from the centre of the "
-                f"{k.width}x{k.height} images; the intrinsics may belong to another resolution")
+        return (
+            f"{source}: principal point ({k.cx:.1f}, {k.cy:.1f}) is far from the centre of the "
+            f"{k.width}x{k.height} images; the intrinsics may belong to another resolution"
+        )
     return None
 
 
@@ -180,14 +197,16 @@ def guess_up_axis(scene: Scene) -> None:
     if scene.metadata["up_axis"] != "+z":
         scene.warnings.append(
             f"world up looks like {scene.metadata['up_axis']} (vector {scene.metadata['up_vector']}), "
-            "not +z as Finder assumes; the data is kept in the dataset's own world frame")
+            "not +z as Finder assumes; the data is kept in the dataset's own world frame"
+        )
 
 
 HEADER_TRIES = 5  # images whose header a loader tries before assuming a default size
 
 
-def header_size_or_default(paths: Iterable[Path], what: str, default: tuple[int, int],
-                           warnings: list[str]) -> tuple[int, int]:
+def header_size_or_default(
+    paths: Iterable[Path], what: str, default: tuple[int, int], warnings: list[str]
+) -> tuple[int, int]:
     """Image size from the first readable header among the first ``HEADER_TRIES`` of ``paths``, or
     ``default`` (with a warning) when none reads, so one corrupt first image does not make a whole
     scene unloadable (the deep check flags that frame)."""
@@ -222,13 +241,16 @@ def read_json_object(path: Path) -> dict[str, Any]:
     except (OSError, ValueError) as e:  # ValueError: invalid JSON or not UTF-8
         raise SceneError(f"cannot read {path}: {e}", "fix or remove the file") from e
     if not isinstance(data, dict):
-        raise SceneError(f"{path} must hold a JSON object, not a JSON {type(data).__name__}",
-                         "write the file as one JSON object {...}")
+        raise SceneError(
+            f"{path} must hold a JSON object, not a JSON {type(data).__name__}",
+            "write the file as one JSON object {...}",
+        )
     return data
 
 
-def finder_intrinsics_override(root: Path, default_cam: dict[str, float],
-                               default_scale: float) -> tuple[dict[str, float], float, str] | None:
+def finder_intrinsics_override(
+    root: Path, default_cam: dict[str, float], default_scale: float
+) -> tuple[dict[str, float], float, str] | None:
     """``finder_intrinsics.json`` in ``root``: keys ``fx fy cx cy width height`` (any subset, the rest
     from ``default_cam``) and optional ``depth_scale``; returns (camera, depth scale, source) or None."""
     own = Path(root) / "finder_intrinsics.json"
@@ -237,8 +259,7 @@ def finder_intrinsics_override(root: Path, default_cam: dict[str, float],
     data = read_json_object(own)
     unknown = sorted(set(data) - set(default_cam) - {"depth_scale"})
     if unknown:
-        raise SceneError(f"{own}: unknown keys {unknown}",
-                         "allowed keys: fx, fy, cx, cy, width, height, depth_scale")
+        raise SceneError(f"{own}: unknown keys {unknown}", "allowed keys: fx, fy, cx, cy, width, height, depth_scale")
     cam = {**default_cam, **{k: data[k] for k in default_cam if k in data}}
     try:
         scale = float(data.get("depth_scale", default_scale))

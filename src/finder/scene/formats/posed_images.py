@@ -20,9 +20,16 @@ from pathlib import Path
 
 from finder.errors import SceneError
 from finder.registry import register
-from finder.scene.formats._common import (guess_up_axis, has_numbered_file, header_size_or_default, load_poses,
-                                          make_intrinsics, numbered_files, principal_point_warning,
-                                          read_matrix_file)
+from finder.scene.formats._common import (
+    guess_up_axis,
+    has_numbered_file,
+    header_size_or_default,
+    load_poses,
+    make_intrinsics,
+    numbered_files,
+    principal_point_warning,
+    read_matrix_file,
+)
 from finder.scene.model import Frame, Scene, SkippedFrame
 
 DEPTH_SCALE = 1000.0
@@ -68,7 +75,8 @@ class PosedImagesFormat:
                 raise SceneError(
                     f"{root} is not a posed_images scene (intrinsic.txt + NNNNN.jpg/png/txt)"
                     + (f" and holds {len(scenes)} scenes: {names}" if scenes else ""),
-                    "pass one scene folder, e.g. posed_images/scene0000_00")
+                    "pass one scene folder, e.g. posed_images/scene0000_00",
+                )
             root = scenes[0]
         colors = numbered_files(root, _COLOR_RX)
         depths = numbered_files(root, r"(\d+)\.png")
@@ -86,10 +94,21 @@ class PosedImagesFormat:
         # File names keep their zero padding (00012.jpg); derive the siblings from the colour name.
         stems = {n: name[: -len(".jpg")] for n, name in colors}
         poses, problems = load_poses([(n, root / f"{stems[n]}.txt") for n, _ in colors])
-        frames = [Frame(index=n, color_path=root / name, depth_path=root / f"{stems[n]}.png", pose=poses[n])
-                  for n, name in colors if n in poses]
-        scene = Scene(name=root.name, root=root, frames=frames, color_intrinsics=color_k, depth_intrinsics=depth_k,
-                      depth_scale=DEPTH_SCALE, source_format="posed_images",
-                      skipped=[SkippedFrame(n, r, d) for n, r, d in problems], warnings=warnings)
+        frames = [
+            Frame(index=n, color_path=root / name, depth_path=root / f"{stems[n]}.png", pose=poses[n])
+            for n, name in colors
+            if n in poses
+        ]
+        scene = Scene(
+            name=root.name,
+            root=root,
+            frames=frames,
+            color_intrinsics=color_k,
+            depth_intrinsics=depth_k,
+            depth_scale=DEPTH_SCALE,
+            source_format="posed_images",
+            skipped=[SkippedFrame(n, r, d) for n, r, d in problems],
+            warnings=warnings,
+        )
         guess_up_axis(scene)
         return scene

@@ -30,8 +30,14 @@ from pathlib import Path
 
 from finder.errors import SceneError
 from finder.registry import register
-from finder.scene.formats._common import (finder_intrinsics_override, guess_up_axis, header_size_or_default,
-                                          numbered_files, pose_from_values, read_json_object)
+from finder.scene.formats._common import (
+    finder_intrinsics_override,
+    guess_up_axis,
+    header_size_or_default,
+    numbered_files,
+    pose_from_values,
+    read_json_object,
+)
 from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
 
 DEPTH_SCALE = 6553.5
@@ -47,7 +53,9 @@ def camera_override(root: Path) -> tuple[dict[str, float], float, str]:
         if cp.is_file():
             c = read_json_object(cp).get("camera")
             if not isinstance(c, dict):
-                raise SceneError(f"{cp}: no 'camera' object", 'expected {"camera": {"w", "h", "fx", "fy", "cx", "cy", "scale"}}')
+                raise SceneError(
+                    f"{cp}: no 'camera' object", 'expected {"camera": {"w", "h", "fx", "fy", "cx", "cy", "scale"}}'
+                )
             names = {"w": "width", "h": "height", "fx": "fx", "fy": "fy", "cx": "cx", "cy": "cy"}
             cam = {**DEFAULT_CAMERA, **{names[k]: c[k] for k in names if k in c}}
             try:
@@ -74,7 +82,9 @@ class ReplicaFormat:
         root = Path(path).resolve()
         traj, results = root / "traj.txt", root / "results"
         if not traj.is_file() or not results.is_dir():
-            raise SceneError(f"Replica scene {root} needs traj.txt and results/", "pass a NICE-SLAM Replica scene folder")
+            raise SceneError(
+                f"Replica scene {root} needs traj.txt and results/", "pass a NICE-SLAM Replica scene folder"
+            )
         cam, depth_scale, source = camera_override(root)
         base = Intrinsics.checked(source, **cam)
         if depth_scale <= 0:
@@ -98,18 +108,37 @@ class ReplicaFormat:
         if extra:
             warnings.append(f"{extra} colour images in results/ have no pose row in traj.txt and are ignored")
 
-        cw, ch = header_size_or_default((results / colors[f.index] for f in frames if f.index in colors), "color",
-                                        (base.width, base.height), warnings)
-        dw, dh = header_size_or_default((results / depths[f.index] for f in frames if f.index in depths), "depth",
-                                        (base.width, base.height), warnings)
+        cw, ch = header_size_or_default(
+            (results / colors[f.index] for f in frames if f.index in colors),
+            "color",
+            (base.width, base.height),
+            warnings,
+        )
+        dw, dh = header_size_or_default(
+            (results / depths[f.index] for f in frames if f.index in depths),
+            "depth",
+            (base.width, base.height),
+            warnings,
+        )
         color_k = base if (cw, ch) == (base.width, base.height) else base.scaled(cw, ch)
         depth_k = base if (dw, dh) == (base.width, base.height) else base.scaled(dw, dh)
         for what, (w, h) in (("colour", (cw, ch)), ("depth", (dw, dh))):
             if (w, h) != (base.width, base.height):
-                warnings.append(f"{what} images are {w}x{h}, not {base.width}x{base.height} as {source} says; "
-                                "intrinsics scaled to the image size")
-        scene = Scene(name=root.name, root=root, frames=frames, color_intrinsics=color_k, depth_intrinsics=depth_k,
-                      depth_scale=depth_scale, source_format="replica", skipped=skipped, warnings=warnings,
-                      metadata={"intrinsics_source": source})
+                warnings.append(
+                    f"{what} images are {w}x{h}, not {base.width}x{base.height} as {source} says; "
+                    "intrinsics scaled to the image size"
+                )
+        scene = Scene(
+            name=root.name,
+            root=root,
+            frames=frames,
+            color_intrinsics=color_k,
+            depth_intrinsics=depth_k,
+            depth_scale=depth_scale,
+            source_format="replica",
+            skipped=skipped,
+            warnings=warnings,
+            metadata={"intrinsics_source": source},
+        )
         guess_up_axis(scene)
         return scene

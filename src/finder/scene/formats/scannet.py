@@ -20,8 +20,15 @@ from pathlib import Path
 
 from finder.errors import SceneError
 from finder.registry import register
-from finder.scene.formats._common import (guess_up_axis, header_size_or_default, load_poses, make_intrinsics,
-                                          numbered_files, principal_point_warning, read_matrix_file)
+from finder.scene.formats._common import (
+    guess_up_axis,
+    header_size_or_default,
+    load_poses,
+    make_intrinsics,
+    numbered_files,
+    principal_point_warning,
+    read_matrix_file,
+)
 from finder.scene.model import Frame, Scene, SkippedFrame
 
 DEPTH_SCALE = 1000.0
@@ -48,27 +55,35 @@ class ScanNetFormat:
         root = Path(path).resolve()
         for sub in ("color", "depth", "pose", "intrinsic"):
             if not (root / sub).is_dir():
-                raise SceneError(f"ScanNet scene {root} has no {sub}/ folder",
-                                 "export color, depth, pose and intrinsic with ScanNet's SensReader")
+                raise SceneError(
+                    f"ScanNet scene {root} has no {sub}/ folder",
+                    "export color, depth, pose and intrinsic with ScanNet's SensReader",
+                )
         colors = numbered_files(root / "color", _COLOR_RX)
         if not colors:
             raise SceneError(f"ScanNet scene {root}: color/ holds no N.jpg images", "export the colour frames")
         depths = numbered_files(root / "depth", _DEPTH_RX)
         warnings: list[str] = []
-        cw, ch = header_size_or_default((root / "color" / name for _, name in colors), "color",
-                                        DEFAULT_COLOR_SIZE, warnings)
-        dw, dh = header_size_or_default((root / "depth" / name for _, name in depths), "depth",
-                                        DEFAULT_DEPTH_SIZE, warnings)
+        cw, ch = header_size_or_default(
+            (root / "color" / name for _, name in colors), "color", DEFAULT_COLOR_SIZE, warnings
+        )
+        dw, dh = header_size_or_default(
+            (root / "depth" / name for _, name in depths), "depth", DEFAULT_DEPTH_SIZE, warnings
+        )
 
         kc_file, kd_file = root / "intrinsic" / "intrinsic_color.txt", root / "intrinsic" / "intrinsic_depth.txt"
         if kc_file.is_file():
             color_k = make_intrinsics(read_matrix_file(kc_file, "colour intrinsics"), cw, ch, str(kc_file))
         elif kd_file.is_file():
-            color_k = make_intrinsics(read_matrix_file(kd_file, "depth intrinsics"), dw, dh, str(kd_file)).scaled(cw, ch)
+            color_k = make_intrinsics(read_matrix_file(kd_file, "depth intrinsics"), dw, dh, str(kd_file)).scaled(
+                cw, ch
+            )
             warnings.append(f"{kc_file} missing: colour intrinsics scaled from the depth intrinsics")
         else:
-            raise SceneError(f"ScanNet scene {root}: missing {kc_file.name} and {kd_file.name} in intrinsic/",
-                             "export the intrinsics with SensReader")
+            raise SceneError(
+                f"ScanNet scene {root}: missing {kc_file.name} and {kd_file.name} in intrinsic/",
+                "export the intrinsics with SensReader",
+            )
         if kd_file.is_file():
             depth_k = make_intrinsics(read_matrix_file(kd_file, "depth intrinsics"), dw, dh, str(kd_file))
         else:
@@ -80,10 +95,21 @@ class ScanNetFormat:
                 warnings.append(w)
 
         poses, problems = load_poses([(n, root / "pose" / f"{n}.txt") for n, _ in colors])
-        frames = [Frame(index=n, color_path=root / "color" / name, depth_path=root / "depth" / f"{n}.png",
-                        pose=poses[n]) for n, name in colors if n in poses]
-        scene = Scene(name=root.name, root=root, frames=frames, color_intrinsics=color_k, depth_intrinsics=depth_k,
-                      depth_scale=DEPTH_SCALE, source_format="scannet",
-                      skipped=[SkippedFrame(n, r, d) for n, r, d in problems], warnings=warnings)
+        frames = [
+            Frame(index=n, color_path=root / "color" / name, depth_path=root / "depth" / f"{n}.png", pose=poses[n])
+            for n, name in colors
+            if n in poses
+        ]
+        scene = Scene(
+            name=root.name,
+            root=root,
+            frames=frames,
+            color_intrinsics=color_k,
+            depth_intrinsics=depth_k,
+            depth_scale=DEPTH_SCALE,
+            source_format="scannet",
+            skipped=[SkippedFrame(n, r, d) for n, r, d in problems],
+            warnings=warnings,
+        )
         guess_up_axis(scene)
         return scene

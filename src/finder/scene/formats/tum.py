@@ -32,7 +32,12 @@ import numpy as np
 
 from finder.errors import SceneError
 from finder.registry import register
-from finder.scene.formats._common import finder_intrinsics_override, guess_up_axis, header_size_or_default, quat_to_matrix
+from finder.scene.formats._common import (
+    finder_intrinsics_override,
+    guess_up_axis,
+    header_size_or_default,
+    quat_to_matrix,
+)
 from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
 
 DEPTH_SCALE = 5000.0
@@ -54,8 +59,7 @@ def camera_for(folder_name: str) -> str:
 def read_list(path: Path, n_values: int | None = None) -> list[list[str]]:
     """Non-comment lines of a TUM text list, split on whitespace or commas."""
     if not path.is_file():
-        raise SceneError(f"TUM sequence is missing {path}",
-                         "a TUM folder needs rgb.txt, depth.txt and groundtruth.txt")
+        raise SceneError(f"TUM sequence is missing {path}", "a TUM folder needs rgb.txt, depth.txt and groundtruth.txt")
     rows = []
     with open(path) as fh:
         for no, line in enumerate(fh, 1):
@@ -64,8 +68,10 @@ def read_list(path: Path, n_values: int | None = None) -> list[list[str]]:
                 continue
             parts = line.replace(",", " ").split()
             if n_values is not None and len(parts) != n_values:
-                raise SceneError(f"{path} line {no} has {len(parts)} values, expected {n_values}",
-                                 "groundtruth lines are 'timestamp tx ty tz qx qy qz qw'")
+                raise SceneError(
+                    f"{path} line {no} has {len(parts)} values, expected {n_values}",
+                    "groundtruth lines are 'timestamp tx ty tz qx qy qz qw'",
+                )
             rows.append(parts + [str(no)])
     return rows
 
@@ -84,8 +90,12 @@ def associate(a: np.ndarray, b: np.ndarray, max_diff: float = MAX_ASSOC_DIFF) ->
     bs = b[order]
     lo = np.searchsorted(bs, a - max_diff, side="left")
     hi = np.searchsorted(bs, a + max_diff, side="right")
-    pairs = [(abs(a[i] - bs[j]), i, int(order[j])) for i in range(len(a)) for j in range(lo[i], hi[i])
-             if abs(a[i] - bs[j]) < max_diff]
+    pairs = [
+        (abs(a[i] - bs[j]), i, int(order[j]))
+        for i in range(len(a))
+        for j in range(lo[i], hi[i])
+        if abs(a[i] - bs[j]) < max_diff
+    ]
     pairs.sort()
     used_a: dict[int, int] = {}
     used_b: set[int] = set()
@@ -113,8 +123,9 @@ def slerp(q0: np.ndarray, q1: np.ndarray, u: np.ndarray) -> np.ndarray:
     return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
-def interpolate_poses(gt_t: np.ndarray, gt: np.ndarray, t: np.ndarray,
-                      max_gap: float = MAX_GT_GAP) -> tuple[np.ndarray, list[str | None]]:
+def interpolate_poses(
+    gt_t: np.ndarray, gt: np.ndarray, t: np.ndarray, max_gap: float = MAX_GT_GAP
+) -> tuple[np.ndarray, list[str | None]]:
     """Poses (N, 4, 4) at times ``t`` from groundtruth rows ``gt`` (M, 7: tx ty tz qx qy qz qw)
     at sorted times ``gt_t``; plus per time None or the reason it has no pose."""
     n = len(gt_t)
@@ -179,24 +190,40 @@ class TUMFormat:
         for i, row in enumerate(rgb_rows):
             if i not in match:
                 skipped.append(SkippedFrame(i, "no depth partner", f"rgb {row[0]}: no depth within {MAX_ASSOC_DIFF} s"))
-            elif reasons[i]:
-                skipped.append(SkippedFrame(i, reasons[i], f"rgb {row[0]}"))
+            elif reason := reasons[i]:
+                skipped.append(SkippedFrame(i, reason, f"rgb {row[0]}"))
             else:
-                frames.append(Frame(index=i, color_path=root / row[1], depth_path=root / depth_rows[match[i]][1],
-                                    pose=poses[i], timestamp=float(rgb_t[i])))
+                frames.append(
+                    Frame(
+                        index=i,
+                        color_path=root / row[1],
+                        depth_path=root / depth_rows[match[i]][1],
+                        pose=poses[i],
+                        timestamp=float(rgb_t[i]),
+                    )
+                )
 
         cam_name = camera_for(root.name)
         cam, depth_scale, source = finder_intrinsics_override(root, CAMERAS[cam_name], DEPTH_SCALE) or (
-            CAMERAS[cam_name], DEPTH_SCALE, f"TUM {cam_name} calibration")
+            CAMERAS[cam_name],
+            DEPTH_SCALE,
+            f"TUM {cam_name} calibration",
+        )
         base = Intrinsics.checked(source, **cam)
         warnings: list[str] = []
         cw, ch = header_size_or_default((f.color_path for f in frames), "color", (base.width, base.height), warnings)
         dw, dh = header_size_or_default((f.depth_path for f in frames), "depth", (base.width, base.height), warnings)
-        scene = Scene(name=root.name, root=root, frames=frames,
-                      color_intrinsics=base if (cw, ch) == (base.width, base.height) else base.scaled(cw, ch),
-                      depth_intrinsics=base if (dw, dh) == (base.width, base.height) else base.scaled(dw, dh),
-                      depth_scale=depth_scale, source_format="tum", skipped=skipped, warnings=warnings,
-                      metadata={"intrinsics_source": source, "camera": cam_name})
+        scene = Scene(
+            name=root.name,
+            root=root,
+            frames=frames,
+            color_intrinsics=base if (cw, ch) == (base.width, base.height) else base.scaled(cw, ch),
+            depth_intrinsics=base if (dw, dh) == (base.width, base.height) else base.scaled(dw, dh),
+            depth_scale=depth_scale,
+            source_format="tum",
+            skipped=skipped,
+            warnings=warnings,
+            metadata={"intrinsics_source": source, "camera": cam_name},
+        )
         guess_up_axis(scene)
         return scene
-

@@ -1,11 +1,10 @@
-"""Shared helpers of the tests/test_models_*.py files (no tests here).
+"""A scripted OpenAI-compatible server and friends, for the model-stage tests (no tests here).
 
 - ``FakeOpenAI``: a real HTTP server on 127.0.0.1 (a thread) that speaks just enough of
   the OpenAI chat-completions protocol; each request consumes one scripted behaviour
   (a JSON answer, garbage, an HTTP error, a hang), and every request body is recorded;
 - ``SilentServer``: a port that accepts connections and never answers;
-- ``tiny_scene``: a scene of real PNG frames looking at a known box;
-- small evidence objects (plan, cards, context) for the selector and judge.
+- ``closed_port``: a port nothing listens on; ``opts``: backend options for a local endpoint.
 """
 
 from __future__ import annotations
@@ -15,25 +14,20 @@ import socket
 import threading
 import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-from PIL import Image
-
-from finder import state as S
-from finder.geometry import camera_pose_look_at
 from finder.models.openai_backend import _DOWN
-from finder.scene.model import Frame, Intrinsics, Room, Scene
-
-BOX_MIN, BOX_MAX = (-0.2, -0.2, 0.6), (0.2, 0.2, 1.0)  # the object every tiny_scene frame looks at
 
 
 def completion(content: str, finish: str = "stop") -> dict:
-    return {"id": "x", "object": "chat.completion", "created": 0, "model": "fake",
-            "choices": [{"index": 0, "finish_reason": finish,
-                         "message": {"role": "assistant", "content": content}}],
-            "usage": {"prompt_tokens": 11, "completion_tokens": 7, "total_tokens": 18}}
+    return {
+        "id": "x",
+        "object": "chat.completion",
+        "created": 0,
+        "model": "fake",
+        "choices": [{"index": 0, "finish_reason": finish, "message": {"role": "assistant", "content": content}}],
+        "usage": {"prompt_tokens": 11, "completion_tokens": 7, "total_tokens": 18},
+    }
 
 
 class FakeOpenAI:
@@ -66,8 +60,11 @@ class FakeOpenAI:
                 if "raw" in b:
                     return self._send(200, b["raw"], b.get("ctype", "text/html"))
                 if "status" in b:
-                    return self._send(b["status"], json.dumps(b.get("body", {"error": {"message": "boom"}})).encode(),
-                                      headers=b.get("headers", {}))
+                    return self._send(
+                        b["status"],
+                        json.dumps(b.get("body", {"error": {"message": "boom"}})).encode(),
+                        headers=b.get("headers", {}),
+                    )
                 content = b["text"] if "text" in b else json.dumps(b["json"])
                 return self._send(200, json.dumps(completion(content, b.get("finish", "stop"))).encode())
 
@@ -133,54 +130,3 @@ def closed_port() -> int:
 def opts(url: str, **kw) -> dict:
     """Backend options for a local endpoint: no waiting between retries in tests."""
     return {"model": "fake", "base_url": url, "timeout": 5.0, "max_retries": 0, "backoff": 0.0, **kw}
-
-
-def tiny_scene(tmp: Path, n: int = 3, size=(64, 48)) -> Scene:
-    """``n`` frames on a circle of radius 2 m, all looking at the box BOX_MIN..BOX_MAX."""
-    w, h = size
-    K = Intrinsics.from_fov(w, h, 70)
-    frames = []
-    for i in range(n):
-        a = 2 * np.pi * i / n
-        pose = camera_pose_look_at((2 * np.cos(a), 2 * np.sin(a), 1.2), (0, 0, 0.8))
-        rgb = np.full((h, w, 3), 40 + 30 * i, np.uint8)
-        cp, dp = tmp / f"c{i}.png", tmp / f"d{i}.png"
-        Image.fromarray(rgb).save(cp)
-        Image.fromarray(np.full((h, w), 2000, np.uint16)).save(dp)
-        frames.append(Frame(index=i, color_path=cp, depth_path=dp, pose=pose, room="kitchen_1", floor=0))
-    rooms = [Room(name="kitchen_1", category="kitchen", box=(-3, -3, 3, 3)),
-             Room(name="bedroom_1", category="bedroom", box=(3, -3, 6, 3))]
-    return Scene(name="tiny", root=tmp, frames=frames, color_intrinsics=K, depth_intrinsics=K, depth_scale=1000.0,
-                 rooms=rooms)
-
-
-def mug_plan() -> S.SearchPlan:
-    return S.SearchPlan(
-        primary=S.TargetSpec(name="mug", role="primary", phrases=["mug", "coffee cup"],
-                             attributes=S.TargetAttributes(color="red")),
-        supports=[S.TargetSpec(name="table", role="support", phrases=["table", "dining table"],
-                               relation=S.RelationSpec(type="on", reference="table"),
-                               support_policy=S.SupportPolicy(semantic_type="anchor", execution_mode="global",
-                                                              expected_value=0.8))])
-
-
-def card(key: str, label="mug", score=0.8, views=(0, 1, 2), centroid=(0.0, 0.0, 0.8)) -> S.EvidenceCard:
-    return S.EvidenceCard(candidate_key=key, label=label, centroid=centroid, size=(0.4, 0.4, 0.4), height=0.6,
-                          color_name="red", detection_score=score, label_similarity=score, n_views=len(views),
-                          views=list(views), rank_score=score,
-                          room_binding=S.RoomBinding(room="kitchen_1", floor=0, in_hard_scope=None),
-                          support_relations=[S.SupportRelationEvidence(support_target="table", relation="on",
-                                                                       satisfied=True, distance=0.01)])
-
-
-def candidate(key: str, views=(0, 1, 2)) -> S.Candidate:
-    return S.Candidate(key=key, target="mug", role="primary", label="mug", centroid=(0.0, 0.0, 0.8),
-                       bbox_min=BOX_MIN, bbox_max=BOX_MAX, n_points=100, n_views=len(views), score=0.8,
-                       frame_indices=list(views), representative_views=list(views))
-
-
-def context(keys=("mug-0", "mug-1"), loop_index=0) -> S.LoopContext:
-    cards = [card(k, score=0.9 - 0.2 * i, centroid=(0.0, 0.0, 0.8) if i == 0 else (1.0, 1.0, 0.8))
-             for i, k in enumerate(keys)]
-    return S.LoopContext(loop_index=loop_index, query="the red mug on the table", primary="mug", cards=cards,
-                         support_detection_summary={"table": 1}, room_info=["kitchen_1: floor 0"])
