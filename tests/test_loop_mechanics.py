@@ -14,14 +14,12 @@ from finder.scene.model import Intrinsics
 from finder.stages import (
     CandidateBuilder,
     Detector,
-    EvidenceBuilder,
     FrameRouter,
     Judge,
     Planner,
-    SelectionPlanner,
-    Selector,
 )
 from support.scenes import fake_scene
+from support.stand_ins import Cards, Shortlist, TakeFirst
 
 
 def _scene(n=30):
@@ -82,33 +80,6 @@ class OnePerTarget(CandidateBuilder):
                 representative_views=[d.frame_index],
             )
         ]
-
-
-class Cards(EvidenceBuilder):
-    def build(self, scene, request, plan, primaries, supports, loop_index, config):
-        cards = [
-            S.EvidenceCard(
-                candidate_key=c.key,
-                label=c.label,
-                centroid=c.centroid,
-                size=c.extent,
-                height=0.4,
-                detection_score=c.score,
-                views=c.representative_views,
-            )
-            for c in primaries
-        ]
-        return S.LoopContext(loop_index=loop_index, query=request.query, primary=plan.primary.name, cards=cards)
-
-
-class Shortlist(SelectionPlanner):
-    def plan(self, context, state, config):
-        return S.SelectionPlan(shortlist=[c.candidate_key for c in context.cards])
-
-
-class TakeFirst(Selector):
-    def select(self, scene, request, plan, context, selection_plan, candidates):
-        return S.SelectionResult(selected=selection_plan.shortlist[0] if selection_plan.shortlist else None)
 
 
 class AcceptOrContinue(Judge):

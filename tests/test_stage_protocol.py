@@ -22,14 +22,12 @@ from finder.stages import (
     STAGE_KINDS,
     CandidateBuilder,
     Detector,
-    EvidenceBuilder,
     FrameRouter,
     Judge,
     Planner,
-    SelectionPlanner,
-    Selector,
     Stage,
 )
+from support.stand_ins import Cards, Shortlist, TakeFirst
 
 
 def _scene(n=20):
@@ -109,33 +107,6 @@ class One(CandidateBuilder):
         return [_cand(detections[0].target, detections[0].role, loop_index, frames)] if detections else []
 
 
-class Cards(EvidenceBuilder):
-    def build(self, scene, request, plan, primaries, supports, loop_index, config):
-        cards = [
-            S.EvidenceCard(
-                candidate_key=c.key,
-                label=c.label,
-                centroid=c.centroid,
-                size=c.extent,
-                height=0.4,
-                detection_score=c.score,
-                views=c.representative_views,
-            )
-            for c in primaries
-        ]
-        return S.LoopContext(loop_index=loop_index, query=request.query, primary=plan.primary.name, cards=cards)
-
-
-class All(SelectionPlanner):
-    def plan(self, context, state, config):
-        return S.SelectionPlan(shortlist=[c.candidate_key for c in context.cards])
-
-
-class Top(Selector):
-    def select(self, scene, request, plan, context, selection_plan, candidates):
-        return S.SelectionResult(selected=selection_plan.shortlist[0] if selection_plan.shortlist else None)
-
-
 class Accept(Judge):
     def judge(self, request, plan, context, selection, state, config):
         if selection.selected:
@@ -150,8 +121,8 @@ def _stages(**over):
         detector=Everywhere(),
         candidates=One(),
         evidence=Cards(),
-        selection_planner=All(),
-        selector=Top(),
+        selection_planner=Shortlist(),
+        selector=TakeFirst(),
         judge=Accept(),
     )
     stages.update(over)
