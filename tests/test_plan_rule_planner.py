@@ -321,3 +321,19 @@ def test_numbered_rooms_resolve_by_name_then_floor_plan_order():
     both = plan("the lamp in the bedroom", scene=_scene(rooms))
     assert sorted(s.name for s in both.scope_plan.hard_scopes) == ["br_east", "br_west"]
     assert sum(both.scope_plan.frame_budgets.values()) == 200
+
+
+@pytest.mark.parametrize(
+    "query, target, landmark",
+    [
+        ("the vase closest to the sofa", "vase", "sofa"),
+        ("the book nearest to the lamp", "book", "lamp"),
+        ("the mug closer to the sink", "mug", "sink"),
+    ],
+)
+def test_superlative_proximity_names_the_target_first_not_the_landmark(query, target, landmark):
+    """People say "the X closest to the Y": the target is X; Y is the landmark (it was once read as
+    one noun phrase whose head, the landmark, became the answer)."""
+    p = parse_query(query)
+    assert p.primary.name == target
+    assert [(s.name, s.relation) for s in p.supports] == [(landmark, "near")]

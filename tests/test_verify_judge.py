@@ -200,7 +200,8 @@ def test_undetected_support_with_several_viable_retargets_support_once():
 
 def test_close_candidates_not_all_satisfying_constraints_continue_for_follow_up():
     # b looks better but its relation is unmeasured although the desk was detected; a is on the desk
-    cards = [_card("a", color="teal", sim=0.6, det=0.5, label="cup"), _card("b", sat=None, det=0.9)]
+    # (a's label is no known category: a weaker type match, yet not another category)
+    cards = [_card("a", color="teal", sim=0.6, det=0.5, label="beaker"), _card("b", sat=None, det=0.9)]
     d = _run(cards)
     assert d.action == "continue" and d.hints.preference == "routing" and d.hints.phrase_policy.locked
     assert set(d.hints.follow_up_candidates) == {"a", "b"}
@@ -246,3 +247,15 @@ def test_heuristic_judge():
     assert (d.action, d.selected, d.judge) == ("accept", "red", "heuristic")
     assert _run([], judge=j, loop=1).action == "continue"
     assert _run([], judge=j, loop=2).action == "abort"
+
+
+def test_a_candidate_of_another_category_is_never_accepted():
+    """Neither a landmark ("the mug on the table" must not answer the table) nor another known
+    category is the answer, however strong its evidence; a synonym of the target is."""
+    table = _card("t", det=1.0, label="table")
+    d = _run([table])
+    assert d.action != "accept" or d.selected != "t"
+    assert any("landmark 'table'" in n or "is a table" in n for n in [d.reason, *(d.hints.notes if d.hints else [])])
+    cup = _card("c", det=1.0, label="cup")
+    assert _run([cup], loop=2).action == "abort"  # the last loop: nothing of the right category
+    assert _run([_card("m", det=1.0, label="coffee mug")], loop=2).selected == "m"

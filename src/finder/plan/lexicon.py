@@ -140,6 +140,14 @@ RELATIONS: dict[str, RelationType] = {
     "nearby": "near",
     "close to": "near",
     "near to": "near",
+    # superlative and comparative proximity still name the target first and the landmark after
+    # ("the vase closest to the sofa"): without these the whole query read as one noun phrase
+    # whose head is the landmark. The ranking itself is not modelled yet; the nearest instance
+    # wins through the "near" relation's distance score.
+    "closest to": "near",
+    "nearest to": "near",
+    "closer to": "near",
+    "nearer to": "near",
     "around": "near",
     "behind": "near",
     "with": "near",

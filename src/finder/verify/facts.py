@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from finder import vocab as V
 from finder.state import (
     EvidenceCard,
     LoopContext,
@@ -148,10 +149,25 @@ def strength(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: L
     return s
 
 
+def wrong_category(label: str, plan: SearchPlan) -> str | None:
+    """Why a candidate labelled ``label`` cannot be the answer: a known category other than the
+    target's (a landmark's above all: "the vase closest to the sofa" must never answer the sofa).
+    None when the label is the target's category or either is not a known category."""
+    have, want = V.canonical(label), V.canonical(plan.primary.name)
+    if have is None or want is None or have == want:
+        return None
+    if any(V.canonical(s.name) == have for s in plan.supports):
+        return f"label '{label}' is the landmark '{have}', not the target '{want}'"
+    return f"label '{label}' is a {have}, not the target '{want}'"
+
+
 def contradictions(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: LoopContext) -> list[str]:
     """Explicit mismatches that block acceptance, each a short factual phrase."""
     out = []
-    if ver.object_type_match == "mismatch":
+    wrong = wrong_category(card.label, plan)
+    if wrong:
+        out.append(wrong)
+    elif ver.object_type_match == "mismatch":
         out.append(f"label '{card.label}' does not match '{plan.primary.name}'")
     if ver.color_match == "mismatch" and plan.primary.attributes.color:
         out.append(f"colour {card.color_name} is not {plan.primary.attributes.color}")
