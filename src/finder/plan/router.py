@@ -161,11 +161,17 @@ class ScopeRouter(FrameRouter):
 
     def routable(self, plan: SearchPlan, scene: Scene) -> list[int]:
         """The frames inside every hard scope (all frames without one)."""
-        sp = plan.scope_plan
-        indices = scene.frame_indices
+        if not plan.scope_plan.hard_scopes:
+            return list(scene.frame_indices)
+        return self._inventory(plan, scene, frame_places(scene))
+
+    @staticmethod
+    def _inventory(plan: SearchPlan, scene: Scene, places: tuple[list, list, list]) -> list[int]:
+        """``routable`` from the frames' (room name, room type, floor), which ``route`` computes once."""
+        sp, indices = plan.scope_plan, scene.frame_indices
         if not sp.hard_scopes:
             return list(indices)
-        names, types, floors = frame_places(scene)
+        names, types, floors = places
         place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
         kinds = {s.kind for s in sp.hard_scopes}
         inventory = [
@@ -182,9 +188,10 @@ class ScopeRouter(FrameRouter):
     def route(self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig) -> list[int]:
         sp = plan.scope_plan
         indices = scene.frame_indices
-        names, types, floors = frame_places(scene)
+        places = frame_places(scene)
+        names, types, floors = places
         place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
-        inventory = self.routable(plan, scene)
+        inventory = self._inventory(plan, scene, places)
         total = min(config.frame_cap, sp.total_budget or config.frame_cap)
         hard_keys = {s.key for s in sp.hard_scopes}
         room_names = {i: place[i][0] for i in indices}
