@@ -58,7 +58,13 @@ RelationType = Literal[
     "right_of",
     "between",
     "facing",
+    "in_front_of",
+    "behind",
+    "in_corner",
 ]
+# What a superlative, comparative or ordinal ranks the target's candidates by (see RankingSpec).
+RankQuantity = Literal["distance", "volume", "height", "top", "bottom", "length", "footprint", "lateral", "depth"]
+RankForm = Literal["superlative", "comparative", "ordinal"]
 MatchLevel = Literal["strong", "partial", "weak", "mismatch", "unclear"]
 YesNoUnclear = Literal["yes", "no", "unclear"]
 WallContact = Literal["direct", "partial", "not_visible"]
@@ -128,6 +134,37 @@ class RelationSpec(StateModel):
 
     type: RelationType
     reference: str | None = None
+    negated: bool = False  # "the chair that is not at the table": the relation must NOT hold
+    count: Annotated[int, Field(ge=1)] | None = None  # "the table with two chairs": instances of the support
+
+
+class RankingSpec(StateModel):
+    """A superlative, comparative or ordinal over the primary's candidates in scope.
+
+    "the tallest lamp" -> (superlative, height, max); "the chair closest to the door" ->
+    (superlative, distance, min, reference "door"); "the smaller of the two vases" ->
+    (comparative, volume, min, group 2); "the second chair from the door" -> (ordinal,
+    distance, min, reference "door", index 2); "the leftmost cup" -> (superlative, lateral,
+    min): lateral and depth are measured in the viewer's frame (the camera of the views that
+    show the candidates), lateral growing to the right, depth away from the viewer.
+    Quantities: distance (box gap to the reference's nearest candidate), volume, height
+    (vertical extent), top / bottom (height of the box's top / bottom above the floor),
+    length (longest horizontal extent), footprint (floor area).
+    """
+
+    form: RankForm
+    quantity: RankQuantity
+    order: Literal["max", "min"]
+    reference: str | None = None  # landmark category for "distance"
+    index: Annotated[int, Field(ge=1)] = 1  # 1 = the extreme; 2 = "the second ..."
+    group: Annotated[int, Field(ge=2)] | None = None  # comparatives: "of the two" -> 2
+    word: str = ""  # the words as said ("tallest", "closest to")
+
+    @model_validator(mode="after")
+    def _distance_needs_reference(self) -> RankingSpec:
+        if self.quantity == "distance" and not self.reference:
+            raise ValueError("reference: a distance ranking needs the landmark it is measured to")
+        return self
 
 
 class TargetSpec(StateModel):
@@ -185,6 +222,7 @@ class SearchPlan(StateModel):
     supports: list[TargetSpec] = Field(default_factory=list)
     evidence_goals: list[str] = Field(default_factory=list)
     scope_plan: ScopePlan = Field(default_factory=ScopePlan)
+    ranking: RankingSpec | None = None  # superlative / comparative / ordinal over the primary's candidates
     planner: str = ""
     notes: str = ""
 
@@ -279,11 +317,24 @@ class Candidate(StateModel):
 class SupportRelationEvidence(StateModel):
     support_target: str
     relation: RelationType
-    satisfied: bool | None  # None: support evidence unavailable
+    satisfied: bool | None  # the relation as stated (negation applied); None: evidence unavailable
+    negated: bool = False
     distance: float | None = None
     support_candidate_key: str | None = None
     source: Literal["detected", "memory", "unavailable", "geometry"] = "detected"
     metrics: dict[str, float] = Field(default_factory=dict)
+
+
+class RankEvidence(StateModel):
+    """Where a candidate stands in the plan's ranking among the target's candidates in scope."""
+
+    quantity: RankQuantity
+    value: float | None  # the measured quantity (None: not measurable, e.g. no reference seen)
+    position: int | None = None  # 1-based, in the ranking's order; None when unranked
+    n_ranked: int = 0  # candidates ranked (same category, in scope)
+    margin: float | None = None  # relative gap to the next-ranked candidate (position 1) or to the one above
+    decisive: bool | None = None  # margin clears the builder's threshold; None when alone or unmeasured
+    reason: str = ""
 
 
 class RoomBinding(StateModel):
@@ -309,6 +360,9 @@ class EvidenceCard(StateModel):
     room_binding: RoomBinding = Field(default_factory=RoomBinding)
     views: list[int] = Field(default_factory=list)
     rank_score: float = 0.0
+    # measured quantities: volume, height, top, bottom, length, footprint (metres, m^2, m^3)
+    quantities: dict[str, float] = Field(default_factory=dict)
+    ranking: RankEvidence | None = None  # set when the plan has a ranking
 
 
 class LoopContext(StateModel):
