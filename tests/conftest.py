@@ -6,6 +6,8 @@
   skipped because a dependency of the test extras is missing fails the run instead;
 - marker ``slow``: tests that take more than about 5 s (``-m "not slow"`` leaves them out;
   ``make test`` runs them all);
+- ``FINDER_TEXT_SIMILARITY=lexical`` unless already set: the suite's outcomes do not depend on
+  whether the ``embed`` extra (MiniLM) is installed; tests of MiniLM ask for it by name;
 - fixtures: ``tiny_scene``, ``demo_suite``, ``demo_suite_folder`` (factories in tests/support/scenes.py).
 
 tests/ is on sys.path (pytest's rootdir-based ``prepend`` import mode), so helpers import as
@@ -14,7 +16,11 @@ tests/ is on sys.path (pytest's rootdir-based ``prepend`` import mode), so helpe
 
 from __future__ import annotations
 
+import os
+
 import pytest
+
+os.environ.setdefault("FINDER_TEXT_SIMILARITY", "lexical")
 
 pytest_plugins = ["support.isolation", "support.require_deps"]
 

@@ -7,7 +7,7 @@ from finder.errors import StageError
 from finder.geometry import camera_pose_look_at
 from finder.perceive.annotation import AnnotationDetector
 from finder.perceive.cache import CachedDetector
-from finder.perceive.textsim import LexicalSimilarity, get_text_similarity, lexical_similarity
+from finder.textsim import LexicalSimilarity, get_text_similarity, lexical_similarity
 from finder.registry import create
 from finder.scene import load_scene
 from finder.scene.model import Intrinsics
@@ -161,7 +161,7 @@ def test_minilm_loads_lazily_from_the_package_path(monkeypatch, tmp_path):
     import sys
     import types
 
-    from finder.perceive import textsim
+    from finder import textsim
 
     model_dir = tmp_path / "model"
     model_dir.mkdir()

@@ -34,7 +34,7 @@ from scipy import ndimage
 from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import StageError
-from finder.perceive.textsim import TextSimilarity, get_text_similarity
+from finder.textsim import TextSimilarity, get_text_similarity
 from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery

@@ -13,7 +13,11 @@ Two implementations behind one interface:
   the same head noun ("table" / "coffee table") 0.8, otherwise token overlap and character
   trigram similarity (scaled below the synonym levels).
 
-``get_text_similarity("auto")`` picks MiniLM when it can load, else the lexical fallback.
+``get_text_similarity("auto")`` picks MiniLM when it can load, else the lexical fallback;
+the environment variable ``FINDER_TEXT_SIMILARITY`` (``minilm`` or ``lexical``) pins what
+"auto" means, so a benchmark's outcomes do not change with what happens to be installed.
+The planner (synonyms of an unknown noun), the annotation detector (phrase vs label) and the
+static-map baseline share one instance per kind.
 """
 
 from __future__ import annotations
@@ -170,6 +174,11 @@ def get_text_similarity(kind: str = "auto") -> TextSimilarity:
     """A shared similarity: "minilm", "lexical", or "auto" (MiniLM if it loads, else lexical)."""
     if kind not in ("auto", "minilm", "lexical"):
         raise ValueError(f"unknown text similarity {kind!r}: use auto, minilm or lexical")
+    pinned = os.environ.get("FINDER_TEXT_SIMILARITY", "").strip().lower()
+    if kind == "auto" and pinned:
+        if pinned not in ("minilm", "lexical"):
+            raise ValueError(f"FINDER_TEXT_SIMILARITY={pinned!r}: use minilm or lexical (or unset it for auto)")
+        kind = pinned
     if kind in _INSTANCES:
         return _INSTANCES[kind]
     if kind == "lexical":
