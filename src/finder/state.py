@@ -332,8 +332,11 @@ class RankEvidence(StateModel):
     value: float | None  # the measured quantity (None: not measurable, e.g. no reference seen)
     position: int | None = None  # 1-based, in the ranking's order; None when unranked
     n_ranked: int = 0  # candidates ranked (same category, in scope)
-    margin: float | None = None  # relative gap to the next-ranked candidate (position 1) or to the one above
-    decisive: bool | None = None  # margin clears the builder's threshold; None when alone or unmeasured
+    # at the wanted position: the smallest gap to a neighbour; elsewhere: the gap to the wanted
+    # candidate's value (relative for sizes, metres for distances and positions)
+    margin: float | None = None
+    # wanted position: a clear answer; elsewhere: clearly not the answer; None when nothing to compare
+    decisive: bool | None = None
     reason: str = ""
 
 

@@ -14,14 +14,23 @@ pixels inside the candidate's (shrunk) box.
 ``rank_score`` in [0, 1] (used by the typed selection planner)::
 
     0.25 detection score + 0.20 label similarity + 0.25 relation term + 0.15 room term
-    + 0.10 colour term + 0.05 views term
+    + 0.10 colour term + 0.05 views term [+ 0.40 ranking term, only when the plan ranks]
 
+normalised by the sum of the weights used.
 relation term: mean over the card's relations of 1 satisfied, 0 measured as not satisfied,
 0.5 unknown (support undetected, memory-only or unmeasurable); 0.5 without relations.
 room term: with hard scopes 1 inside / 0 outside / 0.5 unknown; else with soft scopes 1
 inside, 0.5 otherwise; else 0.5. colour term: 1 strong / 0.5 partial or unclear / 0
 mismatch against the requested colour; 0.5 when none is requested. views term:
 min(n_views, 5) / 5 - an object seen repeatedly is less likely a one-frame false positive.
+ranking term (``finder.evidence.ranking``): 1 at the wanted position of a superlative,
+comparative or ordinal, 0 ranked elsewhere, 0.5 unranked.
+
+Each card also carries the candidate's measured ``quantities`` (volume, height, top,
+bottom, length, footprint; ``finder.evidence.ranking.box_quantities``) and every relation
+its pair quantities (``finder.evidence.relations.pair_metrics``). A negated relation ("not
+on the shelf") is satisfied when no support candidate bears the relation out; a counted one
+("with two chairs") when at least that many do.
 """
 
 from __future__ import annotations
@@ -35,6 +44,7 @@ import numpy as np
 from pydantic import field_validator
 
 from finder.config import StageOptions
+from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
 from finder.evidence.rooms import FloorEstimator, bind_room, room_info, wall_distance, walls
@@ -56,7 +66,15 @@ if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
 
-RANK_WEIGHTS = {"detection": 0.25, "label": 0.20, "relation": 0.25, "room": 0.15, "color": 0.10, "views": 0.05}
+RANK_WEIGHTS = {
+    "detection": 0.25,
+    "label": 0.20,
+    "relation": 0.25,
+    "room": 0.15,
+    "color": 0.10,
+    "views": 0.05,
+    "ranking": 0.40,
+}
 _COLOR_TERM = {"strong": 1.0, "partial": 0.5, "weak": 0.25, "unclear": 0.5, "mismatch": 0.0}
 PROXIMITY = ("near", "beside", "next_to")
 
@@ -169,15 +187,20 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         pts = points if points is not None else self.points
         summary = {s.name: len(supports.get(s.name, [])) for s in plan.supports}
         cards, notes = [], []
+        ref = plan.ranking.reference if plan.ranking is not None else None
         for s in plan.supports:
-            if s.relation is not None and not supports.get(s.name) and not self._memory(request, s):
-                notes.append(f"support '{s.name}' not detected: {s.relation.type} evidence unavailable")
+            if (s.relation is not None or s.name == ref) and not supports.get(s.name) and not self._memory(request, s):
+                what = s.relation.type if s.relation is not None else "distance"
+                notes.append(f"support '{s.name}' not detected: {what} evidence unavailable")
         all_bottoms = [c.bbox_min[2] for c in primaries] + [c.bbox_min[2] for cs in supports.values() for c in cs]
         for cand in primaries:
             card = self.card(scene, request, plan, cand, supports, pts, min(all_bottoms, default=None))
             cards.append(card)
             for r in card.support_relations:
                 notes.append(self._summary(card.candidate_key, r))
+        if plan.ranking is not None:
+            cards, ranked_notes = self.rank(scene, request, plan, cards, primaries, supports)
+            notes.extend(ranked_notes)
         cards.sort(key=lambda c: (-c.rank_score, c.candidate_key))
         return LoopContext(
             loop_index=loop_index,
@@ -188,6 +211,31 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             relation_summaries=notes,
             room_info=room_info(scene),
         )
+
+    def rank(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        cards: list[EvidenceCard],
+        primaries: list[Candidate],
+        supports: dict[str, list[Candidate]],
+    ) -> tuple[list[EvidenceCard], list[str]]:
+        """Cards ranked by the plan's superlative / comparative / ordinal (``finder.evidence.ranking``)."""
+        spec = plan.ranking
+        assert spec is not None
+        refs: list[Candidate] = []
+        if spec.reference:
+            target = next((s for s in plan.supports if s.name == spec.reference), None)
+            refs = supports.get(spec.reference, [])
+            if not refs and target is not None:
+                refs = self._memory(request, target)
+        known = set(scene.frame_indices)
+        poses = {f: scene.frame(f).pose for c in primaries for f in set(c.frame_indices) if f in known}
+        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses)
+        ranked = [c.model_copy(update={"rank_score": self.rank_score(c, plan)}) for c in ranked]
+        notes = [f"{c.candidate_key}: {c.ranking.reason}" for c in ranked if c.ranking is not None]
+        return ranked, notes
 
     # ------------------------------------------------------------ one card
     def card(
@@ -205,7 +253,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         wd = wall_distance(cand, walls(scene, binding.floor))
         views = list(cand.representative_views)
         color, rgb = candidate_color(scene, cand, views[: self.color_views], points)
-        relations = self.relations(scene, request, plan, cand, supports, wd)
+        relations = self.relations(scene, request, plan, cand, supports, wd, binding.floor)
         card = EvidenceCard(
             candidate_key=cand.key,
             label=cand.label,
@@ -221,6 +269,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             support_relations=relations,
             room_binding=binding,
             views=views,
+            quantities=rk.box_quantities(cand, floor_z),
         )
         return card.model_copy(update={"rank_score": self.rank_score(card, plan)})
 
@@ -243,12 +292,16 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         cand: Candidate,
         supports: dict[str, list[Candidate]],
         wd: float | None,
+        floor: int | None = None,
     ) -> list[SupportRelationEvidence]:
         """One measurement per support target with a relation (and the primary's own against_wall)."""
         t = self.thresholds
         out: list[SupportRelationEvidence] = []
-        if plan.primary.relation is not None and plan.primary.relation.type == "against_wall":
-            out.append(self._wall(plan.primary.relation.reference or "wall", wd))
+        own = plan.primary.relation
+        if own is not None and own.type == "against_wall":
+            out.append(self._wall(own.reference or "wall", wd))
+        elif own is not None and own.type == "in_corner":
+            out.append(self._corner(scene, cand, own.reference or "corner", floor))
         pose = None  # left_of / right_of are read in the candidate's best view
         if cand.representative_views and cand.representative_views[0] in set(scene.frame_indices):
             pose = scene.frame(cand.representative_views[0]).pose
@@ -294,20 +347,28 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                     )
                 )
                 continue
-            found = rel.best_pairwise(kind, cand, cands, t, pose) if cands else None
+            negated = s.relation.negated
+            found = rel.best_pairwise(kind, cand, cands, t, pose, negated) if cands else None
             if found is None:
                 out.append(
-                    SupportRelationEvidence(support_target=s.name, relation=kind, satisfied=None, source="unavailable")
+                    SupportRelationEvidence(
+                        support_target=s.name, relation=kind, satisfied=None, negated=negated, source="unavailable"
+                    )
                 )
                 continue
             sup, (ok, dist, metrics) = found
             if source == "memory" and kind not in PROXIMITY:
                 ok = None  # a remembered point has no extent: contact relations cannot be measured
+            if s.relation.count is not None and ok is not None:
+                yes, unsure = rel.count_satisfying(kind, cand, cands, t, pose)
+                metrics = {**metrics, "count_satisfying": float(yes), "count_wanted": float(s.relation.count)}
+                ok = True if yes >= s.relation.count else (None if yes + unsure >= s.relation.count else False)
             out.append(
                 SupportRelationEvidence(
                     support_target=s.name,
                     relation=kind,
                     satisfied=ok,
+                    negated=negated,
                     distance=dist,
                     support_candidate_key=sup.key,
                     source=source,
@@ -315,6 +376,13 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 )
             )
         return out
+
+    def _corner(self, scene: Scene, cand: Candidate, name: str, floor: int | None) -> SupportRelationEvidence:
+        ok, dist, metrics = rel.corner(cand, walls(scene, floor), self.thresholds)
+        source = "geometry" if ok is not None else "unavailable"
+        return SupportRelationEvidence(
+            support_target=name, relation="in_corner", satisfied=ok, distance=dist, source=source, metrics=metrics
+        )
 
     def _wall(self, name: str, wd: float | None) -> SupportRelationEvidence:
         if wd is None:
@@ -394,13 +462,17 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             "color": color,
             "views": min(card.n_views, 5) / 5,
         }
-        total = sum(self.weights.values()) or 1.0
+        if plan.ranking is not None:
+            at = rk.wanted(plan.ranking, card.ranking)
+            terms["ranking"] = 0.5 if at is None else float(at)
+        total = sum(self.weights[k] for k in terms) or 1.0
         return float(sum(self.weights[k] * v for k, v in terms.items()) / total)
 
     @staticmethod
     def _summary(key: str, r: SupportRelationEvidence) -> str:
         verdict = {True: "satisfied", False: "not satisfied", None: "unknown"}[r.satisfied]
-        bits = [f"{key}: {r.relation} {r.support_target} {verdict}", f"source {r.source}"]
+        neg = "not " if r.negated else ""
+        bits = [f"{key}: {neg}{r.relation} {r.support_target} {verdict}", f"source {r.source}"]
         if r.support_candidate_key:
             bits.append(f"vs {r.support_candidate_key}")
         if r.distance is not None:

@@ -5,6 +5,26 @@ so it works on any ``Candidate``. The thresholds mirror the synthetic world's de
 (``finder.world.qc``: near < 0.6 m box gap, beside < 0.3 m with height overlap, against a
 wall < 0.2 m) with slack, because boxes of partially observed objects are smaller than
 the objects, which makes measured gaps larger than true ones.
+
+Every pairwise measurement also records the pair's common quantities (``pair_metrics``):
+``box_gap`` and ``centroid_distance`` (m), ``vertical_overlap`` (m, negative when the
+vertical ranges miss each other), ``footprint_overlap`` (fraction of the primary's floor
+footprint over the support's) and, when a view is known, the bearing of the primary from
+the support in that camera (``camera_dx`` right, ``camera_dz`` away from the viewer, m).
+
+Definitions that are tolerant on purpose (real boxes overlap, real scans are partial):
+
+- under: the primary is mostly below the support's top - at least ``under_fraction`` (70 %)
+  of its height lies below that top - and over the support's footprint (30 % of its own
+  footprint, or its centre inside). A drawer unit whose box reaches a little into the desk's
+  box above it still counts; a mug standing on the desk (its whole height above the top)
+  never does.
+- in_front_of / behind: in the viewer's frame (the camera of the primary's best view, the
+  frame of the recording a person would look at): the primary is nearer to (farther from)
+  that camera than the support by ``lateral_margin``, within ``near_gap`` * 1.5 of it, and
+  not beside it by more than its own half width plus the support's (``camera_dx``).
+- in_corner (primary-only, from walls): two walls whose directions differ by more than 45°
+  both within ``corner_gap`` of the primary's footprint.
 """
 
 from __future__ import annotations
@@ -40,6 +60,9 @@ class RelationThresholds:
     inconclusive_factor: float = 1.5
     inconclusive_margin: float = 0.1
     z_tolerance: float = 0.1  # beside/next_to: vertical ranges may miss each other by this (rugs)
+    under_fraction: float = 0.7  # under: share of the primary's height below the support's top
+    under_footprint: float = 0.3  # under: share of the primary's footprint over the support
+    corner_gap: float = 0.5  # in_corner: both walls this close to the primary's footprint
 
     def verdict(self, within: bool, distance: float, limit: float) -> bool | None:
         if within:
@@ -98,7 +121,7 @@ def above(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
 
 
 def under(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
-    """Primary below the support's top surface and within its footprint.
+    """Primary mostly below the support's top and over its footprint (module docstring).
 
     A table's box reaches the floor through its legs, so "below the support's bottom"
     would never hold; "below its top" is what under means for furniture.
@@ -106,13 +129,45 @@ def under(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     plo, phi = _box(p)
     slo, shi = _box(s)
     clearance = float(shi[2] - phi[2])  # positive: primary top below support top
+    tall = max(float(phi[2] - plo[2]), 1e-6)
+    below = float(np.clip((shi[2] - plo[2]) / tall, 0.0, 1.0))  # share of the primary below the top
     frac, centred = _xy_support(plo, phi, slo, shi)
-    ok = bool((frac >= 0.3 or centred) and clearance >= 0.02)
+    over = frac >= t.under_footprint or centred
+    ok: bool | None = bool(over and below >= t.under_fraction)
+    if not ok and over and below >= t.under_fraction - 0.2:
+        ok = None  # just past the tolerance: a partial box, too close to call
     return (
         ok,
         max(0.0, -clearance),
-        {"clearance": clearance, "xy_overlap": frac, "below_bottom": float(phi[2] <= slo[2])},
+        {
+            "clearance": clearance,
+            "below_fraction": below,
+            "xy_overlap": frac,
+            "below_bottom": float(phi[2] <= slo[2]),
+        },
     )
+
+
+def depth_order(side: str, camera_pose: np.ndarray | None):
+    """in_front_of / behind in the viewer's frame (module docstring)."""
+
+    def measure(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+        plo, phi = _box(p)
+        slo, shi = _box(s)
+        gap = geo.box_distance(plo, phi, slo, shi)
+        if camera_pose is None:
+            return None, gap, {"box_gap": gap}
+        cam = geo.world_to_camera(np.array([p.centroid, s.centroid]), camera_pose)
+        dx, dz = float(cam[0, 0] - cam[1, 0]), float(cam[0, 2] - cam[1, 2])
+        half = 0.5 * (float(np.max(phi[:2] - plo[:2])) + float(np.max(shi[:2] - slo[:2])))
+        ordered = dz < -t.lateral_margin if side == "in_front_of" else dz > t.lateral_margin
+        close = gap < t.near_gap * 1.5
+        ok = t.verdict(bool(ordered and close and abs(dx) <= half + t.lateral_margin), gap, t.near_gap * 1.5)
+        if not ordered:
+            ok = False
+        return ok, gap, {"box_gap": gap, "camera_dx": dx, "camera_dz": dz}
+
+    return measure
 
 
 def _proximity(limit: Callable[[RelationThresholds], float], need_z: bool):
@@ -180,6 +235,38 @@ def between(p: Candidate, a: Candidate, b: Candidate, t: RelationThresholds) -> 
     return bool(lo < s < hi and off < t.between_offset), off, {"position": s, "offset": off, "span": span}
 
 
+def pair_metrics(p: Candidate, s: Candidate, camera_pose: np.ndarray | None = None) -> dict[str, float]:
+    """The quantities every pairwise relation card carries (module docstring)."""
+    plo, phi = _box(p)
+    slo, shi = _box(s)
+    out = {
+        "box_gap": geo.box_distance(plo, phi, slo, shi),
+        "centroid_distance": float(np.linalg.norm(np.subtract(p.centroid, s.centroid))),
+        "vertical_overlap": float(min(phi[2], shi[2]) - max(plo[2], slo[2])),
+        "footprint_overlap": geo.xy_overlap(plo, phi, slo, shi),
+    }
+    if camera_pose is not None:
+        cam = geo.world_to_camera(np.array([p.centroid, s.centroid]), camera_pose)
+        out["camera_dx"] = float(cam[0, 0] - cam[1, 0])
+        out["camera_dz"] = float(cam[0, 2] - cam[1, 2])
+    return out
+
+
+def corner(p: Candidate, segs: tuple[np.ndarray, np.ndarray], t: RelationThresholds) -> Measurement:
+    """in_corner: two non-parallel walls near the primary's footprint (module docstring)."""
+    a, b = segs
+    if not len(a):
+        return None, None, {}
+    d = geo.rect_segment_distance(p.bbox_min, p.bbox_max, a, b)
+    near = np.flatnonzero(d < t.corner_gap)
+    dirs = (b - a)[near]
+    dirs = dirs / np.maximum(np.linalg.norm(dirs, axis=1, keepdims=True), 1e-9)
+    cos = np.abs(dirs @ dirs.T) if len(near) else np.ones((0, 0))
+    ok = bool(len(near) >= 2 and (cos < np.cos(np.radians(45))).any())
+    second = float(np.sort(d)[1]) if len(d) > 1 else float("inf")
+    return ok, second, {"nearest_wall": float(d.min()), "second_wall": second}
+
+
 PAIRWISE: dict[str, Callable[..., Callable[[Candidate, Candidate, RelationThresholds], Measurement]]] = {
     "on": lambda pose: on,
     "above": lambda pose: above,
@@ -191,6 +278,8 @@ PAIRWISE: dict[str, Callable[..., Callable[[Candidate, Candidate, RelationThresh
     "facing": lambda pose: facing,
     "left_of": lambda pose: lateral("left_of", pose),
     "right_of": lambda pose: lateral("right_of", pose),
+    "in_front_of": lambda pose: depth_order("in_front_of", pose),
+    "behind": lambda pose: depth_order("behind", pose),
 }
 
 
@@ -200,18 +289,43 @@ def best_pairwise(
     supports: list[Candidate],
     t: RelationThresholds,
     camera_pose: np.ndarray | None = None,
+    negated: bool = False,
 ) -> tuple[Candidate, Measurement] | None:
-    """The support candidate that best bears out ``relation``: satisfied first, then nearest."""
+    """The support candidate that best bears out ``relation``: satisfied first, then nearest.
+
+    Negated ("not on the shelf"): the relation must hold for NO support candidate, so the
+    answer is the support that comes closest to satisfying it, with the verdict inverted
+    (satisfied when that one does not satisfy it; unknown stays unknown).
+    """
     measure = PAIRWISE[relation](camera_pose)
     best = None
     for s in supports:
         if s.key == primary.key:
             continue
-        m = measure(primary, s, t)
+        ok, dist, metrics = measure(primary, s, t)
+        m = (ok, dist, {**pair_metrics(primary, s, camera_pose), **metrics})
         rank = (m[0] is not True, m[1] if m[1] is not None else np.inf, s.key)
         if best is None or rank < best[0]:
             best = (rank, s, m)
-    return None if best is None else (best[1], best[2])
+    if best is None:
+        return None
+    sup, (ok, dist, metrics) = best[1], best[2]
+    if negated:
+        ok = None if ok is None else not ok
+    return sup, (ok, dist, metrics)
+
+
+def count_satisfying(
+    relation: RelationType,
+    primary: Candidate,
+    supports: list[Candidate],
+    t: RelationThresholds,
+    camera_pose: np.ndarray | None = None,
+) -> tuple[int, int]:
+    """(support candidates measured as satisfying ``relation``, those too close to call)."""
+    measure = PAIRWISE[relation](camera_pose)
+    verdicts = [measure(primary, s, t)[0] for s in supports if s.key != primary.key]
+    return sum(v is True for v in verdicts), sum(v is None for v in verdicts)
 
 
 def best_between(

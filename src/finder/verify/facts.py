@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 from finder import vocab as V
+from finder.evidence.ranking import wanted
 from finder.state import (
     EvidenceCard,
     LoopContext,
@@ -146,7 +147,24 @@ def strength(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: L
     if requires_wall(plan):
         s += 0.10 * _WALL_W[ver.appears_against_wall]
     s += 0.05 * _COMPLETE_W[ver.object_completeness]
+    if plan.ranking is not None:
+        s += 0.30 * {True: 1.0, False: -1.0, None: 0.0}[wanted(plan.ranking, card.ranking)]
     return s
+
+
+def ranking_contradiction(card: EvidenceCard, plan: SearchPlan) -> str | None:
+    """A ranked candidate clearly not at the wanted position ("not the tallest: 2nd of 3")."""
+    spec, ev = plan.ranking, card.ranking
+    if spec is None or ev is None or ev.position is None or ev.position == spec.index or not ev.decisive:
+        return None
+    word = spec.word or f"{spec.order} {spec.quantity}"
+    return f"not the '{word}' one: {ev.reason}"
+
+
+def too_close_to_call(card: EvidenceCard, plan: SearchPlan) -> bool:
+    """The wanted-position candidate's margin to a neighbour is below the ranking threshold."""
+    ev = card.ranking
+    return plan.ranking is not None and ev is not None and wanted(plan.ranking, ev) is True and ev.decisive is False
 
 
 def wrong_category(label: str, plan: SearchPlan) -> str | None:
@@ -174,7 +192,13 @@ def contradictions(card: EvidenceCard, ver: Verification, plan: SearchPlan, cont
     for rel in card.support_relations:
         if relation_violated(rel, context):
             d = f" ({rel.distance:.2f} m)" if rel.distance is not None else ""
-            out.append(f"not {rel.relation} {rel.support_target}{d}")
+            if rel.negated:
+                out.append(f"{rel.relation} {rel.support_target}, which the query excludes{d}")
+            else:
+                out.append(f"not {rel.relation} {rel.support_target}{d}")
+    ranked = ranking_contradiction(card, plan)
+    if ranked:
+        out.append(ranked)
     if requires_wall(plan) and ver.appears_against_wall == "no":
         d = f"{card.wall_distance:.2f} m" if card.wall_distance is not None else "away"
         out.append(f"not against the wall ({d} from the nearest wall)")

@@ -49,7 +49,7 @@ from finder.state import (
     TargetSpec,
     Verification,
 )
-from finder.verify.facts import contradictions, core_constraints_ok, strength
+from finder.verify.facts import contradictions, core_constraints_ok, strength, too_close_to_call
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -68,6 +68,17 @@ class Assessed(NamedTuple):
 
 def _last_loop(state: LoopState, config: FinderConfig) -> bool:
     return state.loop_index >= config.max_loops - 1
+
+
+def _rank_distance(a: Assessed, index: int) -> int:
+    """How many ranks a candidate is from the wanted position (large when unranked)."""
+    r = a.card.ranking
+    return abs(r.position - index) if r is not None and r.position is not None else 10**6
+
+
+def _rank_value(a: Assessed) -> str:
+    r = a.card.ranking
+    return f"{r.value:.2f}" if r is not None and r.value is not None else "?"
 
 
 def _clip(x: float) -> float:
@@ -320,6 +331,11 @@ class EvidenceJudge(Judge):
                 hints=hints,
             )
 
+        if plan.ranking is not None:
+            ranked = self._ranking(plan, context, state, ev, viable, best, stable, last, base, config)
+            if ranked is not None:
+                return ranked
+
         if len(group) == 1:
             lead = (
                 f"lead {best.score - viable[1].score:.2f} over {viable[1].key}"
@@ -366,6 +382,73 @@ class EvidenceJudge(Judge):
             f"loop budget exhausted; accepting the best non-contradicted candidate {best.key} ({self._summary(best)})",
             best.key,
             base - (0 if core_constraints_ok(best.card, context) else 0.1),
+        )
+
+    def _ranking(
+        self,
+        plan: SearchPlan,
+        context: LoopContext,
+        state: LoopState,
+        ev: list[Assessed],
+        viable: list[Assessed],
+        best: Assessed,
+        stable: bool,
+        last: bool,
+        base: float,
+        config: FinderConfig,
+    ) -> JudgeDecision | None:
+        """Superlatives, comparatives and ordinals (rule 4 for a ranking plan).
+
+        The wanted-position candidate too close to call against a neighbour -> continue for
+        more views, and at the last loop report the ambiguity (abort) instead of guessing. A
+        clear ranked answer is accepted once it is confirmed: a comparative whose group is
+        complete ("the smaller of the two"), or a winner that was also last loop's best; else
+        one more loop looks for instances of the category not yet seen (a loop with nothing
+        left to look at accepts it). None: the ranking does not decide, the general rules do.
+        """
+        spec, rk = plan.ranking, best.card.ranking
+        if spec is None or rk is None or rk.position != spec.index:
+            return None
+        word = spec.word or f"{spec.order} {spec.quantity}"
+        if too_close_to_call(best.card, plan):
+            close = [a for a in viable if _rank_distance(a, spec.index) <= 1]
+            vals = ", ".join(f"{a.key} {_rank_value(a)}" for a in close)
+            why = f"'{word}' is too close to call by {spec.quantity} ({vals}; margin {rk.margin:.2f})"
+            if last:
+                return self._decide("abort", f"{why}: reporting the ambiguity rather than guessing", confidence=0.0)
+            hints = self._hints(
+                plan, context, state, ev, close, "routing", self._locked(plan), [f"ranking ambiguous: {why}"]
+            )
+            return self._decide("continue", f"{why}; gathering more views", best.key, 0.5 * base, hints)
+        complete = spec.group is not None and rk.n_ranked >= spec.group
+        if complete or stable or last:
+            how = (
+                "the group is complete"
+                if complete
+                else ("confirmed over two loops" if stable else "loop budget reached")
+            )
+            return self._decide(
+                "accept",
+                f"{best.key} is the '{word}' one: {rk.reason} ({how}; {self._summary(best)})",
+                best.key,
+                base + 0.15,
+            )
+        hints = self._hints(
+            plan,
+            context,
+            state,
+            ev,
+            [best],
+            "routing",
+            self._locked(plan),
+            [f"ranking: confirm '{word}' {best.key} against instances not yet seen"],
+        )
+        return self._decide(
+            "continue",
+            f"{best.key} is the '{word}' one of {rk.n_ranked} seen so far; looking for unseen instances",
+            best.key,
+            0.6 * base,
+            hints,
         )
 
     @staticmethod

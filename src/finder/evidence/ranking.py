@@ -1,0 +1,206 @@
+"""Superlatives, comparatives and ordinals decided by ranking candidates (paper Sec. 3.3).
+
+"the tallest lamp", "the chair closest to the door", "the smaller of the two vases", "the
+second chair from the door": a ranking (``SearchPlan.ranking``) is not a property of one
+candidate but of the whole set the rest of the query describes. The evidence builder
+therefore ranks, after every card is built:
+
+1. the *pool*: cards of the target's category (label similarity at least ``min_label``)
+   that no measured fact rules out - inside the hard scope and no relation measured as
+   violated - because "the tallest lamp on the desk" ranks the lamps on the desk;
+2. each pool card's *value* of the ranking's quantity (``quantity_value``): box volume,
+   vertical extent, top / bottom height above the floor, longest horizontal extent, floor
+   footprint; the box gap to the nearest candidate of the reference landmark; or the
+   centroid's position in a common viewer frame (lateral: camera x, to the right; depth:
+   camera z, away from the viewer), that frame being the camera that sees most of the pool;
+3. the order (``max`` or ``min``), position 1 being the extreme, and each card's *margin*:
+   the card at the wanted position (``ranking.index``) is *decisive* when the gaps to its
+   neighbours both clear ``abs_margin`` metres (distances and positions) or ``rel_margin`` of
+   the larger value (sizes; or ``height_margin`` metres for heights and lengths), otherwise
+   it is too close to call; any other card is decisive (clearly not the answer) when its
+   gap to the wanted card's value clears the same threshold.
+
+A card outside the pool or without a value gets ``RankEvidence(position=None, reason=...)``.
+The cards' ``rank_score`` then carries a ranking term, so the selection planner shortlists
+the ranked answer; the judge reads ``decisive`` (see ``finder.verify.facts``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from finder import geometry as geo
+from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
+
+SIZE_QUANTITIES = ("volume", "height", "top", "bottom", "length", "footprint")
+VIEW_QUANTITIES = ("lateral", "depth")
+
+
+@dataclass(frozen=True)
+class RankMargins:
+    rel_margin: float = 0.10  # sizes: the runner-up differs by at least this share of the larger value
+    abs_margin: float = 0.15  # metres: distances and viewer-frame positions
+    height_margin: float = 0.04  # metres: a size margin is also met by this absolute difference of heights
+    min_label: float = 0.55  # label similarity that puts a card in the pool
+
+
+def box_quantities(cand: Candidate, floor_z: float) -> dict[str, float]:
+    """Size quantities of a candidate's box (metres, m^2, m^3; heights above ``floor_z``)."""
+    lo, hi = np.asarray(cand.bbox_min, float), np.asarray(cand.bbox_max, float)
+    ext = np.maximum(hi - lo, 0.0)
+    return {
+        "volume": float(np.prod(ext)),
+        "height": float(ext[2]),
+        "top": float(hi[2] - floor_z),
+        "bottom": float(lo[2] - floor_z),
+        "length": float(max(ext[0], ext[1])),
+        "footprint": float(ext[0] * ext[1]),
+    }
+
+
+def reference_distance(cand: Candidate, references: list[Candidate]) -> float | None:
+    """Box gap from ``cand`` to the nearest reference candidate (None without references)."""
+    gaps = [
+        geo.box_distance(cand.bbox_min, cand.bbox_max, r.bbox_min, r.bbox_max) for r in references if r.key != cand.key
+    ]
+    return min(gaps) if gaps else None
+
+
+def common_view(cands: list[Candidate]) -> int | None:
+    """The frame that shows the most of ``cands`` (ties: the lowest index)."""
+    counts: dict[int, int] = {}
+    for c in cands:
+        for f in set(c.frame_indices or c.representative_views):
+            counts[f] = counts.get(f, 0) + 1
+    return min(counts, key=lambda f: (-counts[f], f)) if counts else None
+
+
+def _in_pool(card: EvidenceCard, margins: RankMargins) -> str | None:
+    """Why a card is left out of the ranking (None: it is ranked)."""
+    if card.label_similarity < margins.min_label:
+        return f"label '{card.label}' is not the target's category"
+    if card.room_binding.in_hard_scope is False:
+        return "outside the requested scope"
+    for r in card.support_relations:
+        if r.satisfied is False and r.source in ("detected", "geometry"):
+            return f"fails '{'not ' if r.negated else ''}{r.relation} {r.support_target}'"
+    return None
+
+
+def _gap(spec: RankingSpec, a: float, b: float, margins: RankMargins) -> tuple[float, bool]:
+    """The margin between two values of the quantity, and whether it clears the threshold:
+    relative to the larger value for sizes (or ``height_margin`` metres for heights and lengths),
+    in metres for distances and viewer-frame positions."""
+    gap = abs(a - b)
+    if spec.quantity in SIZE_QUANTITIES:
+        big = max(abs(a), abs(b))
+        rel = gap / big if big > 1e-9 else 0.0
+        absolute = spec.quantity in ("height", "top", "bottom", "length") and gap >= margins.height_margin
+        return rel, bool(rel >= margins.rel_margin or absolute)
+    return gap, bool(gap >= margins.abs_margin)
+
+
+def _margin(spec: RankingSpec, values: list[float], pos: int, margins: RankMargins) -> tuple[float | None, bool | None]:
+    """At the wanted position: the smallest margin to its neighbours and whether both clear it
+    (a clear answer). Elsewhere: the margin to the wanted position's value and whether it
+    clears it (clearly not the answer). (None, None) when there is nothing to compare with."""
+    want = spec.index - 1
+    if pos != want:
+        if want >= len(values):
+            return None, None
+        return _gap(spec, values[pos], values[want], margins)
+    found = [_gap(spec, values[pos], values[j], margins) for j in (pos - 1, pos + 1) if 0 <= j < len(values)]
+    if not found:
+        return None, None
+    return min(m for m, _ in found), all(ok for _, ok in found)
+
+
+def rank_cards(
+    spec: RankingSpec,
+    cards: list[EvidenceCard],
+    candidates: Mapping[str, Candidate],
+    references: list[Candidate],
+    poses: Mapping[int, np.ndarray],
+    margins: RankMargins = RankMargins(),
+) -> list[EvidenceCard]:
+    """``cards`` with ``ranking`` filled (module docstring); order and other fields unchanged."""
+    view = common_view([candidates[c.candidate_key] for c in cards if c.candidate_key in candidates])
+    pose = poses.get(view) if view is not None else None
+    values: dict[str, float | None] = {}
+    left_out: dict[str, str] = {}
+    for card in cards:
+        why = _in_pool(card, margins)
+        value = quantity_value(spec, card, candidates.get(card.candidate_key), references, pose)
+        if why is None and value is None:
+            why = _no_value(spec)
+        values[card.candidate_key] = value
+        if why is not None:
+            left_out[card.candidate_key] = why
+    pool = sorted(
+        (k for k in values if k not in left_out),
+        key=lambda k: (-(values[k] or 0.0) if spec.order == "max" else (values[k] or 0.0), k),
+    )
+    ordered = [values[k] or 0.0 for k in pool]
+    out = []
+    for card in cards:
+        key = card.candidate_key
+        if key in left_out:
+            ev = RankEvidence(quantity=spec.quantity, value=values[key], n_ranked=len(pool), reason=left_out[key])
+        else:
+            pos = pool.index(key)
+            margin, decisive = _margin(spec, ordered, pos, margins)
+            ev = RankEvidence(
+                quantity=spec.quantity,
+                value=values[key],
+                position=pos + 1,
+                n_ranked=len(pool),
+                margin=margin,
+                decisive=decisive,
+                reason=_describe(spec, pos + 1, len(pool)),
+            )
+        out.append(card.model_copy(update={"ranking": ev}))
+    return out
+
+
+def quantity_value(
+    spec: RankingSpec,
+    card: EvidenceCard,
+    cand: Candidate | None,
+    references: list[Candidate],
+    pose: np.ndarray | None,
+) -> float | None:
+    if spec.quantity in SIZE_QUANTITIES:
+        return card.quantities.get(spec.quantity)
+    if cand is None:
+        return None
+    if spec.quantity == "distance":
+        return reference_distance(cand, references)
+    if pose is None:
+        return None
+    cam = geo.world_to_camera(np.array([cand.centroid]), pose)[0]
+    return float(cam[0] if spec.quantity == "lateral" else cam[2])
+
+
+def _no_value(spec: RankingSpec) -> str:
+    if spec.quantity == "distance":
+        return f"reference '{spec.reference}' not detected: distance unknown"
+    return f"{spec.quantity} not measurable"
+
+
+_ORDINAL = {1: "1st", 2: "2nd", 3: "3rd"}
+
+
+def _describe(spec: RankingSpec, position: int, n: int) -> str:
+    word = spec.word or f"{spec.order} {spec.quantity}"
+    nth = _ORDINAL.get(position, f"{position}th")
+    return f"{nth} of {n} by {spec.quantity} ({spec.order}; '{word}')"
+
+
+def wanted(spec: RankingSpec, ev: RankEvidence | None) -> bool | None:
+    """True at the wanted position, False ranked elsewhere, None when not ranked."""
+    if ev is None or ev.position is None:
+        return None
+    return ev.position == spec.index

@@ -1,0 +1,218 @@
+"""Superlatives / comparatives / ordinals ranked across candidates, tolerant relations, negation,
+counts, viewer-frame depth order and corners; the judge's ranking rules."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from finder.config import FinderConfig
+from finder.evidence import relations as rel
+from finder.evidence.cards import GeometricEvidenceBuilder
+from finder.state import (
+    FinderRequest,
+    LoopState,
+    RankingSpec,
+    RelationSpec,
+    SearchPlan,
+    SelectionResult,
+    SupportPolicy,
+    TargetSpec,
+    Verification,
+)
+from finder.verify.facts import contradictions, too_close_to_call
+from finder.verify.rule_judge import EvidenceJudge
+from support.scenes import fake_scene, upright_pose
+from test_evidence import ROOMS, K, cand
+
+CFG = FinderConfig()
+T = rel.RelationThresholds()
+
+
+def lamp(key, height, x, label="lamp"):
+    return cand(key, (x, 1.0, 0.0), (x + 0.3, 1.3, height), target="lamp", label=label, views=(0,))
+
+
+def ref_support(name, relation=None):
+    return TargetSpec(
+        name=name,
+        role="support",
+        usage="disambiguate" if relation is None else "detect",
+        phrases=[name, name],
+        relation=relation,
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+    )
+
+
+def lamp_plan(ranking, *supports):
+    primary = TargetSpec(name="lamp", role="primary", phrases=["lamp", "floor lamp"])
+    return SearchPlan(primary=primary, supports=list(supports), ranking=ranking)
+
+
+def build(p, primaries, supports=None, scene=None):
+    scene = scene if scene is not None else fake_scene([], K, name="t", rooms=list(ROOMS))
+    return GeometricEvidenceBuilder().build(scene, FinderRequest(query="q"), p, primaries, supports or {}, 0, CFG)
+
+
+TALLEST = RankingSpec(form="superlative", quantity="height", order="max", word="tallest")
+LAMPS = [lamp("lamp-a", 0.6, 1.0), lamp("lamp-b", 1.6, 2.0), lamp("lamp-c", 1.1, 3.0)]
+
+
+def test_superlative_ranks_every_candidate_and_shortlists_the_extreme():
+    ctx = build(lamp_plan(TALLEST), LAMPS)
+    by = {c.candidate_key: c for c in ctx.cards}
+    assert [by[k].ranking.position for k in ("lamp-b", "lamp-c", "lamp-a")] == [1, 2, 3]
+    assert by["lamp-b"].quantities["height"] == pytest.approx(1.6)
+    assert by["lamp-b"].ranking.decisive is True and by["lamp-b"].ranking.n_ranked == 3
+    assert ctx.cards[0].candidate_key == "lamp-b"  # the ranking term decides the order
+    p = lamp_plan(TALLEST)
+    assert "tallest" in contradictions(by["lamp-a"], Verification(candidate_key="lamp-a"), p, ctx)[0]
+    assert not contradictions(by["lamp-b"], Verification(candidate_key="lamp-b"), p, ctx)
+
+
+def test_smallest_by_volume_and_ordinal_second():
+    small = RankingSpec(form="superlative", quantity="volume", order="min", word="smallest")
+    ctx = build(lamp_plan(small), LAMPS)
+    assert ctx.cards[0].candidate_key == "lamp-a"
+    second = RankingSpec(form="ordinal", quantity="height", order="max", index=2, word="second tallest")
+    ctx = build(lamp_plan(second), LAMPS)
+    assert ctx.cards[0].candidate_key == "lamp-c"
+
+
+def test_too_close_to_call_is_not_decisive():
+    close = [lamp("lamp-a", 1.50, 1.0), lamp("lamp-b", 1.52, 2.0), lamp("lamp-c", 0.5, 3.0)]
+    ctx = build(lamp_plan(TALLEST), close)
+    top = ctx.cards[0]
+    assert top.candidate_key == "lamp-b" and top.ranking.decisive is False
+    assert too_close_to_call(top, lamp_plan(TALLEST))
+    runner_up = next(c for c in ctx.cards if c.candidate_key == "lamp-a")
+    assert not contradictions(runner_up, Verification(candidate_key="lamp-a"), lamp_plan(TALLEST), ctx)
+
+
+def test_pool_leaves_out_other_categories_and_violated_relations():
+    desk = cand("desk-0", (0.8, 0.8, 0.0), (2.5, 1.5, 0.75), target="desk", role="support")
+    on_desk = cand("lamp-d", (1.0, 1.0, 0.76), (1.2, 1.2, 1.2), target="lamp")
+    tall_floor = lamp("lamp-f", 1.8, 4.0)
+    sofa = lamp("sofa-0", 2.5, 6.0, label="sofa")
+    p = lamp_plan(TALLEST, ref_support("desk", RelationSpec(type="on", reference="desk")))
+    ctx = build(p, [on_desk, tall_floor, sofa], {"desk": [desk]})
+    by = {c.candidate_key: c for c in ctx.cards}
+    assert by["lamp-d"].ranking.position == 1 and by["lamp-d"].ranking.n_ranked == 1
+    assert by["lamp-f"].ranking.position is None and "fails 'on desk'" in by["lamp-f"].ranking.reason
+    assert by["sofa-0"].ranking.position is None and "category" in by["sofa-0"].ranking.reason
+
+
+def test_nearest_and_farthest_measure_the_gap_to_the_reference():
+    door = cand("door-0", (0.0, 0.0, 0.0), (0.1, 1.0, 2.0), target="door", role="support")
+    chairs = [
+        cand("chair-0", (0.5, 0.2, 0.0), (0.9, 0.6, 0.9), target="chair"),
+        cand("chair-1", (2.5, 0.2, 0.0), (2.9, 0.6, 0.9), target="chair"),
+        cand("chair-2", (4.0, 0.2, 0.0), (4.4, 0.6, 0.9), target="chair"),
+    ]
+    for order, want in (("min", "chair-0"), ("max", "chair-2")):
+        spec = RankingSpec(form="superlative", quantity="distance", order=order, reference="door")
+        p = SearchPlan(
+            primary=TargetSpec(name="chair", role="primary", phrases=["chair", "seat"]),
+            supports=[ref_support("door")],
+            ranking=spec,
+        )
+        ctx = build(p, chairs, {"door": [door]})
+        assert ctx.cards[0].candidate_key == want
+        assert ctx.cards[0].support_relations == []  # the reference carries no relation of its own
+    ctx = build(p, chairs, {"door": []})
+    assert all(c.ranking.position is None and "not detected" in c.ranking.reason for c in ctx.cards)
+    assert any("support 'door' not detected: distance" in n for n in ctx.relation_summaries)
+
+
+def test_under_tolerates_overlapping_boxes_but_not_objects_on_top():
+    desk = cand("desk", (0.0, 0.0, 0.0), (1.4, 0.7, 0.76), target="desk", role="support")
+    drawers = cand("drawers", (0.9, 0.05, 0.0), (1.35, 0.65, 0.80), target="cabinet")  # reaches 4 cm above the top
+    mug = cand("mug", (0.5, 0.3, 0.76), (0.6, 0.4, 0.86))
+    assert rel.under(drawers, desk, T)[0] is True
+    assert rel.under(drawers, desk, T)[2]["below_fraction"] == pytest.approx(0.95)
+    assert rel.under(mug, desk, T)[0] is False
+
+
+def test_negated_and_counted_relations():
+    table = cand("table", (0.0, 0.0, 0.0), (1.2, 0.8, 0.75), target="table", role="support")
+    far = cand("table-2", (5.0, 0.0, 0.0), (6.2, 0.8, 0.75), target="table", role="support")
+    at_table = cand("chair-0", (1.3, 0.2, 0.0), (1.7, 0.6, 0.9), target="chair")
+    alone = cand("chair-1", (3.0, 3.0, 0.0), (3.4, 3.4, 0.9), target="chair")
+    neg = TargetSpec(
+        name="table",
+        role="support",
+        phrases=["table", "table"],
+        relation=RelationSpec(type="near", reference="table", negated=True),
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+    )
+    p = SearchPlan(primary=TargetSpec(name="chair", role="primary", phrases=["chair", "seat"]), supports=[neg])
+    ctx = build(p, [at_table, alone], {"table": [table, far]})
+    by = {c.candidate_key: c.support_relations[0] for c in ctx.cards}
+    assert by["chair-1"].satisfied is True and by["chair-1"].negated
+    assert by["chair-0"].satisfied is False
+    assert ctx.cards[0].candidate_key == "chair-1"
+    # counts: "the table with two chairs"
+    chairs = [at_table, cand("chair-2", (-0.5, 0.2, 0.0), (-0.1, 0.6, 0.9), target="chair", role="support")]
+    counted = TargetSpec(
+        name="chair",
+        role="support",
+        phrases=["chair", "seat"],
+        relation=RelationSpec(type="near", reference="chair", count=2),
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+    )
+    p = SearchPlan(primary=TargetSpec(name="table", role="primary", phrases=["table", "desk"]), supports=[counted])
+    ctx = build(p, [table, far], {"chair": chairs})
+    by = {c.candidate_key: c.support_relations[0] for c in ctx.cards}
+    assert by["table"].satisfied is True and by["table"].metrics["count_satisfying"] == 2
+    assert by["table-2"].satisfied is False
+
+
+def test_in_front_of_and_behind_in_the_viewer_frame():
+    pose = upright_pose(np.pi / 2, t=(0.3, -3.0, 1.2))  # looking along +y
+    near = cand("near", (0.0, -0.8, 0.0), (0.4, -0.4, 0.9), target="chair")
+    desk = cand("desk", (-0.2, 0.0, 0.0), (0.8, 0.6, 0.75), target="desk", role="support")
+    dz = rel.pair_metrics(near, desk, pose)["camera_dz"]
+    assert dz < 0  # the chair is nearer to the viewer
+    assert rel.depth_order("in_front_of", pose)(near, desk, T)[0] is True
+    assert rel.depth_order("behind", pose)(near, desk, T)[0] is False
+    assert rel.depth_order("behind", pose)(desk, near, T)[0] is True
+    assert rel.depth_order("behind", None)(desk, near, T)[0] is None
+
+
+def test_corner_needs_two_perpendicular_walls():
+    a = np.array([[0.0, 0.0], [0.0, 0.0]])
+    b = np.array([[5.0, 0.0], [0.0, 4.0]])
+    in_corner = cand("plant", (0.1, 0.1, 0.0), (0.5, 0.5, 1.0), target="plant")
+    on_wall = cand("plant-2", (2.0, 0.1, 0.0), (2.4, 0.5, 1.0), target="plant")
+    assert rel.corner(in_corner, (a, b), T)[0] is True
+    assert rel.corner(on_wall, (a, b), T)[0] is False
+    assert rel.corner(in_corner, (np.zeros((0, 2)), np.zeros((0, 2))), T)[0] is None
+
+
+def _judge(p, ctx, loop_index=0, history=()):
+    sel = SelectionResult(
+        selected=ctx.cards[0].candidate_key,
+        verifications=[Verification(candidate_key=c.candidate_key) for c in ctx.cards],
+    )
+    state = LoopState(request=FinderRequest(query="q"), loop_index=loop_index, best_history=list(history))
+    return EvidenceJudge().judge(FinderRequest(query="q"), p, ctx, sel, state, CFG)
+
+
+def test_judge_confirms_a_superlative_then_accepts_and_reports_ambiguity():
+    p = lamp_plan(TALLEST)
+    ctx = build(p, LAMPS)
+    first = _judge(p, ctx)
+    assert first.action == "continue" and first.hints.follow_up_candidates == ["lamp-b"]
+    assert first.hints.preference == "routing"
+    again = _judge(p, ctx, loop_index=1, history=["lamp-b"])
+    assert again.action == "accept" and again.selected == "lamp-b" and "tallest" in again.reason
+    two = SearchPlan(
+        primary=p.primary, ranking=RankingSpec(form="comparative", quantity="height", order="max", group=2)
+    )
+    ctx2 = build(two, LAMPS[:2])
+    assert _judge(two, ctx2).action == "accept"  # the group of two is complete
+    close = [lamp("lamp-a", 1.50, 1.0), lamp("lamp-b", 1.52, 2.0)]
+    ctx3 = build(p, close)
+    assert _judge(p, ctx3).action == "continue"
+    last = _judge(p, ctx3, loop_index=CFG.max_loops - 1)
+    assert last.action == "abort" and "too close to call" in last.reason
