@@ -204,3 +204,33 @@ def test_world_modules_import_no_cycle():
         if m.startswith("finder.world.")
     }
     assert _cycle(graph) is None, _cycle(graph)
+
+
+def stage_imports_of(path: Path) -> list[str]:
+    """The imports of stage subpackages (plan, perceive, evidence, verify) in a top-level module of
+    ``finder``, at any scope (module level, functions, ``TYPE_CHECKING``), as "module (line n)"."""
+    stage_units = {u for u, rank in STAGE_RANK.items() if rank > 0}
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = ("finder." + (node.module or "")).rstrip(".") if node.level else (node.module or "")
+            names = [base] if base != "finder" else [f"finder.{a.name}" for a in node.names]  # from finder import plan
+        else:
+            continue
+        for n in names:
+            parts = n.split(".")
+            if parts[0] == "finder" and len(parts) > 1 and parts[1] in stage_units:
+                found.append(f"{n} (line {node.lineno})")
+    return found
+
+
+def test_the_stage_interfaces_import_no_stage():
+    """``finder.stages`` (the interfaces every stage implements) imports nothing from the stage
+    subpackages, at any scope: a lazy import inside a default hook would close a cycle
+    (stages -> plan.router -> stages) that only runs when the hook does."""
+    found = stage_imports_of(PKG / "stages.py")
+    assert not found, f"finder.stages imports stage modules: {found}"
+    # the general import table agrees (it reads every scope the same way)
+    assert not [t for t, _ in imports()["finder.stages"] if STAGE_RANK.get(unit(t), 0) > 0]

@@ -2,14 +2,17 @@
 after the model answers, the one repair turn, and the rule fallback (recorded) on every kind of
 failure - invalid answers, garbage, a hanging server, a closed port."""
 
+import inspect
 import json
 
 import pytest
 
 from finder import state as S
 from finder.config import FinderConfig
-from finder.errors import StageError
+from finder.errors import ConfigError, StageError
+from finder.loop import Stages
 from finder.models.prompts import CANDIDATE_VERIFICATION_PROMPT, LOOP_JUDGMENT_PROMPT, REQUEST_PLANNING_PROMPT
+from finder.models.stage import ModelStage, ModelStageOptions
 from finder.plan.llm_planner import LLMPlanner
 from finder.verify.llm_judge import LLMJudge
 from finder.verify.llm_selection_planner import LLMSelectionPlanner
@@ -346,3 +349,86 @@ def test_out_of_range_unit_values_are_clamped_not_rejected(tiny_scene):
         plan = planner.plan(state().request, state(), tiny_scene, CFG)
     assert plan.planner == "llm" and plan.supports[0].support_policy.expected_value == 1.0
     assert len(f.requests) == 1
+
+
+# ---------------------------------------------------------------- the shared options
+# (stage class, registry kind and name, a rule fallback with one of its options (given explicitly),
+# the stage's own options): the shared options are declared once (ModelStageOptions, taken by
+# ModelStage.__init__); each stage's constructor names only its fallback default and its own options
+MODEL_STAGES = [
+    (LLMPlanner, "planner", "llm", ("rule", {"max_supports": 1}), {"max_supports": 2}),
+    (VLMSelector, "selector", "vlm", ("heuristic", {}), {"max_images": 4}),
+    (LLMSelectionPlanner, "selection_planner", "llm", ("typed", {"min_frame_gap": 2}), {"max_offered_views": 5}),
+    (LLMJudge, "judge", "llm", ("evidence", {"margin": 0.2}), {"min_radius": 0.5, "budget_confidence": 0.4}),
+]
+SHARED = ("model", "model_options", "backend", "fallback", "fallback_options", "repair")
+IDS = [f"{k}-{n}" for _, k, n, _, _ in MODEL_STAGES]
+
+
+def shared_options(fallback) -> dict:
+    name, fopts = fallback
+    url = f"http://127.0.0.1:{closed_port()}/v1"  # never contacted: backends connect on their first call
+    return {"model": "openai", "model_options": opts(url), "fallback": name, "fallback_options": fopts, "repair": False}
+
+
+def assert_shared(stage, given: dict) -> None:
+    assert stage.backend.describe() == "openai:fake" and stage.backend.base_url == given["model_options"]["base_url"]
+    assert stage.fallback_name == given["fallback"] and stage.fallback_options == given["fallback_options"]
+    assert stage.repair is False
+    rule = stage.fallback_stage()
+    assert rule.name == given["fallback"]
+    for k, v in given["fallback_options"].items():
+        assert getattr(rule, k) == v
+
+
+@pytest.mark.parametrize("cls, kind, name, fallback, own", MODEL_STAGES, ids=IDS)
+def test_shared_options_are_declared_once(cls, kind, name, fallback, own):
+    assert issubclass(cls.Options, ModelStageOptions)
+    assert set(cls.Options.model_fields) == {*SHARED, *own}
+    params = inspect.signature(cls.__init__).parameters
+    named = [p for p, v in params.items() if v.kind is v.KEYWORD_ONLY]
+    assert named == ["fallback", *own] and list(params)[-1] == "shared"  # the rest goes to ModelStage
+    assert set(inspect.signature(ModelStage.__init__).parameters) - {"self"} == set(SHARED)
+
+
+@pytest.mark.parametrize("cls, kind, name, fallback, own", MODEL_STAGES, ids=IDS)
+def test_shared_options_through_the_constructor(cls, kind, name, fallback, own):
+    given = shared_options(fallback)
+    stage = cls(**given, **own)
+    assert_shared(stage, given)
+    for k, v in own.items():
+        assert getattr(stage, k) == v
+    # defaults: the stage's own fallback, one repair turn; a ready backend is used as it is
+    plain = cls(model_options=given["model_options"])
+    assert plain.fallback_name == cls.Options.model_fields["fallback"].default and plain.repair is True
+    assert cls(backend=stage.backend, fallback=None).backend is stage.backend
+    with pytest.raises(TypeError, match="fallbak"):
+        cls(model_options=given["model_options"], fallbak="rule")
+
+
+@pytest.mark.parametrize("cls, kind, name, fallback, own", MODEL_STAGES, ids=IDS)
+def test_shared_options_through_the_config(cls, kind, name, fallback, own):
+    given = shared_options(fallback)
+    cfg = FinderConfig(**{kind: name, f"{kind}_options": {**given, **own}, "detection_cache": False})
+    stage = getattr(Stages.from_config(cfg), kind)
+    assert isinstance(stage, cls)
+    assert_shared(stage, given)
+    for k, v in own.items():
+        assert getattr(stage, k) == v
+
+
+@pytest.mark.parametrize("cls, kind, name, fallback, own", MODEL_STAGES, ids=IDS)
+@pytest.mark.parametrize("typo", ["modle", "model_option", "backnd", "fallbak", "fallback_option", "repiar"])
+def test_a_misspelt_shared_option_fails_at_config_time(cls, kind, name, fallback, own, typo):
+    with pytest.raises(ConfigError) as e:
+        FinderConfig(**{kind: name, f"{kind}_options": {typo: None}})
+    allowed = ", ".join([*SHARED, *own])
+    assert f"{kind} {name!r} has no option {typo!r} (options: {allowed})" in str(e.value)
+
+
+@pytest.mark.parametrize("cls, kind, name, fallback, own", MODEL_STAGES, ids=IDS)
+def test_a_bad_shared_value_fails_at_config_time(cls, kind, name, fallback, own):
+    with pytest.raises(ConfigError, match=f"{kind} '{name}' option 'repair'"):
+        FinderConfig(**{kind: name, f"{kind}_options": {"repair": "sometimes"}})
+    with pytest.raises(ConfigError, match=f"{kind} '{name}' option 'fallback_options'"):
+        FinderConfig(**{kind: name, f"{kind}_options": {"fallback_options": ["margin"]}})

@@ -7,11 +7,11 @@ from finder.errors import StageError
 from finder.geometry import camera_pose_look_at
 from finder.perceive.annotation import AnnotationDetector
 from finder.perceive.cache import CachedDetector
-from finder.textsim import LexicalSimilarity, get_text_similarity, lexical_similarity
 from finder.registry import create
 from finder.scene import load_scene
 from finder.scene.model import Intrinsics
 from finder.stages import PhraseQuery
+from finder.textsim import LexicalSimilarity, get_text_similarity, lexical_similarity
 from support.scenes import View, write_native_scene
 
 W, H = 32, 24

@@ -15,6 +15,7 @@ from finder.find_cli import demo_scene_path
 from finder.loop import STAGE_KINDS as LOOP_KINDS
 from finder.loop import Stages, timed
 from finder.plan.support import SUPPORT_MODES, SupportContext, support_mode
+from finder.registry import register
 from finder.scene import load_scene
 from finder.scene.model import Frame, Intrinsics, Scene
 from finder.stages import (
@@ -145,9 +146,41 @@ def test_minimal_stages_use_the_default_hooks():
     for stage in _stages().values():
         stage.reset()
         assert stage.drain_events() == []
+        stage.reseed(7)  # a stage without a seed draws no random numbers: nothing to seed
+        assert stage.seed is None
     assert One().points is None and Cards().points is None
     One().rekey("a", "b")  # a no-op by default
     assert First().routable(Plan().plan(None, None, _scene(), None), _scene()) == list(range(20))
+
+
+@register("judge", "test-protocol-seeded")
+class SeededJudge(Accept):
+    """A stochastic stage: its constructor sets ``seed``."""
+
+    def __init__(self, seed: int = 0):
+        self.seed = seed
+
+
+@register("judge", "test-protocol-reseeds")
+class ReseedingJudge(Accept):
+    """A stage that derives state from its seed overrides the hook."""
+
+    def __init__(self):
+        self.calls = []
+
+    def reseed(self, seed):
+        self.calls.append(seed)
+
+
+def test_the_config_seed_reaches_stages_through_the_reseed_hook():
+    stages = Stages.from_config(FinderConfig(judge="test-protocol-seeded", seed=9, detection_cache=False))
+    assert stages.judge.seed == 9 and stages.detector.seed == 9  # the annotation detector is seeded too
+    assert stages.planner.seed is None  # not stochastic: left alone
+    given = FinderConfig(judge="test-protocol-seeded", judge_options={"seed": 2}, seed=9, detection_cache=False)
+    assert Stages.from_config(given).judge.seed == 2  # a seed in the options wins
+    assert Stages.from_config(FinderConfig(judge="test-protocol-reseeds", seed=4)).judge.calls == [4]
+    ready = SeededJudge(seed=1)  # a ready object is used as it is
+    assert Stages.from_config(FinderConfig(seed=9), judge=ready).judge.seed == 1
 
 
 def test_custom_judge_with_only_its_abstract_method_runs_the_default_pipeline():
@@ -233,7 +266,11 @@ def test_custom_router_support_frames_picks_local_support_frames():
 
 
 def test_default_support_frames_delegate_to_local_frames():
-    from finder.plan.router import ScopeRouter, local_frames
+    from finder import plan
+    from finder.plan.router import ScopeRouter
+    from finder.stages import local_frames
+
+    assert plan.router.local_frames is local_frames  # the router module still offers it
 
     scene = load_scene(demo_scene_path())
     cfg = FinderConfig()

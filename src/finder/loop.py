@@ -8,7 +8,6 @@ trace of every loop already run.
 
 from __future__ import annotations
 
-import inspect
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -33,6 +32,7 @@ from finder.stages import (
     Planner,
     SelectionPlanner,
     Selector,
+    Stage,
 )
 from finder.state import (
     Candidate,
@@ -72,15 +72,16 @@ class Stages:
                 continue
             cls_ = lookup(kind, getattr(config, kind))
             options = dict(getattr(config, f"{kind}_options"))
-            if "seed" not in options and _accepts(cls_, "seed"):
-                options["seed"] = config.seed  # one seed in the config drives every stochastic stage
             try:
-                built[kind] = cls_(**options)
+                stage = cls_(**options)
             except (TypeError, ValueError) as e:
                 raise ConfigError(
                     f"bad {kind}_options for {kind} {getattr(config, kind)!r}: {e}",
                     "check the option names in the stage's documentation",
                 ) from e
+            if "seed" not in options and isinstance(stage, Stage):
+                stage.reseed(config.seed)  # one seed in the config drives every stochastic stage
+            built[kind] = stage
         if config.detection_cache and "detector" not in overrides:
             from finder.perceive.cache import CachedDetector
 
@@ -93,14 +94,6 @@ class Stages:
 
     def names(self) -> dict[str, str]:
         return {k: getattr(getattr(self, k), "name", type(getattr(self, k)).__name__) for k in STAGE_KINDS}
-
-
-def _accepts(cls_: Any, name: str) -> bool:
-    """Whether a stage class's constructor takes ``name`` (only ``seed``: stochastic stages)."""
-    try:
-        return name in inspect.signature(cls_).parameters
-    except (TypeError, ValueError):
-        return False
 
 
 @contextmanager

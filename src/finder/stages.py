@@ -19,20 +19,23 @@ take their options as keyword arguments in ``__init__`` (from ``FinderConfig``'s
 ``<kind>_options``), so a config string plus a dict builds any of them.
 
 Every interface derives from ``Stage``, whose lifecycle hooks the loop calls directly:
-``reset()`` before each episode, ``drain_events()`` after each loop. Both default to
-no-ops, so a stage implements only its abstract method. ``STAGE_INTERFACES`` is the one
-list of the loop's stage kinds (``STAGE_KINDS``); ``model`` is no loop stage.
+``reseed(config.seed)`` once a stage is built (unless its options name a ``seed``),
+``reset()`` before each episode, ``drain_events()`` after each loop. All have defaults
+(``reseed`` only sets the ``seed`` of a stage that has one; the others are no-ops), so a
+stage implements only its abstract method. ``STAGE_INTERFACES`` is the one list of the
+loop's stage kinds (``STAGE_KINDS``); ``model`` is no loop stage.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from finder.geometry import project
 from finder.state import (
     Candidate,
     Detection,
@@ -60,10 +63,77 @@ class PhraseQuery:
     phrase: str
 
 
+def local_frames(
+    scene: Scene,
+    points: np.ndarray,
+    radius: float,
+    budget: int,
+    exclude: Iterable[int] | None = None,
+    max_range: float = 6.0,
+) -> list[int]:
+    """Frames that see the neighbourhood (``radius`` metres) of any of ``points`` (N, 3), nearest first.
+
+    Used for local_after_primary supports: the support is looked for only in views of the
+    primary candidates (the default of ``FrameRouter.support_frames``; it lives here, with the
+    interfaces, so that they import no stage; ``finder.plan.router`` re-exports it). A frame
+    qualifies when a point projects into the image widened by the radius's pixel footprint and
+    lies in front of the camera within ``max_range``. Frames are taken round-robin over the
+    points (closest camera first), so every candidate gets views. Depth occlusion is not tested
+    (no image is read). Returns at most ``budget`` indices, sorted.
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if budget <= 0 or len(pts) == 0:
+        return []
+    skip = set(exclude or ())
+    K = scene.color_intrinsics
+    per_point: list[list[tuple[float, int]]] = [[] for _ in pts]
+    for f in scene.frames:
+        if f.index in skip:
+            continue
+        uv, z = project(pts, K, f.pose)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            margin = np.minimum(K.fx * radius / np.maximum(z, 1e-6), K.width / 2)
+            ok = (
+                (z > 0)
+                & (z <= max_range)
+                & (uv[:, 0] >= -margin)
+                & (uv[:, 0] < K.width + margin)
+                & (uv[:, 1] >= -margin)
+                & (uv[:, 1] < K.height + margin)
+            )
+        dist = np.linalg.norm(pts - f.position, axis=1)
+        for p in np.flatnonzero(ok).tolist():
+            per_point[p].append((float(dist[p]), f.index))
+    for lst in per_point:
+        lst.sort()
+    out: list[int] = []
+    taken: set[int] = set()
+    cursors = [0] * len(pts)
+    while len(out) < budget and any(c < len(lst) for c, lst in zip(cursors, per_point)):
+        for p, lst in enumerate(per_point):
+            while cursors[p] < len(lst) and lst[cursors[p]][1] in taken:
+                cursors[p] += 1
+            if cursors[p] < len(lst) and len(out) < budget:
+                fi = lst[cursors[p]][1]
+                out.append(fi)
+                taken.add(fi)
+    return sorted(out)
+
+
 class Stage(ABC):
     """What every stage shares: a registry ``name`` and the loop's lifecycle hooks."""
 
     name = "stage"
+    seed: int | None = None
+    """The seed of a stage that draws random numbers (its constructor sets it); None: it draws none."""
+
+    def reseed(self, seed: int) -> None:
+        """Take ``FinderConfig.seed`` (one seed drives every stochastic stage): ``Stages.from_config``
+        calls it right after building a stage whose options name no ``seed``. Default: a stage
+        with a ``seed`` takes this one instead; nothing for the others. A stage that derives state
+        from its seed when built overrides this."""
+        if self.seed is not None:
+            self.seed = seed
 
     def reset(self) -> None:
         """Forget per-episode memory; the loop calls it before each episode. Default: nothing kept."""
@@ -102,9 +172,7 @@ class FrameRouter(Stage):
         self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig, primaries: list[Candidate]
     ) -> list[int]:
         """Frames for a local_after_primary support: those that view the primary candidates.
-        Default: ``finder.plan.router.local_frames`` around their centroids."""
-        from finder.plan.router import local_frames
-
+        Default: ``local_frames`` around their centroids."""
         if not primaries:
             return []
         pts = np.array([c.centroid for c in primaries], dtype=float)

@@ -45,8 +45,9 @@ class CheckError(ValueError):
 
 
 class ModelStageOptions(StageOptions):
-    """The options every model-backed stage shares (``ModelStage._init_model``); a stage's own
-    ``Options`` subclasses this, sets its ``fallback`` default and adds its own options."""
+    """The options every model-backed stage shares, declared once: ``ModelStage.__init__`` takes
+    exactly these. A stage's own ``Options`` subclasses this, sets its ``fallback`` default and
+    adds its own options; its constructor names only those and forwards the rest."""
 
     model: str = "openai"  # registry name of the backend (kind "model")
     model_options: dict[str, Any] | None = None  # the backend's keyword arguments
@@ -59,22 +60,29 @@ class ModelStageOptions(StageOptions):
 class ModelStage:
     """Mixin of the model-backed stages. ``kind`` is the registry kind ("planner", ...).
 
-    Options: ``model`` (registry name of the backend, kind "model"), ``model_options``
-    (its keyword arguments), ``backend`` (a ready ``ChatModel``, e.g. to share one),
-    ``fallback`` (rule stage name of the same kind, or None), ``fallback_options``,
-    ``repair`` (allow the one repair turn).
+    Its constructor takes the shared options of ``ModelStageOptions`` (same names, same
+    defaults): ``model`` (registry name of the backend, kind "model"), ``model_options`` (its
+    keyword arguments), ``backend`` (a ready ``ChatModel``, e.g. to share one), ``fallback``
+    (rule stage name of the same kind, or None), ``fallback_options``, ``repair`` (allow the
+    one repair turn). A stage's constructor names its own options (and its ``fallback``
+    default) and forwards the rest::
+
+        def __init__(self, *, fallback: str | None = "rule", max_supports: int = 3, **shared: Any):
+            super().__init__(fallback=fallback, **shared)
+            self.max_supports = int(max_supports)
     """
 
     kind = "stage"
     name = "model"
 
-    def _init_model(
+    def __init__(
         self,
+        *,
         model: str = "openai",
-        model_options: dict | None = None,
+        model_options: dict[str, Any] | None = None,
         backend: ChatModel | None = None,
         fallback: str | None = None,
-        fallback_options: dict | None = None,
+        fallback_options: dict[str, Any] | None = None,
         repair: bool = True,
     ) -> None:
         if backend is None:

@@ -34,11 +34,11 @@ from scipy import ndimage
 from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import StageError
-from finder.textsim import TextSimilarity, get_text_similarity
 from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection, MaskRLE
+from finder.textsim import TextSimilarity, get_text_similarity
 
 if TYPE_CHECKING:
     from finder.scene import Scene

@@ -84,8 +84,8 @@ def distinct(phrases: list[str]) -> list[str]:
 
 @register("planner", "llm")
 class LLMPlanner(ModelStage, Planner):
-    """Options: ``model``/``model_options``/``backend``/``fallback`` (default "rule")/``fallback_options``/
-    ``repair`` (see ``ModelStage``), ``max_supports``, ``reserve_fraction`` (None: the config's)."""
+    """Options: the shared ``ModelStageOptions`` (``fallback`` default "rule"; see ``ModelStage``) and
+    ``max_supports``."""
 
     kind = "planner"
     name = "llm"
@@ -94,17 +94,8 @@ class LLMPlanner(ModelStage, Planner):
         fallback: str | None = "rule"
         max_supports: int = 3
 
-    def __init__(
-        self,
-        model: str = "openai",
-        model_options: dict | None = None,
-        backend: Any = None,
-        fallback: str | None = "rule",
-        fallback_options: dict | None = None,
-        repair: bool = True,
-        max_supports: int = 3,
-    ):
-        self._init_model(model, model_options, backend, fallback, fallback_options, repair)
+    def __init__(self, *, fallback: str | None = "rule", max_supports: int = 3, **shared: Any) -> None:
+        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
         self.max_supports = int(max_supports)
 
     # ------------------------------------------------------------ stage

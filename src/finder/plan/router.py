@@ -19,7 +19,7 @@ Never more than ``config.frame_cap`` frames; the result is sorted by frame index
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -31,6 +31,7 @@ from finder.geometry import project
 from finder.plan.rooms import frame_places
 from finder.registry import register
 from finder.stages import FrameRouter
+from finder.stages import local_frames as local_frames  # re-exported: it lives with the interfaces
 from finder.state import ExploredConstraint, LoopState, Scope, SearchPlan
 
 if TYPE_CHECKING:
@@ -246,58 +247,3 @@ class ScopeRouter(FrameRouter):
         alloc["global" if not hard_keys else "hard"] = len(got)
         self.last_allocation = alloc
         return sorted(chosen[: config.frame_cap])
-
-
-def local_frames(
-    scene: Scene,
-    points: np.ndarray,
-    radius: float,
-    budget: int,
-    exclude: Iterable[int] | None = None,
-    max_range: float = 6.0,
-) -> list[int]:
-    """Frames that see the neighbourhood (``radius`` metres) of any of ``points`` (N, 3), nearest first.
-
-    Used for local_after_primary supports: the support is looked for only in views of the
-    primary candidates. A frame qualifies when a point projects into the image widened by the
-    radius's pixel footprint and lies in front of the camera within ``max_range``. Frames are
-    taken round-robin over the points (closest camera first), so every candidate gets views.
-    Depth occlusion is not tested (no image is read). Returns at most ``budget`` indices, sorted.
-    """
-    pts = np.asarray(points, dtype=float).reshape(-1, 3)
-    if budget <= 0 or len(pts) == 0:
-        return []
-    skip = set(exclude or ())
-    K = scene.color_intrinsics
-    per_point: list[list[tuple[float, int]]] = [[] for _ in pts]
-    for f in scene.frames:
-        if f.index in skip:
-            continue
-        uv, z = project(pts, K, f.pose)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            margin = np.minimum(K.fx * radius / np.maximum(z, 1e-6), K.width / 2)
-            ok = (
-                (z > 0)
-                & (z <= max_range)
-                & (uv[:, 0] >= -margin)
-                & (uv[:, 0] < K.width + margin)
-                & (uv[:, 1] >= -margin)
-                & (uv[:, 1] < K.height + margin)
-            )
-        dist = np.linalg.norm(pts - f.position, axis=1)
-        for p in np.flatnonzero(ok).tolist():
-            per_point[p].append((float(dist[p]), f.index))
-    for lst in per_point:
-        lst.sort()
-    out: list[int] = []
-    taken: set[int] = set()
-    cursors = [0] * len(pts)
-    while len(out) < budget and any(c < len(lst) for c, lst in zip(cursors, per_point)):
-        for p, lst in enumerate(per_point):
-            while cursors[p] < len(lst) and lst[cursors[p]][1] in taken:
-                cursors[p] += 1
-            if cursors[p] < len(lst) and len(out) < budget:
-                fi = lst[cursors[p]][1]
-                out.append(fi)
-                taken.add(fi)
-    return sorted(out)

@@ -43,9 +43,9 @@ if TYPE_CHECKING:
 
 @register("judge", "llm")
 class LLMJudge(ModelStage, Judge):
-    """Options: ``model``/``model_options``/``backend``/``fallback`` (default "evidence")/
-    ``fallback_options``/``repair`` (see ``ModelStage``), ``min_radius`` (metres around an
-    explored candidate), ``budget_confidence`` (cap on the confidence of a forced accept)."""
+    """Options: the shared ``ModelStageOptions`` (``fallback`` default "evidence"; see ``ModelStage``),
+    ``min_radius`` (metres around an explored candidate) and ``budget_confidence`` (cap on the
+    confidence of a forced accept)."""
 
     kind = "judge"
     name = "llm"
@@ -57,16 +57,13 @@ class LLMJudge(ModelStage, Judge):
 
     def __init__(
         self,
-        model: str = "openai",
-        model_options: dict | None = None,
-        backend: Any = None,
+        *,
         fallback: str | None = "evidence",
-        fallback_options: dict | None = None,
-        repair: bool = True,
         min_radius: float = 0.3,
         budget_confidence: float = 0.5,
-    ):
-        self._init_model(model, model_options, backend, fallback, fallback_options, repair)
+        **shared: Any,
+    ) -> None:
+        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
         self.min_radius = float(min_radius)
         self.budget_confidence = float(budget_confidence)
 

@@ -33,8 +33,8 @@ if TYPE_CHECKING:
 
 @register("selection_planner", "llm")
 class LLMSelectionPlanner(ModelStage, SelectionPlanner):
-    """Options: ``model``/``model_options``/``backend``/``fallback`` (default "typed")/
-    ``fallback_options``/``repair`` (see ``ModelStage``), ``max_offered_views`` per card."""
+    """Options: the shared ``ModelStageOptions`` (``fallback`` default "typed"; see ``ModelStage``)
+    and ``max_offered_views`` per card."""
 
     kind = "selection_planner"
     name = "llm"
@@ -43,17 +43,8 @@ class LLMSelectionPlanner(ModelStage, SelectionPlanner):
         fallback: str | None = "typed"
         max_offered_views: int = 12
 
-    def __init__(
-        self,
-        model: str = "openai",
-        model_options: dict | None = None,
-        backend: Any = None,
-        fallback: str | None = "typed",
-        fallback_options: dict | None = None,
-        repair: bool = True,
-        max_offered_views: int = 12,
-    ):
-        self._init_model(model, model_options, backend, fallback, fallback_options, repair)
+    def __init__(self, *, fallback: str | None = "typed", max_offered_views: int = 12, **shared: Any) -> None:
+        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
         self.max_offered_views = int(max_offered_views)
 
     def offered_views(self, context: LoopContext, state: LoopState) -> dict[str, list[int]]:

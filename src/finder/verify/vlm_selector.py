@@ -103,8 +103,8 @@ def build_views(
 
 @register("selector", "vlm")
 class VLMSelector(ModelStage, Selector):
-    """Options: ``model``/``model_options``/``backend``/``fallback`` (default "evidence")/
-    ``fallback_options``/``repair`` (see ``ModelStage``), ``max_images`` (per request)."""
+    """Options: the shared ``ModelStageOptions`` (``fallback`` default "evidence"; see ``ModelStage``)
+    and ``max_images`` (per request)."""
 
     kind = "selector"
     name = "vlm"
@@ -113,17 +113,8 @@ class VLMSelector(ModelStage, Selector):
         fallback: str | None = "evidence"
         max_images: int = 12
 
-    def __init__(
-        self,
-        model: str = "openai",
-        model_options: dict | None = None,
-        backend: Any = None,
-        fallback: str | None = "evidence",
-        fallback_options: dict | None = None,
-        repair: bool = True,
-        max_images: int = 12,
-    ):
-        self._init_model(model, model_options, backend, fallback, fallback_options, repair)
+    def __init__(self, *, fallback: str | None = "evidence", max_images: int = 12, **shared: Any) -> None:
+        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
         self.max_images = int(max_images)
 
     def select(
