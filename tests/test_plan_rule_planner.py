@@ -324,16 +324,24 @@ def test_numbered_rooms_resolve_by_name_then_floor_plan_order():
 
 
 @pytest.mark.parametrize(
-    "query, target, landmark",
+    "query, target, landmark, form",
     [
-        ("the vase closest to the sofa", "vase", "sofa"),
-        ("the book nearest to the lamp", "book", "lamp"),
-        ("the mug closer to the sink", "mug", "sink"),
+        ("the vase closest to the sofa", "vase", "sofa", "superlative"),
+        ("the book nearest to the lamp", "book", "lamp", "superlative"),
+        ("the mug closer to the sink", "mug", "sink", "comparative"),
     ],
 )
-def test_superlative_proximity_names_the_target_first_not_the_landmark(query, target, landmark):
+def test_superlative_proximity_names_the_target_first_not_the_landmark(query, target, landmark, form):
     """People say "the X closest to the Y": the target is X; Y is the landmark (it was once read as
-    one noun phrase whose head, the landmark, became the answer)."""
+    one noun phrase whose head, the landmark, became the answer). Since rankings exist, the
+    proximity is a distance ranking (it used to be a "near" relation), and the landmark a
+    relation-less support the ranking is measured to."""
     p = parse_query(query)
-    assert p.primary.name == target
-    assert [(s.name, s.relation) for s in p.supports] == [(landmark, "near")]
+    assert p.primary.name == target and p.supports == []
+    assert (p.ranking.form, p.ranking.quantity, p.ranking.order) == (form, "distance", "min")
+    assert p.ranking.reference.name == landmark
+    sp = plan(query)
+    assert sp.ranking.reference == landmark
+    ref = [s for s in sp.supports if s.name == landmark]
+    assert len(ref) == 1 and ref[0].relation is None and ref[0].usage == "disambiguate"
+    assert ref[0].support_policy is not None

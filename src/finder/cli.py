@@ -19,11 +19,15 @@ import json
 import os
 import sys
 import traceback
-from typing import Protocol, TypeGuard
+from pathlib import Path
+from typing import TYPE_CHECKING, Optional, Protocol, TypeGuard
 
 import typer
 
 from finder.errors import FinderError, StageError
+
+if TYPE_CHECKING:
+    from finder.state import SearchPlan
 
 EXIT_OK, EXIT_NOT_FOUND, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -49,6 +53,85 @@ def _register_subcommands() -> None:
     register_find(app)
     register_report(app)
     register_serve(app)
+
+
+@app.command("parse")
+def parse_command(
+    query: str = typer.Argument(..., help="The query, in words (quote it)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the SearchPlan as JSON."),
+    scene: Optional[Path] = typer.Option(None, "--scene", help="Resolve rooms and floors against this scene."),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="Also show phrases, goals and the WordNet data."),
+) -> None:
+    """Parse a query into the SearchPlan the rule planner makes (no scene needed)."""
+    plan = plan_query(query, scene)
+    if as_json:
+        typer.echo(plan.model_dump_json(indent=1))
+        return
+    for line in describe_plan(plan, verbose):
+        typer.echo(line)
+
+
+def plan_query(query: str, scene_path: Path | None = None) -> SearchPlan:
+    """The rule planner's first-loop plan for ``query``; without a scene, scopes are room types.
+    A query with no object to find, or a room the scene lacks, is bad input (exit 2)."""
+    from finder.config import FinderConfig
+    from finder.errors import ConfigError, RequestError
+    from finder.plan.rule_planner import RulePlanner
+    from finder.state import FinderRequest, LoopState
+
+    if not query.strip():
+        raise ConfigError("the query is empty", "say what to find, e.g. finder parse 'the towel in the bathroom'")
+    sc = None
+    if scene_path is not None:
+        from finder.scene import load_scene
+
+        sc = load_scene(scene_path)
+    request = FinderRequest(query=query)
+    try:
+        return RulePlanner().plan(request, LoopState(request=request), sc, FinderConfig())
+    except RequestError as e:
+        raise ConfigError(e.message, e.fix) from None
+
+
+def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
+    """Readable lines for a SearchPlan: target, landmarks, ranking, scopes, notes."""
+    from finder.wordnet import data_dir, missing_reason
+
+    p = plan.primary
+    a = p.attributes
+    attrs = [f"{f} {getattr(a, f)}" for f in ("color", "size", "material") if getattr(a, f)] + list(a.other)
+    lines = [f"target: {p.name}" + (f" ({'; '.join(attrs)})" if attrs else "")]
+    if p.relation is not None:
+        lines.append(f"  relation: {'not ' if p.relation.negated else ''}{p.relation.type} ({p.relation.reference})")
+    for s in plan.supports:
+        policy = s.support_policy
+        how = f"{policy.semantic_type}, {policy.execution_mode}" if policy else ""
+        if s.relation is None:
+            lines.append(f"landmark: {s.name} - ranking reference [{how}]")
+            continue
+        rel = ("not " if s.relation.negated else "") + s.relation.type
+        count = f", count {s.relation.count}" if s.relation.count else ""
+        lines.append(f"landmark: {s.name} - {rel}{count} [{how}]")
+    if plan.ranking is not None:
+        r = plan.ranking
+        extra = (f" to {r.reference}" if r.reference else "") + (f", index {r.index}" if r.index > 1 else "")
+        extra += f", group {r.group}" if r.group else ""
+        lines.append(f"ranking: {r.form} {r.quantity} {r.order}{extra} ('{r.word}')")
+    sp = plan.scope_plan
+    hard_rooms = [s.name for s in sp.hard_scopes if s.kind == "room"]
+    floors = [s.name for s in sp.hard_scopes if s.kind == "floor"]
+    lines.append(
+        f"rooms: hard {', '.join(hard_rooms) or 'none'}; soft {', '.join(s.name for s in sp.soft_scopes) or 'none'}"
+    )
+    if floors:
+        lines.append(f"floors: {', '.join(floors)}")
+    lines += [f"note: {n}" for n in plan.notes.split("; ") if n]
+    if verbose:
+        lines += [f"phrases: {t.name}: {', '.join(t.phrases)}" for t in plan.targets]
+        lines += [f"goal: {g}" for g in plan.evidence_goals]
+        folder = data_dir()
+        lines.append(f"wordnet: {folder}" if folder else f"wordnet: {missing_reason()}")
+    return lines
 
 
 class _ClickException(Protocol):

@@ -298,10 +298,15 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         t = self.thresholds
         out: list[SupportRelationEvidence] = []
         own = plan.primary.relation
-        if own is not None and own.type == "against_wall":
-            out.append(self._wall(own.reference or "wall", wd))
-        elif own is not None and own.type == "in_corner":
-            out.append(self._corner(scene, cand, own.reference or "corner", floor))
+        if own is not None and own.type in ("against_wall", "in_corner"):
+            if own.type == "against_wall":
+                ev = self._wall(own.reference or "wall", wd)
+            else:
+                ev = self._corner(scene, cand, own.reference or "corner", floor)
+            if own.negated:  # "the chair that is not against the wall"
+                ok = None if ev.satisfied is None else not ev.satisfied
+                ev = ev.model_copy(update={"satisfied": ok, "negated": True})
+            out.append(ev)
         pose = None  # left_of / right_of are read in the candidate's best view
         if cand.representative_views and cand.representative_views[0] in set(scene.frame_indices):
             pose = scene.frame(cand.representative_views[0]).pose

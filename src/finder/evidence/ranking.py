@@ -10,7 +10,8 @@ therefore ranks, after every card is built:
    violated - because "the tallest lamp on the desk" ranks the lamps on the desk;
 2. each pool card's *value* of the ranking's quantity (``quantity_value``): box volume,
    vertical extent, top / bottom height above the floor, longest horizontal extent, floor
-   footprint; the box gap to the nearest candidate of the reference landmark; or the
+   footprint; the box gap to the nearest candidate of the reference landmark (to the
+   nearest wall when the reference is "wall"); or the
    centroid's position in a common viewer frame (lateral: camera x, to the right; depth:
    camera z, away from the viewer), that frame being the camera that sees most of the pool;
 3. the order (``max`` or ``min``), position 1 being the extreme, and each card's *margin*:
@@ -37,6 +38,7 @@ from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
 
 SIZE_QUANTITIES = ("volume", "height", "top", "bottom", "length", "footprint")
 VIEW_QUANTITIES = ("lateral", "depth")
+WALL_WORDS = frozenset({"wall", "walls"})
 
 
 @dataclass(frozen=True)
@@ -177,6 +179,8 @@ def quantity_value(
     if cand is None:
         return None
     if spec.quantity == "distance":
+        if spec.reference in WALL_WORDS:  # "the chair closest to the wall": the room's walls
+            return card.wall_distance
         return reference_distance(cand, references)
     if pose is None:
         return None

@@ -1,4 +1,5 @@
-"""Scene-independent parsing of a find-query into targets, relations, attributes, rooms and floors.
+"""Scene-independent parsing of a referring expression into target, landmarks, relations,
+ranking, attributes, rooms and floors (the grammar is documented in ``finder.plan.grammar``).
 
 "the blue mug on the desk next to the laptop in the office" becomes::
 
@@ -6,12 +7,17 @@
     supports desk (on), laptop (next_to)
     hard rooms ["office"]
 
-The grammar is deliberately shallow (English, head-final noun phrases): the query is cut at
-relation phrases ("on top of", "next to", "between ... and ..."); the first piece is the
-primary noun phrase, every later piece a support noun phrase (split at "and"/","), and every
-relation attaches to the primary. Room and floor mentions are cut out first so that "on the
-second floor" and "in the kitchen" are not read as object relations. The rule planner turns
-the result into a SearchPlan against a concrete scene.
+and "This is a white cabinet. It is under the window, not next to the sink." a white cabinet
+under the window and NOT next_to the sink. Per sentence: wrapper words are dropped, room and
+floor mentions cut out (so "on the second floor" and "in the kitchen" are not object
+relations), the ranking phrase ("the tallest", "closest to the door", "second from the left")
+cut out, and the rest cut at relation phrases (longest first); the first piece is the subject
+noun phrase, every later piece a landmark noun phrase (split at "and"/"or"/","), and every
+relation attaches to the target. A "not" right before a relation negates it ("that isn't next
+to"); "far from", "away from" and "without" are negated proximity; a number in a landmark
+phrase is a count ("with two chairs"). Sentences are merged as the grammar describes. An
+unknown head noun is read as a known category through ``lexicon.resolve_noun`` (WordNet).
+The rule planner turns the result into a SearchPlan against a concrete scene.
 """
 
 from __future__ import annotations
@@ -20,8 +26,10 @@ import re
 from dataclasses import dataclass, field
 
 from finder import vocab as V
+from finder.plan import grammar as G
 from finder.plan import lexicon as L
-from finder.state import RelationType, TargetAttributes
+from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
+from finder.wordnet import get_wordnet
 
 DETERMINERS = {
     "the",
@@ -41,7 +49,15 @@ DETERMINERS = {
     "any",
     "two",
     "three",
+    "four",
+    "five",
+    "six",
     "both",
+    "all",
+    "every",
+    "each",
+    "the only",
+    *[str(n) for n in range(2, 21)],
 }
 FILLERS = {
     "that",
@@ -99,6 +115,16 @@ FILLERS = {
     "leaning",
     "tucked",
     "sat",
+    "does",
+    "do",
+    "did",
+    "lie",
+    "lay",
+    "stand",
+    "hang",
+    "rest",
+    "belong",
+    "belongs",
 }
 LEAD = {
     "find",
@@ -168,14 +194,41 @@ OTHER = {"another", "other", "different", "second"}
 QUANTITY = {"pair", "set", "stack", "pile", "bunch", "couple", "piece"}
 ROOM_PREPS = {"in", "inside", "within", "of", "from", "at", "into"}
 
+LEAD |= {"did", "put", "leave", "place", "placed", "kept", "keep", "wonder", "know", "kindly", "try", "trying", "able"}
+LEAD |= {"misplaced", "lost", "seen", "has", "have", "anyone", "someone", "somebody", "m", "d", "describe", "this"}
+NEGATORS = {"not", "never", "no"}
+NOUN_TERMINATORS = {"for", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
+PART_NOUNS = {"end", "side", "edge", "middle", "center", "centre", "foot", "head", "part", "top", "bottom", "front"}
+NUMBER_WORDS = {k: v for k, v in G.NUMBERS.items() if k not in {"both", "pair"}}
+
 _REL_KEYS = sorted(((tuple(k.split()), v) for k, v in L.RELATIONS.items()), key=lambda kv: -len(kv[0]))
 _REL_FIRST = {k[0] for k, _ in _REL_KEYS}
-BOUNDARY = _REL_FIRST | {"and", "or", ",", "that", "which", "where", "upstairs", "downstairs", "please", "who"}
+BOUNDARY = _REL_FIRST | {"and", "or", ",", "that", "which", "where", "upstairs", "downstairs", "please", "who", "but"}
+BOUNDARY |= {"not", "is", "are", "was", "while", "whereas"}
+# a relation from a sentence whose subject is another object, seen from the target ("a lamp is on it")
+INVERSE: dict[RelationType, RelationType] = {
+    "on": "under",
+    "under": "on",
+    "above": "under",
+    "left_of": "right_of",
+    "right_of": "left_of",
+    "in_front_of": "behind",
+    "behind": "in_front_of",
+    "near": "near",
+    "next_to": "next_to",
+    "beside": "beside",
+    "facing": "facing",
+}
 
 
 @dataclass
 class ParsedTarget:
-    """One noun phrase: its head category (or head words when unknown) and modifiers."""
+    """One noun phrase: its head category (or head words when unknown) and modifiers.
+
+    ``relation``/``negated``/``count`` are set on landmark phrases: how the target relates to it,
+    whether that relation must not hold, and how many instances are meant ("two chairs").
+    ``resolution`` says how an unknown head noun was read as a known category (WordNet).
+    """
 
     name: str  # canonical category, or the head words when the lexicon does not know it
     known: bool
@@ -185,6 +238,23 @@ class ParsedTarget:
     same: bool = False  # "the same mug"
     other: bool = False  # "another mug", "the other mug"
     text: str = ""
+    negated: bool = False
+    count: int | None = None
+    resolution: L.Resolution | None = None
+
+
+@dataclass
+class ParsedRanking:
+    """A ranking over the target's candidates (fields as ``finder.state.RankingSpec``);
+    ``reference`` is the landmark's parsed noun phrase for a distance ranking."""
+
+    form: RankForm
+    quantity: RankQuantity
+    order: str
+    word: str
+    index: int = 1
+    group: int | None = None
+    reference: ParsedTarget | None = None
 
 
 @dataclass
@@ -193,14 +263,33 @@ class ParsedQuery:
     supports: list[ParsedTarget] = field(default_factory=list)
     hard_rooms: list[str] = field(default_factory=list)  # room mentions after "in/inside/of ..."
     floors: list[int | str] = field(default_factory=list)  # 0-based storeys, or "upper"/"top"
-    against_wall: bool = False
+    primary_relation: RelationSpec | None = None  # against_wall / in_corner, possibly negated
     structure_notes: list[str] = field(default_factory=list)  # "on floor", "under ceiling"
+    ranking: ParsedRanking | None = None
+    notes: list[str] = field(default_factory=list)  # sentences skipped, resolutions, ...
+    pronoun_relations: list[tuple[RelationType, bool]] = field(default_factory=list)  # "... is on it"
+
+    @property
+    def against_wall(self) -> bool:
+        return self.primary_relation is not None and self.primary_relation.type == "against_wall"
+
+    @property
+    def in_corner(self) -> bool:
+        return self.primary_relation is not None and self.primary_relation.type == "in_corner"
+
+    @property
+    def resolutions(self) -> list[L.Resolution]:
+        """How unknown head nouns were read (target, landmarks, ranking reference)."""
+        nps = [self.primary, *self.supports, self.ranking.reference if self.ranking else None]
+        return [n.resolution for n in nps if n is not None and n.resolution is not None]
 
 
 def tokenize(text: str) -> list[str]:
-    text = text.lower().replace("'s", "").replace("’s", "")
+    """Lower-case word tokens; "," kept, and . ? ! ; as "." (a sentence mark)."""
+    text = G.expand_contractions(text)
     text = re.sub(r"[_\-/]+", " ", text)
-    return re.findall(r"[a-z0-9]+|,", text)
+    text = re.sub(r"(?<!\d)\.|\.(?!\d)|[?!;:]", " . ", text)
+    return re.findall(r"[a-z0-9]+(?:\.[0-9]+)?|,|\.", text)
 
 
 def _match_floor(tok: list[str], i: int) -> tuple[int, int | str] | None:
@@ -261,21 +350,36 @@ def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
     return keep
 
 
-def _segments(tok: list[str]) -> list[tuple[RelationType | None, tuple[str, ...], list[str]]]:
-    """Cut tokens at relation phrases: [(None, (), primary tokens), (relation, phrase, tokens), ...].
+Segment = tuple[RelationType | None, tuple[str, ...], list[str], bool]  # relation, phrase, tokens, negated
 
-    The longest relation phrase wins at each position, so "on the left of" beats "on"; the
-    "and" of "between X and Y" stays inside its segment and splits it into two supports.
-    """
-    segs: list[tuple[RelationType | None, tuple[str, ...], list[str]]] = [(None, (), [])]
+
+def _negation_before(tokens: list[str]) -> bool:
+    """Remove a "not" that ends ``tokens`` (fillers after it allowed: "not sitting") and say so."""
+    k = len(tokens)
+    while k and tokens[k - 1] in FILLERS | DETERMINERS | PRONOUNS - {"it"}:
+        k -= 1
+    if k and tokens[k - 1] in {"not", "never"}:
+        del tokens[k - 1 :]
+        return True
+    return False
+
+
+def _segments(tok: list[str]) -> list[Segment]:
+    """Cut tokens at relation phrases: [(None, (), subject tokens, False), (relation, phrase, tokens,
+    negated), ...]. The longest relation phrase wins at each position, so "on the left of" beats
+    "on"; the "and" of "between X and Y" stays inside its segment and splits it into two supports.
+    A "not" before a relation phrase, or a negative phrase ("far from", "without"), negates it."""
+    segs: list[Segment] = [(None, (), [], False)]
     i = 0
     while i < len(tok):
         hit = None
         if tok[i] in _REL_FIRST:
             hit = next(((k, r) for k, r in _REL_KEYS if tuple(tok[i : i + len(k)]) == k), None)
         if hit:
-            segs.append((hit[1], hit[0], []))
-            i += len(hit[0])
+            key, rel = hit
+            negated = _negation_before(segs[-1][2]) != (" ".join(key) in L.NEGATIVE_RELATIONS)
+            segs.append((rel, key, [], negated))
+            i += len(key)
             continue
         segs[-1][2].append(tok[i])
         i += 1
@@ -286,7 +390,7 @@ def _split_np(tokens: list[str]) -> list[list[str]]:
     parts: list[list[str]] = []
     cur: list[str] = []
     for t in tokens:
-        if t in {"and", "or", ","}:
+        if t in {"and", "or", ",", "but", "nor"}:
             if cur:
                 parts.append(cur)
             cur = []
@@ -297,11 +401,13 @@ def _split_np(tokens: list[str]) -> list[list[str]]:
     return parts
 
 
-_MODIFIERS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS) | PRONOUNS
+_ATTRIBUTE_WORDS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS)
+_MODIFIERS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS) | PRONOUNS | L.STATES | NEGATORS
 
 
 def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
-    """ "cup of coffee" -> head side ["cup"], rest ["of coffee"]; "pair of shoes" -> ["shoes"].
+    """ "cup of coffee" -> head side ["cup"], rest ["of coffee"]; "pair of shoes" -> ["shoes"];
+    "end of the table" -> ["table"] (a part noun names where, not what).
 
     An alias that contains "of" ("chest of drawers") stays whole.
     """
@@ -311,42 +417,57 @@ def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
     if 0 < k < len(tok) - 1 and V.canonical(" ".join(tok[k - 1 : k + 2])):
         return tok, []
     left, right = tok[:k], tok[k + 1 :]
-    if not left or all(t in QUANTITY for t in left):
+    if not left or all(t in QUANTITY | PART_NOUNS | PRONOUNS for t in left):
         return right, []
     return left, (["of " + " ".join(right)] if right else [])
 
 
-def parse_np(tokens: list[str]) -> ParsedTarget | None:
-    """Head category, attributes and modifier rooms of one noun phrase; None for a bare pronoun."""
-    same = any(t in SAME for t in tokens)
-    other = any(t in OTHER for t in tokens)
-    tok = [t for t in tokens if t not in DETERMINERS | FILLERS | SAME | OTHER and t != ","]
-    tok, of_rest = _split_of(tok)
-    if not tok or all(t in PRONOUNS for t in tok):
-        return ParsedTarget(name="", known=False, same=same, other=other) if (same or other or tok) else None
-    used = [False] * len(tok)
-    rooms: list[str] = []
-    # head: the category span ending last (English noun phrases are head-final), longest on ties
+def _made_of(tok: list[str], attrs: TargetAttributes) -> list[str]:
+    """Read "made of wood" / "made out of metal" as the material; return the other tokens."""
+    for k in range(len(tok) - 1):
+        if tok[k] == "of" and tok[k + 1] in L.MATERIALS and k and tok[k - 1] in {"made", "out"}:
+            attrs.material = L.MATERIALS[tok[k + 1]]
+            start = k - 1 - (k >= 2 and tok[k - 1] == "out" and tok[k - 2] == "made")
+            return tok[:start] + tok[k + 2 :]
+    return tok
+
+
+def _until_terminator(tokens: list[str]) -> list[str]:
+    """The noun phrase ends at a word that opens a clause of another kind ("the cup for me")."""
+    for k, t in enumerate(tokens):
+        if t in NOUN_TERMINATORS and k:
+            return tokens[:k]
+    return tokens
+
+
+def _head_span(tok: list[str]) -> tuple[int, int, str] | None:
+    """(start, length, category) of the category span ending last (English noun phrases are
+    head-final), longest on ties."""
     best = None
     for i in range(len(tok)):
         for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - i), 0, -1):
             c = V.canonical(" ".join(tok[i : i + n]))
             if c and (best is None or (i + n, n) > (best[0] + best[1], best[1])):
                 best = (i, n, c)
-    i = 0
-    while i < len(tok):  # room words as modifiers, unless they are the head itself
-        n = _match_room(tok, i)
-        if n and not (best and best[0] <= i < best[0] + best[1]):
-            rooms.append(" ".join(tok[i : i + n]))
-            used[i : i + n] = [True] * n
-            i += n
-        else:
-            i += 1
-    if best and any(not used[k] and t not in _MODIFIERS for k, t in enumerate(tok) if k >= best[0] + best[1]):
-        best = None  # "towel rack": an unknown noun follows the category, so it is the head
-    if best:
-        used[best[0] : best[0] + best[1]] = [True] * best[1]
-    attrs = TargetAttributes()
+    while best and best[1] > 1 and tok[best[0]] in _ATTRIBUTE_WORDS:  # "wooden chair": wood + chair
+        start, n, c = best
+        if V.canonical(" ".join(tok[start + 1 : start + n])) != c:
+            break
+        best = (start + 1, n - 1, c)
+    return best
+
+
+def _is_head_noun(word: str) -> bool:
+    """Whether an unknown word after a category can be the phrase's head ("towel rack"):
+    not a modifier, and a noun where WordNet can tell."""
+    if word in _MODIFIERS or word in G.SUPERLATIVES or word in G.COMPARATIVES:
+        return False
+    wn = get_wordnet()
+    return wn is None or wn.is_noun(word)
+
+
+def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) -> list[int]:
+    """Fill colour, size, material and state from unused tokens; return the indices left over."""
     rest: list[int] = []
     for k, t in enumerate(tok):
         if used[k]:
@@ -361,64 +482,221 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             attrs.size = t
         elif t in L.MATERIALS and not attrs.material:
             attrs.material = L.MATERIALS[t]
-        elif t not in PRONOUNS:
+        elif t in L.STATES:
+            attrs.other.append(t)
+        elif t not in PRONOUNS | NEGATORS:
             rest.append(k)
         used[k] = True
+    return rest
+
+
+def parse_np(tokens: list[str]) -> ParsedTarget | None:
+    """Head category, attributes, count and modifier rooms of one noun phrase; None for a bare pronoun."""
+    same = any(t in SAME for t in tokens)
+    other = any(t in OTHER for t in tokens)
+    tokens = _until_terminator(tokens)
+    count = next((NUMBER_WORDS[t] for t in tokens if t in NUMBER_WORDS), None)
+    negated = "no" in tokens
+    attrs = TargetAttributes()
+    tok = [t for t in tokens if t not in DETERMINERS | FILLERS | SAME | OTHER and t != ","]
+    tok, of_rest = _split_of(_made_of(tok, attrs))
+    if not tok or all(t in PRONOUNS | NEGATORS for t in tok):
+        has_any = same or other or tok or attrs.material
+        return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other) if has_any else None
+    used = [False] * len(tok)
+    rooms: list[str] = []
+    best = _head_span(tok)
+    i = 0
+    while i < len(tok):  # room words as modifiers, unless they are the head itself
+        n = _match_room(tok, i)
+        if n and not (best and best[0] <= i < best[0] + best[1]):
+            rooms.append(" ".join(tok[i : i + n]))
+            used[i : i + n] = [True] * n
+            i += n
+        else:
+            i += 1
+    if best and any(not used[k] and _is_head_noun(t) for k, t in enumerate(tok) if k >= best[0] + best[1]):
+        best = None  # "towel rack": an unknown noun follows the category, so it is the head
+    if best:
+        used[best[0] : best[0] + best[1]] = [True] * best[1]
+    rest = _read_attributes(tok, used, attrs)
+    resolution = None
     if best:
         name, known = best[2], True
-        attrs.other = [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest
+        attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest
     else:
         words = [tok[k] for k in rest]
-        if not words and tok[-1] not in PRONOUNS:  # "the light": the only noun was read as a modifier
+        pronoun = any(t in PRONOUNS for t in tok)
+        if not words and not pronoun:  # "the light": the only noun was read as a modifier
             words = [tok[-1]]
             for f in ("color", "size", "material"):
                 if getattr(attrs, f) in (tok[-1], L.MATERIALS.get(tok[-1])):
                     setattr(attrs, f, None)
+            attrs.other = [o for o in attrs.other if o != tok[-1]]
         if not words:
             return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other, rooms=rooms)
         if words[0] in QUANTITY and len(words) > 1:  # "pair of slippers"
             words = words[1:]
-        words = words[-2:]
-        name, known = V.singular_phrase(" ".join(words)), False
+        name, known, resolution = _unknown_head(words[-2:])
         attrs.other = attrs.other + of_rest
     return ParsedTarget(
-        name=name, known=known, attributes=attrs, rooms=rooms, same=same, other=other, text=" ".join(tokens)
+        name=name,
+        known=known,
+        attributes=attrs,
+        rooms=rooms,
+        same=same,
+        other=other,
+        text=" ".join(tokens),
+        negated=negated,
+        count=count,
+        resolution=resolution,
     )
 
 
-def parse_query(query: str) -> ParsedQuery:
-    """Parse a find-query (see module docstring). Never raises; an unusable query has primary None."""
-    out = ParsedQuery(primary=None)
-    tok = tokenize(query)
-    while tok and tok[0] in LEAD:
+def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
+    """Name of a head the alias table does not know: a WordNet/similarity reading of the compound
+    ("tea towel") or of its last word ("settee"), else the words themselves."""
+    phrase = V.singular_phrase(" ".join(words))
+    for cand in [" ".join(words), words[-1]] if len(words) > 1 else [words[0]]:
+        res = L.resolve_noun(cand)
+        if res is not None:
+            return res.category, True, res
+    return phrase, False, None
+
+
+def strip_lead(tok: list[str]) -> list[str]:
+    """Drop the polite or indirect wrapper ("could you find", "where did I leave", "this is")."""
+    while tok and (tok[0] in LEAD or (tok[0] == "left" and len(tok) > 1 and tok[1] in DETERMINERS)):
         tok = tok[1:]
-    tok = _cut_scopes(tok, out)
-    extra_other: list[str] = []
-    for rel, key, seg in _segments(tok):
+    return tok
+
+
+def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: list[str], negated: bool) -> None:
+    """One landmark noun phrase of a relation segment: a support, a structure relation or a feature."""
+    np_ = parse_np(part)
+    if np_ is None or not np_.name:
+        if np_ is not None and np_.rooms and rel in ("inside", "near"):  # "in the upstairs bathroom"
+            out.hard_rooms.extend(np_.rooms)
+        elif np_ is None or not np_.rooms:
+            out.pronoun_relations.append((rel, negated))
+        return
+    head = np_.name.split()[-1]
+    if head in L.STRUCTURES:
+        _structure(out, rel, head, negated)
+        return
+    if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
+        out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
+        return
+    np_.relation = rel
+    np_.negated = np_.negated or negated
+    out.supports.append(np_)
+
+
+def _structure(out: ParsedQuery, rel: RelationType, head: str, negated: bool) -> None:
+    """A relation to a wall or corner is a relation of the primary; others are notes."""
+    kind: RelationType | None = "against_wall" if head.startswith("wall") else "in_corner" if head == "corner" else None
+    if kind is None:
+        out.structure_notes.append(f"{'not ' if negated else ''}{rel} {head}")
+    elif out.primary_relation is None:
+        out.primary_relation = RelationSpec(type=kind, reference=head.rstrip("s"), negated=negated)
+    else:
+        out.structure_notes.append(f"{'not ' if negated else ''}{kind}")
+
+
+def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | None:
+    if match is None:
+        return None
+    ref = parse_np(match.reference) if match.reference else None
+    quantity, order = match.quantity, match.order
+    if quantity == "distance" and (ref is None or not ref.name):
+        if ref is None or not match.reference or match.reference[-1] not in {"me", "camera", "viewer"}:
+            out.notes.append(f"'{match.word}': no landmark named; ranked by distance from the viewer")
+        quantity, ref = "depth", None
+    return ParsedRanking(match.form, quantity, order, match.word, match.index, match.group, ref)
+
+
+def parse_sentence(tok: list[str]) -> ParsedQuery:
+    """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
+    out = ParsedQuery(primary=None)
+    tok = _cut_scopes(strip_lead(tok), out)
+    tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
+    tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
+    out.ranking = _ranking(match, out)
+    for rel, key, seg, negated in _segments(tok):
         parts = _split_np(seg)
         if rel is None:
             out.primary = parse_np(parts[0]) if parts else None
             continue
         for part in parts:
-            np_ = parse_np(part)
-            if np_ is None:
-                continue
-            if not np_.name:
-                if np_.rooms and rel in ("inside", "near"):  # "in the upstairs bathroom"
-                    out.hard_rooms.extend(np_.rooms)
-                continue
-            head = np_.name.split()[-1]
-            if head in L.STRUCTURES:
-                if head.startswith("wall"):
-                    out.against_wall = True
-                else:
-                    out.structure_notes.append(f"{rel} {head}")
-                continue
-            if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
-                extra_other.append(" ".join(t for t in part if t not in DETERMINERS))
-                continue
-            np_.relation = rel
-            out.supports.append(np_)
+            _attach(out, rel, key, part, negated)
+    if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
+        out.primary = parse_np(group)
+    features = [n.removeprefix("feature: ") for n in out.structure_notes if n.startswith("feature: ")]
+    out.structure_notes = [n for n in out.structure_notes if not n.startswith("feature: ")]
     if out.primary is not None:
-        out.primary.attributes.other.extend(extra_other)
+        out.primary.attributes.other.extend(features)
     return out
+
+
+def _same_object(a: ParsedTarget, b: ParsedTarget) -> bool:
+    """Whether two noun phrases name the same head ("the chair" again, "the couch" for a sofa)."""
+    return a.name == b.name or (V.canonical(a.name) or a.name) == (V.canonical(b.name) or b.name)
+
+
+def _merge_attributes(into: TargetAttributes, extra: TargetAttributes) -> None:
+    for f in ("color", "size", "material"):
+        if getattr(into, f) is None and getattr(extra, f) is not None:
+            setattr(into, f, getattr(extra, f))
+    into.other.extend(o for o in extra.other if o not in into.other)
+
+
+def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
+    """Add a later sentence's relations, ranking and scopes to the target (see the grammar)."""
+    out.supports += clause.supports
+    out.hard_rooms += [r for r in clause.hard_rooms if r not in out.hard_rooms]
+    out.floors += [f for f in clause.floors if f not in out.floors]
+    out.structure_notes += clause.structure_notes
+    out.notes += clause.notes
+    out.primary_relation = out.primary_relation or clause.primary_relation
+    out.ranking = out.ranking or clause.ranking
+    if out.primary is not None and clause.primary is not None:
+        _merge_attributes(out.primary.attributes, clause.primary.attributes)
+        out.primary.rooms += [r for r in clause.primary.rooms if r not in out.primary.rooms]
+
+
+def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> None:
+    """A sentence whose subject is another object: "A lamp is on it" -> the target is under a lamp."""
+    subject = clause.primary
+    assert subject is not None
+    added = False
+    for rel, negated in clause.pronoun_relations:
+        inverse = INVERSE.get(rel)
+        if inverse is not None:
+            subject.relation, subject.negated = inverse, negated
+            out.supports.append(subject)
+            added = True
+            break
+    if not added:
+        out.notes.append(f"sentence about another object ({subject.name}) not applied: {text!r}")
+
+
+def parse_query(query: str) -> ParsedQuery:
+    """Parse a find-query (see module docstring). Never raises; an unusable query has primary None."""
+    out: ParsedQuery | None = None
+    for sentence in G.split_sentences(tokenize(query)):
+        clause = parse_sentence(sentence)
+        subject = clause.primary
+        if out is None:
+            out = clause
+        elif out.primary is None or not out.primary.name:
+            earlier = out.primary.attributes if out.primary is not None else None
+            if subject is not None and subject.name:
+                out.primary = subject
+            _merge_clause(out, clause)
+            if earlier is not None and out.primary is not None:
+                _merge_attributes(out.primary.attributes, earlier)
+        elif subject is None or not subject.name or _same_object(subject, out.primary):
+            _merge_clause(out, clause)
+        else:
+            _about_other_object(out, clause, " ".join(sentence))
+    return out if out is not None else ParsedQuery(primary=None)

@@ -6,6 +6,16 @@ per target from the lexicon, a support policy per support, evidence goals, and a
 (hard scopes from explicit room/floor constraints, soft scopes from room priors, memory and
 judge hints, per-scope frame budgets with a global reserve, explored constraints).
 
+What the parser reads (``finder.plan.grammar``) maps onto the plan as follows: landmarks become
+supports with a ``RelationSpec`` (``negated`` for "not on", "far from"; ``count`` for "with two
+chairs"); "against the wall" / "in the corner" become the primary's relation (against_wall /
+in_corner); a superlative, comparative or ordinal becomes ``SearchPlan.ranking``. A distance
+ranking's landmark must be detected, so it is added as a support whose ``relation`` is None
+(usage "disambiguate"), unless it already is a support with a relation: the evidence builder
+reads a support with relation None named by ``ranking.reference`` as the ranking's reference
+only. A wall as the reference ("the chair closest to the wall") adds no support. Unknown head
+nouns read as known categories (WordNet, ``lexicon.resolve_noun``) are listed in the notes.
+
 Unknown rooms: an explicit room (query text or ``FinderRequest.room``) that the scene does
 not have raises ``StageError`` naming the room and listing the scene's rooms, because a hard
 constraint silently dropped would search the wrong place. Pass ``unknown_room="note"`` to
@@ -23,7 +33,7 @@ from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import RequestError
 from finder.plan import lexicon as L
-from finder.plan.parse import ParsedTarget, parse_query
+from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
 from finder.plan.rooms import resolve_room, room_at, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
@@ -31,6 +41,7 @@ from finder.state import (
     ExploredConstraint,
     FinderRequest,
     LoopState,
+    RankingSpec,
     RelationSpec,
     Scope,
     ScopePlan,
@@ -39,12 +50,15 @@ from finder.state import (
     TargetAttributes,
     TargetSpec,
 )
+from finder.wordnet import missing_reason
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
 
 VERIFIER_USAGE = "disambiguate"
+# without a scene, the room types stand for the scene's rooms (scopes are named by room type)
+ROOM_TYPE_ROWS: list[tuple[str, str | None, int | None]] = [(rt, rt, None) for rt in V.ROOM_TYPES]
 
 
 @register("planner", "rule")
@@ -74,10 +88,12 @@ class RulePlanner(Planner):
         self.prior_weight = prior_weight
 
     # ------------------------------------------------------------------ entry point
-    def plan(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> SearchPlan:
+    def plan(self, request: FinderRequest, state: LoopState, scene: Scene | None, config: FinderConfig) -> SearchPlan:
+        """The plan for ``request``; ``scene`` None plans without a scene (no rooms, floors or
+        memory positions to resolve: ``finder parse``)."""
         parsed = parse_query(request.query)
-        notes: list[str] = []
-        rooms = scene_rooms(scene)
+        notes: list[str] = _parse_notes(parsed)
+        rooms = scene_rooms(scene) if scene is not None else ROOM_TYPE_ROWS
         primary_np, memory_room = self._resolve_primary(parsed.primary, request, scene, notes)
         hard = self._hard_scopes(parsed.hard_rooms, parsed.floors, request, scene, rooms, notes)
         feedback = config.feedback and state.loop_index > 0
@@ -90,9 +106,11 @@ class RulePlanner(Planner):
             phrases=self._primary_phrases(primary_np.name, state, config, notes)
             if feedback
             else L.phrases_for(primary_np.name),
-            relation=RelationSpec(type="against_wall", reference="wall") if parsed.against_wall else None,
+            relation=parsed.primary_relation,
         )
+        ranking = _ranking_spec(parsed.ranking)
         supports = self._supports(parsed.supports, request, state, config, notes, primary.name)
+        supports = self._ranking_reference(parsed.ranking, supports, request, state, config, notes)
         soft = (
             []
             if any(s.kind == "room" for s in hard)
@@ -101,19 +119,20 @@ class RulePlanner(Planner):
         explored = self._explored(primary.name, primary_np, request, state, hints, feedback)
         scope_plan = self._budgets(hard, soft, config)
         scope_plan.explored_constraints = explored
-        goals = self._goals(primary, supports, parsed.structure_notes, hard, request)
+        goals = self._goals(primary, supports, parsed.structure_notes, hard, request, ranking)
         return SearchPlan(
             primary=primary,
             supports=supports,
             evidence_goals=goals,
             scope_plan=scope_plan,
+            ranking=ranking,
             planner=self.name,
             notes="; ".join(notes),
         )
 
     # ------------------------------------------------------------------ targets
     def _resolve_primary(
-        self, np_: ParsedTarget | None, request: FinderRequest, scene: Scene, notes: list[str]
+        self, np_: ParsedTarget | None, request: FinderRequest, scene: Scene | None, notes: list[str]
     ) -> tuple[ParsedTarget, str | None]:
         """The primary noun phrase; pronouns and "the same X" resolve through injected context."""
         attrs = np_.attributes if np_ else TargetAttributes()
@@ -130,7 +149,7 @@ class RulePlanner(Planner):
                 name = V.canonical(obj.name) or V.singular_phrase(obj.name)
                 return ParsedTarget(
                     name=name, known=bool(V.canonical(obj.name)), attributes=attrs, same=True
-                ), obj.room or room_at(obj.position, scene)
+                ), obj.room or (room_at(obj.position, scene) if scene is not None else None)
         if np_ is not None and np_.name:
             return np_, None
         if request.mentioned_entities:
@@ -185,14 +204,44 @@ class RulePlanner(Planner):
             out = out[: self.max_supports]
         return out
 
-    def _support(self, np_: ParsedTarget, request: FinderRequest, state: LoopState, config: FinderConfig) -> TargetSpec:
+    def _ranking_reference(
+        self,
+        ranking: ParsedRanking | None,
+        supports: list[TargetSpec],
+        request: FinderRequest,
+        state: LoopState,
+        config: FinderConfig,
+        notes: list[str],
+    ) -> list[TargetSpec]:
+        """Add a distance ranking's landmark as a relation-less support, unless it is one already."""
+        ref = ranking.reference if ranking is not None and ranking.quantity == "distance" else None
+        if ref is None or ref.name.split()[-1] in L.STRUCTURES or config.support_execution == "none":
+            return supports
+        if any(s.name == ref.name for s in supports):
+            return supports
+        spec = self._support(ref, request, state, config, with_relation=False)
+        if len(supports) >= self.max_supports:
+            notes.append(f"ranking reference {ref.name!r} kept in place of support {supports[-1].name!r}")
+            supports = supports[: self.max_supports - 1]
+        return [*supports, spec]
+
+    def _support(
+        self,
+        np_: ParsedTarget,
+        request: FinderRequest,
+        state: LoopState,
+        config: FinderConfig,
+        with_relation: bool = True,
+    ) -> TargetSpec:
+        """A support target: its policy from its relation and size (see the module docstring);
+        ``with_relation`` False for a ranking's reference (relation None, usage disambiguate)."""
         rel = np_.relation or "near"
         memory = self._memory_position(np_.name, request)
         cat = V.category(np_.name)
         detect = cat.detectability if cat else 0.5
         if memory is not None:  # position known from the session: a memory anchor, nothing to detect
             semantic, mode, usage, value = "memory", "none", "memory_anchor", 0.4 + 0.5 * memory
-        elif rel in L.ANCHOR_RELATIONS:
+        elif rel in L.ANCHOR_RELATIONS and with_relation and not np_.negated:
             # large furniture is found from afar, so a global pass pays; small anchors only near candidates
             semantic, usage, value = "anchor", "detect", 0.5 + 0.4 * detect
             mode = "global" if detect >= 0.8 else "local_after_primary"
@@ -210,13 +259,14 @@ class RulePlanner(Planner):
             phrases = _distinct(hinted)[:2]
         elif hints and hints.phrase_policy.locked and state.previous_plan:
             phrases = next((s.phrases for s in state.previous_plan.supports if s.name == np_.name), phrases)
+        relation = RelationSpec(type=rel, reference=np_.name, negated=np_.negated, count=np_.count)
         return TargetSpec(
             name=np_.name,
             role="support",
             usage=usage,
             phrases=phrases,
             attributes=np_.attributes,
-            relation=RelationSpec(type=rel, reference=np_.name),
+            relation=relation if with_relation else None,
             support_policy=SupportPolicy(
                 semantic_type=semantic, execution_mode=mode, expected_value=round(min(1.0, value), 3)
             ),
@@ -261,10 +311,11 @@ class RulePlanner(Planner):
 
     # ------------------------------------------------------------------ scopes
     def _hard_scopes(
-        self, words: list[str], floors: list, request: FinderRequest, scene: Scene, rooms: list, notes: list[str]
+        self, words: list[str], floors: list, request: FinderRequest, scene: Scene | None, rooms: list, notes: list[str]
     ) -> list[Scope]:
         known = sorted(n for n, _, _ in rooms)
-        fl_known = scene_floors(scene)
+        fl_known = scene_floors(scene) if scene is not None else {int(f) for f in floors if not isinstance(f, str)}
+        scene_name = scene.name if scene is not None else "(none)"
         floor_set: set[int] = set()
         specs = [request.floor] if request.floor is not None else floors
         if request.floor is not None and floors:
@@ -277,7 +328,7 @@ class RulePlanner(Planner):
                 floor_set |= {max(fl_known)} if spec == "top" else {f for f in fl_known if f > min(fl_known)}
             elif fl_known and spec not in fl_known:
                 raise RequestError(
-                    f"floor {spec} is not in scene {scene.name!r}",
+                    f"floor {spec} is not in scene {scene_name!r}",
                     f"floors in this scene: {', '.join(map(str, sorted(fl_known)))}",
                 )
             elif not fl_known:
@@ -296,7 +347,7 @@ class RulePlanner(Planner):
                 notes.append(f"room {w!r} requested but the scene has no room information: searching everywhere")
             elif self.unknown_room == "error":
                 raise RequestError(
-                    f"room {w!r} is not in scene {scene.name!r}"
+                    f"room {w!r} is not in scene {scene_name!r}"
                     + (f" on floor(s) {sorted(floor_set)}" if floor_set else ""),
                     f"rooms in this scene: {', '.join(known)}",
                 )
@@ -312,7 +363,7 @@ class RulePlanner(Planner):
         supports: list[ParsedTarget],
         request: FinderRequest,
         hints,
-        scene: Scene,
+        scene: Scene | None,
         rooms: list,
         hard: list[Scope],
         memory_room,
@@ -337,7 +388,7 @@ class RulePlanner(Planner):
         key = V.canonical(primary.name) or primary.name
         for hint in request.memory_hints:
             if (V.canonical(hint.label) or V.singular_phrase(hint.label)) == key:
-                room = hint.room or room_at(hint.position, scene)
+                room = hint.room or (room_at(hint.position, scene) if scene is not None else None)
                 add(room, 0.5 + 0.4 * hint.confidence, f"memory: {hint.label} seen there")
         for k, rt in enumerate(V.likely_rooms(primary.name)):
             add(rt, max(0.3, self.prior_weight - 0.1 * k), f"{primary.name} is usually in a {rt}")
@@ -381,7 +432,12 @@ class RulePlanner(Planner):
 
     @staticmethod
     def _goals(
-        primary: TargetSpec, supports: list[TargetSpec], structure: list[str], hard: list[Scope], request: FinderRequest
+        primary: TargetSpec,
+        supports: list[TargetSpec],
+        structure: list[str],
+        hard: list[Scope],
+        request: FinderRequest,
+        ranking: RankingSpec | None = None,
     ) -> list[str]:
         a = primary.attributes
         desc = " ".join(x for x in (a.size, a.color, a.material, primary.name) if x)
@@ -389,17 +445,56 @@ class RulePlanner(Planner):
         goals += [f"attribute: {f} {getattr(a, f)}" for f in ("color", "size", "material") if getattr(a, f)]
         goals += [f"attribute: {o}" for o in a.other]
         if primary.relation is not None:
-            goals.append("relation: against_wall")
+            goals.append(f"relation: {'not ' if primary.relation.negated else ''}{primary.relation.type}")
         for s in supports:
             if s.usage == "context_only":
                 goals.append(f"context: {s.name}")
+            elif s.relation is None:
+                goals.append(f"reference: {s.name} (ranking)")
             else:
                 tag = " (memory)" if s.support_policy and s.support_policy.semantic_type == "memory" else ""
-                goals.append(f"relation: {s.relation.type if s.relation else 'near'} {s.name}{tag}")
+                goals.append(f"relation: {_relation_text(s.relation, s.name)}{tag}")
+        if ranking is not None:
+            goals.append(f"ranking: {_ranking_text(ranking)}")
         goals += [f"relation: {n}" for n in structure]
         goals += [f"scope: {s.kind} {s.name}" for s in hard]
         goals += [f"memory: {h.label} seen in {h.room}" for h in request.memory_hints if h.room]
         return goals
+
+
+def _relation_text(rel: RelationSpec, name: str) -> str:
+    """ "near table", "not on shelf", "near chair (count 2)": a relation as the goals state it."""
+    return f"{'not ' if rel.negated else ''}{rel.type} {name}" + (f" (count {rel.count})" if rel.count else "")
+
+
+def _ranking_text(r: RankingSpec) -> str:
+    """ "tallest (height max)", "second from (distance min to door, index 2)"."""
+    extra = [f"to {r.reference}"] if r.reference else []
+    extra += [f"index {r.index}"] if r.index > 1 else []
+    extra += [f"of {r.group}"] if r.group else []
+    return f"{r.word} ({r.quantity} {r.order}{''.join(' ' + e for e in extra)})"
+
+
+def _ranking_spec(r: ParsedRanking | None) -> RankingSpec | None:
+    if r is None:
+        return None
+    ref = r.reference.name if r.reference is not None else None
+    order: Literal["max", "min"] = "max" if r.order == "max" else "min"
+    return RankingSpec(
+        form=r.form, quantity=r.quantity, order=order, reference=ref, index=r.index, group=r.group, word=r.word
+    )
+
+
+def _parse_notes(parsed: ParsedQuery) -> list[str]:
+    """What the parser decided that a reader of the plan should know: synonym readings, the
+    sentences it could not apply, a missing WordNet when a head noun stayed unknown."""
+    notes = [res.describe() for res in parsed.resolutions if res.source != "alias"]
+    notes += parsed.notes
+    unknown = [t.name for t in [parsed.primary, *parsed.supports] if t is not None and t.name and not t.known]
+    reason = missing_reason() if unknown else None
+    if reason:
+        notes.append(f"{reason} (unknown: {', '.join(unknown)})")
+    return notes
 
 
 def _distinct(phrases: list[str]) -> list[str]:

@@ -66,7 +66,7 @@ def wall_facts(wall_distance: float | None) -> tuple[YesNoUnclear, WallContact]:
 
 def requires_wall(plan: SearchPlan) -> bool:
     rel = plan.primary.relation
-    return rel is not None and rel.type == "against_wall"
+    return rel is not None and rel.type == "against_wall" and not rel.negated
 
 
 # ---------------------------------------------------------------- relations / room

@@ -1,0 +1,338 @@
+"""The referring-expression grammar the rule planner reads queries with, and its ranking rules.
+
+``finder.plan.parse`` implements the grammar below over lower-cased word tokens; this module
+holds the sentence and ranking rules (superlatives, comparatives, ordinals, partitives).
+Grammar (EBNF-ish; ``[x]`` optional, ``{x}`` repeated, ``|`` alternatives)::
+
+    description = sentence { ("." | "?" | "!" | ";") sentence } ;
+    sentence    = [ wrapper ] [ partitive "," ] subject [ copula ] { modifier } ;
+    wrapper     = "could you find" | "i'm looking for" | "where did i put" | "can you tell me
+                   where" | "this is" | "there is" | ... (leading LEAD words, dropped) ;
+    partitive   = ("of" | "among" | "out of") [ "all" ] np ;   (* names the target of "the one" *)
+    subject     = np | pronoun ;                        (* "it", "this", "the one", "that" *)
+    np          = { det | number | adjective | ranking-word | noun-modifier } head [ "of" np ] ;
+    adjective   = colour | size | material | state | "made of" material ;
+    head        = known category (longest alias, head-final) | unknown noun (WordNet-resolved) ;
+    modifier    = [ "not" ] relation np { ("and" | "or" | ",") np }     (* binary relation *)
+                | [ "not" ] "between" np "and" np                        (* ternary: two supports *)
+                | "against the wall" | "in the corner"                    (* primary relations *)
+                | scope | ranking-phrase ;
+    scope       = room-prep [ det ] [ floor ] room | floor-phrase ;      (* hard rooms, floors *)
+    ranking-phrase =
+          superlative [ "away" ] [ "to" | "from" ] np        (* "nearest (to) the door" *)
+        | comparative [ "of" [ "the" ] number ]              (* "smaller of the two" *)
+        | ordinal [ superlative ] head "from" ( side | np )  (* "second chair from the door" *)
+        | ("on" | "to" | "at") "the" [ "far" ] side          (* "the cup on the left" *)
+        | det ( side | "top" | "bottom" ) head ;             (* "the left chair", "top shelf" *)
+    side        = "left" | "right" | "top" | "bottom" | "front" | "back" ;
+
+Sentences after the first describe the target when their subject is a pronoun ("it", "this",
+"the one") or the target's head noun again ("The chair is at the table"): their attributes,
+relations and ranking merge onto the target. A sentence whose subject is another object and
+whose relation names the target by pronoun ("A lamp is on it") adds that object as a support
+with the inverse relation (under); other sentences about other objects are noted and skipped.
+
+Reference frame: left/right, in front of/behind, leftmost/rightmost and from the left/right are
+the *viewer's*, i.e. the camera of the recording's frames that show the objects (lateral grows
+to the viewer's right, depth away from the viewer), as ScanRefer/Nr3D annotators describe what
+they see. "in front of X" means between the viewer and X.
+
+Ranking readings (``RankingSpec``): nearest/closest/farthest/furthest [to/from] Y -> distance
+min/max with reference Y (without a landmark: ``depth`` min/max, distance from the viewer);
+largest/biggest/smallest/tiniest -> volume; tallest/shortest -> height; longest -> length;
+highest/topmost/top -> top max, lowest/bottom-most/bottom -> bottom min; leftmost/rightmost ->
+lateral min/max; frontmost/backmost -> depth min/max. A comparative ("taller", "closer to")
+has form "comparative" and ``group`` when a number is said ("of the two" -> 2). An ordinal
+("second ... from the door", "third from the left", "second largest") has form "ordinal" and
+``index``; "from the right/top/back" reverses the order of the left/bottom/front reading.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from finder.state import RankForm, RankQuantity
+
+Order = str  # "min" | "max"
+
+# quantity and order of each superlative / comparative word
+SUPERLATIVES: dict[str, tuple[RankQuantity, Order]] = {
+    "nearest": ("distance", "min"),
+    "closest": ("distance", "min"),
+    "farthest": ("distance", "max"),
+    "furthest": ("distance", "max"),
+    "largest": ("volume", "max"),
+    "biggest": ("volume", "max"),
+    "smallest": ("volume", "min"),
+    "tiniest": ("volume", "min"),
+    "littlest": ("volume", "min"),
+    "tallest": ("height", "max"),
+    "shortest": ("height", "min"),
+    "longest": ("length", "max"),
+    "widest": ("length", "max"),
+    "highest": ("top", "max"),
+    "topmost": ("top", "max"),
+    "uppermost": ("top", "max"),
+    "lowest": ("bottom", "min"),
+    "bottommost": ("bottom", "min"),
+    "lowermost": ("bottom", "min"),
+    "leftmost": ("lateral", "min"),
+    "rightmost": ("lateral", "max"),
+    "frontmost": ("depth", "min"),
+    "foremost": ("depth", "min"),
+    "backmost": ("depth", "max"),
+    "rearmost": ("depth", "max"),
+}
+COMPARATIVES: dict[str, tuple[RankQuantity, Order]] = {
+    "nearer": ("distance", "min"),
+    "closer": ("distance", "min"),
+    "farther": ("distance", "max"),
+    "further": ("distance", "max"),
+    "larger": ("volume", "max"),
+    "bigger": ("volume", "max"),
+    "smaller": ("volume", "min"),
+    "tinier": ("volume", "min"),
+    "taller": ("height", "max"),
+    "shorter": ("height", "min"),
+    "longer": ("length", "max"),
+    "wider": ("length", "max"),
+    "higher": ("top", "max"),
+    "lower": ("bottom", "min"),
+}
+# "most distant", "bottom most", "left most", "top most": two words for one superlative
+TWO_WORD = {
+    ("most", "distant"): "farthest",
+    ("more", "distant"): "farther",
+    ("bottom", "most"): "bottommost",
+    ("top", "most"): "topmost",
+    ("left", "most"): "leftmost",
+    ("right", "most"): "rightmost",
+    ("front", "most"): "frontmost",
+    ("back", "most"): "backmost",
+    ("far", "left"): "leftmost",
+    ("far", "right"): "rightmost",
+}
+ORDINALS = {
+    "first": 1,
+    "1st": 1,
+    "second": 2,
+    "2nd": 2,
+    "third": 3,
+    "3rd": 3,
+    "fourth": 4,
+    "4th": 4,
+    "fifth": 5,
+    "5th": 5,
+    "sixth": 6,
+    "6th": 6,
+}
+NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "both": 2, "pair": 2}
+NUMBERS |= {str(n): n for n in range(2, 21)}
+# the side an ordinal counts from / a positional adjective names -> (quantity, order)
+SIDES: dict[str, tuple[RankQuantity, Order]] = {
+    "left": ("lateral", "min"),
+    "right": ("lateral", "max"),
+    "top": ("top", "max"),
+    "bottom": ("bottom", "min"),
+    "front": ("depth", "min"),
+    "back": ("depth", "max"),
+    "rear": ("depth", "max"),
+}
+DISTANCE_PREPS = {"to", "from", "of", "by"}
+_DETS = {"the", "a", "an", "this", "that", "these", "those", "my", "your", "our", "all"}
+
+
+@dataclass
+class RankMatch:
+    """A ranking read from a sentence; ``reference`` holds the landmark's tokens (distance only)."""
+
+    form: RankForm
+    quantity: RankQuantity
+    order: Order
+    word: str
+    index: int = 1
+    group: int | None = None
+    reference: list[str] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------- tokens and sentences
+_CONTRACTIONS = [
+    (r"\bcan['’]t\b", "can not"),
+    (r"\bwon['’]t\b", "will not"),
+    (r"n['’]t\b", " not"),
+    (r"['’](s|m|re|ll|ve|d)\b", ""),
+]
+
+
+def expand_contractions(text: str) -> str:
+    """ "isn't" -> "is not", "can't" -> "can not", "I'm" -> "I", "it's" -> "it" (lower-cased)."""
+    text = text.lower()
+    for pattern, repl in _CONTRACTIONS:
+        text = re.sub(pattern, repl, text)
+    return text
+
+
+def split_sentences(tokens: list[str]) -> list[list[str]]:
+    """Token lists between sentence marks (the tokenizer turns . ? ! ; into ".")."""
+    out: list[list[str]] = [[]]
+    for t in tokens:
+        if t == ".":
+            if out[-1]:
+                out.append([])
+        else:
+            out[-1].append(t)
+    return [s for s in out if s]
+
+
+# ---------------------------------------------------------------- ranking
+def _join_two_word(tok: list[str]) -> list[str]:
+    out: list[str] = []
+    i = 0
+    while i < len(tok):
+        pair = tuple(tok[i : i + 2])
+        if len(pair) == 2 and pair in TWO_WORD and not (pair[0] == "far" and _side_is_relation(tok, i + 1)):
+            out.append(TWO_WORD[(pair[0], pair[1])])
+            i += 2
+        else:
+            out.append(tok[i])
+            i += 1
+    return out
+
+
+def _side_is_relation(tok: list[str], i: int) -> bool:
+    """Whether the side word at ``i`` opens a binary relation ("left of", "left side of the bed")."""
+    rest = tok[i + 1 : i + 4]
+    return bool(rest) and (rest[0] == "of" or rest[:2] == ["side", "of"] or rest[:3] == ["hand", "side", "of"])
+
+
+def _reference_span(tok: list[str], start: int, boundary: set[str]) -> int:
+    """End (exclusive) of the landmark noun phrase starting at ``start``."""
+    j = start
+    while j < len(tok) and (tok[j] not in boundary or (j == start and tok[j] in _DETS)):
+        j += 1
+    return j
+
+
+def _take_reference(tok: list[str], i: int, boundary: set[str]) -> tuple[list[str], list[str]]:
+    """After a distance word at ``i``: (tokens without the word and its landmark, landmark)."""
+    j = i + 1
+    if j < len(tok) and tok[j] == "away":
+        j += 1
+    if j < len(tok) and tok[j] in DISTANCE_PREPS:
+        j += 1
+    if j < len(tok) and tok[j] in _DETS | {"it"}:  # post-nominal: "the chair nearest (to) the door"
+        end = _reference_span(tok, j, boundary)
+        return tok[:i] + tok[end:], tok[j:end]
+    rest = tok[:i] + tok[j:]  # pre-nominal: "the nearest chair to the door"
+    for k in range(i, len(rest)):
+        if rest[k] in boundary - {"to", "from"}:
+            break
+        if rest[k] in {"to", "from"}:
+            end = _reference_span(rest, k + 1, boundary)
+            return rest[:k] + rest[end:], rest[k + 1 : end]
+    return rest, []
+
+
+def _from_side(tok: list[str], i: int, boundary: set[str]) -> tuple[list[str], RankMatch | None]:
+    """An ordinal at ``i``: "second chair from the door", "third from the left", "first on the right"."""
+    index = ORDINALS[tok[i]]
+    rest = tok[:i] + tok[i + 1 :]
+    word = tok[i]
+    if i + 1 < len(tok) and tok[i + 1] in SUPERLATIVES:  # "second largest", "second closest to"
+        q, o = SUPERLATIVES[tok[i + 1]]
+        if q == "distance":
+            rest, ref = _take_reference(rest, i, boundary)
+            if not ref:
+                return rest, RankMatch("ordinal", "depth", o, f"{word} {tok[i + 1]}", index)
+            return rest, RankMatch("ordinal", q, o, f"{word} {tok[i + 1]}", index, reference=ref)
+        return rest[:i] + rest[i + 1 :], RankMatch("ordinal", q, o, f"{word} {tok[i + 1]}", index)
+    for k in range(i, len(rest)):
+        if rest[k] in {"from", "on", "at", "to"} and k + 1 < len(rest):
+            j = k + 1 + (rest[k + 1] in _DETS)
+            j += j < len(rest) and rest[j] == "far"
+            side = rest[j] if j < len(rest) else ""
+            if side in SIDES and not _side_is_relation(rest, j):
+                q, o = SIDES[side]
+                end = j + 1 + (j + 1 < len(rest) and rest[j + 1] in {"side", "end"})
+                return rest[:k] + rest[end:], RankMatch("ordinal", q, o, f"{word} {rest[k]} the {side}", index)
+            if rest[k] == "from":
+                end = _reference_span(rest, k + 1, boundary)
+                ref = rest[k + 1 : end]
+                return rest[:k] + rest[end:], RankMatch(
+                    "ordinal", "distance", "min", f"{word} from", index, reference=ref
+                )
+        if rest[k] in boundary:
+            break
+    return tok, None
+
+
+def _side_phrase(tok: list[str], i: int) -> tuple[int, str] | None:
+    """ "on the (far) left" / "to the right (side)" at ``i`` without a landmark: (length, side)."""
+    if tok[i] not in {"on", "to", "at"}:
+        return None
+    j = i + 1 + (i + 1 < len(tok) and tok[i + 1] in _DETS)
+    j += j < len(tok) and tok[j] == "far"
+    if j >= len(tok) or tok[j] not in {"left", "right"} or _side_is_relation(tok, j):
+        return None
+    n = j + 1 - i
+    if j + 1 < len(tok) and tok[j + 1] in {"side", "hand"}:
+        n += 1 + (tok[j + 1] == "hand" and j + 2 < len(tok) and tok[j + 2] == "side")
+    return n, tok[j]
+
+
+def _group(tok: list[str], i: int) -> tuple[list[str], int | None]:
+    """ "of (the) two" right after a comparative at ``i``: the group size, its words removed."""
+    j = i
+    if j < len(tok) and tok[j] == "of":
+        k = j + 1 + (j + 1 < len(tok) and tok[j + 1] == "the")
+        if k < len(tok) and tok[k] in NUMBERS:
+            return tok[:j] + tok[j:k] + tok[k + 1 :], NUMBERS[tok[k]]
+    for t in tok:  # "the smaller of two vases", "of the two vases, the smaller"
+        if t in NUMBERS and t not in {"pair"}:
+            return tok, NUMBERS[t]
+    return tok, None
+
+
+def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[list[str], RankMatch | None]:
+    """Find the sentence's first ranking phrase; return the tokens without it, and the ranking."""
+    tok = _join_two_word(tok)
+    for i, t in enumerate(tok):
+        prev = tok[i - 1] if i else ""
+        nxt = tok[i + 1] if i + 1 < len(tok) else ""
+        if t in ORDINALS and nxt not in {"floor", "level", "storey", "story"}:
+            rest, match = _from_side(tok, i, boundary)
+            if match:
+                return rest, match
+        elif t in SUPERLATIVES or t in COMPARATIVES:
+            form: RankForm = "superlative" if t in SUPERLATIVES else "comparative"
+            q, o = SUPERLATIVES.get(t) or COMPARATIVES[t]
+            if q == "distance":
+                rest, ref = _take_reference(tok, i, boundary)
+                if ref:
+                    return rest, RankMatch(form, q, o, t, reference=ref)
+                return rest, RankMatch(form, "depth", o, t)
+            rest = tok[:i] + tok[i + 1 :]
+            group = None
+            if form == "comparative":
+                rest, group = _group(rest, i)
+            return rest, RankMatch(form, q, o, t, group=group)
+        elif (side := _side_phrase(tok, i)) is not None and (i + side[0] == len(tok) or tok[i + side[0]] in boundary):
+            q, o = SIDES[side[1]]
+            return tok[:i] + tok[i + side[0] :], RankMatch("superlative", q, o, f"on the {side[1]}")
+        elif t in SIDES and (prev in dets or i == 0) and nxt and nxt not in boundary | {"of", "side", "hand", "end"}:
+            q, o = SIDES[t]  # "the left chair", "the top shelf", "the bottom drawer"
+            return tok[:i] + tok[i + 1 :], RankMatch("superlative", q, o, t)
+    return tok, None
+
+
+def cut_partitive(tok: list[str], dets: set[str]) -> tuple[list[str], list[str]]:
+    """ "of all the chairs, the one nearest the door" -> (the rest, ["chairs"])."""
+    for lead in (["out", "of"], ["of"], ["among"], ["amongst"], ["from"]):
+        n = len(lead)
+        if tok[:n] == lead and "," in tok[n:]:
+            k = tok.index(",", n)
+            group = [t for t in tok[n:k] if t not in dets]
+            if group:
+                return tok[k + 1 :], group
+    return tok, []
