@@ -22,6 +22,12 @@ def _perception(miss_rate: float, fp_rate: float, score_noise: float) -> dict:
     }
 
 
+QUERY_SET = typer.Option(
+    "basic",
+    "--query-set",
+    help="Query set of the suite: basic (queries.jsonl) or spatial (spatial_queries.jsonl; "
+    "write it with `finder world queries SUITE --set spatial`).",
+)
 RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress: print only the final report.")
 
@@ -37,14 +43,16 @@ def _run(
     tag: str,
     retry_errors: bool,
     quiet: bool,
+    query_set: str = "basic",
 ) -> Path:
     from finder.bench.report import write_reports
     from finder.bench.runner import map_build_times, run_retrieval
     from finder.progress import progress_reporter
     from finder.world.suites import load_suite
 
-    suite = load_suite(suite_name)
-    out = out or Path("runs") / tag / suite.name
+    suite = load_suite(suite_name, query_set)
+    # the default folder of a non-basic set is its own, so the two sets never share one
+    out = out or Path("runs") / tag / (suite.name if query_set == "basic" else f"{suite.name}-{query_set}")
     t0 = time.perf_counter()
     try:
         with progress_reporter(console, quiet) as rep:
@@ -68,11 +76,12 @@ def _run(
         extra = "## Static map build (seconds per scene, not in per-query T_q)\n\n" + "\n".join(
             f"- {k}: {v:.1f}" for k, v in maps.items()
         )
-    extra += f"\n\nWall time of this run: {wall:.0f} s with {workers} worker(s); perception: {perception or 'exact'}\n"
+    extra += f"\n\nWall time of this run: {wall:.0f} s with {workers} worker(s); perception: {perception or 'exact'}"
+    extra += f"; query set: {query_set}\n"
     text = write_reports(results, out, title=title, extra_md=extra)
     typer.echo(text)
     console.print(
-        f"reports in {escape(str(out))}/ (report.md, main.csv, scenes.csv, types.csv, summary.json, plot.svg)"
+        f"reports in {escape(str(out))}/ (report.md, main.csv, scenes.csv, types.csv, forms.csv, summary.json, plot.svg)"
     )
     return out
 
@@ -98,6 +107,7 @@ def retrieval(
     score_noise: float = typer.Option(0.0, help="Perception noise: std of detection-score noise."),
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
+    query_set: str = QUERY_SET,
 ) -> None:
     """Run every query of a suite with each method; report Table 2/8/9-style tables."""
     _run(
@@ -111,6 +121,7 @@ def retrieval(
         "retrieval",
         retry_errors,
         quiet,
+        query_set,
     )
 
 
@@ -124,6 +135,7 @@ def ablations(
     fp_rate: float = 0.0,
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
+    query_set: str = QUERY_SET,
 ) -> None:
     """The paper's ablation variants (Table 4 layout)."""
     _run(
@@ -137,6 +149,7 @@ def ablations(
         "ablations",
         retry_errors,
         quiet,
+        query_set,
     )
 
 
@@ -150,10 +163,11 @@ def noise(
     method: list[str] = typer.Option(["static-map", "single-shot", "adaptive"], "--method"),
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
+    query_set: str = QUERY_SET,
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     methods = []
     for lv in [float(x) for x in levels.split(",")]:
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
-    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise", retry_errors, quiet)
+    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise", retry_errors, quiet, query_set)

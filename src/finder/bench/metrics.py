@@ -27,6 +27,7 @@ class Outcome(BaseModel):
     scene: str
     method: str
     split: str  # "simple" | "hard"
+    form: str = "basic"  # language form of the query (finder.world.spatial.FORMS, or "basic")
     object_type: str = "unknown"
     category: str
     status: str  # "found" | "not_found" | "error"
@@ -80,6 +81,12 @@ def group(outcomes: Iterable[Outcome], *keys: str) -> dict[tuple, list[Outcome]]
     for o in outcomes:
         out[tuple(getattr(o, k) for k in keys)].append(o)
     return dict(sorted(out.items()))
+
+
+def form_table(outcomes: Sequence[Outcome]) -> dict[str, Summary]:
+    """Summaries per language form (query-weighted), in the order forms first appear."""
+    forms = list(dict.fromkeys(o.form for o in outcomes))
+    return {f: summarize([o for o in outcomes if o.form == f]) for f in forms}
 
 
 def split_table(outcomes: Sequence[Outcome]) -> dict[str, Summary]:

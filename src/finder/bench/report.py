@@ -2,7 +2,9 @@
 
 - ``main_table``: methods x (hard / simple / overall) x (S@0.5, S@1, LocErr) - Tables 2 and 4;
 - ``scene_table``: per scene and split, query-weighted - Table 9;
-- ``type_table``: object-type groups with S@0.5, S@1, S@3 and mean T_q - Table 8.
+- ``type_table``: object-type groups with S@0.5, S@1, S@3 and mean T_q - Table 8;
+- ``form_rows``: language forms (``basic`` for the simple/hard set; superlative, negation, ...
+  for the spatial set) x methods x (S@0.5, S@1, LocErr), beside the splits.
 
 The main and type tables also count the queries that ended in an error ("Errors"): they
 score as failures, so a non-zero count means the numbers beside it are not the method's.
@@ -16,10 +18,21 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from finder.bench.metrics import Outcome, Summary, group, split_table, summarize
+from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
 
 SPLITS = ("simple", "hard", "overall")
 TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")
+FORMS = (
+    "basic",
+    "superlative",
+    "comparative",
+    "nearest_farthest",
+    "between",
+    "negation",
+    "multi_sentence",
+    "synonym",
+    "under_overlap",
+)  # report order; finder.world.spatial.FORMS after "basic", unknown forms follow sorted
 
 
 def _f(x: float | None, digits: int = 2) -> str:
@@ -60,6 +73,29 @@ def scene_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
     return rows
 
 
+def forms_of(results: Mapping[str, Sequence[Outcome]]) -> list[str]:
+    """Language forms present in ``results``, in :data:`FORMS` order (others sorted after)."""
+    present = {o.form for outs in results.values() for o in outs}
+    return [f for f in FORMS if f in present] + sorted(present - set(FORMS))
+
+
+def form_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
+    """Form x (queries, then per method S@0.5, S@1, LocErr, errors), plus an overall row."""
+    header = ["Form", "Num"] + [f"{m} {k}" for m in results for k in ("S@0.5", "S@1", "LocErr", "Errors")]
+    rows = [header]
+    tables = {m: form_table(outs) for m, outs in results.items()}
+    overall = {m: summarize(outs) for m, outs in results.items()}
+    for form in [*forms_of(results), "overall"]:
+        cells: list[str] = []
+        num = 0
+        for m in results:
+            s = overall[m] if form == "overall" else tables[m].get(form, summarize([]))
+            num = max(num, s.n)
+            cells += [_f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.loc_err, 3), str(s.errors)]
+        rows.append([form, str(num), *cells])
+    return rows
+
+
 def type_rows(outcomes: Sequence[Outcome]) -> list[list[str]]:
     rows = [["Type", "Queries", "S@0.5", "S@1", "S@3", "T_q (s)", "Errors"]]
     by = group(outcomes, "object_type")
@@ -94,6 +130,7 @@ def summaries_json(results: Mapping[str, Sequence[Outcome]]) -> dict:
         m: {
             "splits": {k: dump(v) for k, v in split_table(o).items()},
             "types": {k[0]: dump(summarize(v)) for k, v in group(o, "object_type").items()},
+            "forms": {k: dump(v) for k, v in form_table(o).items()},
             "scenes": {k[0]: {sk: dump(sv) for sk, sv in split_table(v).items()} for k, v in group(o, "scene").items()},
         }
         for m, o in results.items()
@@ -171,9 +208,10 @@ def write_reports(
 ) -> str:
     """Write report.md, CSVs, summary.json and plot.svg into ``out``; return the markdown."""
     out = Path(out)
-    main, scenes = main_rows(results), scene_rows(results)
+    main, scenes, forms = main_rows(results), scene_rows(results), form_rows(results)
     types = {m: type_rows(o) for m, o in results.items()}
     md = [f"# {title}", "", "## Methods (S@r in %, LocErr in m)", "", markdown(main), ""]
+    md += ["## Language forms (S@r in %, LocErr in m)", "", markdown(forms), ""]
     for m, rows in types.items():
         md += [f"## Object types: {m}", "", markdown(rows), ""]
     usage = model_rows(results)
@@ -184,6 +222,7 @@ def write_reports(
     (out / "report.md").write_text(text)
     (out / "main.csv").write_text(to_csv(main))
     (out / "scenes.csv").write_text(to_csv(scenes))
+    (out / "forms.csv").write_text(to_csv(forms))
     (out / "types.csv").write_text("".join(to_csv([[m, *r] for r in rows]) for m, rows in types.items()))
     (out / "summary.json").write_text(json.dumps(summaries_json(results), indent=1))
     (out / "plot.svg").write_text(svg_bars(results))

@@ -71,6 +71,7 @@ def score(
         scene=q.scene,
         method=method,
         split=q.split,
+        form=getattr(q, "form", "basic"),
         object_type=q.object_type,
         category=q.category,
         status=status,
@@ -86,15 +87,30 @@ def score(
 
 
 def subset(queries: list, limit: int | None) -> list:
-    """At most ``limit`` queries (None: all), split evenly between simple and hard (deterministic)."""
+    """At most ``limit`` queries (None: all), split evenly between simple and hard, or, for a set
+    of several language forms, taken in turn from each form (deterministic)."""
     if limit is not None and limit < 1:
         raise ConfigError(f"limit must be at least 1, got {limit}", "leave it out to run every query")
     if limit is None or limit >= len(queries):
         return list(queries)
+    forms = list(dict.fromkeys(getattr(q, "form", "basic") for q in queries))
+    if len(forms) > 1:
+        return _by_form(queries, forms, limit)
     by = {sp: [q for q in queries if q.split == sp] for sp in ("simple", "hard")}
     half = -(-limit // 2)
     take = by["hard"][: limit - min(half, len(by["simple"]))]
     take = by["simple"][: limit - len(take)] + take
+    return sorted(take, key=lambda q: q.id)
+
+
+def _by_form(queries: list, forms: list[str], limit: int) -> list:
+    """``limit`` queries taken round-robin over ``forms`` (each form's queries in file order)."""
+    per = {f: [q for q in queries if getattr(q, "form", "basic") == f] for f in forms}
+    take: list = []
+    while len(take) < limit:
+        for f in forms:
+            if per[f] and len(take) < limit:
+                take.append(per[f].pop(0))
     return sorted(take, key=lambda q: q.id)
 
 

@@ -24,14 +24,28 @@ def _hash(obj: Any) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
 
 
+def _query_record(q) -> dict[str, Any]:
+    """A query as the identity hashes it: a basic query without the (default) form fields, so
+    run folders of basic queries written before language forms existed still resume."""
+    d = q.model_dump(mode="json")
+    if d.get("form", "basic") == "basic" and not d.get("form_detail"):
+        d.pop("form", None)
+        d.pop("form_detail", None)
+    return d
+
+
 def suite_identity(suite) -> dict[str, Any]:
-    """Name, version and a hash of the manifest's spec hash and every query (a finder.world.suites.Suite)."""
-    queries = [q.model_dump(mode="json") for q in suite.queries]
-    return {
-        "name": suite.name,
-        "version": suite.version,
-        "hash": _hash({"manifest": suite.manifest.get("hash"), "queries": queries}),
-    }
+    """Name, version, query set and a hash of the manifest's spec hash and every query (a
+    finder.world.suites.Suite). The query set is recorded only when it is not "basic" (runs of
+    the basic set keep their identity), so runs of different sets never resume into each other."""
+    query_set = getattr(suite, "query_set", "basic")
+    queries = [_query_record(q) for q in suite.queries]
+    basis: dict[str, Any] = {"manifest": suite.manifest.get("hash"), "queries": queries}
+    ident: dict[str, Any] = {"name": suite.name, "version": suite.version}
+    if query_set != "basic":
+        basis["query_set"] = query_set
+        ident["query_set"] = query_set
+    return {**ident, "hash": _hash(basis)}
 
 
 def method_identity(config: FinderConfig, perception: dict[str, Any], suite: dict[str, Any]) -> dict[str, Any]:

@@ -15,7 +15,7 @@ import random
 from collections.abc import Iterable
 from collections.abc import Set as AbstractSet
 from pathlib import Path
-from typing import Literal, TypeVar
+from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -46,7 +46,11 @@ class Query(BaseModel):
     n_views: int = 0
     max_pixels: int = 0
     best_frames: list[int] = Field(default_factory=list)
-    predicate: Predicate  # the wording in checkable form
+    predicate: Predicate  # the wording in checkable form (target noun and scope for spatial forms)
+    # language form: "basic" for the simple/hard set, else a form of finder.world.spatial.FORMS
+    form: str = "basic"
+    # what a spatial form's valid set was computed from (measure, ranking, landmark ids, margins ...)
+    form_detail: dict[str, Any] = Field(default_factory=dict)
 
     @property
     def relations(self) -> list[str]:
@@ -82,7 +86,21 @@ class QuerySet(BaseModel):
     drops: dict[str, dict[str, int]] = Field(default_factory=dict)
 
 
-# ---------------------------------------------------------------- JSONL
+# ---------------------------------------------------------------- query sets and JSONL
+
+# query set -> file in a scene folder. "basic" is the simple/hard set of generate_query_set,
+# "spatial" the language-form set of finder.world.spatial (written without re-rendering).
+QUERY_SET_FILES: dict[str, str] = {"basic": "queries.jsonl", "spatial": "spatial_queries.jsonl"}
+
+
+def query_file(query_set: str) -> str:
+    """File name of ``query_set`` in a scene folder (ConfigError for an unknown set)."""
+    from finder.errors import ConfigError
+
+    if query_set not in QUERY_SET_FILES:
+        raise ConfigError(f"unknown query set {query_set!r}", f"query sets: {', '.join(QUERY_SET_FILES)}")
+    return QUERY_SET_FILES[query_set]
+
 
 M = TypeVar("M", bound=BaseModel)
 

@@ -13,34 +13,40 @@ def register(app: typer.Typer) -> None:
 
     @app.command("queries")
     def queries_cmd(
-        scene: Path = typer.Option(..., "--scene", help="native scene folder with instance masks"),
-        seed: int = typer.Option(0, "--seed", help="query sampling seed"),
+        target: Optional[str] = typer.Argument(
+            None, help="a built suite (name or folder) or a scene folder; --scene also names a scene"
+        ),
+        scene: Optional[Path] = typer.Option(None, "--scene", help="native scene folder with instance masks"),
+        query_set: str = typer.Option(
+            "basic", "--set", help="basic (queries.jsonl + tasks.jsonl) or spatial (spatial_queries.jsonl)"
+        ),
+        seed: Optional[int] = typer.Option(
+            None, "--seed", help="sampling seed (default 0; spatial: the scene's build.json seed if it has one)"
+        ),
         simple: int = typer.Option(85, "--simple", help="simple (room-scoped) queries to write"),
         hard: int = typer.Option(85, "--hard", help="hard (room-free, relational) queries to write"),
         tasks: int = typer.Option(12, "--tasks", help="sequential task chains to write"),
+        per_form: int = typer.Option(
+            12, "--per-form", min=1, help="spatial queries per language form (a scene folder; a suite has its own)"
+        ),
+        force: bool = typer.Option(False, "--force", help="suite: rewrite the spatial set even where up to date"),
     ) -> None:
-        """Write SCENE/queries.jsonl and SCENE/tasks.jsonl from the scene graph."""
-        from finder.scene import load_scene
-        from finder.world.queries import generate_query_set, write_jsonl
+        """Write a scene's query set from its scene graph, or the spatial set into every scene of a suite."""
+        from finder.errors import ConfigError
+        from finder.world.queries import query_file
 
-        sc = load_scene(scene)
-        if not sc.objects or not sc.has_instances:
-            from finder.errors import SceneError
-
-            raise SceneError(
-                f"scene {scene} has no ground-truth objects or instance masks",
-                "queries are generated for synthetic scenes (finder world generate)",
-            )
-        qs = generate_query_set(sc, seed, simple, hard, tasks)
-        write_jsonl(Path(scene) / "queries.jsonl", qs.queries)
-        write_jsonl(Path(scene) / "tasks.jsonl", qs.tasks)
-        n_s = sum(q.split == "simple" for q in qs.queries)
-        typer.echo(
-            f"wrote {n_s} simple + {len(qs.queries) - n_s} hard queries and {len(qs.tasks)} task chains to {scene}"
-        )
-        for split, reasons in qs.drops.items():
-            if reasons:
-                typer.echo(f"  dropped ({split}): " + ", ".join(f"{r} {c}" for r, c in reasons.items()))
+        query_file(query_set)  # an unknown set is refused before anything is read
+        if scene is None and target is not None and not (Path(target) / "scene.json").is_file():
+            _suite_queries(target, query_set, force)
+            return
+        folder = scene or (Path(target) if target else None)
+        if folder is None:
+            raise ConfigError("name a scene (--scene SCENE) or a suite", "see `finder world queries --help`")
+        sc = _load_gt_scene(folder)
+        if query_set == "basic":
+            _basic_queries(sc, folder, 0 if seed is None else seed, simple, hard, tasks)
+        else:
+            _spatial_queries(sc, folder, _scene_seed(folder) if seed is None else seed, per_form)
 
     @app.command("suite")
     def suite_cmd(
@@ -60,6 +66,7 @@ def register(app: typer.Typer) -> None:
         if not quiet:
             typer.echo(f"suite ready at {root}")
         print_stats(collect_stats(root), markdown=markdown)
+        typer.echo(_spatial_summary(root))
 
     @app.command("stats")
     def stats_cmd(
@@ -75,3 +82,88 @@ def register(app: typer.Typer) -> None:
             typer.echo(stats_json(st))
         else:
             print_stats(st, markdown=markdown)
+
+
+def _load_gt_scene(folder: Path):
+    from finder.errors import SceneError
+    from finder.scene import load_scene
+
+    sc = load_scene(folder)
+    if not sc.objects or not sc.has_instances:
+        raise SceneError(
+            f"scene {folder} has no ground-truth objects or instance masks",
+            "queries are generated for synthetic scenes (finder world generate)",
+        )
+    return sc
+
+
+def _scene_seed(folder: Path) -> int:
+    """The seed a suite built the scene with (its build.json, in the folder or the one above), else 0."""
+    import json
+
+    for d in (folder, folder.parent):
+        try:
+            return int(json.loads((d / "build.json").read_text())["seed"])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    return 0
+
+
+def _basic_queries(sc, folder: Path, seed: int, simple: int, hard: int, tasks: int) -> None:
+    from finder.world.queries import generate_query_set, write_jsonl
+
+    qs = generate_query_set(sc, seed, simple, hard, tasks)
+    write_jsonl(folder / "queries.jsonl", qs.queries)
+    write_jsonl(folder / "tasks.jsonl", qs.tasks)
+    n_s = sum(q.split == "simple" for q in qs.queries)
+    typer.echo(f"wrote {n_s} simple + {len(qs.queries) - n_s} hard queries and {len(qs.tasks)} task chains to {folder}")
+    for split, reasons in qs.drops.items():
+        if reasons:
+            typer.echo(f"  dropped ({split}): " + ", ".join(f"{r} {c}" for r, c in reasons.items()))
+
+
+def _spatial_queries(sc, folder: Path, seed: int, per_form: int) -> None:
+    from finder.world.queries import query_file, write_jsonl
+    from finder.world.spatial import SPATIAL_SET, generate_spatial_set
+
+    ss = generate_spatial_set(sc, seed, per_form)
+    path = write_jsonl(folder / query_file(SPATIAL_SET), ss.queries)
+    forms: dict[str, int] = {}
+    for q in ss.queries:
+        forms[q.form] = forms.get(q.form, 0) + 1
+    typer.echo(f"wrote {len(ss.queries)} spatial queries to {path}: " + ", ".join(f"{f} {n}" for f, n in forms.items()))
+    for form, reasons in ss.drops.items():
+        typer.echo(f"  dropped ({form}): " + ", ".join(f"{r} {c}" for r, c in reasons.items()))
+
+
+def _suite_queries(target: str, query_set: str, force: bool) -> None:
+    from finder.progress import progress_reporter
+    from finder.world.suites import write_query_set
+
+    with progress_reporter() as rep:
+        root = write_query_set(target, query_set, progress=rep, force=force)
+    typer.echo(_spatial_summary(root))
+
+
+def _spatial_summary(root: Path) -> str:
+    """Spatial queries per form and drops per form and reason, summed over the suite's scenes."""
+    import json
+
+    from finder.world.spatial import FORMS
+
+    forms: dict[str, int] = {}
+    drops: dict[str, dict[str, int]] = {}
+    for info in json.loads((Path(root) / "suite.json").read_text()).get("scenes", []):
+        sp = info.get("spatial") or {}
+        for f, n in sp.get("forms", {}).items():
+            forms[f] = forms.get(f, 0) + n
+        for f, reasons in sp.get("drops", {}).items():
+            d = drops.setdefault(f, {})
+            for r, n in reasons.items():
+                d[r] = d.get(r, 0) + n
+    order = [f for f in FORMS if f in forms or f in drops]
+    counts = ", ".join(f"{f} {forms.get(f, 0)}" for f in order)
+    lines = [f"spatial queries in {root}: {sum(forms.values())} ({counts})"]
+    for f in (f for f in order if f in drops):
+        lines.append(f"  dropped ({f}): " + ", ".join(f"{r} {n}" for r, n in sorted(drops[f].items())))
+    return "\n".join(lines)

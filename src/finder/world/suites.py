@@ -3,9 +3,16 @@
 A suite is pure data (:class:`SuiteSpec`): scene seeds, per-scene world
 overrides, query counts and QC thresholds. :func:`build_suite` regenerates it
 identically on any machine into a cache folder outside git, one folder per
-scene (the native scene + ``queries.jsonl`` + ``tasks.jsonl`` + ``build.json``)
-plus a ``suite.json`` manifest. A scene whose ``build.json`` carries the same
-spec hash is kept, so an interrupted build resumes where it stopped.
+scene (the native scene + ``queries.jsonl`` + ``tasks.jsonl`` +
+``spatial_queries.jsonl`` + ``build.json``) plus a ``suite.json`` manifest. A scene
+whose ``build.json`` carries the same spec hash is kept, so an interrupted build
+resumes where it stopped.
+
+Query sets: ``basic`` (``queries.jsonl``, the simple/hard set) and ``spatial``
+(``spatial_queries.jsonl``, the language forms of :mod:`finder.world.spatial`). The
+spatial set has its own hash (:meth:`SuiteSpec.spatial_hash`), so it is written into an
+already built suite without re-rendering or touching the basic queries
+(:func:`write_query_set`, ``finder world queries SUITE --set spatial``).
 """
 
 from __future__ import annotations
@@ -26,7 +33,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
 from finder.world.qc import QCConfig
-from finder.world.queries import Query, TaskChain, read_queries, read_tasks
+from finder.world.queries import QUERY_SET_FILES, Query, TaskChain, query_file, read_queries, read_tasks
+from finder.world.spatial import SPATIAL_SET, SPATIAL_SET_VERSION, SpatialConfig
 
 # Bump when query generation changes what it writes for the same scene and seed.
 QUERY_GENERATOR_VERSION = 1
@@ -41,6 +49,7 @@ class SuiteScene(BaseModel):
     n_simple: int | None = None
     n_hard: int | None = None
     n_tasks: int | None = None
+    n_spatial: int | None = None
 
 
 class SuiteSpec(BaseModel):
@@ -55,6 +64,8 @@ class SuiteSpec(BaseModel):
     n_hard: int = 85
     n_tasks: int = 12
     qc: QCConfig = Field(default_factory=QCConfig)
+    n_spatial: int = 12  # spatial queries per language form and scene
+    spatial: SpatialConfig = Field(default_factory=SpatialConfig)
     scenes: list[SuiteScene]
 
     @property
@@ -85,6 +96,21 @@ class SuiteSpec(BaseModel):
     def scene_hash(self, entry: SuiteScene) -> str:
         """Hash of the scene and its queries (a change of queries alone keeps the rendering)."""
         return _hash({**self.resolved(entry), "world_hash": self.world_hash(entry)})
+
+    def spatial_resolved(self, entry: SuiteScene) -> dict[str, Any]:
+        """Everything that determines one scene's spatial queries (besides its rendering)."""
+        return {
+            "seed": entry.seed,
+            "n_spatial": self.n_spatial if entry.n_spatial is None else entry.n_spatial,
+            "qc": self.qc.model_dump(mode="json"),
+            "spatial": self.spatial.model_dump(mode="json"),
+            "spatial_generator": SPATIAL_SET_VERSION,
+            "world_hash": self.world_hash(entry),
+        }
+
+    def spatial_hash(self, entry: SuiteScene) -> str:
+        """Hash of a scene's spatial query set (a change rewrites only ``spatial_queries.jsonl``)."""
+        return _hash(self.spatial_resolved(entry))
 
     def spec_hash(self) -> str:
         return _hash({"name": self.name, "version": self.version, "scenes": [self.scene_hash(e) for e in self.scenes]})
@@ -139,6 +165,7 @@ def _smoke_v1() -> SuiteSpec:
         n_simple=10,
         n_hard=10,
         n_tasks=2,
+        n_spatial=6,
         scenes=[
             SuiteScene(seed=1, world={"rooms": 2, "floors": 1}),
             SuiteScene(seed=2, world={"rooms": 3, "floors": 1}),
@@ -191,16 +218,22 @@ def _load_generator() -> tuple[Callable[..., Path], Callable[[dict[str, Any]], A
 
 
 def build_scene(
-    spec: SuiteSpec, entry: SuiteScene, out: Path, render_workers: int | None = None, reuse_world: bool = False
+    spec: SuiteSpec,
+    entry: SuiteScene,
+    out: Path,
+    render_workers: int | None = None,
+    reuse_world: bool = False,
+    spatial_only: bool = False,
 ) -> dict[str, Any]:
-    """Generate one scene and its queries into ``out`` (atomically, via a .partial folder).
+    """Generate one scene and its query sets into ``out`` (atomically, via a .partial folder).
 
     With ``reuse_world`` the rendered scene already in ``out`` is kept and only the queries are
-    rewritten. ``render_workers`` only changes speed (the generator's output does not depend on it).
+    rewritten; with ``spatial_only`` the basic queries are kept too and only the spatial set is
+    written. ``render_workers`` only changes speed (the generator's output does not depend on it).
     """
     res = spec.resolved(entry)
     t0 = time.perf_counter()
-    if reuse_world:
+    if reuse_world or spatial_only:
         old = json.loads((out / "build.json").read_text())
         work, scene_dir, t_world = out, out / old.get("scene_dir", "."), old["seconds"]["world"]
     else:
@@ -214,11 +247,17 @@ def build_scene(
         )
         t_world = time.perf_counter() - t0
     t1 = time.perf_counter()
-    info = _write_queries(spec, entry, scene_dir, res)
-    info.update(
-        scene_dir=str(scene_dir.relative_to(work)) if scene_dir != work else ".",
-        seconds={"world": round(t_world, 2), "queries": round(time.perf_counter() - t1, 2)},
-    )
+    if spatial_only:
+        info = old
+    else:
+        info = _write_queries(spec, entry, scene_dir, res)
+        info.update(
+            scene_dir=str(scene_dir.relative_to(work)) if scene_dir != work else ".",
+            seconds={"world": round(t_world, 2), "queries": round(time.perf_counter() - t1, 2)},
+        )
+    t2 = time.perf_counter()
+    info["spatial"] = _write_spatial(spec, entry, scene_dir)
+    info["seconds"] = {**info.get("seconds", {}), "spatial": round(time.perf_counter() - t2, 2)}
     (work / "build.json").write_text(json.dumps(info, indent=1, sort_keys=True) + "\n")
     if work != out:
         shutil.rmtree(out, ignore_errors=True)
@@ -255,26 +294,56 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
     }
 
 
+def _write_spatial(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path) -> dict[str, Any]:
+    """Write ``spatial_queries.jsonl``; returns what build.json records of it (hash, counts, drops)."""
+    from finder.scene import load_scene
+    from finder.world.queries import write_jsonl
+    from finder.world.spatial import generate_spatial_set
+
+    scene = load_scene(scene_dir)
+    n = spec.spatial_resolved(entry)["n_spatial"]
+    ss = generate_spatial_set(scene, entry.seed, n, spec.qc, spec.spatial)
+    write_jsonl(scene_dir / query_file(SPATIAL_SET), ss.queries)
+    forms: dict[str, int] = {}
+    for q in ss.queries:
+        forms[q.form] = forms.get(q.form, 0) + 1
+    return {
+        "hash": spec.spatial_hash(entry),
+        "version": SPATIAL_SET_VERSION,
+        "queries": len(ss.queries),
+        "forms": forms,
+        "available": ss.available,
+        "drops": ss.drops,
+    }
+
+
 def _built(out: Path, spec: SuiteSpec, entry: SuiteScene) -> tuple[str, dict[str, Any] | None]:
-    """``("ok", info)`` when up to date, ``("queries", info)`` when only queries are stale, else ``("world", None)``."""
+    """``("ok", info)`` when up to date, ``("spatial", info)`` when only the spatial set is stale,
+    ``("queries", info)`` when the basic queries are stale, else ``("world", None)``."""
     try:
         info = json.loads((out / "build.json").read_text())
     except (OSError, ValueError):
         return "world", None
-    if (
-        info.get("world_hash") != spec.world_hash(entry)
-        or not (out / info.get("scene_dir", ".") / "scene.json").is_file()
-    ):
+    scene_dir = out / info.get("scene_dir", ".")
+    if info.get("world_hash") != spec.world_hash(entry) or not (scene_dir / "scene.json").is_file():
         return "world", None
-    if info.get("hash") == spec.scene_hash(entry) and (out / info.get("scene_dir", ".") / "queries.jsonl").is_file():
-        return "ok", info
-    return "queries", info
+    if info.get("hash") != spec.scene_hash(entry) or not (scene_dir / "queries.jsonl").is_file():
+        return "queries", info
+    sp = info.get("spatial") or {}
+    if sp.get("hash") != spec.spatial_hash(entry) or not (scene_dir / query_file(SPATIAL_SET)).is_file():
+        return "spatial", info
+    return "ok", info
 
 
-def _build_one(args: tuple[dict, dict, str, int | None, bool]) -> dict[str, Any]:
-    spec, entry, out, render_workers, reuse = args  # plain dicts: cheap to send to a worker process
+def _build_one(args: tuple[dict, dict, str, int | None, str]) -> dict[str, Any]:
+    spec, entry, out, render_workers, state = args  # plain dicts: cheap to send to a worker process
     return build_scene(
-        SuiteSpec.model_validate(spec), SuiteScene.model_validate(entry), Path(out), render_workers, reuse
+        SuiteSpec.model_validate(spec),
+        SuiteScene.model_validate(entry),
+        Path(out),
+        render_workers,
+        reuse_world=state == "queries",
+        spatial_only=state == "spatial",
     )
 
 
@@ -297,9 +366,7 @@ def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1
             infos[got["name"]] = got
             rep.note(f"{got['name']}: up to date")
         else:
-            todo.append(
-                (spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers, state == "queries")
-            )
+            todo.append((spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers, state))
     t0 = time.perf_counter()
     task = rep.task("building scenes", len(todo), "scenes")
     if workers > 1 and len(todo) > 1:
@@ -314,25 +381,83 @@ def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1
             infos[info["name"]] = info
             task.advance()
             rep.note(_progress_line(info, len(infos), len(spec.scenes), t0))
+    _write_manifest(root, spec, [infos[spec.scene_name(e)] for e in spec.scenes])
+    return root
+
+
+def _write_manifest(root: Path, spec: SuiteSpec, scenes: list[dict[str, Any]]) -> None:
     manifest = {
         "format": "finder-suite",
         "name": spec.name,
         "version": spec.version,
         "hash": spec.spec_hash(),
         "spec": spec.model_dump(mode="json"),
-        "scenes": [infos[spec.scene_name(e)] for e in spec.scenes],
+        "query_sets": {
+            "basic": {"file": QUERY_SET_FILES["basic"], "version": QUERY_GENERATOR_VERSION},
+            SPATIAL_SET: {
+                "file": QUERY_SET_FILES[SPATIAL_SET],
+                "version": SPATIAL_SET_VERSION,
+                "hash": _hash([(s.get("spatial") or {}).get("hash") for s in scenes]),
+            },
+        },
+        "scenes": scenes,
     }
     (root / "suite.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
-    return root
 
 
 def _progress_line(info: dict, done: int, total: int, t0: float) -> str:
     s = info["seconds"]
+    sp = (info.get("spatial") or {}).get("queries", 0)
     return (
         f"[{done}/{total}] {info['name']}: {info['rooms']} rooms, {info['views']} views, "
-        f"{info['simple']}+{info['hard']} queries, {info['tasks']} tasks "
-        f"(world {s['world']:.0f}s, queries {s['queries']:.0f}s; {time.perf_counter() - t0:.0f}s so far)"
+        f"{info['simple']}+{info['hard']} queries, {sp} spatial, {info['tasks']} tasks "
+        f"(world {s['world']:.0f}s, queries {s.get('queries', 0):.0f}s; {time.perf_counter() - t0:.0f}s so far)"
     )
+
+
+def _manifest_spec(manifest: dict[str, Any]) -> SuiteSpec:
+    """The spec a built suite was made from: the named suite's when its hash matches, else the manifest's."""
+    name = str(manifest.get("name"))
+    if name in SUITES and SUITES[name]().spec_hash() == manifest.get("hash"):
+        return SUITES[name]()
+    try:
+        return SuiteSpec.model_validate(manifest["spec"])
+    except (KeyError, ValueError) as e:
+        raise FinderError(f"the manifest of suite {name!r} holds no valid spec ({e})", "rebuild the suite") from e
+
+
+def write_query_set(
+    name_or_path: str | Path, query_set: str = SPATIAL_SET, progress: ProgressArg = None, force: bool = False
+) -> Path:
+    """Write ``query_set`` (only "spatial" is written apart from a build) into every scene of a
+    built suite, without re-rendering or touching the basic queries; scenes whose set is up to
+    date are kept unless ``force``. Updates each ``build.json`` and ``suite.json``; returns the
+    suite folder."""
+    if query_set != SPATIAL_SET:
+        raise ConfigError(
+            f"query set {query_set!r} is written by `finder world suite`", f"use --set {SPATIAL_SET} here"
+        )
+    root = _suite_root(name_or_path)
+    manifest = json.loads((root / "suite.json").read_text())
+    spec = _manifest_spec(manifest)
+    rep = as_reporter(progress)
+    infos = []
+    for e in spec.scenes:
+        out = root / spec.scene_name(e)
+        state, info = _built(out, spec, e)
+        if info is None:
+            raise FinderError(
+                f"scene {out.name} of {root} is not built", f"build it: finder world suite --name {spec.name}"
+            )
+        if state != "ok" or force:
+            info = build_scene(spec, e, out, spatial_only=True)
+        sp = info["spatial"]
+        rep.note(
+            f"{info['name']}: {sp['queries']} spatial queries " + ", ".join(f"{f} {n}" for f, n in sp["forms"].items())
+        )
+        infos.append(info)
+    _write_manifest(root, spec, infos)
+    return root
 
 
 # ---------------------------------------------------------------- loading
@@ -356,6 +481,7 @@ class Suite:
     root: Path
     scenes: list[SuiteSceneData]
     manifest: dict[str, Any] = field(default_factory=dict)
+    query_set: str = "basic"  # which queries were loaded (finder.world.queries.QUERY_SET_FILES)
 
     def __iter__(self) -> Iterator[tuple[Path, list[Query]]]:
         return ((s.path, s.queries) for s in self.scenes)
@@ -368,14 +494,22 @@ class Suite:
         return [q for s in self.scenes for q in s.queries]
 
 
-def load_suite(name_or_path: str | Path) -> Suite:
-    """A built suite from its folder (with ``suite.json``) or its name (default cache folder)."""
+def _suite_root(name_or_path: str | Path) -> Path:
+    """The folder of a built suite (holding ``suite.json``) from its folder or its name."""
     p = Path(name_or_path).expanduser()
     if not (p / "suite.json").is_file():
         if str(name_or_path) in SUITES:
             p = default_cache_dir(get_suite_spec(str(name_or_path)))
         if not (p / "suite.json").is_file():
             raise FinderError(f"no built suite at {p}", f"build it first: finder world suite --name {name_or_path}")
+    return p
+
+
+def load_suite(name_or_path: str | Path, query_set: str = "basic") -> Suite:
+    """A built suite from its folder (with ``suite.json``) or its name (default cache folder),
+    with the queries of ``query_set`` ("basic": queries.jsonl, "spatial": spatial_queries.jsonl)."""
+    fname = query_file(query_set)
+    p = _suite_root(name_or_path)
     try:
         manifest = json.loads((p / "suite.json").read_text())
     except ValueError as e:
@@ -383,6 +517,11 @@ def load_suite(name_or_path: str | Path) -> Suite:
     scenes = []
     for info in manifest["scenes"]:
         d = p / info["name"] / info.get("scene_dir", ".")
+        if not (d / fname).is_file():
+            raise FinderError(
+                f"scene {info['name']} of {p} has no {query_set} queries ({fname})",
+                f"write them: finder world queries {p} --set {query_set}",
+            )
         tasks = read_tasks(d / "tasks.jsonl") if (d / "tasks.jsonl").is_file() else []
-        scenes.append(SuiteSceneData(info["name"], d, read_queries(d / "queries.jsonl"), tasks, info))
-    return Suite(manifest["name"], int(manifest["version"]), p, scenes, manifest)
+        scenes.append(SuiteSceneData(info["name"], d, read_queries(d / fname), tasks, info))
+    return Suite(manifest["name"], int(manifest["version"]), p, scenes, manifest, query_set)
