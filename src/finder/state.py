@@ -97,6 +97,29 @@ class MemoryHint(StateModel):
     confidence: Unit = 0.5
 
 
+class TimeWindow(StateModel):
+    """A span of recording time (seconds, the frames' ``timestamp`` clock), open at either end.
+
+    ``mode`` "restrict": only frames inside are searched; "prefer": frames inside are routed first.
+    """
+
+    start: float | None = None
+    end: float | None = None
+    mode: Literal["restrict", "prefer"] = "restrict"
+    reason: str = ""  # "before I went to the bedroom", "at 10:30"
+
+    @model_validator(mode="after")
+    def _ordered(self) -> TimeWindow:
+        if self.start is not None and self.end is not None and self.end < self.start:
+            raise ValueError(f"end: {self.end} is before start {self.start}")
+        return self
+
+    def contains(self, t: float | None) -> bool | None:
+        if t is None:
+            return None
+        return (self.start is None or t >= self.start) and (self.end is None or t <= self.end)
+
+
 class FinderRequest(StateModel):
     """The query plus context injected by the outer harness (paper Sec. 3.5)."""
 
@@ -110,6 +133,7 @@ class FinderRequest(StateModel):
     room: str | None = None
     floor: int | None = None
     memory_hints: list[MemoryHint] = Field(default_factory=list)
+    time_window: TimeWindow | None = None  # injected by the outer harness from the question's time
 
 
 # ---------------------------------------------------------------- plan
@@ -211,6 +235,7 @@ class ScopePlan(StateModel):
     frame_budgets: dict[str, Annotated[int, Field(ge=0)]] = Field(default_factory=dict)
     global_reserve: Annotated[int, Field(ge=0)] = 0
     explored_constraints: list[ExploredConstraint] = Field(default_factory=list)
+    time_window: TimeWindow | None = None  # the router restricts to / prefers these frames
 
     @property
     def total_budget(self) -> int:
@@ -363,6 +388,8 @@ class EvidenceCard(StateModel):
     room_binding: RoomBinding = Field(default_factory=RoomBinding)
     views: list[int] = Field(default_factory=list)
     rank_score: float = 0.0
+    first_seen: float | None = None  # earliest / latest timestamp of a frame that detected the candidate
+    last_seen: float | None = None
     # measured quantities: volume, height, top, bottom, length, footprint (metres, m^2, m^3)
     quantities: dict[str, float] = Field(default_factory=dict)
     ranking: RankEvidence | None = None  # set when the plan has a ranking
@@ -485,6 +512,8 @@ class FinderResult(StateModel):
     loops_used: int = 0
     views: list[int] = Field(default_factory=list)
     evidence: EvidenceCard | None = None
+    first_seen: float | None = None  # timestamps (s) of the first / last frame that showed the answer
+    last_seen: float | None = None
     trace: list[LoopSnapshot] = Field(default_factory=list)
     timings: dict[str, float] = Field(default_factory=dict)
     errors: list[str] = Field(default_factory=list)

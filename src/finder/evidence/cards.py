@@ -107,6 +107,15 @@ def _resolve(fn: Callable[[str, str], float] | str | None) -> Callable[[str, str
     return fn
 
 
+def seen_times(scene: Scene, cand: Candidate) -> dict[str, float | None]:
+    """``first_seen`` / ``last_seen``: the earliest and latest timestamp of the frames that detected
+    the candidate (None when the frames carry no time)."""
+    known = set(scene.frame_indices)
+    ts = [scene.frame(f).timestamp for f in set(cand.frame_indices) if f in known]
+    times = [t for t in ts if t is not None]
+    return {"first_seen": min(times, default=None), "last_seen": max(times, default=None)}
+
+
 def label_similarity(fn: Callable[[str, str], float], label: str, target: TargetSpec) -> float:
     """Best similarity of a detector label to the target's name or phrases, in [0, 1]."""
     names = [target.name, *target.phrases]
@@ -270,6 +279,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             room_binding=binding,
             views=views,
             quantities=rk.box_quantities(cand, floor_z),
+            **seen_times(scene, cand),
         )
         return card.model_copy(update={"rank_score": self.rank_score(card, plan)})
 
