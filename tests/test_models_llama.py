@@ -175,11 +175,16 @@ def test_llm_planner_through_llama_server_and_cache_replay(smol_url, tmp_path, t
     again = LLMPlanner(model_options=smol(smol_url, cache_dir=str(cache), max_tokens=320))
     with track() as second:
         replay = again.plan(req, st, scene, CFG)
-    assert replay == plan and outcome(again, replay.planner) == how
     r = second.stage("planner")
     # only validated answers are cached: a model answer replays, a fallback asks the server again
-    assert r.calls == u.calls and r.cache_hits == (1 if how == "model" else 0)
-    assert (r.prompt_tokens == 0) == (r.cache_hits == r.calls)
+    if how == "model":
+        assert replay == plan and outcome(again, replay.planner) == "model"
+        assert r.calls == u.calls and r.cache_hits == 1 and r.prompt_tokens == 0
+    else:
+        # asked again, the server may answer differently (llama.cpp is not bit-reproducible between a
+        # cold and a warm prompt cache), so only the request is checked, not the plan
+        assert r.cache_hits == 0 and r.calls >= 1 and r.prompt_tokens > 200
+        S.SearchPlan.model_validate_json(replay.to_json())
 
 
 @pytest.mark.slow

@@ -432,3 +432,40 @@ def test_a_bad_shared_value_fails_at_config_time(cls, kind, name, fallback, own)
         FinderConfig(**{kind: name, f"{kind}_options": {"repair": "sometimes"}})
     with pytest.raises(ConfigError, match=f"{kind} '{name}' option 'fallback_options'"):
         FinderConfig(**{kind: name, f"{kind}_options": {"fallback_options": ["margin"]}})
+
+
+def test_llm_planner_passes_rankings_negation_and_counts(tiny_scene):
+    answer = {
+        "primary": {"name": "chair", "phrases": ["chair", "seat"]},
+        "supports": [
+            {
+                "name": "door",
+                "phrases": ["door", "doorway"],
+                "usage": "disambiguate",
+                "support_policy": {"semantic_type": "anchor", "execution_mode": "global", "expected_value": 0.6},
+            },
+            {
+                "name": "table",
+                "phrases": ["table", "desk"],
+                "relation": {"type": "near", "reference": "table", "negated": True},
+                "support_policy": {"semantic_type": "verifier", "execution_mode": "global", "expected_value": 0.5},
+            },
+        ],
+        "ranking": {"form": "ordinal", "quantity": "distance", "order": "min", "reference": "door", "index": 2},
+    }
+    req = S.FinderRequest(query="the second chair from the door that is not at the table")
+    with FakeOpenAI([{"json": answer}]) as f:
+        plan = LLMPlanner(model="openai", model_options=opts(f.url)).plan(
+            req, S.LoopState(request=req), tiny_scene, CFG
+        )
+    assert plan.planner == "llm"
+    assert plan.ranking == S.RankingSpec(form="ordinal", quantity="distance", order="min", reference="door", index=2)
+    by = {s.name: s for s in plan.supports}
+    assert by["door"].relation is None  # the ranking's landmark carries no relation of its own
+    assert by["table"].relation.negated and by["table"].relation.type == "near"
+    # a distance ranking without its landmark is repaired, then falls back to the rule planner
+    bad = {**answer, "ranking": {"form": "superlative", "quantity": "distance", "order": "min"}}
+    with FakeOpenAI([{"json": bad}, {"json": bad}]) as f:
+        planner = LLMPlanner(model="openai", model_options=opts(f.url))
+        plan = planner.plan(req, S.LoopState(request=req), tiny_scene, CFG)
+    assert plan.planner == "rule" and "ranking" in planner.drain_events()[0]

@@ -186,8 +186,16 @@ Output one JSON object: {"primary": {"name", "phrases": [2 short object phrases]
 "phrases": [2], "usage", "relation": {"type", "reference"}, "support_policy": {"semantic_type", "execution_mode",
 "expected_value"}}], "evidence_goals": [short strings], "scope_plan": null or {"hard_scopes": [{"kind": "room"|"floor",
 "name"}], "soft_scopes": [{"kind", "name", "weight", "reason"}], "frame_budgets": [{"scope": "room:<name>",
-"frames"}], "global_reserve"}, "notes"}. A support's relation says how the primary relates to it
-("the mug on the table": primary mug, support table, relation "on")."""
+"frames"}], "global_reserve"}, "ranking": null or {"form": "superlative"|"comparative"|"ordinal", "quantity":
+"distance"|"volume"|"height"|"top"|"bottom"|"length"|"footprint"|"lateral"|"depth", "order": "max"|"min",
+"reference", "index", "group", "word"}, "notes"}. A support's relation says how the primary relates to it
+("the mug on the table": primary mug, support table, relation "on"); a relation may carry "negated": true
+("the chair not at the table") or "count" ("the table with two chairs"). Superlatives, comparatives and
+ordinals are a ranking, never a relation: "the chair closest to the door" is ranking {"form": "superlative",
+"quantity": "distance", "order": "min", "reference": "door"} with support door (relation null, usage
+"disambiguate"); "the tallest lamp" is {"quantity": "height", "order": "max"}; "the smaller of the two vases"
+is {"form": "comparative", "quantity": "volume", "order": "min", "group": 2}; "the second chair from the door"
+is {"form": "ordinal", "quantity": "distance", "order": "min", "reference": "door", "index": 2}."""
 
 VERIFICATION_OUTPUT = """
 Output one JSON object: {"verifications": [{"candidate_key", "object_type_match", "color_match",
@@ -259,6 +267,8 @@ def planning_payload(
     if state.previous_plan is not None:
         pp = state.previous_plan
         p["previous_plan"] = {"primary": _target(pp.primary), "supports": [_target(s) for s in pp.supports]}
+        if pp.ranking is not None:
+            p["previous_plan"]["ranking"] = pp.ranking.model_dump(exclude_defaults=True)
     if state.judge_notes:
         p["previous_loop_notes"] = state.judge_notes[-3:]
     if state.hints is not None:
@@ -277,6 +287,7 @@ def relation_facts(card: EvidenceCard) -> list[dict[str, Any]]:
             "support_target": r.support_target,
             "relation": r.relation,
             "satisfied": r.satisfied,
+            **({"negated": True} if r.negated else {}),
             "distance_m": _r(r.distance),
             "source": r.source,
             **({"metrics": {k: _r(v) for k, v in sorted(r.metrics.items())}} if r.metrics else {}),
@@ -302,6 +313,8 @@ def card_facts(card: EvidenceCard) -> dict[str, Any]:
     rel = relation_facts(card)
     if rel:
         d["relations"] = rel
+    if card.ranking is not None:
+        d["ranking"] = card.ranking.model_dump(exclude_none=True)
     return d
 
 

@@ -10,7 +10,7 @@ grammar-constrained decoders enforce neither.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field
 
@@ -19,6 +19,8 @@ from finder.state import (
     ExecutionMode,
     HintPreference,
     JudgeAction,
+    RankForm,
+    RankQuantity,
     RelationType,
     ScopeKind,
     SemanticType,
@@ -41,6 +43,18 @@ class AttributesOut(ResponseModel):
 class RelationOut(ResponseModel):
     type: RelationType
     reference: Annotated[str, Clip(60)] | None = None
+    negated: bool = False
+    count: Annotated[int, Field(ge=1, le=20)] | None = None
+
+
+class RankingOut(ResponseModel):
+    form: RankForm
+    quantity: RankQuantity
+    order: Literal["max", "min"]
+    reference: Annotated[str, Clip(60)] | None = None
+    index: Annotated[int, Field(ge=1, le=10)] = 1
+    group: Annotated[int, Field(ge=2, le=10)] | None = None
+    word: Annotated[str, Clip(40)] = ""
 
 
 class PrimaryOut(ResponseModel):
@@ -88,6 +102,7 @@ class PlannerResponse(ResponseModel):
     supports: Annotated[list[SupportOut], Field(max_length=3)] = []
     evidence_goals: Annotated[list[Annotated[str, Clip(80)]], Field(max_length=4)] = []
     scope_plan: ScopePlanOut | None = None
+    ranking: RankingOut | None = None
     notes: Annotated[str, Clip(200)] = ""
 
 

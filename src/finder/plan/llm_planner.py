@@ -36,6 +36,7 @@ from finder.state import (
     ExploredConstraint,
     FinderRequest,
     LoopState,
+    RankingSpec,
     RelationSpec,
     Scope,
     ScopePlan,
@@ -128,10 +129,13 @@ class LLMPlanner(ModelStage, Planner):
             role="primary",
             phrases=self._phrases(p.phrases, p.name, room_words),
             attributes=TargetAttributes(**p.attributes.model_dump()),
-            relation=RelationSpec(type="against_wall", reference="wall")
-            if p.relation is not None and p.relation.type == "against_wall"
+            relation=RelationSpec(
+                type=p.relation.type, reference=p.relation.type.split("_")[-1], negated=p.relation.negated
+            )
+            if p.relation is not None and p.relation.type in ("against_wall", "in_corner")
             else None,
         )
+        ranking = self._ranking(out)
         supports: list[TargetSpec] = []
         for s in out.supports:
             if V.normalize(s.name) == V.normalize(primary.name) or any(
@@ -144,11 +148,22 @@ class LLMPlanner(ModelStage, Planner):
             elif config.support_execution in ("global", "local"):
                 mode = "global" if config.support_execution == "global" else "local_after_primary"
                 policy = policy.model_copy(update={"execution_mode": mode})
-            rel = (
-                RelationSpec(type=s.relation.type, reference=s.relation.reference or s.name)
+            rel: RelationSpec | None = (
+                RelationSpec(
+                    type=s.relation.type,
+                    reference=s.relation.reference or s.name,
+                    negated=s.relation.negated,
+                    count=s.relation.count,
+                )
                 if s.relation
                 else RelationSpec(type="near", reference=s.name)
             )
+            if (
+                s.relation is None
+                and ranking is not None
+                and V.normalize(s.name) == V.normalize(ranking.reference or "")
+            ):
+                rel = None  # the ranking's landmark: measured by the ranking, not by a relation
             supports.append(
                 TargetSpec(
                     name=s.name.strip(),
@@ -173,9 +188,21 @@ class LLMPlanner(ModelStage, Planner):
             supports=supports,
             evidence_goals=goals,
             scope_plan=scope_plan,
+            ranking=ranking,
             planner=self.name,
             notes="; ".join(n for n in notes if n),
         )
+
+    @staticmethod
+    def _ranking(out: PlannerResponse) -> RankingSpec | None:
+        """The answer's ranking as typed state; a distance ranking without its landmark is repaired."""
+        r = out.ranking
+        if r is None:
+            return None
+        try:
+            return RankingSpec(**r.model_dump())
+        except ValueError as e:
+            raise CheckError(f"ranking: {e}") from e
 
     @staticmethod
     def _phrases(phrases: list[str], name: str, room_words: list[str]) -> list[str]:
