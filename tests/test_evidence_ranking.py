@@ -216,3 +216,16 @@ def test_judge_confirms_a_superlative_then_accepts_and_reports_ambiguity():
     assert _judge(p, ctx3).action == "continue"
     last = _judge(p, ctx3, loop_index=CFG.max_loops - 1)
     assert last.action == "abort" and "too close to call" in last.reason
+
+
+def test_a_landmark_candidate_that_is_the_primary_itself_is_ignored():
+    backpack = cand("backpack-0", (1.0, 1.0, 0.0), (1.4, 1.3, 0.5), target="backpack")
+    as_bag = cand("bag-0", (1.01, 1.0, 0.0), (1.4, 1.31, 0.49), target="bag", role="support")  # the same object
+    far_bag = cand("bag-1", (4.0, 1.0, 0.0), (4.4, 1.3, 0.4), target="bag", role="support")
+    shelf = cand("shelf", (0.0, 0.0, 0.0), (1.0, 0.4, 1.8), target="bookshelf", role="support")
+    book = cand("book", (0.2, 0.1, 0.9), (0.5, 0.3, 1.1), target="book")
+    assert rel.same_object(backpack, as_bag) and not rel.same_object(backpack, far_bag)
+    assert not rel.same_object(book, shelf)  # inside a box is not the box
+    neg = rel.best_pairwise("next_to", backpack, [as_bag, far_bag], T, negated=True)
+    assert neg is not None and neg[0].key == "bag-1" and neg[1][0] is True  # not next to the other bag
+    assert rel.best_pairwise("next_to", backpack, [as_bag], T) is None

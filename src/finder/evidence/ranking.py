@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finder import geometry as geo
+from finder.evidence.relations import others
 from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
 
 SIZE_QUANTITIES = ("volume", "height", "top", "bottom", "length", "footprint")
@@ -44,7 +45,7 @@ WALL_WORDS = frozenset({"wall", "walls"})
 @dataclass(frozen=True)
 class RankMargins:
     rel_margin: float = 0.10  # sizes: the runner-up differs by at least this share of the larger value
-    abs_margin: float = 0.15  # metres: distances and viewer-frame positions
+    abs_margin: float = 0.10  # metres: distances and viewer-frame positions
     height_margin: float = 0.04  # metres: a size margin is also met by this absolute difference of heights
     min_label: float = 0.55  # label similarity that puts a card in the pool
 
@@ -64,10 +65,9 @@ def box_quantities(cand: Candidate, floor_z: float) -> dict[str, float]:
 
 
 def reference_distance(cand: Candidate, references: list[Candidate]) -> float | None:
-    """Box gap from ``cand`` to the nearest reference candidate (None without references)."""
-    gaps = [
-        geo.box_distance(cand.bbox_min, cand.bbox_max, r.bbox_min, r.bbox_max) for r in references if r.key != cand.key
-    ]
+    """Box gap from ``cand`` to the nearest reference candidate that is not ``cand`` itself (None
+    without references)."""
+    gaps = [geo.box_distance(cand.bbox_min, cand.bbox_max, r.bbox_min, r.bbox_max) for r in others(cand, references)]
     return min(gaps) if gaps else None
 
 

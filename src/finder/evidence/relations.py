@@ -23,6 +23,11 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
   frame of the recording a person would look at): the primary is nearer to (farther from)
   that camera than the support by ``lateral_margin``, within ``near_gap`` * 1.5 of it, and
   not beside it by more than its own half width plus the support's (``camera_dx``).
+- between: the primary's centre projects inside the corridor between the two supports'
+  centres (``between_range`` of its length) and lies within ``between_offset`` of the line;
+  up to 1.5 times that offset (+ 0.1 m) it is too close to call, not a violation.
+- a support candidate that is the primary candidate itself (``same_object``: box IoU of 0.5 or
+  more) never counts as its landmark.
 - in_corner (primary-only, from walls): two walls whose directions differ by more than 45°
   both within ``corner_gap`` of the primary's footprint.
 """
@@ -232,7 +237,26 @@ def between(p: Candidate, a: Candidate, b: Candidate, t: RelationThresholds) -> 
     s = float(np.dot(c - ca, ab) / span**2)
     off = abs(float(ab[0] * (c - ca)[1] - ab[1] * (c - ca)[0])) / span
     lo, hi = t.between_range
-    return bool(lo < s < hi and off < t.between_offset), off, {"position": s, "offset": off, "span": span}
+    inside = lo < s < hi
+    ok = t.verdict(bool(inside and off < t.between_offset), off, t.between_offset) if inside else False
+    return ok, off, {"position": s, "offset": off, "span": span}
+
+
+def same_object(a: Candidate, b: Candidate, iou: float = 0.5) -> bool:
+    """Two candidates of different targets that are one physical object: their boxes' intersection
+    over union is at least ``iou`` ("the backpack not next to the bag": the bag phrase also finds
+    the backpack itself, which must not count as its own landmark). A book inside a shelf's box
+    is not the shelf: the union is the shelf's volume."""
+    alo, ahi = _box(a)
+    blo, bhi = _box(b)
+    inter = float(np.prod(np.maximum(0.0, np.minimum(ahi, bhi) - np.maximum(alo, blo))))
+    union = float(np.prod(np.maximum(ahi - alo, 1e-6))) + float(np.prod(np.maximum(bhi - blo, 1e-6))) - inter
+    return a.key == b.key or inter >= iou * union
+
+
+def others(primary: Candidate, supports: list[Candidate]) -> list[Candidate]:
+    """The support candidates that are not the primary candidate itself (``same_object``)."""
+    return [s for s in supports if not same_object(primary, s)]
 
 
 def pair_metrics(p: Candidate, s: Candidate, camera_pose: np.ndarray | None = None) -> dict[str, float]:
@@ -299,9 +323,7 @@ def best_pairwise(
     """
     measure = PAIRWISE[relation](camera_pose)
     best = None
-    for s in supports:
-        if s.key == primary.key:
-            continue
+    for s in others(primary, supports):
         ok, dist, metrics = measure(primary, s, t)
         m = (ok, dist, {**pair_metrics(primary, s, camera_pose), **metrics})
         rank = (m[0] is not True, m[1] if m[1] is not None else np.inf, s.key)
@@ -324,7 +346,7 @@ def count_satisfying(
 ) -> tuple[int, int]:
     """(support candidates measured as satisfying ``relation``, those too close to call)."""
     measure = PAIRWISE[relation](camera_pose)
-    verdicts = [measure(primary, s, t)[0] for s in supports if s.key != primary.key]
+    verdicts = [measure(primary, s, t)[0] for s in others(primary, supports)]
     return sum(v is True for v in verdicts), sum(v is None for v in verdicts)
 
 
@@ -333,9 +355,9 @@ def best_between(
 ) -> tuple[tuple[Candidate, Candidate], Measurement] | None:
     """The pair of distinct supports (one from each list) that best frames the primary."""
     best = None
-    for a in first:
-        for b in second:
-            if a.key == b.key or primary.key in (a.key, b.key):
+    for a in others(primary, first):
+        for b in others(primary, second):
+            if same_object(a, b):
                 continue
             m = between(primary, a, b, t)
             rank = (m[0] is not True, m[1], a.key, b.key)
