@@ -364,3 +364,57 @@ def test_unknown_words_stay_unknown_and_never_raise():
     assert q.primary.name == "gizmo" and not q.primary.known
     for text in ("", "...", "not", "the the the", "closest to", "second from the", "of all the, the one"):
         parse_query(text)  # never raises
+
+
+# ---------------------------------------------------------------- idioms
+def _negated(q):
+    return [(s.name, s.relation, s.negated) for s in q.supports]
+
+
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        ("the apple with the kettle on one side and the stove on the other", "apple", "between"),
+        ("a lamp with the sofa on one side and the armchair on the other side", "lamp", "between"),
+        ("the towel having the sink on one side and the bathtub on the other one", "towel", "between"),
+    ],
+)
+def test_either_side_is_between(query, target, expected):
+    q = parse_query(query)
+    assert q.primary.name == target
+    assert [s.relation for s in q.supports] == [expected, expected] and len(q.supports) == 2
+
+
+def test_not_the_one_but_the_other_negates_the_description():
+    q = parse_query("not the ball near the end table but the other one")
+    assert q.primary.name == "ball" and _negated(q) == [("side table", "near", True)]
+    q = parse_query("not the mug on the shelf, but another one")
+    assert q.primary.name == "mug" and _negated(q) == [("shelf", "on", True)]
+    q = parse_query("the mug not on the shelf but on the desk")
+    assert q.primary.name == "mug" and ("desk", "on", False) in _negated(q)
+
+
+@pytest.mark.parametrize(
+    "query, order",
+    [
+        ("the counter at the greatest distance from the stove", "max"),
+        ("the chair with the least distance to the door", "min"),
+        ("which cup is at the shortest distance from the sink", "min"),
+    ],
+)
+def test_distance_nouns_are_rankings(query, order):
+    q = parse_query(query)
+    assert q.ranking is not None and q.ranking.quantity == "distance" and q.ranking.order == order
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [
+        ("I'm thinking of a backpack. It is on the bed.", "backpack"),
+        ("I am thinking of the green book", "book"),
+        ("I mean the red mug", "mug"),
+        ("i'm talking about the lamp next to the sofa", "lamp"),
+    ],
+)
+def test_introducers_are_dropped(query, target):
+    assert parse_query(query).primary.name == target

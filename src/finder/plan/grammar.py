@@ -7,7 +7,7 @@ Grammar (EBNF-ish; ``[x]`` optional, ``{x}`` repeated, ``|`` alternatives)::
     description = sentence { ("." | "?" | "!" | ";") sentence } ;
     sentence    = [ wrapper ] [ partitive "," ] subject [ copula ] { modifier } ;
     wrapper     = "could you find" | "i'm looking for" | "where did i put" | "can you tell me
-                   where" | "this is" | "there is" | ... (leading LEAD words, dropped) ;
+                   where" | "this is" | "there is" | "i'm thinking of" | ... (dropped) ;
     partitive   = ("of" | "among" | "out of") [ "all" ] np ;   (* names the target of "the one" *)
     subject     = np | pronoun ;                        (* "it", "this", "the one", "that" *)
     np          = { det | number | adjective | ranking-word | noun-modifier } head [ "of" np ] ;
@@ -25,6 +25,10 @@ Grammar (EBNF-ish; ``[x]`` optional, ``{x}`` repeated, ``|`` alternatives)::
         | ("on" | "to" | "at") "the" [ "far" ] side          (* "the cup on the left" *)
         | det ( side | "top" | "bottom" ) head ;             (* "the left chair", "top shelf" *)
     side        = "left" | "right" | "top" | "bottom" | "front" | "back" ;
+
+Idioms rewritten first: "with the A on one side and the B on the other" is "between the A and
+the B"; "not the X <relation> Y but the other one" is "the X not <relation> Y"; "at the
+greatest / least distance from Y" is "farthest / nearest from Y".
 
 Sentences after the first describe the target when their subject is a pronoun ("it", "this",
 "the one") or the target's head noun again ("The chair is at the table"): their attributes,
@@ -113,6 +117,11 @@ TWO_WORD = {
     ("far", "left"): "leftmost",
     ("far", "right"): "rightmost",
 }
+# "at the greatest distance from the stove", "the least distance to the door"
+for _w in ("greatest", "largest", "biggest", "longest", "furthest", "farthest", "maximum", "most"):
+    TWO_WORD[(_w, "distance")] = "farthest"
+for _w in ("least", "smallest", "shortest", "minimum", "closest", "nearest"):
+    TWO_WORD[(_w, "distance")] = "nearest"
 ORDINALS = {
     "first": 1,
     "1st": 1,
@@ -186,6 +195,57 @@ def split_sentences(tokens: list[str]) -> list[list[str]]:
 
 
 # ---------------------------------------------------------------- ranking
+# ---------------------------------------------------------------- idioms rewritten before parsing
+# a lead-in that introduces the object ("I'm thinking of a lamp", "I mean the chair")
+INTRODUCERS = [("thinking", "of"), ("think", "of"), ("talking", "about"), ("referring", "to"), ("asking", "about")]
+INTRODUCERS += [("mean",), ("means",), ("want",)]
+
+
+def drop_introducer(tok: list[str]) -> list[str]:
+    """ "i thinking of a lamp" (contractions already expanded) -> "a lamp"; only near the start."""
+    for i in range(min(4, len(tok))):
+        for intro in INTRODUCERS:
+            if tuple(tok[i : i + len(intro)]) == intro and i + len(intro) < len(tok):
+                rest = tok[i + len(intro) :]
+                if rest[0] in _DETS or rest[0] in ("one", "some", "any"):
+                    return rest
+    return tok
+
+
+def either_side(tok: list[str]) -> list[str]:
+    """ "with the A on one side and the B on the other (side)" -> "between the A and the B"."""
+    for i in range(len(tok) - 4):
+        if tok[i] not in ("with", "has", "having"):
+            continue
+        for j in range(i + 1, len(tok) - 2):
+            if tok[j : j + 3] == ["on", "one", "side"]:
+                rest = tok[j + 3 :]
+                if rest[:1] != ["and"]:
+                    break
+                for k in range(1, len(rest) - 2):
+                    if rest[k : k + 3] == ["on", "the", "other"]:
+                        end = k + 3 + (1 if rest[k + 3 : k + 4] in (["side"], ["one"]) else 0)
+                        return [*tok[:i], "between", *tok[i + 1 : j], "and", *rest[1:k], *rest[end:]]
+                break
+    return tok
+
+
+def not_but_other(tok: list[str], relation_starts: set[str]) -> list[str]:
+    """ "not the ball near the table but the other one" -> "the ball not near the table": the
+    description says which object is *not* meant, so its relations are negated."""
+    if not tok or tok[0] != "not" or "but" not in tok:
+        return tok
+    b = tok.index("but")
+    after = tok[b + 1 : b + 4]
+    if "other" not in after and "another" not in after:
+        return tok
+    desc = tok[1:b]
+    for i, w in enumerate(desc):
+        if i > 0 and w in relation_starts:
+            return [*desc[:i], "not", *desc[i:], *tok[b + 4 :]]
+    return tok
+
+
 def _join_two_word(tok: list[str]) -> list[str]:
     out: list[str] = []
     i = 0

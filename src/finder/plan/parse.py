@@ -618,6 +618,7 @@ def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | Non
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
+    tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
     tok = _cut_scopes(strip_lead(tok), out)
     tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
     tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
