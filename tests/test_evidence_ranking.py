@@ -229,3 +229,14 @@ def test_a_landmark_candidate_that_is_the_primary_itself_is_ignored():
     neg = rel.best_pairwise("next_to", backpack, [as_bag, far_bag], T, negated=True)
     assert neg is not None and neg[0].key == "bag-1" and neg[1][0] is True  # not next to the other bag
     assert rel.best_pairwise("next_to", backpack, [as_bag], T) is None
+
+
+def test_wrong_category_allows_a_more_specific_kind_only():
+    from finder.verify.facts import wrong_category
+
+    def plan_for(name):
+        return SearchPlan(primary=TargetSpec(name=name, role="primary", phrases=[name, name]))
+
+    assert wrong_category("coffee table", plan_for("table")) is None  # a coffee table is a table
+    assert wrong_category("plant", plan_for("potted plant")) is not None  # not every plant is potted
+    assert wrong_category("sofa", plan_for("chair")) is not None
