@@ -23,6 +23,9 @@ def test_reader_finds_senses_lemmas_hypernyms_and_plurals():
     assert "wardrobe" in WN.synset(WN.synset(WN.senses("armoire").offsets[0]).hypernyms[0]).lemmas
     assert WN.base_forms("mice") == ["mouse"] and WN.base_forms("settees") == ["settee"]
     assert WN.base_forms("love seat") == ["love_seat"]
+    assert WN.spellings("hand basin") == ["handbasin"] and WN.spellings("four poster") == ["four-poster"]
+    assert WN.spellings("waste paper basket") == ["wastepaper_basket"]
+    assert WN.synset(WN.senses("sofa").offsets[0]).lexfile == 6  # noun.artifact
     assert WN.senses("xyzzyq").offsets == () and not WN.is_noun("quickly")
     assert "couch" in WN.synonyms("sofa")
 
@@ -30,13 +33,16 @@ def test_reader_finds_senses_lemmas_hypernyms_and_plurals():
 @pytest.mark.parametrize(
     "word, category, source",
     [
-        ("settee", "sofa", "wordnet hypernym"),
-        ("settees", "sofa", "wordnet hypernym"),
+        # a synset holding one of the lexicon's alternative phrases is a synonym ("settee" is sofa's)
+        ("settee", "sofa", "wordnet synonym"),
+        ("settees", "sofa", "wordnet synonym"),
         ("divan", "sofa", "wordnet hypernym"),
-        ("loveseat", "sofa", "wordnet hypernym"),
-        ("armoire", "wardrobe", "wordnet hypernym"),
+        ("loveseat", "sofa", "wordnet synonym"),
+        ("armoire", "wardrobe", "wordnet synonym"),
         ("skillet", "pan", "wordnet synonym"),
-        ("tumbler", "glass", "wordnet hypernym"),
+        ("tumbler", "glass", "wordnet synonym"),
+        ("wing chair", "armchair", "wordnet hypernym"),
+        ("hand basin", "sink", "wordnet synonym"),  # WordNet's "handbasin"
         ("timepiece", "clock", "wordnet hyponym"),
         ("tea towel", "towel", "wordnet hypernym"),
         ("wardrobe", "wardrobe", "alias"),
@@ -49,7 +55,9 @@ def test_unknown_nouns_map_to_known_categories(word, category, source):
     assert res is not None and (res.category, res.source) == (category, source)
 
 
-@pytest.mark.parametrize("word", ["furniture", "specs", "gizmo", "machine", "coffee", "appliance"])
+@pytest.mark.parametrize(
+    "word", ["furniture", "specs", "gizmo", "machine", "coffee", "appliance", "thing", "chef", "kitchen", "saddle"]
+)
 def test_general_or_unrelated_words_do_not_map(word, monkeypatch):
     monkeypatch.setenv("FINDER_TEXT_SIMILARITY", "lexical")
     resolve_noun.cache_clear()

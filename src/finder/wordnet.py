@@ -48,6 +48,7 @@ class Synset:
     hypernyms: tuple[int, ...]
     hyponyms: tuple[int, ...]
     gloss: str = ""
+    lexfile: int = -1  # the lexicographer file (6 noun.artifact, 18 noun.person, 15 noun.location ...)
 
 
 @dataclass(frozen=True)
@@ -144,7 +145,7 @@ class WordNet:
                 hyper.append(target)
             elif symbol in ("~", "~i"):
                 hypo.append(target)
-        return Synset(offset, lemmas, tuple(hyper), tuple(hypo), gloss.strip())
+        return Synset(offset, lemmas, tuple(hyper), tuple(hypo), gloss.strip(), int(parts[1]))
 
     # ---------------------------------------------------------------- words
     def base_forms(self, word: str) -> list[str]:
@@ -160,22 +161,40 @@ class WordNet:
                     found.append(base)
         return found
 
+    def spellings(self, word: str) -> list[str]:
+        """Lemmas a word or compound may be, trying WordNet's spellings of a compound in turn:
+        spaced ("love seat" -> love_seat), joined ("hand basin" -> handbasin), hyphenated
+        ("four poster" -> four-poster), or mixed ("waste paper basket" -> wastepaper_basket);
+        the first spelling WordNet knows wins."""
+        words = word.lower().replace("-", " ").replace("_", " ").split()
+        variants = [" ".join(words)]
+        if 1 < len(words) <= 4:  # every way of joining the words (spaced first): 3^(n-1) spellings
+            joins = [""]
+            for w in words[1:]:
+                joins = [j + sep + w for j in joins for sep in (" ", "", "-")]
+            variants += [words[0] + j for j in joins[1:]]
+        for v in variants:
+            found = self.base_forms(v)
+            if found:
+                return found
+        return []
+
     def senses(self, word: str) -> Senses:
-        """The noun senses of ``word`` (any form); empty when WordNet does not know it as a noun."""
+        """The noun senses of ``word`` (any form or spelling); empty when WordNet does not know it as a noun."""
         index = self._load_index()
-        for base in self.base_forms(word):
+        for base in self.spellings(word):
             return index[base]
         return Senses((), 0)
 
     def is_noun(self, word: str) -> bool:
-        return bool(self.base_forms(word))
+        return bool(self.spellings(word))
 
     def synonyms(self, word: str) -> list[str]:
         """Lemmas sharing the first sense of ``word`` (the word itself excluded)."""
         s = self.senses(word)
         if not s.offsets:
             return []
-        own = {b.replace("_", " ") for b in self.base_forms(word)}
+        own = {b.replace("_", " ") for b in self.spellings(word)}
         return [lemma for lemma in self.synset(s.offsets[0]).lemmas if lemma not in own]
 
     def hypernym_levels(self, offset: int, depth: int) -> list[list[int]]:
@@ -189,6 +208,10 @@ class WordNet:
             seen.update(nxt)
             levels.append(nxt)
         return levels
+
+    def ancestors(self, offset: int, depth: int = 20) -> set[int]:
+        """Every synset above ``offset`` (``depth`` levels at most), itself excluded."""
+        return {o for level in self.hypernym_levels(offset, depth)[1:] for o in level}
 
     def hyponyms_within(self, offset: int, depth: int, limit: int = 400) -> list[int]:
         """Synsets below ``offset`` up to ``depth`` levels down (at most ``limit`` of them)."""

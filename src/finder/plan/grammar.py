@@ -197,7 +197,13 @@ def split_sentences(tokens: list[str]) -> list[list[str]]:
 # ---------------------------------------------------------------- ranking
 # ---------------------------------------------------------------- idioms rewritten before parsing
 # a lead-in that introduces the object ("I'm thinking of a lamp", "I mean the chair")
-INTRODUCERS = [("thinking", "of"), ("think", "of"), ("talking", "about"), ("referring", "to"), ("asking", "about")]
+INTRODUCERS: list[tuple[str, ...]] = [
+    ("thinking", "of"),
+    ("think", "of"),
+    ("talking", "about"),
+    ("referring", "to"),
+    ("asking", "about"),
+]
 INTRODUCERS += [("mean",), ("means",), ("want",)]
 
 

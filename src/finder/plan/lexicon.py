@@ -8,6 +8,7 @@ live in ``finder.vocab``; this module holds only what the planner reads a query 
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -290,40 +291,143 @@ def alternative_phrases(name: str, used: list[str] | None = None) -> list[str]:
 
 
 # ---------------------------------------------------------------- synonyms of unknown head nouns
-HYPERNYM_DEPTH = 3  # how far up WordNet's hypernyms an unknown noun may climb to a known category
+# How an unknown noun (or compound) is read as a known category; see ``resolve_noun``.
+HYPERNYM_DEPTH = 4  # how far up WordNet's hypernyms the first two senses may climb to a known category
+RARE_SENSE_DEPTH = 0  # how far a rarer sense may climb: a synonym only, unless the modifiers fit it
+CLIMBING_SENSES = 2  # senses (WordNet order) that may climb HYPERNYM_DEPTH levels
 HYPONYM_DEPTH = 2  # how far down a general noun may look for its one known category
-MAX_SENSES = 4  # senses of a word considered (WordNet orders them by frequency)
-SIMILARITY_THRESHOLD, SIMILARITY_MARGIN = 0.85, 0.08  # MiniLM fallback: a clear, single winner only
+MAX_SENSES = 12  # senses of a word considered (WordNet orders them by frequency)
+OWN_SENSES = 2  # senses of a category word that are the category ("bed" the furniture, not the flower bed)
+# MiniLM fallback: phrases embedded in a household context; a clear, single winner only.
+# Calibrated on tests/support/synonym_cases.py (benchmarks/bench_synonyms.py prints the sweep).
+SIMILARITY_TEMPLATE = "a {}, a household object"
+SIMILARITY_THRESHOLD, SIMILARITY_MARGIN = 0.75, 0.04  # the middle of the sweep's plateau (0.75-0.82)
+# WordNet lexicographer files a household object's sense may come from: noun.artifact,
+# noun.communication (books, magazines), noun.food (an apple), noun.plant (a fern)
+HOUSEHOLD_LEXFILES = frozenset({6, 10, 13, 20})
+ARTIFACT_LEXFILE = 6
+TOPS_LEXFILE = 3  # noun.Tops holds "plant, flora", a category's own sense
+PERSON_PLACE_LEXFILES = frozenset({14, 15, 18})  # noun.group, noun.location, noun.person
+# Words too general to name one category, as a word or as a compound's head ("kitchen appliance").
+GENERAL_WORDS = frozenset(
+    """thing stuff item object article furniture furnishing furnishings device appliance
+    container gadget gizmo contraption machine utensil tool implement equipment apparatus instrument
+    fixture fitting vessel receptacle ware kitchenware tableware cookware crockery cutlery dishware
+    glassware electronics electronic artifact artefact belonging belongings possession possessions goods
+    product commodity decoration decor ornament accessory junk clutter storage seating lighting bedding
+    linen linens textile material structure whatsit thingy thingamajig doodad""".split()
+)
+# Heads that say little ("entertainment unit", "storage set"): no reading alone, MiniLM's as a compound's head.
+VAGUE_HEADS = frozenset({"unit", "set", "system", "station", "centre", "center", "piece"})
+# Synsets (named by a lemma) too general to climb through: what lies above them is not this word's.
+GENERAL_SYNSETS = frozenset(
+    """artifact whole object physical object physical entity entity instrumentality furniture furnishing
+    device container implement equipment appliance home appliance durables commodity consumer goods
+    structure covering decoration""".split("\n")[0].split()
+) | frozenset({"physical object", "physical entity", "home appliance", "consumer goods"})
+_STOPWORDS = frozenset("a an the of for and or in on to with by as at from is used that which its".split())
 
 
 @dataclass(frozen=True)
 class Resolution:
     """How an unknown head noun was read as a known category.
 
-    ``source``: "wordnet synonym" (a lemma of one of its synsets is a category or alias),
-    "wordnet hypernym" (a category ``depth`` levels up, the nearest wins), "wordnet hyponym"
-    (the only category below a general word) or "text similarity" (MiniLM, above threshold
-    and ahead of the runner-up by the margin).
+    ``source``: "alias" (the alias table, for the whole phrase or its last words), "lexicon
+    alternative" (one category's alternative phrase, where WordNet does not read it otherwise),
+    "wordnet synonym" (a lemma of one of its synsets is a category or alias), "wordnet hypernym"
+    (a category ``depth`` levels up, the nearest wins), "wordnet hyponym" (the only category
+    below a general word) or "text similarity" (MiniLM, above threshold and ahead of the
+    runner-up by the margin). ``head`` is the head noun the reading came from when the compound
+    itself is unknown ("cooking range": the head "range", the sense the modifier fits);
+    ``modifiers`` the words before it (kept as attributes by the parser).
     """
 
     word: str
     category: str
     source: str
     depth: int = 0
+    head: str = ""
+    modifiers: tuple[str, ...] = ()
 
     def describe(self) -> str:
         how = f"{self.source} ({self.depth} level{'s' if self.depth != 1 else ''} up)" if self.depth else self.source
+        if self.head and self.head != self.word:
+            how += f" of its head noun {self.head!r}"
         return f"{self.word!r} read as {self.category} ({how})"
 
 
-def _category_of_synset(wn: WordNet, offset: int, head_only: bool = False) -> str | None:
+def _stem(token: str) -> str:
+    """A crude stem for gloss overlap ("cooking" ~ "cook", "clothes" ~ "cloth")."""
+    for suffix in ("ing", "es", "ed", "s"):
+        if token.endswith(suffix) and len(token) > len(suffix) + 2:
+            return token[: -len(suffix)]
+    return token
+
+
+def _stems(text: str) -> set[str]:
+    return {_stem(t) for t in V.normalize(text).split() if t not in _STOPWORDS}
+
+
+@lru_cache(maxsize=1)
+def _alternatives() -> dict[str, str]:
+    """Alternative phrases of exactly one category that name no category themselves ("hob" ->
+    stove); those more general than their category ("computer" for laptop, "brush" for
+    toothbrush) or with a general head noun are left out, and so is the whole table without
+    WordNet to tell."""
+    wn = get_wordnet()
+    if wn is None:
+        return {}
+    owners: dict[str, set[str]] = {}
+    for cat in V.CATEGORIES.values():
+        for alt in cat.alternatives:
+            owners.setdefault(V.singular_phrase(alt), set()).add(cat.name)
+    table: dict[str, str] = {}
+    for alt, cats in owners.items():
+        if len(cats) != 1 or V.canonical(alt) is not None or alt.split()[-1] in GENERAL_WORDS:
+            continue  # "espresso machine": a general head is WordNet's to read, not the list's
+        (owner,) = cats
+        if not _more_general(wn, alt, owner):
+            table[alt] = owner
+    return table
+
+
+def _lookup(phrase: str) -> str | None:
+    """The category a WordNet lemma names: the alias table, then the unique alternatives."""
+    p = V.singular_phrase(phrase)
+    return V.ALIASES.get(p) or _alternatives().get(p)
+
+
+@lru_cache(maxsize=4096)
+def _own_senses(wn: WordNet, lemma: str) -> frozenset[int]:
+    """The senses of a category word that are the category: its first household senses."""
+    offsets = wn.senses(lemma).offsets[:OWN_SENSES]
+    return frozenset(o for k, o in enumerate(offsets) if _household(wn, o, k) or wn.synset(o).lexfile == TOPS_LEXFILE)
+
+
+@lru_cache(maxsize=512)
+def _category_ancestors(wn: WordNet, category: str) -> frozenset[int]:
+    """Synsets more general than the category's own senses ("fruit" above apple, "seat" above chair)."""
+    return frozenset(a for o in _own_senses(wn, category) for a in wn.ancestors(o))
+
+
+def _category_of_synset(
+    wn: WordNet, offset: int, head_only: bool = False, climbed: bool = False, head: str = ""
+) -> str | None:
     """The known category one of the synset's lemmas (or only its head lemma) names exactly (no
-    singularising: WordNet's "glasses" are spectacles, not drinking glasses)."""
+    singularising: WordNet's "glasses" are spectacles, not drinking glasses), where the synset is
+    that word's own household sense (the flower bed is no bed). Reached by climbing, a synset
+    more general than the category ("seat" above chair) does not count, unless it is named by
+    the category's own name or the compound's own head noun ("litter bin" is a bin, and the
+    lexicon's bin a trash can). A general word's hyponyms (``head_only``) count by aliases only."""
     lemmas = wn.synset(offset).lemmas
     for lemma in lemmas[:1] if head_only else lemmas:
-        cat = V.ALIASES.get(V.normalize(lemma))
-        if cat:
-            return cat
+        name = V.normalize(lemma)
+        cat = V.ALIASES.get(name) or (None if head_only else _alternatives().get(name))
+        if not cat or offset not in _own_senses(wn, name):
+            continue
+        if climbed and name not in (cat, head) and offset in _category_ancestors(wn, cat):
+            continue
+        return cat
     return None
 
 
@@ -333,57 +437,294 @@ def _in_phrase_sets(word: str, category: str) -> bool:
     return V.singular_phrase(word) in {V.singular_phrase(p) for p in (*cat.phrases, *cat.alternatives)}
 
 
-def _by_hypernyms(wn: WordNet, word: str) -> Resolution | None:
-    """The nearest category at or above the word's senses. Ranking: the sense's frequency rank
-    (untagged senses share one rank), then depth, then the lexicon's own phrase sets. Only the
-    first sense(s) may climb all ``HYPERNYM_DEPTH`` levels; a rarer sense counts only as a
-    synonym or a direct hyponym ("coffee" the bean is a seed, a fruit: not an apple)."""
+def _general_synset(wn: WordNet, offset: int) -> bool:
+    return any(lemma in GENERAL_SYNSETS or lemma in GENERAL_WORDS for lemma in wn.synset(offset).lemmas)
+
+
+def _precisely_placed(wn: WordNet, word: str) -> bool:
+    """Whether WordNet files a household word precisely, so that MiniLM may not read it: a word
+    WordNet places under a specific synset without reaching a category ("hat": headdress,
+    "camera": photographic equipment, "switch": control) is some other object, however close
+    MiniLM finds it to one of ours. Filed directly under a general synset ("sideboard":
+    furniture, "comforter": bedding), or no household object at all to WordNet ("cubicle", a
+    room), it is left to MiniLM."""
+    if word in VAGUE_HEADS:
+        return False
+    offsets = [o for k, o in enumerate(wn.senses(word).offsets[:MAX_SENSES]) if _household(wn, o, k)]
+    if not offsets:
+        return False
+    return not any(_general_synset(wn, h) for o in offsets[:CLIMBING_SENSES] for h in wn.synset(o).hypernyms)
+
+
+@lru_cache(maxsize=1)
+def _place_roots(wn: WordNet) -> frozenset[int]:
+    """Synsets under which a sense is a place, not an object: a room's "area", a building."""
+    roots: set[int] = set()
+    for word in ("room", "building"):
+        offsets = wn.senses(word).offsets
+        if offsets:
+            first = wn.synset(offsets[0])
+            roots.update(first.hypernyms if word == "room" else (first.offset,))
+    return frozenset(roots)
+
+
+def _household(wn: WordNet, offset: int, rank: int = 0) -> bool:
+    """Whether a sense can be a household object: an artifact, or as a word's first sense (``rank``
+    0) a food, plant or publication (an apple, a fern, a book: "coffee" the shrub is no plant);
+    never a place (a room, a building, or under a location: the flower bed is a plot of ground)."""
+    lexfile = wn.synset(offset).lexfile
+    if lexfile not in HOUSEHOLD_LEXFILES or (rank > 0 and lexfile != ARTIFACT_LEXFILE):
+        return False
+    above = wn.ancestors(offset)
+    if _place_roots(wn) & (above | {offset}):
+        return False
+    return not any(wn.synset(a).lexfile in PERSON_PLACE_LEXFILES for a in above)
+
+
+def _climb(wn: WordNet, offset: int, depth: int) -> list[list[int]]:
+    """Like ``WordNet.hypernym_levels``, but never above a general synset (GENERAL_SYNSETS)."""
+    levels = [[offset]]
+    seen = {offset}
+    for _ in range(depth):
+        nxt = [h for o in levels[-1] if not _general_synset(wn, o) for h in wn.synset(o).hypernyms if h not in seen]
+        if not nxt:
+            break
+        seen.update(nxt)
+        levels.append(nxt)
+    return levels
+
+
+def _fit(wn: WordNet, offset: int, context: frozenset[str]) -> int:
+    """How many modifier words a sense's gloss, lemmas or hypernyms' lemmas mention."""
+    if not context:
+        return 0
+    ss = wn.synset(offset)
+    words = _stems(ss.gloss) | {s for lemma in ss.lemmas for s in _stems(lemma)}
+    words |= {s for h in ss.hypernyms for lemma in wn.synset(h).lemmas for s in _stems(lemma)}
+    return len(context & words)
+
+
+def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset()) -> Resolution | None:
+    """The nearest category at or above the word's household senses.
+
+    Ranking: how many modifier words the sense fits (``context``, a compound's modifiers), the
+    sense's frequency rank (untagged senses share one rank), then depth, then the lexicon's own
+    phrase sets. The first ``CLIMBING_SENSES`` senses (and a sense the modifiers fit) may climb
+    ``HYPERNYM_DEPTH`` levels, never through a general synset ("furniture", "device"); a rarer
+    sense counts only as a synonym or a direct hyponym ("coffee" the bean is a seed, a fruit:
+    not an apple)."""
     senses = wn.senses(word)
-    found: list[tuple[tuple[int, int, int, int], Resolution]] = []
+    head = V.singular_phrase(word).split()[-1] if " " in word else ""
+    found: list[tuple[tuple[int, int, int, int, int], Resolution]] = []
     for rank, offset in enumerate(senses.offsets[:MAX_SENSES]):
+        if not _household(wn, offset, rank):
+            continue
+        fit = _fit(wn, offset, context)
         sense_rank = min(rank, senses.tagged)
-        climb = HYPERNYM_DEPTH if sense_rank == 0 else 1
-        for depth, level in enumerate(wn.hypernym_levels(offset, climb)):
-            cats = [c for c in (_category_of_synset(wn, o) for o in level) if c]
+        climb = HYPERNYM_DEPTH if rank < CLIMBING_SENSES or fit else RARE_SENSE_DEPTH
+        for depth, level in enumerate(_climb(wn, offset, climb)):
+            cats = [c for c in (_category_of_synset(wn, o, climbed=depth > 0, head=head) for o in level) if c]
             if cats:
                 src = "wordnet synonym" if depth == 0 else "wordnet hypernym"
-                key = (sense_rank, depth, 0 if _in_phrase_sets(word, cats[0]) else 1, rank)
+                key = (-fit, sense_rank, depth, 0 if _in_phrase_sets(word, cats[0]) else 1, rank)
                 found.append((key, Resolution(word, cats[0], src, depth)))
                 break
+        else:
+            genus = _by_gloss(wn, offset)
+            if genus:
+                key = (-fit, sense_rank, 1, 0 if _in_phrase_sets(word, genus) else 1, rank)
+                found.append((key, Resolution(word, genus, "wordnet gloss", 1)))
     return min(found, key=lambda kv: kv[0])[1] if found else None
+
+
+_GENUS_END = re.compile(r"\b(?:with|for|that|which|who|used|consisting|having|made|in|on|of|to|where|from)\b|[,;(]")
+
+
+def _by_gloss(wn: WordNet, offset: int) -> str | None:
+    """The category a sense's gloss names as its genus: the noun phrase before the first
+    qualifier ("a baby bed with sides and rockers" -> bed), where WordNet's hypernym is more
+    general ("furniture"). A genus more general than its category ("a seat for the rider") is no reading."""
+    gloss = wn.synset(offset).gloss.split(";")[0].lower()
+    if gloss.startswith(("a kind of", "any of", "a type of", "one of")):
+        return None
+    words = V.normalize(_GENUS_END.split(gloss, maxsplit=1)[0]).split()
+    for n in (3, 2, 1):
+        if len(words) < n:
+            continue
+        phrase = " ".join(words[-n:])
+        cat = V.canonical(phrase)
+        if cat is None:
+            continue
+        return None if _more_general(wn, phrase, cat) else cat
+    return None
+
+
+def _more_general(wn: WordNet, phrase: str, category: str) -> bool:
+    """Whether one of the phrase's household senses lies above the category ("seat" above chair)."""
+    senses = wn.senses(phrase).offsets[:MAX_SENSES]
+    return bool({o for o in senses if wn.synset(o).lexfile == ARTIFACT_LEXFILE} & _category_ancestors(wn, category))
 
 
 def _by_hyponyms(wn: WordNet, word: str) -> Resolution | None:
     """A general word whose first sense covers exactly one known category ("timepiece" -> clock)."""
     senses = wn.senses(word)
-    if not senses.offsets:
+    if not senses.offsets or not _household(wn, senses.offsets[0]):
         return None
     below = wn.hyponyms_within(senses.offsets[0], HYPONYM_DEPTH)
     cats = {c for c in (_category_of_synset(wn, o, head_only=True) for o in below) if c}
     return Resolution(word, cats.pop(), "wordnet hyponym") if len(cats) == 1 else None
 
 
-def _by_similarity(word: str) -> Resolution | None:
-    """MiniLM text similarity to the category names, when MiniLM is what "auto" gives."""
+def _is_general(wn: WordNet | None, word: str) -> bool:
+    """Too general to be one category: a listed general word, or one whose first sense is a general synset."""
+    w = V.singular_phrase(word)
+    if w in GENERAL_WORDS or word in GENERAL_WORDS or w in VAGUE_HEADS:
+        return True
+    if wn is None:
+        return False
+    offsets = wn.senses(word).offsets
+    return bool(offsets) and _general_synset(wn, offsets[0])
+
+
+def _person_or_place(wn: WordNet | None, word: str) -> bool:
+    """A room or structure word, or one WordNet knows only as a person, place, group or room."""
+    if V.room_type(word) or V.singular_phrase(word) in STRUCTURES:
+        return True
+    if wn is None or V.singular_phrase(word) in _alternatives():  # the lexicon's word for an object
+        return False
+    offsets = wn.senses(word).offsets[:MAX_SENSES]
+    if not offsets:
+        return False
+    first = wn.synset(offsets[0]).lexfile
+    return first in PERSON_PLACE_LEXFILES and not any(_household(wn, o) for o in offsets[:CLIMBING_SENSES])
+
+
+def _by_wordnet(wn: WordNet, phrase: str, context: frozenset[str] = frozenset()) -> Resolution | None:
+    """WordNet's reading of a word it knows: synonyms and hypernyms, a single hyponym, and the
+    lexicon's alternative phrases where WordNet's own reading is weak or absent."""
+    found = _by_hypernyms(wn, phrase, context) or _by_hyponyms(wn, phrase)
+    alt = _alternatives().get(V.singular_phrase(phrase))
+    if alt and (found is None or (found.category != alt and found.depth > 0)):
+        return Resolution(phrase, alt, "lexicon alternative")
+    return found
+
+
+def _refine(res: Resolution, modifiers: list[str]) -> Resolution:
+    """A more specific category the modifiers and the head's category name together:
+    "bedside" + table -> "bedside table" (nightstand), "television" + stand -> tv stand."""
+    if not modifiers:
+        return res
+    mod = " ".join(modifiers)
+    heads = [res.category, *(res.category.split()[-1:]), *([res.head] if res.head else [])]
+    mod_cat = V.canonical(mod)
+    mods = [mod, *([a for a, c in V.ALIASES.items() if c == mod_cat] if mod_cat else [])]
+    for m in mods:
+        for h in heads:
+            cat = V.canonical(f"{m} {h}")
+            if cat and cat != res.category:
+                return Resolution(res.word, cat, res.source, res.depth, res.head, res.modifiers)
+    return res
+
+
+def _family(category: str) -> set[str]:
+    """The category and its neighbours (confusable, related, sharing the head word): where a
+    compound may land when its head noun is this category ("club chair": chair -> armchair)."""
+    head = category.split()[-1]
+    out = {category, *V.confusable(category)}
+    out |= {c for c in V.CATEGORIES if c.split()[-1] == head or V.related(c, category)}
+    return out
+
+
+@lru_cache(maxsize=1)
+def _similarity_labels() -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(label texts, their categories): every alias and unique alternative in the household template."""
+    pairs = sorted({*V.ALIASES.items(), *_alternatives().items()})
+    return tuple(SIMILARITY_TEMPLATE.format(a) for a, _ in pairs), tuple(c for _, c in pairs)
+
+
+def similarity_scores(word: str) -> list[tuple[float, str]] | None:
+    """MiniLM similarity of the word to each category (the best of its aliases), best first;
+    None when "auto" is not MiniLM."""
     from finder.textsim import get_text_similarity
 
     sim = get_text_similarity("auto")
     if sim.name != "minilm":  # the lexical measure adds nothing to the alias table
         return None
-    names = list(V.CATEGORIES)
-    scores = sorted(zip(sim.matrix([word], names)[0].tolist(), names), reverse=True)
+    texts, cats = _similarity_labels()
+    row = sim.matrix([SIMILARITY_TEMPLATE.format(word)], list(texts))[0]
+    best: dict[str, float] = {}
+    for score, cat in zip(row.tolist(), cats):
+        best[cat] = max(best.get(cat, 0.0), score)
+    return sorted(((s, c) for c, s in best.items()), reverse=True)
+
+
+def _by_similarity(word: str, head: Resolution | None = None) -> Resolution | None:
+    """MiniLM's category for the word, when MiniLM is what "auto" gives: above the threshold and
+    ahead of the runner-up by the margin; for a compound whose head noun is known, only a
+    category of the head's family (``_family``)."""
+    scores = similarity_scores(word)
+    if not scores or len(scores) < 2:
+        return None
     (best, cat), (second, _) = scores[0], scores[1]
-    if best >= SIMILARITY_THRESHOLD and best - second >= SIMILARITY_MARGIN:
-        return Resolution(word, cat, "text similarity")
-    return None
+    if best < SIMILARITY_THRESHOLD or best - second < SIMILARITY_MARGIN:
+        return None
+    if head is not None and cat not in _family(head.category):
+        return None
+    return Resolution(word, cat, "text similarity", 0, head.head if head else "", head.modifiers if head else ())
+
+
+def _resolve_wordnet(wn: WordNet, words: list[str]) -> tuple[Resolution | None, bool]:
+    """WordNet's reading of a phrase: the longest ending the alias table, the lexicon's
+    alternatives or WordNet knows as one lemma ("big hand basin" -> handbasin), read with the
+    words before it as context. Returns (reading, whether WordNet knows the whole phrase)."""
+    phrase = " ".join(words)
+    for i in range(len(words)):
+        tail, mods = " ".join(words[i:]), words[:i]
+        context = frozenset(s for m in mods for s in _stems(m))
+        known = V.canonical(tail) if i else None
+        alt = _alternatives().get(V.singular_phrase(tail))
+        if known or (alt and not wn.is_noun(tail)):
+            src = "alias" if known else "lexicon alternative"
+            res = Resolution(phrase, known or alt or "", src, 0, tail if i else "", tuple(mods))
+            return _refine(res, mods), False
+        if not wn.is_noun(tail):
+            continue
+        if i and (_is_general(wn, tail) or _person_or_place(wn, tail)):
+            return None, False  # "kitchen appliance", "entertainment unit": no WordNet reading
+        read = _by_wordnet(wn, tail, context)
+        if read is None:
+            return _known_compound_head(wn, words) if i == 0 else None, i == 0
+        if i:
+            read = Resolution(phrase, read.category, read.source, read.depth, tail, tuple(mods))
+        return _refine(read, mods), i == 0
+    return None, False
+
+
+def _known_compound_head(wn: WordNet, words: list[str]) -> Resolution | None:
+    """A compound WordNet knows but reads as no category: its head noun's alias, when the
+    compound is a household object ("litter bin" -> bin -> trash can, but the flower bed,
+    a plot of ground, is no bed)."""
+    if len(words) < 2:
+        return None
+    cat = V.canonical(words[-1])
+    first = wn.senses(" ".join(words)).offsets[:1]
+    if cat is None or not first or not _household(wn, first[0]):
+        return None
+    return Resolution(" ".join(words), cat, "alias", 0, words[-1], tuple(words[:-1]))
 
 
 @lru_cache(maxsize=4096)
 def resolve_noun(word: str) -> Resolution | None:
     """The known category an unknown noun (or compound) means, or None (see ``Resolution``).
 
-    The alias table of ``finder.vocab`` comes first; WordNet (synonyms, then the nearest
-    hypernym up to ``HYPERNYM_DEPTH`` levels, then a single hyponym) second; MiniLM last.
+    In turn: the alias table of ``finder.vocab`` (a known word is never read as anything else);
+    nothing for a word too general for one category ("furniture", "appliance") or a person or
+    place word; WordNet (``_resolve_wordnet``: the compound as one lemma, spaced, joined or
+    hyphenated, else its head noun in the sense its modifiers fit; synonyms, the nearest
+    hypernym, a gloss's genus, a single hyponym, the lexicon's alternative phrases); MiniLM
+    last, and for a compound whose head WordNet reads, only to a category of that head's
+    family. Cached: the similarity in use is fixed for a process (tests clear the cache when
+    they change it).
     """
     word = V.normalize(word)
     if not word:
@@ -392,11 +733,22 @@ def resolve_noun(word: str) -> Resolution | None:
     if known:
         return Resolution(word, known, "alias")
     wn = get_wordnet()
-    if wn is not None and wn.is_noun(word):
-        found = _by_hypernyms(wn, word) or _by_hyponyms(wn, word)
-        if found:
-            return found
-    try:
-        return _by_similarity(word)
-    except Exception:  # a model that cannot load is no synonym
+    words = word.split()
+    if _is_general(wn, word) or _person_or_place(wn, word):
         return None
+    found, whole_known = _resolve_wordnet(wn, words) if wn is not None else (None, False)
+    if found is not None and not (found.head and len(words) > 1):
+        return found  # the word itself, or the compound as one lemma
+    if whole_known and found is None:  # WordNet knows the compound, and it is none of our categories
+        return None
+    if found is None and len(words) > 1 and _is_general(wn, words[-1]) and words[-1] not in VAGUE_HEADS:
+        return None  # "kitchen appliance", "storage thing"
+    if found is None and wn is not None and _precisely_placed(wn, word if wn.is_noun(word) else words[-1]):
+        return None  # WordNet knows what it (or its head: "light switch") is, and it is none of ours
+    try:
+        similar = _by_similarity(word, found)
+    except Exception:  # a model that cannot load is no synonym
+        similar = None
+    if similar is not None and (found is None or similar.category != found.category):
+        return similar
+    return found

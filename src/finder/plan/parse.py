@@ -498,7 +498,8 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     count = next((NUMBER_WORDS[t] for t in tokens if t in NUMBER_WORDS), None)
     negated = "no" in tokens
     attrs = TargetAttributes()
-    tok = [t for t in tokens if t not in DETERMINERS | FILLERS | SAME | OTHER and t != ","]
+    keep = _noun_filler(tokens)
+    tok = [t for k, t in enumerate(tokens) if k == keep or (t not in DETERMINERS | FILLERS | SAME | OTHER and t != ",")]
     tok, of_rest = _split_of(_made_of(tok, attrs))
     if not tok or all(t in PRONOUNS | NEGATORS for t in tok):
         has_any = same or other or tok or attrs.material
@@ -523,6 +524,11 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     resolution = None
     if best:
         name, known = best[2], True
+        compound = _known_head_compound(tok, best, rest)
+        if compound is not None:  # "wing chair": an armchair; "night table": a nightstand
+            name, resolution = compound.category, compound
+            if not compound.head:  # the compound is one name: its modifier is no attribute
+                rest = [k for k in rest if k != best[0] - 1]
         attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest
     else:
         words = [tok[k] for k in rest]
@@ -538,7 +544,11 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         if words[0] in QUANTITY and len(words) > 1:  # "pair of slippers"
             words = words[1:]
         name, known, resolution = _unknown_head(words[-2:])
-        attrs.other = attrs.other + of_rest
+        # words before the head stay attributes ("cooking" range), unless the compound is one name
+        kept = words[:-1] if resolution is not None and resolution.head else words[:-2]
+        if resolution is not None and resolution.word == words[-1]:  # only the last word was read
+            kept = words[:-1]
+        attrs.other = attrs.other + [w for w in kept if w not in QUANTITY] + of_rest
     return ParsedTarget(
         name=name,
         known=known,
@@ -551,6 +561,38 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         count=count,
         resolution=resolution,
     )
+
+
+# filler verbs that are also the head noun of a compound ("tv stand", "hat stand", "chess set")
+NOUN_FILLERS = {"stand", "stands", "set", "sets", "rest", "rests"}
+
+
+def _noun_filler(tokens: list[str]) -> int | None:
+    """Index of a last word that reads as a filler verb but is the compound's head noun ("the tv
+    stand", "the hat stand": the compound names a category), else None ("where does it stand")."""
+    if len(tokens) < 2 or tokens[-1] not in NOUN_FILLERS:
+        return None
+    prev = tokens[-2]
+    if prev in DETERMINERS | FILLERS | PRONOUNS | NEGATORS or prev in L.RELATIONS:
+        return None
+    compound = f"{prev} {tokens[-1]}"
+    if V.canonical(compound):
+        return len(tokens) - 1
+    res, prev_cat = L.resolve_noun(compound), V.canonical(prev)
+    if res is None or (prev_cat and prev_cat not in res.category):  # "where does the lamp stand"
+        return None
+    return len(tokens) - 1
+
+
+def _known_head_compound(tok: list[str], best: tuple[int, int, str], rest: list[int]) -> L.Resolution | None:
+    """The reading of a known category with the unknown noun right before it, where that
+    compound names another category ("wing chair" -> armchair, "night table" -> nightstand,
+    "swivel chair" -> office chair); None when it is just the head's category."""
+    k = best[0] - 1
+    if k < 0 or k not in rest or tok[k] in QUANTITY or not _is_head_noun(tok[k]):
+        return None
+    res = L.resolve_noun(" ".join(tok[k : best[0] + best[1]]))
+    return res if res is not None and res.category != best[2] else None
 
 
 def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
