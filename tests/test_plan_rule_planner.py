@@ -61,7 +61,7 @@ def test_registered_and_relational_query():
     desk, laptop = p.supports
     assert desk.support_policy.semantic_type == "anchor" and desk.support_policy.execution_mode == "global"
     assert laptop.support_policy.semantic_type == "verifier"
-    assert laptop.support_policy.execution_mode == "local_after_primary"
+    assert laptop.support_policy.execution_mode == "conditional"  # the colour may already single it out
     assert {"primary: blue mug", "attribute: color blue", "relation: on desk", "relation: next_to laptop"} <= set(
         p.evidence_goals
     )

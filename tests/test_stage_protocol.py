@@ -277,7 +277,16 @@ def test_default_support_frames_delegate_to_local_frames():
     prim = [_cand("sofa", "primary", 0, [0])]
     plan = Plan().plan(None, None, scene, cfg)
     want = local_frames(scene, np.array([prim[0].centroid]), cfg.local_support_radius, cfg.frame_cap, exclude=())
-    assert ScopeRouter().support_frames(plan, scene, S.LoopState(request=S.FinderRequest(query="x")), cfg, prim) == want
+    state = S.LoopState(request=S.FinderRequest(query="x"))
+
+    class Plain(FrameRouter):  # the interface's default: local_frames around the primaries
+        def route(self, plan, scene, state, config):
+            return []
+
+    assert Plain().support_frames(plan, scene, state, cfg, prim) == want
+    # the scope router keeps them within the cap and the stride (nothing routed yet: all of the cap)
+    got = ScopeRouter().support_frames(plan, scene, state, cfg, prim)
+    assert got and set(got) <= set(want) and all(b - a >= cfg.frame_stride for a, b in zip(got, got[1:]))
     assert ScopeRouter().support_frames(plan, scene, None, cfg, []) == []
 
 

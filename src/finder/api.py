@@ -45,4 +45,18 @@ class Finder:
             request = FinderRequest(query=request, **request_fields)
         elif request_fields:
             request = request.model_copy(update=request_fields)
-        return self.loop.run(scene, request, on_loop=on_loop)
+        return with_seen_times(self.loop.run(scene, request, on_loop=on_loop))
+
+
+def with_seen_times(result: FinderResult) -> FinderResult:
+    """``result`` with ``first_seen`` / ``last_seen`` filled from its accepted evidence card
+    (the timestamps of the frames that detected the answer) where the loop left them unset."""
+    ev = result.evidence
+    if ev is None or (result.first_seen is not None and result.last_seen is not None):
+        return result
+    return result.model_copy(
+        update={
+            "first_seen": result.first_seen if result.first_seen is not None else ev.first_seen,
+            "last_seen": result.last_seen if result.last_seen is not None else ev.last_seen,
+        }
+    )

@@ -42,6 +42,7 @@ app = typer.Typer(
 def _register_subcommands() -> None:
     from finder.bench.cli import app as bench_app
     from finder.find_cli import register as register_find
+    from finder.harness.cli import app as session_app
     from finder.report.cli import register as register_report
     from finder.scene.cli import app as scene_app
     from finder.service.cli import register as register_serve
@@ -50,6 +51,7 @@ def _register_subcommands() -> None:
     app.add_typer(scene_app, name="scene", help="Inspect and validate RGB-D scenes.")
     app.add_typer(world_app, name="world", help="Generate synthetic household scenes with ground truth.")
     app.add_typer(bench_app, name="bench", help="Object Retrieval benchmark, ablations, noise sweep.")
+    app.add_typer(session_app, name="session", help="Harness sessions: task steps and questions with memory.")
     register_find(app)
     register_report(app)
     register_serve(app)

@@ -173,8 +173,14 @@ def demo(
     ),
     preset_name: str = typer.Option("adaptive", "--preset", help=f"One of: {', '.join(PRESETS)}."),
     limit: Optional[int] = typer.Option(None, help="Run only the first N queries."),
+    tasks: bool = typer.Option(False, "--tasks", help="Run a task chain and two questions through the harness."),
 ) -> None:
     """Run the demo scene's queries: what each loop looked for, what it found, why the judge stopped."""
+    if tasks:  # the outer harness (finder.task_demo)
+        from finder.task_demo import run_task_demo
+
+        run_task_demo(scene or demo_scene_path(), preset_name, console)
+        return
     from finder.api import Finder
     from finder.scene import load_scene
     from finder.world.queries import read_queries

@@ -18,6 +18,7 @@ import numpy as np
 
 from finder.config import FinderConfig
 from finder.errors import ConfigError, FinderError, RequestError
+from finder.plan.hints import detection_phrases
 from finder.plan.support import SupportContext, support_mode, support_rule
 from finder.registry import lookup
 from finder.scene import Scene
@@ -136,10 +137,11 @@ class FinderLoop:
 
         Keyed by (target, phrase): a phrase retargeted in a later loop is also tried on the
         frames earlier phrases already covered. Phrases missing on the same frames share a call.
+        The phrases are the target's under the config's phrase budget (``detection_phrases``).
         """
         groups: dict[tuple[int, ...], list[PhraseQuery]] = {}
         for t in targets:
-            for p in t.phrases:
+            for p in detection_phrases(t, self.config):
                 done = ep.detected_frames.get((t.name, p), set())
                 new = tuple(f for f in frames if f not in done)
                 ep.new_pairs += len(new)
@@ -194,8 +196,10 @@ class FinderLoop:
         if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
             plan = plan.model_copy(update={"supports": []})
 
+        effects = list(getattr(st.planner, "hint_effects", None) or []) if li > 0 else []
         with timed(timings, "route"):
             routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
+        effects += list(getattr(st.router, "hint_effects", None) or []) if li > 0 else []
         # the judge's hints name every frame searched so far, this loop's included
         state.explored_frames = sorted(set(state.explored_frames) | set(routed))
 
@@ -208,9 +212,15 @@ class FinderLoop:
         primaries = self._build(ep, scene, plan.primary, li, state, timings)
 
         ctx = replace(ctx, primaries=primaries)
+        # every frame detected this loop (primary and supports) counts against frame_cap
+        budget_frames = set(routed)
         for s in plan.supports:
             rule = support_rule(s)
             run_on = [] if rule.with_primary else rule.frames(ctx)
+            room = cfg.frame_cap - len(budget_frames)
+            inside = [f for f in run_on if f in budget_frames]
+            run_on = sorted(inside + [f for f in run_on if f not in budget_frames][: max(0, room)])
+            budget_frames.update(run_on)
             if run_on:
                 self._detect(ep, scene, run_on, [s], timings)
                 support_frames[s.name] = run_on
@@ -259,6 +269,7 @@ class FinderLoop:
             fallbacks=fallbacks,
             stages=st.names(),
             warnings=self._skip_warnings(ep, scene, known_unreadable, looked_at),
+            hint_effects=effects,
         )
 
     @staticmethod

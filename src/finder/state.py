@@ -484,6 +484,8 @@ class LoopSnapshot(StateModel):
     fallbacks: list[str] = Field(default_factory=list)
     stages: dict[str, str] = Field(default_factory=dict)
     warnings: list[str] = Field(default_factory=list)  # e.g. "frame 12 skipped: unreadable color file (...)"
+    # what the previous loop's hints changed in this loop, "<hint kind>: <change>" (finder.plan.hints)
+    hint_effects: list[str] = Field(default_factory=list)
 
 
 class LoopState(StateModel):

@@ -13,7 +13,27 @@ from rich.markup import escape
 app = typer.Typer(no_args_is_help=True)
 console = Console(highlight=False)
 
-ABLATIONS = ["single-shot", "no-feedback", "no-support", "rule-selector", "rule-judge", "global", "adaptive", "local"]
+ABLATIONS = [
+    "single-shot",
+    "no-feedback",
+    "llm-selection-planner",
+    "no-support",
+    "rule-selector",
+    "rule-judge",
+    "global",
+    "adaptive",
+    "local",
+]
+
+
+def ablation_methods() -> list[str]:
+    """The paper's nine Table-4 variants. "LLM Sel. Planner" runs on the server named by
+    FINDER_LLM_BASE_URL when it is set, else on the local SmolLM2 llama.cpp model
+    (``llm-selection-planner-local``; a failed call falls back to the typed planner, logged)."""
+    import os
+
+    local = not os.environ.get("FINDER_LLM_BASE_URL")
+    return [m + "-local" if m == "llm-selection-planner" and local else m for m in ABLATIONS]
 
 
 def _perception(miss_rate: float, fp_rate: float, score_noise: float) -> dict:
@@ -30,6 +50,11 @@ QUERY_SET = typer.Option(
 )
 RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress: print only the final report.")
+SCENES = typer.Option(
+    None,
+    "--scene",
+    help="A scene folder holding queries.jsonl (repeatable); used instead of --suite when given.",
+)
 
 
 def _run(
@@ -44,13 +69,16 @@ def _run(
     retry_errors: bool,
     quiet: bool,
     query_set: str = "basic",
+    scenes: Optional[list[Path]] = None,
 ) -> Path:
+    from finder.bench.budget import feedback_rows, scenes_suite
+    from finder.bench.methods import parse_method
     from finder.bench.report import write_reports
     from finder.bench.runner import map_build_times, run_retrieval
     from finder.progress import progress_reporter
     from finder.world.suites import load_suite
 
-    suite = load_suite(suite_name, query_set)
+    suite = scenes_suite(scenes, query_set) if scenes else load_suite(suite_name, query_set)
     # the default folder of a non-basic set is its own, so the two sets never share one
     out = out or Path("runs") / tag / (suite.name if query_set == "basic" else f"{suite.name}-{query_set}")
     t0 = time.perf_counter()
@@ -78,6 +106,10 @@ def _run(
         )
     extra += f"\n\nWall time of this run: {wall:.0f} s with {workers} worker(s); perception: {perception or 'exact'}"
     extra += f"; query set: {query_set}\n"
+    caps = {m: parse_method(m).config(perception).frame_cap for m in results if parse_method(m).kind == "finder"}
+    extra += "\n## Frames per loop and hint effects (multi-loop episodes)\n\n" + feedback_rows(
+        {m: o for m, o in results.items() if m in caps}, caps
+    )
     text = write_reports(results, out, title=title, extra_md=extra)
     typer.echo(text)
     console.print(
@@ -108,6 +140,7 @@ def retrieval(
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
     query_set: str = QUERY_SET,
+    scene: Optional[list[Path]] = SCENES,
 ) -> None:
     """Run every query of a suite with each method; report Table 2/8/9-style tables."""
     _run(
@@ -122,6 +155,7 @@ def retrieval(
         retry_errors,
         quiet,
         query_set,
+        scene,
     )
 
 
@@ -136,11 +170,15 @@ def ablations(
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
     query_set: str = QUERY_SET,
+    scene: Optional[list[Path]] = SCENES,
+    method: Optional[list[str]] = typer.Option(
+        None, "--method", help="Only these variants (default: all nine of Table 4)."
+    ),
 ) -> None:
-    """The paper's ablation variants (Table 4 layout)."""
+    """The paper's nine ablation variants (Table 4 layout; see ``ablation_methods``)."""
     _run(
         suite,
-        ABLATIONS,
+        method or ablation_methods(),
         out,
         workers,
         limit,
@@ -150,6 +188,7 @@ def ablations(
         retry_errors,
         quiet,
         query_set,
+        scene,
     )
 
 
@@ -164,10 +203,149 @@ def noise(
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
     query_set: str = QUERY_SET,
+    scene: Optional[list[Path]] = SCENES,
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     methods = []
     for lv in [float(x) for x in levels.split(",")]:
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
-    _run(suite, methods, out, workers, limit, {}, "Perception-noise sweep", "noise", retry_errors, quiet, query_set)
+    _run(
+        suite,
+        methods,
+        out,
+        workers,
+        limit,
+        {},
+        "Perception-noise sweep",
+        "noise",
+        retry_errors,
+        quiet,
+        query_set,
+        scene,
+    )
+
+
+@app.command("budget")
+def budget(
+    suite: str = typer.Option("household-v1", help="Suite name or folder."),
+    scene: Optional[list[Path]] = SCENES,
+    method: str = typer.Option("adaptive", help="The preset swept."),
+    caps: str = typer.Option("25,50,100,200,400", help="Frame caps (phrase budget at 2)."),
+    phrases: str = typer.Option("1,2,3", help="Phrase budgets, primary and support alike (frame cap at 200)."),
+    grid: bool = typer.Option(False, help="Every cap x phrase pair instead of the two one-axis sweeps."),
+    split: Optional[str] = typer.Option(None, help="Only the simple or the hard queries."),
+    workers: int = typer.Option(1),
+    out: Optional[Path] = None,
+    limit: Optional[int] = typer.Option(None, help="At most N queries per scene."),
+    miss_rate: float = 0.0,
+    fp_rate: float = 0.0,
+    retry_errors: bool = RETRY_ERRORS,
+    quiet: bool = QUIET,
+) -> None:
+    """Design-space sweep (paper Fig. 4): S@1 and T_q per frame cap and per phrase budget."""
+    from finder.bench.budget import scenes_suite, sweep_methods, write_budget_report
+    from finder.bench.runner import run_retrieval
+    from finder.progress import progress_reporter
+    from finder.world.suites import load_suite
+
+    det = ",".join(f"{k}={v:g}" for k, v in (("miss_rate", miss_rate), ("false_positive_rate", fp_rate)) if v)
+    settings = sweep_methods(
+        method, [int(x) for x in caps.split(",")], [int(x) for x in phrases.split(",")], det, grid=grid
+    )
+    su = scenes_suite(scene) if scene else load_suite(suite)
+    if split is not None:
+        if split not in ("simple", "hard"):
+            raise typer.BadParameter("--split must be simple or hard")
+        for sd in su.scenes:
+            sd.queries = [q for q in sd.queries if q.split == split]
+    out = out or Path("runs") / "budget" / (su.name + (f"-{split}" if split else ""))
+    with progress_reporter(console, quiet) as rep:
+        results = run_retrieval(
+            su,
+            [m for _, _, m in settings],
+            out,
+            workers=workers,
+            limit=limit,
+            retry_errors=retry_errors,
+            progress=rep,
+        )
+    typer.echo(write_budget_report(settings, results, out, f"Budget sweep ({method}, {su.name})"))
+    console.print(f"reports in {escape(str(out))}/ (budget.md, budget.json, budget.svg)")
+
+
+# ---------------------------------------------------------------- task benchmarks (issue 14)
+TASK_METHODS = typer.Option(
+    ["harness", "isolated", "static-map"], "--method", help="harness, isolated (no context), static-map"
+)
+
+
+def _task_bench(
+    kind: str,
+    suite: Optional[str],
+    scene: Optional[Path],
+    methods: list[str],
+    out: Optional[Path],
+    limit: Optional[int],
+    preset: str,
+    quiet: bool,
+) -> None:
+    from finder.bench.sequential import bench_scenes
+    from finder.progress import progress_reporter
+
+    label, scenes = bench_scenes(
+        suite if scene is None else None, scene, "chains" if kind == "sequential" else "questions", limit
+    )
+    out = out or Path("runs") / kind / label
+    t0 = time.perf_counter()
+    with progress_reporter(console, quiet) as rep:
+        if kind == "sequential":
+            from finder.bench.sequential import run_sequential, write_sequential_report
+
+            res = run_sequential(label, scenes, methods, out, preset=preset, progress=rep)
+            extra = (
+                f"Scenes: {', '.join(s.name for s in scenes)}; preset {preset}; wall {time.perf_counter() - t0:.0f} s\n"
+            )
+            text = write_sequential_report(res, out, extra)
+        else:
+            from finder.bench.qa import run_qa, write_qa_report
+
+            res2 = run_qa(label, scenes, methods, out, preset=preset, progress=rep)
+            extra = (
+                f"Scenes: {', '.join(s.name for s in scenes)}; preset {preset}; wall {time.perf_counter() - t0:.0f} s\n"
+            )
+            text = write_qa_report(res2, out, extra)
+    typer.echo(text)
+    console.print(f"reports in {escape(str(out))}/ (report.md, main.csv, summary.json)")
+
+
+@app.command("sequential")
+def sequential_cmd(
+    suite: Optional[str] = typer.Option("household-day-v1", help="Suite name or folder with chains.jsonl per scene."),
+    scene: Optional[Path] = typer.Option(None, "--scene", help="One scene folder (chains generated if it has none)."),
+    method: list[str] = TASK_METHODS,
+    out: Optional[Path] = typer.Option(None, help="Output folder (default runs/sequential/<suite>); reruns resume."),
+    limit: Optional[int] = typer.Option(None, help="At most N chains per scene."),
+    preset: str = typer.Option("adaptive", help="Finder preset of the loop."),
+    quiet: bool = QUIET,
+) -> None:
+    """Sequential grounding over task chains: s-acc and t-acc per method."""
+    _task_bench("sequential", suite, scene, method, out, limit, preset, quiet)
+
+
+@app.command("qa")
+def qa_cmd(
+    suite: Optional[str] = typer.Option(
+        "household-day-v1", help="Suite name or folder with questions.jsonl per scene."
+    ),
+    scene: Optional[Path] = typer.Option(
+        None, "--scene", help="One scene folder (questions generated if it has none)."
+    ),
+    method: list[str] = TASK_METHODS,
+    out: Optional[Path] = typer.Option(None, help="Output folder (default runs/qa/<suite>); reruns resume."),
+    limit: Optional[int] = typer.Option(None, help="At most N questions per scene."),
+    preset: str = typer.Option("adaptive", help="Finder preset of the loop."),
+    quiet: bool = QUIET,
+) -> None:
+    """Spatio-temporal object QA: QA Acc (by kind, temporal vs not), PosErr, TempErr per method."""
+    _task_bench("qa", suite, scene, method, out, limit, preset, quiet)

@@ -5,6 +5,8 @@
     static-map                    the one-shot static-map baseline (ConceptGraphs / HOV-SG style)
     adaptive+miss_rate=0.3        detector options after '+', comma-separated key=value
     static-map+miss_rate=0.3,false_positive_rate=0.1
+    adaptive@frame_cap=50,primary_phrases=1   FinderConfig overrides after '@' (budget sweeps)
+    adaptive@frame_cap=50+miss_rate=0.3       both
 
 Every method under one benchmark runs with identical perception: the same detector and
 options, unless a method string overrides them. :meth:`MethodSpec.check` builds a method's
@@ -29,12 +31,13 @@ class MethodSpec:
     kind: str  # "finder" | "static-map"
     base: str  # preset or baseline name
     detector_options: dict[str, Any] = field(default_factory=dict)
+    config_overrides: dict[str, Any] = field(default_factory=dict)  # FinderConfig fields after '@'
 
     def config(self, perception: dict[str, Any] | None = None, **overrides: Any) -> FinderConfig:
         """FinderConfig of this method; ``perception`` is the shared detector options."""
         opts = {**(perception or {}), **self.detector_options}
         base = "adaptive" if self.kind != "finder" else self.base
-        cfg = preset(base, **overrides)
+        cfg = preset(base, **{**self.config_overrides, **overrides})
         return cfg.with_(detector_options={**cfg.detector_options, **opts})
 
     def check(self, perception: dict[str, Any] | None = None) -> FinderConfig:
@@ -62,8 +65,19 @@ def _value(text: str) -> Any:
         return text
 
 
+def _pairs(text: str, items: str) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in filter(None, items.split(",")):
+        k, eq, v = item.partition("=")
+        if not eq:
+            raise ConfigError(f"method {text!r}: option {item!r} is not key=value")
+        out[k.strip()] = _value(v.strip())
+    return out
+
+
 def parse_method(text: str) -> MethodSpec:
     base, _, opts = text.strip().partition("+")
+    base, _, cfg_opts = base.partition("@")
     if base in BASELINES:
         kind = base
     elif base in PRESETS:
@@ -73,10 +87,11 @@ def parse_method(text: str) -> MethodSpec:
             f"unknown method {base!r}",
             f"methods: {', '.join([*BASELINES, *PRESETS])}, optionally +key=value detector options",
         )
-    det: dict[str, Any] = {}
-    for item in filter(None, opts.split(",")):
-        k, eq, v = item.partition("=")
-        if not eq:
-            raise ConfigError(f"method {text!r}: option {item!r} is not key=value")
-        det[k.strip()] = _value(v.strip())
-    return MethodSpec(name=text.strip(), kind=kind, base=base, detector_options=det)
+    det = _pairs(text, opts)
+    over = _pairs(text, cfg_opts)
+    if over and kind != "finder":
+        raise ConfigError(f"method {text!r}: '@' config overrides apply to Finder presets only")
+    bad = [k for k in over if k not in FinderConfig.model_fields]
+    if bad:
+        raise ConfigError(f"method {text!r}: {', '.join(bad)} not FinderConfig field(s)", "e.g. @frame_cap=50")
+    return MethodSpec(name=text.strip(), kind=kind, base=base, detector_options=det, config_overrides=over)

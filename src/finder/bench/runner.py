@@ -161,6 +161,11 @@ def _run_query(task: tuple) -> Outcome:
         extra: dict = {"timings": {k: round(v, 4) for k, v in res.timings.items()}}
         if acct.stages:  # model-backed stages: calls, tokens, latency, cache hits per stage
             extra["models"] = acct.to_dict()
+        # frames detected per loop (routed and support frames) and the hint kinds that changed a loop
+        extra["frames_per_loop"] = [len(set(s.routed_frames).union(*s.support_frames.values())) for s in res.trace]
+        kinds = sorted({e.split(":", 1)[0] for s in res.trace for e in s.hint_effects})
+        if kinds:
+            extra["hint_kinds"] = kinds
         fallbacks = [f for s in res.trace for f in s.fallbacks]
         if fallbacks:
             extra["fallbacks"] = fallbacks

@@ -259,6 +259,8 @@ def planning_payload(
         p["resolved_objects"] = [o.model_dump(exclude_none=True) for o in request.resolved_objects]
     if request.memory_hints:
         p["memory_hints"] = [m.model_dump(exclude_defaults=True) for m in request.memory_hints]
+    if request.time_window is not None:  # outer harness (issue 14): the question's time constraint
+        p["time_window"] = request.time_window.model_dump(exclude_none=True)
     hard = {k: v for k, v in (("room", request.room), ("floor", request.floor)) if v is not None}
     if hard:
         p["upstream_constraints"] = hard

@@ -29,6 +29,7 @@ from finder.errors import RequestError, StageError
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
 from finder.models.responses import PlannerResponse, ScopePlanOut
 from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
+from finder.plan.hints import merge_explored, retarget
 from finder.plan.rule_planner import resolve_room, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
@@ -248,9 +249,13 @@ class LLMPlanner(ModelStage, Planner):
         out = []
         for s in supports:
             listed = distinct(pol.support_phrases.get(s.name, []))
-            if len(listed) < 2 and pol.locked and prev is not None:
-                listed = next((list(o.phrases) for o in prev.supports if o.name == s.name), [])
-            if pol.locked and len(listed) >= 2:
+            old = next((list(o.phrases) for o in prev.supports if o.name == s.name), None) if prev else None
+            if pol.locked and s.name not in pol.support_phrases and old is not None:
+                # a support the locked policy leaves out is free: never restore its old phrases
+                if [p.lower() for p in s.phrases] == [p.lower() for p in old]:
+                    s = s.model_copy(update={"phrases": retarget(s.name, old)})
+                    notes.append(f"support '{s.name}' freed by the judge: retargeted to {s.phrases}")
+            elif pol.locked and len(listed) >= 2:
                 s = s.model_copy(update={"phrases": listed[:2]})
             out.append(s)
         return primary, out
@@ -366,7 +371,7 @@ class LLMPlanner(ModelStage, Planner):
         if config.feedback and state.loop_index > 0 and state.previous_plan is not None:
             out += state.previous_plan.scope_plan.explored_constraints
         if config.feedback and state.hints is not None:
-            out += [c for c in state.hints.explored_constraints if c not in out]
+            out = merge_explored(out + list(state.hints.explored_constraints))
         return out
 
 

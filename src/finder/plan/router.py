@@ -9,12 +9,22 @@ Order of work, per loop:
 3. exclusion: frames already explored (``LoopState.explored_frames``, "frames"/"room"
    constraints) and frames looking at explored points/regions are deprioritised: used only
    when nothing fresh is left;
-4. budgets: each soft scope gets its frame budget, the global reserve (plus whatever soft
-   scopes could not use) covers the rest of the inventory;
+4. budgets: follow-ups first (fresh views of the judge's follow-up candidates, at most a third
+   of the total; with no primary seen yet, views around support candidates: "rescue"), then
+   each of several hard rooms and each soft scope gets at most its frame budget; the global
+   reserve (plus whatever the scopes could not use) covers the rest of the inventory. The
+   plan's ``support:local`` budget is kept out of the route for candidate-local supports
+   (``support_frames``), so routed and support frames together never exceed ``frame_cap``;
 5. coverage: an inventory larger than its budget is pose-sampled by farthest-point
    sampling over camera position and viewing direction (seeded by config.seed and the loop).
 
 Never more than ``config.frame_cap`` frames; the result is sorted by frame index.
+
+Hints (``finder.plan.hints``): preference "phrase" re-routes the previous loop's frames (only
+the phrases change), "routing"/"both" route fresh frames only; deprioritized candidates demote
+the frames that see them; every hint read is one line of ``hint_effects``. With
+``config.feedback`` False (No Feedback) neither explored frames nor the loop's exploration
+schedule steer the route: a later loop repeats the first one's routing.
 """
 
 from __future__ import annotations
@@ -28,11 +38,12 @@ from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import StageError
 from finder.geometry import project
+from finder.plan.hints import SUPPORT_BUDGET_KEY
 from finder.plan.rooms import frame_places
 from finder.registry import register
 from finder.stages import FrameRouter
 from finder.stages import local_frames as local_frames  # re-exported: it lives with the interfaces
-from finder.state import ExploredConstraint, LoopState, Scope, SearchPlan
+from finder.state import Candidate, ExploredConstraint, LoopState, Scope, SearchPlan
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -129,6 +140,9 @@ class ScopeRouter(FrameRouter):
         self.direction_weight = direction_weight
         self.explored_range = explored_range
         self.last_allocation: dict[str, int] = {}
+        self.hint_effects: list[str] = []  # what the judge's hints changed in the last route
+        self._previous: list[int] = []  # the last route's frames (re-routed for a "phrase" preference)
+        self._routed: list[int] = []
 
     def _features(self, scene: Scene, frames: Sequence[int]) -> np.ndarray:
         poses = np.stack([scene.frame(i).pose for i in frames]) if frames else np.zeros((0, 4, 4))
@@ -162,9 +176,11 @@ class ScopeRouter(FrameRouter):
 
     def routable(self, plan: SearchPlan, scene: Scene) -> list[int]:
         """The frames inside every hard scope (all frames without one)."""
+        from finder.plan.context import time_filter  # outer harness (issue 14): time window
+
         if not plan.scope_plan.hard_scopes:
-            return list(scene.frame_indices)
-        return self._inventory(plan, scene, frame_places(scene))
+            return time_filter(list(scene.frame_indices), scene, plan.scope_plan.time_window, None)
+        return time_filter(self._inventory(plan, scene, frame_places(scene)), scene, plan.scope_plan.time_window, None)
 
     @staticmethod
     def _inventory(plan: SearchPlan, scene: Scene, places: tuple[list, list, list]) -> list[int]:
@@ -186,22 +202,76 @@ class ScopeRouter(FrameRouter):
             )
         return inventory
 
+    def reset(self) -> None:
+        self._previous = []
+        self._routed = []
+
     def route(self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig) -> list[int]:
+        effects: list[str] = []
+        self.hint_effects = effects
         sp = plan.scope_plan
         indices = scene.frame_indices
         places = frame_places(scene)
         names, types, floors = places
         place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
         inventory = self._inventory(plan, scene, places)
-        total = min(config.frame_cap, sp.total_budget or config.frame_cap)
+        from finder.plan.context import time_filter  # outer harness (issue 14): time window
+
+        inventory = time_filter(inventory, scene, sp.time_window, state.loop_index)
+        reserved = min(sp.frame_budgets.get(SUPPORT_BUDGET_KEY, 0), config.frame_cap - 1)
+        scope_total = sp.total_budget - sp.frame_budgets.get(SUPPORT_BUDGET_KEY, 0)
+        total = min(config.frame_cap - reserved, scope_total or config.frame_cap)
         hard_keys = {s.key for s in sp.hard_scopes}
         room_names = {i: place[i][0] for i in indices}
-        explored = set(state.explored_frames)
-        offset_v = van_der_corput(state.loop_index)
-        rng = np.random.default_rng([config.seed, state.loop_index])
+        # No Feedback: nothing carried steers routing (neither explored frames nor hints)
+        explored = set(state.explored_frames) if config.feedback else set()
+        hints = state.hints if config.feedback and state.loop_index > 0 else None
+        seen = state.seen_candidates
+        follow = [k for k in (hints.follow_up_candidates if hints else []) if k in seen]
+        follow_set = set(follow)
+        demote = [k for k in (hints.deprioritized_candidates if hints else []) if k in seen and k not in follow_set]
+        constraints = list(sp.explored_constraints) + [
+            ExploredConstraint(kind="point", center=seen[k].centroid, radius=0.3, reason=f"deprioritized {k}")
+            for k in demote
+        ]
+        # No Feedback: no exploration schedule either, so a later loop re-runs the same routing
+        # (blind repetition; the paper's "No Feedback" clears every carried hint)
+        schedule = state.loop_index if config.feedback else 0
+        offset_v = van_der_corput(schedule)
+        rng = np.random.default_rng([config.seed, schedule])
         chosen: list[int] = []
         chosen_set: set[int] = set()
         alloc: dict[str, int] = {}
+        if hints is not None:
+            self._constraint_effects(scene, inventory, sp.explored_constraints, explored, room_names, effects)
+            if demote:
+                pts = np.array([seen[k].centroid for k in demote], dtype=float)
+                n = len(
+                    _looks_at(
+                        scene,
+                        [i for i in inventory if i not in explored],
+                        pts,
+                        np.full(len(pts), 0.3),
+                        self.explored_range,
+                    )
+                )
+                effects.append(f"deprioritized: {n} frames looking at {', '.join(demote)} demoted to the last tier")
+
+        if hints is not None and hints.preference == "phrase" and self._previous:
+            again = [i for i in self._previous if i in set(inventory)][:total]
+            if again:  # only the phrases change: the same frames again, for the new phrases
+                effects.append(
+                    f"preference: phrase -> the previous loop's {len(again)} frames re-routed for the new phrases"
+                )
+                self.last_allocation = {"previous": len(again)}
+                self._previous = self._routed = sorted(again)
+                return list(self._routed)
+        if hints is not None and hints.preference in ("routing", "both"):
+            fresh = sum(1 for i in inventory if i not in explored)
+            effects.append(
+                f"preference: {hints.preference} -> fresh frames only "
+                f"({len(explored & set(inventory))} explored frames held back, {fresh} fresh in the inventory)"
+            )
 
         def strided(pool: list[int]) -> list[int]:
             step = config.frame_stride
@@ -213,8 +283,8 @@ class ScopeRouter(FrameRouter):
             if budget <= 0 or not pool:
                 return []
             s = strided(pool)
-            fresh_s, dep_s, exp_s = self._tiers(scene, s, sp.explored_constraints, explored, room_names)
-            fresh_a, dep_a, exp_a = self._tiers(scene, pool, sp.explored_constraints, explored, room_names)
+            fresh_s, dep_s, exp_s = self._tiers(scene, s, constraints, explored, room_names)
+            fresh_a, dep_a, exp_a = self._tiers(scene, pool, constraints, explored, room_names)
             # Unexplored strided frames, those away from explored points first; frames that see an
             # explored point still fill what budget is left (the target may stand right beside a
             # rejected candidate). Explored frames only when nothing unexplored is left anywhere.
@@ -234,16 +304,102 @@ class ScopeRouter(FrameRouter):
                 out += [cand[j] for j in sel]
             return out
 
+        def take(got: list[int], key: str) -> None:
+            chosen.extend(got)
+            chosen_set.update(got)
+            alloc[key] = alloc.get(key, 0) + len(got)
+
+        # follow-ups first: fresh views of the candidates the judge wants to see again
+        anchors = follow
+        if hints is not None and not follow and not any(c.role == "primary" for c in seen.values()):
+            anchors = [k for k, c in seen.items() if c.role == "support"]  # rescue: look around the supports
+        if anchors:
+            pts = np.array([seen[k].centroid for k in anchors], dtype=float)
+            budget = min(total // 3, 2 * config.views_per_candidate * len(anchors))
+            radius = 0.5 if follow else config.local_support_radius
+            near = local_frames(scene, pts, radius, len(inventory), exclude=explored)
+            near = spaced([i for i in near if i in set(inventory)], max(1, config.frame_stride // 2), budget)
+            take(near, "follow_up" if follow else "rescue")
+            if follow:
+                effects.append(f"follow_up: {len(near)} fresh frames viewing {', '.join(follow)} routed first")
+            elif near:
+                effects.append(
+                    f"rescue: no primary seen yet, {len(near)} frames around support candidates routed first"
+                )
+        for scope in sp.hard_scopes:  # per-scope budgets of several hard rooms (one room: the whole budget)
+            if len(hard_keys) < 2 or scope.key not in sp.frame_budgets or scope.kind != "room":
+                continue
+            budget = min(sp.frame_budgets[scope.key], total - len(chosen))
+            take(pick([i for i in inventory if _matches(scope, *place[i])], budget, fallback=False), scope.key)
         for scope in sp.soft_scopes:
             budget = min(sp.frame_budgets.get(scope.key, 0), total - len(chosen))
             pool = [i for i in inventory if _matches(scope, *place[i])]
-            got = pick(pool, budget, fallback=False)
-            chosen += got
-            chosen_set.update(got)
-            alloc[scope.key] = len(got)
+            take(pick(pool, budget, fallback=False), scope.key)
         # the reserve, unspent soft budget and the hard scopes' budgets all cover the remaining inventory
-        got = pick(inventory, total - len(chosen), fallback=not chosen)
-        chosen += got
-        alloc["global" if not hard_keys else "hard"] = len(got)
+        take(pick(inventory, total - len(chosen), fallback=not chosen), "global" if not hard_keys else "hard")
         self.last_allocation = alloc
-        return sorted(chosen[: config.frame_cap])
+        self._previous = self._routed = sorted(chosen[:total])
+        return list(self._routed)
+
+    def _constraint_effects(
+        self,
+        scene: Scene,
+        inventory: list[int],
+        constraints: list[ExploredConstraint],
+        explored: set[int],
+        names: dict[int, str | None],
+        effects: list[str],
+    ) -> None:
+        """One hint-effect line per kind of explored constraint: the inventory frames it held back."""
+        for kind in ("frames", "point", "region", "room"):
+            cs = [c for c in constraints if c.kind == kind]
+            if not cs:
+                continue
+            if kind == "frames":
+                held = {i for c in cs for i in c.frame_indices} & set(inventory)
+                effects.append(f"explored_frames: {len(held)} frames of the inventory excluded (searched)")
+            elif kind == "room":
+                rooms = {V.normalize(c.room) for c in cs if c.room}
+                n = sum(1 for i in inventory if (r := names.get(i)) and V.normalize(r) in rooms)
+                effects.append(f"explored_room: {n} frames of {', '.join(sorted(rooms))} demoted")
+            else:
+                pts = [c for c in cs if c.center is not None]
+                centers = np.array([c.center for c in pts], dtype=float).reshape(-1, 3)
+                radii = np.array([c.radius for c in pts], dtype=float)
+                rest = [i for i in inventory if i not in explored]
+                n = len(_looks_at(scene, rest, centers, radii, self.explored_range))
+                effects.append(f"explored_{kind}: {n} fresh frames looking at {len(pts)} {kind}(s) demoted")
+
+    def support_frames(
+        self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig, primaries: list[Candidate]
+    ) -> list[int]:
+        """Frames for a local_after_primary support: the routed frames that view the primary
+        candidates (already counted in the cap), then new views of them, at most the plan's
+        ``support:local`` budget and never past ``frame_cap`` with the routed frames, at least
+        ``frame_stride`` indices apart."""
+        if not primaries:
+            return []
+        pts = np.array([c.centroid for c in primaries], dtype=float)
+        routed = set(self._routed)
+        left = config.frame_cap - len(routed)  # a plan without a support budget: what the cap leaves
+        budget = min(plan.scope_plan.frame_budgets.get(SUPPORT_BUDGET_KEY, left), left)
+        inside = local_frames(
+            scene, pts, config.local_support_radius, len(routed), exclude=set(scene.frame_indices) - routed
+        )
+        new = local_frames(scene, pts, config.local_support_radius, len(scene.frame_indices), exclude=routed)
+        return sorted(set(inside) | set(spaced(new, config.frame_stride, max(0, budget))))
+
+
+def spaced(frames: list[int], gap: int, k: int) -> list[int]:
+    """At most ``k`` of ``frames`` (sorted), each at least ``gap`` indices from the previous one,
+    spread evenly over the candidates that pass the gap."""
+    out: list[int] = []
+    for f in sorted(frames):
+        if not out or f - out[-1] >= gap:
+            out.append(f)
+    if k <= 0:
+        return []
+    if len(out) <= k:
+        return out
+    pick = np.unique(np.linspace(0, len(out) - 1, k).round().astype(int))
+    return [out[i] for i in pick]

@@ -33,11 +33,13 @@ from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import RequestError
 from finder.plan import lexicon as L
+from finder.plan.hints import SUPPORT_BUDGET_KEY, constraint_counts, detection_phrases, merge_explored, retarget
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
 from finder.plan.rooms import resolve_room, room_at, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
 from finder.state import (
+    ExecutionMode,
     ExploredConstraint,
     FinderRequest,
     LoopState,
@@ -46,9 +48,11 @@ from finder.state import (
     Scope,
     ScopePlan,
     SearchPlan,
+    SemanticType,
     SupportPolicy,
     TargetAttributes,
     TargetSpec,
+    TargetUsage,
 )
 from finder.wordnet import missing_reason
 
@@ -56,7 +60,7 @@ if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
 
-VERIFIER_USAGE = "disambiguate"
+VERIFIER_USAGE: TargetUsage = "disambiguate"
 # without a scene, the room types stand for the scene's rooms (scopes are named by room type)
 ROOM_TYPE_ROWS: list[tuple[str, str | None, int | None]] = [(rt, rt, None) for rt in V.ROOM_TYPES]
 
@@ -72,6 +76,7 @@ class RulePlanner(Planner):
         max_supports: int = 3
         max_soft_scopes: int = 3
         prior_weight: float = 0.6
+        support_share: float = 0.2
 
     def __init__(
         self,
@@ -79,13 +84,19 @@ class RulePlanner(Planner):
         max_supports: int = 3,
         max_soft_scopes: int = 3,
         prior_weight: float = 0.6,
+        support_share: float = 0.2,
     ):
         if unknown_room not in ("error", "note"):
             raise ValueError("unknown_room must be 'error' or 'note'")
+        if not 0.0 <= support_share < 1.0:
+            raise ValueError("support_share must be in [0, 1)")
         self.unknown_room = unknown_room
         self.max_supports = max_supports
         self.max_soft_scopes = max_soft_scopes
         self.prior_weight = prior_weight
+        self.support_share = support_share
+        self.hint_effects: list[str] = []  # what the judge's hints changed in the last plan
+        self._primary_np: ParsedTarget | None = None
 
     # ------------------------------------------------------------------ entry point
     def plan(self, request: FinderRequest, state: LoopState, scene: Scene | None, config: FinderConfig) -> SearchPlan:
@@ -97,30 +108,44 @@ class RulePlanner(Planner):
         primary_np, memory_room = self._resolve_primary(parsed.primary, request, scene, notes)
         hard = self._hard_scopes(parsed.hard_rooms, parsed.floors, request, scene, rooms, notes)
         feedback = config.feedback and state.loop_index > 0
-        hints = state.hints if config.feedback else None
+        hints = state.hints if feedback else None
+        effects: list[str] = []
+        self.hint_effects = effects
 
         primary = TargetSpec(
             name=primary_np.name,
             role="primary",
             attributes=primary_np.attributes,
-            phrases=self._primary_phrases(primary_np.name, state, config, notes)
+            phrases=self._primary_phrases(primary_np.name, state, config, notes, effects)
             if feedback
             else L.phrases_for(primary_np.name),
             relation=parsed.primary_relation,
         )
         ranking = _ranking_spec(parsed.ranking)
+        self._primary_np = primary_np
         supports = self._supports(parsed.supports, request, state, config, notes, primary.name)
         supports = self._ranking_reference(parsed.ranking, supports, request, state, config, notes)
+        explored = self._explored(primary.name, primary_np, request, state, hints, feedback, effects)
         soft = (
             []
             if any(s.kind == "room" for s in hard)
-            else self._soft_scopes(primary_np, parsed.supports, request, hints, scene, rooms, hard, memory_room)
+            else self._soft_scopes(
+                primary_np, parsed.supports, request, hints, scene, rooms, hard, memory_room, explored, effects
+            )
         )
-        explored = self._explored(primary.name, primary_np, request, state, hints, feedback)
-        scope_plan = self._budgets(hard, soft, config)
+        scope_plan = self._budgets(hard, soft, config, self._support_share(supports, config))
         scope_plan.explored_constraints = explored
+        extra = [
+            f"{t.name}: +{', '.join(detection_phrases(t, config)[2:])}"
+            for t in [primary, *supports]
+            if len(detection_phrases(t, config)) > 2
+        ]
+        if extra:
+            notes.append(
+                f"phrase budget {config.primary_phrases}/{config.support_phrases}: also detecting " + "; ".join(extra)
+            )
         goals = self._goals(primary, supports, parsed.structure_notes, hard, request, ranking)
-        return SearchPlan(
+        plan = SearchPlan(
             primary=primary,
             supports=supports,
             evidence_goals=goals,
@@ -129,6 +154,10 @@ class RulePlanner(Planner):
             planner=self.name,
             notes="; ".join(notes),
         )
+        # --- outer harness (issue 14): injected time window and back-reference memory support
+        from finder.plan.context import apply_request_context
+
+        return apply_request_context(request, plan, scene)
 
     # ------------------------------------------------------------------ targets
     def _resolve_primary(
@@ -237,28 +266,14 @@ class RulePlanner(Planner):
         ``with_relation`` False for a ranking's reference (relation None, usage disambiguate)."""
         rel = np_.relation or "near"
         memory = self._memory_position(np_.name, request)
-        cat = V.category(np_.name)
-        detect = cat.detectability if cat else 0.5
-        if memory is not None:  # position known from the session: a memory anchor, nothing to detect
-            semantic, mode, usage, value = "memory", "none", "memory_anchor", 0.4 + 0.5 * memory
-        elif rel in L.ANCHOR_RELATIONS and with_relation and not np_.negated:
-            # large furniture is found from afar, so a global pass pays; small anchors only near candidates
-            semantic, usage, value = "anchor", "detect", 0.5 + 0.4 * detect
-            mode = "global" if detect >= 0.8 else "local_after_primary"
-        else:
-            semantic, usage, value = "verifier", VERIFIER_USAGE, 0.3 + 0.3 * detect
-            mode = "local_after_primary"
-        if config.support_execution == "global":
+        semantic, mode, usage, value = adaptive_support_policy(
+            np_, getattr(self, "_primary_np", None), memory, with_relation
+        )
+        if mode != "none" and config.support_execution == "global":
             mode = "global"
-        elif config.support_execution == "local":
+        elif mode != "none" and config.support_execution == "local":
             mode = "local_after_primary"
-        phrases = L.phrases_for(np_.name)
-        hints = state.hints if config.feedback and state.loop_index > 0 else None
-        hinted = hints.phrase_policy.support_phrases.get(np_.name, []) if hints else []
-        if len(_distinct(hinted)) >= 2:
-            phrases = _distinct(hinted)[:2]
-        elif hints and hints.phrase_policy.locked and state.previous_plan:
-            phrases = next((s.phrases for s in state.previous_plan.supports if s.name == np_.name), phrases)
+        phrases = self._support_phrases(np_.name, state, config)
         relation = RelationSpec(type=rel, reference=np_.name, negated=np_.negated, count=np_.count)
         return TargetSpec(
             name=np_.name,
@@ -284,8 +299,41 @@ class RulePlanner(Planner):
                 return hint.confidence
         return None
 
-    def _primary_phrases(self, name: str, state: LoopState, config: FinderConfig, notes: list[str]) -> list[str]:
-        """Phrases for a later loop: locked -> keep; "phrase" preference or zero detections -> retarget."""
+    def _support_phrases(self, name: str, state: LoopState, config: FinderConfig) -> list[str]:
+        """A support's phrases for this loop (module ``finder.plan.hints``): phrases the judge lists
+        are used; a support a locked policy leaves out is free, so it is retargeted (its old
+        phrases are never restored); with a "phrase"/"both" preference a support not detected
+        so far is retargeted; otherwise the previous loop's phrases are kept."""
+        default = L.phrases_for(name)
+        hints = state.hints if config.feedback and state.loop_index > 0 else None
+        if hints is None:
+            return default
+        prev = state.previous_plan
+        prev_phr = next((list(s.phrases) for s in prev.supports if s.name == name), None) if prev else None
+        policy = hints.phrase_policy
+        listed = _distinct(policy.support_phrases.get(name, []))
+        effects = getattr(self, "hint_effects", [])
+        if len(listed) >= 2:
+            if prev_phr is not None and [p.lower() for p in listed[:2]] != [p.lower() for p in prev_phr]:
+                effects.append(f"support_retarget: '{name}' phrases {prev_phr} -> {listed[:2]} (judge's phrases)")
+            return listed[:2]
+        seen = any(c.role == "support" and c.target == name for c in state.seen_candidates.values())
+        freed = policy.locked and name not in policy.support_phrases and prev_phr is not None
+        asked = not policy.locked and hints.preference in ("phrase", "both") and prev_phr is not None and not seen
+        if freed or asked:
+            assert prev_phr is not None
+            new = retarget(name, prev_phr)
+            why = "freed by the judge" if freed else f"preference {hints.preference}, not detected so far"
+            effects.append(f"support_retarget: '{name}' phrases {prev_phr} -> {new} ({why})")
+            return new
+        return prev_phr or default
+
+    def _primary_phrases(
+        self, name: str, state: LoopState, config: FinderConfig, notes: list[str], effects: list[str]
+    ) -> list[str]:
+        """Phrases for a later loop: locked -> keep; preference "phrase"/"both" -> retarget;
+        "routing" -> keep (the judge asked to change where, not what); no preference from the
+        judge and zero primary detections so far -> retarget."""
         hints, prev = state.hints, state.previous_plan
         prev_phr = prev.primary.phrases if prev is not None and prev.primary.name == name else None
         policy = hints.phrase_policy if hints else None
@@ -299,14 +347,19 @@ class RulePlanner(Planner):
                 else L.phrases_for(name)
             )
         zero = not any(c.role == "primary" for c in state.seen_candidates.values())
-        if (hints is not None and hints.preference in ("phrase", "both")) or zero:
+        pref = hints.preference if hints is not None else "none"
+        if pref in ("phrase", "both") or (zero and pref == "none"):
             given = _distinct(policy.primary_phrases) if policy else []
-            alt = L.alternative_phrases(name, used=prev_phr or L.phrases_for(name))
-            phrases = _distinct(given + alt)[:2]
+            used = list(prev_phr or L.phrases_for(name))
+            given = [g for g in given if g.lower() not in {u.lower() for u in used}]
+            phrases = _distinct(given + retarget(name, used))[:2]
             notes.append(
                 f"retargeted primary phrases to {phrases}" + (" (no primary detections so far)" if zero else "")
             )
+            effects.append(f"preference: {pref} -> primary phrases {used} -> {phrases}")
             return phrases
+        if pref == "routing":
+            effects.append("preference: routing -> primary phrases kept; the router changes the frames")
         return list(prev_phr) if prev_phr else L.phrases_for(name)
 
     # ------------------------------------------------------------------ scopes
@@ -367,10 +420,15 @@ class RulePlanner(Planner):
         rooms: list,
         hard: list[Scope],
         memory_room,
+        explored: list[ExploredConstraint] | None = None,
+        effects: list[str] | None = None,
     ) -> list[Scope]:
-        """Likely rooms, strongest first: query modifiers, judge hints, memory, the category prior."""
+        """Likely rooms, strongest first: query modifiers, judge hints, memory, the category prior.
+        Rooms under an explored "room" constraint keep a quarter of their weight (searched
+        already without a viable answer), so unsearched likely rooms come first."""
         floors = {int(s.name) for s in hard if s.kind == "floor"}
         weights: dict[str, tuple[float, str]] = {}
+        effects = effects if effects is not None else []
 
         def add(word: str | None, weight: float, reason: str) -> None:
             for n in resolve_room(word, rooms) if word else []:
@@ -383,7 +441,11 @@ class RulePlanner(Planner):
         for w in primary.rooms + [r for s in supports for r in s.rooms]:
             add(w, 0.9, f"query mentions {w}")
         for w in hints.suggested_rooms if hints else []:
+            before = dict(weights)
             add(w, 0.9, "judge suggestion")
+            changed = sorted(n for n in weights if before.get(n) != weights[n])
+            if changed:
+                effects.append(f"suggested_rooms: '{w}' -> soft scope(s) {', '.join(changed)} at weight 0.9")
         add(memory_room, 0.9, "room of the resolved object")
         key = V.canonical(primary.name) or primary.name
         for hint in request.memory_hints:
@@ -392,17 +454,44 @@ class RulePlanner(Planner):
                 add(room, 0.5 + 0.4 * hint.confidence, f"memory: {hint.label} seen there")
         for k, rt in enumerate(V.likely_rooms(primary.name)):
             add(rt, max(0.3, self.prior_weight - 0.1 * k), f"{primary.name} is usually in a {rt}")
+        searched = {V.normalize(c.room) for c in explored or [] if c.kind == "room" and c.room}
+        lowered = []
+        for n, (wt, why) in list(weights.items()):
+            rtype = next((t for m, t, _ in rooms if m == n), None)
+            if V.normalize(n) in searched or (rtype is not None and V.normalize(rtype) in searched):
+                weights[n] = (round(wt / 4, 3), f"{why}; searched already")
+                lowered.append(n)
+        if lowered:
+            effects.append(f"explored_room: soft scope(s) {', '.join(sorted(lowered))} down to a quarter weight")
         ranked = sorted(weights.items(), key=lambda kv: (-kv[1][0], kv[0]))[: self.max_soft_scopes]
         return [Scope(kind="room", name=n, weight=round(w, 3), reason=r) for n, (w, r) in ranked]
 
     def _explored(
-        self, name: str, primary: ParsedTarget, request: FinderRequest, state: LoopState, hints, feedback: bool
+        self,
+        name: str,
+        primary: ParsedTarget,
+        request: FinderRequest,
+        state: LoopState,
+        hints,
+        feedback: bool,
+        effects: list[str] | None = None,
     ) -> list[ExploredConstraint]:
+        """The previous plan's constraints and the judge's new ones, merged (``merge_explored``),
+        plus points at objects already resolved for "another X"."""
         out: list[ExploredConstraint] = []
         if feedback and state.previous_plan is not None:
             out += state.previous_plan.scope_plan.explored_constraints
+        n_old = len(out)
         if hints is not None:
-            out += [c for c in hints.explored_constraints if c not in out]
+            out = merge_explored(out + list(hints.explored_constraints))
+            if effects is not None:
+                new = constraint_counts(hints.explored_constraints)
+                kept = constraint_counts(out)
+                for kind, n in sorted(new.items()):
+                    effects.append(
+                        f"explored_{kind}: {n} from the judge merged into the scope plan "
+                        f"({kept.get(kind, 0)} {kind} constraint(s) now, {n_old} carried before)"
+                    )
         if primary.other:  # "another mug": look away from the mugs already resolved
             for obj in request.resolved_objects:
                 if obj.position is not None and (V.canonical(obj.name) or obj.name) == name:
@@ -413,9 +502,29 @@ class RulePlanner(Planner):
                     )
         return out
 
+    def _support_share(self, supports: list[TargetSpec], config: FinderConfig) -> int:
+        """Frames of the cap kept for candidate-local support detection (local_after_primary)."""
+        local = any(
+            s.support_policy is not None
+            and s.support_policy.execution_mode == "local_after_primary"
+            and s.usage != "context_only"
+            for s in supports
+        )
+        if not local or config.frame_cap < 4:
+            return 0
+        return max(1, int(round(config.frame_cap * self.support_share)))
+
     @staticmethod
-    def _budgets(hard: list[Scope], soft: list[Scope], config: FinderConfig) -> ScopePlan:
-        total = config.frame_cap
+    def _budgets(hard: list[Scope], soft: list[Scope], config: FinderConfig, support: int = 0) -> ScopePlan:
+        """Per-scope budgets summing to ``frame_cap``: ``support`` frames (key ``support:local``)
+        for candidate-local supports, the rest to the scopes and the global reserve."""
+        plan = RulePlanner._scope_budgets(hard, soft, config.frame_cap - support, config)
+        if support:
+            plan.frame_budgets = {**plan.frame_budgets, SUPPORT_BUDGET_KEY: support}
+        return plan
+
+    @staticmethod
+    def _scope_budgets(hard: list[Scope], soft: list[Scope], total: int, config: FinderConfig) -> ScopePlan:
         rooms_hard = [s for s in hard if s.kind == "room"]
         if rooms_hard or (hard and not soft):  # the whole budget inside the hard scope
             targets = rooms_hard or hard
@@ -460,6 +569,55 @@ class RulePlanner(Planner):
         goals += [f"scope: {s.kind} {s.name}" for s in hard]
         goals += [f"memory: {h.label} seen in {h.room}" for h in request.memory_hints if h.room]
         return goals
+
+
+PROXIMITY_RELATIONS = {"near", "beside", "next_to"}
+
+
+def adaptive_support_policy(
+    support: ParsedTarget, primary: ParsedTarget | None, memory: float | None, with_relation: bool = True
+) -> tuple[SemanticType, ExecutionMode, TargetUsage, float]:
+    """(semantic type, execution mode, usage, expected value) of a support under the adaptive policy.
+
+    | case                                                         | mode                |
+    |--------------------------------------------------------------|---------------------|
+    | position remembered (resolved object, memory hint)           | none (memory anchor)|
+    | anchor relation (on/under/inside/above), large support       | global              |
+    | anchor relation, small support; counts; ranking references   | local_after_primary |
+    | negated relation ("not on the table", "far from the sofa")   | conditional         |
+    | proximity relation, attribute-marked small primary, large    | rescue_only         |
+    | support ("the blue mug near the sofa")                       |                     |
+    | proximity relation, attribute-marked primary, other support  | conditional         |
+    | any other relation                                           | local_after_primary |
+
+    conditional: detected (on the routed frames) only when several primary candidates compete,
+    since a negation or an attribute-marked target usually needs no anchor; rescue_only: the
+    attribute singles the target out, so the large support is detected only when the small
+    primary's search is failing (no primary candidate, or a later loop), and its candidates then
+    route the next loop to the support's neighbourhood (``ScopeRouter``: "rescue").
+    """
+    rel = support.relation or "near"
+    cat = V.category(support.name)
+    detect = cat.detectability if cat else 0.5
+    pcat = V.category(primary.name) if primary is not None else None
+    p_detect = pcat.detectability if pcat else 0.5
+    attrs = primary.attributes if primary is not None else TargetAttributes()
+    marked = bool(attrs.color or attrs.size or attrs.material)  # the target carries its own cue
+    if memory is not None:  # position known from the session: a memory anchor, nothing to detect
+        return "memory", "none", "memory_anchor", 0.4 + 0.5 * memory
+    if not with_relation:  # a ranking's landmark must be measured near the candidates
+        return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
+    if support.negated:
+        return "verifier", "conditional", VERIFIER_USAGE, 0.2 + 0.2 * detect
+    if rel in L.ANCHOR_RELATIONS:
+        # large furniture is found from afar, so a global pass pays; small anchors only near candidates
+        mode: ExecutionMode = "global" if detect >= 0.8 and not support.count else "local_after_primary"
+        return "anchor", mode, "detect", 0.5 + 0.4 * detect
+    if rel in PROXIMITY_RELATIONS and not support.count and marked:
+        if p_detect < 0.6 and detect >= 0.8:
+            return "anchor", "rescue_only", "detect", 0.4 + 0.3 * detect
+        return "verifier", "conditional", VERIFIER_USAGE, 0.3 + 0.2 * detect
+    return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
 
 
 def _relation_text(rel: RelationSpec, name: str) -> str:

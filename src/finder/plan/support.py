@@ -7,6 +7,10 @@
 | conditional         | only when the primary alone is ambiguous   | routed, if > 1 primary        |
 | rescue_only         | only when the primary search is failing    | routed, if none or loop > 0   |
 | none                | never (also: context-only usage)           | -                             |
+
+Which mode the adaptive rule planner picks: ``finder.plan.rule_planner.adaptive_support_policy``.
+Every frame detected in a loop, primary and support, counts against ``frame_cap``: the loop
+adds a support's frames outside the routed set only while the cap allows.
 """
 
 from __future__ import annotations

@@ -21,6 +21,13 @@ Decision order, first match wins:
 It never returns continue at the last loop (``state.loop_index == config.max_loops - 1``).
 ``heuristic`` is the paper's "Rule Judge" ablation: accept whatever was selected.
 
+Hints name every kind of explored constraint: a "point" per rejected candidate standing alone, a
+"region" over a cluster of rejected (or far-behind) candidates, a "room" per soft-scope room
+searched with nothing viable found, and one "frames" constraint; deprioritized candidates are the
+rejected ones and the viable ones more than twice the margin behind the followed-up group;
+suggested rooms are the follow-ups' rooms, or, with nothing viable, the primary's likely rooms
+not searched yet. How the next loop reads each field: ``finder.plan.hints``.
+
 PhrasePolicy convention: ``locked`` asks the planner to keep the listed phrases; a target
 left out of the policy (a support to retarget) is free for the planner to rephrase.
 """
@@ -31,6 +38,7 @@ import math
 from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING, NamedTuple
 
+from finder import vocab as V
 from finder.config import StageOptions
 from finder.registry import register
 from finder.stages import Judge
@@ -100,9 +108,13 @@ class EvidenceJudge(Judge):
         margin: float = 0.10
         selector_bonus: float = 0.05
         min_radius: float = 0.30
+        region_gap: float = 2.0
 
-    def __init__(self, margin: float = 0.10, selector_bonus: float = 0.05, min_radius: float = 0.30):
+    def __init__(
+        self, margin: float = 0.10, selector_bonus: float = 0.05, min_radius: float = 0.30, region_gap: float = 2.0
+    ):
         self.margin, self.selector_bonus, self.min_radius = float(margin), float(selector_bonus), float(min_radius)
+        self.region_gap = float(region_gap)
 
     # ------------------------------------------------------------ evidence
     def assess(self, plan: SearchPlan, context: LoopContext, selection: SelectionResult) -> list[Assessed]:
@@ -152,16 +164,63 @@ class EvidenceJudge(Judge):
         return False
 
     # ------------------------------------------------------------ hints
-    def _explored(self, context: LoopContext, state: LoopState, rejected: list[Assessed]) -> list[ExploredConstraint]:
-        out = [
-            ExploredConstraint(
-                kind="point",
-                center=a.card.centroid,
-                radius=max(self.min_radius, 0.5 * math.hypot(*a.card.size)),
-                reason="; ".join(a.contra),
+    def _explored(
+        self,
+        context: LoopContext,
+        state: LoopState,
+        rejected: list[Assessed],
+        plan: SearchPlan | None = None,
+        nothing_viable: bool = False,
+        weak: list[Assessed] | None = None,
+    ) -> list[ExploredConstraint]:
+        """Explored constraints of every kind: a "point" per rejected (or weak) candidate standing
+        alone, one "region" over a cluster of them (within ``region_gap`` metres of each other),
+        "room" for each soft-scope room searched with no viable candidate when nothing viable
+        was found at all, and one "frames" constraint with every frame searched so far."""
+        out: list[ExploredConstraint] = []
+        items = [(a, "; ".join(a.contra) or "weak candidate") for a in [*rejected, *(weak or [])]]
+        clusters: list[list[tuple[Assessed, str]]] = []
+        for item in items:
+            c = item[0].card.centroid
+            home = next(
+                (cl for cl in clusters if any(math.dist(c, o[0].card.centroid) <= self.region_gap for o in cl)), None
             )
-            for a in rejected
-        ]
+            if home is None:
+                clusters.append([item])
+            else:
+                home.append(item)
+        for cl in clusters:
+            if len(cl) == 1:
+                a, why = cl[0]
+                out.append(
+                    ExploredConstraint(
+                        kind="point",
+                        center=a.card.centroid,
+                        radius=max(self.min_radius, 0.5 * math.hypot(*a.card.size)),
+                        reason=why,
+                    )
+                )
+                continue
+            pts = [a.card.centroid for a, _ in cl]
+            center = tuple(sum(p[i] for p in pts) / len(pts) for i in range(3))
+            radius = max(math.dist(center, p) + 0.5 * math.hypot(*a.card.size) for (a, _), p in zip(cl, pts))
+            out.append(
+                ExploredConstraint(
+                    kind="region",
+                    center=(center[0], center[1], center[2]),
+                    radius=max(self.min_radius, radius),
+                    reason=f"{len(cl)} rejected candidates: {', '.join(a.key for a, _ in cl)}",
+                )
+            )
+        if nothing_viable and plan is not None:
+            viable_rooms = {c.room_binding.room for c in context.cards if c.room_binding.room}
+            for s in plan.scope_plan.soft_scopes:
+                if s.kind == "room" and (s.name not in viable_rooms or rejected):
+                    out.append(
+                        ExploredConstraint(
+                            kind="room", room=s.name, reason=f"searched in loop {state.loop_index}: nothing viable"
+                        )
+                    )
         frames = sorted(set(state.explored_frames).union(*(c.views for c in context.cards)))
         if frames:
             out.append(
@@ -172,12 +231,21 @@ class EvidenceJudge(Judge):
         return out
 
     @staticmethod
-    def _rooms(plan: SearchPlan, follow: list[Assessed]) -> list[str]:
-        """Hard-scope rooms bind every loop; otherwise the rooms of the followed-up candidates."""
+    def _rooms(plan: SearchPlan, follow: list[Assessed], nothing_viable: bool = False) -> list[str]:
+        """Hard-scope rooms bind every loop; otherwise the rooms of the followed-up candidates, or,
+        when nothing viable was found, the primary's likely room types not searched this loop."""
         hard = [s.name for s in plan.scope_plan.hard_scopes if s.kind == "room"]
         if hard:
             return hard
-        return list(dict.fromkeys(a.card.room_binding.room for a in follow if a.card.room_binding.room))
+        rooms = list(dict.fromkeys(a.card.room_binding.room for a in follow if a.card.room_binding.room))
+        if nothing_viable and not rooms:
+            searched = [V.normalize(s.name) for s in plan.scope_plan.soft_scopes]
+            rooms = [
+                rt
+                for rt in V.likely_rooms(plan.primary.name)
+                if not any(n.startswith(V.normalize(rt)) for n in searched)
+            ][:2]
+        return rooms
 
     def _hints(
         self,
@@ -189,15 +257,26 @@ class EvidenceJudge(Judge):
         preference: HintPreference,
         policy: PhrasePolicy,
         notes: list[str],
+        nothing_viable: bool = False,
     ) -> NextLoopHints:
+        """The next-loop hints; every field is read by the next loop (``finder.plan.hints``).
+        Deprioritized: the rejected candidates and viable ones far behind the best (more than
+        twice the margin) that are not followed up."""
         rejected = [a for a in ev if a.contra]
+        viable = [a for a in ev if not a.contra]
+        follow_keys = {a.key for a in follow}
+        weak = (
+            [a for a in viable if a.key not in follow_keys and viable[0].score - a.score > 2 * self.margin]
+            if follow
+            else []
+        )
         return NextLoopHints(
             follow_up_candidates=[a.key for a in follow],
-            deprioritized_candidates=[a.key for a in rejected],
-            explored_constraints=self._explored(context, state, rejected),
+            deprioritized_candidates=[a.key for a in [*rejected, *weak]],
+            explored_constraints=self._explored(context, state, rejected, plan, nothing_viable or not viable, weak),
             phrase_policy=policy,
             preference=preference,
-            suggested_rooms=self._rooms(plan, follow),
+            suggested_rooms=self._rooms(plan, follow, nothing_viable or not viable),
             notes=notes,
         )
 
@@ -250,6 +329,7 @@ class EvidenceJudge(Judge):
                 "both",
                 PhrasePolicy(locked=False),
                 [f"primary '{primary}' not detected with phrases: {tried}"],
+                nothing_viable=True,
             )
             return self._decide(
                 "continue",

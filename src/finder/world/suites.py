@@ -67,6 +67,11 @@ class SuiteSpec(BaseModel):
     n_spatial: int = 12  # spatial queries per language form and scene
     spatial: SpatialConfig = Field(default_factory=SpatialConfig)
     scenes: list[SuiteScene]
+    # a recorded day (finder.world.visits.DaySpec fields): scenes change between visits, and
+    # chains.jsonl + questions.jsonl are written beside the queries; None: static scenes
+    day: dict[str, Any] | None = None
+    n_chains: int = 8
+    n_questions_per_kind: int = 3
 
     @property
     def folder_name(self) -> str:
@@ -86,12 +91,19 @@ class SuiteSpec(BaseModel):
             "qc": self.qc.model_dump(mode="json"),
             "query_generator": QUERY_GENERATOR_VERSION,
             "world_generator": _world_generator_version(),
+            # only day suites record these, so the hashes of static suites stay what they were
+            **(
+                {"day": self.day, "n_chains": self.n_chains, "n_questions": self.n_questions_per_kind, "tasks_v": 1}
+                if self.day is not None
+                else {}
+            ),
         }
 
     def world_hash(self, entry: SuiteScene) -> str:
         """Hash of what the rendered scene depends on (a change re-renders it)."""
         r = self.resolved(entry)
-        return _hash({"name": self.scene_name(entry), **{k: r[k] for k in ("seed", "world", "world_generator")}})
+        keys = ("seed", "world", "world_generator") + (("day",) if self.day is not None else ())
+        return _hash({"name": self.scene_name(entry), **{k: r[k] for k in keys}})
 
     def scene_hash(self, entry: SuiteScene) -> str:
         """Hash of the scene and its queries (a change of queries alone keeps the rendering)."""
@@ -173,7 +185,49 @@ def _smoke_v1() -> SuiteSpec:
     )
 
 
-SUITES: dict[str, Callable[[], SuiteSpec]] = {"household-v1": _household_v1, "smoke-v1": _smoke_v1}
+def _household_day_v1() -> SuiteSpec:
+    # Three apartments recorded over a day (three visits; objects moved, added and removed between
+    # them), with SG3D-style task chains and OC-NaVQA-style questions (finder bench sequential / qa).
+    return SuiteSpec(
+        name="household-day-v1",
+        version=1,
+        description="3 apartments recorded over a day of 3 visits; task chains and object questions",
+        world={"width": 320, "height": 240},
+        n_simple=10,
+        n_hard=10,
+        n_tasks=2,
+        n_spatial=1,
+        day={"visits": ["08:00", "12:30", "19:00"], "moves": 3, "removals": 1, "additions": 1},
+        n_chains=8,
+        n_questions_per_kind=3,
+        scenes=[SuiteScene(seed=300 + k, world={"rooms": r, "frames": 30 * r}) for k, r in enumerate((4, 5, 6))],
+    )
+
+
+def _day_smoke_v1() -> SuiteSpec:
+    # One tiny day scene for tests: two visits, seconds to build.
+    return SuiteSpec(
+        name="day-smoke-v1",
+        version=1,
+        description="1 tiny day scene (2 visits) for tests",
+        world={"width": 160, "height": 120, "frames": 30},
+        n_simple=4,
+        n_hard=4,
+        n_tasks=1,
+        n_spatial=1,
+        day={"visits": ["08:00", "12:30"], "moves": 2, "removals": 1, "additions": 1},
+        n_chains=3,
+        n_questions_per_kind=1,
+        scenes=[SuiteScene(seed=5, world={"rooms": 3, "floors": 1})],
+    )
+
+
+SUITES: dict[str, Callable[[], SuiteSpec]] = {
+    "household-v1": _household_v1,
+    "smoke-v1": _smoke_v1,
+    "household-day-v1": _household_day_v1,
+    "day-smoke-v1": _day_smoke_v1,
+}
 
 
 def get_suite_spec(name: str) -> SuiteSpec:
@@ -240,11 +294,25 @@ def build_scene(
         work = out.with_name(out.name + ".partial")
         shutil.rmtree(work, ignore_errors=True)
         generate_scene, make_spec = _load_generator()
-        scene_dir = Path(
-            generate_scene(
-                entry.seed, work, make_spec(res["world"]), workers=render_workers, name=spec.scene_name(entry)
+        if spec.day is not None:  # a recorded day (finder.world.visits)
+            from finder.world.visits import DaySpec, generate_day_scene
+
+            scene_dir = Path(
+                generate_day_scene(
+                    entry.seed,
+                    work,
+                    make_spec(res["world"]),
+                    DaySpec(**spec.day),
+                    workers=render_workers,
+                    name=spec.scene_name(entry),
+                )
             )
-        )
+        else:
+            scene_dir = Path(
+                generate_scene(
+                    entry.seed, work, make_spec(res["world"]), workers=render_workers, name=spec.scene_name(entry)
+                )
+            )
         t_world = time.perf_counter() - t0
     t1 = time.perf_counter()
     if spatial_only:
@@ -274,6 +342,16 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
     qs = generate_query_set(scene, entry.seed, res["n_simple"], res["n_hard"], res["n_tasks"], spec.qc)
     write_jsonl(scene_dir / "queries.jsonl", qs.queries)
     write_jsonl(scene_dir / "tasks.jsonl", qs.tasks)
+    extra: dict[str, Any] = {}
+    if spec.day is not None:  # task chains and object questions of a recorded day
+        from finder.world.chains import CHAINS_FILE, generate_chains
+        from finder.world.questions import QUESTIONS_FILE, generate_questions
+
+        chains = generate_chains(scene, entry.seed, spec.n_chains, spec.qc)
+        questions = generate_questions(scene, entry.seed, spec.n_questions_per_kind, spec.qc)
+        write_jsonl(scene_dir / CHAINS_FILE, chains)
+        write_jsonl(scene_dir / QUESTIONS_FILE, questions)
+        extra = {"chains": len(chains), "questions": len(questions)}
     vis = visibility_stats(scene, spec.qc)
     return {
         "name": spec.scene_name(entry),
@@ -291,6 +369,7 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
         "hard": sum(q.split == "hard" for q in qs.queries),
         "tasks": len(qs.tasks),
         "drops": qs.drops,
+        **extra,
     }
 
 

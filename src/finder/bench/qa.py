@@ -1,0 +1,235 @@
+"""Spatio-temporal QA benchmark (OC-NaVQA-style questions; paper Sec. 4: QA Acc, PosErr, TempErr).
+
+Methods: ``harness`` (:func:`finder.harness.qa.answer_question`: constraints injected, one
+restricted request per recording segment, newest first), ``isolated`` (the same loop and answer
+step, one request with the question's object phrase, no time window) and ``static-map`` (the
+map of :mod:`finder.bench.baselines` built once over the whole recording, time-blind: it answers
+"where" with the retrieved object, "when" with the end of the recording - the time its map
+stands for -, "how long" with the whole recording when the object is in the room, yes/no and
+counts from the map objects in the room, colours and rooms from the retrieved object).
+Scoring: :mod:`finder.harness.answers` (position within 1 m, time within 2 min, duration within
+max(5 min, 20 %), exact yes/no, counts and attributes). PosErr (m) is the mean over answered
+questions with spatial supervision, TempErr (min) over answered questions with temporal
+supervision (``when_last_seen``). Logs, resume and refusal as ``finder bench sequential``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict
+
+from finder.bench.report import _f, markdown, to_csv
+from finder.bench.runs import claim
+from finder.bench.sequential import METHODS, BenchScene, identity, read_log, static_map
+from finder.progress import ProgressArg, as_reporter
+
+
+class QAOutcome(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    question_id: str
+    scene: str
+    method: str
+    kind: str
+    temporal: bool
+    correct: bool
+    answer: str | int | float | None = None
+    truth: str | int | float | None = None
+    pos_err: float | None = None
+    temp_err_min: float | None = None
+    requests: int = 0
+    time_s: float = 0.0
+
+
+def static_answer(scene, smap, q):
+    """The time-blind static map's answer (module docstring)."""
+    from finder import vocab as V
+    from finder.bench.baselines import retrieve
+    from finder.harness.answers import Answer
+    from finder.harness.qa import _room_name, parse_question
+    from finder.state import FinderRequest
+
+    pq = parse_question(q.question)
+    room = _room_name(scene, pq.room)
+    end = max((f.timestamp or 0.0) for f in scene.frames)
+    start = min((f.timestamp or 0.0) for f in scene.frames)
+    a = Answer(type=q.answer_type, requests=1)
+    key = V.canonical(pq.object.removeprefix("the ")) or pq.object
+    if pq.kind in ("is_there", "count"):
+        objs = [o for o in smap.objects if (V.canonical(o.label) or o.label) == key and o.room == room]
+        a.value = ("yes" if objs else "no") if pq.kind == "is_there" else len(objs)
+        return a
+    obj = retrieve(scene, smap, FinderRequest(query=pq.object))
+    if obj is None:
+        return a
+    a.position, a.room = obj.centroid, obj.room
+    if pq.kind == "when_last_seen":
+        a.time = a.value = end
+    elif pq.kind == "how_long":
+        a.value = round((end - start) / 60.0, 1) if obj.room == room else 0.0
+    elif pq.kind == "color":
+        a.value = obj.color
+    else:
+        a.value = obj.room
+    return a
+
+
+def run_question(method: str, finder_obj, scene, q, smap=None) -> QAOutcome:
+    from finder.harness.answers import correct, pos_error, temp_error_min
+    from finder.harness.qa import answer_question
+    from finder.harness.session import Session
+
+    t0 = time.perf_counter()
+    if method == "static-map":
+        a = static_answer(scene, smap, q)
+    else:
+        a = answer_question(
+            finder_obj, scene, q.question, session=Session(scene=scene.name), inject=method == "harness"
+        )
+    ok = correct(a, q)
+    return QAOutcome(
+        question_id=q.id,
+        scene=q.scene,
+        method=method,
+        kind=q.kind,
+        temporal=q.temporal,
+        correct=ok,
+        answer=a.value if q.answer_type != "position" else (a.room or None),
+        truth=q.answer,
+        pos_err=None if q.answer_type != "position" else pos_error(a, q),
+        temp_err_min=temp_error_min(a, q) if q.answer_type == "time" else None,
+        requests=a.requests,
+        time_s=round(time.perf_counter() - t0, 3),
+    )
+
+
+def run_qa(
+    label: str,
+    scenes: list[BenchScene],
+    methods: Sequence[str],
+    out: Path,
+    *,
+    preset: str = "adaptive",
+    progress: ProgressArg = None,
+) -> dict[str, list[QAOutcome]]:
+    from finder.api import Finder
+    from finder.errors import ConfigError
+    from finder.scene import load_scene
+
+    bad = [m for m in methods if m not in METHODS]
+    if bad:
+        raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    items = [q for s in scenes for q in s.items]
+    claim(
+        out,
+        {m: identity(m, preset, label, items) for m in methods},
+        logged=[m for m in methods if (out / f"{m}.jsonl").exists()],
+    )
+    rep = as_reporter(progress)
+    fobj = Finder(preset)
+    results: dict[str, list[QAOutcome]] = {}
+    for m in methods:
+        log = out / f"{m}.jsonl"
+        done = {o.question_id: o for o in read_log(log, QAOutcome)}
+        todo = [(s, q) for s in scenes for q in s.items if q.id not in done]
+        rep.note(f"[{m}] {len(done)} questions already logged, {len(todo)} to run")
+        task = rep.task(f"[{m}]", len(todo), "questions")
+        with open(log, "a") as fh:
+            cur = None
+            for s, q in todo:
+                if cur is None or cur[0] != s.path:
+                    sc = load_scene(s.path)
+                    cur = (s.path, sc, static_map(sc, out, preset) if m == "static-map" else None)
+                o = run_question(m, fobj, cur[1], q, cur[2])
+                fh.write(o.model_dump_json() + "\n")
+                fh.flush()
+                done[o.question_id] = o
+                task.advance()
+        wanted = {q.id for q in items}
+        results[m] = sorted((o for o in done.values() if o.question_id in wanted), key=lambda o: o.question_id)
+    return results
+
+
+def summarize_qa(outs: Sequence[QAOutcome]) -> dict[str, Any]:
+    def pct(xs: list[bool]) -> float | None:
+        return 100.0 * sum(xs) / len(xs) if xs else None
+
+    def mean(xs: list[float]) -> float | None:
+        return sum(xs) / len(xs) if xs else None
+
+    kinds: dict[str, list[bool]] = {}
+    for o in outs:
+        kinds.setdefault(o.kind, []).append(o.correct)
+    pe = [o.pos_err for o in outs if o.pos_err is not None]
+    te = [o.temp_err_min for o in outs if o.temp_err_min is not None]
+    te_when = [o.temp_err_min for o in outs if o.kind == "when_last_seen" and o.temp_err_min is not None]
+    return {
+        "questions": len(outs),
+        "qa_acc": pct([o.correct for o in outs]),
+        "qa_acc_temporal": pct([o.correct for o in outs if o.temporal]),
+        "qa_acc_non_temporal": pct([o.correct for o in outs if not o.temporal]),
+        "n_temporal": sum(o.temporal for o in outs),
+        "pos_err_m": mean(pe),
+        "pos_answered": len(pe),
+        "temp_err_min": mean(te),
+        "temp_err_when_last_seen_min": mean(te_when),
+        "temp_err_median_min": sorted(te)[len(te) // 2] if te else None,
+        "temp_answered": len(te),
+        "acc_by_kind": {k: pct(v) for k, v in sorted(kinds.items())},
+    }
+
+
+def write_qa_report(results: dict[str, list[QAOutcome]], out: Path, extra_md: str = "") -> str:
+    summ = {m: summarize_qa(o) for m, o in results.items()}
+    rows = [
+        [
+            "Method",
+            "Questions",
+            "QA Acc",
+            "QA Acc temporal",
+            "QA Acc non-temporal",
+            "PosErr m",
+            "TempErr min",
+            "TempErr median min",
+        ]
+    ]
+    for m, s in summ.items():
+        rows.append(
+            [
+                m,
+                str(s["questions"]),
+                _f(s["qa_acc"]),
+                _f(s["qa_acc_temporal"]),
+                _f(s["qa_acc_non_temporal"]),
+                _f(s["pos_err_m"], 3),
+                _f(s["temp_err_min"]),
+                _f(s["temp_err_median_min"]),
+            ]
+        )
+    kinds = sorted({k for s in summ.values() for k in s["acc_by_kind"]})
+    krows = [["Method", *kinds]] + [[m, *(_f(s["acc_by_kind"].get(k)) for k in kinds)] for m, s in summ.items()]
+    md = [
+        "# Spatio-Temporal QA",
+        "",
+        "QA Acc in %, PosErr in m, TempErr in minutes.",
+        "",
+        markdown(rows),
+        "",
+        "## QA Acc by kind",
+        "",
+        markdown(krows),
+        "",
+        extra_md,
+    ]
+    text = "\n".join(md)
+    (out / "report.md").write_text(text)
+    (out / "main.csv").write_text(to_csv(rows))
+    (out / "kinds.csv").write_text(to_csv(krows))
+    (out / "summary.json").write_text(json.dumps(summ, indent=1))
+    return text

@@ -1,0 +1,293 @@
+"""Sequential Grounding benchmark (SG3D-style task chains; paper Sec. 4, Table 1's s-acc / t-acc).
+
+Methods: ``harness`` (the outer harness: step label, resolved objects, future steps, references
+resolved through the session), ``isolated`` (the same loop, every step an isolated episode with
+the same grounding phrase and no context) and ``static-map`` (the map of
+:mod:`finder.bench.baselines`, built once over the whole recording, answering each step's phrase
+by retrieval). A step is correct (s-acc) when its predicted position lies inside the step's
+ground-truth box grown by ``TOLERANCE`` metres on every side (boxes of small objects are a few
+centimetres; 0.1 m absorbs the depth-sampled centroid's offset); a chain (t-acc) when every step
+is. Outcomes go to ``<out>/<method>.jsonl`` (one line per chain, flushed as it finishes; a rerun
+resumes, and a rerun with other settings is refused: ``finder.bench.runs.claim``); the report is
+``report.md`` + ``summary.json`` + ``chains.csv``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict
+
+import finder
+from finder.bench.report import _f, markdown, to_csv
+from finder.bench.runs import _hash, claim
+from finder.progress import ProgressArg, as_reporter
+
+TOLERANCE = 0.1  # m, on every side of the ground-truth box
+METHODS = ("harness", "isolated", "static-map")
+
+
+class StepOutcome(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    step: int
+    kind: str
+    correct: bool
+    status: str
+    query: str = ""
+    position: tuple[float, float, float] | None = None
+
+
+class ChainOutcome(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    chain_id: str
+    scene: str
+    method: str
+    task: str
+    steps: list[StepOutcome]
+    time_s: float = 0.0
+
+    @property
+    def all_correct(self) -> bool:
+        return all(s.correct for s in self.steps)
+
+    @property
+    def has_backref(self) -> bool:
+        return any(s.kind != "describe" for s in self.steps)
+
+
+@dataclass
+class BenchScene:
+    """One scene of a task benchmark: its folder, name and items (chains or questions)."""
+
+    name: str
+    path: Path
+    items: list[Any] = field(default_factory=list)
+
+
+def bench_scenes(
+    suite: str | None, scene: Path | None, what: str, limit: int | None = None
+) -> tuple[str, list[BenchScene]]:
+    """(label, scenes) from a built suite or one scene folder; ``what`` "chains" or "questions"
+    (a scene folder without the file gets it generated on the fly, not written)."""
+    from finder.errors import ConfigError
+    from finder.scene import load_scene
+    from finder.world.chains import CHAINS_FILE, generate_chains, read_chains
+    from finder.world.questions import QUESTIONS_FILE, generate_questions, read_questions
+
+    fname, read = (CHAINS_FILE, read_chains) if what == "chains" else (QUESTIONS_FILE, read_questions)
+    if scene is not None:
+        sc = load_scene(scene)
+        items = (
+            read(scene / fname)
+            if (scene / fname).is_file()
+            else (generate_chains(sc) if what == "chains" else generate_questions(sc))
+        )
+        return sc.name, [BenchScene(sc.name, Path(scene), items[:limit] if limit else items)]
+    if suite is None:
+        raise ConfigError("name a suite (--suite) or a scene (--scene DIR)")
+    from finder.world.suites import _suite_root
+
+    root = _suite_root(suite)
+    manifest = json.loads((root / "suite.json").read_text())
+    out = []
+    for info in manifest["scenes"]:
+        d = root / info["name"] / info.get("scene_dir", ".")
+        if not (d / fname).is_file():
+            raise ConfigError(
+                f"scene {info['name']} of {root} has no {fname}",
+                "build a day suite: finder world suite --name household-day-v1",
+            )
+        items = read(d / fname)
+        out.append(BenchScene(info["name"], d, items[:limit] if limit else items))
+    return manifest["name"], out
+
+
+def identity(method: str, preset: str, label: str, items: Sequence[Any], extra: dict | None = None) -> dict[str, Any]:
+    ident = {  # the keys finder.bench.runs.claim compares (config, perception, suite, finder_version)
+        "config": {"method": method, "preset": preset, **(extra or {})},
+        "perception": {},
+        "suite": {"name": label, "hash": _hash([i.model_dump(mode="json") for i in items])},
+        "finder_version": finder.__version__,
+    }
+    return {"hash": _hash(ident), **ident}
+
+
+def read_log(path: Path, model):
+    out = []
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                out.append(model.model_validate_json(line))
+            except ValueError:
+                continue
+    return out
+
+
+def static_map(scene, out: Path, preset: str):
+    """The scene's static map, built once and cached in ``<out>/maps/``."""
+    from finder.bench.baselines import build_map, load_map, save_map
+    from finder.config import preset as get_preset
+
+    p = out / "maps" / f"{scene.name}.json"
+    if p.exists():
+        return load_map(p)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    m = build_map(scene, get_preset(preset))
+    save_map(m, p)
+    return m
+
+
+def run_chain_method(method: str, finder_obj, scene, chain, smap=None) -> ChainOutcome:
+    from finder.harness.context import step_phrase
+    from finder.harness.sequential import inside_box, run_chain
+
+    t0 = time.perf_counter()
+    steps: list[StepOutcome] = []
+    if method == "static-map":
+        from finder.bench.baselines import retrieve
+        from finder.state import FinderRequest
+
+        for st in chain.steps:
+            phrase = step_phrase(st.instruction)
+            obj = retrieve(scene, smap, FinderRequest(query=phrase)) if smap is not None else None
+            pos = obj.centroid if obj is not None else None
+            steps.append(
+                StepOutcome(
+                    step=st.step,
+                    kind=st.kind,
+                    correct=inside_box(pos, st.gt_box[0], st.gt_box[1], tol=TOLERANCE),
+                    status="found" if obj else "not_found",
+                    query=phrase,
+                    position=pos,
+                )
+            )
+    else:
+        res = run_chain(
+            finder_obj, scene, [s.instruction for s in chain.steps], task=chain.task, inject=method == "harness"
+        )
+        for st, r in zip(chain.steps, res):
+            steps.append(
+                StepOutcome(
+                    step=st.step,
+                    kind=st.kind,
+                    correct=inside_box(r.position, st.gt_box[0], st.gt_box[1], tol=TOLERANCE),
+                    status=r.status,
+                    query=r.query,
+                    position=r.position,
+                )
+            )
+    return ChainOutcome(
+        chain_id=chain.id,
+        scene=chain.scene,
+        method=method,
+        task=chain.task,
+        steps=steps,
+        time_s=round(time.perf_counter() - t0, 3),
+    )
+
+
+def run_sequential(
+    label: str,
+    scenes: list[BenchScene],
+    methods: Sequence[str],
+    out: Path,
+    *,
+    preset: str = "adaptive",
+    progress: ProgressArg = None,
+) -> dict[str, list[ChainOutcome]]:
+    from finder.api import Finder
+    from finder.errors import ConfigError
+    from finder.scene import load_scene
+
+    bad = [m for m in methods if m not in METHODS]
+    if bad:
+        raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    items = [c for s in scenes for c in s.items]
+    claim(
+        out,
+        {m: identity(m, preset, label, items, {"tolerance": TOLERANCE}) for m in methods},
+        logged=[m for m in methods if (out / f"{m}.jsonl").exists()],
+    )
+    rep = as_reporter(progress)
+    fobj = Finder(preset)
+    results: dict[str, list[ChainOutcome]] = {}
+    for m in methods:
+        log = out / f"{m}.jsonl"
+        done = {o.chain_id: o for o in read_log(log, ChainOutcome)}
+        todo = [(s, c) for s in scenes for c in s.items if c.id not in done]
+        rep.note(f"[{m}] {len(done)} chains already logged, {len(todo)} to run")
+        task = rep.task(f"[{m}]", len(todo), "chains")
+        with open(log, "a") as fh:
+            cur = None
+            for s, c in todo:
+                if cur is None or cur[0] != s.path:
+                    sc = load_scene(s.path)
+                    cur = (s.path, sc, static_map(sc, out, preset) if m == "static-map" else None)
+                o = run_chain_method(m, fobj, cur[1], c, cur[2])
+                fh.write(o.model_dump_json() + "\n")
+                fh.flush()
+                done[o.chain_id] = o
+                task.advance()
+        wanted = {c.id for c in items}
+        results[m] = sorted((o for o in done.values() if o.chain_id in wanted), key=lambda o: o.chain_id)
+    return results
+
+
+def summarize_chains(outs: Sequence[ChainOutcome]) -> dict[str, Any]:
+    steps = [s for o in outs for s in o.steps]
+    back = [o for o in outs if o.has_backref]
+    by_kind: dict[str, list[bool]] = {}
+    for s in steps:
+        by_kind.setdefault(s.kind, []).append(s.correct)
+    pct = lambda xs: 100.0 * sum(xs) / len(xs) if xs else None  # noqa: E731
+    return {
+        "chains": len(outs),
+        "steps": len(steps),
+        "s_acc": pct([s.correct for s in steps]),
+        "t_acc": pct([o.all_correct for o in outs]),
+        "t_acc_backref": pct([o.all_correct for o in back]),
+        "chains_backref": len(back),
+        "s_acc_by_kind": {k: pct(v) for k, v in sorted(by_kind.items())},
+    }
+
+
+def write_sequential_report(results: dict[str, list[ChainOutcome]], out: Path, extra_md: str = "") -> str:
+    summ = {m: summarize_chains(o) for m, o in results.items()}
+    kinds = sorted({k for s in summ.values() for k in s["s_acc_by_kind"]})
+    rows = [["Method", "Chains", "Steps", "s-acc", "t-acc", "t-acc (back-ref chains)"]]
+    for m, s in summ.items():
+        rows.append([m, str(s["chains"]), str(s["steps"]), _f(s["s_acc"]), _f(s["t_acc"]), _f(s["t_acc_backref"])])
+    krows = [["Method", *kinds]] + [[m, *(_f(s["s_acc_by_kind"].get(k)) for k in kinds)] for m, s in summ.items()]
+    md = [
+        "# Sequential Grounding",
+        "",
+        f"s-acc: predicted position inside the GT box grown by {TOLERANCE} m; t-acc: every step of a chain (in %).",
+        "",
+        markdown(rows),
+        "",
+        "## s-acc by step kind",
+        "",
+        markdown(krows),
+        "",
+        extra_md,
+    ]
+    text = "\n".join(md)
+    (out / "report.md").write_text(text)
+    (out / "main.csv").write_text(to_csv(rows))
+    (out / "summary.json").write_text(json.dumps(summ, indent=1))
+    crow = [["Chain", "Method", *[f"step {i}" for i in range(1, 7)]]]
+    for m, outs in results.items():
+        for o in outs:
+            crow.append([o.chain_id, m, *("1" if s.correct else "0" for s in o.steps)])
+    (out / "chains.csv").write_text(to_csv(crow))
+    return text
+
+
+__all__ = ["ChainOutcome", "TOLERANCE", "run_sequential", "summarize_chains", "write_sequential_report"]

@@ -1,0 +1,270 @@
+"""Object-centric QA: a question -> grounding requests with injected constraints -> a typed answer.
+
+:func:`parse_question` reads the question's kind, object phrase and constraints (a clock time ->
+a ``TimeWindow``; "before I last went to the bedroom" -> a window ending at the first frame of the
+last visit in the bedroom; a room -> ``FinderRequest.room``); the object becomes a mentioned
+entity. :func:`answer_question` then runs one or more grounding requests, newest recording segment
+first (segments: the recording split where the timestamps jump by more than ``gap_s``), each with a
+*restricting* time window, and answers from the first found result (its position, ``last_seen``,
+evidence card colour and room binding, or the cards of its accepted loop for counts).
+``inject=False`` is the isolated baseline: one request with the question's object phrase, no time
+window, answered from that one result.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from finder import vocab as V
+from finder.errors import FinderError
+from finder.harness.answers import Answer
+from finder.harness.session import Session
+from finder.state import FinderRequest, FinderResult, TimeWindow
+
+if TYPE_CHECKING:
+    from finder.api import Finder
+    from finder.scene import Scene
+
+_ROOM = r"(?:the\s+)?(?P<room>[a-z][a-z ]*?)"
+PATTERNS: list[tuple[str, str]] = [
+    ("where_at_time", r"^where (?:was|were) (?P<obj>.+?) at (?P<clock>\d{1,2}:\d{2})"),
+    ("where_before", r"^where (?:was|were) (?P<obj>.+?) before i (?:last )?went to " + _ROOM + r"$"),
+    ("where_now", r"^where (?:is|are) (?P<obj>.+?)(?: now)?$"),
+    ("when_last_seen", r"^when did i (?:last )?see (?P<obj>.+?)(?: last)?$"),
+    ("how_long", r"^how long (?:was|were) (?P<obj>.+?) in " + _ROOM + r"$"),
+    ("color", r"^what colou?r is (?P<obj>.+?)$"),
+    ("which_room", r"^which room is (?P<obj>.+?) in(?: now)?$"),
+    ("what_on", r"^what is on (?P<obj>.+?)$"),
+    ("is_there", r"^is there (?:a|an|any) (?P<obj>.+?) in " + _ROOM + r"$"),
+    ("count", r"^how many (?P<obj>.+?) (?:are|is) (?:there )?in " + _ROOM + r"$"),
+]
+
+
+@dataclass
+class ParsedQuestion:
+    kind: str
+    object: str  # "the red mug"
+    room: str | None = None
+    clock: str | None = None
+    event_room: str | None = None
+
+
+@dataclass
+class Segment:
+    start: float
+    end: float
+    frames: list[int] = field(default_factory=list)
+
+
+def parse_question(text: str) -> ParsedQuestion:
+    t = re.sub(r"\s+", " ", text.strip().lower().rstrip("?.! "))
+    for kind, pat in PATTERNS:
+        m = re.match(pat, t)
+        if m:
+            g = m.groupdict()
+            obj = g["obj"].strip()
+            if kind == "count":
+                obj = V.singular_phrase(obj)
+            room = g.get("room")
+            if kind == "where_before":
+                return ParsedQuestion(kind, obj, event_room=room)
+            return ParsedQuestion(kind, obj, room=room, clock=g.get("clock"))
+    return ParsedQuestion("where_now", t)
+
+
+def segments(scene: Scene, gap_s: float = 300.0) -> list[Segment]:
+    """The recording split at timestamp jumps over ``gap_s`` (visits), in time order."""
+    fr = sorted((f for f in scene.frames if f.timestamp is not None), key=lambda f: f.timestamp or 0.0)
+    out: list[Segment] = []
+    for f in fr:
+        t = float(f.timestamp or 0.0)
+        if out and t - out[-1].end <= gap_s:
+            out[-1].end = t
+            out[-1].frames.append(f.index)
+        else:
+            out.append(Segment(t, t, [f.index]))
+    return out
+
+
+def _room_name(scene: Scene, words: str | None) -> str | None:
+    if not words:
+        return None
+    from finder.plan.rooms import resolve_room, scene_rooms
+
+    found = resolve_room(words.replace(" ", "_"), scene_rooms(scene)) or resolve_room(words, scene_rooms(scene))
+    return found[0] if found else words.replace(" ", "_")
+
+
+def _seconds(scene: Scene, clock: str) -> float:
+    from finder.harness.clock import clock_seconds
+
+    start = (scene.metadata.get("day") or {}).get("start_clock", "00:00")
+    return clock_seconds(clock) - clock_seconds(start)
+
+
+def _count(res: FinderResult, category: str, room: str | None) -> int:
+    """Distinct accepted-loop cards of ``category`` (in ``room``) - what the loop's evidence shows."""
+    if res.status != "found" or not res.trace:
+        return 0
+    key = V.canonical(category) or category
+    ctx = next((s.context for s in reversed(res.trace) if s.context is not None), None)
+    if ctx is None:
+        return 1
+    n = 0
+    for c in ctx.cards:
+        if (V.canonical(c.label) or c.label) != key:
+            continue
+        if room is not None and c.room_binding.room is not None and c.room_binding.room != room:
+            continue
+        n += 1
+    return max(n, 1)
+
+
+def answer_question(
+    finder: Finder,
+    scene: Scene,
+    question: str,
+    *,
+    session: Session | None = None,
+    inject: bool = True,
+    on_request=None,
+) -> Answer:
+    """Answer ``question`` with grounding requests through ``finder`` (see module docstring)."""
+    pq = parse_question(question)
+    atype = {
+        "where_now": "position",
+        "where_at_time": "position",
+        "where_before": "position",
+        "when_last_seen": "time",
+        "how_long": "duration",
+        "is_there": "yes_no",
+        "count": "count",
+    }.get(pq.kind, "attribute")
+    room = _room_name(scene, pq.room)
+    obj = pq.object
+    query = obj if not (room and pq.kind in ("is_there", "count")) else f"{obj} in the {room.replace('_', ' ')}"
+    ans = Answer(type=atype, evidence=[f"kind {pq.kind}, object {obj!r}" + (f", room {room}" if room else "")])
+    from finder.plan.parse import parse_query
+
+    head = parse_query(obj).primary
+    bare = re.sub(r"^(the|a|an) ", "", obj)
+    entity = (head.name if head is not None and head.name else None) or V.canonical(bare) or bare
+    if session is not None and inject:
+        session.mention(entity)
+
+    def run(req: FinderRequest) -> FinderResult | None:
+        ans.requests += 1
+        try:
+            res = finder.find(scene, req)
+        except FinderError as e:
+            ans.evidence.append(f"request {req.query!r}: error {e}")
+            return None
+        if on_request is not None:
+            on_request(req, res)
+        if res.status == "found" and session is not None and inject:
+            session.record(res, req.query)
+        return res
+
+    # the windows to try, newest first
+    segs = segments(scene)
+    windows: list[TimeWindow | None] = [None]
+    if inject and segs:
+        t_ref: float | None = None
+        reason = ""
+        if pq.kind == "where_at_time" and pq.clock:
+            t_ref, reason = _seconds(scene, pq.clock), f"at {pq.clock}"
+        elif pq.kind == "where_before" and pq.event_room:
+            ev_room = _room_name(scene, pq.event_room)
+            last = [s for s in segs if any(scene.frame(i).room == ev_room for i in s.frames)]
+            if last:
+                t_ref = min(scene.frame(i).timestamp or 0.0 for i in last[-1].frames if scene.frame(i).room == ev_room)
+                t_ref -= 1e-3
+                reason = f"before I last went to the {pq.event_room} (t={t_ref:.0f} s)"
+        windows = []
+        for s in reversed(segs):
+            if t_ref is not None and s.start > t_ref:
+                continue
+            end = s.end if t_ref is None else min(s.end, t_ref)
+            windows.append(TimeWindow(start=s.start, end=end, mode="restrict", reason=reason or "recording segment"))
+        if pq.kind in ("is_there", "count", "color", "which_room", "what_on"):
+            windows = windows[:1]  # "now": the latest segment only
+
+    def request(w: TimeWindow | None, r: str | None = None) -> FinderRequest:
+        if not inject:
+            return FinderRequest(query=query)
+        return FinderRequest(
+            query=query,
+            room=r,
+            time_window=w,
+            mentioned_entities=[entity],
+            task_context=f"question: {question}",
+            session_context=session.summary_lines() if session is not None else [],
+        )
+
+    if pq.kind == "how_long":
+        if not inject:
+            res = run(request(None))
+            if res is None or res.status != "found":
+                ans.value = 0.0
+                return ans
+            in_room = res.evidence is not None and res.evidence.room_binding.room == room
+            ans.value = round(((res.last_seen or 0) - (res.first_seen or 0)) / 60.0, 1) if in_room else 0.0
+            return ans
+        total = 0.0
+        for k, s in enumerate(segs):
+            res = run(request(TimeWindow(start=s.start, end=s.end, reason="recording segment"), room))
+            if res is not None and res.status == "found":
+                nxt = segs[k + 1].start if k + 1 < len(segs) else s.end
+                total += nxt - s.start
+                ans.evidence.append(f"seen in the {room} in [{s.start:.0f}, {s.end:.0f}] s")
+        ans.value = round(total / 60.0, 1)
+        ans.room = room
+        return ans
+
+    want_colour = head.attributes.color if head is not None else None
+
+    def contradicts(r: FinderResult) -> bool:
+        """The accepted card's colour contradicts the asked one (the judge accepted a mismatch)."""
+        got = r.evidence.color_name if r.evidence is not None else None
+        return bool(want_colour and got and V.colour_level(got, want_colour) == "mismatch")
+
+    res = None
+    for k, w in enumerate(windows):
+        res = run(request(w))
+        if res is not None and res.status == "found" and k + 1 < len(windows) and contradicts(res):
+            ans.evidence.append(
+                f"window [{w.start:.0f}, {w.end:.0f}] s: only a {res.evidence.color_name} one, looking earlier"
+                if w is not None and res.evidence is not None
+                else "colour mismatch, looking earlier"
+            )
+            continue
+        if res is not None and res.status == "found":
+            if w is not None:
+                ans.evidence.append(f"found in window [{w.start:.0f}, {w.end:.0f}] s ({w.reason})")
+            break
+    found = res is not None and res.status == "found"
+    if pq.kind in ("is_there",):
+        ans.value = "yes" if found else "no"
+        return ans
+    if pq.kind == "count":
+        ans.value = _count(res, entity, room) if res is not None and found else 0
+        return ans
+    if not found or res is None:
+        return ans
+    ev = res.evidence
+    ans.position = res.centroid
+    ans.room = ev.room_binding.room if ev is not None else None
+    ans.time = res.last_seen
+    if pq.kind == "when_last_seen":
+        ans.value = res.last_seen
+    elif pq.kind == "color":
+        ans.value = ev.color_name if ev is not None else None
+    elif pq.kind == "which_room":
+        ans.value = ans.room
+    elif pq.kind.startswith("where"):
+        ans.value = ans.room
+    if atype != "time":
+        ans.time = None
+    return ans

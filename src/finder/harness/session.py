@@ -1,0 +1,191 @@
+"""A harness session: what was resolved, mentioned and searched so far, persisted as JSON.
+
+The session is the harness's memory across requests (paper Sec. 3.5, Appendix A: "previously
+resolved objects, selected regions and known context objects enter only as structured
+planner/judge hints"). It never reaches into the loop: :meth:`Session.context` turns it into
+``FinderRequest`` fields (``resolved_objects``, ``memory_hints``, ``mentioned_entities``,
+``session_context``), and :meth:`Session.record` adds a ``FinderResult`` to the history.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import uuid
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from finder import vocab as V
+from finder.state import FinderResult, MemoryHint, ResolvedObject, Vec3
+
+SESSION_VERSION = 1
+
+
+class HistoryEntry(BaseModel):
+    """One resolved object: what, where, when (recording time and wall clock), and the evidence."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str  # the category the loop grounded ("mug")
+    query: str
+    step: int | None = None
+    step_label: str | None = None
+    position: Vec3 | None = None
+    bbox_min: Vec3 | None = None
+    bbox_max: Vec3 | None = None
+    room: str | None = None
+    color: str | None = None
+    first_seen: float | None = None  # recording time (s) of the frames that showed it
+    last_seen: float | None = None
+    views: list[int] = Field(default_factory=list)
+    candidate_key: str | None = None
+    confidence: float = 0.0
+    source: str = "loop"  # "loop" | "memory" (answered from the history, no loop run)
+    role: str = "object"  # "held" for an object picked up, "place" for where something goes
+    resolved_at: str = ""  # wall-clock ISO time of the resolution
+    evidence: str = ""  # the judge's reason
+
+
+class Session(BaseModel):
+    """Session memory of the outer harness (see module docstring)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    version: int = SESSION_VERSION
+    id: str = Field(default_factory=lambda: uuid.uuid4().hex[:12])
+    scene: str | None = None  # scene folder or name the session is about
+    task: str = ""
+    history: list[HistoryEntry] = Field(default_factory=list)
+    mentioned_entities: list[str] = Field(default_factory=list)
+    selected_regions: list[str] = Field(default_factory=list)  # rooms searched / named so far
+    context_objects: list[str] = Field(default_factory=list)  # known context objects (supports, landmarks)
+    holding: int | None = None  # index in history of the object currently held ("it")
+    notes: list[str] = Field(default_factory=list)
+
+    # ------------------------------------------------------------ persistence
+    def save(self, path: Path | str) -> Path:
+        """Write the session as JSON (atomically: a crash never leaves half a file)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
+        tmp.write_text(self.model_dump_json(indent=1) + "\n")
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def load(cls, path: Path | str) -> Session:
+        from finder.errors import ConfigError
+
+        path = Path(path)
+        try:
+            return cls.model_validate_json(path.read_text())
+        except OSError as e:
+            raise ConfigError(f"cannot read session {path} ({e.strerror})", "start one: finder session new") from e
+        except ValueError as e:
+            raise ConfigError(f"{path} is not a finder session ({e.__class__.__name__})", "start a new session") from e
+
+    @classmethod
+    def open(cls, path: Path | str, scene: str | None = None) -> Session:
+        """The session at ``path``, or a new one when the file does not exist."""
+        p = Path(path)
+        return cls.load(p) if p.exists() else cls(scene=scene)
+
+    # ------------------------------------------------------------ updates
+    def record(
+        self,
+        result: FinderResult,
+        query: str,
+        *,
+        step: int | None = None,
+        step_label: str | None = None,
+        role: str = "object",
+    ) -> HistoryEntry | None:
+        """Add a found result to the history (and return the entry); not-found results add nothing."""
+        if result.status != "found" or result.centroid is None:
+            return None
+        ev = result.evidence
+        entry = HistoryEntry(
+            name=V.canonical(result.label or "") or (result.label or "object"),
+            query=query,
+            step=step,
+            step_label=step_label,
+            position=result.centroid,
+            bbox_min=result.bbox_min,
+            bbox_max=result.bbox_max,
+            room=ev.room_binding.room if ev is not None else None,
+            color=ev.color_name if ev is not None else None,
+            first_seen=result.first_seen,
+            last_seen=result.last_seen,
+            views=list(result.views[:8]),
+            candidate_key=result.candidate_key,
+            confidence=result.confidence,
+            role=role,
+            resolved_at=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+            evidence=result.reason[:200],
+        )
+        self.add(entry)
+        return entry
+
+    def add(self, entry: HistoryEntry) -> None:
+        self.history.append(entry)
+        if entry.role == "held":
+            self.holding = len(self.history) - 1
+        if entry.room and entry.room not in self.selected_regions:
+            self.selected_regions.append(entry.room)
+        if entry.name not in self.mentioned_entities:
+            self.mentioned_entities.append(entry.name)
+
+    def mention(self, *entities: str) -> None:
+        for e in entities:
+            if e and e not in self.mentioned_entities:
+                self.mentioned_entities.append(e)
+
+    # ------------------------------------------------------------ lookups
+    def last(self, category: str | None = None, role: str | None = None) -> HistoryEntry | None:
+        """The latest entry (of ``category`` / ``role`` when given)."""
+        key = (V.canonical(category) or category) if category else None
+        for e in reversed(self.history):
+            if (key is None or e.name == key) and (role is None or e.role == role):
+                return e
+        return None
+
+    def first(self, category: str) -> HistoryEntry | None:
+        key = V.canonical(category) or category
+        return next((e for e in self.history if e.name == key), None)
+
+    @property
+    def held(self) -> HistoryEntry | None:
+        return self.history[self.holding] if self.holding is not None and self.holding < len(self.history) else None
+
+    def resolved_objects(self, referent: HistoryEntry | None = None) -> list[ResolvedObject]:
+        """The history as ``FinderRequest.resolved_objects``; ``referent`` goes last (the planner
+        resolves "it" to the last one)."""
+        order = [e for e in self.history if e is not referent] + ([referent] if referent is not None else [])
+        return [
+            ResolvedObject(name=e.name, position=e.position, room=e.room, step=e.step, candidate_key=e.candidate_key)
+            for e in order
+        ]
+
+    def memory_hints(self) -> list[MemoryHint]:
+        """Every resolved object as a memory hint (where it was seen; a hint, not truth)."""
+        return [
+            MemoryHint(label=e.name, position=e.position, room=e.room, frame_indices=e.views, source="session")
+            for e in self.history
+            if e.position is not None
+        ]
+
+    def summary_lines(self) -> list[str]:
+        """Short lines for ``FinderRequest.session_context`` (and the LLM planner's prompt)."""
+        out = []
+        for e in self.history[-6:]:
+            where = f" in the {e.room}" if e.room else ""
+            pos = f" at ({e.position[0]:.2f}, {e.position[1]:.2f}, {e.position[2]:.2f})" if e.position else ""
+            step = f"step {e.step}: " if e.step is not None else ""
+            out.append(f"{step}{e.name}{where}{pos}")
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return json.loads(self.model_dump_json())

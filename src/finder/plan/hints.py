@@ -1,0 +1,124 @@
+"""How the judge's next-loop hints become changes of the next loop, shared by the planners and the router.
+
+Every field of ``NextLoopHints`` has one reader, and the reader says what it changed in one
+``hint_effects`` line ("<kind>: <what changed>", on ``LoopSnapshot.hint_effects``):
+
+| hint field                 | read by          | effect on the next loop                                   |
+|----------------------------|------------------|-----------------------------------------------------------|
+| preference                 | planner, router  | phrase/both: primary (and undetected support) phrases      |
+|                            |                  | retargeted; routing: phrases kept, fresh frames only;      |
+|                            |                  | phrase: the previous loop's frames re-routed for the new   |
+|                            |                  | phrases (only the phrases change)                          |
+| follow_up_candidates       | router           | fresh views of those candidates routed first               |
+| deprioritized_candidates   | router           | frames that look only at them demoted to the last tier     |
+| explored_constraints       | planner, router  | merged into the scope plan without duplicates; frames /    |
+|                            |                  | points / regions / rooms demoted or excluded by the router |
+| phrase_policy              | planner          | locked phrases kept; a support left out of a locked policy |
+|                            |                  | is free and is retargeted (never restored)                 |
+| suggested_rooms            | planner          | soft scopes added (weight 0.9)                             |
+
+``merge_explored`` keeps one constraint per place: the frame sets of every "frames" constraint
+are united into one, points and regions at the same centre keep the larger radius, rooms are
+kept once, so constraints do not pile up over loops. ``detection_phrases`` applies the phrase
+budgets of ``FinderConfig`` (``primary_phrases`` / ``support_phrases``, 1..3) to a target's two
+planned phrases: the first ``n``, a third one taken from the lexicon's alternative set.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from finder import vocab as V
+from finder.plan import lexicon as L
+from finder.state import ExploredConstraint, TargetSpec
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
+
+# ScopePlan.frame_budgets key of the frames kept for candidate-local support detection
+SUPPORT_BUDGET_KEY = "support:local"
+
+HINT_KINDS = (
+    "preference",
+    "follow_up",
+    "deprioritized",
+    "explored_point",
+    "explored_region",
+    "explored_frames",
+    "explored_room",
+    "support_retarget",
+    "suggested_rooms",
+)
+
+
+def _same_place(a: ExploredConstraint, b: ExploredConstraint, tol: float = 0.1) -> bool:
+    if a.center is None or b.center is None:
+        return a.center is b.center
+    return max(abs(x - y) for x, y in zip(a.center, b.center)) <= tol
+
+
+def merge_explored(constraints: list[ExploredConstraint]) -> list[ExploredConstraint]:
+    """One constraint per place, in first-seen order (see the module docstring)."""
+    out: list[ExploredConstraint] = []
+    frames: ExploredConstraint | None = None
+    for c in constraints:
+        if c.kind == "frames":
+            if frames is None:
+                frames = c.model_copy(update={"frame_indices": sorted(set(c.frame_indices))})
+                out.append(frames)
+            else:
+                union = sorted(set(frames.frame_indices) | set(c.frame_indices))
+                idx = out.index(frames)
+                frames = frames.model_copy(update={"frame_indices": union, "reason": c.reason or frames.reason})
+                out[idx] = frames
+            continue
+        if c.kind == "room":
+            if not any(o.kind == "room" and V.normalize(o.room or "") == V.normalize(c.room or "") for o in out):
+                out.append(c)
+            continue
+        j = next((k for k, o in enumerate(out) if o.kind == c.kind and _same_place(o, c)), None)
+        if j is None:
+            out.append(c)
+        elif c.radius > out[j].radius:
+            out[j] = out[j].model_copy(update={"radius": c.radius})
+    return out
+
+
+def constraint_counts(constraints: list[ExploredConstraint]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for c in constraints:
+        out[c.kind] = out.get(c.kind, 0) + 1
+    return out
+
+
+def retarget(name: str, used: list[str]) -> list[str]:
+    """Two phrases for ``name`` that differ from ``used`` first (the lexicon's other set)."""
+    alt = [p for p in L.alternative_phrases(name, used=used) if V.normalize(p) not in {V.normalize(u) for u in used}]
+    out: list[str] = []
+    for p in [*alt, *used, *L.phrases_for(name)]:
+        p = " ".join(p.split())
+        if p and p.lower() not in {o.lower() for o in out}:
+            out.append(p)
+    return out[:2]
+
+
+def phrase_budget(target: TargetSpec, config: FinderConfig) -> int:
+    return config.primary_phrases if target.role == "primary" else config.support_phrases
+
+
+def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
+    """The phrases detected for ``target`` under the config's phrase budget (1..3 in practice)."""
+    n = phrase_budget(target, config)
+    phrases = list(target.phrases)
+    if n <= len(phrases):
+        return phrases[:n]
+    used = {V.normalize(p) for p in phrases}
+    head = target.name.split()[-1]
+    extra = [*L.alternative_phrases(target.name, used=phrases), *L.phrases_for(target.name), f"{head} object"]
+    for p in extra:
+        if len(phrases) >= n:
+            break
+        if V.normalize(p) not in used:
+            used.add(V.normalize(p))
+            phrases.append(p)
+    return phrases

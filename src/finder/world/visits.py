@@ -1,0 +1,369 @@
+"""A household that changes over a day: several recorded visits of one apartment.
+
+``generate_day_scene`` builds one apartment (layout, furniture, objects: ``build_world``) and
+records it over ``DaySpec.visits`` visits (e.g. morning, noon, evening). Between two visits
+some small objects are *moved* (to a free spot on another surface, often in another room),
+*removed* (absent from then on) or *added* (absent in the visits before). Each visit re-uses the
+existing renderer with that visit's layout and its own camera tour over every room, so a visit
+costs what a static scene of ``frames_per_visit`` frames costs.
+
+Time: ``Frame.timestamp`` is seconds since the day's start (``metadata["day"]["start_clock"]``,
+e.g. "07:00"); visit ``k`` starts at ``DaySpec.visits[k]`` (a clock time) and lasts as long as its
+camera tour. Ground truth: ``scene.objects`` holds each object where it was last present;
+``metadata["object_timeline"]`` maps every object id to its intervals ``{start, end, visit, room,
+support, centroid, bbox_min, bbox_max}`` (an interval starts at the visit the object appeared
+there and ends at the start of the visit where it was no longer there, or at the day's end);
+``metadata["day"]["changes"]`` lists the moves, removals and additions per visit.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from finder.harness.clock import clock_seconds
+from finder.progress import ProgressArg, as_reporter
+
+DAY_VERSION = 1
+
+
+class DaySpec(BaseModel):
+    """The visits of a recorded day and how much changes between them."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    start_clock: str = "07:00"  # what timestamp 0 is on the clock
+    visits: tuple[str, ...] = ("08:00", "12:30", "19:00")  # clock times the visits start
+    moves: int = Field(3, ge=0, description="objects moved between two visits")
+    removals: int = Field(1, ge=0, description="objects removed between two visits")
+    additions: int = Field(1, ge=0, description="objects that appear between two visits")
+
+
+# ---------------------------------------------------------------- layout changes
+def _translate(p, delta: np.ndarray, room: str, support, relation: str | None):
+    """A copy of Placed ``p`` moved by ``delta`` (its parts and surfaces follow)."""
+    from finder.world.meshes import Part, Surface
+
+    q = copy.copy(p)
+    parts = []
+    for part in p.parts:
+        m = part.mesh.copy()
+        m.apply_translation(delta)
+        parts.append(Part(m, part.rgb, part.mat))
+    q.parts = parts
+    q.surfaces = [
+        Surface(
+            s.tag,
+            s.relation,
+            (s.rect[0] + delta[0], s.rect[1] + delta[1], s.rect[2] + delta[0], s.rect[3] + delta[1]),
+            s.z + delta[2],
+            s.clear,
+        )
+        for s in p.surfaces
+    ]
+    q.lo, q.hi = p.lo + delta, p.hi + delta
+    q.room, q.support, q.relation = room, support, relation
+    return q
+
+
+def _overlap(lo, hi, blo, bhi) -> bool:
+    return bool(np.all(lo[:2] < bhi[:2]) and np.all(blo[:2] < hi[:2]))
+
+
+def _try_move(obj, furniture, layout: dict[int, Any], rng: np.random.Generator):
+    """``obj`` moved to a free spot on an "on" surface of other furniture, or None."""
+    from finder.world.catalog import OBJECTS
+
+    spec = OBJECTS.get(obj.category)
+    tags = set(spec.supports) if spec is not None else set()
+    size = obj.hi - obj.lo
+    holders = [(s, f) for f in furniture for s in f.surfaces if s.relation == "on" and (not tags or s.tag in tags)]
+    holders = [(s, f) for s, f in holders if f is not obj.support and s.clear >= size[2]]
+    if not holders:
+        return None
+    # another room first: a move that changes the room makes "which room" questions temporal
+    order = sorted(rng.permutation(len(holders)).tolist(), key=lambda i: holders[int(i)][1].room == obj.room)
+    for i in order[:10]:
+        s, f = holders[int(i)]
+        x0, y0, x1, y1 = s.rect
+        if x1 - x0 < size[0] + 0.04 or y1 - y0 < size[1] + 0.04:
+            continue
+        for _ in range(8):
+            lo = np.array(
+                [rng.uniform(x0 + 0.02, x1 - 0.02 - size[0]), rng.uniform(y0 + 0.02, y1 - 0.02 - size[1]), s.z]
+            )
+            hi = lo + size
+            if any(_overlap(lo, hi, o.lo - 0.02, o.hi + 0.02) for o in layout.values() if o.support is f):
+                continue
+            return _translate(obj, lo - obj.lo, f.room, f, "on")
+    return None
+
+
+def plan_day(world, day: DaySpec, seed: int) -> tuple[list[dict[int, Any]], list[dict[str, Any]]]:
+    """Per visit the layout (object id -> Placed) and the changes made before it."""
+    rng = np.random.default_rng([int(seed), 31])
+    holders_of = {o.support.id for o in world.objects if o.support is not None}
+    # movable: small objects standing on furniture that hold nothing themselves
+    movable = [
+        o
+        for o in world.objects
+        if o.kind == "object" and o.support is not None and o.support.kind == "furniture" and o.id not in holders_of
+    ]
+    layout: dict[int, Any] = {o.id: o for o in world.objects}
+    n = len(day.visits)
+    # objects added later are absent from the first visits
+    pool = [o.id for o in movable]
+    rng.shuffle(pool)
+    added_at: dict[int, int] = {}
+    for v in range(1, n):
+        for _ in range(day.additions):
+            if pool:
+                added_at[pool.pop()] = v
+    removed_at: dict[int, int] = {}
+    for v in range(1, n):
+        for _ in range(day.removals):
+            if pool:
+                removed_at[pool.pop()] = v
+    layouts: list[dict[int, Any]] = []
+    changes: list[dict[str, Any]] = []
+    for v in range(n):
+        ch: dict[str, Any] = {"visit": v, "moved": [], "removed": [], "added": []}
+        if v > 0:
+            moved = 0
+            for oid in list(pool):
+                if moved >= day.moves:
+                    break
+                if rng.uniform() < 0.5 and len(pool) > day.moves * (n - v):
+                    continue
+                o = layout.get(oid)
+                if o is None:
+                    continue
+                q = _try_move(o, world.furniture, layout, rng)
+                if q is None:
+                    continue
+                pool.remove(oid)
+                layout[oid] = q
+                ch["moved"].append({"id": oid, "from": o.room, "to": q.room, "onto": q.support.id})
+                moved += 1
+        for oid, at in removed_at.items():
+            if at == v:
+                layout.pop(oid, None)
+                ch["removed"].append(oid)
+        visible = {oid: p for oid, p in layout.items() if added_at.get(oid, 0) <= v}
+        ch["added"] = [oid for oid, at in added_at.items() if at == v]
+        layouts.append(dict(visible))
+        changes.append(ch)
+    return layouts, changes
+
+
+# ---------------------------------------------------------------- the scene
+def generate_day_scene(
+    seed: int,
+    out_dir: Path | str,
+    spec=None,
+    day: DaySpec | None = None,
+    *,
+    workers: int | None = None,
+    name: str | None = None,
+    progress: ProgressArg = None,
+) -> Path:
+    """A day of visits of the apartment of ``seed`` into ``out_dir``; ``spec.frames`` is per visit."""
+    from finder.scene.model import Frame, GTObject, Room
+    from finder.scene.native import write_scene_index
+    from finder.world.generate import (
+        DEPTH_SCALE,
+        GENERATOR_VERSION,
+        WorldSpec,
+        _clean,
+        _mesh_stats,
+        _r,
+        _run_jobs,
+        build_world,
+        default_workers,
+    )
+    from finder.world.layout import CEILING, FLOOR_HEIGHT, structure_parts, wall_segments
+    from finder.world.render import build_scene_mesh
+    from finder.world.trajectory import plan_frames
+
+    spec = spec or WorldSpec()
+    day = day or DaySpec()
+    w = build_world(seed, spec)
+    out = Path(out_dir).resolve()
+    for sub in ("color", "depth", "instance"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    _clean(out)
+    layouts, changes = plan_day(w, day, seed)
+    apt = w.apartment
+    lights = [((r.rect[0] + r.rect[2]) / 2, (r.rect[1] + r.rect[3]) / 2, r.z0 + CEILING - 0.35) for r in apt.rooms]
+    room_index = {r.name: i for i, r in enumerate(apt.rooms)}
+    structure = [(parts, 0, i) for i, parts in enumerate(structure_parts(apt))]
+    day0 = clock_seconds(day.start_clock)
+    frames: list[Frame] = []
+    visits: list[dict[str, Any]] = []
+    task = as_reporter(progress).task("rendering visits", spec.frames * len(day.visits), "frames")
+    ext = spec.color_format
+    for v, (clock, layout) in enumerate(zip(day.visits, layouts)):
+        start = clock_seconds(clock) - day0
+        cams = plan_frames(apt, w.furniture, spec.frames, w.camera_height, np.random.default_rng([int(seed), 40, v]))
+        items = structure + [(p.parts, p.id, room_index[p.room]) for p in w.furniture]
+        items += [(p.parts, oid, room_index[p.room]) for oid, p in sorted(layout.items()) if p.kind == "object"]
+        mesh = build_scene_mesh(items, lights)
+        jobs = []
+        first = len(frames)
+        for c in cams:
+            idx = first + c.index
+            stem = f"{idx:06d}"
+            paths = {
+                "color": out / "color" / f"{stem}.{ext}",
+                "depth": out / "depth" / f"{stem}.png",
+                "instance": out / "instance" / f"{stem}.png",
+            }
+            jobs.append(
+                {
+                    "pose": c.pose,
+                    "subposes": None,
+                    "K": w.color_K,
+                    "Kd": w.depth_K,
+                    "depth_noise": spec.depth_noise,
+                    "seed": [int(seed), 7, idx],
+                    "quality": spec.jpeg_quality,
+                    **paths,
+                }
+            )
+            frames.append(
+                Frame(
+                    index=idx,
+                    color_path=paths["color"],
+                    depth_path=paths["depth"],
+                    pose=c.pose,
+                    timestamp=round(start + c.t, 3),
+                    instance_path=paths["instance"],
+                    room=c.room,
+                    floor=c.floor,
+                )
+            )
+        _run_jobs(mesh, jobs, workers or default_workers(), task)
+        visits.append(
+            {
+                "visit": v,
+                "clock": clock,
+                "start": round(start, 3),
+                "end": frames[-1].timestamp,
+                "frames": [first, len(frames) - 1],
+            }
+        )
+    day_end = float(visits[-1]["end"] or 0.0)
+
+    # ground truth: per object its intervals, and the object where it was last present
+    timeline: dict[str, list[dict[str, Any]]] = {}
+    last: dict[int, Any] = {p.id: p for p in w.furniture}
+    for v, layout in enumerate(layouts):
+        nxt = visits[v + 1]["start"] if v + 1 < len(visits) else day_end
+        for oid, p in layout.items():
+            if p.kind != "object":
+                continue
+            last[oid] = p
+            cen, lo, hi = _mesh_stats(p.parts)
+            rec = {
+                "start": visits[v]["start"],
+                "end": nxt,
+                "visit": v,
+                "room": p.room,
+                "support": p.support.id if p.support is not None else None,
+                "centroid": list(_r(cen)),
+                "bbox_min": list(_r(lo)),
+                "bbox_max": list(_r(hi)),
+            }
+            ivs = timeline.setdefault(str(oid), [])
+            if ivs and ivs[-1]["end"] == rec["start"] and ivs[-1]["centroid"] == rec["centroid"]:
+                ivs[-1]["end"] = nxt
+            else:
+                ivs.append(rec)
+    gt = []
+    for oid in sorted(last):
+        p = last[oid]
+        cen, lo, hi = _mesh_stats(p.parts)
+        gt.append(
+            GTObject(
+                id=oid,
+                category=p.category,
+                attributes=p.attributes,
+                room=p.room,
+                support=p.support.id if p.support is not None else None,
+                support_relation=p.relation,
+                centroid=_r(cen),
+                bbox_min=_r(lo),
+                bbox_max=_r(hi),
+                kind=p.kind,
+            )
+        )
+    rooms = [
+        Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(), z_range=(r.z0, r.z0 + CEILING))
+        for r in apt.rooms
+    ]
+    metadata = {
+        "generator": {
+            "seed": int(seed),
+            "spec": spec.model_dump(mode="json"),
+            "version": GENERATOR_VERSION,
+            "day": day.model_dump(mode="json"),
+            "day_version": DAY_VERSION,
+        },
+        "walls": wall_segments(apt),
+        "floors": apt.floors(),
+        "camera_height": round(w.camera_height, 3),
+        "floor_height": FLOOR_HEIGHT,
+        "pose_jitter": False,
+        "day": {"start_clock": day.start_clock, "visits": visits, "changes": changes, "end": day_end},
+        "object_timeline": timeline,
+    }
+    write_scene_index(
+        out,
+        name=name or f"day_{int(seed)}",
+        frames=frames,
+        color_intrinsics=w.color_K,
+        depth_intrinsics=w.depth_K,
+        depth_scale=DEPTH_SCALE,
+        rooms=rooms,
+        objects=gt,
+        instance_labels={p.id: p.category for p in last.values()},
+        metadata=metadata,
+    )
+    return out
+
+
+# ---------------------------------------------------------------- reading the ground truth
+def timeline(scene) -> dict[int, list[dict[str, Any]]]:
+    """``metadata["object_timeline"]`` by int id; for a static scene every object has one interval."""
+    tl = scene.metadata.get("object_timeline")
+    if tl:
+        return {int(k): v for k, v in tl.items()}
+    ts = [f.timestamp for f in scene.frames if f.timestamp is not None]
+    t0, t1 = (min(ts), max(ts)) if ts else (0.0, 0.0)
+    return {
+        o.id: [
+            {
+                "start": t0,
+                "end": t1,
+                "visit": 0,
+                "room": o.room,
+                "support": o.support,
+                "centroid": list(o.centroid),
+                "bbox_min": list(o.bbox_min),
+                "bbox_max": list(o.bbox_max),
+            }
+        ]
+        for o in scene.objects
+    }
+
+
+def state_at(scene, obj_id: int, t: float, tl: dict[int, list[dict[str, Any]]] | None = None) -> dict[str, Any] | None:
+    """The interval of object ``obj_id`` holding time ``t`` (None: absent then)."""
+    for iv in (tl or timeline(scene)).get(obj_id, []):
+        if iv["start"] <= t <= iv["end"]:
+            return iv
+    return None

@@ -1,0 +1,97 @@
+"""A household recorded over a day: timestamps, the object timeline, moved objects, and the
+harness answering a moved object differently before and after the move."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("embreex")
+
+
+@pytest.fixture(scope="module")
+def day_scene(tmp_path_factory):
+    from finder.scene import load_scene
+    from finder.world.generate import WorldSpec
+    from finder.world.visits import DaySpec, generate_day_scene
+
+    out = tmp_path_factory.mktemp("day") / "scene"
+    spec = WorldSpec(rooms=3, frames=24, width=160, height=120)
+    generate_day_scene(5, out, spec, DaySpec(visits=("08:00", "12:30"), moves=2, removals=1, additions=1), workers=2)
+    return load_scene(out)
+
+
+def test_frames_carry_day_timestamps_and_visits(day_scene):
+    day = day_scene.metadata["day"]
+    assert day["start_clock"] == "07:00" and len(day["visits"]) == 2
+    ts = [f.timestamp for f in day_scene.frames]
+    assert all(t is not None for t in ts) and ts == sorted(ts)
+    v0, v1 = day["visits"]
+    assert v0["start"] == 3600.0 and v1["start"] == 5.5 * 3600
+    assert v0["frames"] == [0, 23] and v1["frames"] == [24, 47]
+    assert all(v0["start"] <= day_scene.frame(i).timestamp <= v0["end"] for i in range(0, 24))
+
+
+def test_timeline_records_moves_removals_additions(day_scene):
+    from finder.world.visits import state_at, timeline
+
+    tl = timeline(day_scene)
+    ch = day_scene.metadata["day"]["changes"][1]
+    assert ch["moved"] and ch["removed"] and ch["added"]
+    m = ch["moved"][0]
+    ivs = tl[m["id"]]
+    assert len(ivs) == 2 and ivs[0]["centroid"] != ivs[1]["centroid"] and ivs[1]["room"] == m["to"]
+    assert ivs[0]["end"] == ivs[1]["start"] == 5.5 * 3600
+    gone, new = ch["removed"][0], ch["added"][0]
+    end = day_scene.metadata["day"]["end"]
+    assert state_at(day_scene, gone, 3700.0, tl) is not None and state_at(day_scene, gone, end, tl) is None
+    assert state_at(day_scene, new, 3700.0, tl) is None and state_at(day_scene, new, end, tl) is not None
+    # scene.objects holds the moved object where it was last present
+    assert list(day_scene.object(m["id"]).centroid) == ivs[1]["centroid"]
+    # the moved object is visible in the masks of both visits (instance ids stay)
+    from finder.world.qc import instance_pixel_counts
+
+    seen = {fi for fi, px in instance_pixel_counts(day_scene)[m["id"]] if px > 0}
+    assert any(i < 24 for i in seen) or any(i >= 24 for i in seen)
+
+
+def test_time_window_restricts_routed_frames(day_scene):
+    from finder.api import Finder
+    from finder.state import FinderRequest, TimeWindow
+
+    v1 = day_scene.metadata["day"]["visits"][1]
+    req = FinderRequest(query="the sofa", time_window=TimeWindow(start=v1["start"], end=v1["end"]))
+    res = Finder().find(day_scene, req)
+    routed = {f for s in res.trace for f in s.routed_frames}
+    assert routed and all(f >= 24 for f in routed)
+    assert res.trace[0].plan.scope_plan.time_window == req.time_window
+    if res.status == "found":
+        assert res.first_seen is not None and res.first_seen >= v1["start"]
+    free = Finder().find(day_scene, "the sofa")
+    assert any(f < 24 for s in free.trace for f in s.routed_frames)
+
+
+def test_moved_object_answered_differently_before_and_after(day_scene):
+    from finder.api import Finder
+    from finder.harness.answers import correct
+    from finder.harness.qa import answer_question
+    from finder.world.questions import generate_questions
+
+    qs = generate_questions(day_scene, 0, 3)
+    assert {q.answer_type for q in qs} >= {"position", "time", "duration", "yes_no", "count", "attribute"}
+    at = [q for q in qs if q.kind == "where_at_time"]
+    assert at, "the tiny day has a moved object"
+    q = at[0]
+    now = (
+        next(x for x in qs if x.kind == "where_now" and x.target_id == q.target_id)
+        if any(x.kind == "where_now" and x.target_id == q.target_id for x in qs)
+        else None
+    )
+    f = Finder()
+    before = answer_question(f, day_scene, q.question)
+    assert before.type == "position" and before.requests >= 1
+    after = answer_question(f, day_scene, q.question.split(" at ")[0].replace("where was", "where is") + " now?")
+    assert after.position is not None and before.position is not None
+    assert before.position != after.position  # the object moved between the visits
+    assert correct(before, q)  # where it was then, not where it is now
+    if now is not None:
+        assert correct(after, now)
