@@ -240,3 +240,13 @@ def test_wrong_category_allows_a_more_specific_kind_only():
     assert wrong_category("coffee table", plan_for("table")) is None  # a coffee table is a table
     assert wrong_category("plant", plan_for("potted plant")) is not None  # not every plant is potted
     assert wrong_category("sofa", plan_for("chair")) is not None
+
+
+def test_a_ranking_prefers_the_exact_category_over_more_specific_kinds():
+    floor_lamp = lamp("floor-0", 1.9, 5.0, label="floor lamp")
+    ctx = build(lamp_plan(TALLEST), [*LAMPS, floor_lamp])
+    by = {c.candidate_key: c for c in ctx.cards}
+    assert ctx.cards[0].candidate_key == "lamp-b" and by["lamp-b"].ranking.n_ranked == 3
+    assert by["floor-0"].ranking.position is None and "kind of 'lamp'" in by["floor-0"].ranking.reason
+    only_floor = build(lamp_plan(TALLEST), [floor_lamp, lamp("floor-1", 1.2, 6.0, label="floor lamp")])
+    assert only_floor.cards[0].candidate_key == "floor-0"  # no plain lamp seen: the kinds are ranked

@@ -38,7 +38,7 @@ def _modes(query, **req):
         ("the mug on the desk", "desk", "global"),  # large anchor: found from afar
         ("the pen on the book", "book", "local_after_primary"),  # small anchor: only near candidates
         ("the mug near the sofa", "sofa", "local_after_primary"),  # proximity verifier
-        ("the mug not on the table", "table", "conditional"),  # a negation cannot anchor the search
+        ("the mug not on the table", "table", "local_after_primary"),  # checked around each candidate
         ("the blue mug next to the laptop", "laptop", "conditional"),  # the colour may single it out
         ("the blue mug near the sofa", "sofa", "rescue_only"),  # small marked target, big landmark
     ],

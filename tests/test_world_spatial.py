@@ -4,11 +4,7 @@ borderline drops, the negation set, synonyms unknown to the vocabulary, determin
 from __future__ import annotations
 
 import json
-import os
 import re
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
@@ -28,25 +24,13 @@ from finder.world.spatial import (
     under_state,
     under_valid,
 )
-from support.toy_world import toy_scene
+from support.toy_world import _obj, outputs_under_hash_seeds, toy_scene
 
 CFG = SpatialConfig()
 
 
 def box(i, cat, lo, hi, room="office_1", kind="object", support=None, rel=None, **attrs) -> GTObject:
-    c = tuple((a + b) / 2 for a, b in zip(lo, hi))
-    return GTObject(
-        id=i,
-        category=cat,
-        attributes=attrs,
-        room=room,
-        support=support,
-        support_relation=rel,
-        centroid=c,
-        bbox_min=lo,
-        bbox_max=hi,
-        kind=kind,
-    )
+    return _obj(i, cat, lo, hi, room, kind, support, rel, **attrs)
 
 
 def graph(objects: list[GTObject]) -> SceneGraph:
@@ -273,33 +257,14 @@ def test_generation_is_deterministic_and_round_trips(house, tmp_path):
 
 
 def test_generation_does_not_depend_on_string_hash_randomisation(tmp_path):
-    import numpy as np
+    from support.toy_world import write_toy_scene
 
-    from finder.scene.imageio import write_color, write_depth
-    from finder.scene.native import write_scene_index
-    from support.toy_world import WALLS, K, toy_frames
-
-    root = tmp_path / "house"
-    frames = toy_frames(root, objects=HOUSE, invisible=set())
-    write_color(root / "c.jpg", np.zeros((48, 64, 3), np.uint8))
-    write_depth(root / "d.png", np.ones((48, 64)), 1000.0)
-    write_scene_index(
-        root, name="toy", frames=frames, color_intrinsics=K, rooms=_ROOMS, objects=HOUSE, metadata={"walls": WALLS}
-    )
+    root = write_toy_scene(tmp_path / "house", "toy", objects=HOUSE, rooms=_ROOMS, invisible=set())
     code = (
         "import sys; from finder.scene import load_scene; from finder.world.spatial import generate_spatial_set; "
         "print(generate_spatial_set(load_scene(sys.argv[1]), 5).model_dump_json())"
     )
-    outs = {
-        subprocess.run(
-            [sys.executable, "-c", code, str(root)],
-            capture_output=True,
-            text=True,
-            check=True,
-            env={**os.environ, "PYTHONHASHSEED": s},
-        ).stdout
-        for s in ("3", "4")
-    }
+    outs = outputs_under_hash_seeds(code, str(root))
     assert len(outs) == 1 and json.loads(outs.pop())["queries"]
 
 
@@ -308,30 +273,9 @@ def test_generation_does_not_depend_on_string_hash_randomisation(tmp_path):
 
 def _house_generator(calls: list[int]):
     """A stand-in for finder.world.generate writing HOUSE (see tests/test_world_suite.py)."""
-    import numpy as np
+    from support.toy_world import stand_in_generator
 
-    from finder.scene.imageio import write_color, write_depth
-    from finder.scene.native import write_scene_index
-    from support.toy_world import WALLS, K, toy_frames
-
-    def generate_scene(seed, out_dir, spec, **_speed_and_name):
-        calls.append(seed)
-        root = Path(out_dir)
-        frames = toy_frames(root, objects=HOUSE, invisible=set(), n_frames=spec["frames"])
-        write_color(root / "c.jpg", np.zeros((48, 64, 3), np.uint8))
-        write_depth(root / "d.png", np.ones((48, 64)), 1000.0)
-        write_scene_index(
-            root,
-            name=f"house-{seed}",
-            frames=frames,
-            color_intrinsics=K,
-            rooms=_ROOMS,
-            objects=HOUSE,
-            metadata={"walls": WALLS},
-        )
-        return root
-
-    return lambda: (generate_scene, lambda overrides: dict(overrides))
+    return stand_in_generator(calls, "house", objects=HOUSE, rooms=_ROOMS, invisible=set())
 
 
 def test_suite_writes_the_spatial_set_and_rewrites_it_alone(tmp_path, monkeypatch):

@@ -7,19 +7,14 @@ import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
-import numpy as np
 import pytest
 
 from finder.scene import load_scene
-from finder.scene.imageio import write_color, write_depth
-from finder.scene.native import write_scene_index
 from finder.world import suites
 from finder.world.stats import collect_stats, stats_markdown
 from finder.world.suites import SuiteScene, SuiteSpec, build_suite, get_suite_spec, load_suite
-from support.toy_world import OBJECTS, ROOMS, WALLS, toy_frames
-from support.toy_world import K as TOY_K
+from support.toy_world import OBJECTS, outputs_under_hash_seeds, stand_in_generator
 
 
 def test_default_suites_have_the_promised_shape():
@@ -55,29 +50,6 @@ def test_spec_hash_is_stable_and_sensitive():
     assert outs == {a.spec_hash()}
 
 
-def _toy_generator(calls: list[int]):
-    """A stand-in for finder.world.generate: writes the toy scene of tests/support/toy_world.py."""
-
-    def generate_scene(seed, out_dir, spec, **_speed_and_name):
-        calls.append(seed)
-        root = Path(out_dir)
-        frames = toy_frames(root, n_frames=spec["frames"])
-        write_color(root / "c.jpg", np.zeros((48, 64, 3), np.uint8))
-        write_depth(root / "d.png", np.ones((48, 64)), 1000.0)
-        write_scene_index(
-            root,
-            name=f"toy-{seed}",
-            frames=frames,
-            color_intrinsics=TOY_K,
-            rooms=ROOMS,
-            objects=OBJECTS,
-            metadata={"walls": WALLS},
-        )
-        return root
-
-    return lambda: (generate_scene, lambda overrides: dict(overrides))
-
-
 def test_build_skip_load_and_stats_with_a_stand_in_generator(tmp_path, monkeypatch):
     spec = SuiteSpec(
         name="toy",
@@ -90,7 +62,7 @@ def test_build_skip_load_and_stats_with_a_stand_in_generator(tmp_path, monkeypat
     )
     monkeypatch.setitem(suites.SUITES, "toy", lambda: spec)
     calls: list[int] = []
-    monkeypatch.setattr(suites, "_load_generator", _toy_generator(calls))
+    monkeypatch.setattr(suites, "_load_generator", stand_in_generator(calls))
     root = build_suite("toy", tmp_path / "cache", progress=None)
     assert calls == [7, 8] and (root / "suite.json").is_file()
     assert not list(root.glob("*.partial"))
@@ -127,7 +99,7 @@ def test_cli_queries_and_stats(tmp_path):
 
     from finder.world.cli import app
 
-    _toy_generator([])()[0](0, tmp_path / "s", {"frames": 3})
+    stand_in_generator([])()[0](0, tmp_path / "s", {"frames": 3})
     runner = CliRunner()
     r = runner.invoke(app, ["queries", "--scene", str(tmp_path / "s"), "--simple", "4", "--hard", "4", "--tasks", "1"])
     assert r.exit_code == 0, r.output
@@ -169,19 +141,10 @@ def test_smoke_suite_builds_with_the_real_generator(tmp_path):
 
 
 def test_queries_do_not_depend_on_string_hash_randomisation(tmp_path):
-    _toy_generator([])()[0](0, tmp_path / "s", {"frames": 3})
+    stand_in_generator([])()[0](0, tmp_path / "s", {"frames": 3})
     code = (
         "import sys; from finder.scene import load_scene; from finder.world.queries import generate_query_set; "
         "print(generate_query_set(load_scene(sys.argv[1]), 5, 6, 6, 2).model_dump_json())"
     )
-    outs = {
-        subprocess.run(
-            [sys.executable, "-c", code, str(tmp_path / "s")],
-            capture_output=True,
-            text=True,
-            check=True,
-            env={**os.environ, "PYTHONHASHSEED": s},
-        ).stdout
-        for s in ("3", "4")
-    }
+    outs = outputs_under_hash_seeds(code, str(tmp_path / "s"))
     assert len(outs) == 1 and json.loads(outs.pop())["queries"]

@@ -3,12 +3,16 @@ seen), walls; ``toy_frames`` writes its instance masks, ``toy_scene`` is that sc
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from finder.scene.imageio import write_instance
+from finder.scene.imageio import write_color, write_depth, write_instance
 from finder.scene.model import Frame, GTObject, Intrinsics, Room, Scene
+from finder.scene.native import write_scene_index
 
 
 def _obj(i, cat, lo, hi, room, kind="object", support=None, rel=None, **attrs):
@@ -93,3 +97,40 @@ def toy_scene(root: Path, objects=OBJECTS, invisible=INVISIBLE, n_frames=3) -> S
         objects=list(objects),
         metadata={"walls": WALLS},
     )
+
+
+def write_toy_scene(root: Path, name: str, objects=OBJECTS, rooms=ROOMS, invisible=INVISIBLE, n_frames=3) -> Path:
+    """The toy household (or ``objects`` in ``rooms``) as a scene folder ``root``: instance masks
+    (``toy_frames``), one blank colour and depth image, the scene index."""
+    frames = toy_frames(root, objects=objects, invisible=invisible, n_frames=n_frames)
+    write_color(root / "c.jpg", np.zeros((48, 64, 3), np.uint8))
+    write_depth(root / "d.png", np.ones((48, 64)), 1000.0)
+    write_scene_index(
+        root, name=name, frames=frames, color_intrinsics=K, rooms=rooms, objects=objects, metadata={"walls": WALLS}
+    )
+    return root
+
+
+def stand_in_generator(calls: list[int], prefix: str = "toy", **scene):
+    """A stand-in for finder.world.generate (``suites._load_generator``): writes
+    ``write_toy_scene(..., **scene)`` named ``<prefix>-<seed>``, recording each seed in ``calls``."""
+
+    def generate_scene(seed, out_dir, spec, **_speed_and_name):
+        calls.append(seed)
+        return write_toy_scene(Path(out_dir), f"{prefix}-{seed}", n_frames=spec["frames"], **scene)
+
+    return lambda: (generate_scene, lambda overrides: dict(overrides))
+
+
+def outputs_under_hash_seeds(code: str, *args: str, seeds=("3", "4")) -> set[str]:
+    """The distinct stdouts of ``python -c code *args`` run with each PYTHONHASHSEED of ``seeds``."""
+    return {
+        subprocess.run(
+            [sys.executable, "-c", code, *args],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ, "PYTHONHASHSEED": s},
+        ).stdout
+        for s in seeds
+    }

@@ -15,7 +15,6 @@ supervision (``when_last_seen``). Logs, resume and refusal as ``finder bench seq
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -23,10 +22,9 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict
 
-from finder.bench.report import _f, markdown, to_csv
-from finder.bench.runs import claim
-from finder.bench.sequential import METHODS, BenchScene, identity, read_log, static_map
-from finder.progress import ProgressArg, as_reporter
+from finder.bench.report import _f, write_task_report
+from finder.bench.sequential import BenchScene, pct, run_logged
+from finder.progress import ProgressArg
 
 
 class QAOutcome(BaseModel):
@@ -116,50 +114,21 @@ def run_qa(
     preset: str = "adaptive",
     progress: ProgressArg = None,
 ) -> dict[str, list[QAOutcome]]:
-    from finder.api import Finder
-    from finder.errors import ConfigError
-    from finder.scene import load_scene
-
-    bad = [m for m in methods if m not in METHODS]
-    if bad:
-        raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    items = [q for s in scenes for q in s.items]
-    claim(
+    return run_logged(
+        label,
+        scenes,
+        methods,
         out,
-        {m: identity(m, preset, label, items) for m in methods},
-        logged=[m for m in methods if (out / f"{m}.jsonl").exists()],
+        run_question,
+        QAOutcome,
+        "question_id",
+        "questions",
+        preset=preset,
+        progress=progress,
     )
-    rep = as_reporter(progress)
-    fobj = Finder(preset)
-    results: dict[str, list[QAOutcome]] = {}
-    for m in methods:
-        log = out / f"{m}.jsonl"
-        done = {o.question_id: o for o in read_log(log, QAOutcome)}
-        todo = [(s, q) for s in scenes for q in s.items if q.id not in done]
-        rep.note(f"[{m}] {len(done)} questions already logged, {len(todo)} to run")
-        task = rep.task(f"[{m}]", len(todo), "questions")
-        with open(log, "a") as fh:
-            cur = None
-            for s, q in todo:
-                if cur is None or cur[0] != s.path:
-                    sc = load_scene(s.path)
-                    cur = (s.path, sc, static_map(sc, out, preset) if m == "static-map" else None)
-                o = run_question(m, fobj, cur[1], q, cur[2])
-                fh.write(o.model_dump_json() + "\n")
-                fh.flush()
-                done[o.question_id] = o
-                task.advance()
-        wanted = {q.id for q in items}
-        results[m] = sorted((o for o in done.values() if o.question_id in wanted), key=lambda o: o.question_id)
-    return results
 
 
 def summarize_qa(outs: Sequence[QAOutcome]) -> dict[str, Any]:
-    def pct(xs: list[bool]) -> float | None:
-        return 100.0 * sum(xs) / len(xs) if xs else None
-
     def mean(xs: list[float]) -> float | None:
         return sum(xs) / len(xs) if xs else None
 
@@ -212,24 +181,14 @@ def write_qa_report(results: dict[str, list[QAOutcome]], out: Path, extra_md: st
                 _f(s["temp_err_median_min"]),
             ]
         )
-    kinds = sorted({k for s in summ.values() for k in s["acc_by_kind"]})
-    krows = [["Method", *kinds]] + [[m, *(_f(s["acc_by_kind"].get(k)) for k in kinds)] for m, s in summ.items()]
-    md = [
-        "# Spatio-Temporal QA",
-        "",
+    return write_task_report(
+        out,
+        "Spatio-Temporal QA",
         "QA Acc in %, PosErr in m, TempErr in minutes.",
-        "",
-        markdown(rows),
-        "",
-        "## QA Acc by kind",
-        "",
-        markdown(krows),
-        "",
+        rows,
+        summ,
+        "acc_by_kind",
+        "QA Acc by kind",
         extra_md,
-    ]
-    text = "\n".join(md)
-    (out / "report.md").write_text(text)
-    (out / "main.csv").write_text(to_csv(rows))
-    (out / "kinds.csv").write_text(to_csv(krows))
-    (out / "summary.json").write_text(json.dumps(summ, indent=1))
-    return text
+        kinds_csv="kinds.csv",
+    )

@@ -19,20 +19,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
+from finder.world.spatial import FORMS as SPATIAL_FORMS
 
 SPLITS = ("simple", "hard", "overall")
 TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")
-FORMS = (
-    "basic",
-    "superlative",
-    "comparative",
-    "nearest_farthest",
-    "between",
-    "negation",
-    "multi_sentence",
-    "synonym",
-    "under_overlap",
-)  # report order; finder.world.spatial.FORMS after "basic", unknown forms follow sorted
+FORMS = ("basic", *SPATIAL_FORMS)  # report order; unknown forms follow sorted
 
 
 def _f(x: float | None, digits: int = 2) -> str:
@@ -226,4 +217,35 @@ def write_reports(
     (out / "types.csv").write_text("".join(to_csv([[m, *r] for r in rows]) for m, rows in types.items()))
     (out / "summary.json").write_text(json.dumps(summaries_json(results), indent=1))
     (out / "plot.svg").write_text(svg_bars(results))
+    return text
+
+
+def write_task_report(
+    out: Path,
+    title: str,
+    note: str,
+    rows: list[list[str]],
+    summaries: Mapping[str, Mapping],
+    by_kind: str,
+    kinds_title: str,
+    extra_md: str = "",
+    *,
+    kinds_csv: str | None = None,
+    csvs: Mapping[str, list[list[str]]] | None = None,
+) -> str:
+    """The report of a task benchmark (``finder bench sequential`` / ``qa``): the methods table
+    ``rows`` and a method x kind table of ``summaries[m][by_kind]`` as report.md, main.csv (and
+    the kind table as ``kinds_csv``, other tables as ``csvs``: file name -> rows), the summaries
+    as summary.json; returns the markdown."""
+    kinds = sorted({k for s in summaries.values() for k in s[by_kind]})
+    krows = [["Method", *kinds]] + [[m, *(_f(s[by_kind].get(k)) for k in kinds)] for m, s in summaries.items()]
+    md = [f"# {title}", "", note, "", markdown(rows), "", f"## {kinds_title}", "", markdown(krows), "", extra_md]
+    text = "\n".join(md)
+    (out / "report.md").write_text(text)
+    (out / "main.csv").write_text(to_csv(rows))
+    if kinds_csv:
+        (out / kinds_csv).write_text(to_csv(krows))
+    for name, crows in (csvs or {}).items():
+        (out / name).write_text(to_csv(crows))
+    (out / "summary.json").write_text(json.dumps(summaries, indent=1))
     return text

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,7 +24,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict
 
 import finder
-from finder.bench.report import _f, markdown, to_csv
+from finder.bench.report import _f, write_task_report
 from finder.bench.runs import _hash, claim
 from finder.progress import ProgressArg, as_reporter
 
@@ -191,15 +191,25 @@ def run_chain_method(method: str, finder_obj, scene, chain, smap=None) -> ChainO
     )
 
 
-def run_sequential(
+def run_logged(
     label: str,
     scenes: list[BenchScene],
     methods: Sequence[str],
     out: Path,
+    run_one: Callable[..., Any],
+    outcome: type[Any],
+    id_field: str,
+    noun: str,
     *,
     preset: str = "adaptive",
+    extra: dict | None = None,
     progress: ProgressArg = None,
-) -> dict[str, list[ChainOutcome]]:
+) -> dict[str, list[Any]]:
+    """Run every item of ``scenes`` (chains or questions, ``noun``) with each method:
+    ``run_one(method, finder, scene, item, static_map)`` gives an ``outcome`` whose ``id_field``
+    is the item's id. Outcomes go to ``<out>/<method>.jsonl`` (flushed per item; a rerun resumes,
+    one with other settings - ``extra`` joins the identity's config - is refused); returns per
+    method the outcomes of ``scenes``' items, sorted by id."""
     from finder.api import Finder
     from finder.errors import ConfigError
     from finder.scene import load_scene
@@ -209,35 +219,66 @@ def run_sequential(
         raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    items = [c for s in scenes for c in s.items]
+    items = [it for s in scenes for it in s.items]
     claim(
         out,
-        {m: identity(m, preset, label, items, {"tolerance": TOLERANCE}) for m in methods},
+        {m: identity(m, preset, label, items, extra) for m in methods},
         logged=[m for m in methods if (out / f"{m}.jsonl").exists()],
     )
     rep = as_reporter(progress)
     fobj = Finder(preset)
-    results: dict[str, list[ChainOutcome]] = {}
+    results: dict[str, list[Any]] = {}
     for m in methods:
         log = out / f"{m}.jsonl"
-        done = {o.chain_id: o for o in read_log(log, ChainOutcome)}
-        todo = [(s, c) for s in scenes for c in s.items if c.id not in done]
-        rep.note(f"[{m}] {len(done)} chains already logged, {len(todo)} to run")
-        task = rep.task(f"[{m}]", len(todo), "chains")
+        done = {getattr(o, id_field): o for o in read_log(log, outcome)}
+        todo = [(s, it) for s in scenes for it in s.items if it.id not in done]
+        rep.note(f"[{m}] {len(done)} {noun} already logged, {len(todo)} to run")
+        task = rep.task(f"[{m}]", len(todo), noun)
         with open(log, "a") as fh:
             cur = None
-            for s, c in todo:
+            for s, it in todo:
                 if cur is None or cur[0] != s.path:
                     sc = load_scene(s.path)
                     cur = (s.path, sc, static_map(sc, out, preset) if m == "static-map" else None)
-                o = run_chain_method(m, fobj, cur[1], c, cur[2])
+                o = run_one(m, fobj, cur[1], it, cur[2])
                 fh.write(o.model_dump_json() + "\n")
                 fh.flush()
-                done[o.chain_id] = o
+                done[getattr(o, id_field)] = o
                 task.advance()
-        wanted = {c.id for c in items}
-        results[m] = sorted((o for o in done.values() if o.chain_id in wanted), key=lambda o: o.chain_id)
+        wanted = {it.id for it in items}
+        results[m] = sorted(
+            (o for o in done.values() if getattr(o, id_field) in wanted), key=lambda o: getattr(o, id_field)
+        )
     return results
+
+
+def run_sequential(
+    label: str,
+    scenes: list[BenchScene],
+    methods: Sequence[str],
+    out: Path,
+    *,
+    preset: str = "adaptive",
+    progress: ProgressArg = None,
+) -> dict[str, list[ChainOutcome]]:
+    return run_logged(
+        label,
+        scenes,
+        methods,
+        out,
+        run_chain_method,
+        ChainOutcome,
+        "chain_id",
+        "chains",
+        preset=preset,
+        extra={"tolerance": TOLERANCE},
+        progress=progress,
+    )
+
+
+def pct(xs: Sequence[bool]) -> float | None:
+    """The share of true values in %, None for none."""
+    return 100.0 * sum(xs) / len(xs) if xs else None
 
 
 def summarize_chains(outs: Sequence[ChainOutcome]) -> dict[str, Any]:
@@ -246,7 +287,6 @@ def summarize_chains(outs: Sequence[ChainOutcome]) -> dict[str, Any]:
     by_kind: dict[str, list[bool]] = {}
     for s in steps:
         by_kind.setdefault(s.kind, []).append(s.correct)
-    pct = lambda xs: 100.0 * sum(xs) / len(xs) if xs else None  # noqa: E731
     return {
         "chains": len(outs),
         "steps": len(steps),
@@ -260,34 +300,24 @@ def summarize_chains(outs: Sequence[ChainOutcome]) -> dict[str, Any]:
 
 def write_sequential_report(results: dict[str, list[ChainOutcome]], out: Path, extra_md: str = "") -> str:
     summ = {m: summarize_chains(o) for m, o in results.items()}
-    kinds = sorted({k for s in summ.values() for k in s["s_acc_by_kind"]})
     rows = [["Method", "Chains", "Steps", "s-acc", "t-acc", "t-acc (back-ref chains)"]]
     for m, s in summ.items():
         rows.append([m, str(s["chains"]), str(s["steps"]), _f(s["s_acc"]), _f(s["t_acc"]), _f(s["t_acc_backref"])])
-    krows = [["Method", *kinds]] + [[m, *(_f(s["s_acc_by_kind"].get(k)) for k in kinds)] for m, s in summ.items()]
-    md = [
-        "# Sequential Grounding",
-        "",
-        f"s-acc: predicted position inside the GT box grown by {TOLERANCE} m; t-acc: every step of a chain (in %).",
-        "",
-        markdown(rows),
-        "",
-        "## s-acc by step kind",
-        "",
-        markdown(krows),
-        "",
-        extra_md,
-    ]
-    text = "\n".join(md)
-    (out / "report.md").write_text(text)
-    (out / "main.csv").write_text(to_csv(rows))
-    (out / "summary.json").write_text(json.dumps(summ, indent=1))
     crow = [["Chain", "Method", *[f"step {i}" for i in range(1, 7)]]]
     for m, outs in results.items():
         for o in outs:
             crow.append([o.chain_id, m, *("1" if s.correct else "0" for s in o.steps)])
-    (out / "chains.csv").write_text(to_csv(crow))
-    return text
+    return write_task_report(
+        out,
+        "Sequential Grounding",
+        f"s-acc: predicted position inside the GT box grown by {TOLERANCE} m; t-acc: every step of a chain (in %).",
+        rows,
+        summ,
+        "s_acc_by_kind",
+        "s-acc by step kind",
+        extra_md,
+        csvs={"chains.csv": crow},
+    )
 
 
 __all__ = ["ChainOutcome", "TOLERANCE", "run_sequential", "summarize_chains", "write_sequential_report"]

@@ -241,7 +241,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 refs = self._memory(request, target)
         known = set(scene.frame_indices)
         poses = {f: scene.frame(f).pose for c in primaries for f in set(c.frame_indices) if f in known}
-        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses)
+        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses, target=plan.primary.name)
         ranked = [c.model_copy(update={"rank_score": self.rank_score(c, plan)}) for c in ranked]
         notes = [f"{c.candidate_key}: {c.ranking.reason}" for c in ranked if c.ranking is not None]
         return ranked, notes

@@ -5,8 +5,9 @@ second chair from the door": a ranking (``SearchPlan.ranking``) is not a propert
 candidate but of the whole set the rest of the query describes. The evidence builder
 therefore ranks, after every card is built:
 
-1. the *pool*: cards of the target's category (label similarity at least ``min_label``)
-   that no measured fact rules out - inside the hard scope and no relation measured as
+1. the *pool*: cards of the target's category (label similarity at least ``min_label``; when
+   some card is labelled exactly the target's category, only those) that no measured fact
+   rules out - inside the hard scope and no relation measured as
    violated - because "the tallest lamp on the desk" ranks the lamps on the desk;
 2. each pool card's *value* of the ranking's quantity (``quantity_value``): box volume,
    vertical extent, top / bottom height above the floor, longest horizontal extent, floor
@@ -34,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finder import geometry as geo
+from finder import vocab as V
 from finder.evidence.relations import others
 from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
 
@@ -78,6 +80,15 @@ def common_view(cands: list[Candidate]) -> int | None:
         for f in set(c.frame_indices or c.representative_views):
             counts[f] = counts.get(f, 0) + 1
     return min(counts, key=lambda f: (-counts[f], f)) if counts else None
+
+
+def _exact_category(spec: RankingSpec, cards: list[EvidenceCard], target: str) -> str | None:
+    """The target's category when some card is labelled exactly that: then only those are ranked
+    ("the tallest lamp" ranks the lamps, not a floor lamp too); None otherwise."""
+    want = V.canonical(target) if target else None
+    if want is None or not any(V.canonical(c.label) == want for c in cards):
+        return None
+    return want
 
 
 def _in_pool(card: EvidenceCard, margins: RankMargins) -> str | None:
@@ -127,14 +138,18 @@ def rank_cards(
     references: list[Candidate],
     poses: Mapping[int, np.ndarray],
     margins: RankMargins = RankMargins(),
+    target: str = "",
 ) -> list[EvidenceCard]:
     """``cards`` with ``ranking`` filled (module docstring); order and other fields unchanged."""
+    exact = _exact_category(spec, cards, target)
     view = common_view([candidates[c.candidate_key] for c in cards if c.candidate_key in candidates])
     pose = poses.get(view) if view is not None else None
     values: dict[str, float | None] = {}
     left_out: dict[str, str] = {}
     for card in cards:
         why = _in_pool(card, margins)
+        if why is None and exact and V.canonical(card.label) != exact:
+            why = f"label '{card.label}' is a kind of '{exact}': ranked only when no '{exact}' is seen"
         value = quantity_value(spec, card, candidates.get(card.candidate_key), references, pose)
         if why is None and value is None:
             why = _no_value(spec)

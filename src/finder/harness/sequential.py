@@ -10,7 +10,7 @@ episode: the same grounding phrase, no context (the benchmark's "isolated" metho
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -62,6 +62,13 @@ def injected_summary(ctx: StepContext) -> dict:
     return out
 
 
+def _step_result(step: int, instruction: str, ctx: StepContext, **kw: Any) -> StepResult:
+    """The result of a step: its number, instruction, query, reference and notes, and ``kw``."""
+    return StepResult(
+        step=step, instruction=instruction, query=ctx.query, reference=ctx.reference, notes=ctx.notes, **kw
+    )
+
+
 def run_chain(
     finder: Finder,
     scene: Scene,
@@ -85,17 +92,15 @@ def run_chain(
         res: FinderResult | None = None
         if ctx.memory_only and ctx.referent is not None:
             e = ctx.referent
-            sr = StepResult(
-                step=k,
-                instruction=text,
-                query=ctx.query,
-                reference=ctx.reference,
+            sr = _step_result(
+                k,
+                text,
+                ctx,
                 status="memory",
                 position=e.position,
                 label=e.name,
                 room=e.room,
                 reason=f"answered from the session: where the {e.name} was resolved at step {e.step}",
-                notes=ctx.notes,
             )
             session.add(e.model_copy(update={"step": k, "source": "memory", "role": "place", "query": text}))
         else:
@@ -104,23 +109,13 @@ def run_chain(
                 res = finder.find(scene, ctx.request)
             except FinderError as exc:
                 res = None
-                sr = StepResult(
-                    step=k,
-                    instruction=text,
-                    query=ctx.query,
-                    reference=ctx.reference,
-                    status="error",
-                    reason=str(exc)[:300],
-                    notes=ctx.notes,
-                    injected=injected_summary(ctx),
-                )
+                sr = _step_result(k, text, ctx, status="error", reason=str(exc)[:300], injected=injected_summary(ctx))
             if res is not None:
                 ev = res.evidence
-                sr = StepResult(
-                    step=k,
-                    instruction=text,
-                    query=ctx.query,
-                    reference=ctx.reference,
+                sr = _step_result(
+                    k,
+                    text,
+                    ctx,
                     status=res.status,
                     position=res.centroid,
                     label=res.label,
@@ -128,7 +123,6 @@ def run_chain(
                     reason=res.reason[:300],
                     loops=res.loops_used,
                     injected=injected_summary(ctx),
-                    notes=ctx.notes,
                 )
                 if inject:
                     role = "held" if holds(text) else "place"

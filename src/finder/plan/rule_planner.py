@@ -584,14 +584,15 @@ def adaptive_support_policy(
     | position remembered (resolved object, memory hint)           | none (memory anchor)|
     | anchor relation (on/under/inside/above), large support       | global              |
     | anchor relation, small support; counts; ranking references   | local_after_primary |
-    | negated relation ("not on the table", "far from the sofa")   | conditional         |
+    | negated relation ("not on the table", "far from the sofa")   | local_after_primary |
     | proximity relation, attribute-marked small primary, large    | rescue_only         |
     | support ("the blue mug near the sofa")                       |                     |
     | proximity relation, attribute-marked primary, other support  | conditional         |
     | any other relation                                           | local_after_primary |
 
+    A negation is checked around each candidate (the landmark found next to one rules it out).
     conditional: detected (on the routed frames) only when several primary candidates compete,
-    since a negation or an attribute-marked target usually needs no anchor; rescue_only: the
+    since an attribute-marked target usually needs no anchor; rescue_only: the
     attribute singles the target out, so the large support is detected only when the small
     primary's search is failing (no primary candidate, or a later loop), and its candidates then
     route the next loop to the support's neighbourhood (``ScopeRouter``: "rescue").
@@ -607,8 +608,8 @@ def adaptive_support_policy(
         return "memory", "none", "memory_anchor", 0.4 + 0.5 * memory
     if not with_relation:  # a ranking's landmark must be measured near the candidates
         return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
-    if support.negated:
-        return "verifier", "conditional", VERIFIER_USAGE, 0.2 + 0.2 * detect
+    if support.negated:  # the landmark is what rules candidates out: look for it around each of them
+        return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
     if rel in L.ANCHOR_RELATIONS:
         # large furniture is found from afar, so a global pass pays; small anchors only near candidates
         mode: ExecutionMode = "global" if detect >= 0.8 and not support.count else "local_after_primary"

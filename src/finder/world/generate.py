@@ -157,12 +157,119 @@ class World:
     camera_height: float
 
 
+def scene_mesh(apt: Apartment, placed: list[Placed]) -> SceneMesh:
+    """The render mesh of the apartment's structure and ``placed`` (furniture, objects), lit per room."""
+    from finder.world.layout import CEILING, structure_parts
+    from finder.world.render import build_scene_mesh
+
+    lights = [((r.rect[0] + r.rect[2]) / 2, (r.rect[1] + r.rect[3]) / 2, r.z0 + CEILING - 0.35) for r in apt.rooms]
+    room_index = {r.name: i for i, r in enumerate(apt.rooms)}
+    items = [(parts, 0, i) for i, parts in enumerate(structure_parts(apt))]
+    items += [(p.parts, p.id, room_index[p.room]) for p in placed]
+    return build_scene_mesh(items, lights)
+
+
+def _prepare_out(out_dir: Path | str) -> Path:
+    """``out_dir`` resolved, with its image folders, cleared of a previous run's frames."""
+    out = Path(out_dir).resolve()
+    for sub in ("color", "depth", "instance"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    _clean(out)
+    return out
+
+
+def frame_job(
+    out: Path,
+    w: World,
+    c: CameraFrame,
+    index: int,
+    *,
+    subposes=None,
+    recorded: np.ndarray | None = None,
+    timestamp: float | None = None,
+) -> tuple[dict, Frame]:
+    """The render job of camera ``c`` as frame ``index`` of ``out`` and the Frame recorded for it
+    (``recorded``: the pose written, default the camera's; ``timestamp`` default the camera's)."""
+    spec = w.spec
+    stem = f"{index:06d}"
+    paths = {
+        "color": out / "color" / f"{stem}.{spec.color_format}",
+        "depth": out / "depth" / f"{stem}.png",
+        "instance": out / "instance" / f"{stem}.png",
+    }
+    job = {
+        "pose": c.pose,
+        "subposes": subposes,
+        "K": w.color_K,
+        "Kd": w.depth_K,
+        "depth_noise": spec.depth_noise,
+        "seed": [w.seed, 7, index],
+        "quality": spec.jpeg_quality,
+        **paths,
+    }
+    frame = Frame(
+        index=index,
+        color_path=paths["color"],
+        depth_path=paths["depth"],
+        pose=c.pose if recorded is None else recorded,
+        timestamp=c.t if timestamp is None else timestamp,
+        instance_path=paths["instance"],
+        room=c.room,
+        floor=c.floor,
+    )
+    return job, frame
+
+
+def gt_object(p: Placed) -> GTObject:
+    """The ground truth of a placed object or piece of furniture."""
+    cen, lo, hi = _mesh_stats(p.parts)
+    return GTObject(
+        id=p.id,
+        category=p.category,
+        attributes=p.attributes,
+        room=p.room,
+        support=p.support.id if p.support is not None else None,
+        support_relation=p.relation,
+        centroid=_r(cen),
+        bbox_min=_r(lo),
+        bbox_max=_r(hi),
+        kind=p.kind,
+    )
+
+
+def write_world_index(
+    out: Path, w: World, frames: list[Frame], placed: list[Placed], name: str, metadata: dict
+) -> None:
+    """``scene.json`` + ``frames.jsonl`` of a rendered world: the apartment's rooms, ``placed`` as
+    the ground truth objects (in that order) and instance labels."""
+    write_scene_index(
+        out,
+        name=name,
+        frames=frames,
+        color_intrinsics=w.color_K,
+        depth_intrinsics=w.depth_K,
+        depth_scale=DEPTH_SCALE,
+        rooms=gt_rooms(w.apartment),
+        objects=[gt_object(p) for p in placed],
+        instance_labels={p.id: p.category for p in placed},
+        metadata=metadata,
+    )
+
+
+def gt_rooms(apt: Apartment) -> list[Room]:
+    from finder.world.layout import CEILING
+
+    return [
+        Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(), z_range=(r.z0, r.z0 + CEILING))
+        for r in apt.rooms
+    ]
+
+
 def build_world(seed: int, spec: WorldSpec | None = None) -> World:
     """Layout, furniture, objects, camera tour and the render mesh for ``seed`` (no files)."""
-    from finder.world.layout import CEILING, generate_apartment, structure_parts
+    from finder.world.layout import generate_apartment
     from finder.world.objects import populate
     from finder.world.recipes import furnish
-    from finder.world.render import build_scene_mesh
     from finder.world.trajectory import plan_frames
 
     spec = spec or WorldSpec()
@@ -175,11 +282,7 @@ def build_world(seed: int, spec: WorldSpec | None = None) -> World:
     height = float(streams[3].uniform(*spec.camera_height))
     exposure = 1.0 / 30.0 if spec.motion_blur else 0.0
     cams = plan_frames(apt, furniture, spec.frames, height, streams[3], exposure=exposure)
-    lights = [((r.rect[0] + r.rect[2]) / 2, (r.rect[1] + r.rect[3]) / 2, r.z0 + CEILING - 0.35) for r in apt.rooms]
-    room_index = {r.name: i for i, r in enumerate(apt.rooms)}
-    items = [(parts, 0, i) for i, parts in enumerate(structure_parts(apt))]
-    items += [(p.parts, p.id, room_index[p.room]) for p in furniture + objects]
-    mesh = build_scene_mesh(items, lights)
+    mesh = scene_mesh(apt, furniture + objects)
     K = Intrinsics.from_fov(spec.width, spec.height, spec.hfov_deg)
     Kd = K
     if spec.depth_width is not None:
@@ -202,74 +305,21 @@ def generate_scene(
     ``workers`` (default: all usable cores) only changes speed, never the files. ``progress``
     (a finder.progress.Reporter) counts the frames rendered.
     """
-    from finder.world.layout import CEILING, FLOOR_HEIGHT, wall_segments
+    from finder.world.layout import FLOOR_HEIGHT, wall_segments
 
     spec = spec or WorldSpec()
     w = build_world(seed, spec)
-    out = Path(out_dir).resolve()
-    for sub in ("color", "depth", "instance"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
-    _clean(out)
-    ext = spec.color_format
+    out = _prepare_out(out_dir)
     jobs, frames = [], []
     for c in w.cameras:
-        stem = f"{c.index:06d}"
-        paths = {
-            "color": out / "color" / f"{stem}.{ext}",
-            "depth": out / "depth" / f"{stem}.png",
-            "instance": out / "instance" / f"{stem}.png",
-        }
-        jobs.append(
-            {
-                "pose": c.pose,
-                "subposes": c.subposes,
-                "K": w.color_K,
-                "Kd": w.depth_K,
-                "depth_noise": spec.depth_noise,
-                "seed": [int(seed), 7, c.index],
-                "quality": spec.jpeg_quality,
-                **paths,
-            }
-        )
         recorded = _pose_jitter(c.pose, np.random.default_rng([int(seed), 8, c.index])) if spec.pose_jitter else c.pose
-        frames.append(
-            Frame(
-                index=c.index,
-                color_path=paths["color"],
-                depth_path=paths["depth"],
-                pose=recorded,
-                timestamp=c.t,
-                instance_path=paths["instance"],
-                room=c.room,
-                floor=c.floor,
-            )
-        )
+        job, frame = frame_job(out, w, c, c.index, subposes=c.subposes, recorded=recorded)
+        jobs.append(job)
+        frames.append(frame)
     task = as_reporter(progress).task("rendering frames", len(jobs), "frames")
     _run_jobs(w.mesh, jobs, workers or default_workers(), task)
 
-    placed = w.furniture + w.objects
-    gt = []
-    for p in placed:
-        cen, lo, hi = _mesh_stats(p.parts)
-        gt.append(
-            GTObject(
-                id=p.id,
-                category=p.category,
-                attributes=p.attributes,
-                room=p.room,
-                support=p.support.id if p.support is not None else None,
-                support_relation=p.relation,
-                centroid=_r(cen),
-                bbox_min=_r(lo),
-                bbox_max=_r(hi),
-                kind=p.kind,
-            )
-        )
     apt = w.apartment
-    rooms = [
-        Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(), z_range=(r.z0, r.z0 + CEILING))
-        for r in apt.rooms
-    ]
     metadata = {
         "generator": {"seed": int(seed), "spec": spec.model_dump(mode="json"), "version": GENERATOR_VERSION},
         "walls": wall_segments(apt),
@@ -287,16 +337,5 @@ def generate_scene(
         "floor_height": FLOOR_HEIGHT,
         "pose_jitter": spec.pose_jitter,
     }
-    write_scene_index(
-        out,
-        name=name or f"world_{int(seed)}",
-        frames=frames,
-        color_intrinsics=w.color_K,
-        depth_intrinsics=w.depth_K,
-        depth_scale=DEPTH_SCALE,
-        rooms=rooms,
-        objects=gt,
-        instance_labels={p.id: p.category for p in placed},
-        metadata=metadata,
-    )
+    write_world_index(out, w, frames, w.furniture + w.objects, name or f"world_{int(seed)}", metadata)
     return out

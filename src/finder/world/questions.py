@@ -151,6 +151,20 @@ def generate_questions(
             )
         )
 
+    def about(kind: QuestionKind, text: str, i: int, **kw: Any) -> None:  # a question about object i
+        add(kind, text, target_id=i, category=objs[i].category, **kw)
+
+    def placed(kind: QuestionKind, text: str, i: int, iv: dict[str, Any], **kw: Any) -> None:
+        """A question about object i answered by interval iv: its room and place."""
+        about(kind, text, i, answer=iv["room"], position=pos(iv), room=iv["room"], **kw)
+
+    def about_now(kind: QuestionKind, template: str, **kw: Any) -> None:
+        """``template`` (``{}``: the object's name) over objects present at the end of the day."""
+        for i in order(now)[:per_kind]:
+            iv = state_at(scene, i, end, tl)
+            assert iv is not None
+            placed(kind, template.format(named[i]), i, iv, temporal=i in changed, **kw)
+
     def order(ids) -> list[int]:  # changed objects first: they make the questions temporal
         ids = sorted(ids)
         rng.shuffle(ids)
@@ -161,20 +175,7 @@ def generate_questions(
         return (float(c[0]), float(c[1]), float(c[2]))
 
     # where is X now
-    for i in order(now)[:per_kind]:
-        iv = state_at(scene, i, end, tl)
-        assert iv is not None
-        add(
-            "where_now",
-            f"where is {named[i]} now?",
-            temporal=i in changed,
-            target_id=i,
-            category=objs[i].category,
-            answer=iv["room"],
-            position=pos(iv),
-            room=iv["room"],
-            at=end,
-        )
+    about_now("where_now", "where is {} now?", at=end)
     # where was X at a time: a moved object, a time inside or after one of its earlier intervals
     moved = [i for i in order(visible) if len(tl.get(i, [])) > 1]
     for i in moved[:per_kind]:
@@ -186,16 +187,8 @@ def generate_questions(
         t = min(t, iv["end"] - 60.0)
         if t < iv["start"]:
             continue
-        add(
-            "where_at_time",
-            f"where was {named[i]} at {format_clock(t, clock0)}?",
-            temporal=True,
-            target_id=i,
-            category=objs[i].category,
-            answer=iv["room"],
-            position=pos(iv),
-            room=iv["room"],
-            at=round(t, 1),
+        placed(
+            "where_at_time", f"where was {named[i]} at {format_clock(t, clock0)}?", i, iv, temporal=True, at=round(t, 1)
         )
     # where was X before I last went to room R
     if len(visits) > 1:
@@ -212,18 +205,15 @@ def generate_questions(
                 before = [fi for fi in seen[i] if ts[fi] < t_ev]
                 if not before:
                     continue
-                iv = state_at(scene, i, ts[before[-1]], tl)
-                if iv is None:
+                was = state_at(scene, i, ts[before[-1]], tl)
+                if was is None:
                     continue
-                add(
+                placed(
                     "where_before",
-                    f"where was {named[i]} before I last went to the {room.replace('_', ' ')}?",
+                    f"where was {named[i]} before I last went to the {_words(room)}?",
+                    i,
+                    was,
                     temporal=True,
-                    target_id=i,
-                    category=objs[i].category,
-                    answer=iv["room"],
-                    position=pos(iv),
-                    room=iv["room"],
                     at=round(t_ev, 1),
                     detail={"event_room": room},
                 )
@@ -233,12 +223,11 @@ def generate_questions(
     gone = [i for i in order(visible) if i not in now]
     for i in (gone + [j for j in order(visible) if j not in gone])[:per_kind]:
         fi = seen[i][-1]
-        add(
+        about(
             "when_last_seen",
             f"when did I last see {named[i]}?",
+            i,
             temporal=True,
-            target_id=i,
-            category=objs[i].category,
             answer=round(ts[fi], 1),
             time=round(ts[fi], 1),
             detail={"frame": fi, "clock": format_clock(ts[fi], clock0)},
@@ -248,12 +237,11 @@ def generate_questions(
         rooms = sorted({iv["room"] for iv in tl[i]})
         room = rng.choice(rooms)
         minutes = sum(iv["end"] - iv["start"] for iv in tl[i] if iv["room"] == room) / 60.0
-        add(
+        about(
             "how_long",
-            f"how long was {named[i]} in the {room.replace('_', ' ')}?",
+            f"how long was {named[i]} in the {_words(room)}?",
+            i,
             temporal=True,
-            target_id=i,
-            category=objs[i].category,
             answer=round(minutes, 1),
             room=room,
         )
@@ -266,30 +254,17 @@ def generate_questions(
             break
         if sum(p.category == o.category and p.room == o.room for p in scene.objects) != 1:
             continue
-        add(
+        about(
             "color",
-            f"what colour is the {o.category} in the {str(o.room).replace('_', ' ')}?",
-            target_id=i,
-            category=o.category,
+            f"what colour is the {o.category} in the {_words(str(o.room))}?",
+            i,
             answer=o.attributes["color"],
             position=tuple(o.centroid),
             room=o.room,
         )
         n += 1
     # which room is X in (now)
-    for i in order(now)[:per_kind]:
-        iv = state_at(scene, i, end, tl)
-        assert iv is not None
-        add(
-            "which_room",
-            f"which room is {named[i]} in?",
-            temporal=i in changed,
-            target_id=i,
-            category=objs[i].category,
-            answer=iv["room"],
-            position=pos(iv),
-            room=iv["room"],
-        )
+    about_now("which_room", "which room is {} in?")
     # what is on Y (now): furniture with exactly one category of small objects on it
     furn = [o for o in scene.objects if o.kind == "furniture" and _name_of(scene, o.id)]
     rng.shuffle(furn)
@@ -328,27 +303,19 @@ def generate_questions(
             if not ever:
                 continue
             temporal = set(here_now) != set(ever)
+            scope: dict[str, Any] = {"temporal": temporal, "category": cat, "room": room}
             if n_yes < per_kind and (temporal or n_yes < per_kind - 1):
-                add(
-                    "is_there",
-                    f"is there a {cat} in the {room.replace('_', ' ')}?",
-                    temporal=temporal,
-                    category=cat,
-                    answer="yes" if here_now else "no",
-                    room=room,
-                )
+                add("is_there", f"is there a {cat} in the {_words(room)}?", answer="yes" if here_now else "no", **scope)
                 n_yes += 1
             elif n_count < per_kind and (temporal or n_count < per_kind - 1):
-                add(
-                    "count",
-                    f"how many {_plural(cat)} are in the {room.replace('_', ' ')}?",
-                    temporal=temporal,
-                    category=cat,
-                    answer=len(here_now),
-                    room=room,
-                )
+                add("count", f"how many {_plural(cat)} are in the {_words(room)}?", answer=len(here_now), **scope)
                 n_count += 1
     return out
+
+
+def _words(name: str) -> str:
+    """A room name as words ("living_room" -> "living room")."""
+    return name.replace("_", " ")
 
 
 def _plural(cat: str) -> str:

@@ -53,7 +53,7 @@ generator counts its drops. Everything is deterministic from the scene seed.
 from __future__ import annotations
 
 import random
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -322,6 +322,11 @@ def _r(x: float) -> float:
     return round(float(x), 4)
 
 
+def _ranking_detail(r: list[tuple[int, float]]) -> dict[str, Any]:
+    """A ranking and the margin between its first two, as a query's ``form_detail`` records them."""
+    return {"ranking": [[i, _r(v)] for i, v in r], "margin": _r(abs(r[0][1] - r[1][1]))}
+
+
 class _SpatialWriter:
     """Scene graph, visibility, lexicon and drop counts while writing one scene's spatial queries."""
 
@@ -436,13 +441,7 @@ class _SpatialWriter:
                     continue
                 text_fn = sw.superlative_text if form == "superlative" else sw.comparative_text
                 text = text_fn(name, order, noun, self.scope_phrase(named), self.rng)
-                detail = {
-                    "kind": f"{name}:{order}",
-                    "measure": name,
-                    "order": order,
-                    "ranking": [[i, _r(v)] for i, v in r],
-                    "margin": _r(abs(r[0][1] - r[1][1])),
-                }
+                detail = {"kind": f"{name}:{order}", "measure": name, "order": order, **_ranking_detail(r)}
                 items.append(self._item(form, winner, [winner], text, named, detail, form))
         return items
 
@@ -452,6 +451,18 @@ class _SpatialWriter:
             return []
         furniture = self.g.objects[ids[0]].kind == "furniture"
         items = []
+        for y, ynoun, order, winner, r in self._by_landmark("comparative", cat, room, named, ids, furniture):
+            text = sw.comparative_landmark_text(order, noun, ynoun, self.scope_phrase(named), self.rng)
+            detail = {"kind": f"landmark:{order}", "landmark_id": y, "measure": "box_gap", **_ranking_detail(r)}
+            items.append(self._item("comparative", winner, [winner], text, named, detail, "comparative", [y]))
+        return items
+
+    def _by_landmark(
+        self, form: str, cat: str, room: str, named: str | None, ids: Sequence[int], furniture: bool
+    ) -> Iterator[tuple[int, str, str, int, list[tuple[int, float]]]]:
+        """``(landmark, its noun, order, winner, ranking)`` per landmark of the scope (up to
+        ``max_landmarks``) with a noun, a random order ("near" / "far") and a decisive ranking of
+        ``ids`` by box gap to it (else the drop is counted)."""
         for y in self.landmarks(room, named, cat, furniture)[: self.cfg.max_landmarks]:
             ynoun = self.noun(self.g.objects[y].category)
             if ynoun is None:
@@ -459,13 +470,9 @@ class _SpatialWriter:
             order = self.rng.choice(["near", "far"])
             winner, reason, r = by_distance(self.g, ids, y, order, self.cfg)
             if winner is None:
-                self.drop("comparative", reason or "margin")
+                self.drop(form, reason or "margin")
                 continue
-            text = sw.comparative_landmark_text(order, noun, ynoun, self.scope_phrase(named), self.rng)
-            detail = {"kind": f"landmark:{order}", "landmark_id": y, "measure": "box_gap"}
-            detail |= {"ranking": [[i, _r(v)] for i, v in r], "margin": _r(abs(r[0][1] - r[1][1]))}
-            items.append(self._item("comparative", winner, [winner], text, named, detail, "comparative", [y]))
-        return items
+            yield y, ynoun, order, winner, r
 
     def nearest_farthest(self) -> list[Item]:
         items: list[Item] = []
@@ -478,19 +485,10 @@ class _SpatialWriter:
                 if noun is None:
                     continue
                 furniture = all(self.g.objects[i].kind == "furniture" for i in ids)
-                for y in self.landmarks(room, named, cat, furniture)[: self.cfg.max_landmarks]:
-                    ynoun = self.noun(self.g.objects[y].category)
-                    if ynoun is None:
-                        continue
-                    order = self.rng.choice(["near", "far"])
-                    winner, reason, r = by_distance(self.g, ids, y, order, self.cfg)
-                    if winner is None:
-                        self.drop(form, reason or "margin")
-                        continue
+                for y, ynoun, order, winner, r in self._by_landmark(form, cat, room, named, ids, furniture):
                     near = r[0][1] < self.qc.near_gap
                     text = sw.nearest_text(order, noun, ynoun, self.scope_phrase(named), self.rng, near)
-                    detail = {"kind": order, "landmark_id": y, "measure": "box_gap"}
-                    detail |= {"ranking": [[i, _r(v)] for i, v in r], "margin": _r(abs(r[0][1] - r[1][1]))}
+                    detail = {"kind": order, "landmark_id": y, "measure": "box_gap", **_ranking_detail(r)}
                     rel = "nearest" if order == "near" else "farthest"
                     items.append(self._item(form, winner, [winner], text, named, detail, rel, [y]))
         return items
@@ -540,6 +538,34 @@ class _SpatialWriter:
                     items += self._negation(cat, named, ids, relation, ycat)
         return items
 
+    def _set_target(
+        self,
+        form: str,
+        valid: list[int],
+        reason: str | None,
+        cat: str,
+        ycat: str,
+        anchors: dict[int, list[int]] | None = None,
+    ) -> tuple[int, str, str] | None:
+        """``(target, noun, landmark noun)`` of a set form with valid set ``valid``, or None with the
+        drop counted: ``reason`` already, an ambiguous set (over ``max_valid``), no visible
+        instance, none of the target's ``anchors`` visible (when given), or no noun."""
+        if reason is None and len(valid) > self.cfg.max_valid:
+            reason = "ambiguous"
+        target = self.first_seen(valid) if reason is None else None
+        if reason is None and target is None:
+            reason = "target_not_visible"
+        if target is not None and anchors is not None and not any(self.anchor_seen(y) for y in anchors[target]):
+            reason = "anchor_not_visible"
+        noun, ynoun = self.noun(cat), self.noun(ycat)
+        if reason is None and (noun is None or ynoun is None):
+            reason = "no_noun"
+        if reason is not None:
+            self.drop(form, reason)
+            return None
+        assert target is not None and noun is not None and ynoun is not None
+        return target, noun, ynoun
+
     def _negation_options(self, ids: Sequence[int]) -> list[tuple[str, str]]:
         """(relation, landmark category) pairs that hold for at least one instance."""
         opts: set[tuple[str, str]] = set()
@@ -553,18 +579,10 @@ class _SpatialWriter:
 
     def _negation(self, cat: str, named: str | None, ids: list[int], relation: str, ycat: str) -> list[Item]:
         valid, sat, reason = negation_sets(self.g, ids, relation, ycat, self.cfg)
-        if reason is None and len(valid) > self.cfg.max_valid:
-            reason = "ambiguous"
-        target = self.first_seen(valid) if reason is None else None
-        if reason is None and target is None:
-            reason = "target_not_visible"
-        noun, ynoun = self.noun(cat), self.noun(ycat)
-        if reason is None and (noun is None or ynoun is None):
-            reason = "no_noun"
-        if reason is not None:
-            self.drop("negation", reason)
+        picked = self._set_target("negation", valid, reason, cat, ycat)
+        if picked is None:
             return []
-        assert target is not None and noun is not None and ynoun is not None
+        target, noun, ynoun = picked
         pair = len(valid) == 1 and len(sat) == 1 and len(ids) == 2
         text = sw.negation_text(relation, noun, ynoun, self.scope_phrase(named), self.rng, pair)
         support = self._related(sat, relation, ycat)
@@ -600,20 +618,10 @@ class _SpatialWriter:
         valid, anchors, reason = under_valid(self.g, ids, ycat, self.cfg)
         if not valid and reason is None:
             return []
-        if reason is None and len(valid) > self.cfg.max_valid:
-            reason = "ambiguous"
-        target = self.first_seen(valid) if reason is None else None
-        if reason is None and target is None:
-            reason = "target_not_visible"
-        if target is not None and not any(self.anchor_seen(y) for y in anchors[target]):
-            reason = "anchor_not_visible"
-        noun, ynoun = self.noun(cat), self.noun(ycat)
-        if reason is None and (noun is None or ynoun is None):
-            reason = "no_noun"
-        if reason is not None:
-            self.drop("under_overlap", reason)
+        picked = self._set_target("under_overlap", valid, reason, cat, ycat, anchors)
+        if picked is None:
             return []
-        assert target is not None and noun is not None and ynoun is not None
+        target, noun, ynoun = picked
         y = anchors[target][0]
         below, fp = under_fractions(self.g.objects[target], self.g.objects[y])
         text = sw.under_text(noun, ynoun, self.scope_phrase(named), self.rng)

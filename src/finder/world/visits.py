@@ -172,80 +172,43 @@ def generate_day_scene(
     progress: ProgressArg = None,
 ) -> Path:
     """A day of visits of the apartment of ``seed`` into ``out_dir``; ``spec.frames`` is per visit."""
-    from finder.scene.model import Frame, GTObject, Room
-    from finder.scene.native import write_scene_index
+    from finder.scene.model import Frame
     from finder.world.generate import (
-        DEPTH_SCALE,
         GENERATOR_VERSION,
         WorldSpec,
-        _clean,
         _mesh_stats,
+        _prepare_out,
         _r,
         _run_jobs,
         build_world,
         default_workers,
+        frame_job,
+        scene_mesh,
+        write_world_index,
     )
-    from finder.world.layout import CEILING, FLOOR_HEIGHT, structure_parts, wall_segments
-    from finder.world.render import build_scene_mesh
+    from finder.world.layout import FLOOR_HEIGHT, wall_segments
     from finder.world.trajectory import plan_frames
 
     spec = spec or WorldSpec()
     day = day or DaySpec()
     w = build_world(seed, spec)
-    out = Path(out_dir).resolve()
-    for sub in ("color", "depth", "instance"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
-    _clean(out)
+    out = _prepare_out(out_dir)
     layouts, changes = plan_day(w, day, seed)
     apt = w.apartment
-    lights = [((r.rect[0] + r.rect[2]) / 2, (r.rect[1] + r.rect[3]) / 2, r.z0 + CEILING - 0.35) for r in apt.rooms]
-    room_index = {r.name: i for i, r in enumerate(apt.rooms)}
-    structure = [(parts, 0, i) for i, parts in enumerate(structure_parts(apt))]
     day0 = clock_seconds(day.start_clock)
     frames: list[Frame] = []
     visits: list[dict[str, Any]] = []
     task = as_reporter(progress).task("rendering visits", spec.frames * len(day.visits), "frames")
-    ext = spec.color_format
     for v, (clock, layout) in enumerate(zip(day.visits, layouts)):
         start = clock_seconds(clock) - day0
         cams = plan_frames(apt, w.furniture, spec.frames, w.camera_height, np.random.default_rng([int(seed), 40, v]))
-        items = structure + [(p.parts, p.id, room_index[p.room]) for p in w.furniture]
-        items += [(p.parts, oid, room_index[p.room]) for oid, p in sorted(layout.items()) if p.kind == "object"]
-        mesh = build_scene_mesh(items, lights)
+        mesh = scene_mesh(apt, w.furniture + [p for _, p in sorted(layout.items()) if p.kind == "object"])
         jobs = []
         first = len(frames)
         for c in cams:
-            idx = first + c.index
-            stem = f"{idx:06d}"
-            paths = {
-                "color": out / "color" / f"{stem}.{ext}",
-                "depth": out / "depth" / f"{stem}.png",
-                "instance": out / "instance" / f"{stem}.png",
-            }
-            jobs.append(
-                {
-                    "pose": c.pose,
-                    "subposes": None,
-                    "K": w.color_K,
-                    "Kd": w.depth_K,
-                    "depth_noise": spec.depth_noise,
-                    "seed": [int(seed), 7, idx],
-                    "quality": spec.jpeg_quality,
-                    **paths,
-                }
-            )
-            frames.append(
-                Frame(
-                    index=idx,
-                    color_path=paths["color"],
-                    depth_path=paths["depth"],
-                    pose=c.pose,
-                    timestamp=round(start + c.t, 3),
-                    instance_path=paths["instance"],
-                    room=c.room,
-                    floor=c.floor,
-                )
-            )
+            job, frame = frame_job(out, w, c, first + c.index, timestamp=round(start + c.t, 3))
+            jobs.append(job)
+            frames.append(frame)
         _run_jobs(mesh, jobs, workers or default_workers(), task)
         visits.append(
             {
@@ -283,28 +246,6 @@ def generate_day_scene(
                 ivs[-1]["end"] = nxt
             else:
                 ivs.append(rec)
-    gt = []
-    for oid in sorted(last):
-        p = last[oid]
-        cen, lo, hi = _mesh_stats(p.parts)
-        gt.append(
-            GTObject(
-                id=oid,
-                category=p.category,
-                attributes=p.attributes,
-                room=p.room,
-                support=p.support.id if p.support is not None else None,
-                support_relation=p.relation,
-                centroid=_r(cen),
-                bbox_min=_r(lo),
-                bbox_max=_r(hi),
-                kind=p.kind,
-            )
-        )
-    rooms = [
-        Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(), z_range=(r.z0, r.z0 + CEILING))
-        for r in apt.rooms
-    ]
     metadata = {
         "generator": {
             "seed": int(seed),
@@ -321,18 +262,7 @@ def generate_day_scene(
         "day": {"start_clock": day.start_clock, "visits": visits, "changes": changes, "end": day_end},
         "object_timeline": timeline,
     }
-    write_scene_index(
-        out,
-        name=name or f"day_{int(seed)}",
-        frames=frames,
-        color_intrinsics=w.color_K,
-        depth_intrinsics=w.depth_K,
-        depth_scale=DEPTH_SCALE,
-        rooms=rooms,
-        objects=gt,
-        instance_labels={p.id: p.category for p in last.values()},
-        metadata=metadata,
-    )
+    write_world_index(out, w, frames, [last[oid] for oid in sorted(last)], name or f"day_{int(seed)}", metadata)
     return out
 
 
