@@ -418,3 +418,11 @@ def test_distance_nouns_are_rankings(query, order):
 )
 def test_introducers_are_dropped(query, target):
     assert parse_query(query).primary.name == target
+
+
+@pytest.mark.parametrize(
+    "query, target", [("the black knapsack up against a wall", "backpack"), ("a lamp up against the wall", "lamp")]
+)
+def test_up_against_the_wall(query, target):
+    q = parse_query(query)
+    assert q.primary.name == target and q.against_wall

@@ -125,6 +125,7 @@ FILLERS = {
     "rest",
     "belong",
     "belongs",
+    "up",  # "up against the wall"
 }
 LEAD = {
     "find",
