@@ -83,3 +83,26 @@ def test_parse_question_kinds():
     assert (p.kind, p.object, p.room) == ("count", "mug", "kitchen")
     assert parse_question("is there a towel in the bathroom?").kind == "is_there"
     assert parse_question("how long was the bottle in the living room?").room == "living room"
+
+
+@pytest.mark.parametrize(
+    "question, kind, obj, room, clock, event",
+    [
+        ("what time did I last see the remote?", "when_last_seen", "the remote", None, None, None),
+        ("when was the last time I saw the umbrella?", "when_last_seen", "the umbrella", None, None, None),
+        ("how many cups did you see in the kitchen", "count", "cup", "kitchen", None, None),
+        ("Is the lamp still in the living room?", "is_there", "the lamp", "living room", None, None),
+        ("are there any towels in the bathroom", "is_there", "towels", "bathroom", None, None),
+        ("In which room is the backpack now?", "which_room", "the backpack", None, None, None),
+        ("where was the red mug around 7 pm", "where_at_time", "the red mug", None, "19:00", None),
+        ("where was the kettle before we went into the kitchen", "where_before", "the kettle", None, None, "kitchen"),
+        ("how long has the laptop been in the office?", "how_long", "the laptop", "office", None, None),
+        ("what is lying on the bed?", "what_on", "the bed", None, None, None),
+        ("Have you seen my phone anywhere?", "where_now", "my phone", None, None, None),
+    ],
+)
+def test_parse_question_other_wordings(question, kind, obj, room, clock, event):
+    from finder.harness.qa import parse_question
+
+    p = parse_question(question)
+    assert (p.kind, p.object, p.room, p.clock, p.event_room) == (kind, obj, room, clock, event)

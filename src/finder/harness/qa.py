@@ -58,7 +58,71 @@ class Segment:
     frames: list[int] = field(default_factory=list)
 
 
+# the general reading: the question's kind from cue words anywhere, in this order
+KIND_CUES: list[tuple[str, str]] = [
+    ("count", r"\bhow many\b|\bnumber of\b"),
+    ("how_long", r"\bhow long\b|\bhow much time\b"),
+    ("when_last_seen", r"\b(?:when|what time)\b.*\b(?:see|seen|saw|spot|spotted|notice|noticed)\b|\blast time\b"),
+    ("color", r"\b(?:what|which) colou?r\b"),
+    ("which_room", r"\b(?:which|what) room\b"),
+    ("what_on", r"\bwhat(?: is|s)? (?:on|on top of|lying on|sitting on)\b"),
+    (
+        "is_there",
+        r"^(?:is|are) there\b|^(?:is|are|was|were) (?:the|my|a|an|any)\b.*\b(?:in|inside)\b|^(?:do|did) (?:i|we|you) have\b",
+    ),
+]
+_LEAD_Q = (
+    r"^(?:(?:can|could) you (?:tell me|say)\s+)?(?:please\s+)?"
+    r"(?:how many|how long (?:was|were|did|has|have)?|when was the (?:last )?time (?:i|we|you) (?:saw|spotted|noticed)|"
+    r"(?:when|what time) did (?:i|we|you) (?:last )?"
+    r"(?:see|spot|notice)|what colou?r (?:is|are|was|were)|which colou?r (?:is|are|was)|(?:which|what|in which) room "
+    r"(?:is|are|was|were|has|have)|is there (?:a|an|any)|are there (?:any)?|is|are|was|were|where (?:is|are|was|were|"
+    r"did (?:i|we) (?:leave|put|see))|have (?:you|i) seen|did (?:you|i) see|do (?:i|we|you) have)\s+"
+)
+_CLOCK = re.compile(r"\b(?:at|around|about)\s+(\d{1,2})(?::(\d{2}))?\s*(am|pm|a\.m\.|p\.m\.)?(?=\s|$)")
+_BEFORE = re.compile(
+    r"\bbefore (?:i|we) (?:last )?(?:went|walked|got|came|was|were)\s+(?:into|inside|back to|in|to)?\s*(?:the )?(?P<room>.+)$"
+)
+_TRAIL = re.compile(r"\b(?:now|still|currently|last|anywhere|today|been|this (?:morning|afternoon|evening))\b")
+_ON = re.compile(r"\bwhat(?: is|s)? (?:on top of|lying on|sitting on|on)\s+")
+
+
+def _general(t: str) -> ParsedQuestion:
+    """Questions the templates do not match: the kind from ``KIND_CUES``, a clock time ("at 10:30",
+    "around 7 pm"), an event ("before I went to the bedroom"), and the object and room read by
+    Finder's own query parser from what remains."""
+    from finder.plan.parse import parse_query  # the harness sits above the planner
+
+    event = clock = None
+    m = _BEFORE.search(t)
+    if m:
+        event, t = m.group("room").strip(), t[: m.start()].strip()
+    c = _CLOCK.search(t)
+    if c:
+        hour = int(c.group(1)) % 12 + (12 if (c.group(3) or "").startswith("p") else 0)
+        hour = int(c.group(1)) if not c.group(3) else hour
+        clock, t = f"{hour:02d}:{c.group(2) or '00'}", (t[: c.start()] + t[c.end() :]).strip()
+    kind = next((k for k, cue in KIND_CUES if re.search(cue, t)), None)
+    if kind is None:
+        kind = "where_before" if event else ("where_at_time" if clock else "where_now")
+    on = _ON.search(t) if kind == "what_on" else None
+    rest = t[on.end() :] if on else re.sub(_LEAD_Q, "", t)
+    obj = re.sub(r"\s+", " ", _TRAIL.sub(" ", rest)).strip()
+    obj = re.sub(r"\s+(?:did (?:you|i|we) (?:see|spot)|(?:are|is) there|do you see)\b", "", obj).strip()
+    parsed = parse_query(obj)
+    room = parsed.hard_rooms[0] if parsed.hard_rooms else None
+    if room:  # the room is a constraint of the question, not part of the object's description
+        obj = re.sub(r"\s+(?:in|inside|within|of)\s+(?:the\s+)?" + re.escape(room) + r"\b.*$", "", obj).strip()
+    if kind == "count":
+        obj = V.singular_phrase(obj)
+    if kind == "where_before":
+        return ParsedQuestion(kind, obj, event_room=event)
+    return ParsedQuestion(kind, obj, room=room, clock=clock, event_room=event)
+
+
 def parse_question(text: str) -> ParsedQuestion:
+    """The question's kind, object phrase and constraints: the exact templates first, then the
+    general cue-word reading (``_general``) for other wordings."""
     t = re.sub(r"\s+", " ", text.strip().lower().rstrip("?.! "))
     for kind, pat in PATTERNS:
         m = re.match(pat, t)
@@ -71,7 +135,7 @@ def parse_question(text: str) -> ParsedQuestion:
             if kind == "where_before":
                 return ParsedQuestion(kind, obj, event_room=room)
             return ParsedQuestion(kind, obj, room=room, clock=g.get("clock"))
-    return ParsedQuestion("where_now", t)
+    return _general(t)
 
 
 def segments(scene: Scene, gap_s: float = 300.0) -> list[Segment]:
