@@ -19,6 +19,7 @@ import pytest
 from finder.bench.runner import read_outcomes
 from finder.find_cli import demo_scene_path
 from support.fake_openai import closed_port
+from support.signals import interruptible
 
 FINDER = str(Path(sys.executable).with_name("finder"))
 DEMO = str(demo_scene_path())
@@ -152,6 +153,7 @@ def test_ctrl_c_exits_130_without_a_traceback(demo_suite_folder, tmp_path):
         text=True,
         env=ENV,
         stdin=subprocess.DEVNULL,
+        preexec_fn=interruptible,
     )
     try:
         _wait_for(
@@ -193,6 +195,7 @@ def test_bench_with_two_workers_stops_within_5_s_of_ctrl_c_and_resumes(demo_suit
         env=ENV,
         stdin=subprocess.DEVNULL,
         start_new_session=True,
+        preexec_fn=interruptible,
     )
     try:
         _wait_for(

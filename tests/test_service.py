@@ -27,6 +27,7 @@ from finder.find_cli import demo_scene_path  # noqa: E402
 from finder.service.app import create_app  # noqa: E402
 from finder.service.models import ServiceSettings  # noqa: E402
 from support.fake_openai import closed_port  # noqa: E402
+from support.signals import interruptible  # noqa: E402
 
 DEMO = demo_scene_path()
 TOWEL = {"scene": "demo", "query": "the towel in the bathroom"}
@@ -297,6 +298,7 @@ def test_finder_serve_with_a_token_file_needs_the_bearer_token(tree):
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        preexec_fn=interruptible,
     )
     try:
         url = f"http://127.0.0.1:{port}"
