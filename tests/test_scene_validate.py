@@ -125,3 +125,15 @@ def test_check_runs_index_checks_when_loaded_without_validation(tmp_path):
     s = load_scene(root, validate=False)
     r = check_frames(s, sample=1)
     assert r.reason_counts == {"missing color file": 1}
+
+
+def test_has_frame_follows_the_frames_list_when_validation_replaces_it():
+    from finder.scene.model import Intrinsics
+    from support.scenes import fake_scene, upright_pose
+
+    K = Intrinsics(fx=100.0, fy=100.0, cx=31.5, cy=23.5, width=64, height=48)
+    scene = fake_scene([upright_pose() for _ in range(3)], K)
+    assert [scene.has_frame(i) for i in (0, 1, 2, 3)] == [True, True, True, False]
+    scene.frames = [f for f in scene.frames if f.index != 1]  # as validation drops a bad frame
+    assert [scene.has_frame(i) for i in (0, 1, 2)] == [True, False, True]
+    assert all(scene.has_frame(i) == (i in scene.frame_indices) for i in range(4))

@@ -110,8 +110,7 @@ def _resolve(fn: Callable[[str, str], float] | str | None) -> Callable[[str, str
 def seen_times(scene: Scene, cand: Candidate) -> dict[str, float | None]:
     """``first_seen`` / ``last_seen``: the earliest and latest timestamp of the frames that detected
     the candidate (None when the frames carry no time)."""
-    known = set(scene.frame_indices)
-    ts = [scene.frame(f).timestamp for f in set(cand.frame_indices) if f in known]
+    ts = [scene.frame(f).timestamp for f in set(cand.frame_indices) if scene.has_frame(f)]
     times = [t for t in ts if t is not None]
     return {"first_seen": min(times, default=None), "last_seen": max(times, default=None)}
 
@@ -239,8 +238,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             refs = supports.get(spec.reference, [])
             if not refs and target is not None:
                 refs = self._memory(request, target)
-        known = set(scene.frame_indices)
-        poses = {f: scene.frame(f).pose for c in primaries for f in set(c.frame_indices) if f in known}
+        poses = {f: scene.frame(f).pose for c in primaries for f in set(c.frame_indices) if scene.has_frame(f)}
         ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses, target=plan.primary.name)
         ranked = [c.model_copy(update={"rank_score": self.rank_score(c, plan)}) for c in ranked]
         notes = [f"{c.candidate_key}: {c.ranking.reason}" for c in ranked if c.ranking is not None]
@@ -318,7 +316,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 ev = ev.model_copy(update={"satisfied": ok, "negated": True})
             out.append(ev)
         pose = None  # left_of / right_of are read in the candidate's best view
-        if cand.representative_views and cand.representative_views[0] in set(scene.frame_indices):
+        if cand.representative_views and scene.has_frame(cand.representative_views[0]):
             pose = scene.frame(cand.representative_views[0]).pose
         done_pairs: set[frozenset[str]] = set()
         for s in plan.supports:

@@ -355,8 +355,9 @@ def best_between(
 ) -> tuple[tuple[Candidate, Candidate], Measurement] | None:
     """The pair of distinct supports (one from each list) that best frames the primary."""
     best = None
+    seconds = others(primary, second)
     for a in others(primary, first):
-        for b in others(primary, second):
+        for b in seconds:
             if same_object(a, b):
                 continue
             m = between(primary, a, b, t)

@@ -171,7 +171,7 @@ def bind_room(scene: Scene, cand: Candidate, scope_plan: ScopePlan, margin: floa
             r = next(r for r in rooms if r.name == room_name)
             category, floor = r.category, r.floor
     else:
-        frames = [scene.frame(f) for f in cand.frame_indices if f in set(scene.frame_indices)]
+        frames = [scene.frame(f) for f in cand.frame_indices if scene.has_frame(f)]
         labels = Counter(f.room for f in frames if f.room)
         floors = Counter(f.floor for f in frames if f.floor is not None)
         room_name = min(labels, key=lambda k: (-labels[k], k)) if labels else None

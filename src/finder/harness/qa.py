@@ -99,8 +99,9 @@ def _general(t: str) -> ParsedQuestion:
         event, t = m.group("room").strip(), t[: m.start()].strip()
     c = _CLOCK.search(t)
     if c:
-        hour = int(c.group(1)) % 12 + (12 if (c.group(3) or "").startswith("p") else 0)
-        hour = int(c.group(1)) if not c.group(3) else hour
+        hour, half = int(c.group(1)), c.group(3) or ""
+        if half:  # "7 pm" -> 19, "12 am" -> 0; a bare hour is taken as said
+            hour = hour % 12 + (12 if half.startswith("p") else 0)
         clock, t = f"{hour:02d}:{c.group(2) or '00'}", (t[: c.start()] + t[c.end() :]).strip()
     kind = next((k for k, cue in KIND_CUES if re.search(cue, t)), None)
     if kind is None:

@@ -229,6 +229,8 @@ class Scene:
 
     def __post_init__(self) -> None:
         self._by_index = {f.index: f for f in self.frames}
+        self._known: set[int] = set()
+        self._known_of: list[Frame] | None = None
 
     # ------------------------------------------------------------ index
     def __len__(self) -> int:
@@ -243,6 +245,13 @@ class Scene:
     @property
     def frame_indices(self) -> list[int]:
         return [f.index for f in self.frames]
+
+    def has_frame(self, index: int) -> bool:
+        """``index in frame_indices`` without building the list: the index set is cached and
+        rebuilt only when ``frames`` is replaced (validation drops bad frames that way)."""
+        if self._known_of is not self.frames:
+            self._known, self._known_of = {f.index for f in self.frames}, self.frames
+        return index in self._known
 
     def poses(self) -> np.ndarray:
         """(N, 4, 4) camera-to-world poses of the usable frames."""
