@@ -13,7 +13,7 @@ from finder.api import Finder
 from finder.config import FinderConfig
 from finder.find_cli import demo_scene_path
 from finder.loop import STAGE_KINDS as LOOP_KINDS
-from finder.loop import Stages, timed
+from finder.loop import Stages
 from finder.plan.support import SUPPORT_MODES, SupportContext, support_mode
 from finder.registry import register
 from finder.scene import load_scene
@@ -325,14 +325,25 @@ def test_support_modes_in_the_loop(mode, detected):
     assert res.trace[0].support_frames == ({"table": [0, 1, 2, 3]} if detected else {})
 
 
-def test_timed_accumulates():
-    t = {}
-    with timed(t, "a"):
+def test_sections_accumulate_into_the_active_collector_only():
+    from finder.timing import add, collect, section, stages_of
+
+    with section("outside"):  # no collector: nothing is recorded, nothing fails
         pass
-    with timed(t, "a"):
-        pass
-    assert set(t) == {"a"} and t["a"] >= 0
-    with pytest.raises(ValueError):
-        with timed(t, "b"):
-            raise ValueError
-    assert "b" not in t
+    t: dict[str, float] = {}
+    with collect(t):
+        with section("a"):
+            pass
+        with section("a"):
+            with section("a.part"):
+                pass
+        with pytest.raises(ValueError):
+            with section("b"):
+                raise ValueError
+        add("c", 0.5)
+        inner: dict[str, float] = {}
+        with collect(inner), section("d"):
+            pass
+    assert set(t) == {"a", "a.part", "b", "c"} and t["a"] >= t["a.part"] >= 0 and t["c"] == 0.5
+    assert set(inner) == {"d"}
+    assert set(stages_of(t)) == {"a", "b", "c"}

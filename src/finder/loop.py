@@ -9,8 +9,7 @@ trace of every loop already run.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -46,8 +45,9 @@ from finder.state import (
     SearchPlan,
     TargetSpec,
 )
+from finder.timing import collect, section
 
-__all__ = ["STAGE_KINDS", "FinderLoop", "Stages", "support_mode", "timed"]
+__all__ = ["STAGE_KINDS", "FinderLoop", "Stages", "support_mode"]
 
 
 @dataclass
@@ -97,14 +97,6 @@ class Stages:
         return {k: getattr(getattr(self, k), "name", type(getattr(self, k)).__name__) for k in STAGE_KINDS}
 
 
-@contextmanager
-def timed(timings: dict[str, float], key: str) -> Iterator[None]:
-    """Add the block's wall time to ``timings[key]`` (not recorded if the block raises)."""
-    t0 = time.perf_counter()
-    yield
-    timings[key] = timings.get(key, 0.0) + time.perf_counter() - t0
-
-
 @dataclass
 class _Episode:
     """Per-episode working memory that is not part of the JSON state (arrays, detections)."""
@@ -130,9 +122,7 @@ class FinderLoop:
         self.stages = stages
 
     # ------------------------------------------------------------ detection helpers
-    def _detect(
-        self, ep: _Episode, scene: Scene, frames: list[int], targets: list[TargetSpec], timings: dict[str, float]
-    ) -> None:
+    def _detect(self, ep: _Episode, scene: Scene, frames: list[int], targets: list[TargetSpec]) -> None:
         """Detect each target phrase on the frames not yet processed for that phrase.
 
         Keyed by (target, phrase): a phrase retargeted in a later loop is also tried on the
@@ -149,7 +139,7 @@ class FinderLoop:
                     groups.setdefault(new, []).append(PhraseQuery(t.name, t.role, p))
         if not groups:
             return
-        with timed(timings, "detect"):
+        with section("detect"):
             for new, qs in groups.items():
                 dets = self.stages.detector.detect(scene, list(new), qs)
                 ep.add(dets, {(q.target, q.phrase): new for q in qs})
@@ -161,9 +151,8 @@ class FinderLoop:
         target: TargetSpec,
         loop_index: int,
         state: LoopState,
-        timings: dict[str, float],
     ) -> list[Candidate]:
-        with timed(timings, "candidates"):
+        with section("candidates"):
             cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
             return [self._inherit_key(c, state) for c in cands]
 
@@ -185,19 +174,26 @@ class FinderLoop:
 
     # ------------------------------------------------------------ one loop
     def _run_loop(self, ep: _Episode, scene: Scene, request: FinderRequest, state: LoopState) -> LoopSnapshot:
-        cfg, st = self.config, self.stages
+        """One loop, its stages' (and their parts') wall times collected (finder.timing)."""
         timings: dict[str, float] = {}
+        with collect(timings):
+            return self._loop_body(ep, scene, request, state, timings)
+
+    def _loop_body(
+        self, ep: _Episode, scene: Scene, request: FinderRequest, state: LoopState, timings: dict[str, float]
+    ) -> LoopSnapshot:
+        cfg, st = self.config, self.stages
         li = state.loop_index
         known_unreadable = set(scene.unreadable)
         ep.new_pairs = 0
 
-        with timed(timings, "plan"):
+        with section("plan"):
             plan = st.planner.plan(request, state, scene, cfg)
         if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
             plan = plan.model_copy(update={"supports": []})
 
         effects = list(getattr(st.planner, "hint_effects", None) or []) if li > 0 else []
-        with timed(timings, "route"):
+        with section("route"):
             routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
         effects += list(getattr(st.router, "hint_effects", None) or []) if li > 0 else []
         # the judge's hints name every frame searched so far, this loop's included
@@ -208,8 +204,8 @@ class FinderLoop:
         ctx = SupportContext(st.router, plan, scene, state, cfg, routed, primaries=[])
         early = [s for s in plan.supports if support_rule(s).with_primary]
         support_frames: dict[str, list[int]] = {s.name: support_rule(s).frames(ctx) for s in early}
-        self._detect(ep, scene, routed, [plan.primary, *early], timings)
-        primaries = self._build(ep, scene, plan.primary, li, state, timings)
+        self._detect(ep, scene, routed, [plan.primary, *early])
+        primaries = self._build(ep, scene, plan.primary, li, state)
 
         ctx = replace(ctx, primaries=primaries)
         # every frame detected this loop (primary and supports) counts against frame_cap
@@ -222,26 +218,25 @@ class FinderLoop:
             run_on = sorted(inside + [f for f in run_on if f not in budget_frames][: max(0, room)])
             budget_frames.update(run_on)
             if run_on:
-                self._detect(ep, scene, run_on, [s], timings)
+                self._detect(ep, scene, run_on, [s])
                 support_frames[s.name] = run_on
         support_cands = {
-            s.name: (self._build(ep, scene, s, li, state, timings) if s.name in support_frames else [])
-            for s in plan.supports
+            s.name: (self._build(ep, scene, s, li, state) if s.name in support_frames else []) for s in plan.supports
         }
 
-        with timed(timings, "evidence"):
+        with section("evidence"):
             if st.candidates.points is not None:  # builders that keep candidate points hand them to the cards
                 st.evidence.points = st.candidates.points
             context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg)
 
-        with timed(timings, "selection_plan"):
+        with section("selection_plan"):
             sel_plan = st.selection_planner.plan(context, state, cfg)
 
         by_key = {c.key: c for c in primaries}
-        with timed(timings, "select"):
+        with section("select"):
             selection = st.selector.select(scene, request, plan, context, sel_plan, by_key)
 
-        with timed(timings, "judge"):
+        with section("judge"):
             decision = st.judge.judge(request, plan, context, selection, state, cfg)
         if decision.action == "continue" and li >= cfg.max_loops - 1:
             # the judge must never continue past the budget; enforce it here too
