@@ -95,3 +95,81 @@ def test_moved_object_answered_differently_before_and_after(day_scene):
     assert correct(before, q)  # where it was then, not where it is now
     if now is not None:
         assert correct(after, now)
+
+
+def test_what_is_on_lists_the_objects_resting_on_the_furniture(day_scene):
+    """ "what is on Y": Y is grounded, then the small objects found on it are exactly ones whose
+    ground-truth support (at the end of the day) is Y."""
+    import numpy as np
+
+    from finder.api import Finder
+    from finder.harness.answers import correct
+    from finder.harness.qa import answer_question
+    from finder.harness.surfaces import objects_on
+    from finder.world.questions import generate_questions
+    from finder.world.visits import state_at, timeline
+
+    qs = [q for q in generate_questions(day_scene, 0, 3, what_on=True) if q.kind == "what_on"]
+    assert qs, "the tiny day has furniture with objects on it"
+    f, tl = Finder(), timeline(day_scene)
+    end = day_scene.metadata["day"]["end"]
+    present = {o.id: st for o in day_scene.objects if o.kind == "object" and (st := state_at(day_scene, o.id, end, tl))}
+    n_ok = 0
+    for q in qs:
+        support = f.find(day_scene, q.question.removeprefix("what is on ").rstrip("?"))
+        if support.status != "found":
+            continue
+        found = objects_on(f, day_scene, support, None)
+        for item in found:  # each one found lies on the grounded furniture
+            i = min(present, key=lambda j: np.linalg.norm(np.subtract(present[j]["centroid"], item.candidate.centroid)))
+            assert present[i]["support"] == q.target_id or support.candidate_key is None, (q.question, item)
+        a = answer_question(f, day_scene, q.question)
+        assert a.type == "attribute"
+        n_ok += correct(a, q)
+    assert n_ok >= (len(qs) + 1) // 2
+
+
+class _WindowedFinder:
+    """Stands in for Finder: one answer per time window (newest visit first in the harness)."""
+
+    def __init__(self, by_visit: dict[int, tuple[str, float] | None], starts: list[float]):
+        self.by_visit, self.starts, self.requests = by_visit, starts, []
+
+    def find(self, scene, req):
+        from finder.state import EvidenceCard, FinderResult
+
+        self.requests.append(req.time_window)
+        visit = max(k for k, s in enumerate(self.starts) if req.time_window.start >= s - 1)
+        got = self.by_visit.get(visit)
+        if got is None:
+            return FinderResult(status="not_found", query=req.query, reason="none")
+        colour, t = got
+        card = EvidenceCard(
+            candidate_key="L0-book-0", label="book", centroid=(1, 1, 1), size=(0.2, 0.1, 0.3), height=0.5,
+            color_name=colour, detection_score=0.9, first_seen=t - 5, last_seen=t,
+        )  # fmt: skip
+        return FinderResult(
+            status="found", query=req.query, reason="ok", centroid=(1, 1, 1), label="book", evidence=card,
+            first_seen=t - 5, last_seen=t,
+        )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("by_visit", "want"),
+    [
+        # now only a near colour (purple for blue); the asked colour earlier: the earlier one answers
+        ({1: ("purple", 20000.0), 0: ("blue", 4000.0)}, 4000.0),
+        # a near colour now and nothing earlier: the near colour answers
+        ({1: ("purple", 20000.0), 0: None}, 20000.0),
+        # the asked colour now: no earlier window is asked
+        ({1: ("blue", 20000.0), 0: ("blue", 4000.0)}, 20000.0),
+    ],
+)
+def test_when_last_seen_prefers_the_asked_colour_over_a_near_one(day_scene, by_visit, want):
+    from finder.harness.qa import answer_question
+
+    starts = [v["start"] for v in day_scene.metadata["day"]["visits"]]
+    f = _WindowedFinder(by_visit, starts)
+    a = answer_question(f, day_scene, "when did I last see the blue book?")  # type: ignore[arg-type]
+    assert a.time == want
+    assert len(f.requests) == (1 if want == 20000.0 and by_visit[0] == ("blue", 4000.0) else 2)

@@ -290,25 +290,35 @@ def answer_question(
 
     want_colour = head.attributes.color if head is not None else None
 
-    def contradicts(r: FinderResult) -> bool:
-        """The accepted card's colour contradicts the asked one (the judge accepted a mismatch)."""
+    def colour_of(r: FinderResult) -> str:
+        """How the accepted card's colour matches the asked one (the judge accepts near colours)."""
         got = r.evidence.color_name if r.evidence is not None else None
-        return bool(want_colour and got and V.colour_level(got, want_colour) == "mismatch")
+        return V.colour_level(got, want_colour) if want_colour and got else "unclear"
 
+    # newest window first; a colour mismatch looks earlier, and so does a near colour (a purple
+    # book for "the blue book"), which is kept unless an earlier window shows the asked colour
     res = None
+    used: TimeWindow | None = None
+    near: tuple[FinderResult, TimeWindow | None] | None = None
     for k, w in enumerate(windows):
         res = run(request(w))
-        if res is not None and res.status == "found" and k + 1 < len(windows) and contradicts(res):
-            ans.evidence.append(
-                f"window [{w.start:.0f}, {w.end:.0f}] s: only a {res.evidence.color_name} one, looking earlier"
-                if w is not None and res.evidence is not None
-                else "colour mismatch, looking earlier"
-            )
+        if res is None or res.status != "found":
             continue
-        if res is not None and res.status == "found":
-            if w is not None:
-                ans.evidence.append(f"found in window [{w.start:.0f}, {w.end:.0f}] s ({w.reason})")
-            break
+        level, more = colour_of(res), k + 1 < len(windows)
+        span = f"window [{w.start:.0f}, {w.end:.0f}] s" if w is not None else "the recording"
+        got = res.evidence.color_name if res.evidence is not None else None
+        if more and level in ("mismatch", "partial"):
+            ans.evidence.append(f"{span}: only a {got} one, looking earlier")
+            if level == "partial" and near is None:
+                near = (res, w)
+            continue
+        used = w
+        if w is not None:
+            ans.evidence.append(f"found in {span} ({w.reason})")
+        break
+    if near is not None and (res is None or res.status != "found" or colour_of(res) != "strong"):
+        res, used = near
+        ans.evidence.append(f"no {want_colour} one earlier: answering with the {colour_of(res)} colour match")
     found = res is not None and res.status == "found"
     if pq.kind in ("is_there",):
         ans.value = "yes" if found else "no"
@@ -322,7 +332,13 @@ def answer_question(
     ans.position = res.centroid
     ans.room = ev.room_binding.room if ev is not None else None
     ans.time = res.last_seen
-    if pq.kind == "when_last_seen":
+    if pq.kind == "what_on":
+        from finder.harness.surfaces import objects_on
+
+        on_it = objects_on(finder, scene, res, used)
+        ans.value = on_it[0].category if on_it else None
+        ans.evidence.append("on it: " + (", ".join(f"{o.category} ({o.score:.2f})" for o in on_it) or "nothing found"))
+    elif pq.kind == "when_last_seen":
         ans.value = res.last_seen
     elif pq.kind == "color":
         ans.value = ev.color_name if ev is not None else None

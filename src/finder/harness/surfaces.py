@@ -1,0 +1,106 @@
+"""The answer step of "what is on Y?": which small objects rest on a grounded piece of furniture.
+
+The loop grounds Y as usual (one request). This step then looks, in Y's own views inside the
+question's time window, for the household's portable objects: the detector is asked for every
+*small* category of the shared vocabulary (``finder.vocab``: the open-vocabulary list a real
+detector would be prompted with too), its masks are lifted by the configured candidate builder,
+and a candidate counts when the evidence stage's ``on`` relation (tolerant: contact with Y's top,
+or a shelf level inside Y's box, footprint over Y) holds against Y's box. Candidates that are one
+object seen under two names (a mug also read as a cup: boxes with IoU >= 0.5) keep the better
+scored name. Nothing here changes the inner loop: it reuses its detector and builder between
+episodes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from finder import vocab as V
+from finder.evidence.relations import RelationThresholds, on, same_object
+from finder.stages import PhraseQuery, local_frames
+from finder.state import Candidate, FinderResult, TimeWindow
+
+if TYPE_CHECKING:
+    from finder.api import Finder
+    from finder.scene import Scene
+
+# how many frames around Y to look at, and how far around its top surface
+VIEW_BUDGET = 24
+VIEW_RADIUS = 0.3
+
+
+@dataclass
+class OnSurface:
+    category: str
+    score: float  # the candidate's detection score times its view support
+    candidate: Candidate
+
+
+def portable_categories() -> list[str]:
+    """The vocabulary's small (portable) object categories, the phrases the detector is asked for."""
+    return sorted(name for name, c in V.CATEGORIES.items() if c.size == "small")
+
+
+def _support_box(res: FinderResult) -> Candidate | None:
+    if res.bbox_min is None or res.bbox_max is None or res.centroid is None:
+        return None
+    return Candidate(
+        key="support",
+        target="support",
+        role="support",
+        label=res.label or "support",
+        centroid=res.centroid,
+        bbox_min=res.bbox_min,
+        bbox_max=res.bbox_max,
+        n_points=0,
+        n_views=0,
+        score=1.0,
+    )
+
+
+def surface_views(scene: Scene, res: FinderResult, window: TimeWindow | None) -> list[int]:
+    """Frames inside ``window`` that see the top of the grounded support, its card's views first."""
+    lo, hi = np.asarray(res.bbox_min, float), np.asarray(res.bbox_max, float)
+    xs, ys = np.linspace(lo[0], hi[0], 3), np.linspace(lo[1], hi[1], 3)
+    top = np.array([[x, y, hi[2] + 0.05] for x in xs for y in ys])
+
+    def inside(i: int) -> bool:
+        t = scene.frame(i).timestamp
+        if window is None or t is None:
+            return True
+        return (window.start is None or window.start <= t) and (window.end is None or t <= window.end)
+
+    outside = [f.index for f in scene.frames if not inside(f.index)]
+    views = [v for v in (res.evidence.views if res.evidence is not None else []) if inside(v)]
+    near = local_frames(scene, top, VIEW_RADIUS, VIEW_BUDGET, exclude=outside)
+    return list(dict.fromkeys([*views, *near]))[:VIEW_BUDGET]
+
+
+def objects_on(finder: Finder, scene: Scene, support: FinderResult, window: TimeWindow | None) -> list[OnSurface]:
+    """The small objects found resting on ``support`` (a found FinderResult), best first."""
+    box = _support_box(support)
+    if box is None:
+        return []
+    frames = surface_views(scene, support, window)
+    if not frames:
+        return []
+    skip = V.canonical(support.label or "") or support.label
+    queries = [PhraseQuery(c, "primary", c) for c in portable_categories() if c != skip]
+    stages = finder.stages
+    dets = stages.detector.detect(scene, frames, queries)
+    stages.candidates.reset()  # between episodes: the builder's per-episode memory starts clean
+    cands = stages.candidates.build(scene, dets, finder.config, 0)
+    stages.candidates.reset()
+    thresholds = RelationThresholds()
+    found = [
+        OnSurface(c.target, c.score * min(1.0, c.n_views / 2), c) for c in cands if on(c, box, thresholds)[0] is True
+    ]
+    found.sort(key=lambda o: -o.score)
+    kept: list[OnSurface] = []
+    for o in found:  # one object read under two names keeps the better-scored one
+        if not any(same_object(o.candidate, k.candidate) for k in kept):
+            kept.append(o)
+    return kept
