@@ -66,7 +66,7 @@ ANSWER_TYPES: dict[str, AnswerType] = {
     "count": "count",
 }
 QUESTIONS_FILE = "questions.jsonl"
-QUESTION_VERSION = 1
+QUESTION_VERSION = 2  # 2: what_on questions; names and counts include more specific kinds
 
 
 class Question(BaseModel):
@@ -90,11 +90,17 @@ class Question(BaseModel):
     detail: dict[str, Any] = Field(default_factory=dict)
 
 
+def kind_of(category: str, named: str) -> bool:
+    """Whether an object of ``category`` answers to the name ``named``: the same category or a more
+    specific kind of it (a floor lamp is a lamp, a coffee table a table), as a person reads names."""
+    return category == named or category.endswith(" " + named)
+
+
 def _name_of(scene: Scene, oid: int) -> str | None:
     """ "the red mug" when colour + category single it out in the whole recording, else "the mug"
     when the category does; None otherwise."""
     o = scene.object(oid)
-    same = [p for p in scene.objects if p.category == o.category]
+    same = [p for p in scene.objects if kind_of(p.category, o.category)]
     col = o.attributes.get("color")
     if len(same) == 1:
         return f"the {o.category}"
@@ -117,10 +123,10 @@ def last_seen_frames(scene: Scene, qc: QCConfig) -> dict[int, list[int]]:
 
 
 def generate_questions(
-    scene: Scene, seed: int = 0, per_kind: int = 3, qc: QCConfig | None = None, what_on: bool = False
+    scene: Scene, seed: int = 0, per_kind: int = 3, qc: QCConfig | None = None, what_on: bool = True
 ) -> list[Question]:
-    """Up to ``per_kind`` questions of each kind (fewer where the scene offers fewer). ``what_on``
-    questions are written only when asked for: the harness cannot answer them yet."""
+    """Up to ``per_kind`` questions of each kind (fewer where the scene offers fewer); ``what_on``
+    False leaves that kind out (the question set of version 1)."""
     qc = qc or QCConfig()
     rng = random.Random(f"questions:{seed}:{scene.name}")
     tl = timeline(scene)
@@ -297,9 +303,13 @@ def generate_questions(
     for cat in cand:
         for room in rooms:
             here_now = [
-                i for i in objs if objs[i].category == cat and (s := state_at(scene, i, end, tl)) and s["room"] == room
+                i
+                for i in objs
+                if kind_of(objs[i].category, cat) and (s := state_at(scene, i, end, tl)) and s["room"] == room
             ]
-            ever = [i for i in objs if objs[i].category == cat and any(iv["room"] == room for iv in tl.get(i, []))]
+            ever = [
+                i for i in objs if kind_of(objs[i].category, cat) and any(iv["room"] == room for iv in tl.get(i, []))
+            ]
             if not ever:
                 continue
             temporal = set(here_now) != set(ever)
