@@ -11,9 +11,11 @@ Without ``--model-path`` each backend runs a tiny randomly initialised model
 preprocessing, post-processing, box -> mask, RLE, caching), not a real network. The
 scene is synthetic: ``--frames`` random frames of ``--size`` with a box at 1.5 m
 before a 3 m wall. Prints, per backend: model load seconds, milliseconds per frame with
-an empty cache (median of ``--repeats`` passes after one warm-up pass), milliseconds
-per frame for the same frames again (served by the detection cache), detections per
-frame. Needs torch and transformers (``pip install -e ".[detectors]"``).
+an empty cache (median of ``--repeats`` passes after one warm-up pass) and its split into
+the detect stage's parts (``pre``: frame reading, processors, tokenisation; ``forward``: the
+networks, CUDA synchronised; ``post``: scores, NMS, masks resampled to the frame, RLE;
+``other``: cache bookkeeping and glue), milliseconds per frame for the same frames again
+(served by the detection cache), detections per frame. Needs torch and transformers (``pip install -e ".[detectors]"``).
 """
 
 from __future__ import annotations
@@ -33,8 +35,10 @@ from finder.scene.imageio import write_color, write_depth
 from finder.scene.model import Frame, Intrinsics
 from finder.scene.native import write_scene_index
 from finder.stages import PhraseQuery
+from finder.timing import breakdown, collect, section
 
 BACKENDS = ("sam3", "owlv2", "grounding_dino")
+PARTS = ("pre", "forward", "post", "other")  # the detect stage's parts (finder.timing), "other" the rest
 PHRASES = ["a red mug", "coffee cup", "wooden table", "chair", "sofa", "lamp", "plant", "book"]
 
 
@@ -55,6 +59,12 @@ def write_scene(root: Path, frames: int, width: int, height: int):
     return load_scene(root)
 
 
+def part_ms(timings: dict[str, float], part: str, frames: int) -> float:
+    """Milliseconds per frame of one part of the detect stage ("other": the time no part claims)."""
+    (detect,) = breakdown(timings)
+    return 1e3 * (detect.unattributed if part == "other" else detect.parts.get(part, 0.0)) / frames
+
+
 def bench(name: str, opts: dict, scene, queries, repeats: int) -> dict:
     det = create("detector", name, **opts)
     t0 = time.perf_counter()
@@ -62,12 +72,15 @@ def bench(name: str, opts: dict, scene, queries, repeats: int) -> dict:
     load_s = time.perf_counter() - t0
     frames = scene.frame_indices
     det.detect(scene, frames, queries)  # warm-up: first CUDA kernels, lazy segmenter load
-    cold = []
+    cold, parts = [], []
     for _ in range(repeats):
         det.clear_cache()
-        t0 = time.perf_counter()
-        dets = det.detect(scene, frames, queries)
-        cold.append((time.perf_counter() - t0) * 1e3 / len(frames))
+        timings: dict[str, float] = {}
+        with collect(timings), section("detect"):  # the loop's detect stage and its parts
+            t0 = time.perf_counter()
+            dets = det.detect(scene, frames, queries)
+            cold.append((time.perf_counter() - t0) * 1e3 / len(frames))
+        parts.append(timings)
     t0 = time.perf_counter()
     det.detect(scene, frames, queries)
     cached = (time.perf_counter() - t0) * 1e3 / len(frames)
@@ -75,6 +88,7 @@ def bench(name: str, opts: dict, scene, queries, repeats: int) -> dict:
         "backend": name,
         "load_s": load_s,
         "cold_ms": statistics.median(cold),
+        **{f"{p}_ms": statistics.median(part_ms(t, p, len(frames)) for t in parts) for p in PARTS},
         "cached_ms": cached,
         "dets": len(dets) / len(frames),
         "device": det.device,
@@ -134,11 +148,16 @@ def main() -> None:
         f"{args.frames} frames {width}x{height}, {args.phrases} phrases, batch {args.batch_size}, "
         f"segmenter {args.segmenter or 'depth'}"
     )
-    print(f"{'backend':<16}{'device':<8}{'dtype':<10}{'load s':>8}{'ms/frame':>10}{'cached':>10}{'dets/frame':>12}")
+    print(
+        f"{'backend':<16}{'device':<8}{'dtype':<10}{'load s':>8}{'ms/frame':>10}"
+        + "".join(f"{p:>9}" for p in PARTS)
+        + f"{'cached':>10}{'dets/frame':>12}"
+    )
     for r in rows:
         print(
             f"{r['backend']:<16}{r['device']:<8}{r['dtype']:<10}{r['load_s']:>8.2f}{r['cold_ms']:>10.1f}"
-            f"{r['cached_ms']:>10.3f}{r['dets']:>12.1f}"
+            + "".join(f"{r[p + '_ms']:>9.1f}" for p in PARTS)
+            + f"{r['cached_ms']:>10.3f}{r['dets']:>12.1f}"
         )
 
 

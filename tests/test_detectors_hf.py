@@ -388,3 +388,74 @@ def test_an_unreadable_frame_is_skipped_not_fatal(tiny, scene, tmp_path):
     dets = det.detect(bad, [0, 1, 2], QUERIES)
     assert 1 in bad.unreadable and {d.frame_index for d in dets} <= {0, 2}
     check_valid(dets, [0, 2])
+
+
+# ---------------------------------------------------------------- timing parts (finder.timing)
+@pytest.mark.slow
+def test_detect_parts_are_exact_on_a_fake_clock(tiny, scene, monkeypatch):
+    """Only the wrapped calls let (fake) time pass, so each part's figure says exactly which calls
+    it holds: processors in pre, every network in forward (the segmenter's too, although it runs
+    inside mask making), mask post-processing in post."""
+    import types
+
+    from finder import timing
+
+    det = create(
+        "detector",
+        "owlv2",
+        model_path=str(tiny("owlv2")),
+        score_threshold=0.0,
+        max_detections_per_phrase=2,
+        segmenter="sam",
+        segmenter_path=str(tiny("sam")),
+    )
+    det.load()
+    seg = det.segmenter
+    seg._load(det.device, det.dtype)
+    now = [0.0]
+    monkeypatch.setattr(timing, "time", types.SimpleNamespace(perf_counter=lambda: now[0]))
+
+    def ticking(obj, name, seconds):
+        inner = getattr(obj, name)
+
+        def call(*a, **kw):
+            out = inner(*a, **kw)
+            now[0] += seconds
+            return out
+
+        monkeypatch.setattr(obj, name, call)
+
+    ticking(det.processor, "image_processor", 1000)  # pre: OWLv2's image processor
+    ticking(det.model.owlv2, "get_text_features", 100)  # forward: the text encoder (once per phrase set)
+    ticking(det.model, "image_embedder", 1)  # forward: the image encoder
+    ticking(seg.model, "get_image_embeddings", 10)  # forward: SAM's image encoder, inside detect.post
+    ticking(seg.processor, "post_process_masks", 10_000)  # post: SAM's masks to the frame
+    t: dict[str, float] = {}
+    with timing.collect(t), timing.section("detect"):
+        dets = det.detect(scene, [0], QUERIES[:2])
+    assert dets and t == {"detect": 11_111, "detect.pre": 1000, "detect.forward": 111, "detect.post": 10_000}
+    t2: dict[str, float] = {}
+    with timing.collect(t2), timing.section("detect"):
+        det.detect(scene, [0], QUERIES[:2])  # served by the detection cache: no part runs
+    assert t2 == {"detect": 0}
+
+
+@pytest.mark.slow
+def test_detector_parts_in_the_loop_result(tiny, scene):
+    """A real (tiny) SAM3 through Finder.find: the result's timings split detect into load, pre,
+    forward and post, all positive and within detect; loading happens in the first loop only."""
+    from finder.api import Finder
+    from finder.config import FinderConfig
+    from test_timings import assert_consistent
+
+    cfg = FinderConfig(
+        detector="sam3", detector_options={"model_path": str(tiny("sam3")), "score_threshold": 0.0}, max_loops=2
+    )
+    res = Finder(cfg).find(scene, "the mug")
+    assert len(res.trace) == 2  # a tiny random model finds nothing to accept: both loops run
+    t = res.timings
+    parts = {p: t.get(f"detect.{p}", 0.0) for p in ("load", "pre", "forward", "post")}
+    assert all(v > 0 for v in parts.values()), t
+    assert sum(parts.values()) <= t["detect"]
+    assert "detect.load" in res.trace[0].timings and all("detect.load" not in s.timings for s in res.trace[1:])
+    assert_consistent(res)

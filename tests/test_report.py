@@ -97,6 +97,42 @@ def test_report_escapes_what_the_stages_wrote(episode):
     assert "<script>" not in html and "&lt;script&gt;alert(1)&lt;/script&gt;" in html
 
 
+def _timing_rows(html: str) -> list[list[list[str]]]:
+    """Each timings table of the page as rows of (class, stage, part, seconds, share)."""
+    import re
+
+    tables = re.findall(r'<table class="grid timings">(.*?)</table>', html, re.S)
+    row = re.compile(r'<tr class="(\w+)"><td>(.*?)</td><td>(.*?)</td><td>(.*?)</td><td>(.*?)</td></tr>')
+    return [[list(m) for m in row.findall(t)] for t in tables]
+
+
+def test_report_nests_each_stages_parts_under_it(episode):
+    _, result = episode
+    loop_t = {"plan": 0.5, "plan.model": 0.25, "detect": 2.0, "detect.forward": 1.5, "detect.pre": 0.25}
+    trace = [s.model_copy(update={"timings": loop_t}) for s in result.trace[:1]]
+    timings = {**loop_t, "total": 4.0}
+    html = render_report(result.model_copy(update={"trace": trace, "timings": timings}))
+    summary, loop = _timing_rows(html)
+    assert summary == [
+        ["stage", "plan", "", "0.500", "12.5%"],
+        ["part", "", "model", "0.250", "6.2%"],
+        ["part", "", "other", "0.250", "6.2%"],
+        ["stage", "detect", "", "2.000", "50.0%"],
+        ["part", "", "forward", "1.500", "37.5%"],
+        ["part", "", "pre", "0.250", "6.2%"],
+        ["part", "", "other", "0.250", "6.2%"],
+        ["stage", "model calls", "", "0.250", "6.2%"],
+        ["stage", "outside stages", "", "1.500", "37.5%"],
+        ["total", "total", "", "4.000", "100.0%"],
+    ]
+    assert [r[1] or r[2] for r in loop][:2] == ["plan", "model"] and loop[3][4] == "80.0%"  # of the loop's 2.5 s
+    # the episode's own timings, stage by stage, every loop
+    page = render_report(result)
+    tables = _timing_rows(page)
+    assert len(tables) == 1 + len(result.trace)
+    assert [r[1] for r in tables[0] if r[0] == "stage"][:2] == ["plan", "route"] and tables[0][-1][1] == "total"
+
+
 def test_truth_comes_from_the_scenes_queries_file(episode):
     scene, _ = episode
     assert truth_from_queries(scene, "  Find the white   bedside table close to the rug ") == 3

@@ -101,6 +101,23 @@ def print_result(res: FinderResult) -> None:
         console.print(f"[red]{res.status}[/red]: {escape(res.reason)}")
 
 
+def timings_table(timings: dict[str, float], title: str = "Where the time goes"):
+    """A rich table of ``timings`` (finder.timing.lines): stages, their parts indented, shares."""
+    from rich.table import Table
+
+    from finder.timing import MODEL_CALLS, OUTSIDE, TOTAL, lines
+
+    table = Table(title=title, title_justify="left", show_edge=False, pad_edge=False)
+    table.add_column("stage / part")
+    table.add_column("seconds", justify="right")
+    table.add_column("share", justify="right")
+    for ln in lines(timings):
+        name = f"  {ln.part}" if ln.part else ln.stage
+        style = "bold" if ln.stage == TOTAL else "dim" if ln.part or ln.stage in (MODEL_CALLS, OUTSIDE) else None
+        table.add_row(escape(name), f"{ln.seconds:.3f}", f"{100 * ln.share:.1f}%", style=style)
+    return table
+
+
 def find(
     scene: Path = typer.Option(..., "--scene", help="Scene folder (any supported format)."),
     query: str = typer.Option(..., "--query", "-q", help="What to find, in words."),
@@ -124,6 +141,12 @@ def find(
         "--truth",
         help="Ground-truth object id to mark in the report and "
         "recording (default: the scene's queries.jsonl entry for this query).",
+    ),
+    show_timings: bool = typer.Option(
+        False,
+        "--timings",
+        help="Print where the time went: each stage and its parts (detector pre/forward/post, model "
+        "calls, ...), summed over the loops (on stderr with --json).",
     ),
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
@@ -155,6 +178,8 @@ def find(
         print_result(res)
         for line in written:
             console.print(escape(line))
+    if show_timings:  # stdout stays one JSON document with --json
+        (err_console if as_json else console).print(timings_table(res.timings))
     raise typer.Exit(exit_code(res))
 
 

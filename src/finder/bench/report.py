@@ -4,7 +4,9 @@
 - ``scene_table``: per scene and split, query-weighted - Table 9;
 - ``type_table``: object-type groups with S@0.5, S@1, S@3 and mean T_q - Table 8;
 - ``form_rows``: language forms (``basic`` for the simple/hard set; superlative, negation, ...
-  for the spatial set) x methods x (S@0.5, S@1, LocErr), beside the splits.
+  for the spatial set) x methods x (S@0.5, S@1, LocErr), beside the splits;
+- ``time_rows``: where T_q goes - per method, each loop stage and its parts (detector
+  pre/forward/post, lifting and merging, model calls), median/mean seconds per query and share.
 
 The main and type tables also count the queries that ended in an error ("Errors"): they
 score as failures, so a non-zero count means the numbers beside it are not the method's.
@@ -17,13 +19,16 @@ import io
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from statistics import median
 
 from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
+from finder.timing import MODEL_CALLS, OTHER, OUTSIDE, TOTAL, lines, ordered
 from finder.world.spatial import FORMS as SPATIAL_FORMS
 
 SPLITS = ("simple", "hard", "overall")
 TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")
 FORMS = ("basic", *SPATIAL_FORMS)  # report order; unknown forms follow sorted
+SUMMARY_LINES = (MODEL_CALLS, OUTSIDE, TOTAL)  # the time table's last lines, after the stages
 
 
 def _f(x: float | None, digits: int = 2) -> str:
@@ -194,6 +199,40 @@ def model_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | No
     return rows if len(rows) > 1 else None
 
 
+def _q_lines(o: Outcome) -> dict[tuple[str, str], float] | None:
+    """One outcome's ``extra["timings"]`` as (stage, part) -> seconds (finder.timing.lines), its
+    total taken from ``time_s`` when the log predates it; None without timings (baselines)."""
+    t = o.extra.get("timings")
+    if not isinstance(t, dict) or not t:
+        return None
+    t = {str(k): float(v) for k, v in t.items() if isinstance(v, (int, float))}
+    t.setdefault(TOTAL, float(o.time_s))
+    return {(ln.stage, ln.part): ln.seconds for ln in lines(t)}
+
+
+def time_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | None:
+    """Where T_q goes, per method: median and mean seconds per query of each stage and part,
+    and the mean's share of the mean T_q (a stage a query skipped counts 0 s for that query).
+    Logs without parts show stages only; methods without timings (static-map) have no rows."""
+    rows = [["Method", "Stage", "Part", "Median s/q", "Mean s/q", "Share %"]]
+    for m, outs in results.items():
+        per_q = [q for q in map(_q_lines, outs) if q is not None]
+        if not per_q:
+            continue
+        keys = list(dict.fromkeys(k for q in per_q for k in q))
+        vals = {k: [q.get(k, 0.0) for q in per_q] for k in keys}
+        mean = {k: sum(v) / len(v) for k, v in vals.items()}
+        total = mean.get((TOTAL, ""), 0.0)
+        rank = {s: i for i, s in enumerate(ordered(k[0] for k in keys if k[0] not in SUMMARY_LINES))}
+        rank |= {s: len(rank) + i for i, s in enumerate(SUMMARY_LINES)}
+        # stage, then its parts biggest first and its rest last; the summary lines at the end
+        keys.sort(key=lambda k: (rank[k[0]], k[1] != "", k[1] == OTHER, -mean[k]))
+        for k in keys:
+            share = 100.0 * mean[k] / total if total > 0 else float("nan")
+            rows.append([m, k[0], k[1], _f(median(vals[k]), 3), _f(mean[k], 3), _f(share, 1)])
+    return rows if len(rows) > 1 else None
+
+
 def write_reports(
     results: Mapping[str, Sequence[Outcome]], out: Path, title: str = "Object Retrieval", extra_md: str = ""
 ) -> str:
@@ -208,6 +247,9 @@ def write_reports(
     usage = model_rows(results)
     if usage:
         md += ["## Model usage", "", markdown(usage), ""]
+    times = time_rows(results)
+    if times:
+        md += ["## Where the time goes (T_q per query: stages, their parts, model calls)", "", markdown(times), ""]
     md += ["## Per scene", "", markdown(scenes), "", extra_md]
     text = "\n".join(md)
     (out / "report.md").write_text(text)
@@ -217,6 +259,8 @@ def write_reports(
     (out / "types.csv").write_text("".join(to_csv([[m, *r] for r in rows]) for m, rows in types.items()))
     (out / "summary.json").write_text(json.dumps(summaries_json(results), indent=1))
     (out / "plot.svg").write_text(svg_bars(results))
+    if times:
+        (out / "timings.csv").write_text(to_csv(times))
     return text
 
 

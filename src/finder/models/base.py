@@ -12,9 +12,11 @@ its ``max_image_side``, as JPEG or PNG data URLs - because the size a model acce
 property of the model, not of the stage.
 
 Template method: ``complete_json`` handles the response cache (validated answers only) and
-timing; a backend implements ``_complete`` (one uncached request, returning the raw text). Every failure
-is a ``ModelError`` whose ``reason`` is one word a trace can count (timeout, unavailable,
-rate_limited, refused, bad_request, too_large, invalid_output, server_error, bad_response, config).
+timing (its wall time, cache hits included, is the calling stage's ``<stage>.model`` part in
+``finder.timing``); a backend implements ``_complete`` (one uncached request, returning the
+raw text). Every failure is a ``ModelError`` whose ``reason`` is one word a trace can count
+(timeout, unavailable, rate_limited, refused, bad_request, too_large, invalid_output,
+server_error, bad_response, config).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import numpy as np
 from finder.errors import StageError
 from finder.models.cache import ResponseCache, cache_key
 from finder.models.schemas import grammar_safe
+from finder.timing import part
 
 ModelErrorReason = Literal[
     "timeout",
@@ -244,54 +247,55 @@ class ChatModel(ABC):
         The schema sent is ``grammar_safe``: bounds that grammar converters cannot nest are lowered
         (the caller validates the answer against its own, full model).
         """
-        schema = grammar_safe(schema)
-        key = None
-        if self.cache is not None:
-            key = cache_key(
-                {
-                    "backend": self.backend_name,
-                    "endpoint": self.endpoint(),
-                    "model": self.model,
-                    "messages": self._key_messages(messages),
-                    "schema": schema,
-                    "name": name,
-                    "sampling": self.sampling(),
-                    "vision": self.vision,
-                }
-            )
-            hit = self.cache.get(key)
-            if hit is not None:
-                usage = Usage(self.backend_name, self.model, cached=True, attempts=0)
-                return self._accept(hit["text"], hit.get("finish_reason"), usage, validate), usage
-        self.prepare()  # client creation / model loading is not the call's latency
-        t0 = time.perf_counter()
-        comp = self._complete(messages, schema, name)
-        usage = Usage(
-            self.backend_name,
-            self.model,
-            comp.prompt_tokens,
-            comp.completion_tokens,
-            time.perf_counter() - t0,
-            False,
-            (comp.prompt_tokens * self.price_in + comp.completion_tokens * self.price_out) / 1e6,
-            comp.attempts,
-        )
-        out = self._accept(comp.text, comp.finish_reason, usage, validate)
-        if key is not None and self.cache is not None:
-            try:
-                self.cache.put(
-                    key,
+        with part("model"):  # <stage>.model in the loop's timings (finder.timing)
+            schema = grammar_safe(schema)
+            key = None
+            if self.cache is not None:
+                key = cache_key(
                     {
-                        "text": comp.text,
-                        "finish_reason": comp.finish_reason,
-                        "prompt_tokens": comp.prompt_tokens,
-                        "completion_tokens": comp.completion_tokens,
+                        "backend": self.backend_name,
+                        "endpoint": self.endpoint(),
                         "model": self.model,
-                    },
+                        "messages": self._key_messages(messages),
+                        "schema": schema,
+                        "name": name,
+                        "sampling": self.sampling(),
+                        "vision": self.vision,
+                    }
                 )
-            except OSError as e:  # a full or read-only disk loses the replay, not the answer
-                warnings.warn(f"response cache {self.cache.root} not written: {e}", RuntimeWarning, stacklevel=2)
-        return out, usage
+                hit = self.cache.get(key)
+                if hit is not None:
+                    usage = Usage(self.backend_name, self.model, cached=True, attempts=0)
+                    return self._accept(hit["text"], hit.get("finish_reason"), usage, validate), usage
+            self.prepare()  # client creation / model loading is not the call's latency
+            t0 = time.perf_counter()
+            comp = self._complete(messages, schema, name)
+            usage = Usage(
+                self.backend_name,
+                self.model,
+                comp.prompt_tokens,
+                comp.completion_tokens,
+                time.perf_counter() - t0,
+                False,
+                (comp.prompt_tokens * self.price_in + comp.completion_tokens * self.price_out) / 1e6,
+                comp.attempts,
+            )
+            out = self._accept(comp.text, comp.finish_reason, usage, validate)
+            if key is not None and self.cache is not None:
+                try:
+                    self.cache.put(
+                        key,
+                        {
+                            "text": comp.text,
+                            "finish_reason": comp.finish_reason,
+                            "prompt_tokens": comp.prompt_tokens,
+                            "completion_tokens": comp.completion_tokens,
+                            "model": self.model,
+                        },
+                    )
+                except OSError as e:  # a full or read-only disk loses the replay, not the answer
+                    warnings.warn(f"response cache {self.cache.root} not written: {e}", RuntimeWarning, stacklevel=2)
+            return out, usage
 
     def _accept(
         self, text: str, finish_reason: str | None, usage: Usage, validate: Callable[[dict], Any] | None

@@ -17,7 +17,8 @@ The robustness contract (one place, so the four stages behave alike):
 Hand-off to the loop: ``drain_events()`` returns (and clears) the fallback lines since
 the last call; the loop copies them into ``LoopSnapshot.fallbacks`` after each loop.
 ``usage`` holds this stage's cumulative ``StageUsage``; ``finder.models.accounting.track``
-collects the same figures per query.
+collects the same figures per query. The wall time of the model calls (repair turns included)
+is the loop stage's ``<stage>.model`` part (``plan.model``, ``select.model``, ...; ``finder.timing``).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from finder.models.base import ChatModel, ModelError
 from finder.models.prompts import REPAIR_MESSAGE
 from finder.models.schemas import response_schema, validation_message
 from finder.registry import create
+from finder.timing import part
 
 R = TypeVar("R", bound=BaseModel)
 T = TypeVar("T")
@@ -139,7 +141,8 @@ class ModelStage:
         turn = list(messages)
         for attempt in (0, 1):
             try:
-                out, usage = self.backend.complete_json(turn, schema, name, accept)
+                with part("model"):  # also for backends that replace complete_json (nesting is idempotent)
+                    out, usage = self.backend.complete_json(turn, schema, name, accept)
                 record_usage(self.kind, usage, self.usage)
                 return out
             except ModelError as e:

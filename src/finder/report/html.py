@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
+from finder.timing import lines
 
 if TYPE_CHECKING:
     from finder.scene.model import Scene
@@ -38,6 +39,7 @@ def _template():
     )
     env.filters["vec"] = lambda v, nd=2: "(" + ", ".join(f"{x:.{nd}f}" for x in v) + ")" if v else "-"
     env.filters["num"] = lambda x, nd=2: "-" if x is None else f"{x:.{nd}f}"
+    env.globals["timing_lines"] = lines  # stages with their parts nested (timings.html.j2)
     return env.get_template(TEMPLATE)
 
 

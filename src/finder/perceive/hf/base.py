@@ -15,12 +15,19 @@ rest, identically for every backend:
 - a detection cache keyed by (scene, frame, phrase): the model settings are fixed
   per instance (and named by ``cache_key()``), so a second loop over the same
   frames and phrases runs no model at all. It is an LRU bounded by ``cache_size``
-  (frame, phrase) entries; masks are stored run-length encoded.
+  (frame, phrase) entries; masks are stored run-length encoded;
+- timing (``finder.timing``): the detect stage's parts ``detect.load`` (weights, once),
+  ``detect.pre`` (frame reading, resizing, processors, tokenisation), ``detect.forward``
+  (the networks, the device synchronised before the clock stops) and ``detect.post``
+  (thresholds, NMS, mask decoding and resampling to the frame, RLE). Backends mark their
+  own pre/forward/post with ``timed_part``; the base marks frame reading and ``_finalise``.
 """
 
 from __future__ import annotations
 
 from collections import OrderedDict
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -35,6 +42,7 @@ from finder.perceive.hf.loading import check_model_type, require_hf, resolve_wei
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection, MaskRLE
+from finder.timing import collecting, section
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -54,6 +62,26 @@ class CachedHit:
     score: float
     box: tuple[int, int, int, int]
     mask: MaskRLE
+
+
+@contextmanager
+def timed_part(part: str, device: str) -> Iterator[None]:
+    """``section("detect.<part>")`` that waits for the device's queued work before its clock stops.
+
+    CUDA (and MPS) kernels run asynchronously: without the sync a forward pass's time would land
+    in whatever next waits on the GPU (usually the ``.cpu()`` of post-processing). The sync is paid
+    only while a collector is active."""
+    with section(f"detect.{part}"):
+        yield
+        if collecting():
+            if device.startswith("cuda"):
+                import torch
+
+                torch.cuda.synchronize(device)
+            elif device.startswith("mps"):
+                import torch
+
+                torch.mps.synchronize()
 
 
 def unit(name: str, value: Any) -> float:
@@ -183,9 +211,10 @@ class HFDetector(Detector):
             return
         from finder.perceive.hf.device import resolve_device, resolve_dtype
 
-        self.device = resolve_device(self.device_choice)
-        self.dtype = resolve_dtype(self.dtype_choice, self.device)
-        self._load()
+        with section("detect.load"):
+            self.device = resolve_device(self.device_choice)
+            self.dtype = resolve_dtype(self.dtype_choice, self.device)
+            self._load()
         self._loaded = True
 
     def clear_cache(self) -> None:
@@ -214,12 +243,13 @@ class HFDetector(Detector):
             todo = list(need)
             for start in range(0, len(todo), self.batch_size):
                 chunk, images = [], []
-                for f in todo[start : start + self.batch_size]:
-                    try:
-                        images.append(np.asarray(scene.color(f)))
-                        chunk.append(f)
-                    except FrameReadError:  # the scene records the skipped frame; the loop reports it
-                        continue
+                with section("detect.pre"):
+                    for f in todo[start : start + self.batch_size]:
+                        try:
+                            images.append(np.asarray(scene.color(f)))
+                            chunk.append(f)
+                        except FrameReadError:  # the scene records the skipped frame; the loop reports it
+                            continue
                 if not chunk:
                     continue
                 batch_phrases = list(dict.fromkeys(p for f in chunk for p in need[f]))
@@ -233,7 +263,8 @@ class HFDetector(Detector):
                 self.stats["frames_inferred"] += len(chunk)
                 self.stats["forward_batches"] += 1
                 for f, img, per_phrase in zip(chunk, images, raw, strict=True):
-                    final = self._finalise(scene, f, img, per_phrase)
+                    with section("detect.post"):  # a segmenter's own pre/forward inside pause it
+                        final = self._finalise(scene, f, img, per_phrase)
                     for p in batch_phrases:
                         results[(skey, f, p)] = final.get(p, [])
                         self._put((skey, f, p), results[(skey, f, p)])

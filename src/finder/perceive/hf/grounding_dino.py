@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from finder.perceive.hf.base import Hit
+from finder.perceive.hf.base import Hit, timed_part
 from finder.perceive.hf.segmenters import BoxDetector, box_corners, phrase_hits
 from finder.registry import register
 
@@ -61,40 +61,46 @@ class GroundingDinoDetector(BoxDetector):
         """(B, Q, P) phrase probabilities and (B, Q, 4) normalised cxcywh boxes for one caption."""
         import torch
 
-        text, spans = caption(phrases)
-        tok = self.processor.tokenizer(
-            [text] * len(images),
-            return_offsets_mapping=True,
-            return_tensors="pt",
-            truncation=True,
-            max_length=self.max_text_len,
-        )
-        offsets = tok.pop("offset_mapping")[0].tolist()
-        img = self.processor.image_processor(images=images, return_tensors="pt")
-        inputs = {k: v.to(self.device) for k, v in tok.items()}
-        inputs["pixel_values"] = img["pixel_values"].to(self.device, self.dtype)
-        if "pixel_mask" in img:
-            inputs["pixel_mask"] = img["pixel_mask"].to(self.device)
-        out = self.model(**inputs)
-        probs = out.logits.float().sigmoid()[..., : len(offsets)]  # (B, Q, tokens)
-        cols = []
-        for s, e in spans:
-            toks = [t for t, (a, b) in enumerate(offsets) if b > a and a >= s and b <= e]
-            cols.append(probs[..., toks].amax(-1) if toks else torch.zeros_like(probs[..., 0]))
-        return torch.stack(cols, dim=-1), out.pred_boxes.float()
+        with timed_part("pre", self.device):
+            text, spans = caption(phrases)
+            tok = self.processor.tokenizer(
+                [text] * len(images),
+                return_offsets_mapping=True,
+                return_tensors="pt",
+                truncation=True,
+                max_length=self.max_text_len,
+            )
+            offsets = tok.pop("offset_mapping")[0].tolist()
+            img = self.processor.image_processor(images=images, return_tensors="pt")
+            inputs = {k: v.to(self.device) for k, v in tok.items()}
+            inputs["pixel_values"] = img["pixel_values"].to(self.device, self.dtype)
+            if "pixel_mask" in img:
+                inputs["pixel_mask"] = img["pixel_mask"].to(self.device)
+        with timed_part("forward", self.device):
+            out = self.model(**inputs)
+        with timed_part("post", self.device):
+            probs = out.logits.float().sigmoid()[..., : len(offsets)]  # (B, Q, tokens)
+            cols = []
+            for s, e in spans:
+                toks = [t for t, (a, b) in enumerate(offsets) if b > a and a >= s and b <= e]
+                cols.append(probs[..., toks].amax(-1) if toks else torch.zeros_like(probs[..., 0]))
+            return torch.stack(cols, dim=-1), out.pred_boxes.float()
 
     def _infer(self, images: list[np.ndarray], phrases: list[str]) -> list[dict[str, list[Hit]]]:
         import torch
 
         out: list[dict[str, list[Hit]]] = [{} for _ in images]
-        for group in self._groups(phrases):
+        with timed_part("pre", self.device):  # the caption split tokenises
+            groups = self._groups(phrases)
+        for group in groups:
             with torch.inference_mode():
                 scores, boxes = self.raw_outputs(images, group)
-            scores = scores.cpu().numpy()
-            corners = box_corners(boxes)
-            for i, img in enumerate(images):
-                h, w = img.shape[:2]
-                scale = np.array([w, h, w, h], dtype=np.float64)
-                for j, p in enumerate(group):
-                    out[i][p] = phrase_hits(scores[i, :, j], corners[i], scale, self.score_threshold)
+            with timed_part("post", self.device):
+                scores = scores.cpu().numpy()
+                corners = box_corners(boxes)
+                for i, img in enumerate(images):
+                    h, w = img.shape[:2]
+                    scale = np.array([w, h, w, h], dtype=np.float64)
+                    for j, p in enumerate(group):
+                        out[i][p] = phrase_hits(scores[i, :, j], corners[i], scale, self.score_threshold)
         return out

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from finder.perceive.hf.base import Hit
+from finder.perceive.hf.base import Hit, timed_part
 from finder.perceive.hf.segmenters import BoxDetector, box_corners, phrase_hits
 from finder.registry import register
 
@@ -45,12 +45,14 @@ class Owlv2Detector(BoxDetector):
 
         new = [p for p in phrases if p not in self._text]
         if new:
-            tok = self.processor.tokenizer(new, padding="max_length", truncation=True, return_tensors="pt")
-            out = self.model.owlv2.get_text_features(
-                input_ids=tok["input_ids"].to(self.device), attention_mask=tok["attention_mask"].to(self.device)
-            )
-            emb = out.pooler_output if hasattr(out, "pooler_output") else out
-            emb = emb / torch.linalg.norm(emb, ord=2, dim=-1, keepdim=True)
+            with timed_part("pre", self.device):
+                tok = self.processor.tokenizer(new, padding="max_length", truncation=True, return_tensors="pt")
+            with timed_part("forward", self.device):
+                out = self.model.owlv2.get_text_features(
+                    input_ids=tok["input_ids"].to(self.device), attention_mask=tok["attention_mask"].to(self.device)
+                )
+                emb = out.pooler_output if hasattr(out, "pooler_output") else out
+                emb = emb / torch.linalg.norm(emb, ord=2, dim=-1, keepdim=True)
             for i, p in enumerate(new):
                 self._text[p] = emb[i]
         return torch.stack([self._text[p] for p in phrases])
@@ -59,14 +61,18 @@ class Owlv2Detector(BoxDetector):
         """(B, N, P) logits and (B, N, 4) normalised cxcywh boxes of all patch boxes."""
         import torch
 
-        px = self.processor.image_processor(images=images, return_tensors="pt")["pixel_values"]
-        feature_map = self.model.image_embedder(pixel_values=px.to(self.device, self.dtype))[0]
-        b, h, w, d = feature_map.shape
-        image_feats = feature_map.reshape(b, h * w, d)
-        queries = self.text_embeds(phrases).to(image_feats.dtype)[None].expand(b, -1, -1)
-        query_mask = torch.ones(b, len(phrases), dtype=torch.bool, device=image_feats.device)
-        logits = self.model.class_predictor(image_feats, queries, query_mask)[0]
-        boxes = self.model.box_predictor(image_feats, feature_map)
+        text = self.text_embeds(phrases)  # its own pre (tokens) and forward (text encoder)
+        with timed_part("pre", self.device):
+            px = self.processor.image_processor(images=images, return_tensors="pt")["pixel_values"]
+            px = px.to(self.device, self.dtype)
+        with timed_part("forward", self.device):
+            feature_map = self.model.image_embedder(pixel_values=px)[0]
+            b, h, w, d = feature_map.shape
+            image_feats = feature_map.reshape(b, h * w, d)
+            queries = text.to(image_feats.dtype)[None].expand(b, -1, -1)
+            query_mask = torch.ones(b, len(phrases), dtype=torch.bool, device=image_feats.device)
+            logits = self.model.class_predictor(image_feats, queries, query_mask)[0]
+            boxes = self.model.box_predictor(image_feats, feature_map)
         return logits, boxes
 
     def _infer(self, images: list[np.ndarray], phrases: list[str]) -> list[dict[str, list[Hit]]]:
@@ -74,16 +80,17 @@ class Owlv2Detector(BoxDetector):
 
         with torch.inference_mode():
             logits, boxes = self.raw_outputs(images, phrases)
-        scores = logits.float().sigmoid().cpu().numpy()
-        corners = box_corners(boxes)
-        pre_nms = max(50, 5 * self.max_detections)
-        out = []
-        for i, img in enumerate(images):
-            side = float(max(img.shape[:2]))  # boxes are relative to the padded square
-            out.append(
-                {
-                    p: phrase_hits(scores[i, :, j], corners[i], side, self.score_threshold, pre_nms)
-                    for j, p in enumerate(phrases)
-                }
-            )
+        with timed_part("post", self.device):
+            scores = logits.float().sigmoid().cpu().numpy()
+            corners = box_corners(boxes)
+            pre_nms = max(50, 5 * self.max_detections)
+            out = []
+            for i, img in enumerate(images):
+                side = float(max(img.shape[:2]))  # boxes are relative to the padded square
+                out.append(
+                    {
+                        p: phrase_hits(scores[i, :, j], corners[i], side, self.score_threshold, pre_nms)
+                        for j, p in enumerate(phrases)
+                    }
+                )
         return out

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from finder.perceive.hf.base import HFDetector, Hit, positive_int
+from finder.perceive.hf.base import HFDetector, Hit, positive_int, timed_part
 from finder.perceive.hf.imageprep import SquareImagePrep
 from finder.perceive.hf.loading import load_auto, load_pretrained
 from finder.registry import register
@@ -62,11 +62,13 @@ class Sam3Detector(HFDetector):
 
         new = [p for p in phrases if p not in self._text]
         if new:
-            tok = self.tokenizer(
-                new, padding="max_length", max_length=self.text_len, truncation=True, return_tensors="pt"
-            )
-            ids, am = tok["input_ids"].to(self.device), tok["attention_mask"].to(self.device)
-            feats = self.model.get_text_features(input_ids=ids, attention_mask=am).pooler_output
+            with timed_part("pre", self.device):
+                tok = self.tokenizer(
+                    new, padding="max_length", max_length=self.text_len, truncation=True, return_tensors="pt"
+                )
+                ids, am = tok["input_ids"].to(self.device), tok["attention_mask"].to(self.device)
+            with timed_part("forward", self.device):
+                feats = self.model.get_text_features(input_ids=ids, attention_mask=am).pooler_output
             for i, p in enumerate(new):
                 self._text[p] = (feats[i], am[i])
         return (torch.stack([self._text[p][0] for p in phrases]), torch.stack([self._text[p][1] for p in phrases]))
@@ -75,16 +77,21 @@ class Sam3Detector(HFDetector):
         import torch
 
         with torch.inference_mode():
-            vision = self.model.get_vision_features(pixel_values=self.prep(images, self.device, self.dtype))
+            with timed_part("pre", self.device):
+                px = self.prep(images, self.device, self.dtype)
+            with timed_part("forward", self.device):
+                vision = self.model.get_vision_features(pixel_values=px)
             text, text_mask = self._text_features(phrases)
             out = []
             for b, img in enumerate(images):
                 per: dict[str, list[Hit]] = {}
                 for s in range(0, len(phrases), self.phrase_batch_size):
                     chunk = phrases[s : s + self.phrase_batch_size]
-                    res = self._forward(vision, b, text[s : s + len(chunk)], text_mask[s : s + len(chunk)])
-                    for j, p in enumerate(chunk):
-                        per[p] = self._hits(res, j, img.shape[:2])
+                    with timed_part("forward", self.device):
+                        res = self._forward(vision, b, text[s : s + len(chunk)], text_mask[s : s + len(chunk)])
+                    with timed_part("post", self.device):  # scores, mask upsampling to the frame
+                        for j, p in enumerate(chunk):
+                            per[p] = self._hits(res, j, img.shape[:2])
                 out.append(per)
         return out
 

@@ -9,6 +9,10 @@ phrase matches.
 ``BoxDetector`` (the base of OWLv2 and Grounding DINO) falls back to the depth-band mask
 of ``box_to_mask`` for a box whose segmenter mask comes out empty, so a segmenter
 failure on one box never loses the detection.
+
+Timing: a segmenter runs inside the detector's ``detect.post`` (mask making) and marks its
+own ``detect.pre`` (image processing), ``detect.forward`` (image encoder, mask decoder) and
+``detect.post`` (mask resampling), which pause the enclosing part (``finder.timing``).
 """
 
 from __future__ import annotations
@@ -19,10 +23,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from finder.errors import ConfigError
-from finder.perceive.hf.base import HFDetector, Hit
+from finder.perceive.hf.base import HFDetector, Hit, timed_part
 from finder.perceive.hf.box_to_mask import DepthBoxMasker
 from finder.perceive.hf.imageprep import SquareImagePrep
 from finder.perceive.hf.loading import check_model_type, load_auto, load_pretrained, resolve_weights
+from finder.timing import section
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -61,7 +66,8 @@ class BoxSegmenter:
         if not boxes:
             return []
         if self.model is None:
-            self._load(device, dtype)
+            with section("detect.load"):
+                self._load(device, dtype)
         out: list[np.ndarray] = []
         with torch.inference_mode():
             emb = self._embed(image)
@@ -88,9 +94,12 @@ class SamSegmenter(BoxSegmenter):
         self.device, self.dtype = device, dtype
 
     def _embed(self, image: np.ndarray) -> Any:
-        inp = self.processor(images=[image], return_tensors="pt")
-        px = inp["pixel_values"].to(self.device, self.dtype)
-        return self.model.get_image_embeddings(px), inp["original_sizes"], inp["reshaped_input_sizes"]
+        with timed_part("pre", self.device):
+            inp = self.processor(images=[image], return_tensors="pt")
+            px = inp["pixel_values"].to(self.device, self.dtype)
+        with timed_part("forward", self.device):
+            emb = self.model.get_image_embeddings(px)
+        return emb, inp["original_sizes"], inp["reshaped_input_sizes"]
 
     def _decode(self, emb: Any, hw: tuple[int, int], boxes: list[tuple[int, int, int, int]]) -> list[np.ndarray]:
         import torch
@@ -98,12 +107,14 @@ class SamSegmenter(BoxSegmenter):
         image_emb, orig, reshaped = emb
         # as SamProcessor does: boxes go from original to resized-input (longest side) coordinates
         sy, sx = float(reshaped[0][0]) / hw[0], float(reshaped[0][1]) / hw[1]
-        b = torch.tensor(boxes, dtype=torch.float32, device=self.device)[None] * torch.tensor(
-            [sx, sy, sx, sy], device=self.device
-        )
-        res = self.model(image_embeddings=image_emb, input_boxes=b.to(self.dtype), multimask_output=False)
-        masks = self.processor.post_process_masks(res.pred_masks.float().cpu(), orig, reshaped, binarize=True)[0]
-        return [m[0].numpy().astype(bool) for m in masks]
+        with timed_part("forward", self.device):
+            b = torch.tensor(boxes, dtype=torch.float32, device=self.device)[None] * torch.tensor(
+                [sx, sy, sx, sy], device=self.device
+            )
+            res = self.model(image_embeddings=image_emb, input_boxes=b.to(self.dtype), multimask_output=False)
+        with timed_part("post", self.device):
+            masks = self.processor.post_process_masks(res.pred_masks.float().cpu(), orig, reshaped, binarize=True)[0]
+            return [m[0].numpy().astype(bool) for m in masks]
 
 
 class Sam2Segmenter(BoxSegmenter):
@@ -115,7 +126,10 @@ class Sam2Segmenter(BoxSegmenter):
         self.device, self.dtype = device, dtype
 
     def _embed(self, image: np.ndarray) -> Any:
-        return self.model.get_image_embeddings(self.prep([image], self.device, self.dtype))
+        with timed_part("pre", self.device):
+            px = self.prep([image], self.device, self.dtype)
+        with timed_part("forward", self.device):
+            return self.model.get_image_embeddings(px)
 
     def _decode(self, emb: Any, hw: tuple[int, int], boxes: list[tuple[int, int, int, int]]) -> list[np.ndarray]:
         import torch
@@ -123,13 +137,15 @@ class Sam2Segmenter(BoxSegmenter):
 
         h, w = hw
         sx, sy = self.prep.width / w, self.prep.height / h
-        b = torch.tensor(boxes, dtype=torch.float32, device=self.device)[None] * torch.tensor(
-            [sx, sy, sx, sy], device=self.device
-        )
-        res = self.model(image_embeddings=emb, input_boxes=b.to(self.dtype), multimask_output=False)
-        low = res.pred_masks[0, :, 0].float()  # (N, h', w') logits over the square input
-        up = F.interpolate(low[None], size=(h, w), mode="bilinear", align_corners=False)[0]
-        return [m.cpu().numpy() for m in (up > 0)]
+        with timed_part("forward", self.device):
+            b = torch.tensor(boxes, dtype=torch.float32, device=self.device)[None] * torch.tensor(
+                [sx, sy, sx, sy], device=self.device
+            )
+            res = self.model(image_embeddings=emb, input_boxes=b.to(self.dtype), multimask_output=False)
+        with timed_part("post", self.device):
+            low = res.pred_masks[0, :, 0].float()  # (N, h', w') logits over the square input
+            up = F.interpolate(low[None], size=(h, w), mode="bilinear", align_corners=False)[0]
+            return [m.cpu().numpy() for m in (up > 0)]
 
 
 def box_corners(boxes: Any) -> np.ndarray:
