@@ -20,9 +20,10 @@ console = Console(highlight=False)
 err_console = Console(highlight=False, stderr=True)
 
 
-def demo_scene_path() -> Path:
-    """The small demo scene shipped inside the package."""
-    return Path(str(resources.files("finder") / "data" / "demo"))
+def demo_scene_path(name: str = "demo") -> Path:
+    """A small demo scene shipped inside the package: "demo" (the static flat) or "demo-day" (the
+    same flat recorded over three visits of a day, for the outer harness)."""
+    return Path(str(resources.files("finder") / "data" / name))
 
 
 def build_config(preset_name: str, config_file: Optional[Path], overrides: dict) -> FinderConfig:
@@ -198,13 +199,15 @@ def demo(
     ),
     preset_name: str = typer.Option("adaptive", "--preset", help=f"One of: {', '.join(PRESETS)}."),
     limit: Optional[int] = typer.Option(None, help="Run only the first N queries."),
-    tasks: bool = typer.Option(False, "--tasks", help="Run a task chain and two questions through the harness."),
+    tasks: bool = typer.Option(
+        False, "--tasks", help="Run a task chain and two questions through the harness (default scene: demo-day)."
+    ),
 ) -> None:
     """Run the demo scene's queries: what each loop looked for, what it found, why the judge stopped."""
     if tasks:  # the outer harness (finder.task_demo)
         from finder.task_demo import run_task_demo
 
-        run_task_demo(scene or demo_scene_path(), preset_name, console)
+        run_task_demo(scene or demo_scene_path("demo-day"), preset_name, console)
         return
     from finder.api import Finder
     from finder.scene import load_scene
