@@ -28,6 +28,9 @@ def test_reader_finds_senses_lemmas_hypernyms_and_plurals():
     assert WN.synset(WN.senses("sofa").offsets[0]).lexfile == 6  # noun.artifact
     assert WN.senses("xyzzyq").offsets == () and not WN.is_noun("quickly")
     assert "couch" in WN.synonyms("sofa")
+    bedstead = WN.synset(WN.senses("bedstead").offsets[0])
+    assert [WN.synset(o).lemmas[0] for o in bedstead.part_holonyms] == ["bed"]
+    assert len(WN.synset(WN.senses("drawer").offsets[0]).part_holonyms) > 1  # a desk's, a dresser's ...
 
 
 @pytest.mark.parametrize(
@@ -48,6 +51,9 @@ def test_reader_finds_senses_lemmas_hypernyms_and_plurals():
         ("wardrobe", "wardrobe", "alias"),
         ("cupboard", "cabinet", "alias"),
         ("wastebasket", "trash can", "alias"),
+        # a part names its one whole (WordNet's part holonym): the bedstead is the bed's frame
+        ("bedstead", "bed", "wordnet holonym"),
+        ("lampshade", "lamp", "wordnet holonym"),
     ],
 )
 def test_unknown_nouns_map_to_known_categories(word, category, source):
@@ -56,7 +62,8 @@ def test_unknown_nouns_map_to_known_categories(word, category, source):
 
 
 @pytest.mark.parametrize(
-    "word", ["furniture", "specs", "gizmo", "machine", "coffee", "appliance", "thing", "chef", "kitchen", "saddle"]
+    "word",
+    ["furniture", "specs", "gizmo", "machine", "coffee", "appliance", "thing", "chef", "kitchen", "saddle", "drawer"],
 )
 def test_general_or_unrelated_words_do_not_map(word, monkeypatch):
     monkeypatch.setenv("FINDER_TEXT_SIMILARITY", "lexical")

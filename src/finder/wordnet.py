@@ -17,7 +17,7 @@ Definitions (WordNet's own):
 - the *senses* of a word are its synsets in ``index.noun`` order, most frequent first; the
   first ``tagged`` of them carry corpus frequencies, the others are in no particular order;
 - a *hypernym* is a more general synset (pointer ``@``, or ``@i`` for instances), a *hyponym*
-  a more specific one (``~``, ``~i``);
+  a more specific one (``~``, ``~i``); a *part holonym* the whole a synset is a part of (``#p``);
 - lemmas are lower case with underscores for spaces ("coffee_maker"); ``lemmas()`` returns
   them with spaces.
 
@@ -49,6 +49,7 @@ class Synset:
     hyponyms: tuple[int, ...]
     gloss: str = ""
     lexfile: int = -1  # the lexicographer file (6 noun.artifact, 18 noun.person, 15 noun.location ...)
+    part_holonyms: tuple[int, ...] = ()  # the wholes this is a part of (pointer ``#p``: bedstead -> bed)
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,7 @@ class WordNet:
         n_ptrs = int(parts[k])
         hyper: list[int] = []
         hypo: list[int] = []
+        holo: list[int] = []
         for p in range(n_ptrs):
             symbol, target, pos = parts[k + 1 + 4 * p], int(parts[k + 2 + 4 * p]), parts[k + 3 + 4 * p]
             if pos != "n":
@@ -145,7 +147,9 @@ class WordNet:
                 hyper.append(target)
             elif symbol in ("~", "~i"):
                 hypo.append(target)
-        return Synset(offset, lemmas, tuple(hyper), tuple(hypo), gloss.strip(), int(parts[1]))
+            elif symbol == "#p":
+                holo.append(target)
+        return Synset(offset, lemmas, tuple(hyper), tuple(hypo), gloss.strip(), int(parts[1]), tuple(holo))
 
     # ---------------------------------------------------------------- words
     def base_forms(self, word: str) -> list[str]:

@@ -530,11 +530,23 @@ def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset())
                 found.append((key, Resolution(word, cats[0], src, depth)))
                 break
         else:
-            genus = _by_gloss(wn, offset)
+            genus, src = _by_gloss(wn, offset), "wordnet gloss"
+            if genus is None and rank == 0:  # only a word's first sense names its whole
+                genus, src = _by_holonym(wn, offset), "wordnet holonym"
             if genus:
                 key = (-fit, sense_rank, 1, 0 if _in_phrase_sets(word, genus) else 1, rank)
-                found.append((key, Resolution(word, genus, "wordnet gloss", 1)))
+                found.append((key, Resolution(word, genus, src, 1)))
     return min(found, key=lambda kv: kv[0])[1] if found else None
+
+
+def _by_holonym(wn: WordNet, offset: int) -> str | None:
+    """The category of the one whole a sense is a part of, where WordNet names exactly one
+    (a bedstead is part of a bed, a tabletop of a table: people name the whole by its part);
+    a part of several wholes (a drawer: of a desk, a dresser, a sideboard) is no reading."""
+    wholes = wn.synset(offset).part_holonyms
+    cat = _category_of_synset(wn, wholes[0]) if len(wholes) == 1 else None
+    # the whole must be a sense of the category's own name (a spectacles frame is no picture frame)
+    return cat if cat is not None and wholes[0] in _own_senses(wn, cat) else None
 
 
 _GENUS_END = re.compile(r"\b(?:with|for|that|which|who|used|consisting|having|made|in|on|of|to|where|from)\b|[,;(]")
