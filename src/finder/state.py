@@ -84,6 +84,9 @@ class ResolvedObject(StateModel):
     room: str | None = None
     step: int | None = None
     candidate_key: str | None = None
+    # its 3D box when the loop measured one: relations to it ("the book on it") can then be measured
+    bbox_min: Vec3 | None = None
+    bbox_max: Vec3 | None = None
 
 
 class MemoryHint(StateModel):

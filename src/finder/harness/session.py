@@ -165,7 +165,15 @@ class Session(BaseModel):
         resolves "it" to the last one)."""
         order = [e for e in self.history if e is not referent] + ([referent] if referent is not None else [])
         return [
-            ResolvedObject(name=e.name, position=e.position, room=e.room, step=e.step, candidate_key=e.candidate_key)
+            ResolvedObject(
+                name=e.name,
+                position=e.position,
+                room=e.room,
+                step=e.step,
+                candidate_key=e.candidate_key,
+                bbox_min=e.bbox_min,
+                bbox_max=e.bbox_max,
+            )
             for e in order
         ]
 
