@@ -173,3 +173,34 @@ def test_when_last_seen_prefers_the_asked_colour_over_a_near_one(day_scene, by_v
     a = answer_question(f, day_scene, "when did I last see the blue book?")  # type: ignore[arg-type]
     assert a.time == want
     assert len(f.requests) == (1 if want == 20000.0 and by_visit[0] == ("blue", 4000.0) else 2)
+
+
+def test_the_object_on_it_is_measured_against_the_resolved_support_box(day_scene):
+    """ "pick up the X on it": the support resolved at the step before is not detected again; its
+    measured box comes from the session, so "on" is measured (source "recalled") and a candidate
+    elsewhere is contradicted rather than left unknown."""
+    from finder.api import Finder
+    from finder.harness.sequential import inside_box, run_chain
+    from finder.harness.session import Session
+    from finder.world.chains import generate_chains
+
+    chains = [c for c in generate_chains(day_scene, 0, 8) if any(s.kind == "support_ref" for s in c.steps)]
+    assert chains, "the tiny day has a chain with 'the X on it'"
+    f, checked, right = Finder(), 0, 0
+    for ch in chains:
+        k = next(i for i, s in enumerate(ch.steps) if s.kind == "support_ref")
+        seen: list = []
+        steps = run_chain(
+            f, day_scene, [s.instruction for s in ch.steps[: k + 1]], session=Session(scene=day_scene.name),
+            on_step=lambda sr, ctx, res, seen=seen: seen.append(res),
+        )  # fmt: skip
+        if not inside_box(steps[k - 1].position, *ch.steps[k - 1].gt_box):
+            continue  # the support itself was missed: nothing to measure against
+        res = seen[k]
+        assert res is not None and res.trace
+        cards = [c for s in res.trace for c in s.context.cards]
+        rels = [r for c in cards for r in c.support_relations if r.relation == "on"]
+        assert all(r.source == "recalled" and r.satisfied is not None for r in rels)
+        checked += bool(rels)
+        right += inside_box(steps[k].position, *ch.steps[k].gt_box)
+    assert checked and right

@@ -349,7 +349,9 @@ class SupportRelationEvidence(StateModel):
     negated: bool = False
     distance: float | None = None
     support_candidate_key: str | None = None
-    source: Literal["detected", "memory", "unavailable", "geometry"] = "detected"
+    # detected: against this episode's support candidates; geometry: walls and rooms; recalled: against
+    # the box an earlier episode measured (a resolved object); memory: a remembered point (a hint only)
+    source: Literal["detected", "memory", "unavailable", "geometry", "recalled"] = "detected"
     metrics: dict[str, float] = Field(default_factory=dict)
 
 

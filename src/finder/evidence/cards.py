@@ -59,7 +59,9 @@ from finder.state import (
     SearchPlan,
     SupportRelationEvidence,
     TargetSpec,
+    Vec3,
 )
+from finder.timing import section
 from finder.vocab import colour_level
 
 if TYPE_CHECKING:
@@ -207,7 +209,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             for r in card.support_relations:
                 notes.append(self._summary(card.candidate_key, r))
         if plan.ranking is not None:
-            cards, ranked_notes = self.rank(scene, request, plan, cards, primaries, supports)
+            with section("evidence.ranking"):
+                cards, ranked_notes = self.rank(scene, request, plan, cards, primaries, supports)
             notes.extend(ranked_notes)
         cards.sort(key=lambda c: (-c.rank_score, c.candidate_key))
         return LoopContext(
@@ -255,12 +258,15 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         points: Mapping[str, np.ndarray] | None = None,
         lowest: float | None = None,
     ) -> EvidenceCard:
-        binding = bind_room(scene, cand, plan.scope_plan, self.room_margin)
-        floor_z = self.floor_z(scene, cand, binding, cand.bbox_min[2] if lowest is None else lowest)
-        wd = wall_distance(cand, walls(scene, binding.floor))
+        with section("evidence.rooms"):  # room binding, floor height, walls
+            binding = bind_room(scene, cand, plan.scope_plan, self.room_margin)
+            floor_z = self.floor_z(scene, cand, binding, cand.bbox_min[2] if lowest is None else lowest)
+            wd = wall_distance(cand, walls(scene, binding.floor))
         views = list(cand.representative_views)
-        color, rgb = candidate_color(scene, cand, views[: self.color_views], points)
-        relations = self.relations(scene, request, plan, cand, supports, wd, binding.floor)
+        with section("evidence.color"):
+            color, rgb = candidate_color(scene, cand, views[: self.color_views], points)
+        with section("evidence.relations"):
+            relations = self.relations(scene, request, plan, cand, supports, wd, binding.floor)
         card = EvidenceCard(
             candidate_key=cand.key,
             label=cand.label,
@@ -370,7 +376,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 )
                 continue
             sup, (ok, dist, metrics) = found
-            if source == "memory" and kind not in PROXIMITY:
+            if source == "memory" and sup.bbox_min != sup.bbox_max:
+                source = "recalled"  # a resolved object's measured box: the relation is measured
+            elif source == "memory" and kind not in PROXIMITY:
                 ok = None  # a remembered point has no extent: contact relations cannot be measured
             if s.relation.count is not None and ok is not None:
                 yes, unsure = rel.count_satisfying(kind, cand, cands, t, pose)
@@ -429,10 +437,13 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         """Remembered positions of a support target (memory hints, resolved objects) as point
         candidates, so relation evidence can fall back to session memory."""
         names = {s.name.lower(), *(p.lower() for p in s.phrases)}
-        found = [(h.label, h.position, h.confidence) for h in request.memory_hints]
-        found += [(o.name, o.position, 1.0) for o in request.resolved_objects]
+        found: list[tuple[str, Vec3 | None, float, Vec3 | None, Vec3 | None]] = [
+            (h.label, h.position, h.confidence, None, None) for h in request.memory_hints
+        ]
+        # a resolved object keeps the box the loop measured: contact relations to it can be measured
+        found += [(o.name, o.position, 1.0, o.bbox_min, o.bbox_max) for o in request.resolved_objects]
         out = []
-        for i, (label, pos, conf) in enumerate(found):
+        for i, (label, pos, conf, lo, hi) in enumerate(found):
             if pos is not None and label.lower() in names:
                 out.append(
                     Candidate(
@@ -441,8 +452,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                         role="support",
                         label=label,
                         centroid=pos,
-                        bbox_min=pos,
-                        bbox_max=pos,
+                        bbox_min=lo if lo is not None and hi is not None else pos,
+                        bbox_max=hi if lo is not None and hi is not None else pos,
                         n_points=0,
                         n_views=0,
                         score=conf,
@@ -455,7 +466,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         """The documented combination of the module docstring, in [0, 1]."""
         vals = []
         for r in card.support_relations:
-            measured = r.source in ("detected", "geometry") and r.satisfied is not None
+            measured = r.source in ("detected", "geometry", "recalled") and r.satisfied is not None
             vals.append(1.0 if r.satisfied is True else (0.0 if measured else 0.5))
         relation = sum(vals) / len(vals) if vals else 0.5
         rb, sp = card.room_binding, plan.scope_plan

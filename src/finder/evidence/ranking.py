@@ -98,7 +98,7 @@ def _in_pool(card: EvidenceCard, margins: RankMargins) -> str | None:
     if card.room_binding.in_hard_scope is False:
         return "outside the requested scope"
     for r in card.support_relations:
-        if r.satisfied is False and r.source in ("detected", "geometry"):
+        if r.satisfied is False and r.source in ("detected", "geometry", "recalled"):
             return f"fails '{'not ' if r.negated else ''}{r.relation} {r.support_target}'"
     return None
 

@@ -75,16 +75,18 @@ def support_detected(context: LoopContext, target: str) -> bool:
     return context.support_detection_summary.get(target, 1) > 0
 
 
-def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> bool:
-    """A *measured* violation: the support was detected and the geometry says no.
+def measured(rel: SupportRelationEvidence, context: LoopContext) -> bool:
+    """Whether the relation was measured: against a detected support (or walls), or against the
+    box of an object resolved earlier (``recalled``). A remembered point (``memory``) or unavailable
+    evidence never counts: it is a hint, not a measurement."""
+    if rel.source == "recalled":
+        return True
+    return rel.source in ("detected", "geometry") and support_detected(context, rel.support_target)
 
-    Memory-sourced or unavailable evidence never counts: it is a hint, not a measurement.
-    """
-    return (
-        rel.satisfied is False
-        and rel.source in ("detected", "geometry")
-        and support_detected(context, rel.support_target)
-    )
+
+def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> bool:
+    """A *measured* violation: the support was measured and the geometry says no."""
+    return rel.satisfied is False and measured(rel, context)
 
 
 def relation_term(card: EvidenceCard, context: LoopContext) -> float:
@@ -93,7 +95,7 @@ def relation_term(card: EvidenceCard, context: LoopContext) -> float:
     for rel in card.support_relations:
         if relation_violated(rel, context):
             vals.append(-1.0)
-        elif rel.satisfied is True and support_detected(context, rel.support_target):
+        elif rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
             vals.append(1.0)
         else:
             vals.append(0.0)
@@ -114,9 +116,11 @@ def core_constraints_ok(card: EvidenceCard, context: LoopContext) -> bool:
     if card.room_binding.in_hard_scope is False:
         return False
     for rel in card.support_relations:
-        if rel.satisfied is True and support_detected(context, rel.support_target):
+        if rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
             continue
-        if not support_detected(context, rel.support_target) or rel.source == "unavailable":
+        if rel.source != "recalled" and (
+            not support_detected(context, rel.support_target) or rel.source == "unavailable"
+        ):
             continue
         return False
     return True
