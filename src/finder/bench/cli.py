@@ -10,6 +10,8 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from finder.engine import RAY_HELP, RayFlagCommand
+
 app = typer.Typer(no_args_is_help=True)
 console = Console(highlight=False)
 
@@ -50,11 +52,21 @@ QUERY_SET = typer.Option(
 )
 RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress: print only the final report.")
+RAY = typer.Option(None, "--ray", metavar="[ADDRESS]", help=RAY_HELP)
+WORKERS = typer.Option(
+    1, "--workers", min=1, help="Worker processes (results do not depend on it); with --ray: its CPUs."
+)
 SCENES = typer.Option(
     None,
     "--scene",
     help="A scene folder holding queries.jsonl (repeatable); used instead of --suite when given.",
 )
+
+
+def _where(workers: int, ray: Optional[str]) -> str:
+    if ray is not None:
+        return f"Ray ({ray}" + (f", {workers} CPUs)" if workers > 1 else ")")
+    return f"{workers} worker(s)"
 
 
 def _run(
@@ -70,6 +82,7 @@ def _run(
     quiet: bool,
     query_set: str = "basic",
     scenes: Optional[list[Path]] = None,
+    ray: Optional[str] = None,
 ) -> Path:
     from finder.bench.budget import feedback_rows, scenes_suite
     from finder.bench.methods import parse_method
@@ -84,11 +97,12 @@ def _run(
     t0 = time.perf_counter()
     try:
         with progress_reporter(console, quiet) as rep:
-            results = run_retrieval(
+            results = run_retrieval(  # the engine starts after every check has passed
                 suite,
                 methods,
                 out,
                 workers=workers,
+                ray=ray,
                 perception=perception,
                 limit=limit,
                 retry_errors=retry_errors,
@@ -104,7 +118,7 @@ def _run(
         extra = "## Static map build (seconds per scene, not in per-query T_q)\n\n" + "\n".join(
             f"- {k}: {v:.1f}" for k, v in maps.items()
         )
-    extra += f"\n\nWall time of this run: {wall:.0f} s with {workers} worker(s); perception: {perception or 'exact'}"
+    extra += f"\n\nWall time of this run: {wall:.0f} s on {_where(workers, ray)}; perception: {perception or 'exact'}"
     extra += f"; query set: {query_set}\n"
     caps = {m: parse_method(m).config(perception).frame_cap for m in results if parse_method(m).kind == "finder"}
     extra += "\n## Frames per loop and hint effects (multi-loop episodes)\n\n" + feedback_rows(
@@ -118,7 +132,7 @@ def _run(
     return out
 
 
-@app.command("retrieval")
+@app.command("retrieval", cls=RayFlagCommand)
 def retrieval(
     suite: str = typer.Option("household-v1", help="Suite name or folder (built by `finder world suite`)."),
     method: list[str] = typer.Option(
@@ -127,7 +141,7 @@ def retrieval(
         "--preset",
         help="Methods: presets, static-map, with optional +key=value detector options.",
     ),
-    workers: int = typer.Option(1, help="Worker processes (results do not depend on it)."),
+    workers: int = WORKERS,
     out: Optional[Path] = typer.Option(
         None,
         help="Output folder (default runs/retrieval/<suite>); reruns with "
@@ -141,6 +155,7 @@ def retrieval(
     quiet: bool = QUIET,
     query_set: str = QUERY_SET,
     scene: Optional[list[Path]] = SCENES,
+    ray: Optional[str] = RAY,
 ) -> None:
     """Run every query of a suite with each method; report Table 2/8/9-style tables."""
     _run(
@@ -156,13 +171,14 @@ def retrieval(
         quiet,
         query_set,
         scene,
+        ray,
     )
 
 
-@app.command("ablations")
+@app.command("ablations", cls=RayFlagCommand)
 def ablations(
     suite: str = typer.Option("household-v1"),
-    workers: int = typer.Option(1),
+    workers: int = WORKERS,
     out: Optional[Path] = None,
     limit: Optional[int] = typer.Option(None),
     miss_rate: float = 0.0,
@@ -174,6 +190,7 @@ def ablations(
     method: Optional[list[str]] = typer.Option(
         None, "--method", help="Only these variants (default: all nine of Table 4)."
     ),
+    ray: Optional[str] = RAY,
 ) -> None:
     """The paper's nine ablation variants (Table 4 layout; see ``ablation_methods``)."""
     _run(
@@ -189,13 +206,14 @@ def ablations(
         quiet,
         query_set,
         scene,
+        ray,
     )
 
 
-@app.command("noise")
+@app.command("noise", cls=RayFlagCommand)
 def noise(
     suite: str = typer.Option("household-v1"),
-    workers: int = typer.Option(1),
+    workers: int = WORKERS,
     out: Optional[Path] = None,
     limit: Optional[int] = typer.Option(None),
     levels: str = typer.Option("0,0.2,0.4", help="Comma-separated miss rates; false positives at half of each."),
@@ -204,6 +222,7 @@ def noise(
     quiet: bool = QUIET,
     query_set: str = QUERY_SET,
     scene: Optional[list[Path]] = SCENES,
+    ray: Optional[str] = RAY,
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     methods = []
@@ -223,10 +242,11 @@ def noise(
         quiet,
         query_set,
         scene,
+        ray,
     )
 
 
-@app.command("budget")
+@app.command("budget", cls=RayFlagCommand)
 def budget(
     suite: str = typer.Option("household-v1", help="Suite name or folder."),
     scene: Optional[list[Path]] = SCENES,
@@ -235,13 +255,14 @@ def budget(
     phrases: str = typer.Option("1,2,3", help="Phrase budgets, primary and support alike (frame cap at 200)."),
     grid: bool = typer.Option(False, help="Every cap x phrase pair instead of the two one-axis sweeps."),
     split: Optional[str] = typer.Option(None, help="Only the simple or the hard queries."),
-    workers: int = typer.Option(1),
+    workers: int = WORKERS,
     out: Optional[Path] = None,
     limit: Optional[int] = typer.Option(None, help="At most N queries per scene."),
     miss_rate: float = 0.0,
     fp_rate: float = 0.0,
     retry_errors: bool = RETRY_ERRORS,
     quiet: bool = QUIET,
+    ray: Optional[str] = RAY,
 ) -> None:
     """Design-space sweep (paper Fig. 4): S@1 and T_q per frame cap and per phrase budget."""
     from finder.bench.budget import scenes_suite, sweep_methods, write_budget_report
@@ -266,6 +287,7 @@ def budget(
             [m for _, _, m in settings],
             out,
             workers=workers,
+            ray=ray,
             limit=limit,
             retry_errors=retry_errors,
             progress=rep,
@@ -289,6 +311,8 @@ def _task_bench(
     limit: Optional[int],
     preset: str,
     quiet: bool,
+    workers: int = 1,
+    ray: Optional[str] = None,
 ) -> None:
     from finder.bench.sequential import bench_scenes
     from finder.progress import progress_reporter
@@ -302,24 +326,26 @@ def _task_bench(
         if kind == "sequential":
             from finder.bench.sequential import run_sequential, write_sequential_report
 
-            res = run_sequential(label, scenes, methods, out, preset=preset, progress=rep)
+            res = run_sequential(label, scenes, methods, out, preset=preset, progress=rep, workers=workers, ray=ray)
             extra = (
-                f"Scenes: {', '.join(s.name for s in scenes)}; preset {preset}; wall {time.perf_counter() - t0:.0f} s\n"
+                f"Scenes: {', '.join(s.name for s in scenes)}; preset {preset}; "
+                f"wall {time.perf_counter() - t0:.0f} s on {_where(workers, ray)}\n"
             )
             text = write_sequential_report(res, out, extra)
         else:
             from finder.bench.qa import run_qa, write_qa_report
 
-            res2 = run_qa(label, scenes, methods, out, preset=preset, progress=rep)
+            res2 = run_qa(label, scenes, methods, out, preset=preset, progress=rep, workers=workers, ray=ray)
             extra = (
-                f"Scenes: {', '.join(s.name for s in scenes)}; preset {preset}; wall {time.perf_counter() - t0:.0f} s\n"
+                f"Scenes: {', '.join(s.name for s in scenes)}; preset {preset}; "
+                f"wall {time.perf_counter() - t0:.0f} s on {_where(workers, ray)}\n"
             )
             text = write_qa_report(res2, out, extra)
     typer.echo(text)
     console.print(f"reports in {escape(str(out))}/ (report.md, main.csv, summary.json)")
 
 
-@app.command("sequential")
+@app.command("sequential", cls=RayFlagCommand)
 def sequential_cmd(
     suite: Optional[str] = typer.Option("household-day-v1", help="Suite name or folder with chains.jsonl per scene."),
     scene: Optional[Path] = typer.Option(None, "--scene", help="One scene folder (chains generated if it has none)."),
@@ -328,12 +354,14 @@ def sequential_cmd(
     limit: Optional[int] = typer.Option(None, help="At most N chains per scene."),
     preset: str = typer.Option("adaptive", help="Finder preset of the loop."),
     quiet: bool = QUIET,
+    workers: int = WORKERS,
+    ray: Optional[str] = RAY,
 ) -> None:
     """Sequential grounding over task chains: s-acc and t-acc per method."""
-    _task_bench("sequential", suite, scene, method, out, limit, preset, quiet)
+    _task_bench("sequential", suite, scene, method, out, limit, preset, quiet, workers, ray)
 
 
-@app.command("qa")
+@app.command("qa", cls=RayFlagCommand)
 def qa_cmd(
     suite: Optional[str] = typer.Option(
         "household-day-v1", help="Suite name or folder with questions.jsonl per scene."
@@ -346,6 +374,8 @@ def qa_cmd(
     limit: Optional[int] = typer.Option(None, help="At most N questions per scene."),
     preset: str = typer.Option("adaptive", help="Finder preset of the loop."),
     quiet: bool = QUIET,
+    workers: int = WORKERS,
+    ray: Optional[str] = RAY,
 ) -> None:
     """Spatio-temporal object QA: QA Acc (by kind, temporal vs not), PosErr, TempErr per method."""
-    _task_bench("qa", suite, scene, method, out, limit, preset, quiet)
+    _task_bench("qa", suite, scene, method, out, limit, preset, quiet, workers, ray)

@@ -18,13 +18,16 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict
 
 from finder.bench.report import _f, write_task_report
 from finder.bench.sequential import BenchScene, pct, run_logged
 from finder.progress import ProgressArg
+
+if TYPE_CHECKING:
+    from finder.engine import Engine
 
 
 class QAOutcome(BaseModel):
@@ -71,9 +74,29 @@ def static_answer(scene, smap, q):
         a.value = round((end - start) / 60.0, 1) if obj.room == room else 0.0
     elif pq.kind == "color":
         a.value = obj.color
+    elif pq.kind == "what_on":
+        a.value = _static_on(smap, obj)
     else:
         a.value = obj.room
     return a
+
+
+def _static_on(smap, support) -> str | None:
+    """The map's best-scored small object resting on ``support`` (the evidence stage's "on")."""
+    from finder import vocab as V
+    from finder.evidence.relations import RelationThresholds, on
+    from finder.state import Candidate
+
+    def cand(o) -> Candidate:
+        return Candidate(
+            key=o.key, target=o.label, role="primary", label=o.label, centroid=o.centroid,
+            bbox_min=o.bbox_min, bbox_max=o.bbox_max, n_points=0, n_views=o.n_views, score=o.score,
+        )  # fmt: skip
+
+    y, t = cand(support), RelationThresholds()
+    small = [o for o in smap.objects if o.key != support.key and getattr(V.category(o.label), "size", "") == "small"]
+    on_it = sorted((o for o in small if on(cand(o), y, t)[0] is True), key=lambda o: -o.score)
+    return (V.canonical(on_it[0].label) or on_it[0].label) if on_it else None
 
 
 def run_question(method: str, finder_obj, scene, q, smap=None) -> QAOutcome:
@@ -113,7 +136,11 @@ def run_qa(
     *,
     preset: str = "adaptive",
     progress: ProgressArg = None,
+    workers: int = 1,
+    ray: str | None = None,
+    engine: Engine | None = None,
 ) -> dict[str, list[QAOutcome]]:
+    """Questions of ``scenes`` with each method, on ``engine`` or one for ``workers`` / ``ray`` (run_logged)."""
     return run_logged(
         label,
         scenes,
@@ -125,6 +152,9 @@ def run_qa(
         "questions",
         preset=preset,
         progress=progress,
+        workers=workers,
+        ray=ray,
+        engine=engine,
     )
 
 

@@ -5,26 +5,31 @@ as each query finishes; a rerun skips the queries already logged (and, unless to
 runs the ones that ended in an error again), so an interrupted run loses at most the queries
 in flight. A rerun with other settings is refused (finder.bench.runs). Every method string
 is checked, its stages built, before any query runs. Static maps are built once per scene
-and cached in ``<out>/maps/``. Results do not depend on the worker count: every episode is
-seeded by the config alone and outcomes are sorted by query id before reporting.
+and cached in ``<out>/maps/``. Results do not depend on the worker count or the engine: every
+episode is seeded by the config alone and outcomes are sorted by query id before reporting.
+
+The queries run on an engine (:mod:`finder.engine`: this process, a process pool, or Ray);
+the driver alone writes the logs, as results arrive. A worker keeps the scene it last loaded
+and what it built on it between tasks (:mod:`finder.bench.engine`).
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
-import signal
+import json
 import time
-from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
+from finder.bench.engine import append_line, engine_scope, worker_cached, worker_scene
 from finder.bench.methods import MethodSpec, parse_method
 from finder.bench.metrics import Outcome, nearest_valid_distance, success
 from finder.bench.runs import claim, method_identity, suite_identity
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
 from finder.state import FinderRequest
+
+if TYPE_CHECKING:
+    from finder.engine import Engine
 
 
 def slug(method: str) -> str:
@@ -115,40 +120,24 @@ def _by_form(queries: list, forms: list[str], limit: int) -> list:
 
 
 # ---------------------------------------------------------------- worker side
-_WORKER: dict[str | tuple[str, str], Any] = {}
-
-
-def _scene(path: str):
-    """One loaded scene per worker at a time (its image cache is the big memory cost)."""
-    from finder.scene import load_scene
-
-    if _WORKER.get("scene_path") != path:
-        _WORKER.clear()
-        _WORKER["scene_path"], _WORKER["scene"] = path, load_scene(path)
-    return _WORKER["scene"]
-
-
 def _finder(spec: MethodSpec, perception: dict):
     from finder.api import Finder
 
-    key = ("finder", spec.name)
-    if key not in _WORKER:
-        _WORKER[key] = Finder(spec.config(perception))
-    return _WORKER[key]
+    # perception joins the key: a Ray worker outlives one run and may serve the next
+    key = ("finder", spec.name, json.dumps(perception, sort_keys=True))
+    return worker_cached(key, lambda: Finder(spec.config(perception)))
 
 
 def _run_query(task: tuple) -> Outcome:
     spec, perception, scene_path, q, map_path = task
-    scene = _scene(scene_path)
+    scene = worker_scene(scene_path)
     t0 = time.perf_counter()
     try:
         if spec.kind == "static-map":
             from finder.bench.baselines import load_map, retrieve
 
-            key = ("map", map_path)
-            if key not in _WORKER:
-                _WORKER[key] = load_map(Path(map_path))
-            obj = retrieve(scene, _WORKER[key], request_for(q))
+            smap = worker_cached(("map", map_path), lambda: load_map(Path(map_path)))
+            obj = retrieve(scene, smap, request_for(q))
             dt = time.perf_counter() - t0
             if obj is None:
                 return score(scene, q, spec.name, "not_found", None, None, dt, reason="no map object in scope")
@@ -180,41 +169,12 @@ def _build_map(task: tuple) -> tuple[str, float]:
     from finder.bench.baselines import build_map, save_map
 
     spec, perception, scene_path, map_path = task
-    smap = build_map(_scene(scene_path), spec.config(perception))
+    smap = build_map(worker_scene(scene_path), spec.config(perception))
     save_map(smap, Path(map_path))
     return map_path, smap.build_time_s
 
 
 # ---------------------------------------------------------------- driver
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the driver (a SIGINT to the process group reaches them too): the
-    driver stops the pool at once instead of waiting on workers that each raise mid-query."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _pool(workers: int):
-    if workers <= 1:
-        return None
-    return mp.get_context("spawn" if os.name == "nt" else "fork").Pool(workers, initializer=_ignore_sigint)
-
-
-def _append_line(fh, line: str) -> None:
-    """One whole JSONL line, written and flushed with Ctrl-C held back (a resume never sees it torn)."""
-    block = hasattr(signal, "pthread_sigmask")
-    if block:
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        fh.write(line + "\n")
-        fh.flush()
-    finally:
-        if block:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-
-
-def _imap(pool, fn, tasks: list) -> Iterable:
-    return pool.imap_unordered(fn, tasks, chunksize=1) if pool is not None else map(fn, tasks)
-
-
 def _resume(log: Path, retry_errors: bool) -> tuple[dict[str, Outcome], int]:
     """The logged outcomes to keep, by query id, and how many errors were dropped to run again.
     ``log`` is rewritten to hold exactly the kept ones: no torn last line, no superseded line."""
@@ -233,22 +193,26 @@ def run_retrieval(
     out: Path,
     *,
     workers: int = 1,
+    ray: str | None = None,
+    engine: Engine | None = None,
     perception: dict | None = None,
     limit: int | None = None,
     retry_errors: bool = True,
     progress: ProgressArg = None,
 ) -> dict[str, list[Outcome]]:
     """Run ``methods`` on every query of ``suite`` (a finder.world.suites.Suite); returns outcomes by method.
+    The queries run on ``engine`` (finder.engine; left open for its owner), else on one built for
+    ``workers`` and ``ray`` (``finder.engine.engine_for``) after every check has passed.
     ``progress`` (a finder.progress.Reporter or a line callable) hears of maps built and queries done.
 
     Raises ConfigError before any query runs for a bad method, option or limit, or when ``out``
     holds outcomes of a method run with other settings."""
-    out = Path(out)
+    out = Path(out).resolve()  # absolute paths: a worker may run elsewhere (a Ray node)
     perception = perception or {}
     specs = [parse_method(m) for m in methods]
     configs = {spec.name: spec.check(perception) for spec in specs}
     rep = as_reporter(progress)
-    queries = [(str(s.path), q) for s in suite.scenes for q in subset(s.queries, limit)]
+    queries = [(str(Path(s.path).resolve()), q) for s in suite.scenes for q in subset(s.queries, limit)]
     suite_id = suite_identity(suite)
     claim(
         out,
@@ -257,20 +221,19 @@ def run_retrieval(
     )
     (out / "maps").mkdir(exist_ok=True)
     results: dict[str, list[Outcome]] = {}
-    pool = _pool(workers)
-    finished = False
-    try:
+    with engine_scope(engine, workers, ray) as eng:
+        eng.check_paths(sorted({sp for sp, _ in queries}) + [str(out / "maps")])
         for spec in specs:
             map_paths = {}
             if spec.kind == "static-map":
                 map_tasks = []
                 for s in suite.scenes:
-                    mp_ = out / "maps" / f"{s.name}-{slug(spec.name)}.json"
-                    map_paths[str(s.path)] = str(mp_)
+                    sp, mp_ = str(Path(s.path).resolve()), out / "maps" / f"{s.name}-{slug(spec.name)}.json"
+                    map_paths[sp] = str(mp_)
                     if not mp_.exists():
-                        map_tasks.append((spec, perception, str(s.path), str(mp_)))
+                        map_tasks.append((spec, perception, sp, str(mp_)))
                 maps = rep.task(f"[{spec.name}] static maps", len(map_tasks), "maps") if map_tasks else None
-                for path, secs in _imap(pool, _build_map, map_tasks):
+                for path, secs in eng.map(_build_map, map_tasks, group=_scene_of):
                     assert maps is not None  # there are map tasks
                     maps.advance()
                     rep.note(f"[{spec.name}] map {Path(path).name} built in {secs:.1f}s")
@@ -286,21 +249,18 @@ def run_retrieval(
             hits, n_scored = sum(success(o, 1.0) for o in scored), len(scored)
             task = rep.task(f"[{spec.name}]", len(todo), "queries", every=25)
             with open(log, "a") as fh:
-                for o in _imap(pool, _run_query, todo):
-                    _append_line(fh, o.model_dump_json())
+                for o in eng.map(_run_query, todo, group=_scene_of):
+                    append_line(fh, o.model_dump_json())
                     done[o.query_id] = o
                     hits, n_scored = hits + success(o, 1.0), n_scored + 1
                     task.advance(info=f"S@1 {100 * hits / n_scored:.1f}")
             results[spec.name] = sorted((o for o in done.values() if o.query_id in wanted), key=lambda o: o.query_id)
-        finished = True
-    finally:
-        if pool is not None:
-            if finished:
-                pool.close()
-            else:  # Ctrl-C or an error: stop the workers now, do not wait for their queries
-                pool.terminate()
-            pool.join()
     return results
+
+
+def _scene_of(task: tuple) -> str:
+    """A task's scene folder (its third field): the engine keeps a scene's tasks together."""
+    return str(task[2])
 
 
 def map_build_times(out: Path) -> dict[str, float]:

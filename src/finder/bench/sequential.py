@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict
 
@@ -27,6 +27,9 @@ import finder
 from finder.bench.report import _f, write_task_report
 from finder.bench.runs import _hash, claim
 from finder.progress import ProgressArg, as_reporter
+
+if TYPE_CHECKING:
+    from finder.engine import Engine
 
 TOLERANCE = 0.1  # m, on every side of the ground-truth box
 METHODS = ("harness", "isolated", "static-map")
@@ -204,20 +207,24 @@ def run_logged(
     preset: str = "adaptive",
     extra: dict | None = None,
     progress: ProgressArg = None,
+    workers: int = 1,
+    ray: str | None = None,
+    engine: Engine | None = None,
 ) -> dict[str, list[Any]]:
     """Run every item of ``scenes`` (chains or questions, ``noun``) with each method:
-    ``run_one(method, finder, scene, item, static_map)`` gives an ``outcome`` whose ``id_field``
-    is the item's id. Outcomes go to ``<out>/<method>.jsonl`` (flushed per item; a rerun resumes,
-    one with other settings - ``extra`` joins the identity's config - is refused); returns per
-    method the outcomes of ``scenes``' items, sorted by id."""
-    from finder.api import Finder
+    ``run_one(method, finder, scene, item, static_map)`` (a module-level function) gives an
+    ``outcome`` whose ``id_field`` is the item's id. Outcomes go to ``<out>/<method>.jsonl``
+    (written by this process as they arrive, flushed per item; a rerun resumes, one with other
+    settings - ``extra`` joins the identity's config - is refused); returns per method the
+    outcomes of ``scenes``' items, sorted by id. The items run on ``engine``, else on one built
+    for ``workers`` / ``ray`` (``finder.engine.engine_for``), grouped by scene."""
+    from finder.bench.engine import append_line, engine_scope
     from finder.errors import ConfigError
-    from finder.scene import load_scene
 
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
-    out = Path(out)
+    out = Path(out).resolve()  # absolute paths: a worker may run elsewhere (a Ray node)
     out.mkdir(parents=True, exist_ok=True)
     items = [it for s in scenes for it in s.items]
     claim(
@@ -226,30 +233,57 @@ def run_logged(
         logged=[m for m in methods if (out / f"{m}.jsonl").exists()],
     )
     rep = as_reporter(progress)
-    fobj = Finder(preset)
+    paths = {s.name: str(Path(s.path).resolve()) for s in scenes}
     results: dict[str, list[Any]] = {}
-    for m in methods:
-        log = out / f"{m}.jsonl"
-        done = {getattr(o, id_field): o for o in read_log(log, outcome)}
-        todo = [(s, it) for s in scenes for it in s.items if it.id not in done]
-        rep.note(f"[{m}] {len(done)} {noun} already logged, {len(todo)} to run")
-        task = rep.task(f"[{m}]", len(todo), noun)
-        with open(log, "a") as fh:
-            cur = None
-            for s, it in todo:
-                if cur is None or cur[0] != s.path:
-                    sc = load_scene(s.path)
-                    cur = (s.path, sc, static_map(sc, out, preset) if m == "static-map" else None)
-                o = run_one(m, fobj, cur[1], it, cur[2])
-                fh.write(o.model_dump_json() + "\n")
-                fh.flush()
-                done[getattr(o, id_field)] = o
-                task.advance()
-        wanted = {it.id for it in items}
-        results[m] = sorted(
-            (o for o in done.values() if getattr(o, id_field) in wanted), key=lambda o: getattr(o, id_field)
-        )
+    with engine_scope(engine, workers, ray) as eng:
+        eng.check_paths(sorted(set(paths.values())) + [str(out)])
+        for m in methods:
+            log = out / f"{m}.jsonl"
+            done = {getattr(o, id_field): o for o in read_log(log, outcome)}
+            if log.exists():  # whole lines only: a torn last line (killed mid-write) is dropped
+                tmp = log.with_suffix(".tmp")
+                tmp.write_text("".join(o.model_dump_json() + "\n" for o in done.values()))
+                tmp.replace(log)
+            todo: list[tuple] = [
+                (run_one, m, preset, paths[s.name], it, None) for s in scenes for it in s.items if it.id not in done
+            ]
+            rep.note(f"[{m}] {len(done)} {noun} already logged, {len(todo)} to run")
+            if m == "static-map" and todo:  # one map per scene, built before its steps use it
+                need = sorted({t[3] for t in todo})
+                maps = dict(eng.map(_scene_map, [(sp, str(out), preset) for sp in need], group=lambda t: t[0]))
+                todo = [t[:5] + (maps[t[3]],) for t in todo]
+            task = rep.task(f"[{m}]", len(todo), noun)
+            with open(log, "a") as fh:
+                for o in eng.map(_run_item, todo, group=lambda t: t[3]):
+                    append_line(fh, o.model_dump_json())
+                    done[getattr(o, id_field)] = o
+                    task.advance()
+            wanted = {it.id for it in items}
+            results[m] = sorted((o for k, o in done.items() if k in wanted), key=lambda o: getattr(o, id_field))
     return results
+
+
+def _scene_map(task: tuple) -> tuple[str, str]:
+    """Worker side: (scene folder, path of its static map), the map built unless cached."""
+    from finder.bench.engine import worker_scene
+
+    scene_path, out, preset = task
+    sc = worker_scene(scene_path)
+    static_map(sc, Path(out), preset)
+    return scene_path, str(Path(out) / "maps" / f"{sc.name}.json")
+
+
+def _run_item(task: tuple) -> Any:
+    """Worker side: one chain or question, on the worker's cached scene, Finder and map."""
+    from finder.api import Finder
+    from finder.bench.baselines import load_map
+    from finder.bench.engine import worker_cached, worker_scene
+
+    run_one, method, preset, scene_path, item, map_path = task
+    sc = worker_scene(scene_path)
+    fobj = worker_cached(("finder", preset), lambda: Finder(preset))
+    smap = worker_cached(("map", map_path), lambda: load_map(Path(map_path))) if map_path else None
+    return run_one(method, fobj, sc, item, smap)
 
 
 def run_sequential(
@@ -260,7 +294,11 @@ def run_sequential(
     *,
     preset: str = "adaptive",
     progress: ProgressArg = None,
+    workers: int = 1,
+    ray: str | None = None,
+    engine: Engine | None = None,
 ) -> dict[str, list[ChainOutcome]]:
+    """Task chains of ``scenes`` with each method, on ``engine`` or one for ``workers`` / ``ray`` (run_logged)."""
     return run_logged(
         label,
         scenes,
@@ -273,6 +311,9 @@ def run_sequential(
         preset=preset,
         extra={"tolerance": TOLERANCE},
         progress=progress,
+        workers=workers,
+        ray=ray,
+        engine=engine,
     )
 
 

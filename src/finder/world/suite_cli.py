@@ -7,6 +7,8 @@ from typing import Optional
 
 import typer
 
+from finder.engine import RAY_HELP, RayFlagCommand
+
 
 def register(app: typer.Typer) -> None:
     """Add the query/suite commands to the ``finder world`` app."""
@@ -48,13 +50,16 @@ def register(app: typer.Typer) -> None:
         else:
             _spatial_queries(sc, folder, _scene_seed(folder) if seed is None else seed, per_form)
 
-    @app.command("suite")
+    @app.command("suite", cls=RayFlagCommand)
     def suite_cmd(
         name: str = typer.Option("household-v1", "--name", help="suite name or a suite spec JSON file"),
         out: Optional[Path] = typer.Option(None, "--out", help="cache folder (default $FINDER_CACHE/suites/...)"),
-        workers: int = typer.Option(1, "--workers", min=1, help="scenes built in parallel"),
+        workers: int = typer.Option(1, "--workers", min=1, help="scenes built in parallel (with --ray: its CPUs)"),
         markdown: bool = typer.Option(False, "--markdown", help="print the statistics as markdown"),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress, only the statistics"),
+        ray: Optional[str] = typer.Option(
+            None, "--ray", metavar="[ADDRESS]", help=RAY_HELP + " The cache folder must be one every node sees."
+        ),
     ) -> None:
         """Build a benchmark suite (skipping scenes already built) and print its Table 6 statistics."""
         from finder.progress import progress_reporter
@@ -62,7 +67,7 @@ def register(app: typer.Typer) -> None:
         from finder.world.suites import build_suite
 
         with progress_reporter(quiet=quiet) as rep:
-            root = build_suite(name, out, workers=workers, progress=rep)
+            root = build_suite(name, out, workers=workers, progress=rep, ray=ray)
         if not quiet:
             typer.echo(f"suite ready at {root}")
         print_stats(collect_stats(root), markdown=markdown)

@@ -17,16 +17,16 @@ already built suite without re-rendering or touching the basic queries
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import shutil
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -35,6 +35,9 @@ from finder.progress import ProgressArg, as_reporter
 from finder.world.qc import QCConfig
 from finder.world.queries import QUERY_SET_FILES, Query, TaskChain, query_file, read_queries, read_tasks
 from finder.world.spatial import SPATIAL_SET, SPATIAL_SET_VERSION, SpatialConfig
+
+if TYPE_CHECKING:
+    from finder.engine import Engine
 
 # Bump when query generation changes what it writes for the same scene and seed.
 QUERY_GENERATOR_VERSION = 1
@@ -93,7 +96,12 @@ class SuiteSpec(BaseModel):
             "world_generator": _world_generator_version(),
             # only day suites record these, so the hashes of static suites stay what they were
             **(
-                {"day": self.day, "n_chains": self.n_chains, "n_questions": self.n_questions_per_kind, "tasks_v": 1}
+                {
+                    "day": self.day,
+                    "n_chains": self.n_chains,
+                    "n_questions": self.n_questions_per_kind,
+                    "tasks_v": _task_versions(),
+                }
                 if self.day is not None
                 else {}
             ),
@@ -131,6 +139,14 @@ class SuiteSpec(BaseModel):
 def _hash(obj: Any) -> str:
     # canonical JSON: sorted keys, no whitespace, so the hash is the same on every machine
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
+
+
+def _task_versions() -> int | str:
+    """The chain and question generators' versions (1 while both were 1: those suites keep their hash)."""
+    from finder.world.chains import CHAIN_VERSION
+    from finder.world.questions import QUESTION_VERSION
+
+    return 1 if (CHAIN_VERSION, QUESTION_VERSION) == (1, 1) else f"chains {CHAIN_VERSION}, questions {QUESTION_VERSION}"
 
 
 def _world_generator_version() -> Any:
@@ -426,17 +442,26 @@ def _build_one(args: tuple[dict, dict, str, int | None, str]) -> dict[str, Any]:
     )
 
 
-def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1, progress: ProgressArg = None) -> Path:
+def build_suite(
+    name: str,
+    cache_dir: Path | str | None = None,
+    workers: int = 1,
+    progress: ProgressArg = None,
+    ray: str | None = None,
+    engine: Engine | None = None,
+) -> Path:
     """Build (or finish building) suite ``name``; returns the folder holding ``suite.json``.
+    Scenes are built on ``engine`` (finder.engine), else on one for ``workers`` / ``ray``
+    (``engine_for``; on Ray the cache folder must be on storage every node sees).
     ``progress`` (a finder.progress.Reporter or a line callable such as ``print``) hears of each scene."""
+    from finder.engine import engine_for
+
     spec = get_suite_spec(name)
     root = Path(cache_dir).expanduser() if cache_dir else default_cache_dir(spec)
     root.mkdir(parents=True, exist_ok=True)
     rep = as_reporter(progress)
-    # one scene at a time renders its frames on all cores; parallel scenes share them out
-    render_workers = None if workers <= 1 else max(1, (os.cpu_count() or 1) // workers)
     infos: dict[str, dict] = {}
-    todo = []
+    pending = []
     for e in spec.scenes:
         out = root / spec.scene_name(e)
         state, got = _built(out, spec, e)
@@ -445,18 +470,20 @@ def build_suite(name: str, cache_dir: Path | str | None = None, workers: int = 1
             infos[got["name"]] = got
             rep.note(f"{got['name']}: up to date")
         else:
-            todo.append((spec.model_dump(mode="json"), e.model_dump(mode="json"), str(out), render_workers, state))
+            pending.append((e, out, state))
     t0 = time.perf_counter()
-    task = rep.task("building scenes", len(todo), "scenes")
-    if workers > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for info in pool.map(_build_one, todo):
-                infos[info["name"]] = info
-                task.advance()
-                rep.note(_progress_line(info, len(infos), len(spec.scenes), t0))
-    else:
-        for job in todo:
-            info = _build_one(job)
+    task = rep.task("building scenes", len(pending), "scenes")
+    with contextlib.ExitStack() as stack:
+        eng = engine if engine is not None else stack.enter_context(engine_for(workers if len(pending) > 1 else 1, ray))
+        eng.check_paths([str(root.resolve())] if pending else [])
+        # one scene at a time renders its frames on all cores; parallel scenes share them out
+        parallel = eng.slots > 1 and len(pending) > 1
+        render_workers = max(1, (os.cpu_count() or 1) // eng.slots) if parallel else None
+        todo = [
+            (spec.model_dump(mode="json"), e.model_dump(mode="json"), str(o.resolve()), render_workers, st)
+            for e, o, st in pending
+        ]
+        for info in eng.map(_build_one, todo, group=lambda job: job[2]):
             infos[info["name"]] = info
             task.advance()
             rep.note(_progress_line(info, len(infos), len(spec.scenes), t0))
