@@ -469,3 +469,18 @@ def test_llm_planner_passes_rankings_negation_and_counts(tiny_scene):
         planner = LLMPlanner(model="openai", model_options=opts(f.url))
         plan = planner.plan(req, S.LoopState(request=req), tiny_scene, CFG)
     assert plan.planner == "rule" and "ranking" in planner.drain_events()[0]
+
+
+def test_llm_planner_honours_the_harness_time_window_and_referent(tiny_scene):
+    """The harness's context reaches the plan whatever the model wrote: the question's time window
+    restricts the router and a referent's remembered position becomes a ranking reference."""
+    window = S.TimeWindow(start=0.0, end=1.0, reason="before I went to the bedroom")
+    hint = S.MemoryHint(label="remembered mug", position=(1.0, 1.0, 0.8), source="referent", confidence=1.0)
+    req = S.FinderRequest(query="the red mug on the table", time_window=window, memory_hints=[hint])
+    with FakeOpenAI([{"json": PLAN}]) as f:
+        plan = LLMPlanner(model_options=opts(f.url)).plan(req, S.LoopState(request=req), tiny_scene, CFG)
+        payload = user_payload(f.requests[0])
+    assert payload["time_window"]["end"] == 1.0  # the model is told, and the plan enforces it
+    assert plan.scope_plan.time_window == window
+    assert any(s.name == "remembered mug" and s.usage == "memory_anchor" for s in plan.supports)
+    assert plan.ranking is not None and plan.ranking.reference == "remembered mug"

@@ -184,7 +184,7 @@ class LLMPlanner(ModelStage, Planner):
         primary, supports = self._lock(primary, supports, state, config, notes)
         scope_plan = self._scope_plan(out.scope_plan, request, state, scene, config, rooms, notes)
         goals = [g for g in out.evidence_goals if g.strip()] or [f"primary: {primary.name}"]
-        return SearchPlan(
+        plan = SearchPlan(
             primary=primary,
             supports=supports,
             evidence_goals=goals,
@@ -193,6 +193,11 @@ class LLMPlanner(ModelStage, Planner):
             planner=self.name,
             notes="; ".join(n for n in notes if n),
         )
+        # the harness's context is honoured whatever the model wrote: its time window restricts the
+        # router, a referent's remembered position ranks the candidates (as for the rule planner)
+        from finder.plan.context import apply_request_context
+
+        return apply_request_context(request, plan, scene)
 
     @staticmethod
     def _ranking(out: PlannerResponse) -> RankingSpec | None:
