@@ -1,5 +1,9 @@
 """Benchmark: backprojecting one 640x480 depth frame (full and masked). Target: under 10 ms.
 
+Also the windowed forms candidate formation uses (``backproject_window``, ``resample_window``,
+``MaskWindow`` read from run-length counts): the same results as the full-size calls, at the
+cost of the mask's box.
+
 Run: ``python benchmarks/bench_geometry.py [--repeats N]``; prints the median milliseconds.
 """
 
@@ -11,7 +15,9 @@ import time
 import numpy as np
 
 from finder import geometry as g
+from finder.perceive.masks import MaskWindow
 from finder.scene.model import Intrinsics
+from finder.state import MaskRLE
 
 
 def _median_ms(fn, repeats: int) -> float:
@@ -40,10 +46,20 @@ def main() -> None:
     depth[rng.random(depth.shape) < 0.05] = 0.0
     color_mask = np.zeros((968, 1296), bool)
     color_mask[300:660, 400:880] = True
+    rle = MaskRLE.encode(color_mask)
+    win = MaskWindow.from_mask(mask)
     cases = {
         "backproject full 640x480": lambda: g.backproject(depth, K, pose, depth_max=8.0),
         "backproject masked (14%)": lambda: g.backproject(depth, K, pose, mask=mask, depth_max=8.0),
         "resample_mask 1296x968 -> 640x480": lambda: g.resample_mask(color_mask, color_K, K),
+        "backproject_window masked (14%)": lambda: g.backproject_window(
+            depth, K, pose, win.crop, win.top, win.left, depth_max=8.0
+        ),
+        "resample_window 1296x968 -> 640x480": lambda: g.resample_window(
+            color_mask[300:660, 400:880], 300, 400, color_K, K
+        ),
+        "decode RLE 1296x968 + resample (full)": lambda: g.resample_mask(rle.decode(), color_K, K),
+        "MaskWindow.from_rle + on_grid": lambda: MaskWindow.from_rle(rle.size, rle.counts).on_grid(color_K, K),
         "masked + voxel 2.5cm + largest cluster": lambda: g.largest_cluster(
             g.voxel_downsample(g.backproject(depth, K, pose, mask=mask), 0.025), 0.08, 10
         ),

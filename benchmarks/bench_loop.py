@@ -1,72 +1,202 @@
 """The loop's own overhead per query, excluding detector (and model) time.
 
-Generates (once, cached) a 640x480 household scene, routes 200 frames per loop
-(frame stride 1 so that a 250-frame scene yields the 200-frame cap), runs a set of
-generated queries, and prints per-query medians of: total time, detector time, and
-overhead = total - detector time (planning, routing, depth reading and lifting masks
-to 3D, merging, evidence cards, selection, judging). Run twice over the queries: the
-first pass with a cold image cache, the second warm. Hard queries only (no room prior),
-so each loop routes the full 200-frame budget.
+Generates (once, cached) household scenes, routes 200 frames per loop (frame stride 1, so a
+250-frame scene yields the 200-frame cap), runs generated hard queries (no room prior, so each
+loop routes the full budget) and prints per-query medians of: total time, detector time, and
+overhead = total - detector time (planning, routing, depth reading and lifting masks to 3D,
+merging, evidence cards, selection, judging), plus candidate formation per loop and its parts.
+Each case runs twice over its queries: the first pass with a cold image cache, the second warm.
 
-    .venv/bin/python benchmarks/bench_loop.py [--frames 250] [--queries 20]
+Cases (``--cases``, comma-separated; default ``main,hires``):
 
-Target: overhead under 0.5 s median per query on 2 cores.
+- ``main``: seed 7, 5 rooms, 250 frames, colour and depth 640x480 (the original benchmark's scene);
+- ``second``: another scene (seed 11, 6 rooms), same sensor, so a check is not one scene only;
+- ``hires``: colour 1296x968 over depth 640x480 as ScanNet records, large-furniture queries
+  (sofa, table, bed, cabinet, ...): full-resolution masks are decoded and resampled onto the
+  depth grid, and large clouds are clustered (generating it takes a few minutes, once).
+
+Text similarity is pinned (``--similarity``, default lexical: the same on every install, and
+no embedding model's time is counted as overhead) and printed. ``--outcomes FILE`` writes each
+query's outcome (status, label, candidate key, centroid in mm, loops); ``--compare FILE``
+checks them query by query against an earlier run's file (e.g. of the unchanged code, run with
+``PYTHONPATH=/tmp/base-src``).
+
+    .venv/bin/python benchmarks/bench_loop.py [--cases main,second,hires] [--queries 20]
+        [--outcomes out.json] [--compare before.json] [--passes 2] [--similarity lexical]
+
+Targets (issue 16): overhead under 0.25 s median per query (main); candidate formation under
+0.5 s per loop (hires).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
-
-from finder.api import Finder
-from finder.bench.runner import request_for
-from finder.config import FinderConfig
-from finder.scene import load_scene
-from finder.world.generate import WorldSpec, generate_scene
-from finder.world.queries import generate_queries
+from typing import Any
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--frames", type=int, default=250)
-    ap.add_argument("--queries", type=int, default=20)
-    ap.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "finder-bench-loop")
-    args = ap.parse_args()
-    scene_dir = args.cache / f"scene-{args.frames}"
+@dataclass(frozen=True)
+class Case:
+    name: str
+    seed: int
+    rooms: int
+    frames: int
+    width: int
+    height: int
+    depth_width: int | None = None
+    depth_height: int | None = None
+    query_seed: int = 1
+    large_only: bool = False  # large-furniture targets only
+
+    @property
+    def folder(self) -> str:
+        d = f"-d{self.depth_width}x{self.depth_height}" if self.depth_width else ""
+        return f"scene-s{self.seed}-r{self.rooms}-f{self.frames}-{self.width}x{self.height}{d}"
+
+
+CASES = {
+    "main": Case("main", 7, 5, 250, 640, 480),
+    "second": Case("second", 11, 6, 250, 640, 480, query_seed=3),
+    "hires": Case("hires", 5, 4, 220, 1296, 968, 640, 480, query_seed=2, large_only=True),
+}
+
+
+def scene_for(case: Case, cache: Path):
+    from finder.scene import load_scene
+    from finder.world.generate import WorldSpec, generate_scene
+
+    scene_dir = cache / case.folder
     if not (scene_dir / "frames.jsonl").exists():
         t0 = time.perf_counter()
-        generate_scene(7, scene_dir, WorldSpec(rooms=5, frames=args.frames, width=640, height=480))
-        print(f"generated {args.frames}-frame 640x480 scene in {time.perf_counter() - t0:.1f}s -> {scene_dir}")
-    scene = load_scene(scene_dir)
-    # hard queries carry no room prior, so every loop routes the full 200-frame budget
-    queries = generate_queries(scene, seed=1, n_simple=0, n_hard=args.queries)
+        spec = WorldSpec(
+            rooms=case.rooms,
+            frames=case.frames,
+            width=case.width,
+            height=case.height,
+            depth_width=case.depth_width,
+            depth_height=case.depth_height,
+        )
+        generate_scene(case.seed, scene_dir, spec)
+        print(f"generated {case.folder} in {time.perf_counter() - t0:.1f}s -> {scene_dir}")
+    return load_scene(scene_dir)
+
+
+def queries_for(case: Case, scene, n: int) -> list:
+    from finder.world.queries import generate_queries
+
+    if not case.large_only:
+        return generate_queries(scene, seed=case.query_seed, n_simple=0, n_hard=n)
+    pool = generate_queries(scene, seed=case.query_seed, n_simple=0, n_hard=8 * n)
+    return [q for q in pool if q.object_type == "large_fixed"][:n]
+
+
+def outcome(res) -> dict[str, Any]:
+    return {
+        "status": res.status,
+        "label": res.label,
+        "key": res.candidate_key,
+        "centroid_mm": [round(1000 * c) for c in res.centroid] if res.centroid is not None else None,
+        "loops": res.loops_used,
+    }
+
+
+def pct(xs: list[float], q: float) -> float:
+    return sorted(xs)[min(len(xs) - 1, int(q * len(xs)))]
+
+
+def run_case(case: Case, args) -> dict[str, dict[str, Any]]:
+    from finder.api import Finder
+    from finder.bench.runner import request_for
+    from finder.config import FinderConfig
+    from finder.timing import stages_of
+
+    scene = scene_for(case, args.cache)
+    queries = queries_for(case, scene, args.queries)
+    ck, dk = scene.color_intrinsics, scene.depth_intrinsics
+    print(
+        f"== case {case.name}: {scene.name}, {len(scene)} frames, colour {ck.width}x{ck.height}, "
+        f"depth {dk.width}x{dk.height}, {len(queries)} queries"
+        + (" (large furniture: " + ", ".join(sorted({q.category for q in queries})) + ")" if case.large_only else "")
+    )
     cfg = FinderConfig(frame_stride=1, frame_cap=200, detection_cache=False)
     finder = Finder(cfg)
-    for label in ("cold image cache", "warm image cache"):
-        tot, det, over, routed, loops = [], [], [], [], []
+    outcomes: dict[str, dict[str, Any]] = {}
+    for pass_i in range(args.passes):
+        label = "cold image cache" if pass_i == 0 else "warm image cache"
+        rows: dict[str, list[float]] = {}
+        routed, loops = [], []
         for q in queries:
             t0 = time.perf_counter()
             res = finder.find(scene, request_for(q))
             total = time.perf_counter() - t0
-            d = res.timings.get("detect", 0.0)
-            tot.append(total)
-            det.append(d)
-            over.append(total - d)
+            t = res.timings
+            n_loops = max(1, res.loops_used)
+            # per query: total, detector, overhead and each other stage; per loop: candidate formation
+            per_query = {"total": total, "detector": t.get("detect", 0.0), "overhead": total - t.get("detect", 0.0)}
+            per_query |= {f"  {k}": v for k, v in stages_of(t).items() if k not in ("detect", "total")}
+            per_loop = {k: t.get(k, 0.0) / n_loops for k in ("candidates", "candidates.lift", "candidates.merge")}
+            per_loop["detect.decode"] = t.get("detect.decode", 0.0) / n_loops
+            for k, v in [*per_query.items(), *((f"{k} /loop", v) for k, v in per_loop.items())]:
+                rows.setdefault(k, []).append(v)
             routed.append(max((len(s.routed_frames) for s in res.trace), default=0))
             loops.append(res.loops_used)
+            got = outcome(res)
+            if pass_i > 0 and outcomes[q.id] != got:
+                print(f"  ! {q.id}: pass {pass_i + 1} differs from pass 1: {got} vs {outcomes[q.id]}")
+            outcomes.setdefault(q.id, got)
         print(
-            f"{label}: {len(queries)} queries, routed frames per loop max {max(routed)} "
-            f"(median {statistics.median(routed):.0f}), loops mean {statistics.mean(loops):.2f}"
+            f"{label}: routed frames per loop max {max(routed)} (median {statistics.median(routed):.0f}), "
+            f"loops mean {statistics.mean(loops):.2f}"
         )
-        print(f"  total    median {statistics.median(tot):.3f}s  max {max(tot):.3f}s")
-        print(f"  detector median {statistics.median(det):.3f}s")
-        print(
-            f"  overhead median {statistics.median(over):.3f}s  p90 {sorted(over)[int(0.9 * len(over))]:.3f}s "
-            f"(target < 0.5 s)"
-        )
+        for k, xs in rows.items():
+            print(f"  {k:<22} median {statistics.median(xs):.3f}s  p90 {pct(xs, 0.9):.3f}s  max {max(xs):.3f}s")
+    return outcomes
+
+
+def compare(before: dict, after: dict) -> None:
+    for case, outs in after.items():
+        old = before.get(case)
+        if old is None:
+            print(f"compare {case}: no earlier outcomes")
+            continue
+        same = [q for q in outs if old.get(q) == outs[q]]
+        print(f"compare {case}: {len(same)} of {len(outs)} queries identical")
+        for q in outs:
+            if old.get(q) != outs[q]:
+                print(f"  {q}: before {old.get(q)}\n  {' ' * len(q)}  after  {outs[q]}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cases", default="main,hires", help=f"comma-separated, of {', '.join(CASES)}")
+    ap.add_argument("--queries", type=int, default=20)
+    ap.add_argument("--passes", type=int, default=2, help="passes over the queries (1st cold, later warm)")
+    ap.add_argument("--similarity", choices=("lexical", "minilm"), default="lexical")
+    ap.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "finder-bench-loop")
+    ap.add_argument("--outcomes", type=Path, help="write per-query outcomes to this JSON file")
+    ap.add_argument("--compare", type=Path, help="compare outcomes with this earlier --outcomes file")
+    args = ap.parse_args()
+    os.environ["FINDER_TEXT_SIMILARITY"] = args.similarity  # before any stage picks "auto"
+    import finder
+
+    print(f"text similarity: {args.similarity}; finder from {Path(finder.__file__).parent}")
+    results = {}
+    for name in args.cases.split(","):
+        if name not in CASES:
+            raise SystemExit(f"unknown case {name!r}: use {', '.join(CASES)}")
+        results[name] = run_case(CASES[name], args)
+    if args.outcomes:
+        args.outcomes.write_text(json.dumps(results, indent=1, sort_keys=True))
+        print(f"outcomes -> {args.outcomes}")
+    if args.compare:
+        compare(json.loads(args.compare.read_text()), results)
+    print("targets: overhead median < 0.25 s per query (main); candidates < 0.5 s per loop (hires)")
 
 
 if __name__ == "__main__":

@@ -200,3 +200,39 @@ def test_registry_and_rekey(tmp_path):
     assert cands[0].key == "L2-coffee_mug-0" and len(cands[0].representative_views) == 2
     b.rekey("L2-coffee_mug-0", "L0-coffee_mug-3")
     assert "L0-coffee_mug-3" in b.points and "L2-coffee_mug-0" not in b.points
+
+
+def _reference_lift(scene, det, cfg):
+    """The plain full-resolution recipe: decode, resample the whole mask, backproject, denoise."""
+    mask = det.mask.decode()
+    depth = scene.depth(det.frame_index)
+    dmask = mask if mask.shape == depth.shape else g.resample_mask(mask, scene.color_intrinsics, DEPTH_K)
+    pts = g.backproject(depth, DEPTH_K, scene.frame(det.frame_index).pose, mask=dmask, depth_max=cfg.depth_max)
+    return g.largest_cluster(g.voxel_downsample(pts, cfg.voxel_size), cfg.cluster_eps, cfg.cluster_min_points)
+
+
+def test_lift_on_mask_windows_is_the_full_resolution_recipe(tmp_path):
+    objs = [_box((2.0, -0.6, 0.2), (0.6, 0.5, 0.4), 1), _box((2.5, 0.7, 0.5), (1.2, 0.6, 1.0), 2)]
+    scene = write_test_scene(tmp_path, objs, EYES)
+    b = GeometricCandidateBuilder()
+    dets = detections_from_instances(scene)
+    assert {d.mask.size for d in dets} == {(240, 320)}  # colour masks over a 160x120 depth grid
+    for det in dets:
+        prop = b.lift(scene, det, CFG)
+        assert prop is not None
+        ref = _reference_lift(scene, det, CFG)
+        assert np.array_equal(prop.points, ref)  # the same points, to the bit
+        m = det.mask.decode()
+        assert prop.mask_area == int(m.sum())
+        assert prop.touches_border == bool(m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any())
+
+
+def test_build_times_lifting_and_merging(tmp_path):
+    from finder.timing import collect
+
+    scene = write_test_scene(tmp_path, [_box((2.0, 0.0, 0.1), (0.2, 0.2, 0.2), 1)], EYES)
+    timings: dict[str, float] = {}
+    with collect(timings):
+        GeometricCandidateBuilder().build(scene, detections_from_instances(scene), CFG, 0)
+    assert timings.keys() == {"candidates.lift", "candidates.merge"}
+    assert all(v > 0 for v in timings.values())

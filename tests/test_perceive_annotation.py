@@ -116,6 +116,27 @@ def test_scene_without_instances_names_detectors(tmp_path):
     assert "instance masks" in msg and "sam3" in msg and "owlv2" in msg and "grounding_dino" in msg
 
 
+def test_instance_images_are_read_once_per_frame(tmp_path, monkeypatch):
+    from finder.timing import collect
+
+    scene = _write_scene(tmp_path / "once")
+    reads = []
+    orig = scene.instance
+    monkeypatch.setattr(scene, "instance", lambda fi: reads.append(fi) or orig(fi))
+    det = _det()
+    first: dict[str, float] = {}
+    with collect(first):
+        a = det.detect(scene, [0, 1, 2], [Q_MUG])
+    with collect({}):
+        b = det.detect(scene, [0, 1, 2], [Q_MUG, Q_SOFA])  # later phrases, later queries
+    assert reads == [0, 1, 2] and first["detect.decode"] > 0
+    assert [d for d in b if d.phrase == "mug"] == a
+    assert any(d.phrase == "sofa" for d in b)
+    # a grown (dilated) mask is made from the image itself, read again per mask
+    grown = _det(mask_dilation=1).detect(scene, [0], [Q_MUG])
+    assert grown and reads[3:] == [0, 0, 0]  # one read into runs, then once per grown mask
+
+
 def test_cache_hits_on_repeat_in_memory_and_on_disk(scene, tmp_path):
     inner = _det(score_noise=0.05, seed=1)
     calls = []

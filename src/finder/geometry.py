@@ -14,11 +14,10 @@ Everything is vectorised over points; shapes are given in the docstrings.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 if TYPE_CHECKING:
@@ -33,6 +32,22 @@ def _ray_grid(K: Intrinsics, stride: int) -> tuple[np.ndarray, np.ndarray]:
     us = np.arange(0, K.width, stride, dtype=np.float64)
     vs = np.arange(0, K.height, stride, dtype=np.float64)
     return (us - K.cx) / K.fx, (vs - K.cy) / K.fy
+
+
+def _ray_tables(xr: np.ndarray, yr: np.ndarray, pose: np.ndarray) -> tuple[list, list, np.ndarray]:
+    """Per-axis float32 tables of a pose's world ray directions: column terms, row terms, origin.
+
+    world point = t + z * (R @ ray); the ray's world direction splits into a column term
+    R[:,0]*x(u) and a row term R[:,1]*y(v) + R[:,2], so per axis two small tables replace a
+    per-pixel 3x3 product. float32 keeps it fast (error ~1e-6 m at 10 m, far below depth
+    noise); points are float64. Every backprojection uses these tables, so a window of an
+    image gives bit-for-bit the points the whole image gives there.
+    """
+    pose = np.asarray(pose, dtype=np.float64)
+    R, t = pose[:3, :3], pose[:3, 3]
+    col_t = [(R[k, 0] * xr).astype(np.float32) for k in range(3)]
+    row_t = [(R[k, 1] * yr + R[k, 2]).astype(np.float32) for k in range(3)]
+    return col_t, row_t, t
 
 
 def _backproject(depth, K, pose, mask, stride, depth_max, want_uv):
@@ -52,12 +67,7 @@ def _backproject(depth, K, pose, mask, stride, depth_max, want_uv):
     idx = np.flatnonzero(valid)
     h, w = d.shape
     xr, yr = _ray_grid(K, stride)
-    pose = np.asarray(pose, dtype=np.float64)
-    R, t = pose[:3, :3], pose[:3, 3]
-    # world point = t + z * (R @ ray); the ray's world direction splits into a column
-    # term R[:,0]*x(u) and a row term R[:,1]*y(v) + R[:,2], so per axis two small tables
-    # replace a per-pixel 3x3 product. float32 keeps it fast (error ~1e-6 m at 10 m,
-    # far below depth noise); the result is float64.
+    col_t, row_t, t = _ray_tables(xr, yr, pose)
     dense = len(idx) * 4 > d.size  # most pixels valid: full-image arithmetic beats gathers
     rows = cols = None
     if not dense or want_uv:
@@ -65,14 +75,12 @@ def _backproject(depth, K, pose, mask, stride, depth_max, want_uv):
     z = d.ravel()[idx] if not dense else None
     out = np.empty((len(idx), 3), dtype=np.float64)
     for k in range(3):
-        col_t = (R[k, 0] * xr).astype(np.float32)
-        row_t = (R[k, 1] * yr + R[k, 2]).astype(np.float32)
         if dense:
-            grid = col_t[None, :] + row_t[:, None]
+            grid = col_t[k][None, :] + row_t[k][:, None]
             grid *= d
             out[:, k] = grid.ravel()[idx]
         else:
-            out[:, k] = z * (col_t[cols] + row_t[rows])
+            out[:, k] = z * (col_t[k][cols] + row_t[k][rows])
     out += t
     uv = np.stack([cols * stride, rows * stride], axis=1).astype(np.int64) if want_uv else None
     return out, uv
@@ -107,6 +115,47 @@ def backproject(
 ) -> np.ndarray:
     """World points (N, 3) of the valid (and masked) depth pixels; see ``backproject_pixels``."""
     return _backproject(depth, K, pose, mask, stride, depth_max, False)[0]
+
+
+def backproject_window(
+    depth: np.ndarray,
+    K: Intrinsics,
+    pose: np.ndarray,
+    mask: np.ndarray,
+    top: int,
+    left: int,
+    depth_max: float | None = None,
+) -> np.ndarray:
+    """World points (N, 3) of the valid depth pixels under a mask window.
+
+    ``mask`` (h, w) bool covers rows ``top:top+h`` and columns ``left:left+w`` of the depth
+    image (H, W), K its intrinsics. The result equals ``backproject(depth, K, pose, mask=full,
+    depth_max=depth_max)`` for the full-size mask that is ``mask`` there and False elsewhere,
+    in the same (row-major) order and to the bit, but costs only the window's pixels: an
+    object's mask covers a small part of the frame.
+    """
+    depth = np.asarray(depth)
+    if depth.shape != (K.height, K.width):
+        raise ValueError(f"depth has shape {depth.shape}, intrinsics expect {(K.height, K.width)}")
+    mask = np.asarray(mask, dtype=bool)
+    h, w = mask.shape
+    if top < 0 or left < 0 or top + h > K.height or left + w > K.width:
+        raise ValueError(f"mask window {h}x{w} at ({top}, {left}) leaves the {K.height}x{K.width} depth image")
+    d = depth[top : top + h, left : left + w].astype(np.float32, copy=False)
+    with np.errstate(invalid="ignore"):
+        valid = d > 0  # also False for nan
+        if depth_max is not None:
+            valid &= d <= depth_max
+    valid &= mask
+    wr, wc = np.nonzero(valid)
+    z = d[wr, wc]
+    xr, yr = _ray_grid(K, 1)
+    col_t, row_t, t = _ray_tables(xr[left : left + w], yr[top : top + h], pose)
+    out = np.empty((len(z), 3), dtype=np.float64)
+    for k in range(3):
+        out[:, k] = z * (col_t[k][wc] + row_t[k][wr])
+    out += t
+    return out
 
 
 def world_to_camera(points: np.ndarray, pose: np.ndarray) -> np.ndarray:
@@ -170,6 +219,23 @@ def visible(
     return ok
 
 
+@lru_cache(maxsize=32)
+def resample_maps(src: Intrinsics, dst: Intrinsics) -> tuple[np.ndarray, np.ndarray]:
+    """Source row (dst.height,) and source column (dst.width,) that each destination row and
+    column's rays hit, rounded to the nearest pixel; may lie outside the source image.
+
+    Both cameras share the optical centre and orientation (see ``resample_mask``), so the map
+    is separable and, with fx, fy > 0, non-decreasing. Cached per pair of intrinsics (a scene
+    has one pair); the arrays are read-only.
+    """
+    xr, yr = _ray_grid(dst, 1)
+    vs = np.rint(src.fy * yr + src.cy).astype(np.int64)
+    us = np.rint(src.fx * xr + src.cx).astype(np.int64)
+    vs.setflags(write=False)
+    us.setflags(write=False)
+    return vs, us
+
+
 def resample_mask(mask: np.ndarray, src: Intrinsics, dst: Intrinsics) -> np.ndarray:
     """Map a bool mask (src.height, src.width) onto another image grid (dst.height, dst.width).
 
@@ -182,15 +248,31 @@ def resample_mask(mask: np.ndarray, src: Intrinsics, dst: Intrinsics) -> np.ndar
         raise ValueError(f"mask has shape {mask.shape}, source intrinsics expect {(src.height, src.width)}")
     if src == dst:
         return mask.copy()
-    xr, yr = _ray_grid(dst, 1)
-    # separable: the source column depends on the destination column only, rows likewise
-    us = np.rint(src.fx * xr + src.cx).astype(np.int64)
-    vs = np.rint(src.fy * yr + src.cy).astype(np.int64)
+    vs, us = resample_maps(src, dst)
     u_ok = (us >= 0) & (us < src.width)
     v_ok = (vs >= 0) & (vs < src.height)
     out = mask[np.ix_(np.clip(vs, 0, src.height - 1), np.clip(us, 0, src.width - 1))]
     out &= v_ok[:, None] & u_ok[None, :]
     return out
+
+
+def resample_window(
+    mask: np.ndarray, top: int, left: int, src: Intrinsics, dst: Intrinsics
+) -> tuple[np.ndarray, int, int]:
+    """``resample_mask`` of a mask window: (window on the dst grid, its top row, its left column).
+
+    ``mask`` (h, w) covers rows ``top:top+h`` and columns ``left:left+w`` of a src-grid mask
+    that is False elsewhere; the result is the part of ``resample_mask(full, src, dst)`` that
+    can be True (everything outside it is False), computed without the full grids. The
+    window may be empty (0 rows or columns) when no destination ray hits the mask's box.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    h, w = mask.shape
+    vs, us = resample_maps(src, dst)
+    # the maps are non-decreasing: the destination rows (columns) that hit the window are a range
+    r0, r1 = np.searchsorted(vs, [top, top + h]).tolist()
+    c0, c1 = np.searchsorted(us, [left, left + w]).tolist()
+    return mask[np.ix_(vs[r0:r1] - top, us[c0:c1] - left)], r0, c0
 
 
 def camera_pose_look_at(
@@ -219,15 +301,38 @@ def camera_pose_look_at(
 
 
 # ---------------------------------------------------------------- point clouds
-def _voxel_codes(points: np.ndarray, voxel: float) -> np.ndarray:
-    """(N,) int64 code of each point's voxel: 21 bits per axis, or a row id when out of range."""
-    keys = np.floor(points / voxel).astype(np.int64)
-    lo = keys.min(axis=0)
-    keys -= lo  # codes relative to the cloud's corner, so only the cloud's extent matters
-    if keys.max(initial=0) < (1 << 21):
-        return (keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2]
-    # a cloud over 2 million voxels across: fall back to row-wise unique (slower)
-    return np.unique(keys, axis=0, return_inverse=True)[1].ravel().astype(np.int64)
+def _voxel_keys(points: np.ndarray, voxel: float) -> list[np.ndarray]:
+    """Per axis (3 x (N,) int64) each point's voxel index relative to the cloud's corner, so
+    only the cloud's extent matters. Column-wise: numpy reduces an (N, 3) array along axis 0
+    far slower than three columns."""
+    keys = [np.floor(points[:, k] / voxel).astype(np.int64) for k in range(3)]
+    for k in keys:
+        k -= k.min()
+    return keys
+
+
+def _voxel_cells(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """Each point's voxel as (cell (N,), occupied cells (M,) in voxel order or None when the
+    cells are 0..M-1 already, their counts (M,)).
+
+    A cloud whose box spans few voxels (an object seen in one frame) is indexed on the dense
+    grid of its box, which costs a count instead of a sort; otherwise the voxel codes are
+    sorted. Both orders are the voxels' (x, y, z) lexicographic order.
+    """
+    kx, ky, kz = _voxel_keys(points, voxel)
+    ext = [int(k.max()) + 1 for k in (kx, ky, kz)]
+    n_cells = ext[0] * ext[1] * ext[2]
+    if n_cells <= max(1 << 16, 4 * len(points)):
+        cell = (kx * ext[1] + ky) * ext[2] + kz
+        counts = np.bincount(cell, minlength=n_cells)
+        occupied = np.flatnonzero(counts)
+        return cell, occupied, counts[occupied]
+    if max(ext) <= (1 << 21):
+        codes = (kx << 42) | (ky << 21) | kz
+    else:  # a cloud over 2 million voxels across: fall back to row-wise unique (slower)
+        codes = np.unique(np.stack([kx, ky, kz], axis=1), axis=0, return_inverse=True)[1].ravel()
+    _, inv, counts = np.unique(codes, return_inverse=True, return_counts=True)
+    return inv.ravel(), None, counts
 
 
 def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
@@ -238,10 +343,11 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(points) == 0:
         return _EMPTY3.copy()
-    _, inv, counts = np.unique(_voxel_codes(points, voxel), return_inverse=True, return_counts=True)
+    cell, occupied, counts = _voxel_cells(points, voxel)
     out = np.empty((len(counts), 3))
-    for d in range(3):
-        out[:, d] = np.bincount(inv, weights=points[:, d], minlength=len(counts)) / counts
+    for d in range(3):  # sums accumulate in point order on either path, so results are the same bits
+        sums = np.bincount(cell, weights=points[:, d])
+        out[:, d] = (sums if occupied is None else sums[occupied]) / counts
     return out
 
 
@@ -254,6 +360,26 @@ def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
     keys = np.floor(np.asarray(points, dtype=np.float64).reshape(-1, 3) / voxel).astype(np.int64)
     keys += 1 << 20
     return np.unique((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2])
+
+
+def graph_components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """(n,) component id (its smallest member) of each node of the undirected graph with edges
+    i[k]-j[k] (int arrays): roots hook onto smaller roots, then pointer jumping, until no edge
+    joins two roots. Vectorised: a few rounds of array operations instead of a loop per edge."""
+    parent = np.arange(n)
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    pl, ph = lo, hi  # every node is its own root at first
+    while len(lo):
+        np.minimum.at(parent, np.maximum(pl, ph), np.minimum(pl, ph))
+        while True:  # path compression: every node points at its root
+            up = parent[parent]
+            if np.array_equal(up, parent):
+                break
+            parent = up
+        pl, ph = parent[lo], parent[hi]
+        cross = np.flatnonzero(pl != ph)  # edges still joining two roots (few after one round)
+        lo, hi, pl, ph = lo[cross], hi[cross], pl[cross], ph[cross]
+    return parent
 
 
 def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
@@ -270,26 +396,25 @@ def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarra
     labels = np.full(n, -1, dtype=np.int64)
     if n == 0:
         return labels
-    pairs = cKDTree(points).query_pairs(eps, output_type="ndarray")
-    i, j = (pairs[:, 0], pairs[:, 1]) if len(pairs) else (np.zeros(0, int), np.zeros(0, int))
+    # an unbalanced tree builds faster and finds the same pairs
+    tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
+    pairs = tree.query_pairs(eps, output_type="ndarray")
+    i, j = (pairs[:, 0], pairs[:, 1]) if len(pairs) else (np.zeros(0, np.int64), np.zeros(0, np.int64))
     degree = np.bincount(i, minlength=n) + np.bincount(j, minlength=n) + 1
     core = degree >= min_points
     if not core.any():
         return labels
-    cc = core[i] & core[j]
-    graph = coo_matrix((np.ones(cc.sum()), (i[cc], j[cc])), shape=(n, n))
-    _, comp = connected_components(graph, directed=False)
+    ci, cj = core[i], core[j]
+    both = ci & cj
+    comp = graph_components(n, i[both], j[both])
     raw = np.where(core, comp, -1)
     # border points: non-core with a core neighbour; take the lowest-indexed such neighbour
-    src = np.concatenate([i, j])
-    dst = np.concatenate([j, i])
-    sel = ~core[src] & core[dst]
-    if sel.any():
-        s, t = src[sel], dst[sel]
-        order = np.lexsort((t, s))
-        s, t = s[order], t[order]
-        first = np.r_[True, s[1:] != s[:-1]]
-        raw[s[first]] = comp[t[first]]
+    nearest = np.full(n, n, dtype=np.int64)
+    a, b = ~ci & cj, ci & ~cj
+    np.minimum.at(nearest, i[a], j[a])
+    np.minimum.at(nearest, j[b], i[b])
+    border = nearest < n
+    raw[border] = comp[nearest[border]]
     # renumber by size (desc), then by first occurrence, for deterministic output
     member = raw >= 0
     uniq, first_idx, counts = np.unique(raw[member], return_index=True, return_counts=True)

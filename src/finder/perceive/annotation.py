@@ -17,6 +17,10 @@ A perception-noise model makes it behave like a real detector when asked to:
 Every random draw comes from a generator seeded by (seed, frame, phrase, instance), so a run
 repeats exactly whatever order frames and phrases are asked in.
 
+Each frame's instance image is read once into runs of equal id (``finder.perceive.instance_runs``,
+kept per scene across episodes, bounded in bytes); masks, boxes and RLE counts come from the
+runs. The reading is timed as ``detect.decode``.
+
 Score = similarity * (0.5 + 0.5 * visibility) * (0.9 if the mask touches the image border),
 where visibility = min(1, pixels / (visibility_ref * image area)): small or cut-off views of
 an object score lower, as with a real detector.
@@ -25,15 +29,18 @@ an object score lower, as with a real detector.
 from __future__ import annotations
 
 import hashlib
+import time
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from pydantic import ValidationInfo, field_validator
 from scipy import ndimage
 
+from finder import timing
 from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import StageError
+from finder.perceive.instance_runs import InstanceRunCache, InstanceRuns
 from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
@@ -116,6 +123,7 @@ class AnnotationDetector(Detector):
         self.label_source = label_source
         self.seed = seed
         self._sim_cache: dict[tuple[str, str], float] = {}
+        self._runs = InstanceRunCache()  # scene data, not episode memory: kept across episodes
 
     def cache_key(self) -> str:
         return (
@@ -131,6 +139,27 @@ class AnnotationDetector(Detector):
             self._sim_cache[key] = float(self.sim.similarity(phrase, label))
         return self._sim_cache[key]
 
+    def _rng(self, scene: Scene, fi: int, phrase: str, iid: int) -> np.random.Generator | None:
+        """The seeded generator of one frame x phrase x instance; None when no noise draws from it."""
+        if self.miss_rate > 0 or self.mask_jitter or self.score_noise > 0:
+            return stable_rng(self.seed, scene.name, fi, phrase, iid)
+        return None
+
+    def _frame_runs(self, scene: Scene, fi: int) -> InstanceRuns:
+        """The frame's instance image as runs (cached per scene); FrameReadError for a bad frame."""
+        runs = self._runs.get(scene, fi)
+        if runs is not None:
+            return runs
+        ids = scene.instance(fi)
+        if ids is None:  # has_instances guarantees masks; a frame added later may still lack one
+            raise StageError(
+                f"frame {fi} of scene {scene.name!r} has no instance mask",
+                f"use a model detector instead: {MODEL_DETECTORS}",
+            )
+        runs = InstanceRuns.of(ids)
+        self._runs.put(scene, fi, runs)
+        return runs
+
     def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
         if not scene.has_instances:
             raise StageError(
@@ -138,70 +167,88 @@ class AnnotationDetector(Detector):
                 f"use a model detector instead: {MODEL_DETECTORS}",
             )
         out: list[Detection] = []
+        decode = 0.0
+        labels = scene.instance_labels
         for fi in frame_indices:
+            t0 = time.perf_counter()
             try:
-                ids = scene.instance(fi)
+                runs = self._frame_runs(scene, fi)
             except FrameReadError:
                 continue  # the scene records the skipped frame; the loop reports it
-            if ids is None:  # has_instances guarantees masks; a frame added later may still lack one
-                raise StageError(
-                    f"frame {fi} of scene {scene.name!r} has no instance mask",
-                    f"use a model detector instead: {MODEL_DETECTORS}",
-                )
-            present, counts = np.unique(ids[ids > 0], return_counts=True)
-            visible = {int(i): int(c) for i, c in zip(present, counts) if int(i) in scene.instance_labels}
+            finally:
+                decode += time.perf_counter() - t0
+            visible = [iid for iid in runs.ids.tolist() if iid in labels]
             for q in queries:
-                out += self._detect_one(scene, fi, ids, visible, q)
+                out += self._detect_one(scene, fi, runs, visible, q)
+        timing.add("detect.decode", decode)  # reading instance images into runs (cache misses)
         return out
 
     def _detect_one(
-        self, scene: Scene, fi: int, ids: np.ndarray, visible: dict[int, int], q: PhraseQuery
+        self, scene: Scene, fi: int, runs: InstanceRuns, visible: list[int], q: PhraseQuery
     ) -> list[Detection]:
         labels = scene.instance_labels
         found: list[Detection] = []
         matched: set[int] = set()
-        for iid in sorted(visible):
+        for iid in visible:
             sim = self.label_similarity(q.phrase, labels[iid])
             if sim < self.threshold:
                 continue
             matched.add(iid)
-            rng = stable_rng(self.seed, scene.name, fi, q.phrase, iid)
-            if rng.random() < self.miss_rate:
+            rng = self._rng(scene, fi, q.phrase, iid)
+            if rng is not None and rng.random() < self.miss_rate:
                 continue
-            det = self._make(fi, ids == iid, iid, labels[iid], sim, q, rng)
+            det = self._make(scene, fi, runs, iid, labels[iid], sim, q, rng)
             if det is not None:
                 found.append(det)
         if self.false_positive_rate > 0:
             rng = stable_rng(self.seed, scene.name, fi, q.phrase, "fp")
             if rng.random() < self.false_positive_rate:
                 conf = set(V.confusable(q.phrase))
-                pool = [i for i in sorted(visible) if i not in matched and V.canonical(labels[i]) in conf]
+                pool = [i for i in visible if i not in matched and V.canonical(labels[i]) in conf]
                 if pool:
                     iid = pool[int(rng.integers(len(pool)))]
                     # a confusion is reported with middling confidence, as real detectors do
-                    det = self._make(fi, ids == iid, iid, labels[iid], float(rng.uniform(0.5, 0.85)), q, rng)
+                    score = float(rng.uniform(0.5, 0.85))
+                    det = self._make(scene, fi, runs, iid, labels[iid], score, q, rng)
                     if det is not None:
                         found.append(det)
         return found
 
     def _make(
-        self, fi: int, mask: np.ndarray, iid: int, label: str, sim: float, q: PhraseQuery, rng: np.random.Generator
+        self,
+        scene: Scene,
+        fi: int,
+        runs: InstanceRuns,
+        iid: int,
+        label: str,
+        sim: float,
+        q: PhraseQuery,
+        rng: np.random.Generator | None,
     ) -> Detection | None:
-        grow = self.mask_dilation + (
-            int(rng.integers(-self.mask_jitter, self.mask_jitter + 1)) if self.mask_jitter else 0
-        )
-        if grow > 0:
-            mask = ndimage.binary_dilation(mask, iterations=grow)
-        elif grow < 0:
-            mask = ndimage.binary_erosion(mask, iterations=-grow)
-        px = int(mask.sum())
-        if px < self.min_pixels or px == 0:
+        jitter = int(rng.integers(-self.mask_jitter, self.mask_jitter + 1)) if self.mask_jitter and rng else 0
+        grow = self.mask_dilation + jitter
+        h, w = runs.shape
+        if grow == 0:  # the instance's own mask: read from the frame's runs
+            m = runs.mask(iid)
+            px, border, box = m.pixels, m.touches_border, m.box
+            rle = MaskRLE(size=(h, w), counts=m.counts) if px >= self.min_pixels else None
+        else:
+            ids = scene.instance(fi)
+            assert ids is not None  # the runs came from it
+            mask = ids == iid
+            if grow > 0:
+                mask = ndimage.binary_dilation(mask, iterations=grow)
+            else:
+                mask = ndimage.binary_erosion(mask, iterations=-grow)
+            px = int(mask.sum())
+            border = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+            box = mask_box(mask) if px else (0, 0, 0, 0)
+            rle = MaskRLE.encode(mask) if px >= self.min_pixels else None
+        if px < self.min_pixels or px == 0 or rle is None:
             return None
-        h, w = mask.shape
         vis = min(1.0, px / max(1.0, self.visibility_ref * h * w))
-        border = mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any()
         score = sim * (0.5 + 0.5 * vis) * (0.9 if border else 1.0)
-        if self.score_noise > 0:
+        if self.score_noise > 0 and rng is not None:
             score += float(rng.normal(0.0, self.score_noise))
         score = float(np.clip(score, 0.0, 1.0))
         return Detection(
@@ -211,8 +258,8 @@ class AnnotationDetector(Detector):
             phrase=q.phrase,
             label=label if self.label_source == "instance" else q.phrase,
             score=score,
-            box=mask_box(mask),
-            mask=MaskRLE.encode(mask),
+            box=box,
+            mask=rle,
             detector=self.name,
             instance_id=iid,
         )

@@ -1,12 +1,13 @@
 """Candidate formation: lift detection masks to 3D, denoise, merge across frames (Appendix A).
 
-Per detection (a per-frame *proposal*): decode the colour-resolution mask, map it onto the
-depth grid, backproject its depth pixels (up to ``depth_max``), voxel-downsample
-(``voxel_size``) and keep the largest density cluster (``cluster_eps``,
-``cluster_min_points``) - the ConceptGraphs recipe. Proposals of one target are then merged
-by geometry-aware deduplication: only pairs whose boxes overlap are compared (as HOV-SG),
-a pair merges when its voxel-overlap ratio exceeds ``merge_overlap`` or its centroids lie
-within ``merge_distance``, and merged sets are the connected components of those pairs.
+Per detection (a per-frame *proposal*): decode the colour-resolution mask (only the window of
+its box, ``finder.perceive.masks``), map it onto the depth grid, backproject its depth pixels
+(up to ``depth_max``), voxel-downsample (``voxel_size``) and keep the largest density cluster
+(``cluster_eps``, ``cluster_min_points``) - the ConceptGraphs recipe. Proposals of one target
+are then merged by geometry-aware deduplication: only pairs whose boxes overlap are compared
+(as HOV-SG), a pair merges when its voxel-overlap ratio exceeds ``merge_overlap`` or its
+centroids lie within ``merge_distance``, and merged sets are the connected components of those
+pairs. Lifting and merging are timed as ``candidates.lift`` and ``candidates.merge``.
 
 Candidate points (arrays) stay out of the pydantic ``Candidate``: the builder keeps them in
 ``GeometricCandidateBuilder.points`` (key -> (N, 3) world points), and
@@ -25,9 +26,11 @@ import numpy as np
 from finder import geometry as geo
 from finder.config import StageOptions
 from finder.errors import FinderError
+from finder.perceive.masks import MaskWindow
 from finder.registry import register
 from finder.stages import CandidateBuilder
 from finder.state import Candidate, Detection, DetectionRef
+from finder.timing import section
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -150,38 +153,40 @@ class GeometricCandidateBuilder(CandidateBuilder):
         """Like ``build`` but stateless: returns (candidates, key -> (N, 3) points)."""
         self.skipped = []
         by_target: dict[str, list[Proposal]] = {}
-        for det in detections:
-            key = (
-                det.frame_index,
-                det.target,
-                det.box,
-                hash(tuple(det.mask.counts)) if det.mask else None,
-                config.voxel_size,
-                config.cluster_eps,
-                config.cluster_min_points,
-                config.depth_max,
-                config.min_mask_pixels,
-            )
-            if key not in self._lifted:
-                self._lifted[key] = self.lift(scene, det, config)
-            prop = self._lifted[key]
-            if prop is not None and prop.detection is not det:
-                prop = replace(prop, detection=det)
-            if prop is not None:
-                by_target.setdefault(det.target, []).append(prop)
+        with section("candidates.lift"):
+            for det in detections:
+                key = (
+                    det.frame_index,
+                    det.target,
+                    det.box,
+                    hash(tuple(det.mask.counts)) if det.mask else None,
+                    config.voxel_size,
+                    config.cluster_eps,
+                    config.cluster_min_points,
+                    config.depth_max,
+                    config.min_mask_pixels,
+                )
+                if key not in self._lifted:
+                    self._lifted[key] = self.lift(scene, det, config)
+                prop = self._lifted[key]
+                if prop is not None and prop.detection is not det:
+                    prop = replace(prop, detection=det)
+                if prop is not None:
+                    by_target.setdefault(det.target, []).append(prop)
         out: list[Candidate] = []
         points: dict[str, np.ndarray] = {}
         slugs: dict[str, str] = {}
-        for target in sorted(by_target):
-            slug = target_slug(target)
-            if slug in slugs.values():  # two names with one slug: keep keys unique
-                slug = f"{slug}_{len(slugs)}"
-            slugs[target] = slug
-            cands = self._merge(scene, by_target[target], config)
-            for n, (cand, pts) in enumerate(cands):
-                ckey = f"L{loop_index}-{slug}-{n}"
-                out.append(cand.model_copy(update={"key": ckey, "loop_index": loop_index}))
-                points[ckey] = pts
+        with section("candidates.merge"):
+            for target in sorted(by_target):
+                slug = target_slug(target)
+                if slug in slugs.values():  # two names with one slug: keep keys unique
+                    slug = f"{slug}_{len(slugs)}"
+                slugs[target] = slug
+                cands = self._merge(scene, by_target[target], config)
+                for n, (cand, pts) in enumerate(cands):
+                    ckey = f"L{loop_index}-{slug}-{n}"
+                    out.append(cand.model_copy(update={"key": ckey, "loop_index": loop_index}))
+                    points[ckey] = pts
         return out, points
 
     def rekey(self, old_key: str, new_key: str) -> None:
@@ -191,16 +196,20 @@ class GeometricCandidateBuilder(CandidateBuilder):
 
     # ------------------------------------------------------------ per-frame proposals
     def lift(self, scene: Scene, det: Detection, config: FinderConfig) -> Proposal | None:
-        """One detection as a 3D proposal, or None (with a reason in ``self.skipped``)."""
+        """One detection as a 3D proposal, or None (with a reason in ``self.skipped``).
+
+        Works on the mask's window (``finder.perceive.masks``): only the rows and columns of
+        the mask's box are decoded, resampled onto the depth grid and backprojected.
+        """
 
         def skip(reason: str) -> None:
             self.skipped.append((det.frame_index, det.target, reason))
 
-        mask = self._colour_mask(scene, det)
-        if mask is None:
+        window = self._colour_window(scene, det)
+        if window is None:
             skip("mask does not decode")
             return None
-        area = int(mask.sum())
+        area = window.area
         if area < config.min_mask_pixels:
             skip(f"mask of {area} px < min_mask_pixels")
             return None
@@ -212,13 +221,13 @@ class GeometricCandidateBuilder(CandidateBuilder):
             return None
         dk = scene.depth_intrinsics
         src = scene.color_intrinsics
-        if mask.shape != (src.height, src.width):  # detector ran on a resized image
-            src = src.scaled(mask.shape[1], mask.shape[0])
-        dmask = mask if mask.shape == depth.shape else geo.resample_mask(mask, src, dk)
+        if window.shape != (src.height, src.width):  # detector ran on a resized image
+            src = src.scaled(window.shape[1], window.shape[0])
+        dwin = window if window.shape == depth.shape else window.on_grid(src, dk)
         if not np.isfinite(frame.pose).all():
             skip("non-finite pose")
             return None
-        pts = geo.backproject(depth, dk, frame.pose, mask=dmask, depth_max=config.depth_max)
+        pts = geo.backproject_window(depth, dk, frame.pose, dwin.crop, dwin.top, dwin.left, config.depth_max)
         if len(pts) == 0:
             skip("no valid depth under the mask")
             return None
@@ -228,20 +237,20 @@ class GeometricCandidateBuilder(CandidateBuilder):
         if len(pts) == 0:
             skip("no dense cluster")
             return None
-        border = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
         lo, hi = geo.aabb(pts)
-        return Proposal(det, pts, area, border, lo, hi, pts.mean(axis=0))
+        return Proposal(det, pts, area, window.touches_border, lo, hi, pts.mean(axis=0))
 
     @staticmethod
-    def _colour_mask(scene: Scene, det: Detection) -> np.ndarray | None:
-        """Bool mask in colour resolution; a box-only detection uses the box's central half.
+    def _colour_window(scene: Scene, det: Detection) -> MaskWindow | None:
+        """The mask in colour resolution, as a window; a box-only detection uses the box's
+        central half.
 
         The central half of a box is mostly object, its rim mostly background, and the
         largest-cluster step removes what background remains.
         """
         if det.mask is not None:
             try:
-                return det.mask.decode()
+                return MaskWindow.from_rle(det.mask.size, det.mask.counts)
             except ValueError:
                 return None
         k = scene.color_intrinsics
@@ -249,7 +258,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         w, h = x1 - x0, y1 - y0
         m = np.zeros((k.height, k.width), dtype=bool)
         m[max(0, y0 + h // 4) : max(0, y1 - h // 4), max(0, x0 + w // 4) : max(0, x1 - w // 4)] = True
-        return m
+        return MaskWindow.from_mask(m)
 
     # ------------------------------------------------------------ merging
     def _merge(self, scene: Scene, props: list[Proposal], config: FinderConfig) -> list[tuple[Candidate, np.ndarray]]:
@@ -272,11 +281,11 @@ class GeometricCandidateBuilder(CandidateBuilder):
             return keys[i]
 
         near = np.linalg.norm(cen[ii] - cen[jj], axis=1) < config.merge_distance
-        for i, j, is_near in zip(ii.tolist(), jj.tolist(), near.tolist()):
+        # a pair merges when near or overlapping, whatever the order pairs are met in: join the near
+        # pairs at once, then test overlap only on pairs not joined yet (the costly test)
+        uf.parent = geo.graph_components(n, ii[near], jj[near])
+        for i, j in zip(ii[~near].tolist(), jj[~near].tolist()):
             if uf.find(i) == uf.find(j):
-                continue
-            if is_near:
-                uf.union(i, j)
                 continue
             a, b = vkeys(i), vkeys(j)
             shared = np.intersect1d(a, b, assume_unique=True).size

@@ -53,9 +53,13 @@ def read_depth(path: Path, depth_scale: float) -> np.ndarray:
             raise SceneError(
                 f"depth file {path} is 8-bit ({img.mode}); expected 16-bit or float depth", "export depth as 16-bit PNG"
             )
-    depth = raw.astype(np.float32) / np.float32(depth_scale)
-    depth[~np.isfinite(depth)] = 0.0
-    depth[depth < 0] = 0.0
+    scale = np.float32(depth_scale)
+    depth = raw.astype(np.float32)
+    depth /= scale  # in place: one pass less over a frame the loop reads per detection
+    # unsigned integers (16-bit PNG) over a positive finite scale are never negative, nan or inf
+    if raw.dtype.kind != "u" or not 0 < scale < np.inf:
+        depth[~np.isfinite(depth)] = 0.0
+        depth[depth < 0] = 0.0
     return depth
 
 
