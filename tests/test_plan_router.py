@@ -118,7 +118,7 @@ def test_explored_points_and_frame_constraints_are_deprioritised():
     c = ExploredConstraint(kind="point", center=target, radius=0.2)
     plan = _plan(hard_scopes=[Scope(kind="room", name="kitchen")], explored_constraints=[c])
     everything = route(_plan(hard_scopes=[Scope(kind="room", name="kitchen")]), cfg)
-    away, seeing, _ = ScopeRouter()._tiers(SCENE, everything, [c], set(), {})
+    away, seeing, _ = ScopeRouter()._tiers(SCENE, everything, [c], set(), None)
     assert away and seeing and all(abs(SCENE.frame(i).position[0] - 2.0) > 1.0 for i in away)
     # a budget the frames away from the point can fill: only those are routed
     small = plan.model_copy(
@@ -151,3 +151,104 @@ def test_local_frames_see_the_points():
     two = local_frames(SCENE, np.array([[2.0, 4.0, 1.5], [8.0, 4.0, 1.5]]), radius=0.3, budget=4)
     xs = [SCENE.frame(i).position[0] for i in two]
     assert any(x < 5 for x in xs) and any(x > 5 for x in xs)
+
+
+# ---------------------------------------------------------------- no per-frame Python work per loop
+def _tiers_one_by_one(scene, pool, constraints, explored, names):
+    """The tiers as the router computed them frame by frame before it was batched."""
+    from finder import vocab as V
+    from test_scene_views import _looks_at_one_by_one
+
+    hard_out = set(explored) | {i for c in constraints if c.kind == "frames" for i in c.frame_indices}
+    rooms_out = {V.normalize(c.room) for c in constraints if c.kind == "room" and c.room}
+    pts = [c for c in constraints if c.kind in ("point", "region") and c.center is not None]
+    centers = np.array([c.center for c in pts], dtype=float).reshape(-1, 3)
+    radii = np.array([c.radius for c in pts], dtype=float)
+    rest = [i for i in pool if i not in hard_out]
+    looked = _looks_at_one_by_one(scene, rest, centers, radii, 6.0)
+    soft = {i for i in rest if i in looked or ((n := names.get(i)) and V.normalize(n) in rooms_out)}
+    return [i for i in rest if i not in soft], [i for i in rest if i in soft], [i for i in pool if i in hard_out]
+
+
+def test_batched_tiers_and_inventory_match_the_per_frame_rules():
+    from finder.plan.places import frame_places_of
+    from finder.plan.router import _matches
+
+    places = frame_places_of(SCENE)
+    assert (places.names, places.types, places.floors) == frame_places(SCENE)
+    constraints = [
+        ExploredConstraint(kind="point", center=(2.0, 4.0, 1.5), radius=0.2),
+        ExploredConstraint(kind="region", center=(7.0, 4.5, 1.0), radius=1.0),
+        ExploredConstraint(kind="room", room="Office"),
+        ExploredConstraint(kind="frames", frame_indices=list(range(40, 60))),
+    ]
+    pool = list(range(0, 200, 3))
+    for cs in ([], constraints[:1], constraints[1:3], constraints):
+        want = _tiers_one_by_one(SCENE, pool, cs, {3, 6, 99}, ROOM_OF)
+        assert ScopeRouter()._tiers(SCENE, pool, cs, {3, 6, 99}, places) == want
+    place = dict(zip(SCENE.frame_indices, zip(*frame_places(SCENE))))
+    for hard in (
+        [Scope(kind="room", name="kitchen")],
+        [Scope(kind="room", name="kitchen"), Scope(kind="room", name="attic")],
+        [Scope(kind="room", name="office"), Scope(kind="floor", name="0")],
+        [Scope(kind="floor", name="1")],
+    ):
+        kinds = {s.kind for s in hard}
+        want = [
+            i
+            for i in SCENE.frame_indices
+            if all(any(_matches(s, *place[i]) for s in hard if s.kind == k) for k in kinds)
+        ]
+        assert ScopeRouter._inventory(_plan(hard_scopes=hard), SCENE, places) == want
+
+
+def test_later_loops_route_without_touching_frames_one_by_one(monkeypatch):
+    """After the first route of a scene (which places every frame once), a loop's routing and
+    support frames read only the frame table's arrays: no frame object is made."""
+    from finder.scene.frames import FrameTable
+    from finder.scene.model import Scene
+    from finder.state import Candidate, NextLoopHints
+
+    scene = _scene(400)
+    cfg = FinderConfig(frame_stride=3, frame_cap=60)
+    plan = _plan(soft_scopes=[Scope(kind="room", name="office")], frame_budgets={"room:office": 20}, global_reserve=30)
+    router = ScopeRouter()
+    first = router.route(plan, scene, LoopState(request=FinderRequest(query="the mug")), cfg)
+
+    def no(*_a, **_k):
+        raise AssertionError("a frame was made one by one")
+
+    monkeypatch.setattr(FrameTable, "__iter__", no)
+    monkeypatch.setattr(FrameTable, "__getitem__", no)
+    monkeypatch.setattr(Scene, "frame", no)
+    seen = {
+        k: Candidate(
+            key=k,
+            target="mug",
+            role="primary",
+            label="mug",
+            centroid=c,
+            bbox_min=c,
+            bbox_max=c,
+            n_points=9,
+            n_views=2,
+            score=0.5,
+        )
+        for k, c in (("a", (2.0, 4.0, 1.5)), ("b", (8.0, 4.0, 1.5)))
+    }
+    hints = NextLoopHints(
+        follow_up_candidates=["a"],
+        deprioritized_candidates=["b"],
+        explored_constraints=[ExploredConstraint(kind="room", room="kitchen")],
+    )
+    for loop in (1, 2):
+        state = LoopState(
+            request=FinderRequest(query="the mug"),
+            loop_index=loop,
+            explored_frames=first,
+            hints=hints,
+            seen_candidates=seen,
+        )
+        routed = router.route(plan, scene, state, cfg)
+        assert routed and len(routed) <= 60 and any("follow_up" in e for e in router.hint_effects)
+        assert router.support_frames(plan, scene, state, cfg, [seen["a"]])

@@ -137,3 +137,45 @@ def test_has_frame_follows_the_frames_list_when_validation_replaces_it():
     scene.frames = [f for f in scene.frames if f.index != 1]  # as validation drops a bad frame
     assert [scene.has_frame(i) for i in (0, 1, 2)] == [True, False, True]
     assert all(scene.has_frame(i) == (i in scene.frame_indices) for i in range(4))
+
+
+def test_index_checks_give_what_the_per_frame_check_gives(tmp_path):
+    """The folder-listing and array fast paths of ``index_problems`` agree with
+    ``frame_index_problem`` run frame by frame, over every kind of problem."""
+    import json
+    import os
+
+    from finder.scene.native import NativeFormat
+    from finder.scene.validate import containment_root, frame_index_problem, index_problems
+
+    root = native_scene(tmp_path / "s", n=12, instances=True)
+    outside = tmp_path / "outside.jpg"
+    outside.write_bytes((root / "color/000000.jpg").read_bytes())
+    (root / "color/000001.jpg").unlink()
+    (root / "color/000002.jpg").unlink()
+    (root / "color/000002.jpg").symlink_to(root / "color/000000.jpg")  # a symlink inside: fine
+    (root / "color/000003.jpg").unlink()
+    (root / "color/000003.jpg").symlink_to(outside)  # resolves outside the scene
+    (root / "depth/000004.png").unlink()
+    (root / "depth/000004.png").mkdir()  # not a regular file
+    (root / "instance/000005.png").unlink()
+    os.mkfifo(root / "instance/000005.png")  # a FIFO would block a read
+    recs = [json.loads(line) for line in (root / "frames.jsonl").read_text().splitlines()]
+    for k in (0, 4, 8):  # x axis 0.0475 % long: within the tolerance, near it (only a suspect)
+        recs[6]["pose"][k] *= 1.000475
+    recs[7]["pose"][0] = 1.01  # non-rigid
+    recs[8]["pose"][3] = float("nan")
+    recs[9]["depth"] = "../s/depth/000009.png"  # a folder path that leaves and re-enters the scene
+    recs[10]["color"] = str(outside)  # an absolute path outside
+    (root / "frames.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
+    for allow in (False, True):
+        scene = NativeFormat.load_raw(root)
+        scene.allow_outside_paths = allow
+        want = {}
+        for row, f in enumerate(scene.frames):
+            prob = frame_index_problem(f, containment_root(scene))
+            if prob:
+                want[row] = prob
+        assert index_problems(scene) == want
+        assert {1, 4, 5, 7, 8} <= set(want) and not {2, 6, 9} & set(want)
+        assert (3 in want) != allow and (10 in want) != allow  # outside the scene folder

@@ -277,3 +277,37 @@ def test_two_floors_and_cli(tmp_path):
         r = s.room(f.room)
         assert r.floor == f.floor and r.z_range[0] < f.pose[2, 3] < r.z_range[1]
     assert main(["world", "generate", "--seed", "2", "--out", str(out), "--floors", "3"]) == 2
+
+
+def test_a_long_day_splits_frames_over_visits():
+    from finder.errors import ConfigError
+    from finder.world.generate import MAX_FRAMES, WorldSpec
+    from finder.world.long_day import long_day
+
+    assert long_day(1000) == (1000, ("07:30",))
+    per, clocks = long_day(100_000)
+    assert per * len(clocks) == 100_000 and per <= 4000 and len(clocks) == 25
+    assert clocks[0] == "07:30" and clocks[-1] == "21:00" and list(clocks) == sorted(clocks)
+    assert long_day(10_000)[0] * len(long_day(10_000)[1]) == 10_000
+    assert long_day(30, visits=4) == (7, ("07:30", "12:00", "16:30", "21:00"))  # the remainder is dropped
+    with pytest.raises(ConfigError, match="does not fit"):
+        long_day(10_000, visits=500)
+    with pytest.raises(ConfigError, match="cannot fill"):
+        long_day(3, visits=4)
+    assert WorldSpec(frames=MAX_FRAMES).frames == 100_000 * 2
+
+
+def test_long_cli_records_a_day_of_visits(tmp_path, capsys):
+    from finder.cli import main
+
+    out = tmp_path / "day"
+    args = ["world", "generate", "--seed", "3", "--out", str(out), "--rooms", "2", "--frames", "12"]
+    args += ["--width", "16", "--height", "16", "--workers", "1", "--quiet", "--long", "--visits", "3"]
+    assert main(args) == 0
+    assert "wrote 12 frames over 3 visits (07:30, 14:15, 21:00)" in capsys.readouterr().out
+    s = load_scene(out)
+    visits = s.metadata["day"]["visits"]
+    assert len(s) == 12 and [v["frames"] for v in visits] == [[0, 3], [4, 7], [8, 11]]
+    assert [v["clock"] for v in visits] == ["07:30", "14:15", "21:00"]
+    assert s.frame(4).timestamp > s.frame(3).timestamp + 3600  # hours between two visits
+    assert main(["world", "generate", "--seed", "3", "--out", str(out), "--visits", "3"]) == 2  # needs --long

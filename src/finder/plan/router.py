@@ -20,6 +20,12 @@ Order of work, per loop:
 
 Never more than ``config.frame_cap`` frames; the result is sorted by frame index.
 
+Cost: nothing here loops over frames in Python. Frame places (``frame_places``) and coverage
+features are computed once per scene (cached on its frame table), scope tests run once per
+distinct (room, type, floor), and view tests are batched over frames
+(``finder.scene.views``), so a loop over a day-long recording of 100,000 frames routes in a
+fraction of a second, with the same frames as a per-frame loop would choose.
+
 Hints (``finder.plan.hints``): preference "phrase" re-routes the previous loop's frames (only
 the phrases change), "routing"/"both" route fresh frames only; deprioritized candidates demote
 the frames that see them; every hint read is one line of ``hint_effects``. With
@@ -37,10 +43,10 @@ import numpy as np
 from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import StageError
-from finder.geometry import project
 from finder.plan.hints import SUPPORT_BUDGET_KEY
-from finder.plan.rooms import frame_places
+from finder.plan.places import FramePlaces, frame_places_of
 from finder.registry import register
+from finder.scene.views import frames_viewing, looking_at
 from finder.stages import FrameRouter
 from finder.stages import local_frames as local_frames  # re-exported: it lives with the interfaces
 from finder.state import Candidate, ExploredConstraint, LoopState, Scope, SearchPlan
@@ -74,25 +80,10 @@ def _looks_at(
     scene: Scene, frames: Sequence[int], centers: np.ndarray, radii: np.ndarray, max_range: float
 ) -> set[int]:
     """Frames whose view cone contains any centre (widened by its radius), within ``max_range``."""
-    out: set[int] = set()
-    if len(centers) == 0:
-        return out
-    K = scene.color_intrinsics
-    for fi in frames:
-        uv, z = project(centers, K, scene.frame(fi).pose)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            margin = np.minimum(K.fx * radii / np.maximum(z, 1e-6), K.width / 2)
-            ok = (
-                (z > 0)
-                & (z <= max_range + radii)
-                & (uv[:, 0] >= -margin)
-                & (uv[:, 0] < K.width + margin)
-                & (uv[:, 1] >= -margin)
-                & (uv[:, 1] < K.height + margin)
-            )
-        if ok.any():
-            out.add(fi)
-    return out
+    if len(centers) == 0 or not frames:
+        return set()
+    sees = looking_at(scene, scene.table.rows_of(frames), centers, radii, max_range)
+    return set(np.asarray(frames, dtype=np.int64)[sees].tolist())
 
 
 def coverage_sample(
@@ -145,8 +136,12 @@ class ScopeRouter(FrameRouter):
         self._routed: list[int] = []
 
     def _features(self, scene: Scene, frames: Sequence[int]) -> np.ndarray:
-        poses = np.stack([scene.frame(i).pose for i in frames]) if frames else np.zeros((0, 4, 4))
-        return np.concatenate([poses[:, :3, 3], self.direction_weight * poses[:, :3, 2]], axis=1)
+        """(len(frames), 6) coverage features: camera position and weighted viewing direction."""
+        dw = self.direction_weight
+        every = scene.table.derived(
+            ("router.features", dw), lambda t: np.concatenate([t.positions, dw * t.forwards], axis=1)
+        )
+        return every[scene.table.rows_of(frames)] if len(frames) else np.zeros((0, 6))
 
     def _tiers(
         self,
@@ -154,9 +149,10 @@ class ScopeRouter(FrameRouter):
         pool: list[int],
         constraints: list[ExploredConstraint],
         explored: set[int],
-        names: dict[int, str | None],
+        places: FramePlaces | None,
     ) -> tuple[list[int], list[int], list[int]]:
-        """(fresh, deprioritised, explored) parts of ``pool``, each in pool order."""
+        """(fresh, deprioritised, explored) parts of ``pool``, each in pool order (``places``:
+        the frames' rooms, for "room" constraints; None: no room is demoted)."""
         hard_out = set(explored)
         rooms_out = {V.normalize(c.room) for c in constraints if c.kind == "room" and c.room}
         for c in constraints:
@@ -165,14 +161,14 @@ class ScopeRouter(FrameRouter):
         pts = [c for c in constraints if c.kind in ("point", "region") and c.center is not None]
         centers = np.array([c.center for c in pts], dtype=float).reshape(-1, 3)
         radii = np.array([c.radius for c in pts], dtype=float)
-        rest = [i for i in pool if i not in hard_out]
-        looked = _looks_at(scene, rest, centers, radii, self.explored_range)
-        soft_out = {i for i in rest if i in looked or ((n := names.get(i)) and V.normalize(n) in rooms_out)}
-        return (
-            [i for i in rest if i not in soft_out],
-            [i for i in rest if i in soft_out],
-            [i for i in pool if i in hard_out],
-        )
+        frames = np.asarray(pool, dtype=np.int64)
+        hard = np.isin(frames, np.fromiter(hard_out, dtype=np.int64, count=len(hard_out)))
+        rest = frames[~hard]
+        rows = scene.table.rows_of(rest)
+        soft = looking_at(scene, rows, centers, radii, self.explored_range)
+        if rooms_out and places is not None:
+            soft |= places.in_rooms(rooms_out)[rows]
+        return rest[~soft].tolist(), rest[soft].tolist(), frames[hard].tolist()
 
     def routable(self, plan: SearchPlan, scene: Scene) -> list[int]:
         """The frames inside every hard scope (all frames without one)."""
@@ -180,22 +176,27 @@ class ScopeRouter(FrameRouter):
 
         if not plan.scope_plan.hard_scopes:
             return time_filter(list(scene.frame_indices), scene, plan.scope_plan.time_window, None)
-        return time_filter(self._inventory(plan, scene, frame_places(scene)), scene, plan.scope_plan.time_window, None)
+        return time_filter(
+            self._inventory(plan, scene, frame_places_of(scene)), scene, plan.scope_plan.time_window, None
+        )
 
     @staticmethod
-    def _inventory(plan: SearchPlan, scene: Scene, places: tuple[list, list, list]) -> list[int]:
-        """``routable`` from the frames' (room name, room type, floor), which ``route`` computes once."""
-        sp, indices = plan.scope_plan, scene.frame_indices
+    def _inventory(plan: SearchPlan, scene: Scene, places: FramePlaces) -> list[int]:
+        """``routable`` from the frames' places (room name, room type, floor)."""
+        sp = plan.scope_plan
         if not sp.hard_scopes:
-            return list(indices)
-        names, types, floors = places
-        place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
-        kinds = {s.kind for s in sp.hard_scopes}
-        inventory = [
-            i for i in indices if all(any(_matches(s, *place[i]) for s in sp.hard_scopes if s.kind == k) for k in kinds)
-        ]
+            return scene.frame_indices
+        inside = np.ones(len(scene.table), dtype=bool)
+        for kind in {s.kind for s in sp.hard_scopes}:  # every kind of hard scope, any scope of a kind
+            scopes = [s for s in sp.hard_scopes if s.kind == kind]
+
+            def matches_any(n: str | None, t: str | None, f: int | None, scopes: list[Scope] = scopes) -> bool:
+                return any(_matches(s, n, t, f) for s in scopes)
+
+            inside &= places.where(matches_any)
+        inventory = scene.table.indices[inside].tolist()
         if not inventory:
-            have = sorted({str(n) for n in names if n}) or ["none"]
+            have = sorted({str(n) for n in places.names if n}) or ["none"]
             raise StageError(
                 f"no frame of scene {scene.name!r} lies in the hard scope {', '.join(s.key for s in sp.hard_scopes)}",
                 f"frame rooms in this scene: {', '.join(have)}",
@@ -210,19 +211,23 @@ class ScopeRouter(FrameRouter):
         effects: list[str] = []
         self.hint_effects = effects
         sp = plan.scope_plan
-        indices = scene.frame_indices
-        places = frame_places(scene)
-        names, types, floors = places
-        place = {fi: (n, t, f) for fi, n, t, f in zip(indices, names, types, floors)}
+        places = frame_places_of(scene)
         inventory = self._inventory(plan, scene, places)
         from finder.plan.context import time_filter  # outer harness (issue 14): time window
 
         inventory = time_filter(inventory, scene, sp.time_window, state.loop_index)
+        in_inventory = set(inventory)
+        inventory_rows = scene.table.rows_of(inventory)
+
+        def in_scope(scope: Scope) -> list[int]:
+            """The inventory's frames inside ``scope``, in inventory order."""
+            inside = places.where(lambda n, t, f: _matches(scope, n, t, f))[inventory_rows]
+            return np.asarray(inventory, dtype=np.int64)[inside].tolist()
+
         reserved = min(sp.frame_budgets.get(SUPPORT_BUDGET_KEY, 0), config.frame_cap - 1)
         scope_total = sp.total_budget - sp.frame_budgets.get(SUPPORT_BUDGET_KEY, 0)
         total = min(config.frame_cap - reserved, scope_total or config.frame_cap)
         hard_keys = {s.key for s in sp.hard_scopes}
-        room_names = {i: place[i][0] for i in indices}
         # No Feedback: nothing carried steers routing (neither explored frames nor hints)
         explored = set(state.explored_frames) if config.feedback else set()
         hints = state.hints if config.feedback and state.loop_index > 0 else None
@@ -243,7 +248,7 @@ class ScopeRouter(FrameRouter):
         chosen_set: set[int] = set()
         alloc: dict[str, int] = {}
         if hints is not None:
-            self._constraint_effects(scene, inventory, sp.explored_constraints, explored, room_names, effects)
+            self._constraint_effects(scene, inventory, sp.explored_constraints, explored, places, effects)
             if demote:
                 pts = np.array([seen[k].centroid for k in demote], dtype=float)
                 n = len(
@@ -258,7 +263,7 @@ class ScopeRouter(FrameRouter):
                 effects.append(f"deprioritized: {n} frames looking at {', '.join(demote)} demoted to the last tier")
 
         if hints is not None and hints.preference == "phrase" and self._previous:
-            again = [i for i in self._previous if i in set(inventory)][:total]
+            again = [i for i in self._previous if i in in_inventory][:total]
             if again:  # only the phrases change: the same frames again, for the new phrases
                 effects.append(
                     f"preference: phrase -> the previous loop's {len(again)} frames re-routed for the new phrases"
@@ -270,7 +275,7 @@ class ScopeRouter(FrameRouter):
             fresh = sum(1 for i in inventory if i not in explored)
             effects.append(
                 f"preference: {hints.preference} -> fresh frames only "
-                f"({len(explored & set(inventory))} explored frames held back, {fresh} fresh in the inventory)"
+                f"({len(explored & in_inventory)} explored frames held back, {fresh} fresh in the inventory)"
             )
 
         def strided(pool: list[int]) -> list[int]:
@@ -282,26 +287,30 @@ class ScopeRouter(FrameRouter):
             pool = [i for i in pool if i not in chosen_set]
             if budget <= 0 or not pool:
                 return []
-            s = strided(pool)
-            fresh_s, dep_s, exp_s = self._tiers(scene, s, constraints, explored, room_names)
-            fresh_a, dep_a, exp_a = self._tiers(scene, pool, constraints, explored, room_names)
+            fresh_s, dep_s, exp_s = self._tiers(scene, strided(pool), constraints, explored, places)
             # Unexplored strided frames, those away from explored points first; frames that see an
             # explored point still fill what budget is left (the target may stand right beside a
             # rejected candidate). Explored frames only when nothing unexplored is left anywhere.
-            tiers = [fresh_s, dep_s] if (fresh_s or dep_s) else [fresh_a, dep_a]
-            if fallback and not any(tiers):
-                tiers = [exp_s, exp_a]
+            tiers = [fresh_s, dep_s]
+            if not (fresh_s or dep_s):  # the whole pool's tiers, only when the strided ones are empty
+                fresh_a, dep_a, exp_a = self._tiers(scene, pool, constraints, explored, places)
+                tiers = [fresh_a, dep_a]
+                if fallback and not any(tiers):
+                    tiers = [exp_s, exp_a]
             out: list[int] = []
+            out_set: set[int] = set()
             for cand in tiers:
                 room = budget - len(out)
                 if room <= 0:
                     break
-                cand = [c for c in cand if c not in out]
+                cand = [c for c in cand if c not in out_set]
                 if not cand:
                     continue
                 seeds = self._features(scene, chosen + out) if (chosen or out) else None
                 sel = coverage_sample(self._features(scene, cand), min(room, len(cand)), seeds, rng)
-                out += [cand[j] for j in sel]
+                got = [cand[j] for j in sel]
+                out += got
+                out_set.update(got)
             return out
 
         def take(got: list[int], key: str) -> None:
@@ -317,8 +326,8 @@ class ScopeRouter(FrameRouter):
             pts = np.array([seen[k].centroid for k in anchors], dtype=float)
             budget = min(total // 3, 2 * config.views_per_candidate * len(anchors))
             radius = 0.5 if follow else config.local_support_radius
-            near = local_frames(scene, pts, radius, len(inventory), exclude=explored)
-            near = spaced([i for i in near if i in set(inventory)], max(1, config.frame_stride // 2), budget)
+            near = frames_viewing(scene, pts, radius, len(inventory), exclude=explored)
+            near = spaced([i for i in near if i in in_inventory], max(1, config.frame_stride // 2), budget)
             take(near, "follow_up" if follow else "rescue")
             if follow:
                 effects.append(f"follow_up: {len(near)} fresh frames viewing {', '.join(follow)} routed first")
@@ -330,11 +339,10 @@ class ScopeRouter(FrameRouter):
             if len(hard_keys) < 2 or scope.key not in sp.frame_budgets or scope.kind != "room":
                 continue
             budget = min(sp.frame_budgets[scope.key], total - len(chosen))
-            take(pick([i for i in inventory if _matches(scope, *place[i])], budget, fallback=False), scope.key)
+            take(pick(in_scope(scope), budget, fallback=False), scope.key)
         for scope in sp.soft_scopes:
             budget = min(sp.frame_budgets.get(scope.key, 0), total - len(chosen))
-            pool = [i for i in inventory if _matches(scope, *place[i])]
-            take(pick(pool, budget, fallback=False), scope.key)
+            take(pick(in_scope(scope), budget, fallback=False), scope.key)
         # the reserve, unspent soft budget and the hard scopes' budgets all cover the remaining inventory
         take(pick(inventory, total - len(chosen), fallback=not chosen), "global" if not hard_keys else "hard")
         self.last_allocation = alloc
@@ -347,7 +355,7 @@ class ScopeRouter(FrameRouter):
         inventory: list[int],
         constraints: list[ExploredConstraint],
         explored: set[int],
-        names: dict[int, str | None],
+        places: FramePlaces,
         effects: list[str],
     ) -> None:
         """One hint-effect line per kind of explored constraint: the inventory frames it held back."""
@@ -360,7 +368,7 @@ class ScopeRouter(FrameRouter):
                 effects.append(f"explored_frames: {len(held)} frames of the inventory excluded (searched)")
             elif kind == "room":
                 rooms = {V.normalize(c.room) for c in cs if c.room}
-                n = sum(1 for i in inventory if (r := names.get(i)) and V.normalize(r) in rooms)
+                n = int(places.in_rooms(rooms)[scene.table.rows_of(inventory)].sum())
                 effects.append(f"explored_room: {n} frames of {', '.join(sorted(rooms))} demoted")
             else:
                 pts = [c for c in cs if c.center is not None]
@@ -383,10 +391,8 @@ class ScopeRouter(FrameRouter):
         routed = set(self._routed)
         left = config.frame_cap - len(routed)  # a plan without a support budget: what the cap leaves
         budget = min(plan.scope_plan.frame_budgets.get(SUPPORT_BUDGET_KEY, left), left)
-        inside = local_frames(
-            scene, pts, config.local_support_radius, len(routed), exclude=set(scene.frame_indices) - routed
-        )
-        new = local_frames(scene, pts, config.local_support_radius, len(scene.frame_indices), exclude=routed)
+        inside = frames_viewing(scene, pts, config.local_support_radius, len(routed), only=routed)
+        new = frames_viewing(scene, pts, config.local_support_radius, len(scene), exclude=routed)
         return sorted(set(inside) | set(spaced(new, config.frame_stride, max(0, budget))))
 
 

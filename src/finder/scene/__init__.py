@@ -1,4 +1,8 @@
-"""RGB-D scenes: the model, loaders for several formats, validation."""
+"""RGB-D scenes: the model, loaders for several formats, validation.
+
+A scene's frames are a ``FrameTable`` (columns, a ``Frame`` made on access), so the index of a
+day-long recording of 100,000 frames costs arrays, not objects (``finder.scene.frames``).
+"""
 
 from __future__ import annotations
 
@@ -6,11 +10,13 @@ from pathlib import Path
 
 from finder.errors import SceneError
 from finder.registry import available, lookup
+from finder.scene.frames import FrameTable
 from finder.scene.model import Frame, FrameReadError, GTObject, ImageCache, Intrinsics, Room, Scene, SkippedFrame
 
 __all__ = [
     "Frame",
     "FrameReadError",
+    "FrameTable",
     "GTObject",
     "ImageCache",
     "Intrinsics",

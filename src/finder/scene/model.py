@@ -11,7 +11,9 @@ Conventions (all loaders convert to these):
   with a scene-wide id -> label table.
 
 Images load lazily through a bounded LRU cache, so building the frame index of a
-scene of thousands of frames reads no image at all. The first read of a frame runs the
+scene of thousands of frames reads no image at all. The index itself is a ``FrameTable``
+(``finder.scene.frames``): columns of numpy arrays, a ``Frame`` made on access, so a day-long
+recording of 100,000 frames holds no Python object per frame. The first read of a frame runs the
 deep per-frame check of ``finder scene check`` (``Scene.check_frame``); a frame failing it
 is recorded in ``Scene.unreadable`` and its image accessors raise ``FrameReadError``.
 """
@@ -21,7 +23,7 @@ from __future__ import annotations
 import math
 import threading
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +32,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from finder.errors import SceneError
+from finder.scene.frames import Frame, FrameRow, FrameTable
+
+__all__ = ["Frame", "FrameTable", "GTObject", "ImageCache", "Intrinsics", "Room", "Scene", "SkippedFrame"]
 
 
 class Intrinsics(BaseModel):
@@ -127,28 +132,6 @@ class GTObject(BaseModel):
 
 
 @dataclass
-class Frame:
-    """One posed RGB-D frame of the index. Paths are absolute; images are not read here."""
-
-    index: int
-    color_path: Path
-    depth_path: Path
-    pose: np.ndarray  # (4, 4) camera-to-world
-    timestamp: float | None = None
-    instance_path: Path | None = None
-    room: str | None = None
-    floor: int | None = None
-
-    @property
-    def position(self) -> np.ndarray:
-        return self.pose[:3, 3]
-
-    @property
-    def forward(self) -> np.ndarray:
-        return self.pose[:3, 2]
-
-
-@dataclass
 class SkippedFrame:
     index: int
     reason: str  # short category, e.g. "non-finite pose", "missing depth file"
@@ -207,11 +190,15 @@ class ImageCache:
 
 @dataclass
 class Scene:
-    """A posed RGB-D stream with rooms and optional ground truth."""
+    """A posed RGB-D stream with rooms and optional ground truth.
+
+    ``frames`` is always a ``FrameTable``: a list of frames given to the constructor, or assigned
+    later (validation drops bad frames that way), is turned into one.
+    """
 
     name: str
     root: Path
-    frames: list[Frame]
+    frames: Sequence[Frame]
     color_intrinsics: Intrinsics
     depth_intrinsics: Intrinsics
     depth_scale: float  # raw depth units per metre (1000 for mm)
@@ -227,41 +214,46 @@ class Scene:
     cache: ImageCache = field(default_factory=ImageCache, repr=False)
     _checked: set[int] = field(default_factory=set, init=False, repr=False)  # frames that passed it
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "frames" and not isinstance(value, FrameTable):
+            value = FrameTable.from_frames(value)
+        object.__setattr__(self, name, value)
+
     def __post_init__(self) -> None:
-        self._by_index = {f.index: f for f in self.frames}
-        self._known: set[int] = set()
-        self._known_of: list[Frame] | None = None
+        """Nothing to rebuild: lookups live in the table (kept so callers that replaced frames may call it)."""
+
+    @property
+    def table(self) -> FrameTable:
+        """The frame index as columns (``finder.scene.frames``): what scene-wide queries read."""
+        assert isinstance(self.frames, FrameTable)
+        return self.frames
 
     # ------------------------------------------------------------ index
     def __len__(self) -> int:
         return len(self.frames)
 
     def frame(self, index: int) -> Frame:
-        try:
-            return self._by_index[index]
-        except KeyError:
-            raise SceneError(f"scene {self.name!r} has no usable frame {index}") from None
+        table: FrameTable = self.frames  # type: ignore[assignment]  # always a table (__setattr__)
+        row = table.row_of(index)
+        if row < 0:
+            raise SceneError(f"scene {self.name!r} has no usable frame {index}")
+        return FrameRow(table, row)
 
     @property
     def frame_indices(self) -> list[int]:
-        return [f.index for f in self.frames]
+        return self.table.indices.tolist()
 
     def has_frame(self, index: int) -> bool:
-        """``index in frame_indices`` without building the list: the index set is cached and
-        rebuilt only when ``frames`` is replaced (validation drops bad frames that way)."""
-        if self._known_of is not self.frames:
-            self._known, self._known_of = {f.index for f in self.frames}, self.frames
-        return index in self._known
+        """``index in frame_indices`` without building the list (a binary search of the table)."""
+        return self.frames.row_of(index) >= 0  # type: ignore[attr-defined]  # always a table
 
     def poses(self) -> np.ndarray:
-        """(N, 4, 4) camera-to-world poses of the usable frames."""
-        if not self.frames:
-            return np.zeros((0, 4, 4))
-        return np.stack([f.pose for f in self.frames])
+        """(N, 4, 4) camera-to-world poses of the usable frames (a copy)."""
+        return np.array(self.table.poses)
 
     @property
     def has_instances(self) -> bool:
-        return bool(self.frames) and all(f.instance_path is not None for f in self.frames)
+        return len(self.frames) > 0 and self.table.paths["instance"].complete
 
     def room(self, name: str) -> Room:
         for r in self.rooms:

@@ -28,7 +28,9 @@ Poses are camera-to-world in the OpenCV camera convention, world z-up, metres.
 from __future__ import annotations
 
 import json
+from array import array
 from collections.abc import Iterable
+from itertools import islice
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +38,8 @@ import numpy as np
 
 from finder.errors import SceneError
 from finder.registry import register
+from finder.scene.columns import Labels, PathColumnBuilder
+from finder.scene.frames import STREAMS, FrameTable
 from finder.scene.model import Frame, GTObject, Intrinsics, Room, Scene
 
 FORMAT_TAG = "finder-scene"
@@ -96,7 +100,15 @@ def write_scene_index(
             fh.write(json.dumps(_frame_record(f, root), sort_keys=True) + "\n")
 
 
+def _bad_record(root: Path, line_no: int, e: Exception) -> SceneError:
+    return SceneError(
+        f"{root / 'frames.jsonl'} line {line_no}: bad frame record ({e})",
+        "each line needs index, color, depth and a pose (16 values row-major camera-to-world)",
+    )
+
+
 def _parse_frame(rec: dict[str, Any], root: Path, line_no: int) -> Frame:
+    """One record as a Frame (what ``FrameIndexReader`` stores as columns, for one line)."""
     try:
         from finder.scene.formats._common import pose_from_values
 
@@ -113,10 +125,134 @@ def _parse_frame(rec: dict[str, Any], root: Path, line_no: int) -> Frame:
             floor=rec.get("floor"),
         )
     except (KeyError, TypeError, ValueError) as e:
-        raise SceneError(
-            f"{root / 'frames.jsonl'} line {line_no}: bad frame record ({e})",
-            "each line needs index, color, depth and a pose (16 values row-major camera-to-world)",
-        ) from e
+        raise _bad_record(root, line_no, e) from e
+
+
+class FrameIndexReader:
+    """Reads ``frames.jsonl`` into a FrameTable, ``CHUNK`` lines at a time: one ``json.loads`` per
+    chunk, the poses of a chunk as one array, paths kept as templates while names follow the frame
+    index. Memory is the table plus one chunk, however long the recording. A record the fast path
+    cannot take (a 12- or 7-value pose, a bad value) goes through ``_parse_frame``, which accepts the
+    same records and names the line of a bad one."""
+
+    CHUNK = 2048
+
+    def __init__(self, root: Path):
+        self.root = root
+        # compact columns while reading (no Python object per frame is kept)
+        self.index = array("q")
+        self.poses = np.zeros((0, 4, 4))  # sized once the lines are counted (no copy per chunk)
+        self.n = 0
+        self.timestamps = array("d")
+        self.has_time = array("b")
+        self.rooms = Labels.empty()
+        self.floors = Labels.empty()
+        self.paths = {s: PathColumnBuilder(root) for s in STREAMS}
+
+    def read(self) -> FrameTable:
+        path = self.root / "frames.jsonl"
+        try:
+            with open(path, "rb") as fb:  # every line holds at most one frame: size the poses once
+                n_lines = sum(b.count(b"\n") for b in iter(lambda: fb.read(1 << 20), b""))
+                fb.seek(max(0, fb.tell() - 1))
+                n_lines += fb.read(1) not in (b"\n", b"")
+            self.poses = np.empty((n_lines, 4, 4))
+            with open(path) as fh:
+                first = 1  # line number of the chunk's first line
+                while lines := list(islice(fh, self.CHUNK)):
+                    numbered = list(zip(range(first, first + len(lines)), lines))
+                    if any(map(str.isspace, lines)):  # rare: drop blank lines, keep the numbers
+                        numbered = [(n, line) for n, line in numbered if line.strip()]
+                    if numbered:
+                        self._chunk(numbered)
+                    first += len(lines)
+        except UnicodeDecodeError as e:
+            raise SceneError(f"{path} is not UTF-8 text: {e}") from e
+        return FrameTable(
+            np.frombuffer(self.index, dtype=np.int64).copy(),
+            self.poses if self.n == len(self.poses) else self.poses[: self.n].copy(),
+            np.frombuffer(self.timestamps, dtype=np.float64).copy(),
+            np.frombuffer(self.has_time, dtype=np.int8).astype(bool),
+            self.rooms.frozen(),
+            self.floors.frozen(),
+            {s: b.build() for s, b in self.paths.items()},
+        )
+
+    def _chunk(self, block: list[tuple[int, str]]) -> None:
+        try:
+            recs = json.loads("[" + ",".join(line for _, line in block) + "]")
+        except json.JSONDecodeError:
+            recs = None
+        if recs is None or len(recs) != len(block) or not all(type(r) is dict for r in recs):
+            recs = [_json_line(line, self.root, n) for n, line in block]  # line by line: names a bad line
+        try:
+            cols = _columns(recs)
+        except (AttributeError, KeyError, TypeError, ValueError):
+            cols = None
+        if cols is None:  # a record the fast path does not take: each through _parse_frame
+            cols = self._checked_columns(recs, [n for n, _ in block])
+        idx, poses, ts, colors, depths, insts = cols
+        try:
+            self.index.extend(idx)
+        except OverflowError:
+            k = next(i for i, v in enumerate(idx) if not -(2**63) <= v < 2**63)
+            raise SceneError(
+                f"{self.root / 'frames.jsonl'} line {block[k][0]}: frame index {idx[k]} is out of range",
+                "number frames from 0 (indices must fit in 64 bits)",
+            ) from None
+        if self.n + len(poses) > len(self.poses):  # more lines than newlines counted (lone \r endings)
+            grown = np.empty((max(2 * len(self.poses), self.n + len(poses)), 4, 4))
+            grown[: self.n] = self.poses[: self.n]
+            self.poses = grown
+        self.poses[self.n : self.n + len(poses)] = poses.reshape(-1, 4, 4)
+        self.n += len(poses)
+        self.timestamps.extend(np.nan if t is None else t for t in ts)
+        self.has_time.extend(t is not None for t in ts)
+        self._labels(self.rooms, [r.get("room") for r in recs], block, "room")
+        self._labels(self.floors, [r.get("floor") for r in recs], block, "floor")
+        self.paths["color"].add_many(colors, idx)
+        self.paths["depth"].add_many(depths, idx)
+        self.paths["instance"].add_many(insts, idx)
+
+    def _labels(self, column: Labels, values: list[Any], block: list[tuple[int, str]], what: str) -> None:
+        try:
+            column.extend(values)
+        except TypeError:
+            k = next(i for i, v in enumerate(values) if not isinstance(v, str | int | float | None))
+            raise SceneError(
+                f"{self.root / 'frames.jsonl'} line {block[k][0]}: {what} is {values[k]!r}",
+                f"give each frame's {what} as a string, a number or null",
+            ) from None
+
+    def _checked_columns(self, recs: list[Any], lines: list[int]) -> _Columns:
+        frames = [_parse_frame(r, self.root, n) for r, n in zip(recs, lines)]
+        return (
+            [f.index for f in frames],
+            np.stack([f.pose for f in frames]).reshape(-1, 16),
+            [f.timestamp for f in frames],
+            [r["color"] for r in recs],
+            [r["depth"] for r in recs],
+            [r.get("instance") or None for r in recs],
+        )
+
+
+_Columns = tuple[list[int], np.ndarray, list[float | None], list[str], list[str], list[str | None]]
+
+
+def _columns(recs: list[dict[str, Any]]) -> _Columns | None:
+    """A chunk's columns when every record is the documented kind (a 16-value pose, string paths),
+    else None (``_parse_frame`` then decides, record by record)."""
+    if not all(type(p := r.get("pose")) is list and len(p) == 16 for r in recs):
+        return None
+    poses = np.array([r["pose"] for r in recs], dtype=np.float64)
+    idx = [int(r["index"]) for r in recs]
+    colors, depths = [r["color"] for r in recs], [r["depth"] for r in recs]
+    insts = [r.get("instance") or None for r in recs]
+    ts = [None if (t := r.get("timestamp")) is None else float(t) for r in recs]
+    strings = all(type(v) is str for v in colors) and all(type(v) is str for v in depths)
+    if poses.shape != (len(recs), 16) or not strings or not all(v is None or type(v) is str for v in insts):
+        return None
+    return idx, poses, ts, colors, depths, insts
 
 
 @register("scene_format", "native")
@@ -149,14 +285,7 @@ class NativeFormat:
             metadata = dict(meta.get("metadata", {}))
         except (AttributeError, KeyError, TypeError, ValueError) as e:
             raise SceneError(f"{meta_file}: invalid metadata ({e})") from e
-        frames = []
-        try:
-            with open(root / "frames.jsonl") as fh:
-                for i, line in enumerate(fh, 1):
-                    if line.strip():
-                        frames.append(_parse_frame(_json_line(line, root, i), root, i))
-        except UnicodeDecodeError as e:
-            raise SceneError(f"{root / 'frames.jsonl'} is not UTF-8 text: {e}") from e
+        frames = FrameIndexReader(root).read()
         return Scene(
             name=meta.get("name", root.name),
             root=root,

@@ -1,7 +1,9 @@
 """Scene and frame validation, shared by ``finder find`` and ``finder scene check``.
 
 Two levels: ``validate_index`` runs at load time and reads no image (depth scale, unique frame
-indices, pose sanity, files that exist, are regular files and lie inside the scene folder);
+indices, pose sanity, files that exist, are regular files and lie inside the scene folder: one
+folder listing per image folder and array passes over the poses, so 100,000 frames take a
+fraction of a second, with the per-file check only for the frames the listing cannot clear);
 ``frame_problem`` is the deep per-frame check: it decodes the images. ``check_frames`` runs it on
 every frame for ``finder scene check`` (with depth percentiles and a depth-scale plausibility
 warning); ``Scene.check_frame`` runs it when a frame is first read during a search.
@@ -12,7 +14,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +23,8 @@ from typing import Any
 import numpy as np
 
 from finder.errors import SceneError
+from finder.scene.columns import PathColumn
+from finder.scene.frames import STREAMS
 from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
 
 
@@ -70,6 +74,91 @@ def frame_index_problem(frame: Frame, root: Path | None) -> tuple[str, str] | No
     return None
 
 
+def _regular_files(folder: Path) -> tuple[str, set[str]] | None:
+    """(real path, names of its regular files, symlinks excluded) of ``folder``; None when it
+    cannot be listed (missing, not a folder, unreadable)."""
+    real = os.path.realpath(folder)
+    try:
+        with os.scandir(real) as it:
+            return real, {e.name for e in it if e.is_file(follow_symlinks=False)}
+    except OSError:
+        return None
+
+
+def _files_pass(col: PathColumn, indices: np.ndarray, root: Path | None) -> np.ndarray:
+    """(N,) bool: files certain to pass ``path_problem`` (a regular file, not a symlink, in a folder
+    that resolves inside ``root``), found with one listing per folder instead of a resolve and two
+    stats per file. Rows left False get the exact per-file check; None (no file) passes."""
+    base = col.root or Path()
+    if col.template is not None and "/" not in col.template[2]:  # one folder, names from the index
+        head, pad, tail = col.template
+        d, sep, stem = head.rpartition("/")
+        listing = _regular_files(base / (d or ("/" if sep else "")))
+        if listing is None or not (root is None or Path(listing[0]).is_relative_to(root)):
+            return np.zeros(len(indices), dtype=bool)
+        names = (f"{stem}{i:0{pad}d}{tail}" for i in indices.tolist())
+        return np.fromiter(map(listing[1].__contains__, names), dtype=bool, count=len(indices))
+    values = col.values(indices)
+    ok = np.zeros(len(values), dtype=bool)
+    folders: dict[str, tuple[str, set[str]] | None] = {}
+    inside: dict[str, bool] = {}
+    for r, v in enumerate(values):
+        if v is None:
+            ok[r] = True
+            continue
+        d, sep, name = v.rpartition("/")
+        if name in ("", ".", ".."):
+            continue
+        d = d or ("/" if sep else "")
+        if d not in folders:
+            listing = folders[d] = _regular_files(base / d)
+            inside[d] = listing is not None and (root is None or Path(listing[0]).is_relative_to(root))
+        if inside[d] and name in folders[d][1]:  # type: ignore[index]  # inside: listed
+            ok[r] = True
+    return ok
+
+
+def pose_problems(poses: np.ndarray, tol: float = 1e-3) -> dict[int, str]:
+    """Row -> ``pose_problem`` of every pose of (N, 4, 4) ``poses`` that has one. The vectorised
+    test only finds the suspects (errors above 90% of ``tol``); ``pose_problem`` decides each."""
+    poses = np.asarray(poses, dtype=np.float64).reshape(-1, 4, 4)
+    sure = np.zeros(len(poses), dtype=bool)
+    for s in range(0, len(poses), 16384):  # in slices: temporaries stay small however many frames
+        P = poses[s : s + 16384]
+        with np.errstate(invalid="ignore", over="ignore"):
+            R = P[:, :3, :3]
+            orth = np.abs(np.einsum("nji,njk->nik", R, R) - np.eye(3)).max(axis=(1, 2), initial=0.0)
+            det = np.abs(np.linalg.det(R) - 1.0)
+            bottom = np.abs(P[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1, initial=0.0)
+            finite = np.isfinite(P).all(axis=(1, 2))
+            sure[s : s + 16384] = finite & (orth < 0.9 * tol) & (det < 0.9 * tol) & (bottom < 0.9 * tol)
+    out = {}
+    P = poses
+    for r in np.flatnonzero(~sure).tolist():
+        prob = pose_problem(P[r], tol)
+        if prob:
+            out[r] = prob
+    return out
+
+
+def index_problems(scene: Scene) -> dict[int, tuple[str, str]]:
+    """Row -> (reason, detail) of every frame failing ``frame_index_problem``, the same answer
+    for the same frames, at a cost of a few array passes and one folder listing per image folder."""
+    table, root = scene.table, containment_root(scene)
+    bad = {r: (p, "") for r, p in pose_problems(table.poses).items()}
+    for stream in STREAMS:  # the order frame_index_problem checks them in: a frame's first problem wins
+        col = table.paths[stream]
+        ok = _files_pass(col, table.indices, root)
+        for r in np.flatnonzero(~ok).tolist():
+            path = table.path(stream, r)
+            if r in bad or path is None:
+                continue
+            prob = path_problem(stream, path, root)
+            if prob:
+                bad[r] = prob
+    return bad
+
+
 def containment_root(scene: Scene) -> Path | None:
     """The folder frame files must resolve into, or None when the user allowed any path."""
     return None if scene.allow_outside_paths else Path(scene.root).resolve()
@@ -83,12 +172,12 @@ def check_scene_index(scene: Scene) -> None:
             f"scene {scene.root}: depth_scale is {scene.depth_scale:g}, not a positive number",
             "set depth_scale to the raw depth units per metre, e.g. 1000 for millimetres",
         )
-    counts = Counter(f.index for f in scene.frames)
-    dups = sorted(i for i, n in counts.items() if n > 1)
+    values, counts = np.unique(scene.table.indices, return_counts=True)
+    dups = values[counts > 1].tolist()
     if dups:
         more = f" ({len(dups) - 1} more indices are duplicated too)" if len(dups) > 1 else ""
         raise SceneError(
-            f"scene {scene.root}: frame index {dups[0]} is listed {counts[dups[0]]} times{more}",
+            f"scene {scene.root}: frame index {dups[0]} is listed {int(counts[counts > 1][0])} times{more}",
             "give every frame its own index",
         )
 
@@ -106,16 +195,11 @@ def validate_index(scene: Scene) -> Scene:
     """Cheap load-time checks: ``check_scene_index``, then frames failing ``frame_index_problem``
     move to ``scene.skipped`` (in place)."""
     check_scene_index(scene)
-    root = containment_root(scene)
-    keep = []
-    for f in scene.frames:
-        prob = frame_index_problem(f, root)
-        if prob:
-            scene.skipped.append(SkippedFrame(f.index, prob[0], prob[1]))
-        else:
-            keep.append(f)
-    scene.frames = keep
-    scene.__post_init__()
+    bad = index_problems(scene)
+    if bad:
+        index = scene.table.indices
+        scene.skipped.extend(SkippedFrame(int(index[r]), *bad[r]) for r in sorted(bad))
+        scene.frames = scene.table.take(np.setdiff1d(np.arange(len(index)), list(bad)))
     return scene
 
 
@@ -242,7 +326,7 @@ def depth_scale_warning(median_m: float, depth_scale: float) -> str | None:
     return msg + "; no common scale (1000, 5000, 6553.5, 4000, 1) fits, check the depth images' units"
 
 
-def _sample(frames: list[Frame], sample: int | None) -> list[Frame]:
+def _sample(frames: Sequence[Frame], sample: int | None) -> list[Frame]:
     if sample is None or sample >= len(frames):
         return list(frames)
     if sample <= 0:
@@ -267,12 +351,8 @@ def check_frames(
         skipped=list(scene.skipped),
         warnings=list(scene.warnings),
     )
-    bad: dict[int, SkippedFrame] = {}
-    root = containment_root(scene)
-    for f in scene.frames:
-        prob = frame_index_problem(f, root)
-        if prob:
-            bad[f.index] = SkippedFrame(f.index, prob[0], prob[1])
+    index = scene.table.indices
+    bad = {int(index[r]): SkippedFrame(int(index[r]), *p) for r, p in sorted(index_problems(scene).items())}
     todo = [f for f in _sample(scene.frames, sample) if f.index not in bad]
     n_workers = workers or min(4, os.cpu_count() or 1)
     # Decoding releases the GIL in PIL, so threads overlap file reads and decodes; images bypass
@@ -301,6 +381,5 @@ def check_frames(
             report.warnings.append(w)
     if drop and bad:
         scene.skipped.extend(sorted(bad.values(), key=lambda s: s.index))
-        scene.frames = [f for f in scene.frames if f.index not in bad]
-        scene.__post_init__()
+        scene.frames = scene.table.take(np.flatnonzero(~np.isin(index, list(bad))))
     return report

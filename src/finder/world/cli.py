@@ -12,7 +12,7 @@ def generate(
     seed: int = typer.Option(..., help="random seed; the same seed and options give byte-identical files"),
     out: Path = typer.Option(..., help="scene folder to write (native format)"),
     rooms: int = typer.Option(6, help="rooms in the apartment (over all floors)"),
-    frames: int = typer.Option(300, help="camera frames along the tour"),
+    frames: int = typer.Option(300, help="camera frames along the tour (with --long: over the whole day)"),
     width: int = typer.Option(640, help="colour image width"),
     height: int = typer.Option(480, help="colour image height"),
     floors: int = typer.Option(1, help="1 or 2 floors (the second 3 m above the first)"),
@@ -21,6 +21,10 @@ def generate(
     depth_noise: bool = typer.Option(False, "--depth-noise", help="consumer-sensor depth noise and holes"),
     pose_jitter: bool = typer.Option(False, "--pose-jitter", help="recorded poses differ slightly from the true ones"),
     motion_blur: bool = typer.Option(False, "--motion-blur", help="colour averaged over the exposure"),
+    long: bool = typer.Option(
+        False, "--long", help="a robot's day: several visits of the apartment (objects move between them)"
+    ),
+    visits: int = typer.Option(0, help="visits of a --long day (0 = one per 4000 frames or fewer)"),
     workers: int = typer.Option(0, help="render processes (0 = all cores); never changes the output"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar: print only the final line"),
 ) -> None:
@@ -59,12 +63,23 @@ def generate(
             "the world generator needs trimesh and embreex", "pip install 'finder-grounding[world]'"
         ) from None
     from finder.progress import progress_reporter
+    from finder.world.long_day import generate_long_day, long_day
 
+    if visits and not long:
+        raise ConfigError("--visits needs --long", "add --long to record a day of visits")
+    n = frames
+    if long:
+        per_visit, clocks = long_day(frames, visits or None)
+        n = per_visit * len(clocks)
     t0 = time.perf_counter()
     with progress_reporter(quiet=quiet) as rep:
-        path = generate_scene(seed, out, spec, workers=workers or None, progress=rep)
+        if long:
+            path = generate_long_day(seed, out, spec, visits=visits or None, workers=workers or None, progress=rep)
+        else:
+            path = generate_scene(seed, out, spec, workers=workers or None, progress=rep)
     dt = time.perf_counter() - t0
-    typer.echo(f"wrote {frames} frames to {path} in {dt:.1f} s ({frames / dt:.1f} frames/s)")
+    day = f" over {len(clocks)} visits ({', '.join(clocks[:3])}{', ...' if len(clocks) > 3 else ''})" if long else ""
+    typer.echo(f"wrote {n} frames{day} to {path} in {dt:.1f} s ({n / dt:.1f} frames/s)")
 
 
 def _register_suite_commands() -> None:

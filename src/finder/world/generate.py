@@ -6,13 +6,21 @@ seed, so output does not depend on the number of workers) -> ``scene.json`` +
 ``frames.jsonl``. Each stage has its own RNG stream derived from the seed, so changing,
 say, the frame count leaves the apartment and its objects unchanged. The same seed and
 spec give byte-identical files.
+
+Render jobs and index records are made as the workers and the writer consume them, so a
+recording of 100,000 frames holds no job or frame object per frame (``finder.world.long_day``
+records a robot's day instead: the frames spread over several visits). At 80x60 a frame costs about
+3-5 ms on one core (4,000 frames took 13-20 s with 2 workers on a shared machine), so 100,000
+frames take some 6-10 minutes on 2 cores, and 1.2 GB of disk.
 """
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing as mp
 import os
 import re
+from collections.abc import Iterable, Iterator, Sized
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
@@ -33,6 +41,7 @@ if TYPE_CHECKING:  # the mesh side needs trimesh/embreex (the "world" extra); im
 
 GENERATOR_VERSION = 1
 DEPTH_SCALE = 1000.0
+MAX_FRAMES = 200_000  # per recording: a robot's day at low resolution (``long_day``)
 
 
 class WorldSpec(BaseModel):
@@ -42,7 +51,7 @@ class WorldSpec(BaseModel):
 
     rooms: int = Field(6, ge=2, le=12, description="rooms in the apartment (over all floors)")
     floors: Literal[1, 2] = 1
-    frames: int = Field(300, ge=1, le=20000)
+    frames: int = Field(300, ge=1, le=MAX_FRAMES)
     width: int = Field(640, ge=16, le=4096)
     height: int = Field(480, ge=16, le=4096)
     hfov_deg: float = Field(80.0, gt=20.0, lt=150.0)
@@ -84,8 +93,15 @@ def _render_job(job: dict) -> None:
     write_instance(job["instance"], inst)
 
 
-def _run_jobs(mesh, jobs: list[dict], workers: int, task: Task) -> None:
-    if workers <= 1 or len(jobs) < 4:
+def _run_jobs(mesh, jobs: Iterable[dict], workers: int, task: Task, n_jobs: int | None = None) -> None:
+    """Render ``jobs`` (an iterable is consumed as the workers go: ``n_jobs`` says how many)."""
+    it = iter(jobs)
+    first = next(it, None)
+    if first is None:
+        return
+    n = len(jobs) if isinstance(jobs, Sized) else (n_jobs or 0)
+    jobs = itertools.chain([first], it)
+    if workers <= 1 or n < 4:
         _init_worker(mesh)
         for j in jobs:
             _render_job(j)
@@ -238,7 +254,7 @@ def gt_object(p: Placed) -> GTObject:
 
 
 def write_world_index(
-    out: Path, w: World, frames: list[Frame], placed: list[Placed], name: str, metadata: dict
+    out: Path, w: World, frames: Iterable[Frame], placed: list[Placed], name: str, metadata: dict
 ) -> None:
     """``scene.json`` + ``frames.jsonl`` of a rendered world: the apartment's rooms, ``placed`` as
     the ground truth objects (in that order) and instance labels."""
@@ -310,14 +326,16 @@ def generate_scene(
     spec = spec or WorldSpec()
     w = build_world(seed, spec)
     out = _prepare_out(out_dir)
-    jobs, frames = [], []
-    for c in w.cameras:
-        recorded = _pose_jitter(c.pose, np.random.default_rng([int(seed), 8, c.index])) if spec.pose_jitter else c.pose
-        job, frame = frame_job(out, w, c, c.index, subposes=c.subposes, recorded=recorded)
-        jobs.append(job)
-        frames.append(frame)
-    task = as_reporter(progress).task("rendering frames", len(jobs), "frames")
-    _run_jobs(w.mesh, jobs, workers or default_workers(), task)
+
+    def recorded(c: CameraFrame) -> np.ndarray:
+        return _pose_jitter(c.pose, np.random.default_rng([int(seed), 8, c.index])) if spec.pose_jitter else c.pose
+
+    def made() -> Iterator[tuple[dict, Frame]]:  # jobs and frames are made as they are used, never all held
+        for c in w.cameras:
+            yield frame_job(out, w, c, c.index, subposes=c.subposes, recorded=recorded(c))
+
+    task = as_reporter(progress).task("rendering frames", len(w.cameras), "frames")
+    _run_jobs(w.mesh, (job for job, _ in made()), workers or default_workers(), task, len(w.cameras))
 
     apt = w.apartment
     metadata = {
@@ -337,5 +355,6 @@ def generate_scene(
         "floor_height": FLOOR_HEIGHT,
         "pose_jitter": spec.pose_jitter,
     }
+    frames = (frame for _, frame in made())
     write_world_index(out, w, frames, w.furniture + w.objects, name or f"world_{int(seed)}", metadata)
     return out

@@ -181,11 +181,13 @@ def guess_up_axis(scene: Scene) -> None:
     Sets ``up_vector`` (unit, 3 floats) and ``up_axis`` (e.g. ``"+z"``, or ``"unknown"`` when the
     cameras' down vectors disagree too much to say).
     """
-    poses = [f.pose for f in scene.frames if np.all(np.isfinite(f.pose))]
-    if not poses:
+    all_poses = scene.table.poses
+    finite = np.isfinite(all_poses).all(axis=(1, 2))
+    poses = all_poses if finite.all() else all_poses[finite]
+    if not len(poses):
         scene.metadata["up_axis"] = "unknown"
         return
-    down = np.mean(np.stack(poses)[:, :3, 1], axis=0)
+    down = np.mean(poses[:, :3, 1], axis=0)
     norm = float(np.linalg.norm(down))
     if norm < 0.5:  # cameras rolled or pitched all over: no reliable guess
         scene.metadata["up_axis"] = "unknown"
