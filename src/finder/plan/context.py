@@ -80,5 +80,12 @@ def time_filter(frames: list[int], scene: Scene, window: TimeWindow | None, loop
         return frames
     if window.mode == "prefer" and (loop_index is None or loop_index > 0):
         return frames
-    inside = [i for i in frames if window.contains(scene.frame(i).timestamp)]
+    t = scene.table  # the timestamps as one array: no frame objects per call
+    rows = t.rows_of(frames)
+    keep = t.has_time[rows] & (rows >= 0)
+    if window.start is not None:
+        keep &= t.timestamps[rows] >= window.start
+    if window.end is not None:
+        keep &= t.timestamps[rows] <= window.end
+    inside = [f for f, k in zip(frames, keep.tolist()) if k]
     return inside if inside or window.mode == "restrict" else frames

@@ -28,15 +28,16 @@ def scene_rooms(scene: Scene) -> list[RoomRow]:
     out: dict[str, RoomRow] = {}
     for r in scene.rooms:
         out[r.name] = (r.name, V.room_type(r.category or r.name) or (r.category and V.normalize(r.category)), r.floor)
-    for f in scene.frames:
-        if f.room and f.room not in out:
-            out[f.room] = (f.room, V.room_type(f.room), f.floor)
+    t = scene.table  # the frames' labels as columns: each distinct (room, floor) pair once, in frame order
+    for room, floor in dict.fromkeys(zip(t.rooms.as_list(), t.floors.as_list())):
+        if room and room not in out:
+            out[room] = (room, V.room_type(room), floor)
     return list(out.values())
 
 
 def scene_floors(scene: Scene) -> set[int]:
     """Storeys the scene knows about (empty: no floor information)."""
-    floors = {r.floor for r in scene.rooms} | {f.floor for f in scene.frames if f.floor is not None}
+    floors = {r.floor for r in scene.rooms} | {x for x in scene.table.floors.present() if x is not None}
     return {int(x) for x in floors if x is not None}
 
 
