@@ -35,7 +35,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from finder.geometry import project
 from finder.state import (
     Candidate,
     Detection,
@@ -79,45 +78,12 @@ def local_frames(
     qualifies when a point projects into the image widened by the radius's pixel footprint and
     lies in front of the camera within ``max_range``. Frames are taken round-robin over the
     points (closest camera first), so every candidate gets views. Depth occlusion is not tested
-    (no image is read). Returns at most ``budget`` indices, sorted.
+    (no image is read). Returns at most ``budget`` indices, sorted. Vectorised over the frame
+    table (``finder.scene.views.frames_viewing``).
     """
-    pts = np.asarray(points, dtype=float).reshape(-1, 3)
-    if budget <= 0 or len(pts) == 0:
-        return []
-    skip = set(exclude or ())
-    K = scene.color_intrinsics
-    per_point: list[list[tuple[float, int]]] = [[] for _ in pts]
-    for f in scene.frames:
-        if f.index in skip:
-            continue
-        uv, z = project(pts, K, f.pose)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            margin = np.minimum(K.fx * radius / np.maximum(z, 1e-6), K.width / 2)
-            ok = (
-                (z > 0)
-                & (z <= max_range)
-                & (uv[:, 0] >= -margin)
-                & (uv[:, 0] < K.width + margin)
-                & (uv[:, 1] >= -margin)
-                & (uv[:, 1] < K.height + margin)
-            )
-        dist = np.linalg.norm(pts - f.position, axis=1)
-        for p in np.flatnonzero(ok).tolist():
-            per_point[p].append((float(dist[p]), f.index))
-    for lst in per_point:
-        lst.sort()
-    out: list[int] = []
-    taken: set[int] = set()
-    cursors = [0] * len(pts)
-    while len(out) < budget and any(c < len(lst) for c, lst in zip(cursors, per_point)):
-        for p, lst in enumerate(per_point):
-            while cursors[p] < len(lst) and lst[cursors[p]][1] in taken:
-                cursors[p] += 1
-            if cursors[p] < len(lst) and len(out) < budget:
-                fi = lst[cursors[p]][1]
-                out.append(fi)
-                taken.add(fi)
-    return sorted(out)
+    from finder.scene.views import frames_viewing
+
+    return frames_viewing(scene, points, radius, budget, exclude, max_range)
 
 
 class Stage(ABC):
