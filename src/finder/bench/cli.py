@@ -127,7 +127,8 @@ def _run(
     text = write_reports(results, out, title=title, extra_md=extra)
     typer.echo(text)
     console.print(
-        f"reports in {escape(str(out))}/ (report.md, main.csv, scenes.csv, types.csv, forms.csv, summary.json, plot.svg)"
+        f"reports in {escape(str(out))}/ (report.md, main.csv, scenes.csv, types.csv, forms.csv, timings.csv, "
+        "summary.json, plot.svg)"
     )
     return out
 
