@@ -29,21 +29,13 @@ from pathlib import Path
 
 os.environ.setdefault("FINDER_TEXT_SIMILARITY", "lexical")  # as the tests: no MiniLM needed
 
+from finder.bench.cli import ABLATIONS  # noqa: E402
 from finder.bench.runner import run_retrieval  # noqa: E402
 from finder.engine import engine_for  # noqa: E402
 from finder.world.suites import SuiteScene, build_suite, get_suite_spec, load_suite  # noqa: E402
 
-RULE_METHODS = [
-    "static-map",
-    "single-shot",
-    "no-feedback",
-    "no-support",
-    "rule-selector",
-    "rule-judge",
-    "global",
-    "adaptive",
-    "local",
-]
+# the static map and the ablation variants that need no model server
+RULE_METHODS = ["static-map", *(m for m in ABLATIONS if m != "llm-selection-planner")]
 
 
 def _bench_spec_file() -> Path:
