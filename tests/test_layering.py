@@ -20,7 +20,16 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 PKG = SRC / "finder"
 
 # rank of each unit (a direct child of ``finder``) in the loop's stage order
-STAGE_RANK = {"scene": 0, "geometry": 0, "vocab": 0, "plan": 1, "perceive": 2, "evidence": 3, "verify": 4}
+STAGE_RANK = {
+    "scene": 0,
+    "geometry": 0,
+    "pointcloud": 0,
+    "vocab": 0,
+    "plan": 1,
+    "perceive": 2,
+    "evidence": 3,
+    "verify": 4,
+}
 # subpackages outside the stage stack (they may use the stages, never the reverse)
 OUTSIDE = {"world", "bench", "models", "report", "service", "harness"}
 # (importer subpackage, imported subpackage): a cycle edge accepted only with a reason.

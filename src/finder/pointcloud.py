@@ -1,0 +1,166 @@
+"""Point-cloud cleanup: voxel downsampling, Euclidean clustering (DBSCAN), outlier removal.
+
+Exact and vectorised over points (N, 3) in metres; ``finder.geometry`` re-exports every public
+name, so callers may keep importing them from there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+_EMPTY3 = np.zeros((0, 3), dtype=np.float64)
+
+
+def _voxel_keys(points: np.ndarray, voxel: float) -> list[np.ndarray]:
+    """Per axis (3 x (N,) int64) each point's voxel index relative to the cloud's corner, so
+    only the cloud's extent matters. Column-wise: numpy reduces an (N, 3) array along axis 0
+    far slower than three columns."""
+    keys = [np.floor(points[:, k] / voxel).astype(np.int64) for k in range(3)]
+    for k in keys:
+        k -= k.min()
+    return keys
+
+
+def _voxel_cells(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """Each point's voxel as (cell (N,), occupied cells (M,) in voxel order or None when the
+    cells are 0..M-1 already, their counts (M,)).
+
+    A cloud whose box spans few voxels (an object seen in one frame) is indexed on the dense
+    grid of its box, which costs a count instead of a sort; otherwise the voxel codes are
+    sorted. Both orders are the voxels' (x, y, z) lexicographic order.
+    """
+    kx, ky, kz = _voxel_keys(points, voxel)
+    ext = [int(k.max()) + 1 for k in (kx, ky, kz)]
+    n_cells = ext[0] * ext[1] * ext[2]
+    if n_cells <= max(1 << 16, 4 * len(points)):
+        cell = (kx * ext[1] + ky) * ext[2] + kz
+        counts = np.bincount(cell, minlength=n_cells)
+        occupied = np.flatnonzero(counts)
+        return cell, occupied, counts[occupied]
+    if max(ext) <= (1 << 21):
+        codes = (kx << 42) | (ky << 21) | kz
+    else:  # a cloud over 2 million voxels across: fall back to row-wise unique (slower)
+        codes = np.unique(np.stack([kx, ky, kz], axis=1), axis=0, return_inverse=True)[1].ravel()
+    _, inv, counts = np.unique(codes, return_inverse=True, return_counts=True)
+    return inv.ravel(), None, counts
+
+
+def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
+    """One point per occupied voxel of edge ``voxel``: the mean of its points. (N, 3) -> (M, 3).
+
+    Output order is deterministic (sorted by voxel index).
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        return _EMPTY3.copy()
+    cell, occupied, counts = _voxel_cells(points, voxel)
+    out = np.empty((len(counts), 3))
+    for d in range(3):  # sums accumulate in point order on either path, so results are the same bits
+        sums = np.bincount(cell, weights=points[:, d])
+        out[:, d] = (sums if occupied is None else sums[occupied]) / counts
+    return out
+
+
+def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
+    """(M,) sorted unique int64 codes of the voxels occupied by points (N, 3).
+
+    Codes are absolute (comparable between clouds, for overlap ratios via ``np.intersect1d``);
+    coordinates must lie within about +-1e6 voxels of the origin (+-26 km at 2.5 cm).
+    """
+    keys = np.floor(np.asarray(points, dtype=np.float64).reshape(-1, 3) / voxel).astype(np.int64)
+    keys += 1 << 20
+    return np.unique((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2])
+
+
+def graph_components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """(n,) component id (its smallest member) of each node of the undirected graph with edges
+    i[k]-j[k] (int arrays): roots hook onto smaller roots, then pointer jumping, until no edge
+    joins two roots. Vectorised: a few rounds of array operations instead of a loop per edge."""
+    parent = np.arange(n)
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    pl, ph = lo, hi  # every node is its own root at first
+    while len(lo):
+        np.minimum.at(parent, np.maximum(pl, ph), np.minimum(pl, ph))
+        while True:  # path compression: every node points at its root
+            up = parent[parent]
+            if np.array_equal(up, parent):
+                break
+            parent = up
+        pl, ph = parent[lo], parent[hi]
+        cross = np.flatnonzero(pl != ph)  # edges still joining two roots (few after one round)
+        lo, hi, pl, ph = lo[cross], hi[cross], pl[cross], ph[cross]
+    return parent
+
+
+def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
+    """DBSCAN labels (N,) int64 of points (N, 3); -1 is noise.
+
+    A core point has at least ``min_points`` points (itself included) within ``eps``;
+    core points within ``eps`` of each other share a cluster, and a border point joins
+    the cluster of its lowest-indexed core neighbour. Labels are numbered by cluster
+    size, largest first (ties: smallest first point index), so label 0 is the largest.
+    Memory grows with the number of neighbour pairs: run it on voxel-downsampled clouds.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    n = len(points)
+    labels = np.full(n, -1, dtype=np.int64)
+    if n == 0:
+        return labels
+    # an unbalanced tree builds faster and finds the same pairs
+    tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
+    pairs = tree.query_pairs(eps, output_type="ndarray")
+    i, j = (pairs[:, 0], pairs[:, 1]) if len(pairs) else (np.zeros(0, np.int64), np.zeros(0, np.int64))
+    degree = np.bincount(i, minlength=n) + np.bincount(j, minlength=n) + 1
+    core = degree >= min_points
+    if not core.any():
+        return labels
+    ci, cj = core[i], core[j]
+    both = ci & cj
+    comp = graph_components(n, i[both], j[both])
+    raw = np.where(core, comp, -1)
+    # border points: non-core with a core neighbour; take the lowest-indexed such neighbour
+    nearest = np.full(n, n, dtype=np.int64)
+    a, b = ~ci & cj, ci & ~cj
+    np.minimum.at(nearest, i[a], j[a])
+    np.minimum.at(nearest, j[b], i[b])
+    border = nearest < n
+    raw[border] = comp[nearest[border]]
+    # renumber by size (desc), then by first occurrence, for deterministic output
+    member = raw >= 0
+    uniq, first_idx, counts = np.unique(raw[member], return_index=True, return_counts=True)
+    first_pt = np.flatnonzero(member)[first_idx]
+    rank = np.lexsort((first_pt, -counts))
+    new_id = np.empty(len(uniq), dtype=np.int64)
+    new_id[rank] = np.arange(len(uniq))
+    labels[member] = new_id[np.searchsorted(uniq, raw[member])]
+    return labels
+
+
+def largest_cluster(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
+    """Points (M, 3) of the largest DBSCAN cluster of points (N, 3); empty if all are noise."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    labels = cluster_labels(points, eps, min_points)
+    return points[labels == 0]
+
+
+def outlier_mask(points: np.ndarray, k: int = 16, std_ratio: float = 2.0) -> np.ndarray:
+    """(N,) bool inliers of a statistical outlier test (as Open3D's ``remove_statistical_outlier``).
+
+    A point is an outlier when its mean distance to its ``k`` nearest neighbours exceeds the
+    cloud's mean of that quantity by more than ``std_ratio`` standard deviations.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    n = len(points)
+    if n <= 2:
+        return np.ones(n, dtype=bool)
+    kk = min(k, n - 1)
+    dist, _ = cKDTree(points).query(points, k=kk + 1)
+    mean_d = dist[:, 1:].mean(axis=1)  # column 0 is the point itself
+    return mean_d <= mean_d.mean() + std_ratio * mean_d.std()
+
+
+def remove_outliers(points: np.ndarray, k: int = 16, std_ratio: float = 2.0) -> np.ndarray:
+    """Points (M, 3) that pass ``outlier_mask``."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    return points[outlier_mask(points, k, std_ratio)]
