@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from finder.bench.engine import append_line, engine_scope, worker_cached, worker_scene
 from finder.bench.methods import MethodSpec, parse_method
 from finder.bench.metrics import Outcome, nearest_valid_distance, success
-from finder.bench.runs import claim, method_identity, suite_identity
+from finder.bench.runs import claim, method_identity, read_log, suite_identity
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
 from finder.state import FinderRequest
@@ -38,15 +38,7 @@ def slug(method: str) -> str:
 
 def read_outcomes(path: Path) -> list[Outcome]:
     """Outcomes logged so far; a torn last line (killed mid-write) is ignored."""
-    out: list[Outcome] = []
-    if not path.exists():
-        return out
-    for line in path.read_text().splitlines():
-        try:
-            out.append(Outcome.model_validate_json(line))
-        except ValueError:
-            continue
-    return out
+    return read_log(path, Outcome)
 
 
 def request_for(q) -> FinderRequest:

@@ -13,11 +13,15 @@ import hashlib
 import json
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
+
+from pydantic import BaseModel
 
 import finder
 from finder.config import FinderConfig
 from finder.errors import ConfigError
+
+M = TypeVar("M", bound=BaseModel)
 
 
 def _hash(obj: Any) -> str:
@@ -93,3 +97,16 @@ def claim(out: Path, identities: dict[str, dict[str, Any]], logged: Iterable[str
             )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"methods": {**recorded, **identities}}, indent=1, sort_keys=True) + "\n")
+
+
+def read_log(path: Path, model: type[M]) -> list[M]:
+    """The ``model`` records of a JSONL log so far; a torn last line (killed mid-write) is ignored."""
+    out: list[M] = []
+    if not path.exists():
+        return out
+    for line in path.read_text().splitlines():
+        try:
+            out.append(model.model_validate_json(line))
+        except ValueError:
+            continue
+    return out

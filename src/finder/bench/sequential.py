@@ -25,7 +25,7 @@ from pydantic import BaseModel, ConfigDict
 
 import finder
 from finder.bench.report import _f, write_task_report
-from finder.bench.runs import _hash, claim
+from finder.bench.runs import _hash, claim, read_log
 from finder.progress import ProgressArg, as_reporter
 
 if TYPE_CHECKING:
@@ -118,17 +118,6 @@ def identity(method: str, preset: str, label: str, items: Sequence[Any], extra: 
         "finder_version": finder.__version__,
     }
     return {"hash": _hash(ident), **ident}
-
-
-def read_log(path: Path, model):
-    out = []
-    if path.exists():
-        for line in path.read_text().splitlines():
-            try:
-                out.append(model.model_validate_json(line))
-            except ValueError:
-                continue
-    return out
 
 
 def static_map(scene, out: Path, preset: str):
