@@ -20,7 +20,8 @@ import numpy as np
 
 from finder import vocab as V
 from finder.evidence.relations import RelationThresholds, on, same_object
-from finder.stages import PhraseQuery, local_frames
+from finder.scene.views import frames_viewing
+from finder.stages import PhraseQuery
 from finder.state import Candidate, FinderResult, TimeWindow
 
 if TYPE_CHECKING:
@@ -67,15 +68,16 @@ def surface_views(scene: Scene, res: FinderResult, window: TimeWindow | None) ->
     xs, ys = np.linspace(lo[0], hi[0], 3), np.linspace(lo[1], hi[1], 3)
     top = np.array([[x, y, hi[2] + 0.05] for x in xs for y in ys])
 
-    def inside(i: int) -> bool:
-        t = scene.frame(i).timestamp
-        if window is None or t is None:
-            return True
-        return (window.start is None or window.start <= t) and (window.end is None or t <= window.end)
-
-    outside = [f.index for f in scene.frames if not inside(f.index)]
-    views = [v for v in (res.evidence.views if res.evidence is not None else []) if inside(v)]
-    near = local_frames(scene, top, VIEW_RADIUS, VIEW_BUDGET, exclude=outside)
+    t = scene.table  # the window over the timestamp column (a frame without a time stays in)
+    keep = np.ones(len(t), dtype=bool)
+    if window is not None and window.start is not None:
+        keep &= ~t.has_time | (t.timestamps >= window.start)
+    if window is not None and window.end is not None:
+        keep &= ~t.has_time | (t.timestamps <= window.end)
+    inside = t.indices[keep].tolist()
+    card = res.evidence.views if res.evidence is not None else []
+    views = [v for v in card if scene.has_frame(v) and keep[t.row_of(v)]]
+    near = frames_viewing(scene, top, VIEW_RADIUS, VIEW_BUDGET, only=inside)
     return list(dict.fromkeys([*views, *near]))[:VIEW_BUDGET]
 
 
