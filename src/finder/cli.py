@@ -103,6 +103,8 @@ def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
     a = p.attributes
     attrs = [f"{f} {getattr(a, f)}" for f in ("color", "size", "material") if getattr(a, f)] + list(a.other)
     lines = [f"target: {p.name}" + (f" ({'; '.join(attrs)})" if attrs else "")]
+    if p.alternatives:
+        lines.append(f"  other readings, tried when no {p.name} is seen: {', '.join(p.alternatives)}")
     if p.relation is not None:
         lines.append(f"  relation: {'not ' if p.relation.negated else ''}{p.relation.type} ({p.relation.reference})")
     for s in plan.supports:

@@ -202,6 +202,9 @@ class TargetSpec(StateModel):
     attributes: TargetAttributes = Field(default_factory=TargetAttributes)
     relation: RelationSpec | None = None
     support_policy: SupportPolicy | None = None
+    # other categories the query's word may mean, tried in turn when this one is not seen
+    # ("portable computer": laptop, else notebook; see finder.plan.hints.next_reading)
+    alternatives: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _support_needs_policy(self) -> TargetSpec:

@@ -48,6 +48,7 @@ from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
 from finder.evidence.rooms import FloorEstimator, bind_room, room_info, wall_distance, walls
+from finder.plan.kinds import KIND_SIMILARITY, kind_of
 from finder.registry import register
 from finder.stages import EvidenceBuilder
 from finder.state import (
@@ -122,7 +123,8 @@ def label_similarity(fn: Callable[[str, str], float], label: str, target: Target
     names = [target.name, *target.phrases]
     if label.strip().lower() in {n.strip().lower() for n in names}:
         return 1.0
-    return float(min(1.0, max(0.0, max(fn(label, n) for n in names))))
+    sim = float(min(1.0, max(0.0, max(fn(label, n) for n in names))))
+    return max(sim, KIND_SIMILARITY) if kind_of(label, target.name) else sim  # an armchair for "chair"
 
 
 @register("evidence", "geometric")

@@ -41,6 +41,7 @@ from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import StageError
 from finder.perceive.instance_runs import InstanceRunCache, InstanceRuns
+from finder.plan.kinds import KIND_SIMILARITY, kind_of
 from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
@@ -130,13 +131,16 @@ class AnnotationDetector(Detector):
             f"annotation(sim={self.sim.name},thr={self.threshold:g},miss={self.miss_rate:g},"
             f"fp={self.false_positive_rate:g},noise={self.score_noise:g},dil={self.mask_dilation},"
             f"jit={self.mask_jitter},min={self.min_pixels},vis={self.visibility_ref:g},"
-            f"label={self.label_source},seed={self.seed})"
+            f"label={self.label_source},seed={self.seed},kinds=1)"
         )
 
     def label_similarity(self, phrase: str, label: str) -> float:
         key = (phrase, label)
         if key not in self._sim_cache:
-            self._sim_cache[key] = float(self.sim.similarity(phrase, label))
+            sim = float(self.sim.similarity(phrase, label))
+            if sim < KIND_SIMILARITY and kind_of(label, phrase):  # prompted "chair", an armchair fires too
+                sim = KIND_SIMILARITY
+            self._sim_cache[key] = sim
         return self._sim_cache[key]
 
     def _rng(self, scene: Scene, fi: int, phrase: str, iid: int) -> np.random.Generator | None:

@@ -16,6 +16,8 @@ Every field of ``NextLoopHints`` has one reader, and the reader says what it cha
 | phrase_policy              | planner          | locked phrases kept; a support left out of a locked policy |
 |                            |                  | is free and is retargeted (never restored)                 |
 | suggested_rooms            | planner          | soft scopes added (weight 0.9)                             |
+| (no primary of the reading | planner          | ``next_reading``: the word's next reading is looked for    |
+|  seen so far)              |                  | (``TargetSpec.alternatives``), phrases from its own set     |
 
 ``merge_explored`` keeps one constraint per place: the frame sets of every "frames" constraint
 are united into one, points and regions at the same centre keep the larger radius, rooms are
@@ -48,6 +50,7 @@ HINT_KINDS = (
     "explored_room",
     "support_retarget",
     "suggested_rooms",
+    "reading",
 )
 
 
@@ -122,3 +125,22 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
             used.add(V.normalize(p))
             phrases.append(p)
     return phrases
+
+
+def next_reading(readings: list[str], previous: str | None, seen_labels: list[str]) -> tuple[str, str | None]:
+    """The reading of the query's word to look for next, and why it changed (None: kept).
+
+    ``readings`` are the word's categories, best first (the parse's reading and its
+    ``others``); ``previous`` the primary the last loop looked for; ``seen_labels`` the labels
+    of the primary candidates seen so far. The last reading is kept while some candidate is
+    that category or a kind of it (``plan.kinds``); otherwise the next one is tried, in turn,
+    back to the first after the last."""
+    from finder.plan.kinds import kind_of
+
+    current = previous if previous in readings else readings[0]
+    if len(readings) < 2 or previous not in readings:
+        return current, None
+    if any(V.canonical(lb) == current or kind_of(lb, current) for lb in seen_labels):
+        return current, None
+    nxt = readings[(readings.index(current) + 1) % len(readings)]
+    return nxt, f"reading: no {current} seen so far -> looking for {nxt} (the word may also mean it)"

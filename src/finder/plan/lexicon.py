@@ -9,7 +9,7 @@ live in ``finder.vocab``; this module holds only what the planner reads a query 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 from finder import vocab as V
@@ -297,6 +297,7 @@ RARE_SENSE_DEPTH = 0  # how far a rarer sense may climb: a synonym only, unless 
 CLIMBING_SENSES = 2  # senses (WordNet order) that may climb HYPERNYM_DEPTH levels
 HYPONYM_DEPTH = 2  # how far down a general noun may look for its one known category
 MAX_SENSES = 12  # senses of a word considered (WordNet orders them by frequency)
+MAX_READINGS = 3  # a word covering more known categories than this is too general to read as one
 OWN_SENSES = 2  # senses of a category word that are the category ("bed" the furniture, not the flower bed)
 # MiniLM fallback: phrases embedded in a household context; a clear, single winner only.
 # Calibrated on tests/support/synonym_cases.py (benchmarks/bench_synonyms.py prints the sweep).
@@ -337,7 +338,8 @@ class Resolution:
     "wordnet synonym" (a lemma of one of its synsets is a category or alias), "wordnet hypernym"
     (a category ``depth`` levels up, the nearest wins), "wordnet hyponym" (the only category
     below a general word) or "text similarity" (MiniLM, above threshold and ahead of the
-    runner-up by the margin). ``head`` is the head noun the reading came from when the compound
+    runner-up by the margin). ``others`` are further categories the word may mean (a word
+    covering a few categories), which the loop tries when the first is not seen. ``head`` is the head noun the reading came from when the compound
     itself is unknown ("cooking range": the head "range", the sense the modifier fits);
     ``modifiers`` the words before it (kept as attributes by the parser).
     """
@@ -348,12 +350,14 @@ class Resolution:
     depth: int = 0
     head: str = ""
     modifiers: tuple[str, ...] = ()
+    others: tuple[str, ...] = ()  # further readings, nearest first ("portable computer": notebook after laptop)
 
     def describe(self) -> str:
         how = f"{self.source} ({self.depth} level{'s' if self.depth != 1 else ''} up)" if self.depth else self.source
         if self.head and self.head != self.word:
             how += f" of its head noun {self.head!r}"
-        return f"{self.word!r} read as {self.category} ({how})"
+        more = f", else {' or '.join(self.others)}" if self.others else ""
+        return f"{self.word!r} read as {self.category} ({how}{more})"
 
 
 def _stem(token: str) -> str:
@@ -536,7 +540,11 @@ def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset())
             if genus:
                 key = (-fit, sense_rank, 1, 0 if _in_phrase_sets(word, genus) else 1, rank)
                 found.append((key, Resolution(word, genus, src, 1)))
-    return min(found, key=lambda kv: kv[0])[1] if found else None
+    if not found:
+        return None
+    ranked = [r for _, r in sorted(found, key=lambda kv: kv[0])]
+    others = tuple(dict.fromkeys(r.category for r in ranked[1:] if r.category != ranked[0].category))
+    return replace(ranked[0], others=others[: MAX_READINGS - 1])  # the word's other senses: further readings
 
 
 def _by_holonym(wn: WordNet, offset: int) -> str | None:
@@ -578,13 +586,17 @@ def _more_general(wn: WordNet, phrase: str, category: str) -> bool:
 
 
 def _by_hyponyms(wn: WordNet, word: str) -> Resolution | None:
-    """A general word whose first sense covers exactly one known category ("timepiece" -> clock)."""
+    """A word whose first sense covers one known category ("timepiece" -> clock), or a few
+    (``MAX_READINGS``: "portable computer" -> laptop, notebook): the nearest first, the others
+    kept as further readings for the loop to try (``Resolution.others``)."""
     senses = wn.senses(word)
     if not senses.offsets or not _household(wn, senses.offsets[0]):
         return None
     below = wn.hyponyms_within(senses.offsets[0], HYPONYM_DEPTH)
-    cats = {c for c in (_category_of_synset(wn, o, head_only=True) for o in below) if c}
-    return Resolution(word, cats.pop(), "wordnet hyponym") if len(cats) == 1 else None
+    cats = list(dict.fromkeys(c for c in (_category_of_synset(wn, o, head_only=True) for o in below) if c))
+    if not cats or len(cats) > MAX_READINGS:
+        return None
+    return Resolution(word, cats[0], "wordnet hyponym", others=tuple(cats[1:]))
 
 
 def _is_general(wn: WordNet | None, word: str) -> bool:
@@ -707,7 +719,7 @@ def _resolve_wordnet(wn: WordNet, words: list[str]) -> tuple[Resolution | None, 
         if read is None:
             return _known_compound_head(wn, words) if i == 0 else None, i == 0
         if i:
-            read = Resolution(phrase, read.category, read.source, read.depth, tail, tuple(mods))
+            read = replace(read, word=phrase, head=tail, modifiers=tuple(mods))
         return _refine(read, mods), i == 0
     return None, False
 

@@ -408,7 +408,9 @@ _MODIFIERS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS) | PRONOUNS | L.STAT
 
 def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
     """ "cup of coffee" -> head side ["cup"], rest ["of coffee"]; "pair of shoes" -> ["shoes"];
-    "end of the table" -> ["table"] (a part noun names where, not what).
+    "end of the table" -> ["table"] (a part noun names where, not what); "box of tissues" ->
+    ["tissue", "box"] where that compound is a category; "bar of soap" -> ["soap"] where the
+    first noun is no known object and the second is (a measure word before a known object).
 
     An alias that contains "of" ("chest of drawers") stays whole.
     """
@@ -420,6 +422,12 @@ def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
     left, right = tok[:k], tok[k + 1 :]
     if not left or all(t in QUANTITY | PART_NOUNS | PRONOUNS for t in left):
         return right, []
+    if right:
+        compound = f"{V.singular_phrase(' '.join(right))} {left[-1]}"
+        if V.canonical(compound):  # "a box of tissues" is a tissue box
+            return [*left[:-1], *compound.split()], []
+        if V.canonical(left[-1]) is None and V.canonical(" ".join(right)):
+            return [*left[:-1], *right], []  # "a bar of soap": an unknown measure word, a known object
     return left, (["of " + " ".join(right)] if right else [])
 
 
@@ -570,7 +578,12 @@ NOUN_FILLERS = {"stand", "stands", "set", "sets", "rest", "rests"}
 
 def _noun_filler(tokens: list[str]) -> int | None:
     """Index of a last word that reads as a filler verb but is the compound's head noun ("the tv
-    stand", "the hat stand": the compound names a category), else None ("where does it stand")."""
+    stand", "the hat stand", "the bedside stand pushed": the compound names a category, and filler
+    words may follow it), else None ("where does it stand")."""
+    end = len(tokens)
+    while end > 2 and tokens[end - 1] in FILLERS - NOUN_FILLERS:
+        end -= 1
+    tokens = tokens[:end]
     if len(tokens) < 2 or tokens[-1] not in NOUN_FILLERS:
         return None
     prev = tokens[-2]
@@ -658,6 +671,27 @@ def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | Non
     return ParsedRanking(match.form, quantity, order, match.word, match.index, match.group, ref)
 
 
+def _group_target(out: ParsedQuery, group: list[str]) -> None:
+    """The target named by a partitive group, which may carry its own landmarks: "of the counters
+    near the stove, the one that's closest" -> counter, near stove; a distance superlative
+    without a landmark of its own ("closest") is then measured to the group's landmark, not to
+    the viewer."""
+    before = len(out.supports)
+    for rel, key, seg, negated in _segments(group):
+        parts = _split_np(seg)
+        if rel is None:
+            out.primary = parse_np(parts[0]) if parts else None
+            continue
+        for part in parts:
+            _attach(out, rel, key, part, negated)
+    near = [s for s in out.supports[before:] if s.relation in ("near", "next_to", "beside") and s.name]
+    r = out.ranking
+    if r is not None and r.quantity == "depth" and r.reference is None and len(near) == 1 and r.word:
+        if any(w in r.word for w in ("close", "near", "far", "further")):
+            r.quantity, r.reference = "distance", near[0]
+            out.notes = [n for n in out.notes if not n.startswith(f"'{r.word}': no landmark named")]
+
+
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
@@ -674,7 +708,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
         for part in parts:
             _attach(out, rel, key, part, negated)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
-        out.primary = parse_np(group)
+        _group_target(out, group)
     features = [n.removeprefix("feature: ") for n in out.structure_notes if n.startswith("feature: ")]
     out.structure_notes = [n for n in out.structure_notes if not n.startswith("feature: ")]
     if out.primary is not None:

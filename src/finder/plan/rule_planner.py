@@ -33,7 +33,14 @@ from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import RequestError
 from finder.plan import lexicon as L
-from finder.plan.hints import SUPPORT_BUDGET_KEY, constraint_counts, detection_phrases, merge_explored, retarget
+from finder.plan.hints import (
+    SUPPORT_BUDGET_KEY,
+    constraint_counts,
+    detection_phrases,
+    merge_explored,
+    next_reading,
+    retarget,
+)
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
 from finder.plan.rooms import resolve_room, room_at, scene_floors, scene_rooms
 from finder.registry import register
@@ -112,14 +119,14 @@ class RulePlanner(Planner):
         effects: list[str] = []
         self.hint_effects = effects
 
+        name, readings = self._reading(primary_np, state, feedback, notes, effects)
         primary = TargetSpec(
-            name=primary_np.name,
+            name=name,
             role="primary",
             attributes=primary_np.attributes,
-            phrases=self._primary_phrases(primary_np.name, state, config, notes, effects)
-            if feedback
-            else L.phrases_for(primary_np.name),
+            phrases=self._primary_phrases(name, state, config, notes, effects) if feedback else L.phrases_for(name),
             relation=parsed.primary_relation,
+            alternatives=[r for r in readings if r != name],
         )
         ranking = _ranking_spec(parsed.ranking)
         self._primary_np = primary_np
@@ -192,6 +199,25 @@ class RulePlanner(Planner):
             "name the object (e.g. 'the blue mug on the desk'), or pass resolved_objects / "
             "mentioned_entities for pronouns",
         )
+
+    @staticmethod
+    def _reading(
+        np_: ParsedTarget, state: LoopState, feedback: bool, notes: list[str], effects: list[str]
+    ) -> tuple[str, list[str]]:
+        """The primary's category for this loop and all the readings of its word: the parse's
+        reading first; in a later loop, the next one when none of the last is seen yet
+        (``hints.next_reading``)."""
+        res = np_.resolution
+        readings = [np_.name, *(o for o in (res.others if res else ()) if o != np_.name)]
+        if not feedback or len(readings) < 2:
+            return np_.name, readings
+        prev = state.previous_plan.primary.name if state.previous_plan is not None else None
+        seen = [c.label for c in state.seen_candidates.values() if c.role == "primary"]
+        name, why = next_reading(readings, prev, seen)
+        if why:
+            effects.append(why)
+            notes.append(why.split(": ", 1)[1])
+        return name, readings
 
     def _supports(
         self,

@@ -15,6 +15,7 @@ import math
 
 from finder import vocab as V
 from finder.evidence.ranking import wanted
+from finder.plan.kinds import kind_of
 from finder.state import (
     EvidenceCard,
     LoopContext,
@@ -174,12 +175,13 @@ def too_close_to_call(card: EvidenceCard, plan: SearchPlan) -> bool:
 def wrong_category(label: str, plan: SearchPlan) -> str | None:
     """Why a candidate labelled ``label`` cannot be the answer: a known category other than the
     target's (a landmark's above all: "the vase closest to the sofa" must never answer the sofa).
-    None when the label is the target's category, a more specific kind of it (label "coffee table"
-    for the target "table": its name ends with the target's), or either is not a known category."""
+    None when the label is the target's category, a more specific kind of it (``plan.kinds``:
+    "coffee table" or "desk" for the target "table", "armchair" for "chair"), or either is not a
+    known category."""
     have, want = V.canonical(label), V.canonical(plan.primary.name)
     if have is None or want is None or have == want:
         return None
-    if have.split()[-len(want.split()) :] == want.split():  # a coffee table is a table: more specific, not other
+    if kind_of(have, want):  # a coffee table is a table, an armchair a chair: more specific, not other
         return None
     if any(V.canonical(s.name) == have for s in plan.supports):
         return f"label '{label}' is the landmark '{have}', not the target '{want}'"
