@@ -18,6 +18,7 @@ from finder.bench.runner import run_retrieval, subset
 from finder.bench.runs import suite_identity
 from finder.cli import main
 from finder.errors import ConfigError
+from finder.world.spatial import SPATIAL_SET_VERSION
 from finder.world.suites import Suite, SuiteSceneData
 
 
@@ -140,7 +141,7 @@ def test_smoke_suite_spatial_set_and_bench(tmp_path, capsys):
     forms = {q.form for q in suite.queries}
     assert {"superlative", "comparative", "nearest_farthest", "negation", "multi_sentence", "synonym"} <= forms
     manifest = json.loads((root / "suite.json").read_text())
-    assert manifest["query_sets"]["spatial"]["version"] == 1
+    assert manifest["query_sets"]["spatial"]["version"] == SPATIAL_SET_VERSION
     assert all(s["spatial"]["queries"] == len(d.queries) for s, d in zip(manifest["scenes"], suite.scenes))
     out = tmp_path / "run"
     args = ["bench", "retrieval", "--suite", str(root), "--query-set", "spatial", "--out", str(out)]

@@ -250,3 +250,64 @@ def test_a_ranking_prefers_the_exact_category_over_more_specific_kinds():
     assert by["floor-0"].ranking.position is None and "kind of 'lamp'" in by["floor-0"].ranking.reason
     only_floor = build(lamp_plan(TALLEST), [floor_lamp, lamp("floor-1", 1.2, 6.0, label="floor lamp")])
     assert only_floor.cards[0].candidate_key == "floor-0"  # no plain lamp seen: the kinds are ranked
+
+
+# ---------------------------------------------------------------- viewer-frame order and ordinal references
+LEFTMOST = RankingSpec(form="superlative", quantity="lateral", order="min", word="leftmost")
+
+
+def _seen(c, frames):
+    return c.model_copy(update={"frame_indices": list(frames)})
+
+
+def _row(views_a, views_b):
+    """Two lamps along the y axis seen from the west: left (camera x < 0) is +y."""
+    return [
+        _seen(cand("lamp-a", (3.0, 1.0, 0.0), (3.3, 1.3, 1.0), target="lamp"), views_a),
+        _seen(cand("lamp-b", (3.0, -1.3, 0.0), (3.3, -1.0, 1.0), target="lamp"), views_b),
+    ]
+
+
+def test_lateral_ranks_in_a_view_showing_the_candidates_together():
+    west = upright_pose(0.0, (0.0, 0.0, 1.2))  # looking +x: lamp-a (+y) on the left
+    scene = fake_scene([west], K, name="t", rooms=list(ROOMS))
+    by = {c.candidate_key: c.ranking for c in build(lamp_plan(LEFTMOST), _row((0,), (0,)), scene=scene).cards}
+    assert by["lamp-a"].position == 1 and by["lamp-a"].decisive is True
+    # detected apart: frame 0, looking west close to lamp-b, detected lamp-b only and faces only
+    # it (in that camera lamp-b is the left one); frame 1 detected lamp-a only but faces both
+    east = upright_pose(np.pi, (4.5, -1.15, 1.2))
+    scene = fake_scene([east, west], K, name="t", rooms=list(ROOMS))
+    by = {c.candidate_key: c.ranking for c in build(lamp_plan(LEFTMOST), _row((1,), (0,)), scene=scene).cards}
+    assert by["lamp-a"].position == 1 and by["lamp-a"].decisive is True
+    # a lamp behind the camera of the pair's view, detected only by a camera looking the other
+    # way: its place in the pair's view is extrapolated, so no comparison with it is decisive
+    poses = [upright_pose(0.0, (0.0, 0.0, 1.2)), upright_pose(np.pi, (0.0, 0.0, 1.2))]
+    scene = fake_scene(poses, K, name="t", rooms=list(ROOMS))
+    behind = _seen(cand("lamp-c", (-3.3, 2.0, 0.0), (-3.0, 2.3, 1.0), target="lamp"), (1,))
+    by = {
+        c.candidate_key: c.ranking for c in build(lamp_plan(LEFTMOST), [*_row((0,), (0,)), behind], scene=scene).cards
+    }
+    assert by["lamp-c"].position == 1 and by["lamp-c"].decisive is False  # 2.15 m left of lamp-a, unseen together
+    assert by["lamp-a"].decisive is False
+
+
+def test_an_ordinal_counts_from_one_landmark():
+    """ "the second lamp from the sofa": the sofa nearest the lamps, not another sofa that is
+    nearer to one of them."""
+    second = RankingSpec(
+        form="ordinal", quantity="distance", order="min", index=2, word="second from", reference="sofa"
+    )
+    lamps = [lamp("lamp-a", 1.0, 1.0), lamp("lamp-b", 1.0, 2.5), lamp("lamp-c", 1.0, 4.5)]
+    sofas = [
+        cand("sofa-0", (0.0, 1.0, 0.0), (0.8, 1.3, 0.8), target="sofa", role="support"),  # the lamps' sofa
+        cand("sofa-1", (5.6, 1.0, 0.0), (6.4, 1.3, 0.8), target="sofa", role="support"),  # one room on
+    ]
+    ctx = build(lamp_plan(second, ref_support("sofa")), lamps, {"sofa": sofas})
+    by = {c.candidate_key: c.ranking for c in ctx.cards}
+    assert by["lamp-b"].position == 2 and by["lamp-b"].decisive is True
+    assert by["lamp-c"].position == 3  # 3.7 m from sofa-0, though 0.8 m from sofa-1
+    nearest = RankingSpec(form="superlative", quantity="distance", order="min", word="nearest", reference="sofa")
+    by = {
+        c.candidate_key: c.ranking for c in build(lamp_plan(nearest, ref_support("sofa")), lamps, {"sofa": sofas}).cards
+    }
+    assert by["lamp-c"].value == pytest.approx(0.8)  # a superlative keeps the nearest-reference reading

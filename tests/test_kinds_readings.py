@@ -126,3 +126,13 @@ def test_a_partitive_group_names_the_target_and_its_landmark():
     assert q.primary.name == "chair" and q.ranking.reference.name == "door"
     q = parse_query("of the mugs on the table, the tallest")
     assert q.primary.name == "mug" and q.ranking.quantity == "height"
+
+
+def test_a_count_is_exact():
+    from finder.evidence.cards import exact_count
+
+    assert exact_count(2, 0, 2) is True
+    assert exact_count(3, 0, 2) is False  # "the table with two chairs" is not the one with three
+    assert exact_count(1, 0, 2) is False
+    assert exact_count(1, 1, 2) is None  # a borderline chair could make it two
+    assert exact_count(2, 1, 2) is None  # ... or three

@@ -135,6 +135,34 @@ def test_superlatives_are_rankings(query, target, expected):
     assert q.supports == []  # the landmark of a distance ranking is the ranking's, not a relation
 
 
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        ("the chair furthest to the left", "chair", ("superlative", "lateral", "min", None, 1, None)),
+        ("the mug that is farthest to the right", "mug", ("superlative", "lateral", "max", None, 1, None)),
+        ("of the towels, the one most to the left", "towel", ("superlative", "lateral", "min", None, 1, None)),
+        ("which lamp is the furthest left?", "lamp", ("superlative", "lateral", "min", None, 1, None)),
+        ("the stool furthest towards the right side", "stool", ("superlative", "lateral", "max", None, 1, None)),
+        ("the chair furthest back", "chair", ("superlative", "depth", "max", None, 1, None)),
+        ("the picture frame at the left end", "picture frame", ("superlative", "lateral", "min", None, 1, None)),
+        ("the book all the way to the right", "book", ("superlative", "lateral", "max", None, 1, None)),
+        ("the lamp at the very left", "lamp", ("superlative", "lateral", "min", None, 1, None)),
+    ],
+)
+def test_side_superlatives_are_lateral_rankings(query, target, expected):
+    """ "furthest / most to the left", "at the left end": the side's superlative (viewer frame)."""
+    q = parse_query(query)
+    assert q.primary.name == target
+    assert ranking(q) == expected
+    assert q.supports == []
+
+
+def test_a_side_that_opens_a_relation_keeps_its_landmark():
+    q = parse_query("the mug farthest to the left of the sink")
+    assert ("sink", "left_of") in supports(q)
+    assert ranking(q)[1] != "lateral"
+
+
 def test_nearest_without_a_landmark_is_distance_from_the_viewer():
     q = parse_query("the nearest chair")
     assert ranking(q)[:3] == ("superlative", "depth", "min")
@@ -166,6 +194,29 @@ def test_comparatives_and_ordinals(query, target, expected):
     q = parse_query(query)
     assert (q.primary.name if q.primary else "") == target
     assert ranking(q) == expected
+
+
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        ("counting from the door, the second chair", "chair", ("ordinal", "distance", "min", "door", 2, None)),
+        ("the third mug, counting from the left", "mug", ("ordinal", "lateral", "min", None, 3, None)),
+        ("starting from the window, the 2nd stool", "stool", ("ordinal", "distance", "min", "window", 2, None)),
+        ("the second-nearest chair to the sofa", "chair", ("ordinal", "distance", "min", "sofa", 2, None)),
+        ("the cup that is third closest to the kettle", "cup", ("ordinal", "distance", "min", "kettle", 3, None)),
+        ("of the books, the second one from the right", "book", ("ordinal", "lateral", "max", None, 2, None)),
+    ],
+)
+def test_ordinals_counted_from_a_landmark_or_a_side(query, target, expected):
+    """ "counting from the Y, the second X": the origin said apart is the ordinal's origin."""
+    q = parse_query(query)
+    assert q.primary.name == target
+    assert ranking(q) == expected
+
+
+def test_counting_from_without_an_ordinal_is_left_alone():
+    q = parse_query("the mug counting from the left")
+    assert q.ranking is None or q.ranking.form != "ordinal"
 
 
 def test_second_alone_still_means_another():

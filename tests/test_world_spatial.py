@@ -4,6 +4,7 @@ borderline drops, the negation set, synonyms unknown to the vocabulary, determin
 from __future__ import annotations
 
 import json
+import math
 import re
 
 import pytest
@@ -317,3 +318,200 @@ def test_suite_writes_the_spatial_set_and_rewrites_it_alone(tmp_path, monkeypatc
     assert max(sum(q.form == f for q in s.queries) for s in load_suite(root, "spatial").scenes for f in FORMS) == 1
     build_suite("house", tmp_path / "cache")  # up to date: nothing rebuilt
     assert calls == [1, 2]
+
+
+# ---------------------------------------------------------------- lateral, ordinal, count (spatial_order)
+
+
+def _views(objs: list[GTObject], cams: list[tuple[float, float, float, float]], hidden=None):
+    """Views from upright cameras ``(x, y, z, yaw)`` that see every object (frame k misses
+    ``hidden[k]``)."""
+    from finder.world.spatial_order import Views
+    from support.scenes import upright_pose
+
+    poses = {k: upright_pose(yaw, (x, y, z)) for k, (x, y, z, yaw) in enumerate(cams)}
+    hidden = hidden or {}
+    seen = {k: frozenset(o.id for o in objs if o.id not in hidden.get(k, ())) for k in poses}
+    return Views(poses, seen)
+
+
+def _stools(*ys: float, x: float = 3.0) -> list[GTObject]:
+    return [
+        box(20 + k, "stool", (x - 0.15, y - 0.15, 0.0), (x + 0.15, y + 0.15, 0.5), kind="furniture")
+        for k, y in enumerate(ys)
+    ]
+
+
+def _camera_x(o: GTObject, pose) -> float:
+    from finder.geometry import world_to_camera
+
+    return float(world_to_camera([o.centroid], pose)[0, 0])
+
+
+def test_lateral_winner_is_leftmost_in_every_view_with_a_margin():
+    from finder.world.spatial_order import lateral_position
+
+    stools = _stools(1.0, 0.0, -1.0)  # seen from the west (looking +x), left is +y
+    cams = [(0.0, 0.0, 1.2, 0.0), (0.0, 0.5, 1.2, -0.2), (0.5, -0.5, 1.2, 0.25)]
+    views = _views(stools, cams)
+    cents = {o.id: o.centroid for o in stools}
+    ids = [o.id for o in stools]
+    winner, reason, detail = lateral_position(cents, ids, views, "min", 1, CFG)
+    assert (winner, reason) == (20, None) and detail["views"] == 3
+    for pose in views.poses.values():  # the test that can fail: leftmost in every single view
+        xs = {o.id: _camera_x(o, pose) for o in stools}
+        assert all(xs[winner] + CFG.lateral_margin <= v for i, v in xs.items() if i != winner)
+    assert lateral_position(cents, ids, views, "max", 1, CFG)[0] == 22
+    assert lateral_position(cents, ids, views, "min", 2, CFG)[0] == 21  # "the second from the left"
+    # a camera on the far side sees the row mirrored: the order changes, the wording is dropped
+    mirrored = _views(stools, [*cams, (6.0, 0.0, 1.2, math.pi)])
+    assert lateral_position(cents, ids, mirrored, "min", 1, CFG)[1] == "order_changes"
+    # 0.2 m apart across the view: first everywhere, but too close to call
+    close = _stools(0.2, 0.0, -1.0)
+    assert lateral_position({o.id: o.centroid for o in close}, ids, _views(close, cams), "min", 1, CFG)[1] == "margin"
+
+
+def test_lateral_needs_views_showing_the_instances_together():
+    from finder.world.spatial_order import lateral_position
+
+    stools = _stools(1.0, -1.0)
+    cents, ids = {o.id: o.centroid for o in stools}, [20, 21]
+    cams = [(0.0, 0.0, 1.2, 0.0)] * 3
+    # no frame shows both: no viewer saw their order
+    apart = _views(stools, cams, hidden={0: {21}, 1: {20}, 2: {20}})
+    assert lateral_position(cents, ids, apart, "min", 1, CFG)[1] == "no_common_view"
+    # one frame shows both: fewer than lateral_together shared views
+    once = _views(stools, cams, hidden={1: {20}, 2: {20}})
+    assert lateral_position(cents, ids, once, "min", 1, CFG)[1] == "not_seen_together"
+    assert lateral_position(cents, ids, _views(stools, cams), "min", 1, CFG)[0] == 20
+    # a near stool further left in the image than a far one that is further left in metres
+    near_far = [
+        box(20, "stool", (4.85, 0.85, 0.0), (5.15, 1.15, 0.5), kind="furniture"),  # 5 m ahead, 1.0 m left
+        box(21, "stool", (0.85, 0.45, 0.0), (1.15, 0.75, 0.5), kind="furniture"),  # 1 m ahead, 0.6 m left
+    ]
+    cents = {o.id: o.centroid for o in near_far}
+    assert lateral_position(cents, ids, _views(near_far, cams), "min", 1, CFG)[1] == "view_disagrees"
+
+
+def test_ordinal_by_distance_needs_a_margin_on_both_sides():
+    from finder.world.spatial_order import ordinal_by_distance
+
+    door = box(1, "bookshelf", (0.0, 0.0, 0.0), (0.4, 1.0, 1.8), kind="furniture")
+    chairs = [
+        box(2 + k, "chair", (0.4 + g, 0.0, 0.0), (0.9 + g, 0.5, 0.9), kind="furniture")
+        for k, g in enumerate((0.2, 1.0, 2.0))
+    ]
+    g = graph([door, *chairs])
+    winner, reason, r = ordinal_by_distance(g, [2, 3, 4], 1, 2, CFG)
+    assert (winner, reason) == (3, None) and [i for i, _ in r] == [2, 3, 4]
+    assert ordinal_by_distance(g, [2, 3], 1, 2, CFG)[1] == "too_few_instances"  # "second of two"
+    close = [*chairs[:1], box(3, "chair", (0.9, 0.0, 0.0), (1.4, 0.5, 0.9), kind="furniture"), chairs[2]]  # 0.5 m
+    assert ordinal_by_distance(graph([door, *close]), [2, 3, 4], 1, 2, CFG)[1] == "margin"
+
+
+def _shelves(extra: list[GTObject] = ()) -> SceneGraph:
+    shelves = [
+        box(1, "bookshelf", (0.0, 0.0, 0.0), (0.8, 0.4, 1.8), kind="furniture"),
+        box(2, "bookshelf", (2.0, 0.0, 0.0), (2.8, 0.4, 1.8), kind="furniture"),
+    ]
+    books = [
+        box(3, "book", (0.1, 0.1, 1.0), (0.2, 0.3, 1.25), support=1, rel="on"),
+        box(4, "book", (0.4, 0.1, 1.0), (0.5, 0.3, 1.25), support=1, rel="on"),
+        box(5, "book", (2.1, 0.1, 1.0), (2.2, 0.3, 1.25), support=2, rel="on"),
+    ]
+    return graph([*shelves, *books, *extra])
+
+
+def test_count_is_unique_and_drops_a_borderline_instance():
+    from finder.world.spatial_order import count_ranges, count_target
+
+    ranges = count_ranges(_shelves(), [1, 2], "book", "on", CFG)
+    assert {i: r[:2] for i, r in ranges.items()} == {1: (2, 0), 2: (1, 0)}
+    assert count_target(ranges, 1, CFG) == (2, None)  # "the bookshelf with two books on it"
+    assert count_target(ranges, 2, CFG) == (None, None)  # one book: not a count to word
+    # a book inside the other shelf: it may hold two as well - too close to call
+    inside = box(6, "book", (2.4, 0.1, 0.3), (2.5, 0.3, 0.55), support=2, rel="inside")
+    ranges = count_ranges(_shelves([inside]), [1, 2], "book", "on", CFG)
+    assert ranges[2][:2] == (1, 1) and count_target(ranges, 1, CFG) == (None, "borderline")
+    # a second book on the other shelf: both have two
+    on = box(6, "book", (2.4, 0.1, 1.0), (2.5, 0.3, 1.25), support=2, rel="on")
+    assert count_target(count_ranges(_shelves([on]), [1, 2], "book", "on", CFG), 1, CFG) == (None, "not_unique")
+
+
+def test_count_next_to_uses_the_negation_bands():
+    from finder.world.spatial_order import count_ranges, count_target
+
+    tables = [
+        box(1, "table", (0.0, 0.0, 0.0), (1.2, 0.8, 0.75), kind="furniture"),
+        box(2, "table", (4.0, 0.0, 0.0), (5.2, 0.8, 0.75), kind="furniture"),
+    ]
+    chairs = [
+        box(3, "chair", (1.3, 0.1, 0.0), (1.8, 0.6, 0.9), kind="furniture"),  # 0.1 m: next to table 1
+        box(4, "chair", (-0.6, 0.1, 0.0), (-0.1, 0.6, 0.9), kind="furniture"),  # 0.1 m: next to table 1
+        box(5, "chair", (5.3, 0.1, 0.0), (5.8, 0.6, 0.9), kind="furniture"),  # next to table 2
+    ]
+    ranges = count_ranges(graph([*tables, *chairs]), [1, 2], "chair", "next_to", CFG)
+    assert count_target(ranges, 1, CFG) == (2, None)
+    half = box(6, "chair", (3.0, 0.1, 0.0), (3.55, 0.6, 0.9), kind="furniture")  # 0.45 m from table 2
+    ranges = count_ranges(graph([*tables, *chairs, half]), [1, 2], "chair", "next_to", CFG)
+    assert ranges[2][:2] == (1, 1) and count_target(ranges, 1, CFG) == (None, "borderline")
+
+
+def test_order_forms_are_generated_on_the_household(house):
+    ss = generate_spatial_set(house, seed=4)
+    forms = {q.form for q in ss.queries}
+    assert {"lateral", "ordinal"} <= forms and {"lateral", "ordinal", "count"} <= set(ss.available)
+    g = SceneGraph(house)
+    for q in ss.queries:
+        if q.form != "lateral":
+            continue
+        assert q.relation == (["room", "lateral"] if q.room else "lateral")
+        scope = [o for o in g.objects.values() if o.category == q.category and (o.room == g.objects[q.target_id].room)]
+        xs = {o.id: o.centroid[0] for o in scope}  # identity poses: camera x is world x
+        best = min(xs, key=xs.get) if q.form_detail["order"] == "min" else max(xs, key=xs.get)
+        assert q.valid_ids == [best], q.query
+    ordinal = [q for q in ss.queries if q.form == "ordinal"]
+    assert ordinal and all(q.form_detail["index"] >= 2 and q.category == "mug" for q in ordinal)
+
+
+def test_count_is_generated_for_the_one_shelf_with_two_books(tmp_path):
+    objs = [o for o in HOUSE if o.id != 5] + [
+        box(5, "bookshelf", (3.2, 0.05, 0.0), (3.9, 0.4, 1.8), kind="furniture"),
+        box(14, "bookshelf", (0.1, 3.5, 0.0), (0.8, 3.95, 1.8), kind="furniture"),
+        box(15, "book", (3.3, 0.1, 1.0), (3.4, 0.3, 1.25), support=5, rel="on"),
+        box(16, "book", (3.6, 0.1, 1.0), (3.7, 0.3, 1.25), support=5, rel="on"),
+        box(17, "book", (0.3, 3.6, 1.0), (0.4, 3.8, 1.25), support=14, rel="on"),
+    ]
+    ss = generate_spatial_set(toy_scene(tmp_path / "shelves", objects=objs, invisible=set()), seed=2)
+    counts = [q for q in ss.queries if q.form == "count"]
+    assert counts and all(q.valid_ids == [5] and q.support_ids == [15, 16] for q in counts)
+    assert all(
+        re.search(r"\b(two|2)\b", q.query) and re.search(r"\bbooks|paperbacks|volumes\b", q.query) for q in counts
+    )
+    assert counts[0].form_detail["counts"] == [[5, 2, 0], [14, 1, 0]]
+
+
+def test_new_forms_leave_the_earlier_forms_unchanged(house, monkeypatch):
+    from finder.world import spatial
+
+    full = generate_spatial_set(house, seed=4)
+    assert spatial.FORMS[: len(spatial.SHARED_STREAM)] == spatial.SHARED_STREAM
+    monkeypatch.setattr(spatial, "FORMS", spatial.SHARED_STREAM)  # the generator of version 1's forms only
+    old = generate_spatial_set(house, seed=4)
+    assert [q.model_dump() for q in full.queries[: len(old.queries)]] == [q.model_dump() for q in old.queries]
+    assert all(q.form in spatial.SHARED_STREAM for q in old.queries)
+    assert all(q.form not in spatial.SHARED_STREAM for q in full.queries[len(old.queries) :])
+
+
+def test_order_and_count_wordings_vary():
+    import random
+
+    lat = {sw.lateral_text("min", "mug", "in the kitchen", random.Random(k)) for k in range(80)}
+    assert len(lat) >= 8 and all("mug" in t and ("left" in t) for t in lat)
+    assert not any("right" in t for t in lat)
+    ords = {sw.ordinal_text(2, "chair", "door", "", random.Random(k)) for k in range(80)}
+    assert len(ords) >= 6 and all(re.search(r"\b(second|2nd)\b", t) and "door" in t for t in ords)
+    sides = {sw.ordinal_side_text(3, "max", "book", "", random.Random(k)) for k in range(80)}
+    assert len(sides) >= 5 and all(re.search(r"\b(third|3rd)\b", t) and "right" in t for t in sides)
+    counts = {sw.count_text("on", 3, "shelf", "book", "", random.Random(k)) for k in range(80)}
+    assert len(counts) >= 6 and all("books" in t and re.search(r"\b(three|3)\b", t) for t in counts)

@@ -75,7 +75,7 @@ def score(
         pred_label=label,
         pred_centroid=centroid,
         distance=nearest_valid_distance(centroid, valid),
-        category_correct=pred_cat == q.category,
+        category_correct=pred_cat == (canonical(q.category) or q.category),  # "kitchen counter" is a counter
         time_s=time_s,
         loops=loops,
         reason=reason[:300],

@@ -101,6 +101,15 @@ def default_label_similarity(label: str, name: str) -> float:
     return max(jac, 0.8 if a[-1] == b[-1] else 0.0)
 
 
+def exact_count(yes: int, unsure: int, wanted: int) -> bool | None:
+    """Whether "the table with two chairs" holds: exactly ``wanted`` supports satisfy the
+    relation (``yes`` clearly, ``unsure`` borderline). More than wanted is false, as people mean
+    the count exactly; None while the borderline ones could still make it true or false."""
+    if yes > wanted or yes + unsure < wanted:
+        return False
+    return True if yes == wanted and unsure == 0 else None
+
+
 def _resolve(fn: Callable[[str, str], float] | str | None) -> Callable[[str, str], float]:
     if fn is None:
         return default_label_similarity
@@ -385,7 +394,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             if s.relation.count is not None and ok is not None:
                 yes, unsure = rel.count_satisfying(kind, cand, cands, t, pose)
                 metrics = {**metrics, "count_satisfying": float(yes), "count_wanted": float(s.relation.count)}
-                ok = True if yes >= s.relation.count else (None if yes + unsure >= s.relation.count else False)
+                ok = exact_count(yes, unsure, s.relation.count)
             out.append(
                 SupportRelationEvidence(
                     support_target=s.name,

@@ -12,15 +12,25 @@ therefore ranks, after every card is built:
 2. each pool card's *value* of the ranking's quantity (``quantity_value``): box volume,
    vertical extent, top / bottom height above the floor, longest horizontal extent, floor
    footprint; the box gap to the nearest candidate of the reference landmark (to the
-   nearest wall when the reference is "wall"); or the
+   nearest wall when the reference is "wall"; an ordinal - "the second chair from the door" -
+   counts along one landmark, the reference candidate nearest the pool on average, so that a
+   second door elsewhere does not reorder the chairs between first and last); or the
    centroid's position in a common viewer frame (lateral: camera x, to the right; depth:
-   camera z, away from the viewer), that frame being the camera that sees most of the pool;
+   camera z, away from the viewer), that frame being the camera that sees most of the cards
+   (detected in it); for lateral, of the pool's cards, and among the frames detecting most of
+   them the one that faces most of them (centroid in front, within ``VIEW_HALF_ANGLE`` of the
+   optical axis);
 3. the order (``max`` or ``min``), position 1 being the extreme, and each card's *margin*:
    the card at the wanted position (``ranking.index``) is *decisive* when the gaps to its
    neighbours both clear ``abs_margin`` metres (distances and positions) or ``rel_margin`` of
    the larger value (sizes; or ``height_margin`` metres for heights and lengths), otherwise
    it is too close to call; any other card is decisive (clearly not the answer) when its
-   gap to the wanted card's value clears the same threshold.
+   gap to the wanted card's value clears the same threshold. A lateral position is an order a
+   viewer sees only among candidates shown together: a card the common view neither detected
+   nor faces is placed by extrapolation, so a lateral comparison involving one (the wanted
+   card or a neighbour of it) is never decisive - the loop looks for a view showing them
+   together instead of trusting a frame that shows one of two candidates. (Depth keeps the
+   frame that detects most cards, as before.)
 
 A card outside the pool or without a value gets ``RankEvidence(position=None, reason=...)``.
 The cards' ``rank_score`` then carries a ranking term, so the selection planner shortlists
@@ -42,6 +52,7 @@ from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
 SIZE_QUANTITIES = ("volume", "height", "top", "bottom", "length", "footprint")
 VIEW_QUANTITIES = ("lateral", "depth")
 WALL_WORDS = frozenset({"wall", "walls"})
+VIEW_HALF_ANGLE = 40.0  # degrees: a camera "faces" a candidate this close to its optical axis
 
 
 @dataclass(frozen=True)
@@ -73,13 +84,44 @@ def reference_distance(cand: Candidate, references: list[Candidate]) -> float | 
     return min(gaps) if gaps else None
 
 
-def common_view(cands: list[Candidate]) -> int | None:
-    """The frame that shows the most of ``cands`` (ties: the lowest index)."""
+def _frames(c: Candidate) -> set[int]:
+    return set(c.frame_indices or c.representative_views)
+
+
+def facing(cand: Candidate, pose: np.ndarray, half_angle: float = VIEW_HALF_ANGLE) -> bool:
+    """Whether the camera ``pose`` looks towards ``cand``: its centroid in front of the camera,
+    within ``half_angle`` degrees of the optical axis across the image (an object the camera
+    faces but the detector missed, too small or too far in that frame)."""
+    x, _, z = geo.world_to_camera(np.array([cand.centroid]), pose)[0]
+    return bool(z > 0.1 and abs(np.degrees(np.arctan2(x, z))) <= half_angle)
+
+
+def one_reference(pool: list[Candidate], references: list[Candidate]) -> list[Candidate]:
+    """The one reference an ordinal counts from: the reference candidate with the smallest mean
+    box gap to the ``pool`` (ties: key); all of ``references`` when the pool is empty."""
+    if not pool:
+        return references
+
+    def mean_gap(r: Candidate) -> float:
+        gaps = [geo.box_distance(c.bbox_min, c.bbox_max, r.bbox_min, r.bbox_max) for c in pool if c.key != r.key]
+        return float(np.mean(gaps)) if gaps else np.inf
+
+    return [min(references, key=lambda r: (mean_gap(r), r.key))]
+
+
+def common_view(cands: list[Candidate], poses: Mapping[int, np.ndarray] | None = None) -> int | None:
+    """The frame that shows the most of ``cands`` (detected in it), then - given ``poses`` - the
+    one that faces most of them (:func:`facing`); ties: the lowest index."""
     counts: dict[int, int] = {}
     for c in cands:
-        for f in set(c.frame_indices or c.representative_views):
+        for f in _frames(c):
             counts[f] = counts.get(f, 0) + 1
-    return min(counts, key=lambda f: (-counts[f], f)) if counts else None
+    if not counts:
+        return None
+    faced = {
+        f: sum(f in _frames(c) or facing(c, poses[f]) for c in cands) if poses and f in poses else 0 for f in counts
+    }
+    return min(counts, key=lambda f: (-counts[f], -faced[f], f))
 
 
 def _exact_category(spec: RankingSpec, cards: list[EvidenceCard], target: str) -> str | None:
@@ -142,25 +184,38 @@ def rank_cards(
 ) -> list[EvidenceCard]:
     """``cards`` with ``ranking`` filled (module docstring); order and other fields unchanged."""
     exact = _exact_category(spec, cards, target)
-    view = common_view([candidates[c.candidate_key] for c in cards if c.candidate_key in candidates])
-    pose = poses.get(view) if view is not None else None
-    values: dict[str, float | None] = {}
     left_out: dict[str, str] = {}
     for card in cards:
         why = _in_pool(card, margins)
         if why is None and exact and V.canonical(card.label) != exact:
             why = f"label '{card.label}' is a kind of '{exact}': ranked only when no '{exact}' is seen"
-        value = quantity_value(spec, card, candidates.get(card.candidate_key), references, pose)
-        if why is None and value is None:
-            why = _no_value(spec)
-        values[card.candidate_key] = value
         if why is not None:
             left_out[card.candidate_key] = why
+    known = [c for c in cards if c.candidate_key in candidates]
+    lateral = spec.quantity == "lateral"
+    view = (
+        common_view([candidates[c.candidate_key] for c in known if c.candidate_key not in left_out], poses)
+        if lateral
+        else None
+    )
+    if view is None:
+        view = common_view([candidates[c.candidate_key] for c in known], poses if lateral else None)
+    pose = poses.get(view) if view is not None else None
+    if spec.form == "ordinal" and spec.quantity == "distance" and len(references) > 1:
+        pooled = [candidates[c.candidate_key] for c in known if c.candidate_key not in left_out]
+        references = one_reference(pooled, references)
+    values: dict[str, float | None] = {}
+    for card in cards:
+        value = quantity_value(spec, card, candidates.get(card.candidate_key), references, pose)
+        if card.candidate_key not in left_out and value is None:
+            left_out[card.candidate_key] = _no_value(spec)
+        values[card.candidate_key] = value
     pool = sorted(
         (k for k in values if k not in left_out),
         key=lambda k: (-(values[k] or 0.0) if spec.order == "max" else (values[k] or 0.0), k),
     )
     ordered = [values[k] or 0.0 for k in pool]
+    shown = [_shown(candidates.get(k), view, pose) for k in pool] if lateral else []
     out = []
     for card in cards:
         key = card.candidate_key
@@ -169,6 +224,8 @@ def rank_cards(
         else:
             pos = pool.index(key)
             margin, decisive = _margin(spec, ordered, pos, margins)
+            if decisive and shown and not _seen_together(shown, pos, spec.index - 1):
+                decisive = False
             ev = RankEvidence(
                 quantity=spec.quantity,
                 value=values[key],
@@ -180,6 +237,23 @@ def rank_cards(
             )
         out.append(card.model_copy(update={"ranking": ev}))
     return out
+
+
+def _shown(cand: Candidate | None, view: int | None, pose: np.ndarray | None) -> bool:
+    """Whether the common view shows ``cand``: one of its detection frames, or facing it."""
+    if cand is None or view is None:
+        return False
+    return view in _frames(cand) or (pose is not None and facing(cand, pose))
+
+
+def _seen_together(shown: list[bool], pos: int, want: int) -> bool:
+    """Whether the comparison of pool position ``pos`` is between candidates the common view
+    shows: at the wanted position ``want`` with its neighbours, elsewhere with the wanted one."""
+    if pos == want:
+        others = [j for j in (pos - 1, pos + 1) if 0 <= j < len(shown)]
+    else:
+        others = [want] if want < len(shown) else []
+    return shown[pos] and all(shown[j] for j in others)
 
 
 def quantity_value(

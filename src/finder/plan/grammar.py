@@ -22,13 +22,18 @@ Grammar (EBNF-ish; ``[x]`` optional, ``{x}`` repeated, ``|`` alternatives)::
           superlative [ "away" ] [ "to" | "from" ] np        (* "nearest (to) the door" *)
         | comparative [ "of" [ "the" ] number ]              (* "smaller of the two" *)
         | ordinal [ superlative ] head "from" ( side | np )  (* "second chair from the door" *)
-        | ("on" | "to" | "at") "the" [ "far" ] side          (* "the cup on the left" *)
+        | ["all the way"] ("on" | "to" | "at") "the" [ "far" | "very" ] side [ "end" ]
+                                                             (* "the cup on the left" *)
+        | ("farthest" | "furthest" | "most") [ ("to" | "towards" | "on" | "at") [ "the" ] ] side
+                                                             (* left/right/front/back: "leftmost" *)
         | det ( side | "top" | "bottom" ) head ;             (* "the left chair", "top shelf" *)
     side        = "left" | "right" | "top" | "bottom" | "front" | "back" ;
 
 Idioms rewritten first: "with the A on one side and the B on the other" is "between the A and
 the B"; "not the X <relation> Y but the other one" is "the X not <relation> Y"; "at the
-greatest / least distance from Y" is "farthest / nearest from Y".
+greatest / least distance from Y" is "farthest / nearest from Y"; in a sentence with an ordinal,
+"counting (starting, going) from the Y, the second X" and "the second X, counting from the left"
+are "the second X from the Y / the left".
 
 Sentences after the first describe the target when their subject is a pronoun ("it", "this",
 "the one") or the target's head noun again ("The chair is at the table"): their attributes,
@@ -252,10 +257,36 @@ def not_but_other(tok: list[str], relation_starts: set[str]) -> list[str]:
     return tok
 
 
+# "farthest to the left", "the one most to the right", "the chair furthest back": a distance
+# superlative (or "most") pointing at a side is that side's superlative
+SIDE_SUPERLATIVE = {"left": "leftmost", "right": "rightmost", "front": "frontmost", "back": "backmost"}
+_SIDE_LEADS = {"farthest", "furthest", "most"}
+_SIDE_PREPS = {"to", "toward", "towards", "on", "at"}
+
+
+def _side_superlative(tok: list[str], i: int) -> tuple[int, str] | None:
+    """ "furthest (to the) left (side)" at ``i``: (length, superlative word), unless the side opens
+    a relation ("furthest to the left of the sofa" keeps its landmark)."""
+    if tok[i] not in _SIDE_LEADS:
+        return None
+    j = i + 1
+    if j < len(tok) and tok[j] in _SIDE_PREPS:
+        j += 1 + (j + 1 < len(tok) and tok[j + 1] == "the")
+    if j >= len(tok) or tok[j] not in SIDE_SUPERLATIVE or _side_is_relation(tok, j):
+        return None
+    end = j + 1 + (j + 1 < len(tok) and tok[j + 1] in {"side", "end"})
+    return end - i, SIDE_SUPERLATIVE[tok[j]]
+
+
 def _join_two_word(tok: list[str]) -> list[str]:
     out: list[str] = []
     i = 0
     while i < len(tok):
+        side = _side_superlative(tok, i)
+        if side is not None:
+            out.append(side[1])
+            i += side[0]
+            continue
         pair = tuple(tok[i : i + 2])
         if len(pair) == 2 and pair in TWO_WORD and not (pair[0] == "far" and _side_is_relation(tok, i + 1)):
             out.append(TWO_WORD[(pair[0], pair[1])])
@@ -338,11 +369,13 @@ def _side_phrase(tok: list[str], i: int) -> tuple[int, str] | None:
     if tok[i] not in {"on", "to", "at"}:
         return None
     j = i + 1 + (i + 1 < len(tok) and tok[i + 1] in _DETS)
-    j += j < len(tok) and tok[j] == "far"
+    j += j < len(tok) and tok[j] in {"far", "very"}
     if j >= len(tok) or tok[j] not in {"left", "right"} or _side_is_relation(tok, j):
         return None
     n = j + 1 - i
-    if j + 1 < len(tok) and tok[j + 1] in {"side", "hand"}:
+    if j + 1 < len(tok) and tok[j + 1] == "end":  # "at the left end"
+        n += 1
+    elif j + 1 < len(tok) and tok[j + 1] in {"side", "hand"}:
         n += 1 + (tok[j + 1] == "hand" and j + 2 < len(tok) and tok[j + 2] == "side")
     return n, tok[j]
 
@@ -360,9 +393,34 @@ def _group(tok: list[str], i: int) -> tuple[list[str], int | None]:
     return tok, None
 
 
+# "counting from the door, the second chair": where an ordinal is counted from, said apart
+COUNTING_VERBS = {"counting", "starting", "going", "numbering"}
+
+
+def counting_from(tok: list[str]) -> list[str]:
+    """ "counting from the Y, the second X" / "the second X, counting from the left" -> "the
+    second X from the Y": the origin phrase moved after the ordinal's noun phrase, where
+    ``_from_side`` reads it. Only in a sentence with an ordinal."""
+    if not any(t in ORDINALS for t in tok):
+        return tok
+    for i in range(len(tok) - 2):
+        if tok[i] in COUNTING_VERBS and tok[i + 1] == "from":
+            end = tok.index(",", i) if "," in tok[i:] else len(tok)
+            origin = tok[i + 1 : end]
+            before = tok[:i]
+            after = tok[end + 1 :] if end < len(tok) else []
+            if before and before[-1] == ",":
+                before = before[:-1]
+            rest = before + after
+            if not any(t in ORDINALS for t in rest):
+                return tok
+            return rest + origin
+    return tok
+
+
 def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[list[str], RankMatch | None]:
     """Find the sentence's first ranking phrase; return the tokens without it, and the ranking."""
-    tok = _join_two_word(tok)
+    tok = _join_two_word(counting_from(tok))
     for i, t in enumerate(tok):
         prev = tok[i - 1] if i else ""
         nxt = tok[i + 1] if i + 1 < len(tok) else ""
@@ -385,7 +443,8 @@ def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[lis
             return rest, RankMatch(form, q, o, t, group=group)
         elif (side := _side_phrase(tok, i)) is not None and (i + side[0] == len(tok) or tok[i + side[0]] in boundary):
             q, o = SIDES[side[1]]
-            return tok[:i] + tok[i + side[0] :], RankMatch("superlative", q, o, f"on the {side[1]}")
+            start = i - 3 if tok[max(i - 3, 0) : i] == ["all", "the", "way"] else i  # "all the way to the left"
+            return tok[:start] + tok[i + side[0] :], RankMatch("superlative", q, o, f"on the {side[1]}")
         elif t in SIDES and (prev in dets or i == 0) and nxt and nxt not in boundary | {"of", "side", "hand", "end"}:
             q, o = SIDES[t]  # "the left chair", "the top shelf", "the bottom drawer"
             return tok[:i] + tok[i + 1 :], RankMatch("superlative", q, o, t)

@@ -1,4 +1,4 @@
-"""Ground truth of the spatial query set ("spatial", version 1): language forms beyond the basic set.
+"""Ground truth of the spatial query set ("spatial", version 2): language forms beyond the basic set.
 
 Each query of this set is tagged with its language form (``Query.form``) and its valid set is
 computed here from the scene's ground truth (GT boxes, rooms, the support graph and the
@@ -45,9 +45,25 @@ Forms and their definitions (thresholds are :class:`SpatialConfig` fields):
   the footprints overlap by at least ``under_footprint`` (30 %) of X's footprint; X resting
   on or inside Y does not count. An instance within ``under_band`` of either threshold is too
   close to call and drops the wording.
+- ``lateral`` (version 2): "the leftmost / rightmost X", left and right being the viewer's
+  (camera x of the recording's frames). The *views* of a scope are the frames showing at
+  least two of its instances (``lateral_view_pixels``); the winner must be first in every
+  view by at least ``lateral_margin`` (0.3 m) of camera x to every other instance, share at
+  least ``lateral_together`` views with each of them, and agree with the image order where
+  both are in view; else "order_changes", "margin", "not_seen_together", "view_disagrees".
+- ``ordinal`` (version 2): "the second / third X from the Y" - ranked by box gap to a
+  landmark unique in scope, ``distance_margin`` to the ranks before and after, more instances
+  than the ordinal - and "the second X from the left" (the lateral order at that position).
+- ``count`` (version 2): "the X with N Ys on it" (support graph) / "... next to it" (next_to,
+  furniture X): exactly N >= ``count_min`` Ys, none unclear, and every other instance's
+  count clearly different ("not_unique", "borderline" with the negation form's bands).
+  The three are defined in full in :mod:`finder.world.spatial_order`.
 
 Wordings that are too close to call are dropped and counted per form and reason, as the basic
-generator counts its drops. Everything is deterministic from the scene seed.
+generator counts its drops. Everything is deterministic from the scene seed: the forms of
+version 1 (:data:`SHARED_STREAM`) draw from one random stream in :data:`FORMS` order, every
+later form from a stream of its own, so a new form leaves the earlier forms' queries (and
+their ids, numbered in form order) byte-identical.
 """
 
 from __future__ import annotations
@@ -61,13 +77,14 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.scene.model import GTObject, Scene
+from finder.world import spatial_order as so
 from finder.world import spatial_wording as sw
 from finder.world.phrasing import Lexicon, hard_candidates, object_type
 from finder.world.qc import Predicate, QCConfig, Ref, SceneGraph, check_query, ground, visibility_stats
 from finder.world.queries import Query
 
 SPATIAL_SET = "spatial"
-SPATIAL_SET_VERSION = 1  # bump when the spatial generator writes other queries for the same scene
+SPATIAL_SET_VERSION = 2  # bump when the spatial generator writes other queries for the same scene
 FORMS = (
     "superlative",
     "comparative",
@@ -77,7 +94,13 @@ FORMS = (
     "multi_sentence",
     "synonym",
     "under_overlap",
+    "lateral",
+    "ordinal",
+    "count",
 )
+# forms drawing from the writer's shared random stream, in this order (version 1's forms: their
+# queries stay byte-identical); every later form draws from a stream of its own
+SHARED_STREAM = FORMS[:8]
 MEASURES: dict[str, tuple[str, ...]] = {
     "volume": ("max", "min"),
     "height": ("max", "min"),
@@ -107,6 +130,11 @@ class SpatialConfig(BaseModel):
     under_band: float = 0.1
     clear_gap: float = 0.6  # negation: "not next to" needs at least this box gap
     max_landmarks: int = 4  # landmarks tried per scope (nearest, comparative)
+    lateral_margin: float = 0.3  # lateral/ordinal: metres of viewer-frame x to each neighbour, in every view
+    lateral_view_pixels: int = 60  # pixels (at QC's ref resolution) that make a frame a view of an instance
+    lateral_together: int = 2  # views the lateral winner must share with every other instance
+    ordinals: tuple[int, ...] = (2, 3)  # ordinal positions worded ("second", "third")
+    count_min: int = 2  # count: the smallest number worded ("with two mugs on it")
 
 
 class SpatialSet(BaseModel):
@@ -337,6 +365,7 @@ class _SpatialWriter:
         self.vis = visibility_stats(scene, qc)
         self.avis = visibility_stats(scene, qc, base_pixels=qc.anchor_min_pixels)
         self.lex = Lexicon(scene, self.g)
+        self.views: so.Views | None = None  # per-frame poses and objects seen (order forms), on first use
         self.drops: dict[str, dict[str, int]] = {f: {} for f in FORMS}
         self.by_cat: dict[str, list[int]] = {}
         for i in sorted(self.g.objects):
@@ -628,6 +657,16 @@ class _SpatialWriter:
         detail = {"landmark_category": ycat, "below": _r(below), "footprint": _r(fp)}
         return [self._item("under_overlap", target, valid, text, named, detail, "under", [y])]
 
+    # -- order and count forms (finder.world.spatial_order)
+    def lateral(self) -> list[Item]:
+        return so.lateral_items(self)
+
+    def ordinal(self) -> list[Item]:
+        return so.ordinal_items(self)
+
+    def count(self) -> list[Item]:
+        return so.count_items(self)
+
     # -- predicate forms
     def _passing_preds(self, t: int) -> tuple[list[tuple[Predicate, list[int], list[int]]], list[str]]:
         """Hard predicates with at least one clause that pass QC for ``t`` (and the failure reasons)."""
@@ -812,9 +851,11 @@ def generate_spatial_set(
 ) -> SpatialSet:
     """Up to ``n_per_form`` queries of every form of :data:`FORMS` for ``scene``, with drop counts."""
     w = _SpatialWriter(scene, seed, qc or QCConfig(), cfg or SpatialConfig())
+    shared = w.rng
     queries: list[Query] = []
     available: dict[str, int] = {}
     for form in FORMS:
+        w.rng = shared if form in SHARED_STREAM else random.Random(f"spatial:{seed}:{scene.name}:{form}")
         items = getattr(w, form)()
         available[form] = len(items)
         for it in w.pick(items, n_per_form):

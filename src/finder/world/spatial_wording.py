@@ -344,6 +344,95 @@ def under_text(noun: str, landmark: str, scope: str, rng: random.Random) -> str:
     return request(_fill(tmpl, n=noun, y=landmark, **_scope(scope)), rng, nominal)
 
 
+# ---------------------------------------------------------------- lateral order (viewer's left / right)
+
+_SIDE = {"min": "left", "max": "right"}
+_LATERAL_ADJ = {"min": ["leftmost", "left-most"], "max": ["rightmost", "right-most"]}
+_LATERAL: list[tuple[str, bool]] = [
+    ("the {adj} {n}{s}", True),
+    ("the {n}{s} furthest to the {side}", True),
+    ("the {n}{s} that is farthest to the {side}", True),
+    ("the {n} on the far {side}{s}", True),
+    ("of the {p}{s}, the one most to the {side}", False),
+    ("{S}which {n} is the furthest {side}?", False),
+    ("the {n}{s} all the way to the {side}", True),
+    ("the {n} at the {side} end{s}", True),
+]
+
+
+def lateral_text(order: str, noun: str, scope: str, rng: random.Random) -> str:
+    """ "the leftmost mug", "the chair furthest to the right" (``order`` "min": left)."""
+    tmpl, nominal = _pick(rng, _LATERAL)
+    kw = {"adj": rng.choice(_LATERAL_ADJ[order]), "side": _SIDE[order], "n": noun, "p": plural(noun), **_scope(scope)}
+    return request(_fill(tmpl, **kw), rng, nominal)
+
+
+# ---------------------------------------------------------------- ordinals
+
+_ORDINAL_WORDS = {2: ["second", "second", "2nd"], 3: ["third", "third", "3rd"], 4: ["fourth", "4th"]}
+_ORDINAL_FROM: list[tuple[str, bool]] = [
+    ("the {ord} {n} from the {y}{s}", True),
+    ("the {n}{s} that is {ord} closest to the {y}", True),
+    ("the {ord}-nearest {n} to the {y}{s}", True),
+    ("of the {p}{s}, the {ord} one from the {y}", False),
+    ("{S}counting from the {y}, the {ord} {n}", False),
+    ("the {n}{s} {ord} nearest the {y}", True),
+]
+_ORDINAL_SIDE: list[tuple[str, bool]] = [
+    ("the {ord} {n} from the {side}{s}", True),
+    ("the {n}{s} {ord} from the {side}", True),
+    ("{S}counting from the {side}, the {ord} {n}", False),
+    ("of the {p}{s}, the {ord} one from the {side}", False),
+    ("the {ord} {n}{s}, counting from the {side}", True),
+]
+
+
+def ordinal_text(index: int, noun: str, landmark: str, scope: str, rng: random.Random) -> str:
+    """ "the second chair from the door" (``index`` 2), by distance to a landmark."""
+    tmpl, nominal = _pick(rng, _ORDINAL_FROM)
+    kw = {"ord": rng.choice(_ORDINAL_WORDS[index]), "n": noun, "p": plural(noun), "y": landmark, **_scope(scope)}
+    return request(_fill(tmpl, **kw), rng, nominal)
+
+
+def ordinal_side_text(index: int, order: str, noun: str, scope: str, rng: random.Random) -> str:
+    """ "the second mug from the left" (``order`` "min": counted from the left)."""
+    tmpl, nominal = _pick(rng, _ORDINAL_SIDE)
+    kw = {"ord": rng.choice(_ORDINAL_WORDS[index]), "side": _SIDE[order], "n": noun, "p": plural(noun), **_scope(scope)}
+    return request(_fill(tmpl, **kw), rng, nominal)
+
+
+# ---------------------------------------------------------------- counts
+
+_NUMBER_WORDS = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
+_COUNT: dict[str, list[tuple[str, bool]]] = {
+    "on": [
+        ("the {n}{s} with {num} {yp} on it", True),
+        ("the {n}{s} that has {num} {yp} on it", True),
+        ("the {n}{s} with {num} {yp} on top", True),
+        ("of the {p}{s}, the one with {num} {yp} on it", False),
+        ("{S}which {n} has {num} {yp} on it?", False),
+        ("the {n}{s} holding {num} {yp}", True),
+        ("the {n} with {num} {yp} sitting on it{s}", True),
+    ],
+    "next_to": [
+        ("the {n}{s} with {num} {yp} next to it", True),
+        ("the {n}{s} that has {num} {yp} beside it", True),
+        ("the {n}{s} with {num} {yp} around it", True),
+        ("of the {p}{s}, the one with {num} {yp} next to it", False),
+        ("{S}which {n} has {num} {yp} by it?", False),
+    ],
+}
+
+
+def count_text(relation: str, count: int, noun: str, landmark: str, scope: str, rng: random.Random) -> str:
+    """ "the counter with two mugs on it" (``relation`` "on") / "the table with two chairs
+    next to it" ("next_to"); the number as a word, sometimes as digits."""
+    tmpl, nominal = _pick(rng, _COUNT[relation])
+    num = _NUMBER_WORDS.get(count, str(count)) if rng.random() < 0.85 else str(count)
+    kw = {"num": num, "n": noun, "p": plural(noun), "yp": plural(landmark), **_scope(scope)}
+    return request(_fill(tmpl, **kw), rng, nominal)
+
+
 # ---------------------------------------------------------------- predicate clauses as text
 
 CLAUSE_PHRASES: dict[str, list[str]] = {
