@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 
 from finder import vocab as V
 from finder.plan import lexicon as L
+from finder.plan.kinds import kind_of
 from finder.state import ExploredConstraint, TargetSpec
 
 if TYPE_CHECKING:
@@ -135,8 +136,6 @@ def next_reading(readings: list[str], previous: str | None, seen_labels: list[st
     of the primary candidates seen so far. The last reading is kept while some candidate is
     that category or a kind of it (``plan.kinds``); otherwise the next one is tried, in turn,
     back to the first after the last."""
-    from finder.plan.kinds import kind_of
-
     current = previous if previous in readings else readings[0]
     if len(readings) < 2 or previous not in readings:
         return current, None

@@ -671,19 +671,24 @@ def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | Non
     return ParsedRanking(match.form, quantity, order, match.word, match.index, match.group, ref)
 
 
-def _group_target(out: ParsedQuery, group: list[str]) -> None:
-    """The target named by a partitive group, which may carry its own landmarks: "of the counters
-    near the stove, the one that's closest" -> counter, near stove; a distance superlative
-    without a landmark of its own ("closest") is then measured to the group's landmark, not to
-    the viewer."""
-    before = len(out.supports)
-    for rel, key, seg, negated in _segments(group):
+def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
+    """The subject noun phrase (the segment without a relation) and every landmark of ``tok``."""
+    for rel, key, seg, negated in _segments(tok):
         parts = _split_np(seg)
         if rel is None:
             out.primary = parse_np(parts[0]) if parts else None
             continue
         for part in parts:
             _attach(out, rel, key, part, negated)
+
+
+def _group_target(out: ParsedQuery, group: list[str]) -> None:
+    """The target named by a partitive group, which may carry its own landmarks: "of the counters
+    near the stove, the one that's closest" -> counter, near stove; a distance superlative
+    without a landmark of its own ("closest") is then measured to the group's landmark, not to
+    the viewer."""
+    before = len(out.supports)
+    _read_segments(out, group)
     near = [s for s in out.supports[before:] if s.relation in ("near", "next_to", "beside") and s.name]
     r = out.ranking
     if r is not None and r.quantity == "depth" and r.reference is None and len(near) == 1 and r.word:
@@ -700,13 +705,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
     tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
     out.ranking = _ranking(match, out)
-    for rel, key, seg, negated in _segments(tok):
-        parts = _split_np(seg)
-        if rel is None:
-            out.primary = parse_np(parts[0]) if parts else None
-            continue
-        for part in parts:
-            _attach(out, rel, key, part, negated)
+    _read_segments(out, tok)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
         _group_target(out, group)
     features = [n.removeprefix("feature: ") for n in out.structure_notes if n.startswith("feature: ")]
