@@ -167,6 +167,41 @@ def test_negated_and_counted_relations():
     assert by["table-2"].satisfied is False
 
 
+def test_holds_counts_what_rests_on_or_in_the_target():
+    shelf = cand("shelf", (0.0, 0.0, 0.0), (1.0, 0.4, 1.8), target="bookshelf")
+    other = cand("shelf-2", (2.0, 0.0, 0.0), (3.0, 0.4, 1.8), target="bookshelf")
+
+    def book(key, x, z):
+        return cand(key, (x, 0.05, z), (x + 0.2, 0.3, z + 0.25), target="book", role="support")
+
+    books = [book(f"book-{k}", 0.1 + 0.3 * k, 0.4 * k + 0.4) for k in range(3)]
+    books += [book("book-9", 1.1, 0.0), book("book-5", 2.2, 0.4)]  # on the floor beside it; on the other
+    ok, _, m = rel.holds(shelf, books[0], rel.RelationThresholds())
+    assert ok is True and m["contained_fraction"] == 1.0
+    assert rel.holds(shelf, books[3], rel.RelationThresholds())[0] is False
+    assert rel.count_satisfying("holds", shelf, books, rel.RelationThresholds()) == (3, 0)
+
+    def counted(n):
+        spec = TargetSpec(
+            name="book",
+            role="support",
+            phrases=["book", "novel"],
+            relation=RelationSpec(type="holds", reference="book", count=n),
+            support_policy=SupportPolicy(
+                semantic_type="verifier", execution_mode="local_after_primary", expected_value=0.7
+            ),
+        )
+        p = SearchPlan(
+            primary=TargetSpec(name="bookshelf", role="primary", phrases=["bookshelf", "bookcase"]), supports=[spec]
+        )
+        return {
+            c.candidate_key: c.support_relations[0].satisfied for c in build(p, [shelf, other], {"book": books}).cards
+        }
+
+    assert counted(3) == {"shelf": True, "shelf-2": None}  # one book seen on the other: maybe more unseen
+    assert counted(2) == {"shelf": False, "shelf-2": None}  # three is not two
+
+
 def test_in_front_of_and_behind_in_the_viewer_frame():
     pose = upright_pose(np.pi / 2, t=(0.3, -3.0, 1.2))  # looking along +y
     near = cand("near", (0.0, -0.8, 0.0), (0.4, -0.4, 0.9), target="chair")

@@ -133,6 +133,7 @@ def test_a_count_is_exact():
 
     assert exact_count(2, 0, 2) is True
     assert exact_count(3, 0, 2) is False  # "the table with two chairs" is not the one with three
-    assert exact_count(1, 0, 2) is False
+    assert exact_count(1, 0, 2) is None  # a third might not have been detected yet
+    assert exact_count(0, 0, 2) is False  # no chair at all: the relation itself fails
     assert exact_count(1, 1, 2) is None  # a borderline chair could make it two
     assert exact_count(2, 1, 2) is None  # ... or three

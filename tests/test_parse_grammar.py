@@ -229,8 +229,16 @@ def test_second_alone_still_means_another():
     "query, target, landmark, rel, count",
     [
         ("the table with two chairs", "table", "chair", "near", 2),
-        ("the shelf with three books on it", "shelf", "book", "near", 3),
+        ("the shelf with three books on it", "shelf", "book", "holds", 3),
         ("the desk with 2 monitors", "desk", "monitor", "near", 2),
+        # a verb of having with a locative aimed back at the target ("on it", "next to it")
+        ("which counter has two cups on it?", "counter", "cup", "holds", 2),
+        ("the cabinet that has four plates stacked inside it", "cabinet", "plate", "holds", 4),
+        ("the bookcase with three clocks on top", "bookshelf", "clock", "holds", 3),
+        ("the box holding 3 pens", "box", "pen", "holds", 3),
+        ("the table that has two chairs next to it", "table", "chair", "next_to", 2),
+        ("which sofa has two lamps beside it", "sofa", "lamp", "beside", 2),
+        ("the desk having a chair nearby", "desk", "chair", "near", None),
         ("the lamp between the two windows", "lamp", "window", "between", 2),
     ],
 )
@@ -345,7 +353,9 @@ def test_multi_sentence_descriptions(query, target, attrs, expected, rank):
 
 def test_a_sentence_about_another_object_relating_to_it_is_inverted():
     q = parse_query("There is a brown chair. A lamp is on it.")
-    assert q.primary.name == "chair" and supports(q) == [("lamp", "under")]
+    assert q.primary.name == "chair" and supports(q) == [("lamp", "holds")]
+    q = parse_query("This is a cabinet. Two plates are inside it.")
+    assert q.primary.name == "cabinet" and supports(q) == [("plate", "holds")]
     skipped = parse_query("This is a chair. The table is next to the window.")
     assert skipped.primary.name == "chair" and skipped.supports == [] and skipped.notes
 

@@ -259,3 +259,22 @@ def test_a_candidate_of_another_category_is_never_accepted():
     cup = _card("c", det=1.0, label="cup")
     assert _run([cup], loop=2).action == "abort"  # the last loop: nothing of the right category
     assert _run([_card("m", det=1.0, label="coffee mug")], loop=2).selected == "m"
+
+
+def test_a_count_not_reached_yet_looks_again_and_is_accepted_at_the_end():
+    """ "the desk with three mugs": two seen so far on the best candidate is not a contradiction
+    (a detector misses small objects) but not an answer either while loops remain."""
+
+    def counted(key, seen):
+        card = _card(key, sat=None)
+        rel = card.support_relations[0].model_copy(
+            update={"distance": 0.0, "metrics": {"count_satisfying": float(seen), "count_wanted": 3.0}}
+        )
+        return card.model_copy(update={"support_relations": [rel]})
+
+    cards = [counted("two-seen", 2), counted("one-seen", 1)]
+    d = _run(cards, loop=0)
+    assert d.action == "continue" and d.selected == "two-seen" and "not settled" in d.reason
+    assert set(d.hints.follow_up_candidates) == {"two-seen", "one-seen"}
+    d = _run(cards, loop=CFG.max_loops - 1)
+    assert (d.action, d.selected) == ("accept", "two-seen")  # nearest count first at the end

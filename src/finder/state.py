@@ -61,6 +61,7 @@ RelationType = Literal[
     "in_front_of",
     "behind",
     "in_corner",
+    "holds",
 ]
 # What a superlative, comparative or ordinal ranks the target's candidates by (see RankingSpec).
 RankQuantity = Literal["distance", "volume", "height", "top", "bottom", "length", "footprint", "lateral", "depth"]

@@ -18,7 +18,8 @@ pixels inside the candidate's (shrunk) box.
 
 normalised by the sum of the weights used.
 relation term: mean over the card's relations of 1 satisfied, 0 measured as not satisfied,
-0.5 unknown (support undetected, memory-only or unmeasurable); 0.5 without relations.
+0.5 unknown (support undetected, memory-only or unmeasurable; a count not reached yet adds 0.4
+times the share seen, ``count_progress``); 0.5 without relations.
 room term: with hard scopes 1 inside / 0 outside / 0.5 unknown; else with soft scopes 1
 inside, 0.5 otherwise; else 0.5. colour term: 1 strong / 0.5 partial or unclear / 0
 mismatch against the requested colour; 0.5 when none is requested. views term:
@@ -30,7 +31,7 @@ Each card also carries the candidate's measured ``quantities`` (volume, height, 
 bottom, length, footprint; ``finder.evidence.ranking.box_quantities``) and every relation
 its pair quantities (``finder.evidence.relations.pair_metrics``). A negated relation ("not
 on the shelf") is satisfied when no support candidate bears the relation out; a counted one
-("with two chairs") when at least that many do.
+("with two chairs") when exactly that many do (``exact_count``).
 """
 
 from __future__ import annotations
@@ -104,10 +105,21 @@ def default_label_similarity(label: str, name: str) -> float:
 def exact_count(yes: int, unsure: int, wanted: int) -> bool | None:
     """Whether "the table with two chairs" holds: exactly ``wanted`` supports satisfy the
     relation (``yes`` clearly, ``unsure`` borderline). More than wanted is false, as people mean
-    the count exactly; None while the borderline ones could still make it true or false."""
-    if yes > wanted or yes + unsure < wanted:
+    the count exactly; none at all is false, as for the relation without a count; fewer is
+    unknown, not false, as a detector misses small objects and the frames seen so far may not
+    show them all; None too while the borderline ones could still make it true or false."""
+    if yes > wanted or yes + unsure == 0:
         return False
     return True if yes == wanted and unsure == 0 else None
+
+
+def count_progress(r: SupportRelationEvidence) -> float:
+    """For a count not settled yet ("with three books", two seen so far): the share of the count
+    seen, in [0, 1); 0 for any other relation. Ranks the nearest count first among unknowns."""
+    m = r.metrics
+    if r.satisfied is not None or "count_wanted" not in m or m["count_wanted"] <= 0:
+        return 0.0
+    return min(m.get("count_satisfying", 0.0), m["count_wanted"] - 1) / m["count_wanted"]
 
 
 def _resolve(fn: Callable[[str, str], float] | str | None) -> Callable[[str, str], float]:
@@ -478,7 +490,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         vals = []
         for r in card.support_relations:
             measured = r.source in ("detected", "geometry", "recalled") and r.satisfied is not None
-            vals.append(1.0 if r.satisfied is True else (0.0 if measured else 0.5))
+            vals.append(1.0 if r.satisfied is True else (0.0 if measured else 0.5 + 0.4 * count_progress(r)))
         relation = sum(vals) / len(vals) if vals else 0.5
         rb, sp = card.room_binding, plan.scope_plan
         if sp.hard_scopes:

@@ -26,6 +26,8 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
 - between: the primary's centre projects inside the corridor between the two supports'
   centres (``between_range`` of its length) and lies within ``between_offset`` of the line;
   up to 1.5 times that offset (+ 0.1 m) it is too close to call, not a violation.
+- holds: the support is on the primary or inside it (``on`` / ``inside`` with the roles
+  swapped), as in "the shelf with three books on it"; a count counts such supports.
 - a support candidate that is the primary candidate itself (``same_object``: box IoU of 0.5 or
   more) never counts as its landmark.
 - in_corner (primary-only, from walls): two walls whose directions differ by more than 45°
@@ -205,6 +207,16 @@ def inside(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     return bool(frac >= t.inside_fraction), geo.box_distance(plo, phi, slo, shi), {"contained_fraction": frac}
 
 
+def holds(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    """Primary holds the support: the support is on it or inside it ("the shelf with three books
+    on it"); the inverse of ``on`` and ``inside``, measured as those."""
+    ok_on, dist_on, m_on = on(s, p, t)
+    ok_in, dist_in, m_in = inside(s, p, t)
+    ok = True if (ok_on or ok_in) else (None if ok_on is None or ok_in is None else False)
+    dists = [d for d in (dist_on, dist_in) if d is not None]
+    return ok, min(dists) if dists else None, {**m_on, **m_in}
+
+
 def lateral(side: str, camera_pose: np.ndarray | None):
     """left_of / right_of in the image of ``camera_pose`` (the primary's best view)."""
 
@@ -299,6 +311,7 @@ PAIRWISE: dict[str, Callable[..., Callable[[Candidate, Candidate, RelationThresh
     "beside": lambda pose: _proximity(lambda t: t.beside_gap, True),
     "next_to": lambda pose: _proximity(lambda t: t.beside_gap, True),
     "inside": lambda pose: inside,
+    "holds": lambda pose: holds,
     "facing": lambda pose: facing,
     "left_of": lambda pose: lateral("left_of", pose),
     "right_of": lambda pose: lateral("right_of", pose),

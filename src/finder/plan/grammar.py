@@ -33,13 +33,17 @@ Idioms rewritten first: "with the A on one side and the B on the other" is "betw
 the B"; "not the X <relation> Y but the other one" is "the X not <relation> Y"; "at the
 greatest / least distance from Y" is "farthest / nearest from Y"; in a sentence with an ordinal,
 "counting (starting, going) from the Y, the second X" and "the second X, counting from the left"
-are "the second X from the Y / the left".
+are "the second X from the Y / the left"; a verb of having with a locative aimed back at the
+target ("the shelf with three books on it", "which table has two chairs next to it") is the
+relation read the other way round ("the shelf holding three books", "the table next to two
+chairs"; ``possession``).
 
 Sentences after the first describe the target when their subject is a pronoun ("it", "this",
 "the one") or the target's head noun again ("The chair is at the table"): their attributes,
 relations and ranking merge onto the target. A sentence whose subject is another object and
 whose relation names the target by pronoun ("A lamp is on it") adds that object as a support
-with the inverse relation (under); other sentences about other objects are noted and skipped.
+with the inverse relation (holds for on / in it); other sentences about other objects are noted
+and skipped.
 
 Reference frame: left/right, in front of/behind, leftmost/rightmost and from the left/right are
 the *viewer's*, i.e. the camera of the recording's frames that show the objects (lateral grows
@@ -239,6 +243,62 @@ def either_side(tok: list[str]) -> list[str]:
                         return [*tok[:i], "between", *tok[i + 1 : j], "and", *rest[1:k], *rest[end:]]
                 break
     return tok
+
+
+# "the table with two cups on it", "which shelf has three books sitting on it", "the desk that
+# has a lamp next to it": the landmark named after a verb of having stands in a relation to the
+# target itself ("it"), so the relation is read the other way round: on/in it -> the target
+# holds the landmark; next to/beside/by/near/around it -> the same (symmetric) proximity.
+HAVING = {"with", "has", "have", "having", "holding", "carrying", "containing", "supporting", "bearing"}
+_THE_TARGET = {"it", "them", "itself"}
+_PARTICIPLES = {"set", "put", "sat", "kept", "laid", "left", "stood"}
+# locative of the pronoun -> the relation phrase that replaces the verb of having
+_HOLDING_LOCATIVES = [("on", "top", "of"), ("on", "top"), ("on",), ("upon",), ("atop",), ("in",), ("inside",)]
+_PROXIMITY_LOCATIVES = [("next", "to"), ("close", "to"), ("beside",), ("by",), ("near",), ("around",), ("alongside",)]
+
+
+def _pronoun_locative(tok: list[str], j: int) -> tuple[int, list[str]] | None:
+    """(end, relation phrase) when a locative aimed at the target starts at ``j``: "on it", "on
+    top (of it)", "inside (it)", "next to it", "nearby"."""
+    for loc in _HOLDING_LOCATIVES + _PROXIMITY_LOCATIVES:
+        k = j + len(loc)
+        if tuple(tok[j:k]) != loc:
+            continue
+        rel = ["holding"] if loc in _HOLDING_LOCATIVES else list(loc)
+        if k < len(tok) and tok[k] in _THE_TARGET:
+            return k + 1, rel
+        if loc[-1] in ("top", "inside") and (k == len(tok) or tok[k] not in ("of", "the", "a")):
+            return k, rel  # "with three clocks on top", "with two cups inside"
+        return None
+    if tok[j] == "nearby":
+        return j + 1, ["near"]
+    return None
+
+
+def possession(tok: list[str], boundary: set[str]) -> list[str]:
+    """ "the counter with two cups on it" -> "the counter holding two cups"; "the table that has
+    two chairs next to it" -> "the table next to two chairs"; "which shelf has three books" ->
+    "which shelf with three books" (see ``HAVING``). A participle before the locative ("sitting",
+    "stacked", "placed") goes with it; a relative pronoun before the verb is dropped."""
+    out = list(tok)
+    i = 1
+    while i < len(out):
+        if out[i] not in HAVING:
+            i += 1
+            continue
+        verb = i - 1 if out[i - 1] in ("that", "which", "who") else i
+        rel, span = (["with"] if out[i] in ("has", "have", "having") else [out[i]]), (i + 1, i + 1)
+        for j in range(i + 1, min(len(out), i + 9)):
+            found = _pronoun_locative(out, j)
+            if found is not None:
+                p = j - 1 if j - 1 > i and (out[j - 1].endswith(("ing", "ed")) or out[j - 1] in _PARTICIPLES) else j
+                rel, span = found[1], (p, found[0])
+                break
+            if out[j] in boundary:
+                break
+        out = [*out[:verb], *rel, *out[i + 1 : span[0]], *out[span[1] :]]
+        i = verb + len(rel)
+    return out
 
 
 def not_but_other(tok: list[str], relation_starts: set[str]) -> list[str]:

@@ -197,6 +197,12 @@ RELATIONS: dict[str, RelationType] = {
     "on the right hand side of": "right_of",
     "between": "between",
     "in between": "between",
+    # the target holds the landmark (it is on or in the target); "with N Ys on it" is rewritten
+    # to "holding N Ys" by ``grammar.possession``
+    "holding": "holds",
+    "carrying": "holds",
+    "containing": "holds",
+    "supporting": "holds",
 }
 # phrases whose relation is stated as NOT holding ("the chair far from the door")
 NEGATIVE_RELATIONS = {"far from", "far away from", "away from", "without"}

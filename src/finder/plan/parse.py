@@ -208,7 +208,8 @@ BOUNDARY = _REL_FIRST | {"and", "or", ",", "that", "which", "where", "upstairs",
 BOUNDARY |= {"not", "is", "are", "was", "while", "whereas"}
 # a relation from a sentence whose subject is another object, seen from the target ("a lamp is on it")
 INVERSE: dict[RelationType, RelationType] = {
-    "on": "under",
+    "on": "holds",
+    "inside": "holds",
     "under": "on",
     "above": "under",
     "left_of": "right_of",
@@ -336,7 +337,8 @@ def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
                 else:
                     break
             n = _match_room(tok, j) if j < len(tok) else 0
-            if n and (j + n == len(tok) or tok[j + n] in BOUNDARY):
+            numbered = n > 0 and tok[j + n - 1].isdigit()  # "office 2" is never a noun modifier
+            if n and (j + n == len(tok) or tok[j + n] in BOUNDARY or numbered):
                 out.hard_rooms.append(" ".join(tok[j : j + n]))
                 out.floors.extend(floors)
                 i = j + n
@@ -701,7 +703,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
-    tok = _cut_scopes(strip_lead(tok), out)
+    tok = G.possession(_cut_scopes(strip_lead(tok), out), BOUNDARY)
     tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
     tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
     out.ranking = _ranking(match, out)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 from finder import vocab as V
+from finder.evidence.cards import count_progress
 from finder.evidence.ranking import wanted
 from finder.plan.kinds import kind_of
 from finder.state import (
@@ -91,7 +92,8 @@ def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> boo
 
 
 def relation_term(card: EvidenceCard, context: LoopContext) -> float:
-    """Mean over the card's relations: +1 satisfied, -1 measured violated, 0 unavailable."""
+    """Mean over the card's relations: +1 satisfied, -1 measured violated, 0 unavailable (a count
+    not reached yet: 0.8 times the share seen, ``cards.count_progress``)."""
     vals = []
     for rel in card.support_relations:
         if relation_violated(rel, context):
@@ -99,7 +101,7 @@ def relation_term(card: EvidenceCard, context: LoopContext) -> float:
         elif rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
             vals.append(1.0)
         else:
-            vals.append(0.0)
+            vals.append(0.8 * count_progress(rel))
     return sum(vals) / len(vals) if vals else 0.0
 
 

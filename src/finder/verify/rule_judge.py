@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from finder import vocab as V
 from finder.config import StageOptions
+from finder.evidence.cards import count_progress
 from finder.registry import register
 from finder.stages import Judge
 from finder.state import (
@@ -406,6 +407,27 @@ class EvidenceJudge(Judge):
                 "continue",
                 f"support {names} not detected anywhere, so relations are "
                 f"unavailable for {len(viable)} viable candidates; retargeting support detection",
+                selected=best.key,
+                confidence=0.5 * base,
+                hints=hints,
+            )
+
+        unsettled = [r.support_target for r in best.card.support_relations if count_progress(r) > 0]
+        if unsettled and not last:  # "with three books": fewer seen so far; look at its surroundings again
+            hints = self._hints(
+                plan,
+                context,
+                state,
+                ev,
+                viable[: config.shortlist_size],
+                "routing",
+                self._locked(plan),
+                [f"count of '{name}' not reached yet on {best.key}" for name in unsettled],
+            )
+            return self._decide(
+                "continue",
+                f"{best.key} leads but its count of {', '.join(unsettled)} is not settled; "
+                "looking at the candidates again from other frames",
                 selected=best.key,
                 confidence=0.5 * base,
                 hints=hints,
