@@ -323,3 +323,24 @@ def test_distance_relation_near_threshold_is_inconclusive_not_violated():
         score=0.9,
     )
     assert beside(rug, lifted_desk, t)[0] is True  # a flat rug beside a desk whose legs were not seen
+
+
+def test_a_landmark_named_with_a_colour_is_measured_against_landmarks_of_that_colour(tmp_path):
+    """ "the mug next to the red box": a blue box does not count; one of unknown colour does, and
+    when every box contradicts the colour, all of them count (a pixel estimate is weak)."""
+    scene, det = _patch_scene(tmp_path)
+    blue = GeometricCandidateBuilder().build(scene, [det], CFG, 0)[0]
+    blue = blue.model_copy(update={"key": "L0-box-0", "target": "box", "label": "box", "role": "support"})
+    lo, hi = np.asarray(blue.bbox_min), np.asarray(blue.bbox_max)
+    by_blue = cand("L0-mug-0", lo + [0.0, hi[1] - lo[1] + 0.05, 0.0], hi + [0.0, 0.15, 0.0])
+    unknown = cand("L0-box-1", (6.0, 0.0, 0.0), (6.3, 0.3, 0.3), target="box", role="support")
+    by_unknown = cand("L0-mug-1", (6.0, 0.35, 0.0), (6.1, 0.45, 0.1))
+
+    def next_to(colour, boxes):
+        box = support("box", "next_to").model_copy(update={"attributes": TargetAttributes(color=colour)})
+        ctx = GeometricEvidenceBuilder().build(scene, REQ, plan(box), [by_blue, by_unknown], {"box": boxes}, 0, CFG)
+        return {c.candidate_key: c.support_relations[0].satisfied for c in ctx.cards}
+
+    assert next_to("blue", [blue, unknown]) == {"L0-mug-0": True, "L0-mug-1": True}
+    assert next_to("red", [blue, unknown]) == {"L0-mug-0": False, "L0-mug-1": True}
+    assert next_to("red", [blue]) == {"L0-mug-0": True, "L0-mug-1": False}  # all contradict: all count

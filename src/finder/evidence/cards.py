@@ -226,6 +226,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 what = s.relation.type if s.relation is not None else "distance"
                 notes.append(f"support '{s.name}' not detected: {what} evidence unavailable")
         all_bottoms = [c.bbox_min[2] for c in primaries] + [c.bbox_min[2] for cs in supports.values() for c in cs]
+        with section("evidence.color"):
+            supports = self.coloured_supports(scene, plan, supports, pts)
         for cand in primaries:
             card = self.card(scene, request, plan, cand, supports, pts, min(all_bottoms, default=None))
             cards.append(card)
@@ -245,6 +247,32 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             relation_summaries=notes,
             room_info=room_info(scene),
         )
+
+    def coloured_supports(
+        self,
+        scene: Scene,
+        plan: SearchPlan,
+        supports: dict[str, list[Candidate]],
+        points: Mapping[str, np.ndarray] | None,
+    ) -> dict[str, list[Candidate]]:
+        """A landmark named with a colour ("next to the black nightstand") is measured against the
+        landmark candidates whose colour does not contradict it; when every one does, against all
+        of them (a colour is a pixel estimate under shading: weak evidence, never the only one)."""
+        wanted: dict[str, set[str]] = {}
+        for s in plan.supports:
+            wanted.setdefault(s.name, set()).add(s.attributes.color or "")
+        out = dict(supports)
+        for name, colours in wanted.items():
+            if len(colours) != 1 or not next(iter(colours)) or not supports.get(name):
+                continue  # no colour, or two landmarks of one name with different colours
+            want = next(iter(colours))
+            keep = []
+            for c in supports[name]:
+                have, _ = candidate_color(scene, c, list(c.representative_views)[: self.color_views], points)
+                if colour_level(have, want) != "mismatch":
+                    keep.append(c)
+            out[name] = keep or supports[name]
+        return out
 
     def rank(
         self,
