@@ -487,3 +487,23 @@ def test_introducers_are_dropped(query, target):
 def test_up_against_the_wall(query, target):
     q = parse_query(query)
     assert q.primary.name == target and q.against_wall
+
+
+@pytest.mark.parametrize(
+    "query, room",
+    [
+        ("the bookshelf in the office furthest to the right", "office"),
+        ("the chair in the kitchen closest to the door", "kitchen"),
+        ("the mug in the kitchen second from the left", "kitchen"),
+        ("the box in the hallway most distant from the door", "hallway"),
+        ("find the bookshelf in office 1 holding three paperbacks", "office 1"),
+    ],
+)
+def test_a_room_before_a_ranking_or_a_numbered_room_is_a_hard_scope(query, room):
+    q = parse_query(query)
+    assert q.hard_rooms == [room] and all(s.name != room.split()[0] for s in q.supports)
+
+
+def test_a_room_word_before_a_noun_stays_a_modifier():
+    q = parse_query("the mug on the kitchen counter")
+    assert q.hard_rooms == [] and [s.name for s in q.supports] == ["counter"]

@@ -113,6 +113,7 @@ COMPARATIVES: dict[str, tuple[RankQuantity, Order]] = {
     "higher": ("top", "max"),
     "lower": ("bottom", "min"),
 }
+SIDE_WORDS = {"left", "right", "top", "bottom", "front", "back"}
 # "most distant", "bottom most", "left most", "top most": two words for one superlative
 TWO_WORD = {
     ("most", "distant"): "farthest",
@@ -145,6 +146,9 @@ ORDINALS = {
     "sixth": 6,
     "6th": 6,
 }
+# words that open a ranking phrase: after a room word they end the room mention ("in the office
+# furthest to the right"), where a noun would make the room a modifier ("the kitchen counter")
+RANK_STARTS = {*SUPERLATIVES, *COMPARATIVES, *ORDINALS, *(k[0] for k in TWO_WORD if k[0] not in SIDE_WORDS)}
 NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "both": 2, "pair": 2}
 NUMBERS |= {str(n): n for n in range(2, 21)}
 # the side an ordinal counts from / a positional adjective names -> (quantity, order)

@@ -338,7 +338,7 @@ def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
                     break
             n = _match_room(tok, j) if j < len(tok) else 0
             numbered = n > 0 and tok[j + n - 1].isdigit()  # "office 2" is never a noun modifier
-            if n and (j + n == len(tok) or tok[j + n] in BOUNDARY or numbered):
+            if n and (j + n == len(tok) or tok[j + n] in BOUNDARY | G.RANK_STARTS or numbered):
                 out.hard_rooms.append(" ".join(tok[j : j + n]))
                 out.floors.extend(floors)
                 i = j + n
