@@ -507,3 +507,14 @@ def test_a_room_before_a_ranking_or_a_numbered_room_is_a_hard_scope(query, room)
 def test_a_room_word_before_a_noun_stays_a_modifier():
     q = parse_query("the mug on the kitchen counter")
     assert q.hard_rooms == [] and [s.name for s in q.supports] == ["counter"]
+
+
+def test_modifiers_that_choose_a_sense_keep_the_head_from_being_read_alone():
+    # "display" fits the screen that is a video display, a sense that names none of our
+    # categories: the compound is not read as whatever "screen" alone might be (a screen door)
+    from finder.plan.lexicon import modifiers_choose_sense
+
+    assert modifiers_choose_sense(["display", "screen"])
+    assert not modifiers_choose_sense(["big", "settee"])
+    q = parse_query("the display screen on the tv stand")
+    assert q.primary.name != "door"

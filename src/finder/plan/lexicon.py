@@ -519,17 +519,20 @@ def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset())
 
     Ranking: how many modifier words the sense fits (``context``, a compound's modifiers), the
     sense's frequency rank (untagged senses share one rank), then depth, then the lexicon's own
-    phrase sets. The first ``CLIMBING_SENSES`` senses (and a sense the modifiers fit) may climb
+    phrase sets. Once the modifiers fit some sense, the senses they fit less give no reading (a
+    "display screen" is the electronic display, never a screen door). The first ``CLIMBING_SENSES`` senses (and a sense the modifiers fit) may climb
     ``HYPERNYM_DEPTH`` levels, never through a general synset ("furniture", "device"); a rarer
     sense counts only as a synonym or a direct hyponym ("coffee" the bean is a seed, a fruit:
     not an apple)."""
     senses = wn.senses(word)
     head = V.singular_phrase(word).split()[-1] if " " in word else ""
     found: list[tuple[tuple[int, int, int, int, int], Resolution]] = []
-    for rank, offset in enumerate(senses.offsets[:MAX_SENSES]):
-        if not _household(wn, offset, rank):
+    household = [(r, o) for r, o in enumerate(senses.offsets[:MAX_SENSES]) if _household(wn, o, r)]
+    fits = {o: _fit(wn, o, context) for _, o in household}
+    for rank, offset in household:
+        fit = fits[offset]
+        if fit < max(fits.values()):  # the modifiers chose a sense ("display" screen): not this one
             continue
-        fit = _fit(wn, offset, context)
         sense_rank = min(rank, senses.tagged)
         climb = HYPERNYM_DEPTH if rank < CLIMBING_SENSES or fit else RARE_SENSE_DEPTH
         for depth, level in enumerate(_climb(wn, offset, climb)):
@@ -728,6 +731,17 @@ def _resolve_wordnet(wn: WordNet, words: list[str]) -> tuple[Resolution | None, 
             read = replace(read, word=phrase, head=tail, modifiers=tuple(mods))
         return _refine(read, mods), i == 0
     return None, False
+
+
+def modifiers_choose_sense(words: list[str]) -> bool:
+    """Whether a compound's modifiers fit one of its head noun's household senses ("display" the
+    screen that is a video display): the head read alone would then be a guess against them."""
+    wn = get_wordnet()
+    if wn is None or len(words) < 2 or not wn.is_noun(words[-1]):
+        return False
+    context = frozenset(s for m in words[:-1] for s in _stems(m))
+    offsets = wn.senses(words[-1]).offsets[:MAX_SENSES]
+    return any(_fit(wn, o, context) for r, o in enumerate(offsets) if _household(wn, o, r))
 
 
 def _known_compound_head(wn: WordNet, words: list[str]) -> Resolution | None:

@@ -613,9 +613,11 @@ def _known_head_compound(tok: list[str], best: tuple[int, int, str], rest: list[
 
 def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
     """Name of a head the alias table does not know: a WordNet/similarity reading of the compound
-    ("tea towel") or of its last word ("settee"), else the words themselves."""
+    ("tea towel") or of its last word ("settee") unless the other words chose one of its senses
+    (``lexicon.modifiers_choose_sense``), else the words themselves."""
     phrase = V.singular_phrase(" ".join(words))
-    for cand in [" ".join(words), words[-1]] if len(words) > 1 else [words[0]]:
+    alone = [] if L.modifiers_choose_sense(words) else words[-1:]  # "display screen": not any screen
+    for cand in [" ".join(words), *alone] if len(words) > 1 else [words[0]]:
         res = L.resolve_noun(cand)
         if res is not None:
             return res.category, True, res
