@@ -137,3 +137,23 @@ def test_a_count_is_exact():
     assert exact_count(0, 0, 2) is False  # no chair at all: the relation itself fails
     assert exact_count(1, 1, 2) is None  # a borderline chair could make it two
     assert exact_count(2, 1, 2) is None  # ... or three
+
+
+@needs_wordnet
+def test_an_unknown_word_is_retargeted_with_what_wordnet_describes_it_with():
+    assert L.described_as("platter") == ("dish",)  # "a large shallow dish used for serving food"
+    assert L.described_as("credenza")[0] == "sideboard"  # "a kind of sideboard or buffet"
+    assert L.described_as("holdall")[0] == "bag"  # "a capacious bag or basket": the first genus
+    assert L.described_as("display screen")[0] == "display"  # the sense "display" fits
+    assert L.described_as("zapper") == ()  # "an electrical device ...": too general a genus
+    assert L.described_as("qwertyuiop") == ()
+    assert L.alternative_phrases("platter", used=["platter", "platters"])[0] == "dish"
+
+
+def test_a_card_scores_a_label_of_the_category_a_phrase_names_as_the_detector_does():
+    from finder.evidence.cards import RELATED_SIMILARITY, default_label_similarity, label_similarity
+
+    target = TargetSpec(name="display screen", role="primary", phrases=["display screen", "screen"])
+    assert label_similarity(default_label_similarity, "tv", target) == RELATED_SIMILARITY
+    assert LexicalSimilarity().similarity("screen", "tv") >= RELATED_SIMILARITY  # the detector's level
+    assert label_similarity(default_label_similarity, "sofa", target) == 0.0

@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydantic import field_validator
 
+from finder import vocab as V
 from finder.config import StageOptions
 from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
@@ -139,12 +140,20 @@ def seen_times(scene: Scene, cand: Candidate) -> dict[str, float | None]:
     return {"first_seen": min(times, default=None), "last_seen": max(times, default=None)}
 
 
+# a label of the category a phrase names in the lexicon ("screen" -> tv) or of a neighbour of it:
+# the level at which the lexical detector reports it (``finder.textsim``), so a card never
+# calls a mismatch what the detector found for that phrase
+RELATED_SIMILARITY = 0.75
+
+
 def label_similarity(fn: Callable[[str, str], float], label: str, target: TargetSpec) -> float:
     """Best similarity of a detector label to the target's name or phrases, in [0, 1]."""
     names = [target.name, *target.phrases]
     if label.strip().lower() in {n.strip().lower() for n in names}:
         return 1.0
     sim = float(min(1.0, max(0.0, max(fn(label, n) for n in names))))
+    if any(V.related(label, n) for n in names):  # "tv" for the phrase "screen": the detector's level
+        sim = max(sim, RELATED_SIMILARITY)
     return max(sim, KIND_SIMILARITY) if kind_of(label, target.name) else sim  # an armchair for "chair"
 
 

@@ -281,7 +281,8 @@ def phrases_for(name: str) -> list[str]:
 def alternative_phrases(name: str, used: list[str] | None = None) -> list[str]:
     """Two phrases for retargeting: the phrase set of ``name`` not used last time.
 
-    Cycles primary set -> alternative set -> primary set; unknown names get a generic variant.
+    Cycles primary set -> alternative set -> primary set; unknown names get what WordNet
+    describes them with (``described_as``), else a generic variant.
     """
     used_n = {V.normalize(u) for u in used or []}
     cat = V.category(name)
@@ -292,8 +293,40 @@ def alternative_phrases(name: str, used: list[str] | None = None) -> list[str]:
         return list(cat.alternatives)
     base = phrases_for(name)
     head = base[0].split()[-1]
-    alt = [f"{head} object", plural(head)]
+    described = [p for p in described_as(base[0]) if V.normalize(p) not in used_n]
+    alt = [*described, f"{head} object", plural(head)][:2]
     return alt if not used_n & set(alt) else base
+
+
+DETERMINER_WORDS = frozenset({"a", "an", "the", "any", "some", "one"})
+
+
+@lru_cache(maxsize=1024)
+def described_as(word: str) -> tuple[str, ...]:
+    """Words WordNet describes an unknown noun with, to prompt a detector with when the word
+    itself finds nothing: the genus of its household sense's gloss ("platter: a large shallow
+    dish used for serving food" -> dish) and its other lemmas; none for a general genus
+    ("a piece of furniture") or a word WordNet does not know. The sense is the first household
+    one that the compound's modifiers fit best (``_fit``)."""
+    wn = get_wordnet()
+    if wn is None:
+        return ()
+    words = V.normalize(word).split()
+    lemma = " ".join(words) if wn.is_noun(" ".join(words)) else (words[-1] if words else "")
+    if not lemma or not wn.is_noun(lemma):
+        return ()
+    context = frozenset(x for m in (words[:-1] if lemma != " ".join(words) else []) for x in _stems(m))
+    senses = [(r, o) for r, o in enumerate(wn.senses(lemma).offsets[:MAX_SENSES]) if _household(wn, o, r)]
+    if not senses:
+        return ()
+    _, offset = max(senses, key=lambda ro: (_fit(wn, ro[1], context), -ro[0]))
+    ss = wn.synset(offset)
+    gloss = re.sub(r"^(?:a|an|any)\s+(?:kind|type|sort)\s+of\s+", "", ss.gloss.split(";")[0].lower())
+    head = re.split(r"\b(?:or|and)\b", _GENUS_END.split(gloss, maxsplit=1)[0])[0]
+    nouns = [w for w in V.normalize(head).split() if wn.is_noun(w) and w not in DETERMINER_WORDS]
+    out = [g for g in nouns[-1:] if g not in GENERAL_WORDS and not _is_general(wn, g) and g != lemma]
+    out += [V.normalize(x) for x in ss.lemmas if V.normalize(x) != lemma]
+    return tuple(dict.fromkeys(out))[:2]
 
 
 # ---------------------------------------------------------------- synonyms of unknown head nouns
