@@ -518,3 +518,26 @@ def test_modifiers_that_choose_a_sense_keep_the_head_from_being_read_alone():
     assert not modifiers_choose_sense(["big", "settee"])
     q = parse_query("the display screen on the tv stand")
     assert q.primary.name != "door"
+
+
+@pytest.mark.parametrize(
+    "query, target, landmark",
+    [
+        (
+            "There is a black office chair in front of the desk. The chair is facing the monitor.",
+            "office chair",
+            "monitor",
+        ),
+        ("This is a coffee table. The table is in front of the sofa.", "coffee table", "sofa"),
+        ("This is an armchair. The chair is next to the lamp.", "armchair", "lamp"),
+    ],
+)
+def test_a_later_sentence_may_name_the_target_by_a_more_general_word(query, target, landmark):
+    q = parse_query(query)
+    assert q.primary.name == target and landmark in [s.name for s in q.supports] and not q.notes
+
+
+def test_a_later_sentence_about_a_more_specific_or_other_object_is_not_the_target():
+    for query in ("This is a chair. The armchair is next to the window.", "This is a chair. The table is by the door."):
+        q = parse_query(query)
+        assert q.supports == [] and q.notes

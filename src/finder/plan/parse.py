@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from finder import vocab as V
 from finder.plan import grammar as G
 from finder.plan import lexicon as L
+from finder.plan.kinds import kind_of
 from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
 from finder.wordnet import get_wordnet
 
@@ -719,9 +720,13 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     return out
 
 
-def _same_object(a: ParsedTarget, b: ParsedTarget) -> bool:
-    """Whether two noun phrases name the same head ("the chair" again, "the couch" for a sofa)."""
-    return a.name == b.name or (V.canonical(a.name) or a.name) == (V.canonical(b.name) or b.name)
+def _same_object(subject: ParsedTarget, target: ParsedTarget) -> bool:
+    """Whether a later sentence's subject names the target again: the same head ("the chair"
+    again, "the couch" for a sofa) or a more general word for it ("This is an office chair. The
+    chair is ...": the target's head noun alone, or a category the target is a kind of,
+    ``plan.kinds``)."""
+    cs, ct = V.canonical(subject.name) or subject.name, V.canonical(target.name) or target.name
+    return subject.name == target.name or cs == ct or ct.split()[-1] == cs or kind_of(ct, cs)
 
 
 def _merge_attributes(into: TargetAttributes, extra: TargetAttributes) -> None:
