@@ -541,3 +541,17 @@ def test_a_later_sentence_about_a_more_specific_or_other_object_is_not_the_targe
     for query in ("This is a chair. The armchair is next to the window.", "This is a chair. The table is by the door."):
         q = parse_query(query)
         assert q.supports == [] and q.notes
+
+
+def test_an_opening_viewpoint_clause_is_noted_not_read_as_the_target():
+    q = parse_query("facing the bed, the nightstand on the left")
+    assert q.primary.name == "nightstand" and q.ranking.quantity == "lateral"
+    assert any("viewpoint" in n for n in q.notes)
+
+
+def test_a_material_word_ending_a_compound_wordnet_knows_is_its_head():
+    q = parse_query("the white toilet paper next to the toilet")
+    assert q.primary.name == "toilet paper" and q.primary.attributes.material is None
+    assert q.primary.attributes.color == "white" and [s.name for s in q.supports] == ["toilet"]
+    q = parse_query("the paper cup")
+    assert q.primary.name == "cup" and q.primary.attributes.material == "paper"

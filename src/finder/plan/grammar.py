@@ -231,6 +231,32 @@ def drop_introducer(tok: list[str]) -> list[str]:
     return tok
 
 
+VIEWPOINT_OPENERS: list[tuple[str, ...]] = [
+    ("if", "you", "are", "facing"),
+    ("when", "you", "face"),
+    ("if", "you", "face"),
+    ("when", "facing"),
+    ("while", "facing"),
+    ("facing",),
+    ("looking", "at"),
+    ("standing", "in", "front", "of"),
+    ("when", "you", "enter"),
+    ("as", "you", "enter"),
+]
+
+
+def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
+    """ "facing the bed, the nightstand on the left" -> (the rest, the viewpoint clause): an
+    opening clause that says where the speaker stands (Nr3D's "facing ..."), up to its comma.
+    Finder reads left and right in the viewer's frame of the recording, not from that stance."""
+    for words in VIEWPOINT_OPENERS:
+        if tuple(tok[: len(words)]) == words and "," in tok[len(words) : len(words) + 8]:
+            comma = tok.index(",", len(words))
+            if comma + 1 < len(tok):
+                return tok[comma + 1 :], tok[:comma]
+    return tok, []
+
+
 def either_side(tok: list[str]) -> list[str]:
     """ "with the A on one side and the B on the other (side)" -> "between the A and the B"."""
     for i in range(len(tok) - 4):

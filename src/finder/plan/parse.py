@@ -478,6 +478,12 @@ def _is_head_noun(word: str) -> bool:
     return wn is None or wn.is_noun(word)
 
 
+def _compound_lemma(words: list[str]) -> bool:
+    """Whether WordNet knows ``words`` as one noun ("toilet paper", "tissue paper")."""
+    wn = get_wordnet()
+    return wn is not None and len(words) > 1 and wn.is_noun(" ".join(words))
+
+
 def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) -> list[int]:
     """Fill colour, size, material and state from unused tokens; return the indices left over."""
     rest: list[int] = []
@@ -530,6 +536,11 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             i += 1
     if best and any(not used[k] and _is_head_noun(t) for k, t in enumerate(tok) if k >= best[0] + best[1]):
         best = None  # "towel rack": an unknown noun follows the category, so it is the head
+    compound: list[str] = []
+    if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
+        compound = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
+        used[best[0] :] = [True] * len(compound)
+        best = None
     if best:
         used[best[0] : best[0] + best[1]] = [True] * best[1]
     rest = _read_attributes(tok, used, attrs)
@@ -543,7 +554,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
                 rest = [k for k in rest if k != best[0] - 1]
         attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest
     else:
-        words = [tok[k] for k in rest]
+        words = [tok[k] for k in rest] + compound
         pronoun = any(t in PRONOUNS for t in tok)
         if not words and not pronoun:  # "the light": the only noun was read as a modifier
             words = [tok[-1]]
@@ -705,6 +716,9 @@ def _group_target(out: ParsedQuery, group: list[str]) -> None:
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
+    tok, stance = G.viewpoint(tok)
+    if stance:
+        out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
     tok = G.possession(_cut_scopes(strip_lead(tok), out), BOUNDARY)
     tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
