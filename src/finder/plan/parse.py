@@ -536,10 +536,10 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             i += 1
     if best and any(not used[k] and _is_head_noun(t) for k, t in enumerate(tok) if k >= best[0] + best[1]):
         best = None  # "towel rack": an unknown noun follows the category, so it is the head
-    compound: list[str] = []
+    lemma: list[str] = []
     if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
-        compound = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
-        used[best[0] :] = [True] * len(compound)
+        lemma = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
+        used[best[0] :] = [True] * len(lemma)
         best = None
     if best:
         used[best[0] : best[0] + best[1]] = [True] * best[1]
@@ -554,7 +554,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
                 rest = [k for k in rest if k != best[0] - 1]
         attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest
     else:
-        words = [tok[k] for k in rest] + compound
+        words = [tok[k] for k in rest] + lemma
         pronoun = any(t in PRONOUNS for t in tok)
         if not words and not pronoun:  # "the light": the only noun was read as a modifier
             words = [tok[-1]]
