@@ -555,3 +555,10 @@ def test_a_material_word_ending_a_compound_wordnet_knows_is_its_head():
     assert q.primary.attributes.color == "white" and [s.name for s in q.supports] == ["toilet"]
     q = parse_query("the paper cup")
     assert q.primary.name == "cup" and q.primary.attributes.material == "paper"
+
+
+def test_a_side_relation_to_the_targets_own_category_in_the_plural_is_a_superlative():
+    q = parse_query("pick the monitor on the right of the two monitors")
+    assert q.supports == [] and (q.ranking.quantity, q.ranking.order) == ("lateral", "max")
+    q = parse_query("the monitor to the right of the other monitor")  # one other monitor: a relation
+    assert q.ranking is None and [(s.name, s.relation) for s in q.supports] == [("monitor", "right_of")]

@@ -713,6 +713,29 @@ def _group_target(out: ParsedQuery, group: list[str]) -> None:
             out.notes = [n for n in out.notes if not n.startswith(f"'{r.word}': no landmark named")]
 
 
+# "the monitor on the right of the two monitors": a side relation to the target's own category,
+# in the plural, is a superlative over that group, not a relation to another monitor
+_SIDE_RANKINGS: dict[str, tuple[RankQuantity, str, str]] = {
+    "left_of": ("lateral", "min", "leftmost"),
+    "right_of": ("lateral", "max", "rightmost"),
+    "in_front_of": ("depth", "min", "frontmost"),
+    "behind": ("depth", "max", "backmost"),
+}
+
+
+def _side_of_group(out: ParsedQuery) -> None:
+    if out.ranking is not None or out.primary is None or not out.primary.name:
+        return
+    for s in list(out.supports):
+        plural = (s.count or 0) >= 2 or (s.text.split()[-1:] != [s.name] and V.singular_phrase(s.text) != s.text)
+        if s.relation in _SIDE_RANKINGS and not s.negated and _same_object(s, out.primary) and plural:
+            quantity, order, word = _SIDE_RANKINGS[s.relation]
+            # the extreme of all: one of the two ("on the right of the two") or right of both
+            out.ranking = ParsedRanking("superlative", quantity, order, word)
+            out.supports.remove(s)
+            return
+
+
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
@@ -727,6 +750,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     _read_segments(out, tok)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
         _group_target(out, group)
+    _side_of_group(out)
     features = [n.removeprefix("feature: ") for n in out.structure_notes if n.startswith("feature: ")]
     out.structure_notes = [n for n in out.structure_notes if not n.startswith("feature: ")]
     if out.primary is not None:
