@@ -133,6 +133,16 @@ def test_under_tolerates_overlapping_boxes_but_not_objects_on_top():
     assert rel.under(mug, desk, T)[0] is False
 
 
+def test_under_a_wall_object_whose_thin_footprint_lies_over_the_target():
+    """ "the sink under the mirror" / "There is a mirror above it.": the mirror's footprint is a
+    strip along the wall, a small part of the sink's, but lies over it."""
+    sink = cand("sink", (0.0, 0.0, 0.0), (0.5, 0.45, 0.9), target="sink")
+    mirror = cand("mirror", (0.05, 0.0, 1.2), (0.45, 0.03, 1.8), target="mirror", role="support")
+    beside = cand("mirror-2", (0.8, 0.0, 1.2), (1.2, 0.03, 1.8), target="mirror", role="support")
+    assert rel.under(sink, mirror, T)[0] is True
+    assert rel.under(sink, beside, T)[0] is False
+
+
 def test_negated_and_counted_relations():
     table = cand("table", (0.0, 0.0, 0.0), (1.2, 0.8, 0.75), target="table", role="support")
     far = cand("table-2", (5.0, 0.0, 0.0), (6.2, 0.8, 0.75), target="table", role="support")

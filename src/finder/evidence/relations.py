@@ -16,7 +16,8 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
 
 - under: the primary is mostly below the support's top - at least ``under_fraction`` (70 %)
   of its height lies below that top - and over the support's footprint (30 % of its own
-  footprint, or its centre inside). A drawer unit whose box reaches a little into the desk's
+  footprint or of the support's, or its centre inside: a sink under a wall mirror, whose thin
+  footprint lies over the sink's). A drawer unit whose box reaches a little into the desk's
   box above it still counts; a mug standing on the desk (its whole height above the top)
   never does.
 - in_front_of / behind: in the viewer's frame (the camera of the primary's best view, the
@@ -139,6 +140,7 @@ def under(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     tall = max(float(phi[2] - plo[2]), 1e-6)
     below = float(np.clip((shi[2] - plo[2]) / tall, 0.0, 1.0))  # share of the primary below the top
     frac, centred = _xy_support(plo, phi, slo, shi)
+    frac = max(frac, geo.xy_overlap(slo, shi, plo, phi))  # a wall mirror above the sink: its footprint
     over = frac >= t.under_footprint or centred
     ok: bool | None = bool(over and below >= t.under_fraction)
     if not ok and over and below >= t.under_fraction - 0.2:
