@@ -562,3 +562,23 @@ def test_a_side_relation_to_the_targets_own_category_in_the_plural_is_a_superlat
     assert q.supports == [] and (q.ranking.quantity, q.ranking.order) == ("lateral", "max")
     q = parse_query("the monitor to the right of the other monitor")  # one other monitor: a relation
     assert q.ranking is None and [(s.name, s.relation) for s in q.supports] == [("monitor", "right_of")]
+
+
+@pytest.mark.parametrize(
+    "query, target, landmarks, rooms",
+    [
+        ("Go to the kitchen and find the red kettle next to the toaster.", "kettle", ["toaster"], ["kitchen"]),
+        ("Can you check whether my keys are on the hallway table?", "key", ["table"], []),
+        ("Where's the cereal box? It should be in the pantry cabinet.", "box", ["cabinet"], []),
+        ("the chair pulled out from the dining table", "chair", ["dining table"], []),
+    ],
+)
+def test_errands_checks_and_modal_sentences(query, target, landmarks, rooms):
+    q = parse_query(query)
+    assert q.primary.name == target and [s.name for s in q.supports] == landmarks and q.hard_rooms == rooms
+
+
+def test_a_landmarks_positional_word_is_no_ranking_of_the_target():
+    assert parse_query("the shoes by the front door").ranking is None
+    assert parse_query("the big pot on the back burner").ranking is None
+    assert parse_query("the left chair next to the front door").ranking.order == "min"

@@ -245,6 +245,20 @@ VIEWPOINT_OPENERS: list[tuple[str, ...]] = [
 ]
 
 
+# "go to the kitchen and find the kettle": the errand's verbs after "and"
+COMMAND_VERBS = {"find", "get", "bring", "grab", "fetch", "locate", "pick", "look", "show", "check", "search"}
+
+
+def errand(tok: list[str]) -> tuple[list[str], list[str]]:
+    """ "go to the kitchen and find the red kettle" -> (["find", "the", "red", "kettle"], ["go",
+    "to", "the", "kitchen"]): the request after "and <command verb>", and what came before it
+    (where to go, read for rooms only)."""
+    for k in range(1, len(tok) - 2):
+        if tok[k] == "and" and tok[k + 1] in COMMAND_VERBS:
+            return tok[k + 1 :], tok[:k]
+    return tok, []
+
+
 def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
     """ "facing the bed, the nightstand on the left" -> (the rest, the viewpoint clause): an
     opening clause that says where the speaker stands (Nr3D's "facing ..."), up to its comma.
@@ -535,7 +549,13 @@ def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[lis
             q, o = SIDES[side[1]]
             start = i - 3 if tok[max(i - 3, 0) : i] == ["all", "the", "way"] else i  # "all the way to the left"
             return tok[:start] + tok[i + side[0] :], RankMatch("superlative", q, o, f"on the {side[1]}")
-        elif t in SIDES and (prev in dets or i == 0) and nxt and nxt not in boundary | {"of", "side", "hand", "end"}:
+        elif (
+            t in SIDES
+            and (prev in dets or i == 0)
+            and nxt
+            and nxt not in boundary | {"of", "side", "hand", "end"}
+            and not any(x in boundary for x in tok[:i])  # a landmark's "front door", "back burner"
+        ):
             q, o = SIDES[t]  # "the left chair", "the top shelf", "the bottom drawer"
             return tok[:i] + tok[i + 1 :], RankMatch("superlative", q, o, t)
     return tok, None

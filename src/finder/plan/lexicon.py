@@ -166,6 +166,7 @@ RELATIONS: dict[str, RelationType] = {
     "far from": "near",
     "far away from": "near",
     "away from": "near",
+    "out from": "near",  # "the chair pulled out from the table"
     "without": "near",
     "against": "next_to",
     "behind": "behind",

@@ -126,6 +126,14 @@ FILLERS = {
     "rest",
     "belong",
     "belongs",
+    "should",  # "It should be in the cabinet."
+    "must",
+    "might",
+    "may",
+    "probably",
+    "maybe",
+    "pulled",  # "the chair pulled out from the table"
+    "out",
     "up",  # "up against the wall"
 }
 LEAD = {
@@ -198,6 +206,7 @@ ROOM_PREPS = {"in", "inside", "within", "of", "from", "at", "into"}
 
 LEAD |= {"did", "put", "leave", "place", "placed", "kept", "keep", "wonder", "know", "kindly", "try", "trying", "able"}
 LEAD |= {"misplaced", "lost", "seen", "has", "have", "anyone", "someone", "somebody", "m", "d", "describe", "this"}
+LEAD |= {"check", "whether", "if", "verify"}  # "can you check whether my keys are on the table"
 NEGATORS = {"not", "never", "no"}
 NOUN_TERMINATORS = {"for", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
 PART_NOUNS = {"end", "side", "edge", "middle", "center", "centre", "foot", "head", "part", "top", "bottom", "front"}
@@ -739,6 +748,8 @@ def _side_of_group(out: ParsedQuery) -> None:
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
+    tok, before = G.errand(tok)
+    out.hard_rooms += [" ".join(before[i : i + n]) for i in range(len(before)) if (n := _match_room(before, i))]
     tok, stance = G.viewpoint(tok)
     if stance:
         out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
