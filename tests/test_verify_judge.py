@@ -278,3 +278,18 @@ def test_a_count_not_reached_yet_looks_again_and_is_accepted_at_the_end():
     assert set(d.hints.follow_up_candidates) == {"two-seen", "one-seen"}
     d = _run(cards, loop=CFG.max_loops - 1)
     assert (d.action, d.selected) == ("accept", "two-seen")  # nearest count first at the end
+
+
+def test_of_several_candidates_between_the_landmarks_the_most_central_ranks_first():
+    from finder.verify.facts import relation_term
+
+    def between(key, offset):
+        card = _card(key)
+        rel = card.support_relations[0].model_copy(update={"relation": "between", "distance": offset})
+        return card.model_copy(update={"support_relations": [rel]})
+
+    ctx = LoopContext(loop_index=0, query="q", primary="mug", cards=[], support_detection_summary={"desk": 1})
+    central, aside = between("central", 0.05), between("aside", 0.4)
+    assert relation_term(central, ctx) > relation_term(aside, ctx) > 0.9
+    d = _run([aside, central], plan=_plan())
+    assert d.selected == "central"

@@ -91,6 +91,9 @@ def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> boo
     return rel.satisfied is False and measured(rel, context)
 
 
+BETWEEN_PENALTY = 0.2  # per metre a satisfied "between" lies off the line joining its landmarks
+
+
 def relation_term(card: EvidenceCard, context: LoopContext) -> float:
     """Mean over the card's relations: +1 satisfied, -1 measured violated, 0 unavailable (a count
     not reached yet: 0.8 times the share seen, ``cards.count_progress``)."""
@@ -99,7 +102,8 @@ def relation_term(card: EvidenceCard, context: LoopContext) -> float:
         if relation_violated(rel, context):
             vals.append(-1.0)
         elif rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
-            vals.append(1.0)
+            between = rel.relation == "between" and not rel.negated  # the most central of several first
+            vals.append(1.0 - (BETWEEN_PENALTY * min(1.0, rel.distance or 0.0) if between else 0.0))
         else:
             vals.append(0.8 * count_progress(rel))
     return sum(vals) / len(vals) if vals else 0.0
