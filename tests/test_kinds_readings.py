@@ -1,6 +1,7 @@
 """Kinds of a category (an armchair is a chair) and further readings of a word ("portable
 computer": a laptop, else a notebook), tried by the loop when the first is not seen."""
 
+import numpy as np
 import pytest
 
 from finder.config import FinderConfig
@@ -61,7 +62,24 @@ def test_annotation_detector_prompted_with_the_general_word_fires_on_kinds():
     assert det.label_similarity("chair", "armchair") == pytest.approx(KIND_SIMILARITY)
     assert det.label_similarity("chair", "chair") == 1.0  # exact labels keep their higher score
     assert det.label_similarity("armchair", "chair") < det.threshold  # the reverse is no kind
-    assert "kinds=1" in det.cache_key()  # cached detections of the older matching are not reused
+    assert "kinds=2" in det.cache_key()  # cached detections of the older matching are not reused
+
+
+def test_a_text_model_does_not_overrule_the_lexicon_between_two_of_its_categories():
+    from finder.textsim import TextSimilarity
+
+    class Generous(TextSimilarity):  # a text model whose cosines are high for any two phrases
+        name = "generous"
+        default_threshold = 0.6
+
+        def matrix(self, phrases, labels):
+            return np.full((len(phrases), len(labels)), 0.7)
+
+    det = AnnotationDetector(similarity=Generous())
+    assert det.label_similarity("coffee mug", "coffee table") == 0.0  # two categories, unrelated
+    assert det.label_similarity("side table", "coffee table") == 0.0  # same head, other kind
+    assert det.label_similarity("cup", "mug") == pytest.approx(0.75)  # neighbours in the lexicon
+    assert det.label_similarity("platter", "plate") == pytest.approx(0.7)  # a free word: the model
 
 
 # ---------------------------------------------------------------- readings

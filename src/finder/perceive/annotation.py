@@ -2,7 +2,9 @@
 
 For scenes that carry instance masks (the synthetic household world, annotated datasets) it
 plays the role of SAM3: for every frame x phrase it returns the visible instances whose
-label matches the phrase (text similarity >= threshold), with the instance mask, its box,
+label matches the phrase (text similarity >= threshold; between two categories of the lexicon
+the lexicon decides, at its own level, whatever a text model's cosine says: a mug is no coffee
+table), with the instance mask, its box,
 ``label`` = the instance label and ``instance_id`` as provenance.
 
 A perception-noise model makes it behave like a real detector when asked to:
@@ -46,7 +48,7 @@ from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection, MaskRLE
-from finder.textsim import TextSimilarity, get_text_similarity
+from finder.textsim import LexicalSimilarity, TextSimilarity, get_text_similarity, lexical_similarity
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -131,13 +133,19 @@ class AnnotationDetector(Detector):
             f"annotation(sim={self.sim.name},thr={self.threshold:g},miss={self.miss_rate:g},"
             f"fp={self.false_positive_rate:g},noise={self.score_noise:g},dil={self.mask_dilation},"
             f"jit={self.mask_jitter},min={self.min_pixels},vis={self.visibility_ref:g},"
-            f"label={self.label_source},seed={self.seed},kinds=1)"
+            f"label={self.label_source},seed={self.seed},kinds=2)"
         )
 
     def label_similarity(self, phrase: str, label: str) -> float:
         key = (phrase, label)
         if key not in self._sim_cache:
             sim = float(self.sim.similarity(phrase, label))
+            if self.sim.name != "lexical" and V.canonical(phrase) and V.canonical(label):
+                # both the lexicon's categories: it knows a mug from a coffee table and a side
+                # table from a coffee table, whatever a text model's cosine says; a free word
+                # ("platter") keeps the model's reading
+                lex = lexical_similarity(phrase, label)
+                sim = lex if lex >= LexicalSimilarity.default_threshold else 0.0
             if sim < KIND_SIMILARITY and kind_of(label, phrase):  # prompted "chair", an armchair fires too
                 sim = KIND_SIMILARITY
             self._sim_cache[key] = sim
