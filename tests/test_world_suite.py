@@ -120,6 +120,19 @@ def test_unknown_suite_is_a_clear_error(tmp_path):
         load_suite(tmp_path / "empty")
 
 
+def test_a_suite_is_found_from_the_spec_file_it_was_built_from(tmp_path, monkeypatch):
+    from finder.world.suites import _suite_root, default_cache_dir
+
+    spec = tmp_path / "mine.json"
+    spec.write_text(json.dumps({"name": "mine", "version": 2, "scenes": [{"seed": 5}]}))
+    monkeypatch.setenv("FINDER_CACHE", str(tmp_path / "cache"))
+    built = default_cache_dir(get_suite_spec(str(spec)))
+    assert built == tmp_path / "cache" / "suites" / "mine-v2"
+    built.mkdir(parents=True)
+    (built / "suite.json").write_text("{}")
+    assert _suite_root(spec) == built
+
+
 def test_smoke_suite_builds_with_the_real_generator(tmp_path):
     pytest.importorskip("finder.world.generate")
     pytest.importorskip("embreex")

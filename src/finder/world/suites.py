@@ -601,10 +601,11 @@ class Suite:
 
 
 def _suite_root(name_or_path: str | Path) -> Path:
-    """The folder of a built suite (holding ``suite.json``) from its folder or its name."""
+    """The folder of a built suite (holding ``suite.json``) from its folder, its name or the
+    spec file it was built from (``finder world suite --name spec.json``)."""
     p = Path(name_or_path).expanduser()
     if not (p / "suite.json").is_file():
-        if str(name_or_path) in SUITES:
+        if str(name_or_path) in SUITES or (p.suffix == ".json" and p.is_file()):
             p = default_cache_dir(get_suite_spec(str(name_or_path)))
         if not (p / "suite.json").is_file():
             raise FinderError(f"no built suite at {p}", f"build it first: finder world suite --name {name_or_path}")
