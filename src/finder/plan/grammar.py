@@ -231,20 +231,6 @@ def drop_introducer(tok: list[str]) -> list[str]:
     return tok
 
 
-VIEWPOINT_OPENERS: list[tuple[str, ...]] = [
-    ("if", "you", "are", "facing"),
-    ("when", "you", "face"),
-    ("if", "you", "face"),
-    ("when", "facing"),
-    ("while", "facing"),
-    ("facing",),
-    ("looking", "at"),
-    ("standing", "in", "front", "of"),
-    ("when", "you", "enter"),
-    ("as", "you", "enter"),
-]
-
-
 # "go to the kitchen and find the kettle": the errand's verbs after "and"
 COMMAND_VERBS = {"find", "get", "bring", "grab", "fetch", "locate", "pick", "look", "show", "check", "search"}
 
@@ -257,6 +243,20 @@ def errand(tok: list[str]) -> tuple[list[str], list[str]]:
         if tok[k] == "and" and tok[k + 1] in COMMAND_VERBS:
             return tok[k + 1 :], tok[:k]
     return tok, []
+
+
+VIEWPOINT_OPENERS: list[tuple[str, ...]] = [
+    ("if", "you", "are", "facing"),
+    ("when", "you", "face"),
+    ("if", "you", "face"),
+    ("when", "facing"),
+    ("while", "facing"),
+    ("facing",),
+    ("looking", "at"),
+    ("standing", "in", "front", "of"),
+    ("when", "you", "enter"),
+    ("as", "you", "enter"),
+]
 
 
 def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:

@@ -204,6 +204,7 @@ RELATIONS: dict[str, RelationType] = {
     "carrying": "holds",
     "containing": "holds",
     "supporting": "holds",
+    "bearing": "holds",
 }
 # phrases whose relation is stated as NOT holding ("the chair far from the door")
 NEGATIVE_RELATIONS = {"far from", "far away from", "away from", "without"}
