@@ -139,13 +139,14 @@ class AnnotationDetector(Detector):
     def label_similarity(self, phrase: str, label: str) -> float:
         key = (phrase, label)
         if key not in self._sim_cache:
-            sim = float(self.sim.similarity(phrase, label))
             if self.sim.name != "lexical" and V.canonical(phrase) and V.canonical(label):
                 # both the lexicon's categories: it knows a mug from a coffee table and a side
                 # table from a coffee table, whatever a text model's cosine says; a free word
                 # ("platter") keeps the model's reading
                 lex = lexical_similarity(phrase, label)
                 sim = lex if lex >= LexicalSimilarity.default_threshold else 0.0
+            else:
+                sim = float(self.sim.similarity(phrase, label))
             if sim < KIND_SIMILARITY and kind_of(label, phrase):  # prompted "chair", an armchair fires too
                 sim = KIND_SIMILARITY
             self._sim_cache[key] = sim

@@ -317,14 +317,13 @@ def described_as(word: str) -> tuple[str, ...]:
     lemma = " ".join(words) if wn.is_noun(" ".join(words)) else (words[-1] if words else "")
     if not lemma or not wn.is_noun(lemma):
         return ()
-    context = frozenset(x for m in (words[:-1] if lemma != " ".join(words) else []) for x in _stems(m))
-    senses = [(r, o) for r, o in enumerate(wn.senses(lemma).offsets[:MAX_SENSES]) if _household(wn, o, r)]
+    senses = _fitted_senses(wn, lemma, _context(words[:-1] if lemma != " ".join(words) else []))
     if not senses:
         return ()
-    _, offset = max(senses, key=lambda ro: (_fit(wn, ro[1], context), -ro[0]))
+    _, offset, _ = max(senses, key=lambda s: (s[2], -s[0]))
     ss = wn.synset(offset)
-    gloss = re.sub(r"^(?:a|an|any)\s+(?:kind|type|sort)\s+of\s+", "", ss.gloss.split(";")[0].lower())
-    head = re.split(r"\b(?:or|and)\b", _GENUS_END.split(gloss, maxsplit=1)[0])[0]
+    gloss = re.sub(r"^(?:a|an|any)\s+(?:kind|type|sort)\s+of\s+", "", ss.gloss.lower())
+    head = re.split(r"\b(?:or|and)\b", _genus_text(gloss))[0]
     nouns = [w for w in V.normalize(head).split() if wn.is_noun(w) and w not in DETERMINER_WORDS]
     out = [g for g in nouns[-1:] if g not in GENERAL_WORDS and not _is_general(wn, g) and g != lemma]
     out += [V.normalize(x) for x in ss.lemmas if V.normalize(x) != lemma]
@@ -549,24 +548,43 @@ def _fit(wn: WordNet, offset: int, context: frozenset[str]) -> int:
     return len(context & words)
 
 
+def _context(modifiers: list[str] | tuple[str, ...]) -> frozenset[str]:
+    """The stems of a compound's modifier words, which ``_fit`` matches against a sense."""
+    return frozenset(s for m in modifiers for s in _stems(m))
+
+
+def _fitted_senses(wn: WordNet, lemma: str, context: frozenset[str]) -> list[tuple[int, int, int]]:
+    """(rank, offset, fit) of the lemma's household senses among its first ``MAX_SENSES``."""
+    offsets = wn.senses(lemma).offsets[:MAX_SENSES]
+    return [(r, o, _fit(wn, o, context)) for r, o in enumerate(offsets) if _household(wn, o, r)]
+
+
+_GENUS_END = re.compile(r"\b(?:with|for|that|which|who|used|consisting|having|made|in|on|of|to|where|from)\b|[,;(]")
+
+
+def _genus_text(gloss: str) -> str:
+    """A gloss's first clause up to its first qualifier: "a large shallow dish used for serving
+    food" -> "a large shallow dish" (lower case)."""
+    return _GENUS_END.split(gloss.split(";")[0].lower(), maxsplit=1)[0]
+
+
 def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset()) -> Resolution | None:
     """The nearest category at or above the word's household senses.
 
     Ranking: how many modifier words the sense fits (``context``, a compound's modifiers), the
     sense's frequency rank (untagged senses share one rank), then depth, then the lexicon's own
     phrase sets. Once the modifiers fit some sense, the senses they fit less give no reading (a
-    "display screen" is the electronic display, never a screen door). The first ``CLIMBING_SENSES`` senses (and a sense the modifiers fit) may climb
-    ``HYPERNYM_DEPTH`` levels, never through a general synset ("furniture", "device"); a rarer
-    sense counts only as a synonym or a direct hyponym ("coffee" the bean is a seed, a fruit:
-    not an apple)."""
+    "display screen" is the electronic display, never a screen door). The first
+    ``CLIMBING_SENSES`` senses (and a sense the modifiers fit) may climb ``HYPERNYM_DEPTH``
+    levels, never through a general synset ("furniture", "device"); a rarer sense counts only
+    as a synonym or a direct hyponym ("coffee" the bean is a seed, a fruit: not an apple)."""
     senses = wn.senses(word)
     head = V.singular_phrase(word).split()[-1] if " " in word else ""
     found: list[tuple[tuple[int, int, int, int, int], Resolution]] = []
-    household = [(r, o) for r, o in enumerate(senses.offsets[:MAX_SENSES]) if _household(wn, o, r)]
-    fits = {o: _fit(wn, o, context) for _, o in household}
-    for rank, offset in household:
-        fit = fits[offset]
-        if fit < max(fits.values()):  # the modifiers chose a sense ("display" screen): not this one
+    household = _fitted_senses(wn, word, context)
+    best_fit = max((f for _, _, f in household), default=0)
+    for rank, offset, fit in household:
+        if fit < best_fit:  # the modifiers chose a sense ("display" screen): not this one
             continue
         sense_rank = min(rank, senses.tagged)
         climb = HYPERNYM_DEPTH if rank < CLIMBING_SENSES or fit else RARE_SENSE_DEPTH
@@ -601,17 +619,14 @@ def _by_holonym(wn: WordNet, offset: int) -> str | None:
     return cat if cat is not None and wholes[0] in _own_senses(wn, cat) else None
 
 
-_GENUS_END = re.compile(r"\b(?:with|for|that|which|who|used|consisting|having|made|in|on|of|to|where|from)\b|[,;(]")
-
-
 def _by_gloss(wn: WordNet, offset: int) -> str | None:
     """The category a sense's gloss names as its genus: the noun phrase before the first
     qualifier ("a baby bed with sides and rockers" -> bed), where WordNet's hypernym is more
     general ("furniture"). A genus more general than its category ("a seat for the rider") is no reading."""
-    gloss = wn.synset(offset).gloss.split(";")[0].lower()
+    gloss = wn.synset(offset).gloss.lower()
     if gloss.startswith(("a kind of", "any of", "a type of", "one of")):
         return None
-    words = V.normalize(_GENUS_END.split(gloss, maxsplit=1)[0]).split()
+    words = V.normalize(_genus_text(gloss)).split()
     for n in (3, 2, 1):
         if len(words) < n:
             continue
@@ -748,7 +763,7 @@ def _resolve_wordnet(wn: WordNet, words: list[str]) -> tuple[Resolution | None, 
     phrase = " ".join(words)
     for i in range(len(words)):
         tail, mods = " ".join(words[i:]), words[:i]
-        context = frozenset(s for m in mods for s in _stems(m))
+        context = _context(mods)
         known = V.canonical(tail) if i else None
         alt = _alternatives().get(V.singular_phrase(tail))
         if known or (alt and not wn.is_noun(tail)):
@@ -774,9 +789,7 @@ def modifiers_choose_sense(words: list[str]) -> bool:
     wn = get_wordnet()
     if wn is None or len(words) < 2 or not wn.is_noun(words[-1]):
         return False
-    context = frozenset(s for m in words[:-1] for s in _stems(m))
-    offsets = wn.senses(words[-1]).offsets[:MAX_SENSES]
-    return any(_fit(wn, o, context) for r, o in enumerate(offsets) if _household(wn, o, r))
+    return any(fit for _, _, fit in _fitted_senses(wn, words[-1], _context(words[:-1])))
 
 
 def _known_compound_head(wn: WordNet, words: list[str]) -> Resolution | None:

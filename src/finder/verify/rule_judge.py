@@ -384,6 +384,11 @@ class EvidenceJudge(Judge):
         base = 0.25 + 0.5 * _clip(best.score)
         stable_note = "; also best in the previous loop" if stable else ""
 
+        def follow_up(reason: str, pref: HintPreference, policy: PhrasePolicy, notes: list[str]) -> JudgeDecision:
+            """Continue with the viable shortlist followed up, the best one kept as selected."""
+            hints = self._hints(plan, context, state, ev, viable[: config.shortlist_size], pref, policy, notes)
+            return self._decide("continue", reason, selected=best.key, confidence=0.5 * base, hints=hints)
+
         missing = [s for s in self.missing_supports(plan, context) if not self.retarget_tried(s, state)]
         if len(viable) > 1 and missing and not last:  # relation evidence unavailable, not negative
             names = ", ".join(f"'{s.name}'" for s in missing)
@@ -392,45 +397,22 @@ class EvidenceJudge(Judge):
                 if any(s.support_policy is not None and s.support_policy.execution_mode == "global" for s in missing)
                 else "routing"
             )
-            notes = [f"{RETARGET_MARK} '{s.name}': not detected with phrases {', '.join(s.phrases)}" for s in missing]
-            hints = self._hints(
-                plan,
-                context,
-                state,
-                ev,
-                viable[: config.shortlist_size],
-                pref,
-                self._locked(plan, {s.name for s in missing}),
-                notes,
-            )
-            return self._decide(
-                "continue",
+            return follow_up(
                 f"support {names} not detected anywhere, so relations are "
                 f"unavailable for {len(viable)} viable candidates; retargeting support detection",
-                selected=best.key,
-                confidence=0.5 * base,
-                hints=hints,
+                pref,
+                self._locked(plan, {s.name for s in missing}),
+                [f"{RETARGET_MARK} '{s.name}': not detected with phrases {', '.join(s.phrases)}" for s in missing],
             )
 
         unsettled = [r.support_target for r in best.card.support_relations if count_progress(r) > 0]
         if unsettled and not last:  # "with three books": fewer seen so far; look at its surroundings again
-            hints = self._hints(
-                plan,
-                context,
-                state,
-                ev,
-                viable[: config.shortlist_size],
+            return follow_up(
+                f"{best.key} leads but its count of {', '.join(unsettled)} is not settled; "
+                "looking at the candidates again from other frames",
                 "routing",
                 self._locked(plan),
                 [f"count of '{name}' not reached yet on {best.key}" for name in unsettled],
-            )
-            return self._decide(
-                "continue",
-                f"{best.key} leads but its count of {', '.join(unsettled)} is not settled; "
-                "looking at the candidates again from other frames",
-                selected=best.key,
-                confidence=0.5 * base,
-                hints=hints,
             )
 
         if plan.ranking is not None:
