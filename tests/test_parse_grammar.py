@@ -582,3 +582,7 @@ def test_a_landmarks_positional_word_is_no_ranking_of_the_target():
     assert parse_query("the shoes by the front door").ranking is None
     assert parse_query("the big pot on the back burner").ranking is None
     assert parse_query("the left chair next to the front door").ranking.order == "min"
+
+
+def test_an_errands_room_is_read_once():
+    assert parse_query("go to the master bedroom and find the lamp").hard_rooms == ["master bedroom"]

@@ -329,6 +329,17 @@ def _match_room(tok: list[str], i: int) -> int:
     return 0
 
 
+def _room_mentions(tok: list[str]) -> list[str]:
+    """Every room word of ``tok``, longest first at each place ("master bedroom", not also "bedroom")."""
+    found, i = [], 0
+    while i < len(tok):
+        n = _match_room(tok, i)
+        if n:
+            found.append(" ".join(tok[i : i + n]))
+        i += max(n, 1)
+    return found
+
+
 def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
     """Remove floor mentions and prepositional room mentions, recording them in ``out``."""
     keep: list[str] = []
@@ -749,7 +760,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
     tok, before = G.errand(tok)
-    out.hard_rooms += [" ".join(before[i : i + n]) for i in range(len(before)) if (n := _match_room(before, i))]
+    out.hard_rooms += _room_mentions(before)
     tok, stance = G.viewpoint(tok)
     if stance:
         out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
