@@ -344,3 +344,33 @@ def test_a_landmark_named_with_a_colour_is_measured_against_landmarks_of_that_co
     assert next_to("blue", [blue, unknown]) == {"L0-mug-0": True, "L0-mug-1": True}
     assert next_to("red", [blue, unknown]) == {"L0-mug-0": False, "L0-mug-1": True}
     assert next_to("red", [blue]) == {"L0-mug-0": True, "L0-mug-1": False}  # all contradict: all count
+
+
+def test_a_landmark_is_measured_against_candidates_of_its_own_label():
+    """A detector prompted with "vase" also returns the jar beside the mug: "next to the vase"
+    is measured against the vase; a detector whose labels are its prompts keeps them all."""
+    vase = cand("L0-vase-0", (2.5, 1.0, 0.0), (2.7, 1.2, 0.3), target="vase", role="support")
+    jar = cand("L0-vase-1", (1.1, 1.0, 0.0), (1.3, 1.2, 0.3), target="vase", label="jar", role="support")
+    by_jar = cand("L0-mug-0", (1.4, 1.0, 0.0), (1.5, 1.1, 0.1))
+    by_vase = cand("L0-mug-1", (2.8, 1.0, 0.0), (2.9, 1.1, 0.1))
+    ctx = build(plan(support("vase", "next_to")), [by_jar, by_vase], {"vase": [vase, jar]})
+    got = {c.candidate_key: c.support_relations[0] for c in ctx.cards}
+    assert got["L0-mug-1"].satisfied is True and got["L0-mug-1"].support_candidate_key == "L0-vase-0"
+    assert got["L0-mug-0"].satisfied is False and got["L0-mug-0"].support_candidate_key == "L0-vase-0"
+    only_jar = build(plan(support("vase", "next_to")), [by_jar], {"vase": [jar]})  # no vase label: all count
+    assert only_jar.cards[0].support_relations[0].satisfied is True
+
+
+def test_nearness_across_a_wall_is_not_taken_for_nearness():
+    """ "The mug near the lamp": a lamp 0.3 m away in the next room (ROOMS: kitchen_1 up to
+    x = 5, bedroom_1 beyond) is behind a wall; a lamp in the mug's own room counts first."""
+    mug = cand("L0-mug-0", (4.7, 1.0, 0.0), (4.8, 1.1, 0.1))
+    lamp_next_door = cand("L0-lamp-0", (5.1, 1.0, 0.0), (5.3, 1.2, 0.5), target="lamp", role="support")
+    lamp_here = cand("L0-lamp-1", (4.0, 1.0, 0.0), (4.2, 1.2, 0.5), target="lamp", role="support")
+    across = build(plan(support("lamp", "near")), [mug], {"lamp": [lamp_next_door]}).cards[0].support_relations[0]
+    assert across.satisfied is None and across.metrics["other_room"] == 1.0
+    both = build(plan(support("lamp", "near")), [mug], {"lamp": [lamp_next_door, lamp_here]})
+    ev = both.cards[0].support_relations[0]
+    assert ev.support_candidate_key == "L0-lamp-1" and ev.satisfied is True
+    far = build(plan(support("lamp", "near", reference=None)), [mug], {"lamp": [lamp_next_door]}, scene=empty_scene([]))
+    assert far.cards[0].support_relations[0].satisfied is True  # no room footprints: distance alone

@@ -111,6 +111,20 @@ def test_preference_phrase_retargets_and_reroutes_the_same_frames():
     assert router.last_allocation == {"previous": len(first)}
 
 
+def test_a_new_reading_of_the_word_reroutes_the_same_frames():
+    """The planner looks for another category ("sideboard", then cabinet): the frames the word
+    was looked for in are looked at again for it, even when the judge asked for fresh ones."""
+    router = ScopeRouter()
+    first, _ = _route(_plan(global_reserve=20), _state(loop=0), router=router)
+    looked = SearchPlan(primary=TargetSpec(name="sideboard", role="primary", phrases=["sideboard", "sideboards"]))
+    state = _state(hints=NextLoopHints(preference="both"), explored=first, previous=looked)
+    again, _ = _route(_plan(global_reserve=20), state, router=router)
+    assert again == first
+    assert any(e.startswith("new reading 'mug' -> the previous loop's") for e in router.hint_effects)
+    same = _state(hints=NextLoopHints(preference="both"), explored=first, previous=_plan())
+    assert not set(_route(_plan(global_reserve=20), same, router=ScopeRouter())[0]) & set(first)
+
+
 def test_preference_both_retargets_and_routes_fresh_frames():
     req = FinderRequest(query="the mug")
     p0 = RulePlanner().plan(req, LoopState(request=req), None, CFG)

@@ -84,11 +84,16 @@ def test_a_text_model_does_not_overrule_the_lexicon_between_two_of_its_categorie
 
 # ---------------------------------------------------------------- readings
 @needs_wordnet
+@needs_wordnet
 def test_a_word_covering_a_few_categories_keeps_the_others_as_readings():
-    res = L.resolve_noun("portable computer")
-    assert res is not None and res.category == "laptop" and res.others == ("notebook",)
-    assert "else notebook" in res.describe()
+    res = L.resolve_noun("chest")
+    assert res is not None and res.category == "box" and res.others == ("dresser",)
+    assert "else dresser" in res.describe()
     assert L.resolve_noun("settee").category == "sofa"  # the first reading is unchanged
+    # below a general word, a category counts in the sense its own words fit: the notebook
+    # computer under "portable computer" is no paper notebook
+    res = L.resolve_noun("portable computer")
+    assert res is not None and res.category == "laptop" and res.others == ()
 
 
 def test_next_reading_moves_on_only_when_the_current_one_is_not_seen():
@@ -110,19 +115,54 @@ def _cand(label):
 
 @needs_wordnet
 def test_planner_looks_for_the_next_reading_after_a_loop_without_the_first():
-    req = FinderRequest(query="the portable computer on the desk")
+    req = FinderRequest(query="the chest at the foot of the bed")
     cfg = FinderConfig()
     planner = RulePlanner()
     first = planner.plan(req, LoopState(request=req), None, cfg)
-    assert first.primary.name == "laptop" and first.primary.alternatives == ["notebook"]
+    assert first.primary.name == "box" and first.primary.alternatives == ["dresser"]
     state = LoopState(request=req, loop_index=1, previous_plan=first)
     second = planner.plan(req, state, None, cfg)
-    assert second.primary.name == "notebook" and second.primary.alternatives == ["laptop"]
+    assert second.primary.name == "dresser" and second.primary.alternatives == ["box"]
+    assert second.primary.phrases == L.phrases_for("dresser")  # a new reading starts with its own phrases
     assert any(e.startswith("reading:") for e in planner.hint_effects)
-    seen = LoopState(request=req, loop_index=1, previous_plan=first, seen_candidates={"a": _cand("laptop")})
-    assert planner.plan(req, seen, None, cfg).primary.name == "laptop"  # seen: kept
+    seen = LoopState(request=req, loop_index=1, previous_plan=first, seen_candidates={"a": _cand("box")})
+    assert planner.plan(req, seen, None, cfg).primary.name == "box"  # seen: kept
     off = planner.plan(req, state, None, FinderConfig(feedback=False))
-    assert off.primary.name == "laptop"  # No Feedback: the parse's reading every loop
+    assert off.primary.name == "box"  # No Feedback: the parse's reading every loop
+
+
+@needs_wordnet
+def test_a_coordinate_term_is_a_tentative_reading():
+    """A word WordNet files beside a category, not under one, may mean it: the definitions
+    share a genus and words ("sideboard" and cabinet: a piece of furniture with shelves and
+    drawers; "platter" and plate: a dish food is served on)."""
+    for word, cat in [("sideboard", "cabinet"), ("credenza", "cabinet"), ("platter", "plate")]:
+        res = L.resolve_noun(word)
+        assert res is not None and res.category == cat and res.tentative, word
+        assert res.source == "wordnet coordinate term" and "looked for as itself first" in res.describe()
+    # two kinds of one specific thing are two objects; another genus is another thing
+    for word in ("headphones", "guitar", "saddle", "camera", "television"):
+        res = L.resolve_noun(word)
+        assert res is None or not res.tentative, word
+    assert L.resolve_noun("screen") is None  # the screen door is a rare sense "screen" is short for
+
+
+@needs_wordnet
+def test_the_loop_looks_for_the_word_first_then_its_coordinate_term_and_stays_there():
+    req = FinderRequest(query="the sideboard in the dining room")
+    parsed = parse_query(req.query)
+    assert parsed.primary.name == "sideboard" and not parsed.primary.known
+    assert parsed.primary.resolution.category == "cabinet"
+    cfg = FinderConfig()
+    planner = RulePlanner()
+    first = planner.plan(req, LoopState(request=req), None, cfg)
+    assert first.primary.name == "sideboard" and first.primary.alternatives == ["cabinet"]
+    second = planner.plan(req, LoopState(request=req, loop_index=1, previous_plan=first), None, cfg)
+    assert second.primary.name == "cabinet" and second.primary.phrases == L.phrases_for("cabinet")
+    third = planner.plan(req, LoopState(request=req, loop_index=2, previous_plan=second), None, cfg)
+    assert third.primary.name == "cabinet"  # the word was looked for in vain: not again
+    seen = LoopState(request=req, loop_index=1, previous_plan=first, seen_candidates={"a": _cand("sideboard")})
+    assert planner.plan(req, seen, None, cfg).primary.name == "sideboard"  # something of that name seen
 
 
 # ---------------------------------------------------------------- noun phrases

@@ -44,7 +44,7 @@ def ranking(q):
         ("the towel inside the basket", "towel", [("basket", "inside")]),
         ("the lamp next to the bed", "lamp", [("bed", "next_to")]),
         ("the plant beside the tv", "plant", [("tv", "beside")]),
-        ("the umbrella by the door", "umbrella", [("door", "beside")]),
+        ("the umbrella by the door", "umbrella", [("door", "near")]),
         ("the rug near the sofa", "rug", [("sofa", "near")]),
         ("the bin close to the fridge", "trash can", [("fridge", "near")]),
         ("the cushion in front of the fireplace", "pillow", [("fireplace", "in_front_of")]),

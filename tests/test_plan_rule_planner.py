@@ -95,7 +95,7 @@ def test_against_the_wall_is_a_primary_relation():
         ("find the mug to the left of the laptop", "mug", [("laptop", "left_of")]),
         ("the picture frame on the wall above the dresser", "picture frame", [("dresser", "above")]),
         ("the cup in the sink", "cup", [("sink", "inside")]),
-        ("a pair of slippers by the door", "shoe", [("door", "beside")]),
+        ("a pair of slippers by the door", "shoe", [("door", "near")]),
         ("the espresso machine on the kitchen counter", "espresso machine", [("counter", "on")]),
     ],
 )

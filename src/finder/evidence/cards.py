@@ -49,7 +49,7 @@ from finder.config import StageOptions
 from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
-from finder.evidence.rooms import FloorEstimator, bind_room, room_info, wall_distance, walls
+from finder.evidence.rooms import FloorEstimator, bind_room, room_info, same_room, wall_distance, walls
 from finder.plan.kinds import KIND_SIMILARITY, kind_of
 from finder.registry import register
 from finder.stages import EvidenceBuilder
@@ -235,6 +235,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 what = s.relation.type if s.relation is not None else "distance"
                 notes.append(f"support '{s.name}' not detected: {what} evidence unavailable")
         all_bottoms = [c.bbox_min[2] for c in primaries] + [c.bbox_min[2] for cs in supports.values() for c in cs]
+        supports = self.named_supports(supports)
         with section("evidence.color"):
             supports = self.coloured_supports(scene, plan, supports, pts)
         for cand in primaries:
@@ -256,6 +257,22 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             relation_summaries=notes,
             room_info=room_info(scene),
         )
+
+    @staticmethod
+    def named_supports(supports: dict[str, list[Candidate]]) -> dict[str, list[Candidate]]:
+        """A landmark is measured against the candidates whose label names its category (or a
+        kind of it) when there are any: a detector prompted with "mug" also returns the cups
+        beside it, and "next to the mug" is not next to a cup. A detector whose labels are its
+        prompts (every candidate named "mug") keeps all of them, and so does a landmark whose
+        word is no category of ours."""
+        out = dict(supports)
+        for name, cands in supports.items():
+            cat = V.canonical(name)
+            if cat is None:
+                continue
+            named = [c for c in cands if V.canonical(c.label) == cat or kind_of(c.label, cat)]
+            out[name] = named or cands
+        return out
 
     def coloured_supports(
         self,
@@ -427,6 +444,13 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 )
                 continue
             negated = s.relation.negated
+            across = False  # proximity: the landmarks in the target's room, if any (a wall is between the others)
+            if kind in PROXIMITY and cands and source == "detected":
+                rooms = [same_room(scene, cand, c) for c in cands]
+                if any(r is not False for r in rooms):  # in its room, or in none we can tell
+                    cands = [c for c, r in zip(cands, rooms) if r is not False]
+                else:
+                    across = True
             found = rel.best_pairwise(kind, cand, cands, t, pose, negated) if cands else None
             if found is None:
                 out.append(
@@ -436,6 +460,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 )
                 continue
             sup, (ok, dist, metrics) = found
+            if across and ok is True and not negated:
+                ok, metrics = None, {**metrics, "other_room": 1.0}  # near it, but behind a wall: unsure
             if source == "memory" and sup.bbox_min != sup.bbox_max:
                 source = "recalled"  # a resolved object's measured box: the relation is measured
             elif source == "memory" and kind not in PROXIMITY:

@@ -186,6 +186,17 @@ def bind_room(scene: Scene, cand: Candidate, scope_plan: ScopePlan, margin: floa
     )
 
 
+def same_room(scene: Scene, a: Candidate, b: Candidate, margin: float = 0.1) -> bool | None:
+    """Whether two candidates' centroids lie in one room of the scene's footprints (``margin``
+    metres of tolerance: a mirror on the wall); None without footprints, or when either lies
+    in none."""
+    rooms = usable_rooms(scene)
+    if not rooms:
+        return None
+    ra, rb = geo.room_of(np.array([a.centroid, b.centroid]), rooms, max_distance=margin)
+    return None if ra is None or rb is None else ra == rb
+
+
 def room_info(scene: Scene) -> list[str]:
     """One line per room: name, category, floor and height range (the judge's room_info)."""
     out = []

@@ -139,7 +139,9 @@ def next_reading(readings: list[str], previous: str | None, seen_labels: list[st
     current = previous if previous in readings else readings[0]
     if len(readings) < 2 or previous not in readings:
         return current, None
-    if any(V.canonical(lb) == current or kind_of(lb, current) for lb in seen_labels):
+    if any(
+        V.canonical(lb) == current or V.singular_phrase(lb) == current or kind_of(lb, current) for lb in seen_labels
+    ):
         return current, None
     nxt = readings[(readings.index(current) + 1) % len(readings)]
     return nxt, f"reading: no {current} seen so far -> looking for {nxt} (the word may also mean it)"

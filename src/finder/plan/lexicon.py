@@ -138,7 +138,7 @@ RELATIONS: dict[str, RelationType] = {
     "right next to": "next_to",
     "beside": "beside",
     "besides": "beside",
-    "by": "beside",
+    "by": "near",  # "by the window": near it, at any height (a mirror by the sink hangs above it)
     "alongside": "beside",
     "along": "beside",
     "at": "near",
@@ -339,6 +339,10 @@ HYPONYM_DEPTH = 2  # how far down a general noun may look for its one known cate
 MAX_SENSES = 12  # senses of a word considered (WordNet orders them by frequency)
 MAX_READINGS = 3  # a word covering more known categories than this is too general to read as one
 OWN_SENSES = 2  # senses of a category word that are the category ("bed" the furniture, not the flower bed)
+# Coordinate terms (``_by_coordinate``): a shared hypernym at most this many levels up, a
+# category's sense at most this many levels below it, this many shared definition words, and
+# this many more than the runner-up.
+COORDINATE_DEPTH, COORDINATE_BELOW, COORDINATE_OVERLAP, COORDINATE_MARGIN = 2, 2, 2, 1
 # MiniLM fallback: phrases embedded in a household context; a clear, single winner only.
 # Calibrated on tests/support/synonym_cases.py (benchmarks/bench_synonyms.py prints the sweep).
 SIMILARITY_TEMPLATE = "a {}, a household object"
@@ -391,12 +395,15 @@ class Resolution:
     head: str = ""
     modifiers: tuple[str, ...] = ()
     others: tuple[str, ...] = ()  # further readings, nearest first ("portable computer": notebook after laptop)
+    tentative: bool = False  # another object that may be meant: the word itself is looked for first
 
     def describe(self) -> str:
         how = f"{self.source} ({self.depth} level{'s' if self.depth != 1 else ''} up)" if self.depth else self.source
         if self.head and self.head != self.word:
             how += f" of its head noun {self.head!r}"
         more = f", else {' or '.join(self.others)}" if self.others else ""
+        if self.tentative:
+            return f"{self.word!r} may be a {self.category} ({how}{more}): looked for as itself first"
         return f"{self.word!r} read as {self.category} ({how}{more})"
 
 
@@ -443,9 +450,35 @@ def _lookup(phrase: str) -> str | None:
 
 @lru_cache(maxsize=4096)
 def _own_senses(wn: WordNet, lemma: str) -> frozenset[int]:
-    """The senses of a category word that are the category: its first household senses."""
+    """The senses of a category word that are the category: its first household senses, and
+    the household senses its category's other words fit best (``_category_context``: "dish" in
+    the gloss of plate's fourth sense, "dish on which food is served"; its first two are the
+    baseball plate and a metal sheet)."""
     offsets = wn.senses(lemma).offsets[:OWN_SENSES]
-    return frozenset(o for k, o in enumerate(offsets) if _household(wn, o, k) or wn.synset(o).lexfile == TOPS_LEXFILE)
+    own = {o for k, o in enumerate(offsets) if _household(wn, o, k) or wn.synset(o).lexfile == TOPS_LEXFILE}
+    return frozenset(own | _context_senses(wn, lemma))
+
+
+@lru_cache(maxsize=4096)
+def _context_senses(wn: WordNet, lemma: str) -> frozenset[int]:
+    """The household senses of a category word that its category's other words fit best
+    (``_category_context``); none when they fit no sense."""
+    cat = V.ALIASES.get(lemma)
+    if cat is None:
+        return frozenset()
+    fitted = _fitted_senses(wn, lemma, _category_context(cat))
+    best = max((f for _, _, f in fitted), default=0)
+    return frozenset(o for _, o, f in fitted if best and f == best)
+
+
+@lru_cache(maxsize=512)
+def _category_context(category: str) -> frozenset[str]:
+    """Stems of the words the lexicon names a category with besides its name: its phrases'
+    modifiers, its alternatives, its confusable categories (plate: dinner, dish, saucer, bowl)."""
+    cat = V.CATEGORIES[category]
+    own = set(category.split())
+    words = [w for p in (*cat.phrases, *cat.alternatives, *cat.confusable) for w in V.normalize(p).split()]
+    return _context([w for w in words if w not in own])
 
 
 @lru_cache(maxsize=512)
@@ -462,12 +495,16 @@ def _category_of_synset(
     that word's own household sense (the flower bed is no bed). Reached by climbing, a synset
     more general than the category ("seat" above chair) does not count, unless it is named by
     the category's own name or the compound's own head noun ("litter bin" is a bin, and the
-    lexicon's bin a trash can). A general word's hyponyms (``head_only``) count by aliases only."""
+    lexicon's bin a trash can). A general word's hyponyms (``head_only``) count by aliases only,
+    and only in the sense the category's other words fit (``_context_senses``) where they fit one."""
     lemmas = wn.synset(offset).lemmas
     for lemma in lemmas[:1] if head_only else lemmas:
         name = V.normalize(lemma)
         cat = V.ALIASES.get(name) or (None if head_only else _alternatives().get(name))
-        if not cat or offset not in _own_senses(wn, name):
+        # below a general word, only the sense the category's other words fit ("notebook" the
+        # book, not the notebook computer under "portable computer")
+        own = (_context_senses(wn, name) or _own_senses(wn, name)) if head_only else _own_senses(wn, name)
+        if not cat or offset not in own:
             continue
         if climbed and name not in (cat, head) and offset in _category_ancestors(wn, cat):
             continue
@@ -596,6 +633,8 @@ def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset())
                 found.append((key, Resolution(word, cats[0], src, depth)))
                 break
         else:
+            if not climb and V.normalize(wn.synset(offset).lemmas[0]) != V.singular_phrase(word):
+                continue  # a rarer sense where the word is short for another name ("screen" door)
             genus, src = _by_gloss(wn, offset), "wordnet gloss"
             if genus is None and rank == 0:  # only a word's first sense names its whole
                 genus, src = _by_holonym(wn, offset), "wordnet holonym"
@@ -636,6 +675,131 @@ def _by_gloss(wn: WordNet, offset: int) -> str | None:
             continue
         return None if _more_general(wn, phrase, cat) else cat
     return None
+
+
+# words of a definition that say nothing of what the object is
+_DEFINITION_FILLERS = frozenset(
+    {_stem(w) for w in "where usually often especially one can be into etc something".split()}
+)
+_KIND_OF = re.compile(r"(?:a|an|any)\s+(?:kind|type|sort|variety)\s+of\b")
+_GENUS_OF = frozenset({"piece", "kind", "type", "sort", "article", "item", "form"})
+
+
+@lru_cache(maxsize=8192)
+def _definition(wn: WordNet, offset: int) -> frozenset[str]:
+    """Stems of a sense's definition (its gloss without the quoted examples), fillers left out."""
+    return frozenset(_stems(re.sub(r'"[^"]*"?', " ", wn.synset(offset).gloss)) - _DEFINITION_FILLERS)
+
+
+@lru_cache(maxsize=8192)
+def _genus(wn: WordNet, offset: int) -> tuple[str, ...]:
+    """The words of a definition's genus, the noun phrase it starts with, determiners left out:
+    "a large shallow dish used for serving food" -> (large, shallow, dish); "a piece of
+    furniture ..." -> (furniture); "a kind of sideboard or buffet" -> (sideboard)."""
+    gloss = re.sub(r'"[^"]*"?', " ", wn.synset(offset).gloss).lower().split(";")[0]
+    words = V.normalize(gloss).split()
+    while words and words[0] in DETERMINER_WORDS:
+        words = words[1:]
+    if len(words) > 2 and words[0] in _GENUS_OF and words[1] == "of":
+        words = words[2:]
+        while words and words[0] in DETERMINER_WORDS:
+            words = words[1:]
+    text = re.split(r"\b\w+ing\s+(?:a|an|the)\b", " ".join(words))[0]  # "furniture resembling a cupboard"
+    head = V.normalize(_genus_text(text)).split()
+    return tuple(re.split(r"\b(?:or|and)\b", " ".join(head))[0].split())
+
+
+def _same_genus(a: tuple[str, ...], b: tuple[str, ...]) -> bool:
+    """Whether one genus ends the other: (large, shallow, dish) and (dish); not (stringed,
+    instrument) and (keyboard, instrument)."""
+    n = min(len(a), len(b))
+    return n > 0 and a[len(a) - n :] == b[len(b) - n :]
+
+
+@lru_cache(maxsize=1)
+def _category_senses(wn: WordNet) -> dict[int, frozenset[str]]:
+    """Each category's sense (of its name and aliases): offset -> the categories it is. Where
+    the category's other words fit some senses, only those ("plate": the dish, not the metal
+    sheet), else its own senses (``_own_senses``)."""
+    out: dict[int, set[str]] = {}
+    for name, cat in V.ALIASES.items():
+        for offset in _context_senses(wn, name) or _own_senses(wn, name):
+            out.setdefault(offset, set()).add(cat)
+    return {o: frozenset(c) for o, c in out.items()}
+
+
+def _coordinate_scores(wn: WordNet, offset: int) -> tuple[int, dict[str, int]]:
+    """(depth, category -> shared definition words) for the sense's hypernyms, whose other
+    hyponyms (``COORDINATE_BELOW`` levels down) include some category's sense of the same
+    genus sharing ``COORDINATE_OVERLAP`` definition words with it; (0, {}) when none does.
+    The hypernyms' own words are not counted (every piece of furniture is "a piece of
+    furniture"). Under a specific hypernym, WordNet has already said what both are, and two
+    of its kinds are two objects (headphones and a loudspeaker, both "electro-acoustic
+    transducers"): there the two definitions must share a genus other than the hypernym
+    (platter and plate, filed under flatware, are both "dish"). A sense defined as a kind of its hypernym ("credenza: a kind of sideboard")
+    is read through that hypernym, up to ``COORDINATE_DEPTH`` levels, never above a general synset."""
+    own = _category_senses(wn)
+    text = _definition(wn, offset) | {t for lemma in wn.synset(offset).lemmas for t in _stems(lemma)}
+    genera = {_genus(wn, offset)}
+    level = [offset]
+    for depth in range(1, COORDINATE_DEPTH + 1):
+        parents = [h for o in level for h in wn.synset(o).hypernyms]
+        if not parents:
+            break
+        common = {t for p in parents for lemma in wn.synset(p).lemmas for t in _stems(lemma)}
+        scores: dict[str, int] = {}
+        for p in parents:
+            general = _general_synset(wn, p)
+            for q in wn.hyponyms_within(p, COORDINATE_BELOW, limit=4000):
+                shared = [g for g in genera if q in own and _same_genus(g, _genus(wn, q))]
+                if not shared:
+                    continue  # another kind of thing ("a keyboard instrument" beside "a stringed instrument")
+                if not general and all(_stem(g[-1]) in common for g in shared):
+                    continue  # two kinds of one specific thing: a loudspeaker is no headphone
+                for cat in own[q]:
+                    scores[cat] = max(scores.get(cat, 0), len((text & _definition(wn, q)) - common))
+        if any(v >= COORDINATE_OVERLAP for v in scores.values()):
+            return depth, scores
+        if any(_general_synset(wn, p) for p in parents) or not _KIND_OF.match(wn.synset(level[0]).gloss.lower()):
+            break  # only a sense defined as a kind of its hypernym is read through that hypernym
+        text |= {t for p in parents for t in _definition(wn, p)}  # "a kind of sideboard": its definition too
+        genera |= {_genus(wn, p) for p in parents}
+        level = parents
+    return 0, {}
+
+
+def _by_coordinate(wn: WordNet, word: str, context: frozenset[str] = frozenset()) -> Resolution | None:
+    """A tentative reading of a word WordNet files beside our categories, not under one: the
+    coordinate term (a hyponym of the same hypernym) whose definition shares the most words
+    with the word's, ``COORDINATE_MARGIN`` more than any other ("sideboard: a piece of furniture
+    that stands at the side of a dining room; has shelves and drawers" ~ "cabinet: a piece of
+    furniture resembling a cupboard with doors and shelves and drawers"; "platter: a large
+    shallow dish used for serving food" ~ "plate: dish on which food is served"). Tentative:
+    a coordinate term is another object, so the loop looks for the word itself first and for
+    the category only when nothing of that name is seen (``Resolution.tentative``). Only the
+    household senses the modifiers fit best are read, and of a word whose first senses carry
+    corpus frequencies, only the first ``CLIMBING_SENSES``."""
+    household = _fitted_senses(wn, word, context)
+    best_fit = max((f for _, _, f in household), default=0)
+    tagged = wn.senses(word).tagged
+    found: list[tuple[int, int, str]] = []  # (-shared, depth, category)
+    for rank, offset, fit in household:
+        if fit < best_fit or (rank >= CLIMBING_SENSES and tagged >= CLIMBING_SENSES and not fit):
+            continue  # a sense the frequencies rank below two others ("screen": the screen door)
+        depth, scores = _coordinate_scores(wn, offset)
+        ranked = sorted(scores.items(), key=lambda kv: -kv[1])
+        if not ranked or ranked[0][1] < COORDINATE_OVERLAP:
+            continue
+        if len(ranked) > 1 and ranked[0][1] - ranked[1][1] < COORDINATE_MARGIN:
+            continue  # two categories as close: no reading
+        found.append((-ranked[0][1], depth, ranked[0][0]))
+    if not found:
+        return None
+    cats = list(dict.fromkeys(c for _, _, c in sorted(found)))
+    if len(cats) > 1 and sorted(found)[0][0] == sorted(found)[1][0] and cats[0] != sorted(found)[1][2]:
+        return None  # two senses, two categories, equally close
+    depth = min(d for _, d, c in found if c == cats[0])
+    return Resolution(word, cats[0], "wordnet coordinate term", depth, tentative=True)
 
 
 def _more_general(wn: WordNet, phrase: str, category: str) -> bool:
@@ -832,15 +996,24 @@ def resolve_noun(word: str) -> Resolution | None:
     if found is not None and not (found.head and len(words) > 1):
         return found  # the word itself, or the compound as one lemma
     if whole_known and found is None:  # WordNet knows the compound, and it is none of our categories
-        return None
+        return _tentative(wn, words, whole=True)
     if found is None and len(words) > 1 and _is_general(wn, words[-1]) and words[-1] not in VAGUE_HEADS:
         return None  # "kitchen appliance", "storage thing"
     if found is None and wn is not None and _precisely_placed(wn, word if wn.is_noun(word) else words[-1]):
-        return None  # WordNet knows what it (or its head: "light switch") is, and it is none of ours
+        return _tentative(wn, words)  # WordNet knows what it (or its head: "light switch") is, and it is none of ours
     try:
         similar = _by_similarity(word, found)
     except Exception:  # a model that cannot load is no synonym
         similar = None
     if similar is not None and (found is None or similar.category != found.category):
         return similar
-    return found
+    return found if found is not None else _tentative(wn, words)
+
+
+def _tentative(wn: WordNet | None, words: list[str], whole: bool = False) -> Resolution | None:
+    """The coordinate-term reading (``_by_coordinate``) of a phrase WordNet knows as one lemma;
+    never of a compound's head alone (a "television stand" is no coordinate term of a stand)."""
+    if wn is None or not words:
+        return None
+    phrase = " ".join(words)
+    return _by_coordinate(wn, phrase) if whole or wn.is_noun(phrase) else None

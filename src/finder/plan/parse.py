@@ -646,11 +646,14 @@ def _known_head_compound(tok: list[str], best: tuple[int, int, str], rest: list[
 def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
     """Name of a head the alias table does not know: a WordNet/similarity reading of the compound
     ("tea towel") or of its last word ("settee") unless the other words chose one of its senses
-    (``lexicon.modifiers_choose_sense``), else the words themselves."""
+    (``lexicon.modifiers_choose_sense``), else the words themselves. A tentative reading (a
+    coordinate term: "sideboard" may be a cabinet) keeps the words as the name."""
     phrase = V.singular_phrase(" ".join(words))
     alone = [] if L.modifiers_choose_sense(words) else words[-1:]  # "display screen": not any screen
     for cand in [" ".join(words), *alone] if len(words) > 1 else [words[0]]:
         res = L.resolve_noun(cand)
+        if res is not None and res.tentative:  # the word first, the coordinate term in a later loop
+            return V.singular_phrase(res.word), False, res
         if res is not None:
             return res.category, True, res
     return phrase, False, None

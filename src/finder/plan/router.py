@@ -27,7 +27,8 @@ distinct (room, type, floor), and view tests are batched over frames
 fraction of a second, with the same frames as a per-frame loop would choose.
 
 Hints (``finder.plan.hints``): preference "phrase" re-routes the previous loop's frames (only
-the phrases change), "routing"/"both" route fresh frames only; deprioritized candidates demote
+the phrases change), and so does a new reading of the primary's word (the planner looks for
+another category there: "sideboard", then cabinet), "routing"/"both" route fresh frames only; deprioritized candidates demote
 the frames that see them; every hint read is one line of ``hint_effects``. With
 ``config.feedback`` False (No Feedback) neither explored frames nor the loop's exploration
 schedule steer the route: a later loop repeats the first one's routing.
@@ -262,12 +263,17 @@ class ScopeRouter(FrameRouter):
                 )
                 effects.append(f"deprioritized: {n} frames looking at {', '.join(demote)} demoted to the last tier")
 
-        if hints is not None and hints.preference == "phrase" and self._previous:
+        prev_plan = state.previous_plan if hints is not None else None
+        retarget = prev_plan is not None and prev_plan.primary.name != plan.primary.name
+        if hints is not None and (hints.preference == "phrase" or retarget) and self._previous:
             again = [i for i in self._previous if i in in_inventory][:total]
             if again:  # only the phrases change: the same frames again, for the new phrases
-                effects.append(
-                    f"preference: phrase -> the previous loop's {len(again)} frames re-routed for the new phrases"
+                why = (
+                    f"new reading {plan.primary.name!r}"
+                    if retarget and hints.preference != "phrase"
+                    else "preference: phrase"
                 )
+                effects.append(f"{why} -> the previous loop's {len(again)} frames re-routed for the new phrases")
                 self.last_allocation = {"previous": len(again)}
                 self._previous = self._routed = sorted(again)
                 return list(self._routed)

@@ -206,14 +206,17 @@ class RulePlanner(Planner):
     ) -> tuple[str, list[str]]:
         """The primary's category for this loop and all the readings of its word: the parse's
         reading first; in a later loop, the next one when none of the last is seen yet
-        (``hints.next_reading``)."""
+        (``hints.next_reading``). A tentative reading's category follows the word itself
+        ("sideboard", then cabinet), and once the word was looked for in vain, the loop does
+        not go back to it."""
         res = np_.resolution
-        readings = [np_.name, *(o for o in (res.others if res else ()) if o != np_.name)]
+        readings = list(dict.fromkeys([np_.name, *((res.category, *res.others) if res else ())]))
         if not feedback or len(readings) < 2:
             return np_.name, readings
         prev = state.previous_plan.primary.name if state.previous_plan is not None else None
         seen = [c.label for c in state.seen_candidates.values() if c.role == "primary"]
-        name, why = next_reading(readings, prev, seen)
+        cycle = readings[1:] if res is not None and res.tentative and prev in readings[1:] else readings
+        name, why = next_reading(cycle, prev, seen)
         if why:
             effects.append(why)
             notes.append(why.split(": ", 1)[1])
@@ -357,7 +360,8 @@ class RulePlanner(Planner):
     def _primary_phrases(
         self, name: str, state: LoopState, config: FinderConfig, notes: list[str], effects: list[str]
     ) -> list[str]:
-        """Phrases for a later loop: locked -> keep; preference "phrase"/"both" -> retarget;
+        """Phrases for a later loop: locked -> keep; a new reading of the word -> its own phrases;
+        preference "phrase"/"both" -> retarget;
         "routing" -> keep (the judge asked to change where, not what); no preference from the
         judge and zero primary detections so far -> retarget."""
         hints, prev = state.hints, state.previous_plan
@@ -372,6 +376,8 @@ class RulePlanner(Planner):
                 if len(_distinct(policy.primary_phrases)) >= 2
                 else L.phrases_for(name)
             )
+        if prev is not None and prev.primary.name != name:  # a new reading: its own phrases first
+            return L.phrases_for(name)
         zero = not any(c.role == "primary" for c in state.seen_candidates.values())
         pref = hints.preference if hints is not None else "none"
         if pref in ("phrase", "both") or (zero and pref == "none"):
