@@ -22,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.support.synonym_cases import CASES, Case  # noqa: E402
 
 from finder.plan import lexicon as L  # noqa: E402
+from finder.plan import senses as S  # noqa: E402
 
 
 def score(cases: list[Case]) -> tuple[dict[str, float], list[str]]:
@@ -64,12 +65,12 @@ def sweep() -> None:
     """The whole pipeline's precision/recall with MiniLM over thresholds and margins (the
     calibration of ``lexicon.SIMILARITY_THRESHOLD`` / ``SIMILARITY_MARGIN``)."""
     os.environ["FINDER_TEXT_SIMILARITY"] = "minilm"
-    saved = L.SIMILARITY_THRESHOLD, L.SIMILARITY_MARGIN
+    saved = S.SIMILARITY_THRESHOLD, S.SIMILARITY_MARGIN
     print("threshold margin  precision recall  (correct/given)")
     try:
         for th in (0.70, 0.75, 0.78, 0.80, 0.82, 0.85, 0.90):
             for mg in (0.0, 0.02, 0.04, 0.06, 0.08, 0.10):
-                L.SIMILARITY_THRESHOLD, L.SIMILARITY_MARGIN = th, mg
+                S.SIMILARITY_THRESHOLD, S.SIMILARITY_MARGIN = th, mg
                 L.resolve_noun.cache_clear()
                 m, _ = score(CASES)
                 print(
@@ -77,7 +78,7 @@ def sweep() -> None:
                     f"   ({m['correct']}/{m['given']})"
                 )
     finally:
-        L.SIMILARITY_THRESHOLD, L.SIMILARITY_MARGIN = saved
+        S.SIMILARITY_THRESHOLD, S.SIMILARITY_MARGIN = saved
         L.resolve_noun.cache_clear()
 
 

@@ -215,3 +215,29 @@ def test_a_card_scores_a_label_of_the_category_a_phrase_names_as_the_detector_do
     assert label_similarity(default_label_similarity, "tv", target) == RELATED_SIMILARITY
     assert LexicalSimilarity().similarity("screen", "tv") >= RELATED_SIMILARITY  # the detector's level
     assert label_similarity(default_label_similarity, "sofa", target) == 0.0
+
+
+@needs_wordnet
+def test_a_modifier_the_heads_category_does_not_explain_picks_the_neighbour_that_does():
+    """ "clothes cupboard": a cupboard is a cabinet, but clothes are what a wardrobe's definition
+    names ("storage space for clothes"); a modifier the cabinet's own definition covers, or
+    one no neighbour's names, keeps the cabinet."""
+    res = L.resolve_noun("clothes cupboard")
+    assert res is not None and res.category == "wardrobe" and "refined by its definition" in res.describe()
+    for phrase in ("display cabinet", "wine cabinet", "medicine cabinet", "corner cabinet", "kitchen cupboard"):
+        res = L.resolve_noun(phrase)
+        assert res is not None and res.category == "cabinet", phrase
+
+
+@needs_wordnet
+def test_a_vague_head_is_read_by_its_modifier_and_a_closed_compound_by_its_parts():
+    for phrase in ("entertainment unit", "media unit", "media centre"):
+        res = L.resolve_noun(phrase)
+        assert res is not None and res.category == "tv stand", phrase  # "entertainment center", "media console"
+    for phrase in ("kitchen unit", "wall unit", "desk unit", "storage unit"):  # a place, a category, two readings
+        assert L.resolve_noun(phrase) is None, phrase
+    for word, cat in [("barstool", "stool"), ("coffeemaker", "coffee maker"), ("deskchair", "office chair")]:
+        res = L.resolve_noun(word)
+        assert res is not None and res.category == cat, word
+    res = L.resolve_noun("table fan")  # a modifier that places it picks no neighbour
+    assert res is not None and res.category == "fan"

@@ -12,6 +12,7 @@ from tests.support.synonym_cases import CASES
 
 from finder import wordnet
 from finder.plan import lexicon as L
+from finder.plan import senses as S
 from finder.plan.parse import parse_query
 
 if wordnet.data_dir() is None:
@@ -90,7 +91,7 @@ def test_general_person_place_and_other_words_never_map(phrase, lexical):
         ("bedside stand", "nightstand"),  # the sense's gloss ("a bedside stand"), then "bedside table"
         ("television stand", "tv stand"),  # the modifier's category + the head
         ("corner sofa", "sofa"),  # an unknown compound with a telling head
-        ("clothes cupboard", "cabinet"),
+        ("clothes cupboard", "wardrobe"),  # the modifier names what a wardrobe holds
         ("hob", "stove"),  # the lexicon's alternative over WordNet's rare sense (a shelf)
         ("litter bin", "trash can"),  # WordNet's compound is a bin; the lexicon's bin a trash can
         ("crib", "bed"),  # the gloss's genus ("baby bed") where the hypernym is "furniture"
@@ -138,14 +139,13 @@ def test_minilm_precision_and_recall(minilm):
 
 
 def test_minilm_reads_what_wordnet_lacks_and_respects_the_head(minilm):
-    for phrase, category in [
-        ("entertainment unit", "tv stand"),
-        ("stovetop", "stove"),
-        ("coffeemaker", "coffee maker"),
-    ]:
+    res = L.resolve_noun("stovetop")
+    assert res is not None and (res.category, res.source) == ("stove", "text similarity"), res
+    # the lexicon's own readings come first: a vague head's modifier, a closed compound's parts
+    for phrase, category in [("entertainment unit", "tv stand"), ("coffeemaker", "coffee maker")]:
         res = L.resolve_noun(phrase)
-        assert res is not None and (res.category, res.source) == (category, "text similarity"), (phrase, res)
+        assert res is not None and res.category == category and res.source != "text similarity", (phrase, res)
     for phrase in ("light switch", "hat", "camera", "bread", "furniture", "kitchen"):
         assert L.resolve_noun(phrase) is None, phrase
     head = L.Resolution("x chair", "chair", "alias", head="chair")
-    assert "armchair" in L._family("chair") and "toilet" not in L._family(head.category)
+    assert "armchair" in S._family("chair") and "toilet" not in S._family(head.category)

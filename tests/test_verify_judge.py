@@ -191,11 +191,27 @@ def test_undetected_support_with_several_viable_retargets_support_once():
     assert h.preference == "phrase"  # the desk was searched globally: its phrases failed
     assert h.phrase_policy.locked and "desk" not in h.phrase_policy.support_phrases
     assert any("retarget support 'desk'" in n for n in h.notes)
-    # next loop: the retarget was tried and the desk is still missing -> no further concrete change
+    # next loop: the retarget was tried and the desk is still missing -> no second retarget, other
+    # frames instead; at the last loop the best is accepted
     d2 = _run(cards, desk_found=0, loop=1, state=LoopState(request=REQ, hints=h))
-    assert d2.action == "accept" and d2.selected == "a"
+    assert d2.action == "continue" and d2.hints.preference == "routing"
+    assert not any("retarget support 'desk'" in n for n in d2.hints.notes)
+    d3 = _run(cards, desk_found=0, loop=2, state=LoopState(request=REQ, hints=h))
+    assert d3.action == "accept" and d3.selected == "a"
     local = _run(cards, desk_found=0, plan=_plan(mode="local_after_primary"))
     assert local.action == "continue" and local.hints.preference == "routing"
+
+
+def test_indistinguishable_candidates_whose_landmark_was_seen_nowhere_are_looked_at_again():
+    """Two equal plates "on the counter" while no counter was seen (its retarget already tried):
+    the ambiguity is not shown yet, so the judge looks from other frames while budget remains."""
+    cards = [_card("a", sat=None, source="unavailable"), _card("b", sat=None, source="unavailable")]
+    tried = _run(cards, desk_found=0).hints
+    d = _run(cards, desk_found=0, loop=1, state=LoopState(request=REQ, hints=tried))
+    assert d.action == "continue" and "'desk' has not been seen" in d.reason
+    assert d.hints.preference == "routing" and set(d.hints.follow_up_candidates) == {"a", "b"}
+    last = _run(cards, desk_found=0, loop=2, state=LoopState(request=REQ, hints=tried))
+    assert last.action == "accept" and "ambiguity" in last.reason
 
 
 def test_close_candidates_not_all_satisfying_constraints_continue_for_follow_up():

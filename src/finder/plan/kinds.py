@@ -26,7 +26,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 from finder import vocab as V
-from finder.plan import lexicon as L
+from finder.plan import senses as S
 from finder.wordnet import get_wordnet
 
 KIND_DEPTH = 1  # hypernym levels between a kind's own sense and the general category's
@@ -35,11 +35,11 @@ KIND_SIMILARITY = 0.75  # label similarity of a kind of the target (type "partia
 
 def _senses(wn, category: str) -> frozenset[int]:
     """The category's own WordNet senses (by its name; else by the aliases WordNet knows)."""
-    own = L._own_senses(wn, category)
+    own = S._own_senses(wn, category)
     if own or wn.is_noun(category):
         return own
     aliases = [a for a, c in V.ALIASES.items() if c == category and a != category and wn.is_noun(a)]
-    return frozenset(o for a in aliases for o in L._own_senses(wn, a))
+    return frozenset(o for a in aliases for o in S._own_senses(wn, a))
 
 
 @lru_cache(maxsize=8192)
@@ -58,7 +58,7 @@ def kind_of(specific: str, general: str) -> bool:
     if not want:
         return False
     for offset in _senses(wn, s):
-        for level in L._climb(wn, offset, KIND_DEPTH)[1:]:
+        for level in S._climb(wn, offset, KIND_DEPTH)[1:]:
             if want & set(level):
                 return True
     return False

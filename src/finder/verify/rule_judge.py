@@ -14,7 +14,9 @@ Decision order, first match wins:
    evidence is unavailable (never negative); continue once to retarget that support if
    budget remains, otherwise go on to 4;
 4. one viable candidate clearly strongest (margin, halved when it was also last loop's
-   best) -> accept; several indistinguishable ones all satisfying room and relation
+   best) -> accept; several indistinguishable ones while a landmark of theirs was seen
+   nowhere (and budget remains) -> continue with routing, the ambiguity is not shown yet;
+   several indistinguishable ones all satisfying room and relation
    constraints -> query ambiguity, accept the highest-scoring; else continue with routing
    follow-ups while budget remains, else accept the best non-contradicted candidate.
 
@@ -389,6 +391,10 @@ class EvidenceJudge(Judge):
             hints = self._hints(plan, context, state, ev, viable[: config.shortlist_size], pref, policy, notes)
             return self._decide("continue", reason, selected=best.key, confidence=0.5 * base, hints=hints)
 
+        def look_again(reason: str, notes: list[str]) -> JudgeDecision:
+            """Follow the shortlist up from other frames, phrases kept."""
+            return follow_up(reason, "routing", self._locked(plan), notes)
+
         missing = [s for s in self.missing_supports(plan, context) if not self.retarget_tried(s, state)]
         if len(viable) > 1 and missing and not last:  # relation evidence unavailable, not negative
             names = ", ".join(f"'{s.name}'" for s in missing)
@@ -407,11 +413,9 @@ class EvidenceJudge(Judge):
 
         unsettled = [r.support_target for r in best.card.support_relations if count_progress(r) > 0]
         if unsettled and not last:  # "with three books": fewer seen so far; look at its surroundings again
-            return follow_up(
+            return look_again(
                 f"{best.key} leads but its count of {', '.join(unsettled)} is not settled; "
                 "looking at the candidates again from other frames",
-                "routing",
-                self._locked(plan),
                 [f"count of '{name}' not reached yet on {best.key}" for name in unsettled],
             )
 
@@ -433,6 +437,15 @@ class EvidenceJudge(Judge):
                 base + 0.15 + (0.1 if stable else 0),
             )
         keys = ", ".join(a.key for a in group)
+        unseen = sorted(
+            {r.support_target for a in group for r in a.card.support_relations if r.source == "unavailable"}
+        )
+        if unseen and not last and not missing:  # the landmark was seen nowhere: ambiguity is not shown yet
+            return look_again(
+                f"candidates {keys} are indistinguishable while {', '.join(repr(u) for u in unseen)} "
+                "has not been seen; looking from other frames",
+                [f"landmark '{u}' not seen yet" for u in unseen],
+            )
         if all(core_constraints_ok(a.card, context) for a in group):
             return self._decide(
                 "accept",
