@@ -11,7 +11,7 @@ from finder.plan.hints import next_reading
 from finder.plan.kinds import KIND_SIMILARITY, kind_of, kinds
 from finder.plan.parse import parse_query
 from finder.plan.rule_planner import RulePlanner
-from finder.state import Candidate, FinderRequest, LoopState, SearchPlan, TargetSpec
+from finder.state import Candidate, FinderRequest, LoopState, NextLoopHints, PhrasePolicy, SearchPlan, TargetSpec
 from finder.textsim import LexicalSimilarity
 from finder.verify.facts import wrong_category
 from finder.wordnet import get_wordnet
@@ -161,6 +161,10 @@ def test_the_loop_looks_for_the_word_first_then_its_coordinate_term_and_stays_th
     assert second.primary.name == "cabinet" and second.primary.phrases == L.phrases_for("cabinet")
     third = planner.plan(req, LoopState(request=req, loop_index=2, previous_plan=second), None, cfg)
     assert third.primary.name == "cabinet"  # the word was looked for in vain: not again
+    # the judge locked the phrases it judged (the word's): a new reading still gets its own
+    locked = NextLoopHints(phrase_policy=PhrasePolicy(locked=True, primary_phrases=["sideboard", "sideboards"]))
+    state = LoopState(request=req, loop_index=1, previous_plan=first, hints=locked)
+    assert planner.plan(req, state, None, cfg).primary.phrases == L.phrases_for("cabinet")
     seen = LoopState(request=req, loop_index=1, previous_plan=first, seen_candidates={"a": _cand("sideboard")})
     assert planner.plan(req, seen, None, cfg).primary.name == "sideboard"  # something of that name seen
 

@@ -360,13 +360,15 @@ class RulePlanner(Planner):
     def _primary_phrases(
         self, name: str, state: LoopState, config: FinderConfig, notes: list[str], effects: list[str]
     ) -> list[str]:
-        """Phrases for a later loop: locked -> keep; a new reading of the word -> its own phrases;
+        """Phrases for a later loop: a new reading of the word -> its own phrases; locked -> keep;
         preference "phrase"/"both" -> retarget;
         "routing" -> keep (the judge asked to change where, not what); no preference from the
         judge and zero primary detections so far -> retarget."""
         hints, prev = state.hints, state.previous_plan
         prev_phr = prev.primary.phrases if prev is not None and prev.primary.name == name else None
         policy = hints.phrase_policy if hints else None
+        if prev is not None and prev.primary.name != name:  # a new reading: its own phrases first
+            return L.phrases_for(name)  # (the judge's lock was on the last reading's phrases)
         if policy is not None and policy.locked:
             notes.append("primary phrases locked by the judge")
             if prev_phr:
@@ -376,8 +378,6 @@ class RulePlanner(Planner):
                 if len(_distinct(policy.primary_phrases)) >= 2
                 else L.phrases_for(name)
             )
-        if prev is not None and prev.primary.name != name:  # a new reading: its own phrases first
-            return L.phrases_for(name)
         zero = not any(c.role == "primary" for c in state.seen_candidates.values())
         pref = hints.preference if hints is not None else "none"
         if pref in ("phrase", "both") or (zero and pref == "none"):

@@ -809,16 +809,23 @@ def resolve_noun(word: str) -> Resolution | None:
     if found is None and len(words) > 1 and _is_general(wn, words[-1]) and words[-1] not in VAGUE_HEADS:
         return None  # "kitchen appliance", "storage thing"
     if found is None and len(words) > 1 and words[-1] in VAGUE_HEADS:
-        found = _by_modifier(words)  # "entertainment unit": the modifier says what it is
+        return _by_modifier(words) or _by_similarity_or_none(word)  # "entertainment unit": the modifier says it
+    if found is not None and V.canonical(found.head) not in (None, found.category):
+        return found  # the modifiers already chose a neighbour of the head's category ("clothes cupboard")
     if found is None and wn is not None and _precisely_placed(wn, word if wn.is_noun(word) else words[-1]):
         return _tentative(wn, words)  # WordNet knows what it (or its head: "light switch") is, and it is none of ours
-    try:
-        similar = _by_similarity(word, found)
-    except Exception:  # a model that cannot load is no synonym
-        similar = None
+    similar = _by_similarity_or_none(word, found)
     if similar is not None and (found is None or similar.category != found.category):
         return similar
     return found if found is not None else _tentative(wn, words)
+
+
+def _by_similarity_or_none(word: str, head: Resolution | None = None) -> Resolution | None:
+    """MiniLM's reading (``_by_similarity``), None when the model cannot load."""
+    try:
+        return _by_similarity(word, head)
+    except Exception:  # a model that cannot load is no synonym
+        return None
 
 
 def _tentative(wn: WordNet | None, words: list[str], whole: bool = False) -> Resolution | None:
