@@ -32,6 +32,13 @@ bottom, length, footprint; ``finder.evidence.ranking.box_quantities``) and every
 its pair quantities (``finder.evidence.relations.pair_metrics``). A negated relation ("not
 on the shelf") is satisfied when no support candidate bears the relation out; a counted one
 ("with two chairs") when exactly that many do (``exact_count``).
+
+Which landmark candidates a relation is measured against: those whose label names the
+landmark's category when there are any (``named_supports``: the cup a "mug" prompt also
+returned is no mug), of its colour when one is named (``coloured_supports``), and for
+nearness (near / beside / next to) those in the target's room when the scene has room
+footprints: a landmark only in other rooms, behind a wall, leaves nearness unknown
+(``metrics["other_room"]``), never satisfied.
 """
 
 from __future__ import annotations
