@@ -28,10 +28,10 @@ fraction of a second, with the same frames as a per-frame loop would choose.
 
 Hints (``finder.plan.hints``): preference "phrase" re-routes the previous loop's frames (only
 the phrases change), and so does a new reading of the primary's word (the planner looks for
-another category there: "sideboard", then cabinet), "routing"/"both" route fresh frames only; deprioritized candidates demote
-the frames that see them; every hint read is one line of ``hint_effects``. With
-``config.feedback`` False (No Feedback) neither explored frames nor the loop's exploration
-schedule steer the route: a later loop repeats the first one's routing.
+another category there: "sideboard", then cabinet); "routing"/"both" route fresh frames only;
+deprioritized candidates demote the frames that see them; every hint read is one line of
+``hint_effects``. With ``config.feedback`` False (No Feedback) neither explored frames nor
+the loop's exploration schedule steer the route: a later loop repeats the first one's routing.
 """
 
 from __future__ import annotations
