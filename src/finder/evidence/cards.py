@@ -56,7 +56,7 @@ from finder.config import StageOptions
 from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
-from finder.evidence.rooms import FloorEstimator, bind_room, room_info, same_room, wall_distance, walls
+from finder.evidence.rooms import FloorEstimator, bind_room, footprint_rooms, room_info, same_room, wall_distance, walls
 from finder.plan.kinds import KIND_SIMILARITY, kind_of
 from finder.registry import register
 from finder.stages import EvidenceBuilder
@@ -245,8 +245,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         supports = self.named_supports(supports)
         with section("evidence.color"):
             supports = self.coloured_supports(scene, plan, supports, pts)
+        rooms = footprint_rooms(scene, [*primaries, *(c for cs in supports.values() for c in cs)])
         for cand in primaries:
-            card = self.card(scene, request, plan, cand, supports, pts, min(all_bottoms, default=None))
+            card = self.card(scene, request, plan, cand, supports, pts, min(all_bottoms, default=None), rooms)
             cards.append(card)
             for r in card.support_relations:
                 notes.append(self._summary(card.candidate_key, r))
@@ -341,6 +342,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         supports: dict[str, list[Candidate]],
         points: Mapping[str, np.ndarray] | None = None,
         lowest: float | None = None,
+        rooms: dict[str, str | None] | None = None,
     ) -> EvidenceCard:
         with section("evidence.rooms"):  # room binding, floor height, walls
             binding = bind_room(scene, cand, plan.scope_plan, self.room_margin)
@@ -350,7 +352,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         with section("evidence.color"):
             color, rgb = candidate_color(scene, cand, views[: self.color_views], points)
         with section("evidence.relations"):
-            relations = self.relations(scene, request, plan, cand, supports, wd, binding.floor)
+            relations = self.relations(scene, request, plan, cand, supports, wd, binding.floor, rooms)
         card = EvidenceCard(
             candidate_key=cand.key,
             label=cand.label,
@@ -391,9 +393,13 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         supports: dict[str, list[Candidate]],
         wd: float | None,
         floor: int | None = None,
+        rooms: dict[str, str | None] | None = None,
     ) -> list[SupportRelationEvidence]:
-        """One measurement per support target with a relation (and the primary's own against_wall)."""
+        """One measurement per support target with a relation (and the primary's own against_wall);
+        ``rooms``: the candidates' footprint rooms (``footprint_rooms``), computed when not given."""
         t = self.thresholds
+        if rooms is None:
+            rooms = footprint_rooms(scene, [cand, *(c for cs in supports.values() for c in cs)])
         out: list[SupportRelationEvidence] = []
         own = plan.primary.relation
         if own is not None and own.type in ("against_wall", "in_corner"):
@@ -453,9 +459,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             negated = s.relation.negated
             across = False  # proximity: the landmarks in the target's room, if any (a wall is between the others)
             if kind in PROXIMITY and cands and source == "detected":
-                rooms = [same_room(scene, cand, c) for c in cands]
-                if any(r is not False for r in rooms):  # in its room, or in none we can tell
-                    cands = [c for c, r in zip(cands, rooms) if r is not False]
+                shared = [same_room(rooms, cand, c) for c in cands]
+                if any(r is not False for r in shared):  # in its room, or in none we can tell
+                    cands = [c for c, r in zip(cands, shared) if r is not False]
                 else:
                     across = True
             found = rel.best_pairwise(kind, cand, cands, t, pose, negated) if cands else None

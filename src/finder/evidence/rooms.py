@@ -186,14 +186,21 @@ def bind_room(scene: Scene, cand: Candidate, scope_plan: ScopePlan, margin: floa
     )
 
 
-def same_room(scene: Scene, a: Candidate, b: Candidate, margin: float = 0.1) -> bool | None:
-    """Whether two candidates' centroids lie in one room of the scene's footprints (``margin``
-    metres of tolerance: a mirror on the wall); None without footprints, or when either lies
-    in none."""
+def footprint_rooms(scene: Scene, cands: list[Candidate], margin: float = 0.1) -> dict[str, str | None]:
+    """The room of the scene's footprints each candidate's centroid lies in (``margin`` metres
+    of tolerance: a mirror on the wall), by candidate key, None for one in no room; empty
+    without footprints. One batched test for all candidates of a loop."""
     rooms = usable_rooms(scene)
-    if not rooms:
-        return None
-    ra, rb = geo.room_of(np.array([a.centroid, b.centroid]), rooms, max_distance=margin)
+    if not rooms or not cands:
+        return {}
+    names = geo.room_of(np.array([c.centroid for c in cands]), rooms, max_distance=margin)
+    return {c.key: n for c, n in zip(cands, names)}
+
+
+def same_room(rooms: dict[str, str | None], a: Candidate, b: Candidate) -> bool | None:
+    """Whether two candidates lie in one room (``rooms`` from ``footprint_rooms``); None when
+    either lies in none, or the scene has no footprints."""
+    ra, rb = rooms.get(a.key), rooms.get(b.key)
     return None if ra is None or rb is None else ra == rb
 
 
