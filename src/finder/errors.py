@@ -44,3 +44,32 @@ def check_output_path(path, what: str = "output file") -> None:
         raise ConfigError(f"the folder of {what} {p} does not exist", f"create it first: mkdir -p {parent}")
     if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ConfigError(f"{what} {p} is not writable", "choose another path or fix the permissions")
+
+
+class OutputError(StageError):
+    """The work was done but its result could not be written (exit 3): the message names the path,
+    and the caller has already printed the result, so nothing computed is lost."""
+
+
+def write_after_work(path, text: str, what: str = "output file") -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder, renamed into place, so
+    a failed write never leaves half a file. Raises OutputError naming the path; callers print the
+    result before they let it reach the user (a result computed is never lost)."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    p = Path(path).expanduser()
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, p)
+    except OSError as e:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+        raise OutputError(
+            f"{what} {p} could not be written ({e.strerror or e}); the result was printed above",
+            "free space or fix the permissions, then rerun or copy the printed result",
+        ) from None

@@ -1,0 +1,79 @@
+"""Input limits: one rule each, checked before any work starts, with a message naming the limit.
+
+- ``MAX_QUERY_CHARS``: a query (or a session step / question) longer than this is refused. The
+  longest hand-written descriptions of ScanRefer / Nr3D run to a few hundred characters; a
+  description of several sentences fits ten times over.
+- ``MAX_WORD_CHARS``: a single word longer than this (no space, no hyphen) is refused: no word of
+  English or of a label vocabulary comes near it, and reading one is work in its length.
+- ``MAX_JSON_DEPTH``: a JSON document (scene.json, ``--config``, a run file) nested deeper than this
+  is refused before it is parsed (Python's parser would hit its recursion limit).
+- ``MAX_FRAMES``: a scene with more frames than this is refused at load.
+- ``check_limit``: the one rule for ``--limit N`` of every command: omitted means all, N >= 1.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from typing import Any
+
+import numpy as np
+
+from finder.errors import ConfigError
+
+MAX_QUERY_CHARS = 2000
+MAX_WORD_CHARS = 64
+MAX_JSON_DEPTH = 64
+MAX_FRAMES = 1_000_000
+
+_WORD = re.compile(r"[^\s\-/]+")
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
+
+
+def check_query(text: str, what: str = "the query") -> None:
+    """Refuse a query over ``MAX_QUERY_CHARS`` characters or with a word over ``MAX_WORD_CHARS``."""
+    if len(text) > MAX_QUERY_CHARS:
+        raise ConfigError(
+            f"{what} is {len(text):,} characters long; the limit is {MAX_QUERY_CHARS:,} (finder.limits.MAX_QUERY_CHARS)",
+            "say what to find in fewer words",
+        )
+    longest = max((m.group(0) for m in _WORD.finditer(text)), key=len, default="")
+    if len(longest) > MAX_WORD_CHARS:
+        raise ConfigError(
+            f"{what} holds a word of {len(longest):,} characters ({longest[:20]}...); the limit is "
+            f"{MAX_WORD_CHARS} (finder.limits.MAX_WORD_CHARS)",
+            "put spaces between the words",
+        )
+
+
+def json_depth(text: str) -> int:
+    """The deepest nesting of arrays / objects in JSON ``text`` (strings skipped), in linear time."""
+    bare = _STRING.sub('""', text)
+    b = np.frombuffer(bare.encode("utf-8", "replace"), dtype=np.uint8)
+    if b.size == 0:
+        return 0
+    step = np.isin(b, (ord("["), ord("{"))).astype(np.int64) - np.isin(b, (ord("]"), ord("}")))
+    return int(np.cumsum(step).max(initial=0))
+
+
+def loads_json(text: str, what: str, fix: str) -> Any:
+    """``json.loads`` that refuses a document nested deeper than ``MAX_JSON_DEPTH`` (ConfigError)
+    and reports invalid JSON as a ConfigError naming ``what``."""
+    depth = json_depth(text)
+    if depth > MAX_JSON_DEPTH:
+        raise ConfigError(
+            f"{what} is nested {depth:,} levels deep; the limit is {MAX_JSON_DEPTH} (finder.limits.MAX_JSON_DEPTH)",
+            fix,
+        )
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ConfigError(f"{what} is not valid JSON: {e}", fix) from None
+    except RecursionError:  # deeper than the interpreter allows, though under the limit
+        raise ConfigError(f"{what} is nested too deeply to read", fix) from None
+
+
+def check_limit(value: int | None, option: str = "--limit") -> None:
+    """The one rule for ``--limit``: omitted (None) means all; otherwise it must be >= 1."""
+    if value is not None and value < 1:
+        raise ConfigError(f"{option} must be at least 1 (got {value})", f"omit {option} to run all, or give N >= 1")
