@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -236,3 +237,49 @@ def test_build_times_lifting_and_merging(tmp_path):
         GeometricCandidateBuilder().build(scene, detections_from_instances(scene), CFG, 0)
     assert timings.keys() == {"candidates.lift", "candidates.merge"}
     assert all(v > 0 for v in timings.values())
+
+
+def _brute_close_pairs(lo, hi, tol):
+    gap = g.box_gap(lo[:, None], hi[:, None], lo[None], hi[None])
+    ii, jj = np.nonzero(np.triu(np.all(gap <= tol, axis=-1), k=1))
+    return set(zip(ii.tolist(), jj.tolist()))
+
+
+@pytest.mark.parametrize("block", [1, 7, 500, 2_000_000])
+def test_close_box_pairs_is_the_full_pairwise_test(block):
+    """The sweep finds exactly the pairs of the N x N gap test, each once, whatever the block size;
+    boxes on a 0.1 m grid put many exactly on the tolerance's edge."""
+    rng = np.random.default_rng(block)
+    for trial in range(8):
+        n = int(rng.integers(2, 250))
+        lo = rng.uniform(0, 5, (n, 3))
+        hi = lo + rng.uniform(0, 1, (n, 3))
+        if trial % 2:
+            lo, hi = np.round(lo, 1), np.round(hi, 1)
+        got: list[tuple[int, int]] = []
+        for a, b in g.close_box_pairs(lo, hi, 0.02, block=block):
+            got += [(min(x, y), max(x, y)) for x, y in zip(a.tolist(), b.tolist())]
+        assert len(got) == len(set(got))
+        assert set(got) == _brute_close_pairs(lo, hi, 0.02)
+
+
+def test_merging_many_proposals_groups_as_the_pairwise_rule():
+    """Merged sets are the connected components of near-or-overlapping close pairs: 600 proposals
+    of 30 objects, in shuffled order, give the 30 objects (memory no longer N x N x 3)."""
+    from finder.perceive.candidates import Proposal
+
+    rng = np.random.default_rng(3)
+    props = []
+    for k in range(600):
+        obj = k % 30
+        centre = np.array([obj * 0.8, (obj % 5) * 0.9, 0.5]) + rng.normal(0, 0.02, 3)
+        pts = centre + rng.uniform(-0.1, 0.1, (40, 3))
+        det = Detection(
+            frame_index=k, target="mug", role="primary", phrase="mug", label="mug", score=0.9, box=(0, 0, 10, 10)
+        )
+        props.append(Proposal(det, pts, 400, False, pts.min(0), pts.max(0), pts.mean(0)))
+    rng.shuffle(props)
+    cameras = SimpleNamespace(frame=lambda f: SimpleNamespace(position=np.array([f * 0.5, 0.0, 1.5])))
+    cands = GeometricCandidateBuilder()._merge(cameras, props, FinderConfig())
+    assert len(cands) == 30
+    assert sorted(c.n_views for c, _ in cands) == [20] * 30

@@ -352,6 +352,36 @@ def box_gap(min_a: np.ndarray, max_a: np.ndarray, min_b: np.ndarray, max_b: np.n
     return np.maximum(0.0, np.maximum(np.asarray(min_a) - max_b, np.asarray(min_b) - max_a))
 
 
+def close_box_pairs(lo: np.ndarray, hi: np.ndarray, tol: float, block: int = 2_000_000):
+    """Yield, in blocks, the pairs ``(i, j)`` (two int arrays, i != j, each pair once) of the axis boxes
+    ``lo``/``hi`` (N, 3) whose gap is at most ``tol`` on every axis: the pairs of
+    ``np.all(box_gap(...) <= tol, -1)`` over the upper triangle, without its N x N x 3 array.
+
+    A sweep along x: boxes sorted by their low x edge, so a box is compared only with the boxes whose
+    low edge lies before its own high edge (+ ``tol``), at most ``block`` box pairs at a time. Memory
+    is linear in N and in ``block``; time is N log N plus the pairs compared."""
+    n = len(lo)
+    order = np.argsort(lo[:, 0], kind="stable")
+    slo, shi = lo[order], hi[order]
+    # a margin over tol so rounding never drops a pair the exact gap test below keeps
+    ends = np.searchsorted(slo[:, 0], shi[:, 0] + tol + 1e-9 * (1.0 + abs(tol)), side="right")
+    a = 0
+    while a < n:
+        b = min(n, a + max(1, block // max(1, int(ends[a]) - a)))
+        width = int(ends[a:b].max()) - a
+        while b - a > 1 and (b - a) * width > block:
+            b = a + (b - a) // 2
+            width = int(ends[a:b].max()) - a
+        rows = np.arange(a, b)
+        cols = np.arange(a, a + width)
+        gap = box_gap(slo[a:b, None], shi[a:b, None], slo[None, a : a + width], shi[None, a : a + width])
+        close = np.all(gap <= tol, axis=-1) & (cols[None, :] > rows[:, None])
+        r, c = np.nonzero(close)
+        if r.size:
+            yield order[rows[r]], order[cols[c]]
+        a = b
+
+
 def box_distance(min_a, max_a, min_b, max_b) -> float:
     """Euclidean distance between two axis-aligned boxes (0 when they touch or overlap)."""
     return float(np.linalg.norm(box_gap(min_a, max_a, min_b, max_b)))

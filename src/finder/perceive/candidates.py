@@ -78,6 +78,20 @@ class _UnionFind:
             i = p[i]
         return int(i)
 
+    def join_all(self, i: np.ndarray, j: np.ndarray) -> None:
+        """Union every pair i[k]-j[k] at once (vectorised; roots stay the smallest member)."""
+        p = self.parent
+        while True:  # every node points at its root
+            up = p[p]
+            if np.array_equal(up, p):
+                break
+            p = up
+        ri, rj = p[i], p[j]
+        cross = ri != rj
+        if cross.any():
+            p = geo.graph_components(len(p), ri[cross], rj[cross])[p]
+        self.parent = p
+
     def union(self, i: int, j: int) -> bool:
         a, b = self.find(i), self.find(j)
         if a == b:
@@ -267,10 +281,6 @@ class GeometricCandidateBuilder(CandidateBuilder):
         lo = np.stack([p.bbox_min for p in props])
         hi = np.stack([p.bbox_max for p in props])
         cen = np.stack([p.centroid for p in props])
-        # pairs to compare: boxes overlap or touch (within one voxel) on every axis
-        gap = geo.box_gap(lo[:, None], hi[:, None], lo[None], hi[None])
-        close = np.all(gap <= config.voxel_size, axis=-1)
-        ii, jj = np.nonzero(np.triu(close, k=1))
         uf = _UnionFind(n)
         coarse = config.voxel_size * self.overlap_voxel_factor
         keys: dict[int, np.ndarray] = {}
@@ -280,17 +290,20 @@ class GeometricCandidateBuilder(CandidateBuilder):
                 keys[i] = geo.voxel_keys(props[i].points, coarse)
             return keys[i]
 
-        near = np.linalg.norm(cen[ii] - cen[jj], axis=1) < config.merge_distance
-        # a pair merges when near or overlapping, whatever the order pairs are met in: join the near
-        # pairs at once, then test overlap only on pairs not joined yet (the costly test)
-        uf.parent = geo.graph_components(n, ii[near], jj[near])
-        for i, j in zip(ii[~near].tolist(), jj[~near].tolist()):
-            if uf.find(i) == uf.find(j):
-                continue
-            a, b = vkeys(i), vkeys(j)
-            shared = np.intersect1d(a, b, assume_unique=True).size
-            if shared / max(1, min(a.size, b.size)) > config.merge_overlap:
-                uf.union(i, j)
+        # pairs to compare: boxes overlap or touch (within one voxel) on every axis, found by a sweep
+        # (memory linear in proposals). A pair merges when near or overlapping; the merged sets are
+        # the connected components of those pairs, whatever the order pairs are met in: join each
+        # block's near pairs at once, then test overlap only on pairs not joined yet (the costly test)
+        for ii, jj in geo.close_box_pairs(lo, hi, config.voxel_size):
+            near = np.linalg.norm(cen[ii] - cen[jj], axis=1) < config.merge_distance
+            uf.join_all(ii[near], jj[near])
+            for i, j in zip(ii[~near].tolist(), jj[~near].tolist()):
+                if uf.find(i) == uf.find(j):
+                    continue
+                a, b = vkeys(i), vkeys(j)
+                shared = np.intersect1d(a, b, assume_unique=True).size
+                if shared / max(1, min(a.size, b.size)) > config.merge_overlap:
+                    uf.union(i, j)
         groups: dict[int, list[int]] = {}
         for i in range(n):
             groups.setdefault(uf.find(i), []).append(i)
