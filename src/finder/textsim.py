@@ -139,6 +139,13 @@ class MiniLMSimilarity(TextSimilarity):
             )
         from sentence_transformers import SentenceTransformer  # heavy: imported only here
 
+        try:  # no "Loading weights" bar on a user's stderr for a model loaded from disk
+            from transformers.utils import logging as hf_logging
+
+            hf_logging.disable_progress_bar()
+        except ImportError:
+            pass
+
         path = self.model_path or minilm_model_path()
         try:
             if path is not None:

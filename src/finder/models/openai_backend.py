@@ -101,7 +101,10 @@ class OpenAIChatModel(ChatModel):
             base_url = os.environ[base_url_env]
         super().__init__(model=model, **common)
         if response_format != "auto" and response_format not in MODES:
-            raise ConfigError(f"response_format {response_format!r} is not one of auto, {', '.join(MODES)}")
+            raise ConfigError(
+                f"response_format {response_format!r} is not one of auto, {', '.join(MODES)}",
+                "pass response_format='auto' to let Finder probe what the server supports",
+            )
         if provider not in (None, "openai"):
             raise ConfigError(f"provider {provider!r} is unknown", "pass provider='openai' or a base_url")
         if base_url is None and provider is None:

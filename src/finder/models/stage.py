@@ -112,7 +112,10 @@ class ModelStage:
     def fallback_stage(self) -> Any:
         if self._fallback is None:
             if self.fallback_name is None:
-                raise ConfigError(f"{self.kind} {self.name!r} has no fallback stage")
+                raise ConfigError(
+                    f"{self.kind} {self.name!r} has no fallback stage",
+                    f"set a fallback in {self.kind}_options, the registry name of a rule {self.kind}",
+                )
             self._fallback = create(self.kind, self.fallback_name, **self.fallback_options)
         return self._fallback
 

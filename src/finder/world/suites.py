@@ -255,7 +255,9 @@ def get_suite_spec(name: str) -> SuiteSpec:
         try:
             return SuiteSpec.model_validate_json(p.read_text())
         except ValueError as e:
-            raise ConfigError(f"{p}: not a valid suite spec ({e})") from e
+            raise ConfigError(
+                f"{p}: not a valid suite spec ({e})", "see benchmarks/suites/heldout-v1.json for the fields"
+            ) from e
     raise ConfigError(f"unknown suite {name!r}", f"known suites: {', '.join(SUITES)}; or pass a spec JSON file")
 
 
@@ -282,7 +284,10 @@ def _load_generator() -> tuple[Callable[..., Path], Callable[[dict[str, Any]], A
         try:
             return WorldSpec(**overrides)
         except (TypeError, ValueError) as e:
-            raise ConfigError(f"suite world overrides {overrides} do not fit WorldSpec ({e})") from e
+            raise ConfigError(
+                f"suite world overrides {overrides} do not fit WorldSpec ({e})",
+                "give only WorldSpec fields (finder/world/generate.py) in the suite's world overrides",
+            ) from e
 
     return generate_scene, make_spec
 

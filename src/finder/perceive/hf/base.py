@@ -88,9 +88,9 @@ def unit(name: str, value: Any) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a number in [0, 1], got {value!r}") from None
+        raise ConfigError(f"{name} must be a number in [0, 1], got {value!r}", f"pass {name}=0.3, say") from None
     if not 0.0 <= v <= 1.0:
-        raise ConfigError(f"{name} must be in [0, 1], got {value!r}")
+        raise ConfigError(f"{name} must be in [0, 1], got {value!r}", f"pass {name}=0.3, say")
     return v
 
 
@@ -101,7 +101,7 @@ def positive_int(name: str, value: Any) -> int:
     except (TypeError, ValueError):
         ok = False
     if not ok:
-        raise ConfigError(f"{name} must be a positive integer, got {value!r}")
+        raise ConfigError(f"{name} must be a positive integer, got {value!r}", f"pass {name}=1 or more")
     return v
 
 
@@ -193,7 +193,10 @@ class HFDetector(Detector):
     def _masks_for_boxes(
         self, scene: Scene, frame_index: int, image: np.ndarray, boxes: list[tuple[int, int, int, int]]
     ) -> list[np.ndarray]:
-        raise StageError(f"{self.name}: the model returned boxes without masks and no box->mask method is set")
+        raise StageError(
+            f"{self.name}: the model returned boxes without masks and no box->mask method is set",
+            "a backend that returns only boxes must implement _masks_for_boxes (as owlv2 and grounding_dino do)",
+        )
 
     def _extra_key(self) -> str:
         return ""
@@ -322,7 +325,10 @@ class HFDetector(Detector):
         for phrase, score, box, mask in kept:
             mask = np.asarray(mask, dtype=bool)
             if mask.shape != (h, w):
-                raise StageError(f"{self.name}: mask of shape {mask.shape} for a {h}x{w} frame {frame_index}")
+                raise StageError(
+                    f"{self.name}: mask of shape {mask.shape} for a {h}x{w} frame {frame_index}",
+                    "the model's post-processing must return masks at the frame's size; check the model folder",
+                )
             if mask.any():
                 out.setdefault(phrase, []).append(CachedHit(score=score, box=box, mask=MaskRLE.encode(mask)))
         return out

@@ -85,7 +85,7 @@ def read_json(folder: Path, name: str) -> dict[str, Any]:
     try:
         return json.loads(p.read_text())
     except json.JSONDecodeError as e:
-        raise ConfigError(f"{p} is not valid JSON: {e}") from e
+        raise ConfigError(f"{p} is not valid JSON: {e}", "restore the model folder's file from its source") from e
 
 
 def check_model_type(folder: Path, what: str, expected: tuple[str, ...]) -> str:
