@@ -41,7 +41,7 @@ from scipy import ndimage
 from finder import timing
 from finder import vocab as V
 from finder.config import StageOptions
-from finder.errors import StageError
+from finder.errors import RequestError, StageError
 from finder.perceive.instance_runs import InstanceRunCache, InstanceRuns
 from finder.plan.kinds import KIND_SIMILARITY, kind_of
 from finder.registry import register
@@ -174,8 +174,8 @@ class AnnotationDetector(Detector):
         return runs
 
     def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
-        if not scene.has_instances:
-            raise StageError(
+        if not scene.has_instances:  # a detector that does not fit the scene: bad input (exit 2)
+            raise RequestError(
                 f"scene {scene.name!r} has no instance masks, which the annotation detector reads",
                 f"use a model detector instead: {MODEL_DETECTORS}",
             )

@@ -11,11 +11,15 @@ target in another request.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from finder.errors import ConfigError, FinderError
+from finder.limits import loads_json
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection
 
@@ -27,14 +31,39 @@ def _digest(*parts: object) -> str:
     return hashlib.sha1("|".join(map(str, parts)).encode()).hexdigest()[:20]
 
 
+CACHE_DIR_FIX = "set detection_cache_dir to a folder you can write, or to null to cache in memory only"
+
+
+def check_cache_dir(cache_dir: str | Path) -> Path:
+    """The folder ``detection_cache_dir`` names, created if missing; a ConfigError before any work
+    when it cannot hold the cache: a file, under a file, or not writable."""
+    what = f"detection_cache_dir {str(cache_dir)!r}"
+    if not str(cache_dir).strip():  # Path("") is the working folder: never meant
+        raise ConfigError(f"{what} is empty", CACHE_DIR_FIX)
+    try:
+        p = Path(cache_dir).expanduser()
+        have = next(q for q in (p, *p.parents) if q.exists())  # the deepest part that exists
+        if not have.is_dir():
+            where = "is a file" if have == p else f"lies under {have}, a file"
+            raise ConfigError(f"{what} {where}, not a folder", CACHE_DIR_FIX)
+        if not os.access(have, os.W_OK | os.X_OK):
+            raise ConfigError(f"{what} is not writable ({have} is read-only)", CACHE_DIR_FIX)
+        p.mkdir(parents=True, exist_ok=True)
+    except (OSError, ValueError, RuntimeError) as e:  # ValueError: a NUL in the name; RuntimeError: no home
+        raise ConfigError(f"{what} cannot be used: {getattr(e, 'strerror', None) or e}", CACHE_DIR_FIX) from None
+    return p
+
+
 class CachedDetector(Detector):
-    """Wraps any Detector; ``hits``/``misses`` count (frame, phrase) lookups."""
+    """Wraps any Detector; ``hits``/``misses`` count (frame, phrase) lookups. A ``cache_dir`` is
+    checked here (``check_cache_dir``), when the stages are built, before any work."""
 
     def __init__(self, detector: Detector, cache_dir: str | Path | None = None):
         self.detector = detector
         self.name = detector.name
-        self.cache_dir = Path(cache_dir) if cache_dir is not None else None
+        self.cache_dir = check_cache_dir(cache_dir) if cache_dir is not None else None
         self._mem: dict[tuple[str, int, str, str], list[Detection]] = {}
+        self._events: list[str] = []
         self.hits = 0
         self.misses = 0
 
@@ -45,7 +74,8 @@ class CachedDetector(Detector):
         self.detector.reset()
 
     def drain_events(self) -> list[str]:
-        return self.detector.drain_events()
+        events, self._events = self._events, []
+        return self.detector.drain_events() + events
 
     @property
     def stats(self) -> dict[str, int]:
@@ -63,25 +93,36 @@ class CachedDetector(Detector):
         if key in self._mem:
             return self._mem[key]
         path = self._path(key)
-        if path is not None and path.is_file():
-            try:
-                rec = json.loads(path.read_text())
+        if path is None:
+            return None
+        try:
+            if path.is_file():
+                rec = loads_json(path.read_text(), str(path), "delete the cache entry")
                 if rec.get("key") == list(key):  # guard against a (vanishingly rare) digest collision
                     dets = [Detection.model_validate(d) for d in rec["detections"]]
                     self._mem[key] = dets
                     return dets
-            except (ValueError, KeyError):  # a corrupt entry is a miss, and gets rewritten
-                pass
+        except (OSError, ValueError, KeyError, TypeError, AttributeError, FinderError):
+            pass  # an unreadable or corrupt entry is a miss, and gets rewritten
         return None
 
     def _put(self, key: tuple[str, int, str, str], dets: list[Detection]) -> None:
         self._mem[key] = dets
         path = self._path(key)
-        if path is not None:
+        if path is None:
+            return
+        tmp = path.with_suffix(".tmp")
+        try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(".tmp")
             tmp.write_text(json.dumps({"key": list(key), "detections": [d.model_dump(mode="json") for d in dets]}))
             tmp.replace(path)  # atomic: a reader never sees half a file
+        except OSError as e:  # e.g. the disk filled up during the run: the cache is only a saving
+            with contextlib.suppress(OSError):
+                tmp.unlink(missing_ok=True)
+            self._events.append(
+                f"detection cache: cannot write {path} ({e.strerror or e}); detections are kept in memory only"
+            )
+            self.cache_dir = None
 
     def detect(self, scene: Scene, frame_indices: list[int], queries: list[PhraseQuery]) -> list[Detection]:
         sid, dkey = self._scene_id(scene), self.detector.cache_key()

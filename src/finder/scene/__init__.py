@@ -32,11 +32,14 @@ __all__ = [
 def detect_format(path: Path) -> str:
     """Name of the scene format found at ``path`` (see ``finder.registry.available('scene_format')``)."""
     path = Path(path)
-    if not path.exists():
+    if not _exists(path):
         raise SceneError(f"scene path {path} does not exist", "pass a scene folder")
-    for name in available("scene_format"):
-        if lookup("scene_format", name).detect(path):
-            return name
+    try:
+        for name in available("scene_format"):
+            if lookup("scene_format", name).detect(path):
+                return name
+    except OSError as e:  # a folder without permission: not "no such file", so stat raises
+        raise _unreadable(path, e) from None
     raise SceneError(
         f"no known scene layout at {path}",
         "expected one of: native (scene.json + frames.jsonl), scannet (color/ depth/ pose/ intrinsic/), "
@@ -49,11 +52,11 @@ def open_scene(path: Path | str, fmt: str = "auto", *, allow_outside_paths: bool
     """Load a scene's index and run the cheap checks of ``finder.scene.validate.validate_index``
     (no image is read). Scene-level problems raise SceneError; frames failing the checks move to
     ``scene.skipped``, which may leave none (``finder scene check`` reports that itself)."""
-    from finder.scene.formats._common import guess_up_axis
+    from finder.scene.formats._common import check_frame_count, guess_up_axis
     from finder.scene.validate import validate_index
 
     path = Path(path)
-    if not path.exists():
+    if not _exists(path):
         raise SceneError(f"scene path {path} does not exist", "pass a scene folder")
     known = available("scene_format")
     if fmt != "auto" and fmt not in known:
@@ -61,16 +64,36 @@ def open_scene(path: Path | str, fmt: str = "auto", *, allow_outside_paths: bool
     name = detect_format(path) if fmt == "auto" else fmt
     try:
         scene = lookup("scene_format", name).load_raw(path)
+    except PermissionError as e:
+        raise _unreadable(path, e) from e
     except OSError as e:  # a loader hit a missing or unreadable file it did not expect
         raise SceneError(
             f"cannot load {path} as {name}: {e.strerror or e}: {e.filename}",
             f"check the folder layout (auto-detection says: {_guess(path)})",
         ) from e
+    check_frame_count(len(scene.frames) + len(scene.skipped), f"scene {path}")  # a plugin format too
     scene.allow_outside_paths = allow_outside_paths
     validate_index(scene)
     if "up_axis" not in scene.metadata:  # native scenes promise z-up: the guess checks that promise
         guess_up_axis(scene)
     return scene
+
+
+def _exists(path: Path) -> bool:
+    """``path.exists()``, raising SceneError where a folder on the way cannot be searched."""
+    try:
+        return path.exists()
+    except OSError as e:
+        raise _unreadable(path, e) from None
+
+
+def _unreadable(path: Path, e: OSError) -> SceneError:
+    fix = (
+        f"let the user running finder read the scene folder: chmod -R a+rX {path}"
+        if isinstance(e, PermissionError)
+        else "pass a scene folder"
+    )
+    return SceneError(f"cannot read scene {path}: {e.strerror or e}: {e.filename or path}", fix)
 
 
 def _guess(path: Path) -> str:

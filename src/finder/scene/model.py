@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from finder.errors import SceneError
 from finder.scene.frames import Frame, FrameRow, FrameTable
@@ -104,6 +104,20 @@ class Room(BaseModel):
     box: tuple[float, float, float, float] | None = None  # xmin, ymin, xmax, ymax
     z_range: tuple[float, float] | None = None  # floor height, ceiling height
 
+    @model_validator(mode="after")
+    def _check_shape(self) -> Room:
+        """A footprint that can hold a point: 3 or more finite corners, a box of positive size, a
+        finite height range (a NaN corner or a one-point polygon would make every test false)."""
+        if self.polygon is not None and (len(self.polygon) < 3 or not np.isfinite(self.polygon).all()):
+            raise ValueError("polygon needs 3 or more corners [x, y] of finite numbers")
+        if self.box is not None:
+            x0, y0, x1, y1 = self.box
+            if not (np.isfinite(self.box).all() and x0 < x1 and y0 < y1):
+                raise ValueError("box must be finite [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax")
+        if self.z_range is not None and not (np.isfinite(self.z_range).all() and self.z_range[0] < self.z_range[1]):
+            raise ValueError("z_range must be finite [floor height, ceiling height] with floor < ceiling")
+        return self
+
     def footprint(self) -> np.ndarray:
         """Footprint polygon as an (N, 2) array (a box becomes its 4 corners)."""
         if self.polygon:
@@ -111,7 +125,10 @@ class Room(BaseModel):
         if self.box:
             x0, y0, x1, y1 = self.box
             return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
-        raise SceneError(f"room {self.name!r} has neither a polygon nor a box")
+        raise SceneError(
+            f"room {self.name!r} has neither a polygon nor a box",
+            'give the room a "polygon" of [x, y] corners or a "box" [xmin, ymin, xmax, ymax] in scene.json',
+        )
 
 
 class GTObject(BaseModel):
@@ -236,7 +253,10 @@ class Scene:
         table: FrameTable = self.frames  # type: ignore[assignment]  # always a table (__setattr__)
         row = table.row_of(index)
         if row < 0:
-            raise SceneError(f"scene {self.name!r} has no usable frame {index}")
+            raise SceneError(
+                f"scene {self.name!r} has no usable frame {index}",
+                "give a frame index the scene lists; `finder scene check` lists the frames it skipped",
+            )
         return FrameRow(table, row)
 
     @property
@@ -266,7 +286,11 @@ class Scene:
         for o in self.objects:
             if o.id == obj_id:
                 return o
-        raise SceneError(f"scene {self.name!r} has no ground-truth object {obj_id}")
+        known = f"ids {min(o.id for o in self.objects)}..{max(o.id for o in self.objects)}" if self.objects else "none"
+        raise SceneError(
+            f"scene {self.name!r} has no ground-truth object {obj_id}",
+            f"give the id of one of the scene's objects (scene.json objects: {known})",
+        )
 
     # ------------------------------------------------------------ images
     def read_image(self, kind: str, frame: Frame) -> np.ndarray:

@@ -32,13 +32,16 @@ from array import array
 from collections.abc import Iterable
 from itertools import islice
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
+from pydantic import ValidationError
 
+from finder import limits
 from finder.errors import SceneError
 from finder.registry import register
 from finder.scene.columns import Labels, PathColumnBuilder
+from finder.scene.formats._common import check_frame_count
 from finder.scene.frames import STREAMS, FrameTable
 from finder.scene.model import Frame, GTObject, Intrinsics, Room, Scene
 
@@ -100,6 +103,21 @@ def write_scene_index(
             fh.write(json.dumps(_frame_record(f, root), sort_keys=True) + "\n")
 
 
+_FIELDS = frozenset({"index", "timestamp", "color", "depth", "instance", "pose", "room", "floor"})
+
+
+def _floor(value: Any, root: Path, line_no: int) -> int | None:
+    """A frame's floor: a whole number or None (a SceneError naming the line otherwise)."""
+    if value is None or type(value) is int:
+        return value
+    if type(value) is float and value.is_integer():
+        return int(value)
+    raise SceneError(
+        f"{root / 'frames.jsonl'} line {line_no}: floor is {value!r:.40}, not a whole number",
+        "give each frame's floor as a whole number (0 for the ground floor) or null",
+    )
+
+
 def _bad_record(root: Path, line_no: int, e: Exception) -> SceneError:
     return SceneError(
         f"{root / 'frames.jsonl'} line {line_no}: bad frame record ({e})",
@@ -114,17 +132,20 @@ def _parse_frame(rec: dict[str, Any], root: Path, line_no: int) -> Frame:
 
         # 16 values (4x4) documented; 12 (3x4) and 7 (tx ty tz qx qy qz qw) accepted too
         pose = pose_from_values(rec["pose"], f"frames.jsonl line {line_no}")
+        index = rec["index"]
+        if isinstance(index, float) and not index.is_integer():
+            raise ValueError(f"index {index} is not a whole number")
         return Frame(
-            index=int(rec["index"]),
+            index=int(index),
             color_path=root / rec["color"],
             depth_path=root / rec["depth"],
             pose=pose,
             timestamp=None if rec.get("timestamp") is None else float(rec["timestamp"]),
             instance_path=(root / rec["instance"]) if rec.get("instance") else None,
             room=rec.get("room"),
-            floor=rec.get("floor"),
+            floor=_floor(rec.get("floor"), root, line_no),
         )
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, OverflowError) as e:
         raise _bad_record(root, line_no, e) from e
 
 
@@ -156,6 +177,9 @@ class FrameIndexReader:
                 n_lines = sum(b.count(b"\n") for b in iter(lambda: fb.read(1 << 20), b""))
                 fb.seek(max(0, fb.tell() - 1))
                 n_lines += fb.read(1) not in (b"\n", b"")
+                if n_lines > limits.MAX_FRAMES:  # refused before a pose is allocated; blank lines are no frames
+                    fb.seek(0)
+                    check_frame_count(sum(1 for line in fb if line.strip()), str(path))
             self.poses = np.empty((n_lines, 4, 4))
             with open(path) as fh:
                 first = 1  # line number of the chunk's first line
@@ -167,7 +191,7 @@ class FrameIndexReader:
                         self._chunk(numbered)
                     first += len(lines)
         except UnicodeDecodeError as e:
-            raise SceneError(f"{path} is not UTF-8 text: {e}") from e
+            raise SceneError(f"{path} is not UTF-8 text: {e}", "write frames.jsonl as UTF-8 text") from e
         return FrameTable(
             np.frombuffer(self.index, dtype=np.int64).copy(),
             self.poses if self.n == len(self.poses) else self.poses[: self.n].copy(),
@@ -181,17 +205,22 @@ class FrameIndexReader:
     def _chunk(self, block: list[tuple[int, str]]) -> None:
         try:
             recs = json.loads("[" + ",".join(line for _, line in block) + "]")
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, RecursionError):  # RecursionError: a line too deep, or lines left open
             recs = None
         if recs is None or len(recs) != len(block) or not all(type(r) is dict for r in recs):
             recs = [_json_line(line, self.root, n) for n, line in block]  # line by line: names a bad line
+        else:  # the known fields are flat, or refused below: only a line with other fields may nest deeper
+            for (n, line), r in zip(block, recs):
+                if not _FIELDS.issuperset(r) and line.count("[") + line.count("{") > limits.MAX_JSON_DEPTH:
+                    _json_line(line, self.root, n)  # refuses it naming the limit (or reads it again)
         try:
             cols = _columns(recs)
-        except (AttributeError, KeyError, TypeError, ValueError):
+        except (AttributeError, KeyError, TypeError, ValueError, OverflowError):
             cols = None
         if cols is None:  # a record the fast path does not take: each through _parse_frame
             cols = self._checked_columns(recs, [n for n, _ in block])
         idx, poses, ts, colors, depths, insts = cols
+        check_frame_count(self.n + len(poses), str(self.root / "frames.jsonl"))  # lines ending in a lone \r
         try:
             self.index.extend(idx)
         except OverflowError:
@@ -209,7 +238,10 @@ class FrameIndexReader:
         self.timestamps.extend(np.nan if t is None else t for t in ts)
         self.has_time.extend(t is not None for t in ts)
         self._labels(self.rooms, [r.get("room") for r in recs], block, "room")
-        self._labels(self.floors, [r.get("floor") for r in recs], block, "floor")
+        floors = [r.get("floor") for r in recs]
+        if not all(v is None or type(v) is int for v in floors):
+            floors = [_floor(v, self.root, n) for v, (n, _) in zip(floors, block)]
+        self._labels(self.floors, floors, block, "floor")
         self.paths["color"].add_many(colors, idx)
         self.paths["depth"].add_many(depths, idx)
         self.paths["instance"].add_many(insts, idx)
@@ -220,7 +252,7 @@ class FrameIndexReader:
         except TypeError:
             k = next(i for i, v in enumerate(values) if not isinstance(v, str | int | float | None))
             raise SceneError(
-                f"{self.root / 'frames.jsonl'} line {block[k][0]}: {what} is {values[k]!r}",
+                f"{self.root / 'frames.jsonl'} line {block[k][0]}: {what} is {values[k]!r:.60}",
                 f"give each frame's {what} as a string, a number or null",
             ) from None
 
@@ -245,7 +277,9 @@ def _columns(recs: list[dict[str, Any]]) -> _Columns | None:
     if not all(type(p := r.get("pose")) is list and len(p) == 16 for r in recs):
         return None
     poses = np.array([r["pose"] for r in recs], dtype=np.float64)
-    idx = [int(r["index"]) for r in recs]
+    if not all(type(r["index"]) is int for r in recs):
+        return None
+    idx = [r["index"] for r in recs]
     colors, depths = [r["color"] for r in recs], [r["depth"] for r in recs]
     insts = [r.get("instance") or None for r in recs]
     ts = [None if (t := r.get("timestamp")) is None else float(t) for r in recs]
@@ -274,20 +308,37 @@ class NativeFormat:
         meta_file = root / "scene.json"
         meta = read_json_object(meta_file)
         if meta.get("format") != FORMAT_TAG:
-            raise SceneError(f"{meta_file}: 'format' is {meta.get('format')!r}, expected {FORMAT_TAG!r}")
+            raise SceneError(
+                f"{meta_file}: 'format' is {meta.get('format')!r}, expected {FORMAT_TAG!r}",
+                f'a native scene.json starts {{"format": "{FORMAT_TAG}", "version": {VERSION}, ...}}',
+            )
         try:
             color_k = _intrinsics(meta, "color", meta_file)
             depth_k = _intrinsics(meta, "depth", meta_file) if "depth" in meta["intrinsics"] else color_k
-            rooms = [Room(**r) for r in meta.get("rooms", [])]
-            objects = [GTObject(**o) for o in meta.get("objects", [])]
+            rooms = _models(Room, meta.get("rooms", []), "rooms", meta_file, _ROOM_FIX)
+            objects = _models(GTObject, meta.get("objects", []), "objects", meta_file, _OBJECT_FIX)
             labels = {int(k): str(v) for k, v in meta.get("instance_labels", {}).items()}
             depth_scale = float(meta.get("depth_scale", 1000.0))
             metadata = dict(meta.get("metadata", {}))
-        except (AttributeError, KeyError, TypeError, ValueError) as e:
-            raise SceneError(f"{meta_file}: invalid metadata ({e})") from e
+        except (AttributeError, KeyError, TypeError, ValueError, OverflowError) as e:
+            raise SceneError(
+                f"{meta_file}: invalid metadata ({e})",
+                "scene.json needs intrinsics.color (fx, fy, cx, cy, width, height); rooms and objects are "
+                "lists of objects, instance_labels an object of id: label",
+            ) from e
+        _unique(meta_file, "rooms", [r.name for r in rooms], "name", "give every room its own name")
+        _unique(meta_file, "objects", [o.id for o in objects], "id", "give every object its own id")
+        name = root.name if meta.get("name") is None else meta["name"]
+        if not isinstance(name, str):
+            raise SceneError(f"{meta_file}: name is {name!r:.40}, not a string", 'write the name as "name": "my_flat"')
+        if not isinstance(metadata.get("up_axis", ""), str):
+            raise SceneError(
+                f"{meta_file}: metadata.up_axis is {metadata['up_axis']!r:.40}, not a string",
+                'write it as "+z" (the world axis that points up), or leave it out for Finder to guess',
+            )
         frames = FrameIndexReader(root).read()
         return Scene(
-            name=meta.get("name", root.name),
+            name=name,
             root=root,
             frames=frames,
             color_intrinsics=color_k,
@@ -301,15 +352,56 @@ class NativeFormat:
         )
 
 
+_ROOM_FIX = (
+    'each room is {"name": ..., "floor": 0, "polygon": [[x, y], ...]} or {"name": ..., "box": [xmin, ymin, xmax, ymax]}'
+)
+_OBJECT_FIX = 'each object is {"id": 1, "category": ..., "centroid": [x, y, z], "bbox_min": [...], "bbox_max": [...]}'
+_M = TypeVar("_M", Room, GTObject)
+
+
+def _models(cls: type[_M], items: Any, what: str, meta_file: Path, fix: str) -> list[_M]:
+    """``scene.json``'s rooms or objects, with a one-line SceneError naming the entry and the field."""
+    if not isinstance(items, list):
+        raise SceneError(f"{meta_file}: {what} is a JSON {type(items).__name__}, not a list", fix)
+    out = []
+    for i, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise SceneError(f"{meta_file}: {what}[{i}] is a JSON {type(item).__name__}, not an object", fix)
+        try:
+            out.append(cls(**item))
+        except ValidationError as e:
+            err = e.errors()[0]
+            loc = ".".join(map(str, err["loc"]))
+            name = f" ({item['name']!r:.40})" if isinstance(item.get("name"), str) else ""
+            msg = err["msg"].removeprefix("Value error, ")
+            raise SceneError(f"{meta_file}: {what}[{i}]{name}: {loc + ': ' if loc else ''}{msg}", fix) from None
+    return out
+
+
+def _unique(meta_file: Path, what: str, keys: list[Any], key: str, fix: str) -> None:
+    seen: set[Any] = set()
+    for i, k in enumerate(keys):
+        if k in seen:
+            raise SceneError(f"{meta_file}: {what}[{i}] repeats the {key} {k!r}", fix)
+        seen.add(k)
+
+
 def _intrinsics(meta: dict[str, Any], which: str, meta_file: Path) -> Intrinsics:
     values = meta["intrinsics"][which]
     if not isinstance(values, dict):
-        raise SceneError(f"{meta_file}: intrinsics.{which} must be an object of fx, fy, cx, cy, width, height")
+        raise SceneError(
+            f"{meta_file}: intrinsics.{which} must be an object of fx, fy, cx, cy, width, height",
+            f'write intrinsics.{which} as {{"fx": ..., "fy": ..., "cx": ..., "cy": ..., "width": ..., "height": ...}}',
+        )
     return Intrinsics.checked(f"{meta_file} intrinsics.{which}", **values)
 
 
 def _json_line(line: str, root: Path, line_no: int) -> Any:
-    try:
-        return json.loads(line)
-    except json.JSONDecodeError as e:
-        raise SceneError(f"{root / 'frames.jsonl'} line {line_no} is not valid JSON: {e}") from e
+    """One line of frames.jsonl, parsed under ``finder.limits.MAX_JSON_DEPTH``."""
+    from finder.scene.formats._common import loads_scene_json
+
+    return loads_scene_json(
+        line,
+        f"{root / 'frames.jsonl'} line {line_no}",
+        'write each line as one JSON object: {"index": 0, "color": ..., "depth": ..., "pose": [16 numbers]}',
+    )

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import os
+import shlex
 from collections import Counter
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -51,14 +52,19 @@ def path_problem(what: str, path: Path, root: Path | None) -> tuple[str, str] | 
     anywhere is allowed), is missing, or is not a regular file (a FIFO or a device)."""
     try:
         real = path.resolve()
-    except (OSError, RuntimeError) as e:  # a symlink loop
+    except (OSError, RuntimeError, ValueError) as e:  # a symlink loop, a NUL in the name
         return "unresolvable path", f"{path}: {e}"
     if root is not None and not real.is_relative_to(root):
         return OUTSIDE, f"{path} resolves to {real}, outside {root}"
-    if not real.exists():
-        return f"missing {what} file", str(path)
-    if not real.is_file():
-        return "not a regular file", str(path)
+    try:
+        if not real.exists():
+            return f"missing {what} file", str(path)
+        if not real.is_file():
+            return "not a regular file", str(path)
+    except PermissionError as e:  # a folder on the way without permission (EACCES is not "missing")
+        return f"no permission to read {what} file", f"{path}: {e.strerror or e}"
+    except OSError as e:  # e.g. a name too long
+        return f"unreadable {what} file", f"{path}: {e.strerror or e}"
     return None
 
 
@@ -77,11 +83,11 @@ def frame_index_problem(frame: Frame, root: Path | None) -> tuple[str, str] | No
 def _regular_files(folder: Path) -> tuple[str, set[str]] | None:
     """(real path, names of its regular files, symlinks excluded) of ``folder``; None when it
     cannot be listed (missing, not a folder, unreadable)."""
-    real = os.path.realpath(folder)
     try:
+        real = os.path.realpath(folder)
         with os.scandir(real) as it:
             return real, {e.name for e in it if e.is_file(follow_symlinks=False)}
-    except OSError:
+    except (OSError, ValueError):  # ValueError: a NUL in the name
         return None
 
 
@@ -188,7 +194,25 @@ def no_usable_frames(path: Path, skipped: list[SkippedFrame], fix: str) -> Scene
     why = ", ".join(f"{n} {r}" for r, n in counts) or "the index lists no frames"
     if any(s.reason == OUTSIDE for s in skipped):
         fix += "; pass --allow-outside-paths if the files are meant to live elsewhere"
+    if any(s.reason.startswith("no permission") for s in skipped):
+        fix += f"; let the user running finder read the scene's files: chmod -R a+rX {shlex.quote(str(path))}"
     return SceneError(f"scene at {path} has no usable frames ({why})", fix)
+
+
+def dropped_at_load(scene: Scene, path: Path | str) -> str | None:
+    """One line counting the frames of ``scene`` dropped while loading it (the index checks, and
+    the deep check of the frames ``load_scene`` read), by reason, as ``finder scene check`` counts
+    them; None when none was dropped. ``finder find`` prints it as a warning."""
+    dropped = [*scene.skipped, *(s for i, s in scene.unreadable.items() if scene.has_frame(i))]
+    if not dropped:
+        return None
+    total = len(scene.frames) + len(scene.skipped)
+    why = ", ".join(f"{n} {r}" for r, n in Counter(s.reason for s in dropped).most_common())
+    line = f"{len(dropped)} of {total} frames dropped at load: {why}; run `finder scene check {shlex.quote(str(path))}`"
+    line += " for each frame's problem"
+    if any(s.reason == OUTSIDE for s in dropped):
+        line += "; pass --allow-outside-paths if the files are meant to live elsewhere"
+    return line
 
 
 def validate_index(scene: Scene) -> Scene:

@@ -6,7 +6,6 @@ can learn a stream's resolution while building its index.
 
 from __future__ import annotations
 
-import json
 import os
 import re
 from collections.abc import Iterable
@@ -19,6 +18,17 @@ from PIL import Image
 
 from finder.errors import SceneError
 from finder.scene.model import Intrinsics, Scene
+
+
+def check_frame_count(n: int, source: str) -> None:
+    """Refuse a scene of more than ``finder.limits.MAX_FRAMES`` frames, before its frames are read."""
+    from finder import limits
+
+    if n > limits.MAX_FRAMES:
+        raise SceneError(
+            f"{source} lists {n:,} frames; the limit is {limits.MAX_FRAMES:,} frames a scene (finder.limits.MAX_FRAMES)",
+            f"split the recording into scenes of at most {limits.MAX_FRAMES:,} frames, or keep every k-th frame",
+        )
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
@@ -99,9 +109,13 @@ def read_matrix_file(path: Path, what: str) -> np.ndarray:
     if not path.is_file():
         raise SceneError(f"missing {what} file {path}", "export the scene's intrinsics too")
     try:
-        v = np.asarray([float(t) for t in path.read_text().split()], dtype=np.float64)
+        text = path.read_text()
+    except UnicodeDecodeError as e:
+        raise SceneError(f"{what} file {path} is not UTF-8 text: {e}", "write the matrix as 9 or 16 numbers") from e
+    try:
+        v = np.asarray([float(t) for t in text.split()], dtype=np.float64)
     except ValueError as e:
-        raise SceneError(f"{what} file {path} holds a non-number ({e})") from e
+        raise SceneError(f"{what} file {path} holds a non-number ({e})", "write the matrix as 9 or 16 numbers") from e
     if v.size == 16:
         return v.reshape(4, 4)[:3, :3]
     if v.size == 9:
@@ -159,6 +173,12 @@ def numbered_files(folder: Path, pattern: str) -> list[tuple[int, str]]:
                     out.append((int(m.group(1)), entry.name))
     except FileNotFoundError:
         raise SceneError(f"missing folder {folder}", "check the scene folder is complete") from None
+    except PermissionError:
+        raise SceneError(
+            f"no permission to list folder {folder}", f"let the user running finder read it: chmod a+rX {folder}"
+        ) from None
+    except OSError as e:  # e.g. a file where the folder should be
+        raise SceneError(f"cannot list folder {folder}: {e.strerror or e}", "check the scene folder's layout") from None
     out.sort()
     return out
 
@@ -236,12 +256,27 @@ def load_poses(paths: list[tuple[int, Path]]) -> tuple[dict[int, np.ndarray], li
     return poses, problems
 
 
-def read_json_object(path: Path) -> dict[str, Any]:
-    """A JSON object from ``path``, with a SceneError naming the file otherwise."""
+def loads_scene_json(text: str, what: str, fix: str) -> Any:
+    """``finder.limits.loads_json`` for a scene's files: the same nesting limit and the same
+    messages, raised as a SceneError (the scene is wrong, not the configuration)."""
+    from finder.errors import ConfigError
+    from finder.limits import loads_json
+
     try:
-        data = json.loads(Path(path).read_text())
-    except (OSError, ValueError) as e:  # ValueError: invalid JSON or not UTF-8
-        raise SceneError(f"cannot read {path}: {e}", "fix or remove the file") from e
+        return loads_json(text, what, fix)
+    except ConfigError as e:
+        raise SceneError(e.message, e.fix) from None
+
+
+def read_json_object(path: Path) -> dict[str, Any]:
+    """A JSON object from ``path``, with a SceneError naming the file otherwise (unreadable, not
+    UTF-8, not valid JSON, nested deeper than ``finder.limits.MAX_JSON_DEPTH``, not an object)."""
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        why = getattr(e, "strerror", None) or e
+        raise SceneError(f"cannot read {path}: {why}", "fix or remove the file") from e
+    data = loads_scene_json(text, str(path), "fix or remove the file")
     if not isinstance(data, dict):
         raise SceneError(
             f"{path} must hold a JSON object, not a JSON {type(data).__name__}",
@@ -266,5 +301,5 @@ def finder_intrinsics_override(
     try:
         scale = float(data.get("depth_scale", default_scale))
     except (TypeError, ValueError) as e:
-        raise SceneError(f"{own}: depth_scale must be a number") from e
+        raise SceneError(f"{own}: depth_scale must be a number", "give the raw depth units per metre, e.g. 1000") from e
     return cam, scale, str(own)

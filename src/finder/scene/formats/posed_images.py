@@ -21,6 +21,7 @@ from pathlib import Path
 from finder.errors import SceneError
 from finder.registry import register
 from finder.scene.formats._common import (
+    check_frame_count,
     guess_up_axis,
     has_numbered_file,
     header_size_or_default,
@@ -79,6 +80,7 @@ class PosedImagesFormat:
                 )
             root = scenes[0]
         colors = numbered_files(root, _COLOR_RX)
+        check_frame_count(len(colors), f"posed_images scene {root}")
         depths = numbered_files(root, r"(\d+)\.png")
         warnings: list[str] = []
         cw, ch = header_size_or_default((root / name for _, name in colors), "color", DEFAULT_COLOR_SIZE, warnings)

@@ -31,6 +31,7 @@ from pathlib import Path
 from finder.errors import SceneError
 from finder.registry import register
 from finder.scene.formats._common import (
+    check_frame_count,
     finder_intrinsics_override,
     guess_up_axis,
     header_size_or_default,
@@ -61,7 +62,9 @@ def camera_override(root: Path) -> tuple[dict[str, float], float, str]:
             try:
                 return cam, float(c.get("scale", DEPTH_SCALE)), str(cp)
             except (TypeError, ValueError) as e:
-                raise SceneError(f"{cp}: camera.scale must be a number") from e
+                raise SceneError(
+                    f"{cp}: camera.scale must be a number", "give the raw depth units per metre (6553.5 for Replica)"
+                ) from e
     return dict(DEFAULT_CAMERA), DEPTH_SCALE, "NICE-SLAM default Replica camera"
 
 
@@ -88,14 +91,21 @@ class ReplicaFormat:
         cam, depth_scale, source = camera_override(root)
         base = Intrinsics.checked(source, **cam)
         if depth_scale <= 0:
-            raise SceneError(f"{source}: depth scale {depth_scale} must be positive")
+            raise SceneError(
+                f"{source}: depth scale {depth_scale} must be positive",
+                "give the raw depth units per metre (6553.5 for Replica)",
+            )
 
         colors = dict(numbered_files(results, r"frame(\d+)\.(?:jpg|png)"))
         depths = dict(numbered_files(results, r"depth(\d+)\.png"))
         warnings: list[str] = []
         frames, skipped = [], []
-        with open(traj) as fh:
-            rows = [ln for ln in fh if ln.strip()]
+        try:
+            with open(traj) as fh:
+                rows = [ln for ln in fh if ln.strip()]
+        except UnicodeDecodeError as e:
+            raise SceneError(f"{traj} is not UTF-8 text: {e}", "traj.txt lines are 16 numbers each") from None
+        check_frame_count(len(rows), str(traj))
         for i, line in enumerate(rows):
             try:
                 pose = pose_from_values([float(t) for t in line.split()], f"{traj} line {i + 1}")

@@ -21,6 +21,7 @@ from pathlib import Path
 from finder.errors import SceneError
 from finder.registry import register
 from finder.scene.formats._common import (
+    check_frame_count,
     guess_up_axis,
     header_size_or_default,
     load_poses,
@@ -60,6 +61,7 @@ class ScanNetFormat:
                     "export color, depth, pose and intrinsic with ScanNet's SensReader",
                 )
         colors = numbered_files(root / "color", _COLOR_RX)
+        check_frame_count(len(colors), f"ScanNet scene {root}")
         if not colors:
             raise SceneError(f"ScanNet scene {root}: color/ holds no N.jpg images", "export the colour frames")
         depths = numbered_files(root / "depth", _DEPTH_RX)

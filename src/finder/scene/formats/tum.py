@@ -33,6 +33,7 @@ import numpy as np
 from finder.errors import SceneError
 from finder.registry import register
 from finder.scene.formats._common import (
+    check_frame_count,
     finder_intrinsics_override,
     guess_up_axis,
     header_size_or_default,
@@ -61,18 +62,21 @@ def read_list(path: Path, n_values: int | None = None) -> list[list[str]]:
     if not path.is_file():
         raise SceneError(f"TUM sequence is missing {path}", "a TUM folder needs rgb.txt, depth.txt and groundtruth.txt")
     rows = []
-    with open(path) as fh:
-        for no, line in enumerate(fh, 1):
-            line = line.strip()
-            if not line or line.startswith("#"):
-                continue
-            parts = line.replace(",", " ").split()
-            if n_values is not None and len(parts) != n_values:
-                raise SceneError(
-                    f"{path} line {no} has {len(parts)} values, expected {n_values}",
-                    "groundtruth lines are 'timestamp tx ty tz qx qy qz qw'",
-                )
-            rows.append(parts + [str(no)])
+    try:
+        with open(path) as fh:
+            for no, line in enumerate(fh, 1):
+                line = line.strip()
+                if not line or line.startswith("#"):
+                    continue
+                parts = line.replace(",", " ").split()
+                if n_values is not None and len(parts) != n_values:
+                    raise SceneError(
+                        f"{path} line {no} has {len(parts)} values, expected {n_values}",
+                        "groundtruth lines are 'timestamp tx ty tz qx qy qz qw'",
+                    )
+                rows.append(parts + [str(no)])
+    except UnicodeDecodeError as e:
+        raise SceneError(f"{path} is not UTF-8 text: {e}", "TUM lists are text: 'timestamp path' a line") from None
     return rows
 
 
@@ -80,7 +84,9 @@ def _times(rows: list[list[str]], path: Path) -> np.ndarray:
     try:
         return np.array([float(r[0]) for r in rows], dtype=np.float64)
     except ValueError as e:
-        raise SceneError(f"{path}: a timestamp is not a number ({e})") from e
+        raise SceneError(
+            f"{path}: a timestamp is not a number ({e})", "each line starts with a timestamp in seconds"
+        ) from e
 
 
 def associate(a: np.ndarray, b: np.ndarray, max_diff: float = MAX_ASSOC_DIFF) -> dict[int, int]:
@@ -167,6 +173,7 @@ class TUMFormat:
         """Associate rgb, depth and groundtruth by timestamp (reads three text files, no image)."""
         root = Path(path).resolve()
         rgb_rows = read_list(root / "rgb.txt")
+        check_frame_count(len(rgb_rows), str(root / "rgb.txt"))
         depth_rows = read_list(root / "depth.txt")
         gt_rows = read_list(root / "groundtruth.txt", n_values=8)
         for rows, name in ((rgb_rows, "rgb.txt"), (depth_rows, "depth.txt")):
@@ -174,14 +181,17 @@ class TUMFormat:
             if bad:
                 raise SceneError(f"{root / name} line {bad[-1]} has no file name", "lines are 'timestamp path'")
         if not rgb_rows:
-            raise SceneError(f"{root / 'rgb.txt'} lists no images")
+            raise SceneError(f"{root / 'rgb.txt'} lists no images", "rgb.txt lines are 'timestamp path'")
         if not gt_rows:
             raise SceneError(f"{root / 'groundtruth.txt'} holds no poses", "Finder needs a pose per frame")
         rgb_t, depth_t = _times(rgb_rows, root / "rgb.txt"), _times(depth_rows, root / "depth.txt")
         try:
             gt = np.array([[float(x) for x in r[:8]] for r in gt_rows], dtype=np.float64)
         except ValueError as e:
-            raise SceneError(f"{root / 'groundtruth.txt'}: a value is not a number ({e})") from e
+            raise SceneError(
+                f"{root / 'groundtruth.txt'}: a value is not a number ({e})",
+                "groundtruth lines are 'timestamp tx ty tz qx qy qz qw'",
+            ) from e
         gt = gt[np.argsort(gt[:, 0], kind="stable")]
         match = associate(rgb_t, depth_t)
         poses, reasons = interpolate_poses(gt[:, 0], gt[:, 1:], rgb_t)
