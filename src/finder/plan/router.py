@@ -43,7 +43,7 @@ import numpy as np
 
 from finder import vocab as V
 from finder.config import StageOptions
-from finder.errors import StageError
+from finder.errors import RequestError
 from finder.plan.hints import SUPPORT_BUDGET_KEY
 from finder.plan.places import FramePlaces, frame_places_of
 from finder.registry import register
@@ -198,7 +198,7 @@ class ScopeRouter(FrameRouter):
         inventory = scene.table.indices[inside].tolist()
         if not inventory:
             have = sorted({str(n) for n in places.names if n}) or ["none"]
-            raise StageError(
+            raise RequestError(  # the request's room / floor fits no frame: bad input (exit 2)
                 f"no frame of scene {scene.name!r} lies in the hard scope {', '.join(s.key for s in sp.hard_scopes)}",
                 f"frame rooms in this scene: {', '.join(have)}",
             )
