@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from finder.config import FinderConfig, preset
+from finder.limits import check_query
 from finder.loop import FinderLoop, Stages
 from finder.scene import Scene, load_scene
 from finder.state import FinderRequest, FinderResult, LoopSnapshot
@@ -38,13 +39,17 @@ class Finder:
         **request_fields: Any,
     ) -> FinderResult:
         """Run one grounding episode. ``request`` may be a query string plus FinderRequest fields.
-        ``on_loop`` is called with each loop's LoopSnapshot after the loop (progress; raising stops)."""
-        if not isinstance(scene, Scene):
-            scene = load_scene(scene)
+        ``on_loop`` is called with each loop's LoopSnapshot after the loop (progress; raising stops).
+        A query over the limits of ``finder.limits.check_query`` raises ConfigError before any
+        work (as a scene that cannot load raises SceneError); a request that does not fit the
+        scene (an unknown room) is an error result with ``error_kind`` "input"."""
         if isinstance(request, str):
             request = FinderRequest(query=request, **request_fields)
         elif request_fields:
             request = request.model_copy(update=request_fields)
+        check_query(request.query)
+        if not isinstance(scene, Scene):
+            scene = load_scene(scene)
         return with_seen_times(self.loop.run(scene, request, on_loop=on_loop))
 
 

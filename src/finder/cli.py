@@ -75,14 +75,19 @@ def parse_command(
 
 def plan_query(query: str, scene_path: Path | None = None) -> SearchPlan:
     """The rule planner's first-loop plan for ``query``; without a scene, scopes are room types.
-    A query with no object to find, or a room the scene lacks, is bad input (exit 2)."""
-    from finder.config import FinderConfig
+    A query with no object to find, or a room the scene lacks, is bad input (exit 2); so is one
+    over the limits of ``finder.limits.check_query``, refused before anything else is loaded."""
     from finder.errors import ConfigError, RequestError
-    from finder.plan.rule_planner import RulePlanner
-    from finder.state import FinderRequest, LoopState
+    from finder.limits import check_query
 
     if not query.strip():
         raise ConfigError("the query is empty", "say what to find, e.g. finder parse 'the towel in the bathroom'")
+    check_query(query)  # before the planner, the scene or WordNet load, and before a word is read
+
+    from finder.config import FinderConfig
+    from finder.plan.rule_planner import RulePlanner
+    from finder.state import FinderRequest, LoopState
+
     sc = None
     if scene_path is not None:
         from finder.scene import load_scene

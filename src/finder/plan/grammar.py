@@ -17,7 +17,11 @@ Grammar (EBNF-ish; ``[x]`` optional, ``{x}`` repeated, ``|`` alternatives)::
                 | [ "not" ] "between" np "and" np                        (* ternary: two supports *)
                 | "against the wall" | "in the corner"                    (* primary relations *)
                 | scope | ranking-phrase ;
-    scope       = room-prep [ det ] [ floor ] room | floor-phrase ;      (* hard rooms, floors *)
+    scope       = [ "not" ] room-prep [ det ] [ floor ] room { "or" [ room-prep ] [ det ] room }
+                | "outside" [ "of" ] [ det ] room                      (* a negated room *)
+                | [ "not" ] floor-phrase { "or" floor-phrase } ;       (* hard rooms, floors *)
+    floor-phrase = [ "on" | "at" | "in" ] [ "the" ] ( ordinal { ("or" | "and" | ",") ordinal }
+                  ( "floor" | "level" | "storey" ) | ( "floor" | "level" ) number | "upstairs" | ... ) ;
     ranking-phrase =
           superlative [ "away" ] [ "to" | "from" ] np        (* "nearest (to) the door" *)
         | comparative [ "of" [ "the" ] number ]              (* "smaller of the two" *)

@@ -98,24 +98,33 @@ MATERIALS = {
     "iron": "metal",
 }
 
-# Floor words -> storey index, 0 = ground floor (US numbering: "first floor" is the ground floor).
-# "top"/"upper"/"upstairs" are resolved against the scene's floors by the planner.
-FLOOR_ORDINALS: dict[str, int | str] = {
+# Ordinal words -> their number ("ninth" 9); the parser also reads "9th", "21st" by pattern and
+# "twenty first" as a tens word (``TENS``) and a unit ordinal.
+ORDINAL_WORDS: dict[str, int] = {
+    w: k + 1
+    for k, w in enumerate(
+        """first second third fourth fifth sixth seventh eighth ninth tenth eleventh twelfth thirteenth
+        fourteenth fifteenth sixteenth seventeenth eighteenth nineteenth twentieth""".split()
+    )
+} | {"thirtieth": 30, "fortieth": 40, "fiftieth": 50, "sixtieth": 60, "seventieth": 70, "eightieth": 80}
+ORDINAL_WORDS |= {"ninetieth": 90, "hundredth": 100}
+TENS = {"twenty": 20, "thirty": 30, "forty": 40, "fifty": 50, "sixty": 60, "seventy": 70, "eighty": 80, "ninety": 90}
+# Floor words -> storey index, 0 = ground floor (US numbering: "first floor" is the ground floor,
+# "ninth floor" storey 8). "top"/"upper"/"upstairs" are resolved against the scene's floors by the planner.
+FLOOR_ORDINALS: dict[str, int | str] = {w: n - 1 for w, n in ORDINAL_WORDS.items()}
+FLOOR_ORDINALS |= {
     "ground": 0,
-    "first": 0,
     "1st": 0,
     "main": 0,
     "bottom": 0,
     "lower": 0,
-    "second": 1,
     "2nd": 1,
-    "third": 2,
     "3rd": 2,
-    "fourth": 3,
     "4th": 3,
     "top": "top",
     "upper": "upper",
 }
+FLOOR_NOUNS = {"floor", "floors", "level", "levels", "storey", "storeys", "story", "stories"}
 FLOOR_WORDS: dict[str, int | str] = {"upstairs": "upper", "downstairs": 0, "basement": -1}
 
 # Relation phrases -> RelationSpec type; matched longest first. A relation to a wall or corner

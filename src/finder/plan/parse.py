@@ -10,7 +10,8 @@ ranking, attributes, rooms and floors (the grammar is documented in ``finder.pla
 and "This is a white cabinet. It is under the window, not next to the sink." a white cabinet
 under the window and NOT next_to the sink. Per sentence: wrapper words are dropped, room and
 floor mentions cut out (so "on the second floor" and "in the kitchen" are not object
-relations), the ranking phrase ("the tallest", "closest to the door", "second from the left")
+relations; each is kept as a ``ScopeMention`` with its "or" alternatives and its negation, "not
+in the bathroom", for the planner to intersect and to refuse a conflict), the ranking phrase ("the tallest", "closest to the door", "second from the left")
 cut out, and the rest cut at relation phrases (longest first); the first piece is the subject
 noun phrase, every later piece a landmark noun phrase (split at "and"/"or"/","), and every
 relation attaches to the target. A "not" right before a relation negates it ("that isn't next
@@ -24,11 +25,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from typing import Literal
 
 from finder import vocab as V
 from finder.plan import grammar as G
 from finder.plan import lexicon as L
 from finder.plan.kinds import kind_of
+from finder.plan.rooms import room_kind
 from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
 from finder.wordnet import get_wordnet
 
@@ -253,6 +256,21 @@ class ParsedTarget:
     negated: bool = False
     count: int | None = None
     resolution: L.Resolution | None = None
+    clause: str = ""  # a landmark's words as the query says them ("under the table", "not near the sofa")
+
+
+@dataclass
+class ScopeMention:
+    """One room or floor mention of a query, with its alternatives: "in the bathroom or the
+    kitchen" (values ["bathroom", "kitchen"]), "on the first or second floor" ([0, 1]).
+    Mentions are conjoined: a target is in every positive mention (one of its values each) and
+    in none of the values of a ``negated`` one ("not in the bathroom", "outside the kitchen").
+    ``text`` is the mention's words, for the notes and for naming conflicting clauses."""
+
+    kind: Literal["room", "floor"]
+    values: list  # room words (str), or storeys (int, or "upper" / "top")
+    text: str
+    negated: bool = False
 
 
 @dataclass
@@ -276,10 +294,21 @@ class ParsedQuery:
     hard_rooms: list[str] = field(default_factory=list)  # room mentions after "in/inside/of ..."
     floors: list[int | str] = field(default_factory=list)  # 0-based storeys, or "upper"/"top"
     primary_relation: RelationSpec | None = None  # against_wall / in_corner, possibly negated
+    primary_clause: str = ""  # the words of primary_relation ("not against the wall")
     structure_notes: list[str] = field(default_factory=list)  # "on floor", "under ceiling"
     ranking: ParsedRanking | None = None
     notes: list[str] = field(default_factory=list)  # sentences skipped, resolutions, ...
     pronoun_relations: list[tuple[RelationType, bool]] = field(default_factory=list)  # "... is on it"
+    mentions: list[ScopeMention] = field(default_factory=list)  # every room / floor mention, as said
+    conflicts: list[tuple[str, str]] = field(default_factory=list)  # clauses that cannot both hold
+
+    def add_scope(self, mention: ScopeMention) -> None:
+        """Record a room or floor mention (``hard_rooms`` / ``floors`` list the positive values)."""
+        self.mentions.append(mention)
+        if mention.negated:
+            return
+        flat: list = self.hard_rooms if mention.kind == "room" else self.floors
+        flat += [v for v in mention.values if v not in flat]
 
     @property
     def against_wall(self) -> bool:
@@ -304,27 +333,62 @@ def tokenize(text: str) -> list[str]:
     return re.findall(r"[a-z0-9]+(?:\.[0-9]+)?|,|\.", text)
 
 
-def _match_floor(tok: list[str], i: int) -> tuple[int, int | str] | None:
-    """(length, floor) of a floor mention starting at ``i`` (prep and article included)."""
+_FLOOR_PREPS = {"on", "at", "in", "of", "from"}
+_ORDINAL_SUFFIX = re.compile(r"(\d+)(?:st|nd|rd|th)")
+
+
+def _floor_ordinal(tok: list[str], j: int) -> tuple[int, int | str] | None:
+    """(length, storey) of the ordinal floor word at ``j``: "ground", "top", "ninth", "9th",
+    "twenty first" (``lexicon.FLOOR_ORDINALS``: the first floor is storey 0)."""
+    t = tok[j]
+    if t in L.FLOOR_ORDINALS:
+        return 1, L.FLOOR_ORDINALS[t]
+    m = _ORDINAL_SUFFIX.fullmatch(t)
+    if m and len(t) <= 8:  # "9th", "21st"; a longer number is no storey anyone lives on
+        return 1, int(m.group(1)) - 1
+    unit = L.ORDINAL_WORDS.get(tok[j + 1], 10) if t in L.TENS and j + 1 < len(tok) else 10
+    if unit < 10:  # "twenty first": a tens word and a unit ordinal
+        return 2, L.TENS[t] + unit - 1
+    return None
+
+
+def _match_floor(tok: list[str], i: int) -> tuple[int, list[int | str]] | None:
+    """(length, storeys) of a floor mention starting at ``i`` (prep and article included):
+    "upstairs", "on the ninth floor", "the 12th level", "floor 3", and alternatives, "the first
+    or second floor" ([0, 1])."""
     j = i
-    if j < len(tok) and tok[j] in {"on", "at", "in", "of", "from"}:
+    if j < len(tok) and tok[j] in _FLOOR_PREPS:
         j += 1
     if j < len(tok) and tok[j] == "the":
         j += 1
-    if j < len(tok) and tok[j] in L.FLOOR_WORDS:
-        return j + 1 - i, L.FLOOR_WORDS[tok[j]]
-    if j + 1 < len(tok) and tok[j] in L.FLOOR_ORDINALS and tok[j + 1] in {"floor", "level", "storey", "story"}:
-        return j + 2 - i, L.FLOOR_ORDINALS[tok[j]]
-    if j + 1 < len(tok) and tok[j] in {"floor", "level"} and tok[j + 1].isdigit():
-        return j + 2 - i, int(tok[j + 1])
+    if j >= len(tok):
+        return None
+    if tok[j] in L.FLOOR_WORDS:
+        return j + 1 - i, [L.FLOOR_WORDS[tok[j]]]
+    values: list[int | str] = []
+    k = j
+    while k < len(tok) and (o := _floor_ordinal(tok, k)) is not None:
+        values.append(o[1])
+        k += o[0]
+        if k + 1 < len(tok) and tok[k] in {"or", "and", ","} and _floor_ordinal(tok, k + 1) is not None:
+            k += 1
+            continue
+        break
+    if values and k < len(tok) and tok[k] in L.FLOOR_NOUNS:
+        return k + 1 - i, values
+    if j + 1 < len(tok) and tok[j] in L.FLOOR_NOUNS and tok[j + 1].isdigit() and len(tok[j + 1]) <= 6:
+        return j + 2 - i, [int(tok[j + 1])]
     return None
 
 
 def _match_room(tok: list[str], i: int) -> int:
-    """Length of the longest room word at ``i`` (a following number is part of it: "bedroom 2")."""
+    """Length of the longest room word at ``i`` (``rooms.room_kind``: the lexicon's room words and
+    WordNet's; a following number is part of it: "bedroom 2")."""
     aliases = V.room_aliases()
     for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - i), 0, -1):
-        if " ".join(tok[i : i + n]) in aliases:
+        words = " ".join(tok[i : i + n])
+        plain = V.normalize(words) == words and not tok[i + n - 1].isdigit()  # no "," inside, no number
+        if words in aliases or (plain and room_kind(words)):
             return n + (1 if i + n < len(tok) and tok[i + n].isdigit() else 0)
     return 0
 
@@ -340,34 +404,78 @@ def _room_mentions(tok: list[str]) -> list[str]:
     return found
 
 
+def _room_ends(tok: list[str], j: int, n: int) -> bool:
+    """Whether the room word ``tok[j:j+n]`` ends a room mention: the end, a boundary or a
+    ranking word follows, or a number ends it ("office 2" is never a noun modifier)."""
+    return n > 0 and (j + n == len(tok) or tok[j + n] in BOUNDARY | G.RANK_STARTS or tok[j + n - 1].isdigit())
+
+
+def _room_alternatives(tok: list[str], j: int, names: list[str]) -> int:
+    """Read "or (in) (the) kitchen" after a room mention ending at ``j`` into ``names``; the end."""
+    while j < len(tok) and tok[j] == "or":
+        k = j + 1 + (j + 1 < len(tok) and tok[j + 1] in ROOM_PREPS)
+        while k < len(tok) and tok[k] in DETERMINERS:
+            k += 1
+        m = _match_room(tok, k) if k < len(tok) else 0
+        if not _room_ends(tok, k, m):
+            break
+        names.append(" ".join(tok[k : k + m]))
+        j = k + m
+    return j
+
+
+def _room_prep(tok: list[str], i: int) -> int:
+    """Length of a room preposition at ``i``: "in", "inside", "from", ..., or "outside (of)"
+    (a negated one), else 0."""
+    if tok[i] in ROOM_PREPS:
+        return 1
+    if tok[i] == "outside":
+        return 2 if i + 1 < len(tok) and tok[i + 1] == "of" else 1
+    return 0
+
+
 def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
-    """Remove floor mentions and prepositional room mentions, recording them in ``out``."""
+    """Remove floor mentions and prepositional room mentions, recording them in ``out``
+    (``ParsedQuery.mentions``): "in the bathroom or the kitchen" one mention with two rooms, "not
+    in the bathroom" / "outside the bathroom" a negated one, "on the first floor or on the
+    second floor" one floor mention with two storeys."""
     keep: list[str] = []
     i = 0
     while i < len(tok):
-        if tok[i] in ROOM_PREPS:  # "in the (upstairs) kitchen": a hard room, unless a noun follows
-            j = i + 1
+        prep = _room_prep(tok, i)
+        if prep:  # "in the (upstairs) kitchen": a hard room, unless a noun follows
+            j = i + prep
             floors: list[int | str] = []
             while j < len(tok):
-                fl = _match_floor(tok, j) if tok[j] not in {"on", "at", "in", "of", "from"} else None
+                fl = _match_floor(tok, j) if tok[j] not in _FLOOR_PREPS else None
                 if tok[j] in DETERMINERS:
                     j += 1
                 elif fl:
-                    floors.append(fl[1])
+                    floors.extend(fl[1])
                     j += fl[0]
                 else:
                     break
             n = _match_room(tok, j) if j < len(tok) else 0
-            numbered = n > 0 and tok[j + n - 1].isdigit()  # "office 2" is never a noun modifier
-            if n and (j + n == len(tok) or tok[j + n] in BOUNDARY | G.RANK_STARTS or numbered):
-                out.hard_rooms.append(" ".join(tok[j : j + n]))
-                out.floors.extend(floors)
-                i = j + n
+            if _room_ends(tok, j, n):
+                names = [" ".join(tok[j : j + n])]
+                end = _room_alternatives(tok, j + n, names)
+                said_not = _negation_before(keep)  # "not in the bathroom"
+                negated = said_not != (tok[i] == "outside")  # "outside the bathroom"; "not outside" is in
+                text = ("not " if said_not else "") + " ".join(tok[i:end])
+                out.add_scope(ScopeMention("room", names, text, negated))
+                if floors and not negated:  # "in the upstairs kitchen": the kitchen upstairs
+                    out.add_scope(ScopeMention("floor", floors, text))
+                i = end
                 continue
         fl = _match_floor(tok, i)
         if fl:
-            out.floors.append(fl[1])
-            i += fl[0]
+            values, end = list(fl[1]), i + fl[0]
+            while end < len(tok) and tok[end] == "or" and (alt := _match_floor(tok, end + 1)) is not None:
+                values += alt[1]  # "on the first floor or on the second floor"
+                end += 1 + alt[0]
+            negated = _negation_before(keep)
+            out.add_scope(ScopeMention("floor", values, ("not " if negated else "") + " ".join(tok[i:end]), negated))
+            i = end
             continue
         keep.append(tok[i])
         i += 1
@@ -533,11 +641,17 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     same = any(t in SAME for t in tokens)
     other = any(t in OTHER for t in tokens)
     tokens = _until_terminator(tokens)
-    count = next((NUMBER_WORDS[t] for t in tokens if t in NUMBER_WORDS), None)
-    negated = "no" in tokens
+    at = next((k for k, t in enumerate(tokens) if _count(tokens, k) is not None), None)
+    count = _count(tokens, at) if at is not None else None
+    negated = "no" in tokens or count == 0  # "with 0 books" is "with no books"
+    count = count or None
     attrs = TargetAttributes()
     keep = _noun_filler(tokens)
-    tok = [t for k, t in enumerate(tokens) if k == keep or (t not in DETERMINERS | FILLERS | SAME | OTHER and t != ",")]
+    tok = [
+        t
+        for k, t in enumerate(tokens)
+        if k == keep or (t not in DETERMINERS | FILLERS | SAME | OTHER and t != "," and k != at)
+    ]
     tok, of_rest = _split_of(_made_of(tok, attrs))
     if not tok or all(t in PRONOUNS | NEGATORS for t in tok):
         has_any = same or other or tok or attrs.material
@@ -606,6 +720,18 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     )
 
 
+def _count(tokens: list[str], k: int) -> int | None:
+    """The count ``tokens[k]`` says ("two", "3", "100000"; "zero" / "0" is 0), None for another
+    word or for the number of a room ("bedroom 2"). Any number is read: a count no scene can
+    hold is refused by the planner (``finder.limits.MAX_COUNT``), never dropped."""
+    t = tokens[k]
+    if t in NUMBER_WORDS:
+        return NUMBER_WORDS[t]
+    if t in {"zero", "0"} or (t.isdigit() and t != "1" and not (k and V.room_type(tokens[k - 1]))):
+        return int(t)
+    return None
+
+
 # filler verbs that are also the head noun of a compound ("tv stand", "hat stand", "chess set")
 NOUN_FILLERS = {"stand", "stands", "set", "sets", "rest", "rests"}
 
@@ -669,33 +795,54 @@ def strip_lead(tok: list[str]) -> list[str]:
 def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: list[str], negated: bool) -> None:
     """One landmark noun phrase of a relation segment: a support, a structure relation or a feature."""
     np_ = parse_np(part)
-    if np_ is None or not np_.name:
-        if np_ is not None and np_.rooms and rel in ("inside", "near"):  # "in the upstairs bathroom"
-            out.hard_rooms.extend(np_.rooms)
+    said_not = negated != (" ".join(key) in L.NEGATIVE_RELATIONS)  # "not near", not "far from"
+    clause = " ".join([*(["not"] if said_not else []), *key, *part])
+    room_head = np_ is not None and bool(np_.rooms) and not np_.known and room_kind(np_.name) is not None
+    if np_ is None or not np_.name or room_head:  # a pronoun, or a room named as the landmark
+        if np_ is not None and np_.rooms and rel == "inside":  # "in the bathroom with the blue tiles"
+            out.add_scope(ScopeMention("room", list(np_.rooms), clause, negated))
         elif np_ is None or not np_.rooms:
             out.pronoun_relations.append((rel, negated))
+        elif rel in ("near", "next_to", "beside") and not negated and out.primary is not None:
+            out.primary.rooms += [r for r in np_.rooms if r not in out.primary.rooms]  # a likely room
+            out.notes.append(f"{clause!r}: a room, read as a likely room (no relation to a room is measured)")
+        else:  # "left of the kitchen": no relation to a room is measured, and a room is no object
+            out.notes.append(f"{clause!r} not applied: a relation to a room is not measured")
         return
     head = np_.name.split()[-1]
     if head in L.STRUCTURES:
-        _structure(out, rel, head, negated)
+        _structure(out, rel, head, negated, clause)
         return
     if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
     np_.relation = rel
     np_.negated = np_.negated or negated
+    np_.clause = clause
     out.supports.append(np_)
 
 
-def _structure(out: ParsedQuery, rel: RelationType, head: str, negated: bool) -> None:
-    """A relation to a wall or corner is a relation of the primary; others are notes."""
+def _structure(out: ParsedQuery, rel: RelationType, head: str, negated: bool, clause: str = "") -> None:
+    """A relation to a wall or corner is a relation of the primary; others are notes. The same
+    relation said and denied ("against the wall ... not against the wall") is a conflict."""
     kind: RelationType | None = "against_wall" if head.startswith("wall") else "in_corner" if head == "corner" else None
     if kind is None:
         out.structure_notes.append(f"{'not ' if negated else ''}{rel} {head}")
-    elif out.primary_relation is None:
-        out.primary_relation = RelationSpec(type=kind, reference=head.rstrip("s"), negated=negated)
-    else:
-        out.structure_notes.append(f"{'not ' if negated else ''}{kind}")
+        return
+    spec = RelationSpec(type=kind, reference=head.rstrip("s"), negated=negated)
+    _primary_relation(out, spec, clause or f"{'not ' if negated else ''}{kind.replace('_', ' ')}")
+
+
+def _primary_relation(out: ParsedQuery, spec: RelationSpec, clause: str) -> None:
+    """Set the target's relation to the room's structure, or add a second one as a goal note; a
+    relation and its own negation are recorded in ``out.conflicts``."""
+    first = out.primary_relation
+    if first is None:
+        out.primary_relation, out.primary_clause = spec, clause
+    elif first.type == spec.type and first.negated != spec.negated:
+        out.conflicts.append((out.primary_clause or first.type.replace("_", " "), clause))
+    elif first.type != spec.type or first.negated != spec.negated:
+        out.structure_notes.append(f"{'not ' if spec.negated else ''}{spec.type}")
 
 
 def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | None:
@@ -763,7 +910,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
     tok, before = G.errand(tok)
-    out.hard_rooms += _room_mentions(before)
+    errand_rooms = _room_mentions(before)
+    if errand_rooms:  # "go to the kitchen and find ...": where to go
+        out.add_scope(ScopeMention("room", errand_rooms, " ".join(before)))
     tok, stance = G.viewpoint(tok)
     if stance:
         out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
@@ -802,11 +951,18 @@ def _merge_attributes(into: TargetAttributes, extra: TargetAttributes) -> None:
 def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
     """Add a later sentence's relations, ranking and scopes to the target (see the grammar)."""
     out.supports += clause.supports
-    out.hard_rooms += [r for r in clause.hard_rooms if r not in out.hard_rooms]
-    out.floors += [f for f in clause.floors if f not in out.floors]
+    for m in clause.mentions:
+        if m not in out.mentions:
+            out.add_scope(m)
     out.structure_notes += clause.structure_notes
     out.notes += clause.notes
-    out.primary_relation = out.primary_relation or clause.primary_relation
+    out.conflicts += clause.conflicts
+    if clause.primary_relation is not None:
+        _primary_relation(out, clause.primary_relation, clause.primary_clause)
+    if out.ranking is not None and clause.ranking is not None and clause.ranking != out.ranking:
+        out.notes.append(
+            f"ranking {clause.ranking.word!r} of a later sentence not applied: ranked {out.ranking.word!r}"
+        )
     out.ranking = out.ranking or clause.ranking
     if out.primary is not None and clause.primary is not None:
         _merge_attributes(out.primary.attributes, clause.primary.attributes)

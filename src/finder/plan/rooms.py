@@ -5,6 +5,11 @@ A scene names rooms in two ways: room footprints (``Scene.rooms``) and per-frame
 footprint that holds its camera. Room words resolve to scene room names by exact name
 ("bedroom 2" ~ "bedroom_2"), then by number in floor-plan order ("kitchen 2": the second
 kitchen), then by room type ("the bedroom": every bedroom).
+
+Room words (``room_kind``): the room types of ``finder.vocab`` and their aliases, and any word
+WordNet reads as a room of a home (``finder.plan.senses.wordnet_room``: attic, pantry, loft,
+storeroom, game room), which is its own room type. A query's room word the scene has no room
+for is refused like ``--room`` (``RulePlanner``), however the scene names its rooms.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import numpy as np
 
 from finder import vocab as V
 from finder.geometry import room_of
+from finder.plan.senses import wordnet_room
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -23,15 +29,26 @@ if TYPE_CHECKING:
 RoomRow = tuple[str, "str | None", "int | None"]  # (name, room type, floor)
 
 
+def room_kind(text: str) -> str | None:
+    """The room type a room word or scene room name means ("lounge" -> "living room", "kitchen_2"
+    -> "kitchen", "attic 2" -> "attic"), None for a word that names no room: ``finder.vocab``'s
+    room types first, then WordNet's rooms (``wordnet_room``), each its own type."""
+    rt = V.room_type(text)
+    if rt is not None:
+        return rt
+    base = re.sub(r"(\s*\d+)+$", "", V.normalize(text)).strip()  # "attic 2" -> "attic"
+    return base if base and wordnet_room(base) else None
+
+
 def scene_rooms(scene: Scene) -> list[RoomRow]:
     """(name, room type, floor) of every room the scene knows: its footprints plus frame labels."""
     out: dict[str, RoomRow] = {}
     for r in scene.rooms:
-        out[r.name] = (r.name, V.room_type(r.category or r.name) or (r.category and V.normalize(r.category)), r.floor)
+        out[r.name] = (r.name, room_kind(r.category or r.name) or (r.category and V.normalize(r.category)), r.floor)
     t = scene.table  # the frames' labels as columns: each distinct (room, floor) pair once, in frame order
     for room, floor in dict.fromkeys(zip(t.rooms.as_list(), t.floors.as_list())):
         if room and room not in out:
-            out[room] = (room, V.room_type(room), floor)
+            out[room] = (room, room_kind(room), floor)
     return list(out.values())
 
 
@@ -47,7 +64,7 @@ def resolve_room(word: str, rooms: list[RoomRow]) -> list[str]:
     exact = [n for n, _, _ in rooms if V.normalize(n) == w]
     if exact:
         return exact
-    rt = V.room_type(word) or w
+    rt = room_kind(word) or w
     same_type = [n for n, t, _ in rooms if t == rt]
     num = re.search(r"(\d+)$", w)
     if num and same_type:  # "kitchen 2": the second kitchen in floor-plan (natural) order
@@ -76,6 +93,6 @@ def frame_places(scene: Scene) -> tuple[list[str | None], list[str | None], list
     types, floors = [], []
     for f, n in zip(scene.frames, names):
         room = by_name.get(n) if n else None
-        types.append(V.room_type(room.category or room.name) if room else (V.room_type(n) if n else None))
+        types.append(room_kind(room.category or room.name) if room else (room_kind(n) if n else None))
         floors.append(f.floor if f.floor is not None else (room.floor if room else None))
     return names, types, floors

@@ -20,7 +20,26 @@ Unknown rooms: an explicit room (query text or ``FinderRequest.room``) that the 
 not have raises ``StageError`` naming the room and listing the scene's rooms, because a hard
 constraint silently dropped would search the wrong place. Pass ``unknown_room="note"`` to
 record it in ``SearchPlan.notes`` and search globally instead. A scene without any room
-information cannot apply room constraints at all; that is always recorded as a note.
+information cannot apply room constraints at all; that is always recorded as a note. Room words
+are the lexicon's and WordNet's (``rooms.room_kind``: "in the attic" is a room, refused where
+the scene has none, and kept as a room scope without a scene); every floor word is a floor
+("ninth", "9th", "twenty first", "floor 12"), refused where the scene lacks the storey.
+
+Conflicts: a clause the reader cannot reconcile with another is refused, never dropped: the
+plan raises ``RequestError`` (exit 2, error kind "input") naming both clauses, with a fix. The
+rule: room (floor) mentions are conjoined ("in the bathroom that is in the kitchen", a
+``--room`` and the query's room), so two that share no room (storey) of the scene conflict;
+"or" joins alternatives ("in the bathroom or the kitchen" searches both). A clause and its own
+negation conflict: "in the bathroom and not in the bathroom", "on the table ... not on the
+table", "next to the sofa, far from the sofa", "against the wall, not against the wall". Two
+relations to one landmark that cannot both hold conflict (``OPPOSED_RELATIONS``: on / under,
+above / under, left / right of, in front of / behind; "on the table under the table"); one
+landmark means the same category, neither "the other" one, no attribute said differently. A
+second relation to a landmark that can hold with the first ("near the table and on the table")
+is not measured (one relation per landmark), and the notes say which clause was left out. A
+negated room ("not in the bathroom", "outside the kitchen") leaves the scene's other rooms as
+hard scopes (without a scene: the rooms are searched last). A count over
+``finder.limits.MAX_COUNT`` ("with 100000 books") is refused the same way; any smaller count is read, "with 0 books" as "no books".
 """
 
 from __future__ import annotations
@@ -28,10 +47,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from pydantic import Field
 
 from finder import vocab as V
 from finder.config import StageOptions
-from finder.errors import RequestError
+from finder.errors import ConfigError, RequestError
+from finder.limits import MAX_COUNT
 from finder.plan import lexicon as L
 from finder.plan.hints import (
     SUPPORT_BUDGET_KEY,
@@ -42,7 +63,7 @@ from finder.plan.hints import (
     retarget,
 )
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
-from finder.plan.rooms import resolve_room, room_at, scene_floors, scene_rooms
+from finder.plan.rooms import resolve_room, room_at, room_kind, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
 from finder.state import (
@@ -80,10 +101,10 @@ class RulePlanner(Planner):
 
     class Options(StageOptions):
         unknown_room: Literal["error", "note"] = "error"
-        max_supports: int = 3
-        max_soft_scopes: int = 3
-        prior_weight: float = 0.6
-        support_share: float = 0.2
+        max_supports: int = Field(3, ge=0)
+        max_soft_scopes: int = Field(3, ge=0)
+        prior_weight: float = Field(0.6, ge=0.0, le=1.0)
+        support_share: float = Field(0.2, ge=0.0, lt=1.0)
 
     def __init__(
         self,
@@ -94,9 +115,15 @@ class RulePlanner(Planner):
         support_share: float = 0.2,
     ):
         if unknown_room not in ("error", "note"):
-            raise ValueError("unknown_room must be 'error' or 'note'")
+            raise ConfigError(
+                f"planner option unknown_room must be 'error' or 'note' (got {unknown_room!r})",
+                "set planner_options unknown_room to 'error' (refuse a room the scene lacks) or 'note'",
+            )
         if not 0.0 <= support_share < 1.0:
-            raise ValueError("support_share must be in [0, 1)")
+            raise ConfigError(
+                f"planner option support_share must be in [0, 1) (got {support_share!r})",
+                "set planner_options support_share to a fraction of the frame cap, e.g. 0.2",
+            )
         self.unknown_room = unknown_room
         self.max_supports = max_supports
         self.max_soft_scopes = max_soft_scopes
@@ -111,9 +138,11 @@ class RulePlanner(Planner):
         memory positions to resolve: ``finder parse``)."""
         parsed = parse_query(request.query)
         notes: list[str] = _parse_notes(parsed)
-        rooms = scene_rooms(scene) if scene is not None else ROOM_TYPE_ROWS
+        rooms = scene_rooms(scene) if scene is not None else _rows_without_scene(parsed, request)
         primary_np, memory_room = self._resolve_primary(parsed.primary, request, scene, notes)
-        hard = self._hard_scopes(parsed.hard_rooms, parsed.floors, request, scene, rooms, notes)
+        _refuse_counts(parsed)
+        _refuse_conflicts(parsed)
+        hard, excluded = self._hard_scopes(parsed, request, scene, rooms, notes)
         feedback = config.feedback and state.loop_index > 0
         hints = state.hints if feedback else None
         effects: list[str] = []
@@ -133,6 +162,9 @@ class RulePlanner(Planner):
         supports = self._supports(parsed.supports, request, state, config, notes, primary.name)
         supports = self._ranking_reference(parsed.ranking, supports, request, state, config, notes)
         explored = self._explored(primary.name, primary_np, request, state, hints, feedback, effects)
+        explored = merge_explored(
+            explored + [ExploredConstraint(kind="room", room=n, reason="the query says not there") for n in excluded]
+        )
         soft = (
             []
             if any(s.kind == "room" for s in hard)
@@ -140,6 +172,7 @@ class RulePlanner(Planner):
                 primary_np, parsed.supports, request, hints, scene, rooms, hard, memory_room, explored, effects
             )
         )
+        soft = [s for s in soft if s.name not in excluded]  # "not in the bathroom": no likely room there
         scope_plan = self._budgets(hard, soft, config, self._support_share(supports, config))
         scope_plan.explored_constraints = explored
         extra = [
@@ -236,9 +269,17 @@ class RulePlanner(Planner):
                 notes.append(f"support targets removed (support_execution=none): {', '.join(n.name for n in nps)}")
             return []
         out: list[TargetSpec] = []
+        said: dict[str, ParsedTarget] = {}
         for np_ in nps:
-            if any(s.name == np_.name for s in out):
+            first = said.get(np_.name)
+            if first is not None:  # one relation per landmark: a second one is said, not measured
+                if (first.relation, first.negated) != (np_.relation, np_.negated):
+                    notes.append(
+                        f"{np_.clause or np_.name!r} not applied: {np_.name!r} is a landmark already "
+                        f"({first.clause or first.name!r}), and one relation per landmark is measured"
+                    )
                 continue
+            said[np_.name] = np_
             out.append(self._support(np_, request, state, config))
         named = {V.canonical(s.name) or s.name for s in out} | {V.canonical(primary) or primary}
         for ent in request.mentioned_entities:  # QA context: mention it, do not detect it
@@ -396,51 +437,127 @@ class RulePlanner(Planner):
 
     # ------------------------------------------------------------------ scopes
     def _hard_scopes(
-        self, words: list[str], floors: list, request: FinderRequest, scene: Scene | None, rooms: list, notes: list[str]
-    ) -> list[Scope]:
+        self, parsed: ParsedQuery, request: FinderRequest, scene: Scene | None, rooms: list, notes: list[str]
+    ) -> tuple[list[Scope], list[str]]:
+        """Hard room and floor scopes, and the rooms the query rules out ("not in the bathroom"),
+        which are searched last. Mentions are conjoined (``parse.ScopeMention``): each narrows the
+        rooms (floors) to those it names too, and two that share none are a conflict
+        (RequestError naming both, see the module docstring); a negated one takes its rooms
+        out of the others, and all of them is a conflict too."""
         known = sorted(n for n, _, _ in rooms)
-        fl_known = scene_floors(scene) if scene is not None else {int(f) for f in floors if not isinstance(f, str)}
+        fl_known = scene_floors(scene) if scene is not None else {int(f) for f in parsed.floors if isinstance(f, int)}
         scene_name = scene.name if scene is not None else "(none)"
-        floor_set: set[int] = set()
-        specs = [request.floor] if request.floor is not None else floors
-        if request.floor is not None and floors:
-            notes.append(f"request floor {request.floor} overrides the floor named in the query")
-        for spec in specs:
-            if isinstance(spec, str):  # "upper" / "top": relative to the scene's storeys
-                if len(fl_known) < 2:
-                    notes.append(f"query names the {spec} floor but the scene has floors {sorted(fl_known)}")
-                    continue
-                floor_set |= {max(fl_known)} if spec == "top" else {f for f in fl_known if f > min(fl_known)}
-            elif fl_known and spec not in fl_known:
-                raise RequestError(
-                    f"floor {spec} is not in scene {scene_name!r}",
-                    f"floors in this scene: {', '.join(map(str, sorted(fl_known)))}",
-                )
-            elif not fl_known:
-                notes.append(f"floor {spec} requested but the scene has no floor information")
+        floor_set = self._floor_set(parsed, request, scene, fl_known, notes)
+        groups = [(f"the requested room {request.room!r}", [request.room])] if request.room else []
+        groups += [
+            (m.text, m.values)
+            for m in parsed.mentions
+            if m.kind == "room" and not m.negated and m.values != [request.room]
+        ]
+        names: list[str] | None = None
+        first = ""
+        for text, words in groups:
+            found: list[str] = []
+            for w in words:
+                hits = resolve_room(w, rooms)
+                if floor_set:
+                    hits = [n for n in hits if next(fl for m, _, fl in rooms if m == n) in floor_set | {None}]
+                if hits:
+                    found += [n for n in hits if n not in found]
+                elif not rooms:
+                    notes.append(f"room {w!r} requested but the scene has no room information: searching everywhere")
+                elif self.unknown_room == "error":
+                    raise RequestError(
+                        f"room {w!r} is not in scene {scene_name!r}"
+                        + (f" on floor(s) {sorted(floor_set)}" if floor_set else ""),
+                        f"rooms in this scene: {', '.join(known)}",
+                    )
+                else:
+                    notes.append(f"room {w!r} is not in this scene (rooms: {', '.join(known)}): searching everywhere")
+            if not found:
+                continue
+            if names is None:
+                names, first = found, text
+            elif not set(names) & set(found):
+                raise _conflict(first, text, "one object is in one room", ROOM_FIX)
             else:
-                floor_set.add(int(spec))
-        room_words = ([request.room] if request.room else []) + [w for w in words if w != request.room]
-        names: list[str] = []
-        for w in room_words:
-            found = resolve_room(w, rooms)
-            if floor_set:
-                found = [n for n in found if next(fl for m, _, fl in rooms if m == n) in floor_set | {None}]
-            if found:
-                names += [n for n in found if n not in names]
-            elif not rooms:
-                notes.append(f"room {w!r} requested but the scene has no room information: searching everywhere")
-            elif self.unknown_room == "error":
-                raise RequestError(
-                    f"room {w!r} is not in scene {scene_name!r}"
-                    + (f" on floor(s) {sorted(floor_set)}" if floor_set else ""),
-                    f"rooms in this scene: {', '.join(known)}",
-                )
+                names = [n for n in names if n in found]
+        names = names or []
+        excluded: list[str] = []
+        for m in (m for m in parsed.mentions if m.kind == "room" and m.negated):
+            out = [n for w in m.values for n in resolve_room(w, rooms)]
+            if not out:
+                why = "no such room in this scene" if rooms else "the scene has no room information"
+                notes.append(f"{m.text!r} not applied: {why}, nothing to leave out")
+            elif names:
+                if not set(names) - set(out):
+                    raise _conflict(first, m.text, "a clause and its own negation", NEGATION_FIX)
+                names = [n for n in names if n not in out]
             else:
-                notes.append(f"room {w!r} is not in this scene (rooms: {', '.join(known)}): searching everywhere")
+                excluded += [n for n in out if n not in excluded]
+        if excluded and not names and scene is not None:  # "not in the bathroom": every other room
+            names = [n for n in known if n not in excluded]
+            said = ", ".join(repr(m.text) for m in parsed.mentions if m.kind == "room" and m.negated)
+            if not names:
+                raise RequestError(
+                    f"{said} rules out every room of scene {scene_name!r}", f"rooms in this scene: {', '.join(known)}"
+                )
+            notes.append(f"{said}: searching the other rooms ({', '.join(names)})")
+            excluded = []
+        elif excluded:  # no scene: the rooms are searched last
+            notes.append(f"{', '.join(excluded)} searched last (the query says not there)")
         return [Scope(kind="room", name=n, reason="explicit room constraint") for n in names] + [
             Scope(kind="floor", name=str(f), reason="explicit floor constraint") for f in sorted(floor_set)
-        ]
+        ], excluded
+
+    @staticmethod
+    def _floor_set(
+        parsed: ParsedQuery, request: FinderRequest, scene: Scene | None, fl_known: set[int], notes: list[str]
+    ) -> set[int]:
+        """The storeys the request and the query's floor mentions allow (empty: any). An upstream
+        floor overrides the query's; a storey the scene lacks is refused (RequestError); two
+        mentions with no storey in common, or a mention and its negation, are a conflict."""
+        scene_name = scene.name if scene is not None else "(none)"
+        mentions = [m for m in parsed.mentions if m.kind == "floor"]
+        if request.floor is not None:
+            if mentions:
+                notes.append(f"request floor {request.floor} overrides the floor named in the query")
+            groups = [(f"the requested floor {request.floor}", [request.floor])]
+            mentions = []
+        else:
+            groups = [(m.text, m.values) for m in mentions if not m.negated]
+        chosen: set[int] | None = None
+        first = ""
+        for text, specs in groups:
+            this = _storeys(specs, text, fl_known, scene_name, notes)
+            if not this:
+                continue
+            if chosen is None:
+                chosen, first = this, text
+            elif not chosen & this:
+                raise _conflict(first, text, "one object is on one floor", FLOOR_FIX)
+            else:
+                chosen &= this
+        floor_set = chosen or set()
+        for m in (m for m in mentions if m.negated):
+            out = _storeys(m.values, m.text, fl_known, scene_name, None)
+            if floor_set:
+                if not floor_set - out:
+                    raise _conflict(first, m.text, "a clause and its own negation", NEGATION_FIX)
+                floor_set -= out
+            elif scene is None or not fl_known:
+                notes.append(f"{m.text!r} not applied: no floors known to search instead")
+            elif not fl_known - out:
+                raise RequestError(
+                    f"{m.text!r} rules out every floor of scene {scene_name!r}",
+                    f"floors in this scene: {', '.join(map(str, sorted(fl_known)))}",
+                )
+            elif out & fl_known:
+                floor_set = fl_known - out
+                notes.append(f"{m.text!r}: searching floor(s) {', '.join(map(str, sorted(floor_set)))}")
+            else:
+                notes.append(f"{m.text!r}: the scene has no such floor, nothing to leave out")
+        return floor_set
 
     def _soft_scopes(
         self,
@@ -604,6 +721,114 @@ class RulePlanner(Planner):
 
 
 PROXIMITY_RELATIONS = {"near", "beside", "next_to"}
+# Two relations to the same landmark that cannot both hold ("on the table under the table"), and
+# the relations that put the target near its landmark (denied by "not near" / "far from").
+OPPOSED_RELATIONS = {
+    frozenset(p)
+    for p in (
+        ("on", "under"),
+        ("above", "under"),
+        ("left_of", "right_of"),
+        ("in_front_of", "behind"),
+        ("on", "holds"),
+        ("above", "holds"),
+        ("inside", "holds"),
+    )
+}
+CLOSE_RELATIONS = {"near", "beside", "next_to", "on", "under", "inside", "holds"}
+ROOM_FIX = "name one room, or join them with 'or' to search both ('in the bathroom or the kitchen')"
+FLOOR_FIX = "name one floor, or join them with 'or' to search both ('on the first or second floor')"
+NEGATION_FIX = "drop one of the two clauses"
+RELATION_FIX = "keep one of the two relations, or say 'the other ...' when a second landmark is meant"
+
+
+def _conflict(first: str, second: str, why: str, fix: str) -> RequestError:
+    """The error for two clauses of a request that cannot both hold (see the module docstring)."""
+    return RequestError(f"conflicting clauses {first!r} and {second!r}: {why}", fix)
+
+
+def _storeys(specs: list, text: str, known: set[int], scene_name: str, notes: list[str] | None) -> set[int]:
+    """The storeys a floor mention names: "upper" / "top" against the scene's ``known`` floors;
+    a number the scene lacks is refused (RequestError), one without floor information noted.
+    ``notes`` None reads a negated mention: nothing refused, nothing noted."""
+    out: set[int] = set()
+    for spec in specs:
+        if isinstance(spec, str):  # "upper" / "top": relative to the scene's storeys
+            if len(known) >= 2:
+                out |= {max(known)} if spec == "top" else {f for f in known if f > min(known)}
+            elif notes is not None:
+                notes.append(f"query names the {spec} floor but the scene has floors {sorted(known)}")
+        elif notes is None or (known and spec in known):
+            out.add(int(spec))
+        elif known:
+            raise RequestError(
+                f"floor {spec} ({text!r}; floor 0 is the ground floor) is not in scene {scene_name!r}",
+                f"floors in this scene: {', '.join(map(str, sorted(known)))}",
+            )
+        else:
+            notes.append(f"floor {spec} requested but the scene has no floor information")
+    return out
+
+
+def _rows_without_scene(parsed: ParsedQuery, request: FinderRequest) -> list[tuple[str, str | None, int | None]]:
+    """The rooms a plan without a scene stands for: the room types, and every other room word
+    the request names ("attic", "bedroom 2"), each kept as a room of its own."""
+    rows = list(ROOM_TYPE_ROWS)
+    words = [request.room] if request.room else []
+    words += [w for m in parsed.mentions if m.kind == "room" for w in m.values]
+    words += [w for t in [parsed.primary, *parsed.supports] if t is not None for w in t.rooms]
+    for w in dict.fromkeys(words):
+        if not resolve_room(w, rows):
+            rows.append((w, room_kind(w) or V.normalize(w), None))
+    return rows
+
+
+def _refuse_counts(parsed: ParsedQuery) -> None:
+    """A count over ``finder.limits.MAX_COUNT`` is bad input (RequestError naming the clause and the limit)."""
+    for t in [parsed.primary, *parsed.supports]:
+        if t is not None and t.count is not None and t.count > MAX_COUNT:
+            raise RequestError(
+                f"the count {t.count:,} in {t.clause or t.text!r} is more than a scene holds: the limit is "
+                f"{MAX_COUNT} (finder.limits.MAX_COUNT)",
+                f"give a count of at most {MAX_COUNT}, or drop the number ('the shelf with books')",
+            )
+
+
+def _same_landmark(a: ParsedTarget, b: ParsedTarget) -> bool:
+    """Whether two landmark phrases name one object: the same category, neither "the other",
+    and no attribute said differently ("the red table" and "the blue table" are two)."""
+    if a.name != b.name or a.other or b.other:
+        return False
+    return all(
+        getattr(a.attributes, f) is None or getattr(b.attributes, f) in (None, getattr(a.attributes, f))
+        for f in ("color", "size", "material")
+    )
+
+
+def _refuse_conflicts(parsed: ParsedQuery) -> None:
+    """Refuse two clauses that cannot both hold for one target (RequestError naming both): a
+    relation to a landmark and its own negation ("on the table and not on the table", "next to
+    the sofa, far from the sofa"), two opposed relations to one landmark (``OPPOSED_RELATIONS``:
+    "on the table under the table"), and the parser's own (``ParsedQuery.conflicts``: "against
+    the wall ... not against the wall")."""
+    for a_text, b_text in parsed.conflicts:
+        raise _conflict(a_text, b_text, "a clause and its own negation", NEGATION_FIX)
+    for k, a in enumerate(parsed.supports):
+        for b in parsed.supports[k + 1 :]:
+            if not _same_landmark(a, b):
+                continue
+            ra, rb = a.relation or "near", b.relation or "near"
+            if a.negated == b.negated:
+                clash = not a.negated and frozenset((ra, rb)) in OPPOSED_RELATIONS
+                why = f"a {parsed.primary.name if parsed.primary else 'target'} cannot be both"
+            else:
+                pos, neg = (ra, rb) if b.negated else (rb, ra)
+                clash = pos == neg or (neg == "near" and pos in CLOSE_RELATIONS)
+                why = "a clause and its own negation"
+            if clash:
+                raise _conflict(
+                    a.clause or a.text, b.clause or b.text, why, RELATION_FIX if "both" in why else NEGATION_FIX
+                )
 
 
 def adaptive_support_policy(

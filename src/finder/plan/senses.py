@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 
 from finder import vocab as V
+from finder.limits import MAX_WORD_CHARS
 from finder.wordnet import WordNet, get_wordnet
 
 # Structures are not detection targets; relations to them become primary relations or notes.
@@ -29,9 +30,9 @@ def described_as(word: str) -> tuple[str, ...]:
     ("a piece of furniture") or a word WordNet does not know. The sense is the first household
     one that the compound's modifiers fit best (``_fit``)."""
     wn = get_wordnet()
-    if wn is None:
-        return ()
     words = V.normalize(word).split()
+    if wn is None or any(len(w) > MAX_WORD_CHARS for w in words):
+        return ()
     lemma = " ".join(words) if wn.is_noun(" ".join(words)) else (words[-1] if words else "")
     if not lemma or not wn.is_noun(lemma):
         return ()
@@ -265,6 +266,32 @@ def _place_roots(wn: WordNet) -> frozenset[int]:
             first = wn.synset(offsets[0])
             roots.update(first.hypernyms if word == "room" else (first.offset,))
     return frozenset(roots)
+
+
+@lru_cache(maxsize=1)
+def _room_roots(wn: WordNet) -> frozenset[int]:
+    """The synsets a room word's first sense lies under: "room" (an area within a building
+    enclosed by walls) and "floor, level, storey" (an attic, a loft, a cellar)."""
+    return frozenset(wn.senses(w).offsets[0] for w in ("room", "storey") if wn.senses(w).offsets)
+
+
+@lru_cache(maxsize=4096)
+def wordnet_room(word: str) -> bool:
+    """Whether WordNet reads ``word`` as a room of a home: its first noun sense under "room" or
+    "storey" (``_room_roots``: pantry, attic, scullery, storeroom, game room) and none of its
+    first ``CLIMBING_SENSES`` senses a household object (a bar is also a counter). A category
+    of the lexicon (closet: wardrobe, toilet) or a structure word is an object, never a room;
+    without WordNet no word is."""
+    wn = get_wordnet()
+    w = V.normalize(word)
+    if wn is None or not w or V.canonical(w) or w in STRUCTURES or len(w) > MAX_WORD_CHARS:
+        return False
+    offsets = wn.senses(w).offsets[:CLIMBING_SENSES]
+    roots = _room_roots(wn)
+    rooms = [bool(roots & (wn.ancestors(o) | {o})) for o in offsets]
+    if not rooms or not rooms[0]:
+        return False
+    return not any(_household(wn, o, k) and not room for k, (o, room) in enumerate(zip(offsets, rooms)))
 
 
 def _household(wn: WordNet, offset: int, rank: int = 0) -> bool:
@@ -723,7 +750,10 @@ def _by_parts(wn: WordNet, word: str) -> Resolution | None:
     """A closed compound WordNet does not know, read as its two parts spaced ("barstool" ->
     "bar stool" -> stool, "coffeemaker" -> coffee maker, "hatbox" -> box): both parts nouns
     WordNet or the lexicon knows, the longest head first; the reading of the spaced compound
-    (``resolve_noun``), never a tentative one."""
+    (``resolve_noun``), never a tentative one. A word over ``finder.limits.MAX_WORD_CHARS`` is
+    not split (each split point costs a look-up in the word's length: quadratic in it)."""
+    if len(word) > MAX_WORD_CHARS:
+        return None
     splits = [
         (word[:k], word[k:])
         for k in range(MIN_PART, len(word) - MIN_PART + 1)
@@ -785,10 +815,11 @@ def resolve_noun(word: str) -> Resolution | None:
     whose head WordNet reads, only to a category of that head's family; last, a tentative
     coordinate term (``_by_coordinate``: "sideboard" may be a cabinet), which the loop tries
     only after the word itself. Cached: the similarity in use is fixed for a process (tests
-    clear the cache when they change it).
+    clear the cache when they change it). A word over ``finder.limits.MAX_WORD_CHARS`` characters
+    is no English word: it is not read (None), so reading a phrase stays linear in its length.
     """
     word = V.normalize(word)
-    if not word:
+    if not word or any(len(w) > MAX_WORD_CHARS for w in word.split()):
         return None
     known = V.canonical(word)
     if known:
