@@ -66,7 +66,8 @@ def test_target_never_detected_aborts_with_reason(demo, finder):
 
 def test_unknown_room_is_reported(demo, finder):
     res = finder.find(demo, FinderRequest(query="the towel", room="garage"))
-    assert res.status == "error" and "garage" in res.reason and "bathroom" in res.reason
+    assert res.status == "error" and res.error_kind == "input" and "garage" in res.reason
+    assert res.fix is not None and "bathroom" in res.fix  # the fix names the rooms the scene has
 
 
 def test_annotation_detector_without_masks_names_working_detectors(demo, tmp_path):
@@ -80,7 +81,8 @@ def test_annotation_detector_without_masks_names_working_detectors(demo, tmp_pat
             dst.write(json.dumps(rec) + "\n")
     res = Finder(FinderConfig()).find(load_scene(tmp_path, allow_outside_paths=True), "the toilet")
     assert res.status == "error" and "instance masks" in res.reason
-    assert "sam3" in res.reason and "owlv2" in res.reason
+    assert res.error_kind == "input"  # a detector that does not fit the scene: exit 2, not 3
+    assert res.fix is not None and "sam3" in res.fix and "owlv2" in res.fix
 
 
 def test_cli_find_prints_loops_and_writes_trace(tmp_path, capsys):

@@ -127,7 +127,7 @@ def srv(tree):
 def err(r, status: int, field: str | None = "?"):
     assert r.status_code == status, (r.status_code, r.text)
     e = r.json()["error"]
-    assert e["message"]
+    assert e["message"] and e["fix"], e  # every error says what is wrong and what to do
     if field != "?":
         assert e["field"] == field, e
     return e
@@ -269,7 +269,73 @@ def test_a_job_past_its_deadline_ends_as_error(tree):
     with live(tree / "root", slow_factory(0.25), job_timeout=0.1) as s:
         view = s.wait(s.find(ELEPHANT))
         assert view["status"] == "error" and "deadline exceeded" in view["error"]
-        assert view["progress"]["loops_done"] == 1
+        # checked inside the loop: the first loop's plan ran past the deadline, its route never ran
+        assert view["progress"]["loops_done"] == 0 and "in loop 1, before route" in view["error"], view["error"]
+
+
+class SlowDetector:
+    """Wraps a detector: each call takes ``per_frame`` seconds per frame; records the calls."""
+
+    def __init__(self, inner, per_frame: float):
+        self.inner, self.per_frame, self.calls = inner, per_frame, []
+
+    def detect(self, scene, frames, queries):
+        self.calls.append(list(frames))
+        time.sleep(self.per_frame * len(frames))
+        return self.inner.detect(scene, frames, queries)
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+
+def test_the_deadline_stops_a_job_inside_detection_between_chunks_of_frames(tree):
+    from finder.api import Finder
+    from finder.loop import CHECK_FRAMES
+
+    made: list[SlowDetector] = []
+
+    def factory(config):
+        f = Finder(config.with_(detection_cache=False))
+        made.append(SlowDetector(f.stages.detector, 0.02))
+        f.stages.detector = made[-1]
+        return f
+
+    with live(tree / "root", factory, job_timeout=0.1, workers=1) as s:
+        view = s.wait(s.find({**ELEPHANT, "preset": "single-shot"}))
+        assert view["status"] == "error" and "in loop 1, before detect" in view["error"], view["error"]
+        [det] = made
+        # the first chunk (8 frames, 0.16 s) crossed the deadline: the loop stopped at the check
+        # after it, inside detection, and the rest of the routed frames never reached the detector
+        assert [len(c) for c in det.calls] == [CHECK_FRAMES], det.calls
+        assert view["progress"]["loops_done"] == 0
+
+
+def test_a_cancel_stops_a_running_job_inside_its_loop(tree):
+    with live(tree / "root", slow_factory(0.4), workers=1) as s:
+        job = s.find({**ELEPHANT, "preset": "single-shot"})  # one loop: no loop boundary to wait for
+        s.wait(job, until=("running",))
+        assert s.client.delete(f"/v1/jobs/{job}").status_code == 200
+        view = s.wait(job)
+        assert view["status"] == "cancelled" and "in loop 1, before route" in view["error"], view["error"]
+        assert view["result"] is None
+
+
+@pytest.mark.parametrize(
+    "body, field, says",
+    [
+        ({**TOWEL, "query": "the towel " * 4000}, "query", "MAX_QUERY_CHARS"),  # 40,000 characters
+        ({**TOWEL, "query": "x" * 1000}, "query", "MAX_WORD_CHARS"),
+        ({**TOWEL, "mentioned_entities": ["y" * 500]}, "mentioned_entities.0", "MAX_WORD_CHARS"),
+        ({**TOWEL, "future_steps": ["ok", "z " * 1500]}, "future_steps.1", "MAX_QUERY_CHARS"),
+        ({**TOWEL, "resolved_objects": [{"name": "?"}]}, "resolved_objects.0.name", "holds no word"),
+        ({**TOWEL, "query": "?!"}, "query", "holds no word"),
+    ],
+)
+def test_over_long_or_wordless_texts_are_refused_at_submission_before_they_queue(srv, body, field, says):
+    before = dict(srv.app.state.jobs.counts())
+    e = err(srv.client.post("/v1/find", json=body), 422, field)
+    assert says in e["message"], e
+    assert srv.app.state.jobs.counts() == before  # nothing queued, no worker spent
 
 
 def test_concurrent_jobs_all_finish_and_finished_jobs_and_sessions_are_bounded(tree):
@@ -278,9 +344,16 @@ def test_concurrent_jobs_all_finish_and_finished_jobs_and_sessions_are_bounded(t
         end = time.monotonic() + 15
         while {"queued", "running"} & set(s.app.state.jobs.counts()) and time.monotonic() < end:
             time.sleep(0.02)
-        views = [s.wait(i) for i in ids[-4:]]
-        assert [v["status"] for v in views] == ["not_found", "found"] * 2
-        err(s.client.get(f"/v1/jobs/{ids[0]}"), 404, "job_id")  # evicted: the oldest finished
+        # two workers finish jobs in any order: the 4 kept are the 4 that finished last
+        order = list(s.app.state.jobs._finished)
+        kept = {i: s.client.get(f"/v1/jobs/{i}") for i in ids}
+        assert sorted(i for i, r in kept.items() if r.status_code == 200) == sorted(order[-4:])
+        for i, r in kept.items():
+            if r.status_code == 200:
+                assert r.json()["status"] == ("found" if ids.index(i) % 2 else "not_found")
+            else:
+                err(r, 404, "job_id")  # evicted: the oldest finished
+        assert len(order) == 4 and ids[0] not in order
         sessions = [s.client.post("/v1/sessions").json()["id"] for _ in range(3)]
         err(s.client.get(f"/v1/sessions/{sessions[0]}"), 404, "session_id")
         assert s.client.get(f"/v1/sessions/{sessions[2]}").status_code == 200

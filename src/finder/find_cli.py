@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from importlib import resources
 from pathlib import Path
 from typing import Optional
@@ -14,6 +13,7 @@ from rich.markup import escape
 
 from finder.config import PRESETS, FinderConfig, preset
 from finder.errors import ConfigError, SceneError, check_output_path
+from finder.limits import check_query, loads_json
 from finder.state import FinderRequest, FinderResult
 
 console = Console(highlight=False)
@@ -31,15 +31,16 @@ def build_config(preset_name: str, config_file: Optional[Path], overrides: dict)
     if config_file is not None:
         fix = 'pass a JSON file holding an object of FinderConfig fields, e.g. {"max_loops": 2}'
         try:
-            loaded = json.loads(Path(config_file).read_text())
+            if Path(config_file).exists() and not Path(config_file).is_dir() and not Path(config_file).is_file():
+                raise ConfigError(f"config file {config_file} is not a regular file", fix)  # a FIFO would block
+            text = Path(config_file).read_text()
         except FileNotFoundError:
             raise ConfigError(f"config file {config_file} not found", fix) from None
         except IsADirectoryError:
             raise ConfigError(f"config file {config_file} is a folder", fix) from None
         except (OSError, UnicodeDecodeError) as e:
             raise ConfigError(f"config file {config_file} cannot be read: {e}", fix) from None
-        except json.JSONDecodeError as e:
-            raise ConfigError(f"config file {config_file} is not valid JSON: {e}", fix) from None
+        loaded = loads_json(text, f"config file {config_file}", fix)  # the nesting limit, then JSON
         if not isinstance(loaded, dict):
             raise ConfigError(f"config file {config_file} holds a JSON {type(loaded).__name__}, not an object", fix)
         base.update(loaded)
@@ -97,9 +98,20 @@ def print_result(res: FinderResult) -> None:
             f"views {res.views}, after {res.loops_used} loop(s)"
         )
     elif res.status == "error":  # errors go to stderr, whatever printed the loops
-        err_console.print(f"[red]error[/red]: {escape(res.reason)}")
+        print_error(res)
     else:
         console.print(f"[red]{res.status}[/red]: {escape(res.reason)}")
+
+
+def print_error(res: FinderResult) -> None:
+    """The ``error:`` and ``fix:`` lines of an episode that ended in an error, on stderr."""
+    err_console.print(f"[red]error[/red]: {escape(res.reason)}")
+    fix = res.fix or (
+        "check the request against `finder scene check DIR`"
+        if res.error_kind == "input"
+        else "rerun with FINDER_DEBUG=1 and see the trace (--trace FILE) for the stage that failed"
+    )
+    err_console.print(f"  fix: {escape(fix)}")
 
 
 def timings_table(timings: dict[str, float], title: str = "Where the time goes"):
@@ -152,11 +164,14 @@ def find(
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
     from finder.api import Finder
+    from finder.errors import FinderError, OutputError, StageError, write_after_work
     from finder.report.cli import check_outputs, resolve_truth, write_outputs
     from finder.scene import load_scene
+    from finder.scene.validate import dropped_at_load
 
     if not query.strip():
         raise ConfigError("the query is empty", "say what to find, e.g. --query 'the towel in the bathroom'")
+    check_query(query, "--query")  # before the scene loads
     if trace is not None:
         check_output_path(trace, "--trace file")  # before the run: a bad path must not lose its result
     check_outputs(report, rerun, rerun_spawn)
@@ -165,22 +180,40 @@ def find(
     if model_path is not None:
         cfg = cfg.with_(detector_options={**cfg.detector_options, "model_path": str(model_path)})
     sc = load_scene(scene, allow_outside_paths=allow_outside_paths)
+    dropped = dropped_at_load(sc, scene)
+    if dropped:  # on stderr: stdout stays the result (one JSON document with --json)
+        typer.echo(f"warning: {dropped}", err=True)
     wants_outputs = report is not None or rerun is not None or rerun_spawn
     truth = resolve_truth(sc, query, truth) if wants_outputs else None
     res = Finder(cfg).find(sc, FinderRequest(query=query, room=room, floor=floor))
+    # writes after the work never lose the result: a failed one is reported after it is printed
+    failed: list[FinderError] = []
     if trace is not None:
-        Path(trace).write_text(res.model_dump_json(indent=1))
-    written = write_outputs(res, sc, report, rerun, rerun_spawn, truth) if wants_outputs else []
+        try:
+            write_after_work(trace, res.model_dump_json(indent=1), "--trace file")
+        except OutputError as e:
+            failed.append(e)
+    written: list[str] = []
+    if wants_outputs:
+        written, errors = write_outputs(res, sc, report, rerun, rerun_spawn, truth)
+        failed += errors
     if as_json:
         typer.echo(res.model_dump_json(indent=1))
         if res.status == "error":
-            err_console.print(f"[red]error[/red]: {escape(res.reason)}")
+            print_error(res)
     else:
         print_result(res)
         for line in written:
             console.print(escape(line))
     if show_timings:  # stdout stays one JSON document with --json
         (err_console if as_json else console).print(timings_table(res.timings))
+    if failed:
+        from finder.cli import EXIT_INTERNAL, EXIT_USAGE, _error
+
+        code = EXIT_INTERNAL if any(isinstance(f, StageError) for f in failed) else EXIT_USAGE
+        for f in failed:  # stderr only: with --json stdout stays the one result document
+            _error(f.message, f.fix, code, as_json=False)
+        raise typer.Exit(code)
     raise typer.Exit(exit_code(res))
 
 
@@ -198,13 +231,18 @@ def demo(
         None, "--scene", help="Scene with a queries.jsonl (default: the shipped demo)."
     ),
     preset_name: str = typer.Option("adaptive", "--preset", help=f"One of: {', '.join(PRESETS)}."),
-    limit: Optional[int] = typer.Option(None, help="Run only the first N queries."),
+    limit: Optional[int] = typer.Option(None, help="Run only the first N queries (N >= 1; default all)."),
     tasks: bool = typer.Option(
         False, "--tasks", help="Run a task chain and two questions through the harness (default scene: demo-day)."
     ),
 ) -> None:
     """Run the demo scene's queries: what each loop looked for, what it found, why the judge stopped."""
+    from finder.limits import check_limit
+
+    check_limit(limit)
     if tasks:  # the outer harness (finder.task_demo)
+        if limit is not None:
+            raise ConfigError("--limit applies to the queries, not to --tasks", "drop --limit or --tasks")
         from finder.task_demo import run_task_demo
 
         run_task_demo(scene or demo_scene_path("demo-day"), preset_name, console)

@@ -8,12 +8,18 @@
 - ``MAX_JSON_DEPTH``: a JSON document (scene.json, ``--config``, a run file) nested deeper than this
   is refused before it is parsed (Python's parser would hit its recursion limit).
 - ``MAX_FRAMES``: a scene with more frames than this is refused at load.
+- ``MAX_COUNT``: a count of landmarks ("the shelf with three books") above this is more than a
+  scene holds of one category around one object: the query is refused, the count never dropped.
 - ``check_limit``: the one rule for ``--limit N`` of every command: omitted means all, N >= 1.
+- ``WORKERS_PER_CORE``: ``--workers`` of a process pool (or a local Ray) above this many per usable
+  core is refused: the processes would only wait on each other, and a typo (``--workers 100000``)
+  would fork until the machine runs out of memory.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import re
 from typing import Any
 
@@ -25,6 +31,7 @@ MAX_QUERY_CHARS = 2000
 MAX_WORD_CHARS = 64
 MAX_JSON_DEPTH = 64
 MAX_FRAMES = 1_000_000
+MAX_COUNT = 100
 
 _WORD = re.compile(r"[^\s\-/]+")
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
@@ -77,3 +84,32 @@ def check_limit(value: int | None, option: str = "--limit") -> None:
     """The one rule for ``--limit``: omitted (None) means all; otherwise it must be >= 1."""
     if value is not None and value < 1:
         raise ConfigError(f"{option} must be at least 1 (got {value})", f"omit {option} to run all, or give N >= 1")
+
+
+WORKERS_PER_CORE = 8
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity mask on Linux), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def check_workers(workers: int, ray: str | None = None, option: str = "--workers", has_ray: bool = True) -> None:
+    """Refuse (ConfigError, before any process starts) ``workers`` below 0 or over
+    ``WORKERS_PER_CORE`` per usable core of this machine. Workers of a Ray cluster (an address other
+    than "local") run on the cluster's nodes and are left to it; ``has_ray``: the command takes ``--ray``."""
+    if workers < 0:
+        raise ConfigError(f"{option} must be 0 or more (got {workers})", f"omit {option} for the default")
+    if ray is not None and ray != "local":
+        return
+    most = WORKERS_PER_CORE * usable_cores()
+    if workers > most:
+        raise ConfigError(
+            f"{option} {workers:,} is over the limit of {most} on this machine ({WORKERS_PER_CORE} per usable "
+            "core; finder.limits.WORKERS_PER_CORE)",
+            f"give {option} {usable_cores()} (one per core)"
+            + (", or run on a cluster with --ray ADDRESS" if has_ray else ""),
+        )

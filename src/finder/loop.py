@@ -9,7 +9,9 @@ trace of every loop already run.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -47,7 +49,41 @@ from finder.state import (
 )
 from finder.timing import collect, section
 
-__all__ = ["STAGE_KINDS", "FinderLoop", "Stages", "support_mode"]
+__all__ = ["STAGE_KINDS", "FinderLoop", "Stages", "checkpoint", "checkpoints", "support_mode"]
+
+# A caller's cooperative stop inside an episode (the service's job deadline and cancel): while
+# ``checkpoints(check)`` is open, the loop calls ``check(where)`` before each stage and between
+# chunks of frames in detection; an exception ``check`` raises ends the episode there and
+# propagates out of ``FinderLoop.run``. A context variable, so it belongs to one thread (the
+# loop's) and costs one read when no one checks.
+_CHECK: ContextVar[Callable[[str], None] | None] = ContextVar("finder_checkpoint", default=None)
+CHECK_FRAMES = 8  # with a check open, the detector gets at most this many frames per call
+
+
+@contextmanager
+def checkpoints(check: Callable[[str], None]) -> Iterator[None]:
+    """Episodes run inside the block call ``check(where)`` at every checkpoint (``where``: the
+    stage about to run, e.g. "plan", "detect"); to stop, ``check`` raises."""
+    token = _CHECK.set(check)
+    try:
+        yield
+    finally:
+        _CHECK.reset(token)
+
+
+def checkpoint(where: str) -> None:
+    """Give an open ``checkpoints`` block the chance to stop the episode before ``where``."""
+    check = _CHECK.get()
+    if check is not None:
+        check(where)
+
+
+@contextmanager
+def _stage(name: str) -> Iterator[None]:
+    """A stage of the loop: a checkpoint, then its timed section."""
+    checkpoint(name)
+    with section(name):
+        yield
 
 
 @dataclass
@@ -139,10 +175,16 @@ class FinderLoop:
                     groups.setdefault(new, []).append(PhraseQuery(t.name, t.role, p))
         if not groups:
             return
-        with section("detect"):
-            for new, qs in groups.items():
-                dets = self.stages.detector.detect(scene, list(new), qs)
-                ep.add(dets, {(q.target, q.phrase): new for q in qs})
+        # with a checkpoint open (a deadline), the frames go to the detector in chunks, checked
+        # between them; otherwise in one call (detectors batch frames their own way)
+        step = CHECK_FRAMES if _CHECK.get() is not None else max(map(len, groups))
+        calls = [(new[i : i + step], qs) for new, qs in groups.items() for i in range(0, len(new), step)]
+        with _stage("detect"):
+            for n, (chunk, qs) in enumerate(calls):
+                if n:
+                    checkpoint("detect")
+                dets = self.stages.detector.detect(scene, list(chunk), qs)
+                ep.add(dets, {(q.target, q.phrase): chunk for q in qs})
 
     def _build(
         self,
@@ -152,7 +194,7 @@ class FinderLoop:
         loop_index: int,
         state: LoopState,
     ) -> list[Candidate]:
-        with section("candidates"):
+        with _stage("candidates"):
             cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
             return [self._inherit_key(c, state) for c in cands]
 
@@ -187,13 +229,13 @@ class FinderLoop:
         known_unreadable = set(scene.unreadable)
         ep.new_pairs = 0
 
-        with section("plan"):
+        with _stage("plan"):
             plan = st.planner.plan(request, state, scene, cfg)
         if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
             plan = plan.model_copy(update={"supports": []})
 
         effects = list(getattr(st.planner, "hint_effects", None) or []) if li > 0 else []
-        with section("route"):
+        with _stage("route"):
             routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
         effects += list(getattr(st.router, "hint_effects", None) or []) if li > 0 else []
         # the judge's hints name every frame searched so far, this loop's included
@@ -224,19 +266,19 @@ class FinderLoop:
             s.name: (self._build(ep, scene, s, li, state) if s.name in support_frames else []) for s in plan.supports
         }
 
-        with section("evidence"):
+        with _stage("evidence"):
             if st.candidates.points is not None:  # builders that keep candidate points hand them to the cards
                 st.evidence.points = st.candidates.points
             context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg)
 
-        with section("selection_plan"):
+        with _stage("selection_plan"):
             sel_plan = st.selection_planner.plan(context, state, cfg)
 
         by_key = {c.key: c for c in primaries}
-        with section("select"):
+        with _stage("select"):
             selection = st.selector.select(scene, request, plan, context, sel_plan, by_key)
 
-        with section("judge"):
+        with _stage("judge"):
             decision = st.judge.judge(request, plan, context, selection, state, cfg)
         if decision.action == "continue" and li >= cfg.max_loops - 1:
             # the judge must never continue past the budget; enforce it here too
@@ -316,7 +358,9 @@ class FinderLoop:
         self, scene: Scene, request: FinderRequest, *, on_loop: Callable[[LoopSnapshot], None] | None = None
     ) -> FinderResult:
         """Run one episode. ``on_loop``, when given, is called with each loop's snapshot right after
-        the loop; an exception it raises propagates out of ``run`` (a caller's cooperative stop)."""
+        the loop; an exception it raises propagates out of ``run`` (a caller's cooperative stop).
+        Inside a loop a caller stops the episode through ``checkpoints`` (before every stage and
+        between chunks of frames in detection; the service's job deadline and cancel)."""
         cfg = self.config
         state = LoopState(request=request)
         ep = _Episode()
@@ -375,7 +419,8 @@ class FinderLoop:
             return FinderResult(
                 status="error",
                 query=request.query,
-                reason=str(error),
+                reason=error.message,
+                fix=error.fix,
                 loops_used=len(trace),
                 trace=trace,
                 timings=timings,

@@ -59,6 +59,30 @@ def sweep_methods(
     return out
 
 
+def check_budgets(base: str, caps: Sequence[int], phrases: Sequence[int]) -> None:
+    """Refuse (ConfigError naming the option, before any work) a ``base`` that is no Finder preset
+    and a frame cap or phrase budget that FinderConfig's own bounds refuse."""
+    from pydantic import ValidationError
+
+    from finder.config import PRESETS, preset
+
+    if base not in PRESETS:
+        raise ConfigError(
+            f"--method {base!r}: the budget sweep sweeps a Finder preset", f"presets: {', '.join(PRESETS)}"
+        )
+    if not caps or not phrases:
+        raise ConfigError("the sweep needs at least one frame cap and one phrase budget", "e.g. --caps 50 --phrases 2")
+    checks = [("--caps", c, {"frame_cap": c}) for c in caps]
+    checks += [("--phrases", k, {"primary_phrases": k, "support_phrases": k}) for k in phrases]
+    for option, value, fields in checks:
+        try:
+            preset(base, **fields)
+        except ValidationError as e:
+            raise ConfigError(
+                f"{option} {value}: {e.errors()[0]['msg']}", f"give {option} values FinderConfig accepts"
+            ) from None
+
+
 def _mean(xs: list[float]) -> float | None:
     return sum(xs) / len(xs) if xs else None
 
@@ -211,9 +235,12 @@ def scenes_suite(dirs: Sequence[Path | str], query_set: str = "basic"):
         if (p / "build.json").is_file():  # a suite's scene folder: the scene may live in a subfolder
             try:
                 info = json.loads((p / "build.json").read_text())
-            except ValueError:
+            except (OSError, ValueError, RecursionError):
                 info = {}
-            p = p / info.get("scene_dir", ".")
+            if not isinstance(info, dict):
+                info = {}
+            sub = info.get("scene_dir", ".")
+            p = p / (sub if isinstance(sub, str) else ".")
         if not (p / fname).is_file():
             raise FinderError(
                 f"--scene {d}: no {fname} in {p}", f"write it: finder world queries --scene {d} (set {query_set})"
@@ -221,11 +248,18 @@ def scenes_suite(dirs: Sequence[Path | str], query_set: str = "basic"):
         for f in ("scene.json", fname):
             if (p / f).is_file():
                 digest.update((p / f).read_bytes())
-        tasks = read_tasks(p / "tasks.jsonl") if (p / "tasks.jsonl").is_file() else []
-        name = info.get("name") or p.resolve().name
-        scenes.append(SuiteSceneData(name, p, read_queries(p / fname), tasks, info))
+        name = str(info.get("name") or p.resolve().name)
+        try:
+            queries = read_queries(p / fname)
+            tasks = read_tasks(p / "tasks.jsonl") if (p / "tasks.jsonl").is_file() else []
+        except (OSError, UnicodeDecodeError) as e:  # a binary or unreadable file: bad input, not a crash
+            raise ConfigError(
+                f"--scene {d}: a query file in {p} cannot be read ({e})",
+                f"rewrite it: finder world queries --scene {d}",
+            ) from None
+        scenes.append(SuiteSceneData(name, p, queries, tasks, info))
     if not scenes:
-        raise ConfigError("no --scene folder given")
+        raise ConfigError("no --scene folder given", "pass --scene DIR, a scene folder that holds queries.jsonl")
     names = [s.name for s in scenes]
     if len(set(names)) != len(names):
         raise ConfigError(f"--scene folders with the same name: {names}", "give each scene folder its own name")

@@ -11,6 +11,8 @@ from rich.console import Console
 from rich.markup import escape
 
 from finder.engine import RAY_HELP, RayFlagCommand
+from finder.errors import ConfigError, check_output_folder
+from finder.limits import check_limit, check_workers
 
 app = typer.Typer(no_args_is_help=True)
 console = Console(highlight=False)
@@ -42,6 +44,41 @@ def _perception(miss_rate: float, fp_rate: float, score_noise: float) -> dict:
     return {
         k: v for k, v in (("miss_rate", miss_rate), ("false_positive_rate", fp_rate), ("score_noise", score_noise)) if v
     }
+
+
+def _numbers(text: str, option: str, kind: type[int] | type[float], example: str) -> list:
+    """The comma-separated ``kind`` values of ``text`` (each once, in order); ConfigError (exit 2,
+    with a fix) for an empty list, an empty item or an item that is not a finite number."""
+    import math
+
+    items = [x.strip() for x in text.split(",")]
+    if not text.strip() or not all(items):
+        raise ConfigError(f"{option} {text!r} is not a comma-separated list of values", f"e.g. {option} {example}")
+    noun = "an integer" if kind is int else "a number"
+    vals = []
+    for x in items:
+        try:
+            v = kind(x)
+        except ValueError:
+            raise ConfigError(f"{option}: {x!r} is not {noun}", f"e.g. {option} {example}") from None
+        if not math.isfinite(v):
+            raise ConfigError(f"{option}: {x!r} is not a finite number", f"e.g. {option} {example}")
+        vals.append(v)
+    return list(dict.fromkeys(vals))
+
+
+def _check_queries(suite, what: str) -> None:
+    """Refuse (exit 2) a benchmark with no query to run: it would report an empty table as a result."""
+    if not any(s.queries for s in suite.scenes):
+        raise ConfigError(
+            f"{what} of {suite.name} holds no queries", "write queries first: finder world queries --scene DIR"
+        )
+
+
+def _check_out(out: Path) -> Path:
+    """``out``, refused (exit 2) before any work when it cannot be a writable folder."""
+    check_output_folder(out, "--out")
+    return out
 
 
 QUERY_SET = typer.Option(
@@ -89,11 +126,21 @@ def _run(
     from finder.bench.report import write_reports
     from finder.bench.runner import map_build_times, run_retrieval
     from finder.progress import progress_reporter
+    from finder.world.queries import query_file
+    from finder.world.suite_cli import check_suite
     from finder.world.suites import load_suite
 
-    suite = scenes_suite(scenes, query_set) if scenes else load_suite(suite_name, query_set)
+    check_limit(limit)
+    check_workers(workers, ray)
+    query_file(query_set)  # an unknown set is refused before a suite is read
+    if out is not None:
+        _check_out(out)
+    for m in methods:  # a bad method string is refused before the suite is read
+        parse_method(m)
+    suite = scenes_suite(scenes, query_set) if scenes else load_suite(check_suite(suite_name), query_set)
+    _check_queries(suite, f"the {query_set} query set")
     # the default folder of a non-basic set is its own, so the two sets never share one
-    out = out or Path("runs") / tag / (suite.name if query_set == "basic" else f"{suite.name}-{query_set}")
+    out = out or _check_out(Path("runs") / tag / (suite.name if query_set == "basic" else f"{suite.name}-{query_set}"))
     t0 = time.perf_counter()
     try:
         with progress_reporter(console, quiet) as rep:
@@ -181,7 +228,7 @@ def ablations(
     suite: str = typer.Option("household-v1"),
     workers: int = WORKERS,
     out: Optional[Path] = None,
-    limit: Optional[int] = typer.Option(None),
+    limit: Optional[int] = typer.Option(None, help="At most N queries per scene (N >= 1; default all)."),
     miss_rate: float = 0.0,
     fp_rate: float = 0.0,
     retry_errors: bool = RETRY_ERRORS,
@@ -216,7 +263,7 @@ def noise(
     suite: str = typer.Option("household-v1"),
     workers: int = WORKERS,
     out: Optional[Path] = None,
-    limit: Optional[int] = typer.Option(None),
+    limit: Optional[int] = typer.Option(None, help="At most N queries per scene (N >= 1; default all)."),
     levels: str = typer.Option("0,0.2,0.4", help="Comma-separated miss rates; false positives at half of each."),
     method: list[str] = typer.Option(["static-map", "single-shot", "adaptive"], "--method"),
     retry_errors: bool = RETRY_ERRORS,
@@ -226,10 +273,20 @@ def noise(
     ray: Optional[str] = RAY,
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
+    from finder.bench.methods import parse_method
+
+    for m in method:  # a bad method string is refused as itself, before any level is applied to it
+        parse_method(m)
     methods = []
-    for lv in [float(x) for x in levels.split(",")]:
+    for lv in _numbers(levels, "--levels", float, "0,0.2,0.4"):
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
+        try:  # the detector's own check of the rates, named by the option that set them
+            parse_method(methods[-1]).config()
+        except ConfigError as e:
+            raise ConfigError(
+                f"--levels {lv:g}: {e.message}", "give miss rates the detector accepts, e.g. 0,0.2"
+            ) from None
     _run(
         suite,
         methods,
@@ -258,7 +315,7 @@ def budget(
     split: Optional[str] = typer.Option(None, help="Only the simple or the hard queries."),
     workers: int = WORKERS,
     out: Optional[Path] = None,
-    limit: Optional[int] = typer.Option(None, help="At most N queries per scene."),
+    limit: Optional[int] = typer.Option(None, help="At most N queries per scene (N >= 1; default all)."),
     miss_rate: float = 0.0,
     fp_rate: float = 0.0,
     retry_errors: bool = RETRY_ERRORS,
@@ -266,22 +323,29 @@ def budget(
     ray: Optional[str] = RAY,
 ) -> None:
     """Design-space sweep (paper Fig. 4): S@1 and T_q per frame cap and per phrase budget."""
-    from finder.bench.budget import scenes_suite, sweep_methods, write_budget_report
+    from finder.bench.budget import check_budgets, scenes_suite, sweep_methods, write_budget_report
     from finder.bench.runner import run_retrieval
     from finder.progress import progress_reporter
+    from finder.world.suite_cli import check_suite
     from finder.world.suites import load_suite
 
+    check_limit(limit)
+    check_workers(workers, ray)
+    if split is not None and split not in ("simple", "hard"):
+        raise ConfigError(f"--split must be simple or hard (got {split!r})", "--split simple, --split hard, or omit it")
+    cap_list = _numbers(caps, "--caps", int, "25,50,100")
+    phrase_list = _numbers(phrases, "--phrases", int, "1,2,3")
+    check_budgets(method, cap_list, phrase_list)
+    if out is not None:
+        _check_out(out)
     det = ",".join(f"{k}={v:g}" for k, v in (("miss_rate", miss_rate), ("false_positive_rate", fp_rate)) if v)
-    settings = sweep_methods(
-        method, [int(x) for x in caps.split(",")], [int(x) for x in phrases.split(",")], det, grid=grid
-    )
-    su = scenes_suite(scene) if scene else load_suite(suite)
+    settings = sweep_methods(method, cap_list, phrase_list, det, grid=grid)
+    su = scenes_suite(scene) if scene else load_suite(check_suite(suite))
     if split is not None:
-        if split not in ("simple", "hard"):
-            raise typer.BadParameter("--split must be simple or hard")
         for sd in su.scenes:
             sd.queries = [q for q in sd.queries if q.split == split]
-    out = out or Path("runs") / "budget" / (su.name + (f"-{split}" if split else ""))
+    _check_queries(su, f"the {split} queries" if split else "the query set")
+    out = out or _check_out(Path("runs") / "budget" / (su.name + (f"-{split}" if split else "")))
     with progress_reporter(console, quiet) as rep:
         results = run_retrieval(
             su,
@@ -315,13 +379,28 @@ def _task_bench(
     workers: int = 1,
     ray: Optional[str] = None,
 ) -> None:
-    from finder.bench.sequential import bench_scenes
+    from finder.bench.sequential import METHODS, bench_scenes
+    from finder.config import preset as get_preset
     from finder.progress import progress_reporter
 
+    check_limit(limit)
+    check_workers(workers, ray)
+    bad = [m for m in methods if m not in METHODS]
+    if bad:
+        raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
+    get_preset(preset)  # an unknown preset: a ConfigError naming the presets
+    if out is not None:
+        _check_out(out)
     label, scenes = bench_scenes(
         suite if scene is None else None, scene, "chains" if kind == "sequential" else "questions", limit
     )
-    out = out or Path("runs") / kind / label
+    if not any(s.items for s in scenes):
+        noun = "chains" if kind == "sequential" else "questions"
+        raise ConfigError(
+            f"{label} holds no {noun} to run",
+            f"--scene: delete the empty {noun} file (they are then generated); a suite: rebuild it",
+        )
+    out = out or _check_out(Path("runs") / kind / label)
     t0 = time.perf_counter()
     with progress_reporter(console, quiet) as rep:
         if kind == "sequential":
@@ -352,7 +431,7 @@ def sequential_cmd(
     scene: Optional[Path] = typer.Option(None, "--scene", help="One scene folder (chains generated if it has none)."),
     method: list[str] = TASK_METHODS,
     out: Optional[Path] = typer.Option(None, help="Output folder (default runs/sequential/<suite>); reruns resume."),
-    limit: Optional[int] = typer.Option(None, help="At most N chains per scene."),
+    limit: Optional[int] = typer.Option(None, help="At most N chains per scene (N >= 1; default all)."),
     preset: str = typer.Option("adaptive", help="Finder preset of the loop."),
     quiet: bool = QUIET,
     workers: int = WORKERS,
@@ -372,7 +451,7 @@ def qa_cmd(
     ),
     method: list[str] = TASK_METHODS,
     out: Optional[Path] = typer.Option(None, help="Output folder (default runs/qa/<suite>); reruns resume."),
-    limit: Optional[int] = typer.Option(None, help="At most N questions per scene."),
+    limit: Optional[int] = typer.Option(None, help="At most N questions per scene (N >= 1; default all)."),
     preset: str = typer.Option("adaptive", help="Finder preset of the loop."),
     quiet: bool = QUIET,
     workers: int = WORKERS,

@@ -24,7 +24,8 @@ from finder.bench.engine import append_line, engine_scope, worker_cached, worker
 from finder.bench.methods import MethodSpec, parse_method
 from finder.bench.metrics import Outcome, nearest_valid_distance, success
 from finder.bench.runs import claim, method_identity, read_log, suite_identity
-from finder.errors import ConfigError, FinderError
+from finder.errors import FinderError
+from finder.limits import check_limit
 from finder.progress import ProgressArg, as_reporter
 from finder.state import FinderRequest
 
@@ -86,8 +87,7 @@ def score(
 def subset(queries: list, limit: int | None) -> list:
     """At most ``limit`` queries (None: all), split evenly between simple and hard, or, for a set
     of several language forms, taken in turn from each form (deterministic)."""
-    if limit is not None and limit < 1:
-        raise ConfigError(f"limit must be at least 1, got {limit}", "leave it out to run every query")
+    check_limit(limit)
     if limit is None or limit >= len(queries):
         return list(queries)
     forms = list(dict.fromkeys(getattr(q, "form", "basic") for q in queries))
@@ -201,7 +201,8 @@ def run_retrieval(
     holds outcomes of a method run with other settings."""
     out = Path(out).resolve()  # absolute paths: a worker may run elsewhere (a Ray node)
     perception = perception or {}
-    specs = [parse_method(m) for m in methods]
+    check_limit(limit)
+    specs = [parse_method(m) for m in dict.fromkeys(methods)]  # a method given twice runs once
     configs = {spec.name: spec.check(perception) for spec in specs}
     rep = as_reporter(progress)
     queries = [(str(Path(s.path).resolve()), q) for s in suite.scenes for q in subset(s.queries, limit)]

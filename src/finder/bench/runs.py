@@ -20,6 +20,7 @@ from pydantic import BaseModel
 import finder
 from finder.config import FinderConfig
 from finder.errors import ConfigError
+from finder.limits import loads_json
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -67,7 +68,8 @@ def _differences(old: dict[str, Any], new: dict[str, Any]) -> str:
     diffs = [
         f"{k} {old.get(k)!r} -> {new[k]!r}" for k in ("finder_version", "suite", "perception") if old.get(k) != new[k]
     ]
-    oc, nc = old.get("config", {}), new["config"]
+    oc, nc = old.get("config"), new["config"]
+    oc = oc if isinstance(oc, dict) else {}
     diffs += [f"{k} {oc.get(k)!r} -> {nc.get(k)!r}" for k in sorted(set(oc) | set(nc)) if oc.get(k) != nc.get(k)]
     return "; ".join(diffs)
 
@@ -78,10 +80,7 @@ def claim(out: Path, identities: dict[str, dict[str, Any]], logged: Iterable[str
     Raises ConfigError, writing nothing, when a method is recorded there with another identity,
     or has a log in ``out`` (``logged``) but no record (a folder of an older finder)."""
     path = Path(out) / "run.json"
-    try:
-        recorded = json.loads(path.read_text()).get("methods", {}) if path.exists() else {}
-    except ValueError as e:
-        raise ConfigError(f"{path} is not valid JSON ({e})", f"use another --out or delete {out}") from e
+    recorded = _recorded(path, out)
     logged = set(logged)
     for name, ident in identities.items():
         old = recorded.get(name)
@@ -95,8 +94,32 @@ def claim(out: Path, identities: dict[str, dict[str, Any]], logged: Iterable[str
                 f"{out} holds outcomes of method {name!r} run with other settings: {_differences(old, ident)}",
                 f"use another --out or delete {out}",
             )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"methods": {**recorded, **identities}}, indent=1, sort_keys=True) + "\n")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({"methods": {**recorded, **identities}}, indent=1, sort_keys=True) + "\n")
+    except OSError as e:  # before any query ran: nothing is lost
+        raise ConfigError(
+            f"run folder {out} cannot be written ({e.strerror or e})", "choose another --out or fix the permissions"
+        ) from None
+
+
+def _recorded(path: Path, out: Path) -> dict[str, Any]:
+    """The method records of ``path`` (a run.json), {} when there is none; ConfigError (with a fix)
+    when it cannot be read or is not ``{"methods": {name: {...}, ...}}``."""
+    fix = f"use another --out or delete {out}"
+    if not path.exists():
+        return {}
+    if not path.is_file():  # a folder, a FIFO (which would block)
+        raise ConfigError(f"{path} is not a regular file", fix)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError(f"{path} cannot be read ({getattr(e, 'strerror', None) or e})", fix) from None
+    doc = loads_json(text, str(path), fix)
+    methods = doc.get("methods", {}) if isinstance(doc, dict) else None
+    if not isinstance(methods, dict) or not all(isinstance(v, dict) for v in methods.values()):
+        raise ConfigError(f'{path} is not a run record ({{"methods": {{...}}}}); finder writes it, never by hand', fix)
+    return methods
 
 
 def read_log(path: Path, model: type[M]) -> list[M]:

@@ -78,25 +78,37 @@ def bench_scenes(
     """(label, scenes) from a built suite or one scene folder; ``what`` "chains" or "questions"
     (a scene folder without the file gets it generated on the fly, not written)."""
     from finder.errors import ConfigError
+    from finder.limits import check_limit
     from finder.scene import load_scene
     from finder.world.chains import CHAINS_FILE, generate_chains, read_chains
     from finder.world.questions import QUESTIONS_FILE, generate_questions, read_questions
 
-    fname, read = (CHAINS_FILE, read_chains) if what == "chains" else (QUESTIONS_FILE, read_questions)
+    check_limit(limit)
+    fname, read_items = (CHAINS_FILE, read_chains) if what == "chains" else (QUESTIONS_FILE, read_questions)
+
+    def read(path: Path) -> list[Any]:
+        try:
+            return read_items(path)
+        except (OSError, UnicodeDecodeError) as e:  # a binary or unreadable file: bad input, not a crash
+            raise ConfigError(
+                f"{path} cannot be read ({e})", f"delete it, or rewrite it ({what} of the scene)"
+            ) from None
+
     if scene is not None:
+        scene = Path(scene)
         sc = load_scene(scene)
         items = (
             read(scene / fname)
             if (scene / fname).is_file()
             else (generate_chains(sc) if what == "chains" else generate_questions(sc))
         )
-        return sc.name, [BenchScene(sc.name, Path(scene), items[:limit] if limit else items)]
+        return sc.name, [BenchScene(sc.name, scene, items[:limit])]
     if suite is None:
-        raise ConfigError("name a suite (--suite) or a scene (--scene DIR)")
-    from finder.world.suites import _suite_root
+        raise ConfigError("name a suite (--suite) or a scene (--scene DIR)", "e.g. --suite household-day-v1")
+    from finder.world.suite_cli import check_suite
 
-    root = _suite_root(suite)
-    manifest = json.loads((root / "suite.json").read_text())
+    root = check_suite(suite)
+    manifest = json.loads((root / "suite.json").read_text(encoding="utf-8"))
     out = []
     for info in manifest["scenes"]:
         d = root / info["name"] / info.get("scene_dir", ".")
@@ -106,7 +118,7 @@ def bench_scenes(
                 "build a day suite: finder world suite --name household-day-v1",
             )
         items = read(d / fname)
-        out.append(BenchScene(info["name"], d, items[:limit] if limit else items))
+        out.append(BenchScene(info["name"], d, items[:limit]))
     return manifest["name"], out
 
 
@@ -208,13 +220,21 @@ def run_logged(
     outcomes of ``scenes``' items, sorted by id. The items run on ``engine``, else on one built
     for ``workers`` / ``ray`` (``finder.engine.engine_for``), grouped by scene."""
     from finder.bench.engine import append_line, engine_scope
+    from finder.config import preset as get_preset
     from finder.errors import ConfigError
 
     bad = [m for m in methods if m not in METHODS]
     if bad:
         raise ConfigError(f"unknown method(s) {', '.join(bad)}", f"methods: {', '.join(METHODS)}")
+    methods = list(dict.fromkeys(methods))  # a method given twice runs once
+    get_preset(preset)  # an unknown preset is refused before any item runs (ConfigError)
     out = Path(out).resolve()  # absolute paths: a worker may run elsewhere (a Ray node)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:  # a file in the way, a read-only parent: before any item ran
+        raise ConfigError(
+            f"run folder {out} cannot be created ({e.strerror or e})", "choose another --out or fix the permissions"
+        ) from None
     items = [it for s in scenes for it in s.items]
     claim(
         out,

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 from rich.console import Console
 from rich.markup import escape
+
+if TYPE_CHECKING:
+    from finder.errors import OutputError
+    from finder.state import FinderResult
 
 app = typer.Typer(no_args_is_help=True, help="Harness sessions: sequential steps and questions with memory.")
 console = Console(highlight=False)
@@ -21,6 +25,60 @@ def _load(path: Path):
     return Session.load(path)
 
 
+def _check_text(text: str, what: str, example: str) -> None:
+    """Refuse (exit 2) a step or question that is empty, punctuation only, or over the limits of
+    ``finder.limits.check_query``, before any work."""
+    from finder.errors import ConfigError
+    from finder.limits import check_query
+
+    if not any(c.isalnum() for c in text):
+        said = "empty" if not text.strip() else f"only punctuation ({text.strip()[:20]!r})"
+        raise ConfigError(f"{what} is {said}", f"say it in words, e.g. {example!r}")
+    check_query(text, what)
+
+
+def _session_scene(s, path: Path):
+    """The scene of session ``s`` (read from ``path``), loaded; exit 2 when it has none or it is gone."""
+    from finder.errors import ConfigError, SceneError
+    from finder.scene import load_scene
+
+    if not s.scene:
+        raise ConfigError(f"session file {path} names no scene", f"start one: finder session new {path} --scene DIR")
+    try:
+        return load_scene(s.scene)
+    except SceneError as e:
+        raise SceneError(
+            f"the scene of session {path} cannot be loaded: {e.message}",
+            f"restore the scene {s.scene}, or start a new session: finder session new {path} --scene DIR --force",
+        ) from None
+
+
+def _save_after(s, path: Path) -> OutputError | None:
+    """Save the session after a step or question ran; the write error (OutputError, exit 3) is
+    returned, not raised, so the caller prints the answer first and never loses it."""
+    from finder.errors import OutputError
+
+    try:
+        s.save(path)
+    except OutputError as e:
+        return e
+    return None
+
+
+def _exit_with(message: str, fix: str | None, code: int) -> None:
+    """An ``error:`` and a ``fix:`` line on stderr, as ``finder.cli`` writes them, then exit
+    ``code``; stdout (the answer printed already, one JSON document with --json) is left alone."""
+    typer.secho(f"error: {message}", fg="red", err=True)
+    if fix:
+        typer.echo(f"  fix: {fix}", err=True)
+    raise typer.Exit(code)
+
+
+def _fail_after(e: OutputError) -> None:
+    """Report a write that failed after the work (the answer is printed above) and exit 3."""
+    _exit_with(e.message, e.fix, 3)
+
+
 @app.command("new")
 def new(
     path: Path = SESSION,
@@ -29,12 +87,16 @@ def new(
     force: bool = typer.Option(False, "--force", help="Overwrite an existing session file."),
 ) -> None:
     """Start a session (writes the file)."""
-    from finder.errors import ConfigError
+    from finder.errors import ConfigError, check_output_path
     from finder.harness.session import Session
+    from finder.limits import check_query
     from finder.scene import load_scene
 
+    check_output_path(path, "session file")  # a folder, a missing or read-only folder: before any work
     if path.exists() and not force:
         raise ConfigError(f"{path} exists", "pass --force to start over, or use it: finder session step")
+    if task:
+        check_query(task, "the task")
     load_scene(scene)  # refuse a bad scene now, not at the first step
     s = Session(scene=str(scene.resolve()), task=task)
     s.save(path)
@@ -50,21 +112,42 @@ def step(
 ) -> None:
     """Ground one task step with the session's history injected; the result joins the history."""
     from finder.api import Finder
+    from finder.errors import check_output_path
     from finder.harness.sequential import run_chain
-    from finder.scene import load_scene
 
+    _check_text(instruction, "the step", "pick up the red mug")
     s = _load(path)
-    sc = load_scene(s.scene)
+    check_output_path(path, "session file")  # the step's result is written back: check before it runs
+    sc = _session_scene(s, path)
     done = max((e.step for e in s.history if e.step is not None), default=0)
-    [r] = run_chain(Finder(preset_name), sc, [instruction], session=s, task=s.task, future=False, first_step=done + 1)
-    s.save(path)
+    ran: list[FinderResult | None] = []
+    [r] = run_chain(
+        Finder(preset_name),
+        sc,
+        [instruction],
+        session=s,
+        task=s.task,
+        future=False,
+        first_step=done + 1,
+        on_step=lambda _sr, _ctx, res: ran.append(res),
+    )
+    failed = _save_after(s, path)
     if as_json:
         typer.echo(r.model_dump_json(indent=1))
+    elif r.status != "error":
+        pos = ", ".join(f"{v:.2f}" for v in r.position) if r.position else "-"
+        for n in r.notes:
+            console.print(f"resolved {escape(n)}")
+        console.print(f"{r.status}: {escape(str(r.label))} at ({pos}) in {r.room}; {escape(r.reason[:120])}")
+    if failed is not None:
+        _fail_after(failed)
+    if r.status == "error":  # as `finder find`: 2 for a step that does not fit the session or scene, else 3
+        res = ran[0] if ran else None
+        if res is not None and res.error_kind == "input":
+            _exit_with(r.reason, f"name the object, or one the session resolved (finder session show {path})", 2)
+        _exit_with(r.reason, "fix what the error names, then rerun the step", 3)
+    if as_json:
         return
-    pos = ", ".join(f"{v:.2f}" for v in r.position) if r.position else "-"
-    for n in r.notes:
-        console.print(f"resolved {escape(n)}")
-    console.print(f"{r.status}: {escape(str(r.label))} at ({pos}) in {r.room}; {escape(r.reason[:120])}")
     raise typer.Exit(0 if r.status in ("found", "memory") else 1)
 
 
@@ -77,20 +160,24 @@ def ask(
 ) -> None:
     """Answer an object question (time windows, rooms and mentioned entities injected)."""
     from finder.api import Finder
+    from finder.errors import check_output_path
     from finder.harness.qa import answer_question
-    from finder.scene import load_scene
 
+    _check_text(question, "the question", "where is the red mug?")
     s = _load(path)
-    sc = load_scene(s.scene)
+    check_output_path(path, "session file")  # the answer's memory is written back: check before it runs
+    sc = _session_scene(s, path)
     a = answer_question(Finder(preset_name), sc, question, session=s)
-    s.save(path)
+    failed = _save_after(s, path)
     if as_json:
         typer.echo(a.model_dump_json(indent=1))
-        return
-    clock = (sc.metadata.get("day") or {}).get("start_clock")
-    console.print(f"{a.type}: {escape(a.text(clock))} ({a.requests} grounding request(s))")
-    for e in a.evidence:
-        console.print(f"  {escape(e)}")
+    else:
+        clock = (sc.metadata.get("day") or {}).get("start_clock")
+        console.print(f"{a.type}: {escape(a.text(clock))} ({a.requests} grounding request(s))")
+        for e in a.evidence:
+            console.print(f"  {escape(e)}")
+    if failed is not None:
+        _fail_after(failed)
 
 
 @app.command("show")
@@ -118,6 +205,10 @@ def show(path: Path = SESSION, as_json: bool = typer.Option(False, "--json")) ->
 @app.command("clear")
 def clear(path: Path = SESSION, keep: Optional[int] = typer.Option(None, help="Keep the first N entries.")) -> None:
     """Forget the history (or all but its first N entries)."""
+    if keep is not None and keep < 0:  # history[:-1] would drop the last entry
+        from finder.errors import ConfigError
+
+        raise ConfigError(f"--keep must be 0 or more (got {keep})", "omit --keep to forget every entry, or give N >= 0")
     s = _load(path)
     s.history = s.history[: keep or 0]
     s.holding = None

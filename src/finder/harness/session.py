@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import os
 import uuid
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from finder import vocab as V
 from finder.state import FinderResult, MemoryHint, ResolvedObject, Vec3
@@ -48,6 +47,13 @@ class HistoryEntry(BaseModel):
     resolved_at: str = ""  # wall-clock ISO time of the resolution
     evidence: str = ""  # the judge's reason
 
+    @field_validator("name")
+    @classmethod
+    def _named(cls, v: str) -> str:
+        if not any(c.isalnum() for c in v):
+            raise ValueError("an entry needs the name of what was resolved (a word, e.g. 'mug')")
+        return v
+
 
 class Session(BaseModel):
     """Session memory of the outer harness (see module docstring)."""
@@ -62,30 +68,65 @@ class Session(BaseModel):
     mentioned_entities: list[str] = Field(default_factory=list)
     selected_regions: list[str] = Field(default_factory=list)  # rooms searched / named so far
     context_objects: list[str] = Field(default_factory=list)  # known context objects (supports, landmarks)
-    holding: int | None = None  # index in history of the object currently held ("it")
+    holding: int | None = Field(None, ge=0)  # index in history of the object currently held ("it")
     notes: list[str] = Field(default_factory=list)
 
     # ------------------------------------------------------------ persistence
     def save(self, path: Path | str) -> Path:
-        """Write the session as JSON (atomically: a crash never leaves half a file)."""
+        """Write the session as JSON (atomically: a crash never leaves half a file); a file that
+        cannot be written raises ``OutputError`` (exit 3) naming the path."""
+        from finder.errors import OutputError, write_after_work
+
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-        tmp.write_text(self.model_dump_json(indent=1) + "\n")
-        tmp.replace(path)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise OutputError(
+                f"the folder of session file {path} cannot be created ({e.strerror or e})",
+                "choose another path or fix the permissions",
+            ) from None
+        write_after_work(path, self.model_dump_json(indent=1) + "\n", "session file")
         return path
 
     @classmethod
     def load(cls, path: Path | str) -> Session:
+        """The session in the file ``path``; ConfigError (exit 2) for a file that is missing,
+        unreadable, not JSON, nested deeper than ``finder.limits.MAX_JSON_DEPTH``, of another
+        session version, or not a session."""
+        from pydantic import ValidationError
+
         from finder.errors import ConfigError
+        from finder.limits import loads_json
 
         path = Path(path)
+        new = f"start one: finder session new {path} --scene DIR (--force to replace a bad file)"
+        if path.is_dir():
+            raise ConfigError(f"session file {path} is a folder", "pass the session's JSON file")
+        if path.exists() and not path.is_file():  # a FIFO or a device would block or never end
+            raise ConfigError(f"session file {path} is not a regular file", "pass the session's JSON file")
         try:
-            return cls.model_validate_json(path.read_text())
-        except OSError as e:
-            raise ConfigError(f"cannot read session {path} ({e.strerror})", "start one: finder session new") from e
-        except ValueError as e:
-            raise ConfigError(f"{path} is not a finder session ({e.__class__.__name__})", "start a new session") from e
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ConfigError(f"session file {path} not found", new) from None
+        except (OSError, UnicodeDecodeError) as e:
+            why = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+            raise ConfigError(f"session file {path} cannot be read ({why})", new) from None
+        data = loads_json(text, f"session file {path}", new)
+        if not isinstance(data, dict):
+            raise ConfigError(f"session file {path} holds a JSON {type(data).__name__}, not a session object", new)
+        version = data.get("version", SESSION_VERSION)
+        if version != SESSION_VERSION:
+            raise ConfigError(
+                f"session file {path} is of session version {version!r:.20}; "
+                f"this finder reads version {SESSION_VERSION}",
+                new,
+            )
+        try:
+            return cls.model_validate(data)
+        except ValidationError as e:
+            first = e.errors()[0]
+            where = ".".join(map(str, first["loc"])) or "session"
+            raise ConfigError(f"session file {path} is not a finder session: {where}: {first['msg']}", new) from None
 
     @classmethod
     def open(cls, path: Path | str, scene: str | None = None) -> Session:
@@ -107,8 +148,9 @@ class Session(BaseModel):
         if result.status != "found" or result.centroid is None:
             return None
         ev = result.evidence
+        name = V.canonical(result.label or "") or (result.label or "object")
         entry = HistoryEntry(
-            name=V.canonical(result.label or "") or (result.label or "object"),
+            name=name if any(c.isalnum() for c in name) else "object",
             query=query,
             step=step,
             step_label=step_label,

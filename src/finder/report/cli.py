@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Optional
 
 import typer
 
-from finder.errors import ConfigError, check_output_path
+from finder.errors import ConfigError, FinderError, OutputError, check_output_path, write_after_work
 
 if TYPE_CHECKING:
     from finder.scene.model import Scene
@@ -44,21 +44,37 @@ def resolve_truth(scene: Scene, query: str, truth_id: int | None) -> int | None:
 
 def write_outputs(
     result: FinderResult, scene: Scene, report: Path | None, rerun: Path | None, rerun_spawn: bool, truth_id: int | None
-) -> list[str]:
-    """Write the requested outputs of a finished run; one line per output, for the user."""
-    done = []
+) -> tuple[list[str], list[FinderError]]:
+    """Write the requested outputs of a finished run, each through a temporary file renamed into
+    place: one line per output written, for the user, and the errors of those that failed
+    (``OutputError`` naming the path, exit 3), returned, not raised, so that the caller prints the
+    result first and nothing computed is lost."""
+    done: list[str] = []
+    failed: list[FinderError] = []
     if report is not None:
-        from finder.report.html import write_report
+        from finder.report.html import render_report
 
-        out = write_report(report, result, scene, truth_id)
-        done.append(f"report: {out} ({out.stat().st_size // 1024} KiB)")
+        out = Path(report).expanduser()
+        try:
+            write_after_work(out, render_report(result, scene, truth_id), "--report file")
+            done.append(f"report: {out} ({out.stat().st_size // 1024} KiB)")
+        except OutputError as e:
+            failed.append(e)
     if rerun is not None or rerun_spawn:
         from finder.report.rerun_log import log_episode
 
-        log_episode(result, scene, rerun, spawn=rerun_spawn, truth_id=truth_id)
-        done += [f"rerun recording: {rerun}"] if rerun is not None else []
-        done += ["rerun: streamed to the spawned viewer"] if rerun_spawn else []
-    return done
+        try:
+            if rerun is None:
+                log_episode(result, scene, None, spawn=True, truth_id=truth_id)
+            else:
+                write_after_work(
+                    rerun, lambda tmp: log_episode(result, scene, tmp, rerun_spawn, truth_id), "--rerun file"
+                )
+                done.append(f"rerun recording: {rerun}")
+            done += ["rerun: streamed to the spawned viewer"] if rerun_spawn else []
+        except FinderError as e:  # the file, or a viewer that never came up
+            failed.append(e)
+    return done, failed
 
 
 def read_trace(path: Path) -> FinderResult:
@@ -67,8 +83,11 @@ def read_trace(path: Path) -> FinderResult:
     from finder.state import FinderResult
 
     fix = "pass a file written by `finder find --trace FILE`"
+    p = Path(path)
+    if p.exists() and not p.is_file() and not p.is_dir():  # a FIFO or a device would block or never end
+        raise ConfigError(f"trace file {path} is not a regular file", fix)
     try:
-        return FinderResult.from_json(Path(path).read_bytes())
+        return FinderResult.from_json(p.read_bytes())
     except FileNotFoundError:
         raise ConfigError(f"trace file {path} not found", fix) from None
     except IsADirectoryError:
@@ -88,8 +107,10 @@ def report(
     truth: Optional[int] = typer.Option(None, "--truth", help="Ground-truth object id to mark (needs --scene)."),
 ) -> None:
     """Write the self-contained HTML report of a saved trace."""
-    from finder.report.html import require_jinja2, write_report
+    from finder.report.html import render_report, require_jinja2
 
+    if truth is not None and scene is None:  # the id is checked against, and marked on, the scene
+        raise ConfigError("--truth needs --scene", f"add --scene SCENE (the trace's scene), or drop --truth {truth}")
     check_output_path(out, "report file")
     require_jinja2()
     result = read_trace(trace)
@@ -99,8 +120,8 @@ def report(
 
         sc = load_scene(scene)
         truth = resolve_truth(sc, result.query, truth)
-    written = write_report(out, result, sc, truth)
-    typer.echo(f"report: {written} ({written.stat().st_size // 1024} KiB)")
+    write_after_work(out, render_report(result, sc, truth), "report file", printed=False)  # the trace is kept
+    typer.echo(f"report: {out} ({Path(out).stat().st_size // 1024} KiB)")
 
 
 def register(app: typer.Typer) -> None:

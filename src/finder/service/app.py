@@ -1,10 +1,11 @@
 """``create_app(settings) -> FastAPI``: the routes of ``finder serve``.
 
-Every 4xx answers ``{"error": {"message": ..., "field": ...}}`` (``field``: the input at fault,
-e.g. "config.max_loops", "scene", "job_id"); bodies over ``max_body_bytes`` get 413 before any
-parsing; with a token every /v1 route needs ``Authorization: Bearer <token>`` (401 otherwise;
-/openapi.json, /docs and /healthz stay open). ``GET /v1/jobs/{id}`` leaves the per-loop trace out
-unless ``?trace=true``.
+Every 4xx answers ``{"error": {"message": ..., "field": ..., "fix": ...}}`` (``field``: the input
+at fault, e.g. "config.max_loops", "scene", "job_id"; ``fix``: what to do about it); bodies over
+``max_body_bytes`` get 413 before any parsing; a query (or another text the planner reads) over
+the limits of ``finder.limits`` gets 422 at submission, before it queues; with a token every /v1
+route needs ``Authorization: Bearer <token>`` (401 otherwise; /openapi.json, /docs and /healthz
+stay open). ``GET /v1/jobs/{id}`` leaves the per-loop trace out unless ``?trace=true``.
 """
 
 from __future__ import annotations
@@ -45,8 +46,12 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 JobId = Path(..., min_length=1, max_length=64, description="a job id from POST /v1/find")
 
 
-def _error(status: int, message: str, field: str | None = None, headers: dict | None = None) -> JSONResponse:
-    return JSONResponse({"error": {"message": message, "field": field}}, status_code=status, headers=headers)
+def _error(
+    status: int, message: str, field: str | None = None, headers: dict | None = None, *, fix: str
+) -> JSONResponse:
+    return JSONResponse(
+        {"error": {"message": message, "field": field, "fix": fix}}, status_code=status, headers=headers
+    )
 
 
 def _validation_field(err: dict) -> str:
@@ -59,14 +64,19 @@ def _validation_field(err: dict) -> str:
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(ServiceError)
     async def _service(_: Request, e: ServiceError):
-        return _error(e.status, e.message, e.field, e.headers)
+        return _error(e.status, e.message, e.field, e.headers, fix=e.fix)
 
     @app.exception_handler(RequestValidationError)
-    async def _invalid(_: Request, e: RequestValidationError):
+    async def _invalid(request: Request, e: RequestValidationError):
         errs = list(e.errors())
         parts = [f"{_validation_field(x)}: {x.get('msg', 'invalid')}" for x in errs[:5]]
         more = f" (and {len(errs) - 5} more)" if len(errs) > 5 else ""
-        return _error(422, "invalid request: " + "; ".join(parts) + more, _validation_field(errs[0]) if errs else None)
+        return _error(
+            422,
+            "invalid request: " + "; ".join(parts) + more,
+            _validation_field(errs[0]) if errs else None,
+            fix=f"send what the schema of {request.method} {request.url.path} asks for (GET /openapi.json)",
+        )
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, e: StarletteHTTPException):
@@ -74,11 +84,15 @@ def install_error_handlers(app: FastAPI) -> None:
             404: f"no route {request.method} {request.url.path}",
             405: f"method {request.method} not allowed on {request.url.path}",
         }.get(e.status_code, str(e.detail))
-        return _error(e.status_code, message, None, getattr(e, "headers", None))
+        return _error(
+            e.status_code, message, None, getattr(e, "headers", None), fix="see the routes in GET /openapi.json"
+        )
 
     @app.exception_handler(Exception)
     async def _bug(_: Request, e: Exception):
-        return _error(500, f"internal error: {type(e).__name__}", None)
+        return _error(
+            500, f"internal error: {type(e).__name__}", None, fix="report it, with the request that caused it"
+        )
 
 
 class BodyLimit:
@@ -90,7 +104,7 @@ class BodyLimit:
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
-        too_big = _error(413, f"request body over {self.limit} bytes", "body")
+        too_big = _error(413, f"request body over {self.limit} bytes", "body", fix="send a smaller body")
         declared = dict(scope.get("headers") or ()).get(b"content-length")
         if declared is not None and declared.isdigit() and int(declared) > self.limit:
             return await too_big(scope, receive, send)
@@ -126,9 +140,10 @@ def _auth(token: str | None) -> list:
         if creds is None or not hmac.compare_digest(creds.credentials.encode(), expected):
             raise ServiceError(
                 401,
-                "missing or wrong bearer token: send 'Authorization: Bearer <token>'",
+                "missing or wrong bearer token",
                 "Authorization",
                 headers={"WWW-Authenticate": "Bearer"},
+                fix="send 'Authorization: Bearer <token>' with the token of the server's --token-file",
             )
 
     return [Depends(check)]
@@ -159,13 +174,41 @@ def _view(job: Job, trace: bool) -> JobView:
 def _config(body: FindBody, settings: ServiceSettings) -> FinderConfig:
     if body.preset not in settings.presets:
         raise ServiceError(
-            422, f"preset {body.preset!r:.80} is not served here; presets: {', '.join(settings.presets)}", "preset"
+            422,
+            f"preset {body.preset!r:.80} is not served here",
+            "preset",
+            fix=f"name one of the presets served: {', '.join(settings.presets)}",
         )
     overrides = body.config.model_dump(exclude_none=True) if body.config else {}
     try:
         return preset(body.preset, **overrides)
     except (ConfigError, ValidationError) as e:
-        raise ServiceError(422, f"invalid configuration: {e}", "config") from None
+        raise ServiceError(
+            422, f"invalid configuration: {e}", "config", fix="change only budgets in config (see GET /openapi.json)"
+        ) from None
+
+
+def _check_texts(body: FindBody) -> None:
+    """The limits of ``finder.limits.check_query`` on every text of the request the planner reads
+    (422 naming the field), before the job queues: a worker never spends its time on them."""
+    from finder.limits import check_query
+
+    # (field, text, whether it must hold a word): a name or a query of punctuation only names nothing
+    texts: list[tuple[str, str, bool]] = [("query", body.query, True), ("task_context", body.task_context, False)]
+    texts += [("step_label", body.step_label, False)] if body.step_label else []
+    for name in ("session_context", "future_steps", "mentioned_entities"):
+        texts += [(f"{name}.{i}", t, name == "mentioned_entities") for i, t in enumerate(getattr(body, name))]
+    texts += [(f"resolved_objects.{i}.name", o.name, True) for i, o in enumerate(body.resolved_objects)]
+    for where, text, named in texts:
+        what = f"the {where.split('.')[0].replace('_', ' ')}"
+        if named and not any(c.isalnum() for c in text):
+            raise ServiceError(
+                422, f"{where} holds no word ({text[:20]!r})", where, fix="name the object in words, e.g. 'the red mug'"
+            )
+        try:
+            check_query(text, what)
+        except ConfigError as e:
+            raise ServiceError(422, e.message, where, fix=e.fix or "say it in fewer words") from None
 
 
 def warm_registries() -> None:
@@ -217,6 +260,7 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
 
     @v1.post("/find", status_code=202, response_model=JobAccepted)
     def find(body: FindBody):
+        _check_texts(body)
         config = _config(body, settings)
         scenes.get(body.scene)  # 400/403/404/422 now, not as a failed job later
         request = body.finder_request()
@@ -248,13 +292,22 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
     def job_report(job_id: str = JobId):
         job = jobs.get(job_id)
         if job.result is None:
-            raise ServiceError(409, f"job {job_id} has no result to report (status {job.status})", "job_id")
+            raise ServiceError(
+                409,
+                f"job {job_id} has no result to report (status {job.status})",
+                "job_id",
+                fix=f"wait until GET /v1/jobs/{job_id} says found or not_found",
+            )
         try:
             from finder.report import render_report
 
             html = render_report(job.result, scenes.cached(job.scene) or scenes.get(job.scene))
         except (ImportError, ConfigError) as e:  # finder.report or its jinja2 not installed
-            raise ServiceError(501, f"HTML reports are not available in this installation ({e})") from None
+            raise ServiceError(
+                501,
+                f"HTML reports are not available in this installation ({e})",
+                fix='read the result as JSON (GET /v1/jobs/{id}), or install "finder-grounding[report]"',
+            ) from None
         return HTMLResponse(html)
 
     @v1.post("/sessions", status_code=201, response_model=SessionMemory)

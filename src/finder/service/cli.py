@@ -11,6 +11,7 @@ import typer
 from finder.errors import ConfigError
 
 INSTALL = 'pip install "finder-grounding[serve]"'
+MAX_TOKEN_BYTES = 4096
 
 
 def is_loopback(host: str) -> bool:
@@ -25,8 +26,13 @@ def is_loopback(host: str) -> bool:
 
 def read_token(path: Path) -> str:
     fix = "pass a readable file holding the bearer token (one line)"
+    p = Path(path).expanduser()
     try:
-        token = Path(path).expanduser().read_text(encoding="utf-8").strip()
+        if p.exists() and not p.is_dir() and not p.is_file():  # a FIFO would block, a device never end
+            raise ConfigError(f"token file {path} is not a regular file", fix)
+        if p.is_file() and p.stat().st_size > MAX_TOKEN_BYTES:
+            raise ConfigError(f"token file {path} is over {MAX_TOKEN_BYTES} bytes; a token is one short line", fix)
+        token = p.read_text(encoding="utf-8").strip()
     except FileNotFoundError:
         raise ConfigError(f"token file {path} not found", fix) from None
     except IsADirectoryError:
@@ -44,7 +50,11 @@ def serve(
     port: int = typer.Option(8000, help="Port to bind."),
     workers: int = typer.Option(2, help="Jobs run at once (worker threads)."),
     max_queue: int = typer.Option(16, "--max-queue", help="Jobs that may wait; more get 429."),
-    job_timeout: float = typer.Option(300.0, "--job-timeout", help="Seconds a job may run (checked between loops)."),
+    job_timeout: float = typer.Option(
+        300.0,
+        "--job-timeout",
+        help="Seconds a job may run (checked before every stage of a loop and between chunks of frames).",
+    ),
     token_file: Optional[Path] = typer.Option(None, "--token-file", help="File holding the bearer token."),
 ) -> None:
     """Serve Finder over HTTP: POST /v1/find, GET /v1/jobs/{id}, sessions; the schema at /openapi.json."""

@@ -1,11 +1,13 @@
 """The job manager: a bounded queue in front of a fixed pool of worker threads.
 
 - ``submit`` queues a job or refuses (429) when ``max_queue`` jobs already wait;
-- a worker runs ``Finder.find`` with an ``on_loop`` callback that records progress (loop k of n)
-  and stops the episode cooperatively, between loops, when the job is cancelled or has run past
-  its deadline (``job_timeout`` seconds from its start: status "error", "deadline exceeded");
+- a worker runs ``Finder.find`` with an ``on_loop`` callback that records progress (loop k of n),
+  inside ``finder.loop.checkpoints``: the loop checks the job before each of its stages and
+  between chunks of frames in detection, and stops the episode cooperatively there when the job
+  is cancelled or has run past its deadline (``job_timeout`` seconds from its start: status
+  "error", "deadline exceeded"), so a deadline is kept inside a loop, not only between loops;
 - ``cancel``: a queued job is removed and never runs; a running one ends "cancelled" at its next
-  loop boundary;
+  checkpoint;
 - finished jobs are kept for lookup, the oldest evicted beyond ``max_finished_jobs``.
 
 Each worker thread keeps its own Finder per configuration (stages hold per-episode state and are
@@ -99,7 +101,7 @@ class JobManager:
                 self._threads.append(t)
 
     def stop(self, timeout: float = 10.0) -> None:
-        """Cancel what is queued, ask running jobs to stop at their next loop, join the workers."""
+        """Cancel what is queued, ask running jobs to stop at their next checkpoint, join the workers."""
         with self._cv:
             self._stopping = True
             while self._queue:
@@ -122,12 +124,13 @@ class JobManager:
         )
         with self._cv:
             if self._stopping:
-                raise ServiceError(503, "the server is shutting down")
+                raise ServiceError(503, "the server is shutting down", fix="retry once the server is back")
             if len(self._queue) >= self.settings.max_queue:
                 raise ServiceError(
                     429,
-                    f"the job queue is full ({self.settings.max_queue} jobs waiting); retry later",
+                    f"the job queue is full ({self.settings.max_queue} jobs waiting)",
                     headers={"Retry-After": "1"},
+                    fix="retry after the Retry-After seconds, or cancel a queued job (DELETE /v1/jobs/{id})",
                 )
             self._jobs[job.id] = job
             self._queue.append(job)
@@ -138,7 +141,12 @@ class JobManager:
         with self._cv:
             job = self._jobs.get(job_id)
         if job is None:
-            raise ServiceError(404, f"unknown job {job_id!r:.80} (never submitted, or evicted)", "job_id")
+            raise ServiceError(
+                404,
+                f"unknown job {job_id!r:.80} (never submitted, or evicted)",
+                "job_id",
+                fix="use the id POST /v1/find answered; finished jobs are kept for a while, the oldest evicted first",
+            )
         return job
 
     def cancel(self, job_id: str) -> Job:
@@ -150,7 +158,12 @@ class JobManager:
             elif job.status == "running":
                 job.cancel_requested = True
             elif job.status != "cancelled":
-                raise ServiceError(409, f"job {job_id} already ended ({job.status}); nothing to cancel", "job_id")
+                raise ServiceError(
+                    409,
+                    f"job {job_id} already ended ({job.status}); nothing to cancel",
+                    "job_id",
+                    fix=f"read its result: GET /v1/jobs/{job_id}",
+                )
         return job
 
     def counts(self) -> dict[str, int]:
@@ -188,17 +201,29 @@ class JobManager:
     def _on_loop(self, job: Job, snap: LoopSnapshot) -> None:
         with self._cv:
             job.loops_done = snap.loop_index + 1
+
+    def _check(self, job: Job, where: str) -> None:
+        """The loop's checkpoint (``finder.loop.checkpoints``): stop a cancelled or late job."""
+        with self._cv:
+            at = f"in loop {job.loops_done + 1}, before {where}"
             if job.cancel_requested:
-                raise _Stop("cancelled", f"cancelled after loop {job.loops_done}")
+                raise _Stop("cancelled", f"cancelled {at}")
             if job.deadline is not None and time.monotonic() > job.deadline:
-                raise _Stop("error", f"deadline exceeded ({self.settings.job_timeout:g} s) after loop {job.loops_done}")
+                raise _Stop(
+                    "error",
+                    f"deadline exceeded ({self.settings.job_timeout:g} s) {at}; lower config.max_loops or "
+                    "config.frame_cap, or ask the operator for a longer --job-timeout",
+                )
 
     def _run(self, job: Job) -> None:
+        from finder.loop import checkpoints
+
         error: str | None
         try:
             scene = self.scenes.get(job.scene)
             finder = self._finder(job.config)
-            result = finder.find(scene, job.request, on_loop=lambda snap: self._on_loop(job, snap))
+            with checkpoints(lambda where: self._check(job, where)):
+                result = finder.find(scene, job.request, on_loop=lambda snap: self._on_loop(job, snap))
         except _Stop as s:
             status, error, result = s.status, s.reason, None
         except ServiceError as e:
@@ -208,7 +233,8 @@ class JobManager:
         except Exception as e:  # a bug in a stage: the job fails, the worker lives on
             status, error, result = "error", f"internal error: {type(e).__name__}: {e}", None
         else:
-            status, error = result.status, (result.reason if result.status == "error" else None)
+            status = result.status
+            error = None if status != "error" else result.reason + (f" ({result.fix})" if result.fix else "")
         if result is not None and job.session_id:
             self.sessions.record(job.session_id, job.id, job.request, result)
         with self._cv:

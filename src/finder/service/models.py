@@ -31,7 +31,7 @@ class ServiceSettings(Strict):
     port: int = Field(8000, ge=0, le=65535)
     workers: int = Field(2, ge=1, le=64)
     max_queue: int = Field(16, ge=1, le=10_000)  # queued (not yet running) jobs; more -> 429
-    job_timeout: float = Field(300.0, gt=0, le=86_400)  # seconds of running, checked between loops
+    job_timeout: float = Field(300.0, gt=0, le=86_400)  # seconds of running, checked before every stage
     token: str | None = Field(None, repr=False)  # bearer token; None: no auth (loopback only, enforced by the CLI)
     max_body_bytes: int = Field(64 * 1024, ge=1024, le=16 * 2**20)
     max_finished_jobs: int = Field(1000, ge=1, le=1_000_000)  # oldest finished evicted first
@@ -160,6 +160,7 @@ class SessionMemory(Strict):
 class ErrorDetail(Strict):
     message: str
     field: str | None = None
+    fix: str | None = None  # what to change in the request (or do instead)
 
 
 class ErrorBody(Strict):
@@ -167,8 +168,9 @@ class ErrorBody(Strict):
 
 
 class ServiceError(Exception):
-    """An error answered as ``{"error": {"message", "field"}}`` with an HTTP status (4xx; 501/503)."""
+    """An error answered as ``{"error": {"message", "field", "fix"}}`` with an HTTP status (4xx;
+    501/503): what is wrong, the input at fault, and what to do about it."""
 
-    def __init__(self, status: int, message: str, field: str | None = None, headers: dict | None = None):
+    def __init__(self, status: int, message: str, field: str | None = None, headers: dict | None = None, *, fix: str):
         super().__init__(message)
-        self.status, self.message, self.field, self.headers = status, message, field, headers
+        self.status, self.message, self.field, self.headers, self.fix = status, message, field, headers, fix

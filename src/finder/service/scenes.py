@@ -14,7 +14,7 @@ import threading
 from collections import OrderedDict, deque
 from pathlib import Path
 
-from finder.errors import FinderError
+from finder.errors import ConfigError, FinderError
 from finder.scene import Scene, detect_format, load_scene
 from finder.service.models import ServiceError
 
@@ -26,7 +26,7 @@ class SceneRegistry:
     def __init__(self, data_root: Path | str, max_cached: int = 8):
         root = Path(data_root).expanduser()
         if not root.is_dir():
-            raise ValueError(f"data root {root} is not a folder")
+            raise ConfigError(f"data root {root} is not a folder", "pass --data-root DIR, a folder of scene folders")
         self.root = root.resolve()
         self.max_cached = max_cached
         self._scenes: OrderedDict[str, Scene] = OrderedDict()
@@ -46,12 +46,18 @@ class SceneRegistry:
                 f"invalid scene name {name!r:.80}: a scene is named by its folder under the "
                 "data root (letters, digits, '.', '_', '-'; no '/', no '..', no path)",
                 "scene",
+                fix="name a scene GET /v1/scenes lists",
             )
         real = _resolve(self.root / name)
         if real is None or not self._inside(real):
-            raise ServiceError(403, f"scene {name!r} resolves outside the data root and is refused", "scene")
+            raise ServiceError(
+                403,
+                f"scene {name!r} resolves outside the data root and is refused",
+                "scene",
+                fix="name a scene GET /v1/scenes lists; the operator may copy the scene into the data root",
+            )
         if not real.is_dir():
-            raise ServiceError(404, f"unknown scene {name!r}; GET /v1/scenes lists the scenes", "scene")
+            raise ServiceError(404, f"unknown scene {name!r}", "scene", fix="name a scene GET /v1/scenes lists")
         self.resolved.append(real)
         return real
 
@@ -90,7 +96,12 @@ class SceneRegistry:
             try:
                 scene = load_scene(folder, allow_outside_paths=False)
             except FinderError as e:
-                raise ServiceError(422, f"scene {name!r} cannot be loaded: {e}", "scene") from None
+                raise ServiceError(
+                    422,
+                    f"scene {name!r} cannot be loaded: {e.message}",
+                    "scene",
+                    fix=e.fix or "name a scene GET /v1/scenes lists, or ask the operator to fix this one",
+                ) from None
             finally:
                 with self._lock:
                     self._loading.pop(name, None)

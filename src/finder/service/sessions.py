@@ -38,8 +38,9 @@ class SessionStore:
         if mem is None:
             raise ServiceError(
                 404,
-                f"unknown session {session_id!r:.80} (expired or never created); POST /v1/sessions creates one",
+                f"unknown session {session_id!r:.80} (expired or never created)",
                 "session_id",
+                fix="create one with POST /v1/sessions and pass its id",
             )
         self._items.move_to_end(session_id)
         return mem

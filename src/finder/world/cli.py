@@ -1,5 +1,7 @@
 """``finder world ...`` commands."""
 
+from __future__ import annotations
+
 from pathlib import Path
 
 import typer
@@ -35,6 +37,15 @@ def generate(
 
     from finder.errors import ConfigError
 
+    if seed < 0:
+        raise ConfigError(f"--seed must be 0 or more (got {seed})", "give a seed >= 0, e.g. --seed 0")
+    if visits < 0:
+        raise ConfigError(f"--visits must be 0 or more (got {visits})", "omit --visits for one visit per 4000 frames")
+    from finder.errors import check_output_folder
+    from finder.limits import check_workers
+
+    check_workers(workers, has_ray=False)
+    check_output_folder(out)
     try:
         from finder.world.generate import WorldSpec, generate_scene
 

@@ -38,7 +38,10 @@ def register(app: typer.Typer) -> None:
         from finder.world.queries import query_file
 
         query_file(query_set)  # an unknown set is refused before anything is read
-        if scene is None and target is not None and not (Path(target) / "scene.json").is_file():
+        for option, n in (("--simple", simple), ("--hard", hard), ("--tasks", tasks)):
+            if n < 0:
+                raise ConfigError(f"{option} must be 0 or more (got {n})", f"give {option} N with N >= 0")
+        if scene is None and target is not None and _is_suite(target):
             _suite_queries(target, query_set, force)
             return
         folder = scene or (Path(target) if target else None)
@@ -62,10 +65,15 @@ def register(app: typer.Typer) -> None:
         ),
     ) -> None:
         """Build a benchmark suite (skipping scenes already built) and print its Table 6 statistics."""
+        from finder.errors import check_output_folder
+        from finder.limits import check_workers
         from finder.progress import progress_reporter
         from finder.world.stats import collect_stats, print_stats
-        from finder.world.suites import build_suite
+        from finder.world.suites import build_suite, default_cache_dir, get_suite_spec
 
+        check_workers(workers, ray)
+        spec = get_suite_spec(name)  # an unknown suite is refused before anything is built
+        check_output_folder(out or default_cache_dir(spec), "--out" if out is not None else "the suite cache folder")
         with progress_reporter(quiet=quiet) as rep:
             root = build_suite(name, out, workers=workers, progress=rep, ray=ray)
         if not quiet:
@@ -82,11 +90,55 @@ def register(app: typer.Typer) -> None:
         """Print Table 6 statistics of a suite or a scene's query set."""
         from finder.world.stats import collect_stats, print_stats, stats_json
 
+        if (Path(path) / "suite.json").is_file():
+            check_suite(path, need=("rooms", "views"))
         st = collect_stats(path)
         if as_json:
             typer.echo(stats_json(st))
         else:
             print_stats(st, markdown=markdown)
+
+
+def check_suite(name_or_path: str | Path, need: tuple[str, ...] = ()) -> Path:
+    """The folder of built suite ``name_or_path`` (``finder.world.suites._suite_root``), its
+    ``suite.json`` checked before anything reads it: an object with a name, an integer version and
+    a list of scenes, each an object with a name (and the number fields ``need``). ConfigError (exit
+    2, with a fix) for anything else, where the readers would fail with a TypeError or KeyError."""
+    from finder.errors import ConfigError
+    from finder.limits import loads_json
+    from finder.world.suites import _suite_root
+
+    root = _suite_root(name_or_path)
+    path = root / "suite.json"
+    fix = f"rebuild the suite (finder world suite --name NAME --out {root}); finder writes suite.json"
+    try:
+        doc = loads_json(path.read_text(encoding="utf-8"), str(path), fix)
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError(f"{path} cannot be read ({e})", fix) from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("scenes"), list) or not isinstance(doc.get("name"), str):
+        raise ConfigError(f"{path} is not a suite manifest (a name and a list of scenes)", fix)
+    version = doc.get("version")
+    if isinstance(version, bool) or not isinstance(version, (int, str)) or not str(version).isdigit():
+        raise ConfigError(f"{path} has no integer version (got {version!r:.40})", fix)
+    for info in doc["scenes"]:
+        ok = isinstance(info, dict) and isinstance(info.get("name"), str)
+        ok = ok and isinstance(info.get("scene_dir", "."), str)
+        ok = ok and all(isinstance(info.get(k), int) and not isinstance(info.get(k), bool) for k in need)
+        if not ok:
+            wants = ", ".join(("name", *need))
+            raise ConfigError(f"{path} lists a scene without its {wants}: {info!r:.80}", fix)
+    return root
+
+
+def _is_suite(target: str) -> bool:
+    """``target`` names a suite (a built suite folder, a known suite name or a spec JSON file);
+    anything else is read as a scene folder, whose loader says what is wrong with it."""
+    from finder.world.suites import SUITES
+
+    p = Path(target).expanduser()
+    if (p / "scene.json").is_file():
+        return False
+    return (p / "suite.json").is_file() or target in SUITES or (p.suffix == ".json" and p.is_file())
 
 
 def _load_gt_scene(folder: Path):
@@ -145,6 +197,8 @@ def _suite_queries(target: str, query_set: str, force: bool) -> None:
     from finder.progress import progress_reporter
     from finder.world.suites import write_query_set
 
+    if query_set != "basic":  # the basic set is refused by write_query_set, with its fix
+        check_suite(target)
     with progress_reporter() as rep:
         root = write_query_set(target, query_set, progress=rep, force=force)
     typer.echo(_spatial_summary(root))
