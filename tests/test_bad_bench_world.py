@@ -388,3 +388,15 @@ def test_sixteen_workers_on_two_cores_pass_the_check(monkeypatch):
     output.check_workers(10_000, ray="ray://head:10001")  # a cluster's workers are the cluster's
     with pytest.raises(output.ConfigError, match="over the limit"):
         output.check_workers(17, ray="local")
+
+
+def test_a_binary_query_file_in_a_suite_is_bad_input(tmp_path):
+    """Suites read their query files through ``read_jsonl``: binary bytes are a FinderError (exit 2)."""
+    from finder.errors import FinderError, StageError
+    from finder.world.queries import read_queries
+
+    p = tmp_path / "queries.jsonl"
+    p.write_bytes(b"\xaf\xfe\x00binary")
+    with pytest.raises(FinderError, match="is not UTF-8 text") as e:
+        read_queries(p)
+    assert e.value.fix and not isinstance(e.value, StageError)

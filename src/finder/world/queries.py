@@ -118,16 +118,21 @@ def read_jsonl(path: Path | str, model: type[M]) -> list[M]:
     from finder.errors import FinderError
 
     out = []
-    with open(path) as fh:
-        for n, line in enumerate(fh, 1):
-            if line.strip():
-                try:
-                    out.append(model.model_validate_json(line))
-                except ValueError as e:
-                    raise FinderError(
-                        f"{path} line {n}: not a valid {model.__name__} ({e.__class__.__name__})",
-                        "regenerate it with `finder world queries`",
-                    ) from e
+    try:
+        with open(path, encoding="utf-8") as fh:
+            for n, line in enumerate(fh, 1):
+                if line.strip():
+                    try:
+                        out.append(model.model_validate_json(line))
+                    except ValueError as e:
+                        raise FinderError(
+                            f"{path} line {n}: not a valid {model.__name__} ({e.__class__.__name__})",
+                            "regenerate it with `finder world queries`",
+                        ) from e
+    except UnicodeDecodeError as e:  # a binary file: bad input, not a crash
+        raise FinderError(
+            f"{path} is not UTF-8 text ({e.reason} at byte {e.start})", "regenerate it with `finder world queries`"
+        ) from None
     return out
 
 
