@@ -194,9 +194,9 @@ def test_bench_refuses_query_files_with_no_queries_or_binary_bytes(tmp_path, cap
     args = ["bench", "retrieval", "--scene", str(scene), "--method", "static-map", "--out", str(out)]
     refused(capsys, args, "holds no queries")
     (scene / "queries.jsonl").write_bytes(b"\xaf\xfe\x00binary")
-    refused(capsys, args, "cannot be read ('utf-8' codec")
+    refused(capsys, args, "queries.jsonl is not UTF-8 text")
     (scene / "questions.jsonl").write_bytes(b"\xaf\xfe\x00binary")
-    refused(capsys, ["bench", "qa", "--scene", str(scene), "--out", str(out)], "questions.jsonl cannot be read")
+    refused(capsys, ["bench", "qa", "--scene", str(scene), "--out", str(out)], "questions.jsonl is not UTF-8 text")
     (scene / "questions.jsonl").write_text("")
     refused(capsys, ["bench", "qa", "--scene", str(scene), "--out", str(out)], "holds no questions to run")
     assert not out.exists()
