@@ -20,26 +20,16 @@ from finder.errors import SceneError
 from finder.find_cli import demo_scene_path
 from finder.loop import FinderLoop, Stages
 from finder.scene import FrameReadError, imageio, load_scene
-from finder.scene.model import Intrinsics
 from finder.state import FinderRequest
-from support.scenes import View, matrix_text, upright_pose, write_native_scene
+from support.scenes import TINY_K, matrix_text, tiny_native_scene
 
-K = Intrinsics(fx=4.0, fy=4.0, cx=3.5, cy=2.5, width=8, height=6)
+K = TINY_K
 N = 3
 
 
 def native(root: Path) -> Path:
     """A clean native scene: 3 upright cameras, 8x6 colour, depth and instance masks."""
-    views = [
-        View(
-            upright_pose(t=(i, 0, 1.2)),
-            color=np.full((6, 8, 3), 90, np.uint8),
-            depth=np.full((6, 8), 2.0),
-            instance=np.ones((6, 8), np.int32),
-        )
-        for i in range(N)
-    ]
-    return write_native_scene(root, views, color_intrinsics=K, name="bad", stem="{i}", instance_labels={1: "mug"})
+    return tiny_native_scene(root, N)
 
 
 def edit_meta(root: Path, change: Callable[[dict], object]) -> None:

@@ -25,27 +25,15 @@ from finder.loop import Stages
 from finder.perceive.cache import CachedDetector
 from finder.registry import create
 from finder.scene import FrameReadError, load_scene, open_scene
-from finder.scene.model import Intrinsics
 from finder.stages import PhraseQuery
-from support.scenes import View, matrix_text, upright_pose, write_native_scene
+from support.scenes import TINY_K, matrix_text, tiny_native_scene
 
-K = Intrinsics(fx=4.0, fy=4.0, cx=3.5, cy=2.5, width=8, height=6)
+K = TINY_K
 SRC = Path(__file__).resolve().parents[1] / "src" / "finder"
 DEEP = "[" * 100_000 + "]" * 100_000
 
 
-def native(root: Path, n: int = 3) -> Path:
-    """A clean native scene of ``n`` upright cameras, 8x6 images, an instance mask per frame."""
-    views = [
-        View(
-            upright_pose(t=(i, 0, 1.2)),
-            color=np.full((6, 8, 3), 90, np.uint8),
-            depth=np.full((6, 8), 2.0),
-            instance=np.ones((6, 8), np.int32),
-        )
-        for i in range(n)
-    ]
-    return write_native_scene(root, views, color_intrinsics=K, name="bad", stem="{i}", instance_labels={1: "mug"})
+native = tiny_native_scene  # a clean native scene of n upright cameras (support.scenes)
 
 
 def records(root: Path) -> list[dict]:

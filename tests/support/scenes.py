@@ -178,3 +178,21 @@ def demo_suite_folder(root: Path) -> Path:
     (root / "demo").symlink_to(demo_scene_path(), target_is_directory=True)
     (root / "suite.json").write_text(json.dumps({"name": "demo-suite", "version": 1, "scenes": [{"name": "demo"}]}))
     return root
+
+
+TINY_K = Intrinsics(fx=4.0, fy=4.0, cx=3.5, cy=2.5, width=8, height=6)
+
+
+def tiny_native_scene(root: Path, n: int = 3) -> Path:
+    """A clean native scene of ``n`` upright cameras: 8x6 colour, depth at 2 m and an instance mask
+    of one mug per frame (the base that bad-input tests break one part of)."""
+    views = [
+        View(
+            upright_pose(t=(i, 0, 1.2)),
+            color=np.full((6, 8, 3), 90, np.uint8),
+            depth=np.full((6, 8), 2.0),
+            instance=np.ones((6, 8), np.int32),
+        )
+        for i in range(n)
+    ]
+    return write_native_scene(root, views, color_intrinsics=TINY_K, name="bad", stem="{i}", instance_labels={1: "mug"})
