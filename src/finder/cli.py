@@ -39,7 +39,16 @@ app = typer.Typer(
 )
 
 
+_registered = False
+
+
 def _register_subcommands() -> None:
+    """Add the sub-commands to ``app``, once: ``main`` runs many times in one process (tests, a
+    service), and each added group would otherwise be added again, every call slower than the last."""
+    global _registered
+    if _registered:
+        return
+    _registered = True
     from finder.bench.cli import app as bench_app
     from finder.find_cli import register as register_find
     from finder.harness.cli import app as session_app
