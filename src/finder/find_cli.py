@@ -13,7 +13,7 @@ from rich.markup import escape
 
 from finder.config import PRESETS, FinderConfig, preset
 from finder.errors import ConfigError, SceneError, check_output_path
-from finder.limits import check_query, loads_json
+from finder.limits import check_query, loads_json, read_text_file
 from finder.state import FinderRequest, FinderResult
 
 console = Console(highlight=False)
@@ -30,16 +30,7 @@ def build_config(preset_name: str, config_file: Optional[Path], overrides: dict)
     base = preset(preset_name).model_dump()
     if config_file is not None:
         fix = 'pass a JSON file holding an object of FinderConfig fields, e.g. {"max_loops": 2}'
-        try:
-            if Path(config_file).exists() and not Path(config_file).is_dir() and not Path(config_file).is_file():
-                raise ConfigError(f"config file {config_file} is not a regular file", fix)  # a FIFO would block
-            text = Path(config_file).read_text()
-        except FileNotFoundError:
-            raise ConfigError(f"config file {config_file} not found", fix) from None
-        except IsADirectoryError:
-            raise ConfigError(f"config file {config_file} is a folder", fix) from None
-        except (OSError, UnicodeDecodeError) as e:
-            raise ConfigError(f"config file {config_file} cannot be read: {e}", fix) from None
+        text = read_text_file(config_file, "config file", fix)
         loaded = loads_json(text, f"config file {config_file}", fix)  # the nesting limit, then JSON
         if not isinstance(loaded, dict):
             raise ConfigError(f"config file {config_file} holds a JSON {type(loaded).__name__}, not an object", fix)

@@ -80,6 +80,26 @@ def loads_json(text: str, what: str, fix: str) -> Any:
         raise ConfigError(f"{what} is nested too deeply to read", fix) from None
 
 
+def read_text_file(path, what: str, fix: str, missing_fix: str | None = None) -> str:
+    """The UTF-8 text of a file a user named (``what``: "config file", "session file", ...), or a
+    ConfigError naming what is wrong: a folder, not a regular file (a FIFO or a device would block
+    or never end), not found (fix ``missing_fix`` when given), unreadable or not UTF-8."""
+    from pathlib import Path
+
+    p = Path(path)
+    if p.is_dir():
+        raise ConfigError(f"{what} {path} is a folder", fix)
+    if p.exists() and not p.is_file():
+        raise ConfigError(f"{what} {path} is not a regular file", fix)
+    try:
+        return p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{what} {path} not found", missing_fix or fix) from None
+    except (OSError, UnicodeDecodeError) as e:
+        why = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+        raise ConfigError(f"{what} {path} cannot be read ({why})", missing_fix or fix) from None
+
+
 def check_limit(value: int | None, option: str = "--limit") -> None:
     """The one rule for ``--limit``: omitted (None) means all; otherwise it must be >= 1."""
     if value is not None and value < 1:

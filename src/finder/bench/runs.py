@@ -20,7 +20,7 @@ from pydantic import BaseModel
 import finder
 from finder.config import FinderConfig
 from finder.errors import ConfigError
-from finder.limits import loads_json
+from finder.limits import loads_json, read_text_file
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -109,12 +109,7 @@ def _recorded(path: Path, out: Path) -> dict[str, Any]:
     fix = f"use another --out or delete {out}"
     if not path.exists():
         return {}
-    if not path.is_file():  # a folder, a FIFO (which would block)
-        raise ConfigError(f"{path} is not a regular file", fix)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ConfigError(f"{path} cannot be read ({getattr(e, 'strerror', None) or e})", fix) from None
+    text = read_text_file(path, "run record", fix)
     doc = loads_json(text, str(path), fix)
     methods = doc.get("methods", {}) if isinstance(doc, dict) else None
     if not isinstance(methods, dict) or not all(isinstance(v, dict) for v in methods.values()):

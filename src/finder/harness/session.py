@@ -96,21 +96,11 @@ class Session(BaseModel):
         from pydantic import ValidationError
 
         from finder.errors import ConfigError
-        from finder.limits import loads_json
+        from finder.limits import loads_json, read_text_file
 
         path = Path(path)
         new = f"start one: finder session new {path} --scene DIR (--force to replace a bad file)"
-        if path.is_dir():
-            raise ConfigError(f"session file {path} is a folder", "pass the session's JSON file")
-        if path.exists() and not path.is_file():  # a FIFO or a device would block or never end
-            raise ConfigError(f"session file {path} is not a regular file", "pass the session's JSON file")
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ConfigError(f"session file {path} not found", new) from None
-        except (OSError, UnicodeDecodeError) as e:
-            why = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-            raise ConfigError(f"session file {path} cannot be read ({why})", new) from None
+        text = read_text_file(path, "session file", "pass the session's JSON file", missing_fix=new)
         data = loads_json(text, f"session file {path}", new)
         if not isinstance(data, dict):
             raise ConfigError(f"session file {path} holds a JSON {type(data).__name__}, not a session object", new)
