@@ -69,7 +69,7 @@ CASES = {
 
 def scene_for(case: Case, cache: Path):
     from finder.scene import load_scene
-    from finder.world.generate import WorldSpec, generate_scene
+    from finder.world.scenes.generate import WorldSpec, generate_scene
 
     scene_dir = cache / case.folder
     if not (scene_dir / "frames.jsonl").exists():
@@ -88,7 +88,7 @@ def scene_for(case: Case, cache: Path):
 
 
 def queries_for(case: Case, scene, n: int) -> list:
-    from finder.world.queries import generate_queries
+    from finder.world.queries.basic import generate_queries
 
     if not case.large_only:
         return generate_queries(scene, seed=case.query_seed, n_simple=0, n_hard=n)

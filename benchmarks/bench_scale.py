@@ -53,8 +53,8 @@ def ensure_scene(args, frames: int) -> Path:
     out = scene_dir(args, frames)
     if (out / "frames.jsonl").is_file() and (out / ".complete").is_file():
         return out
-    from finder.world.generate import WorldSpec
-    from finder.world.long_day import generate_long_day
+    from finder.world.days.long_day import generate_long_day
+    from finder.world.scenes.generate import WorldSpec
 
     spec = WorldSpec(frames=frames, width=args.width, height=args.height)
     t0 = time.perf_counter()
@@ -74,7 +74,7 @@ def query_file(args, path: Path) -> Path:
     out = args.cache / f"queries-s{args.seed}-{args.width}x{args.height}-{path.name}-q{args.queries}.json"
     if not out.is_file():
         from finder.scene import load_scene
-        from finder.world.queries import generate_queries
+        from finder.world.queries.basic import generate_queries
 
         qs = generate_queries(load_scene(path), seed=1, n_simple=0, n_hard=args.queries)
         out.write_text(json.dumps([q.model_dump(mode="json") for q in qs]))
@@ -101,7 +101,7 @@ def child(path: Path, args) -> dict[str, Any]:
     from finder.bench.runner import request_for
     from finder.config import FinderConfig
     from finder.scene import load_scene
-    from finder.world.queries import Query
+    from finder.world.queries.basic import Query
 
     import_rss = vm_hwm_mb()
     times = []

@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from finder.world.stats import collect_stats, stats_markdown
+from finder.world.queries.stats import collect_stats, stats_markdown
 from finder.world.suites import build_suite, default_cache_dir, get_suite_spec
 
 

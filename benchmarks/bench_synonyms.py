@@ -21,8 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tests.support.synonym_cases import CASES, Case  # noqa: E402
 
-from finder.plan import lexicon as L  # noqa: E402
-from finder.plan import senses as S  # noqa: E402
+from finder.language import lexicon as L  # noqa: E402
+from finder.language import senses as S  # noqa: E402
 
 
 def score(cases: list[Case]) -> tuple[dict[str, float], list[str]]:
@@ -89,7 +89,7 @@ def main() -> None:
     args = ap.parse_args()
     print(f"{len(CASES)} cases, {sum(1 for _, w in CASES if w)} that should map")
     run("lexical", args.misses)
-    from finder.textsim import minilm_available
+    from finder.language.textsim import minilm_available
 
     if minilm_available():
         run("minilm", args.misses)

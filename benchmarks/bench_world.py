@@ -17,7 +17,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from finder.world.generate import WorldSpec, build_world, default_workers, generate_scene
+from finder.world.scenes.generate import WorldSpec, build_world, default_workers, generate_scene
 
 
 def main() -> None:

@@ -5,7 +5,7 @@
 
 ``demo``: a 4-room flat (living room, kitchen, bedroom, bathroom), 144 frames at 320x240 with JPEG
 colour. ``demo-day``: the flat recorded in three visits (08:00, 12:30, 19:00; objects moved,
-removed and added in between: ``finder.world.visits``), 48 frames per visit at 256x192, the scene
+removed and added in between: ``finder.world.days.visits``), 48 frames per visit at 256x192, the scene
 of ``finder demo --tasks``. Frame images and scene.json/frames.jsonl are rewritten in place; other files in
 the folder (e.g. a queries.jsonl made from this scene) are left alone - regenerate those
 afterwards if the generator changed.
@@ -18,8 +18,8 @@ import json
 from collections import Counter
 from pathlib import Path
 
-from finder.world.generate import WorldSpec, generate_scene
-from finder.world.visits import DaySpec, generate_day_scene
+from finder.world.days.visits import DaySpec, generate_day_scene
+from finder.world.scenes.generate import WorldSpec, generate_scene
 
 DEMO_SEED = 7
 DEMO_SPEC = WorldSpec(

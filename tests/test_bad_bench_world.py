@@ -393,7 +393,7 @@ def test_sixteen_workers_on_two_cores_pass_the_check(monkeypatch):
 def test_a_binary_query_file_in_a_suite_is_bad_input(tmp_path):
     """Suites read their query files through ``read_jsonl``: binary bytes are a FinderError (exit 2)."""
     from finder.errors import FinderError, StageError
-    from finder.world.queries import read_queries
+    from finder.world.queries.basic import read_queries
 
     p = tmp_path / "queries.jsonl"
     p.write_bytes(b"\xaf\xfe\x00binary")

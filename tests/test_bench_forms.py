@@ -18,7 +18,7 @@ from finder.bench.runner import run_retrieval, subset
 from finder.bench.runs import suite_identity
 from finder.cli import main
 from finder.errors import ConfigError
-from finder.world.spatial import SPATIAL_SET_VERSION
+from finder.world.queries.spatial import SPATIAL_SET_VERSION
 from finder.world.suites import Suite, SuiteSceneData
 
 
@@ -63,7 +63,7 @@ def _spatial_suite(n_per_form: int = 2) -> Suite:
     """The demo scene with a spatial query set, in memory."""
     from finder.find_cli import demo_scene_path
     from finder.scene import load_scene
-    from finder.world.spatial import generate_spatial_set
+    from finder.world.queries.spatial import generate_spatial_set
 
     root = demo_scene_path()
     qs = generate_spatial_set(load_scene(root), 0, n_per_form).queries
@@ -132,7 +132,7 @@ def test_cli_writes_and_runs_the_spatial_set(tmp_path, capsys):
 
 
 def test_smoke_suite_spatial_set_and_bench(tmp_path, capsys):
-    pytest.importorskip("finder.world.generate")
+    pytest.importorskip("finder.world.scenes.generate")
     pytest.importorskip("embreex")
     from finder.world.suites import build_suite, load_suite
 

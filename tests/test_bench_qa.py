@@ -44,7 +44,7 @@ def test_bench_qa_and_sequential_on_tiny_day_suite(tmp_path, monkeypatch):
 
 def test_answers_are_typed_and_scored():
     from finder.harness.answers import Answer, correct, temp_error_min
-    from finder.world.questions import Question
+    from finder.world.days.questions import Question
 
     q = Question(
         id="q",

@@ -3,7 +3,7 @@
 Every import counts: module level, inside functions (lazy imports) and under
 ``TYPE_CHECKING``. The loop's stages form a stack,
 
-    base (scene, geometry, vocab) -> plan -> perceive -> evidence -> verify
+    base (scene, geometry, language) -> plan -> perceive -> evidence -> verify
 
 and a stage may import only its own stage and earlier ones. Everything else (world, bench,
 models, report, service, the top-level modules) is outside the stack but must not close a
@@ -24,7 +24,7 @@ STAGE_RANK = {
     "scene": 0,
     "geometry": 0,
     "pointcloud": 0,
-    "vocab": 0,
+    "language": 0,
     "plan": 1,
     "perceive": 2,
     "evidence": 3,
@@ -50,7 +50,7 @@ def modules() -> dict[str, Path]:
 
 
 def _resolve(name: str) -> str:
-    """The module a dotted name lives in (``finder.vocab.canonical`` -> ``finder.vocab``)."""
+    """The module a dotted name lives in (``finder.language.vocab.canonical`` -> ``finder.language.vocab``)."""
     mods = modules()
     while name and name not in mods:
         name = name.rpartition(".")[0]
@@ -76,7 +76,7 @@ def imports() -> dict[str, list[tuple[str, int]]]:
                     base = ".".join(pkg + ([base] if base else []))
                 if base.split(".")[0] != "finder":
                     continue
-                for a in node.names:  # "from finder import vocab" imports the module finder.vocab
+                for a in node.names:  # "from finder.language import vocab" imports the module finder.language.vocab
                     sub = f"{base}.{a.name}"
                     found.append((sub if sub in mods else _resolve(base), node.lineno))
         out[mod] = found
@@ -156,9 +156,9 @@ def _cycle(graph: dict[str, dict[str, list[str]]]) -> list[str] | None:
 def test_the_parser_sees_lazy_and_type_checking_imports():
     found = imports()
     # a function-level import (bench.runner imports the vocabulary inside a function)
-    assert "finder.vocab" in {t for t, _ in found["finder.bench.runner"]}
+    assert "finder.language.vocab" in {t for t, _ in found["finder.bench.runner"]}
     # a TYPE_CHECKING import
-    assert "finder.state" in {t for t, _ in found["finder.vocab"]}
+    assert "finder.state" in {t for t, _ in found["finder.language.vocab"]}
 
 
 def test_every_subpackage_has_a_place_in_the_layering():
@@ -202,8 +202,8 @@ def test_subpackage_import_graph_is_acyclic():
 
 
 def test_planner_lexicon_is_the_planners_own():
-    users = sorted({mod for mod, found in imports().items() for t, _ in found if t == "finder.plan.lexicon"})
-    assert users and all(m.startswith("finder.plan.") for m in users), users
+    users = sorted({mod for mod, found in imports().items() for t, _ in found if t == "finder.language.lexicon"})
+    assert users and all(m.startswith(("finder.plan.", "finder.language.")) for m in users), users
 
 
 def test_world_modules_import_no_cycle():

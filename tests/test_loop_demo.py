@@ -13,7 +13,7 @@ from finder.config import FinderConfig
 from finder.find_cli import demo_scene_path
 from finder.scene import load_scene
 from finder.state import FinderRequest, FinderResult
-from finder.world.queries import read_queries
+from finder.world.queries.basic import read_queries
 
 
 @pytest.fixture(scope="module")

@@ -5,10 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from finder import vocab as V
 from finder.config import FinderConfig
 from finder.errors import StageError
-from finder.plan import lexicon as L
+from finder.language import lexicon as L
+from finder.language import vocab as V
 from finder.plan.parse import parse_query
 from finder.plan.rule_planner import RulePlanner
 from finder.registry import create

@@ -116,7 +116,7 @@ def ray_engine():
 
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
-    pytest.importorskip("finder.world.generate")
+    pytest.importorskip("finder.world.scenes.generate")
     pytest.importorskip("embreex")
     from finder.world.suites import build_suite
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from finder import vocab
+from finder.language import vocab
 from finder.registry import lookup
 from finder.scene.model import Intrinsics
 from finder.state import (

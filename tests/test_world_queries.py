@@ -9,7 +9,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from finder.world.qc import (
+from finder.world.queries.basic import (
+    Query,
+    TaskChain,
+    generate_query_set,
+    generate_tasks,
+    read_queries,
+    read_tasks,
+    write_jsonl,
+)
+from finder.world.queries.qc import (
     Clause,
     Predicate,
     QCConfig,
@@ -20,15 +29,6 @@ from finder.world.qc import (
     ground,
     instance_pixel_counts,
     visibility_stats,
-)
-from finder.world.queries import (
-    Query,
-    TaskChain,
-    generate_query_set,
-    generate_tasks,
-    read_queries,
-    read_tasks,
-    write_jsonl,
 )
 from support.toy_world import INVISIBLE, toy_scene
 

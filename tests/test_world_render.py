@@ -17,8 +17,8 @@ pytest.importorskip("embreex")
 
 from finder.geometry import backproject, point_in_polygon  # noqa: E402
 from finder.scene import load_scene  # noqa: E402
-from finder.world.catalog import FURNITURE, OBJECTS, PALETTE  # noqa: E402
-from finder.world.generate import WorldSpec, build_world, generate_scene  # noqa: E402
+from finder.world.scenes.catalog import FURNITURE, OBJECTS, PALETTE  # noqa: E402
+from finder.world.scenes.generate import WorldSpec, build_world, generate_scene  # noqa: E402
 
 SMALL = WorldSpec(rooms=3, frames=20, width=160, height=120, objects_per_room=8)
 
@@ -43,8 +43,8 @@ def _digest(root: Path) -> dict[str, str]:
 
 # ---------------------------------------------------------------- catalog
 def test_catalog_has_enough_categories_and_every_shape_builds():
-    from finder.world.meshes import build_furniture
-    from finder.world.shapes import build_object
+    from finder.world.scenes.meshes import build_furniture
+    from finder.world.scenes.shapes import build_object
 
     assert len(FURNITURE) >= 25 and len(OBJECTS) >= 30
     rng = np.random.default_rng(0)
@@ -198,8 +198,8 @@ def test_depth_is_z_depth_not_range():
     import trimesh
 
     from finder.scene.model import Intrinsics
-    from finder.world.meshes import Part
-    from finder.world.render import Renderer, build_scene_mesh
+    from finder.world.scenes.meshes import Part
+    from finder.world.scenes.render import Renderer, build_scene_mesh
 
     wall = trimesh.creation.box((20, 20, 0.1))
     wall.apply_translation((0, 0, 3.05))  # a plane 3 m in front of a camera looking along +z
@@ -281,8 +281,8 @@ def test_two_floors_and_cli(tmp_path):
 
 def test_a_long_day_splits_frames_over_visits():
     from finder.errors import ConfigError
-    from finder.world.generate import MAX_FRAMES, WorldSpec
-    from finder.world.long_day import long_day
+    from finder.world.days.long_day import long_day
+    from finder.world.scenes.generate import MAX_FRAMES, WorldSpec
 
     assert long_day(1000) == (1000, ("07:30",))
     per, clocks = long_day(100_000)

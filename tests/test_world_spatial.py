@@ -10,10 +10,10 @@ import re
 import pytest
 
 from finder.scene.model import GTObject, Room, Scene
-from finder.world import spatial_wording as sw
-from finder.world.qc import QCConfig, SceneGraph, ground
-from finder.world.queries import Query, read_queries, write_jsonl
-from finder.world.spatial import (
+from finder.world.queries import spatial_wording as sw
+from finder.world.queries.basic import Query, read_queries, write_jsonl
+from finder.world.queries.qc import QCConfig, SceneGraph, ground
+from finder.world.queries.spatial import (
     FORMS,
     SpatialConfig,
     between_valid,
@@ -212,7 +212,7 @@ def test_every_form_is_generated_grounded_and_tagged(house):
 
 
 def test_synonyms_are_unknown_to_the_vocabulary_and_denote_one_category(house):
-    from finder.vocab import canonical
+    from finder.language.vocab import canonical
 
     cats = {c for cs in sw.SYNONYM_WORDS.values() for c in cs}
     for cat in sorted(cats):
@@ -262,7 +262,7 @@ def test_generation_does_not_depend_on_string_hash_randomisation(tmp_path):
 
     root = write_toy_scene(tmp_path / "house", "toy", objects=HOUSE, rooms=_ROOMS, invisible=set())
     code = (
-        "import sys; from finder.scene import load_scene; from finder.world.spatial import generate_spatial_set; "
+        "import sys; from finder.scene import load_scene; from finder.world.queries.spatial import generate_spatial_set; "
         "print(generate_spatial_set(load_scene(sys.argv[1]), 5).model_dump_json())"
     )
     outs = outputs_under_hash_seeds(code, str(root))
@@ -273,7 +273,7 @@ def test_generation_does_not_depend_on_string_hash_randomisation(tmp_path):
 
 
 def _house_generator(calls: list[int]):
-    """A stand-in for finder.world.generate writing HOUSE (see tests/test_world_suite.py)."""
+    """A stand-in for finder.world.scenes.generate writing HOUSE (see tests/test_world_suite.py)."""
     from support.toy_world import stand_in_generator
 
     return stand_in_generator(calls, "house", objects=HOUSE, rooms=_ROOMS, invisible=set())
@@ -326,7 +326,7 @@ def test_suite_writes_the_spatial_set_and_rewrites_it_alone(tmp_path, monkeypatc
 def _views(objs: list[GTObject], cams: list[tuple[float, float, float, float]], hidden=None):
     """Views from upright cameras ``(x, y, z, yaw)`` that see every object (frame k misses
     ``hidden[k]``)."""
-    from finder.world.spatial_order import Views
+    from finder.world.queries.spatial_order import Views
     from support.scenes import upright_pose
 
     poses = {k: upright_pose(yaw, (x, y, z)) for k, (x, y, z, yaw) in enumerate(cams)}
@@ -349,7 +349,7 @@ def _camera_x(o: GTObject, pose) -> float:
 
 
 def test_lateral_winner_is_leftmost_in_every_view_with_a_margin():
-    from finder.world.spatial_order import lateral_position
+    from finder.world.queries.spatial_order import lateral_position
 
     stools = _stools(1.0, 0.0, -1.0)  # seen from the west (looking +x), left is +y
     cams = [(0.0, 0.0, 1.2, 0.0), (0.0, 0.5, 1.2, -0.2), (0.5, -0.5, 1.2, 0.25)]
@@ -372,7 +372,7 @@ def test_lateral_winner_is_leftmost_in_every_view_with_a_margin():
 
 
 def test_lateral_needs_views_showing_the_instances_together():
-    from finder.world.spatial_order import lateral_position
+    from finder.world.queries.spatial_order import lateral_position
 
     stools = _stools(1.0, -1.0)
     cents, ids = {o.id: o.centroid for o in stools}, [20, 21]
@@ -394,7 +394,7 @@ def test_lateral_needs_views_showing_the_instances_together():
 
 
 def test_ordinal_by_distance_needs_a_margin_on_both_sides():
-    from finder.world.spatial_order import ordinal_by_distance
+    from finder.world.queries.spatial_order import ordinal_by_distance
 
     door = box(1, "bookshelf", (0.0, 0.0, 0.0), (0.4, 1.0, 1.8), kind="furniture")
     chairs = [
@@ -423,7 +423,7 @@ def _shelves(extra: list[GTObject] = ()) -> SceneGraph:
 
 
 def test_count_is_unique_and_drops_a_borderline_instance():
-    from finder.world.spatial_order import count_ranges, count_target
+    from finder.world.queries.spatial_order import count_ranges, count_target
 
     ranges = count_ranges(_shelves(), [1, 2], "book", "on", CFG)
     assert {i: r[:2] for i, r in ranges.items()} == {1: (2, 0), 2: (1, 0)}
@@ -439,7 +439,7 @@ def test_count_is_unique_and_drops_a_borderline_instance():
 
 
 def test_count_next_to_uses_the_negation_bands():
-    from finder.world.spatial_order import count_ranges, count_target
+    from finder.world.queries.spatial_order import count_ranges, count_target
 
     tables = [
         box(1, "table", (0.0, 0.0, 0.0), (1.2, 0.8, 0.75), kind="furniture"),
@@ -492,7 +492,7 @@ def test_count_is_generated_for_the_one_shelf_with_two_books(tmp_path):
 
 
 def test_new_forms_leave_the_earlier_forms_unchanged(house, monkeypatch):
-    from finder.world import spatial
+    from finder.world.queries import spatial
 
     full = generate_spatial_set(house, seed=4)
     assert spatial.FORMS[: len(spatial.SHARED_STREAM)] == spatial.SHARED_STREAM

@@ -12,7 +12,7 @@ import pytest
 
 from finder.scene import load_scene
 from finder.world import suites
-from finder.world.stats import collect_stats, stats_markdown
+from finder.world.queries.stats import collect_stats, stats_markdown
 from finder.world.suites import SuiteScene, SuiteSpec, build_suite, get_suite_spec, load_suite
 from support.toy_world import OBJECTS, outputs_under_hash_seeds, stand_in_generator
 
@@ -134,7 +134,7 @@ def test_a_suite_is_found_from_the_spec_file_it_was_built_from(tmp_path, monkeyp
 
 
 def test_smoke_suite_builds_with_the_real_generator(tmp_path):
-    pytest.importorskip("finder.world.generate")
+    pytest.importorskip("finder.world.scenes.generate")
     pytest.importorskip("embreex")
     root = build_suite("smoke-v1", tmp_path / "smoke", progress=None)
     suite = load_suite(root)
@@ -156,7 +156,7 @@ def test_smoke_suite_builds_with_the_real_generator(tmp_path):
 def test_queries_do_not_depend_on_string_hash_randomisation(tmp_path):
     stand_in_generator([])()[0](0, tmp_path / "s", {"frames": 3})
     code = (
-        "import sys; from finder.scene import load_scene; from finder.world.queries import generate_query_set; "
+        "import sys; from finder.scene import load_scene; from finder.world.queries.basic import generate_query_set; "
         "print(generate_query_set(load_scene(sys.argv[1]), 5, 6, 6, 2).model_dump_json())"
     )
     outs = outputs_under_hash_seeds(code, str(tmp_path / "s"))

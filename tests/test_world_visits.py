@@ -11,8 +11,8 @@ pytest.importorskip("embreex")
 @pytest.fixture(scope="module")
 def day_scene(tmp_path_factory):
     from finder.scene import load_scene
-    from finder.world.generate import WorldSpec
-    from finder.world.visits import DaySpec, generate_day_scene
+    from finder.world.days.visits import DaySpec, generate_day_scene
+    from finder.world.scenes.generate import WorldSpec
 
     out = tmp_path_factory.mktemp("day") / "scene"
     spec = WorldSpec(rooms=3, frames=24, width=160, height=120)
@@ -32,7 +32,7 @@ def test_frames_carry_day_timestamps_and_visits(day_scene):
 
 
 def test_timeline_records_moves_removals_additions(day_scene):
-    from finder.world.visits import state_at, timeline
+    from finder.world.days.visits import state_at, timeline
 
     tl = timeline(day_scene)
     ch = day_scene.metadata["day"]["changes"][1]
@@ -48,7 +48,7 @@ def test_timeline_records_moves_removals_additions(day_scene):
     # scene.objects holds the moved object where it was last present
     assert list(day_scene.object(m["id"]).centroid) == ivs[1]["centroid"]
     # the moved object is visible in the masks of both visits (instance ids stay)
-    from finder.world.qc import instance_pixel_counts
+    from finder.world.queries.qc import instance_pixel_counts
 
     seen = {fi for fi, px in instance_pixel_counts(day_scene)[m["id"]] if px > 0}
     assert any(i < 24 for i in seen) or any(i >= 24 for i in seen)
@@ -74,7 +74,7 @@ def test_moved_object_answered_differently_before_and_after(day_scene):
     from finder.api import Finder
     from finder.harness.answers import correct
     from finder.harness.qa import answer_question
-    from finder.world.questions import generate_questions
+    from finder.world.days.questions import generate_questions
 
     qs = generate_questions(day_scene, 0, 3)
     assert {q.answer_type for q in qs} >= {"position", "time", "duration", "yes_no", "count", "attribute"}
@@ -106,8 +106,8 @@ def test_what_is_on_lists_the_objects_resting_on_the_furniture(day_scene):
     from finder.harness.answers import correct
     from finder.harness.qa import answer_question
     from finder.harness.surfaces import objects_on
-    from finder.world.questions import generate_questions
-    from finder.world.visits import state_at, timeline
+    from finder.world.days.questions import generate_questions
+    from finder.world.days.visits import state_at, timeline
 
     qs = [q for q in generate_questions(day_scene, 0, 3, what_on=True) if q.kind == "what_on"]
     assert qs, "the tiny day has furniture with objects on it"
@@ -182,7 +182,7 @@ def test_the_object_on_it_is_measured_against_the_resolved_support_box(day_scene
     from finder.api import Finder
     from finder.harness.sequential import inside_box, run_chain
     from finder.harness.session import Session
-    from finder.world.chains import generate_chains
+    from finder.world.days.chains import generate_chains
 
     chains = [c for c in generate_chains(day_scene, 0, 8) if any(s.kind == "support_ref" for s in c.steps)]
     assert chains, "the tiny day has a chain with 'the X on it'"

@@ -111,7 +111,7 @@ def plan_query(query: str, scene_path: Path | None = None) -> SearchPlan:
 
 def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
     """Readable lines for a SearchPlan: target, landmarks, ranking, scopes, notes."""
-    from finder.wordnet import data_dir, missing_reason
+    from finder.language.wordnet import data_dir, missing_reason
 
     p = plan.primary
     a = p.attributes

@@ -240,7 +240,7 @@ def demo(
         return
     from finder.api import Finder
     from finder.scene import load_scene
-    from finder.world.queries import read_queries
+    from finder.world.queries.basic import read_queries
 
     path = scene or demo_scene_path()
     qfile = Path(path) / "queries.jsonl"

@@ -17,8 +17,8 @@ def run_task_demo(path: Path, preset_name: str = "adaptive", console: Console | 
     from finder.harness.sequential import inside_box, run_chain
     from finder.harness.session import Session
     from finder.scene import load_scene
-    from finder.world.chains import generate_chains
-    from finder.world.questions import generate_questions
+    from finder.world.days.chains import generate_chains
+    from finder.world.days.questions import generate_questions
 
     con = console or Console(highlight=False)
     sc = load_scene(path)

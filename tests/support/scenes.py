@@ -162,7 +162,7 @@ def write_native_scene(
 def demo_suite():
     """The shipped demo scene as a one-scene benchmark suite, in memory."""
     from finder.find_cli import demo_scene_path
-    from finder.world.queries import read_queries
+    from finder.world.queries.basic import read_queries
     from finder.world.suites import Suite, SuiteSceneData
 
     root = demo_scene_path()

@@ -112,7 +112,7 @@ def write_toy_scene(root: Path, name: str, objects=OBJECTS, rooms=ROOMS, invisib
 
 
 def stand_in_generator(calls: list[int], prefix: str = "toy", **scene):
-    """A stand-in for finder.world.generate (``suites._load_generator``): writes
+    """A stand-in for finder.world.scenes.generate (``suites._load_generator``): writes
     ``write_toy_scene(..., **scene)`` named ``<prefix>-<seed>``, recording each seed in ``calls``."""
 
     def generate_scene(seed, out_dir, spec, **_speed_and_name):

@@ -54,7 +54,7 @@ class SceneMap(BaseModel):
 
 def map_classes() -> list[str]:
     """The closed class list the map builder detects: every category the lexicon knows."""
-    from finder.vocab import CATEGORIES
+    from finder.language.vocab import CATEGORIES
 
     return sorted(CATEGORIES)
 
@@ -120,7 +120,7 @@ def target_text(query: str) -> str:
 
 def retrieve(scene: Scene, smap: SceneMap, request: FinderRequest, similarity=None) -> MapObject | None:
     """Top-1 text retrieval: the object whose description best matches the whole query."""
-    from finder.textsim import get_text_similarity
+    from finder.language.textsim import get_text_similarity
 
     sim = similarity or get_text_similarity("auto")
     pool = [o for o in smap.objects if _room_ok(o, request)]

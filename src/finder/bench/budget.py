@@ -221,7 +221,7 @@ def feedback_rows(results: Mapping[str, Sequence[Outcome]], caps: Mapping[str, i
 # ---------------------------------------------------------------- loose scene folders
 def scenes_suite(dirs: Sequence[Path | str], query_set: str = "basic"):
     """A ``Suite`` of scene folders, each with the query file of ``query_set`` (queries.jsonl)."""
-    from finder.world.queries import query_file, read_queries, read_tasks
+    from finder.world.queries.basic import query_file, read_queries, read_tasks
     from finder.world.suites import Suite, SuiteSceneData
 
     fname = query_file(query_set)

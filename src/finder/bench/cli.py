@@ -126,7 +126,7 @@ def _run(
     from finder.bench.report import write_reports
     from finder.bench.runner import map_build_times, run_retrieval
     from finder.progress import progress_reporter
-    from finder.world.queries import query_file
+    from finder.world.queries.basic import query_file
     from finder.world.suite_cli import check_suite
     from finder.world.suites import load_suite
 

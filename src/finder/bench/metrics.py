@@ -27,7 +27,7 @@ class Outcome(BaseModel):
     scene: str
     method: str
     split: str  # "simple" | "hard"
-    form: str = "basic"  # language form of the query (finder.world.spatial.FORMS, or "basic")
+    form: str = "basic"  # language form of the query (finder.world.queries.spatial.FORMS, or "basic")
     object_type: str = "unknown"
     category: str
     status: str  # "found" | "not_found" | "error"

@@ -48,10 +48,10 @@ class QAOutcome(BaseModel):
 
 def static_answer(scene, smap, q):
     """The time-blind static map's answer (module docstring)."""
-    from finder import vocab as V
     from finder.bench.baselines import retrieve
     from finder.harness.answers import Answer
     from finder.harness.qa import _room_name, parse_question
+    from finder.language import vocab as V
     from finder.state import FinderRequest
 
     pq = parse_question(q.question)
@@ -83,8 +83,8 @@ def static_answer(scene, smap, q):
 
 def _static_on(smap, support) -> str | None:
     """The map's best-scored small object resting on ``support`` (the evidence stage's "on")."""
-    from finder import vocab as V
     from finder.evidence.relations import RelationThresholds, on
+    from finder.language import vocab as V
     from finder.state import Candidate
 
     def cand(o) -> Candidate:

@@ -23,7 +23,7 @@ from statistics import median
 
 from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
 from finder.timing import MODEL_CALLS, OTHER, OUTSIDE, TOTAL, lines, ordered
-from finder.world.spatial import FORMS as SPATIAL_FORMS
+from finder.world.queries.spatial import FORMS as SPATIAL_FORMS
 
 SPLITS = ("simple", "hard", "overall")
 TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")

@@ -60,7 +60,7 @@ def score(
     reason: str = "",
     extra: dict | None = None,
 ) -> Outcome:
-    from finder.vocab import canonical
+    from finder.language.vocab import canonical
 
     valid = [scene.object(i).centroid for i in q.valid_ids]
     pred_cat = (canonical(label) or label) if label else None

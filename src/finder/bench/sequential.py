@@ -80,8 +80,8 @@ def bench_scenes(
     from finder.errors import ConfigError
     from finder.limits import check_limit
     from finder.scene import load_scene
-    from finder.world.chains import CHAINS_FILE, generate_chains, read_chains
-    from finder.world.questions import QUESTIONS_FILE, generate_questions, read_questions
+    from finder.world.days.chains import CHAINS_FILE, generate_chains, read_chains
+    from finder.world.days.questions import QUESTIONS_FILE, generate_questions, read_questions
 
     check_limit(limit)
     fname, read_items = (CHAINS_FILE, read_chains) if what == "chains" else (QUESTIONS_FILE, read_questions)

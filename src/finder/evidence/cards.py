@@ -51,13 +51,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydantic import field_validator
 
-from finder import vocab as V
 from finder.config import StageOptions
 from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
 from finder.evidence.rooms import FloorEstimator, bind_room, footprint_rooms, room_info, same_room, wall_distance, walls
-from finder.plan.kinds import KIND_SIMILARITY, kind_of
+from finder.language import vocab as V
+from finder.language.kinds import KIND_SIMILARITY, kind_of
+from finder.language.vocab import colour_level
 from finder.registry import register
 from finder.stages import EvidenceBuilder
 from finder.state import (
@@ -72,7 +73,6 @@ from finder.state import (
     Vec3,
 )
 from finder.timing import section
-from finder.vocab import colour_level
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -148,7 +148,7 @@ def seen_times(scene: Scene, cand: Candidate) -> dict[str, float | None]:
 
 
 # a label of the category a phrase names in the lexicon ("screen" -> tv) or of a neighbour of it:
-# the level at which the lexical detector reports it (``finder.textsim``), so a card never
+# the level at which the lexical detector reports it (``finder.language.textsim``), so a card never
 # calls a mismatch what the detector found for that phrase
 RELATED_SIMILARITY = 0.75
 

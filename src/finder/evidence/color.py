@@ -3,7 +3,7 @@
 Naming is nearest-prototype in CIELAB (perceptually uniform, so "nearest" means "looks
 closest"): each basic colour name has a few prototypes spanning its light, dark and
 muted shades, because shading and white balance move an object's pixels far from one
-saturated swatch. The names are the base colour words of ``finder.vocab``.
+saturated swatch. The names are the base colour words of ``finder.language.vocab``.
 """
 
 from __future__ import annotations

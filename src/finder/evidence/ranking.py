@@ -45,8 +45,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from finder import geometry as geo
-from finder import vocab as V
 from finder.evidence.relations import others
+from finder.language import vocab as V
 from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
 
 SIZE_QUANTITIES = ("volume", "height", "top", "bottom", "length", "footprint")

@@ -2,7 +2,7 @@
 
 Each measurement returns ``(satisfied, distance, metrics)`` from axis boxes (and centroids),
 so it works on any ``Candidate``. The thresholds mirror the synthetic world's definitions
-(``finder.world.qc``: near < 0.6 m box gap, beside < 0.3 m with height overlap, against a
+(``finder.world.queries.qc``: near < 0.6 m box gap, beside < 0.3 m with height overlap, against a
 wall < 0.2 m) with slack, because boxes of partially observed objects are smaller than
 the objects, which makes measured gaps larger than true ones.
 

@@ -12,7 +12,7 @@ import math
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from finder import vocab as V
+from finder.language import vocab as V
 from finder.state import Vec3
 
 POS_OK = 1.0  # m
@@ -56,7 +56,7 @@ def _same(a: object, b: object) -> bool:
 
 
 def correct(answer: Answer, question) -> bool:
-    """Whether ``answer`` matches ``question``'s ground truth (a finder.world.questions.Question)."""
+    """Whether ``answer`` matches ``question``'s ground truth (a finder.world.days.questions.Question)."""
     t = question.answer_type
     if t == "position":
         return pos_error(answer, question) is not None and pos_error(answer, question) <= POS_OK  # type: ignore[operator]

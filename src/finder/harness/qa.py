@@ -17,10 +17,10 @@ import re
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from finder import vocab as V
 from finder.errors import FinderError
 from finder.harness.answers import Answer
 from finder.harness.session import Session
+from finder.language import vocab as V
 from finder.state import FinderRequest, FinderResult, TimeWindow
 
 if TYPE_CHECKING:

@@ -17,7 +17,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from finder import vocab as V
+from finder.language import vocab as V
 from finder.state import FinderResult, MemoryHint, ResolvedObject, Vec3
 
 SESSION_VERSION = 1

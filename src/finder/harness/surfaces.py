@@ -2,7 +2,7 @@
 
 The loop grounds Y as usual (one request). This step then looks, in Y's own views inside the
 question's time window, for the household's portable objects: the detector is asked for every
-*small* category of the shared vocabulary (``finder.vocab``: the open-vocabulary list a real
+*small* category of the shared vocabulary (``finder.language.vocab``: the open-vocabulary list a real
 detector would be prompted with too), its masks are lifted by the configured candidate builder,
 and a candidate counts when the evidence stage's ``on`` relation (tolerant: contact with Y's top,
 or a shelf level inside Y's box, footprint over Y) holds against Y's box. Candidates that are one
@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from finder import vocab as V
 from finder.evidence.relations import RelationThresholds, on, same_object
+from finder.language import vocab as V
 from finder.scene.views import frames_viewing
 from finder.stages import PhraseQuery
 from finder.state import Candidate, FinderResult, TimeWindow

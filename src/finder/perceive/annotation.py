@@ -39,16 +39,16 @@ from pydantic import ValidationInfo, field_validator
 from scipy import ndimage
 
 from finder import timing
-from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import RequestError, StageError
+from finder.language import vocab as V
+from finder.language.kinds import KIND_SIMILARITY, kind_of
+from finder.language.textsim import LexicalSimilarity, TextSimilarity, get_text_similarity, lexical_similarity
 from finder.perceive.instance_runs import InstanceRunCache, InstanceRuns
-from finder.plan.kinds import KIND_SIMILARITY, kind_of
 from finder.registry import register
 from finder.scene.model import FrameReadError
 from finder.stages import Detector, PhraseQuery
 from finder.state import Detection, MaskRLE
-from finder.textsim import LexicalSimilarity, TextSimilarity, get_text_similarity, lexical_similarity
 
 if TYPE_CHECKING:
     from finder.scene import Scene

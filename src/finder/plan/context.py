@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from finder import vocab as V
+from finder.language import vocab as V
 from finder.state import FinderRequest, RankingSpec, SearchPlan, SupportPolicy, TargetSpec, TimeWindow
 
 if TYPE_CHECKING:

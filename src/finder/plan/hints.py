@@ -30,9 +30,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from finder import vocab as V
-from finder.plan import lexicon as L
-from finder.plan.kinds import kind_of
+from finder.language import lexicon as L
+from finder.language import vocab as V
+from finder.language.kinds import kind_of
 from finder.state import ExploredConstraint, TargetSpec
 
 if TYPE_CHECKING:

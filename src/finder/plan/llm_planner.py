@@ -24,8 +24,8 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING, Any
 
-from finder import vocab as V
 from finder.errors import RequestError, StageError
+from finder.language import vocab as V
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
 from finder.models.responses import PlannerResponse, ScopePlanOut
 from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user

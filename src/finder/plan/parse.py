@@ -27,13 +27,13 @@ import re
 from dataclasses import dataclass, field
 from typing import Literal
 
-from finder import vocab as V
+from finder.language import lexicon as L
+from finder.language import vocab as V
+from finder.language.kinds import kind_of
+from finder.language.wordnet import get_wordnet
 from finder.plan import grammar as G
-from finder.plan import lexicon as L
-from finder.plan.kinds import kind_of
 from finder.plan.rooms import room_kind
 from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
-from finder.wordnet import get_wordnet
 
 DETERMINERS = {
     "the",

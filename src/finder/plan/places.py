@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from finder import vocab as V
+from finder.language import vocab as V
 from finder.plan.rooms import frame_places
 
 if TYPE_CHECKING:

@@ -6,8 +6,8 @@ footprint that holds its camera. Room words resolve to scene room names by exact
 ("bedroom 2" ~ "bedroom_2"), then by number in floor-plan order ("kitchen 2": the second
 kitchen), then by room type ("the bedroom": every bedroom).
 
-Room words (``room_kind``): the room types of ``finder.vocab`` and their aliases, and any word
-WordNet reads as a room of a home (``finder.plan.senses.wordnet_room``: attic, pantry, loft,
+Room words (``room_kind``): the room types of ``finder.language.vocab`` and their aliases, and any word
+WordNet reads as a room of a home (``finder.language.senses.wordnet_room``: attic, pantry, loft,
 storeroom, game room), which is its own room type. A query's room word the scene has no room
 for is refused like ``--room`` (``RulePlanner``), however the scene names its rooms.
 """
@@ -19,9 +19,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from finder import vocab as V
 from finder.geometry import room_of
-from finder.plan.senses import wordnet_room
+from finder.language import vocab as V
+from finder.language.senses import wordnet_room
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -31,7 +31,7 @@ RoomRow = tuple[str, "str | None", "int | None"]  # (name, room type, floor)
 
 def room_kind(text: str) -> str | None:
     """The room type a room word or scene room name means ("lounge" -> "living room", "kitchen_2"
-    -> "kitchen", "attic 2" -> "attic"), None for a word that names no room: ``finder.vocab``'s
+    -> "kitchen", "attic 2" -> "attic"), None for a word that names no room: ``finder.language.vocab``'s
     room types first, then WordNet's rooms (``wordnet_room``), each its own type."""
     rt = V.room_type(text)
     if rt is not None:

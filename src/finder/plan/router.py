@@ -41,9 +41,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import RequestError
+from finder.language import vocab as V
 from finder.plan.hints import SUPPORT_BUDGET_KEY
 from finder.plan.places import FramePlaces, frame_places_of
 from finder.registry import register

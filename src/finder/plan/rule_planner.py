@@ -49,11 +49,12 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from pydantic import Field
 
-from finder import vocab as V
 from finder.config import StageOptions
 from finder.errors import ConfigError, RequestError
+from finder.language import lexicon as L
+from finder.language import vocab as V
+from finder.language.wordnet import missing_reason
 from finder.limits import MAX_COUNT
-from finder.plan import lexicon as L
 from finder.plan.hints import (
     SUPPORT_BUDGET_KEY,
     constraint_counts,
@@ -82,7 +83,6 @@ from finder.state import (
     TargetSpec,
     TargetUsage,
 )
-from finder.wordnet import missing_reason
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig

@@ -11,7 +11,7 @@ if TYPE_CHECKING:
 
 def truth_from_queries(scene: Scene, query: str) -> int | None:
     """The target id of the scene's queries.jsonl entry with this exact query (case and spaces aside)."""
-    from finder.world.queries import read_queries
+    from finder.world.queries.basic import read_queries
 
     qfile = scene.root / "queries.jsonl"
     if not qfile.is_file():

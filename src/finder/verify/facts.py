@@ -6,17 +6,17 @@ candidate matches (a score), and which facts *explicitly contradict* the query (
 only facts allowed to block acceptance, Appendix D "Loop-Judgment Prompt"). Keeping
 that reading in one place makes the selector's choice and the judge's decision agree.
 Colour matching (``colour_level``) is shared with evidence ranking and lives in
-``finder.vocab``.
+``finder.language.vocab``.
 """
 
 from __future__ import annotations
 
 import math
 
-from finder import vocab as V
 from finder.evidence.cards import count_progress
 from finder.evidence.ranking import wanted
-from finder.plan.kinds import kind_of
+from finder.language import vocab as V
+from finder.language.kinds import kind_of
 from finder.state import (
     EvidenceCard,
     LoopContext,

@@ -40,9 +40,9 @@ import math
 from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING, NamedTuple
 
-from finder import vocab as V
 from finder.config import StageOptions
 from finder.evidence.cards import count_progress
+from finder.language import vocab as V
 from finder.registry import register
 from finder.stages import Judge
 from finder.state import (

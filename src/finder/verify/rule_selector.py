@@ -19,6 +19,7 @@ import numpy as np
 
 from finder.config import StageOptions
 from finder.errors import SceneError
+from finder.language.vocab import colour_level
 from finder.registry import register
 from finder.stages import Selector
 from finder.state import (
@@ -33,7 +34,6 @@ from finder.state import (
     Verification,
 )
 from finder.verify.facts import object_type_level, strength, wall_facts
-from finder.vocab import colour_level
 
 if TYPE_CHECKING:
     from finder.scene import Scene

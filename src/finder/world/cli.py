@@ -47,7 +47,7 @@ def generate(
     check_workers(workers, has_ray=False)
     check_output_folder(out)
     try:
-        from finder.world.generate import WorldSpec, generate_scene
+        from finder.world.scenes.generate import WorldSpec, generate_scene
 
         spec = WorldSpec(
             rooms=rooms,
@@ -74,7 +74,7 @@ def generate(
             "the world generator needs trimesh and embreex", "pip install 'finder-grounding[world]'"
         ) from None
     from finder.progress import progress_reporter
-    from finder.world.long_day import generate_long_day, long_day
+    from finder.world.days.long_day import generate_long_day, long_day
 
     if visits and not long:
         raise ConfigError("--visits needs --long", "add --long to record a day of visits")

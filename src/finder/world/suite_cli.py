@@ -35,7 +35,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Write a scene's query set from its scene graph, or the spatial set into every scene of a suite."""
         from finder.errors import ConfigError
-        from finder.world.queries import query_file
+        from finder.world.queries.basic import query_file
 
         query_file(query_set)  # an unknown set is refused before anything is read
         for option, n in (("--simple", simple), ("--hard", hard), ("--tasks", tasks)):
@@ -68,7 +68,7 @@ def register(app: typer.Typer) -> None:
         from finder.errors import check_output_folder
         from finder.limits import check_workers
         from finder.progress import progress_reporter
-        from finder.world.stats import collect_stats, print_stats
+        from finder.world.queries.stats import collect_stats, print_stats
         from finder.world.suites import build_suite, default_cache_dir, get_suite_spec
 
         check_workers(workers, ray)
@@ -88,7 +88,7 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="print the figures as JSON"),
     ) -> None:
         """Print Table 6 statistics of a suite or a scene's query set."""
-        from finder.world.stats import collect_stats, print_stats, stats_json
+        from finder.world.queries.stats import collect_stats, print_stats, stats_json
 
         if (Path(path) / "suite.json").is_file():
             check_suite(path, need=("rooms", "views"))
@@ -167,7 +167,7 @@ def _scene_seed(folder: Path) -> int:
 
 
 def _basic_queries(sc, folder: Path, seed: int, simple: int, hard: int, tasks: int) -> None:
-    from finder.world.queries import generate_query_set, write_jsonl
+    from finder.world.queries.basic import generate_query_set, write_jsonl
 
     qs = generate_query_set(sc, seed, simple, hard, tasks)
     write_jsonl(folder / "queries.jsonl", qs.queries)
@@ -180,8 +180,8 @@ def _basic_queries(sc, folder: Path, seed: int, simple: int, hard: int, tasks: i
 
 
 def _spatial_queries(sc, folder: Path, seed: int, per_form: int) -> None:
-    from finder.world.queries import query_file, write_jsonl
-    from finder.world.spatial import SPATIAL_SET, generate_spatial_set
+    from finder.world.queries.basic import query_file, write_jsonl
+    from finder.world.queries.spatial import SPATIAL_SET, generate_spatial_set
 
     ss = generate_spatial_set(sc, seed, per_form)
     path = write_jsonl(folder / query_file(SPATIAL_SET), ss.queries)
@@ -208,7 +208,7 @@ def _spatial_summary(root: Path) -> str:
     """Spatial queries per form and drops per form and reason, summed over the suite's scenes."""
     import json
 
-    from finder.world.spatial import FORMS
+    from finder.world.queries.spatial import FORMS
 
     forms: dict[str, int] = {}
     drops: dict[str, dict[str, int]] = {}

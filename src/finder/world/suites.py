@@ -9,7 +9,7 @@ whose ``build.json`` carries the same spec hash is kept, so an interrupted build
 resumes where it stopped.
 
 Query sets: ``basic`` (``queries.jsonl``, the simple/hard set) and ``spatial``
-(``spatial_queries.jsonl``, the language forms of :mod:`finder.world.spatial`). The
+(``spatial_queries.jsonl``, the language forms of :mod:`finder.world.queries.spatial`). The
 spatial set has its own hash (:meth:`SuiteSpec.spatial_hash`), so it is written into an
 already built suite without re-rendering or touching the basic queries
 (:func:`write_query_set`, ``finder world queries SUITE --set spatial``).
@@ -32,9 +32,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
-from finder.world.qc import QCConfig
-from finder.world.queries import QUERY_SET_FILES, Query, TaskChain, query_file, read_queries, read_tasks
-from finder.world.spatial import SPATIAL_SET, SPATIAL_SET_VERSION, SpatialConfig
+from finder.world.queries.basic import QUERY_SET_FILES, Query, TaskChain, query_file, read_queries, read_tasks
+from finder.world.queries.qc import QCConfig
+from finder.world.queries.spatial import SPATIAL_SET, SPATIAL_SET_VERSION, SpatialConfig
 
 if TYPE_CHECKING:
     from finder.engine import Engine
@@ -70,7 +70,7 @@ class SuiteSpec(BaseModel):
     n_spatial: int = 12  # spatial queries per language form and scene
     spatial: SpatialConfig = Field(default_factory=SpatialConfig)
     scenes: list[SuiteScene]
-    # a recorded day (finder.world.visits.DaySpec fields): scenes change between visits, and
+    # a recorded day (finder.world.days.visits.DaySpec fields): scenes change between visits, and
     # chains.jsonl + questions.jsonl are written beside the queries; None: static scenes
     day: dict[str, Any] | None = None
     n_chains: int = 8
@@ -143,15 +143,15 @@ def _hash(obj: Any) -> str:
 
 def _task_versions() -> int | str:
     """The chain and question generators' versions (1 while both were 1: those suites keep their hash)."""
-    from finder.world.chains import CHAIN_VERSION
-    from finder.world.questions import QUESTION_VERSION
+    from finder.world.days.chains import CHAIN_VERSION
+    from finder.world.days.questions import QUESTION_VERSION
 
     return 1 if (CHAIN_VERSION, QUESTION_VERSION) == (1, 1) else f"chains {CHAIN_VERSION}, questions {QUESTION_VERSION}"
 
 
 def _world_generator_version() -> Any:
     try:
-        from finder.world import generate
+        from finder.world.scenes import generate
     except ImportError:
         return None
     return getattr(generate, "GENERATOR_VERSION", getattr(generate, "VERSION", None))
@@ -273,7 +273,7 @@ def default_cache_dir(spec: SuiteSpec) -> Path:
 def _load_generator() -> tuple[Callable[..., Path], Callable[[dict[str, Any]], Any]]:
     """``(generate_scene, make_world_spec)``; one seam, so tests can stand in a tiny generator."""
     try:
-        from finder.world.generate import WorldSpec, generate_scene
+        from finder.world.scenes.generate import WorldSpec, generate_scene
     except ImportError as e:
         raise FinderError(
             f"the scene generator is not available ({e})",
@@ -286,7 +286,7 @@ def _load_generator() -> tuple[Callable[..., Path], Callable[[dict[str, Any]], A
         except (TypeError, ValueError) as e:
             raise ConfigError(
                 f"suite world overrides {overrides} do not fit WorldSpec ({e})",
-                "give only WorldSpec fields (finder/world/generate.py) in the suite's world overrides",
+                "give only WorldSpec fields (finder/world/scenes/generate.py) in the suite's world overrides",
             ) from e
 
     return generate_scene, make_spec
@@ -315,8 +315,8 @@ def build_scene(
         work = out.with_name(out.name + ".partial")
         shutil.rmtree(work, ignore_errors=True)
         generate_scene, make_spec = _load_generator()
-        if spec.day is not None:  # a recorded day (finder.world.visits)
-            from finder.world.visits import DaySpec, generate_day_scene
+        if spec.day is not None:  # a recorded day (finder.world.days.visits)
+            from finder.world.days.visits import DaySpec, generate_day_scene
 
             scene_dir = Path(
                 generate_day_scene(
@@ -356,8 +356,8 @@ def build_scene(
 
 def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dict[str, Any]) -> dict[str, Any]:
     from finder.scene import load_scene
-    from finder.world.qc import visibility_stats
-    from finder.world.queries import generate_query_set, write_jsonl
+    from finder.world.queries.basic import generate_query_set, write_jsonl
+    from finder.world.queries.qc import visibility_stats
 
     scene = load_scene(scene_dir)
     qs = generate_query_set(scene, entry.seed, res["n_simple"], res["n_hard"], res["n_tasks"], spec.qc)
@@ -365,8 +365,8 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
     write_jsonl(scene_dir / "tasks.jsonl", qs.tasks)
     extra: dict[str, Any] = {}
     if spec.day is not None:  # task chains and object questions of a recorded day
-        from finder.world.chains import CHAINS_FILE, generate_chains
-        from finder.world.questions import QUESTIONS_FILE, generate_questions
+        from finder.world.days.chains import CHAINS_FILE, generate_chains
+        from finder.world.days.questions import QUESTIONS_FILE, generate_questions
 
         chains = generate_chains(scene, entry.seed, spec.n_chains, spec.qc)
         questions = generate_questions(scene, entry.seed, spec.n_questions_per_kind, spec.qc)
@@ -397,8 +397,8 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
 def _write_spatial(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path) -> dict[str, Any]:
     """Write ``spatial_queries.jsonl``; returns what build.json records of it (hash, counts, drops)."""
     from finder.scene import load_scene
-    from finder.world.queries import write_jsonl
-    from finder.world.spatial import generate_spatial_set
+    from finder.world.queries.basic import write_jsonl
+    from finder.world.queries.spatial import generate_spatial_set
 
     scene = load_scene(scene_dir)
     n = spec.spatial_resolved(entry)["n_spatial"]
@@ -592,7 +592,7 @@ class Suite:
     root: Path
     scenes: list[SuiteSceneData]
     manifest: dict[str, Any] = field(default_factory=dict)
-    query_set: str = "basic"  # which queries were loaded (finder.world.queries.QUERY_SET_FILES)
+    query_set: str = "basic"  # which queries were loaded (finder.world.queries.basic.QUERY_SET_FILES)
 
     def __iter__(self) -> Iterator[tuple[Path, list[Query]]]:
         return ((s.path, s.queries) for s in self.scenes)

@@ -2,7 +2,7 @@
 
 Each query of this set is tagged with its language form (``Query.form``) and its valid set is
 computed here from the scene's ground truth (GT boxes, rooms, the support graph and the
-visibility quality control computes); the wording comes from :mod:`finder.world.spatial_wording`.
+visibility quality control computes); the wording comes from :mod:`finder.world.queries.spatial_wording`.
 
 *Scope.* A form ranks or filters the instances of one category within a scope: a room, named
 by the wording ("in the kitchen"; the query is then ``split="simple"`` and carries the room
@@ -37,8 +37,8 @@ Forms and their definitions (thresholds are :class:`SpatialConfig` fields):
 - ``multi_sentence``: a description in two sentences ("This is a white cabinet. It is under
   the window, to the left of the sink."), built from the predicates (``qc.Predicate``
   clauses) the hard queries use; valid set = their grounding.
-- ``synonym``: the target named by a word finder.vocab does not know (a synonym or hypernym of
-  :data:`~finder.world.spatial_wording.SYNONYM_WORDS`) that denotes only the target's
+- ``synonym``: the target named by a word finder.language.vocab does not know (a synonym or hypernym of
+  :data:`~finder.world.queries.spatial_wording.SYNONYM_WORDS`) that denotes only the target's
   category in this scene; valid set = the grounding of the room or relation predicate.
 - ``under_overlap``: "the X under the Y" with the tolerant definition of
   :func:`under_state`: at least ``under_below`` (70 %) of X's height lies below Y's top and
@@ -57,7 +57,7 @@ Forms and their definitions (thresholds are :class:`SpatialConfig` fields):
 - ``count`` (version 2): "the X with N Ys on it" (support graph) / "... next to it" (next_to,
   furniture X): exactly N >= ``count_min`` Ys, none unclear, and every other instance's
   count clearly different ("not_unique", "borderline" with the negation form's bands).
-  The three are defined in full in :mod:`finder.world.spatial_order`.
+  The three are defined in full in :mod:`finder.world.queries.spatial_order`.
 
 Wordings that are too close to call are dropped and counted per form and reason, as the basic
 generator counts its drops. Everything is deterministic from the scene seed: the forms of
@@ -77,11 +77,11 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.scene.model import GTObject, Scene
-from finder.world import spatial_order as so
-from finder.world import spatial_wording as sw
-from finder.world.phrasing import Lexicon, hard_candidates, object_type
-from finder.world.qc import Predicate, QCConfig, Ref, SceneGraph, check_query, ground, visibility_stats
-from finder.world.queries import Query
+from finder.world.queries import spatial_order as so
+from finder.world.queries import spatial_wording as sw
+from finder.world.queries.basic import Query
+from finder.world.queries.phrasing import Lexicon, hard_candidates, object_type
+from finder.world.queries.qc import Predicate, QCConfig, Ref, SceneGraph, check_query, ground, visibility_stats
 
 SPATIAL_SET = "spatial"
 SPATIAL_SET_VERSION = 2  # bump when the spatial generator writes other queries for the same scene
@@ -657,7 +657,7 @@ class _SpatialWriter:
         detail = {"landmark_category": ycat, "below": _r(below), "footprint": _r(fp)}
         return [self._item("under_overlap", target, valid, text, named, detail, "under", [y])]
 
-    # -- order and count forms (finder.world.spatial_order)
+    # -- order and count forms (finder.world.queries.spatial_order)
     def lateral(self) -> list[Item]:
         return so.lateral_items(self)
 

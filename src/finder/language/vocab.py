@@ -16,7 +16,7 @@ of them):
 - colour words: base colour names, their aliases and near confusions (``colour_tokens``,
   ``colour_level``), the reading shared by evidence ranking and the verifier.
 
-The planner's own parsing words (attributes, floors, relations) stay in ``finder.plan.lexicon``.
+The planner's own parsing words (attributes, floors, relations) stay in ``finder.language.lexicon``.
 """
 
 from __future__ import annotations

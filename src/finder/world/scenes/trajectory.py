@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from finder.geometry import camera_pose_look_at
-from finder.world.furniture import Placed
-from finder.world.layout import FLOOR_HEIGHT, Apartment, Door, RoomPlan
+from finder.world.scenes.furniture import Placed
+from finder.world.scenes.layout import FLOOR_HEIGHT, Apartment, Door, RoomPlan
 
 WALK = 0.6  # m/s
 TURN = np.radians(70.0)  # rad/s while turning towards a waypoint

@@ -25,9 +25,9 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from finder import vocab as V
-from finder.plan import senses as S
-from finder.wordnet import get_wordnet
+from finder.language import senses as S
+from finder.language import vocab as V
+from finder.language.wordnet import get_wordnet
 
 KIND_DEPTH = 1  # hypernym levels between a kind's own sense and the general category's
 KIND_SIMILARITY = 0.75  # label similarity of a kind of the target (type "partial", ranked below exact)

@@ -3,10 +3,10 @@
 *Simple* queries name the room or floor (the explicit prior of the paper's
 simulated split); *hard* queries never do, and single out their target by
 colour, size and relations ("the blue mug on the desk next to the laptop").
-Every wording is a :class:`~finder.world.qc.Predicate`; its grounding over the
+Every wording is a :class:`~finder.world.queries.qc.Predicate`; its grounding over the
 whole scene graph is the query's ``valid_ids`` (a prediction near any of them
 succeeds), and quality control drops what is invisible, ungroundable or too
-ambiguous (see :mod:`finder.world.qc`).
+ambiguous (see :mod:`finder.world.queries.qc`).
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ from typing import Any, Literal, TypeVar
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.scene.model import GTObject, Scene
-from finder.world.phrasing import Candidate, Lexicon, hard_candidates, object_type, simple_candidates, wrap
-from finder.world.qc import Predicate, QCConfig, SceneGraph, Visibility, check_query, visibility_stats
+from finder.world.queries.phrasing import Candidate, Lexicon, hard_candidates, object_type, simple_candidates, wrap
+from finder.world.queries.qc import Predicate, QCConfig, SceneGraph, Visibility, check_query, visibility_stats
 
 ObjectType = Literal["large_fixed", "small_clutter", "thin_flat", "soft"]
 
@@ -47,7 +47,7 @@ class Query(BaseModel):
     max_pixels: int = 0
     best_frames: list[int] = Field(default_factory=list)
     predicate: Predicate  # the wording in checkable form (target noun and scope for spatial forms)
-    # language form: "basic" for the simple/hard set, else a form of finder.world.spatial.FORMS
+    # language form: "basic" for the simple/hard set, else a form of finder.world.queries.spatial.FORMS
     form: str = "basic"
     # what a spatial form's valid set was computed from (measure, ranking, landmark ids, margins ...)
     form_detail: dict[str, Any] = Field(default_factory=dict)
@@ -89,7 +89,7 @@ class QuerySet(BaseModel):
 # ---------------------------------------------------------------- query sets and JSONL
 
 # query set -> file in a scene folder. "basic" is the simple/hard set of generate_query_set,
-# "spatial" the language-form set of finder.world.spatial (written without re-rendering).
+# "spatial" the language-form set of finder.world.queries.spatial (written without re-rendering).
 QUERY_SET_FILES: dict[str, str] = {"basic": "queries.jsonl", "spatial": "spatial_queries.jsonl"}
 
 

@@ -1,4 +1,4 @@
-"""Small-object shapes (mug, book, laptop, ...), built from primitives in ``finder.world.meshes``.
+"""Small-object shapes (mug, book, laptop, ...), built from primitives in ``finder.world.scenes.meshes``.
 
 Each builder gets the instance's dimensions (w across, d deep, h tall; metres), its colour
 and an RNG, and returns parts in the local frame (bottom centre at the origin, front +y).
@@ -11,8 +11,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from finder.world.catalog import MAT_FABRIC, MAT_METAL, MAT_PLAIN, MAT_SCREEN, MAT_WOOD
-from finder.world.meshes import DARK, RGB, STEEL, Part, Surface, blob, box, cyl, lathe, shade, slab
+from finder.world.scenes.catalog import MAT_FABRIC, MAT_METAL, MAT_PLAIN, MAT_SCREEN, MAT_WOOD
+from finder.world.scenes.meshes import DARK, RGB, STEEL, Part, Surface, blob, box, cyl, lathe, shade, slab
 
 PAGES: RGB = (236, 230, 212)
 SCREEN: RGB = (40, 58, 92)

@@ -1,6 +1,6 @@
 """Wording of queries: nouns and synonyms, room phrases, candidate predicates and their text.
 
-A candidate is a :class:`~finder.world.qc.Predicate` *and* the sentence that says
+A candidate is a :class:`~finder.world.queries.qc.Predicate` *and* the sentence that says
 exactly that, built together so the text never claims more or less than what
 quality control checks. Nouns are chosen so that, within the scene, each denotes
 exactly one canonical category (a synonym such as "couch" is used only when no
@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 
 from finder.scene.model import GTObject, Scene
-from finder.world.qc import Clause, Predicate, Ref, SceneGraph
+from finder.world.queries.qc import Clause, Predicate, Ref, SceneGraph
 
 SYNONYMS: dict[str, list[str]] = {
     "sofa": ["couch"],

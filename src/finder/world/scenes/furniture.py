@@ -5,7 +5,7 @@ Pieces stand axis-aligned, turned by a multiple of 90 degrees (``k``: 0 faces +y
 overlaps no other piece (rugs excepted), keeps doorways and the space in front of pieces
 clear, and - for tall pieces - does not cover a window. Recipes per room type call a few
 helpers: ``against_wall``, ``beside``, ``facing``, ``corner``, ``center``, ``around``;
-the recipes and ``furnish``, which applies them, live in ``finder.world.recipes``.
+the recipes and ``furnish``, which applies them, live in ``finder.world.scenes.recipes``.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from finder.world.catalog import FURNITURE, color_rgb
-from finder.world.layout import RoomPlan
-from finder.world.meshes import Part, Surface, build_furniture, surface_mat
+from finder.world.scenes.catalog import FURNITURE, color_rgb
+from finder.world.scenes.layout import RoomPlan
+from finder.world.scenes.meshes import Part, Surface, build_furniture, surface_mat
 
 SIDES = {"south": 0, "north": 2, "west": 3, "east": 1}
 

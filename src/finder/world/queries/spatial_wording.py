@@ -1,7 +1,7 @@
 """Wordings of the spatial query set: several independent phrasings per language form.
 
 Only text lives here; what each wording means (its valid set) is decided in
-:mod:`finder.world.spatial`. Every form has several templates with varied word
+:mod:`finder.world.queries.spatial`. Every form has several templates with varied word
 order ("the mug closest to the sink", "of the mugs, the one nearest the sink",
 "which mug is nearest to the sink?"), so no parser passes by matching one
 template, and nominal phrases are sometimes wrapped in a request ("could you
@@ -20,12 +20,12 @@ import random
 import re
 from collections.abc import Sequence
 
-from finder.vocab import CATEGORIES, canonical, normalize
+from finder.language.vocab import CATEGORIES, canonical, normalize
 
 # ---------------------------------------------------------------- synonyms and hypernyms
 
 # word -> catalog categories it may denote. Used only where the word denotes exactly one
-# category of the scene and finder.vocab does not know it (see usable_synonyms).
+# category of the scene and finder.language.vocab does not know it (see usable_synonyms).
 SYNONYM_WORDS: dict[str, tuple[str, ...]] = {
     "divan": ("sofa",),
     "chesterfield": ("sofa",),
@@ -108,13 +108,13 @@ _KNOWN = _vocab_words()
 
 
 def unknown_to_vocab(word: str) -> bool:
-    """True when finder.vocab neither resolves ``word`` nor lists it in any phrase set."""
+    """True when finder.language.vocab neither resolves ``word`` nor lists it in any phrase set."""
     return canonical(word) is None and normalize(word) not in _KNOWN
 
 
 def usable_synonyms(category: str, scene_categories: set[str]) -> list[str]:
     """Words of :data:`SYNONYM_WORDS` for ``category`` that denote only it among the scene's
-    categories and that finder.vocab does not know (sorted)."""
+    categories and that finder.language.vocab does not know (sorted)."""
     return sorted(
         w
         for w, cats in SYNONYM_WORDS.items()

@@ -9,7 +9,7 @@ was", the box of the object where it was first found). Step ``kind`` says how th
 ``describe`` (a full description), ``pronoun``, ``support_ref``, ``same`` or ``where_it_was``.
 
 Only objects that never change during the recording are used (in a day scene of
-:mod:`finder.world.visits`, moved, added and removed objects are left out), so the ground truth is
+:mod:`finder.world.days.visits`, moved, added and removed objects are left out), so the ground truth is
 one box per step. Chains are written to ``chains.jsonl`` beside ``queries.jsonl``.
 """
 
@@ -21,7 +21,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict
 
 from finder.scene.model import Scene
-from finder.world.qc import QCConfig
+from finder.world.queries.qc import QCConfig
 
 StepKind = Literal["describe", "pronoun", "support_ref", "same", "where_it_was"]
 CHAINS_FILE = "chains.jsonl"
@@ -67,7 +67,7 @@ def changed_ids(scene: Scene) -> set[int]:
 
 def generate_chains(scene: Scene, seed: int = 0, n_chains: int = 8, qc: QCConfig | None = None) -> list[Chain]:
     """Up to ``n_chains`` chains over the unchanged, well-visible objects of ``scene``."""
-    from finder.world.queries import _Writer
+    from finder.world.queries.basic import _Writer
 
     w = _Writer(scene, seed, qc or QCConfig())
     g = w.graph
@@ -170,6 +170,6 @@ def generate_chains(scene: Scene, seed: int = 0, n_chains: int = 8, qc: QCConfig
 
 
 def read_chains(path) -> list[Chain]:
-    from finder.world.queries import read_jsonl
+    from finder.world.queries.basic import read_jsonl
 
     return read_jsonl(path, Chain)

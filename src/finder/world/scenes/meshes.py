@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from finder.world.catalog import MAT_FABRIC, MAT_METAL, MAT_PLAIN, MAT_RUG, MAT_SCREEN, MAT_WOOD
+from finder.world.scenes.catalog import MAT_FABRIC, MAT_METAL, MAT_PLAIN, MAT_RUG, MAT_SCREEN, MAT_WOOD
 
 RGB = tuple[int, int, int]
 

@@ -8,7 +8,7 @@ say, the frame count leaves the apartment and its objects unchanged. The same se
 spec give byte-identical files.
 
 Render jobs and index records are made as the workers and the writer consume them, so a
-recording of 100,000 frames holds no job or frame object per frame (``finder.world.long_day``
+recording of 100,000 frames holds no job or frame object per frame (``finder.world.days.long_day``
 records a robot's day instead: the frames spread over several visits). At 80x60 a frame costs about
 3-5 ms on one core (4,000 frames took 13-20 s with 2 workers on a shared machine), so 100,000
 frames take some 6-10 minutes on 2 cores, and 1.2 GB of disk.
@@ -34,10 +34,10 @@ from finder.scene.model import Frame, GTObject, Intrinsics, Room
 from finder.scene.native import write_scene_index
 
 if TYPE_CHECKING:  # the mesh side needs trimesh/embreex (the "world" extra); import it only when used
-    from finder.world.furniture import Placed
-    from finder.world.layout import Apartment
-    from finder.world.render import SceneMesh
-    from finder.world.trajectory import CameraFrame
+    from finder.world.scenes.furniture import Placed
+    from finder.world.scenes.layout import Apartment
+    from finder.world.scenes.render import SceneMesh
+    from finder.world.scenes.trajectory import CameraFrame
 
 GENERATOR_VERSION = 1
 DEPTH_SCALE = 1000.0
@@ -72,13 +72,13 @@ _R = None  # per-process renderer (Embree scenes cannot be pickled)
 
 def _init_worker(mesh) -> None:
     global _R
-    from finder.world.render import Renderer
+    from finder.world.scenes.render import Renderer
 
     _R = Renderer(mesh)
 
 
 def _render_job(job: dict) -> None:
-    from finder.world.render import sensor_depth
+    from finder.world.scenes.render import sensor_depth
 
     assert _R is not None, "render worker not initialised"
     K, Kd = job["K"], job["Kd"]
@@ -175,8 +175,8 @@ class World:
 
 def scene_mesh(apt: Apartment, placed: list[Placed]) -> SceneMesh:
     """The render mesh of the apartment's structure and ``placed`` (furniture, objects), lit per room."""
-    from finder.world.layout import CEILING, structure_parts
-    from finder.world.render import build_scene_mesh
+    from finder.world.scenes.layout import CEILING, structure_parts
+    from finder.world.scenes.render import build_scene_mesh
 
     lights = [((r.rect[0] + r.rect[2]) / 2, (r.rect[1] + r.rect[3]) / 2, r.z0 + CEILING - 0.35) for r in apt.rooms]
     room_index = {r.name: i for i, r in enumerate(apt.rooms)}
@@ -273,7 +273,7 @@ def write_world_index(
 
 
 def gt_rooms(apt: Apartment) -> list[Room]:
-    from finder.world.layout import CEILING
+    from finder.world.scenes.layout import CEILING
 
     return [
         Room(name=r.name, floor=r.floor, category=r.category, polygon=r.polygon(), z_range=(r.z0, r.z0 + CEILING))
@@ -283,10 +283,10 @@ def gt_rooms(apt: Apartment) -> list[Room]:
 
 def build_world(seed: int, spec: WorldSpec | None = None) -> World:
     """Layout, furniture, objects, camera tour and the render mesh for ``seed`` (no files)."""
-    from finder.world.layout import generate_apartment
-    from finder.world.objects import populate
-    from finder.world.recipes import furnish
-    from finder.world.trajectory import plan_frames
+    from finder.world.scenes.layout import generate_apartment
+    from finder.world.scenes.objects import populate
+    from finder.world.scenes.recipes import furnish
+    from finder.world.scenes.trajectory import plan_frames
 
     spec = spec or WorldSpec()
     streams = [np.random.default_rng([int(seed), k]) for k in range(5)]
@@ -321,7 +321,7 @@ def generate_scene(
     ``workers`` (default: all usable cores) only changes speed, never the files. ``progress``
     (a finder.progress.Reporter) counts the frames rendered.
     """
-    from finder.world.layout import FLOOR_HEIGHT, wall_segments
+    from finder.world.scenes.layout import FLOOR_HEIGHT, wall_segments
 
     spec = spec or WorldSpec()
     w = build_world(seed, spec)

@@ -2,7 +2,7 @@
 
 ``finder world generate --long --frames 100000`` spreads the frames over visits of at most
 ``PER_VISIT`` frames (about 30 fps over a tour of some 2 minutes), starting evenly between 07:30
-and 21:00. Each visit is ``finder.world.visits``'s: its own camera tour over every room, with a
+and 21:00. Each visit is ``finder.world.days.visits``'s: its own camera tour over every room, with a
 few small objects moved, removed or added between visits, and every frame of it rendered (no
 frame is reused from another visit, only the apartment is shared). At 80x60 that is about
 1.2 GB of disk for 100,000 frames.
@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from finder.progress import ProgressArg
 
 if TYPE_CHECKING:
-    from finder.world.generate import WorldSpec
+    from finder.world.scenes.generate import WorldSpec
 
 PER_VISIT = 4000  # most frames in one visit of a long day: ~30 fps over a ~2-minute tour
 DAY_HOURS = (7.5, 21.0)  # clock hours the first visit starts and the last one may start
@@ -61,10 +61,10 @@ def generate_long_day(
 ) -> Path:
     """A robot's day: ``spec.frames`` frames over ``visits`` recorded visits of one apartment
     (``long_day``; between visits a few objects move, vanish or appear:
-    ``finder.world.visits``). Every visit is its own camera tour, rendered in full (nothing is
+    ``finder.world.days.visits``). Every visit is its own camera tour, rendered in full (nothing is
     reused between visits but the apartment itself)."""
-    from finder.world.generate import WorldSpec
-    from finder.world.visits import DaySpec, generate_day_scene
+    from finder.world.days.visits import DaySpec, generate_day_scene
+    from finder.world.scenes.generate import WorldSpec
 
     spec = spec or WorldSpec()
     per_visit, clocks = long_day(spec.frames, visits)

@@ -26,7 +26,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from finder import vocab as V
+from finder.language import vocab as V
 
 
 def _link(src: str, dst: str) -> None:
@@ -46,7 +46,7 @@ def classify(scene, queries: list, few_views: int = 6, partial_factor: float = 3
     from finder.plan.router import ScopeRouter
     from finder.plan.rule_planner import RulePlanner
     from finder.state import FinderRequest, LoopState
-    from finder.world.qc import QCConfig, instance_pixel_counts
+    from finder.world.queries.qc import QCConfig, instance_pixel_counts
 
     qc = QCConfig()
     k = scene.color_intrinsics
@@ -89,7 +89,7 @@ def write_feedback_set(suite: str | Path, out: str | Path, **kw: Any) -> dict[st
     """Write the feedback-case scene folders of built suite ``suite`` under ``out``; returns, per
     scene, the number of queries of each case (a query may have several) and the total."""
     from finder.scene import load_scene
-    from finder.world.queries import write_jsonl
+    from finder.world.queries.basic import write_jsonl
     from finder.world.suites import load_suite
 
     src = load_suite(suite)

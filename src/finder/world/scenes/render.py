@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finder.world.catalog import (
+from finder.world.scenes.catalog import (
     MAT_FABRIC,
     MAT_METAL,
     MAT_RUG,
@@ -31,7 +31,7 @@ from finder.world.catalog import (
     MAT_WOOD,
     MAT_WOOD_FLOOR,
 )
-from finder.world.meshes import Part
+from finder.world.scenes.meshes import Part
 
 AMBIENT, KEY, FILL = 0.34, 0.95, 0.16
 FILL_DIR = np.array([0.35, -0.55, 0.76]) / np.linalg.norm([0.35, -0.55, 0.76])

@@ -17,7 +17,7 @@ is_there           is there a mug in the kitchen?                         yes_no
 count              how many mugs are in the kitchen?                      count
 =================  =====================================================  ===========
 
-Ground truth comes from the scene's ``object_timeline`` (:mod:`finder.world.visits`) and the
+Ground truth comes from the scene's ``object_timeline`` (:mod:`finder.world.days.visits`) and the
 instance masks: "now" is the end of the recording; "at 12:31" the interval holding that time;
 "before I last went to the bedroom" the place the object was last *seen* before the first frame
 of the last visit that is in the bedroom; "last seen" the timestamp of the last frame showing at
@@ -36,9 +36,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from finder.harness.clock import format_clock
 from finder.scene.model import Scene
-from finder.world.chains import changed_ids
-from finder.world.qc import QCConfig
-from finder.world.visits import state_at, timeline
+from finder.world.days.chains import changed_ids
+from finder.world.days.visits import state_at, timeline
+from finder.world.queries.qc import QCConfig
 
 QuestionKind = Literal[
     "where_now",
@@ -111,7 +111,7 @@ def _name_of(scene: Scene, oid: int) -> str | None:
 
 def last_seen_frames(scene: Scene, qc: QCConfig) -> dict[int, list[int]]:
     """Per object the frames that show it at least at the QC pixel threshold, in time order."""
-    from finder.world.qc import instance_pixel_counts
+    from finder.world.queries.qc import instance_pixel_counts
 
     k = scene.color_intrinsics
     thr = qc.pixel_threshold(k.width, k.height, None)
@@ -333,6 +333,6 @@ def _plural(cat: str) -> str:
 
 
 def read_questions(path) -> list[Question]:
-    from finder.world.queries import read_jsonl
+    from finder.world.queries.basic import read_jsonl
 
     return read_jsonl(path, Question)

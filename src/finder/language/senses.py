@@ -2,7 +2,7 @@
 installed, MiniLM (``resolve_noun``), and what WordNet describes a noun with (``described_as``).
 
 The readings, in the order ``resolve_noun`` tries them, are documented there and on
-``Resolution``; every threshold is a named constant below. ``finder.plan.lexicon`` re-exports
+``Resolution``; every threshold is a named constant below. ``finder.language.lexicon`` re-exports
 the public names, so callers keep reading them from the planner's vocabulary.
 """
 
@@ -12,9 +12,9 @@ import re
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
-from finder import vocab as V
+from finder.language import vocab as V
+from finder.language.wordnet import WordNet, get_wordnet
 from finder.limits import MAX_WORD_CHARS
-from finder.wordnet import WordNet, get_wordnet
 
 # Structures are not detection targets; relations to them become primary relations or notes.
 STRUCTURES = {"wall", "walls", "floor", "ceiling", "room", "corner"}
@@ -677,7 +677,7 @@ def _similarity_labels() -> tuple[tuple[str, ...], tuple[str, ...]]:
 def similarity_scores(word: str) -> list[tuple[float, str]] | None:
     """MiniLM similarity of the word to each category (the best of its aliases), best first;
     None when "auto" is not MiniLM."""
-    from finder.textsim import get_text_similarity
+    from finder.language.textsim import get_text_similarity
 
     sim = get_text_similarity("auto")
     if sim.name != "minilm":  # the lexical measure adds nothing to the alias table
@@ -804,7 +804,7 @@ def _known_compound_head(wn: WordNet, words: list[str]) -> Resolution | None:
 def resolve_noun(word: str) -> Resolution | None:
     """The known category an unknown noun (or compound) means, or None (see ``Resolution``).
 
-    In turn: the alias table of ``finder.vocab`` (a known word is never read as anything else);
+    In turn: the alias table of ``finder.language.vocab`` (a known word is never read as anything else);
     a closed compound WordNet lacks, by its parts (``_by_parts``: "barstool"); nothing for a
     word too general for one category ("furniture", "appliance") or a person or place word;
     WordNet (``_resolve_wordnet``: the compound as one lemma, spaced, joined or hyphenated,

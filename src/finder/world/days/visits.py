@@ -46,7 +46,7 @@ class DaySpec(BaseModel):
 # ---------------------------------------------------------------- layout changes
 def _translate(p, delta: np.ndarray, room: str, support, relation: str | None):
     """A copy of Placed ``p`` moved by ``delta`` (its parts and surfaces follow)."""
-    from finder.world.meshes import Part, Surface
+    from finder.world.scenes.meshes import Part, Surface
 
     q = copy.copy(p)
     parts = []
@@ -76,7 +76,7 @@ def _overlap(lo, hi, blo, bhi) -> bool:
 
 def _try_move(obj, furniture, layout: dict[int, Any], rng: np.random.Generator):
     """``obj`` moved to a free spot on an "on" surface of other furniture, or None."""
-    from finder.world.catalog import OBJECTS
+    from finder.world.scenes.catalog import OBJECTS
 
     spec = OBJECTS.get(obj.category)
     tags = set(spec.supports) if spec is not None else set()
@@ -173,7 +173,7 @@ def generate_day_scene(
 ) -> Path:
     """A day of visits of the apartment of ``seed`` into ``out_dir``; ``spec.frames`` is per visit."""
     from finder.scene.model import Frame
-    from finder.world.generate import (
+    from finder.world.scenes.generate import (
         GENERATOR_VERSION,
         WorldSpec,
         _mesh_stats,
@@ -186,8 +186,8 @@ def generate_day_scene(
         scene_mesh,
         write_world_index,
     )
-    from finder.world.layout import FLOOR_HEIGHT, wall_segments
-    from finder.world.trajectory import plan_frames
+    from finder.world.scenes.layout import FLOOR_HEIGHT, wall_segments
+    from finder.world.scenes.trajectory import plan_frames
 
     spec = spec or WorldSpec()
     day = day or DaySpec()

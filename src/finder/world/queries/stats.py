@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from finder.errors import FinderError
-from finder.world.queries import Query, read_queries, read_tasks
+from finder.world.queries.basic import Query, read_queries, read_tasks
 
 TABLE6_ROWS = [
     ("scenes", "Number of scenes"),
@@ -39,7 +39,7 @@ TYPE_ROWS = [
 def _scene_facts(scene_dir: Path) -> dict[str, Any]:
     """Rooms, views and retrievable objects of a lone scene folder (no manifest)."""
     from finder.scene import load_scene
-    from finder.world.qc import QCConfig, visibility_stats
+    from finder.world.queries.qc import QCConfig, visibility_stats
 
     scene = load_scene(scene_dir)
     qc = QCConfig()

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from finder.world.furniture import Placed, RoomFurnisher
-from finder.world.layout import Apartment
+from finder.world.scenes.furniture import Placed, RoomFurnisher
+from finder.world.scenes.layout import Apartment
 
 
 def _p(rng, prob: float) -> bool:

@@ -14,11 +14,11 @@ from collections import Counter
 
 import numpy as np
 
-from finder.world.catalog import OBJECTS, ROOM_OBJECTS, color_rgb
-from finder.world.furniture import Placed, RoomFurnisher, _overlap, instantiate, transform
-from finder.world.layout import Apartment, RoomPlan
-from finder.world.meshes import Surface
-from finder.world.shapes import build_object
+from finder.world.scenes.catalog import OBJECTS, ROOM_OBJECTS, color_rgb
+from finder.world.scenes.furniture import Placed, RoomFurnisher, _overlap, instantiate, transform
+from finder.world.scenes.layout import Apartment, RoomPlan
+from finder.world.scenes.meshes import Surface
+from finder.world.scenes.shapes import build_object
 
 FRONTED = {"laptop", "monitor", "picture frame", "clock", "speaker", "microwave", "toaster", "keyboard", "tv"}
 RELATION = {"on": "on", "inside": "inside", "under": "under"}

@@ -1,8 +1,8 @@
 """What a synthetic household contains: colours, room types, furniture and small objects.
 
-Pure data. Shapes live in ``finder.world.meshes`` (furniture) and ``finder.world.shapes``
+Pure data. Shapes live in ``finder.world.scenes.meshes`` (furniture) and ``finder.world.scenes.shapes``
 (small objects), keyed by the category names used here; placement rules live in
-``finder.world.furniture`` and ``finder.world.objects``.
+``finder.world.scenes.furniture`` and ``finder.world.scenes.objects``.
 
 Support *tags* connect the two: a furniture piece offers surfaces with a tag ("table",
 "shelf", "counter", ...) and a small object lists the tags it may stand on. Categories are

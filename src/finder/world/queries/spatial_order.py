@@ -1,10 +1,10 @@
 """Ground truth of the spatial set's order and count forms: ``lateral``, ``ordinal``, ``count``.
 
-These forms were added to the spatial set in its version 2; :mod:`finder.world.spatial` calls
+These forms were added to the spatial set in its version 2; :mod:`finder.world.queries.spatial` calls
 the ``*_items`` functions below from its writer (same scopes, visibility rules, drop counting
 and ``form_detail`` conventions as the other forms) and each form draws from a random stream
 of its own, so adding them left the earlier forms' queries unchanged. Wordings live in
-:mod:`finder.world.spatial_wording`; thresholds are :class:`~finder.world.spatial.SpatialConfig`
+:mod:`finder.world.queries.spatial_wording`; thresholds are :class:`~finder.world.queries.spatial.SpatialConfig`
 fields.
 
 *Viewer frame.* "Left" and "right" are the viewer's, as the planner reads them
@@ -62,12 +62,12 @@ import numpy as np
 
 from finder import geometry as geo
 from finder.scene.model import Scene
-from finder.world import spatial_wording as sw
-from finder.world.qc import QCConfig, SceneGraph, instance_pixel_counts
+from finder.world.queries import spatial_wording as sw
+from finder.world.queries.qc import QCConfig, SceneGraph, instance_pixel_counts
 
 
 class OrderConfig(Protocol):
-    """The :class:`~finder.world.spatial.SpatialConfig` fields these forms read."""
+    """The :class:`~finder.world.queries.spatial.SpatialConfig` fields these forms read."""
 
     @property
     def lateral_margin(self) -> float: ...
@@ -88,7 +88,7 @@ class OrderConfig(Protocol):
 
 
 class Writer(Protocol):
-    """What the ``*_items`` functions use of the spatial writer (``finder.world.spatial``, which
+    """What the ``*_items`` functions use of the spatial writer (``finder.world.queries.spatial``, which
     imports this module: the writer is typed here structurally, not imported)."""
 
     scene: Scene

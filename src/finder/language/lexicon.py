@@ -1,25 +1,25 @@
 """The rule planner's parsing vocabulary: attribute, structure, floor and relation words, phrase sets.
 
 Categories, their aliases, room types and colour matching are shared by every stage and
-live in ``finder.vocab``; this module holds only what the planner reads a query with
+live in ``finder.language.vocab``; this module holds only what the planner reads a query with
 (``finder.plan.parse``) and the phrase sets it gives each target (``phrases_for``, and
 ``alternative_phrases`` when a later loop retargets phrases). How a noun it does not list is
-read (WordNet, MiniLM) lives in ``finder.plan.senses``; its public names are re-exported here.
+read (WordNet, MiniLM) lives in ``finder.language.senses``; its public names are re-exported here.
 """
 
 from __future__ import annotations
 
-from finder import vocab as V
+from finder.language import vocab as V
 
 # re-exported: the planner reads nouns through the lexicon
-from finder.plan.senses import SIMILARITY_MARGIN as SIMILARITY_MARGIN
-from finder.plan.senses import SIMILARITY_THRESHOLD as SIMILARITY_THRESHOLD
-from finder.plan.senses import STRUCTURES as STRUCTURES
-from finder.plan.senses import Resolution as Resolution
-from finder.plan.senses import described_as as described_as
-from finder.plan.senses import modifiers_choose_sense as modifiers_choose_sense
-from finder.plan.senses import resolve_noun as resolve_noun
-from finder.plan.senses import similarity_scores as similarity_scores
+from finder.language.senses import SIMILARITY_MARGIN as SIMILARITY_MARGIN
+from finder.language.senses import SIMILARITY_THRESHOLD as SIMILARITY_THRESHOLD
+from finder.language.senses import STRUCTURES as STRUCTURES
+from finder.language.senses import Resolution as Resolution
+from finder.language.senses import described_as as described_as
+from finder.language.senses import modifiers_choose_sense as modifiers_choose_sense
+from finder.language.senses import resolve_noun as resolve_noun
+from finder.language.senses import similarity_scores as similarity_scores
 from finder.state import RelationType
 
 COLORS = (

@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from finder import vocab as V
 from finder.errors import StageError
+from finder.language import vocab as V
 
 
 class TextSimilarity(ABC):

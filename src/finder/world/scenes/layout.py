@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from finder.world.catalog import MAT_PLAIN, MAT_WINDOW, ROOM_ORDER, ROOM_TYPES
-from finder.world.meshes import Part, slab
+from finder.world.scenes.catalog import MAT_PLAIN, MAT_WINDOW, ROOM_ORDER, ROOM_TYPES
+from finder.world.scenes.meshes import Part, slab
 
 FLOOR_HEIGHT = 3.0  # vertical offset between floors (m)
 CEILING = 2.6  # room height (m)

@@ -1,0 +1,1 @@
+"""Days and tasks: a household over several visits, task chains and object questions over a day."""

@@ -1,0 +1,1 @@
+"""Queries and their wording: the basic and spatial query sets, quality control, feedback cases, statistics."""

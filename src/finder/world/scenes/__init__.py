@@ -1,0 +1,1 @@
+"""Scene generation: layout, furniture, small objects, meshes, rendering and the camera walk."""
