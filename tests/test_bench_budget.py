@@ -18,7 +18,7 @@ from finder.find_cli import demo_scene_path
 def test_config_overrides_in_method_strings():
     m = parse_method("adaptive@frame_cap=50,primary_phrases=1+miss_rate=0.3")
     cfg = m.config()
-    assert (cfg.frame_cap, cfg.primary_phrases, cfg.detector_options["miss_rate"]) == (50, 1, 0.3)
+    assert (cfg.frame_cap, cfg.primary_phrases, cfg.detector.miss_rate) == (50, 1, 0.3)
     with pytest.raises(ConfigError, match="not FinderConfig"):
         parse_method("adaptive@frame_kap=50")
     with pytest.raises(ConfigError, match="Finder presets only"):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from finder.bench.metrics import Outcome, nearest_valid_distance, split_table, success, summarize
+from finder.bench.metrics import Outcome, OutcomeExtra, nearest_valid_distance, split_table, success, summarize
 
 
 def _o(qid, dist, correct=True, split="hard", t=1.0):
@@ -56,7 +56,7 @@ def test_loc_err_undefined_without_successes_and_splits_weighted():
 
 def _timed(qid, timings, t=0.0, method="adaptive"):
     o = _o(qid, 0.2, t=t)
-    return o.model_copy(update={"method": method, "extra": {"timings": timings}})
+    return o.model_copy(update={"method": method, "extra": OutcomeExtra(timings=timings)})
 
 
 def test_time_table_per_stage_and_part_hand_computed(tmp_path):

@@ -53,7 +53,7 @@ def test_reports_have_the_paper_layouts(demo_suite, tmp_path):
 def test_method_strings():
     m = parse_method("adaptive+miss_rate=0.3,false_positive_rate=0.1")
     assert m.kind == "finder" and m.detector_options == {"miss_rate": 0.3, "false_positive_rate": 0.1}
-    assert m.config().detector_options["miss_rate"] == 0.3
+    assert m.config().detector.miss_rate == 0.3
     assert parse_method("static-map").kind == "static-map"
     with pytest.raises(ConfigError, match="unknown method 'best'"):
         parse_method("best")

@@ -20,7 +20,7 @@ def test_rerun_with_other_settings_is_refused_and_same_settings_resume(demo_suit
     out = tmp_path / "run"
     run_retrieval(demo_suite, ["adaptive"], out, limit=2)
     log, record = (out / "adaptive.jsonl").read_text(), (out / "run.json").read_text()
-    assert json.loads(record)["methods"]["adaptive"]["config"]["detector_options"] == {}
+    assert json.loads(record)["methods"]["adaptive"]["config"]["detector"] == {"name": "annotation"}
     with pytest.raises(ConfigError, match=r"method 'adaptive'.*miss_rate") as err:
         run_retrieval(demo_suite, ["adaptive"], out, limit=2, perception={"miss_rate": 0.3})
     assert f"delete {out}" in str(err.value)

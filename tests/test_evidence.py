@@ -80,7 +80,9 @@ def plan(*supports, primary_relation=None, color=None, scope_plan=None):
 
 
 def empty_scene(rooms=ROOMS, metadata=None):
-    return fake_scene([], K, name="t", rooms=list(rooms), metadata=metadata or {})
+    from finder.scene.parts import split_metadata
+
+    return fake_scene([], K, name="t", rooms=list(rooms), **split_metadata(metadata or {}))
 
 
 DESK = cand("L0-desk-0", (1.0, 1.0, 0.0), (2.2, 1.8, 0.75), target="desk", role="support")

@@ -26,6 +26,7 @@ from finder.state import (
     TargetSpec,
     Verification,
 )
+from finder.verify.facts import Contradiction
 from finder.verify.rule_judge import Assessed, EvidenceJudge
 from support.scenes import fake_scene
 
@@ -87,11 +88,11 @@ def test_preference_routing_keeps_phrases_and_routes_fresh_frames_only():
     planner = RulePlanner()
     p1 = planner.plan(req, _state(hints=hints, seen=seen, previous=p0), None, CFG)
     assert p1.primary.phrases == p0.primary.phrases
-    assert any(e.startswith("preference: routing") for e in planner.hint_effects)
+    assert any(e.text.startswith("preference: routing") for e in planner.hint_effects)
     first, _ = _route(_plan(global_reserve=20), _state(loop=0))
     again, router = _route(_plan(global_reserve=20), _state(hints=hints, explored=first))
     assert not set(first) & set(again)
-    assert any(e.startswith("preference: routing -> fresh frames only") for e in router.hint_effects)
+    assert any(e.text.startswith("preference: routing -> fresh frames only") for e in router.hint_effects)
 
 
 def test_preference_phrase_retargets_and_reroutes_the_same_frames():
@@ -101,7 +102,7 @@ def test_preference_phrase_retargets_and_reroutes_the_same_frames():
     planner = RulePlanner()
     p1 = planner.plan(req, _state(hints=NextLoopHints(preference="phrase"), seen=seen, previous=p0), None, CFG)
     assert set(p1.primary.phrases).isdisjoint(p0.primary.phrases)
-    assert any(e.startswith("preference: phrase") for e in planner.hint_effects)
+    assert any(e.text.startswith("preference: phrase") for e in planner.hint_effects)
     router = ScopeRouter()
     first, _ = _route(_plan(global_reserve=20), _state(loop=0), router=router)
     again, _ = _route(
@@ -120,7 +121,10 @@ def test_a_new_reading_of_the_word_reroutes_the_same_frames():
     state = _state(hints=NextLoopHints(preference="both"), explored=first, previous=looked)
     again, _ = _route(_plan(global_reserve=20), state, router=router)
     assert again == first
-    assert any(e.startswith("new reading 'mug' -> the previous loop's") for e in router.hint_effects)
+    assert any(
+        e.kind == "reading" and e.text.startswith("new reading 'mug' -> the previous loop's")
+        for e in router.hint_effects
+    )
     same = _state(hints=NextLoopHints(preference="both"), explored=first, previous=_plan())
     assert not set(_route(_plan(global_reserve=20), same, router=ScopeRouter())[0]) & set(first)
 
@@ -142,7 +146,7 @@ def test_follow_up_candidates_get_their_views_routed_first():
     got, router = _route(_plan(global_reserve=20), _state(hints=hints, seen=[c]))
     near = [i for i in got if abs(0.05 + 9.9 * i / 119 - 8.0) < 2.1]
     assert router.last_allocation["follow_up"] > 0 and len(near) >= router.last_allocation["follow_up"]
-    assert any(e.startswith("follow_up: ") and "c7" in e for e in router.hint_effects)
+    assert any(e.text.startswith("follow_up: ") and "c7" in e.text for e in router.hint_effects)
     base, _ = _route(_plan(global_reserve=20), _state(hints=NextLoopHints(preference="routing"), seen=[c]))
     assert len(near) > len([i for i in base if abs(0.05 + 9.9 * i / 119 - 8.0) < 2.1])
 
@@ -155,7 +159,7 @@ def test_deprioritized_candidates_demote_the_frames_that_see_them():
     got, router = _route(plan, _state(hints=NextLoopHints(deprioritized_candidates=["bad"]), seen=[c]), cfg)
     sees = lambda fs: [i for i in fs if abs(0.05 + 9.9 * i / 119 - 2.0) < 0.6]  # noqa: E731
     assert len(sees(got)) < len(sees(base)) or not sees(base)
-    assert any(e.startswith("deprioritized: ") and "bad" in e for e in router.hint_effects)
+    assert any(e.text.startswith("deprioritized: ") and "bad" in e.text for e in router.hint_effects)
 
 
 # ---------------------------------------------------------------- explored constraints, every kind
@@ -166,7 +170,8 @@ def test_explored_point_region_room_and_frames_each_hold_frames_back():
 
     def route_with(c):
         got, r = _route(_plan(global_reserve=30, explored_constraints=[c]), _state(hints=hints), cfg)
-        return got, r.hint_effects
+        assert all(e.text.startswith(f"{e.kind}: ") for e in r.hint_effects)  # each line names its kind
+        return got, [e.text for e in r.hint_effects]
 
     pt, eff = route_with(ExploredConstraint(kind="point", center=(2.0, 4.0, 1.5), radius=0.3))
     assert any(e.startswith("explored_point: ") for e in eff)
@@ -194,7 +199,7 @@ def test_room_constraint_lowers_the_soft_scope_of_a_searched_room():
     )
     assert kitchen is None or kitchen.weight < p0.scope_plan.soft_scopes[0].weight
     assert p1.scope_plan.soft_scopes[0].name != "kitchen"
-    assert any(e.startswith("explored_room: ") for e in planner.hint_effects)
+    assert any(e.text.startswith("explored_room: ") for e in planner.hint_effects)
 
 
 def test_constraints_do_not_pile_up_across_loops():
@@ -234,7 +239,7 @@ def test_support_freed_by_a_locked_policy_is_retargeted_not_restored():
     p1 = planner.plan(req, _state(hints=NextLoopHints(phrase_policy=policy), previous=p0, seen=seen), None, CFG)
     assert p1.primary.phrases == p0.primary.phrases  # locked
     assert set(p1.supports[0].phrases) != set(desk0)
-    assert any(e.startswith("support_retarget: 'desk'") for e in planner.hint_effects)
+    assert any(e.text.startswith("support_retarget: 'desk'") for e in planner.hint_effects)
     # a support the policy lists keeps its phrases
     keep = PhrasePolicy(locked=True, primary_phrases=list(p0.primary.phrases), support_phrases={"desk": desk0})
     p2 = RulePlanner().plan(req, _state(hints=NextLoopHints(phrase_policy=keep), previous=p0, seen=seen), None, CFG)
@@ -246,7 +251,7 @@ def test_suggested_rooms_become_soft_scopes():
     planner = RulePlanner()
     p = planner.plan(req, _state(hints=NextLoopHints(suggested_rooms=["garage"])), None, CFG)
     assert p.scope_plan.soft_scopes[0].name == "garage" and p.scope_plan.soft_scopes[0].reason == "judge suggestion"
-    assert any(e.startswith("suggested_rooms: ") for e in planner.hint_effects)
+    assert any(e.text.startswith("suggested_rooms: ") for e in planner.hint_effects)
 
 
 # ---------------------------------------------------------------- the judge emits every constraint kind
@@ -255,7 +260,7 @@ def _assessed(key, xyz, contra=(), room="kitchen"):
         candidate_key=key, label="mug", centroid=xyz, size=(0.1, 0.1, 0.1), height=0.8, detection_score=0.8,
         room_binding=RoomBinding(room=room),
     )  # fmt: skip
-    return Assessed(key, card, Verification(candidate_key=key), 0.5, list(contra))
+    return Assessed(key, card, Verification(candidate_key=key), 0.5, [Contradiction(k, t) for k, t in contra])
 
 
 def test_judge_emits_point_region_room_and_frames_constraints():
@@ -263,9 +268,9 @@ def test_judge_emits_point_region_room_and_frames_constraints():
     plan = _plan(soft_scopes=[Scope(kind="room", name="kitchen")], frame_budgets={"room:kitchen": 10})
     ctx = LoopContext(loop_index=0, query="the mug", primary="mug")
     rejected = [
-        _assessed("a", (1.0, 1.0, 1.0), ["colour red vs blue"]),
-        _assessed("b", (1.5, 1.0, 1.0), ["colour red vs blue"]),
-        _assessed("c", (8.0, 8.0, 1.0), ["type mismatch"]),
+        _assessed("a", (1.0, 1.0, 1.0), [("colour", "colour red vs blue")]),
+        _assessed("b", (1.5, 1.0, 1.0), [("colour", "colour red vs blue")]),
+        _assessed("c", (8.0, 8.0, 1.0), [("type", "type mismatch")]),
     ]
     out = j._explored(ctx, _state(loop=0, explored=[1, 2, 3]), rejected, plan, nothing_viable=True)
     kinds = sorted(c.kind for c in out)
@@ -331,6 +336,8 @@ def test_trace_records_hint_effects_per_loop():
     res = f.find(SCENE, "the mug")
     assert res.trace[0].hint_effects == []
     effects = res.trace[1].hint_effects
+    assert res.trace[0].hint_kinds == [] and len(res.trace[1].hint_kinds) == len(effects)
+    assert {"preference", "suggested_rooms"} <= set(res.trace[1].hint_kinds)
     assert any(e.startswith("preference: routing") for e in effects)
     assert any(e.startswith("suggested_rooms: ") for e in effects)
     assert not set(res.trace[0].routed_frames) & set(res.trace[1].routed_frames)

@@ -124,7 +124,7 @@ def test_planner_looks_for_the_next_reading_after_a_loop_without_the_first():
     second = planner.plan(req, state, None, cfg)
     assert second.primary.name == "dresser" and second.primary.alternatives == ["box"]
     assert second.primary.phrases == L.phrases_for("dresser")  # a new reading starts with its own phrases
-    assert any(e.startswith("reading:") for e in planner.hint_effects)
+    assert any(e.text.startswith("reading:") for e in planner.hint_effects)
     seen = LoopState(request=req, loop_index=1, previous_plan=first, seen_candidates={"a": _cand("box")})
     assert planner.plan(req, seen, None, cfg).primary.name == "box"  # seen: kept
     off = planner.plan(req, state, None, FinderConfig(feedback=False))

@@ -385,10 +385,15 @@ def assert_shared(stage, given: dict) -> None:
 def test_shared_options_are_declared_once(cls, kind, name, fallback, own):
     assert issubclass(cls.Options, ModelStageOptions)
     assert set(cls.Options.model_fields) == {*SHARED, *own}
-    params = inspect.signature(cls.__init__).parameters
-    named = [p for p, v in params.items() if v.kind is v.KEYWORD_ONLY]
-    assert named == ["fallback", *own] and list(params)[-1] == "shared"  # the rest goes to ModelStage
-    assert set(inspect.signature(ModelStage.__init__).parameters) - {"self"} == set(SHARED)
+    # the defaults live in the models only: each constructor takes a config (or the options) and
+    # hands it on to ModelStage, which reads the shared ones
+    for init in (cls.__init__, ModelStage.__init__):
+        params = inspect.signature(init).parameters
+        assert [(p, v.kind.name) for p, v in params.items()][1:] == [
+            ("config", "POSITIONAL_ONLY"),
+            ("options", "VAR_KEYWORD"),
+        ]
+    assert set(ModelStageOptions.model_fields) == set(SHARED)
 
 
 @pytest.mark.parametrize("cls, kind, name, fallback, own", MODEL_STAGES, ids=IDS)

@@ -9,12 +9,11 @@ import time
 import numpy as np
 import pytest
 
-from finder.language import wordnet
 from finder.cli import main
 from finder.config import FinderConfig
 from finder.errors import ConfigError, RequestError
 from finder.find_cli import demo_scene_path
-from finder.language import senses
+from finder.language import senses, wordnet
 from finder.limits import MAX_COUNT, MAX_QUERY_CHARS, MAX_WORD_CHARS
 from finder.plan.parse import parse_query
 from finder.plan.rule_planner import RulePlanner

@@ -250,5 +250,5 @@ def test_later_loops_route_without_touching_frames_one_by_one(monkeypatch):
             seen_candidates=seen,
         )
         routed = router.route(plan, scene, state, cfg)
-        assert routed and len(routed) <= 60 and any("follow_up" in e for e in router.hint_effects)
+        assert routed and len(routed) <= 60 and any(e.kind == "follow_up" for e in router.hint_effects)
         assert router.support_frames(plan, scene, state, cfg, [seen["a"]])

@@ -1,8 +1,9 @@
-"""Typed stage options and frozen presets.
+"""Typed stage configs and frozen presets.
 
-Every registered stage declares an ``Options`` model next to its constructor; FinderConfig checks
-``<kind>_options`` against the chosen stage's model when it is built, so a typo fails there with
-the allowed names. ``PRESETS`` is read-only all the way down and ``preset`` hands out copies.
+Every registered stage declares an ``Options`` model, the one place of its options and defaults;
+FinderConfig holds one typed config per stage (older ``<kind>_options`` are folded in), checked
+against the stage's model when it is built, so a typo fails there with the allowed names.
+``PRESETS`` is read-only all the way down and ``preset`` hands out copies.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import json
 from types import MappingProxyType
 
 import pytest
+from pydantic import ValidationError
 
 from finder.config import (
     LLM,
@@ -111,8 +113,10 @@ def test_every_error_is_reported_at_once_and_with_changes_too():
 def test_options_are_kept_as_given():
     opts = {"miss_rate": 0.1, "similarity": "words"}
     cfg = FinderConfig(detector_options=opts)
-    assert cfg.detector_options == opts  # no defaults filled in: the constructor gets what was given
-    assert FinderConfig().detector_options == {}
+    assert cfg.detector.options() == opts  # no defaults filled in: the constructor gets what was given
+    assert cfg.detector.miss_rate == 0.1 and cfg.detector.score_noise == 0.0  # typed, defaults from the model
+    assert FinderConfig().detector.options() == {}
+    assert cfg.model_dump()["detector"] == {"name": "annotation", **opts}  # the one form it dumps
 
 
 def test_cli_reports_a_typo_as_a_config_error(tmp_path, capsys):
@@ -160,7 +164,7 @@ class _SubJudge(EvidenceJudge):
 def test_user_stage_without_options_gets_one_from_its_signature():
     opts = stage_options(_PlainJudge)
     assert opts is not None and list(opts.model_fields) == ["why", "limit"]
-    assert FinderConfig(judge="test-stage-options-plain", judge_options={"why": "x"}).judge_options == {"why": "x"}
+    assert FinderConfig(judge="test-stage-options-plain", judge_options={"why": "x"}).judge.options() == {"why": "x"}
     with pytest.raises(
         ConfigError, match=r"judge 'test-stage-options-plain' has no option 'wy' \(options: why, limit\)"
     ):
@@ -196,22 +200,15 @@ def _registered() -> list[tuple[str, str]]:
 
 
 def _constructor_defaults(cls) -> dict:
-    """Keyword options of ``cls``'s constructor and those it forwards with ``**kw`` up the MRO."""
+    """Defaults the constructors of ``cls`` (up the MRO) write themselves, besides ``config=None``."""
     out: dict = {}
     for klass in cls.__mro__:
-        if klass is object:
-            break
         init = vars(klass).get("__init__")
-        if init is None:
+        if klass is object or init is None or not klass.__module__.startswith("finder."):
             continue
-        forwards = False
         for n, p in list(inspect.signature(init).parameters.items())[1:]:
-            if p.kind is p.VAR_KEYWORD:
-                forwards = True
-            elif p.kind is not p.VAR_POSITIONAL:
-                out.setdefault(n, p.default)
-        if not forwards:
-            break
+            if p.default is not p.empty and not (n == "config" and p.default is None):
+                out[n] = p.default
     return out
 
 
@@ -245,8 +242,9 @@ def test_every_stage_declares_options_matching_its_constructor(kind, name):
     assert opts is not None and issubclass(opts, StageOptions), f"{kind} {name!r} declares no Options model"
     assert stage_options(cls) is opts
     assert opts.model_config.get("extra") == "forbid"
-    fields = {n: f.default for n, f in opts.model_fields.items()}
-    assert fields == _constructor_defaults(cls)  # same names, same defaults: the model is the constructor's
+    assert _constructor_defaults(cls) == {}  # the model holds the defaults, once: constructors take a config
+    if "Options" in vars(cls):  # a model the class declares itself names its stage: Options(...).setup()
+        assert (opts.stage_kind, opts.stage_name) == (kind, name)
     if issubclass(cls, ModelStage):
         assert issubclass(opts, ModelStageOptions)  # one shared base for the model-backed stages
 
@@ -271,7 +269,9 @@ def test_every_stage_builds_from_its_option_defaults(kind, name, tmp_path, monke
         given = {"model_path": _fake_weights(tmp_path, cls)}
     options = opts(**given).model_dump()
     stage = cls(**options)
-    assert isinstance(stage, cls)
+    assert isinstance(stage, cls) and stage.name == name  # the registry name, written once
+    if "config" in inspect.signature(cls).parameters:  # (a stage without options has no constructor)
+        assert isinstance(cls(opts(**given)), cls)  # or a config of its model
     # and the same through the config and the loop's stage factory
     cfg = FinderConfig(**{kind: name, f"{kind}_options": given, "detection_cache": False})
     assert isinstance(getattr(Stages.from_config(cfg), kind), cls)
@@ -301,7 +301,7 @@ def test_presets_are_read_only_all_the_way_down():
     with pytest.raises(TypeError):
         PRESETS["llm"]["planner"] = "rule"  # type: ignore[index]
     with pytest.raises(TypeError):
-        PRESETS["llm"]["planner_options"]["model_options"]["cache_dir"] = None  # type: ignore[index]
+        PRESETS["llm"]["planner"]["model_options"]["cache_dir"] = None  # type: ignore[index]
     with pytest.raises(TypeError):
         LLM["model_options"]["cache_dir"] = None  # type: ignore[index]
 
@@ -309,23 +309,68 @@ def test_presets_are_read_only_all_the_way_down():
 def test_preset_returns_an_independent_copy():
     before = json.dumps(PRESETS, default=dict, sort_keys=True)
     cfg = preset("llm")
-    assert type(cfg.planner_options) is dict and type(cfg.planner_options["model_options"]) is dict
-    cfg.planner_options["model_options"]["cache_dir"] = "/mutated"
-    cfg.planner_options["extra"] = 1
-    cfg.selector_options["model_options"].clear()
+    assert type(cfg.planner.model_options) is dict
+    cfg.planner.model_options["cache_dir"] = "/mutated"
+    cfg.selector.model_options.clear()
     assert json.dumps(PRESETS, default=dict, sort_keys=True) == before
-    assert cfg.judge_options["model_options"]["cache_dir"] == "auto"  # planner and judge share no dict
+    assert cfg.judge.model_options["cache_dir"] == "auto"  # planner and judge share no dict
     again = preset("llm")
-    assert again.planner_options == {"model": "openai", "model_options": dict(LLM["model_options"])}
-    assert again.selector_options["model_options"]
-    assert preset("llm-selection-planner").selection_planner_options["model_options"]["cache_dir"] == "auto"
+    assert again.planner.options() == {"model": "openai", "model_options": dict(LLM["model_options"])}
+    assert again.selector.model_options
+    assert preset("llm-selection-planner").selection_planner.model_options["cache_dir"] == "auto"
     local = preset("llm-local")
-    local.planner_options["model_options"]["n_ctx"] = 512
-    assert preset("llm-local").planner_options["model_options"] == {} and local.judge_options["model_options"] == {}
+    local.planner.model_options["n_ctx"] = 512
+    assert preset("llm-local").planner.model_options == {} and local.judge.model_options == {}
 
 
 def test_frozen_parts_given_as_options_become_plain_dicts():
     cfg = FinderConfig(planner="llm", planner_options=LLM)
-    assert type(cfg.planner_options["model_options"]) is dict
+    assert type(cfg.planner.model_options) is dict
     assert FinderConfig.model_validate_json(cfg.model_dump_json()) == cfg
     assert FinderConfig(**{k: v for k, v in PRESETS["llm"].items()}).judge == "llm"
+
+
+# ---------------------------------------------------------------- one typed config per stage
+def test_the_older_form_and_the_typed_form_are_one_config():
+    old = FinderConfig(planner="rule", planner_options={"max_supports": 2}, judge="heuristic")
+    new = FinderConfig(planner={"name": "rule", "max_supports": 2}, judge="heuristic")
+    assert old == new and old.model_dump() == new.model_dump()
+    assert old.model_dump()["planner"] == {"name": "rule", "max_supports": 2}  # dumped in the typed form only
+    assert "planner_options" not in old.model_dump() and FinderConfig.model_validate(old.model_dump()) == old
+    assert old.planner == "rule" and str(old.judge) == "heuristic" and old.judge != "evidence"
+    assert old.planner.max_supports == 2 and old.planner.max_soft_scopes == 3  # typed; defaults from the model
+    # older files that dumped every <kind>_options (empty) still load
+    legacy = {k: v["name"] for k, v in FinderConfig().model_dump().items() if k in STAGE_KINDS}
+    assert FinderConfig(**legacy, **{f"{k}_options": {} for k in STAGE_KINDS}) == FinderConfig(**legacy)
+
+
+def test_a_stage_config_builds_its_stage_and_changes_by_copy():
+    cfg = FinderConfig(judge_options={"margin": 0.2})
+    judge = cfg.judge.setup()
+    assert isinstance(judge, EvidenceJudge) and judge.margin == 0.2 and judge.name == "evidence"
+    more = cfg.judge.with_(min_radius=0.5)
+    assert more.options() == {"margin": 0.2, "min_radius": 0.5} and cfg.judge.options() == {"margin": 0.2}
+    with pytest.raises(ConfigError, match="judge 'evidence' has no option 'margn'"):
+        cfg.judge.with_(margn=0.1)
+    with pytest.raises(ValidationError, match="frozen"):
+        cfg.judge.margin = 0.3  # type: ignore[misc]
+    # a config of a stage's own model is a config of that stage, in FinderConfig too
+    mine = EvidenceJudge.Options(margin=0.3)
+    assert mine.setup().margin == 0.3 and FinderConfig(judge=mine).judge.options() == {"margin": 0.3}
+    assert EvidenceJudge(mine).margin == 0.3 and EvidenceJudge(margin=0.3).margin == 0.3
+
+
+def test_register_writes_the_name_once():
+    assert lookup("judge", "test-stage-options-plain").name == "test-stage-options-plain"
+    assert all(lookup(k, n).name == n for k, n in _registered())
+
+
+def test_stage_configs_pickle_and_compare_by_what_is_given():
+    import pickle
+
+    for name in ("adaptive", "llm"):
+        cfg = preset(name)
+        assert pickle.loads(pickle.dumps(cfg)) == cfg
+    plain = FinderConfig(judge="test-stage-options-plain", judge_options={"limit": 3})
+    assert pickle.loads(pickle.dumps(plain)) == plain  # a model derived from a signature, too
+    assert FinderConfig(judge_options={"margin": 0.1}) != FinderConfig()  # given at its default: passed on

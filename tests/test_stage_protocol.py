@@ -135,8 +135,8 @@ def test_stage_kinds_come_from_one_place_and_config_has_each():
     assert LOOP_KINDS is STAGE_KINDS == tuple(STAGE_INTERFACES)
     assert all(issubclass(i, Stage) for i in STAGE_INTERFACES.values())
     fields = FinderConfig.model_fields
-    for kind in STAGE_KINDS:
-        assert kind in fields and f"{kind}_options" in fields, kind
+    assert tuple(k for k in fields if k in STAGE_INTERFACES) == STAGE_KINDS  # one typed config per kind, loop order
+    assert not any(k.endswith("_options") for k in fields)  # no options dicts beside them
     stages = Stages.from_config(FinderConfig())
     for kind, interface in STAGE_INTERFACES.items():
         assert isinstance(getattr(stages, kind), interface)
@@ -148,7 +148,8 @@ def test_minimal_stages_use_the_default_hooks():
         assert stage.drain_events() == []
         stage.reseed(7)  # a stage without a seed draws no random numbers: nothing to seed
         assert stage.seed is None
-    assert One().points is None and Cards().points is None
+    assert One().points is None  # the loop hands a builder's points to the evidence stage's build
+    assert Plan().hint_effects == () and First().hint_effects == ()  # no hint changed anything
     One().rekey("a", "b")  # a no-op by default
     assert First().routable(Plan().plan(None, None, _scene(), None), _scene()) == list(range(20))
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 import pytest
 from tests.support.synonym_cases import CASES
 
-from finder.language import wordnet
 from finder.language import lexicon as L
 from finder.language import senses as S
+from finder.language import wordnet
 from finder.plan.parse import parse_query
 
 if wordnet.data_dir() is None:

@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from finder.config import PRESETS, FinderConfig, preset
-from finder.errors import ConfigError, SceneError, check_output_path
+from finder.errors import ConfigError, FinderError, SceneError, check_output_path
 from finder.limits import check_query, loads_json, read_text_file
 from finder.state import FinderRequest, FinderResult
 
@@ -35,7 +35,11 @@ def build_config(preset_name: str, config_file: Optional[Path], overrides: dict)
         if not isinstance(loaded, dict):
             raise ConfigError(f"config file {config_file} holds a JSON {type(loaded).__name__}, not an object", fix)
         base.update(loaded)
-    base.update({k: v for k, v in overrides.items() if v is not None})
+    for key, value in overrides.items():
+        if value is None:
+            continue
+        held = base.get(key)  # a stage named on the command line keeps the options the config gives it
+        base[key] = {**held, "name": value} if isinstance(held, dict) and isinstance(value, str) else value
     try:
         return FinderConfig.model_validate(base)
     except ValidationError as e:
@@ -155,8 +159,7 @@ def find(
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
     from finder.api import Finder
-    from finder.errors import FinderError, OutputError, StageError, write_after_work
-    from finder.report.cli import check_outputs, resolve_truth, write_outputs
+    from finder.report.cli import check_outputs, resolve_truth
     from finder.scene import load_scene
     from finder.scene.validate import dropped_at_load
 
@@ -169,7 +172,7 @@ def find(
     overrides: dict = {"detector": detector, "max_loops": max_loops}
     cfg = build_config(preset_name, config_file, overrides)
     if model_path is not None:
-        cfg = cfg.with_(detector_options={**cfg.detector_options, "model_path": str(model_path)})
+        cfg = cfg.with_(detector=cfg.detector.with_(model_path=str(model_path)))
     sc = load_scene(scene, allow_outside_paths=allow_outside_paths)
     dropped = dropped_at_load(sc, scene)
     if dropped:  # on stderr: stdout stays the result (one JSON document with --json)
@@ -178,16 +181,7 @@ def find(
     truth = resolve_truth(sc, query, truth) if wants_outputs else None
     res = Finder(cfg).find(sc, FinderRequest(query=query, room=room, floor=floor))
     # writes after the work never lose the result: a failed one is reported after it is printed
-    failed: list[FinderError] = []
-    if trace is not None:
-        try:
-            write_after_work(trace, res.model_dump_json(indent=1), "--trace file")
-        except OutputError as e:
-            failed.append(e)
-    written: list[str] = []
-    if wants_outputs:
-        written, errors = write_outputs(res, sc, report, rerun, rerun_spawn, truth)
-        failed += errors
+    failed, written = _write_after_work(res, sc, trace, (report, rerun, rerun_spawn) if wants_outputs else None, truth)
     if as_json:
         typer.echo(res.model_dump_json(indent=1))
         if res.status == "error":
@@ -199,13 +193,41 @@ def find(
     if show_timings:  # stdout stays one JSON document with --json
         (err_console if as_json else console).print(timings_table(res.timings))
     if failed:
-        from finder.cli import EXIT_INTERNAL, EXIT_USAGE, _error
-
-        code = EXIT_INTERNAL if any(isinstance(f, StageError) for f in failed) else EXIT_USAGE
-        for f in failed:  # stderr only: with --json stdout stays the one result document
-            _error(f.message, f.fix, code, as_json=False)
-        raise typer.Exit(code)
+        _exit_failed_writes(failed)
     raise typer.Exit(exit_code(res))
+
+
+def _write_after_work(
+    res: FinderResult, sc, trace: Path | None, outputs: tuple[Path | None, Path | None, bool] | None, truth: int | None
+) -> tuple[list[FinderError], list[str]]:
+    """Write the ``--trace`` file and the ``outputs`` (report, rerun, rerun_spawn): the errors of
+    the writes that failed, and the lines saying what was written."""
+    from finder.errors import OutputError, write_after_work
+    from finder.report.cli import write_outputs
+
+    failed: list[FinderError] = []
+    if trace is not None:
+        try:
+            write_after_work(trace, res.model_dump_json(indent=1), "--trace file")
+        except OutputError as e:
+            failed.append(e)
+    written: list[str] = []
+    if outputs is not None:
+        report, rerun, rerun_spawn = outputs
+        written, errors = write_outputs(res, sc, report, rerun, rerun_spawn, truth)
+        failed += errors
+    return failed, written
+
+
+def _exit_failed_writes(failed: list[FinderError]) -> None:
+    """Report the writes that failed (stderr only: with --json stdout stays the one result document)."""
+    from finder.cli import EXIT_INTERNAL, EXIT_USAGE, _error
+    from finder.errors import StageError
+
+    code = EXIT_INTERNAL if any(isinstance(f, StageError) for f in failed) else EXIT_USAGE
+    for f in failed:
+        _error(f.message, f.fix, code, as_json=False)
+    raise typer.Exit(code)
 
 
 def exit_code(res: FinderResult) -> int:

@@ -8,6 +8,7 @@ trace of every loop already run.
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -18,10 +19,9 @@ from typing import Any
 import numpy as np
 
 from finder.config import FinderConfig
-from finder.errors import ConfigError, FinderError, RequestError
+from finder.errors import FinderError, RequestError
 from finder.plan.hints import detection_phrases
 from finder.plan.support import SupportContext, support_mode, support_rule
-from finder.registry import lookup
 from finder.scene import Scene
 from finder.stages import (
     STAGE_KINDS,
@@ -41,7 +41,9 @@ from finder.state import (
     Detection,
     FinderRequest,
     FinderResult,
+    HintEffect,
     JudgeDecision,
+    LoopContext,
     LoopSnapshot,
     LoopState,
     SearchPlan,
@@ -86,6 +88,15 @@ def _stage(name: str) -> Iterator[None]:
         yield
 
 
+def _takes_points(builder: EvidenceBuilder) -> bool:
+    """Whether ``builder.build`` declares a ``points`` parameter (or takes ``**kwargs``)."""
+    try:
+        params = inspect.signature(builder.build).parameters.values()
+    except (TypeError, ValueError):  # no signature to read: call it the plain way
+        return False
+    return any(p.name == "points" or p.kind is p.VAR_KEYWORD for p in params)
+
+
 @dataclass
 class Stages:
     """The eight stage implementations one episode runs with."""
@@ -101,22 +112,15 @@ class Stages:
 
     @classmethod
     def from_config(cls, config: FinderConfig, **overrides: Any) -> Stages:
-        """Build each stage from its registry name and options; ``overrides`` pass ready objects."""
+        """Build each stage from its typed config (``StageConfig.setup``); ``overrides`` pass ready objects."""
         built = {}
         for kind in STAGE_KINDS:
             if kind in overrides:
                 built[kind] = overrides[kind]
                 continue
-            cls_ = lookup(kind, getattr(config, kind))
-            options = dict(getattr(config, f"{kind}_options"))
-            try:
-                stage = cls_(**options)
-            except (TypeError, ValueError) as e:
-                raise ConfigError(
-                    f"bad {kind}_options for {kind} {getattr(config, kind)!r}: {e}",
-                    "check the option names in the stage's documentation",
-                ) from e
-            if "seed" not in options and isinstance(stage, Stage):
+            stage_config = getattr(config, kind)
+            stage = stage_config.setup()
+            if "seed" not in stage_config.options() and isinstance(stage, Stage):
                 stage.reseed(config.seed)  # one seed in the config drives every stochastic stage
             built[kind] = stage
         if config.detection_cache and "detector" not in overrides:
@@ -229,47 +233,11 @@ class FinderLoop:
         known_unreadable = set(scene.unreadable)
         ep.new_pairs = 0
 
-        with _stage("plan"):
-            plan = st.planner.plan(request, state, scene, cfg)
-        if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
-            plan = plan.model_copy(update={"supports": []})
-
-        effects = list(getattr(st.planner, "hint_effects", None) or []) if li > 0 else []
-        with _stage("route"):
-            routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
-        effects += list(getattr(st.router, "hint_effects", None) or []) if li > 0 else []
-        # the judge's hints name every frame searched so far, this loop's included
-        state.explored_frames = sorted(set(state.explored_frames) | set(routed))
-
-        # supports by execution mode (finder.plan.support): some share the primary's detection pass,
-        # the others are detected once the primary's candidates are known
-        ctx = SupportContext(st.router, plan, scene, state, cfg, routed, primaries=[])
-        early = [s for s in plan.supports if support_rule(s).with_primary]
-        support_frames: dict[str, list[int]] = {s.name: support_rule(s).frames(ctx) for s in early}
-        self._detect(ep, scene, routed, [plan.primary, *early])
-        primaries = self._build(ep, scene, plan.primary, li, state)
-
-        ctx = replace(ctx, primaries=primaries)
-        # every frame detected this loop (primary and supports) counts against frame_cap
-        budget_frames = set(routed)
-        for s in plan.supports:
-            rule = support_rule(s)
-            run_on = [] if rule.with_primary else rule.frames(ctx)
-            room = cfg.frame_cap - len(budget_frames)
-            inside = [f for f in run_on if f in budget_frames]
-            run_on = sorted(inside + [f for f in run_on if f not in budget_frames][: max(0, room)])
-            budget_frames.update(run_on)
-            if run_on:
-                self._detect(ep, scene, run_on, [s])
-                support_frames[s.name] = run_on
-        support_cands = {
-            s.name: (self._build(ep, scene, s, li, state) if s.name in support_frames else []) for s in plan.supports
-        }
+        plan, routed, effects = self._plan_and_route(scene, request, state)
+        primaries, support_frames, support_cands = self._detect_targets(ep, scene, plan, state, routed)
 
         with _stage("evidence"):
-            if st.candidates.points is not None:  # builders that keep candidate points hand them to the cards
-                st.evidence.points = st.candidates.points
-            context = st.evidence.build(scene, request, plan, primaries, support_cands, li, cfg)
+            context = self._evidence(scene, request, plan, primaries, support_cands, li)
 
         with _stage("selection_plan"):
             sel_plan = st.selection_planner.plan(context, state, cfg)
@@ -306,8 +274,79 @@ class FinderLoop:
             fallbacks=fallbacks,
             stages=st.names(),
             warnings=self._skip_warnings(ep, scene, known_unreadable, looked_at),
-            hint_effects=effects,
+            hint_effects=[e.text for e in effects],
+            hint_kinds=[e.kind for e in effects],
         )
+
+    def _plan_and_route(
+        self, scene: Scene, request: FinderRequest, state: LoopState
+    ) -> tuple[SearchPlan, list[int], list[HintEffect]]:
+        """This loop's plan and routed frames, and what the judge's hints changed in them (from
+        the second loop on: ``Planner.hint_effects``, then ``FrameRouter.hint_effects``)."""
+        cfg, st = self.config, self.stages
+        li = state.loop_index
+        with _stage("plan"):
+            plan = st.planner.plan(request, state, scene, cfg)
+        if cfg.support_execution == "none" and plan.supports:  # "No Support Targets" ablation
+            plan = plan.model_copy(update={"supports": []})
+
+        effects = list(st.planner.hint_effects) if li > 0 else []
+        with _stage("route"):
+            routed = st.router.route(plan, scene, state, cfg)[: cfg.frame_cap]
+        effects += list(st.router.hint_effects) if li > 0 else []
+        # the judge's hints name every frame searched so far, this loop's included
+        state.explored_frames = sorted(set(state.explored_frames) | set(routed))
+        return plan, routed, effects
+
+    def _detect_targets(
+        self, ep: _Episode, scene: Scene, plan: SearchPlan, state: LoopState, routed: list[int]
+    ) -> tuple[list[Candidate], dict[str, list[int]], dict[str, list[Candidate]]]:
+        """Detect the primary and the supports, and build their candidates: the primaries, the
+        frames each detected support was detected on, and every support's candidates."""
+        cfg, st = self.config, self.stages
+        li = state.loop_index
+        # supports by execution mode (finder.plan.support): some share the primary's detection pass,
+        # the others are detected once the primary's candidates are known
+        ctx = SupportContext(st.router, plan, scene, state, cfg, routed, primaries=[])
+        early = [s for s in plan.supports if support_rule(s).with_primary]
+        support_frames: dict[str, list[int]] = {s.name: support_rule(s).frames(ctx) for s in early}
+        self._detect(ep, scene, routed, [plan.primary, *early])
+        primaries = self._build(ep, scene, plan.primary, li, state)
+
+        ctx = replace(ctx, primaries=primaries)
+        # every frame detected this loop (primary and supports) counts against frame_cap
+        budget_frames = set(routed)
+        for s in plan.supports:
+            rule = support_rule(s)
+            run_on = [] if rule.with_primary else rule.frames(ctx)
+            room = cfg.frame_cap - len(budget_frames)
+            inside = [f for f in run_on if f in budget_frames]
+            run_on = sorted(inside + [f for f in run_on if f not in budget_frames][: max(0, room)])
+            budget_frames.update(run_on)
+            if run_on:
+                self._detect(ep, scene, run_on, [s])
+                support_frames[s.name] = run_on
+        support_cands = {
+            s.name: (self._build(ep, scene, s, li, state) if s.name in support_frames else []) for s in plan.supports
+        }
+        return primaries, support_frames, support_cands
+
+    def _evidence(
+        self,
+        scene: Scene,
+        request: FinderRequest,
+        plan: SearchPlan,
+        primaries: list[Candidate],
+        support_cands: dict[str, list[Candidate]],
+        loop_index: int,
+    ) -> LoopContext:
+        """The evidence stage, handed the candidate builder's points when its ``build`` takes them
+        (``EvidenceBuilder.build``); the loop writes nothing into the evidence builder."""
+        ev, cfg = self.stages.evidence, self.config
+        if _takes_points(ev):
+            points = self.stages.candidates.points
+            return ev.build(scene, request, plan, primaries, support_cands, loop_index, cfg, points=points)
+        return ev.build(scene, request, plan, primaries, support_cands, loop_index, cfg)
 
     @staticmethod
     def _skip_warnings(ep: _Episode, scene: Scene, known_unreadable: set[int], looked_at: set[int]) -> list[str]:

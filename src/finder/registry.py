@@ -46,8 +46,19 @@ _LOCK = threading.RLock()
 
 
 def register(kind: str, name: str) -> Callable[[T], T]:
+    """Register ``obj`` as ``name`` of ``kind``. The name is written once: a class that sets no
+    ``name`` of its own gets this one, and the ``Options`` model it declares itself stands for
+    this entry (``Options(...).setup()`` builds it)."""
+
     def deco(obj: T) -> T:
         _REGISTRY.setdefault(kind, {})[name] = obj
+        if isinstance(obj, type):
+            if "name" not in vars(obj):
+                setattr(obj, "name", name)  # noqa: B010 - T has no name attribute to type-check
+            opts = vars(obj).get("Options")
+            if isinstance(opts, type) and not vars(opts).get("stage_name") and hasattr(opts, "stage_name"):
+                setattr(opts, "stage_kind", kind)  # noqa: B010 - a StageConfig's ClassVars
+                setattr(opts, "stage_name", name)  # noqa: B010
         return obj
 
     return deco

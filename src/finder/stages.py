@@ -14,22 +14,25 @@
 | judge              | Judge             | evidence, heuristic, llm                         |
 | model              | ChatModel         | openai, llama_cpp                                |
 
-A stage reads and writes the typed state of ``finder.state`` only. Implementations
-take their options as keyword arguments in ``__init__`` (from ``FinderConfig``'s
-``<kind>_options``), so a config string plus a dict builds any of them.
+A stage reads and writes the typed state of ``finder.state`` only. An implementation
+declares its options once, in an ``Options`` model (``finder.config.StageConfig``), and
+registers its name once (``@register(kind, name)`` sets ``name``); its constructor takes a
+config of that model or the options as keyword arguments (``finder.config.configure``). A
+``FinderConfig`` holds one typed config per kind and builds each stage with ``setup()``.
 
 Every interface derives from ``Stage``, whose lifecycle hooks the loop calls directly:
 ``reseed(config.seed)`` once a stage is built (unless its options name a ``seed``),
 ``reset()`` before each episode, ``drain_events()`` after each loop. All have defaults
 (``reseed`` only sets the ``seed`` of a stage that has one; the others are no-ops), so a
 stage implements only its abstract method. ``STAGE_INTERFACES`` is the one list of the
-loop's stage kinds (``STAGE_KINDS``); ``model`` is no loop stage.
+loop's stage kinds (``STAGE_KINDS``: FinderConfig's stage fields and the loop follow it);
+``model`` is no loop stage.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -39,6 +42,7 @@ from finder.state import (
     Candidate,
     Detection,
     FinderRequest,
+    HintEffect,
     JudgeDecision,
     LoopContext,
     LoopState,
@@ -114,6 +118,9 @@ class Planner(Stage):
     """Request understanding: primary/support targets, phrases, evidence goals, ScopePlan."""
 
     name = "planner"
+    hint_effects: Sequence[HintEffect] = ()
+    """What the judge's hints changed in the last ``plan`` (``finder.plan.hints``), set by ``plan``;
+    the loop records them on the snapshot of every loop after the first. Default: none."""
 
     @abstractmethod
     def plan(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> SearchPlan:
@@ -124,6 +131,8 @@ class FrameRouter(Stage):
     """Executes a ScopePlan: which frames the detector sees this loop."""
 
     name = "router"
+    hint_effects: Sequence[HintEffect] = ()
+    """What the judge's hints changed in the last ``route``, as ``Planner.hint_effects``."""
 
     @abstractmethod
     def route(self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig) -> list[int]:
@@ -165,7 +174,7 @@ class CandidateBuilder(Stage):
     name = "candidates"
     points: Mapping[str, np.ndarray] | None = None
     """Candidate key -> (N, 3) world points of this episode's candidates, handed to the evidence
-    builder (``EvidenceBuilder.points``); None: this builder keeps no points."""
+    builder (``EvidenceBuilder.build``'s ``points``); None: this builder keeps no points."""
 
     @abstractmethod
     def build(
@@ -181,9 +190,6 @@ class EvidenceBuilder(Stage):
     """One evidence card per primary candidate: geometry, colour, support relations, room binding."""
 
     name = "evidence"
-    points: Mapping[str, np.ndarray] | None = None
-    """Candidate points the loop sets from ``CandidateBuilder.points`` before ``build`` (when the
-    candidate builder keeps any); builders that need no points ignore it."""
 
     @abstractmethod
     def build(
@@ -195,8 +201,14 @@ class EvidenceBuilder(Stage):
         supports: dict[str, list[Candidate]],
         loop_index: int,
         config: FinderConfig,
+        points: Mapping[str, np.ndarray] | None = None,
     ) -> LoopContext:
-        """``supports`` maps support-target name to its candidates (empty list: not detected)."""
+        """``supports`` maps support-target name to its candidates (empty list: not detected).
+
+        ``points``: the candidates' world points, ``CandidateBuilder.points`` (None when the
+        candidate builder keeps none). The loop passes them only to a ``build`` that declares a
+        ``points`` parameter (or ``**kwargs``); one without it is called without them. (Before
+        issue 25 the loop set an ``EvidenceBuilder.points`` attribute instead; it sets nothing now.)"""
 
 
 class SelectionPlanner(Stage):
@@ -253,4 +265,4 @@ STAGE_INTERFACES: dict[str, type[Stage]] = {
     "selector": Selector,
     "judge": Judge,
 }
-STAGE_KINDS: tuple[str, ...] = tuple(STAGE_INTERFACES)  # loop order; FinderConfig has <kind> and <kind>_options
+STAGE_KINDS: tuple[str, ...] = tuple(STAGE_INTERFACES)  # loop order; FinderConfig has one config per kind

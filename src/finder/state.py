@@ -73,6 +73,24 @@ ImageContext = Literal["full_room", "partial_room", "object_focused", "unclear"]
 Completeness = Literal["complete", "partial", "unclear"]
 JudgeAction = Literal["accept", "continue", "abort"]
 HintPreference = Literal["routing", "phrase", "both", "none"]
+# What changed a later loop (``HintEffect.kind``; finder.plan.hints lists the readers of each)
+HintKind = Literal[
+    "preference",
+    "follow_up",
+    "deprioritized",
+    "explored_point",
+    "explored_region",
+    "explored_frames",
+    "explored_room",
+    "support_retarget",
+    "suggested_rooms",
+    "reading",
+    "rescue",  # the router: no primary seen yet, frames around the support candidates first
+]
+# Why a fact explicitly contradicts the query (finder.verify.facts.Contradiction): a known other
+# category, a type / colour mismatch, a relation measured as violated, a ranked candidate clearly
+# not at the wanted position, away from the wall of "against the wall", outside the hard scope
+ContradictionKind = Literal["category", "type", "colour", "relation", "ranking", "wall", "room"]
 ScopeKind = Literal["room", "floor"]
 
 
@@ -458,6 +476,17 @@ class NextLoopHints(StateModel):
     preference: HintPreference = "none"
     suggested_rooms: list[str] = Field(default_factory=list)
     notes: list[str] = Field(default_factory=list)
+    # support targets the judge asks the next loop to retarget (detected nowhere): the next
+    # loop's judge reads it to ask for a retarget of each only once
+    retarget_supports: list[str] = Field(default_factory=list)
+
+
+class HintEffect(StateModel):
+    """What one of the judge's hints changed in a loop (finder.plan.hints): set by the planner
+    and the router (``Planner.hint_effects``, ``FrameRouter.hint_effects``)."""
+
+    kind: HintKind
+    text: Annotated[str, Field(min_length=1)]  # the trace's line, mostly "<kind>: <what changed>"
 
 
 class JudgeDecision(StateModel):
@@ -495,6 +524,7 @@ class LoopSnapshot(StateModel):
     warnings: list[str] = Field(default_factory=list)  # e.g. "frame 12 skipped: unreadable color file (...)"
     # what the previous loop's hints changed in this loop, "<hint kind>: <change>" (finder.plan.hints)
     hint_effects: list[str] = Field(default_factory=list)
+    hint_kinds: list[HintKind] = Field(default_factory=list)  # the kind of each hint_effects line, in order
 
 
 class LoopState(StateModel):

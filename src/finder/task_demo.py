@@ -58,7 +58,7 @@ def run_task_demo(path: Path, preset_name: str = "adaptive", console: Console | 
             )
     qs = generate_questions(sc, 0, 1)
     picks = [q for q in qs if q.kind == "when_last_seen"][:1] + [q for q in qs if q.kind in ("color", "which_room")][:1]
-    day = sc.metadata.get("day") or {}
+    clock0 = sc.day.start_clock if sc.day is not None else None
     for q in picks:
         con.rule(escape(f"question: {q.question}"))
 
@@ -76,7 +76,7 @@ def run_task_demo(path: Path, preset_name: str = "adaptive", console: Console | 
         good += ok
         truth = q.answer if q.answer_type != "time" else f"{q.time:.1f} s"
         con.print(
-            f"  answer ({a.type}): {escape(a.text(day.get('start_clock')))}; ground truth {escape(str(truth))} -> "
+            f"  answer ({a.type}): {escape(a.text(clock0))}; ground truth {escape(str(truth))} -> "
             + ("[green]correct[/green]" if ok else "[red]wrong[/red]")
         )
     con.rule()

@@ -13,6 +13,7 @@ import numpy as np
 from finder.scene.imageio import write_color, write_depth, write_instance
 from finder.scene.model import Frame, GTObject, Intrinsics, Room, Scene
 from finder.scene.native import write_scene_index
+from finder.scene.parts import split_metadata
 
 
 def _obj(i, cat, lo, hi, room, kind="object", support=None, rel=None, **attrs):
@@ -95,7 +96,7 @@ def toy_scene(root: Path, objects=OBJECTS, invisible=INVISIBLE, n_frames=3) -> S
         depth_scale=1000.0,
         rooms=ROOMS,
         objects=list(objects),
-        metadata={"walls": WALLS},
+        **split_metadata({"walls": WALLS}),
     )
 
 

@@ -20,7 +20,6 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from finder.config import FinderConfig
-from finder.registry import create
 from finder.scene import Scene
 from finder.stages import PhraseQuery
 from finder.state import FinderRequest, Scope, ScopePlan
@@ -65,8 +64,8 @@ def build_map(scene: Scene, config: FinderConfig) -> SceneMap:
     from finder.evidence.rooms import bind_room
 
     t0 = time.perf_counter()
-    detector = create("detector", config.detector, **config.detector_options)
-    builder = create("candidates", config.candidates, **config.candidates_options)
+    detector = config.detector.setup()
+    builder = config.candidates.setup()
     frames = scene.frame_indices[:: config.frame_stride]
     queries = [PhraseQuery(c, "primary", c) for c in map_classes()]
     dets = detector.detect(scene, frames, queries)

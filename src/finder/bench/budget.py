@@ -23,12 +23,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from finder.bench.metrics import Outcome, success
+from finder.bench.measures import S_AT
+from finder.bench.metrics import Outcome
 from finder.errors import ConfigError, FinderError
 from finder.plan.hints import HINT_KINDS
 
 DEFAULT_CAPS = (25, 50, 100, 200, 400)
 DEFAULT_PHRASES = (1, 2, 3)
+S05, S1 = S_AT[0.5], S_AT[1.0]  # the sweep's measures; S1 is the one plotted
 
 
 def setting_method(base: str, cap: int, phrases: int, detector: str = "") -> str:
@@ -91,15 +93,15 @@ def setting_rows(settings: list[tuple[int, int, str]], results: Mapping[str, Seq
     rows = []
     for cap, k, m in settings:
         outs = list(results.get(m, []))
-        frames = [f for o in outs for f in o.extra.get("frames_per_loop", [])]
+        frames = [f for o in outs for f in o.extra.frames_per_loop or []]
         rows.append(
             {
                 "frame_cap": cap,
                 "phrases": k,
                 "method": m,
                 "n": len(outs),
-                "S@0.5": 100 * sum(success(o, 0.5) for o in outs) / len(outs) if outs else None,
-                "S@1": 100 * sum(success(o, 1.0) for o in outs) / len(outs) if outs else None,
+                S05.key: S05(outs),
+                S1.key: S1(outs),
                 "T_q": _mean([o.time_s for o in outs]),
                 "max_frames": max(frames) if frames else None,
             }
@@ -146,30 +148,29 @@ def _svg_panel(points: list[tuple[float, float, float]], x0: int, title: str, xl
 
 def svg_budget(rows: list[dict], default_cap: int = 200, default_phrases: int = 2) -> str:
     """Two panels as in the paper's Fig. 4: perception budget (frame cap) and phrase budget."""
+    s1 = S1.key
     caps = sorted(
-        (r["frame_cap"], r["S@1"], r["T_q"]) for r in rows if r["phrases"] == default_phrases and r["S@1"] is not None
+        (r["frame_cap"], r[s1], r["T_q"]) for r in rows if r["phrases"] == default_phrases and r[s1] is not None
     )
-    phr = sorted(
-        (r["phrases"], r["S@1"], r["T_q"]) for r in rows if r["frame_cap"] == default_cap and r["S@1"] is not None
-    )
+    phr = sorted((r["phrases"], r[s1], r["T_q"]) for r in rows if r["frame_cap"] == default_cap and r[s1] is not None)
     body = _svg_panel(caps, 0, "Perception budget", "frame cap", log=True) + _svg_panel(
         phr, 320, "Phrase budget", "phrases per target", log=False
     )
     legend = (
-        '<text x="10" y="236" font-size="10" fill="#1f77b4">solid: S@1 (%)</text>'
+        f'<text x="10" y="236" font-size="10" fill="#1f77b4">solid: {S1.label} (%)</text>'
         '<text x="120" y="236" font-size="10" fill="#d62728">dashed: T_q (s per query, own scale)</text>'
     )
     return f'<svg xmlns="http://www.w3.org/2000/svg" width="640" height="244" font-family="sans-serif">\n{body}\n{legend}\n</svg>\n'
 
 
 def budget_markdown(rows: list[dict]) -> str:
-    head = "| frame cap | phrases | n | S@0.5 | S@1 | T_q (s) | max frames/loop |\n|---|---|---|---|---|---|---|\n"
+    head = f"| frame cap | phrases | n | {S05.label} | {S1.label} | T_q (s) | max frames/loop |\n" + "|---" * 7 + "|\n"
 
     def f(x: Any, d: int = 1) -> str:
         return "-" if x is None else (f"{x:.{d}f}" if isinstance(x, float) else str(x))
 
     return head + "".join(
-        f"| {r['frame_cap']} | {r['phrases']} | {r['n']} | {f(r['S@0.5'])} | {f(r['S@1'])} | {f(r['T_q'], 3)} "
+        f"| {r['frame_cap']} | {r['phrases']} | {r['n']} | {f(r[S05.key])} | {f(r[S1.key])} | {f(r['T_q'], 3)} "
         f"| {f(r['max_frames'])} |\n"
         for r in rows
     )
@@ -204,11 +205,11 @@ def feedback_rows(results: Mapping[str, Sequence[Outcome]], caps: Mapping[str, i
         "|---" * (4 + len(HINT_KINDS)) + "|",
     ]
     for m, outs in results.items():
-        frames = [f for o in outs for f in o.extra.get("frames_per_loop", [])]
+        frames = [f for o in outs for f in o.extra.frames_per_loop or []]
         multi = [o for o in outs if o.loops > 1]
         rates = []
         for k in HINT_KINDS:
-            n = sum(1 for o in multi if k in o.extra.get("hint_kinds", []))
+            n = sum(1 for o in multi if k in (o.extra.hint_kinds or []))
             rates.append(f"{100 * n / len(multi):.0f}%" if multi else "-")
         lines.append(
             f"| {m} | {caps.get(m, '-')} | {max(frames) if frames else '-'} | {len(multi)} | "

@@ -42,7 +42,7 @@ class MethodSpec:
         opts = {**(perception or {}), **self.detector_options}
         base = "adaptive" if self.kind != "finder" else self.base
         cfg = preset(base, **{**self.config_overrides, **overrides})
-        return cfg.with_(detector_options={**cfg.detector_options, **opts})
+        return cfg.with_(detector=cfg.detector.with_(**opts))
 
     def check(self, perception: dict[str, Any] | None = None) -> FinderConfig:
         """The config of :meth:`config`, its stages built once: a ConfigError names a bad option."""
@@ -56,7 +56,7 @@ class MethodSpec:
             first = e.errors()[0]
             where = ".".join(map(str, first["loc"])) or "config"
             raise ConfigError(f"method {self.name!r}: {where}: {first['msg']}", _OPTIONS_FIX) from None
-        noise = cfg.detector_options.get("score_noise", 0.0)  # the annotation detector checks its rates only
+        noise = cfg.detector.options().get("score_noise", 0.0)  # the annotation detector checks its rates only
         if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not math.isfinite(noise) or noise < 0:
             raise ConfigError(
                 f"method {self.name!r}: score_noise must be a number >= 0, got {noise!r}",

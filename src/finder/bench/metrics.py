@@ -1,9 +1,11 @@
-"""Object Retrieval metrics (paper Table 1 and Appendix C.1).
+"""Object Retrieval metrics (paper Table 1 and Appendix C.1): the per-query outcome and its summaries.
 
 - Success@r: the prediction is category-correct and its centroid lies within r metres of
   ANY valid same-category instance under the query's scope (ambiguous queries have several).
 - LocErr: mean distance over the Success@1m cases only.
 - Results are query-weighted: per scene and split, then pooled over all queries.
+
+The measures themselves are defined once, in :mod:`finder.bench.measures`.
 """
 
 from __future__ import annotations
@@ -11,11 +13,32 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, SerializerFunctionWrapHandler, model_serializer
 
-RADII = (0.5, 1.0, 3.0)
+from finder.bench.measures import LOC_ERR, RADII, S_AT, Rate, success_at
+from finder.bench.measures import success as success  # re-exported: finder.bench.metrics.success
+
+
+class OutcomeExtra(BaseModel):
+    """What the runner records of one query beyond its score, each field optional; in the JSONL
+    log (``"extra"``) only the fields that are set appear, in this order. A key an older or newer
+    finder wrote that is not declared here is kept as it was (a log still resumes unchanged)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    timings: dict[str, float] | None = None  # finder.timing lines: stage / "stage.part" -> seconds
+    models: dict[str, Any] | None = None  # model-backed stages: finder.models.accounting.Accounting.to_dict()
+    frames_per_loop: list[int] | None = None  # frames detected per loop (routed and support)
+    hint_kinds: list[str] | None = None  # hint kinds that changed a loop (only when some did)
+    fallbacks: list[str] | None = None  # model stages that gave way to their rule stage (only when some did)
+    object: str | None = None  # static-map: the key of the map object retrieved
+
+    @model_serializer(mode="wrap")
+    def _set_only(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        return {k: v for k, v in handler(self).items() if v is not None}
 
 
 class Outcome(BaseModel):
@@ -38,7 +61,7 @@ class Outcome(BaseModel):
     time_s: float = 0.0
     loops: int = 0
     reason: str = ""
-    extra: dict = Field(default_factory=dict)
+    extra: OutcomeExtra = Field(default_factory=OutcomeExtra)
 
 
 def nearest_valid_distance(pred: Sequence[float] | None, valid_centroids: Iterable[Sequence[float]]) -> float | None:
@@ -51,10 +74,6 @@ def nearest_valid_distance(pred: Sequence[float] | None, valid_centroids: Iterab
     return float(np.min(np.linalg.norm(pts - np.asarray(pred, dtype=float), axis=1)))
 
 
-def success(o: Outcome, radius: float) -> bool:
-    return bool(o.category_correct and o.distance is not None and o.distance < radius)
-
-
 class Summary(BaseModel):
     n: int
     s: dict[str, float]  # "S@0.5" -> percent
@@ -63,14 +82,18 @@ class Summary(BaseModel):
     errors: int = 0  # outcomes with status "error" (counted in n as failures)
 
 
+def _nan(x: float | None) -> float:
+    return math.nan if x is None else x
+
+
 def summarize(outcomes: Sequence[Outcome], radii: Sequence[float] = RADII) -> Summary:
+    """The retrieval measures of ``outcomes``; S@r of no outcome is NaN (as summary.json has it)."""
     n = len(outcomes)
-    s = {f"S@{r:g}": (100.0 * sum(success(o, r) for o in outcomes) / n if n else math.nan) for r in radii}
-    hits = [o.distance for o in outcomes if o.distance is not None and success(o, 1.0)]
+    rates: list[Rate] = [S_AT.get(r) or success_at(r) for r in radii]
     return Summary(
         n=n,
-        s=s,
-        loc_err=(float(np.mean(hits)) if hits else None),
+        s={m.key: _nan(m(outcomes)) for m in rates},
+        loc_err=LOC_ERR(outcomes),
         mean_time_s=(float(np.mean([o.time_s for o in outcomes])) if n else math.nan),
         errors=sum(o.status == "error" for o in outcomes),
     )

@@ -22,8 +22,18 @@ from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict
 
-from finder.bench.report import _f, write_task_report
-from finder.bench.sequential import BenchScene, pct, run_logged
+from finder.bench.measures import (
+    POS_ERR,
+    QA_ACC,
+    QA_ACC_NON_TEMPORAL,
+    QA_ACC_TEMPORAL,
+    QA_TABLE,
+    TEMP_ERR,
+    TEMP_ERR_MEDIAN,
+    TEMP_ERR_WHEN,
+)
+from finder.bench.report import write_task_report
+from finder.bench.sequential import BenchScene, run_logged
 from finder.progress import ProgressArg
 
 if TYPE_CHECKING:
@@ -159,58 +169,31 @@ def run_qa(
 
 
 def summarize_qa(outs: Sequence[QAOutcome]) -> dict[str, Any]:
-    def mean(xs: list[float]) -> float | None:
-        return sum(xs) / len(xs) if xs else None
-
-    kinds: dict[str, list[bool]] = {}
+    """The counts and the measures (finder.bench.measures: QA Acc, PosErr, TempErr, by key) of ``outs``."""
+    kinds: dict[str, list[QAOutcome]] = {}
     for o in outs:
-        kinds.setdefault(o.kind, []).append(o.correct)
-    pe = [o.pos_err for o in outs if o.pos_err is not None]
-    te = [o.temp_err_min for o in outs if o.temp_err_min is not None]
-    te_when = [o.temp_err_min for o in outs if o.kind == "when_last_seen" and o.temp_err_min is not None]
+        kinds.setdefault(o.kind, []).append(o)
     return {
         "questions": len(outs),
-        "qa_acc": pct([o.correct for o in outs]),
-        "qa_acc_temporal": pct([o.correct for o in outs if o.temporal]),
-        "qa_acc_non_temporal": pct([o.correct for o in outs if not o.temporal]),
+        QA_ACC.key: QA_ACC(outs),
+        QA_ACC_TEMPORAL.key: QA_ACC_TEMPORAL(outs),
+        QA_ACC_NON_TEMPORAL.key: QA_ACC_NON_TEMPORAL(outs),
         "n_temporal": sum(o.temporal for o in outs),
-        "pos_err_m": mean(pe),
-        "pos_answered": len(pe),
-        "temp_err_min": mean(te),
-        "temp_err_when_last_seen_min": mean(te_when),
-        "temp_err_median_min": sorted(te)[len(te) // 2] if te else None,
-        "temp_answered": len(te),
-        "acc_by_kind": {k: pct(v) for k, v in sorted(kinds.items())},
+        POS_ERR.key: POS_ERR(outs),
+        "pos_answered": sum(o.pos_err is not None for o in outs),
+        TEMP_ERR.key: TEMP_ERR(outs),
+        TEMP_ERR_WHEN.key: TEMP_ERR_WHEN(outs),
+        TEMP_ERR_MEDIAN.key: TEMP_ERR_MEDIAN(outs),
+        "temp_answered": sum(o.temp_err_min is not None for o in outs),
+        "acc_by_kind": {k: QA_ACC(v) for k, v in sorted(kinds.items())},
     }
 
 
 def write_qa_report(results: dict[str, list[QAOutcome]], out: Path, extra_md: str = "") -> str:
     summ = {m: summarize_qa(o) for m, o in results.items()}
-    rows = [
-        [
-            "Method",
-            "Questions",
-            "QA Acc",
-            "QA Acc temporal",
-            "QA Acc non-temporal",
-            "PosErr m",
-            "TempErr min",
-            "TempErr median min",
-        ]
-    ]
+    rows = [["Method", "Questions", *(k.label for k in QA_TABLE)]]
     for m, s in summ.items():
-        rows.append(
-            [
-                m,
-                str(s["questions"]),
-                _f(s["qa_acc"]),
-                _f(s["qa_acc_temporal"]),
-                _f(s["qa_acc_non_temporal"]),
-                _f(s["pos_err_m"], 3),
-                _f(s["temp_err_min"]),
-                _f(s["temp_err_median_min"]),
-            ]
-        )
+        rows.append([m, str(s["questions"]), *(k.format(s[k.key]) for k in QA_TABLE)])
     return write_task_report(
         out,
         "Spatio-Temporal QA",

@@ -8,7 +8,8 @@
 - ``time_rows``: where T_q goes - per method, each loop stage and its parts (detector
   pre/forward/post, lifting and merging, model calls), median/mean seconds per query and share.
 
-The main and type tables also count the queries that ended in an error ("Errors"): they
+Every measure (S@r, LocErr) is read from :mod:`finder.bench.measures`. The main and type
+tables also count the queries that ended in an error ("Errors"): they
 score as failures, so a non-zero count means the numbers beside it are not the method's.
 """
 
@@ -21,6 +22,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from statistics import median
 
+from finder.bench.measures import LOC_ERR, S_AT, Measure, fmt
 from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
 from finder.timing import MODEL_CALLS, OTHER, OUTSIDE, TOTAL, lines, ordered
 from finder.world.queries.spatial import FORMS as SPATIAL_FORMS
@@ -29,32 +31,42 @@ SPLITS = ("simple", "hard", "overall")
 TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")
 FORMS = ("basic", *SPATIAL_FORMS)  # report order; unknown forms follow sorted
 SUMMARY_LINES = (MODEL_CALLS, OUTSIDE, TOTAL)  # the time table's last lines, after the stages
+TABLE = (S_AT[0.5], S_AT[1.0], LOC_ERR)  # the measures of the main, scene and form tables
+TYPE_TABLE = (S_AT[0.5], S_AT[1.0], S_AT[3.0])  # the success rates of the object-type table
+PLOT = S_AT[1.0]  # the measure of plot.svg
+
+_f = fmt  # a table cell (finder.bench.measures.fmt)
 
 
-def _f(x: float | None, digits: int = 2) -> str:
-    return "--" if x is None or x != x else f"{x:.{digits}f}"
+def value(s: Summary, m: Measure) -> float | None:
+    """Measure ``m`` of summary ``s`` (S@r from ``s.s``, LocErr from ``s.loc_err``)."""
+    return s.loc_err if m is LOC_ERR else s.s[m.key]
+
+
+def cells(s: Summary, measures: Sequence[Measure] = TABLE) -> list[str]:
+    """``measures`` of ``s``, each in its format."""
+    return [m.format(value(s, m)) for m in measures]
 
 
 def main_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
-    header = ["Method"] + [f"{m} {s}" for m in ("S@0.5", "S@1", "LocErr") for s in SPLITS] + ["Errors"]
+    header = ["Method"] + [f"{m.label} {s}" for m in TABLE for s in SPLITS] + ["Errors"]
     rows = [header]
     for method, outs in results.items():
         t = split_table(outs)
         row = [method]
-        row += [_f(t[s].s["S@0.5"]) for s in SPLITS]
-        row += [_f(t[s].s["S@1"]) for s in SPLITS]
-        row += [_f(t[s].loc_err, 3) for s in SPLITS]
+        for m in TABLE:
+            row += [m.format(value(t[s], m)) for s in SPLITS]
         row.append(str(t["overall"].errors))
         rows.append(row)
     return rows
 
 
 def scene_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
-    rows = [["Scene", "Split", "Num"] + [f"{m} {k}" for m in results for k in ("S@0.5", "S@1", "Err")]]
+    rows = [["Scene", "Split", "Num"] + [f"{m} {k.short or k.label}" for m in results for k in TABLE]]
     scenes = sorted({o.scene for outs in results.values() for o in outs})
     for scene in [*scenes, "Query Weighted"]:
         for split in ("hard", "simple", "overall"):
-            cells: list[str] = []
+            row: list[str] = []
             num = 0
             for outs in results.values():
                 sel = [
@@ -64,8 +76,8 @@ def scene_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
                 ]
                 s = summarize(sel)
                 num = s.n
-                cells += [_f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.loc_err, 3)]
-            rows.append([scene, split.capitalize(), str(num), *cells])
+                row += cells(s)
+            rows.append([scene, split.capitalize(), str(num), *row])
     return rows
 
 
@@ -77,32 +89,31 @@ def forms_of(results: Mapping[str, Sequence[Outcome]]) -> list[str]:
 
 def form_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
     """Form x (queries, then per method S@0.5, S@1, LocErr, errors), plus an overall row."""
-    header = ["Form", "Num"] + [f"{m} {k}" for m in results for k in ("S@0.5", "S@1", "LocErr", "Errors")]
+    keys = [*(k.label for k in TABLE), "Errors"]
+    header = ["Form", "Num"] + [f"{m} {k}" for m in results for k in keys]
     rows = [header]
     tables = {m: form_table(outs) for m, outs in results.items()}
     overall = {m: summarize(outs) for m, outs in results.items()}
     for form in [*forms_of(results), "overall"]:
-        cells: list[str] = []
+        row: list[str] = []
         num = 0
         for m in results:
             s = overall[m] if form == "overall" else tables[m].get(form, summarize([]))
             num = max(num, s.n)
-            cells += [_f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.loc_err, 3), str(s.errors)]
-        rows.append([form, str(num), *cells])
+            row += [*cells(s), str(s.errors)]
+        rows.append([form, str(num), *row])
     return rows
 
 
 def type_rows(outcomes: Sequence[Outcome]) -> list[list[str]]:
-    rows = [["Type", "Queries", "S@0.5", "S@1", "S@3", "T_q (s)", "Errors"]]
+    rows = [["Type", "Queries", *(m.label for m in TYPE_TABLE), "T_q (s)", "Errors"]]
     by = group(outcomes, "object_type")
     for t in [*TYPES, *sorted(k[0] for k in by if k[0] not in TYPES)]:
         outs = by.get((t,), [])
         if not outs:
             continue
         s = summarize(outs)
-        rows.append(
-            [t, str(s.n), _f(s.s["S@0.5"]), _f(s.s["S@1"]), _f(s.s["S@3"]), _f(s.mean_time_s, 3), str(s.errors)]
-        )
+        rows.append([t, str(s.n), *cells(s, TYPE_TABLE), _f(s.mean_time_s, 3), str(s.errors)])
     return rows
 
 
@@ -133,8 +144,8 @@ def summaries_json(results: Mapping[str, Sequence[Outcome]]) -> dict:
     }
 
 
-def svg_bars(results: Mapping[str, Sequence[Outcome]], metric: str = "S@1", width: int = 640) -> str:
-    """Grouped bars of ``metric`` per split and method (no plotting dependency needed)."""
+def svg_bars(results: Mapping[str, Sequence[Outcome]], metric: str = PLOT.key, width: int = 640) -> str:
+    """Grouped bars of ``metric`` (a success rate's key) per split and method (no plotting dependency needed)."""
     methods = list(results)
     vals = {m: split_table(o) for m, o in results.items()}
     colours = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3", "#8c8c8c", "#ccb974"]
@@ -176,7 +187,7 @@ def model_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | No
     """Per-method model usage per query (only for methods with model-backed stages)."""
     rows = [["Method", "Queries", "Calls/q", "Tokens/q", "Model s/q", "Cache hit %", "Fallbacks/q"]]
     for m, outs in results.items():
-        tot = [o.extra.get("models", {}).get("total") for o in outs]
+        tot = [(o.extra.models or {}).get("total") for o in outs]
         if not any(tot) or not outs:
             continue
         n = len(outs)
@@ -184,7 +195,7 @@ def model_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | No
         hits = sum(t["cache_hits"] for t in tot if t)
         toks = sum(t["prompt_tokens"] + t["completion_tokens"] for t in tot if t)
         lat = sum(t["latency_s"] for t in tot if t)
-        fb = sum(len(o.extra.get("fallbacks", [])) for o in outs)
+        fb = sum(len(o.extra.fallbacks or []) for o in outs)
         rows.append(
             [
                 m,
@@ -200,12 +211,11 @@ def model_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | No
 
 
 def _q_lines(o: Outcome) -> dict[tuple[str, str], float] | None:
-    """One outcome's ``extra["timings"]`` as (stage, part) -> seconds (finder.timing.lines), its
+    """One outcome's ``extra.timings`` as (stage, part) -> seconds (finder.timing.lines), its
     total taken from ``time_s`` when the log predates it; None without timings (baselines)."""
-    t = o.extra.get("timings")
-    if not isinstance(t, dict) or not t:
+    if not o.extra.timings:
         return None
-    t = {str(k): float(v) for k, v in t.items() if isinstance(v, (int, float))}
+    t = {str(k): float(v) for k, v in o.extra.timings.items()}
     t.setdefault(TOTAL, float(o.time_s))
     return {(ln.stage, ln.part): ln.seconds for ln in lines(t)}
 

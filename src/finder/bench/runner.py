@@ -21,8 +21,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.bench.engine import append_line, engine_scope, worker_cached, worker_scene
+from finder.bench.measures import S_AT
 from finder.bench.methods import MethodSpec, parse_method
-from finder.bench.metrics import Outcome, nearest_valid_distance, success
+from finder.bench.metrics import Outcome, OutcomeExtra, nearest_valid_distance
 from finder.bench.runs import claim, method_identity, read_log, suite_identity
 from finder.errors import FinderError
 from finder.limits import check_limit
@@ -58,7 +59,7 @@ def score(
     time_s: float,
     loops: int = 0,
     reason: str = "",
-    extra: dict | None = None,
+    extra: OutcomeExtra | None = None,
 ) -> Outcome:
     from finder.language.vocab import canonical
 
@@ -80,7 +81,7 @@ def score(
         time_s=time_s,
         loops=loops,
         reason=reason[:300],
-        extra=extra or {},
+        extra=extra if extra is not None else OutcomeExtra(),
     )
 
 
@@ -133,23 +134,23 @@ def _run_query(task: tuple) -> Outcome:
             dt = time.perf_counter() - t0
             if obj is None:
                 return score(scene, q, spec.name, "not_found", None, None, dt, reason="no map object in scope")
-            return score(scene, q, spec.name, "found", obj.label, obj.centroid, dt, extra={"object": obj.key})
+            return score(scene, q, spec.name, "found", obj.label, obj.centroid, dt, extra=OutcomeExtra(object=obj.key))
         from finder.models.accounting import track
 
         with track() as acct:
             res = _finder(spec, perception).find(scene, request_for(q))
         dt = time.perf_counter() - t0
-        extra: dict = {"timings": {k: round(v, 4) for k, v in res.timings.items()}}
+        extra = OutcomeExtra(timings={k: round(v, 4) for k, v in res.timings.items()})
         if acct.stages:  # model-backed stages: calls, tokens, latency, cache hits per stage
-            extra["models"] = acct.to_dict()
+            extra.models = acct.to_dict()
         # frames detected per loop (routed and support frames) and the hint kinds that changed a loop
-        extra["frames_per_loop"] = [len(set(s.routed_frames).union(*s.support_frames.values())) for s in res.trace]
-        kinds = sorted({e.split(":", 1)[0] for s in res.trace for e in s.hint_effects})
+        extra.frames_per_loop = [len(set(s.routed_frames).union(*s.support_frames.values())) for s in res.trace]
+        kinds = sorted({k for s in res.trace for k in s.hint_kinds})
         if kinds:
-            extra["hint_kinds"] = kinds
+            extra.hint_kinds = kinds
         fallbacks = [f for s in res.trace for f in s.fallbacks]
         if fallbacks:
-            extra["fallbacks"] = fallbacks
+            extra.fallbacks = fallbacks
         return score(
             scene, q, spec.name, res.status, res.label, res.centroid, dt, res.loops_used, res.reason, extra=extra
         )
@@ -239,14 +240,15 @@ def run_retrieval(
             )
             wanted = {q.id for _, q in queries}
             scored = [o for o in done.values() if o.query_id in wanted]
-            hits, n_scored = sum(success(o, 1.0) for o in scored), len(scored)
+            s1 = S_AT[1.0]  # the running S@1 of the progress line
+            hits, n_scored = sum(s1.hit(o) for o in scored), len(scored)
             task = rep.task(f"[{spec.name}]", len(todo), "queries", every=25)
             with open(log, "a") as fh:
                 for o in eng.map(_run_query, todo, group=_scene_of):
                     append_line(fh, o.model_dump_json())
                     done[o.query_id] = o
-                    hits, n_scored = hits + success(o, 1.0), n_scored + 1
-                    task.advance(info=f"S@1 {100 * hits / n_scored:.1f}")
+                    hits, n_scored = hits + s1.hit(o), n_scored + 1
+                    task.advance(info=f"{s1.label} {100 * hits / n_scored:.1f}")
             results[spec.name] = sorted((o for o in done.values() if o.query_id in wanted), key=lambda o: o.query_id)
     return results
 

@@ -24,7 +24,8 @@ from typing import TYPE_CHECKING, Any
 from pydantic import BaseModel, ConfigDict
 
 import finder
-from finder.bench.report import _f, write_task_report
+from finder.bench.measures import S_ACC, SEQUENTIAL, T_ACC, T_ACC_BACKREF, chain_correct, percent, refers_back
+from finder.bench.report import write_task_report
 from finder.bench.runs import _hash, claim, read_log
 from finder.progress import ProgressArg, as_reporter
 
@@ -56,11 +57,11 @@ class ChainOutcome(BaseModel):
 
     @property
     def all_correct(self) -> bool:
-        return all(s.correct for s in self.steps)
+        return chain_correct(self)
 
     @property
     def has_backref(self) -> bool:
-        return any(s.kind != "describe" for s in self.steps)
+        return refers_back(self)
 
 
 @dataclass
@@ -326,33 +327,31 @@ def run_sequential(
     )
 
 
-def pct(xs: Sequence[bool]) -> float | None:
-    """The share of true values in %, None for none."""
-    return 100.0 * sum(xs) / len(xs) if xs else None
+pct = percent  # the share of true values in %, None for none (finder.bench.measures.percent)
 
 
 def summarize_chains(outs: Sequence[ChainOutcome]) -> dict[str, Any]:
-    steps = [s for o in outs for s in o.steps]
-    back = [o for o in outs if o.has_backref]
-    by_kind: dict[str, list[bool]] = {}
+    """The counts and the measures (finder.bench.measures: s-acc, t-acc, by key) of ``outs``."""
+    steps = S_ACC.items(outs)
+    by_kind: dict[str, list[StepOutcome]] = {}
     for s in steps:
-        by_kind.setdefault(s.kind, []).append(s.correct)
+        by_kind.setdefault(s.kind, []).append(s)
     return {
         "chains": len(outs),
         "steps": len(steps),
-        "s_acc": pct([s.correct for s in steps]),
-        "t_acc": pct([o.all_correct for o in outs]),
-        "t_acc_backref": pct([o.all_correct for o in back]),
-        "chains_backref": len(back),
-        "s_acc_by_kind": {k: pct(v) for k, v in sorted(by_kind.items())},
+        S_ACC.key: S_ACC(outs),
+        T_ACC.key: T_ACC(outs),
+        T_ACC_BACKREF.key: T_ACC_BACKREF(outs),
+        "chains_backref": len(T_ACC_BACKREF.items(outs)),
+        "s_acc_by_kind": {k: S_ACC.share(v) for k, v in sorted(by_kind.items())},
     }
 
 
 def write_sequential_report(results: dict[str, list[ChainOutcome]], out: Path, extra_md: str = "") -> str:
     summ = {m: summarize_chains(o) for m, o in results.items()}
-    rows = [["Method", "Chains", "Steps", "s-acc", "t-acc", "t-acc (back-ref chains)"]]
+    rows = [["Method", "Chains", "Steps", *(k.label for k in SEQUENTIAL)]]
     for m, s in summ.items():
-        rows.append([m, str(s["chains"]), str(s["steps"]), _f(s["s_acc"]), _f(s["t_acc"]), _f(s["t_acc_backref"])])
+        rows.append([m, str(s["chains"]), str(s["steps"]), *(k.format(s[k.key]) for k in SEQUENTIAL)])
     crow = [["Chain", "Method", *[f"step {i}" for i in range(1, 7)]]]
     for m, outs in results.items():
         for o in outs:

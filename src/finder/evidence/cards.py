@@ -46,16 +46,17 @@ from __future__ import annotations
 import importlib
 import re
 from collections.abc import Callable, Mapping
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from pydantic import field_validator
 
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
 from finder.evidence.rooms import FloorEstimator, bind_room, footprint_rooms, room_info, same_room, wall_distance, walls
+from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.kinds import KIND_SIMILARITY, kind_of
 from finder.language.vocab import colour_level
@@ -88,7 +89,8 @@ RANK_WEIGHTS = {
     "ranking": 0.40,
 }
 _COLOR_TERM = {"strong": 1.0, "partial": 0.5, "weak": 0.25, "unclear": 0.5, "mismatch": 0.0}
-PROXIMITY = ("near", "beside", "next_to")
+# where a relation's landmark candidates came from (``SupportRelationEvidence.source``)
+LandmarkSource = Literal["detected", "memory", "recalled"]
 
 
 def _tokens(s: str) -> list[str]:
@@ -176,8 +178,6 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
     ``RANK_WEIGHTS``.
     """
 
-    name = "geometric"
-
     class Options(StageOptions):
         contact_gap: float = 0.10
         near_gap: float = 0.75
@@ -196,27 +196,18 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 raise ValueError(f"unknown terms {sorted(unknown)}; known: {sorted(RANK_WEIGHTS)}")
             return v
 
-    def __init__(
-        self,
-        contact_gap: float = 0.10,
-        near_gap: float = 0.75,
-        beside_gap: float = 0.4,
-        wall_gap: float = 0.25,
-        color_views: int = 3,
-        room_margin: float = 0.3,
-        label_similarity: Callable[[str, str], float] | str | None = None,
-        rank_weights: Mapping[str, float] | None = None,
-    ):
+    def __init__(self, config: GeometricEvidenceBuilder.Options | None = None, /, **options: Any):
+        c = configure(GeometricEvidenceBuilder.Options, config, options)
         self.thresholds = rel.RelationThresholds(
-            contact_gap=contact_gap, near_gap=near_gap, beside_gap=beside_gap, wall_gap=wall_gap
+            contact_gap=c.contact_gap, near_gap=c.near_gap, beside_gap=c.beside_gap, wall_gap=c.wall_gap
         )
-        self.color_views = int(color_views)
-        self.room_margin = float(room_margin)
-        self.similarity = _resolve(label_similarity)
-        unknown = set(rank_weights or {}) - set(RANK_WEIGHTS)
+        self.color_views = int(c.color_views)
+        self.room_margin = float(c.room_margin)
+        self.similarity = _resolve(c.label_similarity)
+        unknown = set(c.rank_weights or {}) - set(RANK_WEIGHTS)
         if unknown:
             raise ValueError(f"rank_weights: unknown terms {sorted(unknown)}; known: {sorted(RANK_WEIGHTS)}")
-        self.weights = {**RANK_WEIGHTS, **(rank_weights or {})}
+        self.weights = {**RANK_WEIGHTS, **(c.rank_weights or {})}
         self.points: Mapping[str, np.ndarray] | None = None  # candidate key -> (N, 3), optional
         self._floors: tuple[tuple, FloorEstimator] | None = None  # per-scene cache
 
@@ -395,18 +386,17 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         floor: int | None = None,
         rooms: dict[str, str | None] | None = None,
     ) -> list[SupportRelationEvidence]:
-        """One measurement per support target with a relation (and the primary's own against_wall);
-        ``rooms``: the candidates' footprint rooms (``footprint_rooms``), computed when not given."""
-        t = self.thresholds
+        """One measurement per support target with a relation (and the primary's own against_wall /
+        in_corner), dispatched on the relation's family (``language.relations``): structural from
+        walls, group (between) from two landmarks, the others pairwise. ``rooms``: the candidates'
+        footprint rooms (``footprint_rooms``), computed when not given."""
         if rooms is None:
             rooms = footprint_rooms(scene, [cand, *(c for cs in supports.values() for c in cs)])
         out: list[SupportRelationEvidence] = []
         own = plan.primary.relation
-        if own is not None and own.type in ("against_wall", "in_corner"):
-            if own.type == "against_wall":
-                ev = self._wall(own.reference or "wall", wd)
-            else:
-                ev = self._corner(scene, cand, own.reference or "corner", floor)
+        if own is not None and R.family(own.type) == "structural":
+            name = own.reference or R.relation(own.type).structure or ""
+            ev = self._structural(scene, cand, own.type, name, wd, floor)
             if own.negated:  # "the chair that is not against the wall"
                 ok = None if ev.satisfied is None else not ev.satisfied
                 ev = ev.model_copy(update={"satisfied": ok, "negated": True})
@@ -418,84 +408,109 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         for s in plan.supports:
             if s.relation is None:
                 continue
-            kind = s.relation.type
-            if kind == "against_wall":
-                out.append(self._wall(s.name, wd))
+            family = R.family(s.relation.type)
+            if family == "structural":
+                out.append(self._structural(scene, cand, s.relation.type, s.name, wd, floor))
                 continue
             cands = supports.get(s.name, [])
-            source = "detected"
+            source: LandmarkSource = "detected"
             if not cands:
                 cands, source = self._memory(request, s), "memory"
-            if kind == "between":
-                partner = self._partner(plan, s)
-                pair = frozenset((s.name, partner.name))
-                if pair in done_pairs and partner.name != s.name:
-                    continue
-                done_pairs.add(pair)
-                other = (
-                    cands if partner.name == s.name else (supports.get(partner.name) or self._memory(request, partner))
-                )
-                between = rel.best_between(cand, cands, other, t) if cands and other else None
-                if between is None:
-                    out.append(
-                        SupportRelationEvidence(
-                            support_target=s.name, relation=kind, satisfied=None, source="unavailable"
-                        )
-                    )
-                    continue
-                (a, b), (ok, dist, metrics) = between
-                out.append(
-                    SupportRelationEvidence(
-                        support_target=s.name,
-                        relation=kind,
-                        satisfied=ok,
-                        distance=dist,
-                        support_candidate_key=f"{a.key}|{b.key}",
-                        source=source,
-                        metrics=metrics,
-                    )
-                )
+            if family == "group":
+                framed = self._between(request, plan, cand, s, cands, supports, source, done_pairs)
+                if framed is not None:
+                    out.append(framed)
                 continue
-            negated = s.relation.negated
-            across = False  # proximity: the landmarks in the target's room, if any (a wall is between the others)
-            if kind in PROXIMITY and cands and source == "detected":
-                shared = [same_room(rooms, cand, c) for c in cands]
-                if any(r is not False for r in shared):  # in its room, or in none we can tell
-                    cands = [c for c, r in zip(cands, shared) if r is not False]
-                else:
-                    across = True
-            found = rel.best_pairwise(kind, cand, cands, t, pose, negated) if cands else None
-            if found is None:
-                out.append(
-                    SupportRelationEvidence(
-                        support_target=s.name, relation=kind, satisfied=None, negated=negated, source="unavailable"
-                    )
-                )
-                continue
-            sup, (ok, dist, metrics) = found
-            if across and ok is True and not negated:
-                ok, metrics = None, {**metrics, "other_room": 1.0}  # near it, but behind a wall: unsure
-            if source == "memory" and sup.bbox_min != sup.bbox_max:
-                source = "recalled"  # a resolved object's measured box: the relation is measured
-            elif source == "memory" and kind not in PROXIMITY:
-                ok = None  # a remembered point has no extent: contact relations cannot be measured
-            if s.relation.count is not None and ok is not None:
-                yes, unsure = rel.count_satisfying(kind, cand, cands, t, pose)
-                metrics = {**metrics, "count_satisfying": float(yes), "count_wanted": float(s.relation.count)}
-                ok = exact_count(yes, unsure, s.relation.count)
-            out.append(
-                SupportRelationEvidence(
-                    support_target=s.name,
-                    relation=kind,
-                    satisfied=ok,
-                    negated=negated,
-                    distance=dist,
-                    support_candidate_key=sup.key,
-                    source=source,
-                    metrics=metrics,
-                )
-            )
+            out.append(self._pairwise(cand, s, cands, source, rooms, pose))
         return out
+
+    def _structural(
+        self, scene: Scene, cand: Candidate, kind: str, name: str, wd: float | None, floor: int | None
+    ) -> SupportRelationEvidence:
+        """against_wall (wall distance) or in_corner (two walls near the footprint)."""
+        return self._wall(name, wd) if kind == "against_wall" else self._corner(scene, cand, name, floor)
+
+    def _between(
+        self,
+        request: FinderRequest,
+        plan: SearchPlan,
+        cand: Candidate,
+        s: TargetSpec,
+        cands: list[Candidate],
+        supports: dict[str, list[Candidate]],
+        source: LandmarkSource,
+        done_pairs: set[frozenset[str]],
+    ) -> SupportRelationEvidence | None:
+        """between the support's candidates and its partner's; None when the pair was measured."""
+        partner = self._partner(plan, s)
+        pair = frozenset((s.name, partner.name))
+        if pair in done_pairs and partner.name != s.name:
+            return None
+        done_pairs.add(pair)
+        other = cands if partner.name == s.name else (supports.get(partner.name) or self._memory(request, partner))
+        between = rel.best_between(cand, cands, other, self.thresholds) if cands and other else None
+        if between is None:
+            return SupportRelationEvidence(
+                support_target=s.name, relation="between", satisfied=None, source="unavailable"
+            )
+        (a, b), (ok, dist, metrics) = between
+        return SupportRelationEvidence(
+            support_target=s.name,
+            relation="between",
+            satisfied=ok,
+            distance=dist,
+            support_candidate_key=f"{a.key}|{b.key}",
+            source=source,
+            metrics=metrics,
+        )
+
+    def _pairwise(
+        self,
+        cand: Candidate,
+        s: TargetSpec,
+        cands: list[Candidate],
+        source: LandmarkSource,
+        rooms: dict[str, str | None],
+        pose: np.ndarray | None,
+    ) -> SupportRelationEvidence:
+        """A relation to one landmark, against its best candidate (``rel.best_pairwise``); a count
+        ("with two chairs") counts the candidates that satisfy it (``exact_count``)."""
+        assert s.relation is not None
+        t, kind, negated = self.thresholds, s.relation.type, s.relation.negated
+        proximity = R.family(kind) == "proximity"
+        across = False  # proximity: the landmarks in the target's room, if any (a wall is between the others)
+        if proximity and cands and source == "detected":
+            shared = [same_room(rooms, cand, c) for c in cands]
+            if any(r is not False for r in shared):  # in its room, or in none we can tell
+                cands = [c for c, r in zip(cands, shared) if r is not False]
+            else:
+                across = True
+        found = rel.best_pairwise(kind, cand, cands, t, pose, negated) if cands else None
+        if found is None:
+            return SupportRelationEvidence(
+                support_target=s.name, relation=kind, satisfied=None, negated=negated, source="unavailable"
+            )
+        sup, (ok, dist, metrics) = found
+        if across and ok is True and not negated:
+            ok, metrics = None, {**metrics, "other_room": 1.0}  # near it, but behind a wall: unsure
+        if source == "memory" and sup.bbox_min != sup.bbox_max:
+            source = "recalled"  # a resolved object's measured box: the relation is measured
+        elif source == "memory" and not proximity:
+            ok = None  # a remembered point has no extent: contact relations cannot be measured
+        if s.relation.count is not None and ok is not None:
+            yes, unsure = rel.count_satisfying(kind, cand, cands, t, pose)
+            metrics = {**metrics, "count_satisfying": float(yes), "count_wanted": float(s.relation.count)}
+            ok = exact_count(yes, unsure, s.relation.count)
+        return SupportRelationEvidence(
+            support_target=s.name,
+            relation=kind,
+            satisfied=ok,
+            negated=negated,
+            distance=dist,
+            support_candidate_key=sup.key,
+            source=source,
+            metrics=metrics,
+        )
 
     def _corner(self, scene: Scene, cand: Candidate, name: str, floor: int | None) -> SupportRelationEvidence:
         ok, dist, metrics = rel.corner(cand, walls(scene, floor), self.thresholds)
@@ -505,17 +520,10 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         )
 
     def _wall(self, name: str, wd: float | None) -> SupportRelationEvidence:
-        if wd is None:
-            return SupportRelationEvidence(
-                support_target=name, relation="against_wall", satisfied=None, source="unavailable"
-            )
+        ok, dist, metrics = rel.against_wall(wd, self.thresholds)
+        source = "geometry" if ok is not None else "unavailable"
         return SupportRelationEvidence(
-            support_target=name,
-            relation="against_wall",
-            satisfied=wd < self.thresholds.wall_gap,
-            distance=wd,
-            source="geometry",
-            metrics={"wall_distance": wd},
+            support_target=name, relation="against_wall", satisfied=ok, distance=dist, source=source, metrics=metrics
         )
 
     @staticmethod

@@ -33,6 +33,18 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
   more) never counts as its landmark.
 - in_corner (primary-only, from walls): two walls whose directions differ by more than 45°
   both within ``corner_gap`` of the primary's footprint.
+- facing / opposite / across from: from axis boxes alone, orientation unknown: the two boxes
+  stand apart across open floor along one horizontal axis (x or y), a gap along it within
+  ``facing_gap`` (0.3-4 m), and their extents along the other horizontal axis overlap by at
+  least ``facing_overlap`` (30 %) of the narrower one ("the sofa across from the tv"). Nothing
+  is required of their orientation or of the floor between them. Closer than the gap's lower
+  end they stand side by side, not across (False); a gap past its upper end but within
+  ``inconclusive_factor`` times it plus ``inconclusive_margin`` (as for every distance relation),
+  or an overlap short of the share, is too close to call (None).
+
+Which function measures which relation is the relation table's (``finder.language.relations``:
+``RelationDef.measure`` names a function of ``MEASURES``); ``PAIRWISE`` holds the relations of
+the pairwise families, built from that table.
 """
 
 from __future__ import annotations
@@ -43,6 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finder import geometry as geo
+from finder.language import relations as R
 from finder.state import Candidate, RelationType
 
 Measurement = tuple[bool | None, float | None, dict[str, float]]
@@ -71,6 +84,8 @@ class RelationThresholds:
     under_fraction: float = 0.7  # under: share of the primary's height below the support's top
     under_footprint: float = 0.3  # under: share of the primary's footprint over the support
     corner_gap: float = 0.5  # in_corner: both walls this close to the primary's footprint
+    facing_gap: tuple[float, float] = (0.3, 4.0)  # facing: floor gap between the boxes along one axis
+    facing_overlap: float = 0.3  # facing: overlap on the other axis, share of the narrower extent
 
     def verdict(self, within: bool, distance: float, limit: float) -> bool | None:
         if within:
@@ -200,6 +215,16 @@ def _proximity(limit: Callable[[RelationThresholds], float], need_z: bool):
     return measure
 
 
+def near(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    """Box gap under ``near_gap``, at any height."""
+    return _proximity(lambda t: t.near_gap, False)(p, s, t)
+
+
+def beside(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
+    """beside / next_to: box gap under ``beside_gap``, vertical ranges meeting (``z_tolerance``)."""
+    return _proximity(lambda t: t.beside_gap, True)(p, s, t)
+
+
 def inside(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
     plo, phi = _box(p)
     slo, shi = _box(s)
@@ -235,9 +260,25 @@ def lateral(side: str, camera_pose: np.ndarray | None):
 
 
 def facing(p: Candidate, s: Candidate, t: RelationThresholds) -> Measurement:
-    """Orientation is not measured from boxes: distance only, satisfaction unknown."""
-    d = float(np.linalg.norm(np.subtract(p.centroid, s.centroid)))
-    return None, d, {"centroid_distance": d}
+    """facing / opposite / across from: apart along one horizontal axis, overlapping along the
+    other (module docstring); the distance is the gap along that axis."""
+    plo, phi = _box(p)
+    slo, shi = _box(s)
+    gaps = [float(max(slo[a] - phi[a], plo[a] - shi[a])) for a in (0, 1)]
+    axis = int(np.argmax(gaps))
+    gap, other = gaps[axis], 1 - axis
+    narrow = max(min(float(phi[other] - plo[other]), float(shi[other] - slo[other])), 1e-6)
+    share = float(min(phi[other], shi[other]) - max(plo[other], slo[other])) / narrow
+    metrics = {"facing_gap": gap, "facing_overlap": share, "facing_axis": float(axis)}
+    lo, hi = t.facing_gap
+    if gap < lo:  # footprints touching or overlapping: side by side, not across
+        return False, max(gap, 0.0), metrics
+    if share <= 0:  # apart on both axes: diagonal, not across
+        return False, gap, metrics
+    ok = t.verdict(gap <= hi, gap, hi)
+    if ok is True and share < t.facing_overlap:
+        ok = None  # overlapping a little: a partial box, too close to call
+    return ok, gap, metrics
 
 
 def between(p: Candidate, a: Candidate, b: Candidate, t: RelationThresholds) -> Measurement:
@@ -305,20 +346,44 @@ def corner(p: Candidate, segs: tuple[np.ndarray, np.ndarray], t: RelationThresho
     return ok, second, {"nearest_wall": float(d.min()), "second_wall": second}
 
 
-PAIRWISE: dict[str, Callable[..., Callable[[Candidate, Candidate, RelationThresholds], Measurement]]] = {
-    "on": lambda pose: on,
-    "above": lambda pose: above,
-    "under": lambda pose: under,
-    "near": lambda pose: _proximity(lambda t: t.near_gap, False),
-    "beside": lambda pose: _proximity(lambda t: t.beside_gap, True),
-    "next_to": lambda pose: _proximity(lambda t: t.beside_gap, True),
-    "inside": lambda pose: inside,
-    "holds": lambda pose: holds,
-    "facing": lambda pose: facing,
-    "left_of": lambda pose: lateral("left_of", pose),
-    "right_of": lambda pose: lateral("right_of", pose),
-    "in_front_of": lambda pose: depth_order("in_front_of", pose),
-    "behind": lambda pose: depth_order("behind", pose),
+def against_wall(wall_distance: float | None, t: RelationThresholds) -> Measurement:
+    """against_wall (primary-only, from walls): the footprint within ``wall_gap`` of a wall;
+    unknown without walls."""
+    if wall_distance is None:
+        return None, None, {}
+    return wall_distance < t.wall_gap, wall_distance, {"wall_distance": wall_distance}
+
+
+PairMeasure = Callable[[Candidate, Candidate, RelationThresholds], Measurement]
+# the measuring functions the relation table names (``RelationDef.measure``); lateral and
+# depth_order take the relation and the viewer's camera pose and return the pairwise measure
+MEASURES: dict[str, Callable[..., object]] = {
+    "on": on,
+    "above": above,
+    "under": under,
+    "inside": inside,
+    "holds": holds,
+    "near": near,
+    "beside": beside,
+    "lateral": lateral,
+    "depth_order": depth_order,
+    "facing": facing,
+    "against_wall": against_wall,
+    "corner": corner,
+    "between": between,
+}
+
+
+def _pairwise(d: R.RelationDef) -> Callable[[np.ndarray | None], PairMeasure]:
+    fn = MEASURES[d.measure or ""]
+    if d.viewer_frame:
+        return lambda pose: fn(d.type, pose)  # type: ignore[return-value]
+    return lambda pose: fn  # type: ignore[return-value]
+
+
+# relation -> (camera pose -> measure), for the pairwise families of the relation table
+PAIRWISE: dict[str, Callable[[np.ndarray | None], PairMeasure]] = {
+    d.type: _pairwise(d) for d in R.TABLE if d.pairwise and d.measured
 }
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from finder import geometry as geo
 from finder.errors import FinderError
+from finder.language.floors import scope_storey
 from finder.state import Candidate, RoomBinding, Scope, ScopePlan
 
 if TYPE_CHECKING:
@@ -31,19 +32,16 @@ def usable_rooms(scene: Scene) -> list[Room]:
 def walls(scene: Scene, floor: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Wall segments a (M, 2), b (M, 2) of a storey (all storeys when ``floor`` is None).
 
-    ``scene.metadata["walls"]`` (``[{"a": [x, y], "b": [x, y], "floor": 0}, ...]``) is used
+    ``scene.walls`` (``scene.json``: ``[{"a": [x, y], "b": [x, y], "floor": 0}, ...]``) is used
     when present: it is drawn from the real walls, with door openings. Otherwise room
     footprint edges stand in for walls (edges across open doorways then count as walls),
     the same fallback as the world generator's query checker.
     """
     a, b = [], []
-    for w in scene.metadata.get("walls") or []:
-        try:
-            if floor is None or int(w.get("floor", floor)) == floor:
-                a.append(np.asarray(w["a"], float)[:2])
-                b.append(np.asarray(w["b"], float)[:2])
-        except (KeyError, TypeError, ValueError):
-            continue  # a malformed wall record is ignored, not fatal
+    for w in scene.walls or []:  # a malformed wall record was ignored, not fatal, when the scene loaded
+        if floor is None or w.floor is None or w.floor == floor:
+            a.append(np.asarray(w.a, float)[:2])
+            b.append(np.asarray(w.b, float)[:2])
     if not a:
         for r in usable_rooms(scene):
             if floor is None or r.floor == floor:
@@ -102,28 +100,10 @@ def _norm(s: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", s.lower()).strip("_")
 
 
-_ORDINALS = {
-    "ground": 0,
-    "basement": -1,
-    "first": 1,
-    "second": 2,
-    "third": 3,
-    "upper": 1,
-    "upstairs": 1,
-    "downstairs": 0,
-    "lower": 0,
-}
-
-
 def parse_floor(name: str) -> int | None:
-    """Floor number named by a scope: "1", "floor_1", "floor 2", "ground" -> 0 ..."""
-    m = re.search(r"-?\d+", name)
-    if m:
-        return int(m.group())
-    for w in re.findall(r"[a-z]+", name.lower()):
-        if w in _ORDINALS:
-            return _ORDINALS[w]
-    return None
+    """Storey number named by a floor scope: "1", "floor_1", "floor 2" (numbers as the scenes
+    number storeys), "ground", "first floor" -> 0 (one reading: ``language.floors.scope_storey``)."""
+    return scope_storey(name)
 
 
 def scope_matches(scope: Scope, room: str | None, category: str | None, floor: int | None) -> bool | None:

@@ -172,7 +172,7 @@ def ask(
     if as_json:
         typer.echo(a.model_dump_json(indent=1))
     else:
-        clock = (sc.metadata.get("day") or {}).get("start_clock")
+        clock = sc.day.start_clock if sc.day is not None else None
         console.print(f"{a.type}: {escape(a.text(clock))} ({a.requests} grounding request(s))")
         for e in a.evidence:
             console.print(f"  {escape(e)}")

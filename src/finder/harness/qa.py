@@ -24,6 +24,8 @@ from finder.language import vocab as V
 from finder.state import FinderRequest, FinderResult, TimeWindow
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from finder.api import Finder
     from finder.scene import Scene
 
@@ -165,7 +167,7 @@ def _room_name(scene: Scene, words: str | None) -> str | None:
 def _seconds(scene: Scene, clock: str) -> float:
     from finder.harness.clock import clock_seconds
 
-    start = (scene.metadata.get("day") or {}).get("start_clock", "00:00")
+    start = (scene.day.start_clock if scene.day is not None else None) or "00:00"
     return clock_seconds(clock) - clock_seconds(start)
 
 
@@ -187,6 +189,17 @@ def _count(res: FinderResult, category: str, room: str | None) -> int:
     return max(n, 1)
 
 
+_ANSWER_TYPES = {
+    "where_now": "position",
+    "where_at_time": "position",
+    "where_before": "position",
+    "when_last_seen": "time",
+    "how_long": "duration",
+    "is_there": "yes_no",
+    "count": "count",
+}
+
+
 def answer_question(
     finder: Finder,
     scene: Scene,
@@ -198,15 +211,7 @@ def answer_question(
 ) -> Answer:
     """Answer ``question`` with grounding requests through ``finder`` (see module docstring)."""
     pq = parse_question(question)
-    atype = {
-        "where_now": "position",
-        "where_at_time": "position",
-        "where_before": "position",
-        "when_last_seen": "time",
-        "how_long": "duration",
-        "is_there": "yes_no",
-        "count": "count",
-    }.get(pq.kind, "attribute")
+    atype = _ANSWER_TYPES.get(pq.kind, "attribute")
     room = _room_name(scene, pq.room)
     obj = pq.object
     query = obj if not (room and pq.kind in ("is_there", "count")) else f"{obj} in the {room.replace('_', ' ')}"
@@ -218,90 +223,120 @@ def answer_question(
     entity = (head.name if head is not None and head.name else None) or V.canonical(bare) or bare
     if session is not None and inject:
         session.mention(entity)
+    asker = _Asker(finder, scene, question, query, entity, ans, session, inject, on_request)
+    segs = segments(scene)
+    if pq.kind == "how_long":
+        return _how_long(asker, segs, room)
+    windows: list[TimeWindow | None] = _windows(scene, pq, segs) if inject and segs else [None]
+    res, used = _search(asker, windows, head.attributes.color if head is not None else None)
+    return _fill(asker, pq, res, used, room)
 
-    def run(req: FinderRequest) -> FinderResult | None:
-        ans.requests += 1
+
+@dataclass
+class _Asker:
+    """One question's grounding requests: how each is made and run (counted in ``ans``)."""
+
+    finder: Finder
+    scene: Scene
+    question: str
+    query: str
+    entity: str
+    ans: Answer
+    session: Session | None
+    inject: bool
+    on_request: Callable | None
+
+    def run(self, req: FinderRequest) -> FinderResult | None:
+        self.ans.requests += 1
         try:
-            res = finder.find(scene, req)
+            res = self.finder.find(self.scene, req)
         except FinderError as e:
-            ans.evidence.append(f"request {req.query!r}: error {e}")
+            self.ans.evidence.append(f"request {req.query!r}: error {e}")
             return None
-        if on_request is not None:
-            on_request(req, res)
-        if res.status == "found" and session is not None and inject:
-            session.record(res, req.query)
+        if self.on_request is not None:
+            self.on_request(req, res)
+        if res.status == "found" and self.session is not None and self.inject:
+            self.session.record(res, req.query)
         return res
 
-    # the windows to try, newest first
-    segs = segments(scene)
-    windows: list[TimeWindow | None] = [None]
-    if inject and segs:
-        t_ref: float | None = None
-        reason = ""
-        if pq.kind == "where_at_time" and pq.clock:
-            t_ref, reason = _seconds(scene, pq.clock), f"at {pq.clock}"
-        elif pq.kind == "where_before" and pq.event_room:
-            ev_room = _room_name(scene, pq.event_room)
-            last = [s for s in segs if any(scene.frame(i).room == ev_room for i in s.frames)]
-            if last:
-                t_ref = min(scene.frame(i).timestamp or 0.0 for i in last[-1].frames if scene.frame(i).room == ev_room)
-                t_ref -= 1e-3
-                reason = f"before I last went to the {pq.event_room} (t={t_ref:.0f} s)"
-        windows = []
-        for s in reversed(segs):
-            if t_ref is not None and s.start > t_ref:
-                continue
-            end = s.end if t_ref is None else min(s.end, t_ref)
-            windows.append(TimeWindow(start=s.start, end=end, mode="restrict", reason=reason or "recording segment"))
-        if pq.kind in ("is_there", "count", "color", "which_room", "what_on"):
-            windows = windows[:1]  # "now": the latest segment only
-
-    def request(w: TimeWindow | None, r: str | None = None) -> FinderRequest:
-        if not inject:
-            return FinderRequest(query=query)
+    def request(self, w: TimeWindow | None, r: str | None = None) -> FinderRequest:
+        if not self.inject:
+            return FinderRequest(query=self.query)
         return FinderRequest(
-            query=query,
+            query=self.query,
             room=r,
             time_window=w,
-            mentioned_entities=[entity],
-            task_context=f"question: {question}",
-            session_context=session.summary_lines() if session is not None else [],
+            mentioned_entities=[self.entity],
+            task_context=f"question: {self.question}",
+            session_context=self.session.summary_lines() if self.session is not None else [],
         )
 
-    if pq.kind == "how_long":
-        if not inject:
-            res = run(request(None))
-            if res is None or res.status != "found":
-                ans.value = 0.0
-                return ans
-            in_room = res.evidence is not None and res.evidence.room_binding.room == room
-            ans.value = round(((res.last_seen or 0) - (res.first_seen or 0)) / 60.0, 1) if in_room else 0.0
-            return ans
-        total = 0.0
-        for k, s in enumerate(segs):
-            res = run(request(TimeWindow(start=s.start, end=s.end, reason="recording segment"), room))
-            if res is not None and res.status == "found":
-                nxt = segs[k + 1].start if k + 1 < len(segs) else s.end
-                total += nxt - s.start
-                ans.evidence.append(f"seen in the {room} in [{s.start:.0f}, {s.end:.0f}] s")
-        ans.value = round(total / 60.0, 1)
-        ans.room = room
-        return ans
 
-    want_colour = head.attributes.color if head is not None else None
+def _windows(scene: Scene, pq: ParsedQuestion, segs: list[Segment]) -> list[TimeWindow | None]:
+    """The windows to try, newest first: the recording's segments, cut at the time the question names."""
+    t_ref: float | None = None
+    reason = ""
+    if pq.kind == "where_at_time" and pq.clock:
+        t_ref, reason = _seconds(scene, pq.clock), f"at {pq.clock}"
+    elif pq.kind == "where_before" and pq.event_room:
+        ev_room = _room_name(scene, pq.event_room)
+        last = [s for s in segs if any(scene.frame(i).room == ev_room for i in s.frames)]
+        if last:
+            t_ref = min(scene.frame(i).timestamp or 0.0 for i in last[-1].frames if scene.frame(i).room == ev_room)
+            t_ref -= 1e-3
+            reason = f"before I last went to the {pq.event_room} (t={t_ref:.0f} s)"
+    windows: list[TimeWindow | None] = []
+    for s in reversed(segs):
+        if t_ref is not None and s.start > t_ref:
+            continue
+        end = s.end if t_ref is None else min(s.end, t_ref)
+        windows.append(TimeWindow(start=s.start, end=end, mode="restrict", reason=reason or "recording segment"))
+    if pq.kind in ("is_there", "count", "color", "which_room", "what_on"):
+        windows = windows[:1]  # "now": the latest segment only
+    return windows
+
+
+def _how_long(asker: _Asker, segs: list[Segment], room: str | None) -> Answer:
+    """Minutes in ``room``: the segments the object is found in there (isolated: one request)."""
+    ans = asker.ans
+    if not asker.inject:
+        res = asker.run(asker.request(None))
+        if res is None or res.status != "found":
+            ans.value = 0.0
+            return ans
+        in_room = res.evidence is not None and res.evidence.room_binding.room == room
+        ans.value = round(((res.last_seen or 0) - (res.first_seen or 0)) / 60.0, 1) if in_room else 0.0
+        return ans
+    total = 0.0
+    for k, s in enumerate(segs):
+        res = asker.run(asker.request(TimeWindow(start=s.start, end=s.end, reason="recording segment"), room))
+        if res is not None and res.status == "found":
+            nxt = segs[k + 1].start if k + 1 < len(segs) else s.end
+            total += nxt - s.start
+            ans.evidence.append(f"seen in the {room} in [{s.start:.0f}, {s.end:.0f}] s")
+    ans.value = round(total / 60.0, 1)
+    ans.room = room
+    return ans
+
+
+def _search(
+    asker: _Asker, windows: list[TimeWindow | None], want_colour: str | None
+) -> tuple[FinderResult | None, TimeWindow | None]:
+    """The result to answer from and its window: newest window first; a colour mismatch looks
+    earlier, and so does a near colour (a purple book for "the blue book"), which is kept unless an
+    earlier window shows the asked colour."""
+    ans = asker.ans
 
     def colour_of(r: FinderResult) -> str:
         """How the accepted card's colour matches the asked one (the judge accepts near colours)."""
         got = r.evidence.color_name if r.evidence is not None else None
         return V.colour_level(got, want_colour) if want_colour and got else "unclear"
 
-    # newest window first; a colour mismatch looks earlier, and so does a near colour (a purple
-    # book for "the blue book"), which is kept unless an earlier window shows the asked colour
     res = None
     used: TimeWindow | None = None
     near: tuple[FinderResult, TimeWindow | None] | None = None
     for k, w in enumerate(windows):
-        res = run(request(w))
+        res = asker.run(asker.request(w))
         if res is None or res.status != "found":
             continue
         level, more = colour_of(res), k + 1 < len(windows)
@@ -319,12 +354,20 @@ def answer_question(
     if near is not None and (res is None or res.status != "found" or colour_of(res) != "strong"):
         res, used = near
         ans.evidence.append(f"no {want_colour} one earlier: answering with the {colour_of(res)} colour match")
+    return res, used
+
+
+def _fill(
+    asker: _Asker, pq: ParsedQuestion, res: FinderResult | None, used: TimeWindow | None, room: str | None
+) -> Answer:
+    """The answer of the question's kind from the result ``res`` (found in window ``used``)."""
+    ans = asker.ans
     found = res is not None and res.status == "found"
     if pq.kind in ("is_there",):
         ans.value = "yes" if found else "no"
         return ans
     if pq.kind == "count":
-        ans.value = _count(res, entity, room) if res is not None and found else 0
+        ans.value = _count(res, asker.entity, room) if res is not None and found else 0
         return ans
     if not found or res is None:
         return ans
@@ -335,7 +378,7 @@ def answer_question(
     if pq.kind == "what_on":
         from finder.harness.surfaces import objects_on
 
-        on_it = objects_on(finder, scene, res, used)
+        on_it = objects_on(asker.finder, asker.scene, res, used)
         ans.value = on_it[0].category if on_it else None
         ans.evidence.append("on it: " + (", ".join(f"{o.category} ({o.score:.2f})" for o in on_it) or "nothing found"))
     elif pq.kind == "when_last_seen":
@@ -346,6 +389,6 @@ def answer_question(
         ans.value = ans.room
     elif pq.kind.startswith("where"):
         ans.value = ans.room
-    if atype != "time":
+    if _ANSWER_TYPES.get(pq.kind, "attribute") != "time":
         ans.time = None
     return ans

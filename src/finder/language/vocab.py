@@ -511,6 +511,16 @@ def singular(word: str) -> str:
     return word
 
 
+def plural(word: str) -> str:
+    """Plural of one English noun by the regular rules ("box" -> "boxes", "battery" -> "batteries");
+    the synthetic world's wording keeps its own irregular forms (``world.queries.spatial_wording``)."""
+    if word.endswith(("s", "x", "ch", "sh")):
+        return word + "es"
+    if word.endswith("y") and len(word) > 2 and word[-2] not in "aeiou":
+        return word[:-1] + "ies"
+    return word + "s"
+
+
 def singular_phrase(text: str) -> str:
     """Normalised phrase with its last word singularised ("coffee mugs" -> "coffee mug")."""
     words = normalize(text).split()

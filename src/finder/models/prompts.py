@@ -274,7 +274,8 @@ def planning_payload(
     if state.judge_notes:
         p["previous_loop_notes"] = state.judge_notes[-3:]
     if state.hints is not None:
-        h = state.hints.model_dump(exclude_defaults=True, exclude={"explored_constraints"})
+        # retarget_supports: the evidence judge's own bookkeeping (its notes say it in words)
+        h = state.hints.model_dump(exclude_defaults=True, exclude={"explored_constraints", "retarget_supports"})
         h["phrase_policy"] = state.hints.phrase_policy.model_dump()
         if state.hints.explored_constraints:
             h["explored_regions"] = len(state.hints.explored_constraints)

@@ -29,7 +29,7 @@ from typing import Any, TypeVar, overload
 
 from pydantic import BaseModel, ValidationError
 
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.errors import ConfigError, FinderError, RequestError, StageError
 from finder.models.accounting import StageUsage, record_event, record_usage
 from finder.models.base import ChatModel, ModelError
@@ -47,9 +47,9 @@ class CheckError(ValueError):
 
 
 class ModelStageOptions(StageOptions):
-    """The options every model-backed stage shares, declared once: ``ModelStage.__init__`` takes
+    """The options every model-backed stage shares, declared once: ``ModelStage.__init__`` reads
     exactly these. A stage's own ``Options`` subclasses this, sets its ``fallback`` default and
-    adds its own options; its constructor names only those and forwards the rest."""
+    adds its own options; its constructor reads those and hands the config on."""
 
     model: str = "openai"  # registry name of the backend (kind "model")
     model_options: dict[str, Any] | None = None  # the backend's keyword arguments
@@ -62,42 +62,36 @@ class ModelStageOptions(StageOptions):
 class ModelStage:
     """Mixin of the model-backed stages. ``kind`` is the registry kind ("planner", ...).
 
-    Its constructor takes the shared options of ``ModelStageOptions`` (same names, same
-    defaults): ``model`` (registry name of the backend, kind "model"), ``model_options`` (its
-    keyword arguments), ``backend`` (a ready ``ChatModel``, e.g. to share one), ``fallback``
-    (rule stage name of the same kind, or None), ``fallback_options``, ``repair`` (allow the
-    one repair turn). A stage's constructor names its own options (and its ``fallback``
-    default) and forwards the rest::
+    Its constructor reads the shared options of ``ModelStageOptions`` from the stage's config
+    (or keyword arguments): ``model`` (registry name of the backend, kind "model"),
+    ``model_options`` (its keyword arguments), ``backend`` (a ready ``ChatModel``, e.g. to share
+    one), ``fallback`` (rule stage name of the same kind, or None), ``fallback_options``,
+    ``repair`` (allow the one repair turn). A stage's constructor reads its own options from its
+    ``Options`` (a subclass of ``ModelStageOptions``) and hands the config on::
 
-        def __init__(self, *, fallback: str | None = "rule", max_supports: int = 3, **shared: Any):
-            super().__init__(fallback=fallback, **shared)
-            self.max_supports = int(max_supports)
+        def __init__(self, config: LLMPlanner.Options | None = None, /, **options: Any):
+            c = configure(LLMPlanner.Options, config, options)
+            super().__init__(c)
+            self.max_supports = int(c.max_supports)
     """
 
     kind = "stage"
     name = "model"
 
-    def __init__(
-        self,
-        *,
-        model: str = "openai",
-        model_options: dict[str, Any] | None = None,
-        backend: ChatModel | None = None,
-        fallback: str | None = None,
-        fallback_options: dict[str, Any] | None = None,
-        repair: bool = True,
-    ) -> None:
+    def __init__(self, config: ModelStageOptions | None = None, /, **options: Any) -> None:
+        c = configure(ModelStageOptions, config, options)
+        backend: ChatModel | None = c.backend
         if backend is None:
             # built now so that a wrong backend name or option (or no server named) is a ConfigError
             # at start-up; backends open no connection and load no weights until their first call
             try:
-                backend = create("model", model, **dict(model_options or {}))
+                backend = create("model", c.model, **dict(c.model_options or {}))
             except ConfigError as e:
                 raise ConfigError(f"{self.kind} {self.name!r}: {e.message}", e.fix) from None
         self.backend: ChatModel = backend
-        self.fallback_name = fallback
-        self.fallback_options = dict(fallback_options or {})
-        self.repair = bool(repair)
+        self.fallback_name = c.fallback
+        self.fallback_options = dict(c.fallback_options or {})
+        self.repair = bool(c.repair)
         self._fallback: Any = None
         self.fallbacks: list[str] = []
         self.usage = StageUsage()
@@ -114,7 +108,7 @@ class ModelStage:
             if self.fallback_name is None:
                 raise ConfigError(
                     f"{self.kind} {self.name!r} has no fallback stage",
-                    f"set a fallback in {self.kind}_options, the registry name of a rule {self.kind}",
+                    f"set the {self.kind}'s fallback option to the registry name of a rule {self.kind}",
                 )
             self._fallback = create(self.kind, self.fallback_name, **self.fallback_options)
         return self._fallback

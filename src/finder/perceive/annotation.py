@@ -32,14 +32,14 @@ from __future__ import annotations
 
 import hashlib
 import time
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from pydantic import ValidationInfo, field_validator
 from scipy import ndimage
 
 from finder import timing
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.errors import RequestError, StageError
 from finder.language import vocab as V
 from finder.language.kinds import KIND_SIMILARITY, kind_of
@@ -73,8 +73,6 @@ def mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
 class AnnotationDetector(Detector):
     """Detections from instance masks with optional, seeded perception noise (see module docstring)."""
 
-    name = "annotation"
-
     class Options(StageOptions):
         threshold: float | None = None
         similarity: str | TextSimilarity = "auto"
@@ -95,36 +93,25 @@ class AnnotationDetector(Detector):
                 raise ValueError(f"{info.field_name} must be in [0, 1], got {v:g}")
             return v
 
-    def __init__(
-        self,
-        threshold: float | None = None,
-        similarity: str | TextSimilarity = "auto",
-        miss_rate: float = 0.0,
-        false_positive_rate: float = 0.0,
-        score_noise: float = 0.0,
-        mask_dilation: int = 0,
-        mask_jitter: int = 0,
-        min_pixels: int = 25,
-        visibility_ref: float = 0.01,
-        label_source: str = "instance",
-        seed: int = 0,
-    ):
-        for nm, v in (("miss_rate", miss_rate), ("false_positive_rate", false_positive_rate)):
+    def __init__(self, config: AnnotationDetector.Options | None = None, /, **options: Any):
+        c = configure(AnnotationDetector.Options, config, options)
+        for nm, v in (("miss_rate", c.miss_rate), ("false_positive_rate", c.false_positive_rate)):
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"{nm} must be in [0, 1], got {v}")
-        if label_source not in ("instance", "phrase"):
+        if c.label_source not in ("instance", "phrase"):
             raise ValueError("label_source must be 'instance' or 'phrase'")
-        self.sim = similarity if isinstance(similarity, TextSimilarity) else get_text_similarity(similarity)
-        self.threshold = self.sim.default_threshold if threshold is None else float(threshold)
-        self.miss_rate = miss_rate
-        self.false_positive_rate = false_positive_rate
-        self.score_noise = score_noise
-        self.mask_dilation = int(mask_dilation)
-        self.mask_jitter = int(mask_jitter)
-        self.min_pixels = int(min_pixels)
-        self.visibility_ref = visibility_ref
-        self.label_source = label_source
-        self.seed = seed
+        sim = c.similarity
+        self.sim = sim if isinstance(sim, TextSimilarity) else get_text_similarity(sim)
+        self.threshold = self.sim.default_threshold if c.threshold is None else float(c.threshold)
+        self.miss_rate = c.miss_rate
+        self.false_positive_rate = c.false_positive_rate
+        self.score_noise = c.score_noise
+        self.mask_dilation = int(c.mask_dilation)
+        self.mask_jitter = int(c.mask_jitter)
+        self.min_pixels = int(c.min_pixels)
+        self.visibility_ref = c.visibility_ref
+        self.label_source = c.label_source
+        self.seed = c.seed
         self._sim_cache: dict[tuple[str, str], float] = {}
         self._runs = InstanceRunCache()  # scene data, not episode memory: kept across episodes
 

@@ -19,12 +19,12 @@ from __future__ import annotations
 import re
 from collections import Counter
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from finder import geometry as geo
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.errors import FinderError
 from finder.perceive.masks import MaskWindow
 from finder.registry import register
@@ -117,21 +117,18 @@ class GeometricCandidateBuilder(CandidateBuilder):
     best evidence that this object is the target. How often it was seen is ``n_views``.
     """
 
-    name = "geometric"
-
     class Options(StageOptions):
         max_views: int = 5
         view_spacing: float = 0.3
         overlap_voxel_factor: float = 2.0
         box_trim: float = 1.0
 
-    def __init__(
-        self, max_views: int = 5, view_spacing: float = 0.3, overlap_voxel_factor: float = 2.0, box_trim: float = 1.0
-    ):
-        self.max_views = int(max_views)
-        self.view_spacing = float(view_spacing)
-        self.overlap_voxel_factor = float(overlap_voxel_factor)
-        self.box_trim = float(box_trim)
+    def __init__(self, config: GeometricCandidateBuilder.Options | None = None, /, **options: Any):
+        c = configure(GeometricCandidateBuilder.Options, config, options)
+        self.max_views = int(c.max_views)
+        self.view_spacing = float(c.view_spacing)
+        self.overlap_voxel_factor = float(c.overlap_voxel_factor)
+        self.box_trim = float(c.box_trim)
         self.points: dict[str, np.ndarray] = {}  # candidate key -> (N, 3) merged world points
         self.skipped: list[tuple[int, str, str]] = []  # (frame, target, reason) of the last build
         # Lifting is the costly part and the loop rebuilds a target from all its detections every

@@ -69,6 +69,9 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from finder.language.lexicon import NP_DETERMINERS
+from finder.language.relations import TABLE as RELATION_TABLE
+from finder.language.relations import relation
 from finder.state import RankForm, RankQuantity
 
 Order = str  # "min" | "max"
@@ -166,7 +169,7 @@ SIDES: dict[str, tuple[RankQuantity, Order]] = {
     "rear": ("depth", "max"),
 }
 DISTANCE_PREPS = {"to", "from", "of", "by"}
-_DETS = {"the", "a", "an", "this", "that", "these", "those", "my", "your", "our", "all"}
+_DETS = NP_DETERMINERS
 
 
 @dataclass
@@ -297,26 +300,34 @@ def either_side(tok: list[str]) -> list[str]:
 # has a lamp next to it": the landmark named after a verb of having stands in a relation to the
 # target itself ("it"), so the relation is read the other way round: on/in it -> the target
 # holds the landmark; next to/beside/by/near/around it -> the same (symmetric) proximity.
-HAVING = {"with", "has", "have", "having", "holding", "carrying", "containing", "supporting", "bearing"}
+HAVING = {"with", "has", "have", "having", *relation("holds").words}
 _THE_TARGET = {"it", "them", "itself"}
 _PARTICIPLES = {"set", "put", "sat", "kept", "laid", "left", "stood"}
-# locative of the pronoun -> the relation phrase that replaces the verb of having
-_HOLDING_LOCATIVES = [("on", "top", "of"), ("on", "top"), ("on",), ("upon",), ("atop",), ("in",), ("inside",)]
-_PROXIMITY_LOCATIVES = [("next", "to"), ("close", "to"), ("beside",), ("by",), ("near",), ("around",), ("alongside",)]
+# locative of the pronoun -> the relation phrase that replaces the verb of having: the landmark's
+# relation to the target seen from the target (``RelationDef.having_locatives``, its inverse):
+# on / in it -> "holding" (the target holds it), next to / near it -> the same phrase (symmetric);
+# longest first, so "on top of" is tried before "on top" and "on"
+_LOCATIVES: list[tuple[tuple[str, ...], list[str]]] = sorted(
+    (
+        (tuple(loc.split()), [relation("holds").words[0]] if d.inverse == "holds" else loc.split())
+        for d in RELATION_TABLE
+        for loc in d.having_locatives
+    ),
+    key=lambda lr: -len(lr[0]),
+)
 
 
 def _pronoun_locative(tok: list[str], j: int) -> tuple[int, list[str]] | None:
     """(end, relation phrase) when a locative aimed at the target starts at ``j``: "on it", "on
     top (of it)", "inside (it)", "next to it", "nearby"."""
-    for loc in _HOLDING_LOCATIVES + _PROXIMITY_LOCATIVES:
+    for loc, rel in _LOCATIVES:
         k = j + len(loc)
         if tuple(tok[j:k]) != loc:
             continue
-        rel = ["holding"] if loc in _HOLDING_LOCATIVES else list(loc)
         if k < len(tok) and tok[k] in _THE_TARGET:
-            return k + 1, rel
+            return k + 1, list(rel)
         if loc[-1] in ("top", "inside") and (k == len(tok) or tok[k] not in ("of", "the", "a")):
-            return k, rel  # "with three clocks on top", "with two cups inside"
+            return k, list(rel)  # "with three clocks on top", "with two cups inside"
         return None
     if tok[j] == "nearby":
         return j + 1, ["near"]

@@ -1,7 +1,8 @@
 """How the judge's next-loop hints become changes of the next loop, shared by the planners and the router.
 
 Every field of ``NextLoopHints`` has one reader, and the reader says what it changed in one
-``hint_effects`` line ("<kind>: <what changed>", on ``LoopSnapshot.hint_effects``):
+``HintEffect`` (its ``kind``, one of ``HINT_KINDS``, and its line "<kind>: <what changed>"; the
+loop records the lines on ``LoopSnapshot.hint_effects``, their kinds on ``hint_kinds``):
 
 | hint field                 | read by          | effect on the next loop                                   |
 |----------------------------|------------------|-----------------------------------------------------------|
@@ -28,12 +29,12 @@ planned phrases: the first ``n``, a third one taken from the lexicon's alternati
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, get_args
 
 from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
-from finder.state import ExploredConstraint, TargetSpec
+from finder.state import ExploredConstraint, HintEffect, HintKind, TargetSpec
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -41,18 +42,20 @@ if TYPE_CHECKING:
 # ScopePlan.frame_budgets key of the frames kept for candidate-local support detection
 SUPPORT_BUDGET_KEY = "support:local"
 
-HINT_KINDS = (
-    "preference",
-    "follow_up",
-    "deprioritized",
-    "explored_point",
-    "explored_region",
-    "explored_frames",
-    "explored_room",
-    "support_retarget",
-    "suggested_rooms",
-    "reading",
-)
+# the kinds of the table above, in its order (every HintKind but the router's "rescue")
+HINT_KINDS: tuple[HintKind, ...] = tuple(k for k in get_args(HintKind) if k != "rescue")
+# the hint kind of an explored constraint of each kind
+EXPLORED_KINDS: dict[str, HintKind] = {
+    "point": "explored_point",
+    "region": "explored_region",
+    "frames": "explored_frames",
+    "room": "explored_room",
+}
+
+
+def effect(kind: HintKind, change: str) -> HintEffect:
+    """The effect line "<kind>: <change>" of a hint of ``kind``."""
+    return HintEffect(kind=kind, text=f"{kind}: {change}")
 
 
 def _same_place(a: ExploredConstraint, b: ExploredConstraint, tol: float = 0.1) -> bool:

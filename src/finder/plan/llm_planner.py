@@ -24,7 +24,9 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING, Any
 
+from finder.config import configure
 from finder.errors import RequestError, StageError
+from finder.language import relations as R
 from finder.language import vocab as V
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
 from finder.models.responses import PlannerResponse, ScopePlanOut
@@ -54,24 +56,8 @@ if TYPE_CHECKING:
 
 _ROOM_PREP = r"\b(?:in|inside|at|of|from|near)\s+(?:the\s+|a\s+|an\s+)?"
 # "short object phrases" (the paper's rule): a phrase with a relation word describes a scene
-_RELATION_WORDS = {
-    "on",
-    "under",
-    "beside",
-    "near",
-    "above",
-    "below",
-    "against",
-    "behind",
-    "inside",
-    "next",
-    "between",
-    "atop",
-    "underneath",
-    "beneath",
-    "is",
-    "are",
-}
+# (the relations' unambiguous marks, ``RelationDef.marks``, and a copula)
+_RELATION_WORDS = R.MARKS | {"is", "are"}
 MAX_PHRASE_WORDS = 6
 
 
@@ -90,15 +76,15 @@ class LLMPlanner(ModelStage, Planner):
     ``max_supports``."""
 
     kind = "planner"
-    name = "llm"
 
     class Options(ModelStageOptions):
         fallback: str | None = "rule"
         max_supports: int = 3
 
-    def __init__(self, *, fallback: str | None = "rule", max_supports: int = 3, **shared: Any) -> None:
-        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
-        self.max_supports = int(max_supports)
+    def __init__(self, config: LLMPlanner.Options | None = None, /, **options: Any) -> None:
+        c = configure(LLMPlanner.Options, config, options)
+        super().__init__(c)  # the shared options: ModelStage
+        self.max_supports = int(c.max_supports)
 
     # ------------------------------------------------------------ stage
     def plan(self, request: FinderRequest, state: LoopState, scene: Scene, config: FinderConfig) -> SearchPlan:
@@ -131,9 +117,9 @@ class LLMPlanner(ModelStage, Planner):
             phrases=self._phrases(p.phrases, p.name, room_words),
             attributes=TargetAttributes(**p.attributes.model_dump()),
             relation=RelationSpec(
-                type=p.relation.type, reference=p.relation.type.split("_")[-1], negated=p.relation.negated
+                type=p.relation.type, reference=R.relation(p.relation.type).structure, negated=p.relation.negated
             )
-            if p.relation is not None and p.relation.type in ("against_wall", "in_corner")
+            if p.relation is not None and R.family(p.relation.type) == "structural"
             else None,
         )
         ranking = self._ranking(out)

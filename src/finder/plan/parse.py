@@ -27,7 +27,9 @@ import re
 from dataclasses import dataclass, field
 from typing import Literal
 
+from finder.language import floors as F
 from finder.language import lexicon as L
+from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
 from finder.language.wordnet import get_wordnet
@@ -35,34 +37,7 @@ from finder.plan import grammar as G
 from finder.plan.rooms import room_kind
 from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
 
-DETERMINERS = {
-    "the",
-    "a",
-    "an",
-    "some",
-    "my",
-    "your",
-    "his",
-    "her",
-    "our",
-    "their",
-    "its",
-    "this",
-    "these",
-    "those",
-    "any",
-    "two",
-    "three",
-    "four",
-    "five",
-    "six",
-    "both",
-    "all",
-    "every",
-    "each",
-    "the only",
-    *[str(n) for n in range(2, 21)],
-}
+DETERMINERS = L.DETERMINERS
 FILLERS = {
     "that",
     "which",
@@ -219,21 +194,6 @@ _REL_KEYS = sorted(((tuple(k.split()), v) for k, v in L.RELATIONS.items()), key=
 _REL_FIRST = {k[0] for k, _ in _REL_KEYS}
 BOUNDARY = _REL_FIRST | {"and", "or", ",", "that", "which", "where", "upstairs", "downstairs", "please", "who", "but"}
 BOUNDARY |= {"not", "is", "are", "was", "while", "whereas"}
-# a relation from a sentence whose subject is another object, seen from the target ("a lamp is on it")
-INVERSE: dict[RelationType, RelationType] = {
-    "on": "holds",
-    "inside": "holds",
-    "under": "on",
-    "above": "under",
-    "left_of": "right_of",
-    "right_of": "left_of",
-    "in_front_of": "behind",
-    "behind": "in_front_of",
-    "near": "near",
-    "next_to": "next_to",
-    "beside": "beside",
-    "facing": "facing",
-}
 
 
 @dataclass
@@ -334,21 +294,20 @@ def tokenize(text: str) -> list[str]:
 
 
 _FLOOR_PREPS = {"on", "at", "in", "of", "from"}
-_ORDINAL_SUFFIX = re.compile(r"(\d+)(?:st|nd|rd|th)")
 
 
 def _floor_ordinal(tok: list[str], j: int) -> tuple[int, int | str] | None:
     """(length, storey) of the ordinal floor word at ``j``: "ground", "top", "ninth", "9th",
-    "twenty first" (``lexicon.FLOOR_ORDINALS``: the first floor is storey 0)."""
+    "twenty first" (``language.floors``: the first floor is storey 0, ``floors.storey``)."""
     t = tok[j]
-    if t in L.FLOOR_ORDINALS:
-        return 1, L.FLOOR_ORDINALS[t]
-    m = _ORDINAL_SUFFIX.fullmatch(t)
+    if t in F.FLOOR_ORDINALS:
+        return 1, F.FLOOR_ORDINALS[t]
+    m = F.ORDINAL_SUFFIX.fullmatch(t)
     if m and len(t) <= 8:  # "9th", "21st"; a longer number is no storey anyone lives on
-        return 1, int(m.group(1)) - 1
-    unit = L.ORDINAL_WORDS.get(tok[j + 1], 10) if t in L.TENS and j + 1 < len(tok) else 10
+        return 1, F.storey(int(m.group(1)))
+    unit = F.ORDINAL_WORDS.get(tok[j + 1], 10) if t in F.TENS and j + 1 < len(tok) else 10
     if unit < 10:  # "twenty first": a tens word and a unit ordinal
-        return 2, L.TENS[t] + unit - 1
+        return 2, F.storey(F.TENS[t] + unit)
     return None
 
 
@@ -363,8 +322,8 @@ def _match_floor(tok: list[str], i: int) -> tuple[int, list[int | str]] | None:
         j += 1
     if j >= len(tok):
         return None
-    if tok[j] in L.FLOOR_WORDS:
-        return j + 1 - i, [L.FLOOR_WORDS[tok[j]]]
+    if tok[j] in F.FLOOR_WORDS:
+        return j + 1 - i, [F.FLOOR_WORDS[tok[j]]]
     values: list[int | str] = []
     k = j
     while k < len(tok) and (o := _floor_ordinal(tok, k)) is not None:
@@ -374,9 +333,9 @@ def _match_floor(tok: list[str], i: int) -> tuple[int, list[int | str]] | None:
             k += 1
             continue
         break
-    if values and k < len(tok) and tok[k] in L.FLOOR_NOUNS:
+    if values and k < len(tok) and tok[k] in F.FLOOR_NOUNS:
         return k + 1 - i, values
-    if j + 1 < len(tok) and tok[j] in L.FLOOR_NOUNS and tok[j + 1].isdigit() and len(tok[j + 1]) <= 6:
+    if j + 1 < len(tok) and tok[j] in F.FLOOR_NOUNS and tok[j + 1].isdigit() and len(tok[j + 1]) <= 6:
         return j + 2 - i, [int(tok[j + 1])]
     return None
 
@@ -657,17 +616,8 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         has_any = same or other or tok or attrs.material
         return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other) if has_any else None
     used = [False] * len(tok)
-    rooms: list[str] = []
     best = _head_span(tok)
-    i = 0
-    while i < len(tok):  # room words as modifiers, unless they are the head itself
-        n = _match_room(tok, i)
-        if n and not (best and best[0] <= i < best[0] + best[1]):
-            rooms.append(" ".join(tok[i : i + n]))
-            used[i : i + n] = [True] * n
-            i += n
-        else:
-            i += 1
+    rooms = _modifier_rooms(tok, best, used)
     if best and any(not used[k] and _is_head_noun(t) for k, t in enumerate(tok) if k >= best[0] + best[1]):
         best = None  # "towel rack": an unknown noun follows the category, so it is the head
     lemma: list[str] = []
@@ -718,6 +668,22 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         count=count,
         resolution=resolution,
     )
+
+
+def _modifier_rooms(tok: list[str], best: tuple[int, int, str] | None, used: list[bool]) -> list[str]:
+    """Room words of ``tok`` read as modifiers ("the kitchen sink" names the kitchen), unless they
+    are the head span ``best`` itself; marks their tokens in ``used``."""
+    rooms: list[str] = []
+    i = 0
+    while i < len(tok):
+        n = _match_room(tok, i)
+        if n and not (best and best[0] <= i < best[0] + best[1]):
+            rooms.append(" ".join(tok[i : i + n]))
+            used[i : i + n] = [True] * n
+            i += n
+        else:
+            i += 1
+    return rooms
 
 
 def _count(tokens: list[str], k: int) -> int | None:
@@ -803,7 +769,7 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
             out.add_scope(ScopeMention("room", list(np_.rooms), clause, negated))
         elif np_ is None or not np_.rooms:
             out.pronoun_relations.append((rel, negated))
-        elif rel in ("near", "next_to", "beside") and not negated and out.primary is not None:
+        elif rel in R.PROXIMITY and not negated and out.primary is not None:
             out.primary.rooms += [r for r in np_.rooms if r not in out.primary.rooms]  # a likely room
             out.notes.append(f"{clause!r}: a room, read as a likely room (no relation to a room is measured)")
         else:  # "left of the kitchen": no relation to a room is measured, and a room is no object
@@ -825,7 +791,7 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
 def _structure(out: ParsedQuery, rel: RelationType, head: str, negated: bool, clause: str = "") -> None:
     """A relation to a wall or corner is a relation of the primary; others are notes. The same
     relation said and denied ("against the wall ... not against the wall") is a conflict."""
-    kind: RelationType | None = "against_wall" if head.startswith("wall") else "in_corner" if head == "corner" else None
+    kind = R.structure_relation(head)
     if kind is None:
         out.structure_notes.append(f"{'not ' if negated else ''}{rel} {head}")
         return
@@ -875,7 +841,7 @@ def _group_target(out: ParsedQuery, group: list[str]) -> None:
     the viewer."""
     before = len(out.supports)
     _read_segments(out, group)
-    near = [s for s in out.supports[before:] if s.relation in ("near", "next_to", "beside") and s.name]
+    near = [s for s in out.supports[before:] if s.relation in R.PROXIMITY and s.name]
     r = out.ranking
     if r is not None and r.quantity == "depth" and r.reference is None and len(near) == 1 and r.word:
         if any(w in r.word for w in ("close", "near", "far", "further")):
@@ -975,7 +941,7 @@ def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> Non
     assert subject is not None
     added = False
     for rel, negated in clause.pronoun_relations:
-        inverse = INVERSE.get(rel)
+        inverse = R.inverse(rel)  # seen from the target: "a lamp is on it" -> it holds the lamp
         if inverse is not None:
             subject.relation, subject.negated = inverse, negated
             out.supports.append(subject)

@@ -37,20 +37,20 @@ the loop's exploration schedule steer the route: a later loop repeats the first 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.errors import RequestError
 from finder.language import vocab as V
-from finder.plan.hints import SUPPORT_BUDGET_KEY
+from finder.plan.hints import EXPLORED_KINDS, SUPPORT_BUDGET_KEY, effect
 from finder.plan.places import FramePlaces, frame_places_of
 from finder.registry import register
 from finder.scene.views import frames_viewing, looking_at
 from finder.stages import FrameRouter
 from finder.stages import local_frames as local_frames  # re-exported: it lives with the interfaces
-from finder.state import Candidate, ExploredConstraint, LoopState, Scope, SearchPlan
+from finder.state import Candidate, ExploredConstraint, HintEffect, LoopState, Scope, SearchPlan
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -122,17 +122,16 @@ class ScopeRouter(FrameRouter):
     key (and "global") to the number of frames it contributed, for the loop trace.
     """
 
-    name = "scope"
-
     class Options(StageOptions):
         direction_weight: float = 1.0
         explored_range: float = 6.0
 
-    def __init__(self, direction_weight: float = 1.0, explored_range: float = 6.0):
-        self.direction_weight = direction_weight
-        self.explored_range = explored_range
+    def __init__(self, config: ScopeRouter.Options | None = None, /, **options: Any):
+        c = configure(ScopeRouter.Options, config, options)
+        self.direction_weight = c.direction_weight
+        self.explored_range = c.explored_range
         self.last_allocation: dict[str, int] = {}
-        self.hint_effects: list[str] = []  # what the judge's hints changed in the last route
+        self.hint_effects: list[HintEffect] = []  # what the judge's hints changed in the last route
         self._previous: list[int] = []  # the last route's frames (re-routed for a "phrase" preference)
         self._routed: list[int] = []
 
@@ -209,7 +208,7 @@ class ScopeRouter(FrameRouter):
         self._routed = []
 
     def route(self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig) -> list[int]:
-        effects: list[str] = []
+        effects: list[HintEffect] = []
         self.hint_effects = effects
         sp = plan.scope_plan
         places = frame_places_of(scene)
@@ -217,14 +216,6 @@ class ScopeRouter(FrameRouter):
         from finder.plan.context import time_filter  # outer harness (issue 14): time window
 
         inventory = time_filter(inventory, scene, sp.time_window, state.loop_index)
-        in_inventory = set(inventory)
-        inventory_rows = scene.table.rows_of(inventory)
-
-        def in_scope(scope: Scope) -> list[int]:
-            """The inventory's frames inside ``scope``, in inventory order."""
-            inside = places.where(lambda n, t, f: _matches(scope, n, t, f))[inventory_rows]
-            return np.asarray(inventory, dtype=np.int64)[inside].tolist()
-
         reserved = min(sp.frame_budgets.get(SUPPORT_BUDGET_KEY, 0), config.frame_cap - 1)
         scope_total = sp.total_budget - sp.frame_budgets.get(SUPPORT_BUDGET_KEY, 0)
         total = min(config.frame_cap - reserved, scope_total or config.frame_cap)
@@ -243,117 +234,106 @@ class ScopeRouter(FrameRouter):
         # No Feedback: no exploration schedule either, so a later loop re-runs the same routing
         # (blind repetition; the paper's "No Feedback" clears every carried hint)
         schedule = state.loop_index if config.feedback else 0
-        offset_v = van_der_corput(schedule)
-        rng = np.random.default_rng([config.seed, schedule])
-        chosen: list[int] = []
-        chosen_set: set[int] = set()
-        alloc: dict[str, int] = {}
+        r = _Routing(self, scene, config, places, inventory, constraints, explored, schedule)
         if hints is not None:
             self._constraint_effects(scene, inventory, sp.explored_constraints, explored, places, effects)
             if demote:
-                pts = np.array([seen[k].centroid for k in demote], dtype=float)
-                n = len(
-                    _looks_at(
-                        scene,
-                        [i for i in inventory if i not in explored],
-                        pts,
-                        np.full(len(pts), 0.3),
-                        self.explored_range,
-                    )
-                )
-                effects.append(f"deprioritized: {n} frames looking at {', '.join(demote)} demoted to the last tier")
-
-        prev_plan = state.previous_plan if hints is not None else None
-        retarget = prev_plan is not None and prev_plan.primary.name != plan.primary.name
-        if hints is not None and (hints.preference == "phrase" or retarget) and self._previous:
-            again = [i for i in self._previous if i in in_inventory][:total]
-            if again:  # only the phrases change: the same frames again, for the new phrases
-                why = (
-                    f"new reading {plan.primary.name!r}"
-                    if retarget and hints.preference != "phrase"
-                    else "preference: phrase"
-                )
-                effects.append(f"{why} -> the previous loop's {len(again)} frames re-routed for the new phrases")
-                self.last_allocation = {"previous": len(again)}
-                self._previous = self._routed = sorted(again)
-                return list(self._routed)
+                self._demote_effect(r, [seen[k].centroid for k in demote], demote, effects)
+        again = self._route_again(plan, state, hints, r.in_inventory, total, effects)
+        if again is not None:
+            return again
         if hints is not None and hints.preference in ("routing", "both"):
             fresh = sum(1 for i in inventory if i not in explored)
             effects.append(
-                f"preference: {hints.preference} -> fresh frames only "
-                f"({len(explored & in_inventory)} explored frames held back, {fresh} fresh in the inventory)"
+                effect(
+                    "preference",
+                    f"{hints.preference} -> fresh frames only "
+                    f"({len(explored & r.in_inventory)} explored frames held back, {fresh} fresh in the inventory)",
+                )
             )
-
-        def strided(pool: list[int]) -> list[int]:
-            step = config.frame_stride
-            off = int(offset_v * step) % max(1, min(step, len(pool)))
-            return pool[off::step]
-
-        def pick(pool: list[int], budget: int, fallback: bool) -> list[int]:
-            pool = [i for i in pool if i not in chosen_set]
-            if budget <= 0 or not pool:
-                return []
-            fresh_s, dep_s, exp_s = self._tiers(scene, strided(pool), constraints, explored, places)
-            # Unexplored strided frames, those away from explored points first; frames that see an
-            # explored point still fill what budget is left (the target may stand right beside a
-            # rejected candidate). Explored frames only when nothing unexplored is left anywhere.
-            tiers = [fresh_s, dep_s]
-            if not (fresh_s or dep_s):  # the whole pool's tiers, only when the strided ones are empty
-                fresh_a, dep_a, exp_a = self._tiers(scene, pool, constraints, explored, places)
-                tiers = [fresh_a, dep_a]
-                if fallback and not any(tiers):
-                    tiers = [exp_s, exp_a]
-            out: list[int] = []
-            out_set: set[int] = set()
-            for cand in tiers:
-                room = budget - len(out)
-                if room <= 0:
-                    break
-                cand = [c for c in cand if c not in out_set]
-                if not cand:
-                    continue
-                seeds = self._features(scene, chosen + out) if (chosen or out) else None
-                sel = coverage_sample(self._features(scene, cand), min(room, len(cand)), seeds, rng)
-                got = [cand[j] for j in sel]
-                out += got
-                out_set.update(got)
-            return out
-
-        def take(got: list[int], key: str) -> None:
-            chosen.extend(got)
-            chosen_set.update(got)
-            alloc[key] = alloc.get(key, 0) + len(got)
-
         # follow-ups first: fresh views of the candidates the judge wants to see again
         anchors = follow
         if hints is not None and not follow and not any(c.role == "primary" for c in seen.values()):
             anchors = [k for k, c in seen.items() if c.role == "support"]  # rescue: look around the supports
         if anchors:
-            pts = np.array([seen[k].centroid for k in anchors], dtype=float)
-            budget = min(total // 3, 2 * config.views_per_candidate * len(anchors))
-            radius = 0.5 if follow else config.local_support_radius
-            near = frames_viewing(scene, pts, radius, len(inventory), exclude=explored)
-            near = spaced([i for i in near if i in in_inventory], max(1, config.frame_stride // 2), budget)
-            take(near, "follow_up" if follow else "rescue")
-            if follow:
-                effects.append(f"follow_up: {len(near)} fresh frames viewing {', '.join(follow)} routed first")
-            elif near:
-                effects.append(
-                    f"rescue: no primary seen yet, {len(near)} frames around support candidates routed first"
-                )
+            self._route_anchors(r, [seen[k].centroid for k in anchors], anchors, follow, total, effects)
         for scope in sp.hard_scopes:  # per-scope budgets of several hard rooms (one room: the whole budget)
             if len(hard_keys) < 2 or scope.key not in sp.frame_budgets or scope.kind != "room":
                 continue
-            budget = min(sp.frame_budgets[scope.key], total - len(chosen))
-            take(pick(in_scope(scope), budget, fallback=False), scope.key)
+            budget = min(sp.frame_budgets[scope.key], total - len(r.chosen))
+            r.take(r.pick(r.in_scope(scope), budget, fallback=False), scope.key)
         for scope in sp.soft_scopes:
-            budget = min(sp.frame_budgets.get(scope.key, 0), total - len(chosen))
-            take(pick(in_scope(scope), budget, fallback=False), scope.key)
+            budget = min(sp.frame_budgets.get(scope.key, 0), total - len(r.chosen))
+            r.take(r.pick(r.in_scope(scope), budget, fallback=False), scope.key)
         # the reserve, unspent soft budget and the hard scopes' budgets all cover the remaining inventory
-        take(pick(inventory, total - len(chosen), fallback=not chosen), "global" if not hard_keys else "hard")
-        self.last_allocation = alloc
-        self._previous = self._routed = sorted(chosen[:total])
+        r.take(r.pick(inventory, total - len(r.chosen), fallback=not r.chosen), "global" if not hard_keys else "hard")
+        self.last_allocation = r.alloc
+        self._previous = self._routed = sorted(r.chosen[:total])
         return list(self._routed)
+
+    def _demote_effect(self, r: _Routing, centroids: list, demote: list[str], effects: list[HintEffect]) -> None:
+        """Say how many frames looking at the deprioritized candidates move to the last tier."""
+        pts = np.array(centroids, dtype=float)
+        n = len(
+            _looks_at(
+                r.scene,
+                [i for i in r.inventory if i not in r.explored],
+                pts,
+                np.full(len(pts), 0.3),
+                self.explored_range,
+            )
+        )
+        effects.append(effect("deprioritized", f"{n} frames looking at {', '.join(demote)} demoted to the last tier"))
+
+    def _route_again(
+        self,
+        plan: SearchPlan,
+        state: LoopState,
+        hints: Any,
+        in_inventory: set[int],
+        total: int,
+        effects: list[HintEffect],
+    ) -> list[int] | None:
+        """The previous loop's frames again when only the phrases change (preference ``phrase``, or
+        a new reading of the primary); None otherwise."""
+        prev_plan = state.previous_plan if hints is not None else None
+        retarget = prev_plan is not None and prev_plan.primary.name != plan.primary.name
+        if not (hints is not None and (hints.preference == "phrase" or retarget) and self._previous):
+            return None
+        again = [i for i in self._previous if i in in_inventory][:total]
+        if not again:
+            return None
+        reading = retarget and hints.preference != "phrase"
+        why = f"new reading {plan.primary.name!r}" if reading else "preference: phrase"
+        text = f"{why} -> the previous loop's {len(again)} frames re-routed for the new phrases"
+        effects.append(HintEffect(kind="reading" if reading else "preference", text=text))
+        self.last_allocation = {"previous": len(again)}
+        self._previous = self._routed = sorted(again)
+        return list(self._routed)
+
+    def _route_anchors(
+        self,
+        r: _Routing,
+        centroids: list,
+        anchors: list[str],
+        follow: list[str],
+        total: int,
+        effects: list[HintEffect],
+    ) -> None:
+        """Fresh frames viewing the follow-up candidates (or, rescuing, the support candidates) first."""
+        config = r.config
+        pts = np.array(centroids, dtype=float)
+        budget = min(total // 3, 2 * config.views_per_candidate * len(anchors))
+        radius = 0.5 if follow else config.local_support_radius
+        near = frames_viewing(r.scene, pts, radius, len(r.inventory), exclude=r.explored)
+        near = spaced([i for i in near if i in r.in_inventory], max(1, config.frame_stride // 2), budget)
+        r.take(near, "follow_up" if follow else "rescue")
+        if follow:
+            effects.append(effect("follow_up", f"{len(near)} fresh frames viewing {', '.join(follow)} routed first"))
+        elif near:
+            effects.append(
+                effect("rescue", f"no primary seen yet, {len(near)} frames around support candidates routed first")
+            )
 
     def _constraint_effects(
         self,
@@ -362,7 +342,7 @@ class ScopeRouter(FrameRouter):
         constraints: list[ExploredConstraint],
         explored: set[int],
         places: FramePlaces,
-        effects: list[str],
+        effects: list[HintEffect],
     ) -> None:
         """One hint-effect line per kind of explored constraint: the inventory frames it held back."""
         for kind in ("frames", "point", "region", "room"):
@@ -371,18 +351,20 @@ class ScopeRouter(FrameRouter):
                 continue
             if kind == "frames":
                 held = {i for c in cs for i in c.frame_indices} & set(inventory)
-                effects.append(f"explored_frames: {len(held)} frames of the inventory excluded (searched)")
+                effects.append(effect("explored_frames", f"{len(held)} frames of the inventory excluded (searched)"))
             elif kind == "room":
                 rooms = {V.normalize(c.room) for c in cs if c.room}
                 n = int(places.in_rooms(rooms)[scene.table.rows_of(inventory)].sum())
-                effects.append(f"explored_room: {n} frames of {', '.join(sorted(rooms))} demoted")
+                effects.append(effect("explored_room", f"{n} frames of {', '.join(sorted(rooms))} demoted"))
             else:
                 pts = [c for c in cs if c.center is not None]
                 centers = np.array([c.center for c in pts], dtype=float).reshape(-1, 3)
                 radii = np.array([c.radius for c in pts], dtype=float)
                 rest = [i for i in inventory if i not in explored]
                 n = len(_looks_at(scene, rest, centers, radii, self.explored_range))
-                effects.append(f"explored_{kind}: {n} fresh frames looking at {len(pts)} {kind}(s) demoted")
+                effects.append(
+                    effect(EXPLORED_KINDS[kind], f"{n} fresh frames looking at {len(pts)} {kind}(s) demoted")
+                )
 
     def support_frames(
         self, plan: SearchPlan, scene: Scene, state: LoopState, config: FinderConfig, primaries: list[Candidate]
@@ -415,3 +397,75 @@ def spaced(frames: list[int], gap: int, k: int) -> list[int]:
         return out
     pick = np.unique(np.linspace(0, len(out) - 1, k).round().astype(int))
     return [out[i] for i in pick]
+
+
+class _Routing:
+    """One ``ScopeRouter.route`` call: the inventory, what is explored, the frames chosen so far per
+    budget key, and how a pool of frames is sampled (strided from this loop's offset, in tiers)."""
+
+    def __init__(
+        self,
+        router: ScopeRouter,
+        scene: Scene,
+        config: FinderConfig,
+        places: FramePlaces,
+        inventory: list[int],
+        constraints: list[ExploredConstraint],
+        explored: set[int],
+        schedule: int,
+    ):
+        self.router, self.scene, self.config, self.places = router, scene, config, places
+        self.inventory, self.constraints, self.explored = inventory, constraints, explored
+        self.in_inventory = set(inventory)
+        self.inventory_rows = scene.table.rows_of(inventory)
+        self.offset_v = van_der_corput(schedule)
+        self.rng = np.random.default_rng([config.seed, schedule])
+        self.chosen: list[int] = []
+        self.chosen_set: set[int] = set()
+        self.alloc: dict[str, int] = {}
+
+    def in_scope(self, scope: Scope) -> list[int]:
+        """The inventory's frames inside ``scope``, in inventory order."""
+        inside = self.places.where(lambda n, t, f: _matches(scope, n, t, f))[self.inventory_rows]
+        return np.asarray(self.inventory, dtype=np.int64)[inside].tolist()
+
+    def strided(self, pool: list[int]) -> list[int]:
+        step = self.config.frame_stride
+        off = int(self.offset_v * step) % max(1, min(step, len(pool)))
+        return pool[off::step]
+
+    def pick(self, pool: list[int], budget: int, fallback: bool) -> list[int]:
+        pool = [i for i in pool if i not in self.chosen_set]
+        if budget <= 0 or not pool:
+            return []
+        router, scene, chosen = self.router, self.scene, self.chosen
+        fresh_s, dep_s, exp_s = router._tiers(scene, self.strided(pool), self.constraints, self.explored, self.places)
+        # Unexplored strided frames, those away from explored points first; frames that see an
+        # explored point still fill what budget is left (the target may stand right beside a
+        # rejected candidate). Explored frames only when nothing unexplored is left anywhere.
+        tiers = [fresh_s, dep_s]
+        if not (fresh_s or dep_s):  # the whole pool's tiers, only when the strided ones are empty
+            fresh_a, dep_a, exp_a = router._tiers(scene, pool, self.constraints, self.explored, self.places)
+            tiers = [fresh_a, dep_a]
+            if fallback and not any(tiers):
+                tiers = [exp_s, exp_a]
+        out: list[int] = []
+        out_set: set[int] = set()
+        for cand in tiers:
+            room = budget - len(out)
+            if room <= 0:
+                break
+            cand = [c for c in cand if c not in out_set]
+            if not cand:
+                continue
+            seeds = router._features(scene, chosen + out) if (chosen or out) else None
+            sel = coverage_sample(router._features(scene, cand), min(room, len(cand)), seeds, self.rng)
+            got = [cand[j] for j in sel]
+            out += got
+            out_set.update(got)
+        return out
+
+    def take(self, got: list[int], key: str) -> None:
+        self.chosen.extend(got)
+        self.chosen_set.update(got)
+        self.alloc[key] = self.alloc.get(key, 0) + len(got)

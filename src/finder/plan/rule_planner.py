@@ -44,21 +44,24 @@ hard scopes (without a scene: the rooms are searched last). A count over
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from pydantic import Field
 
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.errors import ConfigError, RequestError
 from finder.language import lexicon as L
+from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.wordnet import missing_reason
 from finder.limits import MAX_COUNT
 from finder.plan.hints import (
+    EXPLORED_KINDS,
     SUPPORT_BUDGET_KEY,
     constraint_counts,
     detection_phrases,
+    effect,
     merge_explored,
     next_reading,
     retarget,
@@ -71,6 +74,7 @@ from finder.state import (
     ExecutionMode,
     ExploredConstraint,
     FinderRequest,
+    HintEffect,
     LoopState,
     RankingSpec,
     RelationSpec,
@@ -97,8 +101,6 @@ ROOM_TYPE_ROWS: list[tuple[str, str | None, int | None]] = [(rt, rt, None) for r
 class RulePlanner(Planner):
     """Lexicon-and-grammar planner (see module docstring). Options: unknown_room, max_supports, max_soft_scopes."""
 
-    name = "rule"
-
     class Options(StageOptions):
         unknown_room: Literal["error", "note"] = "error"
         max_supports: int = Field(3, ge=0)
@@ -106,30 +108,24 @@ class RulePlanner(Planner):
         prior_weight: float = Field(0.6, ge=0.0, le=1.0)
         support_share: float = Field(0.2, ge=0.0, lt=1.0)
 
-    def __init__(
-        self,
-        unknown_room: Literal["error", "note"] = "error",
-        max_supports: int = 3,
-        max_soft_scopes: int = 3,
-        prior_weight: float = 0.6,
-        support_share: float = 0.2,
-    ):
-        if unknown_room not in ("error", "note"):
+    def __init__(self, config: RulePlanner.Options | None = None, /, **options: Any):
+        c = configure(RulePlanner.Options, config, options)
+        if c.unknown_room not in ("error", "note"):
             raise ConfigError(
-                f"planner option unknown_room must be 'error' or 'note' (got {unknown_room!r})",
-                "set planner_options unknown_room to 'error' (refuse a room the scene lacks) or 'note'",
+                f"planner option unknown_room must be 'error' or 'note' (got {c.unknown_room!r})",
+                "set the planner's option unknown_room to 'error' (refuse a room the scene lacks) or 'note'",
             )
-        if not 0.0 <= support_share < 1.0:
+        if not 0.0 <= c.support_share < 1.0:
             raise ConfigError(
-                f"planner option support_share must be in [0, 1) (got {support_share!r})",
-                "set planner_options support_share to a fraction of the frame cap, e.g. 0.2",
+                f"planner option support_share must be in [0, 1) (got {c.support_share!r})",
+                "set the planner's option support_share to a fraction of the frame cap, e.g. 0.2",
             )
-        self.unknown_room = unknown_room
-        self.max_supports = max_supports
-        self.max_soft_scopes = max_soft_scopes
-        self.prior_weight = prior_weight
-        self.support_share = support_share
-        self.hint_effects: list[str] = []  # what the judge's hints changed in the last plan
+        self.unknown_room = c.unknown_room
+        self.max_supports = c.max_supports
+        self.max_soft_scopes = c.max_soft_scopes
+        self.prior_weight = c.prior_weight
+        self.support_share = c.support_share
+        self.hint_effects: list[HintEffect] = []  # what the judge's hints changed in the last plan
         self._primary_np: ParsedTarget | None = None
 
     # ------------------------------------------------------------------ entry point
@@ -145,7 +141,7 @@ class RulePlanner(Planner):
         hard, excluded = self._hard_scopes(parsed, request, scene, rooms, notes)
         feedback = config.feedback and state.loop_index > 0
         hints = state.hints if feedback else None
-        effects: list[str] = []
+        effects: list[HintEffect] = []
         self.hint_effects = effects
 
         name, readings = self._reading(primary_np, state, feedback, notes, effects)
@@ -235,7 +231,7 @@ class RulePlanner(Planner):
 
     @staticmethod
     def _reading(
-        np_: ParsedTarget, state: LoopState, feedback: bool, notes: list[str], effects: list[str]
+        np_: ParsedTarget, state: LoopState, feedback: bool, notes: list[str], effects: list[HintEffect]
     ) -> tuple[str, list[str]]:
         """The primary's category for this loop and all the readings of its word: the parse's
         reading first; in a later loop, the next one when none of the last is seen yet
@@ -251,7 +247,7 @@ class RulePlanner(Planner):
         cycle = readings[1:] if res is not None and res.tentative and prev in readings[1:] else readings
         name, why = next_reading(cycle, prev, seen)
         if why:
-            effects.append(why)
+            effects.append(HintEffect(kind="reading", text=why))
             notes.append(why.split(": ", 1)[1])
         return name, readings
 
@@ -382,10 +378,12 @@ class RulePlanner(Planner):
         prev_phr = next((list(s.phrases) for s in prev.supports if s.name == name), None) if prev else None
         policy = hints.phrase_policy
         listed = _distinct(policy.support_phrases.get(name, []))
-        effects = getattr(self, "hint_effects", [])
+        effects = self.hint_effects
         if len(listed) >= 2:
             if prev_phr is not None and [p.lower() for p in listed[:2]] != [p.lower() for p in prev_phr]:
-                effects.append(f"support_retarget: '{name}' phrases {prev_phr} -> {listed[:2]} (judge's phrases)")
+                effects.append(
+                    effect("support_retarget", f"'{name}' phrases {prev_phr} -> {listed[:2]} (judge's phrases)")
+                )
             return listed[:2]
         seen = any(c.role == "support" and c.target == name for c in state.seen_candidates.values())
         freed = policy.locked and name not in policy.support_phrases and prev_phr is not None
@@ -394,12 +392,12 @@ class RulePlanner(Planner):
             assert prev_phr is not None
             new = retarget(name, prev_phr)
             why = "freed by the judge" if freed else f"preference {hints.preference}, not detected so far"
-            effects.append(f"support_retarget: '{name}' phrases {prev_phr} -> {new} ({why})")
+            effects.append(effect("support_retarget", f"'{name}' phrases {prev_phr} -> {new} ({why})"))
             return new
         return prev_phr or default
 
     def _primary_phrases(
-        self, name: str, state: LoopState, config: FinderConfig, notes: list[str], effects: list[str]
+        self, name: str, state: LoopState, config: FinderConfig, notes: list[str], effects: list[HintEffect]
     ) -> list[str]:
         """Phrases for a later loop: a new reading of the word -> its own phrases; locked -> keep;
         preference "phrase"/"both" -> retarget;
@@ -429,10 +427,10 @@ class RulePlanner(Planner):
             notes.append(
                 f"retargeted primary phrases to {phrases}" + (" (no primary detections so far)" if zero else "")
             )
-            effects.append(f"preference: {pref} -> primary phrases {used} -> {phrases}")
+            effects.append(effect("preference", f"{pref} -> primary phrases {used} -> {phrases}"))
             return phrases
         if pref == "routing":
-            effects.append("preference: routing -> primary phrases kept; the router changes the frames")
+            effects.append(effect("preference", "routing -> primary phrases kept; the router changes the frames"))
         return list(prev_phr) if prev_phr else L.phrases_for(name)
 
     # ------------------------------------------------------------------ scopes
@@ -570,7 +568,7 @@ class RulePlanner(Planner):
         hard: list[Scope],
         memory_room,
         explored: list[ExploredConstraint] | None = None,
-        effects: list[str] | None = None,
+        effects: list[HintEffect] | None = None,
     ) -> list[Scope]:
         """Likely rooms, strongest first: query modifiers, judge hints, memory, the category prior.
         Rooms under an explored "room" constraint keep a quarter of their weight (searched
@@ -594,7 +592,7 @@ class RulePlanner(Planner):
             add(w, 0.9, "judge suggestion")
             changed = sorted(n for n in weights if before.get(n) != weights[n])
             if changed:
-                effects.append(f"suggested_rooms: '{w}' -> soft scope(s) {', '.join(changed)} at weight 0.9")
+                effects.append(effect("suggested_rooms", f"'{w}' -> soft scope(s) {', '.join(changed)} at weight 0.9"))
         add(memory_room, 0.9, "room of the resolved object")
         key = V.canonical(primary.name) or primary.name
         for hint in request.memory_hints:
@@ -611,7 +609,9 @@ class RulePlanner(Planner):
                 weights[n] = (round(wt / 4, 3), f"{why}; searched already")
                 lowered.append(n)
         if lowered:
-            effects.append(f"explored_room: soft scope(s) {', '.join(sorted(lowered))} down to a quarter weight")
+            effects.append(
+                effect("explored_room", f"soft scope(s) {', '.join(sorted(lowered))} down to a quarter weight")
+            )
         ranked = sorted(weights.items(), key=lambda kv: (-kv[1][0], kv[0]))[: self.max_soft_scopes]
         return [Scope(kind="room", name=n, weight=round(w, 3), reason=r) for n, (w, r) in ranked]
 
@@ -623,7 +623,7 @@ class RulePlanner(Planner):
         state: LoopState,
         hints,
         feedback: bool,
-        effects: list[str] | None = None,
+        effects: list[HintEffect] | None = None,
     ) -> list[ExploredConstraint]:
         """The previous plan's constraints and the judge's new ones, merged (``merge_explored``),
         plus points at objects already resolved for "another X"."""
@@ -638,8 +638,11 @@ class RulePlanner(Planner):
                 kept = constraint_counts(out)
                 for kind, n in sorted(new.items()):
                     effects.append(
-                        f"explored_{kind}: {n} from the judge merged into the scope plan "
-                        f"({kept.get(kind, 0)} {kind} constraint(s) now, {n_old} carried before)"
+                        effect(
+                            EXPLORED_KINDS[kind],
+                            f"{n} from the judge merged into the scope plan "
+                            f"({kept.get(kind, 0)} {kind} constraint(s) now, {n_old} carried before)",
+                        )
                     )
         if primary.other:  # "another mug": look away from the mugs already resolved
             for obj in request.resolved_objects:
@@ -720,7 +723,7 @@ class RulePlanner(Planner):
         return goals
 
 
-PROXIMITY_RELATIONS = {"near", "beside", "next_to"}
+PROXIMITY_RELATIONS = R.PROXIMITY
 # Two relations to the same landmark that cannot both hold ("on the table under the table"), and
 # the relations that put the target near its landmark (denied by "not near" / "far from").
 OPPOSED_RELATIONS = {
@@ -735,7 +738,7 @@ OPPOSED_RELATIONS = {
         ("inside", "holds"),
     )
 }
-CLOSE_RELATIONS = {"near", "beside", "next_to", "on", "under", "inside", "holds"}
+CLOSE_RELATIONS = R.PROXIMITY | {"on", "under", "inside", "holds"}
 ROOM_FIX = "name one room, or join them with 'or' to search both ('in the bathroom or the kitchen')"
 FLOOR_FIX = "name one floor, or join them with 'or' to search both ('on the first or second floor')"
 NEGATION_FIX = "drop one of the two clauses"

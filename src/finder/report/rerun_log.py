@@ -79,7 +79,7 @@ def log_episode(
         rr.spawn(connect=False, executable_path=require_viewer(), recording=rec)
         sinks.append(rr.GrpcSink())
     rec.set_sinks(*sinks)
-    up = str(scene.metadata.get("up_axis", "z")).lstrip("+-").lower()
+    up = str(scene.up_axis or "z").lstrip("+-").lower()
     rec.log(
         "world", rr.ViewCoordinates.RIGHT_HAND_Y_UP if up == "y" else rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True
     )

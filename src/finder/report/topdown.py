@@ -46,7 +46,7 @@ class MapModel:
 
 
 def _axes(scene: Scene | None) -> tuple[int, int]:
-    up = str(scene.metadata.get("up_axis", "z") if scene is not None else "z").lstrip("+-").lower()
+    up = str((scene.up_axis or "z") if scene is not None else "z").lstrip("+-").lower()
     return {"x": (1, 2), "y": (0, 2)}.get(up, (0, 1))
 
 

@@ -9,9 +9,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from finder.errors import SceneError
-from finder.registry import available, lookup
+from finder.registry import available
 from finder.scene.frames import FrameTable
 from finder.scene.model import Frame, FrameReadError, GTObject, ImageCache, Intrinsics, Room, Scene, SkippedFrame
+from finder.scene.scene_format import KIND, SceneFormat, format_named, register_format
 
 __all__ = [
     "Frame",
@@ -22,21 +23,24 @@ __all__ = [
     "Intrinsics",
     "Room",
     "Scene",
+    "SceneFormat",
     "SkippedFrame",
     "load_scene",
     "open_scene",
     "detect_format",
+    "register_format",
 ]
 
 
 def detect_format(path: Path) -> str:
-    """Name of the scene format found at ``path`` (see ``finder.registry.available('scene_format')``)."""
+    """Name of the first ``SceneFormat`` (by name) whose ``detect`` accepts ``path``
+    (see ``finder.registry.available('scene_format')``)."""
     path = Path(path)
     if not _exists(path):
         raise SceneError(f"scene path {path} does not exist", "pass a scene folder")
     try:
-        for name in available("scene_format"):
-            if lookup("scene_format", name).detect(path):
+        for name in available(KIND):
+            if format_named(name).detect(path):
                 return name
     except OSError as e:  # a folder without permission: not "no such file", so stat raises
         raise _unreadable(path, e) from None
@@ -58,12 +62,12 @@ def open_scene(path: Path | str, fmt: str = "auto", *, allow_outside_paths: bool
     path = Path(path)
     if not _exists(path):
         raise SceneError(f"scene path {path} does not exist", "pass a scene folder")
-    known = available("scene_format")
+    known = available(KIND)
     if fmt != "auto" and fmt not in known:
         raise SceneError(f"unknown scene format {fmt!r}", f"use auto or one of: {', '.join(known)}")
     name = detect_format(path) if fmt == "auto" else fmt
     try:
-        scene = lookup("scene_format", name).load_raw(path)
+        scene = format_named(name).load(path)
     except PermissionError as e:
         raise _unreadable(path, e) from e
     except OSError as e:  # a loader hit a missing or unreadable file it did not expect
@@ -74,7 +78,7 @@ def open_scene(path: Path | str, fmt: str = "auto", *, allow_outside_paths: bool
     check_frame_count(len(scene.frames) + len(scene.skipped), f"scene {path}")  # a plugin format too
     scene.allow_outside_paths = allow_outside_paths
     validate_index(scene)
-    if "up_axis" not in scene.metadata:  # native scenes promise z-up: the guess checks that promise
+    if scene.up_axis is None:  # native scenes promise z-up: the guess checks that promise
         guess_up_axis(scene)
     return scene
 
@@ -113,7 +117,7 @@ def load_scene(
     from finder.scene.validate import no_usable_frames
 
     if not validate:
-        return lookup("scene_format", detect_format(Path(path)) if fmt == "auto" else fmt).load_raw(Path(path))
+        return format_named(detect_format(Path(path)) if fmt == "auto" else fmt).load(Path(path))
     scene = open_scene(path, fmt, allow_outside_paths=allow_outside_paths)
     for f in scene.frames:
         try:

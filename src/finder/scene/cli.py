@@ -49,7 +49,7 @@ def summarize(scene: Any, report: Any) -> dict[str, Any]:
         "depth_scale": scene.depth_scale,
         "depth_m": report.depth_percentiles,
         "trajectory_m": round(trajectory_length(poses), 3),
-        "up_axis": scene.metadata.get("up_axis", "unknown"),
+        "up_axis": scene.up_axis or "unknown",
         "rooms": [{"name": r.name, "floor": r.floor} for r in scene.rooms],
         "objects": len(scene.objects),
         "instance_masks": scene.has_instances,

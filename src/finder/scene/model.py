@@ -3,7 +3,7 @@
 Conventions (all loaders convert to these):
 - metres; the native format and the world generator use a z-up world, while the ScanNet,
   Replica and TUM loaders keep the dataset's own world frame and record their guess of
-  the up axis in ``scene.metadata["up_axis"]``;
+  the up axis in ``scene.up_axis``;
 - ``Frame.pose`` is camera-to-world, 4x4, OpenCV camera axes (x right, y down, z forward);
 - depth images are stored raw; ``depth_m = raw / scene.depth_scale`` and 0 means no reading;
 - colour and depth may have different resolutions, each with its own intrinsics;
@@ -33,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from finder.errors import SceneError
 from finder.scene.frames import Frame, FrameRow, FrameTable
+from finder.scene.parts import DayInfo, Interval, Wall, join_metadata
 
 __all__ = ["Frame", "FrameTable", "GTObject", "ImageCache", "Intrinsics", "Room", "Scene", "SkippedFrame"]
 
@@ -211,6 +212,10 @@ class Scene:
 
     ``frames`` is always a ``FrameTable``: a list of frames given to the constructor, or assigned
     later (validation drops bad frames that way), is turned into one.
+
+    The optional parts (``up_axis`` ... ``timeline``, see ``finder.scene.parts``) are what
+    ``scene.json``'s ``"metadata"`` object holds; ``extra`` keeps the rest of it as written, and
+    ``metadata`` shows the whole object again.
     """
 
     name: str
@@ -225,7 +230,12 @@ class Scene:
     instance_labels: dict[int, str] = field(default_factory=dict)
     skipped: list[SkippedFrame] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
-    metadata: dict[str, Any] = field(default_factory=dict)
+    up_axis: str | None = None  # the world axis pointing up ("+z", "-y", "oblique", "unknown"); None: not said
+    up_vector: list[float] | None = None  # the loader's guess of the up direction (unit, 3 values)
+    walls: list[Wall] | None = None  # physical wall pieces (the world generator's, doors cut out)
+    day: DayInfo | None = None  # a recorded day: clock, visits, changes between them
+    timeline: dict[int, list[Interval]] | None = None  # a recorded day: per object id where it was when
+    extra: dict[str, Any] = field(default_factory=dict)  # the rest of scene.json's "metadata", as written
     allow_outside_paths: bool = False  # frame files may resolve outside ``root``
     unreadable: dict[int, SkippedFrame] = field(default_factory=dict)  # frames that failed the deep check
     cache: ImageCache = field(default_factory=ImageCache, repr=False)
@@ -238,6 +248,19 @@ class Scene:
 
     def __post_init__(self) -> None:
         """Nothing to rebuild: lookups live in the table (kept so callers that replaced frames may call it)."""
+
+    @property
+    def metadata(self) -> dict[str, Any]:
+        """``scene.json``'s ``"metadata"`` object: the typed parts and ``extra`` joined (a new dict, so
+        read-only: set the fields themselves)."""
+        return join_metadata(
+            up_axis=self.up_axis,
+            up_vector=self.up_vector,
+            walls=self.walls,
+            day=self.day,
+            timeline=self.timeline,
+            extra=self.extra,
+        )
 
     @property
     def table(self) -> FrameTable:

@@ -39,11 +39,12 @@ from pydantic import ValidationError
 
 from finder import limits
 from finder.errors import SceneError
-from finder.registry import register
 from finder.scene.columns import Labels, PathColumnBuilder
 from finder.scene.formats._common import check_frame_count
 from finder.scene.frames import STREAMS, FrameTable
 from finder.scene.model import Frame, GTObject, Intrinsics, Room, Scene
+from finder.scene.parts import split_metadata
+from finder.scene.scene_format import SceneFormat, register_format
 
 FORMAT_TAG = "finder-scene"
 VERSION = 1
@@ -289,8 +290,8 @@ def _columns(recs: list[dict[str, Any]]) -> _Columns | None:
     return idx, poses, ts, colors, depths, insts
 
 
-@register("scene_format", "native")
-class NativeFormat:
+@register_format
+class NativeFormat(SceneFormat):
     """Finder's own documented format (see module docstring)."""
 
     name = "native"
@@ -300,7 +301,7 @@ class NativeFormat:
         return (Path(path) / "scene.json").is_file() and (Path(path) / "frames.jsonl").is_file()
 
     @staticmethod
-    def load_raw(path: Path) -> Scene:
+    def load(path: Path) -> Scene:
         """Parse the index; frames are not validated here (see ``finder.scene.validate``)."""
         from finder.scene.formats._common import read_json_object
 
@@ -336,6 +337,7 @@ class NativeFormat:
                 f"{meta_file}: metadata.up_axis is {metadata['up_axis']!r:.40}, not a string",
                 'write it as "+z" (the world axis that points up), or leave it out for Finder to guess',
             )
+        parts = split_metadata(metadata, str(meta_file))
         frames = FrameIndexReader(root).read()
         return Scene(
             name=name,
@@ -348,7 +350,7 @@ class NativeFormat:
             rooms=rooms,
             objects=objects,
             instance_labels=labels,
-            metadata=metadata,
+            **parts,
         )
 
 

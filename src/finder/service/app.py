@@ -246,6 +246,20 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
     install_error_handlers(app)
     app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
     v1 = APIRouter(prefix="/v1", dependencies=_auth(settings.token), responses=ERRORS)
+    _scene_routes(v1, scenes)
+    _job_routes(v1, settings, scenes, sessions, jobs)
+    _session_routes(v1, sessions)
+    app.include_router(v1)
+
+    @app.get("/healthz")
+    def health():
+        return {"status": "ok"}
+
+    return app
+
+
+def _scene_routes(v1: APIRouter, scenes: SceneRegistry) -> None:
+    """``/v1/scenes``: the registered scenes and one scene's summary."""
 
     @v1.get("/scenes", response_model=SceneList)
     def list_scenes():
@@ -257,6 +271,12 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
         return SceneInfo(
             name=name, frames=len(scene.frames), rooms=[r.name for r in scene.rooms], format=scene.source_format
         )
+
+
+def _job_routes(
+    v1: APIRouter, settings: ServiceSettings, scenes: SceneRegistry, sessions: SessionStore, jobs: JobManager
+) -> None:
+    """``/v1/find`` submits a job; ``/v1/jobs/{id}`` shows or cancels it, ``.../report`` renders its result."""
 
     @v1.post("/find", status_code=202, response_model=JobAccepted)
     def find(body: FindBody):
@@ -310,6 +330,10 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
             ) from None
         return HTMLResponse(html)
 
+
+def _session_routes(v1: APIRouter, sessions: SessionStore) -> None:
+    """``/v1/sessions``: create a session and read its memory."""
+
     @v1.post("/sessions", status_code=201, response_model=SessionMemory)
     def create_session():
         return sessions.create()
@@ -317,11 +341,3 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
     @v1.get("/sessions/{session_id}", response_model=SessionMemory)
     def get_session(session_id: str = Path(..., min_length=1, max_length=64)):
         return sessions.get(session_id)
-
-    app.include_router(v1)
-
-    @app.get("/healthz")
-    def health():
-        return {"status": "ok"}
-
-    return app

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -12,7 +13,10 @@ from finder.state import FinderRequest, FinderResult, ResolvedObject
 
 # Presets a request may name by default: those that run rule stages only (the model-backed ones
 # reach model servers or load local weights; an operator can allow them in ServiceSettings.presets).
-SAFE_PRESETS: tuple[str, ...] = tuple(n for n, p in PRESETS.items() if not any(k.endswith("_options") for k in p))
+# (A preset's stage with options is a mapping {"name": ..., <option>: ...}; those are the model stages.)
+SAFE_PRESETS: tuple[str, ...] = tuple(
+    n for n, p in PRESETS.items() if not any(isinstance(v, Mapping) for v in p.values())
+)
 
 JobStatus = Literal["queued", "running", "found", "not_found", "error", "cancelled"]
 FINAL_STATUSES: frozenset[str] = frozenset({"found", "not_found", "error", "cancelled"})

@@ -12,12 +12,14 @@ Colour matching (``colour_level``) is shared with evidence ranking and lives in
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from finder.evidence.cards import count_progress
 from finder.evidence.ranking import wanted
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
 from finder.state import (
+    ContradictionKind,
     EvidenceCard,
     LoopContext,
     MatchLevel,
@@ -194,29 +196,46 @@ def wrong_category(label: str, plan: SearchPlan) -> str | None:
     return f"label '{label}' is a {have}, not the target '{want}'"
 
 
-def contradictions(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: LoopContext) -> list[str]:
-    """Explicit mismatches that block acceptance, each a short factual phrase."""
-    out = []
+class Contradiction(NamedTuple):
+    """One explicit mismatch that blocks acceptance: its kind and a short factual phrase."""
+
+    kind: ContradictionKind
+    text: str
+
+
+def find_contradictions(
+    card: EvidenceCard, ver: Verification, plan: SearchPlan, context: LoopContext
+) -> list[Contradiction]:
+    """Explicit mismatches that block acceptance, in a fixed order of kinds."""
+    out: list[Contradiction] = []
     wrong = wrong_category(card.label, plan)
     if wrong:
-        out.append(wrong)
+        out.append(Contradiction("category", wrong))
     elif ver.object_type_match == "mismatch":
-        out.append(f"label '{card.label}' does not match '{plan.primary.name}'")
+        out.append(Contradiction("type", f"label '{card.label}' does not match '{plan.primary.name}'"))
     if ver.color_match == "mismatch" and plan.primary.attributes.color:
-        out.append(f"colour {card.color_name} is not {plan.primary.attributes.color}")
+        out.append(Contradiction("colour", f"colour {card.color_name} is not {plan.primary.attributes.color}"))
     for rel in card.support_relations:
         if relation_violated(rel, context):
             d = f" ({rel.distance:.2f} m)" if rel.distance is not None else ""
             if rel.negated:
-                out.append(f"{rel.relation} {rel.support_target}, which the query excludes{d}")
+                out.append(
+                    Contradiction("relation", f"{rel.relation} {rel.support_target}, which the query excludes{d}")
+                )
             else:
-                out.append(f"not {rel.relation} {rel.support_target}{d}")
+                out.append(Contradiction("relation", f"not {rel.relation} {rel.support_target}{d}"))
     ranked = ranking_contradiction(card, plan)
     if ranked:
-        out.append(ranked)
+        out.append(Contradiction("ranking", ranked))
     if requires_wall(plan) and ver.appears_against_wall == "no":
         d = f"{card.wall_distance:.2f} m" if card.wall_distance is not None else "away"
-        out.append(f"not against the wall ({d} from the nearest wall)")
+        out.append(Contradiction("wall", f"not against the wall ({d} from the nearest wall)"))
     if card.room_binding.in_hard_scope is False:
-        out.append(f"in room {card.room_binding.room or 'unknown'}, outside the requested scope")
+        out.append(Contradiction("room", f"in room {card.room_binding.room or 'unknown'}, outside the requested scope"))
     return out
+
+
+def contradictions(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: LoopContext) -> list[str]:
+    """Explicit mismatches that block acceptance, each a short factual phrase (the texts of
+    ``find_contradictions``)."""
+    return [c.text for c in find_contradictions(card, ver, plan, context)]

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+from finder.config import configure
 from finder.models.prompts import JUDGMENT_OUTPUT, LOOP_JUDGMENT_PROMPT, dumps, judgment_payload
 from finder.models.responses import HintsOut, JudgeResponse
 from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
@@ -48,24 +49,17 @@ class LLMJudge(ModelStage, Judge):
     confidence of a forced accept)."""
 
     kind = "judge"
-    name = "llm"
 
     class Options(ModelStageOptions):
         fallback: str | None = "evidence"
         min_radius: float = 0.3
         budget_confidence: float = 0.5
 
-    def __init__(
-        self,
-        *,
-        fallback: str | None = "evidence",
-        min_radius: float = 0.3,
-        budget_confidence: float = 0.5,
-        **shared: Any,
-    ) -> None:
-        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
-        self.min_radius = float(min_radius)
-        self.budget_confidence = float(budget_confidence)
+    def __init__(self, config: LLMJudge.Options | None = None, /, **options: Any) -> None:
+        c = configure(LLMJudge.Options, config, options)
+        super().__init__(c)  # the shared options: ModelStage
+        self.min_radius = float(c.min_radius)
+        self.budget_confidence = float(c.budget_confidence)
 
     def judge(
         self,

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from finder.config import configure
 from finder.models.prompts import (
     SELECTION_PLANNING_OUTPUT,
     SELECTION_PLANNING_PROMPT,
@@ -37,15 +38,15 @@ class LLMSelectionPlanner(ModelStage, SelectionPlanner):
     and ``max_offered_views`` per card."""
 
     kind = "selection_planner"
-    name = "llm"
 
     class Options(ModelStageOptions):
         fallback: str | None = "typed"
         max_offered_views: int = 12
 
-    def __init__(self, *, fallback: str | None = "typed", max_offered_views: int = 12, **shared: Any) -> None:
-        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
-        self.max_offered_views = int(max_offered_views)
+    def __init__(self, config: LLMSelectionPlanner.Options | None = None, /, **options: Any) -> None:
+        c = configure(LLMSelectionPlanner.Options, config, options)
+        super().__init__(c)  # the shared options: ModelStage
+        self.max_offered_views = int(c.max_offered_views)
 
     def offered_views(self, context: LoopContext, state: LoopState) -> dict[str, list[int]]:
         """Frames each candidate may be verified in: its card's views, then what earlier loops saw."""

@@ -37,10 +37,12 @@ left out of the policy (a support to retarget) is free for the planner to rephra
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from collections.abc import Set as AbstractSet
-from typing import TYPE_CHECKING, NamedTuple
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.evidence.cards import count_progress
 from finder.language import vocab as V
 from finder.registry import register
@@ -60,13 +62,33 @@ from finder.state import (
     TargetSpec,
     Verification,
 )
-from finder.verify.facts import contradictions, core_constraints_ok, strength, too_close_to_call
+from finder.verify.facts import Contradiction, core_constraints_ok, find_contradictions, strength, too_close_to_call
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
 
 _REL_STATE = {True: "satisfied", False: "violated", None: "unavailable"}
-RETARGET_MARK = "retarget support"  # in hints.notes: lets a later loop see a retarget was tried
+# how the judge's notes word a retarget (``NextLoopHints.retarget_supports`` records it)
+RETARGET_MARK = "retarget support"
+
+
+@dataclass(frozen=True)
+class JudgeThresholds:
+    """The evidence judge's confidences. A viable best starts at ``base + per_strength *
+    strength`` (strength clipped to [0, 1]; "base" below) and the decision adjusts it."""
+
+    base: float = 0.25  # confidence of a viable best before its strength
+    per_strength: float = 0.5  # added per unit of the best's (clipped) strength
+    clear_lead: float = 0.15  # accept: added for a clear winner, or a confirmed ranked answer
+    stable: float = 0.1  # accept: added when the best was also the previous loop's best
+    per_tie: float = 0.05  # accept of an ambiguous query: taken off per further indistinguishable candidate
+    unmet_constraints: float = 0.1  # accept at the budget: taken off when the room/relation constraints fail
+    continuing: float = 0.5  # continue with a best selected: this share of base
+    ranking_continuing: float = 0.6  # continue to confirm a ranked answer against unseen instances: share of base
+    colour_only: float = 0.2  # accept at the budget of a candidate contradicted by its colour alone
+
+
+JUDGE_THRESHOLDS = JudgeThresholds()
 
 
 class Assessed(NamedTuple):
@@ -74,7 +96,7 @@ class Assessed(NamedTuple):
     card: EvidenceCard
     ver: Verification
     score: float
-    contra: list[str]
+    contra: list[Contradiction]
 
 
 def _last_loop(state: LoopState, config: FinderConfig) -> bool:
@@ -96,28 +118,46 @@ def _clip(x: float) -> float:
     return min(1.0, max(0.0, x))
 
 
+class _Viable(NamedTuple):
+    """What the rules over viable candidates (3 and 4) share in one ``judge`` call."""
+
+    plan: SearchPlan
+    context: LoopContext
+    state: LoopState
+    config: FinderConfig
+    ev: list[Assessed]  # every assessed candidate, strongest first
+    viable: list[Assessed]  # those not contradicted
+    best: Assessed
+    stable: bool  # the best was also the previous loop's best
+    margin: float  # the lead of a clear winner (halved when stable)
+    base: float  # the best's confidence before the decision (``JudgeThresholds``)
+    last: bool  # the last loop of the budget
+    missing: list[TargetSpec]  # supports detected nowhere whose retarget was not tried yet
+
+
 @register("judge", "evidence")
 class EvidenceJudge(Judge):
     """Rule judge over verifier facts, relations, room binding and history (see module doc).
 
     Options: ``margin`` - strength lead that makes a clear winner; ``selector_bonus`` -
     added to the selector's own pick (it saw the images); ``min_radius`` - metres around a
-    rejected candidate marked explored.
+    rejected candidate marked explored; ``thresholds`` - the decisions' confidences
+    (``JudgeThresholds``; a mapping of its fields is taken too).
     """
-
-    name = "evidence"
 
     class Options(StageOptions):
         margin: float = 0.10
         selector_bonus: float = 0.05
         min_radius: float = 0.30
         region_gap: float = 2.0
+        thresholds: JudgeThresholds = JUDGE_THRESHOLDS
 
-    def __init__(
-        self, margin: float = 0.10, selector_bonus: float = 0.05, min_radius: float = 0.30, region_gap: float = 2.0
-    ):
-        self.margin, self.selector_bonus, self.min_radius = float(margin), float(selector_bonus), float(min_radius)
-        self.region_gap = float(region_gap)
+    def __init__(self, config: EvidenceJudge.Options | None = None, /, **options: Any):
+        c = configure(EvidenceJudge.Options, config, options)
+        self.margin, self.selector_bonus = float(c.margin), float(c.selector_bonus)
+        self.min_radius, self.region_gap = float(c.min_radius), float(c.region_gap)
+        thresholds: JudgeThresholds | Mapping[str, float] = c.thresholds  # a mapping of its fields is taken too
+        self.thresholds = thresholds if isinstance(thresholds, JudgeThresholds) else JudgeThresholds(**thresholds)
 
     # ------------------------------------------------------------ evidence
     def assess(self, plan: SearchPlan, context: LoopContext, selection: SelectionResult) -> list[Assessed]:
@@ -137,7 +177,7 @@ class EvidenceJudge(Judge):
             seen.add(v.candidate_key)
             card = cards[v.candidate_key]
             s = strength(card, v, plan, context) + (self.selector_bonus if v.candidate_key == selection.selected else 0)
-            out.append(Assessed(v.candidate_key, card, v, s, contradictions(card, v, plan, context)))
+            out.append(Assessed(v.candidate_key, card, v, s, find_contradictions(card, v, plan, context)))
         return sorted(out, key=lambda a: (-a.score, a.key))
 
     @staticmethod
@@ -154,10 +194,9 @@ class EvidenceJudge(Judge):
 
     @staticmethod
     def retarget_tried(support: TargetSpec, state: LoopState) -> bool:
-        """A retarget of ``support`` was already asked for, or its phrases already changed."""
-        mark = f"{RETARGET_MARK} '{support.name}'"
-        notes = list(state.judge_notes) + (list(state.hints.notes) if state.hints else [])
-        if any(mark in n for n in notes):
+        """A retarget of ``support`` was already asked for (the last hints'
+        ``retarget_supports``), or its phrases already changed."""
+        if state.hints is not None and support.name in state.hints.retarget_supports:
             return True
         prev = state.previous_plan
         if prev is not None:
@@ -181,7 +220,7 @@ class EvidenceJudge(Judge):
         "room" for each soft-scope room searched with no viable candidate when nothing viable
         was found at all, and one "frames" constraint with every frame searched so far."""
         out: list[ExploredConstraint] = []
-        items = [(a, "; ".join(a.contra) or "weak candidate") for a in [*rejected, *(weak or [])]]
+        items = [(a, "; ".join(c.text for c in a.contra) or "weak candidate") for a in [*rejected, *(weak or [])]]
         clusters: list[list[tuple[Assessed, str]]] = []
         for item in items:
             c = item[0].card.centroid
@@ -261,10 +300,11 @@ class EvidenceJudge(Judge):
         policy: PhrasePolicy,
         notes: list[str],
         nothing_viable: bool = False,
+        retarget: Sequence[str] = (),
     ) -> NextLoopHints:
         """The next-loop hints; every field is read by the next loop (``finder.plan.hints``).
         Deprioritized: the rejected candidates and viable ones far behind the best (more than
-        twice the margin) that are not followed up."""
+        twice the margin) that are not followed up. ``retarget``: the supports to retarget."""
         rejected = [a for a in ev if a.contra]
         viable = [a for a in ev if not a.contra]
         follow_keys = {a.key for a in follow}
@@ -281,6 +321,7 @@ class EvidenceJudge(Judge):
             preference=preference,
             suggested_rooms=self._rooms(plan, follow, nothing_viable or not viable),
             notes=notes,
+            retarget_supports=list(retarget),
         )
 
     @staticmethod
@@ -314,116 +355,158 @@ class EvidenceJudge(Judge):
         config: FinderConfig,
     ) -> JudgeDecision:
         last = _last_loop(state, config)
-        primary, loops = plan.primary.name, state.loop_index + 1
-        if not context.cards:  # rule: zero primaries -> split recovery between scope/frame and phrases
-            tried = ", ".join(plan.primary.phrases)
-            if last:
-                return self._decide(
-                    "abort",
-                    f"no '{primary}' candidates detected in loop {state.loop_index} "
-                    f"(phrases: {tried}); loop budget of {loops} loop(s) exhausted",
-                )
-            hints = self._hints(
-                plan,
-                context,
-                state,
-                [],
-                [],
-                "both",
-                PhrasePolicy(locked=False),
-                [f"primary '{primary}' not detected with phrases: {tried}"],
-                nothing_viable=True,
-            )
-            return self._decide(
-                "continue",
-                f"no '{primary}' candidates detected in loop {state.loop_index}; retrying with new frames and phrases",
-                hints=hints,
-            )
-
+        if not context.cards:  # rule 1: zero primaries
+            return self._nothing_detected(plan, context, state, last)
         ev = self.assess(plan, context, selection)
         viable = [a for a in ev if not a.contra]
-        if not viable:  # primaries exist but all contradicted: keep phrases, change where we look
-            why = "; ".join(f"{a.key}: {', '.join(a.contra)}" for a in ev)
-            if last:
-                colour_only = [a for a in ev if all(c.startswith("colour ") for c in a.contra)]
-                if colour_only:  # colour is a pixel estimate under shading: weak, not decisive, at the end
-                    best = max(colour_only, key=lambda a: (a.score, a.key))
-                    return self._decide(
-                        "accept",
-                        f"loop budget exhausted; no candidate matched the colour, "
-                        f"accepting {best.key} whose only contradiction is colour "
-                        f"({', '.join(best.contra)}; {self._summary(best)})",
-                        best.key,
-                        0.2,
-                    )
-                return self._decide(
-                    "abort",
-                    f"loop budget exhausted; every '{primary}' candidate is contradicted ({why})",
-                    confidence=0.0,
-                )
-            hints = self._hints(
-                plan,
-                context,
-                state,
-                ev,
-                [],
-                "routing",
-                self._locked(plan),
-                [f"{len(ev)} '{primary}' candidate(s) contradicted"],
-            )
-            return self._decide(
-                "continue",
-                f"all {len(ev)} verified '{primary}' candidate(s) contradicted ({why}); searching other frames",
-                hints=hints,
-            )
+        if not viable:  # rule 2: primaries exist but all contradicted
+            return self._all_contradicted(plan, context, state, ev, last)
 
         best = viable[0]
         # entries of earlier loops only, in case the loop already recorded this one
         history = [h for h in state.best_history[: state.loop_index] if h]
         stable = bool(history) and history[-1] == best.key
-        margin = self.margin / 2 if stable else self.margin
-        group = [a for a in viable if best.score - a.score < margin]
-        base = 0.25 + 0.5 * _clip(best.score)
-        stable_note = "; also best in the previous loop" if stable else ""
+        v = _Viable(
+            plan=plan,
+            context=context,
+            state=state,
+            config=config,
+            ev=ev,
+            viable=viable,
+            best=best,
+            stable=stable,
+            margin=self.margin / 2 if stable else self.margin,
+            base=self.thresholds.base + self.thresholds.per_strength * _clip(best.score),
+            last=last,
+            missing=[s for s in self.missing_supports(plan, context) if not self.retarget_tried(s, state)],
+        )
+        decision = self._unsettled(v)  # rule 3, and counts not reached yet
+        if decision is None and plan.ranking is not None:
+            decision = self._ranking(plan, context, state, ev, viable, best, stable, last, v.base, config)
+        return decision if decision is not None else self._strongest(v)
 
-        def follow_up(reason: str, pref: HintPreference, policy: PhrasePolicy, notes: list[str]) -> JudgeDecision:
-            """Continue with the viable shortlist followed up, the best one kept as selected."""
-            hints = self._hints(plan, context, state, ev, viable[: config.shortlist_size], pref, policy, notes)
-            return self._decide("continue", reason, selected=best.key, confidence=0.5 * base, hints=hints)
+    def _nothing_detected(self, plan: SearchPlan, context: LoopContext, state: LoopState, last: bool) -> JudgeDecision:
+        """Rule 1, zero primaries: split recovery between scope/frame and phrases, or abort."""
+        primary, loops = plan.primary.name, state.loop_index + 1
+        tried = ", ".join(plan.primary.phrases)
+        if last:
+            return self._decide(
+                "abort",
+                f"no '{primary}' candidates detected in loop {state.loop_index} "
+                f"(phrases: {tried}); loop budget of {loops} loop(s) exhausted",
+            )
+        hints = self._hints(
+            plan,
+            context,
+            state,
+            [],
+            [],
+            "both",
+            PhrasePolicy(locked=False),
+            [f"primary '{primary}' not detected with phrases: {tried}"],
+            nothing_viable=True,
+        )
+        return self._decide(
+            "continue",
+            f"no '{primary}' candidates detected in loop {state.loop_index}; retrying with new frames and phrases",
+            hints=hints,
+        )
 
-        def look_again(reason: str, notes: list[str]) -> JudgeDecision:
-            """Follow the shortlist up from other frames, phrases kept."""
-            return follow_up(reason, "routing", self._locked(plan), notes)
+    def _all_contradicted(
+        self, plan: SearchPlan, context: LoopContext, state: LoopState, ev: list[Assessed], last: bool
+    ) -> JudgeDecision:
+        """Rule 2, every candidate contradicted: keep the phrases, change where we look; at the
+        last loop accept one contradicted by colour alone (a weak pixel estimate), else abort."""
+        primary = plan.primary.name
+        why = "; ".join(f"{a.key}: {', '.join(c.text for c in a.contra)}" for a in ev)
+        if last:
+            colour_only = [a for a in ev if all(c.kind == "colour" for c in a.contra)]
+            if colour_only:  # colour is a pixel estimate under shading: weak, not decisive, at the end
+                best = max(colour_only, key=lambda a: (a.score, a.key))
+                return self._decide(
+                    "accept",
+                    f"loop budget exhausted; no candidate matched the colour, "
+                    f"accepting {best.key} whose only contradiction is colour "
+                    f"({', '.join(c.text for c in best.contra)}; {self._summary(best)})",
+                    best.key,
+                    self.thresholds.colour_only,
+                )
+            return self._decide(
+                "abort",
+                f"loop budget exhausted; every '{primary}' candidate is contradicted ({why})",
+                confidence=0.0,
+            )
+        hints = self._hints(
+            plan,
+            context,
+            state,
+            ev,
+            [],
+            "routing",
+            self._locked(plan),
+            [f"{len(ev)} '{primary}' candidate(s) contradicted"],
+        )
+        return self._decide(
+            "continue",
+            f"all {len(ev)} verified '{primary}' candidate(s) contradicted ({why}); searching other frames",
+            hints=hints,
+        )
 
-        missing = [s for s in self.missing_supports(plan, context) if not self.retarget_tried(s, state)]
-        if len(viable) > 1 and missing and not last:  # relation evidence unavailable, not negative
-            names = ", ".join(f"'{s.name}'" for s in missing)
+    def _follow_up(
+        self,
+        v: _Viable,
+        reason: str,
+        pref: HintPreference,
+        policy: PhrasePolicy,
+        notes: list[str],
+        retarget: Sequence[str] = (),
+    ) -> JudgeDecision:
+        """Continue with the viable shortlist followed up, the best one kept as selected."""
+        follow = v.viable[: v.config.shortlist_size]
+        hints = self._hints(v.plan, v.context, v.state, v.ev, follow, pref, policy, notes, retarget=retarget)
+        confidence = self.thresholds.continuing * v.base
+        return self._decide("continue", reason, selected=v.best.key, confidence=confidence, hints=hints)
+
+    def _look_again(self, v: _Viable, reason: str, notes: list[str]) -> JudgeDecision:
+        """Follow the shortlist up from other frames, phrases kept."""
+        return self._follow_up(v, reason, "routing", self._locked(v.plan), notes)
+
+    def _unsettled(self, v: _Viable) -> JudgeDecision | None:
+        """Rule 3 (several viable while a support was detected nowhere: retarget it once), and a
+        leader whose count of a support is not reached yet; None: neither applies."""
+        if len(v.viable) > 1 and v.missing and not v.last:  # relation evidence unavailable, not negative
+            names = ", ".join(f"'{s.name}'" for s in v.missing)
             pref: HintPreference = (
                 "phrase"
-                if any(s.support_policy is not None and s.support_policy.execution_mode == "global" for s in missing)
+                if any(s.support_policy is not None and s.support_policy.execution_mode == "global" for s in v.missing)
                 else "routing"
             )
-            return follow_up(
+            return self._follow_up(
+                v,
                 f"support {names} not detected anywhere, so relations are "
-                f"unavailable for {len(viable)} viable candidates; retargeting support detection",
+                f"unavailable for {len(v.viable)} viable candidates; retargeting support detection",
                 pref,
-                self._locked(plan, {s.name for s in missing}),
-                [f"{RETARGET_MARK} '{s.name}': not detected with phrases {', '.join(s.phrases)}" for s in missing],
+                self._locked(v.plan, {s.name for s in v.missing}),
+                [f"{RETARGET_MARK} '{s.name}': not detected with phrases {', '.join(s.phrases)}" for s in v.missing],
+                retarget=[s.name for s in v.missing],
             )
-
+        best = v.best
         unsettled = [r.support_target for r in best.card.support_relations if count_progress(r) > 0]
-        if unsettled and not last:  # "with three books": fewer seen so far; look at its surroundings again
-            return look_again(
+        if unsettled and not v.last:  # "with three books": fewer seen so far; look at its surroundings again
+            return self._look_again(
+                v,
                 f"{best.key} leads but its count of {', '.join(unsettled)} is not settled; "
                 "looking at the candidates again from other frames",
                 [f"count of '{name}' not reached yet on {best.key}" for name in unsettled],
             )
+        return None
 
-        if plan.ranking is not None:
-            ranked = self._ranking(plan, context, state, ev, viable, best, stable, last, base, config)
-            if ranked is not None:
-                return ranked
-
+    def _strongest(self, v: _Viable) -> JudgeDecision:
+        """Rule 4: a clear winner, an ambiguity not shown yet or of the query, more views, or at
+        the last loop the best non-contradicted candidate."""
+        t, best, viable, context = self.thresholds, v.best, v.viable, v.context
+        group = [a for a in viable if best.score - a.score < v.margin]
+        stable_note = "; also best in the previous loop" if v.stable else ""
         if len(group) == 1:
             lead = (
                 f"lead {best.score - viable[1].score:.2f} over {viable[1].key}"
@@ -434,14 +517,15 @@ class EvidenceJudge(Judge):
                 "accept",
                 f"{best.key} is strongest (score {best.score:.2f}, {lead}; {self._summary(best)}){stable_note}",
                 best.key,
-                base + 0.15 + (0.1 if stable else 0),
+                v.base + t.clear_lead + (t.stable if v.stable else 0),
             )
         keys = ", ".join(a.key for a in group)
         unseen = sorted(
             {r.support_target for a in group for r in a.card.support_relations if r.source == "unavailable"}
         )
-        if unseen and not last and not missing:  # the landmark was seen nowhere: ambiguity is not shown yet
-            return look_again(
+        if unseen and not v.last and not v.missing:  # the landmark was seen nowhere: ambiguity is not shown yet
+            return self._look_again(
+                v,
                 f"candidates {keys} are indistinguishable while {', '.join(repr(u) for u in unseen)} "
                 "has not been seen; looking from other frames",
                 [f"landmark '{u}' not seen yet" for u in unseen],
@@ -453,32 +537,32 @@ class EvidenceJudge(Judge):
                 f"the room/relation constraints: query ambiguity, accepting the highest-scoring "
                 f"{best.key}",
                 best.key,
-                base + (0.1 if stable else 0) - 0.05 * (len(group) - 1),
+                v.base + (t.stable if v.stable else 0) - t.per_tie * (len(group) - 1),
             )
-        if not last:
+        if not v.last:
             hints = self._hints(
-                plan,
+                v.plan,
                 context,
-                state,
-                ev,
+                v.state,
+                v.ev,
                 group,
                 "routing",
-                self._locked(plan),
-                [f"follow up {keys}: scores within {margin:.2f}"],
+                self._locked(v.plan),
+                [f"follow up {keys}: scores within {v.margin:.2f}"],
             )
             return self._decide(
                 "continue",
-                f"candidates {keys} are within {margin:.2f} and not all satisfy "
+                f"candidates {keys} are within {v.margin:.2f} and not all satisfy "
                 "the room/relation constraints; gathering more views",
                 best.key,
-                0.5 * base,
+                t.continuing * v.base,
                 hints,
             )
         return self._decide(
             "accept",
             f"loop budget exhausted; accepting the best non-contradicted candidate {best.key} ({self._summary(best)})",
             best.key,
-            base - (0 if core_constraints_ok(best.card, context) else 0.1),
+            v.base - (0 if core_constraints_ok(best.card, context) else t.unmet_constraints),
         )
 
     def _ranking(
@@ -516,7 +600,9 @@ class EvidenceJudge(Judge):
             hints = self._hints(
                 plan, context, state, ev, close, "routing", self._locked(plan), [f"ranking ambiguous: {why}"]
             )
-            return self._decide("continue", f"{why}; gathering more views", best.key, 0.5 * base, hints)
+            return self._decide(
+                "continue", f"{why}; gathering more views", best.key, self.thresholds.continuing * base, hints
+            )
         complete = spec.group is not None and rk.n_ranked >= spec.group
         if complete or stable or last:
             how = (
@@ -528,7 +614,7 @@ class EvidenceJudge(Judge):
                 "accept",
                 f"{best.key} is the '{word}' one: {rk.reason} ({how}; {self._summary(best)})",
                 best.key,
-                base + 0.15,
+                base + self.thresholds.clear_lead,
             )
         hints = self._hints(
             plan,
@@ -544,7 +630,7 @@ class EvidenceJudge(Judge):
             "continue",
             f"{best.key} is the '{word}' one of {rk.n_ranked} seen so far; looking for unseen instances",
             best.key,
-            0.6 * base,
+            self.thresholds.ranking_continuing * base,
             hints,
         )
 
@@ -563,8 +649,6 @@ class EvidenceJudge(Judge):
 @register("judge", "heuristic")
 class HeuristicJudge(Judge):
     """The "Rule Judge" ablation: accept any selection; else continue while budget remains, else abort."""
-
-    name = "heuristic"
 
     class Options(StageOptions):
         """No options."""

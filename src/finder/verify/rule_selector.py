@@ -119,8 +119,6 @@ def _relation_text(card: EvidenceCard) -> list[str]:
 class EvidenceSelector(Selector):
     """Fact-derived verification; selects the shortlisted candidate of highest ``facts.strength``."""
 
-    name = "evidence"
-
     class Options(StageOptions):
         """No options."""
 
@@ -196,8 +194,6 @@ class EvidenceSelector(Selector):
 @register("selector", "heuristic")
 class HeuristicSelector(Selector):
     """The "Rule Selector" ablation: the shortlisted card of highest detection score wins."""
-
-    name = "heuristic"
 
     class Options(StageOptions):
         """No options."""

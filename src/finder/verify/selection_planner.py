@@ -21,9 +21,9 @@ Ties break by candidate key, so the order never depends on dict or set iteration
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from finder.config import StageOptions
+from finder.config import StageOptions, configure
 from finder.registry import register
 from finder.stages import SelectionPlanner
 from finder.state import EvidenceCard, ExploredConstraint, LoopContext, LoopState, SelectionPlan
@@ -52,13 +52,11 @@ class TypedSelectionPlanner(SelectionPlanner):
     verifier learns little from the second); the gap is relaxed when too few views exist.
     """
 
-    name = "typed"
-
     class Options(StageOptions):
         min_frame_gap: int = 5
 
-    def __init__(self, min_frame_gap: int = 5):
-        self.min_frame_gap = int(min_frame_gap)
+    def __init__(self, config: TypedSelectionPlanner.Options | None = None, /, **options: Any):
+        self.min_frame_gap = int(configure(TypedSelectionPlanner.Options, config, options).min_frame_gap)
 
     # ------------------------------------------------------------ scoring
     def score(self, card: EvidenceCard, context: LoopContext, state: LoopState) -> tuple[float, list[str]]:

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from finder.config import configure
 from finder.errors import SceneError
 from finder.models.base import ImageInput
 from finder.models.images import draw_box, project_aabb
@@ -107,15 +108,15 @@ class VLMSelector(ModelStage, Selector):
     and ``max_images`` (per request)."""
 
     kind = "selector"
-    name = "vlm"
 
     class Options(ModelStageOptions):
         fallback: str | None = "evidence"
         max_images: int = 12
 
-    def __init__(self, *, fallback: str | None = "evidence", max_images: int = 12, **shared: Any) -> None:
-        super().__init__(fallback=fallback, **shared)  # the shared options: ModelStage
-        self.max_images = int(max_images)
+    def __init__(self, config: VLMSelector.Options | None = None, /, **options: Any) -> None:
+        c = configure(VLMSelector.Options, config, options)
+        super().__init__(c)  # the shared options: ModelStage
+        self.max_images = int(c.max_images)
 
     def select(
         self,

@@ -33,8 +33,6 @@ def generate(
     """Generate a synthetic household RGB-D recording with full ground truth."""
     import time
 
-    from pydantic import ValidationError
-
     from finder.errors import ConfigError
 
     if seed < 0:
@@ -46,35 +44,22 @@ def generate(
 
     check_workers(workers, has_ray=False)
     check_output_folder(out)
-    try:
-        from finder.world.scenes.generate import WorldSpec, generate_scene
-
-        spec = WorldSpec(
-            rooms=rooms,
-            frames=frames,
-            width=width,
-            height=height,
-            floors=floors,
-            color_format=color_format,
-            objects_per_room=objects_per_room,
-            depth_noise=depth_noise,
-            pose_jitter=pose_jitter,
-            motion_blur=motion_blur,
-        )
-    except ValidationError as e:
-        err = e.errors()[0]
-        raise ConfigError(
-            f"bad option --{str(err['loc'][0]).replace('_', '-')}: {err['msg']}", "see `finder world generate --help`"
-        ) from None
-    try:
-        import embreex  # noqa: F401
-        import trimesh  # noqa: F401
-    except ImportError:
-        raise ConfigError(
-            "the world generator needs trimesh and embreex", "pip install 'finder-grounding[world]'"
-        ) from None
+    spec = _world_spec(
+        rooms=rooms,
+        frames=frames,
+        width=width,
+        height=height,
+        floors=floors,
+        color_format=color_format,
+        objects_per_room=objects_per_room,
+        depth_noise=depth_noise,
+        pose_jitter=pose_jitter,
+        motion_blur=motion_blur,
+    )
+    _check_world_extra()
     from finder.progress import progress_reporter
     from finder.world.days.long_day import generate_long_day, long_day
+    from finder.world.scenes.generate import generate_scene
 
     if visits and not long:
         raise ConfigError("--visits needs --long", "add --long to record a day of visits")
@@ -91,6 +76,35 @@ def generate(
     dt = time.perf_counter() - t0
     day = f" over {len(clocks)} visits ({', '.join(clocks[:3])}{', ...' if len(clocks) > 3 else ''})" if long else ""
     typer.echo(f"wrote {n} frames{day} to {path} in {dt:.1f} s ({n / dt:.1f} frames/s)")
+
+
+def _world_spec(**fields):
+    """The ``WorldSpec`` of the options; a bad one is a ConfigError naming the option."""
+    from pydantic import ValidationError
+
+    from finder.errors import ConfigError
+    from finder.world.scenes.generate import WorldSpec
+
+    try:
+        return WorldSpec(**fields)
+    except ValidationError as e:
+        err = e.errors()[0]
+        raise ConfigError(
+            f"bad option --{str(err['loc'][0]).replace('_', '-')}: {err['msg']}", "see `finder world generate --help`"
+        ) from None
+
+
+def _check_world_extra() -> None:
+    """A ConfigError with the install line when the world generator's renderer is missing."""
+    from finder.errors import ConfigError
+
+    try:
+        import embreex  # noqa: F401
+        import trimesh  # noqa: F401
+    except ImportError:
+        raise ConfigError(
+            "the world generator needs trimesh and embreex", "pip install 'finder-grounding[world]'"
+        ) from None
 
 
 def _register_suite_commands() -> None:

@@ -12,7 +12,12 @@ from finder.engine import RAY_HELP, RayFlagCommand
 
 def register(app: typer.Typer) -> None:
     """Add the query/suite commands to the ``finder world`` app."""
+    _register_queries(app)
+    _register_suite(app)
+    _register_stats(app)
 
+
+def _register_queries(app: typer.Typer) -> None:
     @app.command("queries")
     def queries_cmd(
         target: Optional[str] = typer.Argument(
@@ -53,6 +58,8 @@ def register(app: typer.Typer) -> None:
         else:
             _spatial_queries(sc, folder, _scene_seed(folder) if seed is None else seed, per_form)
 
+
+def _register_suite(app: typer.Typer) -> None:
     @app.command("suite", cls=RayFlagCommand)
     def suite_cmd(
         name: str = typer.Option("household-v1", "--name", help="suite name or a suite spec JSON file"),
@@ -81,6 +88,8 @@ def register(app: typer.Typer) -> None:
         print_stats(collect_stats(root), markdown=markdown)
         typer.echo(_spatial_summary(root))
 
+
+def _register_stats(app: typer.Typer) -> None:
     @app.command("stats")
     def stats_cmd(
         path: Path = typer.Argument(..., help="a built suite folder, or a scene folder with queries.jsonl"),

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import Field
 
-from finder.config import StageOptions
+from finder.config import StageConfigT, StageOptions, configure
 from finder.errors import ConfigError, StageError
 from finder.perceive.hf.box_to_mask import clip_box, nms
 from finder.perceive.hf.loading import check_model_type, require_hf, resolve_weights
@@ -127,39 +127,22 @@ class HFDetector(Detector):
         max_detections_per_phrase: int = Field(10, ge=1)
         cache_size: int = Field(100_000, ge=1)
 
-    def __init__(
-        self,
-        model_path: str | Path | None = None,
-        model_id: str | None = None,
-        device: str = "auto",
-        dtype: str = "auto",
-        batch_size: int = 1,
-        score_threshold: float | None = None,
-        mask_threshold: float = 0.5,
-        nms_iou: float = 0.5,
-        max_detections_per_phrase: int = 10,
-        cache_size: int = 100_000,
-        **unknown: Any,
-    ):
-        if unknown:
-            raise ConfigError(
-                f"unknown option(s) for detector {self.name!r}: {', '.join(sorted(unknown))}",
-                f"known options: {', '.join(self.option_names())}",
-            )
+    def __init__(self, config: HFDetector.Options | None = None, /, **options: Any):
+        c = self.configured(HFDetector.Options, config, options)
         require_hf()
         self.weights, self.model_ref = resolve_weights(
-            self.what, model_path, model_id, self.default_model_id, self.gated
+            self.what, c.model_path, c.model_id, self.default_model_id, self.gated
         )
         self.model_type = check_model_type(self.weights, self.what, self.model_types)
-        self.device_choice, self.dtype_choice = str(device), str(dtype)
-        self.batch_size = positive_int("batch_size", batch_size)
+        self.device_choice, self.dtype_choice = str(c.device), str(c.dtype)
+        self.batch_size = positive_int("batch_size", c.batch_size)
         self.score_threshold = unit(
-            "score_threshold", self.default_score_threshold if score_threshold is None else score_threshold
+            "score_threshold", self.default_score_threshold if c.score_threshold is None else c.score_threshold
         )
-        self.mask_threshold = unit("mask_threshold", mask_threshold)
-        self.nms_iou = unit("nms_iou", nms_iou)
-        self.max_detections = positive_int("max_detections_per_phrase", max_detections_per_phrase)
-        self.cache_size = positive_int("cache_size", cache_size)
+        self.mask_threshold = unit("mask_threshold", c.mask_threshold)
+        self.nms_iou = unit("nms_iou", c.nms_iou)
+        self.max_detections = positive_int("max_detections_per_phrase", c.max_detections_per_phrase)
+        self.cache_size = positive_int("cache_size", c.cache_size)
         self._cache: OrderedDict[tuple[str, int, str], list[CachedHit]] = OrderedDict()
         self._loaded = False
         self.device = "cpu"
@@ -168,18 +151,19 @@ class HFDetector(Detector):
 
     @classmethod
     def option_names(cls) -> list[str]:
-        import inspect
+        return sorted(cls.Options.model_fields)
 
-        names: set[str] = set()
-        for klass in cls.__mro__[: cls.__mro__.index(HFDetector) + 1]:
-            init = klass.__dict__.get("__init__")
-            if init is not None:
-                names |= {
-                    n
-                    for n, p in inspect.signature(init).parameters.items()
-                    if n != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
-                }
-        return sorted(names)
+    def configured(
+        self, model: type[StageConfigT], config: StageOptions | None, options: dict[str, Any]
+    ) -> StageConfigT:
+        """``configure`` with an option ``model`` lacks reported as a ConfigError naming the known ones."""
+        unknown = [k for k in options if k not in model.model_fields]
+        if unknown:
+            raise ConfigError(
+                f"unknown option(s) for detector {self.name!r}: {', '.join(sorted(unknown))}",
+                f"known options: {', '.join(self.option_names())}",
+            )
+        return configure(model, config, options)
 
     # ------------------------------------------------------------ backend hooks
     def _load(self) -> None:

@@ -35,7 +35,6 @@ def caption(phrases: list[str]) -> tuple[str, list[tuple[int, int]]]:
 class GroundingDinoDetector(BoxDetector):
     """Grounding DINO boxes (weights: IDEA-Research/grounding-dino-tiny)."""
 
-    name = "grounding_dino"
     what = "Grounding DINO"
     default_model_id = "IDEA-Research/grounding-dino-tiny"
     model_types = ("grounding-dino",)

@@ -28,7 +28,6 @@ from finder.registry import register
 class Owlv2Detector(BoxDetector):
     """OWLv2 open-vocabulary boxes (weights: google/owlv2-base-patch16-ensemble)."""
 
-    name = "owlv2"
     what = "OWLv2"
     default_model_id = "google/owlv2-base-patch16-ensemble"
     model_types = ("owlv2",)

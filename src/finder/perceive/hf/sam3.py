@@ -35,7 +35,6 @@ SAM3_MEAN = SAM3_STD = (0.5, 0.5, 0.5)  # Sam3ImageProcessor's defaults (IMAGENE
 class Sam3Detector(HFDetector):
     """SAM3 text-prompted instance segmentation (weights: facebook/sam3, gated)."""
 
-    name = "sam3"
     what = "SAM3"
     default_model_id = "facebook/sam3"
     gated = True
@@ -45,9 +44,10 @@ class Sam3Detector(HFDetector):
     class Options(HFDetector.Options):
         phrase_batch_size: int = Field(16, ge=1)
 
-    def __init__(self, *, phrase_batch_size: int = 16, **kw: Any):
-        super().__init__(**kw)
-        self.phrase_batch_size = positive_int("phrase_batch_size", phrase_batch_size)
+    def __init__(self, config: Sam3Detector.Options | None = None, /, **options: Any):
+        c = self.configured(Sam3Detector.Options, config, options)
+        super().__init__(c)
+        self.phrase_batch_size = positive_int("phrase_batch_size", c.phrase_batch_size)
         self._text: dict[str, tuple[Any, Any]] = {}  # phrase -> (pooled text features (L, C), mask (L,))
 
     def _load(self) -> None:

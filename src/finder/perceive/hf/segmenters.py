@@ -187,27 +187,19 @@ class BoxDetector(HFDetector):
         depth_band: float = 0.1
         depth_band_rel: float = 0.5
 
-    def __init__(
-        self,
-        *,
-        segmenter: str | None = None,
-        segmenter_path: str | Path | None = None,
-        segmenter_id: str | None = None,
-        depth_band: float = 0.1,
-        depth_band_rel: float = 0.5,
-        **kw: Any,
-    ):
-        super().__init__(**kw)
-        self.depth_masker = DepthBoxMasker(depth_band=depth_band, depth_band_rel=depth_band_rel)
-        seg = None if segmenter in (None, "", "none", "depth") else str(segmenter)
+    def __init__(self, config: BoxDetector.Options | None = None, /, **options: Any):
+        c = self.configured(BoxDetector.Options, config, options)
+        super().__init__(c)
+        self.depth_masker = DepthBoxMasker(depth_band=c.depth_band, depth_band_rel=c.depth_band_rel)
+        seg = None if c.segmenter in (None, "", "none", "depth") else str(c.segmenter)
         if seg is not None and seg not in SEGMENTERS:
-            raise ConfigError(f"unknown segmenter {segmenter!r}", "use 'sam', 'sam2' or None (depth-band masks)")
-        if seg is None and (segmenter_path or segmenter_id):
+            raise ConfigError(f"unknown segmenter {c.segmenter!r}", "use 'sam', 'sam2' or None (depth-band masks)")
+        if seg is None and (c.segmenter_path or c.segmenter_id):
             raise ConfigError("segmenter_path/segmenter_id given without segmenter", "add segmenter='sam' or 'sam2'")
         self.segmenter: BoxSegmenter | None = None
         if seg is not None:
             cls = SamSegmenter if seg == "sam" else Sam2Segmenter
-            self.segmenter = cls(seg, segmenter_path, segmenter_id)
+            self.segmenter = cls(seg, c.segmenter_path, c.segmenter_id)
 
     def _load(self) -> None:
         self.model = load_pretrained(self.model_class, self.weights, self.device, self.dtype)

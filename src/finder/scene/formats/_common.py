@@ -194,31 +194,31 @@ def has_numbered_file(folder: Path, pattern: str) -> bool:
 
 
 def guess_up_axis(scene: Scene) -> None:
-    """Record in ``scene.metadata`` which world axis points up, without rotating anything.
+    """Record in ``scene.up_axis`` which world axis points up, without rotating anything.
 
     OpenCV cameras have y pointing down, so the mean of the poses' y columns is the world's
     down direction for a camera held roughly upright (as in hand-held and robot captures).
-    Sets ``up_vector`` (unit, 3 floats) and ``up_axis`` (e.g. ``"+z"``, or ``"unknown"`` when the
+    Sets ``scene.up_vector`` (unit, 3 floats) and ``up_axis`` (e.g. ``"+z"``, or ``"unknown"`` when the
     cameras' down vectors disagree too much to say).
     """
     all_poses = scene.table.poses
     finite = np.isfinite(all_poses).all(axis=(1, 2))
     poses = all_poses if finite.all() else all_poses[finite]
     if not len(poses):
-        scene.metadata["up_axis"] = "unknown"
+        scene.up_axis = "unknown"
         return
     down = np.mean(poses[:, :3, 1], axis=0)
     norm = float(np.linalg.norm(down))
     if norm < 0.5:  # cameras rolled or pitched all over: no reliable guess
-        scene.metadata["up_axis"] = "unknown"
+        scene.up_axis = "unknown"
         return
     up = -down / norm
-    scene.metadata["up_vector"] = [round(float(x), 4) for x in up]
+    scene.up_vector = [round(float(x), 4) for x in up]
     i = int(np.argmax(np.abs(up)))
-    scene.metadata["up_axis"] = ("+" if up[i] > 0 else "-") + "xyz"[i] if abs(up[i]) > 0.8 else "oblique"
-    if scene.metadata["up_axis"] != "+z":
+    scene.up_axis = ("+" if up[i] > 0 else "-") + "xyz"[i] if abs(up[i]) > 0.8 else "oblique"
+    if scene.up_axis != "+z":
         scene.warnings.append(
-            f"world up looks like {scene.metadata['up_axis']} (vector {scene.metadata['up_vector']}), "
+            f"world up looks like {scene.up_axis} (vector {scene.up_vector}), "
             "not +z as Finder assumes; the data is kept in the dataset's own world frame"
         )
 

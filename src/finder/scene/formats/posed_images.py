@@ -19,7 +19,6 @@ import os
 from pathlib import Path
 
 from finder.errors import SceneError
-from finder.registry import register
 from finder.scene.formats._common import (
     check_frame_count,
     guess_up_axis,
@@ -32,6 +31,7 @@ from finder.scene.formats._common import (
     read_matrix_file,
 )
 from finder.scene.model import Frame, Scene, SkippedFrame
+from finder.scene.scene_format import SceneFormat, register_format
 
 DEPTH_SCALE = 1000.0
 DEFAULT_COLOR_SIZE = (1296, 968)
@@ -52,8 +52,8 @@ def _scene_folders(parent: Path) -> list[Path]:
     return sorted(p for p in subs if _is_scene_folder(p))
 
 
-@register("scene_format", "posed_images")
-class PosedImagesFormat:
+@register_format
+class PosedImagesFormat(SceneFormat):
     """mmdetection3d ``posed_images`` (see module docstring)."""
 
     name = "posed_images"
@@ -66,7 +66,7 @@ class PosedImagesFormat:
         return _is_scene_folder(p) or bool(_scene_folders(p))
 
     @staticmethod
-    def load_raw(path: Path) -> Scene:
+    def load(path: Path) -> Scene:
         """Build the frame index from one listing of the scene folder and the pose text files."""
         root = Path(path).resolve()
         if not _is_scene_folder(root):

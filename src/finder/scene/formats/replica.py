@@ -21,7 +21,7 @@ found wins:
 
 Colour and depth share these intrinsics; when the images' size (from the first header of each
 stream) differs, the intrinsics are scaled to it and a warning says so. Replica's world frame is
-the mesh's own frame, not necessarily z-up; ``metadata["up_axis"]`` records a guess.
+the mesh's own frame, not necessarily z-up; ``scene.up_axis`` records a guess.
 """
 
 from __future__ import annotations
@@ -29,7 +29,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from finder.errors import SceneError
-from finder.registry import register
 from finder.scene.formats._common import (
     check_frame_count,
     finder_intrinsics_override,
@@ -40,6 +39,7 @@ from finder.scene.formats._common import (
     read_json_object,
 )
 from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
+from finder.scene.scene_format import SceneFormat, register_format
 
 DEPTH_SCALE = 6553.5
 DEFAULT_CAMERA = {"fx": 600.0, "fy": 600.0, "cx": 599.5, "cy": 339.5, "width": 1200, "height": 680}
@@ -68,8 +68,8 @@ def camera_override(root: Path) -> tuple[dict[str, float], float, str]:
     return dict(DEFAULT_CAMERA), DEPTH_SCALE, "NICE-SLAM default Replica camera"
 
 
-@register("scene_format", "replica")
-class ReplicaFormat:
+@register_format
+class ReplicaFormat(SceneFormat):
     """NICE-SLAM Replica (see module docstring)."""
 
     name = "replica"
@@ -80,7 +80,7 @@ class ReplicaFormat:
         return (p / "traj.txt").is_file() and (p / "results").is_dir()
 
     @staticmethod
-    def load_raw(path: Path) -> Scene:
+    def load(path: Path) -> Scene:
         """Build the frame index from ``traj.txt`` and one listing of ``results/``."""
         root = Path(path).resolve()
         traj, results = root / "traj.txt", root / "results"
@@ -148,7 +148,7 @@ class ReplicaFormat:
             source_format="replica",
             skipped=skipped,
             warnings=warnings,
-            metadata={"intrinsics_source": source},
+            extra={"intrinsics_source": source},
         )
         guess_up_axis(scene)
         return scene

@@ -11,7 +11,7 @@ Layout (scene folder)::
 Frame numbers come from the file names (``N`` in ``color/N.jpg``); a frame keeps that number
 as ``Frame.index``. Image sizes come from the header of the first colour and the first depth
 image only. ScanNet's world is the scan's own frame: roughly z-up, but not axis-aligned
-(ScanNet's ``axis_align_matrix`` is not applied); ``metadata["up_axis"]`` records a guess.
+(ScanNet's ``axis_align_matrix`` is not applied); ``scene.up_axis`` records a guess.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from finder.errors import SceneError
-from finder.registry import register
 from finder.scene.formats._common import (
     check_frame_count,
     guess_up_axis,
@@ -31,6 +30,7 @@ from finder.scene.formats._common import (
     read_matrix_file,
 )
 from finder.scene.model import Frame, Scene, SkippedFrame
+from finder.scene.scene_format import SceneFormat, register_format
 
 DEPTH_SCALE = 1000.0
 DEFAULT_COLOR_SIZE = (1296, 968)
@@ -39,8 +39,8 @@ _COLOR_RX = r"(\d+)\.(?:jpg|jpeg|png)"
 _DEPTH_RX = r"(\d+)\.png"
 
 
-@register("scene_format", "scannet")
-class ScanNetFormat:
+@register_format
+class ScanNetFormat(SceneFormat):
     """ScanNet exported frames (see module docstring)."""
 
     name = "scannet"
@@ -51,7 +51,7 @@ class ScanNetFormat:
         return (p / "color").is_dir() and (p / "pose").is_dir() and (p / "intrinsic").is_dir()
 
     @staticmethod
-    def load_raw(path: Path) -> Scene:
+    def load(path: Path) -> Scene:
         """Build the frame index: one directory listing per stream, one small text read per pose."""
         root = Path(path).resolve()
         for sub in ("color", "depth", "pose", "intrinsic"):

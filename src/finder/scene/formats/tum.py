@@ -20,7 +20,7 @@ Intrinsics: TUM's calibrated Freiburg cameras by folder name (``freiburg1``/``fr
 or ``fr1``...), fr1 when the name says nothing; ``finder_intrinsics.json`` in the folder overrides
 (keys ``fx fy cx cy width height depth_scale``). Depth is pre-registered to colour, so both share
 them; lens distortion (fr1, fr2) is ignored. The world is the motion-capture frame, not necessarily
-z-up; ``metadata["up_axis"]`` records a guess.
+z-up; ``scene.up_axis`` records a guess.
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ from pathlib import Path
 import numpy as np
 
 from finder.errors import SceneError
-from finder.registry import register
 from finder.scene.formats._common import (
     check_frame_count,
     finder_intrinsics_override,
@@ -40,6 +39,7 @@ from finder.scene.formats._common import (
     quat_to_matrix,
 )
 from finder.scene.model import Frame, Intrinsics, Scene, SkippedFrame
+from finder.scene.scene_format import SceneFormat, register_format
 
 DEPTH_SCALE = 5000.0
 MAX_ASSOC_DIFF = 0.02  # s, associate.py's default
@@ -157,8 +157,8 @@ def interpolate_poses(
     return poses, reasons
 
 
-@register("scene_format", "tum")
-class TUMFormat:
+@register_format
+class TUMFormat(SceneFormat):
     """TUM RGB-D sequences (see module docstring)."""
 
     name = "tum"
@@ -169,7 +169,7 @@ class TUMFormat:
         return (p / "rgb.txt").is_file() and (p / "depth.txt").is_file()
 
     @staticmethod
-    def load_raw(path: Path) -> Scene:
+    def load(path: Path) -> Scene:
         """Associate rgb, depth and groundtruth by timestamp (reads three text files, no image)."""
         root = Path(path).resolve()
         rgb_rows = read_list(root / "rgb.txt")
@@ -233,7 +233,7 @@ class TUMFormat:
             source_format="tum",
             skipped=skipped,
             warnings=warnings,
-            metadata={"intrinsics_source": source, "camera": cam_name},
+            extra={"intrinsics_source": source, "camera": cam_name},
         )
         guess_up_axis(scene)
         return scene

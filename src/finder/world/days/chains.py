@@ -57,57 +57,21 @@ class Chain(BaseModel):
 
 def changed_ids(scene: Scene) -> set[int]:
     """Objects moved, added or removed during the recording (none in a static scene)."""
-    day = scene.metadata.get("day") or {}
     out: set[int] = set()
-    for ch in day.get("changes", []):
-        out |= {int(m["id"]) for m in ch.get("moved", [])}
-        out |= {int(i) for i in ch.get("removed", [])} | {int(i) for i in ch.get("added", [])}
+    for ch in scene.day.changes if scene.day is not None else []:
+        out |= {int(m["id"]) for m in ch.moved}
+        out |= {int(i) for i in ch.removed} | {int(i) for i in ch.added}
     return out
 
 
 def generate_chains(scene: Scene, seed: int = 0, n_chains: int = 8, qc: QCConfig | None = None) -> list[Chain]:
     """Up to ``n_chains`` chains over the unchanged, well-visible objects of ``scene``."""
-    from finder.world.queries.basic import _Writer
-
-    w = _Writer(scene, seed, qc or QCConfig())
-    g = w.graph
-    rng = random.Random(f"chains:{seed}:{scene.name}")
-    skip = changed_ids(scene)
-    ok = {i for i in g.objects if i not in skip and w.vis.get(i) and w.vis[i].n_views >= w.qc.min_views}
-    small = sorted(i for i in ok if g.objects[i].kind == "object")
-    surfaces = sorted(i for i in ok if g.objects[i].kind == "furniture" and g.objects[i].category in SURFACE_CATS)
-    furniture = sorted(i for i in ok if g.objects[i].kind == "furniture")
-    per_cat: dict[str, int] = {}
-    for o in g.objects.values():
-        per_cat[o.category] = per_cat.get(o.category, 0) + 1
-
-    def box(i: int):
-        o = g.objects[i]
-        return (tuple(o.bbox_min), tuple(o.bbox_max))
-
-    def desc(i: int, split: str) -> tuple[str, list[int]] | None:
-        for sp in (split, "hard" if split == "simple" else "simple"):
-            chosen, _ = w.best(i, sp)
-            if chosen:
-                cand, valid, _sup = chosen
-                return cand.text.removeprefix("the "), valid
-        return None
-
-    def step(k: int, text: str, kind: StepKind, t: int, valid: list[int], ref: int | None = None, gt=None) -> ChainStep:
-        return ChainStep(
-            step=k,
-            instruction=text,
-            kind=kind,
-            refers_to=ref,
-            target_id=t,
-            valid_ids=valid,
-            gt_box=gt or box(t),
-            category=g.objects[t].category,
-        )
-
+    m = _ChainMaker(scene, seed, qc or QCConfig())
+    g, rng = m.g, m.rng
     # prefer objects whose category repeats: "the same mug" is then not answered by the category alone
+    small = m.small
     rng.shuffle(small)
-    small.sort(key=lambda i: -min(per_cat[g.objects[i].category], 3))
+    small.sort(key=lambda i: -min(m.per_cat[g.objects[i].category], 3))
     chains: list[Chain] = []
     used: set[int] = set()
     templates = ["tidy", "inspect", "again"]
@@ -118,55 +82,117 @@ def generate_chains(scene: Scene, seed: int = 0, n_chains: int = 8, qc: QCConfig
             continue
         xo = g.objects[x]
         kind = templates[len(chains) % len(templates)]
-        others = [z for z in surfaces if z != xo.support]
+        others = [z for z in m.surfaces if z != xo.support]
         rng.shuffle(others)
-        dz = next(((z, d) for z in others if (d := desc(z, "hard"))), None)
+        dz = next(((z, d) for z in others if (d := m.desc(z, "hard"))), None)
         if dz is None:
             continue
         z, (ztext, zvalid) = dz
-        steps: list[ChainStep] = []
-        if kind == "tidy":
-            dx = desc(x, "simple")
-            if dx is None:
-                continue
-            steps = [
-                step(1, f"pick up the {dx[0]}", "describe", x, dx[1]),
-                step(2, f"put it on the {ztext}", "describe", z, zvalid),
-                step(3, "pick it up again", "pronoun", x, [x], ref=1),
-                step(4, "put it back where it was", "where_it_was", x, [x], ref=1),
-            ]
-        elif kind == "inspect":
-            y = xo.support
-            if y is None or y not in ok or xo.support_relation != "on":
-                continue
-            same_on_y = [o for o in g.objects.values() if o.support == y and o.category == xo.category]
-            dy = desc(y, "simple")
-            if dy is None or len(same_on_y) != 1:
-                continue
-            ycat = g.objects[y].category
-            steps = [
-                step(1, f"go to the {dy[0]}", "describe", y, dy[1]),
-                step(2, f"pick up the {xo.category} on it", "support_ref", x, [x], ref=1),
-                step(3, f"take it to the {ztext}", "describe", z, zvalid),
-                step(4, f"go back to the same {ycat}", "same", y, [y], ref=1),
-                step(5, "put it back where it was", "where_it_was", x, [x], ref=2),
-            ]
-        else:
-            dx = desc(x, "simple")
-            wpool = [f for f in furniture if f not in (x, xo.support, z)]
-            rng.shuffle(wpool)
-            dw = next(((f, d) for f in wpool[:6] if (d := desc(f, "simple"))), None)
-            if dx is None or dw is None:
-                continue
-            f, (wtext, wvalid) = dw
-            steps = [
-                step(1, f"find the {dx[0]}", "describe", x, dx[1]),
-                step(2, f"go to the {wtext}", "describe", f, wvalid),
-                step(3, f"pick up the same {xo.category} again", "same", x, [x], ref=1),
-            ]
+        make = m.tidy if kind == "tidy" else m.inspect if kind == "inspect" else m.again
+        steps = make(x, z, ztext, zvalid)
+        if steps is None:
+            continue
         used.add(x)
         chains.append(Chain(id=f"{scene.name}-c{len(chains):03d}", scene=scene.name, task=kind, steps=steps))
     return chains
+
+
+class _ChainMaker:
+    """The objects ``generate_chains`` may use, their descriptions and the steps of each task."""
+
+    def __init__(self, scene: Scene, seed: int, qc: QCConfig):
+        from finder.world.queries.basic import _Writer
+
+        self.w = w = _Writer(scene, seed, qc)
+        self.g = g = w.graph
+        self.rng = random.Random(f"chains:{seed}:{scene.name}")
+        skip = changed_ids(scene)
+        ok = {i for i in g.objects if i not in skip and w.vis.get(i) and w.vis[i].n_views >= w.qc.min_views}
+        self.ok = ok
+        self.small = sorted(i for i in ok if g.objects[i].kind == "object")
+        self.surfaces = sorted(
+            i for i in ok if g.objects[i].kind == "furniture" and g.objects[i].category in SURFACE_CATS
+        )
+        self.furniture = sorted(i for i in ok if g.objects[i].kind == "furniture")
+        self.per_cat: dict[str, int] = {}
+        for o in g.objects.values():
+            self.per_cat[o.category] = self.per_cat.get(o.category, 0) + 1
+
+    def box(self, i: int):
+        o = self.g.objects[i]
+        return (tuple(o.bbox_min), tuple(o.bbox_max))
+
+    def desc(self, i: int, split: str) -> tuple[str, list[int]] | None:
+        for sp in (split, "hard" if split == "simple" else "simple"):
+            chosen, _ = self.w.best(i, sp)
+            if chosen:
+                cand, valid, _sup = chosen
+                return cand.text.removeprefix("the "), valid
+        return None
+
+    def step(
+        self, k: int, text: str, kind: StepKind, t: int, valid: list[int], ref: int | None = None, gt=None
+    ) -> ChainStep:
+        return ChainStep(
+            step=k,
+            instruction=text,
+            kind=kind,
+            refers_to=ref,
+            target_id=t,
+            valid_ids=valid,
+            gt_box=gt or self.box(t),
+            category=self.g.objects[t].category,
+        )
+
+    def tidy(self, x: int, z: int, ztext: str, zvalid: list[int]) -> list[ChainStep] | None:
+        """Pick x up, put it on z, pick it up again, put it back."""
+        dx = self.desc(x, "simple")
+        if dx is None:
+            return None
+        step = self.step
+        return [
+            step(1, f"pick up the {dx[0]}", "describe", x, dx[1]),
+            step(2, f"put it on the {ztext}", "describe", z, zvalid),
+            step(3, "pick it up again", "pronoun", x, [x], ref=1),
+            step(4, "put it back where it was", "where_it_was", x, [x], ref=1),
+        ]
+
+    def inspect(self, x: int, z: int, ztext: str, zvalid: list[int]) -> list[ChainStep] | None:
+        """Go to x's support y, pick x up (named by y), take it to z, back to y, put it back."""
+        xo = self.g.objects[x]
+        y = xo.support
+        if y is None or y not in self.ok or xo.support_relation != "on":
+            return None
+        same_on_y = [o for o in self.g.objects.values() if o.support == y and o.category == xo.category]
+        dy = self.desc(y, "simple")
+        if dy is None or len(same_on_y) != 1:
+            return None
+        ycat = self.g.objects[y].category
+        step = self.step
+        return [
+            step(1, f"go to the {dy[0]}", "describe", y, dy[1]),
+            step(2, f"pick up the {xo.category} on it", "support_ref", x, [x], ref=1),
+            step(3, f"take it to the {ztext}", "describe", z, zvalid),
+            step(4, f"go back to the same {ycat}", "same", y, [y], ref=1),
+            step(5, "put it back where it was", "where_it_was", x, [x], ref=2),
+        ]
+
+    def again(self, x: int, z: int, ztext: str, zvalid: list[int]) -> list[ChainStep] | None:
+        """Find x, go to another piece of furniture, pick up the same x again."""
+        xo = self.g.objects[x]
+        dx = self.desc(x, "simple")
+        wpool = [f for f in self.furniture if f not in (x, xo.support, z)]
+        self.rng.shuffle(wpool)
+        dw = next(((f, d) for f in wpool[:6] if (d := self.desc(f, "simple"))), None)
+        if dx is None or dw is None:
+            return None
+        f, (wtext, wvalid) = dw
+        step = self.step
+        return [
+            step(1, f"find the {dx[0]}", "describe", x, dx[1]),
+            step(2, f"go to the {wtext}", "describe", f, wvalid),
+            step(3, f"pick up the same {xo.category} again", "same", x, [x], ref=1),
+        ]
 
 
 def read_chains(path) -> list[Chain]:

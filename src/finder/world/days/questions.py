@@ -35,6 +35,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.harness.clock import format_clock
+from finder.language.vocab import plural
 from finder.scene.model import Scene
 from finder.world.days.chains import changed_ids
 from finder.world.days.visits import state_at, timeline
@@ -127,29 +128,53 @@ def generate_questions(
 ) -> list[Question]:
     """Up to ``per_kind`` questions of each kind (fewer where the scene offers fewer); ``what_on``
     False leaves that kind out (the question set of version 1)."""
-    qc = qc or QCConfig()
-    rng = random.Random(f"questions:{seed}:{scene.name}")
-    tl = timeline(scene)
-    day = scene.metadata.get("day") or {}
-    clock0 = day.get("start_clock", "00:00")
-    visits = day.get("visits") or [
-        {"visit": 0, "start": min(f.timestamp or 0.0 for f in scene.frames), "frames": [0, len(scene.frames) - 1]}
-    ]
-    end = float(day.get("end") or max(f.timestamp or 0.0 for f in scene.frames))
-    ts = {f.index: f.timestamp or 0.0 for f in scene.frames}
-    seen = last_seen_frames(scene, qc)
-    changed = changed_ids(scene)
-    objs = {o.id: o for o in scene.objects if o.kind == "object"}
-    named = {i: nm for i in objs if (nm := _name_of(scene, i))}
-    visible = {i for i in named if len(seen.get(i, [])) >= qc.min_views}
-    now = {i for i in visible if state_at(scene, i, end, tl) is not None}
-    out: list[Question] = []
+    q = _Questions(scene, seed, per_kind, qc or QCConfig())
+    # the kinds in this order: each draws from the one random stream
+    q.about_now("where_now", "where is {} now?", at=q.end)
+    moved = [i for i in q.order(q.visible) if len(q.tl.get(i, [])) > 1]
+    q.where_at_time(moved)
+    q.where_before(moved)
+    q.when_last_seen()
+    q.how_long(moved)
+    q.colour()
+    q.about_now("which_room", "which room is {} in?")
+    q.what_on(what_on)
+    q.is_there_and_count()
+    return q.out
 
-    def add(kind: QuestionKind, text: str, **kw: Any) -> None:
-        out.append(
+
+class _Questions:
+    """What the question kinds of ``generate_questions`` share: the day's timeline and visits, the
+    frames showing each object, the random stream, and the questions written so far."""
+
+    def __init__(self, scene: Scene, seed: int, per_kind: int, qc: QCConfig):
+        self.scene, self.per_kind = scene, per_kind
+        self.rng = random.Random(f"questions:{seed}:{scene.name}")
+        self.tl = timeline(scene)
+        day = scene.day
+        self.clock0 = (day.start_clock if day is not None else None) or "00:00"
+        visits = [v.as_dict() for v in day.visits] if day is not None and day.visits else []
+        self.visits = visits or [
+            {"visit": 0, "start": min(f.timestamp or 0.0 for f in scene.frames), "frames": [0, len(scene.frames) - 1]}
+        ]
+        self.end = float((day.end if day is not None else None) or max(f.timestamp or 0.0 for f in scene.frames))
+        self.ts = {f.index: f.timestamp or 0.0 for f in scene.frames}
+        self.seen = last_seen_frames(scene, qc)
+        self.changed = changed_ids(scene)
+        self.objs = {o.id: o for o in scene.objects if o.kind == "object"}
+        self.named = {i: nm for i in self.objs if (nm := _name_of(scene, i))}
+        self.visible = {i for i in self.named if len(self.seen.get(i, [])) >= qc.min_views}
+        self.now = {i for i in self.visible if self.state(i, self.end) is not None}
+        self.out: list[Question] = []
+
+    def state(self, i: int, t: float) -> dict[str, Any] | None:
+        return state_at(self.scene, i, t, self.tl)
+
+    def add(self, kind: QuestionKind, text: str, **kw: Any) -> None:
+        self.out.append(
             Question(
-                id=f"{scene.name}-qa{len(out):03d}",
-                scene=scene.name,
+                id=f"{self.scene.name}-qa{len(self.out):03d}",
+                scene=self.scene.name,
                 question=text,
                 kind=kind,
                 answer_type=ANSWER_TYPES[kind],
@@ -157,66 +182,63 @@ def generate_questions(
             )
         )
 
-    def about(kind: QuestionKind, text: str, i: int, **kw: Any) -> None:  # a question about object i
-        add(kind, text, target_id=i, category=objs[i].category, **kw)
+    def about(self, kind: QuestionKind, text: str, i: int, **kw: Any) -> None:  # a question about object i
+        self.add(kind, text, target_id=i, category=self.objs[i].category, **kw)
 
-    def placed(kind: QuestionKind, text: str, i: int, iv: dict[str, Any], **kw: Any) -> None:
+    def placed(self, kind: QuestionKind, text: str, i: int, iv: dict[str, Any], **kw: Any) -> None:
         """A question about object i answered by interval iv: its room and place."""
-        about(kind, text, i, answer=iv["room"], position=pos(iv), room=iv["room"], **kw)
+        self.about(kind, text, i, answer=iv["room"], position=_pos(iv), room=iv["room"], **kw)
 
-    def about_now(kind: QuestionKind, template: str, **kw: Any) -> None:
+    def about_now(self, kind: QuestionKind, template: str, **kw: Any) -> None:
         """``template`` (``{}``: the object's name) over objects present at the end of the day."""
-        for i in order(now)[:per_kind]:
-            iv = state_at(scene, i, end, tl)
+        for i in self.order(self.now)[: self.per_kind]:
+            iv = self.state(i, self.end)
             assert iv is not None
-            placed(kind, template.format(named[i]), i, iv, temporal=i in changed, **kw)
+            self.placed(kind, template.format(self.named[i]), i, iv, temporal=i in self.changed, **kw)
 
-    def order(ids) -> list[int]:  # changed objects first: they make the questions temporal
+    def order(self, ids) -> list[int]:  # changed objects first: they make the questions temporal
         ids = sorted(ids)
-        rng.shuffle(ids)
-        return sorted(ids, key=lambda i: i not in changed)
+        self.rng.shuffle(ids)
+        return sorted(ids, key=lambda i: i not in self.changed)
 
-    def pos(iv: dict[str, Any]) -> tuple[float, float, float]:
-        c = iv["centroid"]
-        return (float(c[0]), float(c[1]), float(c[2]))
+    def where_at_time(self, moved: list[int]) -> None:
+        """Where was X at a time: a moved object, a time inside or after one of its earlier intervals."""
+        ts, rng = self.ts, self.rng
+        for i in moved[: self.per_kind]:
+            iv = self.tl[i][0]
+            ok_frames = [fi for fi in self.seen[i] if iv["start"] <= ts[fi] <= iv["end"]]
+            if not ok_frames:
+                continue
+            t = ts[ok_frames[-1]] + rng.uniform(60.0, 600.0)
+            t = min(t, iv["end"] - 60.0)
+            if t < iv["start"]:
+                continue
+            text = f"where was {self.named[i]} at {format_clock(t, self.clock0)}?"
+            self.placed("where_at_time", text, i, iv, temporal=True, at=round(t, 1))
 
-    # where is X now
-    about_now("where_now", "where is {} now?", at=end)
-    # where was X at a time: a moved object, a time inside or after one of its earlier intervals
-    moved = [i for i in order(visible) if len(tl.get(i, [])) > 1]
-    for i in moved[:per_kind]:
-        iv = tl[i][0]
-        ok_frames = [fi for fi in seen[i] if iv["start"] <= ts[fi] <= iv["end"]]
-        if not ok_frames:
-            continue
-        t = ts[ok_frames[-1]] + rng.uniform(60.0, 600.0)
-        t = min(t, iv["end"] - 60.0)
-        if t < iv["start"]:
-            continue
-        placed(
-            "where_at_time", f"where was {named[i]} at {format_clock(t, clock0)}?", i, iv, temporal=True, at=round(t, 1)
-        )
-    # where was X before I last went to room R
-    if len(visits) > 1:
-        lv = visits[-1]
+    def where_before(self, moved: list[int]) -> None:
+        """Where was X before I last went to room R."""
+        if len(self.visits) <= 1:
+            return
+        ts, lv = self.ts, self.visits[-1]
         first_in: dict[str, float] = {}
-        for f in scene.frames:
+        for f in self.scene.frames:
             if lv["frames"][0] <= f.index <= lv["frames"][1] and f.room and f.room not in first_in:
                 first_in[f.room] = ts[f.index]
         n = 0
         for i in moved:
-            if n >= per_kind:
+            if n >= self.per_kind:
                 break
             for room, t_ev in sorted(first_in.items(), key=lambda kv: -kv[1]):
-                before = [fi for fi in seen[i] if ts[fi] < t_ev]
+                before = [fi for fi in self.seen[i] if ts[fi] < t_ev]
                 if not before:
                     continue
-                was = state_at(scene, i, ts[before[-1]], tl)
+                was = self.state(i, ts[before[-1]])
                 if was is None:
                     continue
-                placed(
+                self.placed(
                     "where_before",
-                    f"where was {named[i]} before I last went to the {_words(room)}?",
+                    f"where was {self.named[i]} before I last went to the {_words(room)}?",
                     i,
                     was,
                     temporal=True,
@@ -225,111 +247,126 @@ def generate_questions(
                 )
                 n += 1
                 break
-    # when did I last see X: removed objects first (seen last in an earlier visit)
-    gone = [i for i in order(visible) if i not in now]
-    for i in (gone + [j for j in order(visible) if j not in gone])[:per_kind]:
-        fi = seen[i][-1]
-        about(
-            "when_last_seen",
-            f"when did I last see {named[i]}?",
-            i,
-            temporal=True,
-            answer=round(ts[fi], 1),
-            time=round(ts[fi], 1),
-            detail={"frame": fi, "clock": format_clock(ts[fi], clock0)},
-        )
-    # how long was X in room R
-    for i in moved[:per_kind]:
-        rooms = sorted({iv["room"] for iv in tl[i]})
-        room = rng.choice(rooms)
-        minutes = sum(iv["end"] - iv["start"] for iv in tl[i] if iv["room"] == room) / 60.0
-        about(
-            "how_long",
-            f"how long was {named[i]} in the {_words(room)}?",
-            i,
-            temporal=True,
-            answer=round(minutes, 1),
-            room=room,
-        )
-    # what colour is the <category> in <room> (unchanged objects whose category is unique in the room)
-    static = [i for i in order(now) if i not in changed and objs[i].attributes.get("color")]
-    n = 0
-    for i in static:
-        o = objs[i]
-        if n >= per_kind:
-            break
-        if sum(p.category == o.category and p.room == o.room for p in scene.objects) != 1:
-            continue
-        about(
-            "color",
-            f"what colour is the {o.category} in the {_words(str(o.room))}?",
-            i,
-            answer=o.attributes["color"],
-            position=tuple(o.centroid),
-            room=o.room,
-        )
-        n += 1
-    # which room is X in (now)
-    about_now("which_room", "which room is {} in?")
-    # what is on Y (now): furniture with exactly one category of small objects on it
-    furn = [o for o in scene.objects if o.kind == "furniture" and _name_of(scene, o.id)]
-    rng.shuffle(furn)
-    n = 0
-    for y in furn if what_on else []:
-        if n >= per_kind:
-            break
-        on = [j for j in now if (st := state_at(scene, j, end, tl)) is not None and st["support"] == y.id]
-        cats = sorted({objs[j].category for j in on})
-        if not cats or len(cats) > 2:
-            continue
-        add(
-            "what_on",
-            f"what is on {_name_of(scene, y.id)}?",
-            temporal=any(j in changed for j in on),
-            target_id=y.id,
-            category=y.category,
-            answer=cats[0],
-            accept=cats,
-            position=tuple(y.centroid),
-            room=y.room,
-        )
-        n += 1
-    # is there an X in R / how many X in R (now)
-    rooms = [r.name for r in scene.rooms]
-    cats_changed = sorted({objs[i].category for i in changed if i in objs})
-    cats_all = sorted({o.category for o in objs.values()})
-    cand = cats_changed + [c for c in cats_all if c not in cats_changed]
-    n_yes = n_count = 0
-    for cat in cand:
-        for room in rooms:
-            here_now = [
-                i
-                for i in objs
-                if kind_of(objs[i].category, cat) and (s := state_at(scene, i, end, tl)) and s["room"] == room
-            ]
-            ever = [
-                i for i in objs if kind_of(objs[i].category, cat) and any(iv["room"] == room for iv in tl.get(i, []))
-            ]
-            if not ever:
+
+    def when_last_seen(self) -> None:
+        """When did I last see X: removed objects first (seen last in an earlier visit)."""
+        gone = [i for i in self.order(self.visible) if i not in self.now]
+        for i in (gone + [j for j in self.order(self.visible) if j not in gone])[: self.per_kind]:
+            fi = self.seen[i][-1]
+            self.about(
+                "when_last_seen",
+                f"when did I last see {self.named[i]}?",
+                i,
+                temporal=True,
+                answer=round(self.ts[fi], 1),
+                time=round(self.ts[fi], 1),
+                detail={"frame": fi, "clock": format_clock(self.ts[fi], self.clock0)},
+            )
+
+    def how_long(self, moved: list[int]) -> None:
+        """How long was X in room R."""
+        for i in moved[: self.per_kind]:
+            rooms = sorted({iv["room"] for iv in self.tl[i]})
+            room = self.rng.choice(rooms)
+            minutes = sum(iv["end"] - iv["start"] for iv in self.tl[i] if iv["room"] == room) / 60.0
+            self.about(
+                "how_long",
+                f"how long was {self.named[i]} in the {_words(room)}?",
+                i,
+                temporal=True,
+                answer=round(minutes, 1),
+                room=room,
+            )
+
+    def colour(self) -> None:
+        """What colour is the <category> in <room>: unchanged objects whose category is unique in the room."""
+        static = [i for i in self.order(self.now) if i not in self.changed and self.objs[i].attributes.get("color")]
+        n = 0
+        for i in static:
+            o = self.objs[i]
+            if n >= self.per_kind:
+                break
+            if sum(p.category == o.category and p.room == o.room for p in self.scene.objects) != 1:
                 continue
-            temporal = set(here_now) != set(ever)
-            scope: dict[str, Any] = {"temporal": temporal, "category": cat, "room": room}
-            if n_yes < per_kind and (temporal or n_yes < per_kind - 1):
-                add("is_there", f"is there a {cat} in the {_words(room)}?", answer="yes" if here_now else "no", **scope)
-                n_yes += 1
-            elif n_count < per_kind and (temporal or n_count < per_kind - 1):
-                add("count", f"how many {_plural(cat)} are in the {_words(room)}?", answer=len(here_now), **scope)
-                n_count += 1
-    return out
+            self.about(
+                "color",
+                f"what colour is the {o.category} in the {_words(str(o.room))}?",
+                i,
+                answer=o.attributes["color"],
+                position=tuple(o.centroid),
+                room=o.room,
+            )
+            n += 1
+
+    def what_on(self, enabled: bool) -> None:
+        """What is on Y (now): furniture with exactly one category of small objects on it (the
+        furniture is shuffled even when the kind is left out: the random stream stays the same)."""
+        scene = self.scene
+        furn = [o for o in scene.objects if o.kind == "furniture" and _name_of(scene, o.id)]
+        self.rng.shuffle(furn)
+        n = 0
+        for y in furn if enabled else []:
+            if n >= self.per_kind:
+                break
+            on = [j for j in self.now if (st := self.state(j, self.end)) is not None and st["support"] == y.id]
+            cats = sorted({self.objs[j].category for j in on})
+            if not cats or len(cats) > 2:
+                continue
+            self.add(
+                "what_on",
+                f"what is on {_name_of(scene, y.id)}?",
+                temporal=any(j in self.changed for j in on),
+                target_id=y.id,
+                category=y.category,
+                answer=cats[0],
+                accept=cats,
+                position=tuple(y.centroid),
+                room=y.room,
+            )
+            n += 1
+
+    def is_there_and_count(self) -> None:
+        """Is there an X in R / how many X in R (now): changed categories first."""
+        objs, per_kind = self.objs, self.per_kind
+        rooms = [r.name for r in self.scene.rooms]
+        cats_changed = sorted({objs[i].category for i in self.changed if i in objs})
+        cats_all = sorted({o.category for o in objs.values()})
+        cand = cats_changed + [c for c in cats_all if c not in cats_changed]
+        n_yes = n_count = 0
+        for cat in cand:
+            for room in rooms:
+                here_now = [
+                    i
+                    for i in objs
+                    if kind_of(objs[i].category, cat) and (s := self.state(i, self.end)) and s["room"] == room
+                ]
+                ever = [
+                    i
+                    for i in objs
+                    if kind_of(objs[i].category, cat) and any(iv["room"] == room for iv in self.tl.get(i, []))
+                ]
+                if not ever:
+                    continue
+                temporal = set(here_now) != set(ever)
+                scope: dict[str, Any] = {"temporal": temporal, "category": cat, "room": room}
+                if n_yes < per_kind and (temporal or n_yes < per_kind - 1):
+                    text = f"is there a {cat} in the {_words(room)}?"
+                    self.add("is_there", text, answer="yes" if here_now else "no", **scope)
+                    n_yes += 1
+                elif n_count < per_kind and (temporal or n_count < per_kind - 1):
+                    text = f"how many {plural(cat)} are in the {_words(room)}?"
+                    self.add("count", text, answer=len(here_now), **scope)
+                    n_count += 1
+
+
+def _pos(iv: dict[str, Any]) -> tuple[float, float, float]:
+    c = iv["centroid"]
+    return (float(c[0]), float(c[1]), float(c[2]))
 
 
 def _words(name: str) -> str:
     """A room name as words ("living_room" -> "living room")."""
     return name.replace("_", " ")
-
-
-def _plural(cat: str) -> str:
-    return cat + ("es" if cat.endswith(("s", "x", "ch", "sh")) else "s")
 
 
 def read_questions(path) -> list[Question]:

@@ -172,36 +172,60 @@ def generate_day_scene(
     progress: ProgressArg = None,
 ) -> Path:
     """A day of visits of the apartment of ``seed`` into ``out_dir``; ``spec.frames`` is per visit."""
-    from finder.scene.model import Frame
     from finder.world.scenes.generate import (
         GENERATOR_VERSION,
         WorldSpec,
-        _mesh_stats,
         _prepare_out,
-        _r,
-        _run_jobs,
         build_world,
         default_workers,
-        frame_job,
-        scene_mesh,
         write_world_index,
     )
     from finder.world.scenes.layout import FLOOR_HEIGHT, wall_segments
-    from finder.world.scenes.trajectory import plan_frames
 
     spec = spec or WorldSpec()
     day = day or DaySpec()
     w = build_world(seed, spec)
     out = _prepare_out(out_dir)
     layouts, changes = plan_day(w, day, seed)
+    task = as_reporter(progress).task("rendering visits", spec.frames * len(day.visits), "frames")
+    frames, visits = _record_visits(seed, w, out, day, layouts, workers or default_workers(), task)
+    day_end = float(visits[-1]["end"] or 0.0)
+    timeline, last = _object_timeline(w, layouts, visits, day_end)
+    metadata = {
+        "generator": {
+            "seed": int(seed),
+            "spec": spec.model_dump(mode="json"),
+            "version": GENERATOR_VERSION,
+            "day": day.model_dump(mode="json"),
+            "day_version": DAY_VERSION,
+        },
+        "walls": wall_segments(w.apartment),
+        "floors": w.apartment.floors(),
+        "camera_height": round(w.camera_height, 3),
+        "floor_height": FLOOR_HEIGHT,
+        "pose_jitter": False,
+        "day": {"start_clock": day.start_clock, "visits": visits, "changes": changes, "end": day_end},
+        "object_timeline": timeline,
+    }
+    write_world_index(out, w, frames, [last[oid] for oid in sorted(last)], name or f"day_{int(seed)}", metadata)
+    return out
+
+
+def _record_visits(
+    seed: int, w, out: Path, day: DaySpec, layouts: list[dict[int, Any]], workers: int, task
+) -> tuple[list[Any], list[dict[str, Any]]]:
+    """Render every visit with its layout and its own camera tour: the frames and the visits' records."""
+    from finder.scene.model import Frame
+    from finder.world.scenes.generate import _run_jobs, frame_job, scene_mesh
+    from finder.world.scenes.trajectory import plan_frames
+
     apt = w.apartment
     day0 = clock_seconds(day.start_clock)
     frames: list[Frame] = []
     visits: list[dict[str, Any]] = []
-    task = as_reporter(progress).task("rendering visits", spec.frames * len(day.visits), "frames")
     for v, (clock, layout) in enumerate(zip(day.visits, layouts)):
         start = clock_seconds(clock) - day0
-        cams = plan_frames(apt, w.furniture, spec.frames, w.camera_height, np.random.default_rng([int(seed), 40, v]))
+        cams = plan_frames(apt, w.furniture, w.spec.frames, w.camera_height, np.random.default_rng([int(seed), 40, v]))
         mesh = scene_mesh(apt, w.furniture + [p for _, p in sorted(layout.items()) if p.kind == "object"])
         jobs = []
         first = len(frames)
@@ -209,7 +233,7 @@ def generate_day_scene(
             job, frame = frame_job(out, w, c, first + c.index, timestamp=round(start + c.t, 3))
             jobs.append(job)
             frames.append(frame)
-        _run_jobs(mesh, jobs, workers or default_workers(), task)
+        _run_jobs(mesh, jobs, workers, task)
         visits.append(
             {
                 "visit": v,
@@ -219,9 +243,15 @@ def generate_day_scene(
                 "frames": [first, len(frames) - 1],
             }
         )
-    day_end = float(visits[-1]["end"] or 0.0)
+    return frames, visits
 
-    # ground truth: per object its intervals, and the object where it was last present
+
+def _object_timeline(
+    w, layouts: list[dict[int, Any]], visits: list[dict[str, Any]], day_end: float
+) -> tuple[dict[str, list[dict[str, Any]]], dict[int, Any]]:
+    """Ground truth: per object its intervals, and each object where it was last present."""
+    from finder.world.scenes.generate import _mesh_stats, _r
+
     timeline: dict[str, list[dict[str, Any]]] = {}
     last: dict[int, Any] = {p.id: p for p in w.furniture}
     for v, layout in enumerate(layouts):
@@ -246,32 +276,15 @@ def generate_day_scene(
                 ivs[-1]["end"] = nxt
             else:
                 ivs.append(rec)
-    metadata = {
-        "generator": {
-            "seed": int(seed),
-            "spec": spec.model_dump(mode="json"),
-            "version": GENERATOR_VERSION,
-            "day": day.model_dump(mode="json"),
-            "day_version": DAY_VERSION,
-        },
-        "walls": wall_segments(apt),
-        "floors": apt.floors(),
-        "camera_height": round(w.camera_height, 3),
-        "floor_height": FLOOR_HEIGHT,
-        "pose_jitter": False,
-        "day": {"start_clock": day.start_clock, "visits": visits, "changes": changes, "end": day_end},
-        "object_timeline": timeline,
-    }
-    write_world_index(out, w, frames, [last[oid] for oid in sorted(last)], name or f"day_{int(seed)}", metadata)
-    return out
+    return timeline, last
 
 
 # ---------------------------------------------------------------- reading the ground truth
 def timeline(scene) -> dict[int, list[dict[str, Any]]]:
-    """``metadata["object_timeline"]`` by int id; for a static scene every object has one interval."""
-    tl = scene.metadata.get("object_timeline")
-    if tl:
-        return {int(k): v for k, v in tl.items()}
+    """``scene.timeline`` (``metadata["object_timeline"]``) as records by int id; for a static scene
+    every object has one interval."""
+    if scene.timeline:
+        return {k: [iv.as_dict() for iv in ivs] for k, ivs in scene.timeline.items()}
     ts = [f.timestamp for f in scene.frames if f.timestamp is not None]
     t0, t1 = (min(ts), max(ts)) if ts else (0.0, 0.0)
     return {

@@ -297,7 +297,8 @@ def simple_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -
     return out
 
 
-_REL_TEXT = {
+# the generator's own wording of each relation (the reader's rules are ``finder.language.relations``)
+_REL_TEXT: dict[str, list[str]] = {  # keyed by RelationType (tests/test_language_relations.py)
     "on": ["on the {a}", "on top of the {a}", "sitting on the {a}"],
     "inside": ["in the {a}", "inside the {a}"],
     "under": ["under the {a}", "beneath the {a}", "underneath the {a}"],
@@ -309,32 +310,18 @@ _REL_TEXT = {
 }
 
 
-def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> list[Candidate]:
-    """Room-free wordings of ``t`` by attributes and relations, each with its predicate."""
-    o = g.objects[t]
-    noun = lex.noun(o.category, rng, hard=True)
-    if noun is None:
-        return []
-    targets = [(set(), 0.0), ({"color"}, 1.0)]
+def _target_attributes(o, g: SceneGraph) -> list[tuple[set[str], float]]:
+    """The attribute sets a hard wording of ``o`` may state, each with its parts."""
+    targets: list[tuple[set[str], float]] = [(set(), 0.0), ({"color"}, 1.0)]
     sizes = {x.attributes.get("size") for x in g.objects.values() if x.category == o.category}
     if len(sizes) > 1:  # "small" only says something when the category comes in several sizes
         targets.append(({"size", "color"}, 2.0))
-    anchor_np: dict[int, list[tuple[str, dict]]] = {}
+    return targets
 
-    def anchors(a: int) -> list[tuple[str, dict]]:
-        if a not in anchor_np:
-            ao = g.objects[a]
-            an = lex.noun(ao.category, rng, hard=True)
-            # a furniture target is placed by furniture ("the fridge next to the mug" is not said)
-            unfit = an is None or ao.category == o.category or (o.kind == "furniture" and ao.kind != "furniture")
-            anchor_np[a] = (
-                []
-                if unfit or an is None
-                else list({p: (p, s) for p, s in (_np(ao, an, set()), _np(ao, an, {"color"}))}.values())
-            )
-        return anchor_np[a]
 
-    # clause options: (relation, [anchor ids]) that hold for t in the scene graph
+def _clause_options(t: int, g: SceneGraph, rng: random.Random) -> list[tuple[str, list[int]]]:
+    """Clause options: (relation, [anchor ids]) that hold for ``t`` in the scene graph (draws from
+    ``rng``: the neighbours' order and beside/next to)."""
     options: list[tuple[str, list[int]]] = []
     for rel in ("on", "inside", "under"):
         options += [(rel, [a]) for a in sorted(g.adj[rel].get(t, ()))]
@@ -352,6 +339,32 @@ def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> 
         if g.objects[a].category != g.objects[b].category and g.between(t, a, b)
     ]
     options += [("between", list(p)) for p in pairs[:1]]
+    return options
+
+
+def hard_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -> list[Candidate]:
+    """Room-free wordings of ``t`` by attributes and relations, each with its predicate."""
+    o = g.objects[t]
+    noun = lex.noun(o.category, rng, hard=True)
+    if noun is None:
+        return []
+    targets = _target_attributes(o, g)
+    anchor_np: dict[int, list[tuple[str, dict]]] = {}
+
+    def anchors(a: int) -> list[tuple[str, dict]]:
+        if a not in anchor_np:
+            ao = g.objects[a]
+            an = lex.noun(ao.category, rng, hard=True)
+            # a furniture target is placed by furniture ("the fridge next to the mug" is not said)
+            unfit = an is None or ao.category == o.category or (o.kind == "furniture" and ao.kind != "furniture")
+            anchor_np[a] = (
+                []
+                if unfit or an is None
+                else list({p: (p, s) for p, s in (_np(ao, an, set()), _np(ao, an, {"color"}))}.values())
+            )
+        return anchor_np[a]
+
+    options = _clause_options(t, g, rng)
 
     def clause_texts(rel: str, ids: list[int]) -> list[tuple[str, Clause, float]]:
         tmpl = rng.choice(_REL_TEXT[rel])

@@ -26,10 +26,11 @@ from pathlib import Path
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from finder.language.relations import by_family
 from finder.scene.model import GTObject, Scene
 
 SUPPORT_RELATIONS = ("on", "inside", "under")
-PROXIMITY_RELATIONS = ("near", "beside", "next_to")
+PROXIMITY_RELATIONS = by_family("proximity")  # near, beside, next_to (``finder.language.relations``)
 
 
 class QCConfig(BaseModel):
@@ -186,8 +187,8 @@ class SceneGraph:
 
     def _walls(self) -> dict[int, list[tuple[np.ndarray, np.ndarray]]]:
         walls: dict[int, list] = {}
-        for w in self.scene.metadata.get("walls") or []:
-            walls.setdefault(int(w.get("floor", 0)), []).append((np.asarray(w["a"], float), np.asarray(w["b"], float)))
+        for w in self.scene.walls or []:
+            walls.setdefault(int(w.floor or 0), []).append((np.asarray(w.a, float), np.asarray(w.b, float)))
         if not walls:  # fall back to room outlines
             for r in self.scene.rooms:
                 try:

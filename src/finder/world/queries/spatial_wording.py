@@ -435,7 +435,8 @@ def count_text(relation: str, count: int, noun: str, landmark: str, scope: str, 
 
 # ---------------------------------------------------------------- predicate clauses as text
 
-CLAUSE_PHRASES: dict[str, list[str]] = {
+# the generator's own wording of each relation (the reader's rules are ``finder.language.relations``)
+CLAUSE_PHRASES: dict[str, list[str]] = {  # keyed by RelationType (tests/test_language_relations.py)
     "on": ["on the {a}", "on top of the {a}", "resting on the {a}", "placed on the {a}"],
     "inside": ["in the {a}", "inside the {a}", "kept inside the {a}"],
     "under": ["under the {a}", "below the {a}", "underneath the {a}"],
@@ -444,6 +445,8 @@ CLAUSE_PHRASES: dict[str, list[str]] = {
     "next_to": ["next to the {a}", "right beside the {a}", "immediately next to the {a}"],
     "against_wall": ["against the wall", "up against a wall", "pushed against the wall"],
     "between": ["between the {a} and the {b}", "in between the {a} and the {b}"],
+    # worded, not generated yet: no predicate of the scene graph says facing (benchmarked=False)
+    "facing": ["facing the {a}", "across from the {a}", "opposite the {a}"],
 }
 
 
