@@ -10,6 +10,11 @@
   whether the ``embed`` extra (MiniLM) is installed; tests of MiniLM ask for it by name;
 - fixtures: ``tiny_scene``, ``demo_suite``, ``demo_suite_folder`` (factories in tests/support/scenes.py).
 
+Layout mirrors the package: tests/<subpackage>/ holds the tests of ``finder.<subpackage>``
+(scene, language, plan, perceive, evidence, verify, models, bench, world, harness, service,
+report, geometry); tests of the top-level modules (config, stages, loop, cli, state, limits) and
+of the whole tree (layering, code shape) stay in tests/. Test file names are unique across folders.
+
 tests/ is on sys.path (pytest's rootdir-based ``prepend`` import mode), so helpers import as
 ``support.<module>``.
 """
@@ -17,8 +22,19 @@ tests/ is on sys.path (pytest's rootdir-based ``prepend`` import mode), so helpe
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 import pytest
+
+# Test modules share stand-ins by importing each other by name (``from test_feedback_hints import
+# SCENE``) across the package folders: every folder of tests/ is on sys.path, as pytest's prepend
+# mode puts a folder there only once one of its modules is collected (names are unique, see above).
+for _folder in sorted(p for p in Path(__file__).resolve().parent.iterdir() if p.is_dir() and p.name != "support"):
+    if (_folder / "__init__.py").exists() or _folder.name.startswith((".", "_")):
+        continue
+    if str(_folder) not in sys.path:
+        sys.path.append(str(_folder))
 
 os.environ.setdefault("FINDER_TEXT_SIMILARITY", "lexical")
 

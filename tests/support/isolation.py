@@ -27,7 +27,7 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "native: runs in a child process, so a native crash fails only this test")
 
 
-# fixtures that load torch models (tests/test_detectors_hf.py): their tests are native too
+# fixtures that load torch models (tests/perceive/test_detectors_hf.py): their tests are native too
 NATIVE_FIXTURES = {"hf", "tiny"}
 
 

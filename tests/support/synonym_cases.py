@@ -6,7 +6,7 @@ must not map), independently of the world generator's wording. Each case is
 ``(phrase, accepted)``: ``accepted`` is a tuple of categories (the first is the best reading,
 the others are defensible too), or None when the phrase must map to no category.
 
-Used by tests/test_synonyms.py and benchmarks/bench_synonyms.py (precision / recall).
+Used by tests/language/test_synonyms.py and benchmarks/bench_synonyms.py (precision / recall).
 """
 
 from __future__ import annotations

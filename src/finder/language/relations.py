@@ -16,7 +16,7 @@ Each entry says how the relation is read and measured:
   opposition (facing: across open floor), structural (walls and corners of the room's geometry)
   and group (between: two landmarks);
 - ``measure``: the name of the function in ``finder.evidence.relations.MEASURES`` that measures
-  it (this base unit must not import evidence; ``tests/test_language_relations.py`` checks the
+  it (this base unit must not import evidence; ``tests/language/test_language_relations.py`` checks the
   names), or ``measured=False`` when nothing measures it;
 - ``viewer_frame``: measured in the camera of the primary's best view (the measure takes the
   relation and that pose);

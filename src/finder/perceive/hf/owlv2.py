@@ -5,7 +5,7 @@ runs its parts instead (the decomposition the transformers docs show for image-g
 detection): each phrase is encoded once per detector lifetime (``get_text_features``,
 L2-normalised as ``Owlv2Model`` does), each frame once per batch (``image_embedder``),
 and ``class_predictor`` / ``box_predictor`` score every patch box against every
-phrase. ``tests/test_detectors_hf.py`` checks this equals the full forward.
+phrase. ``tests/perceive/test_detectors_hf.py`` checks this equals the full forward.
 
 A box's score for a phrase is ``sigmoid(logit)`` (one score per (box, phrase), not the
 arg-max class of ``post_process_grounded_object_detection``, because Finder's phrases

@@ -298,7 +298,7 @@ def simple_candidates(t: int, g: SceneGraph, lex: Lexicon, rng: random.Random) -
 
 
 # the generator's own wording of each relation (the reader's rules are ``finder.language.relations``)
-_REL_TEXT: dict[str, list[str]] = {  # keyed by RelationType (tests/test_language_relations.py)
+_REL_TEXT: dict[str, list[str]] = {  # keyed by RelationType (tests/language/test_language_relations.py)
     "on": ["on the {a}", "on top of the {a}", "sitting on the {a}"],
     "inside": ["in the {a}", "inside the {a}"],
     "under": ["under the {a}", "beneath the {a}", "underneath the {a}"],

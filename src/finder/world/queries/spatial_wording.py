@@ -436,7 +436,7 @@ def count_text(relation: str, count: int, noun: str, landmark: str, scope: str, 
 # ---------------------------------------------------------------- predicate clauses as text
 
 # the generator's own wording of each relation (the reader's rules are ``finder.language.relations``)
-CLAUSE_PHRASES: dict[str, list[str]] = {  # keyed by RelationType (tests/test_language_relations.py)
+CLAUSE_PHRASES: dict[str, list[str]] = {  # keyed by RelationType (tests/language/test_language_relations.py)
     "on": ["on the {a}", "on top of the {a}", "resting on the {a}", "placed on the {a}"],
     "inside": ["in the {a}", "inside the {a}", "kept inside the {a}"],
     "under": ["under the {a}", "below the {a}", "underneath the {a}"],

@@ -2,6 +2,7 @@
 says so, and each is detected on its own frames at its own time (finder.plan.support)."""
 
 import pytest
+from test_feedback_hints import SCENE, ContinueJudge
 
 from finder.api import Finder
 from finder.config import FinderConfig
@@ -21,7 +22,6 @@ from finder.state import (
     TargetSpec,
 )
 from support.stand_ins import Cards, Shortlist, TakeFirst
-from test_feedback_hints import SCENE, ContinueJudge
 
 CFG = FinderConfig()
 

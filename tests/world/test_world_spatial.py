@@ -273,7 +273,7 @@ def test_generation_does_not_depend_on_string_hash_randomisation(tmp_path):
 
 
 def _house_generator(calls: list[int]):
-    """A stand-in for finder.world.scenes.generate writing HOUSE (see tests/test_world_suite.py)."""
+    """A stand-in for finder.world.scenes.generate writing HOUSE (see tests/world/test_world_suite.py)."""
     from support.toy_world import stand_in_generator
 
     return stand_in_generator(calls, "house", objects=HOUSE, rooms=_ROOMS, invisible=set())

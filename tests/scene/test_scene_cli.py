@@ -127,7 +127,7 @@ def test_missing_folder(tmp_path, capsys):
 
 
 def test_missing_folder_from_a_real_process(tmp_path):
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
     p = subprocess.run(
         [sys.executable, "-m", "finder.cli", "scene", "check", str(tmp_path / "nonexistent")],
         capture_output=True,

@@ -131,6 +131,6 @@ def test_the_installed_build_verifies():
 
 
 def test_pyproject_pins_the_verified_version():
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     assert f'llama-cpp-python[server]=={lb.LLAMA_VERSION}"' in (root / "pyproject.toml").read_text()
     assert f"llama-cpp-python=={lb.LLAMA_VERSION}\n" in (root / "constraints.txt").read_text()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_evidence import ROOMS, K, cand
 
 from finder.config import FinderConfig
 from finder.evidence import relations as rel
@@ -23,7 +24,6 @@ from finder.state import (
 from finder.verify.facts import contradictions, too_close_to_call
 from finder.verify.rule_judge import EvidenceJudge
 from support.scenes import fake_scene, upright_pose
-from test_evidence import ROOMS, K, cand
 
 CFG = FinderConfig()
 T = rel.RelationThresholds()

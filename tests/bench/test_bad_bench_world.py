@@ -16,7 +16,7 @@ from finder.cli import main
 from finder.find_cli import demo_scene_path
 
 DEMO = str(demo_scene_path())
-SRC = Path(__file__).resolve().parents[1] / "src" / "finder"
+SRC = Path(__file__).resolve().parents[2] / "src" / "finder"
 
 
 def refused(capsys, args: list[str], says: str) -> str:

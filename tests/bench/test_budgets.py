@@ -6,6 +6,9 @@ and the stride, the planner's budgets add up to the cap, and the phrase budgets 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from test_feedback_hints import SCENE, ContinueJudge
+from test_plan_router import SCENE as WALK3  # kitchen, office and an attic upstairs
+from test_support_modes import Everywhere, FivePlanner, NPrimaries
 
 from finder.api import Finder
 from finder.config import FinderConfig
@@ -24,9 +27,6 @@ from finder.state import (
     TargetSpec,
 )
 from support.stand_ins import Cards, Shortlist, TakeFirst
-from test_feedback_hints import SCENE, ContinueJudge
-from test_plan_router import SCENE as WALK3  # kitchen, office and an attic upstairs
-from test_support_modes import Everywhere, FivePlanner, NPrimaries
 
 ROOM_KEYS = ["room:kitchen", "room:office", "room:attic"]
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

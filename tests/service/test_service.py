@@ -516,7 +516,7 @@ def _outside(tree: Path) -> list[str]:
         sys.prefix,
         sys.base_prefix,
         sys.exec_prefix,
-        str(Path(__file__).resolve().parents[1] / "src"),
+        str(Path(__file__).resolve().parents[2] / "src"),
         "/dev/",
         "/proc/",
     )

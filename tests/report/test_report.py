@@ -22,7 +22,7 @@ from finder.report import render_report, require_jinja2, truth_from_queries
 
 DEMO = str(demo_scene_path())
 QUERY = "find the white bedside table close to the rug"  # a multi-loop episode of the demo scene
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 class _Collect(HTMLParser):

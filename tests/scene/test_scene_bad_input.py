@@ -29,7 +29,7 @@ from finder.stages import PhraseQuery
 from support.scenes import TINY_K, matrix_text, tiny_native_scene
 
 K = TINY_K
-SRC = Path(__file__).resolve().parents[1] / "src" / "finder"
+SRC = Path(__file__).resolve().parents[2] / "src" / "finder"
 DEEP = "[" * 100_000 + "]" * 100_000
 
 

@@ -156,8 +156,9 @@ def test_local_frames_see_the_points():
 # ---------------------------------------------------------------- no per-frame Python work per loop
 def _tiers_one_by_one(scene, pool, constraints, explored, names):
     """The tiers as the router computed them frame by frame before it was batched."""
-    from finder.language import vocab as V
     from test_scene_views import _looks_at_one_by_one
+
+    from finder.language import vocab as V
 
     hard_out = set(explored) | {i for c in constraints if c.kind == "frames" for i in c.frame_indices}
     rooms_out = {V.normalize(c.room) for c in constraints if c.kind == "room" and c.room}
