@@ -30,6 +30,17 @@ class RequestError(StageError):
     ``FinderResult.error_kind`` is "input" and the CLI exits 2, not 3."""
 
 
+class NoObjectNamed(RequestError):
+    """The query names no object to look for ("thanks a lot", "go to the kitchen"): the planner
+    says so before any detection, and the loop ends the episode with status "not_found" after
+    zero loops (reason ``NO_OBJECT``, exit 1), not with an error."""
+
+    NO_OBJECT = "no object named in the query"
+
+    def __init__(self, fix: str | None = None):
+        super().__init__(self.NO_OBJECT, fix)
+
+
 def check_output_path(path, what: str = "output file") -> None:
     """Fail before a run, not after it, when ``path`` cannot be written: a missing or
     read-only folder, or a folder where a file is wanted."""

@@ -96,6 +96,8 @@ def print_result(res: FinderResult) -> None:
         print_error(res)
     else:
         console.print(f"[red]{res.status}[/red]: {escape(res.reason)}")
+        if res.fix:  # "no object named in the query": what to say instead
+            console.print(f"  fix: {escape(res.fix)}")
 
 
 def print_error(res: FinderResult) -> None:

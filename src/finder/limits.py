@@ -10,6 +10,10 @@
 - ``MAX_FRAMES``: a scene with more frames than this is refused at load.
 - ``MAX_COUNT``: a count of landmarks ("the shelf with three books") above this is more than a
   scene holds of one category around one object: the query is refused, the count never dropped.
+- ``MAX_CORRECTED_WORDS`` / ``MAX_CORRECTED_LETTERS``: the query reader's spelling correction
+  (``finder.language.spelling``) looks up at most this many unknown words of a query, each of at
+  most this many letters; the rest are read as they are. A description has a typo or two; a
+  query of hundreds of unknown words is no description, and each look-up is a search of WordNet.
 - ``check_limit``: the one rule for ``--limit N`` of every command: omitted means all, N >= 1.
 - ``WORKERS_PER_CORE``: ``--workers`` of a process pool (or a local Ray) above this many per usable
   core is refused: the processes would only wait on each other, and a typo (``--workers 100000``)
@@ -32,6 +36,8 @@ MAX_WORD_CHARS = 64
 MAX_JSON_DEPTH = 64
 MAX_FRAMES = 1_000_000
 MAX_COUNT = 100
+MAX_CORRECTED_WORDS = 12
+MAX_CORRECTED_LETTERS = 24
 
 _WORD = re.compile(r"[^\s\-/]+")
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)

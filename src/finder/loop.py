@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from finder.config import FinderConfig
-from finder.errors import FinderError, RequestError
+from finder.errors import FinderError, NoObjectNamed, RequestError
 from finder.plan.hints import detection_phrases
 from finder.plan.support import SupportContext, support_mode, support_rule
 from finder.scene import Scene
@@ -453,6 +453,9 @@ class FinderLoop:
                 timings[k] = timings.get(k, 0.0) + v
         timings["total"] = time.perf_counter() - t_start
         warnings = [w for s in trace for w in s.warnings]
+        done: dict[str, Any] = {"loops_used": len(trace), "trace": trace, "timings": timings, "warnings": warnings}
+        if isinstance(error, NoObjectNamed):  # nothing to look for: said before any detection
+            return FinderResult(status="not_found", query=request.query, reason=error.message, fix=error.fix, **done)
         if error is not None:
             kind = "input" if isinstance(error, RequestError) else "stage"
             return FinderResult(
@@ -471,15 +474,7 @@ class FinderLoop:
         d = last.decision
         assert d is not None  # _run_loop always judges
         if d.action != "accept":
-            return FinderResult(
-                status="not_found",
-                query=request.query,
-                reason=d.reason,
-                loops_used=len(trace),
-                trace=trace,
-                timings=timings,
-                warnings=warnings,
-            )
+            return FinderResult(status="not_found", query=request.query, reason=d.reason, **done)
         cand = next((c for c in last.candidates if c.key == d.selected), None) or (
             state.seen_candidates.get(d.selected) if d.selected is not None else None
         )

@@ -561,7 +561,7 @@ class FinderResult(StateModel):
     warnings: list[str] = Field(default_factory=list)  # every loop's warnings, in order
     # for status "error": "input" when the request does not fit the scene, "stage" when a stage failed
     error_kind: Literal["input", "stage"] | None = None
-    fix: str | None = None  # for status "error": how to fix it, when the error says
+    fix: str | None = None  # how to fix it, when the error (or a not_found for "no object named") says
 
 
 ALL_MODELS: tuple[type[StateModel], ...] = (

@@ -223,7 +223,7 @@ def feedback_rows(results: Mapping[str, Sequence[Outcome]], caps: Mapping[str, i
 def scenes_suite(dirs: Sequence[Path | str], query_set: str = "basic"):
     """A ``Suite`` of scene folders, each with the query file of ``query_set`` (queries.jsonl)."""
     from finder.world.queries.basic import query_file, read_queries, read_tasks
-    from finder.world.suites import Suite, SuiteSceneData
+    from finder.world.suites import Suite, SuiteSceneData, derived_queries
 
     fname = query_file(query_set)
     scenes = []
@@ -242,7 +242,8 @@ def scenes_suite(dirs: Sequence[Path | str], query_set: str = "basic"):
                 info = {}
             sub = info.get("scene_dir", ".")
             p = p / (sub if isinstance(sub, str) else ".")
-        if not (p / fname).is_file():
+        derived = derived_queries(p, query_set)  # "perturbed": from the spatial set
+        if derived is None and not (p / fname).is_file():
             raise FinderError(
                 f"--scene {d}: no {fname} in {p}", f"write it: finder world queries --scene {d} (set {query_set})"
             )
@@ -251,7 +252,7 @@ def scenes_suite(dirs: Sequence[Path | str], query_set: str = "basic"):
                 digest.update((p / f).read_bytes())
         name = str(info.get("name") or p.resolve().name)
         try:
-            queries = read_queries(p / fname)
+            queries = read_queries(p / fname) if derived is None else derived
             tasks = read_tasks(p / "tasks.jsonl") if (p / "tasks.jsonl").is_file() else []
         except (OSError, UnicodeDecodeError) as e:  # a binary or unreadable file: bad input, not a crash
             raise ConfigError(

@@ -84,8 +84,9 @@ def _check_out(out: Path) -> Path:
 QUERY_SET = typer.Option(
     "basic",
     "--query-set",
-    help="Query set of the suite: basic (queries.jsonl) or spatial (spatial_queries.jsonl; "
-    "write it with `finder world queries SUITE --set spatial`).",
+    help="Query set of the suite: basic (queries.jsonl), spatial (spatial_queries.jsonl; "
+    "write it with `finder world queries SUITE --set spatial`) or perturbed (the spatial set with "
+    "typo, opener, question, synonym, reorder, contraction and chatter variants, derived from it).",
 )
 RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress: print only the final report.")
@@ -175,7 +176,8 @@ def _run(
     typer.echo(text)
     console.print(
         f"reports in {escape(str(out))}/ (report.md, main.csv, scenes.csv, types.csv, forms.csv, timings.csv, "
-        "summary.json, plot.svg)"
+        + ("perturbations.csv, " if (out / "perturbations.csv").is_file() else "")
+        + "summary.json, plot.svg)"
     )
     return out
 

@@ -35,6 +35,8 @@ class OutcomeExtra(BaseModel):
     hint_kinds: list[str] | None = None  # hint kinds that changed a loop (only when some did)
     fallbacks: list[str] | None = None  # model stages that gave way to their rule stage (only when some did)
     object: str | None = None  # static-map: the key of the map object retrieved
+    perturbation: str | None = None  # perturbed set: the query's perturbation ("none" for the clean query)
+    clean_id: str | None = None  # perturbed set: the id of the clean query it was made from
 
     @model_serializer(mode="wrap")
     def _set_only(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:

@@ -5,6 +5,9 @@
 - ``type_table``: object-type groups with S@0.5, S@1, S@3 and mean T_q - Table 8;
 - ``form_rows``: language forms (``basic`` for the simple/hard set; superlative, negation, ...
   for the spatial set) x methods x (S@0.5, S@1, LocErr), beside the splits;
+- ``perturbation_rows``: the perturbed set's kinds (typo, opener, ... and ``none``, the clean
+  query) x methods x (S@1, clean S@1 over the same clean queries, delta) - only for outcomes
+  that carry a perturbation (``finder bench retrieval --query-set perturbed``);
 - ``time_rows``: where T_q goes - per method, each loop stage and its parts (detector
   pre/forward/post, lifting and merging, model calls), median/mean seconds per query and share.
 
@@ -25,6 +28,7 @@ from statistics import median
 from finder.bench.measures import LOC_ERR, S_AT, Measure, fmt
 from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
 from finder.timing import MODEL_CALLS, OTHER, OUTSIDE, TOTAL, lines, ordered
+from finder.world.queries.perturb import PERTURBATIONS
 from finder.world.queries.spatial import FORMS as SPATIAL_FORMS
 
 SPLITS = ("simple", "hard", "overall")
@@ -34,6 +38,8 @@ SUMMARY_LINES = (MODEL_CALLS, OUTSIDE, TOTAL)  # the time table's last lines, af
 TABLE = (S_AT[0.5], S_AT[1.0], LOC_ERR)  # the measures of the main, scene and form tables
 TYPE_TABLE = (S_AT[0.5], S_AT[1.0], S_AT[3.0])  # the success rates of the object-type table
 PLOT = S_AT[1.0]  # the measure of plot.svg
+PERTURB = S_AT[1.0]  # the measure of the perturbation table
+ALL_PERTURBED = "all perturbed"  # the perturbation table's pooled row (every kind but "none")
 
 _f = fmt  # a table cell (finder.bench.measures.fmt)
 
@@ -105,6 +111,65 @@ def form_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]]:
     return rows
 
 
+def paired(outcomes: Sequence[Outcome], kind: str) -> tuple[list[Outcome], list[Outcome]]:
+    """The outcomes of perturbation ``kind`` (:data:`ALL_PERTURBED`: every kind but ``none``)
+    whose clean query has an outcome too, and those clean outcomes, one per variant."""
+    clean = {o.extra.clean_id: o for o in outcomes if o.extra.perturbation == "none"}
+    sel = [
+        o
+        for o in outcomes
+        if o.extra.perturbation is not None
+        and (o.extra.perturbation != "none" if kind == ALL_PERTURBED else o.extra.perturbation == kind)
+        and o.extra.clean_id in clean
+    ]
+    return sel, [clean[o.extra.clean_id] for o in sel]
+
+
+def perturbations_of(results: Mapping[str, Sequence[Outcome]]) -> list[str]:
+    """Perturbation kinds present in ``results``, in PERTURBATIONS order (others sorted after)."""
+    present = {str(o.extra.perturbation) for outs in results.values() for o in outs if o.extra.perturbation}
+    return [k for k in PERTURBATIONS if k in present] + sorted(present - set(PERTURBATIONS))
+
+
+def _delta(v: float | None, c: float | None) -> str:
+    return "--" if v is None or c is None else f"{v - c:+.{PERTURB.digits}f}"
+
+
+def perturbation_rows(results: Mapping[str, Sequence[Outcome]]) -> list[list[str]] | None:
+    """Perturbation kind x (variants, then per method S@1, the clean S@1 over the same clean
+    queries and the delta in points), plus the pooled row; None without perturbed outcomes."""
+    kinds = perturbations_of(results)
+    if not kinds:
+        return None
+    keys = (PERTURB.label, f"clean {PERTURB.label}", "delta")
+    rows = [["Perturbation", "Num"] + [f"{m} {k}" for m in results for k in keys]]
+    for kind in [*kinds, ALL_PERTURBED]:
+        row: list[str] = []
+        num = 0
+        for outs in results.values():
+            sel, clean = paired(outs, kind)
+            v, c = PERTURB(sel), PERTURB(clean)
+            num = max(num, len(sel))
+            row += [PERTURB.format(v), PERTURB.format(c), _delta(v, c)]
+        rows.append([kind, str(num), *row])
+    return rows
+
+
+def perturbation_json(outcomes: Sequence[Outcome]) -> dict[str, dict]:
+    """summary.json's perturbation table of one method: kind -> n, S@1, clean S@1, delta."""
+    out = {}
+    for kind in [*perturbations_of({"": outcomes}), ALL_PERTURBED]:
+        sel, clean = paired(outcomes, kind)
+        v, c = PERTURB(sel), PERTURB(clean)
+        out[kind] = {
+            "n": len(sel),
+            PERTURB.key: v,
+            f"clean {PERTURB.key}": c,
+            "delta": None if v is None or c is None else v - c,
+        }
+    return out
+
+
 def type_rows(outcomes: Sequence[Outcome]) -> list[list[str]]:
     rows = [["Type", "Queries", *(m.label for m in TYPE_TABLE), "T_q (s)", "Errors"]]
     by = group(outcomes, "object_type")
@@ -133,7 +198,7 @@ def summaries_json(results: Mapping[str, Sequence[Outcome]]) -> dict:
     def dump(s: Summary) -> dict:
         return s.model_dump()
 
-    return {
+    out = {
         m: {
             "splits": {k: dump(v) for k, v in split_table(o).items()},
             "types": {k[0]: dump(summarize(v)) for k, v in group(o, "object_type").items()},
@@ -142,6 +207,10 @@ def summaries_json(results: Mapping[str, Sequence[Outcome]]) -> dict:
         }
         for m, o in results.items()
     }
+    for m, o in results.items():  # only a perturbed set's summary has the perturbation table
+        if any(x.extra.perturbation for x in o):
+            out[m]["perturbations"] = perturbation_json(o)
+    return out
 
 
 def svg_bars(results: Mapping[str, Sequence[Outcome]], metric: str = PLOT.key, width: int = 640) -> str:
@@ -252,6 +321,10 @@ def write_reports(
     types = {m: type_rows(o) for m, o in results.items()}
     md = [f"# {title}", "", "## Methods (S@r in %, LocErr in m)", "", markdown(main), ""]
     md += ["## Language forms (S@r in %, LocErr in m)", "", markdown(forms), ""]
+    perturbed = perturbation_rows(results)
+    if perturbed:
+        md += ["## S@1 by perturbation (in %; clean S@1 over the same clean queries, delta in points)", ""]
+        md += [markdown(perturbed), ""]
     for m, rows in types.items():
         md += [f"## Object types: {m}", "", markdown(rows), ""]
     usage = model_rows(results)
@@ -271,6 +344,8 @@ def write_reports(
     (out / "plot.svg").write_text(svg_bars(results))
     if times:
         (out / "timings.csv").write_text(to_csv(times))
+    if perturbed:
+        (out / "perturbations.csv").write_text(to_csv(perturbed))
     return text
 
 

@@ -65,6 +65,9 @@ def score(
 
     valid = [scene.object(i).centroid for i in q.valid_ids]
     pred_cat = (canonical(label) or label) if label else None
+    extra = extra if extra is not None else OutcomeExtra()
+    if getattr(q, "perturbation", None) is not None:  # the perturbed set (finder.world.queries.perturb)
+        extra.perturbation, extra.clean_id = q.perturbation, q.clean_id
     return Outcome(
         query_id=q.id,
         scene=q.scene,
@@ -81,16 +84,19 @@ def score(
         time_s=time_s,
         loops=loops,
         reason=reason[:300],
-        extra=extra if extra is not None else OutcomeExtra(),
+        extra=extra,
     )
 
 
 def subset(queries: list, limit: int | None) -> list:
     """At most ``limit`` queries (None: all), split evenly between simple and hard, or, for a set
-    of several language forms, taken in turn from each form (deterministic)."""
+    of several language forms, taken in turn from each form (deterministic); a perturbed set
+    is taken in whole groups (a clean query with all its variants)."""
     check_limit(limit)
     if limit is None or limit >= len(queries):
         return list(queries)
+    if all(getattr(q, "clean_id", None) for q in queries):
+        return _by_group(queries, limit)
     forms = list(dict.fromkeys(getattr(q, "form", "basic") for q in queries))
     if len(forms) > 1:
         return _by_form(queries, forms, limit)
@@ -109,6 +115,24 @@ def _by_form(queries: list, forms: list[str], limit: int) -> list:
         for f in forms:
             if per[f] and len(take) < limit:
                 take.append(per[f].pop(0))
+    return sorted(take, key=lambda q: q.id)
+
+
+def _by_group(queries: list, limit: int) -> list:
+    """Whole groups of a perturbed set (a clean query and its variants, ``clean_id``) taken
+    round-robin over the language forms while they fit in ``limit`` queries."""
+    groups: dict[str, list] = {}
+    for q in queries:
+        groups.setdefault(q.clean_id, []).append(q)
+    forms = list(dict.fromkeys(g[0].form for g in groups.values()))
+    per = {f: [g for g in groups.values() if g[0].form == f] for f in forms}
+    take: list = []
+    while any(per.values()):
+        for f in forms:
+            if per[f]:
+                if len(take) + len(per[f][0]) > limit:  # (a limit below one group: part of the first)
+                    return sorted(take or per[f][0][:limit], key=lambda q: q.id)
+                take += per[f].pop(0)
     return sorted(take, key=lambda q: q.id)
 
 

@@ -232,6 +232,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             if (s.relation is not None or s.name == ref) and not supports.get(s.name) and not self._memory(request, s):
                 what = s.relation.type if s.relation is not None else "distance"
                 notes.append(f"support '{s.name}' not detected: {what} evidence unavailable")
+        if plan.primary.attributes.other:  # parts, texture, "made of oak": counted as unknown, never against
+            notes.append(f"unverifiable: {', '.join(plan.primary.attributes.other)} (unknown evidence)")
         all_bottoms = [c.bbox_min[2] for c in primaries] + [c.bbox_min[2] for cs in supports.values() for c in cs]
         supports = self.named_supports(supports)
         with section("evidence.color"):

@@ -7,7 +7,8 @@ Grammar (EBNF-ish; ``[x]`` optional, ``{x}`` repeated, ``|`` alternatives)::
     description = sentence { ("." | "?" | "!" | ";") sentence } ;
     sentence    = [ wrapper ] [ partitive "," ] subject [ copula ] { modifier } ;
     wrapper     = "could you find" | "i'm looking for" | "where did i put" | "can you tell me
-                   where" | "this is" | "there is" | "i'm thinking of" | ... (dropped) ;
+                   where" | "this is" | "there is" | "i'm thinking of" | ... (dropped; so is a
+                   where-question's final verb: "where'd the X go", "... got to", QUESTION_TAILS) ;
     partitive   = ("of" | "among" | "out of") [ "all" ] np ;   (* names the target of "the one" *)
     subject     = np | pronoun ;                        (* "it", "this", "the one", "that" *)
     np          = { det | number | adjective | ranking-word | noun-modifier } head [ "of" np ] ;
@@ -224,7 +225,29 @@ INTRODUCERS: list[tuple[str, ...]] = [
     ("referring", "to"),
     ("asking", "about"),
 ]
-INTRODUCERS += [("mean",), ("means",), ("want",)]
+INTRODUCERS += [("mean",), ("means",), ("want",), ("happened", "to")]  # "what happened to my keys"
+# the verb a where-question ends on: "where'd the lamp go", "where has my phone got to", "where
+# are my keys at" (contractions already expanded); dropped, so the question reads as its object
+QUESTION_TAILS: list[tuple[str, ...]] = [
+    *((v,) for v in ("go", "gone", "went", "goes", "at", "be", "disappeared", "vanished")),
+    *((v, "to") for v in ("get", "got", "gotten", "go", "gone", "went", "disappear", "disappeared", "vanish")),
+    *((v, "up") for v in ("end", "ended", "wind", "wound")),
+    ("run", "off", "to"),
+    ("wandered", "off", "to"),
+]
+QUESTION_TAILS.sort(key=len, reverse=True)
+
+
+def drop_question_tail(tok: list[str]) -> list[str]:
+    """ "where the lamp on the desk go" -> "where the lamp on the desk": a where-question's final
+    verb (``QUESTION_TAILS``), when "where" is among the first four words."""
+    if "where" not in tok[:4]:
+        return tok
+    for tail in QUESTION_TAILS:
+        n = len(tail)
+        if len(tok) > n + 2 and tuple(tok[-n:]) == tail:
+            return tok[:-n]
+    return tok
 
 
 def drop_introducer(tok: list[str]) -> list[str]:
@@ -586,3 +609,27 @@ def cut_partitive(tok: list[str], dets: set[str]) -> tuple[list[str], list[str]]
             if group:
                 return tok[k + 1 :], group
     return tok, []
+
+
+# every word the grammar's rules read (the query reader's pre-pass never "corrects" them)
+GRAMMAR_WORDS: frozenset[str] = frozenset(
+    w
+    for phrase in [
+        *SUPERLATIVES,
+        *COMPARATIVES,
+        *SIDE_WORDS,
+        *ORDINALS,
+        *NUMBERS,
+        *SIDES,
+        *DISTANCE_PREPS,
+        *COMMAND_VERBS,
+        *HAVING,
+        *_PARTICIPLES,
+        *(" ".join(k) for k in TWO_WORD),
+        *(" ".join(k) for k in INTRODUCERS),
+        *(" ".join(k) for k in VIEWPOINT_OPENERS),
+        *(" ".join(k) for k in QUESTION_TAILS),
+        *COUNTING_VERBS,
+    ]
+    for w in phrase.split()
+)

@@ -29,9 +29,10 @@ from finder.errors import RequestError, StageError
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
-from finder.models.responses import PlannerResponse, ScopePlanOut
+from finder.models.responses import PlannerResponse, PrimaryOut, ScopePlanOut
 from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
 from finder.plan.hints import merge_explored, retarget
+from finder.plan.objecthood import target_check
 from finder.plan.rule_planner import resolve_room, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
@@ -68,6 +69,16 @@ def distinct(phrases: list[str]) -> list[str]:
         if p and p.lower() not in {o.lower() for o in out}:
             out.append(p)
     return out
+
+
+def _object_primary(out: PlannerResponse, query: str) -> PrimaryOut:
+    """The answer's primary, where it names an object of ``query`` (the rule planner's contract,
+    ``objecthood.target_check``); otherwise a ``CheckError``: the answer goes back for repair, then
+    to the rule planner."""
+    why = target_check(out.primary.name, query)
+    if why is not None:
+        raise CheckError(f"primary {out.primary.name!r} names no object ({why}): name the object the query means")
+    return out.primary
 
 
 @register("planner", "llm")
@@ -110,7 +121,7 @@ class LLMPlanner(ModelStage, Planner):
         notes: list[str] = [out.notes] if out.notes else []
         rooms = scene_rooms(scene)
         room_words = sorted({*V.room_aliases(), *(V.normalize(n) for n, _, _ in rooms)}, key=len, reverse=True)
-        p = out.primary
+        p = _object_primary(out, request.query)
         primary = TargetSpec(
             name=p.name.strip(),
             role="primary",

@@ -18,6 +18,11 @@ relation attaches to the target. A "not" right before a relation negates it ("th
 to"); "far from", "away from" and "without" are negated proximity; a number in a landmark
 phrase is a count ("with two chairs"). Sentences are merged as the grammar describes. An
 unknown head noun is read as a known category through ``lexicon.resolve_noun`` (WordNet).
+The target always names an object (``plan.objecthood``, ``_choose_target``): a subject that is a
+room ("check the cellar for a bucket"), a verb phrase or a filler ("take a look for my candle")
+gives way to the phrase that names one, the words not read listed in the notes; with none, the
+sentence has no target. A "with" / "has" landmark that is a part of the target ("with drawers")
+is a detail of the target (``_parts_as_details``), not an object beside it.
 The rule planner turns the result into a SearchPlan against a concrete scene.
 """
 
@@ -32,8 +37,11 @@ from finder.language import lexicon as L
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
+from finder.language.normalize import normalize
+from finder.language.purpose import read_purpose
 from finder.language.wordnet import get_wordnet
 from finder.plan import grammar as G
+from finder.plan import objecthood as O
 from finder.plan.rooms import room_kind
 from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
 
@@ -177,6 +185,8 @@ LEAD = {
     "okay",
 }
 PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
+# subject pronouns: one after a noun starts a relative clause without "that"
+CLAUSE_SUBJECTS = frozenset({"i", "you", "we", "they", "he", "she"})
 SAME = {"same"}
 OTHER = {"another", "other", "different", "second"}
 QUANTITY = {"pair", "set", "stack", "pile", "bunch", "couple", "piece"}
@@ -261,6 +271,10 @@ class ParsedQuery:
     pronoun_relations: list[tuple[RelationType, bool]] = field(default_factory=list)  # "... is on it"
     mentions: list[ScopeMention] = field(default_factory=list)  # every room / floor mention, as said
     conflicts: list[tuple[str, str]] = field(default_factory=list)  # clauses that cannot both hold
+    strays: list[list[str]] = field(default_factory=list)  # after a clause word: "(check the cellar) for a bucket"
+    lead: str = ""  # the last wrapper word before the sentence's words ("find the mug": "the")
+    corrections: list[tuple[str, str]] = field(default_factory=list)  # the reader's rewrites: ("lapm", "lamp")
+    dropped: list[str] = field(default_factory=list)  # openers, hesitations, sign-offs (``language.normalize``)
 
     def add_scope(self, mention: ScopeMention) -> None:
         """Record a room or floor mention (``hard_rooms`` / ``floors`` list the positive values)."""
@@ -366,7 +380,8 @@ def _room_mentions(tok: list[str]) -> list[str]:
 def _room_ends(tok: list[str], j: int, n: int) -> bool:
     """Whether the room word ``tok[j:j+n]`` ends a room mention: the end, a boundary or a
     ranking word follows, or a number ends it ("office 2" is never a noun modifier)."""
-    return n > 0 and (j + n == len(tok) or tok[j + n] in BOUNDARY | G.RANK_STARTS or tok[j + n - 1].isdigit())
+    ends = BOUNDARY | G.RANK_STARTS | NOUN_TERMINATORS  # "in the kitchen for the pan"
+    return n > 0 and (j + n == len(tok) or tok[j + n] in ends or tok[j + n - 1].isdigit())
 
 
 def _room_alternatives(tok: list[str], j: int, names: list[str]) -> int:
@@ -522,11 +537,15 @@ def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
 
 
 def _made_of(tok: list[str], attrs: TargetAttributes) -> list[str]:
-    """Read "made of wood" / "made out of metal" as the material; return the other tokens."""
+    """Read "made of wood" / "made out of metal" as the material ("made of oak", no material
+    the lexicon knows, as a detail); return the other tokens."""
     for k in range(len(tok) - 1):
-        if tok[k] == "of" and tok[k + 1] in L.MATERIALS and k and tok[k - 1] in {"made", "out"}:
-            attrs.material = L.MATERIALS[tok[k + 1]]
+        if tok[k] == "of" and k and tok[k - 1] in {"made", "out"}:
             start = k - 1 - (k >= 2 and tok[k - 1] == "out" and tok[k - 2] == "made")
+            if tok[k + 1] in L.MATERIALS:
+                attrs.material = L.MATERIALS[tok[k + 1]]
+            else:  # "made of oak": a detail no stage checks (noted as unverifiable)
+                attrs.other.append(f"made of {tok[k + 1]}")
             return tok[:start] + tok[k + 2 :]
     return tok
 
@@ -618,7 +637,11 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     used = [False] * len(tok)
     best = _head_span(tok)
     rooms = _modifier_rooms(tok, best, used)
-    if best and any(not used[k] and _is_head_noun(t) for k, t in enumerate(tok) if k >= best[0] + best[1]):
+    after = [t for k, t in enumerate(tok) if k >= best[0] + best[1] and not used[k]] if best else []
+    # a personal pronoun opens a reduced relative clause ("the chair I sat on", "the mug you gave me"):
+    # nothing from it on is part of the noun phrase's head
+    after = after[: next((i for i, t in enumerate(after) if t in CLAUSE_SUBJECTS), len(after))]
+    if any(_is_head_noun(t) and not O.abstract(t) for t in after):  # not "the bag that is place lower"
         best = None  # "towel rack": an unknown noun follows the category, so it is the head
     lemma: list[str] = []
     if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
@@ -760,6 +783,10 @@ def strip_lead(tok: list[str]) -> list[str]:
 
 def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: list[str], negated: bool) -> None:
     """One landmark noun phrase of a relation segment: a support, a structure relation or a feature."""
+    part, *strays = _clause_pieces(part)
+    out.strays += strays  # "around the bedroom for my laptop": a phrase that may name the target
+    if not part and strays:
+        return
     np_ = parse_np(part)
     said_not = negated != (" ".join(key) in L.NEGATIVE_RELATIONS)  # "not near", not "far from"
     clause = " ".join([*(["not"] if said_not else []), *key, *part])
@@ -828,10 +855,136 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
     for rel, key, seg, negated in _segments(tok):
         parts = _split_np(seg)
         if rel is None:
-            out.primary = parse_np(parts[0]) if parts else None
+            out.primary = _subject(out, parts[0]) if parts else None
             continue
         for part in parts:
             _attach(out, rel, key, part, negated)
+
+
+def _clause_pieces(tokens: list[str]) -> list[list[str]]:
+    """``tokens`` cut at the words that open another clause (``NOUN_TERMINATORS``): "the cellar
+    for a bucket" -> [the cellar], [a bucket]; the first piece always (maybe empty), then every
+    later piece that has words."""
+    pieces: list[list[str]] = [[]]
+    for t in tokens:
+        if t in NOUN_TERMINATORS:
+            pieces.append([])
+        else:
+            pieces[-1].append(t)
+    return [pieces[0], *(p for p in pieces[1:] if p)]
+
+
+def _lead_words(tok: list[str]) -> int:
+    """How many words before the noun phrase's last determiner are no part of it: a verb phrase
+    the wrapper left ("wanna grab my phone", "take a look", "mind fetching the box"). None are
+    where those words hold a category, a room or a pronoun ("the mug the kid uses"), or "of" ends
+    them ("a cup of the tea")."""
+    k = max((i for i, t in enumerate(tok) if t in DETERMINERS), default=0)
+    lead, rest = tok[:k], [t for t in tok[k + 1 :] if t not in FILLERS | DETERMINERS | PRONOUNS]
+    if not lead or not rest or lead[-1] == "of" or any(t in PRONOUNS for t in lead) or _head_span(lead):
+        return 0  # "which flora is the (tallest)": no noun after the determiner
+    return 0 if any(_match_room(lead, i) for i in range(len(lead))) else k
+
+
+NOUN_POSITION = DETERMINERS | {"which", "what", "whichever"}  # a noun follows: "which flora is the tallest"
+
+
+def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
+    """The subject noun phrase of a sentence's first segment. Words before it that are no part
+    of it (``_lead_words``) are noted as not read; the phrases after a clause word ("check the
+    cellar for a bucket") are kept in ``out.strays`` for ``_choose_target``. A subject that
+    names no object gives way to its "of" phrase where that names one ("thinking of a mug")."""
+    first, *strays = _clause_pieces(tokens)
+    out.strays += strays
+    k = _lead_words(first)
+    if k:
+        out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
+    np_ = parse_np(first[k:]) if first[k:] else None
+    if np_ is not None and not k and out.lead in NOUN_POSITION and np_.text:  # "find the phne", "which flora"
+        np_.text = f"{out.lead} {np_.text}"
+    if np_ is not None and _not_an_object(np_) is not None and "of" in first[k:]:  # "i thinking of a mug"
+        j = len(first) - first[::-1].index("of")
+        after = parse_np(first[j:]) if first[j:] else None
+        if after is not None and after.name and _not_an_object(after) is None:
+            out.notes.append(f"not read: {' '.join(first[k : j - 1])!r} (no object named there)")
+            return after
+    return np_
+
+
+def _not_an_object(np_: ParsedTarget) -> str | None:
+    """Why the phrase ``np_`` names no object (``objecthood.not_an_object``), None when it does
+    or when it is a pronoun (the context resolves it)."""
+    if not np_.name:
+        return None
+    after = _after_determiner(np_)
+    return O.not_an_object(np_.name, known=np_.known, resolved=np_.resolution is not None, after_determiner=after)
+
+
+def _after_determiner(np_: ParsedTarget) -> bool:
+    """Whether the phrase was said in noun position: a determiner (or "which") at most three
+    words before its head ("the big blue phne"; not "show me the one": no determiner before "me")."""
+    words, head = np_.text.split(), np_.name.split()[-1:]
+    at = max((i for i, w in enumerate(words) if [V.singular_phrase(w)] == head or [w] == head), default=None)
+    return at is not None and any(t in NOUN_POSITION for t in words[max(0, at - 3) : at])
+
+
+def _choose_target(out: ParsedQuery) -> None:
+    """Keep the sentence's subject as its target only where it names an object (``objecthood``):
+    otherwise the first phrase after a clause word that does ("could you check the cellar for a
+    bucket" -> bucket), the subject a room then the room to search (hard, as "in the cellar").
+    A subject that is no object and no room, and every phrase not used, is listed in the notes;
+    with no object named at all the sentence has no target (``primary`` None)."""
+    subject, strays, out.strays = out.primary, out.strays, []
+    why = _not_an_object(subject) if subject is not None else "no noun phrase"
+    found: ParsedTarget | None = None
+    if why is not None:
+        for k, stray in enumerate(strays):
+            np_ = parse_np(stray)
+            if np_ is not None and np_.name and _not_an_object(np_) is None:
+                found, strays = np_, strays[:k] + strays[k + 1 :]
+                break
+    for stray in strays:
+        out.notes.append(f"not read: {' '.join(stray)!r}")
+    if why is None:
+        return
+    rooms = [r for r in (subject.rooms or [subject.name]) if room_kind(r)] if subject is not None else []
+    if subject is not None and found is None and _described_as_object(out, subject, why, bool(rooms)):
+        return  # "the red lounge pushed against the wall", "the lowest lam": said as a thing
+    if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
+        out.add_scope(ScopeMention("room", rooms, subject.text or " ".join(rooms)))
+    elif subject is not None:
+        out.notes.append(f"not read as the object: {subject.text or subject.name!r} ({why})")
+    out.primary = found
+
+
+def _described_as_object(out: ParsedQuery, subject: ParsedTarget, why: str, room: bool) -> bool:
+    """Whether the sentence describes its subject as a thing, against the objection ``why``: a
+    colour, size or material, or a relation to the room's structure ("the red lounge against the
+    wall": no room has those); for a noun WordNet reads as an abstraction or does not know
+    (``objecthood.WEAK``) in noun position, also a relation to a landmark, a ranking or a count
+    ("the phon on the bed", "the lowest lam", "there are two lams"; not "show me the lower one")."""
+    a = subject.attributes
+    if a.color is not None or a.size is not None or a.material is not None or out.primary_relation is not None:
+        return room or why in O.WEAK
+    said = bool(out.supports or out.ranking is not None or subject.count)
+    return not room and why in O.WEAK and said and _after_determiner(subject)
+
+
+def _parts_as_details(out: ParsedQuery) -> None:
+    """A landmark "with" / "has" names that is a part of the target ("the nightstand with drawers",
+    "it has two doors": ``objecthood.part_of``) is a detail of the target, not an object beside
+    it: kept with its attributes (``TargetAttributes.other``) and noted as unverifiable, never
+    searched for (a drawer of another nightstand could only contradict the right one)."""
+    p = out.primary
+    if p is None or not p.name:
+        return
+    for s in list(out.supports):
+        head = s.text.split()[-1:] if s.text else []
+        if s.relation != "near" or not s.clause.removeprefix("not ").startswith("with ") or not head:
+            continue
+        if O.part_of(head[0], p.name):
+            out.supports.remove(s)
+            p.attributes.other.append(" ".join(t for t in s.text.split() if t not in DETERMINERS) or s.name)
 
 
 def _group_target(out: ParsedQuery, group: list[str]) -> None:
@@ -840,6 +993,7 @@ def _group_target(out: ParsedQuery, group: list[str]) -> None:
     without a landmark of its own ("closest") is then measured to the group's landmark, not to
     the viewer."""
     before = len(out.supports)
+    out.lead = "the"  # the group was said after "of (the)": a noun phrase ("of the two toyss")
     _read_segments(out, group)
     near = [s for s in out.supports[before:] if s.relation in R.PROXIMITY and s.name]
     r = out.ranking
@@ -875,6 +1029,9 @@ def _side_of_group(out: ParsedQuery) -> None:
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
+    tok = G.drop_question_tail(tok)  # "where'd the lamp go": the question's final verb, first
+    purpose = read_purpose(tok)  # "something to sit on": read as the categories that serve it
+    tok = purpose[0] if purpose is not None else tok
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
@@ -883,14 +1040,20 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if stance:
         out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
-    tok = G.possession(_cut_scopes(strip_lead(tok), out), BOUNDARY)
+    bare = strip_lead(tok)
+    out.lead = tok[len(tok) - len(bare) - 1] if len(bare) < len(tok) else ""  # "find the": "the"
+    tok = G.possession(_cut_scopes(bare, out), BOUNDARY)
     tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
     tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
     out.ranking = _ranking(match, out)
     _read_segments(out, tok)
+    _choose_target(out)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
         _group_target(out, group)
+        _choose_target(out)
     _side_of_group(out)
+    if purpose is not None and out.primary is not None and out.primary.name == purpose[1].category:
+        out.primary.resolution = purpose[1]
     features = [n.removeprefix("feature: ") for n in out.structure_notes if n.startswith("feature: ")]
     out.structure_notes = [n for n in out.structure_notes if not n.startswith("feature: ")]
     if out.primary is not None:
@@ -951,8 +1114,21 @@ def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> Non
         out.notes.append(f"sentence about another object ({subject.name}) not applied: {text!r}")
 
 
+# the parser's own words: never "corrected" by the reader's pre-pass, and words it may correct to
+READER_WORDS = G.GRAMMAR_WORDS | LEAD | FILLERS | PRONOUNS | OTHER | QUANTITY | ROOM_PREPS | NOUN_TERMINATORS | BOUNDARY
+CONTENT_WORDS = G.RANK_STARTS | G.SIDE_WORDS | set(G.SIDES) | set(G.NUMBERS) | NEGATORS | PART_NOUNS | OTHER | SAME
+
+
 def parse_query(query: str) -> ParsedQuery:
-    """Parse a find-query (see module docstring). Never raises; an unusable query has primary None."""
+    """Parse a find-query (see module docstring). Never raises; an unusable query has primary None.
+    The reader's pre-pass (``language.normalize``) first drops chat and corrects spelling."""
+    read = normalize(query, READER_WORDS, CONTENT_WORDS)
+    out = _parse_sentences(read.text)
+    out.corrections, out.dropped = read.corrections, read.dropped
+    return out
+
+
+def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
     for sentence in G.split_sentences(tokenize(query)):
         clause = parse_sentence(sentence)
@@ -970,4 +1146,6 @@ def parse_query(query: str) -> ParsedQuery:
             _merge_clause(out, clause)
         else:
             _about_other_object(out, clause, " ".join(sentence))
+    if out is not None:
+        _parts_as_details(out)
     return out if out is not None else ParsedQuery(primary=None)

@@ -14,7 +14,10 @@ ranking's landmark must be detected, so it is added as a support whose ``relatio
 (usage "disambiguate"), unless it already is a support with a relation: the evidence builder
 reads a support with relation None named by ``ranking.reference`` as the ranking's reference
 only. A wall as the reference ("the chair closest to the wall") adds no support. Unknown head
-nouns read as known categories (WordNet, ``lexicon.resolve_noun``) are listed in the notes.
+nouns read as known categories (WordNet, ``lexicon.resolve_noun``) are listed in the notes, and
+so are the target's details no stage checks ("unverifiable: glass top": unknown evidence). A
+query that names no object and no pronoun ("thanks a lot") raises ``NoObjectNamed``: the loop
+ends with status not_found after zero loops.
 
 Unknown rooms: an explicit room (query text or ``FinderRequest.room``) that the scene does
 not have raises ``StageError`` naming the room and listing the scene's rooms, because a hard
@@ -50,7 +53,7 @@ import numpy as np
 from pydantic import Field
 
 from finder.config import StageOptions, configure
-from finder.errors import ConfigError, RequestError
+from finder.errors import ConfigError, NoObjectNamed, RequestError
 from finder.language import lexicon as L
 from finder.language import relations as R
 from finder.language import vocab as V
@@ -93,6 +96,8 @@ if TYPE_CHECKING:
     from finder.scene import Scene
 
 VERIFIER_USAGE: TargetUsage = "disambiguate"
+# the target's details no stage measures (``TargetAttributes.other``: parts, texture, "made of oak")
+UNVERIFIABLE = "no stage checks them: unknown evidence, never a contradiction, asked of a VLM verifier"
 # without a scene, the room types stand for the scene's rooms (scopes are named by room type)
 ROOM_TYPE_ROWS: list[tuple[str, str | None, int | None]] = [(rt, rt, None) for rt in V.ROOM_TYPES]
 
@@ -223,6 +228,9 @@ class RulePlanner(Planner):
             return ParsedTarget(
                 name=V.canonical(ent) or V.singular_phrase(ent), known=bool(V.canonical(ent)), attributes=attrs
             ), None
+        if np_ is None:  # no pronoun either: nothing to look for (``parse._choose_target``)
+            read = f" (read: {'; '.join(notes)})" if notes else ""
+            raise NoObjectNamed(f"name the object to look for, e.g. 'the blue mug on the desk'{read}")
         raise RequestError(
             f"cannot find the object to look for in query {request.query!r}",
             "name the object (e.g. 'the blue mug on the desk'), or pass resolved_objects / "
@@ -905,10 +913,17 @@ def _ranking_spec(r: ParsedRanking | None) -> RankingSpec | None:
 
 
 def _parse_notes(parsed: ParsedQuery) -> list[str]:
-    """What the parser decided that a reader of the plan should know: synonym readings, the
-    sentences it could not apply, a missing WordNet when a head noun stayed unknown."""
+    """What the parser decided that a reader of the plan should know: synonym readings, spelling
+    corrections and chat words ignored, the sentences it could not apply, a missing WordNet when a
+    head noun stayed unknown."""
     notes = [res.describe() for res in parsed.resolutions if res.source != "alias"]
+    if parsed.corrections:  # the reader's pre-pass (``language.normalize``): spelling, text-speak
+        notes.append("read " + ", ".join(f"{a} -> {b}" for a, b in parsed.corrections))
+    if parsed.dropped:
+        notes.append("ignored " + " ".join(repr(w) for w in parsed.dropped) + " (chat, not the description)")
     notes += parsed.notes
+    if parsed.primary is not None and parsed.primary.attributes.other:  # "it has a glass top", "with drawers"
+        notes.append(f"unverifiable: {', '.join(parsed.primary.attributes.other)} ({UNVERIFIABLE})")
     unknown = [t.name for t in [parsed.primary, *parsed.supports] if t is not None and t.name and not t.known]
     reason = missing_reason() if unknown else None
     if reason:

@@ -25,7 +25,10 @@ def _register_queries(app: typer.Typer) -> None:
         ),
         scene: Optional[Path] = typer.Option(None, "--scene", help="native scene folder with instance masks"),
         query_set: str = typer.Option(
-            "basic", "--set", help="basic (queries.jsonl + tasks.jsonl) or spatial (spatial_queries.jsonl)"
+            "basic",
+            "--set",
+            help="basic (queries.jsonl + tasks.jsonl), spatial (spatial_queries.jsonl) or perturbed "
+            "(perturbed_queries.jsonl, derived from the spatial set)",
         ),
         seed: Optional[int] = typer.Option(
             None, "--seed", help="sampling seed (default 0; spatial: the scene's build.json seed if it has one)"
@@ -52,6 +55,9 @@ def _register_queries(app: typer.Typer) -> None:
         folder = scene or (Path(target) if target else None)
         if folder is None:
             raise ConfigError("name a scene (--scene SCENE) or a suite", "see `finder world queries --help`")
+        if query_set == "perturbed":
+            _perturbed_queries(folder)
+            return
         sc = _load_gt_scene(folder)
         if query_set == "basic":
             _basic_queries(sc, folder, 0 if seed is None else seed, simple, hard, tasks)
@@ -200,6 +206,25 @@ def _spatial_queries(sc, folder: Path, seed: int, per_form: int) -> None:
     typer.echo(f"wrote {len(ss.queries)} spatial queries to {path}: " + ", ".join(f"{f} {n}" for f, n in forms.items()))
     for form, reasons in ss.drops.items():
         typer.echo(f"  dropped ({form}): " + ", ".join(f"{r} {c}" for r, c in reasons.items()))
+
+
+def _perturbed_queries(folder: Path) -> None:
+    from finder.errors import ConfigError
+    from finder.world.queries.perturb import PERTURBED_FILE, load_perturbed
+
+    queries = load_perturbed(folder)
+    if queries is None:
+        raise ConfigError(
+            f"scene {folder} has no spatial set to perturb",
+            f"write it first: finder world queries {folder} --set spatial",
+        )
+    kinds: dict[str, int] = {}
+    for q in queries:
+        kinds[q.perturbation] = kinds.get(q.perturbation, 0) + 1
+    typer.echo(
+        f"wrote {len(queries)} perturbed queries to {folder / PERTURBED_FILE}: "
+        + ", ".join(f"{k} {n}" for k, n in kinds.items())
+    )
 
 
 def _suite_queries(target: str, query_set: str, force: bool) -> None:

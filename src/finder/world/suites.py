@@ -8,8 +8,10 @@ scene (the native scene + ``queries.jsonl`` + ``tasks.jsonl`` +
 whose ``build.json`` carries the same spec hash is kept, so an interrupted build
 resumes where it stopped.
 
-Query sets: ``basic`` (``queries.jsonl``, the simple/hard set) and ``spatial``
-(``spatial_queries.jsonl``, the language forms of :mod:`finder.world.queries.spatial`). The
+Query sets: ``basic`` (``queries.jsonl``, the simple/hard set), ``spatial``
+(``spatial_queries.jsonl``, the language forms of :mod:`finder.world.queries.spatial`) and
+``perturbed`` (``perturbed_queries.jsonl``: the spatial set with its CheckList-style variants,
+:mod:`finder.world.queries.perturb`, derived from the spatial file whenever it is loaded). The
 spatial set has its own hash (:meth:`SuiteSpec.spatial_hash`), so it is written into an
 already built suite without re-rendering or touching the basic queries
 (:func:`write_query_set`, ``finder world queries SUITE --set spatial``).
@@ -33,6 +35,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
 from finder.world.queries.basic import QUERY_SET_FILES, Query, TaskChain, query_file, read_queries, read_tasks
+from finder.world.queries.perturb import PERTURBED_SET
 from finder.world.queries.qc import QCConfig
 from finder.world.queries.spatial import SPATIAL_SET, SPATIAL_SET_VERSION, SpatialConfig
 
@@ -540,11 +543,11 @@ def _manifest_spec(manifest: dict[str, Any]) -> SuiteSpec:
 def write_query_set(
     name_or_path: str | Path, query_set: str = SPATIAL_SET, progress: ProgressArg = None, force: bool = False
 ) -> Path:
-    """Write ``query_set`` (only "spatial" is written apart from a build) into every scene of a
-    built suite, without re-rendering or touching the basic queries; scenes whose set is up to
-    date are kept unless ``force``. Updates each ``build.json`` and ``suite.json``; returns the
-    suite folder."""
-    if query_set != SPATIAL_SET:
+    """Write ``query_set`` (only "spatial" is written apart from a build, and "perturbed", derived
+    from it) into every scene of a built suite, without re-rendering or touching the basic
+    queries; scenes whose set is up to date are kept unless ``force``. Updates each
+    ``build.json`` and ``suite.json``; returns the suite folder."""
+    if query_set not in (SPATIAL_SET, PERTURBED_SET):
         raise ConfigError(
             f"query set {query_set!r} is written by `finder world suite`", f"use --set {SPATIAL_SET} here"
         )
@@ -562,6 +565,10 @@ def write_query_set(
             )
         if state != "ok" or force:
             info = build_scene(spec, e, out, spatial_only=True)
+        if query_set == PERTURBED_SET:
+            from finder.world.queries.perturb import load_perturbed
+
+            load_perturbed(out / info.get("scene_dir", "."))
         sp = info["spatial"]
         rep.note(
             f"{info['name']}: {sp['queries']} spatial queries " + ", ".join(f"{f} {n}" for f, n in sp["forms"].items())
@@ -619,7 +626,8 @@ def _suite_root(name_or_path: str | Path) -> Path:
 
 def load_suite(name_or_path: str | Path, query_set: str = "basic") -> Suite:
     """A built suite from its folder (with ``suite.json``) or its name (default cache folder),
-    with the queries of ``query_set`` ("basic": queries.jsonl, "spatial": spatial_queries.jsonl)."""
+    with the queries of ``query_set`` ("basic": queries.jsonl, "spatial": spatial_queries.jsonl,
+    "perturbed": derived from spatial_queries.jsonl)."""
     fname = query_file(query_set)
     p = _suite_root(name_or_path)
     try:
@@ -629,11 +637,25 @@ def load_suite(name_or_path: str | Path, query_set: str = "basic") -> Suite:
     scenes = []
     for info in manifest["scenes"]:
         d = p / info["name"] / info.get("scene_dir", ".")
-        if not (d / fname).is_file():
+        derived = derived_queries(d, query_set)
+        if derived is None and not (d / fname).is_file():
             raise FinderError(
                 f"scene {info['name']} of {p} has no {query_set} queries ({fname})",
                 f"write them: finder world queries {p} --set {query_set}",
             )
         tasks = read_tasks(d / "tasks.jsonl") if (d / "tasks.jsonl").is_file() else []
-        scenes.append(SuiteSceneData(info["name"], d, read_queries(d / fname), tasks, info))
+        queries = read_queries(d / fname) if derived is None else derived
+        scenes.append(SuiteSceneData(info["name"], d, queries, tasks, info))
     return Suite(manifest["name"], int(manifest["version"]), p, scenes, manifest, query_set)
+
+
+def derived_queries(scene_dir: Path, query_set: str) -> list[Query] | None:
+    """The queries of a set derived from another when read ("perturbed": from the spatial set,
+    finder.world.queries.perturb), None for a set read from its own file or a scene without
+    the set it derives from."""
+    if query_set != PERTURBED_SET:
+        return None
+    from finder.world.queries.perturb import load_perturbed
+
+    derived = load_perturbed(scene_dir)
+    return None if derived is None else list(derived)

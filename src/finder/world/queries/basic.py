@@ -89,8 +89,14 @@ class QuerySet(BaseModel):
 # ---------------------------------------------------------------- query sets and JSONL
 
 # query set -> file in a scene folder. "basic" is the simple/hard set of generate_query_set,
-# "spatial" the language-form set of finder.world.queries.spatial (written without re-rendering).
-QUERY_SET_FILES: dict[str, str] = {"basic": "queries.jsonl", "spatial": "spatial_queries.jsonl"}
+# "spatial" the language-form set of finder.world.queries.spatial (written without re-rendering),
+# "perturbed" the spatial set with its CheckList-style variants (finder.world.queries.perturb:
+# derived from the spatial file whenever it is read).
+QUERY_SET_FILES: dict[str, str] = {
+    "basic": "queries.jsonl",
+    "spatial": "spatial_queries.jsonl",
+    "perturbed": "perturbed_queries.jsonl",
+}
 
 
 def query_file(query_set: str) -> str:

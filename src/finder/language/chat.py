@@ -1,0 +1,189 @@
+"""Closed classes of chat-style English the query reader (``finder.language.normalize``) knows.
+
+Small hand-kept tables, not a model of any one wording: each is a closed class of English (or of
+its text-speak), so a list is the honest resource.
+
+- ``TEXT_SPEAK``: texting spellings and apostrophe-less contractions -> their words ("ur" ->
+  "your", "gonna" -> "going to", "isnt" -> "is not", "wheres" -> "where is"). Apostrophe
+  contractions ("isn't", "where'd", "the lamp's") are the grammar's (``plan.grammar.expand_contractions``);
+- ``HESITATIONS``: sounds that are never words of a description ("erm", "um", "uh"), dropped anywhere;
+- ``OPENER_WORDS`` / ``OPENER_PHRASES``: discourse openers dropped at the start of a query ("ok
+  so", "one sec", "hey"); ``COMMA_OPENERS`` only when a comma follows ("right, the lamp", "look, ...":
+  "right of the sofa" and "look for" are content); and a lead-in of at most ``COLON_LEAD_WORDS``
+  words closed by a colon ("quick question:", "task:") when no category word is in it;
+- ``CHATTER_WORDS`` / ``CHATTER_PHRASES``: sign-offs dropped at the end ("cheers", "thanks a lot",
+  "if you can"; not "please", which the parser already skips anywhere);
+- ``FUNCTION_WORDS``: pronouns, prepositions, conjunctions, auxiliaries and other closed-class
+  words WordNet (nouns, verbs, adjectives, adverbs only) does not list; the spelling corrector
+  (``finder.language.spelling``) treats them as known and may correct to them.
+"""
+
+from __future__ import annotations
+
+TEXT_SPEAK: dict[str, str] = {
+    "u": "you",
+    "ya": "you",
+    "ur": "your",
+    "yr": "your",
+    "r": "are",
+    "pls": "please",
+    "plz": "please",
+    "plse": "please",
+    "thx": "thanks",
+    "thnx": "thanks",
+    "ty": "thanks",
+    "gonna": "going to",
+    "wanna": "want to",
+    "gotta": "got to",
+    "lemme": "let me",
+    "gimme": "give me",
+    "dunno": "do not know",
+    "idk": "i do not know",
+    "cuz": "because",
+    "coz": "because",
+    "bc": "because",
+    "b4": "before",
+    "nxt": "next",
+    "thru": "through",
+    "tho": "though",
+    "abt": "about",
+    "rn": "now",
+    "wheres": "where is",
+    "whered": "where did",
+    "whats": "what is",
+    "thats": "that is",
+    "theres": "there is",
+    "dont": "do not",
+    "doesnt": "does not",
+    "didnt": "did not",
+    "isnt": "is not",
+    "arent": "are not",
+    "wasnt": "was not",
+    "werent": "were not",
+    "cant": "can not",
+    "couldnt": "could not",
+    "wouldnt": "would not",
+    "shouldnt": "should not",
+    "havent": "have not",
+    "hasnt": "has not",
+    "aint": "is not",
+    "ive": "i have",
+    "youre": "you are",
+    "theyre": "they are",
+}
+HESITATIONS = frozenset(
+    {"um", "umm", "ummm", "erm", "errm", "uh", "uhh", "uhm", "er", "hmm", "hmmm", "hm", "mm", "mmm"}
+)
+OPENER_WORDS = frozenset(
+    {
+        *HESITATIONS,
+        "ok",
+        "okay",
+        "okey",
+        "kk",
+        "so",
+        "well",
+        "alright",
+        "alrighty",
+        "hey",
+        "hi",
+        "hiya",
+        "hello",
+        "yo",
+        "oi",
+        "listen",
+        "anyway",
+        "anyways",
+        "actually",
+        "basically",
+        "honestly",
+        "sorry",
+        "oh",
+        "ah",
+        "yeah",
+        "yes",
+        "yep",
+        "cool",
+        "great",
+        "wait",
+        "also",
+        "and",  # "oh and the lamp": a leading conjunction joins the query to talk before it
+    }
+)
+COMMA_OPENERS = frozenset({"right", "look", "now", "then", "like"})
+COLON_LEAD_WORDS = 3
+CHAT_PIECE_WORDS = 4  # the longest last piece after a comma read as chat ("thanks a lot mate")
+OPENER_PHRASES: tuple[tuple[str, ...], ...] = (
+    ("one", "sec"),
+    ("one", "second"),
+    ("just", "a", "sec"),
+    ("just", "a", "second"),
+    ("hang", "on"),
+    ("hold", "on"),
+    ("quick", "question"),
+    ("excuse", "me"),
+    ("all", "right"),
+    ("right", "so"),
+    ("right", "then"),
+    ("so", "yeah"),
+    ("hey", "there"),
+    ("hi", "there"),
+    ("hello", "there"),
+    ("good", "morning"),
+    ("good", "evening"),
+)
+CHATTER_WORDS = frozenset(
+    {
+        "cheers",
+        "thanks",
+        "thank",
+        "thx",
+        "thnx",
+        "ty",
+        "ta",
+        "mate",
+        "pal",
+        "buddy",
+        "bud",
+        "dude",
+        "lol",
+        "haha",
+        "xx",
+        "xo",
+        "asap",
+        "appreciated",
+    }
+)
+CHATTER_PHRASES: tuple[tuple[str, ...], ...] = (
+    ("thank", "you"),
+    ("thank", "u"),
+    ("thanks", "a", "lot"),
+    ("thanks", "so", "much"),
+    ("thank", "you", "so", "much"),
+    ("thank", "you", "very", "much"),
+    ("many", "thanks"),
+    ("much", "appreciated"),
+    ("in", "advance"),
+    *(("if", "you", *v) for v in [("can",), ("could",), ("have", "time"), ("get", "a", "chance")]),
+    *(("if", "you", *v, "mind") for v in [("don't",), ("dont",), ("do", "not"), ("wouldn't",), ("wouldnt",)]),
+    ("if", "possible"),
+    ("when", "you", "can"),
+    ("when", "you", "get", "a", "chance"),
+    ("ta", "very", "much"),
+)
+FUNCTION_WORDS = frozenset(
+    """
+    i me my mine myself we us our ours ourselves you your yours yourself yourselves he him his himself
+    she her hers herself it its itself they them their theirs themselves one ones someone somebody
+    anyone anybody everyone everything something anything nothing nobody
+    a an the this that these those some any each every either neither both all no none such
+    what which who whom whose where when why how whether
+    am is are was were be been being have has had having do does did doing done
+    can could will would shall should may might must ought
+    and or but nor so yet if then than because since unless while whereas though although as
+    of in on at by for with without to from into onto upon off out over under above below beneath
+    underneath behind beside besides between among amongst around about against along across through
+    throughout toward towards near nearby next inside outside within beyond past via per atop
+    not never very too also just only even still already again here there now please
+    """.split()
+)

@@ -1,0 +1,223 @@
+"""The query reader's pre-pass: chat-style, misspelt input made readable, nothing else changed.
+
+``normalize(query)`` returns a ``Normalized``: the text the parser reads, the corrections made
+(``(from, to)`` pairs, shown in the plan's notes as "lapm -> lamp") and the words dropped. In
+order, word by word over the original text (punctuation and spacing kept):
+
+1. openers at the start are dropped, repeatedly ("ok so", "one sec,", "right,", "erm", "hey",
+   "quick question:");
+   sign-offs at the end likewise ("cheers", "thanks a lot", "if you can"); hesitations anywhere
+   ("um", "uh"). The tables are ``finder.language.chat``'s. Beyond the tables, a short first
+   piece before a comma or last piece after one that is chat only ("nice one", "appreciate it":
+   no description word, no noun, some adjective, verb or adverb; WordNet's parts of speech) is
+   dropped too. A query that would lose every word keeps them all;
+2. text-speak and apostrophe-less contractions become their words ("ur" -> "your", "gonna" ->
+   "going to", "isnt" -> "is not"); contractions with an apostrophe are left to the parser's
+   tokenizer (``plan.grammar.expand_contractions``);
+3. every other unknown word is corrected against the known words (``finder.language.spelling``:
+   vocabulary, lexicon, relation and closed-class words, the caller's ``known`` words, WordNet's
+   lemmas weighted by commonness). Known words, numbers, words with a digit and capitalised
+   words inside a sentence (names) are never changed; the part before an apostrophe is what is
+   corrected ("lapm's" -> "lamp's").
+
+At most ``finder.limits.MAX_CORRECTED_WORDS`` unknown words are looked up (``MAX_CORRECTED_LETTERS``
+letters each). A query with nothing to change comes back as the same string, so clean queries parse as before.
+Distances use rapidfuzz; without it a pure-Python distance is used (``spelling``), same results.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from finder.language import chat as C
+from finder.language import spelling as S
+from finder.limits import MAX_CORRECTED_WORDS
+
+# a word, with an apostrophe ending kept on it ("lamp's", "isn't"); digits are words too
+_TOKEN = re.compile(r"[A-Za-z0-9]+(?:['’][A-Za-z]+)?")
+_SENTENCE_END = re.compile(r"[.?!;:]\s*$")
+
+
+@dataclass
+class Normalized:
+    """The text to parse, the corrections ``(from, to)`` and the dropped words, in query order."""
+
+    text: str
+    corrections: list[tuple[str, str]] = field(default_factory=list)
+    dropped: list[str] = field(default_factory=list)
+
+
+@dataclass
+class _Tok:
+    start: int
+    end: int
+    word: str  # lower case
+    drop: bool = False
+    repl: str | None = None
+
+
+def _match_at(words: list[str], i: int, phrases: Iterable[tuple[str, ...]]) -> int:
+    """Length of the longest phrase of ``phrases`` at ``words[i:]`` (0 when none)."""
+    best = 0
+    for p in phrases:
+        if len(p) > best and tuple(words[i : i + len(p)]) == p:
+            best = len(p)
+    return best
+
+
+def _followed_by_comma(text: str, toks: list[_Tok], k: int) -> bool:
+    nxt = toks[k + 1].start if k + 1 < len(toks) else len(text)
+    return "," in text[toks[k].end : nxt]
+
+
+def _mark_openers(text: str, toks: list[_Tok]) -> None:
+    """Drop the openers at the start: ``OPENER_PHRASES`` and ``OPENER_WORDS`` repeatedly, and a
+    ``COMMA_OPENERS`` word when a comma follows it."""
+    words = [t.word for t in toks]
+    i = _colon_lead(text, toks)
+    for t in toks[:i]:
+        t.drop = True
+    while i < len(toks) - 1:
+        n = _match_at(words, i, C.OPENER_PHRASES)
+        if not n and (
+            words[i] in C.OPENER_WORDS or (words[i] in C.COMMA_OPENERS and _followed_by_comma(text, toks, i))
+        ):
+            n = 1
+        if not n or i + n >= len(toks):
+            return
+        for t in toks[i : i + n]:
+            t.drop = True
+        i += n
+
+
+def _colon_lead(text: str, toks: list[_Tok]) -> int:
+    """How many words a lead-in closed by a colon has ("quick question: the lamp"), 0 when there is
+    none: at most ``COLON_LEAD_WORDS`` words, none of them naming a category or room."""
+    colon = text.find(":")
+    n = sum(1 for t in toks if t.end <= colon)
+    if colon < 0 or not 0 < n <= C.COLON_LEAD_WORDS or n == len(toks):
+        return 0
+    return 0 if any(t.word in S.object_words() for t in toks[:n]) else n
+
+
+def _mark_chatter(toks: list[_Tok]) -> None:
+    """Drop the sign-offs at the end (``CHATTER_PHRASES`` / ``CHATTER_WORDS``), repeatedly."""
+    words = [t.word for t in toks]
+    j = len(toks)
+    while j > 1:
+        n = max((len(p) for p in C.CHATTER_PHRASES if len(p) < j and tuple(words[j - len(p) : j]) == p), default=0)
+        if not n and words[j - 1] in C.CHATTER_WORDS:
+            n = 1
+        if not n or toks[j - n - 1].drop:
+            return
+        for t in toks[j - n : j]:
+            t.drop = True
+        j -= n
+
+
+def _chat_only(words: list[str], content: frozenset[str]) -> bool:
+    """Whether a short comma-separated piece is chat, not description ("nice one", "appreciate it",
+    "much obliged"): no word of it is a description word (``spelling.description_words``, the
+    caller's ``content``), a WordNet noun (a thing may be named) or unknown, and at least one is a
+    chat word or a WordNet adjective, verb or adverb; the rest closed-class words."""
+    chat = False
+    for w in words:
+        if w in C.CHATTER_WORDS or w in C.OPENER_WORDS:
+            chat = True
+        elif w in content or w in S.description_words():
+            return False
+        elif w in C.FUNCTION_WORDS:
+            continue
+        else:
+            pos = S.parts_of_speech(w.split("'")[0])
+            if not pos or "1" in pos:
+                return False
+            chat = True
+    return chat
+
+
+def _mark_chat_pieces(text: str, toks: list[_Tok], content: frozenset[str]) -> None:
+    """Drop a first piece before a comma (at most ``COLON_LEAD_WORDS`` words) and a last piece after
+    a comma or sentence mark (at most ``CHAT_PIECE_WORDS``) that are chat only (``_chat_only``);
+    only with WordNet, which says what is no noun."""
+    kept = [t for t in toks if not t.drop]
+    if S.parts_of_speech("one") is None or len(kept) < 4:
+        return
+    ends = [k for k in range(len(kept) - 1) if re.search(r"[,.!?;]", text[kept[k].end : kept[k + 1].start])]
+    if ends and ends[0] < C.COLON_LEAD_WORDS and "," in text[kept[ends[0]].end : kept[ends[0] + 1].start]:
+        if _chat_only([t.word for t in kept[: ends[0] + 1]], content):
+            for t in kept[: ends[0] + 1]:
+                t.drop = True
+    if ends and len(kept) - 1 - ends[-1] <= C.CHAT_PIECE_WORDS and ends[-1] >= 1:
+        if _chat_only([t.word for t in kept[ends[-1] + 1 :]], content):
+            for t in kept[ends[-1] + 1 :]:
+                t.drop = True
+
+
+def _is_name(text: str, tok: _Tok) -> bool:
+    """A capitalised word that does not open a sentence: a name ("Sarah's mug"), never corrected."""
+    if not text[tok.start].isupper() or tok.start == 0:
+        return False
+    return not _SENTENCE_END.search(text[: tok.start])
+
+
+def _rewrite(text: str, tok: _Tok, known: frozenset[str]) -> str | None:
+    """The spelling correction of one kept word (the part before an apostrophe), or None."""
+    m = re.fullmatch(r"([a-z]+)((?:['’][a-z]+)?)", tok.word)
+    if m is None or len(m.group(1)) < 2 or _is_name(text, tok) or re.fullmatch(r"n['’]t", tok.word[-3:]):
+        return None  # "doesn't", "isn't": the tokenizer's contractions
+    fixed = S.correct(m.group(1), known)
+    return None if fixed is None else fixed + m.group(2)
+
+
+def _rebuild(text: str, toks: list[_Tok]) -> str:
+    """The text with dropped words removed and replacements put in; stray punctuation tidied."""
+    out, pos = [], 0
+    for t in toks:
+        out.append(text[pos : t.start])
+        if not t.drop:
+            out.append(t.repl if t.repl is not None else text[t.start : t.end])
+        pos = t.end
+    out.append(text[pos:])
+    s = re.sub(r"\s+([,.?!;:])", r"\1", "".join(out))
+    s = re.sub(r"([,;:])(?:\s*[,;:])+", r"\1", s)
+    s = re.sub(r"[,;:]+\s*([.?!])", r"\1", s)
+    s = re.sub(r"^[\s,;:.!?-]+", "", s)
+    s = re.sub(r"[\s,;:-]+$", "", s)
+    return re.sub(r"\s{2,}", " ", s).strip()
+
+
+def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()) -> Normalized:
+    """Read ``query`` as described in the module docstring; ``known`` adds words never to change
+    (and to correct to): the caller's grammar words; ``content`` the words among them that
+    describe (superlatives, sides, negation), so a piece holding one is never chat."""
+    extra = frozenset(w.lower() for w in known)
+    toks = [_Tok(m.start(), m.end(), m.group().lower()) for m in _TOKEN.finditer(query)]
+    if not toks:
+        return Normalized(query)
+    _mark_openers(query, toks)
+    _mark_chatter(toks)
+    _mark_chat_pieces(query, toks, frozenset(w.lower() for w in content))
+    for t in toks:
+        t.drop = t.drop or t.word in C.HESITATIONS
+    if all(t.drop for t in toks):
+        for t in toks:
+            t.drop = False
+    out = Normalized(query)
+    budget = MAX_CORRECTED_WORDS  # look-ups of unknown words (``finder.limits``)
+    for t in toks:
+        if t.drop:
+            out.dropped.append(query[t.start : t.end])
+            continue
+        if any(ch.isdigit() for ch in t.word) or t.word in C.TEXT_SPEAK:
+            t.repl = C.TEXT_SPEAK.get(t.word)  # "b4", "ur"; any other word with a digit is kept
+        elif budget > 0 and not S.is_known(t.word.split("'")[0].split("’")[0], extra):
+            budget -= 1
+            t.repl = _rewrite(query, t, extra)
+        if t.repl is not None:
+            out.corrections.append((query[t.start : t.end], t.repl))
+    if out.dropped or out.corrections:
+        out.text = _rebuild(query, toks)
+    return out

@@ -1,0 +1,353 @@
+"""Objects named by their use: "something to light the room with", "where the dirty plates go",
+"a place to hang my jacket" (issue 26, deliverable 3).
+
+A *purpose phrase* is a light noun in the target slot ("something", "anything", "somewhere", "a
+place", "a spot", "a thing", "stuff") followed by what it is for: an infinitive ("to sit on"), a
+"for" phrase ("for brewing tea"), a relative clause ("that keeps food cold", "where I can sit",
+"I can sit on"); or a "where" clause with a verb of putting or going ("where the dirty plates
+go", "where should I put my shoes"). ``find_purpose`` finds one at the start of a sentence's
+tokens (after wrapper words like "find", "I need").
+
+The categories that serve it come from a resource, not a hand list: each vocabulary category is
+described by the WordNet glosses and usage examples of the senses it maps to
+(``finder.language.senses`` decides which senses are the category's: the bed's "a piece of
+furniture that provides a place to sleep; 'he sat on the edge of the bed'"), prefixed by the
+category's name. The phrase is scored against every description with the shared text
+similarity (``finder.language.textsim``): MiniLM's cosine where it loads, else the lexical
+measure applied word by word (each content word of the phrase against its best word of the
+description, stemmed: "wiping" ~ "wipe"). A category serves when its best description scores at
+least the backend's threshold and within the margin of the best category; at most
+``MAX_SERVING`` serve, best first. A category the phrase itself names is the served object, not
+the server ("where the dirty plates go" is not a plate).
+
+Thresholds and margins were calibrated on the even half of tests/support/purpose_cases.py and
+reported on the other half (benchmarks/bench_purpose.py prints the sweep and the figures).
+
+Neutral ground: imports only ``finder.language`` modules (vocab, senses, wordnet, textsim).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+
+from finder.language import vocab as V
+from finder.language.senses import (
+    HOUSEHOLD_LEXFILES,
+    TOPS_LEXFILE,
+    Resolution,
+    _category_senses,
+)
+from finder.language.wordnet import WordNet, get_wordnet
+
+# ---------------------------------------------------------------- detection
+LIGHT_WORDS = frozenset({"something", "anything", "somewhere", "someplace", "anywhere", "stuff"})
+LIGHT_HEADS = frozenset({"place", "spot", "thing", "surface", "object", "item"})
+LIGHT_DETS = frozenset({"a", "an", "some", "any"})
+# words a request may open with before the light noun ("could you find me", "I need", "is there")
+LEAD_WORDS = frozenset(
+    """find locate show me i im am need needs want looking look for get grab fetch bring is there do
+    you have we can could please give us let lets got hey ok okay would like help search where s
+    which what a an some any""".split()
+)
+SUBJECTS = frozenset({"i", "you", "we", "one", "they", "he", "she", "someone"})
+MODALS = frozenset({"can", "could", "might", "would", "should", "may", "will", "to", "do", "does"})
+# "where" clauses: a verb of putting, keeping or going makes it a purpose ("where the plates go");
+# "where the mug is" stays an object query
+WHERE_VERBS = frozenset(
+    """go goes belong belongs put keep kept store stored hang hung sit sleep lie wash dry cook eat
+    throw thrown dump live lives""".split()
+)
+COPULAS = frozenset({"is", "are", "was", "were", "s"})
+SCOPE_PREPS = frozenset({"in", "inside", "on", "at"})
+FLOOR_WORDS = frozenset({"upstairs", "downstairs"})
+LANDMARK_PREPS = frozenset({"near", "next", "beside", "by", "under", "behind", "above", "below", "against", "opposite"})
+
+
+@dataclass(frozen=True)
+class PurposeSpan:
+    """Where a purpose phrase lies in a sentence's tokens: ``tokens[start:end]`` is the light noun
+    and its clause (``start`` includes a determiner: "a place"); ``text`` those words."""
+
+    start: int
+    end: int
+    text: str
+    clause: str  # the clause alone ("to light the room with", "where the dirty plates go")
+
+
+def _scope_at(tok: list[str], j: int) -> bool:
+    """Whether a room or floor scope starts at ``tok[j]`` ("in the kitchen", "upstairs")."""
+    if tok[j] in FLOOR_WORDS:
+        return True
+    if tok[j] not in SCOPE_PREPS:
+        return False
+    rest = tok[j + 1 : j + 4]
+    if rest[:1] and rest[0] in {"the", "a", "my", "our"}:
+        rest = rest[1:]
+    if tok[j] == "on" and "floor" in rest:
+        return True
+    return any(V.room_type(" ".join(rest[:n])) for n in (1, 2) if len(rest) >= n)
+
+
+def _landmark_at(tok: list[str], j: int) -> bool:
+    """Whether a landmark of the target starts at ``tok[j]``: a spatial preposition, a
+    determiner and a known category ("near the window"; "to sit on" goes on)."""
+    if tok[j] not in LANDMARK_PREPS:
+        return False
+    k = j + 2 if tok[j] == "next" and tok[j + 1 : j + 2] == ["to"] else j + 1
+    if tok[k : k + 1] not in (["the"], ["a"], ["an"]):
+        return False
+    return any(V.canonical(" ".join(tok[k + 1 : k + 1 + n])) for n in (1, 2, 3))
+
+
+def _clause_end(tok: list[str], j: int) -> int:
+    """The end of a clause starting at ``j``: a comma, a room / floor scope or a landmark ends it."""
+    for k in range(j, len(tok)):
+        if tok[k] == "," or (k > j and (_scope_at(tok, k) or _landmark_at(tok, k))):
+            return k
+    return len(tok)
+
+
+def _marker(tok: list[str], j: int) -> bool:
+    """Whether ``tok[j:]`` opens a purpose clause: "to V", "for ...", "that / which ...",
+    "where ...", "used to / for", "I can V" / "I use to V"."""
+    if j >= len(tok):
+        return False
+    t = tok[j]
+    nxt = tok[j + 1] if j + 1 < len(tok) else ""
+    if t in {"that", "which"}:  # "something that keeps food cold"; "something that is red" is no use
+        return bool(nxt) and nxt not in COPULAS
+    if t in {"to", "for", "where"}:
+        return bool(nxt)
+    if t == "used":
+        return nxt in {"to", "for"}
+    return t in SUBJECTS and nxt in MODALS - {"to", "do", "does"} | {"use"}  # "I can sit on", "I use to"
+
+
+def _lead_ok(tok: list[str], i: int) -> bool:
+    """Whether only wrapper words come before ``tok[i]`` (after an errand's "and": "go to the
+    kitchen and find something to ...")."""
+    head = tok[:i]
+    after = len(head) - head[::-1].index("and") if "and" in head else 0
+    return all(t in LEAD_WORDS for t in head[after:])
+
+
+def find_purpose(tok: list[str]) -> PurposeSpan | None:
+    """The purpose phrase opening a sentence's tokens (see module docstring), or None."""
+    for i, t in enumerate(tok):
+        if t == "where" and _lead_ok(tok, i):
+            span = _where_clause(tok, i)
+            if span is not None:
+                return span
+        start = i - 1 if t in LIGHT_HEADS and i and tok[i - 1] in LIGHT_DETS else i
+        light = t in LIGHT_WORDS or (t in LIGHT_HEADS and start < i)
+        if light and _lead_ok(tok, start) and _marker(tok, i + 1):
+            end = _clause_end(tok, i + 1)
+            return PurposeSpan(start, end, " ".join(tok[start:end]), " ".join(tok[i + 1 : end]))
+        if t not in LEAD_WORDS and "and" not in tok[i:]:
+            return None
+    return None
+
+
+def _where_clause(tok: list[str], i: int) -> PurposeSpan | None:
+    """ "where the dirty plates go", "where do I put my shoes": a verb of putting or going."""
+    if i + 1 >= len(tok) or tok[i + 1] in COPULAS:
+        return None
+    end = _clause_end(tok, i + 1)
+    if not WHERE_VERBS & set(tok[i + 1 : end]):
+        return None
+    text = " ".join(tok[i:end])
+    return PurposeSpan(i, end, text, text)
+
+
+# ---------------------------------------------------------------- descriptions
+MAX_SERVING = 3  # categories a purpose reads as, at most ("a place to lie down": bed, sofa)
+# Calibrated on the even half of tests/support/purpose_cases.py (benchmarks/bench_purpose.py)
+THRESHOLDS = {"minilm": 0.38, "lexical": 0.26}
+MARGINS = {"minilm": 0.08, "lexical": 0.08}
+QUERY_TEMPLATE = "{}"
+DESCRIPTION_TEMPLATE = "{}: {}"
+_FUNCTION_WORDS = frozenset(
+    """a an the of for and or in on to with by as at from is are be used that which its it my me i you
+    your we our one something anything somewhere someplace anywhere stuff place spot thing surface
+    object item where can could should would might do does up down away off into onto out over under
+    after before usually especially often etc some any very more than other this these those their
+    myself yourself go goes get put""".split()
+)
+
+
+def _household(lexfile: int) -> bool:
+    return lexfile in HOUSEHOLD_LEXFILES or lexfile == TOPS_LEXFILE
+
+
+SUBSTANCE_LEXFILE = 27  # noun.substance: "tissue paper", a fallback sense only (not glass the material)
+
+
+def _fallback_senses(wn: WordNet, cat: V.Category) -> list[int]:
+    """The first household sense of the category's words (name, phrases, alternatives, aliases),
+    else of their head nouns ("bedside table": the table), for a category ``senses`` gives no
+    sense of ("nightstand", "tv stand")."""
+    words = list(dict.fromkeys((cat.name, *cat.phrases, *cat.alternatives, *cat.aliases)))
+    for word in [*words, *dict.fromkeys(w.split()[-1] for w in words)]:
+        lexfiles = HOUSEHOLD_LEXFILES | {TOPS_LEXFILE, SUBSTANCE_LEXFILE}
+        first = [o for o in wn.senses(word).offsets[:2] if wn.synset(o).lexfile in lexfiles]
+        if first:
+            return first[:1]
+    return []
+
+
+@lru_cache(maxsize=1)
+def descriptions() -> tuple[tuple[str, str], ...]:
+    """(category, description) pairs: one per WordNet sense of the category (its gloss and usage
+    examples, after the category's name); a category ``senses`` gives no sense of is described
+    by a sense of its other words (``_fallback_senses``), else by its name alone."""
+    wn = get_wordnet()
+    by_cat: dict[str, list[int]] = {}
+    if wn is not None:
+        for offset, cats in sorted(_category_senses(wn).items()):
+            if _household(wn.synset(offset).lexfile):
+                for c in cats:
+                    by_cat.setdefault(c, []).append(offset)
+    out: list[tuple[str, str]] = []
+    for name, cat in V.CATEGORIES.items():
+        offsets = by_cat.get(name, []) or (_fallback_senses(wn, cat) if wn is not None else [])
+        glosses = [wn.synset(o).gloss for o in offsets] if wn is not None else []
+        out += [(name, DESCRIPTION_TEMPLATE.format(name, g)) for g in glosses] or [(name, name)]
+    return tuple(out)
+
+
+# ---------------------------------------------------------------- scoring
+def _stem(word: str) -> str:
+    """A crude stem: "wiping" ~ "wipe", "cutting" ~ "cut", "cooks" ~ "cook", "dishes" ~ "dish"."""
+    w = word
+    for suffix in ("ing", "ed", "es", "s"):
+        if w.endswith(suffix) and len(w) > len(suffix) + 2:
+            w = w[: -len(suffix)]
+            break
+    if len(w) > 3 and w[-1] == w[-2] and w[-1] not in "aeiouls":
+        w = w[:-1]  # "cutt" -> "cut"
+    return w.rstrip("e") if len(w) > 3 else w
+
+
+def _content(text: str) -> list[str]:
+    words = re.findall(r"[a-z]+", text.lower())
+    return [_stem(w) for w in words if w not in _FUNCTION_WORDS and len(w) > 1]
+
+
+@lru_cache(maxsize=1)
+def _idf() -> dict[str, float]:
+    """Inverse document frequency of each description word over the categories ("place" or
+    "keep" say little; "sleep" or "wipe" much)."""
+    docs: dict[str, set[str]] = {}
+    for cat, d in descriptions():
+        docs.setdefault(cat, set()).update(_content(d))
+    n = len(docs)
+    df: dict[str, int] = {}
+    for words in docs.values():
+        for w in words:
+            df[w] = df.get(w, 0) + 1
+    return {w: math.log((n + 1) / (k + 0.5)) for w, k in df.items()}
+
+
+def _word_match(w: str, dwords: set[str]) -> float:
+    if w in dwords:
+        return 1.0
+    from finder.language.textsim import lexical_similarity
+
+    best = max((lexical_similarity(w, x) for x in dwords), default=0.0)
+    return best if best >= 0.75 else 0.0
+
+
+def lexical_scores(text: str, descs: list[str]) -> list[float]:
+    """Each description's lexical score: the IDF-weighted mean, over the phrase's content words,
+    of each word's best match among the description's words (equal stems 1.0, else the lexical
+    similarity of the words, ``textsim.lexical_similarity``, counted from 0.75 up)."""
+    idf = _idf()
+    words = list(dict.fromkeys(_content(text)))
+    top = max(idf.values(), default=1.0)
+    weights = [idf.get(w, top) for w in words]
+    if not words or not sum(weights):
+        return [0.0] * len(descs)
+    out = []
+    for d in descs:
+        dwords = set(_content(d))
+        out.append(sum(wt * _word_match(w, dwords) for w, wt in zip(words, weights)) / sum(weights))
+    return out
+
+
+def category_scores(text: str, backend: str = "auto") -> tuple[str, list[tuple[float, str]]]:
+    """(the similarity's name, [(score, category)] best first): each category's best description."""
+    from finder.language.textsim import get_text_similarity
+
+    name, scores = _category_scores(text, get_text_similarity(backend).name)
+    return name, list(scores)
+
+
+@lru_cache(maxsize=256)
+def _category_scores(text: str, backend: str) -> tuple[str, tuple[tuple[float, str], ...]]:
+    from finder.language.textsim import get_text_similarity
+
+    sim = get_text_similarity(backend)
+    pairs = descriptions()
+    descs = [d for _, d in pairs]
+    if sim.name == "minilm":
+        row = sim.matrix([QUERY_TEMPLATE.format(text)], descs)[0].tolist()
+    else:
+        row = lexical_scores(text, descs)
+    best: dict[str, float] = {}
+    for (cat, _), s in zip(pairs, row):
+        best[cat] = max(best.get(cat, 0.0), float(s))
+    return sim.name, tuple(sorted(((s, c) for c, s in best.items()), key=lambda sc: (-sc[0], sc[1])))
+
+
+LIGHT_VERBS = frozenset({"take", "have", "taking", "having"})  # "take a shower": the activity names the server
+
+
+def _named(text: str) -> set[str]:
+    """The served objects: categories the phrase names itself ("plates" in "where the plates
+    go"; not after a light verb: "somewhere to take a shower" is a shower) and their
+    near-synonyms (categories the lexicon's alternatives name so: "my coffee cup" is no mug either)."""
+    words = V.normalize(text).split()
+    spans = [
+        " ".join(words[k : k + n])
+        for n in (1, 2, 3)
+        for k in range(len(words) - n + 1)
+        if not (k and words[k - 1] in LIGHT_VERBS) and not (k > 1 and words[k - 2] in LIGHT_VERBS)
+    ]
+    named = {c for c in (V.canonical(s) for s in spans) if c}
+    said = {V.singular_phrase(s) for s in spans}
+    return named | {n for n, c in V.CATEGORIES.items() if said & {V.singular_phrase(p) for p in c.alternatives}}
+
+
+def serving(
+    text: str, backend: str = "auto", threshold: float | None = None, margin: float | None = None
+) -> tuple[str, list[tuple[float, str]]]:
+    """(the similarity's name, the categories serving the purpose with their scores, best first)."""
+    name, scores = category_scores(text, backend)
+    thr = THRESHOLDS[name] if threshold is None else threshold
+    mar = MARGINS[name] if margin is None else margin
+    named = _named(text)
+    scores = [(s, c) for s, c in scores if c not in named]
+    if not scores or scores[0][0] < thr:
+        return name, []
+    top = scores[0][0]
+    return name, [(s, c) for s, c in scores if s >= thr and s >= top - mar][:MAX_SERVING]
+
+
+def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
+    """A sentence's tokens with its purpose phrase replaced by the best serving category's words,
+    and the reading (all serving categories, best first, with their scores in ``source``);
+    None when the sentence has no purpose phrase or no category serves it."""
+    span = find_purpose(tok)
+    if span is None:
+        return None
+    backend, found = serving(span.text)
+    if not found:
+        return None
+    cats = [c for _, c in found]
+    scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
+    source = f"purpose, {backend} similarity to WordNet glosses: {scored}"
+    res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
+    return tok[: span.start] + cats[0].split() + tok[span.end :], res

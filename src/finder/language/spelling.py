@@ -1,0 +1,272 @@
+"""Spelling correction of query words against the words Finder knows.
+
+The resource, in two tiers:
+
+- tier 0, the reader's own words: the vocabulary's categories and aliases and room words
+  (``finder.language.vocab``), the lexicon's colours, sizes, materials, states, determiners,
+  floor words and structures (``finder.language.lexicon``), the relation phrases
+  (``finder.language.relations``), the closed-class words of ``finder.language.chat``, and the
+  words the caller adds (the planner passes its grammar's words);
+- tier 1, WordNet 3.0's lemmas of every part of speech (``index.sense``, with irregular forms
+  from the ``*.exc`` files) weighted by how common each is: the sum of its senses' tagged
+  corpus counts. Absent when the WordNet data are (the ``lexicon`` extra): the vocabulary alone
+  is then the resource, and as any English word it lacks may be meant ("taper", "tome"), only a
+  swap of two neighbouring letters ("lapm") or one edit in a word of eight letters or more is
+  corrected.
+
+A word is *known* when it, or a regular inflection's base ("lamps", "placed", "sitting",
+"taller"), is in either tier; a known word, a word with a digit and a capitalised word inside a
+sentence (a name) are never changed. An unknown word is corrected to the known word at the
+smallest optimal-string-alignment distance (a transposition costs 1: "lapm" -> "lamp") within
+``max_distance`` (a quarter of its length, at least 1); among equally near words tier 0 comes
+first (words that alone name a category or room before the reader's other words), then
+WordNet's lemmas seen in its tagged corpus, then the rest, and in a tier the more common word; a
+tie that commonness does not break is left uncorrected (unless the tied words share a singular:
+"mugg" is mug or mugs), and a word of three letters or fewer is corrected only at distance 1 to
+a single candidate of the best-ranked tier present. A plural of an unknown stem is corrected through the stem ("lapms" -> "lamps").
+
+Distances come from rapidfuzz (``rapidfuzz.distance.OSA``); when rapidfuzz is not installed a
+pure-Python optimal-string-alignment distance gives the same results, more slowly.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from functools import cache
+
+from finder.language import chat as C
+from finder.language import floors as F
+from finder.language import lexicon as L
+from finder.language import relations as R
+from finder.language import vocab as V
+from finder.language.wordnet import data_dir
+from finder.limits import MAX_CORRECTED_LETTERS
+
+try:  # the maintained implementation; the fallback below keeps the reader working without it
+    from rapidfuzz import process as _rf_process
+    from rapidfuzz.distance import OSA as _rf_osa
+
+    _rapidfuzz = True
+except ImportError:  # pragma: no cover - exercised by monkeypatching ``_rapidfuzz`` in the tests
+    _rapidfuzz = False
+
+_WORD = re.compile(r"[a-z]+")
+
+
+def _words(phrases: Iterable[str]) -> set[str]:
+    return {w for p in phrases for w in _WORD.findall(p.lower())}
+
+
+@cache
+def object_words() -> frozenset[str]:
+    """The words that alone name a category or a room ("lamp", "couch", "kitchen"), and their plurals."""
+    names = [*V.ALIASES, *V.CATEGORIES, *V.room_aliases(), *V.ROOM_TYPES]
+    single = {n for n in names if n.isalpha()}
+    return frozenset(single | {V.plural(w) for w in single})
+
+
+@cache
+def description_words() -> frozenset[str]:
+    """The words that describe an object: the vocabulary's names, rooms, the lexicon's attribute,
+    floor and structure words, the relation phrases' words (plurals of the names included)."""
+    names: list[str] = [*V.ALIASES, *V.CATEGORIES, *V.room_aliases(), *V.ROOM_TYPES]
+    for c in V.CATEGORIES.values():
+        names += [*c.phrases, *c.alternatives, *c.aliases]
+    lexicon = [*L.COLORS, *L.COLOR_MODIFIERS, *L.SIZES, *L.MATERIALS, *L.STATES, *L.STRUCTURES]
+    floors = [*F.FLOOR_ORDINALS, *F.FLOOR_NOUNS, *F.FLOOR_WORDS, *F.TENS]
+    words = _words([*names, *lexicon, *floors, *R.WORDS, *R.MARKS])
+    return frozenset(words | {V.plural(w) for w in _words(names)} | object_words())
+
+
+@cache
+def vocabulary_words() -> frozenset[str]:
+    """Tier 0 without the caller's words: the description words, determiners, closed classes."""
+    words = description_words() | _words([*L.DETERMINERS, *C.FUNCTION_WORDS, *C.TEXT_SPEAK.values()])
+    return frozenset(w for w in words if len(w) > 1 or w in {"a", "i"})
+
+
+@cache
+def _wordnet_table() -> tuple[dict[str, int], dict[str, str]] | None:
+    """WordNet lemma -> summed tagged count of its senses, and -> its parts of speech (index.sense's
+    digits: 1 noun, 2 verb, 3 adjective, 4 adverb, 5 adjective satellite; those the tagged corpus
+    saw, when it saw any); irregular forms of the ``*.exc`` files count as their base. None when
+    the WordNet data are missing."""
+    folder = data_dir()
+    if folder is None or not (folder / "index.sense").is_file():
+        return None
+    counts: dict[str, int] = {}
+    by_pos: dict[str, dict[str, int]] = {}
+    with (folder / "index.sense").open(encoding="utf-8") as f:
+        for line in f:
+            key, _, rest = line.partition("%")
+            if not key.isalpha():  # compounds ("coffee_table") are read word by word by the parser
+                continue
+            fields = rest.split()
+            n = int(fields[-1]) if len(fields) >= 3 else 0
+            counts[key] = counts.get(key, 0) + n
+            here = by_pos.setdefault(key, {})
+            here[rest[:1]] = here.get(rest[:1], 0) + n
+    # a word's parts of speech: those seen in the tagged corpus ("nice": an adjective, though a
+    # city too), or every one it has when none was seen
+    pos = {w: "".join(p for p, n in ps.items() if n > 0) or "".join(ps) for w, ps in by_pos.items()}
+    for name in ("noun.exc", "verb.exc", "adj.exc", "adv.exc"):
+        path = folder / name
+        if path.is_file():
+            for line in path.read_text(encoding="utf-8").splitlines():
+                parts = line.split()
+                if len(parts) >= 2 and parts[0].isalpha():
+                    counts.setdefault(parts[0], counts.get(parts[1], 0))
+    return counts, pos
+
+
+def wordnet_counts() -> dict[str, int] | None:
+    """Tier 1: WordNet lemma -> summed tagged count of its senses (irregular forms included);
+    None when the WordNet data are missing."""
+    table = _wordnet_table()
+    return table[0] if table is not None else None
+
+
+# regular inflections: ending, base endings to try ("sitting" -> "sit", "placed" -> "place"), and
+# the parts of speech (index.sense digits) a WordNet base must have: "amples" is no form of "ample"
+_INFLECTIONS: tuple[tuple[str, tuple[str, ...], str], ...] = (
+    ("ies", ("y",), "12"),
+    ("s", ("",), "12"),
+    ("ied", ("y",), "2"),
+    ("ed", ("", "e"), "2"),
+    ("ing", ("", "e"), "2"),
+    ("ier", ("y",), "345"),
+    ("iest", ("y",), "345"),
+    ("er", ("", "e"), "2345"),  # also agent nouns: "clicker", "heater", "opener"
+    ("ers", ("", "e"), "2"),
+    ("est", ("", "e"), "345"),
+    ("ly", ("",), "35"),
+)
+
+
+def _bases(word: str) -> list[tuple[str, str]]:
+    """The word (any part of speech: "") and the bases its regular inflections may come from, with
+    the parts of speech each must have (doubled consonants undone: "sitting" -> "sit")."""
+    out = [(word, "")]
+    if re.search(r"(s|x|z|ch|sh|o)es$", word):  # "es" follows a sibilant or an o only: "boxes", not "towes"
+        out.append((word[:-2], "12"))
+    for ending, repls, pos in _INFLECTIONS:
+        if word.endswith(ending) and len(word) > len(ending) + 1:
+            stem = word[: -len(ending)]
+            out += [(stem + r, pos) for r in repls]
+            if len(stem) > 2 and stem[-1] == stem[-2]:
+                out.append((stem[:-1], pos))
+    return out
+
+
+def is_known(word: str, extra: frozenset[str] = frozenset()) -> bool:
+    """Whether ``word`` (lower case) or the base of a regular inflection of it is a known word."""
+    tier0, bases = vocabulary_words(), [*_bases(word), (V.singular(word), "")]  # "bookshelves"
+    if any(b in tier0 or b in extra for b, _ in bases):
+        return True  # WordNet is read only for a word the reader's own words do not hold
+    table = _wordnet_table()
+    if table is None:
+        return False
+    counts, pos = table
+    return any(b in counts and (not need or any(p in need for p in pos.get(b, need))) for b, need in bases)
+
+
+def parts_of_speech(word: str) -> str | None:
+    """WordNet's parts of speech of ``word`` or of the base of a regular inflection of it (index.sense
+    digits, "" when WordNet does not know it); None when the WordNet data are missing."""
+    table = _wordnet_table()
+    if table is None:
+        return None
+    pos = table[1]
+    found = {p for b, need in _bases(word) for p in pos.get(b, "") if not need or p in need}
+    return "".join(sorted(found))
+
+
+def max_distance(word: str) -> int:
+    """The largest edit distance a correction of ``word`` may have: a quarter of its length, at least 1."""
+    return max(1, len(word) // 4)
+
+
+def osa_distance(a: str, b: str) -> int:
+    """Optimal string alignment distance (Levenshtein with adjacent transpositions), pure Python."""
+    prev2: list[int] = []
+    prev = list(range(len(b) + 1))
+    for i in range(1, len(a) + 1):
+        cur = [i] + [0] * len(b)
+        for j in range(1, len(b) + 1):
+            cost = 0 if a[i - 1] == b[j - 1] else 1
+            cur[j] = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + cost)
+            if i > 1 and j > 1 and a[i - 1] == b[j - 2] and a[i - 2] == b[j - 1]:
+                cur[j] = min(cur[j], prev2[j - 2] + 1)
+        prev2, prev = prev, cur
+    return prev[len(b)]
+
+
+@cache
+def _choices(extra: frozenset[str]) -> tuple[tuple[str, ...], dict[str, int]]:
+    """Candidate words and their rank: 0 words that name a category or room alone, 1 the reader's
+    other words (tier 0 of the module docstring), 2 WordNet lemmas seen in its tagged corpus, 3
+    the other WordNet lemmas."""
+    tier = {w: 2 if n > 0 else 3 for w, n in (wordnet_counts() or {}).items()}
+    tier.update(dict.fromkeys(vocabulary_words() | extra, 1))
+    tier.update(dict.fromkeys(object_words(), 0))
+    return tuple(tier), tier
+
+
+def _commonness(word: str) -> int:
+    """WordNet's tagged count of ``word``, or of its singular (plurals are not lemmas)."""
+    counts = wordnet_counts() or {}
+    return counts.get(word) or counts.get(V.singular(word), 0)
+
+
+def _near(word: str, limit: int, extra: frozenset[str]) -> list[tuple[str, int]]:
+    """Candidate words within ``limit`` edits of ``word``, with their distances."""
+    words, _ = _choices(extra)
+    if _rapidfuzz:
+        found = _rf_process.extract(word, words, scorer=_rf_osa.distance, score_cutoff=limit, limit=None)
+        return [(w, int(d)) for w, d, _ in found]
+    out = []
+    for w in words:
+        if abs(len(w) - len(word)) <= limit and (d := osa_distance(word, w)) <= limit:
+            out.append((w, d))
+    return out
+
+
+def _best(word: str, extra: frozenset[str]) -> str | None:
+    """The single best candidate for an unknown ``word`` (module docstring), or None."""
+    short = len(word) <= 3
+    near = [(w, d) for w, d in _near(word, 1 if short else max_distance(word), extra) if w != word]
+    if wordnet_counts() is None:  # no dictionary: an unknown word may be English ("taper", "tome")
+        near = [(w, d) for w, d in near if not short and d == 1 and (len(word) >= 8 or sorted(w) == sorted(word))]
+    if not near:
+        return None
+    _, tier = _choices(extra)
+    if short:  # one candidate at distance 1 among the best-ranked tier present
+        first = min(tier[w] for w, _ in near)
+        best = [w for w, _ in near if tier[w] == first]
+        return best[0] if len(best) == 1 else None
+    ranked = sorted(near, key=lambda wd: (wd[1], tier[wd[0]], -_commonness(wd[0]), len(wd[0]), wd[0]))
+    top = ranked[0]
+    for second in ranked[1:]:
+        if (second[1], tier[second[0]], _commonness(second[0])) != (top[1], tier[top[0]], _commonness(top[0])):
+            break
+        if V.singular(second[0]) != V.singular(top[0]):  # "mugg": mug or mugs is one reading
+            return None  # equally near, equally common, different words: no way to choose
+    return top[0]
+
+
+@cache
+def _correct(word: str, extra: frozenset[str]) -> str | None:
+    best = _best(word, extra)
+    if best is None and word.endswith("s") and len(word) > 4:  # "lapms" -> "lamp" + "s"
+        stem = _best(word[:-1], extra)
+        best = V.plural(stem) if stem is not None else None
+    return best
+
+
+def correct(word: str, extra: frozenset[str] = frozenset()) -> str | None:
+    """The correction of ``word`` (lower case), or None: it is known, holds a digit, is not a plain
+    word, or no single known word is near enough (module docstring)."""
+    if not word.isalpha() or not word.isascii() or len(word) > MAX_CORRECTED_LETTERS or is_known(word, extra):
+        return None
+    return _correct(word, extra)

@@ -1,0 +1,160 @@
+"""Whether a noun phrase names an object: the check on a target's head (issue 26).
+
+The target of a search is always a noun phrase that names a thing in the scene, never the words
+a reader could not place (a verb phrase, a filler, "thanks a lot"). ``not_an_object`` says why a
+head is none, or None when it is one:
+
+- a vocabulary category, or a word the lexicon reads as one (``lexicon.resolve_noun``), is one;
+- a room word ("the cellar"), a word of the room's structure ("the floor", "the wall") or a
+  storey word ("upstairs") is a place, not an object;
+- any other head is one where WordNet reads it as a concrete thing (``concrete``: its first sense
+  in a lexicographer file of things: artifact, food, plant, animal, natural object, substance,
+  person; or one of its first three senses a thing other than a person), or, in noun position
+  after a determiner ("my phne", "the roomba", "which flora"), where WordNet does not know it,
+  reads it as anything but an abstraction (an act, an attribute, a quantity, a time: "a look",
+  "a lot", "a moment" are no objects; "the letter", "a gift" are), or a modifier before it is
+  a thing ("the picture fame").
+
+Without the WordNet data, an unknown head in noun position is one and any other is not.
+
+``part_of`` says whether a noun names a part of the target ("the nightstand with drawers", "it has
+two doors"): a detail no stage measures, noted rather than searched for as a landmark.
+"""
+
+from __future__ import annotations
+
+import re
+
+from finder.language import floors as F
+from finder.language import lexicon as L
+from finder.language import vocab as V
+from finder.language.wordnet import WordNet, get_wordnet
+from finder.plan.rooms import room_kind
+
+# WordNet lexicographer files (lexnames) of concrete things: 05 animal, 06 artifact, 13 food,
+# 17 natural object, 20 plant, 27 substance; 18 person only as the first sense
+THINGS = frozenset({5, 6, 13, 17, 20, 27})
+PERSON = 18
+# abstractions: 04 act, 07 attribute, 09 cognition, 11 event, 12 feeling, 15 location, 16 motive,
+# 19 phenomenon, 22 process, 23 quantity, 24 relation, 25 shape, 26 state, 28 time (not 03, the
+# top words: "flora", "plant life" are there)
+ABSTRACT = frozenset({4, 7, 9, 11, 12, 15, 16, 19, 22, 23, 24, 25, 26, 28})
+DETERMINERS = L.DETERMINERS | L.NP_DETERMINERS
+# indefinite pronouns: they stand where a noun would, and name nothing ("I need something")
+INDEFINITES = frozenset(f"{q}{w}" for q in ("some", "any", "every", "no") for w in ("thing", "one", "body"))
+
+
+def lexfiles(wn: WordNet, word: str) -> list[int]:
+    """The lexicographer files of ``word``'s noun senses, in WordNet order (plurals read)."""
+    return [wn.synset(o).lexfile for o in wn.senses(word).offsets]
+
+
+def concrete(word: str) -> bool | None:
+    """Whether WordNet reads ``word`` as a concrete thing (see the module docstring); None when
+    WordNet lacks the word or its data."""
+    wn = get_wordnet()
+    files = lexfiles(wn, word) if wn is not None else []
+    if not files:
+        return None
+    return files[0] in THINGS | {PERSON} or any(f in THINGS for f in files[:3])
+
+
+def abstract(word: str) -> bool:
+    """Whether WordNet's first reading of ``word`` is an abstraction ("look", "lot", "moment")."""
+    wn = get_wordnet()
+    files = lexfiles(wn, word) if wn is not None else []
+    return bool(files) and files[0] in ABSTRACT
+
+
+def place_word(name: str) -> str | None:
+    """ "a room" / "a part of the room" / "a floor" when ``name`` names a place, not an object."""
+    words = V.normalize(name).split()
+    if not words:
+        return "no words"
+    if room_kind(name) or room_kind(words[-1]):
+        return "a room"
+    if words[-1] in L.STRUCTURES:
+        return "a part of the room"
+    if words[-1] in F.FLOOR_WORDS or words[-1] in F.FLOOR_NOUNS:
+        return "a floor"
+    return None
+
+
+def not_an_object(
+    name: str, *, known: bool = False, resolved: bool = False, after_determiner: bool = False
+) -> str | None:
+    """Why the head ``name`` names no object, or None when it names one (module docstring).
+    ``known``: a vocabulary category; ``resolved``: the lexicon read it as one;
+    ``after_determiner``: the phrase has a determiner before its head ("my phne")."""
+    place = place_word(name)
+    if place is not None and not (known and V.canonical(name) and not room_kind(name)):
+        return place
+    if known or resolved or V.canonical(name):
+        return None
+    *modifiers, head = V.normalize(name).split()
+    if head in INDEFINITES:
+        return "a pronoun that names nothing"
+    reading = concrete(head)
+    if reading:
+        return None
+    if after_determiner and (reading is None or not abstract(head) or any(concrete(w) for w in modifiers)):
+        return None  # "my phne", "the letter", "the picture fame": a compound of a thing
+    if reading is None:
+        return UNKNOWN_WORD
+    return ABSTRACTION if abstract(head) else "not a thing"
+
+
+UNKNOWN_WORD = "not a word WordNet knows, and not after a determiner"
+ABSTRACTION = "not a thing (WordNet reads it as an abstraction)"
+# the objections a description can outweigh: a noun said as a thing ("the lowest lam", "the phon
+# on the bed": the subject of a spatial relation or a ranking is a thing, whatever WordNet reads)
+WEAK = frozenset({UNKNOWN_WORD, ABSTRACTION})
+
+
+def part_of(part: str, whole: str) -> bool:
+    """Whether ``part`` (a noun) names a part of ``whole`` (the target's category or words):
+    WordNet has a sense of ``part`` that is a part of a sense of ``whole``, of a more general or
+    more specific word for it ("leg" of a table, "arm" of an armchair, so of a chair), or of a
+    word right beside it (a "drawer" of a desk, so of a table: both furniture), or ``whole``'s
+    definition names it ("wardrobe: ... has a door", "teapot: usually has a spout")."""
+    wn = get_wordnet()
+    if wn is None:
+        return False
+    word = (V.normalize(part).split() or [""])[-1]
+    parts = [o for b in wn.base_forms(word) for o in wn.senses(b).offsets[:3]]  # "drawers": drawer too
+    wholes = [o for w in _whole_words(whole) for o in wn.senses(w).offsets[:3]]
+    if not parts or not wholes:
+        return False
+    family = {o for w in wholes for o in (w, *wn.ancestors(w, depth=2))}
+    holonyms = {h for o in parts for h in wn.synset(o).part_holonyms}
+    holonyms |= {h2 for h in holonyms for h2 in wn.synset(h).part_holonyms}  # headboard, bedstead, bed
+    for h in holonyms:  # "arm" of an armchair, so of a chair; a "drawer" of a desk, so of a table
+        if h in family or any(w in wn.ancestors(h, depth=3) for w in wholes) or family & set(wn.synset(h).hypernyms):
+            return True
+    forms = {word, *wn.base_forms(word)}
+    return any(forms & set(re.findall(r"[a-z]+", wn.synset(w).gloss.lower())) for w in wholes)
+
+
+def _whole_words(whole: str) -> list[str]:
+    """The WordNet words to read the target ``whole`` by: the phrase (as one lemma), the category's
+    phrases and alternatives ("nightstand": "bedside table", "night table"), and their heads."""
+    name = V.normalize(whole)
+    cat = V.canonical(name)
+    c = V.CATEGORIES.get(cat) if cat else None
+    phrases = [name, *(c.phrases + c.alternatives if c is not None else ())]
+    return list(dict.fromkeys([*phrases, *(p.split()[-1] for p in phrases)]))
+
+
+def target_check(name: str, query: str) -> str | None:
+    """Why a planner's target ``name`` names no object of ``query`` (``not_an_object``), None
+    when it does: a category, a word the lexicon reads as one, a concrete WordNet noun, or a
+    phrase the query says in noun position ("find my phne": a determiner at most two words
+    before it; "grab phne" is not said so in "grab my phne")."""
+    words = V.normalize(name).split()
+    if not words:
+        return "no name"
+    said, n = V.normalize(query).split(), len(words)
+    starts = [i for i in range(len(said) - n + 1) if said[i : i + n] == words]  # said as one phrase
+    after = any(t in DETERMINERS for i in starts for t in said[max(0, i - 2) : i])
+    resolved = not place_word(name) and L.resolve_noun(" ".join(words)) is not None
+    return not_an_object(" ".join(words), resolved=resolved, after_determiner=after)

@@ -1,0 +1,124 @@
+"""Objects named by their use (finder.language.purpose): detection, serving categories, the plan.
+
+The suite pins the lexical similarity (tests/conftest.py); MiniLM is exercised by
+benchmarks/bench_purpose.py, and by the last test where sentence-transformers and the model load.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.config import FinderConfig
+from finder.language import purpose as P
+from finder.language.textsim import minilm_available, minilm_model_path
+from finder.language.wordnet import get_wordnet
+from finder.plan import parse as PP
+from finder.plan.parse import parse_query, tokenize
+from finder.plan.rule_planner import RulePlanner
+from finder.state import FinderRequest, LoopState
+
+needs_wordnet = pytest.mark.skipif(get_wordnet() is None, reason="WordNet 3.0 data missing")
+
+
+def _span(query: str) -> P.PurposeSpan | None:
+    return P.find_purpose(tokenize(query))
+
+
+@pytest.mark.parametrize(
+    ("query", "clause"),
+    [
+        ("something to light the room with", "to light the room with"),
+        ("where the dirty plates go", "where the dirty plates go"),
+        ("find a place to hang my jacket in the hallway", "to hang my jacket"),
+        ("I need something to wipe my hands on", "to wipe my hands on"),
+        ("somewhere to sit near the window", "to sit"),
+        ("is there anything for brewing tea", "for brewing tea"),
+        ("somewhere I can sit", "i can sit"),
+        ("go to the kitchen and find something to boil water in", "to boil water in"),
+    ],
+)
+def test_purpose_phrases_are_found(query: str, clause: str) -> None:
+    span = _span(query)
+    assert span is not None and span.clause == clause
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "the mug on the table",
+        "where is the plate",
+        "where the mug is",
+        "the lamp next to something",
+        "something that is red",
+        "something you left on the table",
+    ],
+)
+def test_object_queries_are_not_purposes(query: str) -> None:
+    assert _span(query) is None
+
+
+@needs_wordnet
+def test_descriptions_come_from_wordnet_glosses() -> None:
+    descs = dict(P.descriptions())  # one per category suffices here: its last sense's gloss
+    beds = [d for c, d in P.descriptions() if c == "bed"]
+    assert any("a place to sleep" in d for d in beds)
+    assert set(descs) == set(P.V.CATEGORIES)
+
+
+@needs_wordnet
+@pytest.mark.parametrize(
+    ("query", "want"),
+    [
+        ("something to toast bread", "toaster"),
+        ("something to dry myself with after a bath", "towel"),
+        ("something to heat the room", "radiator"),
+        ("go to the kitchen and find something to boil water in", "kettle"),
+    ],
+)
+def test_a_purpose_reaches_a_serving_category(query: str, want: str) -> None:
+    parsed = parse_query(query)
+    assert parsed.primary is not None and parsed.primary.name == want
+    res = parsed.primary.resolution
+    assert res is not None and res.source.startswith("purpose, lexical similarity")
+    assert f"{want} " in res.source  # the reading's score is in the trace
+
+
+@needs_wordnet
+def test_the_served_object_is_not_the_server() -> None:
+    _, found = P.serving("where the dirty plates go")
+    assert "plate" not in {c for _, c in found}
+    _, found = P.serving("somewhere to take a shower", threshold=0.0)
+    assert "shower" in {c for _, c in found}  # after a light verb the noun names the server
+
+
+@needs_wordnet
+def test_the_plan_carries_every_serving_category() -> None:
+    query = "something to wash my clothes"
+    plan = RulePlanner().plan(
+        FinderRequest(query=query), LoopState(request=FinderRequest(query=query)), None, FinderConfig()
+    )
+    readings = [plan.primary.name, *plan.primary.alternatives]
+    assert "washing machine" in readings and len(readings) >= 2
+    assert "purpose" in plan.notes and "washing machine" in plan.notes
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "the blue mug on the desk",
+        "find the towel in bathroom 1",
+        "the chair closest to the window",
+        "where is the plate",
+    ],
+)
+def test_plain_queries_parse_as_without_the_hook(query: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    with_hook = repr(parse_query(query))
+    monkeypatch.setattr(PP, "read_purpose", lambda tok: None)
+    assert repr(parse_query(query)) == with_hook
+
+
+@needs_wordnet
+@pytest.mark.skipif(not minilm_available() or minilm_model_path() is None, reason="MiniLM not installed")
+def test_minilm_reads_several_seats() -> None:
+    backend, found = P.serving("somewhere to sit", "minilm")
+    assert backend == "minilm" and found[0][1] == "chair" and len(found) >= 2

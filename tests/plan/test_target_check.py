@@ -1,0 +1,177 @@
+"""Issue 26: the target is always a noun phrase that names an object (deliverable 1), and a
+detail no stage can check is noted, never searched for (deliverable 8). The check is on the
+chosen head (``finder.plan.objecthood``): a category, a WordNet noun of a concrete thing, or an
+unknown word in noun position; never a room, a part of the room, a verb phrase or a filler."""
+
+import pytest
+
+from finder.config import FinderConfig
+from finder.errors import NoObjectNamed, RequestError
+from finder.plan import objecthood as O
+from finder.plan.parse import parse_query
+from finder.plan.rule_planner import RulePlanner
+from finder.state import FinderRequest, LoopState
+
+pytestmark = pytest.mark.skipif(O.get_wordnet() is None, reason="WordNet data missing")
+
+
+def plan(query: str):
+    request = FinderRequest(query=query)
+    return RulePlanner().plan(request, LoopState(request=request), None, FinderConfig())
+
+
+@pytest.mark.parametrize(
+    "query, target, room",
+    [
+        ("could you check the cellar for a bucket", "bucket", "cellar"),  # the room is where to look
+        ("search the living room for a remote", "remote", "living room"),
+        ("have a look in the kitchen for the pan", "pan", "kitchen"),  # "in the kitchen" ends at "for"
+        ("look through the attic for my old suitcase", "suitcase", "attic"),
+    ],
+)
+def test_a_room_is_never_the_target_but_the_place_to_search(query, target, room):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert q.hard_rooms == [room]
+
+
+@pytest.mark.parametrize(
+    "query, target, unread",
+    [
+        ("could you please take a look for my candle", "candle", "a look"),  # an abstraction: no object
+        ("would you mind fetching the green bowl", "bowl", "mind fetching"),  # a verb phrase before it
+        ("help her find the stapler", "stapler", "her find"),  # "help" is a wrapper word
+        ("the cup for my mom", "cup", "my mom"),  # the phrase after the target is listed, not used
+    ],
+)
+def test_the_target_is_the_noun_phrase_and_the_rest_is_noted(query, target, unread):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert any(unread in n and n.startswith("not read") for n in q.notes), q.notes
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "thanks a lot",
+        "go to the kitchen",
+        "check the bedroom",
+        "I need something",
+        "where should I go next",
+        "find the floor",
+        "take me to the bathroom",
+    ],
+)
+def test_no_object_named_is_said_not_invented(query):
+    q = parse_query(query)
+    assert q.primary is None
+    with pytest.raises(NoObjectNamed, match="no object named in the query"):
+        plan(query)
+
+
+def test_a_pronoun_without_context_stays_an_input_error():
+    with pytest.raises(RequestError, match="cannot find the object") as e:
+        plan("pick it up again")
+    assert not isinstance(e.value, NoObjectNamed)
+
+
+def test_a_sentence_without_an_object_leaves_the_next_one_the_target():
+    q = parse_query("Thanks a lot. Find the mug on the table.")
+    assert q.primary is not None and q.primary.name == "mug" and [s.name for s in q.supports] == ["table"]
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [
+        ("the thingamajig near the sofa", "thingamajig"),  # unknown to WordNet, after a determiner
+        ("find the bucket", "bucket"),  # a WordNet artifact the lexicon lacks
+        ("the letter on the desk", "letter"),  # abstract first sense, but a noun after "the"
+    ],
+)
+def test_open_vocabulary_nouns_are_kept(query, target):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+
+
+def test_not_an_object_reads_the_head():
+    assert O.not_an_object("mug", known=True) is None
+    assert O.not_an_object("bucket") is None
+    assert O.not_an_object("look", after_determiner=True) is not None  # "a look": an attribute
+    assert O.not_an_object("lot", after_determiner=True) is not None  # "a lot": a quantity
+    assert O.not_an_object("phne", after_determiner=True) is None  # "my phne": noun position
+    assert O.not_an_object("phne") is not None
+    assert O.not_an_object("something", after_determiner=True) is not None
+    assert O.not_an_object("cellar", after_determiner=True) == "a room"
+    assert O.not_an_object("wall", after_determiner=True) == "a part of the room"
+    assert O.not_an_object("upstairs") == "a floor"
+
+
+def test_target_check_of_a_planner_name_against_the_query():
+    assert O.target_check("bucket", "check the cellar for a bucket") is None
+    assert O.target_check("cellar", "check the cellar for a bucket") == "a room"
+    assert O.target_check("phne", "I wanna grab my phne") is None
+    assert O.target_check("grab phne", "I wanna grab my phne") is not None  # not said as one phrase
+    assert O.target_check("look", "take a look for my candle") is not None
+
+
+@pytest.mark.parametrize(
+    "part, whole, expected",
+    [
+        ("drawers", "nightstand", True),
+        ("doors", "wardrobe", True),
+        ("legs", "bed", True),
+        ("headboard", "bed", True),
+        ("spout", "teapot", True),
+        ("lamp", "table", False),
+        ("pillow", "bed", False),
+        ("chairs", "table", False),
+        ("monitor", "desk", False),
+        ("books", "shelf", False),
+    ],
+)
+def test_part_of(part, whole, expected):
+    assert O.part_of(part, whole) is expected
+
+
+def test_parts_are_details_not_landmarks():
+    q = parse_query("the nightstand with drawers next to the bed")
+    assert q.primary.name == "nightstand" and [s.name for s in q.supports] == ["bed"]
+    assert "drawers" in q.primary.attributes.other
+    q = parse_query("Find the wardrobe. It has two doors and brass handles.")
+    assert q.primary.name == "wardrobe" and q.supports == []
+    assert {"doors", "brass handles"} <= set(q.primary.attributes.other)
+    q = parse_query("the table with a lamp")  # another object: still a landmark
+    assert [s.name for s in q.supports] == ["lamp"]
+
+
+def test_unverifiable_details_are_noted_in_the_plan():
+    p = plan("Find the coffee table. It has a glass top. It is made of oak.")
+    assert p.primary.name == "coffee table" and "unverifiable: " in p.notes
+    assert {"glass top", "made of oak"} <= set(p.primary.attributes.other)
+
+
+def test_an_abstract_word_after_a_category_is_not_the_head():
+    q = parse_query("the bag in the living room that is place lower than the other one")
+    assert q.primary is not None and q.primary.name == "bag"  # "place": a typo, not a "bag place"
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [
+        ("the lowest lam", "lam"),  # a ranking: said as a thing, whatever WordNet reads
+        ("the phon that is not resting on the bed", "phon"),  # a relation to a landmark
+        ("of the two shoes in the hallway, could you show me the lower one?", "shoe"),  # the group
+    ],
+)
+def test_a_noun_described_as_a_thing_is_kept(query, target):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [("the chair I want", "chair"), ("that's the lamp I need", "lamp"), ("the mug you gave me", "mug")],
+)
+def test_a_pronoun_after_the_noun_opens_a_clause_and_is_never_the_head(query, target):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
