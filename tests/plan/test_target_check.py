@@ -175,3 +175,16 @@ def test_a_noun_described_as_a_thing_is_kept(query, target):
 def test_a_pronoun_after_the_noun_opens_a_clause_and_is_never_the_head(query, target):
     q = parse_query(query)
     assert q.primary is not None and q.primary.name == target
+
+
+@pytest.mark.parametrize(
+    "query, target, room",
+    [
+        ("In the kitchen, have you seen the mug?", "mug", "kitchen"),
+        ("in the bedroom have you spotted the lamp closest to the bed", "lamp", "bedroom"),
+    ],
+)
+def test_an_object_said_as_the_landmark_of_a_room_is_the_target(query, target, room):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target and "you" not in q.primary.attributes.other
+    assert q.hard_rooms == [room] and not q.supports

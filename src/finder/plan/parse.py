@@ -29,7 +29,7 @@ The rule planner turns the result into a SearchPlan against a concrete scene.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from finder.language import floors as F
@@ -950,11 +950,26 @@ def _choose_target(out: ParsedQuery) -> None:
     rooms = [r for r in (subject.rooms or [subject.name]) if room_kind(r)] if subject is not None else []
     if subject is not None and found is None and _described_as_object(out, subject, why, bool(rooms)):
         return  # "the red lounge pushed against the wall", "the lowest lam": said as a thing
+    if found is None:  # "in the kitchen, have you seen the mug?": the object was said as a landmark
+        found = _landmark_as_target(out)
     if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
         out.add_scope(ScopeMention("room", rooms, subject.text or " ".join(rooms)))
     elif subject is not None:
         out.notes.append(f"not read as the object: {subject.text or subject.name!r} ({why})")
     out.primary = found
+
+
+def _landmark_as_target(out: ParsedQuery) -> ParsedTarget | None:
+    """The first landmark that names an object, taken out of ``out.supports`` to be the target,
+    when the subject names none: its relation to a subject that is no object ("in the kitchen,
+    have you seen the mug": kitchen near mug) means nothing; None when no landmark names one."""
+    for k, np_ in enumerate(out.supports):
+        if np_.name and _not_an_object(np_) is None:
+            out.supports.pop(k)
+            out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
+            np_.attributes.other = [w for w in np_.attributes.other if w not in CLAUSE_SUBJECTS]  # "you (seen)"
+            return replace(np_, relation=None, clause="")
+    return None
 
 
 def _described_as_object(out: ParsedQuery, subject: ParsedTarget, why: str, room: bool) -> bool:
