@@ -8,6 +8,8 @@ import dataclasses
 from typing import get_args
 
 import numpy as np
+from test_feedback_hints import SCENE, ContinueJudge
+from test_verify_judge import REQ, _card, _plan, _run
 
 from finder.api import Finder
 from finder.config import FinderConfig
@@ -16,9 +18,7 @@ from finder.state import ContradictionKind, EvidenceCard, HintKind, LoopContext,
 from finder.verify.facts import contradictions, find_contradictions
 from finder.verify.rule_judge import EvidenceJudge, JudgeThresholds
 from support.stand_ins import Cards, Shortlist, TakeFirst
-from test_feedback_hints import SCENE, ContinueJudge
 from test_loop_mechanics import MugOnFrame, OnePerTarget
-from test_verify_judge import REQ, _card, _plan, _run
 
 
 class KeepsPoints(OnePerTarget):

@@ -143,6 +143,8 @@ def assert_consistent(res) -> None:
 
 def test_model_backed_stages_record_their_model_time():
     pytest.importorskip("openai", reason="the openai package is not installed (extra 'llm')")
+    from test_models_loop import responder
+
     from finder.api import Finder
     from finder.config import FinderConfig
     from finder.find_cli import demo_scene_path
@@ -153,7 +155,6 @@ def test_model_backed_stages_record_their_model_time():
     from finder.verify.llm_selection_planner import LLMSelectionPlanner
     from finder.verify.vlm_selector import VLMSelector
     from support.fake_openai import FakeOpenAI, opts
-    from test_models_loop import responder
 
     delay = 0.15
 
