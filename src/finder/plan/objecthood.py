@@ -80,6 +80,21 @@ def place_word(name: str) -> str | None:
     return None
 
 
+# what WordNet files a dwelling under ("house", "apartment", "home"): the whole recording
+DWELLING_LEMMAS = frozenset({"dwelling", "abode", "housing", "lodging"})
+
+
+def dwelling(word: str) -> bool:
+    """Whether WordNet's first reading of ``word`` is a dwelling ("anywhere in the house", "in the
+    apartment", "at home"): the whole recording, no object in it and no room of it."""
+    wn = get_wordnet()
+    senses = wn.senses(word).offsets if wn is not None else ()
+    if wn is None or not senses:
+        return False
+    first = senses[0]
+    return any(DWELLING_LEMMAS & set(wn.synset(o).lemmas) for o in {first, *wn.ancestors(first)})
+
+
 def not_an_object(
     name: str, *, known: bool = False, resolved: bool = False, after_determiner: bool = False
 ) -> str | None:

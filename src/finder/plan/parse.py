@@ -806,6 +806,10 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if head in L.STRUCTURES:
         _structure(out, rel, head, negated, clause)
         return
+    said = [t for t in part if t not in DETERMINERS]
+    if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
+        out.notes.append(f"{clause!r}: the whole recording, no landmark")
+        return
     if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
