@@ -150,6 +150,8 @@ DETERMINERS = {
 # included) and a few possessives; numbers and "some" / "any" are not, as there a count or a
 # quantifier follows.
 NP_DETERMINERS = frozenset({"the", "a", "an", "this", "that", "these", "those", "my", "your", "our", "all"})
+# subject pronouns: after a noun one opens a relative clause without "that" ("the chair I want")
+SUBJECT_PRONOUNS = frozenset({"i", "you", "we", "they", "he", "she"})
 # state words: kept as attributes ("the open door", "the door that is open"), never a head noun
 STATES = {
     "open",

@@ -33,6 +33,7 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
+from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.senses import (
     HOUSEHOLD_LEXFILES,
@@ -52,7 +53,7 @@ LEAD_WORDS = frozenset(
     you have we can could please give us let lets got hey ok okay would like help search where s
     which what a an some any""".split()
 )
-SUBJECTS = frozenset({"i", "you", "we", "one", "they", "he", "she", "someone"})
+SUBJECTS = L.SUBJECT_PRONOUNS | {"one", "someone"}
 MODALS = frozenset({"can", "could", "might", "would", "should", "may", "will", "to", "do", "does"})
 # "where" clauses: a verb of putting, keeping or going makes it a purpose ("where the plates go");
 # "where the mug is" stays an object query

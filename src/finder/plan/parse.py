@@ -185,8 +185,7 @@ LEAD = {
     "okay",
 }
 PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
-# subject pronouns: one after a noun starts a relative clause without "that"
-CLAUSE_SUBJECTS = frozenset({"i", "you", "we", "they", "he", "she"})
+CLAUSE_SUBJECTS = L.SUBJECT_PRONOUNS  # one after a noun starts a relative clause without "that"
 SAME = {"same"}
 OTHER = {"another", "other", "different", "second"}
 QUANTITY = {"pair", "set", "stack", "pile", "bunch", "couple", "piece"}
