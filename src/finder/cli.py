@@ -119,6 +119,8 @@ def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
     lines = [f"target: {p.name}" + (f" ({'; '.join(attrs)})" if attrs else "")]
     if p.alternatives:
         lines.append(f"  other readings, tried when no {p.name} is seen: {', '.join(p.alternatives)}")
+    if p.any_of:
+        lines.append(f"  or: {', '.join(p.any_of)} (searched together; any of them may answer)")
     if p.relation is not None:
         lines.append(f"  relation: {'not ' if p.relation.negated else ''}{p.relation.type} ({p.relation.reference})")
     for s in plan.supports:
@@ -135,6 +137,13 @@ def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
         extra = (f" to {r.reference}" if r.reference else "") + (f", index {r.index}" if r.index > 1 else "")
         extra += f", group {r.group}" if r.group else ""
         lines.append(f"ranking: {r.form} {r.quantity} {r.order}{extra} ('{r.word}')")
+    if plan.group is not None:
+        g = plan.group
+        size = f", size {g.size}" if g.size else ""
+        from finder.evidence.groups import group_gap
+
+        gap = f", chained within {group_gap(g):.1f} m" if g.kind != "only" else ""
+        lines.append(f"group: {g.kind}{size}{gap}{'' if g.strict else ', a hint'} ('{g.word}')")
     sp = plan.scope_plan
     hard_rooms = [s.name for s in sp.hard_scopes if s.kind == "room"]
     floors = [s.name for s in sp.hard_scopes if s.kind == "floor"]

@@ -61,10 +61,23 @@ RelationType = Literal[
     "in_front_of",
     "behind",
     "in_corner",
+    "in_middle",
     "holds",
 ]
 # What a superlative, comparative or ordinal ranks the target's candidates by (see RankingSpec).
-RankQuantity = Literal["distance", "volume", "height", "top", "bottom", "length", "footprint", "lateral", "depth"]
+RankQuantity = Literal[
+    "distance",
+    "volume",
+    "height",
+    "top",
+    "bottom",
+    "length",
+    "footprint",
+    "lateral",
+    "depth",
+    "isolation",  # groups: box gap to the nearest other candidate of the same category ("the lone stool")
+    "centrality",  # groups: distance to the centroid of the candidate's group ("the middle chair of the row")
+]
 RankForm = Literal["superlative", "comparative", "ordinal"]
 MatchLevel = Literal["strong", "partial", "weak", "mismatch", "unclear"]
 YesNoUnclear = Literal["yes", "no", "unclear"]
@@ -89,8 +102,9 @@ HintKind = Literal[
 ]
 # Why a fact explicitly contradicts the query (finder.verify.facts.Contradiction): a known other
 # category, a type / colour mismatch, a relation measured as violated, a ranked candidate clearly
-# not at the wanted position, away from the wall of "against the wall", outside the hard scope
-ContradictionKind = Literal["category", "type", "colour", "relation", "ranking", "wall", "room"]
+# not at the wanted position, away from the wall of "against the wall", outside the hard scope, in
+# no group of the stated size ("one of the twin lamps": a lamp with no twin)
+ContradictionKind = Literal["category", "type", "colour", "relation", "ranking", "wall", "room", "group"]
 ScopeKind = Literal["room", "floor"]
 
 
@@ -182,6 +196,11 @@ class RelationSpec(StateModel):
     reference: str | None = None
     negated: bool = False  # "the chair that is not at the table": the relation must NOT hold
     count: Annotated[int, Field(ge=1)] | None = None  # "the table with two chairs": instances of the support
+    # a relative clause on another landmark: "the lamp on the table that stands by the sofa" -> the
+    # sofa's relation with of="table" (the table is near the sofa). Both readings are measured - the
+    # target's landmark ``of`` in the relation (two hops) or the target itself (one hop) - and
+    # either bears it out (finder.evidence.chains)
+    of: str | None = None
 
 
 class RankingSpec(StateModel):
@@ -213,6 +232,24 @@ class RankingSpec(StateModel):
         return self
 
 
+class GroupSpec(StateModel):
+    """The target is one member of a group of candidates of its own category (see
+    ``finder.evidence.groups``): "one of the twin lamps", "either of the two mugs", "one of the
+    pair of chairs" -> (pair, size 2); "one of the three stools" -> (group, size 3); "whichever of
+    the four mugs ..." -> (group, size 4, strict False: a hint, never a contradiction); "the only
+    lamp on the desk" -> (only): the one that fits, a second one that fits is an ambiguity.
+    A group is the category's candidates chained within a gap (box gap); any member of a group of
+    ``size`` answers, a candidate in no such group is contradicted when ``strict``."""
+
+    kind: Literal["pair", "group", "only"]
+    size: Annotated[int, Field(ge=2)] | None = None  # members the group has (None: any number)
+    # metres: members chain within this box gap; None: the evidence's gap for the kind
+    # (``finder.evidence.groups``: PAIR_GAP 2.5 m for a pair, ROW_GAP 1.2 m otherwise)
+    gap: Annotated[float, Field(gt=0.0)] | None = None
+    strict: bool = True  # a candidate outside a group of ``size`` contradicts the query
+    word: str = ""  # the words as said ("twin", "one of the two")
+
+
 class TargetSpec(StateModel):
     name: Annotated[str, Field(min_length=1)]
     role: TargetRole
@@ -224,6 +261,10 @@ class TargetSpec(StateModel):
     # other categories the query's word may mean, tried in turn when this one is not seen
     # ("portable computer": laptop, else notebook; see finder.plan.hints.next_reading)
     alternatives: list[str] = Field(default_factory=list)
+    # other categories that answer as well as this one, searched together with it: the two of a
+    # choice question ("which is closer to the sofa, the lamp or the chair?") or every category a
+    # purpose reading serves ("a place to lie down": bed, sofa); a ranking compares them all
+    any_of: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _support_needs_policy(self) -> TargetSpec:
@@ -273,6 +314,7 @@ class SearchPlan(StateModel):
     evidence_goals: list[str] = Field(default_factory=list)
     scope_plan: ScopePlan = Field(default_factory=ScopePlan)
     ranking: RankingSpec | None = None  # superlative / comparative / ordinal over the primary's candidates
+    group: GroupSpec | None = None  # "one of the twin lamps": any member of a group of the primary's category
     planner: str = ""
     notes: str = ""
 
@@ -357,6 +399,8 @@ class Candidate(StateModel):
     phrases: list[str] = Field(default_factory=list)
     provenance: list[DetectionRef] = Field(default_factory=list)
     loop_index: int = 0
+    # label -> summed best score per view that reported it (finder.perceive.votes); label is the top
+    label_votes: dict[str, float] = Field(default_factory=dict)
 
     @property
     def extent(self) -> tuple[float, float, float]:
@@ -392,6 +436,17 @@ class RankEvidence(StateModel):
     reason: str = ""
 
 
+class GroupEvidence(StateModel):
+    """The candidate's group among the primary's candidates (``SearchPlan.group``): the same
+    category's candidates chained to it within the plan's gap, itself included."""
+
+    members: list[str] = Field(default_factory=list)  # candidate keys of its group, itself included
+    size: int = 1
+    # its group has the plan's size; None: no group of that size seen, so nothing is decided
+    satisfied: bool | None = None
+    reason: str = ""
+
+
 class RoomBinding(StateModel):
     room: str | None = None
     floor: int | None = None
@@ -420,6 +475,7 @@ class EvidenceCard(StateModel):
     # measured quantities: volume, height, top, bottom, length, footprint (metres, m^2, m^3)
     quantities: dict[str, float] = Field(default_factory=dict)
     ranking: RankEvidence | None = None  # set when the plan has a ranking
+    group: GroupEvidence | None = None  # set when the plan has a group
 
 
 class LoopContext(StateModel):

@@ -97,8 +97,9 @@ def test_the_plan_carries_every_serving_category() -> None:
     plan = RulePlanner().plan(
         FinderRequest(query=query), LoopState(request=FinderRequest(query=query)), None, FinderConfig()
     )
-    readings = [plan.primary.name, *plan.primary.alternatives]
+    readings = [plan.primary.name, *plan.primary.any_of]  # searched together, any may answer
     assert "washing machine" in readings and len(readings) >= 2
+    assert plan.primary.alternatives == []  # not tried in turn, as a word's other readings are
     assert "purpose" in plan.notes and "washing machine" in plan.notes
 
 
@@ -122,3 +123,50 @@ def test_plain_queries_parse_as_without_the_hook(query: str, monkeypatch: pytest
 def test_minilm_reads_several_seats() -> None:
     backend, found = P.serving("somewhere to sit", "minilm")
     assert backend == "minilm" and found[0][1] == "chair" and len(found) >= 2
+
+
+@pytest.mark.parametrize(
+    ("query", "clause"),
+    [
+        ("What can I wipe my hands on in the bathroom?", "wipe my hands on"),
+        ("where could we take a long soak", "take a long soak"),
+        ("what should I pack my things into", "pack my things into"),
+        ("the thing that keeps food cold in the kitchen", "that keeps food cold"),
+    ],
+)
+def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> None:
+    span = _span(query)
+    assert span is not None and span.clause == clause
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "where can I find the mug",
+        "where did I put my keys",
+        "what do we have in the fridge",
+        "something to the left of the sofa",
+        "the thing that sits on the desk",
+        "what is on the table",
+    ],
+)
+def test_questions_about_an_object_or_a_place_are_not(query: str) -> None:
+    assert _span(query) is None
+
+
+def test_a_use_no_category_serves_is_cut_not_read_as_an_object(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(P, "serving", lambda text, backend="auto": ("lexical", []))
+    monkeypatch.setattr(P, "WEAK_FLOORS", {})  # no weak reading either
+    p = parse_query("somewhere to work at in the office")
+    assert p.primary is None  # never "work" or "to work"
+    assert any("a use no category serves" in n for n in p.notes)
+
+
+def test_below_the_threshold_the_best_category_is_a_weak_reading(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(P, "serving", lambda text, backend="auto": ("lexical", []))
+    monkeypatch.setattr(P, "category_scores", lambda text, backend="auto": ("lexical", [(0.3, "tv"), (0.2, "lamp")]))
+    monkeypatch.setattr(P, "WEAK_FLOORS", {"lexical": 0.25})
+    read = P.read_purpose(tokenize("something to watch the news on"))
+    assert read is not None and read[1].category == "tv" and "weak" in read[1].source
+    monkeypatch.setattr(P, "WEAK_FLOORS", {"lexical": 0.35})
+    assert P.read_purpose(tokenize("something to watch the news on")) is None

@@ -158,8 +158,10 @@ def test_an_abstract_word_after_a_category_is_not_the_head():
 @pytest.mark.parametrize(
     "query, target",
     [
-        ("the lowest lam", "lam"),  # a ranking: said as a thing, whatever WordNet reads
-        ("the phon that is not resting on the bed", "phon"),  # a relation to a landmark
+        # a ranking, a relation to a landmark: said as a thing, whatever WordNet reads; and as a
+        # word that names no object one edit from an object word, read as that (a likely typo)
+        ("the lowest lam", "lamp"),
+        ("the phon that is not resting on the bed", "phone"),
         ("of the two shoes in the hallway, could you show me the lower one?", "shoe"),  # the group
     ],
 )

@@ -85,8 +85,10 @@ QUERY_SET = typer.Option(
     "basic",
     "--query-set",
     help="Query set of the suite: basic (queries.jsonl), spatial (spatial_queries.jsonl; "
-    "write it with `finder world queries SUITE --set spatial`) or perturbed (the spatial set with "
-    "typo, opener, question, synonym, reorder, contraction and chatter variants, derived from it).",
+    "write it with `finder world queries SUITE --set spatial`), perturbed (the spatial set with "
+    "typo, opener, question, synonym, reorder, contraction and chatter variants, derived from it) or "
+    "forms (purpose, choice, group, two_hop, room_relative, long_description and absent queries, "
+    "derived from the scene's ground truth; an absent query succeeds when nothing is found).",
 )
 RETRY_ERRORS = typer.Option(True, help="On a rerun, run again the queries that ended in an error.")
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress: print only the final report.")
@@ -273,6 +275,13 @@ def noise(
     query_set: str = QUERY_SET,
     scene: Optional[list[Path]] = SCENES,
     ray: Optional[str] = RAY,
+    preset_noise: Optional[str] = typer.Option(
+        None,
+        "--preset-noise",
+        help="A noise preset of the annotation detector (realistic: misses, phrase-dependent recall, "
+        "confusions, split and merged masks, depth holes, pose jitter; finder.perceive.faults): each "
+        "method runs with exact perception and with the preset (method+noise=NAME), instead of --levels.",
+    ),
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     from finder.bench.methods import parse_method
@@ -280,7 +289,16 @@ def noise(
     for m in method:  # a bad method string is refused as itself, before any level is applied to it
         parse_method(m)
     methods = []
-    for lv in _numbers(levels, "--levels", float, "0,0.2,0.4"):
+    if preset_noise is not None:
+        from finder.perceive.faults import NOISE_PRESETS
+
+        if preset_noise not in NOISE_PRESETS:
+            raise ConfigError(
+                f"--preset-noise {preset_noise!r} is not a noise preset", f"one of: {', '.join(NOISE_PRESETS)}"
+            )
+        sep = lambda m: "," if "+" in m else "+"  # noqa: E731
+        methods = [*method, *(f"{m}{sep(m)}noise={preset_noise}" for m in method)]
+    for lv in [] if preset_noise is not None else _numbers(levels, "--levels", float, "0,0.2,0.4"):
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
         try:  # the detector's own check of the rates, named by the option that set them

@@ -119,7 +119,11 @@ RADII = (0.5, 1.0, 3.0)
 
 
 def success(o: Any, radius: float) -> bool:
-    """Success@r of one retrieval outcome: category right and nearest valid instance < r m."""
+    """Success@r of one retrieval outcome: category right and nearest valid instance < r m; for
+    a query with no valid instance (``extra.absent``, the forms set's absent queries): nothing
+    returned (status ``not_found``), at every radius."""
+    if getattr(getattr(o, "extra", None), "absent", None):
+        return o.status == "not_found"
     return bool(o.category_correct and o.distance is not None and o.distance < radius)
 
 

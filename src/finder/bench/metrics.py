@@ -37,6 +37,9 @@ class OutcomeExtra(BaseModel):
     object: str | None = None  # static-map: the key of the map object retrieved
     perturbation: str | None = None  # perturbed set: the query's perturbation ("none" for the clean query)
     clean_id: str | None = None  # perturbed set: the id of the clean query it was made from
+    # forms set: the query names nothing in the scene (no valid instance); it succeeds exactly
+    # when nothing is returned (status "not_found"), see finder.bench.measures.success
+    absent: bool | None = None
 
     @model_serializer(mode="wrap")
     def _set_only(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:

@@ -28,12 +28,13 @@ from statistics import median
 from finder.bench.measures import LOC_ERR, S_AT, Measure, fmt
 from finder.bench.metrics import Outcome, Summary, form_table, group, split_table, summarize
 from finder.timing import MODEL_CALLS, OTHER, OUTSIDE, TOTAL, lines, ordered
+from finder.world.queries.forms import FORM_NAMES
 from finder.world.queries.perturb import PERTURBATIONS
 from finder.world.queries.spatial import FORMS as SPATIAL_FORMS
 
 SPLITS = ("simple", "hard", "overall")
 TYPES = ("large_fixed", "small_clutter", "thin_flat", "soft")
-FORMS = ("basic", *SPATIAL_FORMS)  # report order; unknown forms follow sorted
+FORMS = ("basic", *SPATIAL_FORMS, *FORM_NAMES)  # report order; unknown forms follow sorted
 SUMMARY_LINES = (MODEL_CALLS, OUTSIDE, TOTAL)  # the time table's last lines, after the stages
 TABLE = (S_AT[0.5], S_AT[1.0], LOC_ERR)  # the measures of the main, scene and form tables
 TYPE_TABLE = (S_AT[0.5], S_AT[1.0], S_AT[3.0])  # the success rates of the object-type table

@@ -65,9 +65,14 @@ def score(
 
     valid = [scene.object(i).centroid for i in q.valid_ids]
     pred_cat = (canonical(label) or label) if label else None
+    # a valid set may hold several categories (the forms set's purpose form: a bed or a sofa);
+    # every other set's valid instances are all of the query's category
+    cats = {q.category, *(scene.object(i).category for i in q.valid_ids)}
     extra = extra if extra is not None else OutcomeExtra()
     if getattr(q, "perturbation", None) is not None:  # the perturbed set (finder.world.queries.perturb)
         extra.perturbation, extra.clean_id = q.perturbation, q.clean_id
+    if not q.valid_ids:  # the forms set's absent queries: right when nothing is found
+        extra.absent = True
     return Outcome(
         query_id=q.id,
         scene=q.scene,
@@ -80,7 +85,7 @@ def score(
         pred_label=label,
         pred_centroid=centroid,
         distance=nearest_valid_distance(centroid, valid),
-        category_correct=pred_cat == (canonical(q.category) or q.category),  # "kitchen counter" is a counter
+        category_correct=pred_cat in {canonical(c) or c for c in cats},  # "kitchen counter" is a counter
         time_s=time_s,
         loops=loops,
         reason=reason[:300],

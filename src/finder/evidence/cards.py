@@ -52,10 +52,21 @@ import numpy as np
 from pydantic import field_validator
 
 from finder.config import StageOptions, configure
+from finder.evidence import chains
+from finder.evidence import groups as grp
 from finder.evidence import ranking as rk
 from finder.evidence import relations as rel
 from finder.evidence.color import candidate_color
-from finder.evidence.rooms import FloorEstimator, bind_room, footprint_rooms, room_info, same_room, wall_distance, walls
+from finder.evidence.rooms import (
+    FloorEstimator,
+    bind_room,
+    footprint_rooms,
+    room_info,
+    same_room,
+    usable_rooms,
+    wall_distance,
+    walls,
+)
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.kinds import KIND_SIMILARITY, kind_of
@@ -68,6 +79,7 @@ from finder.state import (
     FinderRequest,
     LoopContext,
     RoomBinding,
+    ScopePlan,
     SearchPlan,
     SupportRelationEvidence,
     TargetSpec,
@@ -155,15 +167,50 @@ def seen_times(scene: Scene, cand: Candidate) -> dict[str, float | None]:
 RELATED_SIMILARITY = 0.75
 
 
+def _offered(label: str, name: str) -> bool:
+    """Whether a card labelled ``label`` is of the offered category ``name`` (or a kind of it)."""
+    return V.canonical(label) == V.canonical(name) or kind_of(label, name) or V.related(label, name)
+
+
+def missing_choices(cards: list[EvidenceCard], plan: SearchPlan) -> list[str]:
+    """The objects a choice question names (``TargetSpec.any_of``) of which no card is ranked."""
+    if not plan.primary.any_of or plan.ranking is None:
+        return []
+    ranked = [c for c in cards if c.ranking is not None and c.ranking.position is not None]
+    names = [plan.primary.name, *plan.primary.any_of]
+    return [n for n in names if not any(_offered(c.label, n) for c in ranked)]
+
+
+def _choice_complete(cards: list[EvidenceCard], plan: SearchPlan) -> list[EvidenceCard]:
+    """A choice question compares the objects it names: while one of them has no ranked card, no
+    ranking is decisive ("which is taller, the clock or the book?" with no clock seen yet is not
+    answered by the one book; the judge looks on, ``missing_choices``), and the cards say which
+    is missing."""
+    missing = missing_choices(cards, plan)
+    if not missing:
+        return cards
+    why = f"; no {' / '.join(missing)} seen yet: the choice is not compared"
+    return [
+        c.model_copy(
+            update={"ranking": c.ranking.model_copy(update={"decisive": None, "reason": c.ranking.reason + why})}
+        )
+        if c.ranking is not None and c.ranking.position is not None
+        else c
+        for c in cards
+    ]
+
+
 def label_similarity(fn: Callable[[str, str], float], label: str, target: TargetSpec) -> float:
-    """Best similarity of a detector label to the target's name or phrases, in [0, 1]."""
-    names = [target.name, *target.phrases]
+    """Best similarity of a detector label to the target's name or phrases, in [0, 1]; with other
+    categories that answer as well (``TargetSpec.any_of``), the best over them all."""
+    names = [target.name, *target.phrases, *target.any_of]
     if label.strip().lower() in {n.strip().lower() for n in names}:
         return 1.0
     sim = float(min(1.0, max(0.0, max(fn(label, n) for n in names))))
     if any(V.related(label, n) for n in names):  # "tv" for the phrase "screen": the detector's level
         sim = max(sim, RELATED_SIMILARITY)
-    return max(sim, KIND_SIMILARITY) if kind_of(label, target.name) else sim  # an armchair for "chair"
+    kind = any(kind_of(label, n) for n in (target.name, *target.any_of))
+    return max(sim, KIND_SIMILARITY) if kind else sim  # an armchair for "chair"
 
 
 @register("evidence", "geometric")
@@ -248,6 +295,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             with section("evidence.ranking"):
                 cards, ranked_notes = self.rank(scene, request, plan, cards, primaries, supports)
             notes.extend(ranked_notes)
+        if plan.group is not None:  # "one of the twin lamps": each card's group (``finder.evidence.groups``)
+            cards = grp.group_cards(plan.group, cards, {c.key: c for c in primaries}, plan.primary.name)
+            notes.extend(f"{c.candidate_key}: {c.group.reason}" for c in cards if c.group is not None)
         cards.sort(key=lambda c: (-c.rank_score, c.candidate_key))
         return LoopContext(
             loop_index=loop_index,
@@ -320,7 +370,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             if not refs and target is not None:
                 refs = self._memory(request, target)
         poses = {f: scene.frame(f).pose for c in primaries for f in set(c.frame_indices) if scene.has_frame(f)}
-        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses, target=plan.primary.name)
+        names = [plan.primary.name, *plan.primary.any_of]  # a choice question ranks every category it offers
+        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses, target=names)
+        ranked = _choice_complete(ranked, plan)
         ranked = [c.model_copy(update={"rank_score": self.rank_score(c, plan)}) for c in ranked]
         notes = [f"{c.candidate_key}: {c.ranking.reason}" for c in ranked if c.ranking is not None]
         return ranked, notes
@@ -389,8 +441,10 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         rooms: dict[str, str | None] | None = None,
     ) -> list[SupportRelationEvidence]:
         """One measurement per support target with a relation (and the primary's own against_wall /
-        in_corner), dispatched on the relation's family (``language.relations``): structural from
-        walls, group (between) from two landmarks, the others pairwise. ``rooms``: the candidates'
+        in_corner / in_middle), dispatched on the relation's family (``language.relations``):
+        structural from walls or the room's footprint (against_wall to an object landmark, "on the
+        same wall as the window": from walls and that landmark's candidates), group (between) from
+        two landmarks, the others pairwise. ``rooms``: the candidates'
         footprint rooms (``footprint_rooms``), computed when not given."""
         if rooms is None:
             rooms = footprint_rooms(scene, [cand, *(c for cs in supports.values() for c in cs)])
@@ -411,6 +465,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             if s.relation is None:
                 continue
             family = R.family(s.relation.type)
+            if family == "structural" and s.relation.type == "against_wall" and R.structure_relation(s.name) is None:
+                out.append(self._same_wall(request, scene, cand, s, supports.get(s.name, []), floor))
+                continue  # "on the same wall as the window": the wall of an object landmark
             if family == "structural":
                 out.append(self._structural(scene, cand, s.relation.type, s.name, wd, floor))
                 continue
@@ -423,14 +480,70 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 if framed is not None:
                     out.append(framed)
                 continue
-            out.append(self._pairwise(cand, s, cands, source, rooms, pose))
+            ev = self._pairwise(cand, s, cands, source, rooms, pose)
+            out.append(self._two_hop(plan, cand, s, cands, supports, ev, pose) if s.relation.of else ev)
         return out
+
+    def _two_hop(
+        self,
+        plan: SearchPlan,
+        cand: Candidate,
+        s: TargetSpec,
+        cands: list[Candidate],
+        supports: dict[str, list[Candidate]],
+        one: SupportRelationEvidence,
+        pose: np.ndarray | None,
+    ) -> SupportRelationEvidence:
+        """A relative clause on another landmark, read both ways (``finder.evidence.chains``)."""
+        assert s.relation is not None
+        host = next((h for h in plan.supports if h.name == s.relation.of and h.relation is not None), None)
+        if host is None or host.relation is None or host.relation.negated or host.relation.type not in rel.PAIRWISE:
+            return one
+        found, unknown = chains.hosts(host.relation.type, cand, supports.get(host.name, []), self.thresholds, pose)
+        two = chains.two_hop(s.relation.type, s.relation.negated, found, cands, self.thresholds)
+        return chains.combine(one, two, unknown)
 
     def _structural(
         self, scene: Scene, cand: Candidate, kind: str, name: str, wd: float | None, floor: int | None
     ) -> SupportRelationEvidence:
-        """against_wall (wall distance) or in_corner (two walls near the footprint)."""
+        """against_wall (wall distance), in_corner (two walls near the footprint) or in_middle
+        (the room's footprint)."""
+        if kind == "in_middle":
+            return self._middle(scene, cand, name)
         return self._wall(name, wd) if kind == "against_wall" else self._corner(scene, cand, name, floor)
+
+    def _same_wall(
+        self, request: FinderRequest, scene: Scene, cand: Candidate, s: TargetSpec, cands: list[Candidate], floor
+    ) -> SupportRelationEvidence:
+        """against_wall to an object landmark: the wall it is on (``rel.best_same_wall``)."""
+        source: LandmarkSource = "detected"
+        if not cands:
+            cands, source = [c for c in self._memory(request, s) if c.bbox_min != c.bbox_max], "recalled"
+        found = rel.best_same_wall(cand, cands, walls(scene, floor), self.thresholds) if cands else None
+        if found is None or found[1][0] is None and not found[1][2]:
+            return SupportRelationEvidence(
+                support_target=s.name, relation="against_wall", satisfied=None, source="unavailable"
+            )
+        sup, (ok, dist, metrics) = found
+        return SupportRelationEvidence(
+            support_target=s.name,
+            relation="against_wall",
+            satisfied=ok,
+            distance=dist,
+            support_candidate_key=sup.key,
+            source=source,
+            metrics=metrics,
+        )
+
+    def _middle(self, scene: Scene, cand: Candidate, name: str) -> SupportRelationEvidence:
+        """in_middle against the footprint of the room the candidate is bound to (``rel.middle``)."""
+        room = bind_room(scene, cand, ScopePlan(), self.room_margin).room
+        found = next((r for r in usable_rooms(scene) if r.name == room), None)
+        ok, dist, metrics = rel.middle(cand, found.footprint() if found is not None else None, self.thresholds)
+        source = "geometry" if ok is not None or metrics else "unavailable"
+        return SupportRelationEvidence(
+            support_target=name, relation="in_middle", satisfied=ok, distance=dist, source=source, metrics=metrics
+        )
 
     def _between(
         self,
@@ -516,7 +629,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
 
     def _corner(self, scene: Scene, cand: Candidate, name: str, floor: int | None) -> SupportRelationEvidence:
         ok, dist, metrics = rel.corner(cand, walls(scene, floor), self.thresholds)
-        source = "geometry" if ok is not None else "unavailable"
+        source = "geometry" if metrics else "unavailable"  # measured, maybe too close to call
         return SupportRelationEvidence(
             support_target=name, relation="in_corner", satisfied=ok, distance=dist, source=source, metrics=metrics
         )
@@ -576,7 +689,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         vals = []
         for r in card.support_relations:
             measured = r.source in ("detected", "geometry", "recalled") and r.satisfied is not None
-            vals.append(1.0 if r.satisfied is True else (0.0 if measured else 0.5 + 0.4 * count_progress(r)))
+            held = chains.reading_weight(r)  # a relative clause borne out by one reading only: less
+            vals.append(held if r.satisfied is True else (0.0 if measured else 0.5 + 0.4 * count_progress(r)))
         relation = sum(vals) / len(vals) if vals else 0.5
         rb, sp = card.room_binding, plan.scope_plan
         if sp.hard_scopes:

@@ -32,6 +32,14 @@ therefore ranks, after every card is built:
    together instead of trusting a frame that shows one of two candidates. (Depth keeps the
    frame that detects most cards, as before.)
 
+Group quantities (``finder.evidence.groups`` defines them): *isolation*, the box gap to the
+nearest other card of the pool (``groups.ALONE``, 10 m, when there is none: a pool of one is
+trivially lone) - "the lone stool" is isolation max; *centrality*, the distance to the centroid
+of the card's row (the pool chained within ``groups.ROW_GAP``, 1.2 m) along the row's line -
+"the middle chair of the row" is centrality min; an even row's two central members tie, so it
+has no decisive middle. Both are decided with ``group_margin`` metres, as the pool's other
+rankings are (same pool, same margin rule).
+
 A card outside the pool or without a value gets ``RankEvidence(position=None, reason=...)``.
 The cards' ``rank_score`` then carries a ranking term, so the selection planner shortlists
 the ranked answer; the judge reads ``decisive`` (see ``finder.verify.facts``).
@@ -39,18 +47,20 @@ the ranked answer; the judge reads ``decisive`` (see ``finder.verify.facts``).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from finder import geometry as geo
+from finder.evidence import groups
 from finder.evidence.relations import others
 from finder.language import vocab as V
 from finder.state import Candidate, EvidenceCard, RankEvidence, RankingSpec
 
 SIZE_QUANTITIES = ("volume", "height", "top", "bottom", "length", "footprint")
 VIEW_QUANTITIES = ("lateral", "depth")
+GROUP_QUANTITIES = ("isolation", "centrality")  # over the pool itself (``finder.evidence.groups``)
 WALL_WORDS = frozenset({"wall", "walls"})
 VIEW_HALF_ANGLE = 40.0  # degrees: a camera "faces" a candidate this close to its optical axis
 
@@ -61,6 +71,7 @@ class RankMargins:
     abs_margin: float = 0.10  # metres: distances and viewer-frame positions
     height_margin: float = 0.04  # metres: a size margin is also met by this absolute difference of heights
     min_label: float = 0.55  # label similarity that puts a card in the pool
+    group_margin: float = 0.25  # metres: isolation and centrality ("the lone stool", "the middle chair")
 
 
 def box_quantities(cand: Candidate, floor_z: float) -> dict[str, float]:
@@ -124,11 +135,15 @@ def common_view(cands: list[Candidate], poses: Mapping[int, np.ndarray] | None =
     return min(counts, key=lambda f: (-counts[f], -faced[f], f))
 
 
-def _exact_category(spec: RankingSpec, cards: list[EvidenceCard], target: str) -> str | None:
-    """The target's category when some card is labelled exactly that: then only those are ranked
-    ("the tallest lamp" ranks the lamps, not a floor lamp too); None otherwise."""
-    want = V.canonical(target) if target else None
-    if want is None or not any(V.canonical(c.label) == want for c in cards):
+def _exact_category(spec: RankingSpec, cards: list[EvidenceCard], target: str | list[str]) -> set[str] | None:
+    """The target's categories (one, or every category of a choice question) when each is the exact
+    label of some card: then only those are ranked ("the tallest lamp" ranks the lamps, not a
+    floor lamp too; "the wardrobe or the bed" ranks wardrobes and beds, not cabinets); None
+    otherwise."""
+    names = [target] if isinstance(target, str) else target
+    want = {c for c in (V.canonical(n) for n in names if n) if c is not None}
+    seen = {V.canonical(c.label) for c in cards}
+    if not want or not want <= seen:  # a named category not seen exactly: its kinds may be it
         return None
     return want
 
@@ -148,8 +163,11 @@ def _in_pool(card: EvidenceCard, margins: RankMargins) -> str | None:
 def _gap(spec: RankingSpec, a: float, b: float, margins: RankMargins) -> tuple[float, bool]:
     """The margin between two values of the quantity, and whether it clears the threshold:
     relative to the larger value for sizes (or ``height_margin`` metres for heights and lengths),
-    in metres for distances and viewer-frame positions."""
+    ``group_margin`` metres for isolation and centrality, in metres for distances and viewer-frame
+    positions."""
     gap = abs(a - b)
+    if spec.quantity in GROUP_QUANTITIES:
+        return gap, bool(gap >= margins.group_margin)
     if spec.quantity in SIZE_QUANTITIES:
         big = max(abs(a), abs(b))
         rel = gap / big if big > 1e-9 else 0.0
@@ -180,15 +198,17 @@ def rank_cards(
     references: list[Candidate],
     poses: Mapping[int, np.ndarray],
     margins: RankMargins = RankMargins(),
-    target: str = "",
+    target: str | list[str] = "",
 ) -> list[EvidenceCard]:
-    """``cards`` with ``ranking`` filled (module docstring); order and other fields unchanged."""
+    """``cards`` with ``ranking`` filled (module docstring); order and other fields unchanged.
+    ``target``: the target's category, or the categories a choice question offers."""
     exact = _exact_category(spec, cards, target)
     left_out: dict[str, str] = {}
     for card in cards:
         why = _in_pool(card, margins)
-        if why is None and exact and V.canonical(card.label) != exact:
-            why = f"label '{card.label}' is a kind of '{exact}': ranked only when no '{exact}' is seen"
+        if why is None and exact and V.canonical(card.label) not in exact:
+            named = " / ".join(sorted(exact))
+            why = f"label '{card.label}' is a kind of '{named}': ranked only when no '{named}' is seen"
         if why is not None:
             left_out[card.candidate_key] = why
     known = [c for c in cards if c.candidate_key in candidates]
@@ -205,8 +225,9 @@ def rank_cards(
         pooled = [candidates[c.candidate_key] for c in known if c.candidate_key not in left_out]
         references = one_reference(pooled, references)
     values: dict[str, float | None] = {}
+    pooled = [candidates[c.candidate_key] for c in known if c.candidate_key not in left_out]
     for card in cards:
-        value = quantity_value(spec, card, candidates.get(card.candidate_key), references, pose)
+        value = quantity_value(spec, card, candidates.get(card.candidate_key), references, pose, pooled)
         if card.candidate_key not in left_out and value is None:
             left_out[card.candidate_key] = _no_value(spec)
         values[card.candidate_key] = value
@@ -262,11 +283,18 @@ def quantity_value(
     cand: Candidate | None,
     references: list[Candidate],
     pose: np.ndarray | None,
+    pool: Sequence[Candidate] = (),
 ) -> float | None:
+    """The card's value of the ranking's quantity (module docstring); ``pool``: the ranked
+    candidates, for the group quantities. None: not measurable."""
     if spec.quantity in SIZE_QUANTITIES:
         return card.quantities.get(spec.quantity)
     if cand is None:
         return None
+    if spec.quantity == "isolation":
+        return groups.isolation(cand, pool)
+    if spec.quantity == "centrality":
+        return groups.centrality(cand, pool)
     if spec.quantity == "distance":
         if spec.reference in WALL_WORDS:  # "the chair closest to the wall": the room's walls
             return card.wall_distance
@@ -280,6 +308,8 @@ def quantity_value(
 def _no_value(spec: RankingSpec) -> str:
     if spec.quantity == "distance":
         return f"reference '{spec.reference}' not detected: distance unknown"
+    if spec.quantity == "centrality":
+        return f"in no row: no other candidate within {groups.ROW_GAP:.1f} m (or only a pair, beside a row of three)"
     return f"{spec.quantity} not measurable"
 
 

@@ -32,7 +32,27 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
 - a support candidate that is the primary candidate itself (``same_object``: box IoU of 0.5 or
   more) never counts as its landmark.
 - in_corner (primary-only, from walls): two walls whose directions differ by more than 45°
-  both within ``corner_gap`` of the primary's footprint.
+  both within ``corner_gap`` (0.5 m) of the primary's footprint; the distance is the farther
+  wall of the best such pair, and one just past the gap (``inconclusive_factor``,
+  ``inconclusive_margin``: a partial box falls short of the corner) is too close to call.
+- in_middle (primary-only, from the room's footprint: the polygon of the room the primary is
+  bound to, or its box; its edges are the room's walls): the centre of the primary's footprint
+  lies inside that polygon and at least ``middle_gap`` (1.0 m) from every edge, or, in a room
+  too small for that, ``middle_share`` (0.75) of the room's largest clearance (its inradius: half
+  the short side of a rectangle), whichever is less. The middle is the open floor away from every
+  wall, not the one centre point: a coffee table 1.2 m out from the sofa's wall of a large living
+  room is in its middle. The footprint's centre is tested, not its box, so a large rug centred in
+  the room is in its middle. A clearance between ``middle_floor`` (0.6) of the needed one and
+  the needed one is too close to call (None); less, or a centre outside its room's polygon (the
+  notch of an L-shaped room), is not in the middle (False). Without a room footprint: unknown.
+  The viewer plays no part. (The synthetic world's ground truth, ``world.queries.forms_geometry``:
+  "yes" at 1.0 m or more, "no" at 0.6 m or less.)
+- against_wall with an object landmark ("on the same wall as the window", "along the wall with
+  the window", from walls): the primary's footprint within ``wall_gap`` of a wall, and the
+  landmark's box within ``same_wall_gap`` (0.4 m: a window or door is set in the wall, a picture
+  hangs on it) of a wall on the same line as one of the primary's walls: directions within
+  ``same_wall_angle`` (15°) and the wall's midpoint within ``wall_gap`` of that line, so a wall
+  split by a doorway is one wall. Each gap just past its limit is too close to call (None).
 - facing / opposite / across from: from axis boxes alone, orientation unknown: the two boxes
   stand apart across open floor along one horizontal axis (x or y), a gap along it within
   ``facing_gap`` (0.3-4 m), and their extents along the other horizontal axis overlap by at
@@ -40,7 +60,10 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
   is required of their orientation or of the floor between them. Closer than the gap's lower
   end they stand side by side, not across (False); a gap past its upper end but within
   ``inconclusive_factor`` times it plus ``inconclusive_margin`` (as for every distance relation),
-  or an overlap short of the share, is too close to call (None).
+  or an overlap short of the share, is too close to call (None). Of the two readings of facing,
+  this is the line between the two faces (the boxes' sides across the gap), not the object's
+  front: axis boxes carry no front. "across the room from", "on the other side of the room
+  from" are its words too (``language.relations``).
 
 Which function measures which relation is the relation table's (``finder.language.relations``:
 ``RelationDef.measure`` names a function of ``MEASURES``); ``PAIRWISE`` holds the relations of
@@ -86,6 +109,11 @@ class RelationThresholds:
     corner_gap: float = 0.5  # in_corner: both walls this close to the primary's footprint
     facing_gap: tuple[float, float] = (0.3, 4.0)  # facing: floor gap between the boxes along one axis
     facing_overlap: float = 0.3  # facing: overlap on the other axis, share of the narrower extent
+    middle_gap: float = 1.0  # in_middle: the footprint centre this far from every wall (m) ...
+    middle_share: float = 0.75  # ... or this share of the room's largest clearance, whichever is less
+    middle_floor: float = 0.6  # in_middle: a clearance down to this share of the needed one is too close to call
+    same_wall_gap: float = 0.4  # against_wall to a landmark: the landmark's box this close to the wall's line
+    same_wall_angle: float = 15.0  # against_wall to a landmark: degrees within which two walls are one line
 
     def verdict(self, within: bool, distance: float, limit: float) -> bool | None:
         if within:
@@ -337,13 +365,13 @@ def corner(p: Candidate, segs: tuple[np.ndarray, np.ndarray], t: RelationThresho
     if not len(a):
         return None, None, {}
     d = geo.rect_segment_distance(p.bbox_min, p.bbox_max, a, b)
-    near = np.flatnonzero(d < t.corner_gap)
-    dirs = (b - a)[near]
-    dirs = dirs / np.maximum(np.linalg.norm(dirs, axis=1, keepdims=True), 1e-9)
-    cos = np.abs(dirs @ dirs.T) if len(near) else np.ones((0, 0))
-    ok = bool(len(near) >= 2 and (cos < np.cos(np.radians(45))).any())
+    dirs = (b - a) / np.maximum(np.linalg.norm(b - a, axis=1, keepdims=True), 1e-9)
+    across = np.abs(dirs @ dirs.T) < np.cos(np.radians(45))  # pairs of walls that make a corner
+    pair = np.where(across, np.maximum(d[:, None], d[None, :]), np.inf)  # the farther wall of each pair
+    gap = float(pair.min()) if pair.size else float("inf")
+    ok = t.verdict(gap < t.corner_gap, gap, t.corner_gap) if np.isfinite(gap) else False
     second = float(np.sort(d)[1]) if len(d) > 1 else float("inf")
-    return ok, second, {"nearest_wall": float(d.min()), "second_wall": second}
+    return ok, gap, {"nearest_wall": float(d.min()), "second_wall": second, "corner_gap": gap}
 
 
 def against_wall(wall_distance: float | None, t: RelationThresholds) -> Measurement:
@@ -352,6 +380,79 @@ def against_wall(wall_distance: float | None, t: RelationThresholds) -> Measurem
     if wall_distance is None:
         return None, None, {}
     return wall_distance < t.wall_gap, wall_distance, {"wall_distance": wall_distance}
+
+
+def _inradius(poly: np.ndarray, samples: int = 49) -> float:
+    """The room's largest clearance: the greatest distance from a point inside the polygon to its
+    nearest edge (on a ``samples`` x ``samples`` grid over its box; half the short side of a
+    rectangle)."""
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    xs, ys = np.meshgrid(np.linspace(lo[0], hi[0], samples), np.linspace(lo[1], hi[1], samples))
+    pts = np.column_stack([xs.ravel(), ys.ravel()])
+    pts = pts[geo.point_in_polygon(pts, poly)]
+    if not len(pts):
+        return 0.0
+    return float(geo.point_segment_distance(pts, *geo.polygon_edges(poly)).min(axis=1).max())
+
+
+def middle(p: Candidate, room: np.ndarray | None, t: RelationThresholds) -> Measurement:
+    """in_middle (primary-only, from its room's footprint polygon; module docstring). The
+    distance is how far the centre falls short of the clearance needed (0 when it has it)."""
+    if room is None or len(room) < 3:
+        return None, None, {}
+    poly = np.asarray(room, float)
+    c = (np.asarray(p.bbox_min, float)[:2] + np.asarray(p.bbox_max, float)[:2]) / 2
+    clearance = float(geo.point_segment_distance(c, *geo.polygon_edges(poly)).min())
+    inside = bool(geo.point_in_polygon(c[None], poly)[0])
+    radius = _inradius(poly)
+    need = min(t.middle_gap, t.middle_share * radius)
+    metrics = {"centre_wall_distance": clearance, "middle_needed": need, "room_inradius": radius}
+    ok: bool | None
+    if inside and clearance >= need:
+        ok = True
+    elif inside and clearance >= t.middle_floor * need:
+        ok = None  # short of the clearance, not by a wall: a partial box, too close to call
+    else:
+        ok = False  # by a wall, or outside its room's polygon (the notch of an L-shaped room)
+    return ok, max(0.0, need - clearance), metrics
+
+
+def same_wall(p: Candidate, s: Candidate, segs: tuple[np.ndarray, np.ndarray], t: RelationThresholds) -> Measurement:
+    """against_wall with an object landmark: the primary against a wall whose line the landmark is
+    on (module docstring); the distance is the larger of the two wall gaps."""
+    a, b = segs
+    if not len(a):
+        return None, None, {}
+    dp = geo.rect_segment_distance(p.bbox_min, p.bbox_max, a, b)
+    ds = geo.rect_segment_distance(s.bbox_min, s.bbox_max, a, b)
+    mine = np.flatnonzero(dp < t.wall_gap)
+    mine = mine if len(mine) else np.array([int(np.argmin(dp))])
+    u = (b - a) / np.maximum(np.linalg.norm(b - a, axis=1, keepdims=True), 1e-9)
+    sin = np.abs(u[mine, 0][:, None] * u[:, 1][None] - u[mine, 1][:, None] * u[:, 0][None])
+    mid = (a + b) / 2  # each wall's midpoint, off the line of each of the primary's walls
+    off = np.abs(
+        u[mine, 0][:, None] * (mid[None, :, 1] - a[mine, 1][:, None])
+        - u[mine, 1][:, None] * (mid[None, :, 0] - a[mine, 0][:, None])
+    )
+    line = ((sin < np.sin(np.radians(t.same_wall_angle))) & (off < t.wall_gap)).any(axis=0)
+    d_prim, d_land = float(dp.min()), float(ds[line].min())
+    against = t.verdict(d_prim < t.wall_gap, d_prim, t.wall_gap)
+    on_line = t.verdict(d_land < t.same_wall_gap, d_land, t.same_wall_gap)
+    ok = False if False in (against, on_line) else (True if against and on_line else None)
+    return ok, max(d_prim, d_land), {"wall_distance": d_prim, "landmark_wall_distance": d_land}
+
+
+def best_same_wall(
+    primary: Candidate, supports: list[Candidate], segs: tuple[np.ndarray, np.ndarray], t: RelationThresholds
+) -> tuple[Candidate, Measurement] | None:
+    """The landmark candidate that best bears out "against the same wall as": satisfied first, then nearest."""
+    best = None
+    for s in others(primary, supports):
+        m = same_wall(primary, s, segs, t)
+        rank = (m[0] is not True, m[1] if m[1] is not None else np.inf, s.key)
+        if best is None or rank < best[0]:
+            best = (rank, s, m)
+    return None if best is None else (best[1], best[2])
 
 
 PairMeasure = Callable[[Candidate, Candidate, RelationThresholds], Measurement]
@@ -370,6 +471,8 @@ MEASURES: dict[str, Callable[..., object]] = {
     "facing": facing,
     "against_wall": against_wall,
     "corner": corner,
+    "middle": middle,
+    "same_wall": same_wall,
     "between": between,
 }
 

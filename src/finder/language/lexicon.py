@@ -18,11 +18,13 @@ from finder.language.floors import FLOOR_ORDINALS as FLOOR_ORDINALS
 from finder.language.floors import FLOOR_WORDS as FLOOR_WORDS
 from finder.language.floors import ORDINAL_WORDS as ORDINAL_WORDS
 from finder.language.floors import TENS as TENS
+from finder.language.senses import GENERAL_WORDS as GENERAL_WORDS
 
 # re-exported: the planner reads nouns through the lexicon
 from finder.language.senses import SIMILARITY_MARGIN as SIMILARITY_MARGIN
 from finder.language.senses import SIMILARITY_THRESHOLD as SIMILARITY_THRESHOLD
 from finder.language.senses import STRUCTURES as STRUCTURES
+from finder.language.senses import TYPO_SOURCE as TYPO_SOURCE
 from finder.language.senses import Resolution as Resolution
 from finder.language.senses import described_as as described_as
 from finder.language.senses import modifiers_choose_sense as modifiers_choose_sense

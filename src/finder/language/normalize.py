@@ -92,13 +92,20 @@ def _mark_openers(text: str, toks: list[_Tok]) -> None:
         i += n
 
 
+CHOICE_LEADS = frozenset({"which", "whichever"})
+
+
 def _colon_lead(text: str, toks: list[_Tok]) -> int:
     """How many words a lead-in closed by a colon has ("quick question: the lamp"), 0 when there is
-    none: at most ``COLON_LEAD_WORDS`` words, none of them naming a category or room."""
+    none: at most ``COLON_LEAD_WORDS`` words, none of them naming a category or room or comparing
+    (a graded adjective, ``spelling.graded``), and not a question opening a choice ("which is
+    taller: the lamp or the plant")."""
     colon = text.find(":")
     n = sum(1 for t in toks if t.end <= colon)
     if colon < 0 or not 0 < n <= C.COLON_LEAD_WORDS or n == len(toks):
         return 0
+    if toks[0].word in CHOICE_LEADS or any(S.graded(t.word) for t in toks[:n]):
+        return 0  # "which is further from the door: the bed or the wardrobe", "the taller one: ..."
     return 0 if any(t.word in S.object_words() for t in toks[:n]) else n
 
 
@@ -126,7 +133,7 @@ def _chat_only(words: list[str], content: frozenset[str]) -> bool:
     for w in words:
         if w in C.CHATTER_WORDS or w in C.OPENER_WORDS:
             chat = True
-        elif w in content or w in S.description_words():
+        elif w in content or w in S.description_words() or S.graded(w):  # "which is softer, ..."
             return False
         elif w in C.FUNCTION_WORDS:
             continue
@@ -172,6 +179,39 @@ def _rewrite(text: str, tok: _Tok, known: frozenset[str]) -> str | None:
     return None if fixed is None else fixed + m.group(2)
 
 
+def _join_names(text: str, toks: list[_Tok], out: Normalized) -> None:
+    """Two kept neighbours that are one object word written apart ("back pack" -> backpack,
+    ``spelling.joined_name``) are read as that word; the correction is recorded in ``out``."""
+    kept = [t for t in toks if not t.drop]
+    for a, b in zip(kept, kept[1:]):
+        if a.repl is None and b.repl is None and not text[a.end : b.start].strip():
+            joined = S.joined_name(a.word, b.word) if a.word.isalpha() and b.word.isalpha() else None
+            if joined is not None:
+                a.repl, b.repl = joined, ""
+                out.corrections.append((text[a.start : b.end], joined))
+
+
+def _phrase(text: str, toks: list[_Tok], tok: _Tok) -> tuple[list[str], int]:
+    """The kept words around ``tok`` up to a punctuation mark either side, and its place there."""
+    kept = [t for t in toks if not t.drop]
+    k = kept.index(tok)
+    start, end = k, k + 1
+    while start > 0 and not re.search(r"[,.?!;:]", text[kept[start - 1].end : kept[start].start]):
+        start -= 1
+    while end < len(kept) and not re.search(r"[,.?!;:]", text[kept[end - 1].end : kept[end].start]):
+        end += 1
+    return [t.word for t in kept[start:end]], k - start
+
+
+def _in_name(text: str, toks: list[_Tok], tok: _Tok, known: frozenset[str], names_only: bool = False) -> str | None:
+    """The correction of ``tok`` that makes it and its neighbours a name (``spelling.complete_name``:
+    "teash can" -> trash can, "dinning room" -> dining room), or None."""
+    if not tok.word.isalpha() or _is_name(text, tok):
+        return None
+    words, k = _phrase(text, toks, tok)
+    return S.complete_name(words, k, known, names_only=names_only)
+
+
 def _rebuild(text: str, toks: list[_Tok]) -> str:
     """The text with dropped words removed and replacements put in; stray punctuation tidied."""
     out, pos = [], 0
@@ -206,16 +246,22 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
         for t in toks:
             t.drop = False
     out = Normalized(query)
+    _join_names(query, toks, out)
     budget = MAX_CORRECTED_WORDS  # look-ups of unknown words (``finder.limits``)
     for t in toks:
         if t.drop:
             out.dropped.append(query[t.start : t.end])
             continue
+        if t.repl is not None:  # joined with its neighbour ("back pack")
+            continue
         if any(ch.isdigit() for ch in t.word) or t.word in C.TEXT_SPEAK:
             t.repl = C.TEXT_SPEAK.get(t.word)  # "b4", "ur"; any other word with a digit is kept
         elif budget > 0 and not S.is_known(t.word.split("'")[0].split("’")[0], extra):
             budget -= 1
-            t.repl = _rewrite(query, t, extra)
+            t.repl = _in_name(query, toks, t, extra) or _rewrite(query, t, extra)
+        elif budget > 0 and t.word.isalpha() and t.word not in extra and not _is_name(query, t):
+            t.repl = _in_name(query, toks, t, extra, names_only=True)  # "dinning room": a word, but no name
+            budget -= t.repl is not None
         if t.repl is not None:
             out.corrections.append((query[t.start : t.end], t.repl))
     if out.dropped or out.corrections:

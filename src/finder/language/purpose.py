@@ -5,8 +5,12 @@ A *purpose phrase* is a light noun in the target slot ("something", "anything", 
 place", "a spot", "a thing", "stuff") followed by what it is for: an infinitive ("to sit on"), a
 "for" phrase ("for brewing tea"), a relative clause ("that keeps food cold", "where I can sit",
 "I can sit on"); or a "where" clause with a verb of putting or going ("where the dirty plates
-go", "where should I put my shoes"). ``find_purpose`` finds one at the start of a sentence's
-tokens (after wrapper words like "find", "I need").
+go", "where should I put my shoes"); or a question about a use ("what can I wipe my hands on",
+"where could we take a long soak": "what" / "where", a modal of ability or advice, a person, a
+verb that is no verb of finding, leaving or having; "where did I put my keys" asks for an object).
+"the thing that keeps food cold" is one too, "the thing that sits on the desk" (a verb of position)
+and "something to the left of the sofa" (a determiner after "to") are not. ``find_purpose``
+finds one at the start of a sentence's tokens (after wrapper words like "find", "I need").
 
 The categories that serve it come from a resource, not a hand list: each vocabulary category is
 described by the WordNet glosses and usage examples of the senses it maps to
@@ -17,11 +21,18 @@ similarity (``finder.language.textsim``): MiniLM's cosine where it loads, else t
 measure applied word by word (each content word of the phrase against its best word of the
 description, stemmed: "wiping" ~ "wipe"). A category serves when its best description scores at
 least the backend's threshold and within the margin of the best category; at most
-``MAX_SERVING`` serve, best first. A category the phrase itself names is the served object, not
-the server ("where the dirty plates go" is not a plate).
+``MAX_SERVING`` serve, best first. With MiniLM a category's score is the mean of its best
+description's and of its bare name's (``NAME_WEIGHT``: what the model knows a "tv" or a "desk" is
+for, which glosses often omit). A category the phrase itself names is the served object, not
+the server ("where the dirty plates go" is not a plate). When none clears the threshold, the
+best one is still a *weak* reading if it clears ``WEAK_FLOORS`` (MiniLM only; noted in the
+reading); else the parser cuts the phrase and notes it, never reading its words ("the news")
+as the object.
 
 Thresholds and margins were calibrated on the even half of tests/support/purpose_cases.py and
-reported on the other half (benchmarks/bench_purpose.py prints the sweep and the figures).
+reported on the other half (benchmarks/bench_purpose.py prints the sweep and the figures). The
+MiniLM margin is 0.08, not the calibration optimum 0.05 (F1 0.70 against 0.72): any category read
+may answer, so coverage counts more than precision.
 
 Neutral ground: imports only ``finder.language`` modules (vocab, senses, wordnet, textsim).
 """
@@ -120,6 +131,8 @@ def _marker(tok: list[str], j: int) -> bool:
     nxt = tok[j + 1] if j + 1 < len(tok) else ""
     if t in {"that", "which"}:  # "something that keeps food cold"; "something that is red" is no use
         return bool(nxt) and nxt not in COPULAS
+    if t == "to" and nxt in L.DETERMINERS:  # "something to the left of the sofa": a place, no use
+        return False
     if t in {"to", "for", "where"}:
         return bool(nxt)
     if t == "used":
@@ -135,26 +148,56 @@ def _lead_ok(tok: list[str], i: int) -> bool:
     return all(t in LEAD_WORDS for t in head[after:])
 
 
+# a question asking what serves ("what can I sit on", "where could we take a long soak"): a
+# modal of ability or advice and a person, then a verb that is no verb of finding or leaving
+QUESTION_MODALS = frozenset({"can", "could", "should", "might", "may", "would", "do"})
+PERSONS = frozenset({"i", "we", "you", "one"})
+FINDING_VERBS = frozenset(
+    """find see locate get spot look search buy grab fetch leave left lose lost check view have has
+    got""".split()
+)
+PAST_AUXILIARIES = frozenset({"did", "had", "have", "has"})
+_HEADS = [[h] for h in sorted(LIGHT_HEADS)]
+# "the thing that sits on the desk" names an object by its place, not its use
+POSITION_VERBS = frozenset({"sits", "stands", "lies", "hangs", "rests", "sat", "stood", "lay", "hung"})
+
+
+def _question(tok: list[str], i: int) -> PurposeSpan | None:
+    """ "what can I sit on", "where can I take a long soak": the whole question is the purpose."""
+    if tok[i] not in {"what", "where"} or len(tok) < i + 4:
+        return None
+    modal, person, verb = tok[i + 1 : i + 4]
+    if modal not in QUESTION_MODALS or person not in PERSONS or verb in FINDING_VERBS | COPULAS:
+        return None
+    end = _clause_end(tok, i + 1)
+    text = " ".join(tok[i:end])
+    return PurposeSpan(i, end, text, " ".join(tok[i + 3 : end]))
+
+
 def find_purpose(tok: list[str]) -> PurposeSpan | None:
     """The purpose phrase opening a sentence's tokens (see module docstring), or None."""
     for i, t in enumerate(tok):
-        if t == "where" and _lead_ok(tok, i):
-            span = _where_clause(tok, i)
+        if t in {"where", "what"} and _lead_ok(tok, i):
+            span = (_where_clause(tok, i) if t == "where" else None) or _question(tok, i)
             if span is not None:
                 return span
-        start = i - 1 if t in LIGHT_HEADS and i and tok[i - 1] in LIGHT_DETS else i
+        the_head = t in LIGHT_HEADS and i and tok[i - 1] == "the" and tok[i + 1 : i + 2] in (["that"], ["which"])
+        if the_head and tok[i + 2 : i + 3] and tok[i + 2] in POSITION_VERBS:
+            the_head = False  # "the thing that sits on the desk": a place, not a use
+        start = i - 1 if t in LIGHT_HEADS and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
         light = t in LIGHT_WORDS or (t in LIGHT_HEADS and start < i)
         if light and _lead_ok(tok, start) and _marker(tok, i + 1):
             end = _clause_end(tok, i + 1)
             return PurposeSpan(start, end, " ".join(tok[start:end]), " ".join(tok[i + 1 : end]))
-        if t not in LEAD_WORDS and "and" not in tok[i:]:
+        if t not in LEAD_WORDS and "and" not in tok[i:] and not (t == "the" and tok[i + 1 : i + 2] in _HEADS):
             return None
     return None
 
 
 def _where_clause(tok: list[str], i: int) -> PurposeSpan | None:
-    """ "where the dirty plates go", "where do I put my shoes": a verb of putting or going."""
-    if i + 1 >= len(tok) or tok[i + 1] in COPULAS:
+    """ "where the dirty plates go", "where do I put my shoes": a verb of putting or going (not
+    "where did I put my keys": a past question asks for an object, not for a use)."""
+    if i + 1 >= len(tok) or tok[i + 1] in COPULAS | PAST_AUXILIARIES:
         return None
     end = _clause_end(tok, i + 1)
     if not WHERE_VERBS & set(tok[i + 1 : end]):
@@ -166,9 +209,17 @@ def _where_clause(tok: list[str], i: int) -> PurposeSpan | None:
 # ---------------------------------------------------------------- descriptions
 MAX_SERVING = 3  # categories a purpose reads as, at most ("a place to lie down": bed, sofa)
 # Calibrated on the even half of tests/support/purpose_cases.py (benchmarks/bench_purpose.py)
-THRESHOLDS = {"minilm": 0.38, "lexical": 0.26}
+THRESHOLDS = {"minilm": 0.36, "lexical": 0.26}
 MARGINS = {"minilm": 0.08, "lexical": 0.08}
+# below the threshold, the best category is still read when it scores this much (a weak reading,
+# noted): the words of an unserved purpose ("to watch the news on") are no object to look for
+WEAK_FLOORS = {"minilm": 0.28}  # none for the lexical measure: its low scores are noise
 QUERY_TEMPLATE = "{}"
+# MiniLM: a category's score also weighs the phrase against its name alone (the model's own
+# knowledge of what a "tv" or a "desk" is for, which glosses often omit: "a piece of furniture
+# with a writing surface")
+NAME_WEIGHT = 0.5
+NAME_TEMPLATE = "{}"
 DESCRIPTION_TEMPLATE = "{}: {}"
 _FUNCTION_WORDS = frozenset(
     """a an the of for and or in on to with by as at from is are be used that which its it my me i you
@@ -300,6 +351,10 @@ def _category_scores(text: str, backend: str) -> tuple[str, tuple[tuple[float, s
     best: dict[str, float] = {}
     for (cat, _), s in zip(pairs, row):
         best[cat] = max(best.get(cat, 0.0), float(s))
+    if sim.name == "minilm" and NAME_WEIGHT:  # what the model knows of the name itself ("tv": watching)
+        names = list(best)
+        by_name = sim.matrix([QUERY_TEMPLATE.format(text)], [NAME_TEMPLATE.format(n) for n in names])[0].tolist()
+        best = {c: (1 - NAME_WEIGHT) * best[c] + NAME_WEIGHT * float(s) for c, s in zip(names, by_name)}
     return sim.name, tuple(sorted(((s, c) for c, s in best.items()), key=lambda sc: (-sc[0], sc[1])))
 
 
@@ -345,10 +400,15 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     if span is None:
         return None
     backend, found = serving(span.text)
-    if not found:
-        return None
+    weak = ""
+    if not found:  # nothing clears the threshold: the best category, if it clears the floor
+        _, scores = category_scores(span.text, backend)
+        scores = [(sc, c) for sc, c in scores if c not in _named(span.text)]
+        if not scores or backend not in WEAK_FLOORS or scores[0][0] < WEAK_FLOORS[backend]:
+            return None
+        found, weak = scores[:1], " (weak: below the threshold, the best of all)"
     cats = [c for _, c in found]
     scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
-    source = f"purpose, {backend} similarity to WordNet glosses: {scored}"
+    source = f"purpose, {backend} similarity to WordNet glosses{weak}: {scored}"
     res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
     return tok[: span.start] + cats[0].split() + tok[span.end :], res

@@ -7,14 +7,17 @@ Each entry says how the relation is read and measured:
   ``negated_words``: phrases that state it as NOT holding ("far from" is negated ``near``);
 - ``structure``: for the relations of the primary to the room's structure (against_wall,
   in_corner), the landmark noun that makes any relation phrase that relation ("next to the
-  wall" is against_wall); such relations have no phrase of their own;
+  wall" is against_wall); such relations have no phrase of their own (in_middle has: "in the
+  middle of" the room or its floor; ``plan.room_places`` reads the room's other forms);
 - ``inverse``: the relation seen from the landmark ("a lamp is on it": the target holds the
   lamp); None where there is no single one (holds: on or inside; between: two landmarks; the
-  structural ones: no object landmark);
+  structural ones: the room is their landmark);
 - ``family``: contact (on, above, under, inside, holds), proximity (near, beside, next_to),
   lateral (left_of, right_of) and depth (in_front_of, behind) in the viewer's frame,
-  opposition (facing: across open floor), structural (walls and corners of the room's geometry)
-  and group (between: two landmarks);
+  opposition (facing: across open floor), structural (walls, corners and the middle of the
+  room's geometry: the primary's own relation, the room its landmark, so no inverse; against_wall
+  may name an object landmark, "on the same wall as the window") and group (between: two
+  landmarks);
 - ``measure``: the name of the function in ``finder.evidence.relations.MEASURES`` that measures
   it (this base unit must not import evidence; ``tests/language/test_language_relations.py`` checks the
   names), or ``measured=False`` when nothing measures it;
@@ -121,9 +124,6 @@ TABLE: tuple[RelationDef, ...] = (
             "at the foot of",
             "at the head of",
             "at the edge of",
-            "in the middle of",
-            "in the center of",
-            "in the centre of",
             "near",
             "nearby",
             "close to",
@@ -224,12 +224,55 @@ TABLE: tuple[RelationDef, ...] = (
     RelationDef(
         "facing",
         "opposition",
-        ("facing", "opposite", "opposite to", "opposite of", "across from"),
+        (
+            "facing",
+            "faces",
+            "facing towards",
+            "facing toward",
+            "turned towards",
+            "turned toward",
+            "looking at",
+            "looking towards",
+            "pointing at",
+            "pointing towards",
+            "opposite",
+            "opposite to",
+            "opposite of",
+            "across from",
+            # across the room: the line between the two runs across the room's floor
+            "across the room from",
+            "on the other side of the room from",
+            "on the opposite side of the room from",
+            "on the far side of the room from",
+            "at the other end of the room from",
+            "at the opposite end of the room from",
+        ),
         inverse="facing",
         measure="facing",
     ),
-    RelationDef("against_wall", "structural", measure="against_wall", benchmarked=True, structure="wall"),
+    # with an object landmark ("on the same wall as the window", from "along the wall with the
+    # window": ``plan.room_places``): against the wall that landmark is on (``evidence.relations.same_wall``)
+    RelationDef(
+        "against_wall",
+        "structural",
+        ("on the same wall as", "along the same wall as", "against the same wall as", "by the same wall as"),
+        measure="against_wall",
+        benchmarked=True,
+        structure="wall",
+    ),
     RelationDef("in_corner", "structural", measure="corner", structure="corner"),
+    # "in the middle of the room / floor": measured from the primary's room footprint
+    # (``evidence.relations.middle``); said of an object ("in the middle of the table") it is near
+    # that object (``plan.parse._attach``); the room's own forms ("mid-room", "the room's centre",
+    # "in the middle of the kitchen") are brought to these words by ``plan.room_places``. No
+    # inverse: the landmark is the room, no object
+    RelationDef(
+        "in_middle",
+        "structural",
+        ("in the middle of", "in the centre of", "in the center of", "at the centre of", "at the center of"),
+        negated_words=("off centre of", "off center of", "away from the middle of", "away from the centre of"),
+        measure="middle",
+    ),
     RelationDef("between", "group", ("between", "in between"), measure="between", benchmarked=True, marks=("between",)),
 )
 

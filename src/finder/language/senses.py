@@ -20,6 +20,9 @@ from finder.limits import MAX_WORD_CHARS
 STRUCTURES = {"wall", "walls", "floor", "ceiling", "room", "corner"}
 
 DETERMINER_WORDS = frozenset({"a", "an", "the", "any", "some", "one"})
+# ``Resolution.source`` of a head noun read as the object words one edit away (a likely typo:
+# ``finder.plan.parse``, ``finder.language.spelling.nearest_objects``), then ": " and why
+TYPO_SOURCE = "nearest object word"
 
 
 @lru_cache(maxsize=1024)
@@ -117,10 +120,20 @@ class Resolution:
     tentative: bool = False  # another object that may be meant: the word itself is looked for first
 
     def describe(self) -> str:
+        if self.source.startswith(TYPO_SOURCE):  # "bali -> ball (a word, but no object: ...)"
+            why = self.source.partition(": ")[2] or "no object"
+            more = f"; else {' or '.join(self.others)}" if self.others else ""
+            how = "looked for as itself first" if self.tentative else "read as the nearest object word"
+            return f"{self.word} -> {self.category} ({why}: {how}{more})"
         how = f"{self.source} ({self.depth} level{'s' if self.depth != 1 else ''} up)" if self.depth else self.source
         if self.head and self.head != self.word:
             how += f" of its head noun {self.head!r}"
-        more = f", else {' or '.join(self.others)}" if self.others else ""
+        joined = " or ".join(self.others)
+        more = (
+            (f", or {joined} as well" if self.source.startswith("purpose") else f", else {joined}")
+            if self.others
+            else ""
+        )
         if self.tentative:
             return f"{self.word!r} may be a {self.category} ({how}{more}): looked for as itself first"
         return f"{self.word!r} read as {self.category} ({how}{more})"
@@ -831,12 +844,12 @@ def resolve_noun(word: str) -> Resolution | None:
         if joined is not None:
             return joined
     if _is_general(wn, word) or _person_or_place(wn, word):
-        return None
+        return _by_shared_sense(wn, word)  # "flora": a group first, but also the plant's own sense
     found, whole_known = _resolve_wordnet(wn, words) if wn is not None else (None, False)
     if found is not None and not (found.head and len(words) > 1):
         return found  # the word itself, or the compound as one lemma
     if whole_known and found is None:  # WordNet knows the compound, and it is none of our categories
-        return _tentative(wn, words, whole=True)
+        return _by_shared_sense(wn, word) or _tentative(wn, words, whole=True)
     if found is None and len(words) > 1 and _is_general(wn, words[-1]) and words[-1] not in VAGUE_HEADS:
         return None  # "kitchen appliance", "storage thing"
     if found is None and len(words) > 1 and words[-1] in VAGUE_HEADS:
@@ -849,6 +862,25 @@ def resolve_noun(word: str) -> Resolution | None:
     if similar is not None and (found is None or similar.category != found.category):
         return similar
     return found if found is not None else _tentative(wn, words)
+
+
+SHARED_SENSES = 2  # senses of a word (WordNet order) that may be a category's own sense
+
+
+def _by_shared_sense(wn: WordNet | None, word: str) -> Resolution | None:
+    """A word that shares one of its first ``SHARED_SENSES`` senses with one category (a lemma of
+    the category's own synset, ``_category_senses``), whatever lexicographer file holds it: "plant
+    life" and "flora" are lemmas of "plant, flora, plant life" (noun.Tops, no household file), and
+    "flora" is a group ("vegetation") first. Read where no other reading is found; None when the
+    sense is several categories' or none's."""
+    if wn is None:
+        return None
+    own = _category_senses(wn)
+    for offset in wn.senses(word).offsets[:SHARED_SENSES]:
+        cats = own.get(offset, frozenset())
+        if len(cats) == 1:
+            return Resolution(word, next(iter(cats)), "wordnet synonym")
+    return None
 
 
 def _by_similarity_or_none(word: str, head: Resolution | None = None) -> Resolution | None:

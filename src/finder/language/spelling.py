@@ -159,6 +159,24 @@ def _bases(word: str) -> list[tuple[str, str]]:
     return out
 
 
+_GRADES = ("iest", "ier", "est", "er")
+
+
+def graded(word: str) -> bool:
+    """Whether ``word`` is the comparative or superlative of a WordNet adjective ("taller",
+    "softer", "biggest", "happier"): a comparison, never chat. An object word is never one
+    ("dresser", "counter"); False without the WordNet data."""
+    table = _wordnet_table()
+    if table is None or not word.endswith(_GRADES) or word in object_words():
+        return False
+    pos = table[1]
+    return any(
+        any(p in "35" for p in pos.get(b, "")) and need and "3" in need
+        for b, need in _bases(word)[1:]
+        if word.endswith(("er", "est"))
+    )
+
+
 def is_known(word: str, extra: frozenset[str] = frozenset()) -> bool:
     """Whether ``word`` (lower case) or the base of a regular inflection of it is a known word."""
     tier0, bases = vocabulary_words(), [*_bases(word), (V.singular(word), "")]  # "bookshelves"
@@ -245,14 +263,26 @@ def _best(word: str, extra: frozenset[str]) -> str | None:
         first = min(tier[w] for w, _ in near)
         best = [w for w, _ in near if tier[w] == first]
         return best[0] if len(best) == 1 else None
-    ranked = sorted(near, key=lambda wd: (wd[1], tier[wd[0]], -_commonness(wd[0]), len(wd[0]), wd[0]))
+    nearest = min(d for _, d in near)
+    rank = {w: _rank(w, tier[w], d == nearest) for w, d in near}
+    ranked = sorted(near, key=lambda wd: (wd[1], rank[wd[0]], -_commonness(wd[0]), len(wd[0]), wd[0]))
     top = ranked[0]
     for second in ranked[1:]:
-        if (second[1], tier[second[0]], _commonness(second[0])) != (top[1], tier[top[0]], _commonness(top[0])):
+        if rank[top[0]] == 0 and (second[1], rank[second[0]]) == (top[1], 0):
+            if V.singular(second[0]) != V.singular(top[0]):  # "phoe": phone or shoe
+                return None  # two object words as near: the parser keeps both readings (``nearest_objects``)
+        if (second[1], rank[second[0]], _commonness(second[0])) != (top[1], rank[top[0]], _commonness(top[0])):
             break
         if V.singular(second[0]) != V.singular(top[0]):  # "mugg": mug or mugs is one reading
             return None  # equally near, equally common, different words: no way to choose
     return top[0]
+
+
+def _rank(word: str, tier: int, nearest: bool) -> float:
+    """A candidate's rank (``_choices``); among the nearest, a WordNet lemma that names an object
+    (``_object_reading``: "crate", a kind of box) ranks before WordNet's other words ("create"):
+    a find-query names things."""
+    return 1.5 if tier >= 2 and nearest and _object_reading(word) is not None else tier
 
 
 @cache
@@ -270,3 +300,175 @@ def correct(word: str, extra: frozenset[str] = frozenset()) -> str | None:
     if not word.isalpha() or not word.isascii() or len(word) > MAX_CORRECTED_LETTERS or is_known(word, extra):
         return None
     return _correct(word, extra)
+
+
+# ---------------------------------------------------------------- real-word typos
+# A typo that is itself a word ("bali" for ball, "dinning room" for dining room) is no unknown
+# word, so ``correct`` leaves it. Two readers take it up where the context says a name was meant:
+# ``nearest_objects`` for a noun-phrase head that names no object (the parser asks), and
+# ``complete_name`` for a word beside a name's other words (the pre-pass asks).
+OBJECT_TYPO_DISTANCE = 1  # one insertion, deletion, substitution or swap of two neighbours
+MIN_TYPO_LETTERS = 3  # shorter words ("it", "tv") are never read as another word
+MAX_OBJECT_READINGS = 3  # equally near object words kept as readings, most common first
+
+
+# WordNet readings that make a lemma a word for the category itself: one of its names, or a kind of it
+_NAMING_SOURCES = ("alias", "wordnet synonym", "wordnet hypernym", "wordnet hyponym")
+NAMING_DEPTH = 1
+
+
+def _object_reading(word: str) -> str | None:
+    """The category a word names: the vocabulary's, else WordNet's as one of the category's
+    names or direct kinds (``_NAMING_SOURCES``, at most ``NAMING_DEPTH`` levels below it: "kali"
+    is a plant four levels down; no tentative reading, no reading through the head noun alone, and
+    no text similarity: MiniLM's nearest category of a misspelling is a guess)."""
+    cat = V.canonical(word)
+    if cat is not None:
+        return cat
+    res = L.resolve_noun(word) if wordnet_counts() is not None else None
+    if res is None or res.tentative or res.head or res.source not in _NAMING_SOURCES or res.depth > NAMING_DEPTH:
+        return None
+    return res.category
+
+
+@cache
+def nearest_objects(word: str) -> tuple[tuple[str, str], ...]:
+    """(word, category) for the words within ``OBJECT_TYPO_DISTANCE`` edits of ``word`` that name
+    an object: the vocabulary's object words (``object_words``, rooms left out), or where none
+    is that near, WordNet's lemmas that name a category (``_object_reading``: "tme" -> tome ->
+    book; "bali" is ball, not also the plant "kali"), by commonness (WordNet's tagged counts);
+    one word per category, at most ``MAX_OBJECT_READINGS``. Empty for
+    a word of fewer than ``MIN_TYPO_LETTERS`` letters or one that is not a plain word."""
+    if len(word) < MIN_TYPO_LETTERS or not word.isalpha() or not word.isascii() or len(word) > MAX_CORRECTED_LETTERS:
+        return ()
+    _, tier = _choices(frozenset())
+    near = [w for w, _ in _near(word, OBJECT_TYPO_DISTANCE, frozenset()) if w != word and len(w) >= MIN_TYPO_LETTERS]
+    ranked = sorted(near, key=lambda w: (tier[w] != 0, -_commonness(w), w))
+    out: dict[str, str] = {}
+    for w in ranked:
+        if V.room_type(w) or w in L.STRUCTURES:
+            continue
+        cat = V.canonical(w) if tier[w] == 0 else (_object_reading(w) if tier[w] >= 2 else None)
+        if out and tier[w] != 0:
+            break  # the vocabulary's words are that near: WordNet's rarer names are not tried
+        if cat is not None and cat not in out.values():
+            out[w] = cat
+    return tuple(out.items())[:MAX_OBJECT_READINGS]
+
+
+COMMON_NOUN_COUNT = 10  # a noun WordNet's tagged corpus saw this often is meant as itself ("time", "shirt")
+
+
+@cache
+def _noun_counts() -> dict[str, int]:
+    """WordNet lemma -> the summed tagged count of its noun senses (empty without the data)."""
+    folder = data_dir()
+    counts: dict[str, int] = {}
+    if folder is None or not (folder / "index.sense").is_file():
+        return counts
+    with (folder / "index.sense").open(encoding="utf-8") as f:
+        for line in f:
+            key, _, rest = line.partition("%")
+            fields = rest.split()
+            if rest[:1] == "1" and key.isalpha() and len(fields) >= 3:
+                counts[key] = counts.get(key, 0) + int(fields[-1])
+    return counts
+
+
+def common_noun(word: str) -> bool:
+    """Whether ``word`` (or its singular) is a noun WordNet's tagged corpus saw at least
+    ``COMMON_NOUN_COUNT`` times: a word people say as a noun, not a likely typo of another."""
+    counts = _noun_counts()
+    return max(counts.get(word, 0), counts.get(V.singular(word), 0)) >= COMMON_NOUN_COUNT
+
+
+@cache
+def _names_by_context() -> dict[tuple[tuple[str, ...], int], tuple[str, ...]]:
+    """For each name of two or three words (categories, aliases, phrases, rooms): (the name with
+    one word left out, its place) -> the words that fill it ("dining room": (("room",), 0) -> dining)."""
+    names = {*V.ALIASES, *V.CATEGORIES, *V.room_aliases(), *V.ROOM_TYPES}
+    for c in V.CATEGORIES.values():
+        names |= {*c.phrases, *c.alternatives, *c.aliases}
+    table: dict[tuple[tuple[str, ...], int], set[str]] = {}
+    for name in names:
+        words = V.normalize(name).split()
+        if 2 <= len(words) <= 3:
+            for k, w in enumerate(words):
+                table.setdefault((tuple(words[:k] + words[k + 1 :]), k), set()).add(w)
+    return {key: tuple(sorted(ws)) for key, ws in table.items()}
+
+
+def _is_name(phrase: str) -> bool:
+    """Whether a phrase is a name the reader knows: a category or a room, or a compound WordNet
+    knows as one noun that reads as a category ("book rack")."""
+    if V.canonical(phrase) or V.room_type(phrase) or phrase in V.room_aliases():
+        return True
+    return len(phrase.split()) > 1 and _object_reading(phrase) is not None
+
+
+def _windows(words: list[str], i: int) -> list[tuple[tuple[str, ...], int, int]]:
+    """(the other words, the place of word ``i``, the window's start) of the two- and three-word
+    windows holding word ``i``."""
+    out = []
+    for n in (2, 3):
+        for start in range(max(0, i - n + 1), min(i, len(words) - n) + 1):
+            window = words[start : start + n]
+            out.append((tuple(window[: i - start] + window[i - start + 1 :]), i - start, start))
+    return out
+
+
+def complete_name(
+    words: list[str], i: int, extra: frozenset[str] = frozenset(), names_only: bool = False
+) -> str | None:
+    """The word that, in place of ``words[i]``, makes it and its neighbours a name the reader
+    knows ("teash can" -> trash can, "dinning room" -> dining room, "book rak" -> book rack),
+    where they are none as said: within ``max_distance`` edits (one for a word of three letters
+    or fewer), the nearest, then the more common; None when no near word completes a name, or
+    when ``words[i]`` is a word of the reader's own (tier 0: a colour, a category, a relation
+    word...) or shorter than ``MIN_TYPO_LETTERS``. ``names_only``: the vocabulary's names only,
+    not WordNet's compounds (for a word that is itself a word: "dinning")."""
+    word = words[i]
+    if not MIN_TYPO_LETTERS <= len(word) <= MAX_CORRECTED_LETTERS or not word.isalpha() or word in vocabulary_words():
+        return None
+    if word in extra:
+        return None
+    limit = 1 if len(word) <= 3 else max_distance(word)
+    table, found = _names_by_context(), []
+    for others, place, start in _windows(words, i):
+        said = " ".join(words[start : start + len(others) + 1])
+        fills = [w for w in table.get((others, place), ()) if w != word]
+        if not fills or _is_name(said):
+            continue
+        for w in fills:
+            if abs(len(w) - len(word)) <= limit and (d := _distance(word, w)) <= limit:
+                found.append((d, -_commonness(w), w))
+    for others, place, start in [] if names_only else _windows(words, i)[:2]:  # WordNet's compounds, two words
+        said = " ".join(words[start : start + 2])
+        if len(others) != 1 or _is_name(said) or _compound_known(said):
+            continue
+        for w, d in _near(word, limit, extra):
+            pair = [*others[:place], w, *others[place:]]
+            if w != word and _compound_known(" ".join(pair)) and _object_reading(" ".join(pair)):
+                found.append((d, -_commonness(w), w))
+    return min(found)[2] if found else None
+
+
+def joined_name(first: str, second: str) -> str | None:
+    """The object word two words make written as one ("back pack" -> backpack, "tooth brush" ->
+    toothbrush), where the two words are no name as said; else None."""
+    joined = first + second
+    if not joined.isalpha() or joined not in object_words() or V.room_type(joined):
+        return None
+    return None if V.canonical(f"{first} {second}") or V.room_type(f"{first} {second}") else joined
+
+
+def _distance(a: str, b: str) -> int:
+    return int(_rf_osa.distance(a, b)) if _rapidfuzz else osa_distance(a, b)
+
+
+def _compound_known(phrase: str) -> bool:
+    """Whether WordNet knows ``phrase`` as one noun (spaced, joined or hyphenated)."""
+    from finder.language.wordnet import get_wordnet
+
+    wn = get_wordnet()
+    return wn is not None and wn.is_noun(phrase)

@@ -182,20 +182,29 @@ Important rules:
 
 PLANNING_OUTPUT = """
 Output one JSON object: {"primary": {"name", "phrases": [2 short object phrases], "attributes": {"color", "size",
-"material", "other"}, "relation": null or {"type": "against_wall", "reference": "wall"}}, "supports": [{"name",
+"material", "other"}, "relation": null or {"type": "against_wall"|"in_corner"|"in_middle" (the room's wall, corner,
+middle), "reference": "wall"|"corner"|"room"}}, "supports": [{"name",
 "phrases": [2], "usage", "relation": {"type", "reference"}, "support_policy": {"semantic_type", "execution_mode",
 "expected_value"}}], "evidence_goals": [short strings], "scope_plan": null or {"hard_scopes": [{"kind": "room"|"floor",
 "name"}], "soft_scopes": [{"kind", "name", "weight", "reason"}], "frame_budgets": [{"scope": "room:<name>",
 "frames"}], "global_reserve"}, "ranking": null or {"form": "superlative"|"comparative"|"ordinal", "quantity":
-"distance"|"volume"|"height"|"top"|"bottom"|"length"|"footprint"|"lateral"|"depth", "order": "max"|"min",
-"reference", "index", "group", "word"}, "notes"}. A support's relation says how the primary relates to it
+"distance"|"volume"|"height"|"top"|"bottom"|"length"|"footprint"|"lateral"|"depth"|"isolation"|"centrality",
+"order": "max"|"min", "reference", "index", "group", "word"}, "group": null or {"kind": "pair"|"group"|"only",
+"size", "strict", "word"}, "notes"}. A support's relation says how the primary relates to it
 ("the mug on the table": primary mug, support table, relation "on"); a relation may carry "negated": true
 ("the chair not at the table") or "count" ("the table with two chairs"). Superlatives, comparatives and
 ordinals are a ranking, never a relation: "the chair closest to the door" is ranking {"form": "superlative",
 "quantity": "distance", "order": "min", "reference": "door"} with support door (relation null, usage
 "disambiguate"); "the tallest lamp" is {"quantity": "height", "order": "max"}; "the smaller of the two vases"
 is {"form": "comparative", "quantity": "volume", "order": "min", "group": 2}; "the second chair from the door"
-is {"form": "ordinal", "quantity": "distance", "order": "min", "reference": "door", "index": 2}."""
+is {"form": "ordinal", "quantity": "distance", "order": "min", "reference": "door", "index": 2}. A choice between
+objects of different kinds names the first as the primary and the others in its "any_of" ("which is closer to the
+sofa, the lamp or the chair?": primary lamp, "any_of": ["chair"], ranking distance min to sofa). A relative clause on
+a landmark gives that clause's relation "of": the landmark it describes ("the lamp on the table that stands by the
+sofa": support sofa, relation {"type": "near", "of": "table"}). "the lone stool" is ranking {"quantity":
+"isolation", "order": "max"}, "the middle chair of the row" {"quantity": "centrality", "order": "min"}; one of a
+group of the target's own kind is a group: "one of the twin lamps" {"kind": "pair", "size": 2}, "whichever of the
+four mugs ..." {"kind": "group", "size": 4, "strict": false}, "the only lamp on the desk" {"kind": "only"}."""
 
 VERIFICATION_OUTPUT = """
 Output one JSON object: {"verifications": [{"candidate_key", "object_type_match", "color_match",

@@ -45,6 +45,7 @@ class RelationOut(ResponseModel):
     reference: Annotated[str, Clip(60)] | None = None
     negated: bool = False
     count: Annotated[int, Field(ge=1, le=20)] | None = None
+    of: Annotated[str, Clip(60)] | None = None  # a relative clause on this landmark (RelationSpec.of)
 
 
 class RankingOut(ResponseModel):
@@ -57,11 +58,21 @@ class RankingOut(ResponseModel):
     word: Annotated[str, Clip(40)] = ""
 
 
+class GroupOut(ResponseModel):
+    """``finder.state.GroupSpec``: "one of the twin lamps" -> {"kind": "pair", "size": 2}."""
+
+    kind: Literal["pair", "group", "only"]
+    size: Annotated[int, Field(ge=2, le=20)] | None = None
+    strict: bool = True
+    word: Annotated[str, Clip(40)] = ""
+
+
 class PrimaryOut(ResponseModel):
     name: Annotated[str, Clip(60, 1)]
     phrases: Phrases
     attributes: AttributesOut = Field(default_factory=AttributesOut)
     relation: RelationOut | None = None
+    any_of: Annotated[list[Annotated[str, Clip(60, 1)]], Field(max_length=3)] = []  # a choice's other objects
 
 
 class PolicyOut(ResponseModel):
@@ -103,6 +114,7 @@ class PlannerResponse(ResponseModel):
     evidence_goals: Annotated[list[Annotated[str, Clip(80)]], Field(max_length=4)] = []
     scope_plan: ScopePlanOut | None = None
     ranking: RankingOut | None = None
+    group: GroupOut | None = None
     notes: Annotated[str, Clip(200)] = ""
 
 

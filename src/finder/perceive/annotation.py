@@ -16,6 +16,31 @@ A perception-noise model makes it behave like a real detector when asked to:
 - ``mask_dilation`` (pixels, negative erodes) and ``mask_jitter`` (random extra +-pixels);
 - ``min_pixels``: masks smaller than this are dropped (ConceptGraphs drops < 25 px).
 
+The faults of a real open-vocabulary detector (issue 27; every one off at 0; the table, the
+helpers and the ``realistic`` preset with its sources are in ``finder.perceive.faults``):
+
+- ``confusion_rate``: per (frame, instance), the probability that the instance is reported under
+  a confusable category (``faults.confusion_table``, from the vocabulary: desk <-> table, cabinet
+  <-> bookshelf, sofa <-> chair, trash can <-> basket ...) instead of its own; the reported label
+  is what phrases are matched against, so a desk seen as a table answers "table", not "desk";
+  seeded per (seed, scene, frame, instance) (the detector's reading of the object in that view);
+- ``phrase_recall_spread``: each (category, phrase) pair misses at an extra rate uniform in
+  [0, spread] fixed by (seed, category, phrase) (``faults.phrase_miss``): a phrase and its synonym
+  miss at different rates; drawn per (seed, scene, frame, phrase, instance);
+- ``split_rate``: per (frame, phrase, instance), the probability that the mask is reported as 2-3
+  fragments cut along its principal axis (``faults.split_mask``), each a detection of its own;
+- ``merge_rate`` within ``merge_distance_px``: per (frame, phrase, pair), the probability that a
+  matched instance and a neighbour of the same or a confusable category whose masks lie within
+  ``merge_distance_px`` pixels are reported as one mask (their union) with the label and the
+  instance id of the larger;
+- ``depth_hole_rate``, ``pose_jitter_deg``, ``pose_jitter_m``: faults of the lifting, not of the
+  masks: the candidate builder reads them from the detector options (``faults.LiftFaults``) and
+  lifts with a share of each mask's pixels without depth and with a jittered pose per frame; the
+  scene is not modified;
+- mask erosion / dilation at the border: ``mask_dilation`` and ``mask_jitter`` above;
+- ``noise``: a named preset of all of these (``realistic``: ``faults.REALISTIC``); an option
+  given beside it wins (``+noise=realistic,merge_rate=0``).
+
 Every random draw comes from a generator seeded by (seed, frame, phrase, instance), so a run
 repeats exactly whatever order frames and phrases are asked in.
 
@@ -44,6 +69,7 @@ from finder.errors import RequestError, StageError
 from finder.language import vocab as V
 from finder.language.kinds import KIND_SIMILARITY, kind_of
 from finder.language.textsim import LexicalSimilarity, TextSimilarity, get_text_similarity, lexical_similarity
+from finder.perceive.faults import NOISE_PRESETS, Faults, confusion_table, preset_options, split_mask
 from finder.perceive.instance_runs import InstanceRunCache, InstanceRuns
 from finder.registry import register
 from finder.scene.model import FrameReadError
@@ -85,8 +111,32 @@ class AnnotationDetector(Detector):
         visibility_ref: float = 0.01
         label_source: Literal["instance", "phrase"] = "instance"
         seed: int = 0
+        confusion_rate: float = 0.0
+        phrase_recall_spread: float = 0.0
+        split_rate: float = 0.0
+        merge_rate: float = 0.0
+        merge_distance_px: int = 6
+        depth_hole_rate: float = 0.0
+        pose_jitter_deg: float = 0.0
+        pose_jitter_m: float = 0.0
+        noise: str = ""
 
-        @field_validator("miss_rate", "false_positive_rate")
+        @field_validator("noise")
+        @classmethod
+        def _preset(cls, v: str) -> str:
+            if v and v not in NOISE_PRESETS:
+                raise ValueError(f"noise preset {v!r} is not one of: {', '.join(NOISE_PRESETS)}")
+            return v
+
+        @field_validator(
+            "miss_rate",
+            "false_positive_rate",
+            "confusion_rate",
+            "phrase_recall_spread",
+            "split_rate",
+            "merge_rate",
+            "depth_hole_rate",
+        )
         @classmethod
         def _rate(cls, v: float, info: ValidationInfo) -> float:
             if not 0.0 <= v <= 1.0:
@@ -95,6 +145,8 @@ class AnnotationDetector(Detector):
 
     def __init__(self, config: AnnotationDetector.Options | None = None, /, **options: Any):
         c = configure(AnnotationDetector.Options, config, options)
+        if c.noise:  # a preset fills the options not given beside it
+            c = configure(AnnotationDetector.Options, None, {**preset_options(c.noise), **c.options()})
         for nm, v in (("miss_rate", c.miss_rate), ("false_positive_rate", c.false_positive_rate)):
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"{nm} must be in [0, 1], got {v}")
@@ -112,6 +164,7 @@ class AnnotationDetector(Detector):
         self.visibility_ref = c.visibility_ref
         self.label_source = c.label_source
         self.seed = c.seed
+        self.faults = Faults.of(c)
         self._sim_cache: dict[tuple[str, str], float] = {}
         self._runs = InstanceRunCache()  # scene data, not episode memory: kept across episodes
 
@@ -120,7 +173,7 @@ class AnnotationDetector(Detector):
             f"annotation(sim={self.sim.name},thr={self.threshold:g},miss={self.miss_rate:g},"
             f"fp={self.false_positive_rate:g},noise={self.score_noise:g},dil={self.mask_dilation},"
             f"jit={self.mask_jitter},min={self.min_pixels},vis={self.visibility_ref:g},"
-            f"label={self.label_source},seed={self.seed},kinds=2)"
+            f"label={self.label_source},seed={self.seed},kinds=2{self.faults.key()})"
         )
 
     def label_similarity(self, phrase: str, label: str) -> float:
@@ -189,17 +242,31 @@ class AnnotationDetector(Detector):
         labels = scene.instance_labels
         found: list[Detection] = []
         matched: set[int] = set()
+        f = self.faults
+        shown = {iid: f.reported_label(scene.name, fi, iid, labels[iid]) for iid in visible}
+        merges = self._merges(scene, fi, visible, shown, q) if f.merge_rate > 0 else {}
+        consumed: set[int] = set()
         for iid in visible:
-            sim = self.label_similarity(q.phrase, labels[iid])
+            label = shown[iid]
+            sim = self.label_similarity(q.phrase, label)
             if sim < self.threshold:
                 continue
             matched.add(iid)
             rng = self._rng(scene, fi, q.phrase, iid)
             if rng is not None and rng.random() < self.miss_rate:
                 continue
-            det = self._make(scene, fi, runs, iid, labels[iid], sim, q, rng)
-            if det is not None:
-                found.append(det)
+            if iid in consumed or f.phrase_missed(scene.name, fi, q.phrase, iid, label):
+                continue
+            if iid in merges:  # one mask over both, the label and id of the larger
+                nb = merges[iid]
+                consumed |= {iid, nb}
+                ids = scene.instance(fi)
+                assert ids is not None
+                big = iid if (ids == iid).sum() >= (ids == nb).sum() else nb
+                det = self._make(scene, fi, runs, big, shown[big], sim, q, rng, mask=(ids == iid) | (ids == nb))
+                found += [det] if det is not None else []
+                continue
+            found += self._emit(scene, fi, runs, iid, label, sim, q, rng)
         if self.false_positive_rate > 0:
             rng = stable_rng(self.seed, scene.name, fi, q.phrase, "fp")
             if rng.random() < self.false_positive_rate:
@@ -214,6 +281,56 @@ class AnnotationDetector(Detector):
                         found.append(det)
         return found
 
+    def _emit(
+        self,
+        scene: Scene,
+        fi: int,
+        runs: InstanceRuns,
+        iid: int,
+        label: str,
+        sim: float,
+        q: PhraseQuery,
+        rng: np.random.Generator | None,
+    ) -> list[Detection]:
+        """The detection of one matched instance, or its 2-3 fragments under ``split_rate``."""
+        f = self.faults
+        if not f.drawn(f.split_rate, scene.name, fi, q.phrase, iid, "split"):
+            det = self._make(scene, fi, runs, iid, label, sim, q, rng)
+            return [det] if det is not None else []
+        ids = scene.instance(fi)
+        assert ids is not None  # the runs came from it
+        parts = split_mask(ids == iid, stable_rng(self.seed, scene.name, fi, q.phrase, iid, "split-parts"))
+        dets = [self._make(scene, fi, runs, iid, label, sim, q, rng, mask=m) for m in parts]
+        return [d for d in dets if d is not None]
+
+    def _merges(
+        self, scene: Scene, fi: int, visible: list[int], shown: dict[int, str], q: PhraseQuery
+    ) -> dict[int, int]:
+        """Matched instance -> the neighbour its mask is merged with under ``merge_rate``: a visible
+        instance of the same or a confusable category whose mask lies within ``merge_distance_px``
+        pixels; one draw per (frame, phrase, pair), each instance in one pair at most."""
+        f = self.faults
+        ids = scene.instance(fi)
+        if ids is None:
+            return {}
+        labels = scene.instance_labels
+        out: dict[int, int] = {}
+        for iid in visible:
+            if iid in out or self.label_similarity(q.phrase, shown[iid]) < self.threshold:
+                continue
+            own = V.canonical(labels[iid]) or labels[iid]
+            near = ndimage.binary_dilation(ids == iid, iterations=max(1, f.merge_distance_px))
+            for nb in sorted(set(np.unique(ids[near]).tolist()) - {iid}):
+                if nb in out or nb not in labels:
+                    continue
+                other = V.canonical(labels[nb]) or labels[nb]
+                if other != own and other not in confusion_table(own):
+                    continue
+                if f.drawn(f.merge_rate, scene.name, fi, q.phrase, min(iid, nb), max(iid, nb), "merge"):
+                    out[iid], out[nb] = nb, iid
+                    break
+        return out
+
     def _make(
         self,
         scene: Scene,
@@ -224,21 +341,24 @@ class AnnotationDetector(Detector):
         sim: float,
         q: PhraseQuery,
         rng: np.random.Generator | None,
+        mask: np.ndarray | None = None,
     ) -> Detection | None:
+        """The detection of instance ``iid`` (its own mask, or ``mask``: a fragment, a merge)."""
         jitter = int(rng.integers(-self.mask_jitter, self.mask_jitter + 1)) if self.mask_jitter and rng else 0
         grow = self.mask_dilation + jitter
         h, w = runs.shape
-        if grow == 0:  # the instance's own mask: read from the frame's runs
+        if grow == 0 and mask is None:  # the instance's own mask: read from the frame's runs
             m = runs.mask(iid)
             px, border, box = m.pixels, m.touches_border, m.box
             rle = MaskRLE(size=(h, w), counts=m.counts) if px >= self.min_pixels else None
         else:
-            ids = scene.instance(fi)
-            assert ids is not None  # the runs came from it
-            mask = ids == iid
+            if mask is None:
+                ids = scene.instance(fi)
+                assert ids is not None  # the runs came from it
+                mask = ids == iid
             if grow > 0:
                 mask = ndimage.binary_dilation(mask, iterations=grow)
-            else:
+            elif grow < 0:
                 mask = ndimage.binary_erosion(mask, iterations=-grow)
             px = int(mask.sum())
             border = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())

@@ -9,6 +9,13 @@ are then merged by geometry-aware deduplication: only pairs whose boxes overlap 
 centroids lie within ``merge_distance``, and merged sets are the connected components of those
 pairs. Lifting and merging are timed as ``candidates.lift`` and ``candidates.merge``.
 
+Against a real detector's faults (issue 27; ``finder.perceive.votes`` defines each rule): a
+candidate's label is the score-weighted vote of its views, kept in ``Candidate.label_votes``;
+two proposals of one frame and label whose surfaces are continuous merge (a split mask); a
+merged set whose points form two clusters that its views confirm is cut in two (a merged mask).
+Lifting honours the run's lift faults (``finder.perceive.faults.LiftFaults``: depth holes, pose
+jitter), read from the detector options; with none set it is the plain recipe.
+
 Candidate points (arrays) stay out of the pydantic ``Candidate``: the builder keeps them in
 ``GeometricCandidateBuilder.points`` (key -> (N, 3) world points), and
 ``build_with_points`` returns them alongside the candidates.
@@ -19,14 +26,16 @@ from __future__ import annotations
 import re
 from collections import Counter
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from finder import geometry as geo
 from finder.config import StageOptions, configure
 from finder.errors import FinderError
+from finder.perceive.faults import LiftFaults, detector_fault_options
 from finder.perceive.masks import MaskWindow
+from finder.perceive.votes import continuous, label_votes, split_group
 from finder.registry import register
 from finder.stages import CandidateBuilder
 from finder.state import Candidate, Detection, DetectionRef
@@ -112,6 +121,8 @@ class GeometricCandidateBuilder(CandidateBuilder):
       coarser than ``voxel_size``, so a registration error of about one voxel between frames
       does not hide that two proposals share surface.
       ``box_trim``: percentile trimmed from each side of a candidate's box (stray points).
+      ``fragment_merge``: "auto" (default), "on" or "off": merge same-frame proposals by
+      surface continuity (``finder.perceive.votes.continuous``; see ``_fragments``).
 
     ``score`` of a candidate is the **maximum** of its detections' scores: the detector's
     best evidence that this object is the target. How often it was seen is ``n_views``.
@@ -122,6 +133,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         view_spacing: float = 0.3
         overlap_voxel_factor: float = 2.0
         box_trim: float = 1.0
+        fragment_merge: Literal["auto", "on", "off"] = "auto"
 
     def __init__(self, config: GeometricCandidateBuilder.Options | None = None, /, **options: Any):
         c = configure(GeometricCandidateBuilder.Options, config, options)
@@ -129,6 +141,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         self.view_spacing = float(c.view_spacing)
         self.overlap_voxel_factor = float(c.overlap_voxel_factor)
         self.box_trim = float(c.box_trim)
+        self.fragment_merge = c.fragment_merge
         self.points: dict[str, np.ndarray] = {}  # candidate key -> (N, 3) merged world points
         self.skipped: list[tuple[int, str, str]] = []  # (frame, target, reason) of the last build
         # Lifting is the costly part and the loop rebuilds a target from all its detections every
@@ -164,6 +177,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         """Like ``build`` but stateless: returns (candidates, key -> (N, 3) points)."""
         self.skipped = []
         by_target: dict[str, list[Proposal]] = {}
+        faults = LiftFaults.of(config)
         with section("candidates.lift"):
             for det in detections:
                 key = (
@@ -176,9 +190,11 @@ class GeometricCandidateBuilder(CandidateBuilder):
                     config.cluster_min_points,
                     config.depth_max,
                     config.min_mask_pixels,
+                    det.instance_id if faults.active else None,
+                    faults.key(),
                 )
                 if key not in self._lifted:
-                    self._lifted[key] = self.lift(scene, det, config)
+                    self._lifted[key] = self.lift(scene, det, config, faults)
                 prop = self._lifted[key]
                 if prop is not None and prop.detection is not det:
                     prop = replace(prop, detection=det)
@@ -206,7 +222,9 @@ class GeometricCandidateBuilder(CandidateBuilder):
             self.points[new_key] = self.points.pop(old_key)
 
     # ------------------------------------------------------------ per-frame proposals
-    def lift(self, scene: Scene, det: Detection, config: FinderConfig) -> Proposal | None:
+    def lift(
+        self, scene: Scene, det: Detection, config: FinderConfig, faults: LiftFaults | None = None
+    ) -> Proposal | None:
         """One detection as a 3D proposal, or None (with a reason in ``self.skipped``).
 
         Works on the mask's window (``finder.perceive.masks``): only the rows and columns of
@@ -238,7 +256,11 @@ class GeometricCandidateBuilder(CandidateBuilder):
         if not np.isfinite(frame.pose).all():
             skip("non-finite pose")
             return None
-        pts = geo.backproject_window(depth, dk, frame.pose, dwin.crop, dwin.top, dwin.left, config.depth_max)
+        faults = LiftFaults.of(config) if faults is None else faults
+        crop, pose = dwin.crop, frame.pose
+        if faults.active:  # depth holes under the mask, this frame's pose error
+            crop, pose = faults.holes(scene, det, crop), faults.pose(scene, det.frame_index, pose)
+        pts = geo.backproject_window(depth, dk, pose, crop, dwin.top, dwin.left, config.depth_max)
         if len(pts) == 0:
             skip("no valid depth under the mask")
             return None
@@ -280,6 +302,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         cen = np.stack([p.centroid for p in props])
         uf = _UnionFind(n)
         coarse = config.voxel_size * self.overlap_voxel_factor
+        fragments = self._fragments(config)
         keys: dict[int, np.ndarray] = {}
 
         def vkeys(i: int) -> np.ndarray:
@@ -301,13 +324,25 @@ class GeometricCandidateBuilder(CandidateBuilder):
                 shared = np.intersect1d(a, b, assume_unique=True).size
                 if shared / max(1, min(a.size, b.size)) > config.merge_overlap:
                     uf.union(i, j)
+                elif fragments and continuous(props[i], props[j], config.voxel_size):  # one split mask
+                    uf.union(i, j)
         groups: dict[int, list[int]] = {}
         for i in range(n):
             groups.setdefault(uf.find(i), []).append(i)
-        merged = [self._candidate(scene, [props[i] for i in g], config) for g in groups.values()]
+        parts = [part for g in groups.values() for part in split_group([props[i] for i in g], config.voxel_size)]
+        merged = [self._candidate(scene, part, config) for part in parts]
         # best first; the centroid breaks exact ties so keys never depend on input order
         merged.sort(key=lambda cp: (-cp[0].score, -cp[0].n_views, -cp[0].n_points, cp[0].centroid))
         return merged
+
+    def _fragments(self, config: FinderConfig) -> bool:
+        """Whether same-frame proposals merge by surface continuity: ``fragment_merge`` "on", or
+        "auto" when the run's detector is known to split masks (the annotation detector's
+        ``split_rate`` > 0). Off otherwise: from one view, a split mask and two touching objects
+        of one category (two kitchen counters side by side) look alike, and exact masks never split."""
+        if self.fragment_merge != "auto":
+            return self.fragment_merge == "on"
+        return float(detector_fault_options(config).get("split_rate", 0) or 0) > 0
 
     def _candidate(self, scene: Scene, group: list[Proposal], config: FinderConfig) -> tuple[Candidate, np.ndarray]:
         pts = geo.voxel_downsample(np.concatenate([p.points for p in group]), config.voxel_size)
@@ -316,11 +351,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
         # the seen points is pulled toward them, while the box spans the object's extent
         centre = (lo + hi) / 2
         dets = [p.detection for p in group]
-        labels = Counter(d.label for d in dets)
-        label_score: dict[str, float] = {}
-        for d in dets:
-            label_score[d.label] = label_score.get(d.label, 0.0) + d.score
-        label = min(labels, key=lambda s: (-labels[s], -label_score[s], s))
+        label, votes = label_votes(dets)
         phrases = Counter(d.phrase for d in dets)
         first = dets[0]
         cand = Candidate(
@@ -341,6 +372,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
                 DetectionRef(frame_index=d.frame_index, phrase=d.phrase, score=d.score, instance_id=d.instance_id)
                 for d in sorted(dets, key=lambda d: (d.frame_index, d.phrase))
             ],
+            label_votes=votes,
         )
         return cand, pts
 

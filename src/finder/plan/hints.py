@@ -118,7 +118,7 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
     n = phrase_budget(target, config)
     phrases = list(target.phrases)
     if n <= len(phrases):
-        return phrases[:n]
+        return phrases[:n] + choice_phrases(target, n)
     used = {V.normalize(p) for p in phrases}
     head = target.name.split()[-1]
     extra = [*L.alternative_phrases(target.name, used=phrases), *L.phrases_for(target.name), f"{head} object"]
@@ -128,7 +128,20 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
         if V.normalize(p) not in used:
             used.add(V.normalize(p))
             phrases.append(p)
-    return phrases
+    return phrases + choice_phrases(target, n)
+
+
+def choice_phrases(target: TargetSpec, n: int) -> list[str]:
+    """The phrases of the other categories that answer as well (``TargetSpec.any_of``: a choice
+    question's second object), up to ``n`` each, detected under the target's name."""
+    out: list[str] = []
+    seen = {V.normalize(p) for p in target.phrases}
+    for name in target.any_of:
+        for p in L.phrases_for(name)[: max(1, n)]:
+            if V.normalize(p) not in seen:
+                seen.add(V.normalize(p))
+                out.append(p)
+    return out
 
 
 def next_reading(readings: list[str], previous: str | None, seen_labels: list[str]) -> tuple[str, str | None]:

@@ -29,7 +29,7 @@ from finder.errors import RequestError, StageError
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
-from finder.models.responses import PlannerResponse, PrimaryOut, ScopePlanOut
+from finder.models.responses import PlannerResponse, PrimaryOut, ScopePlanOut, SupportOut
 from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
 from finder.plan.hints import merge_explored, retarget
 from finder.plan.objecthood import target_check
@@ -39,6 +39,7 @@ from finder.stages import Planner
 from finder.state import (
     ExploredConstraint,
     FinderRequest,
+    GroupSpec,
     LoopState,
     RankingSpec,
     RelationSpec,
@@ -132,6 +133,7 @@ class LLMPlanner(ModelStage, Planner):
             )
             if p.relation is not None and R.family(p.relation.type) == "structural"
             else None,
+            any_of=[n.strip() for n in p.any_of if V.normalize(n) != V.normalize(p.name)],
         )
         ranking = self._ranking(out)
         supports: list[TargetSpec] = []
@@ -140,44 +142,8 @@ class LLMPlanner(ModelStage, Planner):
                 V.normalize(s.name) == V.normalize(o.name) for o in supports
             ):
                 continue
-            policy = SupportPolicy(**s.support_policy.model_dump())
-            if s.usage == "context_only":
-                policy = policy.model_copy(update={"execution_mode": "none"})
-            elif config.support_execution in ("global", "local"):
-                mode = "global" if config.support_execution == "global" else "local_after_primary"
-                policy = policy.model_copy(update={"execution_mode": mode})
-            rel: RelationSpec | None = (
-                RelationSpec(
-                    type=s.relation.type,
-                    reference=s.relation.reference or s.name,
-                    negated=s.relation.negated,
-                    count=s.relation.count,
-                )
-                if s.relation
-                else RelationSpec(type="near", reference=s.name)
-            )
-            if (
-                s.relation is None
-                and ranking is not None
-                and V.normalize(s.name) == V.normalize(ranking.reference or "")
-            ):
-                rel = None  # the ranking's landmark: measured by the ranking, not by a relation
-            supports.append(
-                TargetSpec(
-                    name=s.name.strip(),
-                    role="support",
-                    usage=s.usage,
-                    phrases=self._phrases(s.phrases, s.name, room_words),
-                    relation=rel,
-                    support_policy=policy,
-                )
-            )
-        if len(supports) > self.max_supports:
-            notes.append(f"kept {self.max_supports} of {len(supports)} supports")
-            supports = supports[: self.max_supports]
-        if config.support_execution == "none" and supports:
-            notes.append("support targets removed (support_execution=none)")
-            supports = []
+            supports.append(self._support(s, ranking, config, room_words))
+        supports = self._capped(supports, config, notes)
         primary, supports = self._lock(primary, supports, state, config, notes)
         scope_plan = self._scope_plan(out.scope_plan, request, state, scene, config, rooms, notes)
         goals = [g for g in out.evidence_goals if g.strip()] or [f"primary: {primary.name}"]
@@ -187,6 +153,7 @@ class LLMPlanner(ModelStage, Planner):
             evidence_goals=goals,
             scope_plan=scope_plan,
             ranking=ranking,
+            group=GroupSpec(**out.group.model_dump()) if out.group is not None else None,
             planner=self.name,
             notes="; ".join(n for n in notes if n),
         )
@@ -195,6 +162,48 @@ class LLMPlanner(ModelStage, Planner):
         from finder.plan.context import apply_request_context
 
         return apply_request_context(request, plan, scene)
+
+    def _support(
+        self, s: SupportOut, ranking: RankingSpec | None, config: FinderConfig, room_words: list[str]
+    ) -> TargetSpec:
+        """One support target of the model's answer, its policy under the config's support mode."""
+        policy = SupportPolicy(**s.support_policy.model_dump())
+        if s.usage == "context_only":
+            policy = policy.model_copy(update={"execution_mode": "none"})
+        elif config.support_execution in ("global", "local"):
+            mode = "global" if config.support_execution == "global" else "local_after_primary"
+            policy = policy.model_copy(update={"execution_mode": mode})
+        rel: RelationSpec | None = (
+            RelationSpec(
+                type=s.relation.type,
+                reference=s.relation.reference or s.name,
+                negated=s.relation.negated,
+                count=s.relation.count,
+                of=s.relation.of,
+            )
+            if s.relation
+            else RelationSpec(type="near", reference=s.name)
+        )
+        if s.relation is None and ranking is not None and V.normalize(s.name) == V.normalize(ranking.reference or ""):
+            rel = None  # the ranking's landmark: measured by the ranking, not by a relation
+        return TargetSpec(
+            name=s.name.strip(),
+            role="support",
+            usage=s.usage,
+            phrases=self._phrases(s.phrases, s.name, room_words),
+            relation=rel,
+            support_policy=policy,
+        )
+
+    def _capped(self, supports: list[TargetSpec], config: FinderConfig, notes: list[str]) -> list[TargetSpec]:
+        """At most ``max_supports`` supports, none under ``support_execution=none`` (noted)."""
+        if len(supports) > self.max_supports:
+            notes.append(f"kept {self.max_supports} of {len(supports)} supports")
+            supports = supports[: self.max_supports]
+        if config.support_execution == "none" and supports:
+            notes.append("support targets removed (support_execution=none)")
+            supports = []
+        return supports
 
     @staticmethod
     def _ranking(out: PlannerResponse) -> RankingSpec | None:

@@ -35,13 +35,15 @@ from typing import Literal
 from finder.language import floors as F
 from finder.language import lexicon as L
 from finder.language import relations as R
+from finder.language import spelling as S
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
 from finder.language.normalize import normalize
-from finder.language.purpose import read_purpose
+from finder.language.purpose import find_purpose, read_purpose
 from finder.language.wordnet import get_wordnet
 from finder.plan import grammar as G
 from finder.plan import objecthood as O
+from finder.plan import room_places
 from finder.plan.rooms import room_kind
 from finder.state import RankForm, RankQuantity, RelationSpec, RelationType, TargetAttributes
 
@@ -226,6 +228,7 @@ class ParsedTarget:
     count: int | None = None
     resolution: L.Resolution | None = None
     clause: str = ""  # a landmark's words as the query says them ("under the table", "not near the sofa")
+    of: str | None = None  # the landmark a relative clause on it relates this one to (RelationSpec.of)
 
 
 @dataclass
@@ -266,6 +269,7 @@ class ParsedQuery:
     primary_clause: str = ""  # the words of primary_relation ("not against the wall")
     structure_notes: list[str] = field(default_factory=list)  # "on floor", "under ceiling"
     ranking: ParsedRanking | None = None
+    group: G.GroupMatch | None = None  # group words: "one of the twin lamps", "the lone stool" (``G.cut_group``)
     notes: list[str] = field(default_factory=list)  # sentences skipped, resolutions, ...
     pronoun_relations: list[tuple[RelationType, bool]] = field(default_factory=list)  # "... is on it"
     mentions: list[ScopeMention] = field(default_factory=list)  # every room / floor mention, as said
@@ -274,6 +278,10 @@ class ParsedQuery:
     lead: str = ""  # the last wrapper word before the sentence's words ("find the mug": "the")
     corrections: list[tuple[str, str]] = field(default_factory=list)  # the reader's rewrites: ("lapm", "lamp")
     dropped: list[str] = field(default_factory=list)  # openers, hesitations, sign-offs (``language.normalize``)
+
+    # other objects offered as the answer beside the target: "which is closer to the sofa, the lamp
+    # or the chair?" (target lamp, choices [chair]); each a category other than the target's
+    choices: list[ParsedTarget] = field(default_factory=list)
 
     def add_scope(self, mention: ScopeMention) -> None:
         """Record a room or floor mention (``hard_rooms`` / ``floors`` list the positive values)."""
@@ -589,6 +597,24 @@ def _compound_lemma(words: list[str]) -> bool:
     return wn is not None and len(words) > 1 and wn.is_noun(" ".join(words))
 
 
+def _object_compound(words: list[str]) -> bool:
+    """Whether ``words`` are a compound WordNet knows as one noun that reads as a category, not
+    tentatively ("wax light": candle, "back pack": backpack), so its words are no modifiers or fillers."""
+    if not _compound_lemma(words):
+        return False
+    res = L.resolve_noun(" ".join(words))
+    return res is not None and not res.tentative and not res.head
+
+
+def _compound_fillers(tokens: list[str]) -> set[int]:
+    """Indices of filler words that open such a compound with the next word ("two back packs")."""
+    return {
+        k
+        for k in range(len(tokens) - 1)
+        if tokens[k] in FILLERS and tokens[k + 1] not in FILLERS and _object_compound(tokens[k : k + 2])
+    }
+
+
 def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) -> list[int]:
     """Fill colour, size, material and state from unused tokens; return the indices left over."""
     rest: list[int] = []
@@ -623,11 +649,11 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     negated = "no" in tokens or count == 0  # "with 0 books" is "with no books"
     count = count or None
     attrs = TargetAttributes()
-    keep = _noun_filler(tokens)
+    keep = {_noun_filler(tokens), *_compound_fillers(tokens)}
     tok = [
         t
         for k, t in enumerate(tokens)
-        if k == keep or (t not in DETERMINERS | FILLERS | SAME | OTHER and t != "," and k != at)
+        if k in keep or (t not in DETERMINERS | FILLERS | SAME | OTHER and t != "," and k != at)
     ]
     tok, of_rest = _split_of(_made_of(tok, attrs))
     if not tok or all(t in PRONOUNS | NEGATORS for t in tok):
@@ -647,6 +673,9 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         lemma = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
         used[best[0] :] = [True] * len(lemma)
         best = None
+    elif not best and len(tok) > 1 and tok[-1] in _MODIFIERS and _object_compound(tok[-2:]):
+        lemma = tok[-2:]  # "wax light": a colour word ending a compound that names an object (candle)
+        used[-2:] = [True, True]
     if best:
         used[best[0] : best[0] + best[1]] = [True] * best[1]
     rest = _read_attributes(tok, used, attrs)
@@ -770,7 +799,35 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
             return V.singular_phrase(res.word), False, res
         if res is not None:
             return res.category, True, res
+    typo = _typo_reading(words[-1])
+    if typo is not None and typo.tentative:  # "cpus": a thing, looked for as itself first
+        return V.singular_phrase(words[-1]), False, typo
+    if typo is not None:  # "bali", "boo": a word, but no object
+        return typo.category, True, typo
     return phrase, False, None
+
+
+def _typo_reading(word: str) -> L.Resolution | None:
+    """A head noun that names no object the reader can read, as the object words one edit away
+    (``spelling.nearest_objects``: "bali" -> ball, "plat" -> plant or plate, most common first):
+    a likely typo that is itself a word, or one the pre-pass could not choose for. Never the
+    reader's own words (``spelling.vocabulary_words``: closed-class, colour, relation, room and
+    category words), a place, or a word of fewer than ``spelling.MIN_TYPO_LETTERS`` letters. Where
+    WordNet's first sense of the word is a thing ("cpus", "bow"), the reading is tentative: the
+    word itself is looked for first (an object outside the vocabulary may be meant)."""
+    if word in S.vocabulary_words() or word in READER_WORDS or word in L.GENERAL_WORDS or S.common_noun(word):
+        return None  # the reader's own words, "stuff", and nouns people say as themselves ("time", "shirt")
+    if O.place_word(word) or O.dwelling(word):
+        return None
+    near = S.nearest_objects(word)
+    if not near:
+        return None
+    wn = get_wordnet()
+    files = O.lexfiles(wn, word) if wn is not None else []
+    thing = bool(files) and files[0] in O.THINGS
+    why = "a word, but no object" if S.is_known(word) else "no word the reader knows"
+    cats = [c for _, c in near]
+    return L.Resolution(word, cats[0], f"{L.TYPO_SOURCE}: {why}", others=tuple(cats[1:]), tentative=thing)
 
 
 def strip_lead(tok: list[str]) -> list[str]:
@@ -812,7 +869,7 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
-    np_.relation = rel
+    np_.relation = "near" if rel == "in_middle" else rel  # "in the middle of the table": near it
     np_.negated = np_.negated or negated
     np_.clause = clause
     out.supports.append(np_)
@@ -821,7 +878,7 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
 def _structure(out: ParsedQuery, rel: RelationType, head: str, negated: bool, clause: str = "") -> None:
     """A relation to a wall or corner is a relation of the primary; others are notes. The same
     relation said and denied ("against the wall ... not against the wall") is a conflict."""
-    kind = R.structure_relation(head)
+    kind = R.structure_relation(head) or (rel if R.family(rel) == "structural" else None)  # in_middle
     if kind is None:
         out.structure_notes.append(f"{'not ' if negated else ''}{rel} {head}")
         return
@@ -855,13 +912,64 @@ def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | Non
 
 def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
     """The subject noun phrase (the segment without a relation) and every landmark of ``tok``."""
+    host: ParsedTarget | None = None  # the landmark a relative clause describes ("the table that ...")
     for rel, key, seg, negated in _segments(tok):
         parts = _split_np(seg)
         if rel is None:
             out.primary = _subject(out, parts[0]) if parts else None
+            _choices(out, seg, parts[1:])
             continue
+        before = len(out.supports)
         for part in parts:
             _attach(out, rel, key, part, negated)
+        added = out.supports[before:]
+        for np_ in added if host is not None else []:
+            np_.of = host.name
+            out.notes.append(f"{np_.clause!r} may describe the {host.name}: both readings are measured")
+        host = added[-1] if added and parts and _opens_relative(parts[-1]) else None
+
+
+RELATIVE_PRONOUNS = {"that", "which", "who", "whose"}
+
+
+def _opens_relative(part: list[str]) -> bool:
+    """Whether a landmark phrase ends by opening a relative clause on it ("the table that stands",
+    "the shelf which is"): a relative pronoun after its first word, and nothing after it but
+    fillers (the clause's relation phrase is the next segment)."""
+    at = max((i for i, t in enumerate(part) if t in RELATIVE_PRONOUNS), default=0)
+    return at > 0 and all(t in FILLERS or t in NEGATORS for t in part[at + 1 :])
+
+
+CHOICE_WORDS = {"or", "either", "whether", "nor"}
+
+
+def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
+    """The other objects a subject offers as the answer ("the lamp or the chair", "which is
+    bigger, the mug or the bowl", "which of the lamp and the chair is closer to the sofa"): kept
+    in ``out.choices`` when they are joined by "or", or compared by a ranking, and each names an
+    object of a category other than the target's. A subject that is only a question word or a
+    pronoun ("which one is closer ..., the plant or the lamp") gives way to the first choice."""
+    if not rest or not (CHOICE_WORDS & set(seg) or out.ranking is not None):
+        return
+    said = out.primary
+    for part in rest:
+        np_ = parse_np(part)
+        if np_ is None or not np_.name or _not_an_object(np_) is not None:
+            continue
+        p = out.primary
+        if p is None or not p.name or (p is said and _not_an_object(p) is not None):
+            out.primary = np_
+        elif V.canonical(np_.name) != V.canonical(p.name) and np_.name != p.name:
+            if all(np_.name != c.name for c in out.choices):
+                out.choices.append(np_)
+    if not out.choices:
+        return
+    names = ", ".join(n.name for n in [out.primary, *out.choices] if n is not None)
+    out.notes.append(f"a choice between {names}: candidates of each are searched and compared")
+    if said is not None and said is not out.primary and said.text:  # "which is softer, the pillow or ..."
+        graded = [w for w in said.text.split() if S.graded(w)]
+        what = f"{', '.join(graded)}: a comparison no stage measures, any of them may answer" if graded else ""
+        out.notes.append(f"not read: {said.text!r}" + (f" ({what})" if what else ""))
 
 
 def _clause_pieces(tokens: list[str]) -> list[list[str]]:
@@ -877,18 +985,22 @@ def _clause_pieces(tokens: list[str]) -> list[list[str]]:
     return [pieces[0], *(p for p in pieces[1:] if p)]
 
 
-def _lead_words(tok: list[str]) -> int:
+def _lead_words(tok: list[str], wrapper: str = "") -> int:
     """How many words before the noun phrase's last determiner are no part of it: a verb phrase
     the wrapper left ("wanna grab my phone", "take a look", "mind fetching the box"). None are
     where those words hold a category, a room or a pronoun ("the mug the kid uses"), or "of" ends
     them ("a cup of the tea")."""
     k = max((i for i, t in enumerate(tok) if t in DETERMINERS), default=0)
     lead, rest = tok[:k], [t for t in tok[k + 1 :] if t not in FILLERS | DETERMINERS | PRONOUNS]
+    verb_said = len(lead) >= 3 or bool(wrapper and wrapper not in DETERMINERS and wrapper not in LEAD_NOUNS)
+    if rest and len(lead) >= 2 and lead[-1] == "of" and verb_said and not any(t in DETERMINERS for t in lead):
+        return k  # "i lost track of a white bowl", "took care of the plant": a verb, a bare noun, "of"
     if not lead or not rest or lead[-1] == "of" or any(t in PRONOUNS for t in lead) or _head_span(lead):
         return 0  # "which flora is the (tallest)": no noun after the determiner
     return 0 if any(_match_room(lead, i) for i in range(len(lead))) else k
 
 
+LEAD_NOUNS = {"which", "what", "whichever", "me", "us", "please"}  # a wrapper word that is no verb
 NOUN_POSITION = DETERMINERS | {"which", "what", "whichever"}  # a noun follows: "which flora is the tallest"
 
 
@@ -899,7 +1011,7 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
     names no object gives way to its "of" phrase where that names one ("thinking of a mug")."""
     first, *strays = _clause_pieces(tokens)
     out.strays += strays
-    k = _lead_words(first)
+    k = _lead_words(first, out.lead)
     if k:
         out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
     np_ = parse_np(first[k:]) if first[k:] else None
@@ -953,13 +1065,33 @@ def _choose_target(out: ParsedQuery) -> None:
     rooms = [r for r in (subject.rooms or [subject.name]) if room_kind(r)] if subject is not None else []
     if subject is not None and found is None and _described_as_object(out, subject, why, bool(rooms)):
         return  # "the red lounge pushed against the wall", "the lowest lam": said as a thing
-    if found is None:  # "in the kitchen, have you seen the mug?": the object was said as a landmark
+    indefinite = subject is not None and subject.name in O.INDEFINITES  # "something left of the sofa"
+    if found is None:  # "between the lamp and the plant, show me the taller one": a choice
+        found = _between_as_choice(out)
+    if found is None and not indefinite:  # "in the kitchen, have you seen the mug?": said as a landmark
         found = _landmark_as_target(out)
     if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
         out.add_scope(ScopeMention("room", rooms, subject.text or " ".join(rooms)))
     elif subject is not None:
         out.notes.append(f"not read as the object: {subject.text or subject.name!r} ({why})")
     out.primary = found
+
+
+def _between_as_choice(out: ParsedQuery) -> ParsedTarget | None:
+    """ "between the shoe rack and the plant, show me the taller one": a ranking whose target
+    names no object, over the two objects of a "between": they are the choice (the first the
+    target, the second in ``out.choices``), not the landmarks of a third object."""
+    framed = [s for s in out.supports if s.relation == "between"]
+    pair = [s for s in framed if s.name and _not_an_object(s) is None]
+    if out.ranking is None or len(pair) != 2:
+        return None
+    first, second = (replace(s, relation=None, clause="") for s in pair)
+    out.supports = [s for s in out.supports if s.relation != "between"]
+    out.notes += [f"not read: {s.text or s.name!r}" for s in framed if s not in pair]
+    if V.canonical(first.name) != V.canonical(second.name):
+        out.choices.append(second)
+    out.notes.append(f"a choice between {first.name}, {second.name}: the ranking compares them")
+    return first
 
 
 def _landmark_as_target(out: ParsedQuery) -> ParsedTarget | None:
@@ -970,6 +1102,14 @@ def _landmark_as_target(out: ParsedQuery) -> ParsedTarget | None:
         if np_.name and _not_an_object(np_) is None:
             out.supports.pop(k)
             out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
+            for s in out.supports:  # "have you seen the backpack that's under the desk": its own clause
+                if s.of == np_.name:
+                    s.of = None
+                    out.notes = [
+                        n
+                        for n in out.notes
+                        if n != f"{s.clause!r} may describe the {np_.name}: both readings are measured"
+                    ]
             np_.attributes.other = [w for w in np_.attributes.other if w not in CLAUSE_SUBJECTS]  # "you (seen)"
             return replace(np_, relation=None, clause="")
     return None
@@ -1049,7 +1189,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     out = ParsedQuery(primary=None)
     tok = G.drop_question_tail(tok)  # "where'd the lamp go": the question's final verb, first
     purpose = read_purpose(tok)  # "something to sit on": read as the categories that serve it
-    tok = purpose[0] if purpose is not None else tok
+    tok = purpose[0] if purpose is not None else _unserved_purpose(out, tok)
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
@@ -1060,10 +1200,13 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
     bare = strip_lead(tok)
     out.lead = tok[len(tok) - len(bare) - 1] if len(bare) < len(tok) else ""  # "find the": "the"
+    bare, room_notes = room_places.read(bare, _match_room, BOUNDARY)  # "mid-room", "in any room", "the back wall"
+    out.notes += room_notes
     tok = G.possession(_cut_scopes(bare, out), BOUNDARY)
     tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
+    tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
     tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
-    out.ranking = _ranking(match, out)
+    out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
     _read_segments(out, tok)
     _choose_target(out)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
@@ -1077,6 +1220,16 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if out.primary is not None:
         out.primary.attributes.other.extend(features)
     return out
+
+
+def _unserved_purpose(out: ParsedQuery, tok: list[str]) -> list[str]:
+    """A purpose phrase no category serves ("somewhere to work at" with no desk reading) is cut
+    and noted: its words ("work") are no object to look for."""
+    span = find_purpose(tok)
+    if span is None:
+        return tok
+    out.notes.append(f"not read: {span.text!r} (a use no category serves)")
+    return tok[: span.start] + tok[span.end :]
 
 
 def _same_object(subject: ParsedTarget, target: ParsedTarget) -> bool:
@@ -1111,6 +1264,8 @@ def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
             f"ranking {clause.ranking.word!r} of a later sentence not applied: ranked {out.ranking.word!r}"
         )
     out.ranking = out.ranking or clause.ranking
+    out.group = out.group or clause.group
+    out.choices += [c for c in clause.choices if all(c.name != o.name for o in out.choices)]
     if out.primary is not None and clause.primary is not None:
         _merge_attributes(out.primary.attributes, clause.primary.attributes)
         out.primary.rooms += [r for r in clause.primary.rooms if r not in out.primary.rooms]

@@ -77,6 +77,7 @@ from finder.state import (
     ExecutionMode,
     ExploredConstraint,
     FinderRequest,
+    GroupSpec,
     HintEffect,
     LoopState,
     RankingSpec,
@@ -132,6 +133,7 @@ class RulePlanner(Planner):
         self.support_share = c.support_share
         self.hint_effects: list[HintEffect] = []  # what the judge's hints changed in the last plan
         self._primary_np: ParsedTarget | None = None
+        self._any_of: list[str] = []  # the other categories of a choice question (TargetSpec.any_of)
 
     # ------------------------------------------------------------------ entry point
     def plan(self, request: FinderRequest, state: LoopState, scene: Scene | None, config: FinderConfig) -> SearchPlan:
@@ -157,9 +159,10 @@ class RulePlanner(Planner):
             phrases=self._primary_phrases(name, state, config, notes, effects) if feedback else L.phrases_for(name),
             relation=parsed.primary_relation,
             alternatives=[r for r in readings if r != name],
+            any_of=_choice_names(parsed, name) + [c for c in _purpose(primary_np) if c != name],
         )
         ranking = _ranking_spec(parsed.ranking)
-        self._primary_np = primary_np
+        self._primary_np, self._any_of = primary_np, primary.any_of
         supports = self._supports(parsed.supports, request, state, config, notes, primary.name)
         supports = self._ranking_reference(parsed.ranking, supports, request, state, config, notes)
         explored = self._explored(primary.name, primary_np, request, state, hints, feedback, effects)
@@ -192,6 +195,7 @@ class RulePlanner(Planner):
             evidence_goals=goals,
             scope_plan=scope_plan,
             ranking=ranking,
+            group=_group_spec(parsed),
             planner=self.name,
             notes="; ".join(notes),
         )
@@ -247,6 +251,8 @@ class RulePlanner(Planner):
         ("sideboard", then cabinet), and once the word was looked for in vain, the loop does
         not go back to it."""
         res = np_.resolution
+        if _purpose(np_):  # the categories a purpose serves are searched together (``_purpose``)
+            return np_.name, [np_.name]
         readings = list(dict.fromkeys([np_.name, *((res.category, *res.others) if res else ())]))
         if not feedback or len(readings) < 2:
             return np_.name, readings
@@ -348,7 +354,7 @@ class RulePlanner(Planner):
         elif mode != "none" and config.support_execution == "local":
             mode = "local_after_primary"
         phrases = self._support_phrases(np_.name, state, config)
-        relation = RelationSpec(type=rel, reference=np_.name, negated=np_.negated, count=np_.count)
+        relation = RelationSpec(type=rel, reference=np_.name, negated=np_.negated, count=np_.count, of=np_.of)
         return TargetSpec(
             name=np_.name,
             role="support",
@@ -607,8 +613,9 @@ class RulePlanner(Planner):
             if (V.canonical(hint.label) or V.singular_phrase(hint.label)) == key:
                 room = hint.room or (room_at(hint.position, scene) if scene is not None else None)
                 add(room, 0.5 + 0.4 * hint.confidence, f"memory: {hint.label} seen there")
-        for k, rt in enumerate(V.likely_rooms(primary.name)):
-            add(rt, max(0.3, self.prior_weight - 0.1 * k), f"{primary.name} is usually in a {rt}")
+        for name in [primary.name, *self._any_of]:  # a choice: where either usually is
+            for k, rt in enumerate(V.likely_rooms(name)):
+                add(rt, max(0.3, self.prior_weight - 0.1 * k), f"{name} is usually in a {rt}")
         searched = {V.normalize(c.room) for c in explored or [] if c.kind == "room" and c.room}
         lowered = []
         for n, (wt, why) in list(weights.items()):
@@ -912,6 +919,34 @@ def _ranking_spec(r: ParsedRanking | None) -> RankingSpec | None:
     )
 
 
+def _group_spec(parsed: ParsedQuery) -> GroupSpec | None:
+    """The membership the group words say ("one of the twin lamps": a pair; ``G.cut_group``)."""
+    g = parsed.group
+    if g is None or g.kind not in ("pair", "group", "only"):
+        return None
+    kind: Literal["pair", "group", "only"] = g.kind  # type: ignore[assignment]
+    return GroupSpec(kind=kind, size=g.size if kind != "only" else None, strict=g.strict, word=g.word)
+
+
+def _group_notes(parsed: ParsedQuery) -> list[str]:
+    """How the group words were read, and a group ranking that another ranking displaced."""
+    g = parsed.group
+    if g is None:
+        return []
+    notes = []
+    if g.rank is not None and parsed.ranking is not None and parsed.ranking.word != g.rank.word:
+        notes.append(f"group word {g.rank.word!r} not applied: ranked {parsed.ranking.word!r}")
+    if g.kind is None and g.rank is None:
+        notes.append(f"read {g.word!r}: any of them answers")
+    elif g.kind in ("pair", "group"):
+        size = f"{g.size}" if g.size else "two or more"
+        hint = "" if g.strict else " (a hint: never a contradiction)"
+        notes.append(f"read {g.word!r}: one of a group of {size} of its kind, any member answers{hint}")
+    elif g.kind == "only":
+        notes.append(f"read {g.word!r}: the one that fits (a second one that fits is an ambiguity)")
+    return notes
+
+
 def _parse_notes(parsed: ParsedQuery) -> list[str]:
     """What the parser decided that a reader of the plan should know: synonym readings, spelling
     corrections and chat words ignored, the sentences it could not apply, a missing WordNet when a
@@ -922,6 +957,7 @@ def _parse_notes(parsed: ParsedQuery) -> list[str]:
     if parsed.dropped:
         notes.append("ignored " + " ".join(repr(w) for w in parsed.dropped) + " (chat, not the description)")
     notes += parsed.notes
+    notes += _group_notes(parsed)
     if parsed.primary is not None and parsed.primary.attributes.other:  # "it has a glass top", "with drawers"
         notes.append(f"unverifiable: {', '.join(parsed.primary.attributes.other)} ({UNVERIFIABLE})")
     unknown = [t.name for t in [parsed.primary, *parsed.supports] if t is not None and t.name and not t.known]
@@ -929,6 +965,26 @@ def _parse_notes(parsed: ParsedQuery) -> list[str]:
     if reason:
         notes.append(f"{reason} (unknown: {', '.join(unknown)})")
     return notes
+
+
+def _purpose(np_: ParsedTarget) -> list[str]:
+    """The further categories a purpose reading found ("a place to lie down": bed, then sofa):
+    they serve as well as the first, so they are searched with it (``TargetSpec.any_of``), not
+    in turn as the other readings of a word are."""
+    res = np_.resolution
+    return list(res.others) if res is not None and res.source.startswith("purpose") else []
+
+
+def _choice_names(parsed: ParsedQuery, primary: str) -> list[str]:
+    """The categories of the other objects a choice question offers (``ParsedQuery.choices``),
+    each read as the primary is (an unknown head through its WordNet resolution), without the
+    primary's own category."""
+    out: list[str] = []
+    for c in parsed.choices:
+        name = c.resolution.category if c.resolution is not None else c.name
+        if name and name != primary and V.canonical(name) != V.canonical(primary) and name not in out:
+            out.append(name)
+    return out
 
 
 def _distinct(phrases: list[str]) -> list[str]:

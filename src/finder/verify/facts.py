@@ -15,6 +15,7 @@ import math
 from typing import NamedTuple
 
 from finder.evidence.cards import count_progress
+from finder.evidence.groups import group_contradiction
 from finder.evidence.ranking import wanted
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
@@ -37,7 +38,7 @@ TYPE_STRONG, TYPE_PARTIAL, TYPE_WEAK = 0.8, 0.55, 0.3
 
 
 def object_type_level(card: EvidenceCard, plan: SearchPlan) -> MatchLevel:
-    names = {plan.primary.name.lower(), *(p.lower() for p in plan.primary.phrases)}
+    names = {plan.primary.name.lower(), *(p.lower() for p in plan.primary.phrases), *plan.primary.any_of}
     label = card.label.strip().lower()
     if label in names:
         return "strong"
@@ -191,6 +192,10 @@ def wrong_category(label: str, plan: SearchPlan) -> str | None:
         return None
     if kind_of(have, want):  # a coffee table is a table, an armchair a chair: more specific, not other
         return None
+    for other in plan.primary.any_of:  # a choice's other object answers as well
+        o = V.canonical(other)
+        if o is not None and (have == o or kind_of(have, o)):
+            return None
     if any(V.canonical(s.name) == have for s in plan.supports):
         return f"label '{label}' is the landmark '{have}', not the target '{want}'"
     return f"label '{label}' is a {have}, not the target '{want}'"
@@ -227,6 +232,9 @@ def find_contradictions(
     ranked = ranking_contradiction(card, plan)
     if ranked:
         out.append(Contradiction("ranking", ranked))
+    outside = group_contradiction(plan.group, card.group)  # "one of the twin lamps": a lamp with no twin
+    if outside:
+        out.append(Contradiction("group", outside))
     if requires_wall(plan) and ver.appears_against_wall == "no":
         d = f"{card.wall_distance:.2f} m" if card.wall_distance is not None else "away"
         out.append(Contradiction("wall", f"not against the wall ({d} from the nearest wall)"))

@@ -17,8 +17,9 @@ Decision order, first match wins:
    best) -> accept; several indistinguishable ones while a landmark of theirs was seen
    nowhere (and budget remains) -> continue with routing, the ambiguity is not shown yet;
    several indistinguishable ones all satisfying room and relation
-   constraints -> query ambiguity, accept the highest-scoring; else continue with routing
-   follow-ups while budget remains, else accept the best non-contradicted candidate.
+   constraints -> query ambiguity, accept the highest-scoring (members that all fit the plan's
+   group - "one of the twin lamps" - are no ambiguity: any member answers); else continue with
+   routing follow-ups while budget remains, else accept the best non-contradicted candidate.
 
 It never returns continue at the last loop (``state.loop_index == config.max_loops - 1``).
 ``heuristic`` is the paper's "Rule Judge" ablation: accept whatever was selected.
@@ -43,7 +44,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 from finder.config import StageOptions, configure
-from finder.evidence.cards import count_progress
+from finder.evidence.cards import count_progress, missing_choices
 from finder.language import vocab as V
 from finder.registry import register
 from finder.stages import Judge
@@ -520,6 +521,9 @@ class EvidenceJudge(Judge):
                 v.base + t.clear_lead + (t.stable if v.stable else 0),
             )
         keys = ", ".join(a.key for a in group)
+        member = self._any_member(v, group, keys)
+        if member is not None:
+            return member
         unseen = sorted(
             {r.support_target for a in group for r in a.card.support_relations if r.source == "unavailable"}
         )
@@ -565,6 +569,28 @@ class EvidenceJudge(Judge):
             v.base - (0 if core_constraints_ok(best.card, context) else t.unmet_constraints),
         )
 
+    def _any_member(self, v: _Viable, group: list[Assessed], keys: str) -> JudgeDecision | None:
+        """A query for one of a group ("one of the twin lamps", "either of the two mugs") is
+        answered by any member that fits: indistinguishable candidates that all fit it and the
+        room / relation constraints are no ambiguity, the highest-scoring is accepted. None: the
+        plan names no such group, or one of them does not fit (``finder.evidence.groups``)."""
+        spec = v.plan.group
+        if spec is None or spec.kind == "only" or not spec.strict:  # "the only lamp": two that fit are ambiguous
+            return None
+        if not all(a.card.group is not None and a.card.group.satisfied for a in group):
+            return None
+        if not all(core_constraints_ok(a.card, v.context) for a in group):
+            return None
+        t = self.thresholds
+        return self._decide(
+            "accept",
+            f"{len(group)} candidates ({keys}) are members of the group '{spec.word or spec.kind}' and satisfy "
+            f"the room/relation constraints: any member answers, accepting the highest-scoring {v.best.key} "
+            f"({self._summary(v.best)})",
+            v.best.key,
+            v.base + t.clear_lead + (t.stable if v.stable else 0),
+        )
+
     def _ranking(
         self,
         plan: SearchPlan,
@@ -597,12 +623,19 @@ class EvidenceJudge(Judge):
             why = f"'{word}' is too close to call by {spec.quantity} ({vals}; margin {rk.margin:.2f})"
             if last:
                 return self._decide("abort", f"{why}: reporting the ambiguity rather than guessing", confidence=0.0)
-            hints = self._hints(
-                plan, context, state, ev, close, "routing", self._locked(plan), [f"ranking ambiguous: {why}"]
-            )
+            # two of a group tie by symmetry ("the lone toy": each is the other's nearest): only a
+            # member not seen yet decides, so the next loop looks elsewhere, not at these two again
+            unseen = spec.quantity in ("isolation", "centrality") and rk.n_ranked <= 2
+            notes = [f"ranking ambiguous: {why}" + ("; looking for members not seen yet" if unseen else "")]
+            hints = self._hints(plan, context, state, ev, [] if unseen else close, "routing", self._locked(plan), notes)
             return self._decide(
                 "continue", f"{why}; gathering more views", best.key, self.thresholds.continuing * base, hints
             )
+        missing = missing_choices([a.card for a in ev], plan)
+        if missing and not last:  # "which is taller, the clock or the book?" with no clock seen yet
+            why = f"no {' / '.join(missing)} seen yet: the choice between {', '.join([plan.primary.name, *plan.primary.any_of])} is not compared"
+            hints = self._hints(plan, context, state, ev, [], "routing", self._locked(plan), [why])
+            return self._decide("continue", why, best.key, self.thresholds.continuing * base, hints)
         complete = spec.group is not None and rk.n_ranked >= spec.group
         if complete or stable or last:
             how = (

@@ -27,8 +27,9 @@ def _register_queries(app: typer.Typer) -> None:
         query_set: str = typer.Option(
             "basic",
             "--set",
-            help="basic (queries.jsonl + tasks.jsonl), spatial (spatial_queries.jsonl) or perturbed "
-            "(perturbed_queries.jsonl, derived from the spatial set)",
+            help="basic (queries.jsonl + tasks.jsonl), spatial (spatial_queries.jsonl), perturbed "
+            "(perturbed_queries.jsonl, derived from the spatial set) or forms (forms_queries.jsonl, "
+            "derived from the scene's ground truth)",
         ),
         seed: Optional[int] = typer.Option(
             None, "--seed", help="sampling seed (default 0; spatial: the scene's build.json seed if it has one)"
@@ -57,6 +58,9 @@ def _register_queries(app: typer.Typer) -> None:
             raise ConfigError("name a scene (--scene SCENE) or a suite", "see `finder world queries --help`")
         if query_set == "perturbed":
             _perturbed_queries(folder)
+            return
+        if query_set == "forms":
+            _forms_queries(folder)
             return
         sc = _load_gt_scene(folder)
         if query_set == "basic":
@@ -224,6 +228,22 @@ def _perturbed_queries(folder: Path) -> None:
     typer.echo(
         f"wrote {len(queries)} perturbed queries to {folder / PERTURBED_FILE}: "
         + ", ".join(f"{k} {n}" for k, n in kinds.items())
+    )
+
+
+def _forms_queries(folder: Path) -> None:
+    from finder.errors import ConfigError
+    from finder.world.queries.forms import FORMS_FILE, load_forms
+
+    queries = load_forms(folder)
+    if queries is None:
+        raise ConfigError(f"{folder} holds no native scene (scene.json)", "name a scene folder of a built suite")
+    forms: dict[str, int] = {}
+    for q in queries:
+        forms[q.form] = forms.get(q.form, 0) + 1
+    typer.echo(
+        f"wrote {len(queries)} forms queries to {folder / FORMS_FILE}: "
+        + ", ".join(f"{f} {n}" for f, n in forms.items())
     )
 
 

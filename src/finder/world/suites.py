@@ -11,8 +11,9 @@ resumes where it stopped.
 Query sets: ``basic`` (``queries.jsonl``, the simple/hard set), ``spatial``
 (``spatial_queries.jsonl``, the language forms of :mod:`finder.world.queries.spatial`) and
 ``perturbed`` (``perturbed_queries.jsonl``: the spatial set with its CheckList-style variants,
-:mod:`finder.world.queries.perturb`, derived from the spatial file whenever it is loaded). The
-spatial set has its own hash (:meth:`SuiteSpec.spatial_hash`), so it is written into an
+:mod:`finder.world.queries.perturb`, derived from the spatial file whenever it is loaded) and
+``forms`` (``forms_queries.jsonl``: the language forms of issue 26, :mod:`finder.world.queries.forms`,
+derived from the native scene's ground truth whenever it is loaded). The spatial set has its own hash (:meth:`SuiteSpec.spatial_hash`), so it is written into an
 already built suite without re-rendering or touching the basic queries
 (:func:`write_query_set`, ``finder world queries SUITE --set spatial``).
 """
@@ -35,6 +36,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from finder.errors import ConfigError, FinderError
 from finder.progress import ProgressArg, as_reporter
 from finder.world.queries.basic import QUERY_SET_FILES, Query, TaskChain, query_file, read_queries, read_tasks
+from finder.world.queries.forms import FORMS_SET
 from finder.world.queries.perturb import PERTURBED_SET
 from finder.world.queries.qc import QCConfig
 from finder.world.queries.spatial import SPATIAL_SET, SPATIAL_SET_VERSION, SpatialConfig
@@ -543,11 +545,11 @@ def _manifest_spec(manifest: dict[str, Any]) -> SuiteSpec:
 def write_query_set(
     name_or_path: str | Path, query_set: str = SPATIAL_SET, progress: ProgressArg = None, force: bool = False
 ) -> Path:
-    """Write ``query_set`` (only "spatial" is written apart from a build, and "perturbed", derived
-    from it) into every scene of a built suite, without re-rendering or touching the basic
+    """Write ``query_set`` (only "spatial" is written apart from a build, "perturbed", derived
+    from it, and "forms", derived from the scene's ground truth) into every scene of a built suite, without re-rendering or touching the basic
     queries; scenes whose set is up to date are kept unless ``force``. Updates each
     ``build.json`` and ``suite.json``; returns the suite folder."""
-    if query_set not in (SPATIAL_SET, PERTURBED_SET):
+    if query_set not in (SPATIAL_SET, PERTURBED_SET, FORMS_SET):
         raise ConfigError(
             f"query set {query_set!r} is written by `finder world suite`", f"use --set {SPATIAL_SET} here"
         )
@@ -569,6 +571,10 @@ def write_query_set(
             from finder.world.queries.perturb import load_perturbed
 
             load_perturbed(out / info.get("scene_dir", "."))
+        if query_set == FORMS_SET:  # derived from the scene's ground truth (finder.world.queries.forms)
+            from finder.world.queries.forms import load_forms
+
+            load_forms(out / info.get("scene_dir", "."))
         sp = info["spatial"]
         rep.note(
             f"{info['name']}: {sp['queries']} spatial queries " + ", ".join(f"{f} {n}" for f, n in sp["forms"].items())
@@ -627,7 +633,7 @@ def _suite_root(name_or_path: str | Path) -> Path:
 def load_suite(name_or_path: str | Path, query_set: str = "basic") -> Suite:
     """A built suite from its folder (with ``suite.json``) or its name (default cache folder),
     with the queries of ``query_set`` ("basic": queries.jsonl, "spatial": spatial_queries.jsonl,
-    "perturbed": derived from spatial_queries.jsonl)."""
+    "perturbed": derived from spatial_queries.jsonl, "forms": derived from the scene's ground truth)."""
     fname = query_file(query_set)
     p = _suite_root(name_or_path)
     try:
@@ -651,8 +657,13 @@ def load_suite(name_or_path: str | Path, query_set: str = "basic") -> Suite:
 
 def derived_queries(scene_dir: Path, query_set: str) -> list[Query] | None:
     """The queries of a set derived from another when read ("perturbed": from the spatial set,
-    finder.world.queries.perturb), None for a set read from its own file or a scene without
+    finder.world.queries.perturb; "forms": from the native scene's ground truth,
+    finder.world.queries.forms), None for a set read from its own file or a scene without
     the set it derives from."""
+    if query_set == FORMS_SET:
+        from finder.world.queries.forms import load_forms
+
+        return load_forms(scene_dir)
     if query_set != PERTURBED_SET:
         return None
     from finder.world.queries.perturb import load_perturbed

@@ -91,11 +91,13 @@ class QuerySet(BaseModel):
 # query set -> file in a scene folder. "basic" is the simple/hard set of generate_query_set,
 # "spatial" the language-form set of finder.world.queries.spatial (written without re-rendering),
 # "perturbed" the spatial set with its CheckList-style variants (finder.world.queries.perturb:
-# derived from the spatial file whenever it is read).
+# derived from the spatial file whenever it is read), "forms" the issue-26 language forms
+# (finder.world.queries.forms: derived from the native scene's ground truth whenever it is read).
 QUERY_SET_FILES: dict[str, str] = {
     "basic": "queries.jsonl",
     "spatial": "spatial_queries.jsonl",
     "perturbed": "perturbed_queries.jsonl",
+    "forms": "forms_queries.jsonl",
 }
 
 

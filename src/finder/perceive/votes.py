@@ -1,0 +1,135 @@
+"""Candidates that vote across views, fragments merged by surface continuity, merged neighbours
+split (issue 27). Used by ``GeometricCandidateBuilder`` (``finder.perceive.candidates``).
+
+- **Label vote** (``label_votes``): every view (frame) that saw the candidate votes for each label
+  it reported with the best score of that label in that view; a label's vote is the sum over
+  views; the candidate's label is the label with the largest vote (ties: more detections, then
+  the name). With one label per candidate - exact perception - this is that label.
+- **Fragment merge by surface continuity** (``continuous``): two proposals of the *same frame*
+  and the *same label* whose 2D boxes touch (within ``touch_px`` pixels) merge when their
+  surfaces are continuous in 3D: at least ``contact_share`` of the smaller proposal's points lie
+  within ``contact_voxels`` voxels of the other's (a split mask cuts one surface: its two parts
+  touch along the cut). Proposals of different views that share surface are merged by the 3D
+  overlap rule the builder already has.
+- **Merged-neighbour split** (``split_group``): a merged set of proposals is cut in two when its
+  points form two clusters and its views confirm it. The 2-cluster test: project the set's
+  points on their principal axis; in a histogram of bins of ``2 * voxel_size`` between the 15th
+  and 85th percentile, the emptiest bin (the valley) holds less than ``valley_ratio`` of the
+  median bin. Confirmation by views: each proposal is one-sided when >= 90 % of its points lie
+  on one side of the valley; the split needs one-sided proposals from >= 2 frames on each side
+  and at least one proposal covering both sides (the merged mask) but fewer such frames than on
+  either side (an object that is itself two blobs - a lamp's shade and base - is seen whole in
+  most views, and is kept). A covering proposal goes to the side holding most of its points,
+  cut to that side's points.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from finder import geometry as geo
+
+if TYPE_CHECKING:
+    from finder.perceive.candidates import Proposal
+    from finder.state import Detection
+
+TOUCH_PX = 2
+CONTACT_VOXELS = 1.5
+CONTACT_SHARE = 0.05
+VALLEY_RATIO = 0.2
+ONE_SIDED = 0.9
+
+
+def label_votes(dets: Sequence[Detection]) -> tuple[str, dict[str, float]]:
+    """(the voted label, label -> vote) of a candidate's detections (see the module docstring)."""
+    best: dict[tuple[int, str], float] = {}
+    count: dict[str, int] = {}
+    for d in dets:
+        k = (d.frame_index, d.label)
+        best[k] = max(best.get(k, 0.0), d.score)
+        count[d.label] = count.get(d.label, 0) + 1
+    votes: dict[str, float] = {}
+    for (_, lab), s in best.items():
+        votes[lab] = votes.get(lab, 0.0) + s
+    label = min(votes, key=lambda s: (-votes[s], -count[s], s))
+    order = sorted(votes, key=lambda s: (-votes[s], s))
+    return label, {s: round(votes[s], 4) for s in order}
+
+
+def _boxes_touch(a: tuple[int, int, int, int], b: tuple[int, int, int, int], px: int) -> bool:
+    return a[0] <= b[2] + px and b[0] <= a[2] + px and a[1] <= b[3] + px and b[1] <= a[3] + px
+
+
+def continuous(a: Proposal, b: Proposal, voxel: float) -> bool:
+    """Whether two proposals are fragments of one surface (see the module docstring)."""
+    da, db = a.detection, b.detection
+    if da.frame_index != db.frame_index or da.label != db.label or not _boxes_touch(da.box, db.box, TOUCH_PX):
+        return False
+    small, big = (a.points, b.points) if len(a.points) <= len(b.points) else (b.points, a.points)
+    if len(small) == 0:
+        return False
+    dist, _ = cKDTree(big).query(small, k=1, distance_upper_bound=CONTACT_VOXELS * voxel)
+    return int(np.isfinite(dist).sum()) >= max(3, CONTACT_SHARE * len(small))
+
+
+def _valley(points: np.ndarray, voxel: float) -> tuple[np.ndarray, float, float] | None:
+    """(axis, threshold, valley ratio) of the 2-cluster test, or None when it cannot be run."""
+    if len(points) < 20:
+        return None
+    c = points - points.mean(axis=0)
+    sample = c[:: max(1, len(c) // 4000)]
+    _, _, vt = np.linalg.svd(sample, full_matrices=False)
+    t = c @ vt[0]
+    lo, hi = np.percentile(t, [15, 85])
+    width = 2 * voxel
+    if hi - lo < 3 * width:
+        return None
+    edges = np.arange(lo, hi + width, width)
+    counts, _ = np.histogram(t, bins=edges)
+    full = counts[counts > 0]
+    if len(full) == 0:
+        return None
+    k = int(np.argmin(counts))
+    thr = float((edges[k] + edges[k + 1]) / 2) + float(points.mean(axis=0) @ vt[0])
+    return vt[0], thr, float(counts[k] / np.median(full))
+
+
+def split_group(group: list[Proposal], voxel: float) -> list[list[Proposal]]:
+    """``group`` as one or two groups of proposals (see the module docstring)."""
+    if len(group) < 3:
+        return [group]
+    pts = geo.voxel_downsample(np.concatenate([p.points for p in group]), voxel)
+    v = _valley(pts, voxel)
+    if v is None or v[2] >= VALLEY_RATIO:
+        return [group]
+    axis, thr, _ = v
+    sides: list[list[Proposal]] = [[], []]
+    frames: list[set[int]] = [set(), set()]
+    bridges: list[Proposal] = []
+    for p in group:
+        low = float(np.mean(p.points @ axis < thr))
+        if low >= ONE_SIDED or low <= 1 - ONE_SIDED:
+            s = 0 if low >= ONE_SIDED else 1
+            sides[s].append(p)
+            frames[s].add(p.detection.frame_index)
+        else:
+            bridges.append(p)
+    bridge_frames = {p.detection.frame_index for p in bridges}
+    if min(len(frames[0]), len(frames[1])) < 2 or not bridges:
+        return [group]
+    if len(bridge_frames) >= min(len(frames[0]), len(frames[1])):
+        return [group]
+    for p in bridges:
+        low = p.points @ axis < thr
+        keep = low if low.mean() >= 0.5 else ~low
+        sub = p.points[keep]
+        lo, hi = geo.aabb(sub)
+        sides[0 if low.mean() >= 0.5 else 1].append(
+            replace(p, points=sub, bbox_min=lo, bbox_max=hi, centroid=sub.mean(axis=0))
+        )
+    return sides

@@ -1,0 +1,127 @@
+"""Two-hop relations: a relative clause on a landmark is read both ways (finder.evidence.chains)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from finder.config import FinderConfig
+from finder.evidence.cards import GeometricEvidenceBuilder
+from finder.plan.parse import parse_query
+from finder.plan.rule_planner import RulePlanner
+from finder.scene.model import Intrinsics, Room
+from finder.state import (
+    Candidate,
+    FinderRequest,
+    LoopState,
+    RelationSpec,
+    SearchPlan,
+    SupportPolicy,
+    TargetSpec,
+)
+from support.scenes import fake_scene
+
+K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
+SCENE = fake_scene([], K, name="t", rooms=[Room(name="living_1", category="living room", box=(0, 0, 9, 5))])
+
+
+def cand(key, lo, hi, target, role="primary"):
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return Candidate(
+        key=key,
+        target=target,
+        role=role,
+        label=target,
+        centroid=tuple((lo + hi) / 2),
+        bbox_min=tuple(lo),
+        bbox_max=tuple(hi),
+        n_points=100,
+        n_views=2,
+        score=0.9,
+    )
+
+
+def support(name, relation, of=None, negated=False):
+    return TargetSpec(
+        name=name,
+        role="support",
+        phrases=[name, name],
+        relation=RelationSpec(type=relation, reference=name, of=of, negated=negated),
+        support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+    )
+
+
+# two tables; a long one touching the sofa with a lamp at its far end (1.6 m from the sofa), a small
+# one across the room with its own lamp
+SOFA = cand("S", (0.0, 0.0, 0.0), (2.0, 0.9, 0.8), "sofa", "support")
+LONG_TABLE = cand("T0", (2.1, 0.0, 0.0), (4.4, 0.8, 0.7), "table", "support")
+FAR_TABLE = cand("T1", (7.0, 3.0, 0.0), (7.6, 3.6, 0.7), "table", "support")
+LAMP_FAR_END = cand("L0", (4.0, 0.2, 0.7), (4.3, 0.5, 1.2), "lamp")
+LAMP_OTHER = cand("L1", (7.2, 3.2, 0.7), (7.4, 3.4, 1.2), "lamp")
+
+
+def _cards(p: SearchPlan):
+    supports = {"table": [LONG_TABLE, FAR_TABLE], "sofa": [SOFA]}
+    ctx = GeometricEvidenceBuilder().build(
+        SCENE, FinderRequest(query="q"), p, [LAMP_FAR_END, LAMP_OTHER], supports, 0, FinderConfig()
+    )
+    return {c.candidate_key: c for c in ctx.cards}
+
+
+def _plan(*supports):
+    return SearchPlan(
+        primary=TargetSpec(name="lamp", role="primary", phrases=["lamp", "light"]), supports=list(supports)
+    )
+
+
+def test_clause_on_the_landmark_is_measured_through_it():
+    by = _cards(_plan(support("table", "on"), support("sofa", "near", of="table")))
+    near = next(r for r in by["L0"].support_relations if r.support_target == "sofa")
+    # the lamp itself is 2 m from the sofa: the one-hop reading fails, the two-hop one holds
+    assert near.satisfied is True and near.metrics["one_hop"] == 0.0 and near.metrics["two_hop"] == 1.0
+    assert near.support_candidate_key == "S via T0"
+    other = next(r for r in by["L1"].support_relations if r.support_target == "sofa")
+    assert other.satisfied is False and other.metrics["two_hop"] == 0.0
+
+
+def test_without_the_clause_reading_the_far_lamp_fails():
+    by = _cards(_plan(support("table", "on"), support("sofa", "near")))
+    near = next(r for r in by["L0"].support_relations if r.support_target == "sofa")
+    assert near.satisfied is False and "two_hop" not in near.metrics
+
+
+def test_a_negated_clause_on_the_landmark():
+    by = _cards(_plan(support("table", "on"), support("sofa", "near", of="table", negated=True)))
+    far = next(r for r in by["L1"].support_relations if r.support_target == "sofa")
+    assert far.satisfied is True and far.metrics["one_hop"] == 1.0 and far.metrics["two_hop"] == 1.0
+    # the lamp at the far end is not near the sofa, but its table is: only one reading holds
+    end = next(r for r in by["L0"].support_relations if r.support_target == "sofa")
+    assert end.satisfied is True and end.metrics["one_hop"] == 1.0 and end.metrics["two_hop"] == 0.0
+    assert by["L1"].rank_score > by["L0"].rank_score  # right however the clause is read
+
+
+@pytest.mark.parametrize(
+    "query, host, landmark",
+    [
+        ("the lamp on the table that stands by the sofa", "table", "sofa"),
+        ("the cup on the shelf which is next to the window", "shelf", "window"),
+        ("a pillow on the bed that is under the window", "bed", "window"),
+        ("the book on the desk that's not near the bed", "desk", "bed"),
+    ],
+)
+def test_relative_clause_after_a_landmark_is_read_as_its_clause(query, host, landmark):
+    p = parse_query(query)
+    clause = next(s for s in p.supports if s.name == landmark)
+    assert clause.of == host
+    assert any("both readings" in n for n in p.notes)
+    req = FinderRequest(query=query)
+    plan = RulePlanner().plan(req, LoopState(request=req), None, FinderConfig())
+    assert next(s for s in plan.supports if s.name == landmark).relation.of == host
+
+
+@pytest.mark.parametrize(
+    "query",
+    ["the lamp on the table by the sofa", "the chair that is next to the table", "the mug on the table that is red"],
+)
+def test_no_clause_on_a_landmark_without_a_relative_pronoun_after_it(query):
+    assert all(s.of is None for s in parse_query(query).supports)

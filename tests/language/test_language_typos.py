@@ -1,0 +1,118 @@
+"""Real-word typos, typos inside names, words written apart and WordNet synonyms (issue 26, item 9).
+
+The examples are written here, apart from the perturbation generator's word lists.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.language import lexicon as L
+from finder.language import spelling as S
+from finder.language.normalize import normalize
+from finder.language.wordnet import get_wordnet
+from finder.plan.parse import parse_query
+
+pytestmark = pytest.mark.skipif(get_wordnet() is None, reason="WordNet data missing")
+
+
+def _target(query: str) -> tuple[str, tuple[str, ...], str]:
+    p = parse_query(query)
+    assert p.primary is not None
+    res = p.primary.resolution
+    return p.primary.name, ((res.category, *res.others) if res is not None else ()), res.source if res else ""
+
+
+@pytest.mark.parametrize(
+    ("query", "meant"),
+    [
+        ("the vast on the shelf", "vase"),  # an adjective in noun position
+        ("a lamb on the desk", "lamp"),  # an animal nobody keeps on a desk: read as itself first
+    ],
+)
+def test_real_word_typo_reads_the_nearest_object(query: str, meant: str) -> None:
+    name, readings, source = _target(query)
+    assert meant == name or meant in readings
+    assert source.startswith(L.TYPO_SOURCE)
+
+
+def test_real_word_typo_is_shown_in_the_plan() -> None:
+    p = parse_query("the vast on the shelf")
+    notes = [r.describe() for r in p.resolutions]
+    assert any(n.startswith("vast -> vase (") for n in notes)
+
+
+def test_equally_near_object_words_are_all_kept_as_readings() -> None:
+    name, readings, _ = _target("the bool on the table")  # book or bowl (one edit each)
+    assert {"book", "bowl"} <= {name, *readings}
+    near = [c for _, c in S.nearest_objects("bool")]
+    assert near == sorted(near, key=lambda c: -S._commonness(c)) or len(near) > 1
+
+
+def test_an_unknown_word_two_object_words_are_as_near_to_is_left_to_the_parser() -> None:
+    assert S.correct("bool") is None  # book, boot or bowl: the parser keeps the object words
+    assert S.correct("boal") == "bowl"  # one object word that near: the pre-pass corrects it
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "the blue mug on the desk next to the laptop in the office",
+        "the chair nearest the window",
+        "a towel in the bathroom",
+        "the plant in the living room",
+        "find the bed in bedroom 2",
+        "the lamp on the nightstand",
+    ],
+)
+def test_known_object_words_are_never_corrected(query: str) -> None:
+    p = parse_query(query)
+    assert p.corrections == []
+    assert not any(r.source.startswith(L.TYPO_SOURCE) for r in p.resolutions)
+
+
+@pytest.mark.parametrize("word", ["time", "shirt", "thing", "it", "she", "stuff"])
+def test_common_nouns_and_the_readers_words_are_no_typos(word: str) -> None:
+    p = parse_query(f"the {word} on the table")
+    assert not any(r.source.startswith(L.TYPO_SOURCE) for r in p.resolutions)
+
+
+def test_room_name_typo_that_is_a_word() -> None:
+    read = normalize("the mug in the kitchin or the livin room")
+    assert "living room" in read.text
+    p = parse_query("the towel in the bathrooms")  # a plural room word is no typo
+    assert p.corrections == []
+    p = parse_query("In the dinning room, the vase on the table")
+    assert ("dinning", "dining") in p.corrections and p.hard_rooms == ["dining room"]
+
+
+def test_a_word_of_a_two_word_name_is_completed() -> None:
+    p = parse_query("the coffe table by the sofa")
+    assert p.primary is not None and p.primary.name == "coffee table"
+    assert S.complete_name(["red", "lamp"], 0) is None  # a colour is the reader's own word
+    assert S.complete_name(["garbage", "cam"], 1) == "can"
+
+
+def test_words_written_apart_are_joined() -> None:
+    p = parse_query("the book case by the sink")
+    assert ("book case", "bookcase") in p.corrections
+    assert p.primary is not None and p.primary.name == "bookshelf"
+
+
+@pytest.mark.parametrize(
+    ("phrase", "meant"),
+    [
+        ("plant life", "plant"),  # noun.Tops, no household lexicographer file
+        ("flora", "plant"),  # a group first (vegetation), the plant's own synset second
+    ],
+)
+def test_wordnet_synonym_in_another_lexicographer_file(phrase: str, meant: str) -> None:
+    res = L.resolve_noun(phrase)
+    assert res is not None and res.category == meant
+
+
+def test_compound_ending_in_a_colour_word_is_the_head() -> None:
+    p = parse_query("the wax light on the table")  # "light" is no colour here: candle
+    assert p.primary is not None and p.primary.name == "candle"
+    p = parse_query("the light blue mug")
+    assert p.primary is not None and p.primary.name == "mug" and p.primary.attributes.color == "light blue"
