@@ -903,6 +903,7 @@ def _membership(tok: list[str], dets: set[str], boundary: set[str]) -> tuple[lis
             if k + 1 < len(tok) and tok[k] in PAIR_NOUNS and tok[k + 1] == "of":
                 size, words = 2, [*words, tok[k], "of"]
                 k += 2
+            kind: str | None
             if k < len(tok) and tok[k] in PAIR_WORDS:
                 size, words = PAIR_WORDS[tok[k]] or size, [*words, tok[k]]
                 kind = "pair" if PAIR_WORDS[tok[k]] == 2 or size == 2 else "group"

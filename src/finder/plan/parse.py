@@ -923,9 +923,10 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         for part in parts:
             _attach(out, rel, key, part, negated)
         added = out.supports[before:]
-        for np_ in added if host is not None else []:
-            np_.of = host.name
-            out.notes.append(f"{np_.clause!r} may describe the {host.name}: both readings are measured")
+        for np_ in added:
+            if host is not None:
+                np_.of = host.name
+                out.notes.append(f"{np_.clause!r} may describe the {host.name}: both readings are measured")
         host = added[-1] if added and parts and _opens_relative(parts[-1]) else None
 
 
