@@ -11,6 +11,7 @@ ambiguous (see :mod:`finder.world.queries.qc`).
 
 from __future__ import annotations
 
+import os
 import random
 from collections.abc import Iterable
 from collections.abc import Set as AbstractSet
@@ -111,6 +112,20 @@ def query_file(query_set: str) -> str:
 
 
 M = TypeVar("M", bound=BaseModel)
+
+
+def write_derived(dst: Path, items: Iterable[BaseModel]) -> None:
+    """Write a query set derived when read (perturbed, forms) beside its scene, when it is missing
+    or differs; atomically (a temporary file renamed), and not at all into a read-only cache (the
+    derived queries are used as they are)."""
+    text = "".join(it.model_dump_json(exclude_none=False) + "\n" for it in items)
+    try:
+        if not dst.is_file() or dst.read_text(encoding="utf-8") != text:
+            tmp = dst.with_name(f"{dst.name}.{os.getpid()}.tmp")
+            tmp.write_text(text, encoding="utf-8")
+            tmp.replace(dst)
+    except OSError:
+        pass
 
 
 def write_jsonl(path: Path | str, items: Iterable[BaseModel]) -> Path:

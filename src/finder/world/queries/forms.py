@@ -57,7 +57,7 @@ from finder.scene.model import Scene
 from finder.world.queries import forms_absent as fa
 from finder.world.queries import forms_geometry as fg
 from finder.world.queries import forms_wording as fw
-from finder.world.queries.basic import Query
+from finder.world.queries.basic import Query, write_derived
 from finder.world.queries.forms_absent import ABSENT_TARGET as ABSENT_TARGET  # re-exported
 from finder.world.queries.qc import Clause, Predicate, QCConfig, Ref
 from finder.world.queries.spatial import Item, SpatialConfig, _SpatialWriter, decisive, measure
@@ -375,21 +375,11 @@ def load_forms(scene_dir: Path | str, n_per_form: int = 12) -> list[Query] | Non
     """The forms set of a native scene folder, derived from its ground truth (no rendering) and
     written as ``forms_queries.jsonl`` beside it where missing or different (skipped where the
     folder cannot be written); None for a folder without a scene."""
-    import os
-
     from finder.scene import load_scene
 
     d = Path(scene_dir)
     if not (d / "scene.json").is_file():
         return None
     queries = generate_forms_set(load_scene(d), _scene_seed(d), n_per_form).queries
-    text = "".join(q.model_dump_json(exclude_none=False) + "\n" for q in queries)
-    dst = d / FORMS_FILE
-    try:
-        if not dst.is_file() or dst.read_text(encoding="utf-8") != text:
-            tmp = dst.with_name(f"{dst.name}.{os.getpid()}.tmp")
-            tmp.write_text(text, encoding="utf-8")
-            tmp.replace(dst)
-    except OSError:  # a read-only cache: the derived queries are used as they are
-        pass
+    write_derived(d / FORMS_FILE, queries)
     return queries

@@ -39,7 +39,7 @@ from collections.abc import Callable, Sequence
 from functools import cache
 from pathlib import Path
 
-from finder.world.queries.basic import Query, read_jsonl, read_queries
+from finder.world.queries.basic import Query, read_jsonl, read_queries, write_derived
 from finder.world.queries.spatial_wording import SYNONYM_WORDS, article, plural, unknown_to_vocab
 
 PERTURBED_SET = "perturbed"
@@ -501,8 +501,6 @@ def load_perturbed(scene_dir: Path | str) -> list[PerturbedQuery] | None:
     """The perturbed set of a scene, derived from its spatial set (no rendering), and written
     as ``perturbed_queries.jsonl`` beside it where that file is missing or differs (skipped
     where the folder cannot be written); None when the scene has no spatial set."""
-    import os
-
     from finder.world.queries.basic import query_file
     from finder.world.queries.spatial import SPATIAL_SET
 
@@ -511,13 +509,5 @@ def load_perturbed(scene_dir: Path | str) -> list[PerturbedQuery] | None:
     if not src.is_file():
         return None
     queries = perturb_queries(read_queries(src))
-    text = "".join(v.model_dump_json(exclude_none=False) + "\n" for v in queries)
-    dst = d / PERTURBED_FILE
-    try:
-        if not dst.is_file() or dst.read_text(encoding="utf-8") != text:
-            tmp = dst.with_name(f"{dst.name}.{os.getpid()}.tmp")
-            tmp.write_text(text, encoding="utf-8")
-            tmp.replace(dst)
-    except OSError:  # a read-only cache: the derived queries are used as they are
-        pass
+    write_derived(d / PERTURBED_FILE, queries)
     return queries
