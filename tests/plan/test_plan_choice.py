@@ -117,3 +117,9 @@ def test_the_two_of_a_between_compared_by_a_ranking_are_a_choice():
     assert [c.name for c in p.choices] == ["potted plant"] and p.supports == []
     kept = parse_query("the tallest lamp between the sofa and the chair")  # a third object: landmarks
     assert kept.primary.name == "lamp" and [s.relation for s in kept.supports] == ["between", "between"]
+
+
+def test_a_ranking_said_inside_a_partitive_still_compares_the_choice():
+    p = parse_query("which of the two is nearer the window, the desk or the bookshelf?")
+    assert p.primary is not None and p.primary.name == "desk" and [c.name for c in p.choices] == ["bookshelf"]
+    assert p.ranking is not None and p.ranking.word == "nearer" and p.ranking.reference.name == "window"

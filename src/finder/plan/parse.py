@@ -1204,9 +1204,11 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     bare, room_notes = room_places.read(bare, _match_room, BOUNDARY)  # "mid-room", "in any room", "the back wall"
     out.notes += room_notes
     tok = G.possession(_cut_scopes(bare, out), BOUNDARY)
-    tok, group = G.cut_partitive(tok, DETERMINERS | {"all"})
+    said, (tok, group) = tok, G.cut_partitive(tok, DETERMINERS | {"all"})
     tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
     tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
+    if match is None and group:  # "which of the two is nearer the window, the desk or the bookshelf"
+        match = G.cut_ranking(said, BOUNDARY, DETERMINERS)[1]  # the ranking said inside the partitive
     out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
     _read_segments(out, tok)
     _choose_target(out)
