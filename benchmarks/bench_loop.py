@@ -23,9 +23,12 @@ checks them query by query against an earlier run's file (e.g. of the unchanged 
 
     .venv/bin/python benchmarks/bench_loop.py [--cases main,second,hires] [--queries 20]
         [--outcomes out.json] [--compare before.json] [--passes 2] [--similarity lexical]
+        [--noise realistic]
 
 Targets (issue 16): overhead under 0.25 s median per query (main); candidate formation under
-0.5 s per loop (hires).
+0.5 s per loop (hires). With ``--noise realistic`` (a real detector's faults, issue 27: split and
+merged masks, depth holes, pose jitter; more fragments and candidates): candidate formation on
+``hires`` under 0.3 s median and 0.5 s p90 per loop.
 """
 
 from __future__ import annotations
@@ -125,6 +128,8 @@ def run_case(case: Case, args) -> dict[str, dict[str, Any]]:
         + (" (large furniture: " + ", ".join(sorted({q.category for q in queries})) + ")" if case.large_only else "")
     )
     cfg = FinderConfig(frame_stride=1, frame_cap=200, detection_cache=False)
+    if args.noise:  # a real detector's faults (finder.perceive.faults): more fragments, more candidates
+        cfg = cfg.with_(detector=cfg.detector.with_(noise=args.noise))
     finder = Finder(cfg)
     outcomes: dict[str, dict[str, Any]] = {}
     for pass_i in range(args.passes):
@@ -140,7 +145,8 @@ def run_case(case: Case, args) -> dict[str, dict[str, Any]]:
             # per query: total, detector, overhead and each other stage; per loop: candidate formation
             per_query = {"total": total, "detector": t.get("detect", 0.0), "overhead": total - t.get("detect", 0.0)}
             per_query |= {f"  {k}": v for k, v in stages_of(t).items() if k not in ("detect", "total")}
-            per_loop = {k: t.get(k, 0.0) / n_loops for k in ("candidates", "candidates.lift", "candidates.merge")}
+            parts = ("candidates", "candidates.lift", "candidates.merge", "candidates.sightings")
+            per_loop = {k: t.get(k, 0.0) / n_loops for k in parts}
             per_loop["detect.decode"] = t.get("detect.decode", 0.0) / n_loops
             for k, v in [*per_query.items(), *((f"{k} /loop", v) for k, v in per_loop.items())]:
                 rows.setdefault(k, []).append(v)
@@ -179,13 +185,16 @@ def main() -> None:
     ap.add_argument("--passes", type=int, default=2, help="passes over the queries (1st cold, later warm)")
     ap.add_argument("--similarity", choices=("lexical", "minilm"), default="lexical")
     ap.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "finder-bench-loop")
+    ap.add_argument("--noise", default="", help="a detector noise preset (realistic): its faults in every case")
     ap.add_argument("--outcomes", type=Path, help="write per-query outcomes to this JSON file")
     ap.add_argument("--compare", type=Path, help="compare outcomes with this earlier --outcomes file")
     args = ap.parse_args()
     os.environ["FINDER_TEXT_SIMILARITY"] = args.similarity  # before any stage picks "auto"
     import finder
 
-    print(f"text similarity: {args.similarity}; finder from {Path(finder.__file__).parent}")
+    print(
+        f"text similarity: {args.similarity}; noise: {args.noise or 'none'}; finder from {Path(finder.__file__).parent}"
+    )
     results = {}
     for name in args.cases.split(","):
         if name not in CASES:
@@ -196,7 +205,10 @@ def main() -> None:
         print(f"outcomes -> {args.outcomes}")
     if args.compare:
         compare(json.loads(args.compare.read_text()), results)
-    print("targets: overhead median < 0.25 s per query (main); candidates < 0.5 s per loop (hires)")
+    print(
+        "targets: overhead median < 0.25 s per query (main); candidates < 0.5 s per loop (hires); "
+        "with --noise realistic, candidates median < 0.3 s and p90 < 0.5 s per loop (hires)"
+    )
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ STAGE_RANK = {
     "verify": 4,
 }
 # subpackages outside the stage stack (they may use the stages, never the reverse)
-OUTSIDE = {"world", "bench", "models", "report", "service", "harness"}
+OUTSIDE = {"world", "bench", "models", "report", "service", "harness", "ingest"}
 # (importer subpackage, imported subpackage): a cycle edge accepted only with a reason.
 # Empty: no exception is needed.
 ALLOWED_CYCLE_EDGES: dict[tuple[str, str], str] = {}

@@ -87,6 +87,7 @@ def test_hint_kinds_table_keeps_its_order():
         "support_retarget",
         "suggested_rooms",
         "reading",
+        "confusable_check",
     )
 
 

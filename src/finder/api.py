@@ -10,7 +10,7 @@ from finder.config import FinderConfig, preset
 from finder.limits import check_query
 from finder.loop import FinderLoop, Stages
 from finder.scene import Scene, load_scene
-from finder.state import FinderRequest, FinderResult, LoopSnapshot
+from finder.state import FinderRequest, FinderResult, LoopSnapshot, SeenUntil
 
 
 class Finder:
@@ -50,7 +50,31 @@ class Finder:
         check_query(request.query)
         if not isinstance(scene, Scene):
             scene = load_scene(scene)
-        return with_seen_times(self.loop.run(scene, request, on_loop=on_loop))
+        scene = scene.snapshot()  # a live scene: the frames arrived so far, fixed for the episode
+        if len(scene) == 0 and scene.origin.live:  # nothing arrived yet: nothing to search
+            return FinderResult(
+                status="not_found",
+                query=request.query,
+                reason=f"live scene {scene.name!r} has no frames yet",
+                fix="append frames (Scene.append_frame, or POST /v1/scenes/{name}/frames), then ask again",
+            )
+        return with_seen_until(with_seen_times(self.loop.run(scene, request, on_loop=on_loop)), scene)
+
+    def answer(self, scene: Scene | str | Path, result: FinderResult, reply: str | int) -> FinderResult:
+        """A "needs_clarification" ``result`` ended at the option ``reply`` picks: its number or
+        words read against the options only (``finder.clarify.answer``; AnswerError, bad input,
+        when it picks none or several)."""
+        from finder.clarify import answer
+
+        if not isinstance(scene, Scene):
+            scene = load_scene(scene)
+        return answer(scene, result, reply, self.config, self.stages)
+
+
+def with_seen_until(result: FinderResult, scene: Scene) -> FinderResult:
+    """``result`` with ``seen_until`` set when ``scene`` is (a snapshot of) a live scene."""
+    seen = scene.seen_until()
+    return result if seen is None else result.model_copy(update={"seen_until": SeenUntil(**seen)})
 
 
 def with_seen_times(result: FinderResult) -> FinderResult:

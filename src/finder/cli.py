@@ -6,6 +6,8 @@ Exit codes (the contract every sub-command keeps, tested through a real subproce
 - 1: not found (as ``grep`` exits 1 when nothing matched);
 - 2: bad input or usage (a missing file, an unknown option, a wrong value);
 - 3: an internal or stage error (a model server down, a bug);
+- 4: a question to answer (``finder find``: the query fits several objects equally and config
+  ``ask`` is "auto"; the question and its numbered options are printed, ``--ask`` reads the answer);
 - 130: interrupted (Ctrl-C).
 
 Errors go to stderr as one ``error:`` line and a ``fix:`` line, never a traceback (set
@@ -30,6 +32,7 @@ if TYPE_CHECKING:
     from finder.state import SearchPlan
 
 EXIT_OK, EXIT_NOT_FOUND, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_CLARIFY = 4  # status "needs_clarification" (finder.clarify)
 
 app = typer.Typer(
     help="Finder: find the object a person means in posed RGB-D recordings.",
@@ -52,6 +55,7 @@ def _register_subcommands() -> None:
     from finder.bench.cli import app as bench_app
     from finder.find_cli import register as register_find
     from finder.harness.cli import app as session_app
+    from finder.ingest.cli import register as register_ingest
     from finder.report.cli import register as register_report
     from finder.scene.cli import app as scene_app
     from finder.service.cli import register as register_serve
@@ -64,6 +68,7 @@ def _register_subcommands() -> None:
     register_find(app)
     register_report(app)
     register_serve(app)
+    register_ingest(app)
 
 
 @app.command("parse")

@@ -358,6 +358,9 @@ class FinderConfig(BaseModel):
     detection_cache: bool = True
     detection_cache_dir: str | None = None
     seed: int = 0
+    # "auto": when the top candidates stay tied, the evidence judge asks back which one is meant
+    # (status "needs_clarification", ``finder.verify.clarify``); "never": today's decisions
+    ask: Literal["auto", "never"] = "never"
 
     @model_validator(mode="before")
     @classmethod

@@ -74,15 +74,15 @@ def describe_loop(snap) -> list[str]:
             f"  shortlist: {e(', '.join(snap.selection_plan.shortlist))}; selected: {e(str(snap.selection.selected))}"
         )
     d = snap.decision
-    colour = {"accept": "green", "continue": "yellow", "abort": "red"}[d.action]
+    colour = {"accept": "green", "continue": "yellow", "abort": "red", "clarify": "cyan"}[d.action]
     lines.append(f"  judge: [{colour}]{d.action}[/{colour}] - {e(d.reason)}")
     lines += [f"  [yellow]fallback[/yellow]: {e(f)}" for f in snap.fallbacks]  # a model stage gave way
     lines += [f"  [yellow]warning[/yellow]: {e(w)}" for w in snap.warnings]  # e.g. an unreadable frame skipped
     return lines
 
 
-def print_result(res: FinderResult) -> None:
-    for snap in res.trace:
+def print_result(res: FinderResult, loops: bool = True) -> None:
+    for snap in res.trace if loops else []:
         for line in describe_loop(snap):
             console.print(line)
     if res.status == "found":
@@ -94,6 +94,10 @@ def print_result(res: FinderResult) -> None:
         )
     elif res.status == "error":  # errors go to stderr, whatever printed the loops
         print_error(res)
+    elif res.status == "needs_clarification":
+        from finder.clarify_cli import print_question
+
+        print_question(res, console)
     else:
         console.print(f"[red]{res.status}[/red]: {escape(res.reason)}")
         if res.fix:  # "no object named in the query": what to say instead
@@ -128,6 +132,29 @@ def timings_table(timings: dict[str, float], title: str = "Where the time goes")
     return table
 
 
+def _scene_folder(path: Path) -> Path:
+    """``path``, or for a ROS bag or a Record3D export the scene folder it was ingested into, once
+    (``finder.ingest.cache``: keyed by the recording's content hash)."""
+    from finder.ingest.cache import scene_path
+
+    return scene_path(path)
+
+
+ASK = typer.Option(
+    False,
+    "--ask",
+    help="When the query fits several objects equally, ask which one is meant (config ask: auto) and "
+    "read the answer here: a number or words ('the one by the window'). Without a terminal answer "
+    "(or with --json) it exits 4 with the question.",
+)
+
+
+def _ask_on_terminal(finder, sc, res: FinderResult) -> FinderResult:
+    from finder.clarify_cli import ask_on_terminal
+
+    return ask_on_terminal(finder, sc, res, console)
+
+
 def find(
     scene: Path = typer.Option(..., "--scene", help="Scene folder (any supported format)."),
     query: str = typer.Option(..., "--query", "-q", help="What to find, in words."),
@@ -158,6 +185,7 @@ def find(
         help="Print where the time went: each stage and its parts (detector pre/forward/post, model "
         "calls, ...), summed over the loops (on stderr with --json).",
     ),
+    ask: bool = ASK,
 ) -> None:
     """Find one object in a scene and show each loop's decision."""
     from finder.api import Finder
@@ -175,13 +203,17 @@ def find(
     cfg = build_config(preset_name, config_file, overrides)
     if model_path is not None:
         cfg = cfg.with_(detector=cfg.detector.with_(model_path=str(model_path)))
-    sc = load_scene(scene, allow_outside_paths=allow_outside_paths)
+    cfg = cfg.with_(ask="auto") if ask else cfg
+    sc = load_scene(scene := _scene_folder(scene), allow_outside_paths=allow_outside_paths)
     dropped = dropped_at_load(sc, scene)
     if dropped:  # on stderr: stdout stays the result (one JSON document with --json)
         typer.echo(f"warning: {dropped}", err=True)
     wants_outputs = report is not None or rerun is not None or rerun_spawn
     truth = resolve_truth(sc, query, truth) if wants_outputs else None
-    res = Finder(cfg).find(sc, FinderRequest(query=query, room=room, floor=floor))
+    finder = Finder(cfg)
+    res = finder.find(sc, FinderRequest(query=query, room=room, floor=floor))
+    if asked := ask and not as_json and res.status == "needs_clarification":
+        res = _ask_on_terminal(finder, sc, res)  # the loops and the question print there
     # writes after the work never lose the result: a failed one is reported after it is printed
     failed, written = _write_after_work(res, sc, trace, (report, rerun, rerun_spawn) if wants_outputs else None, truth)
     if as_json:
@@ -189,7 +221,7 @@ def find(
         if res.status == "error":
             print_error(res)
     else:
-        print_result(res)
+        print_result(res, loops=not asked)
         for line in written:
             console.print(escape(line))
     if show_timings:  # stdout stays one JSON document with --json
@@ -233,11 +265,14 @@ def _exit_failed_writes(failed: list[FinderError]) -> None:
 
 
 def exit_code(res: FinderResult) -> int:
-    """0 found, 1 not found, 2 a request that does not fit the scene, 3 a stage error (see finder.cli)."""
+    """0 found, 1 not found, 2 a request that does not fit the scene, 3 a stage error, 4 a question
+    to answer (needs_clarification; see finder.cli)."""
     if res.status == "found":
         return 0
     if res.status == "not_found":
         return 1
+    if res.status == "needs_clarification":
+        return 4
     return 2 if res.error_kind == "input" else 3
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from finder.config import FinderConfig
 from finder.errors import FinderError, NoObjectNamed, RequestError
+from finder.perceive.sightings import sightings_of
 from finder.plan.hints import detection_phrases
 from finder.plan.support import SupportContext, support_mode, support_rule
 from finder.scene import Scene
@@ -146,6 +147,10 @@ class _Episode:
     warned: set[str] = field(default_factory=set)  # warnings already in an earlier loop's snapshot
     new_pairs: int = 0  # (phrase, frame) pairs detected for the first time in the current loop
 
+    def searched(self, target: str) -> list[set[int]]:
+        """The frame sets searched for ``target``, one per phrase."""
+        return [f for (t, _), f in self.detected_frames.items() if t == target]
+
     def add(self, dets: list[Detection], queried: dict[tuple[str, str], tuple[int, ...]]) -> None:
         for (target, phrase), frames in queried.items():
             self.detected_frames.setdefault((target, phrase), set()).update(frames)
@@ -200,7 +205,20 @@ class FinderLoop:
     ) -> list[Candidate]:
         with _stage("candidates"):
             cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
-            return [self._inherit_key(c, state) for c in cands]
+            cands = [self._inherit_key(c, state) for c in cands]
+            return self._sighted(ep, scene, target, cands) if target.role == "primary" else cands
+
+    def _sighted(self, ep: _Episode, scene: Scene, target: TargetSpec, cands: list[Candidate]) -> list[Candidate]:
+        """The candidates with their sightings, the view agreement's denominator (``finder.perceive.sightings``)."""
+        with section("candidates.sightings"):
+            searched = set().union(*ep.searched(target.name))
+            points: dict[str, np.ndarray] = getattr(self.stages.candidates, "points", None) or {}
+            cfg = self.config
+            pts = [points.get(c.key) for c in cands]
+            seen = sightings_of(
+                scene, pts, searched, [c.frame_indices for c in cands], cfg.depth_max, cfg.min_mask_pixels
+            )
+            return [c.model_copy(update={"n_sightings": n}) for c, n in zip(cands, seen)]
 
     def _inherit_key(self, cand: Candidate, state: LoopState) -> Candidate:
         """Keep a candidate's key stable across loops so hints and history refer to the same object."""
@@ -238,6 +256,8 @@ class FinderLoop:
 
         with _stage("evidence"):
             context = self._evidence(scene, request, plan, primaries, support_cands, li)
+        searched = {s.name: sorted(set().union(*ep.searched(s.name))) for s in plan.supports}
+        context = context.model_copy(update={"searched_views": searched})
 
         with _stage("selection_plan"):
             sel_plan = st.selection_planner.plan(context, state, cfg)
@@ -419,9 +439,15 @@ class FinderLoop:
             if on_loop is not None:
                 on_loop(snap)
             assert snap.decision is not None  # _run_loop always judges
-            if snap.decision.action in ("accept", "abort"):
+            if snap.decision.action in ("accept", "abort", "clarify"):
                 break
-        return self._result(request, trace, state, t_start=t_start)
+        result = self._result(request, trace, state, t_start=t_start)
+        if trace and trace[-1].decision is not None and trace[-1].decision.action == "clarify":
+            from finder.clarify import ask  # the question and its options (FinderConfig.ask "auto")
+
+            with collect(result.timings), section("clarify"):
+                result = ask(scene, cfg, self.stages, result)
+        return result
 
     def _carry(self, state: LoopState, snap: LoopSnapshot) -> None:
         """Carry seen candidates always; notes and hints only with feedback (No Feedback ablation)."""

@@ -85,6 +85,9 @@ WallContact = Literal["direct", "partial", "not_visible"]
 ImageContext = Literal["full_room", "partial_room", "object_focused", "unclear"]
 Completeness = Literal["complete", "partial", "unclear"]
 JudgeAction = Literal["accept", "continue", "abort"]
+# the decisions a judge may end a loop with: the three above, and "clarify" (ask the person which of
+# tied candidates they mean; only with ``FinderConfig.ask`` "auto", see ``finder.verify.clarify``)
+DecisionAction = Literal["accept", "continue", "abort", "clarify"]
 HintPreference = Literal["routing", "phrase", "both", "none"]
 # What changed a later loop (``HintEffect.kind``; finder.plan.hints lists the readers of each)
 HintKind = Literal[
@@ -98,6 +101,7 @@ HintKind = Literal[
     "support_retarget",
     "suggested_rooms",
     "reading",
+    "confusable_check",  # the judge: a confusable category detected under the target's name, so labels vote
     "rescue",  # the router: no primary seen yet, frames around the support candidates first
 ]
 # Why a fact explicitly contradicts the query (finder.verify.facts.Contradiction): a known other
@@ -265,6 +269,10 @@ class TargetSpec(StateModel):
     # choice question ("which is closer to the sofa, the lamp or the chair?") or every category a
     # purpose reading serves ("a place to lie down": bed, sofa); a ranking compares them all
     any_of: list[str] = Field(default_factory=list)
+    # confusable categories also detected under this target's name (the judge's ``check_labels``
+    # hint): a candidate the detector reported under both votes between them, so an object seen
+    # as this target in a few views and as its confusable in most is labelled by the vote
+    check_labels: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _support_needs_policy(self) -> TargetSpec:
@@ -401,6 +409,9 @@ class Candidate(StateModel):
     loop_index: int = 0
     # label -> summed best score per view that reported it (finder.perceive.votes); label is the top
     label_votes: dict[str, float] = Field(default_factory=dict)
+    # the searched views that show the candidate's place, those that detected it included
+    # (finder.perceive.sightings); 0: not measured. n_views / n_sightings is the view agreement
+    n_sightings: int = 0
 
     @property
     def extent(self) -> tuple[float, float, float]:
@@ -476,6 +487,8 @@ class EvidenceCard(StateModel):
     quantities: dict[str, float] = Field(default_factory=dict)
     ranking: RankEvidence | None = None  # set when the plan has a ranking
     group: GroupEvidence | None = None  # set when the plan has a group
+    label_votes: dict[str, float] = Field(default_factory=dict)  # the candidate's (Candidate.label_votes)
+    n_sightings: int = 0  # searched views that show its place (Candidate.n_sightings; 0: not measured)
 
 
 class LoopContext(StateModel):
@@ -486,6 +499,9 @@ class LoopContext(StateModel):
     support_detection_summary: dict[str, int] = Field(default_factory=dict)
     relation_summaries: list[str] = Field(default_factory=list)
     room_info: list[str] = Field(default_factory=list)
+    # support target -> every frame searched for it so far (any phrase; set by the loop): a landmark
+    # detected nowhere in a candidate's own searched views is not beside it (verify.facts.landmark_unseen)
+    searched_views: dict[str, list[int]] = Field(default_factory=dict)
 
 
 class SelectionPlan(StateModel):
@@ -535,6 +551,8 @@ class NextLoopHints(StateModel):
     # support targets the judge asks the next loop to retarget (detected nowhere): the next
     # loop's judge reads it to ask for a retarget of each only once
     retarget_supports: list[str] = Field(default_factory=list)
+    # confusable categories to detect under the primary's name next loop (TargetSpec.check_labels)
+    check_labels: list[str] = Field(default_factory=list)
 
 
 class HintEffect(StateModel):
@@ -546,17 +564,21 @@ class HintEffect(StateModel):
 
 
 class JudgeDecision(StateModel):
-    action: JudgeAction
+    action: DecisionAction
     reason: Annotated[str, Field(min_length=1)]
     selected: str | None = None
     confidence: Unit = 0.0
     hints: NextLoopHints | None = None
     judge: str = ""
+    # "clarify": the tied candidates' keys the question offers, in the order it names them
+    options: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _accept_needs_selection(self) -> JudgeDecision:
         if self.action == "accept" and not self.selected:
             raise ValueError("selected: an accept decision must name the selected candidate")
+        if self.action == "clarify" and len(self.options) < 2:
+            raise ValueError("options: a clarify decision must offer at least two candidates")
         return self
 
 
@@ -596,8 +618,30 @@ class LoopState(StateModel):
     previous_plan: SearchPlan | None = None
 
 
+class ClarifyOption(StateModel):
+    """One answer a "needs_clarification" result offers (``finder.evidence.describe`` words it)."""
+
+    number: Annotated[int, Field(ge=1)]  # what the person answers with ("1")
+    description: Annotated[str, Field(min_length=1)]  # "the white chair by the desk"
+    candidate_key: str
+    label: str
+    position: Vec3
+    views: list[int] = Field(default_factory=list)
+    # the description, read back alone by Finder's reader over the options' candidates, selects
+    # this candidate and no other; False: nothing measured tells it apart (the position does)
+    distinct: bool = True
+
+
+class SeenUntil(StateModel):
+    """What a query on a live scene (``finder.scene.live``) saw: the frames arrived when it started."""
+
+    frame: int  # the last frame's index
+    timestamp: float | None = None  # and its time (s), when the frames have times
+    frames: int  # how many frames it searched among
+
+
 class FinderResult(StateModel):
-    status: Literal["found", "not_found", "error"]
+    status: Literal["found", "not_found", "error", "needs_clarification"]
     query: str
     reason: str
     centroid: Vec3 | None = None
@@ -611,6 +655,7 @@ class FinderResult(StateModel):
     evidence: EvidenceCard | None = None
     first_seen: float | None = None  # timestamps (s) of the first / last frame that showed the answer
     last_seen: float | None = None
+    seen_until: SeenUntil | None = None  # a live scene: the last frame the query saw (None: not live)
     trace: list[LoopSnapshot] = Field(default_factory=list)
     timings: dict[str, float] = Field(default_factory=dict)
     errors: list[str] = Field(default_factory=list)
@@ -618,6 +663,9 @@ class FinderResult(StateModel):
     # for status "error": "input" when the request does not fit the scene, "stage" when a stage failed
     error_kind: Literal["input", "stage"] | None = None
     fix: str | None = None  # how to fix it, when the error (or a not_found for "no object named") says
+    # status "needs_clarification": one question and the candidates it offers (``finder.clarify``)
+    question: str | None = None
+    options: list[ClarifyOption] = Field(default_factory=list)
 
 
 ALL_MODELS: tuple[type[StateModel], ...] = (
@@ -637,6 +685,7 @@ ALL_MODELS: tuple[type[StateModel], ...] = (
     NextLoopHints,
     LoopState,
     LoopSnapshot,
+    ClarifyOption,
     FinderResult,
 )
 

@@ -119,6 +119,7 @@ def test_a_bad_override_is_a_config_error_from_the_api_too():
         (["noise", "--levels", "0,,0.2"], "is not a comma-separated list"),
         (["noise", "--levels", "nan"], "--levels: 'nan' is not a finite number"),
         (["noise", "--levels", "0,2"], "--levels 2: detector 'annotation': miss_rate must be in [0, 1]"),
+        (["noise", "--per-fault"], "--per-fault needs --preset-noise"),
         (["budget", "--caps", "abc"], "--caps: 'abc' is not an integer"),
         (["budget", "--caps", "0"], "--caps 0: Input should be greater than or equal to 1"),
         (["budget", "--caps", "10000000"], "--caps 10000000: Input should be less than or equal to"),

@@ -159,3 +159,20 @@ def test_realistic_preset_as_a_detector_option():
     assert d.miss_rate == REALISTIC["miss_rate"] and d.faults.merge_rate == 0 and d.faults.split_rate > 0
     with pytest.raises(ConfigError):
         parse_method("adaptive+noise=bogus").check()
+
+
+def test_the_per_fault_sweep_turns_on_one_kind_of_the_preset_at_a_time():
+    from finder.bench.cli import _per_fault
+    from finder.bench.methods import parse_method
+    from finder.perceive.faults import FAULT_KINDS, REALISTIC, fault_options
+
+    # every option of the preset belongs to exactly one kind
+    owned = [k for opts in FAULT_KINDS.values() for k in opts]
+    assert sorted(owned) == sorted(REALISTIC) and len(owned) == len(set(owned))
+    methods = _per_fault(["single-shot", "adaptive"], "realistic")
+    assert len(methods) == 2 * len(FAULT_KINDS)
+    for m, kind in zip(methods[::2], FAULT_KINDS):
+        opts = parse_method(m).config().detector.options()
+        on = {k for k in REALISTIC if opts.get(k)}
+        assert on == {k for k, v in fault_options("realistic", kind).items() if v}, m
+        assert all(opts[k] == REALISTIC[k] for k in on)

@@ -530,7 +530,7 @@ def _outside(tree: Path) -> list[str]:
 def test_the_fuzz_stayed_bounded_and_audited(fuzz_srv, tree):
     if not FUZZ["calls"]:
         pytest.skip("the fuzz test did not run in this session")
-    assert FUZZ["calls"] <= 300
+    assert FUZZ["calls"] <= 35 * len(set(FUZZ["ops"]))  # max_examples (30) and the schema's examples a route
     assert all(p.parent == fuzz_srv.app.state.scenes.root for p in fuzz_srv.app.state.scenes.resolved)
     assert _outside(tree) == []
     n_root = sum(p.startswith(str(tree / "root")) for p in FUZZ["opened"])

@@ -262,6 +262,19 @@ def ablations(
     )
 
 
+def _with_options(method: str, options: dict) -> str:
+    """``method`` with detector options added ("adaptive" -> "adaptive+noise=realistic")."""
+    sep = "," if "+" in method else "+"
+    return method + sep + ",".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in options.items())
+
+
+def _per_fault(methods: list[str], preset: str) -> list[str]:
+    """Each method with one kind of ``preset``'s faults at a time (``faults.FAULT_KINDS``)."""
+    from finder.perceive.faults import FAULT_KINDS, fault_options
+
+    return [_with_options(m, fault_options(preset, kind)) for kind in FAULT_KINDS for m in methods]
+
+
 @app.command("noise", cls=RayFlagCommand)
 def noise(
     suite: str = typer.Option("household-v1"),
@@ -282,6 +295,12 @@ def noise(
         "confusions, split and merged masks, depth holes, pose jitter; finder.perceive.faults): each "
         "method runs with exact perception and with the preset (method+noise=NAME), instead of --levels.",
     ),
+    per_fault: bool = typer.Option(
+        False,
+        "--per-fault",
+        help="With --preset-noise: also run each method with one kind of the preset's faults at a time "
+        "(misses, confusion, false_positives, split, merge, mask_border, depth_holes, pose_jitter).",
+    ),
 ) -> None:
     """The same comparison at several perception-noise levels of the annotation detector."""
     from finder.bench.methods import parse_method
@@ -296,8 +315,10 @@ def noise(
             raise ConfigError(
                 f"--preset-noise {preset_noise!r} is not a noise preset", f"one of: {', '.join(NOISE_PRESETS)}"
             )
-        sep = lambda m: "," if "+" in m else "+"  # noqa: E731
-        methods = [*method, *(f"{m}{sep(m)}noise={preset_noise}" for m in method)]
+        methods = [*method, *(_with_options(m, {"noise": preset_noise}) for m in method)]
+        methods += _per_fault(method, preset_noise) if per_fault else []
+    elif per_fault:
+        raise ConfigError("--per-fault needs --preset-noise", "e.g. --preset-noise realistic --per-fault")
     for lv in [] if preset_noise is not None else _numbers(levels, "--levels", float, "0,0.2,0.4"):
         for m in method:
             methods.append(m if lv == 0 else f"{m}+miss_rate={lv:g},false_positive_rate={lv / 2:g}")
@@ -479,3 +500,8 @@ def qa_cmd(
 ) -> None:
     """Spatio-temporal object QA: QA Acc (by kind, temporal vs not), PosErr, TempErr per method."""
     _task_bench("qa", suite, scene, method, out, limit, preset, quiet, workers, ray)
+
+
+from finder.bench.clarify_cli import register as _register_clarify  # noqa: E402 (the command lives beside its bench)
+
+_register_clarify(app)  # finder bench clarify (finder.bench.clarify)

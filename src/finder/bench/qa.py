@@ -6,7 +6,8 @@ step, one request with the question's object phrase, no time window) and ``stati
 map of :mod:`finder.bench.baselines` built once over the whole recording, time-blind: it answers
 "where" with the retrieved object, "when" with the end of the recording - the time its map
 stands for -, "how long" with the whole recording when the object is in the room, yes/no and
-counts from the map objects in the room, colours and rooms from the retrieved object).
+counts from the map objects in the room, colours and rooms from the retrieved object; the change
+questions of :mod:`finder.harness.changes`: no change seen, the one place it has, its counts).
 Scoring: :mod:`finder.harness.answers` (position within 1 m, time within 2 min, duration within
 max(5 min, 20 %), exact yes/no, counts and attributes). PosErr (m) is the mean over answered
 questions with spatial supervision, TempErr (min) over answered questions with temporal
@@ -60,10 +61,14 @@ def static_answer(scene, smap, q):
     """The time-blind static map's answer (module docstring)."""
     from finder.bench.baselines import retrieve
     from finder.harness.answers import Answer
+    from finder.harness.changes import read_change
     from finder.harness.qa import _room_name, parse_question
     from finder.language import vocab as V
     from finder.state import FinderRequest
 
+    cq = read_change(q.question, scene)
+    if cq is not None:
+        return _static_change(scene, smap, q, cq)
     pq = parse_question(q.question)
     room = _room_name(scene, pq.room)
     end = max((f.timestamp or 0.0) for f in scene.frames)
@@ -86,6 +91,36 @@ def static_answer(scene, smap, q):
         a.value = obj.color
     elif pq.kind == "what_on":
         a.value = _static_on(smap, obj)
+    else:
+        a.value = obj.room
+    return a
+
+
+def _static_change(scene, smap, q, cq):
+    """The static map on a change question: one map of the whole recording sees no change ("what
+    moved" / "what is new": no answer), places an object once ("before it moved": that place; "did
+    it leave R": yes only when the map has it elsewhere) and counts its objects per room."""
+    from finder.bench.baselines import retrieve
+    from finder.harness.answers import Answer
+    from finder.language import vocab as V
+    from finder.state import FinderRequest
+
+    a = Answer(type=q.answer_type, requests=1)
+    if cq.kind == "room_more":
+        key = V.canonical(cq.object) or cq.object
+        n = {
+            r: sum((V.canonical(o.label) or o.label) == key and o.room == r for o in smap.objects) for r in cq.rooms[:2]
+        }
+        a.value = max(cq.rooms[:2], key=lambda r: n[r])
+        return a
+    if cq.kind not in ("before_move", "ever_left") or not cq.object:
+        return a
+    obj = retrieve(scene, smap, FinderRequest(query=cq.object))
+    if obj is None:
+        return a
+    a.position, a.room = obj.centroid, obj.room
+    if cq.kind == "ever_left":
+        a.value = "yes" if (obj.room != cq.rooms[0]) != cq.inverse else "no"
     else:
         a.value = obj.room
     return a

@@ -410,6 +410,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             detection_score=cand.score,
             label_similarity=label_similarity(self.similarity, cand.label, plan.primary),
             n_views=cand.n_views,
+            n_sightings=cand.n_sightings,
+            label_votes=dict(cand.label_votes),
             support_relations=relations,
             room_binding=binding,
             views=views,
@@ -424,7 +426,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         room = next((r for r in scene.rooms if r.name == binding.room), None)
         if room is not None and room.z_range is not None:
             return float(room.z_range[0])
-        key = (id(scene), scene.name, len(scene))
+        owner = getattr(scene, "origin", scene)  # a live scene's snapshots of one size share it
+        key = (id(owner), scene.name, len(scene))
         if self._floors is None or self._floors[0] != key:
             self._floors = (key, FloorEstimator(scene))
         return self._floors[1].floor_under(cand, lowest)

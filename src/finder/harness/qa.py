@@ -210,6 +210,11 @@ def answer_question(
     on_request=None,
 ) -> Answer:
     """Answer ``question`` with grounding requests through ``finder`` (see module docstring)."""
+    from finder.harness.changes import read_change
+
+    cq = read_change(question, scene)
+    if cq is not None:  # what moved, what is new, before it moved, which room has more, did it leave
+        return _change(finder, scene, question, cq, session, inject, on_request)
     pq = parse_question(question)
     atype = _ANSWER_TYPES.get(pq.kind, "attribute")
     room = _room_name(scene, pq.room)
@@ -227,9 +232,30 @@ def answer_question(
     segs = segments(scene)
     if pq.kind == "how_long":
         return _how_long(asker, segs, room)
+    if pq.kind == "color" and inject and len(segs) > 1:  # the colour most visits show
+        from finder.harness.changes import colour_over_visits
+
+        return colour_over_visits(asker, segs, room)
     windows: list[TimeWindow | None] = _windows(scene, pq, segs) if inject and segs else [None]
     res, used = _search(asker, windows, head.attributes.color if head is not None else None)
     return _fill(asker, pq, res, used, room)
+
+
+def _change(finder: Finder, scene: Scene, question: str, cq, session, inject: bool, on_request) -> Answer:
+    """A change question (finder.harness.changes): the object grounded per recording segment, or
+    the segments' inventories compared; isolated (``inject`` False): the recording as one segment."""
+    from finder.harness.changes import answer_change
+
+    atype = {"before_move": "position", "ever_left": "yes_no"}.get(cq.kind, "attribute")
+    ans = Answer(type=atype)
+    entity = V.canonical(re.sub(r"^(the|a|an) ", "", cq.object)) or cq.object or "object"
+    if session is not None and inject and cq.object:
+        session.mention(entity)
+    asker = _Asker(finder, scene, question, cq.object or entity, entity, ans, session, inject, on_request)
+    segs = segments(scene)
+    if not inject and segs:
+        segs = [Segment(segs[0].start, segs[-1].end, [i for s in segs for i in s.frames])]
+    return answer_change(asker, cq, segs)
 
 
 @dataclass

@@ -16,6 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from finder.errors import FinderError
 from finder.harness.context import StepContext, holds, resolve_step
+from finder.harness.recover import keep_same, mark_weak, reopen_support
 from finder.harness.session import HistoryEntry, Session
 from finder.state import FinderResult, Vec3
 
@@ -110,6 +111,14 @@ def run_chain(
             except FinderError as exc:
                 res = None
                 sr = _step_result(k, text, ctx, status="error", reason=str(exc)[:300], injected=injected_summary(ctx))
+            if res is not None and ctx.exclude is not None:
+                res = other_instance(res, ctx)
+                if _is_excluded(res, ctx):  # the loop's evidence held no other one: look room by room
+                    res = _other_by_room(finder, scene, ctx) or res
+            if res is not None and ctx.support is not None:  # "the mug on it": re-open a weak "it"
+                res = reopen_support(finder, scene, session, ctx, res)
+            if ctx.reference == "same":  # "the same desk" is the remembered one
+                res = keep_same(res, ctx)
             if res is not None:
                 ev = res.evidence
                 sr = _step_result(
@@ -125,12 +134,89 @@ def run_chain(
                     injected=injected_summary(ctx),
                 )
                 if inject:
-                    role = "held" if holds(text) else "place"
-                    session.record(res, text, step=k, step_label=ctx.request.step_label, role=role)
+                    other_held = ctx.reference == "other" and ctx.exclude is not None and ctx.exclude.role == "held"
+                    role = "held" if holds(text) or other_held else "place"
+                    entry = session.record(res, text, step=k, step_label=ctx.request.step_label, role=role)
+                    if entry is not None:
+                        mark_weak(entry, res)
         out.append(sr)
         if on_step is not None:
             on_step(sr, ctx, res)
     return out
+
+
+def other_instance(res: FinderResult, ctx: StepContext) -> FinderResult:
+    """ "the other one": ``res`` unless it is the excluded instance (within ``SAME_PLACE_M``); then the
+    best-ranked card of the loop's evidence of that category somewhere else, as the step's answer."""
+    import math
+
+    from finder.harness.context import SAME_PLACE_M
+    from finder.language import vocab as V
+
+    ex = ctx.exclude
+    assert ex is not None
+    if res.status != "found" or res.centroid is None or ex.position is None:
+        return res
+    if math.dist(res.centroid, ex.position) > SAME_PLACE_M:
+        ctx.notes.append("the loop's answer is not the excluded one")
+        return res
+    key = V.canonical(res.label or "") or res.label or ex.name
+    cards = [c for s in res.trace if s.context is not None for c in s.context.cards]
+    cards = [
+        c
+        for c in cards
+        if (V.canonical(c.label) or c.label) == key and math.dist(c.centroid, ex.position) > SAME_PLACE_M
+    ]
+    if not cards:
+        ctx.notes.append("no other instance in the loop's evidence: kept its answer")
+        return res
+    c = max(cards, key=lambda c: (c.rank_score, c.detection_score, c.n_views))
+    half = [s / 2 for s in c.size]
+    ctx.notes.append(f"the other {key}: card {c.candidate_key} at {', '.join(f'{v:.2f}' for v in c.centroid)}")
+    return res.model_copy(
+        update={
+            "centroid": c.centroid,
+            "bbox_min": tuple(a - h for a, h in zip(c.centroid, half)),
+            "bbox_max": tuple(a + h for a, h in zip(c.centroid, half)),
+            "candidate_key": c.candidate_key,
+            "label": c.label,
+            "evidence": c,
+            "views": list(c.views),
+            "first_seen": c.first_seen,
+            "last_seen": c.last_seen,
+            "reason": f"the other {key} (not the one of step {ex.step}): {c.candidate_key}",
+        }
+    )
+
+
+def _is_excluded(res: FinderResult, ctx: StepContext) -> bool:
+    import math
+
+    from finder.harness.context import SAME_PLACE_M
+
+    ex = ctx.exclude
+    if ex is None or ex.position is None or res.centroid is None:
+        return False
+    return math.dist(res.centroid, ex.position) <= SAME_PLACE_M
+
+
+def _other_by_room(finder: Finder, scene: Scene, ctx: StepContext) -> FinderResult | None:
+    """ "the other one" searched in each room (the excluded one's room last); the first found
+    result that is not the excluded instance."""
+    assert ctx.request is not None and ctx.exclude is not None
+    ex_room = ctx.exclude.room
+    rooms = sorted((r.name for r in scene.rooms), key=lambda r: r == ex_room)
+    for room in rooms:
+        req = ctx.request.model_copy(update={"room": room, "resolved_objects": [], "memory_hints": []})
+        try:
+            res = finder.find(scene, req)
+        except FinderError:
+            continue
+        res = other_instance(res, ctx)
+        if res.status == "found" and not _is_excluded(res, ctx):
+            ctx.notes.append(f"the other one found in the {room}")
+            return res
+    return None
 
 
 def inside_box(p: Sequence[float] | None, lo: Sequence[float], hi: Sequence[float], tol: float = 0.1) -> bool:

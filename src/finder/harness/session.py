@@ -18,7 +18,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from finder.language import vocab as V
-from finder.state import FinderResult, MemoryHint, ResolvedObject, Vec3
+from finder.state import ClarifyOption, FinderResult, MemoryHint, ResolvedObject, Vec3
 
 SESSION_VERSION = 1
 
@@ -46,6 +46,14 @@ class HistoryEntry(BaseModel):
     role: str = "object"  # "held" for an object picked up, "place" for where something goes
     resolved_at: str = ""  # wall-clock ISO time of the resolution
     evidence: str = ""  # the judge's reason
+    # what frames appended to a live scene later showed (finder.harness.recheck): "confirmed"
+    # (still there) or "moved" (its place seen, it not); None: not re-checked. And the last such frame
+    recheck: str | None = None
+    recheck_frame: int | None = None
+    # a weak grounding (finder.harness.recover): low margin over another instance of its category,
+    # whose positions a later contradicting step may re-open the choice with
+    uncertain: bool = False
+    alternatives: list[Vec3] = Field(default_factory=list)
 
     @field_validator("name")
     @classmethod
@@ -53,6 +61,18 @@ class HistoryEntry(BaseModel):
         if not any(c.isalnum() for c in v):
             raise ValueError("an entry needs the name of what was resolved (a word, e.g. 'mug')")
         return v
+
+
+class AskedQuestion(BaseModel):
+    """The last question Finder asked back (a "needs_clarification" result) and the option the
+    answer chose: "the other one" later means an option not chosen (``Session.other``)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    query: str
+    question: str
+    options: list[ClarifyOption] = Field(default_factory=list)
+    chosen: int | None = None  # the chosen option's number
 
 
 class Session(BaseModel):
@@ -70,6 +90,7 @@ class Session(BaseModel):
     context_objects: list[str] = Field(default_factory=list)  # known context objects (supports, landmarks)
     holding: int | None = Field(None, ge=0)  # index in history of the object currently held ("it")
     notes: list[str] = Field(default_factory=list)
+    asked: AskedQuestion | None = None  # the last question asked back, and what the answer chose
 
     # ------------------------------------------------------------ persistence
     def save(self, path: Path | str) -> Path:
@@ -160,6 +181,23 @@ class Session(BaseModel):
         )
         self.add(entry)
         return entry
+
+    def record_answer(self, asked: FinderResult, answered: FinderResult | None = None) -> HistoryEntry | None:
+        """Keep the question of ``asked`` (a "needs_clarification" result) and, when ``answered``
+        (the result the answer ended at) is found, the chosen option, recorded as any found result."""
+        chosen = next((o.number for o in asked.options if answered and o.candidate_key == answered.candidate_key), None)
+        self.asked = AskedQuestion(
+            query=asked.query, question=asked.question or "", options=list(asked.options), chosen=chosen
+        )
+        return self.record(answered, asked.query) if answered is not None else None
+
+    def other(self) -> ClarifyOption | None:
+        """The option of the last question that "the other one" means: the one not chosen when the
+        question offered two; None when no question was answered, or several are left."""
+        if self.asked is None or self.asked.chosen is None:
+            return None
+        rest = [o for o in self.asked.options if o.number != self.asked.chosen]
+        return rest[0] if len(rest) == 1 else None
 
     def add(self, entry: HistoryEntry) -> None:
         self.history.append(entry)

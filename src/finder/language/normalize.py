@@ -146,8 +146,9 @@ def _chat_only(words: list[str], content: frozenset[str]) -> bool:
 
 
 def _mark_chat_pieces(text: str, toks: list[_Tok], content: frozenset[str]) -> None:
-    """Drop a first piece before a comma (at most ``COLON_LEAD_WORDS`` words) and a last piece after
-    a comma or sentence mark (at most ``CHAT_PIECE_WORDS``) that are chat only (``_chat_only``);
+    """Drop a first piece before a comma (at most ``COLON_LEAD_WORDS`` words) and the last piece of
+    each sentence, after a comma or sentence mark (at most ``CHAT_PIECE_WORDS``), that are chat only
+    (``_chat_only``: "..., I think. It is ceramic.");
     only with WordNet, which says what is no noun."""
     kept = [t for t in toks if not t.drop]
     if S.parts_of_speech("one") is None or len(kept) < 4:
@@ -157,9 +158,13 @@ def _mark_chat_pieces(text: str, toks: list[_Tok], content: frozenset[str]) -> N
         if _chat_only([t.word for t in kept[: ends[0] + 1]], content):
             for t in kept[: ends[0] + 1]:
                 t.drop = True
-    if ends and len(kept) - 1 - ends[-1] <= C.CHAT_PIECE_WORDS and ends[-1] >= 1:
-        if _chat_only([t.word for t in kept[ends[-1] + 1 :]], content):
-            for t in kept[ends[-1] + 1 :]:
+    # the last piece of every sentence, not only of the text ("It's beside the remote, I think. It's
+    # ceramic."): a sentence ends at a sentence mark or at the end of the text
+    stops = [k for k in ends if re.search(r"[.!?;]", text[kept[k].end : kept[k + 1].start])] + [len(kept) - 1]
+    for e in stops:
+        b = max((k for k in ends if k < e), default=-1)
+        if b >= 1 and e - b <= C.CHAT_PIECE_WORDS and _chat_only([t.word for t in kept[b + 1 : e + 1]], content):
+            for t in kept[b + 1 : e + 1]:
                 t.drop = True
 
 

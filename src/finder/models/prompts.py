@@ -318,6 +318,10 @@ def card_facts(card: EvidenceCard) -> dict[str, Any]:
         "height_m": _r(card.height, 2),
         "n_views": card.n_views,
     }
+    if card.n_sightings:  # "detected in 3 of the 9 searched views that show its place"
+        d["views_showing_place"] = card.n_sightings
+    if len(card.label_votes) > 1:  # the views disagree: "label votes: desk 7, table 2"
+        d["label_votes"] = {k: _r(v, 2) for k, v in card.label_votes.items()}
     if card.color_name:
         d["colour"] = card.color_name
     if card.wall_distance is not None:

@@ -79,6 +79,25 @@ REALISTIC: dict[str, float | int] = {
 }
 NOISE_PRESETS: dict[str, dict[str, float | int]] = {"realistic": REALISTIC}
 
+# the preset's faults by kind, for a sweep that turns one kind on at a time (``fault_options``;
+# ``finder bench noise --preset-noise realistic --per-fault``)
+FAULT_KINDS: dict[str, tuple[str, ...]] = {
+    "misses": ("miss_rate", "phrase_recall_spread"),
+    "confusion": ("confusion_rate",),
+    "false_positives": ("false_positive_rate", "score_noise"),
+    "split": ("split_rate",),
+    "merge": ("merge_rate", "merge_distance_px"),
+    "mask_border": ("mask_jitter",),
+    "depth_holes": ("depth_hole_rate",),
+    "pose_jitter": ("pose_jitter_deg", "pose_jitter_m"),
+}
+
+
+def fault_options(preset: str, kind: str) -> dict[str, float | int]:
+    """The detector options of one fault ``kind`` at preset ``preset``'s rates (KeyError: unknown)."""
+    rates = NOISE_PRESETS[preset]
+    return {k: rates[k] for k in FAULT_KINDS[kind] if k in rates}
+
 
 def preset_options(name: str) -> dict[str, float | int]:
     """The detector options of noise preset ``name`` ({} for ""); ValueError for an unknown name."""

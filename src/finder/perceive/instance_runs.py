@@ -106,7 +106,7 @@ class InstanceRunCache:
         self._lock = threading.RLock()  # a finalizer may run inside a locked block (GC)
 
     def get(self, scene: Scene, frame_index: int) -> InstanceRuns | None:
-        key = (id(scene), frame_index)
+        key = (id(getattr(scene, "origin", scene)), frame_index)  # a live scene's snapshots share its entries
         with self._lock:
             runs = self._items.get(key)
             if runs is not None:
@@ -114,6 +114,7 @@ class InstanceRunCache:
             return runs
 
     def put(self, scene: Scene, frame_index: int, runs: InstanceRuns) -> None:
+        scene = getattr(scene, "origin", scene)  # a live scene's snapshots: entries live as long as it
         sid = id(scene)
         with self._lock:
             if sid not in self._scenes:

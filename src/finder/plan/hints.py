@@ -19,6 +19,9 @@ loop records the lines on ``LoopSnapshot.hint_effects``, their kinds on ``hint_k
 | suggested_rooms            | planner          | soft scopes added (weight 0.9)                             |
 | (no primary of the reading | planner          | ``next_reading``: the word's next reading is looked for    |
 |  seen so far)              |                  | (``TargetSpec.alternatives``), phrases from its own set     |
+| check_labels               | planner          | confusable categories detected under the primary's name    |
+|                            |                  | (``TargetSpec.check_labels``, kept for the episode): the   |
+|                            |                  | candidates' labels vote between them (``with_checks``)     |
 
 ``merge_explored`` keeps one constraint per place: the frame sets of every "frames" constraint
 are united into one, points and regions at the same centre keep the larger radius, rooms are
@@ -38,6 +41,7 @@ from finder.state import ExploredConstraint, HintEffect, HintKind, TargetSpec
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
+    from finder.state import LoopState
 
 # ScopePlan.frame_budgets key of the frames kept for candidate-local support detection
 SUPPORT_BUDGET_KEY = "support:local"
@@ -118,7 +122,8 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
     n = phrase_budget(target, config)
     phrases = list(target.phrases)
     if n <= len(phrases):
-        return phrases[:n] + choice_phrases(target, n)
+        base = phrases[:n] + choice_phrases(target, n)
+        return base + check_phrases(target, base)
     used = {V.normalize(p) for p in phrases}
     head = target.name.split()[-1]
     extra = [*L.alternative_phrases(target.name, used=phrases), *L.phrases_for(target.name), f"{head} object"]
@@ -128,7 +133,40 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
         if V.normalize(p) not in used:
             used.add(V.normalize(p))
             phrases.append(p)
-    return phrases + choice_phrases(target, n)
+    base = phrases + choice_phrases(target, n)
+    return base + check_phrases(target, base)
+
+
+def check_phrases(target: TargetSpec, have: list[str]) -> list[str]:
+    """One phrase of each confusable category checked under the target (``TargetSpec.check_labels``,
+    the judge's "confusable_check" hint) that ``have`` lacks."""
+    seen = {V.normalize(p) for p in have}
+    out = []
+    for name in target.check_labels:
+        p = next(iter(L.phrases_for(name)), name)
+        if V.normalize(p) not in seen:
+            seen.add(V.normalize(p))
+            out.append(p)
+    return out
+
+
+def with_checks(primary: TargetSpec, state: LoopState, config: FinderConfig) -> tuple[TargetSpec, list[HintEffect]]:
+    """The primary with the confusable categories the judge asked to check (``check_labels``),
+    those of the previous loop's plan kept; and the effect of each new one."""
+    if not config.feedback or state.loop_index == 0:
+        return primary, []
+    prev = state.previous_plan
+    kept = list(prev.primary.check_labels) if prev is not None and prev.primary.name == primary.name else []
+    asked = state.hints.check_labels if state.hints is not None else []
+    own = V.canonical(primary.name)
+    new = [c for c in dict.fromkeys(asked) if c not in kept and V.canonical(c) != own]
+    if not kept and not new:
+        return primary, []
+    effects = [
+        effect("confusable_check", f"'{c}' also detected under '{primary.name}': the candidates' labels vote")
+        for c in new
+    ]
+    return primary.model_copy(update={"check_labels": kept + new}), effects
 
 
 def choice_phrases(target: TargetSpec, n: int) -> list[str]:

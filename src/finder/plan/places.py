@@ -24,18 +24,25 @@ class FramePlaces:
     """``frame_places`` of every table row, each distinct (room name, room type, floor) coded, so
     a test of a scope runs once per distinct place instead of once per frame."""
 
-    def __init__(self, scene: Scene):
-        self.names, self.types, self.floors = frame_places(scene)
-        code: dict[tuple, int] = {}
-        self.distinct: list[tuple] = []
+    def __init__(self, scene: Scene, grown: FramePlaces | None = None):
+        """``grown``: the places of the scene's first rows (a live scene that grew since), kept;
+        only the rows after them are placed."""
+        start = len(grown.names) if grown is not None else 0
+        names, types, floors = frame_places(scene, start)
+        prev = grown or _NONE
+        self.names: list[str | None] = prev.names + names
+        self.types: list[str | None] = prev.types + types
+        self.floors: list[int | None] = prev.floors + floors
+        self.distinct: list[tuple] = list(prev.distinct)
+        code: dict[tuple, int] = {key: i for i, key in enumerate(self.distinct)}
         codes = []
-        for key in zip(self.names, self.types, self.floors):
+        for key in zip(names, types, floors):
             c = code.get(key)
             if c is None:
                 c = code[key] = len(self.distinct)
                 self.distinct.append(key)
             codes.append(c)
-        self.codes = np.asarray(codes, dtype=np.int64)
+        self.codes: np.ndarray = np.concatenate([prev.codes, np.asarray(codes, dtype=np.int64)])
 
     def where(self, test: Callable[[str | None, str | None, int | None], bool]) -> np.ndarray:
         """(N,) bool over table rows: ``test(name, type, floor)`` of each row's place."""
@@ -52,6 +59,20 @@ class FramePlaces:
 
 def frame_places_of(scene: Scene) -> FramePlaces:
     """The scene's ``FramePlaces``, built once per frame table and set of rooms (cached on the
-    table: a write to a frame, or other rooms, builds them again)."""
+    table: a write to a frame, or other rooms, builds them again; a live scene's new frames are
+    placed alone, the places of the earlier ones kept)."""
     rooms = tuple(r.model_dump_json() for r in scene.rooms)
-    return scene.table.derived(("router.places", rooms), lambda _t: FramePlaces(scene))
+    return scene.table.derived(
+        ("router.places", rooms), lambda _t: FramePlaces(scene), lambda old, _t, _m: FramePlaces(scene, old)
+    )
+
+
+class _NoPlaces:
+    names: list = []
+    types: list = []
+    floors: list = []
+    distinct: list = []
+    codes = np.zeros(0, dtype=np.int64)
+
+
+_NONE = _NoPlaces()

@@ -81,17 +81,19 @@ def room_at(position, scene: Scene) -> str | None:
     return room_of(np.asarray([position], dtype=float), scene.rooms, max_distance=0.5)[0]
 
 
-def frame_places(scene: Scene) -> tuple[list[str | None], list[str | None], list[int | None]]:
-    """Room name, room type and floor of every frame (labels first, else the camera's room footprint)."""
-    names: list[str | None] = [f.room for f in scene.frames]
+def frame_places(scene: Scene, start: int = 0) -> tuple[list[str | None], list[str | None], list[int | None]]:
+    """Room name, room type and floor of every frame (labels first, else the camera's room footprint),
+    from table row ``start`` on (a live scene's new frames)."""
+    frames = scene.frames[start:] if start else scene.frames
+    names: list[str | None] = [f.room for f in frames]
     missing = [i for i, n in enumerate(names) if n is None]
     if missing and scene.rooms:
-        pos = np.stack([scene.frames[i].position for i in missing])
+        pos = np.stack([frames[i].position for i in missing])
         for i, r in zip(missing, room_of(pos, scene.rooms, max_distance=0.3)):
             names[i] = r
     by_name = {r.name: r for r in scene.rooms}
     types, floors = [], []
-    for f, n in zip(scene.frames, names):
+    for f, n in zip(frames, names):
         room = by_name.get(n) if n else None
         types.append(room_kind(room.category or room.name) if room else (room_kind(n) if n else None))
         floors.append(f.floor if f.floor is not None else (room.floor if room else None))

@@ -138,8 +138,12 @@ class ScopeRouter(FrameRouter):
     def _features(self, scene: Scene, frames: Sequence[int]) -> np.ndarray:
         """(len(frames), 6) coverage features: camera position and weighted viewing direction."""
         dw = self.direction_weight
-        every = scene.table.derived(
-            ("router.features", dw), lambda t: np.concatenate([t.positions, dw * t.forwards], axis=1)
+
+        def rows(t, start: int = 0) -> np.ndarray:
+            return np.concatenate([t.positions[start:], dw * t.forwards[start:]], axis=1)
+
+        every = scene.table.derived(  # a live scene grows it by the new frames' rows (FrameTable.derived)
+            ("router.features", dw), rows, lambda old, t, m: np.concatenate([old, rows(t, m)])
         )
         return every[scene.table.rows_of(frames)] if len(frames) else np.zeros((0, 6))
 

@@ -68,6 +68,7 @@ from finder.plan.hints import (
     merge_explored,
     next_reading,
     retarget,
+    with_checks,
 )
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
 from finder.plan.rooms import resolve_room, room_at, room_kind, scene_floors, scene_rooms
@@ -161,6 +162,8 @@ class RulePlanner(Planner):
             alternatives=[r for r in readings if r != name],
             any_of=_choice_names(parsed, name) + [c for c in _purpose(primary_np) if c != name],
         )
+        primary, checks = with_checks(primary, state, config)
+        effects.extend(checks)
         ranking = _ranking_spec(parsed.ranking)
         self._primary_np, self._any_of = primary_np, primary.any_of
         supports = self._supports(parsed.supports, request, state, config, notes, primary.name)

@@ -1,7 +1,8 @@
 """RGB-D scenes: the model, loaders for several formats, validation.
 
 A scene's frames are a ``FrameTable`` (columns, a ``Frame`` made on access), so the index of a
-day-long recording of 100,000 frames costs arrays, not objects (``finder.scene.frames``).
+day-long recording of 100,000 frames costs arrays, not objects (``finder.scene.frames``). A scene
+grows while queries run (``Scene.new_live``, ``Scene.append_frame``: ``finder.scene.live``).
 """
 
 from __future__ import annotations

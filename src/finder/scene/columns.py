@@ -62,6 +62,21 @@ class PathColumn:
         assert self.strings is not None
         return PathColumn(self.root, None, [self.strings[r] for r in rows.tolist()])
 
+    def append(self, value: str | None, index: int, indices: np.ndarray) -> None:
+        """Add a row (``indices``: the frame indices of the rows so far). A name that follows the
+        template costs nothing; the first that does not spells the rows out once."""
+        if self.template is not None:
+            head, pad, tail = self.template
+            if value == f"{head}{index:0{pad}d}{tail}":
+                return
+            self.strings, self.template = self.values(indices), None
+        assert self.strings is not None
+        self.strings.append(value)
+
+    def head(self, n: int) -> PathColumn:
+        """The first ``n`` rows (a template is shared, strings copied: later appends are not seen)."""
+        return PathColumn(self.root, self.template, None if self.strings is None else self.strings[:n])
+
 
 class PathColumnBuilder:
     """Builds a PathColumn one row at a time, holding strings only once a name breaks the template."""
@@ -125,7 +140,7 @@ class Labels:
     """A column of small-vocabulary values (room names, floors): a code per row into ``values``,
     -1 for None."""
 
-    __slots__ = ("codes", "values", "_code", "_buf", "_list")
+    __slots__ = ("codes", "values", "_code", "_buf", "_list", "_grow")
 
     def __init__(self, codes: np.ndarray, values: list[Any]):
         self.codes = codes
@@ -133,6 +148,7 @@ class Labels:
         self._code = {v: i for i, v in enumerate(values)}
         self._buf: array | None = None  # codes being appended (``extend``), until ``frozen``
         self._list: list[Any] | None = None  # every row's value, made on the first read (a pointer a row)
+        self._grow: np.ndarray | None = None  # ``append``'s buffer: codes is its first rows
 
     @classmethod
     def encode(cls, items: Iterable[Any]) -> Labels:
@@ -195,3 +211,28 @@ class Labels:
 
     def take(self, rows: np.ndarray) -> Labels:
         return Labels(self.codes[rows].copy(), list(self.values))
+
+    def append(self, value: Any) -> None:
+        """Add one row in amortised O(1): the codes live in a buffer that doubles when full."""
+        n = len(self.codes)
+        buf = self._grow
+        if buf is None or n == len(buf):
+            buf = np.empty(max(16, 2 * n), dtype=np.int32)
+            buf[:n] = self.codes
+            self._grow = buf
+        code = -1
+        if value is not None:
+            code = self._code.get(value, len(self.values))
+            if code == len(self.values):
+                self._code[value] = code
+                self.values.append(value)
+        buf[n] = code
+        self.codes = buf[: n + 1]
+        if self._list is not None:
+            self._list.append(value)
+
+    def head(self, n: int) -> Labels:
+        """The first ``n`` rows, read-only (a view of the codes: later appends are not seen)."""
+        codes = self.codes[:n]
+        codes.setflags(write=False)
+        return Labels(codes, list(self.values))

@@ -14,7 +14,8 @@ Scene-wide queries (positions, viewing directions, timestamps) read the columns 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Sequence
+import threading
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, overload
@@ -94,6 +95,12 @@ class FrameTable(Sequence[Frame]):
 
     ``poses`` is read-only: a pose changes through ``frame.pose = ...`` (or ``set_pose``), which,
     like every write, bumps ``version`` so that caches of derived arrays (``derived``) rebuild.
+
+    A table grows with ``append`` (a live scene, ``finder.scene.live``): the columns are the first
+    rows of buffers that double when full (amortised O(1) a frame), and ``head(n)`` is a read-only
+    table of the first ``n`` rows (views: no copy), what a query on a growing scene works on. A
+    value derived with ``extend`` (``derived(key, build, extend)``) is shared by the table and its
+    heads and extended by the new rows only, instead of built again for each append.
     """
 
     def __init__(
@@ -118,15 +125,23 @@ class FrameTable(Sequence[Frame]):
         self.version = 0
         self._derived: dict[Any, tuple[int, Any]] = {}
         self._lookup: tuple[np.ndarray, np.ndarray | None, int | None] | None = None
+        self._grown = GrownValues()  # values derived with ``extend``, shared with this table's heads
+        self._buffers: dict[str, np.ndarray] | None = None  # ``append``'s buffers (None: not grown)
+        self._shared = False  # a head views these buffers: a write copies them first
 
     def __getstate__(self) -> dict[str, Any]:  # a pickle holds the columns, not the caches or views
         state = dict(self.__dict__)
         del state["poses"]
-        state.update(_derived={}, _lookup=None)
+        state.update(_derived={}, _lookup=None, _grown=None, _buffers=None, _shared=False)
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
+        self._grown = GrownValues()
+        self._poses = np.array(self._poses)  # a head's read-only view comes back as a table of its own
+        self.indices, self.timestamps, self.has_time = (
+            np.array(a) for a in (self.indices, self.timestamps, self.has_time)
+        )
         self.poses = self._poses.view()
         self.poses.setflags(write=False)
 
@@ -253,8 +268,16 @@ class FrameTable(Sequence[Frame]):
         """(N, 3) viewing directions, the cameras' z axes (a read-only view)."""
         return self.poses[:, :3, 2]
 
-    def derived(self, key: Any, build: Callable[[FrameTable], Any]) -> Any:
-        """``build(self)``, cached under ``key`` until the table changes (``version``)."""
+    def derived(
+        self, key: Any, build: Callable[[FrameTable], Any], extend: Callable[[Any, FrameTable, int], Any] | None = None
+    ) -> Any:
+        """``build(self)``, cached under ``key`` until the table changes (``version``).
+
+        With ``extend(value, table, m)`` (the value of the first ``m`` rows made the value of all
+        of ``table``'s rows) the value is shared with the table's heads and, when the table grows,
+        extended by the new rows instead of built again (``GrownValues``)."""
+        if extend is not None:
+            return self._grown.get(key, self, build, extend)
         hit = self._derived.get(key)
         if hit is not None and hit[0] == self.version:
             return hit[1]
@@ -262,33 +285,155 @@ class FrameTable(Sequence[Frame]):
         self._derived[key] = (self.version, value)
         return value
 
+    # ------------------------------------------------------------ growth (a live scene)
+    def append(
+        self,
+        index: int,
+        pose: np.ndarray,
+        timestamp: float | None,
+        room: Any,
+        floor: Any,
+        paths: Mapping[str, str | None],
+    ) -> None:
+        """Add a row at the end in amortised O(1) (buffers double when full; a head taken before
+        keeps viewing the old rows, which never change). The caller serialises appends (the live
+        scene's lock) and gives an ``index`` above every index so far, so the rows stay sorted."""
+        n = len(self.indices)
+        in_order = n == 0 or self._sorted()[1] is None  # the rows so far sorted by index
+        buf = self._buffers
+        if buf is None or n == len(buf["indices"]):
+            cap = max(64, 2 * n)
+            old = {"indices": self.indices, "poses": self._poses, "timestamps": self.timestamps}
+            buf = {k: np.empty((cap, *v.shape[1:]), dtype=v.dtype) for k, v in old.items()}
+            buf["has_time"] = np.empty(cap, dtype=bool)
+            for k, v in (*old.items(), ("has_time", self.has_time)):
+                buf[k][:n] = v
+            self._buffers = buf
+        buf["indices"][n] = index
+        buf["poses"][n] = pose
+        buf["timestamps"][n] = np.nan if timestamp is None else timestamp
+        buf["has_time"][n] = timestamp is not None
+        for stream, col in self.paths.items():
+            col.append(paths.get(stream), index, self.indices)
+        self.rooms.append(room)
+        self.floors.append(floor)
+        first = int(buf["indices"][0])
+        self.indices, self._poses = buf["indices"][: n + 1], buf["poses"][: n + 1]
+        self.timestamps, self.has_time = buf["timestamps"][: n + 1], buf["has_time"][: n + 1]
+        self.poses = self._poses.view()
+        self.poses.setflags(write=False)
+        self._lookup = (self.indices, None, first if index - first == n else None) if in_order else None
+        self.version += 1
+        self._derived.clear()  # values derived without ``extend`` build again; those with it extend
+
+    def head(self, n: int | None = None) -> FrameTable:
+        """A read-only table of the first ``n`` rows (all by default): views of this table's columns,
+        so it costs no copy, and later appends are not seen. It shares the values derived with
+        ``extend``. Serialise it with ``append`` (the live scene's lock)."""
+        n = len(self) if n is None else n
+        idx, poses, ts, has = self.indices[:n], self._poses[:n], self.timestamps[:n], self.has_time[:n]
+        for v in (idx, poses, ts, has):
+            v.setflags(write=False)
+        out = FrameTable(
+            idx,
+            poses,
+            ts,
+            has,
+            self.rooms.head(n),
+            self.floors.head(n),
+            {s: c.head(n) for s, c in self.paths.items()},
+        )
+        if self._lookup is not None and self._lookup[1] is None:  # sorted: so is the head
+            first = int(idx[0]) if n and int(idx[-1]) - int(idx[0]) == n - 1 else None
+            out._lookup = (out.indices, None, first)
+        out._grown = self._grown
+        self._shared = True
+        return out
+
     # ------------------------------------------------------------ writes (through FrameRow)
     def _changed(self) -> None:
         self.version += 1
         self._derived.clear()
+        self._grown = GrownValues()  # a row changed: nothing derived from the rows so far holds
+
+    def _write(self) -> None:
+        """Before a write to a row: a table whose buffers a head views copies them first, so that
+        the head (a query running on it) never sees the change."""
+        if self._shared:
+            self._shared = False
+            self._buffers = None
+            self.indices, self._poses = self.indices.copy(), self._poses.copy()
+            self.timestamps, self.has_time = self.timestamps.copy(), self.has_time.copy()
+            self.rooms, self.floors = self.rooms.take(np.arange(len(self))), self.floors.take(np.arange(len(self)))
+            self.poses = self._poses.view()
+            self.poses.setflags(write=False)
+            self._lookup = None
 
     def set_index(self, row: int, value: int) -> None:
+        self._write()
         self.indices[row] = int(value)
         self._lookup = None
         self._changed()
 
     def set_pose(self, row: int, value: np.ndarray) -> None:
+        self._write()
         self._poses[row] = np.asarray(value, dtype=np.float64).reshape(4, 4)
         self._changed()
 
     def set_timestamp(self, row: int, value: float | None) -> None:
+        self._write()
         self.has_time[row] = value is not None
         self.timestamps[row] = np.nan if value is None else float(value)
         self._changed()
 
     def set_label(self, column: str, row: int, value: Any) -> None:
+        self._write()
         getattr(self, column).set(row, value)
         self._changed()
 
     def set_path(self, stream: str, row: int, value: Path | str | None) -> None:
+        self._write()
         col = self.paths[stream]
         if col.strings is None:  # spell the template out: this row's name no longer follows it
             col.strings, col.template = col.values(self.indices), None
         assert col.strings is not None
         col.strings[row] = None if value is None else str(value)  # absolute stays absolute under root
         self._changed()
+
+
+class GrownValues:
+    """Values derived from a table's rows with ``extend`` (``FrameTable.derived``), shared by a
+    growing table and its heads: per key the last few (row count, value), so a head of ``n`` rows
+    takes the value of ``n`` rows, else extends the value of the most rows below ``n`` by the
+    rest, else builds it. Rows never change once appended (a write starts a new store), so the
+    value of the first ``m`` rows holds for every table of this store with ``m`` or more rows."""
+
+    KEEP = 4  # values kept per key: a few queries at different row counts
+
+    def __init__(self) -> None:
+        self._items: dict[Any, list[tuple[int, Any]]] = {}
+        self._lock = threading.Lock()
+
+    def get(
+        self,
+        key: Any,
+        table: FrameTable,
+        build: Callable[[FrameTable], Any],
+        extend: Callable[[Any, FrameTable, int], Any],
+    ) -> Any:
+        n = len(table)
+        with self._lock:
+            have = list(self._items.get(key, ()))
+        for m, value in have:
+            if m == n:
+                return value
+        below = [(m, v) for m, v in have if m < n]
+        if below:
+            m, base = max(below, key=lambda e: e[0])
+            value = extend(base, table, m)
+        else:
+            value = build(table)
+        with self._lock:
+            kept = [e for e in self._items.get(key, ()) if e[0] != n] + [(n, value)]
+            self._items[key] = sorted(kept, key=lambda e: e[0])[-self.KEEP :]
+        return value

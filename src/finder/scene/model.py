@@ -16,6 +16,9 @@ scene of thousands of frames reads no image at all. The index itself is a ``Fram
 recording of 100,000 frames holds no Python object per frame. The first read of a frame runs the
 deep per-frame check of ``finder scene check`` (``Scene.check_frame``); a frame failing it
 is recorded in ``Scene.unreadable`` and its image accessors raise ``FrameReadError``.
+
+A scene can grow while queries run (``Scene.append_frame``, ``finder.scene.live``): a query
+works on ``Scene.snapshot()``, the frames arrived so far, which later appends never change.
 """
 
 from __future__ import annotations
@@ -239,7 +242,11 @@ class Scene:
     allow_outside_paths: bool = False  # frame files may resolve outside ``root``
     unreadable: dict[int, SkippedFrame] = field(default_factory=dict)  # frames that failed the deep check
     cache: ImageCache = field(default_factory=ImageCache, repr=False)
+    live: bool = False  # frames may be appended while queries run (``finder.scene.live``)
     _checked: set[int] = field(default_factory=set, init=False, repr=False)  # frames that passed it
+    _memory: dict[int, dict[str, np.ndarray]] | None = field(default=None, init=False, repr=False)  # live images
+    _live: Any = field(default=None, init=False, repr=False)  # a live scene's lock and folder (LiveState)
+    _origin: Scene | None = field(default=None, init=False, repr=False)  # the live scene a snapshot is of
 
     def __setattr__(self, name: str, value: Any) -> None:
         if name == "frames" and not isinstance(value, FrameTable):
@@ -320,6 +327,9 @@ class Scene:
         """Decode one image of ``frame`` ("color", "depth" or "instance"), bypassing the cache."""
         from finder.scene import imageio
 
+        held = self._memory.get(frame.index) if self._memory is not None else None
+        if held is not None and kind in held:  # a live frame kept in memory
+            return held[kind]
         if kind == "color":
             return imageio.read_color(frame.color_path)
         if kind == "depth":
@@ -329,7 +339,43 @@ class Scene:
         return imageio.read_instance(frame.instance_path)
 
     def _cached(self, kind: str, frame: Frame) -> np.ndarray:
+        held = self._memory.get(frame.index) if self._memory is not None else None
+        if held is not None:  # a frame appended to a live scene without a folder: already decoded
+            return held[kind]
         return self.cache.get((kind, frame.index), lambda: self.read_image(kind, frame))
+
+    # ------------------------------------------------------------ a live scene (finder.scene.live)
+    @classmethod
+    def new_live(cls, name: str, color_intrinsics: Intrinsics, **options: Any) -> Scene:
+        """An empty scene that grows with ``append_frame`` (``finder.scene.live.new_live_scene``)."""
+        from finder.scene.live import new_live_scene
+
+        return new_live_scene(name, color_intrinsics, **options)
+
+    def append_frame(self, color: Any, depth: Any, pose: Any, **frame: Any) -> int:
+        """Validate one posed RGB-D frame as ``finder scene check`` does and append it (a SceneError
+        naming what is wrong otherwise); returns its index (``finder.scene.live.append_frame``)."""
+        from finder.scene.live import append_frame
+
+        return append_frame(self, color, depth, pose, **frame)
+
+    def snapshot(self) -> Scene:
+        """The frames arrived so far, fixed: what a query works on (``self`` when not live)."""
+        from finder.scene.live import snapshot
+
+        return snapshot(self) if self.live else self
+
+    @property
+    def origin(self) -> Scene:
+        """The scene per-scene caches belong to: the live scene of a snapshot, else this one."""
+        return self._origin if self._origin is not None else self
+
+    def seen_until(self) -> dict[str, Any] | None:
+        """A live scene or a snapshot of one: its last frame (index, timestamp) and frame count."""
+        if not (self.live or self._origin is not None) or len(self.frames) == 0:
+            return None
+        last = self.table[len(self.frames) - 1]
+        return {"frame": last.index, "timestamp": last.timestamp, "frames": len(self.frames)}
 
     def check_frame(self, index: int) -> None:
         """Run the deep check of ``finder scene check`` on frame ``index`` once, through the cache;

@@ -24,7 +24,9 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from finder.config import FinderConfig, preset
 from finder.errors import ConfigError
+from finder.service.answers import answer_routes
 from finder.service.jobs import Job, JobManager
+from finder.service.live import live_scene_routes
 from finder.service.models import (
     ErrorBody,
     FindBody,
@@ -96,17 +98,19 @@ def install_error_handlers(app: FastAPI) -> None:
 
 
 class BodyLimit:
-    """ASGI middleware: 413 for a body over ``limit`` bytes (declared or streamed), else replay it."""
+    """ASGI middleware: 413 for a body over ``limit`` bytes (declared or streamed), else replay it;
+    a POST of a frame (a path ending "/frames") may hold ``frame_limit`` bytes."""
 
-    def __init__(self, app, limit: int):
-        self.app, self.limit = app, limit
+    def __init__(self, app, limit: int, frame_limit: int | None = None):
+        self.app, self.limit, self.frame_limit = app, limit, frame_limit or limit
 
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
-        too_big = _error(413, f"request body over {self.limit} bytes", "body", fix="send a smaller body")
+        limit = self.frame_limit if str(scope.get("path", "")).endswith("/frames") else self.limit
+        too_big = _error(413, f"request body over {limit} bytes", "body", fix="send a smaller body")
         declared = dict(scope.get("headers") or ()).get(b"content-length")
-        if declared is not None and declared.isdigit() and int(declared) > self.limit:
+        if declared is not None and declared.isdigit() and int(declared) > limit:
             return await too_big(scope, receive, send)
         chunks, size, more = [], 0, True
         while more:
@@ -115,7 +119,7 @@ class BodyLimit:
                 return
             chunks.append(msg.get("body", b""))
             size += len(chunks[-1])
-            if size > self.limit:
+            if size > limit:
                 return await too_big(scope, receive, send)
             more = msg.get("more_body", False)
         replayed = False
@@ -244,11 +248,13 @@ def create_app(settings: ServiceSettings, *, finder_factory: Callable | None = N
     )
     app.state.scenes, app.state.sessions, app.state.jobs = scenes, sessions, jobs
     install_error_handlers(app)
-    app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    app.add_middleware(BodyLimit, limit=settings.max_body_bytes, frame_limit=settings.max_frame_bytes)
     v1 = APIRouter(prefix="/v1", dependencies=_auth(settings.token), responses=ERRORS)
     _scene_routes(v1, scenes)
     _job_routes(v1, settings, scenes, sessions, jobs)
+    answer_routes(v1, jobs, scenes)  # POST /v1/jobs/{id}/answer (finder.service.answers)
     _session_routes(v1, sessions)
+    live_scene_routes(v1, settings, scenes)  # POST /v1/scenes, .../frames: a live scene (finder.service.live)
     app.include_router(v1)
 
     @app.get("/healthz")

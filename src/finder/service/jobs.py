@@ -166,6 +166,15 @@ class JobManager:
                 )
         return job
 
+    def answered(self, job: Job, result: FinderResult) -> Job:
+        """Record the result an answer to the job's question ended at (``finder.service.answers``);
+        a found one joins the job's session as any found result does."""
+        with self._cv:
+            job.status, job.result, job.finished_at = result.status, result, time.time()
+        if job.session_id:
+            self.sessions.record(job.session_id, job.id, job.request, result)
+        return job
+
     def counts(self) -> dict[str, int]:
         with self._cv:
             out: dict[str, int] = {}

@@ -18,8 +18,9 @@ SAFE_PRESETS: tuple[str, ...] = tuple(
     n for n, p in PRESETS.items() if not any(isinstance(v, Mapping) for v in p.values())
 )
 
-JobStatus = Literal["queued", "running", "found", "not_found", "error", "cancelled"]
-FINAL_STATUSES: frozenset[str] = frozenset({"found", "not_found", "error", "cancelled"})
+JobStatus = Literal["queued", "running", "found", "not_found", "error", "cancelled", "needs_clarification"]
+# "needs_clarification" ends the episode too: the job waits for POST /v1/jobs/{id}/answer (finder.service.answers)
+FINAL_STATUSES: frozenset[str] = frozenset({"found", "not_found", "error", "cancelled", "needs_clarification"})
 Id = Annotated[str, Field(min_length=1, max_length=64)]
 
 
@@ -42,6 +43,10 @@ class ServiceSettings(Strict):
     max_sessions: int = Field(256, ge=1, le=100_000)  # least recently used evicted first
     max_session_history: int = Field(32, ge=1, le=1000)
     max_cached_scenes: int = Field(8, ge=1, le=1000)
+    # live scenes (POST /v1/scenes, .../frames): held in memory, so bounded in number and in frames
+    max_live_scenes: int = Field(4, ge=0, le=1000)
+    max_live_frames: int = Field(20_000, ge=1, le=1_000_000)  # per live scene
+    max_frame_bytes: int = Field(16 * 2**20, ge=1024, le=256 * 2**20)  # a POST .../frames body
     presets: tuple[str, ...] = SAFE_PRESETS
 
     @field_validator("presets")
@@ -64,6 +69,7 @@ class ConfigOverrides(Strict):
     support_execution: SupportExecution | None = None
     feedback: bool | None = None
     seed: int | None = Field(None, ge=0, le=2**31 - 1)
+    ask: Literal["auto", "never"] | None = None  # "auto": a tie ends the job needs_clarification
 
 
 class FindBody(FinderRequest):

@@ -5,6 +5,9 @@ not starting with '.'), so '/', '..' and absolute paths never reach the file sys
 (a symlink, say) that resolves outside the root is refused before anything in it is read. Scenes
 load lazily on first use (``load_scene`` with ``allow_outside_paths=False``, so frame files stay
 inside the scene folder) and stay cached, least recently used evicted beyond ``max_cached``.
+
+Live scenes (``finder.scene.live``, ``POST /v1/scenes``) live here too, in memory, by name (a
+name no scene folder of the root has), never evicted: ``create_live`` / ``live`` / ``drop_live``.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 import re
 import threading
 from collections import OrderedDict, deque
+from collections.abc import Callable
 from pathlib import Path
 
 from finder.errors import ConfigError, FinderError
@@ -33,6 +37,7 @@ class SceneRegistry:
         self._lock = threading.Lock()
         self._loading: dict[str, threading.Lock] = {}
         self.resolved: deque[Path] = deque(maxlen=1000)  # folders this registry resolved (tests audit it)
+        self._live: dict[str, Scene] = {}  # live scenes by name (finder.scene.live)
 
     # ------------------------------------------------------------ names
     def _inside(self, path: Path) -> bool:
@@ -77,12 +82,53 @@ class SceneRegistry:
             out.append(entry.name)
             if len(out) >= MAX_LISTED:
                 break
-        return out
+        with self._lock:
+            return sorted({*out, *self._live})
+
+    # ------------------------------------------------------------ live scenes
+    def create_live(self, name: str, make: Callable[[], Scene], max_live: int) -> Scene:
+        """Register the live scene ``make()`` under ``name``: 409 when a scene (a folder or a live
+        one) has the name, or ``max_live`` live scenes exist."""
+        try:
+            self.path(name)  # 400 for a bad name, 403 outside the root; a folder: taken
+            taken = True
+        except ServiceError as e:
+            if e.status != 404:
+                raise
+            taken = False
+        with self._lock:
+            if taken or name in self._live:
+                raise ServiceError(
+                    409,
+                    f"a scene named {name!r} exists already ({'a folder' if taken else 'a live scene'})",
+                    "name",
+                    fix="name the new live scene otherwise, or append to this one: POST /v1/scenes/{name}/frames",
+                )
+            if len(self._live) >= max_live:
+                raise ServiceError(
+                    409,
+                    f"the server holds {len(self._live)} live scenes, its limit",
+                    "name",
+                    fix="delete one (DELETE /v1/scenes/{name}), or ask the operator for more (max_live_scenes)",
+                )
+            scene = self._live[name] = make()
+        return scene
+
+    def live(self, name: str) -> Scene | None:
+        with self._lock:
+            return self._live.get(name)
+
+    def drop_live(self, name: str) -> Scene | None:
+        with self._lock:
+            return self._live.pop(name, None)
 
     # ------------------------------------------------------------ loading
     def get(self, name: str) -> Scene:
-        """The loaded scene ``name`` (loaded once; concurrent first requests wait for one load)."""
+        """The loaded scene ``name`` (loaded once; concurrent first requests wait for one load), or
+        the live scene ``name`` (a query takes its snapshot: ``Finder.find``)."""
         with self._lock:
+            if name in self._live:
+                return self._live[name]
             if name in self._scenes:
                 self._scenes.move_to_end(name)
                 return self._scenes[name]
@@ -113,7 +159,7 @@ class SceneRegistry:
 
     def cached(self, name: str) -> Scene | None:
         with self._lock:
-            return self._scenes.get(name)
+            return self._live[name] if name in self._live else self._scenes.get(name)
 
 
 def _resolve(path: Path) -> Path | None:

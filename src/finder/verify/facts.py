@@ -89,9 +89,31 @@ def measured(rel: SupportRelationEvidence, context: LoopContext) -> bool:
     return rel.source in ("detected", "geometry") and support_detected(context, rel.support_target)
 
 
-def relation_violated(rel: SupportRelationEvidence, context: LoopContext) -> bool:
-    """A *measured* violation: the support was measured and the geometry says no."""
-    return rel.satisfied is False and measured(rel, context)
+# relations whose landmark shares the target's views (it holds it, lies under it, stands at its side)
+LOCAL_RELATIONS: frozenset[str] = frozenset({"on", "under", "beside", "next_to", "inside"})
+UNSEEN_VIEWS = 3  # the candidate's own views searched for a landmark detected nowhere
+
+
+def landmark_unseen(card: EvidenceCard, rel: SupportRelationEvidence, context: LoopContext) -> int:
+    """How many of the candidate's own views were searched for the landmark of a local relation
+    ("on", "beside", "next to", "under", "inside") that was detected nowhere, when at least
+    ``UNSEEN_VIEWS`` were (else 0). Such a landmark is not at its side: the views that show the
+    candidate show what holds it or stands beside it, and none of them showed one. A relation stated
+    as not holding ("not on the table") is never read so."""
+    if rel.satisfied is not None or rel.source != "unavailable" or rel.negated or rel.relation not in LOCAL_RELATIONS:
+        return 0
+    if context.support_detection_summary.get(rel.support_target) != 0:
+        return 0
+    n = len(set(card.views) & set(context.searched_views.get(rel.support_target, ())))
+    return n if n >= UNSEEN_VIEWS else 0
+
+
+def relation_violated(rel: SupportRelationEvidence, context: LoopContext, card: EvidenceCard | None = None) -> bool:
+    """A *measured* violation: the support was measured and the geometry says no; or, given the
+    ``card``, a local relation's landmark detected nowhere in its own searched views (``landmark_unseen``)."""
+    if rel.satisfied is False and measured(rel, context):
+        return True
+    return card is not None and landmark_unseen(card, rel, context) > 0
 
 
 BETWEEN_PENALTY = 0.2  # per metre a satisfied "between" lies off the line joining its landmarks
@@ -102,7 +124,7 @@ def relation_term(card: EvidenceCard, context: LoopContext) -> float:
     not reached yet: 0.8 times the share seen, ``cards.count_progress``)."""
     vals = []
     for rel in card.support_relations:
-        if relation_violated(rel, context):
+        if relation_violated(rel, context, card):
             vals.append(-1.0)
         elif rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
             between = rel.relation == "between" and not rel.negated  # the most central of several first
@@ -128,6 +150,8 @@ def core_constraints_ok(card: EvidenceCard, context: LoopContext) -> bool:
     for rel in card.support_relations:
         if rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
             continue
+        if landmark_unseen(card, rel, context):
+            return False
         if rel.source != "recalled" and (
             not support_detected(context, rel.support_target) or rel.source == "unavailable"
         ):
@@ -221,7 +245,12 @@ def find_contradictions(
     if ver.color_match == "mismatch" and plan.primary.attributes.color:
         out.append(Contradiction("colour", f"colour {card.color_name} is not {plan.primary.attributes.color}"))
     for rel in card.support_relations:
-        if relation_violated(rel, context):
+        unseen = landmark_unseen(card, rel, context)
+        if unseen:
+            out.append(
+                Contradiction("relation", f"no {rel.support_target} in the {unseen} views of it searched for one")
+            )
+        elif relation_violated(rel, context):
             d = f" ({rel.distance:.2f} m)" if rel.distance is not None else ""
             if rel.negated:
                 out.append(

@@ -13,7 +13,10 @@ Decision order, first match wins:
 3. several viable candidates while a support target was detected nowhere -> the relation
    evidence is unavailable (never negative); continue once to retarget that support if
    budget remains, otherwise go on to 4;
-4. one viable candidate clearly strongest (margin, halved when it was also last loop's
+4. in the first loop, an answer the views do not agree on (split label votes, one view, few of
+   the views that show its place, an inconclusive relation: ``finder.verify.corroboration``)
+   -> continue, following it up, its confusable categories detected under the target's name;
+   one viable candidate clearly strongest (margin, halved when it was also last loop's
    best) -> accept; several indistinguishable ones while a landmark of theirs was seen
    nowhere (and budget remains) -> continue with routing, the ambiguity is not shown yet;
    several indistinguishable ones all satisfying room and relation
@@ -22,6 +25,8 @@ Decision order, first match wins:
    routing follow-ups while budget remains, else accept the best non-contradicted candidate.
 
 It never returns continue at the last loop (``state.loop_index == config.max_loops - 1``).
+With config ``ask`` "auto", a final accept or abort between tied candidates becomes the fourth
+decision, ``clarify`` (ask which one is meant; ``finder.verify.clarify``).
 ``heuristic`` is the paper's "Rule Judge" ablation: accept whatever was selected.
 
 Hints name every kind of explored constraint: a "point" per rejected candidate standing alone, a
@@ -63,7 +68,16 @@ from finder.state import (
     TargetSpec,
     Verification,
 )
-from finder.verify.facts import Contradiction, core_constraints_ok, find_contradictions, strength, too_close_to_call
+from finder.verify.clarify import Scored, ask_back
+from finder.verify.corroboration import check_labels, doubts, vote_line
+from finder.verify.facts import (
+    Contradiction,
+    core_constraints_ok,
+    find_contradictions,
+    landmark_unseen,
+    strength,
+    too_close_to_call,
+)
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -302,10 +316,12 @@ class EvidenceJudge(Judge):
         notes: list[str],
         nothing_viable: bool = False,
         retarget: Sequence[str] = (),
+        check: Sequence[str] = (),
     ) -> NextLoopHints:
         """The next-loop hints; every field is read by the next loop (``finder.plan.hints``).
         Deprioritized: the rejected candidates and viable ones far behind the best (more than
-        twice the margin) that are not followed up. ``retarget``: the supports to retarget."""
+        twice the margin) that are not followed up. ``retarget``: the supports to retarget;
+        ``check``: the confusable categories to detect under the primary's name."""
         rejected = [a for a in ev if a.contra]
         viable = [a for a in ev if not a.contra]
         follow_keys = {a.key for a in follow}
@@ -323,6 +339,7 @@ class EvidenceJudge(Judge):
             suggested_rooms=self._rooms(plan, follow, nothing_viable or not viable),
             notes=notes,
             retarget_supports=list(retarget),
+            check_labels=list(check),
         )
 
     @staticmethod
@@ -384,7 +401,13 @@ class EvidenceJudge(Judge):
         decision = self._unsettled(v)  # rule 3, and counts not reached yet
         if decision is None and plan.ranking is not None:
             decision = self._ranking(plan, context, state, ev, viable, best, stable, last, v.base, config)
-        return decision if decision is not None else self._strongest(v)
+        decision = decision if decision is not None else self._strongest(v)
+        # ask back on a tie (config "ask"), judged on the evidence alone (without the selector's bonus)
+        bonus = {selection.selected: self.selector_bonus}
+        scored = sorted(
+            (Scored(a.key, a.score - bonus.get(a.key, 0.0), a.card) for a in viable), key=lambda s: -s.score
+        )
+        return ask_back(decision, plan, context, scored, self.margin, config)
 
     def _nothing_detected(self, plan: SearchPlan, context: LoopContext, state: LoopState, last: bool) -> JudgeDecision:
         """Rule 1, zero primaries: split recovery between scope/frame and phrases, or abort."""
@@ -437,6 +460,10 @@ class EvidenceJudge(Judge):
                 f"loop budget exhausted; every '{primary}' candidate is contradicted ({why})",
                 confidence=0.0,
             )
+        # a landmark detected nowhere, not even in the candidates' own views: its phrases are
+        # retargeted once (a detector may miss it under one phrase and not under its synonym)
+        unseen = {r.support_target for a in ev for r in a.card.support_relations if landmark_unseen(a.card, r, context)}
+        free = sorted(s.name for s in plan.supports if s.name in unseen and not self.retarget_tried(s, state))
         hints = self._hints(
             plan,
             context,
@@ -444,8 +471,10 @@ class EvidenceJudge(Judge):
             ev,
             [],
             "routing",
-            self._locked(plan),
-            [f"{len(ev)} '{primary}' candidate(s) contradicted"],
+            self._locked(plan, set(free)),
+            [f"{len(ev)} '{primary}' candidate(s) contradicted"]
+            + [f"{RETARGET_MARK} '{n}': not seen in the candidates' own views" for n in free],
+            retarget=free,
         )
         return self._decide(
             "continue",
@@ -508,6 +537,9 @@ class EvidenceJudge(Judge):
         t, best, viable, context = self.thresholds, v.best, v.viable, v.context
         group = [a for a in viable if best.score - a.score < v.margin]
         stable_note = "; also best in the previous loop" if v.stable else ""
+        doubted = self._corroborate(v, group)
+        if doubted is not None:
+            return doubted
         if len(group) == 1:
             lead = (
                 f"lead {best.score - viable[1].score:.2f} over {viable[1].key}"
@@ -567,6 +599,33 @@ class EvidenceJudge(Judge):
             f"loop budget exhausted; accepting the best non-contradicted candidate {best.key} ({self._summary(best)})",
             best.key,
             v.base - (0 if core_constraints_ok(best.card, context) else t.unmet_constraints),
+        )
+
+    def _corroborate(self, v: _Viable, members: list[Assessed]) -> JudgeDecision | None:
+        """In the first loop, an answer the views do not agree on (``finder.verify.corroboration``)
+        is followed up instead: fresh views of the doubted candidates, and the target's confusable
+        categories detected under its name when their votes split or few views detected them.
+        None: the first loop is over, the budget is spent, or every member is corroborated."""
+        if v.state.loop_index > 0 or v.last:
+            return None
+        doubted = [(a, doubts(a.card)) for a in members]
+        doubted = [(a, why) for a, why in doubted if why]
+        if not doubted:
+            return None
+        check = check_labels(v.plan, [a.card for a, _ in doubted])
+        notes = [f"corroborate {a.key}: {'; '.join(why)}" for a, why in doubted]
+        notes += [f"check confusable '{c}' under '{v.plan.primary.name}'" for c in check]
+        hints = self._hints(  # the whole group followed up: the doubt is about telling them apart too
+            v.plan, v.context, v.state, v.ev, members, "routing", self._locked(v.plan), notes, check=check
+        )
+        why = "; ".join(f"{a.key} {', '.join(w)}" for a, w in doubted)
+        return self._decide(
+            "continue",
+            f"the views do not agree on the answer yet ({why}); looking again"
+            + (f", also detecting {', '.join(repr(c) for c in check)}" if check else ""),
+            v.best.key,
+            self.thresholds.continuing * v.base,
+            hints,
         )
 
     def _any_member(self, v: _Viable, group: list[Assessed], keys: str) -> JudgeDecision | None:
@@ -676,6 +735,8 @@ class EvidenceJudge(Judge):
             parts.append(f"{r.relation} {r.support_target} {_REL_STATE[r.satisfied]}")
         if a.card.room_binding.room:
             parts.append(f"room {a.card.room_binding.room}")
+        if vote_line(a.card):
+            parts.append(vote_line(a.card))
         return ", ".join(parts)
 
 

@@ -58,6 +58,7 @@ class SuiteScene(BaseModel):
     n_hard: int | None = None
     n_tasks: int | None = None
     n_spatial: int | None = None
+    day: dict[str, Any] | None = None  # a day suite: DaySpec fields of this scene over the suite's day
 
 
 class SuiteSpec(BaseModel):
@@ -80,6 +81,15 @@ class SuiteSpec(BaseModel):
     day: dict[str, Any] | None = None
     n_chains: int = 8
     n_questions_per_kind: int = 3
+    # 1: the chains and questions of finder.world.days.chains / questions; 2: also the errands of
+    # finder.world.days.errands (3-8 steps) and the change questions of finder.world.days.change_questions
+    tasks_version: int = Field(1, ge=1, le=2)
+
+    def day_of(self, entry: SuiteScene) -> dict[str, Any] | None:
+        """The DaySpec fields of one scene: the suite's day with the scene's own over it."""
+        if self.day is None or entry.day is None:
+            return self.day
+        return {**self.day, **entry.day}
 
     @property
     def folder_name(self) -> str:
@@ -102,10 +112,12 @@ class SuiteSpec(BaseModel):
             # only day suites record these, so the hashes of static suites stay what they were
             **(
                 {
-                    "day": self.day,
+                    "day": self.day_of(entry),
                     "n_chains": self.n_chains,
                     "n_questions": self.n_questions_per_kind,
                     "tasks_v": _task_versions(),
+                    # only suites of the errands and change questions record this (the others keep their hash)
+                    **({"tasks": _tasks_v2()} if self.tasks_version != 1 else {}),
                 }
                 if self.day is not None
                 else {}
@@ -152,6 +164,14 @@ def _task_versions() -> int | str:
     from finder.world.days.questions import QUESTION_VERSION
 
     return 1 if (CHAIN_VERSION, QUESTION_VERSION) == (1, 1) else f"chains {CHAIN_VERSION}, questions {QUESTION_VERSION}"
+
+
+def _tasks_v2() -> str:
+    """The versions of the errand and change-question generators (suites of ``tasks_version`` 2)."""
+    from finder.world.days.change_questions import CHANGE_QUESTION_VERSION
+    from finder.world.days.errands import ERRAND_VERSION
+
+    return f"errands {ERRAND_VERSION}, change questions {CHANGE_QUESTION_VERSION}"
 
 
 def _world_generator_version() -> Any:
@@ -243,11 +263,59 @@ def _day_smoke_v1() -> SuiteSpec:
     )
 
 
+# a day of 2 to 6 visits (clock times of the visits, by how many)
+DAY_CLOCKS = {
+    2: ["09:00", "18:30"],
+    3: ["08:00", "13:00", "19:30"],
+    4: ["07:30", "11:00", "15:30", "20:00"],
+    5: ["07:30", "10:00", "13:00", "16:30", "20:30"],
+    6: ["07:30", "09:30", "12:00", "14:30", "17:30", "20:30"],
+}
+
+
+def _household_day_v2() -> SuiteSpec:
+    # Eight apartments of 3 to 6 rooms, each a day of 2 to 6 visits with range: moves within and
+    # across rooms, removals, additions, objects that come back, clutter for one visit, dark rooms;
+    # errands of 3-8 steps and the change questions besides version 1's kinds.
+    layouts = [(4, 3, 3), (5, 4, 3), (3, 2, 2), (6, 5, 4), (4, 6, 2), (5, 3, 4), (6, 4, 3), (3, 5, 2)]
+    return SuiteSpec(
+        name="household-day-v2",
+        version=1,
+        description="8 apartments recorded over days of 2-6 visits with range; errands and change questions",
+        world={"width": 320, "height": 240},
+        n_simple=10,
+        n_hard=10,
+        n_tasks=2,
+        n_spatial=1,
+        day={
+            "moves": 3,
+            "removals": 1,
+            "additions": 1,
+            "within_room": 0.4,
+            "returns": 1,
+            "clutter": 1,
+            "lights_off": 1,
+        },
+        n_chains=10,
+        n_questions_per_kind=3,
+        tasks_version=2,
+        scenes=[
+            SuiteScene(
+                seed=400 + k,
+                world={"rooms": r, "frames": 30 * r},
+                day={"visits": DAY_CLOCKS[v], "moves": m, "returns": 1 if v >= 3 else 0},
+            )
+            for k, (r, v, m) in enumerate(layouts)
+        ],
+    )
+
+
 SUITES: dict[str, Callable[[], SuiteSpec]] = {
     "household-v1": _household_v1,
     "smoke-v1": _smoke_v1,
     "household-day-v1": _household_day_v1,
     "day-smoke-v1": _day_smoke_v1,
+    "household-day-v2": _household_day_v2,
 }
 
 
@@ -328,7 +396,7 @@ def build_scene(
                     entry.seed,
                     work,
                     make_spec(res["world"]),
-                    DaySpec(**spec.day),
+                    DaySpec(**(spec.day_of(entry) or {})),
                     workers=render_workers,
                     name=spec.scene_name(entry),
                 )
@@ -373,8 +441,16 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
         from finder.world.days.chains import CHAINS_FILE, generate_chains
         from finder.world.days.questions import QUESTIONS_FILE, generate_questions
 
-        chains = generate_chains(scene, entry.seed, spec.n_chains, spec.qc)
         questions = generate_questions(scene, entry.seed, spec.n_questions_per_kind, spec.qc)
+        if spec.tasks_version >= 2:  # errands of 3-8 steps and the change questions
+            from finder.world.days.change_questions import generate_change_questions
+            from finder.world.days.errands import generate_errands
+
+            chains = generate_errands(scene, entry.seed, spec.n_chains, spec.qc)
+            n = spec.n_questions_per_kind
+            questions += generate_change_questions(scene, entry.seed, n, spec.qc, first_id=len(questions))
+        else:
+            chains = generate_chains(scene, entry.seed, spec.n_chains, spec.qc)
         write_jsonl(scene_dir / CHAINS_FILE, chains)
         write_jsonl(scene_dir / QUESTIONS_FILE, questions)
         extra = {"chains": len(chains), "questions": len(questions)}

@@ -23,7 +23,9 @@ from pydantic import BaseModel, ConfigDict
 from finder.scene.model import Scene
 from finder.world.queries.qc import QCConfig
 
-StepKind = Literal["describe", "pronoun", "support_ref", "same", "where_it_was"]
+# "other" ("the other one") and "used_earlier" ("the mug I used this morning"): the errands of
+# finder.world.days.errands (chain version 2)
+StepKind = Literal["describe", "pronoun", "support_ref", "same", "where_it_was", "other", "used_earlier"]
 CHAINS_FILE = "chains.jsonl"
 CHAIN_VERSION = 1
 SURFACE_CATS = {"table", "coffee table", "dining table", "desk", "counter", "kitchen counter", "nightstand", "shelf"}

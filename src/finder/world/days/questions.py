@@ -52,6 +52,12 @@ QuestionKind = Literal[
     "what_on",
     "is_there",
     "count",
+    # the change kinds of question set version 3 (finder.world.days.change_questions)
+    "what_moved",
+    "new_since",
+    "before_move",
+    "room_more",
+    "ever_left",
 ]
 AnswerType = Literal["position", "time", "duration", "yes_no", "count", "attribute"]
 ANSWER_TYPES: dict[str, AnswerType] = {
@@ -65,6 +71,11 @@ ANSWER_TYPES: dict[str, AnswerType] = {
     "what_on": "attribute",
     "is_there": "yes_no",
     "count": "count",
+    "what_moved": "attribute",
+    "new_since": "attribute",
+    "before_move": "position",
+    "room_more": "attribute",
+    "ever_left": "yes_no",
 }
 QUESTIONS_FILE = "questions.jsonl"
 QUESTION_VERSION = 2  # 2: what_on questions; names and counts include more specific kinds

@@ -14,11 +14,15 @@ camera tour. Ground truth: ``scene.objects`` holds each object where it was last
 support, centroid, bbox_min, bbox_max}`` (an interval starts at the visit the object appeared
 there and ends at the start of the visit where it was no longer there, or at the day's end);
 ``metadata["day"]["changes"]`` lists the moves, removals and additions per visit.
+
+Range (``DaySpec.within_room``, ``returns``, ``clutter``, ``lights_off``; planned by
+:mod:`finder.world.days.ranged`): moves to another surface of the same room, objects that come
+back, objects lying about in one visit only, and rooms left dark in a visit. A day that uses none
+of them is planned, rendered and written exactly as before.
 """
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 from typing import Any
 
@@ -27,8 +31,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from finder.harness.clock import clock_seconds
 from finder.progress import ProgressArg, as_reporter
+from finder.world.days.moves import _try_move, movable_objects  # (shared with the ranged planner)
 
 DAY_VERSION = 1
+RANGE_FIELDS = ("within_room", "returns", "clutter", "lights_off")  # DaySpec fields of finder.world.days.ranged
 
 
 class DaySpec(BaseModel):
@@ -41,78 +47,22 @@ class DaySpec(BaseModel):
     moves: int = Field(3, ge=0, description="objects moved between two visits")
     removals: int = Field(1, ge=0, description="objects removed between two visits")
     additions: int = Field(1, ge=0, description="objects that appear between two visits")
+    # range (finder.world.days.ranged); all at their defaults the day is planned as version 1 planned it
+    within_room: float = Field(0.0, ge=0.0, le=1.0, description="share of moves to another surface of the same room")
+    returns: int = Field(0, ge=0, description="objects taken away at one visit that come back at a later one")
+    clutter: int = Field(0, ge=0, description="objects lying about in one visit only, per visit")
+    lights_off: int = Field(0, ge=0, description="rooms whose ceiling light is off, per visit after the first")
 
-
-# ---------------------------------------------------------------- layout changes
-def _translate(p, delta: np.ndarray, room: str, support, relation: str | None):
-    """A copy of Placed ``p`` moved by ``delta`` (its parts and surfaces follow)."""
-    from finder.world.scenes.meshes import Part, Surface
-
-    q = copy.copy(p)
-    parts = []
-    for part in p.parts:
-        m = part.mesh.copy()
-        m.apply_translation(delta)
-        parts.append(Part(m, part.rgb, part.mat))
-    q.parts = parts
-    q.surfaces = [
-        Surface(
-            s.tag,
-            s.relation,
-            (s.rect[0] + delta[0], s.rect[1] + delta[1], s.rect[2] + delta[0], s.rect[3] + delta[1]),
-            s.z + delta[2],
-            s.clear,
-        )
-        for s in p.surfaces
-    ]
-    q.lo, q.hi = p.lo + delta, p.hi + delta
-    q.room, q.support, q.relation = room, support, relation
-    return q
-
-
-def _overlap(lo, hi, blo, bhi) -> bool:
-    return bool(np.all(lo[:2] < bhi[:2]) and np.all(blo[:2] < hi[:2]))
-
-
-def _try_move(obj, furniture, layout: dict[int, Any], rng: np.random.Generator):
-    """``obj`` moved to a free spot on an "on" surface of other furniture, or None."""
-    from finder.world.scenes.catalog import OBJECTS
-
-    spec = OBJECTS.get(obj.category)
-    tags = set(spec.supports) if spec is not None else set()
-    size = obj.hi - obj.lo
-    holders = [(s, f) for f in furniture for s in f.surfaces if s.relation == "on" and (not tags or s.tag in tags)]
-    holders = [(s, f) for s, f in holders if f is not obj.support and s.clear >= size[2]]
-    if not holders:
-        return None
-    # another room first: a move that changes the room makes "which room" questions temporal
-    order = sorted(rng.permutation(len(holders)).tolist(), key=lambda i: holders[int(i)][1].room == obj.room)
-    for i in order[:10]:
-        s, f = holders[int(i)]
-        x0, y0, x1, y1 = s.rect
-        if x1 - x0 < size[0] + 0.04 or y1 - y0 < size[1] + 0.04:
-            continue
-        for _ in range(8):
-            lo = np.array(
-                [rng.uniform(x0 + 0.02, x1 - 0.02 - size[0]), rng.uniform(y0 + 0.02, y1 - 0.02 - size[1]), s.z]
-            )
-            hi = lo + size
-            if any(_overlap(lo, hi, o.lo - 0.02, o.hi + 0.02) for o in layout.values() if o.support is f):
-                continue
-            return _translate(obj, lo - obj.lo, f.room, f, "on")
-    return None
+    @property
+    def ranged(self) -> bool:
+        """Whether the day uses any of the range fields (planned by ``finder.world.days.ranged``)."""
+        return bool(self.within_room or self.returns or self.clutter or self.lights_off)
 
 
 def plan_day(world, day: DaySpec, seed: int) -> tuple[list[dict[int, Any]], list[dict[str, Any]]]:
     """Per visit the layout (object id -> Placed) and the changes made before it."""
     rng = np.random.default_rng([int(seed), 31])
-    holders_of = {o.support.id for o in world.objects if o.support is not None}
-    # movable: small objects standing on furniture that hold nothing themselves
-    movable = [
-        o
-        for o in world.objects
-        if o.kind == "object" and o.support is not None and o.support.kind == "furniture" and o.id not in holders_of
-    ]
+    movable = movable_objects(world)
     layout: dict[int, Any] = {o.id: o for o in world.objects}
     n = len(day.visits)
     # objects added later are absent from the first visits
@@ -186,9 +136,14 @@ def generate_day_scene(
     day = day or DaySpec()
     w = build_world(seed, spec)
     out = _prepare_out(out_dir)
-    layouts, changes = plan_day(w, day, seed)
+    if day.ranged:
+        from finder.world.days.ranged import plan_ranged_day
+
+        layouts, changes = plan_ranged_day(w, day, seed)
+    else:
+        layouts, changes = plan_day(w, day, seed)
     task = as_reporter(progress).task("rendering visits", spec.frames * len(day.visits), "frames")
-    frames, visits = _record_visits(seed, w, out, day, layouts, workers or default_workers(), task)
+    frames, visits = _record_visits(seed, w, out, day, layouts, changes, workers or default_workers(), task)
     day_end = float(visits[-1]["end"] or 0.0)
     timeline, last = _object_timeline(w, layouts, visits, day_end)
     metadata = {
@@ -196,7 +151,8 @@ def generate_day_scene(
             "seed": int(seed),
             "spec": spec.model_dump(mode="json"),
             "version": GENERATOR_VERSION,
-            "day": day.model_dump(mode="json"),
+            # a day without range is written as version 1 wrote it (its scene.json unchanged)
+            "day": day.model_dump(mode="json", exclude=None if day.ranged else set(RANGE_FIELDS)),
             "day_version": DAY_VERSION,
         },
         "walls": wall_segments(w.apartment),
@@ -212,7 +168,14 @@ def generate_day_scene(
 
 
 def _record_visits(
-    seed: int, w, out: Path, day: DaySpec, layouts: list[dict[int, Any]], workers: int, task
+    seed: int,
+    w,
+    out: Path,
+    day: DaySpec,
+    layouts: list[dict[int, Any]],
+    changes: list[dict[str, Any]],
+    workers: int,
+    task,
 ) -> tuple[list[Any], list[dict[str, Any]]]:
     """Render every visit with its layout and its own camera tour: the frames and the visits' records."""
     from finder.scene.model import Frame
@@ -227,6 +190,11 @@ def _record_visits(
         start = clock_seconds(clock) - day0
         cams = plan_frames(apt, w.furniture, w.spec.frames, w.camera_height, np.random.default_rng([int(seed), 40, v]))
         mesh = scene_mesh(apt, w.furniture + [p for _, p in sorted(layout.items()) if p.kind == "object"])
+        dark = changes[v].get("lights_off") if v < len(changes) else None
+        if dark:  # a ranged day: some rooms' ceiling lights are off in this visit
+            from finder.world.days.ranged import lights_off
+
+            mesh = lights_off(mesh, [i for i, r in enumerate(apt.rooms) if r.name in set(dark)])
         jobs = []
         first = len(frames)
         for c in cams:

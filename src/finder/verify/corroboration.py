@@ -1,0 +1,91 @@
+"""Corroboration: what an answer of the first loop needs from a real detector's views (issue 27).
+
+A real detector confuses labels on a share of views, misses objects, and reports clutter; the
+first loop searches a budgeted subset of frames. So the evidence judge accepts in the first loop
+only a candidate that the views agree on. ``doubts`` lists what they do not agree on:
+
+- **split votes**: the candidate's label holds less than ``SPLIT_SHARE`` of its label votes
+  (``Candidate.label_votes``, "label votes: desk 2.1, table 1.4");
+- **one view**: the candidate was detected in one view only;
+- **low view agreement**: of at least ``MIN_SIGHTINGS`` searched views that show its place, fewer
+  than ``LOW_AGREEMENT`` detected it (``finder.perceive.sightings``): the signature of a confusion
+  (a desk reported as a table on a tenth of its views) or of a false positive;
+- **an inconclusive relation**: measured against a detected landmark, the relation is neither
+  satisfied nor violated (a landmark just beyond "near"): the landmark instance that decides may
+  not be detected yet (a missed or confused landmark).
+
+A doubted answer is followed up (``EvidenceJudge``): fresh views of the candidate, and, on split
+votes or low agreement, the target's confusable categories detected under its name
+(``check_labels``, the hint kind "confusable_check"), so the next loop's candidates vote between
+them and an object seen as its confusable in most views takes that label. From the second loop on
+the doubts no longer stop an answer: the budget decides.
+"""
+
+from __future__ import annotations
+
+from finder.language import vocab as V
+from finder.language.kinds import kind_of
+from finder.perceive.sightings import agreement
+from finder.state import EvidenceCard, SearchPlan
+
+SPLIT_SHARE = 0.7  # the label's share of the votes below which the votes are split
+MIN_SIGHTINGS = 3  # views showing the place before the agreement is read
+LOW_AGREEMENT = 0.34  # share of those views that detected it, below which it is low
+MAX_CHECKS = 2  # confusable categories checked per target
+
+
+def vote_line(card: EvidenceCard) -> str:
+    """ "label votes: desk 2.1, table 1.4" (empty when the views agree on one label)."""
+    if len(card.label_votes) < 2:
+        return ""
+    return "label votes: " + ", ".join(f"{k} {v:.1f}" for k, v in card.label_votes.items())
+
+
+def split_votes(card: EvidenceCard) -> bool:
+    total = sum(card.label_votes.values())
+    return len(card.label_votes) > 1 and total > 0 and card.label_votes.get(card.label, 0.0) / total < SPLIT_SHARE
+
+
+def low_agreement(card: EvidenceCard) -> bool:
+    a = agreement(card.n_views, card.n_sightings)
+    return a is not None and card.n_sightings >= MIN_SIGHTINGS and a < LOW_AGREEMENT
+
+
+def doubts(card: EvidenceCard) -> list[str]:
+    """What the views do not agree on about ``card`` (module docstring); empty: corroborated."""
+    out = []
+    if split_votes(card):
+        out.append(vote_line(card))
+    if card.n_views == 1:  # (0: not measured, e.g. a card built from memory)
+        out.append("detected in one view only")
+    if low_agreement(card):
+        out.append(f"detected in {card.n_views} of the {card.n_sightings} searched views that show its place")
+    for r in card.support_relations:  # measured against a detected landmark, but neither near nor far
+        if r.satisfied is None and r.source == "detected":
+            out.append(f"'{r.relation} {r.support_target}' inconclusive")
+    return out
+
+
+def check_labels(plan: SearchPlan, cards: list[EvidenceCard]) -> list[str]:
+    """The confusable categories to detect under the primary's name for ``cards`` (split votes or
+    low agreement only): first the other labels the doubted cards' views voted for, then the
+    target's confusables (``vocab.confusable``), leaving out those that would answer the query
+    themselves (a kind of the target, a category of a choice) and those checked already; at most
+    ``MAX_CHECKS``."""
+    doubted = [c for c in cards if split_votes(c) or low_agreement(c)]
+    want = V.canonical(plan.primary.name)
+    if not doubted or want is None:
+        return []
+    answers = {V.canonical(n) for n in plan.primary.any_of}
+    done = set(plan.primary.check_labels)
+    voted = [V.canonical(k) for c in doubted for k in c.label_votes]
+    out: list[str] = []
+    for c in dict.fromkeys([*(v for v in voted if v), *V.confusable(want)]):
+        if c == want:
+            continue
+        if c in done or c in answers or kind_of(c, want):
+            continue
+        out.append(c)
+        if len(out) >= MAX_CHECKS:
+            break
+    return out

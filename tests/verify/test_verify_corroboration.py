@@ -1,0 +1,107 @@
+"""The first loop's answer needs the views' agreement (issue 27, finder.verify.corroboration): split
+votes, one view, or few of the views that show its place lead to a follow-up, the target's
+confusable categories detected under its name; from the second loop on the budget decides."""
+
+from finder.config import FinderConfig
+from finder.plan.hints import detection_phrases, with_checks
+from finder.state import (
+    EvidenceCard,
+    FinderRequest,
+    LoopContext,
+    LoopState,
+    NextLoopHints,
+    SearchPlan,
+    SelectionPlan,
+    TargetSpec,
+)
+from finder.verify.corroboration import check_labels, doubts, vote_line
+from finder.verify.rule_judge import EvidenceJudge
+from finder.verify.rule_selector import EvidenceSelector
+
+REQ = FinderRequest(query="the cabinet")
+CFG = FinderConfig(max_loops=3)
+PLAN = SearchPlan(primary=TargetSpec(name="cabinet", role="primary", phrases=["cabinet", "cupboard"]))
+
+
+def _card(key, views=4, sightings=5, votes=None, det=0.8, centroid=(0.0, 2.0, 0.5)):
+    return EvidenceCard(
+        candidate_key=key,
+        label="cabinet",
+        centroid=centroid,
+        size=(0.8, 0.5, 0.9),
+        height=0.0,
+        detection_score=det,
+        label_similarity=1.0,
+        n_views=views,
+        n_sightings=sightings,
+        label_votes=votes or {"cabinet": 0.8 * views},
+        views=list(range(views)),
+    )
+
+
+def _judge(cards, loop=0):
+    ctx = LoopContext(loop_index=loop, query=REQ.query, primary="cabinet", cards=cards)
+    sp = SelectionPlan(shortlist=[c.candidate_key for c in cards], view_allocation={c.candidate_key: [] for c in cards})
+    sel = EvidenceSelector().select(None, REQ, PLAN, ctx, sp, {})
+    state = LoopState(request=REQ).model_copy(update={"loop_index": loop})
+    return EvidenceJudge().judge(REQ, PLAN, ctx, sel, state, CFG)
+
+
+def test_doubts_name_what_the_views_do_not_agree_on():
+    assert doubts(_card("a")) == []
+    assert doubts(_card("a", views=1, sightings=1)) == ["detected in one view only"]
+    low = doubts(_card("a", views=2, sightings=9))
+    assert low == ["detected in 2 of the 9 searched views that show its place"]
+    split = _card("a", votes={"cabinet": 1.6, "bookshelf": 1.5})
+    assert doubts(split) == [vote_line(split)] and vote_line(split) == "label votes: cabinet 1.6, bookshelf 1.5"
+    # a clear majority, or an agreement not measured (0 sightings), is no doubt
+    assert doubts(_card("a", votes={"cabinet": 3.0, "bookshelf": 0.5})) == []
+    assert doubts(_card("a", views=3, sightings=0)) == []
+
+
+def test_a_corroborated_winner_is_accepted_in_the_first_loop():
+    d = _judge([_card("a", det=0.9), _card("b", det=0.3, views=4, centroid=(3.0, 0.0, 0.5))])
+    assert (d.action, d.selected) == ("accept", "a")
+
+
+def test_a_winner_seen_in_few_of_its_views_is_followed_up_with_its_confusables():
+    d = _judge([_card("a", views=1, sightings=6, det=0.9), _card("b", det=0.3, centroid=(3.0, 0.0, 0.5))])
+    assert d.action == "continue" and d.hints is not None
+    assert d.hints.follow_up_candidates == ["a"] and d.hints.preference == "routing"
+    # the target's confusables that would not answer "cabinet" themselves, at most two
+    assert len(d.hints.check_labels) == 2 and "cabinet" not in d.hints.check_labels
+    assert all(c in d.reason for c in d.hints.check_labels)
+    # the second loop: the doubt no longer holds the answer back
+    d1 = _judge([_card("a", views=1, sightings=6, det=0.9), _card("b", det=0.3, centroid=(3.0, 0.0, 0.5))], loop=1)
+    assert (d1.action, d1.selected) == ("accept", "a")
+
+
+def test_a_split_vote_checks_the_label_it_split_with_first():
+    split = _card("a", votes={"cabinet": 1.6, "bookshelf": 1.5}, det=0.9)
+    assert check_labels(PLAN, [split])[0] == "bookshelf"
+    d = _judge([split])
+    assert d.action == "continue" and d.hints is not None and d.hints.check_labels[0] == "bookshelf"
+    # one view only is looked at again, but no confusable is checked for it
+    assert check_labels(PLAN, [_card("a", views=1, sightings=1)]) == []
+    # a category a choice accepts is never checked against the target
+    choice = PLAN.model_copy(update={"primary": PLAN.primary.model_copy(update={"any_of": ["bookshelf"]})})
+    assert "bookshelf" not in check_labels(choice, [split])
+
+
+def test_the_planner_detects_the_checked_categories_under_the_primary():
+    prev = PLAN
+    hints = NextLoopHints(check_labels=["bookshelf"])
+    state = LoopState(request=REQ, hints=hints, previous_plan=prev).model_copy(update={"loop_index": 1})
+    primary, effects = with_checks(PLAN.primary, state, CFG)
+    assert primary.check_labels == ["bookshelf"]
+    assert [e.kind for e in effects] == ["confusable_check"] and "'bookshelf'" in effects[0].text
+    assert "bookshelf" in detection_phrases(primary, CFG) and detection_phrases(primary, CFG)[:2] == [
+        "cabinet",
+        "cupboard",
+    ]
+    # kept for the episode, with no new effect; nothing in the first loop or without feedback
+    later = LoopState(request=REQ, previous_plan=PLAN.model_copy(update={"primary": primary}))
+    kept, again = with_checks(PLAN.primary, later.model_copy(update={"loop_index": 2}), CFG)
+    assert kept.check_labels == ["bookshelf"] and again == []
+    assert with_checks(PLAN.primary, state.model_copy(update={"loop_index": 0}), CFG) == (PLAN.primary, [])
+    assert with_checks(PLAN.primary, state, CFG.model_copy(update={"feedback": False})) == (PLAN.primary, [])
