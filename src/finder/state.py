@@ -205,6 +205,10 @@ class RelationSpec(StateModel):
     # target's landmark ``of`` in the relation (two hops) or the target itself (one hop) - and
     # either bears it out (finder.evidence.chains)
     of: str | None = None
+    # ``of`` read from a phrase right after the landmark with no relative pronoun ("the book on the
+    # coffee table beside the pillow"): the target's own reading is the first one, the landmark's
+    # counts less (finder.evidence.chains.UNMARKED_HOP)
+    unmarked: bool = False
 
 
 class RankingSpec(StateModel):

@@ -7,6 +7,7 @@ import pytest
 
 from finder.config import FinderConfig
 from finder.evidence.cards import GeometricEvidenceBuilder
+from finder.evidence.chains import UNMARKED_HOP, attachment_weight
 from finder.plan.parse import parse_query
 from finder.plan.rule_planner import RulePlanner
 from finder.scene.model import Intrinsics, Room
@@ -19,6 +20,7 @@ from finder.state import (
     SupportPolicy,
     TargetSpec,
 )
+from finder.verify.facts import relation_term
 from support.scenes import fake_scene
 
 K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
@@ -121,7 +123,58 @@ def test_relative_clause_after_a_landmark_is_read_as_its_clause(query, host, lan
 
 @pytest.mark.parametrize(
     "query",
-    ["the lamp on the table by the sofa", "the chair that is next to the table", "the mug on the table that is red"],
+    [
+        "the chair that is next to the table",
+        "the mug on the table that is red",
+        "the lamp on the table and by the sofa",  # joined by "and": both of the lamp
+        "the lamp on the table, by the sofa",
+        "the lamp by the sofa on the table",  # a proximity phrase first: no holder to describe
+        "the lamp on the table not by the sofa",
+    ],
 )
 def test_no_clause_on_a_landmark_without_a_relative_pronoun_after_it(query):
     assert all(s.of is None for s in parse_query(query).supports)
+
+
+@pytest.mark.parametrize(
+    "query, host, landmark",
+    [
+        ("the lamp on the table by the sofa", "table", "sofa"),
+        ("the book sitting on the coffee table beside the pillow", "coffee table", "pillow"),
+        ("the mug inside the cabinet next to the sink", "cabinet", "sink"),
+    ],
+)
+def test_a_proximity_phrase_right_after_a_holder_is_read_both_ways_unmarked(query, host, landmark):
+    p = parse_query(query)
+    clause = next(s for s in p.supports if s.name == landmark)
+    assert (clause.of, clause.unmarked) == (host, True)
+    req = FinderRequest(query=query)
+    plan = RulePlanner().plan(req, LoopState(request=req), None, FinderConfig())
+    rel = next(s for s in plan.supports if s.name == landmark).relation
+    assert (rel.of, rel.unmarked) == (host, True)
+
+
+def test_an_unmarked_phrase_prefers_the_targets_own_reading():
+    # "the lamp on the table by the sofa": L0 stands on the table that touches the sofa but is itself
+    # 2 m from it; a lamp by the sofa on that table (L2) bears it out itself and must win
+    lamp_by_sofa = cand("L2", (2.2, 0.2, 0.7), (2.5, 0.5, 1.2), "lamp")
+    p = _plan(support("table", "on"), support("sofa", "near", of="table"))
+    p.supports[1].relation.unmarked = True
+    supports = {"table": [LONG_TABLE, FAR_TABLE], "sofa": [SOFA]}
+    ctx = GeometricEvidenceBuilder().build(
+        SCENE, FinderRequest(query="q"), p, [LAMP_FAR_END, lamp_by_sofa, LAMP_OTHER], supports, 0, FinderConfig()
+    )
+    by = {c.candidate_key: c for c in ctx.cards}
+    far = next(r for r in by["L0"].support_relations if r.support_target == "sofa")
+    own = next(r for r in by["L2"].support_relations if r.support_target == "sofa")
+    assert far.satisfied is True and far.metrics["unmarked"] == 1.0 and far.metrics["one_hop"] == 0.0
+    assert attachment_weight(far) == UNMARKED_HOP and attachment_weight(own) == 1.0
+    assert by["L2"].rank_score > by["L0"].rank_score
+    assert relation_term(by["L2"], ctx) > relation_term(by["L0"], ctx) > 0  # the judge's strength agrees
+    # with the relative pronoun, either reading counts alike in the judge's strength
+    p.supports[1].relation.unmarked = False
+    ctx = GeometricEvidenceBuilder().build(
+        SCENE, FinderRequest(query="q"), p, [LAMP_FAR_END, lamp_by_sofa], supports, 0, FinderConfig()
+    )
+    by = {c.candidate_key: c for c in ctx.cards}
+    assert relation_term(by["L2"], ctx) == relation_term(by["L0"], ctx)

@@ -504,7 +504,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             return one
         found, unknown = chains.hosts(host.relation.type, cand, supports.get(host.name, []), self.thresholds, pose)
         two = chains.two_hop(s.relation.type, s.relation.negated, found, cands, self.thresholds)
-        return chains.combine(one, two, unknown)
+        return chains.combine(one, two, unknown, unmarked=s.relation.unmarked)
 
     def _structural(
         self, scene: Scene, cand: Candidate, kind: str, name: str, wd: float | None, floor: int | None

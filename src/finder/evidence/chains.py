@@ -32,14 +32,31 @@ from finder.state import Candidate, RelationType, SupportRelationEvidence
 
 Verdict = bool | None
 ONE_READING = 0.8  # the relation term of a clause borne out by one of its two readings only
+UNMARKED_HOP = 0.5  # the relation term of an unmarked phrase borne out by the landmark's reading only
 
 
 def reading_weight(r: SupportRelationEvidence) -> float:
     """The relation term of a satisfied relation: 1, or ``ONE_READING`` for a relative clause on a
-    landmark that one of its two readings measured false (``metrics`` one_hop / two_hop)."""
+    landmark that one of its two readings measured false (``metrics`` one_hop / two_hop); for an
+    unmarked phrase, the target's own reading counts 1 and the landmark's alone ``UNMARKED_HOP``
+    (``attachment_weight``)."""
     m = r.metrics
+    if m.get("unmarked"):
+        return attachment_weight(r)
     if "two_hop" in m and "one_hop" in m and 0.0 in (m["one_hop"], m["two_hop"]):
         return ONE_READING
+    return 1.0
+
+
+def attachment_weight(r: SupportRelationEvidence) -> float:
+    """``UNMARKED_HOP`` for a satisfied phrase said right after a holder with no relative pronoun
+    ("the book on the coffee table beside the pillow") that only the landmark's reading bears out
+    (the coffee table is beside the pillow, the book is not): the target's own reading is how such
+    a phrase is mostly meant ("the cutting board on the counter next to the kettle"), so a
+    candidate that bears it out itself wins; 1 otherwise."""
+    m = r.metrics
+    if m.get("unmarked") and r.satisfied is True and m.get("one_hop") != 1.0:
+        return UNMARKED_HOP
     return 1.0
 
 
@@ -95,10 +112,12 @@ def combine(
     one: SupportRelationEvidence,
     two: tuple[Verdict, float | None, Candidate | None, Candidate | None, dict[str, float]],
     unknown_hosts: bool,
+    unmarked: bool = False,
 ) -> SupportRelationEvidence:
     """The clause's evidence from both readings (module docstring): ``one`` the one-hop
     measurement, ``two`` the two-hop one (``two_hop``); ``unknown_hosts`` whether a host relation
-    was unknown (then a false two-hop reading is unknown, not false)."""
+    was unknown (then a false two-hop reading is unknown, not false); ``unmarked``: the phrase had
+    no relative pronoun (``metrics["unmarked"]``, ``attachment_weight``)."""
     ok2, dist2, host, sup2, metrics2 = two
     if ok2 is False and unknown_hosts:
         ok2 = None
@@ -106,7 +125,7 @@ def combine(
         ok2 = False  # no candidate of the host landmark bears out the target's relation to it
     ok1 = one.satisfied
     ok = True if True in (ok1, ok2) else (False if ok1 is False and ok2 is False else None)
-    metrics = {**one.metrics, "one_hop": _code(ok1), "two_hop": _code(ok2)}
+    metrics = {**one.metrics, "one_hop": _code(ok1), "two_hop": _code(ok2), **({"unmarked": 1.0} if unmarked else {})}
     if ok2 is True and ok1 is not True and sup2 is not None and host is not None:
         return one.model_copy(
             update={

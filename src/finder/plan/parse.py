@@ -229,6 +229,7 @@ class ParsedTarget:
     resolution: L.Resolution | None = None
     clause: str = ""  # a landmark's words as the query says them ("under the table", "not near the sofa")
     of: str | None = None  # the landmark a relative clause on it relates this one to (RelationSpec.of)
+    unmarked: bool = False  # ``of`` from a phrase right after the landmark, no relative pronoun
 
 
 @dataclass
@@ -913,6 +914,7 @@ def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | Non
 def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
     """The subject noun phrase (the segment without a relation) and every landmark of ``tok``."""
     host: ParsedTarget | None = None  # the landmark a relative clause describes ("the table that ...")
+    bare: ParsedTarget | None = None  # a holder named last, with nothing after it ("on the table")
     for rel, key, seg, negated in _segments(tok):
         parts = _split_np(seg)
         if rel is None:
@@ -923,14 +925,21 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         for part in parts:
             _attach(out, rel, key, part, negated)
         added = out.supports[before:]
-        for np_ in added:
-            if host is not None:
-                np_.of = host.name
-                out.notes.append(f"{np_.clause!r} may describe the {host.name}: both readings are measured")
+        unmarked = host is None and bare is not None and rel in R.PROXIMITY and not negated
+        for np_ in added if host is not None or unmarked else []:
+            np_.of, np_.unmarked = (host or bare).name, unmarked  # type: ignore[union-attr]
+            out.notes.append(f"{np_.clause!r} may describe the {np_.of}: both readings are measured")
         host = added[-1] if added and parts and _opens_relative(parts[-1]) else None
+        # "the book on the coffee table beside the pillow": a proximity phrase right after a
+        # holder may describe the holder too (the prepositional phrase's attachment is open)
+        alone = len(added) == 1 and len(parts) == 1 and not set(seg) & {"and", "or", ",", "but", "nor"}
+        bare = added[-1] if alone and rel in HOLDERS and not negated else None
 
 
 RELATIVE_PRONOUNS = {"that", "which", "who", "whose"}
+# the relations of a landmark that holds the target, after which a proximity phrase may describe
+# the landmark instead of the target ("on the bed beside the rug")
+HOLDERS: frozenset[str] = frozenset({"on", "inside"})
 
 
 def _opens_relative(part: list[str]) -> bool:

@@ -357,7 +357,14 @@ class RulePlanner(Planner):
         elif mode != "none" and config.support_execution == "local":
             mode = "local_after_primary"
         phrases = self._support_phrases(np_.name, state, config)
-        relation = RelationSpec(type=rel, reference=np_.name, negated=np_.negated, count=np_.count, of=np_.of)
+        relation = RelationSpec(
+            type=rel,
+            reference=np_.name,
+            negated=np_.negated,
+            count=np_.count,
+            of=np_.of,
+            unmarked=np_.unmarked and np_.of is not None,
+        )
         return TargetSpec(
             name=np_.name,
             role="support",

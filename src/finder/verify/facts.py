@@ -15,6 +15,7 @@ import math
 from typing import NamedTuple
 
 from finder.evidence.cards import count_progress
+from finder.evidence.chains import attachment_weight
 from finder.evidence.groups import group_contradiction
 from finder.evidence.ranking import wanted
 from finder.language import vocab as V
@@ -128,7 +129,8 @@ def relation_term(card: EvidenceCard, context: LoopContext) -> float:
             vals.append(-1.0)
         elif rel.satisfied is True and (rel.source == "recalled" or support_detected(context, rel.support_target)):
             between = rel.relation == "between" and not rel.negated  # the most central of several first
-            vals.append(1.0 - (BETWEEN_PENALTY * min(1.0, rel.distance or 0.0) if between else 0.0))
+            held = attachment_weight(rel)  # an unmarked phrase borne out by its landmark's reading only: less
+            vals.append(held - (BETWEEN_PENALTY * min(1.0, rel.distance or 0.0) if between else 0.0))
         else:
             vals.append(0.8 * count_progress(rel))
     return sum(vals) / len(vals) if vals else 0.0
