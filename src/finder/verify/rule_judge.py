@@ -8,8 +8,10 @@ Decision order, first match wins:
 1. zero primary candidates -> continue (recovery split between scope/frame and phrase,
    preference "both") while budget remains, else abort naming the missing target;
 2. every candidate explicitly contradicted (type/colour mismatch, a relation measured as
-   violated with its support detected, wall distance against "against the wall", room
-   outside a hard scope) -> continue with routing changes and locked phrases, else abort;
+   violated with its support detected, a local relation's landmark detected nowhere in the
+   candidate's own searched views (``facts.landmark_unseen``), wall distance against "against
+   the wall", room outside a hard scope) -> continue with routing changes and locked phrases
+   (an unseen landmark's phrases freed for one retarget), else abort;
 3. several viable candidates while a support target was detected nowhere -> the relation
    evidence is unavailable (never negative); continue once to retarget that support if
    budget remains, otherwise go on to 4;
