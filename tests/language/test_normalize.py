@@ -99,6 +99,23 @@ def test_a_chat_only_last_piece_is_dropped_a_describing_one_kept():
         assert normalize(kept, READER_WORDS, CONTENT_WORDS).text == kept, kept
 
 
+@needs_wordnet
+@pytest.mark.parametrize(
+    "query, landmarks",
+    [
+        ("the keys on the shelf close to the door, I guess", {"shelf", "door"}),  # "guess" is a noun too
+        ("the mug on the table, I suppose", {"table"}),
+        ("the lamp by the sofa, we think", {"sofa"}),
+        # the hedge closes a sentence in the middle of a description
+        ("a vase. It's right beside the remote, I think. It's a ceramic one.", {"remote"}),
+        ("Where's my phone? It's on the nightstand by the bed, I reckon. It's black.", {"nightstand", "bed"}),
+    ],
+)
+def test_a_hedge_at_the_end_of_any_sentence_is_chat_not_a_landmark(query, landmarks):
+    assert {s.name for s in parse_query(query).supports} == landmarks
+    assert normalize("the book on the desk, I left it there", READER_WORDS, CONTENT_WORDS).dropped == []
+
+
 def test_text_speak_and_contractions():
     assert normalize("where's ur lamp").text == "where's your lamp"
     assert normalize("the sofa isnt next to the tv").text == "the sofa is not next to the tv"

@@ -124,14 +124,22 @@ def _mark_chatter(toks: list[_Tok]) -> None:
         j -= n
 
 
+HEDGE_SUBJECTS = frozenset({"i", "we"})  # a piece opened by one is a hedge clause ("I guess", "we think")
+
+
 def _chat_only(words: list[str], content: frozenset[str]) -> bool:
     """Whether a short comma-separated piece is chat, not description ("nice one", "appreciate it",
     "much obliged"): no word of it is a description word (``spelling.description_words``, the
     caller's ``content``), a WordNet noun (a thing may be named) or unknown, and at least one is a
-    chat word or a WordNet adjective, verb or adverb; the rest closed-class words."""
+    chat word or a WordNet adjective, verb or adverb; the rest closed-class words. In a piece of at
+    most three words opened by "I" / "we" the second word is read as the verb ("I guess", "we
+    reckon"; "guess" is a noun too)."""
     chat = False
-    for w in words:
-        if w in C.CHATTER_WORDS or w in C.OPENER_WORDS:
+    hedge = len(words) <= 3 and words[0] in HEDGE_SUBJECTS  # "I guess", "we reckon": a clause, no object
+    for k, w in enumerate(words):
+        if k == 1 and hedge and w not in content and w not in S.description_words():
+            chat = True  # the word after the subject pronoun is its verb, whatever else WordNet knows it as
+        elif w in C.CHATTER_WORDS or w in C.OPENER_WORDS:
             chat = True
         elif w in content or w in S.description_words() or S.graded(w):  # "which is softer, ..."
             return False

@@ -56,7 +56,7 @@ def _coarse_depth(scene: Scene, frame: int) -> np.ndarray | None:
     """The frame's depth map at ``COARSE_WIDTH`` columns (every ``stride``-th pixel, the centre of
     each block), kept for ``COARSE_FRAMES`` frames across episodes; None: unreadable."""
     f = scene.frame(frame)
-    key = (scene.name, str(f.depth_path), frame)
+    key = (str(scene.root), scene.name, str(f.depth_path), frame)  # a live scene's root names it alone
     with _COARSE_LOCK:
         if key in _COARSE:
             _COARSE.move_to_end(key)
