@@ -208,3 +208,27 @@ def test_errands_have_range_and_consistent_ground_truth(ranged_scene):
             if s.kind == "where_it_was":
                 assert s.gt_box == (tuple(o.bbox_min), tuple(o.bbox_max))
     assert {c.task for c in chains} >= {"errand", "morning"}
+
+
+def test_what_on_accepts_every_object_shown_on_the_furniture(ranged_scene):
+    """Ground truth of "what is on Y" (``WHAT_ON_VERSION`` 2): any object shown on Y at the end,
+    also one whose category repeats in the home; the questions asked stay those of version 1."""
+    from finder.world.days.questions import generate_questions, last_seen_frames
+    from finder.world.days.visits import state_at, timeline
+    from finder.world.queries.qc import QCConfig
+
+    old, new = generate_questions(ranged_scene, 7), generate_questions(ranged_scene, 7, on_accepts_all=True)
+    assert [q.question for q in old] == [q.question for q in new]
+    tl, seen, end = timeline(ranged_scene), last_seen_frames(ranged_scene, QCConfig()), ranged_scene.day.end
+    ons = [(a, b) for a, b in zip(old, new, strict=True) if b.kind == "what_on"]
+    assert ons
+    for a, b in ons:
+        on_y = {
+            o.category
+            for o in ranged_scene.objects
+            if o.kind == "object"
+            and len(seen.get(o.id, [])) >= QCConfig().min_views
+            and (st := state_at(ranged_scene, o.id, end, tl)) is not None
+            and st["support"] == b.target_id
+        }
+        assert set(b.accept) == on_y and set(a.accept) <= on_y and b.answer == a.answer

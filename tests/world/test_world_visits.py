@@ -132,7 +132,7 @@ def test_what_is_on_lists_the_objects_resting_on_the_furniture(day_scene):
 class _WindowedFinder:
     """Stands in for Finder: one answer per time window (newest visit first in the harness)."""
 
-    def __init__(self, by_visit: dict[int, tuple[str, float] | None], starts: list[float]):
+    def __init__(self, by_visit: dict[int, tuple | None], starts: list[float]):  # (colour, t[, place])
         self.by_visit, self.starts, self.requests = by_visit, starts, []
 
     def find(self, scene, req):
@@ -143,13 +143,13 @@ class _WindowedFinder:
         got = self.by_visit.get(visit)
         if got is None:
             return FinderResult(status="not_found", query=req.query, reason="none")
-        colour, t = got
+        colour, t, at = (*got, (1, 1, 1))[:3]
         card = EvidenceCard(
-            candidate_key="L0-book-0", label="book", centroid=(1, 1, 1), size=(0.2, 0.1, 0.3), height=0.5,
+            candidate_key="L0-book-0", label="book", centroid=at, size=(0.2, 0.1, 0.3), height=0.5,
             color_name=colour, detection_score=0.9, first_seen=t - 5, last_seen=t,
         )  # fmt: skip
         return FinderResult(
-            status="found", query=req.query, reason="ok", centroid=(1, 1, 1), label="book", evidence=card,
+            status="found", query=req.query, reason="ok", centroid=at, label="book", evidence=card,
             first_seen=t - 5, last_seen=t,
         )  # fmt: skip
 
@@ -157,22 +157,27 @@ class _WindowedFinder:
 @pytest.mark.parametrize(
     ("by_visit", "want"),
     [
-        # now only a near colour (purple for blue); the asked colour earlier: the earlier one answers
-        ({1: ("purple", 20000.0), 0: ("blue", 4000.0)}, 4000.0),
+        # now only a near colour (purple for blue) in another place; the asked colour earlier: the
+        # earlier one answers (the book is gone, a look-alike stands elsewhere)
+        ({1: ("purple", 20000.0, (5, 5, 1)), 0: ("blue", 4000.0)}, 4000.0),
+        # the same place read purple now and blue before: one book, seen last now
+        ({1: ("purple", 20000.0), 0: ("blue", 4000.0)}, 20000.0),
         # a near colour now and nothing earlier: the near colour answers
         ({1: ("purple", 20000.0), 0: None}, 20000.0),
-        # the asked colour now: no earlier window is asked
+        # the asked colour now and before
         ({1: ("blue", 20000.0), 0: ("blue", 4000.0)}, 20000.0),
     ],
 )
-def test_when_last_seen_prefers_the_asked_colour_over_a_near_one(day_scene, by_visit, want):
+def test_when_last_seen_follows_the_asked_colour_by_place(day_scene, by_visit, want):
+    """ "When did I last see the blue book": every visit is grounded, the sightings grouped by
+    place, and the place whose readings agree best with blue answers (finder.harness.tracks)."""
     from finder.harness.qa import answer_question
 
     starts = [v["start"] for v in day_scene.metadata["day"]["visits"]]
     f = _WindowedFinder(by_visit, starts)
     a = answer_question(f, day_scene, "when did I last see the blue book?")  # type: ignore[arg-type]
     assert a.time == want
-    assert len(f.requests) == (1 if want == 20000.0 and by_visit[0] == ("blue", 4000.0) else 2)
+    assert len(f.requests) == len(starts)
 
 
 def test_the_object_on_it_is_measured_against_the_resolved_support_box(day_scene):

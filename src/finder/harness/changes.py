@@ -227,10 +227,14 @@ def answer_change(asker: _Asker, cq: ChangeQuestion, segs: list[Segment]) -> Ans
         return _compare(asker, cq, segs)
     if cq.kind == "room_more":
         return _room_more(asker, cq, segs)
-    found = _per_segment(asker, segs)
-    if cq.kind == "before_move":
-        return _before_move(ans, found)
-    return _ever_left(ans, cq, found)
+    if cq.kind == "ever_left":  # per visit: over the whole home, else inside the room (qa._room_in)
+        from finder.harness.qa import _room_in
+
+        room = cq.rooms[0] if cq.rooms else None
+        if not asker.inject:  # isolated: the one request's room
+            return _ever_left(ans, cq, [_room_of(r) for r in _per_segment(asker, segs)])
+        return _ever_left(ans, cq, [_room_in(asker, s, room) for s in segs])
+    return _before_move(ans, _per_segment(asker, segs))
 
 
 def _compare(asker: _Asker, cq: ChangeQuestion, segs: list[Segment]) -> Answer:
@@ -307,10 +311,10 @@ def _before_move(ans: Answer, found: list[FinderResult | None]) -> Answer:
     return ans
 
 
-def _ever_left(ans: Answer, cq: ChangeQuestion, found: list[FinderResult | None]) -> Answer:
-    """Whether the object was ever elsewhere (or not there) after it was first seen in the room."""
+def _ever_left(ans: Answer, cq: ChangeQuestion, rooms: list[str | None]) -> Answer:
+    """Whether the object was ever elsewhere (or not there) after it was first seen in the room
+    (``rooms``: where it was in each visit, oldest first; None: not found)."""
     room = cq.rooms[0]
-    rooms = [_room_of(r) for r in found]
     first = next((k for k, r in enumerate(rooms) if r == room), None)
     if first is None:
         left = any(r is not None for r in rooms)  # only ever seen elsewhere

@@ -8,7 +8,9 @@ first (segments: the recording split where the timestamps jump by more than ``ga
 *restricting* time window, and answers from the first found result (its position, ``last_seen``,
 evidence card colour and room binding, or the cards of its accepted loop for counts).
 ``inject=False`` is the isolated baseline: one request with the question's object phrase, no time
-window, answered from that one result.
+window, answered from that one result. Two kinds look at every segment: "how long was X in R"
+(where X is in each segment: ``_room_in``) and "when did I last see the <colour> X" (the object
+followed by place and colour over the segments: ``finder.harness.tracks``).
 """
 
 from __future__ import annotations
@@ -200,6 +202,9 @@ _ANSWER_TYPES = {
 }
 
 
+_TRACKED = ("when_last_seen",)  # a where-question keeps the newest-first search (measured no better tracked)
+
+
 def answer_question(
     finder: Finder,
     scene: Scene,
@@ -237,7 +242,13 @@ def answer_question(
 
         return colour_over_visits(asker, segs, room)
     windows: list[TimeWindow | None] = _windows(scene, pq, segs) if inject and segs else [None]
-    res, used = _search(asker, windows, head.attributes.color if head is not None else None)
+    want = head.attributes.color if head is not None else None
+    if pq.kind in _TRACKED and want and len(windows) > 1:  # follow it by place and colour over visits
+        from finder.harness.tracks import best_track
+
+        res, used = best_track(asker, windows, want)
+    else:
+        res, used = _search(asker, windows, want)
     return _fill(asker, pq, res, used, room)
 
 
@@ -323,7 +334,10 @@ def _windows(scene: Scene, pq: ParsedQuestion, segs: list[Segment]) -> list[Time
 
 
 def _how_long(asker: _Asker, segs: list[Segment], room: str | None) -> Answer:
-    """Minutes in ``room``: the segments the object is found in there (isolated: one request)."""
+    """Minutes in ``room``: the object grounded in every segment over the whole home first (a
+    request restricted to the room alone finds the room's nearest look-alike when the object is
+    elsewhere: ``_room_in``), each segment it is in the room counting until the next one starts
+    (isolated: one request)."""
     ans = asker.ans
     if not asker.inject:
         res = asker.run(asker.request(None))
@@ -334,15 +348,35 @@ def _how_long(asker: _Asker, segs: list[Segment], room: str | None) -> Answer:
         ans.value = round(((res.last_seen or 0) - (res.first_seen or 0)) / 60.0, 1) if in_room else 0.0
         return ans
     total = 0.0
-    for k, s in enumerate(segs):
-        res = asker.run(asker.request(TimeWindow(start=s.start, end=s.end, reason="recording segment"), room))
-        if res is not None and res.status == "found":
-            nxt = segs[k + 1].start if k + 1 < len(segs) else s.end
-            total += nxt - s.start
-            ans.evidence.append(f"seen in the {room} in [{s.start:.0f}, {s.end:.0f}] s")
+    rooms = [_room_in(asker, s, room) for s in segs]
+    for k, (s, r) in enumerate(zip(segs, rooms, strict=True)):
+        if r == room:
+            total += (segs[k + 1].start if k + 1 < len(segs) else s.end) - s.start
+    ans.evidence.append("rooms per visit: " + ", ".join(r or "-" for r in rooms))
     ans.value = round(total / 60.0, 1)
     ans.room = room
     return ans
+
+
+def _room_in(asker: _Asker, s: Segment, room: str | None) -> str | None:
+    """The room the object is in during segment ``s``: grounded over the whole home first; when
+    that finds nothing, or one of another colour than asked, looked for inside ``room`` alone."""
+    from finder.harness.changes import _room_of
+    from finder.plan.parse import parse_query
+
+    head = parse_query(asker.query).primary
+    want = head.attributes.color if head is not None else None
+
+    def usable(r: FinderResult | None) -> bool:
+        got = r.evidence.color_name if r is not None and r.evidence is not None else None
+        return r is not None and r.status == "found" and not (want and got and V.colour_level(got, want) == "mismatch")
+
+    w = TimeWindow(start=s.start, end=s.end, mode="restrict", reason="recording segment")
+    res = asker.run(asker.request(w))
+    if usable(res):
+        return _room_of(res)
+    res = asker.run(asker.request(w, room)) if room else None
+    return _room_of(res) if usable(res) else None
 
 
 def _search(

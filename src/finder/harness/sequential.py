@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.errors import FinderError
+from finder.harness.colours import closest_colour
 from finder.harness.context import StepContext, holds, resolve_step
 from finder.harness.recover import keep_same, mark_weak, reopen_support
 from finder.harness.session import HistoryEntry, Session
@@ -119,6 +120,8 @@ def run_chain(
                 res = reopen_support(finder, scene, session, ctx, res)
             if ctx.reference == "same":  # "the same desk" is the remembered one
                 res = keep_same(res, ctx)
+            if res is not None and ctx.reference == "none" and inject:  # "the white counter" of two gray-read ones
+                res = closest_colour(res, _asked_colour(ctx.query))
             if res is not None:
                 ev = res.evidence
                 sr = _step_result(
@@ -143,6 +146,13 @@ def run_chain(
         if on_step is not None:
             on_step(sr, ctx, res)
     return out
+
+
+def _asked_colour(query: str) -> str | None:
+    from finder.plan.parse import parse_query  # the harness sits above the planner
+
+    head = parse_query(query).primary
+    return head.attributes.color if head is not None else None
 
 
 def other_instance(res: FinderResult, ctx: StepContext) -> FinderResult:

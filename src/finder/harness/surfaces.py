@@ -5,9 +5,11 @@ question's time window, for the household's portable objects: the detector is as
 *small* category of the shared vocabulary (``finder.language.vocab``: the open-vocabulary list a real
 detector would be prompted with too), its masks are lifted by the configured candidate builder,
 and a candidate counts when the evidence stage's ``on`` relation (tolerant: contact with Y's top,
-or a shelf level inside Y's box, footprint over Y) holds against Y's box. Candidates that are one
-object seen under two names (a mug also read as a cup: boxes with IoU >= 0.5) keep the better
-scored name. Nothing here changes the inner loop: it reuses its detector and builder between
+or a shelf level inside Y's box, footprint over Y) holds against Y's box; when none does, the
+objects Y's box holds (``held_in``: a shoe on a rack's bottom shelf, a towel in the tub), which
+the ``on`` relation leaves out at Y's foot (there it cannot tell them from things under a table).
+Candidates that are one object seen under two names (a mug also read as a cup: boxes with IoU >=
+0.5) keep the better scored name. Nothing here changes the inner loop: it reuses its detector and builder between
 episodes.
 """
 
@@ -31,6 +33,7 @@ if TYPE_CHECKING:
 # how many frames around Y to look at, and how far around its top surface
 VIEW_BUDGET = 24
 VIEW_RADIUS = 0.3
+INSIDE_TOL = 0.05  # m: how far a held object may stick out of the box's height range
 
 
 @dataclass
@@ -60,6 +63,16 @@ def _support_box(res: FinderResult) -> Candidate | None:
         n_views=0,
         score=1.0,
     )
+
+
+def held_in(c: Candidate, y: Candidate, tol: float = INSIDE_TOL) -> bool:
+    """``c`` lies inside ``y``'s box: its footprint's centre over ``y``'s footprint and its whole
+    height between ``y``'s bottom and top (within ``tol`` metres)."""
+    lo, hi = np.asarray(c.bbox_min, float), np.asarray(c.bbox_max, float)
+    ylo, yhi = np.asarray(y.bbox_min, float), np.asarray(y.bbox_max, float)
+    mid = (lo[:2] + hi[:2]) / 2
+    over = bool(np.all(mid >= ylo[:2]) and np.all(mid <= yhi[:2]))
+    return over and lo[2] >= ylo[2] - tol and hi[2] <= yhi[2] + tol
 
 
 def surface_views(scene: Scene, res: FinderResult, window: TimeWindow | None) -> list[int]:
@@ -100,6 +113,8 @@ def objects_on(finder: Finder, scene: Scene, support: FinderResult, window: Time
     found = [
         OnSurface(c.target, c.score * min(1.0, c.n_views / 2), c) for c in cands if on(c, box, thresholds)[0] is True
     ]
+    if not found:  # nothing on its top: what its box holds (a rack's bottom shelf, a tub's floor)
+        found = [OnSurface(c.target, c.score * min(1.0, c.n_views / 2), c) for c in cands if held_in(c, box)]
     found.sort(key=lambda o: -o.score)
     kept: list[OnSurface] = []
     for o in found:  # one object read under two names keeps the better-scored one

@@ -170,8 +170,10 @@ def _tasks_v2() -> str:
     """The versions of the errand and change-question generators (suites of ``tasks_version`` 2)."""
     from finder.world.days.change_questions import CHANGE_QUESTION_VERSION
     from finder.world.days.errands import ERRAND_VERSION
+    from finder.world.days.questions import WHAT_ON_VERSION
 
-    return f"errands {ERRAND_VERSION}, change questions {CHANGE_QUESTION_VERSION}"
+    v = f"errands {ERRAND_VERSION}, change questions {CHANGE_QUESTION_VERSION}"
+    return v if WHAT_ON_VERSION == 1 else f"{v}, what_on {WHAT_ON_VERSION}"
 
 
 def _world_generator_version() -> Any:
@@ -439,9 +441,10 @@ def _write_queries(spec: SuiteSpec, entry: SuiteScene, scene_dir: Path, res: dic
     extra: dict[str, Any] = {}
     if spec.day is not None:  # task chains and object questions of a recorded day
         from finder.world.days.chains import CHAINS_FILE, generate_chains
-        from finder.world.days.questions import QUESTIONS_FILE, generate_questions
+        from finder.world.days.questions import QUESTIONS_FILE, WHAT_ON_VERSION, generate_questions
 
-        questions = generate_questions(scene, entry.seed, spec.n_questions_per_kind, spec.qc)
+        on_all = spec.tasks_version >= 2 and WHAT_ON_VERSION >= 2
+        questions = generate_questions(scene, entry.seed, spec.n_questions_per_kind, spec.qc, on_accepts_all=on_all)
         if spec.tasks_version >= 2:  # errands of 3-8 steps and the change questions
             from finder.world.days.change_questions import generate_change_questions
             from finder.world.days.errands import generate_errands

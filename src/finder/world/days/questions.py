@@ -79,6 +79,8 @@ ANSWER_TYPES: dict[str, AnswerType] = {
 }
 QUESTIONS_FILE = "questions.jsonl"
 QUESTION_VERSION = 2  # 2: what_on questions; names and counts include more specific kinds
+# 2: "what is on Y" accepts every visible object on Y, named or not (suites of tasks_version 2)
+WHAT_ON_VERSION = 2
 
 
 class Question(BaseModel):
@@ -135,11 +137,20 @@ def last_seen_frames(scene: Scene, qc: QCConfig) -> dict[int, list[int]]:
 
 
 def generate_questions(
-    scene: Scene, seed: int = 0, per_kind: int = 3, qc: QCConfig | None = None, what_on: bool = True
+    scene: Scene,
+    seed: int = 0,
+    per_kind: int = 3,
+    qc: QCConfig | None = None,
+    what_on: bool = True,
+    on_accepts_all: bool = False,
 ) -> list[Question]:
     """Up to ``per_kind`` questions of each kind (fewer where the scene offers fewer); ``what_on``
-    False leaves that kind out (the question set of version 1)."""
+    False leaves that kind out (the question set of version 1). ``on_accepts_all`` (``WHAT_ON_VERSION``
+    2): "what is on Y" accepts every object visible on Y at the end, also one whose category repeats
+    in the home (a book on the sofa is on it though "the book" names no single one); the questions
+    asked stay the same."""
     q = _Questions(scene, seed, per_kind, qc or QCConfig())
+    q.on_accepts_all = on_accepts_all
     # the kinds in this order: each draws from the one random stream
     q.about_now("where_now", "where is {} now?", at=q.end)
     moved = [i for i in q.order(q.visible) if len(q.tl.get(i, [])) > 1]
@@ -176,6 +187,11 @@ class _Questions:
         self.named = {i: nm for i in self.objs if (nm := _name_of(scene, i))}
         self.visible = {i for i in self.named if len(self.seen.get(i, [])) >= qc.min_views}
         self.now = {i for i in self.visible if self.state(i, self.end) is not None}
+        # every object shown well enough and present at the end, named or not
+        self.present = {
+            i for i in self.objs if len(self.seen.get(i, [])) >= qc.min_views and self.state(i, self.end) is not None
+        }
+        self.on_accepts_all = False
         self.out: list[Question] = []
 
     def state(self, i: int, t: float) -> dict[str, Any] | None:
@@ -323,6 +339,8 @@ class _Questions:
             cats = sorted({self.objs[j].category for j in on})
             if not cats or len(cats) > 2:
                 continue
+            on_all = [j for j in self.present if self.state(j, self.end)["support"] == y.id]  # type: ignore[index]
+            accept = sorted({self.objs[j].category for j in on_all}) if self.on_accepts_all else cats
             self.add(
                 "what_on",
                 f"what is on {_name_of(scene, y.id)}?",
@@ -330,7 +348,7 @@ class _Questions:
                 target_id=y.id,
                 category=y.category,
                 answer=cats[0],
-                accept=cats,
+                accept=accept,
                 position=tuple(y.centroid),
                 room=y.room,
             )
