@@ -95,6 +95,24 @@ def test_support_it_and_same_and_where_it_was():
     assert iso.request is not None and iso.request.resolved_objects == [] and iso.request.memory_hints == []
 
 
+def test_going_back_to_the_same_desk_is_not_the_desk_one_is_at():
+    """ "go back to the same desk" right after putting the mug on another desk is the first desk;
+    without a return ("the same desk"), or when the step before is not a desk, the latest desk."""
+    s = _session()
+    s.add(HistoryEntry(name="desk", query="the white desk", step=4, position=(6.0, 4.0, 0.4), room="office"))
+    back = resolve_step("go back to the same desk", s)
+    assert back.referent is not None and back.referent.step == 1
+    assert resolve_step("return to the same desk", s).referent.step == 1  # type: ignore[union-attr]
+    plain = resolve_step("look at the same desk", s)
+    assert plain.referent is not None and plain.referent.step == 4
+    s.add(HistoryEntry(name="table", query="the table", step=5, position=(5.0, 2.0, 0.4), room="kitchen"))
+    assert resolve_step("go back to the same desk", s).referent.step == 4  # type: ignore[union-attr]
+    # one desk seen twice (the same place) is that desk
+    t = _session()
+    t.add(HistoryEntry(name="desk", query="the desk", step=4, position=(1.1, 1.0, 0.4), room="office"))
+    assert resolve_step("go back to the same desk", t).referent.step == 4  # type: ignore[union-attr]
+
+
 def test_rule_planner_reads_injected_context():
     from finder.config import FinderConfig
     from finder.plan.rule_planner import RulePlanner

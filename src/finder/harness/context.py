@@ -50,6 +50,8 @@ _IT_TO = re.compile(r"^(?:it|them)\s+(?:on|onto|to|into|in|next\s+to|near|beside
 _WHERE = re.compile(r"\bwhere\s+(?:it|they)\s+(?:was|were|had\s+been)\b", re.I)
 _SAME = re.compile(r"\bthe\s+same\s+([a-z][a-z ]*?)(?:\s+(?:again|back|as before))?$", re.I)
 _OTHER = re.compile(r"^(?:the\s+)?other(?:\s+one)?$", re.I)  # "the other one" (Session.other)
+# going back to a place: "go back to", "return to", "head back to"
+_RETURN = re.compile(r"\b(?:back|return(?:s|ing)?|revisit)\b", re.I)
 SAME_PLACE_M = 0.3  # two resolutions of one category this close are one object
 _SUPPORT_IT = re.compile(r"\b(on|in|inside|under|near|next\s+to|beside|by|above|behind)\s+(it|them)\b", re.I)
 
@@ -127,6 +129,22 @@ def first_sighting(session: Session, entry: HistoryEntry) -> HistoryEntry:
     return session.first(entry.name) or entry
 
 
+def same_referent(session: Session, words: str, instruction: str) -> HistoryEntry | None:
+    """ "the same desk": the desk resolved last, except that "go back to" / "return to" the same
+    desk is not the desk the step before resolved (where one is now): it is the one before that,
+    when the history holds another desk (more than ``SAME_PLACE_M`` away)."""
+    import math
+
+    last = session.last(words)
+    if last is None or not _RETURN.search(instruction) or not session.history or session.history[-1] is not last:
+        return last
+    for e in reversed(session.history[:-1]):
+        if e.name == last.name and e.position is not None and last.position is not None:
+            if math.dist(e.position, last.position) > SAME_PLACE_M:
+                return e
+    return last
+
+
 def _other_of(session: Session, words: str | None, ctx: StepContext) -> HistoryEntry | None:
     """ "the other one" / "the other mug": the query names the category; the instance resolved
     last (held first) is to be excluded (``ctx.exclude``)."""
@@ -194,7 +212,7 @@ def resolve_step(
             ctx.notes.append(f"'{m.group(0)}' -> {m.group(1)} the {referent.name} of step {referent.step}")
             referent = None  # a support, not the primary: resolved_objects carry its position
     elif (m := _SAME.search(phrase)) is not None:
-        referent = session.last(m.group(1))
+        referent = same_referent(session, m.group(1), instruction)
         ctx.reference = "same"
         if referent is not None:
             hints.append(referent_hint(referent))
