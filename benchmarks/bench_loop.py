@@ -23,12 +23,17 @@ checks them query by query against an earlier run's file (e.g. of the unchanged 
 
     .venv/bin/python benchmarks/bench_loop.py [--cases main,second,hires] [--queries 20]
         [--outcomes out.json] [--compare before.json] [--passes 2] [--similarity lexical]
-        [--noise realistic]
+        [--noise realistic] [--clock cpu]
 
 Targets (issue 16): overhead under 0.25 s median per query (main); candidate formation under
 0.5 s per loop (hires). With ``--noise realistic`` (a real detector's faults, issue 27: split and
 merged masks, depth holes, pose jitter; more fragments and candidates): candidate formation on
 ``hires`` under 0.3 s median and 0.5 s p90 per loop.
+
+``--clock cpu`` times every stage in this process's CPU time (``time.process_time``) instead of
+wall time: on a machine shared with other work a stage's wall time grows with the load, its CPU
+time much less (numpy may use more than one core, so CPU time can exceed wall time). Compare two
+runs on the same clock, back to back.
 """
 
 from __future__ import annotations
@@ -109,6 +114,27 @@ def outcome(res) -> dict[str, Any]:
     }
 
 
+class _CpuClock:  # stands in for the ``time`` module where stages are timed (``--clock cpu``)
+    perf_counter = staticmethod(time.process_time)
+
+
+def use_cpu_clock() -> None:
+    """Time the loop's stages (``finder.timing``, the loop's total, the annotation detector's
+    decode) and this script's per-query totals in process CPU time."""
+    import finder.loop
+    import finder.perceive.annotation
+    import finder.timing
+
+    global clock
+    for mod in (finder.timing, finder.loop, finder.perceive.annotation):
+        if getattr(mod, "time", None) is time:
+            mod.time = _CpuClock  # type: ignore[attr-defined]
+    clock = time.process_time
+
+
+clock = time.perf_counter
+
+
 def pct(xs: list[float], q: float) -> float:
     return sorted(xs)[min(len(xs) - 1, int(q * len(xs)))]
 
@@ -137,9 +163,9 @@ def run_case(case: Case, args) -> dict[str, dict[str, Any]]:
         rows: dict[str, list[float]] = {}
         routed, loops = [], []
         for q in queries:
-            t0 = time.perf_counter()
+            t0 = clock()
             res = finder.find(scene, request_for(q))
-            total = time.perf_counter() - t0
+            total = clock() - t0
             t = res.timings
             n_loops = max(1, res.loops_used)
             # per query: total, detector, overhead and each other stage; per loop: candidate formation
@@ -188,12 +214,17 @@ def main() -> None:
     ap.add_argument("--noise", default="", help="a detector noise preset (realistic): its faults in every case")
     ap.add_argument("--outcomes", type=Path, help="write per-query outcomes to this JSON file")
     ap.add_argument("--compare", type=Path, help="compare outcomes with this earlier --outcomes file")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall", help="time stages in wall or CPU time")
     args = ap.parse_args()
     os.environ["FINDER_TEXT_SIMILARITY"] = args.similarity  # before any stage picks "auto"
     import finder
 
+    if args.clock == "cpu":
+        use_cpu_clock()
+
     print(
-        f"text similarity: {args.similarity}; noise: {args.noise or 'none'}; finder from {Path(finder.__file__).parent}"
+        f"text similarity: {args.similarity}; noise: {args.noise or 'none'}; clock: {args.clock}; "
+        f"finder from {Path(finder.__file__).parent}"
     )
     results = {}
     for name in args.cases.split(","):

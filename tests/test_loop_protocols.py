@@ -88,6 +88,7 @@ def test_hint_kinds_table_keeps_its_order():
         "suggested_rooms",
         "reading",
         "confusable_check",
+        "landmark_check",
     )
 
 

@@ -9,12 +9,12 @@ grey one by the window?") and its ``options``, each candidate described so it is
 :func:`answer` reads the person's answer against the options only: an option's number ("2",
 "option 2", "the second one"), or a free answer ("the one by the window"; "one" reads as the
 options' category) read by the same reader and evidence over the options' candidates: the one
-option it is true of (or the one it is not measured false of); when it is true of several or of
-none, the one clearly nearest the landmarks it names ("the one by the window" between two options
-is the one nearer the window), and when it is true of none, else the one it fits clearly best by
-the evidence's ``rank_score``. It returns the result of the episode "found"
+option it is true of, or where it is true of several or of none the one it means by the finer
+rules of ``finder.clarify_reading`` (nearest the landmarks it names, not lying on a landmark it
+puts them near, nearest a colour it names). It returns the result of the episode "found"
 at the chosen candidate, or raises ``AnswerError`` (bad input: exit 2, HTTP 422) when the answer
-is true of several options, or picks none.
+is true of several options, or picks none. Tied candidates that are parts of one object are
+joined before asking (``finder.clarify_parts``).
 """
 
 from __future__ import annotations
@@ -23,17 +23,17 @@ import re
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+from finder.clarify_parts import join_parts
+from finder.clarify_reading import pick as reading_pick
 from finder.errors import ConfigError
 from finder.evidence.describe import Description, describe, noun_of
 from finder.evidence.readback import Pool
-from finder.state import Candidate, ClarifyOption, EvidenceCard, FinderResult
+from finder.state import Candidate, ClarifyOption, FinderResult
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
 
-NEAR_LEAD = 0.3  # metres: the option this much nearer the answer's landmarks is the one it means
-FIT_LEAD = 0.05  # rank_score lead that makes one option the answer's best fit when no fact alone decides
 _ORDINAL_WORDS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "last": -1}
 _NUMBER = re.compile(r"^\s*(?:option|number|no\.?|#)?\s*(\d+)\s*[.)]?\s*$", re.I)
 _ORDINAL = re.compile(r"^\s*(?:the\s+)?(first|second|third|fourth|last)(?:\s+one)?\s*[.!]?\s*$", re.I)
@@ -67,6 +67,13 @@ def make_pool(scene: Scene, config: FinderConfig, cands: Sequence[Candidate], st
     pool = Pool(scene, config, cands, detector=detector, builder=builder, evidence=evidence)
     pool.restore_points()  # colour from the candidates' points, as the episode (and a later answer) samples it
     return pool
+
+
+def options_noun(result: FinderResult, cands: Sequence[Candidate]) -> str:
+    """The word the question names the options by: their shared category, else the query's own
+    object word (a "plant" and a "potted plant" tied for "the plant" are both "the plant ...")."""
+    said = result.trace[-1].plan.primary.name if result.trace else "object"
+    return noun_of(cands, fallback=said)
 
 
 def _one(text: str, noun: str, first: bool) -> str:
@@ -104,9 +111,15 @@ def ask(scene: Scene, config: FinderConfig, stages: Any, result: FinderResult) -
     result of an episode whose last decision is ``clarify``."""
     decision = result.trace[-1].decision
     assert decision is not None and decision.action == "clarify"
-    cands = option_candidates(result, decision.options)
+    cands, made = join_parts(option_candidates(result, decision.options))
+    if made:  # the joined candidates join the last loop's, so an answer finds them in the trace
+        last = result.trace[-1]
+        trace = [*result.trace[:-1], last.model_copy(update={"candidates": [*last.candidates, *made]})]
+        result = result.model_copy(update={"trace": trace})
+    if len(cands) < 2:
+        return whole(result, cands[0], decision.reason)
     pool = make_pool(scene, config, cands, stages)
-    noun = noun_of(cands)
+    noun = options_noun(result, cands)
     descriptions = describe(pool, noun)
     options = options_of(descriptions, cands)
     question = question_of([o.description for o in options], noun, any(o.distinct for o in options))
@@ -131,43 +144,15 @@ def _numbered(text: str, n: int) -> int | None:
     return None
 
 
-def _best_fit(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
-    """The one of ``keys`` whose card fits the answer clearly best (the evidence's ``rank_score``,
-    ahead by ``FIT_LEAD``), when no fact alone picks one; [] when none leads."""
-    ranked = sorted((c for c in cards if c.candidate_key in keys), key=lambda c: -c.rank_score)
-    if len(ranked) == 1 or (len(ranked) > 1 and ranked[0].rank_score - ranked[1].rank_score >= FIT_LEAD):
-        return [ranked[0].candidate_key]
-    return []
-
-
-def _nearest(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
-    """Between options, "the one near the bed" is the one nearer the bed: the one of ``keys`` whose
-    measured distances to the answer's landmarks sum clearly smallest (by ``NEAR_LEAD`` metres);
-    [] when the answer names no landmark, one is not measured, or none is clearly nearest."""
-    sums = []
-    for c in cards:
-        if c.candidate_key in keys:
-            ds = [r.distance for r in c.support_relations if not r.negated]
-            if not ds or any(d is None for d in ds):
-                return []
-            sums.append((sum(d for d in ds if d is not None), c.candidate_key))
-    sums.sort()
-    return [sums[0][1]] if len(sums) > 1 and sums[1][0] - sums[0][0] >= NEAR_LEAD else []
-
-
-def choose(pool: Pool, options: Sequence[ClarifyOption], text: str) -> ClarifyOption:
-    """The option a free answer selects, read over the options' candidates only."""
-    noun = noun_of(pool.candidates)
+def choose(pool: Pool, options: Sequence[ClarifyOption], text: str, noun: str | None = None) -> ClarifyOption:
+    """The option a free answer selects, read over the options' candidates only (``noun``: the
+    word the question named them by, default their shared category)."""
+    noun = noun or noun_of(pool.candidates)
     said = re.sub(r"\bones?\b", noun, text.strip().rstrip(".!?"), flags=re.I)
     tries = [said] if noun in said.lower() else [said, f"the {noun} {said}"]
     for t in tries:
         r = pool.read(t)
-        pick = r.selected if len(r.selected) == 1 else [k for k in pool.keys if k not in r.excluded]
-        if r.plan is not None and len(pick) != 1:
-            # true of several or of none: the one clearly nearest the landmarks named, else (true of
-            # none) the clearly best fit
-            keys = r.selected or pick or pool.keys
-            pick = _nearest(r.cards, keys) or ([] if r.selected else _best_fit(r.cards, keys))
+        pick = reading_pick(pool, r)
         if r.plan is not None and len(pick) == 1:
             return next(o for o in options if o.candidate_key == pick[0])
     same = [o for o in options if o.description.lower() == text.strip().lower()]
@@ -202,8 +187,24 @@ def answer(
     else:
         cands = option_candidates(result, [o.candidate_key for o in options])
         pool = pool or make_pool(scene, config or FinderConfig(), cands, stages)
-        chosen = choose(pool, options, text)
+        chosen = choose(pool, options, text, options_noun(result, cands))
     return found_at(result, chosen, text)
+
+
+def whole(result: FinderResult, cand: Candidate, why: str) -> FinderResult:
+    """``result`` as "found" at ``cand``, the one object the tied candidates were parts of."""
+    option = ClarifyOption(
+        number=1,
+        description=f"the {cand.label}",
+        candidate_key=cand.key,
+        label=cand.label,
+        position=cand.centroid,
+        views=list(cand.representative_views or cand.frame_indices[:3]),
+    )
+    done = found_at(result, option, "")
+    return done.model_copy(
+        update={"reason": f"the tied candidates are parts of one object ({cand.key}): {why}", "confidence": 0.5}
+    )
 
 
 def found_at(result: FinderResult, chosen: ClarifyOption, said: str) -> FinderResult:

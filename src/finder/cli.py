@@ -126,6 +126,11 @@ def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
         lines.append(f"  other readings, tried when no {p.name} is seen: {', '.join(p.alternatives)}")
     if p.any_of:
         lines.append(f"  or: {', '.join(p.any_of)} (searched together; any of them may answer)")
+    if p.purpose:
+        lines.append(
+            f"  named by its use: '{p.purpose}' (a label serving it nearly as well answers too; "
+            "when none is seen, later loops look for the next serving categories)"
+        )
     if p.relation is not None:
         lines.append(f"  relation: {'not ' if p.relation.negated else ''}{p.relation.type} ({p.relation.reference})")
     for s in plan.supports:

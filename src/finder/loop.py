@@ -51,6 +51,7 @@ from finder.state import (
     TargetSpec,
 )
 from finder.timing import collect, section
+from finder.verify.corroboration import landmarks_of
 
 __all__ = ["STAGE_KINDS", "FinderLoop", "Stages", "checkpoint", "checkpoints", "support_mode"]
 
@@ -146,6 +147,7 @@ class _Episode:
     detected_frames: dict[tuple[str, str], set[int]] = field(default_factory=dict)  # (target, phrase)
     warned: set[str] = field(default_factory=set)  # warnings already in an earlier loop's snapshot
     new_pairs: int = 0  # (phrase, frame) pairs detected for the first time in the current loop
+    looked_before_asking: bool = False  # a tie already sent the loop on once (ask "auto")
 
     def searched(self, target: str) -> list[set[int]]:
         """The frame sets searched for ``target``, one per phrase."""
@@ -257,7 +259,7 @@ class FinderLoop:
         with _stage("evidence"):
             context = self._evidence(scene, request, plan, primaries, support_cands, li)
         searched = {s.name: sorted(set().union(*ep.searched(s.name))) for s in plan.supports}
-        context = context.model_copy(update={"searched_views": searched})
+        context = context.model_copy(update={"searched_views": searched, "landmarks": landmarks_of(support_cands)})
 
         with _stage("selection_plan"):
             sel_plan = st.selection_planner.plan(context, state, cfg)
@@ -273,6 +275,12 @@ class FinderLoop:
             decision = self._budget_decision(decision, selection.selected)
         elif decision.action == "continue" and self._nothing_left(ep, plan, scene, state, routed, decision):
             decision = self._budget_decision(decision, selection.selected, "every routable frame is explored")
+        elif decision.action == "clarify" and self._look_before_asking(ep, plan, scene, state, routed):
+            decision = JudgeDecision(
+                action="continue",
+                reason=f"looking at fresh frames for more of the tied candidates before asking ({decision.reason})",
+                judge=decision.judge,
+            )
 
         fallbacks = self._drain_events()
         looked_at = {*routed, *(f for frames in support_frames.values() for f in frames)}
@@ -397,6 +405,17 @@ class FinderLoop:
         retarget = hints is not None and hints.preference in ("phrase", "both") and not hints.phrase_policy.locked
         return not retarget or ep.new_pairs == 0
 
+    def _look_before_asking(
+        self, ep: _Episode, plan: SearchPlan, scene: Scene, state: LoopState, routed: list[int]
+    ) -> bool:
+        """A tie found while frames the router may pick are still unexplored is looked at once more
+        before asking (``FinderConfig.ask`` "auto"): the options then hold the instances a fresh
+        stride of frames shows, not only the first loop's."""
+        if ep.looked_before_asking or state.loop_index >= self.config.max_loops - 1:
+            return False
+        ep.looked_before_asking = True
+        return not set(self.stages.router.routable(plan, scene)) <= {*state.explored_frames, *routed}
+
     @staticmethod
     def _budget_decision(
         decision: JudgeDecision, selected: str | None, why: str = "loop budget exhausted"
@@ -456,6 +475,7 @@ class FinderLoop:
         state.explored_frames = sorted(set(state.explored_frames) | set(snap.routed_frames))
         state.best_history.append(snap.selection.selected if snap.selection else None)
         state.previous_plan = snap.plan
+        state.previous_detections = dict(snap.detection_counts)
         if self.config.feedback:
             assert snap.decision is not None  # _run_loop always judges
             state.hints = snap.decision.hints

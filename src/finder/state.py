@@ -102,6 +102,7 @@ HintKind = Literal[
     "suggested_rooms",
     "reading",
     "confusable_check",  # the judge: a confusable category detected under the target's name, so labels vote
+    "landmark_check",  # the judge: a landmark's confusable category detected under the landmark's name
     "rescue",  # the router: no primary seen yet, frames around the support candidates first
 ]
 # Why a fact explicitly contradicts the query (finder.verify.facts.Contradiction): a known other
@@ -277,6 +278,9 @@ class TargetSpec(StateModel):
     # hint): a candidate the detector reported under both votes between them, so an object seen
     # as this target in a few views and as its confusable in most is labelled by the vote
     check_labels: list[str] = Field(default_factory=list)
+    # the use the query named the object by ("something to drink tea out of"; the reader's purpose
+    # reading): any category serving it nearly as well as the best answers (finder.language.purpose)
+    purpose: str = ""
 
     @model_validator(mode="after")
     def _support_needs_policy(self) -> TargetSpec:
@@ -495,6 +499,14 @@ class EvidenceCard(StateModel):
     n_sightings: int = 0  # searched views that show its place (Candidate.n_sightings; 0: not measured)
 
 
+class LandmarkEvidence(StateModel):
+    """What the judge reads of a landmark candidate (``LoopContext.landmarks``)."""
+
+    label: str
+    label_votes: dict[str, float] = Field(default_factory=dict)
+    n_views: int = 0
+
+
 class LoopContext(StateModel):
     loop_index: int
     query: str
@@ -506,6 +518,9 @@ class LoopContext(StateModel):
     # support target -> every frame searched for it so far (any phrase; set by the loop): a landmark
     # detected nowhere in a candidate's own searched views is not beside it (verify.facts.landmark_unseen)
     searched_views: dict[str, list[int]] = Field(default_factory=dict)
+    # support candidate key -> its label votes and views (set by the loop): a deciding landmark
+    # whose votes split may be its confusable category (verify.corroboration.landmark_doubt)
+    landmarks: dict[str, LandmarkEvidence] = Field(default_factory=dict)
 
 
 class SelectionPlan(StateModel):
@@ -557,6 +572,9 @@ class NextLoopHints(StateModel):
     retarget_supports: list[str] = Field(default_factory=list)
     # confusable categories to detect under the primary's name next loop (TargetSpec.check_labels)
     check_labels: list[str] = Field(default_factory=list)
+    # support name -> its confusable categories to detect under the support's name next loop (a
+    # landmark that may be its confusable: its candidates' labels vote; verify.corroboration)
+    landmark_checks: dict[str, list[str]] = Field(default_factory=dict)
 
 
 class HintEffect(StateModel):
@@ -620,6 +638,8 @@ class LoopState(StateModel):
     explored_frames: list[int] = Field(default_factory=list)
     best_history: list[str | None] = Field(default_factory=list)
     previous_plan: SearchPlan | None = None
+    # the last loop's detections per target name (``LoopSnapshot.detection_counts``)
+    previous_detections: dict[str, int] = Field(default_factory=dict)
 
 
 class ClarifyOption(StateModel):

@@ -93,3 +93,49 @@ def test_candidates_nothing_separates_are_said_so_with_positions(scene, finder, 
     assert [d.distinct for d in out] == [False, False]
     assert all("at (" in d.text for d in out) and "nothing measured" in out[0].why
     assert question_of([d.text for d in out], "pillow", distinct=False).startswith("I cannot tell the 2 pillows apart")
+
+
+def test_a_tie_is_looked_at_once_more_on_fresh_frames_before_asking(scene, asked):
+    first, last = asked.trace[0], asked.trace[-1]
+    assert first.decision.action == "continue" and "before asking" in first.decision.reason
+    assert last.decision.action == "clarify" and len(asked.trace) == 2  # once, not until the budget
+    assert not set(first.routed_frames) & set(last.routed_frames)  # the second look saw new frames
+    never = Finder(preset("adaptive")).find(scene, "the pillow")  # ask "never": today's one loop
+    assert never.status == "found" and [s.decision.action for s in never.trace] == ["accept"]
+
+
+def test_height_and_room_places_are_said_and_read_back(scene, finder, asked):
+    from finder.evidence.describe import ROOM_PLACES, landmark_vocabulary, wordings
+
+    cands = option_candidates(asked, [o.candidate_key for o in asked.options])
+    up = tuple(v + 1.0 for v in cands[1].bbox_min), tuple(v + 1.0 for v in cands[1].bbox_max)
+    raised = cands[1].model_copy(update={"bbox_min": up[0], "bbox_max": up[1]})
+    raised = raised.model_copy(update={"centroid": tuple((a + b) / 2 for a, b in zip(*up))})
+    pool = make_pool(scene, finder.config, [cands[0], raised])
+    pool.points = {}  # the boxes alone: the raised one's top is a metre higher
+    said = wordings(pool, raised, "pillow", landmark_vocabulary("pillow"))
+    assert "the higher pillow" in said and all(f"the pillow {p}" in said for p in ROOM_PLACES)
+    assert pool.tells_apart("the higher pillow", raised.key) and pool.tells_apart("the lower pillow", cands[0].key)
+    assert not pool.tells_apart("the higher pillow", cands[0].key)
+
+
+def test_tied_candidates_that_are_parts_of_one_object_are_found_as_one(scene, finder, asked):
+    from finder.clarify import ask
+
+    a, b = option_candidates(asked, [o.candidate_key for o in asked.options])
+    top = a.bbox_max[2]
+    part = b.model_copy(  # b moved onto a's top, seen only by frames that did not detect a
+        update={
+            "bbox_min": (a.bbox_min[0], a.bbox_min[1], top),
+            "bbox_max": (a.bbox_max[0], a.bbox_max[1], top + 0.1),
+            "centroid": (a.centroid[0], a.centroid[1], top + 0.05),
+            "frame_indices": [f for f in b.frame_indices if f not in a.frame_indices] or [10_000],
+        }
+    )
+    last = asked.trace[-1]
+    others = [c for c in last.candidates if c.key not in (a.key, b.key)]
+    trace = [*asked.trace[:-1], last.model_copy(update={"candidates": [a, part, *others]})]
+    done = ask(scene, finder.config, None, asked.model_copy(update={"trace": trace}))
+    assert done.status == "found" and done.candidate_key == f"{a.key}+{b.key}"
+    assert "parts of one object" in done.reason and done.bbox_max[2] == pytest.approx(top + 0.1)
+    assert ask(scene, finder.config, None, asked).status == "needs_clarification"  # apart: still asked

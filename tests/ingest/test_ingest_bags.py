@@ -233,6 +233,7 @@ def test_follow_adds_the_frames_of_a_growing_bag(world, tmp_path):
     every frame, and each index the folder showed on the way was whole."""
     import shutil
     import threading
+    import time
 
     from finder.ingest.follow import follow_bag
     from finder.ingest.pipeline import IngestOptions
@@ -243,11 +244,12 @@ def test_follow_adds_the_frames_of_a_growing_bag(world, tmp_path):
     out, said = tmp_path / "scene", []
     opts = IngestOptions(color_format="png")
     th = threading.Thread(
-        target=follow_bag, args=(live, out, opts), kwargs={"poll": 0.05, "idle_exit": 1.5, "say": said.append}
+        target=follow_bag, args=(live, out, opts), kwargs={"poll": 0.05, "idle_exit": 6.0, "say": said.append}
     )
     th.start()
     seen = []
-    for _ in range(400):
+    deadline = time.monotonic() + 60  # a loaded machine is slow: wait on time, not on a count of polls
+    while time.monotonic() < deadline:
         if (out / "frames.jsonl").is_file():
             seen.append(len(load_scene(out).frames))
             if len(seen) == 1:

@@ -116,3 +116,31 @@ def test_compound_ending_in_a_colour_word_is_the_head() -> None:
     assert p.primary is not None and p.primary.name == "candle"
     p = parse_query("the light blue mug")
     assert p.primary is not None and p.primary.name == "mug" and p.primary.attributes.color == "light blue"
+
+
+@pytest.mark.parametrize(
+    ("query", "meant"),
+    [
+        ("find the pink toem beside the lamp", "book"),  # "them" is one edit away, but no noun
+        ("the green credenca in the hall", "cabinet"),  # credenza (a thing) before credenda (a belief)
+    ],
+)
+def test_a_typo_after_an_article_or_adjective_is_read_as_a_noun(query: str, meant: str) -> None:
+    name, readings, _ = _target(query)
+    assert meant in (name, *readings)
+
+
+def test_outside_a_noun_slot_a_closed_class_word_may_still_be_the_correction() -> None:
+    assert S.correct("wiht") == "with"
+    assert S.correct("wiht", noun_slot=True) != "with"
+
+
+def test_a_personal_pronoun_after_an_article_is_a_typo_of_an_object_word() -> None:
+    assert normalize("the she in the hallway").text == "the shoe in the hallway"
+    assert normalize("the mug she left on the desk").text == "the mug she left on the desk"  # a subject
+
+
+def test_closed_class_words_never_make_an_object() -> None:
+    p = parse_query("give it to me")  # WordNet spells "to me" as "tome", a book
+    assert p.primary is None or p.primary.name != "book"
+    assert S.joined_name("to", "me") is None

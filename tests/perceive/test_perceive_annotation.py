@@ -12,6 +12,7 @@ from finder.registry import create
 from finder.scene import load_scene
 from finder.scene.model import Intrinsics
 from finder.stages import PhraseQuery
+from finder.state import MaskRLE
 from support.scenes import View, write_native_scene
 
 W, H = 32, 24
@@ -132,9 +133,16 @@ def test_instance_images_are_read_once_per_frame(tmp_path, monkeypatch):
     assert reads == [0, 1, 2] and first["detect.decode"] > 0
     assert [d for d in b if d.phrase == "mug"] == a
     assert any(d.phrase == "sofa" for d in b)
-    # a grown (dilated) mask is made from the image itself, read again per mask
+    # a grown (dilated) mask is made from the image rebuilt from the runs: one read into runs only
     grown = _det(mask_dilation=1).detect(scene, [0], [Q_MUG])
-    assert grown and reads[3:] == [0, 0, 0]  # one read into runs, then once per grown mask
+    assert grown and reads[3:] == [0]
+    from scipy import ndimage
+
+    ids = orig(0)
+    for d in grown:
+        assert (
+            d.mask is not None and d.mask.counts == MaskRLE.encode(ndimage.binary_dilation(ids == d.instance_id)).counts
+        )
 
 
 def test_cache_hits_on_repeat_in_memory_and_on_disk(scene, tmp_path):

@@ -10,7 +10,7 @@ from finder.errors import ConfigError
 from finder.geometry import camera_pose_look_at
 from finder.perceive.annotation import AnnotationDetector
 from finder.perceive.candidates import GeometricCandidateBuilder
-from finder.perceive.faults import REALISTIC, LiftFaults, confusion_table, phrase_miss, split_mask
+from finder.perceive.faults import REALISTIC, LiftFaults, confusion_table, nearest_first, phrase_miss, split_mask
 from finder.scene import load_scene
 from finder.scene.model import Intrinsics
 from finder.stages import PhraseQuery
@@ -176,3 +176,35 @@ def test_the_per_fault_sweep_turns_on_one_kind_of_the_preset_at_a_time():
         on = {k for k in REALISTIC if opts.get(k)}
         assert on == {k for k, v in fault_options("realistic", kind).items() if v}, m
         assert all(opts[k] == REALISTIC[k] for k in on)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_depth_holes_drop_the_pixels_a_stable_sort_would(seed):
+    """The hole is the ``n`` pixels nearest its centre, ties to the lower index, as a stable sort
+    of the distances picks them (found by a partition: the same pixels, in linear time)."""
+    rng = np.random.default_rng(seed)
+    for _ in range(30):
+        d2 = rng.integers(0, rng.integers(1, 50), size=int(rng.integers(1, 400)))  # many ties
+        for n in (1, len(d2) // 3, len(d2) - 1, len(d2), len(d2) + 2):
+            if n > 0:
+                got = nearest_first(d2, n)
+                assert sorted(got.tolist()) == sorted(np.argsort(d2, kind="stable")[:n].tolist())
+
+
+def test_pose_jitter_is_drawn_once_per_frame_and_as_before(scene):
+    """A frame's pose error is the draw of (seed, scene, frame): the same for every mask of the
+    frame, whatever the pose given, and the draw written out (axis, angle, shift, in that order)."""
+    from finder.perceive.faults import _rotation, stable_rng
+
+    lf = LiftFaults(pose_jitter_deg=0.5, pose_jitter_m=0.01, seed=3)
+    pose = camera_pose_look_at((1.0, -2.0, 1.4), (0.0, 0.0, 0.8))
+    rng = stable_rng(3, scene.name, 7, "pose-jitter")
+    axis = rng.normal(size=3)
+    angle = np.deg2rad(float(rng.normal(0.0, 0.5)))
+    shift = rng.normal(0.0, 0.01, size=3)
+    want = np.array(pose, dtype=float)
+    want[:3, :3] = _rotation(axis, angle) @ want[:3, :3]
+    want[:3, 3] += shift
+    assert np.array_equal(lf.pose(scene, 7, pose), want)
+    assert np.array_equal(lf.pose(scene, 7, pose), want)  # the second mask of the frame: the same error
+    assert not np.array_equal(lf.pose(scene, 8, pose), want)

@@ -115,3 +115,36 @@ def test_instance_run_cache_bounds_bytes_and_forgets_dead_scenes():
     del scene
     gc.collect()
     assert len(cache) == 0
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_instance_runs_rebuild_the_image_and_boxes(seed):
+    """The faults that reshape masks read the instance image rebuilt from the runs, not the
+    scene's image cache: it must be the image (ids <= 0 as none), in a small dtype."""
+    ids = _instance_image(np.random.default_rng(seed))
+    ids[0, :5] = -4  # a negative id reads as none, as the runs keep ids > 0 only
+    runs = InstanceRuns.of(ids)
+    img = runs.image()
+    assert img.dtype == np.uint8 and img.shape == ids.shape
+    assert np.array_equal(img, np.where(ids > 0, ids, 0))
+    for iid in runs.ids.tolist():
+        assert runs.box(iid) == mask_box(ids == iid) and runs.mask_pixels(iid) == int((ids == iid).sum())
+    assert runs.mask_pixels(99) == 0
+    big = ids.astype(np.int32)
+    big[big == 7] = 70000
+    assert InstanceRuns.of(big).image().dtype == np.uint32
+    assert np.array_equal(InstanceRuns.of(np.zeros((4, 5), np.int32)).image(), np.zeros((4, 5)))
+
+
+@pytest.mark.parametrize("grow", [-3, -1, 1, 2, 6])
+def test_grow_mask_in_a_window_is_the_full_size_morphology(grow):
+    from scipy import ndimage
+
+    from finder.perceive.annotation import grow_mask
+
+    rng = np.random.default_rng(abs(grow))
+    for m in _masks(rng, 40, 56):
+        full = ndimage.binary_dilation(m, iterations=grow) if grow > 0 else ndimage.binary_erosion(m, iterations=-grow)
+        assert np.array_equal(grow_mask(m, grow), full)
+        if m.any():
+            assert np.array_equal(grow_mask(m, grow, mask_box(m)), full)

@@ -188,3 +188,29 @@ def test_reader_takes_any_line_ending(tmp_path, monkeypatch, newline):
     monkeypatch.setattr(FrameIndexReader, "CHUNK", 2)
     table = FrameIndexReader(tmp_path).read()
     assert table.indices.tolist() == list(range(9)) and table.poses.shape == (9, 4, 4)
+
+
+def test_image_cache_bounds_each_kind_apart():
+    """Instance maps and colour images (3-4x a depth map at ScanNet resolution) never push the
+    depth maps out: each kind has its own LRU of at most max_bytes."""
+    import numpy as np
+
+    from finder.scene import ImageCache
+
+    cache = ImageCache(max_bytes=3 * 800)
+    loads: list[tuple[str, int]] = []
+
+    def img(kind: str, i: int, nbytes: int):
+        return cache.get((kind, i), lambda: loads.append((kind, i)) or np.zeros(nbytes, np.uint8))
+
+    for i in range(3):
+        img("depth", i, 800)
+    for i in range(20):  # far more instance bytes than the budget
+        img("instance", i, 2000)
+    for i in range(3):
+        img("depth", i, 800)
+    assert loads.count(("depth", 0)) == 1 and cache.hits == 3  # every depth map still held
+    assert len(cache) == 4 and cache.nbytes == 3 * 800 + 2000  # one instance map: one over the budget
+    img("depth", 3, 800)  # a depth map evicts the oldest depth map only
+    img("depth", 0, 800)
+    assert loads.count(("depth", 0)) == 2 and loads.count(("instance", 19)) == 1

@@ -71,7 +71,15 @@ def test_a_clear_winner_is_accepted_even_with_auto():
 
 
 def test_a_single_candidate_is_never_a_question():
-    assert _judge([_card("c1")], ASK).action == "accept"
+    assert _judge([_card("c1")], ASK, loop=1).action == "accept"
+    assert _judge([_card("c1")], NEVER).action == "accept"
+
+
+def test_a_first_loop_with_one_candidate_looks_once_more_before_accepting_with_auto():
+    d = _judge([_card("c1")], ASK)
+    assert d.action == "continue" and "before accepting" in d.reason
+    assert _judge([_card("c1")], FinderConfig(max_loops=1, ask="auto")).action == "accept"  # no loop left
+    assert _judge([_card("c1", det=0.95), _card("c2", det=0.1, x=3.0)], ASK).action == "accept"  # two seen
 
 
 def test_a_group_any_member_of_which_answers_is_no_question():
@@ -113,3 +121,26 @@ def test_a_stated_colour_matched_better_separates_the_candidates():
     assert d.action != "clarify"  # the query's colour tells them apart (strong against partial)
     d = _judge([strong, _card("c2", color_name="navy", det=0.3, x=3.0)], ASK, plan=blue)
     assert d.action == "clarify" and set(d.options) == {"c1", "c2"}
+
+
+def test_the_question_also_offers_what_the_query_does_not_separate_but_was_seen_less_well():
+    from finder.verify.clarify import Scored, tied
+
+    plan = _plan()
+    strong = [_card("c1", rank_score=0.80), _card("c2", x=3.0, rank_score=0.80)]
+    weaker = _card("c3", x=6.0, rank_score=0.70)  # beyond the tie's margin, within twice it
+    weak = _card("c4", x=9.0, rank_score=0.50)  # more than twice the margin behind: weak
+    other = _card("c5", x=12.0, rank_score=0.78).model_copy(update={"label": "sofa"})  # another category
+    unjudged = _card("c6", x=15.0, rank_score=0.72)  # not shortlisted: no verification, no score
+    ctx = LoopContext(loop_index=0, query=REQ.query, primary="chair", cards=[*strong, weaker, weak, other, unjudged])
+    viable = [Scored("c1", 0.6, strong[0]), Scored("c2", 0.58, strong[1]), Scored("c3", 0.45, weaker)]
+    viable += [Scored("c4", 0.3, weak), Scored("c5", 0.57, other)]
+    assert [v.key for v in tied(plan, ctx, viable, 0.1)] == ["c1", "c2", "c5", "c3", "c6"]
+    # no tie, no question: a clear winner stays a winner however many are seen less well
+    assert tied(plan, ctx, [Scored("c1", 0.6, strong[0]), Scored("c3", 0.45, weaker)], 0.1) == []
+    # a candidate measured false of the query (another room than the one said) is not offered
+    away = unjudged.model_copy(
+        update={"room_binding": unjudged.room_binding.model_copy(update={"in_hard_scope": False})}
+    )
+    ctx = ctx.model_copy(update={"cards": [*strong, weaker, away]})
+    assert [v.key for v in tied(plan, ctx, viable[:3], 0.1)] == ["c1", "c2", "c3"]

@@ -3,18 +3,29 @@ votes, one view, or few of the views that show its place lead to a follow-up, th
 confusable categories detected under its name; from the second loop on the budget decides."""
 
 from finder.config import FinderConfig
-from finder.plan.hints import detection_phrases, with_checks
+from finder.plan.hints import detection_phrases, with_checks, with_landmark_checks
 from finder.state import (
     EvidenceCard,
     FinderRequest,
+    LandmarkEvidence,
     LoopContext,
     LoopState,
     NextLoopHints,
+    RelationSpec,
     SearchPlan,
     SelectionPlan,
+    SupportPolicy,
+    SupportRelationEvidence,
     TargetSpec,
 )
-from finder.verify.corroboration import check_labels, doubts, vote_line
+from finder.verify.corroboration import (
+    check_labels,
+    doubts,
+    landmark_doubts,
+    landmarks_of,
+    reports_confusions,
+    vote_line,
+)
 from finder.verify.rule_judge import EvidenceJudge
 from finder.verify.rule_selector import EvidenceSelector
 
@@ -105,3 +116,118 @@ def test_the_planner_detects_the_checked_categories_under_the_primary():
     assert kept.check_labels == ["bookshelf"] and again == []
     assert with_checks(PLAN.primary, state.model_copy(update={"loop_index": 0}), CFG) == (PLAN.primary, [])
     assert with_checks(PLAN.primary, state, CFG.model_copy(update={"feedback": False})) == (PLAN.primary, [])
+
+
+# ------------------------------------------------------------ a landmark that may be its confusable
+LAMP_REQ = FinderRequest(query="the lamp on the desk")
+DESK = TargetSpec(
+    name="desk",
+    role="support",
+    phrases=["desk", "writing desk"],
+    relation=RelationSpec(type="on"),
+    support_policy=SupportPolicy(semantic_type="anchor", execution_mode="global", expected_value=0.7),
+)
+LAMP_PLAN = SearchPlan(primary=TargetSpec(name="lamp", role="primary", phrases=["lamp", "light"]), supports=[DESK])
+NOISY = FinderConfig(max_loops=3, detector=FinderConfig().detector.with_(noise="realistic"))
+
+
+def _lamp(key="l", landmark="L0-desk-0", satisfied=True, det=0.9):
+    rel = SupportRelationEvidence(
+        support_target="desk", relation="on", satisfied=satisfied, support_candidate_key=landmark
+    )
+    card = _card(key, det=det).model_copy(update={"label": "lamp", "label_votes": {"lamp": 3.2}})
+    return card.model_copy(update={"support_relations": [rel], "relation_satisfied": satisfied})
+
+
+def _lamp_judge(cards, landmarks, cfg=NOISY, loop=0):
+    ctx = LoopContext(loop_index=loop, query=LAMP_REQ.query, primary="lamp", cards=cards, landmarks=landmarks)
+    sp = SelectionPlan(shortlist=[c.candidate_key for c in cards], view_allocation={c.candidate_key: [] for c in cards})
+    sel = EvidenceSelector().select(None, LAMP_REQ, LAMP_PLAN, ctx, sp, {})
+    state = LoopState(request=LAMP_REQ).model_copy(update={"loop_index": loop})
+    return EvidenceJudge().judge(LAMP_REQ, LAMP_PLAN, ctx, sel, state, cfg)
+
+
+def test_a_deciding_landmark_seen_once_or_split_is_checked_as_its_confusables():
+    once = {"L0-desk-0": LandmarkEvidence(label="desk", label_votes={"desk": 0.7}, n_views=1)}
+    got = landmark_doubts(LAMP_PLAN, _lamp(), once, confusions=True)
+    assert list(got) == ["desk"] and "one view" in got["desk"][0]
+    assert got["desk"][1] == ["table", "dining table"]  # the vocabulary's confusables of desk, at most two
+    # exact perception never reports a confusion: a landmark seen once stays a landmark
+    assert landmark_doubts(LAMP_PLAN, _lamp(), once, confusions=False) == {}
+    split = {"L0-desk-0": LandmarkEvidence(label="desk", label_votes={"desk": 1.0, "table": 0.9}, n_views=3)}
+    got = landmark_doubts(LAMP_PLAN, _lamp(), split, confusions=False)
+    assert got["desk"][1][0] == "table" and "label votes: desk 1.0, table 0.9" in got["desk"][0]
+    # a landmark well seen, a relation not satisfied, or one checked already: no doubt
+    seen = {"L0-desk-0": LandmarkEvidence(label="desk", label_votes={"desk": 4.0}, n_views=5)}
+    assert landmark_doubts(LAMP_PLAN, _lamp(), seen, confusions=True) == {}
+    assert landmark_doubts(LAMP_PLAN, _lamp(satisfied=None), once, confusions=True) == {}
+    checked = DESK.model_copy(update={"check_labels": ["table", "dining table", "console table", "piano"]})
+    done = LAMP_PLAN.model_copy(update={"supports": [checked]})
+    assert landmark_doubts(done, _lamp(), once, confusions=True) == {}
+
+
+def test_the_primary_is_never_checked_as_its_own_landmark():
+    """ "the chair near the sofa": the sofa's confusable chair, detected under the sofa's name, would
+    make the target its own landmark."""
+    sofa = DESK.model_copy(update={"name": "sofa", "phrases": ["sofa", "couch"]})
+    plan = SearchPlan(primary=TargetSpec(name="chair", role="primary", phrases=["chair", "seat"]), supports=[sofa])
+    card = _lamp().model_copy(
+        update={
+            "support_relations": [
+                SupportRelationEvidence(
+                    support_target="sofa", relation="near", satisfied=True, support_candidate_key="s"
+                )
+            ]
+        }
+    )
+    got = landmark_doubts(plan, card, {"s": LandmarkEvidence(label="sofa", n_views=1)}, confusions=True)
+    assert all("chair" not in c for _, cs in got.values() for c in cs)
+
+
+def test_the_first_loop_follows_a_doubted_landmark_up_and_the_next_decides():
+    once = {"L0-desk-0": LandmarkEvidence(label="desk", label_votes={"desk": 0.7}, n_views=1)}
+    d = _lamp_judge([_lamp()], once)
+    assert d.action == "continue" and d.hints is not None
+    assert d.hints.landmark_checks == {"desk": ["table", "dining table"]} and d.hints.check_labels == []
+    assert "as the landmark 'desk'" in d.reason
+    assert (_lamp_judge([_lamp()], once, loop=1).action, _lamp_judge([_lamp()], once, cfg=CFG).action) == (
+        "accept",
+        "accept",
+    )  # the second loop decides; exact perception accepts at once
+    # the planner detects the confusables under the landmark's name, traced as "landmark_check"
+    state = LoopState(request=LAMP_REQ, hints=d.hints, previous_plan=LAMP_PLAN).model_copy(update={"loop_index": 1})
+    supports, effects = with_landmark_checks(LAMP_PLAN.supports, state, NOISY)
+    assert supports[0].check_labels == ["table", "dining table"]
+    assert [e.kind for e in effects] == ["landmark_check", "landmark_check"] and "landmark 'desk'" in effects[0].text
+    assert "table" in detection_phrases(supports[0], NOISY)
+    later = state.model_copy(
+        update={
+            "loop_index": 2,
+            "previous_plan": LAMP_PLAN.model_copy(update={"supports": supports}),
+            "hints": NextLoopHints(),
+        }
+    )
+    kept, again = with_landmark_checks(LAMP_PLAN.supports, later, NOISY)
+    assert kept[0].check_labels == ["table", "dining table"] and again == []  # kept for the episode
+
+
+def test_the_loop_hands_the_judge_its_landmarks():
+    from finder.state import Candidate
+
+    c = Candidate(
+        key="L0-desk-0",
+        target="desk",
+        role="support",
+        label="desk",
+        centroid=(0, 0, 0),
+        bbox_min=(0, 0, 0),
+        bbox_max=(1, 1, 1),
+        n_points=10,
+        n_views=2,
+        score=0.8,
+        label_votes={"desk": 0.8, "table": 0.7},
+    )
+    assert landmarks_of({"desk": [c]}) == {
+        "L0-desk-0": LandmarkEvidence(label="desk", label_votes={"desk": 0.8, "table": 0.7}, n_views=2)
+    }
+    assert reports_confusions(NOISY) and not reports_confusions(CFG)

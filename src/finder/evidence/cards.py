@@ -70,6 +70,7 @@ from finder.evidence.rooms import (
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.kinds import KIND_SIMILARITY, kind_of
+from finder.language.purpose import serves_loosely
 from finder.language.vocab import colour_level
 from finder.registry import register
 from finder.stages import EvidenceBuilder
@@ -210,6 +211,9 @@ def label_similarity(fn: Callable[[str, str], float], label: str, target: Target
     if any(V.related(label, n) for n in names):  # "tv" for the phrase "screen": the detector's level
         sim = max(sim, RELATED_SIMILARITY)
     kind = any(kind_of(label, n) for n in (target.name, *target.any_of))
+    if target.purpose and not kind:  # a label that serves the use as well: "mug" for "to drink tea out of"
+        have = V.canonical(label)
+        kind = have is not None and serves_loosely(target.purpose, have)
     return max(sim, KIND_SIMILARITY) if kind else sim  # an armchair for "chair"
 
 

@@ -50,6 +50,12 @@ class Reading:
     why: str = ""
 
 
+def rests_on(cand: Candidate, lm: Candidate) -> bool:
+    """``cand`` rests on ``lm``: its bottom near the landmark's top, their footprints overlapping."""
+    overlap = all(cand.bbox_min[i] < lm.bbox_max[i] and lm.bbox_min[i] < cand.bbox_max[i] for i in (0, 1))
+    return overlap and abs(cand.bbox_min[2] - lm.bbox_max[2]) < 0.1
+
+
 def measured_false(card: EvidenceCard, plan: SearchPlan) -> list[str]:
     """The facts of ``plan`` measured false of ``card`` (the explicit contradictions the judge
     reads, ``finder.verify.facts.find_contradictions``, from the evidence alone): another

@@ -32,6 +32,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from finder.language import chat as C
+from finder.language import lexicon as L
 from finder.language import spelling as S
 from finder.limits import MAX_CORRECTED_WORDS
 
@@ -183,13 +184,36 @@ def _is_name(text: str, tok: _Tok) -> bool:
     return not _SENTENCE_END.search(text[: tok.start])
 
 
-def _rewrite(text: str, tok: _Tok, known: frozenset[str]) -> str | None:
-    """The spelling correction of one kept word (the part before an apostrophe), or None."""
+# words after which a noun phrase goes on: a noun (or another adjective) is meant next
+NOUN_SLOT_WORDS = frozenset({"the", "a", "an", *L.COLORS, *L.SIZES}) - {"long", "short"}
+# personal pronouns: never a noun phrase's head, so after "the" or a colour one is a typo ("the she")
+HEAD_PRONOUNS = frozenset({"she", "he", "him", "they", "them", "we", "us", "you", "it"})
+
+
+def _noun_slot(toks: list[_Tok], tok: _Tok) -> bool:
+    """Whether the kept word before ``tok`` is an article, a colour or a size word."""
+    kept = [t for t in toks if not t.drop]
+    k = kept.index(tok)
+    return k > 0 and kept[k - 1].word in NOUN_SLOT_WORDS
+
+
+def _rewrite(text: str, toks: list[_Tok], tok: _Tok, known: frozenset[str]) -> str | None:
+    """The spelling correction of one kept word (the part before an apostrophe), or None; after
+    an article or an adjective a noun is meant (``spelling.correct``'s ``noun_slot``)."""
     m = re.fullmatch(r"([a-z]+)((?:['’][a-z]+)?)", tok.word)
     if m is None or len(m.group(1)) < 2 or _is_name(text, tok) or re.fullmatch(r"n['’]t", tok.word[-3:]):
         return None  # "doesn't", "isn't": the tokenizer's contractions
-    fixed = S.correct(m.group(1), known)
+    fixed = S.correct(m.group(1), known, noun_slot=_noun_slot(toks, tok))
     return None if fixed is None else fixed + m.group(2)
+
+
+def _head_pronoun(text: str, toks: list[_Tok], tok: _Tok) -> str | None:
+    """A personal pronoun in a noun slot ("the she in bedroom 2") read as the one object word an
+    edit away ("shoe"), or None when none or several are."""
+    if tok.word not in HEAD_PRONOUNS or _is_name(text, tok) or not _noun_slot(toks, tok):
+        return None
+    near = S.nearest_objects(tok.word)
+    return near[0][0] if len(near) == 1 else None
 
 
 def _join_names(text: str, toks: list[_Tok], out: Normalized) -> None:
@@ -271,7 +295,10 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
             t.repl = C.TEXT_SPEAK.get(t.word)  # "b4", "ur"; any other word with a digit is kept
         elif budget > 0 and not S.is_known(t.word.split("'")[0].split("’")[0], extra):
             budget -= 1
-            t.repl = _in_name(query, toks, t, extra) or _rewrite(query, t, extra)
+            t.repl = _in_name(query, toks, t, extra) or _rewrite(query, toks, t, extra)
+        elif budget > 0 and (pronoun := _head_pronoun(query, toks, t)) is not None:
+            budget -= 1
+            t.repl = pronoun
         elif budget > 0 and t.word.isalpha() and t.word not in extra and not _is_name(query, t):
             t.repl = _in_name(query, toks, t, extra, names_only=True)  # "dinning room": a word, but no name
             budget -= t.repl is not None

@@ -254,7 +254,9 @@ def _fallback_senses(wn: WordNet, cat: V.Category) -> list[int]:
 def descriptions() -> tuple[tuple[str, str], ...]:
     """(category, description) pairs: one per WordNet sense of the category (its gloss and usage
     examples, after the category's name); a category ``senses`` gives no sense of is described
-    by a sense of its other words (``_fallback_senses``), else by its name alone."""
+    by a sense of its other words (``_fallback_senses``), else by its name alone. (The glosses of
+    the category's kinds one level down were tried as more uses, "hand towel: ... used to dry the
+    hands": with MiniLM purpose S@1 on household-v1's forms fell from 69.4 to 65.7.)"""
     wn = get_wordnet()
     by_cat: dict[str, list[int]] = {}
     if wn is not None:
@@ -412,3 +414,38 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     source = f"purpose, {backend} similarity to WordNet glosses{weak}: {scored}"
     res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
     return tok[: span.start] + cats[0].split() + tok[span.end :], res
+
+
+# ---------------------------------------------------------------- later loops and answers
+# The serving categories are the first loop's reading. When none of them is seen, a later loop
+# looks for the next ones in the ranking (``next_window``): the closed loop's answer to a use the
+# first reading got wrong ("something to eat soup from": pot, then bowl). A detected label that
+# serves the purpose nearly as well as the best category answers too (``serves_loosely``: "a
+# mug" for "something to drink tea out of", read as cup and teapot); it is never a wrong object.
+RETARGET_FLOORS = {"minilm": 0.25, "lexical": 0.2}  # a category below this serves nothing
+LOOSE_MARGINS = {"minilm": 0.16, "lexical": 0.16}  # twice the serving margin
+
+
+def ranked(text: str, backend: str = "auto") -> tuple[str, list[tuple[float, str]]]:
+    """(the similarity's name, every category but those the phrase names, best first, scored)."""
+    name, scores = category_scores(text, backend)
+    named = _named(text)
+    return name, [(s, c) for s, c in scores if c not in named]
+
+
+def next_window(text: str, tried: list[str], backend: str = "auto") -> list[str]:
+    """The categories to look for once none of ``tried`` was seen: the next ``MAX_SERVING`` of
+    the ranking after the last one tried that clear ``RETARGET_FLOORS``; [] when none is left."""
+    name, scores = ranked(text, backend)
+    after = max((i for i, (_, c) in enumerate(scores) if c in set(tried)), default=-1)
+    return [c for s, c in scores[after + 1 :] if s >= RETARGET_FLOORS[name] and c not in tried][:MAX_SERVING]
+
+
+def serves_loosely(text: str, category: str, backend: str = "auto") -> bool:
+    """Whether ``category`` serves the purpose ``text`` nearly as well as the best one: within
+    ``LOOSE_MARGINS`` of the best score and above ``RETARGET_FLOORS``."""
+    name, scores = ranked(text, backend)
+    score = next((s for s, c in scores if c == category), None)
+    if score is None or not scores:
+        return False
+    return score >= max(RETARGET_FLOORS[name], scores[0][0] - LOOSE_MARGINS[name])

@@ -250,10 +250,14 @@ def _near(word: str, limit: int, extra: frozenset[str]) -> list[tuple[str, int]]
     return out
 
 
-def _best(word: str, extra: frozenset[str]) -> str | None:
-    """The single best candidate for an unknown ``word`` (module docstring), or None."""
+def _best(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | None:
+    """The single best candidate for an unknown ``word`` (module docstring), or None; in a noun
+    slot (after a determiner or an adjective) never a closed-class word ("the pink toem" is no
+    "the pink them")."""
     short = len(word) <= 3
     near = [(w, d) for w, d in _near(word, 1 if short else max_distance(word), extra) if w != word]
+    if noun_slot:
+        near = [(w, d) for w, d in near if w not in C.FUNCTION_WORDS]
     if wordnet_counts() is None:  # no dictionary: an unknown word may be English ("taper", "tome")
         near = [(w, d) for w, d in near if not short and d == 1 and (len(word) >= 8 or sorted(w) == sorted(word))]
     if not near:
@@ -280,26 +284,44 @@ def _best(word: str, extra: frozenset[str]) -> str | None:
 
 def _rank(word: str, tier: int, nearest: bool) -> float:
     """A candidate's rank (``_choices``); among the nearest, a WordNet lemma that names an object
-    (``_object_reading``: "crate", a kind of box) ranks before WordNet's other words ("create"):
-    a find-query names things."""
-    return 1.5 if tier >= 2 and nearest and _object_reading(word) is not None else tier
+    (``_object_reading``: "crate", a kind of box) ranks before WordNet's other words ("create"),
+    and one whose first sense is a made thing (``_names_artifact``: "credenza", not "credenda")
+    next: a find-query names things."""
+    if tier < 2 or not nearest:
+        return tier
+    if _object_reading(word) is not None:
+        return 1.5
+    return 1.75 if _names_artifact(word) else tier
+
+
+ARTIFACT_LEXFILE = 6  # noun.artifact: things people make
+
+
+def _names_artifact(word: str) -> bool:
+    """Whether WordNet's first noun sense of ``word`` is an artifact."""
+    from finder.language.wordnet import get_wordnet
+
+    wn = get_wordnet()
+    offsets = wn.senses(word).offsets if wn is not None else ()
+    return bool(offsets) and wn is not None and wn.synset(offsets[0]).lexfile == ARTIFACT_LEXFILE
 
 
 @cache
-def _correct(word: str, extra: frozenset[str]) -> str | None:
-    best = _best(word, extra)
+def _correct(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | None:
+    best = _best(word, extra, noun_slot)
     if best is None and word.endswith("s") and len(word) > 4:  # "lapms" -> "lamp" + "s"
-        stem = _best(word[:-1], extra)
+        stem = _best(word[:-1], extra, noun_slot)
         best = V.plural(stem) if stem is not None else None
     return best
 
 
-def correct(word: str, extra: frozenset[str] = frozenset()) -> str | None:
+def correct(word: str, extra: frozenset[str] = frozenset(), noun_slot: bool = False) -> str | None:
     """The correction of ``word`` (lower case), or None: it is known, holds a digit, is not a plain
-    word, or no single known word is near enough (module docstring)."""
+    word, or no single known word is near enough (module docstring). ``noun_slot``: the word
+    follows a determiner or an adjective, so a noun is meant (no closed-class word is a correction)."""
     if not word.isalpha() or not word.isascii() or len(word) > MAX_CORRECTED_LETTERS or is_known(word, extra):
         return None
-    return _correct(word, extra)
+    return _correct(word, extra, noun_slot)
 
 
 # ---------------------------------------------------------------- real-word typos
@@ -455,8 +477,11 @@ def complete_name(
 
 def joined_name(first: str, second: str) -> str | None:
     """The object word two words make written as one ("back pack" -> backpack, "tooth brush" ->
-    toothbrush), where the two words are no name as said; else None."""
+    toothbrush), where the two words are no name as said; else None. Two closed-class words
+    are never one ("to me" is no tome)."""
     joined = first + second
+    if first in C.FUNCTION_WORDS and second in C.FUNCTION_WORDS:
+        return None
     if not joined.isalpha() or joined not in object_words() or V.room_type(joined):
         return None
     return None if V.canonical(f"{first} {second}") or V.room_type(f"{first} {second}") else joined

@@ -46,7 +46,10 @@ repeats exactly whatever order frames and phrases are asked in.
 
 Each frame's instance image is read once into runs of equal id (``finder.perceive.instance_runs``,
 kept per scene across episodes, bounded in bytes); masks, boxes and RLE counts come from the
-runs. The reading is timed as ``detect.decode``.
+runs. The reading is timed as ``detect.decode``. The faults that reshape masks (split, merge,
+erosion / dilation) read the image rebuilt from the runs (``InstanceRuns.image``, the smallest
+dtype), not the scene's image cache again, and grow or shrink a mask, or look for a neighbour to
+merge with, in the window of its box only (``grow_mask``): the same masks as full-size morphology.
 
 Score = similarity * (0.5 + 0.5 * visibility) * (0.9 if the mask touches the image border),
 where visibility = min(1, pixels / (visibility_ref * image area)): small or cut-off views of
@@ -93,6 +96,29 @@ def mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
     rows = np.flatnonzero(mask.any(axis=1))
     cols = np.flatnonzero(mask.any(axis=0))
     return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+
+
+def grow_mask(mask: np.ndarray, grow: int, box: tuple[int, int, int, int] | None = None) -> np.ndarray:
+    """``ndimage.binary_dilation`` (``grow`` > 0) or ``binary_erosion`` (< 0) of a bool mask with
+    ``abs(grow)`` iterations, computed on the mask's box (``box``, else found) padded by
+    ``abs(grow) + 1`` pixels only: outside that window both are False, so the result equals the
+    full-size one (scipy's border is False too) at a fraction of the cost for a small mask."""
+    if grow == 0:
+        return mask
+    if box is None:
+        if not mask.any():
+            return np.zeros_like(mask, dtype=bool)
+        box = mask_box(mask)
+    h, w = mask.shape
+    pad = abs(grow) + 1
+    x0, y0, x1, y1 = max(0, box[0] - pad), max(0, box[1] - pad), min(w, box[2] + pad), min(h, box[3] + pad)
+    sub = mask[y0:y1, x0:x1]
+    out = np.zeros(mask.shape, dtype=bool)
+    if grow > 0:
+        out[y0:y1, x0:x1] = ndimage.binary_dilation(sub, iterations=grow)
+    else:
+        out[y0:y1, x0:x1] = ndimage.binary_erosion(sub, iterations=-grow)
+    return out
 
 
 @register("detector", "annotation")
@@ -167,6 +193,7 @@ class AnnotationDetector(Detector):
         self.faults = Faults.of(c)
         self._sim_cache: dict[tuple[str, str], float] = {}
         self._runs = InstanceRunCache()  # scene data, not episode memory: kept across episodes
+        self._image: tuple[tuple[int, int, int], np.ndarray] | None = None  # the last frame's ids (``_ids``)
 
     def cache_key(self) -> str:
         return (
@@ -197,6 +224,16 @@ class AnnotationDetector(Detector):
         if self.miss_rate > 0 or self.mask_jitter or self.score_noise > 0:
             return stable_rng(self.seed, scene.name, fi, phrase, iid)
         return None
+
+    def _ids(self, scene: Scene, fi: int, runs: InstanceRuns) -> np.ndarray:
+        """Frame ``fi``'s instance image rebuilt from its runs (``InstanceRuns.image``), kept for
+        the last frame asked: the faults that reshape masks read it for every phrase of a frame,
+        and the scene's image cache is not asked again (no decoding, nothing pushed out)."""
+        key = (id(getattr(scene, "origin", scene)), fi, id(runs))
+        memo = self._image
+        if memo is None or memo[0] != key:
+            memo = self._image = (key, runs.image())
+        return memo[1]
 
     def _frame_runs(self, scene: Scene, fi: int) -> InstanceRuns:
         """The frame's instance image as runs (cached per scene); FrameReadError for a bad frame."""
@@ -244,7 +281,7 @@ class AnnotationDetector(Detector):
         matched: set[int] = set()
         f = self.faults
         shown = {iid: f.reported_label(scene.name, fi, iid, labels[iid]) for iid in visible}
-        merges = self._merges(scene, fi, visible, shown, q) if f.merge_rate > 0 else {}
+        merges = self._merges(scene, fi, runs, visible, shown, q) if f.merge_rate > 0 else {}
         consumed: set[int] = set()
         for iid in visible:
             label = shown[iid]
@@ -260,9 +297,8 @@ class AnnotationDetector(Detector):
             if iid in merges:  # one mask over both, the label and id of the larger
                 nb = merges[iid]
                 consumed |= {iid, nb}
-                ids = scene.instance(fi)
-                assert ids is not None
-                big = iid if (ids == iid).sum() >= (ids == nb).sum() else nb
+                ids = self._ids(scene, fi, runs)
+                big = iid if runs.mask_pixels(iid) >= runs.mask_pixels(nb) else nb
                 det = self._make(scene, fi, runs, big, shown[big], sim, q, rng, mask=(ids == iid) | (ids == nb))
                 found += [det] if det is not None else []
                 continue
@@ -297,30 +333,30 @@ class AnnotationDetector(Detector):
         if not f.drawn(f.split_rate, scene.name, fi, q.phrase, iid, "split"):
             det = self._make(scene, fi, runs, iid, label, sim, q, rng)
             return [det] if det is not None else []
-        ids = scene.instance(fi)
-        assert ids is not None  # the runs came from it
+        ids = self._ids(scene, fi, runs)
         parts = split_mask(ids == iid, stable_rng(self.seed, scene.name, fi, q.phrase, iid, "split-parts"))
         dets = [self._make(scene, fi, runs, iid, label, sim, q, rng, mask=m) for m in parts]
         return [d for d in dets if d is not None]
 
     def _merges(
-        self, scene: Scene, fi: int, visible: list[int], shown: dict[int, str], q: PhraseQuery
+        self, scene: Scene, fi: int, runs: InstanceRuns, visible: list[int], shown: dict[int, str], q: PhraseQuery
     ) -> dict[int, int]:
         """Matched instance -> the neighbour its mask is merged with under ``merge_rate``: a visible
         instance of the same or a confusable category whose mask lies within ``merge_distance_px``
         pixels; one draw per (frame, phrase, pair), each instance in one pair at most."""
         f = self.faults
-        ids = scene.instance(fi)
-        if ids is None:
-            return {}
+        ids = self._ids(scene, fi, runs)
         labels = scene.instance_labels
         out: dict[int, int] = {}
         for iid in visible:
             if iid in out or self.label_similarity(q.phrase, shown[iid]) < self.threshold:
                 continue
             own = V.canonical(labels[iid]) or labels[iid]
-            near = ndimage.binary_dilation(ids == iid, iterations=max(1, f.merge_distance_px))
-            for nb in sorted(set(np.unique(ids[near]).tolist()) - {iid}):
+            d = max(1, f.merge_distance_px)
+            x0, y0, x1, y1 = runs.box(iid)  # the dilation reaches d pixels past the box: that window only
+            sub = ids[max(0, y0 - d - 1) : y1 + d + 1, max(0, x0 - d - 1) : x1 + d + 1]
+            near = ndimage.binary_dilation(sub == iid, iterations=d)
+            for nb in sorted(set(np.unique(sub[near]).tolist()) - {iid}):
                 if nb in out or nb not in labels:
                     continue
                 other = V.canonical(labels[nb]) or labels[nb]
@@ -352,14 +388,9 @@ class AnnotationDetector(Detector):
             px, border, box = m.pixels, m.touches_border, m.box
             rle = MaskRLE(size=(h, w), counts=m.counts) if px >= self.min_pixels else None
         else:
-            if mask is None:
-                ids = scene.instance(fi)
-                assert ids is not None  # the runs came from it
-                mask = ids == iid
-            if grow > 0:
-                mask = ndimage.binary_dilation(mask, iterations=grow)
-            elif grow < 0:
-                mask = ndimage.binary_erosion(mask, iterations=-grow)
+            own = mask is None
+            mask = self._ids(scene, fi, runs) == iid if mask is None else mask
+            mask = grow_mask(mask, grow, runs.box(iid) if own else None)
             px = int(mask.sum())
             border = bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
             box = mask_box(mask) if px else (0, 0, 0, 0)

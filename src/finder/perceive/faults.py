@@ -192,6 +192,20 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * (K @ K)
 
 
+@lru_cache(maxsize=8192)
+def _jitter(seed: int, scene: str, fi: int, deg: float, m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Frame ``fi``'s pose error (rotation, shift), drawn once per (seed, scene, frame, rates): every
+    mask lifted from the frame shares it, so it is computed once, not once per mask."""
+    rng = stable_rng(seed, scene, fi, "pose-jitter")
+    axis = rng.normal(size=3)
+    angle = np.deg2rad(float(rng.normal(0.0, deg))) if deg > 0 else 0.0
+    shift = rng.normal(0.0, m, size=3) if m > 0 else np.zeros(3)
+    rot = _rotation(axis, angle)
+    rot.setflags(write=False)
+    shift.setflags(write=False)
+    return rot, shift
+
+
 @dataclass(frozen=True)
 class LiftFaults:
     """The faults applied where masks are lifted to 3D: depth holes and pose jitter.
@@ -237,12 +251,9 @@ class LiftFaults:
         """The frame's camera-to-world ``pose`` with this frame's jitter (the pose itself when off)."""
         if self.pose_jitter_deg <= 0 and self.pose_jitter_m <= 0:
             return pose
-        rng = stable_rng(self.seed, scene.name, fi, "pose-jitter")
-        axis = rng.normal(size=3)
-        angle = np.deg2rad(float(rng.normal(0.0, self.pose_jitter_deg))) if self.pose_jitter_deg > 0 else 0.0
-        shift = rng.normal(0.0, self.pose_jitter_m, size=3) if self.pose_jitter_m > 0 else np.zeros(3)
+        rot, shift = _jitter(self.seed, scene.name, fi, self.pose_jitter_deg, self.pose_jitter_m)
         out = np.array(pose, dtype=float, copy=True)
-        out[:3, :3] = _rotation(axis, angle) @ out[:3, :3]
+        out[:3, :3] = rot @ out[:3, :3]
         out[:3, 3] = out[:3, 3] + shift
         return out
 
@@ -258,10 +269,20 @@ class LiftFaults:
         rng = stable_rng(self.seed, scene.name, det.frame_index, iid, "depth-hole")
         c = int(rng.integers(len(ys)))
         d2 = (ys - ys[c]) ** 2 + (xs - xs[c]) ** 2
-        drop = np.argsort(d2, kind="stable")[:n_hole]
+        drop = nearest_first(d2, n_hole)
         out = crop.copy()
         out[ys[drop], xs[drop]] = False
         return out
+
+
+def nearest_first(d2: np.ndarray, n: int) -> np.ndarray:
+    """The indices of the ``n`` smallest of the integer distances ``d2``, ties to the lower index:
+    the set ``np.argsort(d2, kind="stable")[:n]`` holds, found by a partition (linear time)."""
+    if n >= len(d2):
+        return np.arange(len(d2))
+    kth = np.partition(d2, n - 1)[n - 1]
+    less = np.flatnonzero(d2 < kth)
+    return np.concatenate([less, np.flatnonzero(d2 == kth)[: n - len(less)]])
 
 
 @dataclass(frozen=True)

@@ -66,6 +66,40 @@ class InstanceRuns:
     def nbytes(self) -> int:
         return sum(a.nbytes for a in (self.ids, self.pixels, self.offsets, self.starts, self.ends))
 
+    def image(self) -> np.ndarray:
+        """The (H, W) instance image again, in the smallest unsigned dtype that holds its ids (ids
+        <= 0 read as 0, none): what the faults that reshape masks read (a few ms, no decoding)."""
+        h, w = self.shape
+        top = int(self.ids.max()) if len(self.ids) else 0
+        dtype = np.uint8 if top < 2**8 else np.uint16 if top < 2**16 else np.uint32
+        run_id = np.repeat(self.ids, np.diff(self.offsets)).astype(dtype)
+        order = np.argsort(self.starts, kind="stable")
+        starts, ends = self.starts[order], self.ends[order]
+        bounds = np.empty(2 * len(starts) + 2, dtype=np.int64)  # background gap, run, gap, run, ..., gap
+        bounds[0], bounds[-1] = 0, h * w
+        bounds[1:-1:2], bounds[2:-1:2] = starts, ends
+        values = np.zeros(2 * len(starts) + 1, dtype=dtype)
+        values[1::2] = run_id[order]
+        return np.repeat(values, np.diff(bounds)).reshape(h, w)
+
+    def mask_pixels(self, iid: int) -> int:
+        """Pixel count of instance ``iid`` (0 when it is not in the frame)."""
+        k = int(np.searchsorted(self.ids, iid))
+        return int(self.pixels[k]) if k < len(self.ids) and self.ids[k] == iid else 0
+
+    def box(self, iid: int) -> tuple[int, int, int, int]:
+        """(x0, y0, x1, y1), exclusive max, of instance ``iid`` (present in the frame)."""
+        k = int(np.searchsorted(self.ids, iid))
+        if k >= len(self.ids) or self.ids[k] != iid:
+            raise KeyError(f"instance {iid} is not in this frame")
+        s = self.starts[self.offsets[k] : self.offsets[k + 1]]
+        e = self.ends[self.offsets[k] : self.offsets[k + 1]]
+        w = self.shape[1]
+        one_row = s // w == (e - 1) // w  # a run that wraps rows spans the first and last column
+        x0 = int(np.where(one_row, s % w, 0).min())
+        x1 = int(np.where(one_row, (e - 1) % w, w - 1).max()) + 1
+        return x0, int(s.min() // w), x1, int((e.max() - 1) // w) + 1
+
     def visible(self) -> dict[int, int]:
         """Instance id -> pixel count of every instance in the frame."""
         return dict(zip(self.ids.tolist(), self.pixels.tolist()))

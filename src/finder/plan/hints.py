@@ -22,6 +22,10 @@ loop records the lines on ``LoopSnapshot.hint_effects``, their kinds on ``hint_k
 | check_labels               | planner          | confusable categories detected under the primary's name    |
 |                            |                  | (``TargetSpec.check_labels``, kept for the episode): the   |
 |                            |                  | candidates' labels vote between them (``with_checks``)     |
+| landmark_checks            | planner          | a landmark's confusable categories detected under its name |
+|                            |                  | (the support's ``check_labels``, kept for the episode): its |
+|                            |                  | candidates vote, and relations are measured against those  |
+|                            |                  | labelled as the landmark (``with_landmark_checks``)        |
 
 ``merge_explored`` keeps one constraint per place: the frame sets of every "frames" constraint
 are united into one, points and regions at the same centre keep the larger radius, rooms are
@@ -37,6 +41,7 @@ from typing import TYPE_CHECKING, get_args
 from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
+from finder.language.purpose import next_window
 from finder.state import ExploredConstraint, HintEffect, HintKind, TargetSpec
 
 if TYPE_CHECKING:
@@ -169,6 +174,33 @@ def with_checks(primary: TargetSpec, state: LoopState, config: FinderConfig) -> 
     return primary.model_copy(update={"check_labels": kept + new}), effects
 
 
+def with_landmark_checks(
+    supports: list[TargetSpec], state: LoopState, config: FinderConfig
+) -> tuple[list[TargetSpec], list[HintEffect]]:
+    """The supports with the confusable categories the judge asked to check as landmarks
+    (``NextLoopHints.landmark_checks``, into each support's ``check_labels``), those of the
+    previous loop's plan kept; and the effect ("landmark_check") of each new one."""
+    if not config.feedback or state.loop_index == 0:
+        return supports, []
+    prev = state.previous_plan
+    before = {t.name: list(t.check_labels) for t in prev.supports} if prev is not None else {}
+    asked = state.hints.landmark_checks if state.hints is not None else {}
+    out, effects = [], []
+    for t in supports:
+        kept = [c for c in before.get(t.name, []) if c not in t.check_labels]
+        own = V.canonical(t.name)
+        have = [*t.check_labels, *kept]
+        new = [c for c in dict.fromkeys(asked.get(t.name, [])) if c not in have and V.canonical(c) != own]
+        if kept or new:
+            t = t.model_copy(update={"check_labels": have + new})
+        effects += [
+            effect("landmark_check", f"'{c}' also detected under the landmark '{t.name}': its candidates vote")
+            for c in new
+        ]
+        out.append(t)
+    return out, effects
+
+
 def choice_phrases(target: TargetSpec, n: int) -> list[str]:
     """The phrases of the other categories that answer as well (``TargetSpec.any_of``: a choice
     question's second object), up to ``n`` each, detected under the target's name."""
@@ -199,3 +231,47 @@ def next_reading(readings: list[str], previous: str | None, seen_labels: list[st
         return current, None
     nxt = readings[(readings.index(current) + 1) % len(readings)]
     return nxt, f"reading: no {current} seen so far -> looking for {nxt} (the word may also mean it)"
+
+
+PURPOSE_LOOPS = 2  # loops a purpose's categories are searched without a sighting before the next ones
+
+
+def purpose_window(
+    text: str,
+    first: list[str],
+    previous: TargetSpec | None,
+    seen_labels: list[str],
+    detected: dict[str, int],
+    loop_index: int,
+) -> tuple[list[str], str | None]:
+    """The categories a purpose reading ("something to eat soup from") looks for in loop
+    ``loop_index``, the primary's name first, and why they changed (None: kept).
+
+    ``first`` are the serving categories of the parse; ``previous`` the last loop's primary
+    (None in the first loop); ``seen_labels`` the labels of the primary candidates seen so far;
+    ``detected`` the detections so far per target name. The last loop's categories are kept
+    while a candidate is one of them or a kind of one, or any of them was detected (its
+    candidates may still form from more views). Otherwise the categories move down the
+    purpose's ranking (``purpose.next_window``) once every ``PURPOSE_LOOPS`` loops (a loop's
+    empty search may be its frames', not the categories'), and stay on the last ones when the
+    ranking has none left."""
+    if previous is None or previous.purpose != text:
+        return first, None
+    window = [previous.name, *previous.any_of]
+    if any(detected.get(c, 0) for c in window):
+        return window, None
+    if any(V.canonical(lb) in window or any(kind_of(lb, c) for c in window) for lb in seen_labels):
+        return window, None
+    windows, tried = [first], list(first)
+    while len(windows) <= loop_index // PURPOSE_LOOPS and (nxt := next_window(text, tried)):
+        windows.append(nxt)
+        tried += nxt
+    if window not in windows:  # the last loop's categories came from elsewhere: keep them
+        return window, None
+    want = windows[min(loop_index // PURPOSE_LOOPS, len(windows) - 1)]
+    if windows.index(want) <= windows.index(window):
+        return window, None
+    return (
+        want,
+        f"reading: no {' / '.join(window)} seen so far -> looking for {' / '.join(want)} (next serving '{text}')",
+    )

@@ -31,7 +31,7 @@ from finder.language import vocab as V
 from finder.models.prompts import PLANNING_OUTPUT, REQUEST_PLANNING_PROMPT, dumps, planning_payload
 from finder.models.responses import PlannerResponse, PrimaryOut, ScopePlanOut, SupportOut
 from finder.models.stage import CheckError, ModelStage, ModelStageOptions, system_user
-from finder.plan.hints import merge_explored, retarget, with_checks
+from finder.plan.hints import merge_explored, retarget, with_checks, with_landmark_checks
 from finder.plan.objecthood import target_check
 from finder.plan.rule_planner import resolve_room, scene_floors, scene_rooms
 from finder.registry import register
@@ -146,6 +146,8 @@ class LLMPlanner(ModelStage, Planner):
         supports = self._capped(supports, config, notes)
         primary, supports = self._lock(primary, supports, state, config, notes)
         primary, self.hint_effects = with_checks(primary, state, config)  # the judge's confusable checks
+        supports, marks = with_landmark_checks(supports, state, config)
+        self.hint_effects += marks
         scope_plan = self._scope_plan(out.scope_plan, request, state, scene, config, rooms, notes)
         goals = [g for g in out.evidence_goals if g.strip()] or [f"primary: {primary.name}"]
         plan = SearchPlan(

@@ -32,6 +32,7 @@ import re
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+from finder.language import chat as C
 from finder.language import floors as F
 from finder.language import lexicon as L
 from finder.language import relations as R
@@ -793,6 +794,8 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
     (``lexicon.modifiers_choose_sense``), else the words themselves. A tentative reading (a
     coordinate term: "sideboard" may be a cabinet) keeps the words as the name."""
     phrase = V.singular_phrase(" ".join(words))
+    if all(w in C.FUNCTION_WORDS for w in words):  # "to me" names nothing (WordNet's "tome" aside)
+        return phrase, False, None
     alone = [] if L.modifiers_choose_sense(words) else words[-1:]  # "display screen": not any screen
     for cand in [" ".join(words), *alone] if len(words) > 1 else [words[0]]:
         res = L.resolve_noun(cand)

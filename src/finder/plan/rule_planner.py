@@ -67,8 +67,10 @@ from finder.plan.hints import (
     effect,
     merge_explored,
     next_reading,
+    purpose_window,
     retarget,
     with_checks,
+    with_landmark_checks,
 )
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
 from finder.plan.rooms import resolve_room, room_at, room_kind, scene_floors, scene_rooms
@@ -153,14 +155,17 @@ class RulePlanner(Planner):
         self.hint_effects = effects
 
         name, readings = self._reading(primary_np, state, feedback, notes, effects)
+        serving = self._purpose_window(primary_np, state, feedback, notes, effects)
+        name = serving[0] if serving else name
         primary = TargetSpec(
             name=name,
             role="primary",
             attributes=primary_np.attributes,
             phrases=self._primary_phrases(name, state, config, notes, effects) if feedback else L.phrases_for(name),
             relation=parsed.primary_relation,
-            alternatives=[r for r in readings if r != name],
-            any_of=_choice_names(parsed, name) + [c for c in _purpose(primary_np) if c != name],
+            alternatives=[r for r in readings if r != name and not serving],
+            any_of=_choice_names(parsed, name) + [c for c in serving if c != name],
+            purpose=_purpose_text(primary_np),
         )
         primary, checks = with_checks(primary, state, config)
         effects.extend(checks)
@@ -168,6 +173,8 @@ class RulePlanner(Planner):
         self._primary_np, self._any_of = primary_np, primary.any_of
         supports = self._supports(parsed.supports, request, state, config, notes, primary.name)
         supports = self._ranking_reference(parsed.ranking, supports, request, state, config, notes)
+        supports, marks = with_landmark_checks(supports, state, config)  # the judge's landmark checks
+        effects.extend(marks)
         explored = self._explored(primary.name, primary_np, request, state, hints, feedback, effects)
         explored = merge_explored(
             explored + [ExploredConstraint(kind="room", room=n, reason="the query says not there") for n in excluded]
@@ -243,6 +250,24 @@ class RulePlanner(Planner):
             "name the object (e.g. 'the blue mug on the desk'), or pass resolved_objects / "
             "mentioned_entities for pronouns",
         )
+
+    @staticmethod
+    def _purpose_window(
+        np_: ParsedTarget, state: LoopState, feedback: bool, notes: list[str], effects: list[HintEffect]
+    ) -> list[str]:
+        """The categories a purpose reading looks for in this loop, the primary's name first ([]
+        for no purpose reading; ``hints.purpose_window``)."""
+        text = _purpose_text(np_)
+        if not text:
+            return []
+        prev = state.previous_plan.primary if feedback and state.previous_plan is not None else None
+        seen = [c.label for c in state.seen_candidates.values() if c.role == "primary"]
+        first = [np_.name, *_purpose(np_)]
+        window, why = purpose_window(text, first, prev, seen, state.previous_detections, state.loop_index)
+        if why:
+            effects.append(HintEffect(kind="reading", text=why))
+            notes.append(why.split(": ", 1)[1])
+        return window
 
     @staticmethod
     def _reading(
@@ -975,6 +1000,12 @@ def _parse_notes(parsed: ParsedQuery) -> list[str]:
     if reason:
         notes.append(f"{reason} (unknown: {', '.join(unknown)})")
     return notes
+
+
+def _purpose_text(np_: ParsedTarget) -> str:
+    """The purpose phrase the primary was read from ("something to sit on"), else ""."""
+    res = np_.resolution
+    return res.word if res is not None and res.source.startswith("purpose") else ""
 
 
 def _purpose(np_: ParsedTarget) -> list[str]:

@@ -173,40 +173,53 @@ class FrameReadError(SceneError):
 
 
 class ImageCache:
-    """Thread-safe LRU of decoded images bounded by total bytes."""
+    """Thread-safe LRU of decoded images bounded in bytes per kind of image.
+
+    A key's kind is its first part (``("depth", 12)`` -> "depth"); each kind has its own LRU of
+    at most ``max_bytes``, so one kind never pushes another out: at ScanNet resolution a colour
+    image and an instance map (1296x968) are 3-4 times a depth map (640x480), and a detector
+    reading them would otherwise evict the depth maps candidate formation reads every loop.
+    """
 
     def __init__(self, max_bytes: int = 512 * 2**20):
         self.max_bytes = max_bytes
-        self._items: OrderedDict[Any, np.ndarray] = OrderedDict()
-        self._bytes = 0
+        self._kinds: dict[Any, OrderedDict[Any, np.ndarray]] = {}
+        self._bytes: dict[Any, int] = {}
         self._lock = threading.Lock()
         self.hits = 0
         self.misses = 0
 
+    @staticmethod
+    def _kind(key: Any) -> Any:
+        return key[0] if isinstance(key, tuple) and key else None
+
     def get(self, key: Any, load: Callable[[], np.ndarray]) -> np.ndarray:
+        kind = self._kind(key)
         with self._lock:
-            if key in self._items:
-                self._items.move_to_end(key)
+            items = self._kinds.get(kind)
+            if items is not None and key in items:
+                items.move_to_end(key)
                 self.hits += 1
-                return self._items[key]
+                return items[key]
         value = load()
         value.setflags(write=False)
         with self._lock:
             self.misses += 1
-            if key not in self._items:
-                self._items[key] = value
-                self._bytes += value.nbytes
-            while self._bytes > self.max_bytes and len(self._items) > 1:
-                _, old = self._items.popitem(last=False)
-                self._bytes -= old.nbytes
+            items = self._kinds.setdefault(kind, OrderedDict())
+            if key not in items:
+                items[key] = value
+                self._bytes[kind] = self._bytes.get(kind, 0) + value.nbytes
+            while self._bytes[kind] > self.max_bytes and len(items) > 1:
+                _, old = items.popitem(last=False)
+                self._bytes[kind] -= old.nbytes
         return value
 
     @property
     def nbytes(self) -> int:
-        return self._bytes
+        return sum(self._bytes.values())
 
     def __len__(self) -> int:
-        return len(self._items)
+        return sum(len(items) for items in self._kinds.values())
 
 
 @dataclass

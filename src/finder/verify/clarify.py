@@ -10,7 +10,12 @@ candidates too close to call at the wanted position (``facts.too_close_to_call``
 margins). It asks only where the judge ends the episode (accept or abort: a loop that
 continues is still looking), never for a group any member of which answers ("one of the twin
 lamps"), and never when the config says "never" (the default: every benchmark keeps today's
-decisions). The loop words the question from the candidates (``finder.clarify``).
+decisions). Once there is a tie, the question also offers the candidates the query does not
+separate from it that were seen less well, shortlisted by the judge or not (:func:`also_fitting`:
+same category, every constraint holding, within twice the margin, the judge's bound of a weak
+candidate). With "auto", a first loop that would accept the only viable candidate it saw looks
+once more on fresh frames first (:func:`_lone`: another instance may not have been in view).
+The loop words the question from the candidates (``finder.clarify``).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, NamedTuple
 
+from finder.language import vocab as V
 from finder.language.vocab import colour_level
 from finder.state import EvidenceCard, JudgeDecision, LoopContext, SearchPlan
 from finder.verify.facts import core_constraints_ok, too_close_to_call
@@ -67,7 +73,59 @@ def tied(plan: SearchPlan, context: LoopContext, viable: Sequence[Scored], margi
     if spec is not None and spec.kind != "only" and spec.strict:
         if all(v.card.group is not None and v.card.group.satisfied for v in group):
             return []  # any member of the group answers
-    return group if len(group) > 1 else []
+    if len(group) < 2:
+        return []
+    return group if plan.ranking is not None else group + also_fitting(plan, context, viable, group, margin)
+
+
+def also_fitting(
+    plan: SearchPlan, context: LoopContext, viable: Sequence[Scored], group: Sequence[Scored], margin: float
+) -> list[Scored]:
+    """The candidates beyond the tie that the query does not separate from it either (module
+    docstring), strongest first: of the tie's category, every constraint holding, a stated colour
+    matched as well, and not weak by the judge's own rule - the viable ones within twice the
+    margin of the strongest, then those the judge did not shortlist (no verification: no fact of
+    the query measured false of them, ``readback.measured_false``) whose evidence score is within
+    twice the margin of the strongest one's. A tie between well-seen instances of "the pillow" is
+    a tie with one seen less well: the person may mean that one."""
+    from finder.evidence.readback import measured_false
+
+    best, keys = group[0], {v.key for v in group}
+    label = V.canonical(best.card.label) or best.card.label
+    want = plan.primary.attributes.color
+    level = colour_level(best.card.color_name, want) if want else None
+
+    def fits(card: EvidenceCard) -> bool:
+        same = (V.canonical(card.label) or card.label) == label
+        colour = not want or colour_level(card.color_name, want) == level
+        return same and colour and core_constraints_ok(card, context)
+
+    near = [v for v in viable if v.key not in keys and best.score - v.score < 2 * margin and fits(v.card)]
+    judged = {v.key for v in viable} | keys
+    lead = best.card.rank_score
+    unjudged: dict[str, Scored] = {}
+    for c in sorted(context.cards, key=lambda c: -c.rank_score):
+        if c.candidate_key in judged or c.candidate_key in unjudged or lead - c.rank_score >= 2 * margin:
+            continue
+        if fits(c) and not measured_false(c, plan):
+            unjudged[c.candidate_key] = Scored(c.candidate_key, best.score - (lead - c.rank_score), c)
+    return near + list(unjudged.values())
+
+
+def _lone(
+    decision: JudgeDecision, context: LoopContext, viable: Sequence[Scored], config: FinderConfig
+) -> JudgeDecision:
+    """A first loop that would accept its only viable candidate looks once more first (module
+    docstring): one instance seen is not yet one instance there, and a second one seen later is a
+    question rather than a guess. The loop turns this into the accept when nothing is left to see."""
+    if decision.action != "accept" or len(viable) != 1 or context.loop_index > 0 or config.max_loops < 2:
+        return decision
+    return decision.model_copy(
+        update={
+            "action": "continue",
+            "reason": f"one candidate seen: looking at fresh frames for another before accepting ({decision.reason})",
+        }
+    )
 
 
 def ask_back(
@@ -83,7 +141,7 @@ def ask_back(
         return decision
     group = tied(plan, context, viable, margin)
     if len(group) < 2:
-        return decision
+        return _lone(decision, context, viable, config)
     keys = [v.key for v in group[:MAX_OPTIONS]]
     more = f" (the {MAX_OPTIONS} strongest of {len(group)})" if len(group) > MAX_OPTIONS else ""
     return JudgeDecision(

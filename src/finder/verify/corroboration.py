@@ -19,14 +19,30 @@ votes or low agreement, the target's confusable categories detected under its na
 (``check_labels``, the hint kind "confusable_check"), so the next loop's candidates vote between
 them and an object seen as its confusable in most views takes that label. From the second loop on
 the doubts no longer stop an answer: the budget decides.
+
+A relation is only as sure as its landmark. The landmark that decides an answer (a relation
+satisfied against a detected landmark candidate, ``LoopContext.landmarks``) is doubted when its
+own label votes split, or, under a detector that reports confusions (``reports_confusions``),
+when it was detected in one view only: a table reported as a desk on one view is a desk landmark
+of one view. Either way, when its category has confusable categories (``vocab.confusable``) that
+are not the primary's own, the first loop follows up by detecting them under the landmark's name
+(``landmark_checks``, the hint kind "landmark_check"): the landmark's candidates then vote, and a
+relation is measured against the candidates labelled as the landmark's category only
+(``EvidenceBuilder.named_supports``), so the next loop decides on a landmark that stood the check.
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
+from finder.perceive.faults import detector_fault_options
 from finder.perceive.sightings import agreement
-from finder.state import EvidenceCard, SearchPlan
+from finder.state import Candidate, EvidenceCard, LandmarkEvidence, SearchPlan
+
+if TYPE_CHECKING:
+    from finder.config import FinderConfig
 
 SPLIT_SHARE = 0.7  # the label's share of the votes below which the votes are split
 MIN_SIGHTINGS = 3  # views showing the place before the agreement is read
@@ -88,4 +104,76 @@ def check_labels(plan: SearchPlan, cards: list[EvidenceCard]) -> list[str]:
         out.append(c)
         if len(out) >= MAX_CHECKS:
             break
+    return out
+
+
+def landmarks_of(supports: dict[str, list[Candidate]]) -> dict[str, LandmarkEvidence]:
+    """Support candidate key -> what the judge reads of it (``LoopContext.landmarks``)."""
+    return {
+        c.key: LandmarkEvidence(label=c.label, label_votes=dict(c.label_votes), n_views=c.n_views)
+        for cands in supports.values()
+        for c in cands
+    }
+
+
+def reports_confusions(config: FinderConfig) -> bool:
+    """Whether the run's detector may report an object under a confusable category: any model
+    detector; the annotation detector only with ``confusion_rate`` or ``false_positive_rate`` > 0
+    (exact annotation never does, and a clean run's landmarks seen once stay answers)."""
+    if getattr(config.detector, "name", "") != "annotation":
+        return True
+    opts = detector_fault_options(config)
+    return any(float(opts.get(k, 0) or 0) > 0 for k in ("confusion_rate", "false_positive_rate"))
+
+
+def _landmark_split(lm: LandmarkEvidence) -> bool:
+    total = sum(lm.label_votes.values())
+    return len(lm.label_votes) > 1 and total > 0 and lm.label_votes.get(lm.label, 0.0) / total < SPLIT_SHARE
+
+
+def _checkable(plan: SearchPlan, support: str, lm: LandmarkEvidence) -> list[str]:
+    """The categories a landmark ``support`` may be instead (its other votes, then its confusables),
+    leaving out its own and its kinds (``named_supports`` counts a kind of the landmark as the
+    landmark), the primary's and kinds of it (detecting the target as a landmark would measure it
+    against itself), and those checked already; at most ``MAX_CHECKS``. A broader category stays
+    (a desk is a kind of table: "table" is checked, and a table is not counted as a desk)."""
+    own = V.canonical(support)
+    spec = next((t for t in plan.supports if t.name == support), None)
+    if own is None or spec is None:
+        return []
+    avoid = {V.canonical(n) for n in (plan.primary.name, *plan.primary.any_of)}
+    done = set(spec.check_labels)
+    out: list[str] = []
+    for c in dict.fromkeys([*(V.canonical(k) for k in lm.label_votes), *V.confusable(own)]):
+        if not c or c == own or c in done or c in avoid or kind_of(c, own):  # a kind of it counts as it
+            continue
+        if any(a and (kind_of(c, a) or kind_of(a, c)) for a in avoid):
+            continue
+        out.append(c)
+        if len(out) >= MAX_CHECKS:
+            break
+    return out
+
+
+def landmark_doubts(
+    plan: SearchPlan, card: EvidenceCard, landmarks: dict[str, LandmarkEvidence], confusions: bool
+) -> dict[str, tuple[str, list[str]]]:
+    """Support name -> (why, the categories to check) for each landmark that decides ``card`` (a
+    relation satisfied against a detected landmark candidate) and is doubted (module docstring):
+    its votes split, or, when the detector reports ``confusions``, it was seen in one view only."""
+    out: dict[str, tuple[str, list[str]]] = {}
+    for r in card.support_relations:
+        lm = landmarks.get(r.support_candidate_key or "")
+        if r.satisfied is not True or r.source != "detected" or lm is None or r.support_target in out:
+            continue
+        if _landmark_split(lm):
+            why = ", ".join(f"{k} {v:.1f}" for k, v in lm.label_votes.items())
+            why = f"landmark '{r.support_target}' ({r.support_candidate_key}) label votes: {why}"
+        elif confusions and lm.n_views == 1:
+            why = f"landmark '{r.support_target}' ({r.support_candidate_key}) detected in one view only"
+        else:
+            continue
+        check = _checkable(plan, r.support_target, lm)
+        if check:
+            out[r.support_target] = (why, check)
     return out

@@ -20,6 +20,7 @@ from finder.evidence.groups import group_contradiction
 from finder.evidence.ranking import wanted
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
+from finder.language.purpose import serves_loosely
 from finder.state import (
     ContradictionKind,
     EvidenceCard,
@@ -222,6 +223,8 @@ def wrong_category(label: str, plan: SearchPlan) -> str | None:
         o = V.canonical(other)
         if o is not None and (have == o or kind_of(have, o)):
             return None
+    if plan.primary.purpose and serves_loosely(plan.primary.purpose, have):  # a mug to drink tea out of
+        return None
     if any(V.canonical(s.name) == have for s in plan.supports):
         return f"label '{label}' is the landmark '{have}', not the target '{want}'"
     return f"label '{label}' is a {have}, not the target '{want}'"

@@ -71,7 +71,7 @@ from finder.state import (
     Verification,
 )
 from finder.verify.clarify import Scored, ask_back
-from finder.verify.corroboration import check_labels, doubts, vote_line
+from finder.verify.corroboration import check_labels, doubts, landmark_doubts, reports_confusions, vote_line
 from finder.verify.facts import (
     Contradiction,
     core_constraints_ok,
@@ -319,11 +319,13 @@ class EvidenceJudge(Judge):
         nothing_viable: bool = False,
         retarget: Sequence[str] = (),
         check: Sequence[str] = (),
+        marks: dict[str, list[str]] | None = None,
     ) -> NextLoopHints:
         """The next-loop hints; every field is read by the next loop (``finder.plan.hints``).
         Deprioritized: the rejected candidates and viable ones far behind the best (more than
         twice the margin) that are not followed up. ``retarget``: the supports to retarget;
-        ``check``: the confusable categories to detect under the primary's name."""
+        ``check``: the confusable categories to detect under the primary's name; ``marks``: those
+        to detect under each landmark's name."""
         rejected = [a for a in ev if a.contra]
         viable = [a for a in ev if not a.contra]
         follow_keys = {a.key for a in follow}
@@ -342,6 +344,7 @@ class EvidenceJudge(Judge):
             notes=notes,
             retarget_supports=list(retarget),
             check_labels=list(check),
+            landmark_checks=dict(marks or {}),
         )
 
     @staticmethod
@@ -610,21 +613,31 @@ class EvidenceJudge(Judge):
         None: the first loop is over, the budget is spent, or every member is corroborated."""
         if v.state.loop_index > 0 or v.last:
             return None
-        doubted = [(a, doubts(a.card)) for a in members]
-        doubted = [(a, why) for a, why in doubted if why]
+        confusions = reports_confusions(v.config)
+        marks: dict[str, list[str]] = {}
+        doubted = []
+        for a in members:
+            lms = landmark_doubts(v.plan, a.card, v.context.landmarks, confusions)
+            for name, (_, cs) in lms.items():
+                marks[name] = list(dict.fromkeys([*marks.get(name, []), *cs]))
+            said = doubts(a.card) + [w for w, _ in lms.values()]
+            if said:
+                doubted.append((a, said))
         if not doubted:
             return None
         check = check_labels(v.plan, [a.card for a, _ in doubted])
         notes = [f"corroborate {a.key}: {'; '.join(why)}" for a, why in doubted]
         notes += [f"check confusable '{c}' under '{v.plan.primary.name}'" for c in check]
+        notes += [f"check confusable '{c}' as the landmark '{n}'" for n, cs in marks.items() for c in cs]
         hints = self._hints(  # the whole group followed up: the doubt is about telling them apart too
-            v.plan, v.context, v.state, v.ev, members, "routing", self._locked(v.plan), notes, check=check
+            v.plan, v.context, v.state, v.ev, members, "routing", self._locked(v.plan), notes, check=check, marks=marks
         )
         why = "; ".join(f"{a.key} {', '.join(w)}" for a, w in doubted)
         return self._decide(
             "continue",
             f"the views do not agree on the answer yet ({why}); looking again"
-            + (f", also detecting {', '.join(repr(c) for c in check)}" if check else ""),
+            + (f", also detecting {', '.join(repr(c) for c in check)}" if check else "")
+            + "".join(f", checking {', '.join(repr(c) for c in cs)} as the landmark {n!r}" for n, cs in marks.items()),
             v.best.key,
             self.thresholds.continuing * v.base,
             hints,

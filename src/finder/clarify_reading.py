@@ -1,0 +1,115 @@
+"""Reading a free answer against the options, when no one option is alone what it says (issue 31).
+
+``finder.clarify.choose`` reads the answer over the options' candidates (``readback.Pool``);
+:func:`pick` takes that reading to the options it means: the one option it is true of, or the
+one it is not measured false of; when it is true of several or of none, those not lying on a
+landmark it puts them near ("the bag near the bed" is not the one on the bed), then the one
+clearly nearest the landmarks it names ("the one by the window" between two options is the one
+nearer the window), and when it is true of none, else the one whose measured colour looks
+clearly nearest a colour it names, else the one it fits clearly best by the evidence's
+``rank_score``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from finder.evidence.color import PROTOTYPES, rgb_to_lab
+from finder.evidence.readback import Pool, Reading
+from finder.language import relations as R
+from finder.state import Candidate, EvidenceCard
+
+NEAR_LEAD = 0.3  # metres: the option this much nearer the answer's landmarks is the one it means
+NEAR_RATIO, NEAR_MIN = 0.5, 0.1  # ... or the one at most half as far, and this many metres nearer
+HELD_RAISE = 0.1  # metres: an object this far above a landmark's bottom, over it, lies on or in it
+COLOUR_LEAD = 10.0  # CIELAB units: the option this much nearer a colour said is the one it means
+FIT_LEAD = 0.05  # rank_score lead that makes one option the answer's best fit when no fact alone decides
+
+
+def best_fit(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
+    """The one of ``keys`` whose card fits the answer clearly best (the evidence's ``rank_score``,
+    ahead by ``FIT_LEAD``), when no fact alone picks one; [] when none leads."""
+    ranked = sorted((c for c in cards if c.candidate_key in keys), key=lambda c: -c.rank_score)
+    if len(ranked) == 1 or (len(ranked) > 1 and ranked[0].rank_score - ranked[1].rank_score >= FIT_LEAD):
+        return [ranked[0].candidate_key]
+    return []
+
+
+def nearest(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
+    """Between options, "the one near the bed" is the one nearer the bed: the one of ``keys`` whose
+    measured distances to the answer's landmarks sum clearly smallest (by ``NEAR_LEAD`` metres, or
+    at most ``NEAR_RATIO`` of the next one's and ``NEAR_MIN`` metres nearer: 0.14 m against
+    0.32 m is clearly nearer, 1.1 m against 1.3 m is not); [] when the answer names no landmark,
+    one is not measured, or none is clearly nearest."""
+    sums = []
+    for c in cards:
+        if c.candidate_key in keys:
+            ds = [r.distance for r in c.support_relations if not r.negated]
+            if not ds or any(d is None for d in ds):
+                return []
+            sums.append((sum(d for d in ds if d is not None), c.candidate_key))
+    sums.sort()
+    if len(sums) < 2:
+        return []
+    (first, key), (second, _) = sums[0], sums[1]
+    lead = second - first
+    return [key] if lead >= NEAR_LEAD or (lead >= NEAR_MIN and first <= NEAR_RATIO * second) else []
+
+
+def held_by(cand: Candidate, lm: Candidate) -> bool:
+    """``cand`` lies on or in ``lm``: most of its footprint over the landmark's and its bottom
+    raised off the landmark's own (a bag on a bed, a book on a shelf), within the landmark's height."""
+    lo, hi = np.maximum(cand.bbox_min[:2], lm.bbox_min[:2]), np.minimum(cand.bbox_max[:2], lm.bbox_max[:2])
+    own = float(np.prod(np.subtract(cand.bbox_max[:2], cand.bbox_min[:2])))
+    shared = float(np.prod(np.clip(hi - lo, 0.0, None)))
+    raised = lm.bbox_min[2] + HELD_RAISE <= cand.bbox_min[2] <= lm.bbox_max[2]
+    return own > 0 and shared >= 0.5 * own and raised
+
+
+def not_on(pool: Pool, cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
+    """Between options, "the bag near the bed" is not the one lying on the bed (that one would be
+    said "on the bed"): the ones of ``keys`` that rest on no landmark the answer puts them near,
+    when some do and some do not ([] otherwise)."""
+    by_key = {c.key: c for c in pool.candidates}
+    on = set()
+    for card in cards:
+        for r in card.support_relations if card.candidate_key in keys else []:
+            if R.family(r.relation) != "proximity" or r.negated or not r.support_candidate_key:
+                continue
+            lms = [lm for lm in pool.landmarks(r.support_target) if lm.key == r.support_candidate_key]
+            if lms and held_by(by_key[card.candidate_key], lms[0]):
+                on.add(card.candidate_key)
+    left = [k for k in keys if k not in on]
+    return left if on and left else []
+
+
+def nearest_colour(cards: Sequence[EvidenceCard], keys: Sequence[str], colour: str | None) -> list[str]:
+    """The one of ``keys`` whose measured colour looks clearly nearest the colour the answer names
+    (CIELAB distance to that colour's nearest prototype, ahead by ``COLOUR_LEAD``), when none of
+    them is measured as that colour; [] otherwise."""
+    protos = [rgb for name, rgb in PROTOTYPES if colour and name in colour.split()]
+    seen = [(c.candidate_key, c.color_rgb) for c in cards if c.candidate_key in keys and c.color_rgb is not None]
+    if not protos or len(seen) < 2:
+        return []
+    lab = rgb_to_lab(np.array(protos))
+    dist = sorted((float(np.min(np.linalg.norm(lab - rgb_to_lab(np.array([rgb])), axis=1))), k) for k, rgb in seen)
+    return [dist[0][1]] if dist[1][0] - dist[0][0] >= COLOUR_LEAD else []
+
+
+def pick(pool: Pool, r: Reading) -> list[str]:
+    """The options' keys a reading of a free answer picks (``finder.clarify.choose``; module docstring)."""
+    pick = r.selected if len(r.selected) == 1 else [k for k in pool.keys if k not in r.excluded]
+    if r.plan is None or len(pick) == 1:
+        return pick
+    # true of several or of none: the ones not lying on a landmark said to be near, the one clearly
+    # nearest the landmarks named, else (true of none) the one nearest a colour said, the best fit
+    keys = r.selected or pick or pool.keys
+    keys = not_on(pool, r.cards, keys) or keys
+    if len(keys) == 1:
+        return keys
+    if r.selected:
+        return nearest(r.cards, keys)
+    colour = r.plan.primary.attributes.color
+    return nearest(r.cards, keys) or nearest_colour(r.cards, keys, colour) or best_fit(r.cards, keys)

@@ -1,0 +1,121 @@
+"""Reading a free answer against the options (issue 31, ``finder.clarify_reading``): what lies on
+a landmark is not what is "near" it, the clearly nearer landmark is the one meant, a colour said
+that no option is measured as picks the option that looks nearest it; the parts of one object
+are one candidate (``finder.clarify_parts``); two facts are said together where one is not enough
+(``finder.evidence.describe.combined``)."""
+
+import pytest
+
+from finder.clarify_reading import held_by, nearest, nearest_colour
+from finder.state import Candidate, EvidenceCard
+
+
+def _cand(key, lo, hi) -> Candidate:
+    centre = tuple((a + b) / 2 for a, b in zip(lo, hi))
+    return Candidate(
+        key=key, target="bag", role="primary", label="bag", centroid=centre, bbox_min=lo, bbox_max=hi,
+        n_points=100, n_views=2, score=0.8,
+    )  # fmt: skip
+
+
+BED = _cand("bed", (0.0, 0.0, 0.0), (2.0, 1.6, 1.0))  # its box reaches the headboard's top
+
+
+def test_a_bag_on_the_mattress_is_held_by_the_bed_one_beside_it_is_not():
+    on = _cand("on", (0.5, 0.5, 0.5), (0.9, 0.9, 0.9))  # on the mattress, below the headboard's top
+    beside = _cand("beside", (2.3, 0.5, 0.0), (2.7, 0.9, 0.4))
+    under = _cand("under", (0.5, 0.5, 0.0), (0.9, 0.9, 0.3))  # on the floor under it: not raised
+    half = _cand("half", (1.8, 0.5, 0.5), (2.4, 0.9, 0.9))  # a third of its footprint over the bed
+    assert held_by(on, BED) and not held_by(beside, BED) and not held_by(under, BED) and not held_by(half, BED)
+    assert not held_by(_cand("above", (0.5, 0.5, 1.5), (0.9, 0.9, 1.9)), BED)  # over it, off its height
+
+
+def _card(key, rgb, name) -> EvidenceCard:
+    return EvidenceCard(
+        candidate_key=key, label="picture frame", centroid=(0.0, 0.0, 1.0), size=(0.3, 0.02, 0.4), height=1.0,
+        detection_score=0.8, color_rgb=rgb, color_name=name,
+    )  # fmt: skip
+
+
+def test_a_colour_said_picks_the_option_that_looks_clearly_nearest_it():
+    grey, white = _card("a", (128, 120, 110), "gray"), _card("b", (250, 250, 250), "white")
+    assert nearest_colour([grey, white], ["a", "b"], "brown") == ["a"]
+    assert nearest_colour([grey, white], ["a", "b"], "silver white") == ["b"]
+    light = _card("c", (240, 240, 240), "white")
+    assert nearest_colour([white, light], ["b", "c"], "brown") == []  # neither clearly nearer
+    assert nearest_colour([grey, white], ["a", "b"], None) == []  # no colour said
+    assert nearest_colour([grey], ["a"], "brown") == []  # one option measured: nothing to compare
+
+
+def _part(key, lo, hi, frames, label="chair", points=100) -> Candidate:
+    return _cand(key, lo, hi).model_copy(
+        update={"label": label, "frame_indices": frames, "n_points": points, "representative_views": frames[:1]}
+    )
+
+
+def test_the_parts_of_one_chair_lifted_apart_by_different_frames_are_one_candidate():
+    from finder.clarify_parts import join_parts, parts_of_one
+
+    seat = _part("seat", (0.0, 0.0, 0.3), (0.5, 0.5, 0.5), [20], points=300)
+    back = _part("back", (0.0, 0.5, 0.5), (0.5, 0.53, 0.9), [21, 31])  # touches the seat's edge
+    other = _part("other", (0.0, 0.56, 0.3), (0.5, 1.0, 0.9), [40])  # 3 cm from the back: touching too
+    assert parts_of_one(seat, back) and parts_of_one(back, other)
+    assert not parts_of_one(seat, back.model_copy(update={"frame_indices": [20, 21]}))  # seen together: two
+    assert not parts_of_one(seat, _part("far", (2.0, 0.0, 0.3), (2.5, 0.5, 0.5), [33]))  # apart
+    assert not parts_of_one(seat, back.model_copy(update={"label": "table"}))  # another category
+    cands, made = join_parts([seat, back, _part("far", (2.0, 0.0, 0.3), (2.5, 0.5, 0.5), [33])])
+    assert [c.key for c in cands] == ["seat+back", "far"] and made == [cands[0]]
+    whole = cands[0]
+    assert whole.bbox_min == (0.0, 0.0, 0.3) and whole.bbox_max == (0.5, 0.53, 0.9)
+    assert whole.frame_indices == [20, 21, 31] and whole.n_points == 400
+    assert whole.centroid[2] == pytest.approx((300 * 0.4 + 100 * 0.7) / 400)  # weighted by points
+
+
+def test_between_two_options_the_clearly_nearer_landmark_is_the_one_meant():
+    from finder.state import SupportRelationEvidence
+
+    def near(key, d):
+        rel = SupportRelationEvidence(support_target="picture frame", relation="next_to", satisfied=True, distance=d)
+        return _card(key, (0, 0, 0), "black").model_copy(update={"support_relations": [rel]})
+
+    assert nearest([near("a", 0.32), near("b", 0.14)], ["a", "b"]) == ["b"]  # under half as far
+    assert nearest([near("a", 1.3), near("b", 1.1)], ["a", "b"]) == []  # not clearly nearer
+    assert nearest([near("a", 0.05), near("b", 0.0)], ["a", "b"]) == []  # both touching it
+    assert nearest([near("a", 1.6), near("b", 1.2)], ["a", "b"]) == ["b"]  # 0.4 m nearer
+
+
+class _Readings:
+    """A pool with canned readings: (selected, excluded) per text, one card for every text."""
+
+    def __init__(self, readings, card):
+        self.readings, self._card, self.keys = readings, card, ["a", "b", "c"]
+
+    def read(self, text):
+        from finder.evidence.readback import Reading
+
+        sel, exc = self.readings.get(text, ([], []))
+        return Reading(text, None, selected=sel, excluded=exc)
+
+    def card(self, key, text):
+        return self._card
+
+
+def test_two_facts_are_said_together_where_each_leaves_in_what_the_other_excludes():
+    from finder.evidence.describe import combined
+    from finder.state import RoomBinding
+
+    card = _card("a", (20, 30, 200), "blue").model_copy(update={"room_binding": RoomBinding(room="kitchen")})
+    pool = _Readings(
+        {
+            "the mug in the kitchen": ([], ["c"]),  # c is in another room
+            "the blue mug": (["a", "c"], ["b"]),  # b is another colour
+            "the highest mug": (["a"], ["b"]),  # leaves c in: the room excludes it
+            "the mug near the sink": (["a"], ["c"]),  # leaves b in: the colour excludes it
+            "the mug on the left": ([], ["b", "c"]),  # not true of a: nothing to add to
+            "the smallest mug": (["a"], []),  # leaves b and c in: neither fact excludes both
+        },
+        card,
+    )
+    cand = _cand("a", (0.0, 0.0, 0.9), (0.1, 0.1, 1.0))
+    tried = ["the highest mug", "the mug near the sink", "the mug on the left", "the smallest mug"]
+    assert combined(pool, cand, "mug", tried) == ["the highest mug in the kitchen", "the blue mug near the sink"]
