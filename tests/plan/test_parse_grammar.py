@@ -586,3 +586,14 @@ def test_a_landmarks_positional_word_is_no_ranking_of_the_target():
 
 def test_an_errands_room_is_read_once():
     assert parse_query("go to the master bedroom and find the lamp").hard_rooms == ["master bedroom"]
+
+
+def test_an_ordinal_before_a_floor_word_that_starts_a_category_counts_objects_not_storeys() -> None:
+    from finder.plan.parse import parse_query
+
+    p = parse_query("the second floor lamp from the left")  # a floor lamp, the second from the left
+    assert p.primary is not None and p.primary.name == "floor lamp"
+    assert p.ranking is not None and p.ranking.form == "ordinal" and p.ranking.index == 2
+    assert not p.floors
+    storey = parse_query("the lamp on the second floor")  # a storey still
+    assert storey.primary is not None and storey.primary.name == "lamp" and storey.floors

@@ -618,7 +618,8 @@ def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[lis
     for i, t in enumerate(tok):
         prev = tok[i - 1] if i else ""
         nxt = tok[i + 1] if i + 1 < len(tok) else ""
-        if t in ORDINALS and nxt not in {"floor", "level", "storey", "story"}:
+        storey = nxt in {"floor", "level", "storey", "story"} and not V.canonical(" ".join(tok[i + 1 : i + 3]))
+        if t in ORDINALS and not storey:  # "second floor" is a storey, "second floor lamp" an ordinal
             rest, match = _from_side(tok, i, boundary)
             if match:
                 return rest, match

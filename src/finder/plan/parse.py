@@ -357,6 +357,8 @@ def _match_floor(tok: list[str], i: int) -> tuple[int, list[int | str]] | None:
             continue
         break
     if values and k < len(tok) and tok[k] in F.FLOOR_NOUNS:
+        if k + 1 < len(tok) and V.canonical(f"{tok[k]} {tok[k + 1]}"):  # "the second floor lamp": an ordinal
+            return None
         return k + 1 - i, values
     if j + 1 < len(tok) and tok[j] in F.FLOOR_NOUNS and tok[j + 1].isdigit() and len(tok[j + 1]) <= 6:
         return j + 2 - i, [int(tok[j + 1])]
