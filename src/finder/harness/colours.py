@@ -48,10 +48,13 @@ def closest_colour(res: FinderResult, want: str | None) -> FinderResult:
     d, best = min(scored, key=lambda dc: dc[0])
     if d > mine - MARGIN:
         return res
-    return _as_answer(res, best, f"closer to {want} than the loop's answer (delta E {d:.0f} vs {mine:.0f})")
+    return as_answer(
+        res, best, f"{best.candidate_key}: closer to {want} than the loop's answer (delta E {d:.0f} vs {mine:.0f})"
+    )
 
 
-def _as_answer(res: FinderResult, c: EvidenceCard, why: str) -> FinderResult:
+def as_answer(res: FinderResult, c: EvidenceCard, reason: str) -> FinderResult:
+    """``res`` pointing at the card ``c`` instead: its place, box, label, views and times, with ``reason``."""
     half = [s / 2 for s in c.size]
     return res.model_copy(
         update={
@@ -64,6 +67,6 @@ def _as_answer(res: FinderResult, c: EvidenceCard, why: str) -> FinderResult:
             "views": list(c.views),
             "first_seen": c.first_seen,
             "last_seen": c.last_seen,
-            "reason": f"{c.candidate_key}: {why}",
+            "reason": reason,
         }
     )

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from finder.errors import FinderError
-from finder.harness.colours import closest_colour
+from finder.harness.colours import as_answer, closest_colour
 from finder.harness.context import StepContext, holds, resolve_step
 from finder.harness.recover import keep_same, mark_weak, reopen_support
 from finder.harness.session import HistoryEntry, Session
@@ -181,22 +181,8 @@ def other_instance(res: FinderResult, ctx: StepContext) -> FinderResult:
         ctx.notes.append("no other instance in the loop's evidence: kept its answer")
         return res
     c = max(cards, key=lambda c: (c.rank_score, c.detection_score, c.n_views))
-    half = [s / 2 for s in c.size]
     ctx.notes.append(f"the other {key}: card {c.candidate_key} at {', '.join(f'{v:.2f}' for v in c.centroid)}")
-    return res.model_copy(
-        update={
-            "centroid": c.centroid,
-            "bbox_min": tuple(a - h for a, h in zip(c.centroid, half)),
-            "bbox_max": tuple(a + h for a, h in zip(c.centroid, half)),
-            "candidate_key": c.candidate_key,
-            "label": c.label,
-            "evidence": c,
-            "views": list(c.views),
-            "first_seen": c.first_seen,
-            "last_seen": c.last_seen,
-            "reason": f"the other {key} (not the one of step {ex.step}): {c.candidate_key}",
-        }
-    )
+    return as_answer(res, c, f"the other {key} (not the one of step {ex.step}): {c.candidate_key}")
 
 
 def _is_excluded(res: FinderResult, ctx: StepContext) -> bool:
