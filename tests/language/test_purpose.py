@@ -170,3 +170,40 @@ def test_below_the_threshold_the_best_category_is_a_weak_reading(monkeypatch: py
     assert read is not None and read[1].category == "tv" and "weak" in read[1].source
     monkeypatch.setattr(P, "WEAK_FLOORS", {"lexical": 0.35})
     assert P.read_purpose(tokenize("something to watch the news on")) is None
+
+
+@pytest.mark.parametrize(
+    ("query", "clause"),
+    [
+        ("How can I check what time it is in bedroom 1?", "check what time it is"),  # the means of a clause
+        ("how do I keep the milk cold", "keep the milk cold"),
+        ("the thing you put coffee in", "you put coffee in"),  # a use said of anyone
+    ],
+)
+def test_how_questions_and_generic_clauses_are_purpose_phrases(query: str, clause: str) -> None:
+    span = _span(query)
+    assert span is not None and span.clause == clause
+
+
+@pytest.mark.parametrize(
+    "query",
+    ["how can I find the remote", "the thing you bought", "something you left on the table", "where'd the lamp go"],
+)
+def test_finding_past_and_leaving_clauses_are_not_purposes(query: str) -> None:
+    assert _span(query) is None
+
+
+def test_the_clause_verb_names_no_served_object() -> None:
+    # "brush" is a word of a category (toothbrush, hairbrush) but here the clause's verb
+    assert "toothbrush" not in P.named_categories("something to brush my teeth with")
+    assert "plate" in P.named_categories("where the dirty plates go")  # the subject is served
+    read = P.read_purpose(tokenize("something to brush my teeth with"))
+    assert read is not None and read[1].category == "toothbrush"
+
+
+def test_a_where_clause_is_read_before_the_question_tail_is_dropped() -> None:
+    # "go" ends the purpose clause; dropping it as a question's tail made the query "the dirty plates"
+    p = parse_query("where the dirty plates go")
+    assert p.primary is not None and p.primary.name != "plate"
+    assert p.primary.resolution is not None and p.primary.resolution.source.startswith("purpose")
+    assert parse_query("where'd the lamp go").primary.name == "lamp"  # a past question asks for the lamp

@@ -28,6 +28,14 @@ def test_reader_finds_senses_lemmas_hypernyms_and_plurals():
     assert WN.synset(WN.senses("sofa").offsets[0]).lexfile == 6  # noun.artifact
     assert WN.senses("xyzzyq").offsets == () and not WN.is_noun("quickly")
     assert "couch" in WN.synonyms("sofa")
+
+
+def test_reader_finds_verb_forms():
+    assert WN is not None
+    assert WN.verb_bases("hung") == ["hang"] and "leave" in WN.verb_bases("left")  # verb.exc
+    assert WN.verb_bases("sleeps") == ["sleep"] and WN.verb_bases("washes")[0] == "wash"
+    assert "sit" in WN.verb_bases("sitting") and WN.verb_bases("bought") == ["buy"]
+    assert WN.verb_bases("mum") == [] and WN.verb_bases("usually") == []
     bedstead = WN.synset(WN.senses("bedstead").offsets[0])
     assert [WN.synset(o).lemmas[0] for o in bedstead.part_holonyms] == ["bed"]
     assert len(WN.synset(WN.senses("drawer").offsets[0]).part_holonyms) > 1  # a desk's, a dresser's ...

@@ -197,3 +197,39 @@ def test_a_dwelling_is_the_whole_recording_not_a_landmark(query):
     q = parse_query(query)
     assert q.primary is not None and not q.supports and not q.hard_rooms
     assert any("the whole recording" in n for n in q.notes)
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "detail"),
+    [
+        ("the towel my mum hung in the bathroom", "towel", "my mum hung"),
+        ("the pillow the cat sleeps on", "pillow", "the cat sleeps"),
+        ("the bottle someone left next to the sink", "bottle", "someone left"),
+        ("the cup my kid left on the floor", "cup", "my kid left"),
+    ],
+)
+def test_a_reduced_relative_clause_describes_the_object_and_never_names_it(query, target, detail):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert detail in q.primary.attributes.other  # noted as a detail no stage measures
+
+
+def test_an_apposition_is_no_relative_clause():
+    q = parse_query("the mug, the blue one")
+    assert q.primary is not None and q.primary.name == "mug"
+    assert not q.primary.attributes.other
+
+
+@pytest.mark.parametrize("query", ["the thing you bought", "a red thing on the table", "the blue thing"])
+def test_the_rest_of_a_clause_or_a_colour_is_never_the_target(query):
+    q = parse_query(query)
+    assert q.primary is None or not q.primary.name
+    with pytest.raises(RequestError):  # no object named (or, "the blue thing", a pronoun with no context)
+        plan(query)
+
+
+def test_clause_remnants_are_told_from_names():
+    assert O.clause_remnant("you coffee") is not None  # a personal pronoun: no noun phrase
+    assert O.clause_remnant("mum hung") is not None  # a head WordNet knows only as a verb
+    assert O.clause_remnant("roomba") is None and O.clause_remnant("coffee mug") is None
+    assert O.target_check("you bought", "the thing you bought") is not None

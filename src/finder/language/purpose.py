@@ -137,7 +137,23 @@ def _marker(tok: list[str], j: int) -> bool:
         return bool(nxt)
     if t == "used":
         return nxt in {"to", "for"}
+    if t in GENERIC_SUBJECTS and _generic_verb(nxt):  # "something you put coffee in"
+        return True
     return t in SUBJECTS and nxt in MODALS - {"to", "do", "does"} | {"use"}  # "I can sit on", "I use to"
+
+
+GENERIC_SUBJECTS = frozenset({"you", "one", "people"})  # a use said of anyone, not of one event
+
+
+def _generic_verb(word: str) -> bool:
+    """Whether ``word`` reads as a verb in the present ("put", "keep", "hang"; WordNet's verbs):
+    "the thing you put coffee in" is a use, "something you left here" (a verb of finding or
+    leaving) or "the thing you bought" (a past form only) is an object by an event."""
+    wn = get_wordnet()
+    bases = wn.verb_bases(word) if wn is not None else []
+    if not bases or word in FINDING_VERBS | COPULAS:
+        return False
+    return word in bases or word.endswith("s")  # the base or the third person: no past form
 
 
 def _lead_ok(tok: list[str], i: int) -> bool:
@@ -157,17 +173,25 @@ FINDING_VERBS = frozenset(
     got""".split()
 )
 PAST_AUXILIARIES = frozenset({"did", "had", "have", "has"})
+QUESTION_WORDS = frozenset({"what", "where", "how"})
 _HEADS = [[h] for h in sorted(LIGHT_HEADS)]
 # "the thing that sits on the desk" names an object by its place, not its use
 POSITION_VERBS = frozenset({"sits", "stands", "lies", "hangs", "rests", "sat", "stood", "lay", "hung"})
 
 
 def _question(tok: list[str], i: int) -> PurposeSpan | None:
-    """ "what can I sit on", "where can I take a long soak": the whole question is the purpose."""
-    if tok[i] not in {"what", "where"} or len(tok) < i + 4:
+    """ "what can I sit on", "where can I take a long soak", "how can I tell the time": the
+    whole question is the purpose ("how" asks for the means: an instrument)."""
+    if tok[i] not in QUESTION_WORDS or len(tok) < i + 4:
         return None
     modal, person, verb = tok[i + 1 : i + 4]
-    if modal not in QUESTION_MODALS or person not in PERSONS or verb in FINDING_VERBS | COPULAS:
+    if modal not in QUESTION_MODALS or person not in PERSONS or verb in COPULAS:
+        return None
+    # "what can I see", "how can I find the remote": a verb of finding asks for an object, unless
+    # "how" asks the means of a clause ("how can I check what time it is")
+    if verb in FINDING_VERBS and not (
+        tok[i] == "how" and tok[i + 4 : i + 5] and tok[i + 4] in QUESTION_WORDS | {"if", "whether"}
+    ):
         return None
     end = _clause_end(tok, i + 1)
     text = " ".join(tok[i:end])
@@ -177,11 +201,18 @@ def _question(tok: list[str], i: int) -> PurposeSpan | None:
 def find_purpose(tok: list[str]) -> PurposeSpan | None:
     """The purpose phrase opening a sentence's tokens (see module docstring), or None."""
     for i, t in enumerate(tok):
-        if t in {"where", "what"} and _lead_ok(tok, i):
+        if t in QUESTION_WORDS and _lead_ok(tok, i):
             span = (_where_clause(tok, i) if t == "where" else None) or _question(tok, i)
             if span is not None:
                 return span
         the_head = t in LIGHT_HEADS and i and tok[i - 1] == "the" and tok[i + 1 : i + 2] in (["that"], ["which"])
+        the_head = the_head or (
+            t in LIGHT_HEADS
+            and i > 0
+            and tok[i - 1] == "the"
+            and _marker(tok, i + 1)
+            and tok[i + 1] in GENERIC_SUBJECTS
+        )
         if the_head and tok[i + 2 : i + 3] and tok[i + 2] in POSITION_VERBS:
             the_head = False  # "the thing that sits on the desk": a place, not a use
         start = i - 1 if t in LIGHT_HEADS and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
@@ -363,16 +394,27 @@ def _category_scores(text: str, backend: str) -> tuple[str, tuple[tuple[float, s
 LIGHT_VERBS = frozenset({"take", "have", "taking", "having"})  # "take a shower": the activity names the server
 
 
-def _named(text: str) -> set[str]:
+def _verb_at(words: list[str], k: int) -> bool:
+    """Whether ``words[k]`` is the clause's verb, not a noun: after the infinitive's "to" ("to
+    brush my teeth": no hairbrush named) or after a modal and a person ("can i brush")."""
+    if k and words[k - 1] == "to" and words[k] not in L.DETERMINERS:
+        return True
+    return k > 1 and words[k - 1] in PERSONS and words[k - 2] in QUESTION_MODALS | MODALS
+
+
+def named_categories(text: str) -> set[str]:
     """The served objects: categories the phrase names itself ("plates" in "where the plates
-    go"; not after a light verb: "somewhere to take a shower" is a shower) and their
-    near-synonyms (categories the lexicon's alternatives name so: "my coffee cup" is no mug either)."""
+    go"; not after a light verb: "somewhere to take a shower" is a shower; never its verb:
+    "something to brush my teeth with" names no brush) and their near-synonyms (categories the
+    lexicon's alternatives name so: "my coffee cup" is no mug either)."""
     words = V.normalize(text).split()
     spans = [
         " ".join(words[k : k + n])
         for n in (1, 2, 3)
         for k in range(len(words) - n + 1)
-        if not (k and words[k - 1] in LIGHT_VERBS) and not (k > 1 and words[k - 2] in LIGHT_VERBS)
+        if not (k and words[k - 1] in LIGHT_VERBS)
+        and not (k > 1 and words[k - 2] in LIGHT_VERBS)
+        and not _verb_at(words, k)
     ]
     named = {c for c in (V.canonical(s) for s in spans) if c}
     said = {V.singular_phrase(s) for s in spans}
@@ -386,7 +428,7 @@ def serving(
     name, scores = category_scores(text, backend)
     thr = THRESHOLDS[name] if threshold is None else threshold
     mar = MARGINS[name] if margin is None else margin
-    named = _named(text)
+    named = named_categories(text)
     scores = [(s, c) for s, c in scores if c not in named]
     if not scores or scores[0][0] < thr:
         return name, []
@@ -405,7 +447,7 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     weak = ""
     if not found:  # nothing clears the threshold: the best category, if it clears the floor
         _, scores = category_scores(span.text, backend)
-        scores = [(sc, c) for sc, c in scores if c not in _named(span.text)]
+        scores = [(sc, c) for sc, c in scores if c not in named_categories(span.text)]
         if not scores or backend not in WEAK_FLOORS or scores[0][0] < WEAK_FLOORS[backend]:
             return None
         found, weak = scores[:1], " (weak: below the threshold, the best of all)"
@@ -429,7 +471,7 @@ LOOSE_MARGINS = {"minilm": 0.16, "lexical": 0.16}  # twice the serving margin
 def ranked(text: str, backend: str = "auto") -> tuple[str, list[tuple[float, str]]]:
     """(the similarity's name, every category but those the phrase names, best first, scored)."""
     name, scores = category_scores(text, backend)
-    named = _named(text)
+    named = named_categories(text)
     return name, [(s, c) for s, c in scores if c not in named]
 
 

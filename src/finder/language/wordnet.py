@@ -1,4 +1,5 @@
-"""A small reader of the Princeton WordNet 3.0 noun files (synonyms, hypernyms, plurals).
+"""A small reader of the Princeton WordNet 3.0 noun files (synonyms, hypernyms, plurals), and of
+its verb lemmas (whether a word is a form of a verb).
 
 Neutral ground: the planner (synonyms of an unknown head noun), perception and the world
 generator may use it; it imports nothing of ``finder``.
@@ -37,6 +38,8 @@ ENV_DIR = "FINDER_WORDNET_DIR"
 _FILES = ("index.noun", "data.noun", "noun.exc")
 # WordNet's noun detachment rules (morphy): plural ending -> singular ending
 _SUFFIXES = (("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"), ("men", "man"), ("ies", "y"))
+# and its verb rules: inflected ending -> base ending ("sleeps", "tries", "washes", "hoped", "sitting")
+_VERB_SUFFIXES = (("s", ""), ("ies", "y"), ("es", "e"), ("es", ""), ("ed", "e"), ("ed", ""), ("ing", "e"), ("ing", ""))
 
 
 @dataclass(frozen=True)
@@ -90,6 +93,7 @@ class WordNet:
         self._index: dict[str, Senses] | None = None
         self._exceptions: dict[str, tuple[str, ...]] | None = None
         self._lines: dict[int, str] | None = None
+        self._verbs: tuple[frozenset[str], dict[str, tuple[str, ...]]] | None = None
 
     # ---------------------------------------------------------------- files
     def _load_index(self) -> dict[str, Senses]:
@@ -192,6 +196,34 @@ class WordNet:
 
     def is_noun(self, word: str) -> bool:
         return bool(self.spellings(word))
+
+    def _verb_lemmas(self) -> tuple[frozenset[str], dict[str, tuple[str, ...]]]:
+        """The verb lemmas of ``index.verb`` and the irregular forms of ``verb.exc`` ("hung" ->
+        hang), read once; empty where a copy of the data lacks the verb files."""
+        if self._verbs is None:
+            lemmas: set[str] = set()
+            exc: dict[str, tuple[str, ...]] = {}
+            index, exceptions = self.folder / "index.verb", self.folder / "verb.exc"
+            if index.exists() and exceptions.exists():
+                with index.open(encoding="utf-8") as f:
+                    lemmas = {line.split(" ", 1)[0] for line in f if not line.startswith(" ")}
+                with exceptions.open(encoding="utf-8") as f:
+                    exc = {p[0]: tuple(p[1:]) for p in (line.split() for line in f) if len(p) >= 2}
+            self._verbs = (frozenset(lemmas), exc)
+        return self._verbs
+
+    def verb_bases(self, word: str) -> list[str]:
+        """The verb lemmas ``word`` may be a form of ("sleeps" -> sleep, "hung" -> hang, "left" ->
+        leave), by ``verb.exc`` and WordNet's verb detachment rules; [] for no verb."""
+        lemmas, exc = self._verb_lemmas()
+        w = word.lower()
+        found = [w] if w in lemmas else []
+        found += [b for b in exc.get(w, ()) if b in lemmas and b not in found]
+        for suffix, repl in _VERB_SUFFIXES:
+            base = w[: -len(suffix)] + repl if w.endswith(suffix) and len(w) > len(suffix) + 1 else ""
+            if base in lemmas and base not in found:
+                found.append(base)
+        return found
 
     def synonyms(self, word: str) -> list[str]:
         """Lemmas sharing the first sense of ``word`` (the word itself excluded)."""

@@ -203,6 +203,7 @@ _CONTRACTIONS = [
     (r"\bcan['’]t\b", "can not"),
     (r"\bwon['’]t\b", "will not"),
     (r"n['’]t\b", " not"),
+    (r"\b(where|what|who|how)['’]d\b", r"\1 did"),  # "where'd the lamp go": a past question
     (r"['’](s|m|re|ll|ve|d)\b", ""),
 ]
 

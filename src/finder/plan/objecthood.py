@@ -17,6 +17,9 @@ head is none, or None when it is one:
 
 Without the WordNet data, an unknown head in noun position is one and any other is not.
 
+``clause_remnant`` says when a query's final target is what is left of a clause: a name holding
+a personal pronoun ("you coffee"), or a head WordNet knows only as a verb ("you bought").
+
 ``part_of`` says whether a noun names a part of the target ("the nightstand with drawers", "it has
 two doors"): a detail no stage measures, noted rather than searched for as a landmark.
 """
@@ -42,6 +45,14 @@ ABSTRACT = frozenset({4, 7, 9, 11, 12, 15, 16, 19, 22, 23, 24, 25, 26, 28})
 DETERMINERS = L.DETERMINERS | L.NP_DETERMINERS
 # indefinite pronouns: they stand where a noun would, and name nothing ("I need something")
 INDEFINITES = frozenset(f"{q}{w}" for q in ("some", "any", "every", "no") for w in ("thing", "one", "body"))
+# personal pronouns: a name holding one is the rest of a clause ("the thing you bought")
+PERSONAL = L.SUBJECT_PRONOUNS | {"me", "him", "us", "them"}
+
+
+def _verb_only(word: str) -> bool:
+    """Whether WordNet knows ``word`` as a form of a verb and not as a noun ("bought", "hung")."""
+    wn = get_wordnet()
+    return wn is not None and not wn.is_noun(word) and bool(wn.verb_bases(word))
 
 
 def lexfiles(wn: WordNet, word: str) -> list[int]:
@@ -126,6 +137,21 @@ ABSTRACTION = "not a thing (WordNet reads it as an abstraction)"
 WEAK = frozenset({UNKNOWN_WORD, ABSTRACTION})
 
 
+def clause_remnant(name: str) -> str | None:
+    """Why a target ``name`` is what is left of a clause, not a noun phrase, or None: it holds a
+    personal pronoun ("you coffee" of "the thing you put coffee in") or its head is a word WordNet
+    knows only as a verb ("you bought", "mum hung"). Checked on the query's final target (a later
+    sentence's subject, "it's a bit scratched", keeps its own reading)."""
+    words = V.normalize(name).split()
+    if V.canonical(name) or not words:
+        return None
+    if PERSONAL & set(words):
+        return "a clause with a personal pronoun, not a noun phrase"
+    if concrete(words[-1]) is None and _verb_only(words[-1]):
+        return "a verb, not a noun"
+    return None
+
+
 def part_of(part: str, whole: str) -> bool:
     """Whether ``part`` (a noun) names a part of ``whole`` (the target's category or words):
     WordNet has a sense of ``part`` that is a part of a sense of ``whole``, of a more general or
@@ -172,4 +198,6 @@ def target_check(name: str, query: str) -> str | None:
     starts = [i for i in range(len(said) - n + 1) if said[i : i + n] == words]  # said as one phrase
     after = any(t in DETERMINERS for i in starts for t in said[max(0, i - 2) : i])
     resolved = not place_word(name) and L.resolve_noun(" ".join(words)) is not None
+    if not resolved and clause_remnant(name) is not None:
+        return clause_remnant(name)
     return not_an_object(" ".join(words), resolved=resolved, after_determiner=after)

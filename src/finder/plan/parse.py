@@ -40,7 +40,7 @@ from finder.language import spelling as S
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
 from finder.language.normalize import normalize
-from finder.language.purpose import find_purpose, read_purpose
+from finder.language.purpose import find_purpose, named_categories, read_purpose
 from finder.language.wordnet import get_wordnet
 from finder.plan import grammar as G
 from finder.plan import objecthood as O
@@ -643,11 +643,38 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
     return rest
 
 
+# words that open a reduced relative clause right after a noun ("the towel my mum hung", "the
+# pillow the cat sleeps on", "the bottle someone left", "the mug I use")
+CLAUSE_OPENERS = CLAUSE_SUBJECTS | {"the", "a", "an", "my", "your", "his", "her", "our", "their"}
+CLAUSE_OPENERS |= {"someone", "somebody", "everyone", "everybody", "nobody", "anyone", "anybody"}
+
+
+def _relative_clause(tokens: list[str]) -> int | None:
+    """Where a reduced relative clause opens: a word of ``CLAUSE_OPENERS`` right after a category
+    (not after a comma: "the mug, the blue one" is an apposition), with a word WordNet knows as a
+    verb among the next three that is no category and no attribute ("hung", "sleeps", "left");
+    None when there is none. The clause describes the object; it never names its head."""
+    wn = get_wordnet()
+    if wn is None:
+        return None
+    for i in range(1, len(tokens) - 1):
+        if tokens[i] not in CLAUSE_OPENERS or tokens[i - 1] == ",":
+            continue
+        if not any(V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i)):
+            continue
+        if any(t not in _MODIFIERS and not V.canonical(t) and wn.verb_bases(t) for t in tokens[i + 1 : i + 4]):
+            return i
+    return None
+
+
 def parse_np(tokens: list[str]) -> ParsedTarget | None:
     """Head category, attributes, count and modifier rooms of one noun phrase; None for a bare pronoun."""
     same = any(t in SAME for t in tokens)
     other = any(t in OTHER for t in tokens)
     tokens = _until_terminator(tokens)
+    clause = _relative_clause(tokens)
+    detail = [" ".join(tokens[clause:])] if clause is not None else []  # "my mum hung": noted, not searched
+    tokens = tokens[:clause] if clause is not None else tokens
     at = next((k for k, t in enumerate(tokens) if _count(tokens, k) is not None), None)
     count = _count(tokens, at) if at is not None else None
     negated = "no" in tokens or count == 0  # "with 0 books" is "with no books"
@@ -691,10 +718,10 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             name, resolution = compound.category, compound
             if not compound.head:  # the compound is one name: its modifier is no attribute
                 rest = [k for k in rest if k != best[0] - 1]
-        attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest
+        attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest + detail
     else:
         words = [tok[k] for k in rest] + lemma
-        pronoun = any(t in PRONOUNS for t in tok)
+        pronoun = any(t in PRONOUNS for t in tokens)  # "a red thing": "thing" names nothing, "red" neither
         if not words and not pronoun:  # "the light": the only noun was read as a modifier
             words = [tok[-1]]
             for f in ("color", "size", "material"):
@@ -710,7 +737,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         kept = words[:-1] if resolution is not None and resolution.head else words[:-2]
         if resolution is not None and resolution.word == words[-1]:  # only the last word was read
             kept = words[:-1]
-        attrs.other = attrs.other + [w for w in kept if w not in QUANTITY] + of_rest
+        attrs.other = attrs.other + [w for w in kept if w not in QUANTITY] + of_rest + detail
     return ParsedTarget(
         name=name,
         known=known,
@@ -1202,8 +1229,12 @@ def _side_of_group(out: ParsedQuery) -> None:
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
-    tok = G.drop_question_tail(tok)  # "where'd the lamp go": the question's final verb, first
-    purpose = read_purpose(tok)  # "something to sit on": read as the categories that serve it
+    # "something to sit on", "where the dirty plates go": read as the categories that serve it,
+    # before "where'd the lamp go" loses the question's final verb (a past question is no use)
+    purpose = read_purpose(tok)
+    if purpose is None:
+        tok = G.drop_question_tail(tok)
+        purpose = read_purpose(tok)
     tok = purpose[0] if purpose is not None else _unserved_purpose(out, tok)
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
@@ -1241,9 +1272,14 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
 
 def _unserved_purpose(out: ParsedQuery, tok: list[str]) -> list[str]:
     """A purpose phrase no category serves ("somewhere to work at" with no desk reading) is cut
-    and noted: its words ("work") are no object to look for."""
+    and noted: its words ("work") are no object to look for. One that names an object itself
+    ("where can I go to the loo") is read as an ordinary phrase instead: the object it names is
+    what a plain lookup would find, and the reading falls no lower than that."""
     span = find_purpose(tok)
     if span is None:
+        return tok
+    if named_categories(span.text):
+        out.notes.append(f"{span.text!r}: a use no category serves, read by the object it names")
         return tok
     out.notes.append(f"not read: {span.text!r} (a use no category serves)")
     return tok[: span.start] + tok[span.end :]
@@ -1315,6 +1351,10 @@ def parse_query(query: str) -> ParsedQuery:
     read = normalize(query, READER_WORDS, CONTENT_WORDS)
     out = _parse_sentences(read.text)
     out.corrections, out.dropped = read.corrections, read.dropped
+    remnant = O.clause_remnant(out.primary.name) if out.primary is not None and not out.primary.known else None
+    if remnant is not None and out.primary is not None and out.primary.resolution is None:
+        out.notes.append(f"not read as the object: {out.primary.text or out.primary.name!r} ({remnant})")
+        out.primary = None  # "the thing you bought": no object named, never "you bought"
     return out
 
 
