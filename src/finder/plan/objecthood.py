@@ -137,17 +137,20 @@ ABSTRACTION = "not a thing (WordNet reads it as an abstraction)"
 WEAK = frozenset({UNKNOWN_WORD, ABSTRACTION})
 
 
-def clause_remnant(name: str) -> str | None:
+def clause_remnant(name: str, text: str = "") -> str | None:
     """Why a target ``name`` is what is left of a clause, not a noun phrase, or None: it holds a
     personal pronoun ("you coffee" of "the thing you put coffee in") or its head is a word WordNet
     knows only as a verb ("you bought", "mum hung"). Checked on the query's final target (a later
-    sentence's subject, "it's a bit scratched", keeps its own reading)."""
+    sentence's subject, "it's a bit scratched", keeps its own reading). ``text``: the words the
+    name was read from, as said ("the scissors": a noun, though "scissor" is only a verb)."""
     words = V.normalize(name).split()
     if V.canonical(name) or not words:
         return None
     if PERSONAL & set(words):
         return "a clause with a personal pronoun, not a noun phrase"
-    if concrete(words[-1]) is None and _verb_only(words[-1]):
+    head = words[-1]
+    said = [w for w in (text or name).lower().split() if head in (w, V.singular_phrase(w))] or [head]
+    if concrete(head) is None and all(_verb_only(w) for w in said):
         return "a verb, not a noun"
     return None
 
@@ -198,6 +201,6 @@ def target_check(name: str, query: str) -> str | None:
     starts = [i for i in range(len(said) - n + 1) if said[i : i + n] == words]  # said as one phrase
     after = any(t in DETERMINERS for i in starts for t in said[max(0, i - 2) : i])
     resolved = not place_word(name) and L.resolve_noun(" ".join(words)) is not None
-    if not resolved and clause_remnant(name) is not None:
-        return clause_remnant(name)
+    if not resolved and clause_remnant(name, query) is not None:
+        return clause_remnant(name, query)
     return not_an_object(" ".join(words), resolved=resolved, after_determiner=after)

@@ -96,6 +96,13 @@ FILLERS = {
     "immediately",
     "currently",
     "usually",
+    "still",  # adverbs of time and focus: "do we still have the vase", "is the laptop still on the desk"
+    "always",
+    "ever",
+    "often",
+    "already",
+    "really",
+    "normally",
     "now",
     "again",
     "also",
@@ -1351,7 +1358,11 @@ def parse_query(query: str) -> ParsedQuery:
     read = normalize(query, READER_WORDS, CONTENT_WORDS)
     out = _parse_sentences(read.text)
     out.corrections, out.dropped = read.corrections, read.dropped
-    remnant = O.clause_remnant(out.primary.name) if out.primary is not None and not out.primary.known else None
+    remnant = (
+        O.clause_remnant(out.primary.name, out.primary.text)
+        if out.primary is not None and not out.primary.known
+        else None
+    )
     if remnant is not None and out.primary is not None and out.primary.resolution is None:
         out.notes.append(f"not read as the object: {out.primary.text or out.primary.name!r} ({remnant})")
         out.primary = None  # "the thing you bought": no object named, never "you bought"
