@@ -5,9 +5,11 @@
 one it is not measured false of; when it is true of several or of none, those not lying on a
 landmark it puts them near ("the bag near the bed" is not the one on the bed), then the one
 clearly nearest the landmarks it names ("the one by the window" between two options is the one
-nearer the window), and when it is true of none, else the one whose measured colour looks
-clearly nearest a colour it names, else the one it fits clearly best by the evidence's
-``rank_score``.
+nearer the window; when it is true of none, nearest by the gap between the boxes first, as the
+relation's own distance - the height above a bookshelf's top for "on" - misleads for one
+standing inside the bookshelf at its foot), and when it is true of none, else the one whose
+measured colour looks clearly nearest a colour it names, else the one it fits clearly best by
+the evidence's ``rank_score``.
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from finder import geometry as geo
 from finder.evidence.color import PROTOTYPES, rgb_to_lab
 from finder.evidence.readback import Pool, Reading
+from finder.evidence.relations import others
 from finder.language import relations as R
 from finder.state import Candidate, EvidenceCard
 
@@ -50,7 +54,38 @@ def nearest(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
             if not ds or any(d is None for d in ds):
                 return []
             sums.append((sum(d for d in ds if d is not None), c.candidate_key))
-    sums.sort()
+    return _clearly_first(sums)
+
+
+def nearest_box(pool: Pool, cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
+    """Between options none of which is measured true of the answer's landmark relations, the one
+    whose box lies clearly nearest the landmarks it names (box gap to the nearest candidate of
+    each, summed; the lead rule of :func:`nearest`): "the plant on the bookshelf" between a plant
+    standing inside the bookshelf's box at its foot (not measured "on" it) and plants a metre or
+    more away is the first. Only relations measured against a landmark candidate count; [] when
+    the answer names none, or none is clearly nearest."""
+    by_key = {c.key: c for c in pool.candidates}
+    sums = []
+    for card in cards:
+        if card.candidate_key not in keys:
+            continue
+        rels = [r for r in card.support_relations if not r.negated and r.support_candidate_key]
+        if not rels or len(rels) != len([r for r in card.support_relations if not r.negated]):
+            return []
+        cand, total = by_key[card.candidate_key], 0.0
+        for r in rels:
+            lms = others(cand, pool.landmarks(r.support_target))
+            if not lms:
+                return []
+            total += min(geo.box_distance(cand.bbox_min, cand.bbox_max, lm.bbox_min, lm.bbox_max) for lm in lms)
+        sums.append((total, card.candidate_key))
+    return _clearly_first(sums)
+
+
+def _clearly_first(sums: list[tuple[float, str]]) -> list[str]:
+    """The key of the clearly smallest of (distance, key) pairs (``NEAR_LEAD``, or ``NEAR_RATIO``
+    and ``NEAR_MIN``), else []."""
+    sums = sorted(sums)
     if len(sums) < 2:
         return []
     (first, key), (second, _) = sums[0], sums[1]
@@ -112,4 +147,5 @@ def pick(pool: Pool, r: Reading) -> list[str]:
     if r.selected:
         return nearest(r.cards, keys)
     colour = r.plan.primary.attributes.color
-    return nearest(r.cards, keys) or nearest_colour(r.cards, keys, colour) or best_fit(r.cards, keys)
+    near = nearest_box(pool, r.cards, keys) or nearest(r.cards, keys)
+    return near or nearest_colour(r.cards, keys, colour) or best_fit(r.cards, keys)

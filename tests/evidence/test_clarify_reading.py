@@ -119,3 +119,63 @@ def test_two_facts_are_said_together_where_each_leaves_in_what_the_other_exclude
     cand = _cand("a", (0.0, 0.0, 0.9), (0.1, 0.1, 1.0))
     tried = ["the highest mug", "the mug near the sink", "the mug on the left", "the smallest mug"]
     assert combined(pool, cand, "mug", tried) == ["the highest mug in the kitchen", "the blue mug near the sink"]
+
+
+class _Landmarks:
+    """A pool holding candidates and the landmark candidates of one name."""
+
+    def __init__(self, candidates, landmarks):
+        self.candidates, self._landmarks = candidates, landmarks
+
+    def landmarks(self, name, phrases=()):
+        return self._landmarks
+
+
+def _on(key, target="bookshelf", lm="shelf-far", d=1.8):
+    from finder.state import SupportRelationEvidence
+
+    rel = SupportRelationEvidence(
+        support_target=target, relation="on", satisfied=False, distance=d, support_candidate_key=lm
+    )
+    return _card(key, (0, 0, 0), "green").model_copy(update={"support_relations": [rel]})
+
+
+def test_on_a_landmark_none_is_measured_on_the_one_inside_its_box_is_meant():
+    from finder.clarify_reading import nearest_box
+
+    shelf = _cand("shelf", (5.1, 1.9, 0.06), (5.4, 2.8, 1.9))
+    inside = _cand("in", (5.15, 1.95, 0.08), (5.27, 2.1, 0.33))  # at the bookshelf's foot: not "on" it
+    away = _cand("away", (3.5, 1.9, 0.0), (3.7, 2.1, 0.3))  # 1.4 m from it
+    pool = _Landmarks([inside, away], [shelf])
+    cards = [_on("in", d=1.82), _on("away", d=1.2)]  # the height above its top favours the wrong one
+    assert nearest(cards, ["in", "away"]) == ["away"]
+    assert nearest_box(pool, cards, ["in", "away"]) == ["in"]
+    near = _cand("near", (5.45, 1.95, 0.0), (5.6, 2.1, 0.3))  # 5 cm beside it: not clearly farther
+    assert nearest_box(_Landmarks([inside, near], [shelf]), [_on("in"), _on("near")], ["in", "near"]) == []
+    unmeasured = _on("away").model_copy(update={"support_relations": []})
+    assert nearest_box(pool, [_on("in"), unmeasured], ["in", "away"]) == []  # no landmark said of one
+
+
+class _Coloured:
+    """A pool of candidates whose plain reading measures each its colour."""
+
+    def __init__(self, colours):
+        self.colours = colours
+        self.candidates = [_cand(k, (0.0, 0.0, 0.0), (0.1, 0.1, 0.1)) for k in colours]
+
+    def card(self, key, text):
+        return _card(key, (0, 0, 0), self.colours[key])
+
+
+def test_a_candidate_is_placed_against_the_others_of_another_colour_named_by_it():
+    from finder.evidence.describe_among import RELATIONS, beside_others, ordinal_sizes
+
+    pool = _Coloured({"a": "gray", "b": "purple", "c": "gray", "d": "yellow"})
+    said = beside_others(pool, pool.candidates[0], "book", "gray")
+    assert said[: len(RELATIONS)] == [f"the gray book {r} the purple book" for r in RELATIONS]
+    assert len(said) == 2 * len(RELATIONS) and not any("the gray book" in s[13:] for s in said)  # not its own colour
+    assert "the book left of the gray book" in beside_others(pool, pool.candidates[0], "book", None)  # no own colour
+    assert ordinal_sizes("book", 2) == []  # the second of two is the smaller: no ordinal
+    assert ordinal_sizes("book", 6)[-1] == "the fourth lowest book" and "the second largest book" in ordinal_sizes(
+        "book", 3
+    )

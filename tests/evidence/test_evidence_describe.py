@@ -139,3 +139,30 @@ def test_tied_candidates_that_are_parts_of_one_object_are_found_as_one(scene, fi
     assert done.status == "found" and done.candidate_key == f"{a.key}+{b.key}"
     assert "parts of one object" in done.reason and done.bbox_max[2] == pytest.approx(top + 0.1)
     assert ask(scene, finder.config, None, asked).status == "needs_clarification"  # apart: still asked
+
+
+def test_a_candidate_between_two_others_of_its_kind_is_told_apart_by_an_ordinal_of_height(scene, finder, asked):
+    from finder.evidence.describe import landmark_vocabulary, told_apart
+    from finder.evidence.describe_among import among
+
+    a = option_candidates(asked, [o.candidate_key for o in asked.options])[0]
+
+    def raised(key, dz):
+        lo, hi = (
+            tuple(v + (dz if i == 2 else 0.0) for i, v in enumerate(a.bbox_min)),
+            tuple(v + (dz if i == 2 else 0.0) for i, v in enumerate(a.bbox_max)),
+        )
+        return a.model_copy(
+            update={"key": key, "bbox_min": lo, "bbox_max": hi, "centroid": tuple((p + q) / 2 for p, q in zip(lo, hi))}
+        )
+
+    mid, top = raised("mid", 0.5), raised("top", 1.0)  # three pillows one above the other
+    pool = make_pool(scene, finder.config, [a, mid, top])
+    pool.points = {}
+    vocabulary = landmark_vocabulary("pillow")
+    tried = ["the highest pillow", "the lowest pillow"]
+    assert "the second highest pillow" in among(pool, mid, "pillow", tried)
+    assert pool.tells_apart("the second highest pillow", mid.key)
+    assert not pool.tells_apart("the second highest pillow", top.key)
+    said = told_apart(pool, mid, "pillow", vocabulary)
+    assert said is not None and pool.tells_apart(said, mid.key)

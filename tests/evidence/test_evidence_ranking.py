@@ -356,3 +356,19 @@ def test_an_ordinal_counts_from_one_landmark():
         c.candidate_key: c.ranking for c in build(lamp_plan(nearest, ref_support("sofa")), lamps, {"sofa": sofas}).cards
     }
     assert by["lamp-c"].value == pytest.approx(0.8)  # a superlative keeps the nearest-reference reading
+
+
+def test_a_colour_named_ranks_only_the_candidates_not_measured_as_another_colour():
+    from finder.evidence.ranking import rank_cards
+
+    cards = build(lamp_plan(TALLEST), LAMPS).cards
+    colours = {"lamp-a": "red", "lamp-b": "blue", "lamp-c": "red"}  # the tallest lamp is blue
+    cards = [c.model_copy(update={"color_name": colours[c.candidate_key]}) for c in cards]
+    by_key = {c.key: c for c in LAMPS}
+    red = {c.candidate_key: c.ranking for c in rank_cards(TALLEST, cards, by_key, [], {}, colour="red")}
+    assert red["lamp-c"].position == 1 and red["lamp-c"].decisive and red["lamp-c"].n_ranked == 2
+    assert red["lamp-b"].position is None and "blue is not red" in red["lamp-b"].reason
+    plain = {c.candidate_key: c.ranking for c in rank_cards(TALLEST, cards, by_key, [], {})}
+    assert plain["lamp-b"].position == 1 and plain["lamp-c"].position == 2  # no colour named: all ranked
+    navy = {c.candidate_key: c.ranking for c in rank_cards(TALLEST, cards, by_key, [], {}, colour="navy")}
+    assert navy["lamp-b"].position == 1  # navy is near blue: not a mismatch, still ranked

@@ -375,7 +375,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 refs = self._memory(request, target)
         poses = {f: scene.frame(f).pose for c in primaries for f in set(c.frame_indices) if scene.has_frame(f)}
         names = [plan.primary.name, *plan.primary.any_of]  # a choice question ranks every category it offers
-        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses, target=names)
+        colour = plan.primary.attributes.color
+        ranked = rk.rank_cards(spec, cards, {c.key: c for c in primaries}, refs, poses, target=names, colour=colour)
         ranked = _choice_complete(ranked, plan)
         ranked = [c.model_copy(update={"rank_score": self.rank_score(c, plan)}) for c in ranked]
         notes = [f"{c.candidate_key}: {c.ranking.reason}" for c in ranked if c.ranking is not None]

@@ -10,8 +10,10 @@ the nearest distinctive landmark with its relation ("the chair next to the desk"
 closest to the window"), an ordinal from a landmark or a side ("the second chair from the door",
 "the second chair from the left"), a colour with a landmark, and two landmarks ("the cup near
 the stove and the sink"); where no one of these tells it apart, one of them with its room or its
-colour added (:func:`combined`), else the landmark it is closest to, searched farther out
-(``WIDE_RADIUS``, :func:`told_apart`). Wordings are tried
+colour added (:func:`combined`), the landmark it is closest to, searched farther out
+(``WIDE_RADIUS``, :func:`told_apart`), else its place among the others themselves - an
+ordinal of size or height, a ranking among those of its colour, its side of or distance to
+another one named by its colour (``finder.evidence.describe_among``). Wordings are tried
 shortest first and each is checked by reading it back (``finder.evidence.readback.Pool``):
 Finder's reader makes it a plan and the evidence over the set alone must select that candidate
 and exclude the others. When nothing measured separates a candidate, the description says so
@@ -28,6 +30,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from finder import geometry as geo
+from finder.evidence.describe_among import among
 from finder.evidence.readback import LANDMARK_RADIUS, Pool, rests_on
 from finder.language import vocab as V
 from finder.state import Candidate
@@ -148,8 +151,10 @@ def combined(pool: Pool, cand: Candidate, noun: str, tried: Sequence[str]) -> li
 
 def told_apart(pool: Pool, cand: Candidate, noun: str, vocabulary: Sequence[str]) -> str | None:
     """The first wording that tells ``cand`` apart: one fact (:func:`wordings`), two
-    (:func:`combined`), else the landmark it is closest to searched farther out (``WIDE_RADIUS``:
-    "the chair closest to the window" three metres away); None when none does."""
+    (:func:`combined`), the landmark it is closest to searched farther out (``WIDE_RADIUS``:
+    "the chair closest to the window" three metres away), else its place among the others
+    (``finder.evidence.describe_among``: "the second highest clock", "the purple book on the
+    left", "the gray book left of the purple book"); None when none does."""
     tried = wordings(pool, cand, noun, vocabulary)
 
     def farther() -> list[str]:
@@ -160,6 +165,7 @@ def told_apart(pool: Pool, cand: Candidate, noun: str, vocabulary: Sequence[str]
         lambda: tried,
         lambda: combined(pool, cand, noun, tried),
         farther,
+        lambda: among(pool, cand, noun, tried, [name for name, _g, _l in nearby_landmarks(pool, cand, vocabulary)]),
     )
     for tier in tiers:  # each built only when the one before told nothing apart (readings cost)
         found = next((t for t in tier() if pool.tells_apart(t, cand.key)), None)

@@ -7,8 +7,9 @@ therefore ranks, after every card is built:
 
 1. the *pool*: cards of the target's category (label similarity at least ``min_label``; when
    some card is labelled exactly the target's category, only those) that no measured fact
-   rules out - inside the hard scope and no relation measured as
-   violated - because "the tallest lamp on the desk" ranks the lamps on the desk;
+   rules out - inside the hard scope, no relation measured as violated and, when the query
+   names a colour, not measured as another colour - because "the tallest lamp on the desk"
+   ranks the lamps on the desk and "the second blue mug from the left" the blue mugs;
 2. each pool card's *value* of the ranking's quantity (``quantity_value``): box volume,
    vertical extent, top / bottom height above the floor, longest horizontal extent, floor
    footprint; the box gap to the nearest candidate of the reference landmark (to the
@@ -191,6 +192,25 @@ def _margin(spec: RankingSpec, values: list[float], pos: int, margins: RankMargi
     return min(m for m, _ in found), all(ok for _, ok in found)
 
 
+def _left_out(
+    spec: RankingSpec, cards: list[EvidenceCard], margins: RankMargins, target: str | list[str], colour: str | None
+) -> dict[str, str]:
+    """Why each card left out of the ranking is (``_in_pool``; another category than the exact
+    one named; a colour that mismatches the one named)."""
+    exact = _exact_category(spec, cards, target)
+    left_out: dict[str, str] = {}
+    for card in cards:
+        why = _in_pool(card, margins)
+        if why is None and exact and V.canonical(card.label) not in exact:
+            named = " / ".join(sorted(exact))
+            why = f"label '{card.label}' is a kind of '{named}': ranked only when no '{named}' is seen"
+        if why is None and colour and V.colour_level(card.color_name, colour) == "mismatch":
+            why = f"colour {card.color_name} is not {colour}"
+        if why is not None:
+            left_out[card.candidate_key] = why
+    return left_out
+
+
 def rank_cards(
     spec: RankingSpec,
     cards: list[EvidenceCard],
@@ -199,18 +219,13 @@ def rank_cards(
     poses: Mapping[int, np.ndarray],
     margins: RankMargins = RankMargins(),
     target: str | list[str] = "",
+    colour: str | None = None,
 ) -> list[EvidenceCard]:
     """``cards`` with ``ranking`` filled (module docstring); order and other fields unchanged.
-    ``target``: the target's category, or the categories a choice question offers."""
-    exact = _exact_category(spec, cards, target)
-    left_out: dict[str, str] = {}
-    for card in cards:
-        why = _in_pool(card, margins)
-        if why is None and exact and V.canonical(card.label) not in exact:
-            named = " / ".join(sorted(exact))
-            why = f"label '{card.label}' is a kind of '{named}': ranked only when no '{named}' is seen"
-        if why is not None:
-            left_out[card.candidate_key] = why
+    ``target``: the target's category, or the categories a choice question offers; ``colour``:
+    the target's colour, when the query names one ("the second blue mug from the left" ranks the
+    mugs not measured as another colour)."""
+    left_out = _left_out(spec, cards, margins, target, colour)
     known = [c for c in cards if c.candidate_key in candidates]
     lateral = spec.quantity == "lateral"
     view = (
