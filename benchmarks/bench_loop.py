@@ -6,6 +6,9 @@ loop routes the full budget) and prints per-query medians of: total time, detect
 overhead = total - detector time (planning, routing, depth reading and lifting masks to 3D,
 merging, evidence cards, selection, judging), plus candidate formation per loop and its parts.
 Each case runs twice over its queries: the first pass with a cold image cache, the second warm.
+The candidate builder keeps lifted proposals across queries on one scene (``LiftCache``,
+``finder.perceive.lift_cache``): in the first pass a query reuses what earlier, different
+queries lifted (a mask seen again); in the second, every query's masks are lifted already.
 
 Cases (``--cases``, comma-separated; default ``main,hires``):
 

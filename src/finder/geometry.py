@@ -27,6 +27,7 @@ from finder.pointcloud import (  # noqa: F401 - re-exported: point-cloud cleanup
     outlier_mask,
     remove_outliers,
     voxel_downsample,
+    voxel_downsample_columns,
     voxel_keys,
 )
 
@@ -164,6 +165,37 @@ def backproject_window(
         out[:, k] = z * (col_t[k][wc] + row_t[k][wr])
     out += t
     return out
+
+
+def backproject_columns(
+    depth: np.ndarray,
+    K: Intrinsics,
+    pose: np.ndarray,
+    rows: np.ndarray,
+    cols: np.ndarray,
+    depth_max: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World coordinates (x, y, z: three (N,) float64 columns) of the valid depth pixels among
+    the pixels ``rows``, ``cols`` (int arrays, depth grid), in the order given.
+
+    For the pixels of a mask window in row-major order these are ``backproject_window``'s
+    points to the bit, column by column: a caller that goes on per axis (``voxel_downsample_columns``)
+    skips the (N, 3) array, and one that already holds the mask's pixel list skips a mask.
+    """
+    depth = np.asarray(depth)
+    if depth.shape != (K.height, K.width):
+        raise ValueError(f"depth has shape {depth.shape}, intrinsics expect {(K.height, K.width)}")
+    z = depth[rows, cols].astype(np.float32, copy=False)
+    with np.errstate(invalid="ignore"):
+        valid = z > 0  # also False for nan
+        if depth_max is not None:
+            valid &= z <= depth_max
+    if not valid.all():
+        z, rows, cols = z[valid], rows[valid], cols[valid]
+    xr, yr = _ray_grid(K, 1)
+    col_t, row_t, t = _ray_tables(xr, yr, pose)
+    x, y, w = (np.add(z * (col_t[k][cols] + row_t[k][rows]), t[k], dtype=np.float64) for k in range(3))
+    return x, y, w
 
 
 def world_to_camera(points: np.ndarray, pose: np.ndarray) -> np.ndarray:

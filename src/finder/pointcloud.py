@@ -6,23 +6,25 @@ name, so callers may keep importing them from there.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from scipy.spatial import cKDTree
 
 _EMPTY3 = np.zeros((0, 3), dtype=np.float64)
 
 
-def _voxel_keys(points: np.ndarray, voxel: float) -> list[np.ndarray]:
+def _voxel_keys(columns: Sequence[np.ndarray], voxel: float) -> list[np.ndarray]:
     """Per axis (3 x (N,) int64) each point's voxel index relative to the cloud's corner, so
     only the cloud's extent matters. Column-wise: numpy reduces an (N, 3) array along axis 0
     far slower than three columns."""
-    keys = [np.floor(points[:, k] / voxel).astype(np.int64) for k in range(3)]
+    keys = [np.floor(c / voxel).astype(np.int64) for c in columns]
     for k in keys:
         k -= k.min()
     return keys
 
 
-def _voxel_cells(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+def _voxel_cells(columns: Sequence[np.ndarray], voxel: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """Each point's voxel as (cell (N,), occupied cells (M,) in voxel order or None when the
     cells are 0..M-1 already, their counts (M,)).
 
@@ -30,10 +32,10 @@ def _voxel_cells(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarr
     grid of its box, which costs a count instead of a sort; otherwise the voxel codes are
     sorted. Both orders are the voxels' (x, y, z) lexicographic order.
     """
-    kx, ky, kz = _voxel_keys(points, voxel)
+    kx, ky, kz = _voxel_keys(columns, voxel)
     ext = [int(k.max()) + 1 for k in (kx, ky, kz)]
     n_cells = ext[0] * ext[1] * ext[2]
-    if n_cells <= max(1 << 16, 4 * len(points)):
+    if n_cells <= max(1 << 16, 4 * len(kx)):
         cell = (kx * ext[1] + ky) * ext[2] + kz
         counts = np.bincount(cell, minlength=n_cells)
         occupied = np.flatnonzero(counts)
@@ -52,12 +54,18 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
     Output order is deterministic (sorted by voxel index).
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    if len(points) == 0:
+    return voxel_downsample_columns([points[:, k] for k in range(3)], voxel)
+
+
+def voxel_downsample_columns(columns: Sequence[np.ndarray], voxel: float) -> np.ndarray:
+    """``voxel_downsample`` of the points whose x, y and z are the three (N,) float64 ``columns``
+    (as ``geometry.backproject_columns`` gives them), to the bit. (M, 3)."""
+    if len(columns[0]) == 0:
         return _EMPTY3.copy()
-    cell, occupied, counts = _voxel_cells(points, voxel)
+    cell, occupied, counts = _voxel_cells(columns, voxel)
     out = np.empty((len(counts), 3))
     for d in range(3):  # sums accumulate in point order on either path, so results are the same bits
-        sums = np.bincount(cell, weights=points[:, d])
+        sums = np.bincount(cell, weights=columns[d])
         out[:, d] = (sums if occupied is None else sums[occupied]) / counts
     return out
 

@@ -34,14 +34,19 @@ def _window(mask):
     return mask[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1], int(rows[0]), int(cols[0])
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_backproject_window_is_the_full_masked_backprojection_to_the_bit(seed):
+def _random_depth_view(seed):
+    """(depth with holes and nan, pose, a random window mask) of a seed."""
     rng = np.random.default_rng(seed)
     depth = rng.uniform(0.3, 9.0, (480, 640)).astype(np.float32)
     depth[rng.random(depth.shape) < 0.1] = 0.0
     depth[rng.random(depth.shape) < 0.01] = np.nan
     pose = g.camera_pose_look_at(rng.uniform(-2, 2, 3), rng.uniform(3, 6, 3))
-    mask = _random_window_mask(rng, depth.shape)
+    return depth, pose, _random_window_mask(rng, depth.shape)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_backproject_window_is_the_full_masked_backprojection_to_the_bit(seed):
+    depth, pose, mask = _random_depth_view(seed)
     crop, top, left = _window(mask)
     for depth_max in (None, 8.0, 2.0):
         full = g.backproject(depth, DEPTH_K, pose, mask=mask, depth_max=depth_max)
@@ -49,6 +54,23 @@ def test_backproject_window_is_the_full_masked_backprojection_to_the_bit(seed):
         assert full.shape == win.shape and np.array_equal(full, win)
     with pytest.raises(ValueError, match="leaves"):
         g.backproject_window(depth, DEPTH_K, pose, np.ones((10, 10), bool), 475, 0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_backproject_columns_and_voxel_columns_are_the_window_recipe_to_the_bit(seed):
+    depth, pose, mask = _random_depth_view(seed)
+    crop, top, left = _window(mask)
+    ys, xs = np.nonzero(crop)
+    for depth_max in (None, 8.0, 2.0):
+        win = g.backproject_window(depth, DEPTH_K, pose, crop, top, left, depth_max=depth_max)
+        cols = g.backproject_columns(depth, DEPTH_K, pose, ys + top, xs + left, depth_max=depth_max)
+        assert all(c.dtype == np.float64 and np.array_equal(c, win[:, k]) for k, c in enumerate(cols))
+        for voxel in (0.025, 0.3):  # the dense-grid and the sorted voxel index
+            assert np.array_equal(g.voxel_downsample_columns(cols, voxel), g.voxel_downsample(win, voxel))
+    none = g.backproject_columns(depth, DEPTH_K, pose, ys[:0], xs[:0])
+    assert all(len(c) == 0 for c in none) and g.voxel_downsample_columns(none, 0.025).shape == (0, 3)
+    with pytest.raises(ValueError, match="intrinsics expect"):
+        g.backproject_columns(depth[:10], DEPTH_K, pose, ys, xs)
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -228,6 +228,66 @@ def test_lift_on_mask_windows_is_the_full_resolution_recipe(tmp_path):
         assert prop.touches_border == bool(m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any())
 
 
+def _counting(builder):
+    """``builder`` with its ``lift`` calls counted (``calls[0]``)."""
+    calls = [0]
+    lift = builder.lift
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return lift(*args, **kwargs)
+
+    builder.lift = counted
+    return calls
+
+
+def test_lifted_proposals_are_reused_across_episodes_on_one_scene(tmp_path):
+    objs = [_box((2.0, -0.6, 0.2), (0.6, 0.5, 0.4), 1), _box((2.5, 0.7, 0.5), (1.2, 0.6, 1.0), 2)]
+    scene = write_test_scene(tmp_path / "a", objs, EYES)
+    dets = detections_from_instances(scene)
+    tiny = np.zeros(dets[0].mask.size, bool)
+    tiny[10:12, 10:12] = True
+    small = dets[0].model_copy(update={"mask": MaskRLE.encode(tiny)})
+    b = GeometricCandidateBuilder()
+    calls = _counting(b)
+    first = b.build(scene, [small, *dets], CFG, 0)
+    assert calls[0] == len(dets) + 1 and [r for _, _, r in b.skipped] == ["mask of 4 px < min_mask_pixels"]
+    # the same masks under another target, then a new episode: nothing lifted again but the skip
+    other = [d.model_copy(update={"target": "cup"}) for d in dets]
+    assert [c.n_points for c in b.build(scene, other, CFG, 0)] == [c.n_points for c in first]
+    b.reset()
+    again = b.build(scene, [small, *dets], CFG, 0)
+    assert [c.model_dump() for c in again] == [c.model_dump() for c in first]
+    assert calls[0] == len(dets) + 2 and len(b.skipped) == 1  # a skip is kept for one episode only
+    b.build(scene, [small], CFG, 0)  # within the episode the skip is remembered, its reason recorded again
+    assert calls[0] == len(dets) + 2 and b.skipped == [(small.frame_index, "mug", "mask of 4 px < min_mask_pixels")]
+    # other lift settings, or another scene (even one loaded from the same folder), lift anew
+    b.build(scene, dets, CFG.model_copy(update={"voxel_size": 0.05}), 0)
+    assert calls[0] == 2 * len(dets) + 2
+    b.build(load_scene(tmp_path / "a"), dets, CFG, 0)
+    assert calls[0] == 3 * len(dets) + 2
+
+
+def test_lift_cache_keeps_a_bounded_number_of_points():
+    from finder.perceive.candidates import Proposal
+    from finder.perceive.lift_cache import LiftCache
+
+    def prop(n):
+        pts = np.zeros((n, 3))
+        return Proposal(None, pts, n, False, pts[0], pts[0], pts[0])  # type: ignore[arg-type]
+
+    c = LiftCache(max_points=100)
+    for k in range(5):
+        c.put((k,), prop(30), "")
+    c.put(("skip",), None, "no dense cluster")
+    assert len(c) == 4 and c.get((0,)) is None and c.get((1,)) is None  # the least recently used went
+    assert c.get((2,)) is not None and c.get(("skip",)) == (None, "no dense cluster")
+    c.put((9,), prop(30), "")  # (3,) is now the least recently used
+    assert c.get((3,)) is None and c.get((2,)) is not None
+    c.forget_skips()
+    assert c.get(("skip",)) is None and len(c) == 3
+
+
 def test_build_times_lifting_and_merging(tmp_path):
     from finder.timing import collect
 

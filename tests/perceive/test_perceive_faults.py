@@ -151,6 +151,30 @@ def test_depth_holes_and_pose_jitter_in_the_lifting(scene):
     assert int(LiftFaults(depth_hole_rate=0.3).holes(scene, det, crop).sum()) == 70
 
 
+def test_lifting_with_faults_is_the_holed_window_recipe(scene):
+    """The builder's lift (mask pixels less the hole, backprojected column by column) gives the
+    points of the plain recipe on the holed mask window: backproject_window, voxel_downsample."""
+    from finder import geometry as g
+
+    base = FinderConfig(cluster_eps=0.3)
+    cfg = base.with_(detector=base.detector.with_(depth_hole_rate=0.3, pose_jitter_deg=1.0, pose_jitter_m=0.02))
+    lf = LiftFaults.of(cfg)
+    assert lf.active and lf.depth_hole_rate == 0.3
+    for det in _det().detect(scene, [0], [_q("desk")]):
+        crop = det.mask.decode()
+        ys, xs = np.nonzero(crop)
+        drop = lf.hole(scene, det, ys, xs)
+        assert drop is not None and len(drop) == round(0.3 * len(ys))
+        holed = lf.holes(scene, det, crop)
+        assert int(holed.sum()) == len(ys) - len(drop) and not holed[ys[drop], xs[drop]].any()
+        pose = lf.pose(scene, 0, scene.frame(0).pose)
+        pts = g.backproject_window(scene.depth(0), scene.depth_intrinsics, pose, holed, 0, 0, cfg.depth_max)
+        ref = g.largest_cluster(g.voxel_downsample(pts, cfg.voxel_size), cfg.cluster_eps, cfg.cluster_min_points)
+        prop = GeometricCandidateBuilder().lift(scene, det, cfg)
+        assert prop is not None and np.array_equal(prop.points, ref)
+    assert LiftFaults(depth_hole_rate=0.0).hole(scene, det, ys, xs) is None
+
+
 def test_realistic_preset_as_a_detector_option():
     cfg = parse_method("adaptive+noise=realistic,merge_rate=0").check()
     lf = LiftFaults.of(cfg)

@@ -34,6 +34,7 @@ from finder import geometry as geo
 from finder.config import StageOptions, configure
 from finder.errors import FinderError
 from finder.perceive.faults import LiftFaults, detector_fault_options
+from finder.perceive.lift_cache import LiftCache
 from finder.perceive.masks import MaskWindow
 from finder.perceive.votes import continuous, label_votes, split_group
 from finder.registry import register
@@ -145,13 +146,15 @@ class GeometricCandidateBuilder(CandidateBuilder):
         self.points: dict[str, np.ndarray] = {}  # candidate key -> (N, 3) merged world points
         self.skipped: list[tuple[int, str, str]] = []  # (frame, target, reason) of the last build
         # Lifting is the costly part and the loop rebuilds a target from all its detections every
-        # loop; the same mask on the same frame (another phrase, a later loop) is lifted once.
-        self._lifted: dict[tuple, Proposal | None] = {}
+        # loop; the same mask on the same frame (another phrase or target, a later loop, a later
+        # query on the same scene) is lifted once.
+        self._lifted = LiftCache()
 
     def reset(self) -> None:
-        """Forget the previous episode's points and lifted proposals (called by the loop)."""
+        """Forget the previous episode's points (called by the loop). Lifted proposals stay, for
+        the next episode on the same scene (``LiftCache``), except skipped ones."""
         self.points.clear()
-        self._lifted.clear()
+        self._lifted.forget_skips()
 
     # ------------------------------------------------------------ public
     def build(
@@ -179,25 +182,9 @@ class GeometricCandidateBuilder(CandidateBuilder):
         by_target: dict[str, list[Proposal]] = {}
         faults = LiftFaults.of(config)
         with section("candidates.lift"):
+            self._lifted.bind(scene)
             for det in detections:
-                key = (
-                    det.frame_index,
-                    det.target,
-                    det.box,
-                    hash(tuple(det.mask.counts)) if det.mask else None,
-                    config.voxel_size,
-                    config.cluster_eps,
-                    config.cluster_min_points,
-                    config.depth_max,
-                    config.min_mask_pixels,
-                    det.instance_id if faults.active else None,
-                    faults.key(),
-                )
-                if key not in self._lifted:
-                    self._lifted[key] = self.lift(scene, det, config, faults)
-                prop = self._lifted[key]
-                if prop is not None and prop.detection is not det:
-                    prop = replace(prop, detection=det)
+                prop = self._lift_once(scene, det, config, faults)
                 if prop is not None:
                     by_target.setdefault(det.target, []).append(prop)
         out: list[Candidate] = []
@@ -222,6 +209,35 @@ class GeometricCandidateBuilder(CandidateBuilder):
             self.points[new_key] = self.points.pop(old_key)
 
     # ------------------------------------------------------------ per-frame proposals
+    def _lift_once(self, scene: Scene, det: Detection, config: FinderConfig, faults: LiftFaults) -> Proposal | None:
+        """``lift`` through the cache: a detection of the same mask, box and frame was lifted
+        before (a skipped one's reason is recorded again, under this detection's target)."""
+        key = (
+            det.frame_index,
+            det.box,
+            (tuple(det.mask.size), hash(tuple(det.mask.counts))) if det.mask else None,
+            config.voxel_size,
+            config.cluster_eps,
+            config.cluster_min_points,
+            config.depth_max,
+            config.min_mask_pixels,
+            det.instance_id if faults.active else None,
+            faults.key(),
+        )
+        hit = self._lifted.get(key)
+        if hit is None:
+            n = len(self.skipped)
+            prop = self.lift(scene, det, config, faults)
+            reason = self.skipped[n][2] if prop is None and len(self.skipped) > n else ""
+            self._lifted.put(key, prop, reason)
+        else:
+            prop, reason = hit
+            if prop is None:
+                self.skipped.append((det.frame_index, det.target, reason))
+        if prop is not None and prop.detection is not det:
+            prop = replace(prop, detection=det)
+        return prop
+
     def lift(
         self, scene: Scene, det: Detection, config: FinderConfig, faults: LiftFaults | None = None
     ) -> Proposal | None:
@@ -257,15 +273,22 @@ class GeometricCandidateBuilder(CandidateBuilder):
             skip("non-finite pose")
             return None
         faults = LiftFaults.of(config) if faults is None else faults
-        crop, pose = dwin.crop, frame.pose
+        ys, xs = np.nonzero(dwin.crop)  # the mask's depth pixels, row-major
+        pose = frame.pose
         if faults.active:  # depth holes under the mask, this frame's pose error
-            crop, pose = faults.holes(scene, det, crop), faults.pose(scene, det.frame_index, pose)
-        pts = geo.backproject_window(depth, dk, pose, crop, dwin.top, dwin.left, config.depth_max)
-        if len(pts) == 0:
+            drop = faults.hole(scene, det, ys, xs)
+            if drop is not None:
+                keep = np.ones(len(ys), dtype=bool)
+                keep[drop] = False
+                ys, xs = ys[keep], xs[keep]
+            pose = faults.pose(scene, det.frame_index, pose)
+        # as backproject_window on the mask's window, then voxel_downsample, column by column
+        cols = geo.backproject_columns(depth, dk, pose, ys + dwin.top, xs + dwin.left, config.depth_max)
+        if len(cols[0]) == 0:
             skip("no valid depth under the mask")
             return None
         pts = geo.largest_cluster(
-            geo.voxel_downsample(pts, config.voxel_size), config.cluster_eps, config.cluster_min_points
+            geo.voxel_downsample_columns(cols, config.voxel_size), config.cluster_eps, config.cluster_min_points
         )
         if len(pts) == 0:
             skip("no dense cluster")

@@ -262,17 +262,24 @@ class LiftFaults:
         if self.depth_hole_rate <= 0 or not crop.any():
             return crop
         ys, xs = np.nonzero(crop)
-        n_hole = int(round(self.depth_hole_rate * len(ys)))
-        if n_hole <= 0:
+        drop = self.hole(scene, det, ys, xs)
+        if drop is None:
             return crop
+        out = crop.copy()
+        out[ys[drop], xs[drop]] = False
+        return out
+
+    def hole(self, scene: Scene, det: Detection, ys: np.ndarray, xs: np.ndarray) -> np.ndarray | None:
+        """Indices into a mask's pixels ``ys``, ``xs`` (row-major, as ``np.nonzero`` gives them) of
+        this detection's depth hole (``holes`` removes those pixels); None: no hole."""
+        n_hole = int(round(self.depth_hole_rate * len(ys))) if self.depth_hole_rate > 0 else 0
+        if n_hole <= 0:
+            return None
         iid = det.instance_id if det.instance_id is not None else det.box
         rng = stable_rng(self.seed, scene.name, det.frame_index, iid, "depth-hole")
         c = int(rng.integers(len(ys)))
         d2 = (ys - ys[c]) ** 2 + (xs - xs[c]) ** 2
-        drop = nearest_first(d2, n_hole)
-        out = crop.copy()
-        out[ys[drop], xs[drop]] = False
-        return out
+        return nearest_first(d2, n_hole)
 
 
 def nearest_first(d2: np.ndarray, n: int) -> np.ndarray:

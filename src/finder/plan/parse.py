@@ -674,14 +674,17 @@ def _relative_clause(tokens: list[str]) -> int | None:
     return None
 
 
+def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
+    """(the noun phrase without its reduced relative clause, [the clause's words] or [])."""
+    at = _relative_clause(tokens)
+    return (tokens, []) if at is None else (tokens[:at], [" ".join(tokens[at:])])
+
+
 def parse_np(tokens: list[str]) -> ParsedTarget | None:
     """Head category, attributes, count and modifier rooms of one noun phrase; None for a bare pronoun."""
-    same = any(t in SAME for t in tokens)
-    other = any(t in OTHER for t in tokens)
+    same, other = any(t in SAME for t in tokens), any(t in OTHER for t in tokens)
     tokens = _until_terminator(tokens)
-    clause = _relative_clause(tokens)
-    detail = [" ".join(tokens[clause:])] if clause is not None else []  # "my mum hung": noted, not searched
-    tokens = tokens[:clause] if clause is not None else tokens
+    tokens, detail = _cut_relative_clause(tokens)  # "my mum hung": noted, not searched
     at = next((k for k, t in enumerate(tokens) if _count(tokens, k) is not None), None)
     count = _count(tokens, at) if at is not None else None
     negated = "no" in tokens or count == 0  # "with 0 books" is "with no books"
