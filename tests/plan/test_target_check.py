@@ -233,3 +233,11 @@ def test_clause_remnants_are_told_from_names():
     assert O.clause_remnant("mum hung") is not None  # a head WordNet knows only as a verb
     assert O.clause_remnant("roomba") is None and O.clause_remnant("coffee mug") is None
     assert O.target_check("you bought", "the thing you bought") is not None
+
+
+def test_a_light_noun_with_a_landmark_never_makes_the_landmark_the_target():
+    # "the thing left of the tv" names no kind of object: the tv is where it is, not what it is
+    assert parse_query("the thing on the left of the tv").primary is None
+    with pytest.raises(NoObjectNamed):
+        plan("the thing on the left of the tv")
+    assert parse_query("in the kitchen, have you seen the mug?").primary.name == "mug"  # said as a landmark

@@ -196,6 +196,7 @@ LEAD = {
 }
 PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
 CLAUSE_SUBJECTS = L.SUBJECT_PRONOUNS  # one after a noun starts a relative clause without "that"
+LIGHT_NOUNS = frozenset({"thing", "object", "item", "stuff"})  # nouns that name no kind of object
 SAME = {"same"}
 OTHER = {"another", "other", "different", "second"}
 QUANTITY = {"pair", "set", "stack", "pile", "bunch", "couple", "piece"}
@@ -285,6 +286,7 @@ class ParsedQuery:
     conflicts: list[tuple[str, str]] = field(default_factory=list)  # clauses that cannot both hold
     strays: list[list[str]] = field(default_factory=list)  # after a clause word: "(check the cellar) for a bucket"
     lead: str = ""  # the last wrapper word before the sentence's words ("find the mug": "the")
+    light_subject: bool = False  # the subject is a light noun alone ("the thing on the left of the tv")
     corrections: list[tuple[str, str]] = field(default_factory=list)  # the reader's rewrites: ("lapm", "lamp")
     dropped: list[str] = field(default_factory=list)  # openers, hesitations, sign-offs (``language.normalize``)
 
@@ -1067,6 +1069,9 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
     if k:
         out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
     np_ = parse_np(first[k:]) if first[k:] else None
+    out.light_subject = (
+        np_ is None and bool(LIGHT_NOUNS & set(first[k:])) and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS
+    )
     if np_ is not None and not k and out.lead in NOUN_POSITION and np_.text:  # "find the phne", "which flora"
         np_.text = f"{out.lead} {np_.text}"
     if np_ is not None and _not_an_object(np_) is not None and "of" in first[k:]:  # "i thinking of a mug"
@@ -1120,7 +1125,9 @@ def _choose_target(out: ParsedQuery) -> None:
     indefinite = subject is not None and subject.name in O.INDEFINITES  # "something left of the sofa"
     if found is None:  # "between the lamp and the plant, show me the taller one": a choice
         found = _between_as_choice(out)
-    if found is None and not indefinite:  # "in the kitchen, have you seen the mug?": said as a landmark
+    # "in the kitchen, have you seen the mug?": said as a landmark (not "the thing left of the tv":
+    # a light noun says the object is not named, and its landmark is no guess at it)
+    if found is None and not indefinite and not out.light_subject:
         found = _landmark_as_target(out)
     if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
         out.add_scope(ScopeMention("room", rooms, subject.text or " ".join(rooms)))
