@@ -192,7 +192,15 @@ def test_an_object_said_as_the_landmark_of_a_room_is_the_target(query, target, r
     assert q.hard_rooms == [room] and not q.supports
 
 
-@pytest.mark.parametrize("query", ["the mug anywhere in the house", "the lamp in the apartment", "the book at home"])
+@pytest.mark.parametrize(
+    "query",
+    [
+        "the mug anywhere in the house",
+        "the lamp in the apartment",
+        "the book at home",
+        "somewhere in the house there's a red umbrella",  # the dwelling first, then "there is"
+    ],
+)
 def test_a_dwelling_is_the_whole_recording_not_a_landmark(query):
     q = parse_query(query)
     assert q.primary is not None and not q.supports and not q.hard_rooms

@@ -109,7 +109,7 @@ def _home_span(tok: list[str], i: int, match_room: MatchRoom, ends: Collection[s
     j += 2 if prep and tok[j] == "all" else int(prep)
     k = _skip(tok, j, DETS | QUANTIFIERS | {"of", "one", "ones", "the"})
     quantified = any(t in QUANTIFIERS for t in tok[j:k])
-    if k < len(tok) and _ends_at(tok, k + 1, ends):
+    if k < len(tok) and (_ends_at(tok, k + 1, ends) or tok[k + 1 : k + 2] == ["there"]):  # "in the house there's a mug"
         room = tok[k] in ROOM_WORDS and quantified  # "in any room", "all the rooms"
         home = not match_room(tok, k) and home_word(tok[k])  # "in the flat", "throughout the house"
         if (room and (prep or adverb or tok[i] in QUANTIFIERS)) or (home and (prep or adverb)):
