@@ -4,6 +4,14 @@ Naming is nearest-prototype in CIELAB (perceptually uniform, so "nearest" means 
 closest"): each basic colour name has a few prototypes spanning its light, dark and
 muted shades, because shading and white balance move an object's pixels far from one
 saturated swatch. The names are the base colour words of ``finder.language.vocab``.
+
+Two things come before the naming. The pixels of each view are brightened by the view's exposure
+gain (``finder.evidence.exposure``: a dim recording, or a room whose light is off, shows a white
+counter as gray otherwise), so names and the RGB a card keeps are those of the surface under a
+normal exposure. And some categories have a part every one of them shares whatever its own
+colour (``PART_COLOURS``: a plant's leaves are green, a clock's face white, a mirror's glass
+pale): what a person names is the rest (a blue plant is one in a blue pot), so pixels of the
+part's colours are set aside when enough others remain.
 """
 
 from __future__ import annotations
@@ -15,6 +23,8 @@ import numpy as np
 
 from finder import geometry as geo
 from finder.errors import FinderError
+from finder.evidence.exposure import view_gain
+from finder.language import vocab as V
 
 if TYPE_CHECKING:
     from finder.scene import Scene
@@ -73,6 +83,15 @@ PROTOTYPES: list[tuple[str, tuple[int, int, int]]] = [
 ]
 COLOR_NAMES = sorted({n for n, _ in PROTOTYPES})
 
+# colours of a part every member of the category shows, which do not name the object (module docstring)
+PART_COLOURS: dict[str, tuple[str, ...]] = {
+    "plant": ("green",),
+    "potted plant": ("green",),
+    "clock": ("white",),
+    "mirror": ("white", "gray", "blue"),
+}
+PART_KEEP = 0.15  # the part's pixels are set aside only when at least this share of the samples remains
+
 
 def rgb_to_lab(rgb: np.ndarray) -> np.ndarray:
     """CIELAB (D65) of sRGB colours (N, 3) in 0..255 -> (N, 3)."""
@@ -102,14 +121,23 @@ def color_name(rgb) -> str:
     return str(color_names(np.asarray(rgb).reshape(1, 3))[0])
 
 
-def describe(samples: np.ndarray, min_samples: int = 5) -> tuple[str | None, tuple[int, int, int] | None]:
+def describe(
+    samples: np.ndarray, min_samples: int = 5, label: str | None = None
+) -> tuple[str | None, tuple[int, int, int] | None]:
     """(name, median RGB) of pixel samples (N, 3); (None, None) with fewer than ``min_samples``.
 
-    The per-channel median resists highlights, shadows and a few background pixels.
+    The per-channel median resists highlights, shadows and a few background pixels. With the
+    object's category ``label``, pixels of its ``PART_COLOURS`` are left out first when at least
+    ``PART_KEEP`` of the samples remain (a leaf-green plant keeps its leaves).
     """
     samples = np.asarray(samples).reshape(-1, 3)
     if len(samples) < min_samples:
         return None, None
+    part = PART_COLOURS.get(label or "", ())
+    if part:
+        rest = samples[~np.isin(color_names(samples), part)]
+        if len(rest) >= max(min_samples, PART_KEEP * len(samples)):
+            samples = rest
     med = np.median(samples, axis=0)
     rgb = tuple(int(round(float(x))) for x in med)
     return color_name(rgb), rgb  # type: ignore[return-value]
@@ -124,7 +152,8 @@ def sample_pixels(
     shrink: float = 0.8,
     tol: float = 0.05,
 ) -> np.ndarray:
-    """RGB samples (N, 3) uint8 of the candidate's surface in colour images of ``views``.
+    """RGB samples (N, 3) float of the candidate's surface in colour images of ``views``, each
+    view's brightened by its exposure gain (``finder.evidence.exposure.view_gain``, clipped to 255).
 
     With the candidate's ``points`` (N, 3): project them into each view and keep those the
     depth map confirms as visible (not occluded). Without points (only the pydantic
@@ -160,8 +189,8 @@ def sample_pixels(
         h, w = rgb.shape[:2]
         if (h, w) != (ck.height, ck.width):  # image stored at another size than its intrinsics
             rows, cols = rows * h // ck.height, cols * w // ck.width
-        out.append(rgb[rows, cols, :3])
-    return np.concatenate(out) if out else np.zeros((0, 3), np.uint8)
+        out.append(np.minimum(rgb[rows, cols, :3] * view_gain(scene, f), 255.0))
+    return np.concatenate(out) if out else np.zeros((0, 3))
 
 
 def candidate_color(
@@ -169,4 +198,4 @@ def candidate_color(
 ) -> tuple[str | None, tuple[int, int, int] | None]:
     """(colour name, median RGB) of a candidate over ``views``; (None, None) when unseen."""
     pts = points.get(cand.key) if points is not None else None
-    return describe(sample_pixels(scene, cand, views, pts))
+    return describe(sample_pixels(scene, cand, views, pts), label=V.canonical(cand.label) or cand.label)
