@@ -207,3 +207,11 @@ def test_a_where_clause_is_read_before_the_question_tail_is_dropped() -> None:
     assert p.primary is not None and p.primary.name != "plate"
     assert p.primary.resolution is not None and p.primary.resolution.source.startswith("purpose")
     assert parse_query("where'd the lamp go").primary.name == "lamp"  # a past question asks for the lamp
+
+
+def test_a_use_no_category_serves_but_naming_an_object_is_read_by_that_object(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(P, "serving", lambda text, backend="auto": ("lexical", []))
+    monkeypatch.setattr(P, "WEAK_FLOORS", {})  # no weak reading either
+    p = parse_query("where the dirty plates go")
+    assert p.primary is not None and p.primary.name == "plate"  # what a plain lookup finds, noted
+    assert any("read by the object it names" in n for n in p.notes)

@@ -1249,7 +1249,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     # "something to sit on", "where the dirty plates go": read as the categories that serve it,
     # before "where'd the lamp go" loses the question's final verb (a past question is no use)
     purpose = read_purpose(tok)
-    if purpose is None:
+    if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
     tok = purpose[0] if purpose is not None else _unserved_purpose(out, tok)
@@ -1290,8 +1290,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
 def _unserved_purpose(out: ParsedQuery, tok: list[str]) -> list[str]:
     """A purpose phrase no category serves ("somewhere to work at" with no desk reading) is cut
     and noted: its words ("work") are no object to look for. One that names an object itself
-    ("where can I go to the loo") is read as an ordinary phrase instead: the object it names is
-    what a plain lookup would find, and the reading falls no lower than that."""
+    ("where the dirty plates go" with no serving category) is read as an ordinary phrase instead,
+    noted: the object it names is what a plain lookup would find, and the reading falls no lower
+    than that."""
     span = find_purpose(tok)
     if span is None:
         return tok
