@@ -201,6 +201,7 @@ def target_check(name: str, query: str) -> str | None:
     starts = [i for i in range(len(said) - n + 1) if said[i : i + n] == words]  # said as one phrase
     after = any(t in DETERMINERS for i in starts for t in said[max(0, i - 2) : i])
     resolved = not place_word(name) and L.resolve_noun(" ".join(words)) is not None
-    if not resolved and clause_remnant(name, query) is not None:
-        return clause_remnant(name, query)
+    remnant = None if resolved else clause_remnant(name, query)
+    if remnant is not None:
+        return remnant
     return not_an_object(" ".join(words), resolved=resolved, after_determiner=after)
