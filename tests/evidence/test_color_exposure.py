@@ -79,3 +79,10 @@ def test_part_colours_are_set_aside_when_enough_remains():
     assert describe(np.array(leaves + [[96, 70, 40]] * 5), label="plant")[0] == "green"
     # a category without a shared part keeps all its pixels
     assert describe(np.array(leaves + pot), label="mug")[0] == "green"
+
+
+def test_a_clock_mostly_face_white_is_a_white_clock():
+    face, shaded = [[244, 244, 238]] * 80, [[118, 118, 112]] * 20  # a white body in shade reads gray
+    assert describe(np.array(face + shaded), label="clock")[0] == "white"  # more white than a face covers
+    rim = [[36, 82, 200]] * 32  # a blue clock: its face covers about 3/4 of what it shows
+    assert describe(np.array(face + rim), label="clock")[0] == "blue"

@@ -151,3 +151,35 @@ def test_held_in_is_inside_the_box_not_beside_or_above_it():
     assert held_in(box((3.74, 5.94, 0.02), (4.03, 6.02, 0.11)), rack)  # a shoe on its bottom shelf
     assert not held_in(box((4.5, 5.94, 0.02), (4.7, 6.02, 0.11)), rack)  # beside it on the floor
     assert not held_in(box((3.74, 5.94, 0.52), (4.03, 6.02, 0.7)), rack)  # on its top: the on relation's case
+
+
+def test_a_track_is_looked_for_again_where_it_was_before_it_ends():
+    from finder.harness.tracks import best_track
+
+    mug = card("t", (5.7, 1.7, 0.5), "gray", (128, 128, 128))
+    alike = card("x", (2.2, 5.9, 0.9), "black", (28, 30, 28))
+    windows = [TimeWindow(start=s.start, end=s.end) for s in reversed(SEGS)]
+    f = Scripted(
+        {
+            (0.0, None): found(mug, 50.0),
+            (1000.0, None): found(alike, 1050.0),  # the whole-home search routes no view of the small mug
+            (1000.0, "kitchen"): found(card("t2", (5.72, 1.7, 0.5), "gray", (126, 126, 126)), 1040.0),  # where it was
+            (2000.0, "kitchen"): found(card("y", (8.0, 1.0, 0.5), "gray", (126, 126, 126)), 2040.0),  # elsewhere
+        }
+    )
+    a = asker(f, "the gray mug")
+    res, used = best_track(a, windows, "gray")
+    assert res is not None and res.last_seen == 1040.0 and used is not None and used.start == 1000.0
+    assert (1000.0, "kitchen") in f.asked and (2000.0, "kitchen") in f.asked  # visit 3: another place, not it
+    assert "seen again where it was in visit(s) 2" in a.ans.evidence[-1]
+
+
+def test_tracks_agreeing_equally_by_name_are_told_apart_by_colour_distance():
+    from finder.harness.tracks import best_track
+
+    shaded_white = card("w", (7.5, 4.8, 0.6), "gray", (195, 195, 186), label="plant")
+    mid_gray = card("g", (8.4, 1.7, 0.2), "gray", (122, 111, 101), label="plant")
+    windows = [TimeWindow(start=s.start, end=s.end) for s in reversed(SEGS)]
+    f = Scripted({(0.0, None): found(shaded_white, 60.0), (2000.0, None): found(mid_gray, 2060.0)})
+    res, _ = best_track(asker(f, "the white plant"), windows, "white")  # both "near" white by name
+    assert res is not None and res.candidate_key == "w"

@@ -100,3 +100,24 @@ def test_no_split_without_confirmation():
     # one continuous surface: no valley
     solid = _slab(0.0, 0.85)
     assert len(split_group([_prop(f, solid) for f in range(4)], VOXEL)) == 1
+
+
+def test_two_masks_of_one_view_stay_two_objects():
+    # two 1 m counters side by side; views that cut each off at the image edge lift to their
+    # inner ends, 0.2 m apart (within the merge distance); frame 2 shows both, as two masks
+    left_end, right_end = _slab(0.8, 1.05), _slab(0.98, 1.25)
+    left, right = _slab(0.0, 1.05), _slab(0.98, 2.0)
+    props = [
+        _prop(0, left_end, label="kitchen counter", box=(40, 0, 64, 20)),
+        _prop(1, right_end, label="kitchen counter", box=(0, 0, 24, 20)),
+        _prop(2, left, label="kitchen counter", box=(0, 0, 30, 20)),
+        _prop(2, right, label="kitchen counter", box=(32, 0, 64, 20)),
+        _prop(2, right, label="kitchen counter", box=(33, 0, 64, 20)),  # the same mask under a second phrase
+    ]
+    cands = GeometricCandidateBuilder()._merge(SCENE, props, CFG)
+    assert len(cands) == 2
+    xs = sorted(round(float(c.centroid[0]), 1) for c, _ in cands)
+    assert xs[0] < 1.0 < xs[1]
+    # a detector that splits masks: same-view masks may be fragments of one object, so no exclusion
+    split_cfg = CFG.with_(detector=CFG.detector.with_(split_rate=0.1))
+    assert len(GeometricCandidateBuilder()._merge(SCENE, props[:2], split_cfg)) == 1

@@ -231,3 +231,41 @@ def test_the_loop_hands_the_judge_its_landmarks():
         "L0-desk-0": LandmarkEvidence(label="desk", label_votes={"desk": 0.8, "table": 0.7}, n_views=2)
     }
     assert reports_confusions(NOISY) and not reports_confusions(CFG)
+
+
+def test_a_colour_only_near_the_asked_one_is_looked_at_again_in_the_first_loop():
+    from finder.state import TargetAttributes, Verification
+    from finder.verify.corroboration import colour_doubt
+
+    white = PLAN.model_copy(
+        update={"primary": PLAN.primary.model_copy(update={"attributes": TargetAttributes(color="white")})}
+    )
+    near = Verification(candidate_key="a", color_match="partial")
+    assert colour_doubt(white, near) == ["its colour only partly matches 'white'"]
+    assert colour_doubt(PLAN, near) == []  # the query names no colour
+    assert colour_doubt(white, near.model_copy(update={"color_match": "strong"})) == []
+    gray = _card("a", det=0.9).model_copy(update={"color_name": "gray", "color_rgb": (122, 111, 101)})
+    ctx = LoopContext(loop_index=0, query="the white cabinet", primary="cabinet", cards=[gray])
+    sp = SelectionPlan(shortlist=["a"], view_allocation={"a": []})
+    req = FinderRequest(query="the white cabinet")
+    sel = EvidenceSelector().select(None, req, white, ctx, sp, {})
+    first = EvidenceJudge().judge(req, white, ctx, sel, LoopState(request=req), CFG)
+    assert first.action == "continue" and "only partly matches 'white'" in first.reason
+    later = LoopState(request=req).model_copy(update={"loop_index": 1})
+    assert EvidenceJudge().judge(req, white, ctx, sel, later, CFG).action == "accept"  # the budget decides
+
+
+def test_of_two_counters_near_the_table_the_closer_one_is_by_it():
+    from finder.state import Verification
+    from finder.verify.rule_judge import Assessed, _closest_fit
+
+    def member(key, dist, relation="near", satisfied=True):
+        rel = SupportRelationEvidence(support_target="table", relation=relation, satisfied=satisfied, distance=dist)
+        card = _card(key).model_copy(update={"support_relations": [rel]})
+        return Assessed(key, card, Verification(candidate_key=key), 0.8, [])
+
+    far, close = member("a", 0.63), member("b", 0.45)
+    assert _closest_fit([far, close]) == (close, "the one closest to its landmark")
+    assert _closest_fit([far, member("b", 0.61)])[0] is far  # within CLOSER_M: the highest-scoring
+    assert _closest_fit([member("a", 0.6, relation="on"), member("b", 0.1, relation="on")])[1] == "the highest-scoring"
+    assert _closest_fit([far, member("b", None, satisfied=None)])[0] is far  # a distance not measured

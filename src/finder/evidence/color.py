@@ -83,14 +83,16 @@ PROTOTYPES: list[tuple[str, tuple[int, int, int]]] = [
 ]
 COLOR_NAMES = sorted({n for n, _ in PROTOTYPES})
 
-# colours of a part every member of the category shows, which do not name the object (module docstring)
-PART_COLOURS: dict[str, tuple[str, ...]] = {
-    "plant": ("green",),
-    "potted plant": ("green",),
-    "clock": ("white",),
-    "mirror": ("white", "gray", "blue"),
+# colours of a part every member of the category shows, which do not name the object (module
+# docstring), and the largest share of an object's pixels the part covers: a clock's face is 0.85
+# of its radius, about 3/4 of what its front shows, so a clock that is 4/5 face-white is a white
+# clock; leaves may hide nearly all of a pot
+PART_COLOURS: dict[str, tuple[tuple[str, ...], float]] = {
+    "plant": (("green",), 0.85),
+    "potted plant": (("green",), 0.85),
+    "clock": (("white",), 0.75),
+    "mirror": (("white", "gray", "blue"), 0.85),
 }
-PART_KEEP = 0.15  # the part's pixels are set aside only when at least this share of the samples remains
 
 
 def rgb_to_lab(rgb: np.ndarray) -> np.ndarray:
@@ -127,16 +129,17 @@ def describe(
     """(name, median RGB) of pixel samples (N, 3); (None, None) with fewer than ``min_samples``.
 
     The per-channel median resists highlights, shadows and a few background pixels. With the
-    object's category ``label``, pixels of its ``PART_COLOURS`` are left out first when at least
-    ``PART_KEEP`` of the samples remain (a leaf-green plant keeps its leaves).
+    object's category ``label``, pixels of its ``PART_COLOURS`` are left out first, unless they
+    cover more of the samples than the part can (a leaf-green plant keeps its leaves, a white
+    clock its white).
     """
     samples = np.asarray(samples).reshape(-1, 3)
     if len(samples) < min_samples:
         return None, None
-    part = PART_COLOURS.get(label or "", ())
+    part, most = PART_COLOURS.get(label or "", ((), 1.0))
     if part:
         rest = samples[~np.isin(color_names(samples), part)]
-        if len(rest) >= max(min_samples, PART_KEEP * len(samples)):
+        if len(rest) >= max(min_samples, (1.0 - most) * len(samples)):
             samples = rest
     med = np.median(samples, axis=0)
     rgb = tuple(int(round(float(x))) for x in med)

@@ -8,8 +8,14 @@ yellow jar read green). Here the object is grounded in every visit; the sighting
 into *tracks* by place (one object standing in one place over visits: centroids within
 ``SAME_PLACE_M``), each track is scored by how well its colour readings agree with the asked
 colour over all its sightings (by name; a reading of another name within ``NEAR_DE`` of it is a
-near colour), and the best track is the object (ties: the track seen latest). Its newest
-sighting answers.
+near colour), and the best track is the object. Tracks that agree equally by name (a white plant
+in shade and a gray plant, both "near" white) are told apart by how close their colours are
+(mean CIELAB distance to the asked colour, by ``colours.MARGIN``), then by the latest seen. Its newest sighting answers.
+Each visit's grounding is first moved to a look-alike of its loop whose colour is clearly closer
+to the asked one (``finder.harness.colours.closest_colour``): a visit whose loop saw the object
+and its look-alike both keeps the object. Before the best track is taken to end, each later visit
+is searched again at its place (``look_where_it_was``): a small object a whole-home search routed
+no view of is still there.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from finder.harness.colours import closest_colour
 from finder.language import vocab as V
 from finder.state import FinderResult, TimeWindow
 
@@ -39,6 +46,17 @@ class Track:
         """Mean colour agreement with ``want`` over the sightings."""
         levels = [LEVEL_SCORE[_level(r, want)] for _, r in self.sightings]
         return sum(levels) / len(levels)
+
+    def distance(self, want: str) -> float:
+        """Mean CIELAB distance of the sightings' colours to ``want`` (inf: none measured)."""
+        from finder.harness.colours import colour_distance
+
+        ds = [
+            d
+            for _, r in self.sightings
+            if r.evidence is not None and (d := colour_distance(r.evidence.color_rgb, want)) is not None
+        ]
+        return sum(ds) / len(ds) if ds else math.inf
 
     @property
     def newest(self) -> tuple[int, FinderResult]:
@@ -83,15 +101,60 @@ def best_track(
     for k, w in enumerate(order):
         res = asker.run(asker.request(w))
         if res is not None and res.status == "found":
-            found.append((k, res))
+            found.append((k, closest_colour(res, want)))
     tracks = tracks_of(found)
     if not tracks:
         return None, None
-    best = max(tracks, key=lambda t: (round(t.score(want), 6), t.newest[0]))
+    best = _best(tracks, want)
+    again = look_where_it_was(asker, order, best, want)
     k, res = best.newest
     asker.ans.evidence.append(
         "tracks by place: "
         + "; ".join(f"{len(t.sightings)} sighting(s), colour {t.score(want):.2f}" for t in tracks)
+        + (f"; seen again where it was in visit(s) {', '.join(str(j + 1) for j in again)}" if again else "")
         + f"; answering from visit {k + 1}"
     )
     return res, order[k]
+
+
+def _best(tracks: list[Track], want: str) -> Track:
+    """The track agreeing best with ``want`` by name; among tracks that agree equally but not
+    fully (look-alikes both "near" the asked colour), those within ``MARGIN`` of the closest
+    colour; then the latest seen. Fully agreeing tracks are one object that moved: the latest."""
+    from finder.harness.colours import MARGIN
+
+    top = max(round(t.score(want), 6) for t in tracks)
+    tied = [t for t in tracks if round(t.score(want), 6) == top]
+    if top < 1.0:
+        closest = min(t.distance(want) for t in tied)
+        tied = [t for t in tied if t.distance(want) < closest + MARGIN]
+    return max(tied, key=lambda t: t.newest[0])
+
+
+def look_where_it_was(asker: _Asker, order: list[TimeWindow | None], track: Track, want: str) -> list[int]:
+    """Before the track ends, the visits after its newest sighting are searched again at its place:
+    in its room, the candidate nearest its remembered position first (a referent memory hint). A
+    small object stays unseen by a whole-home search that routes no view of it; one found within
+    ``SAME_PLACE_M`` of the place, its colour not contradicting ``want``, extends the track. The
+    window indices of the sightings added (``order`` oldest first); the first visit without one ends
+    the search."""
+    from finder.plan.context import REFERENT, REMEMBERED
+    from finder.state import MemoryHint
+
+    added: list[int] = []
+    for j in range(track.newest[0] + 1, len(order)):
+        last = track.newest[1]
+        room = last.evidence.room_binding.room if last.evidence is not None else None
+        if last.centroid is None or room is None:
+            break
+        hint = MemoryHint(
+            label=f"{REMEMBERED} {asker.entity}", position=last.centroid, room=room, source=REFERENT, confidence=0.9
+        )
+        res = asker.run(asker.request(order[j], room).model_copy(update={"memory_hints": [hint]}))
+        if res is None or res.status != "found" or res.centroid is None:
+            break
+        if math.dist(res.centroid, last.centroid) > SAME_PLACE_M or _level(res, want) == "mismatch":
+            break
+        track.sightings.append((j, res))
+        added.append(j)
+    return added

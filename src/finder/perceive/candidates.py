@@ -36,7 +36,7 @@ from finder.errors import FinderError
 from finder.perceive.faults import LiftFaults, detector_fault_options
 from finder.perceive.lift_cache import LiftCache
 from finder.perceive.masks import MaskWindow
-from finder.perceive.votes import continuous, label_votes, split_group
+from finder.perceive.votes import SameView, continuous, label_votes, split_group
 from finder.registry import register
 from finder.stages import CandidateBuilder
 from finder.state import Candidate, Detection, DetectionRef
@@ -336,19 +336,35 @@ class GeometricCandidateBuilder(CandidateBuilder):
         # pairs to compare: boxes overlap or touch (within one voxel) on every axis, found by a sweep
         # (memory linear in proposals). A pair merges when near or overlapping; the merged sets are
         # the connected components of those pairs, whatever the order pairs are met in: join each
-        # block's near pairs at once, then test overlap only on pairs not joined yet (the costly test)
+        # block's near pairs at once, then test overlap only on pairs not joined yet (the costly test).
+        # Without fragment merging, two distinct masks of one view never join (votes.SameView): pairs
+        # are then joined one by one, in the sweep's order
+        views = None if fragments else SameView(props)
+
+        def join(i: int, j: int) -> None:
+            a, b = uf.find(i), uf.find(j)
+            if a == b or (views is not None and not views.allows(a, b)):
+                return
+            uf.union(a, b)
+            if views is not None:
+                views.joined(min(a, b), max(a, b))
+
         for ii, jj in geo.close_box_pairs(lo, hi, config.voxel_size):
             near = np.linalg.norm(cen[ii] - cen[jj], axis=1) < config.merge_distance
-            uf.join_all(ii[near], jj[near])
+            if views is None:
+                uf.join_all(ii[near], jj[near])
+            else:
+                for i, j in zip(ii[near].tolist(), jj[near].tolist()):
+                    join(i, j)
             for i, j in zip(ii[~near].tolist(), jj[~near].tolist()):
                 if uf.find(i) == uf.find(j):
                     continue
                 a, b = vkeys(i), vkeys(j)
                 shared = np.intersect1d(a, b, assume_unique=True).size
                 if shared / max(1, min(a.size, b.size)) > config.merge_overlap:
-                    uf.union(i, j)
+                    join(i, j)
                 elif fragments and continuous(props[i], props[j], config.voxel_size):  # one split mask
-                    uf.union(i, j)
+                    join(i, j)
         groups: dict[int, list[int]] = {}
         for i in range(n):
             groups.setdefault(uf.find(i), []).append(i)

@@ -21,6 +21,13 @@ split (issue 27). Used by ``GeometricCandidateBuilder`` (``finder.perceive.candi
   either side (an object that is itself two blobs - a lamp's shade and base - is seen whole in
   most views, and is kept). A covering proposal goes to the side holding most of its points,
   cut to that side's points.
+- **Two masks of one view are two objects** (``SameView``): unless fragments merge (a detector that
+  splits masks), proposals of one frame whose 2D boxes overlap less than ``DISTINCT_IOU`` (not one
+  object detected under two phrases) never end up in one candidate, however near their 3D parts
+  come: two kitchen counters side by side, each seen cut off at the image edge in some view, lift
+  to parts within the merge distance of each other, but a view that shows both shows two masks.
+  Proposals are joined pair by pair in the builder's order; a join that would put two such
+  proposals in one set is refused.
 """
 
 from __future__ import annotations
@@ -39,6 +46,7 @@ if TYPE_CHECKING:
     from finder.state import Detection
 
 TOUCH_PX = 2
+DISTINCT_IOU = 0.5
 CONTACT_VOXELS = 1.5
 CONTACT_SHARE = 0.05
 VALLEY_RATIO = 0.2
@@ -133,3 +141,39 @@ def split_group(group: list[Proposal], voxel: float) -> list[list[Proposal]]:
             replace(p, points=sub, bbox_min=lo, bbox_max=hi, centroid=sub.mean(axis=0))
         )
     return sides
+
+
+def _box_iou(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> float:
+    w = min(a[2], b[2]) - max(a[0], b[0])
+    h = min(a[3], b[3]) - max(a[1], b[1])
+    if w <= 0 or h <= 0:
+        return 0.0
+    inter = w * h
+    return inter / float((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
+
+
+class SameView:
+    """The boxes each set of proposals holds per frame, to refuse a join of two sets that hold two
+    distinct masks of one view (module docstring). Sets are named by their union-find roots."""
+
+    def __init__(self, props: Sequence[Proposal]):
+        self.boxes: dict[int, dict[int, list[tuple[int, int, int, int]]]] = {
+            i: {p.detection.frame_index: [p.detection.box]} for i, p in enumerate(props)
+        }
+
+    def allows(self, a: int, b: int) -> bool:
+        """Whether the sets of roots ``a`` and ``b`` may join."""
+        va, vb = self.boxes[a], self.boxes[b]
+        if len(va) > len(vb):
+            va, vb = vb, va
+        for f, boxes in va.items():
+            other = vb.get(f)
+            if other and any(_box_iou(x, y) < DISTINCT_IOU for x in boxes for y in other):
+                return False
+        return True
+
+    def joined(self, root: int, gone: int) -> None:
+        """The set of root ``gone`` is now part of the set of ``root``."""
+        mine = self.boxes[root]
+        for f, boxes in self.boxes.pop(gone).items():
+            mine.setdefault(f, []).extend(boxes)

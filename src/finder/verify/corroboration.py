@@ -10,6 +10,10 @@ only a candidate that the views agree on. ``doubts`` lists what they do not agre
 - **low view agreement**: of at least ``MIN_SIGHTINGS`` searched views that show its place, fewer
   than ``LOW_AGREEMENT`` detected it (``finder.perceive.sightings``): the signature of a confusion
   (a desk reported as a table on a tenth of its views) or of a false positive;
+- **a colour only near the asked one**: the query names a colour and the candidate's measured
+  colour matches it only partly (gray for "white", black for "gray"): the object asked for may
+  stand in a view the first loop did not search, and its look-alike is all that was seen
+  (``colour_doubt``);
 - **an inconclusive relation**: measured against a detected landmark, the relation is neither
   satisfied nor violated (a landmark just beyond "near"): the landmark instance that decides may
   not be detected yet (a missed or confused landmark).
@@ -39,7 +43,7 @@ from finder.language import vocab as V
 from finder.language.kinds import kind_of
 from finder.perceive.faults import detector_fault_options
 from finder.perceive.sightings import agreement
-from finder.state import Candidate, EvidenceCard, LandmarkEvidence, SearchPlan
+from finder.state import Candidate, EvidenceCard, LandmarkEvidence, SearchPlan, Verification
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
@@ -80,6 +84,15 @@ def doubts(card: EvidenceCard) -> list[str]:
         if r.satisfied is None and r.source == "detected":
             out.append(f"'{r.relation} {r.support_target}' inconclusive")
     return out
+
+
+def colour_doubt(plan: SearchPlan, ver: Verification) -> list[str]:
+    """The doubt of a candidate whose colour only partly matches the colour the query names
+    (module docstring); empty when the query names none or the colour matches or contradicts."""
+    want = plan.primary.attributes.color
+    if not want or ver.color_match != "partial":
+        return []
+    return [f"its colour only partly matches '{want}'"]
 
 
 def check_labels(plan: SearchPlan, cards: list[EvidenceCard]) -> list[str]:

@@ -16,14 +16,16 @@ Decision order, first match wins:
    evidence is unavailable (never negative); continue once to retarget that support if
    budget remains, otherwise go on to 4;
 4. in the first loop, an answer the views do not agree on (split label votes, one view, few of
-   the views that show its place, an inconclusive relation: ``finder.verify.corroboration``)
+   the views that show its place, an inconclusive relation, a colour only near the asked one:
+   ``finder.verify.corroboration``)
    -> continue, following it up, its confusable categories detected under the target's name;
    one viable candidate clearly strongest (margin, halved when it was also last loop's
    best) -> accept; several indistinguishable ones while a landmark of theirs was seen
    nowhere (and budget remains) -> continue with routing, the ambiguity is not shown yet;
-   several indistinguishable ones all satisfying room and relation
-   constraints -> query ambiguity, accept the highest-scoring (members that all fit the plan's
-   group - "one of the twin lamps" - are no ambiguity: any member answers); else continue with
+   several indistinguishable ones all satisfying room and relation constraints -> query
+   ambiguity, accept the highest-scoring, or, when they all stand near / beside / next to their
+   landmarks, the one closest to them (``_closest_fit``); members that all fit the plan's
+   group - "one of the twin lamps" - are no ambiguity: any member answers; else continue with
    routing follow-ups while budget remains, else accept the best non-contradicted candidate.
 
 It never returns continue at the last loop (``state.loop_index == config.max_loops - 1``).
@@ -71,7 +73,14 @@ from finder.state import (
     Verification,
 )
 from finder.verify.clarify import Scored, ask_back
-from finder.verify.corroboration import check_labels, doubts, landmark_doubts, reports_confusions, vote_line
+from finder.verify.corroboration import (
+    check_labels,
+    colour_doubt,
+    doubts,
+    landmark_doubts,
+    reports_confusions,
+    vote_line,
+)
 from finder.verify.facts import (
     Contradiction,
     core_constraints_ok,
@@ -114,6 +123,31 @@ class Assessed(NamedTuple):
     ver: Verification
     score: float
     contra: list[Contradiction]
+
+
+PROXIMITY = ("near", "beside", "next_to")  # relations a closer landmark fits better
+CLOSER_M = 0.05  # a member nearer its landmarks by this much (summed) is the closer fit
+
+
+def _closest_fit(group: list[Assessed]) -> tuple[Assessed, str]:
+    """The member of an ambiguous ``group`` (best first) to accept, and how it was chosen: of
+    members that all stand "near" / "beside" / "next to" their landmarks, the one nearest them (the
+    sum of the measured distances, by ``CLOSER_M``): "the counter by the table" is the counter
+    closest to it when two are near; else the highest-scoring."""
+
+    def reach(a: Assessed) -> float | None:
+        rels = [r for r in a.card.support_relations if r.relation in PROXIMITY and not r.negated]
+        if not rels or any(r.satisfied is not True or r.distance is None for r in rels):
+            return None
+        return sum(float(r.distance or 0.0) for r in rels)
+
+    d = [reach(a) for a in group]
+    if any(x is None for x in d):
+        return group[0], "the highest-scoring"
+    k = min(range(len(group)), key=lambda i: (d[i], i))
+    if d[k] < d[0] - CLOSER_M:  # type: ignore[operator]
+        return group[k], "the one closest to its landmark"
+    return group[0], "the highest-scoring"
 
 
 def _last_loop(state: LoopState, config: FinderConfig) -> bool:
@@ -572,12 +606,12 @@ class EvidenceJudge(Judge):
                 [f"landmark '{u}' not seen yet" for u in unseen],
             )
         if all(core_constraints_ok(a.card, context) for a in group):
+            pick, how = _closest_fit(group)
             return self._decide(
                 "accept",
                 f"{len(group)} candidates ({keys}) are indistinguishable and all satisfy "
-                f"the room/relation constraints: query ambiguity, accepting the highest-scoring "
-                f"{best.key}",
-                best.key,
+                f"the room/relation constraints: query ambiguity, accepting {how} {pick.key}",
+                pick.key,
                 v.base + (t.stable if v.stable else 0) - t.per_tie * (len(group) - 1),
             )
         if not v.last:
@@ -620,7 +654,7 @@ class EvidenceJudge(Judge):
             lms = landmark_doubts(v.plan, a.card, v.context.landmarks, confusions)
             for name, (_, cs) in lms.items():
                 marks[name] = list(dict.fromkeys([*marks.get(name, []), *cs]))
-            said = doubts(a.card) + [w for w, _ in lms.values()]
+            said = doubts(a.card) + [w for w, _ in lms.values()] + colour_doubt(v.plan, a.ver)
             if said:
                 doubted.append((a, said))
         if not doubted:
