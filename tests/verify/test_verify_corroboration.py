@@ -259,8 +259,10 @@ def test_of_two_counters_near_the_table_the_closer_one_is_by_it():
     from finder.state import Verification
     from finder.verify.rule_judge import Assessed, _closest_fit
 
-    def member(key, dist, relation="near", satisfied=True):
-        rel = SupportRelationEvidence(support_target="table", relation=relation, satisfied=satisfied, distance=dist)
+    def member(key, dist, relation="near", satisfied=True, table="T0"):
+        rel = SupportRelationEvidence(
+            support_target="table", relation=relation, satisfied=satisfied, distance=dist, support_candidate_key=table
+        )
         card = _card(key).model_copy(update={"support_relations": [rel]})
         return Assessed(key, card, Verification(candidate_key=key), 0.8, [])
 
@@ -269,3 +271,38 @@ def test_of_two_counters_near_the_table_the_closer_one_is_by_it():
     assert _closest_fit([far, member("b", 0.61)])[0] is far  # within CLOSER_M: the highest-scoring
     assert _closest_fit([member("a", 0.6, relation="on"), member("b", 0.1, relation="on")])[1] == "the highest-scoring"
     assert _closest_fit([far, member("b", None, satisfied=None)])[0] is far  # a distance not measured
+    assert _closest_fit([far, member("b", 0.1, table="T1")])[0] is far  # each near a table of its own
+    assert _closest_fit([far, member("b", 0.0)])[0] is far  # one lies on the table: not "by" it
+
+
+def test_of_look_alikes_none_in_the_asked_colour_the_closest_colour_is_meant():
+    from finder.state import Verification
+    from finder.verify.rule_judge import Assessed, _closest_fit
+
+    def member(key, rgb, match="partial"):
+        card = _card(key).model_copy(update={"color_name": "gray", "color_rgb": rgb})
+        return Assessed(key, card, Verification(candidate_key=key, color_match=match), 0.8, [])
+
+    mid, light = member("a", (95, 94, 94)), member("b", (139, 139, 135))
+    assert _closest_fit([mid, light], "white") == (light, "the one whose colour is closest to white")
+    assert _closest_fit([mid, light], "black")[0] is mid
+    assert _closest_fit([mid, member("b", (105, 105, 104))], "white")[0] is mid  # within the margin
+    assert _closest_fit([mid, light])[0] is mid  # no colour asked
+    assert _closest_fit([mid, member("b", (139, 139, 135), match="strong")], "white")[0] is mid  # one matches
+
+
+def test_of_look_alikes_all_named_gray_lightness_singles_out_the_one_meant():
+    from finder.state import Verification
+    from finder.verify.rule_judge import Assessed, _closest_fit
+
+    def member(key, rgb):
+        card = _card(key).model_copy(update={"color_name": "gray", "color_rgb": rgb})
+        return Assessed(key, card, Verification(candidate_key=key, color_match="strong"), 0.8, [])
+
+    # two white counters in shade and a gray one beside them: all read "gray"
+    white_a, white_b, gray = member("a", (171, 171, 168)), member("b", (132, 129, 127)), member("c", (99, 97, 96))
+    assert _closest_fit([white_a, white_b, gray], "gray")[0] is gray
+    assert _closest_fit([white_a, gray], "white")[0] is white_a
+    assert _closest_fit([white_a, white_b, gray], "white")[0] is white_a  # 171 vs 132: 1.3 times lighter
+    assert _closest_fit([white_b, member("d", (120, 120, 120))], "gray")[0] is white_b  # too alike: the best
+    assert _closest_fit([white_a, gray], "blue")[0] is white_a  # not a shade of gray: the best

@@ -196,6 +196,18 @@ def sample_pixels(
     return np.concatenate(out) if out else np.zeros((0, 3))
 
 
+COLOUR_MARGIN = 15.0  # delta E: one colour clearly closer to an asked one than another, not shading noise
+
+
+def colour_distance(rgb: tuple[int, int, int] | None, want: str) -> float | None:
+    """Delta E (CIELAB) from ``rgb`` to the nearest prototype of the colour ``want`` (None: unknown)."""
+    protos = [p for name, p in PROTOTYPES if name in V.colour_tokens(want)]
+    if rgb is None or not protos:
+        return None
+    d = rgb_to_lab(np.array(protos, dtype=float)) - rgb_to_lab(np.array([rgb], dtype=float))
+    return float(np.sqrt((d**2).sum(axis=1)).min())
+
+
 def candidate_color(
     scene: Scene, cand: Candidate, views: list[int], points: Mapping[str, np.ndarray] | None = None
 ) -> tuple[str | None, tuple[int, int, int] | None]:

@@ -10,22 +10,13 @@ compared by CIELAB distance to the asked colour (its nearest prototype in
 
 from __future__ import annotations
 
-import numpy as np
-
-from finder.evidence.color import PROTOTYPES, rgb_to_lab
+from finder.evidence.color import COLOUR_MARGIN, colour_distance
 from finder.language import vocab as V
 from finder.state import EvidenceCard, FinderResult
 
-MARGIN = 15.0  # CIELAB units (delta E): a clearly closer colour, not shading noise
+MARGIN = COLOUR_MARGIN  # CIELAB units (delta E): a clearly closer colour, not shading noise
 
-
-def colour_distance(rgb: tuple[int, int, int] | None, want: str) -> float | None:
-    """Delta E from ``rgb`` to the nearest prototype of the colour ``want`` (None: unknown)."""
-    protos = [p for name, p in PROTOTYPES if name in V.colour_tokens(want)]
-    if rgb is None or not protos:
-        return None
-    d = rgb_to_lab(np.array(protos)) - rgb_to_lab(np.array([rgb]))
-    return float(np.sqrt((d**2).sum(axis=1)).min())
+__all__ = ["MARGIN", "as_answer", "closest_colour", "colour_distance"]
 
 
 def closest_colour(res: FinderResult, want: str | None) -> FinderResult:

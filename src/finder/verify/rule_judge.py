@@ -23,8 +23,9 @@ Decision order, first match wins:
    best) -> accept; several indistinguishable ones while a landmark of theirs was seen
    nowhere (and budget remains) -> continue with routing, the ambiguity is not shown yet;
    several indistinguishable ones all satisfying room and relation constraints -> query
-   ambiguity, accept the highest-scoring, or, when they all stand near / beside / next to their
-   landmarks, the one closest to them (``_closest_fit``); members that all fit the plan's
+   ambiguity, accept the highest-scoring, or the closest fit (``_closest_fit``: the one whose
+   colour is clearly closest to an asked colour none shows by name, or the one nearest the
+   landmark they all stand near); members that all fit the plan's
    group - "one of the twin lamps" - are no ambiguity: any member answers; else continue with
    routing follow-ups while budget remains, else accept the best non-contradicted candidate.
 
@@ -52,8 +53,11 @@ from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
+import numpy as np
+
 from finder.config import StageOptions, configure
 from finder.evidence.cards import count_progress, missing_choices
+from finder.evidence.color import COLOUR_MARGIN, colour_distance
 from finder.language import vocab as V
 from finder.registry import register
 from finder.stages import Judge
@@ -127,27 +131,69 @@ class Assessed(NamedTuple):
 
 PROXIMITY = ("near", "beside", "next_to")  # relations a closer landmark fits better
 CLOSER_M = 0.05  # a member nearer its landmarks by this much (summed) is the closer fit
+CONTACT_M = 0.1  # a member this close to a landmark touches it (lies on it): no "closer" reading
+LIGHTER = 1.25  # luminance ratio by which one grey-scale look-alike stands out from the others
+_LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
-def _closest_fit(group: list[Assessed]) -> tuple[Assessed, str]:
-    """The member of an ambiguous ``group`` (best first) to accept, and how it was chosen: of
-    members that all stand "near" / "beside" / "next to" their landmarks, the one nearest them (the
-    sum of the measured distances, by ``CLOSER_M``): "the counter by the table" is the counter
-    closest to it when two are near; else the highest-scoring."""
+def _closest_fit(group: list[Assessed], colour: str | None = None) -> tuple[Assessed, str]:
+    """The member of an ambiguous ``group`` (best first) to accept, and how it was chosen:
 
-    def reach(a: Assessed) -> float | None:
+    - with an asked ``colour`` no member shows by name, the member whose colour is closer to it by
+      ``COLOUR_MARGIN`` than every other's (a white counter in shade reads light gray beside a
+      mid-gray one: both "near" white by name, one much closer); with an asked shade of gray all
+      members show by name, the one their lightness singles out (``_lightness_pick``);
+    - of members that all stand "near" / "beside" / "next to" the same landmark instances, the one
+      nearest them (the sum of the measured distances, by ``CLOSER_M``): "the counter by the table"
+      is the counter closest to it when two are near. Members measured against different
+      instances (each bowl beside its own chair), or one touching its landmark (within
+      ``CONTACT_M``: a backpack on the bed is not the one "close to the bed"), are not compared;
+    - else the highest-scoring.
+    """
+    if colour and all(a.ver.color_match != "strong" for a in group):
+        ds = [colour_distance(a.card.color_rgb, colour) for a in group]
+        if all(x is not None for x in ds):
+            k = min(range(len(group)), key=lambda i: (ds[i], i))
+            if all(ds[k] < x - COLOUR_MARGIN for i, x in enumerate(ds) if i != k):  # type: ignore[operator]
+                return group[k], f"the one whose colour is closest to {colour}"
+    if colour and all(a.ver.color_match == "strong" for a in group):
+        lit = _lightness_pick(group, colour)
+        if lit is not None:
+            return group[lit], f"the {'lightest' if colour == 'white' else 'darkest'} of them, as {colour} is"
+
+    def reach(a: Assessed) -> tuple[float, tuple[str, ...]] | None:
         rels = [r for r in a.card.support_relations if r.relation in PROXIMITY and not r.negated]
         if not rels or any(r.satisfied is not True or r.distance is None for r in rels):
             return None
-        return sum(float(r.distance or 0.0) for r in rels)
+        return sum(float(r.distance or 0.0) for r in rels), tuple(str(r.support_candidate_key) for r in rels)
 
-    d = [reach(a) for a in group]
-    if any(x is None for x in d):
+    measured = [reach(a) for a in group]
+    if any(m is None for m in measured) or len({m[1] for m in measured if m is not None}) > 1:
         return group[0], "the highest-scoring"
+    if any(
+        float(r.distance or 0.0) < CONTACT_M for a in group for r in a.card.support_relations if r.relation in PROXIMITY
+    ):
+        return group[0], "the highest-scoring"
+    d = [m[0] for m in measured if m is not None]
     k = min(range(len(group)), key=lambda i: (d[i], i))
-    if d[k] < d[0] - CLOSER_M:  # type: ignore[operator]
+    if d[k] < d[0] - CLOSER_M:
         return group[k], "the one closest to its landmark"
     return group[0], "the highest-scoring"
+
+
+def _lightness_pick(group: list[Assessed], colour: str) -> int | None:
+    """Of look-alikes all named the asked grey-scale ``colour``, the index of the one its lightness
+    singles out: for white the lightest, for gray or black the darkest, when every other member is
+    ``LIGHTER`` times lighter (or, for white, darker) in luminance. Shade moves a white counter's
+    pixels to a gray name, never a gray counter's to a lighter one than a white counter's; None:
+    no member stands out, or the colour is not a shade of gray."""
+    if colour not in ("white", "gray", "black") or any(a.card.color_rgb is None for a in group):
+        return None
+    lum = [float(np.dot(a.card.color_rgb or (0, 0, 0), _LUMA)) for a in group]
+    order = sorted(range(len(group)), key=lambda i: (lum[i], i))
+    k, rest = (order[-1], order[:-1]) if colour == "white" else (order[0], order[1:])
+    lo, hi = (lum[k], min(lum[i] for i in rest)) if colour != "white" else (max(lum[i] for i in rest), lum[k])
+    return k if hi >= LIGHTER * max(lo, 1.0) else None
 
 
 def _last_loop(state: LoopState, config: FinderConfig) -> bool:
@@ -606,7 +652,7 @@ class EvidenceJudge(Judge):
                 [f"landmark '{u}' not seen yet" for u in unseen],
             )
         if all(core_constraints_ok(a.card, context) for a in group):
-            pick, how = _closest_fit(group)
+            pick, how = _closest_fit(group, v.plan.primary.attributes.color)
             return self._decide(
                 "accept",
                 f"{len(group)} candidates ({keys}) are indistinguishable and all satisfy "
