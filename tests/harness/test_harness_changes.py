@@ -83,6 +83,18 @@ def test_inventories_tell_moved_from_new():
     assert [s.category for s in moved] == ["mug"] and [s.category for s in new] == ["vase"]
     moved, new = changed_between(before, after, looked=lambda s: s.category != "vase")
     assert new == []  # a place the earlier visit did not see is no evidence
+    # a pillow moved off the bed while another pillow stays beside its old place: moved, not new
+    pillows = [
+        Seen("pillow", (1.98, 1.28, 0.7), "red", "bedroom", 0.9),
+        Seen("pillow", (2.3, 1.33, 0.7), "black", "bedroom", 0.9),
+    ]
+    later = [
+        Seen("pillow", (0.51, 1.23, 0.6), "red", "bedroom", 0.9),
+        pillows[1],
+        Seen("bottle", (4, 4, 1), "white", "kitchen", 0.5),
+    ]
+    moved, new = changed_between(pillows, later)
+    assert [s.category for s in moved] == ["pillow"] and [s.category for s in new] == ["bottle"]
 
 
 def _session() -> Session:

@@ -148,6 +148,11 @@ class Seen:
 _INVENTORIES: dict[tuple, list[Seen]] = {}
 
 
+def inventory_frames(seg: Segment) -> list[int]:
+    """The frames of segment ``seg`` its inventory detects in: at most ``INVENTORY_FRAMES``, evenly spread."""
+    return list(seg.frames[:: max(1, math.ceil(len(seg.frames) / INVENTORY_FRAMES))])
+
+
 def inventory(finder: Finder, scene: Scene, seg: Segment) -> list[Seen]:
     """The small objects seen in segment ``seg`` (cached per scene, segment and Finder)."""
     key = (id(finder), id(scene), scene.name, seg.start, seg.end)
@@ -159,8 +164,7 @@ def inventory(finder: Finder, scene: Scene, seg: Segment) -> list[Seen]:
     from finder.plan.rooms import room_at
     from finder.stages import PhraseQuery
 
-    step = max(1, math.ceil(len(seg.frames) / INVENTORY_FRAMES))
-    frames = seg.frames[::step]
+    frames = inventory_frames(seg)
     queries = [PhraseQuery(c, "primary", c) for c in portable_categories()]
     stages = finder.stages
     dets = stages.detector.detect(scene, frames, queries)
@@ -190,28 +194,41 @@ def _near(s: Seen, inv: list[Seen]) -> bool:
 def changed_between(before: list[Seen], after: list[Seen], looked=None) -> tuple[list[Seen], list[Seen]]:
     """(moved, new): objects of ``after`` not where anything of their category was in ``before``
     (and whose place ``looked(seen)`` says the earlier segment saw, when given); moved when a place
-    of the category was emptied since (the same colour first: a dark room changes colours), new
+    of the category was emptied since (the same colour first: a dark room changes colours), or when
+    the category holds no more objects than before (a pillow moved off a bed where another pillow
+    stays near its old place: no place looks emptied, yet nothing of its kind is new); new
     otherwise. Best scored first."""
     left = [b for b in before if not _near(b, after)]  # places emptied since
+    grew = {
+        c: sum(a.category == c for a in after) - sum(b.category == c for b in before)
+        for c in {a.category for a in after}
+    }
     moved: list[Seen] = []
     new: list[Seen] = []
     for s in sorted(after, key=lambda s: -s.score):
         if _near(s, before) or (looked is not None and not looked(s)):
             continue
         same = [b for b in left if b.category == s.category]
-        (moved if same else new).append(s)
+        if same or grew[s.category] <= 0:
+            moved.append(s)
+        else:
+            new.append(s)
+            grew[s.category] -= 1
     moved.sort(key=lambda s: not any(b.category == s.category and b.color == s.color for b in left))
     return moved, new
 
 
 def _looked(scene: Scene, seg: Segment):
-    """Whether segment ``seg``'s frames saw the place of a sighting (at least two of them)."""
+    """Whether the frames segment ``seg``'s inventory searched (``inventory_frames``) saw the place
+    of a sighting (at least two of them): an object the inventory had no view of is not new."""
     import numpy as np
 
     from finder.scene.views import frames_viewing
 
+    searched = inventory_frames(seg)
+
     def looked(s: Seen) -> bool:
-        return len(frames_viewing(scene, np.asarray([s.centroid]), 0.1, 4, only=seg.frames)) >= 2
+        return len(frames_viewing(scene, np.asarray([s.centroid]), 0.1, 4, only=searched)) >= 2
 
     return looked
 
