@@ -1,6 +1,8 @@
 """Candidates that vote across views; fragments merged by surface continuity; merged neighbours split
 by a 2-cluster test confirmed by views (issue 27, finder.perceive.votes) - on hand-built proposals."""
 
+from dataclasses import replace
+
 import numpy as np
 
 from finder import geometry as geo
@@ -102,6 +104,15 @@ def test_no_split_without_confirmation():
     assert len(split_group([_prop(f, solid) for f in range(4)], VOXEL)) == 1
 
 
+def _masked(frame: int, pts: np.ndarray, box: tuple[int, int, int, int]) -> Proposal:
+    from finder.state import MaskRLE
+
+    m = np.zeros((48, 64), dtype=bool)
+    m[box[1] : box[3], box[0] : box[2]] = True
+    p = _prop(frame, pts, label="kitchen counter", box=box)
+    return replace(p, detection=p.detection.model_copy(update={"mask": MaskRLE.encode(m)}))
+
+
 def test_two_masks_of_one_view_stay_two_objects():
     # two 1 m counters side by side; views that cut each off at the image edge lift to their
     # inner ends, 0.2 m apart (within the merge distance); frame 2 shows both, as two masks
@@ -110,9 +121,10 @@ def test_two_masks_of_one_view_stay_two_objects():
     props = [
         _prop(0, left_end, label="kitchen counter", box=(40, 0, 64, 20)),
         _prop(1, right_end, label="kitchen counter", box=(0, 0, 24, 20)),
-        _prop(2, left, label="kitchen counter", box=(0, 0, 30, 20)),
-        _prop(2, right, label="kitchen counter", box=(32, 0, 64, 20)),
-        _prop(2, right, label="kitchen counter", box=(33, 0, 64, 20)),  # the same mask under a second phrase
+        _masked(2, left, (0, 0, 30, 20)),
+        _masked(2, right, (26, 0, 64, 20)),  # boxes overlap in the image, masks hardly
+        _masked(2, right, (27, 0, 64, 20)),  # the same mask under a second phrase
+        _masked(2, _slab(0.3, 0.6), (10, 5, 20, 15)),  # a part, inside the left's mask
     ]
     cands = GeometricCandidateBuilder()._merge(SCENE, props, CFG)
     assert len(cands) == 2

@@ -127,7 +127,7 @@ def _best(tracks: list[Track], want: str) -> Track:
     tied = [t for t in tracks if round(t.score(want), 6) == top]
     if top < 1.0:
         closest = min(t.distance(want) for t in tied)
-        tied = [t for t in tied if t.distance(want) < closest + MARGIN]
+        tied = [t for t in tied if t.distance(want) <= closest + MARGIN]  # inf: no colour measured
     return max(tied, key=lambda t: t.newest[0])
 
 

@@ -22,8 +22,9 @@ split (issue 27). Used by ``GeometricCandidateBuilder`` (``finder.perceive.candi
   most views, and is kept). A covering proposal goes to the side holding most of its points,
   cut to that side's points.
 - **Two masks of one view are two objects** (``SameView``): unless fragments merge (a detector that
-  splits masks), proposals of one frame whose 2D boxes overlap less than ``DISTINCT_IOU`` (not one
-  object detected under two phrases) never end up in one candidate, however near their 3D parts
+  splits masks), proposals of one frame whose masks share less than ``DISTINCT_OVERLAP`` of the
+  smaller mask (not one object detected under two phrases, nor a part of it inside its mask; boxes
+  by IoU for a detector without masks) never end up in one candidate, however near their 3D parts
   come: two kitchen counters side by side, each seen cut off at the image edge in some view, lift
   to parts within the merge distance of each other, but a view that shows both shows two masks.
   Proposals are joined pair by pair in the builder's order; a join that would put two such
@@ -40,13 +41,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from finder import geometry as geo
+from finder.perceive.masks import MaskWindow
 
 if TYPE_CHECKING:
     from finder.perceive.candidates import Proposal
     from finder.state import Detection
 
 TOUCH_PX = 2
-DISTINCT_IOU = 0.5
+DISTINCT_OVERLAP = 0.5
 CONTACT_VOXELS = 1.5
 CONTACT_SHARE = 0.05
 VALLEY_RATIO = 0.2
@@ -152,28 +154,60 @@ def _box_iou(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> floa
     return inter / float((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
 
 
+def _window_overlap(a: MaskWindow, b: MaskWindow) -> float:
+    """Pixels two masks share over the smaller mask's area: 1 for a part inside the whole."""
+    (ha, wa), (hb, wb) = a.crop.shape, b.crop.shape
+    top, left = max(a.top, b.top), max(a.left, b.left)
+    bottom, right = min(a.top + ha, b.top + hb), min(a.left + wa, b.left + wb)
+    if bottom <= top or right <= left or min(a.area, b.area) == 0:
+        return 0.0
+    ca = a.crop[top - a.top : bottom - a.top, left - a.left : right - a.left]
+    cb = b.crop[top - b.top : bottom - b.top, left - b.left : right - b.left]
+    return int(np.count_nonzero(ca & cb)) / float(min(a.area, b.area))
+
+
 class SameView:
-    """The boxes each set of proposals holds per frame, to refuse a join of two sets that hold two
-    distinct masks of one view (module docstring). Sets are named by their union-find roots."""
+    """The proposals each set holds per frame, to refuse a join of two sets that hold two distinct
+    masks of one view (module docstring). Sets are named by their union-find roots."""
 
     def __init__(self, props: Sequence[Proposal]):
-        self.boxes: dict[int, dict[int, list[tuple[int, int, int, int]]]] = {
-            i: {p.detection.frame_index: [p.detection.box]} for i, p in enumerate(props)
-        }
+        self.props = props
+        self.members: dict[int, dict[int, list[int]]] = {i: {p.detection.frame_index: [i]} for i, p in enumerate(props)}
+        self._windows: dict[int, MaskWindow | None] = {}
+
+    def _window(self, i: int) -> MaskWindow | None:
+        if i not in self._windows:
+            m = self.props[i].detection.mask
+            try:
+                self._windows[i] = MaskWindow.from_rle(m.size, m.counts) if m is not None else None
+            except ValueError:
+                self._windows[i] = None
+        return self._windows[i]
+
+    def distinct(self, i: int, j: int) -> bool:
+        """Whether proposals ``i`` and ``j`` (of one frame) are two objects: their masks share less
+        than ``DISTINCT_OVERLAP`` of the smaller one (their boxes, by IoU, without masks)."""
+        a, b = self.props[i].detection.box, self.props[j].detection.box
+        if _box_iou(a, b) == 0.0:
+            return True
+        wa, wb = self._window(i), self._window(j)
+        if wa is None or wb is None or wa.shape != wb.shape:
+            return _box_iou(a, b) < DISTINCT_OVERLAP
+        return _window_overlap(wa, wb) < DISTINCT_OVERLAP
 
     def allows(self, a: int, b: int) -> bool:
         """Whether the sets of roots ``a`` and ``b`` may join."""
-        va, vb = self.boxes[a], self.boxes[b]
+        va, vb = self.members[a], self.members[b]
         if len(va) > len(vb):
             va, vb = vb, va
-        for f, boxes in va.items():
+        for f, mine in va.items():
             other = vb.get(f)
-            if other and any(_box_iou(x, y) < DISTINCT_IOU for x in boxes for y in other):
+            if other and any(self.distinct(x, y) for x in mine for y in other):
                 return False
         return True
 
     def joined(self, root: int, gone: int) -> None:
         """The set of root ``gone`` is now part of the set of ``root``."""
-        mine = self.boxes[root]
-        for f, boxes in self.boxes.pop(gone).items():
-            mine.setdefault(f, []).extend(boxes)
+        mine = self.members[root]
+        for f, ids in self.members.pop(gone).items():
+            mine.setdefault(f, []).extend(ids)
