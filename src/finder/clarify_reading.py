@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from finder import geometry as geo
-from finder.evidence.color import PROTOTYPES, rgb_to_lab
+from finder.evidence.color import colour_distance
 from finder.evidence.readback import Pool, Reading
 from finder.evidence.relations import others
 from finder.language import relations as R
@@ -124,12 +124,12 @@ def nearest_colour(cards: Sequence[EvidenceCard], keys: Sequence[str], colour: s
     """The one of ``keys`` whose measured colour looks clearly nearest the colour the answer names
     (CIELAB distance to that colour's nearest prototype, ahead by ``COLOUR_LEAD``), when none of
     them is measured as that colour; [] otherwise."""
-    protos = [rgb for name, rgb in PROTOTYPES if colour and name in colour.split()]
-    seen = [(c.candidate_key, c.color_rgb) for c in cards if c.candidate_key in keys and c.color_rgb is not None]
-    if not protos or len(seen) < 2:
+    if not colour:
         return []
-    lab = rgb_to_lab(np.array(protos))
-    dist = sorted((float(np.min(np.linalg.norm(lab - rgb_to_lab(np.array([rgb])), axis=1))), k) for k, rgb in seen)
+    measured = [(colour_distance(c.color_rgb, colour), c.candidate_key) for c in cards if c.candidate_key in keys]
+    dist = sorted((d, k) for d, k in measured if d is not None)
+    if len(dist) < 2:
+        return []
     return [dist[0][1]] if dist[1][0] - dist[0][0] >= COLOUR_LEAD else []
 
 

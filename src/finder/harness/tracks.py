@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from finder.harness.colours import closest_colour
+from finder.harness.colours import MARGIN, closest_colour, colour_distance
 from finder.language import vocab as V
 from finder.state import FinderResult, TimeWindow
 
@@ -49,8 +49,6 @@ class Track:
 
     def distance(self, want: str) -> float:
         """Mean CIELAB distance of the sightings' colours to ``want`` (inf: none measured)."""
-        from finder.harness.colours import colour_distance
-
         ds = [
             d
             for _, r in self.sightings
@@ -67,8 +65,6 @@ def _level(r: FinderResult, want: str) -> str:
     """The reading's agreement with ``want`` by colour name; one named another colour whose
     colour lies within ``NEAR_DE`` of the asked one is a near colour (a yellow jar in shade is
     named green)."""
-    from finder.harness.colours import colour_distance
-
     ev = r.evidence
     got = ev.color_name if ev is not None else None
     level = V.colour_level(got, want) if got else "unclear"
@@ -121,13 +117,12 @@ def _best(tracks: list[Track], want: str) -> Track:
     """The track agreeing best with ``want`` by name; among tracks that agree equally but not
     fully (look-alikes both "near" the asked colour), those within ``MARGIN`` of the closest
     colour; then the latest seen. Fully agreeing tracks are one object that moved: the latest."""
-    from finder.harness.colours import MARGIN
-
     top = max(round(t.score(want), 6) for t in tracks)
     tied = [t for t in tracks if round(t.score(want), 6) == top]
     if top < 1.0:
-        closest = min(t.distance(want) for t in tied)
-        tied = [t for t in tied if t.distance(want) <= closest + MARGIN]  # inf: no colour measured
+        dist = {id(t): t.distance(want) for t in tied}
+        closest = min(dist.values())
+        tied = [t for t in tied if dist[id(t)] <= closest + MARGIN]  # inf: no colour measured
     return max(tied, key=lambda t: t.newest[0])
 
 

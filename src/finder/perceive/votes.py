@@ -187,12 +187,12 @@ class SameView:
     def distinct(self, i: int, j: int) -> bool:
         """Whether proposals ``i`` and ``j`` (of one frame) are two objects: their masks share less
         than ``DISTINCT_OVERLAP`` of the smaller one (their boxes, by IoU, without masks)."""
-        a, b = self.props[i].detection.box, self.props[j].detection.box
-        if _box_iou(a, b) == 0.0:
+        iou = _box_iou(self.props[i].detection.box, self.props[j].detection.box)
+        if iou == 0.0:
             return True
         wa, wb = self._window(i), self._window(j)
         if wa is None or wb is None or wa.shape != wb.shape:
-            return _box_iou(a, b) < DISTINCT_OVERLAP
+            return iou < DISTINCT_OVERLAP
         return _window_overlap(wa, wb) < DISTINCT_OVERLAP
 
     def allows(self, a: int, b: int) -> bool:

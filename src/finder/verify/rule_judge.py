@@ -151,10 +151,10 @@ def _closest_fit(group: list[Assessed], colour: str | None = None) -> tuple[Asse
     - else the highest-scoring.
     """
     if colour and all(a.ver.color_match != "strong" for a in group):
-        ds = [colour_distance(a.card.color_rgb, colour) for a in group]
-        if all(x is not None for x in ds):
+        ds = [d for a in group if (d := colour_distance(a.card.color_rgb, colour)) is not None]
+        if len(ds) == len(group):
             k = min(range(len(group)), key=lambda i: (ds[i], i))
-            if all(ds[k] < x - COLOUR_MARGIN for i, x in enumerate(ds) if i != k):  # type: ignore[operator]
+            if all(ds[k] < x - COLOUR_MARGIN for i, x in enumerate(ds) if i != k):
                 return group[k], f"the one whose colour is closest to {colour}"
     if colour and all(a.ver.color_match == "strong" for a in group):
         lit = _lightness_pick(group, colour)
@@ -162,21 +162,19 @@ def _closest_fit(group: list[Assessed], colour: str | None = None) -> tuple[Asse
             return group[lit], f"the {'lightest' if colour == 'white' else 'darkest'} of them, as {colour} is"
 
     def reach(a: Assessed) -> tuple[float, tuple[str, ...]] | None:
+        """Summed distance to its proximity landmarks and which ones; None: not comparable."""
         rels = [r for r in a.card.support_relations if r.relation in PROXIMITY and not r.negated]
-        if not rels or any(r.satisfied is not True or r.distance is None for r in rels):
+        ds = [r.distance for r in rels if r.satisfied is True and r.distance is not None]
+        if not rels or len(ds) != len(rels) or min(ds) < CONTACT_M:
             return None
-        return sum(float(r.distance or 0.0) for r in rels), tuple(str(r.support_candidate_key) for r in rels)
+        return sum(ds), tuple(str(r.support_candidate_key) for r in rels)
 
-    measured = [reach(a) for a in group]
-    if any(m is None for m in measured) or len({m[1] for m in measured if m is not None}) > 1:
+    measured = [m for a in group if (m := reach(a)) is not None]
+    if len(measured) != len(group) or len({m[1] for m in measured}) > 1:
         return group[0], "the highest-scoring"
-    if any(
-        float(r.distance or 0.0) < CONTACT_M for a in group for r in a.card.support_relations if r.relation in PROXIMITY
-    ):
-        return group[0], "the highest-scoring"
-    d = [m[0] for m in measured if m is not None]
-    k = min(range(len(group)), key=lambda i: (d[i], i))
-    if d[k] < d[0] - CLOSER_M:
+    sums = [m[0] for m in measured]
+    k = min(range(len(group)), key=lambda i: (sums[i], i))
+    if sums[k] < sums[0] - CLOSER_M:
         return group[k], "the one closest to its landmark"
     return group[0], "the highest-scoring"
 
