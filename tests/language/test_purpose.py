@@ -132,6 +132,8 @@ def test_minilm_reads_several_seats() -> None:
         ("where could we take a long soak", "take a long soak"),
         ("what should I pack my things into", "pack my things into"),
         ("the thing that keeps food cold in the kitchen", "that keeps food cold"),
+        ("what keeps the milk cold in the kitchen", "keeps the milk cold"),
+        ("What heats this room", "heats this room"),
     ],
 )
 def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> None:
@@ -148,10 +150,27 @@ def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> N
         "something to the left of the sofa",
         "the thing that sits on the desk",
         "what is on the table",
+        "what sits on the desk",
+        "what lights are on in the kitchen",
+        "what lamps do we have",
+        "what does the mug look like",
     ],
 )
 def test_questions_about_an_object_or_a_place_are_not(query: str) -> None:
     assert _span(query) is None
+
+
+def test_a_name_that_echoes_a_word_of_the_phrase_is_no_evidence_of_use() -> None:
+    said = P._content("a place to spend the night")
+    assert P._name_echoes("nightstand", said) and not P._name_echoes("bed", said)
+    assert P._name_echoes("tv stand", P._content("what switches the tv over"))
+    assert not P._name_echoes("chair", P._content("somewhere to sit"))
+
+
+@pytest.mark.skipif(not minilm_available() or minilm_model_path() is None, reason="MiniLM not installed")
+def test_minilm_scores_an_echoing_name_by_its_glosses() -> None:
+    _, found = P.serving("a place to spend the night", "minilm")
+    assert found and found[0][1] == "bed"
 
 
 def test_a_use_no_category_serves_is_cut_not_read_as_an_object(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -7,7 +7,9 @@ place", "a spot", "a thing", "stuff") followed by what it is for: an infinitive 
 "I can sit on"); or a "where" clause with a verb of putting or going ("where the dirty plates
 go", "where should I put my shoes"); or a question about a use ("what can I wipe my hands on",
 "where could we take a long soak": "what" / "where", a modal of ability or advice, a person, a
-verb that is no verb of finding, leaving or having; "where did I put my keys" asks for an object).
+verb that is no verb of finding, leaving or having; "where did I put my keys" asks for an object;
+"what keeps food cold", "what switches the tv over": "what" and a verb in the third person with
+its object ask for the thing that does it, "what sits on the desk" asks for an object by its place).
 "the thing that keeps food cold" is one too, "the thing that sits on the desk" (a verb of position)
 and "something to the left of the sofa" (a determiner after "to") are not. ``find_purpose``
 finds one at the start of a sentence's tokens (after wrapper words like "find", "I need").
@@ -23,8 +25,10 @@ description, stemmed: "wiping" ~ "wipe"). A category serves when its best descri
 least the backend's threshold and within the margin of the best category; at most
 ``MAX_SERVING`` serve, best first. With MiniLM a category's score is the mean of its best
 description's and of its bare name's (``NAME_WEIGHT``: what the model knows a "tv" or a "desk" is
-for, which glosses often omit). A category the phrase itself names is the served object, not
-the server ("where the dirty plates go" is not a plate). When none clears the threshold, the
+for, which glosses often omit), except where the name holds a word of the phrase ("night" in
+"nightstand" for "a place to spend the night": the name then echoes the word, not the use). A
+category the phrase itself names is the served object, not the server ("where the dirty plates
+go" is not a plate). When none clears the threshold, the
 best one is still a *weak* reading if it clears ``WEAK_FLOORS`` (MiniLM only; noted in the
 reading); else the parser cuts the phrase and notes it, never reading its words ("the news")
 as the object.
@@ -182,7 +186,12 @@ POSITION_VERBS = frozenset({"sits", "stands", "lies", "hangs", "rests", "sat", "
 def _question(tok: list[str], i: int) -> PurposeSpan | None:
     """ "what can I sit on", "where can I take a long soak", "how can I tell the time": the
     whole question is the purpose ("how" asks for the means: an instrument)."""
-    if tok[i] not in QUESTION_WORDS or len(tok) < i + 4:
+    if tok[i] not in QUESTION_WORDS:
+        return None
+    if tok[i] == "what" and _agent_verb(tok, i + 1):  # "what keeps food cold": the thing that does it
+        end = _clause_end(tok, i + 1)
+        return PurposeSpan(i, end, " ".join(tok[i:end]), " ".join(tok[i + 1 : end]))
+    if len(tok) < i + 4:
         return None
     modal, person, verb = tok[i + 1 : i + 4]
     if modal not in QUESTION_MODALS or person not in PERSONS or verb in COPULAS:
@@ -196,6 +205,19 @@ def _question(tok: list[str], i: int) -> PurposeSpan | None:
     end = _clause_end(tok, i + 1)
     text = " ".join(tok[i:end])
     return PurposeSpan(i, end, text, " ".join(tok[i + 3 : end]))
+
+
+def _agent_verb(tok: list[str], j: int) -> bool:
+    """Whether ``tok[j]`` is a verb in the third person with an object after it, as in "what
+    switches the tv over" or "what keeps food cold" (the question asks for the thing that does
+    it); not a plural noun ("what lights are on": a copula follows, "what lamps": a category),
+    a verb of position ("what sits on the desk" asks for an object by its place) or of having."""
+    word, nxt = tok[j] if j < len(tok) else "", tok[j + 1] if j + 1 < len(tok) else ""
+    if not word.endswith("s") or word in POSITION_VERBS | PAST_AUXILIARIES | {"does", "is", "was"}:
+        return False
+    if not nxt or nxt in COPULAS | MODALS | PAST_AUXILIARIES | {"did", "does", "do"} or V.canonical(word):
+        return False
+    return _generic_verb(word)
 
 
 def find_purpose(tok: list[str]) -> PurposeSpan | None:
@@ -362,6 +384,15 @@ def lexical_scores(text: str, descs: list[str]) -> list[float]:
     return out
 
 
+def _name_echoes(category: str, said: list[str]) -> bool:
+    """Whether the category's name holds a content word of the phrase (stemmed; as a part of a
+    word when it has 4 letters or more): "tv" in "tv stand", "night" in "nightstand" for "a place to spend the night", "wash" in "washing machine"
+    for "where could I wash my hands". The name's similarity to the phrase then measures the
+    shared word, not what the object is for, so the category is scored by its descriptions alone."""
+    parts = [_stem(part) for part in category.split()]
+    return any(w == part or (len(w) >= 4 and w in part) for w in said for part in parts)
+
+
 def category_scores(text: str, backend: str = "auto") -> tuple[str, list[tuple[float, str]]]:
     """(the similarity's name, [(score, category)] best first): each category's best description."""
     from finder.language.textsim import get_text_similarity
@@ -387,7 +418,11 @@ def _category_scores(text: str, backend: str) -> tuple[str, tuple[tuple[float, s
     if sim.name == "minilm" and NAME_WEIGHT:  # what the model knows of the name itself ("tv": watching)
         names = list(best)
         by_name = sim.matrix([QUERY_TEMPLATE.format(text)], [NAME_TEMPLATE.format(n) for n in names])[0].tolist()
-        best = {c: (1 - NAME_WEIGHT) * best[c] + NAME_WEIGHT * float(s) for c, s in zip(names, by_name)}
+        said = _content(text)
+        best = {
+            c: best[c] if _name_echoes(c, said) else (1 - NAME_WEIGHT) * best[c] + NAME_WEIGHT * float(s)
+            for c, s in zip(names, by_name)
+        }
     return sim.name, tuple(sorted(((s, c) for c, s in best.items()), key=lambda sc: (-sc[0], sc[1])))
 
 
