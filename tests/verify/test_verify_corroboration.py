@@ -306,3 +306,19 @@ def test_of_look_alikes_all_named_gray_lightness_singles_out_the_one_meant():
     assert _closest_fit([white_a, white_b, gray], "white")[0] is white_a  # 171 vs 132: 1.3 times lighter
     assert _closest_fit([white_b, member("d", (120, 120, 120))], "gray")[0] is white_b  # too alike: the best
     assert _closest_fit([white_a, gray], "blue")[0] is white_a  # not a shade of gray: the best
+
+
+def test_of_tied_serving_categories_the_one_that_serves_the_use_best_is_meant():
+    from finder.state import TargetSpec, Verification
+    from finder.verify.rule_judge import Assessed, _best_serving
+
+    def member(key, label):
+        card = _card(key).model_copy(update={"label": label})
+        return Assessed(key, card, Verification(candidate_key=key), 0.8, [])
+
+    stand, bed = member("a", "nightstand"), member("b", "bed")
+    night = TargetSpec(name="bed", role="primary", phrases=["bed", "bed"], any_of=["nightstand"], purpose="to sleep")
+    assert _best_serving([stand, bed], night) == [bed]
+    assert _best_serving([stand], night) == [stand]  # the only one seen answers
+    choice = night.model_copy(update={"purpose": ""})  # a choice question: the ranking decides
+    assert _best_serving([stand, bed], choice) == [stand, bed]

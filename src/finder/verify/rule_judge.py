@@ -25,7 +25,8 @@ Decision order, first match wins:
    several indistinguishable ones all satisfying room and relation constraints -> query
    ambiguity, accept the highest-scoring, or the closest fit (``_closest_fit``: the one whose
    colour is clearly closest to an asked colour none shows by name, or the one nearest the
-   landmark they all stand near); members that all fit the plan's
+   landmark they all stand near), among those of the category that serves a purpose reading
+   best (``_best_serving``: a bed, not a nightstand, for "a place to spend the night"); members that all fit the plan's
    group - "one of the twin lamps" - are no ambiguity: any member answers; else continue with
    routing follow-ups while budget remains, else accept the best non-contradicted candidate.
 
@@ -177,6 +178,23 @@ def _closest_fit(group: list[Assessed], colour: str | None = None) -> tuple[Asse
     if sums[k] < sums[0] - CLOSER_M:
         return group[k], "the one closest to its landmark"
     return group[0], "the highest-scoring"
+
+
+def _best_serving(group: list[Assessed], target: TargetSpec) -> list[Assessed]:
+    """Of tied members whose labels are several of the categories that serve a use ("a place to
+    spend the night": bed, nightstand), those of the category that serves it best: the plan's
+    order, the target's name first, then ``any_of`` (best first). Any of them answers when it is
+    the only one seen; seen together, the better-serving one is meant. Other targets: ``group``."""
+    if not target.purpose:
+        return group
+    order = [V.canonical(n) for n in (target.name, *target.any_of)]
+
+    def rank(a: Assessed) -> int:
+        c = V.canonical(a.card.label)
+        return order.index(c) if c in order else len(order)
+
+    best = min(rank(a) for a in group)
+    return [a for a in group if rank(a) == best]
 
 
 def _lightness_pick(group: list[Assessed], colour: str) -> int | None:
@@ -650,7 +668,10 @@ class EvidenceJudge(Judge):
                 [f"landmark '{u}' not seen yet" for u in unseen],
             )
         if all(core_constraints_ok(a.card, context) for a in group):
-            pick, how = _closest_fit(group, v.plan.primary.attributes.color)
+            serving = _best_serving(group, v.plan.primary)
+            pick, how = _closest_fit(serving, v.plan.primary.attributes.color)
+            if len(serving) < len(group):
+                how = f"{how} of the category that serves '{v.plan.primary.purpose}' best,"
             return self._decide(
                 "accept",
                 f"{len(group)} candidates ({keys}) are indistinguishable and all satisfy "
