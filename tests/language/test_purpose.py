@@ -134,6 +134,8 @@ def test_minilm_reads_several_seats() -> None:
         ("the thing that keeps food cold in the kitchen", "that keeps food cold"),
         ("what keeps the milk cold in the kitchen", "keeps the milk cold"),
         ("What heats this room", "heats this room"),
+        ("where can I see my reflection", "see my reflection"),
+        ("where could I check the time", "check the time"),
     ],
 )
 def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> None:
@@ -154,6 +156,8 @@ def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> N
         "what lights are on in the kitchen",
         "what lamps do we have",
         "what does the mug look like",
+        "where can I see the lamp",
+        "where can I get a towel",
     ],
 )
 def test_questions_about_an_object_or_a_place_are_not(query: str) -> None:

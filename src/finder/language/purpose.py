@@ -56,7 +56,7 @@ from finder.language.senses import (
     Resolution,
     _category_senses,
 )
-from finder.language.wordnet import WordNet, get_wordnet
+from finder.language.wordnet import WordNet, abstract_noun, get_wordnet
 
 # ---------------------------------------------------------------- detection
 LIGHT_WORDS = frozenset({"something", "anything", "somewhere", "someplace", "anywhere", "stuff"})
@@ -197,12 +197,14 @@ def _question(tok: list[str], i: int) -> PurposeSpan | None:
     if modal not in QUESTION_MODALS or person not in PERSONS or verb in COPULAS:
         return None
     # "what can I see", "how can I find the remote": a verb of finding asks for an object, unless
-    # "how" asks the means of a clause ("how can I check what time it is")
+    # "how" asks the means of a clause ("how can I check what time it is") or what is to be seen
+    # is no object ("where can I see my reflection", "where can I check the time")
+    end = _clause_end(tok, i + 1)
     if verb in FINDING_VERBS and not (
-        tok[i] == "how" and tok[i + 4 : i + 5] and tok[i + 4] in QUESTION_WORDS | {"if", "whether"}
+        (tok[i] == "how" and tok[i + 4 : i + 5] and tok[i + 4] in QUESTION_WORDS | {"if", "whether"})
+        or _abstract_object(tok[i + 4 : end])
     ):
         return None
-    end = _clause_end(tok, i + 1)
     text = " ".join(tok[i:end])
     return PurposeSpan(i, end, text, " ".join(tok[i + 3 : end]))
 
@@ -218,6 +220,17 @@ def _agent_verb(tok: list[str], j: int) -> bool:
     if not nxt or nxt in COPULAS | MODALS | PAST_AUXILIARIES | {"did", "does", "do"} or V.canonical(word):
         return False
     return _generic_verb(word)
+
+
+def _abstract_object(words: list[str]) -> bool:
+    """Whether a verb's object is one noun (after a determiner) that WordNet reads first as an
+    abstraction and no category names: "my reflection", "the time", "some light"; not "the
+    mug", "my keys", nor a compound or a described noun ("the wax light", "the entertainment
+    unit", "the sink in a corner"), which the reader resolves as an object."""
+    rest = [w for w in words if w.isalpha()]
+    if rest and rest[0] in L.DETERMINERS | L.NP_DETERMINERS:
+        rest = rest[1:]
+    return len(rest) == 1 and not V.canonical(rest[0]) and abstract_noun(rest[0])
 
 
 def find_purpose(tok: list[str]) -> PurposeSpan | None:

@@ -266,3 +266,17 @@ def get_wordnet() -> WordNet | None:
     """The process-wide reader, or None when the data are missing (see ``missing_reason``)."""
     folder = data_dir()
     return WordNet(folder) if folder is not None else None
+
+
+# lexicographer files (lexnames) of abstractions: 04 act, 07 attribute, 09 cognition, 11 event,
+# 12 feeling, 15 location, 16 motive, 19 phenomenon, 22 process, 23 quantity, 24 relation,
+# 25 shape, 26 state, 28 time (not 03, the top words: "flora", "plant life" are there)
+ABSTRACT_LEXFILES = frozenset({4, 7, 9, 11, 12, 15, 16, 19, 22, 23, 24, 25, 26, 28})
+
+
+def abstract_noun(word: str) -> bool:
+    """Whether WordNet's first noun reading of ``word`` is an abstraction ("look", "lot",
+    "moment", "reflection"); False when WordNet lacks the word or its data."""
+    wn = get_wordnet()
+    offsets = wn.senses(word).offsets if wn is not None else ()
+    return bool(offsets) and wn.synset(offsets[0]).lexfile in ABSTRACT_LEXFILES  # type: ignore[union-attr]

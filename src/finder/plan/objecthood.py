@@ -31,17 +31,14 @@ import re
 from finder.language import floors as F
 from finder.language import lexicon as L
 from finder.language import vocab as V
-from finder.language.wordnet import WordNet, get_wordnet
+from finder.language.wordnet import ABSTRACT_LEXFILES, WordNet, abstract_noun, get_wordnet
 from finder.plan.rooms import room_kind
 
 # WordNet lexicographer files (lexnames) of concrete things: 05 animal, 06 artifact, 13 food,
 # 17 natural object, 20 plant, 27 substance; 18 person only as the first sense
 THINGS = frozenset({5, 6, 13, 17, 20, 27})
 PERSON = 18
-# abstractions: 04 act, 07 attribute, 09 cognition, 11 event, 12 feeling, 15 location, 16 motive,
-# 19 phenomenon, 22 process, 23 quantity, 24 relation, 25 shape, 26 state, 28 time (not 03, the
-# top words: "flora", "plant life" are there)
-ABSTRACT = frozenset({4, 7, 9, 11, 12, 15, 16, 19, 22, 23, 24, 25, 26, 28})
+ABSTRACT = ABSTRACT_LEXFILES  # abstractions (``finder.language.wordnet``)
 DETERMINERS = L.DETERMINERS | L.NP_DETERMINERS
 # indefinite pronouns: they stand where a noun would, and name nothing ("I need something")
 INDEFINITES = frozenset(f"{q}{w}" for q in ("some", "any", "every", "no") for w in ("thing", "one", "body"))
@@ -70,11 +67,7 @@ def concrete(word: str) -> bool | None:
     return files[0] in THINGS | {PERSON} or any(f in THINGS for f in files[:3])
 
 
-def abstract(word: str) -> bool:
-    """Whether WordNet's first reading of ``word`` is an abstraction ("look", "lot", "moment")."""
-    wn = get_wordnet()
-    files = lexfiles(wn, word) if wn is not None else []
-    return bool(files) and files[0] in ABSTRACT
+abstract = abstract_noun  # whether WordNet's first reading is an abstraction ("look", "lot", "moment")
 
 
 def place_word(name: str) -> str | None:
