@@ -81,15 +81,20 @@ def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
     return np.unique((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2])
 
 
-def graph_components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+def graph_components(n: int, i: np.ndarray, j: np.ndarray, ordered: bool = False) -> np.ndarray:
     """(n,) component id (its smallest member) of each node of the undirected graph with edges
-    i[k]-j[k] (int arrays): roots hook onto smaller roots, then pointer jumping, until no edge
-    joins two roots. Vectorised: a few rounds of array operations instead of a loop per edge."""
+    i[k]-j[k] (int arrays; ``ordered``: the caller knows i < j on every edge): roots hook onto
+    smaller roots, then pointer jumping, until no edge joins two roots. Vectorised: a few rounds
+    of array operations instead of a loop per edge."""
     parent = np.arange(n)
-    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    lo, hi = (i, j) if ordered else (np.minimum(i, j), np.maximum(i, j))
     pl, ph = lo, hi  # every node is its own root at first
     while len(lo):
-        np.minimum.at(parent, np.maximum(pl, ph), np.minimum(pl, ph))
+        if ordered:  # pl < ph: the first round's roots are the edge's ends
+            np.minimum.at(parent, ph, pl)
+            ordered = False
+        else:
+            np.minimum.at(parent, np.maximum(pl, ph), np.minimum(pl, ph))
         while True:  # path compression: every node points at its root
             up = parent[parent]
             if np.array_equal(up, parent):
@@ -99,6 +104,16 @@ def graph_components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
         cross = np.flatnonzero(pl != ph)  # edges still joining two roots (few after one round)
         lo, hi, pl, ph = lo[cross], hi[cross], pl[cross], ph[cross]
     return parent
+
+
+def _neighbour_pairs(points: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (i, j), i < j, of points within ``eps``, as two index arrays."""
+    # an unbalanced tree builds faster and finds the same pairs
+    tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
+    pairs = tree.query_pairs(eps, output_type="ndarray")
+    if not len(pairs):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return pairs[:, 0], pairs[:, 1]
 
 
 def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
@@ -115,25 +130,25 @@ def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarra
     labels = np.full(n, -1, dtype=np.int64)
     if n == 0:
         return labels
-    # an unbalanced tree builds faster and finds the same pairs
-    tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
-    pairs = tree.query_pairs(eps, output_type="ndarray")
-    i, j = (pairs[:, 0], pairs[:, 1]) if len(pairs) else (np.zeros(0, np.int64), np.zeros(0, np.int64))
+    i, j = _neighbour_pairs(points, eps)
     degree = np.bincount(i, minlength=n) + np.bincount(j, minlength=n) + 1
     core = degree >= min_points
     if not core.any():
         return labels
-    ci, cj = core[i], core[j]
-    both = ci & cj
-    comp = graph_components(n, i[both], j[both])
-    raw = np.where(core, comp, -1)
-    # border points: non-core with a core neighbour; take the lowest-indexed such neighbour
-    nearest = np.full(n, n, dtype=np.int64)
-    a, b = ~ci & cj, ci & ~cj
-    np.minimum.at(nearest, i[a], j[a])
-    np.minimum.at(nearest, j[b], i[b])
-    border = nearest < n
-    raw[border] = comp[nearest[border]]
+    if core.all():
+        raw = graph_components(n, i, j, ordered=True)
+    else:
+        ci, cj = core[i], core[j]
+        both = ci & cj
+        comp = graph_components(n, i[both], j[both], ordered=True)
+        raw = np.where(core, comp, -1)
+        # border points: non-core with a core neighbour; take the lowest-indexed such neighbour
+        one = np.flatnonzero(ci != cj)
+        bi, bj, bcore = i[one], j[one], cj[one]  # bcore: j is the core end
+        nearest = np.full(n, n, dtype=np.int64)
+        np.minimum.at(nearest, np.where(bcore, bi, bj), np.where(bcore, bj, bi))
+        border = nearest < n
+        raw[border] = comp[nearest[border]]
     # renumber by size (desc), then by first occurrence, for deterministic output
     member = raw >= 0
     uniq, first_idx, counts = np.unique(raw[member], return_index=True, return_counts=True)

@@ -142,6 +142,28 @@ def test_cluster_labels_match_the_dbscan_definition(seed):
         assert np.array_equal(g.cluster_labels(points, eps, min_points), _dbscan_reference(points, eps, min_points))
 
 
+def _surfaces(rng, n_sheets=2):
+    """Voxelised sheets (as lifted masks are: one point per 2.5 cm voxel, most of them core) with a
+    sparse fringe of border and noise points."""
+    sheets = []
+    for _ in range(n_sheets):
+        u, v = rng.uniform(0, rng.uniform(0.1, 0.4), (2, 400))
+        normal_tilt = rng.normal(0, 0.2, 2)
+        sheets.append(np.stack([u, v, normal_tilt[0] * u + normal_tilt[1] * v], axis=1) + rng.uniform(-0.3, 0.3, 3))
+    fringe = sheets[0][:30] + rng.normal(0, 0.06, (30, 3))
+    return g.voxel_downsample(np.concatenate([*sheets, fringe]), 0.025)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_cluster_labels_of_voxelised_surfaces_match_the_dbscan_definition(seed):
+    rng = np.random.default_rng(seed)
+    points = _surfaces(rng, n_sheets=1 + seed % 3)
+    for eps, min_points in ((0.08, 10), (0.06, 6), (0.2, 3)):
+        assert np.array_equal(g.cluster_labels(points, eps, min_points), _dbscan_reference(points, eps, min_points))
+    sheet = points[g.cluster_labels(points, 0.2, 3) == 0]  # one dense sheet: every point is core
+    assert np.array_equal(g.cluster_labels(sheet, 0.2, 3), np.zeros(len(sheet), np.int64))
+
+
 @pytest.mark.parametrize("seed", range(5))
 def test_graph_components_partition_like_scipy(seed):
     rng = np.random.default_rng(seed)
@@ -154,3 +176,6 @@ def test_graph_components_partition_like_scipy(seed):
     assert len(set(zip(comp.tolist(), ref.tolist()))) == len(set(ref.tolist())) == len(set(comp.tolist()))
     for c in set(comp.tolist()):
         assert c == np.flatnonzero(comp == c).min()
+    lo, hi = np.minimum(i, j), np.maximum(i, j)
+    strict = lo < hi  # ordered edges (i < j), as query_pairs gives them; self-loops join nothing
+    assert np.array_equal(g.graph_components(n, lo[strict], hi[strict], ordered=True), comp)

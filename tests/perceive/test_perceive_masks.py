@@ -11,7 +11,7 @@ import pytest
 from finder import geometry as g
 from finder.perceive.annotation import mask_box
 from finder.perceive.instance_runs import InstanceRunCache, InstanceRuns
-from finder.perceive.masks import MaskWindow
+from finder.perceive.masks import MaskRuns, MaskWindow
 from finder.scene.model import Intrinsics
 from finder.state import MaskRLE
 
@@ -70,6 +70,38 @@ def test_window_on_grid_is_resample_mask():
         on = MaskWindow.from_rle(rle.size, rle.counts).on_grid(COLOR_K, DEPTH_K)
         assert on.shape == (DEPTH_K.height, DEPTH_K.width)
         assert np.array_equal(on.full(), g.resample_mask(m, COLOR_K, DEPTH_K))
+
+
+def test_runs_read_area_border_and_pixels_without_decoding():
+    rng = np.random.default_rng(2)
+    for h, w in ((24, 32), (1, 7), (9, 1)):
+        for m in _masks(rng, h, w):
+            rle = MaskRLE.encode(m)
+            runs, win = MaskRuns.from_rle(rle.size, rle.counts), MaskWindow.from_mask(m)
+            assert (runs.area, runs.touches_border) == (win.area, win.touches_border)
+            for got in (runs.pixels(), win.pixels()):
+                assert all(np.array_equal(a, b) for a, b in zip(got, np.nonzero(m), strict=True))
+
+
+@pytest.mark.parametrize("grids", ["down", "up", "shifted"])
+def test_runs_pixels_on_another_grid_are_the_resampled_mask_pixels(grids):
+    """Down- and upsampling (destination rows that sample one source row twice) and a grid whose
+    rays leave the source image; the pixels are row-major, as ``np.nonzero`` gives them."""
+    small = Intrinsics(fx=40.0, fy=36.0, cx=15.5, cy=11.5, width=32, height=24)
+    src, dst = {
+        "down": (small, small.scaled(20, 15)),
+        "up": (small, small.scaled(71, 53)),
+        "shifted": (small, Intrinsics(fx=30.0, fy=50.0, cx=4.0, cy=20.0, width=40, height=30)),
+    }[grids]
+    rng = np.random.default_rng(3)
+    for m in _masks(rng, src.height, src.width):
+        rle = MaskRLE.encode(m)
+        want = np.nonzero(g.resample_mask(m, src, dst))
+        for got in (
+            MaskRuns.from_rle(rle.size, rle.counts).pixels_on(src, dst),
+            MaskWindow.from_mask(m).pixels_on(src, dst),
+        ):
+            assert all(np.array_equal(a, b) for a, b in zip(got, want, strict=True))
 
 
 def _instance_image(rng, h=48, w=64):

@@ -35,7 +35,7 @@ from finder.config import StageOptions, configure
 from finder.errors import FinderError
 from finder.perceive.faults import LiftFaults, detector_fault_options
 from finder.perceive.lift_cache import LiftCache
-from finder.perceive.masks import MaskWindow
+from finder.perceive.masks import MaskRuns, MaskWindow
 from finder.perceive.votes import SameView, continuous, label_votes, split_group
 from finder.registry import register
 from finder.stages import CandidateBuilder
@@ -243,8 +243,8 @@ class GeometricCandidateBuilder(CandidateBuilder):
     ) -> Proposal | None:
         """One detection as a 3D proposal, or None (with a reason in ``self.skipped``).
 
-        Works on the mask's window (``finder.perceive.masks``): only the rows and columns of
-        the mask's box are decoded, resampled onto the depth grid and backprojected.
+        Works on the mask's runs (``finder.perceive.masks``): the mask is not decoded, its pixels
+        on the depth grid are read from the runs and backprojected.
         """
 
         def skip(reason: str) -> None:
@@ -268,12 +268,12 @@ class GeometricCandidateBuilder(CandidateBuilder):
         src = scene.color_intrinsics
         if window.shape != (src.height, src.width):  # detector ran on a resized image
             src = src.scaled(window.shape[1], window.shape[0])
-        dwin = window if window.shape == depth.shape else window.on_grid(src, dk)
         if not np.isfinite(frame.pose).all():
             skip("non-finite pose")
             return None
         faults = LiftFaults.of(config) if faults is None else faults
-        ys, xs = np.nonzero(dwin.crop)  # the mask's depth pixels, row-major
+        # the mask's depth pixels, row-major
+        ys, xs = window.pixels() if window.shape == depth.shape else window.pixels_on(src, dk)
         pose = frame.pose
         if faults.active:  # depth holes under the mask, this frame's pose error
             drop = faults.hole(scene, det, ys, xs)
@@ -283,7 +283,7 @@ class GeometricCandidateBuilder(CandidateBuilder):
                 ys, xs = ys[keep], xs[keep]
             pose = faults.pose(scene, det.frame_index, pose)
         # as backproject_window on the mask's window, then voxel_downsample, column by column
-        cols = geo.backproject_columns(depth, dk, pose, ys + dwin.top, xs + dwin.left, config.depth_max)
+        cols = geo.backproject_columns(depth, dk, pose, ys, xs, config.depth_max)
         if len(cols[0]) == 0:
             skip("no valid depth under the mask")
             return None
@@ -297,16 +297,16 @@ class GeometricCandidateBuilder(CandidateBuilder):
         return Proposal(det, pts, area, window.touches_border, lo, hi, pts.mean(axis=0))
 
     @staticmethod
-    def _colour_window(scene: Scene, det: Detection) -> MaskWindow | None:
-        """The mask in colour resolution, as a window; a box-only detection uses the box's
-        central half.
+    def _colour_window(scene: Scene, det: Detection) -> MaskRuns | MaskWindow | None:
+        """The mask in colour resolution, as its runs; a box-only detection uses the box's
+        central half, as a window.
 
         The central half of a box is mostly object, its rim mostly background, and the
         largest-cluster step removes what background remains.
         """
         if det.mask is not None:
             try:
-                return MaskWindow.from_rle(det.mask.size, det.mask.counts)
+                return MaskRuns.from_rle(det.mask.size, det.mask.counts)
             except ValueError:
                 return None
         k = scene.color_intrinsics

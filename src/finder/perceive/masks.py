@@ -69,28 +69,16 @@ class MaskWindow:
     def from_rle(cls, size: Sequence[int], counts: Sequence[int]) -> MaskWindow:
         """The window of a row-major run-length encoding (runs alternate 0, 1, 0, ...; see
         ``finder.state.MaskRLE``); ValueError when the counts do not describe an (H, W) mask."""
-        h, w = int(size[0]), int(size[1])
-        c = np.asarray(counts, dtype=np.int64).reshape(-1)
-        if (c < 0).any() or int(c.sum()) != h * w:
-            raise ValueError(f"RLE counts sum to {int(c.sum())} (or are negative), expected {h}*{w}")
-        ends = np.cumsum(c)
-        starts = ends - c
-        s, e = starts[1::2], ends[1::2]  # runs of True pixels, flat [s, e)
-        keep = e > s
-        s, e = s[keep], e[keep]
-        if len(s) == 0:
-            return cls.empty((h, w))
-        y0, y1 = int(s[0] // w), int((e[-1] - 1) // w) + 1
-        # a run that wraps to the next row covers the last column of one row and the first of the next
-        one_row = s // w == (e - 1) // w
-        x0 = int(np.where(one_row, s % w, 0).min())
-        x1 = int(np.where(one_row, (e - 1) % w, w - 1).max()) + 1
-        lo, hi = y0 * w, y1 * w  # decode only the rows of the box
-        values = np.zeros(len(c), dtype=bool)
-        values[1::2] = True
-        flat = np.repeat(values, np.clip(ends, lo, hi) - np.clip(starts, lo, hi))
-        crop = flat.reshape(y1 - y0, w)[:, x0:x1]
-        return cls((h, w), crop, y0, x0, int((e - s).sum()))
+        return MaskRuns.from_rle(size, counts).window()
+
+    def pixels(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rows and columns (row-major, as ``np.nonzero`` of ``full()``) of the True pixels."""
+        ys, xs = np.nonzero(self.crop)
+        return ys + self.top, xs + self.left
+
+    def pixels_on(self, src: Intrinsics, dst: Intrinsics) -> tuple[np.ndarray, np.ndarray]:
+        """``pixels`` of ``on_grid(src, dst)``."""
+        return self.on_grid(src, dst).pixels()
 
     def on_grid(self, src: Intrinsics, dst: Intrinsics) -> MaskWindow:
         """This mask (on the grid of ``src``) resampled onto the grid of ``dst`` as
@@ -99,3 +87,113 @@ class MaskWindow:
             return MaskWindow.empty((dst.height, dst.width))
         crop, top, left = geo.resample_window(self.crop, self.top, self.left, src, dst)
         return MaskWindow((dst.height, dst.width), crop, top, left, int(crop.sum()))
+
+
+@dataclass(frozen=True)
+class MaskRuns:
+    """A row-major run-length mask of ``shape`` (H, W) kept as its runs of True pixels, flat
+    [``starts``, ``ends``) (non-empty, increasing): area, border and the pixels on another
+    camera's grid are read from the runs without decoding the mask (``window`` decodes it)."""
+
+    shape: tuple[int, int]
+    starts: np.ndarray
+    ends: np.ndarray
+
+    @classmethod
+    def from_rle(cls, size: Sequence[int], counts: Sequence[int]) -> MaskRuns:
+        """The runs of a run-length encoding (as ``MaskWindow.from_rle``; ValueError likewise)."""
+        h, w = int(size[0]), int(size[1])
+        c = np.asarray(counts, dtype=np.int64).reshape(-1)
+        if (c < 0).any() or int(c.sum()) != h * w:
+            raise ValueError(f"RLE counts sum to {int(c.sum())} (or are negative), expected {h}*{w}")
+        ends = np.cumsum(c)
+        s, e = ends[1::2] - c[1::2], ends[1::2]  # runs of True pixels, flat [s, e)
+        keep = e > s
+        return cls((h, w), s[keep], e[keep])
+
+    @property
+    def area(self) -> int:
+        return int((self.ends - self.starts).sum())
+
+    def box(self) -> tuple[int, int, int, int]:
+        """(y0, y1, x0, x1): the rows y0:y1 and columns x0:x1 the runs lie in (a non-empty mask)."""
+        w = self.shape[1]
+        s, e = self.starts, self.ends
+        y0, y1 = int(s[0] // w), int((e[-1] - 1) // w) + 1
+        # a run that wraps to the next row covers the last column of one row and the first of the next
+        one_row = s // w == (e - 1) // w
+        x0 = int(np.where(one_row, s % w, 0).min())
+        x1 = int(np.where(one_row, (e - 1) % w, w - 1).max()) + 1
+        return y0, y1, x0, x1
+
+    @property
+    def touches_border(self) -> bool:
+        """As ``MaskWindow.touches_border``."""
+        if len(self.starts) == 0:
+            return False
+        y0, y1, x0, x1 = self.box()
+        return y0 == 0 or x0 == 0 or y1 == self.shape[0] or x1 == self.shape[1]
+
+    def window(self) -> MaskWindow:
+        """The decoded mask, as the window of its box."""
+        if len(self.starts) == 0:
+            return MaskWindow.empty(self.shape)
+        w = self.shape[1]
+        y0, y1, x0, x1 = self.box()
+        lo, hi = y0 * w, y1 * w  # decode only the rows of the box
+        bounds = np.clip(np.stack([self.starts, self.ends], axis=1).ravel(), lo, hi)
+        edges = np.concatenate([[lo], bounds, [hi]])
+        values = np.zeros(len(edges) - 1, dtype=bool)
+        values[1::2] = True  # between a run's start and its end
+        flat = np.repeat(values, np.diff(edges))
+        crop = flat.reshape(y1 - y0, w)[:, x0:x1]
+        return MaskWindow(self.shape, crop, y0, x0, self.area)
+
+    def pixels(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rows and columns (row-major) of the True pixels."""
+        flat = _expand(self.starts, self.ends - self.starts)
+        return flat // self.shape[1], flat % self.shape[1]
+
+    def pixels_on(self, src: Intrinsics, dst: Intrinsics) -> tuple[np.ndarray, np.ndarray]:
+        """``MaskWindow.pixels_on(src, dst)`` of this mask (on the grid of ``src``): rows and columns
+        (row-major) of the ``dst`` pixels whose rays hit a True pixel, as ``geometry.resample_mask``
+        maps them, found per run: a run covers a range of destination columns in the
+        destination rows that sample its row."""
+        w = self.shape[1]
+        y, x0, x1 = _row_segments(self.starts, self.ends, w)
+        vs, us = geo.resample_maps(src, dst)  # non-decreasing
+        c0, c1 = np.searchsorted(us, x0), np.searchsorted(us, x1)  # columns c with x0 <= us[c] < x1
+        r0, r1 = np.searchsorted(vs, y), np.searchsorted(vs, y, side="right")  # rows r with vs[r] == y
+        keep = (c1 > c0) & (r1 > r0)
+        c0, c1, r0, n_rows = c0[keep], c1[keep], r0[keep], (r1 - r0)[keep]
+        if len(n_rows) and n_rows.max() > 1:  # an upsampled row: one segment per destination row
+            seg = np.repeat(np.arange(len(n_rows)), n_rows)
+            rows = r0[seg] + np.arange(len(seg)) - np.repeat(np.cumsum(n_rows) - n_rows, n_rows)
+            order = np.argsort(rows, kind="stable")  # a row's segments come from one source row, in order
+            rows, c0, c1 = rows[order], c0[seg][order], c1[seg][order]
+        else:
+            rows = r0
+        lengths = c1 - c0
+        return np.repeat(rows, lengths), _expand(c0, lengths)
+
+
+def _row_segments(s: np.ndarray, e: np.ndarray, w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flat runs [s, e) of a width-``w`` grid cut at row ends: (row, first column, end column)
+    per segment, in row-major order."""
+    ya, yb = s // w, (e - 1) // w
+    if np.array_equal(ya, yb):  # no run wraps (the usual case)
+        return ya, s - ya * w, e - ya * w
+    n = yb - ya + 1
+    run = np.repeat(np.arange(len(s)), n)
+    row = ya[run] + np.arange(len(run)) - np.repeat(np.cumsum(n) - n, n)
+    x0 = np.where(row == ya[run], s[run] - row * w, 0)
+    x1 = np.where(row == yb[run], e[run] - row * w, w)
+    return row, x0, x1
+
+
+def _expand(first: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """The integers first[k], first[k] + 1, ..., first[k] + lengths[k] - 1 of every k, in order."""
+    total = int(lengths.sum())
+    if total == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.arange(total, dtype=np.int64) + np.repeat(first - (np.cumsum(lengths) - lengths), lengths)
