@@ -355,7 +355,8 @@ def aabb(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(points) == 0:
         raise ValueError("bounding box of an empty point set")
-    return points.min(axis=0), points.max(axis=0)
+    cols = [points[:, k] for k in range(3)]  # numpy reduces three columns faster than (N, 3) along axis 0
+    return np.array([c.min() for c in cols]), np.array([c.max() for c in cols])
 
 
 def obb(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -106,14 +106,16 @@ def graph_components(n: int, i: np.ndarray, j: np.ndarray, ordered: bool = False
     return parent
 
 
-def _neighbour_pairs(points: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
-    """Every pair (i, j), i < j, of points within ``eps``, as two index arrays."""
+def _neighbour_pairs(points: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair (i, j), i < j, of points within ``eps`` as two index arrays, and each point's
+    degree: the points within ``eps`` of it, itself included."""
     # an unbalanced tree builds faster and finds the same pairs
     tree = cKDTree(points, balanced_tree=False, compact_nodes=False)
     pairs = tree.query_pairs(eps, output_type="ndarray")
+    degree = np.bincount(pairs.ravel(), minlength=len(points)) + 1
     if not len(pairs):
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    return pairs[:, 0], pairs[:, 1]
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), degree
+    return pairs[:, 0], pairs[:, 1], degree
 
 
 def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
@@ -130,8 +132,7 @@ def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarra
     labels = np.full(n, -1, dtype=np.int64)
     if n == 0:
         return labels
-    i, j = _neighbour_pairs(points, eps)
-    degree = np.bincount(i, minlength=n) + np.bincount(j, minlength=n) + 1
+    i, j, degree = _neighbour_pairs(points, eps)
     core = degree >= min_points
     if not core.any():
         return labels
@@ -150,13 +151,16 @@ def cluster_labels(points: np.ndarray, eps: float, min_points: int) -> np.ndarra
         border = nearest < n
         raw[border] = comp[nearest[border]]
     # renumber by size (desc), then by first occurrence, for deterministic output
-    member = raw >= 0
-    uniq, first_idx, counts = np.unique(raw[member], return_index=True, return_counts=True)
-    first_pt = np.flatnonzero(member)[first_idx]
-    rank = np.lexsort((first_pt, -counts))
-    new_id = np.empty(len(uniq), dtype=np.int64)
-    new_id[rank] = np.arange(len(uniq))
-    labels[member] = new_id[np.searchsorted(uniq, raw[member])]
+    member = np.flatnonzero(raw >= 0)
+    comp_of = raw[member]  # component ids are point indices: count and locate them on (n,) arrays
+    counts = np.bincount(comp_of, minlength=n)
+    first_pt = np.full(n, n, dtype=np.int64)
+    np.minimum.at(first_pt, comp_of, member)
+    ids = np.flatnonzero(counts)
+    rank = np.lexsort((first_pt[ids], -counts[ids]))
+    new_id = np.empty(n, dtype=np.int64)
+    new_id[ids[rank]] = np.arange(len(ids))
+    labels[member] = new_id[comp_of]
     return labels
 
 
