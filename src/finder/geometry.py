@@ -176,7 +176,7 @@ def backproject_columns(
     depth_max: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """World coordinates (x, y, z: three (N,) float64 columns) of the valid depth pixels among
-    the pixels ``rows``, ``cols`` (int arrays, depth grid), in the order given.
+    the pixels ``rows``, ``cols`` (int arrays of pixels inside the depth grid), in the order given.
 
     For the pixels of a mask window in row-major order these are ``backproject_window``'s
     points to the bit, column by column: a caller that goes on per axis (``voxel_downsample_columns``)
@@ -185,7 +185,8 @@ def backproject_columns(
     depth = np.asarray(depth)
     if depth.shape != (K.height, K.width):
         raise ValueError(f"depth has shape {depth.shape}, intrinsics expect {(K.height, K.width)}")
-    z = depth[rows, cols].astype(np.float32, copy=False)
+    # a flat take: faster than indexing the (H, W) array with two index arrays
+    z = depth.reshape(-1).take(rows * K.width + cols).astype(np.float32, copy=False)
     with np.errstate(invalid="ignore"):
         valid = z > 0  # also False for nan
         if depth_max is not None:

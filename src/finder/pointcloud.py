@@ -15,37 +15,53 @@ _EMPTY3 = np.zeros((0, 3), dtype=np.float64)
 
 
 def _voxel_keys(columns: Sequence[np.ndarray], voxel: float) -> list[np.ndarray]:
-    """Per axis (3 x (N,) int64) each point's voxel index relative to the cloud's corner, so
-    only the cloud's extent matters. Column-wise: numpy reduces an (N, 3) array along axis 0
-    far slower than three columns."""
-    keys = [np.floor(c / voxel).astype(np.int64) for c in columns]
+    """Per axis (3 x (N,) float64 holding integers) each point's voxel index relative to the
+    cloud's corner, so only the cloud's extent matters. Column-wise: numpy reduces an (N, 3)
+    array along axis 0 far slower than three columns. Kept in float64, where integers below
+    2**53 add and multiply exactly: one conversion to int64 then does for the three."""
+    keys = [np.floor(c / voxel) for c in columns]
     for k in keys:
         k -= k.min()
     return keys
 
 
-def _voxel_cells(columns: Sequence[np.ndarray], voxel: float) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
-    """Each point's voxel as (cell (N,), occupied cells (M,) in voxel order or None when the
-    cells are 0..M-1 already, their counts (M,)).
+def _dense_grid(n_cells: int, n_points: int) -> bool:
+    """Whether a cloud of ``n_points`` whose box spans ``n_cells`` voxels is indexed on its box's
+    dense grid (a count over the cells) rather than by sorting its voxel codes."""
+    return n_cells <= max(1 << 12, 16 * n_points)
 
-    A cloud whose box spans few voxels (an object seen in one frame) is indexed on the dense
-    grid of its box, which costs a count instead of a sort; otherwise the voxel codes are
-    sorted. Both orders are the voxels' (x, y, z) lexicographic order.
+
+def _voxel_cells(
+    columns: Sequence[np.ndarray], voxel: float, dense: bool | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's voxel as (cell (N,) in 0..M-1, numbering the M occupied voxels in their
+    (x, y, z) lexicographic order; the points in each (M,)).
+
+    A cloud whose box spans few voxels per point (an object seen in one frame) is indexed on
+    the dense grid of its box, which costs a count instead of a sort (``_dense_grid``; ``dense``
+    forces either path); otherwise the voxel codes are sorted.
     """
     kx, ky, kz = _voxel_keys(columns, voxel)
     ext = [int(k.max()) + 1 for k in (kx, ky, kz)]
     n_cells = ext[0] * ext[1] * ext[2]
-    if n_cells <= max(1 << 16, 4 * len(kx)):
-        cell = (kx * ext[1] + ky) * ext[2] + kz
+    if dense if dense is not None else _dense_grid(n_cells, len(kx)):
+        kx *= ext[1]  # the cell (kx * ext[1] + ky) * ext[2] + kz of the box's grid, in place
+        kx += ky
+        kx *= ext[2]
+        kx += kz
+        cell = kx.astype(np.int64)
         counts = np.bincount(cell, minlength=n_cells)
         occupied = np.flatnonzero(counts)
-        return cell, occupied, counts[occupied]
+        rank = np.empty(n_cells, dtype=np.int64)  # an occupied cell's place among the occupied
+        rank[occupied] = np.arange(len(occupied))
+        return rank[cell], counts[occupied]
+    ix, iy, iz = (k.astype(np.int64) for k in (kx, ky, kz))
     if max(ext) <= (1 << 21):
-        codes = (kx << 42) | (ky << 21) | kz
+        codes = (ix << 42) | (iy << 21) | iz
     else:  # a cloud over 2 million voxels across: fall back to row-wise unique (slower)
-        codes = np.unique(np.stack([kx, ky, kz], axis=1), axis=0, return_inverse=True)[1].ravel()
+        codes = np.unique(np.stack([ix, iy, iz], axis=1), axis=0, return_inverse=True)[1].ravel()
     _, inv, counts = np.unique(codes, return_inverse=True, return_counts=True)
-    return inv.ravel(), None, counts
+    return inv.ravel(), counts
 
 
 def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
@@ -62,11 +78,10 @@ def voxel_downsample_columns(columns: Sequence[np.ndarray], voxel: float) -> np.
     (as ``geometry.backproject_columns`` gives them), to the bit. (M, 3)."""
     if len(columns[0]) == 0:
         return _EMPTY3.copy()
-    cell, occupied, counts = _voxel_cells(columns, voxel)
+    cell, counts = _voxel_cells(columns, voxel)
     out = np.empty((len(counts), 3))
     for d in range(3):  # sums accumulate in point order on either path, so results are the same bits
-        sums = np.bincount(cell, weights=columns[d])
-        out[:, d] = (sums if occupied is None else sums[occupied]) / counts
+        out[:, d] = np.bincount(cell, weights=columns[d]) / counts
     return out
 
 

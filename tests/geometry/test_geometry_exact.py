@@ -107,6 +107,23 @@ def test_voxel_downsample_dense_grid_and_sorted_paths_agree():
     assert np.allclose(a, ref, rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_voxel_cells_of_the_dense_grid_and_of_sorted_codes_are_the_same(seed):
+    """Both ways of numbering a cloud's voxels give every point the same voxel number, in the
+    voxels' lexicographic order, and the same counts (so ``voxel_downsample`` gives the same bits)."""
+    from finder.pointcloud import _voxel_cells
+
+    rng = np.random.default_rng(seed)
+    for n, spread in ((1, 0.1), (50, 0.02), (3000, 0.3), (2000, 3.0)):
+        pts = rng.normal(rng.uniform(-5, 5, 3), spread, (n, 3))
+        cols = [pts[:, k] for k in range(3)]
+        (a, na), (b, nb) = _voxel_cells(cols, 0.025, dense=True), _voxel_cells(cols, 0.025, dense=False)
+        assert np.array_equal(a, b) and np.array_equal(na, nb) and na.sum() == n
+        keys = np.floor(pts / 0.025).astype(np.int64)
+        order = np.lexsort(keys.T[::-1])  # points by voxel, x first
+        assert np.all(np.diff(a[order]) >= 0)
+
+
 def _dbscan_reference(points, eps, min_points):
     """DBSCAN by its definition on a full distance matrix, numbered as ``cluster_labels`` documents."""
     n = len(points)
