@@ -136,6 +136,8 @@ def test_minilm_reads_several_seats() -> None:
         ("What heats this room", "heats this room"),
         ("where can I see my reflection", "see my reflection"),
         ("where could I check the time", "check the time"),
+        ("find some furniture to sit on", "to sit on"),
+        ("I need a device to tell the time", "to tell the time"),
     ],
 )
 def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> None:

@@ -55,6 +55,7 @@ from finder.language.senses import (
     TOPS_LEXFILE,
     Resolution,
     _category_senses,
+    _is_general,
 )
 from finder.language.wordnet import WordNet, abstract_noun, get_wordnet
 
@@ -233,6 +234,13 @@ def _abstract_object(words: list[str]) -> bool:
     return len(rest) == 1 and not V.canonical(rest[0]) and abstract_noun(rest[0])
 
 
+def _general_head(word: str) -> bool:
+    """A noun too general to be one category ("furniture", "a device", "a container": WordNet's
+    general synsets), which a purpose clause after it narrows as "a thing" would be: "some
+    furniture to sit on"."""
+    return word.isalpha() and not V.canonical(word) and _is_general(get_wordnet(), word)
+
+
 def find_purpose(tok: list[str]) -> PurposeSpan | None:
     """The purpose phrase opening a sentence's tokens (see module docstring), or None."""
     for i, t in enumerate(tok):
@@ -250,8 +258,9 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
         )
         if the_head and tok[i + 2 : i + 3] and tok[i + 2] in POSITION_VERBS:
             the_head = False  # "the thing that sits on the desk": a place, not a use
-        start = i - 1 if t in LIGHT_HEADS and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
-        light = t in LIGHT_WORDS or (t in LIGHT_HEADS and start < i)
+        head = t in LIGHT_HEADS or _general_head(t)
+        start = i - 1 if head and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
+        light = t in LIGHT_WORDS or (head and start < i)
         if light and _lead_ok(tok, start) and _marker(tok, i + 1):
             end = _clause_end(tok, i + 1)
             return PurposeSpan(start, end, " ".join(tok[start:end]), " ".join(tok[i + 1 : end]))
@@ -278,8 +287,9 @@ MAX_SERVING = 3  # categories a purpose reads as, at most ("a place to lie down"
 THRESHOLDS = {"minilm": 0.36, "lexical": 0.26}
 MARGINS = {"minilm": 0.08, "lexical": 0.08}
 # below the threshold, the best category is still read when it scores this much (a weak reading,
-# noted): the words of an unserved purpose ("to watch the news on") are no object to look for
-WEAK_FLOORS = {"minilm": 0.28}  # none for the lexical measure: its low scores are noise
+# noted): the words of an unserved purpose ("to watch the news on") are no object to look for.
+# The floor is the one below which a category serves nothing in later loops (RETARGET_FLOORS)
+WEAK_FLOORS = {"minilm": 0.25}  # none for the lexical measure: its low scores are noise
 QUERY_TEMPLATE = "{}"
 # MiniLM: a category's score also weighs the phrase against its name alone (the model's own
 # knowledge of what a "tv" or a "desk" is for, which glosses often omit: "a piece of furniture
