@@ -138,6 +138,8 @@ def test_minilm_reads_several_seats() -> None:
         ("where could I check the time", "check the time"),
         ("find some furniture to sit on", "to sit on"),
         ("I need a device to tell the time", "to tell the time"),
+        ("the thing for boiling water", "for boiling water"),
+        ("the stuff for cleaning windows", "for cleaning windows"),
     ],
 )
 def test_questions_about_a_use_are_purpose_phrases(query: str, clause: str) -> None:

@@ -61,7 +61,7 @@ from finder.language.wordnet import WordNet, abstract_noun, get_wordnet
 
 # ---------------------------------------------------------------- detection
 LIGHT_WORDS = frozenset({"something", "anything", "somewhere", "someplace", "anywhere", "stuff"})
-LIGHT_HEADS = frozenset({"place", "spot", "thing", "surface", "object", "item"})
+LIGHT_HEADS = frozenset({"place", "spot", "thing", "surface", "object", "item", "stuff"})
 LIGHT_DETS = frozenset({"a", "an", "some", "any"})
 # words a request may open with before the light noun ("could you find me", "I need", "is there")
 LEAD_WORDS = frozenset(
@@ -254,7 +254,7 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             and i > 0
             and tok[i - 1] == "the"
             and _marker(tok, i + 1)
-            and tok[i + 1] in GENERIC_SUBJECTS
+            and tok[i + 1] in GENERIC_SUBJECTS | {"for", "to", "used"}  # "the thing for boiling water"
         )
         if the_head and tok[i + 2 : i + 3] and tok[i + 2] in POSITION_VERBS:
             the_head = False  # "the thing that sits on the desk": a place, not a use
