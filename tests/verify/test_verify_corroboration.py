@@ -308,17 +308,25 @@ def test_of_look_alikes_all_named_gray_lightness_singles_out_the_one_meant():
     assert _closest_fit([white_a, gray], "blue")[0] is white_a  # not a shade of gray: the best
 
 
-def test_of_tied_serving_categories_the_one_that_serves_the_use_best_is_meant():
+def test_of_tied_serving_categories_the_one_that_serves_the_use_clearly_best_is_meant(monkeypatch):
     from finder.state import TargetSpec, Verification
+    from finder.verify import rule_judge as RJ
     from finder.verify.rule_judge import Assessed, _best_serving
 
     def member(key, label):
         card = _card(key).model_copy(update={"label": label})
         return Assessed(key, card, Verification(candidate_key=key), 0.8, [])
 
+    def scores(bed, stand):
+        monkeypatch.setattr(RJ, "category_scores", lambda text: ("minilm", ((bed, "bed"), (stand, "nightstand"))))
+
     stand, bed = member("a", "nightstand"), member("b", "bed")
     night = TargetSpec(name="bed", role="primary", phrases=["bed", "bed"], any_of=["nightstand"], purpose="to sleep")
+    scores(0.47, 0.41)
     assert _best_serving([stand, bed], night) == [bed]
     assert _best_serving([stand], night) == [stand]  # the only one seen answers
+    scores(0.47, 0.45)  # within half the serving margin: a tie, the judge's other rules decide
+    assert _best_serving([stand, bed], night) == [stand, bed]
+    scores(0.47, 0.41)
     choice = night.model_copy(update={"purpose": ""})  # a choice question: the ranking decides
     assert _best_serving([stand, bed], choice) == [stand, bed]

@@ -26,7 +26,7 @@ Decision order, first match wins:
    ambiguity, accept the highest-scoring, or the closest fit (``_closest_fit``: the one whose
    colour is clearly closest to an asked colour none shows by name, or the one nearest the
    landmark they all stand near), among those of the category that serves a purpose reading
-   best (``_best_serving``: a bed, not a nightstand, for "a place to spend the night"); members that all fit the plan's
+   clearly best (``_best_serving``: a bed, not a nightstand, for "a place to spend the night"); members that all fit the plan's
    group - "one of the twin lamps" - are no ambiguity: any member answers; else continue with
    routing follow-ups while budget remains, else accept the best non-contradicted candidate.
 
@@ -60,6 +60,7 @@ from finder.config import StageOptions, configure
 from finder.evidence.cards import count_progress, missing_choices
 from finder.evidence.color import COLOUR_MARGIN, colour_distance
 from finder.language import vocab as V
+from finder.language.purpose import MARGINS, category_scores
 from finder.registry import register
 from finder.stages import Judge
 from finder.state import (
@@ -182,19 +183,24 @@ def _closest_fit(group: list[Assessed], colour: str | None = None) -> tuple[Asse
 
 def _best_serving(group: list[Assessed], target: TargetSpec) -> list[Assessed]:
     """Of tied members whose labels are several of the categories that serve a use ("a place to
-    spend the night": bed, nightstand), those of the category that serves it best: the plan's
-    order, the target's name first, then ``any_of`` (best first). Any of them answers when it is
-    the only one seen; seen together, the better-serving one is meant. Other targets: ``group``."""
+    spend the night": bed, nightstand), those of the category that serves it clearly best: its
+    score (``purpose.category_scores``) leads every other member's category by half the serving
+    margin (``purpose.MARGINS``). Any of them answers when it is the only one seen; seen
+    together, the clearly better-serving one is meant. Scores that tie (the lexical measure often
+    gives two categories the same) keep the group, as does any other target."""
     if not target.purpose:
         return group
-    order = [V.canonical(n) for n in (target.name, *target.any_of)]
-
-    def rank(a: Assessed) -> int:
-        c = V.canonical(a.card.label)
-        return order.index(c) if c in order else len(order)
-
-    best = min(rank(a) for a in group)
-    return [a for a in group if rank(a) == best]
+    backend, ranked = category_scores(target.purpose)
+    score = {c: s for s, c in ranked}
+    cats = [V.canonical(a.card.label) for a in group]
+    have = {c: score.get(c, 0.0) for c in cats if c is not None}
+    if len(have) < 2:
+        return group
+    name, best = max(have.items(), key=lambda kv: kv[1])
+    lead = min(best - s for c, s in have.items() if c != name)
+    if lead < MARGINS[backend] / 2:
+        return group
+    return [a for a, c in zip(group, cats) if c == name]
 
 
 def _lightness_pick(group: list[Assessed], colour: str) -> int | None:
