@@ -28,10 +28,9 @@ description's and of its bare name's (``NAME_WEIGHT``: what the model knows a "t
 for, which glosses often omit), except where the name holds a word of the phrase ("night" in
 "nightstand" for "a place to spend the night": the name then echoes the word, not the use). A
 category the phrase itself names is the served object, not the server ("where the dirty plates
-go" is not a plate). When none clears the threshold, the
-best one is still a *weak* reading if it clears ``WEAK_FLOORS`` (MiniLM only; noted in the
-reading); else the parser cuts the phrase and notes it, never reading its words ("the news")
-as the object.
+go" is not a plate). When none clears the threshold, the best one is still a *weak* reading if
+it clears ``WEAK_FLOORS`` (MiniLM only; noted in the reading); else the parser cuts the phrase
+and notes it, never reading its words ("the news") as the object.
 
 Thresholds and margins were calibrated on the even half of tests/support/purpose_cases.py and
 reported on the other half (benchmarks/bench_purpose.py prints the sweep and the figures). The
@@ -409,9 +408,10 @@ def lexical_scores(text: str, descs: list[str]) -> list[float]:
 
 def _name_echoes(category: str, said: list[str]) -> bool:
     """Whether the category's name holds a content word of the phrase (stemmed; as a part of a
-    word when it has 4 letters or more): "tv" in "tv stand", "night" in "nightstand" for "a place to spend the night", "wash" in "washing machine"
-    for "where could I wash my hands". The name's similarity to the phrase then measures the
-    shared word, not what the object is for, so the category is scored by its descriptions alone."""
+    word when it has 4 letters or more): "tv" in "tv stand", "night" in "nightstand" for "a place
+    to spend the night", "wash" in "washing machine" for "where could I wash my hands". The
+    name's similarity to the phrase then measures the shared word, not what the object is for,
+    so the category is scored by its descriptions alone."""
     parts = [_stem(part) for part in category.split()]
     return any(w == part or (len(w) >= 4 and w in part) for w in said for part in parts)
 

@@ -26,9 +26,10 @@ Decision order, first match wins:
    ambiguity, accept the highest-scoring, or the closest fit (``_closest_fit``: the one whose
    colour is clearly closest to an asked colour none shows by name, or the one nearest the
    landmark they all stand near), among those of the category that serves a purpose reading
-   clearly best (``_best_serving``: a bed, not a nightstand, for "a place to spend the night"); members that all fit the plan's
-   group - "one of the twin lamps" - are no ambiguity: any member answers; else continue with
-   routing follow-ups while budget remains, else accept the best non-contradicted candidate.
+   clearly best (``_best_serving``: a bed, not a nightstand, for "a place to spend the night");
+   members that all fit the plan's group - "one of the twin lamps" - are no ambiguity: any
+   member answers; else continue with routing follow-ups while budget remains, else accept the
+   best non-contradicted candidate.
 
 It never returns continue at the last loop (``state.loop_index == config.max_loops - 1``).
 With config ``ask`` "auto", a final accept or abort between tied candidates becomes the fourth
