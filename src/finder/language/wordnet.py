@@ -278,5 +278,7 @@ def abstract_noun(word: str) -> bool:
     """Whether WordNet's first noun reading of ``word`` is an abstraction ("look", "lot",
     "moment", "reflection"); False when WordNet lacks the word or its data."""
     wn = get_wordnet()
-    offsets = wn.senses(word).offsets if wn is not None else ()
-    return bool(offsets) and wn.synset(offsets[0]).lexfile in ABSTRACT_LEXFILES  # type: ignore[union-attr]
+    if wn is None:
+        return False
+    offsets = wn.senses(word).offsets
+    return bool(offsets) and wn.synset(offsets[0]).lexfile in ABSTRACT_LEXFILES

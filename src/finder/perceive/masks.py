@@ -168,7 +168,7 @@ class MaskRuns:
         c0, c1, r0, n_rows = c0[keep], c1[keep], r0[keep], (r1 - r0)[keep]
         if len(n_rows) and n_rows.max() > 1:  # an upsampled row: one segment per destination row
             seg = np.repeat(np.arange(len(n_rows)), n_rows)
-            rows = r0[seg] + np.arange(len(seg)) - np.repeat(np.cumsum(n_rows) - n_rows, n_rows)
+            rows = _expand(r0, n_rows)  # r0[k], r0[k] + 1, ... for each segment k
             order = np.argsort(rows, kind="stable")  # a row's segments come from one source row, in order
             rows, c0, c1 = rows[order], c0[seg][order], c1[seg][order]
         else:
@@ -185,7 +185,7 @@ def _row_segments(s: np.ndarray, e: np.ndarray, w: int) -> tuple[np.ndarray, np.
         return ya, s - ya * w, e - ya * w
     n = yb - ya + 1
     run = np.repeat(np.arange(len(s)), n)
-    row = ya[run] + np.arange(len(run)) - np.repeat(np.cumsum(n) - n, n)
+    row = _expand(ya, n)  # each run's rows, ya to yb
     x0 = np.where(row == ya[run], s[run] - row * w, 0)
     x1 = np.where(row == yb[run], e[run] - row * w, w)
     return row, x0, x1
