@@ -274,3 +274,24 @@ def test_the_loop_stops_when_nothing_new_is_left_to_look_at():
     assert res.reason.startswith("every routable frame is explored")
     bathroom = set(Finder("adaptive").stages.router.routable(res.trace[0].plan, scene))
     assert bathroom <= {f for s in res.trace for f in s.routed_frames}
+
+
+def test_seen_keys_are_inherited_one_to_one():
+    # one mug candidate seen in loop 0; loop 1 tells two mugs 0.12 m apart from each other: the
+    # nearer keeps the key, the other keeps its own (two objects under one key read as one)
+    loop = Finder("adaptive").loop
+
+    def mug(key, x, loop_index):
+        return S.Candidate(
+            key=key, target="mug", role="primary", label="mug", centroid=(x, 0.0, 1.0), bbox_min=(x - 0.04, -0.04, 0.95),
+            bbox_max=(x + 0.04, 0.04, 1.05), n_points=50, n_views=1, score=0.9, loop_index=loop_index,
+        )  # fmt: skip
+
+    state = S.LoopState(
+        request=S.FinderRequest(query="the mug"), seen_candidates={"L0-mug-0": mug("L0-mug-0", 0.05, 0)}
+    )
+    got = loop._inherit_keys([mug("L1-mug-0", 0.0, 1), mug("L1-mug-1", 0.12, 1)], state)
+    assert [c.key for c in got] == ["L0-mug-0", "L1-mug-1"]
+    assert got[0].loop_index == 0 and got[1].loop_index == 1
+    far = loop._inherit_keys([mug("L1-mug-0", 2.0, 1)], state)
+    assert [c.key for c in far] == ["L1-mug-0"]  # beyond merge_distance: a new object

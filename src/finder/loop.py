@@ -207,7 +207,7 @@ class FinderLoop:
     ) -> list[Candidate]:
         with _stage("candidates"):
             cands = self.stages.candidates.build(scene, ep.detections.get(target.name, []), self.config, loop_index)
-            cands = [self._inherit_key(c, state) for c in cands]
+            cands = self._inherit_keys(cands, state)
             return self._sighted(ep, scene, target, cands) if target.role == "primary" else cands
 
     def _sighted(self, ep: _Episode, scene: Scene, target: TargetSpec, cands: list[Candidate]) -> list[Candidate]:
@@ -222,21 +222,36 @@ class FinderLoop:
             )
             return [c.model_copy(update={"n_sightings": n}) for c, n in zip(cands, seen)]
 
-    def _inherit_key(self, cand: Candidate, state: LoopState) -> Candidate:
-        """Keep a candidate's key stable across loops so hints and history refer to the same object."""
-        best, best_d = None, self.config.merge_distance
-        for old in state.seen_candidates.values():
-            if old.target != cand.target:
+    def _inherit_keys(self, cands: list[Candidate], state: LoopState) -> list[Candidate]:
+        """Keep candidates' keys stable across loops so hints and history refer to the same object.
+
+        A candidate inherits the key of the seen candidate of its target nearest to it (centroids
+        within ``merge_distance``), one to one: closest pairs first, each seen key given to one
+        candidate at most. Two mugs 0.1 m apart, merged into one candidate in one loop and told
+        apart in the next, are two candidates (one keeps the key, the other its own), never two
+        candidates under one key (which would read as one object everywhere downstream).
+        """
+        limit = self.config.merge_distance
+        pairs = []
+        for i, cand in enumerate(cands):
+            for old in state.seen_candidates.values():
+                if old.target == cand.target:
+                    d = float(np.linalg.norm(np.subtract(old.centroid, cand.centroid)))
+                    if d < limit:
+                        pairs.append((d, i, old))
+        out = list(cands)
+        # a candidate already under a seen key (a target rebuilt in the same loop) keeps it
+        taken_new = {i for i, c in enumerate(cands) if c.key in state.seen_candidates}
+        taken_old = {cands[i].key for i in taken_new}
+        for _, i, old in sorted(pairs, key=lambda p: (p[0], p[1], p[2].key)):
+            if i in taken_new or old.key in taken_old:
                 continue
-            d = float(np.linalg.norm(np.subtract(old.centroid, cand.centroid)))
-            if d < best_d:
-                best, best_d = old, d
-        if best is None or best.key == cand.key:
-            return cand
-        old_key = cand.key
-        renamed = cand.model_copy(update={"key": best.key, "loop_index": best.loop_index})
-        self.stages.candidates.rekey(old_key, best.key)  # builders that keep points follow the rename
-        return renamed
+            taken_new.add(i)
+            taken_old.add(old.key)
+            if old.key != cands[i].key:
+                out[i] = cands[i].model_copy(update={"key": old.key, "loop_index": old.loop_index})
+                self.stages.candidates.rekey(cands[i].key, old.key)  # builders that keep points follow
+        return out
 
     # ------------------------------------------------------------ one loop
     def _run_loop(self, ep: _Episode, scene: Scene, request: FinderRequest, state: LoopState) -> LoopSnapshot:

@@ -103,6 +103,7 @@ HintKind = Literal[
     "reading",
     "confusable_check",  # the judge: a confusable category detected under the target's name, so labels vote
     "landmark_check",  # the judge: a landmark's confusable category detected under the landmark's name
+    "survey",  # the judge: the answer needs instances not seen yet (a group's census), frames at half the stride
     "rescue",  # the router: no primary seen yet, frames around the support candidates first
 ]
 # Why a fact explicitly contradicts the query (finder.verify.facts.Contradiction): a known other
@@ -575,6 +576,10 @@ class NextLoopHints(StateModel):
     # support name -> its confusable categories to detect under the support's name next loop (a
     # landmark that may be its confusable: its candidates' labels vote; verify.corroboration)
     landmark_checks: dict[str, list[str]] = Field(default_factory=dict)
+    # the answer depends on instances not seen yet ("the lone toy" with two toys seen, each the
+    # other's nearest; "one of the pair" with no pair seen): the next loop routes its scopes at
+    # half the frame stride, so twice the fresh frames are looked at (``finder.plan.router``)
+    survey: bool = False
 
 
 class HintEffect(StateModel):

@@ -226,3 +226,17 @@ def test_two_tied_by_symmetry_send_the_next_loop_elsewhere():
     assert d.action == "continue" and "too close to call" in d.reason
     assert d.hints.follow_up_candidates == [] and "not seen yet" in d.hints.notes[0]
     assert any(c.kind == "frames" for c in d.hints.explored_constraints)
+    assert d.hints.survey  # a census: the next loop looks at twice the fresh frames
+
+
+def test_one_of_a_pair_with_no_pair_seen_looks_on_and_accepts_at_the_last_loop():
+    # "one of the twin lamps" and one lamp seen: its group is undecided, not a lamp without a twin
+    p = the_plan("lamp", group=PAIR)
+    ctx = build(p, [thing("lamp-a", 0.0, target="lamp", size=0.3)])
+    d = judge(p, ctx, loop_index=0)
+    assert d.action == "continue" and "no group for 'one of the twin' is seen yet" in d.reason
+    assert d.hints.survey and d.hints.follow_up_candidates == []
+    last = judge(p, ctx, loop_index=CFG.max_loops - 1)
+    assert last.action == "accept" and last.selected == "lamp-a"
+    seen = judge(p, build(p, lamps()), loop_index=0)  # the pair is seen: no looking on
+    assert seen.action == "accept" and not (seen.hints and seen.hints.survey)

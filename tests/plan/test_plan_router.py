@@ -79,6 +79,20 @@ def test_stride_and_per_loop_offset():
     assert [van_der_corput(i) for i in range(4)] == [0.0, 0.5, 0.25, 0.75]
 
 
+def test_a_survey_hint_halves_the_stride_of_the_next_loop():
+    # "the lone stool" with two seen, each the other's nearest: a census, twice the fresh frames
+    from finder.state import NextLoopHints
+
+    cfg = FinderConfig(frame_stride=10)
+    router = ScopeRouter()
+    for survey, step in ((False, 10), (True, 5)):
+        hints = NextLoopHints(preference="routing", survey=survey)
+        state = LoopState(request=FinderRequest(query="the lone mug"), loop_index=1, hints=hints)
+        frames = router.route(_plan(global_reserve=200), SCENE, state, cfg)
+        assert len(frames) == 200 // step and np.all(np.diff(frames) == step)
+        assert any(e.kind == "survey" for e in router.hint_effects) is survey
+
+
 def test_budget_soft_scopes_and_reserve():
     cfg = FinderConfig(frame_stride=1, frame_cap=200)
     plan = _plan(soft_scopes=[Scope(kind="room", name="office")], frame_budgets={"room:office": 30}, global_reserve=10)

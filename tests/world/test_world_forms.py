@@ -109,6 +109,26 @@ def test_every_form_on_the_constructed_house(house):
     assert not [q for q in rr if q.form_detail["kind"] == "wall" and q.category == "floor lamp"]
 
 
+def test_a_group_with_a_member_in_no_frame_is_not_asked(tmp_path):
+    # stool 7 is in no frame: the recording shows stool 6 alone, so neither "the stool apart from
+    # the others" (8) nor "one of the pair" (6, 7) can be told from it; the chairs' row still can
+    scene = Scene(
+        name="house",
+        root=tmp_path,
+        frames=toy_frames(tmp_path, HOUSE, invisible={7}),
+        color_intrinsics=K,
+        depth_intrinsics=K,
+        depth_scale=1000.0,
+        rooms=ROOMS,
+        objects=list(HOUSE),
+        **split_metadata({}),
+    )
+    fs = generate_forms_set(scene, seed=3)
+    assert not [q for q in by_form(fs, "group") if q.category == "stool"]
+    assert [q.valid_ids for q in by_form(fs, "group", "middle")] == [[10]]
+    assert fs.drops["group"].get("member_not_visible", 0) >= 1
+
+
 def test_choice_winner_is_recomputed_from_the_boxes(house):
     objs = {x.id: x for x in HOUSE}
     qs = by_form(generate_forms_set(house, seed=3), "choice")
@@ -162,7 +182,10 @@ def test_absent_queries_have_no_valid_instance(house):
 def test_demo_scene_forms_valid_sets_visible_and_recomputed(demo):
     fs = generate_forms_set(demo, seed=0)
     forms = {q.form for q in fs.queries}
-    assert forms >= {"purpose", "choice", "group", "two_hop", "long_description", "absent"}
+    # no group: its one group of phones has a phone in no frame (member_not_visible); the
+    # constructed house covers groups
+    assert forms >= {"purpose", "choice", "two_hop", "long_description", "absent"}
+    assert fs.drops["group"].get("member_not_visible") == 1
     vis, qc = visibility_stats(demo, QCConfig()), QCConfig()
     objs = {x.id: x for x in demo.objects}
     for q in fs.queries:

@@ -239,6 +239,11 @@ class ScopeRouter(FrameRouter):
         # (blind repetition; the paper's "No Feedback" clears every carried hint)
         schedule = state.loop_index if config.feedback else 0
         r = _Routing(self, scene, config, places, inventory, constraints, explored, schedule)
+        if hints is not None and hints.survey:  # a census: twice the fresh frames of the scopes
+            r.stride = max(1, config.frame_stride // 2)
+            effects.append(
+                effect("survey", f"instances not seen yet decide: frame stride {config.frame_stride} -> {r.stride}")
+            )
         if hints is not None:
             self._constraint_effects(scene, inventory, sp.explored_constraints, explored, places, effects)
             if demote:
@@ -422,6 +427,7 @@ class _Routing:
         self.inventory, self.constraints, self.explored = inventory, constraints, explored
         self.in_inventory = set(inventory)
         self.inventory_rows = scene.table.rows_of(inventory)
+        self.stride = config.frame_stride  # halved for a survey (``NextLoopHints.survey``)
         self.offset_v = van_der_corput(schedule)
         self.rng = np.random.default_rng([config.seed, schedule])
         self.chosen: list[int] = []
@@ -434,7 +440,7 @@ class _Routing:
         return np.asarray(self.inventory, dtype=np.int64)[inside].tolist()
 
     def strided(self, pool: list[int]) -> list[int]:
-        step = self.config.frame_stride
+        step = self.stride
         off = int(self.offset_v * step) % max(1, min(step, len(pool)))
         return pool[off::step]
 

@@ -423,12 +423,13 @@ class EvidenceJudge(Judge):
         retarget: Sequence[str] = (),
         check: Sequence[str] = (),
         marks: dict[str, list[str]] | None = None,
+        survey: bool = False,
     ) -> NextLoopHints:
         """The next-loop hints; every field is read by the next loop (``finder.plan.hints``).
         Deprioritized: the rejected candidates and viable ones far behind the best (more than
         twice the margin) that are not followed up. ``retarget``: the supports to retarget;
         ``check``: the confusable categories to detect under the primary's name; ``marks``: those
-        to detect under each landmark's name."""
+        to detect under each landmark's name; ``survey``: the answer needs instances not seen yet."""
         rejected = [a for a in ev if a.contra]
         viable = [a for a in ev if not a.contra]
         follow_keys = {a.key for a in follow}
@@ -448,6 +449,7 @@ class EvidenceJudge(Judge):
             retarget_supports=list(retarget),
             check_labels=list(check),
             landmark_checks=dict(marks or {}),
+            survey=survey,
         )
 
     @staticmethod
@@ -610,8 +612,9 @@ class EvidenceJudge(Judge):
         return self._follow_up(v, reason, "routing", self._locked(v.plan), notes)
 
     def _unsettled(self, v: _Viable) -> JudgeDecision | None:
-        """Rule 3 (several viable while a support was detected nowhere: retarget it once), and a
-        leader whose count of a support is not reached yet; None: neither applies."""
+        """Rule 3 (several viable while a support was detected nowhere: retarget it once), a
+        leader whose count of a support is not reached yet, and a leader whose group ("one of the
+        pair") is undecided: no group of the stated size seen yet; None: none applies."""
         if len(v.viable) > 1 and v.missing and not v.last:  # relation evidence unavailable, not negative
             names = ", ".join(f"'{s.name}'" for s in v.missing)
             pref: HintPreference = (
@@ -636,6 +639,21 @@ class EvidenceJudge(Judge):
                 f"{best.key} leads but its count of {', '.join(unsettled)} is not settled; "
                 "looking at the candidates again from other frames",
                 [f"count of '{name}' not reached yet on {best.key}" for name in unsettled],
+            )
+        spec, member = v.plan.group, best.card.group
+        if spec is not None and spec.strict and member is not None and member.satisfied is None and not v.last:
+            # "one of the pair of mugs" and no group of the stated size seen yet: the leader's group is
+            # undecided (``finder.evidence.groups``), so fresh frames look for members not seen yet
+            why = f"{best.key} leads but no group for '{spec.word or spec.kind}' is seen yet ({member.reason})"
+            hints = self._hints(
+                v.plan, v.context, v.state, v.ev, [], "routing", self._locked(v.plan), [why], survey=True
+            )
+            return self._decide(
+                "continue",
+                f"{why}; looking for members not seen yet",
+                best.key,
+                self.thresholds.continuing * v.base,
+                hints,
             )
         return None
 
@@ -807,7 +825,8 @@ class EvidenceJudge(Judge):
             # member not seen yet decides, so the next loop looks elsewhere, not at these two again
             unseen = spec.quantity in ("isolation", "centrality") and rk.n_ranked <= 2
             notes = [f"ranking ambiguous: {why}" + ("; looking for members not seen yet" if unseen else "")]
-            hints = self._hints(plan, context, state, ev, [] if unseen else close, "routing", self._locked(plan), notes)
+            follow = [] if unseen else close
+            hints = self._hints(plan, context, state, ev, follow, "routing", self._locked(plan), notes, survey=unseen)
             return self._decide(
                 "continue", f"{why}; gathering more views", best.key, self.thresholds.continuing * base, hints
             )

@@ -19,7 +19,8 @@ one room. Forms and their definitions:
   in scope; the spatial set's margins (:class:`SpatialConfig` ``rel_margin`` for volume and
   extent, ``distance_margin`` for gaps). Valid set = the winner.
 - ``group``: "the lone X", "one of the pair of Xs", "the middle X of the row", as defined in
-  :mod:`finder.world.queries.forms_geometry`.
+  :mod:`finder.world.queries.forms_geometry`. Every instance of the scope must be seen as an
+  anchor is (a member in no frame leaves the group undecidable from the recording).
 - ``two_hop``: "the X on the Y that stands by the Z": X on Y (support graph) where Y is near
   Z (scene graph ``near``: box gap < ``near_gap``). Valid set = the X in scope on a Y near a Z.
   Kept only when the second hop decides (the one-hop reading "X on a Y" has more instances;
@@ -197,6 +198,11 @@ class FormsWriter(_SpatialWriter):
                 self.drop("group", f"{kind}:{reason}")
             return []
         if not self.all_seen("group", valid):
+            return []
+        # the group is read from the recording: a member in no frame makes the answer undecidable
+        # from it (a vase hidden behind its twin makes the other vase look lone)
+        if not all(self.anchor_seen(i) for i in ids):
+            self.drop("group", "member_not_visible")
             return []
         noun = self.noun(cat)
         if noun is None:
