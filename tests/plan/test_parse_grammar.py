@@ -55,6 +55,10 @@ def ranking(q):
         ("the vase to the right of the clock", "vase", [("clock", "right_of")]),
         ("the chair facing the desk", "chair", [("desk", "facing")]),
         ("the chair at the end of the table", "chair", [("table", "near")]),
+        # where it is now, as a fetch request says it: on, in or at the landmark
+        ("grab the cup from the table", "cup", [("table", "near")]),
+        ("could u get me the remote thingy from the couch", "remote", [("sofa", "near")]),
+        ("the book from the shelf", "book", [("shelf", "near")]),
         ("the keyboard on the desk next to the monitor", "keyboard", [("desk", "on"), ("monitor", "next_to")]),
         ("the lamp between the sofa and the armchair", "lamp", [("sofa", "between"), ("armchair", "between")]),
         ("a table in between the bed and the window", "table", [("bed", "between"), ("window", "between")]),
@@ -597,3 +601,11 @@ def test_an_ordinal_before_a_floor_word_that_starts_a_category_counts_objects_no
     assert not p.floors
     storey = parse_query("the lamp on the second floor")  # a storey still
     assert storey.primary is not None and storey.primary.name == "lamp" and storey.floors
+
+
+def test_words_after_the_object_that_name_no_thing_are_not_its_head():
+    # "quick" is a WordNet noun of the body, "rack" one of a thing: "towel rack" keeps its head
+    q = parse_query("gimme the kettle real quick")
+    assert q.primary.name == "kettle"
+    made = parse_query("a bowl made from glass")  # "made from" is a material, not a landmark
+    assert made.primary.name == "bowl" and made.primary.attributes.material == "glass" and not made.supports

@@ -135,6 +135,7 @@ TABLE: tuple[RelationDef, ...] = (
             "surrounded by",
             "with",
             "out from",  # "the chair pulled out from the table"
+            "from",  # "grab the cup from the table", "the book from the shelf": where it is now (on, in or at)
         ),
         negated_words=("far from", "far away from", "away from", "without"),
         inverse="near",

@@ -250,17 +250,18 @@ def purpose_window(
     ``first`` are the serving categories of the parse; ``previous`` the last loop's primary
     (None in the first loop); ``seen_labels`` the labels of the primary candidates seen so far;
     ``detected`` the detections so far per target name. The last loop's categories are kept
-    while a candidate is one of them or a kind of one, or any of them was detected (its
-    candidates may still form from more views). Otherwise the categories move down the
+    while a candidate is one of them or a kind of one, or any of them was detected and no
+    candidate formed yet (its candidates may still form from more views); detections that only
+    formed candidates of other labels ("chair" finding side tables) keep nothing. Otherwise the categories move down the
     purpose's ranking (``purpose.next_window``) once every ``PURPOSE_LOOPS`` loops (a loop's
     empty search may be its frames', not the categories'), and stay on the last ones when the
     ranking has none left."""
     if previous is None or previous.purpose != text:
         return first, None
     window = [previous.name, *previous.any_of]
-    if any(detected.get(c, 0) for c in window):
-        return window, None
     if any(V.canonical(lb) in window or any(kind_of(lb, c) for c in window) for lb in seen_labels):
+        return window, None
+    if any(detected.get(c, 0) for c in window) and not seen_labels:  # no candidate formed yet
         return window, None
     windows, tried = [first], list(first)
     while len(windows) <= loop_index // PURPOSE_LOOPS and (nxt := next_window(text, tried)):

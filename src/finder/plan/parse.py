@@ -499,7 +499,7 @@ def _segments(tok: list[str]) -> list[Segment]:
     i = 0
     while i < len(tok):
         hit = None
-        if tok[i] in _REL_FIRST:
+        if tok[i] in _REL_FIRST and not (tok[i] == "from" and i and tok[i - 1] == "made"):  # "made from oak"
             hit = next(((k, r) for k, r in _REL_KEYS if tuple(tok[i : i + len(k)]) == k), None)
         if hit:
             key, rel = hit
@@ -557,10 +557,10 @@ def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
 
 
 def _made_of(tok: list[str], attrs: TargetAttributes) -> list[str]:
-    """Read "made of wood" / "made out of metal" as the material ("made of oak", no material
+    """Read "made of wood" / "made out of metal" / "made from glass" as the material ("made of oak", no material
     the lexicon knows, as a detail); return the other tokens."""
     for k in range(len(tok) - 1):
-        if tok[k] == "of" and k and tok[k - 1] in {"made", "out"}:
+        if tok[k] in ("of", "from") and k and tok[k - 1] in {"made", "out"}:
             start = k - 1 - (k >= 2 and tok[k - 1] == "out" and tok[k - 2] == "made")
             if tok[k + 1] in L.MATERIALS:
                 attrs.material = L.MATERIALS[tok[k + 1]]
@@ -709,8 +709,10 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     # a personal pronoun opens a reduced relative clause ("the chair I sat on", "the mug you gave me"):
     # nothing from it on is part of the noun phrase's head
     after = after[: next((i for i, t in enumerate(after) if t in CLAUSE_SUBJECTS), len(after))]
-    if any(_is_head_noun(t) and not O.abstract(t) for t in after):  # not "the bag that is place lower"
-        best = None  # "towel rack": an unknown noun follows the category, so it is the head
+    # "towel rack": a noun of a thing follows the category, so it is the head; not "the bag that
+    # is place lower" nor "the kettle real quick" (WordNet's "quick" is a part of the body)
+    if any(_is_head_noun(t) and O.concrete(t) and not O.abstract(t) for t in after):
+        best = None
     lemma: list[str] = []
     if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
         lemma = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
