@@ -242,3 +242,13 @@ def test_a_use_no_category_serves_but_naming_an_object_is_read_by_that_object(mo
     p = parse_query("where the dirty plates go")
     assert p.primary is not None and p.primary.name == "plate"  # what a plain lookup finds, noted
     assert any("read by the object it names" in n for n in p.notes)
+
+
+def test_a_demonstrative_light_noun_opens_a_use_and_a_place_names_no_object() -> None:
+    # "that thing you use to boil water" is a use; "that thing on the desk" names no object (the
+    # desk is where it is), as "the thing on the desk" does not
+    span = P.find_purpose(tokenize("that thing you use to boil water"))
+    assert span is not None and span.start == 0
+    assert P.find_purpose(tokenize("the thing I use to boil water")) is not None
+    for query in ("that thing on the desk", "the thing on the desk"):
+        assert parse_query(query).primary is None

@@ -609,3 +609,30 @@ def test_words_after_the_object_that_name_no_thing_are_not_its_head():
     assert q.primary.name == "kettle"
     made = parse_query("a bowl made from glass")  # "made from" is a material, not a landmark
     assert made.primary.name == "bowl" and made.primary.attributes.material == "glass" and not made.supports
+
+
+@pytest.mark.parametrize(
+    "query, target, landmarks",
+    [
+        ("the lamp, no wait, the vase on the shelf", "vase", [("shelf", "on")]),
+        ("bring me the cup, sorry, I mean the mug", "mug", []),
+        ("the lamp no wait the vase", "vase", []),
+        ("the lamp, actually the vase", "vase", []),
+        ("not the mug, the cup", "cup", []),
+        # a correction of the place keeps the object
+        ("the mug on the table, no, on the counter", "mug", [("counter", "on")]),
+    ],
+)
+def test_a_speakers_correction_replaces_what_it_corrects(query, target, landmarks):
+    q = parse_query(query)
+    assert q.primary.name == target and supports(q) == landmarks
+    assert any(n.startswith("corrected by the speaker") for n in q.notes)
+
+
+@pytest.mark.parametrize(
+    "query",
+    ["the mug that is actually on the desk", "the chair with no cushion", "the one I mean is on the desk"],
+)
+def test_words_of_a_correction_inside_a_description_correct_nothing(query):
+    q = parse_query(query)
+    assert not any(n.startswith("corrected by the speaker") for n in q.notes)

@@ -13,6 +13,10 @@ its text-speak), so a list is the honest resource.
   words closed by a colon ("quick question:", "task:") when no category word is in it;
 - ``CHATTER_WORDS`` / ``CHATTER_PHRASES``: sign-offs dropped at the end ("cheers", "thanks a lot",
   "if you can"; not "please", which the parser already skips anywhere);
+- ``REPAIR_PHRASES`` / ``REPAIR_WORDS``: a speaker's correction of what they just said ("the lamp,
+  no wait, the vase", "the cup, sorry, I mean the mug"): what follows replaces the object (or, when
+  it opens with a relation, the place) said before it (``finder.plan.parse``); a single word only
+  after a comma ("the lamp, actually the vase"; "actually on the desk" is no correction);
 - ``FUNCTION_WORDS``: pronouns, prepositions, conjunctions, auxiliaries and other closed-class
   words WordNet (nouns, verbs, adjectives, adverbs only) does not list; the spelling corrector
   (``finder.language.spelling``) treats them as known and may correct to them.
@@ -171,6 +175,21 @@ CHATTER_PHRASES: tuple[tuple[str, ...], ...] = (
     ("when", "you", "get", "a", "chance"),
     ("ta", "very", "much"),
 )
+REPAIR_PHRASES: tuple[tuple[str, ...], ...] = (
+    ("no", "wait"),
+    ("wait", "no"),
+    ("no", "sorry"),
+    ("sorry", "no"),
+    ("no", "actually"),
+    ("actually", "no"),
+    ("i", "mean"),
+    ("i", "meant"),
+    ("or", "rather"),
+    ("scratch", "that"),
+    ("make", "that"),
+    ("not", "that", "one"),
+)
+REPAIR_WORDS = frozenset({"sorry", "actually", "oops", "rather", "correction", "wait", "no"})
 FUNCTION_WORDS = frozenset(
     """
     i me my mine myself we us our ours ourselves you your yours yourself yourselves he him his himself

@@ -62,6 +62,7 @@ from finder.language.wordnet import WordNet, abstract_noun, get_wordnet
 LIGHT_WORDS = frozenset({"something", "anything", "somewhere", "someplace", "anywhere", "stuff"})
 LIGHT_HEADS = frozenset({"place", "spot", "thing", "surface", "object", "item", "stuff"})
 LIGHT_DETS = frozenset({"a", "an", "some", "any"})
+DEFINITES = frozenset({"the", "that", "this"})  # "the thing that keeps food cold", "that thing you use to ..."
 # words a request may open with before the light noun ("could you find me", "I need", "is there")
 LEAD_WORDS = frozenset(
     """find locate show me i im am need needs want looking look for get grab fetch bring is there do
@@ -247,13 +248,19 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             span = (_where_clause(tok, i) if t == "where" else None) or _question(tok, i)
             if span is not None:
                 return span
-        the_head = t in LIGHT_HEADS and i and tok[i - 1] == "the" and tok[i + 1 : i + 2] in (["that"], ["which"])
-        the_head = the_head or (
-            t in LIGHT_HEADS
-            and i > 0
-            and tok[i - 1] == "the"
-            and _marker(tok, i + 1)
-            and tok[i + 1] in GENERIC_SUBJECTS | {"for", "to", "used"}  # "the thing for boiling water"
+        the_head = t in LIGHT_HEADS and i and tok[i - 1] in DEFINITES and tok[i + 1 : i + 2] in (["that"], ["which"])
+        the_head = (
+            the_head
+            or (
+                t in LIGHT_HEADS
+                and i > 0
+                and tok[i - 1] in DEFINITES
+                and _marker(tok, i + 1)
+                and (
+                    tok[i + 1] in GENERIC_SUBJECTS | {"for", "to", "used"}  # "the thing for boiling water"
+                    or tok[i + 2 : i + 3] == ["use"]  # "that thing I use to boil water"
+                )
+            )
         )
         if the_head and tok[i + 2 : i + 3] and tok[i + 2] in POSITION_VERBS:
             the_head = False  # "the thing that sits on the desk": a place, not a use
@@ -263,7 +270,7 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
         if light and _lead_ok(tok, start) and _marker(tok, i + 1):
             end = _clause_end(tok, i + 1)
             return PurposeSpan(start, end, " ".join(tok[start:end]), " ".join(tok[i + 1 : end]))
-        if t not in LEAD_WORDS and "and" not in tok[i:] and not (t == "the" and tok[i + 1 : i + 2] in _HEADS):
+        if t not in LEAD_WORDS and "and" not in tok[i:] and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS):
             return None
     return None
 

@@ -196,6 +196,7 @@ LEAD = {
 }
 PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
 CLAUSE_SUBJECTS = L.SUBJECT_PRONOUNS  # one after a noun starts a relative clause without "that"
+DEMONSTRATIVES = frozenset({"that", "this", "these", "those"})
 LIGHT_NOUNS = frozenset({"thing", "object", "item", "stuff"})  # nouns that name no kind of object
 SAME = {"same"}
 OTHER = {"another", "other", "different", "second"}
@@ -1072,7 +1073,9 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
         out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
     np_ = parse_np(first[k:]) if first[k:] else None
     out.light_subject = (
-        np_ is None and bool(LIGHT_NOUNS & set(first[k:])) and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS
+        np_ is None
+        and bool(LIGHT_NOUNS & set(first[k:]))
+        and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS | DEMONSTRATIVES  # "that thing on the desk"
     )
     if np_ is not None and not k and out.lead in NOUN_POSITION and np_.text:  # "find the phne", "which flora"
         np_.text = f"{out.lead} {np_.text}"
@@ -1382,10 +1385,57 @@ def parse_query(query: str) -> ParsedQuery:
     return out
 
 
+_AUXILIARIES = frozenset({"is", "are", "was", "were", "s", "do", "does", "did", "has", "have", "had"})
+
+
+def _repair_at(tok: list[str], i: int) -> int:
+    """The length of the correction marker at ``tok[i]`` (``chat.REPAIR_PHRASES``; a
+    ``REPAIR_WORDS`` word after a comma, "no" between commas), 0 for none."""
+    for phrase in C.REPAIR_PHRASES:
+        if tuple(tok[i : i + len(phrase)]) == phrase:
+            # "the one I mean is ...": a relative clause on a pronoun, no correction
+            return 0 if phrase[0] == "i" and tok[i - 1] in PRONOUNS | DETERMINERS | LIGHT_NOUNS else len(phrase)
+    if tok[i] in C.REPAIR_WORDS and tok[i - 1] == "," and (tok[i] != "no" or tok[i + 1 : i + 2] == [","]):
+        return 1
+    return 0
+
+
+def _self_repair(tok: list[str]) -> tuple[list[str], str | None]:
+    """A sentence corrected by its speaker, and the note saying so; ``tok`` and None when there is
+    no correction. After the last marker (``_repair_at``), words that name an object replace
+    what was said before ("the lamp, no wait, the vase on the shelf" -> "the vase on the shelf");
+    words that open with a relation replace the earlier place ("the mug on the table, no, on the
+    counter" -> "the mug on the counter"); anything else leaves the sentence as it was. "not the
+    mug, the cup" sets the first object aside the same way."""
+    cuts = [(i, n) for i in range(1, len(tok)) if (n := _repair_at(tok, i))]
+    if cuts:
+        i, n = cuts[-1]
+    elif tok[:1] == ["not"] and "," in tok:
+        i, n = tok.index(","), 1
+    else:
+        return tok, None
+    before = [t for t in tok[:i] if t != ","]
+    after = tok[i + n :]
+    while after and after[0] == ",":
+        after = after[1:]
+    if not before or not after or after[0] in _AUXILIARIES:  # "..., I mean is it on the desk"
+        return tok, None
+    if after[0] in _REL_FIRST:
+        head = before[: next((k for k, t in enumerate(before) if k and t in _REL_FIRST), len(before))]
+        return head + after, f"corrected by the speaker: {' '.join(before)!r} -> {' '.join(head + after)!r}"
+    said = parse_sentence(after).primary
+    if said is not None and said.name and _not_an_object(said) is None:
+        return after, f"corrected by the speaker: {' '.join(before)!r} set aside for {' '.join(after)!r}"
+    return tok, None
+
+
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
     for sentence in G.split_sentences(tokenize(query)):
+        sentence, repaired = _self_repair(sentence)
         clause = parse_sentence(sentence)
+        if repaired is not None:
+            clause.notes.insert(0, repaired)
         subject = clause.primary
         if out is None:
             out = clause
