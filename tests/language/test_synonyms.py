@@ -149,3 +149,10 @@ def test_minilm_reads_what_wordnet_lacks_and_respects_the_head(minilm):
         assert L.resolve_noun(phrase) is None, phrase
     head = L.Resolution("x chair", "chair", "alias", head="chair")
     assert "armchair" in S._family("chair") and "toilet" not in S._family(head.category)
+
+
+def test_a_compound_is_not_read_as_the_category_its_modifier_names(minilm):
+    # an English compound names its last noun: a "phone charger" is no phone; a part's whole answers
+    res = L.resolve_noun("phone charger")
+    assert res is None or res.category != "phone"
+    assert L.resolve_noun("coffee mug").category == "mug"

@@ -636,3 +636,14 @@ def test_a_speakers_correction_replaces_what_it_corrects(query, target, landmark
 def test_words_of_a_correction_inside_a_description_correct_nothing(query):
     q = parse_query(query)
     assert not any(n.startswith("corrected by the speaker") for n in q.notes)
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [
+        ("the key to the front door", "key"),  # "to the door" completes the key: no door is searched
+        ("bring the mug to me", "mug"),
+    ],
+)
+def test_a_to_phrase_after_the_object_completes_it(query, target):
+    assert parse_query(query).primary.name == target

@@ -715,7 +715,22 @@ def _by_similarity(word: str, head: Resolution | None = None) -> Resolution | No
         return None
     if head is not None and cat not in _family(head.category):
         return None
+    if _echoes_modifier(word, cat):
+        return None
     return Resolution(word, cat, "text similarity", 0, head.head if head else "", head.modifiers if head else ())
+
+
+def _echoes_modifier(word: str, cat: str) -> bool:
+    """Whether a compound's similarity reading is the category its modifier names, while its head
+    is another thing ("phone charger" is no phone: an English compound names its last noun), not
+    a part of it ("lamp shade": a part of a lamp, which the lamp answers)."""
+    words = word.split()
+    wn = get_wordnet()
+    if len(words) < 2 or wn is None or V.canonical(" ".join(words[:-1])) != cat or not wn.is_noun(words[-1]):
+        return False
+    whole = set(words[:-1])
+    holonyms = {h for o in wn.senses(words[-1]).offsets for h in wn.synset(o).part_holonyms}
+    return not any(whole & set(wn.synset(h).lemmas) for h in holonyms)
 
 
 def _resolve_wordnet(wn: WordNet, words: list[str]) -> tuple[Resolution | None, bool]:

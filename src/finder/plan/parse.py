@@ -207,7 +207,7 @@ LEAD |= {"did", "put", "leave", "place", "placed", "kept", "keep", "wonder", "kn
 LEAD |= {"misplaced", "lost", "seen", "has", "have", "anyone", "someone", "somebody", "m", "d", "describe", "this"}
 LEAD |= {"check", "whether", "if", "verify"}  # "can you check whether my keys are on the table"
 NEGATORS = {"not", "never", "no"}
-NOUN_TERMINATORS = {"for", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
+NOUN_TERMINATORS = {"for", "to", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
 PART_NOUNS = {"end", "side", "edge", "middle", "center", "centre", "foot", "head", "part", "top", "bottom", "front"}
 NUMBER_WORDS = {k: v for k, v in G.NUMBERS.items() if k not in {"both", "pair"}}
 
