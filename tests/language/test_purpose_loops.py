@@ -61,6 +61,8 @@ def test_the_window_moves_on_only_when_nothing_of_it_was_seen_or_detected(rankin
     assert purpose_window(SOUP, first, prev, [], {"pot": 3}, 2) == (first, None)  # detected, no candidate yet
     # detected, but every candidate it formed is of another label ("pot" finding vases): moves on
     assert purpose_window(SOUP, first, prev, ["vase"], {"pot": 3}, 2)[0] == ["cup", "mug", "kettle"]
+    # detected, and its candidates all rejected by the judge (another room): moves on too
+    assert purpose_window(SOUP, first, prev, [], {"pot": 3}, 2, formed=True)[0] == ["cup", "mug", "kettle"]
     window, why = purpose_window(SOUP, first, prev, ["sofa"], {"pot": 0}, 2)
     assert window == ["cup", "mug", "kettle"]
     assert why is not None and "no pot / bowl / plate seen" in why and "cup / mug / kettle" in why

@@ -243,16 +243,20 @@ def purpose_window(
     seen_labels: list[str],
     detected: dict[str, int],
     loop_index: int,
+    formed: bool | None = None,
 ) -> tuple[list[str], str | None]:
     """The categories a purpose reading ("something to eat soup from") looks for in loop
     ``loop_index``, the primary's name first, and why they changed (None: kept).
 
     ``first`` are the serving categories of the parse; ``previous`` the last loop's primary
-    (None in the first loop); ``seen_labels`` the labels of the primary candidates seen so far;
-    ``detected`` the detections so far per target name. The last loop's categories are kept
-    while a candidate is one of them or a kind of one, or any of them was detected and no
-    candidate formed yet (its candidates may still form from more views); detections that only
-    formed candidates of other labels ("chair" finding side tables) keep nothing. Otherwise the categories move down the
+    (None in the first loop); ``seen_labels`` the labels of the primary candidates seen so far
+    that the judge did not reject; ``formed`` whether any primary candidate formed at all (None:
+    whether ``seen_labels`` has any); ``detected`` the detections so far per target name. The last loop's categories are kept
+    while a candidate the judge did not reject is one of them or a kind of one, or any of them
+    was detected and no candidate formed yet (its candidates may still form from more views);
+    detections that only formed candidates of other labels ("chair" finding side tables) or
+    rejected ones (the backpacks of another room, for "what can I pack my stuff into in the
+    hallway") keep nothing. Otherwise the categories move down the
     purpose's ranking (``purpose.next_window``) once every ``PURPOSE_LOOPS`` loops (a loop's
     empty search may be its frames', not the categories'), and stay on the last ones when the
     ranking has none left."""
@@ -261,7 +265,8 @@ def purpose_window(
     window = [previous.name, *previous.any_of]
     if any(V.canonical(lb) in window or any(kind_of(lb, c) for c in window) for lb in seen_labels):
         return window, None
-    if any(detected.get(c, 0) for c in window) and not seen_labels:  # no candidate formed yet
+    formed = bool(seen_labels) if formed is None else formed
+    if any(detected.get(c, 0) for c in window) and not formed:  # no candidate formed yet
         return window, None
     windows, tried = [first], list(first)
     while len(windows) <= loop_index // PURPOSE_LOOPS and (nxt := next_window(text, tried)):

@@ -261,9 +261,12 @@ class RulePlanner(Planner):
         if not text:
             return []
         prev = state.previous_plan.primary if feedback and state.previous_plan is not None else None
-        seen = [c.label for c in state.seen_candidates.values() if c.role == "primary"]
+        primaries = [c for c in state.seen_candidates.values() if c.role == "primary"]
+        rejected = set(state.hints.deprioritized_candidates) if feedback and state.hints is not None else set()
+        seen = [c.label for c in primaries if c.key not in rejected]
         first = [np_.name, *_purpose(np_)]
-        window, why = purpose_window(text, first, prev, seen, state.previous_detections, state.loop_index)
+        detected = state.previous_detections
+        window, why = purpose_window(text, first, prev, seen, detected, state.loop_index, formed=bool(primaries))
         if why:
             effects.append(HintEffect(kind="reading", text=why))
             notes.append(why.split(": ", 1)[1])
