@@ -144,3 +144,13 @@ def test_closed_class_words_never_make_an_object() -> None:
     p = parse_query("give it to me")  # WordNet spells "to me" as "tome", a book
     assert p.primary is None or p.primary.name != "book"
     assert S.joined_name("to", "me") is None
+
+
+def test_a_word_that_can_be_a_thing_is_looked_for_as_itself_first() -> None:
+    # "roll" is first a list, but also a bread roll: the word first, the object word later;
+    # a compound WordNet knows whole ("toilet roll") is no typo at all
+    p = parse_query("the roll on the table")
+    assert p.primary.name == "roll" and p.primary.resolution.tentative
+    assert parse_query("the toilet roll").primary.name == "toilet roll"
+    bali = parse_query("the bali under the table")  # an island only: read as the ball
+    assert bali.primary.name == "ball"

@@ -847,6 +847,9 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
             return V.singular_phrase(res.word), False, res
         if res is not None:
             return res.category, True, res
+    wn = get_wordnet()
+    if len(words) > 1 and wn is not None and wn.is_noun(" ".join(words)):
+        return phrase, False, None  # "toilet roll": a thing WordNet knows by the whole name, no typo
     typo = _typo_reading(words[-1])
     if typo is not None and typo.tentative:  # "cpus": a thing, looked for as itself first
         return V.singular_phrase(words[-1]), False, typo
@@ -862,7 +865,8 @@ def _typo_reading(word: str) -> L.Resolution | None:
     reader's own words (``spelling.vocabulary_words``: closed-class, colour, relation, room and
     category words), a place, or a word of fewer than ``spelling.MIN_TYPO_LETTERS`` letters. Where
     WordNet's first sense of the word is a thing ("cpus", "bow"), the reading is tentative: the
-    word itself is looked for first (an object outside the vocabulary may be meant)."""
+    word itself is looked for first (an object outside the vocabulary may be meant); so it is where
+    any sense is a thing ("roll": a bread roll)."""
     if word in S.vocabulary_words() or word in READER_WORDS or word in L.GENERAL_WORDS or S.common_noun(word):
         return None  # the reader's own words, "stuff", and nouns people say as themselves ("time", "shirt")
     if O.place_word(word) or O.dwelling(word):
@@ -872,7 +876,7 @@ def _typo_reading(word: str) -> L.Resolution | None:
         return None
     wn = get_wordnet()
     files = O.lexfiles(wn, word) if wn is not None else []
-    thing = bool(files) and files[0] in O.THINGS
+    thing = any(f in O.THINGS for f in files)  # "roll": a bread roll, a roll of paper too
     why = "a word, but no object" if S.is_known(word) else "no word the reader knows"
     cats = [c for _, c in near]
     return L.Resolution(word, cats[0], f"{L.TYPO_SOURCE}: {why}", others=tuple(cats[1:]), tentative=thing)
