@@ -89,6 +89,7 @@ def test_hint_kinds_table_keeps_its_order():
         "reading",
         "confusable_check",
         "landmark_check",
+        "survey",
     )
 
 

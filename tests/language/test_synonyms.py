@@ -156,3 +156,11 @@ def test_a_compound_is_not_read_as_the_category_its_modifier_names(minilm):
     res = L.resolve_noun("phone charger")
     assert res is None or res.category != "phone"
     assert L.resolve_noun("coffee mug").category == "mug"
+
+
+def test_a_clauses_words_are_never_looked_up_by_similarity(minilm):
+    # "can you find the shortest one": "you find" is no noun (MiniLM once read it as a tv)
+    from finder.plan.parse import parse_query
+
+    q = parse_query("of all the books in the office, can you find the shortest one?")
+    assert q.primary.name == "book"

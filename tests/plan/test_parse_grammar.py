@@ -647,3 +647,17 @@ def test_words_of_a_correction_inside_a_description_correct_nothing(query):
 )
 def test_a_to_phrase_after_the_object_completes_it(query, target):
     assert parse_query(query).primary.name == target
+
+
+@pytest.mark.parametrize(
+    "query, target, landmarks",
+    [
+        ("the book that fell behind the sofa", "book", [("sofa", "behind")]),  # "fell" is no head
+        ("pick up the toy off the floor", "toy", []),  # "off the floor": where it is, no object
+        ("take the mug off the shelf", "mug", [("shelf", "near")]),
+        ("the switched off lamp", "lamp", []),  # "off" after a verb is a state
+    ],
+)
+def test_relative_clauses_and_off(query, target, landmarks):
+    q = parse_query(query)
+    assert q.primary.name == target and supports(q) == landmarks

@@ -136,6 +136,8 @@ TABLE: tuple[RelationDef, ...] = (
             "with",
             "out from",  # "the chair pulled out from the table"
             "from",  # "grab the cup from the table", "the book from the shelf": where it is now (on, in or at)
+            "off",  # "pick up the toy off the floor", "the glass that fell off the table"
+            "off of",
         ),
         negated_words=("far from", "far away from", "away from", "without"),
         inverse="near",

@@ -500,7 +500,7 @@ def _segments(tok: list[str]) -> list[Segment]:
     i = 0
     while i < len(tok):
         hit = None
-        if tok[i] in _REL_FIRST and not (tok[i] == "from" and i and tok[i - 1] == "made"):  # "made from oak"
+        if tok[i] in _REL_FIRST and not _particle(tok, i):
             hit = next(((k, r) for k, r in _REL_KEYS if tuple(tok[i : i + len(k)]) == k), None)
         if hit:
             key, rel = hit
@@ -511,6 +511,19 @@ def _segments(tok: list[str]) -> list[Segment]:
         segs[-1][2].append(tok[i])
         i += 1
     return segs
+
+
+def _particle(tok: list[str], i: int) -> bool:
+    """Whether ``tok[i]`` is no relation word here: "made from oak" (a material), "switched off"
+    ("off" after a word WordNet knows only as a verb: a state, not a place)."""
+    if not i:
+        return False
+    if tok[i] == "from":
+        return tok[i - 1] == "made"
+    if tok[i] == "off":
+        wn = get_wordnet()
+        return wn is not None and not wn.is_noun(tok[i - 1]) and bool(wn.verb_bases(tok[i - 1]))
+    return False
 
 
 def _split_np(tokens: list[str]) -> list[list[str]]:
@@ -655,6 +668,7 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
 
 # words that open a reduced relative clause right after a noun ("the towel my mum hung", "the
 # pillow the cat sleeps on", "the bottle someone left", "the mug I use")
+RELATIVES = frozenset({"that", "which", "who", "whom", "whose"})
 CLAUSE_OPENERS = CLAUSE_SUBJECTS | {"the", "a", "an", "my", "your", "his", "her", "our", "their"}
 CLAUSE_OPENERS |= {"someone", "somebody", "everyone", "everybody", "nobody", "anyone", "anybody"}
 
@@ -678,9 +692,21 @@ def _relative_clause(tokens: list[str]) -> int | None:
 
 
 def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
-    """(the noun phrase without its reduced relative clause, [the clause's words] or [])."""
+    """(the noun phrase without its reduced relative clause, [the clause's words] or []); a
+    clause a relative pronoun opens after a category is cut too ("the book that fell": "fell" is
+    no head, WordNet's animal skin aside), its words kept but for auxiliaries, fillers and other
+    closed-class words ("the mug that is", "... that is the highest of them all": nothing to note)."""
     at = _relative_clause(tokens)
-    return (tokens, []) if at is None else (tokens[:at], [" ".join(tokens[at:])])
+    if at is not None:
+        return tokens[:at], [" ".join(tokens[at:])]
+    for i in range(1, len(tokens)):
+        if tokens[i] in RELATIVES and any(
+            V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i)
+        ):
+            said = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | RELATIVES | DETERMINERS]
+            said = [t for t in said if t != "," and t not in PRONOUNS and t not in C.FUNCTION_WORDS]
+            return tokens[:i], [" ".join(said)] if said else []
+    return tokens, []
 
 
 def parse_np(tokens: list[str]) -> ParsedTarget | None:
@@ -710,10 +736,8 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     # a personal pronoun opens a reduced relative clause ("the chair I sat on", "the mug you gave me"):
     # nothing from it on is part of the noun phrase's head
     after = after[: next((i for i, t in enumerate(after) if t in CLAUSE_SUBJECTS), len(after))]
-    # "towel rack": a noun of a thing follows the category, so it is the head; not "the bag that
-    # is place lower" nor "the kettle real quick" (WordNet's "quick" is a part of the body)
-    if any(_is_head_noun(t) and O.concrete(t) and not O.abstract(t) for t in after):
-        best = None
+    if any(_is_head_noun(t) and O.concrete(t) and not O.abstract(t) for t in after):  # not "kettle real quick"
+        best = None  # "towel rack": a noun of a thing follows the category, so it is the head
     lemma: list[str] = []
     if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
         lemma = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
@@ -839,6 +863,8 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
     coordinate term: "sideboard" may be a cabinet) keeps the words as the name."""
     phrase = V.singular_phrase(" ".join(words))
     if all(w in C.FUNCTION_WORDS for w in words):  # "to me" names nothing (WordNet's "tome" aside)
+        return phrase, False, None
+    if O.PERSONAL & set(words):  # "can you find the one": a clause's words, no noun to look up
         return phrase, False, None
     alone = [] if L.modifiers_choose_sense(words) else words[-1:]  # "display screen": not any screen
     for cand in [" ".join(words), *alone] if len(words) > 1 else [words[0]]:
