@@ -661,3 +661,11 @@ def test_a_to_phrase_after_the_object_completes_it(query, target):
 def test_relative_clauses_and_off(query, target, landmarks):
     q = parse_query(query)
     assert q.primary.name == target and supports(q) == landmarks
+
+
+def test_contents_and_choosing():
+    q = parse_query("the bookshelf full of books against the wall")
+    assert q.primary.name == "bookshelf" and supports(q) == [("book", "holds")]
+    assert parse_query("the box full of tissues").primary.name == "tissue box"  # as "a box of tissues"
+    chosen = parse_query("there are two doors. choose the one next to the fridge.")
+    assert chosen.primary.name == "door" and supports(chosen) == [("fridge", "next_to")]

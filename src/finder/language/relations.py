@@ -110,7 +110,8 @@ TABLE: tuple[RelationDef, ...] = (
     RelationDef(
         "holds",
         "contact",
-        ("holding", "carrying", "containing", "supporting", "bearing"),
+        # "full of books", "filled with toys": what is on or in the target
+        ("holding", "carrying", "containing", "supporting", "bearing", "full of", "filled with", "packed with"),
         measure="holds",
         benchmarked=True,
     ),

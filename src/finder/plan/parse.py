@@ -206,6 +206,7 @@ ROOM_PREPS = {"in", "inside", "within", "of", "from", "at", "into"}
 LEAD |= {"did", "put", "leave", "place", "placed", "kept", "keep", "wonder", "know", "kindly", "try", "trying", "able"}
 LEAD |= {"misplaced", "lost", "seen", "has", "have", "anyone", "someone", "somebody", "m", "d", "describe", "this"}
 LEAD |= {"check", "whether", "if", "verify"}  # "can you check whether my keys are on the table"
+LEAD |= {"choose", "select"}  # "there are two doors. choose the one next to the fridge"
 NEGATORS = {"not", "never", "no"}
 NOUN_TERMINATORS = {"for", "to", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
 PART_NOUNS = {"end", "side", "edge", "middle", "center", "centre", "foot", "head", "part", "top", "bottom", "front"}
@@ -1309,6 +1310,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
     _read_segments(out, tok)
     _choose_target(out)
+    _contents_compound(out)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
         _group_target(out, group)
         _choose_target(out)
@@ -1320,6 +1322,22 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if out.primary is not None:
         out.primary.attributes.other.extend(features)
     return out
+
+
+def _contents_compound(out: ParsedQuery) -> None:
+    """ "the box full of tissues" is a tissue box, as "a box of tissues" is: a container whose
+    contents name a category with it (contents + container) is that category, no landmark."""
+    p = out.primary
+    if p is None or not p.name:
+        return
+    for s in out.supports:
+        words = [t for t in s.text.split() if t not in DETERMINERS]
+        known = V.canonical(f"{V.singular_phrase(' '.join(words))} {p.name}") if words else None
+        full = s.clause.startswith(("full of", "filled with", "packed with"))  # not "the shelf with books on it"
+        if s.relation == "holds" and full and not s.negated and s.count is None and known:
+            p.name, p.known = known, True
+            out.supports.remove(s)
+            return
 
 
 def _unserved_purpose(out: ParsedQuery, tok: list[str]) -> list[str]:
