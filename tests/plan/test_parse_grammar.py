@@ -669,3 +669,17 @@ def test_contents_and_choosing():
     assert parse_query("the box full of tissues").primary.name == "tissue box"  # as "a box of tissues"
     chosen = parse_query("there are two doors. choose the one next to the fridge.")
     assert chosen.primary.name == "door" and supports(chosen) == [("fridge", "next_to")]
+
+
+@pytest.mark.parametrize(
+    "query, target, landmarks",
+    [
+        ("where did I leave my wallet? I think it was on the dresser", "wallet", [("dresser", "on")]),
+        ("my keys? probably by the front door", "key", [("door", "near")]),  # a place, said of the keys
+        ("I'm pretty sure it's in the kitchen, the kettle", "kettle", []),  # the object named after
+        ("that one over there, the chair", "chair", []),
+    ],
+)
+def test_hedges_places_and_the_object_named_last(query, target, landmarks):
+    q = parse_query(query)
+    assert q.primary.name == target and supports(q) == landmarks

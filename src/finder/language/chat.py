@@ -17,6 +17,8 @@ its text-speak), so a list is the honest resource.
   no wait, the vase", "the cup, sorry, I mean the mug"): what follows replaces the object (or, when
   it opens with a relation, the place) said before it (``finder.plan.parse``); a single word only
   after a comma ("the lamp, actually the vase"; "actually on the desk" is no correction);
+- ``HEDGES``: a sentence's opening words of doubt ("I think it was on the dresser", "probably by
+  the door", "maybe in the kitchen"): dropped at the start of every sentence (``finder.plan.parse``);
 - ``FUNCTION_WORDS``: pronouns, prepositions, conjunctions, auxiliaries and other closed-class
   words WordNet (nouns, verbs, adjectives, adverbs only) does not list; the spelling corrector
   (``finder.language.spelling``) treats them as known and may correct to them.
@@ -188,6 +190,16 @@ REPAIR_PHRASES: tuple[tuple[str, ...], ...] = (
     ("scratch", "that"),
     ("make", "that"),
     ("not", "that", "one"),
+)
+HEDGES: tuple[tuple[str, ...], ...] = (
+    *(("i", v) for v in ("think", "believe", "guess", "reckon", "suppose", "suspect")),
+    *((*i, *v, "sure") for i in (("i", "m"), ("i",)) for v in ((), ("fairly",), ("pretty",), ("quite",))),
+    ("pretty", "sure"),
+    ("fairly", "sure"),
+    ("probably",),
+    ("maybe",),
+    ("perhaps",),
+    ("possibly",),
 )
 REPAIR_WORDS = frozenset({"sorry", "actually", "oops", "rather", "correction", "wait", "no"})
 FUNCTION_WORDS = frozenset(

@@ -1477,9 +1477,43 @@ def _self_repair(tok: list[str]) -> tuple[list[str], str | None]:
     return tok, None
 
 
+def _unhedged(tok: list[str], later: bool) -> list[str]:
+    """A sentence without its opening hedges (``chat.HEDGES``: "I think it was on the dresser" ->
+    "it was on the dresser", repeatedly: "I'm sure, I think"); a later sentence that is only a
+    place ("probably by the front door") is said of the object: "it by the front door"."""
+    while True:
+        n = next((len(h) for h in C.HEDGES if tuple(tok[: len(h)]) == h and len(tok) > len(h)), 0)
+        if not n:
+            break
+        tok = tok[n:]
+        while tok and tok[0] in {",", "that"}:
+            tok = tok[1:]
+    if later and tok and tok[0] in _REL_FIRST and not _segments(tok)[0][2]:
+        return ["it", *tok]
+    return _named_after(tok)
+
+
+def _named_after(tok: list[str]) -> list[str]:
+    """A sentence opened by a pronoun and closed by the object it means, after a comma ("that one
+    over there, the chair", "it's in the kitchen, the kettle") -> the object first ("the chair
+    over there"); other sentences as they are."""
+    if "," not in tok:
+        return tok
+    k = len(tok) - 1 - tok[::-1].index(",")
+    head, tail = tok[:k], tok[k + 1 :]
+    n = 2 if head[:2] in (["that", "one"], ["this", "one"], ["the", "one"]) else int(head[:1] in (["it"], ["that"]))
+    if not n or not tail or any(t in _REL_FIRST or t == "," for t in tail):
+        return tok
+    named = parse_np(tail)
+    if named is None or not named.name or _not_an_object(named) is not None:
+        return tok
+    return tail + head[n:]
+
+
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
     for sentence in G.split_sentences(tokenize(query)):
+        sentence = _unhedged(sentence, later=out is not None)
         sentence, repaired = _self_repair(sentence)
         clause = parse_sentence(sentence)
         if repaired is not None:
