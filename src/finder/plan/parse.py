@@ -1502,8 +1502,8 @@ def _named_after(tok: list[str]) -> list[str]:
     k = len(tok) - 1 - tok[::-1].index(",")
     head, tail = tok[:k], tok[k + 1 :]
     n = 2 if head[:2] in (["that", "one"], ["this", "one"], ["the", "one"]) else int(head[:1] in (["it"], ["that"]))
-    if not n or not tail or any(t in _REL_FIRST or t == "," for t in tail):
-        return tok
+    if not n or not tail or tail[0] == "of" or any(t in _REL_FIRST or t == "," for t in tail):
+        return tok  # "the one nearer the ottoman, of the two balls": a partitive, read as one
     named = parse_np(tail)
     if named is None or not named.name or _not_an_object(named) is not None:
         return tok
