@@ -656,6 +656,7 @@ def test_a_to_phrase_after_the_object_completes_it(query, target):
         ("pick up the toy off the floor", "toy", []),  # "off the floor": where it is, no object
         ("take the mug off the shelf", "mug", [("shelf", "near")]),
         ("the switched off lamp", "lamp", []),  # "off" after a verb is a state
+        ("get the bowl out of the cupboard", "bowl", [("cabinet", "near")]),
     ],
 )
 def test_relative_clauses_and_off(query, target, landmarks):
@@ -678,6 +679,7 @@ def test_contents_and_choosing():
         ("my keys? probably by the front door", "key", [("door", "near")]),  # a place, said of the keys
         ("I'm pretty sure it's in the kitchen, the kettle", "kettle", []),  # the object named after
         ("that one over there, the chair", "chair", []),
+        ("it's the vase, no wait, the jar", "jar", []),  # the correction first, then the object named
     ],
 )
 def test_hedges_places_and_the_object_named_last(query, target, landmarks):

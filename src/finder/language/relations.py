@@ -139,6 +139,7 @@ TABLE: tuple[RelationDef, ...] = (
             "from",  # "grab the cup from the table", "the book from the shelf": where it is now (on, in or at)
             "off",  # "pick up the toy off the floor", "the glass that fell off the table"
             "off of",
+            "out of",  # "get the bowl out of the cupboard"
         ),
         negated_words=("far from", "far away from", "away from", "without"),
         inverse="near",

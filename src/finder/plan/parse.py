@@ -515,11 +515,11 @@ def _segments(tok: list[str]) -> list[Segment]:
 
 
 def _particle(tok: list[str], i: int) -> bool:
-    """Whether ``tok[i]`` is no relation word here: "made from oak" (a material), "switched off"
+    """Whether ``tok[i]`` is no relation word here: "made from oak", "made out of metal" (a material), "switched off"
     ("off" after a word WordNet knows only as a verb: a state, not a place)."""
     if not i:
         return False
-    if tok[i] == "from":
+    if tok[i] in ("from", "out"):  # "made out of metal"
         return tok[i - 1] == "made"
     if tok[i] == "off":
         wn = get_wordnet()
@@ -1490,7 +1490,7 @@ def _unhedged(tok: list[str], later: bool) -> list[str]:
             tok = tok[1:]
     if later and tok and tok[0] in _REL_FIRST and not _segments(tok)[0][2]:
         return ["it", *tok]
-    return _named_after(tok)
+    return tok
 
 
 def _named_after(tok: list[str]) -> list[str]:
@@ -1513,8 +1513,8 @@ def _named_after(tok: list[str]) -> list[str]:
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
     for sentence in G.split_sentences(tokenize(query)):
-        sentence = _unhedged(sentence, later=out is not None)
-        sentence, repaired = _self_repair(sentence)
+        sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
+        sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"
         clause = parse_sentence(sentence)
         if repaired is not None:
             clause.notes.insert(0, repaired)
