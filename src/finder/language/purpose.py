@@ -248,17 +248,17 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             span = (_where_clause(tok, i) if t == "where" else None) or _question(tok, i)
             if span is not None:
                 return span
-        the_head = t in LIGHT_HEADS and i and tok[i - 1] in DEFINITES and tok[i + 1 : i + 2] in (["that"], ["which"])
+        definite = t in LIGHT_HEADS and i > 0 and tok[i - 1] in DEFINITES  # "the thing", "that thing"
         the_head = (
-            the_head
-            or (
-                t in LIGHT_HEADS
-                and i > 0
-                and tok[i - 1] in DEFINITES
-                and _marker(tok, i + 1)
-                and (
-                    tok[i + 1] in GENERIC_SUBJECTS | {"for", "to", "used"}  # "the thing for boiling water"
-                    or tok[i + 2 : i + 3] == ["use"]  # "that thing I use to boil water"
+            definite
+            and (
+                tok[i + 1 : i + 2] in (["that"], ["which"])
+                or (
+                    _marker(tok, i + 1)
+                    and (
+                        tok[i + 1] in GENERIC_SUBJECTS | {"for", "to", "used"}  # "the thing for boiling water"
+                        or tok[i + 2 : i + 3] == ["use"]  # "that thing I use to boil water"
+                    )
                 )
             )
         )

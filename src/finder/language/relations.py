@@ -74,6 +74,9 @@ class RelationDef:
 # left/right/in front of/behind are in the viewer's frame (the camera of the frames; see grammar).
 # Superlative and comparative proximity ("closest to", "nearer to") is a ranking, read by
 # ``finder.plan.grammar``, not a relation.
+# "full of books", "filled with toys": what is on or in the target ("the box full of tissues"
+# names a tissue box, ``finder.plan.parse``)
+CONTENTS_WORDS = ("full of", "filled with", "packed with")
 TABLE: tuple[RelationDef, ...] = (
     RelationDef(
         "on",
@@ -110,8 +113,7 @@ TABLE: tuple[RelationDef, ...] = (
     RelationDef(
         "holds",
         "contact",
-        # "full of books", "filled with toys": what is on or in the target
-        ("holding", "carrying", "containing", "supporting", "bearing", "full of", "filled with", "packed with"),
+        ("holding", "carrying", "containing", "supporting", "bearing", *CONTENTS_WORDS),
         measure="holds",
         benchmarked=True,
     ),

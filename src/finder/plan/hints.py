@@ -251,15 +251,16 @@ def purpose_window(
     ``first`` are the serving categories of the parse; ``previous`` the last loop's primary
     (None in the first loop); ``seen_labels`` the labels of the primary candidates seen so far
     that the judge did not reject; ``formed`` whether any primary candidate formed at all (None:
-    whether ``seen_labels`` has any); ``detected`` the detections so far per target name. The last loop's categories are kept
-    while a candidate the judge did not reject is one of them or a kind of one, or any of them
-    was detected and no candidate formed yet (its candidates may still form from more views);
-    detections that only formed candidates of other labels ("chair" finding side tables) or
-    rejected ones (the backpacks of another room, for "what can I pack my stuff into in the
-    hallway") keep nothing. Otherwise the categories move down the
-    purpose's ranking (``purpose.next_window``) once every ``PURPOSE_LOOPS`` loops (a loop's
-    empty search may be its frames', not the categories'), and stay on the last ones when the
-    ranking has none left."""
+    whether ``seen_labels`` has any); ``detected`` the detections so far per target name.
+
+    The last loop's categories are kept while a candidate the judge did not reject is one of
+    them or a kind of one, or any of them was detected and no candidate formed yet (its
+    candidates may still form from more views); detections that only formed candidates of other
+    labels ("chair" finding side tables) or rejected ones (the backpacks of another room, for
+    "what can I pack my stuff into in the hallway") keep nothing. Otherwise the categories move
+    down the purpose's ranking (``purpose.next_window``) once every ``PURPOSE_LOOPS`` loops (a
+    loop's empty search may be its frames', not the categories'), and stay on the last ones when
+    the ranking has none left."""
     if previous is None or previous.purpose != text:
         return first, None
     window = [previous.name, *previous.any_of]

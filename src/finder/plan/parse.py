@@ -208,6 +208,7 @@ LEAD |= {"misplaced", "lost", "seen", "has", "have", "anyone", "someone", "someb
 LEAD |= {"check", "whether", "if", "verify"}  # "can you check whether my keys are on the table"
 LEAD |= {"choose", "select"}  # "there are two doors. choose the one next to the fridge"
 NEGATORS = {"not", "never", "no"}
+_AUXILIARIES = frozenset({"is", "are", "was", "were", "s", "do", "does", "did", "has", "have", "had"})
 NOUN_TERMINATORS = {"for", "to", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
 PART_NOUNS = {"end", "side", "edge", "middle", "center", "centre", "foot", "head", "part", "top", "bottom", "front"}
 NUMBER_WORDS = {k: v for k, v in G.NUMBERS.items() if k not in {"both", "pair"}}
@@ -685,11 +686,16 @@ def _relative_clause(tokens: list[str]) -> int | None:
     for i in range(1, len(tokens) - 1):
         if tokens[i] not in CLAUSE_OPENERS or tokens[i - 1] == ",":
             continue
-        if not any(V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i)):
+        if not _after_category(tokens, i):
             continue
         if any(t not in _MODIFIERS and not V.canonical(t) and wn.verb_bases(t) for t in tokens[i + 1 : i + 4]):
             return i
     return None
+
+
+def _after_category(tokens: list[str], i: int) -> bool:
+    """Whether the words right before ``tokens[i]`` end with a category's name."""
+    return any(V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i))
 
 
 def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
@@ -701,9 +707,7 @@ def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
     if at is not None:
         return tokens[:at], [" ".join(tokens[at:])]
     for i in range(1, len(tokens)):
-        if tokens[i] in RELATIVES and any(
-            V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i)
-        ):
+        if tokens[i] in RELATIVES and _after_category(tokens, i):
             said = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | RELATIVES | DETERMINERS]
             said = [t for t in said if t != "," and t not in PRONOUNS and t not in C.FUNCTION_WORDS]
             return tokens[:i], [" ".join(said)] if said else []
@@ -1333,7 +1337,7 @@ def _contents_compound(out: ParsedQuery) -> None:
     for s in out.supports:
         words = [t for t in s.text.split() if t not in DETERMINERS]
         known = V.canonical(f"{V.singular_phrase(' '.join(words))} {p.name}") if words else None
-        full = s.clause.startswith(("full of", "filled with", "packed with"))  # not "the shelf with books on it"
+        full = s.clause.startswith(R.CONTENTS_WORDS)  # not "the shelf with books on it"
         if s.relation == "holds" and full and not s.negated and s.count is None and known:
             p.name, p.known = known, True
             out.supports.remove(s)
@@ -1431,9 +1435,6 @@ def parse_query(query: str) -> ParsedQuery:
         out.notes.append(f"not read as the object: {out.primary.text or out.primary.name!r} ({remnant})")
         out.primary = None  # "the thing you bought": no object named, never "you bought"
     return out
-
-
-_AUXILIARIES = frozenset({"is", "are", "was", "were", "s", "do", "does", "did", "has", "have", "had"})
 
 
 def _repair_at(tok: list[str], i: int) -> int:
