@@ -51,7 +51,9 @@ def test_wordnet_words_are_known_and_short_words_need_one_candidate():
     for word in ["settee", "armoire", "sitting", "placed", "taller", "quickly", "went"]:
         assert spelling.is_known(word), word
     assert spelling.correct("settee") is None
-    assert spelling.correct("teh") is None  # the, tea, ten, toe...: ambiguous, left alone
+    assert spelling.correct("thw") is None  # the, thaw, tho...: ambiguous, left alone
+    assert spelling.correct("teh") == "the"  # tea, ten, toe are as near, but only "the" swaps two letters
+    assert spelling.correct("adn") == "and"
 
 
 def test_without_rapidfuzz_the_pure_python_distance_gives_the_same(monkeypatch):

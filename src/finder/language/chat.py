@@ -53,6 +53,18 @@ TEXT_SPEAK: dict[str, str] = {
     "thru": "through",
     "tho": "though",
     "abt": "about",
+    "bout": "about",
+    "prob": "probably",
+    "probs": "probably",
+    "prolly": "probably",
+    "smth": "something",
+    "sth": "something",
+    "kinda": "kind of",
+    "sorta": "sort of",
+    "outta": "out of",
+    "lil": "little",
+    "nr": "near",
+    "nvm": "never mind",
     "rn": "now",
     "wheres": "where is",
     "whered": "where did",
@@ -137,6 +149,8 @@ OPENER_PHRASES: tuple[tuple[str, ...], ...] = (
     ("hello", "there"),
     ("good", "morning"),
     ("good", "evening"),
+    ("by", "the", "way"),
+    ("btw",),
 )
 CHATTER_WORDS = frozenset(
     {
@@ -188,6 +202,7 @@ REPAIR_PHRASES: tuple[tuple[str, ...], ...] = (
     ("i", "meant"),
     ("or", "rather"),
     ("scratch", "that"),
+    ("never", "mind"),
     ("make", "that"),
     ("not", "that", "one"),
 )

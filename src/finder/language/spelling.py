@@ -22,8 +22,9 @@ smallest optimal-string-alignment distance (a transposition costs 1: "lapm" -> "
 first (words that alone name a category or room before the reader's other words), then
 WordNet's lemmas seen in its tagged corpus, then the rest, and in a tier the more common word; a
 tie that commonness does not break is left uncorrected (unless the tied words share a singular:
-"mugg" is mug or mugs), and a word of three letters or fewer is corrected only at distance 1 to
-a single candidate of the best-ranked tier present. A plural of an unknown stem is corrected through the stem ("lapms" -> "lamps").
+"mugg" is mug or mugs), and a word of three letters or fewer is corrected only at distance 1: to
+the one closed-class word that swaps two of its neighbouring letters ("teh" -> the, "adn" ->
+and; "sho" is not "soh"), else to a single candidate of the best-ranked tier present. A plural of an unknown stem is corrected through the stem ("lapms" -> "lamps").
 
 Distances come from rapidfuzz (``rapidfuzz.distance.OSA``); when rapidfuzz is not installed a
 pure-Python optimal-string-alignment distance gives the same results, more slowly.
@@ -263,6 +264,9 @@ def _best(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | No
     if not near:
         return None
     _, tier = _choices(extra)
+    swapped = [w for w, _ in near if sorted(w) == sorted(word) and w in C.FUNCTION_WORDS]
+    if short and len(swapped) == 1:  # "teh" -> the: two neighbours of a closed-class word swapped
+        return swapped[0]
     if short:  # one candidate at distance 1 among the best-ranked tier present
         first = min(tier[w] for w, _ in near)
         best = [w for w, _ in near if tier[w] == first]
@@ -466,7 +470,7 @@ def complete_name(
                 found.append((d, -_commonness(w), w))
     for others, place, start in [] if names_only else _windows(words, i)[:2]:  # WordNet's compounds, two words
         said = " ".join(words[start : start + 2])
-        if len(others) != 1 or _is_name(said) or _compound_known(said):
+        if len(others) != 1 or others[0] in C.FUNCTION_WORDS or _is_name(said) or _compound_known(said):
             continue
         for w, d in _near(word, limit, extra):
             pair = [*others[:place], w, *others[place:]]

@@ -68,6 +68,18 @@ def concrete(word: str) -> bool | None:
 
 
 abstract = abstract_noun  # whether WordNet's first reading is an abstraction ("look", "lot", "moment")
+TIME = 28  # noun.time: "morning", "yesterday", "tonight"
+
+
+def time_word(name: str) -> bool:
+    """Whether the head of ``name`` is, in WordNet's first reading, a time ("this morning",
+    "yesterday", "earlier today"): never an object or a place, so never a landmark either."""
+    words = V.normalize(name).split()
+    wn = get_wordnet()
+    if not words or wn is None or V.canonical(name):
+        return False
+    files = lexfiles(wn, words[-1])
+    return bool(files) and files[0] == TIME
 
 
 def place_word(name: str) -> str | None:

@@ -926,6 +926,8 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     out.strays += strays  # "around the bedroom for my laptop": a phrase that may name the target
     if not part and strays:
         return
+    if _denied(out, rel, key, part, negated):
+        return
     np_ = parse_np(part)
     said_not = negated != (" ".join(key) in L.NEGATIVE_RELATIONS)  # "not near", not "far from"
     clause = " ".join([*(["not"] if said_not else []), *key, *part])
@@ -945,6 +947,9 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if head in L.STRUCTURES:
         _structure(out, rel, head, negated, clause)
         return
+    if not np_.known and O.time_word(np_.name):  # "the cup I had my coffee in this morning"
+        out.notes.append(f"not read: {clause!r} (a time, no object: no landmark)")
+        return
     said = [t for t in part if t not in DETERMINERS]
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
@@ -956,6 +961,48 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     np_.negated = np_.negated or negated
     np_.clause = clause
     out.supports.append(np_)
+
+
+def _denial_at(part: list[str]) -> int | None:
+    """Where a "not" opens another object in a landmark's words ("the sink not the glass", and
+    "not the glass" after a comma or an "and"), or None."""
+    for k, t in enumerate(part[:-1]):
+        if t == "not" and part[k + 1] in DETERMINERS:
+            named = parse_np(part[k + 1 :])
+            if named is not None and named.name:  # not "not the one on the counter": a denial of its own
+                return k
+    return None
+
+
+def _set_against(target: ParsedTarget | None, other: ParsedTarget) -> bool:
+    """Whether ``other`` is an object the target could be taken for (the same category, one the
+    lexicon lists as confusable with it, or another small object): "the bottle on the table, not
+    the glass" sets the glass against the bottle, where "near the sink, not the fridge" denies
+    the relation to the fridge. Unknown categories count as set against (nothing is measured)."""
+    have, said = V.canonical(target.name) if target else None, V.canonical(other.name)
+    if have is None or said is None:
+        return True
+    a, b = V.CATEGORIES[have], V.CATEGORIES[said]
+    return have == said or said in a.confusable or have in b.confusable or a.size == b.size == "small"
+
+
+def _denied(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: list[str], negated: bool) -> bool:
+    """A landmark's words holding "not" and another object (``_denial_at``), read: the words
+    before it are a landmark as said; the object after it, when it could be taken for the target
+    (``_set_against``), is noted and not measured (a relation to it was never said, and denied it
+    could rule out the meant object standing by it); else the relation is denied of it ("near the
+    sink, not the fridge": not near the fridge). False when there is no such "not"."""
+    k = _denial_at(part)
+    if k is None:
+        return False
+    if any(t != "," for t in part[:k]):
+        _attach(out, rel, key, [t for t in part[:k] if t != ","], negated)
+    rest = part[k + 1 :]
+    if _set_against(out.primary, parse_np(rest) or ParsedTarget(name="", known=False)):
+        out.notes.append(f"not read: {'not ' + ' '.join(rest)!r} (an object set against the target: no landmark)")
+    else:
+        _attach(out, rel, key, rest, True)
+    return True
 
 
 def _structure(out: ParsedQuery, rel: RelationType, head: str, negated: bool, clause: str = "") -> None:
