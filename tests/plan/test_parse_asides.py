@@ -95,3 +95,49 @@ def test_never_mind_corrects_what_was_said():
         q = parse_query(query)
         assert q.primary is not None and q.primary.name == "cup", query
         assert landmarks(q) == [("desk", "on", False)]
+
+
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        # "neither ... nor" denies both relations
+        ("the mug that is neither on the desk nor on the shelf", "mug", [("desk", "on", True), ("shelf", "on", True)]),
+        # a greeting names whom it greets: "robot" is no target
+        ("hey robot, go grab the pillow off the armchair", "pillow", [("armchair", "near", False)]),
+        # places said first, the object after a comma
+        ("in the kitchen, on the counter, the kettle", "kettle", [("counter", "on", False)]),
+        (
+            "next to the bed, on the nightstand, my phone",
+            "phone",
+            [("bed", "next_to", False), ("nightstand", "on", False)],
+        ),
+        # a question with no object, answered by the next sentence: the landmark is a landmark again
+        ("what's on top of the fridge? the bowl", "bowl", [("fridge", "on", False)]),
+    ],
+)
+def test_the_object_is_the_one_named_wherever_it_is_said(query, target, expected):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert landmarks(q) == expected
+
+
+@pytest.mark.parametrize(
+    "query, field, value",
+    [
+        ("the lamp on the desk, the tall one", "size", "tall"),
+        ("the fridge in the kitchen, the silver one", "color", "silver"),
+        ("the pot on the stove, the big one", "size", "big"),
+    ],
+)
+def test_an_appositive_one_gives_the_target_its_attribute(query, field, value):
+    q = parse_query(query)
+    assert q.primary is not None and getattr(q.primary.attributes, field) == value
+    assert not q.pronoun_relations  # "on the desk, the tall one" is no relation to a pronoun
+
+
+@needs_wordnet
+def test_an_adjective_after_a_known_object_is_no_compound_head():
+    q = parse_query("the book lying flat on the coffee table")
+    assert q.primary is not None and q.primary.name == "book"  # not "book flat": a flat (a box)
+    assert "flat" in q.primary.attributes.other
+    assert parse_query("the tv remote").primary.name == "remote"  # a known name stays whole

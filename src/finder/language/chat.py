@@ -129,6 +129,9 @@ OPENER_WORDS = frozenset(
     }
 )
 COMMA_OPENERS = frozenset({"right", "look", "now", "then", "like"})
+# a greeting may name whom it greets before a comma ("hey robot,", "ok finder,"): no description
+GREETINGS = frozenset({"hey", "hi", "hiya", "hello", "yo", "oi", "ok", "okay"})
+ADDRESS_WORDS = 2  # the longest name of the one greeted
 COLON_LEAD_WORDS = 3
 CHAT_PIECE_WORDS = 4  # the longest last piece after a comma read as chat ("thanks a lot mate")
 OPENER_PHRASES: tuple[tuple[str, ...], ...] = (

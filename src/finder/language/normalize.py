@@ -88,9 +88,24 @@ def _mark_openers(text: str, toks: list[_Tok]) -> None:
             n = 1
         if not n or i + n >= len(toks):
             return
+        if n == 1 and words[i] in C.GREETINGS:
+            n += _addressee(text, toks, i + 1)
         for t in toks[i : i + n]:
             t.drop = True
         i += n
+
+
+def _addressee(text: str, toks: list[_Tok], i: int) -> int:
+    """How many words from ``toks[i]`` name whom a greeting greets ("hey robot, grab the mug"): at
+    most ``ADDRESS_WORDS`` words closed by a comma, none a determiner or a word naming a category or
+    room ("hey, lamp on the left" keeps its lamp); 0 when there is none."""
+    for n in range(1, C.ADDRESS_WORDS + 1):
+        said = toks[i : i + n]
+        if len(said) < n or i + n >= len(toks) or any(t.word in S.object_words() | L.DETERMINERS for t in said):
+            return 0
+        if _followed_by_comma(text, toks, i + n - 1):
+            return n
+    return 0
 
 
 CHOICE_LEADS = frozenset({"which", "whichever"})

@@ -1,5 +1,5 @@
 """A small reader of the Princeton WordNet 3.0 noun files (synonyms, hypernyms, plurals), and of
-its verb lemmas (whether a word is a form of a verb).
+its verb and adjective lemmas (whether a word is a form of a verb, or an adjective).
 
 Neutral ground: the planner (synonyms of an unknown head noun), perception and the world
 generator may use it; it imports nothing of ``finder``.
@@ -211,6 +211,19 @@ class WordNet:
                     exc = {p[0]: tuple(p[1:]) for p in (line.split() for line in f) if len(p) >= 2}
             self._verbs = (frozenset(lemmas), exc)
         return self._verbs
+
+    @cache  # noqa: B019 - one instance per data folder, kept for the process
+    def _adjective_lemmas(self) -> frozenset[str]:
+        """The adjective lemmas of ``index.adj``, read once; empty where a copy lacks the file."""
+        index = self.folder / "index.adj"
+        if not index.exists():
+            return frozenset()
+        with index.open(encoding="utf-8") as f:
+            return frozenset(line.split(" ", 1)[0] for line in f if not line.startswith(" "))
+
+    def is_adjective(self, word: str) -> bool:
+        """Whether ``word`` is an adjective lemma of WordNet ("flat", "upright", "ajar")."""
+        return word.lower().replace(" ", "_") in self._adjective_lemmas()
 
     def verb_bases(self, word: str) -> list[str]:
         """The verb lemmas ``word`` may be a form of ("sleeps" -> sleep, "hung" -> hang, "left" ->

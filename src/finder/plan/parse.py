@@ -292,6 +292,9 @@ class ParsedQuery:
     light_subject: bool = False  # the subject is a light noun alone ("the thing on the left of the tv")
     corrections: list[tuple[str, str]] = field(default_factory=list)  # the reader's rewrites: ("lapm", "lamp")
     dropped: list[str] = field(default_factory=list)  # openers, hesitations, sign-offs (``language.normalize``)
+    # the landmark read as the target when the subject named none ("what's on top of the fridge?"),
+    # with its relation: a later sentence naming the object ("the bowl") makes it a landmark again
+    promoted: ParsedTarget | None = None
 
     # other objects offered as the answer beside the target: "which is closer to the sofa, the lamp
     # or the chair?" (target lamp, choices [chair]); each a category other than the target's
@@ -483,11 +486,12 @@ Segment = tuple[RelationType | None, tuple[str, ...], list[str], bool]  # relati
 
 
 def _negation_before(tokens: list[str]) -> bool:
-    """Remove a "not" that ends ``tokens`` (fillers after it allowed: "not sitting") and say so."""
+    """Remove a "not" that ends ``tokens`` (fillers after it allowed: "not sitting"; "neither ...
+    nor" denies both relations) and say so."""
     k = len(tokens)
     while k and tokens[k - 1] in FILLERS | DETERMINERS | PRONOUNS - {"it"}:
         k -= 1
-    if k and tokens[k - 1] in {"not", "never"}:
+    if k and tokens[k - 1] in {"not", "never", "neither", "nor"}:
         del tokens[k - 1 :]
         return True
     return False
@@ -774,8 +778,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             attrs.other = [o for o in attrs.other if o != tok[-1]]
         if not words:
             return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other, rooms=rooms)
-        if words[0] in QUANTITY and len(words) > 1:  # "pair of slippers"
-            words = words[1:]
+        words = _head_words(words, attrs)
         name, known, resolution = _unknown_head(words[-2:])
         # words before the head stay attributes ("cooking" range), unless the compound is one name
         kept = words[:-1] if resolution is not None and resolution.head else words[:-2]
@@ -859,6 +862,29 @@ def _known_head_compound(tok: list[str], best: tuple[int, int, str], rest: list[
         return None
     res = L.resolve_noun(" ".join(tok[k : best[0] + best[1]]))
     return res if res is not None and res.category != best[2] else None
+
+
+def _head_words(words: list[str], attrs: TargetAttributes) -> list[str]:
+    """The words an unknown head is read from: no quantity word first ("pair of slippers"), no
+    adjective said after a known object (``_describes_after``: "the book (lying) flat" keeps
+    "flat" as an attribute)."""
+    if words[0] in QUANTITY and len(words) > 1:
+        words = words[1:]
+    if _describes_after(words):
+        attrs.other.append(words[-1])
+        words = words[:-1]
+    return words
+
+
+def _describes_after(words: list[str]) -> bool:
+    """Whether the last of a noun phrase's words is an adjective said after a known object ("the
+    book flat on the table", "the door ajar"), not the head of a compound: WordNet knows it as an
+    adjective, it names no category itself, and neither the vocabulary nor WordNet knows the two
+    words as one name ("tv remote", "book light" stay whole)."""
+    if len(words) < 2 or not V.canonical(words[-2]) or V.canonical(words[-1]):
+        return False
+    wn, pair = get_wordnet(), " ".join(words[-2:])
+    return wn is not None and wn.is_adjective(words[-1]) and not wn.is_noun(pair) and not V.canonical(pair)
 
 
 def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
@@ -1044,12 +1070,16 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
     """The subject noun phrase (the segment without a relation) and every landmark of ``tok``."""
     host: ParsedTarget | None = None  # the landmark a relative clause describes ("the table that ...")
     bare: ParsedTarget | None = None  # a holder named last, with nothing after it ("on the table")
-    for rel, key, seg, negated in _segments(tok):
+    segments = _segments(tok)
+    for rel, key, seg, negated in segments:
         parts = _split_np(seg)
+        if rel is not None and seg is segments[-1][2]:
+            parts = _fronted_target(out, seg, parts)
         if rel is None:
             out.primary = _subject(out, parts[0]) if parts else None
-            _choices(out, seg, parts[1:])
+            _choices(out, seg, [p for p in parts[1:] if not _appositive(out, p)])
             continue
+        parts = [p for p in parts if not _appositive(out, p)]
         before = len(out.supports)
         for part in parts:
             _attach(out, rel, key, part, negated)
@@ -1080,6 +1110,38 @@ def _opens_relative(part: list[str]) -> bool:
 
 
 CHOICE_WORDS = {"or", "either", "whether", "nor"}
+
+
+def _fronted_target(out: ParsedQuery, seg: list[str], parts: list[list[str]]) -> list[list[str]]:
+    """ "on the counter, the kettle", "in the kitchen, by the sink, the mug": places said first,
+    then after a comma the object, ending the sentence. When the subject names nothing, that last
+    noun phrase is the target (set in ``out.primary``); the parts left are the landmarks."""
+    if out.primary is not None and out.primary.name or "," not in seg or len(parts) < 2:
+        return parts
+    last = seg[len(seg) - 1 - seg[::-1].index(",") + 1 :]
+    np_ = parse_np(last) if last == parts[-1] else None
+    if np_ is None or not np_.name or _not_an_object(np_) is not None:
+        return parts
+    out.primary = np_
+    out.notes.append(f"read {np_.name!r} as the object: named after the places it is in")
+    return parts[:-1]
+
+
+def _appositive(out: ParsedQuery, part: list[str]) -> bool:
+    """ "the lamp, the tall one", "the pot on the stove, the big one": a noun phrase after a comma
+    that is "the" / "a", attribute words and "one", said of the target: its attributes are the
+    target's (merged into ``out.primary``). False for any other part, or with no target yet."""
+    words = [t for t in part if t not in FILLERS]
+    said = words[1:-1]
+    if out.primary is None or not out.primary.name or len(words) < 3 or words[0] not in {"the", "a"}:
+        return False
+    if words[-1] != "one" or not all(t in _ATTRIBUTE_WORDS for t in said):
+        return False
+    np_ = parse_np(part)
+    if np_ is None or np_.name:
+        return False
+    _merge_attributes(out.primary.attributes, np_.attributes)
+    return True
 
 
 def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
@@ -1247,6 +1309,7 @@ def _landmark_as_target(out: ParsedQuery) -> ParsedTarget | None:
     for k, np_ in enumerate(out.supports):
         if np_.name and _not_an_object(np_) is None:
             out.supports.pop(k)
+            out.promoted = np_
             out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
             for s in out.supports:  # "have you seen the backpack that's under the desk": its own clause
                 if s.of == np_.name:
@@ -1446,6 +1509,19 @@ def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
         out.primary.rooms += [r for r in clause.primary.rooms if r not in out.primary.rooms]
 
 
+def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
+    """ "what's on top of the fridge? the bowl": the first sentence named no object, so its
+    landmark stood in as the target (``ParsedQuery.promoted``); a later sentence that names one
+    and says nothing of where gives the object, and the landmark its relation back."""
+    landmark, out.promoted = out.promoted, None
+    assert landmark is not None and clause.primary is not None
+    out.notes = [n for n in out.notes if not n.startswith(f"read {landmark.name!r} as the object")]
+    out.notes.append(f"{clause.primary.name!r} named after: {landmark.clause!r} is where it is")
+    out.supports.insert(0, landmark)
+    out.primary = clause.primary
+    _merge_clause(out, clause)
+
+
 def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> None:
     """A sentence whose subject is another object: "A lamp is on it" -> the target is under a lamp."""
     subject = clause.primary
@@ -1578,6 +1654,8 @@ def _parse_sentences(query: str) -> ParsedQuery:
                 _merge_attributes(out.primary.attributes, earlier)
         elif subject is None or not subject.name or _same_object(subject, out.primary):
             _merge_clause(out, clause)
+        elif out.promoted is not None and not clause.supports:
+            _named_later(out, clause)
         else:
             _about_other_object(out, clause, " ".join(sentence))
     if out is not None:
