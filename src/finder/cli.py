@@ -141,7 +141,8 @@ def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
             continue
         rel = ("not " if s.relation.negated else "") + s.relation.type
         count = f", count {s.relation.count}" if s.relation.count else ""
-        lines.append(f"landmark: {s.name} - {rel}{count} [{how}]")
+        either = f", or else {s.relation.either}" if s.relation.either else ""
+        lines.append(f"landmark: {s.name} - {rel}{count}{either} [{how}]")
     if plan.ranking is not None:
         r = plan.ranking
         extra = (f" to {r.reference}" if r.reference else "") + (f", index {r.index}" if r.index > 1 else "")

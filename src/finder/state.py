@@ -211,6 +211,10 @@ class RelationSpec(StateModel):
     # coffee table beside the pillow"): the target's own reading is the first one, the landmark's
     # counts less (finder.evidence.chains.UNMARKED_HOP)
     unmarked: bool = False
+    # a landmark said as an alternative to another ("on the desk or the nightstand": the
+    # nightstand's relation has either="desk"): the target need meet one of them
+    # (finder.evidence.cards.either_place)
+    either: str | None = None
 
 
 class RankingSpec(StateModel):

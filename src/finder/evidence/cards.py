@@ -201,6 +201,28 @@ def _choice_complete(cards: list[EvidenceCard], plan: SearchPlan) -> list[Eviden
     ]
 
 
+def either_place(plan: SearchPlan, evidence: list[SupportRelationEvidence]) -> list[SupportRelationEvidence]:
+    """Landmarks said as alternatives ("on the desk or the nightstand": ``RelationSpec.either``):
+    the target need meet one of them. While one of them holds or is not measured, the others'
+    failures are unknown (``satisfied`` None, ``metrics["either"]`` 1), no contradiction; when
+    every one of them fails, they stay false."""
+    groups: dict[str, set[str]] = {}
+    for s in plan.supports:
+        if s.relation is not None and s.relation.either:
+            groups.setdefault(s.relation.either, {s.relation.either}).add(s.name)
+    out = list(evidence)
+    for names in groups.values():
+        held = [e.satisfied for e in out if e.support_target in names]
+        if False in held and (True in held or None in held):
+            out = [
+                e.model_copy(update={"satisfied": None, "metrics": {**e.metrics, "either": 1.0}})
+                if e.support_target in names and e.satisfied is False
+                else e
+                for e in out
+            ]
+    return out
+
+
 def label_similarity(fn: Callable[[str, str], float], label: str, target: TargetSpec) -> float:
     """Best similarity of a detector label to the target's name or phrases, in [0, 1]; with other
     categories that answer as well (``TargetSpec.any_of``), the best over them all."""
@@ -490,7 +512,7 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
                 continue
             ev = self._pairwise(cand, s, cands, source, rooms, pose)
             out.append(self._two_hop(plan, cand, s, cands, supports, ev, pose) if s.relation.of else ev)
-        return out
+        return either_place(plan, out)
 
     def _two_hop(
         self,

@@ -242,6 +242,7 @@ class ParsedTarget:
     clause: str = ""  # a landmark's words as the query says them ("under the table", "not near the sofa")
     of: str | None = None  # the landmark a relative clause on it relates this one to (RelationSpec.of)
     unmarked: bool = False  # ``of`` from a phrase right after the landmark, no relative pronoun
+    either: str | None = None  # the landmark this one is said as an alternative to (RelationSpec.either)
 
 
 @dataclass
@@ -1071,6 +1072,7 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
     host: ParsedTarget | None = None  # the landmark a relative clause describes ("the table that ...")
     bare: ParsedTarget | None = None  # a holder named last, with nothing after it ("on the table")
     segments = _segments(tok)
+    or_before = False  # the segment before ended with "or": "on the table or on the counter"
     for rel, key, seg, negated in segments:
         parts = _split_np(seg)
         if rel is not None and seg is segments[-1][2]:
@@ -1084,6 +1086,8 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         for part in parts:
             _attach(out, rel, key, part, negated)
         added = out.supports[before:]
+        _alternatives(out, added, seg, negated, out.supports[before - 1] if or_before and before else None)
+        or_before = _ends_with_or(seg)
         unmarked = host is None and bare is not None and rel in R.PROXIMITY and not negated
         for np_ in added if host is not None or unmarked else []:
             np_.of, np_.unmarked = (host or bare).name, unmarked  # type: ignore[union-attr]
@@ -1093,6 +1097,28 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         # holder may describe the holder too (the prepositional phrase's attachment is open)
         alone = len(added) == 1 and len(parts) == 1 and not set(seg) & {"and", "or", ",", "but", "nor"}
         bare = added[-1] if alone and rel in HOLDERS and not negated else None
+
+
+def _ends_with_or(seg: list[str]) -> bool:
+    """Whether a segment's words end with "or" (a hedge after it allowed: "or maybe")."""
+    words = [t for t in seg if t not in FILLERS and t not in {"maybe", "perhaps", "possibly", "probably"}]
+    return words[-1:] == ["or"]
+
+
+def _alternatives(
+    out: ParsedQuery, added: list[ParsedTarget], seg: list[str], negated: bool, before: ParsedTarget | None
+) -> None:
+    """Landmarks said as alternatives, "or" between them ("on the desk or the nightstand", "on the
+    table or on the counter"): each later one is ``either`` to the first (the target needs meet
+    one). Not of denied ones ("not on the desk or the shelf" denies both), nor where "and" joins
+    them too."""
+    first = before or (added[0] if "or" in seg and "and" not in seg else None)
+    if first is None or negated or first.negated or first.relation == "between":
+        return
+    later = [np_ for np_ in added if np_ is not first and not np_.negated and np_.relation != "between"]
+    for np_ in later:
+        np_.either = first.name
+        out.notes.append(f"{first.clause!r} or {np_.clause!r}: either place answers")
 
 
 RELATIVE_PRONOUNS = {"that", "which", "who", "whose"}
@@ -1312,6 +1338,7 @@ def _landmark_as_target(out: ParsedQuery) -> ParsedTarget | None:
             out.promoted = np_
             out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
             for s in out.supports:  # "have you seen the backpack that's under the desk": its own clause
+                s.either = None if s.either == np_.name else s.either
                 if s.of == np_.name:
                     s.of = None
                     out.notes = [

@@ -392,6 +392,7 @@ class RulePlanner(Planner):
             count=np_.count,
             of=np_.of,
             unmarked=np_.unmarked and np_.of is not None,
+            either=np_.either,
         )
         return TargetSpec(
             name=np_.name,
