@@ -62,7 +62,9 @@ NEITHER = cand("L2", (3.0, 4.0, 0.0), (3.3, 4.3, 1.5), "lamp")
 
 
 def _cards(*supports):
-    plan = SearchPlan(primary=TargetSpec(name="lamp", role="primary", phrases=["lamp", "light"]), supports=list(supports))
+    plan = SearchPlan(
+        primary=TargetSpec(name="lamp", role="primary", phrases=["lamp", "light"]), supports=list(supports)
+    )
     ctx = GeometricEvidenceBuilder().build(
         SCENE,
         FinderRequest(query="q"),
