@@ -141,3 +141,45 @@ def test_an_adjective_after_a_known_object_is_no_compound_head():
     assert q.primary is not None and q.primary.name == "book"  # not "book flat": a flat (a box)
     assert "flat" in q.primary.attributes.other
     assert parse_query("the tv remote").primary.name == "remote"  # a known name stays whole
+
+
+@needs_wordnet
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        # an abstraction is no landmark: an idiom or a place of light
+        ("is the remote by any chance on the couch", "remote", [("sofa", "on", False)]),
+        ("the plant in the sunlight near the window", "plant", [("window", "near", False)]),
+        ("I left my keys next to the tv, can you find them?", "key", [("tv", "next_to", False)]),
+        # "steps" are things, though "step" is first an act
+        ("the shoes near the steps", "shoe", [("step", "near", False)]),
+    ],
+)
+def test_an_abstraction_is_no_landmark(query, target, expected):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert landmarks(q) == expected
+
+
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        ("the mug within a meter of the sink", "mug", [("sink", "near", False)]),
+        ("the lamp within 2 m of the sofa", "lamp", [("sofa", "near", False)]),
+        ("the toy within the box", "toy", [("box", "inside", False)]),  # no distance: inside
+        # a relative clause with its preposition stranded: the first object bears the inverse relation
+        ("the table the lamp is on", "table", [("lamp", "holds", False)]),
+        ("the shelf the books are sitting on", "shelf", [("book", "holds", False)]),
+        ("find the box the toys are in", "box", [("toy", "holds", False)]),
+    ],
+)
+def test_distances_and_stranded_prepositions(query, target, expected):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert landmarks(q) == expected
+
+
+def test_a_shade_is_no_place():
+    q = parse_query("the off-white vase")
+    assert q.primary is not None and q.primary.name == "vase" and q.primary.attributes.color == "white"
+    assert not q.supports and not any("as the object" in n for n in q.notes)

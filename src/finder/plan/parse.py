@@ -522,7 +522,9 @@ def _segments(tok: list[str]) -> list[Segment]:
 
 def _particle(tok: list[str], i: int) -> bool:
     """Whether ``tok[i]`` is no relation word here: "made from oak", "made out of metal" (a material), "switched off"
-    ("off" after a word WordNet knows only as a verb: a state, not a place)."""
+    ("off" after a word WordNet knows only as a verb: a state, not a place), "off-white" (a shade)."""
+    if tok[i] == "off" and tok[i + 1 : i + 2] and tok[i + 1] in L.COLORS:  # "the off-white vase": a shade
+        return True
     if not i:
         return False
     if tok[i] in ("from", "out"):  # "made out of metal"
@@ -974,9 +976,6 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if head in L.STRUCTURES:
         _structure(out, rel, head, negated, clause)
         return
-    if not np_.known and O.time_word(np_.name):  # "the cup I had my coffee in this morning"
-        out.notes.append(f"not read: {clause!r} (a time, no object: no landmark)")
-        return
     said = [t for t in part if t not in DETERMINERS]
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
@@ -984,10 +983,29 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
+    why = None if np_.known or np_.resolution is not None else _no_landmark(np_.name, said[-1:])
+    if why is not None:  # "in this morning", "by any chance": a landmark names an object too
+        out.notes.append(f"not read: {clause!r} ({why}: no landmark)")
+        return
     np_.relation = "near" if rel == "in_middle" else rel  # "in the middle of the table": near it
     np_.negated = np_.negated or negated
     np_.clause = clause
     out.supports.append(np_)
+
+
+def _no_landmark(name: str, said: list[str]) -> str | None:
+    """Why an unknown landmark head names no object, or None: a time ("this morning",
+    "yesterday"), or an abstraction in WordNet's reading of the head as named and as said ("by
+    any chance", "out of the way", "in the sunlight"; "the steps" are things, though "step" is
+    first an act)."""
+    head = name.split()[-1]
+    if head in C.FUNCTION_WORDS or head in PRONOUNS:  # "show me": another clause's words, read elsewhere
+        return None
+    if O.time_word(name):
+        return "a time, no object"
+    if O.abstract(head) and not O.concrete(head) and not any(O.concrete(w) for w in said):
+        return f"no object: WordNet reads {head!r} as an abstraction"
+    return None
 
 
 def _denial_at(part: list[str]) -> int | None:
@@ -1072,6 +1090,8 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
     host: ParsedTarget | None = None  # the landmark a relative clause describes ("the table that ...")
     bare: ParsedTarget | None = None  # a holder named last, with nothing after it ("on the table")
     segments = _segments(tok)
+    if _object_relative(out, segments):
+        return
     or_before = False  # the segment before ended with "or": "on the table or on the counter"
     for rel, key, seg, negated in segments:
         parts = _split_np(seg)
@@ -1097,6 +1117,34 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         # holder may describe the holder too (the prepositional phrase's attachment is open)
         alone = len(added) == 1 and len(parts) == 1 and not set(seg) & {"and", "or", ",", "but", "nor"}
         bare = added[-1] if alone and rel in HOLDERS and not negated else None
+
+
+def _object_relative(out: ParsedQuery, segments: list[Segment]) -> bool:
+    """ "the table the lamp is on", "the shelf the books are sitting on": a relative clause with no
+    pronoun, a known object and a copula or a verb of position, its preposition stranded at the
+    end, says where that object is, so the first one bears the inverse relation to it (the table
+    holds the lamp; ``relations.inverse``). Sets ``out.primary`` and the landmark; False when the
+    sentence is not of that shape ("the lamp the kids knocked over")."""
+    if len(segments) != 2 or segments[1][2]:
+        return False
+    rel, subject = segments[1][0], segments[0][2]
+    k = next((i for i in range(1, len(subject)) if subject[i] in DETERMINERS), None)
+    inverse = R.inverse(rel) if rel is not None and not segments[1][3] else None
+    if k is None or inverse is None:
+        return False
+    end = len(subject)
+    while end > k + 1 and subject[end - 1] in FILLERS | _AUXILIARIES:  # "the books are (sitting) on"
+        end -= 1
+    first, second = parse_np(subject[:k]), parse_np(subject[k:end])
+    if first is None or second is None or not first.name or not second.known or end == len(subject):
+        return False  # "the lamp the kids knocked over": no known object, and a verb of its own
+    if _not_an_object(first) is not None:
+        return False
+    second.relation, second.clause = inverse, " ".join([*subject[k:], *segments[1][1]])
+    out.primary = first
+    out.supports.append(second)
+    out.notes.append(f"{second.clause!r} is said of the {second.name}: measured as the {first.name} '{inverse}' it")
+    return True
 
 
 def _ends_with_or(seg: list[str]) -> bool:
@@ -1420,6 +1468,22 @@ def _side_of_group(out: ParsedQuery) -> None:
             return
 
 
+DISTANCE_WORDS = frozenset(
+    """m metre metres meter meters cm centimetre centimetres centimeter centimeters foot feet ft yard
+    yards inch inches step steps pace paces arm arms length reach sight distance""".split()
+)
+
+
+def _within_distance(tok: list[str]) -> list[str]:
+    """ "within a metre of the sink", "within arm's reach of the bed": near the landmark, not
+    inside it (the distance said is not measured: the relation's own threshold is used)."""
+    for i, t in enumerate(tok):
+        j = next((k for k in range(i + 2, min(i + 6, len(tok))) if tok[k] == "of"), None)
+        if t == "within" and j is not None and DISTANCE_WORDS & set(tok[i + 1 : j]):
+            return [*tok[:i], "near", *_within_distance(tok[j + 1 :])]
+    return tok
+
+
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
@@ -1429,7 +1493,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
-    tok = purpose[0] if purpose is not None else _unserved_purpose(out, tok)
+    tok = _within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok))
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
