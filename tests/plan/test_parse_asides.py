@@ -183,3 +183,24 @@ def test_a_shade_is_no_place():
     q = parse_query("the off-white vase")
     assert q.primary is not None and q.primary.name == "vase" and q.primary.attributes.color == "white"
     assert not q.supports and not any("as the object" in n for n in q.notes)
+
+
+def test_the_far_side_of_a_landmark_is_its_extreme_there():
+    q = parse_query("the mug on the far left of the counter")
+    assert landmarks(q) == [("counter", "on", False)]
+    assert q.ranking is not None and (q.ranking.quantity, q.ranking.order) == ("lateral", "min")
+    assert landmarks(parse_query("the lamp to the far left of the sofa")) == [("sofa", "left_of", False)]
+
+
+def test_a_hedged_second_place_is_an_alternative():
+    q = parse_query("could you look for the lamp? it's usually on the desk but might be on the shelf")
+    assert [(s.name, s.either) for s in q.supports] == [("desk", None), ("shelf", "desk")]
+    q = parse_query("the lamp, usually on the desk but it could be on the shelf")
+    assert [(s.name, s.either) for s in q.supports] == [("desk", None), ("shelf", "desk")]  # no "could" landmark
+
+
+@needs_wordnet
+def test_a_weak_reading_after_with_is_a_feature():
+    q = parse_query("the big red mug with a chip on the rim")  # a chip is no counter (a gloss's genus)
+    assert q.primary is not None and q.primary.name == "mug"
+    assert "chip" in q.primary.attributes.other and "counter" not in [s.name for s in q.supports]

@@ -661,6 +661,8 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
         if t in L.COLOR_MODIFIERS and nxt in L.COLORS and not used[k + 1]:
             attrs.color = f"{t} {nxt}"
             used[k + 1] = True
+        elif t in L.COLORS and k + 2 == len(tok) and not used[k + 1] and _colour_compound(t, nxt):
+            rest.append(k)  # "light switch", "white board": a name WordNet knows, no colour
         elif t in L.COLORS and not attrs.color:
             attrs.color = "gray" if t == "grey" else t
         elif t in L.SIZES and not attrs.size:
@@ -673,6 +675,16 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
             rest.append(k)
         used[k] = True
     return rest
+
+
+def _colour_compound(colour: str, word: str) -> bool:
+    """Whether a colour word and the head noun after it are one name WordNet knows, spaced or
+    joined ("the light bulb", "the black board"), and no vocabulary category is that noun alone
+    ("the white mug" keeps its colour; "a black ash bin" is black: "ash" is not its head)."""
+    wn = get_wordnet()
+    if wn is None or V.canonical(word) or word in L.COLORS:
+        return False
+    return any(wn.is_noun(w) for w in (f"{colour} {word}", f"{colour}{word}"))
 
 
 # words that open a reduced relative clause right after a noun ("the towel my mum hung", "the
@@ -980,7 +992,8 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
         return
-    if key == ("with",) and not np_.known:  # "the mug with a red handle": a feature, not an object
+    weak = np_.resolution is not None and (np_.resolution.tentative or np_.resolution.source == "wordnet gloss")
+    if key == ("with",) and (not np_.known or weak):  # "the mug with a red handle", "with the chip": a feature
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
     why = None if np_.known or np_.resolution is not None else _no_landmark(np_.name, said[-1:])
@@ -999,8 +1012,8 @@ def _no_landmark(name: str, said: list[str]) -> str | None:
     any chance", "out of the way", "in the sunlight"; "the steps" are things, though "step" is
     first an act)."""
     head = name.split()[-1]
-    if head in C.FUNCTION_WORDS or head in PRONOUNS:  # "show me": another clause's words, read elsewhere
-        return None
+    if head in C.FUNCTION_WORDS or head in PRONOUNS:  # "but it could be on ...", "show me the one"
+        return "no object named there"
     if O.time_word(name):
         return "a time, no object"
     if O.abstract(head) and not O.concrete(head) and not any(O.concrete(w) for w in said):
@@ -1147,10 +1160,16 @@ def _object_relative(out: ParsedQuery, segments: list[Segment]) -> bool:
     return True
 
 
+_MAYBE = frozenset({"maybe", "perhaps", "possibly", "probably"})
+_MIGHT = frozenset({"might", "may", "could"})
+
+
 def _ends_with_or(seg: list[str]) -> bool:
-    """Whether a segment's words end with "or" (a hedge after it allowed: "or maybe")."""
-    words = [t for t in seg if t not in FILLERS and t not in {"maybe", "perhaps", "possibly", "probably"}]
-    return words[-1:] == ["or"]
+    """Whether a segment's words end with "or" (a hedge after it allowed: "or maybe"), or with a
+    "but" and a modal ("usually on the desk but might be on the shelf"): the next place is an
+    alternative."""
+    words = [t for t in seg if (t not in FILLERS or t in _MIGHT) and t not in _MAYBE and t not in PRONOUNS]
+    return words[-1:] == ["or"] or (len(words) >= 2 and words[-2] == "but" and words[-1] in _MIGHT)
 
 
 def _alternatives(
@@ -1484,6 +1503,22 @@ def _within_distance(tok: list[str]) -> list[str]:
     return tok
 
 
+def _far_side(tok: list[str]) -> list[str]:
+    """ "the mug on the far left of the counter", "at the far right end of the shelf": on the
+    landmark, and the side's extreme among what is there ("... on the counter on the far left":
+    the leftmost); "to the far left of the sofa" is left of it."""
+    for i in range(len(tok) - 4):
+        prep, the, far, side = tok[i : i + 4]
+        j = i + 4 + (tok[i + 4 : i + 5] in (["side"], ["end"]))
+        if the != "the" or far != "far" or side not in ("left", "right") or tok[j : j + 1] != ["of"]:
+            continue
+        if prep == "to":
+            return [*tok[: i + 2], side, *tok[j:]]
+        if prep in ("on", "at"):
+            return [*tok[:i], "on", *tok[j + 1 :], "on", "the", "far", side]
+    return tok
+
+
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
@@ -1493,7 +1528,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
-    tok = _within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok))
+    tok = _far_side(_within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok)))
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
