@@ -204,3 +204,27 @@ def test_a_weak_reading_after_with_is_a_feature():
     q = parse_query("the big red mug with a chip on the rim")  # a chip is no counter (a gloss's genus)
     assert q.primary is not None and q.primary.name == "mug"
     assert "chip" in q.primary.attributes.other and "counter" not in [s.name for s in q.supports]
+
+
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        # "left" with an object pronoun after it is the verb, never the leftmost
+        ("Have you seen my wallet anywhere? I think I left it on the kitchen table", "wallet", None),
+        ("I'm looking for a blue bottle. I left it in the kitchen. It is by the sink.", "bottle", None),
+        # said after the head, a side without a landmark is the extreme
+        ("the book at the top", "book", ("top", "max")),
+        ("the chair at the back", "chair", ("depth", "max")),
+        ("the nearer of the two lamps to the bed", "lamp", ("distance", "min")),
+    ],
+)
+def test_sides_and_the_verb_left(query, target, expected):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert (None if q.ranking is None else (q.ranking.quantity, q.ranking.order)) == expected
+
+
+@needs_wordnet
+def test_a_side_word_in_a_known_name_is_no_ranking():
+    assert parse_query("the front door").ranking is None  # WordNet's "front door"
+    assert parse_query("the top shelf").ranking is not None  # no such name: the topmost shelf

@@ -520,12 +520,14 @@ def _from_side(tok: list[str], i: int, boundary: set[str]) -> tuple[list[str], R
 
 
 def _side_phrase(tok: list[str], i: int) -> tuple[int, str] | None:
-    """ "on the (far) left" / "to the right (side)" at ``i`` without a landmark: (length, side)."""
-    if tok[i] not in {"on", "to", "at"}:
+    """ "on the (far) left" / "to the right (side)" / "at the (very) top" / "in the back" at ``i``
+    without a landmark: (length, side)."""
+    if tok[i] not in {"on", "to", "at", "in"}:
         return None
     j = i + 1 + (i + 1 < len(tok) and tok[i + 1] in _DETS)
     j += j < len(tok) and tok[j] in {"far", "very"}
-    if j >= len(tok) or tok[j] not in {"left", "right"} or _side_is_relation(tok, j):
+    sides = {"left", "right"} | ({"top", "bottom", "front", "back"} if tok[i] in {"at", "in"} else set())
+    if j >= len(tok) or tok[j] not in sides or _side_is_relation(tok, j):
         return None
     n = j + 1 - i
     if j + 1 < len(tok) and tok[j + 1] == "end":  # "at the left end"
@@ -613,9 +615,22 @@ def less_than(tok: list[str]) -> list[str]:
     return out
 
 
+def _ranked_of(tok: list[str]) -> list[str]:
+    """ "the nearer of the two lamps to the bed" -> "the two lamps nearer to the bed": a distance
+    ranking said before the group it ranks, its landmark after; the group is the subject."""
+    for i, t in enumerate(tok[:-3]):
+        q = (SUPERLATIVES.get(t) or COMPARATIVES.get(t) or ("", ""))[0]
+        if q != "distance" or tok[i + 1] != "of":
+            continue
+        k = next((j for j in range(i + 3, len(tok)) if tok[j] in ("to", "from")), None)
+        if k is not None:
+            return [*tok[: i - (i > 0 and tok[i - 1] == "the")], *tok[i + 2 : k], t, *tok[k:]]
+    return tok
+
+
 def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[list[str], RankMatch | None]:
     """Find the sentence's first ranking phrase; return the tokens without it, and the ranking."""
-    tok = _join_two_word(counting_from(less_than(tok)))
+    tok = _join_two_word(counting_from(less_than(_ranked_of(tok))))
     for i, t in enumerate(tok):
         prev = tok[i - 1] if i else ""
         nxt = tok[i + 1] if i + 1 < len(tok) else ""
@@ -645,12 +660,24 @@ def cut_ranking(tok: list[str], boundary: set[str], dets: set[str]) -> tuple[lis
             t in SIDES
             and (prev in dets or i == 0)
             and nxt
-            and nxt not in boundary | {"of", "side", "hand", "end"}
+            and nxt not in boundary | {"of", "side", "hand", "end"} | _OBJECT_PRONOUNS  # "I left it on ..."
             and not any(x in boundary for x in tok[:i])  # a landmark's "front door", "back burner"
+            and not _side_name(t, nxt)  # "the front door", "the back room": one name
         ):
             q, o = SIDES[t]  # "the left chair", "the top shelf", "the bottom drawer"
             return tok[:i] + tok[i + 1 :], RankMatch("superlative", q, o, t)
     return tok, None
+
+
+# after "left" these make it the verb ("I left it on the table"), never the side
+_OBJECT_PRONOUNS = frozenset({"it", "them", "him", "her", "me", "us", "this", "that", "these", "those", "my", "your"})
+
+
+def _side_name(side: str, noun: str) -> bool:
+    """Whether a side word and the noun after it are one name WordNet knows ("front door", "back
+    room", "back burner"): the side is then no ranking ("the top shelf", "the left chair" are)."""
+    wn = get_wordnet()
+    return wn is not None and wn.is_noun(f"{side} {noun}")
 
 
 def cut_partitive(tok: list[str], dets: set[str]) -> tuple[list[str], list[str]]:
