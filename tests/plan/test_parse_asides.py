@@ -228,3 +228,20 @@ def test_sides_and_the_verb_left(query, target, expected):
 def test_a_side_word_in_a_known_name_is_no_ranking():
     assert parse_query("the front door").ranking is None  # WordNet's "front door"
     assert parse_query("the top shelf").ranking is not None  # no such name: the topmost shelf
+
+
+@pytest.mark.parametrize(
+    "query, target, expected",
+    [
+        # a later sentence with no subject says where the target is
+        ("Looking for a mug. It's white. Should be near the coffee maker.", "mug", [("coffee maker", "near", False)]),
+        ("I'm thinking of a bag. It sts immediately next to the rucksack.", "bag", [("backpack", "next_to", False)]),
+        # no noun and no determiner: no landmark ("earlier" is no place)
+        ("the chair I was sitting on earlier, it's near the window", "chair", [("window", "near", False)]),
+        ("the vacuum near the roomba", "vacuum", [("roomba", "near", False)]),  # a name after "the" is one
+    ],
+)
+def test_later_sentences_and_bare_words(query, target, expected):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert landmarks(q) == expected

@@ -996,7 +996,8 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if key == ("with",) and (not np_.known or weak):  # "the mug with a red handle", "with the chip": a feature
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
-    why = None if np_.known or np_.resolution is not None else _no_landmark(np_.name, said[-1:])
+    bare = not any(t in DETERMINERS for t in part)
+    why = None if np_.known or np_.resolution is not None else _no_landmark(np_.name, said[-1:], bare)
     if why is not None:  # "in this morning", "by any chance": a landmark names an object too
         out.notes.append(f"not read: {clause!r} ({why}: no landmark)")
         return
@@ -1006,14 +1007,18 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     out.supports.append(np_)
 
 
-def _no_landmark(name: str, said: list[str]) -> str | None:
-    """Why an unknown landmark head names no object, or None: a time ("this morning",
-    "yesterday"), or an abstraction in WordNet's reading of the head as named and as said ("by
-    any chance", "out of the way", "in the sunlight"; "the steps" are things, though "step" is
-    first an act)."""
+def _no_landmark(name: str, said: list[str], bare: bool = False) -> str | None:
+    """Why an unknown landmark head names no object, or None: a function word or pronoun ("but it
+    could be"), a word WordNet knows as no noun said with no determiner (``bare``: "on
+    earlier"), a time ("this morning", "yesterday"), or an abstraction in WordNet's reading of
+    the head as named and as said ("by any chance", "out of the way", "in the sunlight"; "the
+    steps" are things, though "step" is first an act)."""
     head = name.split()[-1]
     if head in C.FUNCTION_WORDS or head in PRONOUNS:  # "but it could be on ...", "show me the one"
         return "no object named there"
+    wn = get_wordnet()
+    if bare and wn is not None and not wn.is_noun(head) and not V.canonical(head):
+        return "no object named there"  # "the chair I was sitting on earlier": no noun, no determiner
     if O.time_word(name):
         return "a time, no object"
     if O.abstract(head) and not O.concrete(head) and not any(O.concrete(w) for w in said):
@@ -1635,6 +1640,17 @@ def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
         out.primary.rooms += [r for r in clause.primary.rooms if r not in out.primary.rooms]
 
 
+def _give_back(clause: ParsedQuery) -> None:
+    """A later sentence whose subject named nothing ("Should be near the coffee maker.") had its
+    landmark read as its object (``ParsedQuery.promoted``); said after the target, it says where
+    the target is: the landmark is a landmark again, and the sentence has no subject."""
+    landmark, clause.promoted = clause.promoted, None
+    assert landmark is not None
+    clause.notes = [n for n in clause.notes if not n.startswith(f"read {landmark.name!r} as the object")]
+    clause.supports.insert(0, landmark)
+    clause.primary = None
+
+
 def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
     """ "what's on top of the fridge? the bowl": the first sentence named no object, so its
     landmark stood in as the target (``ParsedQuery.promoted``); a later sentence that names one
@@ -1778,6 +1794,9 @@ def _parse_sentences(query: str) -> ParsedQuery:
             _merge_clause(out, clause)
             if earlier is not None and out.primary is not None:
                 _merge_attributes(out.primary.attributes, earlier)
+        elif clause.promoted is not None:  # "Should be near the coffee maker.": no subject, the target's place
+            _give_back(clause)
+            _merge_clause(out, clause)
         elif subject is None or not subject.name or _same_object(subject, out.primary):
             _merge_clause(out, clause)
         elif out.promoted is not None and not clause.supports:
