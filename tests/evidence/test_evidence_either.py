@@ -3,7 +3,6 @@ the target need meet one of them (``RelationSpec.either``, ``finder.evidence.car
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from finder.cli import describe_plan
@@ -14,7 +13,6 @@ from finder.plan.parse import parse_query
 from finder.plan.rule_planner import RulePlanner
 from finder.scene.model import Intrinsics, Room
 from finder.state import (
-    Candidate,
     FinderRequest,
     LoopState,
     RelationSpec,
@@ -23,25 +21,10 @@ from finder.state import (
     TargetSpec,
 )
 from support.scenes import fake_scene
+from support.stage_inputs import box_candidate as cand
 
 K = Intrinsics(fx=300.0, fy=300.0, cx=159.5, cy=119.5, width=320, height=240)
 SCENE = fake_scene([], K, name="t", rooms=[Room(name="living_1", category="living room", box=(0, 0, 9, 5))])
-
-
-def cand(key, lo, hi, target, role="primary"):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return Candidate(
-        key=key,
-        target=target,
-        role=role,
-        label=target,
-        centroid=tuple((lo + hi) / 2),
-        bbox_min=tuple(lo),
-        bbox_max=tuple(hi),
-        n_points=100,
-        n_views=2,
-        score=0.9,
-    )
 
 
 def support(name, relation, either=None):

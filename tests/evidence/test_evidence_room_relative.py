@@ -12,7 +12,6 @@ from finder.evidence import relations as rel
 from finder.evidence.cards import GeometricEvidenceBuilder
 from finder.scene.model import Intrinsics, Room
 from finder.state import (
-    Candidate,
     FinderRequest,
     RelationSpec,
     ScopePlan,
@@ -21,25 +20,14 @@ from finder.state import (
     TargetSpec,
 )
 from support.scenes import fake_scene
+from support.stage_inputs import box_candidate
 
 T = rel.RelationThresholds()
 ROOM = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]])  # 6 m x 4 m: half-extents 3 m, 2 m
 
 
 def box(key, cx, cy, w=0.4, d=0.4, h=0.8, target="plant", role="primary"):
-    lo, hi = np.array([cx - w / 2, cy - d / 2, 0.0]), np.array([cx + w / 2, cy + d / 2, h])
-    return Candidate(
-        key=key,
-        target=target,
-        role=role,
-        label=target,
-        centroid=tuple((lo + hi) / 2),
-        bbox_min=tuple(lo),
-        bbox_max=tuple(hi),
-        n_points=100,
-        n_views=2,
-        score=0.9,
-    )
+    return box_candidate(key, (cx - w / 2, cy - d / 2, 0.0), (cx + w / 2, cy + d / 2, h), target, role)
 
 
 # ---------------------------------------------------------------- in_middle

@@ -3,6 +3,8 @@ on the table", evidence cards, candidates and a loop context around the box of `
 
 from __future__ import annotations
 
+import numpy as np
+
 from finder import state as S
 from support.scenes import BOX_MAX, BOX_MIN
 
@@ -73,4 +75,21 @@ def context(keys=("mug-0", "mug-1"), loop_index=0) -> S.LoopContext:
         cards=cards,
         support_detection_summary={"table": 1},
         room_info=["kitchen_1: floor 0"],
+    )
+
+
+def box_candidate(key: str, lo, hi, target: str, role: str = "primary") -> S.Candidate:
+    """A candidate of ``target`` filling the axis box ``lo`` - ``hi`` (metres), seen twice."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return S.Candidate(
+        key=key,
+        target=target,
+        role=role,
+        label=target,
+        centroid=tuple((lo + hi) / 2),
+        bbox_min=tuple(lo),
+        bbox_max=tuple(hi),
+        n_points=100,
+        n_views=2,
+        score=0.9,
     )
