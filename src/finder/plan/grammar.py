@@ -1021,3 +1021,36 @@ GRAMMAR_WORDS: frozenset[str] = frozenset(
     ]
     for w in phrase.split()
 )
+
+
+# ---------------------------------------------------------------- distances and far sides
+DISTANCE_WORDS = frozenset(
+    """m metre metres meter meters cm centimetre centimetres centimeter centimeters foot feet ft yard
+    yards inch inches step steps pace paces arm arms length reach sight distance""".split()
+)
+
+
+def within_distance(tok: list[str]) -> list[str]:
+    """ "within a metre of the sink", "within arm's reach of the bed": near the landmark, not
+    inside it (the distance said is not measured: the relation's own threshold is used)."""
+    for i, t in enumerate(tok):
+        j = next((k for k in range(i + 2, min(i + 6, len(tok))) if tok[k] == "of"), None)
+        if t == "within" and j is not None and DISTANCE_WORDS & set(tok[i + 1 : j]):
+            return [*tok[:i], "near", *within_distance(tok[j + 1 :])]
+    return tok
+
+
+def far_side(tok: list[str]) -> list[str]:
+    """ "the mug on the far left of the counter", "at the far right end of the shelf": on the
+    landmark, and the side's extreme among what is there ("... on the counter on the far left":
+    the leftmost); "to the far left of the sofa" is left of it."""
+    for i in range(len(tok) - 4):
+        prep, the, far, side = tok[i : i + 4]
+        j = i + 4 + (tok[i + 4 : i + 5] in (["side"], ["end"]))
+        if the != "the" or far != "far" or side not in ("left", "right") or tok[j : j + 1] != ["of"]:
+            continue
+        if prep == "to":
+            return [*tok[: i + 2], side, *tok[j:]]
+        if prep in ("on", "at"):
+            return [*tok[:i], "on", *tok[j + 1 :], "on", "the", "far", side]
+    return tok

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import re
 
+from finder.language import chat as C
 from finder.language import floors as F
 from finder.language import lexicon as L
 from finder.language import vocab as V
@@ -210,3 +211,32 @@ def target_check(name: str, query: str) -> str | None:
     if remnant is not None:
         return remnant
     return not_an_object(" ".join(words), resolved=resolved, after_determiner=after)
+
+
+def colour_compound(colour: str, word: str) -> bool:
+    """Whether a colour word and the head noun after it are one name WordNet knows, spaced or
+    joined ("the light bulb", "the black board"), and no vocabulary category is that noun alone
+    ("the white mug" keeps its colour; "a black ash bin" is black: "ash" is not its head)."""
+    wn = get_wordnet()
+    if wn is None or V.canonical(word) or word in L.COLORS:
+        return False
+    return any(wn.is_noun(w) for w in (f"{colour} {word}", f"{colour}{word}"))
+
+
+def no_landmark(name: str, said: list[str], bare: bool = False) -> str | None:
+    """Why an unknown landmark head names no object, or None: a function word or pronoun ("but it
+    could be"), a word WordNet knows as no noun said with no determiner (``bare``: "on
+    earlier"), a time ("this morning", "yesterday"), or an abstraction in WordNet's reading of
+    the head as named and as said ("by any chance", "out of the way", "in the sunlight"; "the
+    steps" are things, though "step" is first an act)."""
+    head = name.split()[-1]
+    if head in C.FUNCTION_WORDS or head in PERSONAL:  # "but it could be on ...", "show me the one"
+        return "no object named there"
+    wn = get_wordnet()
+    if bare and wn is not None and not wn.is_noun(head) and not V.canonical(head):
+        return "no object named there"  # "the chair I was sitting on earlier": no noun, no determiner
+    if time_word(name):
+        return "a time, no object"
+    if abstract(head) and not concrete(head) and not any(concrete(w) for w in said):
+        return f"no object: WordNet reads {head!r} as an abstraction"
+    return None

@@ -661,7 +661,7 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
         if t in L.COLOR_MODIFIERS and nxt in L.COLORS and not used[k + 1]:
             attrs.color = f"{t} {nxt}"
             used[k + 1] = True
-        elif t in L.COLORS and k + 2 == len(tok) and not used[k + 1] and _colour_compound(t, nxt):
+        elif t in L.COLORS and k + 2 == len(tok) and not used[k + 1] and O.colour_compound(t, nxt):
             rest.append(k)  # "light switch", "white board": a name WordNet knows, no colour
         elif t in L.COLORS and not attrs.color:
             attrs.color = "gray" if t == "grey" else t
@@ -675,16 +675,6 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
             rest.append(k)
         used[k] = True
     return rest
-
-
-def _colour_compound(colour: str, word: str) -> bool:
-    """Whether a colour word and the head noun after it are one name WordNet knows, spaced or
-    joined ("the light bulb", "the black board"), and no vocabulary category is that noun alone
-    ("the white mug" keeps its colour; "a black ash bin" is black: "ash" is not its head)."""
-    wn = get_wordnet()
-    if wn is None or V.canonical(word) or word in L.COLORS:
-        return False
-    return any(wn.is_noun(w) for w in (f"{colour} {word}", f"{colour}{word}"))
 
 
 # words that open a reduced relative clause right after a noun ("the towel my mum hung", "the
@@ -997,7 +987,7 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
     bare = not any(t in DETERMINERS for t in part)
-    why = None if np_.known or np_.resolution is not None else _no_landmark(np_.name, said[-1:], bare)
+    why = None if np_.known or np_.resolution is not None else O.no_landmark(np_.name, said[-1:], bare)
     if why is not None:  # "in this morning", "by any chance": a landmark names an object too
         out.notes.append(f"not read: {clause!r} ({why}: no landmark)")
         return
@@ -1005,25 +995,6 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     np_.negated = np_.negated or negated
     np_.clause = clause
     out.supports.append(np_)
-
-
-def _no_landmark(name: str, said: list[str], bare: bool = False) -> str | None:
-    """Why an unknown landmark head names no object, or None: a function word or pronoun ("but it
-    could be"), a word WordNet knows as no noun said with no determiner (``bare``: "on
-    earlier"), a time ("this morning", "yesterday"), or an abstraction in WordNet's reading of
-    the head as named and as said ("by any chance", "out of the way", "in the sunlight"; "the
-    steps" are things, though "step" is first an act)."""
-    head = name.split()[-1]
-    if head in C.FUNCTION_WORDS or head in PRONOUNS:  # "but it could be on ...", "show me the one"
-        return "no object named there"
-    wn = get_wordnet()
-    if bare and wn is not None and not wn.is_noun(head) and not V.canonical(head):
-        return "no object named there"  # "the chair I was sitting on earlier": no noun, no determiner
-    if O.time_word(name):
-        return "a time, no object"
-    if O.abstract(head) and not O.concrete(head) and not any(O.concrete(w) for w in said):
-        return f"no object: WordNet reads {head!r} as an abstraction"
-    return None
 
 
 def _denial_at(part: list[str]) -> int | None:
@@ -1492,38 +1463,6 @@ def _side_of_group(out: ParsedQuery) -> None:
             return
 
 
-DISTANCE_WORDS = frozenset(
-    """m metre metres meter meters cm centimetre centimetres centimeter centimeters foot feet ft yard
-    yards inch inches step steps pace paces arm arms length reach sight distance""".split()
-)
-
-
-def _within_distance(tok: list[str]) -> list[str]:
-    """ "within a metre of the sink", "within arm's reach of the bed": near the landmark, not
-    inside it (the distance said is not measured: the relation's own threshold is used)."""
-    for i, t in enumerate(tok):
-        j = next((k for k in range(i + 2, min(i + 6, len(tok))) if tok[k] == "of"), None)
-        if t == "within" and j is not None and DISTANCE_WORDS & set(tok[i + 1 : j]):
-            return [*tok[:i], "near", *_within_distance(tok[j + 1 :])]
-    return tok
-
-
-def _far_side(tok: list[str]) -> list[str]:
-    """ "the mug on the far left of the counter", "at the far right end of the shelf": on the
-    landmark, and the side's extreme among what is there ("... on the counter on the far left":
-    the leftmost); "to the far left of the sofa" is left of it."""
-    for i in range(len(tok) - 4):
-        prep, the, far, side = tok[i : i + 4]
-        j = i + 4 + (tok[i + 4 : i + 5] in (["side"], ["end"]))
-        if the != "the" or far != "far" or side not in ("left", "right") or tok[j : j + 1] != ["of"]:
-            continue
-        if prep == "to":
-            return [*tok[: i + 2], side, *tok[j:]]
-        if prep in ("on", "at"):
-            return [*tok[:i], "on", *tok[j + 1 :], "on", "the", "far", side]
-    return tok
-
-
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
     out = ParsedQuery(primary=None)
@@ -1533,7 +1472,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
-    tok = _far_side(_within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok)))
+    tok = G.far_side(G.within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok)))
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
