@@ -245,3 +245,20 @@ def test_later_sentences_and_bare_words(query, target, expected):
     q = parse_query(query)
     assert q.primary is not None and q.primary.name == target
     assert landmarks(q) == expected
+
+
+@needs_wordnet
+@pytest.mark.parametrize(
+    "query, attribute",
+    [
+        ("something soft to sit on in the living room", "soft"),  # an adjective between the light noun and its use
+        ("anything clean to dry my hands with", "clean"),
+        ("something else to sit on", None),  # "else" is no word to correct ("ease" -> vase)
+    ],
+)
+def test_a_use_said_with_an_adjective(query, attribute):
+    q = parse_query(query)
+    assert (
+        q.primary is not None and q.primary.resolution is not None and q.primary.resolution.source.startswith("purpose")
+    )
+    assert (attribute in q.primary.attributes.other) if attribute else not q.primary.attributes.other

@@ -47,6 +47,7 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
+from finder.language import chat as C
 from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.senses import (
@@ -92,6 +93,7 @@ class PurposeSpan:
     end: int
     text: str
     clause: str  # the clause alone ("to light the room with", "where the dirty plates go")
+    modifiers: tuple[str, ...] = ()  # adjectives after the light noun ("something soft to sit on"), not in ``text``
 
 
 def _scope_at(tok: list[str], j: int) -> bool:
@@ -241,6 +243,25 @@ def _general_head(word: str) -> bool:
     return word.isalpha() and not V.canonical(word) and _is_general(get_wordnet(), word)
 
 
+MAX_MODIFIERS = 2  # adjectives between a light noun and its clause ("something soft and warm to ...")
+
+
+def _after_adjectives(tok: list[str], j: int) -> int:
+    """Where the words after a light noun stop being adjectives (a colour, size, material or
+    state of the lexicon, or an adjective WordNet knows and no category names: "soft", "comfy",
+    "clean"; or "else"), at most ``MAX_MODIFIERS`` of them; ``j`` when there is none."""
+    wn = get_wordnet()
+    k = j
+    while k < len(tok) and k - j < MAX_MODIFIERS:
+        w = tok[k]
+        said = w in L.COLORS or w in L.SIZES or w in L.MATERIALS or w in L.STATES or w == "else"
+        wordnet = wn is not None and wn.is_adjective(w) and w not in C.FUNCTION_WORDS  # not "i" (a numeral)
+        if not (said or (wordnet and not V.canonical(w))):
+            break
+        k += 1
+    return k
+
+
 def find_purpose(tok: list[str]) -> PurposeSpan | None:
     """The purpose phrase opening a sentence's tokens (see module docstring), or None."""
     for i, t in enumerate(tok):
@@ -267,9 +288,12 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
         head = t in LIGHT_HEADS or _general_head(t)
         start = i - 1 if head and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
         light = t in LIGHT_WORDS or (head and start < i)
-        if light and _lead_ok(tok, start) and _marker(tok, i + 1):
-            end = _clause_end(tok, i + 1)
-            return PurposeSpan(start, end, " ".join(tok[start:end]), " ".join(tok[i + 1 : end]))
+        j = _after_adjectives(tok, i + 1) if light else i + 1  # "something soft to sit on"
+        if light and _lead_ok(tok, start) and _marker(tok, j):
+            end = _clause_end(tok, j)
+            said = [*tok[start : i + 1], *tok[j:end]]
+            kept = tuple(w for w in tok[i + 1 : j] if w != "else")  # "something else to sit on"
+            return PurposeSpan(start, end, " ".join(said), " ".join(tok[j:end]), kept)
         if t not in LEAD_WORDS and "and" not in tok[i:] and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS):
             return None
     return None
@@ -520,7 +544,7 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
     source = f"purpose, {backend} similarity to WordNet glosses{weak}: {scored}"
     res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
-    return tok[: span.start] + cats[0].split() + tok[span.end :], res
+    return tok[: span.start] + list(span.modifiers) + cats[0].split() + tok[span.end :], res
 
 
 # ---------------------------------------------------------------- later loops and answers
