@@ -396,13 +396,23 @@ def _content(text: str) -> list[str]:
     return [_stem(w) for w in words if w not in _FUNCTION_WORDS and len(w) > 1]
 
 
+# a description's verbs of position in the present say where the category stands, not its use:
+# "table lamp: a lamp that sits on a table" is no thing to sit on
+_PLACED = frozenset({"sits", "stands", "lies", "hangs", "rests"})
+
+
+def _described(text: str) -> list[str]:
+    """A description's content words (``_content``) without its verbs of position (``_PLACED``)."""
+    return _content(" ".join(w for w in re.findall(r"[a-z]+", text.lower()) if w not in _PLACED))
+
+
 @lru_cache(maxsize=1)
 def _idf() -> dict[str, float]:
     """Inverse document frequency of each description word over the categories ("place" or
     "keep" say little; "sleep" or "wipe" much)."""
     docs: dict[str, set[str]] = {}
     for cat, d in descriptions():
-        docs.setdefault(cat, set()).update(_content(d))
+        docs.setdefault(cat, set()).update(_described(d))
     n = len(docs)
     df: dict[str, int] = {}
     for words in docs.values():
@@ -432,7 +442,7 @@ def lexical_scores(text: str, descs: list[str]) -> list[float]:
         return [0.0] * len(descs)
     out = []
     for d in descs:
-        dwords = set(_content(d))
+        dwords = set(_described(d))
         out.append(sum(wt * _word_match(w, dwords) for w, wt in zip(words, weights)) / sum(weights))
     return out
 
