@@ -489,3 +489,20 @@ def test_llm_planner_honours_the_harness_time_window_and_referent(tiny_scene):
     assert plan.scope_plan.time_window == window
     assert any(s.name == "remembered mug" and s.usage == "memory_anchor" for s in plan.supports)
     assert plan.ranking is not None and plan.ranking.reference == "remembered mug"
+
+
+def test_llm_planner_keeps_landmarks_said_as_alternatives(tiny_scene):
+    either = json.loads(json.dumps(PLAN))
+    shelf = dict(either["supports"][0], name="shelf", phrases=["shelf", "wall shelf"])
+    shelf["relation"] = {"type": "on", "reference": "shelf", "either": "table"}
+    either["supports"].append(shelf)
+    req = S.FinderRequest(query="the red mug on the table or the shelf")
+    with FakeOpenAI([{"json": either}]) as f:
+        plan = LLMPlanner(model="openai", model_options=opts(f.url)).plan(
+            req, S.LoopState(request=req), tiny_scene, CFG
+        )
+    assert plan.planner == "llm"
+    assert [(s.name, s.relation.either if s.relation else None) for s in plan.supports] == [
+        ("table", None),
+        ("shelf", "table"),
+    ]

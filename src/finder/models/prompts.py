@@ -201,7 +201,9 @@ is {"form": "ordinal", "quantity": "distance", "order": "min", "reference": "doo
 objects of different kinds names the first as the primary and the others in its "any_of" ("which is closer to the
 sofa, the lamp or the chair?": primary lamp, "any_of": ["chair"], ranking distance min to sofa). A relative clause on
 a landmark gives that clause's relation "of": the landmark it describes ("the lamp on the table that stands by the
-sofa": support sofa, relation {"type": "near", "of": "table"}). "the lone stool" is ranking {"quantity":
+sofa": support sofa, relation {"type": "near", "of": "table"}). Places joined by "or" are alternatives: the later
+one's relation names the first in "either" ("on the desk or the nightstand": support nightstand, relation {"type":
+"on", "either": "desk"}). "the lone stool" is ranking {"quantity":
 "isolation", "order": "max"}, "the middle chair of the row" {"quantity": "centrality", "order": "min"}; one of a
 group of the target's own kind is a group: "one of the twin lamps" {"kind": "pair", "size": 2}, "whichever of the
 four mugs ..." {"kind": "group", "size": 4, "strict": false}, "the only lamp on the desk" {"kind": "only"}."""

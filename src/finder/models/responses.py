@@ -46,6 +46,7 @@ class RelationOut(ResponseModel):
     negated: bool = False
     count: Annotated[int, Field(ge=1, le=20)] | None = None
     of: Annotated[str, Clip(60)] | None = None  # a relative clause on this landmark (RelationSpec.of)
+    either: Annotated[str, Clip(60)] | None = None  # the landmark this one is an alternative to (RelationSpec.either)
 
 
 class RankingOut(ResponseModel):

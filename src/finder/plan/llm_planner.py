@@ -183,6 +183,7 @@ class LLMPlanner(ModelStage, Planner):
                 negated=s.relation.negated,
                 count=s.relation.count,
                 of=s.relation.of,
+                either=s.relation.either,
             )
             if s.relation
             else RelationSpec(type="near", reference=s.name)
