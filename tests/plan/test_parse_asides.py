@@ -262,3 +262,16 @@ def test_a_use_said_with_an_adjective(query, attribute):
         q.primary is not None and q.primary.resolution is not None and q.primary.resolution.source.startswith("purpose")
     )
     assert (attribute in q.primary.attributes.other) if attribute else not q.primary.attributes.other
+
+
+@pytest.mark.parametrize(
+    "query, expected",
+    [
+        ("mug?? kitchen counter i think", [("counter", "near", False)]),  # a large object alone: where it is
+        ("the remote. sofa.", [("sofa", "near", False)]),
+        ("Find the lamp. The sofa is red.", []),  # a description of another object
+        ("the sofa. the bed.", []),  # no smaller target to place
+    ],
+)
+def test_a_large_object_named_alone_later_is_where_the_target_is(query, expected):
+    assert landmarks(parse_query(query)) == expected

@@ -1615,8 +1615,31 @@ def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> Non
             out.supports.append(subject)
             added = True
             break
-    if not added:
+    if not added and _bare_place(out, clause):  # "mug?? kitchen counter i think": where it is
+        subject.relation, subject.clause = "near", text
+        out.supports.append(subject)
+        out.notes.append(f"{text!r}: a large object named alone after the target, read as where it is (near it)")
+    elif not added:
         out.notes.append(f"sentence about another object ({subject.name}) not applied: {text!r}")
+
+
+_SIZE_RANK = {"small": 0, "medium": 1, "large": 2}
+
+
+def _bare_place(out: ParsedQuery, clause: ParsedQuery) -> bool:
+    """Whether a later sentence is only a noun phrase, with no colour, size or material, naming a
+    large category (the vocabulary's size class: furniture, fixtures) when the target is smaller
+    (an unknown target counts as small): "keys? kitchen table probably", "the remote. sofa."
+    name where the target is, not another object to find."""
+    subject = clause.primary
+    said = V.canonical(subject.name) if subject is not None else None
+    have = V.canonical(out.primary.name) if out.primary is not None else None
+    if said is None or subject is None or clause.supports or clause.ranking is not None or clause.pronoun_relations:
+        return False
+    a = subject.attributes
+    if a.color or a.size or a.material or V.CATEGORIES[said].size != "large":
+        return False  # "The sofa is red.": a description of another object; "the lamp": no place
+    return _SIZE_RANK[V.CATEGORIES[have].size] < _SIZE_RANK["large"] if have else True
 
 
 # the parser's own words: never "corrected" by the reader's pre-pass, and words it may correct to
