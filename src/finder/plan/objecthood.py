@@ -22,6 +22,10 @@ a personal pronoun ("you coffee"), or a head WordNet knows only as a verb ("you 
 
 ``part_of`` says whether a noun names a part of the target ("the nightstand with drawers", "it has
 two doors"): a detail no stage measures, noted rather than searched for as a landmark.
+
+``no_landmark`` says why a landmark's head names no object either (a time: "this morning"; an
+abstraction: "by any chance"; a pronoun or modal; a bare word WordNet knows as no noun), and
+``colour_compound`` whether a colour word and its head are one name ("the light bulb": no colour).
 """
 
 from __future__ import annotations
