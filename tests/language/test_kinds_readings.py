@@ -62,7 +62,7 @@ def test_annotation_detector_prompted_with_the_general_word_fires_on_kinds():
     assert det.label_similarity("chair", "armchair") == pytest.approx(KIND_SIMILARITY)
     assert det.label_similarity("chair", "chair") == 1.0  # exact labels keep their higher score
     assert det.label_similarity("armchair", "chair") < det.threshold  # the reverse is no kind
-    assert "kinds=2" in det.cache_key()  # cached detections of the older matching are not reused
+    assert "kinds=3" in det.cache_key()  # cached detections of the older matching are not reused
 
 
 def test_a_text_model_does_not_overrule_the_lexicon_between_two_of_its_categories():

@@ -13,6 +13,14 @@ category is such a kind of the target's:
   at most ``KIND_DEPTH`` level(s) up, never climbing through a synset too general to name one
   kind of object (``lexicon.GENERAL_SYNSETS``: "furniture", "device").
 
+A general noun (one too general to name one category, ``lexicon.GENERAL_WORDS`` or a general
+synset, alone or as a compound's head) names its kinds too (``general_kinds``): "the appliance next
+to the fridge" may be the toaster, "a piece of furniture by the door" the sofa. Its kinds are the
+categories one of whose own senses lies below one of the word's first ``GENERAL_SENSES`` household
+senses, at most ``GENERAL_DEPTH`` levels down, climbing through the general synsets this time
+(the word is one); a sense above more than ``GENERAL_MAX`` categories says no more than "a thing"
+("object": a tangible entity) and names none.
+
 A kind is never the same category, and never the other way round (a chair is no armchair).
 Where a candidate is only a kind of the target, the evidence scores its label at least
 ``KIND_SIMILARITY`` (the lexical measure's level for a neighbour category and the annotation
@@ -31,6 +39,9 @@ from finder.language.wordnet import get_wordnet
 
 KIND_DEPTH = 1  # hypernym levels between a kind's own sense and the general category's
 KIND_SIMILARITY = 0.75  # label similarity of a kind of the target (type "partial", ranked below exact)
+GENERAL_SENSES = 3  # a general noun's senses (WordNet order) whose kinds it names ("appliance": the second)
+GENERAL_DEPTH = 8  # hypernym levels between a kind's own sense and the general noun's
+GENERAL_MAX = 40  # a sense above more categories than this names no kind ("object", "artifact")
 
 
 def _senses(wn, category: str) -> frozenset[int]:
@@ -46,6 +57,8 @@ def _senses(wn, category: str) -> frozenset[int]:
 def kind_of(specific: str, general: str) -> bool:
     """True when the category ``specific`` names is a more specific kind of ``general``'s."""
     s, g = V.canonical(specific), V.canonical(general)
+    if s is not None and g is None:
+        return s in general_kinds(general)
     if s is None or g is None or s == g:
         return False
     gw = g.split()
@@ -62,6 +75,43 @@ def kind_of(specific: str, general: str) -> bool:
             if want & set(level):
                 return True
     return False
+
+
+@lru_cache(maxsize=4096)
+def general_kinds(word: str) -> frozenset[str]:
+    """The categories a general noun that is no category names (module docstring): "appliance" ->
+    toaster, fridge, stove ...; "container" -> mug, jar, box ...; empty for a category, a word
+    WordNet does not know as a noun, or one too general to name a kind."""
+    wn = get_wordnet()
+    w = V.normalize(word)
+    if wn is None or not w or V.canonical(w) is not None:
+        return frozenset()
+    lemma = w if wn.is_noun(w) else V.singular_phrase(w)
+    if not wn.is_noun(lemma) or not S._is_general(wn, lemma.split()[-1]):
+        return frozenset()
+    below = _below()
+    out: set[str] = set()
+    for offset in wn.senses(lemma).offsets[:GENERAL_SENSES]:
+        if wn.synset(offset).lexfile not in S.HOUSEHOLD_LEXFILES:
+            continue
+        cats = below.get(offset, frozenset())
+        if len(cats) <= GENERAL_MAX:
+            out |= cats
+    return frozenset(out)
+
+
+@lru_cache(maxsize=1)
+def _below() -> dict[int, frozenset[str]]:
+    """Each synset above a category's own senses (``GENERAL_DEPTH`` levels at most) -> those categories."""
+    wn = get_wordnet()
+    out: dict[int, set[str]] = {}
+    if wn is None:
+        return {}
+    for c in V.CATEGORIES:
+        for offset in _senses(wn, c):
+            for a in wn.ancestors(offset, GENERAL_DEPTH):
+                out.setdefault(a, set()).add(c)
+    return {o: frozenset(cs) for o, cs in out.items()}
 
 
 def kinds(general: str) -> tuple[str, ...]:

@@ -200,7 +200,7 @@ class AnnotationDetector(Detector):
             f"annotation(sim={self.sim.name},thr={self.threshold:g},miss={self.miss_rate:g},"
             f"fp={self.false_positive_rate:g},noise={self.score_noise:g},dil={self.mask_dilation},"
             f"jit={self.mask_jitter},min={self.min_pixels},vis={self.visibility_ref:g},"
-            f"label={self.label_source},seed={self.seed},kinds=2{self.faults.key()})"
+            f"label={self.label_source},seed={self.seed},kinds=3{self.faults.key()})"
         )
 
     def label_similarity(self, phrase: str, label: str) -> float:

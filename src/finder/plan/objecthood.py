@@ -5,6 +5,8 @@ a reader could not place (a verb phrase, a filler, "thanks a lot"). ``not_an_obj
 head is none, or None when it is one:
 
 - a vocabulary category, or a word the lexicon reads as one (``lexicon.resolve_noun``), is one;
+- a light noun ("the small item", "that stuff on the table": ``LIGHT_NOUNS``) names no kind of
+  object; its description says nothing of what to look for;
 - a room word ("the cellar"), a word of the room's structure ("the floor", "the wall") or a
   storey word ("upstairs") is a place, not an object;
 - any other head is one where WordNet reads it as a concrete thing (``concrete``: its first sense
@@ -47,6 +49,9 @@ ABSTRACT = ABSTRACT_LEXFILES  # abstractions (``finder.language.wordnet``)
 DETERMINERS = L.DETERMINERS | L.NP_DETERMINERS
 # indefinite pronouns: they stand where a noun would, and name nothing ("I need something")
 INDEFINITES = frozenset(f"{q}{w}" for q in ("some", "any", "every", "no") for w in ("thing", "one", "body"))
+# light nouns: a head that names no kind of object ("the small item", "that stuff on the table")
+LIGHT_NOUNS = frozenset({"thing", "object", "item", "stuff", "things", "objects", "items", "article", "articles"})
+LIGHT_NOUN = "a light noun that names no kind of object"
 # personal pronouns: a name holding one is the rest of a clause ("the thing you bought")
 PERSONAL = L.SUBJECT_PRONOUNS | {"me", "him", "us", "them"}
 
@@ -130,6 +135,8 @@ def not_an_object(
     *modifiers, head = V.normalize(name).split()
     if head in INDEFINITES:
         return "a pronoun that names nothing"
+    if head in LIGHT_NOUNS:
+        return LIGHT_NOUN
     reading = concrete(head)
     if reading:
         return None

@@ -197,7 +197,7 @@ LEAD = {
 PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
 CLAUSE_SUBJECTS = L.SUBJECT_PRONOUNS  # one after a noun starts a relative clause without "that"
 DEMONSTRATIVES = frozenset({"that", "this", "these", "those"})
-LIGHT_NOUNS = frozenset({"thing", "object", "item", "stuff"})  # nouns that name no kind of object
+LIGHT_NOUNS = O.LIGHT_NOUNS  # nouns that name no kind of object
 SAME = {"same"}
 OTHER = {"another", "other", "different", "second"}
 QUANTITY = {"pair", "set", "stack", "pile", "bunch", "couple", "piece"}
@@ -774,15 +774,17 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest + detail
     else:
         words = [tok[k] for k in rest] + lemma
-        pronoun = any(t in PRONOUNS for t in tokens)  # "a red thing": "thing" names nothing, "red" neither
+        # "a red thing", "the small item": the light noun names nothing, "red" or "small" neither
+        pronoun = any(t in PRONOUNS | LIGHT_NOUNS for t in tokens)
         if not words and not pronoun:  # "the light": the only noun was read as a modifier
             words = [tok[-1]]
             for f in ("color", "size", "material"):
                 if getattr(attrs, f) in (tok[-1], L.MATERIALS.get(tok[-1])):
                     setattr(attrs, f, None)
             attrs.other = [o for o in attrs.other if o != tok[-1]]
-        if not words:
-            return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other, rooms=rooms)
+        if not words:  # a pronoun or a light noun with its description ("the red one", "a small item")
+            text = " ".join(tokens)
+            return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other, rooms=rooms, text=text)
         words = _head_words(words, attrs)
         name, known, resolution = _unknown_head(words[-2:])
         # words before the head stay attributes ("cooking" range), unless the compound is one name
@@ -1285,10 +1287,10 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
     if k:
         out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
     np_ = parse_np(first[k:]) if first[k:] else None
-    out.light_subject = (
-        np_ is None
-        and bool(LIGHT_NOUNS & set(first[k:]))
-        and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS | DEMONSTRATIVES  # "that thing on the desk"
+    light_head = np_ is not None and np_.name.split()[-1:] and np_.name.split()[-1] in LIGHT_NOUNS  # "that stuff"
+    out.light_subject = bool(LIGHT_NOUNS & set(first[k:])) and (
+        bool(light_head)
+        or (np_ is None and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS | DEMONSTRATIVES)  # "that thing on the desk"
     )
     if np_ is not None and not k and out.lead in NOUN_POSITION and np_.text:  # "find the phne", "which flora"
         np_.text = f"{out.lead} {np_.text}"

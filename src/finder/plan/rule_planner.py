@@ -57,8 +57,10 @@ from finder.errors import ConfigError, NoObjectNamed, RequestError
 from finder.language import lexicon as L
 from finder.language import relations as R
 from finder.language import vocab as V
+from finder.language.kinds import general_kinds
 from finder.language.wordnet import missing_reason
 from finder.limits import MAX_COUNT
+from finder.plan import objecthood as O
 from finder.plan.hints import (
     EXPLORED_KINDS,
     SUPPORT_BUDGET_KEY,
@@ -242,7 +244,8 @@ class RulePlanner(Planner):
             return ParsedTarget(
                 name=V.canonical(ent) or V.singular_phrase(ent), known=bool(V.canonical(ent)), attributes=attrs
             ), None
-        if np_ is None:  # no pronoun either: nothing to look for (``parse._choose_target``)
+        light = np_ is not None and bool(O.LIGHT_NOUNS & set(np_.text.split()))  # "the small item": no pronoun
+        if np_ is None or light:  # no pronoun either: nothing to look for (``parse._choose_target``)
             read = f" (read: {'; '.join(notes)})" if notes else ""
             raise NoObjectNamed(f"name the object to look for, e.g. 'the blue mug on the desk'{read}")
         raise RequestError(
@@ -989,7 +992,7 @@ def _group_notes(parsed: ParsedQuery) -> list[str]:
 def _parse_notes(parsed: ParsedQuery) -> list[str]:
     """What the parser decided that a reader of the plan should know: synonym readings, spelling
     corrections and chat words ignored, the sentences it could not apply, a missing WordNet when a
-    head noun stayed unknown."""
+    head noun stayed unknown, the kinds a general noun names."""
     notes = [res.describe() for res in parsed.resolutions if res.source != "alias"]
     if parsed.corrections:  # the reader's pre-pass (``language.normalize``): spelling, text-speak
         notes.append("read " + ", ".join(f"{a} -> {b}" for a, b in parsed.corrections))
@@ -997,6 +1000,10 @@ def _parse_notes(parsed: ParsedQuery) -> list[str]:
         notes.append("ignored " + " ".join(repr(w) for w in parsed.dropped) + " (chat, not the description)")
     notes += parsed.notes
     notes += _group_notes(parsed)
+    said = parsed.primary.name if parsed.primary is not None else ""
+    kinds = sorted(general_kinds(said)) if said else []
+    if kinds:  # "the appliance next to the fridge": any appliance answers
+        notes.append(f"{said!r} names a kind: any of {', '.join(kinds)} answers (WordNet)")
     if parsed.primary is not None and parsed.primary.attributes.other:  # "it has a glass top", "with drawers"
         notes.append(f"unverifiable: {', '.join(parsed.primary.attributes.other)} ({UNVERIFIABLE})")
     unknown = [t.name for t in [parsed.primary, *parsed.supports] if t is not None and t.name and not t.known]

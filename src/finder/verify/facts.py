@@ -19,7 +19,7 @@ from finder.evidence.chains import attachment_weight
 from finder.evidence.groups import group_contradiction
 from finder.evidence.ranking import wanted
 from finder.language import vocab as V
-from finder.language.kinds import kind_of
+from finder.language.kinds import general_kinds, kind_of
 from finder.language.purpose import serves_loosely
 from finder.state import (
     ContradictionKind,
@@ -215,6 +215,8 @@ def wrong_category(label: str, plan: SearchPlan) -> str | None:
     "coffee table" or "desk" for the target "table", "armchair" for "chair"), or either is not a
     known category."""
     have, want = V.canonical(label), V.canonical(plan.primary.name)
+    if have is not None and want is None and general_kinds(plan.primary.name):  # "the appliance ..."
+        return _not_of_kind(label, have, plan)
     if have is None or want is None or have == want:
         return None
     if kind_of(have, want):  # a coffee table is a table, an armchair a chair: more specific, not other
@@ -228,6 +230,18 @@ def wrong_category(label: str, plan: SearchPlan) -> str | None:
     if any(V.canonical(s.name) == have for s in plan.supports):
         return f"label '{label}' is the landmark '{have}', not the target '{want}'"
     return f"label '{label}' is a {have}, not the target '{want}'"
+
+
+def _not_of_kind(label: str, have: str, plan: SearchPlan) -> str | None:
+    """Why a candidate labelled ``label`` (category ``have``) cannot answer a target named by a
+    general noun ("the appliance next to the fridge"): a landmark ("the fridge" is where it is,
+    not what it is) or a category that is no kind of the noun; None for a kind of it."""
+    name = plan.primary.name
+    if any(V.canonical(s.name) == have for s in plan.supports):
+        return f"label '{label}' is the landmark '{have}', not the target '{name}'"
+    if have in general_kinds(name) or any(V.canonical(o) == have for o in plan.primary.any_of):
+        return None
+    return f"label '{label}' is a {have}, no kind of '{name}'"
 
 
 class Contradiction(NamedTuple):
