@@ -84,7 +84,15 @@ def test_a_general_noun_never_answers_its_landmark():
 
 
 @pytest.mark.parametrize(
-    "query", ["the small item next to the lamp", "the wooden item on the shelf", "that stuff on the table", "my stuff"]
+    "query",
+    [
+        "the small item next to the lamp",
+        "the wooden item on the shelf",
+        "that stuff on the table",
+        "my stuff",
+        "the one that's not like the others",  # a pronoun is never read as an object by similarity
+        "the odd one out",  # an adjective is no noun
+    ],
 )
 def test_a_light_noun_names_no_object_and_its_description_no_target(query):
     with pytest.raises(NoObjectNamed):

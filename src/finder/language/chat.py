@@ -233,6 +233,6 @@ FUNCTION_WORDS = frozenset(
     of in on at by for with without to from into onto upon off out over under above below beneath
     underneath behind beside besides between among amongst around about against along across through
     throughout toward towards near nearby next inside outside within beyond past via per atop
-    not never very too also just only even still already again here there now please else
+    not never very too also just only even still already again here there now please else other others another
     """.split()
 )

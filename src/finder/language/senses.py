@@ -12,6 +12,7 @@ import re
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
+from finder.language import chat as C
 from finder.language import vocab as V
 from finder.language.wordnet import WordNet, get_wordnet
 from finder.limits import MAX_WORD_CHARS
@@ -852,8 +853,10 @@ def resolve_noun(word: str) -> Resolution | None:
     known = V.canonical(word)
     if known:
         return Resolution(word, known, "alias")
-    wn = get_wordnet()
     words = word.split()
+    if words[-1] in C.FUNCTION_WORDS:  # "the others", "that one": a pronoun or determiner names nothing
+        return None
+    wn = get_wordnet()
     if wn is not None and len(words) == 1 and not wn.is_noun(word):
         joined = _by_parts(wn, word)  # "barstool", "coffeemaker": a closed compound WordNet lacks
         if joined is not None:

@@ -15,7 +15,8 @@ head is none, or None when it is one:
   after a determiner ("my phne", "the roomba", "which flora"), where WordNet does not know it,
   reads it as anything but an abstraction (an act, an attribute, a quantity, a time: "a look",
   "a lot", "a moment" are no objects; "the letter", "a gift" are), or a modifier before it is
-  a thing ("the picture fame").
+  a thing ("the picture fame"); a head WordNet knows only as an adjective is none ("the odd
+  one out"), nor a closed-class word ("the others").
 
 Without the WordNet data, an unknown head in noun position is one and any other is not.
 
@@ -137,9 +138,14 @@ def not_an_object(
         return "a pronoun that names nothing"
     if head in LIGHT_NOUNS:
         return LIGHT_NOUN
+    if head in C.FUNCTION_WORDS:  # "the others": a pronoun
+        return "a function word that names nothing"
     reading = concrete(head)
     if reading:
         return None
+    wn = get_wordnet()
+    if reading is None and wn is not None and wn.is_adjective(head):  # "the odd one out"
+        return "an adjective, no noun (WordNet)"
     if after_determiner and (reading is None or not abstract(head) or any(concrete(w) for w in modifiers)):
         return None  # "my phne", "the letter", "the picture fame": a compound of a thing
     if reading is None:
