@@ -63,6 +63,7 @@ RelationType = Literal[
     "in_corner",
     "in_middle",
     "holds",
+    "same_room",
 ]
 # What a superlative, comparative or ordinal ranks the target's candidates by (see RankingSpec).
 RankQuantity = Literal[

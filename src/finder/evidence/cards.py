@@ -505,6 +505,9 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             source: LandmarkSource = "detected"
             if not cands:
                 cands, source = self._memory(request, s), "memory"
+            if family == "room":  # "in the same room as the piano"
+                out.append(self._same_room(scene, cand, s, cands, source, rooms))
+                continue
             if family == "group":
                 framed = self._between(request, plan, cand, s, cands, supports, source, done_pairs)
                 if framed is not None:
@@ -562,6 +565,35 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             distance=dist,
             support_candidate_key=sup.key,
             source=source,
+            metrics=metrics,
+        )
+
+    @staticmethod
+    def _same_room(
+        scene: Scene,
+        cand: Candidate,
+        s: TargetSpec,
+        cands: list[Candidate],
+        source: LandmarkSource,
+        rooms: dict[str, str | None],
+    ) -> SupportRelationEvidence:
+        """same_room: a landmark candidate in the candidate's room (``rel.same_room``)."""
+        assert s.relation is not None
+        missing = [c for c in cands if c.key not in rooms]
+        if missing:  # remembered landmarks: not among the loop's candidates
+            rooms = {**rooms, **footprint_rooms(scene, missing)}
+        ok, dist, metrics = rel.same_room(cand, cands, rooms)
+        if s.relation.negated and ok is not None:
+            ok = not ok
+        nearest = [c for c in rel.others(cand, cands) if rooms.get(c.key) == rooms.get(cand.key)]
+        return SupportRelationEvidence(
+            support_target=s.name,
+            relation="same_room",
+            satisfied=ok,
+            negated=s.relation.negated,
+            distance=dist,
+            support_candidate_key=nearest[0].key if nearest else None,
+            source=source if metrics else "unavailable",
             metrics=metrics,
         )
 

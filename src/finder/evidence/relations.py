@@ -53,6 +53,10 @@ Definitions that are tolerant on purpose (real boxes overlap, real scans are par
   hangs on it) of a wall on the same line as one of the primary's walls: directions within
   ``same_wall_angle`` (15°) and the wall's midpoint within ``wall_gap`` of that line, so a wall
   split by a doorway is one wall. Each gap just past its limit is too close to call (None).
+- same_room ("in the same room as the piano", "in the room with the bed"): one of the landmark's
+  candidates, other than the primary itself, lies in the room the primary's footprint is bound
+  to (``evidence.rooms.footprint_rooms``); every one of them in another room is False; a
+  candidate or landmark in no known room (a scene without room footprints) is unknown.
 - facing / opposite / across from: from axis boxes alone, orientation unknown: the two boxes
   stand apart across open floor along one horizontal axis (x or y), a gap along it within
   ``facing_gap`` (0.3-4 m), and their extents along the other horizontal axis overlap by at
@@ -417,6 +421,24 @@ def middle(p: Candidate, room: np.ndarray | None, t: RelationThresholds) -> Meas
     return ok, max(0.0, need - clearance), metrics
 
 
+def same_room(p: Candidate, supports: list[Candidate], rooms: dict[str, str | None]) -> Measurement:
+    """same_room (module docstring): one of the landmark's candidates (not the primary itself)
+    lies in the primary's room (``rooms``: candidate key -> footprint room, ``evidence.rooms``).
+    The distance is the box gap to the nearest landmark candidate in that room."""
+    own = rooms.get(p.key)
+    lms = others(p, supports)
+    placed = [(s, rooms.get(s.key)) for s in lms]
+    if own is None or not lms:
+        return None, None, {}
+    here = [s for s, r in placed if r == own]
+    if here:
+        gap = min(geo.box_distance(p.bbox_min, p.bbox_max, s.bbox_min, s.bbox_max) for s in here)
+        return True, gap, {"box_gap": gap, "landmarks_in_room": float(len(here))}
+    if any(r is None for _, r in placed):
+        return None, None, {"landmarks_in_room": 0.0}  # a landmark in no known room: cannot tell
+    return False, None, {"landmarks_in_room": 0.0}
+
+
 def same_wall(p: Candidate, s: Candidate, segs: tuple[np.ndarray, np.ndarray], t: RelationThresholds) -> Measurement:
     """against_wall with an object landmark: the primary against a wall whose line the landmark is
     on (module docstring); the distance is the larger of the two wall gaps."""
@@ -473,6 +495,7 @@ MEASURES: dict[str, Callable[..., object]] = {
     "corner": corner,
     "middle": middle,
     "same_wall": same_wall,
+    "same_room": same_room,
     "between": between,
 }
 

@@ -39,7 +39,7 @@ from typing import Literal, get_args
 
 from finder.state import RelationType
 
-RelationFamily = Literal["contact", "proximity", "lateral", "depth", "opposition", "structural", "group"]
+RelationFamily = Literal["contact", "proximity", "lateral", "depth", "opposition", "structural", "group", "room"]
 # families measured between the primary and one landmark candidate (``evidence.relations.PAIRWISE``)
 PAIRWISE_FAMILIES: frozenset[RelationFamily] = frozenset({"contact", "proximity", "lateral", "depth", "opposition"})
 
@@ -281,6 +281,16 @@ TABLE: tuple[RelationDef, ...] = (
         measure="middle",
     ),
     RelationDef("between", "group", ("between", "in between"), measure="between", benchmarked=True, marks=("between",)),
+    # "the lamp in the same room as the piano", from "in the room with the piano", "in whichever
+    # room has the bathtub", "in the room where the tv is" (``plan.room_places``): the room the
+    # candidate lies in holds one of the landmark's candidates (``evidence.relations.same_room``)
+    RelationDef(
+        "same_room",
+        "room",
+        ("in the same room as", "in the same room with", "in the same room that"),
+        inverse="same_room",
+        measure="same_room",
+    ),
 )
 
 _BY_TYPE: dict[RelationType, RelationDef] = {d.type: d for d in TABLE}

@@ -203,7 +203,8 @@ sofa, the lamp or the chair?": primary lamp, "any_of": ["chair"], ranking distan
 a landmark gives that clause's relation "of": the landmark it describes ("the lamp on the table that stands by the
 sofa": support sofa, relation {"type": "near", "of": "table"}). Places joined by "or" are alternatives: the later
 one's relation names the first in "either" ("on the desk or the nightstand": support nightstand, relation {"type":
-"on", "either": "desk"}). "the lone stool" is ranking {"quantity":
+"on", "either": "desk"}). A room named by what is in it is relation "same_room" ("the lamp in the room with the
+piano": support piano, relation {"type": "same_room"}). "the lone stool" is ranking {"quantity":
 "isolation", "order": "max"}, "the middle chair of the row" {"quantity": "centrality", "order": "min"}; one of a
 group of the target's own kind is a group: "one of the twin lamps" {"kind": "pair", "size": 2}, "whichever of the
 four mugs ..." {"kind": "group", "size": 4, "strict": false}, "the only lamp on the desk" {"kind": "only"}."""

@@ -28,7 +28,13 @@ show in the plan. It reads four kinds of place, each by its grammar, not by list
   room's entrance, neither of which the recording gives. A wall named by a landmark on it ("along
   the wall with the window", "the window wall", "on the wall where the door is") becomes "on the
   same wall as the window": against_wall measured to that landmark (the target's nearest wall is
-  the landmark's wall: ``evidence.relations.same_wall``).
+  the landmark's wall: ``evidence.relations.same_wall``);
+- **which room**: a room named by what is in it ("in the room with the piano", "in whichever
+  room has the bathtub", "in the room where the tv is", "in the room that has a fireplace",
+  "in the bedroom that has the desk") becomes "in the same room as the piano" (the same_room
+  relation, ``language.relations``), a named room staying as a scope. The landmark must name a
+  category ("the room with a view" is left as said), and words that say what the target holds
+  are left too ("the bookcase in the living room with two books on top").
 """
 
 from __future__ import annotations
@@ -88,6 +94,7 @@ def read(tokens: list[str], match_room: MatchRoom, ends: Collection[str]) -> tup
     tok = _middle(tok, match_room, ends)
     tok = _corner(tok)
     tok = _walls(tok, match_room, ends, notes)
+    tok = _rooms_with(tok, match_room)
     return tok, notes
 
 
@@ -235,6 +242,65 @@ def _one_wall(out: list[str], i: int, match_room: MatchRoom, notes: list[str]) -
     if after is not None:  # "the wall with the window", "the wall where the door is"
         out[start:after] = SAME_WALL
     return start - 1
+
+
+ROOM_PREPS = frozenset({"in", "inside", "within", "into"})
+ROOM_DETS = DETS | {"whichever", "whatever", "which", "what"}
+ROOM_HAVING = frozenset({"with", "has", "have", "having", "holds", "holding", "contains", "containing"})
+ROOM_RELATIVE = frozenset({"that", "which"})  # "the room that has the piano"
+ROOM_WHERE_ENDS = frozenset({"is", "are", "stands", "sits", "lives", "goes", "was", "be"})
+SAME_ROOM = ["in", "the", "same", "room", "as"]
+COUNT_WORDS = frozenset({"two", "three", "four", "five", "six", "seven", "eight", "several", "many", "both"})
+DESCRIBING = frozenset(L.COLORS) | frozenset(L.SIZES) | frozenset(L.MATERIALS)  # words before the landmark's name
+
+
+def _rooms_with(tok: list[str], match_room: MatchRoom) -> list[str]:
+    """Rooms named by what is in them (module docstring): "in the room with the piano" -> "in the
+    same room as the piano"; "in the bedroom with the desk" -> "in the bedroom in the same room
+    as the desk". Left to right; each rewrite keeps the landmark's words."""
+    out, i = list(tok), 0
+    while i < len(out):
+        if out[i] not in ROOM_PREPS:
+            i += 1
+            continue
+        k = _skip(out, i + 1, ROOM_DETS)
+        n = 1 if k < len(out) and out[k] in ROOM_WORDS else match_room(out, k)
+        span = _room_landmark(out, k + n, named=bool(n) and out[k] not in ROOM_WORDS) if n else None
+        if span is None:
+            i += 1
+            continue
+        start, end = span
+        named = [] if out[k] in ROOM_WORDS else out[i : k + n]  # a named room stays a scope
+        out[i:end] = [*named, *SAME_ROOM, *out[start:end]]
+        i += len(named) + len(SAME_ROOM) + (end - start)
+    return out
+
+
+def _room_landmark(tok: list[str], j: int, named: bool = False) -> tuple[int, int] | None:
+    """(start, end) of the landmark after a room word at ``j`` ("with the piano", "that has a
+    fireplace", "where the tv is": the landmark's determiner and words, and a "where" clause's
+    verb); None when none follows, it names no category, or the words say what the target holds
+    ("the bookcase in the living room with two books on top", "the counter in the kitchen with 2
+    jars on it": a count, or a relation after the landmark). After a named room only a clause
+    ("the bedroom that has the desk", "where the desk is") says which room; "in the bedroom with
+    the desk" may say the target is with the desk."""
+    where = j < len(tok) and tok[j] == "where"
+    relative = j < len(tok) and tok[j] in ROOM_RELATIVE
+    j += 1 if where or relative else 0
+    if not where and (j >= len(tok) or tok[j] not in ROOM_HAVING or (named and not relative)):
+        return None
+    start = j if where else j + 1
+    k = _skip(tok, _skip(tok, start, DETS), DESCRIBING)  # "with the blue sofa"
+    n = next(
+        (n for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - k), 0, -1) if V.canonical(" ".join(tok[k : k + n]))), 0
+    )
+    counted = any(w.isdigit() or w in COUNT_WORDS for w in tok[start:k])
+    if not n or counted or (not where and k + n < len(tok) and tok[k + n] in REL_FIRST):
+        return None
+    end = k + n
+    if where and end < len(tok) and tok[end] in ROOM_WHERE_ENDS:  # "where the tv is": the verb goes
+        del tok[end]
+    return start, end
 
 
 def _skip_back(tok: list[str], k: int, words: Collection[str]) -> int:

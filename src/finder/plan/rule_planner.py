@@ -925,6 +925,8 @@ def adaptive_support_policy(
         return "memory", "none", "memory_anchor", 0.4 + 0.5 * memory
     if not with_relation:  # a ranking's landmark must be measured near the candidates
         return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
+    if rel == "same_room":  # anywhere in the candidate's room: looked for with the primary, not near it
+        return "anchor", "global", "detect", 0.5 + 0.4 * detect
     if support.negated:  # the landmark is what rules candidates out: look for it around each of them
         return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
     if rel in L.ANCHOR_RELATIONS:
