@@ -19,6 +19,9 @@ its text-speak), so a list is the honest resource.
   after a comma ("the lamp, actually the vase"; "actually on the desk" is no correction);
 - ``HEDGES``: a sentence's opening words of doubt ("I think it was on the dresser", "probably by
   the door", "maybe in the kitchen"): dropped at the start of every sentence (``finder.plan.parse``);
+- ``FALLBACK_MARKERS``: a second place offered in case the first is wrong ("on the desk, or if
+  not there by the bed", "otherwise", "failing that", "; if it's not there, check the table"):
+  read as "or" (``fallbacks``), the two places alternatives;
 - ``FUNCTION_WORDS``: pronouns, prepositions, conjunctions, auxiliaries and other closed-class
   words WordNet (nouns, verbs, adjectives, adverbs only) does not list; the spelling corrector
   (``finder.language.spelling``) treats them as known and may correct to them.
@@ -236,3 +239,60 @@ FUNCTION_WORDS = frozenset(
     not never very too also just only even still already again here there now please else other others another
     """.split()
 )
+
+
+# a second place offered in case the first is wrong: each is read as "or" (``fallbacks``); the
+# single words only after a comma, "or" or a sentence mark ("something else" is no fallback)
+FALLBACK_MARKERS: tuple[tuple[str, ...], ...] = (("failing", "that"), ("or", "else"), ("otherwise",), ("else",))
+# "if not", "if it's not there", "if they aren't here", "if not then": "if", a pronoun and a verb
+# at will, "not", a place adverb at will
+_IF_PRONOUNS = frozenset({"it", "they", "that", "this", "its", "s"})
+_IF_VERBS = frozenset({"is", "are", "s", "was", "were"})
+_IF_PLACES = frozenset({"there", "here", "then"})
+FALLBACK_LEADS = frozenset({",", ".", "or", "and"})  # dropped before the marker: "..., or if not there"
+# dropped after it: "if not there, check the table", "otherwise try the shelf", "if not then on the table"
+FALLBACK_TRAILS = frozenset({",", "then", "try", "check", "look", "see", "maybe", "perhaps", "probably"})
+
+
+def _if_not(tokens: list[str], i: int) -> int:
+    """The length of an "if ... not ..." fallback at ``i`` ("if not", "if it is not there"), 0 for none."""
+    if tokens[i] != "if":
+        return 0
+    j = i + 1
+    j += j < len(tokens) and tokens[j] in _IF_PRONOUNS
+    j += j < len(tokens) and tokens[j] in _IF_VERBS
+    if j >= len(tokens) or tokens[j] != "not":
+        return 0
+    j += 1
+    j += j < len(tokens) and tokens[j] in _IF_PLACES
+    return j - i
+
+
+def fallbacks(tokens: list[str], one_before: frozenset[str] = frozenset()) -> list[str]:
+    """The tokens with each fallback marker (``FALLBACK_MARKERS``, "if ... not ...") read as "or":
+    "the lamp on the desk, or if not there the one by the bed" -> "the lamp on the desk or by the
+    bed". After an "or", "the one" before one of ``one_before`` (the words a place starts with) is
+    the target said again and goes."""
+    out: list[str] = []
+    i = 0
+    while i < len(tokens):
+        m = _if_not(tokens, i) or next((len(f) for f in FALLBACK_MARKERS if tuple(tokens[i : i + len(f)]) == f), 0)
+        if m and out and (m > 1 or tokens[i] == "if" or out[-1] in FALLBACK_LEADS):
+            while out and out[-1] in FALLBACK_LEADS:
+                out.pop()
+            i += m
+            while i < len(tokens) and tokens[i] in FALLBACK_TRAILS:
+                i += 1
+            out.append("or")
+        elif (
+            out
+            and out[-1] == "or"
+            and tokens[i : i + 2] == ["the", "one"]
+            and tokens[i + 2 : i + 3]
+            and (tokens[i + 2] in one_before)
+        ):
+            i += 2  # "or the one by the bed": the place alone
+        else:
+            out.append(tokens[i])
+            i += 1
+    return out

@@ -17,8 +17,9 @@ order, word by word over the original text (punctuation and spacing kept):
 3. every other unknown word is corrected against the known words (``finder.language.spelling``:
    vocabulary, lexicon, relation and closed-class words, the caller's ``known`` words, WordNet's
    lemmas weighted by commonness). Known words, numbers, words with a digit and capitalised
-   words inside a sentence (names) are never changed; the part before an apostrophe is what is
-   corrected ("lapm's" -> "lamp's").
+   words inside a sentence or words with a capital inside (names: "Sarah's", "the Xbox", "iPad")
+   are never changed, and the parser reads no name as a typo (``Normalized.names``); the part
+   before an apostrophe is what is corrected ("lapm's" -> "lamp's").
 
 At most ``finder.limits.MAX_CORRECTED_WORDS`` unknown words are looked up (``MAX_CORRECTED_LETTERS``
 letters each). A query with nothing to change comes back as the same string, so clean queries parse as before.
@@ -48,6 +49,7 @@ class Normalized:
     text: str
     corrections: list[tuple[str, str]] = field(default_factory=list)
     dropped: list[str] = field(default_factory=list)
+    names: frozenset[str] = frozenset()  # words said as names (``_is_name``), lower case: no typos
 
 
 @dataclass
@@ -193,7 +195,11 @@ def _mark_chat_pieces(text: str, toks: list[_Tok], content: frozenset[str]) -> N
 
 
 def _is_name(text: str, tok: _Tok) -> bool:
-    """A capitalised word that does not open a sentence: a name ("Sarah's mug"), never corrected."""
+    """A capitalised word that does not open a sentence ("Sarah's mug", "the Xbox"), or one with a
+    capital inside ("iPad", "AirPods"): a name, never corrected."""
+    said = text[tok.start : tok.end]
+    if any(c.isupper() for c in said[1:]) and any(c.islower() for c in said):
+        return True
     if not text[tok.start].isupper() or tok.start == 0:
         return False
     return not _SENTENCE_END.search(text[: tok.start])
@@ -321,4 +327,5 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
             out.corrections.append((query[t.start : t.end], t.repl))
     if out.dropped or out.corrections:
         out.text = _rebuild(query, toks)
+    out.names = frozenset(t.word.split("'")[0] for t in toks if not t.drop and _is_name(query, t))
     return out

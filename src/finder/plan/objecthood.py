@@ -163,7 +163,8 @@ WEAK = frozenset({UNKNOWN_WORD, ABSTRACTION})
 def clause_remnant(name: str, text: str = "") -> str | None:
     """Why a target ``name`` is what is left of a clause, not a noun phrase, or None: it holds a
     personal pronoun ("you coffee" of "the thing you put coffee in") or its head is a word WordNet
-    knows only as a verb ("you bought", "mum hung"). Checked on the query's final target (a later
+    knows only as a verb ("you bought", "mum hung"), unless a determiner says it is a noun ("my
+    kindle"). Checked on the query's final target (a later
     sentence's subject, "it's a bit scratched", keeps its own reading). ``text``: the words the
     name was read from, as said ("the scissors": a noun, though "scissor" is only a verb)."""
     words = V.normalize(name).split()
@@ -172,7 +173,11 @@ def clause_remnant(name: str, text: str = "") -> str | None:
     if PERSONAL & set(words):
         return "a clause with a personal pronoun, not a noun phrase"
     head = words[-1]
-    said = [w for w in (text or name).lower().split() if head in (w, V.singular_phrase(w))] or [head]
+    told = (text or name).lower().split()
+    said = [w for w in told if head in (w, V.singular_phrase(w))] or [head]
+    at = [k for k, w in enumerate(told) if w in said]
+    if at and at[-1] > 0 and told[at[-1] - 1] in DETERMINERS:  # "my kindle": in noun position, a name
+        return None
     if concrete(head) is None and all(_verb_only(w) for w in said):
         return "a verb, not a noun"
     return None

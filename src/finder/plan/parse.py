@@ -29,6 +29,7 @@ The rule planner turns the result into a SearchPlan against a concrete scene.
 from __future__ import annotations
 
 import re
+from contextvars import ContextVar
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -325,8 +326,11 @@ class ParsedQuery:
 
 
 def tokenize(text: str) -> list[str]:
-    """Lower-case word tokens; "," kept, and . ? ! ; as "." (a sentence mark)."""
+    """Lower-case word tokens; "," kept, and . ? ! ; as "." (a sentence mark); a slash between
+    words is "or" ("the mug/cup", "and/or")."""
     text = G.expand_contractions(text)
+    text = re.sub(r"\band\s*/\s*or\b", "or", text)
+    text = re.sub(r"(?<=[a-z])\s*/\s*(?=[a-z])", " or ", text)
     text = re.sub(r"[_\-/]+", " ", text)
     text = re.sub(r"(?<!\d)\.|\.(?!\d)|[?!;:]", " . ", text)
     return re.findall(r"[a-z0-9]+(?:\.[0-9]+)?|,|\.", text)
@@ -685,7 +689,8 @@ CLAUSE_OPENERS |= {"someone", "somebody", "everyone", "everybody", "nobody", "an
 
 
 def _relative_clause(tokens: list[str]) -> int | None:
-    """Where a reduced relative clause opens: a word of ``CLAUSE_OPENERS`` right after a category
+    """Where a reduced relative clause opens: a word of ``CLAUSE_OPENERS`` or a bare person noun
+    (``_person``) right after a category
     (not after a comma: "the mug, the blue one" is an apposition), with a word WordNet knows as a
     verb among the next three that is no category and no attribute ("hung", "sleeps", "left");
     None when there is none. The clause describes the object; it never names its head."""
@@ -693,13 +698,24 @@ def _relative_clause(tokens: list[str]) -> int | None:
     if wn is None:
         return None
     for i in range(1, len(tokens) - 1):
-        if tokens[i] not in CLAUSE_OPENERS or tokens[i - 1] == ",":
+        opener = tokens[i] in CLAUSE_OPENERS or _person(wn, tokens[i])  # "the mug mum hung"
+        if not opener or tokens[i - 1] == ",":
             continue
         if not _after_category(tokens, i):
             continue
         if any(t not in _MODIFIERS and not V.canonical(t) and wn.verb_bases(t) for t in tokens[i + 1 : i + 4]):
             return i
     return None
+
+
+def _person(wn, word: str) -> bool:
+    """A bare noun naming a person or an animal first ("mum", "dad", "cat"), no category: the
+    subject of a reduced relative clause ("the picture dad painted")."""
+    if V.canonical(word) or not word.isalpha():
+        return False
+    files = O.lexfiles(wn, word)
+    # "mum": a flower first, a person second; "computer": a machine first, never a subject here
+    return bool(files) and files[0] != 6 and (O.PERSON in files[:2] or files[0] == 5)
 
 
 def _after_category(tokens: list[str], i: int) -> bool:
@@ -771,7 +787,8 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             name, resolution = compound.category, compound
             if not compound.head:  # the compound is one name: its modifier is no attribute
                 rest = [k for k in rest if k != best[0] - 1]
-        attrs.other = attrs.other + [tok[k] for k in rest if tok[k] not in QUANTITY] + of_rest + detail
+        said = [tok[k] for k in rest if tok[k] not in QUANTITY and not _same_name(tok[k], name)]
+        attrs.other = attrs.other + said + of_rest + detail
     else:
         words = [tok[k] for k in rest] + lemma
         # "a red thing", "the small item": the light noun names nothing, "red" or "small" neither
@@ -791,7 +808,8 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         kept = words[:-1] if resolution is not None and resolution.head else words[:-2]
         if resolution is not None and resolution.word == words[-1]:  # only the last word was read
             kept = words[:-1]
-        attrs.other = attrs.other + [w for w in kept if w not in QUANTITY] + of_rest + detail
+        kept = [w for w in kept if w not in QUANTITY and not _same_name(w, name)]  # "fridge-freezer"
+        attrs.other = attrs.other + kept + of_rest + detail
     return ParsedTarget(
         name=name,
         known=known,
@@ -922,6 +940,10 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
     return phrase, False, None
 
 
+# the words the query said as names (``normalize.Normalized.names``), while it is parsed
+_NAMES: ContextVar[frozenset[str]] = ContextVar("finder_said_names", default=frozenset())
+
+
 def _typo_reading(word: str) -> L.Resolution | None:
     """A head noun that names no object the reader can read, as the object words one edit away
     (``spelling.nearest_objects``: "bali" -> ball, "plat" -> plant or plate, most common first):
@@ -933,6 +955,8 @@ def _typo_reading(word: str) -> L.Resolution | None:
     any sense is a thing ("roll": a bread roll)."""
     if word in S.vocabulary_words() or word in READER_WORDS or word in L.GENERAL_WORDS or S.common_noun(word):
         return None  # the reader's own words, "stuff", and nouns people say as themselves ("time", "shirt")
+    if word in _NAMES.get():  # "the Xbox", "my iPad": a name, looked for as said
+        return None
     if O.place_word(word) or O.dwelling(word):
         return None
     near = S.nearest_objects(word)
@@ -1303,6 +1327,12 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
     return np_
 
 
+def _same_name(word: str, name: str) -> bool:
+    """Whether a modifier names the target's own category ("the fridge-freezer", "the
+    wardrobe/closet"): said twice, no detail of it."""
+    return V.canonical(word) is not None and V.canonical(word) == V.canonical(name)
+
+
 def _not_an_object(np_: ParsedTarget) -> str | None:
     """Why the phrase ``np_`` names no object (``objecthood.not_an_object``), None when it does
     or when it is a pronoun (the context resolves it)."""
@@ -1653,7 +1683,11 @@ def parse_query(query: str) -> ParsedQuery:
     """Parse a find-query (see module docstring). Never raises; an unusable query has primary None.
     The reader's pre-pass (``language.normalize``) first drops chat and corrects spelling."""
     read = normalize(query, READER_WORDS, CONTENT_WORDS)
-    out = _parse_sentences(read.text)
+    said_names = _NAMES.set(read.names)
+    try:
+        out = _parse_sentences(read.text)
+    finally:
+        _NAMES.reset(said_names)
     out.corrections, out.dropped = read.corrections, read.dropped
     remnant = (
         O.clause_remnant(out.primary.name, out.primary.text)
@@ -1740,9 +1774,12 @@ def _named_after(tok: list[str]) -> list[str]:
     return tail + head[n:]
 
 
+PLACE_STARTS = frozenset(w.split()[0] for w in L.RELATIONS)  # "or the one by the bed": a place
+
+
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
-    for sentence in G.split_sentences(tokenize(query)):
+    for sentence in G.split_sentences(C.fallbacks(tokenize(query), PLACE_STARTS)):
         sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
         sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"
         clause = parse_sentence(sentence)

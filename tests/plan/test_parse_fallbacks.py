@@ -1,0 +1,76 @@
+"""Speech forms read by mechanism: a fallback place ("or if not there"), a slash for "or", names
+that are no typos, a bare person as a relative clause's subject, a name said twice."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.language import chat as C
+from finder.plan.parse import parse_query, tokenize
+
+
+def _places(q):
+    return [(s.name, s.relation, s.either) for s in q.supports]
+
+
+@pytest.mark.parametrize(
+    "query, first, second",
+    [
+        ("the lamp on the desk, or if not there the one by the bed", ("desk", "on"), ("bed", "near")),
+        ("the lamp on the desk, otherwise the one by the bed", ("desk", "on"), ("bed", "near")),
+        ("the keys on the table, failing that by the door", ("table", "on"), ("door", "near")),
+        ("the mug on the counter, if not then on the table", ("counter", "on"), ("table", "on")),
+        ("the book on the shelf or else on the nightstand", ("shelf", "on"), ("nightstand", "on")),
+        ("the remote on the sofa; if it's not there, check the coffee table", ("sofa", "on"), ("coffee table", "on")),
+        ("is the mug on the desk? if not, try the shelf", ("desk", "on"), ("shelf", "on")),
+    ],
+)
+def test_a_fallback_place_is_an_alternative(query, first, second):
+    q = parse_query(query)
+    assert _places(q) == [(*first, None), (*second, first[0])]  # either place answers, neither is denied
+
+
+def test_a_fallback_word_needs_its_comma():
+    assert C.fallbacks(tokenize("something else to sit on")) == tokenize("something else to sit on")
+
+
+def test_a_slash_between_words_is_or():
+    q = parse_query("the mug/cup on the desk")
+    assert q.primary is not None and q.primary.name == "mug" and [c.name for c in q.choices] == ["cup"]
+    assert tokenize("the book on the desk and/or the shelf") == tokenize("the book on the desk or the shelf")
+
+
+@pytest.mark.parametrize("query", ["the fridge-freezer", "the wardrobe/closet", "the sofa couch"])
+def test_a_name_said_twice_is_no_detail(query):
+    q = parse_query(query)
+    assert q.primary is not None and not q.primary.attributes.other
+
+
+@pytest.mark.parametrize("query, name", [("the Xbox under the tv", "xbox"), ("the iPad on the sofa", "ipad")])
+def test_a_name_is_no_typo(query, name):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == name and not q.corrections
+    assert parse_query(query.lower()).primary.name != name  # said plainly, it may be a typo
+
+
+def test_a_verb_after_a_determiner_is_a_noun():
+    q = parse_query("my kindle")
+    assert q.primary is not None and q.primary.name == "kindle"
+
+
+@pytest.mark.parametrize(
+    "query, target, detail",
+    [
+        ("the mug mum hung", "mug", "mum hung"),
+        ("the picture dad painted", "picture frame", "dad painted"),
+        ("the box dad left on the table", "box", "dad left"),
+    ],
+)
+def test_a_bare_person_opens_a_relative_clause(query, target, detail):
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target and detail in q.primary.attributes.other
+
+
+def test_a_machine_is_no_person():
+    q = parse_query("the notebook computer in the office")
+    assert q.primary is not None and q.primary.name == "laptop"
