@@ -74,3 +74,16 @@ def test_a_bare_person_opens_a_relative_clause(query, target, detail):
 def test_a_machine_is_no_person():
     q = parse_query("the notebook computer in the office")
     assert q.primary is not None and q.primary.name == "laptop"
+
+
+def test_a_thing_wordnet_knows_takes_a_relative_clause():
+    q = parse_query("the keys I left behind on the table")
+    assert q.primary is not None and q.primary.name == "key"
+    assert [(s.name, s.relation) for s in q.supports] == [("table", "on")]
+
+
+def test_whatever_names_nothing_and_its_landmark_is_no_target():
+    assert parse_query("whatever is on top of the fridge").primary is None
+    q = parse_query("bring me whatever's on the nightstand, the lamp I mean")  # named after the place
+    assert q.primary is not None and q.primary.name == "lamp"
+    assert [(s.name, s.relation) for s in q.supports] == [("nightstand", "on")]

@@ -50,6 +50,7 @@ ABSTRACT = ABSTRACT_LEXFILES  # abstractions (``finder.language.wordnet``)
 DETERMINERS = L.DETERMINERS | L.NP_DETERMINERS
 # indefinite pronouns: they stand where a noun would, and name nothing ("I need something")
 INDEFINITES = frozenset(f"{q}{w}" for q in ("some", "any", "every", "no") for w in ("thing", "one", "body"))
+INDEFINITES |= {"whatever", "whatsoever"}  # "whatever is on top of the fridge": not the fridge
 # light nouns: a head that names no kind of object ("the small item", "that stuff on the table")
 LIGHT_NOUNS = frozenset({"thing", "object", "item", "stuff", "things", "objects", "items", "article", "articles"})
 LIGHT_NOUN = "a light noun that names no kind of object"

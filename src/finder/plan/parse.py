@@ -701,8 +701,8 @@ def _relative_clause(tokens: list[str]) -> int | None:
         opener = tokens[i] in CLAUSE_OPENERS or _person(wn, tokens[i])  # "the mug mum hung"
         if not opener or tokens[i - 1] == ",":
             continue
-        if not _after_category(tokens, i):
-            continue
+        if not _after_category(tokens, i) and not (tokens[i] in CLAUSE_SUBJECTS and _a_thing(tokens[i - 1])):
+            continue  # "the keys I left behind": a thing WordNet knows, then a subject pronoun
         if any(t not in _MODIFIERS and not V.canonical(t) and wn.verb_bases(t) for t in tokens[i + 1 : i + 4]):
             return i
     return None
@@ -716,6 +716,11 @@ def _person(wn, word: str) -> bool:
     files = O.lexfiles(wn, word)
     # "mum": a flower first, a person second; "computer": a machine first, never a subject here
     return bool(files) and files[0] != 6 and (O.PERSON in files[:2] or files[0] == 5)
+
+
+def _a_thing(word: str) -> bool:
+    """A noun WordNet reads as a concrete thing ("keys", "charger"), no closed-class word."""
+    return word.isalpha() and word not in C.FUNCTION_WORDS and bool(O.concrete(V.singular_phrase(word)))
 
 
 def _after_category(tokens: list[str], i: int) -> bool:
@@ -1211,7 +1216,8 @@ def _fronted_target(out: ParsedQuery, seg: list[str], parts: list[list[str]]) ->
     """ "on the counter, the kettle", "in the kitchen, by the sink, the mug": places said first,
     then after a comma the object, ending the sentence. When the subject names nothing, that last
     noun phrase is the target (set in ``out.primary``); the parts left are the landmarks."""
-    if out.primary is not None and out.primary.name or "," not in seg or len(parts) < 2:
+    named = out.primary is not None and out.primary.name and out.primary.name not in O.INDEFINITES
+    if named or "," not in seg or len(parts) < 2:  # "whatever is on the nightstand, the lamp": named
         return parts
     last = seg[len(seg) - 1 - seg[::-1].index(",") + 1 :]
     np_ = parse_np(last) if last == parts[-1] else None
