@@ -121,6 +121,7 @@ def describe_plan(plan: SearchPlan, verbose: bool = False) -> list[str]:
     p = plan.primary
     a = p.attributes
     attrs = [f"{f} {getattr(a, f)}" for f in ("color", "size", "material") if getattr(a, f)] + list(a.other)
+    attrs += [f"color not {a.not_color}"] if a.not_color else []
     lines = [f"target: {p.name}" + (f" ({'; '.join(attrs)})" if attrs else "")]
     if p.alternatives:
         lines.append(f"  other readings, tried when no {p.name} is seen: {', '.join(p.alternatives)}")

@@ -188,6 +188,7 @@ class SupportPolicy(StateModel):
 
 class TargetAttributes(StateModel):
     color: str | None = None
+    not_color: str | None = None  # a colour the target is said not to be ("the mug that isn't white")
     size: str | None = None
     material: str | None = None
     other: list[str] = Field(default_factory=list)

@@ -761,8 +761,8 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
             room = 1.0 if rb.in_soft_scope else 0.5
         else:
             room = 0.5
-        want = plan.primary.attributes.color
-        color = _COLOR_TERM[colour_level(card.color_name, want)] if want else 0.5
+        a = plan.primary.attributes
+        color = _COLOR_TERM[V.colour_fit(card.color_name, a.color, a.not_color)] if a.color or a.not_color else 0.5
         terms = {
             "detection": card.detection_score,
             "label": card.label_similarity,

@@ -24,7 +24,6 @@ from finder.errors import FinderError
 from finder.evidence import groups as grp
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
-from finder.language.vocab import colour_level
 from finder.stages import PhraseQuery, local_frames
 from finder.state import Candidate, EvidenceCard, FinderRequest, LoopState, SearchPlan
 
@@ -65,9 +64,9 @@ def measured_false(card: EvidenceCard, plan: SearchPlan) -> list[str]:
     have, want_cat = V.canonical(card.label), V.canonical(plan.primary.name)
     if have and want_cat and have != want_cat and not kind_of(have, want_cat):
         out.append(f"a {have}, not a {want_cat}")
-    want = plan.primary.attributes.color
-    if want and colour_level(card.color_name, want) == "mismatch":
-        out.append(f"colour {card.color_name} is not {want}")
+    a = plan.primary.attributes
+    if (a.color or a.not_color) and V.colour_fit(card.color_name, a.color, a.not_color) == "mismatch":
+        out.append(f"colour {card.color_name} is not {a.color}" if a.color else f"colour {card.color_name}")
     for r in card.support_relations:
         if r.satisfied is False and r.source in ("detected", "geometry", "recalled"):
             out.append(f"{'' if r.negated else 'not '}{r.relation} {r.support_target}")
@@ -88,8 +87,8 @@ def measured_false(card: EvidenceCard, plan: SearchPlan) -> list[str]:
 
 def true_of(card: EvidenceCard, plan: SearchPlan) -> bool:
     """Every fact the plan states is measured true of ``card`` (no contradiction checked here)."""
-    want = plan.primary.attributes.color
-    if want and colour_level(card.color_name, want) != "strong":
+    a = plan.primary.attributes
+    if (a.color or a.not_color) and V.colour_fit(card.color_name, a.color, a.not_color) != "strong":
         return False
     if any(r.satisfied is not True for r in card.support_relations):
         return False

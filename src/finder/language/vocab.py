@@ -644,6 +644,23 @@ def colour_tokens(name: str | None) -> set[str]:
     return base - {"and", "or", "ish"}
 
 
+_NOT_LEVEL: dict[str, MatchLevel] = {
+    "strong": "mismatch",
+    "partial": "weak",
+    "mismatch": "strong",
+    "unclear": "unclear",
+}
+
+
+def colour_fit(card_colour: str | None, colour: str | None, not_colour: str | None = None) -> MatchLevel:
+    """How a measured colour fits the target's: ``colour_level`` against the colour said, or,
+    for a colour said to be not the target's ("the mug that isn't white"), the reverse: that
+    colour measured is a mismatch, a near one weak, any other strong; unclear when none is said."""
+    if colour:
+        return colour_level(card_colour, colour)
+    return _NOT_LEVEL[colour_level(card_colour, not_colour)] if not_colour else "unclear"
+
+
 def colour_level(card_colour: str | None, target_colour: str | None) -> MatchLevel:
     """strong: a shared base colour; partial: a near colour; mismatch: neither; unclear: unknown."""
     want, have = colour_tokens(target_colour), colour_tokens(card_colour)

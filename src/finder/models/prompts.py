@@ -181,8 +181,8 @@ Important rules:
 """
 
 PLANNING_OUTPUT = """
-Output one JSON object: {"primary": {"name", "phrases": [2 short object phrases], "attributes": {"color", "size",
-"material", "other"}, "relation": null or {"type": "against_wall"|"in_corner"|"in_middle" (the room's wall, corner,
+Output one JSON object: {"primary": {"name", "phrases": [2 short object phrases], "attributes": {"color", "not_color"
+(a colour it is said not to be: "the mug that isn't white"), "size", "material", "other"}, "relation": null or {"type": "against_wall"|"in_corner"|"in_middle" (the room's wall, corner,
 middle), "reference": "wall"|"corner"|"room"}}, "supports": [{"name",
 "phrases": [2], "usage", "relation": {"type", "reference"}, "support_policy": {"semantic_type", "execution_mode",
 "expected_value"}}], "evidence_goals": [short strings], "scope_plan": null or {"hard_scopes": [{"kind": "room"|"floor",

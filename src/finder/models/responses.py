@@ -35,6 +35,7 @@ Keys = Annotated[list[Annotated[str, Clip(60)]], Field(max_length=8)]
 # ---------------------------------------------------------------- request planner ("planner"/"llm")
 class AttributesOut(ResponseModel):
     color: Annotated[str, Clip(30)] | None = None
+    not_color: Annotated[str, Clip(30)] | None = None  # "the mug that isn't white"
     size: Annotated[str, Clip(30)] | None = None
     material: Annotated[str, Clip(30)] | None = None
     other: Annotated[list[Annotated[str, Clip(30)]], Field(max_length=3)] = []

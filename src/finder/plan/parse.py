@@ -555,6 +555,7 @@ def _split_np(tokens: list[str]) -> list[list[str]]:
 
 
 _ATTRIBUTE_WORDS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS)
+_DEGREE = frozenset({"very", "quite", "really", "fairly", "pretty", "rather", "too", "so"})  # "that is very big"
 _MODIFIERS = set(L.COLORS) | set(L.SIZES) | set(L.MATERIALS) | PRONOUNS | L.STATES | NEGATORS
 
 
@@ -656,13 +657,21 @@ def _compound_fillers(tokens: list[str]) -> set[int]:
 
 
 def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) -> list[int]:
-    """Fill colour, size, material and state from unused tokens; return the indices left over."""
+    """Fill colour, size, material and state from unused tokens; return the indices left over.
+    A negator before a colour makes it the colour the target is not ("not white", "non-white":
+    ``not_color``); before a size or a material, a detail ("not big")."""
     rest: list[int] = []
     for k, t in enumerate(tok):
         if used[k]:
             continue
         nxt = tok[k + 1] if k + 1 < len(tok) else ""
-        if t in L.COLOR_MODIFIERS and nxt in L.COLORS and not used[k + 1]:
+        prev = tok[k - 1] if k else ""
+        if prev in NEGATORS | {"non"} and t in _ATTRIBUTE_WORDS:  # "the mug that is not white"
+            if t in L.COLORS and not attrs.not_color:
+                attrs.not_color = "gray" if t == "grey" else t
+            else:
+                attrs.other.append(f"not {t}")
+        elif t in L.COLOR_MODIFIERS and nxt in L.COLORS and not used[k + 1]:
             attrs.color = f"{t} {nxt}"
             used[k + 1] = True
         elif t in L.COLORS and k + 2 == len(tok) and not used[k + 1] and O.colour_compound(t, nxt):
@@ -675,7 +684,7 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
             attrs.material = L.MATERIALS[t]
         elif t in L.STATES:
             attrs.other.append(t)
-        elif t not in PRONOUNS | NEGATORS:
+        elif t not in PRONOUNS | NEGATORS and not (t == "non" and nxt in _ATTRIBUTE_WORDS):
             rest.append(k)
         used[k] = True
     return rest
@@ -738,6 +747,9 @@ def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
         return tokens[:at], [" ".join(tokens[at:])]
     for i in range(1, len(tokens)):
         if tokens[i] in RELATIVES and _after_category(tokens, i):
+            clause = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | _DEGREE]
+            if clause and set(clause) <= _ATTRIBUTE_WORDS | NEGATORS and set(clause) & _ATTRIBUTE_WORDS:
+                return tokens[:i] + clause, []  # "the mug that is (not) white": the target's colour
             said = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | RELATIVES | DETERMINERS]
             said = [t for t in said if t != "," and t not in PRONOUNS and t not in C.FUNCTION_WORDS]
             return tokens[:i], [" ".join(said)] if said else []
@@ -1233,16 +1245,25 @@ def _appositive(out: ParsedQuery, part: list[str]) -> bool:
     that is "the" / "a", attribute words and "one", said of the target: its attributes are the
     target's (merged into ``out.primary``). False for any other part, or with no target yet."""
     words = [t for t in part if t not in FILLERS]
+    negated = words[:1] == ["not"]  # "the mug, not the white one": the colour it is not
+    words = words[1:] if negated else words
     said = words[1:-1]
     if out.primary is None or not out.primary.name or len(words) < 3 or words[0] not in {"the", "a"}:
         return False
     if words[-1] != "one" or not all(t in _ATTRIBUTE_WORDS for t in said):
         return False
-    np_ = parse_np(part)
+    np_ = parse_np(words)
     if np_ is None or np_.name:
         return False
-    _merge_attributes(out.primary.attributes, np_.attributes)
+    _merge_attributes(out.primary.attributes, _negated(np_.attributes) if negated else np_.attributes)
     return True
+
+
+def _negated(attrs: TargetAttributes) -> TargetAttributes:
+    """Attributes said after "not" ("not the white one", "not the big mug"): the colour becomes
+    the one the target is not; a size or material a detail ("not big")."""
+    other = [*attrs.other, *(f"not {v}" for v in (attrs.size, attrs.material) if v)]
+    return TargetAttributes(not_color=attrs.color or attrs.not_color, other=other)
 
 
 def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
@@ -1314,9 +1335,12 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
     first, *strays = _clause_pieces(tokens)
     out.strays += strays
     k = _lead_words(first, out.lead)
+    np_ = parse_np(first[k:]) if first[k:] else None
+    if k and first[k - 1] == "not" and np_ is not None and np_.attributes.color:  # "not the white mug"
+        np_.attributes = _negated(np_.attributes)
+        k -= 1
     if k:
         out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
-    np_ = parse_np(first[k:]) if first[k:] else None
     light_head = np_ is not None and np_.name.split()[-1:] and np_.name.split()[-1] in LIGHT_NOUNS  # "that stuff"
     out.light_subject = bool(LIGHT_NOUNS & set(first[k:])) and (
         bool(light_head)
@@ -1588,7 +1612,7 @@ def _same_object(subject: ParsedTarget, target: ParsedTarget) -> bool:
 
 
 def _merge_attributes(into: TargetAttributes, extra: TargetAttributes) -> None:
-    for f in ("color", "size", "material"):
+    for f in ("color", "not_color", "size", "material"):
         if getattr(into, f) is None and getattr(extra, f) is not None:
             setattr(into, f, getattr(extra, f))
     into.other.extend(o for o in extra.other if o not in into.other)

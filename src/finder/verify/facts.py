@@ -182,7 +182,7 @@ def strength(card: EvidenceCard, ver: Verification, plan: SearchPlan, context: L
     "unclear" scores low but positive: missing confirmation is weak, not negative.
     """
     s = 0.30 * _TYPE_W[ver.object_type_match] + 0.15 * card.detection_score
-    if plan.primary.attributes.color:
+    if plan.primary.attributes.color or plan.primary.attributes.not_color:
         s += 0.20 * _COLOUR_W[ver.color_match]
     s += 0.25 * relation_term(card, context) + 0.10 * room_term(card)
     if requires_wall(plan):
@@ -263,6 +263,8 @@ def find_contradictions(
         out.append(Contradiction("type", f"label '{card.label}' does not match '{plan.primary.name}'"))
     if ver.color_match == "mismatch" and plan.primary.attributes.color:
         out.append(Contradiction("colour", f"colour {card.color_name} is not {plan.primary.attributes.color}"))
+    elif ver.color_match == "mismatch" and plan.primary.attributes.not_color:
+        out.append(Contradiction("colour", f"colour {card.color_name}, which the query excludes"))
     for rel in card.support_relations:
         unseen = landmark_unseen(card, rel, context)
         if unseen:

@@ -19,7 +19,7 @@ import numpy as np
 
 from finder.config import StageOptions
 from finder.errors import SceneError
-from finder.language.vocab import colour_level
+from finder.language.vocab import colour_fit
 from finder.registry import register
 from finder.stages import Selector
 from finder.state import (
@@ -126,8 +126,9 @@ class EvidenceSelector(Selector):
         self, scene: Scene | None, plan: SearchPlan, card: EvidenceCard, views: list[int], cand: Candidate | None
     ) -> Verification:
         otm = object_type_level(card, plan)
-        want = plan.primary.attributes.color
-        cm = colour_level(card.color_name, want) if want else "unclear"
+        a = plan.primary.attributes
+        want = a.color or (f"not {a.not_color}" if a.not_color else None)
+        cm = colour_fit(card.color_name, a.color, a.not_color)
         wall, contact = wall_facts(card.wall_distance)
         bmin, bmax = _box(card, cand)
         vf = view_facts(scene, views, bmin, bmax)
