@@ -236,9 +236,12 @@ FUNCTION_WORDS = frozenset(
     of in on at by for with without to from into onto upon off out over under above below beneath
     underneath behind beside besides between among amongst around about against along across through
     throughout toward towards near nearby next inside outside within beyond past via per atop
-    not never very too also just only even still already again here there now please else other others another
+    not never very too also just only even still already again here there now please else
     """.split()
 )
+# "other" and its forms: pronouns and determiners too, but kept apart from ``FUNCTION_WORDS`` so
+# the spelling corrector may still correct to them ("othher" -> other)
+OTHER_WORDS = frozenset({"other", "others", "another"})
 
 
 # a second place offered in case the first is wrong: each is read as "or" (``fallbacks``); the

@@ -854,7 +854,7 @@ def resolve_noun(word: str) -> Resolution | None:
     if known:
         return Resolution(word, known, "alias")
     words = word.split()
-    if words[-1] in C.FUNCTION_WORDS:  # "the others", "that one": a pronoun or determiner names nothing
+    if words[-1] in C.FUNCTION_WORDS | C.OTHER_WORDS:  # "the others", "that one": a pronoun names nothing
         return None
     wn = get_wordnet()
     if wn is not None and len(words) == 1 and not wn.is_noun(word):

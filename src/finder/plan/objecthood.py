@@ -139,7 +139,7 @@ def not_an_object(
         return "a pronoun that names nothing"
     if head in LIGHT_NOUNS:
         return LIGHT_NOUN
-    if head in C.FUNCTION_WORDS:  # "the others": a pronoun
+    if head in C.FUNCTION_WORDS | C.OTHER_WORDS:  # "the others": a pronoun
         return "a function word that names nothing"
     reading = concrete(head)
     if reading:
