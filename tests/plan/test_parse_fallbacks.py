@@ -87,3 +87,32 @@ def test_whatever_names_nothing_and_its_landmark_is_no_target():
     q = parse_query("bring me whatever's on the nightstand, the lamp I mean")  # named after the place
     assert q.primary is not None and q.primary.name == "lamp"
     assert [(s.name, s.relation) for s in q.supports] == [("nightstand", "on")]
+
+
+@pytest.mark.parametrize(
+    "query, landmark",
+    [
+        ("the remote which should be on the sofa but isn't", "sofa"),
+        ("the remote, it should be on the sofa but it isn't there", "sofa"),
+        ("the keys, usually on the hook but not today", "hook"),
+    ],
+)
+def test_a_place_said_then_denied_is_negated(query, landmark):
+    q = parse_query(query)
+    assert [(s.name, s.relation, s.negated) for s in q.supports] == [(landmark, "on", True)]
+
+
+def test_a_denial_with_more_words_is_no_denial_of_the_place():
+    q = parse_query("the mug on the desk but not the white one")
+    assert [(s.name, s.negated) for s in q.supports] == [("desk", False)]
+    assert q.primary.attributes.not_color == "white"
+
+
+def test_a_qualified_landmark_denied_is_no_conflict():
+    from finder.config import FinderConfig
+    from finder.plan.rule_planner import RulePlanner
+    from finder.state import FinderRequest, LoopState
+
+    request = FinderRequest(query="the book on the shelf, but not the top shelf")
+    plan = RulePlanner().plan(request, LoopState(request=request), None, FinderConfig())
+    assert plan.primary.name == "book" and "not applied" in plan.notes

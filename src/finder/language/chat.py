@@ -22,6 +22,8 @@ its text-speak), so a list is the honest resource.
 - ``FALLBACK_MARKERS``: a second place offered in case the first is wrong ("on the desk, or if
   not there by the bed", "otherwise", "failing that", "; if it's not there, check the table"):
   read as "or" (``fallbacks``), the two places alternatives;
+- ``DENIAL_WORDS``: a place said, then denied ("it should be on the sofa but it isn't", "usually
+  on the hook but not today"): the place is read as "not" it (``denials``);
 - ``FUNCTION_WORDS``: pronouns, prepositions, conjunctions, auxiliaries and other closed-class
   words WordNet (nouns, verbs, adjectives, adverbs only) does not list; the spelling corrector
   (``finder.language.spelling``) treats them as known and may correct to them.
@@ -298,4 +300,34 @@ def fallbacks(tokens: list[str], one_before: frozenset[str] = frozenset()) -> li
         else:
             out.append(tokens[i])
             i += 1
+    return out
+
+
+# "but it isn't (there)", "but not today": the words a denial of the place just said may hold
+# after "but" and before the sentence goes on; the denial is "not" and nothing else ``denials``
+DENIAL_WORDS = frozenset(
+    {"it", "they", "its", "s", "is", "are", "was", "were", "not", "there", "anymore", "now", "today", "tonight"}
+) | frozenset({"any", "more", "right", "at", "the", "moment", "though"})
+_DENIAL_STOPS = frozenset({".", ","})
+
+
+def denials(tokens: list[str], place_starts: frozenset[str]) -> list[str]:
+    """The tokens with a place said and then denied read as its negation: "the remote, it should be
+    on the sofa but it isn't there" -> "... be not on the sofa"; the denial ("but", a pronoun, a
+    verb, "not", "there", "now", ``DENIAL_WORDS`` only) goes. The place is the last word of
+    ``place_starts`` before "but" in the same sentence; without one nothing changes."""
+    out = list(tokens)
+    b = len(out) - 1
+    while b > 0:
+        if out[b] != "but":
+            b -= 1
+            continue
+        e = next((j for j in range(b + 1, len(out)) if out[j] in _DENIAL_STOPS), len(out))
+        tail = out[b + 1 : e]
+        start = max((j for j in range(b) if out[j] == "."), default=-1) + 1
+        r = max((j for j in range(start, b) if out[j] in place_starts), default=None)
+        if tail and "not" in tail and set(tail) <= DENIAL_WORDS and r is not None:
+            del out[b:e]
+            out.insert(r, "not")
+        b -= 1
     return out

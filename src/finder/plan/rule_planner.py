@@ -856,8 +856,11 @@ def _refuse_counts(parsed: ParsedQuery) -> None:
 
 def _same_landmark(a: ParsedTarget, b: ParsedTarget) -> bool:
     """Whether two landmark phrases name one object: the same category, neither "the other",
-    and no attribute said differently ("the red table" and "the blue table" are two)."""
+    and no attribute said differently ("the red table" and "the blue table" are two; "on the
+    shelf, but not the top shelf": a shelf, not the top one)."""
     if a.name != b.name or a.other or b.other:
+        return False
+    if set(a.attributes.other) != set(b.attributes.other):
         return False
     return all(
         getattr(a.attributes, f) is None or getattr(b.attributes, f) in (None, getattr(a.attributes, f))
