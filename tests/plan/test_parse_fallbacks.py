@@ -116,3 +116,13 @@ def test_a_qualified_landmark_denied_is_no_conflict():
     request = FinderRequest(query="the book on the shelf, but not the top shelf")
     plan = RulePlanner().plan(request, LoopState(request=request), None, FinderConfig())
     assert plan.primary.name == "book" and "not applied" in plan.notes
+
+
+def test_text_speak_with_is_no_slash_or():
+    assert tokenize("the lamp w/ the white shade") == tokenize("the lamp with the white shade")
+    assert "without" in tokenize("the mug w/o a handle")
+
+
+def test_a_typo_in_a_noun_slot_is_never_read_as_a_person():
+    q = parse_query("the hoodie on the chair")  # no WordNet lemma; "foodie" is one edit away, a person
+    assert q.primary is not None and q.primary.name == "hoodie" and not q.corrections

@@ -257,8 +257,8 @@ def _best(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | No
     "the pink them")."""
     short = len(word) <= 3
     near = [(w, d) for w, d in _near(word, 1 if short else max_distance(word), extra) if w != word]
-    if noun_slot:
-        near = [(w, d) for w, d in near if w not in C.FUNCTION_WORDS]
+    if noun_slot:  # a noun is meant, and a find-query names things: no person ("the hoodie" is no foodie)
+        near = [(w, d) for w, d in near if w not in C.FUNCTION_WORDS and not _names_person(w)]
     if wordnet_counts() is None:  # no dictionary: an unknown word may be English ("taper", "tome")
         near = [(w, d) for w, d in near if not short and d == 1 and (len(word) >= 8 or sorted(w) == sorted(word))]
     if not near:
@@ -299,6 +299,23 @@ def _rank(word: str, tier: int, nearest: bool) -> float:
 
 
 ARTIFACT_LEXFILE = 6  # noun.artifact: things people make
+
+
+PERSON_LEXFILE = 18  # noun.person
+
+
+def _names_person(word: str) -> bool:
+    """Whether WordNet reads ``word`` as a person only (every noun sense of it), and no category names it."""
+    from finder.language.wordnet import get_wordnet
+
+    wn = get_wordnet()
+    offsets = wn.senses(word).offsets if wn is not None else ()
+    return (
+        bool(offsets)
+        and wn is not None
+        and not V.canonical(word)
+        and all(wn.synset(o).lexfile == PERSON_LEXFILE for o in offsets)
+    )
 
 
 def _names_artifact(word: str) -> bool:

@@ -329,6 +329,8 @@ def tokenize(text: str) -> list[str]:
     """Lower-case word tokens; "," kept, and . ? ! ; as "." (a sentence mark); a slash between
     words is "or" ("the mug/cup", "and/or")."""
     text = G.expand_contractions(text)
+    text = re.sub(r"\bw/o\b", " without ", text)  # text-speak: "w/o", "w/"
+    text = re.sub(r"\bw/(?=[\s,.]|$)", " with ", text)
     text = re.sub(r"\band\s*/\s*or\b", "or", text)
     text = re.sub(r"(?<=[a-z])\s*/\s*(?=[a-z])", " or ", text)
     text = re.sub(r"[_\-/]+", " ", text)
