@@ -126,3 +126,29 @@ def test_text_speak_with_is_no_slash_or():
 def test_a_typo_in_a_noun_slot_is_never_read_as_a_person():
     q = parse_query("the hoodie on the chair")  # no WordNet lemma; "foodie" is one edit away, a person
     assert q.primary is not None and q.primary.name == "hoodie" and not q.corrections
+
+
+@pytest.mark.parametrize(
+    "query, colour, size, places",
+    [
+        ("the mug: white, ceramic, chipped, on the counter by the kettle", "white", None, ["counter", "kettle"]),
+        ("the lamp. tall and white, by the sofa.", "white", "tall", ["sofa"]),
+        ("the vase. blue.", "blue", None, []),
+    ],
+)
+def test_a_later_sentence_of_attribute_words_describes_the_target(query, colour, size, places):
+    q = parse_query(query)
+    a = q.primary.attributes
+    assert q.primary.name in query and a.color == colour and a.size == size
+    assert [s.name for s in q.supports] == places
+
+
+def test_a_between_said_beside_another_place_is_a_choice():
+    q = parse_query("between the mug and the cup, which one is on the desk")
+    assert q.primary.name == "mug" and [c.name for c in q.choices] == ["cup"]
+    assert [(s.name, s.relation) for s in q.supports] == [("desk", "on")]
+
+
+def test_one_out_of_two_named_objects_is_a_choice():
+    q = parse_query("the bigger one out of the vase and the jar")
+    assert q.primary.name == "vase" and [c.name for c in q.choices] == ["jar"] and q.ranking.word == "bigger"

@@ -615,9 +615,21 @@ def less_than(tok: list[str]) -> list[str]:
     return out
 
 
+def _out_of(tok: list[str]) -> list[str]:
+    """ "the bigger one out of the vase and the jar" -> "the bigger of the vase and the jar": a
+    ranking's "(one) out of" is its "of"."""
+    for i, t in enumerate(tok[:-2]):
+        if t in SUPERLATIVES or t in COMPARATIVES:
+            n = 3 if tok[i + 1 : i + 4] == ["one", "out", "of"] else 2 if tok[i + 1 : i + 3] == ["out", "of"] else 0
+            if n:
+                return [*tok[: i + 1], "of", *tok[i + 1 + n :]]
+    return tok
+
+
 def _ranked_of(tok: list[str]) -> list[str]:
     """ "the nearer of the two lamps to the bed" -> "the two lamps nearer to the bed": a distance
     ranking said before the group it ranks, its landmark after; the group is the subject."""
+    tok = _out_of(tok)
     for i, t in enumerate(tok[:-3]):
         q = (SUPERLATIVES.get(t) or COMPARATIVES.get(t) or ("", ""))[0]
         if q != "distance" or tok[i + 1] != "of":

@@ -1421,17 +1421,23 @@ def _choose_target(out: ParsedQuery) -> None:
 def _between_as_choice(out: ParsedQuery) -> ParsedTarget | None:
     """ "between the shoe rack and the plant, show me the taller one": a ranking whose target
     names no object, over the two objects of a "between": they are the choice (the first the
-    target, the second in ``out.choices``), not the landmarks of a third object."""
+    target, the second in ``out.choices``), not the landmarks of a third object; so is a
+    "between" said beside another place of the target ("between the mug and the cup, which one
+    is on the desk": the other place says which; "what's between the lamp and the plant" asks
+    for a third object)."""
     framed = [s for s in out.supports if s.relation == "between"]
     pair = [s for s in framed if s.name and _not_an_object(s) is None]
-    if out.ranking is None or len(pair) != 2:
+    last = max((k for k, s in enumerate(out.supports) if s.relation == "between"), default=len(out.supports))
+    placed = any(s.relation not in (None, "between") for s in out.supports[last + 1 :])  # said after it
+    if (out.ranking is None and not placed) or len(pair) != 2:
         return None
     first, second = (replace(s, relation=None, clause="") for s in pair)
     out.supports = [s for s in out.supports if s.relation != "between"]
     out.notes += [f"not read: {s.text or s.name!r}" for s in framed if s not in pair]
     if V.canonical(first.name) != V.canonical(second.name):
         out.choices.append(second)
-    out.notes.append(f"a choice between {first.name}, {second.name}: the ranking compares them")
+    how = "the ranking compares them" if out.ranking is not None else "the places say which"
+    out.notes.append(f"a choice between {first.name}, {second.name}: {how}")
     return first
 
 
@@ -1667,6 +1673,26 @@ def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
     _merge_clause(out, clause)
 
 
+def _bare_description(sentence: list[str], subject: ParsedTarget | None) -> bool:
+    """A later sentence opening with attribute words and naming no object ("white, ceramic,
+    chipped, on the counter", "tall and white, by the sofa"): its subject, if any, is one of
+    them (a colour or size word read as a name)."""
+    if not sentence or sentence[0] not in _ATTRIBUTE_WORDS:
+        return False
+    return subject is None or not subject.name or subject.name in _ATTRIBUTE_WORDS
+
+
+def _described(sentence: list[str]) -> TargetAttributes:
+    """The attributes said before a bare description's first place ("white, ceramic, chipped"):
+    colour, size and material, and the other words as details."""
+    end = next((k for k, t in enumerate(sentence) if t in PLACE_STARTS), len(sentence))
+    words = [t for t in sentence[:end] if t not in {",", "and", "."}]
+    attrs = TargetAttributes()
+    rest = _read_attributes(words, [False] * len(words), attrs)
+    attrs.other += [words[k] for k in rest if words[k] not in FILLERS]
+    return attrs
+
+
 def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> None:
     """A sentence whose subject is another object: "A lamp is on it" -> the target is under a lamp."""
     subject = clause.primary
@@ -1827,6 +1853,12 @@ def _parse_sentences(query: str) -> ParsedQuery:
             _merge_clause(out, clause)
             if earlier is not None and out.primary is not None:
                 _merge_attributes(out.primary.attributes, earlier)
+        elif _bare_description(sentence, None if clause.promoted is not None else subject):  # "the mug: white, ..."
+            _merge_attributes(out.primary.attributes, _described(sentence))
+            if clause.promoted is not None:  # "tall and white, by the sofa": the sofa is where it is
+                _give_back(clause)
+            _merge_clause(out, clause)
+            out.notes = [n for n in out.notes if not n.startswith(f"not read as the object: {sentence[0]!r}")]
         elif clause.promoted is not None:  # "Should be near the coffee maker.": no subject, the target's place
             _give_back(clause)
             _merge_clause(out, clause)
