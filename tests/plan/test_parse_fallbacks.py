@@ -152,3 +152,23 @@ def test_a_between_said_beside_another_place_is_a_choice():
 def test_one_out_of_two_named_objects_is_a_choice():
     q = parse_query("the bigger one out of the vase and the jar")
     assert q.primary.name == "vase" and [c.name for c in q.choices] == ["jar"] and q.ranking.word == "bigger"
+
+
+@pytest.mark.parametrize("query", ["the table without drawers", "the mug without a handle"])
+def test_a_part_said_missing_is_a_detail_not_a_landmark(query):
+    q = parse_query(query)
+    assert not q.supports and any(o.startswith("without ") for o in q.primary.attributes.other)
+
+
+@pytest.mark.parametrize(
+    "query, order, room",
+    [
+        ("the plant on the left side of the room", "min", None),
+        ("the chair on the right hand side of the room", "max", None),
+        ("the lamp on the far left side of the kitchen", "min", "kitchen"),
+    ],
+)
+def test_a_side_of_the_room_is_the_lateral_extreme(query, order, room):
+    q = parse_query(query)
+    assert q.ranking is not None and (q.ranking.quantity, q.ranking.order) == ("lateral", order)
+    assert not q.supports and (room is None or any(room in m.values for m in q.mentions))

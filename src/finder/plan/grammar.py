@@ -1061,6 +1061,9 @@ def far_side(tok: list[str]) -> list[str]:
         j = i + 4 + (tok[i + 4 : i + 5] in (["side"], ["end"]))
         if the != "the" or far != "far" or side not in ("left", "right") or tok[j : j + 1] != ["of"]:
             continue
+        k = j + 1 + (tok[j + 1 : j + 2] == ["the"])
+        if tok[k : k + 1] in (["room"], ["rooms"]) or V.room_type(" ".join(tok[k : k + 2])) or V.room_type(tok[k]):
+            continue  # "on the far left side of the kitchen": a side of the room (``plan.room_places``)
         if prep == "to":
             return [*tok[: i + 2], side, *tok[j:]]
         if prep in ("on", "at"):

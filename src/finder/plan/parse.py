@@ -1478,8 +1478,8 @@ def _described_as_object(out: ParsedQuery, subject: ParsedTarget, why: str, room
 
 
 def _parts_as_details(out: ParsedQuery) -> None:
-    """A landmark "with" / "has" names that is a part of the target ("the nightstand with drawers",
-    "it has two doors": ``objecthood.part_of``) is a detail of the target, not an object beside
+    """A landmark "with" / "has" / "without" names that is a part of the target ("the nightstand
+    with drawers", "it has two doors", "the mug without a handle": ``objecthood.part_of``) is a detail of the target, not an object beside
     it: kept with its attributes (``TargetAttributes.other``) and noted as unverifiable, never
     searched for (a drawer of another nightstand could only contradict the right one)."""
     p = out.primary
@@ -1487,11 +1487,14 @@ def _parts_as_details(out: ParsedQuery) -> None:
         return
     for s in list(out.supports):
         head = s.text.split()[-1:] if s.text else []
-        if s.relation != "near" or not s.clause.removeprefix("not ").startswith("with ") or not head:
+        clause = s.clause.removeprefix("not ")
+        without = clause.startswith("without ")  # "the table without drawers": no drawers, a detail too
+        if s.relation != "near" or not (clause.startswith("with ") or without) or not head:
             continue
         if O.part_of(head[0], p.name):
             out.supports.remove(s)
-            p.attributes.other.append(" ".join(t for t in s.text.split() if t not in DETERMINERS) or s.name)
+            said = " ".join(t for t in s.text.split() if t not in DETERMINERS) or s.name
+            p.attributes.other.append(f"without {said}" if without else said)
 
 
 def _group_target(out: ParsedQuery, group: list[str]) -> None:

@@ -34,7 +34,10 @@ show in the plan. It reads four kinds of place, each by its grammar, not by list
   "in the bedroom that has the desk") becomes "in the same room as the piano" (the same_room
   relation, ``language.relations``), a named room staying as a scope. The landmark must name a
   category ("the room with a view" is left as said), and words that say what the target holds
-  are left too ("the bookcase in the living room with two books on top").
+  are left too ("the bookcase in the living room with two books on top");
+- **which side of the room**: "on the left side of the room", "at the right-hand end of the
+  kitchen" become "on the left" / "on the right" (the lateral extreme, in the recording's view,
+  ``plan.grammar``), a named room staying as a scope ("on the left in the kitchen").
 """
 
 from __future__ import annotations
@@ -95,6 +98,7 @@ def read(tokens: list[str], match_room: MatchRoom, ends: Collection[str]) -> tup
     tok = _corner(tok)
     tok = _walls(tok, match_room, ends, notes)
     tok = _rooms_with(tok, match_room)
+    tok = _room_sides(tok, match_room)
     return tok, notes
 
 
@@ -301,6 +305,32 @@ def _room_landmark(tok: list[str], j: int, named: bool = False) -> tuple[int, in
     if where and end < len(tok) and tok[end] in ROOM_WHERE_ENDS:  # "where the tv is": the verb goes
         del tok[end]
     return start, end
+
+
+SIDE_PREPS = frozenset({"on", "at", "to", "in", "towards", "toward"})
+SIDE_NOUNS = frozenset({"side", "end", "part", "half", "corner"}) - {"corner"}
+
+
+def _room_sides(tok: list[str], match_room: MatchRoom) -> list[str]:
+    """ "on the left side of the room" -> "on the left"; "... of the kitchen" -> "on the left in
+    the kitchen" (module docstring)."""
+    out, i = list(tok), 0
+    while i < len(out):
+        j = _skip(out, i + 1, DETS | {"far", "very"}) if out[i] in SIDE_PREPS else i
+        side = out[j] if j < len(out) and out[j] in {"left", "right"} else None
+        k = j + 1 + (j + 1 < len(out) and out[j + 1] == "hand")
+        if side is None or k + 1 >= len(out) or out[k] not in SIDE_NOUNS or out[k + 1] != "of":
+            i += 1
+            continue
+        r = _skip(out, k + 2, DETS)
+        n = 1 if r < len(out) and out[r] in ROOM_WORDS else match_room(out, r)
+        if not n:
+            i += 1
+            continue
+        named = [] if out[r] in ROOM_WORDS else ["in", *out[k + 2 : r + n]]
+        out[i : r + n] = ["on", "the", side, *named]
+        i += 3 + len(named)
+    return out
 
 
 def _skip_back(tok: list[str], k: int, words: Collection[str]) -> int:
