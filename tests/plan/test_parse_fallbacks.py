@@ -172,3 +172,23 @@ def test_a_side_of_the_room_is_the_lateral_extreme(query, order, room):
     q = parse_query(query)
     assert q.ranking is not None and (q.ranking.quantity, q.ranking.order) == ("lateral", order)
     assert not q.supports and (room is None or any(room in m.values for m in q.mentions))
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "the chair that is furthest from everything",
+        "the lamp farthest away from everything else",
+        "the chair away from everything",
+        "the lamp that isn't near anything",
+    ],
+)
+def test_away_from_everything_is_the_most_isolated(query):
+    q = parse_query(query)
+    assert q.ranking is not None and (q.ranking.quantity, q.ranking.order) == ("isolation", "max") and not q.supports
+
+
+def test_away_from_a_landmark_stays_a_relation():
+    q = parse_query("the chair furthest from the door")
+    assert (q.ranking.quantity, q.ranking.reference.name) == ("distance", "door")
+    assert [(s.name, s.negated) for s in parse_query("the chair not near the table").supports] == [("table", True)]

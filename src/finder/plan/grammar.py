@@ -734,6 +734,9 @@ GROUP_PHRASES: list[tuple[tuple[str, ...], tuple[RankQuantity, Order], bool]] = 
     (("alone",), _ISOLATED, False),
     (("apart",), _ISOLATED, False),
     *(((w, "from"), _ISOLATED, True) for w in ("apart", "away", "separate", "separated", "far", "isolated", "distant")),
+    *(((w, "from"), _ISOLATED, True) for w in ("furthest", "farthest", "furthermost")),  # "... from everything"
+    *(((w, "away", "from"), _ISOLATED, True) for w in ("furthest", "farthest", "far")),
+    *((("not", *w), _ISOLATED, True) for w in (("near",), ("next", "to"), ("close", "to"), ("beside",))),
     *((("in", "the", w), _CENTRAL, False) for w in ("middle", "centre", "center")),
     *((("at", "the", w), _CENTRAL, False) for w in ("middle", "centre", "center")),
     *((("in", "the", "very", w), _CENTRAL, False) for w in ("middle", "centre", "center")),
@@ -745,6 +748,8 @@ GROUP_PHRASES: list[tuple[tuple[str, ...], tuple[RankQuantity, Order], bool]] = 
 GROUP_PHRASES.sort(key=lambda p: -len(p[0]))
 # the rest of the group, after "apart from" / "between": "the others", "the other two (chairs)"
 OTHERS_HEADS = {"others", "rest", "remainder"}
+# ... or everything else: "the chair away from everything", "furthest from anything else"
+OTHERS_HEADS |= {"everything", "anything", "everyone", "everybody", "anyone", "anybody"}
 # nouns that name the group itself: "the middle chair of the row", "in the middle of the line"
 GROUP_NOUNS = {"row", "line", "group", "set", "cluster", "bunch", "lot", "series", "column", "rank", "trio", "batch"}
 GROUP_NOUNS |= {w + "s" for w in GROUP_NOUNS} | {"them", "those", "these", "others"}
@@ -831,6 +836,7 @@ def _others(tok: list[str], k: int, boundary: set[str]) -> int | None:
     j += j < len(tok) and tok[j] in ("the", "those", "these")
     if j < len(tok) and tok[j] in OTHERS_HEADS:
         j += 1
+        j += j < len(tok) and tok[j] == "else"  # "everything else"
         return j + 2 if tok[j : j + 2] == ["of", "them"] else j
     if j < len(tok) and tok[j] == "other" and j > k:  # not "between them": a pronoun names landmarks
         j += 1
