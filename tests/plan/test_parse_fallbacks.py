@@ -192,3 +192,17 @@ def test_away_from_a_landmark_stays_a_relation():
     q = parse_query("the chair furthest from the door")
     assert (q.ranking.quantity, q.ranking.reference.name) == ("distance", "door")
     assert [(s.name, s.negated) for s in parse_query("the chair not near the table").supports] == [("table", True)]
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [("the stand for the tv", "tv stand"), ("a rack for shoes", "shoe rack"), ("the lid for the pot", "lid")],
+)
+def test_a_head_and_its_for_phrase_may_name_a_category(query, target):
+    assert parse_query(query).primary.name == target
+
+
+def test_a_side_before_one_after_a_comma_is_the_sides_extreme():
+    q = parse_query("the two chairs by the window, the left one")
+    assert q.primary.name == "chair" and (q.ranking.quantity, q.ranking.order) == ("lateral", "min")
+    assert [(s.name, s.relation) for s in q.supports] == [("window", "near")]

@@ -1075,3 +1075,30 @@ def far_side(tok: list[str]) -> list[str]:
         if prep in ("on", "at"):
             return [*tok[:i], "on", *tok[j + 1 :], "on", "the", "far", side]
     return tok
+
+
+def named_for(tok: list[str]) -> list[str]:
+    """ "the stand for the tv" -> "the tv stand", "a rack for shoes" -> "a shoe rack": a head noun
+    and its "for" phrase that together name another category than the head's; any other "for"
+    phrase is left ("the lid for the pot", "a cup for the tea", "the remote for the tv")."""
+    out = list(tok)
+    for i in range(len(out) - 2, 0, -1):
+        if out[i] != "for":
+            continue
+        j = i + 1 + (out[i + 1] in _DETS | {"my", "your", "our", "his", "her", "their"})
+        if j >= len(out):
+            continue
+        named = V.canonical(f"{V.singular_phrase(out[j])} {out[i - 1]}")
+        if named is not None and named != V.canonical(out[i - 1]):  # another category than the head's
+            out[i - 1 : j + 1] = [V.singular_phrase(out[j]), out[i - 1]]
+    return out
+
+
+def side_one(tok: list[str]) -> list[str]:
+    """ "the two chairs by the window, the left one" -> "..., the one on the left": a side word
+    before "one" after a comma is the side's extreme, said as its phrase."""
+    out = list(tok)
+    for i in range(len(out) - 3, 0, -1):
+        if out[i - 1] == "," and out[i] == "the" and out[i + 1] in ("left", "right") and out[i + 2] in ("one", "ones"):
+            out[i : i + 3] = ["the", out[i + 2], "on", "the", out[i + 1]]
+    return out

@@ -1840,7 +1840,8 @@ PLACE_STARTS = frozenset(w.split()[0] for w in L.RELATIONS)  # "or the one by th
 
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
-    for sentence in G.split_sentences(C.denials(C.fallbacks(tokenize(query), PLACE_STARTS), PLACE_STARTS)):
+    tokens = G.side_one(G.named_for(C.denials(C.fallbacks(tokenize(query), PLACE_STARTS), PLACE_STARTS)))
+    for sentence in G.split_sentences(tokens):
         sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
         sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"
         clause = parse_sentence(sentence)
