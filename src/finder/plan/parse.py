@@ -1656,22 +1656,27 @@ def _give_back(clause: ParsedQuery) -> None:
     """A later sentence whose subject named nothing ("Should be near the coffee maker.") had its
     landmark read as its object (``ParsedQuery.promoted``); said after the target, it says where
     the target is: the landmark is a landmark again, and the sentence has no subject."""
-    landmark, clause.promoted = clause.promoted, None
-    assert landmark is not None
-    clause.notes = [n for n in clause.notes if not n.startswith(f"read {landmark.name!r} as the object")]
-    clause.supports.insert(0, landmark)
+    _restore_landmark(clause)
     clause.primary = None
+
+
+def _restore_landmark(q: ParsedQuery) -> ParsedTarget:
+    """The landmark read as ``q``'s object (``ParsedQuery.promoted``) made a landmark again: first
+    of ``q.supports``, its note gone; returned."""
+    landmark, q.promoted = q.promoted, None
+    assert landmark is not None
+    q.notes = [n for n in q.notes if not n.startswith(f"read {landmark.name!r} as the object")]
+    q.supports.insert(0, landmark)
+    return landmark
 
 
 def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
     """ "what's on top of the fridge? the bowl": the first sentence named no object, so its
     landmark stood in as the target (``ParsedQuery.promoted``); a later sentence that names one
     and says nothing of where gives the object, and the landmark its relation back."""
-    landmark, out.promoted = out.promoted, None
-    assert landmark is not None and clause.primary is not None
-    out.notes = [n for n in out.notes if not n.startswith(f"read {landmark.name!r} as the object")]
+    assert clause.primary is not None
+    landmark = _restore_landmark(out)
     out.notes.append(f"{clause.primary.name!r} named after: {landmark.clause!r} is where it is")
-    out.supports.insert(0, landmark)
     out.primary = clause.primary
     _merge_clause(out, clause)
 
