@@ -206,3 +206,12 @@ def test_a_side_before_one_after_a_comma_is_the_sides_extreme():
     q = parse_query("the two chairs by the window, the left one")
     assert q.primary.name == "chair" and (q.ranking.quantity, q.ranking.order) == ("lateral", "min")
     assert [(s.name, s.relation) for s in q.supports] == [("window", "near")]
+
+
+@pytest.mark.parametrize(
+    "query, target",
+    [("the guitar propped against the wall", "guitar"), ("the broom stashed behind the fridge", "broom")],
+)
+def test_a_participle_after_a_thing_is_a_detail(query, target):
+    q = parse_query(query)  # before, "guitar propped" ended in a verb: no object named
+    assert q.primary is not None and q.primary.name == target and q.primary.attributes.other

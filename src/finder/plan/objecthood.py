@@ -58,7 +58,7 @@ LIGHT_NOUN = "a light noun that names no kind of object"
 PERSONAL = L.SUBJECT_PRONOUNS | {"me", "him", "us", "them"}
 
 
-def _verb_only(word: str) -> bool:
+def verb_only(word: str) -> bool:
     """Whether WordNet knows ``word`` as a form of a verb and not as a noun ("bought", "hung")."""
     wn = get_wordnet()
     return wn is not None and not wn.is_noun(word) and bool(wn.verb_bases(word))
@@ -179,7 +179,7 @@ def clause_remnant(name: str, text: str = "") -> str | None:
     at = [k for k, w in enumerate(told) if w in said]
     if at and at[-1] > 0 and told[at[-1] - 1] in DETERMINERS:  # "my kindle": in noun position, a name
         return None
-    if concrete(head) is None and all(_verb_only(w) for w in said):
+    if concrete(head) is None and all(verb_only(w) for w in said):
         return "a verb, not a noun"
     return None
 
