@@ -215,3 +215,8 @@ def test_a_side_before_one_after_a_comma_is_the_sides_extreme():
 def test_a_participle_after_a_thing_is_a_detail(query, target):
     q = parse_query(query)  # before, "guitar propped" ended in a verb: no object named
     assert q.primary is not None and q.primary.name == target and q.primary.attributes.other
+
+
+def test_a_compound_wordnet_knows_is_not_read_by_its_head():
+    q = parse_query("the vacuum cleaner in the cupboard")  # before, "cleaner" alone: soap
+    assert q.primary is not None and q.primary.name == "vacuum cleaner"

@@ -944,13 +944,15 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
     if O.PERSONAL & set(words):  # "can you find the one": a clause's words, no noun to look up
         return phrase, False, None
     alone = [] if L.modifiers_choose_sense(words) else words[-1:]  # "display screen": not any screen
+    wn = get_wordnet()
+    if len(words) > 1 and wn is not None and wn.is_noun(" ".join(words)):
+        alone = []  # "vacuum cleaner": a thing WordNet knows by the whole name, not any cleaner
     for cand in [" ".join(words), *alone] if len(words) > 1 else [words[0]]:
         res = L.resolve_noun(cand)
         if res is not None and res.tentative:  # the word first, the coordinate term in a later loop
             return V.singular_phrase(res.word), False, res
         if res is not None:
             return res.category, True, res
-    wn = get_wordnet()
     if len(words) > 1 and wn is not None and wn.is_noun(" ".join(words)):
         return phrase, False, None  # "toilet roll": a thing WordNet knows by the whole name, no typo
     typo = _typo_reading(words[-1])
