@@ -220,3 +220,9 @@ def test_a_participle_after_a_thing_is_a_detail(query, target):
 def test_a_compound_wordnet_knows_is_not_read_by_its_head():
     q = parse_query("the vacuum cleaner in the cupboard")  # before, "cleaner" alone: soap
     assert q.primary is not None and q.primary.name == "vacuum cleaner"
+
+
+@pytest.mark.parametrize("query", ["the sofa facing away from the tv", "the chair with its back to the window"])
+def test_facing_away_is_noted_not_measured(query):
+    q = parse_query(query)  # before, "away from the tv": not near it, which a sofa by the tv is
+    assert not q.supports and any("not measured" in n for n in q.notes)

@@ -314,6 +314,32 @@ def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
     return tok, []
 
 
+# which way an object faces: axis boxes carry no front, so these are cut and noted, never read as
+# a relation ("facing away from the tv" is no "away from": the sofa may stand right by it)
+FACING_AWAY: tuple[tuple[str, ...], ...] = (
+    ("facing", "away", "from"),
+    ("turned", "away", "from"),
+    ("pointing", "away", "from"),
+    ("with", "its", "back", "to"),
+    ("with", "their", "backs", "to"),
+    ("its", "back", "to"),
+)
+
+
+def facing_away(tok: list[str], boundary: set[str]) -> tuple[list[str], list[str]]:
+    """(the tokens without "facing away from the tv" / "with its back to the window", the words
+    cut): which way an object faces is not measured (``FACING_AWAY``)."""
+    for i in range(len(tok)):
+        words = next((w for w in FACING_AWAY if tuple(tok[i : i + len(w)]) == w), None)
+        if words is None:
+            continue
+        end = i + len(words)
+        while end < len(tok) and tok[end] not in boundary and tok[end] != ",":
+            end += 1
+        return [*tok[:i], *tok[end:]], tok[i:end]
+    return tok, []
+
+
 def either_side(tok: list[str]) -> list[str]:
     """ "with the A on one side and the B on the other (side)" -> "between the A and the B"."""
     for i in range(len(tok) - 4):

@@ -1557,6 +1557,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok, stance = G.viewpoint(tok)
     if stance:
         out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
+    tok, away = G.facing_away(tok, BOUNDARY)
+    if away:
+        out.notes.append(f"{' '.join(away)!r} not measured: which way an object faces is unknown (axis boxes)")
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
     bare = strip_lead(tok)
     out.lead = tok[len(tok) - len(bare) - 1] if len(bare) < len(tok) else ""  # "find the": "the"
