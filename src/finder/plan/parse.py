@@ -787,14 +787,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     after = after[: next((i for i, t in enumerate(after) if t in CLAUSE_SUBJECTS), len(after))]
     if any(_is_head_noun(t) and O.concrete(t) and not O.abstract(t) for t in after):  # not "kettle real quick"
         best = None  # "towel rack": a noun of a thing follows the category, so it is the head
-    lemma: list[str] = []
-    if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
-        lemma = tok[best[0] :]  # "toilet paper": a material word ending a compound WordNet knows
-        used[best[0] :] = [True] * len(lemma)
-        best = None
-    elif not best and len(tok) > 1 and tok[-1] in _MODIFIERS and _object_compound(tok[-2:]):
-        lemma = tok[-2:]  # "wax light": a colour word ending a compound that names an object (candle)
-        used[-2:] = [True, True]
+    best, lemma = _lemma_span(tok, best, used)
     if best:
         used[best[0] : best[0] + best[1]] = [True] * best[1]
     rest = _read_attributes(tok, used, attrs)
@@ -843,6 +836,21 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         count=count,
         resolution=resolution,
     )
+
+
+def _lemma_span(
+    tok: list[str], best: tuple[int, int, str] | None, used: list[bool]
+) -> tuple[tuple[int, int, str] | None, list[str]]:
+    """(the head span left, the compound said as one lemma): "toilet paper" (a material word ending
+    a compound WordNet knows: no head category), "wax light" (a colour word ending a compound that
+    names an object: a candle); its tokens are marked in ``used``."""
+    if best and best[0] + best[1] == len(tok) - 1 and _compound_lemma(tok[best[0] :]):
+        used[best[0] :] = [True] * (len(tok) - best[0])
+        return None, tok[best[0] :]
+    if not best and len(tok) > 1 and tok[-1] in _MODIFIERS and _object_compound(tok[-2:]):
+        used[-2:] = [True, True]
+        return best, tok[-2:]
+    return best, []
 
 
 def _modifier_rooms(tok: list[str], best: tuple[int, int, str] | None, used: list[bool]) -> list[str]:
