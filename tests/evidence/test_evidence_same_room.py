@@ -80,3 +80,8 @@ def test_the_loop_finds_the_one_in_the_room_with_the_landmark(query, room):
     want = [o for o in scene.objects if o.category == "pillow" and o.room == room]
     assert res.status == "found" and res.label == "pillow" and len(want) == 1
     assert sum((a - b) ** 2 for a, b in zip(res.centroid, want[0].centroid)) ** 0.5 < 0.5
+
+
+def test_a_room_said_with_a_reduced_clause_is_the_same_room():
+    q = parse_query("the lamp in whatever room the piano is in")  # before: inside the piano
+    assert [(s.name, s.relation) for s in q.supports] == [("piano", "same_room")]

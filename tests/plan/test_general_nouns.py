@@ -97,3 +97,9 @@ def test_a_general_noun_never_answers_its_landmark():
 def test_a_light_noun_names_no_object_and_its_description_no_target(query):
     with pytest.raises(NoObjectNamed):
         _plan(query)
+
+
+@needs_wordnet
+def test_a_compound_wordnet_lacks_names_its_general_heads_kinds():
+    assert {"jar", "box"} <= general_kinds("storage container")
+    assert {"toaster", "fridge"} <= general_kinds("electrical appliance")

@@ -87,6 +87,8 @@ def general_kinds(word: str) -> frozenset[str]:
     if wn is None or not w or V.canonical(w) is not None:
         return frozenset()
     lemma = w if wn.is_noun(w) else V.singular_phrase(w)
+    if not wn.is_noun(lemma) and len(lemma.split()) > 1:  # "storage container": its head, unless WordNet knows it
+        lemma = V.singular_phrase(lemma.split()[-1])
     if not wn.is_noun(lemma) or not S._is_general(wn, lemma.split()[-1]):
         return frozenset()
     below = _below()

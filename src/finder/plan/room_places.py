@@ -288,9 +288,9 @@ def _room_landmark(tok: list[str], j: int, named: bool = False) -> tuple[int, in
     jars on it": a count, or a relation after the landmark). After a named room only a clause
     ("the bedroom that has the desk", "where the desk is") says which room; "in the bedroom with
     the desk" may say the target is with the desk."""
-    where = j < len(tok) and tok[j] == "where"
+    where = j < len(tok) and (tok[j] == "where" or _reduced_where(tok, j))  # "whatever room the piano is in"
     relative = j < len(tok) and tok[j] in ROOM_RELATIVE
-    j += 1 if where or relative else 0
+    j += 1 if (where and tok[j] == "where") or relative else 0
     if not where and (j >= len(tok) or tok[j] not in ROOM_HAVING or (named and not relative)):
         return None
     start = j if where else j + 1
@@ -304,6 +304,8 @@ def _room_landmark(tok: list[str], j: int, named: bool = False) -> tuple[int, in
     end = k + n
     if where and end < len(tok) and tok[end] in ROOM_WHERE_ENDS:  # "where the tv is": the verb goes
         del tok[end]
+        if end < len(tok) and tok[end] in ROOM_PREPS:  # "the room the piano is in"
+            del tok[end]
     return start, end
 
 
@@ -331,6 +333,15 @@ def _room_sides(tok: list[str], match_room: MatchRoom) -> list[str]:
         out[i : r + n] = ["on", "the", side, *named]
         i += 3 + len(named)
     return out
+
+
+def _reduced_where(tok: list[str], j: int) -> bool:
+    """ "(whatever) room the piano is in": a landmark and "is in" right after the room word."""
+    k = _skip(tok, _skip(tok, j, DETS), DESCRIBING)
+    if k == j:
+        return False
+    n = next((n for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - k), 0, -1) if V.canonical(" ".join(tok[k : k + n]))), 0)
+    return bool(n) and tok[k + n : k + n + 2] in (["is", "in"], ["are", "in"], ["s", "in"])
 
 
 def _skip_back(tok: list[str], k: int, words: Collection[str]) -> int:
