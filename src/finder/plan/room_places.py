@@ -340,7 +340,9 @@ def _reduced_where(tok: list[str], j: int) -> bool:
     k = _skip(tok, _skip(tok, j, DETS), DESCRIBING)
     if k == j:
         return False
-    n = next((n for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - k), 0, -1) if V.canonical(" ".join(tok[k : k + n]))), 0)
+    n = next(
+        (n for n in range(min(L.MAX_ALIAS_WORDS, len(tok) - k), 0, -1) if V.canonical(" ".join(tok[k : k + n]))), 0
+    )
     return bool(n) and tok[k + n : k + n + 2] in (["is", "in"], ["are", "in"], ["s", "in"])
 
 
