@@ -21,12 +21,12 @@ SOFA = cand("S", (6.0, 0.0, 0.0), (8.0, 1.0, 0.8), "sofa", "support")
 
 def test_same_room_holds_when_a_landmark_lies_in_the_candidates_room():
     rooms = {"P": "bedroom_1", "B": "bedroom_1", "S": "living_1"}
-    ok, dist, metrics = rel.same_room(PILLOW, [SOFA, BED], rooms)
-    assert ok is True and dist == 0.0 and metrics["landmarks_in_room"] == 1.0
-    assert rel.same_room(PILLOW, [SOFA], rooms)[0] is False  # every landmark in another room
-    assert rel.same_room(PILLOW, [SOFA], {"P": "bedroom_1"})[0] is None  # a landmark in no known room
-    assert rel.same_room(PILLOW, [BED], {"B": "bedroom_1"})[0] is None  # the candidate in none
-    assert rel.same_room(PILLOW, [PILLOW], {"P": "bedroom_1"})[0] is None  # itself is no landmark
+    nearest, (ok, dist, metrics) = rel.same_room(PILLOW, [SOFA, BED], rooms)
+    assert ok is True and dist == 0.0 and metrics["landmarks_in_room"] == 1.0 and nearest is BED
+    assert rel.same_room(PILLOW, [SOFA], rooms)[1][0] is False  # every landmark in another room
+    assert rel.same_room(PILLOW, [SOFA], {"P": "bedroom_1"})[1][0] is None  # a landmark in no known room
+    assert rel.same_room(PILLOW, [BED], {"B": "bedroom_1"})[1][0] is None  # the candidate in none
+    assert rel.same_room(PILLOW, [PILLOW], {"P": "bedroom_1"})[1][0] is None  # itself is no landmark
 
 
 @pytest.mark.parametrize(

@@ -582,17 +582,16 @@ class GeometricEvidenceBuilder(EvidenceBuilder):
         missing = [c for c in cands if c.key not in rooms]
         if missing:  # remembered landmarks: not among the loop's candidates
             rooms = {**rooms, **footprint_rooms(scene, missing)}
-        ok, dist, metrics = rel.same_room(cand, cands, rooms)
+        nearest, (ok, dist, metrics) = rel.same_room(cand, cands, rooms)
         if s.relation.negated and ok is not None:
             ok = not ok
-        nearest = [c for c in rel.others(cand, cands) if rooms.get(c.key) == rooms.get(cand.key)]
         return SupportRelationEvidence(
             support_target=s.name,
             relation="same_room",
             satisfied=ok,
             negated=s.relation.negated,
             distance=dist,
-            support_candidate_key=nearest[0].key if nearest else None,
+            support_candidate_key=nearest.key if nearest is not None else None,
             source=source if metrics else "unavailable",
             metrics=metrics,
         )

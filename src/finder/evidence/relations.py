@@ -421,22 +421,26 @@ def middle(p: Candidate, room: np.ndarray | None, t: RelationThresholds) -> Meas
     return ok, max(0.0, need - clearance), metrics
 
 
-def same_room(p: Candidate, supports: list[Candidate], rooms: dict[str, str | None]) -> Measurement:
+def same_room(
+    p: Candidate, supports: list[Candidate], rooms: dict[str, str | None]
+) -> tuple[Candidate | None, Measurement]:
     """same_room (module docstring): one of the landmark's candidates (not the primary itself)
     lies in the primary's room (``rooms``: candidate key -> footprint room, ``evidence.rooms``).
-    The distance is the box gap to the nearest landmark candidate in that room."""
+    Returns the nearest such landmark (None when none) and the measurement, whose distance is
+    the box gap to it."""
     own = rooms.get(p.key)
     lms = others(p, supports)
     placed = [(s, rooms.get(s.key)) for s in lms]
     if own is None or not lms:
-        return None, None, {}
+        return None, (None, None, {})
     here = [s for s, r in placed if r == own]
     if here:
-        gap = min(geo.box_distance(p.bbox_min, p.bbox_max, s.bbox_min, s.bbox_max) for s in here)
-        return True, gap, {"box_gap": gap, "landmarks_in_room": float(len(here))}
+        nearest = min(here, key=lambda s: geo.box_distance(p.bbox_min, p.bbox_max, s.bbox_min, s.bbox_max))
+        gap = geo.box_distance(p.bbox_min, p.bbox_max, nearest.bbox_min, nearest.bbox_max)
+        return nearest, (True, gap, {"box_gap": gap, "landmarks_in_room": float(len(here))})
     if any(r is None for _, r in placed):
-        return None, None, {"landmarks_in_room": 0.0}  # a landmark in no known room: cannot tell
-    return False, None, {"landmarks_in_room": 0.0}
+        return None, (None, None, {"landmarks_in_room": 0.0})  # a landmark in no known room: cannot tell
+    return None, (False, None, {"landmarks_in_room": 0.0})
 
 
 def same_wall(p: Candidate, s: Candidate, segs: tuple[np.ndarray, np.ndarray], t: RelationThresholds) -> Measurement:
