@@ -12,7 +12,7 @@ from finder.config import FinderConfig
 from finder.language import purpose as P
 from finder.language.textsim import minilm_available, minilm_model_path
 from finder.language.wordnet import get_wordnet
-from finder.plan import parse as PP
+from finder.plan.parse import sentence as PS
 from finder.plan.parse import parse_query, tokenize
 from finder.plan.rule_planner import RulePlanner
 from finder.state import FinderRequest, LoopState
@@ -114,7 +114,7 @@ def test_the_plan_carries_every_serving_category() -> None:
 )
 def test_plain_queries_parse_as_without_the_hook(query: str, monkeypatch: pytest.MonkeyPatch) -> None:
     with_hook = repr(parse_query(query))
-    monkeypatch.setattr(PP, "read_purpose", lambda tok: None)
+    monkeypatch.setattr(PS, "read_purpose", lambda tok: None)
     assert repr(parse_query(query)) == with_hook
 
 

@@ -1,0 +1,182 @@
+"""One sentence parsed whole, and how a later sentence adds to the first (merged, a place given
+back, another object's relation to the target)."""
+
+from __future__ import annotations
+
+from finder.language import relations as R
+from finder.language import vocab as V
+from finder.language.purpose import find_purpose, read_purpose
+from finder.plan import grammar as G
+from finder.plan import room_places
+from finder.plan.parse.clauses import _primary_relation, _ranking, _read_segments
+from finder.plan.parse.model import ParsedQuery, ParsedTarget, ScopeMention
+from finder.plan.parse.noun_phrase import _merge_attributes, _read_attributes, strip_lead
+from finder.plan.parse.scopes import _cut_scopes, _match_room, _room_mentions
+from finder.plan.parse.target import (
+    _choose_target,
+    _contents_compound,
+    _group_target,
+    _side_of_group,
+    _unserved_purpose,
+)
+from finder.plan.parse.words import _ATTRIBUTE_WORDS, _REL_FIRST, BOUNDARY, DETERMINERS, FILLERS, PLACE_STARTS
+from finder.state import TargetAttributes
+
+
+def parse_sentence(tok: list[str]) -> ParsedQuery:
+    """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
+    out = ParsedQuery(primary=None)
+    # "something to sit on", "where the dirty plates go": read as the categories that serve it,
+    # before "where'd the lamp go" loses the question's final verb (a past question is no use)
+    purpose = read_purpose(tok)
+    if purpose is None and find_purpose(tok) is None:
+        tok = G.drop_question_tail(tok)
+        purpose = read_purpose(tok)
+    tok = G.far_side(G.within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok)))
+    tok, before = G.errand(tok)
+    errand_rooms = _room_mentions(before)
+    if errand_rooms:  # "go to the kitchen and find ...": where to go
+        out.add_scope(ScopeMention("room", errand_rooms, " ".join(before)))
+    tok, stance = G.viewpoint(tok)
+    if stance:
+        out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
+    tok, away = G.facing_away(tok, BOUNDARY)
+    if away:
+        out.notes.append(f"{' '.join(away)!r} not measured: which way an object faces is unknown (axis boxes)")
+    tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
+    bare = strip_lead(tok)
+    out.lead = tok[len(tok) - len(bare) - 1] if len(bare) < len(tok) else ""  # "find the": "the"
+    bare, room_notes = room_places.read(bare, _match_room, BOUNDARY)  # "mid-room", "in any room", "the back wall"
+    out.notes += room_notes
+    tok = G.possession(_cut_scopes(bare, out), BOUNDARY)
+    said, (tok, group) = tok, G.cut_partitive(tok, DETERMINERS | {"all"})
+    tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
+    tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
+    if match is None and group:  # "which of the two is nearer the window, the desk or the bookshelf"
+        match = G.cut_ranking(said, BOUNDARY, DETERMINERS)[1]  # the ranking said inside the partitive
+    out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
+    _read_segments(out, tok)
+    _choose_target(out)
+    _contents_compound(out)
+    if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
+        _group_target(out, group)
+        _choose_target(out)
+    _side_of_group(out)
+    if purpose is not None and out.primary is not None and out.primary.name == purpose[1].category:
+        out.primary.resolution = purpose[1]
+    features = [n.removeprefix("feature: ") for n in out.structure_notes if n.startswith("feature: ")]
+    out.structure_notes = [n for n in out.structure_notes if not n.startswith("feature: ")]
+    if out.primary is not None:
+        out.primary.attributes.other.extend(features)
+    return out
+
+
+def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
+    """Add a later sentence's relations, ranking and scopes to the target (see the grammar)."""
+    out.supports += clause.supports
+    for m in clause.mentions:
+        if m not in out.mentions:
+            out.add_scope(m)
+    out.structure_notes += clause.structure_notes
+    out.notes += clause.notes
+    out.conflicts += clause.conflicts
+    if clause.primary_relation is not None:
+        _primary_relation(out, clause.primary_relation, clause.primary_clause)
+    if out.ranking is not None and clause.ranking is not None and clause.ranking != out.ranking:
+        out.notes.append(
+            f"ranking {clause.ranking.word!r} of a later sentence not applied: ranked {out.ranking.word!r}"
+        )
+    out.ranking = out.ranking or clause.ranking
+    out.group = out.group or clause.group
+    out.choices += [c for c in clause.choices if all(c.name != o.name for o in out.choices)]
+    if out.primary is not None and clause.primary is not None:
+        _merge_attributes(out.primary.attributes, clause.primary.attributes)
+        out.primary.rooms += [r for r in clause.primary.rooms if r not in out.primary.rooms]
+
+
+def _give_back(clause: ParsedQuery) -> None:
+    """A later sentence whose subject named nothing ("Should be near the coffee maker.") had its
+    landmark read as its object (``ParsedQuery.promoted``); said after the target, it says where
+    the target is: the landmark is a landmark again, and the sentence has no subject."""
+    _restore_landmark(clause)
+    clause.primary = None
+
+
+def _restore_landmark(q: ParsedQuery) -> ParsedTarget:
+    """The landmark read as ``q``'s object (``ParsedQuery.promoted``) made a landmark again: first
+    of ``q.supports``, its note gone; returned."""
+    landmark, q.promoted = q.promoted, None
+    assert landmark is not None
+    q.notes = [n for n in q.notes if not n.startswith(f"read {landmark.name!r} as the object")]
+    q.supports.insert(0, landmark)
+    return landmark
+
+
+def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
+    """ "what's on top of the fridge? the bowl": the first sentence named no object, so its
+    landmark stood in as the target (``ParsedQuery.promoted``); a later sentence that names one
+    and says nothing of where gives the object, and the landmark its relation back."""
+    assert clause.primary is not None
+    landmark = _restore_landmark(out)
+    out.notes.append(f"{clause.primary.name!r} named after: {landmark.clause!r} is where it is")
+    out.primary = clause.primary
+    _merge_clause(out, clause)
+
+
+def _bare_description(sentence: list[str], subject: ParsedTarget | None) -> bool:
+    """A later sentence opening with attribute words and naming no object ("white, ceramic,
+    chipped, on the counter", "tall and white, by the sofa"): its subject, if any, is one of
+    them (a colour or size word read as a name)."""
+    if not sentence or sentence[0] not in _ATTRIBUTE_WORDS:
+        return False
+    return subject is None or not subject.name or subject.name in _ATTRIBUTE_WORDS
+
+
+def _described(sentence: list[str]) -> TargetAttributes:
+    """The attributes said before a bare description's first place ("white, ceramic, chipped"):
+    colour, size and material, and the other words as details."""
+    end = next((k for k, t in enumerate(sentence) if t in PLACE_STARTS), len(sentence))
+    words = [t for t in sentence[:end] if t not in {",", "and", "."}]
+    attrs = TargetAttributes()
+    rest = _read_attributes(words, [False] * len(words), attrs)
+    attrs.other += [words[k] for k in rest if words[k] not in FILLERS]
+    return attrs
+
+
+def _about_other_object(out: ParsedQuery, clause: ParsedQuery, text: str) -> None:
+    """A sentence whose subject is another object: "A lamp is on it" -> the target is under a lamp."""
+    subject = clause.primary
+    assert subject is not None
+    added = False
+    for rel, negated in clause.pronoun_relations:
+        inverse = R.inverse(rel)  # seen from the target: "a lamp is on it" -> it holds the lamp
+        if inverse is not None:
+            subject.relation, subject.negated = inverse, negated
+            out.supports.append(subject)
+            added = True
+            break
+    if not added and _bare_place(out, clause):  # "mug?? kitchen counter i think": where it is
+        subject.relation, subject.clause = "near", text
+        out.supports.append(subject)
+        out.notes.append(f"{text!r}: a large object named alone after the target, read as where it is (near it)")
+    elif not added:
+        out.notes.append(f"sentence about another object ({subject.name}) not applied: {text!r}")
+
+
+_SIZE_RANK = {"small": 0, "medium": 1, "large": 2}
+
+
+def _bare_place(out: ParsedQuery, clause: ParsedQuery) -> bool:
+    """Whether a later sentence is only a noun phrase, with no colour, size or material, naming a
+    large category (the vocabulary's size class: furniture, fixtures) when the target is smaller
+    (an unknown target counts as small): "keys? kitchen table probably", "the remote. sofa."
+    name where the target is, not another object to find."""
+    subject = clause.primary
+    said = V.canonical(subject.name) if subject is not None else None
+    have = V.canonical(out.primary.name) if out.primary is not None else None
+    if said is None or subject is None or clause.supports or clause.ranking is not None or clause.pronoun_relations:
+        return False
+    a = subject.attributes
+    if a.color or a.size or a.material or V.CATEGORIES[said].size != "large":
+        return False  # "The sofa is red.": a description of another object; "the lamp": no place
+    return _SIZE_RANK[V.CATEGORIES[have].size] < _SIZE_RANK["large"] if have else True
