@@ -12,8 +12,8 @@ from finder.config import FinderConfig
 from finder.language import purpose as P
 from finder.language.textsim import minilm_available, minilm_model_path
 from finder.language.wordnet import get_wordnet
-from finder.plan.parse import sentence as PS
 from finder.plan.parse import parse_query, tokenize
+from finder.plan.parse import sentence as PS
 from finder.plan.rule_planner import RulePlanner
 from finder.state import FinderRequest, LoopState
 

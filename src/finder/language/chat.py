@@ -303,6 +303,38 @@ def fallbacks(tokens: list[str], one_before: frozenset[str] = frozenset()) -> li
     return out
 
 
+# an object set against the one meant, said after it: "the pillow on the armchair rather than the one
+# on the sofa" is "..., not the one on the sofa" (read by the parser as a denial of that place)
+CONTRAST_MARKERS: tuple[tuple[str, ...], ...] = (
+    ("rather", "than"),
+    ("instead", "of"),
+    ("as", "opposed", "to"),
+    ("in", "place", "of"),
+    ("and", "not"),
+    ("but", "not"),
+)
+_CONTRASTED = frozenset(
+    {"the", "a", "an", "my", "your", "his", "her", "our", "their", "that", "this", "those", "these"}
+)
+
+
+def contrasts(tokens: list[str]) -> list[str]:
+    """The tokens with each contrast marker (``CONTRAST_MARKERS``) before a determiner read as ",
+    not": "the mug on the desk as opposed to the one on the table" -> "..., not the one on the
+    table"; the first word of a sentence is no contrast ("rather than ..., ...")."""
+    out: list[str] = []
+    i = 0
+    while i < len(tokens):
+        m = next((len(c) for c in CONTRAST_MARKERS if tuple(tokens[i : i + len(c)]) == c), 0)
+        if m and out and out[-1] != "." and tokens[i + m : i + m + 1] and tokens[i + m] in _CONTRASTED:
+            out += [",", "not"] if out[-1] != "," else ["not"]
+            i += m
+            continue
+        out.append(tokens[i])
+        i += 1
+    return out
+
+
 # "but it isn't (there)", "but not today": the words a denial of the place just said may hold
 # after "but" and before the sentence goes on; the denial is "not" and nothing else ``denials``
 DENIAL_WORDS = frozenset(

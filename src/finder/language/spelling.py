@@ -251,19 +251,51 @@ def _near(word: str, limit: int, extra: frozenset[str]) -> list[tuple[str, int]]
     return out
 
 
+# spellings of one sound (English orthography), applied in order: "fone" is how "phone" sounds
+_SOUNDS = ((r"ph", "f"), (r"ck", "k"), (r"q", "k"), (r"c(?=[eiy])", "s"), (r"c", "k"), (r"x", "ks"), (r"z", "s"))
+
+
+def sound_key(word: str) -> str:
+    """``word`` with its consonants spelled by their sound (``_SOUNDS``) and doubled consonants
+    single: "fone" and "phone" are "fone", "cofee" and "coffee" "kofee" (vowels stay as written:
+    "boot" is no "botte")."""
+    for pattern, sound in _SOUNDS:
+        word = re.sub(pattern, sound, word)
+    return re.sub(r"([^aeiou])\1+", r"\1", word)
+
+
+@cache
+def _by_sound() -> dict[str, frozenset[str]]:
+    """The words that alone name a category or a room (``object_words``), by ``sound_key``."""
+    out: dict[str, set[str]] = {}
+    for w in object_words():
+        out.setdefault(sound_key(w), set()).add(w)
+    return {k: frozenset(v) for k, v in out.items()}
+
+
+def sound_alike(word: str) -> str | None:
+    """The one object word spelled differently with the same sound ("fone" -> phone), or None
+    (none, or several that are not one word's forms)."""
+    found = {w for w in _by_sound().get(sound_key(word), ()) if w != word}
+    return next(iter(found)) if len({V.singular(w) for w in found}) == 1 and len(found) == 1 else None
+
+
 def _best(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | None:
     """The single best candidate for an unknown ``word`` (module docstring), or None; in a noun
     slot (after a determiner or an adjective) never a closed-class word ("the pink toem" is no
-    "the pink them")."""
+    "the pink them"). An object word of the same sound (``sound_alike``: "fone") comes first."""
     short = len(word) <= 3
+    alike = sound_alike(word) if len(word) >= 4 else None
     near = [(w, d) for w, d in _near(word, 1 if short else max_distance(word), extra) if w != word]
     if noun_slot:  # a noun is meant, and a find-query names things: no person ("the hoodie" is no foodie)
         near = [(w, d) for w, d in near if w not in C.FUNCTION_WORDS and not _names_person(w)]
     if wordnet_counts() is None:  # no dictionary: an unknown word may be English ("taper", "tome")
         near = [(w, d) for w, d in near if not short and d == 1 and (len(word) >= 8 or sorted(w) == sorted(word))]
+    _, tier = _choices(extra)
+    if alike is not None and not any(tier[w] == 0 for w, _ in near):  # no object word as near by its letters
+        return alike
     if not near:
         return None
-    _, tier = _choices(extra)
     swapped = [w for w, _ in near if sorted(w) == sorted(word) and w in C.FUNCTION_WORDS]
     if short and len(swapped) == 1:  # "teh" -> the: two neighbours of a closed-class word swapped
         return swapped[0]

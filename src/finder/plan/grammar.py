@@ -216,10 +216,22 @@ def expand_contractions(text: str) -> str:
     return text
 
 
+# a comma before a subject pronoun and its verb ends a sentence (a comma splice: "a grey chair
+# facing the desk, it is the one furthest from the bed"), so the next clause is not a landmark's words
+SPLICE_SUBJECTS = frozenset({"it", "this", "they"})
+# ("it's the chair" is tokenized "it the chair": an article after the pronoun is its verb dropped)
+SPLICE_VERBS = frozenset({"is", "s", "was", "are", "were", "has", "sits", "stands", "should", "might", "may", "will"})
+SPLICE_VERBS |= {"the", "a", "an"}
+
+
 def split_sentences(tokens: list[str]) -> list[list[str]]:
-    """Token lists between sentence marks (the tokenizer turns . ? ! ; into ".")."""
+    """Token lists between sentence marks (the tokenizer turns . ? ! ; into "."), and at a comma
+    splice (``SPLICE_SUBJECTS``)."""
     out: list[list[str]] = [[]]
-    for t in tokens:
+    for k, t in enumerate(tokens):
+        splice = t == "," and tokens[k + 1 : k + 2] and tokens[k + 1] in SPLICE_SUBJECTS
+        if splice and tokens[k + 2 : k + 3] and tokens[k + 2] in SPLICE_VERBS:
+            t = "."
         if t == ".":
             if out[-1]:
                 out.append([])
@@ -302,15 +314,29 @@ VIEWPOINT_OPENERS: list[tuple[str, ...]] = [
 ]
 
 
+# a later clause of the speaker's own doing: "the monitor on the left when you sit at the desk",
+# "the lamp on the right as you walk in", "the mug I use when I work"
+STANCE_CONJUNCTIONS = frozenset({"when", "whenever", "if", "as", "while", "once"})
+STANCE_SUBJECTS = frozenset({"you", "i", "we", "someone", "somebody", "u"})
+STANCE_PARTICIPLES = frozenset({"looking", "seen", "viewed", "entering", "coming"})  # after a comma
+
+
 def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
     """ "facing the bed, the nightstand on the left" -> (the rest, the viewpoint clause): an
-    opening clause that says where the speaker stands (Nr3D's "facing ..."), up to its comma.
-    Finder reads left and right in the viewer's frame of the recording, not from that stance."""
+    opening clause that says where the speaker stands (Nr3D's "facing ..."), up to its comma, or a
+    later one a conjunction and a person open ("... when you sit at the desk", ``STANCE_*``), up to
+    a comma or the end. Finder reads left and right in the viewer's frame of the recording, not
+    from that stance."""
     for words in VIEWPOINT_OPENERS:
         if tuple(tok[: len(words)]) == words and "," in tok[len(words) : len(words) + 8]:
             comma = tok.index(",", len(words))
             if comma + 1 < len(tok):
                 return tok[comma + 1 :], tok[:comma]
+    for i in range(2, len(tok) - 2):
+        trail = tok[i - 1] == "," and tok[i] in STANCE_PARTICIPLES  # "..., looking at the bed from the foot"
+        if trail or (tok[i] in STANCE_CONJUNCTIONS and tok[i + 1] in STANCE_SUBJECTS):
+            end = tok.index(",", i) if "," in tok[i:] else len(tok)
+            return tok[:i] + tok[end + 1 :], tok[i:end]
     return tok, []
 
 
@@ -742,6 +768,7 @@ def cut_partitive(tok: list[str], dets: set[str]) -> tuple[list[str], list[str]]
 # the room" (the room as a landmark) are left to the relations.
 _ISOLATED: tuple[RankQuantity, Order] = ("isolation", "max")
 _CENTRAL: tuple[RankQuantity, Order] = ("centrality", "min")
+_END: tuple[RankQuantity, Order] = ("centrality", "max")  # "the chair at the end of the row": an end member
 # said before the head noun, after a determiner ("the lone stool"), unless the two words are a
 # category of their own ("single bed")
 GROUP_ADJECTIVES: dict[str, tuple[RankQuantity, Order]] = {
@@ -766,6 +793,8 @@ GROUP_PHRASES: list[tuple[tuple[str, ...], tuple[RankQuantity, Order], bool]] = 
     *((("in", "the", w), _CENTRAL, False) for w in ("middle", "centre", "center")),
     *((("at", "the", w), _CENTRAL, False) for w in ("middle", "centre", "center")),
     *((("in", "the", "very", w), _CENTRAL, False) for w in ("middle", "centre", "center")),
+    *(((p, d, "end"), _END, False) for p in ("at", "on") for d in ("the", "either", "one", "each")),
+    (("not", "with"), _ISOLATED, True),  # "the stool that isn't with the other stools"
     (("between",), _CENTRAL, True),
     (("in", "between"), _CENTRAL, True),
     (("flanked", "by"), _CENTRAL, True),
@@ -951,8 +980,8 @@ def _phrase_ranking(tok: list[str], boundary: set[str]) -> tuple[list[str], Rank
                 if found is None:
                     continue  # "in the middle of the room": the room as a landmark
                 end, noun, group = found
-            elif end < len(tok) and tok[end] not in boundary and tok[end] != ",":
-                continue
+            elif (end < len(tok) and tok[end] not in boundary and tok[end] != ",") or (q, o) == _END:
+                continue  # an end is said of the group ("of the row"): "at the end (of the hallway)" is a place
             word = " ".join(tok[i:end])
             return [*_with_noun(tok[:i], noun), *tok[end:]], RankMatch("superlative", q, o, word, group=group)
     return None
@@ -1081,6 +1110,58 @@ def within_distance(tok: list[str]) -> list[str]:
         j = next((k for k in range(i + 2, min(i + 6, len(tok))) if tok[k] == "of"), None)
         if t == "within" and j is not None and DISTANCE_WORDS & set(tok[i + 1 : j]):
             return [*tok[:i], "near", *within_distance(tok[j + 1 :])]
+    return tok
+
+
+# words of degree before a place: "all the way at the back", "way up on the shelf"
+_WAY_PLACES = frozenset({"over", "up", "down", "back", "at", "in", "on", "to", "behind", "out", "across", "under"})
+
+
+def opposite_from(tok: list[str]) -> list[str]:
+    """ "all the way at the back of the room" -> "at the back of the room" (a degree said, no
+    "way" to find); "in the opposite corner from the door" -> "... far from the door": the far one
+    of the room's corners from it ("the opposite side of the room from the tv" is facing it,
+    ``finder.language.relations``)."""
+    out: list[str] = []
+    i = 0
+    while i < len(tok):
+        if tok[i : i + 3] == ["all", "the", "way"]:
+            i += 3
+            continue
+        if tok[i] == "way" and (not out or out[-1] not in _DETS) and tok[i + 1 : i + 2] and tok[i + 1] in _WAY_PLACES:
+            i += 1
+            continue
+        said = out[len(out) - out[::-1].index("opposite") :] if "opposite" in out[-6:] else None
+        if tok[i] == "from" and said is not None and "room" not in said and out[-1:] != ["far"]:
+            out.append("far")
+        out.append(tok[i])
+        i += 1
+    return out
+
+
+# participles that say where a thing was taken, not that it is going anywhere ("moved to the window")
+GOAL_PARTICIPLES = frozenset({"stuck", "brought", "taken", "put", "set", "pinned", "held"})
+NOT_GOALS = frozenset({"used", "supposed", "meant", "going", "belonged", "related", "next", "close"})
+
+
+def goal_place(tok: list[str]) -> list[str]:
+    """ "the plant that's been moved to the window", "the chair pulled up to the desk", "the note
+    taped to the fridge": a participle and "to" a landmark say where the thing is now, read as by
+    it (near it; a relation to a wall is the wall's). "used to", "going to" and a bare verb ("to
+    get to the bathroom") are left."""
+    wn = get_wordnet()
+    for i in range(1, len(tok) - 2):
+        k = i - 1 - (tok[i - 1] == "up" and i > 1)  # "pulled up to the desk"
+        verb = tok[k]
+        if (
+            tok[i] != "to"
+            or verb in NOT_GOALS
+            or tok[i + 1] not in _DETS | {"my", "your", "our", "his", "her", "their"}
+        ):
+            continue
+        said = verb in GOAL_PARTICIPLES or (verb.endswith("ed") and wn is not None and bool(wn.verb_bases(verb)))
+        if said:
+            return [*tok[:k], "by", *goal_place(tok[i + 1 :])]
     return tok
 
 

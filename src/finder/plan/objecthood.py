@@ -255,6 +255,8 @@ def no_landmark(name: str, said: list[str], bare: bool = False) -> str | None:
     head = name.split()[-1]
     if head in C.FUNCTION_WORDS or head in PERSONAL:  # "but it could be on ...", "show me the one"
         return "no object named there"
+    if head in LIGHT_NOUNS:  # "the table with the most stuff on it": no kind of object
+        return "a light noun that names no kind of object"
     wn = get_wordnet()
     if bare and wn is not None and not wn.is_noun(head) and not V.canonical(head):
         return "no object named there"  # "the chair I was sitting on earlier": no noun, no determiner

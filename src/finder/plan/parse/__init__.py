@@ -128,12 +128,23 @@ def _self_repair(tok: list[str]) -> tuple[list[str], str | None]:
     after = tok[i + n :]
     while after and after[0] == ",":
         after = after[1:]
+    if before and not after and tok[i] == "i":  # "the blue one, the mug I mean": the marker ends it
+        return tok[:i], None
     if not before or not after or after[0] in _AUXILIARIES:  # "..., I mean is it on the desk"
         return tok, None
     if after[0] in _REL_FIRST:
         head = before[: next((k for k, t in enumerate(before) if k and t in _REL_FIRST), len(before))]
         return head + after, f"corrected by the speaker: {' '.join(before)!r} -> {' '.join(head + after)!r}"
     said = parse_sentence(after).primary
+    prior = parse_sentence(before).primary
+    if said is not None and said.name and prior is not None and not prior.name:  # "the red one, I mean the cup"
+        return [*before, ",", *after], None  # no correction: the object the description was said of
+    if said is not None and not said.name and prior is not None and prior.name and "one" in after:
+        named = [*after[: after.index("one")], *prior.name.split(), *after[after.index("one") + 1 :]]
+        place = next((k for k, t in enumerate(before) if k > 1 and t in _REL_FIRST), None)
+        if tok[0] == "not" and place is not None:  # "not the mug on the table, the other one": not there
+            named += ["not", *before[place:]]
+        return named, f"corrected by the speaker: {' '.join(before)!r} -> {' '.join(named)!r}"  # "the blue one"
     if said is not None and said.name and _not_an_object(said) is None:
         return after, f"corrected by the speaker: {' '.join(before)!r} set aside for {' '.join(after)!r}"
     return tok, None
@@ -174,7 +185,7 @@ def _named_after(tok: list[str]) -> list[str]:
 
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
-    tokens = G.side_one(G.named_for(C.denials(C.fallbacks(tokenize(query), PLACE_STARTS), PLACE_STARTS)))
+    tokens = G.side_one(G.named_for(C.denials(C.fallbacks(C.contrasts(tokenize(query)), PLACE_STARTS), PLACE_STARTS)))
     for sentence in G.split_sentences(tokens):
         sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
         sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"

@@ -214,13 +214,16 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
             parts = _fronted_target(out, seg, parts)
         if rel is None:
             out.primary = _subject(out, parts[0]) if parts else None
-            _choices(out, seg, [p for p in parts[1:] if not _appositive(out, p)])
+            rest = [p for p in parts[1:] if not _appositive(out, p)]
+            _choices(out, seg, rest)
+            _pronoun_named(out, rest)
             continue
         parts = [p for p in parts if not _appositive(out, p)]
         before = len(out.supports)
         for part in parts:
             _attach(out, rel, key, part, negated)
         added = out.supports[before:]
+        _between_structure(out, rel, parts, added)
         _alternatives(out, added, seg, negated, out.supports[before - 1] if or_before and before else None)
         or_before = _ends_with_or(seg)
         unmarked = host is None and bare is not None and rel in R.PROXIMITY and not negated
@@ -232,6 +235,16 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         # holder may describe the holder too (the prepositional phrase's attachment is open)
         alone = len(added) == 1 and len(parts) == 1 and not set(seg) & {"and", "or", ",", "but", "nor"}
         bare = added[-1] if alone and rel in HOLDERS and not negated else None
+
+
+def _between_structure(out: ParsedQuery, rel: RelationType, parts: list[list[str]], added: list[ParsedTarget]) -> None:
+    """ "between the bed and the wall": one end of a "between" is the room's structure (read as its
+    relation: against the wall), so the object end is measured as near, not between two beds."""
+    walls = [p for p in parts if p and p[-1] in L.STRUCTURES]
+    if rel != "between" or not walls or len(added) != 1:
+        return
+    added[0].relation = "near"
+    out.notes.append(f"{added[0].clause!r}: the other end is the {walls[0][-1]}: near the {added[0].name}")
 
 
 def _object_relative(out: ParsedQuery, segments: list[Segment]) -> bool:
@@ -371,6 +384,21 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
         graded = [w for w in said.text.split() if S.graded(w)]
         what = f"{', '.join(graded)}: a comparison no stage measures, any of them may answer" if graded else ""
         out.notes.append(f"not read: {said.text!r}" + (f" ({what})" if what else ""))
+
+
+def _pronoun_named(out: ParsedQuery, rest: list[list[str]]) -> None:
+    """ "the blue one, the mug": a subject that is a pronoun with its description, and after a
+    comma the object it means; that object is the target, with the pronoun's attributes."""
+    said = out.primary
+    if said is None or said.name or out.choices:
+        return
+    for part in rest:
+        np_ = parse_np(part)
+        if np_ is not None and np_.name and _not_an_object(np_) is None:
+            _merge_attributes(np_.attributes, said.attributes)
+            np_.same, np_.other = np_.same or said.same, np_.other or said.other
+            out.primary = np_
+            return
 
 
 def _clause_pieces(tokens: list[str]) -> list[list[str]]:

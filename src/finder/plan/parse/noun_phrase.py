@@ -492,7 +492,10 @@ def _typo_reading(word: str) -> L.Resolution | None:
 
 
 def strip_lead(tok: list[str]) -> list[str]:
-    """Drop the polite or indirect wrapper ("could you find", "where did I leave", "this is")."""
+    """Drop the polite or indirect wrapper ("could you find", "where did I leave", "this is"); a
+    sentence opening with "at" opens with a place ("at the back of the room, the cabinet")."""
+    if tok[:1] == ["at"]:
+        return tok
     while tok and (tok[0] in LEAD or (tok[0] == "left" and len(tok) > 1 and tok[1] in DETERMINERS | {"it", "them"})):
         tok = tok[1:]
     return tok

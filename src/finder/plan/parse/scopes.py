@@ -114,6 +114,9 @@ def _room_prep(tok: list[str], i: int) -> int:
     return 0
 
 
+_SIDES = frozenset({"back", "front", "rear", "left", "right"})  # "at the back of the room": the room it is in
+
+
 def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
     """Remove floor mentions and prepositional room mentions, recording them in ``out``
     (``ParsedQuery.mentions``): "in the bathroom or the kitchen" one mention with two rooms, "not
@@ -136,6 +139,10 @@ def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
                 else:
                     break
             n = _match_room(tok, j) if j < len(tok) else 0
+            sided = keep[-1:] and keep[-1] in _SIDES  # not "in the middle of the room": the room's middle
+            if sided and not n and j < len(tok) and tok[j] in ("room", "rooms") and _room_ends(tok, j, 1):
+                i = j + 1  # "at the back of the room": the room it is in, no scope ("the back" is read)
+                continue
             if _room_ends(tok, j, n):
                 names = [" ".join(tok[j : j + n])]
                 end = _room_alternatives(tok, j + n, names)

@@ -32,14 +32,18 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
-    tok = G.far_side(G.within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok)))
+    tok = G.opposite_from(
+        G.goal_place(G.far_side(G.within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok))))
+    )
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
         out.add_scope(ScopeMention("room", errand_rooms, " ".join(before)))
     tok, stance = G.viewpoint(tok)
     if stance:
-        out.notes.append(f"viewpoint {' '.join(stance)!r} not modelled: left / right are the recording's view")
+        sided = {"left", "right", "behind", "front"} & set(tok)  # "the mug I use when I work": no side said
+        why = "viewpoint {!r} not modelled: left / right are the recording's view" if sided else "not read: {!r}"
+        out.notes.append(why.format(" ".join(stance)) + ("" if sided else " (said of the speaker, not of the object)"))
     tok, away = G.facing_away(tok, BOUNDARY)
     if away:
         out.notes.append(f"{' '.join(away)!r} not measured: which way an object faces is unknown (axis boxes)")
@@ -56,7 +60,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
         match = G.cut_ranking(said, BOUNDARY, DETERMINERS)[1]  # the ranking said inside the partitive
     out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
     _read_segments(out, tok)
-    _choose_target(out)
+    _choose_target(out, group=bool(group))
     _contents_compound(out)
     if group and (out.primary is None or not out.primary.name):  # "of all the chairs, the one ..."
         _group_target(out, group)

@@ -18,12 +18,14 @@ from finder.plan.rooms import room_kind
 from finder.state import RankQuantity
 
 
-def _choose_target(out: ParsedQuery) -> None:
+def _choose_target(out: ParsedQuery, group: bool = False) -> None:
     """Keep the sentence's subject as its target only where it names an object (``objecthood``):
     otherwise the first phrase after a clause word that does ("could you check the cellar for a
     bucket" -> bucket), the subject a room then the room to search (hard, as "in the cellar").
     A subject that is no object and no room, and every phrase not used, is listed in the notes;
-    with no object named at all the sentence has no target (``primary`` None)."""
+    with no object named at all the sentence has no target (``primary`` None). With a ``group``
+    said before ("out of all the towels, the one by the sink") no landmark stands in: the group
+    names the target."""
     subject, strays, out.strays = out.primary, out.strays, []
     why = _not_an_object(subject) if subject is not None else "no noun phrase"
     found: ParsedTarget | None = None
@@ -45,7 +47,7 @@ def _choose_target(out: ParsedQuery) -> None:
         found = _between_as_choice(out)
     # "in the kitchen, have you seen the mug?": said as a landmark (not "the thing left of the tv":
     # a light noun says the object is not named, and its landmark is no guess at it)
-    if found is None and not indefinite and not out.light_subject:
+    if found is None and not indefinite and not out.light_subject and not group:
         found = _landmark_as_target(out)
     if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
         out.add_scope(ScopeMention("room", rooms, subject.text or " ".join(rooms)))

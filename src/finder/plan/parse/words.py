@@ -156,7 +156,7 @@ LEAD = {
     "okay",
 }
 
-PRONOUNS = {"it", "that", "this", "one", "them", "itself", "thing", "object"}
+PRONOUNS = {"it", "that", "this", "one", "them", "they", "itself", "thing", "object"}
 
 CLAUSE_SUBJECTS = L.SUBJECT_PRONOUNS  # one after a noun starts a relative clause without "that"
 
@@ -168,7 +168,22 @@ SAME = {"same"}
 
 OTHER = {"another", "other", "different", "second"}
 
-QUANTITY = {"pair", "set", "stack", "pile", "bunch", "couple", "piece"}
+QUANTITY = {
+    "pair",
+    "set",
+    "stack",
+    "pile",
+    "bunch",
+    "couple",
+    "piece",
+    "lot",
+    "lots",
+    "load",
+    "loads",
+    "heap",
+    "heaps",
+    "handful",
+}
 
 ROOM_PREPS = {"in", "inside", "within", "of", "from", "at", "into"}
 
