@@ -155,3 +155,51 @@ def test_a_word_spelled_as_it_sounds_reads_as_the_object() -> None:
     q = parse_query("wheres my fone")
     assert q.primary is not None and q.primary.name == "phone"
     assert ("fone", "phone") in q.corrections
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "place"),
+    [("mug desk blue", "mug", "desk"), ("remote sofa", "remote", "sofa"), ("blue mug, desk", "mug", "desk")],
+)
+def test_a_terse_query_lists_the_object_then_where_it_is(query: str, target: str, place: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert [(s.name, s.relation) for s in q.supports] == [(place, "near")]
+
+
+def test_a_compound_or_a_larger_modifier_stays_one_name() -> None:
+    assert parse_query("the sofa cushion").primary.name == "pillow"  # type: ignore[union-attr]
+    assert parse_query("the sofa cushion").supports == []
+    assert parse_query("the lamp, tall").primary.attributes.size == "tall"  # type: ignore[union-attr]
+
+
+def test_the_robot_addressed_by_name_is_no_object() -> None:
+    q = parse_query("robot, go to the fridge")
+    assert q.primary is not None and q.primary.name == "fridge"
+    assert parse_query("the lamp, please").primary.name == "lamp"  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize(
+    ("query", "room"),
+    [
+        ("the mug in any room except the kitchen", "kitchen"),
+        ("anywhere but the bathroom, the towel", "bathroom"),
+        ("the lamp anywhere apart from the living room", "living room"),
+    ],
+)
+def test_a_room_said_as_the_exception_is_excluded(query: str, room: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name in ("mug", "towel", "lamp")
+    assert any(m.negated and m.values == [room] for m in q.mentions)
+    assert room not in q.hard_rooms and q.primary.attributes.other == []
+
+
+def test_except_an_object_sets_its_description_aside() -> None:
+    p = parse_query("the mug except the blue one").primary
+    assert p is not None and (p.attributes.color, p.attributes.not_color) == (None, "blue")
+
+
+@pytest.mark.parametrize("query", ["the cushion with the flower pattern", "a mug with a cat design"])
+def test_a_pattern_said_with_with_is_a_detail_not_an_object(query: str) -> None:
+    q = parse_query(query)
+    assert q.supports == [] and q.primary is not None and q.primary.attributes.other

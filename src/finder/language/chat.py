@@ -312,6 +312,8 @@ CONTRAST_MARKERS: tuple[tuple[str, ...], ...] = (
     ("in", "place", "of"),
     ("and", "not"),
     ("but", "not"),
+    ("except", "for"),
+    ("except",),
 )
 _CONTRASTED = frozenset(
     {"the", "a", "an", "my", "your", "his", "her", "our", "their", "that", "this", "those", "these"}

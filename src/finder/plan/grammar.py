@@ -290,6 +290,19 @@ def drop_introducer(tok: list[str]) -> list[str]:
 COMMAND_VERBS = {"find", "get", "bring", "grab", "fetch", "locate", "pick", "look", "show", "check", "search"}
 
 
+# what a request addressed to the robot opens with after its name ("robot, go to the fridge")
+ADDRESSED = COMMAND_VERBS | {"go", "navigate", "move", "head", "drive", "come", "can", "could", "would", "will"}
+
+
+def vocative(tok: list[str]) -> list[str]:
+    """ "robot, go to the fridge", "hey finder, find my keys": the one or two words before a first
+    comma that a request follows name who is asked (said with no article), no object; dropped."""
+    k = tok.index(",") if "," in tok[:3] else -1
+    if 0 < k <= 2 and not _DETS & set(tok[:k]) and len(tok) > k + 2 and tok[k + 1] in ADDRESSED:
+        return tok[k + 1 :]
+    return tok
+
+
 def errand(tok: list[str]) -> tuple[list[str], list[str]]:
     """ "go to the kitchen and find the red kettle" -> (["find", "the", "red", "kettle"], ["go",
     "to", "the", "kitchen"]): the request after "and <command verb>", and what came before it
@@ -1110,6 +1123,28 @@ def within_distance(tok: list[str]) -> list[str]:
         j = next((k for k in range(i + 2, min(i + 6, len(tok))) if tok[k] == "of"), None)
         if t == "within" and j is not None and DISTANCE_WORDS & set(tok[i + 1 : j]):
             return [*tok[:i], "near", *within_distance(tok[j + 1 :])]
+    return tok
+
+
+MATERIAL_WORDS = frozenset({"glass", "wood", "wooden", "metal", "plastic", "paper", "leather", "stone", "marble"})
+
+
+def keyword_places(tok: list[str]) -> list[str]:
+    """ "mug desk blue", "remote sofa": two category words side by side with no article before
+    them, that are no name together (no category, no WordNet compound), a smaller thing then large
+    furniture or a fixture (the vocabulary's size class), are a terse query's object and where it
+    is: "mug by desk blue"."""
+    wn = get_wordnet()
+    for i in range(len(tok) - 1):
+        a, b = V.canonical(tok[i]), V.canonical(tok[i + 1])
+        if a is None or b is None or V.canonical(f"{tok[i]} {tok[i + 1]}") is not None:
+            continue
+        if (i and tok[i - 1] in _DETS | {"my", "your", "our"}) or tok[i] in MATERIAL_WORDS:
+            continue  # "the lamp table", "glass table": a noun phrase, its last noun the head
+        if wn is not None and wn.is_noun(f"{tok[i]} {tok[i + 1]}"):
+            continue
+        if V.CATEGORIES[b].size == "large" != V.CATEGORIES[a].size and not V.room_type(tok[i]):
+            return [*tok[: i + 1], "by", *tok[i + 1 :]]
     return tok
 
 

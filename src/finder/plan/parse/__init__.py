@@ -41,6 +41,7 @@ from finder.plan import objecthood as O
 from finder.plan.parse.clauses import _segments
 from finder.plan.parse.model import ParsedQuery, ParsedRanking, ParsedTarget, ScopeMention, tokenize
 from finder.plan.parse.noun_phrase import _NAMES, _merge_attributes, _not_an_object, parse_np, strip_lead
+from finder.plan.parse.scopes import _except_rooms
 from finder.plan.parse.sentence import (
     _about_other_object,
     _bare_description,
@@ -120,7 +121,9 @@ def _self_repair(tok: list[str]) -> tuple[list[str], str | None]:
     cuts = [(i, n) for i in range(1, len(tok)) if (n := _repair_at(tok, i))]
     if cuts:
         i, n = cuts[-1]
-    elif tok[:1] == ["not"] and "," in tok:
+    elif (
+        tok[:1] == ["not"] and "," in tok and tok[1] not in _REL_FIRST | {"in", "inside"}
+    ):  # not "not in the bathroom, ..."
         i, n = tok.index(","), 1
     else:
         return tok, None
@@ -185,7 +188,9 @@ def _named_after(tok: list[str]) -> list[str]:
 
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
-    tokens = G.side_one(G.named_for(C.denials(C.fallbacks(C.contrasts(tokenize(query)), PLACE_STARTS), PLACE_STARTS)))
+    tokens = G.side_one(
+        G.named_for(C.denials(C.fallbacks(C.contrasts(_except_rooms(tokenize(query))), PLACE_STARTS), PLACE_STARTS))
+    )
     for sentence in G.split_sentences(tokens):
         sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
         sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"

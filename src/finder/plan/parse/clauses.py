@@ -17,6 +17,7 @@ from finder.plan.parse.noun_phrase import (
     _merge_attributes,
     _negated,
     _not_an_object,
+    _read_attributes,
     _split_np,
     parse_np,
 )
@@ -35,7 +36,7 @@ from finder.plan.parse.words import (
     PRONOUNS,
 )
 from finder.plan.rooms import room_kind
-from finder.state import RelationSpec, RelationType
+from finder.state import RelationSpec, RelationType, TargetAttributes
 
 Segment = tuple[RelationType | None, tuple[str, ...], list[str], bool]  # relation, phrase, tokens, negated
 
@@ -109,7 +110,7 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
         return
     weak = np_.resolution is not None and (np_.resolution.tentative or np_.resolution.source == "wordnet gloss")
-    if key == ("with",) and (not np_.known or weak):  # "the mug with a red handle", "with the chip": a feature
+    if key == ("with",) and (not np_.known or weak or _pattern_of(said)):  # "the mug with a red handle": a feature
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
     bare = not any(t in DETERMINERS for t in part)
@@ -121,6 +122,16 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     np_.negated = np_.negated or negated
     np_.clause = clause
     out.supports.append(np_)
+
+
+def _pattern_of(said: list[str]) -> bool:
+    """Whether a "with" phrase ends in a noun of no thing after an object's name: "the cushion with
+    the flower pattern", "a mug with a cat design", "with polka dots": how it looks, no flower."""
+    wn = get_wordnet()
+    last = said[-1] if len(said) >= 2 else ""
+    if wn is None or not last.isalpha() or V.canonical(last) or not wn.is_noun(last) or wn.is_adjective(last):
+        return False
+    return bool(O.abstract(last)) or O.concrete(last) is False
 
 
 def _denial_at(part: list[str]) -> int | None:
@@ -217,6 +228,7 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
             rest = [p for p in parts[1:] if not _appositive(out, p)]
             _choices(out, seg, rest)
             _pronoun_named(out, rest)
+            _listed_places(out, rest)
             continue
         parts = [p for p in parts if not _appositive(out, p)]
         before = len(out.supports)
@@ -357,6 +369,9 @@ def _appositive(out: ParsedQuery, part: list[str]) -> bool:
     return True
 
 
+REFERENCE_PREPS = frozenset({"to", "from", "than"})  # a phrase that names a ranking's reference, no choice
+
+
 def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
     """The other objects a subject offers as the answer ("the lamp or the chair", "which is
     bigger, the mug or the bowl", "which of the lamp and the chair is closer to the sofa"): kept
@@ -367,6 +382,11 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
         return
     said = out.primary
     for part in rest:
+        if part[0] in REFERENCE_PREPS and out.ranking is not None:  # "closer to the bed or to the desk"
+            out.notes.append(
+                f"not read: {'or ' + ' '.join(part)!r} (a second reference: the ranking measures the first)"
+            )
+            continue
         np_ = parse_np(part)
         if np_ is None or not np_.name or _not_an_object(np_) is not None:
             continue
@@ -384,6 +404,36 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
         graded = [w for w in said.text.split() if S.graded(w)]
         what = f"{', '.join(graded)}: a comparison no stage measures, any of them may answer" if graded else ""
         out.notes.append(f"not read: {said.text!r}" + (f" ({what})" if what else ""))
+
+
+def _larger(place: str, target: str) -> bool:
+    """Whether category ``place`` is large furniture or a fixture (the vocabulary's size class) and
+    ``target`` is not (an unknown target counts as small: "keys, kitchen table")."""
+    a, b = V.canonical(place), V.canonical(target)
+    return a is not None and V.CATEGORIES[a].size == "large" and (b is None or V.CATEGORIES[b].size != "large")
+
+
+def _listed_places(out: ParsedQuery, rest: list[list[str]]) -> None:
+    """ "blue mug, desk", "keys, kitchen table": a bare noun phrase after a comma, naming a larger
+    category than the target's and nothing else, says where the target is (near it)."""
+    p = out.primary
+    if p is None or not p.name or out.choices:
+        return
+    for part in rest:
+        if set(part) <= _ATTRIBUTE_WORDS:  # "the lamp, tall": the target's own
+            said = TargetAttributes()
+            _read_attributes(part, [False] * len(part), said)
+            _merge_attributes(p.attributes, said)
+            continue
+        np_ = parse_np(part)
+        if np_ is None or not np_.known or np_.count or np_.negated or not _larger(np_.name, p.name):
+            continue
+        a = np_.attributes
+        if a.color or a.size or a.material or a.other:
+            continue
+        np_.relation, np_.clause = "near", " ".join(part)
+        out.supports.append(np_)
+        out.notes.append(f"{np_.clause!r}: a larger object listed after the target, read as where it is (near it)")
 
 
 def _pronoun_named(out: ParsedQuery, rest: list[list[str]]) -> None:

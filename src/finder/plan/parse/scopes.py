@@ -117,6 +117,28 @@ def _room_prep(tok: list[str], i: int) -> int:
 _SIDES = frozenset({"back", "front", "rear", "left", "right"})  # "at the back of the room": the room it is in
 
 
+EXCEPT_WORDS = frozenset({"except", "excluding", "apart", "besides"})  # "apart from", "except for"
+ANYWHERE = frozenset({"anywhere", "everywhere", "any", "room", "rooms", "house", "home", "flat"})
+
+
+def _except_rooms(tok: list[str]) -> list[str]:
+    """ "the mug in any room except the kitchen", "anywhere but the bathroom", "except in the
+    bedroom": a room said as the exception is "not in" it (the mention ``_cut_scopes`` negates)."""
+    out = list(tok)
+    for i in range(len(out) - 1, 0, -1):
+        t = out[i]
+        if t not in EXCEPT_WORDS and not (t == "but" and out[i - 1] in ANYWHERE):
+            continue
+        j = i + 1 + (out[i + 1 : i + 2] in (["for"], ["from"]))
+        j += out[j : j + 1] == ["in"]
+        k = j + (out[j : j + 1] in (["the"], ["my"], ["our"]))
+        if k < len(out) and _match_room(out, k) and (t != "apart" or out[i + 1 : i + 2] == ["from"]):
+            out[i:j] = ["not", "in"]
+            if out[i - 1] in ("anywhere", "everywhere"):  # "anywhere but the bathroom": the rest of the home
+                del out[i - 1]
+    return out
+
+
 def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
     """Remove floor mentions and prepositional room mentions, recording them in ``out``
     (``ParsedQuery.mentions``): "in the bathroom or the kitchen" one mention with two rooms, "not

@@ -22,6 +22,9 @@ from finder.plan.parse.target import (
 from finder.plan.parse.words import _ATTRIBUTE_WORDS, _REL_FIRST, BOUNDARY, DETERMINERS, FILLERS, PLACE_STARTS
 from finder.state import TargetAttributes
 
+# the grammar's rewrites of a sentence's tokens, in order, before its relations are read
+REWRITES = (G.vocative, G.within_distance, G.far_side, G.goal_place, G.opposite_from, G.keyword_places)
+
 
 def parse_sentence(tok: list[str]) -> ParsedQuery:
     """One sentence: subject noun phrase, landmarks with relations, ranking, rooms and floors."""
@@ -32,9 +35,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
-    tok = G.opposite_from(
-        G.goal_place(G.far_side(G.within_distance(purpose[0] if purpose is not None else _unserved_purpose(out, tok))))
-    )
+    tok = purpose[0] if purpose is not None else _unserved_purpose(out, tok)
+    for rewrite in REWRITES:  # "within a metre of", "on the far left of", "moved to", "mug desk", ...
+        tok = rewrite(tok)
     tok, before = G.errand(tok)
     errand_rooms = _room_mentions(before)
     if errand_rooms:  # "go to the kitchen and find ...": where to go
