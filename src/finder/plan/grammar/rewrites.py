@@ -1,0 +1,391 @@
+"""Idioms rewritten before a sentence is parsed: introducers, question tails, a robot addressed by
+name, errands, viewpoints and clauses about the speaker, possession, distances and far sides,
+places an object was moved to, the opposite side from a landmark, terse queries."""
+
+from __future__ import annotations
+
+from finder.language import vocab as V
+from finder.language.relations import TABLE as RELATION_TABLE
+from finder.language.relations import relation
+from finder.language.wordnet import get_wordnet
+from finder.plan.grammar.words import _DETS
+
+# ---------------------------------------------------------------- ranking
+# ---------------------------------------------------------------- idioms rewritten before parsing
+# a lead-in that introduces the object ("I'm thinking of a lamp", "I mean the chair")
+INTRODUCERS: list[tuple[str, ...]] = [
+    ("thinking", "of"),
+    ("think", "of"),
+    ("talking", "about"),
+    ("referring", "to"),
+    ("asking", "about"),
+]
+
+INTRODUCERS += [("mean",), ("means",), ("want",), ("happened", "to")]  # "what happened to my keys"
+
+# the verb a where-question ends on: "where'd the lamp go", "where has my phone got to", "where
+# are my keys at" (contractions already expanded); dropped, so the question reads as its object
+QUESTION_TAILS: list[tuple[str, ...]] = [
+    *((v,) for v in ("go", "gone", "went", "goes", "at", "be", "disappeared", "vanished")),
+    *((v, "to") for v in ("get", "got", "gotten", "go", "gone", "went", "disappear", "disappeared", "vanish")),
+    *((v, "up") for v in ("end", "ended", "wind", "wound")),
+    ("run", "off", "to"),
+    ("wandered", "off", "to"),
+]
+
+QUESTION_TAILS.sort(key=len, reverse=True)
+
+
+def drop_question_tail(tok: list[str]) -> list[str]:
+    """ "where the lamp on the desk go" -> "where the lamp on the desk": a where-question's final
+    verb (``QUESTION_TAILS``), when "where" is among the first four words."""
+    if "where" not in tok[:4]:
+        return tok
+    for tail in QUESTION_TAILS:
+        n = len(tail)
+        if len(tok) > n + 2 and tuple(tok[-n:]) == tail:
+            return tok[:-n]
+    return tok
+
+
+def drop_introducer(tok: list[str]) -> list[str]:
+    """ "i thinking of a lamp" (contractions already expanded) -> "a lamp"; only near the start."""
+    for i in range(min(4, len(tok))):
+        for intro in INTRODUCERS:
+            if tuple(tok[i : i + len(intro)]) == intro and i + len(intro) < len(tok):
+                rest = tok[i + len(intro) :]
+                if rest[0] in _DETS or rest[0] in ("one", "some", "any"):
+                    return rest
+    return tok
+
+
+# "go to the kitchen and find the kettle": the errand's verbs after "and"
+COMMAND_VERBS = {"find", "get", "bring", "grab", "fetch", "locate", "pick", "look", "show", "check", "search"}
+
+# what a request addressed to the robot opens with after its name ("robot, go to the fridge")
+ADDRESSED = COMMAND_VERBS | {"go", "navigate", "move", "head", "drive", "come", "can", "could", "would", "will"}
+
+
+def vocative(tok: list[str]) -> list[str]:
+    """ "robot, go to the fridge", "hey finder, find my keys": the one or two words before a first
+    comma that a request follows name who is asked (said with no article), no object; dropped."""
+    k = tok.index(",") if "," in tok[:3] else -1
+    if 0 < k <= 2 and not _DETS & set(tok[:k]) and len(tok) > k + 2 and tok[k + 1] in ADDRESSED:
+        return tok[k + 1 :]
+    return tok
+
+
+def errand(tok: list[str]) -> tuple[list[str], list[str]]:
+    """ "go to the kitchen and find the red kettle" -> (["find", "the", "red", "kettle"], ["go",
+    "to", "the", "kitchen"]): the request after "and <command verb>", and what came before it
+    (where to go, read for rooms only)."""
+    for k in range(1, len(tok) - 2):
+        if tok[k] == "and" and tok[k + 1] in COMMAND_VERBS:
+            return tok[k + 1 :], tok[:k]
+    return tok, []
+
+
+VIEWPOINT_OPENERS: list[tuple[str, ...]] = [
+    ("if", "you", "are", "facing"),
+    ("when", "you", "face"),
+    ("if", "you", "face"),
+    ("when", "facing"),
+    ("while", "facing"),
+    ("facing",),
+    ("looking", "at"),
+    ("standing", "in", "front", "of"),
+    ("when", "you", "enter"),
+    ("as", "you", "enter"),
+]
+
+# a later clause of the speaker's own doing: "the monitor on the left when you sit at the desk",
+# "the lamp on the right as you walk in", "the mug I use when I work"
+STANCE_CONJUNCTIONS = frozenset({"when", "whenever", "if", "as", "while", "once"})
+
+STANCE_SUBJECTS = frozenset({"you", "i", "we", "someone", "somebody", "u"})
+
+STANCE_PARTICIPLES = frozenset({"looking", "seen", "viewed", "entering", "coming"})  # after a comma
+
+
+def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
+    """ "facing the bed, the nightstand on the left" -> (the rest, the viewpoint clause): an
+    opening clause that says where the speaker stands (Nr3D's "facing ..."), up to its comma, or a
+    later one a conjunction and a person open ("... when you sit at the desk", ``STANCE_*``), up to
+    a comma or the end. Finder reads left and right in the viewer's frame of the recording, not
+    from that stance."""
+    for words in VIEWPOINT_OPENERS:
+        if tuple(tok[: len(words)]) == words and "," in tok[len(words) : len(words) + 8]:
+            comma = tok.index(",", len(words))
+            if comma + 1 < len(tok):
+                return tok[comma + 1 :], tok[:comma]
+    for i in range(2, len(tok) - 2):
+        trail = tok[i - 1] == "," and tok[i] in STANCE_PARTICIPLES  # "..., looking at the bed from the foot"
+        if trail or (tok[i] in STANCE_CONJUNCTIONS and tok[i + 1] in STANCE_SUBJECTS):
+            end = tok.index(",", i) if "," in tok[i:] else len(tok)
+            return tok[:i] + tok[end + 1 :], tok[i:end]
+    return tok, []
+
+
+# which way an object faces: axis boxes carry no front, so these are cut and noted, never read as
+# a relation ("facing away from the tv" is no "away from": the sofa may stand right by it)
+FACING_AWAY: tuple[tuple[str, ...], ...] = (
+    ("facing", "away", "from"),
+    ("turned", "away", "from"),
+    ("pointing", "away", "from"),
+    ("with", "its", "back", "to"),
+    ("with", "their", "backs", "to"),
+    ("its", "back", "to"),
+)
+
+
+def facing_away(tok: list[str], boundary: set[str]) -> tuple[list[str], list[str]]:
+    """(the tokens without "facing away from the tv" / "with its back to the window", the words
+    cut): which way an object faces is not measured (``FACING_AWAY``)."""
+    for i in range(len(tok)):
+        words = next((w for w in FACING_AWAY if tuple(tok[i : i + len(w)]) == w), None)
+        if words is None:
+            continue
+        end = i + len(words)
+        while end < len(tok) and tok[end] not in boundary and tok[end] != ",":
+            end += 1
+        return [*tok[:i], *tok[end:]], tok[i:end]
+    return tok, []
+
+
+def either_side(tok: list[str]) -> list[str]:
+    """ "with the A on one side and the B on the other (side)" -> "between the A and the B"."""
+    for i in range(len(tok) - 4):
+        if tok[i] not in ("with", "has", "having"):
+            continue
+        for j in range(i + 1, len(tok) - 2):
+            if tok[j : j + 3] == ["on", "one", "side"]:
+                rest = tok[j + 3 :]
+                if rest[:1] != ["and"]:
+                    break
+                for k in range(1, len(rest) - 2):
+                    if rest[k : k + 3] == ["on", "the", "other"]:
+                        end = k + 3 + (1 if rest[k + 3 : k + 4] in (["side"], ["one"]) else 0)
+                        return [*tok[:i], "between", *tok[i + 1 : j], "and", *rest[1:k], *rest[end:]]
+                break
+    return tok
+
+
+# "the table with two cups on it", "which shelf has three books sitting on it", "the desk that
+# has a lamp next to it": the landmark named after a verb of having stands in a relation to the
+# target itself ("it"), so the relation is read the other way round: on/in it -> the target
+# holds the landmark; next to/beside/by/near/around it -> the same (symmetric) proximity.
+HAVING = {"with", "has", "have", "having", *relation("holds").words}
+
+_THE_TARGET = {"it", "them", "itself"}
+
+_PARTICIPLES = {"set", "put", "sat", "kept", "laid", "left", "stood"}
+
+# locative of the pronoun -> the relation phrase that replaces the verb of having: the landmark's
+# relation to the target seen from the target (``RelationDef.having_locatives``, its inverse):
+# on / in it -> "holding" (the target holds it), next to / near it -> the same phrase (symmetric);
+# longest first, so "on top of" is tried before "on top" and "on"
+_LOCATIVES: list[tuple[tuple[str, ...], list[str]]] = sorted(
+    (
+        (tuple(loc.split()), [relation("holds").words[0]] if d.inverse == "holds" else loc.split())
+        for d in RELATION_TABLE
+        for loc in d.having_locatives
+    ),
+    key=lambda lr: -len(lr[0]),
+)
+
+
+def _pronoun_locative(tok: list[str], j: int) -> tuple[int, list[str]] | None:
+    """(end, relation phrase) when a locative aimed at the target starts at ``j``: "on it", "on
+    top (of it)", "inside (it)", "next to it", "nearby"."""
+    for loc, rel in _LOCATIVES:
+        k = j + len(loc)
+        if tuple(tok[j:k]) != loc:
+            continue
+        if k < len(tok) and tok[k] in _THE_TARGET:
+            return k + 1, list(rel)
+        if loc[-1] in ("top", "inside") and (k == len(tok) or tok[k] not in ("of", "the", "a")):
+            return k, list(rel)  # "with three clocks on top", "with two cups inside"
+        return None
+    if tok[j] == "nearby":
+        return j + 1, ["near"]
+    return None
+
+
+def possession(tok: list[str], boundary: set[str]) -> list[str]:
+    """ "the counter with two cups on it" -> "the counter holding two cups"; "the table that has
+    two chairs next to it" -> "the table next to two chairs"; "which shelf has three books" ->
+    "which shelf with three books" (see ``HAVING``). A participle before the locative ("sitting",
+    "stacked", "placed") goes with it; a relative pronoun before the verb is dropped."""
+    out = list(tok)
+    i = 1
+    while i < len(out):
+        if out[i] not in HAVING:
+            i += 1
+            continue
+        verb = i - 1 if out[i - 1] in ("that", "which", "who") else i
+        rel, span = (["with"] if out[i] in ("has", "have", "having") else [out[i]]), (i + 1, i + 1)
+        for j in range(i + 1, min(len(out), i + 9)):
+            found = _pronoun_locative(out, j)
+            if found is not None:
+                p = j - 1 if j - 1 > i and (out[j - 1].endswith(("ing", "ed")) or out[j - 1] in _PARTICIPLES) else j
+                rel, span = found[1], (p, found[0])
+                break
+            if out[j] in boundary:
+                break
+        out = [*out[:verb], *rel, *out[i + 1 : span[0]], *out[span[1] :]]
+        i = verb + len(rel)
+    return out
+
+
+def not_but_other(tok: list[str], relation_starts: set[str]) -> list[str]:
+    """ "not the ball near the table but the other one" -> "the ball not near the table": the
+    description says which object is *not* meant, so its relations are negated."""
+    if not tok or tok[0] != "not" or "but" not in tok:
+        return tok
+    b = tok.index("but")
+    after = tok[b + 1 : b + 4]
+    if "other" not in after and "another" not in after:
+        return tok
+    desc = tok[1:b]
+    for i, w in enumerate(desc):
+        if i > 0 and w in relation_starts:
+            return [*desc[:i], "not", *desc[i:], *tok[b + 4 :]]
+    return tok
+
+
+# ---------------------------------------------------------------- distances and far sides
+DISTANCE_WORDS = frozenset(
+    """m metre metres meter meters cm centimetre centimetres centimeter centimeters foot feet ft yard
+    yards inch inches step steps pace paces arm arms length reach sight distance""".split()
+)
+
+
+def within_distance(tok: list[str]) -> list[str]:
+    """ "within a metre of the sink", "within arm's reach of the bed": near the landmark, not
+    inside it (the distance said is not measured: the relation's own threshold is used)."""
+    for i, t in enumerate(tok):
+        j = next((k for k in range(i + 2, min(i + 6, len(tok))) if tok[k] == "of"), None)
+        if t == "within" and j is not None and DISTANCE_WORDS & set(tok[i + 1 : j]):
+            return [*tok[:i], "near", *within_distance(tok[j + 1 :])]
+    return tok
+
+
+MATERIAL_WORDS = frozenset({"glass", "wood", "wooden", "metal", "plastic", "paper", "leather", "stone", "marble"})
+
+
+def keyword_places(tok: list[str]) -> list[str]:
+    """ "mug desk blue", "remote sofa": two category words side by side with no article before
+    them, that are no name together (no category, no WordNet compound), a smaller thing then large
+    furniture or a fixture (the vocabulary's size class), are a terse query's object and where it
+    is: "mug by desk blue"."""
+    wn = get_wordnet()
+    for i in range(len(tok) - 1):
+        a, b = V.canonical(tok[i]), V.canonical(tok[i + 1])
+        if a is None or b is None or V.canonical(f"{tok[i]} {tok[i + 1]}") is not None:
+            continue
+        if (i and tok[i - 1] in _DETS | {"my", "your", "our"}) or tok[i] in MATERIAL_WORDS:
+            continue  # "the lamp table", "glass table": a noun phrase, its last noun the head
+        if wn is not None and wn.is_noun(f"{tok[i]} {tok[i + 1]}"):
+            continue
+        if V.CATEGORIES[b].size == "large" != V.CATEGORIES[a].size and not V.room_type(tok[i]):
+            return [*tok[: i + 1], "by", *tok[i + 1 :]]
+    return tok
+
+
+# words of degree before a place: "all the way at the back", "way up on the shelf"
+_WAY_PLACES = frozenset({"over", "up", "down", "back", "at", "in", "on", "to", "behind", "out", "across", "under"})
+
+
+def opposite_from(tok: list[str]) -> list[str]:
+    """ "all the way at the back of the room" -> "at the back of the room" (a degree said, no
+    "way" to find); "in the opposite corner from the door" -> "... far from the door": the far one
+    of the room's corners from it ("the opposite side of the room from the tv" is facing it,
+    ``finder.language.relations``)."""
+    out: list[str] = []
+    i = 0
+    while i < len(tok):
+        if tok[i : i + 3] == ["all", "the", "way"]:
+            i += 3
+            continue
+        if tok[i] == "way" and (not out or out[-1] not in _DETS) and tok[i + 1 : i + 2] and tok[i + 1] in _WAY_PLACES:
+            i += 1
+            continue
+        said = out[len(out) - out[::-1].index("opposite") :] if "opposite" in out[-6:] else None
+        if tok[i] == "from" and said is not None and "room" not in said and out[-1:] != ["far"]:
+            out.append("far")
+        out.append(tok[i])
+        i += 1
+    return out
+
+
+# participles that say where a thing was taken, not that it is going anywhere ("moved to the window")
+GOAL_PARTICIPLES = frozenset({"stuck", "brought", "taken", "put", "set", "pinned", "held"})
+
+NOT_GOALS = frozenset({"used", "supposed", "meant", "going", "belonged", "related", "next", "close"})
+
+
+def goal_place(tok: list[str]) -> list[str]:
+    """ "the plant that's been moved to the window", "the chair pulled up to the desk", "the note
+    taped to the fridge": a participle and "to" a landmark say where the thing is now, read as by
+    it (near it; a relation to a wall is the wall's). "used to", "going to" and a bare verb ("to
+    get to the bathroom") are left."""
+    wn = get_wordnet()
+    for i in range(1, len(tok) - 2):
+        k = i - 1 - (tok[i - 1] == "up" and i > 1)  # "pulled up to the desk"
+        verb = tok[k]
+        if (
+            tok[i] != "to"
+            or verb in NOT_GOALS
+            or tok[i + 1] not in _DETS | {"my", "your", "our", "his", "her", "their"}
+        ):
+            continue
+        said = verb in GOAL_PARTICIPLES or (verb.endswith("ed") and wn is not None and bool(wn.verb_bases(verb)))
+        if said:
+            return [*tok[:k], "by", *goal_place(tok[i + 1 :])]
+    return tok
+
+
+def far_side(tok: list[str]) -> list[str]:
+    """ "the mug on the far left of the counter", "at the far right end of the shelf": on the
+    landmark, and the side's extreme among what is there ("... on the counter on the far left":
+    the leftmost); "to the far left of the sofa" is left of it."""
+    for i in range(len(tok) - 4):
+        prep, the, far, side = tok[i : i + 4]
+        j = i + 4 + (tok[i + 4 : i + 5] in (["side"], ["end"]))
+        if the != "the" or far != "far" or side not in ("left", "right") or tok[j : j + 1] != ["of"]:
+            continue
+        k = j + 1 + (tok[j + 1 : j + 2] == ["the"])
+        if tok[k : k + 1] in (["room"], ["rooms"]) or V.room_type(" ".join(tok[k : k + 2])) or V.room_type(tok[k]):
+            continue  # "on the far left side of the kitchen": a side of the room (``plan.room_places``)
+        if prep == "to":
+            return [*tok[: i + 2], side, *tok[j:]]
+        if prep in ("on", "at"):
+            return [*tok[:i], "on", *tok[j + 1 :], "on", "the", "far", side]
+    return tok
+
+
+def named_for(tok: list[str]) -> list[str]:
+    """ "the stand for the tv" -> "the tv stand", "a rack for shoes" -> "a shoe rack": a head noun
+    and its "for" phrase that together name another category than the head's; any other "for"
+    phrase is left ("the lid for the pot", "a cup for the tea", "the remote for the tv")."""
+    out = list(tok)
+    for i in range(len(out) - 2, 0, -1):
+        if out[i] != "for":
+            continue
+        j = i + 1 + (out[i + 1] in _DETS | {"my", "your", "our", "his", "her", "their"})
+        if j >= len(out):
+            continue
+        named = V.canonical(f"{V.singular_phrase(out[j])} {out[i - 1]}")
+        if named is not None and named != V.canonical(out[i - 1]):  # another category than the head's
+            out[i - 1 : j + 1] = [V.singular_phrase(out[j]), out[i - 1]]
+    return out
+
+
+def side_one(tok: list[str]) -> list[str]:
+    """ "the two chairs by the window, the left one" -> "..., the one on the left": a side word
+    before "one" after a comma is the side's extreme, said as its phrase."""
+    out = list(tok)
+    for i in range(len(out) - 3, 0, -1):
+        if out[i - 1] == "," and out[i] == "the" and out[i + 1] in ("left", "right") and out[i + 2] in ("one", "ones"):
+            out[i : i + 3] = ["the", out[i + 2], "on", "the", out[i + 1]]
+    return out
