@@ -203,3 +203,45 @@ def test_except_an_object_sets_its_description_aside() -> None:
 def test_a_pattern_said_with_with_is_a_detail_not_an_object(query: str) -> None:
     q = parse_query(query)
     assert q.supports == [] and q.primary is not None and q.primary.attributes.other
+
+
+def test_attributes_joined_by_and_in_a_later_sentence_all_describe_the_target() -> None:
+    p = parse_query("this trash can is under the desk. it is grey and small.").primary
+    assert p is not None and (p.attributes.color, p.attributes.size) == ("gray", "small")
+
+
+def test_a_denied_landmark_never_stands_in_for_the_target() -> None:
+    q = parse_query("not the one by the door")
+    assert q.primary is None or q.primary.name != "door"
+
+
+def test_the_speaker_saying_what_they_want_starts_a_new_clause() -> None:
+    q = parse_query("there are three pillows on the couch, i want the middle one")
+    assert [s.name for s in q.supports] == ["sofa"]
+    assert q.ranking is not None and q.ranking.quantity == "centrality"
+
+
+def test_is_x_closer_to_a_or_to_b_keeps_x_as_the_target() -> None:
+    q = parse_query("is the lamp closer to the bed or to the desk?")
+    assert q.primary is not None and q.primary.name == "lamp" and q.choices == []
+    assert q.ranking is not None and q.ranking.reference is not None and q.ranking.reference.name == "bed"
+
+
+def test_a_place_said_as_past_is_not_where_the_object_is() -> None:
+    q = parse_query(
+        "my vase, it used to be on the mantelpiece but my brother moved it, I think it's on the bookshelf now"
+    )
+    assert [s.name for s in q.supports] == ["bookshelf"]
+    assert any("where it was" in n for n in q.notes)
+    assert parse_query("the lamp that used to be in the bedroom").hard_rooms == []
+
+
+def test_a_person_is_no_landmark() -> None:
+    q = parse_query("the mug next to my brother")
+    assert q.supports == [] and any("a person" in n for n in q.notes)
+
+
+def test_text_speak_articles_and_verbs_are_read() -> None:
+    q = parse_query("cn u find da sofa")
+    assert q.primary is not None and q.primary.name == "sofa" and q.primary.attributes.other == []
+    assert parse_query("i lost my fone somwhere in da kitchen").hard_rooms == ["kitchen"]

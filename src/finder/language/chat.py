@@ -34,6 +34,13 @@ from __future__ import annotations
 TEXT_SPEAK: dict[str, str] = {
     "u": "you",
     "ya": "you",
+    "da": "the",  # "find da sofa"
+    "cn": "can",
+    "cud": "could",
+    "wat": "what",
+    "wot": "what",
+    "whr": "where",
+    "fnd": "find",
     "ur": "your",
     "yr": "your",
     "r": "are",

@@ -258,6 +258,9 @@ def no_landmark(name: str, said: list[str], bare: bool = False) -> str | None:
     if head in LIGHT_NOUNS:  # "the table with the most stuff on it": no kind of object
         return "a light noun that names no kind of object"
     wn = get_wordnet()
+    files = lexfiles(wn, V.singular(head)) if wn is not None else []
+    if files and all(f == PERSON for f in files) and not V.canonical(head):  # "my brother moved it"
+        return "a person, no object"
     if bare and wn is not None and not wn.is_noun(head) and not V.canonical(head):
         return "no object named there"  # "the chair I was sitting on earlier": no noun, no determiner
     if time_word(name):

@@ -120,7 +120,8 @@ def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
                 return tok[comma + 1 :], tok[:comma]
     for i in range(2, len(tok) - 2):
         trail = tok[i - 1] == "," and tok[i] in STANCE_PARTICIPLES  # "..., looking at the bed from the foot"
-        if trail or (tok[i] in STANCE_CONJUNCTIONS and tok[i + 1] in STANCE_SUBJECTS):
+        said = tok[i] in STANCE_CONJUNCTIONS and tok[i + 1] in STANCE_SUBJECTS | STANCE_PARTICIPLES  # "when looking"
+        if trail or said:
             end = tok.index(",", i) if "," in tok[i:] else len(tok)
             return tok[:i] + tok[end + 1 :], tok[i:end]
     return tok, []
@@ -136,6 +137,26 @@ FACING_AWAY: tuple[tuple[str, ...], ...] = (
     ("with", "their", "backs", "to"),
     ("its", "back", "to"),
 )
+
+
+# a place the object was in before: "it used to be on the mantelpiece but ...", "it was originally by the door"
+PAST_MARKERS: tuple[tuple[str, ...], ...] = (
+    *(("used", "to", v) for v in ("be", "sit", "stand", "live", "hang", "go")),
+    *(("was", w) for w in ("originally", "previously", "once", "formerly")),
+)
+_PAST_ENDS = frozenset({"but", ",", ".", "now", "and"})
+
+
+def past_places(tok: list[str]) -> tuple[list[str], list[str]]:
+    """(the tokens without a place said as past, the words cut): "it used to be on the mantelpiece
+    but my brother moved it" says where it was, not where it is (``PAST_MARKERS``), up to "but",
+    "now", "and" or a comma."""
+    for i in range(len(tok)):
+        words = next((w for w in PAST_MARKERS if tuple(tok[i : i + len(w)]) == w), None)
+        if words is not None:
+            end = next((k for k in range(i + len(words), len(tok)) if tok[k] in _PAST_ENDS), len(tok))
+            return [*tok[:i], *tok[end:]], tok[i:end]
+    return tok, []
 
 
 def facing_away(tok: list[str], boundary: set[str]) -> tuple[list[str], list[str]]:

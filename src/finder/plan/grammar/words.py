@@ -138,6 +138,7 @@ _CONTRACTIONS = [
     (r"\bwon['’]t\b", "will not"),
     (r"n['’]t\b", " not"),
     (r"\b(where|what|who|how)['’]d\b", r"\1 did"),  # "where'd the lamp go": a past question
+    (r"['’](s|ve)\s+got\b", " has"),  # "it's got a green cushion": it has one
     (r"['’](s|m|re|ll|ve|d)\b", ""),
 ]
 
@@ -158,6 +159,13 @@ SPLICE_SUBJECTS = frozenset({"it", "this", "they"})
 SPLICE_VERBS = frozenset({"is", "s", "was", "are", "were", "has", "sits", "stands", "should", "might", "may", "will"})
 
 SPLICE_VERBS |= {"the", "a", "an"}
+# ... and the speaker saying what they want: "three pillows on the couch, i want the middle one"
+SPLICE_SUBJECTS |= {"i", "we"}
+SPLICE_VERBS |= {"want", "need", "think", "guess", "am", "m", "would", "d", "believe"}  # not "i mean": a repair
+
+
+# a first clause that says where the speaker stands: the comma after it is no splice
+SPLICE_STANCES = frozenset({"facing", "if", "when", "while", "looking", "standing", "as", "from"})
 
 
 def split_sentences(tokens: list[str]) -> list[list[str]]:
@@ -165,7 +173,8 @@ def split_sentences(tokens: list[str]) -> list[list[str]]:
     splice (``SPLICE_SUBJECTS``)."""
     out: list[list[str]] = [[]]
     for k, t in enumerate(tokens):
-        splice = t == "," and tokens[k + 1 : k + 2] and tokens[k + 1] in SPLICE_SUBJECTS
+        stance = out[-1][:1] and out[-1][0] in SPLICE_STANCES  # "facing the tv, it's the armchair on the right"
+        splice = t == "," and not stance and tokens[k + 1 : k + 2] and tokens[k + 1] in SPLICE_SUBJECTS
         if splice and tokens[k + 2 : k + 3] and tokens[k + 2] in SPLICE_VERBS:
             t = "."
         if t == ".":

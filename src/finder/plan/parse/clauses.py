@@ -417,13 +417,15 @@ def _listed_places(out: ParsedQuery, rest: list[list[str]]) -> None:
     """ "blue mug, desk", "keys, kitchen table": a bare noun phrase after a comma, naming a larger
     category than the target's and nothing else, says where the target is (near it)."""
     p = out.primary
-    if p is None or not p.name or out.choices:
+    if p is None or out.choices:
         return
     for part in rest:
-        if set(part) <= _ATTRIBUTE_WORDS:  # "the lamp, tall": the target's own
+        if set(part) <= _ATTRIBUTE_WORDS:  # "the lamp, tall", "it is grey and small": the target's own
             said = TargetAttributes()
             _read_attributes(part, [False] * len(part), said)
             _merge_attributes(p.attributes, said)
+            continue
+        if not p.name:
             continue
         np_ = parse_np(part)
         if np_ is None or not np_.known or np_.count or np_.negated or not _larger(np_.name, p.name):

@@ -47,6 +47,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
         sided = {"left", "right", "behind", "front"} & set(tok)  # "the mug I use when I work": no side said
         why = "viewpoint {!r} not modelled: left / right are the recording's view" if sided else "not read: {!r}"
         out.notes.append(why.format(" ".join(stance)) + ("" if sided else " (said of the speaker, not of the object)"))
+    tok, past = G.past_places(tok)
+    if past:
+        out.notes.append(f"not read: {' '.join(past)!r} (where it was, not where it is)")
     tok, away = G.facing_away(tok, BOUNDARY)
     if away:
         out.notes.append(f"{' '.join(away)!r} not measured: which way an object faces is unknown (axis boxes)")

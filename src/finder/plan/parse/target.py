@@ -84,7 +84,7 @@ def _landmark_as_target(out: ParsedQuery) -> ParsedTarget | None:
     when the subject names none: its relation to a subject that is no object ("in the kitchen,
     have you seen the mug": kitchen near mug) means nothing; None when no landmark names one."""
     for k, np_ in enumerate(out.supports):
-        if np_.name and _not_an_object(np_) is None:
+        if np_.name and not np_.negated and _not_an_object(np_) is None:  # not "not the one by the door"
             out.supports.pop(k)
             out.promoted = np_
             out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
