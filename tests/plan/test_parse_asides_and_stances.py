@@ -245,3 +245,28 @@ def test_text_speak_articles_and_verbs_are_read() -> None:
     q = parse_query("cn u find da sofa")
     assert q.primary is not None and q.primary.name == "sofa" and q.primary.attributes.other == []
     assert parse_query("i lost my fone somwhere in da kitchen").hard_rooms == ["kitchen"]
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark"),
+    [
+        ("by the sofa is a lamp, find it", "lamp", ("sofa", "near")),
+        ("on the desk there is a mug", "mug", ("desk", "on")),
+        ("the table where the laptop is", "table", ("laptop", "near")),
+    ],
+)
+def test_a_place_said_before_the_object_or_after_where(query: str, target: str, landmark: tuple[str, str]) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert [(s.name, s.relation) for s in q.supports] == [landmark]
+
+
+def test_a_where_clause_with_a_subject_describes_its_landmark() -> None:
+    q = parse_query("the cushion on the sofa where the dog sleeps")
+    assert [(s.name, s.relation) for s in q.supports] == [("sofa", "on")]
+
+
+def test_an_object_said_after_its_place_gives_way_to_one_named_later() -> None:
+    q = parse_query("in the middle of the room there is a table. find the chair by it")
+    assert q.primary is not None and q.primary.name == "chair"
+    assert "table" in [s.name for s in q.supports] and q.primary_relation is None

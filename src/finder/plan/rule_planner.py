@@ -49,17 +49,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Literal
 
-import numpy as np
 from pydantic import Field
 
 from finder.config import StageOptions, configure
 from finder.errors import ConfigError, NoObjectNamed, RequestError
 from finder.language import lexicon as L
-from finder.language import relations as R
 from finder.language import vocab as V
-from finder.language.kinds import general_kinds
-from finder.language.wordnet import missing_reason
-from finder.limits import MAX_COUNT
 from finder.plan import objecthood as O
 from finder.plan.hints import (
     EXPLORED_KINDS,
@@ -75,14 +70,12 @@ from finder.plan.hints import (
     with_landmark_checks,
 )
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget, parse_query
-from finder.plan.rooms import resolve_room, room_at, room_kind, scene_floors, scene_rooms
+from finder.plan.rooms import resolve_room, room_at, scene_floors, scene_rooms
 from finder.registry import register
 from finder.stages import Planner
 from finder.state import (
-    ExecutionMode,
     ExploredConstraint,
     FinderRequest,
-    GroupSpec,
     HintEffect,
     LoopState,
     RankingSpec,
@@ -90,22 +83,37 @@ from finder.state import (
     Scope,
     ScopePlan,
     SearchPlan,
-    SemanticType,
     SupportPolicy,
     TargetAttributes,
     TargetSpec,
-    TargetUsage,
 )
 
 if TYPE_CHECKING:
     from finder.config import FinderConfig
     from finder.scene import Scene
-
-VERIFIER_USAGE: TargetUsage = "disambiguate"
-# the target's details no stage measures (``TargetAttributes.other``: parts, texture, "made of oak")
-UNVERIFIABLE = "no stage checks them: unknown evidence, never a contradiction, asked of a VLM verifier"
-# without a scene, the room types stand for the scene's rooms (scopes are named by room type)
-ROOM_TYPE_ROWS: list[tuple[str, str | None, int | None]] = [(rt, rt, None) for rt in V.ROOM_TYPES]
+from finder.plan.conflicts import (
+    FLOOR_FIX,
+    NEGATION_FIX,
+    ROOM_FIX,
+    _conflict,
+    _refuse_conflicts,
+    _refuse_counts,
+    _rows_without_scene,
+    _storeys,
+)
+from finder.plan.plan_text import (
+    _choice_names,
+    _distinct,
+    _group_spec,
+    _parse_notes,
+    _purpose,
+    _purpose_text,
+    _ranking_spec,
+    _ranking_text,
+    _relation_text,
+    _split,
+)
+from finder.plan.support_policy import adaptive_support_policy
 
 
 @register("planner", "rule")
@@ -778,289 +786,3 @@ class RulePlanner(Planner):
         goals += [f"scope: {s.kind} {s.name}" for s in hard]
         goals += [f"memory: {h.label} seen in {h.room}" for h in request.memory_hints if h.room]
         return goals
-
-
-PROXIMITY_RELATIONS = R.PROXIMITY
-# Two relations to the same landmark that cannot both hold ("on the table under the table"), and
-# the relations that put the target near its landmark (denied by "not near" / "far from").
-OPPOSED_RELATIONS = {
-    frozenset(p)
-    for p in (
-        ("on", "under"),
-        ("above", "under"),
-        ("left_of", "right_of"),
-        ("in_front_of", "behind"),
-        ("on", "holds"),
-        ("above", "holds"),
-        ("inside", "holds"),
-    )
-}
-CLOSE_RELATIONS = R.PROXIMITY | {"on", "under", "inside", "holds"}
-ROOM_FIX = "name one room, or join them with 'or' to search both ('in the bathroom or the kitchen')"
-FLOOR_FIX = "name one floor, or join them with 'or' to search both ('on the first or second floor')"
-NEGATION_FIX = "drop one of the two clauses"
-RELATION_FIX = "keep one of the two relations, or say 'the other ...' when a second landmark is meant"
-
-
-def _conflict(first: str, second: str, why: str, fix: str) -> RequestError:
-    """The error for two clauses of a request that cannot both hold (see the module docstring)."""
-    return RequestError(f"conflicting clauses {first!r} and {second!r}: {why}", fix)
-
-
-def _storeys(specs: list, text: str, known: set[int], scene_name: str, notes: list[str] | None) -> set[int]:
-    """The storeys a floor mention names: "upper" / "top" against the scene's ``known`` floors;
-    a number the scene lacks is refused (RequestError), one without floor information noted.
-    ``notes`` None reads a negated mention: nothing refused, nothing noted."""
-    out: set[int] = set()
-    for spec in specs:
-        if isinstance(spec, str):  # "upper" / "top": relative to the scene's storeys
-            if len(known) >= 2:
-                out |= {max(known)} if spec == "top" else {f for f in known if f > min(known)}
-            elif notes is not None:
-                notes.append(f"query names the {spec} floor but the scene has floors {sorted(known)}")
-        elif notes is None or (known and spec in known):
-            out.add(int(spec))
-        elif known:
-            raise RequestError(
-                f"floor {spec} ({text!r}; floor 0 is the ground floor) is not in scene {scene_name!r}",
-                f"floors in this scene: {', '.join(map(str, sorted(known)))}",
-            )
-        else:
-            notes.append(f"floor {spec} requested but the scene has no floor information")
-    return out
-
-
-def _rows_without_scene(parsed: ParsedQuery, request: FinderRequest) -> list[tuple[str, str | None, int | None]]:
-    """The rooms a plan without a scene stands for: the room types, and every other room word
-    the request names ("attic", "bedroom 2"), each kept as a room of its own."""
-    rows = list(ROOM_TYPE_ROWS)
-    words = [request.room] if request.room else []
-    words += [w for m in parsed.mentions if m.kind == "room" for w in m.values]
-    words += [w for t in [parsed.primary, *parsed.supports] if t is not None for w in t.rooms]
-    for w in dict.fromkeys(words):
-        if not resolve_room(w, rows):
-            rows.append((w, room_kind(w) or V.normalize(w), None))
-    return rows
-
-
-def _refuse_counts(parsed: ParsedQuery) -> None:
-    """A count over ``finder.limits.MAX_COUNT`` is bad input (RequestError naming the clause and the limit)."""
-    for t in [parsed.primary, *parsed.supports]:
-        if t is not None and t.count is not None and t.count > MAX_COUNT:
-            raise RequestError(
-                f"the count {t.count:,} in {t.clause or t.text!r} is more than a scene holds: the limit is "
-                f"{MAX_COUNT} (finder.limits.MAX_COUNT)",
-                f"give a count of at most {MAX_COUNT}, or drop the number ('the shelf with books')",
-            )
-
-
-def _same_landmark(a: ParsedTarget, b: ParsedTarget) -> bool:
-    """Whether two landmark phrases name one object: the same category, neither "the other",
-    and no attribute said differently ("the red table" and "the blue table" are two; "on the
-    shelf, but not the top shelf": a shelf, not the top one)."""
-    if a.name != b.name or a.other or b.other:
-        return False
-    if set(a.attributes.other) != set(b.attributes.other):
-        return False
-    return all(
-        getattr(a.attributes, f) is None or getattr(b.attributes, f) in (None, getattr(a.attributes, f))
-        for f in ("color", "size", "material")
-    )
-
-
-def _refuse_conflicts(parsed: ParsedQuery) -> None:
-    """Refuse two clauses that cannot both hold for one target (RequestError naming both): a
-    relation to a landmark and its own negation ("on the table and not on the table", "next to
-    the sofa, far from the sofa"), two opposed relations to one landmark (``OPPOSED_RELATIONS``:
-    "on the table under the table"), and the parser's own (``ParsedQuery.conflicts``: "against
-    the wall ... not against the wall")."""
-    for a_text, b_text in parsed.conflicts:
-        raise _conflict(a_text, b_text, "a clause and its own negation", NEGATION_FIX)
-    for k, a in enumerate(parsed.supports):
-        for b in parsed.supports[k + 1 :]:
-            if not _same_landmark(a, b):
-                continue
-            ra, rb = a.relation or "near", b.relation or "near"
-            if a.negated == b.negated:
-                clash = not a.negated and frozenset((ra, rb)) in OPPOSED_RELATIONS
-                why = f"a {parsed.primary.name if parsed.primary else 'target'} cannot be both"
-            else:
-                pos, neg = (ra, rb) if b.negated else (rb, ra)
-                clash = pos == neg or (neg == "near" and pos in CLOSE_RELATIONS)
-                why = "a clause and its own negation"
-            if clash:
-                raise _conflict(
-                    a.clause or a.text, b.clause or b.text, why, RELATION_FIX if "both" in why else NEGATION_FIX
-                )
-
-
-def adaptive_support_policy(
-    support: ParsedTarget, primary: ParsedTarget | None, memory: float | None, with_relation: bool = True
-) -> tuple[SemanticType, ExecutionMode, TargetUsage, float]:
-    """(semantic type, execution mode, usage, expected value) of a support under the adaptive policy.
-
-    | case                                                         | mode                |
-    |--------------------------------------------------------------|---------------------|
-    | position remembered (resolved object, memory hint)           | none (memory anchor)|
-    | anchor relation (on/under/inside/above), large support       | global              |
-    | anchor relation, small support; counts; ranking references   | local_after_primary |
-    | negated relation ("not on the table", "far from the sofa")   | local_after_primary |
-    | proximity relation, attribute-marked small primary, large    | rescue_only         |
-    | support ("the blue mug near the sofa")                       |                     |
-    | proximity relation, attribute-marked primary, other support  | conditional         |
-    | any other relation                                           | local_after_primary |
-
-    A negation is checked around each candidate (the landmark found next to one rules it out).
-    conditional: detected (on the routed frames) only when several primary candidates compete,
-    since an attribute-marked target usually needs no anchor; rescue_only: the
-    attribute singles the target out, so the large support is detected only when the small
-    primary's search is failing (no primary candidate, or a later loop), and its candidates then
-    route the next loop to the support's neighbourhood (``ScopeRouter``: "rescue").
-    """
-    rel = support.relation or "near"
-    cat = V.category(support.name)
-    detect = cat.detectability if cat else 0.5
-    pcat = V.category(primary.name) if primary is not None else None
-    p_detect = pcat.detectability if pcat else 0.5
-    attrs = primary.attributes if primary is not None else TargetAttributes()
-    marked = bool(attrs.color or attrs.size or attrs.material)  # the target carries its own cue
-    if memory is not None:  # position known from the session: a memory anchor, nothing to detect
-        return "memory", "none", "memory_anchor", 0.4 + 0.5 * memory
-    if not with_relation:  # a ranking's landmark must be measured near the candidates
-        return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
-    if rel == "same_room":  # anywhere in the candidate's room: looked for with the primary, not near it
-        return "anchor", "global", "detect", 0.5 + 0.4 * detect
-    if support.negated:  # the landmark is what rules candidates out: look for it around each of them
-        return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
-    if rel in L.ANCHOR_RELATIONS:
-        # large furniture is found from afar, so a global pass pays; small anchors only near candidates
-        mode: ExecutionMode = "global" if detect >= 0.8 and not support.count else "local_after_primary"
-        return "anchor", mode, "detect", 0.5 + 0.4 * detect
-    if rel in PROXIMITY_RELATIONS and not support.count and marked:
-        if p_detect < 0.6 and detect >= 0.8:
-            return "anchor", "rescue_only", "detect", 0.4 + 0.3 * detect
-        return "verifier", "conditional", VERIFIER_USAGE, 0.3 + 0.2 * detect
-    return "verifier", "local_after_primary", VERIFIER_USAGE, 0.3 + 0.3 * detect
-
-
-def _relation_text(rel: RelationSpec, name: str) -> str:
-    """ "near table", "not on shelf", "near chair (count 2)": a relation as the goals state it."""
-    return f"{'not ' if rel.negated else ''}{rel.type} {name}" + (f" (count {rel.count})" if rel.count else "")
-
-
-def _ranking_text(r: RankingSpec) -> str:
-    """ "tallest (height max)", "second from (distance min to door, index 2)"."""
-    extra = [f"to {r.reference}"] if r.reference else []
-    extra += [f"index {r.index}"] if r.index > 1 else []
-    extra += [f"of {r.group}"] if r.group else []
-    return f"{r.word} ({r.quantity} {r.order}{''.join(' ' + e for e in extra)})"
-
-
-def _ranking_spec(r: ParsedRanking | None) -> RankingSpec | None:
-    if r is None:
-        return None
-    ref = r.reference.name if r.reference is not None else None
-    order: Literal["max", "min"] = "max" if r.order == "max" else "min"
-    return RankingSpec(
-        form=r.form, quantity=r.quantity, order=order, reference=ref, index=r.index, group=r.group, word=r.word
-    )
-
-
-def _group_spec(parsed: ParsedQuery) -> GroupSpec | None:
-    """The membership the group words say ("one of the twin lamps": a pair; ``G.cut_group``)."""
-    g = parsed.group
-    if g is None or g.kind not in ("pair", "group", "only"):
-        return None
-    kind: Literal["pair", "group", "only"] = g.kind  # type: ignore[assignment]
-    return GroupSpec(kind=kind, size=g.size if kind != "only" else None, strict=g.strict, word=g.word)
-
-
-def _group_notes(parsed: ParsedQuery) -> list[str]:
-    """How the group words were read, and a group ranking that another ranking displaced."""
-    g = parsed.group
-    if g is None:
-        return []
-    notes = []
-    if g.rank is not None and parsed.ranking is not None and parsed.ranking.word != g.rank.word:
-        notes.append(f"group word {g.rank.word!r} not applied: ranked {parsed.ranking.word!r}")
-    if g.kind is None and g.rank is None:
-        notes.append(f"read {g.word!r}: any of them answers")
-    elif g.kind in ("pair", "group"):
-        size = f"{g.size}" if g.size else "two or more"
-        hint = "" if g.strict else " (a hint: never a contradiction)"
-        notes.append(f"read {g.word!r}: one of a group of {size} of its kind, any member answers{hint}")
-    elif g.kind == "only":
-        notes.append(f"read {g.word!r}: the one that fits (a second one that fits is an ambiguity)")
-    return notes
-
-
-def _parse_notes(parsed: ParsedQuery) -> list[str]:
-    """What the parser decided that a reader of the plan should know: synonym readings, spelling
-    corrections and chat words ignored, the sentences it could not apply, a missing WordNet when a
-    head noun stayed unknown, the kinds a general noun names."""
-    notes = [res.describe() for res in parsed.resolutions if res.source != "alias"]
-    if parsed.corrections:  # the reader's pre-pass (``language.normalize``): spelling, text-speak
-        notes.append("read " + ", ".join(f"{a} -> {b}" for a, b in parsed.corrections))
-    if parsed.dropped:
-        notes.append("ignored " + " ".join(repr(w) for w in parsed.dropped) + " (chat, not the description)")
-    notes += parsed.notes
-    notes += _group_notes(parsed)
-    said = parsed.primary.name if parsed.primary is not None else ""
-    kinds = sorted(general_kinds(said)) if said else []
-    if kinds:  # "the appliance next to the fridge": any appliance answers
-        notes.append(f"{said!r} names a kind: any of {', '.join(kinds)} answers (WordNet)")
-    if parsed.primary is not None and parsed.primary.attributes.other:  # "it has a glass top", "with drawers"
-        notes.append(f"unverifiable: {', '.join(parsed.primary.attributes.other)} ({UNVERIFIABLE})")
-    unknown = [t.name for t in [parsed.primary, *parsed.supports] if t is not None and t.name and not t.known]
-    reason = missing_reason() if unknown else None
-    if reason:
-        notes.append(f"{reason} (unknown: {', '.join(unknown)})")
-    return notes
-
-
-def _purpose_text(np_: ParsedTarget) -> str:
-    """The purpose phrase the primary was read from ("something to sit on"), else ""."""
-    res = np_.resolution
-    return res.word if res is not None and res.source.startswith("purpose") else ""
-
-
-def _purpose(np_: ParsedTarget) -> list[str]:
-    """The further categories a purpose reading found ("a place to lie down": bed, then sofa):
-    they serve as well as the first, so they are searched with it (``TargetSpec.any_of``), not
-    in turn as the other readings of a word are."""
-    res = np_.resolution
-    return list(res.others) if res is not None and res.source.startswith("purpose") else []
-
-
-def _choice_names(parsed: ParsedQuery, primary: str) -> list[str]:
-    """The categories of the other objects a choice question offers (``ParsedQuery.choices``),
-    each read as the primary is (an unknown head through its WordNet resolution), without the
-    primary's own category."""
-    out: list[str] = []
-    for c in parsed.choices:
-        name = c.resolution.category if c.resolution is not None else c.name
-        if name and name != primary and V.canonical(name) != V.canonical(primary) and name not in out:
-            out.append(name)
-    return out
-
-
-def _distinct(phrases: list[str]) -> list[str]:
-    out: list[str] = []
-    for p in phrases:
-        p = " ".join(p.split())
-        if p and p.lower() not in {o.lower() for o in out}:
-            out.append(p)
-    return out
-
-
-def _split(total: int, weights: list[float]) -> list[int]:
-    """Integer shares of ``total`` proportional to ``weights`` (largest remainder, deterministic)."""
-    if not weights:
-        return []
-    w = np.asarray(weights, dtype=float)
-    w = np.ones_like(w) if w.sum() <= 0 else w
-    raw = total * w / w.sum()
-    base = np.floor(raw).astype(int)
-    for i in np.argsort(-(raw - base), kind="stable")[: total - base.sum()]:
-        base[i] += 1
-    return base.tolist()

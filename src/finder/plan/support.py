@@ -8,7 +8,7 @@
 | rescue_only         | only when the primary search is failing    | routed, if none or loop > 0   |
 | none                | never (also: context-only usage)           | -                             |
 
-Which mode the adaptive rule planner picks: ``finder.plan.rule_planner.adaptive_support_policy``.
+Which mode the adaptive rule planner picks: ``finder.plan.support_policy.adaptive_support_policy``.
 Every frame detected in a loop, primary and support, counts against ``frame_cap``: the loop
 adds a support's frames outside the routed set only while the cap allows.
 """

@@ -130,6 +130,7 @@ from finder.plan.grammar.rewrites import (
     side_one,
     viewpoint,
     vocative,
+    where_is,
     within_distance,
 )
 from finder.plan.grammar.words import (
@@ -216,6 +217,7 @@ __all__ = [
     "split_sentences",
     "viewpoint",
     "vocative",
+    "where_is",
     "within_distance",
 ]
 

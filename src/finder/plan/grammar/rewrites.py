@@ -294,6 +294,24 @@ def within_distance(tok: list[str]) -> list[str]:
 MATERIAL_WORDS = frozenset({"glass", "wood", "wooden", "metal", "plastic", "paper", "leather", "stone", "marble"})
 
 
+# the verbs that end "the table where the laptop is": the object is there
+WHERE_VERBS = frozenset({"is", "are", "s", "sits", "sit", "stands", "goes", "go", "lives", "live", "belongs", "belong"})
+
+
+def where_is(tok: list[str]) -> list[str]:
+    """ "the table where the laptop is", "the shelf where the books go": a category, "where", a
+    noun phrase and a verb of being there say the object is at the category's place, read as by it
+    ("the table by the laptop"). Not a clause with a subject pronoun ("where we keep the plates")."""
+    for i in range(1, len(tok) - 3):
+        if tok[i] != "where" or V.canonical(tok[i - 1]) is None or tok[i + 1] not in _DETS:
+            continue
+        end = next((k for k in range(i + 2, len(tok)) if tok[k] in WHERE_VERBS), None)
+        rest = tok[end + 1 :] if end is not None else []
+        if end is not None and end > i + 2 and (not rest or rest[0] in {",", ".", "and", "usually", "normally"}):
+            return [*tok[:i], "by", *tok[i + 1 : end], *rest]
+    return tok
+
+
 def keyword_places(tok: list[str]) -> list[str]:
     """ "mug desk blue", "remote sofa": two category words side by side with no article before
     them, that are no name together (no category, no WordNet compound), a smaller thing then large

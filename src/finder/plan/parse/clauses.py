@@ -3,6 +3,8 @@ alternatives, choices, asides and relative clauses on a landmark."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from finder.language import lexicon as L
 from finder.language import relations as R
 from finder.language import spelling as S
@@ -339,6 +341,8 @@ def _fronted_target(out: ParsedQuery, seg: list[str], parts: list[list[str]]) ->
     then after a comma the object, ending the sentence. When the subject names nothing, that last
     noun phrase is the target (set in ``out.primary``); the parts left are the landmarks."""
     named = out.primary is not None and out.primary.name and out.primary.name not in O.INDEFINITES
+    if not named and len(parts) == 1 and (inverted := _inverted(out, seg)) is not None:
+        return [inverted]
     if named or "," not in seg or len(parts) < 2:  # "whatever is on the nightstand, the lamp": named
         return parts
     last = seg[len(seg) - 1 - seg[::-1].index(",") + 1 :]
@@ -348,6 +352,27 @@ def _fronted_target(out: ParsedQuery, seg: list[str], parts: list[list[str]]) ->
     out.primary = np_
     out.notes.append(f"read {np_.name!r} as the object: named after the places it is in")
     return parts[:-1]
+
+
+_COPULAS = frozenset({"is", "are", "was", "were", "s", "sits", "stands"})
+
+
+def _inverted(out: ParsedQuery, seg: list[str]) -> list[str] | None:
+    """ "by the sofa is a lamp", "on the desk there's a mug": a place, a copula and the object said
+    last (a locative inversion). Sets the object as ``out.primary``; the landmark's words, or None."""
+    k = next((i for i in range(1, len(seg) - 1) if seg[i] in _COPULAS and seg[i + 1] in DETERMINERS), None)
+    if k is None:
+        return None
+    place = seg[: k - 1] if seg[k - 1] == "there" else seg[:k]
+    np_ = parse_np(seg[k + 1 :])
+    if not place or np_ is None or not np_.name or _not_an_object(np_) is not None:
+        return None
+    # a later sentence that names another object makes it that one's landmark again ("in the middle
+    # of the room there is a table. find the chair by it", ``ParsedQuery.promoted``)
+    np_.relation, np_.clause = "near", " ".join(seg[k + 1 :])
+    out.primary, out.promoted, out.inverted = replace(np_, relation=None, clause=""), np_, True
+    out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
+    return place
 
 
 def _appositive(out: ParsedQuery, part: list[str]) -> bool:

@@ -89,6 +89,7 @@ class ParsedQuery:
     # the landmark read as the target when the subject named none ("what's on top of the fridge?"),
     # with its relation: a later sentence naming the object ("the bowl") makes it a landmark again
     promoted: ParsedTarget | None = None
+    inverted: bool = False  # the object was said after its place ("in the corner there is a table")
 
     # other objects offered as the answer beside the target: "which is closer to the sofa, the lamp
     # or the chair?" (target lamp, choices [chair]); each a category other than the target's

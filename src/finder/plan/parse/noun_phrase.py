@@ -238,7 +238,7 @@ def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
     if at is not None:
         return tokens[:at], [" ".join(tokens[at:])]
     for i in range(1, len(tokens)):
-        if tokens[i] in RELATIVES and _after_category(tokens, i):
+        if (tokens[i] in RELATIVES or tokens[i] == "where") and _after_category(tokens, i):  # "where we keep"
             clause = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | _DEGREE]
             if clause and set(clause) <= _ATTRIBUTE_WORDS | NEGATORS and set(clause) & _ATTRIBUTE_WORDS:
                 return tokens[:i] + clause, []  # "the mug that is (not) white": the target's colour

@@ -23,7 +23,7 @@ from finder.plan.parse.words import _ATTRIBUTE_WORDS, _REL_FIRST, BOUNDARY, DETE
 from finder.state import TargetAttributes
 
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
-REWRITES = (G.vocative, G.within_distance, G.far_side, G.goal_place, G.opposite_from, G.keyword_places)
+REWRITES = (G.vocative, G.within_distance, G.far_side, G.goal_place, G.opposite_from, G.where_is, G.keyword_places)
 
 
 def parse_sentence(tok: list[str]) -> ParsedQuery:
@@ -128,6 +128,9 @@ def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
     and says nothing of where gives the object, and the landmark its relation back."""
     assert clause.primary is not None
     landmark = _restore_landmark(out)
+    if out.inverted and out.primary_relation is not None:  # "in the middle of the room there is a table"
+        out.notes.append(f"{out.primary_clause!r} is said of the {landmark.name}, not measured")
+        out.primary_relation, out.primary_clause = None, ""
     out.notes.append(f"{clause.primary.name!r} named after: {landmark.clause!r} is where it is")
     out.primary = clause.primary
     _merge_clause(out, clause)
