@@ -270,3 +270,25 @@ def test_an_object_said_after_its_place_gives_way_to_one_named_later() -> None:
     q = parse_query("in the middle of the room there is a table. find the chair by it")
     assert q.primary is not None and q.primary.name == "chair"
     assert "table" in [s.name for s in q.supports] and q.primary_relation is None
+
+
+@pytest.mark.parametrize("query", ["the chair next to the biggest table", "the mug on the smallest shelf"])
+def test_a_superlative_said_of_a_landmark_ranks_no_target(query: str) -> None:
+    q = parse_query(query)
+    assert q.ranking is None and any("said of a landmark" in n for n in q.notes)
+    assert parse_query("on the desk, the biggest mug").ranking is not None
+
+
+def test_a_sequence_word_ends_the_noun_phrase() -> None:
+    q = parse_query("the door after the fridge")
+    assert q.primary is not None and q.primary.name == "door"
+
+
+def test_a_correction_by_a_ranking_keeps_the_object() -> None:
+    q = parse_query("not the biggest plant, the second biggest")
+    assert q.primary is not None and q.primary.name == "plant" and q.choices == []
+    assert q.ranking is not None and (q.ranking.form, q.ranking.index) == ("ordinal", 2)
+
+
+def test_the_targets_own_row_is_no_landmark() -> None:
+    assert parse_query("the last chair in the row").supports == []

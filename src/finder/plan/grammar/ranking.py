@@ -84,7 +84,7 @@ def _take_reference(tok: list[str], i: int, boundary: set[str]) -> tuple[list[st
         j += 1
     if j < len(tok) and tok[j] in DISTANCE_PREPS:
         j += 1
-    if j < len(tok) and tok[j] in _DETS | {"it"}:  # post-nominal: "the chair nearest (to) the door"
+    if j < len(tok) and tok[j] in _DETS | {"it", "me", "us"}:  # post-nominal: "nearest (to) the door", "to me"
         end = _reference_span(tok, j, boundary)
         return tok[:i] + tok[end:], tok[j:end]
     rest = tok[:i] + tok[j:]  # pre-nominal: "the nearest chair to the door"

@@ -142,8 +142,10 @@ def _self_repair(tok: list[str]) -> tuple[list[str], str | None]:
     prior = parse_sentence(before).primary
     if said is not None and said.name and prior is not None and not prior.name:  # "the red one, I mean the cup"
         return [*before, ",", *after], None  # no correction: the object the description was said of
-    if said is not None and not said.name and prior is not None and prior.name and "one" in after:
-        named = [*after[: after.index("one")], *prior.name.split(), *after[after.index("one") + 1 :]]
+    unnamed = said is None or not said.name  # "the other one", "the second biggest"
+    if unnamed and prior is not None and prior.name and ("one" in after or said is None):
+        k = after.index("one") if "one" in after else len(after)
+        named = [*after[:k], *prior.name.split(), *after[k + 1 :]]
         place = next((k for k, t in enumerate(before) if k > 1 and t in _REL_FIRST), None)
         if tok[0] == "not" and place is not None:  # "not the mug on the table, the other one": not there
             named += ["not", *before[place:]]

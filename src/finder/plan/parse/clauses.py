@@ -111,6 +111,9 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
         return
+    if not np_.known and np_.name in G.GROUP_NOUNS:  # "the last chair in the row": its own group
+        out.notes.append(f"not read: {clause!r} (the group of the target's own kind: no landmark)")
+        return
     weak = np_.resolution is not None and (np_.resolution.tentative or np_.resolution.source == "wordnet gloss")
     if key == ("with",) and (not np_.known or weak or _pattern_of(said)):  # "the mug with a red handle": a feature
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))

@@ -22,6 +22,22 @@ from finder.plan.parse.target import (
 from finder.plan.parse.words import _ATTRIBUTE_WORDS, _REL_FIRST, BOUNDARY, DETERMINERS, FILLERS, PLACE_STARTS
 from finder.state import TargetAttributes
 
+
+def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | None) -> bool:
+    """Whether a superlative is said of a landmark ("the chair next to the biggest table", "the mug
+    on the smallest shelf": before a noun, after a relation phrase, no comma between): no ranking
+    of the target then; noted, not measured (the word stays with the landmark as a detail)."""
+    if match is None or match.form != "superlative" or match.reference or match.word not in G.SUPERLATIVES:
+        return False
+    at = tok.index(match.word) if match.word in tok else None
+    if at is None or at + 1 >= len(tok) or tok[at + 1] in BOUNDARY or "," in tok[:at]:
+        return False
+    if not any(t in _REL_FIRST for t in tok[1:at]):
+        return False
+    out.notes.append(f"{match.word!r} is said of a landmark ('{' '.join(tok[at - 1 : at + 2])}'): not measured")
+    return True
+
+
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
 REWRITES = (G.vocative, G.within_distance, G.far_side, G.goal_place, G.opposite_from, G.where_is, G.keyword_places)
 
@@ -61,7 +77,8 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok = G.possession(_cut_scopes(bare, out), BOUNDARY)
     said, (tok, group) = tok, G.cut_partitive(tok, DETERMINERS | {"all"})
     tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
-    tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
+    ranked, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
+    tok, match = (tok, None) if _landmark_ranking(out, tok, match) else (ranked, match)
     if match is None and group:  # "which of the two is nearer the window, the desk or the bookshelf"
         match = G.cut_ranking(said, BOUNDARY, DETERMINERS)[1]  # the ranking said inside the partitive
     out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)

@@ -200,6 +200,7 @@ NEGATORS = {"not", "never", "no"}
 _AUXILIARIES = frozenset({"is", "are", "was", "were", "s", "do", "does", "did", "has", "have", "had"})
 
 NOUN_TERMINATORS = {"for", "to", "because", "since", "so", "if", "when", "while", "than", "as", "but", "though"}
+NOUN_TERMINATORS |= {"after", "before", "past"}  # "the door after the fridge": a sequence no stage measures
 
 PART_NOUNS = {"end", "side", "edge", "middle", "center", "centre", "foot", "head", "part", "top", "bottom", "front"}
 
