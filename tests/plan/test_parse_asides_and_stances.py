@@ -292,3 +292,8 @@ def test_a_correction_by_a_ranking_keeps_the_object() -> None:
 
 def test_the_targets_own_row_is_no_landmark() -> None:
     assert parse_query("the last chair in the row").supports == []
+
+
+def test_leaning_on_an_object_is_by_it_and_against_a_wall_stays() -> None:
+    assert _supports("the backpack on the floor leaning on the bed") == [("bed", "near", False)]
+    assert parse_query("the mop leaning against the wall").against_wall

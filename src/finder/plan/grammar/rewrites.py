@@ -312,6 +312,24 @@ def where_is(tok: list[str]) -> list[str]:
     return tok
 
 
+LEANING = frozenset({"leaning", "leant", "leaned", "propped", "tilted", "tipped"})
+_STRUCTURE_WORDS = frozenset({"wall", "walls", "corner", "door", "window", "doorframe"})
+
+
+def leaning(tok: list[str]) -> list[str]:
+    """ "the backpack leaning on the bed", "the guitar propped against the sofa": by the object it
+    leans on, not on top of it ("leaning against the wall" stays against the wall)."""
+    for i in range(len(tok) - 2):
+        if tok[i] not in LEANING:
+            continue
+        j = i + 1 + (tok[i + 1] == "up")
+        if j < len(tok) and tok[j] in ("on", "against"):
+            head = next((t for t in tok[j + 1 : j + 4] if t not in _DETS), "")
+            if head not in _STRUCTURE_WORDS:
+                return [*tok[:i], "by", *leaning(tok[j + 1 :])]
+    return tok
+
+
 def keyword_places(tok: list[str]) -> list[str]:
     """ "mug desk blue", "remote sofa": two category words side by side with no article before
     them, that are no name together (no category, no WordNet compound), a smaller thing then large

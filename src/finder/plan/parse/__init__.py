@@ -138,12 +138,13 @@ def _self_repair(tok: list[str]) -> tuple[list[str], str | None]:
     if after[0] in _REL_FIRST:
         head = before[: next((k for k, t in enumerate(before) if k and t in _REL_FIRST), len(before))]
         return head + after, f"corrected by the speaker: {' '.join(before)!r} -> {' '.join(head + after)!r}"
-    said = parse_sentence(after).primary
-    prior = parse_sentence(before).primary
+    after_read = parse_sentence(after)
+    said, prior = after_read.primary, parse_sentence(before).primary
     if said is not None and said.name and prior is not None and not prior.name:  # "the red one, I mean the cup"
         return [*before, ",", *after], None  # no correction: the object the description was said of
     unnamed = said is None or not said.name  # "the other one", "the second biggest"
-    if unnamed and prior is not None and prior.name and ("one" in after or said is None):
+    ranked = said is None and after_read.ranking is not None  # "..., the second biggest"
+    if unnamed and prior is not None and prior.name and ("one" in after or ranked):
         k = after.index("one") if "one" in after else len(after)
         named = [*after[:k], *prior.name.split(), *after[k + 1 :]]
         place = next((k for k, t in enumerate(before) if k > 1 and t in _REL_FIRST), None)

@@ -207,10 +207,11 @@ def _primary_relation(out: ParsedQuery, spec: RelationSpec, clause: str) -> None
 def _ranking(match: G.RankMatch | None, out: ParsedQuery) -> ParsedRanking | None:
     if match is None:
         return None
-    ref = parse_np(match.reference) if match.reference else None
+    viewer = match.reference[-1:] in (["me"], ["us"], ["viewer"])  # "the cup closest to me": the viewer
+    ref = parse_np(match.reference) if match.reference and not viewer else None
     quantity, order = match.quantity, match.order
     if quantity == "distance" and (ref is None or not ref.name):
-        if ref is None or not match.reference or match.reference[-1] not in {"me", "camera", "viewer"}:
+        if not viewer and match.reference[-1:] != ["camera"]:
             out.notes.append(f"'{match.word}': no landmark named; ranked by distance from the viewer")
         quantity, ref = "depth", None
     return ParsedRanking(match.form, quantity, order, match.word, match.index, match.group, ref)

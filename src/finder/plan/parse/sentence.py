@@ -39,7 +39,16 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 
 
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
-REWRITES = (G.vocative, G.within_distance, G.far_side, G.goal_place, G.opposite_from, G.where_is, G.keyword_places)
+REWRITES = (
+    G.vocative,
+    G.within_distance,
+    G.far_side,
+    G.goal_place,
+    G.opposite_from,
+    G.where_is,
+    G.leaning,
+    G.keyword_places,
+)
 
 
 def parse_sentence(tok: list[str]) -> ParsedQuery:
