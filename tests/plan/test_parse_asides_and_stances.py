@@ -297,3 +297,8 @@ def test_the_targets_own_row_is_no_landmark() -> None:
 def test_leaning_on_an_object_is_by_it_and_against_a_wall_stays() -> None:
     assert _supports("the backpack on the floor leaning on the bed") == [("bed", "near", False)]
     assert parse_query("the mop leaning against the wall").against_wall
+
+
+def test_a_use_no_category_serves_is_read_by_the_thing_it_names() -> None:
+    q = parse_query("What can I arrange these tulips in in the dining room?")
+    assert q.primary is not None and q.primary.name in ("plant", "vase")  # never "no object named"

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from finder.language import lexicon as L
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.kinds import kind_of
@@ -199,11 +200,22 @@ def _unserved_purpose(out: ParsedQuery, tok: list[str]) -> list[str]:
     span = find_purpose(tok)
     if span is None:
         return tok
-    if named_categories(span.text):
+    if named_categories(span.text) or _names_a_thing(tok[span.start : span.end]):
         out.notes.append(f"{span.text!r}: a use no category serves, read by the object it names")
         return tok
     out.notes.append(f"not read: {span.text!r} (a use no category serves)")
     return tok[: span.start] + tok[span.end :]
+
+
+def _names_a_thing(words: list[str]) -> bool:
+    """Whether a noun said after a determiner in a purpose phrase reads as a category through
+    WordNet ("what can I arrange these tulips in": tulips, a plant), not tentatively."""
+    for k in range(1, len(words)):
+        if words[k - 1] in DETERMINERS and words[k] not in DETERMINERS:
+            res = L.resolve_noun(words[k])
+            if res is not None and not res.tentative and not res.source.startswith(L.TYPO_SOURCE):
+                return True
+    return False
 
 
 def _same_object(subject: ParsedTarget, target: ParsedTarget) -> bool:
