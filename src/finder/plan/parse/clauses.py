@@ -363,7 +363,8 @@ _COPULAS = frozenset({"is", "are", "was", "were", "s", "sits", "stands"})
 
 def _inverted(out: ParsedQuery, seg: list[str]) -> list[str] | None:
     """ "by the sofa is a lamp", "on the desk there's a mug": a place, a copula and the object said
-    last (a locative inversion). Sets the object as ``out.primary``; the landmark's words, or None."""
+    last (a locative inversion). Sets the object as ``out.primary`` (and ``promoted``: a later
+    sentence that names another object makes it a landmark again); the landmark's words, or None."""
     k = next((i for i in range(1, len(seg) - 1) if seg[i] in _COPULAS and seg[i + 1] in DETERMINERS), None)
     if k is None:
         return None
@@ -371,8 +372,6 @@ def _inverted(out: ParsedQuery, seg: list[str]) -> list[str] | None:
     np_ = parse_np(seg[k + 1 :])
     if not place or np_ is None or not np_.name or _not_an_object(np_) is not None:
         return None
-    # a later sentence that names another object makes it that one's landmark again ("in the middle
-    # of the room there is a table. find the chair by it", ``ParsedQuery.promoted``)
     np_.relation, np_.clause = "near", " ".join(seg[k + 1 :])
     out.primary, out.promoted, out.inverted = replace(np_, relation=None, clause=""), np_, True
     out.notes.append(f"read {np_.name!r} as the object: said as a landmark of a subject that names none")
@@ -444,7 +443,8 @@ def _larger(place: str, target: str) -> bool:
 
 def _listed_places(out: ParsedQuery, rest: list[list[str]]) -> None:
     """ "blue mug, desk", "keys, kitchen table": a bare noun phrase after a comma, naming a larger
-    category than the target's and nothing else, says where the target is (near it)."""
+    category than the target's and nothing else, says where the target is (near it); attribute
+    words alone after a comma describe the target ("the lamp, tall", "it is grey and small")."""
     p = out.primary
     if p is None or out.choices:
         return
