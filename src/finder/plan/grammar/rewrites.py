@@ -4,11 +4,12 @@ places an object was moved to, the opposite side from a landmark, terse queries.
 
 from __future__ import annotations
 
+from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.relations import TABLE as RELATION_TABLE
 from finder.language.relations import relation
 from finder.language.wordnet import get_wordnet
-from finder.plan.grammar.words import _DETS
+from finder.plan.grammar.words import _DETS, NP_OPENERS
 
 # ---------------------------------------------------------------- ranking
 # ---------------------------------------------------------------- idioms rewritten before parsing
@@ -291,9 +292,6 @@ def within_distance(tok: list[str]) -> list[str]:
     return tok
 
 
-MATERIAL_WORDS = frozenset({"glass", "wood", "wooden", "metal", "plastic", "paper", "leather", "stone", "marble"})
-
-
 # the verbs that end "the table where the laptop is": the object is there
 WHERE_VERBS = frozenset({"is", "are", "s", "sits", "sit", "stands", "goes", "go", "lives", "live", "belongs", "belong"})
 
@@ -313,7 +311,7 @@ def where_is(tok: list[str]) -> list[str]:
 
 
 LEANING = frozenset({"leaning", "leant", "leaned", "propped", "tilted", "tipped"})
-_STRUCTURE_WORDS = frozenset({"wall", "walls", "corner", "door", "window", "doorframe"})
+_LEANED_ON = L.STRUCTURES | {"door", "window", "doorframe"}  # what a thing leans against, not by
 
 
 def leaning(tok: list[str]) -> list[str]:
@@ -325,7 +323,7 @@ def leaning(tok: list[str]) -> list[str]:
         j = i + 1 + (tok[i + 1] == "up")
         if j < len(tok) and tok[j] in ("on", "against"):
             head = next((t for t in tok[j + 1 : j + 4] if t not in _DETS), "")
-            if head not in _STRUCTURE_WORDS:
+            if head not in _LEANED_ON:
                 return [*tok[:i], "by", *leaning(tok[j + 1 :])]
     return tok
 
@@ -340,7 +338,7 @@ def keyword_places(tok: list[str]) -> list[str]:
         a, b = V.canonical(tok[i]), V.canonical(tok[i + 1])
         if a is None or b is None or V.canonical(f"{tok[i]} {tok[i + 1]}") is not None:
             continue
-        if (i and tok[i - 1] in _DETS | {"my", "your", "our"}) or tok[i] in MATERIAL_WORDS:
+        if (i and tok[i - 1] in NP_OPENERS) or tok[i] in L.MATERIALS:
             continue  # "the lamp table", "glass table": a noun phrase, its last noun the head
         if wn is not None and wn.is_noun(f"{tok[i]} {tok[i + 1]}"):
             continue
@@ -390,11 +388,7 @@ def goal_place(tok: list[str]) -> list[str]:
     for i in range(1, len(tok) - 2):
         k = i - 1 - (tok[i - 1] == "up" and i > 1)  # "pulled up to the desk"
         verb = tok[k]
-        if (
-            tok[i] != "to"
-            or verb in NOT_GOALS
-            or tok[i + 1] not in _DETS | {"my", "your", "our", "his", "her", "their"}
-        ):
+        if tok[i] != "to" or verb in NOT_GOALS or tok[i + 1] not in NP_OPENERS:
             continue
         said = verb in GOAL_PARTICIPLES or (verb.endswith("ed") and wn is not None and bool(wn.verb_bases(verb)))
         if said:
@@ -429,7 +423,7 @@ def named_for(tok: list[str]) -> list[str]:
     for i in range(len(out) - 2, 0, -1):
         if out[i] != "for":
             continue
-        j = i + 1 + (out[i + 1] in _DETS | {"my", "your", "our", "his", "her", "their"})
+        j = i + 1 + (out[i + 1] in NP_OPENERS)
         if j >= len(out):
             continue
         named = V.canonical(f"{V.singular_phrase(out[j])} {out[i - 1]}")

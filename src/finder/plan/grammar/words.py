@@ -117,6 +117,8 @@ SIDES: dict[str, tuple[RankQuantity, Order]] = {
 DISTANCE_PREPS = {"to", "from", "of", "by"}
 
 _DETS = NP_DETERMINERS
+# a noun phrase opens with one of these (an article, a demonstrative or a possessive): "the desk", "her mug"
+NP_OPENERS = NP_DETERMINERS | {"his", "her", "their"}
 
 
 @dataclass
