@@ -252,3 +252,26 @@ def test_a_demonstrative_light_noun_opens_a_use_and_a_place_names_no_object() ->
     assert P.find_purpose(tokenize("the thing I use to boil water")) is not None
     for query in ("that thing on the desk", "the thing on the desk"):
         assert parse_query(query).primary is None
+
+
+@needs_wordnet
+@pytest.mark.parametrize(
+    ("query", "text", "modifiers"),
+    [
+        ("where's a good spot to read", "a spot to read", ("good",)),
+        ("I need a comfy place to sit in the living room", "a place to sit", ("comfy",)),
+        ("find a big thing to put the laundry in", "a thing to put the laundry in", ("big",)),
+        ("some quiet place to work", "some place to work", ("quiet",)),
+    ],
+)
+def test_adjectives_between_the_determiner_and_the_light_noun_are_its_modifiers(
+    query: str, text: str, modifiers: tuple[str, ...]
+) -> None:
+    span = _span(query)
+    assert span is not None and span.text == text and span.modifiers == modifiers
+
+
+@needs_wordnet
+@pytest.mark.parametrize("query", ["the good mug", "a big mug to the left of the sofa", "is there a good spot"])
+def test_an_adjective_before_an_object_or_a_clause_less_noun_opens_no_purpose(query: str) -> None:
+    assert _span(query) is None

@@ -96,3 +96,19 @@ def test_the_planner_moves_to_the_next_categories_after_an_empty_loop(ranking: N
     assert [third.primary.name, *third.primary.any_of] == ["cup", "mug", "kettle"]
     assert any(e.kind == "reading" and "next serving" in e.text for e in planner.hint_effects)
     assert third.primary.alternatives == []
+
+
+def test_a_window_seen_and_wholly_rejected_moves_on_at_once(ranking: None) -> None:
+    first = ["pot", "bowl", "plate"]
+    prev = _primary(first)
+    # the pots seen were all rejected (another room): the next serving categories in loop 1 already
+    window, why = purpose_window(SOUP, first, prev, [], {"pot": 2}, 1, formed=True, rejected_labels=["pot"])
+    assert window == ["cup", "mug", "kettle"] and why is not None
+    # an empty loop, or a rejected candidate of another category, waits PURPOSE_LOOPS loops as before
+    assert purpose_window(SOUP, first, prev, [], {}, 1) == (first, None)
+    assert purpose_window(SOUP, first, prev, [], {"pot": 2}, 1, formed=True, rejected_labels=["sofa"]) == (first, None)
+    # one candidate of the window still standing keeps it
+    assert purpose_window(SOUP, first, prev, ["bowl"], {"pot": 2}, 1, formed=True, rejected_labels=["pot"]) == (
+        first,
+        None,
+    )

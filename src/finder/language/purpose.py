@@ -287,16 +287,30 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             the_head = False  # "the thing that sits on the desk": a place, not a use
         head = t in LIGHT_HEADS or _general_head(t)
         start = i - 1 if head and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
+        if head and start == i:  # "a good spot to read", "a comfy place to sit"
+            start = _det_before(tok, i)
         light = t in LIGHT_WORDS or (head and start < i)
         j = _after_adjectives(tok, i + 1) if light else i + 1  # "something soft to sit on"
         if light and _lead_ok(tok, start) and _marker(tok, j):
             end = _clause_end(tok, j)
-            said = [*tok[start : i + 1], *tok[j:end]]
-            kept = tuple(w for w in tok[i + 1 : j] if w != "else")  # "something else to sit on"
+            said = [tok[start], *tok[i : i + 1], *tok[j:end]] if start < i else [*tok[i : i + 1], *tok[j:end]]
+            kept = tuple(w for w in [*tok[start + 1 : i], *tok[i + 1 : j]] if w != "else" and w not in LIGHT_DETS)
             return PurposeSpan(start, end, " ".join(said), " ".join(tok[j:end]), kept)
+        ahead = _after_adjectives(tok, i)  # the adjectives of "a good spot": go on to the head
+        before_head = ahead > i and ahead < len(tok) and tok[ahead] in LIGHT_HEADS and _det_before(tok, ahead) < ahead
         if t not in LEAD_WORDS and "and" not in tok[i:] and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS):
-            return None
+            if not before_head:
+                return None
     return None
+
+
+def _det_before(tok: list[str], i: int) -> int:
+    """Where a light noun's determiner stands when adjectives come between them ("a good spot",
+    "some quiet place": at most ``MAX_MODIFIERS``); ``i`` when there is none."""
+    for k in range(i - 1, max(i - 1 - MAX_MODIFIERS, 0) - 1, -1):
+        if tok[k] in LIGHT_DETS and k < i - 1 and _after_adjectives(tok, k + 1) >= i:
+            return k
+    return i
 
 
 def _where_clause(tok: list[str], i: int) -> PurposeSpan | None:

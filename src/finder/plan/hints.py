@@ -36,6 +36,7 @@ planned phrases: the first ``n``, a third one taken from the lexicon's alternati
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, get_args
 
 from finder.language import lexicon as L
@@ -236,6 +237,15 @@ def next_reading(readings: list[str], previous: str | None, seen_labels: list[st
 PURPOSE_LOOPS = 2  # loops a purpose's categories are searched without a sighting before the next ones
 
 
+def _windows(text: str, first: list[str], n: int) -> list[list[str]]:
+    """The first ``n`` windows of a purpose's ranking: ``first``, then each ``next_window``."""
+    windows, tried = [first], list(first)
+    while len(windows) < n and (nxt := next_window(text, tried)):
+        windows.append(nxt)
+        tried += nxt
+    return windows
+
+
 def purpose_window(
     text: str,
     first: list[str],
@@ -244,6 +254,7 @@ def purpose_window(
     detected: dict[str, int],
     loop_index: int,
     formed: bool | None = None,
+    rejected_labels: Sequence[str] = (),
 ) -> tuple[list[str], str | None]:
     """The categories a purpose reading ("something to eat soup from") looks for in loop
     ``loop_index``, the primary's name first, and why they changed (None: kept).
@@ -259,23 +270,27 @@ def purpose_window(
     labels ("chair" finding side tables) or rejected ones (the backpacks of another room, for
     "what can I pack my stuff into in the hallway") keep nothing. Otherwise the categories move
     down the purpose's ranking (``purpose.next_window``) once every ``PURPOSE_LOOPS`` loops (a
-    loop's empty search may be its frames', not the categories'), and stay on the last ones when
-    the ranking has none left."""
+    loop's empty search may be its frames', not the categories'), or at once when the last loop's
+    categories were seen and every candidate of them was rejected (``rejected_labels``: the labels
+    of the primary candidates the judge rejected; the backpacks of another room say the category
+    does not serve here, an empty search does not), and stay on the last ones when the ranking has
+    none left."""
     if previous is None or previous.purpose != text:
         return first, None
     window = [previous.name, *previous.any_of]
-    if any(V.canonical(lb) in window or any(kind_of(lb, c) for c in window) for lb in seen_labels):
+    of_window = lambda labels: any(V.canonical(lb) in window or any(kind_of(lb, c) for c in window) for lb in labels)  # noqa: E731
+    if of_window(seen_labels):
         return window, None
     formed = bool(seen_labels) if formed is None else formed
     if any(detected.get(c, 0) for c in window) and not formed:  # no candidate formed yet
         return window, None
-    windows, tried = [first], list(first)
-    while len(windows) <= loop_index // PURPOSE_LOOPS and (nxt := next_window(text, tried)):
-        windows.append(nxt)
-        tried += nxt
+    step = loop_index // PURPOSE_LOOPS
+    windows = _windows(text, first, loop_index + 2)
     if window not in windows:  # the last loop's categories came from elsewhere: keep them
         return window, None
-    want = windows[min(loop_index // PURPOSE_LOOPS, len(windows) - 1)]
+    if of_window(rejected_labels):
+        step = max(step, windows.index(window) + 1)  # seen, and every candidate of it rejected
+    want = windows[min(step, len(windows) - 1)]
     if windows.index(want) <= windows.index(window):
         return window, None
     return (

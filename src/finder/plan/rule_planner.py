@@ -275,9 +275,12 @@ class RulePlanner(Planner):
         primaries = [c for c in state.seen_candidates.values() if c.role == "primary"]
         rejected = set(state.hints.deprioritized_candidates) if feedback and state.hints is not None else set()
         seen = [c.label for c in primaries if c.key not in rejected]
+        gone = [c.label for c in primaries if c.key in rejected]
         first = [np_.name, *_purpose(np_)]
         detected = state.previous_detections
-        window, why = purpose_window(text, first, prev, seen, detected, state.loop_index, formed=bool(primaries))
+        window, why = purpose_window(
+            text, first, prev, seen, detected, state.loop_index, formed=bool(primaries), rejected_labels=gone
+        )
         if why:
             effects.append(HintEffect(kind="reading", text=why))
             notes.append(why.split(": ", 1)[1])
