@@ -151,6 +151,24 @@ def test_minilm_reads_what_wordnet_lacks_and_respects_the_head(minilm):
     assert "armchair" in S._family("chair") and "toilet" not in S._family(head.category)
 
 
+def test_a_word_wordnet_lacks_is_looked_for_as_itself_before_its_similar_category(minilm):
+    # "whiteboard" (newer than WordNet 3.0) may be a cutting board by its letters and its head, but
+    # it is a thing of its own: the word is looked for first, the similar category after
+    for word, category in [("whiteboard", "cutting board"), ("stovetop", "stove")]:
+        res = L.resolve_noun(word)
+        assert res is not None and (res.category, res.tentative) == (category, True), res
+    # a category's own word misspelt is that category, not a new word
+    res = L.resolve_noun("towelss")
+    assert res is not None and res.category == "towel" and not res.tentative, res
+    assert parse_query("the whiteboard on the wall").primary.name == "whiteboard"
+
+
+def test_misspelt_is_a_third_of_the_letters_from_a_name_of_the_category():
+    towel = L.Resolution("towelss", "towel", "text similarity")
+    assert S._misspelt("towelss", towel) and S._misspelt("towls", towel)
+    assert not S._misspelt("whiteboard", L.Resolution("whiteboard", "cutting board", "text similarity"))
+
+
 def test_a_compound_is_not_read_as_the_category_its_modifier_names(minilm):
     # an English compound names its last noun: a "phone charger" is no phone; a part's whole answers
     res = L.resolve_noun("phone charger")

@@ -841,7 +841,8 @@ def resolve_noun(word: str) -> Resolution | None:
     gloss's genus, a single hyponym, the lexicon's alternative phrases; a known head's
     neighbour whose definition names the modifier, ``_refine_by_definition``); a vague head
     by its modifier (``_by_modifier``: "entertainment unit"); MiniLM, and for a compound
-    whose head WordNet reads, only to a category of that head's family; last, a tentative
+    whose head WordNet reads, only to a category of that head's family (tentative for one word
+    WordNet lacks: "whiteboard" is looked for as itself before the cutting board); last, a tentative
     coordinate term (``_by_coordinate``: "sideboard" may be a cabinet), which the loop tries
     only after the word itself. Cached: the similarity in use is fixed for a process (tests
     clear the cache when they change it). A word over ``finder.limits.MAX_WORD_CHARS`` characters
@@ -877,9 +878,22 @@ def resolve_noun(word: str) -> Resolution | None:
     if found is None and wn is not None and _precisely_placed(wn, word if wn.is_noun(word) else words[-1]):
         return _tentative(wn, words)  # WordNet knows what it (or its head: "light switch") is, and it is none of ours
     similar = _by_similarity_or_none(word, found)
+    if similar is not None and found is None and len(words) == 1 and wn is not None and not _misspelt(word, similar):
+        return replace(similar, tentative=True)  # a word WordNet lacks ("whiteboard"): itself first
     if similar is not None and (found is None or similar.category != found.category):
         return similar
     return found if found is not None else _tentative(wn, words)
+
+
+def _misspelt(word: str, res: Resolution) -> bool:
+    """Whether ``word`` is the resolved category's own word misspelt ("towelss", "bookks": within
+    a third of its letters of the category's name, an alias or an alternative, or their plural),
+    not a word of its own that WordNet lacks ("whiteboard", "stovetop")."""
+    from finder.language.spelling import osa_distance
+
+    names = {res.category, *(a for a, c in V.ALIASES.items() if c == res.category)}
+    limit = max(1, len(word) // 3)
+    return any(osa_distance(word, n) <= limit or osa_distance(word, n + "s") <= limit for n in names)
 
 
 SHARED_SENSES = 2  # senses of a word (WordNet order) that may be a category's own sense
