@@ -163,6 +163,14 @@ def test_a_word_wordnet_lacks_is_looked_for_as_itself_before_its_similar_categor
     assert parse_query("the whiteboard on the wall").primary.name == "whiteboard"
 
 
+def test_a_gloss_genus_ends_at_its_first_preposition(lexical):
+    # "tablecloth: a covering spread over a dining table" is a covering, not a dining table
+    res = L.resolve_noun("tablecloth")
+    assert res is None or res.category != "dining table", res
+    assert S._genus_text("a covering spread over a dining table") == "a covering spread "
+    assert L.resolve_noun("cradle").category == "bed"  # "a baby bed with sides and rockers"
+
+
 def test_misspelt_is_a_third_of_the_letters_from_a_name_of_the_category():
     towel = L.Resolution("towelss", "towel", "text similarity")
     assert S._misspelt("towelss", towel) and S._misspelt("towls", towel)

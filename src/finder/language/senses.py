@@ -355,7 +355,10 @@ def _fitted_senses(wn: WordNet, lemma: str, context: frozenset[str]) -> list[tup
     return [(r, o, _fit(wn, o, context)) for r, o in enumerate(offsets) if _household(wn, o, r)]
 
 
-_GENUS_END = re.compile(r"\b(?:with|for|that|which|who|used|consisting|having|made|in|on|of|to|where|from)\b|[,;(]")
+_GENUS_END = re.compile(
+    r"\b(?:with|for|that|which|who|used|consisting|having|made|in|on|of|to|where|from"
+    r"|over|under|above|below|beside|around|across|at|by|into|onto|between|against|near|behind|inside|through)\b|[,;(]"
+)
 
 
 def _genus_text(gloss: str) -> str:
