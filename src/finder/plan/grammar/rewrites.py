@@ -440,3 +440,33 @@ def side_one(tok: list[str]) -> list[str]:
         if out[i - 1] == "," and out[i] == "the" and out[i + 1] in ("left", "right") and out[i + 2] in ("one", "ones"):
             out[i : i + 3] = ["the", out[i + 2], "on", "the", out[i + 1]]
     return out
+
+
+# words that soften the adjective after them: "the mug that's kind of blue", "a sort of tall lamp"
+SOFTENERS = (("kind", "of"), ("sort", "of"), ("a", "bit"), ("a", "little"), ("slightly",), ("somewhat",), ("kinda",))
+
+
+SOFTENED_PLACES = frozenset(
+    {"to", "behind", "above", "below", "under", "over", "beside", "off", "away", "left", "right"}
+)
+
+
+def softened(tok: list[str]) -> list[str]:
+    """ "kind of blue", "a bit big", "slightly taller", "a little to the left of": a softener
+    before an adjective (the lexicon's colours, sizes and states, or WordNet's), a comparative or
+    a place word is dropped; the word after it is what was said ("a kind of vase" and "a little
+    mug" name a vase and a small mug, and stay)."""
+    wn = get_wordnet()
+    out: list[str] = []
+    i = 0
+    while i < len(tok):
+        n = next((len(s) for s in SOFTENERS if tuple(tok[i : i + len(s)]) == s), 0)
+        after = tok[i + n] if n and i + n < len(tok) else ""
+        adjective = after in L.COLORS or after in L.STATES or (wn is not None and wn.is_adjective(after))
+        said = adjective or after.endswith("er") or after in SOFTENED_PLACES
+        if after and said and not V.canonical(after):
+            i += n
+            continue
+        out.append(tok[i])
+        i += 1
+    return out

@@ -41,6 +41,7 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
 REWRITES = (
     G.vocative,
+    G.softened,
     G.within_distance,
     G.far_side,
     G.goal_place,

@@ -42,6 +42,7 @@ FILLERS = {
     "just",
     "directly",
     "somewhere",
+    "anywhere",  # "a plant anywhere near the window": a hedge on the place, no detail of the plant
     "there",
     "here",
     "please",

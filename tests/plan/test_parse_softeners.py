@@ -1,0 +1,42 @@
+"""Softened words and hedged places: "kind of blue", "a bit big", "slightly taller", "a little to
+the left of", "a plant anywhere near the window" (``grammar.rewrites.softened``)."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.plan.parse import parse_query
+
+
+@pytest.mark.parametrize(
+    ("query", "colour", "size"),
+    [
+        ("the mug thats kinda blue", "blue", None),
+        ("the lamp that is sort of tall", None, "tall"),
+        ("the lamp that is a bit big", None, "big"),
+        ("a little mug on the desk", None, "little"),  # "a little" before a noun is its size
+    ],
+)
+def test_a_softener_before_an_adjective_leaves_the_adjective(query: str, colour: str | None, size: str | None) -> None:
+    t = parse_query(query).primary
+    assert t is not None and (t.attributes.color, t.attributes.size) == (colour, size)
+    assert not [o for o in t.attributes.other if o in {"kind", "sort", "bit", "kind blue"}]
+
+
+def test_a_softened_place_or_comparative_is_the_place_or_comparative() -> None:
+    q = parse_query("the mug a little to the left of the kettle")
+    assert q.primary is not None and q.primary.name == "mug" and q.primary.attributes.size is None
+    assert [(s.name, s.relation) for s in q.supports] == [("kettle", "left_of")]
+    q = parse_query("the chair that's a bit further from the table than the others")
+    assert q.primary is not None and q.primary.attributes.other == [] and q.ranking is not None
+
+
+def test_a_kind_of_noun_names_the_noun() -> None:
+    q = parse_query("a kind of vase on the shelf")
+    assert q.primary is not None and q.primary.name == "vase"
+
+
+def test_anywhere_before_a_place_hedges_it_and_is_no_detail() -> None:
+    q = parse_query("can u see a plant anywhere near the windw")
+    assert q.primary is not None and q.primary.name == "plant" and q.primary.attributes.other == []
+    assert [(s.name, s.relation) for s in q.supports] == [("window", "near")]
