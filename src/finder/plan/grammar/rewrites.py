@@ -9,7 +9,7 @@ from finder.language import vocab as V
 from finder.language.relations import TABLE as RELATION_TABLE
 from finder.language.relations import relation
 from finder.language.wordnet import get_wordnet
-from finder.plan.grammar.words import _DETS, NP_OPENERS
+from finder.plan.grammar.words import _DETS, COMPARATIVES, NP_OPENERS
 
 # ---------------------------------------------------------------- ranking
 # ---------------------------------------------------------------- idioms rewritten before parsing
@@ -453,8 +453,8 @@ SOFTENED_PLACES = frozenset(
 
 def softened(tok: list[str]) -> list[str]:
     """ "kind of blue", "a bit big", "slightly taller", "a little to the left of": a softener
-    before an adjective (the lexicon's colours, sizes and states, or WordNet's), a comparative or
-    a place word is dropped; the word after it is what was said ("a kind of vase" and "a little
+    before an adjective (the lexicon's colours, sizes and states, or WordNet's), a comparative
+    (the grammar's) or a place word is dropped; the word after it is what was said ("a kind of vase" and "a little
     mug" name a vase and a small mug, and stay)."""
     wn = get_wordnet()
     out: list[str] = []
@@ -463,7 +463,7 @@ def softened(tok: list[str]) -> list[str]:
         n = next((len(s) for s in SOFTENERS if tuple(tok[i : i + len(s)]) == s), 0)
         after = tok[i + n] if n and i + n < len(tok) else ""
         adjective = after in L.COLORS or after in L.STATES or (wn is not None and wn.is_adjective(after))
-        said = adjective or after.endswith("er") or after in SOFTENED_PLACES
+        said = adjective or after in COMPARATIVES or after in SOFTENED_PLACES
         if after and said and not V.canonical(after):
             i += n
             continue
