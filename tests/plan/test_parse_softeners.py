@@ -40,3 +40,32 @@ def test_anywhere_before_a_place_hedges_it_and_is_no_detail() -> None:
     q = parse_query("can u see a plant anywhere near the windw")
     assert q.primary is not None and q.primary.name == "plant" and q.primary.attributes.other == []
     assert [(s.name, s.relation) for s in q.supports] == [("window", "near")]
+
+
+@pytest.mark.parametrize(
+    ("query", "landmark", "relation"),
+    [
+        ("the towel that is hanging, not the one folded on the counter", "counter", "on"),
+        ("the towel, not the one that is folded on the counter", "counter", "on"),
+        ("the mug, not the ones stacked by the sink", "sink", "near"),
+        ("the mug that is not lying on the desk", "desk", "on"),
+    ],
+)
+def test_a_participle_after_the_one_keeps_the_denial(query: str, landmark: str, relation: str) -> None:
+    # "not the one folded on the counter" denies the counter; it never puts the towel on it
+    q = parse_query(query)
+    assert q.primary is not None and [(s.name, s.relation, s.negated) for s in q.supports] == [
+        (landmark, relation, True)
+    ]
+
+
+def test_a_participle_said_of_the_target_is_a_detail_not_a_denial() -> None:
+    q = parse_query("the one folded on the counter")
+    assert [(s.name, s.negated) for s in q.supports] == [("counter", False)]
+
+
+@pytest.mark.parametrize("verb", ["faces", "faced", "facing", "turned", "points"])
+def test_any_form_of_facing_away_is_noted_not_read_as_far(verb: str) -> None:
+    q = parse_query(f"the couch that {verb} away from the window")
+    assert q.primary is not None and q.primary.name == "sofa"
+    assert not q.supports, q.supports  # "away from" is no "not near": the sofa may stand by the window

@@ -130,10 +130,9 @@ def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
 
 # which way an object faces: axis boxes carry no front, so these are cut and noted, never read as
 # a relation ("facing away from the tv" is no "away from": the sofa may stand right by it)
+FACING_VERBS = ("face", "faces", "faced", "facing", "turn", "turns", "turned", "turning", "point", "points", "pointed")
 FACING_AWAY: tuple[tuple[str, ...], ...] = (
-    ("facing", "away", "from"),
-    ("turned", "away", "from"),
-    ("pointing", "away", "from"),
+    *((v, "away", "from") for v in (*FACING_VERBS, "pointing")),
     ("with", "its", "back", "to"),
     ("with", "their", "backs", "to"),
     ("its", "back", "to"),

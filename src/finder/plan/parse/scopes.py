@@ -192,12 +192,28 @@ def _cut_scopes(tok: list[str], out: ParsedQuery) -> list[str]:
 
 
 def _negation_before(tokens: list[str]) -> bool:
-    """Remove a "not" that ends ``tokens`` (fillers after it allowed: "not sitting"; "neither ...
-    nor" denies both relations) and say so."""
+    """Remove a "not" that ends ``tokens`` (fillers after it allowed: "not sitting"; a participle
+    after "the one": "not the one folded on the counter"; "neither ... nor" denies both
+    relations) and say so."""
     k = len(tokens)
-    while k and tokens[k - 1] in FILLERS | DETERMINERS | PRONOUNS - {"it"}:
+    while k and (tokens[k - 1] in FILLERS | DETERMINERS | PRONOUNS - {"it"} | {"ones"} or _participle(tokens, k - 1)):
         k -= 1
     if k and tokens[k - 1] in {"not", "never", "neither", "nor"}:
         del tokens[k - 1 :]
         return True
     return False
+
+
+def _participle(tokens: list[str], k: int) -> bool:
+    """Whether ``tokens[k]`` is a participle said of a pronoun before it ("the one folded", "the
+    ones piled", "the one that is folded"): a verb form in -ed or -ing that WordNet knows, and no
+    category or colour."""
+    w = tokens[k]
+    if not k or tokens[k - 1] not in PRONOUNS | FILLERS | {"ones"} or not w.endswith(("ed", "ing")) or V.canonical(w):
+        return False
+    if w in L.COLORS or w in L.SIZES:  # "red" is no participle
+        return False
+    from finder.language.wordnet import get_wordnet
+
+    wn = get_wordnet()
+    return wn is not None and bool(wn.verb_bases(w))
