@@ -69,3 +69,25 @@ def test_any_form_of_facing_away_is_noted_not_read_as_far(verb: str) -> None:
     q = parse_query(f"the couch that {verb} away from the window")
     assert q.primary is not None and q.primary.name == "sofa"
     assert not q.supports, q.supports  # "away from" is no "not near": the sofa may stand by the window
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark", "relation"),
+    [
+        ("there is a tv on the wall. find the cabinet below it", "cabinet", "tv", "under"),
+        ("I see a sofa. where is the lamp next to it?", "lamp", "sofa", "next_to"),
+        ("there is a bed. could you get me the bag on it", "bag", "bed", "on"),
+    ],
+)
+def test_a_later_request_for_another_object_makes_the_earlier_one_its_landmark(
+    query: str, target: str, landmark: str, relation: str
+) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert [(s.name, s.relation, s.negated) for s in q.supports] == [(landmark, relation, False)]
+
+
+def test_a_later_sentence_about_another_object_that_asks_for_nothing_stays_a_landmark() -> None:
+    q = parse_query("this is a brown chair. there is a table next to it.")
+    assert q.primary is not None and q.primary.name == "chair"
+    assert [s.name for s in q.supports] == ["table"]

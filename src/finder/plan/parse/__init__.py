@@ -44,6 +44,7 @@ from finder.plan.parse.noun_phrase import _NAMES, _merge_attributes, _not_an_obj
 from finder.plan.parse.scopes import _except_rooms
 from finder.plan.parse.sentence import (
     _about_other_object,
+    _asked_after,
     _bare_description,
     _described,
     _give_back,
@@ -223,6 +224,8 @@ def _parse_sentences(query: str) -> ParsedQuery:
             _merge_clause(out, clause)
         elif out.promoted is not None and not clause.supports:
             _named_later(out, clause)
+        elif _asked_after(out, clause, sentence):  # "there is a tv on the wall. find the cabinet below it"
+            pass
         else:
             _about_other_object(out, clause, " ".join(sentence))
     if out is not None:

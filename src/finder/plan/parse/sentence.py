@@ -220,3 +220,40 @@ def _bare_place(out: ParsedQuery, clause: ParsedQuery) -> bool:
     if a.color or a.size or a.material or V.CATEGORIES[said].size != "large":
         return False  # "The sofa is red.": a description of another object; "the lamp": no place
     return _SIZE_RANK[V.CATEGORIES[have].size] < _SIZE_RANK["large"] if have else True
+
+
+# a later sentence that asks for an object: "find the cabinet below it", "can you get me the bag by it"
+REQUEST_VERBS = frozenset({"find", "locate", "show", "get", "grab", "fetch", "bring", "choose", "select", "pick"})
+_REQUEST_LEADS = frozenset({"please", "pls", "now", "then", "so", "and", "also", "can", "could", "would", "you", "u"})
+
+
+def _requests(sentence: list[str]) -> bool:
+    """Whether a sentence asks for an object: a verb of fetching or finding after polite words
+    ("now find ...", "could you get ..."), or "where is" / "where's"."""
+    words = [t for t in sentence if t != ","]
+    k = next((i for i, t in enumerate(words) if t not in _REQUEST_LEADS), len(words))
+    return k < len(words) and (words[k] in REQUEST_VERBS or words[k : k + 2] in (["where", "is"], ["where", "s"]))
+
+
+def _asked_after(out: ParsedQuery, clause: ParsedQuery, sentence: list[str]) -> bool:
+    """A later sentence that asks for another object by its place from the earlier one ("there is
+    a tv on the wall. find the cabinet below it"): the object asked for is the target, and the
+    earlier one its landmark with the pronoun's relation; what the earlier sentence said of its
+    own object is noted, not measured. False (nothing changed) when the sentence asks for nothing
+    or says nothing of "it"."""
+    if out.primary is None or clause.primary is None or not clause.pronoun_relations or not _requests(sentence):
+        return False
+    rel, negated = clause.pronoun_relations[0]
+    landmark, earlier = out.primary, [s.clause or s.name for s in out.supports]
+    if out.primary_clause:
+        earlier.append(out.primary_clause)
+    landmark.relation, landmark.negated, landmark.clause = rel, negated, " ".join(sentence)
+    out.notes.append(
+        f"{clause.primary.name!r} asked for after: the {landmark.name} is its landmark"
+        + (f" ({', '.join(repr(e) for e in earlier)} said of the {landmark.name}, not measured)" if earlier else "")
+    )
+    out.primary, out.supports = clause.primary, [landmark]
+    out.primary_relation, out.primary_clause, out.structure_notes = None, "", []
+    out.ranking, out.group, out.choices = None, None, []
+    _merge_clause(out, clause)
+    return True
