@@ -91,3 +91,25 @@ def test_a_later_sentence_about_another_object_that_asks_for_nothing_stays_a_lan
     q = parse_query("this is a brown chair. there is a table next to it.")
     assert q.primary is not None and q.primary.name == "chair"
     assert [s.name for s in q.supports] == ["table"]
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "which chair is further from the door, the red one or the blue one",
+        "is the red chair or the blue chair closer to the door",
+        "the red mug or the blue one, whichever is closer to the sink",
+    ],
+)
+def test_a_choice_between_two_of_one_kind_applies_neither_colour(query: str) -> None:
+    # the red one is no constraint: the blue one may be the answer, and the ranking compares both
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.attributes.color is None and q.ranking is not None
+    assert any("a choice between red and blue" in n for n in q.notes)
+
+
+def test_appositives_that_agree_are_merged_as_before() -> None:
+    t = parse_query("the lamp, the tall one, the white one").primary
+    assert t is not None and (t.attributes.size, t.attributes.color) == ("tall", "white")
+    t = parse_query("the mug, not the white one").primary
+    assert t is not None and t.attributes.not_color == "white"

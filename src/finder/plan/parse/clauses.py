@@ -231,12 +231,12 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
             parts = _fronted_target(out, seg, parts)
         if rel is None:
             out.primary = _subject(out, parts[0]) if parts else None
-            rest = [p for p in parts[1:] if not _appositive(out, p)]
+            rest = _appositives(out, parts[1:], "or" in seg)
             _choices(out, seg, rest)
             _pronoun_named(out, rest)
             _listed_places(out, rest)
             continue
-        parts = [p for p in parts if not _appositive(out, p)]
+        parts = _appositives(out, parts, "or" in seg)
         before = len(out.supports)
         for part in parts:
             _attach(out, rel, key, part, negated)
@@ -378,6 +378,35 @@ def _inverted(out: ParsedQuery, seg: list[str]) -> list[str] | None:
     return place
 
 
+def _appositives(out: ParsedQuery, parts: list[list[str]], offered: bool = False) -> list[list[str]]:
+    """The parts that are no appositive of the target (``_appositive`` merges those). Two that say
+    different values of one attribute ("which chair is further from the door, the red one or the
+    blue one"), or one that says another value than the target after an "or" (``offered``: "the
+    red mug or the blue one"), offer a choice: that attribute is no constraint then."""
+    p = out.primary
+    before = {f: getattr(p.attributes, f) for f in _CHOSEN} if p is not None and offered else {}
+    kept: list[list[str]] = []
+    said: list[list[str]] = []
+    for part in parts:
+        (said if _appositive(out, part) else kept).append(part)
+    if not said or out.primary is None:
+        return kept
+    nps = [parse_np([t for t in part if t not in FILLERS and t != "not"]) for part in said]
+    for f in _CHOSEN:
+        values = [before.get(f), *(getattr(n.attributes, f) for n in nps if n is not None)]
+        values = list(dict.fromkeys(v for v in values if v))
+        if len(values) > 1:
+            setattr(out.primary.attributes, f, None)
+            name = out.primary.name
+            out.notes.append(
+                f"a choice between {' and '.join(values)} {name}s: any {name} is compared ({f} not applied)"
+            )
+    return kept
+
+
+_CHOSEN = ("color", "size", "material")  # the attributes a choice between two of one kind may differ in
+
+
 def _appositive(out: ParsedQuery, part: list[str]) -> bool:
     """ "the lamp, the tall one", "the pot on the stove, the big one": a noun phrase after a comma
     that is "the" / "a", attribute words and "one", said of the target: its attributes are the
@@ -416,6 +445,8 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
             )
             continue
         np_ = parse_np(part)
+        if _attribute_choice(out, np_):
+            continue
         if np_ is None or not np_.name or _not_an_object(np_) is not None:
             continue
         p = out.primary
@@ -432,6 +463,30 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
         graded = [w for w in said.text.split() if S.graded(w)]
         what = f"{', '.join(graded)}: a comparison no stage measures, any of them may answer" if graded else ""
         out.notes.append(f"not read: {said.text!r}" + (f" ({what})" if what else ""))
+
+
+def _attribute_choice(out: ParsedQuery, np_: ParsedTarget | None) -> bool:
+    """ "is the red chair or the blue chair closer to the door", "which is bigger, the red mug or
+    the blue one": a choice between two of one kind told apart by colour, size or material. The
+    target's own word for what differs is no constraint then (it would rule out the other one):
+    dropped from the target and noted, and the ranking compares every candidate of the kind."""
+    p = out.primary
+    if np_ is None or p is None or not p.name:
+        return False
+    same = np_.name in {"one", "ones"} or V.canonical(np_.name) == V.canonical(p.name) or np_.name == p.name
+    if not same:
+        return False
+    a, b = p.attributes, np_.attributes
+    differ = [f for f in ("color", "size", "material") if getattr(b, f) and getattr(a, f) != getattr(b, f)]
+    if not differ:
+        return False
+    said = [str(getattr(a, f)) for f in differ if getattr(a, f)] + [str(getattr(b, f)) for f in differ]
+    for f in differ:
+        setattr(a, f, None)
+    out.notes.append(
+        f"a choice between {' and '.join(said)} {p.name}s: any {p.name} is compared ({', '.join(differ)} not applied)"
+    )
+    return True
 
 
 def _larger(place: str, target: str) -> bool:
