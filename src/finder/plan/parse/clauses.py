@@ -392,15 +392,7 @@ def _appositives(out: ParsedQuery, parts: list[list[str]], offered: bool = False
     if not said or out.primary is None:
         return kept
     nps = [parse_np([t for t in part if t not in FILLERS and t != "not"]) for part in said]
-    for f in _CHOSEN:
-        values = [before.get(f), *(getattr(n.attributes, f) for n in nps if n is not None)]
-        values = list(dict.fromkeys(v for v in values if v))
-        if len(values) > 1:
-            setattr(out.primary.attributes, f, None)
-            name = out.primary.name
-            out.notes.append(
-                f"a choice between {' and '.join(values)} {name}s: any {name} is compared ({f} not applied)"
-            )
+    _not_chosen(out, [TargetAttributes(**before), *(n.attributes for n in nps if n is not None)])
     return kept
 
 
@@ -476,17 +468,23 @@ def _attribute_choice(out: ParsedQuery, np_: ParsedTarget | None) -> bool:
     same = np_.name in {"one", "ones"} or V.canonical(np_.name) == V.canonical(p.name) or np_.name == p.name
     if not same:
         return False
-    a, b = p.attributes, np_.attributes
-    differ = [f for f in ("color", "size", "material") if getattr(b, f) and getattr(a, f) != getattr(b, f)]
-    if not differ:
-        return False
-    said = [str(getattr(a, f)) for f in differ if getattr(a, f)] + [str(getattr(b, f)) for f in differ]
-    for f in differ:
-        setattr(a, f, None)
-    out.notes.append(
-        f"a choice between {' and '.join(said)} {p.name}s: any {p.name} is compared ({', '.join(differ)} not applied)"
-    )
-    return True
+    return _not_chosen(out, [p.attributes, np_.attributes])
+
+
+def _not_chosen(out: ParsedQuery, offered: list[TargetAttributes]) -> bool:
+    """Clear each of the target's attributes the ``offered`` ones give two or more values of (a
+    choice between them: no constraint), noting it; whether any was cleared."""
+    assert out.primary is not None
+    cleared = False
+    for f in _CHOSEN:
+        values = list(dict.fromkeys(v for v in (getattr(a, f) for a in offered) if v))
+        if len(values) > 1:
+            setattr(out.primary.attributes, f, None)
+            name, cleared = out.primary.name, True
+            out.notes.append(
+                f"a choice between {' and '.join(values)} {name}s: any {name} is compared ({f} not applied)"
+            )
+    return cleared
 
 
 def _larger(place: str, target: str) -> bool:
