@@ -113,3 +113,17 @@ def test_appositives_that_agree_are_merged_as_before() -> None:
     assert t is not None and (t.attributes.size, t.attributes.color) == ("tall", "white")
     t = parse_query("the mug, not the white one").primary
     assert t is not None and t.attributes.not_color == "white"
+
+
+@pytest.mark.parametrize(
+    ("query", "order"), [("the monitor on the right of the two", "max"), ("the chair on the left of the three", "min")]
+)
+def test_a_side_of_the_targets_own_group_is_a_lateral_ranking(query: str, order: str) -> None:
+    q = parse_query(query)
+    assert q.ranking is not None and (q.ranking.quantity, q.ranking.order) == ("lateral", order)
+    assert not q.supports
+
+
+def test_a_side_of_a_landmark_stays_a_relation() -> None:
+    q = parse_query("the chair on the left of the table")
+    assert q.ranking is None and [(s.name, s.relation) for s in q.supports] == [("table", "left_of")]

@@ -9,7 +9,7 @@ from finder.language import vocab as V
 from finder.language.relations import TABLE as RELATION_TABLE
 from finder.language.relations import relation
 from finder.language.wordnet import get_wordnet
-from finder.plan.grammar.words import _DETS, COMPARATIVES, NP_OPENERS
+from finder.plan.grammar.words import _DETS, COMPARATIVES, NP_OPENERS, NUMBERS
 
 # ---------------------------------------------------------------- ranking
 # ---------------------------------------------------------------- idioms rewritten before parsing
@@ -469,3 +469,14 @@ def softened(tok: list[str]) -> list[str]:
         out.append(tok[i])
         i += 1
     return out
+
+
+def side_of_group(tok: list[str]) -> list[str]:
+    """ "the monitor on the right of the two", "the chair on the left of the three chairs": a side
+    of the target's own group, not of a landmark ("of the table"): read as "on the right out of
+    the two"."""
+    for i in range(len(tok) - 5):
+        if tok[i : i + 2] == ["on", "the"] and tok[i + 2] in ("left", "right") and tok[i + 3 : i + 5] == ["of", "the"]:
+            if tok[i + 5] in NUMBERS and tok[i + 5] not in ("both", "pair"):
+                return [*tok[: i + 3], "out", *tok[i + 3 :]]
+    return tok

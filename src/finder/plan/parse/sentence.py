@@ -42,6 +42,7 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 REWRITES = (
     G.vocative,
     G.softened,
+    G.side_of_group,
     G.within_distance,
     G.far_side,
     G.goal_place,
