@@ -474,9 +474,10 @@ def softened(tok: list[str]) -> list[str]:
 def side_of_group(tok: list[str]) -> list[str]:
     """ "the monitor on the right of the two", "the chair on the left of the three chairs": a side
     of the target's own group, not of a landmark ("of the table"): read as "on the right out of
-    the two"."""
+    the two" (with the group's noun said, "of the two monitors", the relation reader sees it)."""
     for i in range(len(tok) - 5):
         if tok[i : i + 2] == ["on", "the"] and tok[i + 2] in ("left", "right") and tok[i + 3 : i + 5] == ["of", "the"]:
-            if tok[i + 5] in NUMBERS and tok[i + 5] not in ("both", "pair"):
+            named = i + 6 < len(tok) and V.canonical(V.singular(tok[i + 6])) is not None  # "of the two monitors"
+            if tok[i + 5] in NUMBERS and tok[i + 5] not in ("both", "pair") and not named:
                 return [*tok[: i + 3], "out", *tok[i + 3 :]]
     return tok
