@@ -147,3 +147,14 @@ def test_plan_notes_show_the_corrections():
     plan = RulePlanner().plan(req, LoopState(request=req), None, FinderConfig())
     assert plan.primary.name == "lamp"
     assert "lapm -> lamp" in plan.notes and "'cheers'" in plan.notes  # SearchPlan.notes: one string
+
+
+@needs_wordnet
+def test_a_word_before_an_object_is_corrected_only_to_a_word_that_can_describe_it():
+    # "ikea" is a name: "idea" (an abstraction) says nothing of the shelf, so the word is kept
+    assert normalize("the ikea shelf next to the bed").corrections == []
+    # colours, materials and things are still corrected there
+    assert normalize("the blakc lamp").corrections == [("blakc", "black")]
+    assert normalize("the woden chair").corrections == [("woden", "wooden")]
+    assert normalize("the cloothes cupboard").corrections == [("cloothes", "clothes")]
+    assert parse_query("the lowsst toy").corrections == [("lowsst", "lowest")]  # the grammar's words too

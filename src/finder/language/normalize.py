@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from finder.language import chat as C
 from finder.language import lexicon as L
 from finder.language import spelling as S
+from finder.language import vocab as V
 from finder.limits import MAX_CORRECTED_WORDS
 
 # a word, with an apostrophe ending kept on it ("lamp's", "isn't"); digits are words too
@@ -225,7 +226,36 @@ def _rewrite(text: str, toks: list[_Tok], tok: _Tok, known: frozenset[str]) -> s
     if m is None or len(m.group(1)) < 2 or _is_name(text, tok) or re.fullmatch(r"n['’]t", tok.word[-3:]):
         return None  # "doesn't", "isn't": the tokenizer's contractions
     fixed = S.correct(m.group(1), known, noun_slot=_noun_slot(toks, tok))
+    if fixed is not None and _before_object(toks, tok) and not _describes(fixed, known, _next_word(toks, tok)):
+        return None  # "the ikea shelf": a name before the object, no "idea" (a word that says nothing of it)
     return None if fixed is None else fixed + m.group(2)
+
+
+def _next_word(toks: list[_Tok], tok: _Tok) -> str:
+    kept = [t for t in toks if not t.drop]
+    k = kept.index(tok)
+    return kept[k + 1].word if k + 1 < len(kept) else ""
+
+
+def _before_object(toks: list[_Tok], tok: _Tok) -> bool:
+    """Whether the kept word after ``tok`` names an object ("shelf" after "ikea"): ``tok`` is then
+    its modifier, which a correction should make a word the reader reads."""
+    return _next_word(toks, tok) in S.object_words()
+
+
+def _describes(word: str, known: frozenset[str], noun: str) -> bool:
+    """Whether a correction before an object word can describe it: a word of the reader's own (a
+    colour, a material, a superlative: ``spelling.vocabulary_words`` and the caller's ``known``),
+    the first word of a name with the noun, an adjective, or a noun WordNet first reads as a thing
+    ("clothes", "club"); not an abstraction ("idea" for "ikea", "task", "deal")."""
+    if word in S.vocabulary_words() or word in known or V.canonical(f"{word} {noun}") is not None:
+        return True
+    from finder.language.wordnet import abstract_noun, get_wordnet
+
+    wn = get_wordnet()
+    if wn is None:
+        return True
+    return wn.is_adjective(word) or (wn.is_noun(word) and not abstract_noun(word))
 
 
 def _head_pronoun(text: str, toks: list[_Tok], tok: _Tok) -> str | None:
