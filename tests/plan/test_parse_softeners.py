@@ -127,3 +127,34 @@ def test_a_side_of_the_targets_own_group_is_a_lateral_ranking(query: str, order:
 def test_a_side_of_a_landmark_stays_a_relation() -> None:
     q = parse_query("the chair on the left of the table")
     assert q.ranking is None and [(s.name, s.relation) for s in q.supports] == [("table", "left_of")]
+
+
+def test_furniture_guessed_after_a_smaller_object_is_where_it_is_either_place() -> None:
+    q = parse_query("omg where did i put my laptop, maybe the desk or the couch")
+    assert q.primary is not None and q.primary.name == "laptop" and not q.choices
+    assert [(s.name, s.relation, s.either) for s in q.supports] == [("desk", "near", None), ("sofa", "near", "desk")]
+    q = parse_query("which is closer to the door, the sofa or the lamp")  # a choice stays a choice
+    assert [c.name for c in q.choices] == ["lamp"]
+
+
+@pytest.mark.parametrize(
+    ("query", "target"),
+    [
+        ("cn u fnd my phn pls its prob on the bed", "phone"),  # vowels dropped
+        ("the rmt on the sofa", "remote"),
+        ("look for a mug, prob in the kitchen, blueish", "mug"),
+    ],
+)
+def test_text_speak_without_vowels_and_loose_colours_are_read(query: str, target: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    if "blueish" in query:
+        assert q.primary.attributes.color == "blue"
+
+
+def test_the_digit_one_after_a_description_is_the_pronoun() -> None:
+    q = parse_query("wat about the lamp by the sofa? the tall 1")
+    assert q.primary is not None and q.primary.name == "lamp" and q.primary.attributes.size == "tall"
+    from finder.language.normalize import normalize
+
+    assert normalize("the lamp in bedroom 1").text == "the lamp in bedroom 1"  # a room's number stays

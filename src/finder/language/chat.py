@@ -138,6 +138,17 @@ OPENER_WORDS = frozenset(
         "wait",
         "also",
         "and",  # "oh and the lamp": a leading conjunction joins the query to talk before it
+        # interjections of surprise or annoyance: "omg where did i put my laptop"
+        "omg",
+        "ugh",
+        "argh",
+        "oops",
+        "whoops",
+        "gosh",
+        "jeez",
+        "damn",
+        "dang",
+        "lol",
     }
 )
 COMMA_OPENERS = frozenset({"right", "look", "now", "then", "like"})

@@ -160,7 +160,7 @@ def _chat_only(words: list[str], content: frozenset[str]) -> bool:
             chat = True  # the word after the subject pronoun is its verb, whatever else WordNet knows it as
         elif w in C.CHATTER_WORDS or w in C.OPENER_WORDS:
             chat = True
-        elif w in content or w in S.description_words() or S.graded(w):  # "which is softer, ..."
+        elif w in content or w in S.description_words() or S.graded(w) or _hue(w):  # "which is softer, ..."
             return False
         elif w in C.FUNCTION_WORDS:
             continue
@@ -317,6 +317,24 @@ def _rebuild(text: str, toks: list[_Tok]) -> str:
     return re.sub(r"\s{2,}", " ", s).strip()
 
 
+def _hue(word: str) -> str | None:
+    """The colour a word in -ish says ("blueish", "bluish" -> blue, "reddish" -> red), or None."""
+    if not word.endswith("ish") or len(word) < 6:
+        return None
+    stem = word[:-3]
+    for base in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else ""):
+        if base in L.COLORS:
+            return base
+    return None
+
+
+def _after_description(toks: list[_Tok], tok: _Tok) -> bool:
+    """Whether the kept word before ``tok`` is a colour, size or "other" ("the tall 1")."""
+    kept = [t for t in toks if not t.drop]
+    k = kept.index(tok)
+    return k > 0 and kept[k - 1].word in {*L.COLORS, *L.SIZES, "other", "last", "first"}
+
+
 def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()) -> Normalized:
     """Read ``query`` as described in the module docstring; ``known`` adds words never to change
     (and to correct to): the caller's grammar words; ``content`` the words among them that
@@ -342,7 +360,11 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
             continue
         if t.repl is not None:  # joined with its neighbour ("back pack")
             continue
-        if any(ch.isdigit() for ch in t.word) or t.word in C.TEXT_SPEAK:
+        if (hue := _hue(t.word)) is not None:  # "blueish", "reddish": the colour, said loosely
+            t.repl = hue
+        elif t.word == "1" and _after_description(toks, t):  # "the tall 1": the pronoun "one"
+            t.repl = "one"
+        elif any(ch.isdigit() for ch in t.word) or t.word in C.TEXT_SPEAK:
             t.repl = C.TEXT_SPEAK.get(t.word)  # "b4", "ur"; any other word with a digit is kept
         elif budget > 0 and not S.is_known(t.word.split("'")[0].split("’")[0], extra):
             budget -= 1

@@ -280,10 +280,41 @@ def sound_alike(word: str) -> str | None:
     return next(iter(found)) if len({V.singular(w) for w in found}) == 1 and len(found) == 1 else None
 
 
+def skeleton(word: str) -> str:
+    """``word``'s consonants, doubled ones single: "phone" and "phn" are "phn", "pillow" "plw"."""
+    return re.sub(r"(.)\1+", r"\1", re.sub(r"[aeiouy]", "", word))
+
+
+@cache
+def _by_skeleton() -> dict[str, frozenset[str]]:
+    """The words that alone name a category or a room (``object_words``), by ``skeleton``."""
+    out: dict[str, set[str]] = {}
+    for w in object_words():
+        out.setdefault(skeleton(w), set()).add(w)
+    return {k: frozenset(v) for k, v in out.items()}
+
+
+MIN_SKELETON_LETTERS = 3  # "bd" or "mg" are too short to say which word was meant
+
+
+def skeleton_alike(word: str) -> str | None:
+    """The one object word a word written without its vowels stands for ("phn" -> phone, "rmt" ->
+    remote, "tbl" -> table: text-speak drops vowels), or None (a word with a vowel, too short, or
+    standing for none or several words)."""
+    if len(word) < MIN_SKELETON_LETTERS or re.search(r"[aeiouy]", word):
+        return None
+    found = _by_skeleton().get(skeleton(word), frozenset())
+    forms = {V.singular(w) for w in found}
+    return min(found, key=len) if len(forms) == 1 else None
+
+
 def _best(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | None:
     """The single best candidate for an unknown ``word`` (module docstring), or None; in a noun
     slot (after a determiner or an adjective) never a closed-class word ("the pink toem" is no
     "the pink them"). An object word of the same sound (``sound_alike``: "fone") comes first."""
+    vowelless = skeleton_alike(word)  # "phn": the object word without its vowels
+    if vowelless is not None:
+        return vowelless
     short = len(word) <= 3
     alike = sound_alike(word) if len(word) >= 4 else None
     near = [(w, d) for w, d in _near(word, 1 if short else max_distance(word), extra) if w != word]

@@ -234,7 +234,7 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
             rest = _appositives(out, parts[1:], "or" in seg)
             _choices(out, seg, rest)
             _pronoun_named(out, rest)
-            _listed_places(out, rest)
+            _listed_places(out, rest, seg)
             continue
         parts = _appositives(out, parts, "or" in seg)
         before = len(out.supports)
@@ -418,6 +418,8 @@ def _appositive(out: ParsedQuery, part: list[str]) -> bool:
     return True
 
 
+# words that offer furniture after a smaller object as guesses at where it is, not as choices
+PLACE_GUESSES = frozenset({"where", "maybe", "probably", "perhaps", "possibly", "prob", "prolly"})
 REFERENCE_PREPS = frozenset({"to", "from", "than"})  # a phrase that names a ranking's reference, no choice
 
 
@@ -445,6 +447,8 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
         if p is None or not p.name or (p is said and _not_an_object(p) is not None):
             out.primary = np_
         elif V.canonical(np_.name) != V.canonical(p.name) and np_.name != p.name:
+            if out.ranking is None and PLACE_GUESSES & set(seg) and _larger(np_.name, p.name):
+                continue  # "where's my laptop, maybe the desk or the couch": where it is (``_listed_places``)
             if all(np_.name != c.name for c in out.choices):
                 out.choices.append(np_)
     if not out.choices:
@@ -494,13 +498,16 @@ def _larger(place: str, target: str) -> bool:
     return a is not None and V.CATEGORIES[a].size == "large" and (b is None or V.CATEGORIES[b].size != "large")
 
 
-def _listed_places(out: ParsedQuery, rest: list[list[str]]) -> None:
+def _listed_places(out: ParsedQuery, rest: list[list[str]], seg: list[str]) -> None:
     """ "blue mug, desk", "keys, kitchen table": a bare noun phrase after a comma, naming a larger
-    category than the target's and nothing else, says where the target is (near it); attribute
-    words alone after a comma describe the target ("the lamp, tall", "it is grey and small")."""
+    category than the target's and nothing else, says where the target is (near it); joined by
+    "or" in the subject's words ``seg`` ("my laptop, maybe the desk or the couch"), either place
+    answers. Attribute words alone after a comma describe the target ("the lamp, tall", "it is
+    grey and small")."""
     p = out.primary
     if p is None or out.choices:
         return
+    before = len(out.supports)
     for part in rest:
         if set(part) <= _ATTRIBUTE_WORDS:  # "the lamp, tall", "it is grey and small": the target's own
             said = TargetAttributes()
@@ -518,6 +525,8 @@ def _listed_places(out: ParsedQuery, rest: list[list[str]]) -> None:
         np_.relation, np_.clause = "near", " ".join(part)
         out.supports.append(np_)
         out.notes.append(f"{np_.clause!r}: a larger object listed after the target, read as where it is (near it)")
+    if len(out.supports) > before:
+        _alternatives(out, out.supports[before:], seg, False, None)
 
 
 def _pronoun_named(out: ParsedQuery, rest: list[list[str]]) -> None:
