@@ -158,3 +158,11 @@ def test_the_digit_one_after_a_description_is_the_pronoun() -> None:
     from finder.language.normalize import normalize
 
     assert normalize("the lamp in bedroom 1").text == "the lamp in bedroom 1"  # a room's number stays
+
+
+def test_a_part_word_whose_whole_is_a_room_is_no_landmark() -> None:
+    # "the stairs" is a room of the world; "the foot" alone names no object to look for
+    q = parse_query("the basket at the foot of the stairs")
+    assert q.primary is not None and q.primary.name == "basket" and not q.supports
+    q = parse_query("the pillow at the foot of the bed")  # a part of an object: that object
+    assert [s.name for s in q.supports] == ["bed"]

@@ -35,6 +35,7 @@ from finder.plan.parse.words import (
     LIGHT_NOUNS,
     NEGATORS,
     NOUN_TERMINATORS,
+    PART_NOUNS,
     PRONOUNS,
 )
 from finder.plan.rooms import room_kind
@@ -110,6 +111,9 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     said = [t for t in part if t not in DETERMINERS]
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
+        return
+    if not np_.known and np_.name in PART_NOUNS:  # "at the foot of the stairs" (a room): a part of nothing named
+        out.notes.append(f"not read: {clause!r} (a part of no object named: no landmark)")
         return
     if not np_.known and np_.name in G.GROUP_NOUNS:  # "the last chair in the row": its own group
         out.notes.append(f"not read: {clause!r} (the group of the target's own kind: no landmark)")
