@@ -166,3 +166,15 @@ def test_a_part_word_whose_whole_is_a_room_is_no_landmark() -> None:
     assert q.primary is not None and q.primary.name == "basket" and not q.supports
     q = parse_query("the pillow at the foot of the bed")  # a part of an object: that object
     assert [s.name for s in q.supports] == ["bed"]
+
+
+def test_a_scene_set_first_and_the_object_named_after_is_that_object() -> None:
+    q = parse_query("in the bedroom there is a bed with a nightstand on either side. the lamp is on the left nightstand.")
+    assert q.primary is not None and q.primary.name == "lamp"
+    assert [(s.name, s.relation) for s in q.supports] == [("nightstand", "on")]
+    assert q.primary.rooms == ["bedroom"]  # the scene's room
+    # a later sentence about another object that says where the target is stays a landmark
+    q = parse_query("there is a tall cabinet in the corner. it is next to the fridge. the cabinet is white.")
+    assert q.primary is not None and q.primary.name == "cabinet" and q.primary.attributes.color == "white"
+    q = parse_query("this is a brown chair. the table is next to it.")
+    assert q.primary is not None and q.primary.name == "chair"

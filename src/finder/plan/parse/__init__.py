@@ -45,6 +45,7 @@ from finder.plan.parse.scopes import _except_rooms
 from finder.plan.parse.sentence import (
     _about_other_object,
     _asked_after,
+    _scene_then_target,
     _bare_description,
     _described,
     _give_back,
@@ -192,6 +193,7 @@ def _named_after(tok: list[str]) -> list[str]:
 
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
+    first: list[str] = []  # the first sentence's words
     tokens = G.side_one(
         G.named_for(C.denials(C.fallbacks(C.contrasts(_except_rooms(tokenize(query))), PLACE_STARTS), PLACE_STARTS))
     )
@@ -203,7 +205,7 @@ def _parse_sentences(query: str) -> ParsedQuery:
             clause.notes.insert(0, repaired)
         subject = clause.primary
         if out is None:
-            out = clause
+            out, first = clause, sentence
         elif out.primary is None or not out.primary.name:
             earlier = out.primary.attributes if out.primary is not None else None
             if subject is not None and subject.name:
@@ -225,6 +227,8 @@ def _parse_sentences(query: str) -> ParsedQuery:
         elif out.promoted is not None and not clause.supports:
             _named_later(out, clause)
         elif _asked_after(out, clause, sentence):  # "there is a tv on the wall. find the cabinet below it"
+            pass
+        elif _scene_then_target(out, clause, sentence, first):  # "there is a bed ... . the lamp is on ..."
             pass
         else:
             _about_other_object(out, clause, " ".join(sentence))

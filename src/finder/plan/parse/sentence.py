@@ -258,3 +258,25 @@ def _asked_after(out: ParsedQuery, clause: ParsedQuery, sentence: list[str]) -> 
     out.ranking, out.group, out.choices = None, None, []
     _merge_clause(out, clause)
     return True
+
+
+def _scene_then_target(out: ParsedQuery, clause: ParsedQuery, sentence: list[str], first: list[str]) -> bool:
+    """A description that sets the scene first and names its object after ("in the bedroom there
+    is a bed with a nightstand on either side. the lamp is on the left nightstand"): the first
+    sentence presents an object ("there is", or said after its place), and a later one names
+    another known object with "the" and where it is, saying nothing of "it". The later object is
+    the target; the scene's object is noted, not measured. False (nothing changed) otherwise."""
+    subject = clause.primary
+    there = next((k for k, t in enumerate(first[:6]) if t == "there"), None)  # "(in the bedroom) there is"
+    presented = out.inverted or (there is not None and first[there + 1 : there + 2] in (["is"], ["are"], ["s"]))
+    if not presented or subject is None or out.primary is None or not clause.supports or clause.pronoun_relations:
+        return False
+    if sentence[:1] != ["the"] or not subject.known or any(t in ("it", "its", "itself") for t in sentence):
+        return False
+    out.notes.append(f"{out.primary.name!r} sets the scene: the object is {subject.name!r}, named after")
+    subject.rooms += [r for r in out.primary.rooms if r not in subject.rooms]  # the scene's room is its room
+    out.primary, out.supports, out.promoted = subject, [], None
+    out.primary_relation, out.primary_clause, out.structure_notes = None, "", []
+    out.ranking, out.group, out.choices = None, None, []
+    _merge_clause(out, clause)
+    return True
