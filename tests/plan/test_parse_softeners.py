@@ -169,7 +169,9 @@ def test_a_part_word_whose_whole_is_a_room_is_no_landmark() -> None:
 
 
 def test_a_scene_set_first_and_the_object_named_after_is_that_object() -> None:
-    q = parse_query("in the bedroom there is a bed with a nightstand on either side. the lamp is on the left nightstand.")
+    q = parse_query(
+        "in the bedroom there is a bed with a nightstand on either side. the lamp is on the left nightstand."
+    )
     assert q.primary is not None and q.primary.name == "lamp"
     assert [(s.name, s.relation) for s in q.supports] == [("nightstand", "on")]
     assert q.primary.rooms == ["bedroom"]  # the scene's room

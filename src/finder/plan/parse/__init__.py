@@ -45,12 +45,12 @@ from finder.plan.parse.scopes import _except_rooms
 from finder.plan.parse.sentence import (
     _about_other_object,
     _asked_after,
-    _scene_then_target,
     _bare_description,
     _described,
     _give_back,
     _merge_clause,
     _named_later,
+    _scene_then_target,
     parse_sentence,
 )
 from finder.plan.parse.target import _parts_as_details, _same_object
