@@ -33,7 +33,7 @@ pure-Python optimal-string-alignment distance gives the same results, more slowl
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from functools import cache
 
 from finder.language import chat as C
@@ -265,33 +265,24 @@ def sound_key(word: str) -> str:
 
 
 @cache
-def _by_sound() -> dict[str, frozenset[str]]:
-    """The words that alone name a category or a room (``object_words``), by ``sound_key``."""
+def _object_words_by(key: Callable[[str], str]) -> dict[str, frozenset[str]]:
+    """The words that alone name a category or a room (``object_words``), by ``key`` of each."""
     out: dict[str, set[str]] = {}
     for w in object_words():
-        out.setdefault(sound_key(w), set()).add(w)
+        out.setdefault(key(w), set()).add(w)
     return {k: frozenset(v) for k, v in out.items()}
 
 
 def sound_alike(word: str) -> str | None:
     """The one object word spelled differently with the same sound ("fone" -> phone), or None
     (none, or several that are not one word's forms)."""
-    found = {w for w in _by_sound().get(sound_key(word), ()) if w != word}
+    found = {w for w in _object_words_by(sound_key).get(sound_key(word), ()) if w != word}
     return next(iter(found)) if len({V.singular(w) for w in found}) == 1 and len(found) == 1 else None
 
 
 def skeleton(word: str) -> str:
     """``word``'s consonants, doubled ones single: "phone" and "phn" are "phn", "pillow" "plw"."""
     return re.sub(r"(.)\1+", r"\1", re.sub(r"[aeiouy]", "", word))
-
-
-@cache
-def _by_skeleton() -> dict[str, frozenset[str]]:
-    """The words that alone name a category or a room (``object_words``), by ``skeleton``."""
-    out: dict[str, set[str]] = {}
-    for w in object_words():
-        out.setdefault(skeleton(w), set()).add(w)
-    return {k: frozenset(v) for k, v in out.items()}
 
 
 MIN_SKELETON_LETTERS = 3  # "bd" or "mg" are too short to say which word was meant
@@ -303,7 +294,7 @@ def skeleton_alike(word: str) -> str | None:
     standing for none or several words)."""
     if len(word) < MIN_SKELETON_LETTERS or re.search(r"[aeiouy]", word):
         return None
-    found = _by_skeleton().get(skeleton(word), frozenset())
+    found = _object_words_by(skeleton).get(skeleton(word), frozenset())
     forms = {V.singular(w) for w in found}
     return min(found, key=len) if len(forms) == 1 else None
 
