@@ -180,3 +180,21 @@ def test_a_scene_set_first_and_the_object_named_after_is_that_object() -> None:
     assert q.primary is not None and q.primary.name == "cabinet" and q.primary.attributes.color == "white"
     q = parse_query("this is a brown chair. the table is next to it.")
     assert q.primary is not None and q.primary.name == "chair"
+
+
+def test_a_denied_detail_keeps_its_not() -> None:
+    # a detail is asked of a VLM verifier: "broken" would ask the opposite of what was said
+    t = parse_query("the chair that's not broken").primary
+    assert t is not None and t.attributes.other == ["not broken"]
+    t = parse_query("the mug that is not white").primary
+    assert t is not None and t.attributes.not_color == "white" and t.attributes.other == []
+
+
+@pytest.mark.parametrize(
+    "query",
+    ["the lamp, if it's not on the desk then on the shelf", "the keys, if they are not in the bowl then by the door"],
+)
+def test_if_not_one_place_then_another_is_either_place(query: str) -> None:
+    q = parse_query(query)
+    first, second = q.supports
+    assert second.either == first.name and not first.negated and not second.negated

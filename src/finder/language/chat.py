@@ -291,6 +291,20 @@ def _if_not(tokens: list[str], i: int) -> int:
     return j - i
 
 
+def _then_after(tokens: list[str], j: int) -> int | None:
+    """Where the "then" of "if it's not <place> then <place>" stands: a place said at ``j`` (no
+    place adverb: "if not there, then ..." is the other fallback) and a "then" before the sentence
+    ends; None otherwise."""
+    if j >= len(tokens) or tokens[j] in FALLBACK_TRAILS or tokens[j - 1] in _IF_PLACES:
+        return None
+    for k in range(j + 1, len(tokens)):
+        if tokens[k] in {".", "?", "!"}:
+            return None
+        if tokens[k] == "then":
+            return k
+    return None
+
+
 def fallbacks(tokens: list[str], one_before: frozenset[str] = frozenset()) -> list[str]:
     """The tokens with each fallback marker (``FALLBACK_MARKERS``, "if ... not ...") read as "or":
     "the lamp on the desk, or if not there the one by the bed" -> "the lamp on the desk or by the
@@ -300,6 +314,13 @@ def fallbacks(tokens: list[str], one_before: frozenset[str] = frozenset()) -> li
     i = 0
     while i < len(tokens):
         m = _if_not(tokens, i) or next((len(f) for f in FALLBACK_MARKERS if tuple(tokens[i : i + len(f)]) == f), 0)
+        then = _then_after(tokens, i + m) if m and tokens[i] == "if" else None
+        if then is not None:  # "the lamp, if it's not on the desk then on the shelf": desk or shelf
+            while out and out[-1] in {",", "."}:
+                out.pop()
+            out += [*tokens[i + m : then], "or"]
+            i = then + 1
+            continue
         if m and out and (m > 1 or tokens[i] == "if" or out[-1] in FALLBACK_LEADS):
             while out and out[-1] in FALLBACK_LEADS:
                 out.pop()

@@ -243,8 +243,9 @@ def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
             if clause and set(clause) <= _ATTRIBUTE_WORDS | NEGATORS and set(clause) & _ATTRIBUTE_WORDS:
                 return tokens[:i] + clause, []  # "the mug that is (not) white": the target's colour
             said = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | RELATIVES | DETERMINERS]
-            said = [t for t in said if t != "," and t not in PRONOUNS and t not in C.FUNCTION_WORDS]
-            return tokens[:i], [" ".join(said)] if said else []
+            said = [t for t in said if t != "," and t not in PRONOUNS and (t not in C.FUNCTION_WORDS or t in NEGATORS)]
+            said = [] if all(t in NEGATORS for t in said) else said  # "the mug that is not": nothing said
+            return tokens[:i], [" ".join(said)] if said else []  # "the chair that's not broken": "not broken"
     return tokens, []
 
 
