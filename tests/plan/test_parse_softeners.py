@@ -198,3 +198,11 @@ def test_if_not_one_place_then_another_is_either_place(query: str) -> None:
     q = parse_query(query)
     first, second = q.supports
     assert second.either == first.name and not first.negated and not second.negated
+
+
+def test_outside_an_object_is_by_it_and_outside_a_room_is_not_in_it() -> None:
+    q = parse_query("the dustbin outside the back door")
+    assert q.primary is not None and q.primary.name == "trash can"  # never the door
+    assert [(s.name, s.relation) for s in q.supports] == [("door", "near")]
+    q = parse_query("the mug outside the kitchen")
+    assert not q.supports and any(m.negated and m.values == ["kitchen"] for m in q.mentions)

@@ -142,6 +142,8 @@ TABLE: tuple[RelationDef, ...] = (
             "off",  # "pick up the toy off the floor", "the glass that fell off the table"
             "off of",
             "out of",  # "get the bowl out of the cupboard"
+            "outside",  # "the bin outside the back door": by it, on its other side ("outside the kitchen": a room's negation)
+            "outside of",
         ),
         negated_words=("far from", "far away from", "away from", "without"),
         inverse="near",
