@@ -161,3 +161,24 @@ def test_an_unmarked_phrase_prefers_the_targets_own_reading():
     )
     by = {c.candidate_key: c for c in ctx.cards}
     assert relation_term(by["L2"], ctx) == relation_term(by["L0"], ctx)
+
+
+@pytest.mark.parametrize(
+    "query", ["the book on the table that has the lamp on it", "the book on the table with a lamp on it"]
+)
+def test_what_a_holder_has_may_be_the_holders_and_is_read_both_ways(query):
+    # "with a lamp on it" after "on the table": the table holds the lamp (the book does not), so a
+    # book on the table holding the lamp is borne out by the table's reading and never contradicted
+    p = parse_query(query)
+    clause = next(s for s in p.supports if s.name == "lamp")
+    assert (clause.relation, clause.of, clause.unmarked) == ("holds", "table", True)
+    book = cand("B", (2.4, 0.1, 0.7), (2.7, 0.4, 0.75), "book")
+    plan = SearchPlan(
+        primary=TargetSpec(name="book", role="primary", phrases=["book", "book"]),
+        supports=[support("table", "on"), support("lamp", "holds", of="table")],
+    )
+    plan.supports[1].relation.unmarked = True
+    supports = {"table": [LONG_TABLE, FAR_TABLE], "lamp": [LAMP_FAR_END]}
+    ctx = GeometricEvidenceBuilder().build(SCENE, FinderRequest(query="q"), plan, [book], supports, 0, FinderConfig())
+    held = next(r for r in ctx.cards[0].support_relations if r.support_target == "lamp")
+    assert held.satisfied is True and held.metrics["one_hop"] == 0.0

@@ -248,7 +248,8 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
         _between_structure(out, rel, parts, added)
         _alternatives(out, added, seg, negated, out.supports[before - 1] if or_before and before else None)
         or_before = _ends_with_or(seg)
-        unmarked = host is None and bare is not None and rel in R.PROXIMITY and not negated
+        # "the book on the table with a lamp on it": what the holder has may be the holder's too
+        unmarked = host is None and bare is not None and (rel in R.PROXIMITY or rel == "holds") and not negated
         for np_ in added if host is not None or unmarked else []:
             np_.of, np_.unmarked = (host or bare).name, unmarked  # type: ignore[union-attr]
             out.notes.append(f"{np_.clause!r} may describe the {np_.of}: both readings are measured")
