@@ -6,6 +6,7 @@ from __future__ import annotations
 from finder.language import floors as F
 from finder.language import lexicon as L
 from finder.language import vocab as V
+from finder.language.wordnet import get_wordnet
 from finder.plan import grammar as G
 from finder.plan.parse.model import ParsedQuery, ScopeMention
 from finder.plan.parse.words import BOUNDARY, DETERMINERS, FILLERS, NOUN_TERMINATORS, PRONOUNS, ROOM_PREPS
@@ -213,7 +214,5 @@ def _participle(tokens: list[str], k: int) -> bool:
         return False
     if w in L.COLORS or w in L.SIZES:  # "red" is no participle
         return False
-    from finder.language.wordnet import get_wordnet
-
     wn = get_wordnet()
     return wn is not None and bool(wn.verb_bases(w))

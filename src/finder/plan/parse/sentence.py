@@ -253,10 +253,7 @@ def _asked_after(out: ParsedQuery, clause: ParsedQuery, sentence: list[str]) -> 
         f"{clause.primary.name!r} asked for after: the {landmark.name} is its landmark"
         + (f" ({', '.join(repr(e) for e in earlier)} said of the {landmark.name}, not measured)" if earlier else "")
     )
-    out.primary, out.supports = clause.primary, [landmark]
-    out.primary_relation, out.primary_clause, out.structure_notes = None, "", []
-    out.ranking, out.group, out.choices = None, None, []
-    _merge_clause(out, clause)
+    _read_instead(out, clause, [landmark])
     return True
 
 
@@ -275,8 +272,14 @@ def _scene_then_target(out: ParsedQuery, clause: ParsedQuery, sentence: list[str
         return False
     out.notes.append(f"{out.primary.name!r} sets the scene: the object is {subject.name!r}, named after")
     subject.rooms += [r for r in out.primary.rooms if r not in subject.rooms]  # the scene's room is its room
-    out.primary, out.supports, out.promoted = subject, [], None
+    _read_instead(out, clause, [])
+    return True
+
+
+def _read_instead(out: ParsedQuery, clause: ParsedQuery, supports: list[ParsedTarget]) -> None:
+    """The later sentence's object is the target (``_asked_after``, ``_scene_then_target``): what
+    the earlier sentence said of its own object goes, but for ``supports``; the scopes stay."""
+    out.primary, out.supports, out.promoted = clause.primary, supports, None
     out.primary_relation, out.primary_clause, out.structure_notes = None, "", []
     out.ranking, out.group, out.choices = None, None, []
     _merge_clause(out, clause)
-    return True
