@@ -206,3 +206,23 @@ def test_outside_an_object_is_by_it_and_outside_a_room_is_not_in_it() -> None:
     assert [(s.name, s.relation) for s in q.supports] == [("door", "near")]
     q = parse_query("the mug outside the kitchen")
     assert not q.supports and any(m.negated and m.values == ["kitchen"] for m in q.mentions)
+
+
+@pytest.mark.parametrize(
+    ("query", "field"),
+    [
+        ("the blue or green mug", "color"),
+        ("the mug, blue or green", "color"),
+        ("the blue mug, or maybe green", "color"),
+        ("the tall or short lamp", "size"),
+    ],
+)
+def test_values_offered_with_or_are_no_constraint_and_a_colour_is_never_the_target(query: str, field: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name in {"mug", "lamp"} and not q.choices
+    assert getattr(q.primary.attributes, field) is None
+
+
+def test_a_detail_said_as_the_one_it_is_not_is_its_colour_not() -> None:
+    t = parse_query("the towel that is not the white one").primary
+    assert t is not None and t.attributes.not_color == "white" and t.attributes.other == []

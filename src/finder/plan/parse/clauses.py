@@ -235,7 +235,7 @@ def _read_segments(out: ParsedQuery, tok: list[str]) -> None:
             parts = _fronted_target(out, seg, parts)
         if rel is None:
             out.primary = _subject(out, parts[0]) if parts else None
-            rest = _appositives(out, parts[1:], "or" in seg)
+            rest = _attribute_alternatives(out, seg, _appositives(out, parts[1:], "or" in seg))
             _choices(out, seg, rest)
             _pronoun_named(out, rest)
             _listed_places(out, rest, seg)
@@ -480,6 +480,42 @@ def _attribute_choice(out: ParsedQuery, np_: ParsedTarget | None) -> bool:
     return _not_chosen(out, [p.attributes, np_.attributes])
 
 
+_HEDGES = frozenset({"or", "maybe", "perhaps", "probably", "possibly"})
+
+
+def _attribute_alternatives(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> list[list[str]]:
+    """ "the blue or green mug", "the mug, blue or green", "the blue mug, or maybe green": values
+    of one attribute offered with "or" are no constraint (``_not_chosen``), and a colour word is
+    never the target or a choice ("the blue" before "or green mug" is the mug's). The parts left."""
+    p = out.primary
+    if "or" not in seg or p is None:
+        return rest
+    offered = [p.attributes]
+    if p.name in _ATTRIBUTE_WORDS:  # "the blue or green mug": the subject was the colour alone
+        named = next(
+            (n for n in map(parse_np, rest) if n is not None and n.name and n.name not in _ATTRIBUTE_WORDS), None
+        )
+        if named is None:
+            return rest
+        lone = TargetAttributes()
+        _read_attributes([p.name], [False], lone)
+        out.primary, offered, p = named, [lone, named.attributes], named
+        rest = [r for r in rest if parse_np(r) is not named and " ".join(r) != named.text]
+    kept = []
+    for part in rest:
+        words = [t for t in part if t not in DETERMINERS and t not in _HEDGES]
+        if words and set(words) <= _ATTRIBUTE_WORDS:
+            said = TargetAttributes()
+            _read_attributes(words, [False] * len(words), said)
+            offered.append(said)
+        else:
+            kept.append(part)
+    if len(offered) > 1 and not _not_chosen(out, offered):
+        for said in offered[1:]:
+            _merge_attributes(p.attributes, said)
+    return kept
+
+
 def _not_chosen(out: ParsedQuery, offered: list[TargetAttributes]) -> bool:
     """Clear each of the target's attributes the ``offered`` ones give two or more values of (a
     choice between them: no constraint), noting it; whether any was cleared."""
@@ -491,7 +527,7 @@ def _not_chosen(out: ParsedQuery, offered: list[TargetAttributes]) -> bool:
             setattr(out.primary.attributes, f, None)
             name, cleared = out.primary.name, True
             out.notes.append(
-                f"a choice between {' and '.join(values)} {name}s: any {name} is compared ({f} not applied)"
+                f"a choice between {' and '.join(values)} {name}s: any {name} may answer ({f} not applied)"
             )
     return cleared
 

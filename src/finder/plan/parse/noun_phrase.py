@@ -240,6 +240,8 @@ def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
     for i in range(1, len(tokens)):
         if (tokens[i] in RELATIVES or tokens[i] == "where") and _after_category(tokens, i):  # "where we keep"
             clause = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | _DEGREE]
+            if clause[-1:] == ["one"]:  # "that is not the white one": the colour it is not
+                clause = [t for t in clause[:-1] if t not in DETERMINERS]
             if clause and set(clause) <= _ATTRIBUTE_WORDS | NEGATORS and set(clause) & _ATTRIBUTE_WORDS:
                 return tokens[:i] + clause, []  # "the mug that is (not) white": the target's colour
             said = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | RELATIVES | DETERMINERS]
