@@ -212,11 +212,16 @@ NOUN_SLOT_WORDS = frozenset({"the", "a", "an", *L.COLORS, *L.SIZES}) - {"long", 
 HEAD_PRONOUNS = frozenset({"she", "he", "him", "they", "them", "we", "us", "you", "it"})
 
 
-def _noun_slot(toks: list[_Tok], tok: _Tok) -> bool:
-    """Whether the kept word before ``tok`` is an article, a colour or a size word."""
+def _kept_around(toks: list[_Tok], tok: _Tok) -> tuple[str, str]:
+    """The kept words right before and after ``tok`` ("" at either end)."""
     kept = [t for t in toks if not t.drop]
     k = kept.index(tok)
-    return k > 0 and kept[k - 1].word in NOUN_SLOT_WORDS
+    return (kept[k - 1].word if k else "", kept[k + 1].word if k + 1 < len(kept) else "")
+
+
+def _noun_slot(toks: list[_Tok], tok: _Tok) -> bool:
+    """Whether the kept word before ``tok`` is an article, a colour or a size word."""
+    return _kept_around(toks, tok)[0] in NOUN_SLOT_WORDS
 
 
 def _rewrite(text: str, toks: list[_Tok], tok: _Tok, known: frozenset[str]) -> str | None:
@@ -226,21 +231,10 @@ def _rewrite(text: str, toks: list[_Tok], tok: _Tok, known: frozenset[str]) -> s
     if m is None or len(m.group(1)) < 2 or _is_name(text, tok) or re.fullmatch(r"n['’]t", tok.word[-3:]):
         return None  # "doesn't", "isn't": the tokenizer's contractions
     fixed = S.correct(m.group(1), known, noun_slot=_noun_slot(toks, tok))
-    if fixed is not None and _before_object(toks, tok) and not _describes(fixed, known, _next_word(toks, tok)):
+    noun = _kept_around(toks, tok)[1]  # an object word after it ("shelf" after "ikea"): a modifier
+    if fixed is not None and noun in S.object_words() and not _describes(fixed, known, noun):
         return None  # "the ikea shelf": a name before the object, no "idea" (a word that says nothing of it)
     return None if fixed is None else fixed + m.group(2)
-
-
-def _next_word(toks: list[_Tok], tok: _Tok) -> str:
-    kept = [t for t in toks if not t.drop]
-    k = kept.index(tok)
-    return kept[k + 1].word if k + 1 < len(kept) else ""
-
-
-def _before_object(toks: list[_Tok], tok: _Tok) -> bool:
-    """Whether the kept word after ``tok`` names an object ("shelf" after "ikea"): ``tok`` is then
-    its modifier, which a correction should make a word the reader reads."""
-    return _next_word(toks, tok) in S.object_words()
 
 
 def _describes(word: str, known: frozenset[str], noun: str) -> bool:
@@ -330,9 +324,7 @@ def _hue(word: str) -> str | None:
 
 def _after_description(toks: list[_Tok], tok: _Tok) -> bool:
     """Whether the kept word before ``tok`` is a colour, size or "other" ("the tall 1")."""
-    kept = [t for t in toks if not t.drop]
-    k = kept.index(tok)
-    return k > 0 and kept[k - 1].word in {*L.COLORS, *L.SIZES, "other", "last", "first"}
+    return _kept_around(toks, tok)[0] in {*L.COLORS, *L.SIZES, "other", "last", "first"}
 
 
 def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()) -> Normalized:

@@ -296,12 +296,17 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             said = [tok[start], *tok[i : i + 1], *tok[j:end]] if start < i else [*tok[i : i + 1], *tok[j:end]]
             kept = tuple(w for w in [*tok[start + 1 : i], *tok[i + 1 : j]] if w != "else" and w not in LIGHT_DETS)
             return PurposeSpan(start, end, " ".join(said), " ".join(tok[j:end]), kept)
-        ahead = _after_adjectives(tok, i)  # the adjectives of "a good spot": go on to the head
-        before_head = ahead > i and ahead < len(tok) and tok[ahead] in LIGHT_HEADS and _det_before(tok, ahead) < ahead
         if t not in LEAD_WORDS and "and" not in tok[i:] and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS):
-            if not before_head:
+            if not _before_light_head(tok, i):
                 return None
     return None
+
+
+def _before_light_head(tok: list[str], i: int) -> bool:
+    """Whether ``tok[i]`` opens the adjectives of a light noun after its determiner ("good" in "a
+    good spot to read"): the search goes on to the noun."""
+    ahead = _after_adjectives(tok, i)
+    return i < ahead < len(tok) and tok[ahead] in LIGHT_HEADS and _det_before(tok, ahead) < ahead
 
 
 def _det_before(tok: list[str], i: int) -> int:
