@@ -77,6 +77,8 @@ class RelationDef:
 # "full of books", "filled with toys": what is on or in the target ("the box full of tissues"
 # names a tissue box, ``finder.plan.parse``)
 CONTENTS_WORDS = ("full of", "filled with", "packed with")
+# the verbs of holding, said in a relative clause ("the rack that holds the towels")
+CONTENTS_VERBS = ("holds", "contains", "carries", "supports")
 TABLE: tuple[RelationDef, ...] = (
     RelationDef(
         "on",
@@ -113,7 +115,7 @@ TABLE: tuple[RelationDef, ...] = (
     RelationDef(
         "holds",
         "contact",
-        ("holding", "carrying", "containing", "supporting", "bearing", *CONTENTS_WORDS),
+        ("holding", "carrying", "containing", "supporting", "bearing", *CONTENTS_WORDS, *CONTENTS_VERBS),
         measure="holds",
         benchmarked=True,
     ),

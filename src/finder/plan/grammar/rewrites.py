@@ -39,8 +39,10 @@ QUESTION_TAILS.sort(key=len, reverse=True)
 
 def drop_question_tail(tok: list[str]) -> list[str]:
     """ "where the lamp on the desk go" -> "where the lamp on the desk": a where-question's final
-    verb (``QUESTION_TAILS``), when "where" is among the first four words."""
-    if "where" not in tok[:4]:
+    verb (``QUESTION_TAILS``), when "where" is among the first four words and opens no clause on
+    a noun ("the shelf where the books go": ``where_is``)."""
+    at = tok.index("where") if "where" in tok[:4] else None
+    if at is None or (at >= 2 and tok[at - 2] in _DETS):
         return tok
     for tail in QUESTION_TAILS:
         n = len(tail)
@@ -293,14 +295,21 @@ def within_distance(tok: list[str]) -> list[str]:
 
 # the verbs that end "the table where the laptop is": the object is there
 WHERE_VERBS = frozenset({"is", "are", "s", "sits", "sit", "stands", "goes", "go", "lives", "live", "belongs", "belong"})
+WHERE_VERBS |= {"hang", "hangs", "hung", "lie", "lies", "rest", "rests", "stay", "stays", "stand", "sat", "stood"}
 
 
 def where_is(tok: list[str]) -> list[str]:
     """ "the table where the laptop is", "the shelf where the books go": a category, "where", a
     noun phrase and a verb of being there say the object is at the category's place, read as by it
-    ("the table by the laptop"). Not a clause with a subject pronoun ("where we keep the plates")."""
+    ("the table by the laptop"); so does a noun WordNet knows after an article ("the stand where
+    the tv is"). Not a clause with a subject pronoun ("where we keep the plates")."""
+    wn = get_wordnet()
     for i in range(1, len(tok) - 3):
-        if tok[i] != "where" or V.canonical(tok[i - 1]) is None or tok[i + 1] not in _DETS:
+        if tok[i] != "where" or tok[i + 1] not in _DETS:
+            continue
+        place = tok[i - 1] in L.STRUCTURES or V.room_type(tok[i - 1]) is not None  # "the room where the tv is"
+        noun = i > 1 and tok[i - 2] in _DETS and not place and wn is not None and wn.is_noun(tok[i - 1])
+        if V.canonical(tok[i - 1]) is None and not noun:
             continue
         end = next((k for k in range(i + 2, len(tok)) if tok[k] in WHERE_VERBS), None)
         rest = tok[end + 1 :] if end is not None else []

@@ -15,6 +15,7 @@ from finder.plan import objecthood as O
 from finder.plan.parse.model import ParsedQuery, ParsedRanking, ParsedTarget, ScopeMention
 from finder.plan.parse.noun_phrase import (
     NOUN_POSITION,
+    _after_object,
     _head_span,
     _merge_attributes,
     _negated,
@@ -37,6 +38,7 @@ from finder.plan.parse.words import (
     NOUN_TERMINATORS,
     PART_NOUNS,
     PRONOUNS,
+    RELATIVES,
 )
 from finder.plan.rooms import room_kind
 from finder.state import RelationSpec, RelationType, TargetAttributes
@@ -610,6 +612,8 @@ def _lead_words(tok: list[str], wrapper: str = "") -> int:
         return k  # "i lost track of a white bowl", "took care of the plant": a verb, a bare noun, "of"
     if not lead or not rest or lead[-1] == "of" or any(t in PRONOUNS for t in lead) or _head_span(lead):
         return 0  # "which flora is the (tallest)": no noun after the determiner
+    if any((t in RELATIVES or t == "where") and _after_object(lead, j) for j, t in enumerate(lead)):
+        return 0  # "the drawer where i keep my socks": an object, then a clause on it
     return 0 if any(_match_room(lead, i) for i in range(len(lead))) else k
 
 

@@ -224,9 +224,33 @@ def _a_thing(word: str) -> bool:
     return word.isalpha() and word not in C.FUNCTION_WORDS and bool(O.concrete(V.singular_phrase(word)))
 
 
+def _unknown_noun(word: str) -> bool:
+    """A word WordNet does not know at all, no closed-class word: in noun position, a noun ("the
+    whiteboard that ...")."""
+    wn = get_wordnet()
+    if not word.isalpha() or word in C.FUNCTION_WORDS or wn is None or wn.is_noun(word) or wn.verb_bases(word):
+        return False
+    return not wn.is_adjective(word)
+
+
 def _after_category(tokens: list[str], i: int) -> bool:
     """Whether the words right before ``tokens[i]`` end with a category's name."""
     return any(V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i))
+
+
+def _after_object(tokens: list[str], i: int) -> bool:
+    """Whether the words right before ``tokens[i]`` end with a noun phrase that names an object:
+    a category's name, or a determiner and then, at most two words on, a noun WordNet reads as a
+    concrete thing ("the drawer where", "a rack that": "drawer" is no category, but an object), or
+    that noun first (the sentence's wrapper and article already cut: "rack that holds")."""
+    if _after_category(tokens, i):
+        return True
+    if i < 1 or not (_a_thing(tokens[i - 1]) or _unknown_noun(tokens[i - 1])):
+        return False
+    if i == 1:
+        return True
+    start = next((k for k in range(i - 2, max(-1, i - 4), -1) if tokens[k] in DETERMINERS), None)
+    return start is not None and not any(t in RELATIVES or t in PRONOUNS for t in tokens[start + 1 : i])
 
 
 def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
@@ -238,7 +262,7 @@ def _cut_relative_clause(tokens: list[str]) -> tuple[list[str], list[str]]:
     if at is not None:
         return tokens[:at], [" ".join(tokens[at:])]
     for i in range(1, len(tokens)):
-        if (tokens[i] in RELATIVES or tokens[i] == "where") and _after_category(tokens, i):  # "where we keep"
+        if (tokens[i] in RELATIVES or tokens[i] == "where") and _after_object(tokens, i):  # "where we keep"
             clause = [t for t in tokens[i + 1 :] if t not in _AUXILIARIES | FILLERS | _DEGREE]
             if clause[-1:] == ["one"]:  # "that is not the white one": the colour it is not
                 clause = [t for t in clause[:-1] if t not in DETERMINERS]
@@ -381,14 +405,17 @@ NOUN_FILLERS = {"stand", "stands", "set", "sets", "rest", "rests"}
 def _noun_filler(tokens: list[str]) -> int | None:
     """Index of a last word that reads as a filler verb but is the compound's head noun ("the tv
     stand", "the hat stand", "the bedside stand pushed": the compound names a category, and filler
-    words may follow it), else None ("where does it stand")."""
+    words may follow it) or a thing's noun after a determiner ("the stand"), else None ("where
+    does it stand")."""
     end = len(tokens)
     while end > 2 and tokens[end - 1] in FILLERS - NOUN_FILLERS:
         end -= 1
     tokens = tokens[:end]
-    if len(tokens) < 2 or tokens[-1] not in NOUN_FILLERS:
+    if not tokens or tokens[-1] not in NOUN_FILLERS:
         return None
-    prev = tokens[-2]
+    prev = tokens[-2] if len(tokens) > 1 else "the"  # the sentence's article already cut ("the stand")
+    if prev in DETERMINERS and _a_thing(tokens[-1]):  # "the stand where the tv is": a noun after "the"
+        return len(tokens) - 1
     if prev in DETERMINERS | FILLERS | PRONOUNS | NEGATORS or prev in L.RELATIONS:
         return None
     compound = f"{prev} {tokens[-1]}"
