@@ -288,6 +288,10 @@ class TargetSpec(StateModel):
     # the use the query named the object by ("something to drink tea out of"; the reader's purpose
     # reading): any category serving it nearly as well as the best answers (finder.language.purpose)
     purpose: str = ""
+    # the query's own word for the object where the reader read it as another category ("rack"
+    # read as shelf, "crate" as box): detected as well, so a detector whose labels hold the word
+    # (a ScanNet "rack", an open-vocabulary model) finds what was named; a label equal to it matches
+    said: str = ""
 
     @model_validator(mode="after")
     def _support_needs_policy(self) -> TargetSpec:

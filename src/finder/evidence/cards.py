@@ -226,7 +226,7 @@ def either_place(plan: SearchPlan, evidence: list[SupportRelationEvidence]) -> l
 def label_similarity(fn: Callable[[str, str], float], label: str, target: TargetSpec) -> float:
     """Best similarity of a detector label to the target's name or phrases, in [0, 1]; with other
     categories that answer as well (``TargetSpec.any_of``), the best over them all."""
-    names = [target.name, *target.phrases, *target.any_of]
+    names = [target.name, *target.phrases, *target.any_of, *([target.said] if target.said else [])]
     if label.strip().lower() in {n.strip().lower() for n in names}:
         return 1.0
     sim = float(min(1.0, max(0.0, max(fn(label, n) for n in names))))

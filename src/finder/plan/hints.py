@@ -129,7 +129,7 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
     phrases = list(target.phrases)
     if n <= len(phrases):
         base = phrases[:n] + choice_phrases(target, n)
-        return base + check_phrases(target, base)
+        return said_phrase(target, base) + check_phrases(target, base)
     used = {V.normalize(p) for p in phrases}
     head = target.name.split()[-1]
     extra = [*L.alternative_phrases(target.name, used=phrases), *L.phrases_for(target.name), f"{head} object"]
@@ -140,7 +140,15 @@ def detection_phrases(target: TargetSpec, config: FinderConfig) -> list[str]:
             used.add(V.normalize(p))
             phrases.append(p)
     base = phrases + choice_phrases(target, n)
-    return base + check_phrases(target, base)
+    return said_phrase(target, base) + check_phrases(target, base)
+
+
+def said_phrase(target: TargetSpec, have: list[str]) -> list[str]:
+    """``have`` and then the query's own word for the target (``TargetSpec.said``) where ``have``
+    lacks it: beyond the phrase budget, as it names what was asked for in the user's words."""
+    if not target.said or V.normalize(target.said) in {V.normalize(p) for p in have}:
+        return have
+    return [*have, target.said]
 
 
 def check_phrases(target: TargetSpec, have: list[str]) -> list[str]:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.kinds import general_kinds
 from finder.language.wordnet import missing_reason
@@ -113,6 +114,20 @@ def _purpose(np_: ParsedTarget) -> list[str]:
     in turn as the other readings of a word are."""
     res = np_.resolution
     return list(res.others) if res is not None and res.source.startswith("purpose") else []
+
+
+def said_word(np_: ParsedTarget, name: str) -> str:
+    """The query's own word for ``np_`` where the reader read it as another category than the
+    name searched ("rack" as shelf, "crate" as box: ``TargetSpec.said``); "" for a word that is the
+    name itself, a phrase of the name's own set, a typo corrected ("lapm"), a purpose phrase, or
+    a word looked for as itself first (a tentative reading: its name is the word)."""
+    res = np_.resolution
+    if res is None or res.tentative or res.source.startswith(("purpose", L.TYPO_SOURCE)):
+        return ""
+    word = V.singular_phrase(res.word)
+    if not word or V.canonical(word) is not None or word == V.singular_phrase(name):
+        return ""
+    return "" if word in {V.singular_phrase(p) for p in L.phrases_for(name)} else V.normalize(res.word)
 
 
 def _choice_names(parsed: ParsedQuery, primary: str) -> list[str]:

@@ -112,6 +112,7 @@ from finder.plan.plan_text import (
     _ranking_text,
     _relation_text,
     _split,
+    said_word,
 )
 from finder.plan.support_policy import adaptive_support_policy
 
@@ -176,6 +177,7 @@ class RulePlanner(Planner):
             alternatives=[r for r in readings if r != name and not serving],
             any_of=_choice_names(parsed, name) + [c for c in serving if c != name],
             purpose=_purpose_text(primary_np),
+            said=said_word(primary_np, name),
         )
         primary, checks = with_checks(primary, state, config)
         effects.extend(checks)
@@ -199,15 +201,16 @@ class RulePlanner(Planner):
         soft = [s for s in soft if s.name not in excluded]  # "not in the bathroom": no likely room there
         scope_plan = self._budgets(hard, soft, config, self._support_share(supports, config))
         scope_plan.explored_constraints = explored
-        extra = [
-            f"{t.name}: +{', '.join(detection_phrases(t, config)[2:])}"
-            for t in [primary, *supports]
-            if len(detection_phrases(t, config)) > 2
-        ]
+        extra = {t.name: [p for p in detection_phrases(t, config)[2:] if p != t.said] for t in [primary, *supports]}
+        extra = {k: v for k, v in extra.items() if v}
         if extra:
             notes.append(
-                f"phrase budget {config.primary_phrases}/{config.support_phrases}: also detecting " + "; ".join(extra)
+                f"phrase budget {config.primary_phrases}/{config.support_phrases}: also detecting "
+                + "; ".join(f"{k}: +{', '.join(v)}" for k, v in extra.items())
             )
+        notes += [
+            f"{t.said!r} is detected too (the query's own word for {t.name})" for t in [primary, *supports] if t.said
+        ]
         goals = self._goals(primary, supports, parsed.structure_notes, hard, request, ranking)
         plan = SearchPlan(
             primary=primary,
@@ -418,6 +421,7 @@ class RulePlanner(Planner):
             support_policy=SupportPolicy(
                 semantic_type=semantic, execution_mode=mode, expected_value=round(min(1.0, value), 3)
             ),
+            said=said_word(np_, np_.name),
         )
 
     @staticmethod
