@@ -400,9 +400,9 @@ def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset())
             genus, src = _by_gloss(wn, offset), "wordnet gloss"
             if genus is None and rank == 0:  # only a word's first sense names its whole
                 genus, src = _by_holonym(wn, offset), "wordnet holonym"
-            if genus:
+            if genus:  # a gloss's genus is tentative: the word itself first ("stand": a small table)
                 key = (-fit, sense_rank, 1, 0 if _in_phrase_sets(word, genus) else 1, rank)
-                found.append((key, Resolution(word, genus, src, 1)))
+                found.append((key, Resolution(word, genus, src, 1, tentative=src == "wordnet gloss")))
     if not found:
         return None
     ranked = [r for _, r in sorted(found, key=lambda kv: kv[0])]

@@ -239,10 +239,13 @@ def target_check(name: str, query: str) -> str | None:
 def colour_compound(colour: str, word: str) -> bool:
     """Whether a colour word and the head noun after it are one name WordNet knows, spaced or
     joined ("the light bulb", "the black board"), and no vocabulary category is that noun alone
-    ("the white mug" keeps its colour; "a black ash bin" is black: "ash" is not its head)."""
+    ("the white mug" keeps its colour; "a black ash bin" is black: "ash" is not its head); "light"
+    before any noun that is no category names what gives light ("the light switch")."""
     wn = get_wordnet()
     if wn is None or V.canonical(word) or word in L.COLORS:
         return False
+    if colour == "light" and wn.is_noun(word):  # "the light switch", "the light fixture": of light, no shade
+        return True
     return any(wn.is_noun(w) for w in (f"{colour} {word}", f"{colour}{word}"))
 
 

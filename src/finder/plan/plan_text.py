@@ -11,7 +11,7 @@ import numpy as np
 from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.kinds import general_kinds
-from finder.language.wordnet import missing_reason
+from finder.language.wordnet import get_wordnet, missing_reason
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget
 from finder.state import (
     GroupSpec,
@@ -124,10 +124,12 @@ def said_word(np_: ParsedTarget, name: str) -> str:
     res = np_.resolution
     if res is None or res.tentative or res.source.startswith(("purpose", L.TYPO_SOURCE)):
         return ""
-    word = V.singular_phrase(res.word)
+    wn = get_wordnet()
+    lemmas = wn.spellings(res.word) if wn is not None else []  # "bookshelves" -> bookshelf
+    word = lemmas[0].replace("_", " ") if lemmas else V.singular_phrase(res.word)
     if not word or V.canonical(word) is not None or word == V.singular_phrase(name):
         return ""
-    return "" if word in {V.singular_phrase(p) for p in L.phrases_for(name)} else V.normalize(res.word)
+    return "" if word in {V.singular_phrase(p) for p in L.phrases_for(name)} else word
 
 
 def _choice_names(parsed: ParsedQuery, primary: str) -> list[str]:

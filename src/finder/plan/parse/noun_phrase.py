@@ -419,7 +419,7 @@ def _noun_filler(tokens: list[str]) -> int | None:
     if prev in DETERMINERS | FILLERS | PRONOUNS | NEGATORS or prev in L.RELATIONS:
         return None
     compound = f"{prev} {tokens[-1]}"
-    if V.canonical(compound):
+    if V.canonical(compound) or _compound_lemma([prev, tokens[-1]]):  # "the music stand": WordNet's noun
         return len(tokens) - 1
     res, prev_cat = L.resolve_noun(compound), V.canonical(prev)
     if res is None or (prev_cat and prev_cat not in res.category):  # "where does the lamp stand"

@@ -40,6 +40,9 @@ def _choose_target(out: ParsedQuery, group: bool = False) -> None:
         out.notes.append(f"not read: {' '.join(stray)!r}")
     if why is None:
         return
+    if subject is not None and why in O.WEAK and subject.rooms and not room_kind(subject.name):
+        if _after_determiner(subject):  # "the bathroom vanity": a room's kind of thing, as "the picture fame"
+            return
     rooms = [r for r in (subject.rooms or [subject.name]) if room_kind(r)] if subject is not None else []
     if subject is not None and found is None and _described_as_object(out, subject, why, bool(rooms)):
         return  # "the red lounge pushed against the wall", "the lowest lam": said as a thing

@@ -1,0 +1,44 @@
+"""Object names that real scans' labels use and the vocabulary lacks ("the music stand", "a light
+switch", "the bathroom vanity"): the phrase is the target, never a word of it or its landmark."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.plan.parse import parse_query
+
+
+@pytest.mark.parametrize(
+    ("query", "name", "landmark"),
+    [
+        ("the music stand in front of the piano", "music stand", "piano"),  # WordNet's compound, not "music"
+        ("a light switch next to the door", "light switch", "door"),  # no colour "light"
+        ("the bathroom vanity below the mirror", "vanity", "mirror"),  # not the mirror
+        ("the stand where the tv is", None, "tv"),  # a noun after "the", not a filler verb
+    ],
+)
+def test_a_scan_noun_is_the_target(query: str, name: str | None, landmark: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name and q.primary.name != landmark
+    assert name is None or q.primary.name == name
+    assert q.primary.attributes.color is None
+    assert [s.name for s in q.supports] == [landmark]
+
+
+def test_light_before_a_colour_or_a_category_is_still_a_shade() -> None:
+    assert parse_query("the light blue mug").primary.attributes.color == "light blue"
+    assert parse_query("the light chair").primary.attributes.color == "light"
+    q = parse_query("where does the lamp stand")  # "stand" after a category stays a verb
+    assert q.primary is not None and q.primary.name == "lamp"
+
+
+def test_a_gloss_reading_is_looked_for_as_itself_first() -> None:
+    """ "doorframe: the frame that supports a door" names a frame, not a picture frame: a gloss's
+    genus is the category only when nothing of the word's own name is seen."""
+    for query, word, category in [
+        ("the doorframe of the bathroom", "doorframe", "picture frame"),
+        ("the stand", "stand", "table"),
+    ]:
+        t = parse_query(query).primary
+        assert t is not None and t.name == word
+        assert t.resolution is not None and t.resolution.tentative and t.resolution.category == category
