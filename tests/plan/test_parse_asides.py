@@ -127,6 +127,8 @@ def test_the_object_is_the_one_named_wherever_it_is_said(query, target, expected
         ("the lamp on the desk, the tall one", "size", "tall"),
         ("the fridge in the kitchen, the silver one", "color", "silver"),
         ("the pot on the stove, the big one", "size", "big"),
+        ("the pillows on the couch, the grey ones", "color", "gray"),  # of several: "ones"
+        ("the books on the shelf, not the red ones", "not_color", "red"),
     ],
 )
 def test_an_appositive_one_gives_the_target_its_attribute(query, field, value):

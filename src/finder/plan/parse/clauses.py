@@ -410,7 +410,7 @@ def _appositive(out: ParsedQuery, part: list[str]) -> bool:
     """ "the lamp, the tall one", "the pot on the stove, the big one": a noun phrase after a comma
     that is "the" / "a", attribute words and "one", said of the target: its attributes are the
     target's (merged into ``out.primary``). False for any other part, or with no target yet."""
-    words = [t for t in part if t not in FILLERS]
+    words = [("one" if t == "ones" else t) for t in part if t not in FILLERS]  # "the grey ones"
     negated = words[:1] == ["not"]  # "the mug, not the white one": the colour it is not
     words = words[1:] if negated else words
     said = words[1:-1]
