@@ -110,13 +110,33 @@ STANCE_SUBJECTS = frozenset({"you", "i", "we", "someone", "somebody", "u"})
 STANCE_PARTICIPLES = frozenset({"looking", "seen", "viewed", "entering", "coming"})  # after a comma
 
 
+# the speaker's posture or way in, opening a sentence ("standing at the door, ...", "if you're
+# sitting on the bed, ...", "as you walk in, ..."), after an optional conjunction and person
+STANCE_VERBS = frozenset(
+    {"facing", "looking", "standing", "sitting", "seated", "sat", "stood", "lying", "entering", "walking", "coming"}
+)
+STANCE_VERBS |= {"face", "look", "stand", "sit", "enter", "walk", "come"}
+
+
+def _stance_opener(tok: list[str]) -> list[tuple[str, ...]]:
+    """The opening words of ``tok`` up to a stance verb (``STANCE_VERBS``), as one opener; [] when
+    it does not open so: "standing at the door", "if you are sitting on the bed", "when i walk in"."""
+    k = int(tok[:1] != [] and tok[0] in STANCE_CONJUNCTIONS)
+    k += int(tok[k : k + 1] != [] and tok[k] in STANCE_SUBJECTS)
+    k += int(k > 0 and tok[k : k + 1] != [] and tok[k] in ("are", "am", "is"))
+    bare = k == 0 and tok[:1] != [] and tok[0].endswith("ing")  # "standing at ...", not "look at the mug, ..."
+    if k >= len(tok) or tok[k] not in STANCE_VERBS or tok[k + 1 : k + 2] == ["for"]:  # "i'm looking for"
+        return []
+    return [tuple(tok[: k + 1])] if k or bare else []
+
+
 def viewpoint(tok: list[str]) -> tuple[list[str], list[str]]:
     """ "facing the bed, the nightstand on the left" -> (the rest, the viewpoint clause): an
     opening clause that says where the speaker stands (Nr3D's "facing ..."), up to its comma, or a
     later one a conjunction and a person open ("... when you sit at the desk", ``STANCE_*``), up to
     a comma or the end. Finder reads left and right in the viewer's frame of the recording, not
     from that stance."""
-    for words in VIEWPOINT_OPENERS:
+    for words in [*VIEWPOINT_OPENERS, *_stance_opener(tok)]:
         if tuple(tok[: len(words)]) == words and "," in tok[len(words) : len(words) + 8]:
             comma = tok.index(",", len(words))
             if comma + 1 < len(tok):
@@ -379,6 +399,39 @@ def opposite_from(tok: list[str]) -> list[str]:
         out.append(tok[i])
         i += 1
     return out
+
+
+_OTHER_SIDE = frozenset({"other", "far", "opposite"})
+
+
+def other_side_of(tok: list[str]) -> list[str]:
+    """ "the chair across the table from the window", "the chair on the other side of the table
+    from the window": by the object between, and far from the one it is across from ("across
+    from the window" alone, and the other side of the room, stay facing: ``relations``). Without
+    a "from", "on the far side of the table" is by the table."""
+    for i in range(len(tok) - 2):
+        if tok[i] == "across" and tok[i + 1] in _DETS:
+            j = i + 1
+        elif (
+            tok[i] in ("on", "at")
+            and tok[i + 1 : i + 2] == ["the"]
+            and tok[i + 2 : i + 3]
+            and tok[i + 2] in _OTHER_SIDE
+        ):
+            if tok[i + 3 : i + 5] not in (["side", "of"], ["end", "of"]) or i + 5 >= len(tok):
+                continue
+            j = i + 5
+        else:
+            continue
+        end = next((k for k in range(j + 1, len(tok)) if tok[k] in ("from", ",", "and", "that", "which")), len(tok))
+        named = [t for t in tok[j:end] if t not in _DETS]
+        if not named or "room" in named or V.room_type(" ".join(named)) or V.room_type(named[-1]):
+            continue  # "across the room from the tv": facing it
+        rest = tok[end:]
+        if rest[:1] == ["from"]:
+            rest = ["far", *rest]
+        return [*tok[:i], "by", *tok[j:end], *rest]
+    return tok
 
 
 # participles that say where a thing was taken, not that it is going anywhere ("moved to the window")

@@ -46,6 +46,7 @@ REWRITES = (
     G.within_distance,
     G.far_side,
     G.goal_place,
+    G.other_side_of,
     G.opposite_from,
     G.where_is,
     G.leaning,
@@ -74,6 +75,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
         sided = {"left", "right", "behind", "front"} & set(tok)  # "the mug I use when I work": no side said
         why = "viewpoint {!r} not modelled: left / right are the recording's view" if sided else "not read: {!r}"
         out.notes.append(why.format(" ".join(stance)) + ("" if sided else " (said of the speaker, not of the object)"))
+        tok = _stance_antecedent(tok, stance)
     tok, past = G.past_places(tok)
     if past:
         out.notes.append(f"not read: {' '.join(past)!r} (where it was, not where it is)")
@@ -107,6 +109,19 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if out.primary is not None:
         out.primary.attributes.other.extend(features)
     return out
+
+
+def _stance_antecedent(tok: list[str], stance: list[str]) -> list[str]:
+    """ "looking at the tv, the speaker to the left of it": "it" after a relation word is the
+    object the viewpoint names (the stance's last noun phrase that names a known category)."""
+    at = max((k for k, t in enumerate(stance) if t in DETERMINERS), default=None)
+    named = stance[at:] if at is not None else []
+    if not named or not any(V.canonical(t) for t in named):
+        return tok
+    for i, t in enumerate(tok):
+        if t == "it" and i and (tok[i - 1] in _REL_FIRST or tok[i - 1] in ("of", "to", "from")):
+            return [*tok[:i], *named, *tok[i + 1 :]]
+    return tok
 
 
 def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
