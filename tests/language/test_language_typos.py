@@ -154,3 +154,13 @@ def test_a_word_that_can_be_a_thing_is_looked_for_as_itself_first() -> None:
     assert parse_query("the toilet roll").primary.name == "toilet roll"
     bali = parse_query("the bali under the table")  # an island only: read as the ball
     assert bali.primary.name == "ball"
+
+
+@pytest.mark.parametrize(
+    ("query", "name"),
+    [("the trashcan under the sink", "trash can"), ("the coffeetable", "coffee table"), ("two tvstands", "tv stand")],
+)
+def test_a_name_written_as_one_word_is_that_name(query: str, name: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == name and q.primary.resolution is None
+    assert S.split_name("bookshelf") is None and S.split_name("ashcan") is None  # one word, a name as said

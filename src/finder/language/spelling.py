@@ -393,10 +393,28 @@ def _correct(word: str, extra: frozenset[str], noun_slot: bool = False) -> str |
 def correct(word: str, extra: frozenset[str] = frozenset(), noun_slot: bool = False) -> str | None:
     """The correction of ``word`` (lower case), or None: it is known, holds a digit, is not a plain
     word, or no single known word is near enough (module docstring). ``noun_slot``: the word
-    follows a determiner or an adjective, so a noun is meant (no closed-class word is a correction)."""
+    follows a determiner or an adjective, so a noun is meant (no closed-class word is a correction).
+    A name of several words written as one is that name ("trashcan" -> trash can, ``split_name``)."""
     if not word.isalpha() or not word.isascii() or len(word) > MAX_CORRECTED_LETTERS or is_known(word, extra):
         return None
-    return _correct(word, extra, noun_slot)
+    return split_name(word) or _correct(word, extra, noun_slot)
+
+
+@cache
+def _spaced_names() -> dict[str, str]:
+    """The vocabulary's names of several words, keyed by their letters run together."""
+    names = [*V.ALIASES, *V.CATEGORIES]
+    return {n.replace(" ", ""): n for n in sorted(names) if " " in n and n.replace(" ", "").isalpha()}
+
+
+def split_name(word: str) -> str | None:
+    """The vocabulary name of several words that ``word`` writes as one ("trashcan" -> trash can,
+    "coffeetable" -> coffee table, a plural too: "tvstands"); None for any other word."""
+    names = _spaced_names()
+    if word in names:
+        return names[word]
+    stem = word[:-1] if word.endswith("s") else ""
+    return V.plural(names[stem]) if stem in names else None
 
 
 # ---------------------------------------------------------------- real-word typos
