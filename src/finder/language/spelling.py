@@ -411,6 +411,8 @@ def split_name(word: str) -> str | None:
     """The vocabulary name of several words that ``word`` writes as one ("trashcan" -> trash can,
     "coffeetable" -> coffee table, a plural too: "tvstands"); None for any other word."""
     names = _spaced_names()
+    if V.canonical(word) is not None:  # "bookshelf": a name as said
+        return None
     if word in names:
         return names[word]
     stem = word[:-1] if word.endswith("s") else ""
