@@ -6,7 +6,7 @@ import pytest
 
 from finder.config import FinderConfig
 from finder.language import lexicon as L
-from finder.language.kinds import KIND_SIMILARITY, kind_of, kinds
+from finder.language.kinds import KIND_SIMILARITY, general_kinds, kind_of, kinds
 from finder.language.textsim import LexicalSimilarity
 from finder.language.wordnet import get_wordnet
 from finder.perceive.annotation import AnnotationDetector
@@ -245,3 +245,10 @@ def test_a_vague_head_is_read_by_its_modifier_and_a_closed_compound_by_its_parts
         assert res is not None and res.category == cat, word
     res = L.resolve_noun("table fan")  # a modifier that places it picks no neighbour
     assert res is not None and res.category == "fan"
+
+
+@needs_wordnet
+def test_a_compound_whose_modifier_no_kind_speaks_of_names_none_of_them() -> None:
+    assert general_kinds("espresso machine") == frozenset()  # not a laptop or a printer
+    assert {"toaster", "microwave"} <= general_kinds("kitchen appliance")
+    assert {"box", "jar"} <= general_kinds("storage container")  # "storage" is no thing: all containers

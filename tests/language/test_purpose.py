@@ -275,3 +275,11 @@ def test_adjectives_between_the_determiner_and_the_light_noun_are_its_modifiers(
 @pytest.mark.parametrize("query", ["the good mug", "a big mug to the left of the sofa", "is there a good spot"])
 def test_an_adjective_before_an_object_or_a_clause_less_noun_opens_no_purpose(query: str) -> None:
     assert _span(query) is None
+
+
+@pytest.mark.parametrize(
+    "query", ["the thing that's red", "the thing that is big on the table", "the thing which is broken"]
+)
+def test_a_light_noun_described_not_used_is_no_purpose(query: str) -> None:
+    assert P.find_purpose(tokenize(query)) is None  # a description, not a use: no object named
+    assert parse_query(query).primary is None or not parse_query(query).primary.name

@@ -87,8 +87,10 @@ def general_kinds(word: str) -> frozenset[str]:
     if wn is None or not w or V.canonical(w) is not None:
         return frozenset()
     lemma = w if wn.is_noun(w) else V.singular_phrase(w)
+    modifiers: list[str] = []
     if not wn.is_noun(lemma) and len(lemma.split()) > 1:  # "storage container": its head, unless WordNet knows it
-        lemma = V.singular_phrase(lemma.split()[-1])
+        *modifiers, head = lemma.split()
+        lemma = V.singular_phrase(head)
     if not wn.is_noun(lemma) or not S._is_general(wn, lemma.split()[-1]):
         return frozenset()
     below = _below()
@@ -99,7 +101,26 @@ def general_kinds(word: str) -> frozenset[str]:
         cats = below.get(offset, frozenset())
         if len(cats) <= GENERAL_MAX:
             out |= cats
-    return frozenset(out)
+    return frozenset(out) if not _names_other(wn, modifiers, out) else frozenset()
+
+
+THING_LEXFILES = frozenset({5, 6, 13, 17, 20, 27})  # animal, artifact, food, object, plant, substance
+
+
+def _names_other(wn, modifiers: list[str], kinds: set[str]) -> bool:
+    """Whether a compound's modifier names a thing that no kind's own senses speak of ("espresso
+    machine": espresso is food, and no laptop or printer has to do with it): the compound then
+    names an object outside the kinds, not one of them ("storage container", "kitchen appliance"
+    keep theirs)."""
+    things = [
+        m
+        for m in modifiers
+        if (f := [wn.synset(o).lexfile for o in wn.senses(m).offsets[:1]]) and f[0] in THING_LEXFILES
+    ]
+    if not things or not kinds:
+        return False
+    context = S._context(things)
+    return not any(S._fit(wn, o, context) for c in kinds for o in _senses(wn, c))
 
 
 @lru_cache(maxsize=1)

@@ -285,6 +285,8 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
         )
         if the_head and tok[i + 2 : i + 3] and tok[i + 2] in POSITION_VERBS:
             the_head = False  # "the thing that sits on the desk": a place, not a use
+        if the_head and tok[i + 1] in ("that", "which") and _describing(tok, i + 2):
+            the_head = False  # "the thing that's red", "the thing that is big": a description, not a use
         head = t in LIGHT_HEADS or _general_head(t)
         start = i - 1 if head and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
         if head and start == i:  # "a good spot to read", "a comfy place to sit"
@@ -300,6 +302,12 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             if not _before_light_head(tok, i):
                 return None
     return None
+
+
+def _describing(tok: list[str], k: int) -> bool:
+    """Whether the words from ``k`` describe a thing rather than say what it does: a copula, or
+    an adjective ("red", "big", "broken": ``_after_adjectives``) first."""
+    return k < len(tok) and (tok[k] in COPULAS or _after_adjectives(tok, k) > k)
 
 
 def _before_light_head(tok: list[str], i: int) -> bool:
