@@ -164,3 +164,9 @@ def test_a_name_written_as_one_word_is_that_name(query: str, name: str) -> None:
     q = parse_query(query)
     assert q.primary is not None and q.primary.name == name and q.primary.resolution is None
     assert S.split_name("bookshelf") is None and S.split_name("ashcan") is None  # one word, a name as said
+
+
+def test_a_name_is_not_corrected_into_a_word_nobody_writes() -> None:
+    q = parse_query("the dyson in the hallway closet")  # WordNet's "hyson" is a tea no corpus uses
+    assert q.primary is not None and q.primary.name == "dyson" and not q.corrections
+    assert parse_query("the sidebord in the dining room").primary.name == "sideboard"  # a made thing: read

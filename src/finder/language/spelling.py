@@ -337,7 +337,12 @@ def _best(word: str, extra: frozenset[str], noun_slot: bool = False) -> str | No
             break
         if V.singular(second[0]) != V.singular(top[0]):  # "mugg": mug or mugs is one reading
             return None  # equally near, equally common, different words: no way to choose
+    if noun_slot and rank[top[0]] >= RARE_TIER:  # "the dyson" is no "hyson" (a tea no corpus uses)
+        return None  # a name said, more likely than a word nobody writes: looked for as said
     return top[0]
+
+
+RARE_TIER = 3  # WordNet lemmas unseen in its tagged corpus that name no object or made thing
 
 
 def _rank(word: str, tier: int, nearest: bool) -> float:
