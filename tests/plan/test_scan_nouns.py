@@ -42,3 +42,10 @@ def test_a_gloss_reading_is_looked_for_as_itself_first() -> None:
         t = parse_query(query).primary
         assert t is not None and t.name == word
         assert t.resolution is not None and t.resolution.tentative and t.resolution.category == category
+
+
+def test_a_has_landmark_the_target_is_named_by_is_its_detail() -> None:
+    q = parse_query("it is a picture on the wall. it is above the bed. it has a black frame.")
+    assert q.primary is not None and q.primary.name == "picture frame"
+    assert [s.name for s in q.supports] == ["bed"]  # no second picture frame beside it
+    assert "black frame" in q.primary.attributes.other

@@ -121,9 +121,11 @@ def _described_as_object(out: ParsedQuery, subject: ParsedTarget, why: str, room
 
 def _parts_as_details(out: ParsedQuery) -> None:
     """A landmark "with" / "has" / "without" names that is a part of the target ("the nightstand
-    with drawers", "it has two doors", "the mug without a handle": ``objecthood.part_of``) is a detail of the target, not an object beside
-    it: kept with its attributes (``TargetAttributes.other``) and noted as unverifiable, never
-    searched for (a drawer of another nightstand could only contradict the right one)."""
+    with drawers", "it has two doors", "the mug without a handle": ``objecthood.part_of``), or
+    that its own name says ("a picture ... it has a black frame"), is a detail of the target, not
+    an object beside it: kept with its attributes (``TargetAttributes.other``) and noted as
+    unverifiable, never searched for (a drawer of another nightstand could only contradict the
+    right one)."""
     p = out.primary
     if p is None or not p.name:
         return
@@ -133,7 +135,8 @@ def _parts_as_details(out: ParsedQuery) -> None:
         without = clause.startswith("without ")  # "the table without drawers": no drawers, a detail too
         if s.relation != "near" or not (clause.startswith("with ") or without) or not head:
             continue
-        if O.part_of(head[0], p.name):
+        own = head[0] in p.name.split() or V.canonical(head[0]) == V.canonical(p.name)  # "it has a black frame"
+        if O.part_of(head[0], p.name) or own:
             out.supports.remove(s)
             said = " ".join(t for t in s.text.split() if t not in DETERMINERS) or s.name
             p.attributes.other.append(f"without {said}" if without else said)
