@@ -158,3 +158,29 @@ def test_a_word_before_an_object_is_corrected_only_to_a_word_that_can_describe_i
     assert normalize("the woden chair").corrections == [("woden", "wooden")]
     assert normalize("the cloothes cupboard").corrections == [("cloothes", "clothes")]
     assert parse_query("the lowsst toy").corrections == [("lowsst", "lowest")]  # the grammar's words too
+
+
+@pytest.mark.parametrize(
+    ("query", "landmark", "relation"),
+    [
+        ("the lamp behing the sofa", "sofa", "behind"),  # "being" is as near: a place is said here
+        ("the chair infront of the desk", "desk", "in_front_of"),  # a relation phrase written as one word
+        ("the mug nextto the kettle", "kettle", "next_to"),
+        ("the mug on top off the fridge", "fridge", "on"),  # "off" for the "of" of a relation phrase
+        ("the chair in front off the tv", "tv", "in_front_of"),
+    ],
+)
+@needs_wordnet
+def test_a_misspelt_relation_word_is_the_relation(query: str, landmark: str, relation: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name not in {landmark, ""}
+    assert [(s.name, s.relation) for s in q.supports] == [(landmark, relation)]
+
+
+@needs_wordnet
+def test_chatter_before_a_comma_is_dropped_and_off_stays_off() -> None:
+    q = parse_query("need my charger asap, prob next to the bed")
+    assert q.primary is not None and q.primary.name == "charger"
+    assert "asap" in q.dropped
+    q = parse_query("the mug that fell off the table")  # "off" after a verb: no relation phrase
+    assert ("off", "of") not in q.corrections

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 from finder.language import chat as C
 from finder.language import lexicon as L
+from finder.language import relations as R
 from finder.language import spelling as S
 from finder.language import vocab as V
 from finder.limits import MAX_CORRECTED_WORDS
@@ -143,6 +144,26 @@ def _mark_chatter(toks: list[_Tok]) -> None:
         j -= n
 
 
+def _relation_of(toks: list[_Tok], tok: _Tok) -> bool:
+    """Whether "off" stands for the "of" of a relation phrase ("on top off the fridge", "in front
+    off the tv"): the words before it and "of" end one, and a determiner follows."""
+    kept = [t for t in toks if not t.drop]
+    k = kept.index(tok)
+    if k < 1 or k + 1 >= len(kept) or kept[k + 1].word not in NOUN_SLOT_WORDS | {"my", "your", "his", "her", "their"}:
+        return False
+    before = " ".join(t.word for t in kept[max(0, k - 4) : k])
+    return any(f"{before} of".endswith(key) and key.endswith(" of") and len(key.split()) > 2 for key in R.WORDS)
+
+
+def _mark_clause_chatter(text: str, toks: list[_Tok]) -> None:
+    """Drop a chatter word that ends a clause before a comma ("need my charger asap, prob next to
+    the bed"), after a word that is kept."""
+    for k in range(1, len(toks)):
+        t = toks[k]
+        if t.word in C.CHATTER_WORDS and text[t.end :].lstrip().startswith(",") and not toks[k - 1].drop:
+            t.drop = True
+
+
 HEDGE_SUBJECTS = frozenset({"i", "we"})  # a piece opened by one is a hedge clause ("I guess", "we think")
 
 
@@ -208,6 +229,9 @@ def _is_name(text: str, tok: _Tok) -> bool:
 
 # words after which a noun phrase goes on: a noun (or another adjective) is meant next
 NOUN_SLOT_WORDS = frozenset({"the", "a", "an", *L.COLORS, *L.SIZES}) - {"long", "short"}
+# words that open the noun phrase after a relation word: an unknown word before one, after a
+# noun, is a misspelt relation word ("the lamp behing the sofa")
+RELATION_SLOT_NEXT = frozenset({"the", "a", "an", "my", "your", "his", "her", "their", "our", "this", "that"})
 # personal pronouns: never a noun phrase's head, so after "the" or a colour one is a typo ("the she")
 HEAD_PRONOUNS = frozenset({"she", "he", "him", "they", "them", "we", "us", "you", "it"})
 
@@ -231,7 +255,11 @@ def _rewrite(text: str, toks: list[_Tok], tok: _Tok, known: frozenset[str]) -> s
     if m is None or len(m.group(1)) < 2 or _is_name(text, tok) or re.fullmatch(r"n['’]t", tok.word[-3:]):
         return None  # "doesn't", "isn't": the tokenizer's contractions
     fixed = S.correct(m.group(1), known, noun_slot=_noun_slot(toks, tok))
-    noun = _kept_around(toks, tok)[1]  # an object word after it ("shelf" after "ikea"): a modifier
+    before, noun = _kept_around(toks, tok)  # an object word after it ("shelf" after "ikea"): a modifier
+    if fixed is not None and " " not in fixed and before not in NOUN_SLOT_WORDS and noun in RELATION_SLOT_NEXT:
+        fixed = S.relation_word(m.group(1)) or fixed  # "the lamp behing the sofa": a place is said
+    elif fixed is None and before not in NOUN_SLOT_WORDS and noun in RELATION_SLOT_NEXT:
+        fixed = S.relation_word(m.group(1))
     if fixed is not None and noun in S.object_words() and not _describes(fixed, known, noun):
         return None  # "the ikea shelf": a name before the object, no "idea" (a word that says nothing of it)
     return None if fixed is None else fixed + m.group(2)
@@ -337,6 +365,7 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
         return Normalized(query)
     _mark_openers(query, toks)
     _mark_chatter(toks)
+    _mark_clause_chatter(query, toks)
     _mark_chat_pieces(query, toks, frozenset(w.lower() for w in content))
     for t in toks:
         t.drop = t.drop or t.word in C.HESITATIONS
@@ -356,6 +385,8 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
             t.repl = hue
         elif t.word == "1" and _after_description(toks, t):  # "the tall 1": the pronoun "one"
             t.repl = "one"
+        elif t.word == "off" and _relation_of(toks, t):  # "on top off the fridge": "of"
+            t.repl = "of"
         elif any(ch.isdigit() for ch in t.word) or t.word in C.TEXT_SPEAK:
             t.repl = C.TEXT_SPEAK.get(t.word)  # "b4", "ur"; any other word with a digit is kept
         elif budget > 0 and not S.is_known(t.word.split("'")[0].split("’")[0], extra):

@@ -407,9 +407,31 @@ def correct(word: str, extra: frozenset[str] = frozenset(), noun_slot: bool = Fa
 
 @cache
 def _spaced_names() -> dict[str, str]:
-    """The vocabulary's names of several words, keyed by their letters run together."""
+    """The vocabulary's names of several words, and the first two words of the relation phrases
+    ("in front", "next to": "infront of the desk"), keyed by their letters run together."""
     names = [*V.ALIASES, *V.CATEGORIES]
-    return {n.replace(" ", ""): n for n in sorted(names) if " " in n and n.replace(" ", "").isalpha()}
+    out = {n.replace(" ", ""): n for n in sorted(names) if " " in n and n.replace(" ", "").isalpha()}
+    pairs = {" ".join(k.split()[:2]) for k in R.WORDS if len(k.split()) > 1 and "the" not in k.split()[:2]}
+    out.update({p.replace(" ", ""): p for p in sorted(pairs) if not is_known(p.replace(" ", ""))})
+    return out
+
+
+@cache
+def _relation_words() -> frozenset[str]:
+    """The words of the relation phrases ("behind", "under", "next", "front")."""
+    return frozenset(w for k in R.WORDS for w in k.split() if w.isalpha() and len(w) > 2)
+
+
+def relation_word(word: str) -> str | None:
+    """The one relation word nearest ``word`` (one edit; two for words of 6 letters or more:
+    "behing" -> behind), where a relation is expected (before a determiner, after a noun: the
+    caller knows); None when none or several are as near."""
+    limit = 2 if len(word) >= 6 else 1
+    near = [(_distance(word, w), w) for w in _relation_words() if abs(len(w) - len(word)) <= limit]
+    near = sorted((d, w) for d, w in near if d <= limit)
+    if not near or (len(near) > 1 and near[1][0] == near[0][0]):
+        return None
+    return near[0][1]
 
 
 def split_name(word: str) -> str | None:
