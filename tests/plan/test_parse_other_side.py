@@ -52,3 +52,15 @@ def test_a_stance_is_the_speakers_and_its_object_is_it(query: str, target: str, 
 def test_looking_for_is_a_search_not_a_stance() -> None:
     q = parse_query("I'm looking for the higher nightstand, please")
     assert q.primary is not None and q.primary.name == "nightstand"
+
+
+@pytest.mark.parametrize(
+    ("query", "relation"),
+    [
+        ("the coat draped over the chair", "on"),  # laid on it: contact, not above
+        ("a blanket thrown across the sofa", "on"),
+        ("the lamp hanging over the table", "above"),  # a pendant lamp hangs above it
+    ],
+)
+def test_over_after_laying_a_thing_down_is_on(query: str, relation: str) -> None:
+    assert [r for _, r, _ in _places(query)] == [relation]

@@ -356,6 +356,19 @@ def leaning(tok: list[str]) -> list[str]:
     return tok
 
 
+# participles of laying a thing down: "over" / "across" after one is on it ("the coat draped over
+# the chair"); "hanging over the table" stays above (a lamp hangs over a table, not on it)
+LAID = frozenset({"draped", "thrown", "slung", "spread", "flung", "tossed", "laid", "folded", "strewn"})
+
+
+def laid_over(tok: list[str]) -> list[str]:
+    """ "the coat draped over the chair", "a blanket thrown across the sofa": on the object."""
+    for i in range(len(tok) - 2):
+        if tok[i] in LAID and tok[i + 1] in ("over", "across"):
+            return [*tok[: i + 1], "on", *laid_over(tok[i + 2 :])]
+    return tok
+
+
 def keyword_places(tok: list[str]) -> list[str]:
     """ "mug desk blue", "remote sofa": two category words side by side with no article before
     them, that are no name together (no category, no WordNet compound), a smaller thing then large

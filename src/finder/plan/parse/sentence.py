@@ -46,6 +46,7 @@ REWRITES = (
     G.within_distance,
     G.far_side,
     G.goal_place,
+    G.laid_over,
     G.other_side_of,
     G.opposite_from,
     G.where_is,
