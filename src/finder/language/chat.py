@@ -353,10 +353,23 @@ CONTRAST_MARKERS: tuple[tuple[str, ...], ...] = (
     ("but", "not"),
     ("except", "for"),
     ("except",),
+    ("apart", "from"),
+    ("other", "than"),
+    ("aside", "from"),
+    ("excluding",),
 )
 _CONTRASTED = frozenset(
     {"the", "a", "an", "my", "your", "his", "her", "our", "their", "that", "this", "those", "these"}
 )
+
+
+_PREDICATES = frozenset({"is", "are", "s", "stands", "sits", "set", "placed", "kept", "standing", "sitting", "lies"})
+
+
+def _set_apart(before: list[str], after: list[str]) -> bool:
+    """Whether "apart from" / "other than" after ``before`` says where the object stands (after a
+    copula or a verb of position: "is apart from"), or sets it against the rest ("from the others")."""
+    return bool(before) and (before[-1] in _PREDICATES or after[1:2] in (["other"], ["others"], ["rest"]))
 
 
 def contrasts(tokens: list[str]) -> list[str]:
@@ -367,6 +380,8 @@ def contrasts(tokens: list[str]) -> list[str]:
     i = 0
     while i < len(tokens):
         m = next((len(c) for c in CONTRAST_MARKERS if tuple(tokens[i : i + len(c)]) == c), 0)
+        if m and _set_apart(out, tokens[i + m : i + m + 2]):
+            m = 0  # "the mug that is apart from the other mugs": where it stands, no contrast
         if m and out and out[-1] != "." and tokens[i + m : i + m + 1] and tokens[i + m] in _CONTRASTED:
             out += [",", "not"] if out[-1] != "," else ["not"]
             i += m

@@ -93,6 +93,8 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
     ranked, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
     tok, match = (tok, None) if _landmark_ranking(out, tok, match) else (ranked, match)
+    if _denied_ranking(out, said, match):  # "the lamp that is not the tallest": no ranking
+        match = None
     if match is None and group:  # "which of the two is nearer the window, the desk or the bookshelf"
         match = G.cut_ranking(said, BOUNDARY, DETERMINERS)[1]  # the ranking said inside the partitive
     out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
@@ -123,6 +125,22 @@ def _stance_antecedent(tok: list[str], stance: list[str]) -> list[str]:
         if t == "it" and i and (tok[i - 1] in _REL_FIRST or tok[i - 1] in ("of", "to", "from")):
             return [*tok[:i], *named, *tok[i + 1 :]]
     return tok
+
+
+DENYING = frozenset({"not", "neither", "nor", "never"})
+
+
+def _denied_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | None) -> bool:
+    """Whether the ranking is denied ("the lamp that is not the tallest", "neither the closest nor
+    the farthest from the door"): it says which one is not meant, so it is not measured (noted)."""
+    if match is None or match.word not in tok:
+        return False
+    at = tok.index(match.word)
+    before = tok[max(0, at - 3) : at]
+    if not DENYING & set(before) or "one" in before:  # not "not the one ..., the tallest"
+        return False
+    out.notes.append(f"'{' '.join([*before, match.word])}': a ranking denied is not measured")
+    return True
 
 
 def _merge_clause(out: ParsedQuery, clause: ParsedQuery) -> None:
