@@ -51,3 +51,17 @@ def test_a_question_and_a_room_keep_their_readings() -> None:
     q = parse_query("can you tell me which basket is by the door")  # "can" is no object here
     assert q.primary is not None and q.primary.name == "basket"
     assert [(s.name, s.relation) for s in q.supports] == [("door", "near")]
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        "the bookshelf with books on every shelf",
+        "the table with a candle on each end",
+        "the shelf with a plant on its top",
+    ],
+)
+def test_what_a_holder_has_on_its_parts_is_held(query: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and len(q.supports) == 1
+    assert q.supports[0].relation == "holds"  # the bookshelf is on no shelf

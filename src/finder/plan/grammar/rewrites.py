@@ -246,6 +246,8 @@ def _pronoun_locative(tok: list[str], j: int) -> tuple[int, list[str]] | None:
             continue
         if k < len(tok) and tok[k] in _THE_TARGET:
             return k + 1, list(rel)
+        if k + 1 < len(tok) and tok[k] in ("every", "each", "its"):  # "with books on every shelf": its parts
+            return k + 2, list(rel)
         if loc[-1] in ("top", "inside") and (k == len(tok) or tok[k] not in ("of", "the", "a")):
             return k, list(rel)  # "with three clocks on top", "with two cups inside"
         return None
