@@ -277,3 +277,14 @@ def test_a_use_said_with_an_adjective(query, attribute):
 )
 def test_a_large_object_named_alone_later_is_where_the_target_is(query, expected):
     assert landmarks(parse_query(query)) == expected
+
+
+@pytest.mark.parametrize("query", ["the lamp/light on the nightstand", "the lamp or light on the nightstand"])
+def test_light_offered_as_another_name_is_no_shade(query):
+    t = parse_query(query).primary
+    assert t is not None and t.name == "lamp" and t.attributes.color is None
+
+
+def test_an_ampersand_joins_like_and():
+    q = parse_query("the mug & the plate on the table")
+    assert q.primary is not None and q.primary.name == "mug" and "mug" not in q.primary.attributes.other

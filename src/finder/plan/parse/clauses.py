@@ -509,6 +509,8 @@ def _attribute_alternatives(out: ParsedQuery, seg: list[str], rest: list[list[st
         if words and set(words) <= _ATTRIBUTE_WORDS:
             said = TargetAttributes()
             _read_attributes(words, [False] * len(words), said)
+            if said.color in L.COLOR_MODIFIERS:  # "the lamp or light": a name, no shade offered
+                continue
             if p.attributes.not_color and said.color and not p.attributes.color:  # "not white or grey"
                 p.attributes.other.append(f"not {said.color}")  # denied too: a detail, never a colour asked
                 continue

@@ -120,11 +120,12 @@ class ParsedQuery:
 
 def tokenize(text: str) -> list[str]:
     """Lower-case word tokens; "," kept, and . ? ! ; as "." (a sentence mark); a slash between
-    words is "or" ("the mug/cup", "and/or")."""
+    words is "or" ("the mug/cup", "and/or"), a spaced "&" or "+" is "and"."""
     text = G.expand_contractions(text)
     text = re.sub(r"\bw/o\b", " without ", text)  # text-speak: "w/o", "w/"
     text = re.sub(r"\bw/(?=[\s,.]|$)", " with ", text)
     text = re.sub(r"\band\s*/\s*or\b", "or", text)
+    text = re.sub(r"\s&\s|\s\+\s", " and ", text)  # "the mug & the plate"
     text = re.sub(r"(?<=[a-z])\s*/\s*(?=[a-z])", " or ", text)
     text = re.sub(r"[_\-/]+", " ", text)
     text = re.sub(r"(?<!\d)\.|\.(?!\d)|[?!;:]", " . ", text)
