@@ -191,6 +191,12 @@ def _named_after(tok: list[str]) -> list[str]:
     return tail + head[n:]
 
 
+def _remnant(p: ParsedTarget) -> bool:
+    """Whether an earlier sentence's subject is what is left of a clause ("the thing I need is on
+    the desk": "i need"), so a later sentence that names the object names the target."""
+    return not p.known and p.resolution is None and O.clause_remnant(p.name, p.text) is not None
+
+
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
     first: list[str] = []  # the first sentence's words
@@ -206,7 +212,7 @@ def _parse_sentences(query: str) -> ParsedQuery:
         subject = clause.primary
         if out is None:
             out, first = clause, sentence
-        elif out.primary is None or not out.primary.name:
+        elif out.primary is None or not out.primary.name or _remnant(out.primary):  # "the thing i need is ..."
             earlier = out.primary.attributes if out.primary is not None else None
             if subject is not None and subject.name:
                 out.primary = subject
@@ -226,7 +232,7 @@ def _parse_sentences(query: str) -> ParsedQuery:
             _merge_clause(out, clause)
         elif out.promoted is not None and not clause.supports:
             _named_later(out, clause)
-        elif _asked_after(out, clause, sentence):  # "there is a tv on the wall. find the cabinet below it"
+        elif _asked_after(out, clause, sentence, first):  # "there is a tv on the wall. find the cabinet below it"
             pass
         elif _scene_then_target(out, clause, sentence, first):  # "there is a bed ... . the lamp is on ..."
             pass

@@ -352,8 +352,8 @@ def _fronted_target(out: ParsedQuery, seg: list[str], parts: list[list[str]]) ->
     then after a comma the object, ending the sentence. When the subject names nothing, that last
     noun phrase is the target (set in ``out.primary``); the parts left are the landmarks."""
     named = out.primary is not None and out.primary.name and out.primary.name not in O.INDEFINITES
-    if not named and len(parts) == 1 and (inverted := _inverted(out, seg)) is not None:
-        return [inverted]
+    if not named and parts and (inverted := _inverted(out, parts[-1])) is not None:
+        return [*parts[:-1], inverted]  # "between the bed and the wardrobe there's a rug": the last part
     if named or "," not in seg or len(parts) < 2:  # "whatever is on the nightstand, the lamp": named
         return parts
     last = seg[len(seg) - 1 - seg[::-1].index(",") + 1 :]
@@ -372,10 +372,10 @@ def _inverted(out: ParsedQuery, seg: list[str]) -> list[str] | None:
     """ "by the sofa is a lamp", "on the desk there's a mug": a place, a copula and the object said
     last (a locative inversion). Sets the object as ``out.primary`` (and ``promoted``: a later
     sentence that names another object makes it a landmark again); the landmark's words, or None."""
-    k = next((i for i in range(1, len(seg) - 1) if seg[i] in _COPULAS and seg[i + 1] in DETERMINERS), None)
+    k = next((i for i in range(1, len(seg) - 1) if seg[i] in _COPULAS | {"there"} and seg[i + 1] in DETERMINERS), None)
     if k is None:
         return None
-    place = seg[: k - 1] if seg[k - 1] == "there" else seg[:k]
+    place = seg[: k - 1] if seg[k - 1] == "there" else seg[:k]  # "there is a", "there's a" (read "there a")
     np_ = parse_np(seg[k + 1 :])
     if not place or np_ is None or not np_.name or _not_an_object(np_) is not None:
         return None

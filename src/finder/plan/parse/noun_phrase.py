@@ -55,7 +55,8 @@ def _split_np(tokens: list[str]) -> list[list[str]]:
 
 def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
     """ "cup of coffee" -> head side ["cup"], rest ["of coffee"]; "pair of shoes" -> ["shoes"];
-    "end of the table" -> ["table"] (a part noun names where, not what); "box of tissues" ->
+    "end of the table" -> ["table"] (a part noun names where, not what), as any noun of "it" does
+    ("the arm of it": no category, a part of it); "box of tissues" ->
     ["tissue", "box"] where that compound is a category; "bar of soap" -> ["soap"] where the
     first noun is no known object and the second is (a measure word before a known object).
 
@@ -68,6 +69,8 @@ def _split_of(tok: list[str]) -> tuple[list[str], list[str]]:
         return tok, []
     left, right = tok[:k], tok[k + 1 :]
     if not left or all(t in QUANTITY | PART_NOUNS | PRONOUNS for t in left):
+        return right, []
+    if right in (["it"], ["them"]) and not V.canonical(left[-1]) and _a_thing(left[-1]):  # "the arm of it": where
         return right, []
     if right:
         compound = f"{V.singular_phrase(' '.join(right))} {left[-1]}"

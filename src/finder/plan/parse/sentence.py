@@ -193,6 +193,12 @@ def _named_later(out: ParsedQuery, clause: ParsedQuery) -> None:
     if out.inverted and out.primary_relation is not None:  # "in the middle of the room there is a table"
         out.notes.append(f"{out.primary_clause!r} is said of the {landmark.name}, not measured")
         out.primary_relation, out.primary_clause = None, ""
+    if out.inverted:  # "next to the bed there's a nightstand; find the lamp on it": the bed is the nightstand's
+        for s in out.supports[1:]:
+            s.of = landmark.name
+            out.notes.append(f"{s.clause or s.name!r} may describe the {landmark.name}: both readings are measured")
+        if clause.pronoun_relations:  # "on it": the landmark's relation to the object named
+            landmark.relation, landmark.negated = clause.pronoun_relations[0]
     out.notes.append(f"{clause.primary.name!r} named after: {landmark.clause!r} is where it is")
     out.primary = clause.primary
     _merge_clause(out, clause)
@@ -270,13 +276,25 @@ def _requests(sentence: list[str]) -> bool:
     return k < len(words) and (words[k] in REQUEST_VERBS or words[k : k + 2] in (["where", "is"], ["where", "s"]))
 
 
-def _asked_after(out: ParsedQuery, clause: ParsedQuery, sentence: list[str]) -> bool:
+# a first sentence that points the listener at an object they know ("you know the sofa in the
+# living room?"): a landmark for what a later sentence asks for
+PRESENTERS = (("you", "know"), ("do", "you", "know"), ("remember",), ("you", "remember"), ("do", "you", "remember"))
+
+
+def _presents(first: list[str]) -> bool:
+    """Whether the first sentence points at an object the listener knows (``PRESENTERS``)."""
+    return any(tuple(first[: len(p)]) == p and first[len(p) : len(p) + 1] in (["the"], ["that"]) for p in PRESENTERS)
+
+
+def _asked_after(out: ParsedQuery, clause: ParsedQuery, sentence: list[str], first: list[str] | None = None) -> bool:
     """A later sentence that asks for another object by its place from the earlier one ("there is
-    a tv on the wall. find the cabinet below it"): the object asked for is the target, and the
+    a tv on the wall. find the cabinet below it"; "you know the sofa? the remote is on the arm of
+    it": ``_presents``): the object asked for is the target, and the
     earlier one its landmark with the pronoun's relation; what the earlier sentence said of its
     own object is noted, not measured. False (nothing changed) when the sentence asks for nothing
     or says nothing of "it"."""
-    if out.primary is None or clause.primary is None or not clause.pronoun_relations or not _requests(sentence):
+    asks = _requests(sentence) or _presents(first or [])
+    if out.primary is None or clause.primary is None or not clause.pronoun_relations or not asks:
         return False
     rel, negated = clause.pronoun_relations[0]
     landmark, earlier = out.primary, [s.clause or s.name for s in out.supports]

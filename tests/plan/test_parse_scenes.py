@@ -1,0 +1,40 @@
+"""Descriptions that set a scene before naming the object: a place first and "there's" ("between
+the bed and the wardrobe there's a small rug"), a subject that names nothing and a later sentence
+that names it ("the thing I need is on the desk. it's a black laptop"), a landmark the listener is
+pointed at ("you know the sofa? the remote is on the arm of it")."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.plan.parse import parse_query
+
+
+def _read(query: str) -> tuple[str, list[tuple[str, str]]]:
+    q = parse_query(query)
+    assert q.primary is not None
+    return q.primary.name, [(s.name, s.relation) for s in q.supports]
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "places"),
+    [
+        ("between the bed and the wardrobe there's a small rug", "rug", [("bed", "between"), ("wardrobe", "between")]),
+        ("under the window there's a lamp", "lamp", [("window", "under")]),
+        ("the thing I need is on the desk. it's a black laptop.", "laptop", [("desk", "on")]),
+        ("you know the sofa in the living room? the remote is usually on the arm of it.", "remote", [("sofa", "on")]),
+        (
+            "next to the bed there's a nightstand; find the lamp on it",
+            "lamp",
+            [("nightstand", "on"), ("bed", "next_to")],
+        ),
+    ],
+)
+def test_the_object_named_after_the_scene_is_the_target(query: str, target: str, places: list[tuple[str, str]]) -> None:
+    assert _read(query) == (target, places)
+
+
+def test_a_description_of_its_own_object_keeps_it() -> None:
+    # ScanRefer's way: the first sentence's object is the target, later ones place others by "it"
+    assert _read("this is a sofa. the remote is on the arm of it.") == ("sofa", [("remote", "holds")])
+    assert _read("this is a brown chair. a table is in front of it.")[0] == "chair"
