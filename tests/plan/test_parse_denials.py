@@ -38,3 +38,24 @@ def test_colours_denied_with_or_are_both_denied() -> None:
     t = parse_query("the pillow that's not white or grey").primary
     assert t is not None and t.attributes.color is None and t.attributes.not_color == "white"
     assert "not gray" in t.attributes.other  # noted, never asked for
+
+
+@pytest.mark.parametrize(
+    ("query", "target"),
+    [
+        ("the chair that's identical to the one by the window", "chair"),  # the one by the window is another chair
+        ("a chair similar to the one at the desk", "chair"),
+        ("the pillow matching the blanket", "pillow"),  # not the blanket
+        ("the chair that looks like the one in the office", "chair"),
+    ],
+)
+def test_the_object_compared_with_is_no_place_of_the_target(query: str, target: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target and not q.supports and not q.mentions
+    assert any("another object it is compared with" in n for n in q.notes)
+
+
+def test_like_as_the_speakers_verb_compares_nothing() -> None:
+    q = parse_query("i like the mug on the desk")
+    assert q.primary is not None and q.primary.name == "mug"
+    assert [(s.name, s.relation) for s in q.supports] == [("desk", "on")]

@@ -358,6 +358,39 @@ def leaning(tok: list[str]) -> list[str]:
     return tok
 
 
+# words that compare the object with another one ("identical to the one by the window"): what
+# follows is the other object, and its place is not the object's
+SIMILAR: tuple[tuple[str, ...], ...] = (
+    ("identical", "to"),
+    ("similar", "to"),
+    ("same", "as"),
+    ("just", "like"),
+    ("like",),
+    ("matching",),
+    ("matches",),
+    ("resembling",),
+    ("resembles",),
+)
+
+
+def compared_with(tok: list[str]) -> tuple[list[str], list[str]]:
+    """ "the chair that's identical to the one by the window", "the pillow matching the blanket":
+    (the tokens without the comparison, the comparison's words); the object compared with is
+    another one, so neither it nor its place is the target's (noted, not measured)."""
+    for i in range(1, len(tok)):
+        n = next((len(w) for w in SIMILAR if tuple(tok[i : i + len(w)]) == w), 0)
+        j = i + n
+        if not n or j >= len(tok) or tok[j] not in _DETS | {"this", "that", "those", "these"}:
+            continue
+        if tok[i - 1] in L.SUBJECT_PRONOUNS | {"would", "d", "really", "do", "not", "also"}:
+            continue  # "i like the mug on the desk": a verb of the speaker
+        end = next((k for k in range(j + 1, len(tok)) if tok[k] in (",", ".", "and", "but")), len(tok))
+        start = i - 1 if tok[i - 1] in ("that", "which", "is", "s", "looks", "look") else i
+        start -= start > 0 and tok[start - 1] in ("that", "which") and tok[start] in ("is", "s", "looks")
+        return [*tok[:start], *tok[end:]], tok[start:end]
+    return tok, []
+
+
 # participles of laying a thing down: "over" / "across" after one is on it ("the coat draped over
 # the chair"); "hanging over the table" stays above (a lamp hangs over a table, not on it)
 LAID = frozenset({"draped", "thrown", "slung", "spread", "flung", "tossed", "laid", "folded", "strewn"})

@@ -77,6 +77,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
         why = "viewpoint {!r} not modelled: left / right are the recording's view" if sided else "not read: {!r}"
         out.notes.append(why.format(" ".join(stance)) + ("" if sided else " (said of the speaker, not of the object)"))
         tok = _stance_antecedent(tok, stance)
+    tok, compared = G.compared_with(tok)
+    if compared:
+        out.notes.append(f"not read: {' '.join(compared)!r} (another object it is compared with: not measured)")
     tok, past = G.past_places(tok)
     if past:
         out.notes.append(f"not read: {' '.join(past)!r} (where it was, not where it is)")
