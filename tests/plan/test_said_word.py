@@ -75,3 +75,18 @@ def test_a_detector_that_knows_only_the_said_word_finds_the_object() -> None:
     res = Finder("adaptive", detector=_StrictLabels()).find(scene, "the bedstead")
     assert res.status == "found" and res.label == "bedstead"
     assert res.centroid is not None and np.linalg.norm(np.subtract(res.centroid, bed.centroid)) < 0.5
+
+
+@pytest.mark.parametrize(
+    ("query", "said"),
+    [
+        ("the kitchen cabinet", "kitchen cabinet"),  # a scan's label: the compound as said
+        ("the computer tower", "computer tower"),
+        ("the bin", "bin"),  # an alias the category's phrases lack
+        ("the left chair", ""),  # a side, a colour, a size, an owner: no part of the name
+        ("the big blue mug", ""),
+        ("sarah's mug", ""),
+    ],
+)
+def test_the_compound_or_alias_said_is_detected_too(query: str, said: str) -> None:
+    assert plan_query(query).primary.said == said

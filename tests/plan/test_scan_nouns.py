@@ -49,3 +49,9 @@ def test_a_has_landmark_the_target_is_named_by_is_its_detail() -> None:
     assert q.primary is not None and q.primary.name == "picture frame"
     assert [s.name for s in q.supports] == ["bed"]  # no second picture frame beside it
     assert "black frame" in q.primary.attributes.other
+
+
+@pytest.mark.parametrize("query", ["the ceiling light by the door", "the desk light"])
+def test_light_after_a_noun_is_the_head(query: str) -> None:
+    t = parse_query(query).primary
+    assert t is not None and t.name == "lamp" and t.attributes.color is None  # not the desk, no shade

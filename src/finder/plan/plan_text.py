@@ -8,10 +8,12 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from finder.language import chat as C
 from finder.language import lexicon as L
 from finder.language import vocab as V
 from finder.language.kinds import general_kinds
 from finder.language.wordnet import get_wordnet, missing_reason
+from finder.plan import grammar as G
 from finder.plan.parse import ParsedQuery, ParsedRanking, ParsedTarget
 from finder.state import (
     GroupSpec,
@@ -122,14 +124,55 @@ def said_word(np_: ParsedTarget, name: str) -> str:
     name itself, a phrase of the name's own set, a typo corrected ("lapm"), a purpose phrase, or
     a word looked for as itself first (a tentative reading: its name is the word)."""
     res = np_.resolution
-    if res is None or res.tentative or res.source.startswith(("purpose", L.TYPO_SOURCE)):
+    if res is not None and res.source.startswith("purpose"):
         return ""
+    if res is None or res.tentative or res.source.startswith(L.TYPO_SOURCE):
+        return compound_said(np_, name)
     wn = get_wordnet()
     lemmas = wn.spellings(res.word) if wn is not None else []  # "bookshelves" -> bookshelf
     word = lemmas[0].replace("_", " ") if lemmas else V.singular_phrase(res.word)
     if not word or V.canonical(word) is not None or word == V.singular_phrase(name):
+        return compound_said(np_, name)
+    return "" if _own_phrase(word, name) else word
+
+
+def _own_phrase(word: str, name: str) -> bool:
+    return word == V.singular_phrase(name) or word in {V.singular_phrase(p) for p in L.phrases_for(name)}
+
+
+def compound_said(np_: ParsedTarget, name: str) -> str:
+    """The words the query named the object by where the name searched is another word or its head
+    alone ("bin" for trash can, "kitchen cabinet" for cabinet, "computer tower" for tower, "toilet
+    paper holder"): the head as said and the nouns right before it (no colour, size, state, side or
+    ranking word); "" where that is the name or one of its own phrases."""
+    words, want = V.normalize(np_.text).split(), V.canonical(name) or name
+    spans = [(i, n) for i in range(len(words)) for n in (3, 2, 1) if V.canonical(" ".join(words[i : i + n])) == want]
+    spans += [(i, 1) for i, w in enumerate(words) if w == name.split()[-1] or V.singular_phrase(w) == name.split()[-1]]
+    wn = get_wordnet()
+    if not spans or wn is None:
         return ""
-    return "" if word in {V.singular_phrase(p) for p in L.phrases_for(name)} else word
+    at, n = max(spans, key=lambda s: (s[0] + s[1], s[1]))  # the head said last ("the trash bin")
+    k = at
+    while k > 0 and _modifier_noun(wn, words[k - 1]):
+        k -= 1
+    phrase = V.singular_phrase(" ".join(words[k : at + n]))
+    return "" if _own_phrase(phrase, name) else phrase
+
+
+_NOT_MODIFIERS = frozenset({*L.COLORS, *L.COLOR_MODIFIERS, *L.SIZES, *L.STATES, *G.SIDES, *G.SUPERLATIVES, *G.ORDINALS})
+
+
+def _modifier_noun(wn, word: str) -> bool:
+    """Whether ``word`` before a head is a noun of its compound ("kitchen", "computer", "paper")."""
+    if not word.isalpha() or word in _NOT_MODIFIERS or word in C.FUNCTION_WORDS or word in L.DETERMINERS:
+        return False
+    senses = wn.senses(word).offsets
+    if not senses or wn.is_adjective(word) or wn.synset(senses[0]).lexfile in _OWNERS:
+        return False  # "sarah's mug", "the cat's bowl": an owner, no part of the name
+    return True
+
+
+_OWNERS = frozenset({5, 18})  # WordNet's noun.animal and noun.person
 
 
 def _choice_names(parsed: ParsedQuery, primary: str) -> list[str]:

@@ -120,6 +120,15 @@ def _head_span(tok: list[str]) -> tuple[int, int, str] | None:
     return best
 
 
+def _read_as_object(word: str) -> bool:
+    """Whether WordNet reads ``word`` (no category's name) as a name of a category, a lemma of one
+    of its senses: after a category it is the head ("the desk light": a light, a lamp)."""
+    if word not in L.COLOR_MODIFIERS and (word in _ATTRIBUTE_WORDS or word in _MODIFIERS) or not word.isalpha():
+        return False  # "light" after a noun is no shade ("the desk light")
+    res = L.resolve_noun(word)  # a name of the category itself, not a kind above ("flat": a box)
+    return res is not None and not res.tentative and not res.head and res.source == "wordnet synonym"
+
+
 def _is_head_noun(word: str) -> bool:
     """Whether an unknown word after a category can be the phrase's head ("towel rack"):
     not a modifier, and a noun where WordNet can tell."""
@@ -173,6 +182,8 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
             used[k + 1] = True
         elif t in L.COLORS and k + 2 == len(tok) and not used[k + 1] and O.colour_compound(t, nxt):
             rest.append(k)  # "light switch", "white board": a name WordNet knows, no colour
+        elif t == "light" and k + 1 == len(tok) and k and prev not in _ATTRIBUTE_WORDS and _a_thing(prev):
+            rest.append(k)  # "the ceiling light", "the desk light": the head noun, no shade
         elif t in L.COLORS and not attrs.color:
             attrs.color = "gray" if t == "grey" else t
         elif t in L.SIZES and not attrs.size:
@@ -305,7 +316,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
     # a personal pronoun opens a reduced relative clause ("the chair I sat on", "the mug you gave me"):
     # nothing from it on is part of the noun phrase's head
     after = after[: next((i for i, t in enumerate(after) if t in CLAUSE_SUBJECTS), len(after))]
-    if any(_is_head_noun(t) and O.concrete(t) and not O.abstract(t) for t in after):  # not "kettle real quick"
+    if any((_is_head_noun(t) and O.concrete(t) and not O.abstract(t)) or _read_as_object(t) for t in after):
         best = None  # "towel rack": a noun of a thing follows the category, so it is the head
     best, lemma = _lemma_span(tok, best, used)
     if best:
@@ -458,8 +469,8 @@ def _describes_after(words: list[str]) -> bool:
     book flat on the table", "the door ajar"), not the head of a compound: WordNet knows it as an
     adjective, it names no category itself, and neither the vocabulary nor WordNet knows the two
     words as one name ("tv remote", "book light" stay whole)."""
-    if len(words) < 2 or not V.canonical(words[-2]) or V.canonical(words[-1]):
-        return False
+    if len(words) < 2 or not V.canonical(words[-2]) or V.canonical(words[-1]) or _read_as_object(words[-1]):
+        return False  # "the desk light": a light, read as an object itself
     wn, pair = get_wordnet(), " ".join(words[-2:])
     return wn is not None and wn.is_adjective(words[-1]) and not wn.is_noun(pair) and not V.canonical(pair)
 
