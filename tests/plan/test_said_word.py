@@ -86,6 +86,8 @@ def test_a_detector_that_knows_only_the_said_word_finds_the_object() -> None:
         ("the left chair", ""),  # a side, a colour, a size, an owner: no part of the name
         ("the big blue mug", ""),
         ("sarah's mug", ""),
+        ("the brown leather couch", ""),  # a material is the couch's, no part of its name
+        ("the toilet paper holder", "toilet paper holder"),  # unless WordNet knows the compound
     ],
 )
 def test_the_compound_or_alias_said_is_detected_too(query: str, said: str) -> None:

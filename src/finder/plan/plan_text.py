@@ -153,7 +153,7 @@ def compound_said(np_: ParsedTarget, name: str) -> str:
         return ""
     at, n = max(spans, key=lambda s: (s[0] + s[1], s[1]))  # the head said last ("the trash bin")
     k = at
-    while k > 0 and _modifier_noun(wn, words[k - 1]):
+    while k > 0 and _modifier_noun(wn, words[k - 1]) and _named_part(wn, words, k - 1):
         k -= 1
     phrase = V.singular_phrase(" ".join(words[k : at + n]))
     return "" if _own_phrase(phrase, name) else phrase
@@ -170,6 +170,15 @@ def _modifier_noun(wn, word: str) -> bool:
     if not senses or wn.is_adjective(word) or wn.synset(senses[0]).lexfile in _OWNERS:
         return False  # "sarah's mug", "the cat's bowl": an owner, no part of the name
     return True
+
+
+def _named_part(wn, words: list[str], k: int) -> bool:
+    """Whether ``words[k]`` belongs to the name: any noun but a material, which only as part of a
+    compound WordNet knows ("toilet paper", "paper towel"; "the leather couch" is a couch)."""
+    w = words[k]
+    if w not in L.MATERIALS:
+        return True
+    return wn.is_noun(f"{w} {words[k + 1]}") or (k > 0 and wn.is_noun(f"{words[k - 1]} {w}"))
 
 
 _OWNERS = frozenset({5, 18})  # WordNet's noun.animal and noun.person
