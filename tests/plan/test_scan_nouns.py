@@ -55,3 +55,9 @@ def test_a_has_landmark_the_target_is_named_by_is_its_detail() -> None:
 def test_light_after_a_noun_is_the_head(query: str) -> None:
     t = parse_query(query).primary
     assert t is not None and t.name == "lamp" and t.attributes.color is None  # not the desk, no shade
+
+
+@pytest.mark.parametrize("query", ["the wall by the door", "the floor next to the bed"])
+def test_a_part_of_the_room_never_makes_its_landmark_the_target(query: str) -> None:
+    assert parse_query(query).primary is None  # no object named: never a search for the door
+    assert parse_query("on the wall there is a picture").primary.name == "picture frame"

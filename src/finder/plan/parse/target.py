@@ -51,7 +51,8 @@ def _choose_target(out: ParsedQuery, group: bool = False) -> None:
         found = _between_as_choice(out)
     # "in the kitchen, have you seen the mug?": said as a landmark (not "the thing left of the tv":
     # a light noun says the object is not named, and its landmark is no guess at it)
-    if found is None and not indefinite and not out.light_subject and not group:
+    structure = why == "a part of the room"  # "the wall by the door": the door is no guess at a wall
+    if found is None and not indefinite and not out.light_subject and not group and not structure:
         found = _landmark_as_target(out)
     if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
         out.add_scope(ScopeMention("room", rooms, subject.text or " ".join(rooms)))
