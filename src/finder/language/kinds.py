@@ -35,7 +35,7 @@ from functools import lru_cache
 
 from finder.language import senses as S
 from finder.language import vocab as V
-from finder.language.wordnet import get_wordnet
+from finder.language.wordnet import THING_LEXFILES, get_wordnet
 
 KIND_DEPTH = 1  # hypernym levels between a kind's own sense and the general category's
 KIND_SIMILARITY = 0.75  # label similarity of a kind of the target (type "partial", ranked below exact)
@@ -102,9 +102,6 @@ def general_kinds(word: str) -> frozenset[str]:
         if len(cats) <= GENERAL_MAX:
             out |= cats
     return frozenset(out) if not _names_other(wn, modifiers, out) else frozenset()
-
-
-THING_LEXFILES = frozenset({5, 6, 13, 17, 20, 27})  # animal, artifact, food, object, plant, substance
 
 
 def _names_other(wn, modifiers: list[str], kinds: set[str]) -> bool:

@@ -285,6 +285,8 @@ def get_wordnet() -> WordNet | None:
 # 12 feeling, 15 location, 16 motive, 19 phenomenon, 22 process, 23 quantity, 24 relation,
 # 25 shape, 26 state, 28 time (not 03, the top words: "flora", "plant life" are there)
 ABSTRACT_LEXFILES = frozenset({4, 7, 9, 11, 12, 15, 16, 19, 22, 23, 24, 25, 26, 28})
+# lexicographer files of concrete things: animal, artifact, food, natural object, plant, substance
+THING_LEXFILES = frozenset({5, 6, 13, 17, 20, 27})
 
 
 def abstract_noun(word: str) -> bool:

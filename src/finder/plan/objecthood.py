@@ -39,12 +39,12 @@ from finder.language import chat as C
 from finder.language import floors as F
 from finder.language import lexicon as L
 from finder.language import vocab as V
-from finder.language.wordnet import ABSTRACT_LEXFILES, WordNet, abstract_noun, get_wordnet
+from finder.language.wordnet import ABSTRACT_LEXFILES, THING_LEXFILES, WordNet, abstract_noun, get_wordnet
 from finder.plan.rooms import room_kind
 
 # WordNet lexicographer files (lexnames) of concrete things: 05 animal, 06 artifact, 13 food,
 # 17 natural object, 20 plant, 27 substance; 18 person only as the first sense
-THINGS = frozenset({5, 6, 13, 17, 20, 27})
+THINGS = THING_LEXFILES
 PERSON = 18
 ABSTRACT = ABSTRACT_LEXFILES  # abstractions (``finder.language.wordnet``)
 DETERMINERS = L.DETERMINERS | L.NP_DETERMINERS
