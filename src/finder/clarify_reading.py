@@ -3,7 +3,9 @@
 ``finder.clarify.choose`` reads the answer over the options' candidates (``readback.Pool``);
 :func:`pick` takes that reading to the options it means: the one option it is true of, or the
 one it is not measured false of; when it is true of several or of none, those not lying on a
-landmark it puts them near ("the bag near the bed" is not the one on the bed), then the one
+landmark it puts them near ("the bag near the bed" is not the one on the bed; one on a counter
+is near the counter only when it is near another it does not stand on), of those it puts
+beside or next to a landmark the ones at its side (not on the shelf above it), then the one
 clearly nearest the landmarks it names ("the one by the window" between two options is the one
 nearer the window; when it is true of none, nearest by the gap between the boxes first, as the
 relation's own distance - the height above a bookshelf's top for "on" - misleads for one
@@ -21,9 +23,9 @@ import numpy as np
 from finder import geometry as geo
 from finder.evidence.color import colour_distance
 from finder.evidence.readback import Pool, Reading
-from finder.evidence.relations import others
+from finder.evidence.relations import PAIRWISE, others
 from finder.language import relations as R
-from finder.state import Candidate, EvidenceCard
+from finder.state import Candidate, EvidenceCard, SupportRelationEvidence
 
 NEAR_LEAD = 0.3  # metres: the option this much nearer the answer's landmarks is the one it means
 NEAR_RATIO, NEAR_MIN = 0.5, 0.1  # ... or the one at most half as far, and this many metres nearer
@@ -95,29 +97,40 @@ def _clearly_first(sums: list[tuple[float, str]]) -> list[str]:
 
 def held_by(cand: Candidate, lm: Candidate) -> bool:
     """``cand`` lies on or in ``lm``: most of its footprint over the landmark's and its bottom
-    raised off the landmark's own (a bag on a bed, a book on a shelf), within the landmark's height."""
+    raised off the landmark's own (a bag on a bed, a book on a shelf), within the landmark's height
+    or at most ``HELD_RAISE`` over its top (a mug on a counter whose measured top is a little low)."""
     lo, hi = np.maximum(cand.bbox_min[:2], lm.bbox_min[:2]), np.minimum(cand.bbox_max[:2], lm.bbox_max[:2])
     own = float(np.prod(np.subtract(cand.bbox_max[:2], cand.bbox_min[:2])))
     shared = float(np.prod(np.clip(hi - lo, 0.0, None)))
-    raised = lm.bbox_min[2] + HELD_RAISE <= cand.bbox_min[2] <= lm.bbox_max[2]
+    raised = lm.bbox_min[2] + HELD_RAISE <= cand.bbox_min[2] <= lm.bbox_max[2] + HELD_RAISE
     return own > 0 and shared >= 0.5 * own and raised
 
 
 def not_on(pool: Pool, cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
     """Between options, "the bag near the bed" is not the one lying on the bed (that one would be
-    said "on the bed"): the ones of ``keys`` that rest on no landmark the answer puts them near,
-    when some do and some do not ([] otherwise)."""
+    said "on the bed"; a mug on a desk is "on" it, not "next to" it, as the world's scene graph
+    reads it, ``finder.world.queries.qc``): an option resting on the landmark its proximity
+    relation is measured against is measured again against the landmarks of that kind it does
+    not rest on (a mug on one of two counters that meet is still near the other). The ones of
+    ``keys`` that fit the answer so, when some do and some do not ([] otherwise)."""
     by_key = {c.key: c for c in pool.candidates}
-    on = set()
-    for card in cards:
-        for r in card.support_relations if card.candidate_key in keys else []:
-            if R.family(r.relation) != "proximity" or r.negated or not r.support_candidate_key:
-                continue
-            lms = [lm for lm in pool.landmarks(r.support_target) if lm.key == r.support_candidate_key]
-            if lms and held_by(by_key[card.candidate_key], lms[0]):
-                on.add(card.candidate_key)
+    on = {
+        card.candidate_key
+        for card in cards
+        if card.candidate_key in keys and any(_only_on(pool, by_key[card.candidate_key], r) for r in _proximity(card))
+    }
     left = [k for k in keys if k not in on]
     return left if on and left else []
+
+
+def _only_on(pool: Pool, cand: Candidate, r: SupportRelationEvidence) -> bool:
+    """``cand`` rests on the landmark its proximity relation ``r`` is measured against, and the
+    relation holds of no landmark of that kind it does not rest on (:func:`not_on`)."""
+    lms = others(cand, pool.landmarks(r.support_target))
+    if not any(lm.key == r.support_candidate_key and held_by(cand, lm) for lm in lms):
+        return False
+    measure = PAIRWISE[r.relation](None)
+    return not any(measure(cand, lm, pool.evidence.thresholds)[0] for lm in lms if not held_by(cand, lm))
 
 
 def nearest_colour(cards: Sequence[EvidenceCard], keys: Sequence[str], colour: str | None) -> list[str]:
@@ -133,6 +146,31 @@ def nearest_colour(cards: Sequence[EvidenceCard], keys: Sequence[str], colour: s
     return [dist[0][1]] if dist[1][0] - dist[0][0] >= COLOUR_LEAD else []
 
 
+def _proximity(card: EvidenceCard) -> list[SupportRelationEvidence]:
+    """The card's stated proximity relations (near / beside / next_to) measured against a candidate."""
+    return [
+        r
+        for r in card.support_relations
+        if R.family(r.relation) == "proximity" and not r.negated and r.support_candidate_key
+    ]
+
+
+def side_by_side(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
+    """Between options an answer puts beside / next to a landmark, the ones at its side: those
+    whose height range meets the landmark's, when others meet it only within the relation's
+    vertical tolerance (a clock on the shelf above a book is over it, not "right next to" it);
+    [] when all or none do."""
+    level = []
+    for card in cards:
+        sides = [r for r in _proximity(card) if R.relation(r.relation).measure == "beside"]
+        if card.candidate_key in keys and sides:
+            if all(r.metrics.get("vertical_overlap", 0.0) >= 0.0 for r in sides):
+                level.append(card.candidate_key)
+        elif card.candidate_key in keys:
+            return []
+    return level if level and len(level) < len(keys) else []
+
+
 def pick(pool: Pool, r: Reading) -> list[str]:
     """The options' keys a reading of a free answer picks (``finder.clarify.choose``; module docstring)."""
     pick = r.selected if len(r.selected) == 1 else [k for k in pool.keys if k not in r.excluded]
@@ -142,6 +180,8 @@ def pick(pool: Pool, r: Reading) -> list[str]:
     # nearest the landmarks named, else (true of none) the one nearest a colour said, the best fit
     keys = r.selected or pick or pool.keys
     keys = not_on(pool, r.cards, keys) or keys
+    if r.selected:
+        keys = side_by_side(r.cards, keys) or keys
     if len(keys) == 1:
         return keys
     if r.selected:

@@ -179,3 +179,46 @@ def test_a_candidate_is_placed_against_the_others_of_another_colour_named_by_it(
     assert ordinal_sizes("book", 6)[-1] == "the fourth lowest book" and "the second largest book" in ordinal_sizes(
         "book", 3
     )
+
+
+def _by(key, relation, lm, d, vertical=0.0):
+    from finder.state import SupportRelationEvidence
+
+    rel = SupportRelationEvidence(
+        support_target="counter", relation=relation, satisfied=True, distance=d, support_candidate_key=lm,
+        metrics={"vertical_overlap": vertical},
+    )  # fmt: skip
+    return _card(key, (0, 0, 0), "red").model_copy(update={"support_relations": [rel]})
+
+
+def test_right_next_to_a_landmark_is_at_its_side_not_on_the_shelf_above_it():
+    from finder.clarify_reading import side_by_side
+
+    level, above = _by("level", "next_to", "book", 0.22, 0.2), _by("above", "next_to", "book", 0.09, -0.09)
+    assert nearest([level, above], ["level", "above"]) == ["above"]  # the box gap alone favours the wrong one
+    assert side_by_side([level, above], ["level", "above"]) == ["level"]
+    assert side_by_side([level, _by("b", "beside", "book", 0.3, 0.1)], ["level", "b"]) == []  # both at its side
+    assert side_by_side([level, _by("n", "near", "book", 0.1, -0.5)], ["level", "n"]) == []  # "near": any height
+
+
+class _Measured(_Landmarks):
+    class evidence:
+        from finder.evidence.relations import RelationThresholds
+
+        thresholds = RelationThresholds()
+
+
+def test_a_mug_on_a_counter_is_near_another_counter_it_does_not_stand_on():
+    from finder.clarify_reading import not_on
+
+    left, right = _cand("c1", (0.0, 0.0, 0.0), (1.0, 0.6, 0.88)), _cand("c2", (1.0, 0.0, 0.0), (2.0, 0.6, 0.88))
+    far = _cand("c3", (0.0, 4.0, 0.0), (1.0, 4.6, 0.88))  # its measured top 2 cm below the mugs' bottoms
+    at_seam = _cand("seam", (0.8, 0.2, 0.9), (0.9, 0.3, 1.0))  # on c1, 10 cm from c2
+    alone = _cand("alone", (0.2, 4.2, 0.9), (0.3, 4.3, 1.0))  # on c3, 3.4 m from the others
+    table = _cand("table", (3.0, 2.0, 0.75), (3.1, 2.1, 0.85))  # on a table, 1 m from c2
+    assert held_by(at_seam, left) and held_by(alone, far) and not held_by(at_seam, right)
+    pool = _Measured([at_seam, alone, table], [left, right, far])
+    cards = [_by("seam", "near", "c1", 0.0), _by("alone", "near", "c3", 0.0), _by("table", "near", "c2", 1.0)]
+    assert not_on(pool, cards, ["seam", "alone", "table"]) == ["seam", "table"]  # "alone" is only on its counter
+    assert not_on(pool, cards[1:], ["alone", "table"]) == ["table"]
+    assert not_on(pool, cards[:1] + cards[2:], ["seam", "table"]) == []  # neither only on a counter
