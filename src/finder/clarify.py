@@ -6,14 +6,17 @@ status "needs_clarification": one ``question`` ("Do you mean the white chair by 
 grey one by the window?") and its ``options``, each candidate described so it is told apart
 (``finder.evidence.describe``, checked by reading the description back over the options alone).
 
-:func:`answer` reads the person's answer against the options only: an option's number ("2",
+:func:`answer` reads the person's answer against the options: an option's number ("2",
 "option 2", "the second one"), or a free answer ("the one by the window"; "one" reads as the
 options' category) read by the same reader and evidence over the options' candidates: the one
 option it is true of, or where it is true of several or of none the one it means by the finer
 rules of ``finder.clarify_reading`` (nearest the landmarks it names, not lying on a landmark it
 puts them near, nearest a colour it names). It returns the result of the episode "found"
 at the chosen candidate, or raises ``AnswerError`` (bad input: exit 2, HTTP 422) when the answer
-is true of several options, or picks none. Tied candidates that are parts of one object are
+is true of several options, or picks none. Where more candidates tied than the question names
+(``verify.clarify.MAX_OPTIONS``; the decision's ``unlisted``), a free answer true of none or
+several options but of exactly one of all the tied candidates selects that one ("the book on the
+bed", when the question named six other books). Tied candidates that are parts of one object are
 joined before asking (``finder.clarify_parts``).
 """
 
@@ -144,14 +147,24 @@ def _numbered(text: str, n: int) -> int | None:
     return None
 
 
-def choose(pool: Pool, options: Sequence[ClarifyOption], text: str, noun: str | None = None) -> ClarifyOption:
+def choose(
+    pool: Pool, options: Sequence[ClarifyOption], text: str, noun: str | None = None, wider: Pool | None = None
+) -> ClarifyOption:
     """The option a free answer selects, read over the options' candidates only (``noun``: the
-    word the question named them by, default their shared category)."""
+    word the question named them by, default their shared category). ``wider``: a pool of the
+    options' candidates and the tied ones the question left unnamed (more than
+    ``verify.clarify.MAX_OPTIONS``): an answer true of none or several options but of exactly one
+    of those ("the book on the bed", when that one was not named) selects it, as a new option."""
     noun = noun or noun_of(pool.candidates)
     said = re.sub(r"\bones?\b", noun, text.strip().rstrip(".!?"), flags=re.I)
     tries = [said] if noun in said.lower() else [said, f"the {noun} {said}"]
     for t in tries:
         r = pool.read(t)
+        if r.plan is not None and len(r.selected) == 1:
+            return next(o for o in options if o.candidate_key == r.selected[0])
+        w = wider.read(t) if wider is not None and r.plan is not None else None
+        if w is not None and len(w.selected) == 1:
+            return _option(options, w.selected[0], wider.candidates if wider is not None else [], t)
         pick = reading_pick(pool, r)
         if r.plan is not None and len(pick) == 1:
             return next(o for o in options if o.candidate_key == pick[0])
@@ -161,6 +174,23 @@ def choose(pool: Pool, options: Sequence[ClarifyOption], text: str, noun: str | 
     raise AnswerError(
         f"the answer {text[:80]!r} does not pick one of the {len(options)} options",
         f"answer with the option's number (1 to {len(options)}), or name what tells it apart",
+    )
+
+
+def _option(options: Sequence[ClarifyOption], key: str, cands: Sequence[Candidate], said: str) -> ClarifyOption:
+    """The option of candidate ``key``: one of ``options``, or a new one (an unnamed tied candidate)."""
+    listed = next((o for o in options if o.candidate_key == key), None)
+    if listed is not None:
+        return listed
+    cand = next(c for c in cands if c.key == key)
+    views = list(cand.representative_views or cand.frame_indices[:3])
+    return ClarifyOption(
+        number=len(options) + 1,
+        description=said,
+        candidate_key=key,
+        label=cand.label,
+        position=cand.centroid,
+        views=views,
     )
 
 
@@ -187,7 +217,10 @@ def answer(
     else:
         cands = option_candidates(result, [o.candidate_key for o in options])
         pool = pool or make_pool(scene, config or FinderConfig(), cands, stages)
-        chosen = choose(pool, options, text, options_noun(result, cands))
+        decision = result.trace[-1].decision if result.trace else None
+        unlisted = option_candidates(result, decision.unlisted) if decision is not None else []
+        wider = make_pool(scene, config or FinderConfig(), cands + unlisted, stages) if unlisted else None
+        chosen = choose(pool, options, text, options_noun(result, cands), wider)
     return found_at(result, chosen, text)
 
 

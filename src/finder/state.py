@@ -609,6 +609,8 @@ class JudgeDecision(StateModel):
     judge: str = ""
     # "clarify": the tied candidates' keys the question offers, in the order it names them
     options: list[str] = Field(default_factory=list)
+    # "clarify": the tied candidates beyond those the question names (a free answer may mean one)
+    unlisted: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _accept_needs_selection(self) -> JudgeDecision:

@@ -166,3 +166,24 @@ def test_a_candidate_between_two_others_of_its_kind_is_told_apart_by_an_ordinal_
     assert not pool.tells_apart("the second highest pillow", top.key)
     said = told_apart(pool, mid, "pillow", vocabulary)
     assert said is not None and pool.tells_apart(said, mid.key)
+
+
+def test_a_free_answer_may_name_a_tied_candidate_the_question_left_unnamed(scene, finder, asked):
+    """More tied candidates than a question names (``verify.clarify.MAX_OPTIONS``): an answer true
+    of exactly one of those it left out selects it; here the question is cut to its first option."""
+    first, second = asked.options
+    last = asked.trace[-1]
+    cut = last.decision.model_copy(update={"options": [first.candidate_key, second.candidate_key]})
+    said = f"the one in {room_words(_truth(scene, second).room)}"
+    shown = asked.model_copy(
+        update={"options": [first], "trace": [*asked.trace[:-1], last.model_copy(update={"decision": cut})]}
+    )
+    assert finder.answer(scene, shown, said).candidate_key == first.candidate_key  # the one option not measured false
+    cut = cut.model_copy(update={"unlisted": [second.candidate_key]})
+    shown = shown.model_copy(update={"trace": [*asked.trace[:-1], last.model_copy(update={"decision": cut})]})
+    done = finder.answer(scene, shown, said)
+    assert done.status == "found" and done.candidate_key == second.candidate_key and done.centroid == second.position
+    assert (
+        finder.answer(scene, shown, f"the one in {room_words(_truth(scene, first).room)}").candidate_key
+        == first.candidate_key
+    )

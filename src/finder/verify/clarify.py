@@ -152,4 +152,5 @@ def ask_back(
         confidence=0.0,
         judge=decision.judge,
         options=keys,
+        unlisted=[v.key for v in group[MAX_OPTIONS:]],
     )
