@@ -25,6 +25,7 @@ from finder.evidence.color import colour_distance
 from finder.evidence.readback import Pool, Reading
 from finder.evidence.relations import PAIRWISE, others
 from finder.language import relations as R
+from finder.language import vocab as V
 from finder.state import Candidate, EvidenceCard, SupportRelationEvidence
 
 NEAR_LEAD = 0.3  # metres: the option this much nearer the answer's landmarks is the one it means
@@ -171,6 +172,28 @@ def side_by_side(cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str
     return level if level and len(level) < len(keys) else []
 
 
+def named_exactly(pool: Pool, cards: Sequence[EvidenceCard], keys: Sequence[str]) -> list[str]:
+    """Between options an answer puts near a landmark, the ones whose landmark is of the very
+    category it names, when the others' is only a kind of it: "the cabinet close to the chair"
+    is not the one by the armchair (that one would be said "by the armchair"); [] when all or
+    none are."""
+    exact = []
+    for card in cards:
+        if card.candidate_key not in keys:
+            continue
+        rels = _proximity(card)
+        if not rels:
+            return []
+        labels = {lm.key: lm.label for r in rels for lm in pool.landmarks(r.support_target)}
+        if all(_same(labels.get(r.support_candidate_key or "", ""), r.support_target) for r in rels):
+            exact.append(card.candidate_key)
+    return exact if exact and len(exact) < len(keys) else []
+
+
+def _same(label: str, name: str) -> bool:
+    return V.canonical(label) == V.canonical(name)
+
+
 def pick(pool: Pool, r: Reading) -> list[str]:
     """The options' keys a reading of a free answer picks (``finder.clarify.choose``; module docstring)."""
     pick = r.selected if len(r.selected) == 1 else [k for k in pool.keys if k not in r.excluded]
@@ -182,6 +205,7 @@ def pick(pool: Pool, r: Reading) -> list[str]:
     keys = not_on(pool, r.cards, keys) or keys
     if r.selected:
         keys = side_by_side(r.cards, keys) or keys
+        keys = named_exactly(pool, r.cards, keys) or keys
     if len(keys) == 1:
         return keys
     if r.selected:

@@ -181,11 +181,11 @@ def test_a_candidate_is_placed_against_the_others_of_another_colour_named_by_it(
     )
 
 
-def _by(key, relation, lm, d, vertical=0.0):
+def _by(key, relation, lm, d, vertical=0.0, target="counter"):
     from finder.state import SupportRelationEvidence
 
     rel = SupportRelationEvidence(
-        support_target="counter", relation=relation, satisfied=True, distance=d, support_candidate_key=lm,
+        support_target=target, relation=relation, satisfied=True, distance=d, support_candidate_key=lm,
         metrics={"vertical_overlap": vertical},
     )  # fmt: skip
     return _card(key, (0, 0, 0), "red").model_copy(update={"support_relations": [rel]})
@@ -222,3 +222,17 @@ def test_a_mug_on_a_counter_is_near_another_counter_it_does_not_stand_on():
     assert not_on(pool, cards, ["seam", "alone", "table"]) == ["seam", "table"]  # "alone" is only on its counter
     assert not_on(pool, cards[1:], ["alone", "table"]) == ["table"]
     assert not_on(pool, cards[:1] + cards[2:], ["seam", "table"]) == []  # neither only on a counter
+
+
+def test_close_to_the_chair_is_not_the_one_by_the_armchair():
+    from finder.clarify_reading import named_exactly
+
+    chair = _cand("chair", (0.0, 0.0, 0.0), (0.5, 0.5, 0.9)).model_copy(update={"label": "chair"})
+    arm = _cand("arm", (3.0, 0.0, 0.0), (3.8, 0.8, 0.9)).model_copy(update={"label": "armchair"})
+    pool = _Landmarks([], [chair, arm])
+    by_chair, by_arm = _by("a", "near", "chair", 0.38, target="chair"), _by("b", "near", "arm", 0.25, target="chair")
+    assert nearest([by_chair, by_arm], ["a", "b"]) == []  # not clearly nearer either
+    assert named_exactly(pool, [by_chair, by_arm], ["a", "b"]) == ["a"]
+    assert named_exactly(pool, [by_chair, by_chair.model_copy(update={"candidate_key": "c"})], ["a", "c"]) == []
+    unmeasured = by_arm.model_copy(update={"support_relations": []})
+    assert named_exactly(pool, [by_chair, unmeasured], ["a", "b"]) == []  # one landmark not measured
