@@ -61,3 +61,14 @@ def test_light_after_a_noun_is_the_head(query: str) -> None:
 def test_a_part_of_the_room_never_makes_its_landmark_the_target(query: str) -> None:
     assert parse_query(query).primary is None  # no object named: never a search for the door
     assert parse_query("on the wall there is a picture").primary.name == "picture frame"
+
+
+@pytest.mark.parametrize(
+    ("query", "said", "landmark"),
+    [("the stairs by the door", "stairs", "door"), ("the kitchen next to the fridge", "kitchen", "fridge")],
+)
+def test_a_room_said_as_the_subject_of_a_place_is_looked_for_as_said(query: str, said: str, landmark: str) -> None:
+    q = parse_query(query)  # scans label stairs: the door is no guess at them, nor a room scope
+    assert q.primary is not None and q.primary.name == said and not q.primary.rooms
+    assert [s.name for s in q.supports] == [landmark] and not q.hard_rooms
+    assert parse_query("in the kitchen next to the fridge").primary.name == "fridge"  # the room its scope

@@ -52,6 +52,8 @@ def _choose_target(out: ParsedQuery, group: bool = False) -> None:
     # "in the kitchen, have you seen the mug?": said as a landmark (not "the thing left of the tv":
     # a light noun says the object is not named, and its landmark is no guess at it)
     structure = why == "a part of the room"  # "the wall by the door": the door is no guess at a wall
+    if why == "a room" and subject is not None and _room_as_thing(out, subject):
+        return
     if found is None and not indefinite and not out.light_subject and not group and not structure:
         found = _landmark_as_target(out)
     if subject is not None and rooms and not subject.known:  # "check the cellar", "the living room"
@@ -59,6 +61,17 @@ def _choose_target(out: ParsedQuery, group: bool = False) -> None:
     elif subject is not None:
         out.notes.append(f"not read as the object: {subject.text or subject.name!r} ({why})")
     out.primary = found
+
+
+def _room_as_thing(out: ParsedQuery, subject: ParsedTarget) -> bool:
+    """ "the stairs by the door", "the hallway next to the bathroom": a room's word said after a
+    determiner as the subject of a place is the thing there (scans label stairs), never a guess
+    that its landmark is the object meant: looked for as said, the place kept; no room scope."""
+    if not out.supports or not _after_determiner(subject) or subject.known:
+        return False
+    subject.rooms = []
+    out.notes.append(f"{subject.name!r} is looked for as said: a room's word, said as the subject of a place")
+    return True
 
 
 def _between_as_choice(out: ParsedQuery) -> ParsedTarget | None:
