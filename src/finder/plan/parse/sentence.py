@@ -96,6 +96,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
     ranked, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
     tok, match = (tok, None) if _landmark_ranking(out, tok, match) else (ranked, match)
+    tok = _further_rankings(out, tok) if match is not None else tok
     if _denied_ranking(out, said, match):  # "the lamp that is not the tallest": no ranking
         match = None
     if match is None and group:  # "which of the two is nearer the window, the desk or the bookshelf"
@@ -115,6 +116,33 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if out.primary is not None:
         out.primary.attributes.other.extend(features)
     return out
+
+
+def _further_rankings(out: ParsedQuery, tok: list[str]) -> list[str]:
+    """The tokens without any ranking said after the first ("the lamp nearest the bed and
+    furthest from the door", "the leftmost chair nearest the window"): the plan measures one
+    ranking, the first; each later one is cut and noted, never read as a relation ("from the
+    door" as near it) or its landmark as the target."""
+    for _ in range(3):
+        rest, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
+        if match is None:
+            return tok
+        kept = iter(rest)
+        nxt = next(kept, None)
+        cut: list[str] = []
+        for t in tok:
+            if t == nxt:
+                nxt = next(kept, None)
+            else:
+                cut.append(t)
+        while rest and rest[-1] in CONJOINING:  # "... and" left behind
+            rest = rest[:-1]
+        out.notes.append(f"not read: {' '.join(cut)!r} (a second ranking: the plan measures the first)")
+        tok = rest
+    return tok
+
+
+CONJOINING = frozenset({"and", "but", ",", "or"})
 
 
 def _stance_antecedent(tok: list[str], stance: list[str]) -> list[str]:
