@@ -5,7 +5,9 @@
 one it is not measured false of; when it is true of several or of none, those not lying on a
 landmark it puts them near ("the bag near the bed" is not the one on the bed; one on a counter
 is near the counter only when it is near another it does not stand on), of those it puts
-beside or next to a landmark the ones at its side (not on the shelf above it), then the one
+beside or next to a landmark the ones at its side (not on the shelf above it), those by a
+landmark of the very category it names (not by an armchair for "the chair") and of the colour
+it gives it (not by a pink candle for "the purple candle"), then the one
 clearly nearest the landmarks it names ("the one by the window" between two options is the one
 nearer the window; when it is true of none, nearest by the gap between the boxes first, as the
 relation's own distance - the height above a bookshelf's top for "on" - misleads for one
@@ -21,11 +23,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from finder import geometry as geo
-from finder.evidence.color import colour_distance
+from finder.evidence.color import candidate_color, colour_distance
 from finder.evidence.readback import Pool, Reading
 from finder.evidence.relations import PAIRWISE, others
 from finder.language import relations as R
 from finder.language import vocab as V
+from finder.language.vocab import colour_level
 from finder.state import Candidate, EvidenceCard, SupportRelationEvidence
 
 NEAR_LEAD = 0.3  # metres: the option this much nearer the answer's landmarks is the one it means
@@ -194,6 +197,32 @@ def _same(label: str, name: str) -> bool:
     return V.canonical(label) == V.canonical(name)
 
 
+def landmark_colour(pool: Pool, r: Reading, keys: Sequence[str]) -> list[str]:
+    """Between options an answer puts by a landmark it names with a colour ("the book at the side
+    of the purple candle"), the ones whose landmark looks that colour (``colour_level`` strong),
+    when the others' only looks near it (a pink candle: no mismatch, so the evidence measured
+    it too); [] when all or none do, or a landmark is not measured."""
+    assert r.plan is not None
+    want = {s.name: s.attributes.color for s in r.plan.supports if s.attributes.color}
+    lms = {lm.key: lm for name in want for lm in pool.landmarks(name)}
+    views = getattr(pool.evidence, "color_views", 3)
+    strong = []
+    for card in r.cards:
+        rels = [x for x in card.support_relations if x.support_target in want and not x.negated]
+        if card.candidate_key not in keys:
+            continue
+        if not rels or any(x.support_candidate_key not in lms for x in rels):
+            return []
+        seen = [(lms[x.support_candidate_key or ""], want[x.support_target]) for x in rels]
+        colours = [
+            (candidate_color(pool.scene, lm, list(lm.representative_views)[:views], pool.points)[0], c)
+            for lm, c in seen
+        ]
+        if all(colour_level(have, c) == "strong" for have, c in colours):
+            strong.append(card.candidate_key)
+    return strong if strong and len(strong) < len(keys) else []
+
+
 def pick(pool: Pool, r: Reading) -> list[str]:
     """The options' keys a reading of a free answer picks (``finder.clarify.choose``; module docstring)."""
     pick = r.selected if len(r.selected) == 1 else [k for k in pool.keys if k not in r.excluded]
@@ -206,6 +235,7 @@ def pick(pool: Pool, r: Reading) -> list[str]:
     if r.selected:
         keys = side_by_side(r.cards, keys) or keys
         keys = named_exactly(pool, r.cards, keys) or keys
+        keys = landmark_colour(pool, r, keys) or keys
     if len(keys) == 1:
         return keys
     if r.selected:

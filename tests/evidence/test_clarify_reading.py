@@ -236,3 +236,23 @@ def test_close_to_the_chair_is_not_the_one_by_the_armchair():
     assert named_exactly(pool, [by_chair, by_chair.model_copy(update={"candidate_key": "c"})], ["a", "c"]) == []
     unmeasured = by_arm.model_copy(update={"support_relations": []})
     assert named_exactly(pool, [by_chair, unmeasured], ["a", "b"]) == []  # one landmark not measured
+
+
+def test_by_the_purple_candle_is_not_the_one_by_the_pink_candle(monkeypatch):
+    import finder.clarify_reading as cr
+    from finder.cli import plan_query
+    from finder.evidence.readback import Reading
+
+    colours = {"purple": "purple", "pink": "pink"}
+    monkeypatch.setattr(cr, "candidate_color", lambda scene, lm, views, points: (colours.get(lm.key), None))
+    purple = _cand("purple", (0.0, 0.0, 1.2), (0.1, 0.1, 1.4)).model_copy(update={"label": "candle"})
+    pink = _cand("pink", (1.0, 0.0, 0.4), (1.1, 0.1, 0.6)).model_copy(update={"label": "candle"})
+    pool = _Measured([], [purple, pink])
+    pool.scene, pool.points = None, {}
+    plan = plan_query("the book at the side of the purple candle")
+    a, b = _by("a", "beside", "purple", 0.11, target="candle"), _by("b", "beside", "pink", 0.2, target="candle")
+    r = Reading("", plan, cards=[a, b], selected=["a", "b"])
+    assert cr.landmark_colour(pool, r, ["a", "b"]) == ["a"]
+    assert cr.landmark_colour(pool, r, ["b"]) == []  # none by a purple one
+    plain = Reading("", plan_query("the book at the side of the candle"), cards=[a, b], selected=["a", "b"])
+    assert cr.landmark_colour(pool, plain, ["a", "b"]) == []  # no colour said of the landmark
