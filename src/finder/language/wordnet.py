@@ -225,6 +225,28 @@ class WordNet:
         """Whether ``word`` is an adjective lemma of WordNet ("flat", "upright", "ajar")."""
         return word.lower().replace(" ", "_") in self._adjective_lemmas()
 
+    @cache  # noqa: B019 - one instance per data folder, kept for the process
+    def _verb_senses(self) -> dict[str, tuple[int, ...]]:
+        """Each verb lemma's senses' lexicographer files (``lexnames``: 38 verb.motion, 35
+        verb.contact ...), most frequent sense first, from ``index.verb`` and ``data.verb`` (read
+        whole: see ``_load_lines``); empty where a copy lacks them."""
+        index, data = self.folder / "index.verb", self.folder / "data.verb"
+        if not index.exists() or not data.exists():
+            return {}
+        files = {int(ln[:8]): int(ln[9:11]) for ln in data.read_text(encoding="utf-8").splitlines() if ln[:8].isdigit()}
+        out: dict[str, tuple[int, ...]] = {}
+        for line in index.read_text(encoding="utf-8").splitlines():
+            p = line.split()
+            if line.startswith(" ") or len(p) < 4:
+                continue
+            offsets = p[4 + int(p[3]) + 2 :]
+            out[p[0]] = tuple(files[int(o)] for o in offsets if int(o) in files)
+        return out
+
+    def verb_lexfiles(self, lemma: str) -> tuple[int, ...]:
+        """The lexicographer files of the verb ``lemma``'s senses, most frequent first (() for none)."""
+        return self._verb_senses().get(lemma.lower().replace(" ", "_"), ())
+
     def verb_bases(self, word: str) -> list[str]:
         """The verb lemmas ``word`` may be a form of ("sleeps" -> sleep, "hung" -> hang, "left" ->
         leave), by ``verb.exc`` and WordNet's verb detachment rules; [] for no verb."""
