@@ -39,3 +39,34 @@ def test_a_thing_said_first_stays_the_object(query: str, target: str) -> None:
     q = parse_query(query)
     assert q.primary is not None and q.primary.name == target
     assert not any("a verb of going" in n or "what is put there" in n for n in q.notes)
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "goal"),
+    [
+        ("put the book back on the shelf", "book", "back on the shelf"),
+        ("hang the towel on the hook", "towel", "on the hook"),
+        ("can you move the lamp next to the sofa", "lamp", "next to the sofa"),
+        ("pick up the toy from the floor and put it in the toy box", "toy", "in the toy box"),
+        ("move the chair away from the desk", "chair", "away from the desk"),
+    ],
+)
+def test_where_an_object_is_to_be_put_is_no_place_of_it(query: str, target: str, goal: str) -> None:
+    q = parse_query(query)  # before: on the shelf, on the hook ... ruling out the object where it is
+    assert q.primary is not None and q.primary.name == target and q.primary.relation is None
+    assert not [s for s in q.supports if s.relation is not None]
+    assert f"not read: {goal!r} (where it is to go, not where it is)" in q.notes
+
+
+@pytest.mark.parametrize(
+    ("query", "landmark"),
+    [
+        ("put the mug that is on the desk in the sink", "desk"),  # where it is, said in its clause
+        ("I put my keys on the table", "table"),  # said of the past: where they are
+        ("bring me the mug on the table", "table"),  # a verb of fetching
+        ("open the drawer under the desk", "desk"),  # no verb of putting
+    ],
+)
+def test_where_an_object_is_stays_its_place(query: str, landmark: str) -> None:
+    q = parse_query(query)
+    assert [s.name for s in q.supports if s.relation is not None] == [landmark]

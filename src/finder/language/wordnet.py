@@ -226,26 +226,53 @@ class WordNet:
         return word.lower().replace(" ", "_") in self._adjective_lemmas()
 
     @cache  # noqa: B019 - one instance per data folder, kept for the process
-    def _verb_senses(self) -> dict[str, tuple[int, ...]]:
-        """Each verb lemma's senses' lexicographer files (``lexnames``: 38 verb.motion, 35
-        verb.contact ...), most frequent sense first, from ``index.verb`` and ``data.verb`` (read
-        whole: see ``_load_lines``); empty where a copy lacks them."""
-        index, data = self.folder / "index.verb", self.folder / "data.verb"
-        if not index.exists() or not data.exists():
-            return {}
-        files = {int(ln[:8]): int(ln[9:11]) for ln in data.read_text(encoding="utf-8").splitlines() if ln[:8].isdigit()}
-        out: dict[str, tuple[int, ...]] = {}
-        for line in index.read_text(encoding="utf-8").splitlines():
-            p = line.split()
-            if line.startswith(" ") or len(p) < 4:
+    def _verb_synsets(self) -> dict[int, tuple[int, str, tuple[int, ...]]]:
+        """data.verb's synsets: offset -> (lexicographer file, first lemma, hypernym offsets),
+        read whole (see ``_load_lines``); empty where a copy lacks the file."""
+        data = self.folder / "data.verb"
+        out: dict[int, tuple[int, str, tuple[int, ...]]] = {}
+        for line in data.read_text(encoding="utf-8").splitlines() if data.exists() else []:
+            if not line[:8].isdigit():
                 continue
-            offsets = p[4 + int(p[3]) + 2 :]
-            out[p[0]] = tuple(files[int(o)] for o in offsets if int(o) in files)
+            p = line.partition(" | ")[0].split()
+            k = 4 + 2 * int(p[3], 16)
+            hyper = tuple(int(p[k + 2 + 4 * i]) for i in range(int(p[k])) if p[k + 1 + 4 * i] == "@")
+            out[int(p[0])] = (int(p[1]), p[4].lower(), hyper)
+        return out
+
+    @cache  # noqa: B019 - one instance per data folder, kept for the process
+    def _verb_senses(self) -> dict[str, tuple[int, ...]]:
+        """Each verb lemma's synset offsets, most frequent sense first (``index.verb``)."""
+        index = self.folder / "index.verb"
+        out: dict[str, tuple[int, ...]] = {}
+        for line in index.read_text(encoding="utf-8").splitlines() if index.exists() else []:
+            p = line.split()
+            if not line.startswith(" ") and len(p) >= 4:
+                out[p[0]] = tuple(int(o) for o in p[4 + int(p[3]) + 2 :])
         return out
 
     def verb_lexfiles(self, lemma: str) -> tuple[int, ...]:
-        """The lexicographer files of the verb ``lemma``'s senses, most frequent first (() for none)."""
-        return self._verb_senses().get(lemma.lower().replace(" ", "_"), ())
+        """The lexicographer files of the verb ``lemma``'s senses (``lexnames``: 38 verb.motion,
+        35 verb.contact ...), most frequent first; () for no verb."""
+        synsets = self._verb_synsets()
+        offsets = self._verb_senses().get(lemma.lower().replace(" ", "_"), ())
+        return tuple(synsets[o][0] for o in offsets if o in synsets)
+
+    def verb_kinds(self, lemma: str, senses: int = 2, depth: int = 6) -> set[str]:
+        """The first lemmas of the verb ``lemma``'s first ``senses`` senses and of their hypernyms
+        up to ``depth`` levels ("toss" -> flip, fling, throw, propel, move ...)."""
+        synsets = self._verb_synsets()
+        out: set[str] = set()
+        for o in self._verb_senses().get(lemma.lower(), ())[:senses]:
+            for _ in range(depth):
+                if o not in synsets:
+                    break
+                _, first, hyper = synsets[o]
+                out.add(first)
+                if not hyper:
+                    break
+                o = hyper[0]
+        return out
 
     def verb_bases(self, word: str) -> list[str]:
         """The verb lemmas ``word`` may be a form of ("sleeps" -> sleep, "hung" -> hang, "left" ->

@@ -6,12 +6,12 @@ from __future__ import annotations
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.purpose import find_purpose, read_purpose
-from finder.language.wordnet import THING_LEXFILES, get_wordnet
 from finder.plan import grammar as G
 from finder.plan import room_places
 from finder.plan.parse.clauses import _primary_relation, _ranking, _read_segments
 from finder.plan.parse.model import ParsedQuery, ParsedTarget, ScopeMention
 from finder.plan.parse.noun_phrase import _merge_attributes, _read_attributes, strip_lead
+from finder.plan.parse.requests import going, placing_goal
 from finder.plan.parse.scopes import _cut_scopes, _match_room, _room_mentions
 from finder.plan.parse.target import (
     _choose_target,
@@ -88,9 +88,9 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if away:
         out.notes.append(f"{' '.join(away)!r} not measured: which way an object faces is unknown (axis boxes)")
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
-    bare = strip_lead(tok)
+    bare = strip_lead(placing_goal(out, tok))
     out.lead = tok[len(tok) - len(bare) - 1] if len(bare) < len(tok) else ""  # "find the": "the"
-    bare = bare if out.lead in DETERMINERS else _going(out, bare)  # "the light by the bed": a noun
+    bare = bare if out.lead in DETERMINERS else going(out, bare)  # "the light by the bed": a noun
     bare, room_notes = room_places.read(bare, _match_room, BOUNDARY)  # "mid-room", "in any room", "the back wall"
     out.notes += room_notes
     tok = G.possession(_cut_scopes(bare, out), BOUNDARY)
@@ -118,42 +118,6 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if out.primary is not None:
         out.primary.attributes.other.extend(features)
     return out
-
-
-# what follows a verb of going in a request ("head over to", "swing by", "park next to")
-GOING_PARTICLES = frozenset({"to", "towards", "toward", "over", "by", "past", "next", "into", "up", "down", "around"})
-GOING_ADVERBS = frozenset({"over", "up", "down", "back", "around", "round", "across", "along", "on"})
-MOTION_LEXFILE, CONTACT_LEXFILE = 38, 35  # WordNet's verb.motion, verb.contact
-HELD = frozenset({"this", "that", "these", "those", "it", "them"})  # what is in hand
-
-
-def _going(out: ParsedQuery, tok: list[str]) -> list[str]:
-    """ "park next to the dishwasher", "head over to the printer", "swing by the coffee table": a
-    request opened by a verb of going (WordNet: a motion sense among its first three) and a
-    particle of direction names its object by the place it goes to. The verb is no object (not a
-    park, a head, a swing toy): cut and noted, with an adverb before "to" ("over to"). A noun
-    WordNet reads first as a thing ("skis by the door", "stuff on the table") or a category
-    stays the object said. A verb of motion or contact, what is in hand and a place ("throw this
-    in the trash") names the place's object the same way."""
-    wn = get_wordnet()
-    if wn is None or len(tok) < 3 or tok[0] not in wn.verb_bases(tok[0]):
-        return tok
-    verb, senses = tok[0], wn.senses(tok[0]).offsets[:1]
-    held = tok[1] in HELD and tok[2] in _REL_FIRST  # a pronoun after it: a verb, whatever else it names
-    if held and {MOTION_LEXFILE, CONTACT_LEXFILE} & set(wn.verb_lexfiles(verb)[:3]):
-        out.notes.append(f"not read: '{verb} {tok[1]}' (what is put there: the place names the object)")
-        return tok[2:]  # "throw this in the trash", "toss it in the recycling bin": the bin is wanted
-    if V.canonical(verb) or (senses and wn.synset(senses[0]).lexfile in THING_LEXFILES):
-        return tok
-    if tok[1] not in GOING_PARTICLES or MOTION_LEXFILE not in wn.verb_lexfiles(verb)[:3]:
-        return tok
-    rest = tok[1:]
-    if rest[0] in GOING_ADVERBS and len(rest) > 2 and rest[1] in ("to", "towards", "toward"):
-        rest = rest[1:]
-    if rest[0] in ("to", "towards", "toward"):
-        rest = rest[1:]
-    out.notes.append(f"not read: {verb!r} (a verb of going: the place it goes to names the object)")
-    return rest
 
 
 def _further_rankings(out: ParsedQuery, tok: list[str]) -> list[str]:
