@@ -70,3 +70,19 @@ def test_where_an_object_is_to_be_put_is_no_place_of_it(query: str, target: str,
 def test_where_an_object_is_stays_its_place(query: str, landmark: str) -> None:
     q = parse_query(query)
     assert [s.name for s in q.supports if s.relation is not None] == [landmark]
+
+
+@pytest.mark.parametrize(
+    ("query", "target"),
+    [("which chair is mine", "chair"), ("which towel is mine, the blue or the green one", "towel")],
+)
+def test_whose_it_is_is_noted_not_read_as_a_mine(query: str, target: str) -> None:
+    q = parse_query(query)  # before: no object named ("towel mines")
+    assert q.primary is not None and q.primary.name == target
+    assert "not read: 'is mine' (whose it is: not measured)" in q.notes
+
+
+def test_a_later_request_that_only_hands_it_back_leaves_the_first_one_the_request():
+    q = parse_query("grab a chair from the dining table and bring it here")  # before: "it" alone, an error
+    assert q.primary is not None and q.primary.name == "chair"
+    assert parse_query("go to the kitchen and find the red kettle").primary.name == "kettle"

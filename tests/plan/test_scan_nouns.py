@@ -72,3 +72,10 @@ def test_a_room_said_as_the_subject_of_a_place_is_looked_for_as_said(query: str,
     assert q.primary is not None and q.primary.name == said and not q.primary.rooms
     assert [s.name for s in q.supports] == [landmark] and not q.hard_rooms
     assert parse_query("in the kitchen next to the fridge").primary.name == "fridge"  # the room its scope
+
+
+@pytest.mark.parametrize(
+    ("query", "room"), [("the shoes on the kitchen floor", "kitchen"), ("the picture on the bedroom wall", "bedroom")]
+)
+def test_a_rooms_floor_or_wall_puts_the_target_in_that_room(query: str, room: str) -> None:
+    assert parse_query(query).hard_rooms == [room]  # before: the room was lost without a note

@@ -83,7 +83,7 @@ def test_a_sentence_without_an_object_leaves_the_next_one_the_target():
 @pytest.mark.parametrize(
     "query, target",
     [
-        ("the thingamajig near the sofa", "thingamajig"),  # unknown to WordNet, after a determiner
+        ("the roomba near the sofa", "roomba"),  # unknown to WordNet, after a determiner
         ("find the bucket", "bucket"),  # a WordNet artifact the lexicon lacks
         ("the letter on the desk", "letter"),  # abstract first sense, but a noun after "the"
     ],
@@ -249,3 +249,11 @@ def test_a_light_noun_with_a_landmark_never_makes_the_landmark_the_target():
     with pytest.raises(NoObjectNamed):
         plan("the thing on the left of the tv")
     assert parse_query("in the kitchen, have you seen the mug?").primary.name == "mug"  # said as a landmark
+
+
+@pytest.mark.parametrize("query", ["the thingamajig near the sofa", "the doohickey on the counter"])
+def test_a_word_for_a_thing_whose_name_is_not_known_names_no_object(query):
+    assert parse_query(query).primary is None  # WordNet: "something unspecified whose name is ... not known"
+    q = parse_query("the whatchamacallit on the counter, the toaster")  # the name said after it
+    assert q.primary is not None and q.primary.name == "toaster" and [s.name for s in q.supports] == ["counter"]
+    assert parse_query("the gizmo on the desk").primary.name == "gizmo"  # also a device: a thing

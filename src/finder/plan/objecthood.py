@@ -123,6 +123,16 @@ def dwelling(word: str) -> bool:
     return any(DWELLING_LEMMAS & set(wn.synset(o).lemmas) for o in {first, *wn.ancestors(first)})
 
 
+def placeholder(word: str) -> bool:
+    """Whether WordNet reads ``word`` only as a word for a thing whose name is not known
+    ("whatchamacallit", "doohickey", "thingamajig": "something unspecified whose name is either
+    forgotten or not known"): a light noun, naming no kind of object. A word with another
+    reading too ("gizmo", "widget": a device) names a thing."""
+    wn = get_wordnet()
+    senses = wn.senses(word).offsets if wn is not None else ()
+    return bool(senses) and all("whose name is" in wn.synset(o).gloss for o in senses)  # type: ignore[union-attr]
+
+
 def not_an_object(
     name: str, *, known: bool = False, resolved: bool = False, after_determiner: bool = False
 ) -> str | None:
@@ -137,7 +147,7 @@ def not_an_object(
     *modifiers, head = V.normalize(name).split()
     if head in INDEFINITES:
         return "a pronoun that names nothing"
-    if head in LIGHT_NOUNS:
+    if head in LIGHT_NOUNS or placeholder(head):
         return LIGHT_NOUN
     if head in C.FUNCTION_WORDS | C.OTHER_WORDS:  # "the others": a pronoun
         return "a function word that names nothing"

@@ -109,6 +109,8 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     head = np_.name.split()[-1]
     if head in L.STRUCTURES:
         _structure(out, rel, head, negated, clause)
+        if np_.rooms and not negated:  # "on the kitchen floor", "on the bedroom wall": in that room
+            out.add_scope(ScopeMention("room", list(np_.rooms), clause, negated))
         return
     said = [t for t in part if t not in DETERMINERS]
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
@@ -352,6 +354,7 @@ def _fronted_target(out: ParsedQuery, seg: list[str], parts: list[list[str]]) ->
     then after a comma the object, ending the sentence. When the subject names nothing, that last
     noun phrase is the target (set in ``out.primary``); the parts left are the landmarks."""
     named = out.primary is not None and out.primary.name and out.primary.name not in O.INDEFINITES
+    named = named and not out.light_subject  # "the doohickey on the counter, the toaster"
     if not named and parts and (inverted := _inverted(out, parts[-1])) is not None:
         return [*parts[:-1], inverted]  # "between the bed and the wardrobe there's a rug": the last part
     if named or "," not in seg or len(parts) < 2:  # "whatever is on the nightstand, the lamp": named
@@ -639,10 +642,17 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
         k -= 1
     if k:
         out.notes.append(f"not read: {' '.join(first[:k])!r} (no object named there)")
-    light_head = np_ is not None and np_.name.split()[-1:] and np_.name.split()[-1] in LIGHT_NOUNS  # "that stuff"
-    out.light_subject = bool(LIGHT_NOUNS & set(first[k:])) and (
-        bool(light_head)
-        or (np_ is None and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS | DEMONSTRATIVES)  # "that thing on the desk"
+    head = np_.name.split()[-1:] if np_ is not None else []
+    light_head = bool(head) and (head[0] in LIGHT_NOUNS or O.placeholder(head[0]))  # "that stuff", "the doohickey"
+    out.light_subject = (
+        light_head
+        or bool(LIGHT_NOUNS & set(first[k:]))
+        and (
+            bool(light_head)
+            or (
+                np_ is None and set(first[k:]) <= LIGHT_NOUNS | DETERMINERS | DEMONSTRATIVES
+            )  # "that thing on the desk"
+        )
     )
     if np_ is not None and not k and out.lead in NOUN_POSITION and np_.text:  # "find the phne", "which flora"
         np_.text = f"{out.lead} {np_.text}"

@@ -86,3 +86,23 @@ def placing_goal(out: ParsedQuery, tok: list[str]) -> list[str]:
         out.notes.append(f"not read: {' '.join(tok[j:end])!r} (where it is to go, not where it is)")
         return [*tok[:j], *tok[end:]]
     return tok
+
+
+# whose it is, said as a predicate ("which chair is mine", "the towel that's hers")
+OWNERS = frozenset({"mine", "yours", "his", "hers", "ours", "theirs"})
+COPULAS = frozenset({"is", "are", "s", "was", "were", "be"})
+
+
+def whose(out: ParsedQuery, tok: list[str]) -> list[str]:
+    """The tokens without a possessive pronoun said as a predicate ("which chair is mine", "the
+    towel that's hers, the blue one"): whose an object is is not measured, and "mine" is no mine
+    (a pit). Cut with its copula and noted."""
+    for i in range(1, len(tok)):
+        if (
+            tok[i] in OWNERS
+            and tok[i - 1] in COPULAS
+            and (i + 1 == len(tok) or tok[i + 1] in (",", "and", "or", "but"))
+        ):
+            out.notes.append(f"not read: '{tok[i - 1]} {tok[i]}' (whose it is: not measured)")
+            return [*tok[: i - 1], *tok[i + 1 :]]
+    return tok

@@ -11,7 +11,7 @@ from finder.plan import room_places
 from finder.plan.parse.clauses import _primary_relation, _ranking, _read_segments
 from finder.plan.parse.model import ParsedQuery, ParsedTarget, ScopeMention
 from finder.plan.parse.noun_phrase import _merge_attributes, _read_attributes, strip_lead
-from finder.plan.parse.requests import going, placing_goal
+from finder.plan.parse.requests import going, placing_goal, whose
 from finder.plan.parse.scopes import _cut_scopes, _match_room, _room_mentions
 from finder.plan.parse.target import (
     _choose_target,
@@ -65,7 +65,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if purpose is None and find_purpose(tok) is None:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
-    tok = purpose[0] if purpose is not None else _unserved_purpose(out, tok)
+    tok = whose(out, purpose[0] if purpose is not None else _unserved_purpose(out, tok))
     for rewrite in REWRITES:  # "within a metre of", "on the far left of", "moved to", "mug desk", ...
         tok = rewrite(tok)
     tok, before = G.errand(tok)
