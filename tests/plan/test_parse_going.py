@@ -86,3 +86,19 @@ def test_a_later_request_that_only_hands_it_back_leaves_the_first_one_the_reques
     q = parse_query("grab a chair from the dining table and bring it here")  # before: "it" alone, an error
     assert q.primary is not None and q.primary.name == "chair"
     assert parse_query("go to the kitchen and find the red kettle").primary.name == "kettle"
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark"),
+    [("check the fridge for milk", "milk", "fridge"), ("search the desk for my keys", "key", "desk")],
+)
+def test_a_place_searched_for_an_object_asks_for_the_object(query: str, target: str, landmark: str) -> None:
+    q = parse_query(query)  # before: the fridge, "milk" not read
+    assert q.primary is not None and q.primary.name == target and [s.name for s in q.supports] == [landmark]
+    assert parse_query("could you check the cellar for a bucket").hard_rooms == ["cellar"]  # a room: its scope
+
+
+def test_2_in_a_relation_phrase_is_to():
+    q = parse_query("the night stand next 2 the bed")  # before: a bed, "night" and "next" details
+    assert q.primary is not None and q.primary.name == "nightstand" and [s.relation for s in q.supports] == ["next_to"]
+    assert parse_query("the 2 chairs by the table").primary.name == "chair"

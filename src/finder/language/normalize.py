@@ -144,15 +144,18 @@ def _mark_chatter(toks: list[_Tok]) -> None:
         j -= n
 
 
-def _relation_of(toks: list[_Tok], tok: _Tok) -> bool:
+def _relation_of(toks: list[_Tok], tok: _Tok, word: str = "of", least: int = 3) -> bool:
     """Whether "off" stands for the "of" of a relation phrase ("on top off the fridge", "in front
-    off the tv"): the words before it and "of" end one, and a determiner follows."""
+    off the tv"): the words before it and "of" end one (of ``least`` words or more), and a
+    determiner follows; so "2" for the "to" of one ("next 2 the bed": ``word`` "to", 2 words)."""
     kept = [t for t in toks if not t.drop]
     k = kept.index(tok)
     if k < 1 or k + 1 >= len(kept) or kept[k + 1].word not in NOUN_SLOT_WORDS | {"my", "your", "his", "her", "their"}:
         return False
     before = " ".join(t.word for t in kept[max(0, k - 4) : k])
-    return any(f"{before} of".endswith(key) and key.endswith(" of") and len(key.split()) > 2 for key in R.WORDS)
+    return any(
+        f"{before} {word}".endswith(key) and key.endswith(f" {word}") and len(key.split()) >= least for key in R.WORDS
+    )
 
 
 def _mark_clause_chatter(text: str, toks: list[_Tok]) -> None:
@@ -387,6 +390,8 @@ def normalize(query: str, known: Iterable[str] = (), content: Iterable[str] = ()
             t.repl = "one"
         elif t.word == "off" and _relation_of(toks, t):  # "on top off the fridge": "of"
             t.repl = "of"
+        elif t.word == "2" and _relation_of(toks, t, "to", 2):  # "next 2 the bed": "to"
+            t.repl = "to"
         elif any(ch.isdigit() for ch in t.word) or t.word in C.TEXT_SPEAK:
             t.repl = C.TEXT_SPEAK.get(t.word)  # "b4", "ur"; any other word with a digit is kept
         elif budget > 0 and not S.is_known(t.word.split("'")[0].split("’")[0], extra):

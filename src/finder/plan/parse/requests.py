@@ -106,3 +106,21 @@ def whose(out: ParsedQuery, tok: list[str]) -> list[str]:
             out.notes.append(f"not read: '{tok[i - 1]} {tok[i]}' (whose it is: not measured)")
             return [*tok[: i - 1], *tok[i + 1 :]]
     return tok
+
+
+SEARCH_VERBS = frozenset({"check", "search", "inspect", "scan"})
+
+
+def searched_for(tok: list[str]) -> list[str]:
+    """ "check the fridge for milk", "search the desk for my keys": a request to search a place
+    for an object asks for the object, at the place ("find milk at the fridge"); "could you check
+    the cellar for a bucket" the same (a room is its scope). Other tokens are left."""
+    for i, verb in enumerate(tok):
+        if verb not in SEARCH_VERBS or not all(t in REQUEST_WORDS for t in tok[:i]) or tok[i + 1 : i + 2] == ["for"]:
+            continue
+        j = next((k for k in range(i + 2, len(tok)) if tok[k] == "for"), None)
+        if j is None or j + 1 >= len(tok):
+            return tok
+        end = next((k for k in range(j + 1, len(tok)) if tok[k] in (",", "and", "then")), len(tok))
+        return [*tok[:i], "find", *tok[j + 1 : end], "at", *tok[i + 1 : j], *tok[end:]]
+    return tok

@@ -11,7 +11,7 @@ from finder.plan import room_places
 from finder.plan.parse.clauses import _primary_relation, _ranking, _read_segments
 from finder.plan.parse.model import ParsedQuery, ParsedTarget, ScopeMention
 from finder.plan.parse.noun_phrase import _merge_attributes, _read_attributes, strip_lead
-from finder.plan.parse.requests import going, placing_goal, whose
+from finder.plan.parse.requests import going, placing_goal, searched_for, whose
 from finder.plan.parse.scopes import _cut_scopes, _match_room, _room_mentions
 from finder.plan.parse.target import (
     _choose_target,
@@ -88,7 +88,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     if away:
         out.notes.append(f"{' '.join(away)!r} not measured: which way an object faces is unknown (axis boxes)")
     tok = G.not_but_other(G.either_side(G.drop_introducer(tok)), _REL_FIRST)
-    bare = strip_lead(placing_goal(out, tok))
+    bare = strip_lead(placing_goal(out, searched_for(tok)))
     out.lead = tok[len(tok) - len(bare) - 1] if len(bare) < len(tok) else ""  # "find the": "the"
     bare = bare if out.lead in DETERMINERS else going(out, bare)  # "the light by the bed": a noun
     bare, room_notes = room_places.read(bare, _match_room, BOUNDARY)  # "mid-room", "in any room", "the back wall"
