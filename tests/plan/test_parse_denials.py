@@ -59,3 +59,11 @@ def test_like_as_the_speakers_verb_compares_nothing() -> None:
     q = parse_query("i like the mug on the desk")
     assert q.primary is not None and q.primary.name == "mug"
     assert [(s.name, s.relation) for s in q.supports] == [("desk", "on")]
+
+
+def test_an_adverb_before_the_relation_word_keeps_the_denial():
+    q = parse_query("the chair that isn't pushed in under the table")  # before: under the table
+    assert [(s.name, s.relation, s.negated) for s in q.supports] == [("table", "under", True)]
+    q = parse_query("the remote down by the sofa")  # "down" is no detail
+    assert q.primary is not None and not q.primary.attributes.other and [s.name for s in q.supports] == ["sofa"]
+    assert "upside down" in parse_query("the cup that's upside down on the counter").primary.attributes.other

@@ -6,6 +6,7 @@ from __future__ import annotations
 from finder.language import relations as R
 from finder.language import vocab as V
 from finder.language.purpose import find_purpose, read_purpose
+from finder.language.wordnet import get_wordnet
 from finder.plan import grammar as G
 from finder.plan import room_places
 from finder.plan.parse.clauses import _primary_relation, _ranking, _read_segments
@@ -66,6 +67,7 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
         tok = G.drop_question_tail(tok)
         purpose = read_purpose(tok)
     tok = whose(out, purpose[0] if purpose is not None else _unserved_purpose(out, tok))
+    tok = [t for i, t in enumerate(tok) if not _adverb_particle(tok, i)]  # "pushed in under": under
     for rewrite in REWRITES:  # "within a metre of", "on the far left of", "moved to", "mug desk", ...
         tok = rewrite(tok)
     tok, before = G.errand(tok)
@@ -145,6 +147,23 @@ def _further_rankings(out: ParsedQuery, tok: list[str]) -> list[str]:
 
 
 CONJOINING = frozenset({"and", "but", ",", "or"})
+
+
+ADVERB_PARTICLES = frozenset({"in", "up", "out", "over", "down"})
+PLACING_WORDS = frozenset(
+    {"on", "under", "by", "behind", "between", "beside", "near", "against", "underneath", "beneath"}
+)
+
+
+def _adverb_particle(tok: list[str], i: int) -> bool:
+    """Whether ``tok[i]`` is an adverb before the relation word that places the object ("pushed in
+    under the table", "up on the shelf", "over by the window", "in between the lamps"): said
+    with it, no relation of its own, and no detail."""
+    if tok[i] not in ADVERB_PARTICLES or not i or tok[i + 1 : i + 2] == [] or tok[i + 1] not in PLACING_WORDS:
+        return False
+    wn = get_wordnet()  # "upside down on the counter": one word of WordNet's, kept
+    said = [f"{tok[i - 1]}{j}{tok[i]}" for j in (" ", "-")]
+    return wn is None or not any(wn.is_adjective(w) or wn.is_noun(w) for w in said)
 
 
 def _stance_antecedent(tok: list[str], stance: list[str]) -> list[str]:
