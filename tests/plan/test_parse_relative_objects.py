@@ -65,3 +65,9 @@ def test_what_a_holder_has_on_its_parts_is_held(query: str) -> None:
     q = parse_query(query)
     assert q.primary is not None and len(q.supports) == 1
     assert q.supports[0].relation == "holds"  # the bookshelf is on no shelf
+
+
+@pytest.mark.parametrize("query", ["the keys left on the counter", "the scarf hung on the door"])
+def test_a_past_form_after_an_open_vocabulary_noun_is_no_part_of_its_name(query: str) -> None:
+    q = parse_query(query)  # before: "keys left", a name no detector knows
+    assert q.primary is not None and len(q.primary.name.split()) == 1 and q.supports

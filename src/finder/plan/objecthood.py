@@ -64,6 +64,20 @@ def verb_only(word: str) -> bool:
     return wn is not None and not wn.is_noun(word) and bool(wn.verb_bases(word))
 
 
+def participle(word: str) -> bool:
+    """Whether ``word`` is a form of a verb WordNet knows no noun of (``verb_only``), or a past
+    form of one that names no thing ("left" of leave; not "lamp", a base form or an -ing form):
+    said after a noun, a reduced relative clause ("the keys left on the counter"), no part of its
+    name."""
+    wn = get_wordnet()
+    if verb_only(word):
+        return True
+    if wn is None or word.endswith(("ing", "s")):  # "the kids were playing", "trash barrels": no past form
+        return False
+    bases = wn.verb_bases(word)
+    return bool(bases) and word not in bases and not concrete(word)
+
+
 def lexfiles(wn: WordNet, word: str) -> list[int]:
     """The lexicographer files of ``word``'s noun senses, in WordNet order (plurals read)."""
     return [wn.synset(o).lexfile for o in wn.senses(word).offsets]

@@ -346,7 +346,7 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
             text = " ".join(tokens)
             return ParsedTarget(name="", known=False, attributes=attrs, same=same, other=other, rooms=rooms, text=text)
         words = _head_words(words, attrs)
-        while len(words) > 1 and O.verb_only(words[-1]) and O.concrete(V.singular_phrase(words[-2])):
+        while len(words) > 1 and O.participle(words[-1]) and O.concrete(V.singular_phrase(words[-2])):
             detail = [words.pop(), *detail]  # "the guitar propped against the wall": a participle
         name, known, resolution = _unknown_head(words[-2:])
         # words before the head stay attributes ("cooking" range), unless the compound is one name
