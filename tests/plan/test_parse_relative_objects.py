@@ -71,3 +71,26 @@ def test_what_a_holder_has_on_its_parts_is_held(query: str) -> None:
 def test_a_past_form_after_an_open_vocabulary_noun_is_no_part_of_its_name(query: str) -> None:
     q = parse_query(query)  # before: "keys left", a name no detector knows
     assert q.primary is not None and len(q.primary.name.split()) == 1 and q.supports
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark", "relation"),
+    [
+        ("the table on which there are two cups", "table", "cup", "holds"),  # before: the table on the cups
+        ("the shelf on top of which is a plant", "shelf", "plant", "holds"),
+        ("the drawer in which the spoons are", "drawer", "spoon", "holds"),  # before: the spoon
+        ("the desk under which the chair is tucked", "desk", "chair", "above"),  # before: on the chair
+        ("the table the cat is under", "table", "cat", "above"),
+    ],
+)
+def test_a_relative_clause_opened_by_a_preposition_and_which_holds_its_object(
+    query: str, target: str, landmark: str, relation: str
+) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert [(s.name, s.relation) for s in q.supports] == [(landmark, relation)]
+
+
+def test_a_clause_with_a_verb_of_its_own_stays_a_detail():
+    q = parse_query("the lamp the kids knocked over")
+    assert q.primary is not None and q.primary.name == "lamp" and not q.supports

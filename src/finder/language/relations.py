@@ -95,7 +95,7 @@ TABLE: tuple[RelationDef, ...] = (
         "under",
         "contact",
         ("under", "underneath", "beneath", "below"),
-        inverse="on",
+        inverse="above",  # "the desk the chair is tucked under" is above it (on it only when touching)
         measure="under",
         benchmarked=True,
         marks=("under", "below", "underneath", "beneath"),

@@ -98,6 +98,7 @@ from finder.plan.grammar.groups import (
     drop_arrangement,
 )
 from finder.plan.grammar.ranking import COUNTING_VERBS, SIDE_SUPERLATIVE, counting_from, cut_ranking, less_than
+from finder.plan.grammar.relatives import pied_piped
 from finder.plan.grammar.rewrites import (
     _PARTICIPLES,
     ADDRESSED,
@@ -157,6 +158,7 @@ from finder.plan.grammar.words import (
 )
 
 __all__ = [
+    "pied_piped",
     "ADDRESSED",
     "ARRANGEMENTS",
     "COMMAND_VERBS",

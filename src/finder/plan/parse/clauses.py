@@ -291,8 +291,10 @@ def _object_relative(out: ParsedQuery, segments: list[Segment]) -> bool:
     while end > k + 1 and subject[end - 1] in FILLERS | _AUXILIARIES:  # "the books are (sitting) on"
         end -= 1
     first, second = parse_np(subject[:k]), parse_np(subject[k:end])
-    if first is None or second is None or not first.name or not second.known or end == len(subject):
-        return False  # "the lamp the kids knocked over": no known object, and a verb of its own
+    if first is None or second is None or not first.name or not second.name or end == len(subject):
+        return False  # "the lamp the kids knocked over": a verb of its own
+    if not second.known and _not_an_object(second) is not None:
+        return False  # "the kids": no object
     if _not_an_object(first) is not None:
         return False
     second.relation, second.clause = inverse, " ".join([*subject[k:], *segments[1][1]])
