@@ -38,3 +38,19 @@ def test_a_description_of_its_own_object_keeps_it() -> None:
     # ScanRefer's way: the first sentence's object is the target, later ones place others by "it"
     assert _read("this is a sofa. the remote is on the arm of it.") == ("sofa", [("remote", "holds")])
     assert _read("this is a brown chair. a table is in front of it.")[0] == "chair"
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark"),
+    [
+        ("there is a bed with a lamp next to it. find the lamp.", "lamp", "bed"),  # before: the bed
+        ("the cabinet is white. on top of it is a microwave. find the microwave.", "microwave", "cabinet"),
+    ],
+)
+def test_a_later_request_naming_an_object_said_before_makes_it_the_target(
+    query: str, target: str, landmark: str
+) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+    assert [s.name for s in q.supports] == [landmark]
+    assert q.primary.attributes.color is None  # "white" was the cabinet's

@@ -45,6 +45,7 @@ from finder.plan.parse.scopes import _except_rooms
 from finder.plan.parse.sentence import (
     _about_other_object,
     _asked_after,
+    _asked_by_name,
     _bare_description,
     _described,
     _give_back,
@@ -235,6 +236,8 @@ def _parse_sentences(query: str) -> ParsedQuery:
         elif _asked_after(out, clause, sentence, first):  # "there is a tv on the wall. find the cabinet below it"
             pass
         elif _scene_then_target(out, clause, sentence, first):  # "there is a bed ... . the lamp is on ..."
+            pass
+        elif _asked_by_name(out, clause, sentence):  # "there is a bed with a lamp next to it. find the lamp."
             pass
         else:
             _about_other_object(out, clause, " ".join(sentence))

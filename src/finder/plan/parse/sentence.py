@@ -362,6 +362,33 @@ def _asked_after(out: ParsedQuery, clause: ParsedQuery, sentence: list[str], fir
     return True
 
 
+def _asked_by_name(out: ParsedQuery, clause: ParsedQuery, sentence: list[str]) -> bool:
+    """A later request that names another known object and nothing else ("there is a bed with a
+    lamp next to it. find the lamp."; "the cabinet is white. on top of it is a microwave. find the
+    microwave."): the object asked for is the target. Where the earlier sentences placed it by
+    their object, that object is its landmark, seen from it (``relations.inverse``: the lamp next
+    to the bed, the microwave on the cabinet); what they said of their own object is noted, not
+    measured. False (nothing changed) when the sentence asks for nothing, or places its object itself."""
+    subject, first = clause.primary, out.primary
+    if first is None or subject is None or not subject.known or clause.supports or clause.pronoun_relations:
+        return False
+    if not _requests(sentence):
+        return False
+    said = next((s for s in out.supports if V.canonical(s.name) == V.canonical(subject.name) and s.relation), None)
+    supports: list[ParsedTarget] = []
+    inverse = R.inverse(said.relation) if said is not None and said.relation else None
+    if said is not None and not said.negated:
+        first.relation, first.clause = inverse or "near", said.clause
+        supports = [first]
+        _merge_attributes(subject.attributes, said.attributes)
+    out.notes.append(
+        f"{subject.name!r} asked for by name after: "
+        + (f"the {first.name} is its landmark" if supports else f"the {first.name} is noted, not measured")
+    )
+    _read_instead(out, clause, supports)
+    return True
+
+
 def _scene_then_target(out: ParsedQuery, clause: ParsedQuery, sentence: list[str], first: list[str]) -> bool:
     """A description that sets the scene first and names its object after ("in the bedroom there
     is a bed with a nightstand on either side. the lamp is on the left nightstand"): the first
