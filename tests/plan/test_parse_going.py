@@ -102,3 +102,12 @@ def test_2_in_a_relation_phrase_is_to():
     q = parse_query("the night stand next 2 the bed")  # before: a bed, "night" and "next" details
     assert q.primary is not None and q.primary.name == "nightstand" and [s.relation for s in q.supports] == ["next_to"]
     assert parse_query("the 2 chairs by the table").primary.name == "chair"
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark"),
+    [("cup nxt 2 sink", "cup", "sink"), ("cup kitchen counter", "cup", "counter"), ("mug desk", "mug", "desk")],
+)
+def test_terse_queries_keep_the_first_object_and_its_place(query: str, target: str, landmark: str) -> None:
+    q = parse_query(query)  # before: the sink, the counter (the place said last)
+    assert q.primary is not None and q.primary.name == target and [s.name for s in q.supports] == [landmark]

@@ -150,9 +150,10 @@ def _relation_of(toks: list[_Tok], tok: _Tok, word: str = "of", least: int = 3) 
     determiner follows; so "2" for the "to" of one ("next 2 the bed": ``word`` "to", 2 words)."""
     kept = [t for t in toks if not t.drop]
     k = kept.index(tok)
-    if k < 1 or k + 1 >= len(kept) or kept[k + 1].word not in NOUN_SLOT_WORDS | {"my", "your", "his", "her", "their"}:
-        return False
-    before = " ".join(t.word for t in kept[max(0, k - 4) : k])
+    after = NOUN_SLOT_WORDS | {"my", "your", "his", "her", "their"}
+    if k < 1 or k + 1 >= len(kept) or not (kept[k + 1].word in after or (word == "to" and kept[k + 1].word.isalpha())):
+        return False  # "2" for "to" also before a bare noun ("cup nxt 2 sink")
+    before = " ".join(t.repl or t.word for t in kept[max(0, k - 4) : k])  # "nxt" read "next" already
     return any(
         f"{before} {word}".endswith(key) and key.endswith(f" {word}") and len(key.split()) >= least for key in R.WORDS
     )

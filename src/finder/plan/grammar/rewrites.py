@@ -417,7 +417,9 @@ def keyword_places(tok: list[str]) -> list[str]:
     is: "mug by desk blue"."""
     wn = get_wordnet()
     for i in range(len(tok) - 1):
-        a, b = V.canonical(tok[i]), V.canonical(tok[i + 1])
+        a = V.canonical(tok[i])
+        # the place may be said in two words ("cup kitchen counter", "remote coffee table")
+        b = (V.canonical(" ".join(tok[i + 1 : i + 3])) if i + 2 < len(tok) else None) or V.canonical(tok[i + 1])
         if a is None or b is None or V.canonical(f"{tok[i]} {tok[i + 1]}") is not None:
             continue
         if (i and tok[i - 1] in NP_OPENERS) or tok[i] in L.MATERIALS:
