@@ -79,3 +79,10 @@ def test_a_room_said_as_the_subject_of_a_place_is_looked_for_as_said(query: str,
 )
 def test_a_rooms_floor_or_wall_puts_the_target_in_that_room(query: str, room: str) -> None:
     assert parse_query(query).hard_rooms == [room]  # before: the room was lost without a note
+
+
+@pytest.mark.parametrize(("query", "whole"), [("the toilet seat", "toilet"), ("is the toilet seat up", "toilet")])
+def test_a_part_named_with_its_whole_is_the_whole(query: str, whole: str) -> None:
+    t = parse_query(query).primary  # WordNet: a toilet seat is part of a toilet; before: a chair
+    assert t is not None and t.name == whole
+    assert parse_query("the car seat").primary.name != "car"  # no whole of the vocabulary named

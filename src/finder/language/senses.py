@@ -379,6 +379,9 @@ def _by_hypernyms(wn: WordNet, word: str, context: frozenset[str] = frozenset())
     as a synonym or a direct hyponym ("coffee" the bean is a seed, a fruit: not an apple)."""
     senses = wn.senses(word)
     head = V.singular_phrase(word).split()[-1] if " " in word else ""
+    whole = _by_holonym(wn, senses.offsets[0]) if head and senses.offsets else None
+    if whole is not None and V.canonical(V.normalize(word).split()[0]) == whole:
+        return Resolution(word, whole, "wordnet holonym", 1)  # "toilet seat": a part named by its whole, not a chair
     found: list[tuple[tuple[int, int, int, int, int], Resolution]] = []
     household = _fitted_senses(wn, word, context)
     best_fit = max((f for _, _, f in household), default=0)
