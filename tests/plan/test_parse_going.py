@@ -111,3 +111,11 @@ def test_2_in_a_relation_phrase_is_to():
 def test_terse_queries_keep_the_first_object_and_its_place(query: str, target: str, landmark: str) -> None:
     q = parse_query(query)  # before: the sink, the counter (the place said last)
     assert q.primary is not None and q.primary.name == target and [s.name for s in q.supports] == [landmark]
+
+
+def test_a_later_request_handing_it_on_and_a_question_about_its_room_name_the_object():
+    q = parse_query("robot, pick up the red cup from the table and bring it to the kitchen")  # before: an error
+    assert q.primary is not None and q.primary.name == "cup" and q.primary.attributes.color == "red"
+    q = parse_query("which room has the piano")  # before: no object named ("which room")
+    assert q.primary is not None and q.primary.name == "piano"
+    assert parse_query("the wall by the door").primary is None  # a part of the room stays no object

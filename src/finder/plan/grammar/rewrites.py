@@ -84,13 +84,14 @@ def errand(tok: list[str]) -> tuple[list[str], list[str]]:
     (where to go, read for rooms only)."""
     for k in range(1, len(tok) - 2):
         if tok[k] == "and" and tok[k + 1] in COMMAND_VERBS:
-            if set(tok[k + 2 :]) <= BACK_HERE:  # "grab a chair from the table and bring it here"
+            if set(tok[k + 2 :]) <= BACK_HERE or tok[k + 2] in HANDED:  # "... and bring it (here / to the kitchen)"
                 return tok[:k], []
             return tok[k + 1 :], tok[:k]
     return tok, []
 
 
 # what a later request says when it only hands back what the first one named
+HANDED = frozenset({"it", "them", "this", "that"})  # a later request's object that is the first one's
 BACK_HERE = frozenset({"it", "them", "this", "that", "here", "there", "over", "to", "me", "us", "back", "please", "up"})
 
 

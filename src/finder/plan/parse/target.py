@@ -52,6 +52,8 @@ def _choose_target(out: ParsedQuery, group: bool = False) -> None:
     # "in the kitchen, have you seen the mug?": said as a landmark (not "the thing left of the tv":
     # a light noun says the object is not named, and its landmark is no guess at it)
     structure = why == "a part of the room"  # "the wall by the door": the door is no guess at a wall
+    asked = subject is not None and subject.text.split()[:1] in (["which"], ["what"]) and subject.name == "room"
+    structure = structure and not asked  # "which room has the piano": the piano, asked for its room
     if why == "a room" and subject is not None and _room_as_thing(out, subject):
         return
     if found is None and not indefinite and not out.light_subject and not group and not structure:
