@@ -31,3 +31,13 @@ def test_a_second_ranking_is_noted_not_read_as_a_place(query: str, target: str, 
 def test_one_ranking_cuts_nothing():
     q = parse_query("the chair closest to the door on the top floor")
     assert q.ranking is not None and not any("second ranking" in n for n in q.notes)
+
+
+@pytest.mark.parametrize(
+    ("query", "order"),
+    [("not the lamp on the left but the one on the right", "max"), ("not the tallest lamp but the shortest", "min")],
+)
+def test_a_denied_ranking_gives_way_to_the_one_said_after(query: str, order: str) -> None:
+    q = parse_query(query)  # before: the leftmost lamp, the opposite of what was asked
+    assert q.primary is not None and q.ranking is not None and q.ranking.order == order
+    assert parse_query("the lamp that is not the tallest").ranking is None  # denied alone: none

@@ -86,3 +86,10 @@ def test_a_part_named_with_its_whole_is_the_whole(query: str, whole: str) -> Non
     t = parse_query(query).primary  # WordNet: a toilet seat is part of a toilet; before: a chair
     assert t is not None and t.name == whole
     assert parse_query("the car seat").primary.name != "car"  # no whole of the vocabulary named
+
+
+@pytest.mark.parametrize("query", ["the couch on the far side of the room", "the lamp at the far end of the room"])
+def test_a_part_of_the_room_said_as_a_place_is_no_landmark(query: str) -> None:
+    q = parse_query(query)  # before: a landmark "far side" / "far end", an object no scene holds
+    assert q.primary is not None and not q.supports
+    assert any("no landmark" in n for n in q.notes)

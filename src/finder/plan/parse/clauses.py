@@ -116,7 +116,8 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if said and not V.canonical(said[-1]) and O.dwelling(said[-1]):  # "anywhere in the house": the whole recording
         out.notes.append(f"{clause!r}: the whole recording, no landmark")
         return
-    if not np_.known and np_.name in PART_NOUNS:  # "at the foot of the stairs" (a room): a part of nothing named
+    if not np_.known and np_.name.split()[-1:] and np_.name.split()[-1] in PART_NOUNS:  # "the foot of the stairs",
+        # "the far side of the room": a part of nothing named (a room's part WordNet names is no landmark either)
         out.notes.append(f"not read: {clause!r} (a part of no object named: no landmark)")
         return
     if not np_.known and np_.name in G.GROUP_NOUNS:  # "the last chair in the row": its own group

@@ -101,9 +101,10 @@ def parse_sentence(tok: list[str]) -> ParsedQuery:
     tok, out.group = G.cut_group(tok, BOUNDARY, DETERMINERS)  # before the rankings: "whichever of the four"
     ranked, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)
     tok, match = (tok, None) if _landmark_ranking(out, tok, match) else (ranked, match)
-    tok = _further_rankings(out, tok) if match is not None else tok
     if _denied_ranking(out, said, match):  # "the lamp that is not the tallest": no ranking
-        match = None
+        tok, match = G.cut_ranking(tok, BOUNDARY, DETERMINERS)  # "not the one on the left but ... right"
+        match = None if match is not None and _denied_ranking(out, said, match) else match
+    tok = _further_rankings(out, tok) if match is not None else tok
     if match is None and group:  # "which of the two is nearer the window, the desk or the bookshelf"
         match = G.cut_ranking(said, BOUNDARY, DETERMINERS)[1]  # the ranking said inside the partitive
     out.ranking = _ranking(match or (out.group.rank if out.group is not None else None), out)
@@ -186,9 +187,10 @@ DENYING = frozenset({"not", "neither", "nor", "never"})
 def _denied_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | None) -> bool:
     """Whether the ranking is denied ("the lamp that is not the tallest", "neither the closest nor
     the farthest from the door"): it says which one is not meant, so it is not measured (noted)."""
-    if match is None or match.word not in tok:
+    words = match.word.split() if match is not None else []
+    at = next((i for i in range(len(tok)) if words and tok[i : i + len(words)] == words), None)
+    if match is None or at is None:
         return False
-    at = tok.index(match.word)
     before = tok[max(0, at - 3) : at]
     if not DENYING & set(before) or "one" in before:  # not "not the one ..., the tallest"
         return False
