@@ -54,3 +54,13 @@ def test_a_later_request_naming_an_object_said_before_makes_it_the_target(
     assert q.primary is not None and q.primary.name == target
     assert [s.name for s in q.supports] == [landmark]
     assert q.primary.attributes.color is None  # "white" was the cabinet's
+
+
+def test_i_need_asks_for_the_object_placed_by_it():
+    q = parse_query("the desk is by the window. i need the lamp on it.")  # before: the desk, holding a lamp
+    assert (
+        q.primary is not None
+        and q.primary.name == "lamp"
+        and [(s.name, s.relation) for s in q.supports] == [("desk", "on")]
+    )
+    assert parse_query("the mug is blue. i need it.").primary.name == "mug"

@@ -328,7 +328,15 @@ def _requests(sentence: list[str]) -> bool:
     ("now find ...", "could you get ..."), or "where is" / "where's"."""
     words = [t for t in sentence if t != ","]
     k = next((i for i, t in enumerate(words) if t not in _REQUEST_LEADS), len(words))
-    return k < len(words) and (words[k] in REQUEST_VERBS or words[k : k + 2] in (["where", "is"], ["where", "s"]))
+    wanting = words[k : k + 2] in (
+        ["i", "need"],
+        ["i", "want"],
+        ["we", "need"],
+        ["we", "want"],
+    )  # "i need the lamp on it"
+    return k < len(words) and (
+        words[k] in REQUEST_VERBS or wanting or words[k : k + 2] in (["where", "is"], ["where", "s"])
+    )
 
 
 # a first sentence that points the listener at an object they know ("you know the sofa in the
