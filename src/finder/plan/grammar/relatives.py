@@ -6,10 +6,10 @@ inverse relation to the clause's object (the table holds the lamp; ``parse.claus
 from __future__ import annotations
 
 from finder.language import relations as R
+from finder.language.purpose import COPULAS
 from finder.plan.grammar.words import _DETS
 
 RELATIVES = frozenset({"which", "whom"})
-COPULAS = frozenset({"is", "are", "s", "was", "were"})
 CLAUSE_ENDS = frozenset({",", "and", "but", "."})
 LONGEST = max(len(w.split()) for w in R.WORDS)
 

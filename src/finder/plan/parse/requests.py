@@ -6,6 +6,7 @@ is to go, not where it is ("put the book back on the shelf"). WordNet says which
 
 from __future__ import annotations
 
+from finder.language import purpose as P
 from finder.language import vocab as V
 from finder.language.wordnet import THING_LEXFILES, get_wordnet
 from finder.plan import grammar as G
@@ -90,7 +91,7 @@ def placing_goal(out: ParsedQuery, tok: list[str]) -> list[str]:
 
 # whose it is, said as a predicate ("which chair is mine", "the towel that's hers")
 OWNERS = frozenset({"mine", "yours", "his", "hers", "ours", "theirs"})
-COPULAS = frozenset({"is", "are", "s", "was", "were", "be"})
+COPULAS = P.COPULAS | {"be"}
 
 
 def whose(out: ParsedQuery, tok: list[str]) -> list[str]:
