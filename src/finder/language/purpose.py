@@ -94,6 +94,7 @@ class PurposeSpan:
     text: str
     clause: str  # the clause alone ("to light the room with", "where the dirty plates go")
     modifiers: tuple[str, ...] = ()  # adjectives after the light noun ("something soft to sit on"), not in ``text``
+    place: tuple[str, ...] = ()  # a place said between the light noun and its clause ("in front of the couch")
 
 
 def _scope_at(tok: list[str], j: int) -> bool:
@@ -256,7 +257,7 @@ def _after_adjectives(tok: list[str], j: int) -> int:
         w = tok[k]
         said = w in L.COLORS or w in L.SIZES or w in L.MATERIALS or w in L.STATES or w == "else"
         wordnet = wn is not None and wn.is_adjective(w) and w not in C.FUNCTION_WORDS  # not "i" (a numeral)
-        if not (said or (wordnet and not V.canonical(w))):
+        if not (said or (wordnet and not V.canonical(w))) or w in LIGHT_HEADS:  # "surface": an adjective too
             break
         k += 1
     return k
@@ -293,15 +294,39 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             start = _det_before(tok, i)
         light = t in LIGHT_WORDS or (head and start < i)
         j = _after_adjectives(tok, i + 1) if light else i + 1  # "something soft to sit on"
-        if light and _lead_ok(tok, start) and _marker(tok, j):
-            end = _clause_end(tok, j)
+        w = _after_phrase(tok, j, {"with"}) if light else j  # "something with two straps to haul my gear"
+        p = _after_phrase(tok, w, PLACE_PREPS) if light else w  # "a low surface in front of the couch to ..."
+        if light and _lead_ok(tok, start) and _marker(tok, p):
+            end = _clause_end(tok, p)
             said = [tok[start], *tok[i : i + 1], *tok[j:end]] if start < i else [*tok[i : i + 1], *tok[j:end]]
             kept = tuple(w for w in [*tok[start + 1 : i], *tok[i + 1 : j]] if w != "else" and w not in LIGHT_DETS)
-            return PurposeSpan(start, end, " ".join(said), " ".join(tok[j:end]), kept)
+            return PurposeSpan(start, end, " ".join(said), " ".join(tok[p:end]), kept, tuple(tok[w:p]))
         if t not in LEAD_WORDS and "and" not in tok[i:] and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS):
             if not _before_light_head(tok, i):
                 return None
     return None
+
+
+MAX_PHRASE_WORDS = 6  # a "with" phrase or a place between a light noun and its clause, at most this long
+# a place said of the light noun before its clause ("somewhere by the entrance to hang hats")
+PLACE_PREPS = LANDMARK_PREPS | SCOPE_PREPS | {"along", "up", "right", "in", "at", "beside", "front"}
+
+
+def _after_phrase(tok: list[str], j: int, leads: set[str] | frozenset[str]) -> int:
+    """Where a purpose clause starts after a phrase opened by one of ``leads`` on the light noun:
+    a "with" phrase ("something with two shoulder straps to haul my gear", "somewhere with
+    drawers to put away clothes": part of the scored text, it describes the thing that serves) or
+    a place ("a low surface in front of the couch to set my drink on": kept as the target's
+    place). The marker must come within ``MAX_PHRASE_WORDS`` words, no comma between; ``j`` when
+    there is no such phrase."""
+    if j >= len(tok) or tok[j] not in leads:
+        return j
+    for k in range(j + 2, min(j + 2 + MAX_PHRASE_WORDS, len(tok))):
+        if tok[k] in {",", "."}:
+            return j
+        if tok[k] in {"to", "for", "that", "which"} and _marker(tok, k):
+            return k
+    return j
 
 
 def _describing(tok: list[str], k: int) -> bool:
@@ -581,7 +606,19 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
     source = f"purpose, {backend} similarity to WordNet glosses{weak}: {scored}"
     res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
-    return tok[: span.start] + list(span.modifiers) + cats[0].split() + tok[span.end :], res
+    return tok[: span.start] + list(span.modifiers) + cats[0].split() + list(span.place) + tok[span.end :], res
+
+
+def read_need(text: str) -> Resolution | None:
+    """A whole request that names no object ("i really need to pee", "i m freezing , anything to
+    cover up with") read as the categories serving it, as a purpose phrase is; None when none clears
+    the threshold (no weak reading: the words of a need name nothing else to fall back on)."""
+    backend, found = serving(text)
+    if not found:
+        return None
+    scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
+    source = f"purpose (a need said whole), {backend} similarity to WordNet glosses: {scored}"
+    return Resolution(text, found[0][1], source, others=tuple(c for _, c in found[1:]))
 
 
 # ---------------------------------------------------------------- later loops and answers

@@ -64,6 +64,12 @@ def verb_only(word: str) -> bool:
     return wn is not None and not wn.is_noun(word) and bool(wn.verb_bases(word))
 
 
+def adjective_only(word: str) -> bool:
+    """Whether WordNet knows ``word`` as an adjective and not as a noun ("woven", "ornate")."""
+    wn = get_wordnet()
+    return wn is not None and wn.is_adjective(word) and not wn.is_noun(word)
+
+
 def participle(word: str) -> bool:
     """Whether ``word`` is a form of a verb WordNet knows no noun of (``verb_only``), or a past
     form of one that names no thing ("left" of leave; not "lamp", a base form or an -ing form):

@@ -40,6 +40,7 @@ from finder.plan import grammar as G
 from finder.plan import objecthood as O
 from finder.plan.parse.clauses import _segments
 from finder.plan.parse.model import ParsedQuery, ParsedRanking, ParsedTarget, ScopeMention, tokenize
+from finder.plan.parse.needs import read_need
 from finder.plan.parse.noun_phrase import _NAMES, _merge_attributes, _not_an_object, parse_np, strip_lead
 from finder.plan.parse.scopes import _except_rooms
 from finder.plan.parse.sentence import (
@@ -99,6 +100,7 @@ def parse_query(query: str) -> ParsedQuery:
     if remnant is not None and out.primary is not None and out.primary.resolution is None:
         out.notes.append(f"not read as the object: {out.primary.text or out.primary.name!r} ({remnant})")
         out.primary = None  # "the thing you bought": no object named, never "you bought"
+    read_need(out, read.text)  # "i really need to pee": no object named, but a use said
     return out
 
 

@@ -639,7 +639,8 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
     first, *strays = _clause_pieces(tokens)
     out.strays += strays
     k = _lead_words(first, out.lead)
-    np_ = parse_np(first[k:]) if first[k:] else None
+    said = [out.lead] if not k and out.lead in DETERMINERS else []  # "find the counted": a noun's place
+    np_ = parse_np(said + first[k:]) if first[k:] else None
     if k and first[k - 1] == "not" and np_ is not None and np_.attributes.color:  # "not the white mug"
         np_.attributes = _negated(np_.attributes)
         k -= 1
@@ -657,7 +658,7 @@ def _subject(out: ParsedQuery, tokens: list[str]) -> ParsedTarget | None:
             )  # "that thing on the desk"
         )
     )
-    if np_ is not None and not k and out.lead in NOUN_POSITION and np_.text:  # "find the phne", "which flora"
+    if np_ is not None and not k and not said and out.lead in NOUN_POSITION and np_.text:  # "which flora"
         np_.text = f"{out.lead} {np_.text}"
     if np_ is not None and _not_an_object(np_) is not None and "of" in first[k:]:  # "i thinking of a mug"
         j = len(first) - first[::-1].index("of")

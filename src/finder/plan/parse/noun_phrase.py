@@ -348,7 +348,8 @@ def parse_np(tokens: list[str]) -> ParsedTarget | None:
         words = _head_words(words, attrs)
         while len(words) > 1 and O.participle(words[-1]) and O.concrete(V.singular_phrase(words[-2])):
             detail = [words.pop(), *detail]  # "the guitar propped against the wall": a participle
-        name, known, resolution = _unknown_head(words[-2:])
+        placed = any(t in NOUN_POSITION or t.isdigit() for t in tokens)  # "the counted": a noun's place
+        name, known, resolution = _unknown_head(words[-2:], placed)
         # words before the head stay attributes ("cooking" range), unless the compound is one name
         kept = words[:-1] if resolution is not None and resolution.head else words[:-2]
         if resolution is not None and resolution.word == words[-1]:  # only the last word was read
@@ -475,11 +476,12 @@ def _describes_after(words: list[str]) -> bool:
     return wn is not None and wn.is_adjective(words[-1]) and not wn.is_noun(pair) and not V.canonical(pair)
 
 
-def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
+def _unknown_head(words: list[str], placed: bool = True) -> tuple[str, bool, L.Resolution | None]:
     """Name of a head the alias table does not know: a WordNet/similarity reading of the compound
     ("tea towel") or of its last word ("settee") unless the other words chose one of its senses
     (``lexicon.modifiers_choose_sense``), else the words themselves. A tentative reading (a
-    coordinate term: "sideboard" may be a cabinet) keeps the words as the name."""
+    coordinate term: "sideboard" may be a cabinet) keeps the words as the name. ``placed``: the
+    phrase has a determiner or a number, so its head stands where a noun does (``_typo_reading``)."""
     phrase = V.singular_phrase(" ".join(words))
     if all(w in C.FUNCTION_WORDS for w in words):  # "to me" names nothing (WordNet's "tome" aside)
         return phrase, False, None
@@ -497,7 +499,7 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
             return res.category, True, res
     if len(words) > 1 and wn is not None and wn.is_noun(" ".join(words)):
         return phrase, False, None  # "toilet roll": a thing WordNet knows by the whole name, no typo
-    typo = _typo_reading(words[-1])
+    typo = _typo_reading(words[-1], placed)
     if typo is not None and typo.tentative:  # "cpus": a thing, looked for as itself first
         return V.singular_phrase(words[-1]), False, typo
     if typo is not None:  # "bali", "boo": a word, but no object
@@ -509,12 +511,14 @@ def _unknown_head(words: list[str]) -> tuple[str, bool, L.Resolution | None]:
 _NAMES: ContextVar[frozenset[str]] = ContextVar("finder_said_names", default=frozenset())
 
 
-def _typo_reading(word: str) -> L.Resolution | None:
+def _typo_reading(word: str, placed: bool = True) -> L.Resolution | None:
     """A head noun that names no object the reader can read, as the object words one edit away
     (``spelling.nearest_objects``: "bali" -> ball, "plat" -> plant or plate, most common first):
     a likely typo that is itself a word, or one the pre-pass could not choose for. Never the
     reader's own words (``spelling.vocabulary_words``: closed-class, colour, relation, room and
-    category words), a place, or a word of fewer than ``spelling.MIN_TYPO_LETTERS`` letters. Where
+    category words), a place, a word WordNet knows only as a verb or an adjective said where no
+    determiner makes it a noun (``placed``: "might have slipped under", "it is woven"; "the counted
+    in the kitchen" is a counter), or a word of fewer than ``spelling.MIN_TYPO_LETTERS`` letters. Where
     WordNet's first sense of the word is a thing ("cpus", "bow"), the reading is tentative: the
     word itself is looked for first (an object outside the vocabulary may be meant); so it is where
     any sense is a thing ("roll": a bread roll)."""
@@ -523,6 +527,8 @@ def _typo_reading(word: str) -> L.Resolution | None:
     if word in _NAMES.get():  # "the Xbox", "my iPad": a name, looked for as said
         return None
     if O.place_word(word) or O.dwelling(word):
+        return None
+    if not placed and (O.verb_only(word) or O.adjective_only(word)):  # "slipped", "woven": no noun mistyped
         return None
     near = S.nearest_objects(word)
     if not near:

@@ -1,0 +1,150 @@
+"""A request that names no object, read as a need (issue 26: never invent a target; objects named
+by their use).
+
+People often say what they want to do, or how things are, rather than what they want: "I really
+need to pee", "I'm freezing, anything to cover up with?", "the thing on the wall that ticks",
+"gotta print my boarding pass". The sentence reader then finds no object, or only the words of the
+clause ("need", "haul gear", "kid shivering"), which a plain lookup would search for in vain.
+
+``read_need`` gives such a query one more reading, after the sentences are parsed: the request
+from its verb of use on (``use_verb``: a verb's base or third-person form in a verb's place, not a
+verb of finding, fetching, going, having or being, nor a past form: "the thing you bought" tells an
+event), said as a purpose phrase is ("something to print my boarding pass", "something that
+ticks"), without its room mentions, is scored against every category's WordNet description
+(``finder.language.purpose.serving``: the same resource, similarity, threshold and margin as
+"something to sit on"). It is tried only when the purpose reader found no purpose phrase, a verb
+of use is said, and the target is not an object:
+
+- no target at all (the reader would answer "no object named in the query"); or
+- a target that is no vocabulary category and no reading of one, and no sure thing: a light or
+  general noun ("a low surface"), a clause ("makes latte", "fix hair": a verb before a noun, no
+  compound WordNet lists), the verb's particle ("sit down"), or a head whose first WordNet sense
+  is no concrete thing ("need", "rinse"); a word WordNet lacks is a thing after a determiner
+  ("the roomba").
+
+A sure thing stays the target, as said: a plain lookup of it is what the query asks for ("I need to
+roast a chicken" keeps the chicken, "where's the cat" the cat). The reading is noted with its
+scores. When nothing clears the threshold, a target said in no noun's place (no determiner before
+it: "i really need to pee" -> "need") is dropped with a note, so the query names no object rather
+than a made-up one; anything else keeps what the sentence reader made of it.
+"""
+
+from __future__ import annotations
+
+from finder.language import purpose as P
+from finder.language import vocab as V
+from finder.language.wordnet import get_wordnet
+from finder.plan import objecthood as O
+from finder.plan.parse.model import ParsedQuery, ParsedTarget, tokenize
+
+# verbs that ask for the object itself or a way to it, say how things are, or only carry another verb
+NO_USE_VERBS = (
+    P.FINDING_VERBS
+    | P.COPULAS
+    | frozenset(
+        """be been being am do does did done have has had having need needs needed want wants wanted
+        bring brought fetch give gave hand pass show tell let know think wonder try going gonna wanna
+        gotta got get gets like please help mind can could would should will may might must take took
+        go goes went come came walk head lead guide follow return stay wait point""".split()
+    )
+)
+# words before a verb that make it one: "to pee", "i spilled", "can i wash", "we watch"
+VERB_LEADS = frozenset({"to", "i", "we", "you", "can", "could", "do", "should", "will", "ll", "d"})
+RELATIVES = frozenset({"that", "which", "what", "who"})  # before a verb in the third person
+
+
+def use_verb(tok: list[str]) -> int | None:
+    """Where the first verb of use in ``tok`` stands: a verb's base or third-person form
+    (``_verb_form``; not ``NO_USE_VERBS``, not a past form: "the thing you bought" tells an event,
+    not a use) after ``VERB_LEADS`` or opening a clause ("boil water for the noodles"); None when
+    there is none."""
+    for k, t in enumerate(tok):
+        if t in NO_USE_VERBS or not t.isalpha() or not _verb_form(t):
+            continue
+        if k == 0 or tok[k - 1] in VERB_LEADS | {",", "."}:
+            return k
+        if tok[k - 1] in RELATIVES and t.endswith("s"):  # "the thing that makes a latte", not "that stuff"
+            return k
+    return None
+
+
+def _sure_thing(p: ParsedTarget, tok: list[str], verb: int | None) -> bool:
+    """Whether the target's words name a concrete thing (module docstring): not a light or general
+    noun ("a low surface", "a piece of furniture"), not a clause ("makes latte", "fix hair": a verb
+    before a noun, no compound WordNet lists), not a particle right after the verb of use ("sit
+    down"), and its head's first WordNet sense a thing."""
+    wn = get_wordnet()
+    words = V.normalize(p.name).split()
+    if wn is None or not words:
+        return True  # without WordNet, the phrase as said is the object
+    if words[-1] in P.LIGHT_HEADS or P._general_head(words[-1]):
+        return False
+    compound = wn.is_noun(" ".join(words))  # "sleeping bag", "water bottle"
+    if not compound and len(words) > 1 and _verb_form(words[0]):
+        return False
+    if verb is not None and tok[verb + 1 : verb + 2] == words[:1] and len(words) == 1:
+        return False  # "sit down": the verb's particle
+    files = O.lexfiles(wn, " ".join(words) if compound else words[-1])
+    if not files:  # a word WordNet lacks is a name where a determiner says so ("the roomba")
+        return _noun_position(p)
+    return files[0] in O.THINGS
+
+
+def _noun_position(p: ParsedTarget) -> bool:
+    """Whether a determiner stands before the target's head as said ("the flak", "a piece of
+    cookware"): a noun the query names, not the verb of a clause ("really need")."""
+    return any(t in O.DETERMINERS for t in p.text.split()[:-1])
+
+
+def _verb_form(word: str) -> bool:
+    """Whether ``word`` is a verb's base or third-person form ("make", "makes", "fix"), not an -ing
+    or -ed form (those are said before nouns as adjectives: "heating pad") nor an adjective."""
+    wn = get_wordnet()
+    if wn is None or word.endswith(("ing", "ed")) or wn.is_adjective(word):
+        return False
+    bases = wn.verb_bases(word)
+    return word in bases or (word.endswith("s") and word[:-1] in bases) or (word.endswith("es") and word[:-2] in bases)
+
+
+def read_need(out: ParsedQuery, text: str) -> None:
+    """Read the request ``text`` as a need when its target is no object (module docstring): the
+    best serving category becomes the target, the others its alternatives, the reading noted."""
+    p = out.primary
+    tok = [t if t != "." else "," for t in tokenize(text)]
+    verb = use_verb(tok)
+    read = p is not None and p.resolution is not None and not p.resolution.tentative
+    if p is not None and p.name and (p.known or read or _sure_thing(p, tok, verb)):
+        return
+    if verb is None or P.find_purpose(tok) is not None:  # no use said, or the purpose reader's own
+        return
+    said = _need_text(out, tok[verb:], agent=verb > 0 and tok[verb - 1] in RELATIVES)
+    found = P.read_need(said)
+    if found is None:
+        if p is not None and p.name and not _noun_position(p):
+            out.notes.append(f"not read as the object: {p.text or p.name!r} (said of what is to be done: no object)")
+            out.primary = None  # "i really need to pee": never "need"
+        return
+    was = f": {p.text or p.name!r} names no object" if p is not None and p.name else ""
+    out.primary = ParsedTarget(name=found.category, known=True, text=found.category, resolution=found)
+    out.notes = [n for n in out.notes if not _read_now(n, said)]
+    out.notes.append(f"the request read as a need{was}")
+
+
+def _need_text(out: ParsedQuery, words: list[str], agent: bool) -> str:
+    """The need as scored: its words from the verb of use on, said as a purpose phrase is
+    ("gotta print my boarding pass" -> "something to print my boarding pass", "the thing on the
+    wall that ticks" -> "something that ticks": the forms the thresholds were calibrated on),
+    without the room and floor mentions (the plan's scopes)."""
+    text = " ".join(words)
+    for m in out.mentions:
+        text = text.replace(m.text, " ")
+    return " ".join(["something", "that" if agent else "to", *text.split()]).strip(" ,")
+
+
+def _read_now(note: str, said: str) -> bool:
+    """Whether ``note`` says words of the need ``said`` were not read (they are, now)."""
+    for lead in ("not read: '", "not read as the object: '"):
+        if note.startswith(lead):
+            words = note[len(lead) :].partition("'")[0]
+            return bool(words) and words in said
+    return False
