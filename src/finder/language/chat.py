@@ -45,6 +45,10 @@ TEXT_SPEAK: dict[str, str] = {
     "yr": "your",
     "r": "are",
     "pls": "please",
+    "sry": "sorry",
+    "srry": "sorry",
+    "soz": "sorry",
+    "tysm": "thanks",
     "plz": "please",
     "plse": "please",
     "thx": "thanks",
@@ -151,7 +155,7 @@ OPENER_WORDS = frozenset(
         "lol",
     }
 )
-COMMA_OPENERS = frozenset({"right", "look", "now", "then", "like"})
+COMMA_OPENERS = frozenset({"right", "look", "now", "then", "like", "sorry"})  # "sorry, the vase on the shelf"
 # a greeting may name whom it greets before a comma ("hey robot,", "ok finder,"): no description
 GREETINGS = frozenset({"hey", "hi", "hiya", "hello", "yo", "oi", "ok", "okay"})
 ADDRESS_WORDS = 2  # the longest name of the one greeted

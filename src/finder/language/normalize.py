@@ -72,15 +72,16 @@ def _match_at(words: list[str], i: int, phrases: Iterable[tuple[str, ...]]) -> i
     return best
 
 
-def _followed_by_comma(text: str, toks: list[_Tok], k: int) -> bool:
+def _followed_by_comma(text: str, toks: list[_Tok], k: int, marks: str = ",") -> bool:
+    """Whether one of ``marks`` stands between ``toks[k]`` and the next word."""
     nxt = toks[k + 1].start if k + 1 < len(toks) else len(text)
-    return "," in text[toks[k].end : nxt]
+    return any(m in text[toks[k].end : nxt] for m in marks)
 
 
 def _mark_openers(text: str, toks: list[_Tok]) -> None:
     """Drop the openers at the start: ``OPENER_PHRASES`` and ``OPENER_WORDS`` repeatedly, and a
     ``COMMA_OPENERS`` word when a comma follows it."""
-    words = [t.word for t in toks]
+    words = [C.TEXT_SPEAK.get(t.word, t.word) for t in toks]  # "sry, the vase": "sorry,"
     i = _colon_lead(text, toks)
     for t in toks[:i]:
         t.drop = True
@@ -101,13 +102,13 @@ def _mark_openers(text: str, toks: list[_Tok]) -> None:
 
 def _addressee(text: str, toks: list[_Tok], i: int) -> int:
     """How many words from ``toks[i]`` name whom a greeting greets ("hey robot, grab the mug"): at
-    most ``ADDRESS_WORDS`` words closed by a comma, none a determiner or a word naming a category or
+    most ``ADDRESS_WORDS`` words closed by a comma (or "!", "."), none a determiner or a word naming a category or
     room ("hey, lamp on the left" keeps its lamp); 0 when there is none."""
     for n in range(1, C.ADDRESS_WORDS + 1):
         said = toks[i : i + n]
         if len(said) < n or i + n >= len(toks) or any(t.word in S.object_words() | L.DETERMINERS for t in said):
             return 0
-        if _followed_by_comma(text, toks, i + n - 1):
+        if _followed_by_comma(text, toks, i + n - 1, marks=",!."):  # "hello robot!! bring the mug"
             return n
     return 0
 

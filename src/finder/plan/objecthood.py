@@ -224,6 +224,20 @@ def part_of(part: str, whole: str) -> bool:
     if wn is None:
         return False
     word = (V.normalize(part).split() or [""])[-1]
+    wholes = [o for w in _whole_words(whole) for o in wn.senses(w).offsets[:3]]
+    if meronym_of(part, whole):
+        return True
+    forms = {word, *wn.base_forms(word)}
+    return any(forms & set(re.findall(r"[a-z]+", wn.synset(w).gloss.lower())) for w in wholes)
+
+
+def meronym_of(part: str, whole: str) -> bool:
+    """Whether WordNet itself files a sense of ``part`` as a part of ``whole`` (``part_of``'s
+    first test, without its reading of definitions): "handle" of a mug, "rim" of a cup."""
+    wn = get_wordnet()
+    if wn is None:
+        return False
+    word = (V.normalize(part).split() or [""])[-1]
     parts = [o for b in wn.base_forms(word) for o in wn.senses(b).offsets[:3]]  # "drawers": drawer too
     wholes = [o for w in _whole_words(whole) for o in wn.senses(w).offsets[:3]]
     if not parts or not wholes:
@@ -234,8 +248,7 @@ def part_of(part: str, whole: str) -> bool:
     for h in holonyms:  # "arm" of an armchair, so of a chair; a "drawer" of a desk, so of a table
         if h in family or any(w in wn.ancestors(h, depth=3) for w in wholes) or family & set(wn.synset(h).hypernyms):
             return True
-    forms = {word, *wn.base_forms(word)}
-    return any(forms & set(re.findall(r"[a-z]+", wn.synset(w).gloss.lower())) for w in wholes)
+    return False
 
 
 def _whole_words(whole: str) -> list[str]:

@@ -81,6 +81,7 @@ hint; "the only X" -> the one that fits. Beside a comparative a stated size is t
 
 from __future__ import annotations
 
+from finder.plan.grammar.comparisons import than_choice
 from finder.plan.grammar.groups import (
     ARRANGEMENTS,
     COMPLEMENT_PREPS,
@@ -214,6 +215,7 @@ __all__ = [
     "goal_place",
     "keyword_places",
     "compared_with",
+    "than_choice",
     "laid_over",
     "leaning",
     "softened",

@@ -217,9 +217,33 @@ def _with_noun(before: list[str], noun: list[str]) -> list[str]:
     return before
 
 
+# said before the head noun of a member of a row ("the last chair in the row", "the first stool of
+# the line"): an end member, read only with the row said ("the first chair" alone is an ordinal)
+ROW_ADJECTIVES = frozenset({"last", "first", "end", "outermost"})
+
+
+def _row_end(tok: list[str], i: int, boundary: set[str]) -> tuple[list[str], RankMatch] | None:
+    """ "the last chair in the row" -> ("the chair", an end member of the row); None when no row or
+    line follows within a few words ("in / of the row")."""
+    rest = [*tok[:i], *tok[i + 1 :]]
+    for j in range(i + 1, min(len(rest), i + 4)):
+        if rest[j] in boundary and rest[j] not in COMPLEMENT_PREPS:
+            return None
+        ahead = [w for w in rest[j + 1 : j + 3] if w not in {"the", "a", "this", "that"}]
+        if rest[j] in COMPLEMENT_PREPS and ahead[:1] and ahead[0] in GROUP_NOUNS - {"them", "those", "these", "others"}:
+            end = j + 1 + rest[j + 1 : j + 3].index(ahead[0]) + 1
+            q, o = _END
+            return [*rest[:j], *rest[end:]], RankMatch("superlative", q, o, f"{tok[i]} in the {ahead[0]}")
+    return None
+
+
 def _adjective_ranking(tok: list[str], dets: set[str], boundary: set[str]) -> tuple[list[str], RankMatch] | None:
     """ "the lone stool", "the middle chair (of the row)", "the middle of the three chairs"."""
     for i, t in enumerate(tok):
+        if t in ROW_ADJECTIVES and (i == 0 or tok[i - 1] in dets):  # "the last chair in the row"
+            row = _row_end(tok, i, boundary)
+            if row is not None:
+                return row
         if t not in GROUP_ADJECTIVES or not (i == 0 or tok[i - 1] in dets or tok[i - 1] == "very"):
             continue
         if i >= 2 and tok[i - 2] in ("in", "at"):  # "in the middle (of ...)": a phrase, ``_phrase_ranking``

@@ -127,6 +127,8 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     if key == ("with",) and (not np_.known or weak or _pattern_of(said)):  # "the mug with a red handle": a feature
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
+    if _colour_said(out, key, said):  # "a round velvet one in dark green": its colour, no landmark
+        return
     bare = not any(t in DETERMINERS for t in part)
     why = None if np_.known or np_.resolution is not None else O.no_landmark(np_.name, said[-1:], bare)
     if why is not None:  # "in this morning", "by any chance": a landmark names an object too
@@ -136,6 +138,19 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
     np_.negated = np_.negated or negated
     np_.clause = clause
     out.supports.append(np_)
+
+
+def _colour_said(out: ParsedQuery, key: tuple[str, ...], said: list[str]) -> bool:
+    """Whether an "in" phrase says the target's colour ("the sofa in dark grey", "one in navy
+    blue"): colour words only, the last one a colour; the target takes it where it has none."""
+    p = out.primary
+    if key != ("in",) or p is None or not said or said[-1] not in L.COLORS or said[-1] in L.COLOR_MODIFIERS:
+        return False
+    if not all(w in L.COLORS or w in L.COLOR_MODIFIERS for w in said):
+        return False
+    if p.attributes.color is None:
+        p.attributes.color = " ".join(said)
+    return True
 
 
 def _pattern_of(said: list[str]) -> bool:
@@ -450,6 +465,9 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
             out.notes.append(
                 f"not read: {'or ' + ' '.join(part)!r} (a second reference: the ranking measures the first)"
             )
+            continue
+        if "not" in part[:2]:  # "the lamp closest to the door, (but) not the floor lamp": set aside
+            out.notes.append(f"not read: {' '.join(part)!r} (an object set aside, not offered: the target is another)")
             continue
         np_ = parse_np(part)
         if _attribute_choice(out, np_):

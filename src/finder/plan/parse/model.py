@@ -118,8 +118,13 @@ class ParsedQuery:
         return [n.resolution for n in nps if n is not None and n.resolution is not None]
 
 
+# a dash before a determiner or a conjunction opens a clause
+DASH = r"\s*[\u2013\u2014]\s*(?=(?:the|a|an|my|which|whichever|or|but|not)\b)|\s-+\s(?=(?:the|a|an|my|which|whichever|or|but|not)\b)"
+
+
 def tokenize(text: str) -> list[str]:
-    """Lower-case word tokens; "," kept, and . ? ! ; as "." (a sentence mark); a slash between
+    """Lower-case word tokens; "," kept (so is a dash before a determiner or a conjunction, ``DASH``:
+    "the bathtub - the toilet or the sink"), and . ? ! ; as "." (a sentence mark); a slash between
     words is "or" ("the mug/cup", "and/or"), a spaced "&" or "+" is "and"."""
     text = G.expand_contractions(text)
     text = re.sub(r"\bw/o\b", " without ", text)  # text-speak: "w/o", "w/"
@@ -127,6 +132,10 @@ def tokenize(text: str) -> list[str]:
     text = re.sub(r"\band\s*/\s*or\b", "or", text)
     text = re.sub(r"\s&\s|\s\+\s", " and ", text)  # "the mug & the plate"
     text = re.sub(r"(?<=[a-z])\s*/\s*(?=[a-z])", " or ", text)
+    text = re.sub(
+        DASH, " , ", text, flags=re.IGNORECASE
+    )  # a dash between clauses is a comma: "the bathtub - the toilet or the sink"
+    text = text.replace("\u2013", "-").replace("\u2014", "-")  # any other dash joins words ("kitchen - kettle")
     text = re.sub(r"[_\-/]+", " ", text)
     text = re.sub(r"(?<!\d)\.|\.(?!\d)|[?!;:]", " . ", text)
     return re.findall(r"[a-z0-9]+(?:\.[0-9]+)?|,|\.", text)

@@ -172,7 +172,9 @@ def _read_attributes(tok: list[str], used: list[bool], attrs: TargetAttributes) 
             continue
         nxt = tok[k + 1] if k + 1 < len(tok) else ""
         prev = tok[k - 1] if k else ""
-        if prev in NEGATORS | {"non"} and t in _ATTRIBUTE_WORDS:  # "the mug that is not white"
+        if t in L.COLORS and nxt in {"it", "them"}:  # "don't light it": a verb, no colour
+            rest.append(k)
+        elif prev in NEGATORS | {"non"} and t in _ATTRIBUTE_WORDS:  # "the mug that is not white"
             if t in L.COLORS and not attrs.not_color:
                 attrs.not_color = "gray" if t == "grey" else t
             else:

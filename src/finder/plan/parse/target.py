@@ -141,7 +141,8 @@ def _parts_as_details(out: ParsedQuery) -> None:
     that its own name says ("a picture ... it has a black frame"), is a detail of the target, not
     an object beside it: kept with its attributes (``TargetAttributes.other``) and noted as
     unverifiable, never searched for (a drawer of another nightstand could only contradict the
-    right one)."""
+    right one). So is a part no category names, related to the target in any way (``_unknown_part``:
+    "a chip on the handle")."""
     p = out.primary
     if p is None or not p.name:
         return
@@ -149,13 +150,30 @@ def _parts_as_details(out: ParsedQuery) -> None:
         head = s.text.split()[-1:] if s.text else []
         clause = s.clause.removeprefix("not ")
         without = clause.startswith("without ")  # "the table without drawers": no drawers, a detail too
-        if s.relation != "near" or not (clause.startswith("with ") or without) or not head:
+        if not head:
+            continue
+        if s.relation != "near" or not (clause.startswith("with ") or without):
+            if not s.negated and _unknown_part(s, head[0], p.name):  # "a chip on the handle"
+                out.supports.remove(s)
+                p.attributes.other.append(" ".join(t for t in s.clause.split() if t not in DETERMINERS) or s.name)
             continue
         own = head[0] in p.name.split() or V.canonical(head[0]) == V.canonical(p.name)  # "it has a black frame"
         if O.part_of(head[0], p.name) or own:
             out.supports.remove(s)
             said = " ".join(t for t in s.text.split() if t not in DETERMINERS) or s.name
             p.attributes.other.append(f"without {said}" if without else said)
+
+
+def _unknown_part(s: ParsedTarget, head: str, target: str) -> bool:
+    """Whether a landmark related to the target in any other way than "with" is a part of it that
+    no category names, one word that WordNet files as a part of the target (``meronym_of``: "a
+    chip on the handle" of a mug, the handle read only as a likely typo):
+    a detail of the target, not an object beside it. A part that is a category ("the pillow on
+    the bed", "the oven under the stove") stays a landmark."""
+    read = s.resolution is not None and not s.resolution.tentative and not s.resolution.source.startswith(L.TYPO_SOURCE)
+    if V.canonical(head) or read or len(s.name.split()) > 1:  # "the door handle": the door's
+        return False
+    return O.meronym_of(head, target)
 
 
 def _group_target(out: ParsedQuery, group: list[str]) -> None:

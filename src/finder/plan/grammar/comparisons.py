@@ -1,0 +1,37 @@
+"""A yes/no question comparing two objects with "than", said again as the choice the reader
+measures (issue 26, choice questions): "is the microwave higher than the oven?" -> "is the
+microwave or the oven higher", "is the laptop closer to the monitor than the keyboard is?" -> "is
+the laptop or the keyboard closer to the monitor". Whichever of the two the measure ranks first
+answers, by the same margin rule as any choice.
+
+Only a question opened by a copula ("is", "are", "was", "were") is a choice: "the mug that is
+bigger than the cup" describes one object by another, which ``compared_with`` notes. The object
+after "than" must be a noun phrase (a determiner first: "than the oven"); "than it looks", "than
+usual" are no objects.
+"""
+
+from __future__ import annotations
+
+from finder.plan.grammar.words import _DETS, COMPARATIVES
+
+COPULAS = frozenset({"is", "are", "was", "were", "s"})
+TAILS = frozenset({"is", "are", "was", "were", "does", "do", "s"})  # "... than the keyboard is"
+ENDS = frozenset({",", ".", "?"})
+
+
+def than_choice(tok: list[str]) -> list[str]:
+    """The tokens of "is the A COMPARATIVE [phrase] than the B" said as "is the A or the B
+    COMPARATIVE [phrase]"; any other sentence as it is (module docstring)."""
+    if not tok or tok[0] not in COPULAS or "than" not in tok:
+        return tok
+    t = tok.index("than")
+    comp = next((k for k in range(2, t) if tok[k] in COMPARATIVES or (tok[k] in {"more", "less"} and k + 1 < t)), None)
+    if comp is None or t + 1 >= len(tok) or tok[t + 1] not in _DETS:
+        return tok
+    end = next((k for k in range(t + 1, len(tok)) if tok[k] in ENDS), len(tok))
+    other = tok[t + 1 : end]
+    while other and other[-1] in TAILS:
+        other = other[:-1]
+    if len(other) < 2:
+        return tok
+    return [tok[0], *tok[1:comp], "or", *other, *tok[comp:t], *tok[end:]]

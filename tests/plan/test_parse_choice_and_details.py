@@ -1,0 +1,84 @@
+"""Choices said with "than" or a dash, an object set aside, a row's end, and details of a long
+description that are no landmarks (issue 26; wordings from an independent probe writer)."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.language.wordnet import get_wordnet
+from finder.plan.grammar import than_choice
+from finder.plan.parse import parse_query, tokenize
+
+needs_wordnet = pytest.mark.skipif(get_wordnet() is None, reason="WordNet 3.0 data missing")
+
+
+def _choice(query: str) -> tuple[str, list[str], str | None]:
+    q = parse_query(query)
+    assert q.primary is not None
+    ref = q.ranking.reference.name if q.ranking is not None and q.ranking.reference is not None else None
+    return q.primary.name, [c.name for c in q.choices], ref
+
+
+@pytest.mark.parametrize(
+    ("query", "expected"),
+    [
+        ("is the microwave higher than the oven?", ("microwave", ["oven"], None)),  # before: "the oven" not read
+        ("is the laptop closer to the monitor than the keyboard is?", ("laptop", ["keyboard"], "monitor")),
+        ("which is closer to the bathtub \u2014 the toilet or the sink?", ("toilet", ["sink"], "bathtub")),
+        ("which is closer to the bathtub - the toilet or the sink?", ("toilet", ["sink"], "bathtub")),
+    ],
+)
+def test_choices_said_with_than_or_a_dash(query: str, expected: tuple[str, list[str], str | None]) -> None:
+    assert _choice(query) == expected
+
+
+def test_than_describing_one_object_is_no_choice() -> None:
+    tok = tokenize("the mug that is bigger than the cup")
+    assert than_choice(tok) == tok  # not a question: the cup is compared with, not offered
+    assert tokenize("kitchen - kettle") == ["kitchen", "kettle"]  # a dash joining words is no clause
+
+
+def test_an_object_set_aside_is_not_offered() -> None:
+    q = parse_query("the lamp closest to the door but not the floor lamp")
+    assert q.primary is not None and q.primary.name == "lamp" and q.choices == []  # before: "or floor lamp"
+    assert any("set aside" in n for n in q.notes)
+
+
+@pytest.mark.parametrize(
+    ("query", "target"),
+    [
+        ("sry, the vase on the shelf pls", "vase"),
+        ("hello robot!! pls bring the toothbrush from the sink", "toothbrush"),
+    ],
+)
+def test_an_apology_or_a_greeted_name_opens_no_object(query: str, target: str) -> None:
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == target
+
+
+def test_a_colour_said_with_in_is_the_targets_colour() -> None:
+    q = parse_query("Find the ottoman. It's a round velvet one in dark green.")
+    assert q.primary is not None and q.primary.attributes.color == "dark green" and not q.supports
+
+
+def test_a_colour_word_before_it_is_a_verb() -> None:
+    q = parse_query("There's a candle on the table. Don't light it.")
+    assert q.primary is not None and q.primary.attributes.not_color is None  # before: "not light"
+
+
+def test_the_end_of_a_row() -> None:
+    q = parse_query("the last chair in the row")
+    assert q.ranking is not None and (q.ranking.quantity, q.ranking.order) == ("centrality", "max")
+    alone = parse_query("the last chair")  # no row said: no group ranking
+    assert alone.ranking is None or alone.ranking.quantity != "centrality"
+
+
+@needs_wordnet
+def test_a_part_of_the_target_is_a_detail_not_a_landmark() -> None:
+    q = parse_query("Find the mug. It's blue ceramic with a chip on the handle.")
+    assert q.primary is not None and q.primary.name == "mug" and not q.supports  # before: a landmark 'handle'
+    assert "on handle" in q.primary.attributes.other
+    kept = parse_query("the pillow on the bed")  # a part that is a category of its own stays a landmark
+    assert [s.name for s in kept.supports] == ["bed"]
+    door = parse_query("the bag hanging from the door handle")
+    assert door.supports  # the door's handle, not the bag's
