@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from finder.language.wordnet import get_wordnet
+from finder.plan import grammar as G
 from finder.plan.grammar import than_choice
 from finder.plan.parse import parse_query, tokenize
 
@@ -82,3 +83,28 @@ def test_a_part_of_the_target_is_a_detail_not_a_landmark() -> None:
     assert [s.name for s in kept.supports] == ["bed"]
     door = parse_query("the bag hanging from the door handle")
     assert door.supports  # the door's handle, not the bag's
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "details"),
+    [
+        ("Our dresser is a vintage mahogany piece with brass handles.", "dresser", {"vintage", "mahogany"}),
+        ("The towel I want is a fluffy white cotton bath towel in the bathroom.", "towel", {"fluffy"}),
+        ("my dresser is an old wooden piece of furniture", "dresser", {"old"}),
+    ],
+)
+def test_a_general_noun_after_a_copula_describes_the_subject(query: str, target: str, details: set[str]) -> None:
+    q = parse_query(query)  # before: the target 'mahogany piece', the towel's words one unread blob
+    assert q.primary is not None and q.primary.name == target
+    assert details <= set(q.primary.attributes.other)
+
+
+def test_another_category_after_a_copula_is_no_apposition() -> None:
+    tok = tokenize("the cabinet is a dresser")
+    assert G.copula_apposition(tok) == tok
+
+
+def test_a_colour_said_with_its_participle() -> None:
+    q = parse_query("the cabinet. It's painted white with glass doors.")
+    assert q.primary is not None and q.primary.attributes.color == "white"  # before: white lost
+    assert G.coloured(tokenize("the painted vase")) == ["the", "painted", "vase"]

@@ -81,6 +81,7 @@ hint; "the only X" -> the one that fits. Beside a comparative a stated size is t
 
 from __future__ import annotations
 
+from finder.plan.grammar.apposition import coloured, copula_apposition
 from finder.plan.grammar.comparisons import than_choice
 from finder.plan.grammar.groups import (
     ARRANGEMENTS,
@@ -216,6 +217,8 @@ __all__ = [
     "keyword_places",
     "compared_with",
     "than_choice",
+    "copula_apposition",
+    "coloured",
     "laid_over",
     "leaning",
     "softened",

@@ -43,6 +43,8 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
 REWRITES = (
     G.than_choice,
+    G.copula_apposition,
+    G.coloured,
     G.pied_piped,
     G.vocative,
     G.softened,
