@@ -108,3 +108,43 @@ def test_a_colour_said_with_its_participle() -> None:
     q = parse_query("the cabinet. It's painted white with glass doors.")
     assert q.primary is not None and q.primary.attributes.color == "white"  # before: white lost
     assert G.coloured(tokenize("the painted vase")) == ["the", "painted", "vase"]
+
+
+def test_except_sets_an_object_aside_never_a_place() -> None:
+    q = parse_query("any chair except the armchair")  # before: near the armchair, the opposite
+    assert q.primary is not None and q.primary.name == "chair" and not q.supports
+
+
+def test_a_category_after_or_and_a_determiner_is_an_object_not_a_material() -> None:
+    assert _choice("is the mug or the glass nearer to the sink?") == ("mug", ["glass"], "sink")
+    blue = parse_query("the blue or green mug")  # a colour offered stays an attribute choice
+    assert blue.primary is not None and blue.primary.name == "mug" and not blue.choices
+
+
+def test_a_verb_of_position_after_which_is_no_target() -> None:
+    assert _choice("Which stands further from the window, the piano or the bookshelf?") == (
+        "piano",
+        ["bookshelf"],
+        "window",
+    )
+
+
+@pytest.mark.parametrize(
+    ("query", "color", "size"),
+    [("The vase I want is small and white.", "white", "small"), ("the plate i need is a big blue one", "blue", "big")],
+)
+def test_the_speakers_clause_before_a_copula(query: str, color: str, size: str) -> None:
+    q = parse_query(query)  # before: "i want is small" kept as one unverifiable detail
+    assert q.primary is not None and (q.primary.attributes.color, q.primary.attributes.size) == (color, size)
+    book = parse_query("the book I was reading last night")  # the clause's own copula: left as said
+    assert book.primary is not None and book.primary.name == "book"
+
+
+@needs_wordnet
+def test_parts_said_with_a_material_or_by_a_rarer_sense_are_details() -> None:
+    doors = parse_query("Find the bookshelf. It has glass doors and five shelves.")
+    assert doors.primary is not None and not doors.supports  # before: near a door
+    arms = parse_query("the armchair, worn on the arms")  # "arm" of a chair: WordNet's fourth sense
+    assert arms.primary is not None and not arms.supports
+    vase = parse_query("the table with the glass vase on it")  # an object said with its article
+    assert [s.name for s in vase.supports] == ["vase"]

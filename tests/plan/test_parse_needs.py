@@ -101,3 +101,9 @@ def test_a_verb_form_is_no_mistyped_landmark_but_a_noun_in_a_nouns_place_is() ->
     assert [s.name for s in slipped.supports] == ["pillow"]
     counted = parse_query("could you locate the counted in the kitchen with 2 jars on it?")
     assert counted.primary is not None and counted.primary.name == "counter"  # after "the": a typo
+
+
+def test_where_or_how_with_a_question_after_a_verb_of_finding_is_a_purpose() -> None:
+    for query in ("where can I check what time it is", "how can I check what time it is"):
+        q = parse_query(query)  # before: 'where' refused, 'how' unserved under the lexical measure
+        assert q.primary is not None and q.primary.name == "clock"

@@ -201,11 +201,11 @@ def _question(tok: list[str], i: int) -> PurposeSpan | None:
     if modal not in QUESTION_MODALS or person not in PERSONS or verb in COPULAS:
         return None
     # "what can I see", "how can I find the remote": a verb of finding asks for an object, unless
-    # "how" asks the means of a clause ("how can I check what time it is") or what is to be seen
+    # "how" / "where" asks the means of a clause ("how / where can I check what time it is") or what is to be seen
     # is no object ("where can I see my reflection", "where can I check the time")
     end = _clause_end(tok, i + 1)
     if verb in FINDING_VERBS and not (
-        (tok[i] == "how" and tok[i + 4 : i + 5] and tok[i + 4] in QUESTION_WORDS | {"if", "whether"})
+        (tok[i] in {"how", "where"} and tok[i + 4 : i + 5] and tok[i + 4] in QUESTION_WORDS | {"if", "whether"})
         or _abstract_object(tok[i + 4 : end])
     ):
         return None
@@ -237,7 +237,7 @@ def _abstract_object(words: list[str]) -> bool:
     return len(rest) == 1 and not V.canonical(rest[0]) and abstract_noun(rest[0])
 
 
-def _general_head(word: str) -> bool:
+def general_head(word: str) -> bool:
     """A noun too general to be one category ("furniture", "a device", "a container": WordNet's
     general synsets), which a purpose clause after it narrows as "a thing" would be: "some
     furniture to sit on"."""
@@ -288,7 +288,7 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             the_head = False  # "the thing that sits on the desk": a place, not a use
         if the_head and tok[i + 1] in ("that", "which") and _describing(tok, i + 2):
             the_head = False  # "the thing that's red", "the thing that is big": a description, not a use
-        head = t in LIGHT_HEADS or _general_head(t)
+        head = t in LIGHT_HEADS or general_head(t)
         start = i - 1 if head and i and (tok[i - 1] in LIGHT_DETS or the_head) else i
         if head and start == i:  # "a good spot to read", "a comfy place to sit"
             start = _det_before(tok, i)
@@ -384,7 +384,7 @@ _FUNCTION_WORDS = frozenset(
     your we our one something anything somewhere someplace anywhere stuff place spot thing surface
     object item where can could should would might do does up down away off into onto out over under
     after before usually especially often etc some any very more than other this these those their
-    myself yourself go goes get put""".split()
+    myself yourself go goes get put how""".split()
 )
 
 

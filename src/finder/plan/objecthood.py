@@ -231,6 +231,9 @@ def part_of(part: str, whole: str) -> bool:
     return any(forms & set(re.findall(r"[a-z]+", wn.synset(w).gloss.lower())) for w in wholes)
 
 
+PART_SENSES = 4  # senses of a part word tried: "arm" of a chair is WordNet's fourth reading of "arm"
+
+
 def meronym_of(part: str, whole: str) -> bool:
     """Whether WordNet itself files a sense of ``part`` as a part of ``whole`` (``part_of``'s
     first test, without its reading of definitions): "handle" of a mug, "rim" of a cup."""
@@ -238,7 +241,7 @@ def meronym_of(part: str, whole: str) -> bool:
     if wn is None:
         return False
     word = (V.normalize(part).split() or [""])[-1]
-    parts = [o for b in wn.base_forms(word) for o in wn.senses(b).offsets[:3]]  # "drawers": drawer too
+    parts = [o for b in wn.base_forms(word) for o in wn.senses(b).offsets[:PART_SENSES]]  # "drawers": drawer too
     wholes = [o for w in _whole_words(whole) for o in wn.senses(w).offsets[:3]]
     if not parts or not wholes:
         return False

@@ -81,8 +81,8 @@ hint; "the only X" -> the one that fits. Beside a comparative a stated size is t
 
 from __future__ import annotations
 
-from finder.plan.grammar.apposition import coloured, copula_apposition
-from finder.plan.grammar.comparisons import than_choice
+from finder.plan.grammar.apposition import coloured, copula_apposition, speaker_clause
+from finder.plan.grammar.comparisons import than_choice, which_verb
 from finder.plan.grammar.groups import (
     ARRANGEMENTS,
     COMPLEMENT_PREPS,
@@ -217,8 +217,10 @@ __all__ = [
     "keyword_places",
     "compared_with",
     "than_choice",
+    "which_verb",
     "copula_apposition",
     "coloured",
+    "speaker_clause",
     "laid_over",
     "leaning",
     "softened",

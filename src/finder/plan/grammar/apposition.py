@@ -1,11 +1,12 @@
 """A category said again as a general noun after a copula: "our dresser is a vintage mahogany piece
 with brass handles" is the vintage mahogany dresser with brass handles (issue 26, long
 descriptions). The predicate's head ("piece", "unit", "thing", "piece of furniture": a noun too
-general to be one category, ``purpose._general_head``) or the subject's own category again ("the
+general to be one category, ``purpose.general_head``) or the subject's own category again ("the
 towel is a fluffy white towel") names nothing new; its modifiers describe the subject.
 
 A predicate naming another category is left as said ("the cabinet is a dresser, really": the
-reader's corrections and merges decide). ``coloured`` drops the participle of a colour said with
+reader's corrections and merges decide). ``speaker_clause`` drops the speaker's clause before the
+copula ("the vase i want is small"). ``coloured`` drops the participle of a colour said with
 it ("it's painted white": white).
 """
 
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 from finder.language import lexicon as L
 from finder.language import vocab as V
-from finder.language.purpose import _general_head
+from finder.language.purpose import general_head
 from finder.language.wordnet import get_wordnet
 
 COPULAS = frozenset({"is", "s", "was"})
@@ -38,6 +39,19 @@ def _subject_head(tok: list[str]) -> tuple[int, int] | None:
     return None
 
 
+def speaker_clause(tok: list[str]) -> list[str]:
+    """ "the vase i want is small and white" -> "the vase is small and white": the speaker's clause
+    between the subject's category and its copula ("i want", "i need", "i'm talking about", "we
+    mean") says nothing of the object; the description after the copula is the subject's."""
+    at = next((i for i, t in enumerate(tok) if t in COPULAS), None)
+    if at is None or at == 0:
+        return tok
+    found = _subject_head(tok[:at])
+    if found is None or found[0] > 2 or at - found[1] < 2:  # "the book i was reading": the clause's own copula
+        return tok
+    return [*tok[: found[1]], *tok[at:]]
+
+
 def copula_apposition(tok: list[str]) -> list[str]:
     """The sentence with "SUBJECT is a MODIFIERS GENERAL-NOUN" said as "MODIFIERS SUBJECT"
     (module docstring); any other sentence as it is."""
@@ -55,11 +69,11 @@ def copula_apposition(tok: list[str]) -> list[str]:
     head = tok[end - 1]
     subject = " ".join(tok[start:stop])
     same = V.canonical(" ".join(tok[max(at + 2, end - n) : end])) == V.canonical(subject)
-    if not (_general_head(head) or same):
+    if not (general_head(head) or same):
         return tok
     mods = tok[at + 2 : end - (n if same else 1)]
     rest = tok[end:]
-    if not same and rest[:1] == ["of"] and len(rest) > 1 and _general_head(rest[1]):  # "a piece of furniture"
+    if not same and rest[:1] == ["of"] and len(rest) > 1 and general_head(rest[1]):  # "a piece of furniture"
         rest = rest[2:]
     return [*tok[:start], *mods, *tok[start:stop], *rest]
 

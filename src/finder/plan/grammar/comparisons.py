@@ -7,7 +7,7 @@ answers, by the same margin rule as any choice.
 Only a question opened by a copula ("is", "are", "was", "were") is a choice: "the mug that is
 bigger than the cup" describes one object by another, which ``compared_with`` notes. The object
 after "than" must be a noun phrase (a determiner first: "than the oven"); "than it looks", "than
-usual" are no objects.
+usual" are no objects. ``which_verb`` reads a verb of position after "which" as the copula.
 """
 
 from __future__ import annotations
@@ -15,6 +15,9 @@ from __future__ import annotations
 from finder.plan.grammar.words import _DETS, COMPARATIVES
 
 COPULAS = frozenset({"is", "are", "was", "were", "s"})
+# verbs of position or seeming after "which": said as the copula ("which stands further from the
+# window, the piano or the bookshelf" -> "which is further ..."; before: a target 'stand')
+WHICH_VERBS = frozenset({"stands", "sits", "lies", "hangs", "rests", "looks", "seems", "appears", "is"})
 TAILS = frozenset({"is", "are", "was", "were", "does", "do", "s"})  # "... than the keyboard is"
 ENDS = frozenset({",", ".", "?"})
 
@@ -35,3 +38,9 @@ def than_choice(tok: list[str]) -> list[str]:
     if len(other) < 2:
         return tok
     return [tok[0], *tok[1:comp], "or", *other, *tok[comp:t], *tok[end:]]
+
+
+def which_verb(tok: list[str]) -> list[str]:
+    """ "which stands taller, the lamp or the plant" -> "which is taller, ...": a verb of position
+    or seeming right after "which" / "whichever" is no noun (``WHICH_VERBS``)."""
+    return ["is" if k and tok[k - 1] in {"which", "whichever"} and t in WHICH_VERBS else t for k, t in enumerate(tok)]

@@ -124,7 +124,10 @@ def _attach(out: ParsedQuery, rel: RelationType, key: tuple[str, ...], part: lis
         out.notes.append(f"not read: {clause!r} (the group of the target's own kind: no landmark)")
         return
     weak = np_.resolution is not None and (np_.resolution.tentative or np_.resolution.source == "wordnet gloss")
-    if key == ("with",) and (not np_.known or weak or _pattern_of(said)):  # "the mug with a red handle": a feature
+    made = np_.attributes.material is not None and not np_.count and not any(t in DETERMINERS for t in part)
+    if key == ("with",) and (
+        not np_.known or weak or made or _pattern_of(said)
+    ):  # "with a red handle", "with glass doors"
         out.structure_notes.append("feature: " + " ".join(t for t in part if t not in DETERMINERS))
         return
     if _colour_said(out, key, said):  # "a round velvet one in dark green": its colour, no landmark
@@ -466,8 +469,7 @@ def _choices(out: ParsedQuery, seg: list[str], rest: list[list[str]]) -> None:
                 f"not read: {'or ' + ' '.join(part)!r} (a second reference: the ranking measures the first)"
             )
             continue
-        if "not" in part[:2]:  # "the lamp closest to the door, (but) not the floor lamp": set aside
-            out.notes.append(f"not read: {' '.join(part)!r} (an object set aside, not offered: the target is another)")
+        if _set_aside(out, part):  # "the lamp closest to the door, (but) not the floor lamp"
             continue
         np_ = parse_np(part)
         if _attribute_choice(out, np_):
@@ -530,7 +532,8 @@ def _attribute_alternatives(out: ParsedQuery, seg: list[str], rest: list[list[st
     kept = []
     for part in rest:
         words = [t for t in part if t not in DETERMINERS and t not in _HEDGES]
-        if words and set(words) <= _ATTRIBUTE_WORDS:
+        named = any(t in DETERMINERS for t in part) and V.canonical(" ".join(words)) is not None
+        if words and set(words) <= _ATTRIBUTE_WORDS and not named:  # "or the glass": an object, no material
             said = TargetAttributes()
             _read_attributes(words, [False] * len(words), said)
             if said.color in L.COLOR_MODIFIERS:  # "the lamp or light": a name, no shade offered
@@ -570,6 +573,17 @@ def _larger(place: str, target: str) -> bool:
     return a is not None and V.CATEGORIES[a].size == "large" and (b is None or V.CATEGORIES[b].size != "large")
 
 
+def _set_aside(out: ParsedQuery, part: list[str]) -> bool:
+    """Whether a listed phrase sets an object aside ("..., not the floor lamp", "except the
+    armchair": a denial, ``chat.contrasts``): noted, never offered as a choice or a place."""
+    if "not" not in part[:2]:
+        return False
+    note = f"not read: {' '.join(part)!r} (an object set aside, not offered: the target is another)"
+    if note not in out.notes:
+        out.notes.append(note)
+    return True
+
+
 def _listed_places(out: ParsedQuery, rest: list[list[str]], seg: list[str]) -> None:
     """ "blue mug, desk", "keys, kitchen table": a bare noun phrase after a comma, naming a larger
     category than the target's and nothing else, says where the target is (near it); joined by
@@ -586,7 +600,7 @@ def _listed_places(out: ParsedQuery, rest: list[list[str]], seg: list[str]) -> N
             _read_attributes(part, [False] * len(part), said)
             _merge_attributes(p.attributes, said)
             continue
-        if not p.name:
+        if not p.name or _set_aside(out, part):  # "any chair except the armchair": never where it is
             continue
         np_ = parse_np(part)
         if np_ is None or not np_.known or np_.count or np_.negated or not _larger(np_.name, p.name):

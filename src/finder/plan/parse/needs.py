@@ -77,7 +77,7 @@ def _sure_thing(p: ParsedTarget, tok: list[str], verb: int | None) -> bool:
     words = V.normalize(p.name).split()
     if wn is None or not words:
         return True  # without WordNet, the phrase as said is the object
-    if words[-1] in P.LIGHT_HEADS or P._general_head(words[-1]):
+    if words[-1] in P.LIGHT_HEADS or P.general_head(words[-1]):
         return False
     compound = wn.is_noun(" ".join(words))  # "sleeping bag", "water bottle"
     if not compound and len(words) > 1 and _verb_form(words[0]):

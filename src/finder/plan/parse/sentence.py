@@ -42,7 +42,9 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
 REWRITES = (
+    G.which_verb,
     G.than_choice,
+    G.speaker_clause,
     G.copula_apposition,
     G.coloured,
     G.pied_piped,
