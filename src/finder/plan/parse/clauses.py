@@ -532,8 +532,8 @@ def _attribute_alternatives(out: ParsedQuery, seg: list[str], rest: list[list[st
     kept = []
     for part in rest:
         words = [t for t in part if t not in DETERMINERS and t not in _HEDGES]
-        named = any(t in DETERMINERS for t in part) and V.canonical(" ".join(words)) is not None
-        if words and set(words) <= _ATTRIBUTE_WORDS and not named:  # "or the glass": an object, no material
+        an_object = any(t in DETERMINERS for t in part) and V.canonical(" ".join(words)) is not None
+        if words and set(words) <= _ATTRIBUTE_WORDS and not an_object:  # "or the glass": an object, no material
             said = TargetAttributes()
             _read_attributes(words, [False] * len(words), said)
             if said.color in L.COLOR_MODIFIERS:  # "the lamp or light": a name, no shade offered
