@@ -148,3 +148,11 @@ def test_parts_said_with_a_material_or_by_a_rarer_sense_are_details() -> None:
     assert arms.primary is not None and not arms.supports
     vase = parse_query("the table with the glass vase on it")  # an object said with its article
     assert [s.name for s in vase.supports] == ["vase"]
+
+
+@needs_wordnet
+def test_what_is_painted_or_embroidered_on_it_is_a_pattern() -> None:
+    q = parse_query("The vase I want is small and white with blue flowers painted on it.")
+    assert q.primary is not None and q.primary.attributes.color == "white" and not q.supports  # before: holds a plant
+    held = parse_query("the counter with two cups sitting on it")  # a participle of placing: held objects
+    assert [(s.name, s.relation) for s in held.supports] == [("cup", "holds")]

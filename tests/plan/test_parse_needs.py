@@ -18,7 +18,8 @@ pytestmark = pytest.mark.skipif(get_wordnet() is None, reason="WordNet 3.0 data 
     ("query", "category"),
     [
         ("i need to sleep", "bed"),  # before: the target 'need'
-        ("I'm freezing, anything to cover up with?", "blanket"),  # before: no object named
+        ("i want to cook dinner", "stove"),  # before: the target 'cook dinner'
+        ("gotta brush my teeth", "toothbrush"),  # before: the target 'got'
     ],
 )
 def test_a_need_said_whole_is_read_by_its_use(query: str, category: str) -> None:
@@ -107,3 +108,17 @@ def test_where_or_how_with_a_question_after_a_verb_of_finding_is_a_purpose() -> 
     for query in ("where can I check what time it is", "how can I check what time it is"):
         q = parse_query(query)  # before: 'where' refused, 'how' unserved under the lexical measure
         assert q.primary is not None and q.primary.name == "clock"
+
+
+@pytest.mark.parametrize(
+    ("query", "category"),
+    [("my hands are wet, anything to dry them?", "towel"), ("I'm freezing, anything to cover up with?", "blanket")],
+)
+def test_a_purpose_after_a_situation_and_its_comma(query: str, category: str) -> None:
+    # before: the situation's noun ('hand (wet)') was the target
+    span = P.find_purpose(tokenize(query))
+    assert span is not None and span.clause.startswith("to ")
+    q = parse_query(query)
+    assert q.primary is not None and q.primary.name == category
+    errand = parse_query("go to the kitchen and find something to boil water in")  # an errand's room is kept
+    assert errand.hard_rooms == ["kitchen"]

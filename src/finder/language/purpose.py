@@ -164,11 +164,15 @@ def _generic_verb(word: str) -> bool:
     return word in bases or word.endswith("s")  # the base or the third person: no past form
 
 
+CLAUSE_BREAKS = frozenset({"and", ","})  # a purpose may follow an errand or a situation
+
+
 def _lead_ok(tok: list[str], i: int) -> bool:
     """Whether only wrapper words come before ``tok[i]`` (after an errand's "and": "go to the
-    kitchen and find something to ...")."""
+    kitchen and find something to ...", or a situation and its comma: "my hands are wet, anything
+    to dry them?")."""
     head = tok[:i]
-    after = len(head) - head[::-1].index("and") if "and" in head else 0
+    after = max((k + 1 for k, t in enumerate(head) if t in CLAUSE_BREAKS), default=0)
     return all(t in LEAD_WORDS for t in head[after:])
 
 
@@ -301,7 +305,11 @@ def find_purpose(tok: list[str]) -> PurposeSpan | None:
             said = [tok[start], *tok[i : i + 1], *tok[j:end]] if start < i else [*tok[i : i + 1], *tok[j:end]]
             kept = tuple(w for w in [*tok[start + 1 : i], *tok[i + 1 : j]] if w != "else" and w not in LIGHT_DETS)
             return PurposeSpan(start, end, " ".join(said), " ".join(tok[p:end]), kept, tuple(tok[w:p]))
-        if t not in LEAD_WORDS and "and" not in tok[i:] and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS):
+        if (
+            t not in LEAD_WORDS
+            and not CLAUSE_BREAKS & set(tok[i:])
+            and not (t in DEFINITES and tok[i + 1 : i + 2] in _HEADS)
+        ):
             if not _before_light_head(tok, i):
                 return None
     return None
@@ -606,7 +614,11 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
     source = f"purpose, {backend} similarity to WordNet glosses{weak}: {scored}"
     res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
-    return tok[: span.start] + list(span.modifiers) + cats[0].split() + list(span.place) + tok[span.end :], res
+    before = tok[: span.start]
+    comma = max((k for k, t in enumerate(before) if t == ","), default=-1)
+    if comma >= 0 and not all(t in LEAD_WORDS for t in before[:comma]):  # "my hands are wet, anything to ..."
+        before = before[comma + 1 :]  # the situation said first names no object: the use does
+    return before + list(span.modifiers) + cats[0].split() + list(span.place) + tok[span.end :], res
 
 
 def read_need(text: str) -> Resolution | None:

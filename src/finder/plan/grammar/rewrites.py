@@ -263,11 +263,25 @@ def _pronoun_locative(tok: list[str], j: int) -> tuple[int, list[str]] | None:
     return None
 
 
+CREATION_LEXFILE = 36  # WordNet's verb.creation: "paint", "embroider", "print", "write", "etch"
+
+
+def _depicted(word: str) -> bool:
+    """Whether ``word`` is a participle of a verb whose first WordNet sense makes an image or a
+    text ("painted", "embroidered", "printed"): what is so made on an object is its pattern."""
+    wn = get_wordnet()
+    if wn is None or not word.endswith(("ed", "en")):
+        return False
+    return any(wn.verb_lexfiles(b)[:1] == (CREATION_LEXFILE,) for b in wn.verb_bases(word))
+
+
 def possession(tok: list[str], boundary: set[str]) -> list[str]:
     """ "the counter with two cups on it" -> "the counter holding two cups"; "the table that has
     two chairs next to it" -> "the table next to two chairs"; "which shelf has three books" ->
     "which shelf with three books" (see ``HAVING``). A participle before the locative ("sitting",
-    "stacked", "placed") goes with it; a relative pronoun before the verb is dropped."""
+    "stacked", "placed") goes with it; a relative pronoun before the verb is dropped. A participle
+    of depicting ("with blue flowers painted on it", ``_depicted``) says a pattern: "with blue
+    flowers pattern", a detail, never an object held."""
     out = list(tok)
     i = 1
     while i < len(out):
@@ -281,6 +295,9 @@ def possession(tok: list[str], boundary: set[str]) -> list[str]:
             if found is not None:
                 p = j - 1 if j - 1 > i and (out[j - 1].endswith(("ing", "ed")) or out[j - 1] in _PARTICIPLES) else j
                 rel, span = found[1], (p, found[0])
+                if p < j and _depicted(out[p]):  # "with blue flowers painted on it": a pattern, no object
+                    out[p] = "pattern"
+                    rel, span = ["with"], (p + 1, found[0])
                 break
             if out[j] in boundary:
                 break
