@@ -156,3 +156,14 @@ def test_what_is_painted_or_embroidered_on_it_is_a_pattern() -> None:
     assert q.primary is not None and q.primary.attributes.color == "white" and not q.supports  # before: holds a plant
     held = parse_query("the counter with two cups sitting on it")  # a participle of placing: held objects
     assert [(s.name, s.relation) for s in held.supports] == [("cup", "holds")]
+
+
+def test_a_category_denied_right_after_the_one_meant() -> None:
+    q = parse_query("the kettle not the teapot")  # before: the teapot, 'kettle' its detail
+    assert q.primary is not None and q.primary.name == "kettle" and not q.supports and not q.choices
+
+
+def test_a_terse_querys_last_attributes_are_the_objects() -> None:
+    q = parse_query("mug desk blue")  # before: blue lost with the desk
+    assert q.primary is not None and q.primary.name == "mug" and q.primary.attributes.color == "blue"
+    assert [s.name for s in q.supports] == ["desk"]

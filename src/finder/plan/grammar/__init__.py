@@ -82,7 +82,7 @@ hint; "the only X" -> the one that fits. Beside a comparative a stated size is t
 from __future__ import annotations
 
 from finder.plan.grammar.apposition import coloured, copula_apposition, speaker_clause
-from finder.plan.grammar.comparisons import than_choice, which_verb
+from finder.plan.grammar.comparisons import denied_object, than_choice, which_verb
 from finder.plan.grammar.groups import (
     ARRANGEMENTS,
     COMPLEMENT_PREPS,
@@ -218,6 +218,7 @@ __all__ = [
     "compared_with",
     "than_choice",
     "which_verb",
+    "denied_object",
     "copula_apposition",
     "coloured",
     "speaker_clause",

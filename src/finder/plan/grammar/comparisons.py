@@ -7,11 +7,14 @@ answers, by the same margin rule as any choice.
 Only a question opened by a copula ("is", "are", "was", "were") is a choice: "the mug that is
 bigger than the cup" describes one object by another, which ``compared_with`` notes. The object
 after "than" must be a noun phrase (a determiner first: "than the oven"); "than it looks", "than
-usual" are no objects. ``which_verb`` reads a verb of position after "which" as the copula.
+usual" are no objects. ``which_verb`` reads a verb of position after "which" as the copula, and
+``denied_object`` a category denied right after the one meant as set aside ("the kettle not the
+teapot").
 """
 
 from __future__ import annotations
 
+from finder.language import vocab as V
 from finder.plan.grammar.words import _DETS, COMPARATIVES
 
 COPULAS = frozenset({"is", "are", "was", "were", "s"})
@@ -44,3 +47,22 @@ def which_verb(tok: list[str]) -> list[str]:
     """ "which stands taller, the lamp or the plant" -> "which is taller, ...": a verb of position
     or seeming right after "which" / "whichever" is no noun (``WHICH_VERBS``)."""
     return ["is" if k and tok[k - 1] in {"which", "whichever"} and t in WHICH_VERBS else t for k, t in enumerate(tok)]
+
+
+DENIAL_DETS = frozenset({"the", "a", "an", "that", "this", "my"})
+
+
+def _category_ends(tok: list[str], k: int) -> bool:
+    """Whether a category's name ends at ``tok[k]`` (one or two words: "teapot", "floor lamp")."""
+    return k >= 0 and any(V.canonical(" ".join(tok[max(0, k - n + 1) : k + 1])) for n in (1, 2))
+
+
+def denied_object(tok: list[str]) -> list[str]:
+    """ "the kettle not the teapot" -> "the kettle , not the teapot": a category denied right after
+    the one meant, with no comma, is set aside as with one (before: the teapot, the kettle its
+    detail)."""
+    for i in range(1, len(tok) - 2):
+        if tok[i] == "not" and tok[i + 1] in DENIAL_DETS and _category_ends(tok, i - 1):
+            if any(V.canonical(" ".join(tok[i + 2 : i + 2 + n])) for n in (1, 2)):
+                return [*tok[:i], ",", *tok[i:]]
+    return tok

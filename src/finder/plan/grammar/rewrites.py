@@ -432,7 +432,8 @@ def keyword_places(tok: list[str]) -> list[str]:
     """ "mug desk blue", "remote sofa": two category words side by side with no article before
     them, that are no name together (no category, no WordNet compound), a smaller thing then large
     furniture or a fixture (the vocabulary's size class), are a terse query's object and where it
-    is: "mug by desk blue"."""
+    is: "mug by desk"; attribute words said last are the object's ("mug desk blue": "blue mug by
+    desk")."""
     wn = get_wordnet()
     for i in range(len(tok) - 1):
         a = V.canonical(tok[i])
@@ -445,6 +446,10 @@ def keyword_places(tok: list[str]) -> list[str]:
         if wn is not None and wn.is_noun(f"{tok[i]} {tok[i + 1]}"):
             continue
         if V.CATEGORIES[b].size == "large" != V.CATEGORIES[a].size and not V.room_type(tok[i]):
+            n = 2 if V.canonical(" ".join(tok[i + 1 : i + 3])) == b and i + 2 < len(tok) else 1
+            tail = tok[i + 1 + n :]
+            if tail and all(w in L.COLORS or w in L.SIZES or w in L.MATERIALS for w in tail):  # "mug desk blue"
+                return [*tok[:i], *tail, tok[i], "by", *tok[i + 1 : i + 1 + n]]  # the object's, not the desk's
             return [*tok[: i + 1], "by", *tok[i + 1 :]]
     return tok
 

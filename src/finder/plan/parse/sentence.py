@@ -42,6 +42,7 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 
 # the grammar's rewrites of a sentence's tokens, in order, before its relations are read
 REWRITES = (
+    G.denied_object,
     G.which_verb,
     G.than_choice,
     G.speaker_clause,
