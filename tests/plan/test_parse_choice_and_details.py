@@ -167,3 +167,11 @@ def test_a_terse_querys_last_attributes_are_the_objects() -> None:
     q = parse_query("mug desk blue")  # before: blue lost with the desk
     assert q.primary is not None and q.primary.name == "mug" and q.primary.attributes.color == "blue"
     assert [s.name for s in q.supports] == ["desk"]
+
+
+def test_either_side_is_beside_and_a_pronouns_verb_of_place_is_no_object() -> None:
+    pair = parse_query("one of the two lamps on either side of the bed")  # before: on the bed
+    assert [(s.name, s.relation) for s in pair.supports] == [("bed", "beside")]
+    lean = parse_query("the mirror. It leans against the wall next to the coat rack.")  # before: about a "lean"
+    assert lean.primary is not None and lean.primary.name == "mirror" and lean.against_wall
+    assert [s.name for s in lean.supports] == ["coat rack"]

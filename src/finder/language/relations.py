@@ -166,6 +166,10 @@ TABLE: tuple[RelationDef, ...] = (
             "on the side of",
             "to the side of",
             "by the side of",
+            "on either side of",  # "one of the two lamps on either side of the bed": each beside it
+            "on each side of",
+            "on both sides of",
+            "either side of",
         ),
         inverse="beside",
         measure="beside",

@@ -81,7 +81,7 @@ hint; "the only X" -> the one that fits. Beside a comparative a stated size is t
 
 from __future__ import annotations
 
-from finder.plan.grammar.apposition import coloured, copula_apposition, speaker_clause
+from finder.plan.grammar.apposition import coloured, copula_apposition, pronoun_verb, speaker_clause
 from finder.plan.grammar.comparisons import denied_object, than_choice, which_verb
 from finder.plan.grammar.groups import (
     ARRANGEMENTS,
@@ -222,6 +222,7 @@ __all__ = [
     "copula_apposition",
     "coloured",
     "speaker_clause",
+    "pronoun_verb",
     "laid_over",
     "leaning",
     "softened",

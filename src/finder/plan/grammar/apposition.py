@@ -6,7 +6,8 @@ towel is a fluffy white towel") names nothing new; its modifiers describe the su
 
 A predicate naming another category is left as said ("the cabinet is a dresser, really": the
 reader's corrections and merges decide). ``speaker_clause`` drops the speaker's clause before the
-copula ("the vase i want is small"). ``coloured`` drops the participle of a colour said with
+copula ("the vase i want is small"), ``pronoun_verb`` a verb of place after the sentence's pronoun
+("it leans against the wall"). ``coloured`` drops the participle of a colour said with
 it ("it's painted white": white).
 """
 
@@ -90,3 +91,22 @@ def coloured(tok: list[str]) -> list[str]:
         for i, t in enumerate(tok)
         if not (t.endswith("ed") and tok[i + 1 : i + 2] and tok[i + 1] in colours and wn.verb_bases(t))
     ]
+
+
+PRONOUNS = frozenset({"it", "this", "that", "they"})
+PLACE_WORDS = frozenset(
+    """against on in by next near beside under over above below behind at inside along up down across
+    around between opposite""".split()
+)
+
+
+def pronoun_verb(tok: list[str]) -> list[str]:
+    """ "it leans against the wall next to the coat rack" -> "it against the wall ...": a verb in the
+    third person after the sentence's pronoun, before a place, says where the object is; it names
+    no other object (before: a sentence about a "lean")."""
+    if len(tok) < 3 or tok[0] not in PRONOUNS or tok[2] not in PLACE_WORDS or not tok[1].endswith("s"):
+        return tok
+    wn = get_wordnet()
+    if wn is None or V.canonical(tok[1]) or not any(b in (tok[1][:-1], tok[1][:-2]) for b in wn.verb_bases(tok[1])):
+        return tok
+    return [tok[0], *tok[2:]]

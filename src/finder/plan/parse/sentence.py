@@ -48,6 +48,7 @@ REWRITES = (
     G.speaker_clause,
     G.copula_apposition,
     G.coloured,
+    G.pronoun_verb,
     G.pied_piped,
     G.vocative,
     G.softened,
