@@ -122,3 +122,8 @@ def test_a_purpose_after_a_situation_and_its_comma(query: str, category: str) ->
     assert q.primary is not None and q.primary.name == category
     errand = parse_query("go to the kitchen and find something to boil water in")  # an errand's room is kept
     assert errand.hard_rooms == ["kitchen"]
+
+
+def test_a_room_said_before_the_comma_stays() -> None:
+    q = parse_query("in the bathroom, something to dry my hands with")
+    assert q.primary is not None and q.primary.name == "towel" and q.hard_rooms == ["bathroom"]

@@ -616,9 +616,15 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
     before = tok[: span.start]
     comma = max((k for k, t in enumerate(before) if t == ","), default=-1)
-    if comma >= 0 and not all(t in LEAD_WORDS for t in before[:comma]):  # "my hands are wet, anything to ..."
-        before = before[comma + 1 :]  # the situation said first names no object: the use does
+    situation = before[:comma]
+    if comma >= 0 and not all(t in LEAD_WORDS for t in situation) and not _places(situation):
+        before = before[comma + 1 :]  # "my hands are wet, anything to ...": the situation names no object
     return before + list(span.modifiers) + cats[0].split() + list(span.place) + tok[span.end :], res
+
+
+def _places(words: list[str]) -> bool:
+    """Whether ``words`` say a room, a floor or a landmark ("go to the kitchen, find ..."): kept."""
+    return any(_scope_at(words + ["."], k) or _landmark_at(words + ["."] * 4, k) for k in range(len(words)))
 
 
 def read_need(text: str) -> Resolution | None:
