@@ -1,16 +1,16 @@
 """A request that names no object, read as a need (issue 26: never invent a target; objects named
 by their use).
 
-People often say what they want to do, or how things are, rather than what they want: "I really
-need to pee", "I'm freezing, anything to cover up with?", "the thing on the wall that ticks",
-"gotta print my boarding pass". The sentence reader then finds no object, or only the words of the
-clause ("need", "haul gear", "kid shivering"), which a plain lookup would search for in vain.
+People often say what they want to do rather than what they want: "I really need to pee", "i want
+to cook dinner", "the thing that makes a latte", "gotta print my boarding pass". The sentence
+reader then finds no object, or only the words of the clause ("need", "cook dinner", "got"), which
+a plain lookup would search for in vain.
 
 ``read_need`` gives such a query one more reading, after the sentences are parsed: the request
 from its verb of use on (``use_verb``: a verb's base or third-person form in a verb's place, not a
 verb of finding, fetching, going, having or being, nor a past form: "the thing you bought" tells an
 event), said as a purpose phrase is ("something to print my boarding pass", "something that
-ticks"), without its room mentions, is scored against every category's WordNet description
+makes a latte"), without its room mentions, is scored against every category's WordNet description
 (``finder.language.purpose.serving``: the same resource, similarity, threshold and margin as
 "something to sit on"). It is tried only when the purpose reader found no purpose phrase, a verb
 of use is said, and the target is not an object:
@@ -132,8 +132,8 @@ def read_need(out: ParsedQuery, text: str) -> None:
 
 def _need_text(out: ParsedQuery, words: list[str], agent: bool) -> str:
     """The need as scored: its words from the verb of use on, said as a purpose phrase is
-    ("gotta print my boarding pass" -> "something to print my boarding pass", "the thing on the
-    wall that ticks" -> "something that ticks": the forms the thresholds were calibrated on),
+    ("gotta print my boarding pass" -> "something to print my boarding pass", "the thing that
+    makes a latte" -> "something that makes a latte": the forms the thresholds were calibrated on),
     without the room and floor mentions (the plan's scopes)."""
     text = " ".join(words)
     for m in out.mentions:
