@@ -15,9 +15,9 @@ teapot").
 from __future__ import annotations
 
 from finder.language import vocab as V
+from finder.language.purpose import COPULAS
 from finder.plan.grammar.words import _DETS, COMPARATIVES
 
-COPULAS = frozenset({"is", "are", "was", "were", "s"})
 # verbs of position or seeming after "which": said as the copula ("which stands further from the
 # window, the piano or the bookshelf" -> "which is further ..."; before: a target 'stand')
 WHICH_VERBS = frozenset({"stands", "sits", "lies", "hangs", "rests", "looks", "seems", "appears", "is"})
