@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 from finder.language import chat as C
@@ -73,10 +73,11 @@ LEAD_WORDS = frozenset(
 SUBJECTS = L.SUBJECT_PRONOUNS | {"one", "someone"}
 MODALS = frozenset({"can", "could", "might", "would", "should", "may", "will", "to", "do", "does"})
 # "where" clauses: a verb of putting, keeping or going makes it a purpose ("where the plates go");
-# "where the mug is" stays an object query
+# "where the mug is" stays an object query; "where do I leave my shoes" asks for a use, "where did I
+# leave my keys" (a past question, ``PAST_AUXILIARIES``) for an object
 WHERE_VERBS = frozenset(
     """go goes belong belongs put keep kept store stored hang hung sit sleep lie wash dry cook eat
-    throw thrown dump live lives""".split()
+    throw thrown dump live lives leave""".split()
 )
 COPULAS = frozenset({"is", "are", "was", "were", "s"})
 SCOPE_PREPS = frozenset({"in", "inside", "on", "at"})
@@ -637,6 +638,25 @@ def read_need(text: str) -> Resolution | None:
     scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
     source = f"purpose (a need said whole), {backend} similarity to WordNet glosses: {scored}"
     return Resolution(text, found[0][1], source, others=tuple(c for _, c in found[1:]))
+
+
+def read_description(text: str) -> Resolution | None:
+    """A request that describes an object without naming it ("round and white, hangs on the wall,
+    tells you when to leave for school") read as the categories serving it, as a need is; below
+    the threshold, the best of all is a weak reading where it clears ``WEAK_FLOORS`` (a
+    description says more than a need: its shape, parts and place), with the others within the
+    margin of it."""
+    found = read_need(text)
+    if found is not None:
+        return replace(found, source=found.source.replace("a need said whole", "a description said whole"))
+    backend, scores = ranked(text)
+    floor = WEAK_FLOORS.get(backend)
+    if not scores or floor is None or scores[0][0] < floor:
+        return None
+    found_ = [(s, c) for s, c in scores if s >= scores[0][0] - MARGINS[backend]][:MAX_SERVING]
+    scored = ", ".join(f"{c} {s:.2f}" for s, c in found_)
+    source = f"purpose (a description said whole), {backend} similarity to WordNet glosses (weak: below the threshold, the best of all): {scored}"
+    return Resolution(text, found_[0][1], source, others=tuple(c for _, c in found_[1:]))
 
 
 # ---------------------------------------------------------------- later loops and answers

@@ -39,6 +39,7 @@ from finder.language.normalize import normalize
 from finder.plan import grammar as G
 from finder.plan import objecthood as O
 from finder.plan.parse.clauses import _segments
+from finder.plan.parse.descriptions import read_description
 from finder.plan.parse.model import ParsedQuery, ParsedRanking, ParsedTarget, ScopeMention, tokenize
 from finder.plan.parse.needs import read_need
 from finder.plan.parse.noun_phrase import _NAMES, _merge_attributes, _not_an_object, parse_np, strip_lead
@@ -101,6 +102,7 @@ def parse_query(query: str) -> ParsedQuery:
         out.notes.append(f"not read as the object: {out.primary.text or out.primary.name!r} ({remnant})")
         out.primary = None  # "the thing you bought": no object named, never "you bought"
     read_need(out, read.text)  # "i really need to pee": no object named, but a use said
+    read_description(out, read.text)  # "round and white, hangs on the wall": described, not named
     return out
 
 

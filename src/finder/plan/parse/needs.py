@@ -51,6 +51,10 @@ NO_USE_VERBS = (
 # words before a verb that make it one: "to pee", "i spilled", "can i wash", "we watch"
 VERB_LEADS = frozenset({"to", "i", "we", "you", "can", "could", "do", "should", "will", "ll", "d"})
 RELATIVES = frozenset({"that", "which", "what", "who"})  # before a verb in the third person
+# words that open a clause of time, cause or condition after the need ("... before we leave")
+SUBORDINATORS = frozenset({"before", "after", "when", "while", "because", "since", "until", "so", "if", "as"})
+# verbs that say a use through their noun ("take a nap", "get some rest", "have a lie down")
+LIGHT_VERBS = frozenset({"take", "get", "have", "catch", "do"})
 
 
 def use_verb(tok: list[str]) -> int | None:
@@ -59,13 +63,46 @@ def use_verb(tok: list[str]) -> int | None:
     not a use) after ``VERB_LEADS`` or opening a clause ("boil water for the noodles"); None when
     there is none."""
     for k, t in enumerate(tok):
-        if t in NO_USE_VERBS or not t.isalpha() or not _verb_form(t):
-            continue
-        if k == 0 or tok[k - 1] in VERB_LEADS | {",", "."}:
+        if t in LIGHT_VERBS and _act_after(tok, k):  # "take a nap", "get some rest"
             return k
-        if tok[k - 1] in RELATIVES and t.endswith("s"):  # "the thing that makes a latte", not "that stuff"
+        if t in P.FINDING_VERBS and k and tok[k - 1] in VERB_LEADS and _no_thing_sought(tok[k + 1 :]):
+            return k  # "to check what time it is", "to check my hair": what is seen is no object
+        if t in NO_USE_VERBS or not t.isalpha():
+            continue
+        lead = tok[k - 1] if k else ","
+        if lead in VERB_LEADS | {",", "."} and _verb_form(t, adjective=lead in ("to", "i", "we")):
+            return k  # "to warm up my soup": an adjective's word said as a verb after "to"
+        if lead in RELATIVES and t.endswith("s") and _verb_form(t):  # "the thing that makes a latte", not "that stuff"
             return k
     return None
+
+
+def _act_after(tok: list[str], k: int) -> bool:
+    """Whether a light verb at ``k`` takes a noun of an act or a state, not a thing ("take a nap",
+    "get some rest", "have a lie down"; not "take the remote", "have a drink", "get me ..."): its noun's first
+    WordNet sense is no concrete thing (``objecthood.THINGS``)."""
+    wn = get_wordnet()
+    rest = [t for t in tok[k + 1 : k + 4] if t not in O.DETERMINERS]
+    if wn is None or not rest or not rest[0].isalpha() or V.canonical(rest[0]) or rest[0] in O.PERSONAL:
+        return False
+    files = O.lexfiles(wn, rest[0])
+    return bool(files) and files[0] not in O.THINGS
+
+
+def _no_thing_sought(rest: list[str]) -> bool:
+    """Whether a verb of finding is said of no object: a question after it ("check what time it
+    is", "see if ...") or a noun WordNet reads first as no thing ("check my hair", "see my
+    reflection"); not "find my keys", "get the mug"."""
+    wn = get_wordnet()
+    if not rest or wn is None:
+        return False
+    if rest[0] in P.QUESTION_WORDS | {"if", "whether"}:
+        return True
+    words = [t for t in rest[:3] if t not in O.DETERMINERS]
+    if not words or not words[0].isalpha() or V.canonical(words[0]) or words[0] in O.PERSONAL:
+        return False
+    files = O.lexfiles(wn, words[0])
+    return bool(files) and files[0] not in O.THINGS | {O.PERSON}
 
 
 def _sure_thing(p: ParsedTarget, tok: list[str], verb: int | None) -> bool:
@@ -96,11 +133,12 @@ def _noun_position(p: ParsedTarget) -> bool:
     return any(t in O.DETERMINERS for t in p.text.split()[:-1])
 
 
-def _verb_form(word: str) -> bool:
+def _verb_form(word: str, adjective: bool = False) -> bool:
     """Whether ``word`` is a verb's base or third-person form ("make", "makes", "fix"), not an -ing
-    or -ed form (those are said before nouns as adjectives: "heating pad") nor an adjective."""
+    or -ed form (those are said before nouns as adjectives: "heating pad") nor, unless
+    ``adjective`` (after "to" or a subject: "to dry my hair"), an adjective ("dry towel")."""
     wn = get_wordnet()
-    if wn is None or word.endswith(("ing", "ed")) or wn.is_adjective(word):
+    if wn is None or word.endswith(("ing", "ed")) or (not adjective and wn.is_adjective(word)):
         return False
     bases = wn.verb_bases(word)
     return word in bases or (word.endswith("s") and word[:-1] in bases) or (word.endswith("es") and word[:-2] in bases)
@@ -135,7 +173,8 @@ def _need_text(out: ParsedQuery, words: list[str], agent: bool) -> str:
     ("gotta print my boarding pass" -> "something to print my boarding pass", "the thing that
     makes a latte" -> "something that makes a latte": the forms the thresholds were calibrated on),
     without the room and floor mentions (the plan's scopes)."""
-    text = " ".join(words)
+    cut = next((k for k, w in enumerate(words) if k and w in SUBORDINATORS), len(words))
+    text = " ".join(words[:cut])  # "print my boarding pass before we leave": the need, not when
     for m in out.mentions:
         text = text.replace(m.text, " ")
     return " ".join(["something", "that" if agent else "to", *text.split()]).strip(" ,")

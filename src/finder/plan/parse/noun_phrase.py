@@ -461,21 +461,31 @@ def _head_words(words: list[str], attrs: TargetAttributes) -> list[str]:
     "flat" as an attribute)."""
     if words[0] in QUANTITY and len(words) > 1:
         words = words[1:]
-    if _describes_after(words):
-        attrs.other.append(words[-1])
-        words = words[:-1]
+    after: list[str] = []
+    while _describes_after(words):  # "my soup real quick": both adjectives said after the soup
+        after.insert(0, words.pop())
+    attrs.other.extend(after)
     return words
 
 
 def _describes_after(words: list[str]) -> bool:
-    """Whether the last of a noun phrase's words is an adjective said after a known object ("the
-    book flat on the table", "the door ajar"), not the head of a compound: WordNet knows it as an
-    adjective, it names no category itself, and neither the vocabulary nor WordNet knows the two
-    words as one name ("tv remote", "book light" stay whole)."""
-    if len(words) < 2 or not V.canonical(words[-2]) or V.canonical(words[-1]) or _read_as_object(words[-1]):
+    """Whether the last of a noun phrase's words is an adjective said after an object ("the book
+    flat on the table", "the door ajar", "my soup real quick"), not the head of a compound: WordNet
+    knows it as an adjective, it names no category itself and no thing (its first noun sense, if
+    any, is none: "quick"), the word before it (or the one before an adjective run) is a category or
+    a thing, and neither the vocabulary nor WordNet knows the two words as one name ("tv remote",
+    "book light" stay whole)."""
+    if len(words) < 2 or V.canonical(words[-1]) or _read_as_object(words[-1]):
         return False  # "the desk light": a light, read as an object itself
     wn, pair = get_wordnet(), " ".join(words[-2:])
-    return wn is not None and wn.is_adjective(words[-1]) and not wn.is_noun(pair) and not V.canonical(pair)
+    if wn is None or not wn.is_adjective(words[-1]) or wn.is_noun(pair) or V.canonical(pair):
+        return False
+    k = len(words) - 2
+    while k > 0 and wn.is_adjective(words[k]) and not O.concrete(words[k]):  # "soup real quick"
+        k -= 1
+    if words[k] in C.FUNCTION_WORDS | O.PERSONAL or not (V.canonical(words[k]) or O.concrete(words[k])):
+        return False  # "i looking": no object before the adjective
+    return V.canonical(words[-2]) is not None or not O.concrete(words[-1])
 
 
 def _unknown_head(words: list[str], placed: bool = True) -> tuple[str, bool, L.Resolution | None]:

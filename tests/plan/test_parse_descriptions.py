@@ -1,0 +1,90 @@
+"""A description that names no object read whole (finder.plan.parse.descriptions), a light verb's
+act read as a need ("take a nap"), adjectives said after an object ("my soup real quick") and a
+verb of use that is also an adjective ("to warm up") (issue 26: never invent a target). The
+suite pins the lexical similarity; the MiniLM readings run where MiniLM is installed."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.language.textsim import minilm_available, minilm_model_path
+from finder.language.wordnet import get_wordnet
+from finder.plan.parse import parse_query, tokenize
+from finder.plan.parse.needs import use_verb
+
+pytestmark = pytest.mark.skipif(get_wordnet() is None, reason="WordNet 3.0 data missing")
+needs_minilm = pytest.mark.skipif(not minilm_available() or minilm_model_path() is None, reason="MiniLM not installed")
+
+
+def test_adjectives_said_after_an_object_are_no_head() -> None:
+    # before: the target "real quick", the soup a detail
+    p = parse_query("need to warm up my soup real quick").primary
+    assert p is not None and p.name == "soup"
+    assert {"real", "quick"} <= set(p.attributes.other)
+    book = parse_query("the book flat on the table").primary  # one adjective, as before
+    assert book is not None and book.name == "book" and "flat" in book.attributes.other
+
+
+@pytest.mark.parametrize(
+    ("query", "verb"),
+    [
+        ("need to warm up my soup", "warm"),  # an adjective's word, said as a verb after "to"
+        ("i wanna take a nap", "take"),  # a light verb and an act
+        ("I need to get some rest", "get"),
+    ],
+)
+def test_verbs_of_use_are_found(query: str, verb: str) -> None:
+    tok = tokenize(query)
+    at = use_verb(tok)
+    assert at is not None and tok[at] == verb
+
+
+@pytest.mark.parametrize("query", ["take the remote", "get me the mug", "the warm blanket"])
+def test_a_light_verb_with_a_thing_or_an_adjective_before_a_noun_is_no_use(query: str) -> None:
+    assert use_verb(tokenize(query)) is None
+
+
+def test_a_light_verb_and_an_act_is_read_as_a_need() -> None:
+    parsed = parse_query("I need to get some rest")  # before: no object named
+    assert parsed.primary is not None
+    res = parsed.primary.resolution
+    assert res is not None and res.source.startswith("purpose (a need said whole)")
+
+
+def test_an_adjective_in_the_head_s_place_is_never_the_target() -> None:
+    # the lexical measure finds nothing serving the description: no object named, never "round"
+    parsed = parse_query("round and white, hangs on the wall, tells you when to leave for school")
+    assert parsed.primary is None
+    assert any("'round' (an adjective" in n for n in parsed.notes)
+
+
+@pytest.mark.parametrize(
+    "query", ["the big red one", "the thing on the left of the tv", "in the kitchen, have you seen the mug"]
+)
+def test_a_place_colour_or_size_alone_is_no_description(query: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    from finder.language import purpose as P
+
+    monkeypatch.setattr(P, "read_description", lambda text: pytest.fail(f"read as a description: {text!r}"))
+    parse_query(query)
+
+
+@needs_minilm
+@pytest.mark.parametrize(
+    ("query", "category"),
+    [
+        ("round and white, hangs on the wall, tells you when to leave for school", "clock"),
+        ("Big soft grey thing with three seats and a bunch of cushions.", "sofa"),
+        (
+            "Little black plastic thing covered in buttons, runs on AA batteries. You point it at the telly to change channels.",
+            "remote",
+        ),
+    ],
+)
+def test_minilm_reads_a_description_whole(query: str, category: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("FINDER_TEXT_SIMILARITY", "minilm")
+    parsed = parse_query(query)
+    p = parsed.primary
+    assert p is not None and p.resolution is not None
+    assert category in (p.name, *p.resolution.others)
+    assert p.resolution.source.startswith("purpose (a description said whole)")
+    assert all(s.name != "tv" or s.relation != "inside" for s in parsed.supports)
