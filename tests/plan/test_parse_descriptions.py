@@ -88,3 +88,51 @@ def test_minilm_reads_a_description_whole(query: str, category: str, monkeypatch
     assert category in (p.name, *p.resolution.others)
     assert p.resolution.source.startswith("purpose (a description said whole)")
     assert all(s.name != "tv" or s.relation != "inside" for s in parsed.supports)
+
+
+@pytest.mark.parametrize(
+    ("query", "verb"),
+    [("I need to check what time it is", "check"), ("i want to see my reflection", "see")],
+)
+def test_a_verb_of_finding_said_of_no_object_is_a_use(query: str, verb: str) -> None:
+    tok = tokenize(query)
+    at = use_verb(tok)
+    assert at is not None and tok[at] == verb
+
+
+@pytest.mark.parametrize("query", ["I need to find my keys", "i want to see the tv", "to check the mug"])
+def test_a_verb_of_finding_said_of_an_object_is_no_use(query: str) -> None:
+    assert use_verb(tokenize(query)) is None
+
+
+def test_a_need_is_read_without_its_clause_of_time() -> None:
+    p = parse_query("I have to print my boarding pass before we leave").primary
+    assert p is not None and p.resolution is not None
+    assert p.resolution.word == "something to print my boarding pass"
+
+
+def test_where_one_leaves_a_thing_is_a_use_where_one_left_it_an_object() -> None:
+    from finder.language import purpose as P
+
+    assert P.find_purpose(tokenize("where do I leave my sneakers when I come inside")) is not None
+    assert P.find_purpose(tokenize("where did I leave my keys")) is None
+
+
+@pytest.mark.parametrize(
+    ("query", "target"),
+    [
+        ("there's a toilet... no, the sink, the sink in the bathroom", "sink"),  # before: the toilet
+        ("the mug. sorry, the cup", "cup"),
+        ("Um, excuse me, please, the trash... trash can, where is", "trash can"),  # a restart; before: "trash"
+    ],
+)
+def test_a_correction_or_a_restart_in_a_later_sentence_replaces_the_object(query: str, target: str) -> None:
+    p = parse_query(query).primary
+    assert p is not None and p.name == target
+
+
+def test_a_later_sentence_that_goes_on_describing_is_no_correction() -> None:
+    parsed = parse_query("In bedroom 1, there are two toys; I mean the lower one")
+    assert parsed.primary is not None and parsed.primary.name == "toy"
+    assert parsed.hard_rooms  # the room stays a scope
+    assert not any(n.startswith("corrected by the speaker") for n in parsed.notes)

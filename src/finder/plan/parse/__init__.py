@@ -202,13 +202,39 @@ def _remnant(p: ParsedTarget) -> bool:
     return not p.known and p.resolution is None and O.clause_remnant(p.name, p.text) is not None
 
 
+def _repairs_joined(sentences: list[list[str]]) -> list[list[str]]:
+    """Sentences with a correction word opening a later one (``chat.REPAIR_WORDS``; not "I mean",
+    which goes on describing: "there are two toys; I mean the lower one") joined to the one it
+    corrects ("there's a toilet... no, the sink": one sentence with its marker, ``_self_repair``)."""
+    out: list[list[str]] = []
+    for s in sentences:
+        joined = [*out[-1], ",", *s] if out and out[-1] and len(s) > 1 and s[0] in C.REPAIR_WORDS else []
+        if joined and _repair_at([",", *s], 1) and _self_repair(joined)[1] is not None:
+            out[-1] = joined  # only where it corrects: "Actually, it's in the kitchen" stays a sentence
+        else:
+            out.append(s)
+    return out
+
+
+def _restarted(out: ParsedQuery, subject: ParsedTarget | None) -> bool:
+    """Whether a later sentence's object says the earlier target's words again, completed (a
+    restart: "the trash... trash can"): the earlier names no category and its words begin the
+    later's, which names one."""
+    p = out.primary
+    if p is None or subject is None or p.known or not subject.known or not p.name:
+        return False
+    said = [t for t in subject.text.split() if t not in DETERMINERS]
+    earlier = p.name.split()
+    return len(said) > len(earlier) and said[: len(earlier)] == earlier
+
+
 def _parse_sentences(query: str) -> ParsedQuery:
     out: ParsedQuery | None = None
     first: list[str] = []  # the first sentence's words
     tokens = G.side_one(
         G.named_for(C.denials(C.fallbacks(C.contrasts(_except_rooms(tokenize(query))), PLACE_STARTS), PLACE_STARTS))
     )
-    for sentence in G.split_sentences(tokens):
+    for sentence in _repairs_joined(G.split_sentences(tokens)):
         sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
         sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"
         clause = parse_sentence(sentence)
@@ -237,6 +263,10 @@ def _parse_sentences(query: str) -> ParsedQuery:
             _merge_clause(out, clause)
         elif out.promoted is not None and not clause.supports:
             _named_later(out, clause)
+        elif _restarted(out, subject):  # "the trash... trash can, where is": the speaker began again
+            out.notes.append(f"restarted by the speaker: {out.primary.text or out.primary.name!r} -> {subject.text!r}")
+            out.primary = subject
+            _merge_clause(out, clause)
         elif _asked_after(out, clause, sentence, first):  # "there is a tv on the wall. find the cabinet below it"
             pass
         elif _scene_then_target(out, clause, sentence, first):  # "there is a bed ... . the lamp is on ..."
