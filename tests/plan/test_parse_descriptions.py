@@ -136,3 +136,17 @@ def test_a_later_sentence_that_goes_on_describing_is_no_correction() -> None:
     assert parsed.primary is not None and parsed.primary.name == "toy"
     assert parsed.hard_rooms  # the room stays a scope
     assert not any(n.startswith("corrected by the speaker") for n in parsed.notes)
+
+
+@pytest.mark.parametrize(
+    ("query", "target"),
+    [
+        ("So I was thinking, right, and I need the notebook, the one from yesterday... anyway where is it", "notebook"),
+        ("among all the boxes, the one stashed on top of the wardrobe", "box"),  # the wardrobe stays a landmark
+    ],
+)
+def test_the_one_object_a_request_names_is_its_target_when_no_sentence_gave_one(query: str, target: str) -> None:
+    parsed = parse_query(query)  # before: no object named
+    assert parsed.primary is not None and parsed.primary.name == target
+    assert all(s.name != target for s in parsed.supports)
+    assert any("the one object the request names" in n for n in parsed.notes)

@@ -22,6 +22,10 @@ tried only when
   landmarks' clauses and its room mentions ("the thing on the left of the tv" says only a place,
   and stays a query that names no object).
 
+Where no target was read but the request names one category that is no landmark, that category is
+the target instead (a plain lookup of the named object: "So I was thinking, right, and I need the
+notebook, the one from yesterday... anyway where is it"), and nothing is scored.
+
 A category that clears the threshold becomes the target, the others that serve within the margin
 its alternatives; its reading is a purpose reading ("purpose (a description said whole)"), so a
 later loop looks for the next serving categories when none is seen. The target's details stay;
@@ -54,6 +58,8 @@ def read_description(out: ParsedQuery, text: str) -> None:
     if not (promoted or _no_object(p)) or _purpose_read(p):
         return
     said = _described_text(out, text)
+    if p is None and _named_alone(out, said):  # "... and I need the notebook, the one from yesterday"
+        return
     if len(_describing(said)) < MIN_DESCRIBING:
         return
     found = P.read_description(said)
@@ -77,6 +83,19 @@ def read_description(out: ParsedQuery, text: str) -> None:
     out.notes.append(
         "the request read as a description of the object" + (f": {p.name!r} names none" if p and p.name else "")
     )
+
+
+def _named_alone(out: ParsedQuery, said: str) -> bool:
+    """Where no target was read but the request names one category that is no landmark, that
+    category is the target, as a plain lookup of the named object would have it (the sentence
+    reader lost its clause: "So I was thinking, right, and I need the notebook"); True when so."""
+    landmarks = {s.name for s in out.supports}
+    named = sorted(P.named_categories(said) - landmarks)
+    if len(named) != 1:
+        return False
+    out.primary = ParsedTarget(name=named[0], known=True, text=named[0])
+    out.notes.append(f"read {named[0]!r} as the object: the one object the request names, its sentence not read")
+    return True
 
 
 def _no_object(p: ParsedTarget | None) -> bool:
