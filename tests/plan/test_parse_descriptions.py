@@ -51,10 +51,16 @@ def test_a_light_verb_and_an_act_is_read_as_a_need() -> None:
     assert res is not None and res.source.startswith("purpose (a need said whole)")
 
 
-def test_an_adjective_in_the_head_s_place_is_never_the_target() -> None:
-    # the lexical measure finds nothing serving the description: no object named, never "round"
-    parsed = parse_query("round and white, hangs on the wall, tells you when to leave for school")
-    assert parsed.primary is None
+@pytest.mark.parametrize(
+    "query",
+    [
+        "round and white, hangs on the wall, tells you when to leave for school",  # nothing serves (lexical)
+        "round round round, white white",  # one describing word, said thrice: no description
+    ],
+)
+def test_an_adjective_in_the_head_s_place_is_never_the_target(query: str) -> None:
+    parsed = parse_query(query)
+    assert parsed.primary is None  # no object named, never "round"
     assert any("'round' (an adjective" in n for n in parsed.notes)
 
 

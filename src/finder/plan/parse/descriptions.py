@@ -46,7 +46,7 @@ from finder.plan.parse.model import ParsedQuery, ParsedTarget, tokenize
 from finder.plan.parse.needs import NO_USE_VERBS
 from finder.plan.parse.sentence import _restore_landmark
 
-MIN_DESCRIBING = 2  # content words that describe the object, at least ("round", "white")
+MIN_DESCRIBING = 2  # distinct content words that describe the object, at least ("oval", "wicker")
 PROMOTED = "said as a landmark of a subject that names none"
 
 
@@ -60,9 +60,7 @@ def read_description(out: ParsedQuery, text: str) -> None:
     said = _described_text(out, text)
     if p is None and _named_alone(out, said):  # "... and I need the notebook, the one from yesterday"
         return
-    if len(_describing(said)) < MIN_DESCRIBING:
-        return
-    found = P.read_description(said)
+    found = P.read_description(said) if len(set(_describing(said))) >= MIN_DESCRIBING else None
     if found is None:
         if p is not None and p.name and _adjective_head(p):
             out.notes.append(f"not read as the object: {p.name!r} (an adjective: it describes, names no object)")
