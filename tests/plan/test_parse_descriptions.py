@@ -156,3 +156,11 @@ def test_the_one_object_a_request_names_is_its_target_when_no_sentence_gave_one(
     assert parsed.primary is not None and parsed.primary.name == target
     assert all(s.name != target for s in parsed.supports)
     assert any("the one object the request names" in n for n in parsed.notes)
+
+
+def test_a_hyponym_never_climbs_to_a_category_s_alternative_phrase() -> None:
+    # a hair dryer is a dryer, and "dryer" only an alternative phrase of the washing machine
+    p = parse_query("where's the hairdryer").primary
+    assert p is not None and p.name == "hairdryer" and not p.known
+    dryer = parse_query("where is the dryer").primary  # the alternative itself is still read
+    assert dryer is not None and dryer.name == "washing machine"

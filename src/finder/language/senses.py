@@ -233,7 +233,9 @@ def _category_of_synset(
     lemmas = wn.synset(offset).lemmas
     for lemma in lemmas[:1] if head_only else lemmas:
         name = V.normalize(lemma)
-        cat = V.ALIASES.get(name) or (None if head_only else _alternatives().get(name))
+        # an alternative phrase is a looser word for the category: never reached by climbing
+        # (a hair dryer is a dryer, and the lexicon's "dryer" an alternative of the washing machine)
+        cat = V.ALIASES.get(name) or (None if head_only or climbed else _alternatives().get(name))
         # below a general word, only the sense the category's other words fit ("notebook" the
         # book, not the notebook computer under "portable computer")
         own = (_context_senses(wn, name) or _own_senses(wn, name)) if head_only else _own_senses(wn, name)
