@@ -17,7 +17,8 @@ needs_minilm = pytest.mark.skipif(not minilm_available() or minilm_model_path() 
 
 
 def test_adjectives_said_after_an_object_are_no_head() -> None:
-    # before: the target "real quick", the soup a detail
+    # before: the target "real quick", the soup a detail; the lexical measure finds nothing serving
+    # the need, so the soup (what the use is done to) stays the target, as said
     p = parse_query("need to warm up my soup real quick").primary
     assert p is not None and p.name == "soup"
     assert {"real", "quick"} <= set(p.attributes.other)
@@ -164,3 +165,20 @@ def test_a_hyponym_never_climbs_to_a_category_s_alternative_phrase() -> None:
     assert p is not None and p.name == "hairdryer" and not p.known
     dryer = parse_query("where is the dryer").primary  # the alternative itself is still read
     assert dryer is not None and dryer.name == "washing machine"
+
+
+@pytest.mark.parametrize(
+    ("query", "category"),
+    [("I need to heat up my leftovers", "microwave"), ("I need to roast a chicken", "oven")],
+)
+def test_food_said_after_a_verb_of_use_is_what_the_use_is_done_to(query: str, category: str) -> None:
+    p = parse_query(query).primary
+    assert p is not None and p.resolution is not None
+    assert category in (p.name, *p.resolution.others)
+    assert p.resolution.source.startswith("purpose (a need said whole)")
+
+
+@pytest.mark.parametrize(("query", "name"), [("where are my sunglasses", "sunglasses"), ("the scissors", "scissors")])
+def test_a_plural_wordnet_names_as_such_is_not_made_singular(query: str, name: str) -> None:
+    p = parse_query(query).primary
+    assert p is not None and p.name == name  # before: "sunglasse", "scissor"

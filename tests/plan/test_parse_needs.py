@@ -40,7 +40,7 @@ def test_an_unserved_need_names_no_object_rather_than_its_verb() -> None:
 @pytest.mark.parametrize(
     ("query", "target"),
     [
-        ("I need to roast a chicken", "chicken"),  # a thing said as the verb's object stays the target
+        ("I need to fix my bike", "bike"),  # a thing said as the verb's object stays the target
         ("where's the cat", "cat"),  # no verb of use
         ("find the hairdryer", None),  # a thing (read by WordNet), never a need
     ],

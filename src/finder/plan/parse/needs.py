@@ -22,8 +22,10 @@ of use is said, and the target is not an object:
   is no concrete thing ("need", "rinse"); a word WordNet lacks is a thing after a determiner
   ("the roomba").
 
-A sure thing stays the target, as said: a plain lookup of it is what the query asks for ("I need to
-roast a chicken" keeps the chicken, "where's the cat" the cat). The reading is noted with its
+A sure thing stays the target, as said: a plain lookup of it is what the query asks for ("where's
+the cat" keeps the cat, "I need the charger" the charger). Food or a substance said after the verb
+of use is no sure thing: it is what the use is done to ("I need to roast a chicken", "to heat up
+my leftovers": the oven, the microwave, where one serves; else the chicken, as said). The reading is noted with its
 scores. When nothing clears the threshold, a target said in no noun's place (no determiner before
 it: "i really need to pee" -> "need") is dropped with a note, so the query names no object rather
 than a made-up one; anything else keeps what the sentence reader made of it.
@@ -51,6 +53,8 @@ NO_USE_VERBS = (
 # words before a verb that make it one: "to pee", "i spilled", "can i wash", "we watch"
 VERB_LEADS = frozenset({"to", "i", "we", "you", "can", "could", "do", "should", "will", "ll", "d"})
 RELATIVES = frozenset({"that", "which", "what", "who"})  # before a verb in the third person
+# food and substances said after a verb of use are what the use is done to, not what is sought
+CONSUMED = frozenset({13, 27})  # noun.food, noun.substance
 # words that open a clause of time, cause or condition after the need ("... before we leave")
 SUBORDINATORS = frozenset({"before", "after", "when", "while", "because", "since", "until", "so", "if", "as"})
 # verbs that say a use through their noun ("take a nap", "get some rest", "have a lie down")
@@ -124,6 +128,8 @@ def _sure_thing(p: ParsedTarget, tok: list[str], verb: int | None) -> bool:
     files = O.lexfiles(wn, " ".join(words) if compound else words[-1])
     if not files:  # a word WordNet lacks is a name where a determiner says so ("the roomba")
         return _noun_position(p)
+    if files[0] in CONSUMED and verb is not None and words[-1] in tok[verb + 1 :]:
+        return False  # "to heat up my leftovers", "to roast a chicken": what the use is done to
     return files[0] in O.THINGS
 
 

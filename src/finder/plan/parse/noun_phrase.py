@@ -488,13 +488,24 @@ def _describes_after(words: list[str]) -> bool:
     return V.canonical(words[-2]) is not None or not O.concrete(words[-1])
 
 
+def _said_singular(words: list[str]) -> str:
+    """The phrase in the singular, unless WordNet's lemma of its last word is the plural itself and
+    its singular no noun ("sunglasses", "scissors", "tongs": no "sunglasse" is looked for; "steps"
+    are steps)."""
+    wn = get_wordnet()
+    last = words[-1] if words else ""
+    if wn is not None and last.endswith("s") and wn.base_forms(last)[:1] == [last] and not wn.is_noun(V.singular(last)):
+        return " ".join(V.singular(w) for w in words[:-1]) + (" " if len(words) > 1 else "") + words[-1]
+    return V.singular_phrase(" ".join(words))
+
+
 def _unknown_head(words: list[str], placed: bool = True) -> tuple[str, bool, L.Resolution | None]:
     """Name of a head the alias table does not know: a WordNet/similarity reading of the compound
     ("tea towel") or of its last word ("settee") unless the other words chose one of its senses
     (``lexicon.modifiers_choose_sense``), else the words themselves. A tentative reading (a
     coordinate term: "sideboard" may be a cabinet) keeps the words as the name. ``placed``: the
     phrase has a determiner or a number, so its head stands where a noun does (``_typo_reading``)."""
-    phrase = V.singular_phrase(" ".join(words))
+    phrase = _said_singular(words)
     if all(w in C.FUNCTION_WORDS for w in words):  # "to me" names nothing (WordNet's "tome" aside)
         return phrase, False, None
     if O.PERSONAL & set(words):  # "can you find the one": a clause's words, no noun to look up
