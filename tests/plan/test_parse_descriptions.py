@@ -182,3 +182,28 @@ def test_food_said_after_a_verb_of_use_is_what_the_use_is_done_to(query: str, ca
 def test_a_plural_wordnet_names_as_such_is_not_made_singular(query: str, name: str) -> None:
     p = parse_query(query).primary
     assert p is not None and p.name == name  # before: "sunglasse", "scissor"
+
+
+@pytest.mark.parametrize(
+    ("query", "target", "landmark"),
+    [
+        ("on the counter, which is bigger, the bowl or the plate", "bowl", "counter"),  # before: the counter
+        ("next to the sofa, where is the lamp", "lamp", "sofa"),
+        ("on the desk, find the mug", "mug", "desk"),  # before: "find" a detail of the mug
+    ],
+)
+def test_a_place_said_first_is_the_request_s_place(query: str, target: str, landmark: str) -> None:
+    parsed = parse_query(query)
+    assert parsed.primary is not None and parsed.primary.name == target
+    assert [s.name for s in parsed.supports] == [landmark]
+    assert not parsed.primary.attributes.other
+
+
+def test_a_room_or_a_choice_said_first_stays_where_it_is() -> None:
+    room = parse_query("in the dining room, find the bowl")
+    assert room.hard_rooms and room.primary is not None and room.primary.name == "bowl"
+    choice = parse_query("between the armchair and the sofa, which one's nearer the fireplace")
+    assert choice.primary is not None and {choice.primary.name, *(c.name for c in choice.choices)} == {
+        "armchair",
+        "sofa",
+    }

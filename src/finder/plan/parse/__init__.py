@@ -35,6 +35,7 @@ query's sentences in turn (corrections, hedges, merges).
 from __future__ import annotations
 
 from finder.language import chat as C
+from finder.language import vocab as V
 from finder.language.normalize import normalize
 from finder.plan import grammar as G
 from finder.plan import objecthood as O
@@ -202,6 +203,27 @@ def _remnant(p: ParsedTarget) -> bool:
     return not p.known and p.resolution is None and O.clause_remnant(p.name, p.text) is not None
 
 
+# words a request or a question opens with, after a place said first ("on the counter, which is bigger ...")
+_ASKING = frozenset(
+    """which what where find is are can could get bring show locate there please fetch look i""".split()
+)
+
+
+def _place_last(tok: list[str]) -> list[str]:
+    """A place said first and closed by a comma, before a request or a question, said after it
+    ("on the counter, which is bigger, the bowl or the plate" -> "which is bigger, the bowl or
+    the plate on the counter"; "next to the sofa, where is the lamp"): the request's subject is
+    then its object, not the landmark. A room or a floor said first stays (a scope)."""
+    if not tok or tok[0] not in PLACE_STARTS - {"between", "among", "of"} or "," not in tok:
+        return tok  # "between the armchair and the sofa, which ...": the choice itself
+    k = tok.index(",")
+    place, rest = tok[:k], tok[k + 1 :]
+    spans = (" ".join(place[i:j]) for i in range(len(place)) for j in range(i + 1, min(len(place), i + 3) + 1))
+    if len(place) < 2 or not rest or rest[0] not in _ASKING or any(V.room_type(t) or O.place_word(t) for t in spans):
+        return tok
+    return [*rest, *place]
+
+
 def _repairs_joined(sentences: list[list[str]]) -> list[list[str]]:
     """Sentences with a correction word opening a later one (``chat.REPAIR_WORDS``; not "I mean",
     which goes on describing: "there are two toys; I mean the lower one") joined to the one it
@@ -235,7 +257,7 @@ def _parse_sentences(query: str) -> ParsedQuery:
         G.named_for(C.denials(C.fallbacks(C.contrasts(_except_rooms(tokenize(query))), PLACE_STARTS), PLACE_STARTS))
     )
     for sentence in _repairs_joined(G.split_sentences(tokens)):
-        sentence, repaired = _self_repair(_unhedged(sentence, later=out is not None))
+        sentence, repaired = _self_repair(_place_last(_unhedged(sentence, later=out is not None)))
         sentence = _named_after(sentence)  # after the correction: "it's the vase, no wait, the jar"
         clause = parse_sentence(sentence)
         if repaired is not None:
