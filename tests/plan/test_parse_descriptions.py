@@ -207,3 +207,9 @@ def test_a_room_or_a_choice_said_first_stays_where_it_is() -> None:
         "armchair",
         "sofa",
     }
+
+
+def test_a_relative_clause_after_three_modifiers_is_cut() -> None:
+    # before: "washes dishes" read as the head (a bowl), the appliance a detail
+    p = parse_query("The big steel appliance that washes the dishes").primary
+    assert p is not None and p.name != "bowl"

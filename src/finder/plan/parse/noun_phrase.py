@@ -254,9 +254,12 @@ def _after_category(tokens: list[str], i: int) -> bool:
     return any(V.canonical(" ".join(tokens[j:i])) for j in range(max(0, i - L.MAX_ALIAS_WORDS), i))
 
 
+MAX_BEFORE_NOUN = 3  # words between a determiner and its noun ("the big steel appliance that ...")
+
+
 def _after_object(tokens: list[str], i: int) -> bool:
     """Whether the words right before ``tokens[i]`` end with a noun phrase that names an object:
-    a category's name, or a determiner and then, at most two words on, a noun WordNet reads as a
+    a category's name, or a determiner and then, at most ``MAX_BEFORE_NOUN`` words on, a noun WordNet reads as a
     concrete thing ("the drawer where", "a rack that": "drawer" is no category, but an object), or
     that noun first (the sentence's wrapper and article already cut: "rack that holds")."""
     if _after_category(tokens, i):
@@ -265,7 +268,7 @@ def _after_object(tokens: list[str], i: int) -> bool:
         return False
     if i == 1:
         return True
-    start = next((k for k in range(i - 2, max(-1, i - 4), -1) if tokens[k] in DETERMINERS), None)
+    start = next((k for k in range(i - 2, max(-1, i - 2 - MAX_BEFORE_NOUN), -1) if tokens[k] in DETERMINERS), None)
     return start is not None and not any(t in RELATIVES or t in PRONOUNS for t in tokens[start + 1 : i])
 
 
