@@ -175,3 +175,11 @@ def test_either_side_is_beside_and_a_pronouns_verb_of_place_is_no_object() -> No
     lean = parse_query("the mirror. It leans against the wall next to the coat rack.")  # before: about a "lean"
     assert lean.primary is not None and lean.primary.name == "mirror" and lean.against_wall
     assert [s.name for s in lean.supports] == ["coat rack"]
+
+
+def test_a_place_between_the_measure_and_the_choice_places_both() -> None:
+    # before: the clock, with the painting read as the place it is on
+    parsed = parse_query("Which hangs higher on the wall, the clock or the painting?")
+    assert parsed.primary is not None and parsed.primary.name == "clock"
+    assert [c.name for c in parsed.choices] == ["painting"]
+    assert parsed.ranking is not None and not any(s.name == "painting" for s in parsed.supports)

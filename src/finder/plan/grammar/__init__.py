@@ -82,7 +82,7 @@ hint; "the only X" -> the one that fits. Beside a comparative a stated size is t
 from __future__ import annotations
 
 from finder.plan.grammar.apposition import coloured, copula_apposition, pronoun_verb, speaker_clause
-from finder.plan.grammar.comparisons import denied_object, than_choice, which_verb
+from finder.plan.grammar.comparisons import denied_object, place_after_choice, than_choice, which_verb
 from finder.plan.grammar.groups import (
     ARRANGEMENTS,
     COMPLEMENT_PREPS,
@@ -216,6 +216,7 @@ __all__ = [
     "goal_place",
     "keyword_places",
     "compared_with",
+    "place_after_choice",
     "than_choice",
     "which_verb",
     "denied_object",

@@ -7,7 +7,8 @@ answers, by the same margin rule as any choice.
 Only a question opened by a copula ("is", "are", "was", "were") is a choice: "the mug that is
 bigger than the cup" describes one object by another, which ``compared_with`` notes. The object
 after "than" must be a noun phrase (a determiner first: "than the oven"); "than it looks", "than
-usual" are no objects. ``which_verb`` reads a verb of position after "which" as the copula, and
+usual" are no objects. ``which_verb`` reads a verb of position after "which" as the copula,
+``place_after_choice`` says a place between the measure and the objects after them, and
 ``denied_object`` a category denied right after the one meant as set aside ("the kettle not the
 teapot").
 """
@@ -47,6 +48,25 @@ def which_verb(tok: list[str]) -> list[str]:
     """ "which stands taller, the lamp or the plant" -> "which is taller, ...": a verb of position
     or seeming right after "which" / "whichever" is no noun (``WHICH_VERBS``)."""
     return ["is" if k and tok[k - 1] in {"which", "whichever"} and t in WHICH_VERBS else t for k, t in enumerate(tok)]
+
+
+# the first words of a place phrase said between a choice's measure and its objects
+PLACE_FIRST = frozenset({"on", "in", "inside", "near", "by", "against", "under", "above", "below", "at", "along"})
+
+
+def place_after_choice(tok: list[str]) -> list[str]:
+    """ "which is higher on the wall, the clock or the painting" -> "which is higher, the clock or
+    the painting on the wall": a place said between the measure and the choice's objects is said
+    after them, where it places both (before: the clock, and the painting read as a place)."""
+    if tok[:1] not in (["which"], ["whichever"]) or "," not in tok:
+        return tok
+    k = tok.index(",")
+    rest = tok[k + 1 :]
+    j = next((i for i in range(3, k) if tok[i] in PLACE_FIRST and tok[i - 1] in COMPARATIVES), None)
+    if j is None or "or" not in rest or k - j < 2:
+        return tok
+    end = next((i for i, t in enumerate(rest) if t in (".", "?")), len(rest))
+    return [*tok[:j], ",", *rest[:end], *tok[j:k], *rest[end:]]
 
 
 DENIAL_DETS = frozenset({"the", "a", "an", "that", "this", "my"})

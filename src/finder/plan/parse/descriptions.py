@@ -41,6 +41,7 @@ from finder.language import lexicon as L
 from finder.language import purpose as P
 from finder.language import vocab as V
 from finder.language.wordnet import get_wordnet
+from finder.plan import grammar as G
 from finder.plan import objecthood as O
 from finder.plan.parse.model import ParsedQuery, ParsedTarget, tokenize
 from finder.plan.parse.needs import NO_USE_VERBS
@@ -146,6 +147,7 @@ def _describing(text: str) -> list[str]:
     landmark, a scope), no relation's word, no colour or size."""
     words = [w for w in tokenize(text) if w.isalpha() and len(w) > 1]
     skip = C.FUNCTION_WORDS | O.LIGHT_NOUNS | O.DETERMINERS | O.PERSONAL | P.LIGHT_WORDS | NO_USE_VERBS | _PLACE_WORDS
+    skip = skip | frozenset(G.COMPARATIVES) | frozenset(G.SUPERLATIVES)  # "higher": a measure, no kind
     return [w for w in words if w not in skip and not (V.canonical(w) or V.room_type(w) or _attribute(w))]
 
 

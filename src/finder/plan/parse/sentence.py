@@ -44,6 +44,7 @@ def _landmark_ranking(out: ParsedQuery, tok: list[str], match: G.RankMatch | Non
 REWRITES = (
     G.denied_object,
     G.which_verb,
+    G.place_after_choice,
     G.than_choice,
     G.speaker_clause,
     G.copula_apposition,
