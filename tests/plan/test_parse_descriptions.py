@@ -213,3 +213,9 @@ def test_a_relative_clause_after_three_modifiers_is_cut() -> None:
     # before: "washes dishes" read as the head (a bowl), the appliance a detail
     p = parse_query("The big steel appliance that washes the dishes").primary
     assert p is not None and p.name != "bowl"
+
+
+@pytest.mark.parametrize("query", ["hey robot um where'd i leave my fone lol", "hey robot where is the phone"])
+def test_whom_a_greeting_greets_before_a_request_is_no_object(query: str) -> None:
+    p = parse_query(query).primary
+    assert p is not None and p.name == "phone"  # before: "robot"

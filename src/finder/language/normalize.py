@@ -102,15 +102,24 @@ def _mark_openers(text: str, toks: list[_Tok]) -> None:
 
 def _addressee(text: str, toks: list[_Tok], i: int) -> int:
     """How many words from ``toks[i]`` name whom a greeting greets ("hey robot, grab the mug"): at
-    most ``ADDRESS_WORDS`` words closed by a comma (or "!", "."), none a determiner or a word naming a category or
-    room ("hey, lamp on the left" keeps its lamp); 0 when there is none."""
+    most ``ADDRESS_WORDS`` words closed by a comma (or "!", "."), or one word before a request or a
+    hesitation (``REQUEST_OPENERS``: "hey robot um where's ..."), none a determiner or a word naming
+    a category or room ("hey, lamp on the left" keeps its lamp); 0 when there is none."""
     for n in range(1, C.ADDRESS_WORDS + 1):
         said = toks[i : i + n]
         if len(said) < n or i + n >= len(toks) or any(t.word in S.object_words() | L.DETERMINERS for t in said):
             return 0
         if _followed_by_comma(text, toks, i + n - 1, marks=",!."):  # "hello robot!! bring the mug"
             return n
+        if n == 1 and toks[i + 1].word in REQUEST_OPENERS and not _followed_by_comma(text, toks, i - 1, marks=",!."):
+            return n  # "hey robot um where'd i leave my fone" (not "hey, please find ...": no one named)
     return 0
+
+
+# words that open a request or a hesitation right after whom a greeting greets, with no comma
+REQUEST_OPENERS = C.HESITATIONS | frozenset(
+    "where what which can could would will please find bring get show fetch grab locate".split()
+)
 
 
 CHOICE_LEADS = frozenset({"which", "whichever"})
