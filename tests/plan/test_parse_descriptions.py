@@ -219,3 +219,14 @@ def test_a_relative_clause_after_three_modifiers_is_cut() -> None:
 def test_whom_a_greeting_greets_before_a_request_is_no_object(query: str) -> None:
     p = parse_query(query).primary
     assert p is not None and p.name == "phone"  # before: "robot"
+
+
+def test_a_clause_read_as_the_target_is_read_as_a_need() -> None:
+    # before: the target "make coffee" (a verb and its object), a made-up object
+    p = parse_query("Please, I want make coffee in morning. Where is the machine for this?").primary
+    assert p is not None and p.resolution is not None
+    assert "coffee maker" in (p.name, *p.resolution.others)
+    assert p.resolution.word == "something to make coffee in morning"  # the need's own sentence
+    screen = parse_query("I need the black display screen by the white bookshelf").primary
+    assert screen is not None and screen.name != "fridge"  # a determiner: a noun phrase, no clause
+    assert screen.resolution is None or not screen.resolution.source.startswith("purpose")

@@ -93,6 +93,19 @@ def _act_after(tok: list[str], k: int) -> bool:
     return bool(files) and files[0] not in O.THINGS
 
 
+def _clause_verb(p: ParsedTarget, tok: list[str]) -> int | None:
+    """Where the target's first word stands when the target is a clause, a verb before its object
+    ("make coffee", "dice onion": a verb's base form, no compound WordNet lists, no verb of finding
+    or fetching, no determiner before it); None otherwise."""
+    wn = get_wordnet()
+    words = V.normalize(p.name).split()
+    if wn is None or len(words) < 2 or wn.is_noun(" ".join(words)) or words[0] in NO_USE_VERBS or _noun_position(p):
+        return None  # "the black display screen": a determiner says it is a noun phrase
+    if not _verb_form(words[0]) or words[0] not in tok:
+        return None
+    return tok.index(words[0])
+
+
 def _no_thing_sought(rest: list[str]) -> bool:
     """Whether a verb of finding is said of no object: a question after it ("check what time it
     is", "see if ...") or a noun WordNet reads first as no thing ("check my hair", "see my
@@ -159,9 +172,13 @@ def read_need(out: ParsedQuery, text: str) -> None:
     read = p is not None and p.resolution is not None and not p.resolution.tentative
     if p is not None and p.name and (p.known or read or _sure_thing(p, tok, verb)):
         return
+    if verb is None and p is not None and p.name:
+        verb = _clause_verb(p, tok)  # "I want make coffee": the target is the clause itself
     if verb is None or P.find_purpose(tok) is not None:  # no use said, or the purpose reader's own
         return
-    said = _need_text(out, tok[verb:], agent=verb > 0 and tok[verb - 1] in RELATIVES)
+    raw = tokenize(text)
+    end = next((k for k in range(verb, len(raw)) if raw[k] == "."), len(raw))  # the need's own sentence
+    said = _need_text(out, tok[verb:end], agent=verb > 0 and tok[verb - 1] in RELATIVES)
     found = P.read_need(said)
     if found is None:
         if p is not None and p.name and not _noun_position(p):
