@@ -9,7 +9,10 @@ a plain lookup would search for in vain.
 ``read_need`` gives such a query one more reading, after the sentences are parsed: the request
 from its verb of use on (``use_verb``: a verb's base or third-person form in a verb's place, not a
 verb of finding, fetching, going, having or being, nor a past form: "the thing you bought" tells an
-event), said as a purpose phrase is ("something to print my boarding pass", "something that
+event; a light verb before an act, "take a nap", and a verb of finding said of no object, "to check
+what time it is", are verbs of use; so is the first word of a target that is a clause, "I want make
+coffee"), within its own sentence and cut before a clause of time or cause ("... before we leave"),
+said as a purpose phrase is ("something to print my boarding pass", "something that
 makes a latte"), without its room mentions, is scored against every category's WordNet description
 (``finder.language.purpose.serving``: the same resource, similarity, threshold and margin as
 "something to sit on"). It is tried only when the purpose reader found no purpose phrase, a verb
