@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 
 from finder.language import chat as C
@@ -603,18 +603,10 @@ def read_purpose(tok: list[str]) -> tuple[list[str], Resolution] | None:
     span = find_purpose(tok)
     if span is None:
         return None
-    backend, found = serving(span.text)
-    weak = ""
-    if not found:  # nothing clears the threshold: the best category, if it clears the floor
-        _, scores = category_scores(span.text, backend)
-        scores = [(sc, c) for sc, c in scores if c not in named_categories(span.text)]
-        if not scores or backend not in WEAK_FLOORS or scores[0][0] < WEAK_FLOORS[backend]:
-            return None
-        found, weak = scores[:1], " (weak: below the threshold, the best of all)"
-    cats = [c for _, c in found]
-    scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
-    source = f"purpose, {backend} similarity to WordNet glosses{weak}: {scored}"
-    res = Resolution(span.text, cats[0], source, others=tuple(cats[1:]))
+    found = _serving_reading(span.text, "", best_weak=1)
+    if found is None:
+        return None
+    res, cats = found, [found.category, *found.others]
     before = tok[: span.start]
     comma = max((k for k, t in enumerate(before) if t == ","), default=-1)
     situation = before[:comma]
@@ -632,12 +624,7 @@ def read_need(text: str) -> Resolution | None:
     """A whole request that names no object ("i really need to pee", "i m freezing , anything to
     cover up with") read as the categories serving it, as a purpose phrase is; None when none clears
     the threshold (no weak reading: the words of a need name nothing else to fall back on)."""
-    backend, found = serving(text)
-    if not found:
-        return None
-    scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
-    source = f"purpose (a need said whole), {backend} similarity to WordNet glosses: {scored}"
-    return Resolution(text, found[0][1], source, others=tuple(c for _, c in found[1:]))
+    return _serving_reading(text, " (a need said whole)", best_weak=0)
 
 
 def read_description(text: str) -> Resolution | None:
@@ -646,17 +633,30 @@ def read_description(text: str) -> Resolution | None:
     the threshold, the best of all is a weak reading where it clears ``WEAK_FLOORS`` (a
     description says more than a need: its shape, parts and place), with the others within the
     margin of it."""
-    found = read_need(text)
-    if found is not None:
-        return replace(found, source=found.source.replace("a need said whole", "a description said whole"))
-    backend, scores = ranked(text)
-    floor = WEAK_FLOORS.get(backend)
-    if not scores or floor is None or scores[0][0] < floor:
+    return _serving_reading(text, " (a description said whole)", best_weak=MAX_SERVING)
+
+
+WEAK_NOTE = " (weak: below the threshold, the best of all)"
+
+
+def _serving_reading(text: str, what: str, best_weak: int) -> Resolution | None:
+    """The reading of ``text`` as the categories serving it (``serving``), its scores in the
+    source ("purpose{what}, ..."); below the threshold, where ``best_weak`` > 0, the best category
+    (and the next within the margin of it, ``best_weak`` at most) when it clears ``WEAK_FLOORS``;
+    None when nothing serves."""
+    backend, found = serving(text)
+    weak = ""
+    if not found and best_weak:
+        _, scores = ranked(text, backend)
+        floor = WEAK_FLOORS.get(backend)
+        if not scores or floor is None or scores[0][0] < floor:
+            return None
+        found, weak = [(s, c) for s, c in scores if s >= scores[0][0] - MARGINS[backend]][:best_weak], WEAK_NOTE
+    if not found:
         return None
-    found_ = [(s, c) for s, c in scores if s >= scores[0][0] - MARGINS[backend]][:MAX_SERVING]
-    scored = ", ".join(f"{c} {s:.2f}" for s, c in found_)
-    source = f"purpose (a description said whole), {backend} similarity to WordNet glosses (weak: below the threshold, the best of all): {scored}"
-    return Resolution(text, found_[0][1], source, others=tuple(c for _, c in found_[1:]))
+    scored = ", ".join(f"{c} {s:.2f}" for s, c in found)
+    source = f"purpose{what}, {backend} similarity to WordNet glosses{weak}: {scored}"
+    return Resolution(text, found[0][1], source, others=tuple(c for _, c in found[1:]))
 
 
 # ---------------------------------------------------------------- later loops and answers

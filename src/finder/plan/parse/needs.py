@@ -170,7 +170,8 @@ def read_need(out: ParsedQuery, text: str) -> None:
     """Read the request ``text`` as a need when its target is no object (module docstring): the
     best serving category becomes the target, the others its alternatives, the reading noted."""
     p = out.primary
-    tok = [t if t != "." else "," for t in tokenize(text)]
+    raw = tokenize(text)
+    tok = [t if t != "." else "," for t in raw]
     verb = use_verb(tok)
     read = p is not None and p.resolution is not None and not p.resolution.tentative
     if p is not None and p.name and (p.known or read or _sure_thing(p, tok, verb)):
@@ -179,7 +180,6 @@ def read_need(out: ParsedQuery, text: str) -> None:
         verb = _clause_verb(p, tok)  # "I want make coffee": the target is the clause itself
     if verb is None or P.find_purpose(tok) is not None:  # no use said, or the purpose reader's own
         return
-    raw = tokenize(text)
     end = next((k for k in range(verb, len(raw)) if raw[k] == "."), len(raw))  # the need's own sentence
     said = _need_text(out, tok[verb:end], agent=verb > 0 and tok[verb - 1] in RELATIVES)
     found = P.read_need(said)
